@@ -1,0 +1,17 @@
+//! The Python module `axel._axel`: thin wrappers over the axel crates, numpy in and out,
+//! one exception hierarchy fed by one `From<CrateError> for PyErr` per crate.
+//!
+//! No algorithm lives here: each wrapper parses, calls a crate function, and converts.
+//! May depend on: every axel crate, pyo3, numpy.
+
+use pyo3::prelude::*;
+
+mod errors;
+
+/// The compiled core of the `axel` Python package.
+#[pymodule]
+fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    Ok(())
+}

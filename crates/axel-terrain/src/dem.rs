@@ -1,0 +1,422 @@
+//! The digital elevation model: a row-major grid of heights with a cell size, an origin and
+//! an optional no-data mask.
+//!
+//! Frame (design.md): x across the slope (column index grows with x), y down the slope (row
+//! index grows with y), z up. Heights are stored as `f32` (12M points = 48 MB) and read as
+//! `f64` for the maths. A hole is a hole: a no-data cell is never silently zero; it is only
+//! filled when the caller asks for it ([`Dem::fill_nodata_along_rows`]).
+//!
+//! May touch: nothing outside this crate's error type.
+
+use crate::error::{Result, TerrainError};
+
+/// A digital elevation model (DEM): heights on a regular grid, metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dem {
+    width: usize,
+    height: usize,
+    cell_x_m: f64,
+    cell_y_m: f64,
+    origin_m: [f64; 2],
+    heights: Vec<f32>,
+    nodata: Option<Vec<bool>>,
+}
+
+impl Dem {
+    /// The largest grid accepted (2^31 points, 8 GiB of `f32`): anything larger is refused
+    /// before allocation.
+    pub const MAX_POINTS: usize = 1 << 31;
+
+    /// Checks dimensions against [`Dem::MAX_POINTS`] and returns the point count.
+    ///
+    /// Readers call this with the dimensions from a file header *before* allocating.
+    pub fn checked_len(width: usize, height: usize) -> Result<usize> {
+        if width == 0 || height == 0 {
+            return Err(TerrainError::InvalidDims {
+                width,
+                height,
+                reason: "a DEM needs at least one row and one column",
+            });
+        }
+        let len = width
+            .checked_mul(height)
+            .ok_or(TerrainError::InvalidDims {
+                width,
+                height,
+                reason: "width x height overflows",
+            })?;
+        if len > Self::MAX_POINTS {
+            return Err(TerrainError::TooLarge {
+                width,
+                height,
+                max: Self::MAX_POINTS,
+            });
+        }
+        Ok(len)
+    }
+
+    /// A DEM of `width` columns × `height` rows from row-major `heights` (row 0 first), with
+    /// square or rectangular cells of `cell_x_m` × `cell_y_m` metres and origin (0, 0).
+    ///
+    /// Every height must be finite; use [`Dem::with_nodata`] to mark holes.
+    pub fn new(
+        width: usize,
+        height: usize,
+        cell_x_m: f64,
+        cell_y_m: f64,
+        heights: Vec<f32>,
+    ) -> Result<Self> {
+        Self::with_nodata(width, height, cell_x_m, cell_y_m, heights, None)
+    }
+
+    /// Like [`Dem::new`] with a no-data mask (`true` = no data). Heights under the mask may
+    /// be anything (NaN included); they are never read as terrain. A mask with no hole is
+    /// dropped.
+    pub fn with_nodata(
+        width: usize,
+        height: usize,
+        cell_x_m: f64,
+        cell_y_m: f64,
+        heights: Vec<f32>,
+        nodata: Option<Vec<bool>>,
+    ) -> Result<Self> {
+        let expected = Self::checked_len(width, height)?;
+        if heights.len() != expected {
+            return Err(TerrainError::LengthMismatch {
+                width,
+                height,
+                expected,
+                got: heights.len(),
+            });
+        }
+        if let Some(mask) = &nodata
+            && mask.len() != expected
+        {
+            return Err(TerrainError::LengthMismatch {
+                width,
+                height,
+                expected,
+                got: mask.len(),
+            });
+        }
+        if !(cell_x_m.is_finite() && cell_x_m > 0.0 && cell_y_m.is_finite() && cell_y_m > 0.0) {
+            return Err(TerrainError::InvalidCellSize {
+                cell_x: cell_x_m,
+                cell_y: cell_y_m,
+            });
+        }
+        let bad = match &nodata {
+            Some(mask) => heights
+                .iter()
+                .zip(mask)
+                .position(|(h, &hole)| !hole && !h.is_finite()),
+            None => heights.iter().position(|h| !h.is_finite()),
+        };
+        if let Some(i) = bad {
+            return Err(TerrainError::NonFiniteHeight {
+                col: i % width,
+                row: i / width,
+                value: f64::from(heights[i]),
+            });
+        }
+        let nodata = nodata.filter(|mask| mask.iter().any(|&hole| hole));
+        Ok(Self {
+            width,
+            height,
+            cell_x_m,
+            cell_y_m,
+            origin_m: [0.0, 0.0],
+            heights,
+            nodata,
+        })
+    }
+
+    /// A DEM whose heights come from `f(x_m, y_m)` at each cell centre (origin (0, 0)).
+    pub fn from_fn(
+        width: usize,
+        height: usize,
+        cell_x_m: f64,
+        cell_y_m: f64,
+        f: impl Fn(f64, f64) -> f64,
+    ) -> Result<Self> {
+        let len = Self::checked_len(width, height)?;
+        let mut heights = Vec::with_capacity(len);
+        for row in 0..height {
+            for col in 0..width {
+                heights.push(f(col as f64 * cell_x_m, row as f64 * cell_y_m) as f32);
+            }
+        }
+        Self::new(width, height, cell_x_m, cell_y_m, heights)
+    }
+
+    /// The same DEM placed with cell (0, 0) at `origin_m` = [x, y] metres.
+    #[must_use]
+    pub fn with_origin(mut self, origin_m: [f64; 2]) -> Self {
+        self.origin_m = origin_m;
+        self
+    }
+
+    /// Number of columns (x).
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Number of rows (y).
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Number of grid points, width × height.
+    pub fn len(&self) -> usize {
+        self.heights.len()
+    }
+
+    /// Always false: a DEM has at least one point.
+    pub fn is_empty(&self) -> bool {
+        self.heights.is_empty()
+    }
+
+    /// Cell size across the slope (x), metres.
+    pub fn cell_x_m(&self) -> f64 {
+        self.cell_x_m
+    }
+
+    /// Cell size down the slope (y), metres.
+    pub fn cell_y_m(&self) -> f64 {
+        self.cell_y_m
+    }
+
+    /// Position [x, y] in metres of the centre of cell (column 0, row 0).
+    pub fn origin_m(&self) -> [f64; 2] {
+        self.origin_m
+    }
+
+    /// x of column `col`'s centre, metres.
+    pub fn x_m(&self, col: usize) -> f64 {
+        self.origin_m[0] + col as f64 * self.cell_x_m
+    }
+
+    /// y of row `row`'s centre, metres.
+    pub fn y_m(&self, row: usize) -> f64 {
+        self.origin_m[1] + row as f64 * self.cell_y_m
+    }
+
+    /// All heights, row-major (no-data cells hold whatever the source held).
+    pub fn heights(&self) -> &[f32] {
+        &self.heights
+    }
+
+    /// Consumes the DEM, giving back its heights and no-data mask.
+    pub fn into_parts(self) -> (Vec<f32>, Option<Vec<bool>>) {
+        (self.heights, self.nodata)
+    }
+
+    /// Row `row`'s heights, or `None` past the last row.
+    pub fn row(&self, row: usize) -> Option<&[f32]> {
+        (row < self.height).then(|| &self.heights[row * self.width..(row + 1) * self.width])
+    }
+
+    /// The no-data mask (`true` = no data), `None` when every cell has data.
+    pub fn nodata_mask(&self) -> Option<&[bool]> {
+        self.nodata.as_deref()
+    }
+
+    /// Number of no-data cells.
+    pub fn nodata_count(&self) -> usize {
+        self.nodata
+            .as_ref()
+            .map_or(0, |m| m.iter().filter(|&&hole| hole).count())
+    }
+
+    /// Whether cell (col, row) exists and has data.
+    pub fn is_valid(&self, col: usize, row: usize) -> bool {
+        col < self.width
+            && row < self.height
+            && self
+                .nodata
+                .as_ref()
+                .is_none_or(|m| !m[row * self.width + col])
+    }
+
+    /// Height at (col, row) in metres; `None` outside the grid or on no-data.
+    pub fn get(&self, col: usize, row: usize) -> Option<f64> {
+        self.is_valid(col, row)
+            .then(|| f64::from(self.heights[row * self.width + col]))
+    }
+
+    /// Lowest and highest valid height, metres; `None` when every cell is no-data.
+    pub fn height_range(&self) -> Option<(f64, f64)> {
+        let mut range: Option<(f32, f32)> = None;
+        for (i, &h) in self.heights.iter().enumerate() {
+            if self.nodata.as_ref().is_some_and(|m| m[i]) {
+                continue;
+            }
+            range = Some(match range {
+                None => (h, h),
+                Some((lo, hi)) => (lo.min(h), hi.max(h)),
+            });
+        }
+        range.map(|(lo, hi)| (f64::from(lo), f64::from(hi)))
+    }
+
+    /// The sub-grid of columns `col0..col0 + width` and rows `row0..row0 + height`, keeping
+    /// world positions (its origin moves with it).
+    pub fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> Result<Self> {
+        let out_of_range = || TerrainError::WindowOutOfRange {
+            col0,
+            col1: col0.saturating_add(width),
+            row0,
+            row1: row0.saturating_add(height),
+            width: self.width,
+            height: self.height,
+        };
+        let col1 = col0.checked_add(width).ok_or_else(out_of_range)?;
+        let row1 = row0.checked_add(height).ok_or_else(out_of_range)?;
+        if col1 > self.width || row1 > self.height {
+            return Err(out_of_range());
+        }
+        Self::checked_len(width, height)?;
+        let pick = |v: &[f32]| -> Vec<f32> {
+            (row0..row1)
+                .flat_map(|r| v[r * self.width + col0..r * self.width + col1].iter().copied())
+                .collect()
+        };
+        let heights = pick(&self.heights);
+        let nodata = self.nodata.as_ref().map(|m| {
+            (row0..row1)
+                .flat_map(|r| m[r * self.width + col0..r * self.width + col1].iter().copied())
+                .collect()
+        });
+        let mut dem =
+            Self::with_nodata(width, height, self.cell_x_m, self.cell_y_m, heights, nodata)?;
+        dem.origin_m = [self.x_m(col0), self.y_m(row0)];
+        Ok(dem)
+    }
+
+    /// Fills no-data cells by linear interpolation between the nearest valid cells of the
+    /// same row (constant extension at row ends). Only on request: nothing else fills holes.
+    ///
+    /// Returns the number of cells filled; rows with no valid cell are left as no-data.
+    pub fn fill_nodata_along_rows(&mut self) -> usize {
+        let Some(mask) = self.nodata.as_mut() else {
+            return 0;
+        };
+        let w = self.width;
+        let mut filled = 0;
+        for r in 0..self.height {
+            let hs = &mut self.heights[r * w..(r + 1) * w];
+            let ms = &mut mask[r * w..(r + 1) * w];
+            let valid: Vec<usize> = (0..w).filter(|&c| !ms[c]).collect();
+            let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
+                continue;
+            };
+            let mut k = 0; // index into `valid` of the last valid cell at or before c
+            for c in 0..w {
+                if !ms[c] {
+                    continue;
+                }
+                let value = if c < first {
+                    hs[first]
+                } else if c > last {
+                    hs[last]
+                } else {
+                    while valid[k + 1] < c {
+                        k += 1;
+                    }
+                    let (a, b) = (valid[k], valid[k + 1]);
+                    let t = (c - a) as f32 / (b - a) as f32;
+                    hs[a] + t * (hs[b] - hs[a])
+                };
+                hs[c] = value;
+                ms[c] = false;
+                filled += 1;
+            }
+        }
+        if mask.iter().all(|&hole| !hole) {
+            self.nodata = None;
+        }
+        filled
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_zero_and_overflowing_dims() {
+        assert!(matches!(
+            Dem::new(0, 3, 1.0, 1.0, vec![]),
+            Err(TerrainError::InvalidDims { .. })
+        ));
+        assert!(matches!(
+            Dem::checked_len(usize::MAX, 2),
+            Err(TerrainError::InvalidDims { .. })
+        ));
+        assert!(matches!(
+            Dem::checked_len(1 << 20, 1 << 20),
+            Err(TerrainError::TooLarge { .. })
+        ));
+    }
+
+    #[test]
+    fn rejects_length_mismatch_bad_cells_and_nan() {
+        assert!(matches!(
+            Dem::new(2, 2, 1.0, 1.0, vec![0.0; 3]),
+            Err(TerrainError::LengthMismatch { expected: 4, got: 3, .. })
+        ));
+        assert!(matches!(
+            Dem::new(2, 2, 0.0, 1.0, vec![0.0; 4]),
+            Err(TerrainError::InvalidCellSize { .. })
+        ));
+        assert!(matches!(
+            Dem::new(2, 2, 1.0, 1.0, vec![0.0, 0.0, f32::NAN, 0.0]),
+            Err(TerrainError::NonFiniteHeight { col: 0, row: 1, .. })
+        ));
+    }
+
+    #[test]
+    fn nodata_is_never_read_as_terrain() {
+        let dem = Dem::with_nodata(
+            2,
+            2,
+            1.0,
+            1.0,
+            vec![1.0, f32::NAN, 3.0, 4.0],
+            Some(vec![false, true, false, false]),
+        )
+        .unwrap();
+        assert_eq!(dem.get(1, 0), None);
+        assert_eq!(dem.get(0, 1), Some(3.0));
+        assert_eq!(dem.nodata_count(), 1);
+        assert_eq!(dem.height_range(), Some((1.0, 4.0)));
+    }
+
+    #[test]
+    fn window_keeps_world_positions() {
+        let dem = Dem::from_fn(4, 3, 2.0, 1.0, |x, y| x + 10.0 * y).unwrap();
+        let w = dem.window(1, 1, 2, 2).unwrap();
+        assert_eq!(w.origin_m(), [2.0, 1.0]);
+        assert_eq!(w.get(0, 0), Some(12.0));
+        assert_eq!(w.get(1, 1), Some(24.0));
+        assert!(dem.window(3, 0, 2, 1).is_err());
+    }
+
+    #[test]
+    fn fill_interpolates_only_on_request() {
+        let mut dem = Dem::with_nodata(
+            4,
+            1,
+            1.0,
+            1.0,
+            vec![0.0, f32::NAN, f32::NAN, 3.0],
+            Some(vec![false, true, true, false]),
+        )
+        .unwrap();
+        assert_eq!(dem.get(1, 0), None);
+        assert_eq!(dem.fill_nodata_along_rows(), 2);
+        assert_eq!(dem.get(1, 0), Some(1.0));
+        assert_eq!(dem.get(2, 0), Some(2.0));
+        assert!(dem.nodata_mask().is_none());
+    }
+}

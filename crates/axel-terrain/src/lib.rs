@@ -1,0 +1,21 @@
+//! Terrain for tethered rovers: DEMs, the synthetic crater wall, terrain planes and
+//! sloped-terrain obstacle detection (thesis §4.3, §4.4, §4.7).
+//!
+//! Entry points:
+//! - [`Dem`]: a digital elevation model (row-major heights, cell size, origin, no-data mask);
+//!   [`read_dem`] / [`write_dem`] choose a file format by extension and magic bytes.
+//! - [`synthetic_wall`]: the seeded stand-in for the LOLA strip of Shackleton's north wall.
+//! - [`TerrainModel`]: one plane per DEM row, classed tether-free or tether-demand (§4.3).
+//! - [`detect_obstacles`]: obstacles by sloped-terrain compatibility (Definition 4.4).
+//!
+//! May depend on: rayon, tiff, serde, thiserror — no other axel crate.
+
+mod dem;
+mod error;
+mod formats;
+mod planes;
+mod synth;
+mod detect;
+
+pub use dem::Dem;
+pub use error::{Result, TerrainError};

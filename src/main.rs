@@ -1,0 +1,23 @@
+//! The `axel` command-line program: parse the arguments, run, map errors to an exit code.
+//!
+//! No algorithm lives here: each subcommand in `commands/` parses, calls a crate, formats.
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+mod commands;
+
+fn main() -> ExitCode {
+    let args = commands::Args::parse();
+    match commands::run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err}");
+            for cause in err.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
