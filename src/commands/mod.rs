@@ -1,6 +1,15 @@
 //! The subcommands of `axel` and the output conventions they share (`--json`, `--quiet`).
+//!
+//! Each subcommand lives in its own module with an `Args` struct and a `run` function;
+//! this module only dispatches.
 
 use clap::{Parser, Subcommand};
+
+mod main_job;
+mod output;
+mod terrain;
+
+use output::Output;
 
 /// axel: plan and drive tethered rappelling rovers on crater walls.
 ///
@@ -11,7 +20,7 @@ pub struct Args {
     /// Print one JSON object for machines instead of the human summary.
     #[arg(long, global = true)]
     pub json: bool,
-    /// No progress bars.
+    /// No progress spinners.
     #[arg(long, short, global = true)]
     pub quiet: bool,
     #[command(subcommand)]
@@ -20,11 +29,22 @@ pub struct Args {
 
 /// What `axel` can do.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// The main job on a DEM (default: the embedded synthetic crater wall).
+    Run(main_job::MainArgs),
+    /// Make the synthetic crater wall, or describe a DEM and its terrain planes.
+    Terrain(terrain::TerrainArgs),
+}
 
 /// Runs the parsed command line.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let out = Output {
+        json: args.json,
+        quiet: args.quiet,
+    };
     match args.command {
-        None => Ok(()),
+        None => main_job::run(&main_job::MainArgs::default(), &out),
+        Some(Command::Run(main)) => main_job::run(&main, &out),
+        Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
     }
 }

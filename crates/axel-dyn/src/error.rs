@@ -16,4 +16,38 @@ pub enum DynError {
         value: f64,
         reason: &'static str,
     },
+    /// A rover or scenario description that does not parse.
+    #[error("cannot parse {format}: {message}")]
+    Parse {
+        format: &'static str,
+        message: String,
+    },
+    /// A rover description file that cannot be read.
+    #[error("cannot read {path}")]
+    Io {
+        path: std::path::PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A preset name that is not one of `axel1`, `axel1_ledge`, `axel2`.
+    #[error("unknown rover preset {name:?} (known: axel1, axel1_ledge, axel2)")]
+    UnknownPreset { name: String },
+    /// Writing a trajectory (CSV) failed.
+    #[error("cannot write trajectory")]
+    Write {
+        #[source]
+        source: std::io::Error,
+    },
+    /// A static problem (slope tension, ledge climb) whose equilibrium does not exist.
+    #[error("no static equilibrium for {scenario}: {reason}")]
+    NoStaticEquilibrium {
+        scenario: &'static str,
+        reason: &'static str,
+    },
+    /// The conic solver (clarabel) failed on a well-posed problem.
+    #[error("{problem}: solver returned {status}")]
+    Solver {
+        problem: &'static str,
+        status: String,
+    },
 }

@@ -10,5 +10,32 @@ mod error;
 pub use error::{DynError, Result};
 
 // --- dynamics: rover description, Lagrangian model, constraints, slip, tether, integrator ---
+mod rover;
+pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
+mod lagrangian;
+pub use lagrangian::{Mat7, Model, NQ, Vec7};
+mod slip;
+mod simulate;
+pub use simulate::{Evaluation, MotorMode, Scenario, Simulator, State, Trajectory, simulate};
+pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---
+mod tension;
+pub use tension::{TensionResult, static_tension};
+mod controllability;
+pub use controllability::{
+    CellQuery, Controllability, CoulombControllability, TractionControllability,
+    coulomb_max_tether_angle,
+};
+mod quasi_static;
+pub use quasi_static::{Posture, QuasiStaticControllability, quasi_static_accel};
+mod wheel;
+pub use wheel::{
+    BekkerSoil, WheelGeometry, beta_leave_rad, grouser_force_n, grouser_wheel_climbs,
+    largest_surmountable_obstacle_m, smooth_wheel_climbs, static_sinkage_m,
+    steepest_climbable_slope_rad,
+};
+mod ledge;
+pub use ledge::{
+    LedgeEnd, LedgeParams, LedgePhase, LedgeProfile, LedgeSample, WheelDrive, ledge_climb,
+};

@@ -1,6 +1,6 @@
 //! The one error type of `axel-plan`.
 //!
-//! May touch: nothing but std and thiserror. Add variants here; never panic on user input.
+//! May touch: std, thiserror and axel-terrain's error type. Add variants here; never panic on user input.
 
 /// Result with [`PlanError`].
 pub type Result<T, E = PlanError> = std::result::Result<T, E>;
@@ -15,5 +15,34 @@ pub enum PlanError {
         name: &'static str,
         value: f64,
         reason: &'static str,
+    },
+    /// A polygon of the region that is not usable (too few vertices, not finite, zero area,
+    /// self-intersecting).
+    #[error("invalid polygon {which}: {reason}")]
+    InvalidPolygon { which: String, reason: &'static str },
+    /// The triangulation met geometry it cannot handle (overlapping or touching rings).
+    #[error("invalid geometry for the triangulation: {what}")]
+    InvalidGeometry { what: &'static str },
+    /// A point (anchor, goal, tether vertex) outside the region or inside an obstacle.
+    #[error("{what} at ({x}, {y}) m is outside the region or inside an obstacle")]
+    PointOutsideRegion { what: &'static str, x: f64, y: f64 },
+    /// A tether polyline that leaves the region or crosses an obstacle.
+    #[error("tether polyline segment {segment} leaves the region or crosses an obstacle")]
+    TetherLeavesRegion { segment: usize },
+    /// A tether polyline that winds around an obstacle: its homotopy class has no sleeve.
+    #[error("tether polyline winds around an obstacle (its reduced dual walk revisits triangle {triangle})")]
+    TetherWindsAround { triangle: u32 },
+    /// An obstacle that cuts the region in two across its whole width.
+    #[error("obstacle {hole} splits the region; no tether can pass it")]
+    ObstacleSplitsRegion { hole: usize },
+    /// The terrain side failed (outlines of the obstacle map).
+    #[error(transparent)]
+    Terrain(#[from] axel_terrain::TerrainError),
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
     },
 }

@@ -2,8 +2,24 @@
 //! triangulated 2-manifold (BTM), the dual graph, sleeves, shortest homotopic paths (SHP),
 //! intermediate anchors, anchor reachable-set grids and the ascent/descent planner (thesis §4.5).
 //!
+//! Entry points: [`Region`] → [`Region::triangulate`] → [`Btm`] → [`Btm::sleeves`] (best first)
+//! → [`Sleeve::shp`] → [`Shp`] with its [`Anchor`]s and [`ShpEdge`]s; [`Btm::tether_sleeve`] for
+//! a slack tether pulled taut; output helpers [`sleeve_mesh`], [`geojson`], [`png_bytes`],
+//! [`write_png`]; [`Region::from_obstacles`] takes the region from axel-terrain's obstacle map.
+//!
 //! May depend on: axel-terrain, axel-dyn, parry2d, rayon, robust — no crate above it.
 
+mod btm;
 mod error;
+mod funnel;
+mod geom;
+mod obstacles;
+mod output;
+mod region;
+mod sleeve;
 
+pub use btm::{Btm, NO_TRIANGLE};
 pub use error::{PlanError, Result};
+pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
+pub use region::{Region, RegionOptions, RegionReport};
+pub use sleeve::{Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions};

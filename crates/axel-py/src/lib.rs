@@ -7,11 +7,13 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod terrain;
 
 /// The compiled core of the `axel` Python package.
 #[pymodule]
 fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    terrain::register(m)?;
     Ok(())
 }

@@ -152,7 +152,7 @@ impl Dem {
     /// The same DEM placed with cell (0, 0) at `origin_m` = [x, y] metres.
     #[must_use]
     pub fn with_origin(mut self, origin_m: [f64; 2]) -> Self {
-        self.origin_m = origin_m;
+        self.origin_m = origin_m.map(|v| v + 0.0); // + 0.0 turns -0.0 into 0.0
         self
     }
 

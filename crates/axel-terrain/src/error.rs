@@ -56,6 +56,9 @@ pub enum TerrainError {
         value: f64,
         reason: &'static str,
     },
+    /// A DEM from which no terrain-plane slope can be taken (one row, or holes everywhere).
+    #[error("DEM of {width} x {height} has no point with a valid neighbour row: no plane slope")]
+    NoSlopeSample { width: usize, height: usize },
     /// The operating system refused to read or write a file.
     #[error("cannot access {path}")]
     Io {
@@ -63,4 +66,79 @@ pub enum TerrainError {
         #[source]
         source: std::io::Error,
     },
+    /// A DEM file whose extension names no format this crate reads or writes.
+    #[error("{path}: unknown DEM format (expected .tif/.tiff, .asc, .npy, .img or .lbl)")]
+    UnknownFormat { path: PathBuf },
+    /// A file whose magic bytes do not match the format its extension names.
+    #[error("{path} is not a {format} file (its first bytes are {found:?})")]
+    NotFormat {
+        path: PathBuf,
+        format: &'static str,
+        found: String,
+    },
+    /// A file that ends before the data its header announces.
+    #[error("{path}: truncated {format} file: needs {needed} bytes, has {available}")]
+    Truncated {
+        path: PathBuf,
+        format: &'static str,
+        needed: u64,
+        available: u64,
+    },
+    /// A header or structure that cannot be parsed.
+    #[error("{path}: corrupt {format} file: {reason}")]
+    Malformed {
+        path: PathBuf,
+        format: &'static str,
+        reason: String,
+    },
+    /// A sample type (bits, signedness, float, byte order, bands) this crate does not read.
+    #[error("{path}: unsupported {format} sample type {sample}")]
+    UnsupportedSample {
+        path: PathBuf,
+        format: &'static str,
+        sample: String,
+    },
+    /// A compression other than none, LZW, Deflate or `PackBits`.
+    #[error("{path}: unsupported TIFF compression {compression} (code {code}); use none, LZW or Deflate")]
+    UnsupportedCompression {
+        path: PathBuf,
+        compression: String,
+        code: u16,
+    },
+    /// A layout or georeference feature this crate does not read (rotated or geographic
+    /// grids, Fortran order, non-metre units ...).
+    #[error("{path}: unsupported {format} feature: {feature}")]
+    Unsupported {
+        path: PathBuf,
+        format: &'static str,
+        feature: String,
+    },
+    /// Grid dimensions that disagree with the amount of data in the file.
+    #[error("{path}: {format} header says {width} x {height} = {expected} values, the data holds {got}")]
+    DataMismatch {
+        path: PathBuf,
+        format: &'static str,
+        width: usize,
+        height: usize,
+        expected: u64,
+        got: u64,
+    },
+    /// A file whose grid is not a valid DEM (zero or absurd size, bad cell size, a
+    /// non-finite height not under the no-data value); the source says which.
+    #[error("{path}: invalid DEM")]
+    BadDem {
+        path: PathBuf,
+        #[source]
+        source: Box<TerrainError>,
+    },
+    /// A DEM that cannot be written in the format asked for.
+    #[error("cannot write {path} as {format}: {reason}")]
+    CannotWrite {
+        path: PathBuf,
+        format: &'static str,
+        reason: String,
+    },
+    /// A terrain model built for a DEM with another number of rows.
+    #[error("terrain model has {model_rows} planes but the DEM has {dem_rows} rows")]
+    ModelMismatch { dem_rows: usize, model_rows: usize },
 }

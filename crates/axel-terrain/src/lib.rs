@@ -18,4 +18,15 @@ mod synth;
 mod detect;
 
 pub use dem::Dem;
+pub use detect::{
+    CellBox, DetectionParams, DetectionStats, Obstacle, ObstacleClass, ObstacleMap, Outline,
+    detect_obstacles, obstacles_geojson, obstacles_png, sloped_compatible, write_labels,
+    write_obstacles_geojson, write_obstacles_png,
+};
 pub use error::{Result, TerrainError};
+pub use formats::{
+    DemFormat, TiffCompression, read_dem, read_dem_bytes, read_npy_with_cell, write_dem,
+    write_geotiff, write_label_geotiff,
+};
+pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
+pub use synth::{WallParams, synthetic_wall};

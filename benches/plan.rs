@@ -1,0 +1,69 @@
+//! Speed of the planning geometry (issue 5) on the thesis's Shackleton case (§4.7): the region
+//! y ∈ [1.1 km, 4.7 km] of the synthetic crater wall with all its positive obstacles as holes;
+//! anchor [550, 1100], goal [500, 4700].
+//!
+//! Targets: BTM ≤ 20 ms, first sleeve + SHP ≤ 5 ms, the 10 best sleeves (with SHPs) ≤ 50 ms.
+//! Setup (wall, planes, detection, outlines, region) runs once, outside the timings; the sizes
+//! are printed. Run: `cargo bench --bench plan`.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use axel_plan::{Region, RegionOptions};
+use axel_terrain::{DetectionParams, PlaneParams, TerrainModel, WallParams, detect_obstacles, synthetic_wall};
+use criterion::{Criterion, criterion_group, criterion_main};
+
+const ANCHOR: [f64; 2] = [550.0, 1100.0];
+const GOAL: [f64; 2] = [500.0, 4700.0];
+
+fn region(tolerance_m: f64) -> Region {
+    let t = Instant::now();
+    let dem = synthetic_wall(&WallParams { length_m: 5_000.0, ..WallParams::default() }).expect("wall");
+    let model = TerrainModel::new(&dem, &PlaneParams::default()).expect("planes");
+    let map = detect_obstacles(&dem, &model, &DetectionParams::default()).expect("detection");
+    let region = Region::from_obstacles(&map, tolerance_m, ANCHOR, GOAL, RegionOptions::default()).expect("region");
+    let verts: usize = region.outer().len() + region.holes().iter().map(Vec::len).sum::<usize>();
+    println!(
+        "setup {:.1} s: {} obstacles ({} positive); region tolerance {tolerance_m} m: {} holes, {verts} vertices; {:?}",
+        t.elapsed().as_secs_f64(),
+        map.len(),
+        map.positive_count(),
+        region.holes().len(),
+        region.report()
+    );
+    region
+}
+
+fn bench(c: &mut Criterion) {
+    for tol in [1.0, 0.0] {
+        let region = region(tol);
+        let btm = region.triangulate().expect("btm");
+        println!("BTM: {} vertices, {} triangles, {} flips", btm.points().len(), btm.triangles().len(), btm.flip_count());
+        let mut search = btm.sleeves(ANCHOR, GOAL).expect("sleeves");
+        let first: Vec<_> = search.by_ref().take(10).collect();
+        for (i, s) in first.iter().enumerate() {
+            let shp = s.shp(&btm).expect("shp");
+            println!("  sleeve {i}: {} triangles, SHP {:.2} m, {} anchors", s.triangles.len(), shp.length_m, shp.anchors.len());
+        }
+        println!("  search: {:?}", search.status());
+        let mut g = c.benchmark_group(format!("plan_tol{tol}"));
+        g.sample_size(20);
+        g.bench_function("btm", |b| b.iter(|| black_box(region.triangulate().expect("btm"))));
+        g.bench_function("first_sleeve_shp", |b| {
+            b.iter(|| {
+                let s = btm.sleeves(ANCHOR, GOAL).expect("sleeves").next().expect("a sleeve");
+                black_box(s.shp(&btm).expect("shp"))
+            });
+        });
+        g.bench_function("ten_sleeves_shp", |b| {
+            b.iter(|| {
+                let v: Vec<_> = btm.sleeves(ANCHOR, GOAL).expect("sleeves").take(10).map(|s| s.shp(&btm).expect("shp")).collect();
+                black_box(v)
+            });
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,706 @@
+//! Time simulation of the multiple-model Axel system (thesis §4.2): motors, the unilateral
+//! tether (Eq. 4.29, spring–damper as suggested after Eq. 4.14), the caster-tip contact
+//! (Eq. 4.27), the no-slip constraints with Lagrange multipliers (Eq. 4.13) and the power
+//! dissipation principle for slip (Eq. 4.18–4.19), integrated in time.
+//!
+//! Entry points: [`Scenario`] (slope, initial state, anchor, motors; presets
+//! [`Scenario::tethered_slope`] and [`Scenario::lateral_slope`]), [`Simulator`] (one
+//! [`Simulator::evaluate`] is one PDP evaluation, one [`Simulator::step`] one integrator
+//! step), [`simulate`] → [`Trajectory`] (with [`Trajectory::write_csv`]).
+//!
+//! Integrator: classic fixed-step RK4 on `(q, q̇, l_t)`. Why: the model is smooth between
+//! mode switches, RK4 conserves energy to ~1e-9 relative over 10 s at `dt = 1 ms` (the energy
+//! test), and a fixed step keeps runs deterministic and the cost per step constant. The
+//! no-slip one-forms are imposed at acceleration level (Eq. 4.12) with Baumgarte velocity
+//! stabilisation `J q̈ = −J̇ q̇ − γ J q̇` (γ = min(100, 0.5/dt) s⁻¹), which removes the drift
+//! of the velocity constraints that RK4 would otherwise accumulate. The tether's slack↔taut
+//! switch (where the damper force jumps) and the caster tip's touch-down are located by
+//! event detection: a step that changes the sign of a switching function is split at the
+//! crossing (regula falsi on the step fraction) so that no RK4 step straddles the kink.
+//!
+//! Model choices the thesis leaves open (documented assumptions): the normal force per wheel
+//! is `n = ½ (m g cos θ_s + T u_z − N_tip)` (weight, tether pull into the slope, minus what
+//! the caster tip carries), the caster tip contact is a frictionless stiff spring–damper
+//! (as §5.2 assumes a frictionless caster contact), and the Axel 2 spool is ideal: the
+//! unreeled length follows the commanded reel rate.
+//!
+//! May touch: nalgebra, [`crate::lagrangian`], [`crate::slip`], [`Rover`], `std::io`.
+
+use std::io::Write;
+
+use nalgebra::{Cholesky, Const, SMatrix, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{DynError, Result};
+use crate::lagrangian::{IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Vec7};
+use crate::rover::{Rover, TetherSpool};
+use crate::slip::{ContactProblem, SlipState, WheelForces};
+
+/// How a motor is driven during a simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MotorMode {
+    /// No torque: the joint turns freely.
+    Free,
+    /// PD hold of the joint's initial angle, `τ = −k_p (θ − θ₀) − k_d θ̇`, saturated at the limit.
+    Hold {
+        /// Proportional gain \[N·m/rad\].
+        kp: f64,
+        /// Derivative gain \[N·m·s/rad\].
+        kd: f64,
+    },
+    /// A constant torque \[N·m\], saturated at the motor limit.
+    Torque {
+        /// Commanded torque \[N·m\].
+        torque: f64,
+    },
+}
+
+/// A simulation set-up: the slope, the initial state, the anchor and the motors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Slope angle `θ_s` \[rad\] of the plane (Eq. 4.26).
+    pub slope: f64,
+    /// Initial coordinates `q = [x, y, α, β, φ₁, φ₂, θ_c]` \[m, rad\] (Eq. 4.20).
+    pub q0: [f64; NQ],
+    /// Initial velocities `q̇` \[m/s, rad/s\].
+    pub qd0: [f64; NQ],
+    /// Anchor point `ρ_a` \[m\] in the thesis frame (x up-slope, z into the slope), or no tether.
+    pub anchor: Option<[f64; 3]>,
+    /// Unreeled tether length at t = 0, `l_t0` \[m\] (Eq. 4.29).
+    pub tether_length: f64,
+    /// Axel 2 only: commanded spool rate `dl_t/dt` \[m/s\] (positive pays out).
+    pub reel_rate: f64,
+    /// Both wheel motors (τ₁, τ₂).
+    pub wheels: MotorMode,
+    /// The caster motor (`τ_c`).
+    pub caster: MotorMode,
+    /// Stiffness of the caster-tip contact with the plane \[N/m\] (Eq. 4.27 as a penalty).
+    pub tip_stiffness: f64,
+    /// Damping of the caster-tip contact \[N·s/m\].
+    pub tip_damping: f64,
+}
+
+impl Scenario {
+    /// The static tethered-slope case of chapter 5: the rover heads up-slope (α = 0) with the
+    /// caster pointing at an anchor `tether_length` beyond the tip, at axle height, in the
+    /// slope plane; caster held; wheels free but viscously damped (`τ = −k_d φ̇`, zero at
+    /// rest, so the statics are those of free wheels). It settles hanging on the tether.
+    pub fn tethered_slope(rover: &Rover, slope: f64, tether_length: f64) -> Self {
+        let kp = rover.caster_torque_max / 0.05;
+        let j = rover.caster_inertia()
+            + rover.caster_mass * (rover.body_radius + rover.caster_half_length()).powi(2);
+        let kd = 2.0 * (kp * j).sqrt();
+        Self {
+            slope,
+            q0: [0.0; NQ],
+            qd0: [0.0; NQ],
+            anchor: Some([
+                rover.caster_length + tether_length,
+                0.0,
+                -rover.wheel_radius,
+            ]),
+            tether_length,
+            reel_rate: 0.0,
+            wheels: MotorMode::Hold {
+                kp: 0.0,
+                kd: 0.2 * rover.wheel_torque_max,
+            },
+            caster: MotorMode::Hold { kp, kd },
+            tip_stiffness: 2.0e4,
+            tip_damping: 2.0e2,
+        }
+    }
+
+    /// Untethered, unactuated, at rest, heading across the slope (α = π/2) with the caster
+    /// pointing straight up (ψ = π/2): gravity acts along the axle only, so the no-slip
+    /// condition is exactly `μ ≥ tan θ_s` (the analytic threshold of the slip test).
+    pub fn lateral_slope(slope: f64) -> Self {
+        let mut q0 = [0.0; NQ];
+        q0[IALPHA] = std::f64::consts::FRAC_PI_2;
+        q0[ITHETA_C] = std::f64::consts::FRAC_PI_2;
+        Self {
+            slope,
+            q0,
+            qd0: [0.0; NQ],
+            anchor: None,
+            tether_length: 0.0,
+            reel_rate: 0.0,
+            wheels: MotorMode::Free,
+            caster: MotorMode::Free,
+            tip_stiffness: 2.0e4,
+            tip_damping: 2.0e2,
+        }
+    }
+
+    /// A scenario from JSON text, validated.
+    pub fn from_json_str(text: &str) -> Result<Self> {
+        let sc: Self = serde_json::from_str(text).map_err(|e| DynError::Parse {
+            format: "JSON scenario",
+            message: e.to_string(),
+        })?;
+        sc.validate()?;
+        Ok(sc)
+    }
+
+    /// This scenario as JSON text.
+    pub fn to_json_string(&self) -> Result<String> {
+        serde_json::to_string(self).map_err(|e| DynError::Parse {
+            format: "JSON scenario",
+            message: e.to_string(),
+        })
+    }
+
+    /// Checks the scenario's numbers are finite and in range.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &'static str, value: f64, reason: &'static str| {
+            Err(DynError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.slope.is_finite() && self.slope.abs() <= std::f64::consts::FRAC_PI_2) {
+            return bad("slope", self.slope, "must be finite and within ±90°");
+        }
+        for v in self.q0.iter().chain(&self.qd0) {
+            if !v.is_finite() {
+                return bad("q0/qd0", *v, "must be finite");
+            }
+        }
+        if let Some(a) = self.anchor {
+            for v in a {
+                if !v.is_finite() {
+                    return bad("anchor", v, "must be finite");
+                }
+            }
+            if !(self.tether_length.is_finite() && self.tether_length >= 0.0) {
+                return bad(
+                    "tether_length",
+                    self.tether_length,
+                    "must be finite and >= 0",
+                );
+            }
+        }
+        if !self.reel_rate.is_finite() {
+            return bad("reel_rate", self.reel_rate, "must be finite");
+        }
+        for (name, v) in [
+            ("tip_stiffness", self.tip_stiffness),
+            ("tip_damping", self.tip_damping),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(name, v, "must be finite and >= 0");
+            }
+        }
+        for (name, m) in [("wheels", self.wheels), ("caster", self.caster)] {
+            let ok = match m {
+                MotorMode::Free => true,
+                MotorMode::Hold { kp, kd } => {
+                    kp.is_finite() && kd.is_finite() && kp >= 0.0 && kd >= 0.0
+                }
+                MotorMode::Torque { torque } => torque.is_finite(),
+            };
+            if !ok {
+                return bad(
+                    name,
+                    f64::NAN,
+                    "motor gains must be finite and >= 0, torque finite",
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The integrated state: coordinates, velocities and the unreeled tether length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Generalized coordinates `q` (Eq. 4.20).
+    pub q: Vec7,
+    /// Generalized velocities `q̇`.
+    pub qd: Vec7,
+    /// Axel 2: unreeled tether length `l_t` \[m\]; Axel 1: `l_t0` (then `l_t = l_t0 − β r_b`).
+    pub tether_length: f64,
+}
+
+/// One evaluation of the multiple-model dynamics at a state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// Accelerations `q̈` (Eq. 4.11 or 4.19).
+    pub qdd: Vec7,
+    /// Rate of the spool state `dl_t/dt` \[m/s\].
+    pub length_rate: f64,
+    /// Tether tension \[N\] (zero when slack).
+    pub tension: f64,
+    /// Active slip state chosen by the power dissipation principle.
+    pub slip: SlipState,
+    /// Wheel friction forces \[N\].
+    pub forces: WheelForces,
+    /// Normal force per wheel `n` \[N\].
+    pub normal: f64,
+    /// Caster-tip normal force \[N\].
+    pub tip_force: f64,
+}
+
+/// A simulated run: per sample the time, state, tether tension and slip state.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// Sample times \[s\].
+    pub time: Vec<f64>,
+    /// Coordinates `q` per sample.
+    pub q: Vec<[f64; NQ]>,
+    /// Velocities `q̇` per sample.
+    pub qd: Vec<[f64; NQ]>,
+    /// Tether tension per sample \[N\].
+    pub tension: Vec<f64>,
+    /// Unreeled tether length `l_t` per sample \[m\].
+    pub tether_length: Vec<f64>,
+    /// Active slip state per sample.
+    pub slip: Vec<SlipState>,
+    /// Wheel friction forces per sample \[N\].
+    pub forces: Vec<WheelForces>,
+}
+
+impl Trajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// Writes the trajectory as CSV: `t, q (7), q̇ (7), tension_n, tether_length_m, slip,
+    /// f1x, f1y, f2x, f2y` (SI units, the slip state by name).
+    pub fn write_csv<W: Write>(&self, mut w: W) -> Result<()> {
+        let io = |source| DynError::Write { source };
+        writeln!(
+            w,
+            "t,x,y,alpha,beta,phi1,phi2,theta_c,xd,yd,alphad,betad,phi1d,phi2d,theta_cd,\
+             tension_n,tether_length_m,slip,f1x_n,f1y_n,f2x_n,f2y_n"
+        )
+        .map_err(io)?;
+        for k in 0..self.len() {
+            write!(w, "{}", self.time[k]).map_err(io)?;
+            for v in self.q[k].iter().chain(&self.qd[k]) {
+                write!(w, ",{v}").map_err(io)?;
+            }
+            let f = self.forces[k];
+            writeln!(
+                w,
+                ",{},{},{},{},{},{},{}",
+                self.tension[k],
+                self.tether_length[k],
+                self.slip[k].as_str(),
+                f.f1x,
+                f.f1y,
+                f.f2x,
+                f.f2y
+            )
+            .map_err(io)?;
+        }
+        w.flush().map_err(io)
+    }
+}
+
+/// Fixed-step simulator of one rover in one scenario.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    model: Model,
+    scenario: Scenario,
+    spool: TetherSpool,
+    wheel_friction: f64,
+    wheel_torque_max: f64,
+    caster_torque_max: f64,
+    tether_stiffness: f64,
+    tether_damping: f64,
+    hold: [f64; 3],
+    dt: f64,
+    gamma: f64,
+    stick_speed: f64,
+    time: f64,
+    state: State,
+}
+
+/// Iterations of the regula-falsi event search.
+const EVENT_ITERS: usize = 30;
+
+impl Simulator {
+    /// A simulator at the scenario's initial state with time step `dt` \[s\].
+    pub fn new(rover: &Rover, scenario: &Scenario, dt: f64) -> Result<Self> {
+        rover.validate()?;
+        scenario.validate()?;
+        if rover.caster_mass <= 0.0 {
+            return Err(DynError::InvalidParameter {
+                name: "caster_mass",
+                value: rover.caster_mass,
+                reason: "must be > 0 for the dynamic model (the mass matrix is singular otherwise)",
+            });
+        }
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
+            return Err(DynError::InvalidParameter {
+                name: "dt",
+                value: dt,
+                reason: "must be finite, > 0 and <= 0.1 s",
+            });
+        }
+        let q0 = Vec7::from(scenario.q0);
+        Ok(Self {
+            model: Model::new(rover, scenario.slope),
+            scenario: scenario.clone(),
+            spool: rover.spool,
+            wheel_friction: rover.wheel_friction,
+            wheel_torque_max: rover.wheel_torque_max,
+            caster_torque_max: rover.caster_torque_max,
+            tether_stiffness: rover.tether_stiffness,
+            tether_damping: rover.tether_damping,
+            hold: [q0[IPHI1], q0[IPHI2], q0[ITHETA_C]],
+            dt,
+            gamma: (0.5 / dt).min(100.0),
+            stick_speed: (2.0 * rover.gravity * dt).max(1e-4),
+            time: 0.0,
+            state: State {
+                q: q0,
+                qd: Vec7::from(scenario.qd0),
+                tether_length: scenario.tether_length,
+            },
+        })
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The current time \[s\].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The Lagrangian model in use.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Total energy `K + V` \[J\] of the current state (tether and tip springs excluded).
+    pub fn energy(&self) -> f64 {
+        self.model.energy(&self.state.q, &self.state.qd)
+    }
+
+    /// Caster tip position `ρ_c` (Eq. 4.28, z into the slope).
+    fn tip(&self, q: &Vec7) -> Vector3<f64> {
+        let l = self.model.tip_distance();
+        let (sa, ca) = q[IALPHA].sin_cos();
+        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        Vector3::new(
+            q[IX] + l * cp * ca,
+            q[IY] + l * cp * sa,
+            -self.model.r_w - l * sp,
+        )
+    }
+
+    /// The unreeled tether length `l_t` at a state (Eq. 4.29 and the text after it).
+    fn unreeled(&self, s: &State) -> f64 {
+        match self.spool {
+            TetherSpool::BodyWinch => s.tether_length - s.q[IBETA] * self.model.r_b,
+            TetherSpool::Motorized { .. } => s.tether_length,
+        }
+    }
+
+    /// Switching functions for event detection: tether stretch and caster-tip height.
+    fn switching(&self, s: &State) -> [f64; 2] {
+        let p = self.tip(&s.q);
+        let stretch = match self.scenario.anchor {
+            Some(a) => (p - Vector3::from(a)).norm() - self.unreeled(s),
+            None => -1.0,
+        };
+        [stretch, -p[2]]
+    }
+
+    /// Motor torques `T = [0, 0, 0, 0, τ₁, τ₂, τ_c]` (§4.2.4), saturated at the limits.
+    fn motor_torques(&self, q: &Vec7, qd: &Vec7) -> Vec7 {
+        let drive = |mode: MotorMode, idx: usize, hold: f64, limit: f64| -> f64 {
+            let t = match mode {
+                MotorMode::Free => 0.0,
+                MotorMode::Hold { kp, kd } => -kp * (q[idx] - hold) - kd * qd[idx],
+                MotorMode::Torque { torque } => torque,
+            };
+            t.clamp(-limit, limit)
+        };
+        let mut t = Vec7::zeros();
+        t[IPHI1] = drive(
+            self.scenario.wheels,
+            IPHI1,
+            self.hold[0],
+            self.wheel_torque_max,
+        );
+        t[IPHI2] = drive(
+            self.scenario.wheels,
+            IPHI2,
+            self.hold[1],
+            self.wheel_torque_max,
+        );
+        t[ITHETA_C] = drive(
+            self.scenario.caster,
+            ITHETA_C,
+            self.hold[2],
+            self.caster_torque_max,
+        );
+        t
+    }
+
+    /// One evaluation of the multiple-model dynamics (one PDP step): forces, slip state and
+    /// accelerations at state `s`.
+    pub fn evaluate(&self, s: &State) -> Evaluation {
+        let m = &self.model;
+        let (q, qd) = (&s.q, &s.qd);
+        let mass = m.mass_matrix(q);
+        let mut rhs = self.motor_torques(q, qd) - m.coriolis(q, qd) - m.gravity_vector(q);
+
+        let l = m.tip_distance();
+        let (sa, ca) = q[IALPHA].sin_cos();
+        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        let psid = qd[IBETA] + qd[ITHETA_C];
+        let p = self.tip(q);
+
+        // Tether: unilateral spring–damper along the tether (Eq. 4.29, 4.14).
+        let mut tension = 0.0;
+        let mut tether_into_slope = 0.0;
+        let length_rate = match self.spool {
+            TetherSpool::BodyWinch => 0.0,
+            TetherSpool::Motorized { rate_max, .. } => {
+                self.scenario.reel_rate.clamp(-rate_max, rate_max)
+            }
+        };
+        if let Some(a) = self.scenario.anchor {
+            let d = p - Vector3::from(a);
+            let dist = d.norm();
+            let stretch = dist - self.unreeled(s);
+            if stretch > 0.0 && dist > 0.0 {
+                let n = d / dist;
+                // ∂e/∂q = n̂ · ∂ρ_c/∂q (+ r_b on β for the body winch).
+                let mut de = Vec7::zeros();
+                de[IX] = n[0];
+                de[IY] = n[1];
+                de[IALPHA] = l * cp * (-n[0] * sa + n[1] * ca);
+                let dpsi = -l * sp * (n[0] * ca + n[1] * sa) - l * cp * n[2];
+                de[IBETA] = dpsi;
+                de[ITHETA_C] = dpsi;
+                let mut rate = de.dot(qd);
+                match self.spool {
+                    TetherSpool::BodyWinch => {
+                        de[IBETA] += m.r_b;
+                        rate += m.r_b * qd[IBETA];
+                    }
+                    TetherSpool::Motorized { .. } => rate -= length_rate,
+                }
+                tension = (self.tether_stiffness * stretch + self.tether_damping * rate).max(0.0);
+                rhs -= de * tension;
+                tether_into_slope = -tension * n[2];
+            }
+        }
+
+        // Caster-tip contact with the plane (Eq. 4.27 as a unilateral penalty).
+        let height = m.r_w + l * sp;
+        let mut tip_force = 0.0;
+        if height < 0.0 {
+            let hd = l * cp * psid;
+            tip_force =
+                (-self.scenario.tip_stiffness * height - self.scenario.tip_damping * hd).max(0.0);
+            rhs[IBETA] += tip_force * l * cp;
+            rhs[ITHETA_C] += tip_force * l * cp;
+        }
+
+        let cs = m.slope.cos();
+        let normal = (0.5 * (m.total_mass() * m.g * cs + tether_into_slope - tip_force)).max(0.0);
+
+        // No-slip one-forms in the body frame (equivalent to Eq. 4.32).
+        let (w, r) = (m.w_b, m.r_w);
+        let jac = SMatrix::<f64, 3, NQ>::from_row_slice(&[
+            ca, sa, w, r, r, 0.0, 0.0, //
+            ca, sa, -w, r, 0.0, r, 0.0, //
+            -sa, ca, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ]);
+        let lat = -sa * qd[IX] + ca * qd[IY];
+        let jdot_qd = qd[IALPHA] * Vector3::new(lat, lat, -ca * qd[IX] - sa * qd[IY]);
+
+        let (qdd_free, minv_jt) = solve_mass(&mass, &rhs, &jac);
+        let problem = ContactProblem {
+            a: jac * minv_jt,
+            b: jac * qdd_free + jdot_qd,
+            slip: jac * qd,
+            mu_n: self.wheel_friction * normal,
+            gamma: self.gamma,
+            stick_speed: self.stick_speed,
+            horizon: self.dt,
+        };
+        let sol = problem.solve();
+        let qdd = qdd_free + minv_jt * sol.forces.generalized();
+        Evaluation {
+            qdd,
+            length_rate,
+            tension,
+            slip: sol.state,
+            forces: sol.forces,
+            normal,
+            tip_force,
+        }
+    }
+
+    /// State derivative at `s`.
+    fn deriv(&self, s: &State) -> (State, Evaluation) {
+        let e = self.evaluate(s);
+        (
+            State {
+                q: s.qd,
+                qd: e.qdd,
+                tether_length: e.length_rate,
+            },
+            e,
+        )
+    }
+
+    /// One RK4 step of length `h` from `s`, with `k1` already known.
+    fn rk4(&self, s: &State, k1: &State, h: f64) -> State {
+        let add = |a: &State, k: &State, c: f64| State {
+            q: a.q + k.q * c,
+            qd: a.qd + k.qd * c,
+            tether_length: a.tether_length + k.tether_length * c,
+        };
+        let (k2, _) = self.deriv(&add(s, k1, 0.5 * h));
+        let (k3, _) = self.deriv(&add(s, &k2, 0.5 * h));
+        let (k4, _) = self.deriv(&add(s, &k3, h));
+        State {
+            q: s.q + (k1.q + (k2.q + k3.q) * 2.0 + k4.q) * (h / 6.0),
+            qd: s.qd + (k1.qd + (k2.qd + k3.qd) * 2.0 + k4.qd) * (h / 6.0),
+            tether_length: s.tether_length
+                + (k1.tether_length
+                    + 2.0 * (k2.tether_length + k3.tether_length)
+                    + k4.tether_length)
+                    * (h / 6.0),
+        }
+    }
+
+    /// Advances one time step `dt` (splitting it at tether or caster-tip events) and returns
+    /// the evaluation at the step's start.
+    pub fn step(&mut self) -> Evaluation {
+        let s0 = self.state;
+        let (k1, e0) = self.deriv(&s0);
+        let dt = self.dt;
+        let mut s1 = self.rk4(&s0, &k1, dt);
+        let g0 = self.switching(&s0);
+        let g1 = self.switching(&s1);
+        let crossed = (0..2).find(|&i| (g0[i] > 0.0) != (g1[i] > 0.0));
+        if let Some(i) = crossed {
+            // Regula falsi (Illinois) on the fraction τ ∈ (0, 1) of the step.
+            let (mut lo, mut hi) = (0.0, 1.0);
+            let (mut glo, mut ghi) = (g0[i], g1[i]);
+            let mut side = 0_i8;
+            let mut tau = 0.5;
+            for _ in 0..EVENT_ITERS {
+                tau = if (ghi - glo).abs() > 0.0 {
+                    (lo - glo * (hi - lo) / (ghi - glo)).clamp(lo, hi)
+                } else {
+                    0.5 * (lo + hi)
+                };
+                let g = self.switching(&self.rk4(&s0, &k1, tau * dt))[i];
+                if (g > 0.0) == (glo > 0.0) {
+                    lo = tau;
+                    glo = g;
+                    if side == -1 {
+                        ghi *= 0.5;
+                    }
+                    side = -1;
+                } else {
+                    hi = tau;
+                    ghi = g;
+                    if side == 1 {
+                        glo *= 0.5;
+                    }
+                    side = 1;
+                }
+                if (hi - lo) < 1e-9 {
+                    break;
+                }
+            }
+            // Land just past the event, then finish the step with the new mode.
+            let tau = hi.max(tau);
+            let mid = self.rk4(&s0, &k1, tau * dt);
+            let rest = (1.0 - tau) * dt;
+            s1 = if rest > 0.0 {
+                let (km, _) = self.deriv(&mid);
+                self.rk4(&mid, &km, rest)
+            } else {
+                mid
+            };
+        }
+        self.state = s1;
+        self.time += dt;
+        e0
+    }
+}
+
+/// `(M⁻¹ rhs, M⁻¹ Jᵀ)` by Cholesky (M is symmetric positive definite for a validated rover).
+fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMatrix<f64, NQ, 3>) {
+    let mut all = SMatrix::<f64, NQ, 4>::zeros();
+    all.fixed_columns_mut::<1>(0).copy_from(rhs);
+    all.fixed_columns_mut::<3>(1).copy_from(&jac.transpose());
+    let sol = match Cholesky::<f64, Const<NQ>>::new(*mass) {
+        Some(c) => c.solve(&all),
+        // Unreachable for positive masses and inertias; LU keeps the step defined regardless.
+        None => mass.lu().solve(&all).unwrap_or(all),
+    };
+    (
+        sol.fixed_columns::<1>(0).into_owned(),
+        sol.fixed_columns::<3>(1).into_owned(),
+    )
+}
+
+/// Simulates `rover` in `scenario` for `seconds` with fixed step `dt` \[s\] (RK4 with event
+/// detection); the trajectory holds the initial state and every step.
+pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Result<Trajectory> {
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        return Err(DynError::InvalidParameter {
+            name: "seconds",
+            value: seconds,
+            reason: "must be finite and >= 0",
+        });
+    }
+    let mut sim = Simulator::new(rover, scenario, dt)?;
+    let steps_f = (seconds / dt).round();
+    if steps_f > 1e8 {
+        return Err(DynError::InvalidParameter {
+            name: "seconds",
+            value: seconds,
+            reason: "more than 1e8 steps; raise dt or shorten the run",
+        });
+    }
+    let steps = steps_f as usize;
+    let mut traj = Trajectory::default();
+    let cap = steps + 1;
+    traj.time.reserve(cap);
+    traj.q.reserve(cap);
+    traj.qd.reserve(cap);
+    let record = |traj: &mut Trajectory, sim: &Simulator, s: &State, e: &Evaluation, t: f64| {
+        traj.time.push(t);
+        traj.q.push(s.q.into());
+        traj.qd.push(s.qd.into());
+        traj.tension.push(e.tension);
+        traj.tether_length.push(sim.unreeled(s));
+        traj.slip.push(e.slip);
+        traj.forces.push(e.forces);
+    };
+    for k in 0..steps {
+        let before = *sim.state();
+        let e = sim.step();
+        record(&mut traj, &sim, &before, &e, k as f64 * dt);
+    }
+    let last = *sim.state();
+    let e = sim.evaluate(&last);
+    record(&mut traj, &sim, &last, &e, steps as f64 * dt);
+    Ok(traj)
+}

@@ -1,0 +1,201 @@
+//! Python face of the rover dynamics (`axel-dyn`): the `axel.Rover` class and
+//! `axel.simulate`, which returns the trajectory as numpy arrays.
+//!
+//! Entry points: [`PyRover`], [`simulate`], [`register`]. Thin wrappers only: parse,
+//! call `axel_dyn`, convert; errors become `axel.DynamicsError`.
+//! May touch: axel-dyn, pyo3, numpy.
+
+use std::path::PathBuf;
+
+use axel_dyn::{Rover, Scenario};
+use numpy::IntoPyArray;
+use numpy::ndarray::Array2;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors;
+
+/// An Axel rover description (SI units): `Rover("axel1" | "axel1_ledge" | "axel2")`.
+#[pyclass(name = "Rover", module = "axel._axel")]
+#[derive(Clone)]
+pub struct PyRover {
+    /// The wrapped description.
+    pub inner: Rover,
+}
+
+#[pymethods]
+impl PyRover {
+    /// The preset of this name (`axel1` §5.1, `axel1_ledge` §5.2, `axel2` ch. 6).
+    #[new]
+    #[pyo3(signature = (preset = "axel1"))]
+    fn new(preset: &str) -> PyResult<Self> {
+        let inner = Rover::preset(preset).map_err(|e| errors::dynamics(&e))?;
+        Ok(Self { inner })
+    }
+
+    /// A rover from TOML text.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        let inner = Rover::from_toml_str(text).map_err(|e| errors::dynamics(&e))?;
+        Ok(Self { inner })
+    }
+
+    /// A rover from JSON text.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let inner = Rover::from_json_str(text).map_err(|e| errors::dynamics(&e))?;
+        Ok(Self { inner })
+    }
+
+    /// A rover from a `.toml` or `.json` file.
+    #[staticmethod]
+    fn from_path(path: PathBuf) -> PyResult<Self> {
+        let inner = Rover::from_path(&path).map_err(|e| errors::dynamics(&e))?;
+        Ok(Self { inner })
+    }
+
+    /// This rover as TOML text.
+    fn to_toml(&self) -> PyResult<String> {
+        self.inner.to_toml_string().map_err(|e| errors::dynamics(&e))
+    }
+
+    /// This rover as JSON text (every field, SI units).
+    fn to_json(&self) -> PyResult<String> {
+        self.inner.to_json_string().map_err(|e| errors::dynamics(&e))
+    }
+
+    /// Preset or file name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// Total mass [kg].
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.inner.total_mass()
+    }
+
+    /// Weight `m g` [N].
+    #[getter]
+    fn weight(&self) -> f64 {
+        self.inner.weight()
+    }
+
+    /// Wheel radius `r_w` [m].
+    #[getter]
+    fn wheel_radius(&self) -> f64 {
+        self.inner.wheel_radius
+    }
+
+    /// Caster length `L_c` from the body axis to the tip [m].
+    #[getter]
+    fn caster_length(&self) -> f64 {
+        self.inner.caster_length
+    }
+
+    /// Tether rating (largest allowed tension) [N].
+    #[getter]
+    fn tether_rating(&self) -> f64 {
+        self.inner.tether_rating
+    }
+
+    /// Coulomb friction coefficient μ of the wheels.
+    #[getter]
+    fn wheel_friction(&self) -> f64 {
+        self.inner.wheel_friction
+    }
+
+    /// Sets μ (validated).
+    #[setter]
+    fn set_wheel_friction(&mut self, mu: f64) -> PyResult<()> {
+        let mut r = self.inner.clone();
+        r.wheel_friction = mu;
+        r.validate().map_err(|e| errors::dynamics(&e))?;
+        self.inner = r;
+        Ok(())
+    }
+
+    /// Gravitational acceleration [m/s²].
+    #[getter]
+    fn gravity(&self) -> f64 {
+        self.inner.gravity
+    }
+
+    /// Sets gravity [m/s²] (validated).
+    #[setter]
+    fn set_gravity(&mut self, g: f64) -> PyResult<()> {
+        let r = self.inner.clone().with_gravity(g);
+        r.validate().map_err(|e| errors::dynamics(&e))?;
+        self.inner = r;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Rover(name={:?}, mass={:.3} kg, r_w={:.4} m, L_c={:.4} m, mu={})",
+            self.inner.name,
+            self.inner.total_mass(),
+            self.inner.wheel_radius,
+            self.inner.caster_length,
+            self.inner.wheel_friction
+        )
+    }
+}
+
+/// Simulates the multiple-model dynamics (thesis §4.2). Without `scenario_json` the scenario
+/// is the tethered slope of chapter 5 (`Scenario::tethered_slope`). Returns a dict of numpy
+/// arrays: `time` (N,), `q` (N, 7), `qd` (N, 7), `tension` (N,) [N], `tether_length` (N,)
+/// [m], `slip` (N,) uint8 (0 none, 1 left, 2 right, 3 both), `forces` (N, 4) [N].
+#[pyfunction]
+#[pyo3(signature = (rover, slope_deg = 30.0, seconds = 10.0, dt = 1e-3, tether_length_m = 5.0, scenario_json = None))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    rover: PyRef<'py, PyRover>,
+    slope_deg: f64,
+    seconds: f64,
+    dt: f64,
+    tether_length_m: f64,
+    scenario_json: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let rover = rover.inner.clone();
+    let scenario = match scenario_json {
+        Some(text) => Scenario::from_json_str(text).map_err(|e| errors::dynamics(&e))?,
+        None => Scenario::tethered_slope(&rover, slope_deg.to_radians(), tether_length_m),
+    };
+    let traj = py
+        .detach(|| axel_dyn::simulate(&rover, &scenario, seconds, dt))
+        .map_err(|e| errors::dynamics(&e))?;
+    let n = traj.len();
+    let shape_err = |e: numpy::ndarray::ShapeError| PyValueError::new_err(e.to_string());
+    let q = Array2::from_shape_vec((n, 7), traj.q.iter().flatten().copied().collect())
+        .map_err(shape_err)?;
+    let qd = Array2::from_shape_vec((n, 7), traj.qd.iter().flatten().copied().collect())
+        .map_err(shape_err)?;
+    let forces = Array2::from_shape_vec(
+        (n, 4),
+        traj.forces
+            .iter()
+            .flat_map(|f| [f.f1x, f.f1y, f.f2x, f.f2y])
+            .collect(),
+    )
+    .map_err(shape_err)?;
+    let slip: Vec<u8> = traj.slip.iter().map(|s| s.code()).collect();
+    let out = PyDict::new(py);
+    out.set_item("time", traj.time.into_pyarray(py))?;
+    out.set_item("q", q.into_pyarray(py))?;
+    out.set_item("qd", qd.into_pyarray(py))?;
+    out.set_item("tension", traj.tension.into_pyarray(py))?;
+    out.set_item("tether_length", traj.tether_length.into_pyarray(py))?;
+    out.set_item("slip", slip.into_pyarray(py))?;
+    out.set_item("forces", forces.into_pyarray(py))?;
+    Ok(out)
+}
+
+/// Adds `Rover` and `simulate` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRover>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    Ok(())
+}

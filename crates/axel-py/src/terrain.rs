@@ -1,0 +1,259 @@
+//! Python wrappers for DEMs, the synthetic crater wall and the terrain plane model.
+//!
+//! Entry points: `axel.Dem`, `axel.synthetic_wall`, `axel.TerrainModel`.
+//! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
+
+use std::path::PathBuf;
+
+use axel_terrain::{Dem, PlaneClass, PlaneParams, TerrainModel, WallParams};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use crate::errors;
+
+/// A digital elevation model: heights on a regular grid, metres (row index grows with y).
+#[pyclass(name = "Dem", module = "axel._axel", frozen)]
+pub struct PyDem {
+    pub inner: Dem,
+}
+
+#[pymethods]
+impl PyDem {
+    /// A DEM from a 2-D array of heights (rows = y), with an optional boolean no-data mask.
+    #[new]
+    #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None))]
+    fn new(
+        heights: PyReadonlyArray2<'_, f32>,
+        cell_x_m: f64,
+        cell_y_m: Option<f64>,
+        origin_m: (f64, f64),
+        nodata: Option<PyReadonlyArray2<'_, bool>>,
+    ) -> PyResult<Self> {
+        let view = heights.as_array();
+        let (rows, cols) = view.dim();
+        let values: Vec<f32> = view.iter().copied().collect();
+        let mask = match nodata {
+            Some(mask) => {
+                let mask = mask.as_array();
+                if mask.dim() != (rows, cols) {
+                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                        "nodata mask shape {:?} differs from heights shape {:?}",
+                        mask.dim(),
+                        (rows, cols)
+                    )));
+                }
+                Some(mask.iter().copied().collect())
+            }
+            None => None,
+        };
+        let dem = Dem::with_nodata(
+            cols,
+            rows,
+            cell_x_m,
+            cell_y_m.unwrap_or(cell_x_m),
+            values,
+            mask,
+        )
+        .map_err(|e| errors::terrain(&e))?
+        .with_origin([origin_m.0, origin_m.1]);
+        Ok(Self { inner: dem })
+    }
+
+    /// Reads a DEM file (GeoTIFF, ESRI ASCII grid, NumPy .npy, PDS3 .IMG/.LBL).
+    #[staticmethod]
+    fn read(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let dem = py
+            .detach(|| axel_terrain::read_dem(&path))
+            .map_err(|e| errors::terrain(&e))?;
+        Ok(Self { inner: dem })
+    }
+
+    /// Writes the DEM; the format follows the extension.
+    fn write(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| axel_terrain::write_dem(&self.inner, &path))
+            .map_err(|e| errors::terrain(&e))
+    }
+
+    /// Heights as a (rows, cols) float32 array (a copy; no-data cells hold NaN).
+    #[getter]
+    fn heights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let mut values = self.inner.heights().to_vec();
+        if let Some(mask) = self.inner.nodata_mask() {
+            for (h, &hole) in values.iter_mut().zip(mask) {
+                if hole {
+                    *h = f32::NAN;
+                }
+            }
+        }
+        values
+            .into_pyarray(py)
+            .reshape([self.inner.height(), self.inner.width()])
+    }
+
+    /// The no-data mask as a (rows, cols) bool array (`True` = no data), or None.
+    #[getter]
+    fn nodata<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<bool>>>> {
+        self.inner
+            .nodata_mask()
+            .map(|mask| {
+                mask.to_vec()
+                    .into_pyarray(py)
+                    .reshape([self.inner.height(), self.inner.width()])
+            })
+            .transpose()
+    }
+
+    /// Number of columns (x).
+    #[getter]
+    fn width(&self) -> usize {
+        self.inner.width()
+    }
+
+    /// Number of rows (y).
+    #[getter]
+    fn height(&self) -> usize {
+        self.inner.height()
+    }
+
+    /// (rows, cols), as numpy.
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        (self.inner.height(), self.inner.width())
+    }
+
+    /// Cell size across the slope, metres.
+    #[getter]
+    fn cell_x_m(&self) -> f64 {
+        self.inner.cell_x_m()
+    }
+
+    /// Cell size down the slope, metres.
+    #[getter]
+    fn cell_y_m(&self) -> f64 {
+        self.inner.cell_y_m()
+    }
+
+    /// Centre of cell (0, 0), metres.
+    #[getter]
+    fn origin_m(&self) -> (f64, f64) {
+        let [x, y] = self.inner.origin_m();
+        (x, y)
+    }
+
+    /// Number of no-data cells.
+    #[getter]
+    fn nodata_count(&self) -> usize {
+        self.inner.nodata_count()
+    }
+
+    /// The sub-grid of `width` columns from `col0` and `height` rows from `row0`.
+    fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> PyResult<Self> {
+        let inner = self
+            .inner
+            .window(col0, row0, width, height)
+            .map_err(|e| errors::terrain(&e))?;
+        Ok(Self { inner })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Dem({} x {}, cell {} x {} m, {} no-data)",
+            self.inner.width(),
+            self.inner.height(),
+            self.inner.cell_x_m(),
+            self.inner.cell_y_m(),
+            self.inner.nodata_count()
+        )
+    }
+}
+
+/// The seeded synthetic crater wall (stand-in for LOLA's Shackleton north wall).
+#[pyfunction]
+#[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None))]
+pub fn synthetic_wall(
+    py: Python<'_>,
+    seed: Option<u64>,
+    width_m: Option<f64>,
+    length_m: Option<f64>,
+    cell_m: Option<f64>,
+) -> PyResult<PyDem> {
+    let defaults = WallParams::default();
+    let params = WallParams {
+        seed: seed.unwrap_or(defaults.seed),
+        width_m: width_m.unwrap_or(defaults.width_m),
+        length_m: length_m.unwrap_or(defaults.length_m),
+        cell_m: cell_m.unwrap_or(defaults.cell_m),
+        ..defaults
+    };
+    let dem = py
+        .detach(|| axel_terrain::synthetic_wall(&params))
+        .map_err(|e| errors::terrain(&e))?;
+    Ok(PyDem { inner: dem })
+}
+
+/// Terrain planes (§4.3): one per DEM row, each tether-free or tether-demand.
+#[pyclass(name = "TerrainModel", module = "axel._axel", frozen)]
+pub struct PyTerrainModel {
+    pub inner: TerrainModel,
+}
+
+#[pymethods]
+impl PyTerrainModel {
+    /// Builds the planes of `dem`; planes steeper than the threshold are tether-demand.
+    #[new]
+    #[pyo3(signature = (dem, max_tether_free_slope_deg = None))]
+    fn new(dem: &PyDem, max_tether_free_slope_deg: Option<f64>) -> PyResult<Self> {
+        let params = PlaneParams {
+            max_tether_free_slope_rad: max_tether_free_slope_deg.map_or(
+                PlaneParams::default().max_tether_free_slope_rad,
+                f64::to_radians,
+            ),
+        };
+        let inner = TerrainModel::new(&dem.inner, &params).map_err(|e| errors::terrain(&e))?;
+        Ok(Self { inner })
+    }
+
+    /// Signed slope α of each row's plane, radians (Definition 4.4's α).
+    #[getter]
+    fn slopes_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let slopes: Vec<f64> = self.inner.planes().iter().map(|p| p.slope_rad).collect();
+        slopes.into_pyarray(py)
+    }
+
+    /// y of each plane's row, metres.
+    #[getter]
+    fn y_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let ys: Vec<f64> = self.inner.planes().iter().map(|p| p.y_m).collect();
+        ys.into_pyarray(py)
+    }
+
+    /// True where the plane is tether-demand.
+    #[getter]
+    fn tether_demand<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let demand: Vec<bool> = self
+            .inner
+            .planes()
+            .iter()
+            .map(|p| p.class == PlaneClass::TetherDemand)
+            .collect();
+        demand.into_pyarray(py)
+    }
+
+    /// The threshold between tether-free and tether-demand, degrees.
+    #[getter]
+    fn max_tether_free_slope_deg(&self) -> f64 {
+        self.inner.params().max_tether_free_slope_rad.to_degrees()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.planes().len()
+    }
+}
+
+/// Adds the terrain classes and functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDem>()?;
+    m.add_class::<PyTerrainModel>()?;
+    m.add_function(wrap_pyfunction!(synthetic_wall, m)?)?;
+    Ok(())
+}

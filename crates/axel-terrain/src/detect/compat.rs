@@ -1,0 +1,462 @@
+//! Sloped-terrain compatibility (Definition 4.4) and the parallel scan that finds every
+//! compatible pair of a DEM.
+//!
+//! Entry points: [`sloped_compatible`] (the definition, exact, f64), [`Neighbourhood::new`]
+//! (the grid offsets a compatible pair can have) and [`scan`] (every compatible pair, marked
+//! with its joining segment into the obstacle mask).
+//!
+//! How the scan stays exact: a pair can only be compatible if d > sin θ_max · ‖p2 − p1‖ ≥
+//! sin θ_max · h, with h the horizontal distance, and d < H_max; so h < H_max / sin θ_max for
+//! every compatible pair whatever α is, and the neighbourhood holds every grid offset with
+//! sin θ_max · h < H_max. Per row of p1, with α hoisted, d = cos α · |z1 − z2 + (y2 − y1) tan α|
+//! is screened in f32 over whole rows (a loop the compiler vectorises) against the offset's
+//! floor max(H_min, sin θ_max · h) and H_max, widened by a bound on the f32 rounding error;
+//! only the pairs that pass are decided by the f64 definition. No pair is found that the
+//! definition rejects, none is missed that it accepts.
+//!
+//! May touch: the [`Dem`] (read only), the row slopes, the mask it is given.
+
+use rayon::prelude::*;
+
+use super::DetectionParams;
+use crate::Dem;
+use crate::error::{Result, TerrainError};
+
+/// The largest neighbourhood radius, in cells, the scan accepts.
+pub(crate) const MAX_REACH_CELLS: usize = 64;
+
+/// Sloped-terrain compatibility, Definition 4.4: whether `p2` is compatible with `p1` on
+/// terrain of slope `slope_rad` (signed, the plane through `p1` is z − z1 = tan α (y − y1)).
+///
+/// Points are [x, y, z] in metres. d = |(z1 − z2) cos α − (y1 − y2) sin α| is the distance of
+/// `p2` from that plane; `p2` is compatible when H_min < d < H_max and d / ‖p2 − p1‖ >
+/// sin θ_max. With a single α the relation is symmetric in `p1` and `p2`.
+pub fn sloped_compatible(
+    p1: [f64; 3],
+    p2: [f64; 3],
+    slope_rad: f64,
+    params: &DetectionParams,
+) -> bool {
+    compatible_with(
+        p1,
+        p2,
+        slope_rad.cos(),
+        slope_rad.sin(),
+        params.theta_max_rad.sin(),
+        params,
+    )
+}
+
+/// [`sloped_compatible`] with cos α, sin α and sin θ_max computed by the caller.
+#[inline]
+pub(crate) fn compatible_with(
+    p1: [f64; 3],
+    p2: [f64; 3],
+    cos_a: f64,
+    sin_a: f64,
+    sin_theta: f64,
+    params: &DetectionParams,
+) -> bool {
+    let d = ((p1[2] - p2[2]) * cos_a - (p1[1] - p2[1]) * sin_a).abs();
+    let dx = p2[0] - p1[0];
+    let dy = p2[1] - p1[1];
+    let dz = p2[2] - p1[2];
+    let dist = (dx * dx + dy * dy + dz * dz).sqrt();
+    params.h_min_m < d && d < params.h_max_m && d / dist > sin_theta
+}
+
+/// One grid offset (columns, rows) from p1 to a p2 that can be compatible with it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Offset {
+    pub dc: isize,
+    pub dr: isize,
+    /// max(H_min, sin θ_max · h): d must exceed this for any compatible pair at this offset.
+    pub floor_m: f64,
+}
+
+/// Every grid offset at which a compatible pair can lie (Definition 4.4 bounds).
+#[derive(Debug, Clone)]
+pub(crate) struct Neighbourhood {
+    pub offsets: Vec<Offset>,
+    /// Largest |dc|.
+    pub reach_cols: usize,
+    /// Largest |dr|.
+    pub reach_rows: usize,
+}
+
+impl Neighbourhood {
+    /// Offsets (dc, dr) ≠ (0, 0) whose horizontal distance h satisfies sin θ_max · h < H_max
+    /// (with a relative slack of 1e-9 so that rounding can never drop a compatible pair).
+    pub fn new(cell_x_m: f64, cell_y_m: f64, params: &DetectionParams) -> Result<Self> {
+        let sin_t = params.theta_max_rad.sin();
+        let reach_m = params.h_max_m / sin_t * (1.0 + 1e-9);
+        let reach_cols = (reach_m / cell_x_m).floor();
+        let reach_rows = (reach_m / cell_y_m).floor();
+        let limit = MAX_REACH_CELLS as f64;
+        if reach_cols > limit || reach_rows > limit {
+            return Err(TerrainError::InvalidParameter {
+                name: "h_max_m",
+                value: params.h_max_m,
+                reason: "H_max / sin(theta_max) spans more than 64 cells: coarsen the DEM or lower H_max",
+            });
+        }
+        let (rc, rr) = (reach_cols as isize, reach_rows as isize);
+        let mut offsets = Vec::new();
+        for dr in -rr..=rr {
+            for dc in -rc..=rc {
+                if dc == 0 && dr == 0 {
+                    continue;
+                }
+                let h = (dc as f64 * cell_x_m).hypot(dr as f64 * cell_y_m);
+                if sin_t * h < params.h_max_m * (1.0 + 1e-9) {
+                    offsets.push(Offset {
+                        dc,
+                        dr,
+                        floor_m: params.h_min_m.max(sin_t * h),
+                    });
+                }
+            }
+        }
+        Ok(Self {
+            offsets,
+            reach_cols: rc as usize,
+            reach_rows: rr as usize,
+        })
+    }
+}
+
+/// What the pair scan found.
+#[derive(Debug)]
+pub(crate) struct PairScan {
+    /// 1 where a cell is an end of a compatible pair or on the segment joining one.
+    pub mask: Vec<u8>,
+    /// Unordered compatible pairs (a pair found in both directions counts once).
+    pub pairs: usize,
+    /// Cells that are an end of at least one compatible pair.
+    pub endpoints: usize,
+}
+
+/// Rows of p1 handled by one parallel task.
+const BAND_ROWS: usize = 48;
+
+/// Every compatible pair of `dem` (Definition 4.4, each pair against the plane of its p1's
+/// row, both directions), marked into a mask with the 4-connected segment joining its ends.
+pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Result<PairScan> {
+    let nb = Neighbourhood::new(dem.cell_x_m(), dem.cell_y_m(), params)?;
+    let (w, h) = (dem.width(), dem.height());
+    let mut mask = vec![0u8; w * h];
+    let bands: Vec<BandOut> = mask
+        .par_chunks_mut(BAND_ROWS * w)
+        .enumerate()
+        .map(|(b, band_mask)| scan_band(dem, slopes, params, &nb, b * BAND_ROWS, band_mask))
+        .collect();
+    let mut pairs = 0;
+    for band in &bands {
+        pairs += band.pairs;
+        for &cell in &band.spill {
+            mask[cell as usize] |= 1;
+        }
+        for &cell in &band.endpoint_spill {
+            mask[cell as usize] |= 2;
+        }
+    }
+    // Bit 2 marks an endpoint (an endpoint can be found from another band, hence the count
+    // after the merge); bit 1 every cell of a joining segment, ends included.
+    let endpoints = mask.par_iter().filter(|&&m| m & 2 != 0).count();
+    mask.par_iter_mut().for_each(|m| *m = u8::from(*m != 0));
+    Ok(PairScan {
+        mask,
+        pairs,
+        endpoints,
+    })
+}
+
+/// One band's results: pairs counted there, mask cells outside the band.
+struct BandOut {
+    pairs: usize,
+    /// Segment cells that fall outside the band's rows.
+    spill: Vec<u32>,
+    /// Endpoint cells outside the band's rows.
+    endpoint_spill: Vec<u32>,
+}
+
+/// Padded f32 copies of the rows a band reads: no-data and the margins are NaN, so that no
+/// comparison with them holds.
+struct RowCache {
+    stride: usize,
+    first_row: usize,
+    data: Vec<f32>,
+    /// Largest |z − z_ref| over the cached rows.
+    z_span: f64,
+}
+
+impl RowCache {
+    fn new(dem: &Dem, first_row: usize, last_row: usize, pad: usize) -> Self {
+        let w = dem.width();
+        let stride = w + 2 * pad;
+        let nodata = dem.nodata_mask();
+        let valid = |i: usize| nodata.is_none_or(|m| !m[i]);
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for r in first_row..last_row {
+            let hs = &dem.heights()[r * w..(r + 1) * w];
+            for (c, &z) in hs.iter().enumerate() {
+                if valid(r * w + c) {
+                    lo = lo.min(f64::from(z));
+                    hi = hi.max(f64::from(z));
+                }
+            }
+        }
+        let z_ref = if lo <= hi { 0.5 * (lo + hi) } else { 0.0 };
+        let z_span = if lo <= hi { 0.5 * (hi - lo) } else { 0.0 };
+        let mut data = vec![f32::NAN; stride * (last_row - first_row)];
+        for r in first_row..last_row {
+            let out = &mut data[(r - first_row) * stride + pad..][..w];
+            let hs = &dem.heights()[r * w..(r + 1) * w];
+            for (c, (o, &z)) in out.iter_mut().zip(hs).enumerate() {
+                if valid(r * w + c) {
+                    *o = (f64::from(z) - z_ref) as f32;
+                }
+            }
+        }
+        Self {
+            stride,
+            first_row,
+            data,
+            z_span,
+        }
+    }
+
+    /// The padded row `r` (length width + 2 · pad).
+    fn row(&self, r: usize) -> &[f32] {
+        &self.data[(r - self.first_row) * self.stride..][..self.stride]
+    }
+}
+
+/// Scans the p1 rows `row0 ..` of one band.
+fn scan_band(
+    dem: &Dem,
+    slopes: &[f64],
+    params: &DetectionParams,
+    nb: &Neighbourhood,
+    row0: usize,
+    band_mask: &mut [u8],
+) -> BandOut {
+    let (w, h) = (dem.width(), dem.height());
+    let rows = band_mask.len() / w;
+    let row1 = row0 + rows;
+    let first = row0.saturating_sub(nb.reach_rows);
+    let last = (row1 + nb.reach_rows).min(h);
+    let pad = nb.reach_cols;
+    let cache = RowCache::new(dem, first, last, pad);
+    let sin_t = params.theta_max_rad.sin();
+    let cell_y = dem.cell_y_m() as f32;
+    let eps_rel = 8.0 * f64::from(f32::EPSILON);
+    let mut out = BandOut {
+        pairs: 0,
+        spill: Vec::new(),
+        endpoint_spill: Vec::new(),
+    };
+    let mut flags = vec![0u32; w];
+    let mut shifted = vec![0f32; w];
+    // Offsets grouped by row offset dr, for the per-dr shift.
+    let mut by_dr: Vec<(isize, Vec<Offset>)> = Vec::new();
+    for off in &nb.offsets {
+        match by_dr.last_mut() {
+            Some((dr, v)) if *dr == off.dr => v.push(*off),
+            _ => by_dr.push((off.dr, vec![*off])),
+        }
+    }
+    let heights = dem.heights();
+    let nodata = dem.nodata_mask();
+    for i in row0..row1 {
+        let alpha = slopes[i];
+        let (sin_a, cos_a) = alpha.sin_cos();
+        let tan_a = alpha.tan();
+        let zi = cache.row(i);
+        let zi_core = &zi[pad..pad + w];
+        if zi_core.iter().all(|z| z.is_nan()) {
+            continue;
+        }
+        flags.fill(0);
+        let hi_scaled = params.h_max_m / cos_a;
+        // Screening thresholds per offset, in units of d / cos α, widened by the f32 error.
+        for (dr, offs) in &by_dr {
+            let j = i as isize + dr;
+            if j < 0 || j >= h as isize {
+                continue;
+            }
+            let zj = cache.row(j as usize);
+            let s_k = (*dr as f64 * f64::from(cell_y) * tan_a) as f32;
+            let eps = (eps_rel * (cache.z_span + f64::from(s_k.abs()) + hi_scaled) + 1e-12) as f32;
+            for (s, &z) in shifted.iter_mut().zip(zi_core) {
+                *s = z + s_k;
+            }
+            let hi = hi_scaled as f32 + eps;
+            for off in offs {
+                let lo = (off.floor_m / cos_a) as f32 - eps;
+                let start = (pad as isize + off.dc) as usize;
+                screen(&shifted, &zj[start..start + w], lo, hi, &mut flags);
+            }
+        }
+        // Decide the screened pairs with the definition itself.
+        let y1 = dem.y_m(i);
+        for c in 0..w {
+            if flags[c] == 0 {
+                continue;
+            }
+            let idx1 = i * w + c;
+            let p1 = [dem.x_m(c), y1, f64::from(heights[idx1])];
+            let mut any = false;
+            for off in &nb.offsets {
+                let c2 = c as isize + off.dc;
+                let r2 = i as isize + off.dr;
+                if c2 < 0 || c2 >= w as isize || r2 < 0 || r2 >= h as isize {
+                    continue;
+                }
+                let (c2, r2) = (c2 as usize, r2 as usize);
+                let idx2 = r2 * w + c2;
+                if nodata.is_some_and(|m| m[idx2]) {
+                    continue;
+                }
+                let p2 = [dem.x_m(c2), dem.y_m(r2), f64::from(heights[idx2])];
+                if !compatible_with(p1, p2, cos_a, sin_a, sin_t, params) {
+                    continue;
+                }
+                any = true;
+                // Count each unordered pair once: from the lower index, or from the upper
+                // one when the lower does not see it.
+                let counted = idx1 < idx2 || {
+                    let (s2, c2a) = slopes[r2].sin_cos();
+                    !compatible_with(p2, p1, c2a, s2, sin_t, params)
+                };
+                if counted {
+                    out.pairs += 1;
+                }
+                mark_segment(c, i, c2, r2, w, row0, row1, band_mask, &mut out);
+                if r2 < row0 || r2 >= row1 {
+                    out.endpoint_spill.push(idx2 as u32);
+                } else {
+                    band_mask[(r2 - row0) * w + c2] |= 2;
+                }
+            }
+            if any {
+                band_mask[(i - row0) * w + c] |= 2;
+            }
+        }
+    }
+    out
+}
+
+/// flags[c] |= (lo < |a[c] − b[c]| < hi), vectorised by the compiler.
+#[inline]
+fn screen(a: &[f32], b: &[f32], lo: f32, hi: f32, flags: &mut [u32]) {
+    for ((f, &x), &y) in flags.iter_mut().zip(a).zip(b) {
+        let t = (x - y).abs();
+        *f |= u32::from(t > lo) & u32::from(t < hi);
+    }
+}
+
+/// Marks the 4-connected digital segment between cells (c1, r1) and (c2, r2), ends included.
+fn mark_segment(
+    c1: usize,
+    r1: usize,
+    c2: usize,
+    r2: usize,
+    w: usize,
+    row0: usize,
+    row1: usize,
+    band_mask: &mut [u8],
+    out: &mut BandOut,
+) {
+    for_segment_cells([c1, r1], [c2, r2], |c, r| {
+        if r >= row0 && r < row1 {
+            band_mask[(r - row0) * w + c] |= 1;
+        } else {
+            out.spill.push((r * w + c) as u32);
+        }
+    });
+}
+
+/// Visits the cells of the 4-connected digital segment joining cells `a` and `b` ([col, row]):
+/// walking from the one first in raster order, one axis step at a time, the step taken is
+/// along the axis whose next cell boundary the straight line between the centres crosses
+/// first (the row step on a tie). Both ends are visited; the result does not depend on the
+/// order of `a` and `b`.
+pub(crate) fn for_segment_cells(a: [usize; 2], b: [usize; 2], mut visit: impl FnMut(usize, usize)) {
+    let (a, b) = if (a[1], a[0]) <= (b[1], b[0]) { (a, b) } else { (b, a) };
+    let ax = a[0].abs_diff(b[0]) as i64;
+    let ay = a[1].abs_diff(b[1]) as i64;
+    let sx: isize = if b[0] >= a[0] { 1 } else { -1 };
+    let (mut c, mut r) = (a[0] as isize, a[1] as isize);
+    visit(c as usize, r as usize);
+    let (mut ix, mut iy) = (0i64, 0i64);
+    while ix < ax || iy < ay {
+        // Next x boundary at t = (ix + ½) / ax, next y boundary at (iy + ½) / ay.
+        let x_first = iy >= ay || (ix < ax && (2 * ix + 1) * ay < (2 * iy + 1) * ax);
+        if x_first {
+            c += sx;
+            ix += 1;
+        } else {
+            r += 1;
+            iy += 1;
+        }
+        visit(c as usize, r as usize);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn neighbourhood_is_the_disk_of_h_max_over_sin_theta() {
+        let p = DetectionParams::default();
+        let nb = Neighbourhood::new(1.0, 1.0, &p).unwrap();
+        // H_max / sin 40° = 4.667 m: rows ±4, columns ±4, h² < 21.78.
+        assert_eq!(nb.reach_rows, 4);
+        assert_eq!(nb.reach_cols, 4);
+        let expect = (-4isize..=4)
+            .flat_map(|dr| (-4isize..=4).map(move |dc| (dc, dr)))
+            .filter(|&(dc, dr)| (dc, dr) != (0, 0) && ((dc * dc + dr * dr) as f64) < 21.78)
+            .count();
+        assert_eq!(nb.offsets.len(), expect);
+        assert!(nb.offsets.iter().all(|o| o.floor_m >= p.h_min_m));
+    }
+
+    #[test]
+    fn tiny_cells_are_refused() {
+        let p = DetectionParams::default();
+        assert!(Neighbourhood::new(0.01, 1.0, &p).is_err());
+    }
+
+    #[test]
+    fn segment_is_four_connected_and_symmetric() {
+        for (a, b) in [([0, 0], [3, 4]), ([5, 1], [2, 3]), ([2, 2], [2, 6]), ([0, 3], [4, 3])] {
+            let mut fwd = Vec::new();
+            for_segment_cells(a, b, |c, r| fwd.push([c, r]));
+            let mut back = Vec::new();
+            for_segment_cells(b, a, |c, r| back.push([c, r]));
+            assert_eq!(fwd, back);
+            assert_eq!(fwd.len(), a[0].abs_diff(b[0]) + a[1].abs_diff(b[1]) + 1);
+            for pair in fwd.windows(2) {
+                let step = pair[0][0].abs_diff(pair[1][0]) + pair[0][1].abs_diff(pair[1][1]);
+                assert_eq!(step, 1);
+            }
+        }
+    }
+
+    #[test]
+    fn vertical_step_on_flat_ground() {
+        let p = DetectionParams::default();
+        // 1 m step, 1 m apart: d = 1, ‖Δ‖ = √2, d/‖Δ‖ = 0.707 > sin 40°.
+        assert!(sloped_compatible([0.0, 0.0, 0.0], [1.0, 0.0, 1.0], 0.0, &p));
+        // 5 cm step: below H_min.
+        assert!(!sloped_compatible([0.0, 0.0, 0.0], [1.0, 0.0, 0.05], 0.0, &p));
+        // 4 m step: above H_max.
+        assert!(!sloped_compatible([0.0, 0.0, 0.0], [1.0, 0.0, 4.0], 0.0, &p));
+        // On a 30° plane the plane itself is not an obstacle.
+        let a = -30f64.to_radians();
+        assert!(!sloped_compatible([0.0, 0.0, 0.0], [0.0, 3.0, 3.0 * a.tan()], a, &p));
+    }
+}

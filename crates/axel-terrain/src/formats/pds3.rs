@@ -1,0 +1,557 @@
+//! PDS3 image reader (the LOLA GDR / PGDA DEM products): ODL label attached to the `.IMG`
+//! or detached in a `.LBL`.
+//!
+//! Entry points: [`read_path`] (a `.img` or `.lbl` on disk), [`read_attached`] (bytes of a
+//! file that starts with its label), [`is_label`].
+//!
+//! Label keys read: `RECORD_BYTES`, `LABEL_RECORDS`, the `^IMAGE` pointer (records,
+//! `<BYTES>`, or a file name with an optional record), and in `OBJECT = IMAGE`: `LINES`,
+//! `LINE_SAMPLES`, `SAMPLE_TYPE` (LSB/MSB/PC/SUN/MAC/VAX integers and unsigned integers,
+//! `PC_REAL`, `IEEE_REAL`/`REAL`/`FLOAT`), `SAMPLE_BITS`, `BANDS` (1 only),
+//! `LINE_PREFIX_BYTES`, `LINE_SUFFIX_BYTES`, `SCALING_FACTOR`, `OFFSET`, `MISSING_CONSTANT`
+//! (a number or a `16#…#` bit pattern), `UNIT` (metres or kilometres); in
+//! `OBJECT = IMAGE_MAP_PROJECTION`: `MAP_SCALE` (`<KM/PIXEL>` — the PDS default unit — or
+//! `<METERS/PIXEL>`), `LINE_PROJECTION_OFFSET`, `SAMPLE_PROJECTION_OFFSET`.
+//! Heights are `DN × SCALING_FACTOR + OFFSET`, in metres (× 1000 when `UNIT` is km). Line 1
+//! (the top, north) is DEM row 0. The projection offsets S0, L0 are the map origin's
+//! position in pixels from the centre of the first pixel (GDAL's reading, whose
+//! `gdalinfo` geotransform the fixture tests check): cell (0, 0)'s centre is at easting
+//! −S0 × scale and northing L0 × scale. Without `MAP_SCALE`: cell 1 m, origin (0, 0).
+//!
+//! May touch: the image file a detached label names, in the label's folder.
+
+use std::path::{Path, PathBuf};
+
+use super::samples::{self, Endian, SampleType, Transform};
+use super::{build_dem, checked_len, read_file};
+use crate::dem::Dem;
+use crate::error::{Result, TerrainError};
+
+/// Format name in errors.
+const FORMAT: &str = "PDS3";
+/// Labels larger than this are refused (LOLA labels are a few kB).
+const MAX_LABEL_BYTES: usize = 1 << 20;
+
+/// Whether `head` starts with a PDS3 label (`PDS_VERSION_ID` or an SFDU `CCSD` header).
+pub(super) fn is_label(head: &[u8]) -> bool {
+    let start = head
+        .iter()
+        .position(|b| !b.is_ascii_whitespace())
+        .unwrap_or(head.len());
+    let head = &head[start..];
+    head.starts_with(b"PDS_VERSION_ID")
+        || head.starts_with(b"CCSD")
+        || head.starts_with(b"ODL_VERSION_ID")
+}
+
+/// A malformed-file error with `reason`.
+fn malformed(path: &Path, reason: impl Into<String>) -> TerrainError {
+    TerrainError::Malformed {
+        path: path.to_path_buf(),
+        format: FORMAT,
+        reason: reason.into(),
+    }
+}
+
+/// An unsupported-feature error.
+fn unsupported(path: &Path, feature: impl Into<String>) -> TerrainError {
+    TerrainError::Unsupported {
+        path: path.to_path_buf(),
+        format: FORMAT,
+        feature: feature.into(),
+    }
+}
+
+/// A parsed ODL label: `(OBJECT path, key, raw value)` statements in order.
+struct Label {
+    /// Statements; the object path is the dot-joined `OBJECT`/`GROUP` names.
+    items: Vec<(String, String, String)>,
+    /// Length of the label text in bytes (up to and including the `END` line).
+    len: usize,
+}
+
+impl Label {
+    /// Parses ODL text up to its `END` statement.
+    fn parse(bytes: &[u8], path: &Path) -> Result<Self> {
+        let mut items = Vec::new();
+        let mut stack: Vec<String> = Vec::new();
+        let mut pos = 0;
+        let mut pending: Option<(String, String)> = None;
+        loop {
+            if pos >= bytes.len() || pos > MAX_LABEL_BYTES {
+                return Err(malformed(path, "label has no END statement"));
+            }
+            let end = bytes[pos..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(bytes.len(), |i| pos + i + 1);
+            let raw = String::from_utf8_lossy(&bytes[pos..end]);
+            pos = end;
+            let line = strip_comment(&raw);
+            if let Some((key, mut value)) = pending.take() {
+                value.push(' ');
+                value.push_str(line.trim());
+                if balanced(&value) {
+                    items.push((stack.join("."), key, value));
+                } else {
+                    pending = Some((key, value));
+                }
+                continue;
+            }
+            let line = line.trim();
+            if line.is_empty() {
+                continue;
+            }
+            if line == "END" {
+                if !stack.is_empty() {
+                    return Err(malformed(
+                        path,
+                        format!("OBJECT {} is never closed", stack.join(".")),
+                    ));
+                }
+                return Ok(Self { items, len: pos });
+            }
+            let (key, value) = match line.split_once('=') {
+                Some((k, v)) => (k.trim().to_owned(), v.trim().to_owned()),
+                None => (line.to_owned(), String::new()),
+            };
+            match key.as_str() {
+                "OBJECT" | "GROUP" => stack.push(value),
+                "END_OBJECT" | "END_GROUP" => {
+                    if stack.pop().is_none() {
+                        return Err(malformed(path, format!("{key} without OBJECT")));
+                    }
+                }
+                _ if value.is_empty() => {
+                    return Err(malformed(path, format!("statement {line:?} has no value")));
+                }
+                _ if balanced(&value) => items.push((stack.join("."), key, value)),
+                _ => pending = Some((key, value)),
+            }
+        }
+    }
+
+    /// The raw value of `key` directly inside `object` ("" = top level).
+    fn get(&self, object: &str, key: &str) -> Option<&str> {
+        self.items
+            .iter()
+            .find(|(o, k, _)| o == object && k == key)
+            .map(|(_, _, v)| v.as_str())
+    }
+}
+
+/// The line without a `/* ... */` comment (outside quotes).
+fn strip_comment(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let mut in_quote = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '"' {
+            in_quote = !in_quote;
+        }
+        if !in_quote && c == '/' && chars.peek() == Some(&'*') {
+            break;
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Whether quotes and brackets in a value are closed.
+fn balanced(value: &str) -> bool {
+    let quotes = value.matches('"').count() % 2 == 0;
+    let open = value.matches(['(', '{']).count();
+    let close = value.matches([')', '}']).count();
+    quotes && open <= close
+}
+
+/// A numeric value with its optional `<UNIT>`, e.g. `20 <METERS/PIXEL>`.
+fn number_unit(value: &str) -> Option<(f64, Option<String>)> {
+    let (num, unit) = match value.split_once('<') {
+        Some((n, u)) => (
+            n.trim(),
+            Some(u.trim_end_matches('>').trim().to_ascii_uppercase()),
+        ),
+        None => (value.trim(), None),
+    };
+    num.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .map(|v| (v, unit))
+}
+
+/// An integer in PDS based notation `16#FF7FFFFB#` (radix 2..16).
+fn based_integer(value: &str) -> Option<u64> {
+    let v = value.trim();
+    let (radix, rest) = v.split_once('#')?;
+    let digits = rest.strip_suffix('#')?;
+    let radix: u32 = radix.parse().ok().filter(|r| (2..=16).contains(r))?;
+    u64::from_str_radix(digits, radix).ok()
+}
+
+/// Where the image data is.
+enum Pointer {
+    /// At this byte offset of the file holding the label.
+    Here(u64),
+    /// In this file (relative to the label's folder), at this byte offset.
+    File(String, u64),
+}
+
+/// Reads the `^IMAGE` pointer (records are 1-based; `<BYTES>` offsets are 1-based too).
+fn image_pointer(label: &Label, record_bytes: u64, path: &Path) -> Result<Pointer> {
+    let bad = |v: &str| malformed(path, format!("^IMAGE pointer {v:?} is not understood"));
+    let record_offset = |text: &str| -> Result<u64> {
+        let (n, unit) = number_unit(text).ok_or_else(|| bad(text))?;
+        if n < 1.0 || n.fract() != 0.0 {
+            return Err(bad(text));
+        }
+        let n = n as u64;
+        Ok(match unit.as_deref() {
+            Some("BYTES") => n - 1,
+            _ => (n - 1).saturating_mul(record_bytes),
+        })
+    };
+    let Some(value) = label.get("", "^IMAGE") else {
+        let records = label
+            .get("", "LABEL_RECORDS")
+            .and_then(number_unit)
+            .map(|(v, _)| v)
+            .filter(|v| *v >= 0.0 && v.fract() == 0.0);
+        return match records {
+            Some(n) if record_bytes > 0 => {
+                Ok(Pointer::Here((n as u64).saturating_mul(record_bytes)))
+            }
+            _ => Ok(Pointer::Here(label.len as u64)),
+        };
+    };
+    let value = value.trim();
+    if let Some(inner) = value.strip_prefix('(') {
+        let inner = inner.trim_end_matches(')');
+        let (file, rec) = inner.split_once(',').ok_or_else(|| bad(value))?;
+        let file = file.trim().trim_matches('"').to_owned();
+        return Ok(Pointer::File(file, record_offset(rec.trim())?));
+    }
+    if value.starts_with('"') {
+        return Ok(Pointer::File(value.trim_matches('"').to_owned(), 0));
+    }
+    Ok(Pointer::Here(record_offset(value)?))
+}
+
+/// The image described by a label, read from `data` (the bytes of the file `data_path`).
+fn decode(
+    label: &Label,
+    label_path: &Path,
+    data: &[u8],
+    data_path: &Path,
+    offset: u64,
+) -> Result<Dem> {
+    let path = label_path;
+    let img = "IMAGE";
+    let int = |key: &str, default: Option<u64>| -> Result<u64> {
+        match label.get(img, key) {
+            None => default.ok_or_else(|| malformed(path, format!("IMAGE has no {key}"))),
+            Some(v) => number_unit(v)
+                .map(|(n, _)| n)
+                .filter(|n| *n >= 0.0 && n.fract() == 0.0)
+                .map(|n| n as u64)
+                .ok_or_else(|| malformed(path, format!("IMAGE {key} {v:?} is not a whole number"))),
+        }
+    };
+    let real = |object: &str, key: &str| -> Result<Option<(f64, Option<String>)>> {
+        label
+            .get(object, key)
+            .map(|v| {
+                number_unit(v)
+                    .ok_or_else(|| malformed(path, format!("{key} {v:?} is not a number")))
+            })
+            .transpose()
+    };
+    let lines = int("LINES", None)?;
+    let samples_n = int("LINE_SAMPLES", None)?;
+    let bits = int("SAMPLE_BITS", None)?;
+    let bands = int("BANDS", Some(1))?;
+    if bands != 1 {
+        return Err(TerrainError::UnsupportedSample {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            sample: format!("{bands} bands (a DEM has one)"),
+        });
+    }
+    let prefix = int("LINE_PREFIX_BYTES", Some(0))?;
+    let suffix = int("LINE_SUFFIX_BYTES", Some(0))?;
+    let stype = label
+        .get(img, "SAMPLE_TYPE")
+        .ok_or_else(|| malformed(path, "IMAGE has no SAMPLE_TYPE"))?
+        .trim_matches('"')
+        .to_ascii_uppercase();
+    let (kind, endian) = match stype.as_str() {
+        "LSB_INTEGER" | "PC_INTEGER" | "VAX_INTEGER" => ('i', Endian::Little),
+        "MSB_INTEGER" | "INTEGER" | "SUN_INTEGER" | "MAC_INTEGER" => ('i', Endian::Big),
+        "LSB_UNSIGNED_INTEGER" | "PC_UNSIGNED_INTEGER" | "VAX_UNSIGNED_INTEGER" => {
+            ('u', Endian::Little)
+        }
+        "MSB_UNSIGNED_INTEGER"
+        | "UNSIGNED_INTEGER"
+        | "SUN_UNSIGNED_INTEGER"
+        | "MAC_UNSIGNED_INTEGER" => ('u', Endian::Big),
+        "PC_REAL" => ('f', Endian::Little),
+        "IEEE_REAL" | "REAL" | "FLOAT" | "SUN_REAL" | "MAC_REAL" => ('f', Endian::Big),
+        _ => ('?', Endian::Little),
+    };
+    let ty = match (kind, bits) {
+        ('i', 8) => SampleType::I8,
+        ('i', 16) => SampleType::I16,
+        ('i', 32) => SampleType::I32,
+        ('u', 8) => SampleType::U8,
+        ('u', 16) => SampleType::U16,
+        ('u', 32) => SampleType::U32,
+        ('f', 32) => SampleType::F32,
+        ('f', 64) => SampleType::F64,
+        _ => {
+            return Err(TerrainError::UnsupportedSample {
+                path: path.to_path_buf(),
+                format: FORMAT,
+                sample: format!("SAMPLE_TYPE {stype} with SAMPLE_BITS {bits}"),
+            });
+        }
+    };
+    let width = usize::try_from(samples_n).unwrap_or(usize::MAX);
+    let height = usize::try_from(lines).unwrap_or(usize::MAX);
+    checked_len(path, width, height)?;
+
+    // The data must be in the file before anything is allocated.
+    let size = ty.size() as u64;
+    let stride = prefix
+        .checked_add(samples_n * size)
+        .and_then(|s| s.checked_add(suffix))
+        .ok_or_else(|| malformed(path, "line prefix/suffix bytes overflow"))?;
+    let needed = (lines - 1)
+        .checked_mul(stride)
+        .and_then(|v| v.checked_add(offset))
+        .and_then(|v| v.checked_add(prefix))
+        .and_then(|v| v.checked_add(samples_n * size))
+        .unwrap_or(u64::MAX);
+    if needed > data.len() as u64 {
+        return Err(TerrainError::Truncated {
+            path: data_path.to_path_buf(),
+            format: FORMAT,
+            needed,
+            available: data.len() as u64,
+        });
+    }
+
+    let scale = real(img, "SCALING_FACTOR")?.map_or(1.0, |v| v.0);
+    let mut add = real(img, "OFFSET")?.map_or(0.0, |v| v.0);
+    let unit = label
+        .get(img, "UNIT")
+        .map(|u| u.trim_matches(['"', '\'']).to_ascii_uppercase());
+    let unit_m = match unit.as_deref() {
+        None | Some("METER" | "METERS" | "M") => 1.0,
+        Some("KILOMETER" | "KILOMETERS" | "KM") => 1000.0,
+        Some(other) => {
+            return Err(unsupported(
+                path,
+                format!("height UNIT {other} (read: METER, KILOMETER)"),
+            ));
+        }
+    };
+    add *= unit_m;
+    let nodata = match label.get(img, "MISSING_CONSTANT") {
+        None => None,
+        Some(v) => {
+            if let Some(bits_value) = based_integer(v) {
+                Some(match ty {
+                    SampleType::F32 => f64::from(f32::from_bits(bits_value as u32)),
+                    SampleType::F64 => f64::from_bits(bits_value),
+                    SampleType::I8 => f64::from(bits_value as u8 as i8),
+                    SampleType::I16 => f64::from(bits_value as u16 as i16),
+                    SampleType::I32 => f64::from(bits_value as u32 as i32),
+                    _ => bits_value as f64,
+                })
+            } else {
+                let (n, _) = number_unit(v).ok_or_else(|| {
+                    malformed(path, format!("MISSING_CONSTANT {v:?} is not a number"))
+                })?;
+                ty.representable(n)
+            }
+        }
+    };
+    let t = Transform {
+        scale: scale * unit_m,
+        offset: add,
+        nodata,
+    };
+
+    let proj = "IMAGE_MAP_PROJECTION";
+    let (cell_m, origin_m) = match real(proj, "MAP_SCALE")? {
+        None => (1.0, [0.0, 0.0]),
+        Some((s, unit)) => {
+            let per = match unit.as_deref() {
+                None | Some("KM/PIXEL" | "KM/PIX" | "KILOMETERS/PIXEL" | "KM") => 1000.0,
+                Some("METERS/PIXEL" | "METER/PIXEL" | "M/PIXEL" | "M/PIX" | "METERS/PIX" | "M") => {
+                    1.0
+                }
+                Some(other) => return Err(unsupported(path, format!("MAP_SCALE unit <{other}>"))),
+            };
+            let cell = s * per;
+            let s0 = real(proj, "SAMPLE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
+            let l0 = real(proj, "LINE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
+            let easting = -s0 * cell;
+            let northing = l0 * cell;
+            (cell, [easting, -northing])
+        }
+    };
+
+    let start = (offset + prefix) as usize;
+    let (heights, mask) = samples::decode_bytes(
+        &data[start..],
+        ty,
+        endian,
+        width,
+        height,
+        stride as usize,
+        t,
+    );
+    build_dem(
+        path,
+        width,
+        height,
+        [cell_m, cell_m],
+        origin_m,
+        heights,
+        mask,
+    )
+}
+
+/// Reads a PDS3 file that starts with its label (the image follows in `bytes`).
+pub(super) fn read_attached(bytes: &[u8], path: &Path) -> Result<Dem> {
+    let label = Label::parse(bytes, path)?;
+    let record_bytes = record_bytes(&label, path)?;
+    match image_pointer(&label, record_bytes, path)? {
+        Pointer::Here(offset) => decode(&label, path, bytes, path, offset),
+        Pointer::File(name, _) => Err(unsupported(
+            path,
+            format!("label points to image file {name:?}; read it from disk with read_dem"),
+        )),
+    }
+}
+
+/// `RECORD_BYTES` (0 when absent, allowed only with byte pointers).
+fn record_bytes(label: &Label, path: &Path) -> Result<u64> {
+    match label.get("", "RECORD_BYTES") {
+        None => Ok(0),
+        Some(v) => number_unit(v)
+            .map(|(n, _)| n)
+            .filter(|n| *n >= 0.0 && n.fract() == 0.0)
+            .map(|n| n as u64)
+            .ok_or_else(|| malformed(path, format!("RECORD_BYTES {v:?} is not a whole number"))),
+    }
+}
+
+/// Finds `name` in `dir`, matching case-insensitively (PDS names are often upper case).
+fn find_in_dir(dir: &Path, name: &str) -> Option<PathBuf> {
+    let exact = dir.join(name);
+    if exact.is_file() {
+        return Some(exact);
+    }
+    std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(std::result::Result::ok)
+        .map(|e| e.path())
+        .find(|p| {
+            p.file_name()
+                .and_then(|f| f.to_str())
+                .is_some_and(|f| f.eq_ignore_ascii_case(name))
+        })
+}
+
+/// Reads a PDS3 `.img` (label attached, or a `.lbl` beside it) or `.lbl` (the image it names).
+pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Dem> {
+    if is_label(bytes) {
+        let label = Label::parse(bytes, path)?;
+        let record_bytes = record_bytes(&label, path)?;
+        return match image_pointer(&label, record_bytes, path)? {
+            Pointer::Here(offset) => decode(&label, path, bytes, path, offset),
+            Pointer::File(name, offset) => {
+                let dir = path.parent().unwrap_or(Path::new("."));
+                let image_path = find_in_dir(dir, &name).ok_or_else(|| TerrainError::Io {
+                    path: dir.join(&name),
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::NotFound,
+                        "image file named by ^IMAGE",
+                    ),
+                })?;
+                let data = read_file(&image_path)?;
+                decode(&label, path, &data, &image_path, offset)
+            }
+        };
+    }
+    // A bare image: its detached label sits beside it with the same stem.
+    let is_img = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("img"));
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let label_path = if is_img {
+        find_in_dir(dir, &format!("{stem}.lbl"))
+    } else {
+        None
+    };
+    let Some(label_path) = label_path else {
+        return Err(TerrainError::NotFormat {
+            path: path.to_path_buf(),
+            format: "PDS3 (no attached label and no .lbl beside it)",
+            found: super::describe_head(bytes),
+        });
+    };
+    let label_bytes = read_file(&label_path)?;
+    if !is_label(&label_bytes) {
+        return Err(TerrainError::NotFormat {
+            path: label_path,
+            format: FORMAT,
+            found: super::describe_head(&label_bytes),
+        });
+    }
+    let label = Label::parse(&label_bytes, &label_path)?;
+    let record_bytes = record_bytes(&label, &label_path)?;
+    let offset = match image_pointer(&label, record_bytes, &label_path)? {
+        Pointer::File(_, offset) => offset,
+        Pointer::Here(_) => 0,
+    };
+    decode(&label, &label_path, bytes, path, offset)
+}
+
+#[cfg(test)]
+#[allow(
+    clippy::float_cmp,
+    reason = "exact round trips are the point of these tests"
+)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn odl_parse_objects_comments_units_and_multiline() {
+        let text = b"PDS_VERSION_ID = PDS3\r\n/* comment */\r\nRECORD_BYTES = 16\r\n\
+            ^IMAGE = (\"X.IMG\",\r\n 3)\r\nDESCRIPTION = \"two\r\n lines\"\r\n\
+            OBJECT = IMAGE\r\n  LINES = 2 /* rows */\r\n  MISSING_CONSTANT = 16#FF7FFFFB#\r\n\
+            END_OBJECT = IMAGE\r\nOBJECT = IMAGE_MAP_PROJECTION\r\n MAP_SCALE = 0.02 <KM/PIXEL>\r\n\
+            END_OBJECT\r\nEND\r\n";
+        let l = Label::parse(text, Path::new("x.lbl")).unwrap();
+        assert_eq!(l.get("", "RECORD_BYTES"), Some("16"));
+        assert_eq!(l.get("IMAGE", "LINES"), Some("2"));
+        assert_eq!(l.get("", "LINES"), None);
+        assert_eq!(
+            number_unit(l.get("IMAGE_MAP_PROJECTION", "MAP_SCALE").unwrap()),
+            Some((0.02, Some("KM/PIXEL".to_owned())))
+        );
+        assert_eq!(
+            based_integer(l.get("IMAGE", "MISSING_CONSTANT").unwrap()),
+            Some(0xFF7F_FFFB)
+        );
+        assert!(
+            matches!(image_pointer(&l, 16, Path::new("x")).unwrap(), Pointer::File(f, 32) if f == "X.IMG")
+        );
+        assert_eq!(l.len, text.len());
+    }
+}
