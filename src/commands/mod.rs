@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod main_job;
 mod output;
+mod tension;
 mod terrain;
 
 use output::Output;
@@ -34,6 +35,8 @@ pub enum Command {
     Run(main_job::MainArgs),
     /// Make the synthetic crater wall, or describe a DEM and its terrain planes.
     Terrain(terrain::TerrainArgs),
+    /// Predict the tether tension: static on a slope (Eq. 5.1) or climbing a ledge (§5.2).
+    Tension(tension::TensionArgs),
 }
 
 /// Runs the parsed command line.
@@ -46,5 +49,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => main_job::run(&main_job::MainArgs::default(), &out),
         Some(Command::Run(main)) => main_job::run(&main, &out),
         Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
+        Some(Command::Tension(tension)) => tension::run(&tension, &out),
     }
 }

@@ -1,0 +1,21 @@
+"""The type stubs describe the built module (mypy.stubtest), so editors and type checkers
+see what is really there."""
+
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python"
+
+
+def test_stubs_match_the_compiled_module():
+    pytest.importorskip("mypy", reason="mypy is installed by scripts/test")
+    result = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "axel._axel", "--ignore-missing-stub"],
+        capture_output=True,
+        text=True,
+        cwd=PACKAGE,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
