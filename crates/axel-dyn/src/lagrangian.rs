@@ -42,6 +42,28 @@ pub const IPHI2: usize = 5;
 /// Index of the caster angle `θ_c` (relative to the body) in `q`.
 pub const ITHETA_C: usize = 6;
 
+/// Sines and cosines of the heading α and the caster pitch ψ = β + θ_c.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Trig {
+    /// sin α.
+    pub sa: f64,
+    /// cos α.
+    pub ca: f64,
+    /// sin ψ.
+    pub sp: f64,
+    /// cos ψ.
+    pub cp: f64,
+}
+
+impl Trig {
+    /// The trigonometry of `q`.
+    pub(crate) fn of(q: &Vec7) -> Self {
+        let (sa, ca) = q[IALPHA].sin_cos();
+        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        Self { sa, ca, sp, cp }
+    }
+}
+
 /// The constants of the Axel Lagrangian on one slope (Eq. 4.21–4.26), precomputed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
@@ -111,7 +133,11 @@ impl Model {
     }
 
     /// Kinetic energy `K = K_b + K_1 + K_2 + K_c`, Eq. 4.21–4.25 as printed.
-    pub fn kinetic_energy<D: DualNum<Primitive = f64> + Copy>(&self, q: &[D; NQ], qd: &[D; NQ]) -> D {
+    pub fn kinetic_energy<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        q: &[D; NQ],
+        qd: &[D; NQ],
+    ) -> D {
         let [_, _, a, b, _, _, tc] = *q;
         let [xd, yd, ad, bd, p1d, p2d, tcd] = *qd;
         let (sa, ca) = a.sin_cos();
@@ -165,8 +191,12 @@ impl Model {
 
     /// Mass matrix `M(q)` of Eq. 4.10 (closed form: `K = ½ q̇ᵀ M q̇` of Eq. 4.21–4.25).
     pub fn mass_matrix(&self, q: &Vec7) -> Mat7 {
-        let (sa, ca) = q[IALPHA].sin_cos();
-        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        self.mass_matrix_at(&Trig::of(q))
+    }
+
+    /// [`Model::mass_matrix`] from precomputed trigonometry.
+    pub(crate) fn mass_matrix_at(&self, t: &Trig) -> Mat7 {
+        let Trig { sa, ca, sp, cp } = *t;
         let d = self.r_b + self.l_c;
         let mcd = self.m_c * d;
         let mt = self.total_mass();
@@ -203,9 +233,13 @@ impl Model {
 
     /// Coriolis and centrifugal vector `B(q, q̇) = Ṁ q̇ − ½ ∂(q̇ᵀ M q̇)/∂q` of Eq. 4.10 (closed form).
     pub fn coriolis(&self, q: &Vec7, qd: &Vec7) -> Vec7 {
+        self.coriolis_at(&Trig::of(q), qd)
+    }
+
+    /// [`Model::coriolis`] from precomputed trigonometry.
+    pub(crate) fn coriolis_at(&self, t: &Trig, qd: &Vec7) -> Vec7 {
         // M depends on q only through α and ψ = β + θ_c; write ∂M/∂α and ∂M/∂ψ explicitly.
-        let (sa, ca) = q[IALPHA].sin_cos();
-        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        let Trig { sa, ca, sp, cp } = *t;
         let d = self.r_b + self.l_c;
         let mcd = self.m_c * d;
         let ad = qd[IALPHA];
@@ -242,8 +276,12 @@ impl Model {
 
     /// Gravity vector `G(q) = ∂V/∂q` of Eq. 4.10 (closed form of Eq. 4.26).
     pub fn gravity_vector(&self, q: &Vec7) -> Vec7 {
-        let (sa, ca) = q[IALPHA].sin_cos();
-        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        self.gravity_vector_at(&Trig::of(q))
+    }
+
+    /// [`Model::gravity_vector`] from precomputed trigonometry.
+    pub(crate) fn gravity_vector_at(&self, t: &Trig) -> Vec7 {
+        let Trig { sa, ca, sp, cp } = *t;
         let (ss, cs) = self.slope.sin_cos();
         let mcdg = self.m_c * (self.r_b + self.l_c) * self.g;
         let mut gv = Vec7::zeros();

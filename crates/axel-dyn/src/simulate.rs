@@ -28,11 +28,13 @@
 
 use std::io::Write;
 
-use nalgebra::{Cholesky, Const, SMatrix, Vector3};
+use nalgebra::{SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{DynError, Result};
-use crate::lagrangian::{IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Vec7};
+use crate::lagrangian::{
+    IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Trig, Vec7,
+};
 use crate::rover::{Rover, TetherSpool};
 use crate::slip::{ContactProblem, SlipState, WheelForces};
 
@@ -458,14 +460,15 @@ impl Simulator {
     pub fn evaluate(&self, s: &State) -> Evaluation {
         let m = &self.model;
         let (q, qd) = (&s.q, &s.qd);
-        let mass = m.mass_matrix(q);
-        let mut rhs = self.motor_torques(q, qd) - m.coriolis(q, qd) - m.gravity_vector(q);
+        let trig = Trig::of(q);
+        let Trig { sa, ca, sp, cp } = trig;
+        let mass = m.mass_matrix_at(&trig);
+        let mut rhs =
+            self.motor_torques(q, qd) - m.coriolis_at(&trig, qd) - m.gravity_vector_at(&trig);
 
         let l = m.tip_distance();
-        let (sa, ca) = q[IALPHA].sin_cos();
-        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
         let psid = qd[IBETA] + qd[ITHETA_C];
-        let p = self.tip(q);
+        let p = Vector3::new(q[IX] + l * cp * ca, q[IY] + l * cp * sa, -m.r_w - l * sp);
 
         // Tether: unilateral spring–damper along the tether (Eq. 4.29, 4.14).
         let mut tension = 0.0;
@@ -644,20 +647,60 @@ impl Simulator {
     }
 }
 
-/// `(M⁻¹ rhs, M⁻¹ Jᵀ)` by Cholesky (M is symmetric positive definite for a validated rover).
+/// `(M⁻¹ rhs, M⁻¹ Jᵀ)` by an unrolled LDLᵀ factorisation of the 7×7 mass matrix (symmetric
+/// positive definite for a validated rover; the fast path of every evaluation).
 fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMatrix<f64, NQ, 3>) {
-    let mut all = SMatrix::<f64, NQ, 4>::zeros();
-    all.fixed_columns_mut::<1>(0).copy_from(rhs);
-    all.fixed_columns_mut::<3>(1).copy_from(&jac.transpose());
-    let sol = match Cholesky::<f64, Const<NQ>>::new(*mass) {
-        Some(c) => c.solve(&all),
-        // Unreachable for positive masses and inertias; LU keeps the step defined regardless.
-        None => mass.lu().solve(&all).unwrap_or(all),
-    };
-    (
-        sol.fixed_columns::<1>(0).into_owned(),
-        sol.fixed_columns::<3>(1).into_owned(),
-    )
+    // Right-hand sides: column 0 = rhs, columns 1..4 = Jᵀ.
+    let mut x = [[0.0_f64; 4]; NQ];
+    for i in 0..NQ {
+        x[i][0] = rhs[i];
+        x[i][1] = jac[(0, i)];
+        x[i][2] = jac[(1, i)];
+        x[i][3] = jac[(2, i)];
+    }
+    let mut l = [[0.0_f64; NQ]; NQ];
+    let mut d = [0.0_f64; NQ];
+    for j in 0..NQ {
+        let mut dj = mass[(j, j)];
+        for k in 0..j {
+            dj -= l[j][k] * l[j][k] * d[k];
+        }
+        d[j] = dj;
+        let inv = 1.0 / dj;
+        for i in (j + 1)..NQ {
+            let mut v = mass[(i, j)];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k] * d[k];
+            }
+            l[i][j] = v * inv;
+        }
+    }
+    // Forward (L y = b), diagonal, backward (Lᵀ x = y).
+    for i in 0..NQ {
+        for k in 0..i {
+            let lik = l[i][k];
+            for c in 0..4 {
+                x[i][c] -= lik * x[k][c];
+            }
+        }
+    }
+    for i in 0..NQ {
+        let inv = 1.0 / d[i];
+        for c in 0..4 {
+            x[i][c] *= inv;
+        }
+    }
+    for i in (0..NQ).rev() {
+        for k in (i + 1)..NQ {
+            let lki = l[k][i];
+            for c in 0..4 {
+                x[i][c] -= lki * x[k][c];
+            }
+        }
+    }
+    let qdd = Vec7::from_fn(|i, _| x[i][0]);
+    let minv_jt = SMatrix::<f64, NQ, 3>::from_fn(|i, c| x[i][c + 1]);
+    (qdd, minv_jt)
 }
 
 /// Simulates `rover` in `scenario` for `seconds` with fixed step `dt` \[s\] (RK4 with event
@@ -703,4 +746,22 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
     let e = sim.evaluate(&last);
     record(&mut traj, &sim, &last, &e, steps as f64 * dt);
     Ok(traj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ldlt_solve_matches_nalgebra_inverse() {
+        let model = Model::new(&Rover::axel2(), 0.4);
+        let q = Vec7::from_column_slice(&[0.1, 0.2, 0.9, -0.4, 0.3, 0.8, 1.7]);
+        let mass = model.mass_matrix(&q);
+        let rhs = Vec7::from_column_slice(&[1.0, -2.0, 0.5, 3.0, -1.0, 0.25, 2.0]);
+        let jac = SMatrix::<f64, 3, NQ>::from_fn(|i, j| ((i * 7 + j) as f64).sin());
+        let (x, mj) = solve_mass(&mass, &rhs, &jac);
+        let inv = mass.try_inverse().unwrap();
+        assert!((x - inv * rhs).amax() < 1e-10);
+        assert!((mj - inv * jac.transpose()).amax() < 1e-10);
+    }
 }

@@ -453,14 +453,7 @@ fn stack_triangulate(points: &[Pt], poly: &[u32], out: &mut Vec<[u32; 3]>) -> Re
     for j in 2..n - 1 {
         let (vj, lj) = u[j];
         let top_side = stack.last().map_or(lj, |s| s.1);
-        if top_side != lj {
-            for w in stack.windows(2) {
-                emit(vj, w[0].0, w[1].0)?;
-            }
-            stack.clear();
-            stack.push(u[j - 1]);
-            stack.push(u[j]);
-        } else {
+        if top_side == lj {
             let mut t = stack.pop().ok_or(geometry_error("empty stack"))?;
             while let Some(&s) = stack.last() {
                 let visible = if lj { orient(p(s.0), p(t.0), p(vj)) > 0 } else { orient(p(vj), p(t.0), p(s.0)) > 0 };
@@ -472,6 +465,13 @@ fn stack_triangulate(points: &[Pt], poly: &[u32], out: &mut Vec<[u32; 3]>) -> Re
                 stack.pop();
             }
             stack.push(t);
+            stack.push(u[j]);
+        } else {
+            for w in stack.windows(2) {
+                emit(vj, w[0].0, w[1].0)?;
+            }
+            stack.clear();
+            stack.push(u[j - 1]);
             stack.push(u[j]);
         }
     }
@@ -504,9 +504,9 @@ fn build_neighbors(triangles: &[[u32; 3]]) -> Result<Vec<[u32; 3]>> {
 fn lawson_flips(points: &[Pt], tris: &mut [[u32; 3]], nb: &mut [[u32; 3]]) -> usize {
     let p = |v: u32| points[v as usize];
     let mut stack: Vec<(u32, u8)> = Vec::with_capacity(tris.len() * 3);
-    for t in 0..tris.len() {
+    for (t, nbt) in nb.iter().enumerate() {
         for k in 0..3u8 {
-            let u = nb[t][k as usize];
+            let u = nbt[k as usize];
             if u != NO_TRIANGLE && (t as u32) < u {
                 stack.push((t as u32, k));
             }

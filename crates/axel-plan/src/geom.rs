@@ -65,15 +65,6 @@ pub fn segments_intersect(a: Pt, b: Pt, cc: Pt, d: Pt) -> bool {
         || (o4 == 0 && on_segment_collinear(cc, d, b))
 }
 
-/// Whether the open segments `a b` and `c d` cross at a single interior point of both (exact).
-pub fn segments_cross_properly(a: Pt, b: Pt, cc: Pt, d: Pt) -> bool {
-    let o1 = orient(a, b, cc);
-    let o2 = orient(a, b, d);
-    let o3 = orient(cc, d, a);
-    let o4 = orient(cc, d, b);
-    o1 * o2 < 0 && o3 * o4 < 0
-}
-
 /// Signed area of a closed polygon (shoelace), positive when counter-clockwise.
 pub fn signed_area(poly: &[Pt]) -> f64 {
     let n = poly.len();
@@ -183,7 +174,6 @@ mod tests {
         assert!(segments_intersect([0., 0.], [2., 0.], [1., 0.], [3., 0.]));
         assert!(!segments_intersect([0., 0.], [1., 0.], [2., 0.], [3., 0.]));
         assert!(!segments_intersect([0., 0.], [1., 1.], [0., 1.], [0.4, 0.6]));
-        assert!(!segments_cross_properly([0., 0.], [2., 0.], [1., 0.], [1., 1.]));
     }
 
     #[test]

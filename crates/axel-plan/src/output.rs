@@ -204,7 +204,7 @@ mod tests {
     #[test]
     fn outputs_of_a_small_case() {
         let sq = |x: f64, y: f64, s: f64| vec![[x, y], [x + s, y], [x + s, y + s], [x, y + s]];
-        let region = Region::new(sq(0., 0., 20.), vec![sq(8., 8., 4.)], RegionOptions::default()).unwrap();
+        let region = Region::new(&sq(0., 0., 20.), vec![sq(8., 8., 4.)], RegionOptions::default()).unwrap();
         let btm = region.triangulate().unwrap();
         let sleeves: Vec<_> = btm.sleeves([10., 1.], [10., 19.]).unwrap().collect();
         let shps: Vec<_> = sleeves.iter().map(|s| s.shp(&btm).unwrap()).collect();

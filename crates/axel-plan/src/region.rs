@@ -89,12 +89,12 @@ impl Hole {
 
 impl Region {
     /// A region from an outer polygon and hole polygons (any orientation), metres.
-    pub fn new(outer: Vec<[f64; 2]>, holes: Vec<Vec<[f64; 2]>>, opts: RegionOptions) -> Result<Self> {
+    pub fn new(outer: &[[f64; 2]], holes: Vec<Vec<[f64; 2]>>, opts: RegionOptions) -> Result<Self> {
         Self::build(outer, holes.into_iter().map(|h| (None, h)).collect(), opts)
     }
 
     /// A region whose holes carry obstacle ids (reported with the intermediate anchors).
-    pub fn with_obstacle_ids(outer: Vec<[f64; 2]>, holes: Vec<(u32, Vec<[f64; 2]>)>, opts: RegionOptions) -> Result<Self> {
+    pub fn with_obstacle_ids(outer: &[[f64; 2]], holes: Vec<(u32, Vec<[f64; 2]>)>, opts: RegionOptions) -> Result<Self> {
         Self::build(outer, holes.into_iter().map(|(id, h)| (Some(id), h)).collect(), opts)
     }
 
@@ -113,7 +113,7 @@ impl Region {
             return Err(PlanError::InvalidParameter { name: "y_bottom", value: y_bottom, reason: "must exceed y_top" });
         }
         let outer = vec![[x_min, y_top], [x_max, y_top], [x_max, y_bottom], [x_min, y_bottom]];
-        Self::with_obstacle_ids(outer, holes, opts)
+        Self::with_obstacle_ids(&outer, holes, opts)
     }
 
     /// The outer boundary, counter-clockwise.
@@ -153,14 +153,14 @@ impl Region {
         triangulate_rings(&rings, ids)
     }
 
-    fn build(outer: Vec<Pt>, holes: Vec<(Option<u32>, Vec<Pt>)>, opts: RegionOptions) -> Result<Self> {
+    fn build(outer: &[Pt], holes: Vec<(Option<u32>, Vec<Pt>)>, opts: RegionOptions) -> Result<Self> {
         for (name, v) in [("min_hole_area_m2", opts.min_hole_area_m2), ("min_gap_m", opts.min_gap_m)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(PlanError::InvalidParameter { name, value: v, reason: "must be finite and ≥ 0" });
             }
         }
         let mut report = RegionReport { holes_given: holes.len(), ..RegionReport::default() };
-        let mut outer = clean_ring(&outer, "outer")?.ok_or(PlanError::InvalidPolygon { which: "outer".into(), reason: "fewer than 3 distinct points or zero area" })?;
+        let mut outer = clean_ring(outer, "outer")?.ok_or(PlanError::InvalidPolygon { which: "outer".into(), reason: "fewer than 3 distinct points or zero area" })?;
         if !ring_is_simple(&outer) {
             return Err(PlanError::InvalidPolygon { which: "outer".into(), reason: "self-intersecting" });
         }
@@ -310,16 +310,16 @@ fn nested(a: &[Pt], b: &[Pt]) -> bool {
 
 /// Merges holes closer than `gap` (or nested) into convex hulls until they are pairwise apart.
 fn merge_close(list: &mut Vec<Hole>, gap: f64, report: &mut RegionReport) {
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
     loop {
         let n = list.len();
         let mut parent: Vec<usize> = (0..n).collect();
-        fn find(p: &mut [usize], mut i: usize) -> usize {
-            while p[i] != i {
-                p[i] = p[p[i]];
-                i = p[i];
-            }
-            i
-        }
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| list[a].bb[0].total_cmp(&list[b].bb[0]));
         let mut any = false;
@@ -593,14 +593,14 @@ mod tests {
     #[test]
     fn drops_small_and_outside_and_merges_touching() {
         let holes = vec![sq(1., 1., 1.), sq(2., 1., 1.), sq(5., 5., 0.1), sq(20., 20., 1.), sq(6., 1., 1.)];
-        let r = Region::new(sq(0., 0., 10.), holes, RegionOptions { min_hole_area_m2: 0.05, min_gap_m: 0.0 }).unwrap();
+        let r = Region::new(&sq(0., 0., 10.), holes, RegionOptions { min_hole_area_m2: 0.05, min_gap_m: 0.0 }).unwrap();
         let rep = r.report();
         assert_eq!(rep.dropped_outside, 1);
         assert_eq!(rep.dropped_small, 1);
         assert_eq!((rep.merged_groups, rep.holes_merged), (1, 2));
         assert_eq!(rep.holes_kept, 2);
         assert!((r.area() - (100.0 - 2.0 - 1.0)).abs() < 1e-9);
-        let r = Region::new(sq(0., 0., 10.), vec![sq(5., 5., 0.1)], RegionOptions::default()).unwrap();
+        let r = Region::new(&sq(0., 0., 10.), vec![sq(5., 5., 0.1)], RegionOptions::default()).unwrap();
         assert_eq!(r.report().dropped_small, 0);
         assert!((r.area() - (100.0 - 0.01)).abs() < 1e-9);
     }

@@ -286,9 +286,8 @@ impl Btm {
     /// A slack tether polyline (anchor first, e.g. the path driven) → its sleeve and its SHP
     /// (the tether pulled taut).
     pub fn tether_sleeve(&self, polyline: &[[f64; 2]]) -> Result<(Sleeve, Shp)> {
-        let (&first, &last) = match (polyline.first(), polyline.last()) {
-            (Some(f), Some(l)) => (f, l),
-            _ => return Err(PlanError::InvalidParameter { name: "polyline", value: 0.0, reason: "needs at least one point" }),
+        let (Some(&first), Some(&last)) = (polyline.first(), polyline.last()) else {
+            return Err(PlanError::InvalidParameter { name: "polyline", value: 0.0, reason: "needs at least one point" });
         };
         let mut t = self.locate(first).ok_or(PlanError::PointOutsideRegion { what: "tether start", x: first[0], y: first[1] })?;
         let mut walk = vec![t];

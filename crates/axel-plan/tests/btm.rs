@@ -159,7 +159,7 @@ fn grid_hole(x: f64, y: f64, s: f64, shape: u8, margin: f64, split: usize) -> Ve
 #[test]
 fn hand_made_region_with_grid_holes() {
     let holes = vec![grid_hole(10., 10., 10., 0, 1.0, 3), grid_hole(20., 10., 10., 1, 1e-7, 2), grid_hole(30., 10., 10., 2, 1e-7, 1), grid_hole(10., 20., 10., 3, 0.5, 4)];
-    let region = Region::new(rect(0., 0., 50., 50.), holes, RegionOptions::default()).unwrap();
+    let region = Region::new(&rect(0., 0., 50., 50.), holes, RegionOptions::default()).unwrap();
     assert_eq!(region.report().holes_kept, 4);
     let btm = region.triangulate().unwrap();
     check_region(&region, &btm, false);
@@ -173,7 +173,7 @@ fn thousands_of_holes() {
             holes.push(grid_hole(i as f64 * 4.0, j as f64 * 4.0, 4.0, ((i * 7 + j * 3) % 4) as u8, if (i + j) % 3 == 0 { 1e-9 } else { 0.5 }, 1 + (i + j) % 3));
         }
     }
-    let region = Region::new(rect(-1., -1., 201., 161.), holes, RegionOptions::default()).unwrap();
+    let region = Region::new(&rect(-1., -1., 201., 161.), holes, RegionOptions::default()).unwrap();
     assert_eq!(region.holes().len(), 2000);
     let btm = region.triangulate().unwrap();
     let want = region.area();
@@ -209,7 +209,7 @@ proptest! {
                 holes.push(grid_hole(f64::from(i) * 5.0, f64::from(j) * 5.0, 5.0, shape, margin, split));
             }
         }
-        let region = Region::new(rect(-0.5, -0.5, 40.5, 40.5), holes, RegionOptions::default()).unwrap();
+        let region = Region::new(&rect(-0.5, -0.5, 40.5, 40.5), holes, RegionOptions::default()).unwrap();
         let btm = region.triangulate().unwrap();
         check_region(&region, &btm, false);
     }
@@ -217,7 +217,7 @@ proptest! {
     /// Random star-shaped holes in general position: the result is spade's CDT triangle for triangle.
     #[test]
     fn random_star_holes_match_spade(
-        holes in prop::collection::vec((prop::collection::vec(0.0f64..6.28, 3..9), prop::collection::vec(0.3f64..1.0, 8)), 1..16),
+        holes in prop::collection::vec((prop::collection::vec(0.0f64..std::f64::consts::TAU, 3..9), prop::collection::vec(0.3f64..1.0, 8)), 1..16),
         jitter in prop::collection::vec(-0.3f64..0.3, 32),
     ) {
         let mut rings = Vec::new();
@@ -231,7 +231,7 @@ proptest! {
             }
         }
         let outer = vec![[0.1, -0.2], [40.3, 0.05], [40.7, 40.2], [-0.3, 39.9]];
-        let region = Region::new(outer, rings, RegionOptions::default()).unwrap();
+        let region = Region::new(&outer, rings, RegionOptions::default()).unwrap();
         let btm = region.triangulate().unwrap();
         check_region(&region, &btm, true);
     }

@@ -24,7 +24,7 @@ fn orient(a: Pt, b: Pt, c: Pt) -> f64 {
 #[test]
 fn detour_around_one_square_is_analytic() {
     // Square obstacle [4, 6]² between anchor (5, 0) and goal (5, 10).
-    let region = Region::new(rect(0., -1., 10., 11.), vec![rect(4., 4., 6., 6.)], RegionOptions::default()).unwrap();
+    let region = Region::new(&rect(0., -1., 10., 11.), vec![rect(4., 4., 6., 6.)], RegionOptions::default()).unwrap();
     let btm = region.triangulate().unwrap();
     let sleeves: Vec<_> = btm.sleeves([5.0, 0.0], [5.0, 10.0]).unwrap().collect();
     assert_eq!(sleeves.len(), 2, "one sleeve on each side");
@@ -54,7 +54,7 @@ fn detour_around_one_square_is_analytic() {
 #[test]
 fn cap_is_reported() {
     let holes: Vec<_> = (0..6).flat_map(|i| (0..6).map(move |j| rect(2. + 3. * i as f64, 2. + 3. * j as f64, 3. + 3. * i as f64, 3. + 3. * j as f64))).collect();
-    let region = Region::new(rect(0., 0., 20., 20.), holes, RegionOptions::default()).unwrap();
+    let region = Region::new(&rect(0., 0., 20., 20.), holes, RegionOptions::default()).unwrap();
     let btm = region.triangulate().unwrap();
     let mut s = btm.sleeves_with([0.5, 0.5], [19.5, 19.5], SleeveSearchOptions { max_expansions: 5 }).unwrap();
     let got = s.by_ref().count();
@@ -69,7 +69,7 @@ fn closed_cross(p: Pt, q: Pt, a: Pt, b: Pt) -> bool {
     }
     if o1 == 0.0 && o2 == 0.0 {
         // Collinear: overlap of the projections.
-        let ax = if (q[0] - p[0]).abs() > (q[1] - p[1]).abs() { 0 } else { 1 };
+        let ax = usize::from((q[0] - p[0]).abs() <= (q[1] - p[1]).abs());
         let (lo, hi) = (p[ax].min(q[ax]), p[ax].max(q[ax]));
         return a[ax].max(b[ax]) >= lo && a[ax].min(b[ax]) <= hi;
     }
@@ -185,7 +185,7 @@ fn field(seeds: &[(u8, u8, u8, f64)]) -> Region {
             _ => vec![[x, y], [x + s, y], [x + s, y + 1.0], [x + 0.5, y + 1.0], [x + 0.5, y + s], [x, y + s]],
         });
     }
-    Region::new(rect(0., 0., 26., 26.), holes, RegionOptions::default()).unwrap()
+    Region::new(&rect(0., 0., 26., 26.), holes, RegionOptions::default()).unwrap()
 }
 
 /// Every simple dual path from `a` to `b` (depth-first, plainly).
@@ -272,7 +272,7 @@ proptest! {
                 holes.push(rect(x, y, x + 1.0 + f, y + 1.5));
             }
         }
-        let region = Region::new(rect(0., 0., 14., 14.), holes, RegionOptions::default()).unwrap();
+        let region = Region::new(&rect(0., 0., 14., 14.), holes, RegionOptions::default()).unwrap();
         let btm = region.triangulate().unwrap();
         let (a, g) = ([ax, 0.5], [gx, 13.5]);
         let (ta, tg) = (btm.locate(a).unwrap(), btm.locate(g).unwrap());

@@ -355,3 +355,66 @@ proptest! {
         let _ = read_dem_bytes(&bytes, format, &path);
     }
 }
+
+/// A PDS3 file with an attached label, written plainly from the PDS3 standard.
+fn pds3_file(w: usize, h: usize, sample: usize, raw: &[i16], scale: f64, offset: f64) -> Vec<u8> {
+    let (name, bits) = [
+        ("LSB_INTEGER", 16),
+        ("MSB_INTEGER", 16),
+        ("LSB_INTEGER", 32),
+        ("MSB_UNSIGNED_INTEGER", 32),
+        ("PC_REAL", 32),
+        ("IEEE_REAL", 64),
+    ][sample];
+    let mut data = Vec::new();
+    for &v in raw {
+        match sample {
+            0 => data.extend_from_slice(&v.to_le_bytes()),
+            1 => data.extend_from_slice(&v.to_be_bytes()),
+            2 => data.extend_from_slice(&i32::from(v).to_le_bytes()),
+            3 => {
+                let dn = u32::try_from(i32::from(v) + 40_000).unwrap();
+                data.extend_from_slice(&dn.to_be_bytes());
+            }
+            4 => data.extend_from_slice(&f32::from(v).to_le_bytes()),
+            _ => data.extend_from_slice(&f64::from(v).to_be_bytes()),
+        }
+    }
+    let record = w * bits / 8;
+    let label = |n: usize| {
+        format!(
+            "PDS_VERSION_ID = PDS3\nRECORD_TYPE = FIXED_LENGTH\nRECORD_BYTES = {record}\n\
+             LABEL_RECORDS = {n}\n^IMAGE = {}\nOBJECT = IMAGE\n  LINES = {h}\n  \
+             LINE_SAMPLES = {w}\n  SAMPLE_TYPE = {name}\n  SAMPLE_BITS = {bits}\n  \
+             SCALING_FACTOR = {scale:?}\n  OFFSET = {offset:?}\nEND_OBJECT = IMAGE\nEND\n",
+            n + 1
+        )
+    };
+    let n = (1..=4096).find(|&n| label(n).len() <= n * record).unwrap();
+    let mut out = label(n).into_bytes();
+    out.resize(n * record, b' ');
+    out.extend_from_slice(&data);
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn random_pds3_images_read_back(
+        (w, h, raw) in (1usize..=9, 1usize..=9).prop_flat_map(|(w, h)| {
+            (Just(w), Just(h), prop::collection::vec(any::<i16>(), w * h))
+        }),
+        sample in 0usize..6,
+        scale in prop_oneof![Just(1.0), Just(0.5), 0.001f64..10.0],
+        offset in prop_oneof![Just(0.0), Just(1_737_400.0), -1e4f64..1e4],
+    ) {
+        let bytes = pds3_file(w, h, sample, &raw, scale, offset);
+        let dem = read_dem_bytes(&bytes, DemFormat::Pds3, Path::new("r.img")).unwrap();
+        prop_assert_eq!((dem.width(), dem.height()), (w, h));
+        for (i, &v) in raw.iter().enumerate() {
+            let dn = if sample == 3 { f64::from(v) + 40_000.0 } else { f64::from(v) };
+            let want = (dn * scale + offset) as f32;
+            prop_assert_eq!(dem.get(i % w, i / w), Some(f64::from(want)));
+        }
+    }
+}
