@@ -1,12 +1,14 @@
 //! The Python module `axel._axel`: thin wrappers over the axel crates, numpy in and out,
-//! one exception hierarchy fed by one `From<CrateError> for PyErr` per crate.
+//! one exception hierarchy fed by one conversion per crate error type (`errors`).
 //!
 //! No algorithm lives here: each wrapper parses, calls a crate function, and converts.
 //! May depend on: every axel crate, pyo3, numpy.
 
 use pyo3::prelude::*;
 
+mod dynamics;
 mod errors;
+mod statics;
 mod terrain;
 
 /// The compiled core of the `axel` Python package.
@@ -15,5 +17,7 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     terrain::register(m)?;
+    dynamics::register(m)?;
+    statics::register(m)?;
     Ok(())
 }

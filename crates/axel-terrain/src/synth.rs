@@ -7,8 +7,9 @@
 //! The terrain is the sum of
 //! 1. the macroscopic profile z₀(y) of §4.3's three planes: a gently rising rim, the crest
 //!    near y = 1 km, the long ~30° wall and the flat floor, joined by linear slope bends;
-//! 2. small impact craters (paraboloid bowls with raised rims and ejecta), with the
-//!    equilibrium power-law size–frequency distribution;
+//! 2. small impact craters (bowls with a flat floor, straight walls, raised rims and
+//!    ejecta), with a power-law size–frequency distribution (the equilibrium exponent at a
+//!    fraction of its density);
 //! 3. boulders (half-ellipsoids) with the Golombek–Rapp size–frequency distribution;
 //! 4. self-affine metre-scale roughness (octaves of value noise).
 //!
