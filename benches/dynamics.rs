@@ -2,8 +2,9 @@
 //! for the full model with the tether taut on a 30° slope, against MuJoCo on the same scenario.
 //!
 //! Measured: `pdp_evaluate` (one evaluation of the multiple-model system: M, B, G, tether,
-//! no-slip multipliers Eq. 4.13, Coulomb test, slip-state choice) and `rk4_step` (one
-//! integrator step = 4 evaluations + event check). Target (issue 4): ≥ 1,000,000 PDP steps/s.
+//! no-slip multipliers Eq. 4.13, Coulomb test, slip-state choice), `rk4_step` (one
+//! integrator step = 4 evaluations + event check) and `semi_implicit_euler_step` (1 evaluation).
+//! Target (issue 4): ≥ 1,000,000 PDP steps/s.
 //! The MuJoCo peer (benches/peers/mujoco_step.py via python3) runs in the same invocation and
 //! the ratio is printed. Run: `cargo bench --bench dynamics`.
 
@@ -11,13 +12,19 @@ use std::hint::black_box;
 use std::process::Command;
 use std::time::Instant;
 
-use axel_dyn::{Rover, Scenario, Simulator};
+use axel_dyn::{Integrator, Rover, Scenario, Simulator};
 use criterion::{Criterion, criterion_group, criterion_main};
 
-/// The settled tethered Axel 1 on a 30° slope.
+/// The settled tethered Axel 1 on a 30° slope (RK4).
 fn settled() -> Simulator {
+    settled_with(Integrator::Rk4)
+}
+
+/// The settled tethered Axel 1 on a 30° slope with the given integrator.
+fn settled_with(integrator: Integrator) -> Simulator {
     let rover = Rover::axel1();
-    let sc = Scenario::tethered_slope(&rover, 30_f64.to_radians(), 5.0);
+    let mut sc = Scenario::tethered_slope(&rover, 30_f64.to_radians(), 5.0);
+    sc.integrator = integrator;
     let mut sim = Simulator::new(&rover, &sc, 1e-3).expect("valid preset scenario");
     for _ in 0..5000 {
         sim.step();
@@ -77,6 +84,10 @@ fn bench(c: &mut Criterion) {
     g.bench_function("rk4_step_taut_30deg", |b| {
         b.iter(|| black_box(stepper.step()));
     });
+    let mut euler = settled_with(Integrator::SemiImplicitEuler);
+    g.bench_function("semi_implicit_euler_step_taut_30deg", |b| {
+        b.iter(|| black_box(euler.step()));
+    });
     g.finish();
 
     // Summary figures and the MuJoCo ratio, printed in the same run.
@@ -87,14 +98,20 @@ fn bench(c: &mut Criterion) {
     let step_rate = rate(200_000, || {
         black_box(s2.step());
     });
+    let mut s3 = settled_with(Integrator::SemiImplicitEuler);
+    let euler_rate = rate(500_000, || {
+        black_box(s3.step());
+    });
     println!("axel PDP evaluations/s (taut, 30°): {eval_rate:.0}  (target >= 1,000,000)");
     println!("axel RK4 steps/s (4 evaluations each): {step_rate:.0}");
+    println!("axel semi-implicit Euler steps/s (1 evaluation each): {euler_rate:.0}");
     match mujoco_rate(&Rover::axel1()) {
         Ok(mj) => println!(
             "mujoco mj_step/s: {mj:.0}; ratio axel PDP evaluation / mj_step = {:.1}x, \
-             axel RK4 step / mj_step = {:.1}x",
+             axel RK4 step / mj_step = {:.1}x, axel Euler step / mj_step = {:.1}x",
             eval_rate / mj,
-            step_rate / mj
+            step_rate / mj,
+            euler_rate / mj
         ),
         Err(why) => println!("mujoco peer skipped: {why}"),
     }

@@ -16,7 +16,9 @@ mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
 mod slip;
 mod simulate;
-pub use simulate::{Evaluation, MotorMode, Scenario, Simulator, State, Trajectory, simulate};
+pub use simulate::{
+    Evaluation, Integrator, MotorMode, Scenario, Simulator, State, Trajectory, simulate,
+};
 pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---

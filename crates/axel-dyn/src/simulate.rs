@@ -8,7 +8,8 @@
 //! [`Simulator::evaluate`] is one PDP evaluation, one [`Simulator::step`] one integrator
 //! step), [`simulate`] → [`Trajectory`] (with [`Trajectory::write_csv`]).
 //!
-//! Integrator: classic fixed-step RK4 on `(q, q̇, l_t)`. Why: the model is smooth between
+//! Integrator: classic fixed-step RK4 on `(q, q̇, l_t)` by default ([`Integrator`]; a
+//! semi-implicit Euler with one evaluation per step is the fast alternative). Why: the model is smooth between
 //! mode switches, RK4 conserves energy to ~1e-9 relative over 10 s at `dt = 1 ms` (the energy
 //! test), and a fixed step keeps runs deterministic and the cost per step constant. The
 //! no-slip one-forms are imposed at acceleration level (Eq. 4.12) with Baumgarte velocity
@@ -17,6 +18,10 @@
 //! switch (where the damper force jumps) and the caster tip's touch-down are located by
 //! event detection: a step that changes the sign of a switching function is split at the
 //! crossing (regula falsi on the step fraction) so that no RK4 step straddles the kink.
+//!
+//! Eq. 4.27 as printed (`−r_w − (r_b + 2 l_c) sin(β + θ_c) ≥ 0`) is the tip's z coordinate of
+//! Eq. 4.28 in the thesis's z-into-the-slope frame, where "above the ground" is `z ≤ 0`; the
+//! constraint applied here is the tip height `r_w + L_c sin ψ ≥ 0` (the printed sign flipped).
 //!
 //! Model choices the thesis leaves open (documented assumptions): the normal force per wheel
 //! is `n = ½ (m g cos θ_s + T u_z − N_tip)` (weight, tether pull into the slope, minus what
@@ -58,6 +63,18 @@ pub enum MotorMode {
     },
 }
 
+/// The time integrator of a [`Simulator`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Classic fixed-step RK4 (4 evaluations per step): energy-accurate; the default.
+    #[default]
+    Rk4,
+    /// Semi-implicit (symplectic) Euler, 1 evaluation per step: `q̇ += h q̈`, then `q += h q̇`.
+    /// Bounded energy error, first order; for long or many runs where speed matters.
+    SemiImplicitEuler,
+}
+
 /// A simulation set-up: the slope, the initial state, the anchor and the motors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -82,6 +99,9 @@ pub struct Scenario {
     pub tip_stiffness: f64,
     /// Damping of the caster-tip contact \[N·s/m\].
     pub tip_damping: f64,
+    /// Time integrator (RK4 unless stated).
+    #[serde(default)]
+    pub integrator: Integrator,
 }
 
 impl Scenario {
@@ -112,6 +132,7 @@ impl Scenario {
             caster: MotorMode::Hold { kp, kd },
             tip_stiffness: 2.0e4,
             tip_damping: 2.0e2,
+            integrator: Integrator::Rk4,
         }
     }
 
@@ -133,6 +154,7 @@ impl Scenario {
             caster: MotorMode::Free,
             tip_stiffness: 2.0e4,
             tip_damping: 2.0e2,
+            integrator: Integrator::Rk4,
         }
     }
 
@@ -588,13 +610,28 @@ impl Simulator {
         }
     }
 
+    /// One step of length `h` from `s` with the scenario's integrator (`k1` = derivative at `s`).
+    fn advance(&self, s: &State, k1: &State, h: f64) -> State {
+        match self.scenario.integrator {
+            Integrator::Rk4 => self.rk4(s, k1, h),
+            Integrator::SemiImplicitEuler => {
+                let qd = s.qd + k1.qd * h;
+                State {
+                    q: s.q + qd * h,
+                    qd,
+                    tether_length: s.tether_length + k1.tether_length * h,
+                }
+            }
+        }
+    }
+
     /// Advances one time step `dt` (splitting it at tether or caster-tip events) and returns
     /// the evaluation at the step's start.
     pub fn step(&mut self) -> Evaluation {
         let s0 = self.state;
         let (k1, e0) = self.deriv(&s0);
         let dt = self.dt;
-        let mut s1 = self.rk4(&s0, &k1, dt);
+        let mut s1 = self.advance(&s0, &k1, dt);
         let g0 = self.switching(&s0);
         let g1 = self.switching(&s1);
         let crossed = (0..2).find(|&i| (g0[i] > 0.0) != (g1[i] > 0.0));
@@ -610,7 +647,7 @@ impl Simulator {
                 } else {
                     0.5 * (lo + hi)
                 };
-                let g = self.switching(&self.rk4(&s0, &k1, tau * dt))[i];
+                let g = self.switching(&self.advance(&s0, &k1, tau * dt))[i];
                 if (g > 0.0) == (glo > 0.0) {
                     lo = tau;
                     glo = g;
@@ -632,11 +669,11 @@ impl Simulator {
             }
             // Land just past the event, then finish the step with the new mode.
             let tau = hi.max(tau);
-            let mid = self.rk4(&s0, &k1, tau * dt);
+            let mid = self.advance(&s0, &k1, tau * dt);
             let rest = (1.0 - tau) * dt;
             s1 = if rest > 0.0 {
                 let (km, _) = self.deriv(&mid);
-                self.rk4(&mid, &km, rest)
+                self.advance(&mid, &km, rest)
             } else {
                 mid
             };
@@ -678,23 +715,23 @@ fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMat
     // Forward (L y = b), diagonal, backward (Lᵀ x = y).
     for i in 0..NQ {
         for k in 0..i {
-            let lik = l[i][k];
-            for c in 0..4 {
-                x[i][c] -= lik * x[k][c];
+            let (lik, xk) = (l[i][k], x[k]);
+            for (v, w) in x[i].iter_mut().zip(xk) {
+                *v -= lik * w;
             }
         }
     }
-    for i in 0..NQ {
-        let inv = 1.0 / d[i];
-        for c in 0..4 {
-            x[i][c] *= inv;
+    for (row, dk) in x.iter_mut().zip(d) {
+        let inv = 1.0 / dk;
+        for v in row.iter_mut() {
+            *v *= inv;
         }
     }
     for i in (0..NQ).rev() {
         for k in (i + 1)..NQ {
-            let lki = l[k][i];
-            for c in 0..4 {
-                x[i][c] -= lki * x[k][c];
+            let (lki, xk) = (l[k][i], x[k]);
+            for (v, w) in x[i].iter_mut().zip(xk) {
+                *v -= lki * w;
             }
         }
     }

@@ -496,6 +496,33 @@ mod tests {
         }
     }
 
+    #[test]
+    fn each_onset_state_is_reached_and_matches_clarabel() {
+        // Diagonal-dominant contact matrix: wheel 1 alone overloaded → left slips; both
+        // longitudinally overloaded → both slip; small demand → no slip.
+        let a = [1.0, 0.1, 0.0, 0.1, 1.0, 0.0, 0.0, 0.0, 0.6];
+        let cases = [
+            ([0.3, 0.2, 0.1], SlipState::NoSlip),
+            ([3.0, 0.2, 0.1], SlipState::LeftSlips),
+            ([0.2, -3.0, 0.1], SlipState::RightSlips),
+            ([3.0, 3.0, 0.5], SlipState::BothSlip),
+            ([0.0, 0.0, 5.0], SlipState::BothSlip),
+        ];
+        for (b, expected) in cases {
+            let mut p = problem(&a, &b, &[0.0, 0.0, 0.0], 1.0);
+            p.a = Matrix3::from_column_slice(&a);
+            let sol = p.solve();
+            assert_eq!(sol.state, expected, "b = {b:?}");
+            let qp = p.solve_cone_qp(None, None).unwrap();
+            let d = (sol.forces.generalized() - qp.generalized()).amax();
+            assert!(
+                d < 1e-6,
+                "{expected:?}: enumeration {:?} vs clarabel {qp:?}",
+                sol.forces
+            );
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]

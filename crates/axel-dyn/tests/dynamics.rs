@@ -4,7 +4,8 @@
 //! tension of a tethered rover solved by hand here, and the unilateral tether.
 
 use axel_dyn::{
-    MotorMode, NQ, Rover, Scenario, Simulator, SlipState, State, TetherSpool, Vec7, simulate,
+    Integrator, MotorMode, NQ, Rover, Scenario, Simulator, SlipState, State, TetherSpool, Vec7,
+    simulate,
 };
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -293,6 +294,24 @@ fn tethered_rover_settles_at_the_static_tension() {
         assert!(f.f1x.abs() < 1e-3 * mg_sin && f.f2x.abs() < 1e-3 * mg_sin);
         assert!(traj.tension.iter().all(|t| *t <= rover.tether_rating));
     }
+}
+
+#[test]
+fn semi_implicit_euler_settles_at_the_same_static_tension() {
+    let slope = 30_f64.to_radians();
+    let rover = Rover::axel1();
+    let mut sc = Scenario::tethered_slope(&rover, slope, 5.0);
+    sc.integrator = Integrator::SemiImplicitEuler;
+    let MotorMode::Hold { kp, .. } = sc.caster else {
+        panic!("caster held");
+    };
+    let traj = simulate(&rover, &sc, 8.0, DT).unwrap();
+    let t_sim = *traj.tension.last().unwrap();
+    let t_static = static_tension(&rover, slope, Vector3::from(sc.anchor.unwrap()), 5.0, kp);
+    assert!(
+        (t_sim / t_static - 1.0).abs() < 1e-4,
+        "{t_sim} vs {t_static}"
+    );
 }
 
 #[test]

@@ -50,6 +50,7 @@ impl PyRover {
 
     /// A rover from a `.toml` or `.json` file.
     #[staticmethod]
+    #[allow(clippy::needless_pass_by_value)] // pyo3 hands over extracted arguments by value
     fn from_path(path: PathBuf) -> PyResult<Self> {
         let inner = Rover::from_path(&path).map_err(|e| errors::dynamics(&e))?;
         Ok(Self { inner })
@@ -57,12 +58,16 @@ impl PyRover {
 
     /// This rover as TOML text.
     fn to_toml(&self) -> PyResult<String> {
-        self.inner.to_toml_string().map_err(|e| errors::dynamics(&e))
+        self.inner
+            .to_toml_string()
+            .map_err(|e| errors::dynamics(&e))
     }
 
     /// This rover as JSON text (every field, SI units).
     fn to_json(&self) -> PyResult<String> {
-        self.inner.to_json_string().map_err(|e| errors::dynamics(&e))
+        self.inner
+            .to_json_string()
+            .map_err(|e| errors::dynamics(&e))
     }
 
     /// Preset or file name.
@@ -152,14 +157,14 @@ impl PyRover {
 #[pyo3(signature = (rover, slope_deg = 30.0, seconds = 10.0, dt = 1e-3, tether_length_m = 5.0, scenario_json = None))]
 pub fn simulate<'py>(
     py: Python<'py>,
-    rover: PyRef<'py, PyRover>,
+    rover: &Bound<'py, PyRover>,
     slope_deg: f64,
     seconds: f64,
     dt: f64,
     tether_length_m: f64,
     scenario_json: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rover = rover.inner.clone();
+    let rover = rover.borrow().inner.clone();
     let scenario = match scenario_json {
         Some(text) => Scenario::from_json_str(text).map_err(|e| errors::dynamics(&e))?,
         None => Scenario::tethered_slope(&rover, slope_deg.to_radians(), tether_length_m),

@@ -89,8 +89,9 @@ impl PlaneRun {
     }
 }
 
-/// The terrain model of §4.3: the DEM as a sequence of planes, one per row.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The terrain model of §4.3: the DEM as a sequence of planes, one per row (at least two:
+/// only [`TerrainModel::new`] builds one, so it is serialisable but not deserialisable).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TerrainModel {
     planes: Vec<TerrainPlane>,
     params: PlaneParams,
@@ -441,6 +442,39 @@ mod tests {
             assert_eq!(model.plane(r).unwrap().valid_points, 0);
         }
         assert!((model.slope_rad(1000) - model.slope_rad(h - 1)).abs() < 1e-15);
+    }
+
+    proptest::proptest! {
+        /// Any tilted plane z = a·y + b·x + c, with any pattern of holes, gives α = atan(a)
+        /// on every row, and the class follows |α| against the limit.
+        #[test]
+        fn any_tilted_plane_with_holes_gives_its_slope(
+            a in -2.0f64..2.0,
+            b in -1.0f64..1.0,
+            c in -100.0f64..100.0,
+            holes in proptest::collection::vec(proptest::bool::weighted(0.3), 8 * 12),
+        ) {
+            let (w, h) = (8, 12);
+            let dem = Dem::from_fn(w, h, 1.0, 1.0, |x, y| a * y + b * x + c).unwrap();
+            let (heights, _) = dem.into_parts();
+            let dem = Dem::with_nodata(w, h, 1.0, 1.0, heights, Some(holes.clone())).unwrap();
+            match TerrainModel::new(&dem, &PlaneParams::default()) {
+                Ok(model) => {
+                    for p in model.planes() {
+                        proptest::prop_assert!((p.slope_rad - a.atan()).abs() < 1e-4);
+                        let margin = a.atan().abs() - deg(20.0);
+                        if margin.abs() > 1e-3 {
+                            let demand = p.class == PlaneClass::TetherDemand;
+                            proptest::prop_assert_eq!(demand, margin > 0.0);
+                        }
+                    }
+                }
+                Err(e) => {
+                    let no_sample = matches!(e, TerrainError::NoSlopeSample { .. });
+                    proptest::prop_assert!(no_sample, "{:?}", e);
+                }
+            }
+        }
     }
 
     #[test]

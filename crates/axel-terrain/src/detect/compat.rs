@@ -139,6 +139,9 @@ pub(crate) struct PairScan {
 /// Rows of p1 handled by one parallel task.
 const BAND_ROWS: usize = 48;
 
+/// Columns screened together after the window test.
+const CHUNK: usize = 16;
+
 /// Every compatible pair of `dem` (Definition 4.4, each pair against the plane of its p1's
 /// row, both directions), marked into a mask with the 4-connected segment joining its ends.
 pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Result<PairScan> {
@@ -181,11 +184,15 @@ struct BandOut {
 }
 
 /// Padded f32 copies of the rows a band reads: no-data and the margins are NaN, so that no
-/// comparison with them holds.
+/// comparison with them holds; with each row's sliding minimum and maximum over the
+/// neighbourhood's columns (NaN ignored), for the cheap rejection of flat neighbourhoods.
 struct RowCache {
+    w: usize,
     stride: usize,
     first_row: usize,
     data: Vec<f32>,
+    win_min: Vec<f32>,
+    win_max: Vec<f32>,
     /// Largest |z − z_ref| over the cached rows.
     z_span: f64,
 }
@@ -194,35 +201,73 @@ impl RowCache {
     fn new(dem: &Dem, first_row: usize, last_row: usize, pad: usize) -> Self {
         let w = dem.width();
         let stride = w + 2 * pad;
+        let rows = last_row - first_row;
         let nodata = dem.nodata_mask();
-        let valid = |i: usize| nodata.is_none_or(|m| !m[i]);
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for r in first_row..last_row {
-            let hs = &dem.heights()[r * w..(r + 1) * w];
-            for (c, &z) in hs.iter().enumerate() {
-                if valid(r * w + c) {
-                    lo = lo.min(f64::from(z));
-                    hi = hi.max(f64::from(z));
+        let band = &dem.heights()[first_row * w..last_row * w];
+        let band_mask = nodata.map(|m| &m[first_row * w..last_row * w]);
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        match band_mask {
+            None => {
+                for &z in band {
+                    lo = lo.min(z);
+                    hi = hi.max(z);
+                }
+            }
+            Some(m) => {
+                for (&z, &hole) in band.iter().zip(m) {
+                    if !hole {
+                        lo = lo.min(z);
+                        hi = hi.max(z);
+                    }
                 }
             }
         }
-        let z_ref = if lo <= hi { 0.5 * (lo + hi) } else { 0.0 };
-        let z_span = if lo <= hi { 0.5 * (hi - lo) } else { 0.0 };
-        let mut data = vec![f32::NAN; stride * (last_row - first_row)];
-        for r in first_row..last_row {
-            let out = &mut data[(r - first_row) * stride + pad..][..w];
-            let hs = &dem.heights()[r * w..(r + 1) * w];
-            for (c, (o, &z)) in out.iter_mut().zip(hs).enumerate() {
-                if valid(r * w + c) {
-                    *o = (f64::from(z) - z_ref) as f32;
+        let z_ref = if lo <= hi { (0.5 * (f64::from(lo) + f64::from(hi))) as f32 } else { 0.0 };
+        let z_span = if lo <= hi {
+            (f64::from(hi) - f64::from(z_ref)).max(f64::from(z_ref) - f64::from(lo))
+        } else {
+            0.0
+        };
+        let mut data = vec![f32::NAN; stride * rows];
+        for r in 0..rows {
+            let out = &mut data[r * stride + pad..][..w];
+            let hs = &band[r * w..(r + 1) * w];
+            match band_mask {
+                None => {
+                    for (o, &z) in out.iter_mut().zip(hs) {
+                        *o = z - z_ref;
+                    }
+                }
+                Some(m) => {
+                    for ((o, &z), &hole) in out.iter_mut().zip(hs).zip(&m[r * w..(r + 1) * w]) {
+                        *o = if hole { f32::NAN } else { z - z_ref };
+                    }
                 }
             }
+        }
+        let mut win_min = vec![0f32; w * rows];
+        let mut win_max = vec![0f32; w * rows];
+        let mut scratch = vec![0f32; stride];
+        let len = 2 * pad + 1;
+        for r in 0..rows {
+            let row = &data[r * stride..(r + 1) * stride];
+            // No-data never bounds a window: +inf for the minimum, −inf for the maximum.
+            for (s, &z) in scratch.iter_mut().zip(row) {
+                *s = if z.is_nan() { f32::INFINITY } else { z };
+            }
+            sliding(&mut scratch, len, &mut win_min[r * w..(r + 1) * w], |a, b| if b < a { b } else { a });
+            for (s, &z) in scratch.iter_mut().zip(row) {
+                *s = if z.is_nan() { f32::NEG_INFINITY } else { z };
+            }
+            sliding(&mut scratch, len, &mut win_max[r * w..(r + 1) * w], |a, b| if b > a { b } else { a });
         }
         Self {
+            w,
             stride,
             first_row,
             data,
+            win_min,
+            win_max,
             z_span,
         }
     }
@@ -230,6 +275,29 @@ impl RowCache {
     /// The padded row `r` (length width + 2 · pad).
     fn row(&self, r: usize) -> &[f32] {
         &self.data[(r - self.first_row) * self.stride..][..self.stride]
+    }
+
+    /// Minimum and maximum of row `r` over columns c − pad ..= c + pad, for each c.
+    fn window(&self, r: usize) -> (&[f32], &[f32]) {
+        let k = (r - self.first_row) * self.w;
+        (&self.win_min[k..k + self.w], &self.win_max[k..k + self.w])
+    }
+}
+
+/// out[c] = op-reduction of row[c .. c + len] (len ≥ 1) by doubling spans; `row` is
+/// overwritten.
+fn sliding(row: &mut [f32], len: usize, out: &mut [f32], op: impl Fn(f32, f32) -> f32) {
+    let n = row.len();
+    let mut span = 1;
+    while span * 2 <= len {
+        for c in 0..n - span {
+            row[c] = op(row[c], row[c + span]);
+        }
+        span *= 2;
+    }
+    let rest = len - span;
+    for (c, o) in out.iter_mut().enumerate() {
+        *o = op(row[c], row[c + rest]);
     }
 }
 
@@ -257,7 +325,6 @@ fn scan_band(
         spill: Vec::new(),
         endpoint_spill: Vec::new(),
     };
-    let mut flags = vec![0u32; w];
     let mut shifted = vec![0f32; w];
     // Offsets grouped by row offset dr, for the per-dr shift.
     let mut by_dr: Vec<(isize, Vec<Offset>)> = Vec::new();
@@ -267,8 +334,14 @@ fn scan_band(
             _ => by_dr.push((off.dr, vec![*off])),
         }
     }
-    let heights = dem.heights();
-    let nodata = dem.nodata_mask();
+    let ctx = Decide {
+        dem,
+        slopes,
+        params,
+        sin_t,
+        row0,
+        row1,
+    };
     for i in row0..row1 {
         let alpha = slopes[i];
         let (sin_a, cos_a) = alpha.sin_cos();
@@ -278,7 +351,6 @@ fn scan_band(
         if zi_core.iter().all(|z| z.is_nan()) {
             continue;
         }
-        flags.fill(0);
         let hi_scaled = params.h_max_m / cos_a;
         // Screening thresholds per offset, in units of d / cos α, widened by the f32 error.
         for (dr, offs) in &by_dr {
@@ -293,59 +365,92 @@ fn scan_band(
                 *s = z + s_k;
             }
             let hi = hi_scaled as f32 + eps;
-            for off in offs {
-                let lo = (off.floor_m / cos_a) as f32 - eps;
-                let start = (pad as isize + off.dc) as usize;
-                screen(&shifted, &zj[start..start + w], lo, hi, &mut flags);
-            }
-        }
-        // Decide the screened pairs with the definition itself.
-        let y1 = dem.y_m(i);
-        for c in 0..w {
-            if flags[c] == 0 {
-                continue;
-            }
-            let idx1 = i * w + c;
-            let p1 = [dem.x_m(c), y1, f64::from(heights[idx1])];
-            let mut any = false;
-            for off in &nb.offsets {
-                let c2 = c as isize + off.dc;
-                let r2 = i as isize + off.dr;
-                if c2 < 0 || c2 >= w as isize || r2 < 0 || r2 >= h as isize {
+            let lows: Vec<f32> = offs.iter().map(|off| (off.floor_m / cos_a) as f32 - eps).collect();
+            let lo_min = lows.iter().copied().fold(f32::INFINITY, f32::min);
+            let (win_min, win_max) = cache.window(j as usize);
+            // Chunks of columns where no partner in row j can be far enough from the plane
+            // through p1 are skipped: |a − b| ≤ max(a − min, max − a) for every b in the
+            // window, also after f32 rounding (it is monotonic).
+            for c0 in (0..w).step_by(CHUNK) {
+                let c1 = (c0 + CHUNK).min(w);
+                let mut need = 0u32;
+                for ((&a, &mn), &mx) in shifted[c0..c1].iter().zip(&win_min[c0..c1]).zip(&win_max[c0..c1]) {
+                    need |= u32::from(a - mn > lo_min) | u32::from(mx - a > lo_min);
+                }
+                if need == 0 {
                     continue;
                 }
-                let (c2, r2) = (c2 as usize, r2 as usize);
-                let idx2 = r2 * w + c2;
-                if nodata.is_some_and(|m| m[idx2]) {
-                    continue;
+                for (off, &lo) in offs.iter().zip(&lows) {
+                    let start = (pad as isize + off.dc) as usize;
+                    let mut hit = [0u32; CHUNK];
+                    let hit = &mut hit[..c1 - c0];
+                    screen(&shifted[c0..c1], &zj[start + c0..start + c1], lo, hi, hit);
+                    if hit.iter().fold(0, |acc, &x| acc | x) == 0 {
+                        continue;
+                    }
+                    for (q, &x) in hit.iter().enumerate() {
+                        if x != 0 {
+                            ctx.decide(i, c0 + q, off, cos_a, sin_a, band_mask, &mut out);
+                        }
+                    }
                 }
-                let p2 = [dem.x_m(c2), dem.y_m(r2), f64::from(heights[idx2])];
-                if !compatible_with(p1, p2, cos_a, sin_a, sin_t, params) {
-                    continue;
-                }
-                any = true;
-                // Count each unordered pair once: from the lower index, or from the upper
-                // one when the lower does not see it.
-                let counted = idx1 < idx2 || {
-                    let (s2, c2a) = slopes[r2].sin_cos();
-                    !compatible_with(p2, p1, c2a, s2, sin_t, params)
-                };
-                if counted {
-                    out.pairs += 1;
-                }
-                mark_segment(c, i, c2, r2, w, row0, row1, band_mask, &mut out);
-                if r2 < row0 || r2 >= row1 {
-                    out.endpoint_spill.push(idx2 as u32);
-                } else {
-                    band_mask[(r2 - row0) * w + c2] |= 2;
-                }
-            }
-            if any {
-                band_mask[(i - row0) * w + c] |= 2;
             }
         }
     }
     out
+}
+
+/// What deciding a screened pair needs.
+struct Decide<'a> {
+    dem: &'a Dem,
+    slopes: &'a [f64],
+    params: &'a DetectionParams,
+    sin_t: f64,
+    row0: usize,
+    row1: usize,
+}
+
+impl Decide<'_> {
+    /// Decides the screened directed pair p1 = (c, i), p2 = p1 + `off` by Definition 4.4
+    /// against p1's plane; marks and counts it when compatible.
+    #[inline(never)]
+    fn decide(&self, i: usize, c: usize, off: &Offset, cos_a: f64, sin_a: f64, band_mask: &mut [u8], out: &mut BandOut) {
+        let dem = self.dem;
+        let (w, h) = (dem.width(), dem.height());
+        let c2 = c as isize + off.dc;
+        let r2 = i as isize + off.dr;
+        if c2 < 0 || c2 >= w as isize || r2 < 0 || r2 >= h as isize {
+            return;
+        }
+        let (c2, r2) = (c2 as usize, r2 as usize);
+        let (idx1, idx2) = (i * w + c, r2 * w + c2);
+        if dem.nodata_mask().is_some_and(|m| m[idx2] || m[idx1]) {
+            return;
+        }
+        let heights = dem.heights();
+        let p1 = [dem.x_m(c), dem.y_m(i), f64::from(heights[idx1])];
+        let p2 = [dem.x_m(c2), dem.y_m(r2), f64::from(heights[idx2])];
+        if !compatible_with(p1, p2, cos_a, sin_a, self.sin_t, self.params) {
+            return;
+        }
+        // Count each unordered pair once: from the lower index, or from the upper one when
+        // the lower does not see it.
+        let counted = idx1 < idx2 || {
+            let (s2, c2a) = self.slopes[r2].sin_cos();
+            !compatible_with(p2, p1, c2a, s2, self.sin_t, self.params)
+        };
+        if counted {
+            out.pairs += 1;
+        }
+        let (row0, row1) = (self.row0, self.row1);
+        mark_segment(c, i, c2, r2, w, row0, row1, band_mask, out);
+        band_mask[(i - row0) * w + c] |= 2;
+        if r2 < row0 || r2 >= row1 {
+            out.endpoint_spill.push(idx2 as u32);
+        } else {
+            band_mask[(r2 - row0) * w + c2] |= 2;
+        }
+    }
 }
 
 /// flags[c] |= (lo < |a[c] − b[c]| < hi), vectorised by the compiler.

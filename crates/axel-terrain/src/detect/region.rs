@@ -32,7 +32,13 @@ pub(crate) fn bridge_diagonals(mask: &mut [u8], w: usize, h: usize) -> usize {
         .enumerate()
         .flat_map_iter(|(r, _)| {
             let (top, bot) = (&mask[r * w..(r + 1) * w], &mask[(r + 1) * w..(r + 2) * w]);
-            (0..w - 1).filter_map(move |c| is_checker(top, bot, c).then_some(r * w + c))
+            // A branch-free pass first (vectorised); positions only where it found one.
+            let mut any = 0u8;
+            for (((&a, &b), &d), &e) in top.iter().zip(&top[1..]).zip(bot).zip(&bot[1..]) {
+                any |= (a & e & !(b | d)) | (b & d & !(a | e));
+            }
+            let found = any & 1 != 0;
+            (0..if found { w - 1 } else { 0 }).filter_map(move |c| is_checker(top, bot, c).then_some(r * w + c))
         })
         .collect();
     let mut added = 0;
