@@ -7,6 +7,8 @@ use clap::{Parser, Subcommand};
 
 mod main_job;
 mod output;
+mod rover_source;
+mod simulate;
 mod tension;
 mod terrain;
 
@@ -37,6 +39,8 @@ pub enum Command {
     Terrain(terrain::TerrainArgs),
     /// Predict the tether tension: static on a slope (Eq. 5.1) or climbing a ledge (§5.2).
     Tension(tension::TensionArgs),
+    /// Simulate the multiple-model dynamics (§4.2) of the tethered rover on a slope.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Runs the parsed command line.
@@ -50,5 +54,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Run(main)) => main_job::run(&main, &out),
         Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
+        Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
     }
 }

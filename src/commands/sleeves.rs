@@ -53,7 +53,9 @@ pub struct SleevesArgs {
 }
 
 fn parse_point(s: &str) -> Result<[f64; 2], String> {
-    let (x, y) = s.split_once(',').ok_or_else(|| format!("expected X,Y, got {s:?}"))?;
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected X,Y, got {s:?}"))?;
     let x: f64 = x.trim().parse().map_err(|e| format!("x of {s:?}: {e}"))?;
     let y: f64 = y.trim().parse().map_err(|e| format!("y of {s:?}: {e}"))?;
     if !(x.is_finite() && y.is_finite()) {
@@ -91,19 +93,37 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
         None => args.wall.generate(out)?,
     };
     let progress = out.spinner("detecting obstacles");
-    let model = TerrainModel::new(&dem, &PlaneParams::default()).context("building the terrain planes")?;
-    let map = detect_obstacles(&dem, &model, &DetectionParams::default()).context("detecting obstacles")?;
+    let model =
+        TerrainModel::new(&dem, &PlaneParams::default()).context("building the terrain planes")?;
+    let map = detect_obstacles(&dem, &model, &DetectionParams::default())
+        .context("detecting obstacles")?;
     progress.finish();
-    let opts = RegionOptions { min_hole_area_m2: args.min_hole_area_m2, ..RegionOptions::default() };
-    let region = Region::from_obstacles(&map, args.outline_tolerance_m, args.anchor, args.goal, opts).context("building the region")?;
+    let opts = RegionOptions {
+        min_hole_area_m2: args.min_hole_area_m2,
+        ..RegionOptions::default()
+    };
+    let region =
+        Region::from_obstacles(&map, args.outline_tolerance_m, args.anchor, args.goal, opts)
+            .context("building the region")?;
     let btm = region.triangulate().context("triangulating the region")?;
     let mut search = btm
-        .sleeves_with(args.anchor, args.goal, SleeveSearchOptions { max_expansions: args.max_expansions })
+        .sleeves_with(
+            args.anchor,
+            args.goal,
+            SleeveSearchOptions {
+                max_expansions: args.max_expansions,
+            },
+        )
         .context("starting the sleeve search")?;
     let sleeves: Vec<_> = search.by_ref().take(args.k).collect();
-    let shps = sleeves.iter().map(|s| s.shp(&btm)).collect::<Result<Vec<_>, _>>().context("shortest homotopic paths")?;
+    let shps = sleeves
+        .iter()
+        .map(|s| s.shp(&btm))
+        .collect::<Result<Vec<_>, _>>()
+        .context("shortest homotopic paths")?;
     if let Some(path) = &args.png_out {
-        axel_plan::write_png(path, &btm, &sleeves, &shps, args.png_px_per_m, false).with_context(|| format!("writing {}", path.display()))?;
+        axel_plan::write_png(path, &btm, &sleeves, &shps, args.png_px_per_m, false)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = &args.geojson_out {
         let gj = axel_plan::geojson(&btm, &sleeves, &shps, true);
@@ -120,7 +140,13 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
             .iter()
             .zip(&shps)
             .enumerate()
-            .map(|(rank, (s, shp))| SleeveOut { rank, triangles: s.triangles.len(), shp_length_m: shp.length_m, shp: shp.path.clone(), anchors: shp.anchors.clone() })
+            .map(|(rank, (s, shp))| SleeveOut {
+                rank,
+                triangles: s.triangles.len(),
+                shp_length_m: shp.length_m,
+                shp: shp.path.clone(),
+                anchors: shp.anchors.clone(),
+            })
             .collect(),
         search: search.status(),
     };
@@ -131,13 +157,30 @@ fn human(r: &SleevesReport) -> String {
     use std::fmt::Write;
     let mut s = format!(
         "region: {} holes kept ({} given, {} merged into the border, {} merged groups, {} dropped small)\nBTM: {} vertices, {} triangles\n",
-        r.region.holes_kept, r.region.holes_given, r.region.merged_into_border, r.region.merged_groups, r.region.dropped_small, r.btm_vertices, r.btm_triangles
+        r.region.holes_kept,
+        r.region.holes_given,
+        r.region.merged_into_border,
+        r.region.merged_groups,
+        r.region.dropped_small,
+        r.btm_vertices,
+        r.btm_triangles
     );
     for sl in &r.sleeves {
-        let _ = writeln!(s, "sleeve {}: {} triangles, SHP {:.1} m, {} intermediate anchors", sl.rank, sl.triangles, sl.shp_length_m, sl.anchors.len());
+        let _ = writeln!(
+            s,
+            "sleeve {}: {} triangles, SHP {:.1} m, {} intermediate anchors",
+            sl.rank,
+            sl.triangles,
+            sl.shp_length_m,
+            sl.anchors.len()
+        );
     }
     if r.search.capped {
-        let _ = writeln!(s, "warning: the sleeve search hit its cap ({} expansions); more sleeves may exist", r.search.expansions);
+        let _ = writeln!(
+            s,
+            "warning: the sleeve search hit its cap ({} expansions); more sleeves may exist",
+            r.search.expansions
+        );
     }
     s.trim_end().to_owned()
 }

@@ -11,6 +11,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
+use super::rover_source;
 
 /// One pound-force in newtons (human output only).
 const POUND_FORCE: f64 = 4.4482216152605;
@@ -106,13 +107,8 @@ pub fn run(args: &TensionArgs, out: &Output) -> anyhow::Result<()> {
 }
 
 fn load_rover(args: &TensionArgs) -> anyhow::Result<Rover> {
-    if let Some(path) = &args.rover {
-        return Rover::from_path(path)
-            .with_context(|| format!("loading the rover description {}", path.display()));
-    }
     let default = if args.ledge { "axel1_ledge" } else { "axel1" };
-    let name = args.preset.as_deref().unwrap_or(default);
-    Rover::preset(name).context("choosing the rover preset")
+    rover_source::load(args.preset.as_deref(), args.rover.as_deref(), default)
 }
 
 fn run_slope(args: &TensionArgs, rover: &Rover, out: &Output) -> anyhow::Result<()> {

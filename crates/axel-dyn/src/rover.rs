@@ -405,7 +405,10 @@ mod tests {
         assert!(r.validate().is_err());
         assert!(matches!(
             Rover::from_json_str("{\"name\": 3}"),
-            Err(DynError::Parse { format: "JSON rover description", .. })
+            Err(DynError::Parse {
+                format: "JSON rover description",
+                ..
+            })
         ));
         assert!(matches!(
             Rover::preset("axel9"),

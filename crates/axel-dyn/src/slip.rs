@@ -287,11 +287,9 @@ impl ContactProblem {
                         f2y: f2[1],
                     },
                     // Onset of at least one wheel: the friction-cone programme.
-                    _ => self.solve_cone_qp(k1, k2).unwrap_or_else(|| {
-                        // Clarabel failed (should not happen): the frictionless fallback
-                        // keeps the step finite; flagged by an inconsistent candidate.
-                        WheelForces::default()
-                    }),
+                    _ => self
+                        .solve_cone_qp(k1, k2)
+                        .unwrap_or_else(|| self.clipped_stick_forces(k1, k2)),
                 };
                 Candidate {
                     state,
@@ -300,6 +298,33 @@ impl ContactProblem {
                     consistent: true,
                 }
             }
+        }
+    }
+
+    /// Fallback if Clarabel ever fails (not observed): each onset wheel's no-slip force clipped
+    /// to its cone `‖fᵢ‖ ≤ μn`, sliding wheels at their kinetic force. An approximation of the
+    /// cone programme that keeps Coulomb's bound, never a silent zero.
+    fn clipped_stick_forces(
+        &self,
+        k1: Option<Vector2<f64>>,
+        k2: Option<Vector2<f64>>,
+    ) -> WheelForces {
+        let stick = self.candidate(SlipState::NoSlip).forces;
+        let clip = |v: Vector2<f64>| {
+            let n = v.norm();
+            if n > self.mu_n && n > 0.0 {
+                v * (self.mu_n / n)
+            } else {
+                v
+            }
+        };
+        let f1 = k1.unwrap_or_else(|| clip(Vector2::new(stick.f1x, stick.f1y)));
+        let f2 = k2.unwrap_or_else(|| clip(Vector2::new(stick.f2x, stick.f2y)));
+        WheelForces {
+            f1x: f1[0],
+            f1y: f1[1],
+            f2x: f2[0],
+            f2y: f2[1],
         }
     }
 

@@ -343,6 +343,21 @@ fn slack_tether_never_pulls_and_taut_tether_never_pushes() {
 }
 
 #[test]
+fn taut_snap_converges_with_the_step_thanks_to_event_detection() {
+    // The slack→taut switch is located inside the step, so a 1 ms run matches a 0.1 ms
+    // reference at the tension peak (independent truth: the converged fine-step solution).
+    let rover = Rover::axel1();
+    let sc = Scenario::tethered_slope(&rover, 40_f64.to_radians(), 5.3);
+    let peak = |dt: f64| {
+        let traj = simulate(&rover, &sc, 0.8, dt).unwrap();
+        traj.tension.iter().copied().fold(0.0_f64, f64::max)
+    };
+    let (coarse, fine) = (peak(1e-3), peak(1e-4));
+    assert!(fine > rover.weight() * 40_f64.to_radians().sin());
+    assert!((coarse / fine - 1.0).abs() < 1e-4, "{coarse} vs {fine}");
+}
+
+#[test]
 fn axel2_spool_reels_independently_of_body_pitch() {
     let rover = Rover::axel2();
     let mut sc = Scenario::tethered_slope(&rover, 30_f64.to_radians(), 5.0);

@@ -90,18 +90,26 @@ impl Btm {
     pub fn area(&self) -> f64 {
         self.triangles
             .iter()
-            .map(|t| tri_area(self.points[t[0] as usize], self.points[t[1] as usize], self.points[t[2] as usize]))
+            .map(|t| {
+                tri_area(
+                    self.points[t[0] as usize],
+                    self.points[t[1] as usize],
+                    self.points[t[2] as usize],
+                )
+            })
             .sum()
     }
 
     /// The triangle containing `p` (closed; the lowest index when on a shared edge), or `None`
     /// outside the region or inside a hole.
     pub fn locate(&self, p: [f64; 2]) -> Option<u32> {
-        self.triangles.iter().position(|t| {
-            let [a, b, c] = t.map(|i| self.points[i as usize]);
-            orient(a, b, p) >= 0 && orient(b, c, p) >= 0 && orient(c, a, p) >= 0
-        })
-        .map(|i| i as u32)
+        self.triangles
+            .iter()
+            .position(|t| {
+                let [a, b, c] = t.map(|i| self.points[i as usize]);
+                orient(a, b, p) >= 0 && orient(b, c, p) >= 0 && orient(c, a, p) >= 0
+            })
+            .map(|i| i as u32)
     }
 
     /// Corner points of triangle `t`.
@@ -135,7 +143,10 @@ fn geometry_error(what: &'static str) -> PlanError {
 /// Triangulates rings (ring 0 counter-clockwise outer boundary, others clockwise holes; simple,
 /// pairwise disjoint, no repeated points) into a BTM.
 /// `vertex_obstacle` holds the obstacle id of each vertex in ring order (may be empty).
-pub(crate) fn triangulate_rings(rings: &[Vec<Pt>], mut vertex_obstacle: Vec<Option<u32>>) -> Result<Btm> {
+pub(crate) fn triangulate_rings(
+    rings: &[Vec<Pt>],
+    mut vertex_obstacle: Vec<Option<u32>>,
+) -> Result<Btm> {
     let n: usize = rings.iter().map(Vec::len).sum();
     let mut points = Vec::with_capacity(n);
     let mut vertex_ring = Vec::with_capacity(n);
@@ -169,7 +180,15 @@ pub(crate) fn triangulate_rings(rings: &[Vec<Pt>], mut vertex_obstacle: Vec<Opti
     }
     let mut neighbors = build_neighbors(&triangles)?;
     let flips = lawson_flips(&points, &mut triangles, &mut neighbors);
-    Ok(Btm { points, vertex_ring, triangles, neighbors, hole_obstacle, vertex_obstacle, flips })
+    Ok(Btm {
+        points,
+        vertex_ring,
+        triangles,
+        neighbors,
+        hole_obstacle,
+        vertex_obstacle,
+        flips,
+    })
 }
 
 /// de Berg's MakeMonotone: the diagonals that cut the polygon with holes into y-monotone pieces.
@@ -187,7 +206,11 @@ fn monotone_diagonals(points: &[Pt], next: &[u32], prev: &[u32]) -> Result<Vec<(
     }
     let kind: Vec<Kind> = (0..n)
         .map(|v| {
-            let (p, q, r) = (points[prev[v] as usize], points[v], points[next[v] as usize]);
+            let (p, q, r) = (
+                points[prev[v] as usize],
+                points[v],
+                points[next[v] as usize],
+            );
             let o = orient(p, q, r);
             match (above(q, p), above(q, r)) {
                 (true, true) if o > 0 => Kind::Start,
@@ -204,7 +227,9 @@ fn monotone_diagonals(points: &[Pt], next: &[u32], prev: &[u32]) -> Result<Vec<(
     let mut diagonals = Vec::new();
     let left_of = |status: &[(u32, u32)], v: u32| -> usize {
         let p = points[v as usize];
-        status.partition_point(|&(e, _)| orient(points[e as usize], points[next[e as usize] as usize], p) > 0)
+        status.partition_point(|&(e, _)| {
+            orient(points[e as usize], points[next[e as usize] as usize], p) > 0
+        })
     };
     let find = |status: &[(u32, u32)], e: u32| status.iter().position(|&(s, _)| s == e);
     for &v in &order {
@@ -215,7 +240,8 @@ fn monotone_diagonals(points: &[Pt], next: &[u32], prev: &[u32]) -> Result<Vec<(
                 status.insert(k, (v, v));
             }
             Kind::End => {
-                let k = find(&status, prev[vi]).ok_or(geometry_error("status lost an edge (end)"))?;
+                let k =
+                    find(&status, prev[vi]).ok_or(geometry_error("status lost an edge (end)"))?;
                 let h = status[k].1;
                 if kind[h as usize] == Kind::Merge {
                     diagonals.push((v, h));
@@ -224,20 +250,25 @@ fn monotone_diagonals(points: &[Pt], next: &[u32], prev: &[u32]) -> Result<Vec<(
             }
             Kind::Split => {
                 let k = left_of(&status, v);
-                let j = k.checked_sub(1).ok_or(geometry_error("no edge left of a split vertex"))?;
+                let j = k
+                    .checked_sub(1)
+                    .ok_or(geometry_error("no edge left of a split vertex"))?;
                 diagonals.push((v, status[j].1));
                 status[j].1 = v;
                 status.insert(k, (v, v));
             }
             Kind::Merge => {
-                let k = find(&status, prev[vi]).ok_or(geometry_error("status lost an edge (merge)"))?;
+                let k =
+                    find(&status, prev[vi]).ok_or(geometry_error("status lost an edge (merge)"))?;
                 let h = status[k].1;
                 if kind[h as usize] == Kind::Merge {
                     diagonals.push((v, h));
                 }
                 status.remove(k);
                 let k = left_of(&status, v);
-                let j = k.checked_sub(1).ok_or(geometry_error("no edge left of a merge vertex"))?;
+                let j = k
+                    .checked_sub(1)
+                    .ok_or(geometry_error("no edge left of a merge vertex"))?;
                 let h = status[j].1;
                 if kind[h as usize] == Kind::Merge {
                     diagonals.push((v, h));
@@ -246,7 +277,8 @@ fn monotone_diagonals(points: &[Pt], next: &[u32], prev: &[u32]) -> Result<Vec<(
             }
             Kind::Regular => {
                 if above(points[prev[vi] as usize], points[vi]) {
-                    let k = find(&status, prev[vi]).ok_or(geometry_error("status lost an edge (regular)"))?;
+                    let k = find(&status, prev[vi])
+                        .ok_or(geometry_error("status lost an edge (regular)"))?;
                     let h = status[k].1;
                     if kind[h as usize] == Kind::Merge {
                         diagonals.push((v, h));
@@ -256,7 +288,9 @@ fn monotone_diagonals(points: &[Pt], next: &[u32], prev: &[u32]) -> Result<Vec<(
                     status.insert(k, (v, v));
                 } else {
                     let k = left_of(&status, v);
-                    let j = k.checked_sub(1).ok_or(geometry_error("no edge left of a regular vertex"))?;
+                    let j = k
+                        .checked_sub(1)
+                        .ok_or(geometry_error("no edge left of a regular vertex"))?;
                     let h = status[j].1;
                     if kind[h as usize] == Kind::Merge {
                         diagonals.push((v, h));
@@ -285,7 +319,12 @@ fn angle_cmp(o: Pt, a: Pt, b: Pt) -> std::cmp::Ordering {
 }
 
 /// The faces (vertex cycles, counter-clockwise) of the polygon cut by the diagonals.
-fn trace_faces(points: &[Pt], next: &[u32], prev: &[u32], diagonals: &[(u32, u32)]) -> Result<Vec<Vec<u32>>> {
+fn trace_faces(
+    points: &[Pt],
+    next: &[u32],
+    prev: &[u32],
+    diagonals: &[(u32, u32)],
+) -> Result<Vec<Vec<u32>>> {
     let n = points.len();
     let mut adj: Vec<Vec<u32>> = (0..n).map(|v| vec![next[v], prev[v]]).collect();
     for &(a, b) in diagonals {
@@ -343,8 +382,13 @@ fn triangulate_monotone(points: &[Pt], face: &[u32], out: &mut Vec<[u32; 3]>) ->
     //    between the non-flat vertices at its ends, so all can be taken out at once.
     let m = face.len();
     let pt = |i: usize| points[face[i % m] as usize];
-    let flat: Vec<bool> = (0..m).map(|i| orient(pt(i + m - 1), pt(i), pt(i + 1)) == 0).collect();
-    let start = flat.iter().position(|f| !f).ok_or(geometry_error("a face with zero area"))?;
+    let flat: Vec<bool> = (0..m)
+        .map(|i| orient(pt(i + m - 1), pt(i), pt(i + 1)) == 0)
+        .collect();
+    let start = flat
+        .iter()
+        .position(|f| !f)
+        .ok_or(geometry_error("a face with zero area"))?;
     let mut kept: Vec<u32> = Vec::with_capacity(m);
     let mut flat_after: Vec<Vec<u32>> = Vec::with_capacity(m); // flats after kept[i]
     for s in 0..m {
@@ -377,9 +421,13 @@ fn triangulate_monotone(points: &[Pt], face: &[u32], out: &mut Vec<[u32; 3]>) ->
                 continue;
             }
             let (a, b) = (kept[i], kept[(i + 1) % l]);
-            let ti = *edge_tri.get(&(a, b)).ok_or(geometry_error("a face edge without triangle"))?;
+            let ti = *edge_tri
+                .get(&(a, b))
+                .ok_or(geometry_error("a face edge without triangle"))?;
             let t = out[ti];
-            let k = (0..3).find(|&k| t[k] == a && t[(k + 1) % 3] == b).ok_or(geometry_error("edge lookup"))?;
+            let k = (0..3)
+                .find(|&k| t[k] == a && t[(k + 1) % 3] == b)
+                .ok_or(geometry_error("edge lookup"))?;
             let c = t[(k + 2) % 3];
             let mut chain = vec![a];
             chain.extend_from_slice(&flat_after[i]);
@@ -412,8 +460,24 @@ fn stack_triangulate(points: &[Pt], poly: &[u32], out: &mut Vec<[u32; 3]>) -> Re
         return Ok(());
     }
     let p = |v: u32| points[v as usize];
-    let top = (0..n).min_by(|&i, &j| if above(p(poly[i]), p(poly[j])) { std::cmp::Ordering::Less } else { std::cmp::Ordering::Greater }).unwrap_or(0);
-    let bottom = (0..n).min_by(|&i, &j| if above(p(poly[j]), p(poly[i])) { std::cmp::Ordering::Less } else { std::cmp::Ordering::Greater }).unwrap_or(0);
+    let top = (0..n)
+        .min_by(|&i, &j| {
+            if above(p(poly[i]), p(poly[j])) {
+                std::cmp::Ordering::Less
+            } else {
+                std::cmp::Ordering::Greater
+            }
+        })
+        .unwrap_or(0);
+    let bottom = (0..n)
+        .min_by(|&i, &j| {
+            if above(p(poly[j]), p(poly[i])) {
+                std::cmp::Ordering::Less
+            } else {
+                std::cmp::Ordering::Greater
+            }
+        })
+        .unwrap_or(0);
     // Left chain: counter-clockwise from top to bottom; right chain: bottom back to top.
     let mut left = Vec::new();
     let mut i = top;
@@ -456,7 +520,11 @@ fn stack_triangulate(points: &[Pt], poly: &[u32], out: &mut Vec<[u32; 3]>) -> Re
         if top_side == lj {
             let mut t = stack.pop().ok_or(geometry_error("empty stack"))?;
             while let Some(&s) = stack.last() {
-                let visible = if lj { orient(p(s.0), p(t.0), p(vj)) > 0 } else { orient(p(vj), p(t.0), p(s.0)) > 0 };
+                let visible = if lj {
+                    orient(p(s.0), p(t.0), p(vj)) > 0
+                } else {
+                    orient(p(vj), p(t.0), p(s.0)) > 0
+                };
                 if !visible {
                     break;
                 }
@@ -523,7 +591,9 @@ fn lawson_flips(points: &[Pt], tris: &mut [[u32; 3]], nb: &mut [[u32; 3]]) -> us
         let a = tt[(k as usize + 1) % 3];
         let b = tt[(k as usize + 2) % 3];
         let tu = tris[u as usize];
-        let Some(ku) = (0..3).find(|&i| nb[u as usize][i] == t) else { continue };
+        let Some(ku) = (0..3).find(|&i| nb[u as usize][i] == t) else {
+            continue;
+        };
         let q = tu[ku];
         if in_circle(p(pv), p(a), p(b), p(q)) <= 0 {
             continue;

@@ -19,9 +19,16 @@ fn cw(mut r: Vec<Pt>) -> Vec<Pt> {
 /// Checks area, Euler's formula, boundary edges and triangle orientation.
 pub(crate) fn check(rings: &[Vec<Pt>]) -> Btm {
     let btm = triangulate_rings(rings, Vec::new()).expect("triangulates");
-    let want: f64 = crate::geom::signed_area(&rings[0]) + rings[1..].iter().map(|r| crate::geom::signed_area(r)).sum::<f64>();
+    let want: f64 = crate::geom::signed_area(&rings[0])
+        + rings[1..]
+            .iter()
+            .map(|r| crate::geom::signed_area(r))
+            .sum::<f64>();
     let got = btm.area();
-    assert!((got - want).abs() <= 1e-9 * want.abs(), "area {got} vs {want}");
+    assert!(
+        (got - want).abs() <= 1e-9 * want.abs(),
+        "area {got} vs {want}"
+    );
     for t in &btm.triangles {
         let [a, b, c] = t.map(|i| btm.points[i as usize]);
         assert_eq!(orient(a, b, c), 1, "triangle not CCW / degenerate");
@@ -34,7 +41,11 @@ pub(crate) fn check(rings: &[Vec<Pt>]) -> Btm {
             edges.insert((a.min(b), a.max(b)));
         }
     }
-    let (v, e, f) = (btm.points.len() as i64, edges.len() as i64, btm.triangles.len() as i64);
+    let (v, e, f) = (
+        btm.points.len() as i64,
+        edges.len() as i64,
+        btm.triangles.len() as i64,
+    );
     assert_eq!(v - e + f, 1 - (rings.len() as i64 - 1));
     // Every ring edge is a triangle edge, on a boundary (no neighbour).
     let mut directed = HashSet::new();
@@ -51,7 +62,10 @@ pub(crate) fn check(rings: &[Vec<Pt>]) -> Btm {
     for r in rings {
         let m = r.len() as u32;
         for i in 0..m {
-            assert!(directed.contains(&(base + i, base + (i + 1) % m)), "ring edge missing");
+            assert!(
+                directed.contains(&(base + i, base + (i + 1) % m)),
+                "ring edge missing"
+            );
             ring_edges += 1;
         }
         base += m;
@@ -62,7 +76,20 @@ pub(crate) fn check(rings: &[Vec<Pt>]) -> Btm {
 
 #[test]
 fn square_with_collinear_vertices() {
-    let outer = ccw(vec![[0., 0.], [1., 0.], [2., 0.], [3., 0.], [3., 1.], [3., 2.], [3., 3.], [2., 3.], [1., 3.], [0., 3.], [0., 2.], [0., 1.]]);
+    let outer = ccw(vec![
+        [0., 0.],
+        [1., 0.],
+        [2., 0.],
+        [3., 0.],
+        [3., 1.],
+        [3., 2.],
+        [3., 3.],
+        [2., 3.],
+        [1., 3.],
+        [0., 3.],
+        [0., 2.],
+        [0., 1.],
+    ]);
     check(&[outer]);
 }
 
@@ -71,7 +98,13 @@ fn square_with_square_holes_equal_y() {
     let outer = ccw(vec![[0., 0.], [10., 0.], [10., 10.], [0., 10.]]);
     let h1 = cw(vec![[1., 1.], [3., 1.], [3., 3.], [1., 3.]]);
     let h2 = cw(vec![[5., 1.], [7., 1.], [7., 3.], [5., 3.]]);
-    let h3 = cw(vec![[3.0000001, 5.], [5., 5.], [5., 7.], [4., 7.], [3.0000001, 7.]]);
+    let h3 = cw(vec![
+        [3.0000001, 5.],
+        [5., 5.],
+        [5., 7.],
+        [4., 7.],
+        [3.0000001, 7.],
+    ]);
     let h4 = cw(vec![[1., 5.], [3., 5.], [3., 7.], [1., 7.]]);
     check(&[outer, h1, h2, h3, h4]);
 }

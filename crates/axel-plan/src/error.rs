@@ -30,7 +30,9 @@ pub enum PlanError {
     #[error("tether polyline segment {segment} leaves the region or crosses an obstacle")]
     TetherLeavesRegion { segment: usize },
     /// A tether polyline that winds around an obstacle: its homotopy class has no sleeve.
-    #[error("tether polyline winds around an obstacle (its reduced dual walk revisits triangle {triangle})")]
+    #[error(
+        "tether polyline winds around an obstacle (its reduced dual walk revisits triangle {triangle})"
+    )]
     TetherWindsAround { triangle: u32 },
     /// An obstacle that cuts the region in two across its whole width.
     #[error("obstacle {hole} splits the region; no tether can pass it")]

@@ -53,7 +53,11 @@ impl Funnel {
     pub(crate) fn push_left(&mut self, v: (u32, Pt)) {
         loop {
             if let Some(&x) = self.left.back() {
-                let w = if self.left.len() >= 2 { self.left[self.left.len() - 2].1 } else { self.apex.1 };
+                let w = if self.left.len() >= 2 {
+                    self.left[self.left.len() - 2].1
+                } else {
+                    self.apex.1
+                };
                 if orient(w, x.1, v.1) > 0 {
                     break;
                 }
@@ -75,7 +79,11 @@ impl Funnel {
     pub(crate) fn push_right(&mut self, v: (u32, Pt)) {
         loop {
             if let Some(&x) = self.right.back() {
-                let w = if self.right.len() >= 2 { self.right[self.right.len() - 2].1 } else { self.apex.1 };
+                let w = if self.right.len() >= 2 {
+                    self.right[self.right.len() - 2].1
+                } else {
+                    self.apex.1
+                };
                 if orient(w, x.1, v.1) < 0 {
                     break;
                 }
@@ -126,7 +134,8 @@ impl Funnel {
             // Drop vertices the path passes straight through.
             let mut out: Vec<(u32, Pt)> = Vec::with_capacity(path.len());
             for v in path {
-                while out.len() >= 2 && orient(out[out.len() - 2].1, out[out.len() - 1].1, v.1) == 0 {
+                while out.len() >= 2 && orient(out[out.len() - 2].1, out[out.len() - 1].1, v.1) == 0
+                {
                     out.pop();
                 }
                 out.push(v);
@@ -162,7 +171,11 @@ pub(crate) fn min_via_segment(a: Pt, l: Pt, r: Pt, g: Pt) -> f64 {
     let s = sa / denom;
     let x = [a[0] + s * (gg[0] - a[0]), a[1] + s * (gg[1] - a[1])];
     let t = ((x[0] - l[0]) * d[0] + (x[1] - l[1]) * d[1]) / len2;
-    if (0.0..=1.0).contains(&t) { dist(a, gg).min(ends) } else { ends }
+    if (0.0..=1.0).contains(&t) {
+        dist(a, gg).min(ends)
+    } else {
+        ends
+    }
 }
 
 /// The portals crossed walking the triangle chain `tris` (consecutive triangles adjacent):
@@ -187,7 +200,12 @@ pub(crate) fn portal(btm: &Btm, t: u32, u: u32) -> Option<(u32, u32)> {
 
 /// The shortest path from `start` to `end` through the chain of triangles `tris` (start in the
 /// first, end in the last): its length and its vertices with BTM vertex ids (START/END at ends).
-pub(crate) fn shortest_path(btm: &Btm, tris: &[u32], start: Pt, end: Pt) -> Option<(f64, Vec<(u32, Pt)>)> {
+pub(crate) fn shortest_path(
+    btm: &Btm,
+    tris: &[u32],
+    start: Pt,
+    end: Pt,
+) -> Option<(f64, Vec<(u32, Pt)>)> {
     let ports = portals(btm, tris)?;
     let p = |v: u32| (v, btm.points[v as usize]);
     let Some(&(l0, r0)) = ports.first() else {

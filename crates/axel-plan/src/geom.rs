@@ -111,10 +111,16 @@ pub fn convex_hull(points: &[Pt]) -> Vec<Pt> {
     let mut hull: Vec<Pt> = Vec::with_capacity(pts.len() + 1);
     for (pass, floor) in [(0, 2), (1, 0)] {
         let floor = if pass == 0 { floor } else { hull.len() + 1 };
-        let iter: Box<dyn Iterator<Item = &Pt>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev().skip(1)) };
+        let iter: Box<dyn Iterator<Item = &Pt>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev().skip(1))
+        };
         for &p in iter {
-            while hull.len() >= floor && hull.len() >= 2 && orient(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0 {
+            while hull.len() >= floor
+                && hull.len() >= 2
+                && orient(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0
+            {
                 hull.pop();
             }
             hull.push(p);
@@ -153,7 +159,12 @@ pub fn seg_seg_distance(a: Pt, b: Pt, cc: Pt, d: Pt) -> f64 {
 
 /// Axis-aligned bounding box `[min_x, min_y, max_x, max_y]` of a point set.
 pub fn bbox(poly: &[Pt]) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in poly {
         b[0] = b[0].min(p[0]);
         b[1] = b[1].min(p[1]);
@@ -173,7 +184,12 @@ mod tests {
         assert!(segments_intersect([0., 0.], [2., 0.], [2., 0.], [3., 1.]));
         assert!(segments_intersect([0., 0.], [2., 0.], [1., 0.], [3., 0.]));
         assert!(!segments_intersect([0., 0.], [1., 0.], [2., 0.], [3., 0.]));
-        assert!(!segments_intersect([0., 0.], [1., 1.], [0., 1.], [0.4, 0.6]));
+        assert!(!segments_intersect(
+            [0., 0.],
+            [1., 1.],
+            [0., 1.],
+            [0.4, 0.6]
+        ));
     }
 
     #[test]

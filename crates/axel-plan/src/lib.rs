@@ -22,4 +22,6 @@ pub use btm::{Btm, NO_TRIANGLE};
 pub use error::{PlanError, Result};
 pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
 pub use region::{Region, RegionOptions, RegionReport};
-pub use sleeve::{Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions};
+pub use sleeve::{
+    Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions,
+};

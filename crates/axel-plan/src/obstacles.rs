@@ -10,33 +10,61 @@ use axel_terrain::{ObstacleClass, ObstacleMap, Outline};
 
 impl Region {
     /// The tether-demand region between the anchor's row and the goal's row of `map` (the whole
-    /// width), with the positive obstacles' outlines (simplified outward by `tolerance_m`, 0 for
+    /// width, one row of margin each side), with the positive obstacles' outlines (simplified outward by `tolerance_m`, 0 for
     /// the exact cell boundaries) as holes, carrying their obstacle ids.
-    pub fn from_obstacles(map: &ObstacleMap, tolerance_m: f64, anchor: [f64; 2], goal: [f64; 2], opts: RegionOptions) -> Result<Self> {
+    pub fn from_obstacles(
+        map: &ObstacleMap,
+        tolerance_m: f64,
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        opts: RegionOptions,
+    ) -> Result<Self> {
         let outlines = map.outlines(tolerance_m)?;
         Self::from_outlines(map, &outlines, anchor, goal, opts)
     }
 
     /// As [`Region::from_obstacles`], with outlines already computed.
-    pub fn from_outlines(map: &ObstacleMap, outlines: &[Outline], anchor: [f64; 2], goal: [f64; 2], opts: RegionOptions) -> Result<Self> {
+    pub fn from_outlines(
+        map: &ObstacleMap,
+        outlines: &[Outline],
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        opts: RegionOptions,
+    ) -> Result<Self> {
         let [ox, oy] = map.origin_m();
         let [cx, cy] = map.cell_m();
         let (x_min, x_max) = (ox, ox + map.width() as f64 * cx);
         let (y_lo, y_hi) = (oy, oy + map.height() as f64 * cy);
         for (what, p) in [("anchor", anchor), ("goal", goal)] {
             if !(p[0] >= x_min && p[0] <= x_max && p[1] >= y_lo && p[1] <= y_hi) {
-                return Err(PlanError::PointOutsideRegion { what, x: p[0], y: p[1] });
+                return Err(PlanError::PointOutsideRegion {
+                    what,
+                    x: p[0],
+                    y: p[1],
+                });
             }
         }
-        let row = |y: f64| (((y - oy) / cy).floor().max(0.0) as usize).min(map.height().saturating_sub(1));
-        let (r0, r1) = (row(anchor[1].min(goal[1])), row(anchor[1].max(goal[1])));
+        let row = |y: f64| {
+            (((y - oy) / cy).floor().max(0.0) as usize).min(map.height().saturating_sub(1))
+        };
+        // One row of margin on each side (where the map has it) keeps the anchor and the goal
+        // strictly inside the region when they sit on a row boundary, as (550, 1100) does.
+        let (r0, r1) = (
+            row(anchor[1].min(goal[1])).saturating_sub(1),
+            (row(anchor[1].max(goal[1])) + 1).min(map.height().saturating_sub(1)),
+        );
         let y_top = oy + r0 as f64 * cy;
         let y_bottom = oy + (r1 + 1) as f64 * cy;
         let holes: Vec<(u32, Vec<[f64; 2]>)> = outlines
             .iter()
             .filter(|o| o.class == ObstacleClass::Positive)
             .filter(|o| {
-                let (lo, hi) = o.vertices.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[1]), h.max(p[1])));
+                let (lo, hi) = o
+                    .vertices
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                        (l.min(p[1]), h.max(p[1]))
+                    });
                 hi > y_top && lo < y_bottom
             })
             .map(|o| (o.obstacle_id, o.vertices.clone()))

@@ -14,7 +14,9 @@ pub fn sleeve_mesh(btm: &Btm, sleeve: &Sleeve) -> (Vec<[f64; 2]>, Vec<[u32; 3]>)
     let mut pts = Vec::new();
     let mut tris = Vec::with_capacity(sleeve.triangles.len());
     for &t in &sleeve.triangles {
-        let Some(tri) = btm.triangles().get(t as usize) else { continue };
+        let Some(tri) = btm.triangles().get(t as usize) else {
+            continue;
+        };
         tris.push(tri.map(|v| {
             *map.entry(v).or_insert_with(|| {
                 pts.push(btm.points()[v as usize]);
@@ -41,8 +43,10 @@ pub fn geojson(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], with_btm: bool) -> V
     let tri_ring = |t: u32| ring(&btm.tri_pts(t));
     if with_btm {
         for t in 0..btm.triangles().len() as u32 {
-            features.push(json!({"type": "Feature", "properties": {"kind": "btm_triangle", "index": t},
-                "geometry": {"type": "Polygon", "coordinates": [tri_ring(t)]}}));
+            features.push(
+                json!({"type": "Feature", "properties": {"kind": "btm_triangle", "index": t},
+                "geometry": {"type": "Polygon", "coordinates": [tri_ring(t)]}}),
+            );
         }
     }
     for (rank, s) in sleeves.iter().enumerate() {
@@ -103,9 +107,17 @@ impl Canvas {
 
     fn fill_tri(&mut self, t: [[f64; 2]; 3], c: [u8; 3]) {
         let t = t.map(|p| self.px(p));
-        let (lo_x, hi_x) = (t.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min), t.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max));
-        let (lo_y, hi_y) = (t.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min), t.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max));
-        let e = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+        let (lo_x, hi_x) = (
+            t.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
+            t.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
+        );
+        let (lo_y, hi_y) = (
+            t.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min),
+            t.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
+        );
+        let e = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| {
+            (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+        };
         for y in (lo_y.floor().max(0.0) as i64)..=(hi_y.ceil() as i64).min(self.h as i64 - 1) {
             for x in (lo_x.floor().max(0.0) as i64)..=(hi_x.ceil() as i64).min(self.w as i64 - 1) {
                 let p = [x as f64 + 0.5, y as f64 + 0.5];
@@ -122,7 +134,10 @@ impl Canvas {
         let n = ((b[0] - a[0]).abs().max((b[1] - a[1]).abs()).ceil() as usize).max(1);
         for i in 0..=n {
             let t = i as f64 / n as f64;
-            let (x, y) = ((a[0] + t * (b[0] - a[0])) as i64, (a[1] + t * (b[1] - a[1])) as i64);
+            let (x, y) = (
+                (a[0] + t * (b[0] - a[0])) as i64,
+                (a[1] + t * (b[1] - a[1])) as i64,
+            );
             for dy in -thick / 2..=thick / 2 {
                 for dx in -thick / 2..=thick / 2 {
                     self.set(x + dx, y + dy, c);
@@ -135,12 +150,27 @@ impl Canvas {
 /// A PNG like Fig. 4.19 (y down the page): obstacles white, free region dark blue, BTM edges
 /// red (when `draw_edges`), the first sleeve yellow with its anchor triangle green and goal
 /// triangle light blue, SHPs black; `px_per_m` pixels per metre (image ≤ 16384 px a side).
-pub fn png_bytes(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], px_per_m: f64, draw_edges: bool) -> Result<Vec<u8>> {
+pub fn png_bytes(
+    btm: &Btm,
+    sleeves: &[Sleeve],
+    shps: &[Shp],
+    px_per_m: f64,
+    draw_edges: bool,
+) -> Result<Vec<u8>> {
     if !(px_per_m.is_finite() && px_per_m > 0.0) {
-        return Err(PlanError::InvalidParameter { name: "px_per_m", value: px_per_m, reason: "must be finite and > 0" });
+        return Err(PlanError::InvalidParameter {
+            name: "px_per_m",
+            value: px_per_m,
+            reason: "must be finite and > 0",
+        });
     }
     let pts = btm.points();
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut y0, mut x1, mut y1) = (
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    );
     for p in pts {
         x0 = x0.min(p[0]);
         y0 = y0.min(p[1]);
@@ -150,9 +180,20 @@ pub fn png_bytes(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], px_per_m: f64, dra
     let w = ((x1 - x0) * px_per_m).ceil() as usize + 1;
     let h = ((y1 - y0) * px_per_m).ceil() as usize + 1;
     if pts.is_empty() || w > 16384 || h > 16384 {
-        return Err(PlanError::InvalidParameter { name: "px_per_m", value: px_per_m, reason: "image larger than 16384 px a side" });
+        return Err(PlanError::InvalidParameter {
+            name: "px_per_m",
+            value: px_per_m,
+            reason: "image larger than 16384 px a side",
+        });
     }
-    let mut cv = Canvas { w, h, x0, y0, scale: px_per_m, rgb: OBSTACLE.repeat(w * h) };
+    let mut cv = Canvas {
+        w,
+        h,
+        x0,
+        y0,
+        scale: px_per_m,
+        rgb: OBSTACLE.repeat(w * h),
+    };
     for t in 0..btm.triangles().len() as u32 {
         cv.fill_tri(btm.tri_pts(t), FREE);
     }
@@ -184,7 +225,10 @@ pub fn png_bytes(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], px_per_m: f64, dra
         let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let io = |e: png::EncodingError| PlanError::Io { path: "<png>".into(), source: std::io::Error::other(e) };
+        let io = |e: png::EncodingError| PlanError::Io {
+            path: "<png>".into(),
+            source: std::io::Error::other(e),
+        };
         let mut wr = enc.write_header().map_err(io)?;
         wr.write_image_data(&cv.rgb).map_err(io)?;
     }
@@ -192,9 +236,19 @@ pub fn png_bytes(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], px_per_m: f64, dra
 }
 
 /// Writes [`png_bytes`] to `path`.
-pub fn write_png(path: &std::path::Path, btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], px_per_m: f64, draw_edges: bool) -> Result<()> {
+pub fn write_png(
+    path: &std::path::Path,
+    btm: &Btm,
+    sleeves: &[Sleeve],
+    shps: &[Shp],
+    px_per_m: f64,
+    draw_edges: bool,
+) -> Result<()> {
     let bytes = png_bytes(btm, sleeves, shps, px_per_m, draw_edges)?;
-    std::fs::write(path, bytes).map_err(|source| PlanError::Io { path: path.display().to_string(), source })
+    std::fs::write(path, bytes).map_err(|source| PlanError::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 #[cfg(test)]
@@ -204,7 +258,12 @@ mod tests {
     #[test]
     fn outputs_of_a_small_case() {
         let sq = |x: f64, y: f64, s: f64| vec![[x, y], [x + s, y], [x + s, y + s], [x, y + s]];
-        let region = Region::new(&sq(0., 0., 20.), vec![sq(8., 8., 4.)], RegionOptions::default()).unwrap();
+        let region = Region::new(
+            &sq(0., 0., 20.),
+            vec![sq(8., 8., 4.)],
+            RegionOptions::default(),
+        )
+        .unwrap();
         let btm = region.triangulate().unwrap();
         let sleeves: Vec<_> = btm.sleeves([10., 1.], [10., 19.]).unwrap().collect();
         let shps: Vec<_> = sleeves.iter().map(|s| s.shp(&btm).unwrap()).collect();
@@ -213,8 +272,20 @@ mod tests {
         assert!(tris.iter().flatten().all(|&i| (i as usize) < pts.len()));
         let gj = super::geojson(&btm, &sleeves, &shps, true);
         let feats = gj["features"].as_array().unwrap();
-        assert_eq!(feats.iter().filter(|f| f["properties"]["kind"] == "sleeve").count(), 2);
-        assert_eq!(feats.iter().filter(|f| f["properties"]["kind"] == "anchor").count(), 4);
+        assert_eq!(
+            feats
+                .iter()
+                .filter(|f| f["properties"]["kind"] == "sleeve")
+                .count(),
+            2
+        );
+        assert_eq!(
+            feats
+                .iter()
+                .filter(|f| f["properties"]["kind"] == "anchor")
+                .count(),
+            4
+        );
         let png = super::png_bytes(&btm, &sleeves, &shps, 4.0, true).unwrap();
         assert_eq!(&png[1..4], b"PNG");
     }

@@ -22,8 +22,8 @@
 use crate::btm::{Btm, triangulate_rings};
 use crate::error::{PlanError, Result};
 use crate::geom::{
-    Pt, bbox, convex_hull, on_segment_collinear, orient, point_in_polygon, seg_seg_distance, segments_intersect,
-    signed_area,
+    Pt, bbox, convex_hull, on_segment_collinear, orient, point_in_polygon, seg_seg_distance,
+    segments_intersect, signed_area,
 };
 
 /// Options of region cleaning.
@@ -37,7 +37,10 @@ pub struct RegionOptions {
 
 impl Default for RegionOptions {
     fn default() -> Self {
-        Self { min_hole_area_m2: 0.0, min_gap_m: 0.0 }
+        Self {
+            min_hole_area_m2: 0.0,
+            min_gap_m: 0.0,
+        }
     }
 }
 
@@ -94,25 +97,62 @@ impl Region {
     }
 
     /// A region whose holes carry obstacle ids (reported with the intermediate anchors).
-    pub fn with_obstacle_ids(outer: &[[f64; 2]], holes: Vec<(u32, Vec<[f64; 2]>)>, opts: RegionOptions) -> Result<Self> {
-        Self::build(outer, holes.into_iter().map(|(id, h)| (Some(id), h)).collect(), opts)
+    pub fn with_obstacle_ids(
+        outer: &[[f64; 2]],
+        holes: Vec<(u32, Vec<[f64; 2]>)>,
+        opts: RegionOptions,
+    ) -> Result<Self> {
+        Self::build(
+            outer,
+            holes.into_iter().map(|(id, h)| (Some(id), h)).collect(),
+            opts,
+        )
     }
 
     /// The rectangle `x ∈ [x_min, x_max]`, `y ∈ [y_top, y_bottom]` (the rows between the anchor's
     /// and the goal's) with the obstacles given (crossing ones merged into the border).
-    pub fn between_rows(x_min: f64, x_max: f64, y_top: f64, y_bottom: f64, holes: Vec<(u32, Vec<[f64; 2]>)>, opts: RegionOptions) -> Result<Self> {
-        for (name, v) in [("x_min", x_min), ("x_max", x_max), ("y_top", y_top), ("y_bottom", y_bottom)] {
+    pub fn between_rows(
+        x_min: f64,
+        x_max: f64,
+        y_top: f64,
+        y_bottom: f64,
+        holes: Vec<(u32, Vec<[f64; 2]>)>,
+        opts: RegionOptions,
+    ) -> Result<Self> {
+        for (name, v) in [
+            ("x_min", x_min),
+            ("x_max", x_max),
+            ("y_top", y_top),
+            ("y_bottom", y_bottom),
+        ] {
             if !v.is_finite() {
-                return Err(PlanError::InvalidParameter { name, value: v, reason: "must be finite" });
+                return Err(PlanError::InvalidParameter {
+                    name,
+                    value: v,
+                    reason: "must be finite",
+                });
             }
         }
         if x_max <= x_min {
-            return Err(PlanError::InvalidParameter { name: "x_max", value: x_max, reason: "must exceed x_min" });
+            return Err(PlanError::InvalidParameter {
+                name: "x_max",
+                value: x_max,
+                reason: "must exceed x_min",
+            });
         }
         if y_bottom <= y_top {
-            return Err(PlanError::InvalidParameter { name: "y_bottom", value: y_bottom, reason: "must exceed y_top" });
+            return Err(PlanError::InvalidParameter {
+                name: "y_bottom",
+                value: y_bottom,
+                reason: "must exceed y_top",
+            });
         }
-        let outer = vec![[x_min, y_top], [x_max, y_top], [x_max, y_bottom], [x_min, y_bottom]];
+        let outer = vec![
+            [x_min, y_top],
+            [x_max, y_top],
+            [x_max, y_bottom],
+            [x_min, y_bottom],
+        ];
         Self::with_obstacle_ids(&outer, holes, opts)
     }
 
@@ -153,16 +193,36 @@ impl Region {
         triangulate_rings(&rings, ids)
     }
 
-    fn build(outer: &[Pt], holes: Vec<(Option<u32>, Vec<Pt>)>, opts: RegionOptions) -> Result<Self> {
-        for (name, v) in [("min_hole_area_m2", opts.min_hole_area_m2), ("min_gap_m", opts.min_gap_m)] {
+    fn build(
+        outer: &[Pt],
+        holes: Vec<(Option<u32>, Vec<Pt>)>,
+        opts: RegionOptions,
+    ) -> Result<Self> {
+        for (name, v) in [
+            ("min_hole_area_m2", opts.min_hole_area_m2),
+            ("min_gap_m", opts.min_gap_m),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(PlanError::InvalidParameter { name, value: v, reason: "must be finite and ≥ 0" });
+                return Err(PlanError::InvalidParameter {
+                    name,
+                    value: v,
+                    reason: "must be finite and ≥ 0",
+                });
             }
         }
-        let mut report = RegionReport { holes_given: holes.len(), ..RegionReport::default() };
-        let mut outer = clean_ring(outer, "outer")?.ok_or(PlanError::InvalidPolygon { which: "outer".into(), reason: "fewer than 3 distinct points or zero area" })?;
+        let mut report = RegionReport {
+            holes_given: holes.len(),
+            ..RegionReport::default()
+        };
+        let mut outer = clean_ring(outer, "outer")?.ok_or(PlanError::InvalidPolygon {
+            which: "outer".into(),
+            reason: "fewer than 3 distinct points or zero area",
+        })?;
         if !ring_is_simple(&outer) {
-            return Err(PlanError::InvalidPolygon { which: "outer".into(), reason: "self-intersecting" });
+            return Err(PlanError::InvalidPolygon {
+                which: "outer".into(),
+                reason: "self-intersecting",
+            });
         }
         if signed_area(&outer) < 0.0 {
             outer.reverse();
@@ -207,7 +267,8 @@ impl Region {
                 reason: "obstacles cross the border of a region that is not an axis-aligned rectangle",
             })?;
             report.merged_into_border = border.len();
-            (outer, outer_obstacle) = merge_into_border(rect, border, &mut inside, opts.min_gap_m, &mut report)?;
+            (outer, outer_obstacle) =
+                merge_into_border(rect, border, &mut inside, opts.min_gap_m, &mut report)?;
         }
         let mut holes = Vec::with_capacity(inside.len());
         let mut hole_obstacle = Vec::with_capacity(inside.len());
@@ -219,14 +280,23 @@ impl Region {
             hole_obstacle.push(h.id);
         }
         report.holes_kept = holes.len();
-        Ok(Self { outer, outer_obstacle, holes, hole_obstacle, report })
+        Ok(Self {
+            outer,
+            outer_obstacle,
+            holes,
+            hole_obstacle,
+            report,
+        })
     }
 }
 
 /// Removes repeated consecutive points; `None` for fewer than 3 distinct points or zero area.
 fn clean_ring(ring: &[Pt], which: &str) -> Result<Option<Vec<Pt>>> {
     if ring.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
-        return Err(PlanError::InvalidPolygon { which: which.into(), reason: "a coordinate that is not finite" });
+        return Err(PlanError::InvalidPolygon {
+            which: which.into(),
+            reason: "a coordinate that is not finite",
+        });
     }
     let mut out: Vec<Pt> = Vec::with_capacity(ring.len());
     for &p in ring {
@@ -262,8 +332,14 @@ pub(crate) fn ring_is_simple(ring: &[Pt]) -> bool {
             let (c, d) = (ring[j], ring[(j + 1) % n]);
             if (i + 1) % n == j || (j + 1) % n == i {
                 // Consecutive: they must not fold back onto each other.
-                let (p, q, r) = if (i + 1) % n == j { (a, b, d) } else { (c, d, b) };
-                if orient(p, q, r) == 0 && (on_segment_collinear(p, q, r) || on_segment_collinear(q, r, p)) {
+                let (p, q, r) = if (i + 1) % n == j {
+                    (a, b, d)
+                } else {
+                    (c, d, b)
+                };
+                if orient(p, q, r) == 0
+                    && (on_segment_collinear(p, q, r) || on_segment_collinear(q, r, p))
+                {
                     return false;
                 }
                 if n == 3 {
@@ -288,13 +364,26 @@ fn rings_close(a: &[Pt], b: &[Pt], gap: f64) -> bool {
     let (na, nb) = (a.len(), b.len());
     for i in 0..na {
         let (p, q) = (a[i], a[(i + 1) % na]);
-        let e = [p[0].min(q[0]) - gap, p[1].min(q[1]) - gap, p[0].max(q[0]) + gap, p[1].max(q[1]) + gap];
+        let e = [
+            p[0].min(q[0]) - gap,
+            p[1].min(q[1]) - gap,
+            p[0].max(q[0]) + gap,
+            p[1].max(q[1]) + gap,
+        ];
         for j in 0..nb {
             let (r, s) = (b[j], b[(j + 1) % nb]);
-            if r[0].max(s[0]) < e[0] || r[0].min(s[0]) > e[2] || r[1].max(s[1]) < e[1] || r[1].min(s[1]) > e[3] {
+            if r[0].max(s[0]) < e[0]
+                || r[0].min(s[0]) > e[2]
+                || r[1].max(s[1]) < e[1]
+                || r[1].min(s[1]) > e[3]
+            {
                 continue;
             }
-            let hit = if gap == 0.0 { segments_intersect(p, q, r, s) } else { seg_seg_distance(p, q, r, s) <= gap };
+            let hit = if gap == 0.0 {
+                segments_intersect(p, q, r, s)
+            } else {
+                seg_seg_distance(p, q, r, s) <= gap
+            };
             if hit {
                 return true;
             }
@@ -469,15 +558,27 @@ fn border_s(p: Pt, r: [f64; 4]) -> Option<f64> {
 }
 
 fn on_common_side(a: Pt, b: Pt, r: [f64; 4]) -> bool {
-    (a[0] == r[0] && b[0] == r[0]) || (a[0] == r[2] && b[0] == r[2]) || (a[1] == r[1] && b[1] == r[1]) || (a[1] == r[3] && b[1] == r[3])
+    (a[0] == r[0] && b[0] == r[0])
+        || (a[0] == r[2] && b[0] == r[2])
+        || (a[1] == r[1] && b[1] == r[1])
+        || (a[1] == r[3] && b[1] == r[3])
 }
 
 /// Builds the border of the rectangle minus the border pieces (merging pieces that come close to
 /// each other or to interior holes first).
-fn merge_into_border(r: [f64; 4], mut border: Vec<Hole>, inside: &mut Vec<Hole>, gap: f64, report: &mut RegionReport) -> Result<(Vec<Pt>, Vec<Option<u32>>)> {
+fn merge_into_border(
+    r: [f64; 4],
+    mut border: Vec<Hole>,
+    inside: &mut Vec<Hole>,
+    gap: f64,
+    report: &mut RegionReport,
+) -> Result<(Vec<Pt>, Vec<Option<u32>>)> {
     // Pieces; merge pieces that come close to each other or to interior holes.
     let pieces = loop {
-        let pieces: Vec<Vec<Pt>> = border.iter().map(|h| border_piece(&h.pts, r, gap)).collect();
+        let pieces: Vec<Vec<Pt>> = border
+            .iter()
+            .map(|h| border_piece(&h.pts, r, gap))
+            .collect();
         let mut merged = false;
         'outer: for i in 0..pieces.len() {
             for j in i + 1..pieces.len() {
@@ -491,7 +592,10 @@ fn merge_into_border(r: [f64; 4], mut border: Vec<Hole>, inside: &mut Vec<Hole>,
                     break 'outer;
                 }
             }
-            if let Some(k) = inside.iter().position(|h| rings_close(&h.pts, &pieces[i], gap) || nested(&h.pts, &pieces[i])) {
+            if let Some(k) = inside
+                .iter()
+                .position(|h| rings_close(&h.pts, &pieces[i], gap) || nested(&h.pts, &pieces[i]))
+            {
                 let b = inside.swap_remove(k);
                 report.merged_into_border += 1;
                 let a = &mut border[i];
@@ -515,8 +619,12 @@ fn merge_into_border(r: [f64; 4], mut border: Vec<Hole>, inside: &mut Vec<Hole>,
         if n < 3 {
             continue;
         }
-        let is_border: Vec<bool> = (0..n).map(|i| on_common_side(p[i], p[(i + 1) % n], r)).collect();
-        let runs = (0..n).filter(|&i| is_border[i] && !is_border[(i + n - 1) % n]).count();
+        let is_border: Vec<bool> = (0..n)
+            .map(|i| on_common_side(p[i], p[(i + 1) % n], r))
+            .collect();
+        let runs = (0..n)
+            .filter(|&i| is_border[i] && !is_border[(i + n - 1) % n])
+            .count();
         if runs != 1 {
             if is_border.iter().all(|&b| b) {
                 return Err(PlanError::ObstacleSplitsRegion { hole: k });
@@ -526,7 +634,9 @@ fn merge_into_border(r: [f64; 4], mut border: Vec<Hole>, inside: &mut Vec<Hole>,
             }
             continue;
         }
-        let a = (0..n).find(|&i| is_border[i] && !is_border[(i + n - 1) % n]).unwrap_or(0);
+        let a = (0..n)
+            .find(|&i| is_border[i] && !is_border[(i + n - 1) % n])
+            .unwrap_or(0);
         let mut b = a;
         while is_border[b] {
             b = (b + 1) % n;
@@ -542,7 +652,9 @@ fn merge_into_border(r: [f64; 4], mut border: Vec<Hole>, inside: &mut Vec<Hole>,
             i = (i + n - 1) % n;
         }
         let (Some(sa), Some(sb)) = (border_s(p[a], r), border_s(p[b], r)) else {
-            return Err(PlanError::InvalidGeometry { what: "a border piece off the border" });
+            return Err(PlanError::InvalidGeometry {
+                what: "a border piece off the border",
+            });
         };
         let len = (sb - sa).rem_euclid(perimeter);
         arcs.push((sa, len, chain, border[k].id));
@@ -553,19 +665,28 @@ fn merge_into_border(r: [f64; 4], mut border: Vec<Hole>, inside: &mut Vec<Hole>,
     };
     let s0 = (first.0 + first.1).rem_euclid(perimeter);
     let rel = |s: f64| (s - s0).rem_euclid(perimeter);
-    let mut items: Vec<(f64, f64, usize)> = arcs.iter().enumerate().map(|(i, a)| (rel(a.0), a.1, i)).collect();
+    let mut items: Vec<(f64, f64, usize)> = arcs
+        .iter()
+        .enumerate()
+        .map(|(i, a)| (rel(a.0), a.1, i))
+        .collect();
     if let Some(x) = items.first_mut() {
         x.0 = perimeter - x.1;
     }
     items.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut corner_s: Vec<(f64, Pt)> = corners.iter().map(|&c| (rel(border_s(c, r).unwrap_or(0.0)), c)).collect();
+    let mut corner_s: Vec<(f64, Pt)> = corners
+        .iter()
+        .map(|&c| (rel(border_s(c, r).unwrap_or(0.0)), c))
+        .collect();
     corner_s.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out = Vec::new();
     let mut ids = Vec::new();
     let mut cur = 0.0;
     for &(sa, len, i) in &items {
         if sa < cur {
-            return Err(PlanError::InvalidGeometry { what: "border obstacles overlap" });
+            return Err(PlanError::InvalidGeometry {
+                what: "border obstacles overlap",
+            });
         }
         for &(cs, c) in &corner_s {
             if cs > cur && cs < sa {
@@ -592,25 +713,56 @@ mod tests {
 
     #[test]
     fn drops_small_and_outside_and_merges_touching() {
-        let holes = vec![sq(1., 1., 1.), sq(2., 1., 1.), sq(5., 5., 0.1), sq(20., 20., 1.), sq(6., 1., 1.)];
-        let r = Region::new(&sq(0., 0., 10.), holes, RegionOptions { min_hole_area_m2: 0.05, min_gap_m: 0.0 }).unwrap();
+        let holes = vec![
+            sq(1., 1., 1.),
+            sq(2., 1., 1.),
+            sq(5., 5., 0.1),
+            sq(20., 20., 1.),
+            sq(6., 1., 1.),
+        ];
+        let r = Region::new(
+            &sq(0., 0., 10.),
+            holes,
+            RegionOptions {
+                min_hole_area_m2: 0.05,
+                min_gap_m: 0.0,
+            },
+        )
+        .unwrap();
         let rep = r.report();
         assert_eq!(rep.dropped_outside, 1);
         assert_eq!(rep.dropped_small, 1);
         assert_eq!((rep.merged_groups, rep.holes_merged), (1, 2));
         assert_eq!(rep.holes_kept, 2);
         assert!((r.area() - (100.0 - 2.0 - 1.0)).abs() < 1e-9);
-        let r = Region::new(&sq(0., 0., 10.), vec![sq(5., 5., 0.1)], RegionOptions::default()).unwrap();
+        let r = Region::new(
+            &sq(0., 0., 10.),
+            vec![sq(5., 5., 0.1)],
+            RegionOptions::default(),
+        )
+        .unwrap();
         assert_eq!(r.report().dropped_small, 0);
         assert!((r.area() - (100.0 - 0.01)).abs() < 1e-9);
     }
 
     #[test]
     fn border_crossing_hole_becomes_a_notch() {
-        let r = Region::between_rows(0., 10., 0., 10., vec![(7, sq(4., -1., 2.)), (8, sq(-1., 4., 2.))], RegionOptions::default()).unwrap();
+        let r = Region::between_rows(
+            0.,
+            10.,
+            0.,
+            10.,
+            vec![(7, sq(4., -1., 2.)), (8, sq(-1., 4., 2.))],
+            RegionOptions::default(),
+        )
+        .unwrap();
         assert_eq!(r.report().merged_into_border, 2);
         assert_eq!(r.holes().len(), 0);
-        assert!((r.area() - (100.0 - 2.0 - 2.0)).abs() < 1e-6, "{}", r.area());
+        assert!(
+            (r.area() - (100.0 - 2.0 - 2.0)).abs() < 1e-6,
+            "{}",
+            r.area()
+        );
         assert!(ring_is_simple(r.outer()));
         let btm = r.triangulate().unwrap();
         assert!((btm.area() - r.area()).abs() < 1e-9);
@@ -619,7 +771,8 @@ mod tests {
     #[test]
     fn touching_the_border_at_a_point_merges() {
         let tri = vec![[5., 0.], [6., 1.], [4., 1.]];
-        let r = Region::between_rows(0., 10., 0., 10., vec![(1, tri)], RegionOptions::default()).unwrap();
+        let r = Region::between_rows(0., 10., 0., 10., vec![(1, tri)], RegionOptions::default())
+            .unwrap();
         assert_eq!(r.report().merged_into_border, 1);
         assert!(ring_is_simple(r.outer()));
         r.triangulate().unwrap();
@@ -627,7 +780,14 @@ mod tests {
 
     #[test]
     fn spanning_obstacle_is_an_error() {
-        let e = Region::between_rows(0., 10., 0., 10., vec![(1, vec![[-1., 4.], [11., 4.], [11., 5.], [-1., 5.]])], RegionOptions::default());
+        let e = Region::between_rows(
+            0.,
+            10.,
+            0.,
+            10.,
+            vec![(1, vec![[-1., 4.], [11., 4.], [11., 5.], [-1., 5.]])],
+            RegionOptions::default(),
+        );
         assert!(matches!(e, Err(PlanError::ObstacleSplitsRegion { .. })));
     }
 }

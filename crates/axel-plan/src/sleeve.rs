@@ -98,7 +98,9 @@ pub struct SleeveSearchOptions {
 
 impl Default for SleeveSearchOptions {
     fn default() -> Self {
-        Self { max_expansions: 200_000 }
+        Self {
+            max_expansions: 200_000,
+        }
     }
 }
 
@@ -164,12 +166,25 @@ impl Btm {
     }
 
     /// The sleeves from `anchor` to `goal` with a search cap.
-    pub fn sleeves_with(&self, anchor: [f64; 2], goal: [f64; 2], opts: SleeveSearchOptions) -> Result<SleeveSearch<'_>> {
+    pub fn sleeves_with(
+        &self,
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        opts: SleeveSearchOptions,
+    ) -> Result<SleeveSearch<'_>> {
         let locate = |p: Pt, what| {
             if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(PlanError::PointOutsideRegion { what, x: p[0], y: p[1] });
+                return Err(PlanError::PointOutsideRegion {
+                    what,
+                    x: p[0],
+                    y: p[1],
+                });
             }
-            self.locate(p).ok_or(PlanError::PointOutsideRegion { what, x: p[0], y: p[1] })
+            self.locate(p).ok_or(PlanError::PointOutsideRegion {
+                what,
+                x: p[0],
+                y: p[1],
+            })
         };
         let start_tri = locate(anchor, "anchor")?;
         let end_tri = locate(goal, "goal")?;
@@ -184,7 +199,12 @@ impl Btm {
             nodes: Vec::new(),
             heap: BinaryHeap::new(),
             opts,
-            status: SearchStatus { expansions: 0, nodes: 0, capped: false, exhausted: false },
+            status: SearchStatus {
+                expansions: 0,
+                nodes: 0,
+                capped: false,
+                exhausted: false,
+            },
         };
         let complete = start_tri == end_tri;
         s.nodes.push(Node {
@@ -205,8 +225,14 @@ impl Btm {
     fn prune_dead_ends(&self, a: u32, b: u32) -> Vec<bool> {
         let n = self.triangles.len();
         let mut alive = vec![true; n];
-        let mut deg: Vec<u8> = self.neighbors.iter().map(|nb| nb.iter().filter(|&&u| u != NO_TRIANGLE).count() as u8).collect();
-        let mut queue: Vec<u32> = (0..n as u32).filter(|&t| deg[t as usize] <= 1 && t != a && t != b).collect();
+        let mut deg: Vec<u8> = self
+            .neighbors
+            .iter()
+            .map(|nb| nb.iter().filter(|&&u| u != NO_TRIANGLE).count() as u8)
+            .collect();
+        let mut queue: Vec<u32> = (0..n as u32)
+            .filter(|&t| deg[t as usize] <= 1 && t != a && t != b)
+            .collect();
         while let Some(t) = queue.pop() {
             if !alive[t as usize] {
                 continue;
@@ -234,19 +260,38 @@ impl Btm {
             if v == START || v == END {
                 continue;
             }
-            let side = if orient(w[0].1, p, w[2].1) > 0 { Side::Left } else { Side::Right };
+            let side = if orient(w[0].1, p, w[2].1) > 0 {
+                Side::Left
+            } else {
+                Side::Right
+            };
             let hole = self.vertex_hole(v);
             let obstacle_id = self.vertex_obstacle.get(v as usize).copied().flatten();
-            anchors.push(Anchor { point: p, vertex: v, hole, obstacle_id, side });
+            anchors.push(Anchor {
+                point: p,
+                vertex: v,
+                hole,
+                obstacle_id,
+                side,
+            });
         }
         let path: Vec<Pt> = verts.iter().map(|x| x.1).collect();
         let shp_edges = (1..path.len() - 1)
             .filter_map(|j| {
                 let to = self.ray_to_border(triangles, path[j], path[j - 1], verts[j].0)?;
-                Some(ShpEdge { anchor_index: j, from: path[j], to })
+                Some(ShpEdge {
+                    anchor_index: j,
+                    from: path[j],
+                    to,
+                })
             })
             .collect();
-        Some(Shp { path, length_m: len, anchors, shp_edges })
+        Some(Shp {
+            path,
+            length_m: len,
+            anchors,
+            shp_edges,
+        })
     }
 
     /// Where the ray from `a` away from `from` first meets the border of the sleeve `tris`.
@@ -287,14 +332,26 @@ impl Btm {
     /// (the tether pulled taut).
     pub fn tether_sleeve(&self, polyline: &[[f64; 2]]) -> Result<(Sleeve, Shp)> {
         let (Some(&first), Some(&last)) = (polyline.first(), polyline.last()) else {
-            return Err(PlanError::InvalidParameter { name: "polyline", value: 0.0, reason: "needs at least one point" });
+            return Err(PlanError::InvalidParameter {
+                name: "polyline",
+                value: 0.0,
+                reason: "needs at least one point",
+            });
         };
-        let mut t = self.locate(first).ok_or(PlanError::PointOutsideRegion { what: "tether start", x: first[0], y: first[1] })?;
+        let mut t = self.locate(first).ok_or(PlanError::PointOutsideRegion {
+            what: "tether start",
+            x: first[0],
+            y: first[1],
+        })?;
         let mut walk = vec![t];
         for (i, w) in polyline.windows(2).enumerate() {
             let (p, q) = (w[0], w[1]);
             if !(q[0].is_finite() && q[1].is_finite()) {
-                return Err(PlanError::PointOutsideRegion { what: "tether vertex", x: q[0], y: q[1] });
+                return Err(PlanError::PointOutsideRegion {
+                    what: "tether vertex",
+                    x: q[0],
+                    y: q[1],
+                });
             }
             let mut steps = 0usize;
             loop {
@@ -326,15 +383,30 @@ impl Btm {
                 return Err(PlanError::TetherWindsAround { triangle: t });
             }
         }
-        let shp = self.shp_through(&walk, first, last).ok_or(PlanError::InvalidGeometry { what: "tether walk not adjacent" })?;
-        Ok((Sleeve { triangles: walk, start: first, end: last, shp_length_m: shp.length_m }, shp))
+        let shp = self
+            .shp_through(&walk, first, last)
+            .ok_or(PlanError::InvalidGeometry {
+                what: "tether walk not adjacent",
+            })?;
+        Ok((
+            Sleeve {
+                triangles: walk,
+                start: first,
+                end: last,
+                shp_length_m: shp.length_m,
+            },
+            shp,
+        ))
     }
 }
 
 impl Sleeve {
     /// The shortest homotopic path in this sleeve, with its intermediate anchors and SHP edges.
     pub fn shp(&self, btm: &Btm) -> Result<Shp> {
-        btm.shp_through(&self.triangles, self.start, self.end).ok_or(PlanError::InvalidGeometry { what: "sleeve triangles not adjacent" })
+        btm.shp_through(&self.triangles, self.start, self.end)
+            .ok_or(PlanError::InvalidGeometry {
+                what: "sleeve triangles not adjacent",
+            })
     }
 
     /// The sleeve's polygon border: every triangle edge not shared by consecutive triangles.
@@ -345,9 +417,13 @@ impl Sleeve {
             for k in 0..3 {
                 let u = btm.neighbors[t as usize][k];
                 let adj = u != NO_TRIANGLE
-                    && (i.checked_sub(1).map(|j| self.triangles[j]) == Some(u) || self.triangles.get(i + 1) == Some(&u));
+                    && (i.checked_sub(1).map(|j| self.triangles[j]) == Some(u)
+                        || self.triangles.get(i + 1) == Some(&u));
                 if !adj {
-                    out.push([btm.points[tri[(k + 1) % 3] as usize], btm.points[tri[(k + 2) % 3] as usize]]);
+                    out.push([
+                        btm.points[tri[(k + 1) % 3] as usize],
+                        btm.points[tri[(k + 2) % 3] as usize],
+                    ]);
                 }
             }
         }
@@ -375,7 +451,13 @@ impl SleeveSearch<'_> {
     /// Walks the corridor leaving `from` through `slot`, feeding the funnel (when given); stops
     /// at a junction, the goal's triangle, the start's triangle or a dead end. Returns the last
     /// triangle and the one before it.
-    fn walk_corridor(&self, from: u32, slot: usize, mut funnel: Option<&mut Option<Funnel>>, mut visit: impl FnMut(u32)) -> Option<(u32, u32)> {
+    fn walk_corridor(
+        &self,
+        from: u32,
+        slot: usize,
+        mut funnel: Option<&mut Option<Funnel>>,
+        mut visit: impl FnMut(u32),
+    ) -> Option<(u32, u32)> {
         let btm = self.btm;
         let p = |v: u32| (v, btm.points[v as usize]);
         let (mut prev, mut cur) = (from, btm.neighbors[from as usize][slot]);
@@ -395,7 +477,10 @@ impl SleeveSearch<'_> {
                 return Some((cur, prev));
             }
             let nb = btm.neighbors[cur as usize];
-            let mut live = nb.iter().copied().filter(|&u| u != NO_TRIANGLE && self.alive[u as usize]);
+            let mut live = nb
+                .iter()
+                .copied()
+                .filter(|&u| u != NO_TRIANGLE && self.alive[u as usize]);
             let (Some(a), Some(b), None) = (live.next(), live.next(), live.next()) else {
                 return Some((cur, prev));
             };
@@ -416,7 +501,9 @@ impl SleeveSearch<'_> {
                 continue;
             }
             let mut f = funnel.clone();
-            let Some((end, before)) = self.walk_corridor(tri, slot, Some(&mut f), |_| {}) else { continue };
+            let Some((end, before)) = self.walk_corridor(tri, slot, Some(&mut f), |_| {}) else {
+                continue;
+            };
             if end == self.start_tri || self.on_path(id, end) {
                 continue;
             }
@@ -429,7 +516,15 @@ impl SleeveSearch<'_> {
                 (false, key, Some(f))
             };
             let nid = self.nodes.len() as u32;
-            self.nodes.push(Node { parent: id, tri: end, came_from: before, slot: slot as u8, funnel, complete, length: key });
+            self.nodes.push(Node {
+                parent: id,
+                tri: end,
+                came_from: before,
+                slot: slot as u8,
+                funnel,
+                complete,
+                length: key,
+            });
             self.heap.push(HeapItem(key, nid));
         }
         self.status.nodes = self.nodes.len();
@@ -460,7 +555,12 @@ impl Iterator for SleeveSearch<'_> {
             let n = &self.nodes[id as usize];
             if n.complete {
                 let length = n.length;
-                return Some(Sleeve { triangles: self.triangles_of(id), start: self.start, end: self.end, shp_length_m: length });
+                return Some(Sleeve {
+                    triangles: self.triangles_of(id),
+                    start: self.start,
+                    end: self.end,
+                    shp_length_m: length,
+                });
             }
             if self.status.expansions >= self.opts.max_expansions {
                 self.status.capped = true;

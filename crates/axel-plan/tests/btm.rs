@@ -10,7 +10,10 @@ type Pt = [f64; 2];
 
 fn shoelace(r: &[Pt]) -> f64 {
     let n = r.len();
-    (0..n).map(|i| r[i][0] * r[(i + 1) % n][1] - r[(i + 1) % n][0] * r[i][1]).sum::<f64>() * 0.5
+    (0..n)
+        .map(|i| r[i][0] * r[(i + 1) % n][1] - r[(i + 1) % n][0] * r[i][1])
+        .sum::<f64>()
+        * 0.5
 }
 
 /// Plain even-odd point-in-polygon, for centroids (never on an edge).
@@ -19,7 +22,9 @@ fn inside(r: &[Pt], p: Pt) -> bool {
     let mut c = false;
     for i in 0..n {
         let (a, b) = (r[i], r[(i + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]) {
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        {
             c = !c;
         }
     }
@@ -40,13 +45,27 @@ fn check_region(region: &Region, btm: &Btm, general_position: bool) {
     let pts = btm.points();
     let tris = btm.triangles();
     // Areas: triangles sum to the region's area minus the holes'.
-    let want = shoelace(region.outer()).abs() - region.holes().iter().map(|h| shoelace(h).abs()).sum::<f64>();
-    let got: f64 = tris.iter().map(|t| shoelace(&[pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]])).sum();
+    let want = shoelace(region.outer()).abs()
+        - region
+            .holes()
+            .iter()
+            .map(|h| shoelace(h).abs())
+            .sum::<f64>();
+    let got: f64 = tris
+        .iter()
+        .map(|t| shoelace(&[pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]]))
+        .sum();
     assert!((got - want).abs() <= 1e-9 * want, "area {got} vs {want}");
     // Every triangle counter-clockwise and non-degenerate (exact orientation).
     for t in tris {
-        let [a, b, c] = t.map(|i| robust::Coord { x: pts[i as usize][0], y: pts[i as usize][1] });
-        assert!(robust::orient2d(a, b, c) > 0.0, "degenerate or clockwise triangle");
+        let [a, b, c] = t.map(|i| robust::Coord {
+            x: pts[i as usize][0],
+            y: pts[i as usize][1],
+        });
+        assert!(
+            robust::orient2d(a, b, c) > 0.0,
+            "degenerate or clockwise triangle"
+        );
     }
     // Euler: V − E + F = 1 − h, F counting triangles only (the plane minus the outer face).
     let mut edges = HashSet::new();
@@ -63,7 +82,10 @@ fn check_region(region: &Region, btm: &Btm, general_position: bool) {
     for (t, tri) in tris.iter().enumerate() {
         for k in 0..3 {
             if btm.neighbors()[t][k] == NO_TRIANGLE {
-                boundary.insert(undirected(pts[tri[(k + 1) % 3] as usize], pts[tri[(k + 2) % 3] as usize]));
+                boundary.insert(undirected(
+                    pts[tri[(k + 1) % 3] as usize],
+                    pts[tri[(k + 2) % 3] as usize],
+                ));
             }
         }
     }
@@ -76,9 +98,15 @@ fn check_region(region: &Region, btm: &Btm, general_position: bool) {
     assert_eq!(boundary, ring_edges);
     // No triangle overlaps a hole: centroids outside every hole, inside the outer ring.
     for t in tris {
-        let c = [(pts[t[0] as usize][0] + pts[t[1] as usize][0] + pts[t[2] as usize][0]) / 3.0, (pts[t[0] as usize][1] + pts[t[1] as usize][1] + pts[t[2] as usize][1]) / 3.0];
+        let c = [
+            (pts[t[0] as usize][0] + pts[t[1] as usize][0] + pts[t[2] as usize][0]) / 3.0,
+            (pts[t[0] as usize][1] + pts[t[1] as usize][1] + pts[t[2] as usize][1]) / 3.0,
+        ];
         assert!(inside(region.outer(), c));
-        assert!(region.holes().iter().all(|h| !inside(h, c)), "triangle inside a hole");
+        assert!(
+            region.holes().iter().all(|h| !inside(h, c)),
+            "triangle inside a hole"
+        );
     }
     // Oracle: spade's CDT with the ring edges as constraints, faces inside the region kept.
     let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
@@ -97,7 +125,10 @@ fn check_region(region: &Region, btm: &Btm, general_position: bool) {
     let mut oracle_boundary: HashMap<_, usize> = HashMap::new();
     for f in cdt.inner_faces() {
         let v = f.positions().map(|p| [p.x, p.y]);
-        let c = [(v[0][0] + v[1][0] + v[2][0]) / 3.0, (v[0][1] + v[1][1] + v[2][1]) / 3.0];
+        let c = [
+            (v[0][0] + v[1][0] + v[2][0]) / 3.0,
+            (v[0][1] + v[1][1] + v[2][1]) / 3.0,
+        ];
         if !inside(region.outer(), c) || region.holes().iter().any(|h| inside(h, c)) {
             continue;
         }
@@ -106,11 +137,20 @@ fn check_region(region: &Region, btm: &Btm, general_position: bool) {
         k.sort_unstable();
         oracle_tris.insert(k);
         for i in 0..3 {
-            *oracle_boundary.entry(undirected(v[i], v[(i + 1) % 3])).or_default() += 1;
+            *oracle_boundary
+                .entry(undirected(v[i], v[(i + 1) % 3]))
+                .or_default() += 1;
         }
     }
-    assert!((oracle_area - got).abs() <= 1e-9 * want, "covered area differs from spade");
-    let oracle_boundary: HashSet<_> = oracle_boundary.into_iter().filter(|e| e.1 == 1).map(|e| e.0).collect();
+    assert!(
+        (oracle_area - got).abs() <= 1e-9 * want,
+        "covered area differs from spade"
+    );
+    let oracle_boundary: HashSet<_> = oracle_boundary
+        .into_iter()
+        .filter(|e| e.1 == 1)
+        .map(|e| e.0)
+        .collect();
     assert_eq!(oracle_boundary, ring_edges, "boundary differs from spade's");
     assert_eq!(oracle_tris.len(), tris.len());
     if general_position {
@@ -123,7 +163,10 @@ fn check_region(region: &Region, btm: &Btm, general_position: bool) {
                 k
             })
             .collect();
-        assert_eq!(mine, oracle_tris, "not the constrained Delaunay triangulation");
+        assert_eq!(
+            mine, oracle_tris,
+            "not the constrained Delaunay triangulation"
+        );
     }
 }
 
@@ -141,8 +184,30 @@ fn grid_hole(x: f64, y: f64, s: f64, shape: u8, margin: f64, split: usize) -> Ve
     let base: Vec<Pt> = match shape % 4 {
         0 => vec![[a, c], [b, c], [b, d], [a, d]],
         1 => vec![[a, c], [b, c], [b, n1], [m1, n1], [m1, d], [a, d]],
-        2 => vec![[m1, c], [m2, c], [m2, n1], [b, n1], [b, n2], [m2, n2], [m2, d], [m1, d], [m1, n2], [a, n2], [a, n1], [m1, n1]],
-        _ => vec![[a, c], [b, c], [b, n1], [m2, n1], [m2, d], [m1, d], [m1, n1], [a, n1]],
+        2 => vec![
+            [m1, c],
+            [m2, c],
+            [m2, n1],
+            [b, n1],
+            [b, n2],
+            [m2, n2],
+            [m2, d],
+            [m1, d],
+            [m1, n2],
+            [a, n2],
+            [a, n1],
+            [m1, n1],
+        ],
+        _ => vec![
+            [a, c],
+            [b, c],
+            [b, n1],
+            [m2, n1],
+            [m2, d],
+            [m1, d],
+            [m1, n1],
+            [a, n1],
+        ],
     };
     // Collinear points: split every edge into `split` pieces.
     let mut out = Vec::new();
@@ -158,7 +223,12 @@ fn grid_hole(x: f64, y: f64, s: f64, shape: u8, margin: f64, split: usize) -> Ve
 
 #[test]
 fn hand_made_region_with_grid_holes() {
-    let holes = vec![grid_hole(10., 10., 10., 0, 1.0, 3), grid_hole(20., 10., 10., 1, 1e-7, 2), grid_hole(30., 10., 10., 2, 1e-7, 1), grid_hole(10., 20., 10., 3, 0.5, 4)];
+    let holes = vec![
+        grid_hole(10., 10., 10., 0, 1.0, 3),
+        grid_hole(20., 10., 10., 1, 1e-7, 2),
+        grid_hole(30., 10., 10., 2, 1e-7, 1),
+        grid_hole(10., 20., 10., 3, 0.5, 4),
+    ];
     let region = Region::new(&rect(0., 0., 50., 50.), holes, RegionOptions::default()).unwrap();
     assert_eq!(region.report().holes_kept, 4);
     let btm = region.triangulate().unwrap();
@@ -170,7 +240,14 @@ fn thousands_of_holes() {
     let mut holes = Vec::new();
     for i in 0..50 {
         for j in 0..40 {
-            holes.push(grid_hole(i as f64 * 4.0, j as f64 * 4.0, 4.0, ((i * 7 + j * 3) % 4) as u8, if (i + j) % 3 == 0 { 1e-9 } else { 0.5 }, 1 + (i + j) % 3));
+            holes.push(grid_hole(
+                i as f64 * 4.0,
+                j as f64 * 4.0,
+                4.0,
+                ((i * 7 + j * 3) % 4) as u8,
+                if (i + j) % 3 == 0 { 1e-9 } else { 0.5 },
+                1 + (i + j) % 3,
+            ));
         }
     }
     let region = Region::new(&rect(-1., -1., 201., 161.), holes, RegionOptions::default()).unwrap();
@@ -185,14 +262,19 @@ fn thousands_of_holes() {
             edges.insert((a.min(b), a.max(b)));
         }
     }
-    assert_eq!(btm.points().len() as i64 - edges.len() as i64 + btm.triangles().len() as i64, 1 - 2000);
+    assert_eq!(
+        btm.points().len() as i64 - edges.len() as i64 + btm.triangles().len() as i64,
+        1 - 2000
+    );
 }
 
 fn star(cx: f64, cy: f64, r: f64, angles: &[f64], radii: &[f64]) -> Vec<Pt> {
     let mut a: Vec<(f64, f64)> = angles.iter().copied().zip(radii.iter().copied()).collect();
     a.sort_by(|x, y| x.0.total_cmp(&y.0));
     a.dedup_by(|x, y| (x.0 - y.0).abs() < 1e-3);
-    a.iter().map(|&(t, k)| [cx + r * k * t.cos(), cy + r * k * t.sin()]).collect()
+    a.iter()
+        .map(|&(t, k)| [cx + r * k * t.cos(), cy + r * k * t.sin()])
+        .collect()
 }
 
 proptest! {

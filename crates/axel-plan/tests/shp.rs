@@ -18,20 +18,33 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<Pt> {
 }
 
 fn orient(a: Pt, b: Pt, c: Pt) -> f64 {
-    robust::orient2d(robust::Coord { x: a[0], y: a[1] }, robust::Coord { x: b[0], y: b[1] }, robust::Coord { x: c[0], y: c[1] })
+    robust::orient2d(
+        robust::Coord { x: a[0], y: a[1] },
+        robust::Coord { x: b[0], y: b[1] },
+        robust::Coord { x: c[0], y: c[1] },
+    )
 }
 
 #[test]
 fn detour_around_one_square_is_analytic() {
     // Square obstacle [4, 6]² between anchor (5, 0) and goal (5, 10).
-    let region = Region::new(&rect(0., -1., 10., 11.), vec![rect(4., 4., 6., 6.)], RegionOptions::default()).unwrap();
+    let region = Region::new(
+        &rect(0., -1., 10., 11.),
+        vec![rect(4., 4., 6., 6.)],
+        RegionOptions::default(),
+    )
+    .unwrap();
     let btm = region.triangulate().unwrap();
     let sleeves: Vec<_> = btm.sleeves([5.0, 0.0], [5.0, 10.0]).unwrap().collect();
     assert_eq!(sleeves.len(), 2, "one sleeve on each side");
     let want = d([5., 0.], [4., 4.]) + 2.0 + d([4., 6.], [5., 10.]);
     for s in &sleeves {
         let shp = s.shp(&btm).unwrap();
-        assert!((shp.length_m - want).abs() < 1e-12, "{} vs {want}", shp.length_m);
+        assert!(
+            (shp.length_m - want).abs() < 1e-12,
+            "{} vs {want}",
+            shp.length_m
+        );
         assert!((s.shp_length_m - want).abs() < 1e-12);
         assert_eq!(shp.anchors.len(), 2);
         assert!(shp.anchors.iter().all(|a| a.hole == Some(0)));
@@ -43,8 +56,13 @@ fn detour_around_one_square_is_analytic() {
         let e = &shp.shp_edges[0];
         assert_eq!(e.anchor_index, 1);
         let dir = [e.to[0] - e.from[0], e.to[1] - e.from[1]];
-        let want_dir = [shp.path[1][0] - shp.path[0][0], shp.path[1][1] - shp.path[0][1]];
-        assert!((dir[0] * want_dir[1] - dir[1] * want_dir[0]).abs() < 1e-9 * (1.0 + d(e.from, e.to)));
+        let want_dir = [
+            shp.path[1][0] - shp.path[0][0],
+            shp.path[1][1] - shp.path[0][1],
+        ];
+        assert!(
+            (dir[0] * want_dir[1] - dir[1] * want_dir[0]).abs() < 1e-9 * (1.0 + d(e.from, e.to))
+        );
         assert!(dir[0] * want_dir[0] + dir[1] * want_dir[1] > 0.0);
     }
     let mut search = btm.sleeves([5.0, 0.0], [5.0, 10.0]).unwrap();
@@ -53,12 +71,33 @@ fn detour_around_one_square_is_analytic() {
 
 #[test]
 fn cap_is_reported() {
-    let holes: Vec<_> = (0..6).flat_map(|i| (0..6).map(move |j| rect(2. + 3. * i as f64, 2. + 3. * j as f64, 3. + 3. * i as f64, 3. + 3. * j as f64))).collect();
+    let holes: Vec<_> = (0..6)
+        .flat_map(|i| {
+            (0..6).map(move |j| {
+                rect(
+                    2. + 3. * i as f64,
+                    2. + 3. * j as f64,
+                    3. + 3. * i as f64,
+                    3. + 3. * j as f64,
+                )
+            })
+        })
+        .collect();
     let region = Region::new(&rect(0., 0., 20., 20.), holes, RegionOptions::default()).unwrap();
     let btm = region.triangulate().unwrap();
-    let mut s = btm.sleeves_with([0.5, 0.5], [19.5, 19.5], SleeveSearchOptions { max_expansions: 5 }).unwrap();
+    let mut s = btm
+        .sleeves_with(
+            [0.5, 0.5],
+            [19.5, 19.5],
+            SleeveSearchOptions { max_expansions: 5 },
+        )
+        .unwrap();
     let got = s.by_ref().count();
-    assert!(s.status().capped && !s.status().exhausted, "{got} sleeves, {:?}", s.status());
+    assert!(
+        s.status().capped && !s.status().exhausted,
+        "{got} sleeves, {:?}",
+        s.status()
+    );
 }
 
 fn closed_cross(p: Pt, q: Pt, a: Pt, b: Pt) -> bool {
@@ -79,14 +118,24 @@ fn closed_cross(p: Pt, q: Pt, a: Pt, b: Pt) -> bool {
 /// Point in the closed triangle, within 1e-9 m (a midpoint of an edge is rounded off it).
 fn in_tri(btm: &Btm, t: u32, m: Pt) -> bool {
     let [a, b, c] = btm.triangles()[t as usize].map(|i| btm.points()[i as usize]);
-    [(a, b), (b, c), (c, a)].iter().all(|&(p, q)| orient(p, q, m) >= -1e-9 * d(p, q))
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(p, q)| orient(p, q, m) >= -1e-9 * d(p, q))
 }
 
 /// Whether the segment u v runs forward through the sleeve from triangle `i` to triangle `j`:
 /// it meets every portal in between and each piece between its border-vertex touches lies in
 /// the triangles `i..=j` (the sleeve unfolded, so that a vertex where the sleeve touches itself
 /// is not a shortcut).
-fn segment_through(btm: &Btm, tris: &[u32], portals: &[[Pt; 2]], i: usize, j: usize, u: Pt, v: Pt) -> bool {
+fn segment_through(
+    btm: &Btm,
+    tris: &[u32],
+    portals: &[[Pt; 2]],
+    i: usize,
+    j: usize,
+    u: Pt,
+    v: Pt,
+) -> bool {
     if (i..j).any(|k| !closed_cross(u, v, portals[k][0], portals[k][1])) {
         return false;
     }
@@ -120,14 +169,23 @@ fn visibility_shortest(btm: &Btm, tris: &[u32], s: Pt, g: Pt) -> f64 {
     let portals: Vec<[Pt; 2]> = tris
         .windows(2)
         .map(|w| {
-            let k = btm.neighbors()[w[0] as usize].iter().position(|&u| u == w[1]).unwrap();
+            let k = btm.neighbors()[w[0] as usize]
+                .iter()
+                .position(|&u| u == w[1])
+                .unwrap();
             let t = btm.triangles()[w[0] as usize];
-            [btm.points()[t[(k + 1) % 3] as usize], btm.points()[t[(k + 2) % 3] as usize]]
+            [
+                btm.points()[t[(k + 1) % 3] as usize],
+                btm.points()[t[(k + 2) % 3] as usize],
+            ]
         })
         .collect();
     // Nodes: (point, first triangle position, last triangle position).
     let mut nodes: Vec<(Pt, usize, usize)> = vec![(s, 0, 0), (g, tris.len() - 1, tris.len() - 1)];
-    let mut verts: Vec<u32> = tris.iter().flat_map(|&t| btm.triangles()[t as usize]).collect();
+    let mut verts: Vec<u32> = tris
+        .iter()
+        .flat_map(|&t| btm.triangles()[t as usize])
+        .collect();
     verts.sort_unstable();
     verts.dedup();
     for v in verts {
@@ -148,7 +206,12 @@ fn visibility_shortest(btm: &Btm, tris: &[u32], s: Pt, g: Pt) -> f64 {
     let mut done = vec![false; n];
     dist[0] = 0.0;
     for _ in 0..n {
-        let Some(u) = (0..n).filter(|&i| !done[i]).min_by(|&a, &b| dist[a].total_cmp(&dist[b])) else { break };
+        let Some(u) = (0..n)
+            .filter(|&i| !done[i])
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+        else {
+            break;
+        };
         if !dist[u].is_finite() {
             break;
         }
@@ -160,7 +223,9 @@ fn visibility_shortest(btm: &Btm, tris: &[u32], s: Pt, g: Pt) -> f64 {
             if done[v] || nd >= dist[v] {
                 continue;
             }
-            let ok = (iu..=ju).any(|i| (iv.max(i)..=jv).any(|j| segment_through(btm, tris, &portals, i, j, pu, pv)));
+            let ok = (iu..=ju).any(|i| {
+                (iv.max(i)..=jv).any(|j| segment_through(btm, tris, &portals, i, j, pu, pv))
+            });
             if ok {
                 dist[v] = nd;
             }
@@ -182,7 +247,14 @@ fn field(seeds: &[(u8, u8, u8, f64)]) -> Region {
         holes.push(match kind % 3 {
             0 => rect(x, y, x + s, y + s * 0.7),
             1 => vec![[x, y], [x + s, y + 0.3], [x + 0.5 * s, y + s]],
-            _ => vec![[x, y], [x + s, y], [x + s, y + 1.0], [x + 0.5, y + 1.0], [x + 0.5, y + s], [x, y + s]],
+            _ => vec![
+                [x, y],
+                [x + s, y],
+                [x + s, y + 1.0],
+                [x + 0.5, y + 1.0],
+                [x + 0.5, y + s],
+                [x, y + s],
+            ],
         });
     }
     Region::new(&rect(0., 0., 26., 26.), holes, RegionOptions::default()).unwrap()
@@ -190,7 +262,14 @@ fn field(seeds: &[(u8, u8, u8, f64)]) -> Region {
 
 /// Every simple dual path from `a` to `b` (depth-first, plainly).
 fn all_simple_paths(btm: &Btm, a: u32, b: u32, limit: usize) -> Vec<Vec<u32>> {
-    fn dfs(btm: &Btm, path: &mut Vec<u32>, on: &mut Vec<bool>, b: u32, out: &mut Vec<Vec<u32>>, limit: usize) {
+    fn dfs(
+        btm: &Btm,
+        path: &mut Vec<u32>,
+        on: &mut Vec<bool>,
+        b: u32,
+        out: &mut Vec<Vec<u32>>,
+        limit: usize,
+    ) {
         if out.len() >= limit {
             return;
         }
@@ -292,3 +371,52 @@ proptest! {
     }
 }
 
+#[test]
+fn slack_tether_errors() {
+    let region = Region::new(
+        &rect(0., 0., 10., 10.),
+        vec![rect(4., 4., 6., 6.)],
+        RegionOptions::default(),
+    )
+    .unwrap();
+    let btm = region.triangulate().unwrap();
+    // Once around the obstacle: no sleeve holds it.
+    let around = [
+        [5.0, 1.0],
+        [8.0, 5.0],
+        [5.0, 9.0],
+        [2.0, 5.0],
+        [5.0, 2.0],
+        [8.5, 5.0],
+        [5.0, 9.5],
+    ];
+    assert!(matches!(
+        btm.tether_sleeve(&around),
+        Err(axel_plan::PlanError::TetherWindsAround { .. })
+    ));
+    // Straight through the obstacle.
+    assert!(matches!(
+        btm.tether_sleeve(&[[5.0, 1.0], [5.0, 9.0]]),
+        Err(axel_plan::PlanError::TetherLeavesRegion { segment: 0 })
+    ));
+    // Half way round and back: the same as not going round.
+    let (s, shp) = btm
+        .tether_sleeve(&[
+            [5.0, 1.0],
+            [8.0, 5.0],
+            [5.0, 9.0],
+            [8.0, 5.0],
+            [5.0, 1.5],
+            [1.0, 5.0],
+            [5.0, 9.0],
+        ])
+        .unwrap();
+    assert!((shp.length_m - (d([5., 1.], [4., 4.]) + 2.0 + d([4., 6.], [5., 9.]))).abs() < 1e-12);
+    assert_eq!(shp.anchors.len(), 2);
+    assert!(shp.anchors.iter().all(|a| a.point[0] == 4.0));
+    assert_eq!(s.triangles.first(), btm.locate([5.0, 1.0]).as_ref());
+    assert!(
+        btm.sleeves([5.0, 5.0], [5.0, 9.0]).is_err(),
+        "anchor inside the obstacle"
+    );
+}

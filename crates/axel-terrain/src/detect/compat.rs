@@ -193,6 +193,11 @@ struct RowCache {
     data: Vec<f32>,
     win_min: Vec<f32>,
     win_max: Vec<f32>,
+    /// Per row and chunk of [`CHUNK`] columns: the minimum of `win_min` and maximum of
+    /// `win_max` over the chunk (the row's envelope over the chunk and its halo).
+    env_min: Vec<f32>,
+    env_max: Vec<f32>,
+    chunks: usize,
     /// Largest |z − z_ref| over the cached rows.
     z_span: f64,
 }
@@ -205,29 +210,12 @@ impl RowCache {
         let nodata = dem.nodata_mask();
         let band = &dem.heights()[first_row * w..last_row * w];
         let band_mask = nodata.map(|m| &m[first_row * w..last_row * w]);
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        match band_mask {
-            None => {
-                for &z in band {
-                    lo = lo.min(z);
-                    hi = hi.max(z);
-                }
-            }
-            Some(m) => {
-                for (&z, &hole) in band.iter().zip(m) {
-                    if !hole {
-                        lo = lo.min(z);
-                        hi = hi.max(z);
-                    }
-                }
-            }
-        }
-        let z_ref = if lo <= hi { (0.5 * (f64::from(lo) + f64::from(hi))) as f32 } else { 0.0 };
-        let z_span = if lo <= hi {
-            (f64::from(hi) - f64::from(z_ref)).max(f64::from(z_ref) - f64::from(lo))
-        } else {
-            0.0
+        // Reference height: the band's first valid height (only keeps the f32 values small).
+        let first_valid = match band_mask {
+            None => band.first().copied(),
+            Some(m) => band.iter().zip(m).find(|&(_, &hole)| !hole).map(|(&z, _)| z),
         };
+        let z_ref = first_valid.unwrap_or(0.0);
         let mut data = vec![f32::NAN; stride * rows];
         for r in 0..rows {
             let out = &mut data[r * stride + pad..][..w];
@@ -248,18 +236,55 @@ impl RowCache {
         let mut win_min = vec![0f32; w * rows];
         let mut win_max = vec![0f32; w * rows];
         let mut scratch = vec![0f32; stride];
+        let mut tmp = vec![0f32; stride];
         let len = 2 * pad + 1;
         for r in 0..rows {
             let row = &data[r * stride..(r + 1) * stride];
             // No-data never bounds a window: +inf for the minimum, −inf for the maximum.
-            for (s, &z) in scratch.iter_mut().zip(row) {
-                *s = if z.is_nan() { f32::INFINITY } else { z };
+            let no_holes = band_mask.is_none();
+            for sign in [1.0f32, -1.0] {
+                scratch.copy_from_slice(row);
+                let fill = sign * f32::INFINITY;
+                if no_holes {
+                    scratch[..pad].fill(fill);
+                    scratch[pad + w..].fill(fill);
+                } else {
+                    for s in &mut scratch {
+                        if s.is_nan() {
+                            *s = fill;
+                        }
+                    }
+                }
+                if sign > 0.0 {
+                    sliding(&mut scratch, &mut tmp, len, &mut win_min[r * w..(r + 1) * w], |a, b| if b < a { b } else { a });
+                } else {
+                    sliding(&mut scratch, &mut tmp, len, &mut win_max[r * w..(r + 1) * w], |a, b| if b > a { b } else { a });
+                }
             }
-            sliding(&mut scratch, len, &mut win_min[r * w..(r + 1) * w], |a, b| if b < a { b } else { a });
-            for (s, &z) in scratch.iter_mut().zip(row) {
-                *s = if z.is_nan() { f32::NEG_INFINITY } else { z };
+        }
+        // Largest |z − z_ref| (the windows hold every valid value; ±inf marks none).
+        let mut z_span = 0f32;
+        for (&mn, &mx) in win_min.iter().zip(&win_max) {
+            if mn.is_finite() && -mn > z_span {
+                z_span = -mn;
             }
-            sliding(&mut scratch, len, &mut win_max[r * w..(r + 1) * w], |a, b| if b > a { b } else { a });
+            if mx.is_finite() && mx > z_span {
+                z_span = mx;
+            }
+        }
+        let z_span = f64::from(z_span);
+        let chunks = w.div_ceil(CHUNK);
+        let mut env_min = vec![f32::INFINITY; chunks * rows];
+        let mut env_max = vec![f32::NEG_INFINITY; chunks * rows];
+        for r in 0..rows {
+            for (k, (mn, mx)) in win_min[r * w..(r + 1) * w]
+                .chunks(CHUNK)
+                .zip(win_max[r * w..(r + 1) * w].chunks(CHUNK))
+                .enumerate()
+            {
+                env_min[r * chunks + k] = mn.iter().fold(f32::INFINITY, |m, &v| if v < m { v } else { m });
+                env_max[r * chunks + k] = mx.iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+            }
         }
         Self {
             w,
@@ -268,6 +293,9 @@ impl RowCache {
             data,
             win_min,
             win_max,
+            env_min,
+            env_max,
+            chunks,
             z_span,
         }
     }
@@ -277,6 +305,12 @@ impl RowCache {
         &self.data[(r - self.first_row) * self.stride..][..self.stride]
     }
 
+    /// Envelope (minimum, maximum) of row `r` per chunk, halo included.
+    fn envelope(&self, r: usize) -> (&[f32], &[f32]) {
+        let k = (r - self.first_row) * self.chunks;
+        (&self.env_min[k..k + self.chunks], &self.env_max[k..k + self.chunks])
+    }
+
     /// Minimum and maximum of row `r` over columns c − pad ..= c + pad, for each c.
     fn window(&self, r: usize) -> (&[f32], &[f32]) {
         let k = (r - self.first_row) * self.w;
@@ -284,20 +318,22 @@ impl RowCache {
     }
 }
 
-/// out[c] = op-reduction of row[c .. c + len] (len ≥ 1) by doubling spans; `row` is
-/// overwritten.
-fn sliding(row: &mut [f32], len: usize, out: &mut [f32], op: impl Fn(f32, f32) -> f32) {
+/// out[c] = op-reduction of row[c .. c + len] (len ≥ 1) by doubling spans; `row` and `tmp`
+/// (same length) are overwritten.
+fn sliding(row: &mut [f32], tmp: &mut [f32], len: usize, out: &mut [f32], op: impl Fn(f32, f32) -> f32) {
     let n = row.len();
     let mut span = 1;
+    let (mut src, mut dst) = (row, tmp);
     while span * 2 <= len {
-        for c in 0..n - span {
-            row[c] = op(row[c], row[c + span]);
+        for ((d, &a), &b) in dst[..n - span].iter_mut().zip(&src[..n - span]).zip(&src[span..]) {
+            *d = op(a, b);
         }
+        std::mem::swap(&mut src, &mut dst);
         span *= 2;
     }
     let rest = len - span;
-    for (c, o) in out.iter_mut().enumerate() {
-        *o = op(row[c], row[c + rest]);
+    for ((o, &a), &b) in out.iter_mut().zip(src.iter()).zip(&src[rest..]) {
+        *o = op(a, b);
     }
 }
 
@@ -352,6 +388,7 @@ fn scan_band(
             continue;
         }
         let hi_scaled = params.h_max_m / cos_a;
+        let (emin_i, emax_i) = cache.envelope(i);
         // Screening thresholds per offset, in units of d / cos α, widened by the f32 error.
         for (dr, offs) in &by_dr {
             let j = i as isize + dr;
@@ -366,12 +403,19 @@ fn scan_band(
             }
             let hi = hi_scaled as f32 + eps;
             let lows: Vec<f32> = offs.iter().map(|off| (off.floor_m / cos_a) as f32 - eps).collect();
-            let lo_min = lows.iter().copied().fold(f32::INFINITY, f32::min);
+            let lo_min = lows.iter().copied().fold(f32::INFINITY, |m, v| if v < m { v } else { m });
             let (win_min, win_max) = cache.window(j as usize);
             // Chunks of columns where no partner in row j can be far enough from the plane
             // through p1 are skipped: |a − b| ≤ max(a − min, max − a) for every b in the
             // window, also after f32 rounding (it is monotonic).
-            for c0 in (0..w).step_by(CHUNK) {
+            let (emin_j, emax_j) = cache.envelope(j as usize);
+            for (ch, c0) in (0..w).step_by(CHUNK).enumerate() {
+                // First the chunk's envelopes (both with halo, so a superset): no pair can
+                // pass when the whole chunk of row i and the window of row j are close.
+                let (zmin, zmax) = (emin_i[ch] + s_k, emax_i[ch] + s_k);
+                if !(zmax - emin_j[ch] > lo_min || emax_j[ch] - zmin > lo_min) {
+                    continue;
+                }
                 let c1 = (c0 + CHUNK).min(w);
                 let mut need = 0u32;
                 for ((&a, &mn), &mx) in shifted[c0..c1].iter().zip(&win_min[c0..c1]).zip(&win_max[c0..c1]) {

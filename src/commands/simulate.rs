@@ -1,0 +1,123 @@
+//! `axel simulate`: the multiple-model dynamics (§4.2) of a tethered rover on a slope, written
+//! as a CSV trajectory.
+//!
+//! Entry points: [`SimulateArgs`] / [`run`].
+//! May touch: axel-dyn (`Scenario`, `simulate`) and the output helpers.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use axel_dyn::{Scenario, SlipState};
+use clap::Args;
+use serde::Serialize;
+
+use super::output::Output;
+use super::rover_source;
+
+/// `axel simulate ...`
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Rover preset: axel1, axel1_ledge, axel2.
+    #[arg(long, conflicts_with = "rover")]
+    pub preset: Option<String>,
+    /// Rover description file (.toml or .json) instead of a preset.
+    #[arg(long)]
+    pub rover: Option<PathBuf>,
+    /// Slope of the plane θ_s, degrees.
+    #[arg(long, default_value_t = 30.0)]
+    pub slope_deg: f64,
+    /// Wheel–ground friction coefficient μ (default: the rover's).
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Simulated time, seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Integration step, seconds.
+    #[arg(long, default_value_t = 1e-3)]
+    pub dt: f64,
+    /// Unreeled tether length at the start, metres.
+    #[arg(long, default_value_t = 5.0)]
+    pub tether_length_m: f64,
+    /// Scenario as JSON (overrides the tethered-slope default built from the options above).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Trajectory output (.csv: one row per step).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// What `axel simulate` reports.
+#[derive(Debug, Serialize)]
+struct SimulateReport {
+    rover: String,
+    out: PathBuf,
+    samples: usize,
+    seconds: f64,
+    final_tension_n: f64,
+    max_tension_n: f64,
+    slip_samples: usize,
+}
+
+/// Runs `axel simulate`.
+pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
+    let is_csv = args
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    if !is_csv {
+        bail!(
+            "cannot write {}: the trajectory is written as .csv",
+            args.out.display()
+        );
+    }
+    let mut rover = rover_source::load(args.preset.as_deref(), args.rover.as_deref(), "axel1")?;
+    if let Some(mu) = args.mu {
+        rover.wheel_friction = mu;
+    }
+    rover.validate().context("checking the rover description")?;
+    let scenario = match &args.scenario {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading the scenario {}", path.display()))?;
+            Scenario::from_json_str(&text)
+                .with_context(|| format!("parsing the scenario {}", path.display()))?
+        }
+        None => Scenario::tethered_slope(&rover, args.slope_deg.to_radians(), args.tether_length_m),
+    };
+    let progress = out.spinner("simulating");
+    let trajectory = axel_dyn::simulate(&rover, &scenario, args.seconds, args.dt)
+        .context("simulating the rover")?;
+    progress.finish();
+    let file = File::create(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    trajectory
+        .write_csv(BufWriter::new(file))
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let report = SimulateReport {
+        rover: rover.name.clone(),
+        out: args.out.clone(),
+        samples: trajectory.len(),
+        seconds: trajectory.time.last().copied().unwrap_or(0.0),
+        final_tension_n: trajectory.tension.last().copied().unwrap_or(0.0),
+        max_tension_n: trajectory.tension.iter().copied().fold(0.0, f64::max),
+        slip_samples: trajectory
+            .slip
+            .iter()
+            .filter(|&&s| s != SlipState::NoSlip)
+            .count(),
+    };
+    out.emit(&report, || {
+        format!(
+            "{}: {} samples over {:.3} s -> {}\nfinal tension {:.2} N, max {:.2} N, {} samples slipping",
+            report.rover,
+            report.samples,
+            report.seconds,
+            report.out.display(),
+            report.final_tension_n,
+            report.max_tension_n,
+            report.slip_samples
+        )
+    })
+}
