@@ -8,12 +8,13 @@ import sys
 import pytest
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python"
+ALLOWLIST = pathlib.Path(__file__).resolve().parents[1] / "stubtest-allowlist.txt"
 
 
 def test_stubs_match_the_compiled_module():
     pytest.importorskip("mypy", reason="mypy is installed by scripts/test")
     result = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "axel._axel", "--ignore-missing-stub"],
+        [sys.executable, "-m", "mypy.stubtest", "axel._axel", "--concise", "--allowlist", str(ALLOWLIST)],
         capture_output=True,
         text=True,
         cwd=PACKAGE,

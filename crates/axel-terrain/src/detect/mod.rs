@@ -45,6 +45,7 @@ mod region;
 #[cfg(test)]
 mod reference_tests;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TerrainError};
@@ -270,22 +271,15 @@ pub(crate) fn detect_with_slopes(
         });
     }
     let (w, h) = (dem.width(), dem.height());
-    let t0 = std::time::Instant::now();
     let scan = compat::scan(dem, slopes, params)?;
-    let t1 = t0.elapsed();
     let mut mask = scan.mask;
-    let marked = mask.iter().filter(|&&m| m != 0).count();
-    let t2 = t0.elapsed();
+    let marked = mask.par_iter().filter(|&&m| m != 0).count();
     let bridged = region::bridge_diagonals(&mut mask, w, h);
-    let t3 = t0.elapsed();
     let regions = region::Regions::from_mask(&mask, w, h);
     drop(mask);
-    let t4 = t0.elapsed();
     let mut labels = vec![0u32; w * h];
     regions.write_labels(&mut labels, dem.nodata_mask());
-    let t5 = t0.elapsed();
     let obstacles = classify::describe(dem, slopes, &regions);
-    eprintln!("scan {t1:?} count {t2:?} bridge {t3:?} regions {t4:?} labels {t5:?} classify {:?}", t0.elapsed());
     let stats = DetectionStats {
         compatible_pairs: scan.pairs,
         compatible_points: scan.endpoints,
