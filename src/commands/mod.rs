@@ -11,6 +11,7 @@ mod rover_source;
 mod simulate;
 mod tension;
 mod terrain;
+mod trajectory_mcap;
 
 use output::Output;
 

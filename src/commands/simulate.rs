@@ -1,5 +1,5 @@
 //! `axel simulate`: the multiple-model dynamics (§4.2) of a tethered rover on a slope, written
-//! as a CSV trajectory.
+//! as a CSV table or an MCAP log.
 //!
 //! Entry points: [`SimulateArgs`] / [`run`].
 //! May touch: axel-dyn (`Scenario`, `simulate`) and the output helpers.
@@ -14,7 +14,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::rover_source;
+use super::{rover_source, trajectory_mcap};
 
 /// `axel simulate ...`
 #[derive(Debug, Args)]
@@ -43,7 +43,7 @@ pub struct SimulateArgs {
     /// Scenario as JSON (overrides the tethered-slope default built from the options above).
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-    /// Trajectory output (.csv: one row per step).
+    /// Trajectory output: .csv (one row per step) or .mcap (one JSON message per step).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -62,16 +62,19 @@ struct SimulateReport {
 
 /// Runs `axel simulate`.
 pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
-    let is_csv = args
+    let extension = args
         .out
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-    if !is_csv {
-        bail!(
-            "cannot write {}: the trajectory is written as .csv",
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let as_mcap = match extension.as_deref() {
+        Some("csv") => false,
+        Some("mcap") => true,
+        _ => bail!(
+            "cannot write {}: the trajectory is written as .csv or .mcap",
             args.out.display()
-        );
-    }
+        ),
+    };
     let mut rover = rover_source::load(args.preset.as_deref(), args.rover.as_deref(), "axel1")?;
     if let Some(mu) = args.mu {
         rover.wheel_friction = mu;
@@ -90,11 +93,15 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
     let trajectory = axel_dyn::simulate(&rover, &scenario, args.seconds, args.dt)
         .context("simulating the rover")?;
     progress.finish();
-    let file = File::create(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    trajectory
-        .write_csv(BufWriter::new(file))
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    if as_mcap {
+        trajectory_mcap::write(&trajectory, &args.out)?;
+    } else {
+        let file = File::create(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?;
+        trajectory
+            .write_csv(BufWriter::new(file))
+            .with_context(|| format!("writing {}", args.out.display()))?;
+    }
     let report = SimulateReport {
         rover: rover.name.clone(),
         out: args.out.clone(),

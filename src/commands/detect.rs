@@ -1,0 +1,201 @@
+//! `axel detect`: sloped-terrain obstacle detection (thesis §4.4, §4.7) on a DEM or the
+//! embedded crater wall, with the label grid, GeoJSON outlines and a Fig. 4.16 picture out.
+//!
+//! Entry points: [`DetectArgs`] / [`run`]. May touch: axel-terrain (reading, planes,
+//! detection, outputs), the files named on the command line, and the output helpers.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use axel_terrain::{
+    DetectionParams, DetectionStats, PlaneParams, TerrainModel, detect_obstacles,
+    write_labels, write_obstacles_geojson, write_obstacles_png,
+};
+use clap::Args;
+use serde::Serialize;
+
+use super::output::Output;
+use super::terrain::WallArgs;
+
+/// Options of `axel detect`.
+#[derive(Debug, Args)]
+pub struct DetectArgs {
+    /// DEM file (.tif, .asc, .npy, .img/.lbl); default: the embedded synthetic crater wall.
+    #[arg(long)]
+    pub dem: Option<PathBuf>,
+    /// Rows to analyse, as y_from:y_to in metres down the slope (e.g. 1000:5000, the thesis's
+    /// descent from the crest); default: every row.
+    #[arg(long, value_parser = parse_range)]
+    pub y_range: Option<(f64, f64)>,
+    /// H_min: the largest obstacle the rover surmounts, metres.
+    #[arg(long, default_value_t = DetectionParams::THESIS_H_MIN_M)]
+    pub h_min: f64,
+    /// H_max: the search limit on height differences, metres.
+    #[arg(long, default_value_t = DetectionParams::THESIS_H_MAX_M)]
+    pub h_max: f64,
+    /// θ_max: the steepest slope the rover climbs, degrees.
+    #[arg(long, default_value_t = DetectionParams::THESIS_THETA_MAX_DEG)]
+    pub theta_max_deg: f64,
+    /// Outline simplification tolerance for the GeoJSON, metres (0: exact cell boundaries;
+    /// simplification only ever grows an outline).
+    #[arg(long, default_value_t = 0.0)]
+    pub tolerance_m: f64,
+    /// Write the label grid (0 free, else obstacle id) as a u32 GeoTIFF.
+    #[arg(long)]
+    pub labels_out: Option<PathBuf>,
+    /// Write the obstacle outlines and their statistics as GeoJSON.
+    #[arg(long)]
+    pub geojson_out: Option<PathBuf>,
+    /// Write a picture like Fig. 4.16 (free dark, positive amber, negative blue) as PNG.
+    #[arg(long)]
+    pub png_out: Option<PathBuf>,
+    /// The generator's knobs, when no --dem is given.
+    #[command(flatten)]
+    pub wall: WallArgs,
+}
+
+/// Parses "a:b" into (a, b) metres.
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("expected FROM:TO in metres, got {s:?}"))?;
+    let a: f64 = a.trim().parse().map_err(|e| format!("bad FROM {a:?}: {e}"))?;
+    let b: f64 = b.trim().parse().map_err(|e| format!("bad TO {b:?}: {e}"))?;
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        return Err(format!("need finite FROM < TO, got {a}:{b}"));
+    }
+    Ok((a, b))
+}
+
+/// What `axel detect --json` prints.
+#[derive(Debug, Serialize)]
+struct Report {
+    points: usize,
+    width: usize,
+    height: usize,
+    first_row: usize,
+    y_range_m: [f64; 2],
+    obstacles: usize,
+    positive: usize,
+    negative: usize,
+    obstacle_cells: usize,
+    seconds: f64,
+    params: ParamsOut,
+    stats: DetectionStats,
+    outputs: Vec<String>,
+}
+
+/// The parameters, in the units of the command line.
+#[derive(Debug, Serialize)]
+struct ParamsOut {
+    h_min_m: f64,
+    h_max_m: f64,
+    theta_max_deg: f64,
+}
+
+/// Runs `axel detect`.
+pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
+    let params = DetectionParams::new(args.h_min, args.h_max, args.theta_max_deg.to_radians())
+        .context("detection parameters")?;
+    let dem = match &args.dem {
+        Some(path) => super::terrain::read(path, out)?,
+        None => args.wall.generate(out)?,
+    };
+    let (first_row, dem) = match args.y_range {
+        None => (0, dem),
+        Some((y0, y1)) => {
+            let oy = dem.origin_m()[1];
+            let cy = dem.cell_y_m();
+            let row = |y: f64| (((y - oy) / cy).ceil().max(0.0) as usize).min(dem.height());
+            let (r0, r1) = (row(y0), row(y1));
+            if r0 >= r1 {
+                bail!(
+                    "--y-range {y0}:{y1} m holds no row of the DEM (rows span y = {} .. {} m)",
+                    dem.y_m(0),
+                    dem.y_m(dem.height() - 1)
+                );
+            }
+            let window = dem
+                .window(0, r0, dem.width(), r1 - r0)
+                .context("cutting the --y-range rows")?;
+            (r0, window)
+        }
+    };
+    let progress = out.spinner("detecting obstacles");
+    let t = Instant::now();
+    let model = TerrainModel::new(&dem, &PlaneParams::default()).context("terrain planes")?;
+    let map = detect_obstacles(&dem, &model, &params).context("obstacle detection")?;
+    let seconds = t.elapsed().as_secs_f64();
+    progress.finish();
+
+    let mut outputs = Vec::new();
+    if let Some(path) = &args.labels_out {
+        write_labels(&map, &dem, path).with_context(|| format!("writing {}", path.display()))?;
+        outputs.push(path.display().to_string());
+    }
+    if let Some(path) = &args.geojson_out {
+        write_obstacles_geojson(&map, args.tolerance_m, path)
+            .with_context(|| format!("writing {}", path.display()))?;
+        outputs.push(path.display().to_string());
+    }
+    if let Some(path) = &args.png_out {
+        write_obstacles_png(&map, None, path).with_context(|| format!("writing {}", path.display()))?;
+        outputs.push(path.display().to_string());
+    }
+    let report = Report {
+        points: dem.len(),
+        width: dem.width(),
+        height: dem.height(),
+        first_row,
+        y_range_m: [dem.y_m(0), dem.y_m(dem.height() - 1)],
+        obstacles: map.len(),
+        positive: map.positive_count(),
+        negative: map.negative_count(),
+        obstacle_cells: map.obstacle_cells(),
+        seconds,
+        params: ParamsOut {
+            h_min_m: params.h_min_m,
+            h_max_m: params.h_max_m,
+            theta_max_deg: params.theta_max_rad.to_degrees(),
+        },
+        stats: *map.stats(),
+        outputs,
+    };
+    out.emit(&report, || {
+        let share = |n: usize| 100.0 * n as f64 / report.obstacles.max(1) as f64;
+        let mut text = format!(
+            "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups, {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
+            report.points,
+            report.width,
+            report.height,
+            report.y_range_m[0],
+            report.y_range_m[1],
+            report.obstacles,
+            report.positive,
+            share(report.positive),
+            report.negative,
+            share(report.negative),
+            report.obstacle_cells,
+            report.seconds,
+        );
+        for path in &report.outputs {
+            text.push_str("\nwrote ");
+            text.push_str(path);
+        }
+        text
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_range;
+
+    #[test]
+    fn y_range_parses_and_rejects() {
+        assert_eq!(parse_range("1000:5000"), Ok((1000.0, 5000.0)));
+        assert!(parse_range("5000:1000").is_err());
+        assert!(parse_range("1000").is_err());
+        assert!(parse_range("a:b").is_err());
+    }
+}
