@@ -180,8 +180,8 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
             report.seconds,
         );
         for path in &report.outputs {
-            text.push_str("\nwrote ");
-            text.push_str(path);
+            text += "\nwrote ";
+            text += path;
         }
         text
     })

@@ -154,6 +154,8 @@ pub struct SleeveSearch<'a> {
     end_tri: u32,
     alive: Vec<bool>,
     nodes: Vec<Node>,
+    /// `(parent, tri)` of every node, compact for the walks up the tree.
+    links: Vec<(u32, u32)>,
     heap: BinaryHeap<HeapItem>,
     opts: SleeveSearchOptions,
     status: SearchStatus,
@@ -197,6 +199,7 @@ impl Btm {
             end_tri,
             alive,
             nodes: Vec::new(),
+            links: vec![(u32::MAX, start_tri)],
             heap: BinaryHeap::new(),
             opts,
             status: SearchStatus {
@@ -439,11 +442,11 @@ impl SleeveSearch<'_> {
 
     fn on_path(&self, mut node: u32, tri: u32) -> bool {
         while node != u32::MAX {
-            let n = &self.nodes[node as usize];
-            if n.tri == tri {
+            let (parent, t) = self.links[node as usize];
+            if t == tri {
                 return true;
             }
-            node = n.parent;
+            node = parent;
         }
         false
     }
@@ -491,9 +494,10 @@ impl SleeveSearch<'_> {
     }
 
     fn expand(&mut self, id: u32) {
+        // A node is expanded once: its funnel moves out to its children.
         let (tri, came_from, funnel) = {
-            let n = &self.nodes[id as usize];
-            (n.tri, n.came_from, n.funnel.clone())
+            let n = &mut self.nodes[id as usize];
+            (n.tri, n.came_from, n.funnel.take())
         };
         for slot in 0..3 {
             let u = self.btm.neighbors[tri as usize][slot];
@@ -516,6 +520,7 @@ impl SleeveSearch<'_> {
                 (false, key, Some(f))
             };
             let nid = self.nodes.len() as u32;
+            self.links.push((id, end));
             self.nodes.push(Node {
                 parent: id,
                 tri: end,

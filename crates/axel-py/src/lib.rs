@@ -6,6 +6,7 @@
 
 use pyo3::prelude::*;
 
+mod detect;
 mod dynamics;
 mod errors;
 mod statics;
@@ -17,6 +18,7 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     terrain::register(m)?;
+    detect::register(m)?;
     dynamics::register(m)?;
     statics::register(m)?;
     Ok(())

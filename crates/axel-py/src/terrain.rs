@@ -195,6 +195,8 @@ pub fn synthetic_wall(
 #[pyclass(name = "TerrainModel", module = "axel._axel", frozen)]
 pub struct PyTerrainModel {
     pub inner: TerrainModel,
+    /// The DEM the planes were built on (obstacle detection needs both).
+    pub dem: Py<PyDem>,
 }
 
 #[pymethods]
@@ -202,15 +204,18 @@ impl PyTerrainModel {
     /// Builds the planes of `dem`; planes steeper than the threshold are tether-demand.
     #[new]
     #[pyo3(signature = (dem, max_tether_free_slope_deg = None))]
-    fn new(dem: &PyDem, max_tether_free_slope_deg: Option<f64>) -> PyResult<Self> {
+    fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> PyResult<Self> {
         let params = PlaneParams {
             max_tether_free_slope_rad: max_tether_free_slope_deg.map_or(
                 PlaneParams::default().max_tether_free_slope_rad,
                 f64::to_radians,
             ),
         };
-        let inner = TerrainModel::new(&dem.inner, &params).map_err(|e| errors::terrain(&e))?;
-        Ok(Self { inner })
+        let inner = TerrainModel::new(&dem.get().inner, &params).map_err(|e| errors::terrain(&e))?;
+        Ok(Self {
+            inner,
+            dem: dem.unbind(),
+        })
     }
 
     /// Signed slope α of each row's plane, radians (Definition 4.4's α).
@@ -243,6 +248,12 @@ impl PyTerrainModel {
     #[getter]
     fn max_tether_free_slope_deg(&self) -> f64 {
         self.inner.params().max_tether_free_slope_rad.to_degrees()
+    }
+
+    /// The DEM the planes were built on.
+    #[getter]
+    fn dem(&self, py: Python<'_>) -> Py<PyDem> {
+        self.dem.clone_ref(py)
     }
 
     fn __len__(&self) -> usize {

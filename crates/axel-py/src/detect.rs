@@ -1,0 +1,190 @@
+//! Python wrappers for sloped-terrain obstacle detection (§4.4, Definition 4.4).
+//!
+//! Entry points: `axel.detect_obstacles`, `axel.ObstacleMap`.
+//! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
+
+use std::path::PathBuf;
+
+use axel_terrain::{
+    DetectionParams, ObstacleClass, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
+};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors;
+use crate::terrain::{PyDem, PyTerrainModel};
+
+/// Obstacles of a DEM: labels, the obstacle table, outlines and the exports.
+#[pyclass(name = "ObstacleMap", module = "axel._axel", frozen)]
+pub struct PyObstacleMap {
+    inner: ObstacleMap,
+    dem: Py<PyDem>,
+}
+
+/// `"positive"` / `"negative"` / None into a class filter.
+fn class_filter(only: Option<&str>) -> PyResult<Option<ObstacleClass>> {
+    match only {
+        None => Ok(None),
+        Some("positive") => Ok(Some(ObstacleClass::Positive)),
+        Some("negative") => Ok(Some(ObstacleClass::Negative)),
+        Some(other) => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "only must be 'positive', 'negative' or None, not {other:?}"
+        ))),
+    }
+}
+
+#[pymethods]
+impl PyObstacleMap {
+    /// Obstacle id per cell as a (rows, cols) uint32 array, 0 = obstacle-free (a copy).
+    #[getter]
+    fn labels<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
+        self.inner
+            .labels()
+            .to_vec()
+            .into_pyarray(py)
+            .reshape([self.inner.height(), self.inner.width()])
+    }
+
+    /// The obstacle table as a dict of numpy columns: id, positive, cells, ring_cells,
+    /// centroid_x_m, centroid_y_m, peak_above_plane_m, mean_above_ring_m, and the
+    /// bounding box in cells (col_min, col_max, row_min, row_max).
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let obs = self.inner.obstacles();
+        let table = PyDict::new(py);
+        macro_rules! column {
+            ($name:literal, $f:expr) => {
+                table.set_item($name, obs.iter().map($f).collect::<Vec<_>>().into_pyarray(py))?;
+            };
+        }
+        column!("id", |o| o.id);
+        column!("positive", |o| o.class == ObstacleClass::Positive);
+        column!("cells", |o| o.cells as u64);
+        column!("ring_cells", |o| o.ring_cells as u64);
+        column!("centroid_x_m", |o| o.centroid_m[0]);
+        column!("centroid_y_m", |o| o.centroid_m[1]);
+        column!("peak_above_plane_m", |o| o.peak_above_plane_m);
+        column!("mean_above_ring_m", |o| o.mean_above_ring_m);
+        column!("col_min", |o| o.bbox.col_min as u64);
+        column!("col_max", |o| o.bbox.col_max as u64);
+        column!("row_min", |o| o.bbox.row_min as u64);
+        column!("row_max", |o| o.bbox.row_max as u64);
+        Ok(table)
+    }
+
+    /// Number of obstacle groups.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Number of positive obstacles (they snag the tether).
+    #[getter]
+    fn positive(&self) -> usize {
+        self.inner.positive_count()
+    }
+
+    /// Number of negative obstacles (holes).
+    #[getter]
+    fn negative(&self) -> usize {
+        self.inner.negative_count()
+    }
+
+    /// Each obstacle's outline: a list of (id, class, (n, 2) float64 array of [x, y] metres),
+    /// counter-clockwise, simplified within `tolerance_m` without ever shrinking.
+    #[pyo3(signature = (tolerance_m = 0.0, only = None))]
+    fn outlines<'py>(
+        &self,
+        py: Python<'py>,
+        tolerance_m: f64,
+        only: Option<&str>,
+    ) -> PyResult<Vec<(u32, &'static str, Bound<'py, PyArray2<f64>>)>> {
+        let filter = class_filter(only)?;
+        let outlines = self
+            .inner
+            .outlines(tolerance_m)
+            .map_err(|e| errors::terrain(&e))?;
+        outlines
+            .into_iter()
+            .filter(|o| filter.is_none_or(|c| o.class == c))
+            .map(|o| {
+                let n = o.vertices.len();
+                let flat: Vec<f64> = o.vertices.into_iter().flatten().collect();
+                let array = PyArray1::from_vec(py, flat).reshape([n, 2])?;
+                Ok((o.obstacle_id, o.class.as_str(), array))
+            })
+            .collect()
+    }
+
+    /// The obstacles as a GeoJSON FeatureCollection string.
+    #[pyo3(signature = (tolerance_m = 0.0))]
+    fn to_geojson(&self, tolerance_m: f64) -> PyResult<String> {
+        axel_terrain::obstacles_geojson(&self.inner, tolerance_m).map_err(|e| errors::terrain(&e))
+    }
+
+    /// Writes a PNG like Fig. 4.16 (`only="positive"` for Fig. 4.16b).
+    #[pyo3(signature = (path, only = None))]
+    fn write_png(&self, path: PathBuf, only: Option<&str>) -> PyResult<()> {
+        axel_terrain::write_obstacles_png(&self.inner, class_filter(only)?, &path)
+            .map_err(|e| errors::terrain(&e))
+    }
+
+    /// Writes the label grid as a GeoTIFF georeferenced like the DEM.
+    fn write_labels(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let dem = self.dem.bind(py).get();
+        axel_terrain::write_labels(&self.inner, &dem.inner, &path).map_err(|e| errors::terrain(&e))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ObstacleMap({} obstacles: {} positive, {} negative)",
+            self.inner.len(),
+            self.inner.positive_count(),
+            self.inner.negative_count()
+        )
+    }
+}
+
+/// Obstacles by sloped-terrain compatibility (Definition 4.4), connected, filled and classed.
+///
+/// `dem_or_model` is a `Dem` (planes built with the default tether-free threshold) or a
+/// `TerrainModel`.
+#[pyfunction(name = "detect_obstacles")]
+#[pyo3(signature = (dem_or_model, h_min_m = 0.1, h_max_m = 3.0, theta_max_deg = 40.0))]
+pub fn detect_obstacles_py(
+    py: Python<'_>,
+    dem_or_model: &Bound<'_, PyAny>,
+    h_min_m: f64,
+    h_max_m: f64,
+    theta_max_deg: f64,
+) -> PyResult<PyObstacleMap> {
+    let params = DetectionParams::new(h_min_m, h_max_m, theta_max_deg.to_radians())
+        .map_err(|e| errors::terrain(&e))?;
+    let (dem, built_model);
+    let model = if let Ok(model) = dem_or_model.cast::<PyTerrainModel>() {
+        dem = model.get().dem.clone_ref(py);
+        &model.get().inner
+    } else if let Ok(given) = dem_or_model.cast::<PyDem>() {
+        dem = given.clone().unbind();
+        built_model = TerrainModel::new(&given.get().inner, &PlaneParams::default())
+            .map_err(|e| errors::terrain(&e))?;
+        &built_model
+    } else {
+        return Err(PyTypeError::new_err(
+            "detect_obstacles takes an axel.Dem or an axel.TerrainModel",
+        ));
+    };
+    let dem_ref = dem.bind(py).get();
+    let map = py
+        .detach(|| detect_obstacles(&dem_ref.inner, model, &params))
+        .map_err(|e| errors::terrain(&e))?;
+    Ok(PyObstacleMap { inner: map, dem })
+}
+
+/// Adds the detection classes and functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyObstacleMap>()?;
+    m.add_function(wrap_pyfunction!(detect_obstacles_py, m)?)?;
+    Ok(())
+}
