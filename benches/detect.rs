@@ -9,6 +9,7 @@
 //! Run: `cargo bench --bench detect`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::fmt::Write as _;
 use std::hint::black_box;
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -26,7 +27,10 @@ struct Counting;
 static LIVE: AtomicUsize = AtomicUsize::new(0);
 static PEAK: AtomicUsize = AtomicUsize::new(0);
 
-#[allow(unsafe_code, reason = "a GlobalAlloc is an unsafe trait; every call forwards to System")]
+#[allow(
+    unsafe_code,
+    reason = "a GlobalAlloc is an unsafe trait; every call forwards to System"
+)]
 // SAFETY: every method forwards to `System` with the caller's layout and pointer unchanged;
 // the counters are plain atomics.
 unsafe impl GlobalAlloc for Counting {
@@ -71,20 +75,29 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOC: Counting = Counting;
 
+/// Root of `x` in a disjoint-set forest (path halving).
+fn find(parent: &mut [usize], mut x: usize) -> usize {
+    while parent[x] != x {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    x
+}
+
 /// The brute-force definition on rows `r0..r1`: every pair within `radius` cells, Definition
 /// 4.4 in both directions, union-find over the compatible pairs. Returns (points in a pair,
 /// components).
-fn brute_force(dem: &Dem, model: &TerrainModel, p: &DetectionParams, r0: usize, r1: usize, radius: usize) -> (usize, usize) {
+fn brute_force(
+    dem: &Dem,
+    model: &TerrainModel,
+    p: &DetectionParams,
+    r0: usize,
+    r1: usize,
+    radius: usize,
+) -> (usize, usize) {
     let w = dem.width();
     let n = (r1 - r0) * w;
     let mut parent: Vec<usize> = (0..n).collect();
-    fn find(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
     let mut in_pair = vec![false; n];
     for r in r0..r1 {
         for c in 0..w {
@@ -97,7 +110,9 @@ fn brute_force(dem: &Dem, model: &TerrainModel, p: &DetectionParams, r0: usize, 
                     }
                     let Some(z2) = dem.get(cc, rr) else { continue };
                     let b = [dem.x_m(cc), dem.y_m(rr), z2];
-                    if sloped_compatible(a, b, model.slope_rad(r), p) || sloped_compatible(b, a, model.slope_rad(rr), p) {
+                    if sloped_compatible(a, b, model.slope_rad(r), p)
+                        || sloped_compatible(b, a, model.slope_rad(rr), p)
+                    {
                         let (i, j) = ((r - r0) * w + c, (rr - r0) * w + cc);
                         in_pair[i] = true;
                         in_pair[j] = true;
@@ -108,7 +123,9 @@ fn brute_force(dem: &Dem, model: &TerrainModel, p: &DetectionParams, r0: usize, 
             }
         }
     }
-    let comps = (0..n).filter(|&i| in_pair[i] && find(&mut parent, i) == i).count();
+    let comps = (0..n)
+        .filter(|&i| in_pair[i] && find(&mut parent, i) == i)
+        .count();
     (in_pair.iter().filter(|&&b| b).count(), comps)
 }
 
@@ -132,7 +149,10 @@ fn bench(c: &mut Criterion) {
         .iter()
         .filter(|o| (a..b).contains(&((o.centroid_m[1] - dem.origin_m()[1]) as usize)))
         .collect();
-    let pos = in_band.iter().filter(|o| o.class == axel_terrain::ObstacleClass::Positive).count();
+    let pos = in_band
+        .iter()
+        .filter(|o| o.class == axel_terrain::ObstacleClass::Positive)
+        .count();
     println!(
         "detect: {} points, {} obstacles ({} positive), first run {:.3} s; peak extra heap {:.1} MB = {:.2}x the DEM ({:.1} MB)",
         dem.len(),
@@ -186,7 +206,10 @@ fn bench(c: &mut Criterion) {
     if std::fs::create_dir_all(&dir).is_ok() {
         let npy = dir.join("wall.npy");
         let slopes_txt = dir.join("slopes.txt");
-        let slopes: String = model.planes().iter().map(|p| format!("{:.17e}\n", p.slope_rad)).collect();
+        let mut slopes = String::new();
+        for p in model.planes() {
+            let _ = writeln!(slopes, "{:.17e}", p.slope_rad);
+        }
         if write_dem(&dem, &npy).is_ok() && std::fs::write(&slopes_txt, slopes).is_ok() {
             let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/detect_numpy.py");
             let out = Command::new("python3")
@@ -207,7 +230,10 @@ fn bench(c: &mut Criterion) {
                         println!("detect: numpy / fast path = {:.1}x", s / fast_s);
                     }
                 }
-                Ok(o) => println!("detect: numpy peer failed: {}", String::from_utf8_lossy(&o.stderr)),
+                Ok(o) => println!(
+                    "detect: numpy peer failed: {}",
+                    String::from_utf8_lossy(&o.stderr)
+                ),
                 Err(e) => println!("detect: numpy peer not run: {e}"),
             }
         }

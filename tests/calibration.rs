@@ -15,7 +15,9 @@ fn wall_from_1_to_5_km_holds_the_thesis_obstacle_groups() {
     let dem = synthetic_wall(&WallParams::default()).expect("default wall");
     let row = |y_m: f64| ((y_m - dem.origin_m()[1]) / dem.cell_y_m()).round() as usize;
     let (r0, r1) = (row(1000.0), row(5000.0));
-    let band = dem.window(0, r0, dem.width(), r1 - r0).expect("rows 1-5 km");
+    let band = dem
+        .window(0, r0, dem.width(), r1 - r0)
+        .expect("rows 1-5 km");
     let model = TerrainModel::new(&band, &PlaneParams::default()).expect("planes");
     let map = detect_obstacles(&band, &model, &DetectionParams::default()).expect("detect");
     let groups = map.len();
@@ -26,5 +28,9 @@ fn wall_from_1_to_5_km_holds_the_thesis_obstacle_groups() {
         map.obstacle_cells()
     );
     assert!((1000..=2000).contains(&groups), "{groups} groups");
-    assert!((0.15..=0.35).contains(&positive), "{:.1} % positive", 100.0 * positive);
+    assert!(
+        (0.15..=0.35).contains(&positive),
+        "{:.1} % positive",
+        100.0 * positive
+    );
 }

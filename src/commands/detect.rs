@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use axel_terrain::{
-    DetectionParams, DetectionStats, PlaneParams, TerrainModel, detect_obstacles,
-    write_labels, write_obstacles_geojson, write_obstacles_png,
+    DetectionParams, DetectionStats, PlaneParams, TerrainModel, detect_obstacles, write_labels,
+    write_obstacles_geojson, write_obstacles_png,
 };
 use clap::Args;
 use serde::Serialize;
@@ -60,7 +60,10 @@ fn parse_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(':')
         .ok_or_else(|| format!("expected FROM:TO in metres, got {s:?}"))?;
-    let a: f64 = a.trim().parse().map_err(|e| format!("bad FROM {a:?}: {e}"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|e| format!("bad FROM {a:?}: {e}"))?;
     let b: f64 = b.trim().parse().map_err(|e| format!("bad TO {b:?}: {e}"))?;
     if !(a.is_finite() && b.is_finite() && a < b) {
         return Err(format!("need finite FROM < TO, got {a}:{b}"));
@@ -140,7 +143,8 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         outputs.push(path.display().to_string());
     }
     if let Some(path) = &args.png_out {
-        write_obstacles_png(&map, None, path).with_context(|| format!("writing {}", path.display()))?;
+        write_obstacles_png(&map, None, path)
+            .with_context(|| format!("writing {}", path.display()))?;
         outputs.push(path.display().to_string());
     }
     let report = Report {

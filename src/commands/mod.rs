@@ -9,6 +9,7 @@ mod main_job;
 mod output;
 mod rover_source;
 mod simulate;
+mod sleeves;
 mod tension;
 mod terrain;
 mod trajectory_mcap;
@@ -42,6 +43,8 @@ pub enum Command {
     Tension(tension::TensionArgs),
     /// Simulate the multiple-model dynamics (§4.2) of the tethered rover on a slope.
     Simulate(simulate::SimulateArgs),
+    /// Sleeves (homotopy classes of tether paths) and their shortest homotopic paths (§4.5).
+    Sleeves(sleeves::SleevesArgs),
 }
 
 /// Runs the parsed command line.
@@ -56,5 +59,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
+        Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
     }
 }

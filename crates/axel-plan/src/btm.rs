@@ -25,6 +25,34 @@
 use crate::error::{PlanError, Result};
 use crate::geom::{Pt, in_circle, orient};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A multiply-rotate hasher (the Fx hash of rustc) for the vertex-pair keys of the edge maps:
+/// several times faster than SipHash there, and the keys are not attacker-chosen.
+#[derive(Default)]
+struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, i: u32) {
+        self.write_u64(u64::from(i));
+    }
+
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type EdgeMap<V> = HashMap<(u32, u32), V, BuildHasherDefault<FxHasher>>;
 
 /// No neighbour across this edge: a boundary (region or hole) edge.
 pub const NO_TRIANGLE: u32 = u32::MAX;
@@ -409,7 +437,7 @@ fn triangulate_monotone(points: &[Pt], face: &[u32], out: &mut Vec<[u32; 3]>) ->
     stack_triangulate(points, &kept, out)?;
     // 3. Put the flat vertices back: split the triangle on each reduced edge into a fan.
     if flat_after.iter().any(|f| !f.is_empty()) {
-        let mut edge_tri: HashMap<(u32, u32), usize> = HashMap::new();
+        let mut edge_tri: EdgeMap<usize> = EdgeMap::default();
         for (i, t) in out.iter().enumerate().skip(base) {
             for k in 0..3 {
                 edge_tri.insert((t[k], t[(k + 1) % 3]), i);
@@ -553,7 +581,8 @@ fn stack_triangulate(points: &[Pt], poly: &[u32], out: &mut Vec<[u32; 3]>) -> Re
 /// Dual graph: the neighbour across the edge opposite each vertex.
 fn build_neighbors(triangles: &[[u32; 3]]) -> Result<Vec<[u32; 3]>> {
     let mut nb = vec![[NO_TRIANGLE; 3]; triangles.len()];
-    let mut open: HashMap<(u32, u32), (u32, u8)> = HashMap::with_capacity(triangles.len() * 2);
+    let mut open: EdgeMap<(u32, u8)> =
+        EdgeMap::with_capacity_and_hasher(triangles.len() * 2, BuildHasherDefault::default());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);

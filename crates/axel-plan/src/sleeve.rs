@@ -154,8 +154,10 @@ pub struct SleeveSearch<'a> {
     end_tri: u32,
     alive: Vec<bool>,
     nodes: Vec<Node>,
-    /// `(parent, tri)` of every node, compact for the walks up the tree.
-    links: Vec<(u32, u32)>,
+    /// `(parent, tri, depth)` of every node, compact for the walks up the tree.
+    links: Vec<(u32, u32, u32)>,
+    /// Smallest depth of a node at each triangle (`u32::MAX`: none yet).
+    min_depth: Vec<u32>,
     heap: BinaryHeap<HeapItem>,
     opts: SleeveSearchOptions,
     status: SearchStatus,
@@ -199,7 +201,8 @@ impl Btm {
             end_tri,
             alive,
             nodes: Vec::new(),
-            links: vec![(u32::MAX, start_tri)],
+            links: vec![(u32::MAX, start_tri, 0)],
+            min_depth: vec![u32::MAX; self.triangles.len()],
             heap: BinaryHeap::new(),
             opts,
             status: SearchStatus {
@@ -220,6 +223,7 @@ impl Btm {
             length: if complete { dist(anchor, goal) } else { 0.0 },
         });
         s.heap.push(HeapItem(s.nodes[0].length, 0));
+        s.min_depth[start_tri as usize] = 0;
         s.status.nodes = 1;
         Ok(s)
     }
@@ -440,9 +444,15 @@ impl SleeveSearch<'_> {
         self.status
     }
 
+    /// Whether junction `tri` is on node `node`'s path: a walk up the tree that stops above the
+    /// shallowest node ever placed at `tri`.
     fn on_path(&self, mut node: u32, tri: u32) -> bool {
+        let floor = self.min_depth[tri as usize];
         while node != u32::MAX {
-            let (parent, t) = self.links[node as usize];
+            let (parent, t, depth) = self.links[node as usize];
+            if depth < floor {
+                return false;
+            }
             if t == tri {
                 return true;
             }
@@ -520,7 +530,10 @@ impl SleeveSearch<'_> {
                 (false, key, Some(f))
             };
             let nid = self.nodes.len() as u32;
-            self.links.push((id, end));
+            let depth = self.links[id as usize].2 + 1;
+            self.links.push((id, end, depth));
+            let m = &mut self.min_depth[end as usize];
+            *m = (*m).min(depth);
             self.nodes.push(Node {
                 parent: id,
                 tri: end,

@@ -65,7 +65,8 @@ fn describe_one(dem: &Dem, slopes: &[f64], runs: &[Run], id: u32) -> Obstacle {
     let row_c = ((2 * sum_r + n) / (2 * n)) as usize;
     let (sin_a, cos_a) = slopes[row_c].sin_cos();
     let y_c = dem.y_m(row_c);
-    let above = |r: usize, c: usize| f64::from(heights[r * w + c]) * cos_a - (dem.y_m(r) - y_c) * sin_a;
+    let above =
+        |r: usize, c: usize| f64::from(heights[r * w + c]) * cos_a - (dem.y_m(r) - y_c) * sin_a;
 
     let mut sum_in = 0.0;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -171,11 +172,31 @@ mod tests {
 
     #[test]
     fn ring_of_one_cell_is_its_eight_neighbours() {
-        let runs = [Run { row: 2, start: 2, end: 3 }];
+        let runs = [Run {
+            row: 2,
+            start: 2,
+            end: 3,
+        }];
         let mut got = Vec::new();
         for_ring_cells(&runs, 5, 5, |r, c| got.push((r, c)));
-        assert_eq!(got, vec![(1, 1), (1, 2), (1, 3), (2, 1), (2, 3), (3, 1), (3, 2), (3, 3)]);
-        let corner = [Run { row: 0, start: 0, end: 1 }];
+        assert_eq!(
+            got,
+            vec![
+                (1, 1),
+                (1, 2),
+                (1, 3),
+                (2, 1),
+                (2, 3),
+                (3, 1),
+                (3, 2),
+                (3, 3)
+            ]
+        );
+        let corner = [Run {
+            row: 0,
+            start: 0,
+            end: 1,
+        }];
         got.clear();
         for_ring_cells(&corner, 5, 5, |r, c| got.push((r, c)));
         assert_eq!(got, vec![(0, 1), (1, 0), (1, 1)]);

@@ -14,6 +14,13 @@
 //! only the pairs that pass are decided by the f64 definition. No pair is found that the
 //! definition rejects, none is missed that it accepts.
 //!
+//! Flat neighbourhoods are rejected before the screen, in two steps that can only skip
+//! work, never pairs: per chunk of 16 columns, the envelopes (min/max over the chunk and
+//! its column halo) of the rows of p1 and p2; then per point, the sliding min/max of the
+//! p2 row over the neighbourhood's columns. |a − b| ≤ max(a − min, max − a) holds for every
+//! b in the window, also in f32 (rounding is monotonic). On the crater wall about 90 % of
+//! the (row, row offset, chunk) triples are skipped.
+//!
 //! May touch: the [`Dem`] (read only), the row slopes, the mask it is given.
 
 use rayon::prelude::*;
@@ -134,10 +141,12 @@ pub(crate) struct PairScan {
     pub pairs: usize,
     /// Cells that are an end of at least one compatible pair.
     pub endpoints: usize,
+    /// Cells set in the mask (ends and segments).
+    pub marked: usize,
 }
 
 /// Rows of p1 handled by one parallel task.
-const BAND_ROWS: usize = 48;
+const BAND_ROWS: usize = 96;
 
 /// Columns screened together after the window test.
 const CHUNK: usize = 16;
@@ -164,13 +173,25 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
         }
     }
     // Bit 2 marks an endpoint (an endpoint can be found from another band, hence the count
-    // after the merge); bit 1 every cell of a joining segment, ends included.
-    let endpoints = mask.par_iter().filter(|&&m| m & 2 != 0).count();
-    mask.par_iter_mut().for_each(|m| *m = u8::from(*m != 0));
+    // after the merge); bit 1 every cell of a joining segment, ends included. One pass
+    // counts both and leaves the mask 0/1.
+    let (endpoints, marked) = mask
+        .par_chunks_mut(1 << 16)
+        .map(|chunk| {
+            let (mut e, mut m) = (0usize, 0usize);
+            for v in chunk {
+                e += usize::from(*v >> 1 & 1);
+                m += usize::from(*v != 0);
+                *v = u8::from(*v != 0);
+            }
+            (e, m)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
     Ok(PairScan {
         mask,
         pairs,
         endpoints,
+        marked,
     })
 }
 
@@ -213,7 +234,11 @@ impl RowCache {
         // Reference height: the band's first valid height (only keeps the f32 values small).
         let first_valid = match band_mask {
             None => band.first().copied(),
-            Some(m) => band.iter().zip(m).find(|&(_, &hole)| !hole).map(|(&z, _)| z),
+            Some(m) => band
+                .iter()
+                .zip(m)
+                .find(|&(_, &hole)| !hole)
+                .map(|(&z, _)| z),
         };
         let z_ref = first_valid.unwrap_or(0.0);
         let mut data = vec![f32::NAN; stride * rows];
@@ -256,21 +281,29 @@ impl RowCache {
                     }
                 }
                 if sign > 0.0 {
-                    sliding(&mut scratch, &mut tmp, len, &mut win_min[r * w..(r + 1) * w], |a, b| if b < a { b } else { a });
+                    sliding(
+                        &mut scratch,
+                        &mut tmp,
+                        len,
+                        &mut win_min[r * w..(r + 1) * w],
+                        |a, b| if b < a { b } else { a },
+                    );
                 } else {
-                    sliding(&mut scratch, &mut tmp, len, &mut win_max[r * w..(r + 1) * w], |a, b| if b > a { b } else { a });
+                    sliding(
+                        &mut scratch,
+                        &mut tmp,
+                        len,
+                        &mut win_max[r * w..(r + 1) * w],
+                        |a, b| if b > a { b } else { a },
+                    );
                 }
             }
         }
-        // Largest |z − z_ref| (the windows hold every valid value; ±inf marks none).
+        // Largest |z − z_ref| over the valid values (NaN compares false).
         let mut z_span = 0f32;
-        for (&mn, &mx) in win_min.iter().zip(&win_max) {
-            if mn.is_finite() && -mn > z_span {
-                z_span = -mn;
-            }
-            if mx.is_finite() && mx > z_span {
-                z_span = mx;
-            }
+        for &z in &data {
+            let a = z.abs();
+            z_span = if a > z_span { a } else { z_span };
         }
         let z_span = f64::from(z_span);
         let chunks = w.div_ceil(CHUNK);
@@ -282,8 +315,12 @@ impl RowCache {
                 .zip(win_max[r * w..(r + 1) * w].chunks(CHUNK))
                 .enumerate()
             {
-                env_min[r * chunks + k] = mn.iter().fold(f32::INFINITY, |m, &v| if v < m { v } else { m });
-                env_max[r * chunks + k] = mx.iter().fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+                env_min[r * chunks + k] = mn
+                    .iter()
+                    .fold(f32::INFINITY, |m, &v| if v < m { v } else { m });
+                env_max[r * chunks + k] = mx
+                    .iter()
+                    .fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
             }
         }
         Self {
@@ -308,7 +345,10 @@ impl RowCache {
     /// Envelope (minimum, maximum) of row `r` per chunk, halo included.
     fn envelope(&self, r: usize) -> (&[f32], &[f32]) {
         let k = (r - self.first_row) * self.chunks;
-        (&self.env_min[k..k + self.chunks], &self.env_max[k..k + self.chunks])
+        (
+            &self.env_min[k..k + self.chunks],
+            &self.env_max[k..k + self.chunks],
+        )
     }
 
     /// Minimum and maximum of row `r` over columns c − pad ..= c + pad, for each c.
@@ -320,12 +360,22 @@ impl RowCache {
 
 /// out[c] = op-reduction of row[c .. c + len] (len ≥ 1) by doubling spans; `row` and `tmp`
 /// (same length) are overwritten.
-fn sliding(row: &mut [f32], tmp: &mut [f32], len: usize, out: &mut [f32], op: impl Fn(f32, f32) -> f32) {
+fn sliding(
+    row: &mut [f32],
+    tmp: &mut [f32],
+    len: usize,
+    out: &mut [f32],
+    op: impl Fn(f32, f32) -> f32,
+) {
     let n = row.len();
     let mut span = 1;
     let (mut src, mut dst) = (row, tmp);
     while span * 2 <= len {
-        for ((d, &a), &b) in dst[..n - span].iter_mut().zip(&src[..n - span]).zip(&src[span..]) {
+        for ((d, &a), &b) in dst[..n - span]
+            .iter_mut()
+            .zip(&src[..n - span])
+            .zip(&src[span..])
+        {
             *d = op(a, b);
         }
         std::mem::swap(&mut src, &mut dst);
@@ -378,8 +428,7 @@ fn scan_band(
         row0,
         row1,
     };
-    for i in row0..row1 {
-        let alpha = slopes[i];
+    for (i, &alpha) in slopes.iter().enumerate().take(row1).skip(row0) {
         let (sin_a, cos_a) = alpha.sin_cos();
         let tan_a = alpha.tan();
         let zi = cache.row(i);
@@ -398,12 +447,15 @@ fn scan_band(
             let zj = cache.row(j as usize);
             let s_k = (*dr as f64 * f64::from(cell_y) * tan_a) as f32;
             let eps = (eps_rel * (cache.z_span + f64::from(s_k.abs()) + hi_scaled) + 1e-12) as f32;
-            for (s, &z) in shifted.iter_mut().zip(zi_core) {
-                *s = z + s_k;
-            }
             let hi = hi_scaled as f32 + eps;
-            let lows: Vec<f32> = offs.iter().map(|off| (off.floor_m / cos_a) as f32 - eps).collect();
-            let lo_min = lows.iter().copied().fold(f32::INFINITY, |m, v| if v < m { v } else { m });
+            let lows: Vec<f32> = offs
+                .iter()
+                .map(|off| (off.floor_m / cos_a) as f32 - eps)
+                .collect();
+            let lo_min = lows
+                .iter()
+                .copied()
+                .fold(f32::INFINITY, |m, v| if v < m { v } else { m });
             let (win_min, win_max) = cache.window(j as usize);
             // Chunks of columns where no partner in row j can be far enough from the plane
             // through p1 are skipped: |a − b| ≤ max(a − min, max − a) for every b in the
@@ -417,8 +469,15 @@ fn scan_band(
                     continue;
                 }
                 let c1 = (c0 + CHUNK).min(w);
+                for (s, &z) in shifted[c0..c1].iter_mut().zip(&zi_core[c0..c1]) {
+                    *s = z + s_k;
+                }
                 let mut need = 0u32;
-                for ((&a, &mn), &mx) in shifted[c0..c1].iter().zip(&win_min[c0..c1]).zip(&win_max[c0..c1]) {
+                for ((&a, &mn), &mx) in shifted[c0..c1]
+                    .iter()
+                    .zip(&win_min[c0..c1])
+                    .zip(&win_max[c0..c1])
+                {
                     need |= u32::from(a - mn > lo_min) | u32::from(mx - a > lo_min);
                 }
                 if need == 0 {
@@ -458,7 +517,16 @@ impl Decide<'_> {
     /// Decides the screened directed pair p1 = (c, i), p2 = p1 + `off` by Definition 4.4
     /// against p1's plane; marks and counts it when compatible.
     #[inline(never)]
-    fn decide(&self, i: usize, c: usize, off: &Offset, cos_a: f64, sin_a: f64, band_mask: &mut [u8], out: &mut BandOut) {
+    fn decide(
+        &self,
+        i: usize,
+        c: usize,
+        off: &Offset,
+        cos_a: f64,
+        sin_a: f64,
+        band_mask: &mut [u8],
+        out: &mut BandOut,
+    ) {
         let dem = self.dem;
         let (w, h) = (dem.width(), dem.height());
         let c2 = c as isize + off.dc;
@@ -533,7 +601,11 @@ fn mark_segment(
 /// first (the row step on a tie). Both ends are visited; the result does not depend on the
 /// order of `a` and `b`.
 pub(crate) fn for_segment_cells(a: [usize; 2], b: [usize; 2], mut visit: impl FnMut(usize, usize)) {
-    let (a, b) = if (a[1], a[0]) <= (b[1], b[0]) { (a, b) } else { (b, a) };
+    let (a, b) = if (a[1], a[0]) <= (b[1], b[0]) {
+        (a, b)
+    } else {
+        (b, a)
+    };
     let ax = a[0].abs_diff(b[0]) as i64;
     let ay = a[1].abs_diff(b[1]) as i64;
     let sx: isize = if b[0] >= a[0] { 1 } else { -1 };
@@ -581,7 +653,12 @@ mod tests {
 
     #[test]
     fn segment_is_four_connected_and_symmetric() {
-        for (a, b) in [([0, 0], [3, 4]), ([5, 1], [2, 3]), ([2, 2], [2, 6]), ([0, 3], [4, 3])] {
+        for (a, b) in [
+            ([0, 0], [3, 4]),
+            ([5, 1], [2, 3]),
+            ([2, 2], [2, 6]),
+            ([0, 3], [4, 3]),
+        ] {
             let mut fwd = Vec::new();
             for_segment_cells(a, b, |c, r| fwd.push([c, r]));
             let mut back = Vec::new();
@@ -601,11 +678,26 @@ mod tests {
         // 1 m step, 1 m apart: d = 1, ‖Δ‖ = √2, d/‖Δ‖ = 0.707 > sin 40°.
         assert!(sloped_compatible([0.0, 0.0, 0.0], [1.0, 0.0, 1.0], 0.0, &p));
         // 5 cm step: below H_min.
-        assert!(!sloped_compatible([0.0, 0.0, 0.0], [1.0, 0.0, 0.05], 0.0, &p));
+        assert!(!sloped_compatible(
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.05],
+            0.0,
+            &p
+        ));
         // 4 m step: above H_max.
-        assert!(!sloped_compatible([0.0, 0.0, 0.0], [1.0, 0.0, 4.0], 0.0, &p));
+        assert!(!sloped_compatible(
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 4.0],
+            0.0,
+            &p
+        ));
         // On a 30° plane the plane itself is not an obstacle.
         let a = -30f64.to_radians();
-        assert!(!sloped_compatible([0.0, 0.0, 0.0], [0.0, 3.0, 3.0 * a.tan()], a, &p));
+        assert!(!sloped_compatible(
+            [0.0, 0.0, 0.0],
+            [0.0, 3.0, 3.0 * a.tan()],
+            a,
+            &p
+        ));
     }
 }

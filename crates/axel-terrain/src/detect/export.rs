@@ -28,7 +28,12 @@ pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> 
         .iter()
         .zip(map.obstacles())
         .map(|(outline, ob)| {
-            let mut ring: Vec<[f64; 2]> = outline.vertices.iter().rev().map(|&[x, y]| [x, -y]).collect();
+            let mut ring: Vec<[f64; 2]> = outline
+                .vertices
+                .iter()
+                .rev()
+                .map(|&[x, y]| [x, -y])
+                .collect();
             if let Some(&first) = ring.first() {
                 ring.push(first);
             }
@@ -127,7 +132,11 @@ pub fn obstacles_png(map: &ObstacleMap, only: Option<ObstacleClass>) -> Result<V
 }
 
 /// Writes [`obstacles_png`] to `path`.
-pub fn write_obstacles_png(map: &ObstacleMap, only: Option<ObstacleClass>, path: &Path) -> Result<()> {
+pub fn write_obstacles_png(
+    map: &ObstacleMap,
+    only: Option<ObstacleClass>,
+    path: &Path,
+) -> Result<()> {
     let bytes = obstacles_png(map, only).map_err(|e| match e {
         TerrainError::CannotWrite { format, reason, .. } => TerrainError::CannotWrite {
             path: path.to_path_buf(),
@@ -159,4 +168,95 @@ pub fn write_labels(map: &ObstacleMap, dem: &Dem, path: &Path) -> Result<()> {
         });
     }
     write_label_geotiff(map.labels(), dem, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{DetectionParams, PlaneParams, TerrainModel, detect_obstacles};
+
+    fn two_obstacles() -> (Dem, ObstacleMap) {
+        // Wide, so that the obstacles barely tilt their rows' planes.
+        let (w, h) = (300, 20);
+        let heights = (0..w * h)
+            .map(|i| {
+                let (c, r) = (i % w, i / w);
+                if (4..8).contains(&c) && (4..8).contains(&r) {
+                    1.0
+                } else if (18..24).contains(&c) && (10..15).contains(&r) {
+                    -1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let dem = Dem::new(w, h, 1.0, 1.0, heights)
+            .unwrap()
+            .with_origin([500.0, 1000.0]);
+        let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
+        let map = detect_obstacles(&dem, &model, &DetectionParams::default()).unwrap();
+        (dem, map)
+    }
+
+    #[test]
+    fn geojson_has_one_closed_ccw_polygon_per_obstacle() {
+        let (_, map) = two_obstacles();
+        assert_eq!((map.positive_count(), map.negative_count()), (1, 1));
+        let doc: Value = serde_json::from_str(&obstacles_geojson(&map, 0.0).unwrap()).unwrap();
+        assert_eq!(doc["type"], "FeatureCollection");
+        let features = doc["features"].as_array().unwrap();
+        assert_eq!(features.len(), 2);
+        for (f, ob) in features.iter().zip(map.obstacles()) {
+            assert_eq!(f["properties"]["class"], ob.class.as_str());
+            assert_eq!(f["properties"]["cells"], ob.cells);
+            let ring = f["geometry"]["coordinates"][0].as_array().unwrap();
+            assert_eq!(ring.first(), ring.last());
+            // CCW in map coordinates (easting, northing): positive shoelace area.
+            let pts: Vec<[f64; 2]> = ring
+                .iter()
+                .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+                .collect();
+            let area: f64 = pts
+                .windows(2)
+                .map(|s| s[0][0] * s[1][1] - s[1][0] * s[0][1])
+                .sum();
+            assert!(area > 0.0);
+            // Northing is −y: the ring lies at negative northings here.
+            assert!(pts.iter().all(|p| p[1] < -999.0));
+        }
+    }
+
+    #[test]
+    fn png_shows_classes_in_two_colours() {
+        let (_, map) = two_obstacles();
+        let bytes = obstacles_png(&map, None).unwrap();
+        let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), (300, 20));
+        let px = |c: usize, r: usize| {
+            let i = (r * 300 + c) * 3;
+            [buf[i], buf[i + 1], buf[i + 2]]
+        };
+        assert_eq!(px(5, 5), POSITIVE_RGB);
+        assert_eq!(px(20, 12), NEGATIVE_RGB);
+        assert_eq!(px(0, 0), FREE_RGB);
+        let only = obstacles_png(&map, Some(ObstacleClass::Positive)).unwrap();
+        assert_ne!(only, obstacles_png(&map, None).unwrap());
+    }
+
+    #[test]
+    fn label_grid_round_trips_through_geotiff() {
+        let (dem, map) = two_obstacles();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("labels.tif");
+        write_labels(&map, &dem, &path).unwrap();
+        let back = crate::read_dem(&path).unwrap();
+        assert_eq!(back.origin_m(), dem.origin_m());
+        let labels: Vec<u32> = back.heights().iter().map(|&v| v as u32).collect();
+        assert!(labels == map.labels());
+        let other = Dem::new(3, 3, 1.0, 1.0, vec![0.0; 9]).unwrap();
+        assert!(write_labels(&map, &other, &path).is_err());
+    }
 }

@@ -45,14 +45,15 @@ mod region;
 #[cfg(test)]
 mod reference_tests;
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TerrainError};
 use crate::{Dem, TerrainModel};
 
 pub use compat::sloped_compatible;
-pub use export::{obstacles_geojson, obstacles_png, write_labels, write_obstacles_geojson, write_obstacles_png};
+pub use export::{
+    obstacles_geojson, obstacles_png, write_labels, write_obstacles_geojson, write_obstacles_png,
+};
 
 /// Parameters of sloped-terrain compatibility (Definition 4.4): H_min, H_max, θ_max.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -108,15 +109,29 @@ impl DetectionParams {
 
     /// Errors unless 0 ≤ H_min < H_max (finite) and 0 < θ_max < π/2.
     pub fn validate(&self) -> Result<()> {
-        let bad = |name, value, reason| Err(TerrainError::InvalidParameter { name, value, reason });
+        let bad = |name, value, reason| {
+            Err(TerrainError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
         if !(self.h_min_m.is_finite() && self.h_min_m >= 0.0) {
             return bad("h_min_m", self.h_min_m, "must be finite and >= 0");
         }
         if !(self.h_max_m.is_finite() && self.h_max_m > self.h_min_m) {
-            return bad("h_max_m", self.h_max_m, "must be finite and greater than h_min_m");
+            return bad(
+                "h_max_m",
+                self.h_max_m,
+                "must be finite and greater than h_min_m",
+            );
         }
         if !(self.theta_max_rad > 0.0 && self.theta_max_rad < std::f64::consts::FRAC_PI_2) {
-            return bad("theta_max_rad", self.theta_max_rad, "must lie strictly between 0 and pi/2");
+            return bad(
+                "theta_max_rad",
+                self.theta_max_rad,
+                "must lie strictly between 0 and pi/2",
+            );
         }
         Ok(())
     }
@@ -258,12 +273,16 @@ pub(crate) fn detect_with_slopes(
     params: &DetectionParams,
 ) -> Result<ObstacleMap> {
     params.validate()?;
-    if let Some((row, &a)) = slopes
+    if slopes.len() != dem.height() {
+        return Err(TerrainError::ModelMismatch {
+            dem_rows: dem.height(),
+            model_rows: slopes.len(),
+        });
+    }
+    if let Some(&a) = slopes
         .iter()
-        .enumerate()
-        .find(|(_, a)| !(a.is_finite() && a.abs() < std::f64::consts::FRAC_PI_2))
+        .find(|a| !(a.is_finite() && a.abs() < std::f64::consts::FRAC_PI_2))
     {
-        let _ = row;
         return Err(TerrainError::InvalidParameter {
             name: "slope_rad",
             value: a,
@@ -273,7 +292,6 @@ pub(crate) fn detect_with_slopes(
     let (w, h) = (dem.width(), dem.height());
     let scan = compat::scan(dem, slopes, params)?;
     let mut mask = scan.mask;
-    let marked = mask.par_iter().filter(|&&m| m != 0).count();
     let bridged = region::bridge_diagonals(&mut mask, w, h);
     let regions = region::Regions::from_mask(&mask, w, h);
     drop(mask);
@@ -283,7 +301,7 @@ pub(crate) fn detect_with_slopes(
     let stats = DetectionStats {
         compatible_pairs: scan.pairs,
         compatible_points: scan.endpoints,
-        segment_cells: marked - scan.endpoints,
+        segment_cells: scan.marked - scan.endpoints,
         bridged_cells: bridged,
         filled_cells: regions.filled_cells,
     };
@@ -311,7 +329,7 @@ impl ObstacleMap {
         self.height
     }
 
-    /// Centre of cell (0, 0), [x, y] m.
+    /// Centre of cell (0, 0), [x, y] m (as [`Dem::origin_m`]).
     pub fn origin_m(&self) -> [f64; 2] {
         self.origin_m
     }
@@ -319,6 +337,19 @@ impl ObstacleMap {
     /// Cell size [x, y], m.
     pub fn cell_m(&self) -> [f64; 2] {
         self.cell_m
+    }
+
+    /// The grid's extent to the cell edges, [x_min, x_max, y_min, y_max] m (the origin is
+    /// the centre of cell (0, 0), so the extent starts half a cell before it).
+    pub fn extent_m(&self) -> [f64; 4] {
+        let [ox, oy] = self.origin_m;
+        let [cx, cy] = self.cell_m;
+        [
+            ox - 0.5 * cx,
+            ox + (self.width as f64 - 0.5) * cx,
+            oy - 0.5 * cy,
+            oy + (self.height as f64 - 0.5) * cy,
+        ]
     }
 
     /// The parameters used.
@@ -348,7 +379,9 @@ impl ObstacleMap {
 
     /// The obstacle with label `id`.
     pub fn obstacle(&self, id: u32) -> Option<&Obstacle> {
-        (id as usize).checked_sub(1).and_then(|k| self.obstacles.get(k))
+        (id as usize)
+            .checked_sub(1)
+            .and_then(|k| self.obstacles.get(k))
     }
 
     /// Number of obstacle groups.
@@ -408,7 +441,11 @@ impl ObstacleMap {
     }
 
     /// Outlines as plain rings, the holes the planner's triangulation takes.
-    pub fn outline_rings(&self, class: Option<ObstacleClass>, tolerance_m: f64) -> Result<Vec<Vec<[f64; 2]>>> {
+    pub fn outline_rings(
+        &self,
+        class: Option<ObstacleClass>,
+        tolerance_m: f64,
+    ) -> Result<Vec<Vec<[f64; 2]>>> {
         Ok(self
             .outlines(tolerance_m)?
             .into_iter()

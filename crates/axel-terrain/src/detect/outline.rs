@@ -49,8 +49,10 @@ pub(crate) fn outlines(map: &ObstacleMap, tolerance_m: f64) -> Vec<Outline> {
                     let to_cell = |v: f64, o: f64, s: f64| (v - o) / s;
                     let xs = [a[0], b[0], c[0]].map(|v| to_cell(v, origin[0], map.cell_m[0]));
                     let ys = [a[1], b[1], c[1]].map(|v| to_cell(v, origin[1], map.cell_m[1]));
-                    let lo = |v: [f64; 3]| (v[0].min(v[1]).min(v[2]) - 1e-9).floor().max(0.0) as usize;
-                    let hi = |v: [f64; 3]| (v[0].max(v[1]).max(v[2]) + 1e-9).floor().max(0.0) as usize;
+                    let lo =
+                        |v: [f64; 3]| (v[0].min(v[1]).min(v[2]) - 1e-9).floor().max(0.0) as usize;
+                    let hi =
+                        |v: [f64; 3]| (v[0].max(v[1]).max(v[2]) + 1e-9).floor().max(0.0) as usize;
                     (lo(ys)..=hi(ys).min(map.height - 1)).any(|r| {
                         (lo(xs)..=hi(xs).min(map.width - 1))
                             .any(|c| map.regions.group_at(c, r).is_some_and(|g| g != own))
@@ -88,7 +90,11 @@ pub(crate) fn trace(runs: &[Run]) -> Vec<[i64; 2]> {
     }
     let inside = |c: i64, r: i64| -> bool {
         let (lc, lr) = (c - c0, r - r0);
-        lc >= 0 && lr >= 0 && (lc as usize) < bw && (lr as usize) < bh && bits[lr as usize * bw + lc as usize]
+        lc >= 0
+            && lr >= 0
+            && (lc as usize) < bw
+            && (lr as usize) < bh
+            && bits[lr as usize * bw + lc as usize]
     };
     let start = [i64::from(first.start), i64::from(first.row)];
     let start_dir = [1i64, 0];
@@ -240,7 +246,11 @@ mod tests {
                 while c < b.len() && b[c] == b'#' {
                     c += 1;
                 }
-                out.push(Run { row: r as u32, start: s as u32, end: c as u32 });
+                out.push(Run {
+                    row: r as u32,
+                    start: s as u32,
+                    end: c as u32,
+                });
             }
         }
         out
@@ -277,7 +287,10 @@ mod tests {
         let s = simplify_outward(&ring, 0.75, |_, _, _| false);
         assert!(s.len() < ring.len());
         let area = |r: &[[f64; 2]]| -> f64 {
-            (0..r.len()).map(|i| r[i][0] * r[(i + 1) % r.len()][1] - r[(i + 1) % r.len()][0] * r[i][1]).sum::<f64>() / 2.0
+            (0..r.len())
+                .map(|i| r[i][0] * r[(i + 1) % r.len()][1] - r[(i + 1) % r.len()][0] * r[i][1])
+                .sum::<f64>()
+                / 2.0
         };
         assert!(area(&s) >= area(&ring));
     }

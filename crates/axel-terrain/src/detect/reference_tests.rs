@@ -34,7 +34,11 @@ struct Reference {
 /// The segment rule of the fast path, restated: from the raster-first end, step along the
 /// axis whose next cell boundary the line crosses first (rows on a tie).
 fn segment(a: (usize, usize), b: (usize, usize)) -> Vec<(usize, usize)> {
-    let (a, b) = if (a.1, a.0) <= (b.1, b.0) { (a, b) } else { (b, a) };
+    let (a, b) = if (a.1, a.0) <= (b.1, b.0) {
+        (a, b)
+    } else {
+        (b, a)
+    };
     let (nx, ny) = (a.0.abs_diff(b.0), a.1.abs_diff(b.1));
     let mut cells = vec![a];
     let (mut c, mut r) = a;
@@ -88,7 +92,12 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
         let mut found = Vec::new();
         for r in 0..h.saturating_sub(1) {
             for c in 0..w.saturating_sub(1) {
-                let q = [region[r * w + c], region[r * w + c + 1], region[(r + 1) * w + c], region[(r + 1) * w + c + 1]];
+                let q = [
+                    region[r * w + c],
+                    region[r * w + c + 1],
+                    region[(r + 1) * w + c],
+                    region[(r + 1) * w + c + 1],
+                ];
                 if q == [true, false, false, true] || q == [false, true, true, false] {
                     found.push((r, c));
                 }
@@ -98,7 +107,12 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
             break;
         }
         for (r, c) in found {
-            for i in [r * w + c, r * w + c + 1, (r + 1) * w + c, (r + 1) * w + c + 1] {
+            for i in [
+                r * w + c,
+                r * w + c + 1,
+                (r + 1) * w + c,
+                (r + 1) * w + c + 1,
+            ] {
                 region[i] = true;
             }
         }
@@ -115,7 +129,12 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
         }
     }
     while let Some((c, r)) = queue.pop_front() {
-        let near = [(c.wrapping_sub(1), r), (c + 1, r), (c, r.wrapping_sub(1)), (c, r + 1)];
+        let near = [
+            (c.wrapping_sub(1), r),
+            (c + 1, r),
+            (c, r.wrapping_sub(1)),
+            (c, r + 1),
+        ];
         for (nc, nr) in near {
             if nc < w && nr < h && !region[nr * w + nc] && !outside[nr * w + nc] {
                 outside[nr * w + nc] = true;
@@ -155,7 +174,13 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
         }
     }
     let labels: Vec<u32> = (0..w * h)
-        .map(|i| if dem.is_valid(i % w, i / w) { group[i] } else { 0 })
+        .map(|i| {
+            if dem.is_valid(i % w, i / w) {
+                group[i]
+            } else {
+                0
+            }
+        })
         .collect();
     // Classes and the table.
     let mut obstacles = Vec::new();
@@ -193,8 +218,9 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
                     lo = lo.min(v);
                     hi = hi.max(v);
                 } else if group[r * w + c] != id && dem.is_valid(c, r) {
-                    let touches = (r.saturating_sub(1)..(r + 2).min(h))
-                        .any(|rr| (c.saturating_sub(1)..(c + 2).min(w)).any(|cc| group[rr * w + cc] == id));
+                    let touches = (r.saturating_sub(1)..(r + 2).min(h)).any(|rr| {
+                        (c.saturating_sub(1)..(c + 2).min(w)).any(|cc| group[rr * w + cc] == id)
+                    });
                     if touches {
                         sum_ring += above(c, r);
                         ring += 1;
@@ -249,7 +275,11 @@ fn assert_agrees(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) 
     let fast = detect_with_slopes(dem, slopes, p).unwrap();
     let slow = reference(dem, slopes, p, radius);
     assert_eq!(fast.stats().compatible_pairs, slow.pairs, "pair count");
-    assert_eq!(fast.stats().compatible_points, slow.compatible_points, "compatible points");
+    assert_eq!(
+        fast.stats().compatible_points,
+        slow.compatible_points,
+        "compatible points"
+    );
     assert!(fast.labels() == slow.labels.as_slice(), "labels differ");
     assert_eq!(fast.obstacles(), slow.obstacles.as_slice());
     fast
@@ -265,7 +295,9 @@ fn random_dem(seed: u64, w: usize, h: usize, nodata_pct: u64, cell: [f64; 2]) ->
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
     let tilt = -1.2 * rnd();
-    let mut z: Vec<f64> = (0..w * h).map(|i| tilt * (i / w) as f64 * cell[1] + 0.3 * rnd()).collect();
+    let mut z: Vec<f64> = (0..w * h)
+        .map(|i| tilt * (i / w) as f64 * cell[1] + 0.3 * rnd())
+        .collect();
     for _ in 0..(w * h / 40).max(2) {
         let (c, r) = ((rnd() * w as f64) as usize, (rnd() * h as f64) as usize);
         let (bw, bh) = (1 + (rnd() * 4.0) as usize, 1 + (rnd() * 4.0) as usize);
@@ -276,7 +308,9 @@ fn random_dem(seed: u64, w: usize, h: usize, nodata_pct: u64, cell: [f64; 2]) ->
             }
         }
     }
-    let mask: Vec<bool> = (0..w * h).map(|_| rnd() * 100.0 < nodata_pct as f64).collect();
+    let mask: Vec<bool> = (0..w * h)
+        .map(|_| rnd() * 100.0 < nodata_pct as f64)
+        .collect();
     let heights = z.iter().map(|&v| v as f32).collect();
     Dem::with_nodata(w, h, cell[0], cell[1], heights, Some(mask)).unwrap()
 }
@@ -430,14 +464,24 @@ fn box_on_a_45_degree_plane_is_one_positive_obstacle() {
     // Nothing far from the box: a floor point is compatible with a box point of normal
     // height 1 m only within cot θ_max = 1.19 m of it along the plane (< 2 m in x and y).
     let bb = map.obstacles()[0].bbox;
-    assert!(15 - bb.col_min <= 20 && bb.col_max - 24 <= 20 && 15 - bb.row_min <= 20 && bb.row_max - 24 <= 20);
-    assert!(bb.col_min < 15 && bb.col_max > 24, "the floor beside the box is compatible too");
+    assert!(
+        15 - bb.col_min <= 20
+            && bb.col_max - 24 <= 20
+            && 15 - bb.row_min <= 20
+            && bb.row_max - 24 <= 20
+    );
+    assert!(
+        bb.col_min < 15 && bb.col_max > 24,
+        "the floor beside the box is compatible too"
+    );
 }
 
 #[test]
 fn five_centimetre_step_is_nothing() {
     let (w, h) = (30, 20);
-    let heights = (0..w * h).map(|i| if i % w >= 15 { 0.05 } else { 0.0 }).collect();
+    let heights = (0..w * h)
+        .map(|i| if i % w >= 15 { 0.05 } else { 0.0 })
+        .collect();
     let dem = Dem::new(w, h, 1.0, 1.0, heights).unwrap();
     let map = assert_agrees(&dem, &vec![0.0; h], &DetectionParams::default(), 6);
     assert!(map.is_empty());
@@ -450,7 +494,9 @@ fn cliff_taller_than_h_max_is_not_an_obstacle() {
     // 2.5 m cliff is a strip along its foot and brink (open at the DEM border: no fill).
     let (w, h) = (30, 20);
     for (step, expect_empty) in [(4.0f32, true), (2.5, false)] {
-        let heights = (0..w * h).map(|i| if i % w >= 15 { step } else { 0.0 }).collect();
+        let heights = (0..w * h)
+            .map(|i| if i % w >= 15 { step } else { 0.0 })
+            .collect();
         let dem = Dem::new(w, h, 1.0, 1.0, heights).unwrap();
         let map = assert_agrees(&dem, &vec![0.0; h], &DetectionParams::default(), 6);
         assert_eq!(map.is_empty(), expect_empty, "step {step}");
@@ -515,7 +561,10 @@ fn params_are_validated() {
     let model = TerrainModel::new(&other, &PlaneParams::default()).unwrap();
     assert!(matches!(
         detect_obstacles(&dem, &model, &d),
-        Err(TerrainError::ModelMismatch { dem_rows: 3, model_rows: 4 })
+        Err(TerrainError::ModelMismatch {
+            dem_rows: 3,
+            model_rows: 4
+        })
     ));
 }
 
@@ -532,7 +581,12 @@ fn segments_touch(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> bool {
             && r[1] >= p[1].min(q[1])
             && r[1] <= p[1].max(q[1])
     };
-    let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
+    let (o1, o2, o3, o4) = (
+        orient(a, b, c),
+        orient(a, b, d),
+        orient(c, d, a),
+        orient(c, d, b),
+    );
     (o1 * o2 < 0.0 && o3 * o4 < 0.0) || on(a, b, c) || on(a, b, d) || on(c, d, a) || on(c, d, b)
 }
 
@@ -559,7 +613,10 @@ fn assert_simple(ring: &[[f64; 2]]) {
                 continue;
             }
             let (p, q) = (ring[j], ring[(j + 1) % n]);
-            assert!(!segments_touch(a, b, p, q), "edges {a:?}-{b:?} and {p:?}-{q:?} meet");
+            assert!(
+                !segments_touch(a, b, p, q),
+                "edges {a:?}-{b:?} and {p:?}-{q:?} meet"
+            );
         }
     }
 }

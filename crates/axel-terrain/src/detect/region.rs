@@ -38,7 +38,8 @@ pub(crate) fn bridge_diagonals(mask: &mut [u8], w: usize, h: usize) -> usize {
                 any |= (a & e & !(b | d)) | (b & d & !(a | e));
             }
             let found = any & 1 != 0;
-            (0..if found { w - 1 } else { 0 }).filter_map(move |c| is_checker(top, bot, c).then_some(r * w + c))
+            (0..if found { w - 1 } else { 0 })
+                .filter_map(move |c| is_checker(top, bot, c).then_some(r * w + c))
         })
         .collect();
     let mut added = 0;
@@ -56,7 +57,12 @@ pub(crate) fn bridge_diagonals(mask: &mut [u8], w: usize, h: usize) -> usize {
         let mut next: Vec<usize> = Vec::new();
         for &cell in &changed {
             let (r, c) = (cell / w, cell % w);
-            for (br, bc) in [(r.wrapping_sub(1), c.wrapping_sub(1)), (r.wrapping_sub(1), c), (r, c.wrapping_sub(1)), (r, c)] {
+            for (br, bc) in [
+                (r.wrapping_sub(1), c.wrapping_sub(1)),
+                (r.wrapping_sub(1), c),
+                (r, c.wrapping_sub(1)),
+                (r, c),
+            ] {
                 if br < h - 1 && bc < w - 1 {
                     let top = &mask[br * w..(br + 1) * w];
                     let bot = &mask[(br + 1) * w..(br + 2) * w];
@@ -227,12 +233,20 @@ fn gaps(runs: &[Run], r: u32, w: u32) -> Vec<Run> {
     let mut c = 0;
     for run in runs {
         if run.start > c {
-            out.push(Run { row: r, start: c, end: run.start });
+            out.push(Run {
+                row: r,
+                start: c,
+                end: run.start,
+            });
         }
         c = run.end;
     }
     if c < w {
-        out.push(Run { row: r, start: c, end: w });
+        out.push(Run {
+            row: r,
+            start: c,
+            end: w,
+        });
     }
     out
 }
@@ -257,7 +271,9 @@ fn fill_holes(per_row: &[Vec<Run>], w: usize, h: usize) -> (Vec<Vec<Run>>, usize
     let mut dsu = Dsu::new(n);
     for r in 0..h.saturating_sub(1) {
         let (o1, o2) = (offsets[r], offsets[r + 1]);
-        overlapping(&free[r], &free[r + 1], 0, |i, j| dsu.union((o1 + i) as u32, (o2 + j) as u32));
+        overlapping(&free[r], &free[r + 1], 0, |i, j| {
+            dsu.union((o1 + i) as u32, (o2 + j) as u32);
+        });
     }
     let mut open = vec![false; n];
     for r in 0..h {
@@ -281,7 +297,10 @@ fn fill_holes(per_row: &[Vec<Run>], w: usize, h: usize) -> (Vec<Vec<Run>>, usize
             out.push(per_row[r].clone());
             continue;
         }
-        filled += holes.iter().map(|run| (run.end - run.start) as usize).sum::<usize>();
+        filled += holes
+            .iter()
+            .map(|run| (run.end - run.start) as usize)
+            .sum::<usize>();
         let mut all: Vec<Run> = per_row[r].iter().chain(&holes).copied().collect();
         all.sort_unstable_by_key(|run| run.start);
         let mut merged: Vec<Run> = Vec::with_capacity(all.len());
@@ -354,7 +373,9 @@ mod tests {
 
     #[test]
     fn ring_is_filled_and_nested_obstacle_joins_it() {
-        let (m, w, h) = grid(&[".......", ".#####.", ".#...#.", ".#.#.#.", ".#...#.", ".#####.", "......."]);
+        let (m, w, h) = grid(&[
+            ".......", ".#####.", ".#...#.", ".#.#.#.", ".#...#.", ".#####.", ".......",
+        ]);
         let reg = Regions::from_mask(&m, w, h);
         assert_eq!(reg.groups, 1);
         assert_eq!(reg.filled_cells, 8);
