@@ -22,6 +22,7 @@ use crate::btm::{Btm, NO_TRIANGLE};
 use crate::error::{PlanError, Result};
 use crate::funnel::{END, Funnel, START, portal, shortest_path};
 use crate::geom::{Pt, dist, orient};
+use std::borrow::Borrow;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
@@ -146,8 +147,11 @@ impl Ord for HeapItem {
 }
 
 /// Lazy best-first enumeration of the sleeves from the anchor to the goal (by SHP length).
-pub struct SleeveSearch<'a> {
-    btm: &'a Btm,
+///
+/// `B` is how the search holds the BTM: borrowed (`&Btm`, from [`Btm::sleeves`]) or shared
+/// (`Arc<Btm>`, for a search that outlives its caller's borrow, e.g. a Python iterator).
+pub struct SleeveSearch<B: Borrow<Btm>> {
+    btm: B,
     start: Pt,
     end: Pt,
     start_tri: u32,
@@ -165,7 +169,7 @@ pub struct SleeveSearch<'a> {
 
 impl Btm {
     /// The sleeves from `anchor` to `goal`, best first by SHP length, lazily (default options).
-    pub fn sleeves(&self, anchor: [f64; 2], goal: [f64; 2]) -> Result<SleeveSearch<'_>> {
+    pub fn sleeves(&self, anchor: [f64; 2], goal: [f64; 2]) -> Result<SleeveSearch<&Btm>> {
         self.sleeves_with(anchor, goal, SleeveSearchOptions::default())
     }
 
@@ -175,57 +179,8 @@ impl Btm {
         anchor: [f64; 2],
         goal: [f64; 2],
         opts: SleeveSearchOptions,
-    ) -> Result<SleeveSearch<'_>> {
-        let locate = |p: Pt, what| {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(PlanError::PointOutsideRegion {
-                    what,
-                    x: p[0],
-                    y: p[1],
-                });
-            }
-            self.locate(p).ok_or(PlanError::PointOutsideRegion {
-                what,
-                x: p[0],
-                y: p[1],
-            })
-        };
-        let start_tri = locate(anchor, "anchor")?;
-        let end_tri = locate(goal, "goal")?;
-        let alive = self.prune_dead_ends(start_tri, end_tri);
-        let mut s = SleeveSearch {
-            btm: self,
-            start: anchor,
-            end: goal,
-            start_tri,
-            end_tri,
-            alive,
-            nodes: Vec::new(),
-            links: vec![(u32::MAX, start_tri, 0)],
-            min_depth: vec![u32::MAX; self.triangles.len()],
-            heap: BinaryHeap::new(),
-            opts,
-            status: SearchStatus {
-                expansions: 0,
-                nodes: 0,
-                capped: false,
-                exhausted: false,
-            },
-        };
-        let complete = start_tri == end_tri;
-        s.nodes.push(Node {
-            parent: u32::MAX,
-            tri: start_tri,
-            came_from: NO_TRIANGLE,
-            slot: 0,
-            funnel: None,
-            complete,
-            length: if complete { dist(anchor, goal) } else { 0.0 },
-        });
-        s.heap.push(HeapItem(s.nodes[0].length, 0));
-        s.min_depth[start_tri as usize] = 0;
-        s.status.nodes = 1;
-        Ok(s)
+    ) -> Result<SleeveSearch<&Btm>> {
+        SleeveSearch::new(self, anchor, goal, opts)
     }
 
     /// Live triangles: those left after repeatedly removing dual-graph leaves other than `a`, `b`.
@@ -438,7 +393,68 @@ impl Sleeve {
     }
 }
 
-impl SleeveSearch<'_> {
+impl<B: Borrow<Btm>> SleeveSearch<B> {
+    /// Starts the search from `anchor` to `goal` over `btm` (see [`Btm::sleeves_with`]).
+    pub fn new(btm: B, anchor: [f64; 2], goal: [f64; 2], opts: SleeveSearchOptions) -> Result<Self> {
+        let bt: &Btm = btm.borrow();
+        let locate = |p: Pt, what| {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(PlanError::PointOutsideRegion {
+                    what,
+                    x: p[0],
+                    y: p[1],
+                });
+            }
+            bt.locate(p).ok_or(PlanError::PointOutsideRegion {
+                what,
+                x: p[0],
+                y: p[1],
+            })
+        };
+        let start_tri = locate(anchor, "anchor")?;
+        let end_tri = locate(goal, "goal")?;
+        let alive = bt.prune_dead_ends(start_tri, end_tri);
+        let triangle_count = bt.triangles.len();
+        let mut s = SleeveSearch {
+            btm,
+            start: anchor,
+            end: goal,
+            start_tri,
+            end_tri,
+            alive,
+            nodes: Vec::new(),
+            links: vec![(u32::MAX, start_tri, 0)],
+            min_depth: vec![u32::MAX; triangle_count],
+            heap: BinaryHeap::new(),
+            opts,
+            status: SearchStatus {
+                expansions: 0,
+                nodes: 0,
+                capped: false,
+                exhausted: false,
+            },
+        };
+        let complete = start_tri == end_tri;
+        s.nodes.push(Node {
+            parent: u32::MAX,
+            tri: start_tri,
+            came_from: NO_TRIANGLE,
+            slot: 0,
+            funnel: None,
+            complete,
+            length: if complete { dist(anchor, goal) } else { 0.0 },
+        });
+        s.heap.push(HeapItem(s.nodes[0].length, 0));
+        s.min_depth[start_tri as usize] = 0;
+        s.status.nodes = 1;
+        Ok(s)
+    }
+
+    /// The BTM searched, as the search holds it.
+    pub fn btm(&self) -> &B {
+        &self.btm
+    }
+
     /// Where the search stands (expansions, cap hit, exhausted).
     pub fn status(&self) -> SearchStatus {
         self.status
@@ -471,7 +487,7 @@ impl SleeveSearch<'_> {
         mut funnel: Option<&mut Option<Funnel>>,
         mut visit: impl FnMut(u32),
     ) -> Option<(u32, u32)> {
-        let btm = self.btm;
+        let btm: &Btm = self.btm.borrow();
         let p = |v: u32| (v, btm.points[v as usize]);
         let (mut prev, mut cur) = (from, btm.neighbors[from as usize][slot]);
         loop {
@@ -510,7 +526,7 @@ impl SleeveSearch<'_> {
             (n.tri, n.came_from, n.funnel.take())
         };
         for slot in 0..3 {
-            let u = self.btm.neighbors[tri as usize][slot];
+            let u = self.btm.borrow().neighbors[tri as usize][slot];
             if u == NO_TRIANGLE || !self.alive[u as usize] || u == came_from {
                 continue;
             }
@@ -565,7 +581,7 @@ impl SleeveSearch<'_> {
     }
 }
 
-impl Iterator for SleeveSearch<'_> {
+impl<B: Borrow<Btm>> Iterator for SleeveSearch<B> {
     type Item = Sleeve;
 
     fn next(&mut self) -> Option<Sleeve> {

@@ -35,6 +35,13 @@ fn class_filter(only: Option<&str>) -> PyResult<Option<ObstacleClass>> {
     }
 }
 
+impl PyObstacleMap {
+    /// The wrapped obstacle map.
+    pub fn map(&self) -> &ObstacleMap {
+        &self.inner
+    }
+}
+
 #[pymethods]
 impl PyObstacleMap {
     /// Obstacle id per cell as a (rows, cols) uint32 array, 0 = obstacle-free (a copy).

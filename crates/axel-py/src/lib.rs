@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 mod detect;
 mod dynamics;
 mod errors;
+mod plan;
 mod statics;
 mod terrain;
 
@@ -21,5 +22,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     detect::register(m)?;
     dynamics::register(m)?;
     statics::register(m)?;
+    plan::register(m)?;
     Ok(())
 }

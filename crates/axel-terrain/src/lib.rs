@@ -8,7 +8,7 @@
 //! - [`TerrainModel`]: one plane per DEM row, classed tether-free or tether-demand (§4.3).
 //! - [`detect_obstacles`]: obstacles by sloped-terrain compatibility (Definition 4.4).
 //!
-//! May depend on: rayon, tiff, serde, thiserror — no other axel crate.
+//! May depend on: rayon, tiff, serde, serde_json, png, thiserror — no other axel crate.
 
 mod dem;
 mod error;

@@ -5,11 +5,16 @@ The compiled core is ``axel._axel``; this package re-exports its public surface.
 
 from axel._axel import (
     AxelError,
+    Btm,
     Dem,
     DynamicsError,
     ObstacleMap,
     PlanError,
+    Region,
     Rover,
+    Shp,
+    Sleeve,
+    SleeveIter,
     TerrainError,
     TerrainModel,
     __version__,
@@ -25,11 +30,16 @@ from axel._axel import (
 
 __all__ = [
     "AxelError",
+    "Btm",
     "Dem",
     "DynamicsError",
     "ObstacleMap",
     "PlanError",
+    "Region",
     "Rover",
+    "Shp",
+    "Sleeve",
+    "SleeveIter",
     "TerrainError",
     "TerrainModel",
     "__version__",

@@ -63,7 +63,7 @@ fn describe_one(dem: &Dem, slopes: &[f64], runs: &[Run], id: u32) -> Obstacle {
     let r1 = runs.last().map_or(0, |r| r.row as usize);
     let n = cells.max(1);
     let row_c = ((2 * sum_r + n) / (2 * n)) as usize;
-    let (sin_a, cos_a) = slopes[row_c].sin_cos();
+    let (sin_a, cos_a) = (slopes[row_c].sin(), slopes[row_c].cos());
     let y_c = dem.y_m(row_c);
     let above =
         |r: usize, c: usize| f64::from(heights[r * w + c]) * cos_a - (dem.y_m(r) - y_c) * sin_a;

@@ -157,10 +157,12 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
     let nb = Neighbourhood::new(dem.cell_x_m(), dem.cell_y_m(), params)?;
     let (w, h) = (dem.width(), dem.height());
     let mut mask = vec![0u8; w * h];
+    // (sin α, cos α) per row, computed once.
+    let trig: Vec<(f64, f64)> = slopes.iter().map(|a| (a.sin(), a.cos())).collect();
     let bands: Vec<BandOut> = mask
         .par_chunks_mut(BAND_ROWS * w)
         .enumerate()
-        .map(|(b, band_mask)| scan_band(dem, slopes, params, &nb, b * BAND_ROWS, band_mask))
+        .map(|(b, band_mask)| scan_band(dem, slopes, &trig, params, &nb, b * BAND_ROWS, band_mask))
         .collect();
     let mut pairs = 0;
     for band in &bands {
@@ -182,7 +184,9 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
             for v in chunk {
                 e += usize::from(*v >> 1 & 1);
                 m += usize::from(*v != 0);
-                *v = u8::from(*v != 0);
+                if *v > 1 {
+                    *v = 1;
+                }
             }
             (e, m)
         })
@@ -299,13 +303,6 @@ impl RowCache {
                 }
             }
         }
-        // Largest |z − z_ref| over the valid values (NaN compares false).
-        let mut z_span = 0f32;
-        for &z in &data {
-            let a = z.abs();
-            z_span = if a > z_span { a } else { z_span };
-        }
-        let z_span = f64::from(z_span);
         let chunks = w.div_ceil(CHUNK);
         let mut env_min = vec![f32::INFINITY; chunks * rows];
         let mut env_max = vec![f32::NEG_INFINITY; chunks * rows];
@@ -323,6 +320,16 @@ impl RowCache {
                     .fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
             }
         }
+        // Largest |z − z_ref| over the valid values, from the envelopes (±inf: none).
+        let mut z_span = 0f32;
+        for (&mn, &mx) in env_min.iter().zip(&env_max) {
+            for v in [-mn, mx] {
+                if v.is_finite() && v > z_span {
+                    z_span = v;
+                }
+            }
+        }
+        let z_span = f64::from(z_span);
         Self {
             w,
             stride,
@@ -391,6 +398,7 @@ fn sliding(
 fn scan_band(
     dem: &Dem,
     slopes: &[f64],
+    trig: &[(f64, f64)],
     params: &DetectionParams,
     nb: &Neighbourhood,
     row0: usize,
@@ -422,14 +430,14 @@ fn scan_band(
     }
     let ctx = Decide {
         dem,
-        slopes,
+        trig,
         params,
         sin_t,
         row0,
         row1,
     };
     for (i, &alpha) in slopes.iter().enumerate().take(row1).skip(row0) {
-        let (sin_a, cos_a) = alpha.sin_cos();
+        let (sin_a, cos_a) = trig[i];
         let tan_a = alpha.tan();
         let zi = cache.row(i);
         let zi_core = &zi[pad..pad + w];
@@ -506,7 +514,7 @@ fn scan_band(
 /// What deciding a screened pair needs.
 struct Decide<'a> {
     dem: &'a Dem,
-    slopes: &'a [f64],
+    trig: &'a [(f64, f64)],
     params: &'a DetectionParams,
     sin_t: f64,
     row0: usize,
@@ -548,7 +556,7 @@ impl Decide<'_> {
         // Count each unordered pair once: from the lower index, or from the upper one when
         // the lower does not see it.
         let counted = idx1 < idx2 || {
-            let (s2, c2a) = self.slopes[r2].sin_cos();
+            let (s2, c2a) = self.trig[r2];
             !compatible_with(p2, p1, c2a, s2, self.sin_t, self.params)
         };
         if counted {
