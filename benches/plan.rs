@@ -124,7 +124,7 @@ fn bench(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("plan_{name}"));
         g.sample_size(20);
         g.bench_function("btm", |b| {
-            b.iter(|| black_box(region.triangulate().expect("btm")))
+            b.iter(|| black_box(region.triangulate().expect("btm")));
         });
         g.bench_function("first_sleeve_shp", |b| {
             b.iter(|| {

@@ -22,7 +22,15 @@ fn synth_then_info_round_trips_through_a_file() {
     let synth = axel()
         .args(["terrain", "synth", "--out"])
         .arg(&path)
-        .args(["--width-m", "100", "--length-m", "1500", "--seed", "3", "--json"])
+        .args([
+            "--width-m",
+            "100",
+            "--length-m",
+            "1500",
+            "--seed",
+            "3",
+            "--json",
+        ])
         .output()
         .unwrap();
     let synth = json(&synth);
@@ -62,7 +70,11 @@ fn a_file_that_is_not_a_dem_is_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("notes.tif");
     std::fs::write(&path, b"this is not a TIFF").unwrap();
-    let out = axel().args(["terrain", "info"]).arg(&path).output().unwrap();
+    let out = axel()
+        .args(["terrain", "info"])
+        .arg(&path)
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("notes.tif"), "stderr: {stderr}");

@@ -46,7 +46,7 @@ pub fn run(args: &MainArgs, out: &Output) -> anyhow::Result<()> {
         || format!("synthetic crater wall (seed {})", args.wall.seed),
         |p| p.display().to_string(),
     );
-    let summary = terrain::summarise(&dem, &PlaneParams::default())?;
+    let summary = terrain::summarise(&dem, PlaneParams::default())?;
     out.emit(
         &serde_json::json!({ "source": source, "terrain": summary }),
         || format!("axel main job on {source}\n{}", summary.human()),

@@ -8,8 +8,8 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-/// The output mode chosen on the command line.
-#[derive(Debug, Clone, Copy)]
+/// The output mode chosen on the command line (shared by reference with every command).
+#[derive(Debug)]
 pub struct Output {
     pub json: bool,
     pub quiet: bool,
@@ -17,7 +17,11 @@ pub struct Output {
 
 impl Output {
     /// Prints `value` as one JSON object with `--json`, else the human text.
-    pub fn emit<T: Serialize>(&self, value: &T, human: impl FnOnce() -> String) -> anyhow::Result<()> {
+    pub fn emit<T: Serialize>(
+        &self,
+        value: &T,
+        human: impl FnOnce() -> String,
+    ) -> anyhow::Result<()> {
         let mut stdout = std::io::stdout().lock();
         if self.json {
             serde_json::to_writer(&mut stdout, value).context("writing JSON to stdout")?;
@@ -47,7 +51,9 @@ pub struct Progress(Option<ProgressBar>);
 
 impl Progress {
     /// Clears the spinner.
-    pub fn finish(self) {}
+    pub fn finish(self) {
+        drop(self);
+    }
 }
 
 impl Drop for Progress {

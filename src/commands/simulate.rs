@@ -96,8 +96,8 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
     if as_mcap {
         trajectory_mcap::write(&trajectory, &args.out)?;
     } else {
-        let file = File::create(&args.out)
-            .with_context(|| format!("creating {}", args.out.display()))?;
+        let file =
+            File::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
         trajectory
             .write_csv(BufWriter::new(file))
             .with_context(|| format!("writing {}", args.out.display()))?;

@@ -94,7 +94,7 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
         TerrainCommand::Synth(synth) => {
             let dem = synth.wall.generate(out)?;
             write(&dem, &synth.out, out)?;
-            let summary = summarise(&dem, &PlaneParams::default())?;
+            let summary = summarise(&dem, PlaneParams::default())?;
             out.emit(
                 &serde_json::json!({ "out": synth.out, "dem": summary.dem }),
                 || format!("wrote {}\n{}", synth.out.display(), summary.dem.human()),
@@ -105,7 +105,7 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             let params = PlaneParams {
                 max_tether_free_slope_rad: info.max_tether_free_slope_deg.to_radians(),
             };
-            let summary = summarise(&dem, &params)?;
+            let summary = summarise(&dem, params)?;
             out.emit(&summary, || summary.human())
         }
     }
@@ -114,7 +114,8 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
 /// Reads a DEM with a spinner, naming the file on error.
 pub fn read(path: &Path, out: &Output) -> anyhow::Result<Dem> {
     let progress = out.spinner(&format!("reading {}", path.display()));
-    let dem = axel_terrain::read_dem(path).with_context(|| format!("reading {}", path.display()))?;
+    let dem =
+        axel_terrain::read_dem(path).with_context(|| format!("reading {}", path.display()))?;
     progress.finish();
     Ok(dem)
 }
@@ -170,8 +171,8 @@ pub struct PlaneRun {
 }
 
 /// Describes a DEM and the plane model built on it.
-pub fn summarise(dem: &Dem, params: &PlaneParams) -> anyhow::Result<TerrainSummary> {
-    let model = TerrainModel::new(dem, params).context("building the terrain planes")?;
+pub fn summarise(dem: &Dem, params: PlaneParams) -> anyhow::Result<TerrainSummary> {
+    let model = TerrainModel::new(dem, &params).context("building the terrain planes")?;
     let (min_height_m, max_height_m) = dem.height_range().unzip();
     let dem_summary = DemSummary {
         width: dem.width(),
@@ -244,25 +245,29 @@ impl DemSummary {
 impl TerrainSummary {
     /// The human-readable report.
     pub fn human(&self) -> String {
+        use std::fmt::Write;
+        const SHOWN_RUNS: usize = 20;
         let p = &self.planes;
         let mut s = self.dem.human();
-        s.push_str(&format!(
+        let _ = write!(
+            s,
             "\nplanes: {} tether-free, {} tether-demand (threshold {:.1} deg)",
             p.tether_free, p.tether_demand, p.max_tether_free_slope_deg
-        ));
-        const SHOWN_RUNS: usize = 20;
+        );
         for run in p.runs.iter().take(SHOWN_RUNS) {
-            s.push_str(&format!(
+            let _ = write!(
+                s,
                 "\n  y {:>8.1} .. {:>8.1} m  {:<13}  mean slope {:>6.1} deg",
                 run.y_start_m, run.y_end_m, run.class, run.mean_slope_deg
-            ));
+            );
         }
         if p.runs.len() > SHOWN_RUNS {
-            s.push_str(&format!("\n  ... {} more runs (--json lists all)", p.runs.len() - SHOWN_RUNS));
+            let more = p.runs.len() - SHOWN_RUNS;
+            let _ = write!(s, "\n  ... {more} more runs (--json lists all)");
         }
         s.push_str("\nslope histogram (signed, 5 deg bins):");
         for (lower, count) in p.slope_histogram_deg.iter().filter(|(_, n)| *n > 0) {
-            s.push_str(&format!("\n  {lower:>4.0}+ deg  {count}"));
+            let _ = write!(s, "\n  {lower:>4.0}+ deg  {count}");
         }
         s
     }

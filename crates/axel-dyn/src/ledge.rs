@@ -287,10 +287,10 @@ fn wall_sweep(
                 };
                 // Locate the event between the last good height and y by bisection.
                 let (yb, event) = bisect_event(p, good, y);
-                if event != WallEvent::Singular {
-                    if let Some(sample) = on_wall(p, yb) {
-                        samples.push(sample);
-                    }
+                if event != WallEvent::Singular
+                    && let Some(sample) = on_wall(p, yb)
+                {
+                    samples.push(sample);
                 }
                 return match event {
                     WallEvent::CornerLift => WallOutcome::Ended(LedgeEnd::CasterLiftsOff),

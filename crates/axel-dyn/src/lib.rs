@@ -14,8 +14,8 @@ mod rover;
 pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
 mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
-mod slip;
 mod simulate;
+mod slip;
 pub use simulate::{
     Evaluation, Integrator, MotorMode, Scenario, Simulator, State, Trajectory, simulate,
 };

@@ -395,7 +395,12 @@ impl Sleeve {
 
 impl<B: Borrow<Btm>> SleeveSearch<B> {
     /// Starts the search from `anchor` to `goal` over `btm` (see [`Btm::sleeves_with`]).
-    pub fn new(btm: B, anchor: [f64; 2], goal: [f64; 2], opts: SleeveSearchOptions) -> Result<Self> {
+    pub fn new(
+        btm: B,
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        opts: SleeveSearchOptions,
+    ) -> Result<Self> {
         let bt: &Btm = btm.borrow();
         let locate = |p: Pt, what| {
             if !(p[0].is_finite() && p[1].is_finite()) {

@@ -23,6 +23,9 @@ pub struct PyObstacleMap {
     dem: Py<PyDem>,
 }
 
+/// One outline for Python: (obstacle id, class name, (n, 2) array of [x, y] metres).
+type OutlineTuple<'py> = (u32, &'static str, Bound<'py, PyArray2<f64>>);
+
 /// `"positive"` / `"negative"` / None into a class filter.
 fn class_filter(only: Option<&str>) -> PyResult<Option<ObstacleClass>> {
     match only {
@@ -63,7 +66,10 @@ impl PyObstacleMap {
         let table = PyDict::new(py);
         macro_rules! column {
             ($name:literal, $f:expr) => {
-                table.set_item($name, obs.iter().map($f).collect::<Vec<_>>().into_pyarray(py))?;
+                table.set_item(
+                    $name,
+                    obs.iter().map($f).collect::<Vec<_>>().into_pyarray(py),
+                )?;
             };
         }
         column!("id", |o| o.id);
@@ -106,7 +112,7 @@ impl PyObstacleMap {
         py: Python<'py>,
         tolerance_m: f64,
         only: Option<&str>,
-    ) -> PyResult<Vec<(u32, &'static str, Bound<'py, PyArray2<f64>>)>> {
+    ) -> PyResult<Vec<OutlineTuple<'py>>> {
         let filter = class_filter(only)?;
         let outlines = self
             .inner

@@ -6,9 +6,24 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
-create_exception!(_axel, AxelError, PyException, "Base class of every axel error.");
-create_exception!(_axel, TerrainError, AxelError, "A DEM, terrain or obstacle-detection error.");
-create_exception!(_axel, DynamicsError, AxelError, "A rover-dynamics or tension error.");
+create_exception!(
+    _axel,
+    AxelError,
+    PyException,
+    "Base class of every axel error."
+);
+create_exception!(
+    _axel,
+    TerrainError,
+    AxelError,
+    "A DEM, terrain or obstacle-detection error."
+);
+create_exception!(
+    _axel,
+    DynamicsError,
+    AxelError,
+    "A rover-dynamics or tension error."
+);
 create_exception!(_axel, PlanError, AxelError, "A planning-geometry error.");
 
 /// Adds the exception classes to the module.

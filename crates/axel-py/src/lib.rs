@@ -4,6 +4,11 @@
 //! No algorithm lives here: each wrapper parses, calls a crate function, and converts.
 //! May depend on: every axel crate, pyo3, numpy.
 
+#![allow(
+    clippy::needless_pass_by_value,
+    reason = "pyo3 extracts Python arguments by value (PathBuf, PyReadonlyArray, Vec)"
+)]
+
 use pyo3::prelude::*;
 
 mod detect;

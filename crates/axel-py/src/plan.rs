@@ -6,9 +6,7 @@
 
 use std::sync::Arc;
 
-use axel_plan::{
-    Btm, Region, RegionOptions, Shp, Side, Sleeve, SleeveSearch, SleeveSearchOptions,
-};
+use axel_plan::{Btm, Region, RegionOptions, Shp, Side, Sleeve, SleeveSearch, SleeveSearchOptions};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -150,7 +148,8 @@ impl PyBtm {
     #[getter]
     fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
         let flat: Vec<u32> = self.inner.triangles().iter().flatten().copied().collect();
-        flat.into_pyarray(py).reshape([self.inner.triangles().len(), 3])
+        flat.into_pyarray(py)
+            .reshape([self.inner.triangles().len(), 3])
     }
 
     /// The dual graph: neighbour triangle across each edge, (m, 3) uint32, 2**32 - 1 on the
@@ -158,7 +157,8 @@ impl PyBtm {
     #[getter]
     fn neighbors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
         let flat: Vec<u32> = self.inner.neighbors().iter().flatten().copied().collect();
-        flat.into_pyarray(py).reshape([self.inner.neighbors().len(), 3])
+        flat.into_pyarray(py)
+            .reshape([self.inner.neighbors().len(), 3])
     }
 
     /// Total triangle area, m².
@@ -187,8 +187,7 @@ impl PyBtm {
         max_expansions: Option<usize>,
     ) -> PyResult<PySleeveIter> {
         let opts = SleeveSearchOptions {
-            max_expansions: max_expansions
-                .unwrap_or(SleeveSearchOptions::default().max_expansions),
+            max_expansions: max_expansions.unwrap_or(SleeveSearchOptions::default().max_expansions),
         };
         let search = SleeveSearch::new(Arc::clone(&self.inner), anchor, goal, opts)
             .map_err(|e| errors::plan(&e))?;
@@ -196,10 +195,7 @@ impl PyBtm {
     }
 
     /// A slack tether polyline ((n, 2) array) pulled taut: its sleeve and its SHP.
-    fn tether_sleeve(
-        &self,
-        polyline: PyReadonlyArray2<'_, f64>,
-    ) -> PyResult<(PySleeve, PyShp)> {
+    fn tether_sleeve(&self, polyline: PyReadonlyArray2<'_, f64>) -> PyResult<(PySleeve, PyShp)> {
         let points = points_of(&polyline, "polyline")?;
         let (sleeve, shp) = self
             .inner

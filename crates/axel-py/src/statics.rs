@@ -76,11 +76,23 @@ pub fn ledge_climb_py<'py>(
         profile.samples.iter().map(f).collect()
     };
     let out = PyDict::new(py);
-    out.set_item("free_tether_m", column(|s| s.free_tether_m).into_pyarray(py))?;
+    out.set_item(
+        "free_tether_m",
+        column(|s| s.free_tether_m).into_pyarray(py),
+    )?;
     out.set_item("tension_n", column(|s| s.tension_n).into_pyarray(py))?;
-    out.set_item("caster_torque_nm", column(|s| s.caster_torque_nm).into_pyarray(py))?;
-    out.set_item("corner_force_n", column(|s| s.corner_force_n).into_pyarray(py))?;
-    out.set_item("wall_normal_n", column(|s| s.wall_normal_n).into_pyarray(py))?;
+    out.set_item(
+        "caster_torque_nm",
+        column(|s| s.caster_torque_nm).into_pyarray(py),
+    )?;
+    out.set_item(
+        "corner_force_n",
+        column(|s| s.corner_force_n).into_pyarray(py),
+    )?;
+    out.set_item(
+        "wall_normal_n",
+        column(|s| s.wall_normal_n).into_pyarray(py),
+    )?;
     let on_wall: Vec<bool> = profile
         .samples
         .iter()

@@ -211,7 +211,8 @@ impl PyTerrainModel {
                 f64::to_radians,
             ),
         };
-        let inner = TerrainModel::new(&dem.get().inner, &params).map_err(|e| errors::terrain(&e))?;
+        let inner =
+            TerrainModel::new(&dem.get().inner, &params).map_err(|e| errors::terrain(&e))?;
         Ok(Self {
             inner,
             dem: dem.unbind(),

@@ -38,13 +38,11 @@ impl Dem {
                 reason: "a DEM needs at least one row and one column",
             });
         }
-        let len = width
-            .checked_mul(height)
-            .ok_or(TerrainError::InvalidDims {
-                width,
-                height,
-                reason: "width x height overflows",
-            })?;
+        let len = width.checked_mul(height).ok_or(TerrainError::InvalidDims {
+            width,
+            height,
+            reason: "width x height overflows",
+        })?;
         if len > Self::MAX_POINTS {
             return Err(TerrainError::TooLarge {
                 width,
@@ -278,13 +276,21 @@ impl Dem {
         Self::checked_len(width, height)?;
         let pick = |v: &[f32]| -> Vec<f32> {
             (row0..row1)
-                .flat_map(|r| v[r * self.width + col0..r * self.width + col1].iter().copied())
+                .flat_map(|r| {
+                    v[r * self.width + col0..r * self.width + col1]
+                        .iter()
+                        .copied()
+                })
                 .collect()
         };
         let heights = pick(&self.heights);
         let nodata = self.nodata.as_ref().map(|m| {
             (row0..row1)
-                .flat_map(|r| m[r * self.width + col0..r * self.width + col1].iter().copied())
+                .flat_map(|r| {
+                    m[r * self.width + col0..r * self.width + col1]
+                        .iter()
+                        .copied()
+                })
                 .collect()
         });
         let mut dem =
@@ -363,7 +369,11 @@ mod tests {
     fn rejects_length_mismatch_bad_cells_and_nan() {
         assert!(matches!(
             Dem::new(2, 2, 1.0, 1.0, vec![0.0; 3]),
-            Err(TerrainError::LengthMismatch { expected: 4, got: 3, .. })
+            Err(TerrainError::LengthMismatch {
+                expected: 4,
+                got: 3,
+                ..
+            })
         ));
         assert!(matches!(
             Dem::new(2, 2, 0.0, 1.0, vec![0.0; 4]),

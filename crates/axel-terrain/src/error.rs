@@ -99,7 +99,9 @@ pub enum TerrainError {
         sample: String,
     },
     /// A compression other than none, LZW, Deflate or `PackBits`.
-    #[error("{path}: unsupported TIFF compression {compression} (code {code}); use none, LZW or Deflate")]
+    #[error(
+        "{path}: unsupported TIFF compression {compression} (code {code}); use none, LZW or Deflate"
+    )]
     UnsupportedCompression {
         path: PathBuf,
         compression: String,
@@ -114,7 +116,9 @@ pub enum TerrainError {
         feature: String,
     },
     /// Grid dimensions that disagree with the amount of data in the file.
-    #[error("{path}: {format} header says {width} x {height} = {expected} values, the data holds {got}")]
+    #[error(
+        "{path}: {format} header says {width} x {height} = {expected} values, the data holds {got}"
+    )]
     DataMismatch {
         path: PathBuf,
         format: &'static str,

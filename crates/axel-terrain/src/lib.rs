@@ -11,11 +11,11 @@
 //! May depend on: rayon, tiff, serde, serde_json, png, thiserror — no other axel crate.
 
 mod dem;
+mod detect;
 mod error;
 mod formats;
 mod planes;
 mod synth;
-mod detect;
 
 pub use dem::Dem;
 pub use detect::{

@@ -159,7 +159,7 @@ fn strip_comment(line: &str) -> String {
 
 /// Whether quotes and brackets in a value are closed.
 fn balanced(value: &str) -> bool {
-    let quotes = value.matches('"').count() % 2 == 0;
+    let quotes = value.matches('"').count().is_multiple_of(2);
     let open = value.matches(['(', '{']).count();
     let close = value.matches([')', '}']).count();
     quotes && open <= close
