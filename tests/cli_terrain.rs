@@ -80,3 +80,44 @@ fn a_file_that_is_not_a_dem_is_refused_by_name() {
     assert!(stderr.contains("notes.tif"), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
 }
+
+#[test]
+fn the_main_job_runs_terrain_detection_and_sleeves_end_to_end() {
+    let v = json(
+        &axel()
+            .args([
+                "run",
+                "--width-m",
+                "200",
+                "--length-m",
+                "1600",
+                "--seed",
+                "1",
+            ])
+            .args([
+                "--anchor", "110,1100", "--goal", "100,1500", "-k", "3", "--json",
+            ])
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(v["terrain"]["dem"]["points"], 200 * 1600);
+    let obstacles = &v["obstacles"];
+    let groups = obstacles["groups"].as_u64().unwrap();
+    assert_eq!(
+        groups,
+        obstacles["positive"].as_u64().unwrap() + obstacles["negative"].as_u64().unwrap()
+    );
+    assert!(groups > 0, "the wall has craters and boulders");
+    let sleeves = v["sleeves"]["sleeves"].as_array().unwrap();
+    assert_eq!(sleeves.len(), 3);
+    let lengths: Vec<f64> = sleeves
+        .iter()
+        .map(|s| s["shp_length_m"].as_f64().unwrap())
+        .collect();
+    assert!(
+        lengths.windows(2).all(|w| w[0] <= w[1]),
+        "best first: {lengths:?}"
+    );
+    // The taut tether is never shorter than the straight line anchor-goal.
+    assert!(lengths[0] >= (10.0f64.powi(2) + 400.0f64.powi(2)).sqrt() - 1e-9);
+}

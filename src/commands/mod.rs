@@ -54,7 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         quiet: args.quiet,
     };
     match args.command {
-        None => main_job::run(&main_job::MainArgs::default(), &out),
+        None => main_job::run(&main_job::MainArgs::defaults(), &out),
         Some(Command::Run(main)) => main_job::run(&main, &out),
         Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
         Some(Command::Tension(tension)) => tension::run(&tension, &out),

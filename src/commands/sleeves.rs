@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use axel_plan::{Anchor, Region, RegionOptions, RegionReport, SearchStatus, SleeveSearchOptions};
-use axel_terrain::{DetectionParams, PlaneParams, TerrainModel, detect_obstacles};
+use axel_terrain::{
+    Dem, DetectionParams, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
+};
 use clap::Args;
 use serde::Serialize;
 
@@ -76,7 +78,7 @@ struct SleeveOut {
 
 /// What `axel sleeves` reports.
 #[derive(Debug, Serialize)]
-struct SleevesReport {
+pub struct SleevesReport {
     anchor: [f64; 2],
     goal: [f64; 2],
     region: RegionReport,
@@ -92,10 +94,22 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
         Some(path) => terrain::read(path, out)?,
         None => args.wall.generate(out)?,
     };
+    let (report, _) = plan_sleeves(&dem, args, out)?;
+    out.emit(&report, || human(&report))
+}
+
+/// Detects the obstacles of `dem`, builds the region between the anchor's and the goal's
+/// rows, triangulates it and takes the `k` best sleeves with their SHPs; writes the files
+/// asked for. Returns the report and the obstacle map (the main job summarises it).
+pub fn plan_sleeves(
+    dem: &Dem,
+    args: &SleevesArgs,
+    out: &Output,
+) -> anyhow::Result<(SleevesReport, ObstacleMap)> {
     let progress = out.spinner("detecting obstacles");
     let model =
-        TerrainModel::new(&dem, &PlaneParams::default()).context("building the terrain planes")?;
-    let map = detect_obstacles(&dem, &model, &DetectionParams::default())
+        TerrainModel::new(dem, &PlaneParams::default()).context("building the terrain planes")?;
+    let map = detect_obstacles(dem, &model, &DetectionParams::default())
         .context("detecting obstacles")?;
     progress.finish();
     let opts = RegionOptions {
@@ -150,10 +164,11 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
             .collect(),
         search: search.status(),
     };
-    out.emit(&report, || human(&report))
+    Ok((report, map))
 }
 
-fn human(r: &SleevesReport) -> String {
+/// The human-readable report.
+pub fn human(r: &SleevesReport) -> String {
     use std::fmt::Write;
     let mut s = format!(
         "region: {} holes kept ({} given, {} merged into the border, {} merged groups, {} dropped small)\nBTM: {} vertices, {} triangles\n",
