@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod detect;
 mod main_job;
 mod output;
 mod rover_source;
@@ -39,6 +40,8 @@ pub enum Command {
     Run(main_job::MainArgs),
     /// Make the synthetic crater wall, or describe a DEM and its terrain planes.
     Terrain(terrain::TerrainArgs),
+    /// Detect obstacles by sloped-terrain compatibility (§4.4, Definition 4.4).
+    Detect(detect::DetectArgs),
     /// Predict the tether tension: static on a slope (Eq. 5.1) or climbing a ledge (§5.2).
     Tension(tension::TensionArgs),
     /// Simulate the multiple-model dynamics (§4.2) of the tethered rover on a slope.
@@ -57,6 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => main_job::run(&main_job::MainArgs::defaults(), &out),
         Some(Command::Run(main)) => main_job::run(&main, &out),
         Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
+        Some(Command::Detect(detect)) => detect::run(&detect, &out),
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
         Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),

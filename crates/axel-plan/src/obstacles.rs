@@ -31,10 +31,10 @@ impl Region {
         goal: [f64; 2],
         opts: RegionOptions,
     ) -> Result<Self> {
-        let [ox, oy] = map.origin_m();
-        let [cx, cy] = map.cell_m();
-        let (x_min, x_max) = (ox, ox + map.width() as f64 * cx);
-        let (y_lo, y_hi) = (oy, oy + map.height() as f64 * cy);
+        // The grid's outer cell edges (origin_m is the centre of cell (0, 0)); outlines run
+        // along the same cell edges.
+        let [x_min, x_max, y_lo, y_hi] = map.extent_m();
+        let cy = map.cell_m()[1];
         for (what, p) in [("anchor", anchor), ("goal", goal)] {
             if !(p[0] >= x_min && p[0] <= x_max && p[1] >= y_lo && p[1] <= y_hi) {
                 return Err(PlanError::PointOutsideRegion {
@@ -45,7 +45,7 @@ impl Region {
             }
         }
         let row = |y: f64| {
-            (((y - oy) / cy).floor().max(0.0) as usize).min(map.height().saturating_sub(1))
+            (((y - y_lo) / cy).floor().max(0.0) as usize).min(map.height().saturating_sub(1))
         };
         // One row of margin on each side (where the map has it) keeps the anchor and the goal
         // strictly inside the region when they sit on a row boundary, as (550, 1100) does.
@@ -53,8 +53,8 @@ impl Region {
             row(anchor[1].min(goal[1])).saturating_sub(1),
             (row(anchor[1].max(goal[1])) + 1).min(map.height().saturating_sub(1)),
         );
-        let y_top = oy + r0 as f64 * cy;
-        let y_bottom = oy + (r1 + 1) as f64 * cy;
+        let y_top = y_lo + r0 as f64 * cy;
+        let y_bottom = y_lo + (r1 + 1) as f64 * cy;
         let holes: Vec<(u32, Vec<[f64; 2]>)> = outlines
             .iter()
             .filter(|o| o.class == ObstacleClass::Positive)

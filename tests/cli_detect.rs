@@ -1,0 +1,105 @@
+//! End-to-end: `axel detect` on a generated DEM file, its JSON and its three output files.
+
+use std::process::Command;
+
+fn axel() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_axel"))
+}
+
+#[test]
+fn detect_reports_and_writes_labels_geojson_and_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("wall.npy");
+    let status = axel()
+        .args([
+            "terrain",
+            "synth",
+            "--width-m",
+            "150",
+            "--length-m",
+            "1400",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&dem)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let (labels, geojson, png) = (
+        dir.path().join("labels.tif"),
+        dir.path().join("obstacles.geojson"),
+        dir.path().join("fig416.png"),
+    );
+    let out = axel()
+        .args(["detect", "--json", "--y-range", "1000:1400", "--dem"])
+        .arg(&dem)
+        .arg("--labels-out")
+        .arg(&labels)
+        .arg("--geojson-out")
+        .arg(&geojson)
+        .arg("--png-out")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"], 150 * 400);
+    let obstacles = v["obstacles"].as_u64().unwrap();
+    assert_eq!(
+        obstacles,
+        v["positive"].as_u64().unwrap() + v["negative"].as_u64().unwrap()
+    );
+    assert!(v["seconds"].as_f64().unwrap() >= 0.0);
+
+    let features: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    assert_eq!(
+        features["features"].as_array().unwrap().len() as u64,
+        obstacles
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
+    // The label grid reads back as a DEM-shaped grid whose largest id is the obstacle count.
+    let grid = axel_terrain::read_dem(&labels).unwrap();
+    assert_eq!((grid.width(), grid.height()), (150, 400));
+    let max_id = grid.heights().iter().copied().fold(0.0f32, f32::max);
+    assert_eq!(max_id as u64, obstacles);
+}
+
+#[test]
+fn detect_refuses_bad_parameters_and_empty_ranges() {
+    for args in [
+        vec![
+            "detect",
+            "--width-m",
+            "50",
+            "--length-m",
+            "100",
+            "--h-min",
+            "-1",
+        ],
+        vec![
+            "detect",
+            "--width-m",
+            "50",
+            "--length-m",
+            "100",
+            "--y-range",
+            "5000:6000",
+        ],
+        vec!["detect", "--y-range", "10:5"],
+    ] {
+        let out = axel().args(&args).output().unwrap();
+        assert!(!out.status.success(), "{args:?} should fail");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!stderr.is_empty());
+    }
+}
