@@ -8,6 +8,13 @@
 //! same DEM written to `.npy`; the ratios are printed.
 //! Run: `cargo bench --bench detect`.
 
+#![allow(
+    clippy::print_stdout,
+    reason = "a benchmark prints its side-by-side figures"
+)]
+
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -212,7 +219,7 @@ fn bench(c: &mut Criterion) {
         }
         if write_dem(&dem, &npy).is_ok() && std::fs::write(&slopes_txt, slopes).is_ok() {
             let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/detect_numpy.py");
-            let out = Command::new("python3")
+            let out = Command::new(common::peer_python())
                 .arg(script)
                 .arg(&npy)
                 .arg(&slopes_txt)

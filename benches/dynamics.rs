@@ -5,8 +5,15 @@
 //! no-slip multipliers Eq. 4.13, Coulomb test, slip-state choice), `rk4_step` (one
 //! integrator step = 4 evaluations + event check) and `semi_implicit_euler_step` (1 evaluation).
 //! Target (issue 4): ≥ 1,000,000 PDP steps/s.
-//! The MuJoCo peer (benches/peers/mujoco_step.py via python3) runs in the same invocation and
+//! The MuJoCo peer (benches/peers/mujoco_step.py via `common::peer_python`) runs in the same invocation and
 //! the ratio is printed. Run: `cargo bench --bench dynamics`.
+
+#![allow(
+    clippy::print_stdout,
+    reason = "a benchmark prints its side-by-side figures"
+)]
+
+mod common;
 
 use std::hint::black_box;
 use std::process::Command;
@@ -49,7 +56,7 @@ fn rate(n: u32, mut f: impl FnMut()) -> f64 {
 /// Runs the MuJoCo peer and returns its steps per second, or why it was skipped.
 fn mujoco_rate(rover: &Rover) -> Result<f64, String> {
     let json = serde_json::to_value(rover).map_err(|e| e.to_string())?;
-    let out = Command::new("python3")
+    let out = Command::new(common::peer_python())
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/benches/peers/mujoco_step.py"
@@ -57,7 +64,7 @@ fn mujoco_rate(rover: &Rover) -> Result<f64, String> {
         .arg(json.to_string())
         .arg("30")
         .output()
-        .map_err(|e| format!("python3: {e}"))?;
+        .map_err(|e| format!("{}: {e}", common::peer_python().display()))?;
     let text = String::from_utf8_lossy(&out.stdout);
     let v: serde_json::Value = serde_json::from_str(text.trim()).map_err(|e| {
         format!(

@@ -6,6 +6,11 @@
 //! Setup (wall, planes, detection, outlines, region) runs once, outside the timings; the sizes
 //! are printed. Also a stress field of 3000 seeded grid-like holes in the same rectangle. Run: `cargo bench --bench plan`.
 
+#![allow(
+    clippy::print_stdout,
+    reason = "a benchmark prints its side-by-side figures"
+)]
+
 use std::hint::black_box;
 use std::time::Instant;
 
