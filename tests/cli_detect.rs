@@ -1,10 +1,8 @@
 //! End-to-end: `axel detect` on a generated DEM file, its JSON and its three output files.
 
-use std::process::Command;
+mod common;
 
-fn axel() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_axel"))
-}
+use common::{axel, json};
 
 #[test]
 fn detect_reports_and_writes_labels_geojson_and_png() {
@@ -45,12 +43,7 @@ fn detect_reports_and_writes_labels_geojson_and_png() {
         .arg(&png)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&out);
     assert_eq!(v["points"], 150 * 400);
     let obstacles = v["obstacles"].as_u64().unwrap();
     assert_eq!(

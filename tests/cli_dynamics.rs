@@ -1,19 +1,8 @@
 //! End-to-end: `axel tension` and `axel simulate`, their outputs and their errors.
 
-use std::process::Command;
+mod common;
 
-fn axel() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_axel"))
-}
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "axel failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
-}
+use common::{axel, json};
 
 #[test]
 fn tension_reference_row_of_table_5_1() {

@@ -1,19 +1,8 @@
 //! End-to-end: the `axel` binary's terrain commands, their JSON and their errors.
 
-use std::process::Command;
+mod common;
 
-fn axel() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_axel"))
-}
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "axel failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
-}
+use common::{axel, json};
 
 #[test]
 fn synth_then_info_round_trips_through_a_file() {

@@ -1,9 +1,5 @@
 //! DEM file formats against independent truth: fixtures written by tifffile, GDAL and numpy
 //! (`tests/assets/make_fixtures.py`), the bad-file corpus, round trips and fuzzing.
-#![allow(
-    clippy::float_cmp,
-    reason = "exact round trips are the point of these tests"
-)]
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -4,8 +4,6 @@
 //! classes by summing over the whole grid. The fast path must agree with it exactly.
 //! Also the analytic cases of the issue.
 
-#![allow(clippy::float_cmp, reason = "the fast path must agree bit for bit")]
-
 use std::collections::VecDeque;
 
 use proptest::prelude::*;

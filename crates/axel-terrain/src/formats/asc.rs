@@ -274,10 +274,6 @@ pub(super) fn encode(dem: &Dem, path: &Path) -> Result<Vec<u8>> {
 }
 
 #[cfg(test)]
-#[allow(
-    clippy::float_cmp,
-    reason = "exact round trips are the point of these tests"
-)]
 mod tests {
     use super::*;
 

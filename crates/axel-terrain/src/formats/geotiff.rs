@@ -626,10 +626,6 @@ pub(super) fn read_labels(bytes: &[u8]) -> TiffResult<Vec<u32>> {
 }
 
 #[cfg(test)]
-#[allow(
-    clippy::float_cmp,
-    reason = "exact round trips are the point of these tests"
-)]
 mod tests {
     use super::*;
 

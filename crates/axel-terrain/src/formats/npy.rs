@@ -233,10 +233,6 @@ pub(super) fn encode(dem: &Dem) -> Vec<u8> {
 }
 
 #[cfg(test)]
-#[allow(
-    clippy::float_cmp,
-    reason = "exact round trips are the point of these tests"
-)]
 mod tests {
     use super::*;
 

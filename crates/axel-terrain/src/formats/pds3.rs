@@ -523,10 +523,6 @@ pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Dem> {
 }
 
 #[cfg(test)]
-#[allow(
-    clippy::float_cmp,
-    reason = "exact round trips are the point of these tests"
-)]
 mod tests {
     use super::*;
 

@@ -241,10 +241,6 @@ pub(crate) fn decode_slice<T: Copy + Into<f64>>(raw: &[T], t: Transform) -> Deco
 }
 
 #[cfg(test)]
-#[allow(
-    clippy::float_cmp,
-    reason = "exact round trips are the point of these tests"
-)]
 mod tests {
     use super::*;
 
