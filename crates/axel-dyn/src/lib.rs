@@ -3,6 +3,18 @@
 //! quasi-static model, controllability tests, tension prediction and wheel–terrain models
 //! (thesis §4.2, §4.5.5, §4.6, chapter 5, chapter 3).
 //!
+//! Entry points:
+//! - [`Rover`]: parameters in SI with the presets `axel1`, `axel1_ledge`, `axel2` (TOML/JSON).
+//! - [`Model`]: M(q), B(q, q̇), G(q) of the Lagrangian (closed form, checked by num-dual);
+//!   [`Simulator`] / [`simulate`]: the multiple-model system with slip states chosen by the
+//!   power dissipation principle ([`ContactProblem`], clarabel for both wheels slipping) and
+//!   the unilateral tether, integrated by RK4 with event splitting.
+//! - [`static_tension`] (Eq. 5.1 as re-derived), [`ledge_climb`] (§5.2).
+//! - [`Controllability`]: [`CoulombControllability`] (Eq. 4.41), [`TractionControllability`],
+//!   [`QuasiStaticControllability`] (Eq. 4.39–4.40, §4.5.5) for the planner's grid cells.
+//! - Chapter 3 wheels: [`largest_surmountable_obstacle_m`], [`steepest_climbable_slope_rad`],
+//!   the Bekker grouser model.
+//!
 //! May depend on: nalgebra, clarabel, serde, num-dual, thiserror — no other axel crate.
 
 mod error;

@@ -1,13 +1,15 @@
-//! Tether-aware motion planning for Axel: the tether-demand region, its boundary
-//! triangulated 2-manifold (BTM), the dual graph, sleeves, shortest homotopic paths (SHP),
-//! intermediate anchors, anchor reachable-set grids and the ascent/descent planner (thesis §4.5).
+//! Tether-aware motion planning for Axel (thesis §4.5): the tether-demand region, its boundary
+//! triangulated 2-manifold (BTM), the dual graph, sleeves, shortest homotopic paths (SHP) and
+//! intermediate anchors. The anchor reachable-set grids and the ascent/descent planner will
+//! live here too; they are not built yet.
 //!
 //! Entry points: [`Region`] → [`Region::triangulate`] → [`Btm`] → [`Btm::sleeves`] (best first)
 //! → [`Sleeve::shp`] → [`Shp`] with its [`Anchor`]s and [`ShpEdge`]s; [`Btm::tether_sleeve`] for
 //! a slack tether pulled taut; output helpers [`sleeve_mesh`], [`geojson`], [`png_bytes`],
 //! [`write_png`]; [`Region::from_obstacles`] takes the region from axel-terrain's obstacle map.
 //!
-//! May depend on: axel-terrain, axel-dyn, parry2d, rayon, robust — no crate above it.
+//! Depends on: axel-terrain, robust (exact predicates), serde_json, png. The design also lets it
+//! use axel-dyn, parry2d and rayon (for the reachable-set planner) — no crate above it.
 
 mod btm;
 mod error;
