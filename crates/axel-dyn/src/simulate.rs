@@ -740,6 +740,10 @@ fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMat
     (qdd, minv_jt)
 }
 
+/// The most steps [`simulate`] records: every step keeps about 170 bytes, so 1e7 steps hold
+/// about 1.7 GB; longer runs are refused before anything is allocated.
+const MAX_RECORDED_STEPS: f64 = 1e7;
+
 /// Simulates `rover` in `scenario` for `seconds` with fixed step `dt` \[s\] (RK4 with event
 /// detection); the trajectory holds the initial state and every step.
 pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Result<Trajectory> {
@@ -752,11 +756,11 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
     }
     let mut sim = Simulator::new(rover, scenario, dt)?;
     let steps_f = (seconds / dt).round();
-    if steps_f > 1e8 {
+    if steps_f > MAX_RECORDED_STEPS {
         return Err(DynError::InvalidParameter {
             name: "seconds",
             value: seconds,
-            reason: "more than 1e8 steps; raise dt or shorten the run",
+            reason: "more than 1e7 recorded steps (about 1.7 GB); raise dt or shorten the run",
         });
     }
     let steps = steps_f as usize;

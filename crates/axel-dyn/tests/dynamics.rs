@@ -400,3 +400,13 @@ fn bad_inputs_are_errors() {
     bad.slope = 2.0;
     assert!(simulate(&rover, &bad, 1.0, 1e-3).is_err());
 }
+
+#[test]
+fn runs_too_long_to_record_are_refused_before_allocating() {
+    let rover = Rover::axel2();
+    let scenario = Scenario::tethered_slope(&rover, 30f64.to_radians(), 5.0);
+    // 1e8 steps would need about 17 GB of trajectory: refused at once, not attempted.
+    let err = simulate(&rover, &scenario, 1000.0, 1e-5).unwrap_err();
+    assert!(err.to_string().contains("seconds"), "{err}");
+    assert!(simulate(&rover, &scenario, f64::NAN, 1e-3).is_err());
+}
