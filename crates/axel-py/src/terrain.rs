@@ -11,6 +11,29 @@ use pyo3::prelude::*;
 
 use crate::errors;
 
+/// Heights from Python: float32 as they are, float64 rounded to the DEM's float32 storage.
+#[derive(FromPyObject)]
+enum Heights<'py> {
+    F32(PyReadonlyArray2<'py, f32>),
+    F64(PyReadonlyArray2<'py, f64>),
+}
+
+impl Heights<'_> {
+    /// (rows, cols) and the row-major values.
+    fn into_parts(self) -> ((usize, usize), Vec<f32>) {
+        match self {
+            Self::F32(a) => {
+                let v = a.as_array();
+                (v.dim(), v.iter().copied().collect())
+            }
+            Self::F64(a) => {
+                let v = a.as_array();
+                (v.dim(), v.iter().map(|&h| h as f32).collect())
+            }
+        }
+    }
+}
+
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
 #[pyclass(name = "Dem", module = "axel._axel", frozen)]
 pub struct PyDem {
@@ -23,15 +46,13 @@ impl PyDem {
     #[new]
     #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None))]
     fn new(
-        heights: PyReadonlyArray2<'_, f32>,
+        heights: Heights<'_>,
         cell_x_m: f64,
         cell_y_m: Option<f64>,
         origin_m: (f64, f64),
         nodata: Option<PyReadonlyArray2<'_, bool>>,
     ) -> PyResult<Self> {
-        let view = heights.as_array();
-        let (rows, cols) = view.dim();
-        let values: Vec<f32> = view.iter().copied().collect();
+        let ((rows, cols), values) = heights.into_parts();
         let mask = match nodata {
             Some(mask) => {
                 let mask = mask.as_array();

@@ -54,3 +54,12 @@ def test_synthetic_wall_is_deterministic():
     assert a.shape == (300, 50)
     np.testing.assert_array_equal(a.heights, b.heights)
     assert not np.array_equal(a.heights, c.heights)
+
+
+def test_float64_heights_are_accepted_and_stored_as_float32():
+    heights = np.linspace(0.0, 1.0, 12).reshape(3, 4)  # float64, as numpy makes them
+    dem = axel.Dem(heights)
+    assert dem.heights.dtype == np.float32
+    np.testing.assert_array_equal(dem.heights, heights.astype(np.float32))
+    with pytest.raises(TypeError):
+        axel.Dem(np.zeros((3, 4), dtype=np.int64))

@@ -19,7 +19,7 @@ class Dem:
 
     def __new__(
         cls,
-        heights: npt.NDArray[np.float32],
+        heights: npt.NDArray[np.float32] | npt.NDArray[np.float64],
         cell_x_m: float = 1.0,
         cell_y_m: float | None = None,
         origin_m: tuple[float, float] = ...,
