@@ -11,8 +11,10 @@
 //! sin θ_max · h < H_max. Per row of p1, with α hoisted, d = cos α · |z1 − z2 + (y2 − y1) tan α|
 //! is screened in f32 over whole rows (a loop the compiler vectorises) against the offset's
 //! floor max(H_min, sin θ_max · h) and H_max, widened by a bound on the f32 rounding error;
-//! only the pairs that pass are decided by the f64 definition. No pair is found that the
-//! definition rejects, none is missed that it accepts.
+//! the pairs that pass go through a conservative f32 pre-check of d / ‖p2 − p1‖ > sin θ_max
+//! (`steep_enough`, with the same error bound and a relative margin), and only those are
+//! decided by the f64 definition. No pair is found that the definition rejects, none is
+//! missed that it accepts.
 //!
 //! Flat neighbourhoods are rejected before the screen, in two steps that can only skip
 //! work, never pairs: per chunk of 16 columns, the envelopes (min/max over the chunk and
@@ -412,7 +414,8 @@ fn scan_band(
     let pad = nb.reach_cols;
     let cache = RowCache::new(dem, first, last, pad);
     let sin_t = params.theta_max_rad.sin();
-    let cell_y = dem.cell_y_m() as f32;
+    let cell_y_f64 = dem.cell_y_m();
+    let cell_y = cell_y_f64 as f32;
     let eps_rel = 8.0 * f64::from(f32::EPSILON);
     let mut out = BandOut {
         pairs: 0,
@@ -420,12 +423,27 @@ fn scan_band(
         endpoint_spill: Vec::new(),
     };
     let mut shifted = vec![0f32; w];
+    // Per chunk of columns: whether its envelope test passed (for one row and row offset).
+    let mut pass = vec![0u8; cache.chunks];
+    // Screening floors of the offsets of one row offset (reused from row to row).
+    let mut lows: Vec<f32> = Vec::with_capacity(2 * pad + 1);
+    // Horizontal distance squared of each offset, for the slope pre-check.
+    let h2: Vec<f32> = nb
+        .offsets
+        .iter()
+        .map(|o| {
+            let (x, y) = (o.dc as f64 * dem.cell_x_m(), o.dr as f64 * cell_y_f64);
+            (x * x + y * y) as f32
+        })
+        .collect();
+    let sin2_t = (sin_t * sin_t) as f32;
     // Offsets grouped by row offset dr, for the per-dr shift.
-    let mut by_dr: Vec<(isize, Vec<Offset>)> = Vec::new();
-    for off in &nb.offsets {
+    // (dr, its offsets, their index of the first one in `nb.offsets`).
+    let mut by_dr: Vec<(isize, Vec<Offset>, usize)> = Vec::new();
+    for (k, off) in nb.offsets.iter().enumerate() {
         match by_dr.last_mut() {
-            Some((dr, v)) if *dr == off.dr => v.push(*off),
-            _ => by_dr.push((off.dr, vec![*off])),
+            Some((dr, v, _)) if *dr == off.dr => v.push(*off),
+            _ => by_dr.push((off.dr, vec![*off], k)),
         }
     }
     let ctx = Decide {
@@ -447,7 +465,8 @@ fn scan_band(
         let hi_scaled = params.h_max_m / cos_a;
         let (emin_i, emax_i) = cache.envelope(i);
         // Screening thresholds per offset, in units of d / cos α, widened by the f32 error.
-        for (dr, offs) in &by_dr {
+        let cos_f = cos_a as f32;
+        for (dr, offs, k0) in &by_dr {
             let j = i as isize + dr;
             if j < 0 || j >= h as isize {
                 continue;
@@ -456,10 +475,8 @@ fn scan_band(
             let s_k = (*dr as f64 * f64::from(cell_y) * tan_a) as f32;
             let eps = (eps_rel * (cache.z_span + f64::from(s_k.abs()) + hi_scaled) + 1e-12) as f32;
             let hi = hi_scaled as f32 + eps;
-            let lows: Vec<f32> = offs
-                .iter()
-                .map(|off| (off.floor_m / cos_a) as f32 - eps)
-                .collect();
+            lows.clear();
+            lows.extend(offs.iter().map(|off| (off.floor_m / cos_a) as f32 - eps));
             let lo_min = lows
                 .iter()
                 .copied()
@@ -469,13 +486,25 @@ fn scan_band(
             // through p1 are skipped: |a − b| ≤ max(a − min, max − a) for every b in the
             // window, also after f32 rounding (it is monotonic).
             let (emin_j, emax_j) = cache.envelope(j as usize);
-            for (ch, c0) in (0..w).step_by(CHUNK).enumerate() {
-                // First the chunk's envelopes (both with halo, so a superset): no pair can
-                // pass when the whole chunk of row i and the window of row j are close.
-                let (zmin, zmax) = (emin_i[ch] + s_k, emax_i[ch] + s_k);
-                if !(zmax - emin_j[ch] > lo_min || emax_j[ch] - zmin > lo_min) {
-                    continue;
-                }
+            // First the chunks' envelopes (both with halo, so a superset): no pair can pass
+            // when the whole chunk of row i and the window of row j are close. Tested for
+            // all chunks at once, branch-free (vectorised), then only the chunks that pass.
+            for (((p, (&mn_i, &mx_i)), &mn_j), &mx_j) in pass
+                .iter_mut()
+                .zip(emin_i.iter().zip(emax_i))
+                .zip(emin_j)
+                .zip(emax_j)
+            {
+                let (zmin, zmax) = (mn_i + s_k, mx_i + s_k);
+                *p = u8::from(zmax - mn_j > lo_min) | u8::from(mx_j - zmin > lo_min);
+            }
+            for ch in pass
+                .iter()
+                .enumerate()
+                .filter(|&(_, &p)| p != 0)
+                .map(|(ch, _)| ch)
+            {
+                let c0 = ch * CHUNK;
                 let c1 = (c0 + CHUNK).min(w);
                 for (s, &z) in shifted[c0..c1].iter_mut().zip(&zi_core[c0..c1]) {
                     *s = z + s_k;
@@ -491,7 +520,7 @@ fn scan_band(
                 if need == 0 {
                     continue;
                 }
-                for (off, &lo) in offs.iter().zip(&lows) {
+                for ((off, &lo), &h2_off) in offs.iter().zip(&lows).zip(&h2[*k0..]) {
                     let start = (pad as isize + off.dc) as usize;
                     let mut hit = [0u32; CHUNK];
                     let hit = &mut hit[..c1 - c0];
@@ -500,7 +529,18 @@ fn scan_band(
                         continue;
                     }
                     for (q, &x) in hit.iter().enumerate() {
-                        if x != 0 {
+                        let c = c0 + q;
+                        if x != 0
+                            && steep_enough(
+                                shifted[c],
+                                zj[start + c],
+                                zi_core[c],
+                                eps,
+                                cos_f,
+                                h2_off,
+                                sin2_t,
+                            )
+                        {
                             ctx.decide(i, c0 + q, off, cos_a, sin_a, band_mask, &mut out);
                         }
                     }
@@ -571,6 +611,18 @@ impl Decide<'_> {
             band_mask[(r2 - row0) * w + c2] |= 2;
         }
     }
+}
+
+/// Conservative f32 pre-check of d / ‖p2 − p1‖ > sin θ_max for a screened pair: `a` is p1's
+/// height shifted onto p2's row of the plane, `b` p2's height, `z1` p1's height (all
+/// relative to the band's reference), `eps` the bound on their f32 error. With
+/// d ≤ cos α (|a − b| + eps) and ‖p2 − p1‖² ≥ h² + (|b − z1| − eps)², false only where the
+/// definition is false too (the relative margin 1e-4 covers the f32 rounding of the products).
+#[inline]
+fn steep_enough(a: f32, b: f32, z1: f32, eps: f32, cos_a: f32, h2: f32, sin2_t: f32) -> bool {
+    let d_hi = ((a - b).abs() + eps) * cos_a;
+    let dz_lo = ((b - z1).abs() - eps).max(0.0);
+    d_hi * d_hi * (1.0 + 1e-4) >= sin2_t * (h2 + dz_lo * dz_lo)
 }
 
 /// flags[c] |= (lo < |a[c] − b[c]| < hi), vectorised by the compiler.
