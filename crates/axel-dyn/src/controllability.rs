@@ -67,6 +67,70 @@ impl CellQuery {
             heading_rad: tether_angle_rad,
         }
     }
+
+    /// The slope magnitude α \[rad\] after checking that α lies in `[0, π/2]` and the tether
+    /// angle and heading are finite (the input check of the SOCP tests).
+    pub(crate) fn checked_slope(&self) -> Result<f64> {
+        let alpha = self.slope_rad.abs();
+        if !(alpha.is_finite() && alpha <= std::f64::consts::FRAC_PI_2) {
+            return Err(DynError::InvalidParameter {
+                name: "slope_rad",
+                value: self.slope_rad,
+                reason: "slope magnitude must lie in [0, pi/2]",
+            });
+        }
+        check_finite_angles([
+            ("tether_angle_rad", self.tether_angle_rad),
+            ("heading_rad", self.heading_rad),
+        ])?;
+        Ok(alpha)
+    }
+}
+
+/// Checks that every named angle \[rad\] is finite.
+pub(crate) fn check_finite_angles<const N: usize>(angles: [(&'static str, f64); N]) -> Result<()> {
+    match angles.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((name, value)) => Err(DynError::InvalidParameter {
+            name,
+            value,
+            reason: "angle must be finite",
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Solves the 6-variable linear-objective cone programme `min qᵀx` s.t. `A x + s = b`,
+/// `s ∈ cones` with clarabel: the optimum `(x, qᵀx)`, or `None` when it is infeasible.
+/// `problem` names the programme in a [`DynError::Solver`].
+pub(crate) fn solve_socp6(
+    problem: &'static str,
+    q: &[f64; 6],
+    a: &[[f64; 6]],
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+) -> Result<Option<(Vec<f64>, f64)>> {
+    let p = CscMatrix::<f64>::zeros((6, 6));
+    let a = CscMatrix::from(a);
+    let settings = DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    };
+    let mut solver =
+        DefaultSolver::new(&p, q, &a, b, cones, settings).map_err(|e| DynError::Solver {
+            problem,
+            status: format!("{e:?}"),
+        })?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            Ok(Some((solver.solution.x.clone(), solver.solution.obj_val)))
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
+        other => Err(DynError::Solver {
+            problem,
+            status: format!("{other:?}"),
+        }),
+    }
 }
 
 /// Local controllability in the direction of the SHP edge (§4.5.5), asked once per grid cell.
@@ -163,26 +227,7 @@ impl TractionControllability {
     /// The largest net force toward the SHP edge `ε` \[N\], or `None` when no feasible wheel
     /// forces hold the rover against sliding sideways off the tether line.
     pub fn ascent_margin(&self, cell: &CellQuery) -> Result<Option<f64>> {
-        let alpha = cell.slope_rad.abs();
-        if !(alpha.is_finite() && alpha <= std::f64::consts::FRAC_PI_2) {
-            return Err(DynError::InvalidParameter {
-                name: "slope_rad",
-                value: cell.slope_rad,
-                reason: "slope magnitude must lie in [0, pi/2]",
-            });
-        }
-        for (name, v) in [
-            ("tether_angle_rad", cell.tether_angle_rad),
-            ("heading_rad", cell.heading_rad),
-        ] {
-            if !v.is_finite() {
-                return Err(DynError::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "angle must be finite",
-                });
-            }
-        }
+        let alpha = cell.checked_slope()?;
         let (st, ct) = cell.tether_angle_rad.sin_cos();
         let e_t = [st, -ct];
         let (sh, ch) = cell.heading_rad.sin_cos();
@@ -239,29 +284,9 @@ impl TractionControllability {
             SupportedConeT::SecondOrderConeT(3),
             SupportedConeT::SecondOrderConeT(3),
         ];
-        let p = CscMatrix::<f64>::zeros((6, 6));
         let q = [0.0, 0.0, 0.0, 0.0, 0.0, -1.0];
-        let a = CscMatrix::from(&a);
-        let settings = DefaultSettings {
-            verbose: false,
-            ..DefaultSettings::default()
-        };
-        let mut solver =
-            DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| DynError::Solver {
-                problem: "quasi-static controllability SOCP",
-                status: format!("{e:?}"),
-            })?;
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                Ok(solver.solution.x.get(5).copied())
-            }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
-            other => Err(DynError::Solver {
-                problem: "quasi-static controllability SOCP",
-                status: format!("{other:?}"),
-            }),
-        }
+        let sol = solve_socp6("quasi-static controllability SOCP", &q, &a, &b, &cones)?;
+        Ok(sol.and_then(|(x, _)| x.get(5).copied()))
     }
 }
 

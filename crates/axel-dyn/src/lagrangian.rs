@@ -276,13 +276,14 @@ impl Model {
 
     /// Gravity vector `G(q) = ∂V/∂q` of Eq. 4.10 (closed form of Eq. 4.26).
     pub fn gravity_vector(&self, q: &Vec7) -> Vec7 {
-        self.gravity_vector_at(&Trig::of(q))
+        self.gravity_vector_at(&Trig::of(q), self.slope.sin_cos())
     }
 
-    /// [`Model::gravity_vector`] from precomputed trigonometry.
-    pub(crate) fn gravity_vector_at(&self, t: &Trig) -> Vec7 {
+    /// [`Model::gravity_vector`] from precomputed trigonometry, `slope_sin_cos` being
+    /// `(sin θ_s, cos θ_s)`.
+    pub(crate) fn gravity_vector_at(&self, t: &Trig, slope_sin_cos: (f64, f64)) -> Vec7 {
         let Trig { sa, ca, sp, cp } = *t;
-        let (ss, cs) = self.slope.sin_cos();
+        let (ss, cs) = slope_sin_cos;
         let mcdg = self.m_c * (self.r_b + self.l_c) * self.g;
         let mut gv = Vec7::zeros();
         gv[IX] = self.total_mass() * self.g * ss;

@@ -26,6 +26,7 @@ mod rover;
 pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
 mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
+mod constraints;
 mod simulate;
 mod slip;
 pub use simulate::{

@@ -29,29 +29,20 @@
 //! angles (from up-slope, positive toward the map's `+x`, which is the model's `−y`) are
 //! converted here.
 //!
-//! May touch: [`Model`] (mass matrix and gravity vector of the dynamics half), [`Rover`]
+//! May touch: [`Model`] (mass matrix and gravity vector of the dynamics half), the shared
+//! constraint rows of `constraints.rs`, [`Rover`]
 //! (read only), nalgebra, clarabel and the crate error type.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-use nalgebra::{Cholesky, Const, DMatrix, DVector, SMatrix};
+use clarabel::solver::SupportedConeT;
+use nalgebra::{Cholesky, Const, DMatrix, DVector};
 
-use crate::controllability::{CellQuery, Controllability};
+use crate::constraints::{no_slip_one_forms, tip_distance_gradient};
+use crate::controllability::{CellQuery, Controllability, check_finite_angles, solve_socp6};
 use crate::error::{DynError, Result};
-use crate::lagrangian::{IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Vec7};
+use crate::lagrangian::{
+    IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Trig, Vec7,
+};
 use crate::rover::{Rover, TetherSpool};
-
-/// The body-frame no-slip one-forms of Eq. 4.32 at heading `α` (rows: left wheel
-/// longitudinal, right wheel longitudinal, lateral); their multipliers are `F₁ₓ, F₂ₓ, F_y`.
-fn no_slip_one_forms(model: &Model, alpha: f64) -> SMatrix<f64, 3, NQ> {
-    let (sa, ca) = alpha.sin_cos();
-    let (w, r) = (model.w_b, model.r_w);
-    SMatrix::<f64, 3, NQ>::from_row_slice(&[
-        ca, sa, w, r, r, 0.0, 0.0, //
-        ca, sa, -w, r, 0.0, r, 0.0, //
-        -sa, ca, 0.0, 0.0, 0.0, 0.0, 0.0,
-    ])
-}
 
 /// Quasi-static accelerations and no-slip forces, Eq. 4.39–4.40, at rest in configuration `q`.
 ///
@@ -63,7 +54,7 @@ pub fn quasi_static_accel(
     q: &Vec7,
     generalized_force: &Vec7,
 ) -> Result<(Vec7, [f64; 3])> {
-    let c = no_slip_one_forms(model, q[IALPHA]);
+    let c = no_slip_one_forms(model, &Trig::of(q));
     let rhs = generalized_force - model.gravity_vector(q);
     let c = DMatrix::from_fn(3, NQ, |i, j| c[(i, j)]);
     let (qdd, lambda) = constrained(&model.mass_matrix(q), &c, &rhs)?;
@@ -133,18 +124,10 @@ impl QuasiStaticControllability {
     /// The test for a rover held in `posture`, with the rover's motor limits and tether rating.
     pub fn new(rover: &Rover, posture: Posture) -> Result<Self> {
         rover.validate()?;
-        for (name, v) in [
+        check_finite_angles([
             ("body_pitch_rad", posture.body_pitch_rad),
             ("caster_rad", posture.caster_rad),
-        ] {
-            if !v.is_finite() {
-                return Err(DynError::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "angle must be finite",
-                });
-            }
-        }
+        ])?;
         Ok(Self {
             rover: rover.clone(),
             posture,
@@ -165,26 +148,7 @@ impl QuasiStaticControllability {
     /// feasible torques; `None` when no torques keep the wheels from slipping with the tether
     /// taut and within its rating.
     pub fn progress(&self, cell: &CellQuery) -> Result<Option<f64>> {
-        let slope = cell.slope_rad.abs();
-        if !(slope.is_finite() && slope <= std::f64::consts::FRAC_PI_2) {
-            return Err(DynError::InvalidParameter {
-                name: "slope_rad",
-                value: cell.slope_rad,
-                reason: "slope magnitude must lie in [0, pi/2]",
-            });
-        }
-        for (name, v) in [
-            ("tether_angle_rad", cell.tether_angle_rad),
-            ("heading_rad", cell.heading_rad),
-        ] {
-            if !v.is_finite() {
-                return Err(DynError::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "angle must be finite",
-                });
-            }
-        }
+        let slope = cell.checked_slope()?;
         let model = Model::new(&self.rover, slope);
         let mut q = Vec7::zeros();
         // Design-map angles (toward map +x = model −y) to the model frame.
@@ -195,21 +159,13 @@ impl QuasiStaticControllability {
         let toward = [ct, -st]; // tip → anchor, in the slope plane (model frame)
 
         // Gradient of the tether stretch ‖ρ_c − ρ_a‖ − l_t for a far anchor along `toward`.
-        let l = model.tip_distance();
-        let (sa, ca) = q[IALPHA].sin_cos();
-        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
+        let trig = Trig::of(&q);
         let n = [-toward[0], -toward[1], 0.0]; // anchor → tip
-        let mut de = Vec7::zeros();
-        de[IX] = n[0];
-        de[IY] = n[1];
-        de[IALPHA] = l * cp * (-n[0] * sa + n[1] * ca);
-        let dpsi = -l * sp * (n[0] * ca + n[1] * sa) - l * cp * n[2];
-        de[IBETA] = dpsi;
-        de[ITHETA_C] = dpsi;
+        let de = tip_distance_gradient(&model, &trig, &n);
 
-        let mass = model.mass_matrix(&q);
-        let grav = model.gravity_vector(&q);
-        let ns = no_slip_one_forms(&model, q[IALPHA]);
+        let mass = model.mass_matrix_at(&trig);
+        let grav = model.gravity_vector_at(&trig, model.slope.sin_cos());
+        let ns = no_slip_one_forms(&model, &trig);
         // Affine maps u ↦ (q̈, F, T_t) with u = (τ₁, τ₂, τ_c, T_spool): evaluate at 0 and unit u.
         let (spool_max, winch) = match self.rover.spool {
             TetherSpool::BodyWinch => (0.0, true),
@@ -324,30 +280,14 @@ impl QuasiStaticControllability {
             SupportedConeT::SecondOrderConeT(3),
         ];
         let objective = [-p_row[0], -p_row[1], -p_row[2], -p_row[3], 0.0, 0.0];
-        let p = CscMatrix::<f64>::zeros((6, 6));
-        let a = CscMatrix::from(&a);
-        let settings = DefaultSettings {
-            verbose: false,
-            ..DefaultSettings::default()
-        };
-        let mut solver =
-            DefaultSolver::new(&p, &objective, &a, &b, &cones, settings).map_err(|e| {
-                DynError::Solver {
-                    problem: "quasi-static controllability SOCP (Eq. 4.39-4.40)",
-                    status: format!("{e:?}"),
-                }
-            })?;
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                Ok(Some(progress(&base) - solver.solution.obj_val))
-            }
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
-            other => Err(DynError::Solver {
-                problem: "quasi-static controllability SOCP (Eq. 4.39-4.40)",
-                status: format!("{other:?}"),
-            }),
-        }
+        let sol = solve_socp6(
+            "quasi-static controllability SOCP (Eq. 4.39-4.40)",
+            &objective,
+            &a,
+            &b,
+            &cones,
+        )?;
+        Ok(sol.map(|(_, obj)| progress(&base) - obj))
     }
 }
 
@@ -377,7 +317,7 @@ mod tests {
         t[IPHI2] = -1.5;
         t[ITHETA_C] = 2.0;
         let (qdd, lam) = quasi_static_accel(&model, &q, &t).unwrap();
-        let c = no_slip_one_forms(&model, q[IALPHA]);
+        let c = no_slip_one_forms(&model, &Trig::of(&q));
         let mut kkt = nalgebra::DMatrix::<f64>::zeros(10, 10);
         let m = model.mass_matrix(&q);
         for i in 0..7 {

@@ -29,13 +29,17 @@
 //! (as §5.2 assumes a frictionless caster contact), and the Axel 2 spool is ideal: the
 //! unreeled length follows the commanded reel rate.
 //!
-//! May touch: nalgebra, [`crate::lagrangian`], [`crate::slip`], [`Rover`], `std::io`.
+//! May touch: nalgebra, [`crate::lagrangian`], [`crate::constraints`], [`crate::slip`],
+//! [`Rover`], `std::io`.
 
 use std::io::Write;
 
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::constraints::{
+    caster_tip, no_slip_jdot_qd, no_slip_one_forms, no_slip_times, tip_distance_gradient,
+};
 use crate::error::{DynError, Result};
 use crate::lagrangian::{
     IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Trig, Vec7,
@@ -343,6 +347,10 @@ pub struct Simulator {
     tether_stiffness: f64,
     tether_damping: f64,
     hold: [f64; 3],
+    /// `(sin θ_s, cos θ_s)` of the model's slope.
+    slope_sin_cos: (f64, f64),
+    /// The switching functions at the current state.
+    switch_now: [f64; 2],
     dt: f64,
     gamma: f64,
     stick_speed: f64,
@@ -373,7 +381,7 @@ impl Simulator {
             });
         }
         let q0 = Vec7::from(scenario.q0);
-        Ok(Self {
+        let mut sim = Self {
             model: Model::new(rover, scenario.slope),
             scenario: scenario.clone(),
             spool: rover.spool,
@@ -383,6 +391,8 @@ impl Simulator {
             tether_stiffness: rover.tether_stiffness,
             tether_damping: rover.tether_damping,
             hold: [q0[IPHI1], q0[IPHI2], q0[ITHETA_C]],
+            slope_sin_cos: scenario.slope.sin_cos(),
+            switch_now: [0.0; 2],
             dt,
             gamma: (0.5 / dt).min(100.0),
             stick_speed: (2.0 * rover.gravity * dt).max(1e-4),
@@ -392,7 +402,9 @@ impl Simulator {
                 qd: Vec7::from(scenario.qd0),
                 tether_length: scenario.tether_length,
             },
-        })
+        };
+        sim.switch_now = sim.switching(&sim.state);
+        Ok(sim)
     }
 
     /// The current state.
@@ -417,14 +429,7 @@ impl Simulator {
 
     /// Caster tip position `ρ_c` (Eq. 4.28, z into the slope).
     fn tip(&self, q: &Vec7) -> Vector3<f64> {
-        let l = self.model.tip_distance();
-        let (sa, ca) = q[IALPHA].sin_cos();
-        let (sp, cp) = (q[IBETA] + q[ITHETA_C]).sin_cos();
-        Vector3::new(
-            q[IX] + l * cp * ca,
-            q[IY] + l * cp * sa,
-            -self.model.r_w - l * sp,
-        )
+        caster_tip(&self.model, q[IX], q[IY], &Trig::of(q))
     }
 
     /// The unreeled tether length `l_t` at a state (Eq. 4.29 and the text after it).
@@ -483,14 +488,15 @@ impl Simulator {
         let m = &self.model;
         let (q, qd) = (&s.q, &s.qd);
         let trig = Trig::of(q);
-        let Trig { sa, ca, sp, cp } = trig;
+        let Trig { sp, cp, .. } = trig;
         let mass = m.mass_matrix_at(&trig);
-        let mut rhs =
-            self.motor_torques(q, qd) - m.coriolis_at(&trig, qd) - m.gravity_vector_at(&trig);
+        let mut rhs = self.motor_torques(q, qd)
+            - m.coriolis_at(&trig, qd)
+            - m.gravity_vector_at(&trig, self.slope_sin_cos);
 
         let l = m.tip_distance();
         let psid = qd[IBETA] + qd[ITHETA_C];
-        let p = Vector3::new(q[IX] + l * cp * ca, q[IY] + l * cp * sa, -m.r_w - l * sp);
+        let p = caster_tip(m, q[IX], q[IY], &trig);
 
         // Tether: unilateral spring–damper along the tether (Eq. 4.29, 4.14).
         let mut tension = 0.0;
@@ -508,13 +514,7 @@ impl Simulator {
             if stretch > 0.0 && dist > 0.0 {
                 let n = d / dist;
                 // ∂e/∂q = n̂ · ∂ρ_c/∂q (+ r_b on β for the body winch).
-                let mut de = Vec7::zeros();
-                de[IX] = n[0];
-                de[IY] = n[1];
-                de[IALPHA] = l * cp * (-n[0] * sa + n[1] * ca);
-                let dpsi = -l * sp * (n[0] * ca + n[1] * sa) - l * cp * n[2];
-                de[IBETA] = dpsi;
-                de[ITHETA_C] = dpsi;
+                let mut de = tip_distance_gradient(m, &trig, &[n[0], n[1], n[2]]);
                 let mut rate = de.dot(qd);
                 match self.spool {
                     TetherSpool::BodyWinch => {
@@ -540,24 +540,19 @@ impl Simulator {
             rhs[ITHETA_C] += tip_force * l * cp;
         }
 
-        let cs = m.slope.cos();
+        let cs = self.slope_sin_cos.1;
         let normal = (0.5 * (m.total_mass() * m.g * cs + tether_into_slope - tip_force)).max(0.0);
 
         // No-slip one-forms in the body frame (equivalent to Eq. 4.32).
-        let (w, r) = (m.w_b, m.r_w);
-        let jac = SMatrix::<f64, 3, NQ>::from_row_slice(&[
-            ca, sa, w, r, r, 0.0, 0.0, //
-            ca, sa, -w, r, 0.0, r, 0.0, //
-            -sa, ca, 0.0, 0.0, 0.0, 0.0, 0.0,
-        ]);
-        let lat = -sa * qd[IX] + ca * qd[IY];
-        let jdot_qd = qd[IALPHA] * Vector3::new(lat, lat, -ca * qd[IX] - sa * qd[IY]);
+        let jac = no_slip_one_forms(m, &trig);
+        let jdot_qd = no_slip_jdot_qd(&trig, qd);
 
         let (qdd_free, minv_jt) = solve_mass(&mass, &rhs, &jac);
+        let jm = |k: usize| no_slip_times(m, &trig, &minv_jt.column(k));
         let problem = ContactProblem {
-            a: jac * minv_jt,
-            b: jac * qdd_free + jdot_qd,
-            slip: jac * qd,
+            a: Matrix3::from_columns(&[jm(0), jm(1), jm(2)]),
+            b: no_slip_times(m, &trig, &qdd_free) + jdot_qd,
+            slip: no_slip_times(m, &trig, qd),
             mu_n: self.wheel_friction * normal,
             gamma: self.gamma,
             stick_speed: self.stick_speed,
@@ -632,8 +627,8 @@ impl Simulator {
         let (k1, e0) = self.deriv(&s0);
         let dt = self.dt;
         let mut s1 = self.advance(&s0, &k1, dt);
-        let g0 = self.switching(&s0);
-        let g1 = self.switching(&s1);
+        let g0 = self.switch_now;
+        let mut g1 = self.switching(&s1);
         let crossed = (0..2).find(|&i| (g0[i] > 0.0) != (g1[i] > 0.0));
         if let Some(i) = crossed {
             // Regula falsi (Illinois) on the fraction τ ∈ (0, 1) of the step.
@@ -677,47 +672,74 @@ impl Simulator {
             } else {
                 mid
             };
+            g1 = self.switching(&s1);
         }
         self.state = s1;
+        self.switch_now = g1;
         self.time += dt;
         e0
     }
 }
 
-/// `(M⁻¹ rhs, M⁻¹ Jᵀ)` by an unrolled LDLᵀ factorisation of the 7×7 mass matrix (symmetric
-/// positive definite for a validated rover; the fast path of every evaluation).
+/// The coordinates that couple to no other of their kind in `M(q)` (Eq. 4.21–4.25): the
+/// wheel angles φ₁, φ₂ (coupled to β only) and the heading α (coupled to x and y only).
+const LEAVES: [usize; 3] = [IPHI1, IPHI2, IALPHA];
+/// The remaining coordinates, whose block of `M` is dense.
+const CORE: [usize; 4] = [IX, IY, IBETA, ITHETA_C];
+
+/// `(M⁻¹ rhs, M⁻¹ Jᵀ)` for the 7×7 mass matrix (symmetric positive definite for a validated
+/// rover; the fast path of every evaluation). Uses the sparsity of `M`: the three [`LEAVES`]
+/// are mutually uncoupled, so they are eliminated first (diagonal pivots) and the 4×4 Schur
+/// complement over the [`CORE`] is factorised by an unrolled LDLᵀ; all four right-hand sides
+/// (`rhs` and the rows of `J`) are solved together.
 fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMatrix<f64, NQ, 3>) {
-    // Right-hand sides: column 0 = rhs, columns 1..4 = Jᵀ.
-    let mut x = [[0.0_f64; 4]; NQ];
-    for i in 0..NQ {
-        x[i][0] = rhs[i];
-        x[i][1] = jac[(0, i)];
-        x[i][2] = jac[(1, i)];
-        x[i][3] = jac[(2, i)];
-    }
-    let mut l = [[0.0_f64; NQ]; NQ];
-    let mut d = [0.0_f64; NQ];
-    for j in 0..NQ {
-        let mut dj = mass[(j, j)];
+    // Right-hand sides per coordinate: column 0 = rhs, columns 1..4 = Jᵀ.
+    let b = |i: usize| [rhs[i], jac[(0, i)], jac[(1, i)], jac[(2, i)]];
+    // Leaf pivots and couplings u_k = M[core, k], w_k = u_k / M_kk.
+    let inv_leaf = LEAVES.map(|k| 1.0 / mass[(k, k)]);
+    let u = LEAVES.map(|k| CORE.map(|c| mass[(c, k)]));
+    let w: [[f64; 4]; 3] = std::array::from_fn(|k| u[k].map(|v| v * inv_leaf[k]));
+    // Schur complement S = M_cc − Σ_k u_k w_kᵀ (lower triangle) and its LDLᵀ.
+    let mut l = [[0.0_f64; 4]; 4];
+    let mut d = [0.0_f64; 4];
+    for j in 0..4 {
+        let mut dj = mass[(CORE[j], CORE[j])];
+        for k in 0..3 {
+            dj -= u[k][j] * w[k][j];
+        }
         for k in 0..j {
             dj -= l[j][k] * l[j][k] * d[k];
         }
         d[j] = dj;
         let inv = 1.0 / dj;
-        for i in (j + 1)..NQ {
-            let mut v = mass[(i, j)];
+        for i in (j + 1)..4 {
+            let mut v = mass[(CORE[i], CORE[j])];
+            for k in 0..3 {
+                v -= u[k][i] * w[k][j];
+            }
             for k in 0..j {
                 v -= l[i][k] * l[j][k] * d[k];
             }
             l[i][j] = v * inv;
         }
     }
-    // Forward (L y = b), diagonal, backward (Lᵀ x = y).
-    for i in 0..NQ {
+    // Reduced right-hand sides b_c − Σ_k u_k (b_k / M_kk).
+    let bz = LEAVES.map(b);
+    let mut x: [[f64; 4]; 4] = std::array::from_fn(|i| {
+        let mut row = b(CORE[i]);
+        for k in 0..3 {
+            for (v, z) in row.iter_mut().zip(bz[k]) {
+                *v -= w[k][i] * z;
+            }
+        }
+        row
+    });
+    // Forward (L y = b), diagonal, backward (Lᵀ x = y) on the core.
+    for i in 0..4 {
         for k in 0..i {
             let (lik, xk) = (l[i][k], x[k]);
-            for (v, w) in x[i].iter_mut().zip(xk) {
-                *v -= lik * w;
+            for (v, xv) in x[i].iter_mut().zip(xk) {
+                *v -= lik * xv;
             }
         }
     }
@@ -727,16 +749,30 @@ fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMat
             *v *= inv;
         }
     }
-    for i in (0..NQ).rev() {
-        for k in (i + 1)..NQ {
+    for i in (0..4).rev() {
+        for k in (i + 1)..4 {
             let (lki, xk) = (l[k][i], x[k]);
-            for (v, w) in x[i].iter_mut().zip(xk) {
-                *v -= lki * w;
+            for (v, xv) in x[i].iter_mut().zip(xk) {
+                *v -= lki * xv;
             }
         }
     }
-    let qdd = Vec7::from_fn(|i, _| x[i][0]);
-    let minv_jt = SMatrix::<f64, NQ, 3>::from_fn(|i, c| x[i][c + 1]);
+    // Back to the leaves: x_k = (b_k − u_kᵀ x_c) / M_kk.
+    let mut out = [[0.0_f64; 4]; NQ];
+    for (i, &c) in CORE.iter().enumerate() {
+        out[c] = x[i];
+    }
+    for (k, &z) in LEAVES.iter().enumerate() {
+        let mut row = bz[k];
+        for i in 0..4 {
+            for (v, xv) in row.iter_mut().zip(x[i]) {
+                *v -= u[k][i] * xv;
+            }
+        }
+        out[z] = row.map(|v| v * inv_leaf[k]);
+    }
+    let qdd = Vec7::from_fn(|i, _| out[i][0]);
+    let minv_jt = SMatrix::<f64, NQ, 3>::from_fn(|i, c| out[i][c + 1]);
     (qdd, minv_jt)
 }
 
@@ -792,6 +828,25 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn structured_solve_matches_nalgebra_inverse_for_every_preset() {
+        // The leaf elimination relies on the sparsity of M(q): check it on each preset at
+        // several configurations against nalgebra's dense inverse.
+        for rover in [Rover::axel1(), Rover::axel1_ledge(), Rover::axel2()] {
+            let model = Model::new(&rover, 0.7);
+            for k in 0..5 {
+                let q = Vec7::from_fn(|i, _| ((3 * i + 7 * k) as f64).sin() * 2.5);
+                let mass = model.mass_matrix(&q);
+                let rhs = Vec7::from_fn(|i, _| ((i + k) as f64).cos() * 4.0);
+                let jac = no_slip_one_forms(&model, &Trig::of(&q));
+                let (x, mj) = solve_mass(&mass, &rhs, &jac);
+                let inv = mass.try_inverse().unwrap();
+                assert!((x - inv * rhs).amax() < 1e-9 * (1.0 + (inv * rhs).amax()));
+                assert!((mj - inv * jac.transpose()).amax() < 1e-9);
+            }
+        }
+    }
 
     #[test]
     fn ldlt_solve_matches_nalgebra_inverse() {

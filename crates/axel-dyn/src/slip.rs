@@ -149,6 +149,15 @@ pub struct Candidate {
 /// Relative tolerance of the Coulomb tests.
 const REL_TOL: f64 = 1e-9;
 
+/// `A⁻¹ r` for a 3×3 matrix by its adjugate (Cramer's rule): the rows of `A⁻¹` are the
+/// cross products of `A`'s columns over `det A`. `None` when `A` is singular.
+fn solve3(a: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let (c0, c1, c2) = (a.column(0), a.column(1), a.column(2));
+    let (x0, x1, x2) = (c1.cross(&c2), c2.cross(&c0), c0.cross(&c1));
+    let det = c0.dot(&x0);
+    (det != 0.0 && det.is_finite()).then(|| Vector3::new(x0.dot(r), x1.dot(r), x2.dot(r)) / det)
+}
+
 impl ContactProblem {
     /// Contact accelerations `b + A f` under the generalized forces `f`.
     pub fn accel(&self, f: &Vector3<f64>) -> Vector3<f64> {
@@ -169,7 +178,9 @@ impl ContactProblem {
 
     /// Whether contact `i` (0 left, 1 right) currently slides faster than `stick_speed`.
     fn sliding(&self, i: usize) -> bool {
-        Vector2::new(self.slip[i], self.slip[2]).norm() > self.stick_speed
+        // ‖s‖ > v compared squared (no square root on the fast path).
+        let (v, s) = (self.stick_speed, Vector2::new(self.slip[i], self.slip[2]));
+        v < 0.0 || s.norm_squared() > v * v
     }
 
     /// The sliding force `−μn ŝ` of wheel `i` when it slides, else `None`.
@@ -191,11 +202,7 @@ impl ContactProblem {
         match state {
             SlipState::NoSlip => {
                 let ok_speed = !self.sliding(0) && !self.sliding(1);
-                let f = self
-                    .a
-                    .lu()
-                    .solve(&(self.target() - self.b))
-                    .unwrap_or_else(Vector3::zeros);
+                let f = solve3(&self.a, &(self.target() - self.b)).unwrap_or_else(Vector3::zeros);
                 // Split F_y between the wheels in proportion to their remaining cone radii.
                 let r1 = (mu_n * mu_n - f[0] * f[0]).max(0.0).sqrt();
                 let r2 = (mu_n * mu_n - f[1] * f[1]).max(0.0).sqrt();
@@ -481,6 +488,27 @@ mod tests {
     fn spd(v: &[f64]) -> Matrix3<f64> {
         let l = Matrix3::from_column_slice(&v[..9]);
         l * l.transpose() + Matrix3::identity() * 0.05
+    }
+
+    proptest! {
+        #[test]
+        fn solve3_matches_nalgebra_lu(
+            av in proptest::collection::vec(-2.0..2.0_f64, 9),
+            r in proptest::collection::vec(-5.0..5.0_f64, 3),
+        ) {
+            let a = spd(&av);
+            let r = Vector3::from_column_slice(&r);
+            let oracle = a.lu().solve(&r).unwrap();
+            let x = solve3(&a, &r).unwrap();
+            prop_assert!((x - oracle).amax() <= 1e-9 * (1.0 + oracle.amax()), "{x} vs {oracle}");
+        }
+    }
+
+    #[test]
+    fn solve3_refuses_a_singular_matrix() {
+        let a = Matrix3::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
+        assert!(solve3(&a, &Vector3::new(1.0, 0.0, 0.0)).is_none());
+        assert!(solve3(&Matrix3::zeros(), &Vector3::new(1.0, 0.0, 0.0)).is_none());
     }
 
     fn problem(av: &[f64], b: &[f64], slip: &[f64], mu_n: f64) -> ContactProblem {
