@@ -2,7 +2,7 @@
 //!
 //! May touch: nothing but std and thiserror. Add variants here; never panic on user input.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Result with [`TerrainError`].
 pub type Result<T, E = TerrainError> = std::result::Result<T, E>;
@@ -145,4 +145,46 @@ pub enum TerrainError {
     /// A terrain model built for a DEM with another number of rows.
     #[error("terrain model has {model_rows} planes but the DEM has {dem_rows} rows")]
     ModelMismatch { dem_rows: usize, model_rows: usize },
+}
+
+impl TerrainError {
+    /// A `format` file at `path` that breaks its format's rules, with the `reason`.
+    pub(crate) fn malformed(path: &Path, format: &'static str, reason: impl Into<String>) -> Self {
+        Self::Malformed {
+            path: path.to_path_buf(),
+            format,
+            reason: reason.into(),
+        }
+    }
+
+    /// A `format` file at `path` using a `feature` this reader does not support.
+    pub(crate) fn unsupported(
+        path: &Path,
+        format: &'static str,
+        feature: impl Into<String>,
+    ) -> Self {
+        Self::Unsupported {
+            path: path.to_path_buf(),
+            format,
+            feature: feature.into(),
+        }
+    }
+
+    /// A `format` header of `width` × `height` whose data holds `got` values.
+    pub(crate) fn data_mismatch(
+        path: &Path,
+        format: &'static str,
+        width: usize,
+        height: usize,
+        got: u64,
+    ) -> Self {
+        Self::DataMismatch {
+            path: path.to_path_buf(),
+            format,
+            width,
+            height,
+            expected: (width as u64).saturating_mul(height as u64),
+            got,
+        }
+    }
 }

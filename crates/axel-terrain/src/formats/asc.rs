@@ -53,11 +53,7 @@ pub(super) fn is_asc(head: &[u8]) -> bool {
 
 /// A malformed-file error with `reason`.
 fn malformed(path: &Path, reason: impl Into<String>) -> TerrainError {
-    TerrainError::Malformed {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        reason: reason.into(),
-    }
+    TerrainError::malformed(path, FORMAT, reason)
 }
 
 /// The parsed header.
@@ -213,14 +209,7 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
 
 /// Dims-vs-data error.
 fn mismatch(path: &Path, width: usize, height: usize, got: usize) -> TerrainError {
-    TerrainError::DataMismatch {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        width,
-        height,
-        expected: (width as u64).saturating_mul(height as u64),
-        got: got as u64,
-    }
+    TerrainError::data_mismatch(path, FORMAT, width, height, got as u64)
 }
 
 /// The text of `dem` as an ESRI ASCII grid (corner-registered; `dx`/`dy` when the cells

@@ -114,20 +114,12 @@ fn tiff_err(path: &Path, e: TiffError) -> TerrainError {
 
 /// A malformed-file error with `reason`.
 fn malformed(path: &Path, reason: impl Into<String>) -> TerrainError {
-    TerrainError::Malformed {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        reason: reason.into(),
-    }
+    TerrainError::malformed(path, FORMAT, reason)
 }
 
 /// An unsupported-feature error with `feature`.
 fn unsupported(path: &Path, feature: impl Into<String>) -> TerrainError {
-    TerrainError::Unsupported {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        feature: feature.into(),
-    }
+    TerrainError::unsupported(path, FORMAT, feature)
 }
 
 /// Reads a single-band `GeoTIFF` from the bytes of a whole file.
@@ -254,14 +246,13 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
     }
     let expected_bytes = (len as u64).saturating_mul(ty.size() as u64);
     if total.saturating_mul(max_ratio) < expected_bytes {
-        return Err(TerrainError::DataMismatch {
-            path: path.to_path_buf(),
-            format: FORMAT,
+        return Err(TerrainError::data_mismatch(
+            path,
+            FORMAT,
             width,
             height,
-            expected: len as u64,
-            got: total.saturating_mul(max_ratio) / ty.size() as u64,
-        });
+            total.saturating_mul(max_ratio) / ty.size() as u64,
+        ));
     }
 
     let georef = read_georef(&mut dec, path)?;
@@ -311,14 +302,13 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
         }
     };
     if heights.len() != len {
-        return Err(TerrainError::DataMismatch {
-            path: path.to_path_buf(),
-            format: FORMAT,
+        return Err(TerrainError::data_mismatch(
+            path,
+            FORMAT,
             width,
             height,
-            expected: len as u64,
-            got: heights.len() as u64,
-        });
+            heights.len() as u64,
+        ));
     }
     build_dem(
         path,

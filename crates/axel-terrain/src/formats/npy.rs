@@ -29,11 +29,12 @@ pub(super) fn is_npy(head: &[u8]) -> bool {
 
 /// A malformed-file error with `reason`.
 fn malformed(path: &Path, reason: impl Into<String>) -> TerrainError {
-    TerrainError::Malformed {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        reason: reason.into(),
-    }
+    TerrainError::malformed(path, FORMAT, reason)
+}
+
+/// An unsupported-feature error with `feature`.
+fn unsupported(path: &Path, feature: impl Into<String>) -> TerrainError {
+    TerrainError::unsupported(path, FORMAT, feature)
 }
 
 /// Reads a `.npy` file with cells of `cell_x_m` × `cell_y_m` metres (origin (0, 0)).
@@ -128,11 +129,10 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
     match dict_value(header, "fortran_order") {
         Some("False") => {}
         Some("True") => {
-            return Err(TerrainError::Unsupported {
-                path: path.to_path_buf(),
-                format: FORMAT,
-                feature: "Fortran-order array (save it with np.ascontiguousarray)".to_owned(),
-            });
+            return Err(unsupported(
+                path,
+                "Fortran-order array (save it with np.ascontiguousarray)",
+            ));
         }
         _ => return Err(malformed(path, "header has no valid 'fortran_order'")),
     }
@@ -148,14 +148,13 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
         .collect::<std::result::Result<_, _>>()
         .map_err(|_| malformed(path, format!("shape {shape} is not a tuple of sizes")))?;
     let [height, width] = dims[..] else {
-        return Err(TerrainError::Unsupported {
-            path: path.to_path_buf(),
-            format: FORMAT,
-            feature: format!(
+        return Err(unsupported(
+            path,
+            format!(
                 "{}-D array of shape {shape} (a DEM is 2-D: rows, cols)",
                 dims.len()
             ),
-        });
+        ));
     };
     let len = checked_len(path, width, height)?;
     let need = (len as u64) * ty.size() as u64;
@@ -169,14 +168,13 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
         });
     }
     if have != need {
-        return Err(TerrainError::DataMismatch {
-            path: path.to_path_buf(),
-            format: FORMAT,
+        return Err(TerrainError::data_mismatch(
+            path,
+            FORMAT,
             width,
             height,
-            expected: len as u64,
-            got: have / ty.size() as u64,
-        });
+            have / ty.size() as u64,
+        ));
     }
     let nodata = matches!(ty, SampleType::F32 | SampleType::F64).then_some(f64::NAN);
     let t = Transform {

@@ -46,20 +46,12 @@ pub(super) fn is_label(head: &[u8]) -> bool {
 
 /// A malformed-file error with `reason`.
 fn malformed(path: &Path, reason: impl Into<String>) -> TerrainError {
-    TerrainError::Malformed {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        reason: reason.into(),
-    }
+    TerrainError::malformed(path, FORMAT, reason)
 }
 
 /// An unsupported-feature error.
 fn unsupported(path: &Path, feature: impl Into<String>) -> TerrainError {
-    TerrainError::Unsupported {
-        path: path.to_path_buf(),
-        format: FORMAT,
-        feature: feature.into(),
-    }
+    TerrainError::unsupported(path, FORMAT, feature)
 }
 
 /// A parsed ODL label: `(OBJECT path, key, raw value)` statements in order.
