@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use axel_terrain::{
-    DetectionParams, DetectionStats, PlaneParams, TerrainModel, detect_obstacles, write_labels,
+    DetectionParams, DetectionStats, PlaneParams, detect_obstacles, write_labels,
     write_obstacles_geojson, write_obstacles_png,
 };
 use clap::Args;
@@ -127,7 +127,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     };
     let progress = out.spinner("detecting obstacles");
     let t = Instant::now();
-    let model = TerrainModel::new(&dem, &PlaneParams::default()).context("terrain planes")?;
+    let model = super::terrain::planes(&dem, PlaneParams::default())?;
     let map = detect_obstacles(&dem, &model, &params).context("obstacle detection")?;
     let seconds = t.elapsed().as_secs_f64();
     progress.finish();

@@ -85,8 +85,9 @@ pub fn run(args: &MainArgs, out: &Output) -> anyhow::Result<()> {
         || format!("synthetic crater wall (seed {})", plan.wall.seed),
         |p| p.display().to_string(),
     );
-    let terrain = terrain::summarise(&dem, PlaneParams::default())?;
-    let (sleeves, map) = sleeves::plan_sleeves(&dem, plan, out)?;
+    let model = terrain::planes(&dem, PlaneParams::default())?;
+    let terrain = terrain::summarise_model(&dem, &model)?;
+    let (sleeves, map) = sleeves::plan_sleeves(&dem, &model, plan, out)?;
     let report = MainReport {
         source,
         terrain,

@@ -94,23 +94,23 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
         Some(path) => terrain::read(path, out)?,
         None => args.wall.generate(out)?,
     };
-    let (report, _) = plan_sleeves(&dem, args, out)?;
+    let model = terrain::planes(&dem, PlaneParams::default())?;
+    let (report, _) = plan_sleeves(&dem, &model, args, out)?;
     out.emit(&report, || human(&report))
 }
 
-/// Detects the obstacles of `dem`, builds the region between the anchor's and the goal's
+/// Detects the obstacles of `dem` (planes `model`), builds the region between the anchor's and the goal's
 /// rows, triangulates it and takes the `k` best sleeves with their SHPs; writes the files
 /// asked for. Returns the report and the obstacle map (the main job summarises it).
 pub fn plan_sleeves(
     dem: &Dem,
+    model: &TerrainModel,
     args: &SleevesArgs,
     out: &Output,
 ) -> anyhow::Result<(SleevesReport, ObstacleMap)> {
     let progress = out.spinner("detecting obstacles");
-    let model =
-        TerrainModel::new(dem, &PlaneParams::default()).context("building the terrain planes")?;
-    let map = detect_obstacles(dem, &model, &DetectionParams::default())
-        .context("detecting obstacles")?;
+    let map =
+        detect_obstacles(dem, model, &DetectionParams::default()).context("detecting obstacles")?;
     progress.finish();
     let opts = RegionOptions {
         min_hole_area_m2: args.min_hole_area_m2,

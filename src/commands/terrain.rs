@@ -172,7 +172,18 @@ pub struct PlaneRun {
 
 /// Describes a DEM and the plane model built on it.
 pub fn summarise(dem: &Dem, params: PlaneParams) -> anyhow::Result<TerrainSummary> {
-    let model = TerrainModel::new(dem, &params).context("building the terrain planes")?;
+    let model = planes(dem, params)?;
+    summarise_model(dem, &model)
+}
+
+/// The plane model of `dem`, naming the step on error.
+pub fn planes(dem: &Dem, params: PlaneParams) -> anyhow::Result<TerrainModel> {
+    TerrainModel::new(dem, &params).context("building the terrain planes")
+}
+
+/// Describes a DEM and a plane model already built on it.
+pub fn summarise_model(dem: &Dem, model: &TerrainModel) -> anyhow::Result<TerrainSummary> {
+    let params = *model.params();
     let (min_height_m, max_height_m) = dem.height_range().unzip();
     let dem_summary = DemSummary {
         width: dem.width(),
