@@ -178,10 +178,20 @@ impl Controllability for CoulombControllability {
     fn is_controllable(&self, cell: &CellQuery) -> bool {
         let theta = wrap_angle(cell.tether_angle_rad).abs();
         let alpha = cell.slope_rad.abs();
-        // Friction must hold the part of gravity across the tether: m g sin α sin|θ| ≤ μ m g cos α,
-        // i.e. sin|θ| ≤ μ cot α. For an anchor below the rover (|θ| > π/2) the same sideways
-        // balance decides; moving toward it is then downhill.
-        alpha.sin() * theta.sin() <= self.mu * alpha.cos() + 1e-12
+        // The point mass balances if some tension T ≥ 0 leaves a residual force that friction
+        // can hold: min over T ≥ 0 of |G + T e_t| ≤ μ m g cos α.
+        // * Tether up-slope (|θ| ≤ π/2): the best T cancels gravity along the tether and the
+        //   residual is the part across it, m g sin α sin|θ| — Eq. 4.41, sin|θ| ≤ μ cot α.
+        // * Tether sideways-down or down (|θ| > π/2): any tension adds to gravity's pull, so
+        //   the best is T = 0 and friction alone must hold the whole m g sin α: tan α ≤ μ.
+        //   Eq. 4.41 has no "always controllable" case here (sin|θ| falls again past π/2,
+        //   which would wrongly admit an anchor straight below on any slope).
+        let across = if theta <= std::f64::consts::FRAC_PI_2 {
+            theta.sin()
+        } else {
+            1.0
+        };
+        alpha.sin() * across <= self.mu * alpha.cos() + 1e-12
     }
 }
 
@@ -346,6 +356,37 @@ mod tests {
         for sign in [-1.0, 1.0] {
             assert!(c.is_controllable(&CellQuery::facing_tether(alpha, sign * (tmax - 1e-6))));
             assert!(!c.is_controllable(&CellQuery::facing_tether(alpha, sign * (tmax + 1e-6))));
+        }
+    }
+
+    /// A tether leaving the rover sideways-down or down (|θ| > 90°) can only add to gravity's
+    /// pull: the point mass holds only where friction alone holds it (tan α ≤ μ), whatever
+    /// θ — the brute-force minimum over T ≥ 0 of |G + T e_t| decides, not Eq. 4.41's sine.
+    #[test]
+    fn coulomb_tether_below_the_rover_needs_friction_alone() {
+        let mu = 0.3;
+        let c = CoulombControllability::new(mu).unwrap();
+        for alpha_deg in [5.0, 10.0, 16.0, 17.0, 20.0, 30.0, 45.0] {
+            let alpha: f64 = alpha_deg * DEG;
+            for theta_deg in [95.0, 120.0, 150.0, 179.0, 180.0, -100.0, -170.0] {
+                let theta: f64 = theta_deg * DEG;
+                // Brute force: the in-plane gravity (0, m g sin α) with m g = 1, the tether
+                // direction (sin θ, −cos θ); scan T ≥ 0 for the smallest residual.
+                let g = [0.0, alpha.sin()];
+                let e = [theta.sin(), -theta.cos()];
+                let best = (0..=2000)
+                    .map(|k| {
+                        let t = f64::from(k) * 1e-3;
+                        (g[0] + t * e[0]).hypot(g[1] + t * e[1])
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                let holds = best <= mu * alpha.cos();
+                assert_eq!(
+                    c.is_controllable(&CellQuery::facing_tether(alpha, theta)),
+                    holds,
+                    "alpha {alpha_deg} deg, theta {theta_deg} deg"
+                );
+            }
         }
     }
 

@@ -37,6 +37,32 @@ pub enum PlanError {
     /// An obstacle that cuts the region in two across its whole width.
     #[error("obstacle {hole} splits the region; no tether can pass it")]
     ObstacleSplitsRegion { hole: usize },
+    /// A point given in the DEM frame that lies off the DEM's grid.
+    #[error(
+        "{what} at ({x}, {y}) m lies off the DEM (x {:.1} .. {:.1}, y {:.1} .. {:.1} m, DEM frame: x across, y down the rows)",
+        extent[0], extent[1], extent[2], extent[3]
+    )]
+    PointOffDem {
+        what: &'static str,
+        x: f64,
+        y: f64,
+        /// `[x_min, x_max, y_min, y_max]` of the grid's cell edges, metres.
+        extent: [f64; 4],
+    },
+    /// A point the rover cannot stand on (an obstacle of either class, or no data).
+    #[error("{what} at ({x}, {y}) m is on {by}: the rover cannot stand there")]
+    PointBlocked {
+        what: &'static str,
+        x: f64,
+        y: f64,
+        by: String,
+    },
+    /// No sleeve admits a round trip; every sleeve's failure is inside.
+    #[error("{}", .0.summary())]
+    Infeasible(Box<crate::plan::Infeasibility>),
+    /// The dynamics side failed (rover parameters, controllability test).
+    #[error(transparent)]
+    Dyn(#[from] axel_dyn::DynError),
     /// The terrain side failed (outlines of the obstacle map).
     #[error(transparent)]
     Terrain(#[from] axel_terrain::TerrainError),

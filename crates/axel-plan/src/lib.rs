@@ -15,15 +15,33 @@ mod btm;
 mod error;
 mod funnel;
 mod geom;
+mod gridpath;
 mod obstacles;
 mod output;
+mod passability;
+mod plan;
+mod planner;
+mod reach;
 mod region;
 mod sleeve;
+mod spmap;
+mod tension;
 
 pub use btm::{Btm, NO_TRIANGLE};
 pub use error::{PlanError, Result};
+pub use gridpath::PathCost;
 pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
+pub use passability::Failure;
+pub use plan::{
+    Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
+    Waypoint,
+};
+pub use planner::{
+    ControllabilityChoice, PlanParams, Planner, SleeveSet, Stage, check_point_in_dem,
+};
+pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};
 pub use sleeve::{
     Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions,
 };
+pub use tension::predicted_tension;

@@ -42,7 +42,7 @@ pub struct Sleeve {
 
 /// Which side of the taut tether an obstacle lies on, walking from the anchor to the goal,
 /// seen from above (z up; x across, y down-slope: counter-clockwise is a left turn).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Side {
     /// The tether turns left around the obstacle (counter-clockwise).
     Left,

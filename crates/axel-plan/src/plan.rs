@@ -1,0 +1,252 @@
+//! The planner's result as plain data (serde): a feasible round trip ([`Plan`]) — the chosen
+//! sleeve with a certificate another tool can check, the intermediate anchors, the descent and
+//! ascent waypoints with their predicted tether tension, the reachable sets' sizes and the
+//! statistics — or, when no sleeve admits one, the reasons ([`Infeasibility`]).
+//!
+//! Entry points: [`Plan`], [`Waypoint`], [`PlanAnchor`], [`SleeveVerdict`], [`Infeasibility`],
+//! [`ReachRaster`] (the reachable sets as a cell raster, for pictures and arrays).
+//!
+//! Frame: every point is in the DEM frame (x across, y down the rows, metres, as the anchor
+//! and the goal are given); GeoJSON output converts to map coordinates.
+//!
+//! May touch: nothing (data only).
+
+use serde::{Deserialize, Serialize};
+
+use crate::passability::Failure;
+use crate::sleeve::Side;
+
+/// One waypoint of the descent or the ascent, with the taut tether and its predicted tension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Waypoint {
+    /// Position, metres (DEM frame).
+    pub point: [f64; 2],
+    /// Terrain height there, metres.
+    pub z_m: f64,
+    /// Index of the most immediate anchor (0 = a₀, `j` = the plan's `intermediate_anchors[j−1]`,
+    /// or an obstacle corner the tether wraps only on the way: see `anchor_point`).
+    pub anchor_index: Option<usize>,
+    /// The most immediate anchor's position, metres.
+    pub anchor_point: [f64; 2],
+    /// Length of the taut tether from a₀, metres (3-D).
+    pub tether_length_m: f64,
+    /// Tether angle in the slope plane from up-slope, degrees (Eq. 4.41's θ).
+    pub tether_angle_deg: f64,
+    /// Signed slope of the row's plane, degrees (negative: the terrain falls with y).
+    pub slope_deg: f64,
+    /// Predicted tether tension at the rover (static model, Eq. 5.1 as re-derived), newtons;
+    /// `None` where the static model has no equilibrium (reported in [`Plan::warnings`]).
+    pub tension_n: Option<f64>,
+    /// Tether rating minus the predicted tension, newtons.
+    pub tension_margin_n: Option<f64>,
+}
+
+/// An intermediate anchor of the plan's taut tether to the goal (Definition 4.6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanAnchor {
+    /// Position, metres (an obstacle outline's corner).
+    pub point: [f64; 2],
+    /// Obstacle id (from the obstacle map), when known.
+    pub obstacle_id: Option<u32>,
+    /// Side of the tether the obstacle is on, walking from the anchor to the goal.
+    pub side: Option<Side>,
+    /// Cells of its anchor reachable set `C_j` found by the passability walk.
+    pub reachable_cells: usize,
+}
+
+/// Why one sleeve was rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SleeveVerdict {
+    /// Its rank in best-first order (0 = the shortest).
+    pub rank: usize,
+    /// Length of its SHP, metres.
+    pub shp_length_m: f64,
+    /// Its intermediate anchors (positions, metres).
+    pub anchors: Vec<[f64; 2]>,
+    /// What failed.
+    pub failure: Failure,
+}
+
+/// Why no plan exists: every sleeve considered, with its failure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Infeasibility {
+    /// Anchor a₀, metres.
+    pub anchor: [f64; 2],
+    /// Goal, metres.
+    pub goal: [f64; 2],
+    /// Sleeves examined.
+    pub sleeves_considered: usize,
+    /// Whether the sleeve search was exhausted (every homotopy class tried) rather than
+    /// stopped by the `max_sleeves` limit or its expansion cap.
+    pub search_exhausted: bool,
+    /// One verdict per sleeve examined, best first.
+    pub verdicts: Vec<SleeveVerdict>,
+}
+
+impl Infeasibility {
+    /// One line saying why: the best sleeve's failure and how many were tried.
+    pub fn summary(&self) -> String {
+        let first = self.verdicts.first().map_or_else(
+            || "no sleeve connects the anchor to the goal".to_owned(),
+            |v| {
+                format!(
+                    "the best sleeve (rank {}): {}",
+                    v.rank,
+                    v.failure.describe()
+                )
+            },
+        );
+        format!(
+            "no feasible round trip from ({}, {}) to ({}, {}) in {} sleeve(s){}; {first}",
+            self.anchor[0],
+            self.anchor[1],
+            self.goal[0],
+            self.goal[1],
+            self.sleeves_considered,
+            if self.search_exhausted {
+                " (every homotopy class)"
+            } else {
+                " (search limit reached)"
+            },
+        )
+    }
+}
+
+impl Failure {
+    /// A sentence saying what failed.
+    pub fn describe(&self) -> String {
+        match self {
+            Failure::GoalBlocked => "the goal's cell is an obstacle or has no data".into(),
+            Failure::TetherTooShort { needed_m, limit_m } => format!(
+                "the taut tether to the goal needs {needed_m:.1} m, the tether is {limit_m:.1} m"
+            ),
+            Failure::GoalNotControllable {
+                anchor_index,
+                tether_angle_deg,
+                theta_max_deg,
+                miss_deg,
+            } => format!(
+                "at the goal the tether to a{anchor_index} is at {tether_angle_deg:.1} deg, beyond theta_max {theta_max_deg:.1} deg by {miss_deg:.1} deg"
+            ),
+            Failure::Impassable {
+                anchor_index,
+                point,
+                miss_deg,
+                ..
+            } => format!(
+                "intermediate anchor a{anchor_index} at ({:.1}, {:.1}) is impassable{}",
+                point[0],
+                point[1],
+                miss_deg.map_or_else(String::new, |m| format!(
+                    ": across its SHP edge the tether angle misses theta_max by {m:.1} deg"
+                ))
+            ),
+            Failure::NoReturn { miss_deg, .. } => format!(
+                "the reachable set of a0 does not reach the anchor{}",
+                miss_deg.map_or_else(String::new, |m| format!(
+                    " (its border misses theta_max by {m:.1} deg)"
+                ))
+            ),
+        }
+    }
+}
+
+/// Sizes of the reachable sets of the chosen sleeve, in cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ReachSummary {
+    /// Cells inside the sleeve.
+    pub sleeve_cells: usize,
+    /// Cells where the rover may stand, is controllable and the tether fits.
+    pub usable_cells: usize,
+    /// Cells of the descent's safe set (usable and connected to the anchor).
+    pub descent_cells: usize,
+    /// Cells of the union of the anchor reachable sets of the ascent walk.
+    pub ascent_cells: usize,
+}
+
+/// Wall-clock seconds of each stage of one plan.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PlanTimings {
+    /// Region and BTM.
+    pub region_s: f64,
+    /// Sleeve search and SHPs.
+    pub sleeves_s: f64,
+    /// Reachable-set grids and passability walks (every sleeve tried).
+    pub reach_s: f64,
+    /// Descent and ascent paths, waypoints and tensions.
+    pub paths_s: f64,
+    /// The whole plan call.
+    pub total_s: f64,
+}
+
+/// The reachable sets as a raster over a window of DEM cells: one class per cell.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ReachRaster {
+    /// First column, first row, columns, rows (DEM cells).
+    pub window: [usize; 4],
+    /// Per cell, row-major: [`ReachRaster::OUTSIDE`], [`ReachRaster::SLEEVE`],
+    /// [`ReachRaster::DESCENT`] or [`ReachRaster::ASCENT`].
+    pub classes: Vec<u8>,
+}
+
+impl ReachRaster {
+    /// Outside the sleeve.
+    pub const OUTSIDE: u8 = 0;
+    /// In the sleeve, not in a reachable set (blocked, not controllable or out of tether).
+    pub const SLEEVE: u8 = 1;
+    /// In the descent's safe set only.
+    pub const DESCENT: u8 = 2;
+    /// In the ascent's anchor reachable sets (and the descent's).
+    pub const ASCENT: u8 = 3;
+}
+
+/// A feasible round trip (Definition 4.5): descent and ascent in one sleeve, the rover
+/// controllable all the way.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// Always `true` (an infeasible case is an [`Infeasibility`], never a plan).
+    pub feasible: bool,
+    /// Anchor a₀, metres (DEM frame).
+    pub anchor: [f64; 2],
+    /// Goal, metres (DEM frame).
+    pub goal: [f64; 2],
+    /// The sleeve's rank in best-first order (0 = the shortest SHP).
+    pub sleeve_rank: usize,
+    /// Sleeves examined, this one included.
+    pub sleeves_considered: usize,
+    /// The sleeve: its triangles in order from the anchor's to the goal's (consecutive ones
+    /// share an edge; anchor in the first, goal in the last) — a certificate of the homotopy
+    /// class another tool can check.
+    pub sleeve_triangles: Vec<[[f64; 2]; 3]>,
+    /// The taut tether to the goal (SHP), a₀ first.
+    pub shp: Vec<[f64; 2]>,
+    /// Its length, metres (horizontal).
+    pub shp_length_m: f64,
+    /// Intermediate anchors a₁ … a_k along the tether to the goal.
+    pub intermediate_anchors: Vec<PlanAnchor>,
+    /// Descent waypoints, from the anchor to the goal.
+    pub descent: Vec<Waypoint>,
+    /// Ascent waypoints, from the goal back to the anchor.
+    pub ascent: Vec<Waypoint>,
+    /// Length of the descent path, metres (horizontal).
+    pub descent_length_m: f64,
+    /// Length of the ascent path, metres (horizontal).
+    pub ascent_length_m: f64,
+    /// Largest predicted tension at the rover over both paths, newtons.
+    pub max_tension_n: f64,
+    /// The tether's rating, newtons.
+    pub tether_rating_n: f64,
+    /// Longest taut tether over both paths, metres (3-D).
+    pub max_tether_length_m: f64,
+    /// Sizes of the chosen sleeve's reachable sets.
+    pub reach: ReachSummary,
+    /// The sleeves rejected before this one, best first, with their failures.
+    pub rejected: Vec<SleeveVerdict>,
+    /// Things a user should know (e.g. waypoints without a static equilibrium).
+    pub warnings: Vec<String>,
+    /// Seconds per stage.
+    pub timings: PlanTimings,
+    /// The chosen sleeve's reachable sets as a raster (not serialised: large).
+    #[serde(skip)]
+    pub reach_raster: ReachRaster,
+}

@@ -1,0 +1,698 @@
+//! The extreme-terrain planner (Definition 4.5, the algorithm of Fig. 4.8): from a DEM to a
+//! round trip. One entry point for the CLI, Python and the benches.
+//!
+//! Entry points: [`Planner::new`] (DEM → planes → obstacles, once), [`Planner::plan`]
+//! (anchor, goal → [`Plan`] or [`PlanError::Infeasible`]), [`Planner::sleeves`] (the sleeves
+//! and their SHPs alone, `axel sleeves`), [`PlanParams`], [`ControllabilityChoice`].
+//!
+//! The loop, per plan:
+//! 1. the region between the anchor's and the goal's rows with the positive obstacles as holes
+//!    → its BTM (§4.5.4);
+//! 2. sleeves best first by SHP length; for each, the anchor reachable-set grid
+//!    ([`ReachGrid`]) and the passability walk from the goal back to the anchor
+//!    ([`crate::passability`]); the first sleeve that passes is the plan's, the others'
+//!    failures are kept as its `rejected` list (or as the [`Infeasibility`]);
+//! 3. in the chosen sleeve: the descent inside the safe set (usable cells connected to the
+//!    anchor) and the ascent inside the union of the anchor reachable sets the walk found,
+//!    each a grid search with the chosen [`PathCost`]; waypoints every `waypoint_spacing_m`
+//!    with the taut tether and its predicted tension ([`crate::tension`]).
+//!
+//! Frames: anchor, goal and every output point in the DEM frame (x across, y down the rows,
+//! metres, cell centres at `origin + (col, row) · cell`).
+//!
+//! May touch: axel-terrain (planes, detection), axel-dyn (controllability, static tension),
+//! every planning module of this crate.
+
+use std::time::Instant;
+
+use axel_dyn::{
+    Controllability, CoulombControllability, MOON_GRAVITY, Posture, QuasiStaticControllability,
+    Rover,
+};
+use axel_terrain::{
+    Dem, DetectionParams, ObstacleMap, Outline, PlaneParams, TerrainModel, detect_obstacles,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::btm::Btm;
+use crate::error::{PlanError, Result};
+use crate::geom::{Pt, dist};
+use crate::gridpath::{PathCost, Window, find_path};
+use crate::passability::{Failure, flood, walk};
+use crate::plan::{
+    Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
+    Waypoint,
+};
+use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE};
+use crate::region::{Region, RegionOptions, RegionReport};
+use crate::sleeve::{SearchStatus, Shp, Sleeve, SleeveSearchOptions};
+use crate::tension::predicted_tension;
+
+/// Which controllability test decides the grid cells (§4.5.5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ControllabilityChoice {
+    /// The point-mass Coulomb test of Eq. 4.41 (the thesis's choice for §4.7).
+    Coulomb {
+        /// Friction coefficient μ (0.3 for the Moon, §4.7).
+        mu: f64,
+    },
+    /// The full quasi-static model (Eq. 4.39–4.40) of the plan's rover, wheel friction μ, its
+    /// motor limits and tether rating; the caster arm trailing the tether.
+    QuasiStatic {
+        /// Wheel–terrain friction coefficient μ.
+        mu: f64,
+    },
+}
+
+impl ControllabilityChoice {
+    /// The friction coefficient μ of the test.
+    pub fn mu(&self) -> f64 {
+        match *self {
+            Self::Coulomb { mu } | Self::QuasiStatic { mu } => mu,
+        }
+    }
+}
+
+/// Every parameter of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanParams {
+    /// Obstacle detection (Definition 4.4; the thesis's H_min, H_max, θ_max by default).
+    pub detection: DetectionParams,
+    /// Tether-free / tether-demand classification of the row planes.
+    pub planes: PlaneParams,
+    /// The controllability test.
+    pub controllability: ControllabilityChoice,
+    /// Length of the tether, metres (§4.7 assumes 4 km).
+    pub tether_length_m: f64,
+    /// The rover: its weight and tether rating give the tensions and their margins.
+    pub rover: Rover,
+    /// What the descent and ascent paths minimise.
+    pub path_cost: PathCost,
+    /// Spacing of the waypoints along the paths, metres.
+    pub waypoint_spacing_m: f64,
+    /// How many sleeves (best first) to examine before giving up.
+    pub max_sleeves: usize,
+    /// Outward simplification of the obstacle outlines, metres (0: exact cell boundaries).
+    pub outline_tolerance_m: f64,
+    /// Holes smaller than this are dropped, m².
+    pub min_hole_area_m2: f64,
+    /// Cap on the sleeve search's node expansions.
+    pub max_expansions: usize,
+}
+
+impl Default for PlanParams {
+    /// The §4.7 case: the thesis's detection parameters, Eq. 4.41 with μ = 0.3, a 4 km
+    /// tether, Axel 2 under lunar gravity, shortest paths, a waypoint every 5 m.
+    fn default() -> Self {
+        Self {
+            detection: DetectionParams::default(),
+            planes: PlaneParams::default(),
+            controllability: ControllabilityChoice::Coulomb { mu: 0.3 },
+            tether_length_m: 4000.0,
+            rover: Rover::axel2().with_gravity(MOON_GRAVITY),
+            path_cost: PathCost::Shortest,
+            waypoint_spacing_m: 5.0,
+            max_sleeves: 25,
+            outline_tolerance_m: 1.0,
+            min_hole_area_m2: 0.0,
+            max_expansions: SleeveSearchOptions::default().max_expansions,
+        }
+    }
+}
+
+impl PlanParams {
+    /// Checks every number (finite, in range).
+    pub fn validate(&self) -> Result<()> {
+        let mu = self.controllability.mu();
+        let checks: [(&'static str, f64, bool, &'static str); 4] = [
+            (
+                "mu",
+                mu,
+                mu.is_finite() && mu >= 0.0,
+                "must be finite and >= 0",
+            ),
+            (
+                "tether_length_m",
+                self.tether_length_m,
+                self.tether_length_m.is_finite() && self.tether_length_m > 0.0,
+                "must be finite and > 0",
+            ),
+            (
+                "waypoint_spacing_m",
+                self.waypoint_spacing_m,
+                self.waypoint_spacing_m.is_finite() && self.waypoint_spacing_m > 0.0,
+                "must be finite and > 0",
+            ),
+            (
+                "outline_tolerance_m",
+                self.outline_tolerance_m,
+                self.outline_tolerance_m.is_finite() && self.outline_tolerance_m >= 0.0,
+                "must be finite and >= 0",
+            ),
+        ];
+        for (name, value, ok, reason) in checks {
+            if !ok {
+                return Err(PlanError::InvalidParameter {
+                    name,
+                    value,
+                    reason,
+                });
+            }
+        }
+        if let PathCost::Safest { weight } = self.path_cost
+            && !(weight.is_finite() && weight >= 0.0)
+        {
+            return Err(PlanError::InvalidParameter {
+                name: "safety_weight",
+                value: weight,
+                reason: "must be finite and >= 0",
+            });
+        }
+        if self.max_sleeves == 0 {
+            return Err(PlanError::InvalidParameter {
+                name: "max_sleeves",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        self.rover.validate()?;
+        Ok(())
+    }
+}
+
+/// A stage of a plan, reported to a progress callback.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Building the region and its BTM.
+    Region,
+    /// Examining sleeve `rank` (its reachable-set grid and passability walk).
+    Sleeve {
+        /// Best-first rank.
+        rank: usize,
+    },
+    /// Descent and ascent paths in the chosen sleeve.
+    Paths,
+}
+
+/// The sleeves from an anchor to a goal with their SHPs (what `axel sleeves` shows).
+#[derive(Debug, Clone)]
+pub struct SleeveSet {
+    /// What region cleaning changed.
+    pub region: RegionReport,
+    /// The BTM.
+    pub btm: Btm,
+    /// The sleeves, best first.
+    pub sleeves: Vec<Sleeve>,
+    /// Their SHPs.
+    pub shps: Vec<Shp>,
+    /// The search's state after the last one.
+    pub search: SearchStatus,
+}
+
+/// The planner over one terrain: the planes, obstacles and controllable angles, built once;
+/// [`Planner::plan`] then answers any anchor and goal.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    params: PlanParams,
+    terrain: Terrain,
+    map: ObstacleMap,
+    outlines: Vec<Outline>,
+    limits: AngleLimits,
+}
+
+/// Checks that `p` (DEM frame) lies on a cell of `dem` with data, before anything expensive runs.
+pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
+    let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
+    let [ox, oy] = dem.origin_m();
+    let c = ((p[0] - ox) / cx + 0.5).floor();
+    let r = ((p[1] - oy) / cy + 0.5).floor();
+    let inside = p[0].is_finite()
+        && p[1].is_finite()
+        && c >= 0.0
+        && r >= 0.0
+        && (c as usize) < dem.width()
+        && (r as usize) < dem.height();
+    if !inside {
+        return Err(PlanError::PointOffDem {
+            what,
+            x: p[0],
+            y: p[1],
+            extent: [
+                ox - 0.5 * cx,
+                ox + (dem.width() as f64 - 0.5) * cx,
+                oy - 0.5 * cy,
+                oy + (dem.height() as f64 - 0.5) * cy,
+            ],
+        });
+    }
+    if !dem.is_valid(c as usize, r as usize) {
+        return Err(PlanError::PointBlocked {
+            what,
+            x: p[0],
+            y: p[1],
+            by: "a no-data cell".into(),
+        });
+    }
+    Ok(())
+}
+
+impl Planner {
+    /// The planner for `dem`: its row planes and obstacles (Definitions 4.3–4.4) with `params`.
+    pub fn new(dem: &Dem, params: PlanParams) -> Result<Self> {
+        params.validate()?;
+        let model = TerrainModel::new(dem, &params.planes)?;
+        let map = detect_obstacles(dem, &model, &params.detection)?;
+        Self::from_parts(dem, &model, map, params)
+    }
+
+    /// The planner from planes and obstacles already computed on `dem`.
+    pub fn from_parts(
+        dem: &Dem,
+        model: &TerrainModel,
+        map: ObstacleMap,
+        params: PlanParams,
+    ) -> Result<Self> {
+        params.validate()?;
+        let terrain = Terrain::new(dem, model, &map)?;
+        let outlines = map.outlines(params.outline_tolerance_m)?;
+        let limits = match params.controllability {
+            ControllabilityChoice::Coulomb { mu } => {
+                AngleLimits::new(&terrain, &CoulombControllability::new(mu)?, 0.0)
+            }
+            ControllabilityChoice::QuasiStatic { mu } => {
+                let mut rover = params.rover.clone();
+                rover.wheel_friction = mu;
+                let test = QuasiStaticControllability::new(&rover, Posture::default())?;
+                AngleLimits::new(&terrain, &test, QUASI_STATIC_SLOPE_STEP_RAD)
+            }
+        };
+        Ok(Self {
+            params,
+            terrain,
+            map,
+            outlines,
+            limits,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PlanParams {
+        &self.params
+    }
+
+    /// The obstacles detected.
+    pub fn obstacles(&self) -> &ObstacleMap {
+        &self.map
+    }
+
+    /// The terrain as the planner reads it.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+
+    /// Each row's controllable tether angles.
+    pub fn angle_limits(&self) -> &AngleLimits {
+        &self.limits
+    }
+
+    /// A controllability test of this planner's choice, for one-off questions.
+    pub fn controllability(&self) -> Result<Box<dyn Controllability>> {
+        Ok(match self.params.controllability {
+            ControllabilityChoice::Coulomb { mu } => Box::new(CoulombControllability::new(mu)?),
+            ControllabilityChoice::QuasiStatic { mu } => {
+                let mut rover = self.params.rover.clone();
+                rover.wheel_friction = mu;
+                Box::new(QuasiStaticControllability::new(&rover, Posture::default())?)
+            }
+        })
+    }
+
+    fn check_point(&self, p: Pt, what: &'static str) -> Result<(usize, usize)> {
+        let t = &self.terrain;
+        let Some((c, r)) = t
+            .cell_of(p)
+            .filter(|_| p[0].is_finite() && p[1].is_finite())
+        else {
+            let [ox, oy] = t.origin_m();
+            let [cx, cy] = t.cell_m();
+            return Err(PlanError::PointOffDem {
+                what,
+                x: p[0],
+                y: p[1],
+                extent: [
+                    ox - 0.5 * cx,
+                    ox + (t.width() as f64 - 0.5) * cx,
+                    oy - 0.5 * cy,
+                    oy + (t.height() as f64 - 0.5) * cy,
+                ],
+            });
+        };
+        if t.blocked(c, r) {
+            let id = self.map.label(c, r).unwrap_or(0);
+            let by = match self.map.obstacle(id) {
+                Some(o) => format!("obstacle {} ({})", o.id, o.class.as_str()),
+                None => "a no-data cell".into(),
+            };
+            return Err(PlanError::PointBlocked {
+                what,
+                x: p[0],
+                y: p[1],
+                by,
+            });
+        }
+        Ok((c, r))
+    }
+
+    fn region_and_btm(&self, anchor: Pt, goal: Pt) -> Result<(Region, Btm)> {
+        let opts = RegionOptions {
+            min_hole_area_m2: self.params.min_hole_area_m2,
+            ..RegionOptions::default()
+        };
+        let region = Region::from_outlines(&self.map, &self.outlines, anchor, goal, opts)?;
+        let btm = region.triangulate()?;
+        Ok((region, btm))
+    }
+
+    /// The `k` best sleeves from `anchor` to `goal` with their SHPs (§4.5.3–4.5.4, Fig. 4.19).
+    pub fn sleeves(&self, anchor: Pt, goal: Pt, k: usize) -> Result<SleeveSet> {
+        self.check_point(anchor, "anchor")?;
+        self.check_point(goal, "goal")?;
+        let (region, btm) = self.region_and_btm(anchor, goal)?;
+        let opts = SleeveSearchOptions {
+            max_expansions: self.params.max_expansions,
+        };
+        let mut search = btm.sleeves_with(anchor, goal, opts)?;
+        let sleeves: Vec<Sleeve> = search.by_ref().take(k).collect();
+        let search = search.status();
+        let shps = sleeves
+            .iter()
+            .map(|s| s.shp(&btm))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(SleeveSet {
+            region: region.report(),
+            btm,
+            sleeves,
+            shps,
+            search,
+        })
+    }
+
+    /// The anchor reachable-set grid of sleeve `index` of `set` (from [`Planner::sleeves`]).
+    pub fn reach_grid(&self, set: &SleeveSet, index: usize) -> Result<ReachGrid> {
+        let sleeve = set.sleeves.get(index).ok_or(PlanError::InvalidParameter {
+            name: "index",
+            value: index as f64,
+            reason: "no sleeve with that rank in the set",
+        })?;
+        ReachGrid::new(
+            &set.btm,
+            &sleeve.triangles,
+            sleeve.start,
+            &self.terrain,
+            &self.limits,
+            self.params.tether_length_m,
+        )
+    }
+
+    /// A round trip from `anchor` to `goal` (DEM frame, metres), or
+    /// [`PlanError::Infeasible`] with every sleeve's failure.
+    pub fn plan(&self, anchor: Pt, goal: Pt) -> Result<Plan> {
+        self.plan_with_progress(anchor, goal, &mut |_| {})
+    }
+
+    /// [`Planner::plan`], reporting each stage to `progress`.
+    pub fn plan_with_progress(
+        &self,
+        anchor: Pt,
+        goal: Pt,
+        progress: &mut dyn FnMut(Stage),
+    ) -> Result<Plan> {
+        let t_start = Instant::now();
+        let mut timings = PlanTimings::default();
+        let anchor_cell = self.check_point(anchor, "anchor")?;
+        let goal_cell = self.check_point(goal, "goal")?;
+        progress(Stage::Region);
+        let (_, btm) = self.region_and_btm(anchor, goal)?;
+        timings.region_s = t_start.elapsed().as_secs_f64();
+        let opts = SleeveSearchOptions {
+            max_expansions: self.params.max_expansions,
+        };
+        let mut search = btm.sleeves_with(anchor, goal, opts)?;
+        let mut verdicts = Vec::new();
+        let mut rank = 0;
+        while rank < self.params.max_sleeves {
+            let t0 = Instant::now();
+            let Some(sleeve) = search.next() else { break };
+            let shp = sleeve.shp(&btm)?;
+            timings.sleeves_s += t0.elapsed().as_secs_f64();
+            progress(Stage::Sleeve { rank });
+            let t1 = Instant::now();
+            let grid = ReachGrid::new(
+                &btm,
+                &sleeve.triangles,
+                anchor,
+                &self.terrain,
+                &self.limits,
+                self.params.tether_length_m,
+            )?;
+            let outcome = self.walk_sleeve(&grid, anchor_cell, goal_cell);
+            timings.reach_s += t1.elapsed().as_secs_f64();
+            match outcome {
+                Ok(walked) => {
+                    progress(Stage::Paths);
+                    let t2 = Instant::now();
+                    let mut plan = self.round_trip(
+                        &btm,
+                        &sleeve,
+                        &shp,
+                        &grid,
+                        &walked,
+                        anchor_cell,
+                        goal_cell,
+                        rank,
+                        verdicts,
+                    )?;
+                    timings.paths_s = t2.elapsed().as_secs_f64();
+                    timings.total_s = t_start.elapsed().as_secs_f64();
+                    plan.timings = timings;
+                    return Ok(plan);
+                }
+                Err(failure) => verdicts.push(SleeveVerdict {
+                    rank,
+                    shp_length_m: shp.length_m,
+                    anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                    failure,
+                }),
+            }
+            rank += 1;
+        }
+        let status = search.status();
+        Err(PlanError::Infeasible(Box::new(Infeasibility {
+            anchor,
+            goal,
+            sleeves_considered: verdicts.len(),
+            search_exhausted: status.exhausted,
+            verdicts,
+        })))
+    }
+
+    /// The passability walk of one sleeve's grid.
+    fn walk_sleeve(
+        &self,
+        grid: &ReachGrid,
+        anchor_cell: (usize, usize),
+        goal_cell: (usize, usize),
+    ) -> std::result::Result<crate::passability::Walk, Failure> {
+        let in_sleeve = |c: (usize, usize)| {
+            grid.index(c.0, c.1)
+                .filter(|&i| grid.flags[i] & crate::reach::IN_SLEEVE != 0)
+        };
+        let Some(g) = in_sleeve(goal_cell) else {
+            return Err(Failure::GoalBlocked);
+        };
+        let Some(a) = in_sleeve(anchor_cell) else {
+            return Err(Failure::NoReturn {
+                reachable_cells: 0,
+                miss_deg: None,
+            });
+        };
+        walk(grid, &self.limits, g, a, self.params.tether_length_m)
+    }
+
+    /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`].
+    fn round_trip(
+        &self,
+        btm: &Btm,
+        sleeve: &Sleeve,
+        shp: &Shp,
+        grid: &ReachGrid,
+        walked: &crate::passability::Walk,
+        anchor_cell: (usize, usize),
+        goal_cell: (usize, usize),
+        rank: usize,
+        rejected: Vec<SleeveVerdict>,
+    ) -> Result<Plan> {
+        let a = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
+        let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
+        let ascent_mask = walked.union_mask(grid);
+        let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+        let descent_cells = flood(grid, &[a], usable);
+        let mut descent_mask = vec![false; grid.flags.len()];
+        for &i in &descent_cells {
+            descent_mask[i] = true;
+        }
+        let window = Window {
+            cols: grid.cols,
+            rows: grid.rows,
+            origin_m: self.terrain.cell_centre(grid.col0, grid.row0),
+            cell_m: self.terrain.cell_m(),
+        };
+        let cost = self.params.path_cost;
+        let no_path = || PlanError::InvalidGeometry {
+            what: "no grid path inside a reachable set the walk connected",
+        };
+        let descent_line = find_path(&window, &descent_mask, a, g, cost).ok_or_else(no_path)?;
+        let ascent_line = find_path(&window, &ascent_mask, g, a, cost).ok_or_else(no_path)?;
+        let mut warnings = Vec::new();
+        let descent = self.waypoints(grid, walked, &descent_line, &mut warnings);
+        let ascent = self.waypoints(grid, walked, &ascent_line, &mut warnings);
+        let length = |p: &[Pt]| p.windows(2).map(|s| dist(s[0], s[1])).sum::<f64>();
+        let both = || descent.iter().chain(&ascent);
+        let max_tension_n = both().filter_map(|w| w.tension_n).fold(0.0, f64::max);
+        let max_tether_length_m = both().map(|w| w.tether_length_m).fold(0.0, f64::max);
+        let mut classes = vec![ReachRaster::OUTSIDE; grid.flags.len()];
+        for (i, c) in classes.iter_mut().enumerate() {
+            if grid.flags[i] & crate::reach::IN_SLEEVE != 0 {
+                *c = if ascent_mask[i] {
+                    ReachRaster::ASCENT
+                } else if descent_mask[i] {
+                    ReachRaster::DESCENT
+                } else {
+                    ReachRaster::SLEEVE
+                };
+            }
+        }
+        let intermediate_anchors = walked.chain[1..]
+            .iter()
+            .zip(&walked.sets[1..])
+            .map(|(&n, set)| {
+                let node = grid.map.node(n);
+                let known = shp.anchors.iter().find(|x| x.vertex == node.vertex);
+                PlanAnchor {
+                    point: node.point,
+                    obstacle_id: btm
+                        .vertex_obstacle
+                        .get(node.vertex as usize)
+                        .copied()
+                        .flatten(),
+                    side: known.map(|x| x.side),
+                    reachable_cells: set.len(),
+                }
+            })
+            .collect();
+        Ok(Plan {
+            feasible: true,
+            anchor: sleeve.start,
+            goal: sleeve.end,
+            sleeve_rank: rank,
+            sleeves_considered: rank + 1,
+            sleeve_triangles: sleeve.triangles.iter().map(|&t| btm.tri_pts(t)).collect(),
+            shp: shp.path.clone(),
+            shp_length_m: shp.length_m,
+            intermediate_anchors,
+            descent_length_m: length(&descent_line),
+            ascent_length_m: length(&ascent_line),
+            descent,
+            ascent,
+            max_tension_n,
+            tether_rating_n: self.params.rover.tether_rating,
+            max_tether_length_m,
+            reach: ReachSummary {
+                sleeve_cells: grid.cells_in_sleeve(),
+                usable_cells: grid.usable_cells(),
+                descent_cells: descent_cells.len(),
+                ascent_cells: ascent_mask.iter().filter(|&&b| b).count(),
+            },
+            rejected,
+            warnings,
+            timings: PlanTimings::default(),
+            reach_raster: ReachRaster {
+                window: grid.window(),
+                classes,
+            },
+        })
+    }
+
+    /// Waypoints every `waypoint_spacing_m` along `line` (its vertices kept), each with its
+    /// taut tether read from `grid` and its predicted tension.
+    fn waypoints(
+        &self,
+        grid: &ReachGrid,
+        walked: &crate::passability::Walk,
+        line: &[Pt],
+        warnings: &mut Vec<String>,
+    ) -> Vec<Waypoint> {
+        let spacing = self.params.waypoint_spacing_m;
+        let mut pts = vec![line[0]];
+        for s in line.windows(2) {
+            let n = (dist(s[0], s[1]) / spacing).ceil().max(1.0) as usize;
+            for k in 1..=n {
+                let t = k as f64 / n as f64;
+                pts.push([
+                    s[0][0] + t * (s[1][0] - s[0][0]),
+                    s[0][1] + t * (s[1][1] - s[0][1]),
+                ]);
+            }
+        }
+        let rover = &self.params.rover;
+        let mut unbalanced = 0usize;
+        let out: Vec<Waypoint> = pts
+            .iter()
+            .filter_map(|&p| {
+                let (c, r) = self.terrain.cell_of(p)?;
+                let i = grid.index(c, r)?;
+                let n = grid.node[i];
+                if n == u32::MAX {
+                    return None;
+                }
+                let node = grid.map.node(n);
+                let z = self.terrain.height_at(p);
+                let z_anchor = self.terrain.height_at(node.point);
+                let h = dist(p, node.point);
+                let theta = if n == 0 && h <= 0.5 * self.terrain.cell_m()[0] {
+                    0.0
+                } else {
+                    self.terrain.tether_angle_rad(r, p, node.point)
+                };
+                let slope = self.terrain.slope_rad(r);
+                let chord = (z_anchor - z).atan2(h.max(1e-9));
+                let tension = predicted_tension(rover, slope, theta, chord);
+                if tension.is_none() {
+                    unbalanced += 1;
+                }
+                Some(Waypoint {
+                    point: p,
+                    z_m: z,
+                    anchor_index: walked.chain.iter().position(|&x| x == n),
+                    anchor_point: node.point,
+                    tether_length_m: grid.node_len3_m[n as usize] + h.hypot(z - z_anchor),
+                    tether_angle_deg: theta.to_degrees(),
+                    slope_deg: slope.to_degrees(),
+                    tension_n: tension,
+                    tension_margin_n: tension.map(|t| rover.tether_rating - t),
+                })
+            })
+            .collect();
+        if unbalanced > 0 {
+            warnings.push(format!(
+                "{unbalanced} waypoint(s) where the static tension model has no equilibrium (tension_n null)"
+            ));
+        }
+        out
+    }
+}
+
+/// Slope rounding of the quasi-static test's angle table, radians (0.05°: far below the
+/// terrain model's accuracy, and a few hundred solver calls instead of one per row).
+const QUASI_STATIC_SLOPE_STEP_RAD: f64 = 0.05 * std::f64::consts::PI / 180.0;

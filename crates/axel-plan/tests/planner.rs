@@ -1,0 +1,351 @@
+//! The planner against analytic truth: the §4.6 simple example built as a DEM (Fig. 4.13–4.15),
+//! Eq. 4.41's reachable-set edges on one plane, infeasible cases with their analytic reasons,
+//! and the μ sweep of Fig. 4.21 on a synthetic wall.
+//!
+//! Every expected angle here is computed in the test from the geometry the DEM was built
+//! with (Eq. 4.41 `|θ_max| = asin(μ cot α)`, the in-plane angle `tan θ = dx cos α / dy`), not
+//! read from the planner.
+
+use axel_plan::{ControllabilityChoice, Failure, PlanError, PlanParams, Planner};
+use axel_terrain::{Dem, PlaneParams, TerrainModel, WallParams, detect_obstacles, synthetic_wall};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Eq. 4.41, degrees.
+fn theta_max_deg(mu: f64, alpha_deg: f64) -> f64 {
+    let v = mu / (alpha_deg * DEG).tan();
+    if v >= 1.0 { 180.0 } else { v.asin() / DEG }
+}
+
+/// The in-plane tether angle from up-slope (terrain falling with y), degrees, of a tether from
+/// `p` to `a` on a plane of slope `alpha_deg`.
+fn in_plane_angle_deg(p: [f64; 2], a: [f64; 2], alpha_deg: f64) -> f64 {
+    let (dx, dy) = (a[0] - p[0], a[1] - p[1]);
+    (dx.abs() * (alpha_deg * DEG).cos()).atan2(-dy) / DEG
+}
+
+// --- The §4.6 simple example -------------------------------------------------------------
+// A horizontal plane (y ≤ 20 m), an inclined plane α₁ = 20° (20 < y ≤ 120 m) and a steeper
+// one α₂ = 35° (y > 120 m); two 2 m high boxes: B1 (x 104–130, y 100–110) on α₁ and B2
+// (x 158–168, y 180–190) on α₂ (2 m: Definition 4.4 measures a step's height from the
+// sloped plane, so a 1 m box's downhill edge would not count on α₁ and B1 would stay open).
+// Anchor a₀ = (30, 10) on the horizontal plane near its border, goal g = (180, 230) on α₂. With μ = 0.3: θ_max = 55.5° on α₁, 25.4° on α₂.
+//
+// The naïve shortest path a₀ → g passes left of both boxes and reaches the goal at 29.2° on
+// α₂: not controllable. The tether wrapped round B1's and B2's upper-right corners
+// (≈ (131.5, 98.5) and (168.5, 178.5): the boxes grow by their one-cell ring when detected)
+// runs at 47° on α₁, 20.8° and 10.4° on α₂: the only feasible ascent uses a₁ and a₂.
+
+const A1_DEG: f64 = 20.0;
+const A2_DEG: f64 = 35.0;
+const ANCHOR: [f64; 2] = [30.0, 10.0];
+const GOAL: [f64; 2] = [180.0, 230.0];
+const B1: [f64; 4] = [104.0, 130.0, 100.0, 110.0];
+const B2: [f64; 4] = [158.0, 168.0, 180.0, 190.0];
+const C1: [f64; 2] = [131.5, 98.5];
+const C2: [f64; 2] = [168.5, 178.5];
+
+fn alpha_deg_at(y: f64) -> f64 {
+    if y <= 20.0 {
+        0.0
+    } else if y <= 120.0 {
+        A1_DEG
+    } else {
+        A2_DEG
+    }
+}
+
+fn simple_example_dem() -> Dem {
+    let (t1, t2) = ((A1_DEG * DEG).tan(), (A2_DEG * DEG).tan());
+    Dem::from_fn(240, 250, 1.0, 1.0, |x, y| {
+        let base = if y <= 20.0 {
+            0.0
+        } else if y <= 120.0 {
+            -(y - 20.0) * t1
+        } else {
+            -100.0 * t1 - (y - 120.0) * t2
+        };
+        let in_box = |b: [f64; 4]| x >= b[0] && x <= b[1] && y >= b[2] && y <= b[3];
+        base + if in_box(B1) || in_box(B2) { 2.0 } else { 0.0 }
+    })
+    .unwrap()
+}
+
+fn params(mu: f64) -> PlanParams {
+    PlanParams {
+        controllability: ControllabilityChoice::Coulomb { mu },
+        ..PlanParams::default()
+    }
+}
+
+#[test]
+fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
+    let dem = simple_example_dem();
+    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let plan = planner.plan(ANCHOR, GOAL).unwrap();
+
+    // The naïve shortest sleeve was tried first and rejected at the goal, by Eq. 4.41.
+    let naive = &plan.rejected[0];
+    assert_eq!(naive.rank, 0);
+    assert!(naive.anchors.is_empty(), "{naive:?}");
+    let angle = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG);
+    let limit = theta_max_deg(0.3, A2_DEG);
+    match &naive.failure {
+        Failure::GoalNotControllable {
+            anchor_index,
+            tether_angle_deg,
+            theta_max_deg,
+            miss_deg,
+        } => {
+            assert_eq!(*anchor_index, 0);
+            assert!(
+                (tether_angle_deg.abs() - angle).abs() < 0.05,
+                "{tether_angle_deg} vs {angle}"
+            );
+            assert!(
+                (theta_max_deg - limit).abs() < 0.05,
+                "{theta_max_deg} vs {limit}"
+            );
+            assert!((miss_deg - (angle - limit)).abs() < 0.1, "{miss_deg}");
+        }
+        other => panic!("naive sleeve failed for another reason: {other:?}"),
+    }
+
+    // The feasible ascent wraps B1 then B2 (Fig. 4.14–4.15).
+    let label_at = |p: [f64; 2]| {
+        planner
+            .obstacles()
+            .label(p[0] as usize, p[1] as usize)
+            .unwrap()
+    };
+    // Ids from the boxes' upper edges (on α₂ even a 2 m box's lower edge is no obstacle by
+    // Definition 4.4's angle test, so B2 is detected as a U open down-slope).
+    let (id1, id2) = (label_at([117.0, 100.0]), label_at([163.0, 180.0]));
+    assert!(id1 > 0 && id2 > 0 && id1 != id2);
+    // The tether may touch two vertices of one obstacle's stair-stepped corner: the obstacles
+    // it wraps, in order, are what Fig. 4.14 names a₁ and a₂.
+    let mut ids: Vec<_> = plan
+        .intermediate_anchors
+        .iter()
+        .map(|a| a.obstacle_id)
+        .collect();
+    ids.dedup();
+    assert_eq!(
+        ids,
+        vec![Some(id1), Some(id2)],
+        "{:?}",
+        plan.intermediate_anchors
+    );
+    for a in &plan.intermediate_anchors {
+        let corner = if a.obstacle_id == Some(id1) { C1 } else { C2 };
+        let d = (a.point[0] - corner[0]).hypot(a.point[1] - corner[1]);
+        assert!(
+            d <= 2.0,
+            "anchor {:?} is {d} m from the corner {corner:?}",
+            a.point
+        );
+        assert!(a.reachable_cells > 0);
+    }
+
+    // Round trip: descent a₀ → g, ascent g → a₀, every waypoint controllable by Eq. 4.41
+    // recomputed here from the waypoint, its anchor and the plane it lies on.
+    let first = plan.descent.first().unwrap().point;
+    let last = plan.descent.last().unwrap().point;
+    assert_eq!((first, last), (ANCHOR, GOAL));
+    assert_eq!(plan.ascent.first().unwrap().point, GOAL);
+    assert_eq!(plan.ascent.last().unwrap().point, ANCHOR);
+    for w in plan.descent.iter().chain(&plan.ascent) {
+        let alpha = alpha_deg_at(w.point[1]);
+        let at_anchor = (w.point[0] - ANCHOR[0]).hypot(w.point[1] - ANCHOR[1]) < 0.5;
+        if alpha == 0.0
+            || at_anchor
+            || (w.point[1] - 20.0).abs() < 1.5
+            || (w.point[1] - 120.0).abs() < 1.5
+        {
+            continue; // flat, at the anchor, or on a kink row whose fitted plane is in between
+        }
+        let th = in_plane_angle_deg(w.point, w.anchor_point, alpha);
+        assert!(
+            th <= theta_max_deg(0.3, alpha) + 1e-6,
+            "waypoint {:?} at {th} deg to {:?} on {alpha} deg",
+            w.point,
+            w.anchor_point
+        );
+        // The static tension is positive on the inclined planes and below m g sin α / cos ψ.
+        let t = w.tension_n.unwrap();
+        assert!(t > 0.0 && t < plan.tether_rating_n, "{t}");
+    }
+    // The paths are no shorter than the taut tether (the SHP is the shortest path in the sleeve).
+    assert!(plan.descent_length_m >= plan.shp_length_m - 1.5);
+    assert!(plan.ascent_length_m >= plan.shp_length_m - 1.5);
+}
+
+#[test]
+fn simple_example_with_little_friction_is_infeasible_with_the_analytic_reason() {
+    let dem = simple_example_dem();
+    let planner = Planner::new(&dem, params(0.05)).unwrap();
+    let err = planner.plan(ANCHOR, GOAL).unwrap_err();
+    let PlanError::Infeasible(why) = err else {
+        panic!("expected infeasible, got {err}");
+    };
+    assert!(
+        why.search_exhausted,
+        "every homotopy class is tried: {why:?}"
+    );
+    assert!(
+        why.verdicts.len() >= 4,
+        "two boxes give at least four classes"
+    );
+    let first = &why.verdicts[0];
+    let Failure::GoalNotControllable { miss_deg, .. } = first.failure else {
+        panic!("{first:?}");
+    };
+    let want = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG) - theta_max_deg(0.05, A2_DEG);
+    assert!((miss_deg - want).abs() < 0.1, "{miss_deg} vs {want}");
+    // And the message says so.
+    let text = PlanError::Infeasible(why).to_string();
+    assert!(text.contains("no feasible round trip"), "{text}");
+}
+
+#[test]
+fn goal_beyond_the_tether_is_infeasible() {
+    let dem = simple_example_dem();
+    let planner = Planner::new(
+        &dem,
+        PlanParams {
+            tether_length_m: 150.0,
+            ..params(0.3)
+        },
+    )
+    .unwrap();
+    let PlanError::Infeasible(why) = planner.plan(ANCHOR, GOAL).unwrap_err() else {
+        panic!("expected infeasible");
+    };
+    // The straight tether to the goal is ≥ the horizontal distance: far beyond 150 m.
+    let naive = &why.verdicts[0];
+    let Failure::TetherTooShort { needed_m, limit_m } = naive.failure else {
+        panic!("{naive:?}");
+    };
+    let horizontal = (GOAL[0] - ANCHOR[0]).hypot(GOAL[1] - ANCHOR[1]);
+    assert!(needed_m >= horizontal && limit_m == 150.0, "{needed_m}");
+}
+
+#[test]
+fn bad_points_are_named() {
+    let dem = simple_example_dem();
+    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let off = planner.plan([-50.0, 10.0], GOAL).unwrap_err();
+    assert!(
+        matches!(off, PlanError::PointOffDem { what: "anchor", .. }),
+        "{off}"
+    );
+    let on_box = planner.plan(ANCHOR, [117.0, 105.0]).unwrap_err();
+    assert!(
+        matches!(on_box, PlanError::PointBlocked { what: "goal", .. }),
+        "{on_box}"
+    );
+    assert!(on_box.to_string().contains("obstacle"), "{on_box}");
+    let nan = planner.plan([f64::NAN, 10.0], GOAL).unwrap_err();
+    assert!(matches!(nan, PlanError::PointOffDem { .. }), "{nan}");
+}
+
+// --- Eq. 4.41 edges on one inclined plane ------------------------------------------------
+
+#[test]
+fn reachable_edges_on_one_plane_are_at_the_analytic_angle() {
+    // A 30° plane falling with y; anchor at the top centre; one 2 m box below-left.
+    let alpha = 30.0;
+    let t = (alpha * DEG).tan();
+    let bx = [120.0, 140.0, 120.0, 126.0];
+    let dem = Dem::from_fn(401, 260, 1.0, 1.0, |x, y| {
+        let b = x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3];
+        -y * t + if b { 2.0 } else { 0.0 }
+    })
+    .unwrap();
+    let mu = 0.3;
+    let planner = Planner::new(&dem, params(mu)).unwrap();
+    let (anchor, goal) = ([200.0, 5.0], [200.0, 250.0]);
+    let set = planner.sleeves(anchor, goal, 4).unwrap();
+    let limit = theta_max_deg(mu, alpha) * DEG;
+    // Half-width of the controllable cone in the DEM frame at depth d: d tan θmax / cos α.
+    let spread = limit.tan() / (alpha * DEG).cos();
+    let mut checked_rows = 0;
+    for k in 0..set.sleeves.len() {
+        let grid = planner.reach_grid(&set, k).unwrap();
+        for row in 20..250usize {
+            let y = row as f64;
+            if (112..=134).contains(&row) {
+                continue; // rows crossing the box: their fitted plane includes its step
+            }
+            // The boundary between a controllable and an uncontrollable cell, both in the
+            // sleeve and free, both tied to the same anchor: where Eq. 4.41's edge crosses.
+            for col in 1..400usize {
+                let (Some(a), Some(c), Some(b), Some(d)) = (
+                    grid.immediate_anchor(col, row),
+                    grid.controllable(col, row),
+                    grid.immediate_anchor(col + 1, row),
+                    grid.controllable(col + 1, row),
+                ) else {
+                    continue;
+                };
+                if a != b || c == d || y < a[1] + 5.0 {
+                    continue;
+                }
+                let edge = col as f64 + 0.5;
+                // The cone from the anchor: x = a_x ± (y − a_y) · spread.
+                let want = if edge > a[0] {
+                    a[0] + (y - a[1]) * spread
+                } else {
+                    a[0] - (y - a[1]) * spread
+                };
+                assert!(
+                    (edge - want).abs() <= 1.0,
+                    "row {row}: edge {edge} vs {want} (anchor {a:?})"
+                );
+                checked_rows += 1;
+            }
+        }
+    }
+    assert!(checked_rows > 300, "only {checked_rows} rows checked");
+}
+
+// --- Fig. 4.21: the reachable set grows with μ --------------------------------------------
+
+#[test]
+fn reachable_set_grows_monotonically_with_mu() {
+    let dem = synthetic_wall(&WallParams {
+        width_m: 300.0,
+        length_m: 900.0,
+        crest_y_m: 100.0,
+        ..WallParams::default()
+    })
+    .unwrap();
+    let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
+    let map = detect_obstacles(&dem, &model, &PlanParams::default().detection).unwrap();
+    let (anchor, goal) = ([150.0, 120.0], [140.0, 850.0]);
+    let mut previous: Option<Vec<bool>> = None;
+    let mut counts = Vec::new();
+    for mu in [0.15, 0.2, 0.3, 0.4, 0.6] {
+        let planner = Planner::from_parts(&dem, &model, map.clone(), params(mu)).unwrap();
+        let set = planner.sleeves(anchor, goal, 1).unwrap();
+        let grid = planner.reach_grid(&set, 0).unwrap();
+        let cells: Vec<bool> = (0..dem.height())
+            .flat_map(|r| (0..dem.width()).map(move |c| (c, r)))
+            .map(|(c, r)| grid.usable(c, r))
+            .collect();
+        if let Some(prev) = &previous {
+            let lost = prev.iter().zip(&cells).filter(|(a, b)| **a && !**b).count();
+            assert_eq!(
+                lost, 0,
+                "mu {mu}: {lost} cells reachable at the smaller mu are not now"
+            );
+        }
+        counts.push(cells.iter().filter(|&&b| b).count());
+        previous = Some(cells);
+    }
+    // And it really grows over this range (the wall is 30°: θ_max goes 17° → 90°+).
+    assert!(
+        counts.windows(2).all(|w| w[1] >= w[0]) && counts[4] > counts[0],
+        "{counts:?}"
+    );
+}
