@@ -17,7 +17,12 @@ fn main() -> ExitCode {
             for cause in err.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::FAILURE
+            // A valid question with the answer "no feasible plan" is not a failure to run.
+            if err.downcast_ref::<commands::NoPlan>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

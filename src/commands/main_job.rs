@@ -1,23 +1,26 @@
-//! The main job (`axel` with no arguments, or `axel run`): on a DEM — by default the embedded
-//! synthetic crater wall — the terrain planes (§4.3), the obstacles between the anchor's and
-//! the goal's rows (§4.4), and the best sleeves with their taut tethers (§4.5.3–4.5.4), as
-//! far as the stack goes today (the reachable-set planner is not specified yet).
+//! The main job (`axel` with no arguments, or `axel run`): the thesis's §4.7 case end to end on
+//! a DEM — by default the embedded synthetic crater wall: terrain planes (§4.3), obstacles
+//! (§4.4), BTM and sleeves (§4.5.4), anchor reachable sets and passability (§4.5.5, Fig. 4.8),
+//! the round trip with its predicted tension; writes `plan.json`, `plan.geojson`,
+//! `obstacles.geojson` and `plan.png` to `--out` (default `./axel-out/`).
 //!
-//! May touch: the terrain and sleeves commands' helpers; every stage is a crate call.
+//! May touch: the plan and terrain commands' helpers; every stage is a crate call.
 
-use axel_terrain::{ObstacleClass, ObstacleMap, PlaneParams};
+use std::time::Instant;
+
+use axel_terrain::PlaneParams;
 use clap::{Args, Parser};
 use serde::Serialize;
 
 use super::output::Output;
-use super::sleeves::{self, SleevesArgs, SleevesReport};
+use super::plan::{self, PlanArgs, PlanReport};
 use super::terrain::{self, TerrainSummary};
 
-/// Options of the main job: those of `axel sleeves` (DEM or generator, anchor, goal, k).
+/// Options of the main job: those of `axel plan`.
 #[derive(Debug, Args)]
 pub struct MainArgs {
     #[command(flatten)]
-    pub plan: SleevesArgs,
+    pub plan: PlanArgs,
 }
 
 /// The main job's options as a stand-alone parser, for `axel` with no subcommand.
@@ -34,83 +37,39 @@ impl MainArgs {
     }
 }
 
-/// Obstacle counts in the band of rows the tether crosses.
-#[derive(Debug, Serialize)]
-struct BandObstacles {
-    y_from_m: f64,
-    y_to_m: f64,
-    groups: usize,
-    positive: usize,
-    negative: usize,
-}
-
 /// What the main job reports.
 #[derive(Debug, Serialize)]
-struct MainReport {
-    source: String,
+struct MainReport<'a> {
     terrain: TerrainSummary,
-    obstacles: BandObstacles,
-    sleeves: SleevesReport,
-}
-
-/// Obstacles whose centroid lies between the anchor's and the goal's rows.
-fn band(map: &ObstacleMap, anchor: [f64; 2], goal: [f64; 2]) -> BandObstacles {
-    let (y_from_m, y_to_m) = (anchor[1].min(goal[1]), anchor[1].max(goal[1]));
-    let inside: Vec<_> = map
-        .obstacles()
-        .iter()
-        .filter(|o| (y_from_m..=y_to_m).contains(&o.centroid_m[1]))
-        .collect();
-    let positive = inside
-        .iter()
-        .filter(|o| o.class == ObstacleClass::Positive)
-        .count();
-    BandObstacles {
-        y_from_m,
-        y_to_m,
-        groups: inside.len(),
-        positive,
-        negative: inside.len() - positive,
-    }
+    plan: &'a PlanReport,
 }
 
 /// Runs the main job.
 pub fn run(args: &MainArgs, out: &Output) -> anyhow::Result<()> {
-    let plan = &args.plan;
-    let dem = match &plan.dem {
-        Some(path) => terrain::read(path, out)?,
-        None => plan.wall.generate(out)?,
-    };
-    let source = plan.dem.as_ref().map_or_else(
-        || format!("synthetic crater wall (seed {})", plan.wall.seed),
-        |p| p.display().to_string(),
-    );
+    let started = Instant::now();
+    let (dem, source) = args.plan.source.load(out)?;
     let model = terrain::planes(&dem, PlaneParams::default())?;
     let terrain = terrain::summarise_model(&dem, &model)?;
-    let (sleeves, map) = sleeves::plan_sleeves(&dem, &model, plan, out)?;
+    drop(model);
+    let run = plan::plan_on(&dem, source, &args.plan, out, started)?;
+    let human_terrain = terrain.human();
     let report = MainReport {
-        source,
         terrain,
-        obstacles: band(&map, plan.anchor, plan.goal),
-        sleeves,
+        plan: &run.report,
     };
     out.emit(&report, || {
-        let o = &report.obstacles;
+        let p = &run.report;
         format!(
-            "axel main job on {}\n\n{}\n\nobstacles with y in {:.0} .. {:.0} m: {} groups, {} positive ({:.1} %), {} negative\n\nsleeves from the anchor ({}, {}) to the goal ({}, {}):\n{}",
-            report.source,
-            report.terrain.human(),
-            o.y_from_m,
-            o.y_to_m,
-            o.groups,
-            o.positive,
-            100.0 * o.positive as f64 / o.groups.max(1) as f64,
-            o.negative,
-            plan.anchor[0],
-            plan.anchor[1],
-            plan.goal[0],
-            plan.goal[1],
-            sleeves::human(&report.sleeves)
+            "axel main job on {}\nanchor ({}, {}) -> goal ({}, {}) in the {}\n\n{}\n\n{}",
+            p.source,
+            p.anchor[0],
+            p.anchor[1],
+            p.goal[0],
+            p.goal[1],
+            p.frame,
+            human_terrain,
+            plan::human(&run)
         )
-    })
+    })?;
+    plan::finish(&run)
 }

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod detect;
 mod main_job;
 mod output;
+mod plan;
 mod rover_source;
 mod simulate;
 mod sleeves;
@@ -16,6 +17,7 @@ mod terrain;
 mod trajectory_mcap;
 
 use output::Output;
+pub use plan::NoPlan;
 
 /// axel: plan and drive tethered rappelling rovers on crater walls.
 ///
@@ -48,6 +50,9 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Sleeves (homotopy classes of tether paths) and their shortest homotopic paths (§4.5).
     Sleeves(sleeves::SleevesArgs),
+    /// Plan a round trip (Fig. 4.8): reachable sets, passability, descent and ascent with
+    /// predicted tension; exit code 2 when no sleeve admits one.
+    Plan(plan::PlanArgs),
 }
 
 /// Runs the parsed command line.
@@ -64,5 +69,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
         Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
+        Some(Command::Plan(plan)) => plan::run(&plan, &out),
     }
 }

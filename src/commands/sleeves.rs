@@ -1,36 +1,27 @@
 //! `axel sleeves`: the k best sleeves from the anchor to the goal and their shortest homotopic
 //! paths (thesis §4.5.3–4.5.4, Fig. 4.19), on a DEM or the embedded synthetic wall.
 //!
-//! Entry points: [`SleevesArgs`] / [`run`]. May touch: axel-terrain (DEM, planes, detection),
-//! axel-plan (region, BTM, sleeves, SHP, outputs), the output files named on the command line.
+//! Entry points: [`SleevesArgs`] / [`run`]. May touch: axel-plan's `Planner` (the pipeline:
+//! planes, detection, region, BTM, sleeves, SHP) and its outputs, the files named on the
+//! command line.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
-use axel_plan::{Anchor, Region, RegionOptions, RegionReport, SearchStatus, SleeveSearchOptions};
-use axel_terrain::{
-    Dem, DetectionParams, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
-};
+use axel_plan::{Anchor, MapFrame, PlanParams, Planner, RegionReport, SearchStatus};
 use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::terrain::{self, WallArgs};
+use super::plan::{DemSource, Endpoints};
 
 /// Options of `axel sleeves`.
 #[derive(Debug, Args)]
 pub struct SleevesArgs {
-    /// The DEM file (.tif, .asc, .npy, .img/.lbl); default the embedded synthetic wall.
-    #[arg(long)]
-    pub dem: Option<PathBuf>,
     #[command(flatten)]
-    pub wall: WallArgs,
-    /// The anchor a₀, "X,Y" in metres (x across, y down the slope).
-    #[arg(long, value_parser = parse_point, default_value = "550,1100")]
-    pub anchor: [f64; 2],
-    /// The goal g, "X,Y" in metres.
-    #[arg(long, value_parser = parse_point, default_value = "500,4700")]
-    pub goal: [f64; 2],
+    pub source: DemSource,
+    #[command(flatten)]
+    pub endpoints: Endpoints,
     /// How many sleeves, best first by SHP length.
     #[arg(short = 'k', long, default_value_t = 5)]
     pub k: usize,
@@ -41,7 +32,7 @@ pub struct SleevesArgs {
     #[arg(long, default_value_t = 0.0)]
     pub min_hole_area_m2: f64,
     /// Cap on the sleeve search's node expansions (hitting it is reported).
-    #[arg(long, default_value_t = SleeveSearchOptions::default().max_expansions)]
+    #[arg(long, default_value_t = PlanParams::default().max_expansions)]
     pub max_expansions: usize,
     /// Write a picture like Fig. 4.19 (first sleeve filled, SHPs drawn).
     #[arg(long)]
@@ -49,21 +40,9 @@ pub struct SleevesArgs {
     /// Pixels per metre of the picture.
     #[arg(long, default_value_t = 0.5)]
     pub png_px_per_m: f64,
-    /// Write the BTM, sleeves, SHPs and anchors as GeoJSON.
+    /// Write the BTM, sleeves, SHPs and anchors as GeoJSON (map coordinates, as the obstacles').
     #[arg(long)]
     pub geojson_out: Option<PathBuf>,
-}
-
-fn parse_point(s: &str) -> Result<[f64; 2], String> {
-    let (x, y) = s
-        .split_once(',')
-        .ok_or_else(|| format!("expected X,Y, got {s:?}"))?;
-    let x: f64 = x.trim().parse().map_err(|e| format!("x of {s:?}: {e}"))?;
-    let y: f64 = y.trim().parse().map_err(|e| format!("y of {s:?}: {e}"))?;
-    if !(x.is_finite() && y.is_finite()) {
-        return Err(format!("{s:?} is not a finite point"));
-    }
-    Ok([x, y])
 }
 
 /// One sleeve of the report.
@@ -90,69 +69,54 @@ pub struct SleevesReport {
 
 /// Runs `axel sleeves`.
 pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
-    let dem = match &args.dem {
-        Some(path) => terrain::read(path, out)?,
-        None => args.wall.generate(out)?,
-    };
-    let model = terrain::planes(&dem, PlaneParams::default())?;
-    let (report, _) = plan_sleeves(&dem, &model, args, out)?;
-    out.emit(&report, || human(&report))
-}
-
-/// Detects the obstacles of `dem` (planes `model`), builds the region between the anchor's and the goal's
-/// rows, triangulates it and takes the `k` best sleeves with their SHPs; writes the files
-/// asked for. Returns the report and the obstacle map (the main job summarises it).
-pub fn plan_sleeves(
-    dem: &Dem,
-    model: &TerrainModel,
-    args: &SleevesArgs,
-    out: &Output,
-) -> anyhow::Result<(SleevesReport, ObstacleMap)> {
-    let progress = out.spinner("detecting obstacles");
-    let map =
-        detect_obstacles(dem, model, &DetectionParams::default()).context("detecting obstacles")?;
-    progress.finish();
-    let opts = RegionOptions {
+    let (dem, _) = args.source.load(out)?;
+    let (anchor, goal) = (args.endpoints.anchor, args.endpoints.goal);
+    axel_plan::check_point_in_dem(&dem, anchor, "anchor")?;
+    axel_plan::check_point_in_dem(&dem, goal, "goal")?;
+    let params = PlanParams {
+        outline_tolerance_m: args.outline_tolerance_m,
         min_hole_area_m2: args.min_hole_area_m2,
-        ..RegionOptions::default()
+        max_expansions: args.max_expansions,
+        ..PlanParams::default()
     };
-    let region =
-        Region::from_obstacles(&map, args.outline_tolerance_m, args.anchor, args.goal, opts)
-            .context("building the region")?;
-    let btm = region.triangulate().context("triangulating the region")?;
-    let mut search = btm
-        .sleeves_with(
-            args.anchor,
-            args.goal,
-            SleeveSearchOptions {
-                max_expansions: args.max_expansions,
-            },
-        )
-        .context("starting the sleeve search")?;
-    let sleeves: Vec<_> = search.by_ref().take(args.k).collect();
-    let shps = sleeves
-        .iter()
-        .map(|s| s.shp(&btm))
-        .collect::<Result<Vec<_>, _>>()
-        .context("shortest homotopic paths")?;
+    let progress = out.spinner("terrain planes and obstacle detection");
+    let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
+    drop(progress);
+    let set = planner
+        .sleeves(anchor, goal, args.k)
+        .context("sleeves and their shortest homotopic paths")?;
     if let Some(path) = &args.png_out {
-        axel_plan::write_png(path, &btm, &sleeves, &shps, args.png_px_per_m, false)
-            .with_context(|| format!("writing {}", path.display()))?;
+        axel_plan::write_png(
+            path,
+            &set.btm,
+            &set.sleeves,
+            &set.shps,
+            args.png_px_per_m,
+            false,
+        )
+        .with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = &args.geojson_out {
-        let gj = axel_plan::geojson(&btm, &sleeves, &shps, true);
-        let text = serde_json::to_string(&gj).context("GeoJSON")?;
-        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        let gj = axel_plan::geojson(
+            &set.btm,
+            &set.sleeves,
+            &set.shps,
+            true,
+            &MapFrame::default(),
+        );
+        std::fs::write(path, gj.to_string())
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     let report = SleevesReport {
-        anchor: args.anchor,
-        goal: args.goal,
-        region: region.report(),
-        btm_vertices: btm.points().len(),
-        btm_triangles: btm.triangles().len(),
-        sleeves: sleeves
+        anchor,
+        goal,
+        region: set.region,
+        btm_vertices: set.btm.points().len(),
+        btm_triangles: set.btm.triangles().len(),
+        sleeves: set
+            .sleeves
             .iter()
-            .zip(&shps)
+            .zip(&set.shps)
             .enumerate()
             .map(|(rank, (s, shp))| SleeveOut {
                 rank,
@@ -162,9 +126,9 @@ pub fn plan_sleeves(
                 anchors: shp.anchors.clone(),
             })
             .collect(),
-        search: search.status(),
+        search: set.search,
     };
-    Ok((report, map))
+    out.emit(&report, || human(&report))
 }
 
 /// The human-readable report.

@@ -12,6 +12,7 @@
 //! use axel-dyn, parry2d and rayon (for the reachable-set planner) — no crate above it.
 
 mod btm;
+mod canvas;
 mod error;
 mod funnel;
 mod geom;
@@ -20,6 +21,8 @@ mod obstacles;
 mod output;
 mod passability;
 mod plan;
+mod plan_geojson;
+mod plan_png;
 mod planner;
 mod reach;
 mod region;
@@ -36,8 +39,11 @@ pub use plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
     Waypoint,
 };
+pub use plan_geojson::{MapFrame, plan_geojson};
+pub use plan_png::{plan_png, write_plan_png};
 pub use planner::{
-    ControllabilityChoice, PlanParams, Planner, SleeveSet, Stage, check_point_in_dem,
+    ControllabilityChoice, DEFAULT_TETHER_LENGTH_M, PlanParams, Planner, SleeveSet, Stage,
+    check_point_in_dem,
 };
 pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};

@@ -1,10 +1,12 @@
-//! Output helpers for the CLI and Python: flat arrays, GeoJSON and a picture like Fig. 4.19.
+//! Output helpers for the CLI and Python: flat arrays, GeoJSON (map frame) and a picture like Fig. 4.19.
 //!
 //! Entry points: [`sleeve_mesh`], [`geojson`], [`png_bytes`], [`write_png`].
 //! May touch: [`crate::btm`], [`crate::sleeve`], serde_json, png, the file named by the caller.
 
 use crate::btm::Btm;
+use crate::canvas::Canvas;
 use crate::error::{PlanError, Result};
+use crate::plan_geojson::MapFrame;
 use crate::sleeve::{Shp, Side, Sleeve};
 use serde_json::{Value, json};
 
@@ -27,20 +29,19 @@ pub fn sleeve_mesh(btm: &Btm, sleeve: &Sleeve) -> (Vec<[f64; 2]>, Vec<[u32; 3]>)
     (pts, tris)
 }
 
-fn ring(pts: &[[f64; 2]]) -> Value {
-    let mut r: Vec<Value> = pts.iter().map(|p| json!([p[0], p[1]])).collect();
-    if let Some(f) = r.first().cloned() {
-        r.push(f);
-    }
-    Value::Array(r)
-}
-
-/// GeoJSON FeatureCollection (coordinates in metres, x across, y down-slope): the BTM's
-/// triangles when `with_btm`, each sleeve (a MultiPolygon of its triangles, with its rank and
-/// SHP length) and each SHP (a LineString) with its intermediate anchors (Points).
-pub fn geojson(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], with_btm: bool) -> Value {
+/// GeoJSON FeatureCollection in the map coordinates of `frame` (the obstacles' and the DEM's
+/// frame): the BTM's triangles when `with_btm`, each sleeve (a MultiPolygon of its triangles,
+/// with its rank and SHP length) and each SHP (a LineString) with its intermediate anchors
+/// (Points) and SHP edges.
+pub fn geojson(
+    btm: &Btm,
+    sleeves: &[Sleeve],
+    shps: &[Shp],
+    with_btm: bool,
+    frame: &MapFrame,
+) -> Value {
     let mut features = Vec::new();
-    let tri_ring = |t: u32| ring(&btm.tri_pts(t));
+    let tri_ring = |t: u32| frame.ring(&btm.tri_pts(t));
     if with_btm {
         for t in 0..btm.triangles().len() as u32 {
             features.push(
@@ -56,9 +57,8 @@ pub fn geojson(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], with_btm: bool) -> V
             "geometry": {"type": "MultiPolygon", "coordinates": polys}}));
     }
     for (rank, shp) in shps.iter().enumerate() {
-        let line: Vec<Value> = shp.path.iter().map(|p| json!([p[0], p[1]])).collect();
         features.push(json!({"type": "Feature", "properties": {"kind": "shp", "rank": rank, "length_m": shp.length_m},
-            "geometry": {"type": "LineString", "coordinates": line}}));
+            "geometry": {"type": "LineString", "coordinates": frame.line(&shp.path)}}));
         for (j, a) in shp.anchors.iter().enumerate() {
             let side = match a.side {
                 Side::Left => "left",
@@ -66,14 +66,18 @@ pub fn geojson(btm: &Btm, sleeves: &[Sleeve], shps: &[Shp], with_btm: bool) -> V
             };
             features.push(json!({"type": "Feature",
                 "properties": {"kind": "anchor", "rank": rank, "index": j + 1, "hole": a.hole, "obstacle_id": a.obstacle_id, "side": side},
-                "geometry": {"type": "Point", "coordinates": [a.point[0], a.point[1]]}}));
+                "geometry": {"type": "Point", "coordinates": frame.to_map(a.point)}}));
         }
         for e in &shp.shp_edges {
             features.push(json!({"type": "Feature", "properties": {"kind": "shp_edge", "rank": rank, "anchor_index": e.anchor_index},
-                "geometry": {"type": "LineString", "coordinates": [[e.from[0], e.from[1]], [e.to[0], e.to[1]]]}}));
+                "geometry": {"type": "LineString", "coordinates": frame.line(&[e.from, e.to])}}));
         }
     }
-    json!({"type": "FeatureCollection", "features": features})
+    let mut doc = json!({"type": "FeatureCollection", "features": features});
+    if let Some(crs) = frame.crs {
+        doc["crs"] = json!({"type": "name", "properties": {"name": crs}});
+    }
+    doc
 }
 
 const FREE: [u8; 3] = [20, 40, 110];
@@ -83,69 +87,6 @@ const SLEEVE: [u8; 3] = [250, 220, 40];
 const ANCHOR_TRI: [u8; 3] = [40, 180, 60];
 const GOAL_TRI: [u8; 3] = [120, 200, 250];
 const PATH: [u8; 3] = [0, 0, 0];
-
-struct Canvas {
-    w: usize,
-    h: usize,
-    x0: f64,
-    y0: f64,
-    scale: f64,
-    rgb: Vec<u8>,
-}
-
-impl Canvas {
-    fn px(&self, p: [f64; 2]) -> [f64; 2] {
-        [(p[0] - self.x0) * self.scale, (p[1] - self.y0) * self.scale]
-    }
-
-    fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
-        if x >= 0 && y >= 0 && (x as usize) < self.w && (y as usize) < self.h {
-            let i = 3 * (y as usize * self.w + x as usize);
-            self.rgb[i..i + 3].copy_from_slice(&c);
-        }
-    }
-
-    fn fill_tri(&mut self, t: [[f64; 2]; 3], c: [u8; 3]) {
-        let t = t.map(|p| self.px(p));
-        let (lo_x, hi_x) = (
-            t.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
-            t.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
-        );
-        let (lo_y, hi_y) = (
-            t.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min),
-            t.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
-        );
-        let e = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| {
-            (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
-        };
-        for y in (lo_y.floor().max(0.0) as i64)..=(hi_y.ceil() as i64).min(self.h as i64 - 1) {
-            for x in (lo_x.floor().max(0.0) as i64)..=(hi_x.ceil() as i64).min(self.w as i64 - 1) {
-                let p = [x as f64 + 0.5, y as f64 + 0.5];
-                let (a, b, d) = (e(t[0], t[1], p), e(t[1], t[2], p), e(t[2], t[0], p));
-                if (a >= 0.0 && b >= 0.0 && d >= 0.0) || (a <= 0.0 && b <= 0.0 && d <= 0.0) {
-                    self.set(x, y, c);
-                }
-            }
-        }
-    }
-
-    fn line(&mut self, a: [f64; 2], b: [f64; 2], c: [u8; 3], thick: i64) {
-        let (a, b) = (self.px(a), self.px(b));
-        let n = ((b[0] - a[0]).abs().max((b[1] - a[1]).abs()).ceil() as usize).max(1);
-        for i in 0..=n {
-            let t = i as f64 / n as f64;
-            let (x, y) = (
-                (a[0] + t * (b[0] - a[0])) as i64,
-                (a[1] + t * (b[1] - a[1])) as i64,
-            );
-            for dy in -thick / 2..=thick / 2 {
-                for dx in -thick / 2..=thick / 2 {
-                    self.set(x + dx, y + dy, c);
-                }
-            }
-        }
-    }
-}
 
 /// A PNG like Fig. 4.19 (y down the page): obstacles white, free region dark blue, BTM edges
 /// red (when `draw_edges`), the first sleeve yellow with its anchor triangle green and goal
@@ -186,53 +127,34 @@ pub fn png_bytes(
             reason: "image larger than 16384 px a side",
         });
     }
-    let mut cv = Canvas {
-        w,
-        h,
-        x0,
-        y0,
-        scale: px_per_m,
-        rgb: OBSTACLE.repeat(w * h),
-    };
+    let mut cv = Canvas::new(w, h, OBSTACLE, (0.0, 0.0, x0, y0, px_per_m));
     for t in 0..btm.triangles().len() as u32 {
-        cv.fill_tri(btm.tri_pts(t), FREE);
+        cv.fill_tri(btm.tri_pts(t), FREE, 1.0);
     }
     if let Some(s) = sleeves.first() {
         for &t in &s.triangles {
-            cv.fill_tri(btm.tri_pts(t), SLEEVE);
+            cv.fill_tri(btm.tri_pts(t), SLEEVE, 1.0);
         }
         if let (Some(&a), Some(&g)) = (s.triangles.first(), s.triangles.last()) {
-            cv.fill_tri(btm.tri_pts(a), ANCHOR_TRI);
-            cv.fill_tri(btm.tri_pts(g), GOAL_TRI);
+            cv.fill_tri(btm.tri_pts(a), ANCHOR_TRI, 1.0);
+            cv.fill_tri(btm.tri_pts(g), GOAL_TRI, 1.0);
         }
     }
     if draw_edges {
         for t in 0..btm.triangles().len() as u32 {
             let [a, b, c] = btm.tri_pts(t);
-            cv.line(a, b, EDGE, 1);
-            cv.line(b, c, EDGE, 1);
-            cv.line(c, a, EDGE, 1);
+            cv.line(a, b, EDGE, 1, 0);
+            cv.line(b, c, EDGE, 1, 0);
+            cv.line(c, a, EDGE, 1, 0);
         }
     }
     let thick = (2.0 * px_per_m).clamp(1.0, 5.0) as i64;
     for shp in shps {
         for s in shp.path.windows(2) {
-            cv.line(s[0], s[1], PATH, thick);
+            cv.line(s[0], s[1], PATH, thick, 0);
         }
     }
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let io = |e: png::EncodingError| PlanError::Io {
-            path: "<png>".into(),
-            source: std::io::Error::other(e),
-        };
-        let mut wr = enc.write_header().map_err(io)?;
-        wr.write_image_data(&cv.rgb).map_err(io)?;
-    }
-    Ok(out)
+    cv.png()
 }
 
 /// Writes [`png_bytes`] to `path`.
@@ -270,7 +192,7 @@ mod tests {
         let (pts, tris) = super::sleeve_mesh(&btm, &sleeves[0]);
         assert_eq!(tris.len(), sleeves[0].triangles.len());
         assert!(tris.iter().flatten().all(|&i| (i as usize) < pts.len()));
-        let gj = super::geojson(&btm, &sleeves, &shps, true);
+        let gj = super::geojson(&btm, &sleeves, &shps, true, &crate::MapFrame::default());
         let feats = gj["features"].as_array().unwrap();
         assert_eq!(
             feats

@@ -5,14 +5,22 @@
 //! [`Failure`] that says which anchor is impassable and by how many degrees the tether angle
 //! misses the controllable limit.
 //!
-//! The walk, as the thesis states it: start at the goal's cell `q`, tied to the goal's most
-//! immediate anchor `a_k`. `C_k(q)` is the set of cells reachable from `q` while tied to `a_k`:
-//! the 4-connected component of `q` among usable cells (free, controllable, within the tether
-//! length — see [`crate::reach`]) whose most immediate anchor is `a_k`. `a_k` is passable when
-//! `C_k` borders a usable cell whose most immediate anchor is `a_{k−1}` — crossing the SHP edge
-//! (the extension of `a_{k−1} a_k` past `a_k`) there removes `a_k` from the tether. Those
-//! crossing cells are the (set-valued) start of `C_{k−1}`, and so on down to `a_0`, whose set
-//! must hold the anchor's own cell: the rover is back at the anchor.
+//! The walk: start at the goal's cell `q`, whose taut tether has the intermediate anchors
+//! `a_1 … a_k`. `C_k(q)` is the set of cells reachable from `q` while tied to `a_k` — the
+//! 4-connected component of `q` among usable cells (free, controllable, within the tether
+//! length — see [`crate::reach`]) whose taut tether still holds `a_k` (its most immediate
+//! anchor is `a_k` or a corner the tether wraps beyond it). `a_k` is passable when `C_k`
+//! borders a usable cell whose tether no longer holds `a_k` but holds `a_{k−1}`: crossing the
+//! SHP edge (the extension of `a_{k−1} a_k` past `a_k`) there removes `a_k` from the tether.
+//! `C_k` and those crossing cells start `C_{k−1}`, and so on down to `a_0`, whose set must
+//! hold the anchor's own cell: the rover is back at the anchor.
+//!
+//! Reading "tied to a_j" as "a_j on the tether" (rather than "a_j the most immediate anchor")
+//! lets the rover pass behind another snagging obstacle on the way, the tether catching on it
+//! — on the real wall every positive obstacle casts a shadow down-slope from the anchor, and
+//! the strict reading would forbid crossing any of them. With this reading the walk succeeds
+//! exactly when goal and anchor are connected through usable cells of the sleeve
+//! ([`connected`], the whole-sleeve computation); a test checks that on random terrains.
 //!
 //! May touch: [`crate::reach`] (read only).
 
@@ -42,8 +50,8 @@ pub enum Failure {
         /// By how much the angle misses the limit, degrees.
         miss_deg: f64,
     },
-    /// Intermediate anchor `a_j` is impassable: no usable cell across its SHP edge borders
-    /// its reachable set.
+    /// Intermediate anchor `a_j` is impassable: no usable cell across its SHP edge (a tether
+    /// without `a_j`) borders its reachable set.
     Impassable {
         /// `j ≥ 1`, the anchor's index along the tether from a₀.
         anchor_index: usize,
@@ -139,7 +147,40 @@ fn miss_deg(grid: &ReachGrid, limits: &crate::reach::AngleLimits, i: usize) -> f
     }
 }
 
+/// For every tree node, the deepest `j` such that `chain[j]` is the node or one of its
+/// ancestors: a cell whose most immediate anchor is node `n` is "tied to" `a_j` (has `a_j` on
+/// its taut tether) exactly when `level[n] ≥ j`.
+fn chain_levels(grid: &ReachGrid, chain: &[u32]) -> Vec<usize> {
+    let n = grid.map.node_count();
+    let mut on_chain = vec![usize::MAX; n];
+    for (j, &c) in chain.iter().enumerate() {
+        on_chain[c as usize] = j;
+    }
+    let mut level = vec![0usize; n];
+    // Parents are created before their children, so one pass in index order suffices.
+    for i in 0..n {
+        level[i] = if on_chain[i] == usize::MAX {
+            let parent = grid.map.node(i as u32).parent;
+            if parent == crate::spmap::ROOT_PARENT {
+                0
+            } else {
+                level[parent as usize]
+            }
+        } else {
+            on_chain[i]
+        };
+    }
+    level
+}
+
 /// The Fig. 4.8 walk on `grid` from the goal's window cell `goal` back to the anchor's `anchor`.
+///
+/// "Tied to `a_j`" (Definition 4.8) is read as "with `a_j` on the taut tether": while the rover
+/// is tied to `a_j` its tether may wrap further corners beyond `a_j` (the rover may pass
+/// behind another obstacle and the tether catches on it). `C_j` is then the component of the
+/// usable cells whose tether holds `a_j`, and crossing its SHP edge removes `a_j` from the
+/// tether. With that reading the walk succeeds exactly when the goal and the anchor are
+/// connected through usable cells of the sleeve ([`connected`]; a test checks the two agree).
 pub(crate) fn walk(
     grid: &ReachGrid,
     limits: &crate::reach::AngleLimits,
@@ -148,8 +189,7 @@ pub(crate) fn walk(
     tether_length_m: f64,
 ) -> Result<Walk, Failure> {
     let f = grid.flags[goal];
-    debug_assert!(f & IN_SLEEVE != 0);
-    if f & FREE == 0 {
+    if f & IN_SLEEVE == 0 || f & FREE == 0 {
         return Err(Failure::GoalBlocked);
     }
     if f & FITS == 0 {
@@ -171,38 +211,54 @@ pub(crate) fn walk(
             miss_deg: miss_deg(grid, limits, goal),
         });
     }
+    let level = chain_levels(grid, &chain);
+    let level_of = |i: usize| {
+        let n = grid.node[i];
+        if n == u32::MAX {
+            None
+        } else {
+            Some(level[n as usize])
+        }
+    };
     let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+    // Seeds of the next sets: the last set and every crossing cell found so far (a crossing
+    // cell whose tether has lost more than a_j joins the set of its own level further down).
     let mut frontier = vec![goal];
     let mut sets = Vec::with_capacity(k + 1);
     for j in (0..=k).rev() {
-        let tied = chain[j];
-        let set = flood(grid, &frontier, |i| usable(i) && grid.node[i] == tied);
-        // The cells bordering the set: crossing cells (tied to a_{j−1}) and the rest.
-        let next = j.checked_sub(1).map(|jj| chain[jj]);
-        let mut crossing = Vec::new();
-        let mut best_cross: Option<f64> = None;
-        let mut best_same: Option<f64> = None;
+        let set = flood(grid, &frontier, |i| {
+            usable(i) && level_of(i).is_some_and(|l| l >= j)
+        });
+        frontier.retain(|&i| level_of(i).is_some_and(|l| l < j));
         let mut in_set = vec![false; grid.flags.len()];
         for &i in &set {
             in_set[i] = true;
         }
+        // The cells bordering the set: across the SHP edge (a_j off the tether, a_{j−1} on
+        // it) and the rest of a_j's side.
+        let mut crossing = Vec::new();
+        let mut best_cross: Option<f64> = None;
+        let mut best_same: Option<f64> = None;
         for &i in &set {
             for n in neighbours4(grid, i) {
                 if in_set[n] {
                     continue;
                 }
+                let Some(l) = level_of(n) else { continue };
                 let fl = grid.flags[n];
                 let open = fl & (IN_SLEEVE | FREE | FITS) == (IN_SLEEVE | FREE | FITS);
-                if Some(grid.node[n]) == next {
+                let keep_min = |b: &mut Option<f64>| {
+                    let m = miss_deg(grid, limits, n);
+                    *b = Some(b.map_or(m, |x: f64| x.min(m)));
+                };
+                if l < j {
                     if fl & USABLE == USABLE {
                         crossing.push(n);
                     } else if open {
-                        let m = miss_deg(grid, limits, n);
-                        best_cross = Some(best_cross.map_or(m, |b: f64| b.min(m)));
+                        keep_min(&mut best_cross);
                     }
-                } else if grid.node[n] == tied && open && fl & CONTROLLABLE == 0 {
-                    let m = miss_deg(grid, limits, n);
-                    best_same = Some(best_same.map_or(m, |b: f64| b.min(m)));
+                } else if l >= j && open && fl & CONTROLLABLE == 0 {
+                    keep_min(&mut best_same);
                 }
             }
         }
@@ -220,16 +276,71 @@ pub(crate) fn walk(
         if crossing.is_empty() {
             return Err(Failure::Impassable {
                 anchor_index: j,
-                point: grid.map.node(tied).point,
+                point: grid.map.node(chain[j]).point,
                 reachable_cells,
                 miss_deg: best_cross.or(best_same),
             });
         }
         crossing.sort_unstable();
         crossing.dedup();
+        // C_{j−1} grows from C_j and the crossings (C_j ⊆ C_{j−1}).
+        frontier.extend(set.iter().copied().chain(crossing));
+        frontier.sort_unstable();
+        frontier.dedup();
         sets.push(set);
-        frontier = crossing;
     }
     sets.reverse();
     Ok(Walk { chain, sets })
+}
+
+/// The whole-sleeve computation: whether the goal's and the anchor's cells are connected
+/// through usable cells of the sleeve (4-connected). The walk's oracle in the tests.
+#[cfg(test)]
+pub(crate) fn connected(grid: &ReachGrid, goal: usize, anchor: usize) -> bool {
+    let set = flood(grid, &[goal], |i| grid.flags[i] & USABLE == USABLE);
+    set.binary_search(&anchor).is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ControllabilityChoice, PlanParams, Planner};
+    use axel_terrain::Dem;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(16))]
+        /// The anchor-by-anchor walk and the whole-sleeve connectivity agree on every sleeve
+        /// of random box fields on a 30° plane, for several μ.
+        #[test]
+        fn walk_agrees_with_whole_sleeve_connectivity(
+            boxes in proptest::collection::vec((10.0f64..110.0, 15.0f64..110.0, 3.0f64..12.0), 1..8),
+            mu in 0.2f64..0.6,
+            gx in 20.0f64..100.0,
+        ) {
+            let t = 30f64.to_radians().tan();
+            let dem = Dem::from_fn(120, 130, 1.0, 1.0, |x, y| {
+                let up = boxes.iter().any(|&(bx, by, s)| x >= bx && x <= bx + s && y >= by && y <= by + s);
+                -y * t + if up { 2.0 } else { 0.0 }
+            }).unwrap();
+            let params = PlanParams {
+                controllability: ControllabilityChoice::Coulomb { mu },
+                ..PlanParams::default()
+            };
+            let planner = Planner::new(&dem, params).unwrap();
+            let (anchor, goal) = ([60.0, 3.0], [gx.round(), 125.0]);
+            let Ok(set) = planner.sleeves(anchor, goal, 6) else { return Ok(()) };
+            for k in 0..set.sleeves.len() {
+                let grid = planner.reach_grid(&set, k).unwrap();
+                let (Some(g), Some(a)) = (grid.index(goal[0] as usize, 125), grid.index(60, 3)) else {
+                    continue;
+                };
+                if grid.flags[g] & IN_SLEEVE == 0 || grid.flags[a] & IN_SLEEVE == 0 {
+                    continue;
+                }
+                let by_walk = walk(&grid, planner.angle_limits(), g, a, 1e9).is_ok();
+                prop_assert_eq!(by_walk, connected(&grid, g, a), "sleeve {}", k);
+            }
+        }
+    }
 }

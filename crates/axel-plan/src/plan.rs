@@ -185,7 +185,8 @@ pub struct ReachRaster {
     /// First column, first row, columns, rows (DEM cells).
     pub window: [usize; 4],
     /// Per cell, row-major: [`ReachRaster::OUTSIDE`], [`ReachRaster::SLEEVE`],
-    /// [`ReachRaster::DESCENT`] or [`ReachRaster::ASCENT`].
+    /// [`ReachRaster::DESCENT`], or [`ReachRaster::ascent`]`(j)` for a cell of the ascent's
+    /// reachable sets whose taut tether holds `a_j` but not `a_{j+1}` (the shading of Fig. 4.14).
     pub classes: Vec<u8>,
 }
 
@@ -196,8 +197,13 @@ impl ReachRaster {
     pub const SLEEVE: u8 = 1;
     /// In the descent's safe set only.
     pub const DESCENT: u8 = 2;
-    /// In the ascent's anchor reachable sets (and the descent's).
+    /// First class of the ascent's anchor reachable sets (`ascent(0)`).
     pub const ASCENT: u8 = 3;
+
+    /// The class of an ascent cell tied to `a_j` at most (capped at 255).
+    pub fn ascent(j: usize) -> u8 {
+        (usize::from(Self::ASCENT) + j).min(255) as u8
+    }
 }
 
 /// A feasible round trip (Definition 4.5): descent and ascent in one sleeve, the rover

@@ -83,7 +83,10 @@ pub struct PlanParams {
     pub planes: PlaneParams,
     /// The controllability test.
     pub controllability: ControllabilityChoice,
-    /// Length of the tether, metres (§4.7 assumes 4 km).
+    /// Length of the tether, metres. §4.7 assumes 4 km, but measured along the terrain (the
+    /// tether lies on the 30° wall) the §4.7 goal needs about 4.15 km: 3.6 km across the map
+    /// is 3.6 / cos 30° on the slope. The default, 4.5 km, keeps the §4.7 case feasible; a
+    /// test shows that 4 km is not, and why.
     pub tether_length_m: f64,
     /// The rover: its weight and tether rating give the tensions and their margins.
     pub rover: Rover,
@@ -102,14 +105,15 @@ pub struct PlanParams {
 }
 
 impl Default for PlanParams {
-    /// The §4.7 case: the thesis's detection parameters, Eq. 4.41 with μ = 0.3, a 4 km
-    /// tether, Axel 2 under lunar gravity, shortest paths, a waypoint every 5 m.
+    /// The §4.7 case: the thesis's detection parameters, Eq. 4.41 with μ = 0.3, a 4.5 km
+    /// tether (see `tether_length_m`), Axel 2 under lunar gravity, shortest paths, a waypoint
+    /// every 5 m.
     fn default() -> Self {
         Self {
             detection: DetectionParams::default(),
             planes: PlaneParams::default(),
             controllability: ControllabilityChoice::Coulomb { mu: 0.3 },
-            tether_length_m: 4000.0,
+            tether_length_m: DEFAULT_TETHER_LENGTH_M,
             rover: Rover::axel2().with_gravity(MOON_GRAVITY),
             path_cost: PathCost::Shortest,
             waypoint_spacing_m: 5.0,
@@ -564,13 +568,17 @@ impl Planner {
         let mut classes = vec![ReachRaster::OUTSIDE; grid.flags.len()];
         for (i, c) in classes.iter_mut().enumerate() {
             if grid.flags[i] & crate::reach::IN_SLEEVE != 0 {
-                *c = if ascent_mask[i] {
-                    ReachRaster::ASCENT
-                } else if descent_mask[i] {
+                *c = if descent_mask[i] {
                     ReachRaster::DESCENT
                 } else {
                     ReachRaster::SLEEVE
                 };
+            }
+        }
+        // The ascent sets are nested (C_j ⊆ C_{j−1}): a cell's class is its deepest one.
+        for (j, set) in walked.sets.iter().enumerate() {
+            for &i in set {
+                classes[i] = ReachRaster::ascent(j);
             }
         }
         let intermediate_anchors = walked.chain[1..]
@@ -692,6 +700,9 @@ impl Planner {
         out
     }
 }
+
+/// The default tether length, metres (see [`PlanParams::tether_length_m`]).
+pub const DEFAULT_TETHER_LENGTH_M: f64 = 4500.0;
 
 /// Slope rounding of the quasi-static test's angle table, radians (0.05°: far below the
 /// terrain model's accuracy, and a few hundred solver calls instead of one per row).
