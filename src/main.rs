@@ -19,7 +19,7 @@ fn main() -> ExitCode {
             }
             // A valid question with the answer "no feasible plan" is not a failure to run.
             if err.downcast_ref::<commands::NoPlan>().is_some() {
-                ExitCode::from(2)
+                ExitCode::from(3)
             } else {
                 ExitCode::FAILURE
             }

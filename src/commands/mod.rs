@@ -51,7 +51,7 @@ pub enum Command {
     /// Sleeves (homotopy classes of tether paths) and their shortest homotopic paths (§4.5).
     Sleeves(sleeves::SleevesArgs),
     /// Plan a round trip (Fig. 4.8): reachable sets, passability, descent and ascent with
-    /// predicted tension; exit code 2 when no sleeve admits one.
+    /// predicted tension; exit code 3 when no sleeve admits one.
     Plan(plan::PlanArgs),
 }
 

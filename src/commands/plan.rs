@@ -2,7 +2,7 @@
 //! the embedded synthetic wall, written to `--out DIR` as `plan.json`, `plan.geojson`,
 //! `obstacles.geojson` and `plan.png`. The main job runs it on the §4.7 case.
 //!
-//! Entry points: [`PlanArgs`], [`run`], [`NoPlan`] (the error that maps to exit code 2).
+//! Entry points: [`PlanArgs`], [`run`], [`NoPlan`] (the error that maps to exit code 3).
 //! May touch: axel-plan's `Planner` and outputs, axel-terrain (reading / generating the DEM,
 //! the obstacles' GeoJSON), the files in `--out`.
 
@@ -236,9 +236,9 @@ pub fn plan_on(
     let params = args.params()?;
     let (anchor, goal) = (args.endpoints.anchor, args.endpoints.goal);
     // Cheap checks before any detection runs.
+    params.validate().context("checking the plan parameters")?;
     check_point_in_dem(dem, anchor, "anchor")?;
     check_point_in_dem(dem, goal, "goal")?;
-    params.validate().context("checking the plan parameters")?;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
     let planner = Planner::new(dem, params).context("terrain planes and obstacle detection")?;
@@ -427,7 +427,7 @@ pub fn run(args: &PlanArgs, out: &Output) -> anyhow::Result<()> {
     finish(&run)
 }
 
-/// `Ok` for a plan, [`NoPlan`] (exit code 2) for an infeasible case.
+/// `Ok` for a plan, [`NoPlan`] (exit code 3) for an infeasible case.
 pub fn finish(run: &PlanRun) -> anyhow::Result<()> {
     match &run.plan {
         Some(_) => Ok(()),

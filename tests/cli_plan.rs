@@ -1,0 +1,231 @@
+//! `axel plan` and the main job end to end: the files they write, the JSON keys, the frames of
+//! the GeoJSON, an infeasible case's exit code and reason, bad input, and the §4.7 case on the
+//! embedded wall (with the tether length checked against the slope's analytic length).
+
+mod common;
+
+use common::{axel, json};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// A 300 m × 1.6 km wall, crest at 1 km (the default profile), seed 1.
+const SMALL: [&str; 6] = ["--width-m", "300", "--length-m", "1600", "--seed", "1"];
+
+#[test]
+fn the_main_job_plans_writes_its_files_and_reports_the_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = axel()
+        .arg("run")
+        .args(SMALL)
+        .args([
+            "--anchor", "150,1100", "--goal", "140,1500", "--json", "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let v = json(&out);
+    let p = &v["plan"];
+    for key in [
+        "feasible",
+        "sleeve_rank",
+        "intermediate_anchors",
+        "sleeves_considered",
+        "descent_length_m",
+        "ascent_length_m",
+        "max_tension_n",
+        "seconds",
+    ] {
+        assert!(!p[key].is_null(), "missing {key}: {p}");
+    }
+    assert_eq!(p["feasible"], true);
+    assert_eq!(v["terrain"]["dem"]["points"], 300 * 1600);
+    // No path is shorter than the straight line, nor absurdly longer on an open wall.
+    let straight = 10f64.hypot(400.0);
+    let descent = p["descent_length_m"].as_f64().unwrap();
+    assert!(
+        descent >= straight - 1.5 && descent < 1.5 * straight,
+        "{descent}"
+    );
+    // The tension: the weight's component along a wall of 30° ± the terrain's roughness,
+    // Axel 2 under lunar gravity (the CLI's defaults).
+    let weight = axel_dyn::Rover::axel2().total_mass() * axel_dyn::MOON_GRAVITY;
+    let t = p["max_tension_n"].as_f64().unwrap();
+    assert!(
+        t > weight * (25.0 * DEG).sin() && t < weight * (45.0 * DEG).sin(),
+        "{t} N"
+    );
+
+    // The files.
+    let plan: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("plan.json")).unwrap()).unwrap();
+    let descent = plan["descent"].as_array().unwrap();
+    assert_eq!(
+        descent.first().unwrap()["point"],
+        serde_json::json!([150.0, 1100.0])
+    );
+    assert_eq!(
+        descent.last().unwrap()["point"],
+        serde_json::json!([140.0, 1500.0])
+    );
+    assert!(descent.iter().all(|w| w["tension_n"].as_f64().is_some()));
+    let png = std::fs::read(dir.path().join("plan.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // Plans and obstacles share the map frame: easting = x, northing = −y.
+    let gj: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("plan.geojson")).unwrap()).unwrap();
+    let anchor = gj["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["kind"] == "anchor")
+        .unwrap();
+    assert_eq!(
+        anchor["geometry"]["coordinates"],
+        serde_json::json!([150.0, -1100.0])
+    );
+    let obstacles: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("obstacles.geojson")).unwrap())
+            .unwrap();
+    let first = &obstacles["features"][0];
+    let y = first["properties"]["centroid_y_m"].as_f64().unwrap();
+    let ring = first["geometry"]["coordinates"][0].as_array().unwrap();
+    let north: Vec<f64> = ring.iter().map(|p| p[1].as_f64().unwrap()).collect();
+    let (lo, hi) = north
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, h), &n| (l.min(n), h.max(n)));
+    assert!(
+        lo <= -y + 1e-9 && -y <= hi + 1e-9,
+        "centroid y {y} vs northings {lo}..{hi}"
+    );
+}
+
+#[test]
+fn an_infeasible_case_exits_3_with_its_reason_and_leaves_no_stale_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plan.json"), "{}").unwrap();
+    let out = axel()
+        .arg("plan")
+        .args(SMALL)
+        .args([
+            "--anchor", "150,1100", "--goal", "140,1500", "--mu", "0.01", "--json", "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["feasible"], false);
+    let reason = v["reason"].as_str().unwrap();
+    assert!(reason.contains("theta_max"), "{reason}");
+    assert!(!dir.path().join("plan.json").exists());
+    assert!(dir.path().join("infeasible.json").exists());
+}
+
+#[test]
+fn bad_points_and_parameters_are_named_without_a_panic() {
+    let (a, g) = ("150,1100", "140,1500");
+    for (args, needle) in [
+        (
+            ["--anchor", "5000,10", "--goal", g],
+            "anchor at (5000, 10) m lies off the DEM",
+        ),
+        (
+            ["--anchor", a, "--goal", "150,-40"],
+            "goal at (150, -40) m lies off the DEM",
+        ),
+        (["--anchor", a, "--mu", "NaN"], "mu"),
+        (["--anchor", "1,2,3", "--goal", g], "anchor"),
+        (["--anchor", a, "--tether-length-m", "0"], "tether_length_m"),
+    ] {
+        let out = axel().arg("plan").args(SMALL).args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let code = out.status.code();
+        // 1: a bad value the program rejects; 2: one the argument parser rejects; never 3
+        // (infeasible) and never a panic.
+        assert!(
+            code == Some(1) || code == Some(2),
+            "{args:?}: exit {code:?}"
+        );
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn help_says_the_frame_of_anchor_and_goal() {
+    let out = axel().args(["plan", "--help"]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("DEM frame") && text.contains("down the rows"),
+        "{text}"
+    );
+}
+
+/// The tether along a 30° wall: the taut tether's length is the horizontal SHP over cos α, so
+/// a tether 4 % short of that is infeasible for that reason and a longer one is not.
+#[test]
+fn tether_length_is_measured_along_the_slope() {
+    let base = |tether: &str| {
+        axel()
+            .arg("plan")
+            .args(["--width-m", "300", "--length-m", "2700", "--seed", "2"])
+            .args([
+                "--anchor",
+                "150,1200",
+                "--goal",
+                "150,2600",
+                "--json",
+                "--tether-length-m",
+                tether,
+            ])
+            .arg("--out")
+            .arg(tempfile::tempdir().unwrap().path())
+            .output()
+            .unwrap()
+    };
+    let analytic = 1400.0 / (30.0 * DEG).cos();
+    let out = base(&format!("{}", 0.96 * analytic));
+    assert_eq!(out.status.code(), Some(3));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let failure = &v["rejected"][0]["failure"];
+    assert_eq!(failure["kind"], "tether_too_short", "{v}");
+    let needed = failure["needed_m"].as_f64().unwrap();
+    // Roughness and the wall's ±1° plane variation lengthen it by well under 2 %.
+    assert!(
+        (needed - analytic).abs() < 0.02 * analytic,
+        "{needed} vs {analytic}"
+    );
+    assert_eq!(
+        json(&base(&format!("{}", 1.05 * analytic)))["feasible"],
+        true
+    );
+}
+
+/// The thesis's §4.7 case on the embedded wall, end to end with the default options.
+#[test]
+fn the_section_4_7_case_on_the_embedded_wall() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = axel()
+        .args(["--json", "--quiet"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let v = json(&out);
+    let p = &v["plan"];
+    assert_eq!(p["feasible"], true, "{p}");
+    assert_eq!(p["anchor"], serde_json::json!([550.0, 1100.0]));
+    assert_eq!(p["goal"], serde_json::json!([500.0, 4700.0]));
+    for f in ["plan.json", "plan.geojson", "obstacles.geojson", "plan.png"] {
+        assert!(dir.path().join("axel-out").join(f).exists(), "{f}");
+    }
+    // The taut tether is at least the straight line; 3.6 km across the map on a 30° wall.
+    let tether = p["max_tether_length_m"].as_f64().unwrap();
+    let along = 12.0 + 3588.0 / (30.0 * DEG).cos();
+    assert!((tether - along).abs() < 0.02 * along, "{tether} vs {along}");
+}
