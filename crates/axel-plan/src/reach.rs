@@ -49,6 +49,8 @@ pub struct Terrain {
     origin_m: Pt,
     cell_m: Pt,
     heights: Vec<f32>,
+    /// No-data cells (their heights are never read as terrain).
+    nodata: Option<Vec<bool>>,
     slopes_rad: Vec<f64>,
     blocked: Vec<bool>,
 }
@@ -75,6 +77,7 @@ impl Terrain {
             origin_m: dem.origin_m(),
             cell_m: [dem.cell_x_m(), dem.cell_y_m()],
             heights: dem.heights().to_vec(),
+            nodata: nodata.map(<[bool]>::to_vec),
             slopes_rad: model.planes().iter().map(|p| p.slope_rad).collect(),
             blocked,
         })
@@ -110,9 +113,19 @@ impl Terrain {
         self.blocked[row * self.width + col]
     }
 
-    /// Height of cell (col, row), metres (no-data cells hold what the DEM holds there).
+    /// Height of cell (col, row), metres; on a no-data cell, the surface interpolated from
+    /// the valid cells around it (or the row plane's height when there are none).
     pub fn cell_height(&self, col: usize, row: usize) -> f64 {
-        f64::from(self.heights[row * self.width + col])
+        let i = row * self.width + col;
+        if self.is_nodata(i) {
+            self.height_at(self.cell_centre(col, row))
+        } else {
+            f64::from(self.heights[i])
+        }
+    }
+
+    fn is_nodata(&self, i: usize) -> bool {
+        self.nodata.as_ref().is_some_and(|m| m[i])
     }
 
     /// Centre of cell (col, row), metres.
@@ -132,7 +145,8 @@ impl Terrain {
     }
 
     /// Height of the surface at `p` by bilinear interpolation of the valid cell centres around
-    /// it (clamped to the grid; metres).
+    /// it (clamped to the grid; metres); where all four are no-data, the nearest valid height
+    /// of the same row, else 0.
     pub fn height_at(&self, p: Pt) -> f64 {
         let fx = ((p[0] - self.origin_m[0]) / self.cell_m[0]).clamp(0.0, (self.width - 1) as f64);
         let fy = ((p[1] - self.origin_m[1]) / self.cell_m[1]).clamp(0.0, (self.height - 1) as f64);
@@ -148,17 +162,22 @@ impl Terrain {
             (c1, r1, tx * ty),
         ] {
             let i = r * self.width + c;
-            let h = self.heights[i];
-            if h.is_finite() && w > 0.0 {
-                sum += w * f64::from(h);
+            if !self.is_nodata(i) && w > 0.0 {
+                sum += w * f64::from(self.heights[i]);
                 wsum += w;
             }
         }
         if wsum > 0.0 {
-            sum / wsum
-        } else {
-            f64::from(self.heights[r0 * self.width + c0])
+            return sum / wsum;
         }
+        // Every neighbour is a hole: the nearest valid cell of the row, outward.
+        let row = r0 * self.width;
+        (0..self.width)
+            .flat_map(|d| [c0.checked_sub(d), Some(c0 + d)])
+            .flatten()
+            .filter(|&c| c < self.width)
+            .find(|&c| !self.is_nodata(row + c))
+            .map_or(0.0, |c| f64::from(self.heights[row + c]))
     }
 
     /// The tether angle at `p` toward `anchor` in the slope plane of `row` (see the module doc),

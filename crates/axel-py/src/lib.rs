@@ -15,6 +15,7 @@ mod detect;
 mod dynamics;
 mod errors;
 mod plan;
+mod planner;
 mod statics;
 mod terrain;
 
@@ -28,5 +29,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     statics::register(m)?;
     plan::register(m)?;
+    planner::register(m)?;
     Ok(())
 }

@@ -1,0 +1,378 @@
+//! Python wrappers for the planner (Fig. 4.8): `axel.Planner`, `axel.plan` and the `axel.Plan`
+//! result; an infeasible case raises `axel.InfeasiblePlan` with the reasons attached.
+//!
+//! Entry points: [`PyPlanner`], [`plan`], [`PyPlan`], [`register`]. Thin: parse the options,
+//! call `axel_plan::Planner`, convert. May touch: axel-plan, axel-dyn (rover presets),
+//! numpy conversion, the exception classes in `errors`.
+
+use std::sync::Arc;
+
+use axel_plan::{
+    ControllabilityChoice, MapFrame, PathCost, Plan, PlanError, PlanParams, Planner, Waypoint,
+};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::errors;
+use crate::terrain::PyDem;
+
+pyo3::create_exception!(
+    _axel,
+    InfeasiblePlan,
+    errors::PlanError,
+    "No sleeve admits a feasible round trip; `details` holds every sleeve's failure."
+);
+
+/// The planner's options from keyword arguments.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one keyword argument per PlanParams field"
+)]
+fn params_of(
+    mu: f64,
+    tether_length_m: f64,
+    controllability: &str,
+    rover: &str,
+    gravity_m_s2: f64,
+    cost: &str,
+    safety_weight: f64,
+    waypoint_spacing_m: f64,
+    max_sleeves: usize,
+    outline_tolerance_m: f64,
+) -> PyResult<PlanParams> {
+    let controllability = match controllability {
+        "coulomb" => ControllabilityChoice::Coulomb { mu },
+        "quasi-static" | "quasi_static" => ControllabilityChoice::QuasiStatic { mu },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "controllability must be \"coulomb\" or \"quasi-static\", got {other:?}"
+            )));
+        }
+    };
+    let path_cost = match cost {
+        "shortest" => PathCost::Shortest,
+        "safest" => PathCost::Safest {
+            weight: safety_weight,
+        },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "cost must be \"shortest\" or \"safest\", got {other:?}"
+            )));
+        }
+    };
+    let rover = axel_dyn::Rover::preset(rover)
+        .map_err(|e| errors::dynamics(&e))?
+        .with_gravity(gravity_m_s2);
+    let params = PlanParams {
+        controllability,
+        tether_length_m,
+        rover,
+        path_cost,
+        waypoint_spacing_m,
+        max_sleeves,
+        outline_tolerance_m,
+        ..PlanParams::default()
+    };
+    params.validate().map_err(|e| errors::plan(&e))?;
+    Ok(params)
+}
+
+/// Converts a planner error: infeasible cases to `InfeasiblePlan` with `.details`.
+fn plan_error(py: Python<'_>, err: &PlanError) -> PyErr {
+    if let PlanError::Infeasible(why) = err {
+        let e = InfeasiblePlan::new_err(why.summary());
+        if let Ok(text) = serde_json_string(&**why)
+            && let Ok(json) = py.import("json")
+            && let Ok(details) = json.call_method1("loads", (text,))
+        {
+            let _ = e.value(py).setattr("details", details);
+        }
+        return e;
+    }
+    errors::plan(err)
+}
+
+fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::Error> {
+    serde_json::to_string(v)
+}
+
+/// The planner over one DEM (planes, obstacles, controllable angles built once); plan many
+/// anchor/goal pairs with `plan`.
+#[pyclass(name = "Planner", module = "axel._axel", frozen)]
+pub struct PyPlanner {
+    inner: Arc<Planner>,
+}
+
+#[pymethods]
+impl PyPlanner {
+    /// The planner for `dem` (see `axel.plan` for the options).
+    #[new]
+    #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
+        controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
+        cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
+        outline_tolerance_m = 1.0))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "keyword arguments of the Python API"
+    )]
+    fn new(
+        py: Python<'_>,
+        dem: &PyDem,
+        mu: f64,
+        tether_length_m: f64,
+        controllability: &str,
+        rover: &str,
+        gravity_m_s2: f64,
+        cost: &str,
+        safety_weight: f64,
+        waypoint_spacing_m: f64,
+        max_sleeves: usize,
+        outline_tolerance_m: f64,
+    ) -> PyResult<Self> {
+        let params = params_of(
+            mu,
+            tether_length_m,
+            controllability,
+            rover,
+            gravity_m_s2,
+            cost,
+            safety_weight,
+            waypoint_spacing_m,
+            max_sleeves,
+            outline_tolerance_m,
+        )?;
+        let dem = &dem.inner;
+        let planner = py
+            .detach(|| Planner::new(dem, params))
+            .map_err(|e| errors::plan(&e))?;
+        Ok(Self {
+            inner: Arc::new(planner),
+        })
+    }
+
+    /// A round trip from `anchor` to `goal` ((x, y) metres, DEM frame: x across, y down the
+    /// rows). Raises `InfeasiblePlan` when no sleeve admits one.
+    fn plan(&self, py: Python<'_>, anchor: [f64; 2], goal: [f64; 2]) -> PyResult<PyPlan> {
+        let planner = Arc::clone(&self.inner);
+        let plan = py
+            .detach(|| planner.plan(anchor, goal))
+            .map_err(|e| plan_error(py, &e))?;
+        Ok(PyPlan {
+            inner: Arc::new(plan),
+            planner: Some(planner),
+        })
+    }
+
+    /// Obstacles detected (groups of Definition 4.3, merged), positive, negative.
+    #[getter]
+    fn obstacle_counts(&self) -> (usize, usize, usize) {
+        let m = self.inner.obstacles();
+        (m.len(), m.positive_count(), m.negative_count())
+    }
+}
+
+/// A round trip from `anchor` to `goal` on `dem` (Fig. 4.8, §4.7).
+///
+/// Options: `mu` (Eq. 4.41's friction), `tether_length_m`, `controllability` ("coulomb" or
+/// "quasi-static"), `rover` (a preset name), `gravity_m_s2` (default the Moon's), `cost`
+/// ("shortest" or "safest") with `safety_weight`, `waypoint_spacing_m`, `max_sleeves`,
+/// `outline_tolerance_m`. Raises `InfeasiblePlan` (a `PlanError`) when no sleeve admits one.
+#[pyfunction]
+#[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
+    controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
+    cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
+    outline_tolerance_m = 1.0))]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "keyword arguments of the Python API"
+)]
+fn plan(
+    py: Python<'_>,
+    dem: &PyDem,
+    anchor: [f64; 2],
+    goal: [f64; 2],
+    mu: f64,
+    tether_length_m: f64,
+    controllability: &str,
+    rover: &str,
+    gravity_m_s2: f64,
+    cost: &str,
+    safety_weight: f64,
+    waypoint_spacing_m: f64,
+    max_sleeves: usize,
+    outline_tolerance_m: f64,
+) -> PyResult<PyPlan> {
+    let planner = PyPlanner::new(
+        py,
+        dem,
+        mu,
+        tether_length_m,
+        controllability,
+        rover,
+        gravity_m_s2,
+        cost,
+        safety_weight,
+        waypoint_spacing_m,
+        max_sleeves,
+        outline_tolerance_m,
+    )?;
+    planner.plan(py, anchor, goal)
+}
+
+/// A feasible round trip: the sleeve, the intermediate anchors, the descent and the ascent
+/// with the predicted tether tension at every waypoint.
+#[pyclass(name = "Plan", module = "axel._axel", frozen)]
+pub struct PyPlan {
+    inner: Arc<Plan>,
+    /// The planner that made it (for the picture); `None` for a plan read from JSON.
+    planner: Option<Arc<Planner>>,
+}
+
+fn points<'py>(py: Python<'py>, pts: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = pts.iter().flatten().copied().collect();
+    PyArray1::from_vec(py, flat).reshape([pts.len(), 2])
+}
+
+fn column<'py>(
+    py: Python<'py>,
+    wps: &[Waypoint],
+    f: impl Fn(&Waypoint) -> f64,
+) -> Bound<'py, PyArray1<f64>> {
+    wps.iter().map(f).collect::<Vec<_>>().into_pyarray(py)
+}
+
+#[pymethods]
+impl PyPlan {
+    /// Always True (an infeasible case raises instead).
+    #[getter]
+    fn feasible(&self) -> bool {
+        self.inner.feasible
+    }
+    /// Anchor a₀, (x, y) metres.
+    #[getter]
+    fn anchor(&self) -> (f64, f64) {
+        (self.inner.anchor[0], self.inner.anchor[1])
+    }
+    /// Goal, (x, y) metres.
+    #[getter]
+    fn goal(&self) -> (f64, f64) {
+        (self.inner.goal[0], self.inner.goal[1])
+    }
+    /// The sleeve's rank in best-first order.
+    #[getter]
+    fn sleeve_rank(&self) -> usize {
+        self.inner.sleeve_rank
+    }
+    /// Sleeves examined.
+    #[getter]
+    fn sleeves_considered(&self) -> usize {
+        self.inner.sleeves_considered
+    }
+    /// Intermediate anchors a₁ … a_k, an (k, 2) array of metres.
+    #[getter]
+    fn intermediate_anchors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts: Vec<[f64; 2]> = self
+            .inner
+            .intermediate_anchors
+            .iter()
+            .map(|a| a.point)
+            .collect();
+        points(py, &pts)
+    }
+    /// The taut tether to the goal (SHP), an (n, 2) array.
+    #[getter]
+    fn shp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        points(py, &self.inner.shp)
+    }
+    /// Descent waypoints, an (n, 2) array from the anchor to the goal.
+    #[getter]
+    fn descent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts: Vec<[f64; 2]> = self.inner.descent.iter().map(|w| w.point).collect();
+        points(py, &pts)
+    }
+    /// Ascent waypoints, an (n, 2) array from the goal to the anchor.
+    #[getter]
+    fn ascent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts: Vec<[f64; 2]> = self.inner.ascent.iter().map(|w| w.point).collect();
+        points(py, &pts)
+    }
+    /// Predicted tension at each descent waypoint, newtons (NaN where the static model has no
+    /// equilibrium; see `warnings`).
+    #[getter]
+    fn descent_tension_n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, &self.inner.descent, |w| w.tension_n.unwrap_or(f64::NAN))
+    }
+    /// Predicted tension at each ascent waypoint, newtons.
+    #[getter]
+    fn ascent_tension_n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, &self.inner.ascent, |w| w.tension_n.unwrap_or(f64::NAN))
+    }
+    /// Taut tether length at each descent waypoint, metres.
+    #[getter]
+    fn descent_tether_length_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, &self.inner.descent, |w| w.tether_length_m)
+    }
+    /// Length of the descent, metres.
+    #[getter]
+    fn descent_length_m(&self) -> f64 {
+        self.inner.descent_length_m
+    }
+    /// Length of the ascent, metres.
+    #[getter]
+    fn ascent_length_m(&self) -> f64 {
+        self.inner.ascent_length_m
+    }
+    /// Largest predicted tension, newtons.
+    #[getter]
+    fn max_tension_n(&self) -> f64 {
+        self.inner.max_tension_n
+    }
+    /// Longest taut tether along the paths, metres.
+    #[getter]
+    fn max_tether_length_m(&self) -> f64 {
+        self.inner.max_tether_length_m
+    }
+    /// Warnings of the planner.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings.clone()
+    }
+    /// The plan as JSON (the `plan.json` of `axel plan`).
+    fn to_json(&self) -> PyResult<String> {
+        serde_json_string(&*self.inner).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+    /// The plan as a GeoJSON string in map coordinates (easting = x, northing = −y).
+    fn to_geojson(&self) -> String {
+        axel_plan::plan_geojson(&self.inner, &MapFrame::default()).to_string()
+    }
+    /// Writes the picture of the plan (like Fig. 4.20) to `path` as PNG.
+    #[pyo3(signature = (path, px_per_m = None))]
+    fn write_png(&self, path: std::path::PathBuf, px_per_m: Option<f64>) -> PyResult<()> {
+        let planner = self
+            .planner
+            .as_ref()
+            .ok_or_else(|| PyValueError::new_err("this plan has no planner to draw its terrain"))?;
+        axel_plan::write_plan_png(&path, planner, &self.inner, px_per_m)
+            .map_err(|e| errors::plan(&e))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Plan(sleeve_rank={}, anchors={}, descent_length_m={:.1}, ascent_length_m={:.1}, max_tension_n={:.1})",
+            self.inner.sleeve_rank,
+            self.inner.intermediate_anchors.len(),
+            self.inner.descent_length_m,
+            self.inner.ascent_length_m,
+            self.inner.max_tension_n
+        )
+    }
+}
+
+/// Adds the planner's classes and functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyPlanner>()?;
+    m.add_class::<PyPlan>()?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add("InfeasiblePlan", m.py().get_type::<InfeasiblePlan>())?;
+    Ok(())
+}

@@ -1,0 +1,92 @@
+"""The planner from Python: the §4.6 simple example built with numpy, its analytic reasons,
+and tensions against the free-body value on a plane."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import axel
+
+A1, A2 = math.radians(20.0), math.radians(35.0)
+
+
+def simple_example():
+    """Horizontal y <= 20 m, 20° to y = 120 m, then 35°; 2 m boxes B1 and B2 (see the Rust test)."""
+    y, x = np.mgrid[0:250, 0:240].astype(np.float64)
+    z = np.where(y <= 20, 0.0, np.where(y <= 120, -(y - 20) * math.tan(A1), -100 * math.tan(A1) - (y - 120) * math.tan(A2)))
+    for x0, x1, y0, y1 in [(104, 130, 100, 110), (158, 168, 180, 190)]:
+        z[(x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)] += 2.0
+    return axel.Dem(z, cell_x_m=1.0)
+
+
+def theta_max_deg(mu, alpha):
+    v = mu / math.tan(alpha)
+    return 180.0 if v >= 1 else math.degrees(math.asin(v))
+
+
+def test_simple_example_is_planned_through_both_boxes():
+    plan = axel.plan(simple_example(), (30.0, 10.0), (180.0, 230.0), mu=0.3)
+    assert plan.feasible
+    assert plan.sleeve_rank >= 1  # the naive shortest sleeve is rejected
+    anchors = plan.intermediate_anchors
+    assert anchors.shape[1] == 2 and len(anchors) >= 2
+    # Every anchor is near one of the two boxes' upper-right corners.
+    for a in anchors:
+        d = min(math.dist(a, c) for c in [(131.5, 98.5), (168.5, 178.5)])
+        assert d <= 2.0, a
+    assert np.allclose(plan.descent[0], (30.0, 10.0)) and np.allclose(plan.descent[-1], (180.0, 230.0))
+    assert np.allclose(plan.ascent[0], (180.0, 230.0)) and np.allclose(plan.ascent[-1], (30.0, 10.0))
+    assert plan.descent_tension_n.shape == (len(plan.descent),)
+    doc = json.loads(plan.to_json())
+    assert doc["sleeve_rank"] == plan.sleeve_rank
+    gj = json.loads(plan.to_geojson())
+    kinds = {f["properties"]["kind"] for f in gj["features"]}
+    assert {"sleeve", "descent", "ascent", "anchor", "goal", "intermediate_anchor"} <= kinds
+
+
+def test_little_friction_raises_infeasible_with_the_analytic_miss():
+    with pytest.raises(axel.InfeasiblePlan) as info:
+        axel.plan(simple_example(), (30.0, 10.0), (180.0, 230.0), mu=0.05)
+    assert isinstance(info.value, axel.PlanError)
+    first = info.value.details["verdicts"][0]["failure"]
+    assert first["kind"] == "goal_not_controllable"
+    angle = math.degrees(math.atan2(150 * math.cos(A2), 220))
+    want = angle - theta_max_deg(0.05, A2)
+    assert abs(first["miss_deg"] - want) < 0.1
+
+
+def test_tension_on_a_plane_is_the_weight_component():
+    # A 30° plane, no obstacles, the goal straight down-slope: T = m g sin 30° under the
+    # Moon's gravity (the static balance of a rover whose tether lies along the fall line).
+    alpha = math.radians(30.0)
+    y, x = np.mgrid[0:200, 0:100].astype(np.float64)
+    dem = axel.Dem(-y * math.tan(alpha), cell_x_m=1.0)
+    plan = axel.plan(dem, (50.0, 5.0), (50.0, 190.0), gravity_m_s2=1.62)
+    rover = axel.Rover("axel2")
+    want = rover.total_mass * 1.62 * math.sin(alpha)
+    t = plan.descent_tension_n[1:-1]
+    assert np.allclose(t, want, rtol=1e-3), (t.min(), t.max(), want)
+
+
+def test_bad_input_raises_named_errors():
+    dem = simple_example()
+    with pytest.raises(axel.PlanError, match="anchor"):
+        axel.plan(dem, (-40.0, 10.0), (180.0, 230.0))
+    with pytest.raises(ValueError, match="controllability"):
+        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), controllability="magic")
+    with pytest.raises(axel.PlanError, match="mu"):
+        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=float("nan"))
+
+
+def test_a_planner_is_built_once_and_plans_many_goals(tmp_path):
+    planner = axel.Planner(simple_example(), mu=0.3)
+    total, positive, negative = planner.obstacle_counts
+    assert total == positive + negative and positive >= 2
+    a = planner.plan((30.0, 10.0), (180.0, 230.0))
+    b = planner.plan((30.0, 10.0), (60.0, 200.0))
+    assert a.descent_length_m != b.descent_length_m
+    path = tmp_path / "plan.png"
+    a.write_png(path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
