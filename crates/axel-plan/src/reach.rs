@@ -195,8 +195,12 @@ impl Terrain {
     }
 }
 
+/// Steps of the outward scan over the half-turn (5° each).
+const ANGLE_SCAN_STEPS: u32 = 36;
+
 /// Each row's controllable tether angles under one [`Controllability`] test: the interval
-/// `[−neg, pos]` around the up-slope direction, found by bisection on the test.
+/// `[−neg, pos]` around the up-slope direction that the test accepts without a break, found
+/// by a scan in 5° steps and bisection to the test's boundary.
 ///
 /// The test is asked once per distinct row slope (rounded to `slope_step_rad` when that is
 /// positive, so an expensive test is asked a few hundred times rather than once per row or
@@ -229,16 +233,24 @@ impl AngleLimits {
                 if !ok(0.0) {
                     return (-1.0, -1.0);
                 }
+                // Outward from straight up-slope in coarse steps to the first angle the test
+                // refuses, then bisection between the last accepted and that one.
                 let side = |sign: f64| {
-                    if ok(sign * std::f64::consts::PI) {
-                        return std::f64::consts::PI;
+                    let step = std::f64::consts::PI / f64::from(ANGLE_SCAN_STEPS);
+                    let mut lo = 0.0;
+                    for k in 1..=ANGLE_SCAN_STEPS {
+                        let hi = f64::from(k) * step;
+                        if !ok(sign * hi) {
+                            let mut hi = hi;
+                            for _ in 0..40 {
+                                let mid = 0.5 * (lo + hi);
+                                if ok(sign * mid) { lo = mid } else { hi = mid }
+                            }
+                            return lo;
+                        }
+                        lo = hi;
                     }
-                    let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
-                    for _ in 0..48 {
-                        let mid = 0.5 * (lo + hi);
-                        if ok(sign * mid) { lo = mid } else { hi = mid }
-                    }
-                    lo
+                    std::f64::consts::PI
                 };
                 (side(-1.0), side(1.0))
             })

@@ -349,3 +349,148 @@ fn reachable_set_grows_monotonically_with_mu() {
         "{counts:?}"
     );
 }
+
+// --- The plan's certificate, determinism, no-data, the quasi-static choice ----------------
+
+#[test]
+fn the_sleeve_certificate_checks_out() {
+    let dem = simple_example_dem();
+    let plan = Planner::new(&dem, params(0.3))
+        .unwrap()
+        .plan(ANCHOR, GOAL)
+        .unwrap();
+    let tris = &plan.sleeve_triangles;
+    let inside = |t: &[[f64; 2]; 3], p: [f64; 2]| {
+        let o = |a: [f64; 2], b: [f64; 2]| {
+            (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+        };
+        let s = [o(t[0], t[1]), o(t[1], t[2]), o(t[2], t[0])];
+        s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0)
+    };
+    assert!(inside(&tris[0], ANCHOR) && inside(tris.last().unwrap(), GOAL));
+    for w in tris.windows(2) {
+        let shared = w[0].iter().filter(|p| w[1].contains(p)).count();
+        assert_eq!(shared, 2, "consecutive sleeve triangles share an edge");
+    }
+    // A simple dual path: no triangle twice.
+    for (i, t) in tris.iter().enumerate() {
+        assert!(!tris[i + 1..].contains(t));
+    }
+    // And every waypoint lies in the sleeve.
+    for w in plan.descent.iter().chain(&plan.ascent) {
+        assert!(tris.iter().any(|t| inside(t, w.point)), "{:?}", w.point);
+    }
+}
+
+#[test]
+fn reach_grids_do_not_depend_on_the_thread_count() {
+    let dem = simple_example_dem();
+    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let set = planner.sleeves(ANCHOR, GOAL, 3).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            (0..set.sleeves.len())
+                .map(|k| {
+                    let g = planner.reach_grid(&set, k).unwrap();
+                    let [c0, r0, cols, rows] = g.window();
+                    (r0..r0 + rows)
+                        .flat_map(|r| (c0..c0 + cols).map(move |c| (c, r)))
+                        .map(|(c, r)| {
+                            (
+                                g.immediate_anchor(c, r),
+                                g.controllable(c, r),
+                                g.usable(c, r),
+                                g.tether_length_m(c, r).map(f64::to_bits),
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>()
+        })
+    };
+    assert!(run(1) == run(3));
+}
+
+#[test]
+fn no_data_is_unreachable_ground() {
+    let (w, h) = (240, 250);
+    let base = simple_example_dem();
+    // A no-data hole of 20 × 20 m on the α₂ plane, away from the boxes.
+    let nodata: Vec<bool> = (0..w * h)
+        .map(|i| (60..80).contains(&(i % w)) && (200..220).contains(&(i / w)))
+        .collect();
+    let dem = Dem::with_nodata(w, h, 1.0, 1.0, base.heights().to_vec(), Some(nodata)).unwrap();
+    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let err = planner.plan(ANCHOR, [70.0, 210.0]).unwrap_err();
+    assert!(
+        matches!(&err, PlanError::PointBlocked { by, .. } if by.contains("no-data")),
+        "{err}"
+    );
+    let set = planner.sleeves(ANCHOR, [40.0, 230.0], 2).unwrap();
+    for k in 0..set.sleeves.len() {
+        let grid = planner.reach_grid(&set, k).unwrap();
+        for r in 200..220 {
+            for c in 60..80 {
+                assert!(!grid.usable(c, r), "no-data cell ({c}, {r}) usable");
+            }
+        }
+    }
+}
+
+#[test]
+fn quasi_static_angle_limits_match_per_angle_queries() {
+    use axel_dyn::{CellQuery, Controllability, Posture, QuasiStaticControllability};
+    // The table's interval assumption, checked against the test itself on a 25° and a 35°
+    // plane at angles spread over the half-turn (away from the bisected limit by 0.2°).
+    let alpha_deg = [25.0, 35.0];
+    let t = |a: f64| (a * DEG).tan();
+    let dem = Dem::from_fn(40, 60, 1.0, 1.0, |_, y| {
+        if y < 30.0 {
+            -y * t(alpha_deg[0])
+        } else {
+            -30.0 * t(alpha_deg[0]) - (y - 30.0) * t(alpha_deg[1])
+        }
+    })
+    .unwrap();
+    let p = PlanParams {
+        controllability: ControllabilityChoice::QuasiStatic { mu: 0.5 },
+        ..PlanParams::default()
+    };
+    let planner = Planner::new(&dem, p.clone()).unwrap();
+    let mut rover = p.rover.clone();
+    rover.wheel_friction = 0.5;
+    let test = QuasiStaticControllability::new(&rover, Posture::default()).unwrap();
+    let limits = planner.angle_limits();
+    let mut both = [0usize; 2];
+    for (row, alpha) in [(10usize, alpha_deg[0]), (50, alpha_deg[1])] {
+        let slope = planner.terrain().slope_rad(row).abs();
+        assert!((slope - alpha * DEG).abs() < 1e-3);
+        for sign in [-1.0, 1.0] {
+            let lim = limits.limit_toward(row, sign);
+            // Inside the interval the test accepts every angle; just past its end it refuses.
+            for k in 0..=40 {
+                let theta = sign * f64::from(k) / 40.0 * (lim - 0.2 * DEG).max(0.0);
+                let direct = test.is_controllable(&CellQuery::facing_tether(slope, theta));
+                assert!(
+                    direct && limits.allows(row, theta),
+                    "row {row}, theta {theta}"
+                );
+                both[1] += 1;
+            }
+            if lim < std::f64::consts::PI {
+                let theta = sign * (lim + 0.2 * DEG);
+                assert!(!test.is_controllable(&CellQuery::facing_tether(slope, theta)));
+                assert!(!limits.allows(row, theta));
+                both[0] += 1;
+            }
+        }
+    }
+    assert!(
+        both[0] > 0 && both[1] > 0,
+        "the check saw both answers: {both:?}"
+    );
+}
