@@ -62,10 +62,11 @@ def test_sleeves_come_best_first_and_their_shp_stays_inside():
         assert line.length == pytest.approx(shp.length_m, rel=1e-12)
         assert polygon.buffer(1e-7).contains(line)
         assert shp.length_m >= math.dist(anchor, goal) - 1e-9
-        # Every intermediate anchor is a hole corner the tether wraps.
+        # Every intermediate anchor is a corner of the hole it names, which the tether wraps.
         for a in shp.anchors:
             assert a["hole"] is not None and a["side"] in ("left", "right")
-            assert polygon.exterior.distance(Point(a["point"])) > 0 or a["hole"] is not None
+            corners = holes[a["hole"]]
+            assert min(math.dist(a["point"], c) for c in corners) < 1e-9, a
         lengths.append(shp.length_m)
     assert lengths == sorted(lengths)
 
