@@ -70,7 +70,7 @@ fn bench(c: &mut Criterion) {
         o(t[0], t[1]) >= 0.0 && o(t[1], t[2]) >= 0.0 && o(t[2], t[0]) >= 0.0
     };
     let mut sample = Vec::new();
-    let step = 37usize;
+    let stride = (cols * rows / 20_000).max(1) * 7 + 3;
     let mut k = 0usize;
     while sample.len() < 2000 && k < cols * rows {
         let (col, row) = (c0 + k % cols, r0 + k / cols);
@@ -80,7 +80,7 @@ fn bench(c: &mut Criterion) {
                 sample.push((col, row, p, i));
             }
         }
-        k += step * 101;
+        k += stride;
     }
     let t = Instant::now();
     let mut disagree = 0usize;

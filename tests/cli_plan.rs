@@ -229,3 +229,29 @@ fn the_section_4_7_case_on_the_embedded_wall() {
     let along = 12.0 + 3588.0 / (30.0 * DEG).cos();
     assert!((tether - along).abs() < 0.02 * along, "{tether} vs {along}");
 }
+
+#[test]
+fn sleeves_come_best_first_from_the_same_pipeline() {
+    let v = json(
+        &axel()
+            .arg("sleeves")
+            .args(["--width-m", "200", "--length-m", "1600", "--seed", "1"])
+            .args([
+                "--anchor", "110,1100", "--goal", "100,1500", "-k", "3", "--json",
+            ])
+            .output()
+            .unwrap(),
+    );
+    let sleeves = v["sleeves"].as_array().unwrap();
+    assert_eq!(sleeves.len(), 3);
+    let lengths: Vec<f64> = sleeves
+        .iter()
+        .map(|s| s["shp_length_m"].as_f64().unwrap())
+        .collect();
+    assert!(
+        lengths.windows(2).all(|w| w[0] <= w[1]),
+        "best first: {lengths:?}"
+    );
+    // The taut tether is never shorter than the straight line anchor-goal.
+    assert!(lengths[0] >= 10f64.hypot(400.0) - 1e-9);
+}

@@ -42,8 +42,9 @@ impl Window {
     }
 }
 
+/// A heap entry: `f = g + h`, then `g`, then the cell.
 #[derive(PartialEq)]
-struct Item(f64, usize);
+struct Item(f64, f64, usize);
 impl Eq for Item {}
 impl PartialOrd for Item {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
@@ -51,8 +52,12 @@ impl PartialOrd for Item {
     }
 }
 impl Ord for Item {
+    /// Smallest `f` first; among equal `f` the deepest (largest `g`) first, which on open
+    /// ground follows one line to the goal instead of widening a front of ties.
     fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+        o.0.total_cmp(&self.0)
+            .then(self.1.total_cmp(&o.1))
+            .then(o.2.cmp(&self.2))
     }
 }
 
@@ -153,13 +158,15 @@ pub(crate) fn find_path(
     let mut prev = vec![usize::MAX; inside.len()];
     let mut heap = BinaryHeap::new();
     g[from] = 0.0;
-    heap.push(Item(heuristic(from), from));
-    while let Some(Item(_, i)) = heap.pop() {
+    heap.push(Item(heuristic(from), 0.0, from));
+    while let Some(Item(_, gi, i)) = heap.pop() {
+        if gi > g[i] {
+            continue; // a stale entry
+        }
         if i == to {
             break;
         }
         let (c, r) = ((i % w.cols) as i64, (i / w.cols) as i64);
-        let gi = g[i];
         for (dc, dr) in [
             (1, 0),
             (-1, 0),
@@ -199,7 +206,7 @@ pub(crate) fn find_path(
             if ng < g[j] {
                 g[j] = ng;
                 prev[j] = i;
-                heap.push(Item(ng + heuristic(j), j));
+                heap.push(Item(ng + heuristic(j), ng, j));
             }
         }
     }
@@ -251,36 +258,34 @@ fn segment_inside(w: &Window, inside: &[bool], a: usize, b: usize) -> bool {
     true
 }
 
-/// Straightens a cell path. `Shortest`: greedy string pulling (from each kept cell, the
-/// farthest later cell in straight sight). `Safest`: only runs of cells that a straight segment
-/// follows within half a cell are merged, so the path keeps the clearance it was found with.
+/// Straightens a cell path. `Shortest`: string pulling — from each kept cell, the farthest
+/// later cell in straight sight, found by bisection over the path (sight along a grid path is
+/// nearly monotone; every kept segment is checked, so a wrong guess only shortens a jump).
+/// `Safest`: only runs of cells that a straight segment follows within half a cell are
+/// merged, so the path keeps the clearance it was found with.
 fn straighten(w: &Window, inside: &[bool], cells: &[usize], keep_shape: bool) -> Vec<usize> {
     if cells.len() <= 2 {
         return cells.to_vec();
     }
+    let sight = |i: usize, j: usize| {
+        segment_inside(w, inside, cells[i], cells[j])
+            && (!keep_shape || within_half_cell(w, &cells[i..=j]))
+    };
+    let last = cells.len() - 1;
     let mut out = vec![cells[0]];
     let mut i = 0;
-    while i + 1 < cells.len() {
-        let mut best = i + 1;
-        // Farthest j in sight (probing forward; the sight test is monotone enough in practice,
-        // and a failed probe only shortens the jump).
-        let mut j = cells.len() - 1;
-        while j > i + 1 {
-            if segment_inside(w, inside, cells[i], cells[j])
-                && (!keep_shape || within_half_cell(w, &cells[i..=j]))
-            {
-                best = j;
-                break;
+    while i < last {
+        let best = if sight(i, last) {
+            last
+        } else {
+            // sight(i, lo) holds (neighbours on the path always see each other), sight(i, hi) fails.
+            let (mut lo, mut hi) = (i + 1, last);
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if sight(i, mid) { lo = mid } else { hi = mid }
             }
-            j = i + 1 + (j - i - 1) / 2;
-        }
-        // Walk forward from the probe while sight holds.
-        while best + 1 < cells.len()
-            && segment_inside(w, inside, cells[i], cells[best + 1])
-            && (!keep_shape || within_half_cell(w, &cells[i..=best + 1]))
-        {
-            best += 1;
-        }
+            lo
+        };
         out.push(cells[best]);
         i = best;
     }
