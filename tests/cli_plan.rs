@@ -33,6 +33,7 @@ fn the_main_job_plans_writes_its_files_and_reports_the_keys() {
         "descent_length_m",
         "ascent_length_m",
         "max_tension_n",
+        "max_anchor_tension_n",
         "seconds",
     ] {
         assert!(!p[key].is_null(), "missing {key}: {p}");

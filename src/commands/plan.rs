@@ -114,6 +114,10 @@ pub struct PlanArgs {
     /// Rover description file (TOML or JSON) instead of a preset.
     #[arg(long)]
     pub rover: Option<PathBuf>,
+    /// Tether–rock friction μ_t at the wraps (capstan: the anchor side carries e^(μ_t φ) times
+    /// the rover's tension; 0 is the thesis's frictionless tether).
+    #[arg(long, default_value_t = 0.0)]
+    pub tether_friction: f64,
     /// Gravity, m/s² (default the Moon's, the §4.7 case).
     #[arg(long, default_value_t = axel_dyn::MOON_GRAVITY)]
     pub gravity_m_s2: f64,
@@ -157,6 +161,7 @@ impl PlanArgs {
             },
             tether_length_m: self.tether_length_m,
             rover,
+            tether_friction: self.tether_friction,
             path_cost: match self.cost {
                 CostArg::Shortest => PathCost::Shortest,
                 CostArg::Safest => PathCost::Safest {
@@ -199,6 +204,7 @@ pub struct PlanReport {
     pub descent_length_m: Option<f64>,
     pub ascent_length_m: Option<f64>,
     pub max_tension_n: Option<f64>,
+    pub max_anchor_tension_n: Option<f64>,
     pub tether_rating_n: f64,
     pub max_tether_length_m: Option<f64>,
     pub obstacles: usize,
@@ -275,6 +281,7 @@ pub fn plan_on(
         descent_length_m: None,
         ascent_length_m: None,
         max_tension_n: None,
+        max_anchor_tension_n: None,
         tether_rating_n: planner.params().rover.tether_rating,
         max_tether_length_m: None,
         obstacles: map.len(),
@@ -308,6 +315,7 @@ pub fn plan_on(
             report.descent_length_m = Some(plan.descent_length_m);
             report.ascent_length_m = Some(plan.ascent_length_m);
             report.max_tension_n = Some(plan.max_tension_n);
+            report.max_anchor_tension_n = Some(plan.max_anchor_tension_n);
             report.max_tether_length_m = Some(plan.max_tether_length_m);
             report.rejected = serde_json::to_value(&plan.rejected)?;
             report.stage_seconds = serde_json::json!({
@@ -400,10 +408,11 @@ pub fn human(run: &PlanRun) -> String {
             );
             let _ = writeln!(
                 s,
-                "tension: max {:.1} N at the rover, rating {:.0} N (margin {:.1} N); longest tether {:.1} m",
+                "tension: max {:.1} N at the rover, {:.1} N at the anchor, rating {:.0} N (margin {:.1} N); longest tether {:.1} m",
                 p.max_tension_n,
+                p.max_anchor_tension_n,
                 p.tether_rating_n,
-                p.tether_rating_n - p.max_tension_n,
+                p.tether_rating_n - p.max_tension_n.max(p.max_anchor_tension_n),
                 p.max_tether_length_m
             );
             for w in &p.warnings {

@@ -50,4 +50,4 @@ pub use region::{Region, RegionOptions, RegionReport};
 pub use sleeve::{
     Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions,
 };
-pub use tension::predicted_tension;
+pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};

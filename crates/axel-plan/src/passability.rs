@@ -64,6 +64,14 @@ pub enum Failure {
         /// angle, degrees; `None` when every bordering cell is blocked or out of tether.
         miss_deg: Option<f64>,
     },
+    /// The predicted tension (at the rover or, with tether friction, at the anchor) exceeds
+    /// the tether's rating somewhere on the paths.
+    OverRating {
+        /// The largest predicted tension, newtons.
+        max_tension_n: f64,
+        /// The rating, newtons.
+        rating_n: f64,
+    },
     /// The anchor a₀'s reachable set, entered from the last crossing, does not reach the
     /// anchor's own cell.
     NoReturn {

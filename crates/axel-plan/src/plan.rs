@@ -37,7 +37,12 @@ pub struct Waypoint {
     /// Predicted tether tension at the rover (static model, Eq. 5.1 as re-derived), newtons;
     /// `None` where the static model has no equilibrium (reported in [`Plan::warnings`]).
     pub tension_n: Option<f64>,
-    /// Tether rating minus the predicted tension, newtons.
+    /// Predicted tension at the anchor a₀: the rover's times the capstan factor of the wraps
+    /// on the way (`e^(μ_t Σφ)`; equal to `tension_n` without tether friction), newtons.
+    pub anchor_tension_n: Option<f64>,
+    /// Total turning of the taut tether at its wraps, degrees.
+    pub tether_turning_deg: f64,
+    /// Tether rating minus the larger of the two tensions, newtons.
     pub tension_margin_n: Option<f64>,
 }
 
@@ -52,6 +57,10 @@ pub struct PlanAnchor {
     pub side: Option<Side>,
     /// Cells of its anchor reachable set `C_j` found by the passability walk.
     pub reachable_cells: usize,
+    /// The tether's turning angle at this anchor on the way to the goal, degrees.
+    pub wrap_deg: f64,
+    /// How far its obstacle rises above the row's plane (its peak), metres.
+    pub height_above_plane_m: Option<f64>,
 }
 
 /// Why one sleeve was rejected.
@@ -140,6 +149,12 @@ impl Failure {
                 miss_deg.map_or_else(String::new, |m| format!(
                     ": across its SHP edge the tether angle misses theta_max by {m:.1} deg"
                 ))
+            ),
+            Failure::OverRating {
+                max_tension_n,
+                rating_n,
+            } => format!(
+                "the predicted tension reaches {max_tension_n:.1} N, above the tether's rating {rating_n:.1} N"
             ),
             Failure::NoReturn { miss_deg, .. } => format!(
                 "the reachable set of a0 does not reach the anchor{}",
@@ -240,6 +255,8 @@ pub struct Plan {
     pub ascent_length_m: f64,
     /// Largest predicted tension at the rover over both paths, newtons.
     pub max_tension_n: f64,
+    /// Largest predicted tension at the anchor a₀ (capstan friction at the wraps), newtons.
+    pub max_anchor_tension_n: f64,
     /// The tether's rating, newtons.
     pub tether_rating_n: f64,
     /// Longest taut tether over both paths, metres (3-D).

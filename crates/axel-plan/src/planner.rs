@@ -46,7 +46,7 @@ use crate::plan::{
 use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE};
 use crate::region::{Region, RegionOptions, RegionReport};
 use crate::sleeve::{SearchStatus, Shp, Sleeve, SleeveSearchOptions};
-use crate::tension::predicted_tension;
+use crate::tension::{capstan_factor, predicted_tension, tether_turning_rad};
 
 /// Which controllability test decides the grid cells (§4.5.5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -90,6 +90,9 @@ pub struct PlanParams {
     pub tether_length_m: f64,
     /// The rover: its weight and tether rating give the tensions and their margins.
     pub rover: Rover,
+    /// Tether–rock friction coefficient μ_t at the wraps (0: the thesis's frictionless
+    /// tether); the tension at the anchor side of the wraps is the rover's times e^(μ_t Σφ).
+    pub tether_friction: f64,
     /// What the descent and ascent paths minimise.
     pub path_cost: PathCost,
     /// Spacing of the waypoints along the paths, metres.
@@ -115,6 +118,7 @@ impl Default for PlanParams {
             controllability: ControllabilityChoice::Coulomb { mu: 0.3 },
             tether_length_m: DEFAULT_TETHER_LENGTH_M,
             rover: Rover::axel2().with_gravity(MOON_GRAVITY),
+            tether_friction: 0.0,
             path_cost: PathCost::Shortest,
             waypoint_spacing_m: 5.0,
             max_sleeves: 25,
@@ -129,7 +133,13 @@ impl PlanParams {
     /// Checks every number (finite, in range).
     pub fn validate(&self) -> Result<()> {
         let mu = self.controllability.mu();
-        let checks: [(&'static str, f64, bool, &'static str); 4] = [
+        let checks: [(&'static str, f64, bool, &'static str); 5] = [
+            (
+                "tether_friction",
+                self.tether_friction,
+                self.tether_friction.is_finite() && self.tether_friction >= 0.0,
+                "must be finite and >= 0",
+            ),
             (
                 "mu",
                 mu,
@@ -466,7 +476,7 @@ impl Planner {
                 Ok(walked) => {
                     progress(Stage::Paths);
                     let t2 = Instant::now();
-                    let mut plan = self.round_trip(
+                    let trip = self.round_trip(
                         &btm,
                         &sleeve,
                         &shp,
@@ -475,12 +485,22 @@ impl Planner {
                         anchor_cell,
                         goal_cell,
                         rank,
-                        verdicts,
                     )?;
-                    timings.paths_s = t2.elapsed().as_secs_f64();
-                    timings.total_s = t_start.elapsed().as_secs_f64();
-                    plan.timings = timings;
-                    return Ok(plan);
+                    timings.paths_s += t2.elapsed().as_secs_f64();
+                    match trip {
+                        Ok(mut plan) => {
+                            timings.total_s = t_start.elapsed().as_secs_f64();
+                            plan.timings = timings;
+                            plan.rejected = verdicts;
+                            return Ok(plan);
+                        }
+                        Err(failure) => verdicts.push(SleeveVerdict {
+                            rank,
+                            shp_length_m: shp.length_m,
+                            anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                            failure,
+                        }),
+                    }
                 }
                 Err(failure) => verdicts.push(SleeveVerdict {
                     rank,
@@ -524,7 +544,8 @@ impl Planner {
         walk(grid, &self.limits, g, a, self.params.tether_length_m)
     }
 
-    /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`].
+    /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`] (its `rejected`
+    /// list left empty), or the tension's [`Failure::OverRating`].
     fn round_trip(
         &self,
         btm: &Btm,
@@ -535,8 +556,7 @@ impl Planner {
         anchor_cell: (usize, usize),
         goal_cell: (usize, usize),
         rank: usize,
-        rejected: Vec<SleeveVerdict>,
-    ) -> Result<Plan> {
+    ) -> Result<std::result::Result<Plan, Failure>> {
         let a = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
         let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
         let ascent_mask = walked.union_mask(grid);
@@ -564,6 +584,17 @@ impl Planner {
         let length = |p: &[Pt]| p.windows(2).map(|s| dist(s[0], s[1])).sum::<f64>();
         let both = || descent.iter().chain(&ascent);
         let max_tension_n = both().filter_map(|w| w.tension_n).fold(0.0, f64::max);
+        let max_anchor_tension_n = both()
+            .filter_map(|w| w.anchor_tension_n)
+            .fold(0.0, f64::max);
+        let rating_n = self.params.rover.tether_rating;
+        let worst = max_tension_n.max(max_anchor_tension_n);
+        if worst > rating_n {
+            return Ok(Err(Failure::OverRating {
+                max_tension_n: worst,
+                rating_n,
+            }));
+        }
         let max_tether_length_m = both().map(|w| w.tether_length_m).fold(0.0, f64::max);
         let mut classes = vec![ReachRaster::OUTSIDE; grid.flags.len()];
         for (i, c) in classes.iter_mut().enumerate() {
@@ -581,25 +612,38 @@ impl Planner {
                 classes[i] = ReachRaster::ascent(j);
             }
         }
+        // The goal's taut tether through the chain, for each anchor's wrap angle.
+        let mut tether: Vec<Pt> = walked
+            .chain
+            .iter()
+            .map(|&n| grid.map.node(n).point)
+            .collect();
+        tether.push(sleeve.end);
         let intermediate_anchors = walked.chain[1..]
             .iter()
             .zip(&walked.sets[1..])
-            .map(|(&n, set)| {
+            .enumerate()
+            .map(|(j, (&n, set))| {
                 let node = grid.map.node(n);
                 let known = shp.anchors.iter().find(|x| x.vertex == node.vertex);
+                let obstacle_id = btm
+                    .vertex_obstacle
+                    .get(node.vertex as usize)
+                    .copied()
+                    .flatten();
                 PlanAnchor {
                     point: node.point,
-                    obstacle_id: btm
-                        .vertex_obstacle
-                        .get(node.vertex as usize)
-                        .copied()
-                        .flatten(),
+                    obstacle_id,
                     side: known.map(|x| x.side),
                     reachable_cells: set.len(),
+                    wrap_deg: tether_turning_rad(&tether[j..j + 3]).to_degrees(),
+                    height_above_plane_m: obstacle_id
+                        .and_then(|id| self.map.obstacle(id))
+                        .map(|o| o.peak_above_plane_m),
                 }
             })
             .collect();
-        Ok(Plan {
+        Ok(Ok(Plan {
             feasible: true,
             anchor: sleeve.start,
             goal: sleeve.end,
@@ -614,7 +658,8 @@ impl Planner {
             descent,
             ascent,
             max_tension_n,
-            tether_rating_n: self.params.rover.tether_rating,
+            max_anchor_tension_n,
+            tether_rating_n: rating_n,
             max_tether_length_m,
             reach: ReachSummary {
                 sleeve_cells: grid.cells_in_sleeve(),
@@ -622,14 +667,14 @@ impl Planner {
                 descent_cells: descent_cells.len(),
                 ascent_cells: ascent_mask.iter().filter(|&&b| b).count(),
             },
-            rejected,
+            rejected: Vec::new(),
             warnings,
             timings: PlanTimings::default(),
             reach_raster: ReachRaster {
                 window: grid.window(),
                 classes,
             },
-        })
+        }))
     }
 
     /// Waypoints every `waypoint_spacing_m` along `line` (its vertices kept), each with its
@@ -679,6 +724,16 @@ impl Planner {
                 if tension.is_none() {
                     unbalanced += 1;
                 }
+                let mut tether: Vec<Pt> = grid
+                    .map
+                    .chain_to(n)
+                    .iter()
+                    .map(|&k| grid.map.node(k).point)
+                    .collect();
+                tether.push(p);
+                let turning = tether_turning_rad(&tether);
+                let anchor_tension =
+                    tension.map(|t| t * capstan_factor(self.params.tether_friction, turning));
                 Some(Waypoint {
                     point: p,
                     z_m: z,
@@ -688,7 +743,11 @@ impl Planner {
                     tether_angle_deg: theta.to_degrees(),
                     slope_deg: slope.to_degrees(),
                     tension_n: tension,
-                    tension_margin_n: tension.map(|t| rover.tether_rating - t),
+                    anchor_tension_n: anchor_tension,
+                    tether_turning_deg: turning.to_degrees(),
+                    tension_margin_n: tension
+                        .zip(anchor_tension)
+                        .map(|(t, ta)| rover.tether_rating - t.max(ta)),
                 })
             })
             .collect();

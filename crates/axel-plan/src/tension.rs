@@ -2,7 +2,16 @@
 //! static model of axel-dyn (Eq. 5.1 as re-derived) in the vertical plane of the rover's
 //! heading, the rover facing its most immediate anchor.
 //!
-//! Entry point: [`predicted_tension`]. May touch: axel-dyn's `static_tension` and `Rover`.
+//! Entry points: [`predicted_tension`] (at the rover), [`tether_turning_rad`] and
+//! [`capstan_factor`] (the tension at the anchor side of the wraps). May touch: axel-dyn's
+//! `static_tension` and `Rover`.
+//!
+//! # Capstan friction at the wraps
+//! The thesis assumes a frictionless tether (§4.5.3). With a tether–rock friction coefficient
+//! μ_t, each intermediate anchor is a capstan: the tension on its anchor side is the rover
+//! side's times e^(μ_t φ), φ the tether's turning angle there (the Euler–Eytelwein relation,
+//! the tether about to slip toward the rover). Over the whole tether the factor is
+//! e^(μ_t Σφ); μ_t = 0 gives back the thesis's tensions.
 //!
 //! # The reduction
 //! On a plane of slope α, a rover facing its tether at the in-plane angle θ from up-slope
@@ -43,9 +52,49 @@ pub fn predicted_tension(
         .map(|t| t.tension_n)
 }
 
+/// The total turning angle of a polyline (the taut tether, a₀ first), radians: the sum over
+/// its interior vertices of the angle between the incoming and the outgoing direction.
+pub fn tether_turning_rad(points: &[[f64; 2]]) -> f64 {
+    points
+        .windows(3)
+        .map(|w| {
+            let a = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+            let b = [w[2][0] - w[1][0], w[2][1] - w[1][1]];
+            let cross = a[0] * b[1] - a[1] * b[0];
+            let dot = a[0] * b[0] + a[1] * b[1];
+            cross.atan2(dot).abs()
+        })
+        .sum()
+}
+
+/// The capstan factor e^(μ_t φ): anchor-side tension over rover-side tension across wraps of
+/// total turning `turning_rad` with tether–rock friction `mu_t`.
+pub fn capstan_factor(mu_t: f64, turning_rad: f64) -> f64 {
+    (mu_t * turning_rad).exp()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_wrap_of_known_angle_gives_the_capstan_factor_exactly() {
+        // A right-angle wrap: a₀ → corner → rover turning by 90°.
+        let tether = [[0.0, 0.0], [10.0, 0.0], [10.0, 7.0]];
+        let phi = tether_turning_rad(&tether);
+        assert!((phi - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!(
+            (capstan_factor(0.3, phi) - (0.3 * std::f64::consts::FRAC_PI_2).exp()).abs() < 1e-15
+        );
+        // Two wraps add their angles; a straight tether has none; no friction, no gain.
+        let two = [[0.0, 0.0], [10.0, 0.0], [10.0, 7.0], [0.0, 7.0]];
+        assert!((tether_turning_rad(&two) - std::f64::consts::PI).abs() < 1e-15);
+        assert_eq!(
+            tether_turning_rad(&[[0.0, 0.0], [5.0, 5.0], [9.0, 9.0]]),
+            0.0
+        );
+        assert_eq!(capstan_factor(0.0, 2.0), 1.0);
+    }
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
 

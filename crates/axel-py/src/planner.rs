@@ -32,6 +32,7 @@ pyo3::create_exception!(
 fn params_of(
     mu: f64,
     tether_length_m: f64,
+    tether_friction: f64,
     controllability: &str,
     rover: &str,
     gravity_m_s2: f64,
@@ -67,6 +68,7 @@ fn params_of(
     let params = PlanParams {
         controllability,
         tether_length_m,
+        tether_friction,
         rover,
         path_cost,
         waypoint_spacing_m,
@@ -108,7 +110,7 @@ pub struct PyPlanner {
 impl PyPlanner {
     /// The planner for `dem` (see `axel.plan` for the options).
     #[new]
-    #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
+    #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
         controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
         cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
         outline_tolerance_m = 1.0))]
@@ -121,6 +123,7 @@ impl PyPlanner {
         dem: &PyDem,
         mu: f64,
         tether_length_m: f64,
+        tether_friction: f64,
         controllability: &str,
         rover: &str,
         gravity_m_s2: f64,
@@ -133,6 +136,7 @@ impl PyPlanner {
         let params = params_of(
             mu,
             tether_length_m,
+            tether_friction,
             controllability,
             rover,
             gravity_m_s2,
@@ -174,12 +178,13 @@ impl PyPlanner {
 
 /// A round trip from `anchor` to `goal` on `dem` (Fig. 4.8, §4.7).
 ///
-/// Options: `mu` (Eq. 4.41's friction), `tether_length_m`, `controllability` ("coulomb" or
+/// Options: `mu` (Eq. 4.41's friction), `tether_length_m`, `tether_friction` (μ_t at the
+/// wraps, capstan), `controllability` ("coulomb" or
 /// "quasi-static"), `rover` (a preset name), `gravity_m_s2` (default the Moon's), `cost`
 /// ("shortest" or "safest") with `safety_weight`, `waypoint_spacing_m`, `max_sleeves`,
 /// `outline_tolerance_m`. Raises `InfeasiblePlan` (a `PlanError`) when no sleeve admits one.
 #[pyfunction]
-#[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
+#[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
     controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
     cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
     outline_tolerance_m = 1.0))]
@@ -194,6 +199,7 @@ fn plan(
     goal: [f64; 2],
     mu: f64,
     tether_length_m: f64,
+    tether_friction: f64,
     controllability: &str,
     rover: &str,
     gravity_m_s2: f64,
@@ -208,6 +214,7 @@ fn plan(
         dem,
         mu,
         tether_length_m,
+        tether_friction,
         controllability,
         rover,
         gravity_m_s2,
@@ -327,6 +334,18 @@ impl PyPlan {
     #[getter]
     fn max_tension_n(&self) -> f64 {
         self.inner.max_tension_n
+    }
+    /// Largest predicted tension at the anchor (capstan friction at the wraps), newtons.
+    #[getter]
+    fn max_anchor_tension_n(&self) -> f64 {
+        self.inner.max_anchor_tension_n
+    }
+    /// Predicted tension at the anchor at each descent waypoint, newtons.
+    #[getter]
+    fn descent_anchor_tension_n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        column(py, &self.inner.descent, |w| {
+            w.anchor_tension_n.unwrap_or(f64::NAN)
+        })
     }
     /// Longest taut tether along the paths, metres.
     #[getter]

@@ -90,3 +90,13 @@ def test_a_planner_is_built_once_and_plans_many_goals(tmp_path):
     path = tmp_path / "plan.png"
     a.write_png(path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_tether_friction_raises_the_anchor_side_tension():
+    dem = simple_example()
+    smooth = axel.plan(dem, (30.0, 10.0), (180.0, 230.0))
+    rough = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), tether_friction=0.2)
+    assert np.allclose(smooth.descent_anchor_tension_n, smooth.descent_tension_n)
+    assert rough.max_anchor_tension_n > rough.max_tension_n
+    with pytest.raises(axel.PlanError, match="tether_friction"):
+        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), tether_friction=-1.0)

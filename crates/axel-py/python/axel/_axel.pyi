@@ -253,6 +253,7 @@ class Planner:
         *,
         mu: float = 0.3,
         tether_length_m: float = ...,
+        tether_friction: float = 0.0,
         controllability: str = "coulomb",
         rover: str = "axel2",
         gravity_m_s2: float = ...,
@@ -301,6 +302,10 @@ class Plan:
     @property
     def max_tension_n(self) -> float: ...
     @property
+    def max_anchor_tension_n(self) -> float: ...
+    @property
+    def descent_anchor_tension_n(self) -> npt.NDArray[np.float64]: ...
+    @property
     def max_tether_length_m(self) -> float: ...
     @property
     def warnings(self) -> list[str]: ...
@@ -315,6 +320,7 @@ def plan(
     *,
     mu: float = 0.3,
     tether_length_m: float = ...,
+    tether_friction: float = 0.0,
     controllability: str = "coulomb",
     rover: str = "axel2",
     gravity_m_s2: float = ...,
