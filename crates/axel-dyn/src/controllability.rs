@@ -301,8 +301,9 @@ impl TractionControllability {
 }
 
 impl Controllability for TractionControllability {
-    /// Controllable iff the SOCP finds `ε > 0`; solver failures count as not controllable
-    /// (the safe answer for a planner).
+    /// Controllable iff the Coulomb balance holds (for a tether leaving the rover downward,
+    /// friction alone must hold it: see [`CoulombControllability`]) and the SOCP finds
+    /// `ε > 0`; solver failures count as not controllable (the safe answer for a planner).
     fn is_controllable(&self, cell: &CellQuery) -> bool {
         // The quasi-static feasible set lies inside the Coulomb one (same cones, extra torque
         // limits), so a Coulomb "no" is final and skips the solver.
@@ -413,11 +414,23 @@ mod tests {
                         heading_rad: heading,
                     };
                     let margin = qs.ascent_margin(&cell).unwrap();
-                    assert_eq!(
-                        margin.is_some_and(|e| e > 1e-6),
-                        c.is_controllable(&cell),
-                        "α={alpha_deg} θ={theta_deg} heading={heading}"
-                    );
+                    if theta.abs() <= std::f64::consts::FRAC_PI_2 {
+                        // Anchor up-slope: the SOCP's "net force toward the anchor" is Eq. 4.41.
+                        assert_eq!(
+                            margin.is_some_and(|e| e > 1e-6),
+                            c.is_controllable(&cell),
+                            "α={alpha_deg} θ={theta_deg} heading={heading}"
+                        );
+                    } else {
+                        // Anchor below: gravity alone moves the rover toward it (the SOCP's
+                        // margin exists), but holding still needs tan α ≤ μ; the test as a
+                        // whole answers with the Coulomb pre-check, the safe side.
+                        assert_eq!(
+                            qs.is_controllable(&cell),
+                            c.is_controllable(&cell) && margin.is_some_and(|e| e > 1e-6),
+                            "α={alpha_deg} θ={theta_deg} heading={heading}"
+                        );
+                    }
                 }
             }
         }
