@@ -235,32 +235,36 @@ pub struct Planner {
     limits: AngleLimits,
 }
 
+/// The error for a point off a grid of `dims` = (width, height) cells.
+fn off_grid(
+    what: &'static str,
+    p: Pt,
+    origin_m: Pt,
+    cell_m: Pt,
+    dims: (usize, usize),
+) -> PlanError {
+    let ([ox, oy], [cx, cy]) = (origin_m, cell_m);
+    PlanError::PointOffDem {
+        what,
+        x: p[0],
+        y: p[1],
+        extent: [
+            ox - 0.5 * cx,
+            ox + (dims.0 as f64 - 0.5) * cx,
+            oy - 0.5 * cy,
+            oy + (dims.1 as f64 - 0.5) * cy,
+        ],
+    }
+}
+
 /// Checks that `p` (DEM frame) lies on a cell of `dem` with data, before anything expensive runs.
 pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
-    let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
-    let [ox, oy] = dem.origin_m();
-    let c = ((p[0] - ox) / cx + 0.5).floor();
-    let r = ((p[1] - oy) / cy + 0.5).floor();
-    let inside = p[0].is_finite()
-        && p[1].is_finite()
-        && c >= 0.0
-        && r >= 0.0
-        && (c as usize) < dem.width()
-        && (r as usize) < dem.height();
-    if !inside {
-        return Err(PlanError::PointOffDem {
-            what,
-            x: p[0],
-            y: p[1],
-            extent: [
-                ox - 0.5 * cx,
-                ox + (dem.width() as f64 - 0.5) * cx,
-                oy - 0.5 * cy,
-                oy + (dem.height() as f64 - 0.5) * cy,
-            ],
-        });
-    }
-    if !dem.is_valid(c as usize, r as usize) {
+    let (origin, cell) = (dem.origin_m(), [dem.cell_x_m(), dem.cell_y_m()]);
+    let dims = (dem.width(), dem.height());
+    let Some((c, r)) = crate::reach::cell_of(p, origin, cell, dims) else {
+        return Err(off_grid(what, p, origin, cell, dims));
+    };
+    if !dem.is_valid(c, r) {
         return Err(PlanError::PointBlocked {
             what,
             x: p[0],
@@ -269,6 +273,18 @@ pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// The controllability test `params` choose.
+fn test_of(params: &PlanParams) -> Result<Box<dyn Controllability>> {
+    Ok(match params.controllability {
+        ControllabilityChoice::Coulomb { mu } => Box::new(CoulombControllability::new(mu)?),
+        ControllabilityChoice::QuasiStatic { mu } => {
+            let mut rover = params.rover.clone();
+            rover.wheel_friction = mu;
+            Box::new(QuasiStaticControllability::new(&rover, Posture::default())?)
+        }
+    })
 }
 
 impl Planner {
@@ -290,17 +306,11 @@ impl Planner {
         params.validate()?;
         let terrain = Terrain::new(dem, model, &map)?;
         let outlines = map.outlines(params.outline_tolerance_m)?;
-        let limits = match params.controllability {
-            ControllabilityChoice::Coulomb { mu } => {
-                AngleLimits::new(&terrain, &CoulombControllability::new(mu)?, 0.0)
-            }
-            ControllabilityChoice::QuasiStatic { mu } => {
-                let mut rover = params.rover.clone();
-                rover.wheel_friction = mu;
-                let test = QuasiStaticControllability::new(&rover, Posture::default())?;
-                AngleLimits::new(&terrain, &test, QUASI_STATIC_SLOPE_STEP_RAD)
-            }
+        let step = match params.controllability {
+            ControllabilityChoice::Coulomb { .. } => 0.0,
+            ControllabilityChoice::QuasiStatic { .. } => QUASI_STATIC_SLOPE_STEP_RAD,
         };
+        let limits = AngleLimits::new(&terrain, test_of(&params)?.as_ref(), step);
         Ok(Self {
             params,
             terrain,
@@ -332,35 +342,19 @@ impl Planner {
 
     /// A controllability test of this planner's choice, for one-off questions.
     pub fn controllability(&self) -> Result<Box<dyn Controllability>> {
-        Ok(match self.params.controllability {
-            ControllabilityChoice::Coulomb { mu } => Box::new(CoulombControllability::new(mu)?),
-            ControllabilityChoice::QuasiStatic { mu } => {
-                let mut rover = self.params.rover.clone();
-                rover.wheel_friction = mu;
-                Box::new(QuasiStaticControllability::new(&rover, Posture::default())?)
-            }
-        })
+        test_of(&self.params)
     }
 
     fn check_point(&self, p: Pt, what: &'static str) -> Result<(usize, usize)> {
         let t = &self.terrain;
-        let Some((c, r)) = t
-            .cell_of(p)
-            .filter(|_| p[0].is_finite() && p[1].is_finite())
-        else {
-            let [ox, oy] = t.origin_m();
-            let [cx, cy] = t.cell_m();
-            return Err(PlanError::PointOffDem {
+        let Some((c, r)) = t.cell_of(p) else {
+            return Err(off_grid(
                 what,
-                x: p[0],
-                y: p[1],
-                extent: [
-                    ox - 0.5 * cx,
-                    ox + (t.width() as f64 - 0.5) * cx,
-                    oy - 0.5 * cy,
-                    oy + (t.height() as f64 - 0.5) * cy,
-                ],
-            });
+                p,
+                t.origin_m(),
+                t.cell_m(),
+                (t.width(), t.height()),
+            ));
         };
         if t.blocked(c, r) {
             let id = self.map.label(c, r).unwrap_or(0);

@@ -136,12 +136,9 @@ impl Terrain {
         ]
     }
 
-    /// The cell holding point `p` (DEM frame), `None` outside the grid.
+    /// The cell holding point `p` (DEM frame), `None` outside the grid (or not finite).
     pub fn cell_of(&self, p: Pt) -> Option<(usize, usize)> {
-        let c = ((p[0] - self.origin_m[0]) / self.cell_m[0] + 0.5).floor();
-        let r = ((p[1] - self.origin_m[1]) / self.cell_m[1] + 0.5).floor();
-        (c >= 0.0 && r >= 0.0 && (c as usize) < self.width && (r as usize) < self.height)
-            .then_some((c as usize, r as usize))
+        cell_of(p, self.origin_m, self.cell_m, (self.width, self.height))
     }
 
     /// Height of the surface at `p` by bilinear interpolation of the valid cell centres around
@@ -197,6 +194,20 @@ impl Terrain {
 
 /// Steps of the outward scan over the half-turn (5° each).
 const ANGLE_SCAN_STEPS: u32 = 36;
+
+/// The cell (col, row) of a grid of `dims` = (width, height) cells holding point `p`, `None`
+/// outside it or when `p` is not finite.
+pub(crate) fn cell_of(
+    p: Pt,
+    origin_m: Pt,
+    cell_m: Pt,
+    dims: (usize, usize),
+) -> Option<(usize, usize)> {
+    let c = ((p[0] - origin_m[0]) / cell_m[0] + 0.5).floor();
+    let r = ((p[1] - origin_m[1]) / cell_m[1] + 0.5).floor();
+    (c >= 0.0 && r >= 0.0 && (c as usize) < dims.0 && (r as usize) < dims.1)
+        .then_some((c as usize, r as usize))
+}
 
 /// Each row's controllable tether angles under one [`Controllability`] test: the interval
 /// `[−neg, pos]` around the up-slope direction that the test accepts without a break, found
