@@ -456,6 +456,17 @@ impl Planner {
             timings.sleeves_s += t0.elapsed().as_secs_f64();
             progress(Stage::Sleeve { rank });
             let t1 = Instant::now();
+            if let Some(failure) = self.goal_precheck(&shp, goal, goal_cell) {
+                timings.reach_s += t1.elapsed().as_secs_f64();
+                verdicts.push(SleeveVerdict {
+                    rank,
+                    shp_length_m: shp.length_m,
+                    anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                    failure,
+                });
+                rank += 1;
+                continue;
+            }
             let grid = ReachGrid::new(
                 &btm,
                 &sleeve.triangles,
@@ -513,6 +524,51 @@ impl Planner {
             search_exhausted: status.exhausted,
             verdicts,
         })))
+    }
+
+    /// A sleeve whose goal already fails on its SHP (the goal's tether angle beyond the
+    /// controllable limit, or the tether too short), without the grid: the pruning of the
+    /// loop. Conservative: the grid answers for the goal's cell centre, up to half a cell from
+    /// the goal, so a failure counts only when it exceeds what that half cell can change (the
+    /// angle by atan(½ diagonal / distance to the last tether vertex), the length by the half
+    /// diagonal); closer calls go to the grid.
+    fn goal_precheck(&self, shp: &Shp, goal: Pt, goal_cell: (usize, usize)) -> Option<Failure> {
+        let t = &self.terrain;
+        let half_diag = 0.5 * t.cell_m()[0].hypot(t.cell_m()[1]);
+        let mut z = t.height_at(shp.path[0]);
+        let mut len3 = 0.0;
+        for w in shp.path.windows(2) {
+            let z1 = t.height_at(w[1]);
+            len3 += dist(w[0], w[1]).hypot(z1 - z);
+            z = z1;
+        }
+        if len3 > self.params.tether_length_m + half_diag {
+            return Some(Failure::TetherTooShort {
+                needed_m: len3,
+                limit_m: self.params.tether_length_m,
+            });
+        }
+        let last = shp.path[shp.path.len() - 2];
+        let d = dist(last, goal);
+        if d <= 4.0 * half_diag {
+            return None;
+        }
+        let row = goal_cell.1;
+        let theta = t.tether_angle_rad(row, goal, last);
+        let lim = self.limits.limit_toward(row, theta);
+        let miss = theta.abs() - lim;
+        // The in-plane angle may change a little more than the horizontal one (1 / cos α).
+        let slack = (half_diag / d).atan() / t.slope_rad(row).cos() + 1e-6;
+        (miss > slack).then(|| Failure::GoalNotControllable {
+            anchor_index: shp.anchors.len(),
+            tether_angle_deg: theta.to_degrees(),
+            theta_max_deg: lim.to_degrees(),
+            miss_deg: if lim < 0.0 {
+                theta.abs().to_degrees()
+            } else {
+                miss.to_degrees()
+            },
+        })
     }
 
     /// The passability walk of one sleeve's grid.
