@@ -9,6 +9,7 @@
 //! May touch: nothing outside this crate's error type.
 
 use crate::error::{Result, TerrainError};
+use crate::georef::MapFrame;
 
 /// A digital elevation model (DEM): heights on a regular grid, metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,6 +21,7 @@ pub struct Dem {
     origin_m: [f64; 2],
     heights: Vec<f32>,
     nodata: Option<Vec<bool>>,
+    map: MapFrame,
 }
 
 impl Dem {
@@ -126,6 +128,7 @@ impl Dem {
             origin_m: [0.0, 0.0],
             heights,
             nodata,
+            map: MapFrame::default(),
         })
     }
 
@@ -152,6 +155,43 @@ impl Dem {
     pub fn with_origin(mut self, origin_m: [f64; 2]) -> Self {
         self.origin_m = origin_m.map(|v| v + 0.0); // + 0.0 turns -0.0 into 0.0
         self
+    }
+
+    /// The same DEM with `map` as its georeference (how DEM-frame points lie in the
+    /// file's CRS); the default is north-up, DEM frame (x, y) = map (E, −N).
+    #[must_use]
+    pub fn with_map_frame(mut self, map: MapFrame) -> Self {
+        self.map = map;
+        self
+    }
+
+    /// The georeference: how DEM-frame points lie in the file's CRS.
+    pub fn map_frame(&self) -> &MapFrame {
+        &self.map
+    }
+
+    /// Map coordinates to the DEM frame: `p_in_map` is (E, N) in the DEM's CRS (metres; a
+    /// rotated strip included) or (longitude, latitude) in degrees for a grid resampled
+    /// from a geographic one; the result is (x across, y down the rows) in metres, the
+    /// frame of [`Dem::x_m`] / [`Dem::y_m`] and of the planner. This is what QGIS shows
+    /// under the cursor turned into what `--anchor` / `--goal` take.
+    pub fn map_to_dem(&self, p_in_map: [f64; 2]) -> Result<[f64; 2]> {
+        self.map.map_to_dem(p_in_map)
+    }
+
+    /// The inverse of [`Dem::map_to_dem`]: DEM-frame metres to map coordinates ((E, N)
+    /// metres, or (longitude, latitude) degrees).
+    pub fn dem_to_map(&self, p_in_dem: [f64; 2]) -> Result<[f64; 2]> {
+        self.map.dem_to_map(p_in_dem)
+    }
+
+    /// Fractional (column, row) of the DEM-frame point `p_in_dem` (cell centres at whole
+    /// numbers; may lie outside the grid).
+    pub fn cell_of(&self, p_in_dem: [f64; 2]) -> [f64; 2] {
+        [
+            (p_in_dem[0] - self.origin_m[0]) / self.cell_x_m,
+            (p_in_dem[1] - self.origin_m[1]) / self.cell_y_m,
+        ]
     }
 
     /// Number of columns (x).
@@ -296,6 +336,7 @@ impl Dem {
         let mut dem =
             Self::with_nodata(width, height, self.cell_x_m, self.cell_y_m, heights, nodata)?;
         dem.origin_m = [self.x_m(col0), self.y_m(row0)];
+        dem.map = self.map;
         Ok(dem)
     }
 

@@ -142,6 +142,12 @@ pub enum TerrainError {
         format: &'static str,
         reason: String,
     },
+    /// A geographic grid whose body radius neither the file nor the body's name gives.
+    #[error(
+        "geographic grid of {}: the file gives no body radius and no known body name; pass --body-radius-m",
+        body.as_deref().unwrap_or("an unnamed body")
+    )]
+    NoBodyRadius { body: Option<String> },
     /// A terrain model built for a DEM with another number of rows.
     #[error("terrain model has {model_rows} planes but the DEM has {dem_rows} rows")]
     ModelMismatch { dem_rows: usize, model_rows: usize },

@@ -14,7 +14,10 @@ mod dem;
 mod detect;
 mod error;
 mod formats;
+mod geographic;
+mod georef;
 mod planes;
+mod strip;
 mod synth;
 
 pub use dem::Dem;
@@ -25,8 +28,12 @@ pub use detect::{
 };
 pub use error::{Result, TerrainError};
 pub use formats::{
-    DemFormat, TiffCompression, read_dem, read_dem_bytes, read_npy_with_cell, write_dem,
+    DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem, map_window_cells,
+    read_dem, read_dem_bytes, read_npy_with_cell, read_raster, read_raster_bytes, write_dem,
     write_geotiff, write_label_geotiff,
 };
+pub use geographic::{Body, GeoGrid, LocalGrid, ResampleReport};
+pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
+pub use strip::strip;
 pub use synth::{WallParams, synthetic_wall};

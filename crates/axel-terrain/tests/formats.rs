@@ -126,6 +126,7 @@ fn kind(e: &TerrainError) -> String {
         TerrainError::UnsupportedCompression { .. } => "UnsupportedCompression".into(),
         TerrainError::Unsupported { .. } => "Unsupported".into(),
         TerrainError::DataMismatch { .. } => "DataMismatch".into(),
+        TerrainError::InvalidParameter { .. } => "InvalidParameter".into(),
         other => format!("other: {other}"),
     }
 }

@@ -17,7 +17,7 @@
 //!
 //! May touch: the `tiff` crate; files only through the caller.
 
-use std::io::Cursor;
+use std::io::{Cursor, Read, Seek};
 use std::path::Path;
 
 use tiff::decoder::{ChunkType, Decoder, DecodingResult, Limits};
@@ -29,9 +29,13 @@ use tiff::tags::Tag;
 use tiff::{TiffError, TiffResult};
 
 use super::samples::{self, SampleType, Transform};
-use super::{build_dem, checked_len, heights_filled, map_centre0, pick_nodata, write_file};
+use super::{
+    Raster, bad_dem, build_dem, checked_len, heights_filled, map_centre0, pick_nodata, write_file,
+};
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
+use crate::geographic::{Body, GeoGrid};
+use crate::georef::{AffineFrame, MapFrame, body_in_text};
 
 /// Format name in errors.
 const FORMAT: &str = "GeoTIFF";
@@ -122,10 +126,19 @@ fn unsupported(path: &Path, feature: impl Into<String>) -> TerrainError {
     TerrainError::unsupported(path, FORMAT, feature)
 }
 
-/// Reads a single-band `GeoTIFF` from the bytes of a whole file.
-pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
+/// What the header of a single-band `GeoTIFF` says, checked before any image allocation.
+struct Header {
+    width: usize,
+    height: usize,
+    ty: SampleType,
+    transform: Transform,
+    georef: Georef,
+}
+
+/// Parses and checks the header: sample type, compression, chunk extents against
+/// `file_len`, georeference, no-data, scale/offset.
+fn header<R: Read + Seek>(dec: &mut Decoder<R>, file_len: u64, path: &Path) -> Result<Header> {
     let e = |err| tiff_err(path, err);
-    let mut dec = Decoder::new(Cursor::new(bytes)).map_err(e)?;
     let (w, h) = dec.dimensions().map_err(e)?;
     let (width, height) = (w as usize, h as usize);
     let len = checked_len(path, width, height)?;
@@ -230,7 +243,6 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
             ),
         ));
     }
-    let file_len = bytes.len() as u64;
     let mut total = 0u64;
     for (&o, &c) in offsets.iter().zip(&counts) {
         let end = o.saturating_add(c);
@@ -255,7 +267,7 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
         ));
     }
 
-    let georef = read_georef(&mut dec, path)?;
+    let georef = read_georef(dec, path)?;
     let nodata = match dec.find_tag(Tag::GdalNodata).map_err(e)? {
         None => None,
         Some(v) => {
@@ -271,19 +283,22 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
         None => (1.0, 0.0),
         Some(v) => gdal_scale_offset(&v.into_string().map_err(e)?, path)?,
     };
-    let t = Transform {
-        scale,
-        offset,
-        nodata,
-    };
+    Ok(Header {
+        width,
+        height,
+        ty,
+        transform: Transform {
+            scale,
+            offset,
+            nodata,
+        },
+        georef,
+    })
+}
 
-    let mut limits = Limits::default();
-    limits.decoding_buffer_size = limits.decoding_buffer_size.max(expected_bytes as usize);
-    limits.intermediate_buffer_size = limits.intermediate_buffer_size.max(bytes.len());
-    let mut dec = dec.with_limits(limits);
-    let mut result = DecodingResult::U8(Vec::new());
-    dec.read_image_to_buffer(&mut result).map_err(e)?;
-    let (heights, mask) = match result {
+/// Decoded samples to heights and holes.
+fn decode_result(result: DecodingResult, t: Transform, path: &Path) -> Result<samples::Decoded> {
+    Ok(match result {
         DecodingResult::F32(v) if t == Transform::IDENTITY => (v, None),
         DecodingResult::F32(v) => samples::decode_slice(&v, t),
         DecodingResult::F64(v) => samples::decode_slice(&v, t),
@@ -300,39 +315,299 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
                 sample: "decoded to an unexpected type".to_owned(),
             });
         }
-    };
-    if heights.len() != len {
+    })
+}
+
+/// Builds the raster of the pixel window `[col0, row0, w, h]` from its heights.
+fn build(
+    hd: &Header,
+    win: [usize; 4],
+    heights: Vec<f32>,
+    mask: Option<Vec<bool>>,
+    path: &Path,
+) -> Result<Raster> {
+    let [col0, row0, w, h] = win;
+    match &hd.georef {
+        Georef::Metric {
+            cell_m,
+            origin_m,
+            frame,
+        } => {
+            // Cell (col0, row0) of a frame whose axes are the grid's: DEM-frame origin moves
+            // by whole cells along x and y.
+            let origin = [
+                origin_m[0] + col0 as f64 * cell_m[0],
+                origin_m[1] + row0 as f64 * cell_m[1],
+            ];
+            Ok(Raster::Metric(
+                build_dem(path, w, h, *cell_m, origin, heights, mask)?.with_map_frame(*frame),
+            ))
+        }
+        Georef::Geographic {
+            lon0_deg,
+            lat0_deg,
+            cell_deg,
+            body,
+        } => {
+            let samples = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?;
+            let grid = GeoGrid::new(
+                samples,
+                lon0_deg + col0 as f64 * cell_deg[0],
+                lat0_deg - row0 as f64 * cell_deg[1],
+                cell_deg[0],
+                cell_deg[1],
+                body.clone(),
+            )
+            .map_err(|e| bad_dem(path, e))?;
+            Ok(Raster::Geographic(grid))
+        }
+    }
+}
+
+/// Reads a single-band `GeoTIFF` from the bytes of a whole file.
+pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Raster> {
+    let e = |err| tiff_err(path, err);
+    let mut dec = Decoder::new(Cursor::new(bytes)).map_err(e)?;
+    let hd = header(&mut dec, bytes.len() as u64, path)?;
+    let expected_bytes = hd.width * hd.height * hd.ty.size();
+    let mut limits = Limits::default();
+    limits.decoding_buffer_size = limits.decoding_buffer_size.max(expected_bytes);
+    limits.intermediate_buffer_size = limits.intermediate_buffer_size.max(bytes.len());
+    let mut dec = dec.with_limits(limits);
+    let mut result = DecodingResult::U8(Vec::new());
+    dec.read_image_to_buffer(&mut result).map_err(e)?;
+    let (heights, mask) = decode_result(result, hd.transform, path)?;
+    if heights.len() != hd.width * hd.height {
         return Err(TerrainError::data_mismatch(
             path,
             FORMAT,
-            width,
-            height,
+            hd.width,
+            hd.height,
             heights.len() as u64,
         ));
     }
-    build_dem(
-        path,
-        width,
-        height,
-        georef.cell_m,
-        georef.origin_m,
-        heights,
-        mask,
-    )
+    build(&hd, [0, 0, hd.width, hd.height], heights, mask, path)
+}
+
+/// A reader that counts the bytes it reads.
+struct Counting<R> {
+    inner: R,
+    read: u64,
+}
+
+impl<R: Read> Read for Counting<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.read += n as u64;
+        Ok(n)
+    }
+}
+
+impl<R: Seek> Seek for Counting<R> {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(pos)
+    }
+}
+
+/// Reads from the file at `path` only the strips or tiles that hold the pixel window that
+/// `pick` chooses from the header's raster (whole grid when it returns `None`). Returns the
+/// raster of that window and the bytes read from the file.
+pub(super) fn read_window_file(
+    path: &Path,
+    pick: &dyn Fn(&Raster) -> Result<Option<[usize; 4]>>,
+) -> Result<(Raster, u64)> {
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let e = |err| tiff_err(path, err);
+    let reader = Counting {
+        inner: std::io::BufReader::with_capacity(1 << 16, file),
+        read: 0,
+    };
+    let mut dec = Decoder::new(reader).map_err(e)?;
+    let hd = header(&mut dec, file_len, path)?;
+    // A one-row raster of the full width shows `pick` the georeference.
+    let win = pick(&header_raster(&hd, path)?)?;
+    let [col0, row0, w, h] = win.unwrap_or([0, 0, hd.width, hd.height]);
+    if col0 + w > hd.width || row0 + h > hd.height || w == 0 || h == 0 {
+        return Err(TerrainError::WindowOutOfRange {
+            col0,
+            col1: col0 + w,
+            row0,
+            row1: row0 + h,
+            width: hd.width,
+            height: hd.height,
+        });
+    }
+    let mut limits = Limits::default();
+    let (cw, ch) = dec.chunk_dimensions();
+    let (cw, ch) = (cw.max(1) as usize, ch.max(1) as usize);
+    let chunk_bytes = cw * ch * hd.ty.size();
+    limits.decoding_buffer_size = limits.decoding_buffer_size.max(chunk_bytes);
+    limits.intermediate_buffer_size = limits.intermediate_buffer_size.max(chunk_bytes * 2);
+    let mut dec = dec.with_limits(limits);
+    let across = hd.width.div_ceil(cw);
+    let len = w * h;
+    let mut heights = vec![0.0f32; len];
+    let mut mask: Option<Vec<bool>> = None;
+    for tr in row0 / ch..(row0 + h).div_ceil(ch) {
+        for tc in col0 / cw..(col0 + w).div_ceil(cw) {
+            let index = (tr * across + tc) as u32;
+            let result = dec.read_chunk(index).map_err(e)?;
+            let (dw, dh) = dec.chunk_data_dimensions(index);
+            let (dw, dh) = (dw as usize, dh as usize);
+            let (vals, holes) = decode_result(result, hd.transform, path)?;
+            if vals.len() < dw * dh {
+                return Err(malformed(path, format!("chunk {index} decodes short")));
+            }
+            let (c_lo, c_hi) = ((tc * cw).max(col0), (tc * cw + dw).min(col0 + w));
+            let (r_lo, r_hi) = ((tr * ch).max(row0), (tr * ch + dh).min(row0 + h));
+            for r in r_lo..r_hi {
+                let src = (r - tr * ch) * dw + (c_lo - tc * cw);
+                let dst = (r - row0) * w + (c_lo - col0);
+                let n = c_hi - c_lo;
+                heights[dst..dst + n].copy_from_slice(&vals[src..src + n]);
+                if let Some(hs) = &holes {
+                    let m = mask.get_or_insert_with(|| vec![false; len]);
+                    m[dst..dst + n].copy_from_slice(&hs[src..src + n]);
+                }
+            }
+        }
+    }
+    let bytes_read = dec.inner().read;
+    Ok((
+        build(&hd, [col0, row0, w, h], heights, mask, path)?,
+        bytes_read,
+    ))
+}
+
+/// A one-row raster of the header's width with its georeference (heights 0).
+fn header_raster(hd: &Header, path: &Path) -> Result<Raster> {
+    build(hd, [0, 0, hd.width, 1], vec![0.0; hd.width], None, path)
 }
 
 /// Cell size and origin from the `GeoTIFF` tags.
-struct Georef {
-    /// Cell size [x, y], metres.
-    cell_m: [f64; 2],
-    /// Centre of cell (0, 0) in the DEM frame (module doc of `formats`).
-    origin_m: [f64; 2],
+enum Georef {
+    /// A projected grid in metres.
+    Metric {
+        /// Cell size [x, y], metres.
+        cell_m: [f64; 2],
+        /// Centre of cell (0, 0) in the DEM frame (module doc of `formats`).
+        origin_m: [f64; 2],
+        /// DEM frame to map.
+        frame: MapFrame,
+    },
+    /// A latitude/longitude grid.
+    Geographic {
+        /// Longitude of cell (0, 0)'s centre, degrees.
+        lon0_deg: f64,
+        /// Latitude of cell (0, 0)'s centre, degrees.
+        lat0_deg: f64,
+        /// Steps [east, south], degrees.
+        cell_deg: [f64; 2],
+        /// The body.
+        body: Body,
+    },
+}
+
+/// The `GeoKey` directory with its double and ASCII parameters.
+struct GeoKeys {
+    keys: Vec<u16>,
+    doubles: Vec<f64>,
+    ascii: String,
+}
+
+impl GeoKeys {
+    /// The (location, count, value) of key `id`.
+    fn entry(&self, id: u16) -> Option<(u16, u16, u16)> {
+        // Header of 4 shorts, then (KeyID, TIFFTagLocation, Count, Value) quadruples.
+        self.keys
+            .get(4..)?
+            .chunks_exact(4)
+            .find(|k| k[0] == id)
+            .map(|k| (k[1], k[2], k[3]))
+    }
+
+    /// A short value stored inline.
+    fn short(&self, id: u16) -> Option<u16> {
+        self.entry(id).filter(|e| e.0 == 0).map(|e| e.2)
+    }
+
+    /// A double value from `GeoDoubleParams`.
+    fn double(&self, id: u16) -> Option<f64> {
+        let (loc, _, idx) = self.entry(id)?;
+        (loc == 34736)
+            .then(|| self.doubles.get(idx as usize).copied())
+            .flatten()
+            .filter(|v| v.is_finite())
+    }
+
+    /// An ASCII value from `GeoAsciiParams` ('|' ends it).
+    fn text(&self, id: u16) -> Option<String> {
+        let (loc, count, idx) = self.entry(id)?;
+        if loc != 34737 {
+            return None;
+        }
+        let start = idx as usize;
+        let end = start.checked_add(count as usize)?.min(self.ascii.len());
+        let s = self.ascii.get(start..end)?;
+        Some(s.trim_end_matches(['|', '\0']).to_owned())
+    }
+}
+
+/// `GeoKey`s of the geographic model.
+const KEY_GT_CITATION: u16 = 1026;
+const KEY_GEOGRAPHIC_TYPE: u16 = 2048;
+const KEY_GEOG_CITATION: u16 = 2049;
+const KEY_GEOG_ANGULAR_UNITS: u16 = 2054;
+const KEY_GEOG_SEMI_MAJOR: u16 = 2057;
+const KEY_GEOG_SEMI_MINOR: u16 = 2058;
+const KEY_GEOG_INV_FLATTENING: u16 = 2059;
+/// EPSG code of the degree (`Angular_Degree`).
+const ANGULAR_DEGREE: u16 = 9102;
+
+/// The body of a geographic `GeoTIFF`: EPSG Earth datums, or the semi-axes and citation of
+/// a user-defined (planetary) geographic CRS.
+fn geographic_body(k: &GeoKeys) -> Body {
+    let name = [KEY_GEOG_CITATION, KEY_GT_CITATION]
+        .into_iter()
+        .filter_map(|id| k.text(id))
+        .find_map(|t| body_in_text(&t).map(str::to_owned));
+    let a = k.double(KEY_GEOG_SEMI_MAJOR).filter(|v| *v > 0.0);
+    let b = k
+        .double(KEY_GEOG_SEMI_MINOR)
+        .filter(|v| *v > 0.0)
+        .or_else(|| {
+            let inv_f = k.double(KEY_GEOG_INV_FLATTENING)?;
+            let a = a?;
+            Some(if inv_f == 0.0 {
+                a
+            } else {
+                a * (1.0 - 1.0 / inv_f)
+            })
+        });
+    match (k.short(KEY_GEOGRAPHIC_TYPE), a) {
+        // WGS 84, NAD83, ETRS89 (GRS 1980 and WGS 84 differ by 0.1 mm in b).
+        (Some(4326 | 4269 | 4258), None) => Body {
+            name: Some("Earth".to_owned()),
+            semi_major_m: Some(6_378_137.0),
+            semi_minor_m: Some(6_378_137.0 * (1.0 - 1.0 / 298.257_223_563)),
+        },
+        _ => Body {
+            name,
+            semi_major_m: a,
+            semi_minor_m: b.or(a),
+        },
+    }
 }
 
 /// Reads `ModelPixelScale`, `ModelTiepoint` / `ModelTransformation` and the `GeoKeys`.
-fn read_georef(dec: &mut Decoder<Cursor<&[u8]>>, path: &Path) -> Result<Georef> {
+fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> Result<Georef> {
     let e = |err| tiff_err(path, err);
-    let f64s = |dec: &mut Decoder<Cursor<&[u8]>>, tag| -> Result<Option<Vec<f64>>> {
+    let f64s = |dec: &mut Decoder<R>, tag| -> Result<Option<Vec<f64>>> {
         dec.find_tag(tag)
             .map_err(e)?
             .map(|v| v.into_f64_vec().map_err(e))
@@ -344,21 +619,27 @@ fn read_georef(dec: &mut Decoder<Cursor<&[u8]>>, path: &Path) -> Result<Georef> 
         .map(|v| v.into_u16_vec().map_err(e))
         .transpose()?
         .unwrap_or_default();
-    let key = |id: u16| -> Option<u16> {
-        // Header of 4 shorts, then (KeyID, TIFFTagLocation, Count, Value) quadruples; a
-        // location of 0 means the value is stored inline.
-        keys.get(4..)?
-            .chunks_exact(4)
-            .find(|k| k[0] == id && k[1] == 0)
-            .map(|k| k[3])
+    let doubles = f64s(dec, Tag::GeoDoubleParamsTag)?.unwrap_or_default();
+    let ascii = match dec.find_tag(Tag::GeoAsciiParamsTag).map_err(e)? {
+        Some(v) => v.into_string().map_err(e)?,
+        None => String::new(),
     };
-    if key(KEY_MODEL_TYPE) == Some(MODEL_GEOGRAPHIC) {
-        return Err(unsupported(
-            path,
-            "geographic (degree) grid; reproject it to a metric projection first",
-        ));
-    }
-    if let Some(units) = key(KEY_LINEAR_UNITS)
+    let k = GeoKeys {
+        keys,
+        doubles,
+        ascii,
+    };
+    let geographic = k.short(KEY_MODEL_TYPE) == Some(MODEL_GEOGRAPHIC);
+    if geographic {
+        if let Some(units) = k.short(KEY_GEOG_ANGULAR_UNITS)
+            && units != ANGULAR_DEGREE
+        {
+            return Err(unsupported(
+                path,
+                format!("angular units EPSG:{units} (only degrees, EPSG:9102, are read)"),
+            ));
+        }
+    } else if let Some(units) = k.short(KEY_LINEAR_UNITS)
         && units != LINEAR_METRE
     {
         return Err(unsupported(
@@ -366,7 +647,7 @@ fn read_georef(dec: &mut Decoder<Cursor<&[u8]>>, path: &Path) -> Result<Georef> 
             format!("linear units EPSG:{units} (only metres, EPSG:9001, are read)"),
         ));
     }
-    let half = if key(KEY_RASTER_TYPE) == Some(RASTER_PIXEL_IS_POINT) {
+    let half = if k.short(KEY_RASTER_TYPE) == Some(RASTER_PIXEL_IS_POINT) {
         0.0
     } else {
         0.5
@@ -375,6 +656,7 @@ fn read_georef(dec: &mut Decoder<Cursor<&[u8]>>, path: &Path) -> Result<Georef> 
     let scale = f64s(dec, Tag::ModelPixelScaleTag)?;
     let tie = f64s(dec, Tag::ModelTiepointTag)?;
     let transform = f64s(dec, Tag::ModelTransformationTag)?;
+    let mut rotated: Option<([f64; 2], [f64; 2], [f64; 2])> = None;
     let (sx, sy, tie) = match (scale, tie, transform) {
         (Some(s), tie, _) => {
             if s.len() < 2 {
@@ -394,33 +676,82 @@ fn read_georef(dec: &mut Decoder<Cursor<&[u8]>>, path: &Path) -> Result<Georef> 
                     "ModelTransformation has fewer than 16 values",
                 ));
             }
-            if m[1] != 0.0 || m[4] != 0.0 {
-                return Err(unsupported(
-                    path,
-                    "rotated or sheared grid (ModelTransformation)",
-                ));
+            if !m.iter().all(|v| v.is_finite()) {
+                return Err(malformed(path, "ModelTransformation is not finite"));
             }
-            (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
+            if m[1] != 0.0 || m[4] != 0.0 {
+                if geographic {
+                    return Err(unsupported(path, "rotated geographic grid"));
+                }
+                rotated = Some(([m[0], m[4]], [m[1], m[5]], [m[3], m[7]]));
+                (m[0].hypot(m[4]), m[1].hypot(m[5]), None)
+            } else {
+                (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
+            }
         }
         (None, Some(_), None) => {
             return Err(malformed(path, "ModelTiepoint without ModelPixelScale"));
         }
         (None, None, None) => (1.0, 1.0, None),
     };
+    if let Some((col, row, t)) = rotated {
+        // A rotated grid: columns along `col`, rows along `row` (map units per pixel).
+        let (cx, cy) = (sx, sy);
+        if !(cx > 0.0 && cy > 0.0) {
+            return Err(malformed(path, "ModelTransformation has a zero axis"));
+        }
+        let cos = (col[0] * row[0] + col[1] * row[1]) / (cx * cy);
+        if cos.abs() > 1e-9 {
+            return Err(unsupported(path, "sheared grid (ModelTransformation)"));
+        }
+        let det = col[0] * row[1] - col[1] * row[0];
+        if det > 0.0 {
+            return Err(unsupported(
+                path,
+                "mirrored grid (ModelTransformation with rows and columns of a south-up raster)",
+            ));
+        }
+        let frame = AffineFrame {
+            origin_map: [0.0, 0.0],
+            x_axis_map: [col[0] / cx, col[1] / cx],
+            y_axis_map: [row[0] / cy, row[1] / cy],
+        };
+        let centre00 = [
+            t[0] + half * (col[0] + row[0]),
+            t[1] + half * (col[1] + row[1]),
+        ];
+        return Ok(Georef::Metric {
+            cell_m: [cx, cy],
+            origin_m: frame.to_dem(centre00),
+            frame: MapFrame::Affine(frame),
+        });
+    }
     if sy < 0.0 {
         return Err(unsupported(path, "south-up grid (negative y pixel scale)"));
     }
-    let origin_m = match tie {
+    let centre00 = tie.map(|[i, j, x, y]| (x + (half - i) * sx, y - (half - j) * sy));
+    if geographic {
+        let Some((lon0, lat0)) = centre00 else {
+            return Err(malformed(
+                path,
+                "geographic grid without a tie point or transformation",
+            ));
+        };
+        return Ok(Georef::Geographic {
+            lon0_deg: lon0,
+            lat0_deg: lat0,
+            cell_deg: [sx, sy],
+            body: geographic_body(&k),
+        });
+    }
+    let origin_m = match centre00 {
         None => [0.0, 0.0],
-        Some([i, j, x, y]) => {
-            let easting = x + (half - i) * sx;
-            let northing = y - (half - j) * sy;
-            [easting, -northing]
-        }
+        Some((easting, northing)) => [easting, -northing],
     };
-    Ok(Georef {
+    Ok(Georef::Metric {
         cell_m: [sx, sy],
         origin_m,
+        frame: MapFrame::default(),
     })
 }
 
@@ -474,13 +805,45 @@ fn write_georef<W: std::io::Write + std::io::Seek, C: ColorType, K: TiffKind>(
     dem: &Dem,
 ) -> TiffResult<()> {
     let (sx, sy) = (dem.cell_x_m(), dem.cell_y_m());
-    let (easting, northing) = map_centre0(dem);
     let enc = img.encoder();
-    enc.write_tag(Tag::ModelPixelScaleTag, &[sx, sy, 0.0][..])?;
-    enc.write_tag(
-        Tag::ModelTiepointTag,
-        &[0.0, 0.0, 0.0, easting - 0.5 * sx, northing + 0.5 * sy, 0.0][..],
-    )?;
+    match dem.map_frame() {
+        MapFrame::Affine(f) if !f.is_north_up() => {
+            // Pixel (I, J) (corner-based, PixelIsArea) to map: DEM frame
+            // (ox + (I − ½) sx, oy + (J − ½) sy), then the frame's rotation.
+            let [ox, oy] = dem.origin_m();
+            let (x, y) = (f.x_axis_map, f.y_axis_map);
+            let t = f.to_map([ox - 0.5 * sx, oy - 0.5 * sy]);
+            let m: [f64; 16] = [
+                sx * x[0],
+                sy * y[0],
+                0.0,
+                t[0],
+                sx * x[1],
+                sy * y[1],
+                0.0,
+                t[1],
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+            ];
+            enc.write_tag(Tag::ModelTransformationTag, &m[..])?;
+        }
+        // North-up, and grids resampled from geographic ones (written in their local
+        // azimuthal-equidistant metres, the link to lon/lat is not written).
+        _ => {
+            let (easting, northing) = map_centre0(dem);
+            enc.write_tag(Tag::ModelPixelScaleTag, &[sx, sy, 0.0][..])?;
+            enc.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0, 0.0, 0.0, easting - 0.5 * sx, northing + 0.5 * sy, 0.0][..],
+            )?;
+        }
+    }
     // Version 1.1.0, 3 keys: projected model, PixelIsArea, metres.
     let keys: [u16; 16] = [
         1,
@@ -655,9 +1018,142 @@ mod tests {
         let bytes = std::fs::read(&p).unwrap();
         assert_eq!(read_labels(&bytes).unwrap(), labels);
         // The label file carries the DEM's georeference.
-        let back = read(&bytes, &p).unwrap();
+        let Raster::Metric(back) = read(&bytes, &p).unwrap() else {
+            panic!("a label file is metric")
+        };
         assert_eq!(back.origin_m(), dem.origin_m());
         assert_eq!((back.cell_x_m(), back.cell_y_m()), (2.0, 3.0));
         assert!(write_label_geotiff(&labels[1..], &dem, &p).is_err());
+    }
+
+    #[test]
+    fn rotated_grid_round_trips_map_positions() {
+        // Rows running north-east from (5000, 7000).
+        let frame = AffineFrame::along([0.0, 0.0], [1.0, 1.0]).unwrap();
+        let o = frame.to_dem([5000.0, 7000.0]);
+        let dem = Dem::from_fn(6, 4, 2.0, 3.0, |x, y| x + 10.0 * y)
+            .unwrap()
+            .with_origin(o)
+            .with_map_frame(MapFrame::Affine(frame));
+        let p = Path::new("rot.tif");
+        let bytes = encode_f32(&dem, TiffCompression::None, p).unwrap();
+        let Raster::Metric(back) = read(&bytes, p).unwrap() else {
+            panic!("metric")
+        };
+        assert_eq!(back.heights(), dem.heights());
+        assert!((back.cell_x_m() - 2.0).abs() < 1e-12 && (back.cell_y_m() - 3.0).abs() < 1e-12);
+        for (c, r) in [(0, 0), (5, 0), (2, 3)] {
+            let a = dem.dem_to_map([dem.x_m(c), dem.y_m(r)]).unwrap();
+            let b = back.dem_to_map([back.x_m(c), back.y_m(r)]).unwrap();
+            assert!(
+                (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+                "{a:?} {b:?}"
+            );
+        }
+        // Cell (0, 0)'s centre is at the map point asked for, and rows run north-east.
+        let m00 = back.dem_to_map([back.x_m(0), back.y_m(0)]).unwrap();
+        assert!((m00[0] - 5000.0).abs() < 1e-9 && (m00[1] - 7000.0).abs() < 1e-9);
+        let m01 = back.dem_to_map([back.x_m(0), back.y_m(1)]).unwrap();
+        let s = 3.0 / 2f64.sqrt();
+        assert!((m01[0] - 5000.0 - s).abs() < 1e-9 && (m01[1] - 7000.0 - s).abs() < 1e-9);
+    }
+
+    /// A one-band f32 TIFF with the given extra tags (written by the `tiff` crate).
+    fn tiff_with(
+        w: u32,
+        h: u32,
+        data: &[f32],
+        tags: &dyn Fn(
+            &mut tiff::encoder::DirectoryEncoder<'_, &mut Cursor<Vec<u8>>, TiffKindStandard>,
+        ),
+    ) -> Vec<u8> {
+        let mut out = Cursor::new(Vec::new());
+        {
+            let mut enc = TiffEncoder::new(&mut out).unwrap();
+            let mut img = enc.new_image::<Gray32Float>(w, h).unwrap();
+            tags(img.encoder());
+            img.write_data(data).unwrap();
+        }
+        out.into_inner()
+    }
+
+    #[test]
+    fn geographic_moon_and_wgs84_grids_are_read() {
+        let data: Vec<f32> = (0..12).map(|i| i as f32).collect();
+        // A user-defined lunar geographic CRS: GeogCitation + semi-major axis.
+        let ascii = "GCS_Moon_2000|";
+        let keys: [u16; 20] = [
+            1,
+            1,
+            0,
+            4,
+            KEY_MODEL_TYPE,
+            0,
+            1,
+            2,
+            KEY_RASTER_TYPE,
+            0,
+            1,
+            1,
+            KEY_GEOG_CITATION,
+            34737,
+            ascii.len() as u16,
+            0,
+            KEY_GEOG_SEMI_MAJOR,
+            34736,
+            1,
+            0,
+        ];
+        let bytes = tiff_with(4, 3, &data, &|e| {
+            e.write_tag(Tag::ModelPixelScaleTag, &[0.5f64, 0.25, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 10.0, -80.0, 0.0][..],
+            )
+            .unwrap();
+            e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+            e.write_tag(Tag::GeoDoubleParamsTag, &[1_737_400.0f64][..])
+                .unwrap();
+            e.write_tag(Tag::GeoAsciiParamsTag, ascii).unwrap();
+        });
+        let Raster::Geographic(g) = read(&bytes, Path::new("moon.tif")).unwrap() else {
+            panic!("geographic")
+        };
+        assert_eq!((g.width(), g.height()), (4, 3));
+        assert_eq!(g.cell_deg(), [0.5, 0.25]);
+        assert!((g.lon_deg(0) - 10.25).abs() < 1e-12 && (g.lat_deg(0) + 80.125).abs() < 1e-12);
+        assert_eq!(g.body().name.as_deref(), Some("moon"));
+        assert_eq!(g.body().semi_major_m, Some(1_737_400.0));
+        // EPSG:4326 without axes: the WGS 84 ellipsoid.
+        let keys: [u16; 12] = [
+            1,
+            1,
+            0,
+            2,
+            KEY_MODEL_TYPE,
+            0,
+            1,
+            2,
+            KEY_GEOGRAPHIC_TYPE,
+            0,
+            1,
+            4326,
+        ];
+        let bytes = tiff_with(4, 3, &data, &|e| {
+            e.write_tag(Tag::ModelPixelScaleTag, &[0.5f64, 0.25, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 10.0, 45.0, 0.0][..],
+            )
+            .unwrap();
+            e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+        });
+        let Raster::Geographic(g) = read(&bytes, Path::new("wgs.tif")).unwrap() else {
+            panic!("geographic")
+        };
+        assert_eq!(g.body().semi_major_m, Some(6_378_137.0));
+        assert!(g.body().semi_minor_m.unwrap() < 6_357_000.0);
     }
 }

@@ -30,6 +30,7 @@ use std::path::Path;
 
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
+use crate::geographic::{GeoGrid, LocalGrid, ResampleReport};
 
 pub use geotiff::{TiffCompression, write_geotiff, write_label_geotiff};
 pub use npy::read_npy_with_cell;
@@ -86,12 +87,71 @@ impl DemFormat {
     }
 }
 
-/// Reads a DEM, choosing the format by extension and checking it by magic bytes (a file
-/// with no known extension is read if its magic bytes name a format).
+/// A raster as a file holds it: a metric DEM (projected CRS, north-up or rotated) or a
+/// geographic (latitude/longitude) grid still to be resampled.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Raster {
+    /// A grid in metres.
+    Metric(Dem),
+    /// A grid in degrees.
+    Geographic(GeoGrid),
+}
+
+/// What to load from a DEM file: a window, and for geographic grids the local grid's cell
+/// and the body radius when the file lacks one.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoadOptions {
+    /// [x_min, y_min, x_max, y_max] in the file's CRS: (E, N) metres for a projected grid,
+    /// (longitude, latitude) degrees for a geographic one; `None` = the whole file.
+    pub window: Option<[f64; 4]>,
+    /// Cell of the local metric grid a geographic window is resampled to, metres.
+    pub cell_m: Option<f64>,
+    /// Body radius for a geographic grid, metres (overrides the file and the body name).
+    pub body_radius_m: Option<f64>,
+}
+
+/// A DEM loaded with [`load_dem`].
+#[derive(Debug, Clone)]
+pub struct LoadedDem {
+    /// The metric DEM (a geographic grid resampled; its map frame gives lon/lat back).
+    pub dem: Dem,
+    /// How a geographic grid was resampled (scale error included); `None` for metric files.
+    pub geographic: Option<ResampleReport>,
+    /// Bytes read from the file (only the strips or tiles needed, for a tiled `GeoTIFF`).
+    pub bytes_read: u64,
+    /// Size of the whole file, bytes.
+    pub file_bytes: u64,
+}
+
+/// The format of the file at `path`: by extension, else by its first bytes.
+fn format_of(path: &Path) -> Result<DemFormat> {
+    if let Some(f) = DemFormat::from_extension(path) {
+        return Ok(f);
+    }
+    let mut head = [0u8; 512];
+    let n = {
+        use std::io::Read;
+        let mut f = std::fs::File::open(path).map_err(|source| TerrainError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        f.read(&mut head).map_err(|source| TerrainError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?
+    };
+    DemFormat::sniff(&head[..n]).ok_or_else(|| TerrainError::UnknownFormat {
+        path: path.to_path_buf(),
+    })
+}
+
+/// Reads a raster (metric or geographic) whole, choosing the format by extension and
+/// checking it by magic bytes (a file with no known extension is read if its magic bytes
+/// name a format).
 ///
 /// A `.img` without an attached label is read with the `.lbl`/`.LBL` beside it; a `.lbl`
 /// reads the image its `^IMAGE` pointer names.
-pub fn read_dem(path: &Path) -> Result<Dem> {
+pub fn read_raster(path: &Path) -> Result<Raster> {
     let bytes = read_file(path)?;
     let format = match DemFormat::from_extension(path) {
         Some(format) => format,
@@ -102,13 +162,144 @@ pub fn read_dem(path: &Path) -> Result<Dem> {
     if format == DemFormat::Pds3 {
         return pds3::read_path(&bytes, path);
     }
-    read_dem_bytes(&bytes, format, path)
+    read_raster_bytes(&bytes, format, path)
 }
 
-/// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
+/// Reads a DEM (see [`read_raster`]); a geographic grid is resampled whole to a local
+/// metric grid as [`load_dem`] does with default options.
+pub fn read_dem(path: &Path) -> Result<Dem> {
+    load_dem(path, &LoadOptions::default()).map(|l| l.dem)
+}
+
+/// The pixel window [col0, row0, width, height] of `dem` covering the map box `window`
+/// (cells that overlap it; rotated grids: the cells overlapping the box's image).
+pub fn map_window_cells(dem: &Dem, window: [f64; 4]) -> Result<[usize; 4]> {
+    let [x0, y0, x1, y1] = window;
+    let (mut c_lo, mut c_hi, mut r_lo, mut r_hi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for p in [[x0, y0], [x1, y0], [x0, y1], [x1, y1]] {
+        let [c, r] = dem.cell_of(dem.map_to_dem(p)?);
+        c_lo = c_lo.min(c);
+        c_hi = c_hi.max(c);
+        r_lo = r_lo.min(r);
+        r_hi = r_hi.max(r);
+    }
+    let (w, h) = (dem.width() as f64, dem.height() as f64);
+    // Cell k spans k - 0.5 .. k + 0.5: the first and last cells the box reaches.
+    let c0 = (c_lo + 0.5).floor().max(0.0);
+    let c1 = ((c_hi + 0.5).ceil() - 1.0).min(w - 1.0);
+    let r0 = (r_lo + 0.5).floor().max(0.0);
+    let r1 = ((r_hi + 0.5).ceil() - 1.0).min(h - 1.0);
+    if !(c0 <= c1 && r0 <= r1) {
+        return Err(TerrainError::InvalidParameter {
+            name: "window",
+            value: x0,
+            reason: "the window does not overlap the DEM",
+        });
+    }
+    let (c0, c1, r0, r1) = (c0 as usize, c1 as usize, r0 as usize, r1 as usize);
+    Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
+}
+
+/// Checks a window's corners: finite, min < max.
+fn check_window(window: Option<[f64; 4]>) -> Result<Option<[f64; 4]>> {
+    match window {
+        None => Ok(None),
+        Some(w) if w.iter().all(|v| v.is_finite()) && w[0] < w[2] && w[1] < w[3] => Ok(Some(w)),
+        Some(w) => Err(TerrainError::InvalidParameter {
+            name: "window",
+            value: w[0],
+            reason: "need finite x_min < x_max and y_min < y_max",
+        }),
+    }
+}
+
+/// The pixel window a raster's header asks for under `window`.
+fn raster_window(raster: &Raster, window: Option<[f64; 4]>) -> Result<Option<[usize; 4]>> {
+    let Some(w) = window else { return Ok(None) };
+    match raster {
+        Raster::Metric(dem) => map_window_cells(dem, w).map(Some),
+        Raster::Geographic(g) => g.pixel_window(w).map(Some),
+    }
+}
+
+/// Loads a DEM for planning: only the window asked for (map coordinates, or lon/lat for
+/// a geographic grid), reading only the strips or tiles that hold it from a `GeoTIFF`;
+/// a geographic grid is resampled to a local metric grid (azimuthal equidistant centred on
+/// the window; [`GeoGrid::to_local_metric`]), whose largest scale error is reported.
 ///
-/// PDS3 here means an attached label (the image follows the label in `bytes`).
-pub fn read_dem_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<Dem> {
+/// ESRI ASCII, `.npy` and PDS3 files are read whole and then cut to the window.
+pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
+    let window = check_window(opts.window)?;
+    let format = format_of(path)?;
+    let (raster, bytes_read, file_bytes) = if format == DemFormat::GeoTiff {
+        let head = {
+            use std::io::Read;
+            let mut head = [0u8; 8];
+            let mut f = std::fs::File::open(path).map_err(|source| TerrainError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            let n = f.read(&mut head).map_err(|source| TerrainError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            head[..n].to_vec()
+        };
+        if !geotiff::is_tiff(&head) {
+            return Err(TerrainError::NotFormat {
+                path: path.to_path_buf(),
+                format: format.name(),
+                found: describe_head(&head),
+            });
+        }
+        let file_bytes = std::fs::metadata(path)
+            .map_err(|source| TerrainError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        let (r, n) = geotiff::read_window_file(path, &|r| raster_window(r, window))?;
+        (r, n, file_bytes)
+    } else {
+        let raster = read_raster(path)?;
+        let len = std::fs::metadata(path).map_or(0, |m| m.len());
+        let raster = match (raster_window(&raster, window)?, raster) {
+            (None, r) => r,
+            (Some([c0, r0, w, h]), Raster::Metric(d)) => Raster::Metric(d.window(c0, r0, w, h)?),
+            (Some([c0, r0, w, h]), Raster::Geographic(g)) => {
+                Raster::Geographic(g.crop(c0, r0, w, h)?)
+            }
+        };
+        (raster, len, len)
+    };
+    let (dem, geographic) = match raster {
+        Raster::Metric(d) => (d, None),
+        Raster::Geographic(g) => {
+            let req = LocalGrid {
+                window_deg: window,
+                cell_m: opts.cell_m,
+                body_radius_m: opts.body_radius_m,
+            };
+            let (d, rep) = g.to_local_metric(&req).map_err(|e| bad_dem(path, e))?;
+            (d, Some(rep))
+        }
+    };
+    Ok(LoadedDem {
+        dem,
+        geographic,
+        bytes_read,
+        file_bytes,
+    })
+}
+
+/// Reads a raster of `format` from the bytes of a whole file; `path` only names it in
+/// errors. PDS3 here means an attached label (the image follows the label in `bytes`).
+pub fn read_raster_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<Raster> {
     let sniffed = DemFormat::sniff(bytes);
     if sniffed != Some(format) {
         return Err(TerrainError::NotFormat {
@@ -119,9 +310,23 @@ pub fn read_dem_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<De
     }
     match format {
         DemFormat::GeoTiff => geotiff::read(bytes, path),
-        DemFormat::EsriAscii => asc::read(bytes, path),
-        DemFormat::Npy => npy::read(bytes, path, 1.0, 1.0),
+        DemFormat::EsriAscii => asc::read(bytes, path).map(Raster::Metric),
+        DemFormat::Npy => npy::read(bytes, path, 1.0, 1.0).map(Raster::Metric),
         DemFormat::Pds3 => pds3::read_attached(bytes, path),
+    }
+}
+
+/// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
+/// A geographic grid is resampled whole (see [`load_dem`]).
+///
+/// PDS3 here means an attached label (the image follows the label in `bytes`).
+pub fn read_dem_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<Dem> {
+    match read_raster_bytes(bytes, format, path)? {
+        Raster::Metric(d) => Ok(d),
+        Raster::Geographic(g) => g
+            .to_local_metric(&LocalGrid::default())
+            .map(|(d, _)| d)
+            .map_err(|e| bad_dem(path, e)),
     }
 }
 

@@ -23,9 +23,9 @@
 use std::path::{Path, PathBuf};
 
 use super::samples::{self, Endian, SampleType, Transform};
-use super::{build_dem, checked_len, read_file};
-use crate::dem::Dem;
+use super::{Raster, build_dem, checked_len, read_file};
 use crate::error::{Result, TerrainError};
+use crate::geographic::{Body, GeoGrid};
 
 /// Format name in errors.
 const FORMAT: &str = "PDS3";
@@ -236,7 +236,7 @@ fn decode(
     data: &[u8],
     data_path: &Path,
     offset: u64,
-) -> Result<Dem> {
+) -> Result<Raster> {
     let path = label_path;
     let img = "IMAGE";
     let int = |key: &str, default: Option<u64>| -> Result<u64> {
@@ -375,7 +375,21 @@ fn decode(
     };
 
     let proj = "IMAGE_MAP_PROJECTION";
+    let ptype = label
+        .get(proj, "MAP_PROJECTION_TYPE")
+        .map(|v| v.trim_matches(['"', '\'']).trim().to_ascii_uppercase());
+    let geo = match ptype.as_deref() {
+        Some("SIMPLE CYLINDRICAL" | "SIMPLE_CYLINDRICAL") => true,
+        Some("EQUIRECTANGULAR") => real(proj, "CENTER_LATITUDE")?.is_none_or(|v| v.0 == 0.0),
+        _ => false,
+    };
+    let geographic = if geo {
+        Some(geographic_georef(label, path, &real)?)
+    } else {
+        None
+    };
     let (cell_m, origin_m) = match real(proj, "MAP_SCALE")? {
+        _ if geographic.is_some() => (1.0, [0.0, 0.0]),
         None => (1.0, [0.0, 0.0]),
         Some((s, unit)) => {
             let per = match unit.as_deref() {
@@ -404,7 +418,7 @@ fn decode(
         stride as usize,
         t,
     );
-    build_dem(
+    let dem = build_dem(
         path,
         width,
         height,
@@ -412,11 +426,90 @@ fn decode(
         origin_m,
         heights,
         mask,
-    )
+    )?;
+    match geographic {
+        None => Ok(Raster::Metric(dem)),
+        Some((lon0, lat0, d, body)) => GeoGrid::new(dem, lon0, lat0, d, d, body)
+            .map(Raster::Geographic)
+            .map_err(|e| super::bad_dem(path, e)),
+    }
+}
+
+/// The geographic georeference of a `SIMPLE CYLINDRICAL` label: (lon0, lat0) of the first
+/// pixel's centre, the cell in degrees, the body. Resolution from `MAP_RESOLUTION`
+/// (pixels per degree), else from `MAP_SCALE` and `A_AXIS_RADIUS`; the projection offsets
+/// as for projected labels (module doc), in degrees: lon0 = CENTER_LONGITUDE − S0 / res,
+/// lat0 = CENTER_LATITUDE + L0 / res.
+fn geographic_georef(
+    label: &Label,
+    path: &Path,
+    real: &dyn Fn(&str, &str) -> Result<Option<(f64, Option<String>)>>,
+) -> Result<(f64, f64, f64, Body)> {
+    let proj = "IMAGE_MAP_PROJECTION";
+    let km = |key: &str| -> Result<Option<f64>> {
+        Ok(real(proj, key)?.map(|(v, unit)| match unit.as_deref() {
+            Some("M" | "METER" | "METERS") => v,
+            _ => v * 1000.0,
+        }))
+    };
+    let a = km("A_AXIS_RADIUS")?.filter(|v| *v > 0.0);
+    let c = km("C_AXIS_RADIUS")?.filter(|v| *v > 0.0);
+    if let Some(dir) = label.get(proj, "POSITIVE_LONGITUDE_DIRECTION") {
+        let dir = dir.trim_matches(['"', '\'']).trim().to_ascii_uppercase();
+        if dir != "EAST" {
+            return Err(unsupported(
+                path,
+                format!("POSITIVE_LONGITUDE_DIRECTION = {dir} (only EAST is read)"),
+            ));
+        }
+    }
+    let res = match real(proj, "MAP_RESOLUTION")? {
+        Some((r, _)) => r,
+        None => {
+            let scale_m = match real(proj, "MAP_SCALE")? {
+                Some((s, Some(u))) if u.starts_with('M') => s,
+                Some((s, _)) => s * 1000.0,
+                None => {
+                    return Err(malformed(
+                        path,
+                        "SIMPLE CYLINDRICAL map without MAP_RESOLUTION or MAP_SCALE",
+                    ));
+                }
+            };
+            let Some(a) = a else {
+                return Err(malformed(
+                    path,
+                    "MAP_SCALE without A_AXIS_RADIUS cannot give degrees per pixel; add MAP_RESOLUTION",
+                ));
+            };
+            std::f64::consts::TAU * a / 360.0 / scale_m
+        }
+    };
+    if !(res.is_finite() && res > 0.0) {
+        return Err(malformed(path, format!("MAP_RESOLUTION {res} is not > 0")));
+    }
+    let s0 = real(proj, "SAMPLE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
+    let l0 = real(proj, "LINE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
+    let lon_c = real(proj, "CENTER_LONGITUDE")?.map_or(0.0, |v| v.0);
+    let lat_c = real(proj, "CENTER_LATITUDE")?.map_or(0.0, |v| v.0);
+    let name = label
+        .get("", "TARGET_NAME")
+        .or_else(|| label.get(proj, "TARGET_NAME"))
+        .map(|v| v.trim_matches(['"', '\'']).trim().to_owned());
+    Ok((
+        lon_c - s0 / res,
+        lat_c + l0 / res,
+        1.0 / res,
+        Body {
+            name,
+            semi_major_m: a,
+            semi_minor_m: c.or(a),
+        },
+    ))
 }
 
 /// Reads a PDS3 file that starts with its label (the image follows in `bytes`).
-pub(super) fn read_attached(bytes: &[u8], path: &Path) -> Result<Dem> {
+pub(super) fn read_attached(bytes: &[u8], path: &Path) -> Result<Raster> {
     let label = Label::parse(bytes, path)?;
     let record_bytes = record_bytes(&label, path)?;
     match image_pointer(&label, record_bytes, path)? {
@@ -458,7 +551,7 @@ fn find_in_dir(dir: &Path, name: &str) -> Option<PathBuf> {
 }
 
 /// Reads a PDS3 `.img` (label attached, or a `.lbl` beside it) or `.lbl` (the image it names).
-pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Dem> {
+pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Raster> {
     if is_label(bytes) {
         let label = Label::parse(bytes, path)?;
         let record_bytes = record_bytes(&label, path)?;

@@ -321,7 +321,8 @@ def make_bad(h):
     big = patch(patch(good, 256, 40000), 257, 40000)
     put("strip_count_mismatch.tif", big, "Malformed")
     put("dims_exceed_data.tif", patch(big, 278, 40000), "DataMismatch")
-    put("geographic.tif", tif_bytes(a, tags=geotags(geographic=True)), "Unsupported")
+    # Geographic keys on a metric tie point: "latitude" 4998.5 is past the pole.
+    put("geographic.tif", tif_bytes(a, tags=geotags(geographic=True)), "BadDem/InvalidParameter")
     nan = a.copy()
     nan[1, 1] = np.nan
     put("nan_without_nodata.tif", tif_bytes(nan, tags=geotags()), "BadDem/NonFiniteHeight")

@@ -1,0 +1,402 @@
+//! Georeferencing: where a point of the DEM frame lies on the map, and back.
+//!
+//! Entry points: [`MapFrame`] (affine for projected grids, north-up or rotated; azimuthal
+//! equidistant for grids resampled from latitude/longitude), [`Aeqd`] (the tangent-plane
+//! projection, spherical, exact at the poles), [`body_radius_m`] (mean radii by body name).
+//!
+//! Frames: the DEM frame is (x across, y down the rows), metres, as [`crate::Dem::x_m`] /
+//! [`crate::Dem::y_m`] give it (origin included) and as the planner uses it. The map frame
+//! is the file's CRS: (easting, northing) metres for a projected grid, (longitude, latitude)
+//! degrees for a geographic one (degrees only here, at the human edge, named `_deg`).
+//! On a north-up raster the DEM frame is (E, −N); a rotated grid (a strip) has its own axes.
+//!
+//! May touch: nothing outside this crate's error type.
+
+use std::f64::consts::PI;
+
+use crate::error::{Result, TerrainError};
+
+/// How DEM-frame points map to the file's CRS.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MapFrame {
+    /// A projected (metric) CRS: `map = origin + x · x_axis + y · y_axis`.
+    Affine(AffineFrame),
+    /// A geographic CRS (longitude, latitude in degrees), seen through the azimuthal
+    /// equidistant projection: the DEM frame is (easting, −northing) of the projection.
+    Geographic(Aeqd),
+}
+
+/// A rigid map frame: DEM-frame metres to map metres by a rotation (and the DEM's y-flip).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AffineFrame {
+    /// Map position (E, N) of the DEM-frame point (0, 0), metres.
+    pub origin_map: [f64; 2],
+    /// Map direction (unit vector) of the DEM frame's +x (across).
+    pub x_axis_map: [f64; 2],
+    /// Map direction (unit vector) of the DEM frame's +y (down the rows).
+    pub y_axis_map: [f64; 2],
+}
+
+impl AffineFrame {
+    /// The north-up convention of every reader: DEM frame (x, y) = map (E, −N).
+    pub const NORTH_UP: Self = Self {
+        origin_map: [0.0, 0.0],
+        x_axis_map: [1.0, 0.0],
+        y_axis_map: [0.0, -1.0],
+    };
+
+    /// A frame whose rows run along the map direction `down_map` (normalised here) from
+    /// `origin_map`, with x across in the same handedness as [`AffineFrame::NORTH_UP`]
+    /// (rows running south give x east).
+    pub fn along(origin_map: [f64; 2], down_map: [f64; 2]) -> Result<Self> {
+        let n = down_map[0].hypot(down_map[1]);
+        if !(n.is_finite() && n > 0.0) || !origin_map.iter().all(|v| v.is_finite()) {
+            return Err(TerrainError::InvalidParameter {
+                name: "down_map",
+                value: n,
+                reason: "a strip needs two distinct finite map points",
+            });
+        }
+        let u = [down_map[0] / n, down_map[1] / n];
+        Ok(Self {
+            origin_map,
+            // The NORTH_UP rotation taking (0, −1) to u takes (1, 0) to (−u_n, u_e).
+            x_axis_map: [-u[1], u[0]],
+            y_axis_map: u,
+        })
+    }
+
+    /// Whether this is the plain north-up frame (no rotation, no offset).
+    pub fn is_north_up(&self) -> bool {
+        *self == Self::NORTH_UP
+    }
+
+    /// Map (E, N) of the DEM-frame point `p_in_dem`.
+    pub fn to_map(&self, p_in_dem: [f64; 2]) -> [f64; 2] {
+        let [x, y] = p_in_dem;
+        [
+            self.origin_map[0] + x * self.x_axis_map[0] + y * self.y_axis_map[0],
+            self.origin_map[1] + x * self.x_axis_map[1] + y * self.y_axis_map[1],
+        ]
+    }
+
+    /// DEM-frame point of the map position `p_in_map` (E, N).
+    pub fn to_dem(&self, p_in_map: [f64; 2]) -> [f64; 2] {
+        let d = [
+            p_in_map[0] - self.origin_map[0],
+            p_in_map[1] - self.origin_map[1],
+        ];
+        [
+            d[0] * self.x_axis_map[0] + d[1] * self.x_axis_map[1],
+            d[0] * self.y_axis_map[0] + d[1] * self.y_axis_map[1],
+        ]
+    }
+}
+
+impl Default for MapFrame {
+    fn default() -> Self {
+        Self::Affine(AffineFrame::NORTH_UP)
+    }
+}
+
+impl MapFrame {
+    /// Map position of the DEM-frame point `p_in_dem`: (E, N) metres, or (longitude,
+    /// latitude) degrees for a geographic frame.
+    pub fn dem_to_map(&self, p_in_dem: [f64; 2]) -> Result<[f64; 2]> {
+        match self {
+            Self::Affine(a) => Ok(a.to_map(p_in_dem)),
+            Self::Geographic(p) => {
+                let (lat, lon) = p.inverse(p_in_dem[0], -p_in_dem[1])?;
+                Ok([lon.to_degrees(), lat.to_degrees()])
+            }
+        }
+    }
+
+    /// DEM-frame point of the map position `p_in_map`: (E, N) metres, or (longitude,
+    /// latitude) degrees for a geographic frame.
+    pub fn map_to_dem(&self, p_in_map: [f64; 2]) -> Result<[f64; 2]> {
+        if !p_in_map.iter().all(|v| v.is_finite()) {
+            return Err(TerrainError::InvalidParameter {
+                name: "map point",
+                value: if p_in_map[0].is_finite() {
+                    p_in_map[1]
+                } else {
+                    p_in_map[0]
+                },
+                reason: "map coordinates must be finite",
+            });
+        }
+        match self {
+            Self::Affine(a) => Ok(a.to_dem(p_in_map)),
+            Self::Geographic(p) => {
+                let [lon_deg, lat_deg] = p_in_map;
+                if !(-90.0..=90.0).contains(&lat_deg) {
+                    return Err(TerrainError::InvalidParameter {
+                        name: "latitude_deg",
+                        value: lat_deg,
+                        reason: "latitude must be within -90..90 degrees",
+                    });
+                }
+                let (e, n) = p.forward(lat_deg.to_radians(), lon_deg.to_radians());
+                Ok([e, -n])
+            }
+        }
+    }
+}
+
+/// The spherical azimuthal equidistant projection centred at (`lat0_rad`, `lon0_rad`) on a
+/// sphere of `radius_m` (Snyder 1987, §25): distances and directions from the centre are
+/// true; the scale across the radius is c / sin c at angular distance c, the largest error.
+///
+/// Computed with unit vectors (no trigonometric singularity at the poles): at a polar
+/// centre, "north" on the plane is the direction of longitude `lon0_rad + π` (the
+/// meridian `lon0_rad` runs down the plane's −y).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aeqd {
+    /// Latitude of the centre, radians.
+    pub lat0_rad: f64,
+    /// Longitude of the centre, radians.
+    pub lon0_rad: f64,
+    /// Sphere radius, metres.
+    pub radius_m: f64,
+}
+
+/// Unit vector of (lat, lon) on the sphere.
+fn unit(lat: f64, lon: f64) -> [f64; 3] {
+    [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()]
+}
+
+/// Dot product.
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl Aeqd {
+    /// A projection centred at (`lat0_rad`, `lon0_rad`) on a sphere of `radius_m`.
+    pub fn new(lat0_rad: f64, lon0_rad: f64, radius_m: f64) -> Result<Self> {
+        if !(radius_m.is_finite() && radius_m > 0.0) {
+            return Err(TerrainError::InvalidParameter {
+                name: "body_radius_m",
+                value: radius_m,
+                reason: "the body radius must be finite and > 0",
+            });
+        }
+        if !(lat0_rad.is_finite() && lat0_rad.abs() <= PI / 2.0 + 1e-12 && lon0_rad.is_finite()) {
+            return Err(TerrainError::InvalidParameter {
+                name: "lat0_rad",
+                value: lat0_rad,
+                reason: "the projection centre must be a finite latitude and longitude",
+            });
+        }
+        Ok(Self {
+            lat0_rad: lat0_rad.clamp(-PI / 2.0, PI / 2.0),
+            lon0_rad,
+            radius_m,
+        })
+    }
+
+    /// Centre, east and north unit vectors of the tangent plane.
+    fn basis(&self) -> [[f64; 3]; 3] {
+        let (sl, cl) = self.lat0_rad.sin_cos();
+        let (so, co) = self.lon0_rad.sin_cos();
+        [
+            [cl * co, cl * so, sl],
+            [-so, co, 0.0],
+            [-sl * co, -sl * so, cl],
+        ]
+    }
+
+    /// Plane (easting, northing) metres of (lat, lon) radians.
+    pub fn forward(&self, lat_rad: f64, lon_rad: f64) -> (f64, f64) {
+        let [c0, e, n] = self.basis();
+        let p = unit(lat_rad, lon_rad);
+        let (pe, pn, pc) = (dot(p, e), dot(p, n), dot(p, c0));
+        let s = pe.hypot(pn);
+        if s == 0.0 {
+            // The centre itself (or its antipode, which has no single image: the centre's).
+            return (0.0, 0.0);
+        }
+        let c = s.atan2(pc);
+        let k = self.radius_m * c / s;
+        (k * pe, k * pn)
+    }
+
+    /// (lat, lon) radians of the plane point (easting, northing) metres; beyond the
+    /// antipode (ρ ≥ πR) there is none.
+    pub fn inverse(&self, easting_m: f64, northing_m: f64) -> Result<(f64, f64)> {
+        let rho = easting_m.hypot(northing_m);
+        let c = rho / self.radius_m;
+        if !(c.is_finite() && c < PI) {
+            return Err(TerrainError::InvalidParameter {
+                name: "distance_from_centre_m",
+                value: rho,
+                reason: "beyond the antipode of the projection centre (pi x body radius)",
+            });
+        }
+        let [c0, e, n] = self.basis();
+        if rho == 0.0 {
+            return Ok((self.lat0_rad, self.lon0_rad));
+        }
+        let (sc, cc) = c.sin_cos();
+        let (de, dn) = (easting_m / rho, northing_m / rho);
+        let p: [f64; 3] = std::array::from_fn(|i| cc * c0[i] + sc * (de * e[i] + dn * n[i]));
+        let lat = p[2].clamp(-1.0, 1.0).asin();
+        let lon = if p[0] == 0.0 && p[1] == 0.0 {
+            self.lon0_rad
+        } else {
+            p[1].atan2(p[0])
+        };
+        Ok((lat, lon))
+    }
+
+    /// Scale error at (easting, northing): the azimuthal scale c / sin c minus 1 (the radial
+    /// scale is exactly 1).
+    pub fn scale_error(&self, easting_m: f64, northing_m: f64) -> f64 {
+        let c = easting_m.hypot(northing_m) / self.radius_m;
+        if c < 1e-8 {
+            c * c / 6.0
+        } else {
+            c / c.sin() - 1.0
+        }
+    }
+}
+
+/// Great-circle distance between (lat, lon) pairs in radians on a sphere of `radius_m`
+/// (haversine formula).
+pub fn great_circle_m(a: (f64, f64), b: (f64, f64), radius_m: f64) -> f64 {
+    let (dlat, dlon) = (b.0 - a.0, b.1 - a.1);
+    let h = (dlat / 2.0).sin().powi(2) + a.0.cos() * b.0.cos() * (dlon / 2.0).sin().powi(2);
+    2.0 * radius_m * h.sqrt().min(1.0).asin()
+}
+
+/// Mean radius in metres of a solar-system body by name (case-insensitive; IAU WGCCRE 2015
+/// mean radii), `None` for a name not listed.
+pub fn body_radius_m(name: &str) -> Option<f64> {
+    let n = name.trim().trim_matches('"').to_ascii_lowercase();
+    let km = match n.as_str() {
+        "moon" | "luna" => 1737.4,
+        "mars" => 3389.5,
+        "mercury" => 2439.4,
+        "venus" => 6051.8,
+        "earth" => 6371.0084,
+        "ceres" => 469.7,
+        "vesta" => 262.7,
+        "io" => 1821.49,
+        "europa" => 1560.8,
+        "ganymede" => 2631.2,
+        "callisto" => 2410.3,
+        "titan" => 2574.73,
+        "enceladus" => 252.1,
+        "phobos" => 11.08,
+        "deimos" => 6.2,
+        "pluto" => 1188.3,
+        _ => return None,
+    };
+    Some(km * 1000.0)
+}
+
+/// The body named in a free-text citation (e.g. a `GeogCitation` "GCS_Moon_2000" or
+/// "Mars 2000"), if it names one of [`body_radius_m`]'s bodies.
+pub fn body_in_text(text: &str) -> Option<&'static str> {
+    const NAMES: [&str; 16] = [
+        "moon",
+        "mars",
+        "mercury",
+        "venus",
+        "earth",
+        "ceres",
+        "vesta",
+        "io",
+        "europa",
+        "ganymede",
+        "callisto",
+        "titan",
+        "enceladus",
+        "phobos",
+        "deimos",
+        "pluto",
+    ];
+    let lower = text.to_ascii_lowercase();
+    let words: Vec<&str> = lower
+        .split(|c: char| !c.is_ascii_alphabetic())
+        .filter(|w| !w.is_empty())
+        .collect();
+    NAMES.into_iter().find(|n| words.contains(n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const MOON: f64 = 1_737_400.0;
+
+    #[test]
+    fn north_up_frame_is_e_minus_n() {
+        let f = MapFrame::default();
+        assert_eq!(f.map_to_dem([10.0, 20.0]).unwrap(), [10.0, -20.0]);
+        assert_eq!(f.dem_to_map([10.0, -20.0]).unwrap(), [10.0, 20.0]);
+    }
+
+    #[test]
+    fn strip_frame_keeps_handedness() {
+        // Rows running south: x east, as north-up.
+        let s = AffineFrame::along([5.0, 7.0], [0.0, -3.0]).unwrap();
+        assert_eq!(s.x_axis_map, [1.0, 0.0]);
+        assert_eq!(s.to_map([1.0, 2.0]), [6.0, 5.0]);
+        // Rows running east: x north.
+        let e = AffineFrame::along([0.0, 0.0], [2.0, 0.0]).unwrap();
+        assert_eq!(e.x_axis_map, [0.0, 1.0]);
+        assert!(AffineFrame::along([0.0, 0.0], [0.0, 0.0]).is_err());
+    }
+
+    #[test]
+    fn aeqd_distances_from_centre_are_true_at_the_pole() {
+        let p = Aeqd::new(-PI / 2.0, 0.0, MOON).unwrap();
+        for (lat_deg, lon_deg) in [(-89.0, 0.0), (-88.5, 123.0), (-85.0, -170.0), (-60.0, 45.0)] {
+            let (lat, lon) = (f64::to_radians(lat_deg), f64::to_radians(lon_deg));
+            let (e, n) = p.forward(lat, lon);
+            let gc = great_circle_m((-PI / 2.0, 0.0), (lat, lon), MOON);
+            assert!(
+                (e.hypot(n) - gc).abs() < 1e-6 * gc.max(1.0),
+                "{lat_deg} {lon_deg}"
+            );
+            let (lat2, lon2) = p.inverse(e, n).unwrap();
+            assert!((lat2 - lat).abs() < 1e-12);
+            assert!(great_circle_m((lat, lon), (lat2, lon2), MOON) < 1e-6);
+        }
+        assert!(p.inverse(PI * MOON * 1.01, 0.0).is_err());
+    }
+
+    #[test]
+    fn body_names() {
+        assert_eq!(body_radius_m("MOON"), Some(1_737_400.0));
+        assert_eq!(body_in_text("GCS_Mars_2000"), Some("mars"));
+        assert_eq!(body_in_text("Moon 2000 (IAU)"), Some("moon"));
+        assert_eq!(body_in_text("WGS 84"), None);
+        assert_eq!(body_radius_m("Arrakis"), None);
+    }
+
+    proptest! {
+        /// The AEQD plane distance between two points bounds the great-circle distance
+        /// from above and is at most (1 + largest scale error) times it: the inverse map
+        /// never stretches (scales 1 and c / sin c ≥ 1), the forward map stretches by at
+        /// most the largest azimuthal scale along the arc.
+        #[test]
+        fn plane_distance_brackets_great_circle(
+            lat0 in -90.0f64..90.0, lon0 in -180.0f64..180.0,
+            de in -3.0f64..3.0, dn in -3.0f64..3.0, de2 in -3.0f64..3.0, dn2 in -3.0f64..3.0,
+        ) {
+            let p = Aeqd::new(lat0.to_radians(), lon0.to_radians(), MOON).unwrap();
+            let km = 1000.0 * 30.0; // points within ~130 km of the centre
+            let (a, b) = ((de * km, dn * km), (de2 * km, dn2 * km));
+            let ga = p.inverse(a.0, a.1).unwrap();
+            let gb = p.inverse(b.0, b.1).unwrap();
+            let gc = great_circle_m(ga, gb, MOON);
+            let plane = (a.0 - b.0).hypot(a.1 - b.1);
+            let err = p.scale_error(a.0, a.1).max(p.scale_error(b.0, b.1));
+            prop_assert!(gc <= plane * (1.0 + 1e-9) + 1e-6, "gc {gc} plane {plane}");
+            prop_assert!(plane <= gc * (1.0 + err) * (1.0 + 1e-9) + 1e-6, "gc {gc} plane {plane} err {err}");
+        }
+    }
+}
