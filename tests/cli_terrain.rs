@@ -110,3 +110,194 @@ fn the_main_job_runs_terrain_detection_and_sleeves_end_to_end() {
     // The taut tether is never shorter than the straight line anchor-goal.
     assert!(lengths[0] >= (10.0f64.powi(2) + 400.0f64.powi(2)).sqrt() - 1e-9);
 }
+
+/// Writes the synthetic wall (`width_m` x `length_m`, seed 3) to `path`.
+fn synth_to(path: &std::path::Path, width_m: &str, length_m: &str) {
+    let out = axel()
+        .args(["terrain", "synth", "--out"])
+        .arg(path)
+        .args(["--width-m", width_m, "--length-m", length_m, "--seed", "3"])
+        .args(["--json"])
+        .output()
+        .unwrap();
+    json(&out);
+}
+
+#[test]
+fn a_window_in_map_coordinates_reads_only_that_part() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("wall.tif");
+    synth_to(&path, "100", "3000");
+    let whole = json(
+        &axel()
+            .args(["terrain", "info", "--json"])
+            .arg(&path)
+            .output()
+            .unwrap(),
+    );
+    let e0 = whole["dem"]["origin_m"][0].as_f64().unwrap();
+    let n0 = -whole["dem"]["origin_m"][1].as_f64().unwrap();
+    // Columns 10..=29 and the first 200 rows, in easting/northing (north-up: N = -y).
+    let window = format!("{},{},{},{}", e0 + 10.0, n0 - 199.0, e0 + 29.0, n0);
+    let info = json(
+        &axel()
+            .args(["terrain", "info", "--json", "--window", &window])
+            .arg(&path)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(info["dem"]["width"], 20);
+    assert_eq!(info["dem"]["height"], 200);
+    assert_eq!(info["dem"]["origin_m"][0].as_f64().unwrap(), e0 + 10.0);
+    let read = info["source"]["bytes_read"].as_u64().unwrap();
+    let file = info["source"]["file_bytes"].as_u64().unwrap();
+    // The tiff crate writes ~1 MB strips: the window needs the first of two.
+    assert!(read < file, "read {read} of {file}");
+    // detect takes the same window.
+    let det = json(
+        &axel()
+            .args(["detect", "--json", "--window", &window, "--dem"])
+            .arg(&path)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(det["points"], 20 * 200);
+    // A window off the DEM is an error naming the file.
+    let out = axel()
+        .args(["terrain", "info", "--window", "-5e6,-5e6,-4e6,-4e6"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("wall.tif"));
+}
+
+#[test]
+fn a_strip_along_any_direction_keeps_map_coordinates() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("wall.tif");
+    synth_to(&src, "300", "400");
+    let strip = dir.path().join("strip.tif");
+    // From (40, -50) towards the south-east, 60 m wide, 1 m cells.
+    let v = json(
+        &axel()
+            .args(["terrain", "strip", "--json", "--dem"])
+            .arg(&src)
+            .args([
+                "--from",
+                "100,-50",
+                "--to",
+                "250,-250",
+                "--width-m",
+                "60",
+                "--cell-m",
+                "1",
+            ])
+            .arg("--out")
+            .arg(&strip)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(v["dem"]["width"], 60);
+    assert_eq!(v["dem"]["height"], 251); // 250 m long: rows 0..=250
+    // Row 0's corners straddle --from across the strip, at 29.5 m each side.
+    let c0 = &v["corners_map"][0];
+    let c1 = &v["corners_map"][1];
+    let mid = [
+        f64::midpoint(c0[0].as_f64().unwrap(), c1[0].as_f64().unwrap()),
+        f64::midpoint(c0[1].as_f64().unwrap(), c1[1].as_f64().unwrap()),
+    ];
+    assert!(
+        (mid[0] - 100.0).abs() < 1e-6 && (mid[1] + 50.0).abs() < 1e-6,
+        "{mid:?}"
+    );
+    let info = json(
+        &axel()
+            .args(["terrain", "info", "--json"])
+            .arg(&strip)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(info["source"]["map_frame"], "rotated");
+    assert_eq!(info["dem"]["points"], 60 * 251);
+}
+
+/// A global lunar SIMPLE CYLINDRICAL PDS3 image (LOLA LDEM layout) of 2-degree cells.
+fn ldem(path: &std::path::Path, target: &str) {
+    let (w, h) = (180usize, 90usize);
+    let label = format!(
+        "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = 1024\r\n\
+         LABEL_RECORDS = 1\r\n^IMAGE = 2\r\n{target}OBJECT = IMAGE\r\n LINES = {h}\r\n\
+         LINE_SAMPLES = {w}\r\n SAMPLE_TYPE = LSB_INTEGER\r\n SAMPLE_BITS = 16\r\n\
+         SCALING_FACTOR = 0.5\r\n OFFSET = 0\r\nEND_OBJECT = IMAGE\r\n\
+         OBJECT = IMAGE_MAP_PROJECTION\r\n MAP_PROJECTION_TYPE = \"SIMPLE CYLINDRICAL\"\r\n\
+         CENTER_LATITUDE = 0\r\n CENTER_LONGITUDE = 180\r\n MAP_RESOLUTION = 0.5 <PIX/DEG>\r\n\
+         LINE_PROJECTION_OFFSET = 44.5\r\n SAMPLE_PROJECTION_OFFSET = 89.5\r\n\
+         END_OBJECT = IMAGE_MAP_PROJECTION\r\nEND\r\n"
+    );
+    let mut bytes = label.into_bytes();
+    bytes.resize(1024, b' ');
+    for r in 0..h {
+        for c in 0..w {
+            bytes.extend_from_slice(&(((r * 7 + c * 3) % 200) as i16).to_le_bytes());
+        }
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn geographic_grids_are_resampled_not_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("LDEM_2.IMG");
+    ldem(&path, "TARGET_NAME = MOON\r\n");
+    let info = json(
+        &axel()
+            .args(["terrain", "info", "--json", "--window", "-180,-90,180,-80"])
+            .arg(&path)
+            .output()
+            .unwrap(),
+    );
+    let g = &info["source"]["geographic"];
+    assert_eq!(g["radius_source"], "body name");
+    assert_eq!(g["radius_m"], 1_737_400.0);
+    assert_eq!(g["centre_lat_deg"], -90.0);
+    // The largest scale error is the azimuthal scale c / sin c - 1 at the output grid's
+    // corners (the grid is centred on the pole): c = half-diagonal / R.
+    let err = g["max_scale_error"].as_f64().unwrap();
+    let (w, h) = (
+        info["dem"]["width"].as_f64().unwrap(),
+        info["dem"]["height"].as_f64().unwrap(),
+    );
+    let cell = info["dem"]["cell_x_m"].as_f64().unwrap();
+    let c = cell * (w - 1.0).hypot(h - 1.0) / 2.0 / 1_737_400.0;
+    assert!((err - (c / c.sin() - 1.0)).abs() < 1e-9, "{err}");
+    // The cap reaches 10 degrees from the pole: c at least that.
+    assert!(c > 10f64.to_radians());
+    assert_eq!(
+        info["source"]["map_frame"],
+        "geographic (azimuthal equidistant)"
+    );
+    // Without a body name: a clear error asking for --body-radius-m, then it works with it.
+    let anon = dir.path().join("ANON.IMG");
+    ldem(&anon, "");
+    let out = axel()
+        .args(["terrain", "info", "--window", "0,-10,20,10"])
+        .arg(&anon)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--body-radius-m") && stderr.contains("ANON.IMG"),
+        "{stderr}"
+    );
+    let ok = json(
+        &axel()
+            .args(["terrain", "info", "--json", "--window", "0,-10,20,10"])
+            .args(["--body-radius-m", "3389500"])
+            .arg(&anon)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(ok["source"]["geographic"]["radius_source"], "argument");
+}

@@ -16,7 +16,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::terrain::WallArgs;
+use super::terrain::{LoadArgs, WallArgs};
 
 /// Options of `axel detect`.
 #[derive(Debug, Args)]
@@ -53,6 +53,9 @@ pub struct DetectArgs {
     /// The generator's knobs, when no --dem is given.
     #[command(flatten)]
     pub wall: WallArgs,
+    /// --window and the geographic options, with --dem.
+    #[command(flatten)]
+    pub load: LoadArgs,
 }
 
 /// Parses "a:b" into (a, b) metres.
@@ -101,8 +104,11 @@ struct ParamsOut {
 pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     let params = DetectionParams::new(args.h_min, args.h_max, args.theta_max_deg.to_radians())
         .context("detection parameters")?;
+    if args.dem.is_none() && args.load != LoadArgs::default() {
+        bail!("--window, --body-radius-m and --resample-cell-m need --dem");
+    }
     let dem = match &args.dem {
-        Some(path) => super::terrain::read(path, out)?,
+        Some(path) => super::terrain::load(path, &args.load, out)?.dem,
         None => args.wall.generate(out)?,
     };
     let (first_row, dem) = match args.y_range {

@@ -1,12 +1,18 @@
-//! `axel terrain synth|info`: make the embedded crater wall, describe any DEM and its planes.
+//! `axel terrain synth|info|strip`: make the embedded crater wall, describe any DEM and its
+//! planes, cut a strip along any direction.
 //!
-//! Entry points: [`TerrainArgs`] / [`run`], and [`summarise`] which the main job reuses.
-//! May touch: axel-terrain (generation, file formats, plane model) and the output helpers.
+//! Entry points: [`TerrainArgs`] / [`run`], [`summarise`] which the main job reuses, and
+//! [`LoadArgs`] / [`load`] (`--window`, geographic resampling) for every command that
+//! reads a DEM. May touch: axel-terrain (generation, file formats, plane model, strips)
+//! and the output helpers.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use axel_terrain::{Dem, PlaneClass, PlaneParams, TerrainModel, WallParams};
+use axel_terrain::{
+    Dem, LoadOptions, LoadedDem, MapFrame, PlaneClass, PlaneParams, ResampleReport, TerrainModel,
+    WallParams,
+};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 
@@ -26,6 +32,94 @@ pub enum TerrainCommand {
     Synth(SynthArgs),
     /// Describe a DEM: dims, cell size, heights, no-data, slopes and plane classes.
     Info(InfoArgs),
+    /// Cut a strip whose rows run from --from to --to (resampled bilinearly, written as a
+    /// rotated GeoTIFF that keeps the map coordinates).
+    Strip(StripArgs),
+}
+
+/// How to load a DEM file: a window, and the resampling of geographic (degree) grids.
+#[derive(Debug, Args, Clone, Default, PartialEq)]
+pub struct LoadArgs {
+    /// Only this part of the DEM, "X0,Y0,X1,Y1" in the file's CRS: easting/northing in
+    /// metres (as QGIS shows them), or lon/lat in degrees for a geographic grid. Only the
+    /// strips or tiles holding it are read from a GeoTIFF.
+    #[arg(long, value_parser = parse_window, allow_hyphen_values = true)]
+    pub window: Option<[f64; 4]>,
+    /// Body radius for a geographic grid whose file names no radius or known body, metres.
+    #[arg(long)]
+    pub body_radius_m: Option<f64>,
+    /// Cell of the local metric grid a geographic grid is resampled to, metres (default:
+    /// the file's north-south cell).
+    #[arg(long)]
+    pub resample_cell_m: Option<f64>,
+}
+
+impl LoadArgs {
+    /// The library's options.
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            window: self.window,
+            cell_m: self.resample_cell_m,
+            body_radius_m: self.body_radius_m,
+        }
+    }
+}
+
+/// Parses "a,b,c,d" into a window (min corner, max corner; any order of corners).
+fn parse_window(s: &str) -> Result<[f64; 4], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|e| format!("bad number {t:?}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let [a, b, c, d] = v[..] else {
+        return Err(format!("expected X0,Y0,X1,Y1, got {s:?}"));
+    };
+    if !v.iter().all(|x| x.is_finite()) || a == c || b == d {
+        return Err(format!(
+            "need four finite numbers spanning an area, got {s:?}"
+        ));
+    }
+    Ok([a.min(c), b.min(d), a.max(c), b.max(d)])
+}
+
+/// Parses "E,N" into a map point.
+pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected E,N, got {s:?}"))?;
+    let a: f64 = a.trim().parse().map_err(|e| format!("bad E {a:?}: {e}"))?;
+    let b: f64 = b.trim().parse().map_err(|e| format!("bad N {b:?}: {e}"))?;
+    if !(a.is_finite() && b.is_finite()) {
+        return Err(format!("need finite E,N, got {s:?}"));
+    }
+    Ok([a, b])
+}
+
+/// Options of `axel terrain strip`.
+#[derive(Debug, Args)]
+pub struct StripArgs {
+    /// The source DEM (a projected grid: .tif, .asc, .npy, .img/.lbl).
+    #[arg(long)]
+    pub dem: PathBuf,
+    /// Where row 0 lies (the anchor's side), "E,N" in the DEM's CRS.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub from: [f64; 2],
+    /// Where the rows run to, "E,N" in the DEM's CRS.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub to: [f64; 2],
+    /// Width across the strip, metres.
+    #[arg(long)]
+    pub width_m: f64,
+    /// Cell size of the strip, metres (default: the source's smaller cell).
+    #[arg(long)]
+    pub cell_m: Option<f64>,
+    /// Output file (.tif keeps the rotated georeference).
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// Options of `axel terrain synth`.
@@ -86,6 +180,8 @@ pub struct InfoArgs {
     /// this are tether-demand).
     #[arg(long, default_value_t = PlaneParams::default().max_tether_free_slope_rad.to_degrees())]
     pub max_tether_free_slope_deg: f64,
+    #[command(flatten)]
+    pub load: LoadArgs,
 }
 
 /// Runs `axel terrain ...`.
@@ -101,14 +197,47 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             )
         }
         TerrainCommand::Info(info) => {
-            let dem = read(&info.file, out)?;
+            let loaded = load(&info.file, &info.load, out)?;
             let params = PlaneParams {
                 max_tether_free_slope_rad: info.max_tether_free_slope_deg.to_radians(),
             };
-            let summary = summarise(&dem, params)?;
+            let mut summary = summarise(&loaded.dem, params)?;
+            summary.source = Some(SourceSummary::of(&loaded));
             out.emit(&summary, || summary.human())
         }
+        TerrainCommand::Strip(args) => {
+            let src = read(&args.dem, out)?;
+            let strip = axel_terrain::strip(&src, args.from, args.to, args.width_m, args.cell_m)
+                .context("cutting the strip")?;
+            write(&strip, &args.out, out)?;
+            let summary = summarise(&strip, PlaneParams::default())?;
+            let corner = |c: usize, r: usize| strip.dem_to_map([strip.x_m(c), strip.y_m(r)]);
+            let (w, h) = (strip.width() - 1, strip.height() - 1);
+            let corners_map = [corner(0, 0)?, corner(w, 0)?, corner(w, h)?, corner(0, h)?];
+            let report = serde_json::json!({
+                "out": args.out,
+                "dem": summary.dem,
+                "corners_map": corners_map,
+            });
+            out.emit(&report, || {
+                format!(
+                    "wrote {}\n{}\ncorners (E, N): {corners_map:.1?}",
+                    args.out.display(),
+                    summary.dem.human()
+                )
+            })
+        }
     }
+}
+
+/// Loads a DEM with `--window` and the geographic options, with a spinner, naming the
+/// file on error.
+pub fn load(path: &Path, args: &LoadArgs, out: &Output) -> anyhow::Result<LoadedDem> {
+    let progress = out.spinner(&format!("reading {}", path.display()));
+    let loaded = axel_terrain::load_dem(path, &args.options())
+        .with_context(|| format!("reading {}", path.display()))?;
+    progress.finish();
+    Ok(loaded)
 }
 
 /// Reads a DEM with a spinner, naming the file on error.
@@ -133,6 +262,36 @@ pub fn write(dem: &Dem, path: &Path, out: &Output) -> anyhow::Result<()> {
 pub struct TerrainSummary {
     pub dem: DemSummary,
     pub planes: PlaneSummary,
+    /// Where the DEM came from (files only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<SourceSummary>,
+}
+
+/// How a DEM file was read: bytes, and the resampling of a geographic grid.
+#[derive(Debug, Serialize)]
+pub struct SourceSummary {
+    pub bytes_read: u64,
+    pub file_bytes: u64,
+    /// "north-up", "rotated" or "geographic (azimuthal equidistant)".
+    pub map_frame: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geographic: Option<ResampleReport>,
+}
+
+impl SourceSummary {
+    /// The summary of a loaded file.
+    pub fn of(loaded: &LoadedDem) -> Self {
+        Self {
+            bytes_read: loaded.bytes_read,
+            file_bytes: loaded.file_bytes,
+            map_frame: match loaded.dem.map_frame() {
+                MapFrame::Affine(f) if f.is_north_up() => "north-up",
+                MapFrame::Affine(_) => "rotated",
+                MapFrame::Geographic(_) => "geographic (azimuthal equidistant)",
+            },
+            geographic: loaded.geographic.clone(),
+        }
+    }
 }
 
 /// The DEM's dimensions and heights.
@@ -221,6 +380,7 @@ pub fn summarise_model(dem: &Dem, model: &TerrainModel) -> anyhow::Result<Terrai
             runs,
             slope_histogram_deg: model.slope_histogram_deg(5.0)?,
         },
+        source: None,
     })
 }
 
@@ -260,6 +420,25 @@ impl TerrainSummary {
         const SHOWN_RUNS: usize = 20;
         let p = &self.planes;
         let mut s = self.dem.human();
+        if let Some(src) = &self.source {
+            let _ = write!(
+                s,
+                "\nread {} of {} bytes; map frame {}",
+                src.bytes_read, src.file_bytes, src.map_frame
+            );
+            if let Some(g) = &src.geographic {
+                let _ = write!(
+                    s,
+                    "\ngeographic grid resampled: centre lon {:.6} lat {:.6} deg, radius {} m ({}), cell {} m, largest scale error {:.3e}",
+                    g.centre_lon_deg,
+                    g.centre_lat_deg,
+                    g.radius_m,
+                    g.radius_source,
+                    g.cell_m,
+                    g.max_scale_error
+                );
+            }
+        }
         let _ = write!(
             s,
             "\nplanes: {} tether-free, {} tether-demand (threshold {:.1} deg)",

@@ -55,6 +55,79 @@ pub struct GeoGrid {
     body: Body,
 }
 
+/// The size and placement of a geographic grid, without its samples (what a file's
+/// header gives before any data is read).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeoGeometry {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Longitude of cell (0, 0)'s centre, radians.
+    pub lon0_rad: f64,
+    /// Latitude of cell (0, 0)'s centre, radians.
+    pub lat0_rad: f64,
+    /// Longitude step per column (eastward), radians.
+    pub dlon_rad: f64,
+    /// Latitude step per row (southward), radians.
+    pub dlat_rad: f64,
+}
+
+impl GeoGeometry {
+    /// Outer cell edges [lon_min, lat_min, lon_max, lat_max], degrees.
+    pub fn bounds_deg(&self) -> [f64; 4] {
+        let lon_min = self.lon0_rad - self.dlon_rad / 2.0;
+        let lat_max = self.lat0_rad + self.dlat_rad / 2.0;
+        [
+            lon_min.to_degrees(),
+            (lat_max - self.height as f64 * self.dlat_rad).to_degrees(),
+            (lon_min + self.width as f64 * self.dlon_rad).to_degrees(),
+            lat_max.to_degrees(),
+        ]
+    }
+
+    /// Whether the columns span the whole 360° of longitude.
+    pub fn is_global(&self) -> bool {
+        (self.width as f64 * self.dlon_rad - TAU).abs() < 1e-9 * TAU
+    }
+
+    /// The columns and rows (col0, row0, width, height) holding the window
+    /// [lon_min, lat_min, lon_max, lat_max] (degrees) and one cell around it, for reading
+    /// only that part of a file; the whole width when the window crosses the grid's
+    /// longitude seam or reaches a pole of a global grid.
+    pub fn pixel_window(&self, window_deg: [f64; 4]) -> Result<[usize; 4]> {
+        let [lon_a, lat_a, lon_b, lat_b] = check_window(window_deg)?;
+        let (w, h) = (self.width as f64, self.height as f64);
+        let row_of = |lat: f64| (self.lat0_rad - lat.to_radians()) / self.dlat_rad;
+        let r0 = (row_of(lat_b).floor() - 1.0).clamp(0.0, h - 1.0) as usize;
+        let r1 = (row_of(lat_a).ceil() + 1.0).clamp(0.0, h - 1.0) as usize;
+        let [left, ..] = self.bounds_deg();
+        let mut lo = lon_a;
+        if self.is_global() {
+            lo = left + (lon_a - left).rem_euclid(360.0);
+        }
+        let hi = lo + (lon_b - lon_a);
+        let col_of = |lon: f64| (lon.to_radians() - self.lon0_rad) / self.dlon_rad;
+        let polar = self.is_global() && (lat_b >= 90.0 - 1e-9 || lat_a <= -90.0 + 1e-9);
+        let (c0, c1) = if polar || (self.is_global() && hi > left + 360.0) {
+            (0, self.width - 1)
+        } else {
+            (
+                (col_of(lo).floor() - 1.0).clamp(0.0, w - 1.0) as usize,
+                (col_of(hi).ceil() + 1.0).clamp(0.0, w - 1.0) as usize,
+            )
+        };
+        if row_of(lat_b) > h || row_of(lat_a) < -1.0 || (!self.is_global() && col_of(hi) < -1.0) {
+            return Err(bad(
+                "window_deg",
+                lat_a,
+                "the window does not overlap the grid",
+            ));
+        }
+        Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
+    }
+}
+
 /// What to resample: a window, a cell size and, when the file lacks one, the body radius.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LocalGrid {
@@ -189,55 +262,29 @@ impl GeoGrid {
 
     /// Outer cell edges [lon_min, lat_min, lon_max, lat_max], degrees.
     pub fn bounds_deg(&self) -> [f64; 4] {
-        let lon_min = self.lon0_rad - self.dlon_rad / 2.0;
-        let lat_max = self.lat0_rad + self.dlat_rad / 2.0;
-        [
-            lon_min.to_degrees(),
-            (lat_max - self.height() as f64 * self.dlat_rad).to_degrees(),
-            (lon_min + self.width() as f64 * self.dlon_rad).to_degrees(),
-            lat_max.to_degrees(),
-        ]
+        self.geometry().bounds_deg()
     }
 
     /// Whether the columns span the whole 360° of longitude.
     pub fn is_global(&self) -> bool {
-        (self.width() as f64 * self.dlon_rad - TAU).abs() < 1e-9 * TAU
+        self.geometry().is_global()
     }
 
-    /// The columns and rows (col0, row0, width, height) holding the window
-    /// [lon_min, lat_min, lon_max, lat_max] (degrees) and one cell around it, for reading
-    /// only that part of a file; the whole width when the window crosses the grid's
-    /// longitude seam or reaches a pole of a global grid.
+    /// The grid's size and placement, without its samples.
+    pub fn geometry(&self) -> GeoGeometry {
+        GeoGeometry {
+            width: self.width(),
+            height: self.height(),
+            lon0_rad: self.lon0_rad,
+            lat0_rad: self.lat0_rad,
+            dlon_rad: self.dlon_rad,
+            dlat_rad: self.dlat_rad,
+        }
+    }
+
+    /// See [`GeoGeometry::pixel_window`].
     pub fn pixel_window(&self, window_deg: [f64; 4]) -> Result<[usize; 4]> {
-        let [lon_a, lat_a, lon_b, lat_b] = check_window(window_deg)?;
-        let (w, h) = (self.width() as f64, self.height() as f64);
-        let row_of = |lat: f64| (self.lat0_rad - lat.to_radians()) / self.dlat_rad;
-        let r0 = (row_of(lat_b).floor() - 1.0).clamp(0.0, h - 1.0) as usize;
-        let r1 = (row_of(lat_a).ceil() + 1.0).clamp(0.0, h - 1.0) as usize;
-        let [left, ..] = self.bounds_deg();
-        let mut lo = lon_a;
-        if self.is_global() {
-            lo = left + (lon_a - left).rem_euclid(360.0);
-        }
-        let hi = lo + (lon_b - lon_a);
-        let col_of = |lon: f64| (lon.to_radians() - self.lon0_rad) / self.dlon_rad;
-        let polar = self.is_global() && (lat_b >= 90.0 - 1e-9 || lat_a <= -90.0 + 1e-9);
-        let (c0, c1) = if polar || (self.is_global() && hi > left + 360.0) {
-            (0, self.width() - 1)
-        } else {
-            (
-                (col_of(lo).floor() - 1.0).clamp(0.0, w - 1.0) as usize,
-                (col_of(hi).ceil() + 1.0).clamp(0.0, w - 1.0) as usize,
-            )
-        };
-        if row_of(lat_b) > h || row_of(lat_a) < -1.0 || (!self.is_global() && col_of(hi) < -1.0) {
-            return Err(bad(
-                "window_deg",
-                lat_a,
-                "the window does not overlap the grid",
-            ));
-        }
-        Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
+        self.geometry().pixel_window(window_deg)
     }
 
     /// The columns `col0..col0 + width` and rows `row0..row0 + height` of this grid.
@@ -326,6 +373,9 @@ impl GeoGrid {
     /// on the window; module doc) whose georeference maps DEM-frame points back to
     /// (longitude, latitude).
     pub fn to_local_metric(&self, req: &LocalGrid) -> Result<(Dem, ResampleReport)> {
+        // Sub-boxes per side for the centre; samples per edge for the extent.
+        const N: usize = 16;
+        const EDGE: usize = 256;
         let window = match req.window_deg {
             Some(w) => check_window(w)?,
             None => self.bounds_deg(),
@@ -333,7 +383,6 @@ impl GeoGrid {
         let [lon_a, lat_a, lon_b, lat_b] = window;
         // Centre: the normalised mean of unit vectors over the window (sampled at the
         // midpoints of N x N sub-boxes, so a 360-degree window counts no meridian twice).
-        const N: usize = 16;
         let mut v = [0.0f64; 3];
         for i in 0..N {
             for j in 0..N {
@@ -366,7 +415,6 @@ impl GeoGrid {
             return Err(bad("cell_m", cell_m, "must be finite and > 0"));
         }
         // Extent: the bounding box of the window's boundary on the plane.
-        const EDGE: usize = 256;
         let (mut e_min, mut e_max, mut n_min, mut n_max) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -397,8 +445,8 @@ impl GeoGrid {
         let (w, h) = (cols as usize, rows as usize);
         Dem::checked_len(w, h)?;
         // Centre the output grid on the box.
-        let e0 = (e_min + e_max) / 2.0 - (w - 1) as f64 * cell_m / 2.0;
-        let n0 = (n_min + n_max) / 2.0 + (h - 1) as f64 * cell_m / 2.0;
+        let e0 = f64::midpoint(e_min, e_max) - (w - 1) as f64 * cell_m / 2.0;
+        let n0 = f64::midpoint(n_min, n_max) + (h - 1) as f64 * cell_m / 2.0;
         let rows_out: Vec<(Vec<f32>, Vec<bool>)> = (0..h)
             .into_par_iter()
             .map(|r| {

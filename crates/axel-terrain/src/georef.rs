@@ -50,7 +50,7 @@ impl AffineFrame {
     /// (rows running south give x east).
     pub fn along(origin_map: [f64; 2], down_map: [f64; 2]) -> Result<Self> {
         let n = down_map[0].hypot(down_map[1]);
-        if !(n.is_finite() && n > 0.0) || !origin_map.iter().all(|v| v.is_finite()) {
+        if !(n.is_finite() && n > 0.0 && origin_map.iter().all(|v| v.is_finite())) {
             return Err(TerrainError::InvalidParameter {
                 name: "down_map",
                 value: n,

@@ -137,7 +137,7 @@ mod tests {
         }
         // Row 0's centre line passes through `from`.
         let mid = s
-            .dem_to_map([(s.x_m(19) + s.x_m(20)) / 2.0, s.y_m(0)])
+            .dem_to_map([f64::midpoint(s.x_m(19), s.x_m(20)), s.y_m(0)])
             .unwrap();
         assert!((mid[0] - from[0]).abs() < 1e-9 && (mid[1] - from[1]).abs() < 1e-9);
         // Outside the source: no-data, never zero.

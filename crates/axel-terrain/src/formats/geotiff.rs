@@ -30,11 +30,12 @@ use tiff::{TiffError, TiffResult};
 
 use super::samples::{self, SampleType, Transform};
 use super::{
-    Raster, bad_dem, build_dem, checked_len, heights_filled, map_centre0, pick_nodata, write_file,
+    Geometry, Raster, bad_dem, build_dem, checked_len, heights_filled, map_centre0, pick_nodata,
+    write_file,
 };
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
-use crate::geographic::{Body, GeoGrid};
+use crate::geographic::{Body, GeoGeometry, GeoGrid};
 use crate::georef::{AffineFrame, MapFrame, body_in_text};
 
 /// Format name in errors.
@@ -414,7 +415,7 @@ impl<R: Seek> Seek for Counting<R> {
 /// raster of that window and the bytes read from the file.
 pub(super) fn read_window_file(
     path: &Path,
-    pick: &dyn Fn(&Raster) -> Result<Option<[usize; 4]>>,
+    pick: &dyn Fn(&Geometry) -> Result<Option<[usize; 4]>>,
 ) -> Result<(Raster, u64)> {
     let io = |source| TerrainError::Io {
         path: path.to_path_buf(),
@@ -429,8 +430,7 @@ pub(super) fn read_window_file(
     };
     let mut dec = Decoder::new(reader).map_err(e)?;
     let hd = header(&mut dec, file_len, path)?;
-    // A one-row raster of the full width shows `pick` the georeference.
-    let win = pick(&header_raster(&hd, path)?)?;
+    let win = pick(&geometry(&hd))?;
     let [col0, row0, w, h] = win.unwrap_or([0, 0, hd.width, hd.height]);
     if col0 + w > hd.width || row0 + h > hd.height || w == 0 || h == 0 {
         return Err(TerrainError::WindowOutOfRange {
@@ -484,9 +484,33 @@ pub(super) fn read_window_file(
     ))
 }
 
-/// A one-row raster of the header's width with its georeference (heights 0).
-fn header_raster(hd: &Header, path: &Path) -> Result<Raster> {
-    build(hd, [0, 0, hd.width, 1], vec![0.0; hd.width], None, path)
+/// The grid's size and placement from the header.
+fn geometry(hd: &Header) -> Geometry {
+    match &hd.georef {
+        Georef::Metric {
+            cell_m,
+            origin_m,
+            frame,
+        } => Geometry::Metric {
+            dims: [hd.width, hd.height],
+            cell_m: *cell_m,
+            origin_m: *origin_m,
+            frame: *frame,
+        },
+        Georef::Geographic {
+            lon0_deg,
+            lat0_deg,
+            cell_deg,
+            ..
+        } => Geometry::Geographic(GeoGeometry {
+            width: hd.width,
+            height: hd.height,
+            lon0_rad: lon0_deg.to_radians(),
+            lat0_rad: lat0_deg.to_radians(),
+            dlon_rad: cell_deg[0].to_radians(),
+            dlat_rad: cell_deg[1].to_radians(),
+        }),
+    }
 }
 
 /// Cell size and origin from the `GeoTIFF` tags.
@@ -943,6 +967,152 @@ pub fn write_geotiff(dem: &Dem, path: &Path, compression: TiffCompression) -> Re
     write_file(path, &bytes)
 }
 
+/// Writes `dem` as an uncompressed, tiled single-band f32 `GeoTIFF` (classic TIFF, so at
+/// most 4 GiB) with tiles of `tile` × `tile` cells (a multiple of 16), north-up
+/// georeference as [`write_geotiff`]. The `tiff` crate writes only strips; tiles let a
+/// window of a wide mosaic be read without its full rows.
+pub fn write_geotiff_tiled(dem: &Dem, path: &Path, tile: usize) -> Result<()> {
+    use std::io::Write;
+    let cannot = |reason: String| TerrainError::CannotWrite {
+        path: path.to_path_buf(),
+        format: FORMAT,
+        reason,
+    };
+    if tile == 0 || !tile.is_multiple_of(16) {
+        return Err(cannot(format!(
+            "tile size {tile} is not a positive multiple of 16"
+        )));
+    }
+    if !matches!(dem.map_frame(), MapFrame::Affine(f) if f.is_north_up()) {
+        return Err(cannot("tiled writing keeps north-up grids only".to_owned()));
+    }
+    check_tiff_dims(dem, path)?;
+    let (w, h) = (dem.width(), dem.height());
+    let (across, down) = (w.div_ceil(tile), h.div_ceil(tile));
+    let n = across * down;
+    let tile_bytes = tile * tile * 4;
+    let data_bytes = (n as u64) * tile_bytes as u64;
+    if data_bytes + 4096 + 8 * n as u64 > u64::from(u32::MAX) {
+        return Err(cannot(
+            "larger than 4 GiB: classic TIFF offsets overflow".to_owned(),
+        ));
+    }
+    let nodata = pick_nodata(dem);
+    let file = std::fs::File::create(path).map_err(|source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    // Header; the IFD follows the tile data.
+    let ifd_at = 8 + data_bytes;
+    out.write_all(b"II*\0").map_err(io)?;
+    out.write_all(&(ifd_at as u32).to_le_bytes()).map_err(io)?;
+    let mut buf = vec![0u8; tile_bytes];
+    let mask = dem.nodata_mask();
+    for tr in 0..down {
+        for tc in 0..across {
+            buf.fill(0);
+            for r in tr * tile..((tr + 1) * tile).min(h) {
+                for c in tc * tile..((tc + 1) * tile).min(w) {
+                    let i = r * w + c;
+                    let v = match (nodata, mask) {
+                        (Some(nd), Some(m)) if m[i] => nd,
+                        _ => dem.heights()[i],
+                    };
+                    let k = ((r - tr * tile) * tile + (c - tc * tile)) * 4;
+                    buf[k..k + 4].copy_from_slice(&v.to_le_bytes());
+                }
+            }
+            out.write_all(&buf).map_err(io)?;
+        }
+    }
+    // Out-of-line values after the IFD.
+    let (sx, sy) = (dem.cell_x_m(), dem.cell_y_m());
+    let (easting, northing) = map_centre0(dem);
+    let scale = [sx, sy, 0.0];
+    let tie = [0.0, 0.0, 0.0, easting - 0.5 * sx, northing + 0.5 * sy, 0.0];
+    let keys: [u16; 16] = [
+        1,
+        1,
+        0,
+        3,
+        KEY_MODEL_TYPE,
+        0,
+        1,
+        1,
+        KEY_RASTER_TYPE,
+        0,
+        1,
+        1,
+        KEY_LINEAR_UNITS,
+        0,
+        1,
+        LINEAR_METRE,
+    ];
+    let nd_text = nodata.map(|v| format!("{}\0", f64::from(v)));
+    let entries = 15 + usize::from(nd_text.is_some());
+    let mut extra_at = ifd_at + 2 + 12 * entries as u64 + 4;
+    let mut extra: Vec<u8> = Vec::new();
+    let mut ifd: Vec<u8> = Vec::new();
+    ifd.extend_from_slice(&(entries as u16).to_le_bytes());
+    let mut entry = |tag: u16, ty: u16, count: u32, inline: Option<u32>, bytes: &[u8]| {
+        ifd.extend_from_slice(&tag.to_le_bytes());
+        ifd.extend_from_slice(&ty.to_le_bytes());
+        ifd.extend_from_slice(&count.to_le_bytes());
+        if let Some(v) = inline {
+            ifd.extend_from_slice(&v.to_le_bytes());
+        } else {
+            ifd.extend_from_slice(&(extra_at as u32).to_le_bytes());
+            extra.extend_from_slice(bytes);
+            extra_at += bytes.len() as u64;
+            if extra.len() % 2 == 1 {
+                extra.push(0);
+                extra_at += 1;
+            }
+        }
+    };
+    let (short, long, double, ascii) = (3u16, 4u16, 12u16, 2u16);
+    let offsets: Vec<u8> = (0..n)
+        .flat_map(|i| ((8 + i * tile_bytes) as u32).to_le_bytes())
+        .collect();
+    let counts: Vec<u8> = (0..n)
+        .flat_map(|_| (tile_bytes as u32).to_le_bytes())
+        .collect();
+    let f64s = |v: &[f64]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
+    let u16s: Vec<u8> = keys.iter().flat_map(|x| x.to_le_bytes()).collect();
+    entry(256, long, 1, Some(w as u32), &[]);
+    entry(257, long, 1, Some(h as u32), &[]);
+    entry(258, short, 1, Some(32), &[]);
+    entry(259, short, 1, Some(1), &[]);
+    entry(262, short, 1, Some(1), &[]);
+    entry(277, short, 1, Some(1), &[]);
+    entry(284, short, 1, Some(1), &[]);
+    entry(322, long, 1, Some(tile as u32), &[]);
+    entry(323, long, 1, Some(tile as u32), &[]);
+    if n == 1 {
+        entry(324, long, 1, Some(8), &[]);
+        entry(325, long, 1, Some(tile_bytes as u32), &[]);
+    } else {
+        entry(324, long, n as u32, None, &offsets);
+        entry(325, long, n as u32, None, &counts);
+    }
+    entry(339, short, 1, Some(3), &[]);
+    entry(33550, double, 3, None, &f64s(&scale));
+    entry(33922, double, 6, None, &f64s(&tie));
+    entry(34735, short, 16, None, &u16s);
+    if let Some(t) = &nd_text {
+        entry(42113, ascii, t.len() as u32, None, t.as_bytes());
+    }
+    ifd.extend_from_slice(&0u32.to_le_bytes());
+    out.write_all(&ifd).map_err(io)?;
+    out.write_all(&extra).map_err(io)?;
+    out.flush().map_err(io)
+}
+
 /// Writes a u32 label grid (e.g. obstacle groups) with the size and georeference of the
 /// DEM `like`, as a Deflate-compressed `GeoTIFF`.
 pub fn write_label_geotiff(labels: &[u32], like: &Dem, path: &Path) -> Result<()> {
@@ -1058,15 +1228,12 @@ mod tests {
         assert!((m01[0] - 5000.0 - s).abs() < 1e-9 && (m01[1] - 7000.0 - s).abs() < 1e-9);
     }
 
+    /// Writes extra tags into a test image's directory.
+    type TagWriter<'a> = dyn Fn(&mut tiff::encoder::DirectoryEncoder<'_, &mut Cursor<Vec<u8>>, TiffKindStandard>)
+        + 'a;
+
     /// A one-band f32 TIFF with the given extra tags (written by the `tiff` crate).
-    fn tiff_with(
-        w: u32,
-        h: u32,
-        data: &[f32],
-        tags: &dyn Fn(
-            &mut tiff::encoder::DirectoryEncoder<'_, &mut Cursor<Vec<u8>>, TiffKindStandard>,
-        ),
-    ) -> Vec<u8> {
+    fn tiff_with(w: u32, h: u32, data: &[f32], tags: &TagWriter<'_>) -> Vec<u8> {
         let mut out = Cursor::new(Vec::new());
         {
             let mut enc = TiffEncoder::new(&mut out).unwrap();
@@ -1155,5 +1322,60 @@ mod tests {
         };
         assert_eq!(g.body().semi_major_m, Some(6_378_137.0));
         assert!(g.body().semi_minor_m.unwrap() < 6_357_000.0);
+    }
+
+    /// Equal grids: dimensions, cells, origin, frame, holes, and heights where valid.
+    fn same(a: &Dem, b: &Dem) -> bool {
+        (
+            a.width(),
+            a.height(),
+            a.cell_x_m(),
+            a.cell_y_m(),
+            a.origin_m(),
+        ) == (
+            b.width(),
+            b.height(),
+            b.cell_x_m(),
+            b.cell_y_m(),
+            b.origin_m(),
+        ) && a.map_frame() == b.map_frame()
+            && a.nodata_mask() == b.nodata_mask()
+            && (0..a.height()).all(|r| (0..a.width()).all(|c| a.get(c, r) == b.get(c, r)))
+    }
+
+    #[test]
+    fn tiled_writer_round_trips_and_windows_read_few_tiles() {
+        let mut heights: Vec<f32> = (0..300 * 200).map(|i| (i % 977) as f32 * 0.5).collect();
+        heights[5] = f32::NAN;
+        let mut mask = vec![false; heights.len()];
+        mask[5] = true;
+        let dem = Dem::with_nodata(300, 200, 2.0, 2.0, heights, Some(mask))
+            .unwrap()
+            .with_origin([1000.0, -9000.0]);
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("tiled.tif");
+        write_geotiff_tiled(&dem, &p, 32).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        let Raster::Metric(back) = read(&bytes, &p).unwrap() else {
+            panic!("metric")
+        };
+        assert!(same(&back, &dem));
+        // A 40 x 30 window inside one or four tiles reads a small share of the file.
+        let (win, n) = read_window_file(&p, &|_| Ok(Some([100, 70, 40, 30]))).unwrap();
+        let Raster::Metric(win) = win else { panic!() };
+        assert!(same(&win, &dem.window(100, 70, 40, 30).unwrap()));
+        let tile = 32 * 32 * 4;
+        assert!(
+            n <= 4 * tile as u64 + 8192,
+            "read {n} of {} bytes",
+            bytes.len()
+        );
+        let (_, whole) = read_window_file(&p, &|_| Ok(None)).unwrap();
+        // Uncompressed edge tiles are read without their padding.
+        assert!(
+            whole >= 300 * 200 * 4,
+            "whole read {whole}, window {n}, file {}",
+            bytes.len()
+        );
     }
 }

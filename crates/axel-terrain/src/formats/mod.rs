@@ -32,7 +32,7 @@ use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
 use crate::geographic::{GeoGrid, LocalGrid, ResampleReport};
 
-pub use geotiff::{TiffCompression, write_geotiff, write_label_geotiff};
+pub use geotiff::{TiffCompression, write_geotiff, write_geotiff_tiled, write_label_geotiff};
 pub use npy::read_npy_with_cell;
 
 /// A DEM file format this crate reads (all four) and writes (all but PDS3).
@@ -171,38 +171,80 @@ pub fn read_dem(path: &Path) -> Result<Dem> {
     load_dem(path, &LoadOptions::default()).map(|l| l.dem)
 }
 
+/// The size and placement of a grid, without its samples (what a file's header gives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Geometry {
+    /// A metric grid: (width, height), cell [x, y] m, DEM-frame origin, map frame.
+    Metric {
+        dims: [usize; 2],
+        cell_m: [f64; 2],
+        origin_m: [f64; 2],
+        frame: crate::georef::MapFrame,
+    },
+    /// A geographic grid.
+    Geographic(crate::geographic::GeoGeometry),
+}
+
+impl Geometry {
+    /// The pixel window [col0, row0, width, height] covering `window` (map coordinates:
+    /// (E, N) metres, or lon/lat degrees for a geographic grid).
+    fn cells_for(&self, window: [f64; 4]) -> Result<[usize; 4]> {
+        let (dims, cell_m, origin_m, frame) = match self {
+            Self::Geographic(g) => return g.pixel_window(window),
+            Self::Metric {
+                dims,
+                cell_m,
+                origin_m,
+                frame,
+            } => (dims, cell_m, origin_m, frame),
+        };
+        let [x0, y0, x1, y1] = window;
+        let (mut c_lo, mut c_hi, mut r_lo, mut r_hi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for p in [[x0, y0], [x1, y0], [x0, y1], [x1, y1]] {
+            let q = frame.map_to_dem(p)?;
+            let (c, r) = (
+                (q[0] - origin_m[0]) / cell_m[0],
+                (q[1] - origin_m[1]) / cell_m[1],
+            );
+            c_lo = c_lo.min(c);
+            c_hi = c_hi.max(c);
+            r_lo = r_lo.min(r);
+            r_hi = r_hi.max(r);
+        }
+        let (w, h) = (dims[0] as f64, dims[1] as f64);
+        // Cell k spans k - 0.5 .. k + 0.5: the first and last cells the box reaches.
+        let c0 = (c_lo + 0.5).floor().max(0.0);
+        let c1 = ((c_hi + 0.5).ceil() - 1.0).min(w - 1.0);
+        let r0 = (r_lo + 0.5).floor().max(0.0);
+        let r1 = ((r_hi + 0.5).ceil() - 1.0).min(h - 1.0);
+        if !(c0 <= c1 && r0 <= r1) {
+            return Err(TerrainError::InvalidParameter {
+                name: "window",
+                value: x0,
+                reason: "the window does not overlap the DEM",
+            });
+        }
+        let (c0, c1, r0, r1) = (c0 as usize, c1 as usize, r0 as usize, r1 as usize);
+        Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
+    }
+}
+
 /// The pixel window [col0, row0, width, height] of `dem` covering the map box `window`
-/// (cells that overlap it; rotated grids: the cells overlapping the box's image).
+/// [x_min, y_min, x_max, y_max] in its CRS (the cells that overlap it; for a rotated grid,
+/// the cells overlapping the box's image).
 pub fn map_window_cells(dem: &Dem, window: [f64; 4]) -> Result<[usize; 4]> {
-    let [x0, y0, x1, y1] = window;
-    let (mut c_lo, mut c_hi, mut r_lo, mut r_hi) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in [[x0, y0], [x1, y0], [x0, y1], [x1, y1]] {
-        let [c, r] = dem.cell_of(dem.map_to_dem(p)?);
-        c_lo = c_lo.min(c);
-        c_hi = c_hi.max(c);
-        r_lo = r_lo.min(r);
-        r_hi = r_hi.max(r);
+    Geometry::Metric {
+        dims: [dem.width(), dem.height()],
+        cell_m: [dem.cell_x_m(), dem.cell_y_m()],
+        origin_m: dem.origin_m(),
+        frame: *dem.map_frame(),
     }
-    let (w, h) = (dem.width() as f64, dem.height() as f64);
-    // Cell k spans k - 0.5 .. k + 0.5: the first and last cells the box reaches.
-    let c0 = (c_lo + 0.5).floor().max(0.0);
-    let c1 = ((c_hi + 0.5).ceil() - 1.0).min(w - 1.0);
-    let r0 = (r_lo + 0.5).floor().max(0.0);
-    let r1 = ((r_hi + 0.5).ceil() - 1.0).min(h - 1.0);
-    if !(c0 <= c1 && r0 <= r1) {
-        return Err(TerrainError::InvalidParameter {
-            name: "window",
-            value: x0,
-            reason: "the window does not overlap the DEM",
-        });
-    }
-    let (c0, c1, r0, r1) = (c0 as usize, c1 as usize, r0 as usize, r1 as usize);
-    Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
+    .cells_for(window)
 }
 
 /// Checks a window's corners: finite, min < max.
@@ -218,12 +260,21 @@ fn check_window(window: Option<[f64; 4]>) -> Result<Option<[f64; 4]>> {
     }
 }
 
-/// The pixel window a raster's header asks for under `window`.
-fn raster_window(raster: &Raster, window: Option<[f64; 4]>) -> Result<Option<[usize; 4]>> {
-    let Some(w) = window else { return Ok(None) };
+/// The pixel window a grid's geometry asks for under `window`.
+fn raster_window(geom: &Geometry, window: Option<[f64; 4]>) -> Result<Option<[usize; 4]>> {
+    window.map(|w| geom.cells_for(w)).transpose()
+}
+
+/// The geometry of a raster read whole.
+fn geometry_of(raster: &Raster) -> Geometry {
     match raster {
-        Raster::Metric(dem) => map_window_cells(dem, w).map(Some),
-        Raster::Geographic(g) => g.pixel_window(w).map(Some),
+        Raster::Metric(dem) => Geometry::Metric {
+            dims: [dem.width(), dem.height()],
+            cell_m: [dem.cell_x_m(), dem.cell_y_m()],
+            origin_m: dem.origin_m(),
+            frame: *dem.map_frame(),
+        },
+        Raster::Geographic(g) => Geometry::Geographic(g.geometry()),
     }
 }
 
@@ -268,7 +319,7 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     } else {
         let raster = read_raster(path)?;
         let len = std::fs::metadata(path).map_or(0, |m| m.len());
-        let raster = match (raster_window(&raster, window)?, raster) {
+        let raster = match (raster_window(&geometry_of(&raster), window)?, raster) {
             (None, r) => r,
             (Some([c0, r0, w, h]), Raster::Metric(d)) => Raster::Metric(d.window(c0, r0, w, h)?),
             (Some([c0, r0, w, h]), Raster::Geographic(g)) => {

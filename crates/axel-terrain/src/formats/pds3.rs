@@ -435,6 +435,9 @@ fn decode(
     }
 }
 
+/// A label lookup of a number with its optional unit, by object and key.
+type RealFn<'a> = dyn Fn(&str, &str) -> Result<Option<(f64, Option<String>)>> + 'a;
+
 /// The geographic georeference of a `SIMPLE CYLINDRICAL` label: (lon0, lat0) of the first
 /// pixel's centre, the cell in degrees, the body. Resolution from `MAP_RESOLUTION`
 /// (pixels per degree), else from `MAP_SCALE` and `A_AXIS_RADIUS`; the projection offsets
@@ -443,7 +446,7 @@ fn decode(
 fn geographic_georef(
     label: &Label,
     path: &Path,
-    real: &dyn Fn(&str, &str) -> Result<Option<(f64, Option<String>)>>,
+    real: &RealFn<'_>,
 ) -> Result<(f64, f64, f64, Body)> {
     let proj = "IMAGE_MAP_PROJECTION";
     let km = |key: &str| -> Result<Option<f64>> {
@@ -463,27 +466,26 @@ fn geographic_georef(
             ));
         }
     }
-    let res = match real(proj, "MAP_RESOLUTION")? {
-        Some((r, _)) => r,
-        None => {
-            let scale_m = match real(proj, "MAP_SCALE")? {
-                Some((s, Some(u))) if u.starts_with('M') => s,
-                Some((s, _)) => s * 1000.0,
-                None => {
-                    return Err(malformed(
-                        path,
-                        "SIMPLE CYLINDRICAL map without MAP_RESOLUTION or MAP_SCALE",
-                    ));
-                }
-            };
-            let Some(a) = a else {
+    let res = if let Some((r, _)) = real(proj, "MAP_RESOLUTION")? {
+        r
+    } else {
+        let scale_m = match real(proj, "MAP_SCALE")? {
+            Some((s, Some(u))) if u.starts_with('M') => s,
+            Some((s, _)) => s * 1000.0,
+            None => {
                 return Err(malformed(
                     path,
-                    "MAP_SCALE without A_AXIS_RADIUS cannot give degrees per pixel; add MAP_RESOLUTION",
+                    "SIMPLE CYLINDRICAL map without MAP_RESOLUTION or MAP_SCALE",
                 ));
-            };
-            std::f64::consts::TAU * a / 360.0 / scale_m
-        }
+            }
+        };
+        let Some(a) = a else {
+            return Err(malformed(
+                path,
+                "MAP_SCALE without A_AXIS_RADIUS cannot give degrees per pixel; add MAP_RESOLUTION",
+            ));
+        };
+        std::f64::consts::TAU * a / 360.0 / scale_m
     };
     if !(res.is_finite() && res > 0.0) {
         return Err(malformed(path, format!("MAP_RESOLUTION {res} is not > 0")));
@@ -634,5 +636,54 @@ mod tests {
             matches!(image_pointer(&l, 16, Path::new("x")).unwrap(), Pointer::File(f, 32) if f == "X.IMG")
         );
         assert_eq!(l.len, text.len());
+    }
+
+    /// A LOLA `LDEM_*`-style global `SIMPLE CYLINDRICAL` image: 8 x 4 cells of 45 degrees,
+    /// CENTER_LONGITUDE 180 and offsets as LOLA writes them (first centre at 22.5 E, 67.5 N).
+    fn simple_cylindrical(extra: &str) -> Vec<u8> {
+        let label = format!(
+            "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = 512\r\n\
+             LABEL_RECORDS = 2\r\n^IMAGE = 3\r\n{extra}OBJECT = IMAGE\r\n LINES = 4\r\n\
+             LINE_SAMPLES = 8\r\n SAMPLE_TYPE = LSB_INTEGER\r\n SAMPLE_BITS = 16\r\n\
+             SCALING_FACTOR = 0.5\r\n OFFSET = 1737400\r\nEND_OBJECT = IMAGE\r\n\
+             OBJECT = IMAGE_MAP_PROJECTION\r\n MAP_PROJECTION_TYPE = \"SIMPLE CYLINDRICAL\"\r\n\
+             CENTER_LATITUDE = 0 <DEG>\r\n CENTER_LONGITUDE = 180 <DEG>\r\n\
+             MAP_RESOLUTION = 0.022222222222222223 <PIX/DEG>\r\n\
+             LINE_PROJECTION_OFFSET = 1.5 <PIXEL>\r\n SAMPLE_PROJECTION_OFFSET = 3.5 <PIXEL>\r\n\
+             END_OBJECT = IMAGE_MAP_PROJECTION\r\nEND\r\n"
+        );
+        let mut bytes = label.into_bytes();
+        bytes.resize(1024, b' ');
+        for i in 0..32i16 {
+            bytes.extend_from_slice(&(i * 2).to_le_bytes());
+        }
+        bytes
+    }
+
+    #[test]
+    fn simple_cylindrical_is_a_geographic_grid() {
+        let bytes = simple_cylindrical("TARGET_NAME = MOON\r\n");
+        let Raster::Geographic(g) = read_attached(&bytes, Path::new("ldem.img")).unwrap() else {
+            panic!("geographic")
+        };
+        assert_eq!((g.width(), g.height()), (8, 4));
+        assert!((g.lon_deg(0) - 22.5).abs() < 1e-9, "{}", g.lon_deg(0));
+        assert!((g.lat_deg(0) - 67.5).abs() < 1e-9, "{}", g.lat_deg(0));
+        assert!((g.cell_deg()[0] - 45.0).abs() < 1e-9);
+        assert!(g.is_global());
+        assert_eq!(g.body().name.as_deref(), Some("MOON"));
+        assert_eq!(g.samples().get(3, 1), Some(1737400.0 + 11.0));
+        // No radius and no name: the resampling asks for --body-radius-m.
+        let bytes = simple_cylindrical("");
+        let Raster::Geographic(g) = read_attached(&bytes, Path::new("x.img")).unwrap() else {
+            panic!("geographic")
+        };
+        let err = g
+            .to_local_metric(&crate::geographic::LocalGrid {
+                window_deg: Some([0.0, 0.0, 40.0, 40.0]),
+                ..Default::default()
+            })
+            .unwrap_err();
+        assert!(err.to_string().contains("--body-radius-m"), "{err}");
     }
 }
