@@ -3,6 +3,16 @@
 //! holds 1,000–2,000 obstacle groups, 15–35 % of them positive (the thesis found almost
 //! 1,500, about 25 % positive). Issues 2 (generator) and 3 (detection) meet here.
 //!
+//! What this test is, honestly: a REGRESSION GUARD, not an independent check against the
+//! thesis. The generator's crater density and rock cover were tuned until this very count
+//! landed in this band, so passing it says the generator and the detector have not drifted
+//! from that tuning; it does not say the synthetic wall is Shackleton. The count checked is
+//! the merged obstacle groups (Fig. 4.16's "distinct obstacle groups"); Definition 4.3's
+//! components (chains of compatible pairs, before segments, bridging and the fill merge
+//! touching ones) are printed beside it: every chain lies in one group and every group
+//! holds a chain, so there are at least as many components as groups, and the two are
+//! different figures: never compare one with the other's number in the thesis.
+//!
 //! The whole default wall is generated (12M points) and its rows from y = 1 km to 5 km
 //! detected, as `axel detect --y-range 1000:5000` does. About 10 s in a debug build.
 
@@ -23,11 +33,13 @@ fn wall_from_1_to_5_km_holds_the_thesis_obstacle_groups() {
     let groups = map.len();
     let positive = map.positive_count() as f64 / groups.max(1) as f64;
     eprintln!(
-        "y in [1, 5] km: {groups} obstacle groups, {:.1} % positive, {} obstacle cells",
+        "y in [1, 5] km: {groups} obstacle groups ({} Definition 4.3 components), {:.1} % positive, {} obstacle cells",
+        map.pair_components(),
         100.0 * positive,
         map.obstacle_cells()
     );
     assert!((1000..=2000).contains(&groups), "{groups} groups");
+    assert!(map.pair_components() >= groups);
     assert!(
         (0.15..=0.35).contains(&positive),
         "{:.1} % positive",

@@ -46,6 +46,8 @@ fn detect_reports_and_writes_labels_geojson_and_png() {
     let v = json(&out);
     assert_eq!(v["points"], 150 * 400);
     let obstacles = v["obstacles"].as_u64().unwrap();
+    // Definition 4.3's chains are reported beside the merged groups: each group holds one.
+    assert!(v["definition_4_3_components"].as_u64().unwrap() >= obstacles);
     assert_eq!(
         obstacles,
         v["positive"].as_u64().unwrap() + v["negative"].as_u64().unwrap()

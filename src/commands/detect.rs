@@ -82,7 +82,10 @@ struct Report {
     height: usize,
     first_row: usize,
     y_range_m: [f64; 2],
+    /// Obstacle groups of Fig. 4.16 (chains merged by segments, bridging and the fill).
     obstacles: usize,
+    /// Definition 4.3 obstacles: chains of compatible pairs, before any merging.
+    definition_4_3_components: usize,
     positive: usize,
     negative: usize,
     obstacle_cells: usize,
@@ -160,6 +163,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         first_row,
         y_range_m: [dem.y_m(0), dem.y_m(dem.height() - 1)],
         obstacles: map.len(),
+        definition_4_3_components: map.pair_components(),
         positive: map.positive_count(),
         negative: map.negative_count(),
         obstacle_cells: map.obstacle_cells(),
@@ -175,13 +179,14 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     out.emit(&report, || {
         let share = |n: usize| 100.0 * n as f64 / report.obstacles.max(1) as f64;
         let mut text = format!(
-            "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups, {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
+            "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups ({} Definition 4.3 chains of compatible pairs before merging), {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
             report.points,
             report.width,
             report.height,
             report.y_range_m[0],
             report.y_range_m[1],
             report.obstacles,
+            report.definition_4_3_components,
             report.positive,
             share(report.positive),
             report.negative,

@@ -145,6 +145,10 @@ pub(crate) struct PairScan {
     pub endpoints: usize,
     /// Cells set in the mask (ends and segments).
     pub marked: usize,
+    /// Connected components of the graph whose vertices are the compatible points and
+    /// whose edges are the compatible pairs: Definition 4.3's obstacles, before segments,
+    /// bridging and the fill merge them into groups.
+    pub components: usize,
 }
 
 /// Rows of p1 handled by one parallel task.
@@ -167,6 +171,7 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
         .map(|(b, band_mask)| scan_band(dem, slopes, &trig, params, &nb, b * BAND_ROWS, band_mask))
         .collect();
     let mut pairs = 0;
+    let components = pair_components(&bands);
     for band in &bands {
         pairs += band.pairs;
         for &cell in &band.spill {
@@ -198,12 +203,46 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
         pairs,
         endpoints,
         marked,
+        components,
     })
+}
+
+/// Connected components of the compatible-pair graph (Definition 4.3: two points belong to
+/// the same obstacle when a chain of compatible pairs links them), by union–find over the
+/// distinct endpoints. The count does not depend on the order the pairs were found in.
+fn pair_components(bands: &[BandOut]) -> usize {
+    /// Root of `i`, halving the path on the way.
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut ends: Vec<u32> = bands
+        .iter()
+        .flat_map(|b| b.edges.iter().flat_map(|e| [e[0], e[1]]))
+        .collect();
+    ends.par_sort_unstable();
+    ends.dedup();
+    let id = |cell: u32| ends.binary_search(&cell).unwrap_or(0);
+    let mut parent: Vec<usize> = (0..ends.len()).collect();
+    let mut components = ends.len();
+    for e in bands.iter().flat_map(|b| &b.edges) {
+        let (a, b) = (root(&mut parent, id(e[0])), root(&mut parent, id(e[1])));
+        if a != b {
+            parent[a.max(b)] = a.min(b);
+            components -= 1;
+        }
+    }
+    components
 }
 
 /// One band's results: pairs counted there, mask cells outside the band.
 struct BandOut {
     pairs: usize,
+    /// The counted pairs, as cell indices (each unordered pair once).
+    edges: Vec<[u32; 2]>,
     /// Segment cells that fall outside the band's rows.
     spill: Vec<u32>,
     /// Endpoint cells outside the band's rows.
@@ -419,6 +458,7 @@ fn scan_band(
     let eps_rel = 8.0 * f64::from(f32::EPSILON);
     let mut out = BandOut {
         pairs: 0,
+        edges: Vec::new(),
         spill: Vec::new(),
         endpoint_spill: Vec::new(),
     };
@@ -601,6 +641,7 @@ impl Decide<'_> {
         };
         if counted {
             out.pairs += 1;
+            out.edges.push([idx1 as u32, idx2 as u32]);
         }
         let (row0, row1) = (self.row0, self.row1);
         mark_segment(c, i, c2, r2, w, row0, row1, band_mask, out);

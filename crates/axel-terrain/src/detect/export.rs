@@ -24,20 +24,23 @@ use crate::{Dem, write_label_geotiff};
 /// properties.
 pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> {
     let outlines = map.outlines(tolerance_m)?;
+    let frame = map.map_frame();
     let features: Vec<Value> = outlines
         .iter()
         .zip(map.obstacles())
         .map(|(outline, ob)| {
+            // Map coordinates of the DEM's CRS ((E, N), or lon/lat for a grid resampled
+            // from a geographic one); the DEM frame's y-flip makes the ring CCW on the map.
             let mut ring: Vec<[f64; 2]> = outline
                 .vertices
                 .iter()
                 .rev()
-                .map(|&[x, y]| [x, -y])
-                .collect();
+                .map(|&p| frame.dem_to_map(p))
+                .collect::<Result<_>>()?;
             if let Some(&first) = ring.first() {
                 ring.push(first);
             }
-            json!({
+            Ok(json!({
                 "type": "Feature",
                 "id": ob.id,
                 "geometry": { "type": "Polygon", "coordinates": [ring] },
@@ -55,9 +58,9 @@ pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> 
                     "row_min": ob.bbox.row_min,
                     "row_max": ob.bbox.row_max,
                 },
-            })
+            }))
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let p = map.params();
     let doc = json!({
         "type": "FeatureCollection",
@@ -67,6 +70,7 @@ pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> 
             "h_max_m": p.h_max_m,
             "theta_max_deg": p.theta_max_rad.to_degrees(),
             "obstacles": map.len(),
+            "definition_4_3_components": map.pair_components(),
             "positive": map.positive_count(),
             "negative": map.negative_count(),
         },

@@ -48,7 +48,7 @@ mod reference_tests;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TerrainError};
-use crate::{Dem, TerrainModel};
+use crate::{Dem, MapFrame, TerrainModel};
 
 pub use compat::sloped_compatible;
 pub use export::{
@@ -214,6 +214,10 @@ pub struct DetectionStats {
     pub bridged_cells: usize,
     /// Enclosed cells added by the fill (no-data included).
     pub filled_cells: usize,
+    /// Definition 4.3 obstacles: connected components of the compatible-pair graph
+    /// (chains of compatible pairs), before segments, bridging and the fill merge touching
+    /// ones into the obstacle groups of Fig. 4.16. Not the same count as the groups.
+    pub pair_components: usize,
 }
 
 /// The result of [`detect_obstacles`]: the label grid, the obstacle table, the regions.
@@ -228,6 +232,7 @@ pub struct ObstacleMap {
     obstacles: Vec<Obstacle>,
     regions: region::Regions,
     stats: DetectionStats,
+    map: MapFrame,
 }
 
 /// A polygon around one obstacle, for the planner's triangulation.
@@ -304,6 +309,7 @@ pub(crate) fn detect_with_slopes(
         segment_cells: scan.marked - scan.endpoints,
         bridged_cells: bridged,
         filled_cells: regions.filled_cells,
+        pair_components: scan.components,
     };
     Ok(ObstacleMap {
         width: w,
@@ -315,6 +321,7 @@ pub(crate) fn detect_with_slopes(
         obstacles,
         regions,
         stats,
+        map: *dem.map_frame(),
     })
 }
 
@@ -417,6 +424,17 @@ impl ObstacleMap {
     /// Counts gathered while detecting.
     pub fn stats(&self) -> &DetectionStats {
         &self.stats
+    }
+
+    /// The DEM's georeference (DEM frame to its CRS), for outputs in map coordinates.
+    pub fn map_frame(&self) -> &MapFrame {
+        &self.map
+    }
+
+    /// Definition 4.3 obstacles (chains of compatible pairs, [`DetectionStats::pair_components`]),
+    /// to report beside [`ObstacleMap::len`] (the merged, filled obstacle groups).
+    pub fn pair_components(&self) -> usize {
+        self.stats.pair_components
     }
 
     /// Each obstacle's outline: one simple CCW polygon per obstacle, in id order (see

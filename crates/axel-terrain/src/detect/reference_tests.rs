@@ -4,7 +4,7 @@
 //! classes by summing over the whole grid. The fast path must agree with it exactly.
 //! Also the analytic cases of the issue.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 use proptest::prelude::*;
 
@@ -26,6 +26,8 @@ struct Reference {
     labels: Vec<u32>,
     obstacles: Vec<Obstacle>,
     pairs: usize,
+    /// Definition 4.3 obstacles: components of the pair graph.
+    components: usize,
     compatible_points: usize,
 }
 
@@ -62,6 +64,7 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
     let mut region = vec![false; w * h];
     let mut endpoint = vec![false; w * h];
     let mut pairs = 0;
+    let mut pair_list: Vec<(usize, usize)> = Vec::new();
     for r1 in 0..h {
         for c1 in 0..w {
             if !dem.is_valid(c1, r1) {
@@ -75,6 +78,7 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
                     let (a, b) = (point(c1, r1), point(c2, r2));
                     if def_4_4(a, b, slopes[r1], p) || def_4_4(b, a, slopes[r2], p) {
                         pairs += 1;
+                        pair_list.push((r1 * w + c1, r2 * w + c2));
                         endpoint[r1 * w + c1] = true;
                         endpoint[r2 * w + c2] = true;
                         for (c, r) in segment((c1, r1), (c2, r2)) {
@@ -261,10 +265,33 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
             peak_above_plane_m,
         });
     }
+    // Definition 4.3 by breadth-first search over the pair graph.
+    let mut adj: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for &(a, b) in &pair_list {
+        adj.entry(a).or_default().push(b);
+        adj.entry(b).or_default().push(a);
+    }
+    let mut seen = BTreeSet::new();
+    let mut components = 0;
+    for &start in adj.keys() {
+        if !seen.insert(start) {
+            continue;
+        }
+        components += 1;
+        let mut queue = VecDeque::from([start]);
+        while let Some(v) = queue.pop_front() {
+            for &u in &adj[&v] {
+                if seen.insert(u) {
+                    queue.push_back(u);
+                }
+            }
+        }
+    }
     Reference {
         labels,
         obstacles,
         pairs,
+        components,
         compatible_points: endpoint.iter().filter(|&&e| e).count(),
     }
 }
@@ -273,6 +300,13 @@ fn assert_agrees(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) 
     let fast = detect_with_slopes(dem, slopes, p).unwrap();
     let slow = reference(dem, slopes, p, radius);
     assert_eq!(fast.stats().compatible_pairs, slow.pairs, "pair count");
+    assert_eq!(
+        fast.pair_components(),
+        slow.components,
+        "Definition 4.3 components"
+    );
+    // Every chain lies in one group and every group holds one.
+    assert!(fast.pair_components() >= fast.len());
     assert_eq!(
         fast.stats().compatible_points,
         slow.compatible_points,
@@ -694,4 +728,24 @@ proptest! {
             }
         }
     }
+}
+
+/// Two 2 m boxes 4 cells apart on flat ground: no ground cell is compatible with both (a
+/// 2 m step is steep enough only within 2 m, horizontally), so Definition 4.3 sees two
+/// obstacles; the segments of the pairs fill the gap, so the map has one merged group.
+/// The two counts differ, which is why both are reported.
+#[test]
+fn definition_4_3_components_are_not_the_merged_groups() {
+    let (w, h) = (24, 16);
+    let heights = (0..w * h)
+        .map(|i| {
+            let (c, r) = (i % w, i / w);
+            let boxed = (5..8).contains(&r) && ((5..8).contains(&c) || (12..15).contains(&c));
+            if boxed { 2.0 } else { 0.0 }
+        })
+        .collect();
+    let dem = Dem::new(w, h, 1.0, 1.0, heights).unwrap();
+    let map = assert_agrees(&dem, &vec![0.0; h], &DetectionParams::default(), 6);
+    assert_eq!(map.pair_components(), 2);
+    assert_eq!(map.len(), 1);
 }
