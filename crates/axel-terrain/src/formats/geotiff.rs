@@ -411,8 +411,8 @@ impl<R: Seek> Seek for Counting<R> {
 }
 
 /// Reads from the file at `path` only the strips or tiles that hold the pixel window that
-/// `pick` chooses from the header's raster (whole grid when it returns `None`). Returns the
-/// raster of that window and the bytes read from the file.
+/// `pick` chooses from the header's geometry (whole grid when it returns `None`). Returns
+/// the raster of that window and the bytes read from the file.
 pub(super) fn read_window_file(
     path: &Path,
     pick: &dyn Fn(&Geometry) -> Result<Option<[usize; 4]>>,
@@ -423,21 +423,45 @@ pub(super) fn read_window_file(
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let file_len = file.metadata().map_err(io)?.len();
+    read_window_from(
+        std::io::BufReader::with_capacity(1 << 16, file),
+        file_len,
+        path,
+        pick,
+    )
+}
+
+/// [`read_window_file`] on the bytes of a whole file (fuzzing, tests).
+pub(super) fn read_window_bytes(
+    bytes: &[u8],
+    path: &Path,
+    pick: &dyn Fn(&Geometry) -> Result<Option<[usize; 4]>>,
+) -> Result<(Raster, u64)> {
+    read_window_from(Cursor::new(bytes), bytes.len() as u64, path, pick)
+}
+
+/// [`read_window_file`] on any seekable source of `file_len` bytes.
+fn read_window_from<R: Read + Seek>(
+    source: R,
+    file_len: u64,
+    path: &Path,
+    pick: &dyn Fn(&Geometry) -> Result<Option<[usize; 4]>>,
+) -> Result<(Raster, u64)> {
     let e = |err| tiff_err(path, err);
     let reader = Counting {
-        inner: std::io::BufReader::with_capacity(1 << 16, file),
+        inner: source,
         read: 0,
     };
     let mut dec = Decoder::new(reader).map_err(e)?;
     let hd = header(&mut dec, file_len, path)?;
     let win = pick(&geometry(&hd))?;
     let [col0, row0, w, h] = win.unwrap_or([0, 0, hd.width, hd.height]);
-    if col0 + w > hd.width || row0 + h > hd.height || w == 0 || h == 0 {
+    if col0.saturating_add(w) > hd.width || row0.saturating_add(h) > hd.height || w == 0 || h == 0 {
         return Err(TerrainError::WindowOutOfRange {
             col0,
-            col1: col0 + w,
+            col1: col0.saturating_add(w),
             row0,
-            row1: row0 + h,
+            row1: row0.saturating_add(h),
             width: hd.width,
             height: hd.height,
         });

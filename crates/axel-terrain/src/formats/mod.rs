@@ -367,6 +367,24 @@ pub fn read_raster_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result
     }
 }
 
+/// Reads only the window `[col0, row0, width, height]` of a `GeoTIFF` held in `bytes`,
+/// decoding only the strips or tiles that hold it (what [`load_dem`] does on a file), and
+/// returns the raster and the bytes the decoder read. For fuzzing and tests.
+pub fn read_geotiff_window_bytes(
+    bytes: &[u8],
+    window: [usize; 4],
+    path: &Path,
+) -> Result<(Raster, u64)> {
+    if !geotiff::is_tiff(bytes) {
+        return Err(TerrainError::NotFormat {
+            path: path.to_path_buf(),
+            format: DemFormat::GeoTiff.name(),
+            found: describe_head(bytes),
+        });
+    }
+    geotiff::read_window_bytes(bytes, path, &|_| Ok(Some(window)))
+}
+
 /// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
 /// A geographic grid is resampled whole (see [`load_dem`]).
 ///

@@ -1,0 +1,11 @@
+//! PDS3: an attached ODL label and its image (projected or SIMPLE CYLINDRICAL).
+#![no_main]
+
+use std::path::Path;
+
+use axel_terrain::{DemFormat, read_raster_bytes};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = read_raster_bytes(data, DemFormat::Pds3, Path::new("fuzz.img"));
+});
