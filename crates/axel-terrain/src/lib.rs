@@ -2,8 +2,12 @@
 //! sloped-terrain obstacle detection (thesis §4.3, §4.4, §4.7).
 //!
 //! Entry points:
-//! - [`Dem`]: a digital elevation model (row-major heights, cell size, origin, no-data mask);
-//!   [`read_dem`] / [`write_dem`] choose a file format by extension and magic bytes.
+//! - [`Dem`]: a digital elevation model (row-major heights, cell size, origin, no-data mask,
+//!   georeference); [`read_dem`] / [`write_dem`] choose a file format by extension and
+//!   magic bytes; [`load_dem`] reads a window (map or lon/lat coordinates) and resamples
+//!   geographic grids ([`GeoGrid`]) to a local azimuthal-equidistant grid;
+//!   [`Dem::map_to_dem`] / [`Dem::dem_to_map`] convert map coordinates (as QGIS shows them)
+//!   to the DEM frame and back; [`strip()`] cuts a strip along any direction.
 //! - [`synthetic_wall`]: the seeded stand-in for the LOLA strip of Shackleton's north wall.
 //! - [`TerrainModel`]: one plane per DEM row, classed tether-free or tether-demand (§4.3).
 //! - [`detect_obstacles`]: obstacles by sloped-terrain compatibility (Definition 4.4).
@@ -32,7 +36,7 @@ pub use formats::{
     read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell, read_raster,
     read_raster_bytes, write_dem, write_geotiff, write_geotiff_tiled, write_label_geotiff,
 };
-pub use geographic::{Body, GeoGrid, LocalGrid, ResampleReport};
+pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use strip::strip;

@@ -1,16 +1,23 @@
 //! `GeoTIFF` reader and writer on the `tiff` crate: one band, strips or tiles, u8/i8/u16/i16/
 //! u32/i32/f32/f64 samples, no compression, LZW, Deflate or `PackBits`.
 //!
-//! Entry points: [`read`] (bytes of a whole file), [`encode_f32`], [`write_geotiff`],
-//! [`write_label_geotiff`], [`is_tiff`].
+//! Entry points: [`read`] (bytes of a whole file), [`read_window_file`] /
+//! [`read_window_bytes`] (only the strips or tiles holding a pixel window), [`encode_f32`],
+//! [`write_geotiff`], [`write_geotiff_tiled`], [`write_label_geotiff`], [`is_tiff`].
 //!
 //! Georeference tags: `ModelPixelScale` (33550) gives the cell size; `ModelTiepoint` (33922), or
-//! a rotation-free `ModelTransformation` (34264), gives the origin. The `GeoKey`
+//! a `ModelTransformation` (34264), gives the origin. A rotated `ModelTransformation` (no
+//! shear, no mirror) is read as a rotated grid ([`AffineFrame`]) and written for DEMs that
+//! carry one (strips). The `GeoKey`
 //! `GTRasterTypeGeoKey` (1025) says whether the tie point is a cell's corner (`PixelIsArea`, the
 //! default) or its centre (`PixelIsPoint`); the DEM origin is always a cell centre, so for
 //! `PixelIsArea` the reader moves half a cell in (x + sx/2, northing − sy/2) and the writer,
 //! which writes `PixelIsArea`, moves back out. Grids in degrees (`GTModelTypeGeoKey` =
-//! geographic) or in linear units other than metres are refused, not misread. `GDAL_NODATA`
+//! geographic, angular unit degree) are read as a [`GeoGrid`]: EPSG:4326/4269/4258 take the
+//! WGS 84 / GRS 80 ellipsoid, a user-defined geographic CRS its `GeogSemiMajorAxis`,
+//! `GeogSemiMinorAxis` or `GeogInvFlattening` and the body named in its `GeogCitation` /
+//! `GTCitation` ("GCS_Moon_2000"). Linear units other than metres are refused, not misread.
+//! `GDAL_NODATA`
 //! (42113) is compared with the raw samples (as GDAL does) and `GDAL_METADATA` (42112)
 //! `scale`/`offset` items are applied (h = raw × scale + offset). Without any georeference
 //! tag: cell 1 m, origin (0, 0).

@@ -1,21 +1,31 @@
 //! DEM file formats, pure Rust: `GeoTIFF`, ESRI ASCII grid, `NumPy` `.npy`, PDS3 `.IMG`/`.LBL`.
 //!
-//! Entry points: [`read_dem`] and [`write_dem`] pick the format by extension and check it
-//! by magic bytes; [`read_dem_bytes`] reads from memory (tests, fuzzing); the per-format
-//! functions [`read_npy_with_cell`], [`write_geotiff`] and [`write_label_geotiff`] expose
-//! the options the generic pair does not.
+//! Entry points: [`load_dem`] (a window in map or lon/lat coordinates, geographic grids
+//! resampled to a local metric grid; only the needed strips/tiles of a `GeoTIFF` are read),
+//! [`read_raster`] (a metric [`Raster::Metric`] or a geographic [`Raster::Geographic`] as the
+//! file holds it), [`read_dem`] and [`write_dem`] pick the format by extension and check it
+//! by magic bytes; [`read_dem_bytes`] / [`read_raster_bytes`] /
+//! [`read_geotiff_window_bytes`] read from memory (tests, fuzzing); the per-format
+//! functions [`read_npy_with_cell`], [`write_geotiff`], [`write_geotiff_tiled`] and
+//! [`write_label_geotiff`] expose the options the generic pair does not.
 //!
 //! Georeference convention, the same in every format: `Dem::origin_m` is the centre of
 //! cell (column 0, row 0); x is the map easting (column index grows with x) and y is the
 //! *negated* map northing, so that on a north-up raster the row index grows with y, as the
 //! DEM frame wants (y down the slope; for Shackleton's north wall "down" is south). Rows are
 //! kept in file order: row 0 is the first row stored, which in `GeoTIFF`, ESRI ASCII and PDS3
-//! is the northernmost. `NumPy` files carry no georeference: origin (0, 0), cell 1 m unless
-//! the caller says otherwise.
+//! is the northernmost. A rotated `GeoTIFF` (a strip) has the DEM frame rotated with it
+//! ([`crate::AffineFrame`], map origin (0, 0)); a geographic grid resampled by [`load_dem`]
+//! has the DEM frame of its azimuthal-equidistant plane. [`crate::Dem::map_to_dem`] /
+//! [`crate::Dem::dem_to_map`] convert either way. `NumPy` files carry no georeference: origin
+//! (0, 0), cell 1 m unless the caller says otherwise.
 //!
 //! Bad input never panics and never allocates before the header's dimensions have been
 //! checked with [`Dem::checked_len`] and against the file's length; every error names the
 //! file ([`TerrainError`] variants with a `path`).
+//!
+//! Windows: a `GeoTIFF` window is decoded from its strips or tiles only; ESRI ASCII,
+//! `.npy` and PDS3 files are read whole and cut.
 //!
 //! May touch: the file system (only the paths it is given, and a PDS3 label's image file
 //! beside it), the `tiff` crate.
@@ -123,26 +133,20 @@ pub struct LoadedDem {
     pub file_bytes: u64,
 }
 
-/// The format of the file at `path`: by extension, else by its first bytes.
-fn format_of(path: &Path) -> Result<DemFormat> {
-    if let Some(f) = DemFormat::from_extension(path) {
-        return Ok(f);
-    }
-    let mut head = [0u8; 512];
-    let n = {
-        use std::io::Read;
-        let mut f = std::fs::File::open(path).map_err(|source| TerrainError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        f.read(&mut head).map_err(|source| TerrainError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?
-    };
-    DemFormat::sniff(&head[..n]).ok_or_else(|| TerrainError::UnknownFormat {
+/// The first bytes (up to 512) of the file at `path`.
+fn read_head(path: &Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let io = |source| TerrainError::Io {
         path: path.to_path_buf(),
-    })
+        source,
+    };
+    let mut head = Vec::with_capacity(512);
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(512)
+        .read_to_end(&mut head)
+        .map_err(io)?;
+    Ok(head)
 }
 
 /// Reads a raster (metric or geographic) whole, choosing the format by extension and
@@ -286,21 +290,16 @@ fn geometry_of(raster: &Raster) -> Geometry {
 /// ESRI ASCII, `.npy` and PDS3 files are read whole and then cut to the window.
 pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     let window = check_window(opts.window)?;
-    let format = format_of(path)?;
-    let (raster, bytes_read, file_bytes) = if format == DemFormat::GeoTiff {
-        let head = {
-            use std::io::Read;
-            let mut head = [0u8; 8];
-            let mut f = std::fs::File::open(path).map_err(|source| TerrainError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            let n = f.read(&mut head).map_err(|source| TerrainError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            head[..n].to_vec()
-        };
+    let head = read_head(path)?;
+    let format = match DemFormat::from_extension(path) {
+        Some(f) => f,
+        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?,
+    };
+    // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
+    // from the chunks that hold it.
+    let (raster, bytes_read, file_bytes) = if format == DemFormat::GeoTiff && window.is_some() {
         if !geotiff::is_tiff(&head) {
             return Err(TerrainError::NotFormat {
                 path: path.to_path_buf(),

@@ -17,6 +17,11 @@
 //! position in pixels from the centre of the first pixel (GDAL's reading, whose
 //! `gdalinfo` geotransform the fixture tests check): cell (0, 0)'s centre is at easting
 //! −S0 × scale and northing L0 × scale. Without `MAP_SCALE`: cell 1 m, origin (0, 0).
+//! A `SIMPLE CYLINDRICAL` map (or `EQUIRECTANGULAR` with CENTER_LATITUDE 0), as LOLA's and
+//! MOLA's global products are, is a geographic grid ([`GeoGrid`]): `MAP_RESOLUTION` pixels
+//! per degree, first centre at CENTER_LONGITUDE − S0 / res, CENTER_LATITUDE + L0 / res (LOLA
+//! `LDEM_4`: 0.125° E, 89.875° N), body from `A_AXIS_RADIUS` / `C_AXIS_RADIUS` and
+//! `TARGET_NAME`; only east-positive longitudes are read.
 //!
 //! May touch: the image file a detached label names, in the label's folder.
 
