@@ -1,0 +1,373 @@
+//! The georeference of a `GeoTIFF`: pixel scale, tie point or transformation (rotated
+//! grids included), and the `GeoKey`s (projected in metres, or geographic in degrees with
+//! the body's axes and name).
+//!
+//! May touch: the `tiff` crate's decoder (tags only).
+
+use std::io::{Read, Seek};
+use std::path::Path;
+
+use tiff::decoder::Decoder;
+use tiff::tags::Tag;
+
+use super::{
+    KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_RASTER_TYPE, LINEAR_METRE, MODEL_GEOGRAPHIC,
+    RASTER_PIXEL_IS_POINT, malformed, tiff_err, unsupported,
+};
+use crate::error::Result;
+use crate::geographic::Body;
+use crate::georef::{AffineFrame, MapFrame, body_in_text};
+
+/// Cell size and origin from the `GeoTIFF` tags.
+pub(super) enum Georef {
+    /// A projected grid in metres.
+    Metric {
+        /// Cell size [x, y], metres.
+        cell_m: [f64; 2],
+        /// Centre of cell (0, 0) in the DEM frame (module doc of `formats`).
+        origin_m: [f64; 2],
+        /// DEM frame to map.
+        frame: MapFrame,
+    },
+    /// A latitude/longitude grid.
+    Geographic {
+        /// Longitude of cell (0, 0)'s centre, degrees.
+        lon0_deg: f64,
+        /// Latitude of cell (0, 0)'s centre, degrees.
+        lat0_deg: f64,
+        /// Steps [east, south], degrees.
+        cell_deg: [f64; 2],
+        /// The body.
+        body: Body,
+    },
+}
+
+/// The `GeoKey` directory with its double and ASCII parameters.
+struct GeoKeys {
+    keys: Vec<u16>,
+    doubles: Vec<f64>,
+    ascii: String,
+}
+
+impl GeoKeys {
+    /// The (location, count, value) of key `id`.
+    fn entry(&self, id: u16) -> Option<(u16, u16, u16)> {
+        // Header of 4 shorts, then (KeyID, TIFFTagLocation, Count, Value) quadruples.
+        self.keys
+            .get(4..)?
+            .chunks_exact(4)
+            .find(|k| k[0] == id)
+            .map(|k| (k[1], k[2], k[3]))
+    }
+
+    /// A short value stored inline.
+    fn short(&self, id: u16) -> Option<u16> {
+        self.entry(id).filter(|e| e.0 == 0).map(|e| e.2)
+    }
+
+    /// A double value from `GeoDoubleParams`.
+    fn double(&self, id: u16) -> Option<f64> {
+        let (loc, _, idx) = self.entry(id)?;
+        (loc == 34736)
+            .then(|| self.doubles.get(idx as usize).copied())
+            .flatten()
+            .filter(|v| v.is_finite())
+    }
+
+    /// An ASCII value from `GeoAsciiParams` ('|' ends it).
+    fn text(&self, id: u16) -> Option<String> {
+        let (loc, count, idx) = self.entry(id)?;
+        if loc != 34737 {
+            return None;
+        }
+        let start = idx as usize;
+        let end = start.checked_add(count as usize)?.min(self.ascii.len());
+        let s = self.ascii.get(start..end)?;
+        Some(s.trim_end_matches(['|', '\0']).to_owned())
+    }
+}
+
+/// `GeoKey`s of the geographic model.
+const KEY_GT_CITATION: u16 = 1026;
+const KEY_GEOGRAPHIC_TYPE: u16 = 2048;
+const KEY_GEOG_CITATION: u16 = 2049;
+const KEY_GEOG_ANGULAR_UNITS: u16 = 2054;
+const KEY_GEOG_SEMI_MAJOR: u16 = 2057;
+const KEY_GEOG_SEMI_MINOR: u16 = 2058;
+const KEY_GEOG_INV_FLATTENING: u16 = 2059;
+/// EPSG code of the degree (`Angular_Degree`).
+const ANGULAR_DEGREE: u16 = 9102;
+
+/// The body of a geographic `GeoTIFF`: EPSG Earth datums, or the semi-axes and citation of
+/// a user-defined (planetary) geographic CRS.
+fn geographic_body(k: &GeoKeys) -> Body {
+    let name = [KEY_GEOG_CITATION, KEY_GT_CITATION]
+        .into_iter()
+        .filter_map(|id| k.text(id))
+        .find_map(|t| body_in_text(&t).map(str::to_owned));
+    let a = k.double(KEY_GEOG_SEMI_MAJOR).filter(|v| *v > 0.0);
+    let b = k
+        .double(KEY_GEOG_SEMI_MINOR)
+        .filter(|v| *v > 0.0)
+        .or_else(|| {
+            let inv_f = k.double(KEY_GEOG_INV_FLATTENING)?;
+            let a = a?;
+            Some(if inv_f == 0.0 {
+                a
+            } else {
+                a * (1.0 - 1.0 / inv_f)
+            })
+        });
+    match (k.short(KEY_GEOGRAPHIC_TYPE), a) {
+        // WGS 84, NAD83, ETRS89 (GRS 1980 and WGS 84 differ by 0.1 mm in b).
+        (Some(4326 | 4269 | 4258), None) => Body {
+            name: Some("Earth".to_owned()),
+            semi_major_m: Some(6_378_137.0),
+            semi_minor_m: Some(6_378_137.0 * (1.0 - 1.0 / 298.257_223_563)),
+        },
+        _ => Body {
+            name,
+            semi_major_m: a,
+            semi_minor_m: b.or(a),
+        },
+    }
+}
+
+/// Reads `ModelPixelScale`, `ModelTiepoint` / `ModelTransformation` and the `GeoKeys`.
+pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> Result<Georef> {
+    let e = |err| tiff_err(path, err);
+    let f64s = |dec: &mut Decoder<R>, tag| -> Result<Option<Vec<f64>>> {
+        dec.find_tag(tag)
+            .map_err(e)?
+            .map(|v| v.into_f64_vec().map_err(e))
+            .transpose()
+    };
+    let keys: Vec<u16> = dec
+        .find_tag(Tag::GeoKeyDirectoryTag)
+        .map_err(e)?
+        .map(|v| v.into_u16_vec().map_err(e))
+        .transpose()?
+        .unwrap_or_default();
+    let doubles = f64s(dec, Tag::GeoDoubleParamsTag)?.unwrap_or_default();
+    let ascii = match dec.find_tag(Tag::GeoAsciiParamsTag).map_err(e)? {
+        Some(v) => v.into_string().map_err(e)?,
+        None => String::new(),
+    };
+    let k = GeoKeys {
+        keys,
+        doubles,
+        ascii,
+    };
+    let geographic = k.short(KEY_MODEL_TYPE) == Some(MODEL_GEOGRAPHIC);
+    if geographic {
+        if let Some(units) = k.short(KEY_GEOG_ANGULAR_UNITS)
+            && units != ANGULAR_DEGREE
+        {
+            return Err(unsupported(
+                path,
+                format!("angular units EPSG:{units} (only degrees, EPSG:9102, are read)"),
+            ));
+        }
+    } else if let Some(units) = k.short(KEY_LINEAR_UNITS)
+        && units != LINEAR_METRE
+    {
+        return Err(unsupported(
+            path,
+            format!("linear units EPSG:{units} (only metres, EPSG:9001, are read)"),
+        ));
+    }
+    let half = if k.short(KEY_RASTER_TYPE) == Some(RASTER_PIXEL_IS_POINT) {
+        0.0
+    } else {
+        0.5
+    };
+
+    let scale = f64s(dec, Tag::ModelPixelScaleTag)?;
+    let tie = f64s(dec, Tag::ModelTiepointTag)?;
+    let transform = f64s(dec, Tag::ModelTransformationTag)?;
+    let mut rotated: Option<([f64; 2], [f64; 2], [f64; 2])> = None;
+    let (sx, sy, tie) = match (scale, tie, transform) {
+        (Some(s), tie, _) => {
+            if s.len() < 2 {
+                return Err(malformed(path, "ModelPixelScale has fewer than 2 values"));
+            }
+            let tie = match tie {
+                Some(t) if t.len() >= 6 => Some([t[0], t[1], t[3], t[4]]),
+                Some(_) => return Err(malformed(path, "ModelTiepoint has fewer than 6 values")),
+                None => None,
+            };
+            (s[0], s[1], tie)
+        }
+        (None, _, Some(m)) => {
+            if m.len() < 16 {
+                return Err(malformed(
+                    path,
+                    "ModelTransformation has fewer than 16 values",
+                ));
+            }
+            if !m.iter().all(|v| v.is_finite()) {
+                return Err(malformed(path, "ModelTransformation is not finite"));
+            }
+            if m[1] != 0.0 || m[4] != 0.0 {
+                if geographic {
+                    return Err(unsupported(path, "rotated geographic grid"));
+                }
+                rotated = Some(([m[0], m[4]], [m[1], m[5]], [m[3], m[7]]));
+                (m[0].hypot(m[4]), m[1].hypot(m[5]), None)
+            } else {
+                (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
+            }
+        }
+        (None, Some(_), None) => {
+            return Err(malformed(path, "ModelTiepoint without ModelPixelScale"));
+        }
+        (None, None, None) => (1.0, 1.0, None),
+    };
+    if let Some((col, row, t)) = rotated {
+        // A rotated grid: columns along `col`, rows along `row` (map units per pixel).
+        let (cx, cy) = (sx, sy);
+        if !(cx > 0.0 && cy > 0.0) {
+            return Err(malformed(path, "ModelTransformation has a zero axis"));
+        }
+        let cos = (col[0] * row[0] + col[1] * row[1]) / (cx * cy);
+        if cos.abs() > 1e-9 {
+            return Err(unsupported(path, "sheared grid (ModelTransformation)"));
+        }
+        let det = col[0] * row[1] - col[1] * row[0];
+        if det > 0.0 {
+            return Err(unsupported(
+                path,
+                "mirrored grid (ModelTransformation with rows and columns of a south-up raster)",
+            ));
+        }
+        let frame = AffineFrame {
+            origin_map: [0.0, 0.0],
+            x_axis_map: [col[0] / cx, col[1] / cx],
+            y_axis_map: [row[0] / cy, row[1] / cy],
+        };
+        let centre00 = [
+            t[0] + half * (col[0] + row[0]),
+            t[1] + half * (col[1] + row[1]),
+        ];
+        return Ok(Georef::Metric {
+            cell_m: [cx, cy],
+            origin_m: frame.to_dem(centre00),
+            frame: MapFrame::Affine(frame),
+        });
+    }
+    if sy < 0.0 {
+        return Err(unsupported(path, "south-up grid (negative y pixel scale)"));
+    }
+    let centre00 = tie.map(|[i, j, x, y]| (x + (half - i) * sx, y - (half - j) * sy));
+    if geographic {
+        let Some((lon0, lat0)) = centre00 else {
+            return Err(malformed(
+                path,
+                "geographic grid without a tie point or transformation",
+            ));
+        };
+        return Ok(Georef::Geographic {
+            lon0_deg: lon0,
+            lat0_deg: lat0,
+            cell_deg: [sx, sy],
+            body: geographic_body(&k),
+        });
+    }
+    let origin_m = match centre00 {
+        None => [0.0, 0.0],
+        Some((easting, northing)) => [easting, -northing],
+    };
+    Ok(Georef::Metric {
+        cell_m: [sx, sy],
+        origin_m,
+        frame: MapFrame::default(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::Raster;
+    use crate::formats::geotiff::read::read;
+    use crate::formats::geotiff::test_support::tiff_with;
+
+    #[test]
+    fn geographic_moon_and_wgs84_grids_are_read() {
+        let data: Vec<f32> = (0..12).map(|i| i as f32).collect();
+        // A user-defined lunar geographic CRS: GeogCitation + semi-major axis.
+        let ascii = "GCS_Moon_2000|";
+        let keys: [u16; 20] = [
+            1,
+            1,
+            0,
+            4,
+            KEY_MODEL_TYPE,
+            0,
+            1,
+            2,
+            KEY_RASTER_TYPE,
+            0,
+            1,
+            1,
+            KEY_GEOG_CITATION,
+            34737,
+            ascii.len() as u16,
+            0,
+            KEY_GEOG_SEMI_MAJOR,
+            34736,
+            1,
+            0,
+        ];
+        let bytes = tiff_with(4, 3, &data, &|e| {
+            e.write_tag(Tag::ModelPixelScaleTag, &[0.5f64, 0.25, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 10.0, -80.0, 0.0][..],
+            )
+            .unwrap();
+            e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+            e.write_tag(Tag::GeoDoubleParamsTag, &[1_737_400.0f64][..])
+                .unwrap();
+            e.write_tag(Tag::GeoAsciiParamsTag, ascii).unwrap();
+        });
+        let Raster::Geographic(g) = read(&bytes, Path::new("moon.tif")).unwrap() else {
+            panic!("geographic")
+        };
+        assert_eq!((g.width(), g.height()), (4, 3));
+        assert_eq!(g.cell_deg(), [0.5, 0.25]);
+        assert!((g.lon_deg(0) - 10.25).abs() < 1e-12 && (g.lat_deg(0) + 80.125).abs() < 1e-12);
+        assert_eq!(g.body().name.as_deref(), Some("moon"));
+        assert_eq!(g.body().semi_major_m, Some(1_737_400.0));
+        // EPSG:4326 without axes: the WGS 84 ellipsoid.
+        let keys: [u16; 12] = [
+            1,
+            1,
+            0,
+            2,
+            KEY_MODEL_TYPE,
+            0,
+            1,
+            2,
+            KEY_GEOGRAPHIC_TYPE,
+            0,
+            1,
+            4326,
+        ];
+        let bytes = tiff_with(4, 3, &data, &|e| {
+            e.write_tag(Tag::ModelPixelScaleTag, &[0.5f64, 0.25, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 10.0, 45.0, 0.0][..],
+            )
+            .unwrap();
+            e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+        });
+        let Raster::Geographic(g) = read(&bytes, Path::new("wgs.tif")).unwrap() else {
+            panic!("geographic")
+        };
+        assert_eq!(g.body().semi_major_m, Some(6_378_137.0));
+        assert!(g.body().semi_minor_m.unwrap() < 6_357_000.0);
+    }
+}

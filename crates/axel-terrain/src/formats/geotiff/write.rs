@@ -1,0 +1,261 @@
+//! Writing with the `tiff` crate: f32 DEMs (north-up tie point, or a rotated
+//! `ModelTransformation`), u32 label grids; `BigTIFF` past 3.9 GB.
+//!
+//! May touch: the `tiff` crate; files only through the caller.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use tiff::encoder::colortype::{ColorType, Gray32, Gray32Float};
+use tiff::encoder::{TiffEncoder, TiffKind, TiffKindBig, TiffKindStandard};
+use tiff::tags::Tag;
+use tiff::{TiffError, TiffResult};
+
+use super::{
+    CLASSIC_MAX_BYTES, FORMAT, KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_RASTER_TYPE, LINEAR_METRE,
+    TiffCompression,
+};
+use crate::dem::Dem;
+use crate::error::{Result, TerrainError};
+use crate::formats::{heights_filled, map_centre0, pick_nodata, write_file};
+use crate::georef::MapFrame;
+
+/// The `GeoTIFF` tags shared by the writers: pixel scale, tie point (`PixelIsArea`) and keys.
+fn write_georef<W: std::io::Write + std::io::Seek, C: ColorType, K: TiffKind>(
+    img: &mut tiff::encoder::ImageEncoder<'_, W, C, K>,
+    dem: &Dem,
+) -> TiffResult<()> {
+    let (sx, sy) = (dem.cell_x_m(), dem.cell_y_m());
+    let enc = img.encoder();
+    match dem.map_frame() {
+        MapFrame::Affine(f) if !f.is_north_up() => {
+            // Pixel (I, J) (corner-based, PixelIsArea) to map: DEM frame
+            // (ox + (I − ½) sx, oy + (J − ½) sy), then the frame's rotation.
+            let [ox, oy] = dem.origin_m();
+            let (x, y) = (f.x_axis_map, f.y_axis_map);
+            let t = f.to_map([ox - 0.5 * sx, oy - 0.5 * sy]);
+            let m: [f64; 16] = [
+                sx * x[0],
+                sy * y[0],
+                0.0,
+                t[0],
+                sx * x[1],
+                sy * y[1],
+                0.0,
+                t[1],
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+            ];
+            enc.write_tag(Tag::ModelTransformationTag, &m[..])?;
+        }
+        // North-up, and grids resampled from geographic ones (written in their local
+        // azimuthal-equidistant metres, the link to lon/lat is not written).
+        _ => {
+            let (easting, northing) = map_centre0(dem);
+            enc.write_tag(Tag::ModelPixelScaleTag, &[sx, sy, 0.0][..])?;
+            enc.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0, 0.0, 0.0, easting - 0.5 * sx, northing + 0.5 * sy, 0.0][..],
+            )?;
+        }
+    }
+    // Version 1.1.0, 3 keys: projected model, PixelIsArea, metres.
+    let keys: [u16; 16] = [
+        1,
+        1,
+        0,
+        3,
+        KEY_MODEL_TYPE,
+        0,
+        1,
+        1,
+        KEY_RASTER_TYPE,
+        0,
+        1,
+        1,
+        KEY_LINEAR_UNITS,
+        0,
+        1,
+        LINEAR_METRE,
+    ];
+    enc.write_tag(Tag::GeoKeyDirectoryTag, &keys[..])
+}
+
+/// Encodes one image of colour type `C` with the georeference of `dem`.
+fn encode<C: ColorType, K: TiffKind>(
+    dem: &Dem,
+    data: &[C::Inner],
+    nodata: Option<String>,
+    compression: TiffCompression,
+) -> TiffResult<Vec<u8>>
+where
+    [C::Inner]: tiff::encoder::TiffValue,
+{
+    let mut out = Cursor::new(Vec::with_capacity(std::mem::size_of_val(data) + 4096));
+    {
+        let mut enc =
+            TiffEncoder::<_, K>::new_generic(&mut out)?.with_compression(compression.to_tiff());
+        let mut img = enc.new_image::<C>(dem.width() as u32, dem.height() as u32)?;
+        write_georef(&mut img, dem)?;
+        if let Some(nd) = nodata {
+            img.encoder().write_tag(Tag::GdalNodata, nd.as_str())?;
+        }
+        img.write_data(data)?;
+    }
+    Ok(out.into_inner())
+}
+
+/// Refuses DEMs whose dimensions a TIFF cannot hold.
+pub(super) fn check_tiff_dims(dem: &Dem, path: &Path) -> Result<()> {
+    if u32::try_from(dem.width()).is_err() || u32::try_from(dem.height()).is_err() {
+        return Err(TerrainError::CannotWrite {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            reason: format!(
+                "{} x {} exceeds TIFF's 32-bit dimensions",
+                dem.width(),
+                dem.height()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// A TIFF encoder error while writing `path`.
+fn write_err(path: &Path, e: &TiffError) -> TerrainError {
+    TerrainError::CannotWrite {
+        path: path.to_path_buf(),
+        format: FORMAT,
+        reason: e.to_string(),
+    }
+}
+
+/// The bytes of an f32 `GeoTIFF` of `dem` (holes written as a `GDAL_NODATA` value).
+pub(crate) fn encode_f32(dem: &Dem, compression: TiffCompression, path: &Path) -> Result<Vec<u8>> {
+    check_tiff_dims(dem, path)?;
+    let nodata = pick_nodata(dem);
+    let filled;
+    let data: &[f32] = match nodata {
+        Some(nd) => {
+            filled = heights_filled(dem, nd);
+            &filled
+        }
+        None => dem.heights(),
+    };
+    let nd = nodata.map(|v| f64::from(v).to_string());
+    let r = if dem.len() * 4 > CLASSIC_MAX_BYTES {
+        encode::<Gray32Float, TiffKindBig>(dem, data, nd, compression)
+    } else {
+        encode::<Gray32Float, TiffKindStandard>(dem, data, nd, compression)
+    };
+    r.map_err(|e| write_err(path, &e))
+}
+
+/// Writes `dem` as a single-band f32 `GeoTIFF` with `ModelPixelScale`, `ModelTiepoint`
+/// (`PixelIsArea`), `GeoKeys` and, when it has holes, `GDAL_NODATA`.
+pub fn write_geotiff(dem: &Dem, path: &Path, compression: TiffCompression) -> Result<()> {
+    let bytes = encode_f32(dem, compression, path)?;
+    write_file(path, &bytes)
+}
+
+/// Writes a u32 label grid (e.g. obstacle groups) with the size and georeference of the
+/// DEM `like`, as a Deflate-compressed `GeoTIFF`.
+pub fn write_label_geotiff(labels: &[u32], like: &Dem, path: &Path) -> Result<()> {
+    check_tiff_dims(like, path)?;
+    if labels.len() != like.len() {
+        return Err(TerrainError::CannotWrite {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            reason: format!(
+                "{} labels for a {} x {} grid",
+                labels.len(),
+                like.width(),
+                like.height()
+            ),
+        });
+    }
+    let r = if like.len() * 4 > CLASSIC_MAX_BYTES {
+        encode::<Gray32, TiffKindBig>(like, labels, None, TiffCompression::Deflate)
+    } else {
+        encode::<Gray32, TiffKindStandard>(like, labels, None, TiffCompression::Deflate)
+    };
+    let bytes = r.map_err(|e| write_err(path, &e))?;
+    write_file(path, &bytes)
+}
+
+/// Reads a u32 label grid written by [`write_label_geotiff`] (for tests).
+#[cfg(test)]
+pub(crate) fn read_labels(bytes: &[u8]) -> TiffResult<Vec<u32>> {
+    use tiff::decoder::{Decoder, DecodingResult};
+    let mut dec = Decoder::new(Cursor::new(bytes))?;
+    match dec.read_image()? {
+        DecodingResult::U32(v) => Ok(v),
+        _ => Err(TiffError::LimitsExceeded),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::Raster;
+    use crate::formats::geotiff::read::read;
+    use crate::georef::AffineFrame;
+
+    #[test]
+    fn labels_round_trip() {
+        let dem = Dem::from_fn(5, 3, 2.0, 3.0, |x, y| x + y)
+            .unwrap()
+            .with_origin([10.0, -20.0]);
+        let labels: Vec<u32> = (0..15).map(|i| i * 1000).collect();
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("l.tif");
+        write_label_geotiff(&labels, &dem, &p).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        assert_eq!(read_labels(&bytes).unwrap(), labels);
+        // The label file carries the DEM's georeference.
+        let Raster::Metric(back) = read(&bytes, &p).unwrap() else {
+            panic!("a label file is metric")
+        };
+        assert_eq!(back.origin_m(), dem.origin_m());
+        assert_eq!((back.cell_x_m(), back.cell_y_m()), (2.0, 3.0));
+        assert!(write_label_geotiff(&labels[1..], &dem, &p).is_err());
+    }
+
+    #[test]
+    fn rotated_grid_round_trips_map_positions() {
+        // Rows running north-east from (5000, 7000).
+        let frame = AffineFrame::along([0.0, 0.0], [1.0, 1.0]).unwrap();
+        let o = frame.to_dem([5000.0, 7000.0]);
+        let dem = Dem::from_fn(6, 4, 2.0, 3.0, |x, y| x + 10.0 * y)
+            .unwrap()
+            .with_origin(o)
+            .with_map_frame(MapFrame::Affine(frame));
+        let p = Path::new("rot.tif");
+        let bytes = encode_f32(&dem, TiffCompression::None, p).unwrap();
+        let Raster::Metric(back) = read(&bytes, p).unwrap() else {
+            panic!("metric")
+        };
+        assert_eq!(back.heights(), dem.heights());
+        assert!((back.cell_x_m() - 2.0).abs() < 1e-12 && (back.cell_y_m() - 3.0).abs() < 1e-12);
+        for (c, r) in [(0, 0), (5, 0), (2, 3)] {
+            let a = dem.dem_to_map([dem.x_m(c), dem.y_m(r)]).unwrap();
+            let b = back.dem_to_map([back.x_m(c), back.y_m(r)]).unwrap();
+            assert!(
+                (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9,
+                "{a:?} {b:?}"
+            );
+        }
+        // Cell (0, 0)'s centre is at the map point asked for, and rows run north-east.
+        let m00 = back.dem_to_map([back.x_m(0), back.y_m(0)]).unwrap();
+        assert!((m00[0] - 5000.0).abs() < 1e-9 && (m00[1] - 7000.0).abs() < 1e-9);
+        let m01 = back.dem_to_map([back.x_m(0), back.y_m(1)]).unwrap();
+        let s = 3.0 / 2f64.sqrt();
+        assert!((m01[0] - 5000.0 - s).abs() < 1e-9 && (m01[1] - 7000.0 - s).abs() < 1e-9);
+    }
+}
