@@ -61,6 +61,7 @@ impl LoadArgs {
             window: self.window,
             cell_m: self.resample_cell_m,
             body_radius_m: self.body_radius_m,
+            margin_cells: 0,
         }
     }
 }
@@ -206,7 +207,23 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             out.emit(&summary, || summary.human())
         }
         TerrainCommand::Strip(args) => {
-            let src = read(&args.dem, out)?;
+            // Only the part of the mosaic the strip covers, with two source cells around it
+            // for the bilinear neighbours.
+            let opts = LoadOptions {
+                window: Some(axel_terrain::strip_window(
+                    args.from,
+                    args.to,
+                    args.width_m,
+                    args.cell_m.unwrap_or(0.0),
+                )),
+                margin_cells: 2,
+                ..LoadOptions::default()
+            };
+            let progress = out.spinner(&format!("reading {}", args.dem.display()));
+            let src = axel_terrain::load_dem(&args.dem, &opts)
+                .with_context(|| format!("reading {}", args.dem.display()))?
+                .dem;
+            progress.finish();
             let strip = axel_terrain::strip(&src, args.from, args.to, args.width_m, args.cell_m)
                 .context("cutting the strip")?;
             write(&strip, &args.out, out)?;

@@ -39,5 +39,5 @@ pub use formats::{
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
-pub use strip::strip;
+pub use strip::{strip, strip_window};
 pub use synth::{WallParams, synthetic_wall};

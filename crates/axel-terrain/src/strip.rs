@@ -43,6 +43,27 @@ impl Dem {
     }
 }
 
+/// The map box [E_min, N_min, E_max, N_max] a strip from `from_map` to `to_map`, `width_m`
+/// wide, needs from its source, grown by `margin_m` (a cell or two, for the bilinear
+/// neighbours): the window to read from a large mosaic.
+pub fn strip_window(from_map: [f64; 2], to_map: [f64; 2], width_m: f64, margin_m: f64) -> [f64; 4] {
+    let d = [to_map[0] - from_map[0], to_map[1] - from_map[1]];
+    let n = d[0].hypot(d[1]).max(f64::MIN_POSITIVE);
+    let half = width_m / 2.0 + margin_m;
+    let across = [-d[1] / n * half, d[0] / n * half];
+    let (mut e0, mut n0, mut e1, mut n1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for p in [from_map, to_map] {
+        for s in [-1.0, 1.0] {
+            let q = [p[0] + s * across[0], p[1] + s * across[1]];
+            e0 = e0.min(q[0]);
+            n0 = n0.min(q[1]);
+            e1 = e1.max(q[0]);
+            n1 = n1.max(q[1]);
+        }
+    }
+    [e0 - margin_m, n0 - margin_m, e1 + margin_m, n1 + margin_m]
+}
+
 /// The strip of `dem` whose rows run from the map point `from_map` to `to_map` (E, N in the
 /// DEM's CRS), `width_m` wide across, with square cells of `cell_m` (default: the source's
 /// smaller cell); heights resampled bilinearly, no-data outside the source or next to its
@@ -144,5 +165,12 @@ mod tests {
         let off = strip(&src, [1390.0, 4900.0], [1500.0, 4900.0], 4.0, None).unwrap();
         assert!(off.nodata_count() > 0);
         assert!(strip(&src, from, from, 10.0, None).is_err());
+        // The same strip cut from only the window it needs.
+        let [e0, n0, e1, n1] = strip_window(from, to, 40.0, 2.0);
+        let [c0, r0, w, h] = crate::map_window_cells(&src, [e0, n0, e1, n1]).unwrap();
+        let part = src.window(c0, r0, w, h).unwrap();
+        assert!(part.len() < src.len() / 2);
+        let s2 = strip(&part, from, to, 40.0, Some(1.0)).unwrap();
+        assert_eq!(s2.heights(), s.heights());
     }
 }

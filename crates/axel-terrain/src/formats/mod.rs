@@ -118,6 +118,9 @@ pub struct LoadOptions {
     pub cell_m: Option<f64>,
     /// Body radius for a geographic grid, metres (overrides the file and the body name).
     pub body_radius_m: Option<f64>,
+    /// Cells added around the window on every side (clamped to the grid), e.g. the
+    /// neighbours a bilinear resampling of the window's edge needs.
+    pub margin_cells: usize,
 }
 
 /// A DEM loaded with [`load_dem`].
@@ -264,9 +267,24 @@ fn check_window(window: Option<[f64; 4]>) -> Result<Option<[f64; 4]>> {
     }
 }
 
-/// The pixel window a grid's geometry asks for under `window`.
-fn raster_window(geom: &Geometry, window: Option<[f64; 4]>) -> Result<Option<[usize; 4]>> {
-    window.map(|w| geom.cells_for(w)).transpose()
+/// The pixel window a grid's geometry asks for under `window`, grown by `margin` cells.
+fn raster_window(
+    geom: &Geometry,
+    window: Option<[f64; 4]>,
+    margin: usize,
+) -> Result<Option<[usize; 4]>> {
+    let Some(w) = window else { return Ok(None) };
+    let [c0, r0, cw, ch] = geom.cells_for(w)?;
+    let (width, height) = match geom {
+        Geometry::Metric { dims, .. } => (dims[0], dims[1]),
+        Geometry::Geographic(g) => (g.width, g.height),
+    };
+    let (c1, r1) = (
+        (c0 + cw).saturating_add(margin).min(width),
+        (r0 + ch).saturating_add(margin).min(height),
+    );
+    let (c0, r0) = (c0.saturating_sub(margin), r0.saturating_sub(margin));
+    Ok(Some([c0, r0, c1 - c0, r1 - r0]))
 }
 
 /// The geometry of a raster read whole.
@@ -313,12 +331,16 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
                 source,
             })?
             .len();
-        let (r, n) = geotiff::read_window_file(path, &|r| raster_window(r, window))?;
+        let (r, n) =
+            geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
         (r, n, file_bytes)
     } else {
         let raster = read_raster(path)?;
         let len = std::fs::metadata(path).map_or(0, |m| m.len());
-        let raster = match (raster_window(&geometry_of(&raster), window)?, raster) {
+        let raster = match (
+            raster_window(&geometry_of(&raster), window, opts.margin_cells)?,
+            raster,
+        ) {
             (None, r) => r,
             (Some([c0, r0, w, h]), Raster::Metric(d)) => Raster::Metric(d.window(c0, r0, w, h)?),
             (Some([c0, r0, w, h]), Raster::Geographic(g)) => {
