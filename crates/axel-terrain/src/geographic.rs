@@ -290,7 +290,10 @@ impl GeoGrid {
     /// The columns `col0..col0 + width` and rows `row0..row0 + height` of this grid.
     pub fn crop(&self, col0: usize, row0: usize, width: usize, height: usize) -> Result<Self> {
         Ok(Self {
-            samples: self.samples.window(col0, row0, width, height)?,
+            samples: self
+                .samples
+                .window(col0, row0, width, height)?
+                .with_origin([0.0, 0.0]),
             lon0_rad: self.lon0_rad + col0 as f64 * self.dlon_rad,
             lat0_rad: self.lat0_rad - row0 as f64 * self.dlat_rad,
             dlon_rad: self.dlon_rad,

@@ -24,8 +24,9 @@
 //! checked with [`Dem::checked_len`] and against the file's length; every error names the
 //! file ([`TerrainError`] variants with a `path`).
 //!
-//! Windows: a `GeoTIFF` window is decoded from its strips or tiles only; ESRI ASCII,
-//! `.npy` and PDS3 files are read whole and cut.
+//! Windows: a `GeoTIFF` window is decoded from its strips or tiles only, a PDS3 window from
+//! its lines only (a label and the lines' byte range); ESRI ASCII and `.npy` files are read
+//! whole and cut.
 //!
 //! May touch: the file system (only the paths it is given, and a PDS3 label's image file
 //! beside it), the `tiff` crate.
@@ -159,6 +160,9 @@ fn read_head(path: &Path) -> Result<Vec<u8>> {
 /// A `.img` without an attached label is read with the `.lbl`/`.LBL` beside it; a `.lbl`
 /// reads the image its `^IMAGE` pointer names.
 pub fn read_raster(path: &Path) -> Result<Raster> {
+    if DemFormat::from_extension(path) == Some(DemFormat::Pds3) {
+        return pds3::read_path(path, &|_| Ok(None)).map(|(r, _)| r);
+    }
     let bytes = read_file(path)?;
     let format = match DemFormat::from_extension(path) {
         Some(format) => format,
@@ -166,9 +170,6 @@ pub fn read_raster(path: &Path) -> Result<Raster> {
             path: path.to_path_buf(),
         })?,
     };
-    if format == DemFormat::Pds3 {
-        return pds3::read_path(&bytes, path);
-    }
     read_raster_bytes(&bytes, format, path)
 }
 
@@ -305,7 +306,8 @@ fn geometry_of(raster: &Raster) -> Geometry {
 /// a geographic grid is resampled to a local metric grid (azimuthal equidistant centred on
 /// the window; [`GeoGrid::to_local_metric`]), whose largest scale error is reported.
 ///
-/// ESRI ASCII, `.npy` and PDS3 files are read whole and then cut to the window.
+/// PDS3 images are read by line ranges; ESRI ASCII and `.npy` files are read whole and
+/// then cut to the window.
 pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     let window = check_window(opts.window)?;
     let head = read_head(path)?;
@@ -317,7 +319,11 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     };
     // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
     // from the chunks that hold it.
-    let (raster, bytes_read, file_bytes) = if format == DemFormat::GeoTiff && window.is_some() {
+    let (raster, bytes_read, file_bytes) = if format == DemFormat::Pds3 {
+        let len = std::fs::metadata(path).map_or(0, |m| m.len());
+        let (r, n) = pds3::read_path(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        (r, n, len)
+    } else if format == DemFormat::GeoTiff && window.is_some() {
         if !geotiff::is_tiff(&head) {
             return Err(TerrainError::NotFormat {
                 path: path.to_path_buf(),

@@ -23,14 +23,18 @@
 //! `LDEM_4`: 0.125° E, 89.875° N), body from `A_AXIS_RADIUS` / `C_AXIS_RADIUS` and
 //! `TARGET_NAME`; only east-positive longitudes are read.
 //!
+//! Reading from disk takes the label and only the lines of the window asked for.
+//!
 //! May touch: the image file a detached label names, in the label's folder.
 
 use std::path::{Path, PathBuf};
 
 use super::samples::{self, Endian, SampleType, Transform};
-use super::{Raster, build_dem, checked_len, read_file};
+use super::{Geometry, Raster, build_dem, checked_len, read_file};
 use crate::error::{Result, TerrainError};
+use crate::geographic::GeoGeometry;
 use crate::geographic::{Body, GeoGrid};
+use crate::georef::MapFrame;
 
 /// Format name in errors.
 const FORMAT: &str = "PDS3";
@@ -234,13 +238,61 @@ fn image_pointer(label: &Label, record_bytes: u64, path: &Path) -> Result<Pointe
     Ok(Pointer::Here(record_offset(value)?))
 }
 
-/// The image described by a label, read from `data` (the bytes of the file `data_path`).
+/// Where the image bytes come from: a whole file in memory, or a file on disk read by
+/// line ranges only.
+enum Source<'a> {
+    /// The bytes of the whole file.
+    Bytes(&'a [u8]),
+    /// A file of `len` bytes, and the bytes read from it so far.
+    File {
+        file: std::fs::File,
+        len: u64,
+        read: u64,
+    },
+}
+
+impl Source<'_> {
+    /// Length of the file, bytes.
+    fn len(&self) -> u64 {
+        match self {
+            Self::Bytes(b) => b.len() as u64,
+            Self::File { len, .. } => *len,
+        }
+    }
+
+    /// The `n` bytes at offset `at` (the caller has checked they lie in the file).
+    fn bytes_at(&mut self, at: u64, n: usize, path: &Path) -> Result<std::borrow::Cow<'_, [u8]>> {
+        use std::io::{Read, Seek, SeekFrom};
+        match self {
+            Self::Bytes(b) => Ok(std::borrow::Cow::Borrowed(&b[at as usize..at as usize + n])),
+            Self::File { file, read, .. } => {
+                let io = |source| TerrainError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                };
+                file.seek(SeekFrom::Start(at)).map_err(io)?;
+                let mut buf = vec![0u8; n];
+                file.read_exact(&mut buf).map_err(io)?;
+                *read += n as u64;
+                Ok(std::borrow::Cow::Owned(buf))
+            }
+        }
+    }
+}
+
+/// Picks the pixel window [col0, row0, width, height] to read from a grid's geometry
+/// (`None`: the whole grid).
+type Pick<'a> = dyn Fn(&Geometry) -> Result<Option<[usize; 4]>> + 'a;
+
+/// The image described by a label, read from `data` (the file `data_path`): only the
+/// lines of the window `pick` chooses.
 fn decode(
     label: &Label,
     label_path: &Path,
-    data: &[u8],
+    data: &mut Source<'_>,
     data_path: &Path,
     offset: u64,
+    pick: &Pick<'_>,
 ) -> Result<Raster> {
     let path = label_path;
     let img = "IMAGE";
@@ -328,12 +380,12 @@ fn decode(
         .and_then(|v| v.checked_add(prefix))
         .and_then(|v| v.checked_add(samples_n * size))
         .unwrap_or(u64::MAX);
-    if needed > data.len() as u64 {
+    if needed > data.len() {
         return Err(TerrainError::Truncated {
             path: data_path.to_path_buf(),
             format: FORMAT,
             needed,
-            available: data.len() as u64,
+            available: data.len(),
         });
     }
 
@@ -413,30 +465,54 @@ fn decode(
         }
     };
 
-    let start = (offset + prefix) as usize;
-    let (heights, mask) = samples::decode_bytes(
-        &data[start..],
-        ty,
-        endian,
-        width,
-        height,
-        stride as usize,
-        t,
-    );
-    let dem = build_dem(
-        path,
-        width,
-        height,
-        [cell_m, cell_m],
-        origin_m,
-        heights,
-        mask,
-    )?;
+    let geometry = match &geographic {
+        None => Geometry::Metric {
+            dims: [width, height],
+            cell_m: [cell_m, cell_m],
+            origin_m,
+            frame: MapFrame::default(),
+        },
+        Some((lon0, lat0, d, _)) => Geometry::Geographic(GeoGeometry {
+            width,
+            height,
+            lon0_rad: lon0.to_radians(),
+            lat0_rad: lat0.to_radians(),
+            dlon_rad: d.to_radians(),
+            dlat_rad: d.to_radians(),
+        }),
+    };
+    let [c0, r0, w, h] = pick(&geometry)?.unwrap_or([0, 0, width, height]);
+    if w == 0 || h == 0 || c0.saturating_add(w) > width || r0.saturating_add(h) > height {
+        return Err(TerrainError::WindowOutOfRange {
+            col0: c0,
+            col1: c0.saturating_add(w),
+            row0: r0,
+            row1: r0.saturating_add(h),
+            width,
+            height,
+        });
+    }
+    // Lines r0 .. r0 + h only; in each, the samples c0 .. c0 + w.
+    let first = offset + r0 as u64 * stride + prefix;
+    let span = (h as u64 - 1) * stride + samples_n * size;
+    let bytes = data.bytes_at(first, span as usize, data_path)?;
+    let skip = c0 * ty.size();
+    let (heights, mask) =
+        samples::decode_bytes(&bytes[skip..], ty, endian, w, h, stride as usize, t);
     match geographic {
-        None => Ok(Raster::Metric(dem)),
-        Some((lon0, lat0, d, body)) => GeoGrid::new(dem, lon0, lat0, d, d, body)
-            .map(Raster::Geographic)
-            .map_err(|e| super::bad_dem(path, e)),
+        None => {
+            let origin = [
+                origin_m[0] + c0 as f64 * cell_m,
+                origin_m[1] + r0 as f64 * cell_m,
+            ];
+            build_dem(path, w, h, [cell_m, cell_m], origin, heights, mask).map(Raster::Metric)
+        }
+        Some((lon0, lat0, d, body)) => {
+            let dem = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?;
+            GeoGrid::new(dem, lon0 + c0 as f64 * d, lat0 - r0 as f64 * d, d, d, body)
+                .map(Raster::Geographic)
+                .map_err(|e| super::bad_dem(path, e))
+        }
     }
 }
 
@@ -520,7 +596,14 @@ pub(super) fn read_attached(bytes: &[u8], path: &Path) -> Result<Raster> {
     let label = Label::parse(bytes, path)?;
     let record_bytes = record_bytes(&label, path)?;
     match image_pointer(&label, record_bytes, path)? {
-        Pointer::Here(offset) => decode(&label, path, bytes, path, offset),
+        Pointer::Here(offset) => decode(
+            &label,
+            path,
+            &mut Source::Bytes(bytes),
+            path,
+            offset,
+            &|_| Ok(None),
+        ),
         Pointer::File(name, _) => Err(unsupported(
             path,
             format!("label points to image file {name:?}; read it from disk with read_dem"),
@@ -557,13 +640,42 @@ fn find_in_dir(dir: &Path, name: &str) -> Option<PathBuf> {
         })
 }
 
-/// Reads a PDS3 `.img` (label attached, or a `.lbl` beside it) or `.lbl` (the image it names).
-pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Raster> {
-    if is_label(bytes) {
-        let label = Label::parse(bytes, path)?;
+/// Opens `path` as a [`Source::File`].
+fn open(path: &Path) -> Result<Source<'static>> {
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    Ok(Source::File { file, len, read: 0 })
+}
+
+/// Reads a PDS3 `.img` (label attached, or a `.lbl` beside it) or `.lbl` (the image it
+/// names) from disk, only the label and the lines of the window `pick` chooses. Returns
+/// the raster and the bytes read.
+pub(super) fn read_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
+    let mut src = open(path)?;
+    // The head: an attached label, or the first bytes of a bare image. 64 kB hold any
+    // LOLA label; a longer one is read again up to the label limit.
+    let short = src.len().min(1 << 16) as usize;
+    let mut head = src.bytes_at(0, short, path)?.into_owned();
+    if is_label(&head) {
+        let label = match Label::parse(&head, path) {
+            Ok(label) => label,
+            Err(_) if (short as u64) < src.len() => {
+                let long = src.len().min((MAX_LABEL_BYTES + (1 << 16)) as u64) as usize;
+                head = src.bytes_at(0, long, path)?.into_owned();
+                Label::parse(&head, path)?
+            }
+            Err(e) => return Err(e),
+        };
         let record_bytes = record_bytes(&label, path)?;
         return match image_pointer(&label, record_bytes, path)? {
-            Pointer::Here(offset) => decode(&label, path, bytes, path, offset),
+            Pointer::Here(offset) => {
+                let r = decode(&label, path, &mut src, path, offset, pick)?;
+                Ok((r, read_of(&src)))
+            }
             Pointer::File(name, offset) => {
                 let dir = path.parent().unwrap_or(Path::new("."));
                 let image_path = find_in_dir(dir, &name).ok_or_else(|| TerrainError::Io {
@@ -573,8 +685,9 @@ pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Raster> {
                         "image file named by ^IMAGE",
                     ),
                 })?;
-                let data = read_file(&image_path)?;
-                decode(&label, path, &data, &image_path, offset)
+                let mut data = open(&image_path)?;
+                let r = decode(&label, path, &mut data, &image_path, offset, pick)?;
+                Ok((r, read_of(&src) + read_of(&data)))
             }
         };
     }
@@ -594,7 +707,7 @@ pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Raster> {
         return Err(TerrainError::NotFormat {
             path: path.to_path_buf(),
             format: "PDS3 (no attached label and no .lbl beside it)",
-            found: super::describe_head(bytes),
+            found: super::describe_head(&head),
         });
     };
     let label_bytes = read_file(&label_path)?;
@@ -611,7 +724,16 @@ pub(super) fn read_path(bytes: &[u8], path: &Path) -> Result<Raster> {
         Pointer::File(_, offset) => offset,
         Pointer::Here(_) => 0,
     };
-    decode(&label, &label_path, bytes, path, offset)
+    let r = decode(&label, &label_path, &mut src, path, offset, pick)?;
+    Ok((r, label_bytes.len() as u64 + read_of(&src)))
+}
+
+/// Bytes read from a source so far (a file's; 0 for bytes in memory).
+fn read_of(src: &Source<'_>) -> u64 {
+    match src {
+        Source::Bytes(_) => 0,
+        Source::File { read, .. } => *read,
+    }
 }
 
 #[cfg(test)]
@@ -690,5 +812,46 @@ mod tests {
             })
             .unwrap_err();
         assert!(err.to_string().contains("--body-radius-m"), "{err}");
+    }
+
+    /// A window of a large image on disk reads the label and only its lines' bytes, and
+    /// gives the same cells as the whole image cut.
+    #[test]
+    fn a_window_on_disk_reads_only_its_lines() {
+        let (w, h) = (720usize, 360usize);
+        let label = format!(
+            "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = {}\r\n\
+             LABEL_RECORDS = 1\r\n^IMAGE = 2\r\nTARGET_NAME = MOON\r\nOBJECT = IMAGE\r\n\
+             LINES = {h}\r\n LINE_SAMPLES = {w}\r\n SAMPLE_TYPE = LSB_INTEGER\r\n\
+             SAMPLE_BITS = 16\r\nEND_OBJECT = IMAGE\r\nOBJECT = IMAGE_MAP_PROJECTION\r\n\
+             MAP_PROJECTION_TYPE = \"SIMPLE CYLINDRICAL\"\r\n CENTER_LONGITUDE = 180\r\n\
+             MAP_RESOLUTION = 2 <PIX/DEG>\r\n LINE_PROJECTION_OFFSET = 179.5\r\n\
+             SAMPLE_PROJECTION_OFFSET = 359.5\r\nEND_OBJECT = IMAGE_MAP_PROJECTION\r\nEND\r\n",
+            2 * w
+        );
+        let mut bytes = label.into_bytes();
+        bytes.resize(2 * w, b' ');
+        for i in 0..w * h {
+            bytes.extend_from_slice(&((i % 30_011) as i16).to_le_bytes());
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("LDEM_2.IMG");
+        std::fs::write(&p, &bytes).unwrap();
+        let win = [100, 50, 40, 30];
+        let (part, n) = read_path(&p, &|_| Ok(Some(win))).unwrap();
+        let (whole, _) = read_path(&p, &|_| Ok(None)).unwrap();
+        let (Raster::Geographic(part), Raster::Geographic(whole)) = (part, whole) else {
+            panic!("geographic")
+        };
+        let cut = whole.crop(100, 50, 40, 30).unwrap();
+        assert!(part.samples().heights() == cut.samples().heights());
+        assert!((part.lon_deg(0) - cut.lon_deg(0)).abs() < 1e-12);
+        assert!((part.lat_deg(0) - cut.lat_deg(0)).abs() < 1e-12);
+        // The head (label and the first 64 kB) and 30 lines.
+        assert!(
+            n <= (1 << 16) + 30 * 2 * w as u64,
+            "read {n} of {} bytes",
+            bytes.len()
+        );
     }
 }
