@@ -117,7 +117,8 @@ impl GeoGeometry {
                 (col_of(hi).ceil() + 1.0).clamp(0.0, w - 1.0) as usize,
             )
         };
-        if row_of(lat_b) > h || row_of(lat_a) < -1.0 || (!self.is_global() && col_of(hi) < -1.0) {
+        let off_cols = !self.is_global() && (col_of(hi) < -1.0 || col_of(lo) > w);
+        if row_of(lat_b) > h || row_of(lat_a) < -1.0 || off_cols {
             return Err(bad(
                 "window_deg",
                 lat_a,
@@ -669,5 +670,10 @@ mod tests {
             720
         );
         assert!(grid.pixel_window([0.0, 10.0, 1.0, 11.0]).is_err());
+        // A regional grid: windows east or west of it do not overlap it.
+        let regional = grid.crop(0, 0, 40, 6).unwrap(); // 0 .. 20 degrees east
+        assert!(regional.pixel_window([30.0, -89.0, 40.0, -88.0]).is_err());
+        assert!(regional.pixel_window([-40.0, -89.0, -30.0, -88.0]).is_err());
+        assert!(regional.pixel_window([5.0, -89.0, 6.0, -88.0]).is_ok());
     }
 }
