@@ -16,7 +16,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::terrain::WallArgs;
+use super::terrain::{LoadArgs, WallArgs};
 
 /// Options of `axel detect`.
 #[derive(Debug, Args)]
@@ -53,6 +53,9 @@ pub struct DetectArgs {
     /// The generator's knobs, when no --dem is given.
     #[command(flatten)]
     pub wall: WallArgs,
+    /// --window and the geographic options, with --dem.
+    #[command(flatten)]
+    pub load: LoadArgs,
 }
 
 /// Parses "a:b" into (a, b) metres.
@@ -79,7 +82,10 @@ struct Report {
     height: usize,
     first_row: usize,
     y_range_m: [f64; 2],
+    /// Obstacle groups of Fig. 4.16 (chains merged by segments, bridging and the fill).
     obstacles: usize,
+    /// Definition 4.3 obstacles: chains of compatible pairs, before any merging.
+    definition_4_3_components: usize,
     positive: usize,
     negative: usize,
     obstacle_cells: usize,
@@ -101,8 +107,11 @@ struct ParamsOut {
 pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     let params = DetectionParams::new(args.h_min, args.h_max, args.theta_max_deg.to_radians())
         .context("detection parameters")?;
+    if args.dem.is_none() && args.load != LoadArgs::default() {
+        bail!("--window, --body-radius-m and --resample-cell-m need --dem");
+    }
     let dem = match &args.dem {
-        Some(path) => super::terrain::read(path, out)?,
+        Some(path) => super::terrain::load(path, &args.load, out)?.dem,
         None => args.wall.generate(out)?,
     };
     let (first_row, dem) = match args.y_range {
@@ -154,6 +163,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         first_row,
         y_range_m: [dem.y_m(0), dem.y_m(dem.height() - 1)],
         obstacles: map.len(),
+        definition_4_3_components: map.pair_components(),
         positive: map.positive_count(),
         negative: map.negative_count(),
         obstacle_cells: map.obstacle_cells(),
@@ -169,13 +179,14 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     out.emit(&report, || {
         let share = |n: usize| 100.0 * n as f64 / report.obstacles.max(1) as f64;
         let mut text = format!(
-            "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups, {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
+            "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups ({} Definition 4.3 chains of compatible pairs before merging), {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
             report.points,
             report.width,
             report.height,
             report.y_range_m[0],
             report.y_range_m[1],
             report.obstacles,
+            report.definition_4_3_components,
             report.positive,
             share(report.positive),
             report.negative,

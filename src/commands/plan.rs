@@ -12,8 +12,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 use axel_plan::{
-    ControllabilityChoice, Infeasibility, MapFrame, PathCost, Plan, PlanError, PlanParams, Planner,
-    Stage, check_point_in_dem,
+    ControllabilityChoice, Infeasibility, PathCost, Plan, PlanError, PlanParams, Planner, Stage,
+    check_point_in_dem,
 };
 use axel_terrain::Dem;
 use clap::{Args, ValueEnum};
@@ -263,7 +263,6 @@ pub fn plan_on(
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating the output directory {}", args.out.display()))?;
     let map = planner.obstacles();
-    let frame = MapFrame::default();
     let mut files = Vec::new();
     let obstacles_path = args.out.join("obstacles.geojson");
     axel_terrain::write_obstacles_geojson(map, args.outline_tolerance_m, &obstacles_path)
@@ -298,7 +297,7 @@ pub fn plan_on(
             let json_path = args.out.join("plan.json");
             write_json(&json_path, &plan)?;
             let gj_path = args.out.join("plan.geojson");
-            let gj = axel_plan::plan_geojson(&plan, &frame);
+            let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
             std::fs::write(&gj_path, gj.to_string())
                 .with_context(|| format!("writing {}", gj_path.display()))?;
             let png_path = args.out.join("plan.png");

@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use axel_plan::{Anchor, MapFrame, PlanParams, Planner, RegionReport, SearchStatus};
+use axel_plan::{Anchor, PlanParams, Planner, RegionReport, SearchStatus};
 use clap::Args;
 use serde::Serialize;
 
@@ -97,13 +97,8 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = &args.geojson_out {
-        let gj = axel_plan::geojson(
-            &set.btm,
-            &set.sleeves,
-            &set.shps,
-            true,
-            &MapFrame::default(),
-        );
+        let gj = axel_plan::geojson(&set.btm, &set.sleeves, &set.shps, true, planner.map_frame())
+            .context("sleeves GeoJSON")?;
         std::fs::write(path, gj.to_string())
             .with_context(|| format!("writing {}", path.display()))?;
     }

@@ -39,7 +39,7 @@ pub use plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
     Waypoint,
 };
-pub use plan_geojson::{MapFrame, plan_geojson};
+pub use plan_geojson::plan_geojson;
 pub use plan_png::{plan_png, write_plan_png};
 pub use planner::{
     ControllabilityChoice, DEFAULT_TETHER_LENGTH_M, PlanParams, Planner, SleeveSet, Stage,

@@ -6,8 +6,9 @@
 use crate::btm::Btm;
 use crate::canvas::Canvas;
 use crate::error::{PlanError, Result};
-use crate::plan_geojson::MapFrame;
+use crate::plan_geojson::{map_line, map_ring};
 use crate::sleeve::{Shp, Side, Sleeve};
+use axel_terrain::MapFrame;
 use serde_json::{Value, json};
 
 /// The triangles of a sleeve as flat arrays: its own vertex list and index triples into it.
@@ -39,26 +40,30 @@ pub fn geojson(
     shps: &[Shp],
     with_btm: bool,
     frame: &MapFrame,
-) -> Value {
+) -> Result<Value> {
     let mut features = Vec::new();
-    let tri_ring = |t: u32| frame.ring(&btm.tri_pts(t));
+    let tri_ring = |t: u32| map_ring(frame, &btm.tri_pts(t));
     if with_btm {
         for t in 0..btm.triangles().len() as u32 {
             features.push(
                 json!({"type": "Feature", "properties": {"kind": "btm_triangle", "index": t},
-                "geometry": {"type": "Polygon", "coordinates": [tri_ring(t)]}}),
+                "geometry": {"type": "Polygon", "coordinates": [tri_ring(t)?]}}),
             );
         }
     }
     for (rank, s) in sleeves.iter().enumerate() {
-        let polys: Vec<Value> = s.triangles.iter().map(|&t| json!([tri_ring(t)])).collect();
+        let polys = s
+            .triangles
+            .iter()
+            .map(|&t| Ok(json!([tri_ring(t)?])))
+            .collect::<Result<Vec<Value>>>()?;
         features.push(json!({"type": "Feature",
             "properties": {"kind": "sleeve", "rank": rank, "shp_length_m": s.shp_length_m, "triangles": s.triangles},
             "geometry": {"type": "MultiPolygon", "coordinates": polys}}));
     }
     for (rank, shp) in shps.iter().enumerate() {
         features.push(json!({"type": "Feature", "properties": {"kind": "shp", "rank": rank, "length_m": shp.length_m},
-            "geometry": {"type": "LineString", "coordinates": frame.line(&shp.path)}}));
+            "geometry": {"type": "LineString", "coordinates": map_line(frame, &shp.path)?}}));
         for (j, a) in shp.anchors.iter().enumerate() {
             let side = match a.side {
                 Side::Left => "left",
@@ -66,18 +71,14 @@ pub fn geojson(
             };
             features.push(json!({"type": "Feature",
                 "properties": {"kind": "anchor", "rank": rank, "index": j + 1, "hole": a.hole, "obstacle_id": a.obstacle_id, "side": side},
-                "geometry": {"type": "Point", "coordinates": frame.to_map(a.point)}}));
+                "geometry": {"type": "Point", "coordinates": frame.dem_to_map(a.point)?}}));
         }
         for e in &shp.shp_edges {
             features.push(json!({"type": "Feature", "properties": {"kind": "shp_edge", "rank": rank, "anchor_index": e.anchor_index},
-                "geometry": {"type": "LineString", "coordinates": frame.line(&[e.from, e.to])}}));
+                "geometry": {"type": "LineString", "coordinates": map_line(frame, &[e.from, e.to])?}}));
         }
     }
-    let mut doc = json!({"type": "FeatureCollection", "features": features});
-    if let Some(crs) = frame.crs {
-        doc["crs"] = json!({"type": "name", "properties": {"name": crs}});
-    }
-    doc
+    Ok(json!({"type": "FeatureCollection", "features": features}))
 }
 
 const FREE: [u8; 3] = [20, 40, 110];
@@ -192,7 +193,14 @@ mod tests {
         let (pts, tris) = super::sleeve_mesh(&btm, &sleeves[0]);
         assert_eq!(tris.len(), sleeves[0].triangles.len());
         assert!(tris.iter().flatten().all(|&i| (i as usize) < pts.len()));
-        let gj = super::geojson(&btm, &sleeves, &shps, true, &crate::MapFrame::default());
+        let gj = super::geojson(
+            &btm,
+            &sleeves,
+            &shps,
+            true,
+            &axel_terrain::MapFrame::default(),
+        )
+        .unwrap();
         let feats = gj["features"].as_array().unwrap();
         assert_eq!(
             feats

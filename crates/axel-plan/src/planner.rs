@@ -330,6 +330,11 @@ impl Planner {
         &self.map
     }
 
+    /// The DEM's georeference (DEM frame → its CRS), for outputs in map coordinates.
+    pub fn map_frame(&self) -> &axel_terrain::MapFrame {
+        self.map.map_frame()
+    }
+
     /// The terrain as the planner reads it.
     pub fn terrain(&self) -> &Terrain {
         &self.terrain

@@ -7,9 +7,7 @@
 
 use std::sync::Arc;
 
-use axel_plan::{
-    ControllabilityChoice, MapFrame, PathCost, Plan, PlanError, PlanParams, Planner, Waypoint,
-};
+use axel_plan::{ControllabilityChoice, PathCost, Plan, PlanError, PlanParams, Planner, Waypoint};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -361,9 +359,16 @@ impl PyPlan {
     fn to_json(&self) -> PyResult<String> {
         serde_json_string(&*self.inner).map_err(|e| PyValueError::new_err(e.to_string()))
     }
-    /// The plan as a GeoJSON string in map coordinates (easting = x, northing = −y).
-    fn to_geojson(&self) -> String {
-        axel_plan::plan_geojson(&self.inner, &MapFrame::default()).to_string()
+    /// The plan as a GeoJSON string in the DEM's map coordinates (for a north-up grid,
+    /// easting = x and northing = −y).
+    fn to_geojson(&self) -> PyResult<String> {
+        let frame = self
+            .planner
+            .as_ref()
+            .map_or_else(axel_terrain::MapFrame::default, |p| *p.map_frame());
+        axel_plan::plan_geojson(&self.inner, &frame)
+            .map(|v| v.to_string())
+            .map_err(|e| errors::plan(&e))
     }
     /// Writes the picture of the plan (like Fig. 4.20) to `path` as PNG.
     #[pyo3(signature = (path, px_per_m = None))]
