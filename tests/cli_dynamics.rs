@@ -20,6 +20,59 @@ fn tension_reference_row_of_table_5_1() {
 }
 
 #[test]
+fn tension_simulate_settles_at_the_static_balance_of_the_same_pose() {
+    // The full dynamic model, every joint held at Table 5.1's 30°/−1.6°/9.9° pose, must
+    // settle at the rigid-body moment balance with the arm's weight (within 1 %); Eq. 5.1
+    // (light arm) differs from both by the arm's moment.
+    let out = axel()
+        .args(["tension", "--preset", "axel1", "--slope-deg", "30"])
+        .args([
+            "--caster-deg=-1.6",
+            "--tether-deg",
+            "9.9",
+            "--simulate",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v = json(&out);
+    let sim = v["simulated_tension_n"].as_f64().unwrap();
+    let arm = v["arm_weight_tension_n"].as_f64().unwrap();
+    let eq51 = v["tension_n"].as_f64().unwrap();
+    assert!((sim / arm - 1.0).abs() < 0.01, "{sim} vs {arm}");
+    assert!((eq51 - arm).abs() > 0.05 * arm, "{eq51} vs {arm}");
+    // Without --simulate the keys are absent; with --ledge it is refused.
+    let plain = json(
+        &axel()
+            .args(["tension", "--preset", "axel1", "--json"])
+            .output()
+            .unwrap(),
+    );
+    assert!(plain.get("simulated_tension_n").is_none());
+    let refused = axel()
+        .args(["tension", "--ledge", "--simulate"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    // A pose the rover cannot take is a clear error, non-zero exit.
+    let bad = axel()
+        .args([
+            "tension",
+            "--slope-deg",
+            "30",
+            "--caster-deg=-16.9",
+            "--tether-deg",
+            "16",
+        ])
+        .args(["--simulate"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("caster_rad"), "{err}");
+}
+
+#[test]
 fn ledge_peak_falls_as_the_anchor_rises() {
     let peak = |h: &str| {
         let v = json(

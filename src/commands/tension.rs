@@ -1,12 +1,19 @@
 //! `axel tension`: static tether tension on a slope (thesis §5.1, Eq. 5.1) or over a ledge (§5.2).
 //!
 //! Entry points: [`TensionArgs`] / [`run`].
-//! May touch: axel-dyn (rover presets, `static_tension`, `ledge_climb`) and the output helpers.
+//! With `--simulate`, the slope answer adds the same balance with the arm's own weight
+//! (`arm_weight_tension_n`, `static_tension_with_arm_weight`) and the full dynamic model's
+//! settled tension with every joint held at the pose (`simulated_tension_n`,
+//! `settle_held_pose`): the cross-check of the simulator's tether against the statics.
+//!
+//! May touch: axel-dyn (rover presets, `static_tension`, `static_tension_with_arm_weight`,
+//! `settle_held_pose`, `ledge_climb`) and the output helpers.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use axel_dyn::{LedgeEnd, LedgeParams, LedgePhase, Rover, WheelDrive};
+use axel_dyn::{HeldPose, LedgeEnd, LedgeParams, LedgePhase, Rover, WheelDrive};
 use clap::Args;
 use serde::Serialize;
 
@@ -55,6 +62,10 @@ pub struct TensionArgs {
     /// Ledge: number of samples along the climb.
     #[arg(long, default_value_t = 200, requires = "ledge")]
     pub samples: usize,
+    /// Slope: also simulate the pose in the full dynamic model (every joint held, anchor 1 m
+    /// along the tether, settled) and report `simulated_tension_n`.
+    #[arg(long, conflicts_with = "ledge")]
+    pub simulate: bool,
 }
 
 /// The slope answer as printed with `--json`.
@@ -69,6 +80,12 @@ struct SlopeReport {
     normal_force_n: f64,
     friction_force_n: f64,
     required_friction: f64,
+    /// `--simulate`: the moment balance with the arm's weight at its centre.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    arm_weight_tension_n: Option<f64>,
+    /// `--simulate`: the full model's settled tension, joints held at the pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulated_tension_n: Option<f64>,
 }
 
 /// One ledge sample as printed with `--json`.
@@ -112,13 +129,22 @@ fn load_rover(args: &TensionArgs) -> anyhow::Result<Rover> {
 }
 
 fn run_slope(args: &TensionArgs, rover: &Rover, out: &Output) -> anyhow::Result<()> {
-    let r = axel_dyn::static_tension(
-        rover,
+    let (slope, caster, tether) = (
         args.slope_deg.to_radians(),
         args.caster_deg.to_radians(),
         args.tether_deg.to_radians(),
-    )
-    .context("computing the static tether tension (Eq. 5.1)")?;
+    );
+    let r = axel_dyn::static_tension(rover, slope, caster, tether)
+        .context("computing the static tether tension (Eq. 5.1)")?;
+    let (arm_weight, simulated) = if args.simulate {
+        let arm = axel_dyn::static_tension_with_arm_weight(rover, slope, caster, tether)
+            .context("computing the static tension with the arm's weight")?;
+        let settled = axel_dyn::settle_held_pose(rover, &HeldPose::new(slope, caster, tether))
+            .context("simulating the held pose in the full dynamic model")?;
+        (Some(arm.tension_n), Some(settled.tension_n))
+    } else {
+        (None, None)
+    };
     let report = SlopeReport {
         rover: rover.name.clone(),
         slope_deg: args.slope_deg,
@@ -129,9 +155,11 @@ fn run_slope(args: &TensionArgs, rover: &Rover, out: &Output) -> anyhow::Result<
         normal_force_n: r.normal_force_n,
         friction_force_n: r.friction_force_n,
         required_friction: r.required_friction,
+        arm_weight_tension_n: arm_weight,
+        simulated_tension_n: simulated,
     };
     out.emit(&report, || {
-        format!(
+        let mut text = format!(
             "{}: slope {}°, caster {}°, tether {}°\n\
              tension_n   {:.2}\ntension_lbf {:.2}\n\
              ground: normal {:.1} N, friction {:.1} N up-slope (needs μ ≥ {:.3})",
@@ -144,7 +172,14 @@ fn run_slope(args: &TensionArgs, rover: &Rover, out: &Output) -> anyhow::Result<
             report.normal_force_n,
             report.friction_force_n,
             report.required_friction,
-        )
+        );
+        if let (Some(a), Some(s)) = (report.arm_weight_tension_n, report.simulated_tension_n) {
+            let _ = write!(
+                text,
+                "\nwith the arm's weight {a:.2} N; simulated (joints held, settled) {s:.2} N"
+            );
+        }
+        text
     })
 }
 

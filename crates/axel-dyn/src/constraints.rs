@@ -4,7 +4,25 @@
 //! (Eq. 4.29).
 //!
 //! Entry points (crate-internal, used by `simulate.rs` and `quasi_static.rs`):
-//! [`caster_tip`], [`no_slip_one_forms`], [`no_slip_times`], [`no_slip_jdot_qd`], [`tip_distance_gradient`].
+//! [`caster_tip`], [`no_slip_one_forms`], [`no_slip_times`], [`no_slip_jdot_qd`],
+//! [`tip_distance_gradient`], [`winch_reeled`], [`winch_reel_gradient`].
+//!
+//! # Where the winch reels (Axel 1), beside the thesis's remark under Eq. 4.29
+//! The thesis writes `l_t = l_t0 − β r_b` ("since Axel's body is the winch, l_t is a function
+//! of the body pitch angle"). Taken literally, turning the whole rover rigidly (β and the
+//! arm's pitch ψ together, θ_c fixed) would reel tether, and the winch's reaction `T r_b`
+//! would reach the ground through the wheels. But the tether is routed "through the caster
+//! arm and wrapping it around a central cylinder" (§2.2): it leaves the drum where the arm
+//! guides it, so what reels is the drum turning RELATIVE TO THE ARM. The body's angle
+//! relative to the arm is `β − ψ = −θ_c`, hence (same winding sense as the printed remark,
+//! which it equals when the arm does not turn)
+//!
+//! `l_t = l_t0 − r_b [(β − ψ) − (β − ψ)₀] = l_t0 + r_b (θ_c − θ_c0)`,
+//!
+//! and the tether's generalized force `−T ∂(‖ρ_c − ρ_a‖ − l_t)/∂q` puts `+T r_b` on `θ_c`
+//! only: the caster motor holds the drum torque (§5.2's `τ_c = T r_b` for an arm along the
+//! tether) and a rigid rotation of the rover reels nothing. Axel 2's spool (§6.1) turns on
+//! its own motor and its reeled length is an independent coordinate.
 //!
 //! May touch: nalgebra and [`crate::lagrangian`] (read only).
 
@@ -59,9 +77,22 @@ pub(crate) fn no_slip_jdot_qd(t: &Trig, qd: &Vec7) -> Vector3<f64> {
     qd[IALPHA] * Vector3::new(lat, lat, -ca * qd[IX] - sa * qd[IY])
 }
 
+/// Tether reeled in by Axel 1's body winch since the start, `−r_b (θ_c − θ_c0)` \[m\]
+/// (module doc: the drum turns relative to the arm that guides the tether off it).
+pub(crate) fn winch_reeled(model: &Model, theta_c: f64, theta_c0: f64) -> f64 {
+    -model.r_b * (theta_c - theta_c0)
+}
+
+/// `∂l_t/∂q` of Axel 1's body winch, `l_t = l_t0 + r_b (θ_c − θ_c0)`: `r_b` on `θ_c` only.
+pub(crate) fn winch_reel_gradient(model: &Model) -> Vec7 {
+    let mut g = Vec7::zeros();
+    g[ITHETA_C] = model.r_b;
+    g
+}
+
 /// Gradient of the tip-to-anchor distance `‖ρ_c − ρ_a‖` of the tether stretch (Eq. 4.29),
-/// `n̂ · ∂ρ_c/∂q` for the unit vector `n` from the anchor to the tip. The body winch's
-/// `r_b β` term of `l_t` is the caller's.
+/// `n̂ · ∂ρ_c/∂q` for the unit vector `n` from the anchor to the tip. The reeling term of
+/// `l_t` ([`winch_reel_gradient`]) is the caller's.
 pub(crate) fn tip_distance_gradient(model: &Model, t: &Trig, n: &[f64; 3]) -> Vec7 {
     let l = model.tip_distance();
     let Trig { sa, ca, sp, cp } = *t;

@@ -9,7 +9,9 @@
 //!   [`Simulator`] / [`simulate`]: the multiple-model system with slip states chosen by the
 //!   power dissipation principle ([`ContactProblem`], clarabel for both wheels slipping) and
 //!   the unilateral tether, integrated by RK4 with event splitting.
-//! - [`static_tension`] (Eq. 5.1 as re-derived), [`ledge_climb`] (§5.2).
+//! - [`static_tension`] (Eq. 5.1 as re-derived), [`static_tension_with_arm_weight`] (the same
+//!   balance with the arm's weight), [`settle_held_pose`] (Table 5.1's poses in the full
+//!   model, every joint held, settled: the simulator's cross-check), [`ledge_climb`] (§5.2).
 //! - [`Controllability`]: [`CoulombControllability`] (Eq. 4.41), [`TractionControllability`],
 //!   [`QuasiStaticControllability`] (Eq. 4.39–4.40, §4.5.5) for the planner's grid cells.
 //! - Chapter 3 wheels: [`largest_surmountable_obstacle_m`], [`steepest_climbable_slope_rad`],
@@ -27,8 +29,10 @@ pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
 mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
 mod constraints;
+mod held_pose;
 mod simulate;
 mod slip;
+pub use held_pose::{HeldPose, SettledTension, settle_held_pose};
 pub use simulate::{
     Evaluation, Integrator, MotorMode, Scenario, Simulator, State, Trajectory, simulate,
 };
@@ -36,7 +40,7 @@ pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForce
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---
 mod tension;
-pub use tension::{TensionResult, static_tension};
+pub use tension::{TensionResult, static_tension, static_tension_with_arm_weight};
 mod controllability;
 pub use controllability::{
     CellQuery, Controllability, CoulombControllability, TractionControllability,

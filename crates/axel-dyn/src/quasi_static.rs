@@ -10,8 +10,9 @@
 //! in the motor torques `u = (τ₁, τ₂, τ_c)` (and, with a motorised spool, the tether tension).
 //! The constraints `C` are the three no-slip one-forms (Eq. 4.32, written in the body frame so
 //! that the multipliers are the wheel forces `F₁ₓ, F₂ₓ, F_y` of Eq. 4.33–4.35) and, for Axel 1's
-//! body winch, the taut tether (the gradient of Eq. 4.29 with `l_t = l_t0 − β r_b`, whose
-//! multiplier is the tension `T_t`). Over
+//! body winch, the taut tether (the gradient of Eq. 4.29 with the drum reeling relative to the
+//! arm, `l_t = l_t0 + r_b (θ_c − θ_c0)` as documented in `constraints.rs`; its multiplier is
+//! the tension `T_t`). Over
 //! `x = (τ₁, τ₂, τ_c, T_spool, y₁, y₂)` the program maximises the displacement rate toward the
 //! SHP edge, `d · (ẍ, ÿ)`, subject to
 //!
@@ -36,7 +37,7 @@
 use clarabel::solver::SupportedConeT;
 use nalgebra::{Cholesky, Const, DMatrix, DVector};
 
-use crate::constraints::{no_slip_one_forms, tip_distance_gradient};
+use crate::constraints::{no_slip_one_forms, tip_distance_gradient, winch_reel_gradient};
 use crate::controllability::{CellQuery, Controllability, check_finite_angles, solve_socp6};
 use crate::error::{DynError, Result};
 use crate::lagrangian::{
@@ -185,8 +186,7 @@ impl QuasiStaticControllability {
             force[ITHETA_C] += u[2];
             force -= de * u[3];
             if winch {
-                let mut row = de;
-                row[IBETA] += model.r_b;
+                let row = de - winch_reel_gradient(&model);
                 let c = DMatrix::from_fn(4, NQ, |i, j| if i < 3 { ns[(i, j)] } else { row[j] });
                 let (qdd, lam) = constrained(&mass, &c, &force)?;
                 // M q̈ = rhs − Cᵀ Λ: the tether force is −Λ₄ · ∇stretch, so T_t = Λ₄.
@@ -390,24 +390,41 @@ mod tests {
     }
 
     #[test]
-    fn weak_motors_cannot_hold_the_winch() {
-        // Axel 1's body is the winch: the wheel motors hold the drum torque T r_b against the
-        // ground (about 13 N·m in all at 60°). With 1 N·m motors the rover pays out and slides.
+    fn the_winch_reaction_loads_the_caster_motor_not_the_wheels() {
+        // Axel 1's drum reels relative to the arm (constraints.rs), so the drum torque T r_b
+        // (about 19 N·m at 60°, T ≈ m g sin 60° ≈ 193 N, r_b = 0.1 m) is held by the caster
+        // motor between body and arm (§5.2's τ_c = T r_b), not by the wheels against the
+        // ground (the old `l_t = l_t0 − β r_b` reading needed the wheels to hold it, and
+        // 1 N·m wheel motors failed here). Now 1 N·m wheels still hold; what the caster
+        // motor can give bounds the progress, and with both motors weak nothing holds.
         let rover = Rover::axel1();
         let strong = QuasiStaticControllability::new(&rover, Posture::default()).unwrap();
-        let weak = strong.clone().with_torque_limits(1.0, 1.0);
         let cell = CellQuery::facing_tether(60.0 * DEG, 0.0);
         assert!(strong.is_controllable(&cell));
-        assert!(!weak.is_controllable(&cell));
-        // A raised arm (30°) loads the caster motor with T L_c sin 30° ≈ 0.35 m × T: Axel 1's
-        // 60 N·m caster drive can no longer hold it on 60°, but manages on 30°.
+        let weak_wheels = strong
+            .clone()
+            .with_torque_limits(1.0, rover.caster_torque_max);
+        assert!(weak_wheels.is_controllable(&cell));
+        let progress = |w: f64, c: f64| {
+            strong
+                .clone()
+                .with_torque_limits(w, c)
+                .progress(&cell)
+                .unwrap()
+                .unwrap()
+        };
+        assert!(progress(rover.wheel_torque_max, 10.0) < progress(rover.wheel_torque_max, 60.0));
+        assert!(progress(1.0, 1.0) < 0.0);
+        let cell30 = CellQuery::facing_tether(30.0 * DEG, 0.0);
+        // A raised arm (30°) adds T L_c sin 30° ≈ 0.35 m × T to the caster motor: Axel 1's
+        // 60 N·m drive can no longer hold it on 60°, but manages on 30°.
         let raised = Posture {
             body_pitch_rad: 0.0,
             caster_rad: 30.0 * DEG,
         };
         let raised = QuasiStaticControllability::new(&rover, raised).unwrap();
         assert!(!raised.is_controllable(&cell));
-        assert!(raised.is_controllable(&CellQuery::facing_tether(30.0 * DEG, 0.0)));
+        assert!(raised.is_controllable(&cell30));
     }
 
     #[test]

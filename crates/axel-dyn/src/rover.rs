@@ -39,7 +39,10 @@ const POUND_FORCE: f64 = 4.4482216152605;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TetherSpool {
-    /// Axel 1: the body is the winch, `l_t = l_t0 − β r_b` (§4.2.4, text after Eq. 4.29).
+    /// Axel 1: the body is the winch (§2.2, §4.2.4). The thesis's remark under Eq. 4.29
+    /// writes `l_t = l_t0 − β r_b`; the drum reels where the tether leaves it, at the caster
+    /// arm, so the model uses the body's angle relative to the arm:
+    /// `l_t = l_t0 + r_b (θ_c − θ_c0)` (derivation in `constraints.rs`).
     BodyWinch,
     /// Axel 2: a fourth motor reels the tether on its own drum, decoupling tether length from
     /// body pitch (§6.1); the reeled length is an independent spool coordinate.

@@ -23,6 +23,10 @@
 //! Eq. 4.28 in the thesis's z-into-the-slope frame, where "above the ground" is `z ≤ 0`; the
 //! constraint applied here is the tip height `r_w + L_c sin ψ ≥ 0` (the printed sign flipped).
 //!
+//! The body winch reels where the tether leaves the drum, `l_t = l_t0 + r_b (θ_c − θ_c0)`
+//! (not the printed `l_t0 − β r_b`; derivation in `constraints.rs`), so the drum torque loads
+//! the caster motor and a rigid rotation of the rover reels nothing.
+//!
 //! Model choices the thesis leaves open (documented assumptions): the normal force per wheel
 //! is `n = ½ (m g cos θ_s + T u_z − N_tip)` (weight, tether pull into the slope, minus what
 //! the caster tip carries), the caster tip contact is a frictionless stiff spring–damper
@@ -39,6 +43,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::constraints::{
     caster_tip, no_slip_jdot_qd, no_slip_one_forms, no_slip_times, tip_distance_gradient,
+    winch_reel_gradient, winch_reeled,
 };
 use crate::error::{DynError, Result};
 use crate::lagrangian::{
@@ -53,12 +58,17 @@ use crate::slip::{ContactProblem, SlipState, WheelForces};
 pub enum MotorMode {
     /// No torque: the joint turns freely.
     Free,
-    /// PD hold of the joint's initial angle, `τ = −k_p (θ − θ₀) − k_d θ̇`, saturated at the limit.
+    /// PD hold of the joint's initial angle with a feed-forward torque,
+    /// `τ = τ_ff − k_p (θ − θ₀) − k_d θ̇`, saturated at the limit.
     Hold {
         /// Proportional gain \[N·m/rad\].
         kp: f64,
         /// Derivative gain \[N·m·s/rad\].
         kd: f64,
+        /// Feed-forward torque `τ_ff` \[N·m\] (0 unless given): the load the hold expects, so
+        /// that it carries it without deflecting.
+        #[serde(default)]
+        feedforward: f64,
     },
     /// A constant torque \[N·m\], saturated at the motor limit.
     Torque {
@@ -132,8 +142,13 @@ impl Scenario {
             wheels: MotorMode::Hold {
                 kp: 0.0,
                 kd: 0.2 * rover.wheel_torque_max,
+                feedforward: 0.0,
             },
-            caster: MotorMode::Hold { kp, kd },
+            caster: MotorMode::Hold {
+                kp,
+                kd,
+                feedforward: 0.0,
+            },
             tip_stiffness: 2.0e4,
             tip_damping: 2.0e2,
             integrator: Integrator::Rk4,
@@ -225,8 +240,16 @@ impl Scenario {
         for (name, m) in [("wheels", self.wheels), ("caster", self.caster)] {
             let ok = match m {
                 MotorMode::Free => true,
-                MotorMode::Hold { kp, kd } => {
-                    kp.is_finite() && kd.is_finite() && kp >= 0.0 && kd >= 0.0
+                MotorMode::Hold {
+                    kp,
+                    kd,
+                    feedforward,
+                } => {
+                    kp.is_finite()
+                        && kd.is_finite()
+                        && feedforward.is_finite()
+                        && kp >= 0.0
+                        && kd >= 0.0
                 }
                 MotorMode::Torque { torque } => torque.is_finite(),
             };
@@ -234,7 +257,7 @@ impl Scenario {
                 return bad(
                     name,
                     f64::NAN,
-                    "motor gains must be finite and >= 0, torque finite",
+                    "motor gains must be finite and >= 0, torques finite",
                 );
             }
         }
@@ -249,7 +272,8 @@ pub struct State {
     pub q: Vec7,
     /// Generalized velocities `q̇`.
     pub qd: Vec7,
-    /// Axel 2: unreeled tether length `l_t` \[m\]; Axel 1: `l_t0` (then `l_t = l_t0 − β r_b`).
+    /// Axel 2: unreeled tether length `l_t` \[m\]; Axel 1: `l_t0` (then
+    /// `l_t = l_t0 + r_b (θ_c − θ_c0)`, see [`Simulator::unreeled`]).
     pub tether_length: f64,
 }
 
@@ -270,6 +294,8 @@ pub struct Evaluation {
     pub normal: f64,
     /// Caster-tip normal force \[N\].
     pub tip_force: f64,
+    /// Motor torques after saturation \[N·m\]: left wheel τ₁, right wheel τ₂, caster τ_c.
+    pub motor_torque: [f64; 3],
 }
 
 /// A simulated run: per sample the time, state, tether tension and slip state.
@@ -347,6 +373,8 @@ pub struct Simulator {
     tether_stiffness: f64,
     tether_damping: f64,
     hold: [f64; 3],
+    /// Caster angle at t = 0, the body winch's reference (`l_t = l_t0` there).
+    theta_c0: f64,
     /// `(sin θ_s, cos θ_s)` of the model's slope.
     slope_sin_cos: (f64, f64),
     /// The switching functions at the current state.
@@ -391,6 +419,7 @@ impl Simulator {
             tether_stiffness: rover.tether_stiffness,
             tether_damping: rover.tether_damping,
             hold: [q0[IPHI1], q0[IPHI2], q0[ITHETA_C]],
+            theta_c0: q0[ITHETA_C],
             slope_sin_cos: scenario.slope.sin_cos(),
             switch_now: [0.0; 2],
             dt,
@@ -427,15 +456,23 @@ impl Simulator {
         self.model.energy(&self.state.q, &self.state.qd)
     }
 
+    /// Caster tip position `ρ_c` at coordinates `q` (Eq. 4.28, thesis frame, z into the slope).
+    pub fn caster_tip(&self, q: &Vec7) -> Vector3<f64> {
+        self.tip(q)
+    }
+
     /// Caster tip position `ρ_c` (Eq. 4.28, z into the slope).
     fn tip(&self, q: &Vec7) -> Vector3<f64> {
         caster_tip(&self.model, q[IX], q[IY], &Trig::of(q))
     }
 
-    /// The unreeled tether length `l_t` at a state (Eq. 4.29 and the text after it).
-    fn unreeled(&self, s: &State) -> f64 {
+    /// The unreeled tether length `l_t` at a state (Eq. 4.29; for the body winch
+    /// `l_t = l_t0 + r_b (θ_c − θ_c0)`, reeled where the tether leaves the drum, constraints.rs).
+    pub fn unreeled(&self, s: &State) -> f64 {
         match self.spool {
-            TetherSpool::BodyWinch => s.tether_length - s.q[IBETA] * self.model.r_b,
+            TetherSpool::BodyWinch => {
+                s.tether_length - winch_reeled(&self.model, s.q[ITHETA_C], self.theta_c0)
+            }
             TetherSpool::Motorized { .. } => s.tether_length,
         }
     }
@@ -455,7 +492,11 @@ impl Simulator {
         let drive = |mode: MotorMode, idx: usize, hold: f64, limit: f64| -> f64 {
             let t = match mode {
                 MotorMode::Free => 0.0,
-                MotorMode::Hold { kp, kd } => -kp * (q[idx] - hold) - kd * qd[idx],
+                MotorMode::Hold {
+                    kp,
+                    kd,
+                    feedforward,
+                } => feedforward - kp * (q[idx] - hold) - kd * qd[idx],
                 MotorMode::Torque { torque } => torque,
             };
             t.clamp(-limit, limit)
@@ -490,9 +531,9 @@ impl Simulator {
         let trig = Trig::of(q);
         let Trig { sp, cp, .. } = trig;
         let mass = m.mass_matrix_at(&trig);
-        let mut rhs = self.motor_torques(q, qd)
-            - m.coriolis_at(&trig, qd)
-            - m.gravity_vector_at(&trig, self.slope_sin_cos);
+        let motors = self.motor_torques(q, qd);
+        let mut rhs =
+            motors - m.coriolis_at(&trig, qd) - m.gravity_vector_at(&trig, self.slope_sin_cos);
 
         let l = m.tip_distance();
         let psid = qd[IBETA] + qd[ITHETA_C];
@@ -513,15 +554,14 @@ impl Simulator {
             let stretch = dist - self.unreeled(s);
             if stretch > 0.0 && dist > 0.0 {
                 let n = d / dist;
-                // ∂e/∂q = n̂ · ∂ρ_c/∂q (+ r_b on β for the body winch).
+                // ∂e/∂q = n̂ · ∂ρ_c/∂q − ∂l_t/∂q (the winch reels with θ_c, constraints.rs).
                 let mut de = tip_distance_gradient(m, &trig, &[n[0], n[1], n[2]]);
+                if self.spool == TetherSpool::BodyWinch {
+                    de -= winch_reel_gradient(m);
+                }
                 let mut rate = de.dot(qd);
-                match self.spool {
-                    TetherSpool::BodyWinch => {
-                        de[IBETA] += m.r_b;
-                        rate += m.r_b * qd[IBETA];
-                    }
-                    TetherSpool::Motorized { .. } => rate -= length_rate,
+                if let TetherSpool::Motorized { .. } = self.spool {
+                    rate -= length_rate;
                 }
                 tension = (self.tether_stiffness * stretch + self.tether_damping * rate).max(0.0);
                 rhs -= de * tension;
@@ -568,6 +608,7 @@ impl Simulator {
             forces: sol.forces,
             normal,
             tip_force,
+            motor_torque: [motors[IPHI1], motors[IPHI2], motors[ITHETA_C]],
         }
     }
 

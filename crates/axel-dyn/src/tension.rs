@@ -1,6 +1,9 @@
 //! Static tether tension of Axel balanced on a slope (thesis §5.1, Eq. 5.1, Fig. 5.1, Table 5.1).
 //!
-//! Entry points: [`static_tension`] (a [`Rover`] on a slope) and [`TensionResult`].
+//! Entry points: [`static_tension`] (Eq. 5.1: a [`Rover`] on a slope, the caster's weight
+//! neglected as in the thesis), [`static_tension_with_arm_weight`] (the same rigid-body balance
+//! with the arm's own weight at its centre: the statics of the full model of §4.2.4, which the
+//! simulator's held-pose check is compared against) and [`TensionResult`].
 //!
 //! # The moment balance, derived from the free-body diagram (Fig. 5.1)
 //! Work in the slope plane's 2-D section: `u` points up the slope, `n` out of the slope.
@@ -23,6 +26,16 @@
 //! digital inclinometer on the tether reads). The printed Eq. 5.1 has `+θ_t` inside the sine;
 //! with that sign only the rows near `θ_t ≈ 0` match the table, with `−θ_t` (the physics
 //! above) 16 of the 20 "theoretical" values do — see the tests for the row-by-row account.
+//!
+//! # The arm's weight
+//! Eq. 5.1 puts the whole weight at the wheel axis ("the caster is light"). The Lagrangian
+//! model (Eq. 4.26) puts the arm's mass `m_c` at its centre, `d = r_b + l_c` from the axis, at
+//! the angle `θ_c + θ_s` above the horizontal. Moving `m_c g` from the axis to there adds the
+//! moment `−m_c g d cos(θ_c + θ_s)` about `P` (the arm's weight times its horizontal offset
+//! from the axis), so
+//! `T = [m g r_w sin θ_s − m_c g d cos(θ_c + θ_s)] / (L_c sin(θ_c + θ_s − θ_t) + r_w cos(θ_s − θ_t))`,
+//! which is Eq. 5.1 for `m_c = 0`. For Axel 1 (1.2 kg arm of 22.7 kg) the term is up to a
+//! quarter of the gravity moment at small caster angles.
 //!
 //! Force balance then gives the ground reaction: `N = m g cos θ_s − T sin(θ_t − θ_s)` and the
 //! up-slope friction the wheels must hold, `f = m g sin θ_s − T cos(θ_t − θ_s)`.
@@ -85,10 +98,46 @@ pub fn static_tension(
         slope_rad,
         caster_rad,
         tether_rad,
+        0.0,
     )
 }
 
-/// Eq. 5.1 (corrected sign, see module doc) on plain numbers: weight `mg` \[N\], `r_w`, `L_c` \[m\].
+/// Static tether tension on a slope with the caster arm's own weight at its centre (module
+/// doc, "The arm's weight"): the statics of the full Lagrangian model with every joint held.
+/// Same angles and errors as [`static_tension`]; equal to it for a massless arm.
+pub fn static_tension_with_arm_weight(
+    rover: &Rover,
+    slope_rad: f64,
+    caster_rad: f64,
+    tether_rad: f64,
+) -> Result<TensionResult> {
+    check_angle("slope_rad", slope_rad)?;
+    check_angle("caster_rad", caster_rad)?;
+    check_angle("tether_rad", tether_rad)?;
+    if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&slope_rad) {
+        return Err(DynError::InvalidParameter {
+            name: "slope_rad",
+            value: slope_rad,
+            reason: "slope must lie in [0, pi/2]",
+        });
+    }
+    let arm_offset = rover.body_radius + rover.caster_half_length();
+    let arm_moment =
+        -rover.caster_mass * rover.gravity * arm_offset * (caster_rad + slope_rad).cos();
+    slope_tension(
+        rover.weight(),
+        rover.wheel_radius,
+        rover.caster_length,
+        slope_rad,
+        caster_rad,
+        tether_rad,
+        arm_moment,
+    )
+}
+
+/// Eq. 5.1 (corrected sign, see module doc) on plain numbers: weight `mg` \[N\], `r_w`, `L_c`
+/// \[m\], plus `arm_moment` \[N·m\], the moment about the wheel contact of moving the arm's
+/// weight from the axis to its centre (zero in Eq. 5.1).
 fn slope_tension(
     weight: f64,
     r_w: f64,
@@ -96,12 +145,13 @@ fn slope_tension(
     slope: f64,
     caster: f64,
     tether: f64,
+    arm_moment: f64,
 ) -> Result<TensionResult> {
     // Tether direction relative to the up-slope axis.
     let psi = tether - slope;
     let lever = r_w * psi.cos() + l_c * (caster - psi).sin();
-    let gravity_moment = weight * r_w * slope.sin();
-    // On flat ground (θ_s = 0) the tether is slack: T = 0 is the balance whatever the lever.
+    let gravity_moment = weight * r_w * slope.sin() + arm_moment;
+    // With no moment to hold (flat ground, light arm) the tether is slack: T = 0 is the balance.
     if gravity_moment == 0.0 {
         return Ok(TensionResult {
             tension_n: 0.0,
@@ -118,6 +168,12 @@ fn slope_tension(
         });
     }
     let tension = gravity_moment / lever;
+    if tension < 0.0 {
+        return Err(DynError::NoStaticEquilibrium {
+            scenario: "tether on a slope (Eq. 5.1)",
+            reason: "the arm's weight turns the rover up-slope; a tether cannot push it back",
+        });
+    }
     let normal = weight * slope.cos() - tension * psi.sin();
     let friction = weight * slope.sin() - tension * psi.cos();
     if normal <= 0.0 {
@@ -192,6 +248,7 @@ mod tests {
             s * deg_to_rad,
             c * deg_to_rad,
             t * deg_to_rad,
+            0.0,
         )
         .unwrap();
         r.tension_n / lbf
@@ -308,6 +365,37 @@ mod tests {
         ];
         let m = centre[0] * (-w) + (tip[0] * tether[1] - tip[1] * tether[0]);
         assert!(m.abs() < 1e-9 * w, "{m}");
+    }
+
+    #[test]
+    fn arm_weight_balance_is_a_free_body_of_two_masses() {
+        // Independent check: weight (m − m_c) g at the axle, m_c g at the arm's centre, tether
+        // at the tip; moments about the wheel contact sum to zero. And m_c = 0 is Eq. 5.1.
+        let rover = Rover::axel1();
+        let (s, c, t) = (0.6_f64, 0.4_f64, 0.2_f64);
+        let r = static_tension_with_arm_weight(&rover, s, c, t).unwrap();
+        let g = rover.gravity;
+        let n = [-s.sin(), s.cos()];
+        let at = |along: f64, angle: f64| {
+            [
+                rover.wheel_radius * n[0] + along * (s + angle).cos(),
+                rover.wheel_radius * n[1] + along * (s + angle).sin(),
+            ]
+        };
+        let axle = at(0.0, 0.0);
+        let arm = at(rover.body_radius + rover.caster_half_length(), c);
+        let tip = at(rover.caster_length, c);
+        let tether = [r.tension_n * t.cos(), r.tension_n * t.sin()];
+        let moment = |p: [f64; 2], f: [f64; 2]| p[0] * f[1] - p[1] * f[0];
+        let m = moment(axle, [0.0, -(rover.total_mass() - rover.caster_mass) * g])
+            + moment(arm, [0.0, -rover.caster_mass * g])
+            + moment(tip, tether);
+        assert!(m.abs() < 1e-9 * rover.weight(), "{m}");
+        let mut light = rover.clone();
+        light.caster_mass = 0.0;
+        let a = static_tension_with_arm_weight(&light, s, c, t).unwrap();
+        let b = static_tension(&light, s, c, t).unwrap();
+        assert!((a.tension_n - b.tension_n).abs() < 1e-12);
     }
 
     #[test]

@@ -223,8 +223,10 @@ fn multipliers_match_eq_4_13_with_the_thesis_one_forms() {
 
 /// Static tension of a rover hanging on its tether with free wheels, solved by hand:
 /// the wheels transmit no longitudinal force, so along the slope `T u_x = m g sin θ_s`;
-/// the caster settles where its weight moment balances the tether's (plus `−T r_b` for the
-/// body winch, Eq. 4.29 with `l_t = l_t0 − β r_b`); the stretch is `T / k`.
+/// the arm settles where its weight moment balances the tether's (free wheels: no torque
+/// reaches the body through them); the body winch reels where the tether leaves the drum,
+/// `l_t = l_t0 + r_b (θ_c − θ_c0)`, so the drum torque `T r_b` loads the caster motor alone
+/// and its PD hold deflects by `θ_c − θ_c0 = T r_b / k_p`; the stretch is `T / k`.
 fn static_tension(rover: &Rover, slope: f64, anchor: Vector3<f64>, l_t0: f64, kp: f64) -> f64 {
     let m_total = rover.total_mass();
     let (l, r_b, g) = (rover.caster_length, rover.body_radius, rover.gravity);
@@ -240,7 +242,7 @@ fn static_tension(rover: &Rover, slope: f64, anchor: Vector3<f64>, l_t0: f64, kp
             let g_psi =
                 rover.caster_mass * d * g * (ps.cos() * slope.cos() - ps.sin() * slope.sin());
             let dp = Vector3::new(-l * ps.sin(), 0.0, -l * ps.cos());
-            g_psi - t * u.dot(&dp) + if winch { t * r_b } else { 0.0 }
+            g_psi - t * u.dot(&dp)
         };
         let (mut lo, mut hi) = (-1.2, 1.2);
         for _ in 0..100 {
@@ -252,10 +254,9 @@ fn static_tension(rover: &Rover, slope: f64, anchor: Vector3<f64>, l_t0: f64, kp
             }
         }
         psi = 0.5 * (lo + hi);
-        // Unreeled length: the caster motor's PD deflection θ_c = T r_b / k_p sets β = ψ − θ_c.
+        // Unreeled length: the caster motor's PD deflection θ_c − θ_c0 = T r_b / k_p.
         let l_t = if winch {
-            let theta_c = t * r_b / kp;
-            l_t0 - (psi - theta_c) * r_b
+            l_t0 + r_b * (t * r_b / kp)
         } else {
             l_t0
         };
@@ -335,9 +336,9 @@ fn slack_tether_never_pulls_and_taut_tether_never_pushes() {
         }
     }
     assert!(saw_slack && saw_taut);
-    // Body winch: l_t = l_t0 − β r_b, as recorded.
+    // Body winch: l_t = l_t0 + r_b (θ_c − θ_c0), as recorded (θ_c0 = 0 here).
     for k in 0..traj.len() {
-        let l_t = 5.3 - traj.q[k][3] * rover.body_radius;
+        let l_t = 5.3 + traj.q[k][6] * rover.body_radius;
         assert!((traj.tether_length[k] - l_t).abs() < 1e-12);
     }
 }
