@@ -19,7 +19,8 @@
 use crate::error::{DynError, Result};
 use crate::lagrangian::{IBETA, ITHETA_C, NQ};
 use crate::rover::Rover;
-use crate::simulate::{Integrator, MotorMode, Scenario, Simulator};
+use crate::scenario::{Integrator, MotorMode, Scenario};
+use crate::simulator::Simulator;
 use crate::tension::static_tension_with_arm_weight;
 
 /// A rover pose of the static tension experiment (§5.1, Table 5.1).
@@ -130,7 +131,7 @@ impl HeldPose {
             slope: self.slope_rad,
             q0,
             qd0: [0.0; NQ],
-            anchor: Some(anchor),
+            anchor_in_slope: Some(anchor),
             tether_length: d - stretch,
             reel_rate: 0.0,
             wheels: hold(j_wheel, feedforward[0]),
@@ -189,7 +190,7 @@ fn settle_once(rover: &Rover, pose: &HeldPose, feedforward: [f64; 2]) -> Result<
                 });
             }
             let tip = sim.caster_tip(&s.q);
-            let anchor = scenario.anchor.unwrap_or_default();
+            let anchor = scenario.anchor_in_slope.unwrap_or_default();
             let up = anchor[0] - tip[0];
             let out = -(anchor[2] - tip[2]);
             return Ok(SettledTension {

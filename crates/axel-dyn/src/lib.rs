@@ -29,14 +29,18 @@ pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
 mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
 mod constraints;
+mod frames;
+pub use frames::{direction_in_slope, heading_in_slope, slope_from_map};
 mod held_pose;
-mod simulate;
+mod scenario;
+mod simulator;
 mod slip;
+mod trajectory;
 pub use held_pose::{HeldPose, SettledTension, settle_held_pose};
-pub use simulate::{
-    Evaluation, Integrator, MotorMode, Scenario, Simulator, State, Trajectory, simulate,
-};
+pub use scenario::{Integrator, MotorMode, Scenario};
+pub use simulator::{Evaluation, Simulator, State};
 pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds};
+pub use trajectory::{Trajectory, simulate};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---
 mod tension;

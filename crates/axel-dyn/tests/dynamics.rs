@@ -280,7 +280,7 @@ fn tethered_rover_settles_at_the_static_tension() {
         };
         let traj = simulate(&rover, &sc, 8.0, DT).unwrap();
         let t_sim = *traj.tension.last().unwrap();
-        let a = sc.anchor.unwrap();
+        let a = sc.anchor_in_slope.unwrap();
         let t_static = static_tension(&rover, slope, Vector3::from(a), 5.0, kp);
         let mg_sin = rover.weight() * slope.sin();
         assert!(
@@ -308,7 +308,13 @@ fn semi_implicit_euler_settles_at_the_same_static_tension() {
     };
     let traj = simulate(&rover, &sc, 8.0, DT).unwrap();
     let t_sim = *traj.tension.last().unwrap();
-    let t_static = static_tension(&rover, slope, Vector3::from(sc.anchor.unwrap()), 5.0, kp);
+    let t_static = static_tension(
+        &rover,
+        slope,
+        Vector3::from(sc.anchor_in_slope.unwrap()),
+        5.0,
+        kp,
+    );
     assert!(
         (t_sim / t_static - 1.0).abs() < 1e-4,
         "{t_sim} vs {t_static}"
@@ -322,7 +328,7 @@ fn slack_tether_never_pulls_and_taut_tether_never_pushes() {
     // 0.3 m of slack: the rover rolls down, the tether snaps taut, it may bounce slack again.
     let sc = Scenario::tethered_slope(&rover, slope, 5.3);
     let traj = simulate(&rover, &sc, 4.0, DT).unwrap();
-    let a = Vector3::from(sc.anchor.unwrap());
+    let a = Vector3::from(sc.anchor_in_slope.unwrap());
     let mut saw_slack = false;
     let mut saw_taut = false;
     for k in 0..traj.len() {

@@ -3,10 +3,10 @@
 //! (Eq. 4.27), the no-slip constraints with Lagrange multipliers (Eq. 4.13) and the power
 //! dissipation principle for slip (Eq. 4.18–4.19), integrated in time.
 //!
-//! Entry points: [`Scenario`] (slope, initial state, anchor, motors; presets
-//! [`Scenario::tethered_slope`] and [`Scenario::lateral_slope`]), [`Simulator`] (one
+//! Entry points: [`Simulator`] (built from a [`Rover`] and a [`Scenario`]; one
 //! [`Simulator::evaluate`] is one PDP evaluation, one [`Simulator::step`] one integrator
-//! step), [`simulate`] → [`Trajectory`] (with [`Trajectory::write_csv`]).
+//! step), [`State`], [`Evaluation`]. The set-up lives in `scenario.rs`, the recorded run
+//! (`simulate` → `Trajectory`) in `trajectory.rs`.
 //!
 //! Integrator: classic fixed-step RK4 on `(q, q̇, l_t)` by default ([`Integrator`]; a
 //! semi-implicit Euler with one evaluation per step is the fast alternative). Why: the model is smooth between
@@ -34,12 +34,9 @@
 //! unreeled length follows the commanded reel rate.
 //!
 //! May touch: nalgebra, [`crate::lagrangian`], [`crate::constraints`], [`crate::slip`],
-//! [`Rover`], `std::io`.
-
-use std::io::Write;
+//! [`Scenario`] and [`Rover`] (read only), the crate error type.
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
-use serde::{Deserialize, Serialize};
 
 use crate::constraints::{
     caster_tip, no_slip_jdot_qd, no_slip_one_forms, no_slip_times, tip_distance_gradient,
@@ -50,220 +47,8 @@ use crate::lagrangian::{
     IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Trig, Vec7,
 };
 use crate::rover::{Rover, TetherSpool};
+use crate::scenario::{Integrator, MotorMode, Scenario};
 use crate::slip::{ContactProblem, SlipState, WheelForces};
-
-/// How a motor is driven during a simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
-pub enum MotorMode {
-    /// No torque: the joint turns freely.
-    Free,
-    /// PD hold of the joint's initial angle with a feed-forward torque,
-    /// `τ = τ_ff − k_p (θ − θ₀) − k_d θ̇`, saturated at the limit.
-    Hold {
-        /// Proportional gain \[N·m/rad\].
-        kp: f64,
-        /// Derivative gain \[N·m·s/rad\].
-        kd: f64,
-        /// Feed-forward torque `τ_ff` \[N·m\] (0 unless given): the load the hold expects, so
-        /// that it carries it without deflecting.
-        #[serde(default)]
-        feedforward: f64,
-    },
-    /// A constant torque \[N·m\], saturated at the motor limit.
-    Torque {
-        /// Commanded torque \[N·m\].
-        torque: f64,
-    },
-}
-
-/// The time integrator of a [`Simulator`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Integrator {
-    /// Classic fixed-step RK4 (4 evaluations per step): energy-accurate; the default.
-    #[default]
-    Rk4,
-    /// Semi-implicit (symplectic) Euler, 1 evaluation per step: `q̇ += h q̈`, then `q += h q̇`.
-    /// Bounded energy error, first order; for long or many runs where speed matters.
-    SemiImplicitEuler,
-}
-
-/// A simulation set-up: the slope, the initial state, the anchor and the motors.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Scenario {
-    /// Slope angle `θ_s` \[rad\] of the plane (Eq. 4.26).
-    pub slope: f64,
-    /// Initial coordinates `q = [x, y, α, β, φ₁, φ₂, θ_c]` \[m, rad\] (Eq. 4.20).
-    pub q0: [f64; NQ],
-    /// Initial velocities `q̇` \[m/s, rad/s\].
-    pub qd0: [f64; NQ],
-    /// Anchor point `ρ_a` \[m\] in the thesis frame (x up-slope, z into the slope), or no tether.
-    pub anchor: Option<[f64; 3]>,
-    /// Unreeled tether length at t = 0, `l_t0` \[m\] (Eq. 4.29).
-    pub tether_length: f64,
-    /// Axel 2 only: commanded spool rate `dl_t/dt` \[m/s\] (positive pays out).
-    pub reel_rate: f64,
-    /// Both wheel motors (τ₁, τ₂).
-    pub wheels: MotorMode,
-    /// The caster motor (`τ_c`).
-    pub caster: MotorMode,
-    /// Stiffness of the caster-tip contact with the plane \[N/m\] (Eq. 4.27 as a penalty).
-    pub tip_stiffness: f64,
-    /// Damping of the caster-tip contact \[N·s/m\].
-    pub tip_damping: f64,
-    /// Time integrator (RK4 unless stated).
-    #[serde(default)]
-    pub integrator: Integrator,
-}
-
-impl Scenario {
-    /// The static tethered-slope case of chapter 5: the rover heads up-slope (α = 0) with the
-    /// caster pointing at an anchor `tether_length` beyond the tip, at axle height, in the
-    /// slope plane; caster held; wheels free but viscously damped (`τ = −k_d φ̇`, zero at
-    /// rest, so the statics are those of free wheels). It settles hanging on the tether.
-    pub fn tethered_slope(rover: &Rover, slope: f64, tether_length: f64) -> Self {
-        let kp = rover.caster_torque_max / 0.05;
-        let j = rover.caster_inertia()
-            + rover.caster_mass * (rover.body_radius + rover.caster_half_length()).powi(2);
-        let kd = 2.0 * (kp * j).sqrt();
-        Self {
-            slope,
-            q0: [0.0; NQ],
-            qd0: [0.0; NQ],
-            anchor: Some([
-                rover.caster_length + tether_length,
-                0.0,
-                -rover.wheel_radius,
-            ]),
-            tether_length,
-            reel_rate: 0.0,
-            wheels: MotorMode::Hold {
-                kp: 0.0,
-                kd: 0.2 * rover.wheel_torque_max,
-                feedforward: 0.0,
-            },
-            caster: MotorMode::Hold {
-                kp,
-                kd,
-                feedforward: 0.0,
-            },
-            tip_stiffness: 2.0e4,
-            tip_damping: 2.0e2,
-            integrator: Integrator::Rk4,
-        }
-    }
-
-    /// Untethered, unactuated, at rest, heading across the slope (α = π/2) with the caster
-    /// pointing straight up (ψ = π/2): gravity acts along the axle only, so the no-slip
-    /// condition is exactly `μ ≥ tan θ_s` (the analytic threshold of the slip test).
-    pub fn lateral_slope(slope: f64) -> Self {
-        let mut q0 = [0.0; NQ];
-        q0[IALPHA] = std::f64::consts::FRAC_PI_2;
-        q0[ITHETA_C] = std::f64::consts::FRAC_PI_2;
-        Self {
-            slope,
-            q0,
-            qd0: [0.0; NQ],
-            anchor: None,
-            tether_length: 0.0,
-            reel_rate: 0.0,
-            wheels: MotorMode::Free,
-            caster: MotorMode::Free,
-            tip_stiffness: 2.0e4,
-            tip_damping: 2.0e2,
-            integrator: Integrator::Rk4,
-        }
-    }
-
-    /// A scenario from JSON text, validated.
-    pub fn from_json_str(text: &str) -> Result<Self> {
-        let sc: Self = serde_json::from_str(text).map_err(|e| DynError::Parse {
-            format: "JSON scenario",
-            message: e.to_string(),
-        })?;
-        sc.validate()?;
-        Ok(sc)
-    }
-
-    /// This scenario as JSON text.
-    pub fn to_json_string(&self) -> Result<String> {
-        serde_json::to_string(self).map_err(|e| DynError::Parse {
-            format: "JSON scenario",
-            message: e.to_string(),
-        })
-    }
-
-    /// Checks the scenario's numbers are finite and in range.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |name: &'static str, value: f64, reason: &'static str| {
-            Err(DynError::InvalidParameter {
-                name,
-                value,
-                reason,
-            })
-        };
-        if !(self.slope.is_finite() && self.slope.abs() <= std::f64::consts::FRAC_PI_2) {
-            return bad("slope", self.slope, "must be finite and within ±90°");
-        }
-        for v in self.q0.iter().chain(&self.qd0) {
-            if !v.is_finite() {
-                return bad("q0/qd0", *v, "must be finite");
-            }
-        }
-        if let Some(a) = self.anchor {
-            for v in a {
-                if !v.is_finite() {
-                    return bad("anchor", v, "must be finite");
-                }
-            }
-            if !(self.tether_length.is_finite() && self.tether_length >= 0.0) {
-                return bad(
-                    "tether_length",
-                    self.tether_length,
-                    "must be finite and >= 0",
-                );
-            }
-        }
-        if !self.reel_rate.is_finite() {
-            return bad("reel_rate", self.reel_rate, "must be finite");
-        }
-        for (name, v) in [
-            ("tip_stiffness", self.tip_stiffness),
-            ("tip_damping", self.tip_damping),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(name, v, "must be finite and >= 0");
-            }
-        }
-        for (name, m) in [("wheels", self.wheels), ("caster", self.caster)] {
-            let ok = match m {
-                MotorMode::Free => true,
-                MotorMode::Hold {
-                    kp,
-                    kd,
-                    feedforward,
-                } => {
-                    kp.is_finite()
-                        && kd.is_finite()
-                        && feedforward.is_finite()
-                        && kp >= 0.0
-                        && kd >= 0.0
-                }
-                MotorMode::Torque { torque } => torque.is_finite(),
-            };
-            if !ok {
-                return bad(
-                    name,
-                    f64::NAN,
-                    "motor gains must be finite and >= 0, torques finite",
-                );
-            }
-        }
-        Ok(())
-    }
-}
 
 /// The integrated state: coordinates, velocities and the unreeled tether length.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -296,69 +81,6 @@ pub struct Evaluation {
     pub tip_force: f64,
     /// Motor torques after saturation \[N·m\]: left wheel τ₁, right wheel τ₂, caster τ_c.
     pub motor_torque: [f64; 3],
-}
-
-/// A simulated run: per sample the time, state, tether tension and slip state.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Trajectory {
-    /// Sample times \[s\].
-    pub time: Vec<f64>,
-    /// Coordinates `q` per sample.
-    pub q: Vec<[f64; NQ]>,
-    /// Velocities `q̇` per sample.
-    pub qd: Vec<[f64; NQ]>,
-    /// Tether tension per sample \[N\].
-    pub tension: Vec<f64>,
-    /// Unreeled tether length `l_t` per sample \[m\].
-    pub tether_length: Vec<f64>,
-    /// Active slip state per sample.
-    pub slip: Vec<SlipState>,
-    /// Wheel friction forces per sample \[N\].
-    pub forces: Vec<WheelForces>,
-}
-
-impl Trajectory {
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.time.len()
-    }
-
-    /// Whether there are no samples.
-    pub fn is_empty(&self) -> bool {
-        self.time.is_empty()
-    }
-
-    /// Writes the trajectory as CSV: `t, q (7), q̇ (7), tension_n, tether_length_m, slip,
-    /// f1x, f1y, f2x, f2y` (SI units, the slip state by name).
-    pub fn write_csv<W: Write>(&self, mut w: W) -> Result<()> {
-        let io = |source| DynError::Write { source };
-        writeln!(
-            w,
-            "t,x,y,alpha,beta,phi1,phi2,theta_c,xd,yd,alphad,betad,phi1d,phi2d,theta_cd,\
-             tension_n,tether_length_m,slip,f1x_n,f1y_n,f2x_n,f2y_n"
-        )
-        .map_err(io)?;
-        for k in 0..self.len() {
-            write!(w, "{}", self.time[k]).map_err(io)?;
-            for v in self.q[k].iter().chain(&self.qd[k]) {
-                write!(w, ",{v}").map_err(io)?;
-            }
-            let f = self.forces[k];
-            writeln!(
-                w,
-                ",{},{},{},{},{},{},{}",
-                self.tension[k],
-                self.tether_length[k],
-                self.slip[k].as_str(),
-                f.f1x,
-                f.f1y,
-                f.f2x,
-                f.f2y
-            )
-            .map_err(io)?;
-        }
-        w.flush().map_err(io)
-    }
 }
 
 /// Fixed-step simulator of one rover in one scenario.
@@ -480,7 +202,7 @@ impl Simulator {
     /// Switching functions for event detection: tether stretch and caster-tip height.
     fn switching(&self, s: &State) -> [f64; 2] {
         let p = self.tip(&s.q);
-        let stretch = match self.scenario.anchor {
+        let stretch = match self.scenario.anchor_in_slope {
             Some(a) => (p - Vector3::from(a)).norm() - self.unreeled(s),
             None => -1.0,
         };
@@ -548,7 +270,7 @@ impl Simulator {
                 self.scenario.reel_rate.clamp(-rate_max, rate_max)
             }
         };
-        if let Some(a) = self.scenario.anchor {
+        if let Some(a) = self.scenario.anchor_in_slope {
             let d = p - Vector3::from(a);
             let dist = d.norm();
             let stretch = dist - self.unreeled(s);
@@ -815,55 +537,6 @@ fn solve_mass(mass: &Mat7, rhs: &Vec7, jac: &SMatrix<f64, 3, NQ>) -> (Vec7, SMat
     let qdd = Vec7::from_fn(|i, _| out[i][0]);
     let minv_jt = SMatrix::<f64, NQ, 3>::from_fn(|i, c| out[i][c + 1]);
     (qdd, minv_jt)
-}
-
-/// The most steps [`simulate`] records: every step keeps about 170 bytes, so 1e7 steps hold
-/// about 1.7 GB; longer runs are refused before anything is allocated.
-const MAX_RECORDED_STEPS: f64 = 1e7;
-
-/// Simulates `rover` in `scenario` for `seconds` with fixed step `dt` \[s\] (RK4 with event
-/// detection); the trajectory holds the initial state and every step.
-pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Result<Trajectory> {
-    if !(seconds.is_finite() && seconds >= 0.0) {
-        return Err(DynError::InvalidParameter {
-            name: "seconds",
-            value: seconds,
-            reason: "must be finite and >= 0",
-        });
-    }
-    let mut sim = Simulator::new(rover, scenario, dt)?;
-    let steps_f = (seconds / dt).round();
-    if steps_f > MAX_RECORDED_STEPS {
-        return Err(DynError::InvalidParameter {
-            name: "seconds",
-            value: seconds,
-            reason: "more than 1e7 recorded steps (about 1.7 GB); raise dt or shorten the run",
-        });
-    }
-    let steps = steps_f as usize;
-    let mut traj = Trajectory::default();
-    let cap = steps + 1;
-    traj.time.reserve(cap);
-    traj.q.reserve(cap);
-    traj.qd.reserve(cap);
-    let record = |traj: &mut Trajectory, sim: &Simulator, s: &State, e: &Evaluation, t: f64| {
-        traj.time.push(t);
-        traj.q.push(s.q.into());
-        traj.qd.push(s.qd.into());
-        traj.tension.push(e.tension);
-        traj.tether_length.push(sim.unreeled(s));
-        traj.slip.push(e.slip);
-        traj.forces.push(e.forces);
-    };
-    for k in 0..steps {
-        let before = *sim.state();
-        let e = sim.step();
-        record(&mut traj, &sim, &before, &e, k as f64 * dt);
-    }
-    let last = *sim.state();
-    let e = sim.evaluate(&last);
-    record(&mut traj, &sim, &last, &e, steps as f64 * dt);
-    Ok(traj)
 }
 
 #[cfg(test)]
