@@ -44,6 +44,16 @@ pub enum DynError {
         scenario: &'static str,
         reason: &'static str,
     },
+    /// The tether tension exceeded its rating during a simulation (the scenario's
+    /// `on_overload` was `stop`).
+    #[error(
+        "tether overload at t = {time_s} s: tension {tension_n} N exceeds the rating {rating_n} N"
+    )]
+    TetherOverload {
+        time_s: f64,
+        tension_n: f64,
+        rating_n: f64,
+    },
     /// The conic solver (clarabel) failed on a well-posed problem.
     #[error("{problem}: solver returned {status}")]
     Solver {

@@ -19,7 +19,7 @@
 use crate::error::{DynError, Result};
 use crate::lagrangian::{IBETA, ITHETA_C, NQ};
 use crate::rover::Rover;
-use crate::scenario::{Integrator, MotorMode, Scenario};
+use crate::scenario::{Integrator, MotorMode, OverloadPolicy, Scenario, SpoolDrive};
 use crate::simulator::Simulator;
 use crate::tension::static_tension_with_arm_weight;
 
@@ -118,7 +118,7 @@ impl HeldPose {
         let dir = [rel.cos(), 0.0, -rel.sin()];
         let d = self.anchor_distance_m;
         let anchor = [tip[0] + d * dir[0], 0.0, tip[2] + d * dir[2]];
-        let stretch = guess.tension_n / rover.tether_stiffness;
+        let stretch = guess.tension_n / rover.tether_stiffness_at(d);
         let j_wheel = rover.wheel_inertia_spin();
         let arm = rover.body_radius + rover.caster_half_length();
         let j_arm = rover.caster_inertia() + rover.caster_mass * arm * arm;
@@ -133,7 +133,8 @@ impl HeldPose {
             qd0: [0.0; NQ],
             anchor_in_slope: Some(anchor),
             tether_length: d - stretch,
-            reel_rate: 0.0,
+            spool: SpoolDrive::default(),
+            on_overload: OverloadPolicy::Stop,
             wheels: hold(j_wheel, feedforward[0]),
             caster: hold(j_arm, feedforward[1]),
             tip_stiffness: 2.0e4,

@@ -25,7 +25,7 @@ pub use error::{DynError, Result};
 
 // --- dynamics: rover description, Lagrangian model, constraints, slip, tether, integrator ---
 mod rover;
-pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
+pub use rover::{EARTH_GRAVITY, MIN_TETHER_SPRING_M, MOON_GRAVITY, Rover, TetherSpool};
 mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
 mod constraints;
@@ -37,8 +37,8 @@ mod simulator;
 mod slip;
 mod trajectory;
 pub use held_pose::{HeldPose, SettledTension, settle_held_pose};
-pub use scenario::{Integrator, MotorMode, Scenario};
-pub use simulator::{Evaluation, Simulator, State};
+pub use scenario::{Integrator, MotorMode, OverloadPolicy, Scenario, SpoolDrive};
+pub use simulator::{Evaluation, Event, EventKind, SPOOL_SERVO_S, Simulator, State};
 pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds};
 pub use trajectory::{Trajectory, simulate};
 

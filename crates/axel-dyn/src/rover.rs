@@ -28,6 +28,11 @@ pub const EARTH_GRAVITY: f64 = 9.80665;
 /// Surface gravity on the Moon \[m/s²\] (the Shackleton-crater scenario of §4.7).
 pub const MOON_GRAVITY: f64 = 1.625;
 
+/// Shortest free tether length the spring model uses \[m\]: `k = EA / max(l_t, 0.2 m)`,
+/// so that the tether spring stays resolvable at a 1 ms step for the presets
+/// (`√(k/m) ≲ 150 rad/s`) when the rover is reeled right up to its anchor.
+pub const MIN_TETHER_SPRING_M: f64 = 0.2;
+
 /// One inch in metres.
 const INCH: f64 = 0.0254;
 /// One pound-mass in kilograms (a weight of `mg` lb on Earth is a mass of `m` lbm).
@@ -45,7 +50,9 @@ pub enum TetherSpool {
     /// `l_t = l_t0 + r_b (θ_c − θ_c0)` (derivation in `constraints.rs`).
     BodyWinch,
     /// Axel 2: a fourth motor reels the tether on its own drum, decoupling tether length from
-    /// body pitch (§6.1); the reeled length is an independent spool coordinate.
+    /// body pitch (§6.1). The drum is a degree of freedom of its own (unreeled length `l_t`,
+    /// reel speed `l̇_t`) driven by a torque-limited motor: above `torque_max / drum_radius`
+    /// of tension the drum turns and pays out whatever it is commanded.
     Motorized {
         /// Drum radius \[m\] (assumption: the tether drum inside the body, `≈ r_b`).
         drum_radius: f64,
@@ -53,6 +60,9 @@ pub enum TetherSpool {
         torque_max: f64,
         /// Largest reel-in / pay-out rate \[m/s\] (assumption).
         rate_max: f64,
+        /// Drum inertia about its axis, the motor rotor reflected through the gearbox
+        /// included \[kg·m²\] (assumption).
+        drum_inertia: f64,
     },
 }
 
@@ -82,10 +92,13 @@ pub struct Rover {
     pub caster_torque_max: f64,
     /// Coulomb friction coefficient μ between wheel and terrain (Eq. 4.16–4.17).
     pub wheel_friction: f64,
-    /// Tether axial stiffness \[N/m\] of the spring–damper tether model (§4.2.2, Eq. 4.14).
-    pub tether_stiffness: f64,
-    /// Tether axial damping \[N·s/m\] of the spring–damper tether model (§4.2.2, Eq. 4.14).
-    pub tether_damping: f64,
+    /// Tether axial rigidity `EA` \[N\] (Young's modulus × cross-section) of the spring–damper
+    /// tether model (§4.2.2, Eq. 4.14): the unreeled length `l_t` has stiffness `k = EA / l_t`
+    /// ([`Rover::tether_stiffness_at`]).
+    pub tether_axial_rigidity: f64,
+    /// Damping ratio ζ of the tether spring with the rover's whole mass on it:
+    /// `c = 2 ζ √(k m)` ([`Rover::tether_damping_at`]).
+    pub tether_damping_ratio: f64,
     /// Tether rating: largest allowed tension \[N\] (500 lb HPPE for Axel 1, §2.3.3, §5.1).
     pub tether_rating: f64,
     /// How tether length is reeled (Axel 1 body winch or Axel 2 spool motor).
@@ -113,8 +126,8 @@ impl Rover {
             wheel_torque_max: 20.0, // assumption: fast, lower-torque wheel drives (§2.3.1).
             caster_torque_max: 60.0, // assumption: slower, higher-torque caster drive (§2.3.1).
             wheel_friction: 0.8, // assumption: rubber-cleated wheel on packed soil.
-            tether_stiffness: 2.0e4, // assumption: ~10 m of 2 mm HPPE (EA ≈ 2e5 N).
-            tether_damping: 2.5e2, // assumption: damping ratio ≈ 0.2 for the rover mass.
+            tether_axial_rigidity: 2.0e5, // assumption: 2 mm HPPE cord, EA ≈ 2e5 N.
+            tether_damping_ratio: 0.2, // assumption: a lightly damped cord.
             tether_rating: 500.0 * POUND_FORCE, // §2.3.3, §5.1.
             spool: TetherSpool::BodyWinch,
             gravity: EARTH_GRAVITY,
@@ -154,13 +167,14 @@ impl Rover {
             wheel_torque_max: 60.0, // assumption: "motor torque capacity was increased" (§6.1).
             caster_torque_max: 150.0, // assumption.
             wheel_friction: 0.8,    // assumption.
-            tether_stiffness: 4.0e4, // assumption: stiffer power/data tether.
-            tether_damping: 5.0e2,  // assumption.
+            tether_axial_rigidity: 4.0e5, // assumption: stiffer power/data tether.
+            tether_damping_ratio: 0.2, // assumption.
             tether_rating: 1000.0 * POUND_FORCE, // §5.3.
             spool: TetherSpool::Motorized {
-                drum_radius: 0.12, // assumption.
-                torque_max: 250.0, // assumption: holds ~2 kN at the drum.
-                rate_max: 0.5,     // assumption.
+                drum_radius: 0.12,  // assumption.
+                torque_max: 250.0,  // assumption: holds ~2 kN at the drum.
+                rate_max: 0.5,      // assumption.
+                drum_inertia: 0.05, // assumption: geared motor, rotor inertia × ratio².
             },
             gravity: EARTH_GRAVITY,
         }
@@ -246,7 +260,7 @@ impl Rover {
             ("wheel_radius", self.wheel_radius),
             ("wheel_base", self.wheel_base),
             ("caster_length", self.caster_length),
-            ("tether_stiffness", self.tether_stiffness),
+            ("tether_axial_rigidity", self.tether_axial_rigidity),
             ("tether_rating", self.tether_rating),
             ("gravity", self.gravity),
         ];
@@ -258,7 +272,7 @@ impl Rover {
             ("wheel_torque_max", self.wheel_torque_max),
             ("caster_torque_max", self.caster_torque_max),
             ("wheel_friction", self.wheel_friction),
-            ("tether_damping", self.tether_damping),
+            ("tether_damping_ratio", self.tether_damping_ratio),
         ];
         for (name, value) in non_negative {
             check(name, value, value >= 0.0, "must be finite and >= 0")?;
@@ -273,8 +287,15 @@ impl Rover {
             drum_radius,
             torque_max,
             rate_max,
+            drum_inertia,
         } = self.spool
         {
+            check(
+                "spool.drum_inertia",
+                drum_inertia,
+                drum_inertia > 0.0,
+                "must be finite and > 0",
+            )?;
             check(
                 "spool.drum_radius",
                 drum_radius,
@@ -295,6 +316,18 @@ impl Rover {
             )?;
         }
         Ok(())
+    }
+
+    /// Tether stiffness `k = EA / l_t` \[N/m\] at unreeled length `l_t` \[m\]; lengths below
+    /// [`MIN_TETHER_SPRING_M`] count as that length (the spring does not stiffen without bound).
+    pub fn tether_stiffness_at(&self, unreeled_m: f64) -> f64 {
+        self.tether_axial_rigidity / unreeled_m.max(MIN_TETHER_SPRING_M)
+    }
+
+    /// Tether damping `c = 2 ζ √(k m)` \[N·s/m\] at unreeled length `l_t` \[m\] (whole-rover mass).
+    pub fn tether_damping_at(&self, unreeled_m: f64) -> f64 {
+        2.0 * self.tether_damping_ratio
+            * (self.tether_stiffness_at(unreeled_m) * self.total_mass()).sqrt()
     }
 
     /// Total mass `m_b + 2 m_w + m_c` \[kg\].
@@ -382,6 +415,21 @@ mod tests {
         let b = Rover::axel2();
         assert!((b.weight() / POUND_FORCE - 100.0).abs() < 1e-9);
         assert!(matches!(b.spool, TetherSpool::Motorized { .. }));
+    }
+
+    #[test]
+    fn tether_softens_as_it_is_unreeled() {
+        let r = Rover::axel1();
+        // k = EA / l: 2e5 N over 10 m is 2e4 N/m; twice the length, half the stiffness.
+        assert!((r.tether_stiffness_at(10.0) - 2.0e4).abs() < 1e-9);
+        assert!((r.tether_stiffness_at(20.0) - 1.0e4).abs() < 1e-9);
+        assert_eq!(
+            r.tether_stiffness_at(0.0),
+            r.tether_stiffness_at(MIN_TETHER_SPRING_M)
+        );
+        // ζ = c / (2 √(k m)).
+        let c = r.tether_damping_at(10.0);
+        assert!((c / (2.0 * (2.0e4 * r.total_mass()).sqrt()) - 0.2).abs() < 1e-12);
     }
 
     #[test]

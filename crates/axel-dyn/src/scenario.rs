@@ -3,7 +3,7 @@
 //!
 //! Entry points: [`Scenario`] (presets [`Scenario::tethered_slope`] and
 //! [`Scenario::lateral_slope`], [`Scenario::from_json_str`], [`Scenario::validate`]),
-//! [`MotorMode`], [`Integrator`].
+//! [`MotorMode`], [`SpoolDrive`], [`OverloadPolicy`], [`Integrator`].
 //!
 //! Frame: the slope frame of the model (thesis Eq. 4.26–4.30: `x` up the slope, `y` across,
 //! `z` INTO the slope); positions are named `_in_slope`. The map/DEM frame (`x` across, `y`
@@ -54,6 +54,42 @@ pub enum Integrator {
     SemiImplicitEuler,
 }
 
+/// How the Axel 2 spool motor is driven (ignored by Axel 1's body winch).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SpoolDrive {
+    /// Rate servo: follow the reel speed `l̇_t` \[m/s\] (positive pays out, clamped to the
+    /// spool's `rate_max`) with the tension fed forward, as long as the motor torque allows;
+    /// beyond `torque_max / drum_radius` of tension the drum slips and pays out.
+    Rate {
+        /// Commanded reel speed \[m/s\].
+        rate: f64,
+    },
+    /// Torque at the drum \[N·m\], positive paying out, saturated at `torque_max`.
+    Torque {
+        /// Commanded drum torque \[N·m\].
+        torque: f64,
+    },
+}
+
+impl Default for SpoolDrive {
+    /// The spool held still (rate 0).
+    fn default() -> Self {
+        Self::Rate { rate: 0.0 }
+    }
+}
+
+/// What the simulation does when the tether tension exceeds the rover's `tether_rating`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OverloadPolicy {
+    /// Record the event and stop: `simulate` returns [`crate::DynError::TetherOverload`].
+    #[default]
+    Stop,
+    /// Record the event and go on with a broken tether (no tension from then on).
+    Break,
+}
+
 /// A simulation set-up: the slope, the initial state, the anchor and the motors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -70,8 +106,12 @@ pub struct Scenario {
     pub anchor_in_slope: Option<[f64; 3]>,
     /// Unreeled tether length at t = 0, `l_t0` \[m\] (Eq. 4.29).
     pub tether_length: f64,
-    /// Axel 2 only: commanded spool rate `dl_t/dt` \[m/s\] (positive pays out).
-    pub reel_rate: f64,
+    /// Axel 2 only: how the spool motor is driven (held still unless stated).
+    #[serde(default)]
+    pub spool: SpoolDrive,
+    /// What happens when the tension exceeds the tether's rating (stop unless stated).
+    #[serde(default)]
+    pub on_overload: OverloadPolicy,
     /// Both wheel motors (τ₁, τ₂).
     pub wheels: MotorMode,
     /// The caster motor (`τ_c`).
@@ -105,7 +145,8 @@ impl Scenario {
                 -rover.wheel_radius,
             ]),
             tether_length,
-            reel_rate: 0.0,
+            spool: SpoolDrive::default(),
+            on_overload: OverloadPolicy::Stop,
             wheels: MotorMode::Hold {
                 kp: 0.0,
                 kd: 0.2 * rover.wheel_torque_max,
@@ -135,7 +176,8 @@ impl Scenario {
             qd0: [0.0; NQ],
             anchor_in_slope: None,
             tether_length: 0.0,
-            reel_rate: 0.0,
+            spool: SpoolDrive::default(),
+            on_overload: OverloadPolicy::Stop,
             wheels: MotorMode::Free,
             caster: MotorMode::Free,
             tip_stiffness: 2.0e4,
@@ -193,8 +235,14 @@ impl Scenario {
                 );
             }
         }
-        if !self.reel_rate.is_finite() {
-            return bad("reel_rate", self.reel_rate, "must be finite");
+        match self.spool {
+            SpoolDrive::Rate { rate } if !rate.is_finite() => {
+                return bad("spool.rate", rate, "must be finite");
+            }
+            SpoolDrive::Torque { torque } if !torque.is_finite() => {
+                return bad("spool.torque", torque, "must be finite");
+            }
+            _ => {}
         }
         for (name, v) in [
             ("tip_stiffness", self.tip_stiffness),

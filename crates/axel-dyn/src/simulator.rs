@@ -46,8 +46,10 @@ use crate::error::{DynError, Result};
 use crate::lagrangian::{
     IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Trig, Vec7,
 };
-use crate::rover::{Rover, TetherSpool};
-use crate::scenario::{Integrator, MotorMode, Scenario};
+use serde::{Deserialize, Serialize};
+
+use crate::rover::{MIN_TETHER_SPRING_M, Rover, TetherSpool};
+use crate::scenario::{Integrator, MotorMode, OverloadPolicy, Scenario, SpoolDrive};
 use crate::slip::{ContactProblem, SlipState, WheelForces};
 
 /// The integrated state: coordinates, velocities and the unreeled tether length.
@@ -60,6 +62,30 @@ pub struct State {
     /// Axel 2: unreeled tether length `l_t` \[m\]; Axel 1: `l_t0` (then
     /// `l_t = l_t0 + r_b (θ_c − θ_c0)`, see [`Simulator::unreeled`]).
     pub tether_length: f64,
+    /// Axel 2: reel speed `l̇_t` of the spool \[m/s\] (positive pays out); Axel 1: 0.
+    pub reel_speed: f64,
+}
+
+/// Something that happened during a run (recorded by [`Simulator::step`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Time of the step at whose start it was seen \[s\].
+    pub time_s: f64,
+    /// What happened.
+    pub kind: EventKind,
+}
+
+/// The kinds of [`Event`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum EventKind {
+    /// The tension exceeded the tether's rating (`tension_n` is the tension seen).
+    TetherOverload {
+        /// Tension \[N\].
+        tension_n: f64,
+    },
+    /// The tether broke after an overload ([`crate::OverloadPolicy::Break`]); no tension after.
+    TetherBroke,
 }
 
 /// One evaluation of the multiple-model dynamics at a state.
@@ -67,8 +93,10 @@ pub struct State {
 pub struct Evaluation {
     /// Accelerations `q̈` (Eq. 4.11 or 4.19).
     pub qdd: Vec7,
-    /// Rate of the spool state `dl_t/dt` \[m/s\].
-    pub length_rate: f64,
+    /// Axel 2: acceleration of the spool `l̈_t` \[m/s²\] (positive pays out); Axel 1: 0.
+    pub reel_accel: f64,
+    /// Axel 2: spool motor torque at the drum after saturation \[N·m\] (positive pays out).
+    pub spool_torque: f64,
     /// Tether tension \[N\] (zero when slack).
     pub tension: f64,
     /// Active slip state chosen by the power dissipation principle.
@@ -92,9 +120,18 @@ pub struct Simulator {
     wheel_friction: f64,
     wheel_torque_max: f64,
     caster_torque_max: f64,
-    tether_stiffness: f64,
-    tether_damping: f64,
+    /// Tether rigidity `EA` \[N\], damping ratio ζ, the rover's mass \[kg\] and rating \[N\].
+    tether_rigidity: f64,
+    tether_zeta: f64,
+    total_mass: f64,
+    tether_rating: f64,
     hold: [f64; 3],
+    /// The spool command (changeable between steps, [`Simulator::set_spool`]).
+    spool_drive: SpoolDrive,
+    /// Whether the tether has broken ([`crate::OverloadPolicy::Break`]).
+    broken: bool,
+    /// What happened so far.
+    events: Vec<Event>,
     /// Caster angle at t = 0, the body winch's reference (`l_t = l_t0` there).
     theta_c0: f64,
     /// `(sin θ_s, cos θ_s)` of the model's slope.
@@ -107,6 +144,9 @@ pub struct Simulator {
     time: f64,
     state: State,
 }
+
+/// Time constant of the spool's rate servo \[s\] (see `Simulator::spool_dynamics`).
+pub const SPOOL_SERVO_S: f64 = 0.01;
 
 /// Iterations of the regula-falsi event search.
 const EVENT_ITERS: usize = 30;
@@ -138,9 +178,14 @@ impl Simulator {
             wheel_friction: rover.wheel_friction,
             wheel_torque_max: rover.wheel_torque_max,
             caster_torque_max: rover.caster_torque_max,
-            tether_stiffness: rover.tether_stiffness,
-            tether_damping: rover.tether_damping,
+            tether_rigidity: rover.tether_axial_rigidity,
+            tether_zeta: rover.tether_damping_ratio,
+            total_mass: rover.total_mass(),
+            tether_rating: rover.tether_rating,
             hold: [q0[IPHI1], q0[IPHI2], q0[ITHETA_C]],
+            spool_drive: scenario.spool,
+            broken: false,
+            events: Vec::new(),
             theta_c0: q0[ITHETA_C],
             slope_sin_cos: scenario.slope.sin_cos(),
             switch_now: [0.0; 2],
@@ -152,6 +197,7 @@ impl Simulator {
                 q: q0,
                 qd: Vec7::from(scenario.qd0),
                 tether_length: scenario.tether_length,
+                reel_speed: 0.0,
             },
         };
         sim.switch_now = sim.switching(&sim.state);
@@ -166,6 +212,63 @@ impl Simulator {
     /// The current time \[s\].
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    /// The time step \[s\].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Replaces the spool command from the next step on (Axel 2's fourth motor: rate servo or
+    /// drum torque; the tension-loop plant drives it step by step). Errors if not finite.
+    pub fn set_spool(&mut self, drive: SpoolDrive) -> Result<()> {
+        let v = match drive {
+            SpoolDrive::Rate { rate } => rate,
+            SpoolDrive::Torque { torque } => torque,
+        };
+        if !v.is_finite() {
+            return Err(DynError::InvalidParameter {
+                name: "spool",
+                value: v,
+                reason: "spool command must be finite",
+            });
+        }
+        self.spool_drive = drive;
+        Ok(())
+    }
+
+    /// Replaces the wheel motors' mode from the next step on (holds keep their t = 0 angles).
+    pub fn set_wheels(&mut self, mode: MotorMode) -> Result<()> {
+        let mut sc = self.scenario.clone();
+        sc.wheels = mode;
+        sc.validate()?;
+        self.scenario.wheels = mode;
+        Ok(())
+    }
+
+    /// Replaces the caster motor's mode from the next step on (holds keep their t = 0 angle).
+    pub fn set_caster(&mut self, mode: MotorMode) -> Result<()> {
+        let mut sc = self.scenario.clone();
+        sc.caster = mode;
+        sc.validate()?;
+        self.scenario.caster = mode;
+        Ok(())
+    }
+
+    /// Everything that happened so far (overloads, a broken tether), in time order.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Whether the tether has broken.
+    pub fn tether_broken(&self) -> bool {
+        self.broken
+    }
+
+    /// Tether stiffness `k = EA / l_t` \[N/m\] and damping `2 ζ √(k m)` \[N·s/m\] at `l_t`.
+    fn tether_spring(&self, unreeled: f64) -> (f64, f64) {
+        let k = self.tether_rigidity / unreeled.max(MIN_TETHER_SPRING_M);
+        (k, 2.0 * self.tether_zeta * (k * self.total_mass).sqrt())
     }
 
     /// The Lagrangian model in use.
@@ -203,8 +306,8 @@ impl Simulator {
     fn switching(&self, s: &State) -> [f64; 2] {
         let p = self.tip(&s.q);
         let stretch = match self.scenario.anchor_in_slope {
-            Some(a) => (p - Vector3::from(a)).norm() - self.unreeled(s),
-            None => -1.0,
+            Some(a) if !self.broken => (p - Vector3::from(a)).norm() - self.unreeled(s),
+            _ => -1.0,
         };
         [stretch, -p[2]]
     }
@@ -264,16 +367,12 @@ impl Simulator {
         // Tether: unilateral spring–damper along the tether (Eq. 4.29, 4.14).
         let mut tension = 0.0;
         let mut tether_into_slope = 0.0;
-        let length_rate = match self.spool {
-            TetherSpool::BodyWinch => 0.0,
-            TetherSpool::Motorized { rate_max, .. } => {
-                self.scenario.reel_rate.clamp(-rate_max, rate_max)
-            }
-        };
-        if let Some(a) = self.scenario.anchor_in_slope {
+        let anchor = self.scenario.anchor_in_slope.filter(|_| !self.broken);
+        if let Some(a) = anchor {
             let d = p - Vector3::from(a);
             let dist = d.norm();
-            let stretch = dist - self.unreeled(s);
+            let unreeled = self.unreeled(s);
+            let stretch = dist - unreeled;
             if stretch > 0.0 && dist > 0.0 {
                 let n = d / dist;
                 // ∂e/∂q = n̂ · ∂ρ_c/∂q − ∂l_t/∂q (the winch reels with θ_c, constraints.rs).
@@ -283,9 +382,10 @@ impl Simulator {
                 }
                 let mut rate = de.dot(qd);
                 if let TetherSpool::Motorized { .. } = self.spool {
-                    rate -= length_rate;
+                    rate -= s.reel_speed;
                 }
-                tension = (self.tether_stiffness * stretch + self.tether_damping * rate).max(0.0);
+                let (k, c) = self.tether_spring(unreeled);
+                tension = (k * stretch + c * rate).max(0.0);
                 rhs -= de * tension;
                 tether_into_slope = -tension * n[2];
             }
@@ -322,9 +422,11 @@ impl Simulator {
         };
         let sol = problem.solve();
         let qdd = qdd_free + minv_jt * sol.forces.generalized();
+        let (reel_accel, spool_torque) = self.spool_dynamics(s.reel_speed, tension);
         Evaluation {
             qdd,
-            length_rate,
+            reel_accel,
+            spool_torque,
             tension,
             slip: sol.state,
             forces: sol.forces,
@@ -334,6 +436,35 @@ impl Simulator {
         }
     }
 
+    /// Axel 2's spool drum as a degree of freedom in length units: with `m_d = J_d / r_d²`,
+    /// `m_d l̈_t = T + τ / r_d` (the tension pulls tether off the drum, the motor torque `τ`,
+    /// positive paying out, saturates at `τ_max`). The rate servo commands
+    /// `τ = r_d [−T + m_d (v_cmd − l̇_t) / τ_servo]`: the tension fed forward and a first-order
+    /// approach to the commanded speed with time constant [`SPOOL_SERVO_S`], exact until
+    /// `|τ|` reaches `τ_max`; beyond `T = τ_max / r_d` the drum pays out. The drum's inertia
+    /// coupling to the body pitch (`J_d β̇ σ̇`) is neglected. Returns `(l̈_t, τ)`; Axel 1: zeros.
+    fn spool_dynamics(&self, reel_speed: f64, tension: f64) -> (f64, f64) {
+        let TetherSpool::Motorized {
+            drum_radius: r,
+            torque_max,
+            rate_max,
+            drum_inertia,
+        } = self.spool
+        else {
+            return (0.0, 0.0);
+        };
+        let m_d = drum_inertia / (r * r);
+        let torque = match self.spool_drive {
+            SpoolDrive::Rate { rate } => {
+                let v = rate.clamp(-rate_max, rate_max);
+                r * (-tension + m_d * (v - reel_speed) / SPOOL_SERVO_S)
+            }
+            SpoolDrive::Torque { torque } => torque,
+        }
+        .clamp(-torque_max, torque_max);
+        ((tension + torque / r) / m_d, torque)
+    }
+
     /// State derivative at `s`.
     fn deriv(&self, s: &State) -> (State, Evaluation) {
         let e = self.evaluate(s);
@@ -341,7 +472,8 @@ impl Simulator {
             State {
                 q: s.qd,
                 qd: e.qdd,
-                tether_length: e.length_rate,
+                tether_length: s.reel_speed,
+                reel_speed: e.reel_accel,
             },
             e,
         )
@@ -353,6 +485,10 @@ impl Simulator {
             q: a.q + k.q * c,
             qd: a.qd + k.qd * c,
             tether_length: a.tether_length + k.tether_length * c,
+            reel_speed: a.reel_speed + k.reel_speed * c,
+        };
+        let avg = |a: f64, b1: f64, b2: f64, b3: f64, b4: f64| {
+            a + (b1 + 2.0 * (b2 + b3) + b4) * (h / 6.0)
         };
         let (k2, _) = self.deriv(&add(s, k1, 0.5 * h));
         let (k3, _) = self.deriv(&add(s, &k2, 0.5 * h));
@@ -360,11 +496,20 @@ impl Simulator {
         State {
             q: s.q + (k1.q + (k2.q + k3.q) * 2.0 + k4.q) * (h / 6.0),
             qd: s.qd + (k1.qd + (k2.qd + k3.qd) * 2.0 + k4.qd) * (h / 6.0),
-            tether_length: s.tether_length
-                + (k1.tether_length
-                    + 2.0 * (k2.tether_length + k3.tether_length)
-                    + k4.tether_length)
-                    * (h / 6.0),
+            tether_length: avg(
+                s.tether_length,
+                k1.tether_length,
+                k2.tether_length,
+                k3.tether_length,
+                k4.tether_length,
+            ),
+            reel_speed: avg(
+                s.reel_speed,
+                k1.reel_speed,
+                k2.reel_speed,
+                k3.reel_speed,
+                k4.reel_speed,
+            ),
         }
     }
 
@@ -374,20 +519,41 @@ impl Simulator {
             Integrator::Rk4 => self.rk4(s, k1, h),
             Integrator::SemiImplicitEuler => {
                 let qd = s.qd + k1.qd * h;
+                let reel_speed = s.reel_speed + k1.reel_speed * h;
                 State {
                     q: s.q + qd * h,
                     qd,
-                    tether_length: s.tether_length + k1.tether_length * h,
+                    tether_length: s.tether_length + reel_speed * h,
+                    reel_speed,
                 }
             }
         }
     }
 
     /// Advances one time step `dt` (splitting it at tether or caster-tip events) and returns
-    /// the evaluation at the step's start.
+    /// the evaluation at the step's start. A tension above the rating seen at the step's
+    /// start is recorded as an [`Event`] ([`Simulator::events`]); with
+    /// [`crate::OverloadPolicy::Break`] the tether breaks there and pulls no more.
     pub fn step(&mut self) -> Evaluation {
         let s0 = self.state;
-        let (k1, e0) = self.deriv(&s0);
+        let (mut k1, mut e0) = self.deriv(&s0);
+        if !self.broken && e0.tension > self.tether_rating {
+            self.events.push(Event {
+                time_s: self.time,
+                kind: EventKind::TetherOverload {
+                    tension_n: e0.tension,
+                },
+            });
+            if self.scenario.on_overload == OverloadPolicy::Break {
+                self.broken = true;
+                self.events.push(Event {
+                    time_s: self.time,
+                    kind: EventKind::TetherBroke,
+                });
+                self.switch_now = self.switching(&s0);
+                (k1, e0) = self.deriv(&s0);
+            }
+        }
         let dt = self.dt;
         let mut s1 = self.advance(&s0, &k1, dt);
         let g0 = self.switch_now;

@@ -10,8 +10,9 @@ use std::io::Write;
 use crate::error::{DynError, Result};
 use crate::lagrangian::NQ;
 use crate::rover::Rover;
+use crate::scenario::OverloadPolicy;
 use crate::scenario::Scenario;
-use crate::simulator::{Evaluation, Simulator, State};
+use crate::simulator::{Evaluation, Event, EventKind, Simulator, State};
 use crate::slip::{SlipState, WheelForces};
 
 /// A simulated run: per sample the time, state, tether tension and slip state.
@@ -31,6 +32,8 @@ pub struct Trajectory {
     pub slip: Vec<SlipState>,
     /// Wheel friction forces per sample \[N\].
     pub forces: Vec<WheelForces>,
+    /// Events of the run (tether overload, broken tether), in time order.
+    pub events: Vec<Event>,
 }
 
 impl Trajectory {
@@ -82,7 +85,10 @@ impl Trajectory {
 const MAX_RECORDED_STEPS: f64 = 1e7;
 
 /// Simulates `rover` in `scenario` for `seconds` with fixed step `dt` \[s\] (RK4 with event
-/// detection); the trajectory holds the initial state and every step.
+/// detection); the trajectory holds the initial state and every step. A tension above the
+/// tether's rating stops the run with [`DynError::TetherOverload`] unless the scenario's
+/// `on_overload` is `break` (then the trajectory goes on with a broken tether and records
+/// both events).
 pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Result<Trajectory> {
     if !(seconds.is_finite() && seconds >= 0.0) {
         return Err(DynError::InvalidParameter {
@@ -119,7 +125,20 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
         let before = *sim.state();
         let e = sim.step();
         record(&mut traj, &sim, &before, &e, k as f64 * dt);
+        if scenario.on_overload == OverloadPolicy::Stop
+            && let Some(&Event {
+                time_s,
+                kind: EventKind::TetherOverload { tension_n },
+            }) = sim.events().first()
+        {
+            return Err(DynError::TetherOverload {
+                time_s,
+                tension_n,
+                rating_n: rover.tether_rating,
+            });
+        }
     }
+    traj.events = sim.events().to_vec();
     let last = *sim.state();
     let e = sim.evaluate(&last);
     record(&mut traj, &sim, &last, &e, steps as f64 * dt);

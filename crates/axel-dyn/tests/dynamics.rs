@@ -4,8 +4,8 @@
 //! tension of a tethered rover solved by hand here, and the unilateral tether.
 
 use axel_dyn::{
-    Integrator, MotorMode, NQ, Rover, Scenario, Simulator, SlipState, State, TetherSpool, Vec7,
-    simulate,
+    DynError, EventKind, Integrator, MotorMode, NQ, OverloadPolicy, Rover, SPOOL_SERVO_S, Scenario,
+    Simulator, SlipState, SpoolDrive, State, TetherSpool, Vec7, simulate,
 };
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -170,6 +170,7 @@ fn multipliers_match_eq_4_13_with_the_thesis_one_forms() {
         q: Vec7::from(sc.q0),
         qd: Vec7::zeros(),
         tether_length: 0.0,
+        reel_speed: 0.0,
     };
     let e = sim.evaluate(&s);
     assert_eq!(e.slip, SlipState::NoSlip);
@@ -260,7 +261,7 @@ fn static_tension(rover: &Rover, slope: f64, anchor: Vector3<f64>, l_t0: f64, kp
         } else {
             l_t0
         };
-        let stretch = t / rover.tether_stiffness;
+        let stretch = t / rover.tether_stiffness_at(l_t); // k = EA / l_t
         // |a − p| = l_t + stretch fixes x (anchor straight up-slope).
         let pz = -rover.wheel_radius - l * psi.sin();
         let dz = anchor[2] - pz;
@@ -365,20 +366,113 @@ fn taut_snap_converges_with_the_step_thanks_to_event_detection() {
 }
 
 #[test]
-fn axel2_spool_reels_independently_of_body_pitch() {
+fn axel2_spool_follows_its_rate_servo_as_a_first_order_lag() {
+    // Independent truth: with the tension fed forward the drum obeys l̈ = (v − l̇)/τ, so from
+    // rest l(t) = l₀ + v (t − τ (1 − e^(−t/τ))) whatever the rover does (RK4: ~1e-9).
     let rover = Rover::axel2();
     let mut sc = Scenario::tethered_slope(&rover, 30_f64.to_radians(), 5.0);
-    sc.reel_rate = 0.1;
+    let lag = |v: f64, t: f64| v * (t - SPOOL_SERVO_S * (1.0 - (-t / SPOOL_SERVO_S).exp()));
+    sc.spool = SpoolDrive::Rate { rate: 0.1 };
     let traj = simulate(&rover, &sc, 1.0, DT).unwrap();
     let last = traj.len() - 1;
-    assert!((traj.tether_length[last] - 5.1).abs() < 1e-9);
+    assert!((traj.tether_length[last] - 5.0 - lag(0.1, 1.0)).abs() < 1e-7);
     // Too fast a command is limited to the spool's rate.
-    sc.reel_rate = 10.0;
+    sc.spool = SpoolDrive::Rate { rate: 10.0 };
     let traj = simulate(&rover, &sc, 1.0, DT).unwrap();
     let TetherSpool::Motorized { rate_max, .. } = rover.spool else {
         panic!("axel2 has a spool");
     };
-    assert!((traj.tether_length[traj.len() - 1] - (5.0 + rate_max)).abs() < 1e-9);
+    assert!((traj.tether_length[traj.len() - 1] - 5.0 - lag(rate_max, 1.0)).abs() < 1e-7);
+}
+
+#[test]
+fn axel2_spool_slips_above_its_torque_limit_over_the_drum_radius() {
+    // Hanging on its tether (free wheels, far anchor at axle height) Axel 2 needs
+    // T ≈ m g sin θ_s (the settled-tension test); the run starts with the tether just taut,
+    // so the load comes on suddenly and peaks below twice that. A spool motor whose
+    // τ_max / r_d is 2.5 × m g sin θ_s holds still; at 0.9 × the drum turns and pays out
+    // with τ pinned at −τ_max, and the (light) drum passes on no more than τ_max / r_d.
+    let slope = 30_f64.to_radians();
+    let need = Rover::axel2().weight() * slope.sin();
+    let run = |factor: f64| {
+        let mut rover = Rover::axel2();
+        let TetherSpool::Motorized {
+            ref mut torque_max,
+            drum_radius,
+            ..
+        } = rover.spool
+        else {
+            panic!("axel2 has a spool");
+        };
+        *torque_max = factor * need * drum_radius;
+        let limit = *torque_max;
+        let sc = Scenario::tethered_slope(&rover, slope, 5.0);
+        let mut sim = Simulator::new(&rover, &sc, DT).unwrap();
+        let mut last = sim.step();
+        let mut tension = Vec::new();
+        for _ in 0..4000 {
+            last = sim.step();
+            tension.push(last.tension);
+        }
+        let late = &tension[3000..];
+        let mean = late.iter().sum::<f64>() / late.len() as f64;
+        (
+            sim.state().tether_length - 5.0,
+            last.spool_torque,
+            limit,
+            mean,
+        )
+    };
+    let (held, _, _, _) = run(2.5);
+    let (paid, torque, limit, mean) = run(0.9);
+    let TetherSpool::Motorized { drum_radius, .. } = Rover::axel2().spool else {
+        panic!("axel2 has a spool");
+    };
+    assert!(held.abs() < 1e-4, "a strong spool pays out {held} m");
+    assert!(paid > 0.05, "a weak spool pays out only {paid} m");
+    assert!((torque + limit).abs() < 1e-9, "{torque} vs −{limit}");
+    // m_d l̈ = T − τ_max / r_d with the drum accelerating at most a few m/s²: T within
+    // m_d · l̈ ≈ 3.5 kg × 1 m/s² of the slip threshold (2 % of it).
+    let threshold = limit / drum_radius;
+    assert!(
+        (mean / threshold - 1.0).abs() < 0.02,
+        "{mean} vs {threshold}"
+    );
+}
+
+#[test]
+fn overload_stops_the_run_or_breaks_the_tether_by_option() {
+    // A rating below the static tension (≈ m g sin θ_s) is exceeded as the tether takes the
+    // load. `stop`: an error naming the tension; `break`: both events recorded, no tension
+    // after, and the untethered rover (wheels rolling) runs away down the slope.
+    let slope = 30_f64.to_radians();
+    let mut rover = Rover::axel2();
+    rover.tether_rating = 0.5 * rover.weight() * slope.sin();
+    let mut sc = Scenario::tethered_slope(&rover, slope, 5.0);
+    match simulate(&rover, &sc, 3.0, DT) {
+        Err(DynError::TetherOverload {
+            tension_n,
+            rating_n,
+            ..
+        }) => assert!(tension_n > rating_n),
+        other => panic!("{other:?}"),
+    }
+    sc.on_overload = OverloadPolicy::Break;
+    let traj = simulate(&rover, &sc, 3.0, DT).unwrap();
+    assert_eq!(traj.events.len(), 2, "{:?}", traj.events);
+    assert!(matches!(
+        traj.events[0].kind,
+        EventKind::TetherOverload { .. }
+    ));
+    assert_eq!(traj.events[1].kind, EventKind::TetherBroke);
+    let t_break = traj.events[1].time_s;
+    for (k, &t) in traj.time.iter().enumerate() {
+        if t > t_break {
+            assert_eq!(traj.tension[k], 0.0, "a broken tether pulled at {t} s");
+        }
+    }
+    let last = traj.len() - 1;
+    assert!(traj.qd[last][0] < -0.5, "{:?}", traj.qd[last]);
 }
 
 #[test]
