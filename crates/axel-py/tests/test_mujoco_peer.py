@@ -10,14 +10,21 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import pathlib
 import sys
 
 import pytest
 
-mujoco = pytest.importorskip(
-    "mujoco", reason="the mujoco wheel is not installed (pip install mujoco); peer test skipped"
-)
+if os.environ.get("CI") == "true":
+    # In CI the peer is required: a missing wheel is a failure, never a silent skip.
+    import mujoco
+else:
+    mujoco = pytest.importorskip(
+        "mujoco",
+        reason="the mujoco wheel is not installed (scripts/test installs mujoco==3.3.7); "
+        "peer test skipped locally",
+    )
 
 import axel  # noqa: E402
 
