@@ -38,8 +38,13 @@ mod slip;
 mod trajectory;
 pub use held_pose::{HeldPose, SettledTension, settle_held_pose};
 pub use scenario::{Integrator, MotorMode, OverloadPolicy, Scenario, SpoolDrive};
-pub use simulator::{Evaluation, Event, EventKind, SPOOL_SERVO_S, Simulator, State};
-pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds};
+pub use simulator::{
+    Evaluation, Event, EventKind, SPOOL_SERVO_S, Simulator, State, TIP_DRAG_SPEED,
+};
+pub use slip::{
+    Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds,
+    coulomb_holds_per_wheel,
+};
 pub use trajectory::{Trajectory, simulate};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---

@@ -92,6 +92,11 @@ pub struct Rover {
     pub caster_torque_max: f64,
     /// Coulomb friction coefficient μ between wheel and terrain (Eq. 4.16–4.17).
     pub wheel_friction: f64,
+    /// Coulomb friction coefficient between the caster tip and the terrain (the caster's
+    /// drag that gives the wheels their driving reaction on flat ground, §2.2); 0 (the
+    /// frictionless contact §5.2 assumes) when a description omits it.
+    #[serde(default)]
+    pub caster_friction: f64,
     /// Tether axial rigidity `EA` \[N\] (Young's modulus × cross-section) of the spring–damper
     /// tether model (§4.2.2, Eq. 4.14): the unreeled length `l_t` has stiffness `k = EA / l_t`
     /// ([`Rover::tether_stiffness_at`]).
@@ -126,6 +131,7 @@ impl Rover {
             wheel_torque_max: 20.0, // assumption: fast, lower-torque wheel drives (§2.3.1).
             caster_torque_max: 60.0, // assumption: slower, higher-torque caster drive (§2.3.1).
             wheel_friction: 0.8, // assumption: rubber-cleated wheel on packed soil.
+            caster_friction: 0.5, // assumption: metal skid on soil.
             tether_axial_rigidity: 2.0e5, // assumption: 2 mm HPPE cord, EA ≈ 2e5 N.
             tether_damping_ratio: 0.2, // assumption: a lightly damped cord.
             tether_rating: 500.0 * POUND_FORCE, // §2.3.3, §5.1.
@@ -167,6 +173,7 @@ impl Rover {
             wheel_torque_max: 60.0, // assumption: "motor torque capacity was increased" (§6.1).
             caster_torque_max: 150.0, // assumption.
             wheel_friction: 0.8,    // assumption.
+            caster_friction: 0.5,   // assumption.
             tether_axial_rigidity: 4.0e5, // assumption: stiffer power/data tether.
             tether_damping_ratio: 0.2, // assumption.
             tether_rating: 1000.0 * POUND_FORCE, // §5.3.
@@ -272,6 +279,7 @@ impl Rover {
             ("wheel_torque_max", self.wheel_torque_max),
             ("caster_torque_max", self.caster_torque_max),
             ("wheel_friction", self.wheel_friction),
+            ("caster_friction", self.caster_friction),
             ("tether_damping_ratio", self.tether_damping_ratio),
         ];
         for (name, value) in non_negative {

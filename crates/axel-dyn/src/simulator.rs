@@ -27,11 +27,24 @@
 //! (not the printed `l_t0 − β r_b`; derivation in `constraints.rs`), so the drum torque loads
 //! the caster motor and a rigid rotation of the rover reels nothing.
 //!
-//! Model choices the thesis leaves open (documented assumptions): the normal force per wheel
-//! is `n = ½ (m g cos θ_s + T u_z − N_tip)` (weight, tether pull into the slope, minus what
-//! the caster tip carries), the caster tip contact is a frictionless stiff spring–damper
-//! (as §5.2 assumes a frictionless caster contact), and the Axel 2 spool is ideal: the
-//! unreeled length follows the commanded reel rate.
+//! Model choices the thesis leaves open (documented assumptions):
+//! - Wheel normal loads (the thesis takes one `n` for both): their sum balances the forces
+//!   across the slope, `n₁ + n₂ = m g cos θ_s + T u_z − N_tip` (weight, tether pull into the
+//!   slope, minus what the caster tip carries), and their difference the roll moment about
+//!   the heading line on the ground, `w_b (n₁ − n₂) = Σ hᵢ Fᵢ·â₁` over the in-plane forces
+//!   `Fᵢ` along the axle `â₁` (toward wheel 1) at their heights `hᵢ` above the slope: the
+//!   weight of the axle bodies at `r_w`, of the arm at `r_w + (r_b + l_c) sin ψ`, the tether
+//!   at the tip `r_w + L_c sin ψ` (the arm and tip lie on the centre line, so their normal
+//!   forces have no roll arm). Quasi-static: inertial load transfer is neglected. A load
+//!   that would go negative is zero: the wheel has lifted off ([`EventKind::WheelLiftOff`]);
+//!   when the other wheel still bears load the axle is rolling over it
+//!   ([`EventKind::TipOver`]), which the planar model (axle in the slope plane, Eq. 4.20)
+//!   cannot follow further — results after a tip-over event are outside the model.
+//! - The caster tip contact is a stiff spring–damper normal to the slope (Eq. 4.27 as a
+//!   penalty) with Coulomb drag `μ_c N_tip` against the tip's in-plane velocity, regularised
+//!   below [`TIP_DRAG_SPEED`] (`F = −μ_c N v / √(|v|² + v₀²)`), not a multiple-model contact.
+//! - The Axel 2 spool is a drum degree of freedom with a torque-limited motor (see
+//!   `Simulator::spool_dynamics`).
 //!
 //! May touch: nalgebra, [`crate::lagrangian`], [`crate::constraints`], [`crate::slip`],
 //! [`Scenario`] and [`Rover`] (read only), the crate error type.
@@ -86,6 +99,22 @@ pub enum EventKind {
     },
     /// The tether broke after an overload ([`crate::OverloadPolicy::Break`]); no tension after.
     TetherBroke,
+    /// A wheel's normal load reached zero (0 left, 1 right).
+    WheelLiftOff {
+        /// Which wheel (0 left, 1 right).
+        wheel: u8,
+    },
+    /// A lifted wheel bears load again.
+    WheelTouchDown {
+        /// Which wheel (0 left, 1 right).
+        wheel: u8,
+    },
+    /// The roll moment lifted `wheel` while the other still bears load: the axle tips over
+    /// the other wheel's contact (the planar model's validity ends here).
+    TipOver {
+        /// The wheel that lifted (0 left, 1 right).
+        wheel: u8,
+    },
 }
 
 /// One evaluation of the multiple-model dynamics at a state.
@@ -103,8 +132,8 @@ pub struct Evaluation {
     pub slip: SlipState,
     /// Wheel friction forces \[N\].
     pub forces: WheelForces,
-    /// Normal force per wheel `n` \[N\].
-    pub normal: f64,
+    /// Normal load of each wheel `nᵢ` \[N\] (left, right), zero when lifted off.
+    pub normal: [f64; 2],
     /// Caster-tip normal force \[N\].
     pub tip_force: f64,
     /// Motor torques after saturation \[N·m\]: left wheel τ₁, right wheel τ₂, caster τ_c.
@@ -118,6 +147,7 @@ pub struct Simulator {
     scenario: Scenario,
     spool: TetherSpool,
     wheel_friction: f64,
+    caster_friction: f64,
     wheel_torque_max: f64,
     caster_torque_max: f64,
     /// Tether rigidity `EA` \[N\], damping ratio ζ, the rover's mass \[kg\] and rating \[N\].
@@ -132,6 +162,9 @@ pub struct Simulator {
     broken: bool,
     /// What happened so far.
     events: Vec<Event>,
+    /// Whether each wheel bore load at the last step's start (for lift-off events; a rover
+    /// starts on its wheels, so a pose that cannot bear load reports at the first step).
+    loaded: [bool; 2],
     /// Caster angle at t = 0, the body winch's reference (`l_t = l_t0` there).
     theta_c0: f64,
     /// `(sin θ_s, cos θ_s)` of the model's slope.
@@ -144,6 +177,9 @@ pub struct Simulator {
     time: f64,
     state: State,
 }
+
+/// Speed below which the caster tip's Coulomb drag is regularised \[m/s\] (module doc).
+pub const TIP_DRAG_SPEED: f64 = 0.01;
 
 /// Time constant of the spool's rate servo \[s\] (see `Simulator::spool_dynamics`).
 pub const SPOOL_SERVO_S: f64 = 0.01;
@@ -176,6 +212,7 @@ impl Simulator {
             scenario: scenario.clone(),
             spool: rover.spool,
             wheel_friction: rover.wheel_friction,
+            caster_friction: rover.caster_friction,
             wheel_torque_max: rover.wheel_torque_max,
             caster_torque_max: rover.caster_torque_max,
             tether_rigidity: rover.tether_axial_rigidity,
@@ -186,6 +223,7 @@ impl Simulator {
             spool_drive: scenario.spool,
             broken: false,
             events: Vec::new(),
+            loaded: [true; 2],
             theta_c0: q0[ITHETA_C],
             slope_sin_cos: scenario.slope.sin_cos(),
             switch_now: [0.0; 2],
@@ -367,6 +405,7 @@ impl Simulator {
         // Tether: unilateral spring–damper along the tether (Eq. 4.29, 4.14).
         let mut tension = 0.0;
         let mut tether_into_slope = 0.0;
+        let mut tether_along_axle = 0.0;
         let anchor = self.scenario.anchor_in_slope.filter(|_| !self.broken);
         if let Some(a) = anchor {
             let d = p - Vector3::from(a);
@@ -388,6 +427,7 @@ impl Simulator {
                 tension = (k * stretch + c * rate).max(0.0);
                 rhs -= de * tension;
                 tether_into_slope = -tension * n[2];
+                tether_along_axle = -tension * (n[0] * trig.sa - n[1] * trig.ca);
             }
         }
 
@@ -400,10 +440,18 @@ impl Simulator {
                 (-self.scenario.tip_stiffness * height - self.scenario.tip_damping * hd).max(0.0);
             rhs[IBETA] += tip_force * l * cp;
             rhs[ITHETA_C] += tip_force * l * cp;
+            if self.caster_friction > 0.0 {
+                // Coulomb drag against the tip's in-plane velocity (regularised).
+                let jx = tip_distance_gradient(m, &trig, &[1.0, 0.0, 0.0]);
+                let jy = tip_distance_gradient(m, &trig, &[0.0, 1.0, 0.0]);
+                let (vx, vy) = (jx.dot(qd), jy.dot(qd));
+                let scale = self.caster_friction * tip_force
+                    / (vx * vx + vy * vy + TIP_DRAG_SPEED * TIP_DRAG_SPEED).sqrt();
+                rhs -= jx * (scale * vx) + jy * (scale * vy);
+            }
         }
 
-        let cs = self.slope_sin_cos.1;
-        let normal = (0.5 * (m.total_mass() * m.g * cs + tether_into_slope - tip_force)).max(0.0);
+        let normal = self.wheel_loads(&trig, tether_into_slope, tether_along_axle, tip_force);
 
         // No-slip one-forms in the body frame (equivalent to Eq. 4.32).
         let jac = no_slip_one_forms(m, &trig);
@@ -415,7 +463,7 @@ impl Simulator {
             a: Matrix3::from_columns(&[jm(0), jm(1), jm(2)]),
             b: no_slip_times(m, &trig, &qdd_free) + jdot_qd,
             slip: no_slip_times(m, &trig, qd),
-            mu_n: self.wheel_friction * normal,
+            mu_n: normal.map(|n| self.wheel_friction * n),
             gamma: self.gamma,
             stick_speed: self.stick_speed,
             horizon: self.dt,
@@ -434,6 +482,59 @@ impl Simulator {
             tip_force,
             motor_torque: [motors[IPHI1], motors[IPHI2], motors[ITHETA_C]],
         }
+    }
+
+    /// Normal loads `(n₁, n₂)` from the force and roll balance across the slope (module doc),
+    /// each clamped at zero (lifted off). `tether_into_slope` and `tether_along_axle` are the
+    /// tether force's components into the slope and along the axle toward wheel 1 \[N\].
+    fn wheel_loads(
+        &self,
+        t: &Trig,
+        tether_into_slope: f64,
+        tether_along_axle: f64,
+        tip_force: f64,
+    ) -> [f64; 2] {
+        let m = &self.model;
+        let (ss, cs) = self.slope_sin_cos;
+        let total = m.total_mass() * m.g * cs + tether_into_slope - tip_force;
+        // Gravity per kg along the axle toward wheel 1, â₁ = (sin α, −cos α, 0).
+        let g_axle = -m.g * ss * t.sa;
+        let h_arm = m.r_w + (m.r_b + m.l_c) * t.sp;
+        let h_tip = m.r_w + m.tip_distance() * t.sp;
+        let roll =
+            g_axle * ((m.total_mass() - m.m_c) * m.r_w + m.m_c * h_arm) + tether_along_axle * h_tip;
+        let diff = roll / m.w_b;
+        [
+            (0.5 * (total + diff)).max(0.0),
+            (0.5 * (total - diff)).max(0.0),
+        ]
+    }
+
+    /// Lift-off, touch-down and tip-over events from the loads at the step's start.
+    fn record_wheel_events(&mut self, e: &Evaluation) {
+        let now = e.normal.map(|n| n > 0.0);
+        for w in 0..2 {
+            if now[w] == self.loaded[w] {
+                continue;
+            }
+            let wheel = w as u8;
+            let kind = if now[w] {
+                EventKind::WheelTouchDown { wheel }
+            } else {
+                EventKind::WheelLiftOff { wheel }
+            };
+            self.events.push(Event {
+                time_s: self.time,
+                kind,
+            });
+            if !now[w] && now[1 - w] {
+                self.events.push(Event {
+                    time_s: self.time,
+                    kind: EventKind::TipOver { wheel },
+                });
+            }
+        }
+        self.loaded = now;
     }
 
     /// Axel 2's spool drum as a degree of freedom in length units: with `m_d = J_d / r_d²`,
@@ -554,6 +655,7 @@ impl Simulator {
                 (k1, e0) = self.deriv(&s0);
             }
         }
+        self.record_wheel_events(&e0);
         let dt = self.dt;
         let mut s1 = self.advance(&s0, &k1, dt);
         let g0 = self.switch_now;
@@ -739,5 +841,130 @@ mod tests {
         let inv = mass.try_inverse().unwrap();
         assert!((x - inv * rhs).amax() < 1e-10);
         assert!((mj - inv * jac.transpose()).amax() < 1e-10);
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn cross_slope_stick_slip_boundary_is_mu_equals_tan_slope_on_both_wheels(
+            slope_deg in 5.0..40.0_f64, // below both presets' tip-over (≈ 49°, 58°)
+            uphill_left in proptest::bool::ANY,
+            preset in 0..2_usize,
+        ) {
+            // Heading across the slope at rest, untethered, arm straight up (so its weight
+            // has no yaw moment): gravity's in-plane part lies along the axle, the free
+            // wheels transmit nothing along the heading, so the wheels hold iff
+            // μ (n₁ + n₂) ≥ m g sin θ_s, i.e. μ ≥ tan θ_s, whatever the (unequal) split of
+            // the load; just below, both wheels slip together.
+            let mut rover = [Rover::axel1(), Rover::axel2()][preset].clone();
+            let slope = slope_deg.to_radians();
+            let mut sc = Scenario::lateral_slope(slope);
+            let half_pi = std::f64::consts::FRAC_PI_2;
+            sc.q0[IALPHA] = if uphill_left { half_pi } else { -half_pi };
+            let mu_star = slope.tan();
+            let at = |rover: &Rover| {
+                let sim = Simulator::new(rover, &sc, 1e-3).unwrap();
+                sim.evaluate(sim.state())
+            };
+            rover.wheel_friction = mu_star * (1.0 + 1e-3);
+            let hold = at(&rover);
+            prop_assert_eq!(hold.slip, SlipState::NoSlip);
+            let [n1, n2] = hold.normal;
+            let weight_across = rover.weight() * slope.cos();
+            prop_assert!((n1 + n2 - weight_across).abs() < 1e-9 * weight_across);
+            // Load moves to the downhill wheel, and at the boundary BOTH wheels' forces fill
+            // their own cones μ nᵢ (the uphill one with less): neither slips first.
+            prop_assert!(if uphill_left { n1 < n2 } else { n1 > n2 }, "{n1} {n2}");
+            let f = hold.forces;
+            let mu = rover.wheel_friction;
+            for (fx, fy, n) in [(f.f1x, f.f1y, n1), (f.f2x, f.f2y, n2)] {
+                let used = fx.hypot(fy) / (mu * n);
+                prop_assert!(used <= 1.0 + 1e-9 && used > 0.99, "cone use {used}");
+            }
+            rover.wheel_friction = mu_star * (1.0 - 1e-3);
+            prop_assert_eq!(at(&rover).slip, SlipState::BothSlip);
+        }
+    }
+
+    #[test]
+    fn uphill_wheel_lifts_where_the_centre_of_mass_passes_the_downhill_contact() {
+        // Static stability of the two-wheeled axle across the slope (arm straight up, high
+        // friction, untethered): it tips when tan θ_s = w_b / h_cm, h_cm the height of the
+        // centre of mass above the slope (axle bodies at r_w, arm at r_w + r_b + l_c).
+        let mut rover = Rover::axel1();
+        rover.wheel_friction = 5.0;
+        let m = rover.total_mass();
+        let h_arm = rover.wheel_radius + rover.body_radius + rover.caster_half_length();
+        let h_cm = ((m - rover.caster_mass) * rover.wheel_radius + rover.caster_mass * h_arm) / m;
+        let tip_deg = (rover.half_wheel_base() / h_cm).atan().to_degrees();
+        let events = |slope_deg: f64| {
+            let sc = Scenario::lateral_slope(slope_deg.to_radians());
+            let mut sim = Simulator::new(&rover, &sc, 1e-3).unwrap();
+            sim.step();
+            sim.events().to_vec()
+        };
+        assert!(events(tip_deg - 0.2).is_empty());
+        let over = events(tip_deg + 0.2);
+        // α = π/2: the axle toward wheel 1 (left) points up the slope.
+        assert_eq!(
+            over.iter().map(|e| e.kind).collect::<Vec<_>>(),
+            vec![
+                EventKind::WheelLiftOff { wheel: 0 },
+                EventKind::TipOver { wheel: 0 }
+            ]
+        );
+    }
+
+    #[test]
+    fn caster_drag_decelerates_a_coasting_rover_by_mu_c_n_tip() {
+        // Flat ground, free wheels rolling, caster held with its tip on the ground: without
+        // drag the rover coasts; with drag μ_c the tip force μ_c N_tip brakes it, and the
+        // loss of kinetic energy per metre equals μ_c N_tip (the tip slides at the axle's
+        // speed when the chassis does not pitch).
+        let psi = -(Rover::axel1().wheel_radius / Rover::axel1().caster_length).asin() - 0.002;
+        let run = |mu_c: f64| {
+            let mut rover = Rover::axel1();
+            rover.caster_friction = mu_c;
+            let mut sc = Scenario::lateral_slope(0.0);
+            sc.q0[IALPHA] = 0.0;
+            sc.q0[ITHETA_C] = psi;
+            sc.qd0[IX] = 0.5;
+            sc.qd0[IPHI1] = -0.5 / rover.wheel_radius;
+            sc.qd0[IPHI2] = -0.5 / rover.wheel_radius;
+            let j = rover.caster_inertia()
+                + rover.caster_mass * (rover.body_radius + rover.caster_half_length()).powi(2);
+            let w = 300.0_f64;
+            sc.caster = MotorMode::Hold {
+                kp: j * w * w,
+                kd: 2.0 * j * w,
+                feedforward: 0.0,
+            };
+            let mut sim = Simulator::new(&rover, &sc, 1e-4).unwrap();
+            // Let the tip contact settle, then measure over 0.2 s.
+            for _ in 0..2000 {
+                sim.step();
+            }
+            let (e0, x0) = (sim.energy(), sim.state().q[IX]);
+            let mut tip = 0.0;
+            for _ in 0..2000 {
+                tip += sim.step().tip_force;
+            }
+            let (e1, x1) = (sim.energy(), sim.state().q[IX]);
+            ((e0 - e1) / (x1 - x0), tip / 2000.0, x1 - x0)
+        };
+        let (loss0, _, dx0) = run(0.0);
+        assert!(
+            dx0 > 0.05 && loss0.abs() < 1e-2,
+            "frictionless coast lost {loss0} J/m"
+        );
+        let (loss, n_tip, dx) = run(0.5);
+        assert!(dx > 0.0 && n_tip > 1.0);
+        assert!(
+            (loss / (0.5 * n_tip) - 1.0).abs() < 0.03,
+            "{loss} J/m vs {}",
+            0.5 * n_tip
+        );
     }
 }

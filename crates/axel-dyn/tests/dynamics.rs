@@ -459,7 +459,18 @@ fn overload_stops_the_run_or_breaks_the_tether_by_option() {
     }
     sc.on_overload = OverloadPolicy::Break;
     let traj = simulate(&rover, &sc, 3.0, DT).unwrap();
-    assert_eq!(traj.events.len(), 2, "{:?}", traj.events);
+    // (Later wheel events, the arm bouncing as the rover runs off, are not asserted.)
+    let tether = traj
+        .events
+        .iter()
+        .filter(|e| {
+            matches!(
+                e.kind,
+                EventKind::TetherOverload { .. } | EventKind::TetherBroke
+            )
+        })
+        .count();
+    assert_eq!(tether, 2, "{:?}", traj.events);
     assert!(matches!(
         traj.events[0].kind,
         EventKind::TetherOverload { .. }
