@@ -4,7 +4,9 @@
 //! Measured: `pdp_evaluate` (one evaluation of the multiple-model system: M, B, G, tether,
 //! no-slip multipliers Eq. 4.13, Coulomb test, slip-state choice), `rk4_step` (one
 //! integrator step = 4 evaluations + event check) and `semi_implicit_euler_step` (1 evaluation).
-//! Target (issue 4): ≥ 1,000,000 PDP steps/s.
+//! Since issue 10 an evaluation also carries the per-wheel roll balance, the tether spring
+//! `k = EA / l_t` and the spool drum. Target (issue 4): ≥ 1,000,000 PDP evaluations/s; the
+//! summary lines give medians of 5 repetitions.
 //! The MuJoCo peer (benches/peers/mujoco_step.py via `common::peer_python`) runs in the same invocation and
 //! the ratio is printed. Run: `cargo bench --bench dynamics`.
 
@@ -40,9 +42,9 @@ fn settled_with(integrator: Integrator) -> Simulator {
     sim
 }
 
-/// Best-of-5 rate of `f` over `n` calls \[1/s\].
+/// Median over 5 repetitions of the rate of `f` over `n` calls \[1/s\].
 fn rate(n: u32, mut f: impl FnMut()) -> f64 {
-    (0..5)
+    let mut rates: Vec<f64> = (0..5)
         .map(|_| {
             let t0 = Instant::now();
             for _ in 0..n {
@@ -50,7 +52,9 @@ fn rate(n: u32, mut f: impl FnMut()) -> f64 {
             }
             f64::from(n) / t0.elapsed().as_secs_f64()
         })
-        .fold(0.0, f64::max)
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    rates[2]
 }
 
 /// Runs the MuJoCo peer and returns its steps per second, or why it was skipped.

@@ -1,27 +1,38 @@
-"""The tethered-slope scenario of axel's dynamics (thesis ch. 5) as a MuJoCo model.
+"""axel's dynamics scenarios (thesis ch. 4-5) as MuJoCo models: the independent peer.
 
-Entry points: ``slope_model_xml(rover, slope_rad, tether_length_m)`` builds the MJCF text;
-``settled_tension(rover, slope_rad, tether_length_m, seconds)`` simulates it and returns the
-tendon-limit force [N] at the end. ``rover`` is a mapping with the fields of ``axel.Rover``
-(SI units): body_mass, wheel_mass, caster_mass, body_radius, wheel_radius, wheel_base,
-caster_length, wheel_friction.
+Entry points:
 
-The model matches ``axel_dyn::Scenario::tethered_slope``: gravity tilted by the slope
-(x up-slope, z out of the plane), the body and caster arm one rigid chassis on a free
-joint (the caster held, the tether attached at the caster tip), two free wheels with the
-same viscous drag, and the tether a spatial tendon from the tip to an anchor at axle height
-``tether_length_m`` beyond the tip, with a length limit (unilateral: slack -> no force).
-Used by crates/axel-py/tests/test_mujoco_peer.py and benches/peers/mujoco_step.py.
+- ``slope_model_xml(rover, slope_rad, tether_length_m)``, ``settled_tension(...)``,
+  ``tendon_limit_force(...)``: the original settled tethered-slope case (``Scenario::tethered_slope``
+  with a rigid tendon limit); used by benches/peers/mujoco_step.py.
+- ``Peer(rover, slope_rad, ...)``: a general model of the same rover -- chassis (body and, when
+  the caster is rigid, the arm) on a free joint, the caster arm on its own hinge with the same
+  PD hold as axel (joint stiffness ``kp`` about its start angle and damping ``kd``), two wheels
+  on hinges (free with viscous drag, PD-held, or welded), and the tether as the SAME unilateral
+  spring-damper as axel (``k = EA / l_t``, ``c = 2 zeta sqrt(k m)``, Axel 1's drum reeling with the
+  caster angle, ``l_t = l_t0 + r_b (theta_c - theta_c0)``) applied each step through the tendon
+  Jacobian. Everything else -- rigid-body dynamics, wheel-ground contact and friction, the
+  integrator -- is MuJoCo's own. ``Peer.run(seconds)`` returns time histories.
+
+``rover`` is a mapping with the fields of ``axel.Rover`` (``Rover.to_json()``), SI units.
+
+Frames: MuJoCo's world here has x up the slope, z OUT of the plane (gravity tilted), y across;
+axel's slope frame has z INTO the plane, so ``y_axel = -y_mj``, ``z_axel = -z_mj`` and a heading
+``alpha`` in axel is ``-alpha`` here. The arm's pitch ``psi`` (tip height ``r_w + L_c sin psi``) is
+the same number in both.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
+
+import numpy as np
 
 
 def slope_model_xml(rover: dict, slope_rad: float, tether_length_m: float,
                     gravity: float = 9.80665, wheel_damping: float | None = None) -> str:
-    """MJCF text of the tethered rover on a slope of ``slope_rad``."""
+    """MJCF text of the tethered rover on a slope of ``slope_rad`` (rigid caster, tendon limit)."""
     rb = rover["body_radius"]
     rw = rover["wheel_radius"]
     wb = 0.5 * rover["wheel_base"]
@@ -94,3 +105,187 @@ def settled_tension(rover: dict, slope_rad: float, tether_length_m: float,
         mujoco.mj_step(model, data)
         acc += tendon_limit_force(model, data)
     return acc / n
+
+
+def total_mass(rover: dict) -> float:
+    """``m_b + 2 m_w + m_c`` [kg]."""
+    return rover["body_mass"] + 2.0 * rover["wheel_mass"] + rover["caster_mass"]
+
+
+def caster_hold_gains(rover: dict) -> tuple[float, float]:
+    """The caster PD hold of ``Scenario::tethered_slope``: ``kp = tau_max / 0.05``, critical ``kd``."""
+    kp = rover["caster_torque_max"] / 0.05
+    half = 0.5 * (rover["caster_length"] - rover["body_radius"])
+    j = rover["caster_mass"] * (2.0 * half) ** 2 / 12.0 + rover["caster_mass"] * (
+        rover["body_radius"] + half) ** 2
+    return kp, 2.0 * math.sqrt(kp * j)
+
+
+@dataclass
+class Peer:
+    """One axel scenario in MuJoCo (see the module doc). Angles in radians, axel's conventions."""
+
+    rover: dict
+    slope_rad: float
+    #: Heading alpha in axel's slope frame (0 = up-slope, pi/2 = across with wheel 1 up-slope).
+    heading_rad: float = 0.0
+    #: Arm pitch psi at t = 0 (axel's theta_c with beta = 0).
+    arm_rad: float = 0.0
+    #: "free" (viscous drag ``wheel_kd``), "hold" (PD ``wheel_kp``/``wheel_kd``) or "welded".
+    wheels: str = "free"
+    wheel_kp: float = 0.0
+    wheel_kd: float = 0.0
+    #: "hold" (PD ``caster_kp``/``caster_kd`` about ``arm_rad``), "free" or "rigid".
+    caster: str = "hold"
+    caster_kp: float = 0.0
+    caster_kd: float = 0.0
+    #: Anchor in axel's slope frame (z into the slope) or None (untethered).
+    anchor_in_slope: tuple[float, float, float] | None = None
+    #: Unreeled tether length at t = 0 [m].
+    tether_length_m: float = 0.0
+    #: Whether the tether reels with the caster angle (Axel 1's body winch).
+    body_winch: bool = False
+    #: MuJoCo time step [s] and contact softness (solref time constant) [s].
+    timestep: float = 5e-4
+    solref_s: float = 0.002
+    #: Wheel half-width [m] of the cylinder geoms (the contact line's length).
+    wheel_half_width: float = 0.005
+    gravity: float | None = None
+    _model: object = field(default=None, init=False, repr=False)
+
+    def xml(self) -> str:
+        """The MJCF text."""
+        r = self.rover
+        rb, rw, wb, lc = r["body_radius"], r["wheel_radius"], 0.5 * r["wheel_base"], r["caster_length"]
+        mu = r["wheel_friction"]
+        g = r["gravity"] if self.gravity is None else self.gravity
+        gx, gz = -g * math.sin(self.slope_rad), -g * math.cos(self.slope_rad)
+        c, s = math.cos(self.arm_rad), math.sin(self.arm_rad)
+        yaw_deg = -math.degrees(self.heading_rad)
+        body_len = 2.0 * wb - 2.0 * self.wheel_half_width - 0.02
+        arm_geom = (f'<geom name="arm" type="capsule" fromto="{rb * c} 0 {rb * s} {lc * c} 0 {lc * s}" '
+                    f'size="0.005" mass="{r["caster_mass"]}" contype="0" conaffinity="0"/>'
+                    f'<site name="tip" pos="{lc * c} 0 {lc * s}" size="0.01"/>')
+        if self.caster == "rigid":
+            caster_xml = arm_geom
+        else:
+            stiff = self.caster_kp if self.caster == "hold" else 0.0
+            damp = self.caster_kd if self.caster == "hold" else 0.0
+            caster_xml = (f'<body name="caster"><joint name="theta_c" type="hinge" axis="0 -1 0" '
+                          f'stiffness="{stiff}" damping="{damp}"/>{arm_geom}</body>')
+
+        # Inertias as axel's rover.rs has them (not MuJoCo's solid-geom defaults): wheel a thin
+        # shell (spin m r_w^2, about a diameter m r_w^2 / 2), body a uniform cylinder of the
+        # wheel base's length (pitch m r_b^2 / 2, yaw m (3 r_b^2 + w^2) / 12).
+        mw = r["wheel_mass"]
+        wheel_inertial = (f'<inertial pos="0 0 0" mass="{mw}" '
+                          f'diaginertia="{0.5 * mw * rw * rw} {mw * rw * rw} {0.5 * mw * rw * rw}"/>')
+        mb = r["body_mass"]
+        yaw = mb * (3.0 * rb * rb + r["wheel_base"] ** 2) / 12.0
+        body_inertial = (f'<inertial pos="0 0 0" mass="{mb}" '
+                         f'diaginertia="{yaw} {0.5 * mb * rb * rb} {yaw}"/>')
+        if self.caster == "rigid":
+            body_inertial = ""
+
+        def wheel(name: str, y: float) -> str:
+            geom = (f'{wheel_inertial}<geom type="cylinder" size="{rw} {self.wheel_half_width}" '
+                    f'euler="90 0 0" mass="{mw}" friction="{mu} 0 0" condim="3"/>')
+            if self.wheels == "welded":
+                return f'<body name="{name}" pos="0 {y} 0">{geom}</body>'
+            kp = self.wheel_kp if self.wheels == "hold" else 0.0
+            return (f'<body name="{name}" pos="0 {y} 0"><joint name="{name}_phi" type="hinge" '
+                    f'axis="0 -1 0" stiffness="{kp}" damping="{self.wheel_kd}"/>{geom}</body>')
+
+        tendon = ""
+        anchor_site = ""
+        if self.anchor_in_slope is not None:
+            ax, ay, az = self.anchor_in_slope
+            anchor_site = f'<site name="anchor" pos="{ax} {-ay} {-az}" size="0.01"/>'
+            tendon = ('<tendon><spatial name="tether"><site site="tip"/><site site="anchor"/>'
+                      '</spatial></tendon>')
+        # Wheel 1 (axel's left) sits at +w_b along axel's axle (sin a, -cos a, 0): in this
+        # frame (y flipped) that is +w_b along the chassis' local +y.
+        return f"""
+<mujoco model="axel_peer">
+  <option timestep="{self.timestep}" gravity="{gx} 0 {gz}" noslip_iterations="30" cone="elliptic" jacobian="dense"/>
+  <default><geom solref="{self.solref_s} 1"/></default>
+  <worldbody>
+    <geom name="slope" type="plane" size="100 100 0.1" friction="{mu} 0 0"/>
+    {anchor_site}
+    <body name="chassis" pos="0 0 {rw}" euler="0 0 {yaw_deg}">
+      <freejoint/>
+      {body_inertial}
+      <geom name="body" type="cylinder" size="{rb} {0.5 * body_len}" euler="90 0 0"
+            mass="{r['body_mass']}" contype="0" conaffinity="0"/>
+      {caster_xml}
+      {wheel("wheel1", wb)}
+      {wheel("wheel2", -wb)}
+    </body>
+  </worldbody>
+  {tendon}
+</mujoco>
+"""
+
+    def run(self, seconds: float, record_every: int = 1) -> dict[str, np.ndarray]:
+        """Simulates ``seconds``; returns ``time``, ``tension``, ``x``, ``y`` (chassis in axel's
+        slope frame), ``psi`` (arm pitch) and ``wheel_load`` (N, 2) [N] (normal contact force
+        per wheel, axel's left/right)."""
+        import mujoco
+
+        model = mujoco.MjModel.from_xml_string(self.xml())
+        data = mujoco.MjData(model)
+        r = self.rover
+        m = total_mass(r)
+        tethered = self.anchor_in_slope is not None
+        caster_dof = None
+        if self.caster != "rigid":
+            caster_dof = model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "theta_c")]
+            caster_qpos = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "theta_c")]
+        wheel_body = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in ("wheel1", "wheel2")]
+        chassis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
+        arm_body = chassis if self.caster == "rigid" else mujoco.mj_name2id(
+            model, mujoco.mjtObj.mjOBJ_BODY, "caster")
+        steps = int(round(seconds / model.opt.timestep))
+        out: dict[str, list] = {k: [] for k in ("time", "tension", "x", "y", "psi", "wheel_load")}
+        force6 = np.zeros(6)
+        for k in range(steps + 1):
+            mujoco.mj_step1(model, data)
+            tension = 0.0
+            data.qfrc_applied[:] = 0.0
+            if tethered:
+                length = data.ten_length[0]
+                speed = data.ten_velocity[0]
+                theta = data.qpos[caster_qpos] if (self.body_winch and caster_dof is not None) else 0.0
+                l_t = self.tether_length_m + (r["body_radius"] * theta if self.body_winch else 0.0)
+                lt_rate = (r["body_radius"] * data.qvel[caster_dof]) if (
+                    self.body_winch and caster_dof is not None) else 0.0
+                stiff = r["tether_axial_rigidity"] / max(l_t, 0.2)
+                damp = 2.0 * r["tether_damping_ratio"] * math.sqrt(stiff * m)
+                stretch = length - l_t
+                if stretch > 0.0:
+                    tension = max(stiff * stretch + damp * (speed - lt_rate), 0.0)
+                jac = np.asarray(data.ten_J).reshape(model.ntendon, model.nv)[0]
+                data.qfrc_applied[:] = -tension * jac
+                if self.body_winch and caster_dof is not None:
+                    data.qfrc_applied[caster_dof] += tension * r["body_radius"]
+            if k % record_every == 0:
+                loads = [0.0, 0.0]
+                for i in range(data.ncon):
+                    con = data.contact[i]
+                    b = model.geom_bodyid[con.geom2] if model.geom_bodyid[con.geom1] == 0 else model.geom_bodyid[con.geom1]
+                    if b in wheel_body:
+                        mujoco.mj_contactForce(model, data, i, force6)
+                        loads[wheel_body.index(b)] += force6[0]
+                xpos = data.xpos[chassis]
+                rot = data.xmat[arm_body].reshape(3, 3)
+                tip_dir = rot @ np.array([math.cos(self.arm_rad), 0.0, math.sin(self.arm_rad)])
+                heading = np.array([math.cos(self.heading_rad), -math.sin(self.heading_rad), 0.0])
+                horiz = float(tip_dir @ heading)
+                out["time"].append(data.time)
+                out["tension"].append(tension)
+                out["x"].append(float(xpos[0]))
+                out["y"].append(float(-xpos[1]))
+                out["psi"].append(math.atan2(tip_dir[2], horiz))
+                out["wheel_load"].append(loads)
+            mujoco.mj_step2(model, data)
+        return {k: np.asarray(v) for k, v in out.items()}

@@ -2,7 +2,7 @@
 
 Builds the same scenario as ``axel_dyn::Scenario::tethered_slope`` (benches/peers/axel_mujoco.py)
 for the rover given as JSON on argv[1] (an ``axel_dyn::Rover``), slope 30 deg, tether taut,
-lets it settle, then times ``mj_step`` single-threaded. Prints one JSON line:
+lets it settle, then times ``mj_step`` single-threaded (median of 5 runs). Prints one JSON line:
 {"steps_per_s": ..., "tension_n": ...}, or {"skipped": "reason"} when mujoco is missing.
 """
 
@@ -33,14 +33,15 @@ def main() -> None:
     for _ in range(5000):  # settle: tether taut
         mujoco.mj_step(model, data)
     tension = axel_mujoco.tendon_limit_force(model, data)
-    best = 0.0
+    rates = []
     n = 20000
     for _ in range(5):
         t0 = time.perf_counter()
         for _ in range(n):
             mujoco.mj_step(model, data)
-        best = max(best, n / (time.perf_counter() - t0))
-    print(json.dumps({"steps_per_s": best, "tension_n": tension, "mujoco": mujoco.__version__}))
+        rates.append(n / (time.perf_counter() - t0))
+    median = sorted(rates)[2]
+    print(json.dumps({"steps_per_s": median, "tension_n": tension, "mujoco": mujoco.__version__}))
 
 
 if __name__ == "__main__":

@@ -9,6 +9,14 @@
 //!   [`Simulator`] / [`simulate`]: the multiple-model system with slip states chosen by the
 //!   power dissipation principle ([`ContactProblem`], clarabel for both wheels slipping) and
 //!   the unilateral tether, integrated by RK4 with event splitting.
+//!   A [`Scenario`] sets it up; a [`Simulator`] can also be driven step by step (the
+//!   hardware plant's use): [`Simulator::set_spool`] ([`SpoolDrive`]: the Axel 2 spool's rate
+//!   servo or drum torque), [`Simulator::set_wheels`] / [`Simulator::set_caster`]
+//!   ([`MotorMode`]), [`Simulator::step`] → [`Evaluation`] (tension, wheel loads, motor and
+//!   spool torques), [`Simulator::state`] ([`State`]) and [`Simulator::events`] ([`Event`]:
+//!   tether overload or break, wheel lift-off, tip-over).
+//! - Frames: [`slope_from_map`], [`heading_in_slope`], [`direction_in_slope`] (the one place
+//!   the map frame and the model's slope frame meet).
 //! - [`static_tension`] (Eq. 5.1 as re-derived), [`static_tension_with_arm_weight`] (the same
 //!   balance with the arm's weight), [`settle_held_pose`] (Table 5.1's poses in the full
 //!   model, every joint held, settled: the simulator's cross-check), [`ledge_climb`] (§5.2).

@@ -32,6 +32,8 @@ pub struct Trajectory {
     pub slip: Vec<SlipState>,
     /// Wheel friction forces per sample \[N\].
     pub forces: Vec<WheelForces>,
+    /// Normal load of each wheel per sample \[N\] (left, right; zero when lifted off).
+    pub normal: Vec<[f64; 2]>,
     /// Events of the run (tether overload, broken tether), in time order.
     pub events: Vec<Event>,
 }
@@ -48,13 +50,13 @@ impl Trajectory {
     }
 
     /// Writes the trajectory as CSV: `t, q (7), q̇ (7), tension_n, tether_length_m, slip,
-    /// f1x, f1y, f2x, f2y` (SI units, the slip state by name).
+    /// f1x, f1y, f2x, f2y, n1, n2` (SI units, the slip state by name).
     pub fn write_csv<W: Write>(&self, mut w: W) -> Result<()> {
         let io = |source| DynError::Write { source };
         writeln!(
             w,
             "t,x,y,alpha,beta,phi1,phi2,theta_c,xd,yd,alphad,betad,phi1d,phi2d,theta_cd,\
-             tension_n,tether_length_m,slip,f1x_n,f1y_n,f2x_n,f2y_n"
+             tension_n,tether_length_m,slip,f1x_n,f1y_n,f2x_n,f2y_n,n1_n,n2_n"
         )
         .map_err(io)?;
         for k in 0..self.len() {
@@ -63,9 +65,10 @@ impl Trajectory {
                 write!(w, ",{v}").map_err(io)?;
             }
             let f = self.forces[k];
+            let [n1, n2] = self.normal[k];
             writeln!(
                 w,
-                ",{},{},{},{},{},{},{}",
+                ",{},{},{},{},{},{},{},{n1},{n2}",
                 self.tension[k],
                 self.tether_length[k],
                 self.slip[k].as_str(),
@@ -120,6 +123,7 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
         traj.tether_length.push(sim.unreeled(s));
         traj.slip.push(e.slip);
         traj.forces.push(e.forces);
+        traj.normal.push(e.normal);
     };
     for k in 0..steps {
         let before = *sim.state();

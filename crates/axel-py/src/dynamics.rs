@@ -7,12 +7,12 @@
 
 use std::path::PathBuf;
 
-use axel_dyn::{Rover, Scenario};
+use axel_dyn::{EventKind, Rover, Scenario};
 use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 
 use crate::errors;
 
@@ -152,7 +152,9 @@ impl PyRover {
 /// Simulates the multiple-model dynamics (thesis §4.2). Without `scenario_json` the scenario
 /// is the tethered slope of chapter 5 (`Scenario::tethered_slope`). Returns a dict of numpy
 /// arrays: `time` (N,), `q` (N, 7), `qd` (N, 7), `tension` (N,) [N], `tether_length` (N,)
-/// [m], `slip` (N,) uint8 (0 none, 1 left, 2 right, 3 both), `forces` (N, 4) [N].
+/// [m], `slip` (N,) uint8 (0 none, 1 left, 2 right, 3 both), `forces` (N, 4) [N], `normal`
+/// (N, 2) [N] (each wheel's load) and `events`, a list of dicts (`time_s`, `event` and, per
+/// kind, `tension_n` or `wheel`).
 #[pyfunction]
 #[pyo3(signature = (rover, slope_deg = 30.0, seconds = 10.0, dt = 1e-3, tether_length_m = 5.0, scenario_json = None))]
 pub fn simulate<'py>(
@@ -186,7 +188,29 @@ pub fn simulate<'py>(
             .collect(),
     )
     .map_err(shape_err)?;
+    let normal = Array2::from_shape_vec((n, 2), traj.normal.iter().flatten().copied().collect())
+        .map_err(shape_err)?;
     let slip: Vec<u8> = traj.slip.iter().map(|s| s.code()).collect();
+    let events = PyList::empty(py);
+    for e in &traj.events {
+        let d = PyDict::new(py);
+        d.set_item("time_s", e.time_s)?;
+        let (name, tension, wheel) = match e.kind {
+            EventKind::TetherOverload { tension_n } => ("tether_overload", Some(tension_n), None),
+            EventKind::TetherBroke => ("tether_broke", None, None),
+            EventKind::WheelLiftOff { wheel } => ("wheel_lift_off", None, Some(wheel)),
+            EventKind::WheelTouchDown { wheel } => ("wheel_touch_down", None, Some(wheel)),
+            EventKind::TipOver { wheel } => ("tip_over", None, Some(wheel)),
+        };
+        d.set_item("event", name)?;
+        if let Some(t) = tension {
+            d.set_item("tension_n", t)?;
+        }
+        if let Some(w) = wheel {
+            d.set_item("wheel", w)?;
+        }
+        events.append(d)?;
+    }
     let out = PyDict::new(py);
     out.set_item("time", traj.time.into_pyarray(py))?;
     out.set_item("q", q.into_pyarray(py))?;
@@ -195,6 +219,8 @@ pub fn simulate<'py>(
     out.set_item("tether_length", traj.tether_length.into_pyarray(py))?;
     out.set_item("slip", slip.into_pyarray(py))?;
     out.set_item("forces", forces.into_pyarray(py))?;
+    out.set_item("normal", normal.into_pyarray(py))?;
+    out.set_item("events", events)?;
     Ok(out)
 }
 

@@ -1,14 +1,14 @@
 //! Python wrappers for tension prediction (chapter 5), the wheel models (chapter 3) and the
 //! static Coulomb controllability test (Eq. 4.41).
 //!
-//! Entry points: `axel.static_tension`, `axel.ledge_climb`, `axel.largest_surmountable_obstacle_m`,
+//! Entry points: `axel.static_tension`, `axel.held_pose_tension`, `axel.ledge_climb`, `axel.largest_surmountable_obstacle_m`,
 //! `axel.steepest_climbable_slope_deg`, `axel.coulomb_max_tether_angle_deg`.
 //! Degrees are the Python edge (`_deg`); everything is converted to radians before the call.
 //! May touch: axel-dyn, numpy conversion, the exception classes in `errors`.
 
 use axel_dyn::{
-    LedgeEnd, LedgeParams, WheelDrive, WheelGeometry, coulomb_max_tether_angle, ledge_climb,
-    static_tension,
+    HeldPose, LedgeEnd, LedgeParams, WheelDrive, WheelGeometry, coulomb_max_tether_angle,
+    ledge_climb, settle_held_pose, static_tension, static_tension_with_arm_weight,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -42,6 +42,42 @@ pub fn static_tension_py<'py>(
     out.set_item("normal_force_n", result.normal_force_n)?;
     out.set_item("friction_force_n", result.friction_force_n)?;
     out.set_item("required_friction", result.required_friction)?;
+    Ok(out)
+}
+
+/// A Table 5.1 pose in the full dynamic model, every joint held, anchor 1 m along the tether,
+/// simulated until settled (`axel_dyn::settle_held_pose`).
+///
+/// Returns a dict with `simulated_tension_n`, `arm_weight_tension_n` (the static balance with
+/// the arm's weight, what it must equal), the settled `caster_deg` and `tether_deg`,
+/// `seconds` to settle and `motor_torque_nm` (left wheel, right wheel, caster).
+#[pyfunction(name = "held_pose_tension")]
+pub fn held_pose_tension_py<'py>(
+    py: Python<'py>,
+    rover: &PyRover,
+    slope_deg: f64,
+    caster_deg: f64,
+    tether_deg: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (s, c, t) = (
+        slope_deg.to_radians(),
+        caster_deg.to_radians(),
+        tether_deg.to_radians(),
+    );
+    let inner = rover.inner.clone();
+    let (arm, settled) = py
+        .detach(|| {
+            let arm = static_tension_with_arm_weight(&inner, s, c, t)?;
+            settle_held_pose(&inner, &HeldPose::new(s, c, t)).map(|r| (arm, r))
+        })
+        .map_err(|e| errors::dynamics(&e))?;
+    let out = PyDict::new(py);
+    out.set_item("simulated_tension_n", settled.tension_n)?;
+    out.set_item("arm_weight_tension_n", arm.tension_n)?;
+    out.set_item("caster_deg", settled.caster_rad.to_degrees())?;
+    out.set_item("tether_deg", settled.tether_rad.to_degrees())?;
+    out.set_item("seconds", settled.seconds)?;
+    out.set_item("motor_torque_nm", settled.motor_torque_nm.to_vec())?;
     Ok(out)
 }
 
@@ -166,6 +202,7 @@ pub fn coulomb_max_tether_angle_deg(mu: f64, slope_deg: f64) -> PyResult<f64> {
 /// Adds the statics functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(static_tension_py, m)?)?;
+    m.add_function(wrap_pyfunction!(held_pose_tension_py, m)?)?;
     m.add_function(wrap_pyfunction!(ledge_climb_py, m)?)?;
     m.add_function(wrap_pyfunction!(largest_surmountable_obstacle_m, m)?)?;
     m.add_function(wrap_pyfunction!(steepest_climbable_slope_deg, m)?)?;

@@ -144,6 +144,9 @@ def simulate(
 def static_tension(
     rover: Rover, slope_deg: float, caster_deg: float, tether_deg: float
 ) -> dict[str, float]: ...
+def held_pose_tension(
+    rover: Rover, slope_deg: float, caster_deg: float, tether_deg: float
+) -> dict[str, Any]: ...
 def ledge_climb(
     rover: Rover,
     anchor_height_m: float,
