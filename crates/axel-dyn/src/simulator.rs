@@ -1,5 +1,6 @@
 //! Time simulation of the multiple-model Axel system (thesis §4.2): motors, the unilateral
-//! tether (Eq. 4.29, spring–damper as suggested after Eq. 4.14), the caster-tip contact
+//! tether (Eq. 4.29, spring–damper as suggested after Eq. 4.14, stiffness `EA / l_t` and a
+//! damping ratio, its rating checked every step), the Axel 2 spool drum, the caster-tip contact
 //! (Eq. 4.27), the no-slip constraints with Lagrange multipliers (Eq. 4.13) and the power
 //! dissipation principle for slip (Eq. 4.18–4.19), integrated in time.
 //!
@@ -8,8 +9,9 @@
 //! step), [`State`], [`Evaluation`]. The set-up lives in `scenario.rs`, the recorded run
 //! (`simulate` → `Trajectory`) in `trajectory.rs`.
 //!
-//! Integrator: classic fixed-step RK4 on `(q, q̇, l_t)` by default ([`Integrator`]; a
-//! semi-implicit Euler with one evaluation per step is the fast alternative). Why: the model is smooth between
+//! Integrator: classic fixed-step RK4 on `(q, q̇, l_t, l̇_t)` by default ([`Integrator`]; a
+//! semi-implicit Euler with one evaluation per step is the fast alternative). Why: the model
+//! is smooth between
 //! mode switches, RK4 conserves energy to ~1e-9 relative over 10 s at `dt = 1 ms` (the energy
 //! test), and a fixed step keeps runs deterministic and the cost per step constant. The
 //! no-slip one-forms are imposed at acceleration level (Eq. 4.12) with Baumgarte velocity

@@ -2,8 +2,9 @@
 //! given the constraint-space dynamics of Axel's two wheel contacts, decide which slip state
 //! is active and return the wheel forces (Eq. 4.17–4.19, 4.33–4.38).
 //!
-//! Entry points: [`SlipState`], [`WheelForces`], [`coulomb_holds`] (the three conditions of
-//! §4.2.4), [`ContactProblem::solve`] (the multiple-model step: enumerate the slip states,
+//! Entry points: [`SlipState`], [`WheelForces`], [`coulomb_holds`] and
+//! [`coulomb_holds_per_wheel`] (the three conditions of §4.2.4, equal or per-wheel loads),
+//! [`ContactProblem::solve`] (the multiple-model step: enumerate the slip states,
 //! keep the consistent ones, pick the least dissipation) and
 //! [`ContactProblem::solve_cone_qp`] (the friction-cone programme solved with Clarabel, used
 //! for the both-wheels-slip onset and as the oracle the enumeration is tested against).
