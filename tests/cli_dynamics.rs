@@ -73,6 +73,39 @@ fn tension_simulate_settles_at_the_static_balance_of_the_same_pose() {
 }
 
 #[test]
+fn simulate_overload_stops_with_an_error_or_breaks_the_tether_by_option() {
+    // Axel 2 with a 100 N rating hanging on a 30° slope (it needs ≈ m g sin θ ≈ 220 N).
+    let dir = tempfile::tempdir().unwrap();
+    let mut rover = axel_dyn::Rover::axel2();
+    rover.tether_rating = 100.0;
+    let rover_path = dir.path().join("weak.json");
+    std::fs::write(&rover_path, rover.to_json_string().unwrap()).unwrap();
+    let csv = dir.path().join("t.csv");
+    let run = |extra: &[&str]| {
+        axel()
+            .args(["simulate", "--rover", rover_path.to_str().unwrap()])
+            .args(["--seconds", "2", "--out", csv.to_str().unwrap(), "--json"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let stopped = run(&[]);
+    assert!(!stopped.status.success());
+    let err = String::from_utf8_lossy(&stopped.stderr);
+    assert!(err.contains("tether overload"), "{err}");
+    let v = json(&run(&["--on-overload", "break"]));
+    let events: Vec<&str> = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"]["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(&events[..2], ["tether_overload", "tether_broke"], "{v}");
+    assert_eq!(v["final_tension_n"].as_f64().unwrap(), 0.0);
+    assert!(!run(&["--on-overload", "snap"]).status.success());
+}
+
+#[test]
 fn ledge_peak_falls_as_the_anchor_rises() {
     let peak = |h: &str| {
         let v = json(

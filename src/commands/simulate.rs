@@ -2,6 +2,9 @@
 //! as a CSV table or an MCAP log.
 //!
 //! Entry points: [`SimulateArgs`] / [`run`].
+//! The report lists the run's events (tether overload or break, wheel lift-off, tip-over);
+//! `--on-overload break` lets the tether break instead of stopping with an error.
+//!
 //! May touch: axel-dyn (`Scenario`, `simulate`) and the output helpers.
 
 use std::fs::File;
@@ -9,7 +12,7 @@ use std::io::BufWriter;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use axel_dyn::{Scenario, SlipState};
+use axel_dyn::{Event, OverloadPolicy, Scenario, SlipState};
 use clap::Args;
 use serde::Serialize;
 
@@ -46,6 +49,10 @@ pub struct SimulateArgs {
     /// Trajectory output: .csv (one row per step) or .mcap (one JSON message per step).
     #[arg(long)]
     pub out: PathBuf,
+    /// What a tension above the tether's rating does: stop (an error, the default) or break
+    /// (the run goes on without the tether). Overrides the scenario file's `on_overload`.
+    #[arg(long, value_parser = ["stop", "break"])]
+    pub on_overload: Option<String>,
 }
 
 /// What `axel simulate` reports.
@@ -58,6 +65,7 @@ struct SimulateReport {
     final_tension_n: f64,
     max_tension_n: f64,
     slip_samples: usize,
+    events: Vec<Event>,
 }
 
 /// Runs `axel simulate`.
@@ -89,6 +97,12 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
         }
         None => Scenario::tethered_slope(&rover, args.slope_deg.to_radians(), args.tether_length_m),
     };
+    let mut scenario = scenario;
+    match args.on_overload.as_deref() {
+        Some("break") => scenario.on_overload = OverloadPolicy::Break,
+        Some(_) => scenario.on_overload = OverloadPolicy::Stop,
+        None => {}
+    }
     let progress = out.spinner("simulating");
     let trajectory = axel_dyn::simulate(&rover, &scenario, args.seconds, args.dt)
         .context("simulating the rover")?;
@@ -114,17 +128,19 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
             .iter()
             .filter(|&&s| s != SlipState::NoSlip)
             .count(),
+        events: trajectory.events.clone(),
     };
     out.emit(&report, || {
         format!(
-            "{}: {} samples over {:.3} s -> {}\nfinal tension {:.2} N, max {:.2} N, {} samples slipping",
+            "{}: {} samples over {:.3} s -> {}\nfinal tension {:.2} N, max {:.2} N, {} samples slipping, {} events",
             report.rover,
             report.samples,
             report.seconds,
             report.out.display(),
             report.final_tension_n,
             report.max_tension_n,
-            report.slip_samples
+            report.slip_samples,
+            report.events.len()
         )
     })
 }
