@@ -164,6 +164,9 @@ pub struct Simulator {
     broken: bool,
     /// What happened so far.
     events: Vec<Event>,
+    /// Whether the tension was above the rating at the last step's start (an overload is
+    /// recorded once, when it begins).
+    overloaded: bool,
     /// Whether each wheel bore load at the last step's start (for lift-off events; a rover
     /// starts on its wheels, so a pose that cannot bear load reports at the first step).
     loaded: [bool; 2],
@@ -225,6 +228,7 @@ impl Simulator {
             spool_drive: scenario.spool,
             broken: false,
             events: Vec::new(),
+            overloaded: false,
             loaded: [true; 2],
             theta_c0: q0[ITHETA_C],
             slope_sin_cos: scenario.slope.sin_cos(),
@@ -634,13 +638,14 @@ impl Simulator {
     }
 
     /// Advances one time step `dt` (splitting it at tether or caster-tip events) and returns
-    /// the evaluation at the step's start. A tension above the rating seen at the step's
-    /// start is recorded as an [`Event`] ([`Simulator::events`]); with
+    /// the evaluation at the step's start. A tension rising above the rating at a step's
+    /// start is recorded as an [`Event`] ([`Simulator::events`]) once per overload; with
     /// [`crate::OverloadPolicy::Break`] the tether breaks there and pulls no more.
     pub fn step(&mut self) -> Evaluation {
         let s0 = self.state;
         let (mut k1, mut e0) = self.deriv(&s0);
-        if !self.broken && e0.tension > self.tether_rating {
+        let over = !self.broken && e0.tension > self.tether_rating;
+        if over && !self.overloaded {
             self.events.push(Event {
                 time_s: self.time,
                 kind: EventKind::TetherOverload {
@@ -657,6 +662,7 @@ impl Simulator {
                 (k1, e0) = self.deriv(&s0);
             }
         }
+        self.overloaded = over;
         self.record_wheel_events(&e0);
         let dt = self.dt;
         let mut s1 = self.advance(&s0, &k1, dt);

@@ -457,6 +457,25 @@ fn overload_stops_the_run_or_breaks_the_tether_by_option() {
         }) => assert!(tension_n > rating_n),
         other => panic!("{other:?}"),
     }
+    // Driven step by step (the hardware plant's way) with `stop`, the simulator keeps going
+    // and records the overload once, when it begins.
+    let mut sim = Simulator::new(&rover, &sc, DT).unwrap();
+    let mut above = 0;
+    for _ in 0..2000 {
+        if sim.step().tension > rover.tether_rating {
+            above += 1;
+        }
+    }
+    assert!(above > 10, "{above}");
+    let overloads = sim
+        .events()
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::TetherOverload { .. }))
+        .count();
+    assert!(
+        overloads >= 1 && overloads * 10 < above,
+        "{overloads} for {above} steps"
+    );
     sc.on_overload = OverloadPolicy::Break;
     let traj = simulate(&rover, &sc, 3.0, DT).unwrap();
     // (Later wheel events, the arm bouncing as the rover runs off, are not asserted.)
