@@ -20,6 +20,92 @@ fn tension_reference_row_of_table_5_1() {
 }
 
 #[test]
+fn tension_simulate_settles_at_the_static_balance_of_the_same_pose() {
+    // The full dynamic model, every joint held at Table 5.1's 30°/−1.6°/9.9° pose, must
+    // settle at the rigid-body moment balance with the arm's weight (within 1 %); Eq. 5.1
+    // (light arm) differs from both by the arm's moment.
+    let out = axel()
+        .args(["tension", "--preset", "axel1", "--slope-deg", "30"])
+        .args([
+            "--caster-deg=-1.6",
+            "--tether-deg",
+            "9.9",
+            "--simulate",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v = json(&out);
+    let sim = v["simulated_tension_n"].as_f64().unwrap();
+    let arm = v["arm_weight_tension_n"].as_f64().unwrap();
+    let eq51 = v["tension_n"].as_f64().unwrap();
+    assert!((sim / arm - 1.0).abs() < 0.01, "{sim} vs {arm}");
+    assert!((eq51 - arm).abs() > 0.05 * arm, "{eq51} vs {arm}");
+    // Without --simulate the keys are absent; with --ledge it is refused.
+    let plain = json(
+        &axel()
+            .args(["tension", "--preset", "axel1", "--json"])
+            .output()
+            .unwrap(),
+    );
+    assert!(plain.get("simulated_tension_n").is_none());
+    let refused = axel()
+        .args(["tension", "--ledge", "--simulate"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    // A pose the rover cannot take is a clear error, non-zero exit.
+    let bad = axel()
+        .args([
+            "tension",
+            "--slope-deg",
+            "30",
+            "--caster-deg=-16.9",
+            "--tether-deg",
+            "16",
+        ])
+        .args(["--simulate"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("caster_rad"), "{err}");
+}
+
+#[test]
+fn simulate_overload_stops_with_an_error_or_breaks_the_tether_by_option() {
+    // Axel 2 with a 100 N rating hanging on a 30° slope (it needs ≈ m g sin θ ≈ 220 N).
+    let dir = tempfile::tempdir().unwrap();
+    let mut rover = axel_dyn::Rover::axel2();
+    rover.tether_rating = 100.0;
+    let rover_path = dir.path().join("weak.json");
+    std::fs::write(&rover_path, rover.to_json_string().unwrap()).unwrap();
+    let csv = dir.path().join("t.csv");
+    let run = |extra: &[&str]| {
+        axel()
+            .args(["simulate", "--rover", rover_path.to_str().unwrap()])
+            .args(["--seconds", "2", "--out", csv.to_str().unwrap(), "--json"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let stopped = run(&[]);
+    assert!(!stopped.status.success());
+    let err = String::from_utf8_lossy(&stopped.stderr);
+    assert!(err.contains("tether overload"), "{err}");
+    let v = json(&run(&["--on-overload", "break"]));
+    let events: Vec<&str> = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"]["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(&events[..2], ["tether_overload", "tether_broke"], "{v}");
+    assert_eq!(v["final_tension_n"].as_f64().unwrap(), 0.0);
+    assert!(!run(&["--on-overload", "snap"]).status.success());
+}
+
+#[test]
 fn ledge_peak_falls_as_the_anchor_rises() {
     let peak = |h: &str| {
         let v = json(

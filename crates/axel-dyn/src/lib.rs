@@ -9,7 +9,17 @@
 //!   [`Simulator`] / [`simulate`]: the multiple-model system with slip states chosen by the
 //!   power dissipation principle ([`ContactProblem`], clarabel for both wheels slipping) and
 //!   the unilateral tether, integrated by RK4 with event splitting.
-//! - [`static_tension`] (Eq. 5.1 as re-derived), [`ledge_climb`] (§5.2).
+//!   A [`Scenario`] sets it up; a [`Simulator`] can also be driven step by step (the
+//!   hardware plant's use): [`Simulator::set_spool`] ([`SpoolDrive`]: the Axel 2 spool's rate
+//!   servo or drum torque), [`Simulator::set_wheels`] / [`Simulator::set_caster`]
+//!   ([`MotorMode`]), [`Simulator::step`] → [`Evaluation`] (tension, wheel loads, motor and
+//!   spool torques), [`Simulator::state`] ([`State`]) and [`Simulator::events`] ([`Event`]:
+//!   tether overload or break, wheel lift-off, tip-over).
+//! - Frames: [`slope_from_map`], [`heading_in_slope`], [`direction_in_slope`] (the one place
+//!   the map frame and the model's slope frame meet).
+//! - [`static_tension`] (Eq. 5.1 as re-derived), [`static_tension_with_arm_weight`] (the same
+//!   balance with the arm's weight), [`settle_held_pose`] (Table 5.1's poses in the full
+//!   model, every joint held, settled: the simulator's cross-check), [`ledge_climb`] (§5.2).
 //! - [`Controllability`]: [`CoulombControllability`] (Eq. 4.41), [`TractionControllability`],
 //!   [`QuasiStaticControllability`] (Eq. 4.39–4.40, §4.5.5) for the planner's grid cells.
 //! - Chapter 3 wheels: [`largest_surmountable_obstacle_m`], [`steepest_climbable_slope_rad`],
@@ -23,20 +33,31 @@ pub use error::{DynError, Result};
 
 // --- dynamics: rover description, Lagrangian model, constraints, slip, tether, integrator ---
 mod rover;
-pub use rover::{EARTH_GRAVITY, MOON_GRAVITY, Rover, TetherSpool};
+pub use rover::{EARTH_GRAVITY, MIN_TETHER_SPRING_M, MOON_GRAVITY, Rover, TetherSpool};
 mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
 mod constraints;
-mod simulate;
+mod frames;
+pub use frames::{direction_in_slope, heading_in_slope, slope_from_map};
+mod held_pose;
+mod scenario;
+mod simulator;
 mod slip;
-pub use simulate::{
-    Evaluation, Integrator, MotorMode, Scenario, Simulator, State, Trajectory, simulate,
+mod trajectory;
+pub use held_pose::{HeldPose, SettledTension, settle_held_pose};
+pub use scenario::{Integrator, MotorMode, OverloadPolicy, Scenario, SpoolDrive};
+pub use simulator::{
+    Evaluation, Event, EventKind, SPOOL_SERVO_S, Simulator, State, TIP_DRAG_SPEED,
 };
-pub use slip::{Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds};
+pub use slip::{
+    Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds,
+    coulomb_holds_per_wheel,
+};
+pub use trajectory::{Trajectory, simulate};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---
 mod tension;
-pub use tension::{TensionResult, static_tension};
+pub use tension::{TensionResult, static_tension, static_tension_with_arm_weight};
 mod controllability;
 pub use controllability::{
     CellQuery, Controllability, CoulombControllability, TractionControllability,
