@@ -256,3 +256,67 @@ fn sleeves_come_best_first_from_the_same_pipeline() {
     // The taut tether is never shorter than the straight line anchor-goal.
     assert!(lengths[0] >= 10f64.hypot(400.0) - 1e-9);
 }
+
+/// A DEM file planned with map coordinates (as QGIS shows them) and a window of it gives the
+/// same plan as the DEM frame on the whole file.
+#[test]
+fn map_coordinates_and_windows_reach_the_same_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let tif = dir.path().join("wall.tif");
+    json(
+        &axel()
+            .args(["terrain", "synth", "--out"])
+            .arg(&tif)
+            .args(SMALL)
+            .arg("--json")
+            .output()
+            .unwrap(),
+    );
+    let run = |extra: &[&str]| {
+        json(
+            &axel()
+                .args(["plan", "--dem"])
+                .arg(&tif)
+                .args(extra)
+                .args(["--json", "--out"])
+                .arg(dir.path().join("out"))
+                .output()
+                .unwrap(),
+        )
+    };
+    let frame = run(&["--anchor", "150,1100", "--goal", "140,1500"]);
+    // North-up GeoTIFF: easting = x, northing = −y.
+    let map = run(&["--anchor-map", "150,-1100", "--goal-map", "140,-1500"]);
+    for key in [
+        "sleeve_rank",
+        "descent_length_m",
+        "intermediate_anchors",
+        "max_tension_n",
+    ] {
+        assert_eq!(frame[key], map[key], "{key}");
+    }
+    // A window holding the band (map coordinates) plans the same round trip.
+    let window = run(&[
+        "--window",
+        "0,-1000,299,-1599",
+        "--anchor",
+        "150,1100",
+        "--goal",
+        "140,1500",
+    ]);
+    assert_eq!(window["feasible"], true);
+    let (a, b) = (
+        frame["descent_length_m"].as_f64().unwrap(),
+        window["descent_length_m"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 0.02 * a, "{a} vs {b}");
+    let out = axel()
+        .args(["plan", "--anchor-map", "1,2", "--anchor", "3,4"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "conflicting flags are a usage error"
+    );
+}

@@ -21,7 +21,7 @@ use serde::Serialize;
 
 use super::output::Output;
 use super::rover_source;
-use super::terrain::{self, WallArgs};
+use super::terrain::{self, LoadArgs, WallArgs};
 
 /// The frame of `--anchor` and `--goal`, said once for every command that takes them.
 pub const POINT_FRAME_HELP: &str = "metres in the DEM frame: x across the slope (easting for a north-up GeoTIFF), y down the rows (minus the northing); cell (col, row) has its centre at origin + (col, row) x cell";
@@ -39,25 +39,39 @@ pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
     Ok([x, y])
 }
 
-/// Where the DEM comes from: a file, or the embedded synthetic wall.
+/// Where the DEM comes from: a file (a window of it, a geographic grid resampled), or the
+/// embedded synthetic wall.
 #[derive(Debug, Args)]
 pub struct DemSource {
     /// The DEM file (.tif, .asc, .npy, .img/.lbl); default the embedded synthetic wall.
     #[arg(long)]
     pub dem: Option<PathBuf>,
     #[command(flatten)]
+    pub load: LoadArgs,
+    #[command(flatten)]
     pub wall: WallArgs,
 }
 
 impl DemSource {
-    /// Reads or generates the DEM, with a spinner; returns it and a line naming it.
+    /// Reads (`--window`, geographic resampling) or generates the DEM, with a spinner;
+    /// returns it and a line naming it.
     pub fn load(&self, out: &Output) -> anyhow::Result<(Dem, String)> {
         match &self.dem {
-            Some(path) => Ok((terrain::read(path, out)?, path.display().to_string())),
-            None => Ok((
-                self.wall.generate(out)?,
-                format!("synthetic crater wall (seed {})", self.wall.seed),
+            Some(path) => Ok((
+                terrain::load(path, &self.load, out)?.dem,
+                path.display().to_string(),
             )),
+            None => {
+                if self.load != LoadArgs::default() {
+                    anyhow::bail!(
+                        "--window, --body-radius-m and --resample-cell-m apply to a --dem file, not to the synthetic wall"
+                    );
+                }
+                Ok((
+                    self.wall.generate(out)?,
+                    format!("synthetic crater wall (seed {})", self.wall.seed),
+                ))
+            }
         }
     }
 }
@@ -71,6 +85,29 @@ pub struct Endpoints {
     /// The goal g, "X,Y" (same frame as --anchor).
     #[arg(long, value_parser = parse_point, default_value = "500,4700", allow_hyphen_values = true, long_help = format!("The goal g, \"X,Y\", {POINT_FRAME_HELP}."))]
     pub goal: [f64; 2],
+    /// The anchor in the DEM's map coordinates, "E,N" (as QGIS shows them; lon,lat for a
+    /// geographic grid), instead of --anchor.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, conflicts_with = "anchor")]
+    pub anchor_map: Option<[f64; 2]>,
+    /// The goal in the DEM's map coordinates, "E,N", instead of --goal.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, conflicts_with = "goal")]
+    pub goal_map: Option<[f64; 2]>,
+}
+
+impl Endpoints {
+    /// Anchor and goal in the DEM frame of `dem` (map coordinates converted).
+    pub fn resolve(&self, dem: &Dem) -> anyhow::Result<([f64; 2], [f64; 2])> {
+        let to_dem = |p: Option<[f64; 2]>, dem_frame: [f64; 2], what: &str| match p {
+            Some(m) => dem.map_to_dem(m).with_context(|| {
+                format!("converting --{what}-map {},{} to the DEM frame", m[0], m[1])
+            }),
+            None => Ok(dem_frame),
+        };
+        Ok((
+            to_dem(self.anchor_map, self.anchor, "anchor")?,
+            to_dem(self.goal_map, self.goal, "goal")?,
+        ))
+    }
 }
 
 /// The controllability test on the command line.
@@ -240,7 +277,7 @@ pub fn plan_on(
     started: Instant,
 ) -> anyhow::Result<PlanRun> {
     let params = args.params()?;
-    let (anchor, goal) = (args.endpoints.anchor, args.endpoints.goal);
+    let (anchor, goal) = args.endpoints.resolve(dem)?;
     // Cheap checks before any detection runs.
     params.validate().context("checking the plan parameters")?;
     check_point_in_dem(dem, anchor, "anchor")?;

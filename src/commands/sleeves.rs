@@ -70,7 +70,7 @@ pub struct SleevesReport {
 /// Runs `axel sleeves`.
 pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
     let (dem, _) = args.source.load(out)?;
-    let (anchor, goal) = (args.endpoints.anchor, args.endpoints.goal);
+    let (anchor, goal) = args.endpoints.resolve(&dem)?;
     axel_plan::check_point_in_dem(&dem, anchor, "anchor")?;
     axel_plan::check_point_in_dem(&dem, goal, "goal")?;
     let params = PlanParams {

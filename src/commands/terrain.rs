@@ -257,15 +257,6 @@ pub fn load(path: &Path, args: &LoadArgs, out: &Output) -> anyhow::Result<Loaded
     Ok(loaded)
 }
 
-/// Reads a DEM with a spinner, naming the file on error.
-pub fn read(path: &Path, out: &Output) -> anyhow::Result<Dem> {
-    let progress = out.spinner(&format!("reading {}", path.display()));
-    let dem =
-        axel_terrain::read_dem(path).with_context(|| format!("reading {}", path.display()))?;
-    progress.finish();
-    Ok(dem)
-}
-
 /// Writes a DEM with a spinner, naming the file on error.
 pub fn write(dem: &Dem, path: &Path, out: &Output) -> anyhow::Result<()> {
     let progress = out.spinner(&format!("writing {}", path.display()));
