@@ -56,23 +56,21 @@ impl DemSource {
     /// Reads (`--window`, geographic resampling) or generates the DEM, with a spinner;
     /// returns it and a line naming it.
     pub fn load(&self, out: &Output) -> anyhow::Result<(Dem, String)> {
-        match &self.dem {
-            Some(path) => Ok((
+        if let Some(path) = &self.dem {
+            return Ok((
                 terrain::load(path, &self.load, out)?.dem,
                 path.display().to_string(),
-            )),
-            None => {
-                if self.load != LoadArgs::default() {
-                    anyhow::bail!(
-                        "--window, --body-radius-m and --resample-cell-m apply to a --dem file, not to the synthetic wall"
-                    );
-                }
-                Ok((
-                    self.wall.generate(out)?,
-                    format!("synthetic crater wall (seed {})", self.wall.seed),
-                ))
-            }
+            ));
         }
+        if self.load != LoadArgs::default() {
+            anyhow::bail!(
+                "--window, --body-radius-m and --resample-cell-m apply to a --dem file, not to the synthetic wall"
+            );
+        }
+        Ok((
+            self.wall.generate(out)?,
+            format!("synthetic crater wall (seed {})", self.wall.seed),
+        ))
     }
 }
 
