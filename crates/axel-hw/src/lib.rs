@@ -1,8 +1,23 @@
-//! Axel's hardware layer: the CAN bus (SocketCAN and an in-process virtual bus behind one
-//! trait), CANopen / CiA 402 drives, the tether load-cell node, tension control, the safety
-//! supervisor, the plan executor, a simulated rover plant behind the bus and MCAP recording.
+//! Axel's hardware layer (thesis §6.1–6.3, §7.1): the CAN bus behind one trait (SocketCAN,
+//! SLCAN, an in-process virtual bus), the CANopen master and CiA 402 drives, the tether
+//! load cell, the closed tension loop the thesis left as future work, a safety supervisor
+//! independent of it, simulated devices on the bus with axel-dyn as the plant, and MCAP
+//! telemetry.
 //!
-//! Nothing is implemented yet: no issue has specified this layer so far, and this crate
-//! deliberately exports nothing rather than pretend.
+//! Entry points:
+//! - [`bus`]: [`bus::CanBus`], [`bus::virtual_bus::VirtualBus`], [`bus::slcan::SlcanBus`],
+//!   `bus::socketcan_bus::SocketCanBus` (Linux), [`bus::address::BusAddress`].
+//! - [`canopen`]: NMT, SYNC, EMCY, heartbeat consumer, SDO client and server, PDO mapping,
+//!   CiA 402.
+//! - [`control`]: load-cell calibration and plausibility, the tension loop, the supervisor.
+//! - [`sim`]: simulated drives, load cell and anchor rover on a virtual bus around
+//!   axel-dyn's simulator, run by the same master ([`master`]) that drives hardware.
+//! - [`mcap_log`]: the one MCAP writer (hardware telemetry and `axel simulate`).
 //!
-//! May depend on: axel-dyn, axel-plan, socketcan, mcap.
+//! May depend on: axel-dyn, socketcan, serialport, mcap, serde, thiserror, fastrand.
+
+pub mod bus;
+pub mod canopen;
+mod error;
+
+pub use error::{HwError, Result};
