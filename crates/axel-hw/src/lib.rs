@@ -21,3 +21,7 @@ pub mod canopen;
 mod error;
 
 pub use error::{HwError, Result};
+pub mod config;
+pub mod control;
+pub mod master;
+pub mod sim;

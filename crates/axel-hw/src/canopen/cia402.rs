@@ -152,6 +152,8 @@ impl Command {
             State::ReadyToSwitchOn => Some(Self::SwitchOn),
             State::SwitchedOn => Some(Self::EnableOperation),
             State::Fault => Some(Self::FaultReset),
+            // Quick stop option 6 keeps the drive there: leave through switch on disabled.
+            State::QuickStopActive => Some(Self::DisableVoltage),
             _ => None,
         }
     }

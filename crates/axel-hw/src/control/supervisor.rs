@@ -1,0 +1,202 @@
+//! The safety supervisor, independent of the control loop: it sees raw facts (tension in
+//! newtons, EMCYs, drive states, heartbeat losses, bus-off, sensor plausibility, the anchor's
+//! capacity and motion, the operator's stop) and trips — once, latched — on the first cause.
+//! The master then quick-stops every drive; only an explicit fault reset, with every cause
+//! cleared, re-arms it.
+//!
+//! Limits: tension above the tether rating divided by the safety factor (the thesis kept
+//! 5×, §5.3); anchor margin `capacity / tension` below its minimum, or the anchor moving.
+//!
+//! May touch: nothing outside this module.
+
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+
+use super::load_cell::Implausible;
+
+/// Why the supervisor stopped the rover.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "cause", rename_all = "kebab-case")]
+pub enum Cause {
+    /// Tension above rating / safety factor.
+    TensionOverLimit {
+        /// Measured \[N\].
+        tension_n: f64,
+        /// Limit \[N\].
+        limit_n: f64,
+    },
+    /// A drive or node sent an EMCY.
+    Emcy {
+        /// Node.
+        node: u8,
+        /// Error code.
+        code: u16,
+    },
+    /// A drive reported the fault state.
+    DriveFault {
+        /// Node.
+        node: u8,
+    },
+    /// A node's heartbeat stopped.
+    HeartbeatLost {
+        /// Node.
+        node: u8,
+    },
+    /// The master's controller went bus-off.
+    BusOff,
+    /// The load cell's reading is not plausible.
+    SensorImplausible {
+        /// Why.
+        reason: Implausible,
+    },
+    /// The anchor's holding margin is too small or it moves.
+    AnchorMargin {
+        /// Capacity / tension.
+        margin: f64,
+        /// Anchor displacement since start \[m\].
+        displacement_m: f64,
+    },
+    /// The operator pressed stop.
+    OperatorStop,
+}
+
+/// Supervisor limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupervisorParams {
+    /// Tether rating \[N\].
+    pub rating_n: f64,
+    /// Safety factor on the rating.
+    pub safety_factor: f64,
+    /// Smallest anchor margin (capacity / tension).
+    pub anchor_margin_min: f64,
+    /// Largest anchor displacement tolerated \[m\].
+    pub anchor_displacement_max: f64,
+}
+
+impl SupervisorParams {
+    /// The tension limit \[N\].
+    pub fn tension_limit(&self) -> f64 {
+        self.rating_n / self.safety_factor
+    }
+}
+
+/// A logged supervisor event.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Event {
+    /// When it was detected (master clock) \[s\].
+    pub t_s: f64,
+    /// What.
+    #[serde(flatten)]
+    pub cause: Cause,
+}
+
+/// The supervisor.
+#[derive(Debug, Clone)]
+pub struct Supervisor {
+    params: SupervisorParams,
+    tripped: Option<Event>,
+    log: Vec<Event>,
+    anchor_start: Option<f64>,
+}
+
+impl Supervisor {
+    /// An armed supervisor.
+    pub fn new(params: SupervisorParams) -> Self {
+        Self { params, tripped: None, log: Vec::new(), anchor_start: None }
+    }
+
+    /// The limits.
+    pub fn params(&self) -> &SupervisorParams {
+        &self.params
+    }
+
+    /// Reports a cause at `now`; returns true if this trips the supervisor (first cause).
+    pub fn report(&mut self, now: Duration, cause: Cause) -> bool {
+        let e = Event { t_s: now.as_secs_f64(), cause };
+        // Log each distinct cause once per trip.
+        if !self.log.iter().any(|l| same_kind(&l.cause, &cause)) || self.tripped.is_none() {
+            self.log.push(e);
+        }
+        if self.tripped.is_none() {
+            self.tripped = Some(e);
+            return true;
+        }
+        false
+    }
+
+    /// Checks a tension reading \[N\].
+    pub fn check_tension(&mut self, now: Duration, tension_n: f64) -> bool {
+        let limit_n = self.params.tension_limit();
+        tension_n > limit_n && self.report(now, Cause::TensionOverLimit { tension_n, limit_n })
+    }
+
+    /// Checks the anchor's capacity \[N\] against tension \[N\] and its displacement \[m\].
+    pub fn check_anchor(&mut self, now: Duration, capacity_n: f64, tension_n: f64, displacement_m: f64) -> bool {
+        let start = *self.anchor_start.get_or_insert(displacement_m);
+        let moved = (displacement_m - start).abs();
+        let margin = if tension_n > 1.0 { capacity_n / tension_n } else { f64::INFINITY };
+        (margin < self.params.anchor_margin_min || moved > self.params.anchor_displacement_max)
+            && self.report(now, Cause::AnchorMargin { margin, displacement_m: moved })
+    }
+
+    /// The first cause, if tripped.
+    pub fn tripped(&self) -> Option<&Event> {
+        self.tripped.as_ref()
+    }
+
+    /// Every event logged.
+    pub fn log(&self) -> &[Event] {
+        &self.log
+    }
+
+    /// Re-arms after an explicit fault reset, if `all_clear` (every cause gone).
+    pub fn fault_reset(&mut self, all_clear: bool) -> bool {
+        if all_clear {
+            self.tripped = None;
+            self.anchor_start = None;
+        }
+        all_clear
+    }
+}
+
+fn same_kind(a: &Cause, b: &Cause) -> bool {
+    std::mem::discriminant(a) == std::mem::discriminant(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> SupervisorParams {
+        SupervisorParams { rating_n: 4448.2, safety_factor: 5.0, anchor_margin_min: 1.5, anchor_displacement_max: 0.01 }
+    }
+
+    #[test]
+    fn trips_once_latches_and_needs_a_clear_reset() {
+        let ms = Duration::from_millis;
+        let mut s = Supervisor::new(params());
+        assert!(!s.check_tension(ms(1), 889.0));
+        assert!(s.check_tension(ms(2), 890.0), "4448.2 / 5 = 889.64 N");
+        assert!(!s.check_tension(ms(3), 2000.0), "latched: no second trip");
+        assert!(!s.report(ms(4), Cause::OperatorStop));
+        assert_eq!(s.log().len(), 2);
+        assert!(matches!(s.tripped().unwrap().cause, Cause::TensionOverLimit { .. }));
+        assert!(!s.fault_reset(false));
+        assert!(s.tripped().is_some());
+        assert!(s.fault_reset(true));
+        assert!(s.tripped().is_none());
+    }
+
+    #[test]
+    fn anchor_margin_and_motion() {
+        let ms = Duration::from_millis;
+        let mut s = Supervisor::new(params());
+        assert!(!s.check_anchor(ms(1), 400.0, 200.0, 0.0));
+        assert!(s.check_anchor(ms(2), 290.0, 200.0, 0.0), "margin 1.45 < 1.5");
+        let mut s = Supervisor::new(params());
+        assert!(!s.check_anchor(ms(1), 400.0, 200.0, 0.100));
+        assert!(s.check_anchor(ms(2), 400.0, 200.0, 0.111), "moved 11 mm");
+    }
+}

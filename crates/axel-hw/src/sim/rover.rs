@@ -1,0 +1,422 @@
+//! [`SimRover`]: the master, its bus endpoint and the simulated world (devices + plant) run
+//! together in simulated time, deterministic for a seed. Time advances in 100 µs ticks; the
+//! plant steps and the master cycles every millisecond; frames take the virtual bus's
+//! latency. Faults are injected at their time; each supervisor trip is measured from the
+//! fault to the last drive's quick-stop acknowledgement as the master saw it.
+//!
+//! May touch: the virtual bus, the simulated devices, the plant, the master.
+
+use std::time::Duration;
+
+use serde::Serialize;
+
+use super::drive::{DriveParams, SimDrive};
+use super::fault::{FaultKind, FaultSpec};
+use super::plant::{Plant, PlantOutput};
+use super::sensors::{LoadCellModel, SimAnchor, SimLoadCell};
+use crate::bus::virtual_bus::{Impairments, VirtualBus, VirtualEndpoint};
+use crate::bus::{BusEvent, CanBus, CanFrame};
+use crate::canopen::sdo::Transport;
+use crate::config::RoverConfig;
+use crate::control::supervisor::Event;
+use crate::error::Result;
+use crate::master::{FrameRecord, Master};
+
+/// Simulation tick.
+pub const TICK: Duration = Duration::from_micros(100);
+
+/// How the simulated rover is set up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
+    /// Seed of noise, latency jitter and fault timing.
+    pub seed: u64,
+    /// Slope \[rad\].
+    pub slope: f64,
+    /// Tether length at start \[m\].
+    pub tether_length: f64,
+    /// Frame latency range on the virtual bus.
+    pub latency: (Duration, Duration),
+    /// Frame loss probability.
+    pub loss: f64,
+    /// Down-slope driving speed commanded after start-up \[m/s\].
+    pub drive_speed: f64,
+    /// When driving starts \[s\].
+    pub drive_from_s: f64,
+    /// Keep every frame for recording.
+    pub record: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            slope: 30f64.to_radians(),
+            tether_length: 3.0,
+            latency: (Duration::from_micros(50), Duration::from_micros(300)),
+            loss: 0.0,
+            drive_speed: 0.1,
+            drive_from_s: 0.5,
+            record: false,
+        }
+    }
+}
+
+/// The simulated devices and the plant.
+#[derive(Debug)]
+pub struct World {
+    bus: VirtualBus,
+    /// The drives (wheel left, wheel right, caster, spool).
+    pub drives: [SimDrive; 4],
+    /// The load cell.
+    pub load_cell: SimLoadCell,
+    /// The anchor rover.
+    pub anchor: Option<SimAnchor>,
+    /// The plant.
+    pub plant: Plant,
+    ticks: u64,
+    ticks_per_ms: u64,
+}
+
+impl World {
+    /// Now.
+    pub fn now(&self) -> Duration {
+        self.bus.now()
+    }
+
+    /// One tick: plant and drives every millisecond, then every device handles its frames.
+    pub fn tick(&mut self) -> Result<()> {
+        let now = self.now();
+        if self.ticks % self.ticks_per_ms == 0 {
+            let out = self.plant.output();
+            let r = self.plant.drum_radius();
+            let [wl, wr, caster, spool] = &mut self.drives;
+            let tl = wl.control(now, out.wheels[0].1, out.wheels[0].0, None);
+            let tr = wr.control(now, out.wheels[1].1, out.wheels[1].0, None);
+            let tc = caster.control(now, out.caster.1, out.caster.0, None);
+            spool.control(now, out.spool.1 / r, out.spool.0 / r, Some(out.tension * r));
+            // The axel-dyn spool is rate-commanded: the drive's ramped velocity command is
+            // the drum rate; not enabled, the brake holds it.
+            let reel = if spool.state().is_stopped() && spool.state() != crate::canopen::cia402::State::QuickStopActive {
+                0.0
+            } else {
+                spool.velocity_command() * r
+            };
+            let dt = 1e-3;
+            if let Some(a) = &mut self.anchor {
+                if let Some(v) = a.slipping {
+                    self.plant.anchor_shift += v * dt;
+                }
+            }
+            self.plant.step(0.5 * (tl + tr), tc, reel)?;
+        }
+        let out = self.plant.output();
+        for d in &mut self.drives {
+            d.poll(now);
+        }
+        self.load_cell.poll(now, out.tension);
+        if let Some(a) = &mut self.anchor {
+            a.poll(now, TICK.as_secs_f64());
+        }
+        self.ticks += 1;
+        self.bus.advance(TICK);
+        Ok(())
+    }
+}
+
+/// The measured outcome of one injected fault.
+#[derive(Debug, Clone, Serialize)]
+pub struct FaultOutcome {
+    /// The fault.
+    pub kind: FaultKind,
+    /// When it was injected \[s\].
+    pub injected_s: f64,
+    /// The supervisor's first event after it, if any.
+    pub event: Option<Event>,
+    /// Fault → detection \[ms\].
+    pub detection_ms: Option<f64>,
+    /// Fault → last drive's quick-stop acknowledgement \[ms\].
+    pub latency_ms: Option<f64>,
+    /// Whether every drive acknowledged a stop.
+    pub all_drives_stopped: bool,
+}
+
+/// One telemetry sample (every cycle).
+#[derive(Debug, Clone, Serialize)]
+pub struct Telemetry {
+    /// Time \[s\].
+    pub t: f64,
+    /// Drive states.
+    pub drive_states: [crate::canopen::cia402::State; 4],
+    /// Drive velocities actual \[rad/s\].
+    pub drive_velocities: [f64; 4],
+    /// Drive targets \[rad/s\].
+    pub drive_targets: [f64; 4],
+    /// Measured tension \[N\] (calibrated, filtered).
+    pub tension_n: f64,
+    /// Plant tension (truth) \[N\].
+    pub tension_true_n: f64,
+    /// Set-point \[N\].
+    pub setpoint_n: f64,
+    /// Spool rate command \[m/s\].
+    pub spool_rate: f64,
+    /// Rover position along the slope \[m\].
+    pub x_m: f64,
+    /// Tether out \[m\].
+    pub tether_m: f64,
+    /// Whether the supervisor is tripped.
+    pub tripped: bool,
+}
+
+/// The simulated rover.
+#[derive(Debug)]
+pub struct SimRover {
+    /// Devices and plant.
+    pub world: World,
+    endpoint: VirtualEndpoint,
+    /// The master (the same code as on hardware).
+    pub master: Master,
+    faults: Vec<(FaultSpec, f64, bool)>,
+    rng: fastrand::Rng,
+    options: SimOptions,
+    telemetry: Vec<Telemetry>,
+    frames: Vec<FrameRecord>,
+    keep_telemetry: bool,
+}
+
+struct SimTransport<'a> {
+    endpoint: &'a mut VirtualEndpoint,
+    world: &'a mut World,
+}
+
+impl Transport for SimTransport<'_> {
+    fn send(&mut self, frame: &CanFrame) -> Result<()> {
+        self.endpoint.send(frame)
+    }
+    fn receive(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
+        let deadline = self.world.now() + timeout;
+        loop {
+            if let Some(ev) = self.endpoint.receive(Duration::ZERO)? {
+                return Ok(Some(ev));
+            }
+            if self.world.now() >= deadline {
+                return Ok(None);
+            }
+            self.world.tick()?;
+        }
+    }
+    fn now(&self) -> Duration {
+        self.world.now()
+    }
+}
+
+fn drive_params(rated: f64, kp: f64, ki: f64) -> DriveParams {
+    DriveParams { rated_torque: rated, kp, ki, quick_stop_decel: 50.0, accel: 10.0, rpdo_timeout: Duration::from_millis(20) }
+}
+
+impl SimRover {
+    /// Builds the rover on its bus, settles the plant, configures the nodes through the
+    /// master (SDO, NMT) and enables the drives.
+    pub fn new(cfg: RoverConfig, options: SimOptions) -> Result<Self> {
+        cfg.validate()?;
+        let bus = VirtualBus::simulated(options.seed);
+        bus.set_impairments(Impairments { latency_min: options.latency.0, latency_max: options.latency.1, loss: options.loss });
+        let hb = cfg.heartbeat_ms;
+        let n = cfg.nodes;
+        let rover = axel_dyn::Rover::axel2();
+        let drives = [
+            SimDrive::new(n.wheel_left, bus.endpoint(), "wheel left", drive_params(rover.wheel_torque_max, 40.0, 400.0), hb),
+            SimDrive::new(n.wheel_right, bus.endpoint(), "wheel right", drive_params(rover.wheel_torque_max, 40.0, 400.0), hb),
+            SimDrive::new(n.caster, bus.endpoint(), "caster", drive_params(rover.caster_torque_max, 100.0, 3000.0), hb),
+            SimDrive::new(n.spool, bus.endpoint(), "spool", drive_params(250.0, 10.0, 0.0), hb),
+        ];
+        let load_cell = SimLoadCell::new(n.load_cell, bus.endpoint(), LoadCellModel::default(), options.seed ^ 0x5EED, hb);
+        let anchor = n.anchor.map(|id| SimAnchor::new(id, bus.endpoint(), 90.0, 5f64.to_radians(), 0.8, rover.gravity, hb));
+        let mut plant = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
+        plant.settle(2.0)?;
+        let mut endpoint = bus.endpoint();
+        let mut world = World { bus, drives, load_cell, anchor, plant, ticks: 0, ticks_per_ms: 10 };
+        let mut master = Master::new(cfg, options.record);
+        master.configure(&mut SimTransport { endpoint: &mut endpoint, world: &mut world })?;
+        master.enable();
+        let mut rover = Self {
+            world,
+            endpoint,
+            master,
+            faults: Vec::new(),
+            rng: fastrand::Rng::with_seed(options.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)),
+            keep_telemetry: options.record,
+            options,
+            telemetry: Vec::new(),
+            frames: Vec::new(),
+        };
+        let t0 = rover.now();
+        while !rover.master.drives.iter().all(|d| d.state == crate::canopen::cia402::State::OperationEnabled) {
+            if rover.now() - t0 > Duration::from_millis(200) {
+                return Err(crate::HwError::Timeout {
+                    what: format!(
+                        "the drives to reach operation enabled (states {:?}, supervisor {:?})",
+                        rover.master.drives.map(|d| d.state),
+                        rover.master.supervisor.tripped()
+                    ),
+                    timeout_ms: 200,
+                });
+            }
+            rover.tick()?;
+        }
+        Ok(rover)
+    }
+
+    /// Simulated time.
+    pub fn now(&self) -> Duration {
+        self.world.now()
+    }
+
+    /// Schedules a fault; the injection time gets a seeded jitter within one cycle so that
+    /// repeated runs sample every phase of the cycle.
+    pub fn add_fault(&mut self, fault: FaultSpec) {
+        let at = fault.at_s + self.rng.f64() * 1e-3;
+        self.faults.push((fault, at, false));
+    }
+
+    /// Sets the commanded down-slope speed \[m/s\].
+    pub fn set_drive_speed(&mut self, v: f64) {
+        self.master.drive_speed = v;
+    }
+
+    /// Sets the tension set-point \[N\].
+    pub fn set_setpoint(&mut self, t: f64) {
+        self.master.setpoint_n = t;
+    }
+
+    fn inject(&mut self, kind: FaultKind) {
+        let w = &mut self.world;
+        match kind {
+            FaultKind::HeartbeatLoss => w.load_cell.core.silent = true,
+            FaultKind::BusOff => {
+                let ms = 1.0 + 4.0 * self.rng.f64();
+                w.bus.inject_bus_off(&self.endpoint, Duration::from_secs_f64(ms * 1e-3));
+            }
+            FaultKind::Emcy => {
+                let i = self.rng.usize(0..4);
+                w.drives[i].fault(0x2310);
+            }
+            FaultKind::SensorStuck => w.load_cell.stuck = Some(w.load_cell.raw()),
+            FaultKind::TensionSpike => w.load_cell.spike = Some((1500.0, w.now() + Duration::from_millis(50))),
+            FaultKind::AnchorSlip => {
+                if let Some(a) = &mut w.anchor {
+                    a.slipping = Some(0.05);
+                }
+            }
+        }
+    }
+
+    /// One 100 µs tick: due faults, the master's reception and (each millisecond) its
+    /// cycle, then the world.
+    pub fn tick(&mut self) -> Result<()> {
+        let now = self.now();
+        let t = now.as_secs_f64();
+        for k in 0..self.faults.len() {
+            let (spec, at, done) = self.faults[k];
+            if !done && t >= at {
+                self.faults[k].1 = t;
+                self.faults[k].2 = true;
+                self.inject(spec.kind);
+            }
+        }
+        if self.options.drive_speed != 0.0 && t >= self.options.drive_from_s && self.master.drive_speed == 0.0 && self.master.supervisor.tripped().is_none() {
+            self.master.drive_speed = self.options.drive_speed;
+        }
+        self.master.poll(&mut self.endpoint, now)?;
+        if self.world.ticks % self.world.ticks_per_ms == 0 {
+            self.master.cycle(&mut self.endpoint, now);
+            if self.keep_telemetry {
+                self.telemetry.push(self.sample());
+            }
+        }
+        if self.keep_telemetry {
+            self.frames.extend(self.master.drain_frames());
+        }
+        self.world.tick()
+    }
+
+    /// Runs for `seconds` of simulated time.
+    pub fn run(&mut self, seconds: f64) -> Result<()> {
+        let n = (seconds / TICK.as_secs_f64()).round() as u64;
+        for _ in 0..n {
+            self.tick()?;
+        }
+        Ok(())
+    }
+
+    /// The current telemetry sample.
+    pub fn sample(&self) -> Telemetry {
+        let m = &self.master;
+        let out: PlantOutput = self.world.plant.output();
+        Telemetry {
+            t: self.now().as_secs_f64(),
+            drive_states: m.drives.map(|d| d.state),
+            drive_velocities: m.drives.map(|d| d.velocity),
+            drive_targets: m.drives.map(|d| d.target),
+            tension_n: m.tension_filtered_n,
+            tension_true_n: out.tension,
+            setpoint_n: m.setpoint_n,
+            spool_rate: m.spool_rate,
+            x_m: out.x,
+            tether_m: out.spool.0,
+            tripped: m.supervisor.tripped().is_some(),
+        }
+    }
+
+    /// Telemetry and frames recorded since the last call (with `record`).
+    pub fn drain_records(&mut self) -> (Vec<Telemetry>, Vec<FrameRecord>) {
+        (std::mem::take(&mut self.telemetry), std::mem::take(&mut self.frames))
+    }
+
+    /// The outcome of each injected fault.
+    pub fn outcomes(&self) -> Vec<FaultOutcome> {
+        let first = self.master.supervisor.tripped().copied();
+        let stopped = self.master.all_stopped_at();
+        self.faults
+            .iter()
+            .filter(|f| f.2)
+            .map(|&(spec, at, _)| {
+                let event = first.filter(|e| e.t_s + 1e-9 >= at);
+                FaultOutcome {
+                    kind: spec.kind,
+                    injected_s: at,
+                    event,
+                    detection_ms: event.map(|e| (e.t_s - at) * 1e3),
+                    latency_ms: event.and(stopped).map(|s| (s - at) * 1e3),
+                    all_drives_stopped: event.is_some() && stopped.is_some(),
+                }
+            })
+            .collect()
+    }
+
+    /// The bus.
+    pub fn bus(&self) -> &VirtualBus {
+        &self.world.bus
+    }
+
+    /// The operator stop.
+    pub fn operator_stop(&mut self) {
+        let now = self.now();
+        self.master.operator_stop(&mut self.endpoint, now);
+    }
+
+    /// An explicit fault reset (re-arms the supervisor only if every cause cleared).
+    pub fn fault_reset(&mut self) -> bool {
+        let now = self.now();
+        self.master.fault_reset(&mut self.endpoint, now)
+    }
+
+    /// Runs a blocking SDO read as a tool would, with the world running meanwhile.
+    pub fn sdo_read(&mut self, node: u8, index: u16, sub: u8) -> Result<Vec<u8>> {
+        crate::canopen::sdo::read(&mut SimTransport { endpoint: &mut self.endpoint, world: &mut self.world }, node, index, sub)
+    }
+
+    /// Runs a blocking SDO write, with the world running meanwhile.
+    pub fn sdo_write(&mut self, node: u8, index: u16, sub: u8, data: &[u8]) -> Result<()> {
+        crate::canopen::sdo::write(&mut SimTransport { endpoint: &mut self.endpoint, world: &mut self.world }, node, index, sub, data)
+    }
+}
