@@ -90,18 +90,32 @@ impl RoverConfig {
     /// (1000 counts/N at offset 2²³); set-point 250 N; 1000 lb rating with the 5× factor.
     pub fn axel2() -> Self {
         Self {
-            nodes: Nodes { wheel_left: 1, wheel_right: 2, caster: 3, spool: 4, load_cell: 10, anchor: Some(20) },
+            nodes: Nodes {
+                wheel_left: 1,
+                wheel_right: 2,
+                caster: 3,
+                spool: 4,
+                load_cell: 10,
+                anchor: Some(20),
+            },
             cycle_ms: 1.0,
             heartbeat_ms: 5,
             heartbeat_timeout_ms: 12,
             wheel_radius_m: 0.33,
             load_cell: LoadCellConfig {
-                calibration: Calibration { offset_counts: 8_388_608.0, coefficients: vec![0.0, 1e-3] },
+                calibration: Calibration {
+                    offset_counts: 8_388_608.0,
+                    coefficients: vec![0.0, 1e-3],
+                },
                 filter_tau_s: 0.005,
                 stuck_samples: 8,
                 range_n: (-200.0, 10_000.0),
             },
-            tension: TensionConfig { setpoint_n: 250.0, band_n: (150.0, 400.0), loop_params: TensionLoopParams::axel2() },
+            tension: TensionConfig {
+                setpoint_n: 250.0,
+                band_n: (150.0, 400.0),
+                loop_params: TensionLoopParams::axel2(),
+            },
             supervisor: SupervisorParams {
                 rating_n: 1000.0 * 4.448_221_615_260_5,
                 safety_factor: 5.0,
@@ -113,7 +127,10 @@ impl RoverConfig {
 
     /// Parses TOML.
     pub fn from_toml(text: &str) -> Result<Self> {
-        let c: Self = toml::from_str(text).map_err(|e| HwError::Parse { what: "rover config (TOML)".into(), message: e.to_string() })?;
+        let c: Self = toml::from_str(text).map_err(|e| HwError::Parse {
+            what: "rover config (TOML)".into(),
+            message: e.to_string(),
+        })?;
         c.validate()?;
         Ok(c)
     }
@@ -125,7 +142,13 @@ impl RoverConfig {
 
     /// Checks ranges.
     pub fn validate(&self) -> Result<()> {
-        let bad = |name, value: String, reason| Err(HwError::InvalidParameter { name, value, reason });
+        let bad = |name, value: String, reason| {
+            Err(HwError::InvalidParameter {
+                name,
+                value,
+                reason,
+            })
+        };
         let mut ids: Vec<u8> = self.nodes.drives().to_vec();
         ids.push(self.nodes.load_cell);
         ids.extend(self.nodes.anchor);
@@ -142,10 +165,18 @@ impl RoverConfig {
             return bad("cycle_ms", self.cycle_ms.to_string(), "must be 0.1–100 ms");
         }
         if self.heartbeat_ms == 0 || self.heartbeat_timeout_ms <= self.heartbeat_ms {
-            return bad("heartbeat_timeout_ms", self.heartbeat_timeout_ms.to_string(), "must exceed heartbeat_ms > 0");
+            return bad(
+                "heartbeat_timeout_ms",
+                self.heartbeat_timeout_ms.to_string(),
+                "must exceed heartbeat_ms > 0",
+            );
         }
         if !(self.supervisor.safety_factor >= 1.0 && self.supervisor.rating_n > 0.0) {
-            return bad("supervisor", format!("{:?}", self.supervisor), "rating > 0 and safety factor ≥ 1");
+            return bad(
+                "supervisor",
+                format!("{:?}", self.supervisor),
+                "rating > 0 and safety factor ≥ 1",
+            );
         }
         Ok(())
     }
@@ -162,7 +193,9 @@ mod tests {
         let mut d = c.clone();
         d.nodes.caster = d.nodes.spool;
         assert!(d.validate().unwrap_err().to_string().contains("distinct"));
-        let err = RoverConfig::from_toml("cycle_ms = 1").unwrap_err().to_string();
+        let err = RoverConfig::from_toml("cycle_ms = 1")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("rover config"), "{err}");
     }
 }

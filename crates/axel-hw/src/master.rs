@@ -139,13 +139,62 @@ impl Master {
     pub fn pdo_layout(&self) -> Vec<(u8, PdoMapping)> {
         let mut v = Vec::new();
         for node in self.cfg.nodes.drives() {
-            v.push((node, PdoMapping { direction: Direction::Receive, number: 0, transmission: 255, entries: vec![(cia402::CONTROLWORD, 0, 16), (cia402::TARGET_VELOCITY, 0, 32)] }));
-            v.push((node, PdoMapping { direction: Direction::Transmit, number: 0, transmission: 255, entries: vec![(cia402::STATUSWORD, 0, 16)] }));
-            v.push((node, PdoMapping { direction: Direction::Transmit, number: 1, transmission: 1, entries: vec![(cia402::VELOCITY_ACTUAL, 0, 32), (cia402::TORQUE_ACTUAL, 0, 16)] }));
+            v.push((
+                node,
+                PdoMapping {
+                    direction: Direction::Receive,
+                    number: 0,
+                    transmission: 255,
+                    entries: vec![
+                        (cia402::CONTROLWORD, 0, 16),
+                        (cia402::TARGET_VELOCITY, 0, 32),
+                    ],
+                },
+            ));
+            v.push((
+                node,
+                PdoMapping {
+                    direction: Direction::Transmit,
+                    number: 0,
+                    transmission: 255,
+                    entries: vec![(cia402::STATUSWORD, 0, 16)],
+                },
+            ));
+            v.push((
+                node,
+                PdoMapping {
+                    direction: Direction::Transmit,
+                    number: 1,
+                    transmission: 1,
+                    entries: vec![
+                        (cia402::VELOCITY_ACTUAL, 0, 32),
+                        (cia402::TORQUE_ACTUAL, 0, 16),
+                    ],
+                },
+            ));
         }
-        v.push((self.cfg.nodes.load_cell, PdoMapping { direction: Direction::Transmit, number: 0, transmission: 1, entries: vec![(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1, 32)] }));
+        v.push((
+            self.cfg.nodes.load_cell,
+            PdoMapping {
+                direction: Direction::Transmit,
+                number: 0,
+                transmission: 1,
+                entries: vec![(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1, 32)],
+            },
+        ));
         if let Some(a) = self.cfg.nodes.anchor {
-            v.push((a, PdoMapping { direction: Direction::Transmit, number: 0, transmission: 1, entries: vec![(ANCHOR_DISPLACEMENT.0, ANCHOR_DISPLACEMENT.1, 32), (ANCHOR_CAPACITY.0, ANCHOR_CAPACITY.1, 32)] }));
+            v.push((
+                a,
+                PdoMapping {
+                    direction: Direction::Transmit,
+                    number: 0,
+                    transmission: 1,
+                    entries: vec![
+                        (ANCHOR_DISPLACEMENT.0, ANCHOR_DISPLACEMENT.1, 32),
+                        (ANCHOR_CAPACITY.0, ANCHOR_CAPACITY.1, 32),
+                    ],
+                },
+            ));
         }
         v
     }
@@ -168,7 +217,13 @@ impl Master {
             m.configure(t, node)?;
         }
         for node in self.cfg.nodes.drives() {
-            sdo::write(t, node, cia402::MODES_OF_OPERATION, 0, &[Mode::CyclicVelocity as u8])?;
+            sdo::write(
+                t,
+                node,
+                cia402::MODES_OF_OPERATION,
+                0,
+                &[Mode::CyclicVelocity as u8],
+            )?;
             sdo::write(t, node, cia402::QUICK_STOP_OPTION, 0, &6i16.to_le_bytes())?;
         }
         t.send(&NmtCommand::Start.frame(0))?;
@@ -187,7 +242,11 @@ impl Master {
 
     fn send(&mut self, bus: &mut dyn CanBus, now: Duration, frame: &CanFrame) {
         if let Some(r) = &mut self.record {
-            r.push(FrameRecord { t: now, rx: false, frame: *frame });
+            r.push(FrameRecord {
+                t: now,
+                rx: false,
+                frame: *frame,
+            });
         }
         if bus.send(frame).is_err() {
             // Bus-off or a transmit error: the supervisor hears of bus-off by its error frame.
@@ -239,7 +298,10 @@ impl Master {
 
     /// When every drive had acknowledged the quick stop \[s\], if they have.
     pub fn all_stopped_at(&self) -> Option<f64> {
-        self.drives.iter().map(|d| d.stop_ack_s).try_fold(0.0f64, |m, a| a.map(|a| m.max(a)))
+        self.drives
+            .iter()
+            .map(|d| d.stop_ack_s)
+            .try_fold(0.0f64, |m, a| a.map(|a| m.max(a)))
     }
 
     /// Handles everything the bus has for us now.
@@ -269,7 +331,11 @@ impl Master {
             BusEvent::Frame(f) => f,
         };
         if let Some(r) = &mut self.record {
-            r.push(FrameRecord { t: now, rx: true, frame: f });
+            r.push(FrameRecord {
+                t: now,
+                rx: true,
+                frame: f,
+            });
         }
         if f.is_extended() {
             return;
@@ -285,7 +351,14 @@ impl Master {
         if let Some(e) = Emcy::decode(&f) {
             self.emcys.push(e);
             if e.code != 0 {
-                self.trip(bus, now, Cause::Emcy { node: e.node, code: e.code });
+                self.trip(
+                    bus,
+                    now,
+                    Cause::Emcy {
+                        node: e.node,
+                        code: e.code,
+                    },
+                );
             }
             return;
         }
@@ -299,7 +372,8 @@ impl Master {
                 }
                 self.note_acks(now);
             } else if id == 0x280 + node && d.len() == 6 {
-                self.drives[i].velocity = f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) / 1000.0;
+                self.drives[i].velocity =
+                    f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) / 1000.0;
                 self.drives[i].torque_per_mille = i16::from_le_bytes([d[4], d[5]]);
             }
         }
@@ -355,7 +429,9 @@ impl Master {
 
     /// One control cycle at `now`: heartbeat check, control law, SYNC, RPDOs.
     pub fn cycle(&mut self, bus: &mut dyn CanBus, now: Duration) {
-        let dt = self.last_cycle.map_or(self.cfg.cycle_ms * 1e-3, |t| now.saturating_sub(t).as_secs_f64());
+        let dt = self.last_cycle.map_or(self.cfg.cycle_ms * 1e-3, |t| {
+            now.saturating_sub(t).as_secs_f64()
+        });
         self.last_cycle = Some(now);
         for e in self.heartbeat.check(now) {
             if let HeartbeatEvent::Lost { node } = e {
@@ -366,15 +442,23 @@ impl Master {
             return;
         }
         let tripped = self.supervisor.tripped().is_some();
-        let enabled = self.drives.iter().all(|d| d.state == State::OperationEnabled);
+        let enabled = self
+            .drives
+            .iter()
+            .all(|d| d.state == State::OperationEnabled);
         let r_w = self.cfg.wheel_radius_m;
         let (wheel, spool) = if !tripped && enabled {
             // Wheel speed commanded so the rover moves down-slope at drive_speed (in
             // axel-dyn's convention a positive wheel rate at α = 0 rolls towards −x, down
             // the slope); the feed-forward pays out at the wheels' measured ground speed.
             let v_meas = (self.drives[0].velocity + self.drives[1].velocity) * 0.5 * r_w;
-            self.spool_rate = self.tension_loop.update(self.tension_filtered_n, self.setpoint_n, v_meas, dt);
-            (self.drive_speed / r_w, self.spool_rate / self.cfg.tension.loop_params.drum_radius)
+            self.spool_rate =
+                self.tension_loop
+                    .update(self.tension_filtered_n, self.setpoint_n, v_meas, dt);
+            (
+                self.drive_speed / r_w,
+                self.spool_rate / self.cfg.tension.loop_params.drum_radius,
+            )
         } else {
             self.spool_rate = 0.0;
             (0.0, 0.0)
@@ -385,7 +469,8 @@ impl Master {
             let cw = if tripped {
                 Command::QuickStop.controlword()
             } else if self.enable {
-                Command::towards_enabled(self.drives[i].state).map_or(Command::EnableOperation.controlword(), Command::controlword)
+                Command::towards_enabled(self.drives[i].state)
+                    .map_or(Command::EnableOperation.controlword(), Command::controlword)
             } else {
                 Command::Shutdown.controlword()
             };

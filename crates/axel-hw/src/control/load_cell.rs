@@ -20,7 +20,9 @@ pub struct Calibration {
 impl Calibration {
     /// The line through two (counts, newtons) points.
     pub fn two_point(a: (f64, f64), b: (f64, f64)) -> Result<Self> {
-        if (b.0 - a.0).abs() < f64::EPSILON || !(a.0.is_finite() && b.0.is_finite() && a.1.is_finite() && b.1.is_finite()) {
+        if (b.0 - a.0).abs() < f64::EPSILON
+            || !(a.0.is_finite() && b.0.is_finite() && a.1.is_finite() && b.1.is_finite())
+        {
             return Err(HwError::InvalidParameter {
                 name: "calibration points",
                 value: format!("{a:?}, {b:?}"),
@@ -28,7 +30,10 @@ impl Calibration {
             });
         }
         let slope = (b.1 - a.1) / (b.0 - a.0);
-        Ok(Self { offset_counts: a.0, coefficients: vec![a.1, slope] })
+        Ok(Self {
+            offset_counts: a.0,
+            coefficients: vec![a.1, slope],
+        })
     }
 
     /// The least-squares polynomial of `degree` through (counts, newtons) points (normal
@@ -42,7 +47,11 @@ impl Calibration {
             });
         }
         let offset = points.iter().map(|p| p.0).sum::<f64>() / points.len() as f64;
-        let scale = points.iter().map(|p| (p.0 - offset).abs()).fold(0.0, f64::max).max(1.0);
+        let scale = points
+            .iter()
+            .map(|p| (p.0 - offset).abs())
+            .fold(0.0, f64::max)
+            .max(1.0);
         let n = degree + 1;
         let mut a = vec![vec![0.0; n + 1]; n];
         for &(c, t) in points {
@@ -56,7 +65,9 @@ impl Calibration {
             }
         }
         for col in 0..n {
-            let piv = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap_or(col);
+            let piv = (col..n)
+                .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
+                .unwrap_or(col);
             a.swap(col, piv);
             if a[col][col].abs() < 1e-12 {
                 return Err(HwError::InvalidParameter {
@@ -75,14 +86,22 @@ impl Calibration {
                 }
             }
         }
-        let coefficients = (0..n).map(|i| a[i][n] / a[i][i] / scale.powi(i as i32)).collect();
-        Ok(Self { offset_counts: offset, coefficients })
+        let coefficients = (0..n)
+            .map(|i| a[i][n] / a[i][i] / scale.powi(i as i32))
+            .collect();
+        Ok(Self {
+            offset_counts: offset,
+            coefficients,
+        })
     }
 
     /// Newtons at `counts`.
     pub fn newtons(&self, counts: f64) -> f64 {
         let x = counts - self.offset_counts;
-        self.coefficients.iter().rev().fold(0.0, |acc, c| acc * x + c)
+        self.coefficients
+            .iter()
+            .rev()
+            .fold(0.0, |acc, c| acc * x + c)
     }
 }
 
@@ -96,7 +115,10 @@ pub struct LowPass {
 impl LowPass {
     /// A filter with time constant `tau` at sample period `dt` \[s\].
     pub fn new(tau: f64, dt: f64) -> Self {
-        Self { alpha: dt / (tau + dt), y: None }
+        Self {
+            alpha: dt / (tau + dt),
+            y: None,
+        }
     }
 
     /// Filters one sample (the first sample initialises the state).
@@ -136,7 +158,13 @@ pub struct Plausibility {
 impl Plausibility {
     /// Checks for a 24-bit ADC, stuck after `stuck_samples` repeats.
     pub fn new(stuck_samples: u32, tension_range: (f64, f64)) -> Self {
-        Self { stuck_samples, raw_range: (0, 0xFF_FFFF), tension_range, last: None, repeats: 0 }
+        Self {
+            stuck_samples,
+            raw_range: (0, 0xFF_FFFF),
+            tension_range,
+            last: None,
+            repeats: 0,
+        }
     }
 
     /// Checks one sample.
@@ -147,7 +175,10 @@ impl Plausibility {
             self.repeats = 0;
         }
         self.last = Some(raw);
-        if raw <= self.raw_range.0 || raw >= self.raw_range.1 || !(self.tension_range.0..=self.tension_range.1).contains(&tension) {
+        if raw <= self.raw_range.0
+            || raw >= self.raw_range.1
+            || !(self.tension_range.0..=self.tension_range.1).contains(&tension)
+        {
             return Some(Implausible::OutOfRange);
         }
         (self.repeats + 1 >= self.stuck_samples).then_some(Implausible::Stuck)
@@ -170,7 +201,10 @@ mod tests {
     fn polynomial_fit_recovers_the_cell_model() {
         // Independent truth: the quadratic cell model, inverted analytically.
         let m = LoadCellModel::default();
-        let pts: Vec<(f64, f64)> = (0..=20).map(|k| k as f64 * 250.0).map(|t| (m.counts(t), t)).collect();
+        let pts: Vec<(f64, f64)> = (0..=20)
+            .map(|k| k as f64 * 250.0)
+            .map(|t| (m.counts(t), t))
+            .collect();
         let cal = Calibration::fit(&pts, 3).unwrap();
         for t in [0.0, 123.0, 2500.0, 4999.0] {
             let c = m.counts(t);
@@ -179,12 +213,18 @@ mod tests {
             let exact = (-b + (b * b - 4.0 * a * (m.offset_counts - c)).sqrt()) / (2.0 * a);
             assert!((exact - t).abs() < 1e-6);
             // A cubic fit of an inverse square root over 0–5 kN: residual ≪ 0.01 N.
-            assert!((cal.newtons(c) - exact).abs() < 1e-2, "{t}: {}", cal.newtons(c));
+            assert!(
+                (cal.newtons(c) - exact).abs() < 1e-2,
+                "{t}: {}",
+                cal.newtons(c)
+            );
         }
-        // Linear calibration leaves the 0.01 % curvature (≈ 0.25 N at mid-range).
+        // A least-squares line leaves the curvature: the sag a = 0.5 N at 5 kN of a parabola
+        // a (T/L)² fitted by a line on [0, L] leaves a/12 at mid-range (continuous LS; the
+        // 21 discrete points differ by < 0.01 N).
         let lin = Calibration::fit(&pts, 1).unwrap();
         let mid = lin.newtons(m.counts(2500.0)) - 2500.0;
-        assert!(mid.abs() > 0.1 && mid.abs() < 0.5, "{mid}");
+        assert!((mid.abs() - 0.5 / 12.0).abs() < 0.01, "{mid}");
         assert!(Calibration::fit(&pts[..2], 3).is_err());
     }
 

@@ -104,7 +104,12 @@ pub struct Supervisor {
 impl Supervisor {
     /// An armed supervisor.
     pub fn new(params: SupervisorParams) -> Self {
-        Self { params, tripped: None, log: Vec::new(), anchor_start: None }
+        Self {
+            params,
+            tripped: None,
+            log: Vec::new(),
+            anchor_start: None,
+        }
     }
 
     /// The limits.
@@ -114,7 +119,10 @@ impl Supervisor {
 
     /// Reports a cause at `now`; returns true if this trips the supervisor (first cause).
     pub fn report(&mut self, now: Duration, cause: Cause) -> bool {
-        let e = Event { t_s: now.as_secs_f64(), cause };
+        let e = Event {
+            t_s: now.as_secs_f64(),
+            cause,
+        };
         // Log each distinct cause once per trip.
         if !self.log.iter().any(|l| same_kind(&l.cause, &cause)) || self.tripped.is_none() {
             self.log.push(e);
@@ -133,12 +141,28 @@ impl Supervisor {
     }
 
     /// Checks the anchor's capacity \[N\] against tension \[N\] and its displacement \[m\].
-    pub fn check_anchor(&mut self, now: Duration, capacity_n: f64, tension_n: f64, displacement_m: f64) -> bool {
+    pub fn check_anchor(
+        &mut self,
+        now: Duration,
+        capacity_n: f64,
+        tension_n: f64,
+        displacement_m: f64,
+    ) -> bool {
         let start = *self.anchor_start.get_or_insert(displacement_m);
         let moved = (displacement_m - start).abs();
-        let margin = if tension_n > 1.0 { capacity_n / tension_n } else { f64::INFINITY };
+        let margin = if tension_n > 1.0 {
+            capacity_n / tension_n
+        } else {
+            f64::INFINITY
+        };
         (margin < self.params.anchor_margin_min || moved > self.params.anchor_displacement_max)
-            && self.report(now, Cause::AnchorMargin { margin, displacement_m: moved })
+            && self.report(
+                now,
+                Cause::AnchorMargin {
+                    margin,
+                    displacement_m: moved,
+                },
+            )
     }
 
     /// The first cause, if tripped.
@@ -170,7 +194,12 @@ mod tests {
     use super::*;
 
     fn params() -> SupervisorParams {
-        SupervisorParams { rating_n: 4448.2, safety_factor: 5.0, anchor_margin_min: 1.5, anchor_displacement_max: 0.01 }
+        SupervisorParams {
+            rating_n: 4448.2,
+            safety_factor: 5.0,
+            anchor_margin_min: 1.5,
+            anchor_displacement_max: 0.01,
+        }
     }
 
     #[test]
@@ -182,7 +211,10 @@ mod tests {
         assert!(!s.check_tension(ms(3), 2000.0), "latched: no second trip");
         assert!(!s.report(ms(4), Cause::OperatorStop));
         assert_eq!(s.log().len(), 2);
-        assert!(matches!(s.tripped().unwrap().cause, Cause::TensionOverLimit { .. }));
+        assert!(matches!(
+            s.tripped().unwrap().cause,
+            Cause::TensionOverLimit { .. }
+        ));
         assert!(!s.fault_reset(false));
         assert!(s.tripped().is_some());
         assert!(s.fault_reset(true));
@@ -194,7 +226,10 @@ mod tests {
         let ms = Duration::from_millis;
         let mut s = Supervisor::new(params());
         assert!(!s.check_anchor(ms(1), 400.0, 200.0, 0.0));
-        assert!(s.check_anchor(ms(2), 290.0, 200.0, 0.0), "margin 1.45 < 1.5");
+        assert!(
+            s.check_anchor(ms(2), 290.0, 200.0, 0.0),
+            "margin 1.45 < 1.5"
+        );
         let mut s = Supervisor::new(params());
         assert!(!s.check_anchor(ms(1), 400.0, 200.0, 0.100));
         assert!(s.check_anchor(ms(2), 400.0, 200.0, 0.111), "moved 11 mm");

@@ -33,11 +33,20 @@ pub struct TensionLoopParams {
 }
 
 impl TensionLoopParams {
-    /// Tuned on the Axel 2 plant (tether stiffness 4·10⁴ N/m): with `k_p = 2.5·10⁻⁴` the
-    /// tension pole is at `k k_p ≈ 10 s⁻¹`; `k_i = 1·10⁻³` puts the integral zero near
-    /// 4 s⁻¹, well below the rover–tether mode (≈ 30 rad/s), so the loop does not excite it.
+    /// Tuned on the simulated Axel 2 plant by a sweep of `k_p ∈ {0.5, 1, 2}·10⁻³`,
+    /// `k_i ∈ {1, 4, 10}·10⁻³` (step 250 → 300 N parked, and driving down 30° at 0.1 m/s):
+    /// this pair gave the smallest settled error with ≤ 10 % overshoot. Parked, the plant is
+    /// soft (the rover pitches and rolls on its held wheels, ≈ 1.5 kN/m), so the step is
+    /// slow (≈ 0.3 s to 95 %); driving, the tether's own 4·10⁴ N/m makes it fast.
     pub fn axel2() -> Self {
-        Self { kp: 2.5e-4, ki: 1.0e-3, rate_max: 0.5, slew_max: 2.0, drum_radius: 0.12, torque_max: 250.0 }
+        Self {
+            kp: 2.0e-3,
+            ki: 4.0e-3,
+            rate_max: 0.5,
+            slew_max: 2.0,
+            drum_radius: 0.12,
+            torque_max: 250.0,
+        }
     }
 }
 
@@ -52,7 +61,11 @@ pub struct TensionLoop {
 impl TensionLoop {
     /// A loop at rest.
     pub fn new(params: TensionLoopParams) -> Self {
-        Self { params, integral: 0.0, output: 0.0 }
+        Self {
+            params,
+            integral: 0.0,
+            output: 0.0,
+        }
     }
 
     /// The set-point actually used: capped by the spool torque limit \[N\].
@@ -90,7 +103,11 @@ mod tests {
     /// axel-dyn): first-order response with pole `k k_p` while unsaturated.
     #[test]
     fn step_on_a_linear_spring_is_first_order() {
-        let p = TensionLoopParams { ki: 0.0, slew_max: 1e9, ..TensionLoopParams::axel2() };
+        let p = TensionLoopParams {
+            ki: 0.0,
+            slew_max: 1e9,
+            ..TensionLoopParams::axel2()
+        };
         let k = 4.0e4;
         let mut lp = TensionLoop::new(p);
         let (dt, mut t) = (1e-4, 200.0);
@@ -109,7 +126,10 @@ mod tests {
         let p = TensionLoopParams::axel2();
         let mut lp = TensionLoop::new(p);
         let r1 = lp.update(5000.0, 100.0, 0.0, 0.001);
-        assert!((r1 - p.slew_max * 0.001).abs() < 1e-12, "slew limited: {r1}");
+        assert!(
+            (r1 - p.slew_max * 0.001).abs() < 1e-12,
+            "slew limited: {r1}"
+        );
         for _ in 0..2000 {
             lp.update(5000.0, 100.0, 0.0, 0.001);
         }

@@ -44,7 +44,13 @@ pub struct DeviceCore {
 impl DeviceCore {
     /// A device with the CiA 301 communication objects: device type `device_type`, name,
     /// heartbeat producer time `heartbeat_ms` (0x1017), identity, PDO objects.
-    pub fn new(node: u8, endpoint: VirtualEndpoint, device_type: u32, name: &str, heartbeat_ms: u16) -> Self {
+    pub fn new(
+        node: u8,
+        endpoint: VirtualEndpoint,
+        device_type: u32,
+        name: &str,
+        heartbeat_ms: u16,
+    ) -> Self {
         let mut od = ObjectDictionary::new();
         od.insert(0x1000, 0, Access::Ro, &device_type.to_le_bytes());
         od.insert(0x1001, 0, Access::Ro, &[0]);
@@ -80,7 +86,12 @@ impl DeviceCore {
     /// Sends an EMCY with `code` and sets the error register.
     pub fn emcy(&mut self, code: u16, register: u8) {
         self.od.set(0x1001, 0, &[register]);
-        let e = Emcy { node: self.node, code, register, manufacturer: [0; 5] };
+        let e = Emcy {
+            node: self.node,
+            code,
+            register,
+            manufacturer: [0; 5],
+        };
         self.send(&e.frame());
     }
 
@@ -131,7 +142,8 @@ impl DeviceCore {
                 }
             }
         }
-        let period = Duration::from_millis(u64::from(self.od.get_u32(0x1017, 0).unwrap_or(0) as u16));
+        let period =
+            Duration::from_millis(u64::from(self.od.get_u32(0x1017, 0).unwrap_or(0) as u16));
         if !period.is_zero() && now >= self.next_heartbeat {
             self.send(&self.nmt.heartbeat(self.node));
             self.next_heartbeat = now + period;
@@ -143,9 +155,14 @@ impl DeviceCore {
         // Mapping objects have rules of their own (CiA 301): check before the write lands.
         if d.len() == 8 && d[0] >> 5 == 1 && d[0] & 0x02 != 0 {
             let index = u16::from_le_bytes([d[1], d[2]]);
-            let n = if d[0] & 0x01 != 0 { 4 - usize::from((d[0] >> 2) & 3) } else { 4 };
+            let n = if d[0] & 0x01 != 0 {
+                4 - usize::from((d[0] >> 2) & 3)
+            } else {
+                4
+            };
             if let Some(code) = check_mapping_write(&self.od, index, d[3], &d[4..4 + n]) {
-                let f = CanFrame::new(0x580 + u32::from(self.node), &abort_data(index, d[3], code)).expect("valid");
+                let f = CanFrame::new(0x580 + u32::from(self.node), &abort_data(index, d[3], code))
+                    .expect("valid");
                 self.send(&f);
                 return None;
             }

@@ -49,6 +49,7 @@ pub struct SimDrive {
     /// Torque the drive applies now \[N·m\].
     torque: f64,
     last_time: Option<Duration>,
+    brake_angle: Option<f64>,
 }
 
 /// CiA 402 device type of a servo drive (0x1000).
@@ -56,21 +57,47 @@ const DEVICE_TYPE_DRIVE: u32 = 0x0002_0192;
 
 impl SimDrive {
     /// A drive as node `node`, in switch-on disabled, profile velocity mode.
-    pub fn new(node: u8, endpoint: VirtualEndpoint, name: &str, params: DriveParams, heartbeat_ms: u16) -> Self {
+    pub fn new(
+        node: u8,
+        endpoint: VirtualEndpoint,
+        name: &str,
+        params: DriveParams,
+        heartbeat_ms: u16,
+    ) -> Self {
         let mut core = DeviceCore::new(node, endpoint, DEVICE_TYPE_DRIVE, name, heartbeat_ms);
         let od = &mut core.od;
         od.insert(cia402::CONTROLWORD, 0, Access::Rw, &0u16.to_le_bytes());
-        od.insert(cia402::STATUSWORD, 0, Access::Ro, &State::SwitchOnDisabled.statusword_bits().to_le_bytes());
-        od.insert(cia402::QUICK_STOP_OPTION, 0, Access::Rw, &6i16.to_le_bytes());
+        od.insert(
+            cia402::STATUSWORD,
+            0,
+            Access::Ro,
+            &State::SwitchOnDisabled.statusword_bits().to_le_bytes(),
+        );
+        od.insert(
+            cia402::QUICK_STOP_OPTION,
+            0,
+            Access::Rw,
+            &6i16.to_le_bytes(),
+        );
         od.insert(cia402::MODES_OF_OPERATION, 0, Access::Rw, &[3]);
         od.insert(cia402::MODES_DISPLAY, 0, Access::Ro, &[3]);
         od.insert(cia402::POSITION_ACTUAL, 0, Access::Ro, &0i32.to_le_bytes());
         od.insert(cia402::VELOCITY_ACTUAL, 0, Access::Ro, &0i32.to_le_bytes());
         od.insert(cia402::TARGET_TORQUE, 0, Access::Rw, &0i16.to_le_bytes());
         od.insert(cia402::MAX_TORQUE, 0, Access::Rw, &1000u16.to_le_bytes());
-        od.insert(cia402::RATED_TORQUE, 0, Access::Ro, &((params.rated_torque * 1000.0) as u32).to_le_bytes());
+        od.insert(
+            cia402::RATED_TORQUE,
+            0,
+            Access::Ro,
+            &((params.rated_torque * 1000.0) as u32).to_le_bytes(),
+        );
         od.insert(cia402::TORQUE_ACTUAL, 0, Access::Ro, &0i16.to_le_bytes());
-        od.insert(cia402::QUICK_STOP_DECELERATION, 0, Access::Rw, &((params.quick_stop_decel * 1000.0) as u32).to_le_bytes());
+        od.insert(
+            cia402::QUICK_STOP_DECELERATION,
+            0,
+            Access::Rw,
+            &((params.quick_stop_decel * 1000.0) as u32).to_le_bytes(),
+        );
         od.insert(cia402::TARGET_VELOCITY, 0, Access::Rw, &0i32.to_le_bytes());
         Self {
             core,
@@ -83,6 +110,7 @@ impl SimDrive {
             velocity: 0.0,
             torque: 0.0,
             last_time: None,
+            brake_angle: None,
         }
     }
 
@@ -103,7 +131,12 @@ impl SimDrive {
 
     /// The mode of operation.
     pub fn mode(&self) -> Option<Mode> {
-        Mode::from_i8(self.core.od.get(cia402::MODES_OF_OPERATION, 0).map_or(0, |v| v[0] as i8))
+        Mode::from_i8(
+            self.core
+                .od
+                .get(cia402::MODES_OF_OPERATION, 0)
+                .map_or(0, |v| v[0] as i8),
+        )
     }
 
     fn set_state(&mut self, s: State) {
@@ -143,7 +176,11 @@ impl SimDrive {
                     self.set_state(next);
                 }
                 DeviceEvent::Written(cia402::MODES_OF_OPERATION, 0) => {
-                    let m = self.core.od.get(cia402::MODES_OF_OPERATION, 0).map_or(3, |v| v[0]);
+                    let m = self
+                        .core
+                        .od
+                        .get(cia402::MODES_OF_OPERATION, 0)
+                        .map_or(3, |v| v[0]);
                     self.core.od.set(cia402::MODES_DISPLAY, 0, &[m]);
                 }
                 DeviceEvent::Sync => sync = true,
@@ -151,7 +188,9 @@ impl SimDrive {
             }
         }
         if self.state == State::OperationEnabled
-            && self.last_rpdo.is_some_and(|t| now.saturating_sub(t) > self.params.rpdo_timeout)
+            && self
+                .last_rpdo
+                .is_some_and(|t| now.saturating_sub(t) > self.params.rpdo_timeout)
         {
             // Communication lost: the drive stops by itself and says why (0x8130).
             self.set_state(State::QuickStopActive);
@@ -163,43 +202,76 @@ impl SimDrive {
     /// The drive's control at `now` for joint velocity `velocity` \[rad/s\] and angle
     /// `angle` \[rad\]; returns the torque to apply \[N·m\]. `external_torque` is the load
     /// torque the drive sees (reported as torque actual for the spool).
-    pub fn control(&mut self, now: Duration, velocity: f64, angle: f64, external_torque: Option<f64>) -> f64 {
-        let dt = self.last_time.map_or(0.0, |t| now.saturating_sub(t).as_secs_f64());
+    pub fn control(
+        &mut self,
+        now: Duration,
+        velocity: f64,
+        angle: f64,
+        external_torque: Option<f64>,
+    ) -> f64 {
+        let dt = self
+            .last_time
+            .map_or(0.0, |t| now.saturating_sub(t).as_secs_f64());
         self.last_time = Some(now);
         self.velocity = velocity;
         let od = &self.core.od;
-        let max_torque = self.params.rated_torque * f64::from(od.get_u32(cia402::MAX_TORQUE, 0).unwrap_or(1000) as u16) / 1000.0;
-        let target_v = f64::from(od.get_u32(cia402::TARGET_VELOCITY, 0).unwrap_or(0) as i32) / 1000.0;
-        let target_t = f64::from(od.get_u32(cia402::TARGET_TORQUE, 0).unwrap_or(0) as u16 as i16) / 1000.0 * self.params.rated_torque;
+        let max_torque = self.params.rated_torque
+            * f64::from(od.get_u32(cia402::MAX_TORQUE, 0).unwrap_or(1000) as u16)
+            / 1000.0;
+        let target_v =
+            f64::from(od.get_u32(cia402::TARGET_VELOCITY, 0).unwrap_or(0) as i32) / 1000.0;
+        let target_t = f64::from(od.get_u32(cia402::TARGET_TORQUE, 0).unwrap_or(0) as u16 as i16)
+            / 1000.0
+            * self.params.rated_torque;
+        if matches!(self.state, State::OperationEnabled | State::QuickStopActive) {
+            self.brake_angle = None;
+        }
         let torque = match self.state {
             State::OperationEnabled | State::QuickStopActive => {
                 let quick = self.state == State::QuickStopActive;
                 if !quick && self.mode() == Some(Mode::CyclicTorque) {
                     target_t
                 } else {
-                    let (goal, a) = if quick { (0.0, self.params.quick_stop_decel) } else { (target_v, self.params.accel) };
+                    let (goal, a) = if quick {
+                        (0.0, self.params.quick_stop_decel)
+                    } else {
+                        (target_v, self.params.accel)
+                    };
                     let step = a * dt;
                     self.ramp_velocity += (goal - self.ramp_velocity).clamp(-step, step);
                     let err = self.ramp_velocity - velocity;
-                    let unclamped = self.params.kp * err + self.params.ki * (self.integral + err * dt);
+                    let unclamped =
+                        self.params.kp * err + self.params.ki * (self.integral + err * dt);
                     if unclamped.abs() < max_torque {
                         self.integral += err * dt;
                     }
                     unclamped
                 }
             }
-            // Not enabled: the holding brake (a stiff viscous hold at the rated torque).
+            // Not enabled: the holding brake, a stiff hold of the angle where it engaged
+            // (the velocity loop's gains on the angle error, so it is as stable as the loop).
             _ => {
                 self.ramp_velocity = 0.0;
-                -10.0 * self.params.kp * velocity
+                let engaged = *self.brake_angle.get_or_insert(angle);
+                -self.params.kp * velocity - self.params.ki * (angle - engaged)
             }
         };
         self.torque = torque.clamp(-max_torque, max_torque);
         let shown = external_torque.unwrap_or(self.torque);
         let od = &mut self.core.od;
-        od.set(cia402::VELOCITY_ACTUAL, 0, &((velocity * 1000.0).round() as i32).to_le_bytes());
-        od.set(cia402::POSITION_ACTUAL, 0, &((angle * 1000.0).round() as i32).to_le_bytes());
-        let per_mille = (shown / self.params.rated_torque * 1000.0).round().clamp(-32768.0, 32767.0) as i16;
+        od.set(
+            cia402::VELOCITY_ACTUAL,
+            0,
+            &((velocity * 1000.0).round() as i32).to_le_bytes(),
+        );
+        od.set(
+            cia402::POSITION_ACTUAL,
+            0,
+            &((angle * 1000.0).round() as i32).to_le_bytes(),
+        );
+        let per_mille = (shown / self.params.rated_torque * 1000.0)
+            .round()
+            .clamp(-32768.0, 32767.0) as i16;
         od.set(cia402::TORQUE_ACTUAL, 0, &per_mille.to_le_bytes());
         self.torque
     }

@@ -71,13 +71,25 @@ impl FromStr for FaultSpec {
     type Err = HwError;
 
     fn from_str(s: &str) -> Result<Self> {
-        let bad = |message: String| HwError::Parse { what: format!("fault {s:?}"), message };
-        let (kind, at) = s.split_once('@').ok_or_else(|| bad("expected KIND@SECONDS, e.g. emcy@2.5".into()))?;
+        let bad = |message: String| HwError::Parse {
+            what: format!("fault {s:?}"),
+            message,
+        };
+        let (kind, at) = s
+            .split_once('@')
+            .ok_or_else(|| bad("expected KIND@SECONDS, e.g. emcy@2.5".into()))?;
         let kind = ALL_KINDS
             .into_iter()
             .find(|k| k.name() == kind)
-            .ok_or_else(|| bad(format!("unknown kind {kind:?}; one of {}", ALL_KINDS.map(FaultKind::name).join(", "))))?;
-        let at_s: f64 = at.parse().map_err(|_| bad(format!("{at:?} is not a number of seconds")))?;
+            .ok_or_else(|| {
+                bad(format!(
+                    "unknown kind {kind:?}; one of {}",
+                    ALL_KINDS.map(FaultKind::name).join(", ")
+                ))
+            })?;
+        let at_s: f64 = at
+            .parse()
+            .map_err(|_| bad(format!("{at:?} is not a number of seconds")))?;
         if !(at_s.is_finite() && at_s >= 0.0) {
             return Err(bad(format!("{at_s} s: must be ≥ 0")));
         }

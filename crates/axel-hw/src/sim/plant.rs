@@ -68,7 +68,11 @@ impl Plant {
     pub fn new(rover: Rover, scenario: Scenario, dt: f64) -> Result<Self> {
         let sim = Simulator::new(&rover, &scenario, dt)?;
         let (drum_radius, torque_max, rate_max) = match rover.spool {
-            TetherSpool::Motorized { drum_radius, torque_max, rate_max } => (drum_radius, torque_max, rate_max),
+            TetherSpool::Motorized {
+                drum_radius,
+                torque_max,
+                rate_max,
+            } => (drum_radius, torque_max, rate_max),
             TetherSpool::BodyWinch => {
                 return Err(crate::HwError::InvalidParameter {
                     name: "rover.spool",
@@ -85,7 +89,14 @@ impl Plant {
             state,
             dt,
             time: 0.0,
-            out: PlantOutput { tension: 0.0, wheels: [(0.0, 0.0); 2], caster: (0.0, 0.0), spool: (0.0, 0.0), x: 0.0, beta: 0.0 },
+            out: PlantOutput {
+                tension: 0.0,
+                wheels: [(0.0, 0.0); 2],
+                caster: (0.0, 0.0),
+                spool: (0.0, 0.0),
+                x: 0.0,
+                beta: 0.0,
+            },
             drum_radius,
             torque_max,
             rate_max,
@@ -148,7 +159,12 @@ impl Plant {
 
     /// One step with wheel torque (both wheels), caster torque \[N·m\] and reel rate
     /// \[m/s\] (positive pays out).
-    pub fn step(&mut self, wheel_torque: f64, caster_torque: f64, reel_rate: f64) -> Result<PlantOutput> {
+    pub fn step(
+        &mut self,
+        wheel_torque: f64,
+        caster_torque: f64,
+        reel_rate: f64,
+    ) -> Result<PlantOutput> {
         // The drum slips (pays out) when the tension exceeds what its motor can hold.
         let hold_limit = self.torque_max / self.drum_radius;
         let rate = if self.out.tension > hold_limit {
@@ -161,9 +177,17 @@ impl Plant {
         sc.qd0 = self.state.qd.into();
         sc.tether_length = self.state.tether_length;
         sc.reel_rate = rate;
-        sc.wheels = MotorMode::Torque { torque: wheel_torque };
-        sc.caster = MotorMode::Torque { torque: caster_torque };
-        sc.anchor = Some([self.anchor0[0] - self.anchor_shift, self.anchor0[1], self.anchor0[2]]);
+        sc.wheels = MotorMode::Torque {
+            torque: wheel_torque,
+        };
+        sc.caster = MotorMode::Torque {
+            torque: caster_torque,
+        };
+        sc.anchor = Some([
+            self.anchor0[0] - self.anchor_shift,
+            self.anchor0[1],
+            self.anchor0[2],
+        ]);
         let mut sim = Simulator::new(&self.rover, &sc, self.dt)?;
         // The tension at the step's start (the sensor's sample lags the state by one step).
         let tension = sim.step().tension;

@@ -96,7 +96,9 @@ impl World {
             spool.control(now, out.spool.1 / r, out.spool.0 / r, Some(out.tension * r));
             // The axel-dyn spool is rate-commanded: the drive's ramped velocity command is
             // the drum rate; not enabled, the brake holds it.
-            let reel = if spool.state().is_stopped() && spool.state() != crate::canopen::cia402::State::QuickStopActive {
+            let reel = if spool.state().is_stopped()
+                && spool.state() != crate::canopen::cia402::State::QuickStopActive
+            {
                 0.0
             } else {
                 spool.velocity_command() * r
@@ -210,7 +212,14 @@ impl Transport for SimTransport<'_> {
 }
 
 fn drive_params(rated: f64, kp: f64, ki: f64) -> DriveParams {
-    DriveParams { rated_torque: rated, kp, ki, quick_stop_decel: 50.0, accel: 10.0, rpdo_timeout: Duration::from_millis(20) }
+    DriveParams {
+        rated_torque: rated,
+        kp,
+        ki,
+        quick_stop_decel: 50.0,
+        accel: 10.0,
+        rpdo_timeout: Duration::from_millis(20),
+    }
 }
 
 impl SimRover {
@@ -219,24 +228,79 @@ impl SimRover {
     pub fn new(cfg: RoverConfig, options: SimOptions) -> Result<Self> {
         cfg.validate()?;
         let bus = VirtualBus::simulated(options.seed);
-        bus.set_impairments(Impairments { latency_min: options.latency.0, latency_max: options.latency.1, loss: options.loss });
+        bus.set_impairments(Impairments {
+            latency_min: options.latency.0,
+            latency_max: options.latency.1,
+            loss: options.loss,
+        });
         let hb = cfg.heartbeat_ms;
         let n = cfg.nodes;
         let rover = axel_dyn::Rover::axel2();
         let drives = [
-            SimDrive::new(n.wheel_left, bus.endpoint(), "wheel left", drive_params(rover.wheel_torque_max, 40.0, 400.0), hb),
-            SimDrive::new(n.wheel_right, bus.endpoint(), "wheel right", drive_params(rover.wheel_torque_max, 40.0, 400.0), hb),
-            SimDrive::new(n.caster, bus.endpoint(), "caster", drive_params(rover.caster_torque_max, 100.0, 3000.0), hb),
-            SimDrive::new(n.spool, bus.endpoint(), "spool", drive_params(250.0, 10.0, 0.0), hb),
+            SimDrive::new(
+                n.wheel_left,
+                bus.endpoint(),
+                "wheel left",
+                drive_params(rover.wheel_torque_max, 150.0, 4000.0),
+                hb,
+            ),
+            SimDrive::new(
+                n.wheel_right,
+                bus.endpoint(),
+                "wheel right",
+                drive_params(rover.wheel_torque_max, 150.0, 4000.0),
+                hb,
+            ),
+            SimDrive::new(
+                n.caster,
+                bus.endpoint(),
+                "caster",
+                drive_params(rover.caster_torque_max, 100.0, 3000.0),
+                hb,
+            ),
+            SimDrive::new(
+                n.spool,
+                bus.endpoint(),
+                "spool",
+                drive_params(250.0, 10.0, 0.0),
+                hb,
+            ),
         ];
-        let load_cell = SimLoadCell::new(n.load_cell, bus.endpoint(), LoadCellModel::default(), options.seed ^ 0x5EED, hb);
-        let anchor = n.anchor.map(|id| SimAnchor::new(id, bus.endpoint(), 90.0, 5f64.to_radians(), 0.8, rover.gravity, hb));
+        let load_cell = SimLoadCell::new(
+            n.load_cell,
+            bus.endpoint(),
+            LoadCellModel::default(),
+            options.seed ^ 0x5EED,
+            hb,
+        );
+        let anchor = n.anchor.map(|id| {
+            SimAnchor::new(
+                id,
+                bus.endpoint(),
+                90.0,
+                5f64.to_radians(),
+                0.8,
+                rover.gravity,
+                hb,
+            )
+        });
         let mut plant = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
         plant.settle(2.0)?;
         let mut endpoint = bus.endpoint();
-        let mut world = World { bus, drives, load_cell, anchor, plant, ticks: 0, ticks_per_ms: 10 };
+        let mut world = World {
+            bus,
+            drives,
+            load_cell,
+            anchor,
+            plant,
+            ticks: 0,
+            ticks_per_ms: 10,
+        };
         let mut master = Master::new(cfg, options.record);
-        master.configure(&mut SimTransport { endpoint: &mut endpoint, world: &mut world })?;
+        master.configure(&mut SimTransport {
+            endpoint: &mut endpoint,
+            world: &mut world,
+        })?;
         master.enable();
         let mut rover = Self {
             world,
@@ -250,7 +314,12 @@ impl SimRover {
             frames: Vec::new(),
         };
         let t0 = rover.now();
-        while !rover.master.drives.iter().all(|d| d.state == crate::canopen::cia402::State::OperationEnabled) {
+        while !rover
+            .master
+            .drives
+            .iter()
+            .all(|d| d.state == crate::canopen::cia402::State::OperationEnabled)
+        {
             if rover.now() - t0 > Duration::from_millis(200) {
                 return Err(crate::HwError::Timeout {
                     what: format!(
@@ -294,14 +363,17 @@ impl SimRover {
             FaultKind::HeartbeatLoss => w.load_cell.core.silent = true,
             FaultKind::BusOff => {
                 let ms = 1.0 + 4.0 * self.rng.f64();
-                w.bus.inject_bus_off(&self.endpoint, Duration::from_secs_f64(ms * 1e-3));
+                w.bus
+                    .inject_bus_off(&self.endpoint, Duration::from_secs_f64(ms * 1e-3));
             }
             FaultKind::Emcy => {
                 let i = self.rng.usize(0..4);
                 w.drives[i].fault(0x2310);
             }
             FaultKind::SensorStuck => w.load_cell.stuck = Some(w.load_cell.raw()),
-            FaultKind::TensionSpike => w.load_cell.spike = Some((1500.0, w.now() + Duration::from_millis(50))),
+            FaultKind::TensionSpike => {
+                w.load_cell.spike = Some((1500.0, w.now() + Duration::from_millis(50)))
+            }
             FaultKind::AnchorSlip => {
                 if let Some(a) = &mut w.anchor {
                     a.slipping = Some(0.05);
@@ -323,7 +395,11 @@ impl SimRover {
                 self.inject(spec.kind);
             }
         }
-        if self.options.drive_speed != 0.0 && t >= self.options.drive_from_s && self.master.drive_speed == 0.0 && self.master.supervisor.tripped().is_none() {
+        if self.options.drive_speed != 0.0
+            && t >= self.options.drive_from_s
+            && self.master.drive_speed == 0.0
+            && self.master.supervisor.tripped().is_none()
+        {
             self.master.drive_speed = self.options.drive_speed;
         }
         self.master.poll(&mut self.endpoint, now)?;
@@ -369,7 +445,10 @@ impl SimRover {
 
     /// Telemetry and frames recorded since the last call (with `record`).
     pub fn drain_records(&mut self) -> (Vec<Telemetry>, Vec<FrameRecord>) {
-        (std::mem::take(&mut self.telemetry), std::mem::take(&mut self.frames))
+        (
+            std::mem::take(&mut self.telemetry),
+            std::mem::take(&mut self.frames),
+        )
     }
 
     /// The outcome of each injected fault.
@@ -412,11 +491,28 @@ impl SimRover {
 
     /// Runs a blocking SDO read as a tool would, with the world running meanwhile.
     pub fn sdo_read(&mut self, node: u8, index: u16, sub: u8) -> Result<Vec<u8>> {
-        crate::canopen::sdo::read(&mut SimTransport { endpoint: &mut self.endpoint, world: &mut self.world }, node, index, sub)
+        crate::canopen::sdo::read(
+            &mut SimTransport {
+                endpoint: &mut self.endpoint,
+                world: &mut self.world,
+            },
+            node,
+            index,
+            sub,
+        )
     }
 
     /// Runs a blocking SDO write, with the world running meanwhile.
     pub fn sdo_write(&mut self, node: u8, index: u16, sub: u8, data: &[u8]) -> Result<()> {
-        crate::canopen::sdo::write(&mut SimTransport { endpoint: &mut self.endpoint, world: &mut self.world }, node, index, sub, data)
+        crate::canopen::sdo::write(
+            &mut SimTransport {
+                endpoint: &mut self.endpoint,
+                world: &mut self.world,
+            },
+            node,
+            index,
+            sub,
+            data,
+        )
     }
 }

@@ -69,10 +69,21 @@ pub struct SimLoadCell {
 
 impl SimLoadCell {
     /// A load cell as node `node`.
-    pub fn new(node: u8, endpoint: VirtualEndpoint, model: LoadCellModel, seed: u64, heartbeat_ms: u16) -> Self {
+    pub fn new(
+        node: u8,
+        endpoint: VirtualEndpoint,
+        model: LoadCellModel,
+        seed: u64,
+        heartbeat_ms: u16,
+    ) -> Self {
         let mut core = DeviceCore::new(node, endpoint, 0x0004_0194, "axel load cell", heartbeat_ms);
         core.od.insert(LOAD_CELL_RAW.0, 0, Access::Ro, &[1]);
-        core.od.insert(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1, Access::Ro, &0i32.to_le_bytes());
+        core.od.insert(
+            LOAD_CELL_RAW.0,
+            LOAD_CELL_RAW.1,
+            Access::Ro,
+            &0i32.to_le_bytes(),
+        );
         Self {
             core,
             model,
@@ -92,16 +103,23 @@ impl SimLoadCell {
             };
             let raw = self.stuck.unwrap_or_else(|| {
                 let noise = gaussian(&mut self.rng) * self.model.noise_counts;
-                (self.model.counts(tension + extra) + noise).round().clamp(0.0, 16_777_215.0) as i32
+                (self.model.counts(tension + extra) + noise)
+                    .round()
+                    .clamp(0.0, 16_777_215.0) as i32
             });
-            self.core.od.set(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1, &raw.to_le_bytes());
+            self.core
+                .od
+                .set(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1, &raw.to_le_bytes());
             self.core.send_tpdos(true);
         }
     }
 
     /// The last reading in counts.
     pub fn raw(&self) -> i32 {
-        self.core.od.get_u32(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1).unwrap_or(0) as i32
+        self.core
+            .od
+            .get_u32(LOAD_CELL_RAW.0, LOAD_CELL_RAW.1)
+            .unwrap_or(0) as i32
     }
 }
 
@@ -133,12 +151,38 @@ pub struct SimAnchor {
 
 impl SimAnchor {
     /// An anchor rover as node `node`.
-    pub fn new(node: u8, endpoint: VirtualEndpoint, mass: f64, slope: f64, friction: f64, gravity: f64, heartbeat_ms: u16) -> Self {
+    pub fn new(
+        node: u8,
+        endpoint: VirtualEndpoint,
+        mass: f64,
+        slope: f64,
+        friction: f64,
+        gravity: f64,
+        heartbeat_ms: u16,
+    ) -> Self {
         let mut core = DeviceCore::new(node, endpoint, 0x0000_0000, "duaxel anchor", heartbeat_ms);
         core.od.insert(0x2200, 0, Access::Ro, &[2]);
-        core.od.insert(ANCHOR_DISPLACEMENT.0, ANCHOR_DISPLACEMENT.1, Access::Ro, &0i32.to_le_bytes());
-        core.od.insert(ANCHOR_CAPACITY.0, ANCHOR_CAPACITY.1, Access::Ro, &0u32.to_le_bytes());
-        Self { core, mass, slope, friction, gravity, displacement: 0.0, slipping: None }
+        core.od.insert(
+            ANCHOR_DISPLACEMENT.0,
+            ANCHOR_DISPLACEMENT.1,
+            Access::Ro,
+            &0i32.to_le_bytes(),
+        );
+        core.od.insert(
+            ANCHOR_CAPACITY.0,
+            ANCHOR_CAPACITY.1,
+            Access::Ro,
+            &0u32.to_le_bytes(),
+        );
+        Self {
+            core,
+            mass,
+            slope,
+            friction,
+            gravity,
+            displacement: 0.0,
+            slipping: None,
+        }
     }
 
     /// Holding capacity \[N\]: braked friction `μ m g cos θ` less the weight component
@@ -146,7 +190,11 @@ impl SimAnchor {
     pub fn capacity(&self) -> f64 {
         let w = self.mass * self.gravity;
         let c = self.friction * w * self.slope.cos() - w * self.slope.sin();
-        if self.slipping.is_some() { 0.0 } else { c.max(0.0) }
+        if self.slipping.is_some() {
+            0.0
+        } else {
+            c.max(0.0)
+        }
     }
 
     /// Integrates slip over `dt` and handles the bus.
@@ -158,8 +206,14 @@ impl SimAnchor {
         if events.contains(&DeviceEvent::Sync) {
             let d = (self.displacement * 1e6).round() as i32;
             let c = (self.capacity() * 10.0).round() as u32;
-            self.core.od.set(ANCHOR_DISPLACEMENT.0, ANCHOR_DISPLACEMENT.1, &d.to_le_bytes());
-            self.core.od.set(ANCHOR_CAPACITY.0, ANCHOR_CAPACITY.1, &c.to_le_bytes());
+            self.core.od.set(
+                ANCHOR_DISPLACEMENT.0,
+                ANCHOR_DISPLACEMENT.1,
+                &d.to_le_bytes(),
+            );
+            self.core
+                .od
+                .set(ANCHOR_CAPACITY.0, ANCHOR_CAPACITY.1, &c.to_le_bytes());
             self.core.send_tpdos(true);
         }
     }
