@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod detect;
+mod hw;
 mod main_job;
 mod output;
 mod rover_source;
@@ -13,7 +14,6 @@ mod simulate;
 mod sleeves;
 mod tension;
 mod terrain;
-mod trajectory_mcap;
 
 use output::Output;
 
@@ -48,6 +48,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Sleeves (homotopy classes of tether paths) and their shortest homotopic paths (§4.5).
     Sleeves(sleeves::SleevesArgs),
+    /// The rover's hardware over CAN: simulated rover, CANopen tools, the master (§6.1–6.3).
+    Hw(hw::HwArgs),
 }
 
 /// Runs the parsed command line.
@@ -64,5 +66,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
         Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
+        Some(Command::Hw(hw)) => hw::run(&hw, &out),
     }
 }

@@ -2,7 +2,7 @@
 //! as a CSV table or an MCAP log.
 //!
 //! Entry points: [`SimulateArgs`] / [`run`].
-//! May touch: axel-dyn (`Scenario`, `simulate`) and the output helpers.
+//! May touch: axel-dyn (`Scenario`, `simulate`), axel-hw's MCAP writer and the output helpers.
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -14,7 +14,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::{rover_source, trajectory_mcap};
+use super::rover_source;
 
 /// `axel simulate ...`
 #[derive(Debug, Args)]
@@ -94,7 +94,7 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
         .context("simulating the rover")?;
     progress.finish();
     if as_mcap {
-        trajectory_mcap::write(&trajectory, &args.out)?;
+        axel_hw::mcap_log::write_trajectory(&trajectory, &args.out)?;
     } else {
         let file =
             File::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;

@@ -85,8 +85,10 @@ pub struct RoverConfig {
 }
 
 impl RoverConfig {
-    /// Axel 2 on its bus: drives 1–4, load cell 10, anchor rover 20; 1 ms cycle, 5 ms
-    /// heartbeats watched with a 12 ms timeout; the simulated load cell's nominal line
+    /// Axel 2 on its bus: drives 1–4, load cell 10, anchor rover 20; a 2 ms cycle (at 1 kHz
+    /// the 11 frames of a cycle would need ≈ 128 % of a classic 1 Mbit/s bus with worst-case
+    /// stuffing; at 500 Hz ≈ 65 %); 5 ms heartbeats watched with a 12 ms timeout; stuck
+    /// after 6 identical load-cell samples; the simulated load cell's nominal line
     /// (1000 counts/N at offset 2²³); set-point 250 N; 1000 lb rating with the 5× factor.
     pub fn axel2() -> Self {
         Self {
@@ -98,7 +100,7 @@ impl RoverConfig {
                 load_cell: 10,
                 anchor: Some(20),
             },
-            cycle_ms: 1.0,
+            cycle_ms: 2.0,
             heartbeat_ms: 5,
             heartbeat_timeout_ms: 12,
             wheel_radius_m: 0.33,
@@ -108,7 +110,7 @@ impl RoverConfig {
                     coefficients: vec![0.0, 1e-3],
                 },
                 filter_tau_s: 0.005,
-                stuck_samples: 8,
+                stuck_samples: 6,
                 range_n: (-200.0, 10_000.0),
             },
             tension: TensionConfig {

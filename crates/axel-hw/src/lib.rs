@@ -24,4 +24,6 @@ pub use error::{HwError, Result};
 pub mod config;
 pub mod control;
 pub mod master;
+pub mod mcap_log;
+pub mod realtime;
 pub mod sim;

@@ -15,6 +15,8 @@ pub const MAX_EXTENDED_ID: u32 = 0x1FFF_FFFF;
 pub const FD_LENGTHS: [usize; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64];
 
 /// One CAN data or remote frame.
+// The four flags are the frame format's own bits (IDE, RTR, FDF, BRS).
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub struct CanFrame {
     id: u32,
@@ -47,6 +49,7 @@ impl CanFrame {
         Self::build(id, extended, false, true, brs, data, data.len())
     }
 
+    #[allow(clippy::fn_params_excessive_bools)]
     fn build(
         id: u32,
         extended: bool,

@@ -291,11 +291,10 @@ impl CanBus for SlcanBus {
                 match token {
                     Token::Bell => return Ok(Some(BusEvent::Error(BusError::Protocol))),
                     Token::Line(line) => {
-                        if let Line::Frame(f) = decode(&line)? {
-                            if passes(&self.filters, &f) {
+                        if let Line::Frame(f) = decode(&line)?
+                            && passes(&self.filters, &f) {
                                 return Ok(Some(BusEvent::Frame(f)));
                             }
-                        }
                     }
                 }
             }

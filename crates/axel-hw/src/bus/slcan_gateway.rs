@@ -117,10 +117,11 @@ fn serve_client(mut stream: TcpStream, mut endpoint: VirtualEndpoint, stop: &Ato
                 Ok(_) | Err(_) => out.push('\x07'),
             }
         }
-        while open {
+        // Closed, the adapter still drains its controller but forwards nothing.
+        loop {
             match endpoint.receive(Duration::ZERO) {
-                Ok(Some(BusEvent::Frame(f))) => out.push_str(&encode(&f)),
-                Ok(Some(BusEvent::Error(_))) => {}
+                Ok(Some(BusEvent::Frame(f))) if open => out.push_str(&encode(&f)),
+                Ok(Some(_)) => {}
                 Ok(None) | Err(_) => break,
             }
         }

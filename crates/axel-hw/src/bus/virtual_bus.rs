@@ -68,6 +68,7 @@ struct State {
     /// Delivery time of the last frame: frames keep their order on the wire.
     last_due: Duration,
     frames: u64,
+    bits: u64,
 }
 
 #[derive(Debug)]
@@ -105,6 +106,7 @@ impl VirtualBus {
                     rng: fastrand::Rng::with_seed(seed),
                     last_due: Duration::ZERO,
                     frames: 0,
+                    bits: 0,
                 }),
                 arrived: Condvar::new(),
             }),
@@ -170,6 +172,12 @@ impl VirtualBus {
     pub fn frames_sent(&self) -> u64 {
         self.lock().frames
     }
+
+    /// Bits those frames take on a classic CAN wire with worst-case stuffing (bus-load
+    /// figures; the virtual bus itself does not model bandwidth).
+    pub fn bits_sent(&self) -> u64 {
+        self.lock().bits
+    }
 }
 
 impl Default for VirtualBus {
@@ -224,7 +232,7 @@ impl CanBus for VirtualEndpoint {
         }
         let imp = st.impairments;
         let jitter = if imp.latency_max > imp.latency_min {
-            let span = (imp.latency_max - imp.latency_min).as_nanos() as u64;
+            let span = imp.latency_max.checked_sub(imp.latency_min).unwrap().as_nanos() as u64;
             Duration::from_nanos(st.rng.u64(0..=span))
         } else {
             Duration::ZERO
@@ -232,6 +240,7 @@ impl CanBus for VirtualEndpoint {
         let due = (now + imp.latency_min + jitter).max(st.last_due);
         st.last_due = due;
         st.frames += 1;
+        st.bits += frame.classic_bits_worst_case() as u64;
         for i in 0..st.endpoints.len() {
             if i == self.index {
                 continue;
@@ -256,12 +265,11 @@ impl CanBus for VirtualEndpoint {
             let now = shared.clock.now();
             let _ = Self::update_bus_off(&mut st, self.index, now);
             let ep = &mut st.endpoints[self.index];
-            if let Some(&(due, event)) = ep.queue.front() {
-                if due <= now {
+            if let Some(&(due, event)) = ep.queue.front()
+                && due <= now {
                     ep.queue.pop_front();
                     return Ok(Some(event));
                 }
-            }
             if now >= deadline || matches!(shared.clock, Clock::Simulated(_)) {
                 // Simulated time does not pass while we wait: the caller advances it.
                 return Ok(None);

@@ -207,10 +207,10 @@ pub fn transition(state: State, controlword: u16, previous: u16) -> State {
             }
         }
         State::QuickStopActive => {
-            if !b(1) {
-                State::SwitchOnDisabled
-            } else {
+            if b(1) {
                 state
+            } else {
+                State::SwitchOnDisabled
             }
         }
     }

@@ -75,12 +75,11 @@ impl HeartbeatConsumer {
     pub fn check(&mut self, now: Duration) -> Vec<HeartbeatEvent> {
         let mut out = Vec::new();
         for (&node, w) in &mut self.nodes {
-            if let Some(last) = w.last {
-                if !w.lost && now.saturating_sub(last) > w.timeout {
+            if let Some(last) = w.last
+                && !w.lost && now.saturating_sub(last) > w.timeout {
                     w.lost = true;
                     out.push(HeartbeatEvent::Lost { node });
                 }
-            }
         }
         out
     }

@@ -11,6 +11,7 @@ pub mod od;
 pub mod pdo;
 pub mod sdo;
 pub mod sdo_abort;
+pub mod value;
 
 use crate::bus::CanFrame;
 use crate::error::{HwError, Result};

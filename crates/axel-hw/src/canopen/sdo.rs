@@ -206,14 +206,13 @@ impl SdoClient {
                 self.data.extend_from_slice(&d[1..=n]);
                 if d[0] & 0x01 != 0 {
                     self.phase = Phase::Done;
-                    if let Some(size) = size {
-                        if size != self.data.len() {
+                    if let Some(size) = size
+                        && size != self.data.len() {
                             return Err(self.protocol(format!(
                                 "announced {size} bytes, received {}",
                                 self.data.len()
                             )));
                         }
-                    }
                     return Ok(SdoStep::Done(std::mem::take(&mut self.data)));
                 }
                 let t = !toggle;
@@ -322,7 +321,7 @@ pub fn run(
                 timeout_ms: timeout.as_millis() as u64,
             });
         }
-        let Some(BusEvent::Frame(f)) = t.receive(deadline - now)? else {
+        let Some(BusEvent::Frame(f)) = t.receive(deadline.checked_sub(now).unwrap())? else {
             continue;
         };
         match client.on_frame(&f)? {

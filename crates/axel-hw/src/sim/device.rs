@@ -129,16 +129,14 @@ impl DeviceCore {
                 events.extend(self.handle_sdo(d));
             } else if self.nmt == NmtState::Operational {
                 for n in 0..4 {
-                    if let Some((cob, m)) = mapping_from_od(&self.od, Direction::Receive, n) {
-                        if cob == id {
-                            if let Some(values) = m.unpack(d) {
+                    if let Some((cob, m)) = mapping_from_od(&self.od, Direction::Receive, n)
+                        && cob == id
+                            && let Some(values) = m.unpack(d) {
                                 for (index, sub, v) in values {
                                     self.od.set(index, sub, v);
                                     events.push(DeviceEvent::Written(index, sub));
                                 }
                             }
-                        }
-                    }
                 }
             }
         }

@@ -5,9 +5,11 @@
 //!
 //! May touch: the virtual bus, canopen, the master, axel-dyn (through [`plant`]).
 
+pub mod campaign;
 pub mod device;
 pub mod drive;
 pub mod fault;
 pub mod plant;
 pub mod rover;
 pub mod sensors;
+pub mod session;

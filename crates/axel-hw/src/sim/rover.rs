@@ -86,7 +86,7 @@ impl World {
     /// One tick: plant and drives every millisecond, then every device handles its frames.
     pub fn tick(&mut self) -> Result<()> {
         let now = self.now();
-        if self.ticks % self.ticks_per_ms == 0 {
+        if self.ticks.is_multiple_of(self.ticks_per_ms) {
             let out = self.plant.output();
             let r = self.plant.drum_radius();
             let [wl, wr, caster, spool] = &mut self.drives;
@@ -104,11 +104,10 @@ impl World {
                 spool.velocity_command() * r
             };
             let dt = 1e-3;
-            if let Some(a) = &mut self.anchor {
-                if let Some(v) = a.slipping {
+            if let Some(a) = &mut self.anchor
+                && let Some(v) = a.slipping {
                     self.plant.anchor_shift += v * dt;
                 }
-            }
             self.plant.step(0.5 * (tl + tr), tc, reel)?;
         }
         let out = self.plant.output();
@@ -140,6 +139,9 @@ pub struct FaultOutcome {
     pub latency_ms: Option<f64>,
     /// Whether every drive acknowledged a stop.
     pub all_drives_stopped: bool,
+    /// The rover was already stopped by an earlier cause when this fault struck (its
+    /// event is logged; there is no new quick stop to time).
+    pub already_stopped: bool,
 }
 
 /// One telemetry sample (every cycle).
@@ -320,7 +322,7 @@ impl SimRover {
             .iter()
             .all(|d| d.state == crate::canopen::cia402::State::OperationEnabled)
         {
-            if rover.now() - t0 > Duration::from_millis(200) {
+            if rover.now().checked_sub(t0).unwrap() > Duration::from_millis(200) {
                 return Err(crate::HwError::Timeout {
                     what: format!(
                         "the drives to reach operation enabled (states {:?}, supervisor {:?})",
@@ -372,7 +374,7 @@ impl SimRover {
             }
             FaultKind::SensorStuck => w.load_cell.stuck = Some(w.load_cell.raw()),
             FaultKind::TensionSpike => {
-                w.load_cell.spike = Some((1500.0, w.now() + Duration::from_millis(50)))
+                w.load_cell.spike = Some((1500.0, w.now() + Duration::from_millis(50)));
             }
             FaultKind::AnchorSlip => {
                 if let Some(a) = &mut w.anchor {
@@ -403,7 +405,8 @@ impl SimRover {
             self.master.drive_speed = self.options.drive_speed;
         }
         self.master.poll(&mut self.endpoint, now)?;
-        if self.world.ticks % self.world.ticks_per_ms == 0 {
+        let per_cycle = ((self.master.config().cycle_ms * 1e-3 / TICK.as_secs_f64()).round() as u64).max(1);
+        if self.world.ticks.is_multiple_of(per_cycle) {
             self.master.cycle(&mut self.endpoint, now);
             if self.keep_telemetry {
                 self.telemetry.push(self.sample());
@@ -451,22 +454,26 @@ impl SimRover {
         )
     }
 
-    /// The outcome of each injected fault.
+    /// The outcome of each injected fault: its first supervisor event, and the latency of
+    /// the quick stop it caused (if the rover was not already stopped by an earlier cause).
     pub fn outcomes(&self) -> Vec<FaultOutcome> {
-        let first = self.master.supervisor.tripped().copied();
+        let trip = self.master.supervisor.tripped().copied();
         let stopped = self.master.all_stopped_at();
         self.faults
             .iter()
             .filter(|f| f.2)
             .map(|&(spec, at, _)| {
-                let event = first.filter(|e| e.t_s + 1e-9 >= at);
+                let event = self.master.events().iter().copied().find(|e| e.t_s + 1e-9 >= at);
+                let caused = trip.is_some_and(|t| t.t_s + 1e-9 >= at);
+                let already = trip.is_some_and(|t| t.t_s + 1e-9 < at);
                 FaultOutcome {
                     kind: spec.kind,
                     injected_s: at,
                     event,
                     detection_ms: event.map(|e| (e.t_s - at) * 1e3),
-                    latency_ms: event.and(stopped).map(|s| (s - at) * 1e3),
+                    latency_ms: if caused { stopped.map(|s| (s - at) * 1e3) } else { None },
                     all_drives_stopped: event.is_some() && stopped.is_some(),
+                    already_stopped: already,
                 }
             })
             .collect()

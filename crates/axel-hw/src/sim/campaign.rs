@@ -1,0 +1,86 @@
+//! Fault campaigns: many seeded runs of one fault kind on the simulated rover, with the
+//! latency statistics the issue asks for (p50, p99, max of fault → last quick-stop ack).
+//!
+//! May touch: [`SimRover`].
+
+use serde::Serialize;
+
+use super::fault::{FaultKind, FaultSpec};
+use super::rover::{SimOptions, SimRover};
+use crate::config::RoverConfig;
+use crate::error::Result;
+
+/// Latency statistics of one fault kind.
+#[derive(Debug, Clone, Serialize)]
+pub struct CampaignStats {
+    /// The kind.
+    pub kind: FaultKind,
+    /// Runs.
+    pub runs: usize,
+    /// Runs that ended with every drive stopped.
+    pub stopped_runs: usize,
+    /// Median latency \[ms\].
+    pub p50_ms: f64,
+    /// 99th percentile \[ms\] (nearest rank).
+    pub p99_ms: f64,
+    /// Largest \[ms\].
+    pub max_ms: f64,
+    /// Median detection time \[ms\].
+    pub detection_p50_ms: f64,
+}
+
+/// The nearest-rank percentile `p` (0–100) of sorted values.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
+    sorted[rank.min(sorted.len()) - 1]
+}
+
+/// Runs `runs` seeded simulations (seeds `seed0..`) with `kind` injected at `at_s` while
+/// driving down-slope, each for `at_s + 0.1` s.
+pub fn run(cfg: &RoverConfig, kind: FaultKind, runs: usize, seed0: u64, at_s: f64) -> Result<CampaignStats> {
+    let mut lat = Vec::with_capacity(runs);
+    let mut det = Vec::with_capacity(runs);
+    let mut stopped = 0;
+    for k in 0..runs {
+        let opts = SimOptions { seed: seed0 + k as u64, drive_from_s: 0.0, ..SimOptions::default() };
+        let mut r = SimRover::new(cfg.clone(), opts)?;
+        r.add_fault(FaultSpec { kind, at_s });
+        let now = r.now().as_secs_f64();
+        r.run((at_s - now).max(0.0) + 0.1)?;
+        for o in r.outcomes() {
+            if o.all_drives_stopped {
+                stopped += 1;
+            }
+            lat.extend(o.latency_ms);
+            det.extend(o.detection_ms);
+        }
+    }
+    lat.sort_by(f64::total_cmp);
+    det.sort_by(f64::total_cmp);
+    Ok(CampaignStats {
+        kind,
+        runs,
+        stopped_runs: stopped,
+        p50_ms: percentile(&lat, 50.0),
+        p99_ms: percentile(&lat, 99.0),
+        max_ms: lat.last().copied().unwrap_or(f64::NAN),
+        detection_p50_ms: percentile(&det, 50.0),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank() {
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(percentile(&v, 50.0), 50.0);
+        assert_eq!(percentile(&v, 99.0), 99.0);
+        assert_eq!(percentile(&v[..10], 99.0), 10.0);
+        assert!(percentile(&[], 50.0).is_nan());
+    }
+}

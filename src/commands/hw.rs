@@ -1,0 +1,378 @@
+//! `axel hw`: the rover's hardware over CAN — the simulated rover (`sim`), the master on a
+//! real bus (`run`), a log summary (`log`) and the CANopen tools (`sdo`, `nmt`, `dump`).
+//! Everything here parses, calls axel-hw and formats.
+//!
+//! May touch: axel-hw and the output helpers.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use axel_hw::bus::address::BusAddress;
+use axel_hw::bus::slcan_gateway::SlcanGateway;
+use axel_hw::bus::{BusEvent, CanBus};
+use axel_hw::canopen::NmtCommand;
+use axel_hw::canopen::sdo::{self, RealTime};
+use axel_hw::canopen::value::{self, DataType};
+use axel_hw::config::RoverConfig;
+use axel_hw::mcap_log::{self, McapLog};
+use axel_hw::sim::campaign;
+use axel_hw::sim::fault::{ALL_KINDS, FaultSpec};
+use axel_hw::sim::rover::{SimOptions, SimRover};
+use axel_hw::sim::session;
+use clap::{Args, Subcommand};
+use serde::Serialize;
+
+use super::output::Output;
+
+/// `axel hw ...`
+#[derive(Debug, Args)]
+pub struct HwArgs {
+    #[command(subcommand)]
+    pub command: HwCommand,
+}
+
+/// The hardware subcommands.
+#[derive(Debug, Subcommand)]
+pub enum HwCommand {
+    /// Run the simulated rover (drives, load cell, anchor on a virtual bus, axel-dyn plant).
+    Sim(SimArgs),
+    /// Run the master on a real bus with a rover description.
+    Run(RunArgs),
+    /// Summarise an MCAP log.
+    Log(LogArgs),
+    /// Read or write an object by SDO.
+    Sdo(SdoArgs),
+    /// Send an NMT command.
+    Nmt(NmtArgs),
+    /// Print frames as they arrive.
+    Dump(DumpArgs),
+}
+
+/// `axel hw sim`
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// Simulated seconds.
+    #[arg(long, default_value_t = 5.0)]
+    pub seconds: f64,
+    /// Inject a fault: KIND@SECONDS (heartbeat-loss, bus-off, emcy, sensor-stuck,
+    /// tension-spike, anchor-slip); repeatable.
+    #[arg(long)]
+    pub fault: Vec<String>,
+    /// Record frames and telemetry to this MCAP file.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Seed of noise, latency jitter and fault timing.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Down-slope driving speed, m/s.
+    #[arg(long, default_value_t = 0.1)]
+    pub speed: f64,
+    /// Slope, degrees.
+    #[arg(long, default_value_t = 30.0)]
+    pub slope_deg: f64,
+    /// Rover description (TOML; default: Axel 2).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Pace the simulation to the wall clock.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Serve the simulated bus as an SLCAN adapter over TCP at this address (implies
+    /// --realtime), e.g. 127.0.0.1:0; the address is printed on stderr.
+    #[arg(long)]
+    pub serve_slcan: Option<String>,
+    /// Fault campaign: this many seeded runs per fault kind given (or every kind), reporting
+    /// latency p50/p99 instead of one session.
+    #[arg(long)]
+    pub runs: Option<usize>,
+}
+
+/// `axel hw run`
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Bus address: socketcan:IFACE, slcan:/dev/DEVICE, slcan+tcp://HOST:PORT.
+    #[arg(long)]
+    pub bus: String,
+    /// Rover description (TOML).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Seconds to run.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Record to this MCAP file.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+}
+
+/// `axel hw log`
+#[derive(Debug, Args)]
+pub struct LogArgs {
+    /// The MCAP file.
+    pub file: PathBuf,
+}
+
+/// `axel hw sdo`
+#[derive(Debug, Args)]
+pub struct SdoArgs {
+    /// Bus address.
+    #[arg(long)]
+    pub bus: String,
+    /// Node id.
+    #[arg(long)]
+    pub node: u8,
+    /// Data type for writing (and for showing a read).
+    #[arg(long = "type")]
+    pub ty: Option<String>,
+    #[command(subcommand)]
+    pub op: SdoOp,
+}
+
+/// SDO operations.
+#[derive(Debug, Subcommand)]
+pub enum SdoOp {
+    /// Read INDEX[:SUB].
+    Read {
+        /// e.g. 0x1018:1
+        object: String,
+    },
+    /// Write VALUE to INDEX[:SUB] (needs --type).
+    Write {
+        /// e.g. 0x6040:0
+        object: String,
+        /// The value.
+        value: String,
+    },
+}
+
+/// `axel hw nmt`
+#[derive(Debug, Args)]
+pub struct NmtArgs {
+    /// Bus address.
+    #[arg(long)]
+    pub bus: String,
+    /// start, stop, pre-op, reset, reset-comm.
+    pub command: String,
+    /// Node id (0 = all).
+    pub node: u8,
+}
+
+/// `axel hw dump`
+#[derive(Debug, Args)]
+pub struct DumpArgs {
+    /// Bus address.
+    #[arg(long)]
+    pub bus: String,
+    /// Stop after this many frames.
+    #[arg(long)]
+    pub count: Option<usize>,
+    /// Stop after this many seconds.
+    #[arg(long)]
+    pub seconds: Option<f64>,
+}
+
+/// Runs `axel hw`.
+pub fn run(args: &HwArgs, out: &Output) -> anyhow::Result<()> {
+    match &args.command {
+        HwCommand::Sim(a) => sim(a, out),
+        HwCommand::Run(a) => run_master(a, out),
+        HwCommand::Log(a) => log(a, out),
+        HwCommand::Sdo(a) => sdo_tool(a, out),
+        HwCommand::Nmt(a) => nmt(a, out),
+        HwCommand::Dump(a) => dump(a, out),
+    }
+}
+
+fn load_config(path: Option<&PathBuf>) -> anyhow::Result<RoverConfig> {
+    match path {
+        None => Ok(RoverConfig::axel2()),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            RoverConfig::from_toml(&text).with_context(|| format!("in {}", p.display()))
+        }
+    }
+}
+
+fn open_bus(address: &str) -> anyhow::Result<Box<dyn CanBus>> {
+    let a: BusAddress = address.parse()?;
+    Ok(a.open()?)
+}
+
+fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
+    if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 3600.0) {
+        bail!("--seconds {} must be in (0, 3600]", a.seconds);
+    }
+    let faults: Vec<FaultSpec> = a.fault.iter().map(|f| f.parse()).collect::<Result<_, _>>()?;
+    let cfg = load_config(a.config.as_ref())?;
+    if let Some(runs) = a.runs {
+        if runs == 0 {
+            bail!("--runs must be at least 1");
+        }
+        let kinds: Vec<_> = if faults.is_empty() { ALL_KINDS.to_vec() } else { faults.iter().map(|f| f.kind).collect() };
+        let at = faults.first().map_or(0.3, |f| f.at_s);
+        let progress = out.spinner("fault campaign");
+        let stats = kinds.iter().map(|&k| campaign::run(&cfg, k, runs, a.seed, at)).collect::<Result<Vec<_>, _>>()?;
+        progress.finish();
+        return out.emit(&stats, || {
+            let mut s = String::from("kind            runs stopped  p50 ms  p99 ms  max ms  detect p50 ms");
+            for c in &stats {
+                s.push_str(&format!(
+                    "\n{:<15} {:>4} {:>7} {:>7.2} {:>7.2} {:>7.2} {:>8.2}",
+                    c.kind.name(), c.runs, c.stopped_runs, c.p50_ms, c.p99_ms, c.max_ms, c.detection_p50_ms
+                ));
+            }
+            s
+        });
+    }
+    let opts = SimOptions { seed: a.seed, slope: a.slope_deg.to_radians(), drive_speed: a.speed, record: a.record.is_some(), ..SimOptions::default() };
+    let mut rover = SimRover::new(cfg, opts).context("starting the simulated rover")?;
+    for f in faults {
+        rover.add_fault(f);
+    }
+    let gateway = match &a.serve_slcan {
+        Some(bind) => {
+            let g = SlcanGateway::serve(rover.bus(), bind)?;
+            eprintln!("serving SLCAN on {}", g.addr());
+            let _ = std::io::stderr().flush();
+            Some(g)
+        }
+        None => None,
+    };
+    let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
+    let progress = out.spinner("simulating");
+    let report = session::run(&mut rover, a.seconds, a.realtime || gateway.is_some(), log.as_mut())?;
+    progress.finish();
+    if let Some(l) = log {
+        l.finish()?;
+    }
+    drop(gateway);
+    out.emit(&report, || {
+        let t = &report.tension;
+        let mut s = format!(
+            "simulated {:.2} s: drove {:.3} m down-slope; tension {:.1}..{:.1} N (mean {:.1}), {:.1} % in band {:.0}..{:.0} N\n{} frames, bus load {:.1} % of 1 Mbit/s",
+            report.seconds, report.travel_m, t.min_n, t.max_n, t.mean_n, 100.0 * t.in_band, t.band_n.0, t.band_n.1, report.frames, report.bus_load_percent_1mbit
+        );
+        for f in &report.faults {
+            s.push_str(&format!(
+                "\nfault {} at {:.4} s: {} — quick stop of all drives {}",
+                f.kind,
+                f.injected_s,
+                f.event.map_or("no supervisor event".to_owned(), |e| format!("{:?} after {:.2} ms", e.cause, f.detection_ms.unwrap_or(f64::NAN))),
+                match (f.latency_ms, f.already_stopped) {
+                    (Some(l), _) => format!("acknowledged {l:.2} ms after the fault"),
+                    (None, true) => "already stopped by an earlier cause".to_owned(),
+                    (None, false) => "NOT acknowledged".to_owned(),
+                }
+            ));
+        }
+        s
+    })
+}
+
+fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
+    let cfg = load_config(Some(&a.config))?;
+    let bus = open_bus(&a.bus)?;
+    let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
+    if let Some(l) = log.as_mut() {
+        l.add_hardware_topics()?;
+    }
+    let report = axel_hw::realtime::run_hardware(bus, cfg, a.seconds, log.as_mut())?;
+    if let Some(l) = log {
+        l.finish()?;
+    }
+    out.emit(&report, || {
+        format!(
+            "{} cycles, start jitter p50 {:.1} µs, p99 {:.1} µs; tension {:.1} N; {} supervisor events",
+            report.cycles, report.jitter_p50_us, report.jitter_p99_us, report.tension_n, report.events.len()
+        )
+    })
+}
+
+fn log(a: &LogArgs, out: &Output) -> anyhow::Result<()> {
+    let s = mcap_log::summarize(&a.file)?;
+    out.emit(&s, || {
+        let mut t = format!("{}{}", a.file.display(), if s.complete { "" } else { " (truncated: read up to its last complete chunk)" });
+        for topic in &s.topics {
+            t.push_str(&format!("\n{:<20} {:>8} messages  {:.3}..{:.3} s", topic.topic, topic.count, topic.first_s, topic.last_s));
+        }
+        for e in &s.events {
+            t.push_str(&format!("\nsupervisor: {e}"));
+        }
+        t
+    })
+}
+
+#[derive(Serialize)]
+struct SdoReport {
+    node: u8,
+    index: u16,
+    subindex: u8,
+    bytes: String,
+    value: String,
+}
+
+fn sdo_tool(a: &SdoArgs, out: &Output) -> anyhow::Result<()> {
+    let ty: Option<DataType> = a.ty.as_deref().map(str::parse).transpose()?;
+    let mut t = RealTime::new(open_bus(&a.bus)?);
+    let (object, data) = match &a.op {
+        SdoOp::Read { object } => {
+            let (index, sub) = value::parse_object(object)?;
+            let data = sdo::read(&mut t, a.node, index, sub)?;
+            ((index, sub), data)
+        }
+        SdoOp::Write { object, value: v } => {
+            let (index, sub) = value::parse_object(object)?;
+            let Some(ty) = ty else { bail!("writing needs --type (u8, u16, u32, i8, i16, i32, str, hex, ...)") };
+            let data = value::encode(ty, v)?;
+            sdo::write(&mut t, a.node, index, sub, &data)?;
+            ((index, sub), data)
+        }
+    };
+    let report = SdoReport {
+        node: a.node,
+        index: object.0,
+        subindex: object.1,
+        bytes: data.iter().map(|b| format!("{b:02X}")).collect(),
+        value: value::format(ty, &data)?,
+    };
+    out.emit(&report, || report.value.clone())
+}
+
+fn nmt(a: &NmtArgs, out: &Output) -> anyhow::Result<()> {
+    let cmd = NmtCommand::parse(&a.command)?;
+    if a.node > 127 {
+        bail!("node {} is not 0 (all) or 1–127", a.node);
+    }
+    let mut bus = open_bus(&a.bus)?;
+    let frame = cmd.frame(a.node);
+    bus.send(&frame)?;
+    out.emit(&serde_json::json!({"sent": frame.to_string()}), || format!("sent {frame}"))
+}
+
+fn dump(a: &DumpArgs, out: &Output) -> anyhow::Result<()> {
+    let mut bus = open_bus(&a.bus)?;
+    let start = Instant::now();
+    let end = a.seconds.map(|s| start + Duration::from_secs_f64(s.max(0.0)));
+    let mut n = 0usize;
+    let mut stdout = std::io::stdout().lock();
+    while a.count.is_none_or(|c| n < c) {
+        let wait = end.map_or(Duration::from_millis(100), |e| e.saturating_duration_since(Instant::now()).min(Duration::from_millis(100)));
+        if end.is_some_and(|e| Instant::now() >= e) {
+            break;
+        }
+        match bus.receive(wait)? {
+            Some(BusEvent::Frame(f)) => {
+                n += 1;
+                let t = start.elapsed().as_secs_f64();
+                if out.json {
+                    writeln!(stdout, "{}", serde_json::json!({"t": t, "frame": f.to_string()}))?;
+                } else {
+                    writeln!(stdout, "({t:.6}) {} {f}", bus.name())?;
+                }
+            }
+            Some(BusEvent::Error(e)) => writeln!(stdout, "error frame: {e:?}")?,
+            None => {}
+        }
+    }
+    Ok(())
+}
