@@ -122,7 +122,7 @@ pub struct SdoArgs {
     #[arg(long)]
     pub node: u8,
     /// Data type for writing (and for showing a read).
-    #[arg(long = "type")]
+    #[arg(long = "type", global = true)]
     pub ty: Option<String>,
     #[command(subcommand)]
     pub op: SdoOp,
@@ -187,7 +187,8 @@ fn load_config(path: Option<&PathBuf>) -> anyhow::Result<RoverConfig> {
     match path {
         None => Ok(RoverConfig::axel2()),
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
             RoverConfig::from_toml(&text).with_context(|| format!("in {}", p.display()))
         }
     }
@@ -202,29 +203,53 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 3600.0) {
         bail!("--seconds {} must be in (0, 3600]", a.seconds);
     }
-    let faults: Vec<FaultSpec> = a.fault.iter().map(|f| f.parse()).collect::<Result<_, _>>()?;
+    let faults: Vec<FaultSpec> = a
+        .fault
+        .iter()
+        .map(|f| f.parse())
+        .collect::<Result<_, _>>()?;
     let cfg = load_config(a.config.as_ref())?;
     if let Some(runs) = a.runs {
         if runs == 0 {
             bail!("--runs must be at least 1");
         }
-        let kinds: Vec<_> = if faults.is_empty() { ALL_KINDS.to_vec() } else { faults.iter().map(|f| f.kind).collect() };
+        let kinds: Vec<_> = if faults.is_empty() {
+            ALL_KINDS.to_vec()
+        } else {
+            faults.iter().map(|f| f.kind).collect()
+        };
         let at = faults.first().map_or(0.3, |f| f.at_s);
         let progress = out.spinner("fault campaign");
-        let stats = kinds.iter().map(|&k| campaign::run(&cfg, k, runs, a.seed, at)).collect::<Result<Vec<_>, _>>()?;
+        let stats = kinds
+            .iter()
+            .map(|&k| campaign::run(&cfg, k, runs, a.seed, at))
+            .collect::<Result<Vec<_>, _>>()?;
         progress.finish();
         return out.emit(&stats, || {
-            let mut s = String::from("kind            runs stopped  p50 ms  p99 ms  max ms  detect p50 ms");
+            let mut s =
+                String::from("kind            runs stopped  p50 ms  p99 ms  max ms  detect p50 ms");
             for c in &stats {
                 s.push_str(&format!(
                     "\n{:<15} {:>4} {:>7} {:>7.2} {:>7.2} {:>7.2} {:>8.2}",
-                    c.kind.name(), c.runs, c.stopped_runs, c.p50_ms, c.p99_ms, c.max_ms, c.detection_p50_ms
+                    c.kind.name(),
+                    c.runs,
+                    c.stopped_runs,
+                    c.p50_ms,
+                    c.p99_ms,
+                    c.max_ms,
+                    c.detection_p50_ms
                 ));
             }
             s
         });
     }
-    let opts = SimOptions { seed: a.seed, slope: a.slope_deg.to_radians(), drive_speed: a.speed, record: a.record.is_some(), ..SimOptions::default() };
+    let opts = SimOptions {
+        seed: a.seed,
+        slope: a.slope_deg.to_radians(),
+        drive_speed: a.speed,
+        record: a.record.is_some(),
+        ..SimOptions::default()
+    };
     let mut rover = SimRover::new(cfg, opts).context("starting the simulated rover")?;
     for f in faults {
         rover.add_fault(f);
@@ -240,7 +265,12 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     };
     let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
     let progress = out.spinner("simulating");
-    let report = session::run(&mut rover, a.seconds, a.realtime || gateway.is_some(), log.as_mut())?;
+    let report = session::run(
+        &mut rover,
+        a.seconds,
+        a.realtime || gateway.is_some(),
+        log.as_mut(),
+    )?;
     progress.finish();
     if let Some(l) = log {
         l.finish()?;
@@ -291,9 +321,20 @@ fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
 fn log(a: &LogArgs, out: &Output) -> anyhow::Result<()> {
     let s = mcap_log::summarize(&a.file)?;
     out.emit(&s, || {
-        let mut t = format!("{}{}", a.file.display(), if s.complete { "" } else { " (truncated: read up to its last complete chunk)" });
+        let mut t = format!(
+            "{}{}",
+            a.file.display(),
+            if s.complete {
+                ""
+            } else {
+                " (truncated: read up to its last complete chunk)"
+            }
+        );
         for topic in &s.topics {
-            t.push_str(&format!("\n{:<20} {:>8} messages  {:.3}..{:.3} s", topic.topic, topic.count, topic.first_s, topic.last_s));
+            t.push_str(&format!(
+                "\n{:<20} {:>8} messages  {:.3}..{:.3} s",
+                topic.topic, topic.count, topic.first_s, topic.last_s
+            ));
         }
         for e in &s.events {
             t.push_str(&format!("\nsupervisor: {e}"));
@@ -322,7 +363,9 @@ fn sdo_tool(a: &SdoArgs, out: &Output) -> anyhow::Result<()> {
         }
         SdoOp::Write { object, value: v } => {
             let (index, sub) = value::parse_object(object)?;
-            let Some(ty) = ty else { bail!("writing needs --type (u8, u16, u32, i8, i16, i32, str, hex, ...)") };
+            let Some(ty) = ty else {
+                bail!("writing needs --type (u8, u16, u32, i8, i16, i32, str, hex, ...)")
+            };
             let data = value::encode(ty, v)?;
             sdo::write(&mut t, a.node, index, sub, &data)?;
             ((index, sub), data)
@@ -346,17 +389,24 @@ fn nmt(a: &NmtArgs, out: &Output) -> anyhow::Result<()> {
     let mut bus = open_bus(&a.bus)?;
     let frame = cmd.frame(a.node);
     bus.send(&frame)?;
-    out.emit(&serde_json::json!({"sent": frame.to_string()}), || format!("sent {frame}"))
+    out.emit(&serde_json::json!({"sent": frame.to_string()}), || {
+        format!("sent {frame}")
+    })
 }
 
 fn dump(a: &DumpArgs, out: &Output) -> anyhow::Result<()> {
     let mut bus = open_bus(&a.bus)?;
     let start = Instant::now();
-    let end = a.seconds.map(|s| start + Duration::from_secs_f64(s.max(0.0)));
+    let end = a
+        .seconds
+        .map(|s| start + Duration::from_secs_f64(s.max(0.0)));
     let mut n = 0usize;
     let mut stdout = std::io::stdout().lock();
     while a.count.is_none_or(|c| n < c) {
-        let wait = end.map_or(Duration::from_millis(100), |e| e.saturating_duration_since(Instant::now()).min(Duration::from_millis(100)));
+        let wait = end.map_or(Duration::from_millis(100), |e| {
+            e.saturating_duration_since(Instant::now())
+                .min(Duration::from_millis(100))
+        });
         if end.is_some_and(|e| Instant::now() >= e) {
             break;
         }
@@ -365,7 +415,11 @@ fn dump(a: &DumpArgs, out: &Output) -> anyhow::Result<()> {
                 n += 1;
                 let t = start.elapsed().as_secs_f64();
                 if out.json {
-                    writeln!(stdout, "{}", serde_json::json!({"t": t, "frame": f.to_string()}))?;
+                    writeln!(
+                        stdout,
+                        "{}",
+                        serde_json::json!({"t": t, "frame": f.to_string()})
+                    )?;
                 } else {
                     writeln!(stdout, "({t:.6}) {} {f}", bus.name())?;
                 }

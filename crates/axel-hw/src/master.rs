@@ -394,16 +394,18 @@ impl Master {
             }
         }
         if let Some(a) = self.cfg.nodes.anchor
-            && id == 0x180 + u32::from(a) && d.len() == 8 {
-                let disp = f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) * 1e-6;
-                let cap = f64::from(u32::from_le_bytes([d[4], d[5], d[6], d[7]])) * 0.1;
-                self.anchor = Some((cap, disp));
-                if self.supervisor.check_anchor(now, cap, self.tension_n, disp) {
-                    self.trip_time = Some(now);
-                    self.tension_loop.reset();
-                    self.quick_stop_all(bus, now);
-                }
+            && id == 0x180 + u32::from(a)
+            && d.len() == 8
+        {
+            let disp = f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) * 1e-6;
+            let cap = f64::from(u32::from_le_bytes([d[4], d[5], d[6], d[7]])) * 0.1;
+            self.anchor = Some((cap, disp));
+            if self.supervisor.check_anchor(now, cap, self.tension_n, disp) {
+                self.trip_time = Some(now);
+                self.tension_loop.reset();
+                self.quick_stop_all(bus, now);
             }
+        }
     }
 
     /// The operator's stop button.

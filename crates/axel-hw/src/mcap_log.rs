@@ -99,14 +99,17 @@ pub struct McapLog {
 
 impl std::fmt::Debug for McapLog {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("McapLog").field("path", &self.path).finish_non_exhaustive()
+        f.debug_struct("McapLog")
+            .field("path", &self.path)
+            .finish_non_exhaustive()
     }
 }
 
 impl McapLog {
     /// Creates `path`.
     pub fn create(path: &Path) -> Result<Self> {
-        let file = File::create(path).map_err(|e| HwError::io(format!("creating {}", path.display()), e))?;
+        let file = File::create(path)
+            .map_err(|e| HwError::io(format!("creating {}", path.display()), e))?;
         let mut log = Self {
             writer: mcap::WriteOptions::new()
                 .profile("")
@@ -130,8 +133,14 @@ impl McapLog {
         if self.channels.contains_key(topic) {
             return Ok(());
         }
-        let s = self.writer.add_schema(schema_name, "jsonschema", schema.as_bytes()).map_err(|e| self.err(&e))?;
-        let c = self.writer.add_channel(s, topic, "json", &BTreeMap::new()).map_err(|e| self.err(&e))?;
+        let s = self
+            .writer
+            .add_schema(schema_name, "jsonschema", schema.as_bytes())
+            .map_err(|e| self.err(&e))?;
+        let c = self
+            .writer
+            .add_channel(s, topic, "json", &BTreeMap::new())
+            .map_err(|e| self.err(&e))?;
         self.channels.insert(topic.to_owned(), c);
         Ok(())
     }
@@ -139,12 +148,26 @@ impl McapLog {
     /// Writes one message at `t` on `topic` (added before).
     pub fn write(&mut self, topic: &str, t: Duration, message: &impl Serialize) -> Result<()> {
         let Some(&channel_id) = self.channels.get(topic) else {
-            return Err(HwError::Mcap { path: self.path.display().to_string(), message: format!("topic {topic} was not added") });
+            return Err(HwError::Mcap {
+                path: self.path.display().to_string(),
+                message: format!("topic {topic} was not added"),
+            });
         };
-        let data = serde_json::to_vec(message).map_err(|e| HwError::Mcap { path: self.path.display().to_string(), message: e.to_string() })?;
+        let data = serde_json::to_vec(message).map_err(|e| HwError::Mcap {
+            path: self.path.display().to_string(),
+            message: e.to_string(),
+        })?;
         let nanos = t.as_nanos() as u64;
         self.writer
-            .write_to_known_channel(&MessageHeader { channel_id, sequence: self.sequence, log_time: nanos, publish_time: nanos }, &data)
+            .write_to_known_channel(
+                &MessageHeader {
+                    channel_id,
+                    sequence: self.sequence,
+                    log_time: nanos,
+                    publish_time: nanos,
+                },
+                &data,
+            )
             .map_err(|e| self.err(&e))?;
         self.sequence = self.sequence.wrapping_add(1);
         if self.last_flush.elapsed() >= FLUSH_EVERY {
@@ -194,7 +217,10 @@ impl McapLog {
 }
 
 fn mcap_err(path: &Path, e: &mcap::McapError) -> HwError {
-    HwError::Mcap { path: path.display().to_string(), message: e.to_string() }
+    HwError::Mcap {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Writes a simulated trajectory as MCAP, one message per sample on [`TOPIC_ROVER_STATE`].
@@ -212,7 +238,11 @@ pub fn write_trajectory(trajectory: &Trajectory, path: &Path) -> Result<()> {
             "slip": trajectory.slip[i].as_str(),
             "wheel_forces_n": [f.f1x, f.f1y, f.f2x, f.f2y],
         });
-        log.write(TOPIC_ROVER_STATE, Duration::from_secs_f64(trajectory.time[i].max(0.0)), &message)?;
+        log.write(
+            TOPIC_ROVER_STATE,
+            Duration::from_secs_f64(trajectory.time[i].max(0.0)),
+            &message,
+        )?;
     }
     log.finish()
 }
@@ -240,12 +270,19 @@ pub struct ReadBack {
 /// Reads every message of an MCAP file; a truncated file (a killed recorder) yields what its
 /// complete chunks hold, with `complete = false`.
 pub fn read_messages(bytes: &[u8]) -> Result<ReadBack> {
-    let stream = mcap::MessageStream::new(bytes).map_err(|e| HwError::Mcap { path: "<bytes>".into(), message: e.to_string() })?;
+    let stream = mcap::MessageStream::new(bytes).map_err(|e| HwError::Mcap {
+        path: "<bytes>".into(),
+        message: e.to_string(),
+    })?;
     let mut messages = Vec::new();
     let mut complete = true;
     for m in stream {
         match m {
-            Ok(m) => messages.push(LoggedMessage { topic: m.channel.topic.clone(), t: Duration::from_nanos(m.log_time), data: m.data.into_owned() }),
+            Ok(m) => messages.push(LoggedMessage {
+                topic: m.channel.topic.clone(),
+                t: Duration::from_nanos(m.log_time),
+                data: m.data.into_owned(),
+            }),
             Err(_) => {
                 complete = false;
                 break;
@@ -281,16 +318,25 @@ pub struct LogSummary {
 
 /// Summarises an MCAP file.
 pub fn summarize(path: &Path) -> Result<LogSummary> {
-    let bytes = std::fs::read(path).map_err(|e| HwError::io(format!("reading {}", path.display()), e))?;
+    let bytes =
+        std::fs::read(path).map_err(|e| HwError::io(format!("reading {}", path.display()), e))?;
     let back = read_messages(&bytes).map_err(|e| match e {
-        HwError::Mcap { message, .. } => HwError::Mcap { path: path.display().to_string(), message },
+        HwError::Mcap { message, .. } => HwError::Mcap {
+            path: path.display().to_string(),
+            message,
+        },
         other => other,
     })?;
     let mut topics: BTreeMap<String, TopicSummary> = BTreeMap::new();
     let mut events = Vec::new();
     for m in &back.messages {
         let t = m.t.as_secs_f64();
-        let e = topics.entry(m.topic.clone()).or_insert(TopicSummary { topic: m.topic.clone(), count: 0, first_s: t, last_s: t });
+        let e = topics.entry(m.topic.clone()).or_insert(TopicSummary {
+            topic: m.topic.clone(),
+            count: 0,
+            first_s: t,
+            last_s: t,
+        });
         e.count += 1;
         e.first_s = e.first_s.min(t);
         e.last_s = e.last_s.max(t);
@@ -300,7 +346,11 @@ pub fn summarize(path: &Path) -> Result<LogSummary> {
             }
         }
     }
-    Ok(LogSummary { topics: topics.into_values().collect(), complete: back.complete, events })
+    Ok(LogSummary {
+        topics: topics.into_values().collect(),
+        complete: back.complete,
+        events,
+    })
 }
 
 #[cfg(test)]

@@ -36,7 +36,12 @@ pub struct RunReport {
 }
 
 /// Runs `master` cycles on `t` for `seconds`; returns each cycle's lateness.
-pub fn cycle_loop<B: CanBus>(master: &mut Master, t: &mut RealTime<B>, seconds: f64, mut log: Option<&mut McapLog>) -> Result<Vec<Duration>> {
+pub fn cycle_loop<B: CanBus>(
+    master: &mut Master,
+    t: &mut RealTime<B>,
+    seconds: f64,
+    mut log: Option<&mut McapLog>,
+) -> Result<Vec<Duration>> {
     let period = Duration::from_secs_f64(master.config().cycle_ms * 1e-3);
     let end = t.now() + Duration::from_secs_f64(seconds);
     let mut next = t.now();
@@ -84,11 +89,22 @@ pub fn cycle_loop<B: CanBus>(master: &mut Master, t: &mut RealTime<B>, seconds: 
 
 /// Nearest-rank percentile of durations in µs.
 fn pct_us(sorted: &[Duration], p: f64) -> f64 {
-    crate::sim::campaign::percentile(&sorted.iter().map(|d| d.as_secs_f64() * 1e6).collect::<Vec<_>>(), p)
+    crate::sim::campaign::percentile(
+        &sorted
+            .iter()
+            .map(|d| d.as_secs_f64() * 1e6)
+            .collect::<Vec<_>>(),
+        p,
+    )
 }
 
 /// `axel hw run`: configure the rover on `bus`, enable, run for `seconds`.
-pub fn run_hardware(bus: Box<dyn CanBus>, cfg: RoverConfig, seconds: f64, log: Option<&mut McapLog>) -> Result<RunReport> {
+pub fn run_hardware(
+    bus: Box<dyn CanBus>,
+    cfg: RoverConfig,
+    seconds: f64,
+    log: Option<&mut McapLog>,
+) -> Result<RunReport> {
     let mut t = RealTime::new(bus);
     let mut master = Master::new(cfg, log.is_some());
     master.configure(&mut t)?;

@@ -292,9 +292,10 @@ impl CanBus for SlcanBus {
                     Token::Bell => return Ok(Some(BusEvent::Error(BusError::Protocol))),
                     Token::Line(line) => {
                         if let Line::Frame(f) = decode(&line)?
-                            && passes(&self.filters, &f) {
-                                return Ok(Some(BusEvent::Frame(f)));
-                            }
+                            && passes(&self.filters, &f)
+                        {
+                            return Ok(Some(BusEvent::Frame(f)));
+                        }
                     }
                 }
             }

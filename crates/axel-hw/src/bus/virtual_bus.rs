@@ -232,7 +232,11 @@ impl CanBus for VirtualEndpoint {
         }
         let imp = st.impairments;
         let jitter = if imp.latency_max > imp.latency_min {
-            let span = imp.latency_max.checked_sub(imp.latency_min).unwrap().as_nanos() as u64;
+            let span = imp
+                .latency_max
+                .checked_sub(imp.latency_min)
+                .unwrap()
+                .as_nanos() as u64;
             Duration::from_nanos(st.rng.u64(0..=span))
         } else {
             Duration::ZERO
@@ -266,10 +270,11 @@ impl CanBus for VirtualEndpoint {
             let _ = Self::update_bus_off(&mut st, self.index, now);
             let ep = &mut st.endpoints[self.index];
             if let Some(&(due, event)) = ep.queue.front()
-                && due <= now {
-                    ep.queue.pop_front();
-                    return Ok(Some(event));
-                }
+                && due <= now
+            {
+                ep.queue.pop_front();
+                return Ok(Some(event));
+            }
             if now >= deadline || matches!(shared.clock, Clock::Simulated(_)) {
                 // Simulated time does not pass while we wait: the caller advances it.
                 return Ok(None);

@@ -76,10 +76,12 @@ impl HeartbeatConsumer {
         let mut out = Vec::new();
         for (&node, w) in &mut self.nodes {
             if let Some(last) = w.last
-                && !w.lost && now.saturating_sub(last) > w.timeout {
-                    w.lost = true;
-                    out.push(HeartbeatEvent::Lost { node });
-                }
+                && !w.lost
+                && now.saturating_sub(last) > w.timeout
+            {
+                w.lost = true;
+                out.push(HeartbeatEvent::Lost { node });
+            }
         }
         out
     }

@@ -207,12 +207,13 @@ impl SdoClient {
                 if d[0] & 0x01 != 0 {
                     self.phase = Phase::Done;
                     if let Some(size) = size
-                        && size != self.data.len() {
-                            return Err(self.protocol(format!(
-                                "announced {size} bytes, received {}",
-                                self.data.len()
-                            )));
-                        }
+                        && size != self.data.len()
+                    {
+                        return Err(self.protocol(format!(
+                            "announced {size} bytes, received {}",
+                            self.data.len()
+                        )));
+                    }
                     return Ok(SdoStep::Done(std::mem::take(&mut self.data)));
                 }
                 let t = !toggle;

@@ -50,7 +50,8 @@ impl std::str::FromStr for DataType {
             _ => {
                 return Err(HwError::Parse {
                     what: format!("data type {s:?}"),
-                    message: "expected u8, u16, u32, u64, i8, i16, i32, i64, f32, str or hex".into(),
+                    message: "expected u8, u16, u32, u64, i8, i16, i32, i64, f32, str or hex"
+                        .into(),
                 });
             }
         })
@@ -69,21 +70,38 @@ fn parse_int(s: &str) -> Option<i128> {
 
 /// Encodes `text` as `ty`.
 pub fn encode(ty: DataType, text: &str) -> Result<Vec<u8>> {
-    let bad = |reason: &str| HwError::Parse { what: format!("value {text:?} as {ty:?}"), message: reason.to_owned() };
+    let bad = |reason: &str| HwError::Parse {
+        what: format!("value {text:?} as {ty:?}"),
+        message: reason.to_owned(),
+    };
     let int = |lo: i128, hi: i128| -> Result<i128> {
         let v = parse_int(text).ok_or_else(|| bad("not an integer (decimal or 0x hex)"))?;
-        if (lo..=hi).contains(&v) { Ok(v) } else { Err(bad("out of range for the type")) }
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(bad("out of range for the type"))
+        }
     };
     Ok(match ty {
         DataType::U8 => vec![int(0, 0xFF)? as u8],
         DataType::U16 => (int(0, 0xFFFF)? as u16).to_le_bytes().to_vec(),
         DataType::U32 => (int(0, 0xFFFF_FFFF)? as u32).to_le_bytes().to_vec(),
-        DataType::U64 => (int(0, i128::from(u64::MAX))? as u64).to_le_bytes().to_vec(),
+        DataType::U64 => (int(0, i128::from(u64::MAX))? as u64)
+            .to_le_bytes()
+            .to_vec(),
         DataType::I8 => (int(-128, 127)? as i8).to_le_bytes().to_vec(),
         DataType::I16 => (int(-32768, 32767)? as i16).to_le_bytes().to_vec(),
-        DataType::I32 => (int(i128::from(i32::MIN), i128::from(i32::MAX))? as i32).to_le_bytes().to_vec(),
-        DataType::I64 => (int(i128::from(i64::MIN), i128::from(i64::MAX))? as i64).to_le_bytes().to_vec(),
-        DataType::F32 => text.parse::<f32>().map_err(|_| bad("not a number"))?.to_le_bytes().to_vec(),
+        DataType::I32 => (int(i128::from(i32::MIN), i128::from(i32::MAX))? as i32)
+            .to_le_bytes()
+            .to_vec(),
+        DataType::I64 => (int(i128::from(i64::MIN), i128::from(i64::MAX))? as i64)
+            .to_le_bytes()
+            .to_vec(),
+        DataType::F32 => text
+            .parse::<f32>()
+            .map_err(|_| bad("not a number"))?
+            .to_le_bytes()
+            .to_vec(),
         DataType::Str => text.as_bytes().to_vec(),
         DataType::Hex => {
             let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
@@ -100,7 +118,10 @@ pub fn encode(ty: DataType, text: &str) -> Result<Vec<u8>> {
 /// Formats bytes read from a device: as `ty` if given (length checked), else as an unsigned
 /// number for 1, 2, 4 or 8 bytes, text if printable, hex otherwise.
 pub fn format(ty: Option<DataType>, data: &[u8]) -> Result<String> {
-    let mismatch = |n: usize| HwError::Parse { what: format!("{} bytes as {ty:?}", data.len()), message: format!("the type has {n} bytes") };
+    let mismatch = |n: usize| HwError::Parse {
+        what: format!("{} bytes as {ty:?}", data.len()),
+        message: format!("the type has {n} bytes"),
+    };
     let fixed = |n: usize| -> Result<[u8; 8]> {
         if data.len() != n {
             return Err(mismatch(n));
@@ -111,14 +132,24 @@ pub fn format(ty: Option<DataType>, data: &[u8]) -> Result<String> {
     };
     Ok(match ty {
         Some(DataType::U8) => fixed(1)?[0].to_string(),
-        Some(DataType::U16) => u16::from_le_bytes(fixed(2)?[..2].try_into().unwrap_or_default()).to_string(),
-        Some(DataType::U32) => u32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string(),
+        Some(DataType::U16) => {
+            u16::from_le_bytes(fixed(2)?[..2].try_into().unwrap_or_default()).to_string()
+        }
+        Some(DataType::U32) => {
+            u32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string()
+        }
         Some(DataType::U64) => u64::from_le_bytes(fixed(8)?).to_string(),
         Some(DataType::I8) => (fixed(1)?[0] as i8).to_string(),
-        Some(DataType::I16) => i16::from_le_bytes(fixed(2)?[..2].try_into().unwrap_or_default()).to_string(),
-        Some(DataType::I32) => i32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string(),
+        Some(DataType::I16) => {
+            i16::from_le_bytes(fixed(2)?[..2].try_into().unwrap_or_default()).to_string()
+        }
+        Some(DataType::I32) => {
+            i32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string()
+        }
         Some(DataType::I64) => i64::from_le_bytes(fixed(8)?).to_string(),
-        Some(DataType::F32) => f32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string(),
+        Some(DataType::F32) => {
+            f32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string()
+        }
         Some(DataType::Str) => String::from_utf8_lossy(data).into_owned(),
         Some(DataType::Hex) => data.iter().map(|b| format!("{b:02X}")).collect(),
         None => match data.len() {
@@ -128,7 +159,9 @@ pub fn format(ty: Option<DataType>, data: &[u8]) -> Result<String> {
                 let v = u64::from_le_bytes(b);
                 format!("{v} (0x{v:0w$X})", w = 2 * data.len())
             }
-            _ if !data.is_empty() && data.iter().all(|b| b.is_ascii_graphic() || *b == b' ') => String::from_utf8_lossy(data).into_owned(),
+            _ if !data.is_empty() && data.iter().all(|b| b.is_ascii_graphic() || *b == b' ') => {
+                String::from_utf8_lossy(data).into_owned()
+            }
             _ => data.iter().map(|b| format!("{b:02X}")).collect(),
         },
     })
@@ -136,10 +169,17 @@ pub fn format(ty: Option<DataType>, data: &[u8]) -> Result<String> {
 
 /// Parses `0x1018:1`, `0x6040`, `4096:0` into (index, sub).
 pub fn parse_object(s: &str) -> Result<(u16, u8)> {
-    let bad = || HwError::Parse { what: format!("object {s:?}"), message: "expected INDEX[:SUB], e.g. 0x1018:1".into() };
+    let bad = || HwError::Parse {
+        what: format!("object {s:?}"),
+        message: "expected INDEX[:SUB], e.g. 0x1018:1".into(),
+    };
     let (i, sub) = s.split_once(':').map_or((s, "0"), |(a, b)| (a, b));
-    let index = parse_int(i).and_then(|v| u16::try_from(v).ok()).ok_or_else(bad)?;
-    let sub = parse_int(sub).and_then(|v| u8::try_from(v).ok()).ok_or_else(bad)?;
+    let index = parse_int(i)
+        .and_then(|v| u16::try_from(v).ok())
+        .ok_or_else(bad)?;
+    let sub = parse_int(sub)
+        .and_then(|v| u8::try_from(v).ok())
+        .ok_or_else(bad)?;
     Ok((index, sub))
 }
 
@@ -153,9 +193,17 @@ mod tests {
         assert_eq!(encode(DataType::U16, "0x1234").unwrap(), vec![0x34, 0x12]);
         assert_eq!(encode(DataType::I16, "-2").unwrap(), vec![0xFE, 0xFF]);
         assert!(encode(DataType::U8, "256").is_err());
-        assert!(encode(DataType::I8, "x").unwrap_err().to_string().contains("\"x\""));
+        assert!(
+            encode(DataType::I8, "x")
+                .unwrap_err()
+                .to_string()
+                .contains("\"x\"")
+        );
         assert_eq!(encode(DataType::Hex, "de ad").unwrap(), vec![0xDE, 0xAD]);
-        assert_eq!(format(None, &[0x92, 0x01, 0x02, 0x00]).unwrap(), "131474 (0x00020192)");
+        assert_eq!(
+            format(None, &[0x92, 0x01, 0x02, 0x00]).unwrap(),
+            "131474 (0x00020192)"
+        );
         assert_eq!(format(None, b"caster").unwrap(), "caster");
         assert!(format(Some(DataType::U32), &[1]).is_err());
         assert_eq!(parse_object("0x1018:1").unwrap(), (0x1018, 1));

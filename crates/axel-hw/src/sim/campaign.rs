@@ -40,12 +40,22 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 /// Runs `runs` seeded simulations (seeds `seed0..`) with `kind` injected at `at_s` while
 /// driving down-slope, each for `at_s + 0.1` s.
-pub fn run(cfg: &RoverConfig, kind: FaultKind, runs: usize, seed0: u64, at_s: f64) -> Result<CampaignStats> {
+pub fn run(
+    cfg: &RoverConfig,
+    kind: FaultKind,
+    runs: usize,
+    seed0: u64,
+    at_s: f64,
+) -> Result<CampaignStats> {
     let mut lat = Vec::with_capacity(runs);
     let mut det = Vec::with_capacity(runs);
     let mut stopped = 0;
     for k in 0..runs {
-        let opts = SimOptions { seed: seed0 + k as u64, drive_from_s: 0.0, ..SimOptions::default() };
+        let opts = SimOptions {
+            seed: seed0 + k as u64,
+            drive_from_s: 0.0,
+            ..SimOptions::default()
+        };
         let mut r = SimRover::new(cfg.clone(), opts)?;
         r.add_fault(FaultSpec { kind, at_s });
         let now = r.now().as_secs_f64();

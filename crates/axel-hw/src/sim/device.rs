@@ -131,12 +131,13 @@ impl DeviceCore {
                 for n in 0..4 {
                     if let Some((cob, m)) = mapping_from_od(&self.od, Direction::Receive, n)
                         && cob == id
-                            && let Some(values) = m.unpack(d) {
-                                for (index, sub, v) in values {
-                                    self.od.set(index, sub, v);
-                                    events.push(DeviceEvent::Written(index, sub));
-                                }
-                            }
+                        && let Some(values) = m.unpack(d)
+                    {
+                        for (index, sub, v) in values {
+                            self.od.set(index, sub, v);
+                            events.push(DeviceEvent::Written(index, sub));
+                        }
+                    }
                 }
             }
         }

@@ -105,9 +105,10 @@ impl World {
             };
             let dt = 1e-3;
             if let Some(a) = &mut self.anchor
-                && let Some(v) = a.slipping {
-                    self.plant.anchor_shift += v * dt;
-                }
+                && let Some(v) = a.slipping
+            {
+                self.plant.anchor_shift += v * dt;
+            }
             self.plant.step(0.5 * (tl + tr), tc, reel)?;
         }
         let out = self.plant.output();
@@ -405,7 +406,8 @@ impl SimRover {
             self.master.drive_speed = self.options.drive_speed;
         }
         self.master.poll(&mut self.endpoint, now)?;
-        let per_cycle = ((self.master.config().cycle_ms * 1e-3 / TICK.as_secs_f64()).round() as u64).max(1);
+        let per_cycle =
+            ((self.master.config().cycle_ms * 1e-3 / TICK.as_secs_f64()).round() as u64).max(1);
         if self.world.ticks.is_multiple_of(per_cycle) {
             self.master.cycle(&mut self.endpoint, now);
             if self.keep_telemetry {
@@ -463,7 +465,12 @@ impl SimRover {
             .iter()
             .filter(|f| f.2)
             .map(|&(spec, at, _)| {
-                let event = self.master.events().iter().copied().find(|e| e.t_s + 1e-9 >= at);
+                let event = self
+                    .master
+                    .events()
+                    .iter()
+                    .copied()
+                    .find(|e| e.t_s + 1e-9 >= at);
                 let caused = trip.is_some_and(|t| t.t_s + 1e-9 >= at);
                 let already = trip.is_some_and(|t| t.t_s + 1e-9 < at);
                 FaultOutcome {
@@ -471,7 +478,11 @@ impl SimRover {
                     injected_s: at,
                     event,
                     detection_ms: event.map(|e| (e.t_s - at) * 1e3),
-                    latency_ms: if caused { stopped.map(|s| (s - at) * 1e3) } else { None },
+                    latency_ms: if caused {
+                        stopped.map(|s| (s - at) * 1e3)
+                    } else {
+                        None
+                    },
                     all_drives_stopped: event.is_some() && stopped.is_some(),
                     already_stopped: already,
                 }

@@ -48,7 +48,12 @@ pub struct SimReport {
 }
 
 /// Runs `rover` for `seconds` (paced to the wall clock if `realtime`), recording to `log`.
-pub fn run(rover: &mut SimRover, seconds: f64, realtime: bool, mut log: Option<&mut McapLog>) -> Result<SimReport> {
+pub fn run(
+    rover: &mut SimRover,
+    seconds: f64,
+    realtime: bool,
+    mut log: Option<&mut McapLog>,
+) -> Result<SimReport> {
     if let Some(l) = log.as_deref_mut() {
         l.add_hardware_topics()?;
     }
@@ -103,11 +108,19 @@ pub fn run(rover: &mut SimRover, seconds: f64, realtime: bool, mut log: Option<&
             max_n: if n > 0 { max } else { f64::NAN },
             mean_n: if n > 0 { sum / n as f64 } else { f64::NAN },
             band_n: band,
-            in_band: if n > 0 { inside as f64 / n as f64 } else { f64::NAN },
+            in_band: if n > 0 {
+                inside as f64 / n as f64
+            } else {
+                f64::NAN
+            },
         },
         travel_m: x0 - rover.world.plant.output().x,
         frames: rover.bus().frames_sent() - frames0,
-        bus_load_percent_1mbit: if sim_s > 0.0 { bits as f64 / sim_s / 1e6 * 100.0 } else { 0.0 },
+        bus_load_percent_1mbit: if sim_s > 0.0 {
+            bits as f64 / sim_s / 1e6 * 100.0
+        } else {
+            0.0
+        },
         events: rover.master.events().to_vec(),
         faults: rover.outcomes(),
     })
