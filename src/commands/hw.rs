@@ -4,6 +4,7 @@
 //!
 //! May touch: axel-hw and the output helpers.
 
+use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -229,7 +230,8 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             let mut s =
                 String::from("kind            runs stopped  p50 ms  p99 ms  max ms  detect p50 ms");
             for c in &stats {
-                s.push_str(&format!(
+                let _ = write!(
+                    s,
                     "\n{:<15} {:>4} {:>7} {:>7.2} {:>7.2} {:>7.2} {:>8.2}",
                     c.kind.name(),
                     c.runs,
@@ -238,7 +240,7 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
                     c.p99_ms,
                     c.max_ms,
                     c.detection_p50_ms
-                ));
+                );
             }
             s
         });
@@ -283,7 +285,7 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             report.seconds, report.travel_m, t.min_n, t.max_n, t.mean_n, 100.0 * t.in_band, t.band_n.0, t.band_n.1, report.frames, report.bus_load_percent_1mbit
         );
         for f in &report.faults {
-            s.push_str(&format!(
+            let _ = write!(s,
                 "\nfault {} at {:.4} s: {} — quick stop of all drives {}",
                 f.kind,
                 f.injected_s,
@@ -293,7 +295,7 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
                     (None, true) => "already stopped by an earlier cause".to_owned(),
                     (None, false) => "NOT acknowledged".to_owned(),
                 }
-            ));
+            );
         }
         s
     })
@@ -331,13 +333,14 @@ fn log(a: &LogArgs, out: &Output) -> anyhow::Result<()> {
             }
         );
         for topic in &s.topics {
-            t.push_str(&format!(
+            let _ = write!(
+                t,
                 "\n{:<20} {:>8} messages  {:.3}..{:.3} s",
                 topic.topic, topic.count, topic.first_s, topic.last_s
-            ));
+            );
         }
         for e in &s.events {
-            t.push_str(&format!("\nsupervisor: {e}"));
+            let _ = write!(t, "\nsupervisor: {e}");
         }
         t
     })
@@ -375,7 +378,7 @@ fn sdo_tool(a: &SdoArgs, out: &Output) -> anyhow::Result<()> {
         node: a.node,
         index: object.0,
         subindex: object.1,
-        bytes: data.iter().map(|b| format!("{b:02X}")).collect(),
+        bytes: value::to_hex(&data),
         value: value::format(ty, &data)?,
     };
     out.emit(&report, || report.value.clone())

@@ -197,11 +197,7 @@ impl McapLog {
 
     /// Writes one CAN frame.
     pub fn write_frame(&mut self, t: Duration, rx: bool, frame: &CanFrame) -> Result<()> {
-        use std::fmt::Write as _;
-        let mut hex = String::with_capacity(2 * frame.len());
-        for b in frame.data() {
-            let _ = write!(hex, "{b:02X}");
-        }
+        let hex = crate::canopen::value::to_hex(frame.data());
         let msg = serde_json::json!({
             "t": t.as_secs_f64(),
             "dir": if rx { "rx" } else { "tx" },
@@ -277,16 +273,15 @@ pub fn read_messages(bytes: &[u8]) -> Result<ReadBack> {
     let mut messages = Vec::new();
     let mut complete = true;
     for m in stream {
-        match m {
-            Ok(m) => messages.push(LoggedMessage {
+        if let Ok(m) = m {
+            messages.push(LoggedMessage {
                 topic: m.channel.topic.clone(),
                 t: Duration::from_nanos(m.log_time),
                 data: m.data.into_owned(),
-            }),
-            Err(_) => {
-                complete = false;
-                break;
-            }
+            });
+        } else {
+            complete = false;
+            break;
         }
     }
     Ok(ReadBack { messages, complete })
@@ -340,10 +335,10 @@ pub fn summarize(path: &Path) -> Result<LogSummary> {
         e.count += 1;
         e.first_s = e.first_s.min(t);
         e.last_s = e.last_s.max(t);
-        if m.topic == TOPIC_SUPERVISOR {
-            if let Ok(v) = serde_json::from_slice(&m.data) {
-                events.push(v);
-            }
+        if m.topic == TOPIC_SUPERVISOR
+            && let Ok(v) = serde_json::from_slice(&m.data)
+        {
+            events.push(v);
         }
     }
     Ok(LogSummary {

@@ -53,7 +53,7 @@ pub fn cycle_loop<B: CanBus>(
             if now >= next {
                 break;
             }
-            if let Some(ev) = t.receive(next - now)? {
+            if let Some(ev) = t.receive(next.checked_sub(now).unwrap())? {
                 let now = t.now();
                 master.on_event(&mut t.bus, now, ev);
             }

@@ -105,7 +105,7 @@ pub fn encode(ty: DataType, text: &str) -> Result<Vec<u8>> {
         DataType::Str => text.as_bytes().to_vec(),
         DataType::Hex => {
             let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
-            if t.len() % 2 != 0 {
+            if !t.len().is_multiple_of(2) {
                 return Err(bad("odd number of hex digits"));
             }
             (0..t.len() / 2)
@@ -151,7 +151,7 @@ pub fn format(ty: Option<DataType>, data: &[u8]) -> Result<String> {
             f32::from_le_bytes(fixed(4)?[..4].try_into().unwrap_or_default()).to_string()
         }
         Some(DataType::Str) => String::from_utf8_lossy(data).into_owned(),
-        Some(DataType::Hex) => data.iter().map(|b| format!("{b:02X}")).collect(),
+        Some(DataType::Hex) => to_hex(data),
         None => match data.len() {
             1 | 2 | 4 | 8 => {
                 let mut b = [0u8; 8];
@@ -162,9 +162,19 @@ pub fn format(ty: Option<DataType>, data: &[u8]) -> Result<String> {
             _ if !data.is_empty() && data.iter().all(|b| b.is_ascii_graphic() || *b == b' ') => {
                 String::from_utf8_lossy(data).into_owned()
             }
-            _ => data.iter().map(|b| format!("{b:02X}")).collect(),
+            _ => to_hex(data),
         },
     })
+}
+
+/// Bytes as upper-case hex, no separators.
+pub fn to_hex(data: &[u8]) -> String {
+    use std::fmt::Write as _;
+    data.iter()
+        .fold(String::with_capacity(2 * data.len()), |mut s, b| {
+            let _ = write!(s, "{b:02X}");
+            s
+        })
 }
 
 /// Parses `0x1018:1`, `0x6040`, `4096:0` into (index, sub).
