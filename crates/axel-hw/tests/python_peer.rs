@@ -16,7 +16,7 @@ use axel_hw::HwError;
 use axel_hw::bus::slcan::SlcanBus;
 use axel_hw::bus::slcan_gateway::SlcanGateway;
 use axel_hw::bus::virtual_bus::VirtualBus;
-use axel_hw::bus::{BusEvent, CanBus, CanFrame};
+use axel_hw::bus::{BusEvent, CanFrame};
 use axel_hw::canopen::NmtCommand;
 use axel_hw::canopen::pdo::{Direction, PdoMapping};
 use axel_hw::canopen::sdo::{self, RealTime, Transport};
@@ -53,10 +53,11 @@ fn python() -> Option<PathBuf> {
 fn await_heartbeat(t: &mut RealTime<SlcanBus>, state: u8) -> bool {
     let end = Instant::now() + Duration::from_secs(3);
     while Instant::now() < end {
-        if let Ok(Some(BusEvent::Frame(f))) = t.receive(Duration::from_millis(50)) {
-            if f.id() == 0x700 + u32::from(NODE) && f.data() == [state] {
-                return true;
-            }
+        if let Ok(Some(BusEvent::Frame(f))) = t.receive(Duration::from_millis(50))
+            && f.id() == 0x700 + u32::from(NODE)
+            && f.data() == [state]
+        {
+            return true;
         }
     }
     false
