@@ -23,6 +23,7 @@ mod error;
 pub use error::{HwError, Result};
 pub mod config;
 pub mod control;
+pub mod executor;
 pub mod master;
 pub mod mcap_log;
 pub mod realtime;

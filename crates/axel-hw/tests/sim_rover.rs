@@ -187,3 +187,27 @@ fn restart_only_by_fault_reset() {
     assert!(r.master.supervisor.tripped().is_some());
     assert!(!r.fault_reset());
 }
+
+#[test]
+fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
+    use axel_hw::executor::{PlanInput, Waypoint, execute};
+    // The plan's prediction: the static tension of Eq. 5.1 (axel-dyn) for Axel 2 on the 30°
+    // slope, caster along the slope (θ_c = 0), tether parallel to it (θ_t = θ_s); the
+    // executor uses it as the tension set-point.
+    let rover = axel_dyn::Rover::axel2();
+    let slope = 30f64.to_radians();
+    let predicted = axel_dyn::static_tension(&rover, slope, 0.0, slope).unwrap().tension_n;
+    let plan = PlanInput {
+        waypoints: (1..=3).map(|k| Waypoint { p_in_slope_m: [-0.1 * f64::from(k), 0.0], tension_n: predicted }).collect(),
+        speed_m_s: 0.1,
+    };
+    let mut r = parked(5);
+    let reports = execute(&mut r, &plan, 5.0).unwrap();
+    assert_eq!(reports.len(), 3);
+    for w in &reports {
+        assert!(w.reached, "{w:?}");
+        // On arrival, the measured tension is the plan's within the loop's band (±15 %).
+        assert!((w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n, "{w:?}");
+    }
+    assert!(r.master.supervisor.tripped().is_none());
+}
