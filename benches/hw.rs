@@ -5,10 +5,7 @@
 //! the kernel has it). Each figure is the median of 5 repetitions.
 //! Run: `cargo bench --bench hw`.
 
-#![allow(
-    clippy::print_stdout,
-    reason = "a benchmark prints its figures"
-)]
+#![allow(clippy::print_stdout, reason = "a benchmark prints its figures")]
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -42,7 +39,9 @@ fn cycle_jitter(seconds: f64) -> Vec<f64> {
         // Four drives (TPDO2: velocity + torque) and the load cell answer every SYNC.
         let frames: Vec<CanFrame> = (1..=4u32)
             .map(|n| CanFrame::new(0x280 + n, &[0, 0, 0, 0, 0, 0]).unwrap())
-            .chain(std::iter::once(CanFrame::new(0x18A, &8_600_000i32.to_le_bytes()).unwrap()))
+            .chain(std::iter::once(
+                CanFrame::new(0x18A, &8_600_000i32.to_le_bytes()).unwrap(),
+            ))
             .collect();
         while !stop2.load(Ordering::Acquire) {
             if let Ok(Some(BusEvent::Frame(f))) = responder.receive(Duration::from_millis(5)) {
@@ -102,21 +101,39 @@ fn main() {
 
     let bus = VirtualBus::new();
     let (mut a, mut b) = (bus.endpoint(), bus.endpoint());
-    let v = median((0..reps).map(|_| throughput(&mut a, &mut b, 200_000)).collect());
+    let v = median(
+        (0..reps)
+            .map(|_| throughput(&mut a, &mut b, 200_000))
+            .collect(),
+    );
     println!("virtual bus: {v:.0} frames/s (endpoint to endpoint, 8-byte frames)");
 
     let gw = SlcanGateway::serve(&bus, "127.0.0.1:0").unwrap();
     let mut s = SlcanBus::connect_tcp(&gw.addr().to_string(), 1_000_000).unwrap();
     std::thread::sleep(Duration::from_millis(50));
     let mut c = bus.endpoint();
-    let up = median((0..reps).map(|_| throughput(&mut s, &mut c, 20_000)).collect());
-    let down = median((0..reps).map(|_| throughput(&mut c, &mut s, 20_000)).collect());
-    println!("SLCAN over TCP via the gateway: host->bus {up:.0} frames/s, bus->host {down:.0} frames/s");
+    let up = median(
+        (0..reps)
+            .map(|_| throughput(&mut s, &mut c, 20_000))
+            .collect(),
+    );
+    let down = median(
+        (0..reps)
+            .map(|_| throughput(&mut c, &mut s, 20_000))
+            .collect(),
+    );
+    println!(
+        "SLCAN over TCP via the gateway: host->bus {up:.0} frames/s, bus->host {down:.0} frames/s"
+    );
 
     match axel_hw::bus::socketcan_bus::SocketCanBus::open("vcan0") {
         Ok(mut x) => {
             let mut y = axel_hw::bus::socketcan_bus::SocketCanBus::open("vcan0").unwrap();
-            let sc = median((0..reps).map(|_| throughput(&mut x, &mut y, 200_000)).collect());
+            let sc = median(
+                (0..reps)
+                    .map(|_| throughput(&mut x, &mut y, 200_000))
+                    .collect(),
+            );
             println!("SocketCAN vcan0: {sc:.0} frames/s");
         }
         Err(e) => println!("SocketCAN: not measured here ({e})"),

@@ -40,13 +40,23 @@ pub struct PlanInput {
 impl PlanInput {
     /// Parses JSON and checks the numbers.
     pub fn from_json(text: &str) -> Result<Self> {
-        let p: Self = serde_json::from_str(text).map_err(|e| HwError::Parse { what: "plan (JSON)".into(), message: e.to_string() })?;
-        let bad = |v: String| HwError::InvalidParameter { name: "plan", value: v, reason: "finite waypoints, tensions ≥ 0, 0 < speed ≤ 0.5 m/s" };
+        let p: Self = serde_json::from_str(text).map_err(|e| HwError::Parse {
+            what: "plan (JSON)".into(),
+            message: e.to_string(),
+        })?;
+        let bad = |v: String| HwError::InvalidParameter {
+            name: "plan",
+            value: v,
+            reason: "finite waypoints, tensions ≥ 0, 0 < speed ≤ 0.5 m/s",
+        };
         if !(p.speed_m_s > 0.0 && p.speed_m_s <= 0.5) {
             return Err(bad(format!("speed_m_s = {}", p.speed_m_s)));
         }
         for w in &p.waypoints {
-            if !(w.p_in_slope_m.iter().all(|v| v.is_finite()) && w.tension_n.is_finite() && w.tension_n >= 0.0) {
+            if !(w.p_in_slope_m.iter().all(|v| v.is_finite())
+                && w.tension_n.is_finite()
+                && w.tension_n >= 0.0)
+            {
                 return Err(bad(format!("{w:?}")));
             }
         }
@@ -77,7 +87,11 @@ pub struct WaypointReport {
 pub const ARRIVAL_M: f64 = 0.02;
 
 /// Follows `plan` on `rover`, giving each waypoint at most `timeout_s`.
-pub fn execute(rover: &mut SimRover, plan: &PlanInput, timeout_s: f64) -> Result<Vec<WaypointReport>> {
+pub fn execute(
+    rover: &mut SimRover,
+    plan: &PlanInput,
+    timeout_s: f64,
+) -> Result<Vec<WaypointReport>> {
     let x0 = rover.world.plant.output().x;
     let mut out = Vec::with_capacity(plan.waypoints.len());
     for (index, w) in plan.waypoints.iter().enumerate() {
@@ -86,7 +100,9 @@ pub fn execute(rover: &mut SimRover, plan: &PlanInput, timeout_s: f64) -> Result
         let start = rover.now().as_secs_f64();
         let mut max_error: f64 = 0.0;
         let mut reached = false;
-        while rover.now().as_secs_f64() - start < timeout_s && rover.master.supervisor.tripped().is_none() {
+        while rover.now().as_secs_f64() - start < timeout_s
+            && rover.master.supervisor.tripped().is_none()
+        {
             let x = rover.world.plant.output().x;
             let to_go = goal - x;
             if to_go.abs() < ARRIVAL_M {
@@ -123,10 +139,21 @@ mod tests {
     #[test]
     fn parse_refuses_bad_plans() {
         assert!(PlanInput::from_json(r#"{"waypoints": [], "speed_m_s": 0.1}"#).is_ok());
-        let e = PlanInput::from_json(r#"{"waypoints": [], "speed_m_s": 3}"#).unwrap_err().to_string();
+        let e = PlanInput::from_json(r#"{"waypoints": [], "speed_m_s": 3}"#)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("speed_m_s = 3"), "{e}");
-        let e = PlanInput::from_json(r#"{"waypoints": [{"p_in_slope_m": [0, 0], "tension_n": -1}], "speed_m_s": 0.1}"#).unwrap_err().to_string();
+        let e = PlanInput::from_json(
+            r#"{"waypoints": [{"p_in_slope_m": [0, 0], "tension_n": -1}], "speed_m_s": 0.1}"#,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("tension_n: -1"), "{e}");
-        assert!(PlanInput::from_json("{").unwrap_err().to_string().contains("plan (JSON)"));
+        assert!(
+            PlanInput::from_json("{")
+                .unwrap_err()
+                .to_string()
+                .contains("plan (JSON)")
+        );
     }
 }

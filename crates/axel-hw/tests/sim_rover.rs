@@ -196,9 +196,16 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
     // executor uses it as the tension set-point.
     let rover = axel_dyn::Rover::axel2();
     let slope = 30f64.to_radians();
-    let predicted = axel_dyn::static_tension(&rover, slope, 0.0, slope).unwrap().tension_n;
+    let predicted = axel_dyn::static_tension(&rover, slope, 0.0, slope)
+        .unwrap()
+        .tension_n;
     let plan = PlanInput {
-        waypoints: (1..=3).map(|k| Waypoint { p_in_slope_m: [-0.1 * f64::from(k), 0.0], tension_n: predicted }).collect(),
+        waypoints: (1..=3)
+            .map(|k| Waypoint {
+                p_in_slope_m: [-0.1 * f64::from(k), 0.0],
+                tension_n: predicted,
+            })
+            .collect(),
         speed_m_s: 0.1,
     };
     let mut r = parked(5);
@@ -207,7 +214,10 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
     for w in &reports {
         assert!(w.reached, "{w:?}");
         // On arrival, the measured tension is the plan's within the loop's band (±15 %).
-        assert!((w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n, "{w:?}");
+        assert!(
+            (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,
+            "{w:?}"
+        );
     }
     assert!(r.master.supervisor.tripped().is_none());
 }

@@ -25,6 +25,12 @@ create_exception!(
     "A rover-dynamics or tension error."
 );
 create_exception!(_axel, PlanError, AxelError, "A planning-geometry error.");
+create_exception!(
+    _axel,
+    HardwareError,
+    AxelError,
+    "A CAN bus, CANopen or simulated-rover error."
+);
 
 /// Adds the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -33,6 +39,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TerrainError", py.get_type::<TerrainError>())?;
     m.add("DynamicsError", py.get_type::<DynamicsError>())?;
     m.add("PlanError", py.get_type::<PlanError>())?;
+    m.add("HardwareError", py.get_type::<HardwareError>())?;
     Ok(())
 }
 
@@ -61,4 +68,9 @@ pub fn dynamics(err: &axel_dyn::DynError) -> PyErr {
 /// Converts a planning error into `axel.PlanError`.
 pub fn plan(err: &axel_plan::PlanError) -> PyErr {
     PlanError::new_err(chain(err))
+}
+
+/// Converts a hardware error into `axel.HardwareError`.
+pub fn hardware(err: &axel_hw::HwError) -> PyErr {
+    HardwareError::new_err(chain(err))
 }

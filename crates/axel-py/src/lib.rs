@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 mod detect;
 mod dynamics;
 mod errors;
+mod hw;
 mod plan;
 mod statics;
 mod terrain;
@@ -28,5 +29,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dynamics::register(m)?;
     statics::register(m)?;
     plan::register(m)?;
+    hw::register(m)?;
     Ok(())
 }

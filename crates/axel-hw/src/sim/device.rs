@@ -3,11 +3,11 @@
 //! change), EMCY production, and a "silent" switch for fault injection (a node whose
 //! transmitter died).
 //!
-//! May touch: the virtual bus endpoint of its node, the canopen module.
+//! May touch: its node's bus (a virtual endpoint in the simulation, SocketCAN in the
+//! real-kernel test), the canopen module.
 
 use std::time::Duration;
 
-use crate::bus::virtual_bus::VirtualEndpoint;
 use crate::bus::{BusEvent, CanBus, CanFrame};
 use crate::canopen::od::{Access, ObjectDictionary};
 use crate::canopen::pdo::{Direction, add_pdo_objects, check_mapping_write, mapping_from_od};
@@ -24,7 +24,6 @@ pub enum DeviceEvent {
 }
 
 /// The CANopen side of a simulated device.
-#[derive(Debug)]
 pub struct DeviceCore {
     /// Node id.
     pub node: u8,
@@ -35,10 +34,21 @@ pub struct DeviceCore {
     /// When true the node sends nothing (its transmitter failed); it still receives.
     pub silent: bool,
     sdo: SdoServer,
-    endpoint: VirtualEndpoint,
+    endpoint: Box<dyn CanBus>,
     next_heartbeat: Duration,
     last_tpdo: [Vec<u8>; 4],
     booted: bool,
+}
+
+impl std::fmt::Debug for DeviceCore {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DeviceCore")
+            .field("node", &self.node)
+            .field("bus", &self.endpoint.name())
+            .field("nmt", &self.nmt)
+            .field("silent", &self.silent)
+            .finish_non_exhaustive()
+    }
 }
 
 impl DeviceCore {
@@ -46,7 +56,7 @@ impl DeviceCore {
     /// heartbeat producer time `heartbeat_ms` (0x1017), identity, PDO objects.
     pub fn new(
         node: u8,
-        endpoint: VirtualEndpoint,
+        endpoint: Box<dyn CanBus>,
         device_type: u32,
         name: &str,
         heartbeat_ms: u16,

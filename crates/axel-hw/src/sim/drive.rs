@@ -12,7 +12,7 @@
 use std::time::Duration;
 
 use super::device::{DeviceCore, DeviceEvent};
-use crate::bus::virtual_bus::VirtualEndpoint;
+use crate::bus::CanBus;
 use crate::canopen::cia402::{self, Mode, State};
 use crate::canopen::od::Access;
 
@@ -59,12 +59,18 @@ impl SimDrive {
     /// A drive as node `node`, in switch-on disabled, profile velocity mode.
     pub fn new(
         node: u8,
-        endpoint: VirtualEndpoint,
+        endpoint: impl CanBus + 'static,
         name: &str,
         params: DriveParams,
         heartbeat_ms: u16,
     ) -> Self {
-        let mut core = DeviceCore::new(node, endpoint, DEVICE_TYPE_DRIVE, name, heartbeat_ms);
+        let mut core = DeviceCore::new(
+            node,
+            Box::new(endpoint),
+            DEVICE_TYPE_DRIVE,
+            name,
+            heartbeat_ms,
+        );
         let od = &mut core.od;
         od.insert(cia402::CONTROLWORD, 0, Access::Rw, &0u16.to_le_bytes());
         od.insert(

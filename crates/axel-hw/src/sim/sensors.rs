@@ -11,7 +11,7 @@
 use std::time::Duration;
 
 use super::device::{DeviceCore, DeviceEvent};
-use crate::bus::virtual_bus::VirtualEndpoint;
+use crate::bus::CanBus;
 use crate::canopen::od::Access;
 
 /// Raw load-cell counts object.
@@ -71,12 +71,18 @@ impl SimLoadCell {
     /// A load cell as node `node`.
     pub fn new(
         node: u8,
-        endpoint: VirtualEndpoint,
+        endpoint: impl CanBus + 'static,
         model: LoadCellModel,
         seed: u64,
         heartbeat_ms: u16,
     ) -> Self {
-        let mut core = DeviceCore::new(node, endpoint, 0x0004_0194, "axel load cell", heartbeat_ms);
+        let mut core = DeviceCore::new(
+            node,
+            Box::new(endpoint),
+            0x0004_0194,
+            "axel load cell",
+            heartbeat_ms,
+        );
         core.od.insert(LOAD_CELL_RAW.0, 0, Access::Ro, &[1]);
         core.od.insert(
             LOAD_CELL_RAW.0,
@@ -153,14 +159,20 @@ impl SimAnchor {
     /// An anchor rover as node `node`.
     pub fn new(
         node: u8,
-        endpoint: VirtualEndpoint,
+        endpoint: impl CanBus + 'static,
         mass: f64,
         slope: f64,
         friction: f64,
         gravity: f64,
         heartbeat_ms: u16,
     ) -> Self {
-        let mut core = DeviceCore::new(node, endpoint, 0x0000_0000, "duaxel anchor", heartbeat_ms);
+        let mut core = DeviceCore::new(
+            node,
+            Box::new(endpoint),
+            0x0000_0000,
+            "duaxel anchor",
+            heartbeat_ms,
+        );
         core.od.insert(0x2200, 0, Access::Ro, &[2]);
         core.od.insert(
             ANCHOR_DISPLACEMENT.0,

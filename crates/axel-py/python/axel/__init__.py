@@ -3,11 +3,13 @@
 The compiled core is ``axel._axel``; this package re-exports its public surface.
 """
 
+from axel import hw
 from axel._axel import (
     AxelError,
     Btm,
     Dem,
     DynamicsError,
+    HardwareError,
     ObstacleMap,
     PlanError,
     Region,
@@ -29,10 +31,12 @@ from axel._axel import (
 )
 
 __all__ = [
+    "hw",
     "AxelError",
     "Btm",
     "Dem",
     "DynamicsError",
+    "HardwareError",
     "ObstacleMap",
     "PlanError",
     "Region",

@@ -1,0 +1,151 @@
+//! Python wrapper of the simulated rover on its CAN bus (`axel.hw.SimRover`): the same
+//! master, drives, load cell and supervisor as `axel hw sim`; read tension and drive states,
+//! command the driving speed and tension set-point, inject faults.
+//!
+//! Degrees are the Python edge (`_deg`). May touch: axel-hw, the exception classes in
+//! `errors`.
+
+use axel_hw::config::RoverConfig;
+use axel_hw::sim::fault::FaultSpec;
+use axel_hw::sim::rover::{SimOptions, SimRover};
+use pyo3::prelude::*;
+
+use crate::errors;
+
+/// The simulated Axel 2 on a virtual CAN bus, with axel-dyn as the plant.
+#[pyclass(name = "SimRover", module = "axel._axel", unsendable)]
+pub struct PySimRover {
+    inner: SimRover,
+}
+
+fn state_name(s: axel_hw::canopen::cia402::State) -> String {
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+#[pymethods]
+impl PySimRover {
+    /// Builds, configures (SDO, NMT) and enables the rover, parked on the slope.
+    #[new]
+    #[pyo3(signature = (seed = 0, slope_deg = 30.0, tether_length_m = 3.0))]
+    fn new(seed: u64, slope_deg: f64, tether_length_m: f64) -> PyResult<Self> {
+        let opts = SimOptions {
+            seed,
+            slope: slope_deg.to_radians(),
+            tether_length: tether_length_m,
+            drive_speed: 0.0,
+            ..SimOptions::default()
+        };
+        let inner = SimRover::new(RoverConfig::axel2(), opts).map_err(|e| errors::hardware(&e))?;
+        Ok(Self { inner })
+    }
+
+    /// Runs `seconds` of simulated time.
+    fn run(&mut self, seconds: f64) -> PyResult<()> {
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "seconds = {seconds}: must be finite and >= 0"
+            )));
+        }
+        self.inner.run(seconds).map_err(|e| errors::hardware(&e))
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time_s(&self) -> f64 {
+        self.inner.now().as_secs_f64()
+    }
+
+    /// Tension the master measures (load cell, calibrated and filtered), N.
+    #[getter]
+    fn tension_n(&self) -> f64 {
+        self.inner.master.tension_filtered_n
+    }
+
+    /// Tension in the plant (simulation truth), N.
+    #[getter]
+    fn true_tension_n(&self) -> f64 {
+        self.inner.world.plant.output().tension
+    }
+
+    /// Rover position up the slope (thesis frame), m.
+    #[getter]
+    fn x_m(&self) -> f64 {
+        self.inner.world.plant.output().x
+    }
+
+    /// CiA 402 states of wheel left, wheel right, caster, spool (as the master sees them).
+    #[getter]
+    fn drive_states(&self) -> Vec<String> {
+        self.inner
+            .master
+            .drives
+            .iter()
+            .map(|d| state_name(d.state))
+            .collect()
+    }
+
+    /// Velocities actual of the four drives, rad/s.
+    #[getter]
+    fn drive_velocities(&self) -> Vec<f64> {
+        self.inner
+            .master
+            .drives
+            .iter()
+            .map(|d| d.velocity)
+            .collect()
+    }
+
+    /// Commands the down-slope driving speed, m/s (the spool follows by the tension loop).
+    fn set_drive_speed(&mut self, speed_m_s: f64) {
+        self.inner.set_drive_speed(speed_m_s);
+    }
+
+    /// Sets the tension set-point, N.
+    fn set_setpoint(&mut self, tension_n: f64) {
+        self.inner.set_setpoint(tension_n);
+    }
+
+    /// Injects a fault now: heartbeat-loss, bus-off, emcy, sensor-stuck, tension-spike,
+    /// anchor-slip.
+    fn inject_fault(&mut self, kind: &str) -> PyResult<()> {
+        let spec: FaultSpec = format!("{kind}@{}", self.inner.now().as_secs_f64())
+            .parse()
+            .map_err(|e| errors::hardware(&e))?;
+        self.inner.add_fault(spec);
+        Ok(())
+    }
+
+    /// The operator's stop.
+    fn operator_stop(&mut self) {
+        self.inner.operator_stop();
+    }
+
+    /// Explicit fault reset; true if the supervisor re-armed.
+    fn fault_reset(&mut self) -> bool {
+        self.inner.fault_reset()
+    }
+
+    /// Supervisor events as (time_s, cause).
+    fn events(&self) -> Vec<(f64, String)> {
+        self.inner
+            .master
+            .events()
+            .iter()
+            .map(|e| {
+                let cause = serde_json::to_value(e.cause)
+                    .ok()
+                    .and_then(|v| v.get("cause").and_then(|c| c.as_str()).map(str::to_owned))
+                    .unwrap_or_default();
+                (e.t_s, cause)
+            })
+            .collect()
+    }
+}
+
+/// Adds the hardware classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySimRover>()
+}
