@@ -60,6 +60,10 @@ impl PySimRover {
 
     /// Tension the master measures (load cell, calibrated and filtered), N.
     #[getter]
+    #[allow(
+        clippy::misnamed_getters,
+        reason = "the measured tension is the filtered one"
+    )]
     fn tension_n(&self) -> f64 {
         self.inner.master.tension_filtered_n
     }
