@@ -222,3 +222,37 @@ fn canopen_tools_talk_to_the_simulated_rover_over_slcan_tcp() {
     let _ = sim.kill();
     let _ = sim.wait();
 }
+
+#[test]
+fn sim_follows_a_plan_and_compares_tension() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan.json");
+    std::fs::write(
+        &plan,
+        r#"{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [-0.1, 0.0], "tension_n": 230.0},
+                                             {"p_in_slope_m": [-0.2, 0.0], "tension_n": 260.0}]}"#,
+    )
+    .unwrap();
+    let v = json(
+        &axel()
+            .args(["hw", "sim", "--json", "--plan"])
+            .arg(&plan)
+            .output()
+            .unwrap(),
+    );
+    let w = v["waypoints"].as_array().unwrap();
+    assert_eq!(w.len(), 2);
+    for (k, p) in w.iter().zip([230.0, 260.0]) {
+        assert_eq!(k["reached"], true);
+        assert!(
+            (k["measured_n"].as_f64().unwrap() - p).abs() < 0.15 * p,
+            "{k}"
+        );
+    }
+    let out = axel()
+        .args(["hw", "sim", "--plan", "/nonexistent/plan.json"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/plan.json"));
+}

@@ -17,6 +17,7 @@ use axel_hw::canopen::NmtCommand;
 use axel_hw::canopen::sdo::{self, RealTime};
 use axel_hw::canopen::value::{self, DataType};
 use axel_hw::config::RoverConfig;
+use axel_hw::executor::{self, PlanInput};
 use axel_hw::mcap_log::{self, McapLog};
 use axel_hw::sim::campaign;
 use axel_hw::sim::fault::{ALL_KINDS, FaultSpec};
@@ -54,7 +55,7 @@ pub enum HwCommand {
 /// `axel hw sim`
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// Simulated seconds.
+    /// Simulated seconds (with --plan: the time allowed per waypoint).
     #[arg(long, default_value_t = 5.0)]
     pub seconds: f64,
     /// Inject a fault: KIND@SECONDS (heartbeat-loss, bus-off, emcy, sensor-stuck,
@@ -64,6 +65,10 @@ pub struct SimArgs {
     /// Record frames and telemetry to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Follow this plan (JSON: waypoints in the slope frame with predicted tensions) and
+    /// compare measured with predicted tension, instead of driving at --speed.
+    #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
+    pub plan: Option<PathBuf>,
     /// Seed of noise, latency jitter and fault timing.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -240,6 +245,35 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
                     c.p99_ms,
                     c.max_ms,
                     c.detection_p50_ms
+                );
+            }
+            s
+        });
+    }
+    if let Some(path) = &a.plan {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let plan = PlanInput::from_json(&text).with_context(|| format!("in {}", path.display()))?;
+        let opts = SimOptions {
+            seed: a.seed,
+            slope: a.slope_deg.to_radians(),
+            drive_speed: 0.0,
+            ..SimOptions::default()
+        };
+        let mut rover = SimRover::new(cfg, opts).context("starting the simulated rover")?;
+        for f in faults {
+            rover.add_fault(f);
+        }
+        let reports = executor::execute(&mut rover, &plan, a.seconds)?;
+        let value = serde_json::json!({"waypoints": reports, "events": rover.master.events(), "faults": rover.outcomes()});
+        return out.emit(&value, || {
+            let mut s =
+                String::from("waypoint reached   t s  predicted N  measured N  max error N");
+            for w in &reports {
+                let _ = write!(
+                    s,
+                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}",
+                    w.index, w.reached, w.t_s, w.predicted_n, w.measured_n, w.max_error_n
                 );
             }
             s
