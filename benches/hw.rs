@@ -44,11 +44,11 @@ fn cycle_jitter(seconds: f64) -> Vec<f64> {
             ))
             .collect();
         while !stop2.load(Ordering::Acquire) {
-            if let Ok(Some(BusEvent::Frame(f))) = responder.receive(Duration::from_millis(5)) {
-                if f.id() == 0x080 {
-                    for r in &frames {
-                        let _ = responder.send(r);
-                    }
+            if let Ok(Some(BusEvent::Frame(f))) = responder.receive(Duration::from_millis(5))
+                && f.id() == 0x080
+            {
+                for r in &frames {
+                    let _ = responder.send(r);
                 }
             }
         }
