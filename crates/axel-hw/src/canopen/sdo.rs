@@ -28,6 +28,16 @@ fn mux(index: u16, sub: u8) -> [u8; 3] {
     [i[0], i[1], sub]
 }
 
+/// Bytes of data in an expedited initiate frame with command byte `cmd` (the size
+/// indicator `s` and the `n` field, CiA 301 §7.2.4.3.3; no size given = 4 bytes).
+pub fn expedited_len(cmd: u8) -> usize {
+    if cmd & 0x01 != 0 {
+        4 - usize::from((cmd >> 2) & 0x03)
+    } else {
+        4
+    }
+}
+
 /// An abort frame (either direction).
 pub fn abort_data(index: u16, sub: u8, code: AbortCode) -> [u8; 8] {
     let m = mux(index, sub);
@@ -173,11 +183,7 @@ impl SdoClient {
                 let expedited = d[0] & 0x02 != 0;
                 let size_given = d[0] & 0x01 != 0;
                 if expedited {
-                    let n = if size_given {
-                        4 - usize::from((d[0] >> 2) & 0x03)
-                    } else {
-                        4
-                    };
+                    let n = expedited_len(d[0]);
                     self.phase = Phase::Done;
                     return Ok(SdoStep::Done(d[4..4 + n].to_vec()));
                 }
@@ -476,11 +482,7 @@ impl SdoServer {
                 let expedited = d[0] & 0x02 != 0;
                 let size_given = d[0] & 0x01 != 0;
                 if expedited {
-                    let n = if size_given {
-                        4 - usize::from((d[0] >> 2) & 0x03)
-                    } else {
-                        4
-                    };
+                    let n = expedited_len(d[0]);
                     match od.write(index, sub, &d[4..4 + n]) {
                         Ok(()) => ([0x60, m[0], m[1], m[2], 0, 0, 0, 0], Some((index, sub))),
                         Err(code) => abort(code),

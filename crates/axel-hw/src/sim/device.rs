@@ -11,7 +11,7 @@ use std::time::Duration;
 use crate::bus::{BusEvent, CanBus, CanFrame};
 use crate::canopen::od::{Access, ObjectDictionary};
 use crate::canopen::pdo::{Direction, add_pdo_objects, check_mapping_write, mapping_from_od};
-use crate::canopen::sdo::{SdoServer, abort_data};
+use crate::canopen::sdo::{SdoServer, abort_data, expedited_len};
 use crate::canopen::{Emcy, NMT_ID, NmtCommand, NmtState, SDO_RX_BASE, SYNC_ID};
 
 /// What happened to a device during one poll.
@@ -164,11 +164,7 @@ impl DeviceCore {
         // Mapping objects have rules of their own (CiA 301): check before the write lands.
         if d.len() == 8 && d[0] >> 5 == 1 && d[0] & 0x02 != 0 {
             let index = u16::from_le_bytes([d[1], d[2]]);
-            let n = if d[0] & 0x01 != 0 {
-                4 - usize::from((d[0] >> 2) & 3)
-            } else {
-                4
-            };
+            let n = expedited_len(d[0]);
             if let Some(code) = check_mapping_write(&self.od, index, d[3], &d[4..4 + n]) {
                 let f = CanFrame::new(0x580 + u32::from(self.node), &abort_data(index, d[3], code))
                     .expect("valid");
