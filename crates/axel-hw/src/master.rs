@@ -387,10 +387,8 @@ impl Master {
             if let Some(reason) = self.plausibility.check(i64::from(raw), t) {
                 self.trip(bus, now, Cause::SensorImplausible { reason });
             }
-            if self.supervisor.check_tension(now, t) {
-                self.trip_time = Some(now);
-                self.tension_loop.reset();
-                self.quick_stop_all(bus, now);
+            if let Some(cause) = self.supervisor.tension_cause(t) {
+                self.trip(bus, now, cause);
             }
         }
         if let Some(a) = self.cfg.nodes.anchor
@@ -400,10 +398,8 @@ impl Master {
             let disp = f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) * 1e-6;
             let cap = f64::from(u32::from_le_bytes([d[4], d[5], d[6], d[7]])) * 0.1;
             self.anchor = Some((cap, disp));
-            if self.supervisor.check_anchor(now, cap, self.tension_n, disp) {
-                self.trip_time = Some(now);
-                self.tension_loop.reset();
-                self.quick_stop_all(bus, now);
+            if let Some(cause) = self.supervisor.anchor_cause(cap, self.tension_n, disp) {
+                self.trip(bus, now, cause);
             }
         }
     }

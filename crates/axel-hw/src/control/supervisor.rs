@@ -134,20 +134,20 @@ impl Supervisor {
         false
     }
 
-    /// Checks a tension reading \[N\].
-    pub fn check_tension(&mut self, now: Duration, tension_n: f64) -> bool {
+    /// The cause a tension reading \[N\] gives, if it is above the limit.
+    pub fn tension_cause(&self, tension_n: f64) -> Option<Cause> {
         let limit_n = self.params.tension_limit();
-        tension_n > limit_n && self.report(now, Cause::TensionOverLimit { tension_n, limit_n })
+        (tension_n > limit_n).then_some(Cause::TensionOverLimit { tension_n, limit_n })
     }
 
-    /// Checks the anchor's capacity \[N\] against tension \[N\] and its displacement \[m\].
-    pub fn check_anchor(
+    /// The cause the anchor's capacity \[N\], the tension \[N\] and its displacement
+    /// \[m\] (from the first reading) give, if the margin is too small or it moved.
+    pub fn anchor_cause(
         &mut self,
-        now: Duration,
         capacity_n: f64,
         tension_n: f64,
         displacement_m: f64,
-    ) -> bool {
+    ) -> Option<Cause> {
         let start = *self.anchor_start.get_or_insert(displacement_m);
         let moved = (displacement_m - start).abs();
         let margin = if tension_n > 1.0 {
@@ -156,13 +156,10 @@ impl Supervisor {
             f64::INFINITY
         };
         (margin < self.params.anchor_margin_min || moved > self.params.anchor_displacement_max)
-            && self.report(
-                now,
-                Cause::AnchorMargin {
-                    margin,
-                    displacement_m: moved,
-                },
-            )
+            .then_some(Cause::AnchorMargin {
+                margin,
+                displacement_m: moved,
+            })
     }
 
     /// The first cause, if tripped.
@@ -206,9 +203,15 @@ mod tests {
     fn trips_once_latches_and_needs_a_clear_reset() {
         let ms = Duration::from_millis;
         let mut s = Supervisor::new(params());
-        assert!(!s.check_tension(ms(1), 889.0));
-        assert!(s.check_tension(ms(2), 890.0), "4448.2 / 5 = 889.64 N");
-        assert!(!s.check_tension(ms(3), 2000.0), "latched: no second trip");
+        assert!(s.tension_cause(889.0).is_none());
+        assert!(
+            s.report(ms(2), s.tension_cause(890.0).unwrap()),
+            "4448.2 / 5 = 889.64 N"
+        );
+        assert!(
+            !s.report(ms(3), s.tension_cause(2000.0).unwrap()),
+            "latched: no second trip"
+        );
         assert!(!s.report(ms(4), Cause::OperatorStop));
         assert_eq!(s.log().len(), 2);
         assert!(matches!(
@@ -223,15 +226,14 @@ mod tests {
 
     #[test]
     fn anchor_margin_and_motion() {
-        let ms = Duration::from_millis;
         let mut s = Supervisor::new(params());
-        assert!(!s.check_anchor(ms(1), 400.0, 200.0, 0.0));
+        assert!(s.anchor_cause(400.0, 200.0, 0.0).is_none());
         assert!(
-            s.check_anchor(ms(2), 290.0, 200.0, 0.0),
+            s.anchor_cause(290.0, 200.0, 0.0).is_some(),
             "margin 1.45 < 1.5"
         );
         let mut s = Supervisor::new(params());
-        assert!(!s.check_anchor(ms(1), 400.0, 200.0, 0.100));
-        assert!(s.check_anchor(ms(2), 400.0, 200.0, 0.111), "moved 11 mm");
+        assert!(s.anchor_cause(400.0, 200.0, 0.100).is_none());
+        assert!(s.anchor_cause(400.0, 200.0, 0.111).is_some(), "moved 11 mm");
     }
 }

@@ -186,6 +186,7 @@ pub struct SimRover {
     telemetry: Vec<Telemetry>,
     frames: Vec<FrameRecord>,
     keep_telemetry: bool,
+    drive_started: bool,
 }
 
 struct SimTransport<'a> {
@@ -312,6 +313,7 @@ impl SimRover {
             faults: Vec::new(),
             rng: fastrand::Rng::with_seed(options.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)),
             keep_telemetry: options.record,
+            drive_started: false,
             options,
             telemetry: Vec::new(),
             frames: Vec::new(),
@@ -398,11 +400,9 @@ impl SimRover {
                 self.inject(spec.kind);
             }
         }
-        if self.options.drive_speed != 0.0
-            && t >= self.options.drive_from_s
-            && self.master.drive_speed == 0.0
-            && self.master.supervisor.tripped().is_none()
-        {
+        if !self.drive_started && t >= self.options.drive_from_s {
+            // The scheduled start of driving, once; later speeds are the caller's.
+            self.drive_started = true;
             self.master.drive_speed = self.options.drive_speed;
         }
         self.master.poll(&mut self.endpoint, now)?;
