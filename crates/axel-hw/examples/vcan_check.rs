@@ -23,6 +23,8 @@ use axel_hw::canopen::sdo::{self, RealTime, Transport};
 use axel_hw::sim::drive::{DriveParams, SimDrive};
 
 type Check = Result<(), String>;
+/// A named check.
+type NamedCheck = (&'static str, fn(&str) -> Check);
 
 fn expect_frame(bus: &mut SocketCanBus, want: &CanFrame) -> Check {
     match bus.receive(Duration::from_secs(1)) {
@@ -165,13 +167,13 @@ fn drive_protocol(iface: &str) -> Check {
         let mut wait_state = |t: &mut RealTime<SocketCanBus>, want: State| -> Check {
             let end = Instant::now() + Duration::from_secs(2);
             while Instant::now() < end {
-                if let Ok(Some(BusEvent::Frame(f))) = t.receive(Duration::from_millis(50)) {
-                    if f.id() == 0x180 + u32::from(node) && f.len() == 2 {
-                        state =
-                            State::from_statusword(u16::from_le_bytes([f.data()[0], f.data()[1]]));
-                        if state == want {
-                            return Ok(());
-                        }
+                if let Ok(Some(BusEvent::Frame(f))) = t.receive(Duration::from_millis(50))
+                    && f.id() == 0x180 + u32::from(node)
+                    && f.len() == 2
+                {
+                    state = State::from_statusword(u16::from_le_bytes([f.data()[0], f.data()[1]]));
+                    if state == want {
+                        return Ok(());
                     }
                 }
             }
@@ -197,7 +199,7 @@ fn main() -> ExitCode {
     let iface = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "vcan0".to_owned());
-    let checks: [(&str, fn(&str) -> Check); 6] = [
+    let checks: [NamedCheck; 6] = [
         ("send-receive (standard, extended, remote)", round_trip),
         ("receive timeout", timeout),
         ("acceptance filters", filters),

@@ -16,6 +16,9 @@ use crate::error::Result;
 use crate::master::{DriveView, Master};
 use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
 
+/// How long before a cycle's start the loop stops sleeping and polls.
+pub const SPIN: Duration = Duration::from_micros(300);
+
 /// What a hardware run did.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
@@ -53,7 +56,10 @@ pub fn cycle_loop<B: CanBus>(
             if now >= next {
                 break;
             }
-            if let Some(ev) = t.receive(next.checked_sub(now).unwrap())? {
+            // Sleep in the receive until SPIN before the deadline, then poll: a wake-up from
+            // the OS can be later than the cycle jitter allowed.
+            let wait = next.saturating_sub(now).saturating_sub(SPIN);
+            if let Some(ev) = t.receive(wait)? {
                 let now = t.now();
                 master.on_event(&mut t.bus, now, ev);
             }

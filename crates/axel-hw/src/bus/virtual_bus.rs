@@ -232,11 +232,7 @@ impl CanBus for VirtualEndpoint {
         }
         let imp = st.impairments;
         let jitter = if imp.latency_max > imp.latency_min {
-            let span = imp
-                .latency_max
-                .checked_sub(imp.latency_min)
-                .unwrap()
-                .as_nanos() as u64;
+            let span = imp.latency_max.saturating_sub(imp.latency_min).as_nanos() as u64;
             Duration::from_nanos(st.rng.u64(0..=span))
         } else {
             Duration::ZERO

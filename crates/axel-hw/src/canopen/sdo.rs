@@ -328,7 +328,7 @@ pub fn run(
                 timeout_ms: timeout.as_millis() as u64,
             });
         }
-        let Some(BusEvent::Frame(f)) = t.receive(deadline.checked_sub(now).unwrap())? else {
+        let Some(BusEvent::Frame(f)) = t.receive(deadline.saturating_sub(now))? else {
             continue;
         };
         match client.on_frame(&f)? {

@@ -325,7 +325,7 @@ impl SimRover {
             .iter()
             .all(|d| d.state == crate::canopen::cia402::State::OperationEnabled)
         {
-            if rover.now().checked_sub(t0).unwrap() > Duration::from_millis(200) {
+            if rover.now().saturating_sub(t0) > Duration::from_millis(200) {
                 return Err(crate::HwError::Timeout {
                     what: format!(
                         "the drives to reach operation enabled (states {:?}, supervisor {:?})",

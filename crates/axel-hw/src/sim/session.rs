@@ -69,7 +69,7 @@ pub fn run(
     for _ in 0..steps {
         for _ in 0..10 {
             rover.run(1e-3)?;
-            if rover.now().checked_sub(start_sim).unwrap().as_secs_f64() >= 0.5 {
+            if rover.now().saturating_sub(start_sim).as_secs_f64() >= 0.5 {
                 let t = rover.world.plant.output().tension;
                 min = min.min(t);
                 max = max.max(t);
@@ -95,15 +95,14 @@ pub fn run(
         if realtime {
             let ahead = rover
                 .now()
-                .checked_sub(start_sim)
-                .unwrap()
+                .saturating_sub(start_sim)
                 .saturating_sub(start_wall.elapsed());
             if !ahead.is_zero() {
                 std::thread::sleep(ahead);
             }
         }
     }
-    let sim_s = rover.now().checked_sub(start_sim).unwrap().as_secs_f64();
+    let sim_s = rover.now().saturating_sub(start_sim).as_secs_f64();
     let bits = rover.bus().bits_sent() - bits0;
     Ok(SimReport {
         seconds: sim_s,
