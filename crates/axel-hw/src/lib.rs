@@ -14,7 +14,8 @@
 //!   axel-dyn's simulator, run by the same master ([`master`]) that drives hardware.
 //! - [`mcap_log`]: the one MCAP writer (hardware telemetry and `axel simulate`).
 //!
-//! May depend on: axel-dyn, socketcan, serialport, mcap, serde, thiserror, fastrand.
+//! May depend on: axel-dyn, socketcan, serialport, mcap, serde, serde_json, toml, thiserror,
+//! fastrand.
 
 pub mod bus;
 pub mod canopen;
