@@ -25,6 +25,9 @@ use crate::master::{FrameRecord, Master};
 /// Simulation tick.
 pub const TICK: Duration = Duration::from_micros(100);
 
+/// Largest seeded delay added to a fault's time.
+pub const FAULT_JITTER: Duration = Duration::from_millis(10);
+
 /// How the simulated rover is set up.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimOptions {
@@ -345,10 +348,11 @@ impl SimRover {
         self.world.now()
     }
 
-    /// Schedules a fault; the injection time gets a seeded jitter within one cycle so that
-    /// repeated runs sample every phase of the cycle.
+    /// Schedules a fault; the injection time gets a seeded jitter of up to [`FAULT_JITTER`]
+    /// (five 2 ms cycles, two 5 ms heartbeat periods) so that repeated runs sample every
+    /// phase of the cycle and of the heartbeats.
     pub fn add_fault(&mut self, fault: FaultSpec) {
-        let at = fault.at_s + self.rng.f64() * 1e-3;
+        let at = fault.at_s + self.rng.f64() * FAULT_JITTER.as_secs_f64();
         self.faults.push((fault, at, false));
     }
 
