@@ -9,6 +9,7 @@ mod detect;
 mod hw;
 mod main_job;
 mod output;
+mod plan;
 mod rover_source;
 mod simulate;
 mod sleeves;
@@ -16,6 +17,7 @@ mod tension;
 mod terrain;
 
 use output::Output;
+pub use plan::NoPlan;
 
 /// axel: plan and drive tethered rappelling rovers on crater walls.
 ///
@@ -50,6 +52,9 @@ pub enum Command {
     Sleeves(sleeves::SleevesArgs),
     /// The rover's hardware over CAN: simulated rover, CANopen tools, the master (§6.1–6.3).
     Hw(hw::HwArgs),
+    /// Plan a round trip (Fig. 4.8): reachable sets, passability, descent and ascent with
+    /// predicted tension; exit code 3 when no sleeve admits one.
+    Plan(plan::PlanArgs),
 }
 
 /// Runs the parsed command line.
@@ -67,5 +72,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
         Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
+        Some(Command::Plan(plan)) => plan::run(&plan, &out),
     }
 }

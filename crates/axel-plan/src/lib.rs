@@ -12,18 +12,42 @@
 //! use axel-dyn, parry2d and rayon (for the reachable-set planner) — no crate above it.
 
 mod btm;
+mod canvas;
 mod error;
 mod funnel;
 mod geom;
+mod gridpath;
 mod obstacles;
 mod output;
+mod passability;
+mod plan;
+mod plan_geojson;
+mod plan_png;
+mod planner;
+mod reach;
 mod region;
 mod sleeve;
+mod spmap;
+mod tension;
 
 pub use btm::{Btm, NO_TRIANGLE};
 pub use error::{PlanError, Result};
+pub use gridpath::PathCost;
 pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
+pub use passability::Failure;
+pub use plan::{
+    Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
+    Waypoint,
+};
+pub use plan_geojson::plan_geojson;
+pub use plan_png::{plan_png, write_plan_png};
+pub use planner::{
+    ControllabilityChoice, DEFAULT_TETHER_LENGTH_M, PlanParams, Planner, SleeveSet, Stage,
+    check_point_in_dem,
+};
+pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};
 pub use sleeve::{
     Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions,
 };
+pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};

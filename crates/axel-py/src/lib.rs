@@ -16,6 +16,7 @@ mod dynamics;
 mod errors;
 mod hw;
 mod plan;
+mod planner;
 mod statics;
 mod terrain;
 
@@ -30,5 +31,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     statics::register(m)?;
     plan::register(m)?;
     hw::register(m)?;
+    planner::register(m)?;
     Ok(())
 }

@@ -33,15 +33,16 @@ pub struct TensionLoopParams {
 }
 
 impl TensionLoopParams {
-    /// Tuned on the simulated Axel 2 plant by a sweep of `k_p ∈ {0.5, 1, 2}·10⁻³`,
-    /// `k_i ∈ {1, 4, 10}·10⁻³` (step 250 → 300 N parked, and driving down 30° at 0.1 m/s):
-    /// this pair gave the smallest settled error with ≤ 10 % overshoot. Parked, the plant is
-    /// soft (the rover pitches and rolls on its held wheels, ≈ 1.5 kN/m), so the step is
-    /// slow (≈ 0.3 s to 95 %); driving, the tether's own 4·10⁴ N/m makes it fast.
+    /// Tuned on the simulated Axel 2 plant (axel-dyn with the spool as a torque-limited
+    /// rate servo and the EA/l tether) by a sweep of `k_p ∈ {0.25, 0.5, 1}·10⁻³`,
+    /// `k_i ∈ {0.5, 2, 4}·10⁻³` (step 250 → 300 N parked; driving down 30° at 0.1 m/s):
+    /// this pair settled best (tail error ≈ 1 N, overshoot ≈ 10 %, in-band descent). The
+    /// pair tuned on the earlier ideal-spool plant (`k_p = 2·10⁻³`) oscillated on this one
+    /// until the anchor margin tripped.
     pub fn axel2() -> Self {
         Self {
-            kp: 2.0e-3,
-            ki: 4.0e-3,
+            kp: 1.0e-3,
+            ki: 2.0e-3,
             rate_max: 0.5,
             slew_max: 2.0,
             drum_radius: 0.12,

@@ -106,12 +106,6 @@ impl World {
             } else {
                 spool.velocity_command() * r
             };
-            let dt = 1e-3;
-            if let Some(a) = &mut self.anchor
-                && let Some(v) = a.slipping
-            {
-                self.plant.anchor_shift += v * dt;
-            }
             self.plant.step(0.5 * (tl + tr), tc, reel)?;
         }
         let out = self.plant.output();

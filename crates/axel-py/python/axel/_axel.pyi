@@ -13,6 +13,8 @@ class TerrainError(AxelError): ...
 class DynamicsError(AxelError): ...
 class PlanError(AxelError): ...
 class HardwareError(AxelError): ...
+class InfeasiblePlan(PlanError):
+    details: dict[str, Any]
 
 @final
 class Dem:
@@ -145,6 +147,9 @@ def simulate(
 def static_tension(
     rover: Rover, slope_deg: float, caster_deg: float, tether_deg: float
 ) -> dict[str, float]: ...
+def held_pose_tension(
+    rover: Rover, slope_deg: float, caster_deg: float, tether_deg: float
+) -> dict[str, Any]: ...
 def ledge_climb(
     rover: Rover,
     anchor_height_m: float,
@@ -241,6 +246,94 @@ class Shp:
     def anchors(self) -> list[dict[str, Any]]: ...
     @property
     def shp_edges(self) -> list[tuple[int, tuple[float, float], tuple[float, float]]]: ...
+
+@final
+class Planner:
+    """The planner over one DEM: planes, obstacles and controllable angles built once."""
+
+    def __new__(
+        cls,
+        dem: Dem,
+        *,
+        mu: float = 0.3,
+        tether_length_m: float = ...,
+        tether_friction: float = 0.0,
+        controllability: str = "coulomb",
+        rover: str = "axel2",
+        gravity_m_s2: float = ...,
+        cost: str = "shortest",
+        safety_weight: float = 10.0,
+        waypoint_spacing_m: float = 5.0,
+        max_sleeves: int = 25,
+        outline_tolerance_m: float = 1.0,
+    ) -> Planner: ...
+    def plan(self, anchor: tuple[float, float], goal: tuple[float, float]) -> Plan: ...
+    @property
+    def obstacle_counts(self) -> tuple[int, int, int]: ...
+
+@final
+class Plan:
+    """A feasible round trip with the predicted tether tension at every waypoint."""
+
+    @property
+    def feasible(self) -> bool: ...
+    @property
+    def anchor(self) -> tuple[float, float]: ...
+    @property
+    def goal(self) -> tuple[float, float]: ...
+    @property
+    def sleeve_rank(self) -> int: ...
+    @property
+    def sleeves_considered(self) -> int: ...
+    @property
+    def intermediate_anchors(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def shp(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def descent(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def ascent(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def descent_tension_n(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def ascent_tension_n(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def descent_tether_length_m(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def descent_length_m(self) -> float: ...
+    @property
+    def ascent_length_m(self) -> float: ...
+    @property
+    def max_tension_n(self) -> float: ...
+    @property
+    def max_anchor_tension_n(self) -> float: ...
+    @property
+    def descent_anchor_tension_n(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def max_tether_length_m(self) -> float: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    def to_json(self) -> str: ...
+    def to_geojson(self) -> str: ...
+    def write_png(self, path: str | os.PathLike[str], px_per_m: float | None = None) -> None: ...
+
+def plan(
+    dem: Dem,
+    anchor: tuple[float, float],
+    goal: tuple[float, float],
+    *,
+    mu: float = 0.3,
+    tether_length_m: float = ...,
+    tether_friction: float = 0.0,
+    controllability: str = "coulomb",
+    rover: str = "axel2",
+    gravity_m_s2: float = ...,
+    cost: str = "shortest",
+    safety_weight: float = 10.0,
+    waypoint_spacing_m: float = 5.0,
+    max_sleeves: int = 25,
+    outline_tolerance_m: float = 1.0,
+) -> Plan: ...
 
 @final
 class SimRover:

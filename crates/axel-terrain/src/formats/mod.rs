@@ -1,21 +1,32 @@
 //! DEM file formats, pure Rust: `GeoTIFF`, ESRI ASCII grid, `NumPy` `.npy`, PDS3 `.IMG`/`.LBL`.
 //!
-//! Entry points: [`read_dem`] and [`write_dem`] pick the format by extension and check it
-//! by magic bytes; [`read_dem_bytes`] reads from memory (tests, fuzzing); the per-format
-//! functions [`read_npy_with_cell`], [`write_geotiff`] and [`write_label_geotiff`] expose
-//! the options the generic pair does not.
+//! Entry points: [`load_dem`] (a window in map or lon/lat coordinates, geographic grids
+//! resampled to a local metric grid; only the needed strips/tiles of a `GeoTIFF` are read),
+//! [`read_raster`] (a metric [`Raster::Metric`] or a geographic [`Raster::Geographic`] as the
+//! file holds it), [`read_dem`] and [`write_dem`] pick the format by extension and check it
+//! by magic bytes; [`read_dem_bytes`] / [`read_raster_bytes`] /
+//! [`read_geotiff_window_bytes`] read from memory (tests, fuzzing); the per-format
+//! functions [`read_npy_with_cell`], [`write_geotiff`], [`write_geotiff_tiled`] and
+//! [`write_label_geotiff`] expose the options the generic pair does not.
 //!
 //! Georeference convention, the same in every format: `Dem::origin_m` is the centre of
 //! cell (column 0, row 0); x is the map easting (column index grows with x) and y is the
 //! *negated* map northing, so that on a north-up raster the row index grows with y, as the
 //! DEM frame wants (y down the slope; for Shackleton's north wall "down" is south). Rows are
 //! kept in file order: row 0 is the first row stored, which in `GeoTIFF`, ESRI ASCII and PDS3
-//! is the northernmost. `NumPy` files carry no georeference: origin (0, 0), cell 1 m unless
-//! the caller says otherwise.
+//! is the northernmost. A rotated `GeoTIFF` (a strip) has the DEM frame rotated with it
+//! ([`crate::AffineFrame`], map origin (0, 0)); a geographic grid resampled by [`load_dem`]
+//! has the DEM frame of its azimuthal-equidistant plane. [`crate::Dem::map_to_dem`] /
+//! [`crate::Dem::dem_to_map`] convert either way. `NumPy` files carry no georeference: origin
+//! (0, 0), cell 1 m unless the caller says otherwise.
 //!
 //! Bad input never panics and never allocates before the header's dimensions have been
 //! checked with [`Dem::checked_len`] and against the file's length; every error names the
 //! file ([`TerrainError`] variants with a `path`).
+//!
+//! Windows: a `GeoTIFF` window is decoded from its strips or tiles only, a PDS3 window from
+//! its lines only (a label and the lines' byte range); ESRI ASCII and `.npy` files are read
+//! whole and cut.
 //!
 //! May touch: the file system (only the paths it is given, and a PDS3 label's image file
 //! beside it), the `tiff` crate.
@@ -30,8 +41,9 @@ use std::path::Path;
 
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
+use crate::geographic::{GeoGrid, LocalGrid, ResampleReport};
 
-pub use geotiff::{TiffCompression, write_geotiff, write_label_geotiff};
+pub use geotiff::{TiffCompression, write_geotiff, write_geotiff_tiled, write_label_geotiff};
 pub use npy::read_npy_with_cell;
 
 /// A DEM file format this crate reads (all four) and writes (all but PDS3).
@@ -86,12 +98,71 @@ impl DemFormat {
     }
 }
 
-/// Reads a DEM, choosing the format by extension and checking it by magic bytes (a file
-/// with no known extension is read if its magic bytes name a format).
+/// A raster as a file holds it: a metric DEM (projected CRS, north-up or rotated) or a
+/// geographic (latitude/longitude) grid still to be resampled.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Raster {
+    /// A grid in metres.
+    Metric(Dem),
+    /// A grid in degrees.
+    Geographic(GeoGrid),
+}
+
+/// What to load from a DEM file: a window, and for geographic grids the local grid's cell
+/// and the body radius when the file lacks one.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoadOptions {
+    /// [x_min, y_min, x_max, y_max] in the file's CRS: (E, N) metres for a projected grid,
+    /// (longitude, latitude) degrees for a geographic one; `None` = the whole file.
+    pub window: Option<[f64; 4]>,
+    /// Cell of the local metric grid a geographic window is resampled to, metres.
+    pub cell_m: Option<f64>,
+    /// Body radius for a geographic grid, metres (overrides the file and the body name).
+    pub body_radius_m: Option<f64>,
+    /// Cells added around the window on every side (clamped to the grid), e.g. the
+    /// neighbours a bilinear resampling of the window's edge needs.
+    pub margin_cells: usize,
+}
+
+/// A DEM loaded with [`load_dem`].
+#[derive(Debug, Clone)]
+pub struct LoadedDem {
+    /// The metric DEM (a geographic grid resampled; its map frame gives lon/lat back).
+    pub dem: Dem,
+    /// How a geographic grid was resampled (scale error included); `None` for metric files.
+    pub geographic: Option<ResampleReport>,
+    /// Bytes read from the file (only the strips or tiles needed, for a tiled `GeoTIFF`).
+    pub bytes_read: u64,
+    /// Size of the whole file, bytes.
+    pub file_bytes: u64,
+}
+
+/// The first bytes (up to 512) of the file at `path`.
+fn read_head(path: &Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut head = Vec::with_capacity(512);
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(512)
+        .read_to_end(&mut head)
+        .map_err(io)?;
+    Ok(head)
+}
+
+/// Reads a raster (metric or geographic) whole, choosing the format by extension and
+/// checking it by magic bytes (a file with no known extension is read if its magic bytes
+/// name a format).
 ///
 /// A `.img` without an attached label is read with the `.lbl`/`.LBL` beside it; a `.lbl`
 /// reads the image its `^IMAGE` pointer names.
-pub fn read_dem(path: &Path) -> Result<Dem> {
+pub fn read_raster(path: &Path) -> Result<Raster> {
+    if DemFormat::from_extension(path) == Some(DemFormat::Pds3) {
+        return pds3::read_path(path, &|_| Ok(None)).map(|(r, _)| r);
+    }
     let bytes = read_file(path)?;
     let format = match DemFormat::from_extension(path) {
         Some(format) => format,
@@ -99,16 +170,214 @@ pub fn read_dem(path: &Path) -> Result<Dem> {
             path: path.to_path_buf(),
         })?,
     };
-    if format == DemFormat::Pds3 {
-        return pds3::read_path(&bytes, path);
-    }
-    read_dem_bytes(&bytes, format, path)
+    read_raster_bytes(&bytes, format, path)
 }
 
-/// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
+/// Reads a DEM (see [`read_raster`]); a geographic grid is resampled whole to a local
+/// metric grid as [`load_dem`] does with default options.
+pub fn read_dem(path: &Path) -> Result<Dem> {
+    load_dem(path, &LoadOptions::default()).map(|l| l.dem)
+}
+
+/// The size and placement of a grid, without its samples (what a file's header gives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Geometry {
+    /// A metric grid: (width, height), cell [x, y] m, DEM-frame origin, map frame.
+    Metric {
+        dims: [usize; 2],
+        cell_m: [f64; 2],
+        origin_m: [f64; 2],
+        frame: crate::georef::MapFrame,
+    },
+    /// A geographic grid.
+    Geographic(crate::geographic::GeoGeometry),
+}
+
+impl Geometry {
+    /// The pixel window [col0, row0, width, height] covering `window` (map coordinates:
+    /// (E, N) metres, or lon/lat degrees for a geographic grid).
+    fn cells_for(&self, window: [f64; 4]) -> Result<[usize; 4]> {
+        let (dims, cell_m, origin_m, frame) = match self {
+            Self::Geographic(g) => return g.pixel_window(window),
+            Self::Metric {
+                dims,
+                cell_m,
+                origin_m,
+                frame,
+            } => (dims, cell_m, origin_m, frame),
+        };
+        let [x0, y0, x1, y1] = window;
+        let (mut c_lo, mut c_hi, mut r_lo, mut r_hi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for p in [[x0, y0], [x1, y0], [x0, y1], [x1, y1]] {
+            let q = frame.map_to_dem(p)?;
+            let (c, r) = (
+                (q[0] - origin_m[0]) / cell_m[0],
+                (q[1] - origin_m[1]) / cell_m[1],
+            );
+            c_lo = c_lo.min(c);
+            c_hi = c_hi.max(c);
+            r_lo = r_lo.min(r);
+            r_hi = r_hi.max(r);
+        }
+        let (w, h) = (dims[0] as f64, dims[1] as f64);
+        // Cell k spans k - 0.5 .. k + 0.5: the first and last cells the box reaches.
+        let c0 = (c_lo + 0.5).floor().max(0.0);
+        let c1 = ((c_hi + 0.5).ceil() - 1.0).min(w - 1.0);
+        let r0 = (r_lo + 0.5).floor().max(0.0);
+        let r1 = ((r_hi + 0.5).ceil() - 1.0).min(h - 1.0);
+        if !(c0 <= c1 && r0 <= r1) {
+            return Err(TerrainError::InvalidParameter {
+                name: "window",
+                value: x0,
+                reason: "the window does not overlap the DEM",
+            });
+        }
+        let (c0, c1, r0, r1) = (c0 as usize, c1 as usize, r0 as usize, r1 as usize);
+        Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
+    }
+}
+
+/// The pixel window [col0, row0, width, height] of `dem` covering the map box `window`
+/// [x_min, y_min, x_max, y_max] in its CRS (the cells that overlap it; for a rotated grid,
+/// the cells overlapping the box's image).
+pub fn map_window_cells(dem: &Dem, window: [f64; 4]) -> Result<[usize; 4]> {
+    Geometry::Metric {
+        dims: [dem.width(), dem.height()],
+        cell_m: [dem.cell_x_m(), dem.cell_y_m()],
+        origin_m: dem.origin_m(),
+        frame: *dem.map_frame(),
+    }
+    .cells_for(window)
+}
+
+/// Checks a window's corners: finite, min < max.
+fn check_window(window: Option<[f64; 4]>) -> Result<Option<[f64; 4]>> {
+    match window {
+        None => Ok(None),
+        Some(w) if w.iter().all(|v| v.is_finite()) && w[0] < w[2] && w[1] < w[3] => Ok(Some(w)),
+        Some(w) => Err(TerrainError::InvalidParameter {
+            name: "window",
+            value: w[0],
+            reason: "need finite x_min < x_max and y_min < y_max",
+        }),
+    }
+}
+
+/// The pixel window a grid's geometry asks for under `window`, grown by `margin` cells.
+fn raster_window(
+    geom: &Geometry,
+    window: Option<[f64; 4]>,
+    margin: usize,
+) -> Result<Option<[usize; 4]>> {
+    let Some(w) = window else { return Ok(None) };
+    let [c0, r0, cw, ch] = geom.cells_for(w)?;
+    let (width, height) = match geom {
+        Geometry::Metric { dims, .. } => (dims[0], dims[1]),
+        Geometry::Geographic(g) => (g.width, g.height),
+    };
+    let (c1, r1) = (
+        (c0 + cw).saturating_add(margin).min(width),
+        (r0 + ch).saturating_add(margin).min(height),
+    );
+    let (c0, r0) = (c0.saturating_sub(margin), r0.saturating_sub(margin));
+    Ok(Some([c0, r0, c1 - c0, r1 - r0]))
+}
+
+/// The geometry of a raster read whole.
+fn geometry_of(raster: &Raster) -> Geometry {
+    match raster {
+        Raster::Metric(dem) => Geometry::Metric {
+            dims: [dem.width(), dem.height()],
+            cell_m: [dem.cell_x_m(), dem.cell_y_m()],
+            origin_m: dem.origin_m(),
+            frame: *dem.map_frame(),
+        },
+        Raster::Geographic(g) => Geometry::Geographic(g.geometry()),
+    }
+}
+
+/// Loads a DEM for planning: only the window asked for (map coordinates, or lon/lat for
+/// a geographic grid), reading only the strips or tiles that hold it from a `GeoTIFF`;
+/// a geographic grid is resampled to a local metric grid (azimuthal equidistant centred on
+/// the window; [`GeoGrid::to_local_metric`]), whose largest scale error is reported.
 ///
-/// PDS3 here means an attached label (the image follows the label in `bytes`).
-pub fn read_dem_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<Dem> {
+/// PDS3 images are read by line ranges; ESRI ASCII and `.npy` files are read whole and
+/// then cut to the window.
+pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
+    let window = check_window(opts.window)?;
+    let head = read_head(path)?;
+    let format = match DemFormat::from_extension(path) {
+        Some(f) => f,
+        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?,
+    };
+    // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
+    // from the chunks that hold it.
+    let (raster, bytes_read, file_bytes) = if format == DemFormat::Pds3 {
+        let len = std::fs::metadata(path).map_or(0, |m| m.len());
+        let (r, n) = pds3::read_path(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        (r, n, len)
+    } else if format == DemFormat::GeoTiff && window.is_some() {
+        if !geotiff::is_tiff(&head) {
+            return Err(TerrainError::NotFormat {
+                path: path.to_path_buf(),
+                format: format.name(),
+                found: describe_head(&head),
+            });
+        }
+        let file_bytes = std::fs::metadata(path)
+            .map_err(|source| TerrainError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        let (r, n) =
+            geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        (r, n, file_bytes)
+    } else {
+        let raster = read_raster(path)?;
+        let len = std::fs::metadata(path).map_or(0, |m| m.len());
+        let raster = match (
+            raster_window(&geometry_of(&raster), window, opts.margin_cells)?,
+            raster,
+        ) {
+            (None, r) => r,
+            (Some([c0, r0, w, h]), Raster::Metric(d)) => Raster::Metric(d.window(c0, r0, w, h)?),
+            (Some([c0, r0, w, h]), Raster::Geographic(g)) => {
+                Raster::Geographic(g.crop(c0, r0, w, h)?)
+            }
+        };
+        (raster, len, len)
+    };
+    let (dem, geographic) = match raster {
+        Raster::Metric(d) => (d, None),
+        Raster::Geographic(g) => {
+            let req = LocalGrid {
+                window_deg: window,
+                cell_m: opts.cell_m,
+                body_radius_m: opts.body_radius_m,
+            };
+            let (d, rep) = g.to_local_metric(&req).map_err(|e| bad_dem(path, e))?;
+            (d, Some(rep))
+        }
+    };
+    Ok(LoadedDem {
+        dem,
+        geographic,
+        bytes_read,
+        file_bytes,
+    })
+}
+
+/// Reads a raster of `format` from the bytes of a whole file; `path` only names it in
+/// errors. PDS3 here means an attached label (the image follows the label in `bytes`).
+pub fn read_raster_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<Raster> {
     let sniffed = DemFormat::sniff(bytes);
     if sniffed != Some(format) {
         return Err(TerrainError::NotFormat {
@@ -119,9 +388,41 @@ pub fn read_dem_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<De
     }
     match format {
         DemFormat::GeoTiff => geotiff::read(bytes, path),
-        DemFormat::EsriAscii => asc::read(bytes, path),
-        DemFormat::Npy => npy::read(bytes, path, 1.0, 1.0),
+        DemFormat::EsriAscii => asc::read(bytes, path).map(Raster::Metric),
+        DemFormat::Npy => npy::read(bytes, path, 1.0, 1.0).map(Raster::Metric),
         DemFormat::Pds3 => pds3::read_attached(bytes, path),
+    }
+}
+
+/// Reads only the window `[col0, row0, width, height]` of a `GeoTIFF` held in `bytes`,
+/// decoding only the strips or tiles that hold it (what [`load_dem`] does on a file), and
+/// returns the raster and the bytes the decoder read. For fuzzing and tests.
+pub fn read_geotiff_window_bytes(
+    bytes: &[u8],
+    window: [usize; 4],
+    path: &Path,
+) -> Result<(Raster, u64)> {
+    if !geotiff::is_tiff(bytes) {
+        return Err(TerrainError::NotFormat {
+            path: path.to_path_buf(),
+            format: DemFormat::GeoTiff.name(),
+            found: describe_head(bytes),
+        });
+    }
+    geotiff::read_window_bytes(bytes, path, &|_| Ok(Some(window)))
+}
+
+/// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
+/// A geographic grid is resampled whole (see [`load_dem`]).
+///
+/// PDS3 here means an attached label (the image follows the label in `bytes`).
+pub fn read_dem_bytes(bytes: &[u8], format: DemFormat, path: &Path) -> Result<Dem> {
+    match read_raster_bytes(bytes, format, path)? {
+        Raster::Metric(d) => Ok(d),
+        Raster::Geographic(g) => g
+            .to_local_metric(&LocalGrid::default())
+            .map(|(d, _)| d)
+            .map_err(|e| bad_dem(path, e)),
     }
 }
 
