@@ -350,8 +350,11 @@ impl SimRover {
         self.faults.push((fault, at, false));
     }
 
-    /// Sets the commanded down-slope speed \[m/s\].
+    /// Sets the commanded down-slope speed \[m/s\] (from now on the caller's; the scheduled
+    /// start in [`SimOptions`] is cancelled).
     pub fn set_drive_speed(&mut self, v: f64) {
+        // The caller takes over: the scheduled start of driving no longer applies.
+        self.drive_started = true;
         self.master.drive_speed = v;
     }
 
