@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod detect;
+mod hw;
 mod main_job;
 mod output;
 mod plan;
@@ -14,7 +15,6 @@ mod simulate;
 mod sleeves;
 mod tension;
 mod terrain;
-mod trajectory_mcap;
 
 use output::Output;
 pub use plan::NoPlan;
@@ -50,6 +50,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Sleeves (homotopy classes of tether paths) and their shortest homotopic paths (§4.5).
     Sleeves(sleeves::SleevesArgs),
+    /// The rover's hardware over CAN: simulated rover, CANopen tools, the master (§6.1–6.3).
+    Hw(hw::HwArgs),
     /// Plan a round trip (Fig. 4.8): reachable sets, passability, descent and ascent with
     /// predicted tension; exit code 3 when no sleeve admits one.
     Plan(plan::PlanArgs),
@@ -69,6 +71,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
         Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
+        Some(Command::Hw(hw)) => hw::run(&hw, &out),
         Some(Command::Plan(plan)) => plan::run(&plan, &out),
     }
 }

@@ -5,7 +5,7 @@
 //! The report lists the run's events (tether overload or break, wheel lift-off, tip-over);
 //! `--on-overload break` lets the tether break instead of stopping with an error.
 //!
-//! May touch: axel-dyn (`Scenario`, `simulate`) and the output helpers.
+//! May touch: axel-dyn (`Scenario`, `simulate`), axel-hw's MCAP writer and the output helpers.
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -17,7 +17,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::{rover_source, trajectory_mcap};
+use super::rover_source;
 
 /// `axel simulate ...`
 #[derive(Debug, Args)]
@@ -108,7 +108,7 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
         .context("simulating the rover")?;
     progress.finish();
     if as_mcap {
-        trajectory_mcap::write(&trajectory, &args.out)?;
+        axel_hw::mcap_log::write_trajectory(&trajectory, &args.out)?;
     } else {
         let file =
             File::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
