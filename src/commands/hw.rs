@@ -65,10 +65,14 @@ pub struct SimArgs {
     /// Record frames and telemetry to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Follow this plan (JSON: waypoints in the slope frame with predicted tensions) and
-    /// compare measured with predicted tension, instead of driving at --speed.
+    /// Follow this plan — a `plan.json` of `axel plan` (its descent), or the executor's own
+    /// JSON (waypoints in the slope frame with predicted tensions) — and compare measured
+    /// with predicted tension, instead of driving at --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
+    /// Driving speed along a `plan.json`'s descent, m/s.
+    #[arg(long, default_value_t = 0.1)]
+    pub plan_speed_m_s: f64,
     /// Seed of noise, latency jitter and fault timing.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -253,7 +257,8 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     if let Some(path) = &a.plan {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let plan = PlanInput::from_json(&text).with_context(|| format!("in {}", path.display()))?;
+        let plan = PlanInput::from_json_or_plan(&text, a.plan_speed_m_s)
+            .with_context(|| format!("in {}", path.display()))?;
         let opts = SimOptions {
             seed: a.seed,
             slope: a.slope_deg.to_radians(),
