@@ -460,15 +460,16 @@ impl Planner {
             let shp = sleeve.shp(&btm)?;
             timings.sleeves_s += t0.elapsed().as_secs_f64();
             progress(Stage::Sleeve { rank });
+            let verdict = |failure| SleeveVerdict {
+                rank,
+                shp_length_m: shp.length_m,
+                anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                failure,
+            };
             let t1 = Instant::now();
             if let Some(failure) = self.goal_precheck(&shp, goal, goal_cell) {
                 timings.reach_s += t1.elapsed().as_secs_f64();
-                verdicts.push(SleeveVerdict {
-                    rank,
-                    shp_length_m: shp.length_m,
-                    anchors: shp.anchors.iter().map(|a| a.point).collect(),
-                    failure,
-                });
+                verdicts.push(verdict(failure));
                 rank += 1;
                 continue;
             }
@@ -504,20 +505,10 @@ impl Planner {
                             plan.rejected = verdicts;
                             return Ok(plan);
                         }
-                        Err(failure) => verdicts.push(SleeveVerdict {
-                            rank,
-                            shp_length_m: shp.length_m,
-                            anchors: shp.anchors.iter().map(|a| a.point).collect(),
-                            failure,
-                        }),
+                        Err(failure) => verdicts.push(verdict(failure)),
                     }
                 }
-                Err(failure) => verdicts.push(SleeveVerdict {
-                    rank,
-                    shp_length_m: shp.length_m,
-                    anchors: shp.anchors.iter().map(|a| a.point).collect(),
-                    failure,
-                }),
+                Err(failure) => verdicts.push(verdict(failure)),
             }
             rank += 1;
         }
