@@ -1,7 +1,7 @@
 //! The subcommands of `axel` and the output conventions they share (`--json`, `--quiet`).
 //!
 //! Each subcommand lives in its own module with an `Args` struct and a `run` function;
-//! this module only dispatches.
+//! this module dispatches, and holds the one point parser ("A,B") the commands share.
 
 use clap::{Parser, Subcommand};
 
@@ -74,4 +74,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
         Some(Command::Plan(plan)) => plan::run(&plan, &out),
     }
+}
+
+/// Parses a point "A,B" (two finite numbers: X,Y in the DEM frame or E,N in map coordinates).
+pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected X,Y, got {s:?}"))?;
+    let x: f64 = x.trim().parse().map_err(|e| format!("x of {s:?}: {e}"))?;
+    let y: f64 = y.trim().parse().map_err(|e| format!("y of {s:?}: {e}"))?;
+    if !(x.is_finite() && y.is_finite()) {
+        return Err(format!("{s:?} is not a finite point"));
+    }
+    Ok([x, y])
 }

@@ -20,24 +20,12 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use super::output::Output;
+use super::parse_point;
 use super::rover_source;
 use super::terrain::{self, LoadArgs, WallArgs};
 
 /// The frame of `--anchor` and `--goal`, said once for every command that takes them.
 pub const POINT_FRAME_HELP: &str = "metres in the DEM frame: x across the slope (easting for a north-up GeoTIFF), y down the rows (minus the northing); cell (col, row) has its centre at origin + (col, row) x cell";
-
-/// Parses "X,Y" (metres).
-pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
-    let (x, y) = s
-        .split_once(',')
-        .ok_or_else(|| format!("expected X,Y, got {s:?}"))?;
-    let x: f64 = x.trim().parse().map_err(|e| format!("x of {s:?}: {e}"))?;
-    let y: f64 = y.trim().parse().map_err(|e| format!("y of {s:?}: {e}"))?;
-    if !(x.is_finite() && y.is_finite()) {
-        return Err(format!("{s:?} is not a finite point"));
-    }
-    Ok([x, y])
-}
 
 /// Where the DEM comes from: a file (a window of it, a geographic grid resampled), or the
 /// embedded synthetic wall.

@@ -17,6 +17,7 @@ use clap::{Args, Subcommand};
 use serde::Serialize;
 
 use super::output::Output;
+use super::parse_point;
 
 /// `axel terrain ...`
 #[derive(Debug, Args)]
@@ -85,19 +86,6 @@ fn parse_window(s: &str) -> Result<[f64; 4], String> {
         ));
     }
     Ok([a.min(c), b.min(d), a.max(c), b.max(d)])
-}
-
-/// Parses "E,N" into a map point.
-pub fn parse_point(s: &str) -> Result<[f64; 2], String> {
-    let (a, b) = s
-        .split_once(',')
-        .ok_or_else(|| format!("expected E,N, got {s:?}"))?;
-    let a: f64 = a.trim().parse().map_err(|e| format!("bad E {a:?}: {e}"))?;
-    let b: f64 = b.trim().parse().map_err(|e| format!("bad N {b:?}: {e}"))?;
-    if !(a.is_finite() && b.is_finite()) {
-        return Err(format!("need finite E,N, got {s:?}"));
-    }
-    Ok([a, b])
 }
 
 /// Options of `axel terrain strip`.
