@@ -40,6 +40,15 @@ fn the_main_job_plans_writes_its_files_and_reports_the_keys() {
     }
     assert_eq!(p["feasible"], true);
     assert_eq!(v["terrain"]["dem"]["points"], 300 * 1600);
+    // Both counts: merged groups never outnumber the Definition 4.3 components they merge.
+    let (groups, components) = (
+        p["obstacles"].as_u64().unwrap(),
+        p["obstacle_components"].as_u64().unwrap(),
+    );
+    assert!(
+        groups > 0 && groups <= components,
+        "{groups} groups, {components} components"
+    );
     // No path is shorter than the straight line, nor absurdly longer on an open wall.
     let straight = 10f64.hypot(400.0);
     let descent = p["descent_length_m"].as_f64().unwrap();

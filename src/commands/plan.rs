@@ -230,7 +230,10 @@ pub struct PlanReport {
     pub max_anchor_tension_n: Option<f64>,
     pub tether_rating_n: f64,
     pub max_tether_length_m: Option<f64>,
+    /// Merged obstacle groups (the planner's obstacles).
     pub obstacles: usize,
+    /// Definition 4.3 components (chains of compatible pairs: the thesis's count).
+    pub obstacle_components: usize,
     pub positive_obstacles: usize,
     pub negative_obstacles: usize,
     pub seconds: f64,
@@ -307,6 +310,7 @@ pub fn plan_on(
         tether_rating_n: planner.params().rover.tether_rating,
         max_tether_length_m: None,
         obstacles: map.len(),
+        obstacle_components: map.pair_components(),
         positive_obstacles: map.positive_count(),
         negative_obstacles: map.negative_count(),
         seconds: 0.0,
@@ -384,8 +388,8 @@ fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
 pub fn human(run: &PlanRun) -> String {
     let r = &run.report;
     let mut s = format!(
-        "obstacles: {} ({} positive, {} negative)\n",
-        r.obstacles, r.positive_obstacles, r.negative_obstacles
+        "obstacles: {} merged groups ({} positive, {} negative) from {} Definition 4.3 components\n",
+        r.obstacles, r.positive_obstacles, r.negative_obstacles, r.obstacle_components
     );
     match &run.plan {
         Some(p) => {
