@@ -68,6 +68,21 @@ impl TensionResult {
 /// One pound-force in newtons.
 pub(crate) const POUND_FORCE: f64 = 4.4482216152605;
 
+/// The inputs of both static balances: finite angles, the slope within `[0, π/2]`.
+fn check_pose(slope_rad: f64, caster_rad: f64, tether_rad: f64) -> Result<()> {
+    check_angle("slope_rad", slope_rad)?;
+    check_angle("caster_rad", caster_rad)?;
+    check_angle("tether_rad", tether_rad)?;
+    if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&slope_rad) {
+        return Err(DynError::InvalidParameter {
+            name: "slope_rad",
+            value: slope_rad,
+            reason: "slope must lie in [0, pi/2]",
+        });
+    }
+    Ok(())
+}
+
 /// Static tether tension on a slope, Eq. 5.1 with the sign convention derived in the module doc.
 ///
 /// `slope_rad` is `θ_s` in `[0, π/2]`, `caster_rad` is `θ_c` (slope frame, from up-slope,
@@ -81,16 +96,7 @@ pub fn static_tension(
     caster_rad: f64,
     tether_rad: f64,
 ) -> Result<TensionResult> {
-    check_angle("slope_rad", slope_rad)?;
-    check_angle("caster_rad", caster_rad)?;
-    check_angle("tether_rad", tether_rad)?;
-    if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&slope_rad) {
-        return Err(DynError::InvalidParameter {
-            name: "slope_rad",
-            value: slope_rad,
-            reason: "slope must lie in [0, pi/2]",
-        });
-    }
+    check_pose(slope_rad, caster_rad, tether_rad)?;
     slope_tension(
         rover.weight(),
         rover.wheel_radius,
@@ -111,16 +117,7 @@ pub fn static_tension_with_arm_weight(
     caster_rad: f64,
     tether_rad: f64,
 ) -> Result<TensionResult> {
-    check_angle("slope_rad", slope_rad)?;
-    check_angle("caster_rad", caster_rad)?;
-    check_angle("tether_rad", tether_rad)?;
-    if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&slope_rad) {
-        return Err(DynError::InvalidParameter {
-            name: "slope_rad",
-            value: slope_rad,
-            reason: "slope must lie in [0, pi/2]",
-        });
-    }
+    check_pose(slope_rad, caster_rad, tether_rad)?;
     let arm_offset = rover.body_radius + rover.caster_half_length();
     let arm_moment =
         -rover.caster_mass * rover.gravity * arm_offset * (caster_rad + slope_rad).cos();

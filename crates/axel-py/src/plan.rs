@@ -28,7 +28,10 @@ fn points_of(array: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64
 }
 
 /// `[x, y]` pairs into an (n, 2) float64 array.
-fn array_of<'py>(py: Python<'py>, points: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub(crate) fn array_of<'py>(
+    py: Python<'py>,
+    points: &[[f64; 2]],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = points.iter().flatten().copied().collect();
     PyArray1::from_vec(py, flat).reshape([points.len(), 2])
 }

@@ -8,11 +8,12 @@
 use std::sync::Arc;
 
 use axel_plan::{ControllabilityChoice, PathCost, Plan, PlanError, PlanParams, Planner, Waypoint};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::errors;
+use crate::plan::array_of;
 use crate::terrain::PyDem;
 
 pyo3::create_exception!(
@@ -234,11 +235,6 @@ pub struct PyPlan {
     planner: Option<Arc<Planner>>,
 }
 
-fn points<'py>(py: Python<'py>, pts: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = pts.iter().flatten().copied().collect();
-    PyArray1::from_vec(py, flat).reshape([pts.len(), 2])
-}
-
 fn column<'py>(
     py: Python<'py>,
     wps: &[Waypoint],
@@ -283,24 +279,24 @@ impl PyPlan {
             .iter()
             .map(|a| a.point)
             .collect();
-        points(py, &pts)
+        array_of(py, &pts)
     }
     /// The taut tether to the goal (SHP), an (n, 2) array.
     #[getter]
     fn shp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        points(py, &self.inner.shp)
+        array_of(py, &self.inner.shp)
     }
     /// Descent waypoints, an (n, 2) array from the anchor to the goal.
     #[getter]
     fn descent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let pts: Vec<[f64; 2]> = self.inner.descent.iter().map(|w| w.point).collect();
-        points(py, &pts)
+        array_of(py, &pts)
     }
     /// Ascent waypoints, an (n, 2) array from the goal to the anchor.
     #[getter]
     fn ascent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let pts: Vec<[f64; 2]> = self.inner.ascent.iter().map(|w| w.point).collect();
-        points(py, &pts)
+        array_of(py, &pts)
     }
     /// Predicted tension at each descent waypoint, newtons (NaN where the static model has no
     /// equilibrium; see `warnings`).
