@@ -57,6 +57,18 @@ pub enum PlanError {
         y: f64,
         by: String,
     },
+    /// The anchor and the goal lie in different free components of the tether-demand band:
+    /// tether holes (obstacles that hold a tether, or no-data) wall them apart.
+    #[error(
+        "the anchor and the goal are separated by tether holes across the band: obstacles {obstacles:?}{}; no tether can pass",
+        if *.nodata { " and no-data cells" } else { "" }
+    )]
+    RegionSeparated {
+        /// Ids of the obstacles on the wall between the two (smallest first, at most 32).
+        obstacles: Vec<u32>,
+        /// Whether no-data cells are part of the wall.
+        nodata: bool,
+    },
     /// No sleeve admits a round trip; every sleeve's failure is inside.
     #[error("{}", .0.summary())]
     Infeasible(Box<crate::plan::Infeasibility>),

@@ -124,7 +124,8 @@ impl Terrain {
         }
     }
 
-    fn is_nodata(&self, i: usize) -> bool {
+    /// Whether the cell of raster index `i` has no data.
+    pub(crate) fn is_nodata(&self, i: usize) -> bool {
         self.nodata.as_ref().is_some_and(|m| m[i])
     }
 

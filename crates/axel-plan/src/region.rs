@@ -65,6 +65,15 @@ pub struct RegionReport {
     pub merged_into_border: usize,
     /// Holes of the final region.
     pub holes_kept: usize,
+    /// Traced regions: free cells closed where two tether holes touch diagonally (the tether
+    /// cannot pass between them; closing one free cell keeps every ring simple).
+    pub pinch_cells_closed: usize,
+    /// Traced regions: free cells of the anchor's component.
+    pub free_cells: usize,
+    /// Traced regions: ring vertices along the cell edges, and kept after simplification.
+    pub vertices_traced: usize,
+    /// See `vertices_traced`.
+    pub vertices_kept: usize,
 }
 
 /// Region (§4.5.1): the tether-demand polygon with the positive obstacles inside as holes.
@@ -74,6 +83,8 @@ pub struct Region {
     outer_obstacle: Vec<Option<u32>>,
     holes: Vec<Vec<Pt>>,
     hole_obstacle: Vec<Option<u32>>,
+    /// Obstacle id at each hole vertex (a traced hole may join several obstacles).
+    hole_vertex_obstacle: Vec<Vec<Option<u32>>>,
     report: RegionReport,
 }
 
@@ -187,10 +198,34 @@ impl Region {
         rings.push(self.outer.clone());
         rings.extend(self.holes.iter().cloned());
         let mut ids = self.outer_obstacle.clone();
-        for (h, id) in self.holes.iter().zip(&self.hole_obstacle) {
-            ids.extend(std::iter::repeat_n(*id, h.len()));
+        for v in &self.hole_vertex_obstacle {
+            ids.extend(v.iter().copied());
         }
         triangulate_rings(&rings, ids)
+    }
+
+    /// A region from rings already clean (simple, pairwise disjoint, the outer one
+    /// counter-clockwise and the holes clockwise, as [`crate::free_region`] traces them),
+    /// with the obstacle id at every vertex; nothing is merged or repaired.
+    pub(crate) fn from_clean_rings(
+        outer: Vec<Pt>,
+        outer_obstacle: Vec<Option<u32>>,
+        holes: Vec<(Vec<Pt>, Vec<Option<u32>>)>,
+        report: RegionReport,
+    ) -> Self {
+        let hole_obstacle = holes
+            .iter()
+            .map(|(_, ids)| ids.iter().flatten().copied().min())
+            .collect();
+        let (holes, hole_vertex_obstacle) = holes.into_iter().unzip();
+        Self {
+            outer,
+            outer_obstacle,
+            holes,
+            hole_obstacle,
+            hole_vertex_obstacle,
+            report,
+        }
     }
 
     fn build(
@@ -272,10 +307,12 @@ impl Region {
         }
         let mut holes = Vec::with_capacity(inside.len());
         let mut hole_obstacle = Vec::with_capacity(inside.len());
+        let mut hole_vertex_obstacle = Vec::with_capacity(inside.len());
         for mut h in inside {
             if signed_area(&h.pts) > 0.0 {
                 h.pts.reverse();
             }
+            hole_vertex_obstacle.push(vec![h.id; h.pts.len()]);
             holes.push(h.pts);
             hole_obstacle.push(h.id);
         }
@@ -285,6 +322,7 @@ impl Region {
             outer_obstacle,
             holes,
             hole_obstacle,
+            hole_vertex_obstacle,
             report,
         })
     }
