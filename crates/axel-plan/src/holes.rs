@@ -66,6 +66,9 @@ pub struct TetherHoles {
     height: usize,
     /// 0: no hole; an obstacle id; [`NODATA_HOLE`].
     labels: Vec<u32>,
+    /// Per obstacle that holds the tether, how high it rises above its ring level, metres: a
+    /// positive obstacle's peak, a rim's highest cell.
+    holding_height_m: std::collections::HashMap<u32, f64>,
     snag_height_m: f64,
     counts: HoleCounts,
 }
@@ -96,28 +99,37 @@ impl TetherHoles {
         }
         let grid = map.labels();
         // Per obstacle: its hole cells (all of a snagging positive one, the rim of a negative).
-        let per_obstacle: Vec<(u32, bool, Vec<usize>)> = map
+        let per_obstacle: Vec<(u32, bool, Vec<usize>, f64)> = map
             .obstacles()
             .par_iter()
             .map(|o| {
                 let b = &o.bbox;
-                let cells = (b.row_min..=b.row_max).flat_map(move |r| {
-                    (b.col_min..=b.col_max).map(move |c| r * w + c)
-                });
+                let cells = (b.row_min..=b.row_max)
+                    .flat_map(move |r| (b.col_min..=b.col_max).map(move |c| r * w + c));
                 let own = |i: &usize| grid[*i] == o.id && !terrain.is_nodata(*i);
                 match o.class {
                     ObstacleClass::Positive => {
                         let snags = o.peak_above_plane_m >= snag_height_m;
-                        (o.id, snags, if snags { cells.filter(own).collect() } else { Vec::new() })
+                        let cells = if snags {
+                            cells.filter(own).collect()
+                        } else {
+                            Vec::new()
+                        };
+                        (o.id, snags, cells, o.peak_above_plane_m)
                     }
                     ObstacleClass::Negative => {
-                        let rim = rim_cells(terrain, o, cells.filter(own).collect(), snag_height_m);
-                        (o.id, false, rim)
+                        let (rim, top) =
+                            rim_cells(terrain, o, cells.filter(own).collect(), snag_height_m);
+                        (o.id, false, rim, top)
                     }
                 }
             })
             .collect();
-        for (id, positive_snag, cells) in per_obstacle {
+        let mut holding_height_m = std::collections::HashMap::new();
+        for (id, positive_snag, cells, top) in per_obstacle {
+            if !cells.is_empty() {
+                holding_height_m.insert(id, top);
+            }
             let class = map.obstacle(id).map(|o| o.class);
             match class {
                 Some(ObstacleClass::Positive) if positive_snag => counts.snagging_positive += 1,
@@ -136,6 +148,7 @@ impl TetherHoles {
             width: w,
             height: h,
             labels,
+            holding_height_m,
             snag_height_m,
             counts,
         })
@@ -161,6 +174,13 @@ impl TetherHoles {
         self.counts
     }
 
+    /// How high obstacle `id` rises above the level of the ring around it where it holds the
+    /// tether, metres (a positive obstacle's peak, a rim's highest cell); `None` when it holds
+    /// no tether.
+    pub fn holding_height_m(&self, id: u32) -> Option<f64> {
+        self.holding_height_m.get(&id).copied()
+    }
+
     /// Whether cell (col, row) holds a taut tether.
     pub fn is_hole(&self, col: usize, row: usize) -> bool {
         self.labels[row * self.width + col] != 0
@@ -173,15 +193,22 @@ impl TetherHoles {
     }
 }
 
-/// The cells (indices) of negative obstacle `o` that rise at least `snag_m` above its ring level.
-fn rim_cells(terrain: &Terrain, o: &axel_terrain::Obstacle, cells: Vec<usize>, snag_m: f64) -> Vec<usize> {
+/// The cells (indices) of negative obstacle `o` that rise at least `snag_m` above its ring
+/// level, and the highest such rise (metres).
+fn rim_cells(
+    terrain: &Terrain,
+    o: &axel_terrain::Obstacle,
+    cells: Vec<usize>,
+    snag_m: f64,
+) -> (Vec<usize>, f64) {
     if cells.is_empty() {
-        return cells;
+        return (cells, f64::NEG_INFINITY);
     }
     let w = terrain.width();
     let [oy, cy] = [terrain.origin_m()[1], terrain.cell_m()[1]];
     // The centroid row, as the classification rounds it (half up).
-    let row_c = (((o.centroid_m[1] - oy) / cy + 0.5).floor().max(0.0) as usize).min(terrain.height() - 1);
+    let row_c =
+        (((o.centroid_m[1] - oy) / cy + 0.5).floor().max(0.0) as usize).min(terrain.height() - 1);
     let alpha = terrain.slope_rad(row_c);
     let (sin_a, cos_a) = alpha.sin_cos();
     let y_c = oy + row_c as f64 * cy;
@@ -191,8 +218,14 @@ fn rim_cells(terrain: &Terrain, o: &axel_terrain::Obstacle, cells: Vec<usize>, s
     };
     let mean_in = cells.iter().map(|&i| above(i)).sum::<f64>() / cells.len() as f64;
     let ring_level = mean_in - o.mean_above_ring_m;
-    cells
+    let mut top = f64::NEG_INFINITY;
+    let rim = cells
         .into_iter()
-        .filter(|&i| above(i) - ring_level >= snag_m)
-        .collect()
+        .filter(|&i| {
+            let rise = above(i) - ring_level;
+            top = top.max(rise);
+            rise >= snag_m
+        })
+        .collect();
+    (rim, top)
 }

@@ -14,9 +14,11 @@
 mod btm;
 mod canvas;
 mod error;
+mod free_region;
 mod funnel;
 mod geom;
 mod gridpath;
+mod holes;
 mod obstacles;
 mod output;
 mod passability;
@@ -32,7 +34,9 @@ mod tension;
 
 pub use btm::{Btm, NO_TRIANGLE};
 pub use error::{PlanError, Result};
+pub use free_region::traced_region;
 pub use gridpath::PathCost;
+pub use holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, NODATA_HOLE, TetherHoles};
 pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
 pub use passability::Failure;
 pub use plan::{

@@ -30,21 +30,23 @@ use axel_dyn::{
     Rover,
 };
 use axel_terrain::{
-    Dem, DetectionParams, ObstacleMap, Outline, PlaneParams, TerrainModel, detect_obstacles,
+    Dem, DetectionParams, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::btm::Btm;
 use crate::error::{PlanError, Result};
+use crate::free_region::traced_region;
 use crate::geom::{Pt, dist};
 use crate::gridpath::{PathCost, Window, find_path};
+use crate::holes::{DEFAULT_SNAG_HEIGHT_M, TetherHoles};
 use crate::passability::{Failure, flood, walk};
 use crate::plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
     Waypoint,
 };
 use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE};
-use crate::region::{Region, RegionOptions, RegionReport};
+use crate::region::{Region, RegionReport};
 use crate::sleeve::{SearchStatus, Shp, Sleeve, SleeveSearchOptions};
 use crate::tension::{capstan_factor, predicted_tension, tether_turning_rad};
 
@@ -99,8 +101,13 @@ pub struct PlanParams {
     pub waypoint_spacing_m: f64,
     /// How many sleeves (best first) to examine before giving up.
     pub max_sleeves: usize,
-    /// Outward simplification of the obstacle outlines, metres (0: exact cell boundaries).
+    /// Simplification of the traced region's rings, metres (0: the exact cell edges); it only
+    /// ever takes area away from the region.
     pub outline_tolerance_m: f64,
+    /// Snag height, metres: a positive obstacle (or a crater's rim) holds the tether when it
+    /// rises at least this much above the ground around it (see [`crate::TetherHoles`]).
+    #[serde(default = "default_snag_height_m")]
+    pub snag_height_m: f64,
     /// Holes smaller than this are dropped, m².
     pub min_hole_area_m2: f64,
     /// Cap on the sleeve search's node expansions.
@@ -123,17 +130,28 @@ impl Default for PlanParams {
             waypoint_spacing_m: 5.0,
             max_sleeves: 25,
             outline_tolerance_m: 1.0,
+            snag_height_m: DEFAULT_SNAG_HEIGHT_M,
             min_hole_area_m2: 0.0,
             max_expansions: SleeveSearchOptions::default().max_expansions,
         }
     }
 }
 
+fn default_snag_height_m() -> f64 {
+    DEFAULT_SNAG_HEIGHT_M
+}
+
 impl PlanParams {
     /// Checks every number (finite, in range).
     pub fn validate(&self) -> Result<()> {
         let mu = self.controllability.mu();
-        let checks: [(&'static str, f64, bool, &'static str); 5] = [
+        let checks: [(&'static str, f64, bool, &'static str); 6] = [
+            (
+                "snag_height_m",
+                self.snag_height_m,
+                self.snag_height_m.is_finite() && self.snag_height_m >= 0.0,
+                "must be finite and >= 0",
+            ),
             (
                 "tether_friction",
                 self.tether_friction,
@@ -231,7 +249,7 @@ pub struct Planner {
     params: PlanParams,
     terrain: Terrain,
     map: ObstacleMap,
-    outlines: Vec<Outline>,
+    holes: TetherHoles,
     limits: AngleLimits,
 }
 
@@ -305,7 +323,7 @@ impl Planner {
     ) -> Result<Self> {
         params.validate()?;
         let terrain = Terrain::new(dem, model, &map)?;
-        let outlines = map.outlines(params.outline_tolerance_m)?;
+        let holes = TetherHoles::new(&terrain, &map, params.snag_height_m)?;
         let step = match params.controllability {
             ControllabilityChoice::Coulomb { .. } => 0.0,
             ControllabilityChoice::QuasiStatic { .. } => QUASI_STATIC_SLOPE_STEP_RAD,
@@ -315,7 +333,7 @@ impl Planner {
             params,
             terrain,
             map,
-            outlines,
+            holes,
             limits,
         })
     }
@@ -323,6 +341,12 @@ impl Planner {
     /// The parameters.
     pub fn params(&self) -> &PlanParams {
         &self.params
+    }
+
+    /// The tether holes (what can hold a taut tether) beside the rover obstacles of
+    /// [`Planner::terrain`].
+    pub fn tether_holes(&self) -> &TetherHoles {
+        &self.holes
     }
 
     /// The obstacles detected.
@@ -378,11 +402,14 @@ impl Planner {
     }
 
     fn region_and_btm(&self, anchor: Pt, goal: Pt) -> Result<(Region, Btm)> {
-        let opts = RegionOptions {
-            min_hole_area_m2: self.params.min_hole_area_m2,
-            ..RegionOptions::default()
-        };
-        let region = Region::from_outlines(&self.map, &self.outlines, anchor, goal, opts)?;
+        let region = traced_region(
+            &self.terrain,
+            &self.holes,
+            anchor,
+            goal,
+            self.params.outline_tolerance_m,
+            self.params.min_hole_area_m2,
+        )?;
         let btm = region.triangulate()?;
         Ok((region, btm))
     }
@@ -684,8 +711,7 @@ impl Planner {
                     reachable_cells: set.len(),
                     wrap_deg: tether_turning_rad(&tether[j..j + 3]).to_degrees(),
                     height_above_plane_m: obstacle_id
-                        .and_then(|id| self.map.obstacle(id))
-                        .map(|o| o.peak_above_plane_m),
+                        .and_then(|id| self.holes.holding_height_m(id)),
                 }
             })
             .collect();

@@ -1,0 +1,291 @@
+//! Tether holes versus rover obstacles, and the region traced exactly on the grid (issue:
+//! corridors and the tether on real terrain). Oracles: hand-built DEMs whose obstacles are known
+//! by construction, and a brute-force flood fill of the free cells for the traced area.
+
+use axel_plan::{PlanError, PlanParams, Planner};
+use axel_terrain::Dem;
+
+const SLOPE_DEG: f64 = 25.0;
+
+/// A plane falling with y at 25° plus `bump(x, y)` metres, 1 m cells.
+fn dem(w: usize, h: usize, bump: impl Fn(f64, f64) -> f64) -> Dem {
+    sloped_dem(w, h, SLOPE_DEG, bump)
+}
+
+/// A plane falling with y at `slope_deg` plus `bump(x, y)` metres, 1 m cells.
+fn sloped_dem(w: usize, h: usize, slope_deg: f64, bump: impl Fn(f64, f64) -> f64) -> Dem {
+    let t = slope_deg.to_radians().tan();
+    Dem::from_fn(w, h, 1.0, 1.0, |x, y| -y * t + bump(x, y)).unwrap()
+}
+
+fn in_box(x: f64, y: f64, b: [f64; 4]) -> bool {
+    x >= b[0] && x <= b[1] && y >= b[2] && y <= b[3]
+}
+
+fn exact() -> PlanParams {
+    PlanParams {
+        outline_tolerance_m: 0.0,
+        ..PlanParams::default()
+    }
+}
+
+/// Free cells of the 4-connected component of `start` among rows `r0..=r1` (brute force).
+fn free_component(planner: &Planner, start: (usize, usize), r0: usize, r1: usize) -> usize {
+    let holes = planner.tether_holes();
+    let w = holes.width();
+    let mut seen = vec![false; w * (r1 - r0 + 1)];
+    let mut stack = vec![start];
+    let mut n = 0;
+    while let Some((c, r)) = stack.pop() {
+        if r < r0 || r > r1 || c >= w || holes.is_hole(c, r) || seen[(r - r0) * w + c] {
+            continue;
+        }
+        seen[(r - r0) * w + c] = true;
+        n += 1;
+        stack.extend([
+            (c + 1, r),
+            (c.wrapping_sub(1), r),
+            (c, r + 1),
+            (c, r.wrapping_sub(1)),
+        ]);
+    }
+    n
+}
+
+/// A U-shaped rock open down-slope whose arms cross the band's top border, the anchor in its
+/// bay: a convex hull of the rock (clipped to the band) would swallow the anchor; the traced
+/// region keeps the bay, and its area is exactly the anchor's free component.
+#[test]
+fn a_crescent_across_the_border_keeps_its_bay() {
+    let u = |x: f64, y: f64| {
+        let bar = in_box(x, y, [40.0, 60.0, 3.0, 6.0]);
+        let left = in_box(x, y, [40.0, 43.0, 3.0, 16.0]);
+        let right = in_box(x, y, [57.0, 60.0, 3.0, 16.0]);
+        if bar || left || right { 2.0 } else { 0.0 }
+    };
+    let dem = dem(100, 80, u);
+    let planner = Planner::new(&dem, exact()).unwrap();
+    let (anchor, goal) = ([50.0, 10.0], [50.0, 70.0]);
+    // What the convex hull of the border piece did (the old region, kept for polygons): the
+    // anchor falls inside the wedge.
+    let old = axel_plan::Region::from_obstacles(
+        planner.obstacles(),
+        0.0,
+        anchor,
+        goal,
+        axel_plan::RegionOptions::default(),
+    )
+    .and_then(|r| r.triangulate());
+    assert!(
+        old.as_ref().map_or(true, |b| b.locate(anchor).is_none()),
+        "the hull region kept the bay"
+    );
+    let set = planner.sleeves(anchor, goal, 1).unwrap();
+    assert_eq!(set.sleeves.len(), 1);
+    // Band: rows 9..=71 (one row of margin each side).
+    let cells = free_component(&planner, (50, 10), 9, 71);
+    let area = set.btm.area();
+    assert!(
+        (area - cells as f64).abs() < 1e-6,
+        "traced area {area} m² vs {cells} free cells"
+    );
+    assert!(set.region.merged_into_border >= 1);
+    // The rock's arms are in the band, the rover obstacle mask agrees.
+    assert!(planner.terrain().blocked(41, 12));
+    assert!(planner.tether_holes().is_hole(41, 12));
+}
+
+/// Simplifying the traced rings only takes area away, and not more than the tolerance along
+/// the boundary.
+#[test]
+fn simplification_only_shrinks_the_region() {
+    let rocks = |x: f64, y: f64| {
+        let d = ((x - 30.0).powi(2) + (y - 40.0).powi(2)).sqrt();
+        let e = ((x - 70.0).powi(2) + (y - 30.0).powi(2)).sqrt();
+        if d < 6.5 || e < 4.5 { 2.0 } else { 0.0 }
+    };
+    let dem = dem(100, 80, rocks);
+    let (anchor, goal) = ([50.0, 5.0], [50.0, 70.0]);
+    let exact_area = Planner::new(&dem, exact())
+        .unwrap()
+        .sleeves(anchor, goal, 1)
+        .unwrap()
+        .btm
+        .area();
+    let tol = 1.0;
+    let params = PlanParams {
+        outline_tolerance_m: tol,
+        ..PlanParams::default()
+    };
+    let set = Planner::new(&dem, params)
+        .unwrap()
+        .sleeves(anchor, goal, 1)
+        .unwrap();
+    let area = set.btm.area();
+    // The two discs' perimeters bound what a tolerance of 1 m can cut.
+    let cut_bound = tol * 2.0 * std::f64::consts::PI * (7.5 + 5.5);
+    assert!(area <= exact_area + 1e-9, "{area} > {exact_area}");
+    assert!(
+        area >= exact_area - cut_bound,
+        "{area} < {exact_area} - {cut_bound}"
+    );
+    assert!(set.region.vertices_kept < set.region.vertices_traced);
+}
+
+/// A diagonal rock across the band's corner: the hull piece used to abort the plan
+/// (ObstacleSplitsRegion); the traced region goes around it.
+#[test]
+fn a_diagonal_rock_across_a_corner_is_clipped_exactly() {
+    let diag = |x: f64, y: f64| {
+        let along = (x + y) / std::f64::consts::SQRT_2;
+        let across = (x - y).abs() / std::f64::consts::SQRT_2;
+        if across < 2.0 && along < 30.0 {
+            2.0
+        } else {
+            0.0
+        }
+    };
+    let dem = dem(60, 60, diag);
+    let planner = Planner::new(&dem, exact()).unwrap();
+    let (anchor, goal) = ([30.0, 3.0], [5.0, 50.0]);
+    let set = planner.sleeves(anchor, goal, 1).unwrap();
+    let cells = free_component(&planner, (30, 3), 2, 51);
+    assert!((set.btm.area() - cells as f64).abs() < 1e-6);
+}
+
+/// A wall of rock across the whole band: the anchor and the goal are separated, and the
+/// error names the wall's obstacle.
+#[test]
+fn a_wall_across_the_band_is_named() {
+    let wall = |x: f64, y: f64| {
+        if in_box(x, y, [-1.0, 100.0, 30.0, 33.0]) {
+            2.0
+        } else {
+            0.0
+        }
+    };
+    let dem = dem(60, 60, wall);
+    let planner = Planner::new(&dem, exact()).unwrap();
+    let id = planner
+        .obstacles()
+        .label(20, 31)
+        .expect("the wall is an obstacle");
+    match planner.plan([20.0, 5.0], [20.0, 50.0]) {
+        Err(PlanError::RegionSeparated { obstacles, nodata }) => {
+            assert_eq!(obstacles, vec![id]);
+            assert!(!nodata);
+        }
+        other => panic!("expected RegionSeparated, got {other:?}"),
+    }
+}
+
+/// A rock lower than the snag height: the tether rides over it (one homotopy class), the
+/// rover still may not stand on it. Taller than the snag height: it holds the tether, and the
+/// sleeves go either side of it.
+#[test]
+fn the_snag_height_decides_which_rocks_hold_the_tether() {
+    // On level ground, where a box's footprint is detected exactly (on a slope, Definition 4.4
+    // leaves a box's down-slope face out of the obstacle).
+    let rock = |x: f64, y: f64| {
+        if in_box(x, y, [25.0, 34.0, 25.0, 34.0]) {
+            1.5
+        } else {
+            0.0
+        }
+    };
+    let dem = sloped_dem(60, 60, 0.0, rock);
+    let (anchor, goal) = ([30.0, 5.0], [30.0, 55.0]);
+    let with = |snag: f64| {
+        Planner::new(
+            &dem,
+            PlanParams {
+                snag_height_m: snag,
+                ..exact()
+            },
+        )
+        .unwrap()
+    };
+    let low = with(2.5);
+    let id = low
+        .obstacles()
+        .label(30, 30)
+        .expect("the rock is an obstacle");
+    let peak = low.obstacles().obstacle(id).unwrap().peak_above_plane_m;
+    assert!((peak - 1.5).abs() < 1e-6, "peak {peak}");
+    assert_eq!(low.tether_holes().counts().ridden_over_positive, 1);
+    assert_eq!(low.tether_holes().counts().snagging_positive, 0);
+    let set = low.sleeves(anchor, goal, 5).unwrap();
+    assert_eq!(
+        set.sleeves.len(),
+        1,
+        "a rock the tether rides over is no hole"
+    );
+    assert!(set.search.exhausted);
+    assert!(matches!(
+        low.plan([30.0, 30.0], goal),
+        Err(PlanError::PointBlocked { .. })
+    ));
+    let high = with(0.1);
+    assert_eq!(high.tether_holes().counts().snagging_positive, 1);
+    let set = high.sleeves(anchor, goal, 5).unwrap();
+    assert_eq!(set.sleeves.len(), 2, "one sleeve each side of the rock");
+}
+
+/// A crater with a raised rim, classed negative by its mean height: its rim holds the tether
+/// when it rises above the snag height, and the crater inside the rim goes with it.
+#[test]
+fn a_raised_rim_holds_the_tether() {
+    let crater = |x: f64, y: f64| {
+        let r = ((x - 30.0).powi(2) + (y - 30.0).powi(2)).sqrt();
+        if r < 8.0 {
+            -4.0 * (1.0 - (r / 8.0).powi(2))
+        } else if r < 11.0 {
+            1.0
+        } else {
+            0.0
+        }
+    };
+    let dem = dem(60, 60, crater);
+    let (anchor, goal) = ([30.0, 5.0], [30.0, 55.0]);
+    let planner = |snag: f64| {
+        Planner::new(
+            &dem,
+            PlanParams {
+                snag_height_m: snag,
+                ..exact()
+            },
+        )
+        .unwrap()
+    };
+    let p = planner(0.5);
+    let id = p
+        .obstacles()
+        .label(30, 30)
+        .expect("the crater is an obstacle");
+    let o = p.obstacles().obstacle(id).unwrap();
+    assert_eq!(o.class, axel_terrain::ObstacleClass::Negative, "{o:?}");
+    let c = p.tether_holes().counts();
+    assert_eq!(c.snagging_rims, 1, "{c:?}");
+    let h = p.tether_holes().holding_height_m(id).unwrap();
+    assert!((0.5..=1.5).contains(&h), "rim height {h}");
+    assert_eq!(p.sleeves(anchor, goal, 5).unwrap().sleeves.len(), 2);
+    // A snag height above the rim: no hole, one class.
+    let q = planner(3.0);
+    assert_eq!(q.tether_holes().counts().snagging_rims, 0);
+    assert_eq!(q.sleeves(anchor, goal, 5).unwrap().sleeves.len(), 1);
+}
+
+/// No-data is unknown ground: a tether hole, counted, and never reachable.
+#[test]
+fn no_data_is_a_tether_hole() {
+    let (w, h) = (60, 60);
+    let base = dem(w, h, |_, _| 0.0);
+    let nodata: Vec<bool> = (0..w * h)
+        .map(|i| (25..35).contains(&(i % w)) && (25..35).contains(&(i / w)))
+        .collect();
+    let dem = Dem::with_nodata(w, h, 1.0, 1.0, base.heights().to_vec(), Some(nodata)).unwrap();
+    let planner = Planner::new(&dem, exact()).unwrap();
+    assert_eq!(planner.tether_holes().counts().nodata_cells, 100);
+    let set = planner.sleeves([30.0, 5.0], [30.0, 55.0], 5).unwrap();
+    assert_eq!(set.sleeves.len(), 2, "the no-data patch splits the classes");
+}
