@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use axel_plan::{Anchor, PlanParams, Planner, RegionReport, SearchStatus};
+use axel_plan::{Anchor, HoleCounts, PlanParams, Planner, RegionReport, SearchStatus};
 use clap::Args;
 use serde::Serialize;
 
@@ -61,6 +61,7 @@ pub struct SleevesReport {
     anchor: [f64; 2],
     goal: [f64; 2],
     region: RegionReport,
+    tether_holes: HoleCounts,
     btm_vertices: usize,
     btm_triangles: usize,
     sleeves: Vec<SleeveOut>,
@@ -106,6 +107,7 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
         anchor,
         goal,
         region: set.region,
+        tether_holes: set.tether_holes,
         btm_vertices: set.btm.points().len(),
         btm_triangles: set.btm.triangles().len(),
         sleeves: set

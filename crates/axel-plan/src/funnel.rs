@@ -27,6 +27,8 @@ pub(crate) struct Funnel {
     right: VecDeque<(u32, Pt)>,
     /// Path vertices fixed so far (apexes passed), when recording.
     path: Option<Vec<(u32, Pt)>>,
+    /// Segments fixed since the last [`Funnel::take_fixed`] (old apex → new apex).
+    fixed: Vec<(Pt, Pt)>,
 }
 
 impl Funnel {
@@ -38,10 +40,27 @@ impl Funnel {
             left: VecDeque::from([l]),
             right: VecDeque::from([r]),
             path: record.then(|| vec![(START, start)]),
+            fixed: Vec::new(),
         }
     }
 
+    /// The apex's vertex id ([`START`] at the start).
+    pub(crate) fn apex_id(&self) -> u32 {
+        self.apex.0
+    }
+
+    /// The apex's geodesic distance from the start.
+    pub(crate) fn apex_dist(&self) -> f64 {
+        self.apex_dist
+    }
+
+    /// The SHP segments fixed since the last call (each: old apex → new apex).
+    pub(crate) fn take_fixed(&mut self) -> std::vec::Drain<'_, (Pt, Pt)> {
+        self.fixed.drain(..)
+    }
+
     fn advance_apex(&mut self, to: (u32, Pt)) {
+        self.fixed.push((self.apex.1, to.1));
         self.apex_dist += dist(self.apex.1, to.1);
         self.apex = to;
         if let Some(p) = &mut self.path {

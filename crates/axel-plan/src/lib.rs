@@ -52,6 +52,7 @@ pub use planner::{
 pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};
 pub use sleeve::{
-    Anchor, SearchStatus, Shp, ShpEdge, Side, Sleeve, SleeveSearch, SleeveSearchOptions,
+    Anchor, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve, SleeveSearch,
+    SleeveSearchOptions,
 };
 pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};

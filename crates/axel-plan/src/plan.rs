@@ -90,13 +90,35 @@ pub struct Infeasibility {
     pub search_exhausted: bool,
     /// One verdict per sleeve examined, best first.
     pub verdicts: Vec<SleeveVerdict>,
+    /// What the search pruned before any sleeve was complete: partial sleeves through an SHP
+    /// segment the rover can never hold (`filtered`), certainly longer than the tether
+    /// (`too_long`), or dominated by a corridor (`dominated`).
+    #[serde(default)]
+    pub search: Option<crate::sleeve::SearchStatus>,
 }
 
 impl Infeasibility {
     /// One line saying why: the best sleeve's failure and how many were tried.
     pub fn summary(&self) -> String {
+        let pruned = self.search.map_or(String::new(), |s| {
+            let mut why = Vec::new();
+            if s.too_long > 0 {
+                why.push(format!("{} certainly longer than the tether", s.too_long));
+            }
+            if s.filtered > 0 {
+                why.push(format!(
+                    "{} through a tether direction the rover can never hold",
+                    s.filtered
+                ));
+            }
+            if why.is_empty() {
+                String::new()
+            } else {
+                format!(" (partial sleeves pruned: {})", why.join(", "))
+            }
+        });
         let first = self.verdicts.first().map_or_else(
-            || "no sleeve connects the anchor to the goal".to_owned(),
+            || format!("no sleeve connects the anchor to the goal{pruned}"),
             |v| {
                 format!(
                     "the best sleeve (rank {}): {}",

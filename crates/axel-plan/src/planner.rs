@@ -36,18 +36,18 @@ use serde::{Deserialize, Serialize};
 
 use crate::btm::Btm;
 use crate::error::{PlanError, Result};
-use crate::free_region::traced_region;
+use crate::free_region::{band_rows, traced_region};
 use crate::geom::{Pt, dist};
 use crate::gridpath::{PathCost, Window, find_path};
-use crate::holes::{DEFAULT_SNAG_HEIGHT_M, TetherHoles};
+use crate::holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, TetherHoles};
 use crate::passability::{Failure, flood, walk};
 use crate::plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
     Waypoint,
 };
-use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE};
+use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE, tether_angle_on_slope};
 use crate::region::{Region, RegionReport};
-use crate::sleeve::{SearchStatus, Shp, Sleeve, SleeveSearchOptions};
+use crate::sleeve::{SearchStatus, SegmentFilter, Shp, Sleeve, SleeveSearch, SleeveSearchOptions};
 use crate::tension::{capstan_factor, predicted_tension, tether_turning_rad};
 
 /// Which controllability test decides the grid cells (§4.5.5).
@@ -112,6 +112,9 @@ pub struct PlanParams {
     pub min_hole_area_m2: f64,
     /// Cap on the sleeve search's node expansions.
     pub max_expansions: usize,
+    /// Examine every homotopy class (today's full listing) instead of corridors.
+    #[serde(default)]
+    pub all_classes: bool,
 }
 
 impl Default for PlanParams {
@@ -133,6 +136,7 @@ impl Default for PlanParams {
             snag_height_m: DEFAULT_SNAG_HEIGHT_M,
             min_hole_area_m2: 0.0,
             max_expansions: SleeveSearchOptions::default().max_expansions,
+            all_classes: false,
         }
     }
 }
@@ -232,6 +236,8 @@ pub enum Stage {
 pub struct SleeveSet {
     /// What region cleaning changed.
     pub region: RegionReport,
+    /// What the tether-hole mask holds (the whole terrain).
+    pub tether_holes: HoleCounts,
     /// The BTM.
     pub btm: Btm,
     /// The sleeves, best first.
@@ -414,15 +420,74 @@ impl Planner {
         Ok((region, btm))
     }
 
+    /// The sleeve search of this planner over `btm`: corridors unless `all_classes`, no sleeve
+    /// longer than the tether, and no SHP segment past whose far end the rover could never hold
+    /// the tether's direction ([`Planner::segment_filter`]).
+    fn search<'b>(&self, btm: &'b Btm, anchor: Pt, goal: Pt) -> Result<SleeveSearch<&'b Btm>> {
+        let opts = SleeveSearchOptions {
+            max_expansions: self.params.max_expansions,
+            corridors: !self.params.all_classes,
+            max_length_m: self.params.tether_length_m,
+        };
+        let (r0, r1) = band_rows(&self.terrain, anchor, goal);
+        Ok(btm
+            .sleeves_with(anchor, goal, opts)?
+            .with_segment_filter(self.segment_filter(r0, r1)))
+    }
+
+    /// The test of an SHP segment a → b the search fixes: b becomes a tether vertex only when the
+    /// rover crosses the ray from a through b beyond b, its tether then pointing straight back
+    /// along it; if on every row that ray crosses inside the band (rows `r0..=r1`) Eq. 4.41 (or
+    /// the chosen test) refuses that direction by more than a cell's worth of angle, no sleeve
+    /// through a → b can be driven, and the search drops them all.
+    fn segment_filter(&self, r0: usize, r1: usize) -> SegmentFilter {
+        let t = &self.terrain;
+        let limits = self.limits.clone();
+        let slopes: Vec<f64> = (0..t.height()).map(|r| t.slope_rad(r)).collect();
+        let (o, c) = (t.origin_m(), t.cell_m());
+        let half_diag = 0.5 * c[0].hypot(c[1]);
+        let (x_lo, x_hi) = (o[0] - 0.5 * c[0], o[0] + (t.width() as f64 - 0.5) * c[0]);
+        let (y_lo, y_hi) = (
+            o[1] + (r0 as f64 - 0.5) * c[1],
+            o[1] + (r1 as f64 + 0.5) * c[1],
+        );
+        let row_of = move |y: f64| (((y - o[1]) / c[1] + 0.5).floor().max(0.0) as usize).min(r1);
+        std::sync::Arc::new(move |a: Pt, b: Pt| {
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len = dx.hypot(dy);
+            if len == 0.0 {
+                return true;
+            }
+            // Where the ray from b leaves the band.
+            let exit = |p: f64, d: f64, lo: f64, hi: f64| {
+                if d > 0.0 {
+                    (hi - p) / d
+                } else if d < 0.0 {
+                    (lo - p) / d
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let s = exit(b[0], dx, x_lo, x_hi)
+                .min(exit(b[1], dy, y_lo, y_hi))
+                .max(0.0);
+            let (ra, rb) = (row_of(b[1]).max(r0), row_of(b[1] + s * dy).max(r0));
+            let (lo, hi) = (ra.min(rb), ra.max(rb));
+            (lo..=hi).any(|row| {
+                let alpha = slopes[row];
+                let theta = tether_angle_on_slope(alpha, [-dx, -dy]);
+                let slack = (half_diag / len).atan() / alpha.cos() + 1e-6;
+                theta.abs() - limits.limit_toward(row, theta) <= slack
+            })
+        })
+    }
+
     /// The `k` best sleeves from `anchor` to `goal` with their SHPs (§4.5.3–4.5.4, Fig. 4.19).
     pub fn sleeves(&self, anchor: Pt, goal: Pt, k: usize) -> Result<SleeveSet> {
         self.check_point(anchor, "anchor")?;
         self.check_point(goal, "goal")?;
         let (region, btm) = self.region_and_btm(anchor, goal)?;
-        let opts = SleeveSearchOptions {
-            max_expansions: self.params.max_expansions,
-        };
-        let mut search = btm.sleeves_with(anchor, goal, opts)?;
+        let mut search = self.search(&btm, anchor, goal)?;
         let sleeves: Vec<Sleeve> = search.by_ref().take(k).collect();
         let search = search.status();
         let shps = sleeves
@@ -431,6 +496,7 @@ impl Planner {
             .collect::<Result<Vec<_>>>()?;
         Ok(SleeveSet {
             region: region.report(),
+            tether_holes: self.holes.counts(),
             btm,
             sleeves,
             shps,
@@ -475,10 +541,7 @@ impl Planner {
         progress(Stage::Region);
         let (_, btm) = self.region_and_btm(anchor, goal)?;
         timings.region_s = t_start.elapsed().as_secs_f64();
-        let opts = SleeveSearchOptions {
-            max_expansions: self.params.max_expansions,
-        };
-        let mut search = btm.sleeves_with(anchor, goal, opts)?;
+        let mut search = self.search(&btm, anchor, goal)?;
         let mut verdicts = Vec::new();
         let mut rank = 0;
         while rank < self.params.max_sleeves {
@@ -546,6 +609,7 @@ impl Planner {
             sleeves_considered: verdicts.len(),
             search_exhausted: status.exhausted,
             verdicts,
+            search: Some(status),
         })))
     }
 

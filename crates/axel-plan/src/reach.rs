@@ -181,16 +181,21 @@ impl Terrain {
     /// The tether angle at `p` toward `anchor` in the slope plane of `row` (see the module doc),
     /// radians in (−π, π], 0 straight up the fall line.
     pub fn tether_angle_rad(&self, row: usize, p: Pt, anchor: Pt) -> f64 {
-        let alpha = self.slope_rad(row);
-        let (dx, dy) = (anchor[0] - p[0], anchor[1] - p[1]);
-        // Up-slope is −y where the terrain falls with y, +y where it rises.
-        let (across, up) = if alpha <= 0.0 {
-            (dx, -dy / alpha.cos())
-        } else {
-            (-dx, dy / alpha.cos())
-        };
-        across.atan2(up)
+        tether_angle_on_slope(self.slope_rad(row), [anchor[0] - p[0], anchor[1] - p[1]])
     }
+}
+
+/// The tether angle on a plane of signed slope `alpha` for a tether pointing `to_anchor` (DEM
+/// frame, from the rover toward its anchor), radians in (−π, π], 0 straight up the fall line.
+pub(crate) fn tether_angle_on_slope(alpha: f64, to_anchor: Pt) -> f64 {
+    let [dx, dy] = to_anchor;
+    // Up-slope is −y where the terrain falls with y, +y where it rises.
+    let (across, up) = if alpha <= 0.0 {
+        (dx, -dy / alpha.cos())
+    } else {
+        (-dx, dy / alpha.cos())
+    };
+    across.atan2(up)
 }
 
 /// Steps of the outward scan over the half-turn (5° each).

@@ -95,18 +95,29 @@ pub struct Shp {
 pub struct SleeveSearchOptions {
     /// Cap on search-node expansions; when hit, the iterator ends and reports it.
     pub max_expansions: usize,
+    /// Corridors (true) or every homotopy class (false); see the module doc.
+    pub corridors: bool,
+    /// Sleeves whose SHP is certainly longer than this (the search key is a lower bound) are
+    /// never completed, metres (`f64::INFINITY`: no limit).
+    pub max_length_m: f64,
 }
 
 impl Default for SleeveSearchOptions {
     fn default() -> Self {
         Self {
             max_expansions: 200_000,
+            corridors: true,
+            max_length_m: f64::INFINITY,
         }
     }
 }
 
+/// A test of each SHP segment the search fixes, `(from, to)`: `false` prunes every sleeve
+/// through it (e.g. a tether direction the rover can never hold past `to`).
+pub type SegmentFilter = std::sync::Arc<dyn Fn(Pt, Pt) -> bool + Send + Sync>;
+
 /// How a sleeve search stands: expansions so far and whether the cap was hit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct SearchStatus {
     /// Nodes expanded so far.
     pub expansions: usize,
@@ -116,6 +127,12 @@ pub struct SearchStatus {
     pub capped: bool,
     /// The search space is exhausted: there are no more sleeves.
     pub exhausted: bool,
+    /// Partial sleeves dropped as dominated (corridors only).
+    pub dominated: usize,
+    /// Partial sleeves dropped by the segment filter.
+    pub filtered: usize,
+    /// Partial sleeves dropped as longer than `max_length_m`.
+    pub too_long: usize,
 }
 
 struct Node {
@@ -165,6 +182,14 @@ pub struct SleeveSearch<B: Borrow<Btm>> {
     heap: BinaryHeap<HeapItem>,
     opts: SleeveSearchOptions,
     status: SearchStatus,
+    /// Corridors: the best node so far per (junction triangle, triangle before it, funnel
+    /// apex vertex), by apex distance.
+    best_at: std::collections::HashMap<(u32, u32, u32), (f64, u32)>,
+    /// Nodes dominated after they were queued.
+    dead: Vec<bool>,
+    filter: Option<SegmentFilter>,
+    /// Partial sleeves the filter dropped (counted inside the corridor walks).
+    filtered: std::cell::Cell<usize>,
 }
 
 impl Btm {
@@ -437,7 +462,14 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 nodes: 0,
                 capped: false,
                 exhausted: false,
+                dominated: 0,
+                filtered: 0,
+                too_long: 0,
             },
+            best_at: std::collections::HashMap::new(),
+            dead: vec![false],
+            filter: None,
+            filtered: std::cell::Cell::new(0),
         };
         let complete = start_tri == end_tri;
         s.nodes.push(Node {
@@ -455,6 +487,14 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
         Ok(s)
     }
 
+    /// Applies `filter` to every SHP segment the search fixes from now on (see
+    /// [`SegmentFilter`]).
+    #[must_use]
+    pub fn with_segment_filter(mut self, filter: SegmentFilter) -> Self {
+        self.filter = Some(filter);
+        self
+    }
+
     /// The BTM searched, as the search holds it.
     pub fn btm(&self) -> &B {
         &self.btm
@@ -462,7 +502,10 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
 
     /// Where the search stands (expansions, cap hit, exhausted).
     pub fn status(&self) -> SearchStatus {
-        self.status
+        SearchStatus {
+            filtered: self.filtered.get(),
+            ..self.status
+        }
     }
 
     /// Whether junction `tri` is on node `node`'s path: a walk up the tree that stops above the
@@ -502,7 +545,15 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
             if let Some(f) = funnel.as_deref_mut() {
                 let (l, r) = portal(btm, prev, cur)?;
                 match f {
-                    Some(f) => f.push_portal(p(l), p(r)),
+                    Some(f) => {
+                        f.push_portal(p(l), p(r));
+                        if let Some(filter) = &self.filter
+                            && f.take_fixed().any(|(a, b)| !filter(a, b))
+                        {
+                            self.filtered.set(self.filtered.get() + 1);
+                            return None;
+                        }
+                    }
                     None => *f = Some(Funnel::new(self.start, p(l), p(r), false)),
                 }
             }
@@ -536,6 +587,9 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 continue;
             }
             let mut f = funnel.clone();
+            if let Some(f) = f.as_mut() {
+                f.take_fixed().for_each(drop);
+            }
             let Some((end, before)) = self.walk_corridor(tri, slot, Some(&mut f), |_| {}) else {
                 continue;
             };
@@ -543,6 +597,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 continue;
             }
             let Some(f) = f else { continue };
+            let (apex, apex_dist) = (f.apex_id(), f.apex_dist());
             let (complete, key, funnel) = if end == self.end_tri {
                 let (len, _) = f.finish(self.end);
                 (true, len, None)
@@ -550,7 +605,28 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 let key = f.lower_bound(self.end);
                 (false, key, Some(f))
             };
+            if key > self.opts.max_length_m {
+                self.status.too_long += 1;
+                continue;
+            }
             let nid = self.nodes.len() as u32;
+            if self.opts.corridors {
+                match self.best_at.entry((end, before, apex)) {
+                    std::collections::hash_map::Entry::Occupied(mut e) => {
+                        let (d, old) = *e.get();
+                        if d <= apex_dist {
+                            self.status.dominated += 1;
+                            continue;
+                        }
+                        self.dead[old as usize] = true;
+                        self.status.dominated += 1;
+                        e.insert((apex_dist, nid));
+                    }
+                    std::collections::hash_map::Entry::Vacant(e) => {
+                        e.insert((apex_dist, nid));
+                    }
+                }
+            }
             let depth = self.links[id as usize].2 + 1;
             self.links.push((id, end, depth));
             let m = &mut self.min_depth[end as usize];
@@ -564,6 +640,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 complete,
                 length: key,
             });
+            self.dead.push(false);
             self.heap.push(HeapItem(key, nid));
         }
         self.status.nodes = self.nodes.len();
@@ -591,6 +668,9 @@ impl<B: Borrow<Btm>> Iterator for SleeveSearch<B> {
 
     fn next(&mut self) -> Option<Sleeve> {
         while let Some(HeapItem(_, id)) = self.heap.pop() {
+            if self.dead[id as usize] {
+                continue;
+            }
             let n = &self.nodes[id as usize];
             if n.complete {
                 let length = n.length;

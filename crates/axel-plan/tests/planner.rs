@@ -197,10 +197,15 @@ fn simple_example_with_little_friction_is_infeasible_with_the_analytic_reason() 
         why.search_exhausted,
         "every homotopy class is tried: {why:?}"
     );
+    // Two boxes give at least four classes; those whose tether would have to wrap a box at an
+    // angle the rover cannot hold there are pruned inside the search.
+    let search = why.search.expect("the search's counts");
     assert!(
-        why.verdicts.len() >= 4,
-        "two boxes give at least four classes"
+        why.verdicts.len() + search.filtered >= 4,
+        "{} verdicts, {search:?}",
+        why.verdicts.len()
     );
+    assert!(search.filtered >= 1, "{search:?}");
     let first = &why.verdicts[0];
     let Failure::GoalNotControllable { miss_deg, .. } = first.failure else {
         panic!("{first:?}");
@@ -226,13 +231,35 @@ fn goal_beyond_the_tether_is_infeasible() {
     let PlanError::Infeasible(why) = planner.plan(ANCHOR, GOAL).unwrap_err() else {
         panic!("expected infeasible");
     };
-    // The straight tether to the goal is ≥ the horizontal distance: far beyond 150 m.
+    // The straight tether to the goal is ≥ the horizontal distance (266 m): far beyond 150 m,
+    // so the search never completes a sleeve.
+    assert!(why.verdicts.is_empty(), "{:?}", why.verdicts);
+    let search = why.search.expect("the search's counts");
+    assert!(search.exhausted && search.too_long >= 1, "{search:?}");
+    let text = PlanError::Infeasible(why).to_string();
+    assert!(text.contains("longer than the tether"), "{text}");
+    // A tether just longer than the horizontal distance passes the search, and the grid's 3-D
+    // length (on the 20–35° planes) is what rejects it.
+    let horizontal = (GOAL[0] - ANCHOR[0]).hypot(GOAL[1] - ANCHOR[1]);
+    let planner = Planner::new(
+        &dem,
+        PlanParams {
+            tether_length_m: horizontal + 5.0,
+            ..params(0.3)
+        },
+    )
+    .unwrap();
+    let PlanError::Infeasible(why) = planner.plan(ANCHOR, GOAL).unwrap_err() else {
+        panic!("expected infeasible");
+    };
     let naive = &why.verdicts[0];
     let Failure::TetherTooShort { needed_m, limit_m } = naive.failure else {
         panic!("{naive:?}");
     };
-    let horizontal = (GOAL[0] - ANCHOR[0]).hypot(GOAL[1] - ANCHOR[1]);
-    assert!(needed_m >= horizontal && limit_m == 150.0, "{needed_m}");
+    assert!(
+        needed_m > limit_m && limit_m == horizontal + 5.0,
+        "{needed_m}"
+    );
 }
 
 #[test]

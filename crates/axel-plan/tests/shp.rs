@@ -89,7 +89,10 @@ fn cap_is_reported() {
         .sleeves_with(
             [0.5, 0.5],
             [19.5, 19.5],
-            SleeveSearchOptions { max_expansions: 5 },
+            SleeveSearchOptions {
+                max_expansions: 5,
+                ..SleeveSearchOptions::default()
+            },
         )
         .unwrap();
     let got = s.by_ref().count();

@@ -191,6 +191,7 @@ impl PyBtm {
     ) -> PyResult<PySleeveIter> {
         let opts = SleeveSearchOptions {
             max_expansions: max_expansions.unwrap_or(SleeveSearchOptions::default().max_expansions),
+            ..SleeveSearchOptions::default()
         };
         let search = SleeveSearch::new(Arc::clone(&self.inner), anchor, goal, opts)
             .map_err(|e| errors::plan(&e))?;
