@@ -156,12 +156,8 @@ pub struct PlanArgs {
     /// How many sleeves, best first, to examine before giving up.
     #[arg(long, default_value_t = 25)]
     pub max_sleeves: usize,
-    /// Outward simplification of the obstacle outlines, metres (0: exact cell boundaries).
-    #[arg(long, default_value_t = 1.0)]
-    pub outline_tolerance_m: f64,
-    /// Holes smaller than this are dropped, m².
-    #[arg(long, default_value_t = 0.0)]
-    pub min_hole_area_m2: f64,
+    #[command(flatten)]
+    pub tether: TetherArgs,
     /// Directory for plan.json, plan.geojson, obstacles.geojson and plan.png.
     #[arg(long, default_value = "axel-out")]
     pub out: PathBuf,
@@ -193,10 +189,47 @@ impl PlanArgs {
             },
             waypoint_spacing_m: self.waypoint_spacing_m,
             max_sleeves: self.max_sleeves,
+            ..self.tether.apply(PlanParams::default())
+        })
+    }
+}
+
+/// How the tether meets the terrain: which obstacles hold it, how exactly the region is traced,
+/// and which sleeves the search yields (shared by `axel plan`, `axel run` and `axel sleeves`).
+#[derive(Debug, Args)]
+pub struct TetherArgs {
+    /// Snag height, metres: a positive obstacle, or a crater's rim, holds the tether when it rises
+    /// at least this much above the ground around it (default: the detection's H_min; see the
+    /// README); lower ones the tether rides over, the rover still avoids them.
+    #[arg(long, default_value_t = axel_plan::DEFAULT_SNAG_HEIGHT_M)]
+    pub snag_height_m: f64,
+    /// Examine every homotopy class (the full best-first listing) instead of corridors.
+    #[arg(long)]
+    pub all_classes: bool,
+    /// Corridors: skip a sleeve whose SHP lies closer than this (Hausdorff distance) to a better
+    /// corridor's, metres.
+    #[arg(long, default_value_t = axel_plan::DEFAULT_MIN_DISTINCTNESS_M)]
+    pub min_distinctness_m: f64,
+    /// Simplification of the traced region's rings, metres (0: the exact cell edges); it only
+    /// ever takes area away from the region.
+    #[arg(long, default_value_t = 1.0)]
+    pub outline_tolerance_m: f64,
+    /// Holes smaller than this are dropped, m².
+    #[arg(long, default_value_t = 0.0)]
+    pub min_hole_area_m2: f64,
+}
+
+impl TetherArgs {
+    /// `params` with these options.
+    pub fn apply(&self, params: PlanParams) -> PlanParams {
+        PlanParams {
+            snag_height_m: self.snag_height_m,
+            all_classes: self.all_classes,
+            min_distinctness_m: self.min_distinctness_m,
             outline_tolerance_m: self.outline_tolerance_m,
             min_hole_area_m2: self.min_hole_area_m2,
-            ..PlanParams::default()
-        })
+            ..params
+        }
     }
 }
 
@@ -291,7 +324,7 @@ pub fn plan_on(
     let map = planner.obstacles();
     let mut files = Vec::new();
     let obstacles_path = args.out.join("obstacles.geojson");
-    axel_terrain::write_obstacles_geojson(map, args.outline_tolerance_m, &obstacles_path)
+    axel_terrain::write_obstacles_geojson(map, args.tether.outline_tolerance_m, &obstacles_path)
         .with_context(|| format!("writing {}", obstacles_path.display()))?;
     files.push(obstacles_path.display().to_string());
     let mut report = PlanReport {

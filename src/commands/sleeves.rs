@@ -13,7 +13,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::plan::{DemSource, Endpoints};
+use super::plan::{DemSource, Endpoints, TetherArgs};
 
 /// Options of `axel sleeves`.
 #[derive(Debug, Args)]
@@ -25,12 +25,8 @@ pub struct SleevesArgs {
     /// How many sleeves, best first by SHP length.
     #[arg(short = 'k', long, default_value_t = 5)]
     pub k: usize,
-    /// Outward simplification of the obstacle outlines, metres (0: exact cell boundaries).
-    #[arg(long, default_value_t = 1.0)]
-    pub outline_tolerance_m: f64,
-    /// Holes smaller than this are dropped, m².
-    #[arg(long, default_value_t = 0.0)]
-    pub min_hole_area_m2: f64,
+    #[command(flatten)]
+    pub tether: TetherArgs,
     /// Cap on the sleeve search's node expansions (hitting it is reported).
     #[arg(long, default_value_t = PlanParams::default().max_expansions)]
     pub max_expansions: usize,
@@ -51,6 +47,8 @@ struct SleeveOut {
     rank: usize,
     triangles: usize,
     shp_length_m: f64,
+    /// Hausdorff distance of its SHP to the better sleeves' (the smallest), metres.
+    distinctness_m: Option<f64>,
     shp: Vec<[f64; 2]>,
     anchors: Vec<Anchor>,
 }
@@ -75,10 +73,8 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
     axel_plan::check_point_in_dem(&dem, anchor, "anchor")?;
     axel_plan::check_point_in_dem(&dem, goal, "goal")?;
     let params = PlanParams {
-        outline_tolerance_m: args.outline_tolerance_m,
-        min_hole_area_m2: args.min_hole_area_m2,
         max_expansions: args.max_expansions,
-        ..PlanParams::default()
+        ..args.tether.apply(PlanParams::default())
     };
     let progress = out.spinner("terrain planes and obstacle detection");
     let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
@@ -119,6 +115,7 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
                 rank,
                 triangles: s.triangles.len(),
                 shp_length_m: shp.length_m,
+                distinctness_m: set.distinctness_m[rank],
                 shp: shp.path.clone(),
                 anchors: shp.anchors.clone(),
             })
@@ -131,26 +128,44 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
 /// The human-readable report.
 pub fn human(r: &SleevesReport) -> String {
     use std::fmt::Write;
+    let h = &r.tether_holes;
     let mut s = format!(
-        "region: {} holes kept ({} given, {} merged into the border, {} merged groups, {} dropped small)\nBTM: {} vertices, {} triangles\n",
+        "tether holes: {} positive obstacles, {} crater rims ({} cells), {} no-data cells; {} positive obstacles lower than the snag height (the tether rides over them)\n\
+         region: traced on the grid, {} holes, {} obstacles clipped at the band's border, {} pinch cells closed, {} dropped small\nBTM: {} vertices, {} triangles\n",
+        h.snagging_positive,
+        h.snagging_rims,
+        h.rim_cells,
+        h.nodata_cells,
+        h.ridden_over_positive,
         r.region.holes_kept,
-        r.region.holes_given,
         r.region.merged_into_border,
-        r.region.merged_groups,
+        r.region.pinch_cells_closed,
         r.region.dropped_small,
         r.btm_vertices,
         r.btm_triangles
     );
     for sl in &r.sleeves {
+        let distinct = sl
+            .distinctness_m
+            .map_or_else(String::new, |d| format!(", {d:.1} m from the better ones"));
         let _ = writeln!(
             s,
-            "sleeve {}: {} triangles, SHP {:.1} m, {} intermediate anchors",
+            "sleeve {}: {} triangles, SHP {:.1} m, {} intermediate anchors{distinct}",
             sl.rank,
             sl.triangles,
             sl.shp_length_m,
             sl.anchors.len()
         );
     }
+    let _ = writeln!(
+        s,
+        "search: {} expansions; pruned {} dominated, {} through directions the rover cannot hold, {} longer than the tether; {} near-duplicate sleeves skipped",
+        r.search.expansions,
+        r.search.dominated,
+        r.search.filtered,
+        r.search.too_long,
+        r.search.near_duplicates
+    );
     if r.search.capped {
         let _ = writeln!(
             s,

@@ -209,3 +209,35 @@ mod tests {
         assert!((signed_area(&h) - 4.0).abs() < 1e-12);
     }
 }
+
+/// The Hausdorff distance between two polylines, metres: the larger of the two directed
+/// distances, each the largest distance from a point of one (sampled every `step` along it, and
+/// at its vertices) to the other polyline. Exact up to `step / 2`.
+pub fn hausdorff(a: &[Pt], b: &[Pt], step: f64) -> f64 {
+    fn directed(a: &[Pt], b: &[Pt], step: f64) -> f64 {
+        let to_b = |p: Pt| -> f64 {
+            match b {
+                [] => f64::INFINITY,
+                [q] => dist(p, *q),
+                _ => b
+                    .windows(2)
+                    .map(|s| point_seg_distance(p, s[0], s[1]))
+                    .fold(f64::INFINITY, f64::min),
+            }
+        };
+        let mut worst = a.first().map_or(0.0, |&p| to_b(p));
+        for s in a.windows(2) {
+            let n = (dist(s[0], s[1]) / step).ceil().max(1.0) as usize;
+            for k in 1..=n {
+                let t = k as f64 / n as f64;
+                let p = [
+                    s[0][0] + t * (s[1][0] - s[0][0]),
+                    s[0][1] + t * (s[1][1] - s[0][1]),
+                ];
+                worst = worst.max(to_b(p));
+            }
+        }
+        worst
+    }
+    directed(a, b, step).max(directed(b, a, step))
+}

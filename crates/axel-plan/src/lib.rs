@@ -13,6 +13,7 @@
 
 mod btm;
 mod canvas;
+mod corridor;
 mod error;
 mod free_region;
 mod funnel;
@@ -33,6 +34,7 @@ mod spmap;
 mod tension;
 
 pub use btm::{Btm, NO_TRIANGLE};
+pub use corridor::{Corridor, Corridors};
 pub use error::{PlanError, Result};
 pub use free_region::traced_region;
 pub use gridpath::PathCost;
@@ -41,13 +43,13 @@ pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
 pub use passability::Failure;
 pub use plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
-    Waypoint,
+    Waypoint, snag_risk,
 };
 pub use plan_geojson::plan_geojson;
 pub use plan_png::{plan_png, write_plan_png};
 pub use planner::{
-    ControllabilityChoice, DEFAULT_TETHER_LENGTH_M, PlanParams, Planner, SleeveSet, Stage,
-    check_point_in_dem,
+    ControllabilityChoice, DEFAULT_MIN_DISTINCTNESS_M, DEFAULT_TETHER_LENGTH_M, PlanParams,
+    Planner, SleeveSet, Stage, check_point_in_dem,
 };
 pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};

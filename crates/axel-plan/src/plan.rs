@@ -59,8 +59,24 @@ pub struct PlanAnchor {
     pub reachable_cells: usize,
     /// The tether's turning angle at this anchor on the way to the goal, degrees.
     pub wrap_deg: f64,
-    /// How far its obstacle rises above the row's plane (its peak), metres.
+    /// How far its obstacle rises above the ground around it where it holds the tether (a
+    /// positive obstacle's peak, a crater rim's highest cell), metres.
     pub height_above_plane_m: Option<f64>,
+    /// Snag risk: the wrap force per newton of tension, 2 sin(φ/2), times the share of the
+    /// obstacle's height above the snag height, 1 − h_snag / h (0 at the snag height; 2 for a
+    /// full reversal around a tall rock). High values mark the wraps that hold the tether
+    /// hardest and that the ascent must unwind; `None` when the height is unknown.
+    #[serde(default)]
+    pub snag_risk: Option<f64>,
+}
+
+/// The snag risk of a wrap of `wrap_rad` around an obstacle rising `height_m` with a snag height
+/// `snag_m` (see [`PlanAnchor::snag_risk`]).
+pub fn snag_risk(wrap_rad: f64, height_m: f64, snag_m: f64) -> f64 {
+    if height_m <= snag_m || height_m <= 0.0 {
+        return 0.0;
+    }
+    2.0 * (0.5 * wrap_rad.abs()).sin() * (1.0 - snag_m / height_m)
 }
 
 /// Why one sleeve was rejected.
@@ -72,6 +88,10 @@ pub struct SleeveVerdict {
     pub shp_length_m: f64,
     /// Its intermediate anchors (positions, metres).
     pub anchors: Vec<[f64; 2]>,
+    /// Hausdorff distance of its SHP to the SHPs of the better sleeves examined, metres
+    /// (`None` for the best): how different a corridor it is.
+    #[serde(default)]
+    pub distinctness_m: Option<f64>,
     /// What failed.
     pub failure: Failure,
 }

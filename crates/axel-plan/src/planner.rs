@@ -35,6 +35,7 @@ use axel_terrain::{
 use serde::{Deserialize, Serialize};
 
 use crate::btm::Btm;
+use crate::corridor::{Corridor, Corridors};
 use crate::error::{PlanError, Result};
 use crate::free_region::{band_rows, traced_region};
 use crate::geom::{Pt, dist};
@@ -43,7 +44,7 @@ use crate::holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, TetherHoles};
 use crate::passability::{Failure, flood, walk};
 use crate::plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
-    Waypoint,
+    Waypoint, snag_risk,
 };
 use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE, tether_angle_on_slope};
 use crate::region::{Region, RegionReport};
@@ -115,6 +116,10 @@ pub struct PlanParams {
     /// Examine every homotopy class (today's full listing) instead of corridors.
     #[serde(default)]
     pub all_classes: bool,
+    /// Corridors: a sleeve whose SHP lies closer than this (Hausdorff distance) to a better
+    /// corridor's is a near-duplicate and skipped, metres (ignored with `all_classes`).
+    #[serde(default = "default_min_distinctness_m")]
+    pub min_distinctness_m: f64,
 }
 
 impl Default for PlanParams {
@@ -137,6 +142,7 @@ impl Default for PlanParams {
             min_hole_area_m2: 0.0,
             max_expansions: SleeveSearchOptions::default().max_expansions,
             all_classes: false,
+            min_distinctness_m: DEFAULT_MIN_DISTINCTNESS_M,
         }
     }
 }
@@ -145,11 +151,25 @@ fn default_snag_height_m() -> f64 {
     DEFAULT_SNAG_HEIGHT_M
 }
 
+/// The default of [`PlanParams::min_distinctness_m`], metres: ten metres, several rover lengths
+/// — two tethers that far apart pass different rocks, not the same rocks a cell to one side.
+pub const DEFAULT_MIN_DISTINCTNESS_M: f64 = 10.0;
+
+fn default_min_distinctness_m() -> f64 {
+    DEFAULT_MIN_DISTINCTNESS_M
+}
+
 impl PlanParams {
     /// Checks every number (finite, in range).
     pub fn validate(&self) -> Result<()> {
         let mu = self.controllability.mu();
-        let checks: [(&'static str, f64, bool, &'static str); 6] = [
+        let checks: [(&'static str, f64, bool, &'static str); 7] = [
+            (
+                "min_distinctness_m",
+                self.min_distinctness_m,
+                self.min_distinctness_m.is_finite() && self.min_distinctness_m >= 0.0,
+                "must be finite and >= 0",
+            ),
             (
                 "snag_height_m",
                 self.snag_height_m,
@@ -244,6 +264,9 @@ pub struct SleeveSet {
     pub sleeves: Vec<Sleeve>,
     /// Their SHPs.
     pub shps: Vec<Shp>,
+    /// Each one's distinctness: the Hausdorff distance of its SHP to the better ones' (the
+    /// smallest), metres; `None` for the best.
+    pub distinctness_m: Vec<Option<f64>>,
     /// The search's state after the last one.
     pub search: SearchStatus,
 }
@@ -435,6 +458,26 @@ impl Planner {
             .with_segment_filter(self.segment_filter(r0, r1)))
     }
 
+    /// The corridors of [`Planner::search`] (every class with `all_classes`).
+    fn corridors<'b>(&self, btm: &'b Btm, anchor: Pt, goal: Pt) -> Result<Corridors<'b, &'b Btm>> {
+        let gap = if self.params.all_classes {
+            0.0
+        } else {
+            self.params.min_distinctness_m
+        };
+        Ok(Corridors::new(
+            self.search(btm, anchor, goal)?,
+            btm,
+            gap,
+            self.distinctness_step_m(),
+        ))
+    }
+
+    /// Sampling step of the distinctness (Hausdorff distance): half a cell.
+    fn distinctness_step_m(&self) -> f64 {
+        0.5 * self.terrain.cell_m()[0].min(self.terrain.cell_m()[1])
+    }
+
     /// The test of an SHP segment a → b the search fixes: b becomes a tether vertex only when the
     /// rover crosses the ray from a through b beyond b, its tether then pointing straight back
     /// along it; if on every row that ray crosses inside the band (rows `r0..=r1`) Eq. 4.41 (or
@@ -487,14 +530,19 @@ impl Planner {
         self.check_point(anchor, "anchor")?;
         self.check_point(goal, "goal")?;
         let (region, btm) = self.region_and_btm(anchor, goal)?;
-        let mut search = self.search(&btm, anchor, goal)?;
-        let sleeves: Vec<Sleeve> = search.by_ref().take(k).collect();
-        let search = search.status();
-        let shps = sleeves
-            .iter()
-            .map(|s| s.shp(&btm))
-            .collect::<Result<Vec<_>>>()?;
+        let mut corridors = self.corridors(&btm, anchor, goal)?;
+        let (mut sleeves, mut shps, mut distinctness_m) = (Vec::new(), Vec::new(), Vec::new());
+        while sleeves.len() < k {
+            let Some(c) = corridors.next_corridor()? else {
+                break;
+            };
+            sleeves.push(c.sleeve);
+            shps.push(c.shp);
+            distinctness_m.push(c.distinctness_m);
+        }
+        let search = corridors.status();
         Ok(SleeveSet {
+            distinctness_m,
             region: region.report(),
             tether_holes: self.holes.counts(),
             btm,
@@ -541,19 +589,26 @@ impl Planner {
         progress(Stage::Region);
         let (_, btm) = self.region_and_btm(anchor, goal)?;
         timings.region_s = t_start.elapsed().as_secs_f64();
-        let mut search = self.search(&btm, anchor, goal)?;
+        let mut search = self.corridors(&btm, anchor, goal)?;
         let mut verdicts = Vec::new();
         let mut rank = 0;
         while rank < self.params.max_sleeves {
             let t0 = Instant::now();
-            let Some(sleeve) = search.next() else { break };
-            let shp = sleeve.shp(&btm)?;
+            let Some(Corridor {
+                sleeve,
+                shp,
+                distinctness_m,
+            }) = search.next_corridor()?
+            else {
+                break;
+            };
             timings.sleeves_s += t0.elapsed().as_secs_f64();
             progress(Stage::Sleeve { rank });
             let verdict = |failure| SleeveVerdict {
                 rank,
                 shp_length_m: shp.length_m,
                 anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                distinctness_m,
                 failure,
             };
             let t1 = Instant::now();
@@ -776,6 +831,15 @@ impl Planner {
                     wrap_deg: tether_turning_rad(&tether[j..j + 3]).to_degrees(),
                     height_above_plane_m: obstacle_id
                         .and_then(|id| self.holes.holding_height_m(id)),
+                    snag_risk: obstacle_id
+                        .and_then(|id| self.holes.holding_height_m(id))
+                        .map(|h| {
+                            snag_risk(
+                                tether_turning_rad(&tether[j..j + 3]),
+                                h,
+                                self.holes.snag_height_m(),
+                            )
+                        }),
                 }
             })
             .collect();

@@ -95,7 +95,11 @@ pub struct Shp {
 pub struct SleeveSearchOptions {
     /// Cap on search-node expansions; when hit, the iterator ends and reports it.
     pub max_expansions: usize,
-    /// Corridors (true) or every homotopy class (false); see the module doc.
+    /// Corridors (true) or every homotopy class (false, the default): with corridors, a partial
+    /// sleeve that reaches a junction triangle through the same portal with the same funnel apex
+    /// as another, but with a longer apex distance, is dropped — the two differ only in how they
+    /// pass holes before that tether vertex, and the longer one's continuations are longer copies
+    /// of the other's beyond it.
     pub corridors: bool,
     /// Sleeves whose SHP is certainly longer than this (the search key is a lower bound) are
     /// never completed, metres (`f64::INFINITY`: no limit).
@@ -106,7 +110,7 @@ impl Default for SleeveSearchOptions {
     fn default() -> Self {
         Self {
             max_expansions: 200_000,
-            corridors: true,
+            corridors: false,
             max_length_m: f64::INFINITY,
         }
     }
@@ -133,6 +137,10 @@ pub struct SearchStatus {
     pub filtered: usize,
     /// Partial sleeves dropped as longer than `max_length_m`.
     pub too_long: usize,
+    /// Complete sleeves skipped as near-duplicates of a better corridor (see
+    /// [`crate::Corridors`]).
+    #[serde(default)]
+    pub near_duplicates: usize,
 }
 
 struct Node {
@@ -465,6 +473,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 dominated: 0,
                 filtered: 0,
                 too_long: 0,
+                near_duplicates: 0,
             },
             best_at: std::collections::HashMap::new(),
             dead: vec![false],

@@ -339,6 +339,30 @@ proptest! {
         }
     }
 
+    /// Corridors never lose the best sleeve, and every corridor is one of the classes (its SHP
+    /// length one of the full listing's), best first.
+    #[test]
+    fn corridors_keep_the_best_sleeve(
+        seeds in prop::collection::vec((0u8..6, 0u8..6, 0u8..3, 0.0f64..1.0), 1..14),
+        ax in 0.3f64..25.7, gx in 0.3f64..25.7,
+    ) {
+        let region = field(&seeds);
+        let btm = region.triangulate().unwrap();
+        let (a, g) = ([ax, 0.5], [gx, 25.5]);
+        let all: Vec<f64> = btm.sleeves(a, g).unwrap().take(2000).map(|s| s.shp_length_m).collect();
+        let opts = SleeveSearchOptions { corridors: true, ..SleeveSearchOptions::default() };
+        let corridors: Vec<_> = btm.sleeves_with(a, g, opts).unwrap().collect();
+        prop_assert!(!corridors.is_empty());
+        prop_assert!((corridors[0].shp_length_m - all[0]).abs() <= 1e-9 * all[0],
+            "best corridor {} vs best sleeve {}", corridors[0].shp_length_m, all[0]);
+        prop_assert!(corridors.len() <= all.len().max(1) || all.len() == 2000);
+        let mut last = 0.0;
+        for c in &corridors {
+            prop_assert!(c.shp_length_m >= last - 1e-9, "not best first");
+            last = c.shp_length_m;
+        }
+    }
+
     /// Best first and complete: the search gives every simple dual path, in SHP-length order,
     /// as brute force does.
     #[test]
