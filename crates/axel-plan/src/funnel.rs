@@ -49,6 +49,11 @@ impl Funnel {
         self.apex.0
     }
 
+    /// The apex's position.
+    pub(crate) fn apex_point(&self) -> Pt {
+        self.apex.1
+    }
+
     /// The apex's geodesic distance from the start.
     pub(crate) fn apex_dist(&self) -> f64 {
         self.apex_dist
@@ -140,8 +145,20 @@ impl Funnel {
 
     /// Finishes at `end` (a point of the last triangle): the length of the shortest path, and
     /// its vertices when recording (start … end, collinear pass-throughs removed).
-    pub(crate) fn finish(mut self, end: Pt) -> (f64, Option<Vec<(u32, Pt)>>) {
+    pub(crate) fn finish(self, end: Pt) -> (f64, Option<Vec<(u32, Pt)>>) {
+        let (len, _, path) = self.finish_with_last(end);
+        (len, path)
+    }
+
+    /// [`Funnel::finish`], also giving the path's last vertex before `end` (the start, or the
+    /// last tether vertex).
+    pub(crate) fn finish_with_last(mut self, end: Pt) -> (f64, (u32, Pt), Option<Vec<(u32, Pt)>>) {
         self.push_left((END, end));
+        let last = if self.left.len() >= 2 {
+            self.left[self.left.len() - 2]
+        } else {
+            self.apex
+        };
         let mut len = self.apex_dist;
         let mut prev = self.apex.1;
         for &(_, p) in &self.left {
@@ -161,7 +178,7 @@ impl Funnel {
             }
             out
         });
-        (len, path)
+        (len, last, path)
     }
 }
 

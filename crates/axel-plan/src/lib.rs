@@ -54,7 +54,7 @@ pub use planner::{
 pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};
 pub use sleeve::{
-    Anchor, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve, SleeveSearch,
-    SleeveSearchOptions,
+    Anchor, LastVertexFilter, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve,
+    SleeveSearch, SleeveSearchOptions,
 };
 pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};

@@ -307,6 +307,10 @@ pub struct Plan {
     pub reach: ReachSummary,
     /// The sleeves rejected before this one, best first, with their failures.
     pub rejected: Vec<SleeveVerdict>,
+    /// What the sleeve search pruned on the way (dominated, filtered, too long, goal
+    /// unreachable, near-duplicates).
+    #[serde(default)]
+    pub search: Option<crate::sleeve::SearchStatus>,
     /// Things a user should know (e.g. waypoints without a static equilibrium).
     pub warnings: Vec<String>,
     /// Seconds per stage.

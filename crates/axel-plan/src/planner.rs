@@ -48,7 +48,9 @@ use crate::plan::{
 };
 use crate::reach::{AngleLimits, ReachGrid, Terrain, USABLE, tether_angle_on_slope};
 use crate::region::{Region, RegionReport};
-use crate::sleeve::{SearchStatus, SegmentFilter, Shp, Sleeve, SleeveSearch, SleeveSearchOptions};
+use crate::sleeve::{
+    LastVertexFilter, SearchStatus, SegmentFilter, Shp, Sleeve, SleeveSearch, SleeveSearchOptions,
+};
 use crate::tension::{capstan_factor, predicted_tension, tether_turning_rad};
 
 /// Which controllability test decides the grid cells (§4.5.5).
@@ -446,27 +448,47 @@ impl Planner {
     /// The sleeve search of this planner over `btm`: corridors unless `all_classes`, no sleeve
     /// longer than the tether, and no SHP segment past whose far end the rover could never hold
     /// the tether's direction ([`Planner::segment_filter`]).
-    fn search<'b>(&self, btm: &'b Btm, anchor: Pt, goal: Pt) -> Result<SleeveSearch<&'b Btm>> {
+    ///
+    /// For a plan (`for_plan`), sleeves whose last tether vertex cannot hold the goal are dropped
+    /// inside the search too ([`LastVertexFilter`]): the planner would reject each of them, and
+    /// their number grows exponentially with the small obstacles they pass.
+    fn search<'b>(
+        &self,
+        btm: &'b Btm,
+        anchor: Pt,
+        goal: Pt,
+        for_plan: bool,
+    ) -> Result<SleeveSearch<&'b Btm>> {
         let opts = SleeveSearchOptions {
             max_expansions: self.params.max_expansions,
             corridors: !self.params.all_classes,
             max_length_m: self.params.tether_length_m,
         };
         let (r0, r1) = band_rows(&self.terrain, anchor, goal);
-        Ok(btm
+        let search = btm
             .sleeves_with(anchor, goal, opts)?
-            .with_segment_filter(self.segment_filter(r0, r1)))
+            .with_segment_filter(self.segment_filter(r0, r1));
+        Ok(match self.last_vertex_filter(btm, anchor, goal) {
+            Some(filter) if for_plan => search.with_last_vertex_filter(filter),
+            _ => search,
+        })
     }
 
     /// The corridors of [`Planner::search`] (every class with `all_classes`).
-    fn corridors<'b>(&self, btm: &'b Btm, anchor: Pt, goal: Pt) -> Result<Corridors<'b, &'b Btm>> {
+    fn corridors<'b>(
+        &self,
+        btm: &'b Btm,
+        anchor: Pt,
+        goal: Pt,
+        for_plan: bool,
+    ) -> Result<Corridors<'b, &'b Btm>> {
         let gap = if self.params.all_classes {
             0.0
         } else {
             self.params.min_distinctness_m
         };
         Ok(Corridors::new(
-            self.search(btm, anchor, goal)?,
+            self.search(btm, anchor, goal, for_plan)?,
             btm,
             gap,
             self.distinctness_step_m(),
@@ -530,7 +552,7 @@ impl Planner {
         self.check_point(anchor, "anchor")?;
         self.check_point(goal, "goal")?;
         let (region, btm) = self.region_and_btm(anchor, goal)?;
-        let mut corridors = self.corridors(&btm, anchor, goal)?;
+        let mut corridors = self.corridors(&btm, anchor, goal, false)?;
         let (mut sleeves, mut shps, mut distinctness_m) = (Vec::new(), Vec::new(), Vec::new());
         while sleeves.len() < k {
             let Some(c) = corridors.next_corridor()? else {
@@ -589,7 +611,7 @@ impl Planner {
         progress(Stage::Region);
         let (_, btm) = self.region_and_btm(anchor, goal)?;
         timings.region_s = t_start.elapsed().as_secs_f64();
-        let mut search = self.corridors(&btm, anchor, goal)?;
+        let mut search = self.corridors(&btm, anchor, goal, true)?;
         let mut verdicts = Vec::new();
         let mut rank = 0;
         while rank < self.params.max_sleeves {
@@ -648,6 +670,7 @@ impl Planner {
                             timings.total_s = t_start.elapsed().as_secs_f64();
                             plan.timings = timings;
                             plan.rejected = verdicts;
+                            plan.search = Some(search.status());
                             return Ok(plan);
                         }
                         Err(failure) => verdicts.push(verdict(failure)),
@@ -691,25 +714,47 @@ impl Planner {
             });
         }
         let last = shp.path[shp.path.len() - 2];
-        let d = dist(last, goal);
-        if d <= 4.0 * half_diag {
-            return None;
-        }
-        let row = goal_cell.1;
-        let theta = t.tether_angle_rad(row, goal, last);
-        let lim = self.limits.limit_toward(row, theta);
-        let miss = theta.abs() - lim;
-        // The in-plane angle may change a little more than the horizontal one (1 / cos α).
-        let slack = (half_diag / d).atan() / t.slope_rad(row).cos() + 1e-6;
-        (miss > slack).then(|| Failure::GoalNotControllable {
+        let (miss, theta, lim) = self.goal_miss(last, goal, goal_cell.1)?;
+        (miss > 0.0).then(|| Failure::GoalNotControllable {
             anchor_index: shp.anchors.len(),
             tether_angle_deg: theta.to_degrees(),
             theta_max_deg: lim.to_degrees(),
             miss_deg: if lim < 0.0 {
                 theta.abs().to_degrees()
             } else {
-                miss.to_degrees()
+                (theta.abs() - lim).to_degrees()
             },
+        })
+    }
+
+    /// How far the goal's tether angle from `last` (its last tether vertex) misses the
+    /// controllable limit on the goal's row beyond what half a cell can change (the angle by
+    /// atan(½ diagonal / distance), and the in-plane angle by 1 / cos α more): `(miss, θ, limit)`
+    /// in radians, `miss > 0` a certain failure; `None` within two cells of the goal, where the
+    /// grid decides.
+    fn goal_miss(&self, last: Pt, goal: Pt, row: usize) -> Option<(f64, f64, f64)> {
+        let t = &self.terrain;
+        let half_diag = 0.5 * t.cell_m()[0].hypot(t.cell_m()[1]);
+        let d = dist(last, goal);
+        if d <= 4.0 * half_diag {
+            return None;
+        }
+        let theta = t.tether_angle_rad(row, goal, last);
+        let lim = self.limits.limit_toward(row, theta);
+        let slack = (half_diag / d).atan() / t.slope_rad(row).cos() + 1e-6;
+        Some((theta.abs() - lim - slack, theta, lim))
+    }
+
+    /// The last tether vertices from which the goal can be held (see [`Planner::goal_miss`]).
+    fn last_vertex_filter(&self, btm: &Btm, anchor: Pt, goal: Pt) -> Option<LastVertexFilter> {
+        let (_, row) = self.terrain.cell_of(goal)?;
+        let ok = |p: Pt| {
+            self.goal_miss(p, goal, row)
+                .is_none_or(|(miss, _, _)| miss <= 0.0)
+        };
+        Some(LastVertexFilter {
+            vertices: btm.points().iter().map(|&p| ok(p)).collect(),
+            start: ok(anchor),
         })
     }
 
@@ -868,6 +913,7 @@ impl Planner {
                 ascent_cells: ascent_mask.iter().filter(|&&b| b).count(),
             },
             rejected: Vec::new(),
+            search: None,
             warnings,
             timings: PlanTimings::default(),
             reach_raster: ReachRaster {

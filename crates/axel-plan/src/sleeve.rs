@@ -116,6 +116,17 @@ impl Default for SleeveSearchOptions {
     }
 }
 
+/// Which points may be the SHP's last vertex before the goal: one flag per BTM vertex, and one
+/// for the anchor itself (no intermediate anchor). Sleeves ending otherwise are dropped, and a
+/// partial sleeve's key adds the detour through the nearest allowed vertex.
+#[derive(Debug, Clone)]
+pub struct LastVertexFilter {
+    /// Per BTM vertex.
+    pub vertices: Vec<bool>,
+    /// The anchor (start) point.
+    pub start: bool,
+}
+
 /// A test of each SHP segment the search fixes, `(from, to)`: `false` prunes every sleeve
 /// through it (e.g. a tether direction the rover can never hold past `to`).
 pub type SegmentFilter = std::sync::Arc<dyn Fn(Pt, Pt) -> bool + Send + Sync>;
@@ -137,6 +148,10 @@ pub struct SearchStatus {
     pub filtered: usize,
     /// Partial sleeves dropped as longer than `max_length_m`.
     pub too_long: usize,
+    /// Complete sleeves dropped because their last tether vertex is not allowed (the goal's
+    /// tether angle from it cannot be held).
+    #[serde(default)]
+    pub goal_unreachable: usize,
     /// Complete sleeves skipped as near-duplicates of a better corridor (see
     /// [`crate::Corridors`]).
     #[serde(default)]
@@ -198,6 +213,8 @@ pub struct SleeveSearch<B: Borrow<Btm>> {
     filter: Option<SegmentFilter>,
     /// Partial sleeves the filter dropped (counted inside the corridor walks).
     filtered: std::cell::Cell<usize>,
+    /// The allowed last vertices and their points (see [`LastVertexFilter`]).
+    last: Option<(LastVertexFilter, Vec<Pt>)>,
 }
 
 impl Btm {
@@ -473,8 +490,10 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 dominated: 0,
                 filtered: 0,
                 too_long: 0,
+                goal_unreachable: 0,
                 near_duplicates: 0,
             },
+            last: None,
             best_at: std::collections::HashMap::new(),
             dead: vec![false],
             filter: None,
@@ -502,6 +521,47 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
     pub fn with_segment_filter(mut self, filter: SegmentFilter) -> Self {
         self.filter = Some(filter);
         self
+    }
+
+    /// Allows only the last tether vertices of `filter` (see [`LastVertexFilter`]).
+    #[must_use]
+    pub fn with_last_vertex_filter(mut self, filter: LastVertexFilter) -> Self {
+        let bt: &Btm = self.btm.borrow();
+        let allowed = filter
+            .vertices
+            .iter()
+            .enumerate()
+            .filter(|&(_, &ok)| ok)
+            .map(|(v, _)| bt.points[v])
+            .collect();
+        self.last = Some((filter, allowed));
+        self
+    }
+
+    /// Whether point `v` (a vertex id, or [`START`]) may be the last tether vertex.
+    fn last_allowed(&self, v: u32) -> bool {
+        self.last.as_ref().is_none_or(|(f, _)| {
+            if v == START {
+                f.start
+            } else {
+                f.vertices.get(v as usize).copied().unwrap_or(false)
+            }
+        })
+    }
+
+    /// A lower bound on the SHP length from an apex not allowed as the last vertex: through the
+    /// nearest allowed vertex to the goal.
+    fn detour_bound(&self, apex: (u32, Pt), apex_dist: f64) -> f64 {
+        match &self.last {
+            Some((_, pts)) if !self.last_allowed(apex.0) => {
+                apex_dist
+                    + pts
+                        .iter()
+                        .map(|&q| dist(apex.1, q) + dist(q, self.end))
+                        .fold(f64::INFINITY, f64::min)
+            }
+            _ => 0.0,
+        }
     }
 
     /// The BTM searched, as the search holds it.
@@ -607,11 +667,18 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
             }
             let Some(f) = f else { continue };
             let (apex, apex_dist) = (f.apex_id(), f.apex_dist());
+            let apex_pt = f.apex_point();
             let (complete, key, funnel) = if end == self.end_tri {
-                let (len, _) = f.finish(self.end);
+                let (len, last, _) = f.finish_with_last(self.end);
+                if !self.last_allowed(last.0) {
+                    self.status.goal_unreachable += 1;
+                    continue;
+                }
                 (true, len, None)
             } else {
-                let key = f.lower_bound(self.end);
+                let key = f
+                    .lower_bound(self.end)
+                    .max(self.detour_bound((apex, apex_pt), apex_dist));
                 (false, key, Some(f))
             };
             if key > self.opts.max_length_m {
