@@ -180,7 +180,7 @@ pub fn traced_region(
         }
         band.flood(ai, FREE, IN);
     }
-    report.free_cells = band.state.iter().filter(|&&s| s == IN).count();
+    report.free_cells = band.state.iter().map(|&s| usize::from(s == IN)).sum();
     let rings = trace(&band, holes)?;
     report.vertices_traced = rings.iter().map(|r| r.corners.len()).sum();
     // To metres.

@@ -12,6 +12,9 @@ use crate::btm::{Btm, NO_TRIANGLE};
 use crate::geom::{Pt, dist, orient};
 use std::collections::VecDeque;
 
+/// A path as (vertex id, point) pairs.
+pub(crate) type Path = Vec<(u32, Pt)>;
+
 /// Vertex id of the start point (not a BTM vertex).
 pub(crate) const START: u32 = u32::MAX - 1;
 /// Vertex id of the end point (not a BTM vertex).
@@ -152,7 +155,7 @@ impl Funnel {
 
     /// [`Funnel::finish`], also giving the path's last vertex before `end` (the start, or the
     /// last tether vertex).
-    pub(crate) fn finish_with_last(mut self, end: Pt) -> (f64, (u32, Pt), Option<Vec<(u32, Pt)>>) {
+    pub(crate) fn finish_with_last(mut self, end: Pt) -> (f64, (u32, Pt), Option<Path>) {
         self.push_left((END, end));
         let last = if self.left.len() >= 2 {
             self.left[self.left.len() - 2]

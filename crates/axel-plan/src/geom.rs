@@ -174,9 +174,60 @@ pub fn bbox(poly: &[Pt]) -> [f64; 4] {
     b
 }
 
+/// The Hausdorff distance between two polylines, metres: the larger of the two directed
+/// distances, each the largest distance from a point of one (sampled every `step` along it, and
+/// at its vertices) to the other polyline. Exact up to `step / 2`.
+pub fn hausdorff(a: &[Pt], b: &[Pt], step: f64) -> f64 {
+    fn directed(a: &[Pt], b: &[Pt], step: f64) -> f64 {
+        let to_b = |p: Pt| -> f64 {
+            match b {
+                [] => f64::INFINITY,
+                [q] => dist(p, *q),
+                _ => b
+                    .windows(2)
+                    .map(|s| point_seg_distance(p, s[0], s[1]))
+                    .fold(f64::INFINITY, f64::min),
+            }
+        };
+        let mut worst = a.first().map_or(0.0, |&p| to_b(p));
+        for s in a.windows(2) {
+            let n = (dist(s[0], s[1]) / step).ceil().max(1.0) as usize;
+            for k in 1..=n {
+                let t = k as f64 / n as f64;
+                let p = [
+                    s[0][0] + t * (s[1][0] - s[0][0]),
+                    s[0][1] + t * (s[1][1] - s[0][1]),
+                ];
+                worst = worst.max(to_b(p));
+            }
+        }
+        worst
+    }
+    directed(a, b, step).max(directed(b, a, step))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hausdorff_of_known_polylines() {
+        // Parallel segments 3 m apart: 3 m.
+        let a = [[0.0, 0.0], [10.0, 0.0]];
+        let b = [[0.0, 3.0], [10.0, 3.0]];
+        assert!((hausdorff(&a, &b, 0.5) - 3.0).abs() < 1e-12);
+        // A detour of height 4 at the middle against the straight line: 4 m (the apex), whatever
+        // the sampling of the straight line.
+        let c = [[0.0, 0.0], [5.0, 4.0], [10.0, 0.0]];
+        assert!((hausdorff(&a, &c, 0.5) - 4.0).abs() < 1e-12);
+        // One polyline against itself reversed: 0.
+        let mut r = c;
+        r.reverse();
+        assert!(hausdorff(&c, &r, 0.5).abs() < 1e-12);
+        // A longer one: its extra end counts (10 → 14 along x: 4 m).
+        let d = [[0.0, 0.0], [14.0, 0.0]];
+        assert!((hausdorff(&a, &d, 0.5) - 4.0).abs() < 1e-12);
+    }
 
     #[test]
     fn segment_intersection_cases() {
@@ -208,36 +259,4 @@ mod tests {
         assert_eq!(h.len(), 4);
         assert!((signed_area(&h) - 4.0).abs() < 1e-12);
     }
-}
-
-/// The Hausdorff distance between two polylines, metres: the larger of the two directed
-/// distances, each the largest distance from a point of one (sampled every `step` along it, and
-/// at its vertices) to the other polyline. Exact up to `step / 2`.
-pub fn hausdorff(a: &[Pt], b: &[Pt], step: f64) -> f64 {
-    fn directed(a: &[Pt], b: &[Pt], step: f64) -> f64 {
-        let to_b = |p: Pt| -> f64 {
-            match b {
-                [] => f64::INFINITY,
-                [q] => dist(p, *q),
-                _ => b
-                    .windows(2)
-                    .map(|s| point_seg_distance(p, s[0], s[1]))
-                    .fold(f64::INFINITY, f64::min),
-            }
-        };
-        let mut worst = a.first().map_or(0.0, |&p| to_b(p));
-        for s in a.windows(2) {
-            let n = (dist(s[0], s[1]) / step).ceil().max(1.0) as usize;
-            for k in 1..=n {
-                let t = k as f64 / n as f64;
-                let p = [
-                    s[0][0] + t * (s[1][0] - s[0][0]),
-                    s[0][1] + t * (s[1][1] - s[0][1]),
-                ];
-                worst = worst.max(to_b(p));
-            }
-        }
-        worst
-    }
-    directed(a, b, step).max(directed(b, a, step))
 }

@@ -319,3 +319,20 @@ pub struct Plan {
     #[serde(skip)]
     pub reach_raster: ReachRaster,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::snag_risk;
+
+    #[test]
+    fn snag_risk_is_the_wrap_force_times_the_height_share() {
+        let half_turn = std::f64::consts::PI;
+        // A full reversal round a rock twice the snag height: 2 · 1 · ½ = 1.
+        assert!((snag_risk(half_turn, 0.2, 0.1) - 1.0).abs() < 1e-12);
+        // A right angle round a very tall rock: 2 sin 45° → √2.
+        assert!((snag_risk(half_turn / 2.0, 1e9, 0.1) - 2f64.sqrt()).abs() < 1e-6);
+        // At or below the snag height, or with no wrap: 0.
+        assert_eq!(snag_risk(1.0, 0.1, 0.1), 0.0);
+        assert_eq!(snag_risk(0.0, 3.0, 0.1), 0.0);
+    }
+}

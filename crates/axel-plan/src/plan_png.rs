@@ -195,7 +195,41 @@ pub fn plan_png(planner: &Planner, plan: &Plan, px_per_m: Option<f64>) -> Result
     axes(&mut cv, pw, ph, x_lo, y_lo, span_x, span_y);
     let below_legend = legend(&mut cv, planner, plan, pw);
     scale_bar(&mut cv, (ml + pw + 24) as i64, below_legend + 16, span_x);
+    anchor_table(&mut cv, (ml + pw + 24) as i64, below_legend + 80, plan);
     cv.png()
+}
+
+/// The intermediate anchors' wrap angle, height above the ground around them and snag risk
+/// (see [`crate::PlanAnchor::snag_risk`]), one line each (the first 24).
+fn anchor_table(cv: &mut Canvas, x: i64, mut y: i64, plan: &Plan) {
+    if plan.intermediate_anchors.is_empty() {
+        return;
+    }
+    cv.text(x, y, "tether wraps", INK, 2);
+    y += 20;
+    cv.text(x, y, "angle, height h above the ground,", INK, 1);
+    y += 12;
+    cv.text(x, y, "snag risk = 2 sin(angle/2)(1 - h_snag/h)", INK, 1);
+    y += 16;
+    for (j, a) in plan.intermediate_anchors.iter().enumerate().take(24) {
+        let h = a
+            .height_above_plane_m
+            .map_or_else(|| "h ?".to_owned(), |h| format!("h {h:.1} m"));
+        let risk = a
+            .snag_risk
+            .map_or_else(|| "risk ?".to_owned(), |r| format!("risk {r:.2}"));
+        cv.text(
+            x,
+            y,
+            &format!("a{} {:.0} deg {h} {risk}", j + 1, a.wrap_deg),
+            INK,
+            1,
+        );
+        y += 12;
+    }
+    if plan.intermediate_anchors.len() > 24 {
+        cv.text(x, y, "...", INK, 1);
+    }
 }
 
 /// The frame, ticks and labels in metres.
