@@ -3,7 +3,8 @@
 //! [`crate::TetherHoles`] cut out exactly along the cell edges (no convex hulls). Obstacles that
 //! cross the band's border become notches of its outer ring; enclosed ones become holes.
 //!
-//! Entry point: [`traced_region`]. May touch: the [`Terrain`] and [`TetherHoles`] it reads, and
+//! Entry points: [`traced_region`] (the planner's tether holes), [`traced_region_on`] (any
+//! [`HoleGrid`]). May touch: the [`Terrain`] and [`TetherHoles`] it reads, and
 //! [`crate::region`] (it builds a [`Region`]).
 //!
 //! Steps:
@@ -100,9 +101,68 @@ impl Band {
     }
 }
 
+/// A grid of cells that are tether holes or not: what the region is traced from.
+pub trait HoleGrid {
+    /// Columns.
+    fn width(&self) -> usize;
+    /// Rows.
+    fn height(&self) -> usize;
+    /// Centre of cell (0, 0), metres.
+    fn origin_m(&self) -> Pt;
+    /// Cell size [x, y], metres.
+    fn cell_m(&self) -> Pt;
+    /// The hole at cell (col, row): `None` free, `Some(id)` an obstacle's, or
+    /// `Some(NODATA_HOLE)`.
+    fn hole(&self, col: usize, row: usize) -> Option<u32>;
+}
+
+/// The planner's tether holes on its terrain.
+struct PlannerHoles<'a>(&'a Terrain, &'a TetherHoles);
+
+impl HoleGrid for PlannerHoles<'_> {
+    fn width(&self) -> usize {
+        self.0.width()
+    }
+    fn height(&self) -> usize {
+        self.0.height()
+    }
+    fn origin_m(&self) -> Pt {
+        self.0.origin_m()
+    }
+    fn cell_m(&self) -> Pt {
+        self.0.cell_m()
+    }
+    fn hole(&self, col: usize, row: usize) -> Option<u32> {
+        self.1.label(col, row)
+    }
+}
+
+/// The positive obstacles of an obstacle map as the holes (§4.4's reading: negative obstacles
+/// do not snag the tether), for [`crate::Region::from_obstacles`].
+pub(crate) struct PositiveObstacles<'a>(pub(crate) &'a axel_terrain::ObstacleMap);
+
+impl HoleGrid for PositiveObstacles<'_> {
+    fn width(&self) -> usize {
+        self.0.width()
+    }
+    fn height(&self) -> usize {
+        self.0.height()
+    }
+    fn origin_m(&self) -> Pt {
+        self.0.origin_m()
+    }
+    fn cell_m(&self) -> Pt {
+        self.0.cell_m()
+    }
+    fn hole(&self, col: usize, row: usize) -> Option<u32> {
+        let id = self.0.label(col, row).filter(|&l| l != 0)?;
+        (self.0.obstacle(id)?.class == axel_terrain::ObstacleClass::Positive).then_some(id)
+    }
+}
+
 /// The rows `[r0, r1]` of the band of `anchor` and `goal` (DEM frame) with one row of margin.
-pub(crate) fn band_rows(terrain: &Terrain, anchor: Pt, goal: Pt) -> (usize, usize) {
-    let (oy, cy, h) = (terrain.origin_m()[1], terrain.cell_m()[1], terrain.height());
+pub(crate) fn band_rows(terrain: &impl HoleGridDims, anchor: Pt, goal: Pt) -> (usize, usize) {
+    let (oy, cy, h) = (terrain.origin_y(), terrain.cell_y(), terrain.rows());
     let y_lo = oy - 0.5 * cy;
     let row = |y: f64| (((y - y_lo) / cy).floor().max(0.0) as usize).min(h.saturating_sub(1));
     (
@@ -111,12 +171,60 @@ pub(crate) fn band_rows(terrain: &Terrain, anchor: Pt, goal: Pt) -> (usize, usiz
     )
 }
 
-/// The traced region from `anchor` to `goal` (DEM frame, on free cells; see the module doc),
-/// simplified by `tolerance_m` (0: the exact cell edges), without the holes smaller than
-/// `min_hole_area_m2`.
+/// The vertical extent of a grid, for [`band_rows`].
+pub(crate) trait HoleGridDims {
+    fn origin_y(&self) -> f64;
+    fn cell_y(&self) -> f64;
+    fn rows(&self) -> usize;
+}
+
+impl HoleGridDims for Terrain {
+    fn origin_y(&self) -> f64 {
+        self.origin_m()[1]
+    }
+    fn cell_y(&self) -> f64 {
+        self.cell_m()[1]
+    }
+    fn rows(&self) -> usize {
+        self.height()
+    }
+}
+
+impl<G: HoleGrid + ?Sized> HoleGridDims for &G {
+    fn origin_y(&self) -> f64 {
+        self.origin_m()[1]
+    }
+    fn cell_y(&self) -> f64 {
+        self.cell_m()[1]
+    }
+    fn rows(&self) -> usize {
+        self.height()
+    }
+}
+
+/// The traced region from `anchor` to `goal` (DEM frame, on free cells; see the module doc)
+/// with the planner's tether holes, simplified by `tolerance_m` (0: the exact cell edges),
+/// without the holes smaller than `min_hole_area_m2`.
 pub fn traced_region(
     terrain: &Terrain,
     holes: &TetherHoles,
+    anchor: Pt,
+    goal: Pt,
+    tolerance_m: f64,
+    min_hole_area_m2: f64,
+) -> Result<Region> {
+    traced_region_on(
+        &PlannerHoles(terrain, holes),
+        anchor,
+        goal,
+        tolerance_m,
+        min_hole_area_m2,
+    )
+}
+
+/// [`traced_region`] on any [`HoleGrid`].
+pub fn traced_region_on(
+    grid: &dyn HoleGrid,
     anchor: Pt,
     goal: Pt,
     tolerance_m: f64,
@@ -129,16 +237,19 @@ pub fn traced_region(
             reason: "must be finite and >= 0",
         });
     }
+    let dims = (grid.width(), grid.height());
     let cell = |p: Pt, what| {
-        terrain.cell_of(p).ok_or(PlanError::PointOutsideRegion {
-            what,
-            x: p[0],
-            y: p[1],
-        })
+        crate::reach::cell_of(p, grid.origin_m(), grid.cell_m(), dims).ok_or(
+            PlanError::PointOutsideRegion {
+                what,
+                x: p[0],
+                y: p[1],
+            },
+        )
     };
     let (ac, gc) = (cell(anchor, "anchor")?, cell(goal, "goal")?);
-    let (r0, r1) = band_rows(terrain, anchor, goal);
-    let w = terrain.width();
+    let (r0, r1) = band_rows(&grid, anchor, goal);
+    let w = grid.width();
     let rows = r1 - r0 + 1;
     let mut band = Band {
         w,
@@ -148,7 +259,7 @@ pub fn traced_region(
     };
     for r in r0..=r1 {
         band.state
-            .extend((0..w).map(|c| if holes.is_hole(c, r) { OUT } else { FREE }));
+            .extend((0..w).map(|c| if grid.hole(c, r).is_some() { OUT } else { FREE }));
     }
     let index = |(c, r): (usize, usize)| (r - r0) * w + c;
     let (ai, gi) = (index(ac), index(gc));
@@ -165,7 +276,7 @@ pub fn traced_region(
     band.flood(ai, FREE, IN);
     loop {
         if band.state[gi] != IN {
-            return Err(separating_wall(&mut band, holes, gi));
+            return Err(separating_wall(&mut band, grid, gi));
         }
         let closed = close_pinches(&mut band, ai, gi);
         if closed == 0 {
@@ -181,10 +292,10 @@ pub fn traced_region(
         band.flood(ai, FREE, IN);
     }
     report.free_cells = band.state.iter().map(|&s| usize::from(s == IN)).sum();
-    let rings = trace(&band, holes)?;
+    let rings = trace(&band, grid)?;
     report.vertices_traced = rings.iter().map(|r| r.corners.len()).sum();
     // To metres.
-    let (o, cm) = (terrain.origin_m(), terrain.cell_m());
+    let (o, cm) = (grid.origin_m(), grid.cell_m());
     let to_m = |[i, j]: [i64; 2]| {
         [
             o[0] - 0.5 * cm[0] + i as f64 * cm[0],
@@ -210,20 +321,20 @@ pub fn traced_region(
     rings.retain(|r| -signed_area(&r.0) >= min_hole_area_m2);
     report.dropped_small = report.holes_given - rings.len();
     report.holes_kept = rings.len();
-    report.merged_into_border = border_components(&band, holes);
+    report.merged_into_border = border_components(&band, grid);
     Ok(Region::from_clean_rings(outer, outer_ids, rings, report))
 }
 
 /// The tether-hole components (8-connected) of the band that touch the component and the band's
 /// border: they are clipped into the outer ring.
-fn border_components(band: &Band, holes: &TetherHoles) -> usize {
+fn border_components(band: &Band, holes: &dyn HoleGrid) -> usize {
     let mut ids = BTreeSet::new();
     for rr in 0..band.rows {
         for c in 0..band.w {
             let edge = rr == 0 || rr + 1 == band.rows || c == 0 || c + 1 == band.w;
             if edge
                 && band.at(c as i64, rr as i64) == OUT
-                && let Some(l) = holes.label(c, band.r0 + rr)
+                && let Some(l) = holes.hole(c, band.r0 + rr)
             {
                 ids.insert(l);
             }
@@ -233,7 +344,7 @@ fn border_components(band: &Band, holes: &TetherHoles) -> usize {
 }
 
 /// The error naming the wall between the anchor's component and the goal's.
-fn separating_wall(band: &mut Band, holes: &TetherHoles, gi: usize) -> PlanError {
+fn separating_wall(band: &mut Band, holes: &dyn HoleGrid, gi: usize) -> PlanError {
     band.flood(gi, FREE, GOAL);
     let w = band.w as i64;
     let mut near = [BTreeSet::new(), BTreeSet::new()];
@@ -249,7 +360,7 @@ fn separating_wall(band: &mut Band, holes: &TetherHoles, gi: usize) -> PlanError
                 if nc < 0 || nr < 0 || nc >= w || nr >= band.rows as i64 {
                     continue;
                 }
-                if let Some(l) = holes.label(nc as usize, band.r0 + nr as usize) {
+                if let Some(l) = holes.hole(nc as usize, band.r0 + nr as usize) {
                     near[side].insert(l);
                 }
             }
@@ -313,7 +424,7 @@ const STEP: [[i64; 2]; 4] = [[1, 0], [0, 1], [-1, 0], [0, -1]];
 const NONE: u8 = u8::MAX;
 
 /// The boundary rings of the component, along the cell edges with the component on the left.
-fn trace(band: &Band, holes: &TetherHoles) -> Result<Vec<Ring>> {
+fn trace(band: &Band, holes: &dyn HoleGrid) -> Result<Vec<Ring>> {
     let (w, rows) = (band.w, band.rows);
     let cw = w + 1;
     let mut out = vec![NONE; cw * (rows + 1)];
@@ -357,7 +468,7 @@ fn trace(band: &Band, holes: &TetherHoles) -> Result<Vec<Ring>> {
             if band.inside(c, j + dr) {
                 continue;
             }
-            if let Some(l) = holes.label(c as usize, r as usize)
+            if let Some(l) = holes.hole(c as usize, r as usize)
                 && l != NODATA_HOLE
             {
                 best = Some(best.map_or(l, |b: u32| b.min(l)));

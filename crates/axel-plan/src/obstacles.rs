@@ -2,7 +2,8 @@
 //! of an obstacle map, with its positive obstacles' outlines as holes (§4.4: negative obstacles
 //! do not snag the tether; §4.7).
 //!
-//! Entry point: [`Region::from_obstacles`]. May touch: axel-terrain's `ObstacleMap`/`Outline`.
+//! Entry points: [`Region::from_obstacles`] (traced on the label grid), [`Region::from_outlines`]
+//! (the polygon path). May touch: axel-terrain's `ObstacleMap`/`Outline`, [`crate::free_region`].
 
 use crate::error::{PlanError, Result};
 use crate::region::{Region, RegionOptions};
@@ -10,8 +11,10 @@ use axel_terrain::{ObstacleClass, ObstacleMap, Outline};
 
 impl Region {
     /// The tether-demand region between the anchor's row and the goal's row of `map` (the whole
-    /// width, one row of margin each side), with the positive obstacles' outlines (simplified outward by `tolerance_m`, 0 for
-    /// the exact cell boundaries) as holes, carrying their obstacle ids.
+    /// width, one row of margin each side) with the positive obstacles as holes, traced exactly
+    /// on the label grid ([`crate::traced_region_on`]: obstacles across the band's border are
+    /// notches of their own shape), simplified inward by `tolerance_m` (0: the cell edges);
+    /// `opts.min_hole_area_m2` drops small holes.
     pub fn from_obstacles(
         map: &ObstacleMap,
         tolerance_m: f64,
@@ -19,11 +22,18 @@ impl Region {
         goal: [f64; 2],
         opts: RegionOptions,
     ) -> Result<Self> {
-        let outlines = map.outlines(tolerance_m)?;
-        Self::from_outlines(map, &outlines, anchor, goal, opts)
+        crate::free_region::traced_region_on(
+            &crate::free_region::PositiveObstacles(map),
+            anchor,
+            goal,
+            tolerance_m,
+            opts.min_hole_area_m2,
+        )
     }
 
-    /// As [`Region::from_obstacles`], with outlines already computed.
+    /// The region from outlines already computed, the polygon way: the outlines as holes, and
+    /// those crossing the band's border merged into it by their convex hull's piece (see
+    /// [`Region::between_rows`]); [`Region::from_obstacles`] traces the border exactly instead.
     pub fn from_outlines(
         map: &ObstacleMap,
         outlines: &[Outline],

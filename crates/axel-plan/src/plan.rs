@@ -125,6 +125,12 @@ impl Infeasibility {
             if s.too_long > 0 {
                 why.push(format!("{} certainly longer than the tether", s.too_long));
             }
+            if s.goal_unreachable > 0 {
+                why.push(format!(
+                    "{} ending at a tether vertex from which the goal cannot be held",
+                    s.goal_unreachable
+                ));
+            }
             if s.filtered > 0 {
                 why.push(format!(
                     "{} through a tether direction the rover can never hold",

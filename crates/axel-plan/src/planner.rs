@@ -698,6 +698,19 @@ impl Planner {
     /// angle by atan(½ diagonal / distance to the last tether vertex), the length by the half
     /// diagonal); closer calls go to the grid.
     fn goal_precheck(&self, shp: &Shp, goal: Pt, goal_cell: (usize, usize)) -> Option<Failure> {
+        self.goal_check(shp, goal, goal_cell)
+    }
+
+    /// The failure at the goal of a sleeve whose SHP is `shp` that its SHP alone proves (the
+    /// goal's tether angle from the last tether vertex beyond the controllable limit, or the
+    /// tether too short), without a grid — what the loop prunes with, and what the search's
+    /// last-vertex filter drops sleeves for. `None`: the grid has to decide.
+    pub fn goal_failure(&self, shp: &Shp, goal: Pt) -> Result<Option<Failure>> {
+        let cell = self.check_point(goal, "goal")?;
+        Ok(self.goal_check(shp, goal, cell))
+    }
+
+    fn goal_check(&self, shp: &Shp, goal: Pt, goal_cell: (usize, usize)) -> Option<Failure> {
         let t = &self.terrain;
         let half_diag = 0.5 * t.cell_m()[0].hypot(t.cell_m()[1]);
         let mut z = t.height_at(shp.path[0]);

@@ -148,8 +148,8 @@ pub struct SearchStatus {
     pub filtered: usize,
     /// Partial sleeves dropped as longer than `max_length_m`.
     pub too_long: usize,
-    /// Complete sleeves dropped because their last tether vertex is not allowed (the goal's
-    /// tether angle from it cannot be held).
+    /// Sleeves dropped because their last tether vertex is not allowed (the goal's tether angle
+    /// from it cannot be held): complete ones, and partial ones when no allowed vertex is left.
     #[serde(default)]
     pub goal_unreachable: usize,
     /// Complete sleeves skipped as near-duplicates of a better corridor (see
@@ -212,7 +212,7 @@ pub struct SleeveSearch<B: Borrow<Btm>> {
     dead: Vec<bool>,
     filter: Option<SegmentFilter>,
     /// Partial sleeves the filter dropped (counted inside the corridor walks).
-    filtered: std::cell::Cell<usize>,
+    filtered: std::sync::atomic::AtomicUsize,
     /// The allowed last vertices and their points (see [`LastVertexFilter`]).
     last: Option<(LastVertexFilter, Vec<Pt>)>,
 }
@@ -497,7 +497,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
             best_at: std::collections::HashMap::new(),
             dead: vec![false],
             filter: None,
-            filtered: std::cell::Cell::new(0),
+            filtered: std::sync::atomic::AtomicUsize::new(0),
         };
         let complete = start_tri == end_tri;
         s.nodes.push(Node {
@@ -572,7 +572,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
     /// Where the search stands (expansions, cap hit, exhausted).
     pub fn status(&self) -> SearchStatus {
         SearchStatus {
-            filtered: self.filtered.get(),
+            filtered: self.filtered.load(std::sync::atomic::Ordering::Relaxed),
             ..self.status
         }
     }
@@ -619,7 +619,8 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                         if let Some(filter) = &self.filter
                             && f.take_fixed().any(|(a, b)| !filter(a, b))
                         {
-                            self.filtered.set(self.filtered.get() + 1);
+                            self.filtered
+                                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                             return None;
                         }
                     }
@@ -676,9 +677,13 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 }
                 (true, len, None)
             } else {
-                let key = f
-                    .lower_bound(self.end)
-                    .max(self.detour_bound((apex, apex_pt), apex_dist));
+                let detour = self.detour_bound((apex, apex_pt), apex_dist);
+                if detour == f64::INFINITY {
+                    // No vertex from which the goal can be held lies ahead.
+                    self.status.goal_unreachable += 1;
+                    continue;
+                }
+                let key = f.lower_bound(self.end).max(detour);
                 (false, key, Some(f))
             };
             if key > self.opts.max_length_m {

@@ -84,13 +84,15 @@ fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
     let planner = Planner::new(&dem, params(0.3)).unwrap();
     let plan = planner.plan(ANCHOR, GOAL).unwrap();
 
-    // The naïve shortest sleeve was tried first and rejected at the goal, by Eq. 4.41.
-    let naive = &plan.rejected[0];
-    assert_eq!(naive.rank, 0);
-    assert!(naive.anchors.is_empty(), "{naive:?}");
+    // The naïve shortest sleeve fails at the goal, by Eq. 4.41; the search drops it (and every
+    // sleeve whose last tether vertex cannot hold the goal) before the loop sees it.
+    let set = planner.sleeves(ANCHOR, GOAL, 1).unwrap();
+    assert!(set.shps[0].anchors.is_empty(), "{:?}", set.shps[0]);
+    let failure = planner.goal_failure(&set.shps[0], GOAL).unwrap();
+    assert!(plan.search.expect("counts").goal_unreachable >= 1);
     let angle = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG);
     let limit = theta_max_deg(0.3, A2_DEG);
-    match &naive.failure {
+    match &failure.expect("the naive sleeve fails") {
         Failure::GoalNotControllable {
             anchor_index,
             tether_angle_deg,
@@ -197,24 +199,22 @@ fn simple_example_with_little_friction_is_infeasible_with_the_analytic_reason() 
         why.search_exhausted,
         "every homotopy class is tried: {why:?}"
     );
-    // Two boxes give at least four classes; those whose tether would have to wrap a box at an
-    // angle the rover cannot hold there are pruned inside the search.
+    // No tether vertex of the region holds the goal at μ = 0.05: the search drops every
+    // sleeve, and the naive one's failure is the analytic one.
     let search = why.search.expect("the search's counts");
-    assert!(
-        why.verdicts.len() + search.filtered >= 4,
-        "{} verdicts, {search:?}",
-        why.verdicts.len()
-    );
-    assert!(search.filtered >= 1, "{search:?}");
-    let first = &why.verdicts[0];
-    let Failure::GoalNotControllable { miss_deg, .. } = first.failure else {
-        panic!("{first:?}");
+    assert!(why.verdicts.is_empty(), "{:?}", why.verdicts);
+    assert!(search.goal_unreachable >= 1, "{search:?}");
+    let set = planner.sleeves(ANCHOR, GOAL, 1).unwrap();
+    let failure = planner.goal_failure(&set.shps[0], GOAL).unwrap();
+    let Some(Failure::GoalNotControllable { miss_deg, .. }) = failure else {
+        panic!("{failure:?}");
     };
     let want = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG) - theta_max_deg(0.05, A2_DEG);
     assert!((miss_deg - want).abs() < 0.1, "{miss_deg} vs {want}");
     // And the message says so.
     let text = PlanError::Infeasible(why).to_string();
     assert!(text.contains("no feasible round trip"), "{text}");
+    assert!(text.contains("goal cannot be held"), "{text}");
 }
 
 #[test]
@@ -249,17 +249,19 @@ fn goal_beyond_the_tether_is_infeasible() {
         },
     )
     .unwrap();
-    let PlanError::Infeasible(why) = planner.plan(ANCHOR, GOAL).unwrap_err() else {
-        panic!("expected infeasible");
-    };
-    let naive = &why.verdicts[0];
-    let Failure::TetherTooShort { needed_m, limit_m } = naive.failure else {
-        panic!("{naive:?}");
+    let set = planner.sleeves(ANCHOR, GOAL, 1).unwrap();
+    let failure = planner.goal_failure(&set.shps[0], GOAL).unwrap();
+    let Some(Failure::TetherTooShort { needed_m, limit_m }) = failure else {
+        panic!("{failure:?}");
     };
     assert!(
         needed_m > limit_m && limit_m == horizontal + 5.0,
         "{needed_m}"
     );
+    assert!(matches!(
+        planner.plan(ANCHOR, GOAL),
+        Err(PlanError::Infeasible(_))
+    ));
 }
 
 #[test]

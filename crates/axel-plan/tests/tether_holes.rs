@@ -66,16 +66,28 @@ fn a_crescent_across_the_border_keeps_its_bay() {
     let dem = dem(100, 80, u);
     let planner = Planner::new(&dem, exact()).unwrap();
     let (anchor, goal) = ([50.0, 10.0], [50.0, 70.0]);
-    // What the convex hull of the border piece did (the old region, kept for polygons): the
-    // anchor falls inside the wedge.
-    let old = axel_plan::Region::from_obstacles(
+    // What the convex hull of the border piece does (the polygon path, from the outlines): the
+    // anchor falls inside the wedge. The traced region (also `Region::from_obstacles`) keeps it.
+    let outlines = planner.obstacles().outlines(0.0).unwrap();
+    let old = axel_plan::Region::from_outlines(
+        planner.obstacles(),
+        &outlines,
+        anchor,
+        goal,
+        axel_plan::RegionOptions::default(),
+    )
+    .and_then(|r| r.triangulate());
+    let traced = axel_plan::Region::from_obstacles(
         planner.obstacles(),
         0.0,
         anchor,
         goal,
         axel_plan::RegionOptions::default(),
     )
-    .and_then(|r| r.triangulate());
+    .unwrap()
+    .triangulate()
+    .unwrap();
+    assert!(traced.locate(anchor).is_some());
     assert!(
         old.as_ref().map_or(true, |b| b.locate(anchor).is_none()),
         "the hull region kept the bay"
