@@ -58,7 +58,7 @@ fn cycle_jitter(seconds: f64) -> Vec<f64> {
     cfg.nodes.anchor = None;
     let mut master = Master::new(cfg, false);
     let mut t = RealTime::new(bus.endpoint());
-    let late = cycle_loop(&mut master, &mut t, seconds, None).unwrap();
+    let late = cycle_loop(&mut master, &mut t, seconds, None, &mut |_, _, _| {}).unwrap();
     stop.store(true, Ordering::Release);
     let _ = answer.join();
     let mut us: Vec<f64> = late.iter().map(|d| d.as_secs_f64() * 1e6).collect();

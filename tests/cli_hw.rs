@@ -256,3 +256,290 @@ fn sim_follows_a_plan_and_compares_tension() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/plan.json"));
 }
+
+/// Heartbeat producer time and consumer timeout for the TCP link between two processes on a
+/// shared, loaded machine (the 5/12 ms of the real bus trip on a scheduler stall that a CAN
+/// wire does not have; a stall longer than the timeout fails a test with the supervisor's
+/// cause in its message) \[s\].
+const HB_S: f64 = 0.05;
+const HB_TIMEOUT_S: f64 = 0.5;
+
+/// Allowance for a frame's delivery over the link (both processes must be scheduled) \[s\].
+const LINK_S: f64 = 0.05;
+
+/// The `hw run` tests run one at a time: each is two wall-clock processes, and their own
+/// load is what would make them slip.
+static REALTIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The Axel 2 description with the heartbeats above.
+fn tcp_rover_toml(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut cfg = axel_hw::config::RoverConfig::axel2();
+    cfg.heartbeat_ms = (HB_S * 1e3) as u16;
+    cfg.heartbeat_timeout_ms = (HB_TIMEOUT_S * 1e3) as u16;
+    let path = dir.join("rover.toml");
+    std::fs::write(&path, cfg.to_toml()).unwrap();
+    path
+}
+
+/// Starts `axel hw devices` (no master) with `args`; returns the child and its bus address.
+fn spawn_devices(config: &std::path::Path, args: &[&str]) -> (std::process::Child, String) {
+    let mut child = axel()
+        .args(["hw", "devices", "--json", "--serve-slcan", "127.0.0.1:0"])
+        .args(["--rpdo-timeout-ms", "500", "--config"])
+        .arg(config)
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .trim()
+        .strip_prefix("serving SLCAN on ")
+        .unwrap_or_else(|| panic!("devices said {line:?}"))
+        .to_owned();
+    (child, format!("slcan+tcp://{addr}"))
+}
+
+/// `axel hw run` against the devices with `args`; its JSON report.
+fn hw_run(bus: &str, config: &std::path::Path, args: &[&str]) -> serde_json::Value {
+    let out = axel()
+        .args(["hw", "run", "--json", "--bus", bus, "--config"])
+        .arg(config)
+        .args(args)
+        .output()
+        .unwrap();
+    json(&out)
+}
+
+/// Waits for the devices to finish their seconds; their JSON report.
+fn devices_report(child: std::process::Child) -> serde_json::Value {
+    json(&child.wait_with_output().unwrap())
+}
+
+fn states(v: &serde_json::Value) -> Vec<String> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.get("state").unwrap_or(d).as_str().unwrap().to_owned())
+        .collect()
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() {
+    let _one_at_a_time = REALTIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let dir = tempfile::tempdir().unwrap();
+    let config = tcp_rover_toml(dir.path());
+    let (devices, bus) = spawn_devices(&config, &["--seconds", "7"]);
+    let record = dir.path().join("run.mcap");
+    let speed = 0.1;
+    let run = hw_run(
+        &bus,
+        &config,
+        &[
+            "--seconds",
+            "4",
+            "--speed",
+            "0.1",
+            "--stop-at",
+            "3",
+            "--record",
+            record.to_str().unwrap(),
+        ],
+    );
+    let dev = devices_report(devices);
+
+    // The master brought every drive to operation enabled (NMT, SDO set-up, controlword
+    // sequence), as the master and as the drives themselves saw it.
+    let enabled = f(&run["enabled_at_s"]);
+    assert!(enabled < 1.0, "{run}");
+    let dev_enabled = f(&dev["enabled_at_s"]);
+    // The operator stop 3 s after enabling (at the first cycle after, however late it
+    // started): the supervisor's event, and every drive's acknowledgement, inside the
+    // heartbeat timeout (a slower stop would look like a lost node).
+    assert_eq!(run["trip"]["cause"], "operator-stop", "{run}");
+    let lag = f(&run["jitter_max_us"]) * 1e-6;
+    let stop_after = f(&run["trip"]["t_s"]) - enabled;
+    assert!(
+        (3.0..3.0 + 0.002 + lag).contains(&stop_after),
+        "{stop_after}"
+    );
+    let latency = f(&run["quick_stop_latency_ms"]);
+    assert!(
+        latency < HB_TIMEOUT_S * 1e3,
+        "quick stop acknowledged after {latency} ms"
+    );
+    assert!(
+        states(&run["drives_at_end"])
+            .iter()
+            .all(|s| s == "quick-stop-active")
+    );
+    assert!(
+        states(&dev["drive_states"])
+            .iter()
+            .all(|s| s == "quick-stop-active"),
+        "{dev}"
+    );
+    // The drives saw the same stop on their own clock, 3 s after they were enabled: later
+    // by the link and the master's lateness in seeing them enabled, earlier by the simulated
+    // time that slipped when the devices' process fell behind the wall clock.
+    let dev_stop = f(&dev["first_stop_s"]) - dev_enabled;
+    let slipped = f(&dev["slipped_ms"]) * 1e-3;
+    assert!(
+        dev_stop <= 3.0 + 2.0 * LINK_S + lag && dev_stop >= 3.0 - slipped - LINK_S,
+        "{dev}"
+    );
+    assert_eq!(
+        dev["first_stop_s"], dev["all_stopped_s"],
+        "one quick stop for all"
+    );
+
+    // The tension loop held the band while driving, measured by the master's load cell and
+    // in the plant's truth; the two agree (exact calibration: only noise and filtering).
+    for t in [&run["tension"], &dev["tension"]] {
+        assert!(f(&t["in_band"]) >= 0.99, "{t}");
+    }
+    let (measured, truth) = (f(&run["tension"]["mean_n"]), f(&dev["tension"]["mean_n"]));
+    assert!((measured - truth).abs() < 5.0, "{measured} vs {truth}");
+    // It drove down-slope at the commanded speed from 0.5 s after enabling to the stop: the
+    // plant cannot outrun the wheels (a quick stop from 0.3 rad/s adds < 1 mm), and wheel
+    // slip under the tether load costs a few per cent (3.4 % in `axel hw sim`).
+    let expected = speed * (dev_stop - 0.5);
+    let travel = f(&dev["travel_m"]);
+    assert!(
+        travel <= 1.02 * expected && travel >= 0.85 * expected,
+        "travelled {travel} m, commanded {expected} m"
+    );
+
+    // Everything went to the recording: frames both ways, telemetry, the supervisor event.
+    let back = axel_hw::mcap_log::read_messages(&std::fs::read(&record).unwrap()).unwrap();
+    assert!(back.complete);
+    let on = |topic: &str| -> Vec<serde_json::Value> {
+        back.messages
+            .iter()
+            .filter(|m| m.topic == topic)
+            .map(|m| serde_json::from_slice(&m.data).unwrap())
+            .collect()
+    };
+    let frames = on("/can/frames");
+    for dir in ["rx", "tx"] {
+        assert!(
+            frames.iter().filter(|m| m["dir"] == dir).count() > 1000,
+            "{dir}"
+        );
+    }
+    let telemetry = on("/axel/telemetry");
+    assert!(telemetry.len() >= 1900, "{} samples", telemetry.len());
+    assert!(telemetry.iter().any(|s| {
+        states(&s["drive_states"])
+            .iter()
+            .all(|s| s == "operation-enabled")
+    }));
+    let events = on("/axel/supervisor");
+    assert_eq!(events.len(), 1);
+    assert_eq!(events[0]["cause"], "operator-stop");
+}
+
+#[test]
+fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
+    let _one_at_a_time = REALTIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let dir = tempfile::tempdir().unwrap();
+    let config = tcp_rover_toml(dir.path());
+    // A drive faults (EMCY) 1 s after enabling, the load cell falls silent at 1.5 s.
+    let (devices, bus) = spawn_devices(
+        &config,
+        &[
+            "--seconds",
+            "6",
+            "--seed",
+            "3",
+            "--fault",
+            "emcy@1.0",
+            "--fault",
+            "heartbeat-loss@1.5",
+        ],
+    );
+    let run = hw_run(&bus, &config, &["--seconds", "3.5", "--speed", "0.1"]);
+    let dev = devices_report(devices);
+    let enabled = f(&run["enabled_at_s"]);
+    let trip = &run["trip"];
+    assert_eq!(trip["cause"], "emcy", "{run}");
+    // On the devices' clock 1 s after enabling; on the master's, later by what slipped and
+    // by the link, earlier by the master's lateness in seeing the drives enabled.
+    let slipped = f(&dev["slipped_ms"]) * 1e-3;
+    let lag = f(&run["jitter_max_us"]) * 1e-6;
+    let emcy_after = f(&trip["t_s"]) - enabled - 1.0;
+    assert!(
+        (-LINK_S - lag..LINK_S + slipped).contains(&emcy_after),
+        "{run}\n{dev}"
+    );
+    assert!(
+        f(&run["quick_stop_latency_ms"]) < HB_TIMEOUT_S * 1e3,
+        "{run}"
+    );
+    let node = trip["node"].as_u64().unwrap() as usize;
+    // The faulted drive is in fault, the others in quick stop — on both sides.
+    for s in [states(&run["drives"]), states(&dev["drive_states"])] {
+        for (i, s) in s.iter().enumerate() {
+            let want = if i + 1 == node {
+                "fault"
+            } else {
+                "quick-stop-active"
+            };
+            assert_eq!(s, want, "drive {}", i + 1);
+        }
+    }
+    // The silent load cell is found by its heartbeat: last heard at most one producer period
+    // before the fault (0.5 s after the EMCY on the devices' clock, plus what slipped),
+    // lost a timeout after that, seen at the next cycle; measured from the trip, which came
+    // late by the EMCY's delivery over the link.
+    let lost = run["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["cause"] == "heartbeat-lost")
+        .unwrap_or_else(|| panic!("{run}"));
+    assert_eq!(lost["node"], 10);
+    let after = f(&lost["t_s"]) - f(&trip["t_s"]) - 0.5;
+    assert!(
+        (HB_TIMEOUT_S - HB_S - LINK_S..HB_TIMEOUT_S + 0.002 + lag + slipped).contains(&after),
+        "lost {after} s after the fault\n{dev}"
+    );
+    assert_eq!(dev["faults"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn hw_run_without_a_stop_ends_with_the_drives_shut_down() {
+    let _one_at_a_time = REALTIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let dir = tempfile::tempdir().unwrap();
+    let config = tcp_rover_toml(dir.path());
+    let (devices, bus) = spawn_devices(&config, &["--seconds", "3.5"]);
+    let run = hw_run(&bus, &config, &["--seconds", "1.5"]);
+    let dev = devices_report(devices);
+    assert!(run["trip"].is_null(), "{run}");
+    assert!(
+        states(&run["drives_at_end"])
+            .iter()
+            .all(|s| s == "operation-enabled")
+    );
+    // Shutdown (controlword 0x06) takes an enabled drive to ready to switch on.
+    for s in [states(&run["drives"]), states(&dev["drive_states"])] {
+        assert!(s.iter().all(|s| s == "ready-to-switch-on"), "{s:?}");
+    }
+    // Standing still (speed 0), the loop holds the set-point: 250 N ± the band.
+    assert!(f(&dev["tension"]["in_band"]) >= 0.99, "{dev}");
+    assert!(f(&dev["travel_m"]).abs() < 0.02, "{dev}");
+}

@@ -1,5 +1,5 @@
-//! `axel hw`: the rover's hardware over CAN — the simulated rover (`sim`), the master on a
-//! real bus (`run`), a log summary (`log`) and the CANopen tools (`sdo`, `nmt`, `dump`).
+//! `axel hw`: the rover's hardware over CAN — the simulated rover (`sim`), its devices alone
+//! for an external master (`devices`), the master on a real bus (`run`), a log summary (`log`) and the CANopen tools (`sdo`, `nmt`, `dump`).
 //! Everything here parses, calls axel-hw and formats.
 //!
 //! May touch: axel-hw and the output helpers.
@@ -19,9 +19,11 @@ use axel_hw::canopen::value::{self, DataType};
 use axel_hw::config::RoverConfig;
 use axel_hw::executor::{self, PlanInput};
 use axel_hw::mcap_log::{self, McapLog};
+use axel_hw::realtime::RunOptions;
 use axel_hw::sim::campaign;
+use axel_hw::sim::devices;
 use axel_hw::sim::fault::{ALL_KINDS, FaultSpec};
-use axel_hw::sim::rover::{SimOptions, SimRover};
+use axel_hw::sim::rover::{SimOptions, SimRover, World};
 use axel_hw::sim::session;
 use clap::{Args, Subcommand};
 use serde::Serialize;
@@ -40,6 +42,9 @@ pub struct HwArgs {
 pub enum HwCommand {
     /// Run the simulated rover (drives, load cell, anchor on a virtual bus, axel-dyn plant).
     Sim(SimArgs),
+    /// Serve the simulated devices (drives, load cell, anchor, plant) with no master, as an
+    /// SLCAN adapter over TCP, for `axel hw run` or other tools to drive.
+    Devices(DevicesArgs),
     /// Run the master on a real bus with a rover description.
     Run(RunArgs),
     /// Summarise an MCAP log.
@@ -98,6 +103,34 @@ pub struct SimArgs {
     pub runs: Option<usize>,
 }
 
+/// `axel hw devices`
+#[derive(Debug, Args)]
+pub struct DevicesArgs {
+    /// Serve the devices' bus as an SLCAN adapter over TCP at this address, e.g.
+    /// 127.0.0.1:0; the address is printed on stderr.
+    #[arg(long)]
+    pub serve_slcan: String,
+    /// Wall-clock seconds to run.
+    #[arg(long, default_value_t = 30.0)]
+    pub seconds: f64,
+    /// Inject a fault KIND@SECONDS, seconds after the drives first reach operation enabled
+    /// (heartbeat-loss, emcy, sensor-stuck, tension-spike, anchor-slip); repeatable.
+    #[arg(long)]
+    pub fault: Vec<String>,
+    /// Rover description (TOML; default: Axel 2): node ids and heartbeat time.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Seed of sensor noise, latency jitter and the faulting drive.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Slope, degrees.
+    #[arg(long, default_value_t = 30.0)]
+    pub slope_deg: f64,
+    /// How long an enabled drive waits for its next RPDO before it stops itself, ms.
+    #[arg(long, default_value_t = 20)]
+    pub rpdo_timeout_ms: u64,
+}
+
 /// `axel hw run`
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -107,9 +140,15 @@ pub struct RunArgs {
     /// Rover description (TOML).
     #[arg(long)]
     pub config: PathBuf,
-    /// Seconds to run.
+    /// Seconds to run (after configuration).
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
+    /// Down-slope driving speed, m/s, from 0.5 s after the drives are enabled.
+    #[arg(long, default_value_t = 0.0)]
+    pub speed: f64,
+    /// Press the operator stop this many seconds after the drives are enabled.
+    #[arg(long)]
+    pub stop_at: Option<f64>,
     /// Record to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
@@ -185,6 +224,7 @@ pub struct DumpArgs {
 pub fn run(args: &HwArgs, out: &Output) -> anyhow::Result<()> {
     match &args.command {
         HwCommand::Sim(a) => sim(a, out),
+        HwCommand::Devices(a) => devices(a, out),
         HwCommand::Run(a) => run_master(a, out),
         HwCommand::Log(a) => log(a, out),
         HwCommand::Sdo(a) => sdo_tool(a, out),
@@ -210,9 +250,7 @@ fn open_bus(address: &str) -> anyhow::Result<Box<dyn CanBus>> {
 }
 
 fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
-    if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 3600.0) {
-        bail!("--seconds {} must be in (0, 3600]", a.seconds);
-    }
+    check_seconds("--seconds", a.seconds)?;
     let faults: Vec<FaultSpec> = a
         .fault
         .iter()
@@ -340,22 +378,101 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     })
 }
 
+fn check_seconds(name: &str, s: f64) -> anyhow::Result<()> {
+    if !(s.is_finite() && s > 0.0 && s <= 3600.0) {
+        bail!("{name} {s} must be in (0, 3600]");
+    }
+    Ok(())
+}
+
+fn devices(a: &DevicesArgs, out: &Output) -> anyhow::Result<()> {
+    check_seconds("--seconds", a.seconds)?;
+    if a.rpdo_timeout_ms == 0 {
+        bail!("--rpdo-timeout-ms must be at least 1");
+    }
+    let faults: Vec<FaultSpec> = a
+        .fault
+        .iter()
+        .map(|f| f.parse())
+        .collect::<Result<_, _>>()?;
+    let cfg = load_config(a.config.as_ref())?;
+    let opts = SimOptions {
+        seed: a.seed,
+        slope: a.slope_deg.to_radians(),
+        ..SimOptions::default()
+    };
+    let mut world = World::new(&cfg, &opts, Duration::from_millis(a.rpdo_timeout_ms))
+        .context("starting the simulated devices")?;
+    let gateway = SlcanGateway::serve(world.bus(), &a.serve_slcan)?;
+    eprintln!("serving SLCAN on {}", gateway.addr());
+    let _ = std::io::stderr().flush();
+    let report = devices::run(&mut world, a.seconds, &faults, cfg.tension.band_n, a.seed)?;
+    drop(gateway);
+    out.emit(&report, || {
+        let t = &report.tension;
+        format!(
+            "devices ran {:.2} s (slipped {:.1} ms): drives enabled at {}, drove {:.3} m down-slope; tension while enabled {:.1}..{:.1} N, {:.1} % in band; drives at the end {:?}; {} frames",
+            report.seconds,
+            report.slipped_ms,
+            report.enabled_at_s.map_or("never".to_owned(), |s| format!("{s:.3} s")),
+            report.travel_m,
+            t.min_n,
+            t.max_n,
+            100.0 * t.in_band,
+            report.drive_states,
+            report.frames
+        )
+    })
+}
+
 fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
+    check_seconds("--seconds", a.seconds)?;
+    if !(a.speed.is_finite() && a.speed.abs() <= 1.0) {
+        bail!("--speed {} must be within ±1 m/s", a.speed);
+    }
+    if let Some(s) = a.stop_at {
+        check_seconds("--stop-at", s)?;
+    }
     let cfg = load_config(Some(&a.config))?;
     let bus = open_bus(&a.bus)?;
     let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
     if let Some(l) = log.as_mut() {
         l.add_hardware_topics()?;
     }
-    let report = axel_hw::realtime::run_hardware(bus, cfg, a.seconds, log.as_mut())?;
+    let opts = RunOptions {
+        seconds: a.seconds,
+        drive_speed: a.speed,
+        drive_from_s: 0.5,
+        operator_stop_s: a.stop_at,
+    };
+    let report = axel_hw::realtime::run_hardware(bus, cfg, opts, log.as_mut())?;
     if let Some(l) = log {
         l.finish()?;
     }
     out.emit(&report, || {
-        format!(
-            "{} cycles, start jitter p50 {:.1} µs, p99 {:.1} µs; tension {:.1} N; {} supervisor events",
-            report.cycles, report.jitter_p50_us, report.jitter_p99_us, report.tension_n, report.events.len()
-        )
+        let t = &report.tension;
+        let mut s = format!(
+            "{} cycles, start jitter p50 {:.1} µs, p99 {:.1} µs; drives enabled {}; tension {:.1}..{:.1} N ({:.1} % in band)",
+            report.cycles,
+            report.jitter_p50_us,
+            report.jitter_p99_us,
+            report.enabled_at_s.map_or("never".to_owned(), |s| format!("after {s:.3} s")),
+            t.min_n,
+            t.max_n,
+            100.0 * t.in_band
+        );
+        if let Some(e) = &report.trip {
+            let _ = write!(
+                s,
+                "\nsupervisor: {:?} at {:.3} s; quick stop {}",
+                e.cause,
+                e.t_s,
+                report
+                    .quick_stop_latency_ms
+                    .map_or("NOT acknowledged".to_owned(), |l| format!("acknowledged after {l:.2} ms"))
+            );
+        }
+        s
     })
 }
 

@@ -200,4 +200,10 @@ mod tests {
             .to_string();
         assert!(err.contains("rover config"), "{err}");
     }
+
+    #[test]
+    fn the_shipped_rover_toml_is_axel2() {
+        let text = include_str!("../rover.toml");
+        assert_eq!(RoverConfig::from_toml(text).unwrap(), RoverConfig::axel2());
+    }
 }

@@ -240,6 +240,13 @@ impl Master {
         self.enable = true;
     }
 
+    /// Stops asking for operation enabled: zero speed, and from the next cycle on the
+    /// drives are commanded to shut down (ready to switch on, power off the motors).
+    pub fn disable(&mut self) {
+        self.enable = false;
+        self.drive_speed = 0.0;
+    }
+
     fn send(&mut self, bus: &mut dyn CanBus, now: Duration, frame: &CanFrame) {
         if let Some(r) = &mut self.record {
             r.push(FrameRecord {
@@ -444,7 +451,7 @@ impl Master {
             .iter()
             .all(|d| d.state == State::OperationEnabled);
         let r_w = self.cfg.wheel_radius_m;
-        let (wheel, spool) = if !tripped && enabled {
+        let (wheel, spool) = if !tripped && enabled && self.enable {
             // Wheel speed commanded so the rover moves down-slope at drive_speed (in
             // axel-dyn's convention a positive wheel rate at α = 0 rolls towards −x, down
             // the slope); the feed-forward pays out at the wheels' measured ground speed.

@@ -1,6 +1,8 @@
 //! The master on a real bus in wall-clock time (`axel hw run`): configure, enable, then a
-//! fixed-rate cycle that handles every frame as it arrives between cycles; cycle-start
-//! jitter is measured; frames and telemetry go to the recorder.
+//! fixed-rate cycle that handles every frame as it arrives between cycles, drives at the
+//! commanded speed, presses the operator stop if asked, and at the end shuts the drives
+//! down; cycle-start jitter, the time to operation enabled, the tension and any quick stop
+//! are measured; frames and telemetry go to the recorder.
 //!
 //! May touch: the bus trait, the master, the MCAP writer.
 
@@ -9,12 +11,15 @@ use std::time::Duration;
 use serde::Serialize;
 
 use crate::bus::CanBus;
+use crate::canopen::cia402::State;
 use crate::canopen::sdo::{RealTime, Transport};
 use crate::config::RoverConfig;
 use crate::control::supervisor::Event;
 use crate::error::Result;
 use crate::master::{DriveView, Master};
 use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
+use crate::sim::devices::SETTLE_S;
+use crate::sim::session::{TensionAccumulator, TensionStats};
 
 /// How long before a cycle's start the loop stops sleeping and polls.
 pub const SPIN: Duration = Duration::from_micros(300);
@@ -30,26 +35,42 @@ pub struct RunReport {
     pub jitter_p99_us: f64,
     /// Largest lateness \[µs\].
     pub jitter_max_us: f64,
-    /// Drives at the end.
+    /// When all four drives first reported operation enabled (master clock, from the end
+    /// of configuration) \[s\].
+    pub enabled_at_s: Option<f64>,
+    /// Drives at the end of the run, before the shutdown.
+    pub drives_at_end: [DriveView; 4],
+    /// Drives after the shutdown.
     pub drives: [DriveView; 4],
     /// Tension at the end \[N\].
     pub tension_n: f64,
+    /// Measured (filtered) tension while enabled and not tripped, after the first
+    /// [`SETTLE_S`] s.
+    pub tension: TensionStats,
+    /// The supervisor's trip, if it tripped.
+    pub trip: Option<Event>,
+    /// Trip → last drive's quick-stop acknowledgement \[ms\].
+    pub quick_stop_latency_ms: Option<f64>,
     /// Supervisor events.
     pub events: Vec<Event>,
 }
 
-/// Runs `master` cycles on `t` for `seconds`; returns each cycle's lateness.
+/// Runs `master` cycles on `t` for `seconds`; `before_cycle` is called at the start of
+/// each cycle (master clock) and may change the master's commands; returns each cycle's
+/// lateness.
 pub fn cycle_loop<B: CanBus>(
     master: &mut Master,
     t: &mut RealTime<B>,
     seconds: f64,
     mut log: Option<&mut McapLog>,
+    before_cycle: &mut dyn FnMut(&mut Master, &mut B, Duration),
 ) -> Result<Vec<Duration>> {
     let period = Duration::from_secs_f64(master.config().cycle_ms * 1e-3);
     let end = t.now() + Duration::from_secs_f64(seconds);
     let mut next = t.now();
     let mut late = Vec::with_capacity((seconds / period.as_secs_f64()) as usize + 1);
-    let mut logged_events = 0;
+    // Events from before this loop (an earlier phase of the run) are not logged again.
+    let mut logged_events = master.events().len();
     while next < end {
         loop {
             let now = t.now();
@@ -66,6 +87,7 @@ pub fn cycle_loop<B: CanBus>(
         }
         let now = t.now();
         late.push(now.saturating_sub(next));
+        before_cycle(master, &mut t.bus, now);
         master.cycle(&mut t.bus, now);
         if let Some(log) = log.as_deref_mut() {
             for f in master.drain_frames() {
@@ -104,26 +126,93 @@ fn pct_us(sorted: &[Duration], p: f64) -> f64 {
     )
 }
 
-/// `axel hw run`: configure the rover on `bus`, enable, run for `seconds`.
+/// What `axel hw run` does after start-up; times are seconds after all four drives first
+/// report operation enabled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Seconds to run the cycle (after configuration).
+    pub seconds: f64,
+    /// Down-slope speed commanded from `drive_from_s` on \[m/s\].
+    pub drive_speed: f64,
+    /// When driving starts \[s\].
+    pub drive_from_s: f64,
+    /// When the operator stop is pressed, if at all \[s\].
+    pub operator_stop_s: Option<f64>,
+}
+
+/// Cycles run at the end with the drives commanded to shut down, so that they end disabled
+/// rather than enabled with nobody commanding them.
+const SHUTDOWN_CYCLES: usize = 25;
+
+/// `axel hw run`: configure the rover on `bus`, enable, drive as `opts` says, record, then
+/// shut the drives down.
 pub fn run_hardware(
     bus: Box<dyn CanBus>,
     cfg: RoverConfig,
-    seconds: f64,
-    log: Option<&mut McapLog>,
+    opts: RunOptions,
+    mut log: Option<&mut McapLog>,
 ) -> Result<RunReport> {
+    let band = cfg.tension.band_n;
     let mut t = RealTime::new(bus);
     let mut master = Master::new(cfg, log.is_some());
     master.configure(&mut t)?;
     master.enable();
-    let mut late = cycle_loop(&mut master, &mut t, seconds, log)?;
+    let mut enabled_at: Option<Duration> = None;
+    let mut tension = TensionAccumulator::new(band);
+    let mut hook = |m: &mut Master, bus: &mut Box<dyn CanBus>, now: Duration| {
+        if enabled_at.is_none() && m.drives.iter().all(|d| d.state == State::OperationEnabled) {
+            enabled_at = Some(now);
+        }
+        let Some(t0) = enabled_at else { return };
+        let since = now.saturating_sub(t0).as_secs_f64();
+        let tripped = m.supervisor.tripped().is_some();
+        if since >= opts.drive_from_s && !tripped {
+            m.drive_speed = opts.drive_speed;
+        }
+        if opts.operator_stop_s.is_some_and(|s| since >= s) && !tripped {
+            m.operator_stop(bus, now);
+        }
+        if since >= SETTLE_S
+            && m.supervisor.tripped().is_none()
+            && m.drives.iter().all(|d| d.state == State::OperationEnabled)
+        {
+            tension.add(m.tension_filtered_n);
+        }
+    };
+    let mut late = cycle_loop(
+        &mut master,
+        &mut t,
+        opts.seconds,
+        log.as_deref_mut(),
+        &mut hook,
+    )?;
+    let at = |d: Option<Duration>| d.map(|d| d.as_secs_f64());
+    let enabled_at_s = at(enabled_at);
+    let tripped = master.supervisor.tripped().copied();
+    let stopped_at_s = master.all_stopped_at();
+    let drives_at_end = master.drives;
+    master.disable();
+    let cycle_s = master.config().cycle_ms * 1e-3;
+    cycle_loop(
+        &mut master,
+        &mut t,
+        SHUTDOWN_CYCLES as f64 * cycle_s,
+        log,
+        &mut |_, _, _| {},
+    )?;
     late.sort();
     Ok(RunReport {
         cycles: late.len(),
         jitter_p50_us: pct_us(&late, 50.0),
         jitter_p99_us: pct_us(&late, 99.0),
         jitter_max_us: late.last().map_or(f64::NAN, |d| d.as_secs_f64() * 1e6),
+        enabled_at_s,
+        drives_at_end,
         drives: master.drives,
         tension_n: master.tension_n,
+        tension: tension.stats(),
+        trip: tripped,
+        quick_stop_latency_ms: tripped.zip(stopped_at_s).map(|(e, s)| (s - e.t_s) * 1e3),
         events: master.events().to_vec(),
     })
 }

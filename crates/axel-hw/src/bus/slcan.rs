@@ -6,10 +6,12 @@
 //! SLCAN carries no bus error frames; an adapter's BEL (0x07) reply to a refused command is
 //! reported as [`BusError::Protocol`].
 //!
-//! May touch: std::net, the serialport crate.
+//! May touch: std::net and a reader thread per TCP connection, the serialport crate.
 
 use std::io::{ErrorKind, Read, Write};
-use std::net::TcpStream;
+use std::net::{Shutdown, TcpStream};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::CanBus;
@@ -163,10 +165,92 @@ pub trait SlcanPort: Read + Write + Send {
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()>;
 }
 
-impl SlcanPort for TcpStream {
+/// An SLCAN adapter behind a TCP socket. A socket's own read timeout (`SO_RCVTIMEO`) counts
+/// in kernel ticks: a 1 µs timeout waits 4–8 ms on a 250 Hz kernel when nothing comes, which
+/// would make every poll of a control cycle late by that much. So a thread blocks in the
+/// socket's read and hands what arrives over a channel, whose timed wait is precise.
+#[derive(Debug)]
+pub struct TcpPort {
+    stream: TcpStream,
+    incoming: Receiver<std::io::Result<Vec<u8>>>,
+    pending: Vec<u8>,
+    timeout: Duration,
+    reader: Option<JoinHandle<()>>,
+}
+
+impl TcpPort {
+    /// Wraps a connected stream and starts its reader thread.
+    pub fn new(stream: TcpStream) -> std::io::Result<Self> {
+        let mut read_half = stream.try_clone()?;
+        let (tx, incoming) = std::sync::mpsc::channel();
+        let reader = std::thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            loop {
+                let r = read_half.read(&mut buf);
+                let end = !matches!(r, Ok(n) if n > 0);
+                if tx.send(r.map(|n| buf[..n].to_vec())).is_err() || end {
+                    return;
+                }
+            }
+        });
+        Ok(Self {
+            stream,
+            incoming,
+            pending: Vec::new(),
+            timeout: Duration::ZERO,
+            reader: Some(reader),
+        })
+    }
+}
+
+impl Read for TcpPort {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.pending.is_empty() {
+            let next = if self.timeout.is_zero() {
+                self.incoming.try_recv().map_err(|e| match e {
+                    TryRecvError::Empty => RecvTimeoutError::Timeout,
+                    TryRecvError::Disconnected => RecvTimeoutError::Disconnected,
+                })
+            } else {
+                self.incoming.recv_timeout(self.timeout)
+            };
+            match next {
+                Ok(bytes) => self.pending = bytes?,
+                Err(RecvTimeoutError::Timeout) => return Err(ErrorKind::TimedOut.into()),
+                // The reader ended after passing on the end of the stream or its error.
+                Err(RecvTimeoutError::Disconnected) => return Ok(0),
+            }
+        }
+        let n = self.pending.len().min(buf.len());
+        buf[..n].copy_from_slice(&self.pending[..n]);
+        self.pending.drain(..n);
+        Ok(n)
+    }
+}
+
+impl Write for TcpPort {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.stream.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.stream.flush()
+    }
+}
+
+impl SlcanPort for TcpPort {
     fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
-        // A zero timeout means "block forever" to std: poll with the smallest instead.
-        TcpStream::set_read_timeout(self, Some(timeout.max(Duration::from_micros(1))))
+        self.timeout = timeout;
+        Ok(())
+    }
+}
+
+impl Drop for TcpPort {
+    fn drop(&mut self) {
+        // Ends the reader's blocking read.
+        let _ = self.stream.shutdown(Shutdown::Both);
+        if let Some(h) = self.reader.take() {
+            let _ = h.join();
+        }
     }
 }
 
@@ -248,11 +332,9 @@ impl SlcanBus {
         stream
             .set_nodelay(true)
             .map_err(|e| HwError::io("setting TCP_NODELAY", e))?;
-        Self::open(
-            Box::new(stream),
-            format!("slcan+tcp://{host_port}"),
-            bitrate,
-        )
+        let port = TcpPort::new(stream)
+            .map_err(|e| HwError::io(format!("starting the reader of {host_port}"), e))?;
+        Self::open(Box::new(port), format!("slcan+tcp://{host_port}"), bitrate)
     }
 
     /// Opens an SLCAN adapter on a serial device (`slcan:/dev/ttyACM0`); the serial baud rate

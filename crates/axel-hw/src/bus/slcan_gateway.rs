@@ -3,19 +3,22 @@
 //! USB–CAN adapter. This is how external tools (python-can's `slcan` interface with a
 //! `socket://HOST:PORT` channel, our own `slcan+tcp://` bus) join a simulated rover's bus.
 //!
+//! Each client is served by two threads, both event-driven: one blocks reading the socket,
+//! the other blocks in the bus endpoint's receive until a frame is due.
+//!
 //! May touch: std::net and threads, the virtual bus, the SLCAN codec.
 
 use std::io::{ErrorKind, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
 use super::CanBus;
 use super::frame::BusEvent;
 use super::slcan::{Line, LineSplitter, Token, decode, encode};
-use super::virtual_bus::{VirtualBus, VirtualEndpoint};
+use super::virtual_bus::{VirtualBus, VirtualEndpoint, VirtualSender};
 use crate::error::{HwError, Result};
 
 /// A running gateway; dropping it stops accepting and ends the client threads.
@@ -76,27 +79,86 @@ impl Drop for SlcanGateway {
     }
 }
 
-/// Bridges one client: its lines to the bus (replying as a Lawicel adapter), the bus's
-/// frames to it. Ends when the client disconnects or the gateway stops.
-fn serve_client(mut stream: TcpStream, mut endpoint: VirtualEndpoint, stop: &AtomicBool) {
+/// How often the client threads look at the stop flag while idle.
+const IDLE: Duration = Duration::from_millis(50);
+
+/// Bridges one client with two threads: this one reads the client's lines and puts its
+/// frames on the bus (replying as a Lawicel adapter); a forwarder blocks in the endpoint's
+/// receive and writes the bus's frames to the client the moment they are due (no polling).
+/// Ends when the client disconnects or the gateway stops.
+fn serve_client(stream: TcpStream, endpoint: VirtualEndpoint, stop: &Arc<AtomicBool>) {
     let _ = stream.set_nodelay(true);
-    let _ = stream.set_read_timeout(Some(Duration::from_micros(200)));
+    let _ = stream.set_read_timeout(Some(IDLE));
+    let Ok(write_half) = stream.try_clone() else {
+        return;
+    };
+    let writer = Arc::new(Mutex::new(write_half));
+    let open = Arc::new(AtomicBool::new(false));
+    let done = Arc::new(AtomicBool::new(false));
+    let sender = endpoint.sender();
+    let forwarder = {
+        let (writer, open, done, stop) = (writer.clone(), open.clone(), done.clone(), stop.clone());
+        std::thread::spawn(move || forward(endpoint, &writer, &open, &done, &stop))
+    };
+    read_lines(stream, &sender, &writer, &open, stop);
+    done.store(true, Ordering::Release);
+    let _ = forwarder.join();
+}
+
+/// Bus → client: every due frame, batched into one write per wake-up.
+fn forward(
+    mut endpoint: VirtualEndpoint,
+    writer: &Mutex<TcpStream>,
+    open: &AtomicBool,
+    done: &AtomicBool,
+    stop: &AtomicBool,
+) {
+    let mut out = String::new();
+    while !done.load(Ordering::Acquire) && !stop.load(Ordering::Acquire) {
+        let mut next = endpoint.receive_wall(IDLE);
+        while let Ok(Some(ev)) = next {
+            // Closed, the adapter still drains its controller but forwards nothing.
+            if let BusEvent::Frame(f) = ev
+                && open.load(Ordering::Acquire)
+            {
+                out.push_str(&encode(&f));
+            }
+            next = endpoint.receive(Duration::ZERO);
+        }
+        if !out.is_empty() {
+            let mut w = writer.lock().unwrap_or_else(PoisonError::into_inner);
+            if w.write_all(out.as_bytes()).is_err() {
+                return;
+            }
+            out.clear();
+        }
+    }
+}
+
+/// Client → bus: Lawicel lines decoded, frames sent, commands answered.
+fn read_lines(
+    mut stream: TcpStream,
+    sender: &VirtualSender,
+    writer: &Mutex<TcpStream>,
+    open: &AtomicBool,
+    stop: &AtomicBool,
+) {
     let mut lines = LineSplitter::default();
-    let mut open = false;
-    let mut buf = [0u8; 1024];
+    let mut buf = [0u8; 4096];
     while !stop.load(Ordering::Acquire) {
         match stream.read(&mut buf) {
             Ok(0) => return,
             Ok(n) => lines.push(&buf[..n]),
-            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => {}
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => continue,
+            Err(e) if e.kind() == ErrorKind::Interrupted => continue,
             Err(_) => return,
         }
         let mut out = String::new();
         while let Some(token) = lines.next_token() {
             let Token::Line(line) = token else { continue };
             match decode(&line) {
-                Ok(Line::Frame(f)) if open => {
-                    if endpoint.send(&f).is_ok() {
+                Ok(Line::Frame(f)) if open.load(Ordering::Acquire) => {
+                    if sender.send(&f).is_ok() {
                         out.push_str(if f.is_extended() { "Z\r" } else { "z\r" });
                     } else {
                         out.push('\x07');
@@ -104,8 +166,8 @@ fn serve_client(mut stream: TcpStream, mut endpoint: VirtualEndpoint, stop: &Ato
                 }
                 Ok(Line::Command(c)) => {
                     match c.chars().next() {
-                        Some('O') => open = true,
-                        Some('C') => open = false,
+                        Some('O') => open.store(true, Ordering::Release),
+                        Some('C') => open.store(false, Ordering::Release),
                         _ => {}
                     }
                     out.push('\r');
@@ -117,16 +179,11 @@ fn serve_client(mut stream: TcpStream, mut endpoint: VirtualEndpoint, stop: &Ato
                 Ok(_) | Err(_) => out.push('\x07'),
             }
         }
-        // Closed, the adapter still drains its controller but forwards nothing.
-        loop {
-            match endpoint.receive(Duration::ZERO) {
-                Ok(Some(BusEvent::Frame(f))) if open => out.push_str(&encode(&f)),
-                Ok(Some(_)) => {}
-                Ok(None) | Err(_) => break,
+        if !out.is_empty() {
+            let mut w = writer.lock().unwrap_or_else(PoisonError::into_inner);
+            if w.write_all(out.as_bytes()).is_err() {
+                return;
             }
-        }
-        if !out.is_empty() && stream.write_all(out.as_bytes()).is_err() {
-            return;
         }
     }
 }

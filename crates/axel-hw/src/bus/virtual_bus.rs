@@ -199,6 +199,49 @@ impl VirtualEndpoint {
         &self.bus
     }
 
+    /// A sending handle for another thread.
+    pub fn sender(&self) -> VirtualSender {
+        VirtualSender {
+            bus: self.bus.clone(),
+            index: self.index,
+        }
+    }
+
+    /// Like [`CanBus::receive`], but `timeout` is wall-clock time on either clock: on a
+    /// simulated clock it blocks until another thread sends a frame or advances time far
+    /// enough for one to be due (the wake-up of a gateway thread serving a simulated bus).
+    pub fn receive_wall(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
+        let shared = &self.bus.shared;
+        let deadline = Instant::now() + timeout;
+        let mut st = self.bus.lock();
+        loop {
+            let now = shared.clock.now();
+            let _ = Self::update_bus_off(&mut st, self.index, now);
+            let ep = &mut st.endpoints[self.index];
+            let front = ep.queue.front().map(|&(due, _)| due);
+            if let Some(due) = front
+                && due <= now
+            {
+                return Ok(ep.queue.pop_front().map(|(_, e)| e));
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Ok(None);
+            }
+            // On the wall clock a queued frame is due after a known wait; on a simulated
+            // clock only a send or an advance (both notify) can make one due.
+            let wait = match (&shared.clock, front) {
+                (Clock::Real(_), Some(due)) => due.saturating_sub(now).min(left),
+                _ => left,
+            };
+            st = shared
+                .arrived
+                .wait_timeout(st, wait)
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .0;
+        }
+    }
+
     /// Handles the end of a bus-off period; true while still bus-off.
     fn update_bus_off(st: &mut State, index: usize, now: Duration) -> bool {
         let ep = &mut st.endpoints[index];
@@ -223,38 +266,66 @@ impl Drop for VirtualEndpoint {
     }
 }
 
+/// Puts `frame` on `bus` from endpoint `index`: every other open endpoint whose filters pass
+/// it gets it at the same delivery time (latency, loss and bus-off as configured).
+fn send_from(bus: &VirtualBus, index: usize, frame: &CanFrame) -> Result<()> {
+    let now = bus.now();
+    let mut st = bus.lock();
+    if VirtualEndpoint::update_bus_off(&mut st, index, now) {
+        return Err(HwError::BusOff {
+            bus: format!("virtual#{index}"),
+        });
+    }
+    let imp = st.impairments;
+    let jitter = if imp.latency_max > imp.latency_min {
+        let span = imp.latency_max.saturating_sub(imp.latency_min).as_nanos() as u64;
+        Duration::from_nanos(st.rng.u64(0..=span))
+    } else {
+        Duration::ZERO
+    };
+    let due = (now + imp.latency_min + jitter).max(st.last_due);
+    st.last_due = due;
+    st.frames += 1;
+    st.bits += frame.classic_bits_worst_case() as u64;
+    for i in 0..st.endpoints.len() {
+        if i == index {
+            continue;
+        }
+        let lost = imp.loss > 0.0 && st.rng.f64() < imp.loss;
+        let ep = &mut st.endpoints[i];
+        if !ep.open || ep.bus_off_until.is_some() || lost || !passes(&ep.filters, frame) {
+            continue;
+        }
+        ep.queue.push_back((due, BusEvent::Frame(*frame)));
+    }
+    drop(st);
+    bus.shared.arrived.notify_all();
+    Ok(())
+}
+
+/// The sending half of a [`VirtualEndpoint`] (same node: its frames are not echoed back to
+/// the endpoint), for a thread that sends while another blocks in the endpoint's receive.
+#[derive(Debug, Clone)]
+pub struct VirtualSender {
+    bus: VirtualBus,
+    index: usize,
+}
+
+impl VirtualSender {
+    /// Sends as the endpoint would; fails once the endpoint is dropped.
+    pub fn send(&self, frame: &CanFrame) -> Result<()> {
+        if !self.bus.lock().endpoints[self.index].open {
+            return Err(HwError::BusOff {
+                bus: format!("virtual#{} (closed)", self.index),
+            });
+        }
+        send_from(&self.bus, self.index, frame)
+    }
+}
+
 impl CanBus for VirtualEndpoint {
     fn send(&mut self, frame: &CanFrame) -> Result<()> {
-        let now = self.bus.now();
-        let mut st = self.bus.lock();
-        if Self::update_bus_off(&mut st, self.index, now) {
-            return Err(HwError::BusOff { bus: self.name() });
-        }
-        let imp = st.impairments;
-        let jitter = if imp.latency_max > imp.latency_min {
-            let span = imp.latency_max.saturating_sub(imp.latency_min).as_nanos() as u64;
-            Duration::from_nanos(st.rng.u64(0..=span))
-        } else {
-            Duration::ZERO
-        };
-        let due = (now + imp.latency_min + jitter).max(st.last_due);
-        st.last_due = due;
-        st.frames += 1;
-        st.bits += frame.classic_bits_worst_case() as u64;
-        for i in 0..st.endpoints.len() {
-            if i == self.index {
-                continue;
-            }
-            let lost = imp.loss > 0.0 && st.rng.f64() < imp.loss;
-            let ep = &mut st.endpoints[i];
-            if !ep.open || ep.bus_off_until.is_some() || lost || !passes(&ep.filters, frame) {
-                continue;
-            }
-            ep.queue.push_back((due, BusEvent::Frame(*frame)));
-        }
-        drop(st);
-        self.bus.shared.arrived.notify_all();
-        Ok(())
+        send_from(&self.bus, self.index, frame)
     }
 
     fn receive(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {

@@ -1,12 +1,14 @@
 //! The simulated rover behind a virtual CAN bus: four CiA 402 drives, the load cell and the
 //! DuAxel anchor rover as CANopen devices ([`drive`], [`sensors`], on the [`device`] core),
 //! axel-dyn as the plant ([`plant`]), fault injection ([`fault`]), and [`rover::SimRover`],
-//! which runs them in simulated time with the real [`crate::master::Master`].
+//! which runs them in simulated time with the real [`crate::master::Master`], or
+//! [`devices`], which serves them without a master to an external one in wall-clock time.
 //!
 //! May touch: the virtual bus, canopen, the master, axel-dyn (through [`plant`]).
 
 pub mod campaign;
 pub mod device;
+pub mod devices;
 pub mod drive;
 pub mod fault;
 pub mod plant;

@@ -81,6 +81,116 @@ pub struct World {
 }
 
 impl World {
+    /// The simulated devices of `cfg` (four drives, the load cell, the DuAxel anchor if
+    /// configured) on a new simulated-time virtual bus with `options`' latency and loss, and
+    /// the plant settled on its slope. No master is attached: [`SimRover`] adds one in
+    /// simulated time, [`crate::sim::devices`] serves the bus to an external one.
+    /// `rpdo_timeout`: how long an enabled drive waits for its next RPDO before it stops
+    /// itself (communication lost).
+    pub fn new(cfg: &RoverConfig, options: &SimOptions, rpdo_timeout: Duration) -> Result<Self> {
+        cfg.validate()?;
+        let bus = VirtualBus::simulated(options.seed);
+        bus.set_impairments(Impairments {
+            latency_min: options.latency.0,
+            latency_max: options.latency.1,
+            loss: options.loss,
+        });
+        let hb = cfg.heartbeat_ms;
+        let n = cfg.nodes;
+        let rover = axel_dyn::Rover::axel2();
+        let params = |rated, kp, ki| DriveParams {
+            rpdo_timeout,
+            ..drive_params(rated, kp, ki)
+        };
+        let drives = [
+            SimDrive::new(
+                n.wheel_left,
+                bus.endpoint(),
+                "wheel left",
+                params(rover.wheel_torque_max, 150.0, 4000.0),
+                hb,
+            ),
+            SimDrive::new(
+                n.wheel_right,
+                bus.endpoint(),
+                "wheel right",
+                params(rover.wheel_torque_max, 150.0, 4000.0),
+                hb,
+            ),
+            SimDrive::new(
+                n.caster,
+                bus.endpoint(),
+                "caster",
+                params(rover.caster_torque_max, 100.0, 3000.0),
+                hb,
+            ),
+            SimDrive::new(
+                n.spool,
+                bus.endpoint(),
+                "spool",
+                params(250.0, 10.0, 0.0),
+                hb,
+            ),
+        ];
+        let load_cell = SimLoadCell::new(
+            n.load_cell,
+            bus.endpoint(),
+            LoadCellModel::default(),
+            options.seed ^ 0x5EED,
+            hb,
+        );
+        let anchor = n.anchor.map(|id| {
+            SimAnchor::new(
+                id,
+                bus.endpoint(),
+                90.0,
+                5f64.to_radians(),
+                0.8,
+                rover.gravity,
+                hb,
+            )
+        });
+        let mut plant = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
+        plant.settle(2.0)?;
+        Ok(Self {
+            bus,
+            drives,
+            load_cell,
+            anchor,
+            plant,
+            ticks: 0,
+            ticks_per_ms: 10,
+        })
+    }
+
+    /// The bus the devices are on.
+    pub fn bus(&self) -> &VirtualBus {
+        &self.bus
+    }
+
+    /// Injects a fault into the devices (every kind but bus-off, which is the master's
+    /// controller's); false for bus-off. `rng` picks the faulting drive for `emcy`.
+    pub fn inject_device_fault(&mut self, kind: FaultKind, rng: &mut fastrand::Rng) -> bool {
+        match kind {
+            FaultKind::HeartbeatLoss => self.load_cell.core.silent = true,
+            FaultKind::BusOff => return false,
+            FaultKind::Emcy => {
+                let i = rng.usize(0..4);
+                self.drives[i].fault(0x2310);
+            }
+            FaultKind::SensorStuck => self.load_cell.stuck = Some(self.load_cell.raw()),
+            FaultKind::TensionSpike => {
+                self.load_cell.spike = Some((1500.0, self.now() + Duration::from_millis(50)));
+            }
+            FaultKind::AnchorSlip => {
+                if let Some(a) = &mut self.anchor {
+                    a.slipping = Some(0.05);
+                }
+            }
+        }
+        true
+    }
+
     /// Now.
     pub fn now(&self) -> Duration {
         self.bus.now()
@@ -227,76 +337,8 @@ impl SimRover {
     /// Builds the rover on its bus, settles the plant, configures the nodes through the
     /// master (SDO, NMT) and enables the drives.
     pub fn new(cfg: RoverConfig, options: SimOptions) -> Result<Self> {
-        cfg.validate()?;
-        let bus = VirtualBus::simulated(options.seed);
-        bus.set_impairments(Impairments {
-            latency_min: options.latency.0,
-            latency_max: options.latency.1,
-            loss: options.loss,
-        });
-        let hb = cfg.heartbeat_ms;
-        let n = cfg.nodes;
-        let rover = axel_dyn::Rover::axel2();
-        let drives = [
-            SimDrive::new(
-                n.wheel_left,
-                bus.endpoint(),
-                "wheel left",
-                drive_params(rover.wheel_torque_max, 150.0, 4000.0),
-                hb,
-            ),
-            SimDrive::new(
-                n.wheel_right,
-                bus.endpoint(),
-                "wheel right",
-                drive_params(rover.wheel_torque_max, 150.0, 4000.0),
-                hb,
-            ),
-            SimDrive::new(
-                n.caster,
-                bus.endpoint(),
-                "caster",
-                drive_params(rover.caster_torque_max, 100.0, 3000.0),
-                hb,
-            ),
-            SimDrive::new(
-                n.spool,
-                bus.endpoint(),
-                "spool",
-                drive_params(250.0, 10.0, 0.0),
-                hb,
-            ),
-        ];
-        let load_cell = SimLoadCell::new(
-            n.load_cell,
-            bus.endpoint(),
-            LoadCellModel::default(),
-            options.seed ^ 0x5EED,
-            hb,
-        );
-        let anchor = n.anchor.map(|id| {
-            SimAnchor::new(
-                id,
-                bus.endpoint(),
-                90.0,
-                5f64.to_radians(),
-                0.8,
-                rover.gravity,
-                hb,
-            )
-        });
-        let mut plant = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
-        plant.settle(2.0)?;
-        let mut endpoint = bus.endpoint();
-        let mut world = World {
-            bus,
-            drives,
-            load_cell,
-            anchor,
-            plant,
-            ticks: 0,
-            ticks_per_ms: 10,
-        };
+        let mut world = World::new(&cfg, &options, Duration::from_millis(20))?;
+        let mut endpoint = world.bus.endpoint();
         let mut master = Master::new(cfg, options.record);
         master.configure(&mut SimTransport {
             endpoint: &mut endpoint,
@@ -364,27 +406,11 @@ impl SimRover {
     }
 
     fn inject(&mut self, kind: FaultKind) {
-        let w = &mut self.world;
-        match kind {
-            FaultKind::HeartbeatLoss => w.load_cell.core.silent = true,
-            FaultKind::BusOff => {
-                let ms = 1.0 + 4.0 * self.rng.f64();
-                w.bus
-                    .inject_bus_off(&self.endpoint, Duration::from_secs_f64(ms * 1e-3));
-            }
-            FaultKind::Emcy => {
-                let i = self.rng.usize(0..4);
-                w.drives[i].fault(0x2310);
-            }
-            FaultKind::SensorStuck => w.load_cell.stuck = Some(w.load_cell.raw()),
-            FaultKind::TensionSpike => {
-                w.load_cell.spike = Some((1500.0, w.now() + Duration::from_millis(50)));
-            }
-            FaultKind::AnchorSlip => {
-                if let Some(a) = &mut w.anchor {
-                    a.slipping = Some(0.05);
-                }
-            }
+        if !self.world.inject_device_fault(kind, &mut self.rng) {
+            let ms = 1.0 + 4.0 * self.rng.f64();
+            self.world
+                .bus
+                .inject_bus_off(&self.endpoint, Duration::from_secs_f64(ms * 1e-3));
         }
     }
 

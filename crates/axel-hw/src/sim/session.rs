@@ -28,6 +28,57 @@ pub struct TensionStats {
     pub in_band: f64,
 }
 
+/// Accumulates [`TensionStats`] sample by sample.
+#[derive(Debug, Clone)]
+pub struct TensionAccumulator {
+    band: (f64, f64),
+    min: f64,
+    max: f64,
+    sum: f64,
+    n: usize,
+    inside: usize,
+}
+
+impl TensionAccumulator {
+    /// Empty, for the band `band` \[N\].
+    pub fn new(band: (f64, f64)) -> Self {
+        Self {
+            band,
+            min: f64::MAX,
+            max: f64::MIN,
+            sum: 0.0,
+            n: 0,
+            inside: 0,
+        }
+    }
+
+    /// Adds one sample \[N\].
+    pub fn add(&mut self, t: f64) {
+        self.min = self.min.min(t);
+        self.max = self.max.max(t);
+        self.sum += t;
+        self.n += 1;
+        self.inside += usize::from(t >= self.band.0 && t <= self.band.1);
+    }
+
+    /// Samples so far.
+    pub fn count(&self) -> usize {
+        self.n
+    }
+
+    /// The statistics (NaN where no sample came).
+    pub fn stats(&self) -> TensionStats {
+        let some = |v: f64| if self.n > 0 { v } else { f64::NAN };
+        TensionStats {
+            min_n: some(self.min),
+            max_n: some(self.max),
+            mean_n: some(self.sum / self.n.max(1) as f64),
+            band_n: self.band,
+            in_band: some(self.inside as f64 / self.n.max(1) as f64),
+        }
+    }
+}
+
 /// The report of a session.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimReport {
@@ -63,19 +114,14 @@ pub fn run(
     let frames0 = rover.bus().frames_sent();
     let bits0 = rover.bus().bits_sent();
     let band = rover.master.config().tension.band_n;
-    let (mut min, mut max, mut sum, mut n, mut inside) = (f64::MAX, f64::MIN, 0.0, 0usize, 0usize);
+    let mut tension = TensionAccumulator::new(band);
     let mut logged = 0;
     let steps = (seconds / 0.01).round() as usize;
     for _ in 0..steps {
         for _ in 0..10 {
             rover.run(1e-3)?;
             if rover.now().saturating_sub(start_sim).as_secs_f64() >= 0.5 {
-                let t = rover.world.plant.output().tension;
-                min = min.min(t);
-                max = max.max(t);
-                sum += t;
-                n += 1;
-                inside += usize::from(t >= band.0 && t <= band.1);
+                tension.add(rover.world.plant.output().tension);
             }
         }
         let (telemetry, frames) = rover.drain_records();
@@ -106,17 +152,7 @@ pub fn run(
     let bits = rover.bus().bits_sent() - bits0;
     Ok(SimReport {
         seconds: sim_s,
-        tension: TensionStats {
-            min_n: if n > 0 { min } else { f64::NAN },
-            max_n: if n > 0 { max } else { f64::NAN },
-            mean_n: if n > 0 { sum / n as f64 } else { f64::NAN },
-            band_n: band,
-            in_band: if n > 0 {
-                inside as f64 / n as f64
-            } else {
-                f64::NAN
-            },
-        },
+        tension: tension.stats(),
         travel_m: x0 - rover.world.plant.output().x,
         frames: rover.bus().frames_sent() - frames0,
         bus_load_percent_1mbit: if sim_s > 0.0 {
