@@ -5,6 +5,12 @@
 //! against a simulated drive on its own socket. Prints `AXEL-VCAN-PASS` when every check
 //! passed (the host looks for that line; qemu's exit code is not enough).
 //!
+//! After the checks it measures frames per second from one socket to another on the
+//! interface (8-byte frames, at most 64 in flight, median of 5 runs of 10 000) and prints
+//! an `AXEL-VCAN-FIGURE` line. Inside `scripts/qemu-can/run` that is a figure of qemu's
+//! software (TCG) emulation of the CPU, not of hardware. The figure does not decide the
+//! pass line.
+//!
 //! Run: `vcan_check [IFACE]` (default vcan0).
 
 #![allow(clippy::print_stdout, reason = "a test program reports on stdout")]
@@ -195,6 +201,55 @@ fn drive_protocol(iface: &str) -> Check {
     result
 }
 
+/// Frames per second from `tx` to `rx`: sends `n` with at most `window` in flight and
+/// receives every one (a lost frame is an error, not a slower figure).
+fn frames_per_second(
+    tx: &mut SocketCanBus,
+    rx: &mut SocketCanBus,
+    n: usize,
+) -> Result<f64, String> {
+    let f = CanFrame::new(0x123, &[1, 2, 3, 4, 5, 6, 7, 8]).unwrap();
+    let window = 64;
+    let (mut sent, mut got) = (0, 0);
+    let start = Instant::now();
+    while got < n {
+        while sent < n && sent - got < window {
+            tx.send(&f).map_err(|e| e.to_string())?;
+            sent += 1;
+        }
+        match rx
+            .receive(Duration::from_secs(1))
+            .map_err(|e| e.to_string())?
+        {
+            Some(BusEvent::Frame(r)) if r == f => got += 1,
+            Some(other) => return Err(format!("unexpected {other:?}")),
+            None => return Err(format!("frame lost after {got} of {n}")),
+        }
+    }
+    Ok(n as f64 / start.elapsed().as_secs_f64())
+}
+
+/// The throughput figure line.
+fn throughput_figure(iface: &str) -> String {
+    let measure = || -> Result<Vec<f64>, String> {
+        let mut a = SocketCanBus::open(iface).map_err(|e| e.to_string())?;
+        let mut b = SocketCanBus::open(iface).map_err(|e| e.to_string())?;
+        (0..5)
+            .map(|_| frames_per_second(&mut a, &mut b, 10_000))
+            .collect()
+    };
+    match measure() {
+        Ok(mut runs) => {
+            runs.sort_by(f64::total_cmp);
+            format!(
+                "AXEL-VCAN-FIGURE socketcan {iface} frames_per_s={:.0} min={:.0} max={:.0} runs=5x10000 8-byte frames, window 64",
+                runs[2], runs[0], runs[4]
+            )
+        }
+        Err(e) => format!("AXEL-VCAN-FIGURE socketcan {iface} not measured: {e}"),
+    }
+}
+
 fn main() -> ExitCode {
     let iface = std::env::args()
         .nth(1)
@@ -220,6 +275,7 @@ fn main() -> ExitCode {
             }
         }
     }
+    println!("{}", throughput_figure(&iface));
     if failed == 0 {
         println!("AXEL-VCAN-PASS");
         ExitCode::SUCCESS
