@@ -1,8 +1,10 @@
 //! Speed of axel-hw: the master's control cycle at 1 kHz on the virtual bus (cycle-start
 //! jitter p50/p99/max over 5 s, target p99 ≤ 100 µs; drives and load cell answer every SYNC
 //! from another thread), and frames per second through each bus implementation (virtual
-//! bus endpoint to endpoint; SLCAN over TCP through the gateway; SocketCAN on vcan0 when
-//! the kernel has it). Each figure is the median of 5 repetitions.
+//! bus endpoint to endpoint; SLCAN over TCP through the gateway, both ways, beside the
+//! virtual bus; SocketCAN on vcan0 when the kernel has it — otherwise the qemu vcan test,
+//! `scripts/qemu-can/run`, measures it under emulation). Each figure is the median of 5
+//! repetitions.
 //! Run: `cargo bench --bench hw`.
 
 #![allow(clippy::print_stdout, reason = "a benchmark prints its figures")]
@@ -123,7 +125,9 @@ fn main() {
             .collect(),
     );
     println!(
-        "SLCAN over TCP via the gateway: host->bus {up:.0} frames/s, bus->host {down:.0} frames/s"
+        "SLCAN over TCP via the gateway (event-driven: blocking socket read, condvar wake-up): host->bus {up:.0} frames/s ({:.3} of the virtual bus), bus->host {down:.0} frames/s ({:.3} of the virtual bus)",
+        up / v,
+        down / v
     );
 
     match axel_hw::bus::socketcan_bus::SocketCanBus::open("vcan0") {

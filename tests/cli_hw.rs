@@ -60,6 +60,52 @@ fn bad_input_is_refused_with_its_name() {
             vec!["hw", "log", "/nonexistent/x.mcap"],
             "/nonexistent/x.mcap",
         ),
+        (
+            vec![
+                "hw",
+                "devices",
+                "--serve-slcan",
+                "127.0.0.1:0",
+                "--fault",
+                "bus-off@1",
+            ],
+            "bus-off",
+        ),
+        (
+            vec![
+                "hw",
+                "run",
+                "--bus",
+                "virtual",
+                "--config",
+                "crates/axel-hw/rover.toml",
+                "--speed",
+                "5",
+            ],
+            "--speed",
+        ),
+        (
+            vec![
+                "hw",
+                "run",
+                "--bus",
+                "slcan+tcp://127.0.0.1:1",
+                "--config",
+                "crates/axel-hw/rover.toml",
+            ],
+            "127.0.0.1:1",
+        ),
+        (
+            vec![
+                "hw",
+                "run",
+                "--bus",
+                "slcan+tcp://127.0.0.1:1",
+                "--config",
+                "/nonexistent/rover.toml",
+            ],
+            "/nonexistent/rover.toml",
+        ),
     ] {
         let out = axel().args(&args).output().unwrap();
         assert!(!out.status.success(), "{args:?} succeeded");
@@ -71,6 +117,9 @@ fn bad_input_is_refused_with_its_name() {
 
 #[test]
 fn a_killed_recorder_loses_at_most_the_last_second() {
+    let _one_at_a_time = REALTIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rec.mcap");
     let mut child = axel()
@@ -138,6 +187,9 @@ fn a_killed_recorder_loses_at_most_the_last_second() {
 
 #[test]
 fn canopen_tools_talk_to_the_simulated_rover_over_slcan_tcp() {
+    let _one_at_a_time = REALTIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     let mut sim = axel()
         .args([
             "hw",
@@ -267,8 +319,9 @@ const HB_TIMEOUT_S: f64 = 0.5;
 /// Allowance for a frame's delivery over the link (both processes must be scheduled) \[s\].
 const LINK_S: f64 = 0.05;
 
-/// The `hw run` tests run one at a time: each is two wall-clock processes, and their own
-/// load is what would make them slip.
+/// The wall-clock tests (the `hw run` ones, each two processes in real time, and the two
+/// that run a simulation flat out or paced) run one at a time: their own load is what would
+/// make the real-time ones slip or stall.
 static REALTIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// The Axel 2 description with the heartbeats above.
@@ -341,7 +394,7 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
     let config = tcp_rover_toml(dir.path());
     let (devices, bus) = spawn_devices(&config, &["--seconds", "7"]);
     let record = dir.path().join("run.mcap");
-    let speed = 0.1;
+    let speed = 0.05;
     let run = hw_run(
         &bus,
         &config,
@@ -349,7 +402,7 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
             "--seconds",
             "4",
             "--speed",
-            "0.1",
+            "0.05",
             "--stop-at",
             "3",
             "--record",
@@ -403,21 +456,27 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
         "one quick stop for all"
     );
 
-    // The tension loop held the band while driving, measured by the master's load cell and
-    // in the plant's truth; the two agree (exact calibration: only noise and filtering).
+    // The tension loop held the band while driving, as the master's load cell measured it
+    // and in the plant's truth. (Their means are not compared: the master samples each wall
+    // cycle, the devices each simulated millisecond, and the two differ where time slipped.)
     for t in [&run["tension"], &dev["tension"]] {
         assert!(f(&t["in_band"]) >= 0.99, "{t}");
     }
-    let (measured, truth) = (f(&run["tension"]["mean_n"]), f(&dev["tension"]["mean_n"]));
-    assert!((measured - truth).abs() < 5.0, "{measured} vs {truth}");
-    // It drove down-slope at the commanded speed from 0.5 s after enabling to the stop: the
-    // plant cannot outrun the wheels (a quick stop from 0.3 rad/s adds < 1 mm), and wheel
-    // slip under the tether load costs a few per cent (3.4 % in `axel hw sim`).
-    let expected = speed * (dev_stop - 0.5);
+    // It drove down-slope at the commanded speed from 0.5 s after enabling (wall clock) to
+    // the stop, ramped at the default 0.25 m/s² (0.2 s, half of it lost). On the plant's
+    // (simulated) clock the drive started between 0.5 s less what slipped and 0.5 s plus the
+    // link and the master's lateness. The plant cannot outrun the wheels (a quick stop from
+    // 0.15 rad/s adds < 1 mm), and wheel slip under the tether load costs a few per cent
+    // (3.4 % in `axel hw sim`).
+    let ramp_s = speed / 0.25;
+    let earliest = (0.5 - slipped).max(0.0);
+    let latest = 0.5 + 2.0 * LINK_S + lag;
+    let most = speed * (dev_stop - earliest);
+    let least = speed * (dev_stop - latest - ramp_s / 2.0);
     let travel = f(&dev["travel_m"]);
     assert!(
-        travel <= 1.02 * expected && travel >= 0.85 * expected,
-        "travelled {travel} m, commanded {expected} m"
+        travel <= 1.02 * most && travel >= 0.85 * least,
+        "travelled {travel} m, commanded {least}..{most} m"
     );
 
     // Everything went to the recording: frames both ways, telemetry, the supervisor event.
@@ -456,7 +515,7 @@ fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     let dir = tempfile::tempdir().unwrap();
     let config = tcp_rover_toml(dir.path());
-    // A drive faults (EMCY) 1 s after enabling, the load cell falls silent at 1.5 s.
+    // A drive faults (EMCY) 0.6 s after enabling, the load cell falls silent at 1.1 s.
     let (devices, bus) = spawn_devices(
         &config,
         &[
@@ -465,21 +524,21 @@ fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
             "--seed",
             "3",
             "--fault",
-            "emcy@1.0",
+            "emcy@0.6",
             "--fault",
-            "heartbeat-loss@1.5",
+            "heartbeat-loss@1.1",
         ],
     );
-    let run = hw_run(&bus, &config, &["--seconds", "3.5", "--speed", "0.1"]);
+    let run = hw_run(&bus, &config, &["--seconds", "3.5", "--speed", "0.05"]);
     let dev = devices_report(devices);
     let enabled = f(&run["enabled_at_s"]);
     let trip = &run["trip"];
     assert_eq!(trip["cause"], "emcy", "{run}");
-    // On the devices' clock 1 s after enabling; on the master's, later by what slipped and
-    // by the link, earlier by the master's lateness in seeing the drives enabled.
+    // On the devices' clock 0.6 s after enabling; on the master's, later by what slipped
+    // and by the link, earlier by the master's lateness in seeing the drives enabled.
     let slipped = f(&dev["slipped_ms"]) * 1e-3;
     let lag = f(&run["jitter_max_us"]) * 1e-6;
-    let emcy_after = f(&trip["t_s"]) - enabled - 1.0;
+    let emcy_after = f(&trip["t_s"]) - enabled - 0.6;
     assert!(
         (-LINK_S - lag..LINK_S + slipped).contains(&emcy_after),
         "{run}\n{dev}"

@@ -143,9 +143,13 @@ pub struct RunArgs {
     /// Seconds to run (after configuration).
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
-    /// Down-slope driving speed, m/s, from 0.5 s after the drives are enabled.
+    /// Down-slope driving speed, m/s, from 0.5 s after the drives are enabled (ramped at
+    /// --accel).
     #[arg(long, default_value_t = 0.0)]
     pub speed: f64,
+    /// Acceleration up to --speed, m/s².
+    #[arg(long, default_value_t = 0.25)]
+    pub accel: f64,
     /// Press the operator stop this many seconds after the drives are enabled.
     #[arg(long)]
     pub stop_at: Option<f64>,
@@ -395,6 +399,7 @@ fn devices(a: &DevicesArgs, out: &Output) -> anyhow::Result<()> {
         .iter()
         .map(|f| f.parse())
         .collect::<Result<_, _>>()?;
+    devices::check_faults(&faults)?;
     let cfg = load_config(a.config.as_ref())?;
     let opts = SimOptions {
         seed: a.seed,
@@ -430,6 +435,9 @@ fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
     if !(a.speed.is_finite() && a.speed.abs() <= 1.0) {
         bail!("--speed {} must be within ±1 m/s", a.speed);
     }
+    if !(a.accel.is_finite() && a.accel > 0.0 && a.accel <= 10.0) {
+        bail!("--accel {} must be in (0, 10] m/s²", a.accel);
+    }
     if let Some(s) = a.stop_at {
         check_seconds("--stop-at", s)?;
     }
@@ -443,6 +451,7 @@ fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
         seconds: a.seconds,
         drive_speed: a.speed,
         drive_from_s: 0.5,
+        accel_m_s2: a.accel,
         operator_stop_s: a.stop_at,
     };
     let report = axel_hw::realtime::run_hardware(bus, cfg, opts, log.as_mut())?;

@@ -15,11 +15,10 @@ use crate::canopen::cia402::State;
 use crate::canopen::sdo::{RealTime, Transport};
 use crate::config::RoverConfig;
 use crate::control::supervisor::Event;
+use crate::control::tension_stats::{SETTLE_S, TensionAccumulator, TensionStats};
 use crate::error::Result;
 use crate::master::{DriveView, Master};
 use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
-use crate::sim::devices::SETTLE_S;
-use crate::sim::session::{TensionAccumulator, TensionStats};
 
 /// How long before a cycle's start the loop stops sleeping and polls.
 pub const SPIN: Duration = Duration::from_micros(300);
@@ -85,6 +84,11 @@ pub fn cycle_loop<B: CanBus>(
                 master.on_event(&mut t.bus, now, ev);
             }
         }
+        // Whatever arrived and is not handled yet (a backlog, when the loop ran late and left
+        // the wait at once): all of it, so that the cycle acts on the newest values and no
+        // heartbeat waits in a queue until its node looks lost.
+        let now = t.now();
+        master.poll(&mut t.bus, now)?;
         let now = t.now();
         late.push(now.saturating_sub(next));
         before_cycle(master, &mut t.bus, now);
@@ -136,6 +140,9 @@ pub struct RunOptions {
     pub drive_speed: f64,
     /// When driving starts \[s\].
     pub drive_from_s: f64,
+    /// The speed ramps up to `drive_speed` at this acceleration \[m/s²\] (a step would
+    /// jerk the tether: the tension loop has to follow the wheels' pay-out).
+    pub accel_m_s2: f64,
     /// When the operator stop is pressed, if at all \[s\].
     pub operator_stop_s: Option<f64>,
 }
@@ -167,7 +174,8 @@ pub fn run_hardware(
         let since = now.saturating_sub(t0).as_secs_f64();
         let tripped = m.supervisor.tripped().is_some();
         if since >= opts.drive_from_s && !tripped {
-            m.drive_speed = opts.drive_speed;
+            let ramp = opts.accel_m_s2 * (since - opts.drive_from_s);
+            m.drive_speed = opts.drive_speed.signum() * opts.drive_speed.abs().min(ramp);
         }
         if opts.operator_stop_s.is_some_and(|s| since >= s) && !tripped {
             m.operator_stop(bus, now);

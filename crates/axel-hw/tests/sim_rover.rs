@@ -221,3 +221,37 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
     }
     assert!(r.master.supervisor.tripped().is_none());
 }
+
+#[test]
+fn a_waypoint_off_the_fall_line_is_followed_along_it_and_its_offset_reported() {
+    use axel_hw::executor::{PlanInput, Waypoint, execute};
+    // A plan that turns across the slope (as `axel plan`'s do): 0.1 m down, then 0.3 m
+    // across. The plant has no differential steering (one wheel mode for both wheels), so
+    // the executor can only follow the down-slope coordinate: it arrives there and says how
+    // far across it did not go, rather than claiming the turn.
+    let plan = PlanInput {
+        waypoints: vec![
+            Waypoint {
+                p_in_slope_m: [-0.1, 0.0],
+                tension_n: 250.0,
+            },
+            Waypoint {
+                p_in_slope_m: [-0.1, 0.3],
+                tension_n: 250.0,
+            },
+        ],
+        speed_m_s: 0.1,
+    };
+    let mut r = parked(6);
+    let x0 = r.world.plant.output().x;
+    let reports = execute(&mut r, &plan, 5.0).unwrap();
+    assert_eq!(reports.len(), 2);
+    assert!(reports.iter().all(|w| w.reached), "{reports:?}");
+    assert_eq!(reports[0].y_not_followed_m, 0.0);
+    assert_eq!(reports[1].y_not_followed_m, 0.3);
+    let moved = r.world.plant.output().x - x0;
+    assert!(
+        (moved + 0.1).abs() < axel_hw::executor::ARRIVAL_M,
+        "{moved}"
+    );
+}

@@ -187,6 +187,9 @@ impl TcpPort {
             let mut buf = [0u8; 4096];
             loop {
                 let r = read_half.read(&mut buf);
+                if matches!(&r, Err(e) if e.kind() == ErrorKind::Interrupted) {
+                    continue;
+                }
                 let end = !matches!(r, Ok(n) if n > 0);
                 if tx.send(r.map(|n| buf[..n].to_vec())).is_err() || end {
                     return;

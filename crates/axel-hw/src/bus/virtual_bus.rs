@@ -149,8 +149,22 @@ impl VirtualBus {
     /// Advances a simulated clock by `dt` (no effect on a wall-clock bus).
     pub fn advance(&self, dt: Duration) {
         if let Clock::Simulated(ns) = &self.shared.clock {
-            ns.fetch_add(dt.as_nanos() as u64, Ordering::AcqRel);
-            self.shared.arrived.notify_all();
+            let now = Duration::from_nanos(
+                ns.fetch_add(dt.as_nanos() as u64, Ordering::AcqRel) + dt.as_nanos() as u64,
+            );
+            // Wake waiting receivers only when this advance made something due (a frame, or
+            // the end of a bus-off): a simulated bus advances every 100 µs, and a gateway
+            // thread woken each time for nothing would cost a context switch per tick.
+            let st = self.lock();
+            let due = st.endpoints.iter().any(|ep| {
+                ep.open
+                    && (ep.bus_off_until.is_some_and(|t| t <= now)
+                        || ep.queue.front().is_some_and(|&(d, _)| d <= now))
+            });
+            drop(st);
+            if due {
+                self.shared.arrived.notify_all();
+            }
         }
     }
 
@@ -211,7 +225,15 @@ impl VirtualEndpoint {
     /// simulated clock it blocks until another thread sends a frame or advances time far
     /// enough for one to be due (the wake-up of a gateway thread serving a simulated bus).
     pub fn receive_wall(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
+        Ok(self.next_event(timeout, true))
+    }
+
+    /// The next due event within `timeout` (wall clock). On a simulated clock, unless
+    /// `wait_on_simulated`, it does not wait: simulated time passes only when the caller
+    /// advances it.
+    fn next_event(&mut self, timeout: Duration, wait_on_simulated: bool) -> Option<BusEvent> {
         let shared = &self.bus.shared;
+        let simulated = matches!(shared.clock, Clock::Simulated(_));
         let deadline = Instant::now() + timeout;
         let mut st = self.bus.lock();
         loop {
@@ -219,19 +241,17 @@ impl VirtualEndpoint {
             let _ = Self::update_bus_off(&mut st, self.index, now);
             let ep = &mut st.endpoints[self.index];
             let front = ep.queue.front().map(|&(due, _)| due);
-            if let Some(due) = front
-                && due <= now
-            {
-                return Ok(ep.queue.pop_front().map(|(_, e)| e));
+            if front.is_some_and(|due| due <= now) {
+                return ep.queue.pop_front().map(|(_, e)| e);
             }
             let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
-                return Ok(None);
+            if left.is_zero() || (simulated && !wait_on_simulated) {
+                return None;
             }
             // On the wall clock a queued frame is due after a known wait; on a simulated
             // clock only a send or an advance (both notify) can make one due.
-            let wait = match (&shared.clock, front) {
-                (Clock::Real(_), Some(due)) => due.saturating_sub(now).min(left),
+            let wait = match front {
+                Some(due) if !simulated => due.saturating_sub(now).min(left),
                 _ => left,
             };
             st = shared
@@ -299,7 +319,11 @@ fn send_from(bus: &VirtualBus, index: usize, frame: &CanFrame) -> Result<()> {
         ep.queue.push_back((due, BusEvent::Frame(*frame)));
     }
     drop(st);
-    bus.shared.arrived.notify_all();
+    // On a simulated clock a frame due later can only become due by an advance, which
+    // wakes the receivers then.
+    if due <= now || matches!(bus.shared.clock, Clock::Real(_)) {
+        bus.shared.arrived.notify_all();
+    }
     Ok(())
 }
 
@@ -329,34 +353,7 @@ impl CanBus for VirtualEndpoint {
     }
 
     fn receive(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
-        let shared = &self.bus.shared;
-        let deadline = shared.clock.now() + timeout;
-        let mut st = self.bus.lock();
-        loop {
-            let now = shared.clock.now();
-            let _ = Self::update_bus_off(&mut st, self.index, now);
-            let ep = &mut st.endpoints[self.index];
-            if let Some(&(due, event)) = ep.queue.front()
-                && due <= now
-            {
-                ep.queue.pop_front();
-                return Ok(Some(event));
-            }
-            if now >= deadline || matches!(shared.clock, Clock::Simulated(_)) {
-                // Simulated time does not pass while we wait: the caller advances it.
-                return Ok(None);
-            }
-            let next_due = ep
-                .queue
-                .front()
-                .map_or(deadline, |&(due, _)| due.min(deadline));
-            let wait = next_due.saturating_sub(now);
-            st = shared
-                .arrived
-                .wait_timeout(st, wait)
-                .unwrap_or_else(std::sync::PoisonError::into_inner)
-                .0;
-        }
+        Ok(self.next_event(timeout, false))
     }
 
     fn set_filters(&mut self, filters: &[Filter]) -> Result<()> {
@@ -496,5 +493,43 @@ mod tests {
             "frames during bus-off are lost"
         );
         a.send(&frame(1)).unwrap();
+    }
+
+    #[test]
+    fn a_sender_sends_as_its_endpoint_and_receive_wall_wakes_on_an_advance() {
+        let bus = VirtualBus::simulated(0);
+        bus.set_impairments(Impairments {
+            latency_min: Duration::from_millis(1),
+            latency_max: Duration::from_millis(1),
+            loss: 0.0,
+        });
+        let mut a = bus.endpoint();
+        let mut b = bus.endpoint();
+        let tx = a.sender();
+        tx.send(&frame(3)).unwrap();
+        assert_eq!(
+            a.receive(Duration::ZERO).unwrap(),
+            None,
+            "no echo to its endpoint"
+        );
+        // Due 1 ms of simulated time from now: another thread advances it after 50 ms of
+        // wall time; receive_wall, waiting, gets the frame then, not before.
+        let clock = bus.clone();
+        let t0 = Instant::now();
+        let advancer = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(50));
+            clock.advance(Duration::from_millis(1));
+        });
+        let got = b.receive_wall(Duration::from_secs(5)).unwrap();
+        let waited = t0.elapsed();
+        advancer.join().unwrap();
+        assert_eq!(got, Some(BusEvent::Frame(frame(3))));
+        assert!(
+            waited >= Duration::from_millis(50) && waited < Duration::from_secs(5),
+            "{waited:?}"
+        );
+        assert_eq!(b.receive_wall(Duration::from_millis(20)).unwrap(), None);
+        drop(a);
+        assert!(tx.send(&frame(4)).is_err(), "the endpoint is gone");
     }
 }

@@ -19,15 +19,12 @@ use serde::Serialize;
 
 use super::fault::{FaultKind, FaultSpec};
 use super::rover::{TICK, World};
-use super::session::{TensionAccumulator, TensionStats};
 use crate::canopen::cia402::State;
+use crate::control::tension_stats::{SETTLE_S, TensionAccumulator, TensionStats};
 use crate::error::{HwError, Result};
 
 /// Largest lag behind the wall clock that the world catches up on.
 pub const MAX_LAG: Duration = Duration::from_millis(5);
-
-/// Settling time after the drives are enabled before tension statistics count \[s\].
-pub const SETTLE_S: f64 = 0.5;
 
 /// One injected fault.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -63,6 +60,18 @@ pub struct DevicesReport {
     pub faults: Vec<InjectedFault>,
 }
 
+/// Refuses faults the devices cannot inject (bus-off is the master's controller's).
+pub fn check_faults(faults: &[FaultSpec]) -> Result<()> {
+    match faults.iter().find(|f| f.kind == FaultKind::BusOff) {
+        Some(f) => Err(HwError::InvalidParameter {
+            name: "fault",
+            value: format!("{}@{}", f.kind, f.at_s),
+            reason: "bus-off is a fault of the master's controller; the devices cannot inject it",
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Runs `world` paced to the wall clock for `seconds`, injecting each of `faults` its
 /// `at_s` after the drives first reach operation enabled; `band` is the tension band the
 /// statistics count against \[N\].
@@ -73,13 +82,7 @@ pub fn run(
     band: (f64, f64),
     seed: u64,
 ) -> Result<DevicesReport> {
-    if let Some(f) = faults.iter().find(|f| f.kind == FaultKind::BusOff) {
-        return Err(HwError::InvalidParameter {
-            name: "fault",
-            value: format!("{}@{}", f.kind, f.at_s),
-            reason: "bus-off is a fault of the master's controller; the devices cannot inject it",
-        });
-    }
+    check_faults(faults)?;
     let mut rng = fastrand::Rng::with_seed(seed);
     let mut pending: Vec<FaultSpec> = faults.to_vec();
     let mut injected = Vec::new();

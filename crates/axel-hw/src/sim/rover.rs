@@ -25,6 +25,10 @@ use crate::master::{FrameRecord, Master};
 /// Simulation tick.
 pub const TICK: Duration = Duration::from_micros(100);
 
+/// How long an enabled simulated drive waits for its next RPDO before it stops itself, on
+/// the simulated rover's own bus (ten 2 ms cycles).
+pub const RPDO_TIMEOUT: Duration = Duration::from_millis(20);
+
 /// Largest seeded delay added to a fault's time.
 pub const FAULT_JITTER: Duration = Duration::from_millis(10);
 
@@ -98,10 +102,7 @@ impl World {
         let hb = cfg.heartbeat_ms;
         let n = cfg.nodes;
         let rover = axel_dyn::Rover::axel2();
-        let params = |rated, kp, ki| DriveParams {
-            rpdo_timeout,
-            ..drive_params(rated, kp, ki)
-        };
+        let params = |rated, kp, ki| drive_params(rated, kp, ki, rpdo_timeout);
         let drives = [
             SimDrive::new(
                 n.wheel_left,
@@ -322,14 +323,14 @@ impl Transport for SimTransport<'_> {
     }
 }
 
-fn drive_params(rated: f64, kp: f64, ki: f64) -> DriveParams {
+fn drive_params(rated: f64, kp: f64, ki: f64, rpdo_timeout: Duration) -> DriveParams {
     DriveParams {
         rated_torque: rated,
         kp,
         ki,
         quick_stop_decel: 50.0,
         accel: 10.0,
-        rpdo_timeout: Duration::from_millis(20),
+        rpdo_timeout,
     }
 }
 
@@ -337,7 +338,7 @@ impl SimRover {
     /// Builds the rover on its bus, settles the plant, configures the nodes through the
     /// master (SDO, NMT) and enables the drives.
     pub fn new(cfg: RoverConfig, options: SimOptions) -> Result<Self> {
-        let mut world = World::new(&cfg, &options, Duration::from_millis(20))?;
+        let mut world = World::new(&cfg, &options, RPDO_TIMEOUT)?;
         let mut endpoint = world.bus.endpoint();
         let mut master = Master::new(cfg, options.record);
         master.configure(&mut SimTransport {
