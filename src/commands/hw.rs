@@ -1,5 +1,6 @@
 //! `axel hw`: the rover's hardware over CAN — the simulated rover (`sim`), its devices alone
-//! for an external master (`devices`), the master on a real bus (`run`), a log summary (`log`) and the CANopen tools (`sdo`, `nmt`, `dump`).
+//! for an external master (`devices`), the master on a real bus (`run`), a log summary
+//! (`log`) and the CANopen tools (`sdo`, `nmt`, `dump`).
 //! Everything here parses, calls axel-hw and formats.
 //!
 //! May touch: axel-hw and the output helpers.
