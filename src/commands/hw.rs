@@ -111,7 +111,8 @@ pub struct DevicesArgs {
     /// 127.0.0.1:0; the address is printed on stderr.
     #[arg(long)]
     pub serve_slcan: String,
-    /// Wall-clock seconds to run.
+    /// Simulated seconds to run, paced to the wall clock (longer in wall time when the
+    /// process falls behind and simulated time slips).
     #[arg(long, default_value_t = 30.0)]
     pub seconds: f64,
     /// Inject a fault KIND@SECONDS, seconds after the drives first reach operation enabled
