@@ -149,8 +149,22 @@ impl VirtualBus {
     /// Advances a simulated clock by `dt` (no effect on a wall-clock bus).
     pub fn advance(&self, dt: Duration) {
         if let Clock::Simulated(ns) = &self.shared.clock {
-            ns.fetch_add(dt.as_nanos() as u64, Ordering::AcqRel);
-            self.shared.arrived.notify_all();
+            let now = Duration::from_nanos(
+                ns.fetch_add(dt.as_nanos() as u64, Ordering::AcqRel) + dt.as_nanos() as u64,
+            );
+            // Wake waiting receivers only when this advance made something due (a frame, or
+            // the end of a bus-off): a simulated bus advances every 100 µs, and a gateway
+            // thread woken each time for nothing would cost a context switch per tick.
+            let st = self.lock();
+            let due = st.endpoints.iter().any(|ep| {
+                ep.open
+                    && (ep.bus_off_until.is_some_and(|t| t <= now)
+                        || ep.queue.front().is_some_and(|&(d, _)| d <= now))
+            });
+            drop(st);
+            if due {
+                self.shared.arrived.notify_all();
+            }
         }
     }
 
@@ -199,6 +213,55 @@ impl VirtualEndpoint {
         &self.bus
     }
 
+    /// A sending handle for another thread.
+    pub fn sender(&self) -> VirtualSender {
+        VirtualSender {
+            bus: self.bus.clone(),
+            index: self.index,
+        }
+    }
+
+    /// Like [`CanBus::receive`], but `timeout` is wall-clock time on either clock: on a
+    /// simulated clock it blocks until another thread sends a frame or advances time far
+    /// enough for one to be due (the wake-up of a gateway thread serving a simulated bus).
+    pub fn receive_wall(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
+        Ok(self.next_event(timeout, true))
+    }
+
+    /// The next due event within `timeout` (wall clock). On a simulated clock, unless
+    /// `wait_on_simulated`, it does not wait: simulated time passes only when the caller
+    /// advances it.
+    fn next_event(&mut self, timeout: Duration, wait_on_simulated: bool) -> Option<BusEvent> {
+        let shared = &self.bus.shared;
+        let simulated = matches!(shared.clock, Clock::Simulated(_));
+        let deadline = Instant::now() + timeout;
+        let mut st = self.bus.lock();
+        loop {
+            let now = shared.clock.now();
+            let _ = Self::update_bus_off(&mut st, self.index, now);
+            let ep = &mut st.endpoints[self.index];
+            let front = ep.queue.front().map(|&(due, _)| due);
+            if front.is_some_and(|due| due <= now) {
+                return ep.queue.pop_front().map(|(_, e)| e);
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() || (simulated && !wait_on_simulated) {
+                return None;
+            }
+            // On the wall clock a queued frame is due after a known wait; on a simulated
+            // clock only a send or an advance (both notify) can make one due.
+            let wait = match front {
+                Some(due) if !simulated => due.saturating_sub(now).min(left),
+                _ => left,
+            };
+            st = shared
+                .arrived
+                .wait_timeout(st, wait)
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .0;
+        }
+    }
+
     /// Handles the end of a bus-off period; true while still bus-off.
     fn update_bus_off(st: &mut State, index: usize, now: Duration) -> bool {
         let ep = &mut st.endpoints[index];
@@ -223,69 +286,74 @@ impl Drop for VirtualEndpoint {
     }
 }
 
+/// Puts `frame` on `bus` from endpoint `index`: every other open endpoint whose filters pass
+/// it gets it at the same delivery time (latency, loss and bus-off as configured).
+fn send_from(bus: &VirtualBus, index: usize, frame: &CanFrame) -> Result<()> {
+    let now = bus.now();
+    let mut st = bus.lock();
+    if VirtualEndpoint::update_bus_off(&mut st, index, now) {
+        return Err(HwError::BusOff {
+            bus: format!("virtual#{index}"),
+        });
+    }
+    let imp = st.impairments;
+    let jitter = if imp.latency_max > imp.latency_min {
+        let span = imp.latency_max.saturating_sub(imp.latency_min).as_nanos() as u64;
+        Duration::from_nanos(st.rng.u64(0..=span))
+    } else {
+        Duration::ZERO
+    };
+    let due = (now + imp.latency_min + jitter).max(st.last_due);
+    st.last_due = due;
+    st.frames += 1;
+    st.bits += frame.classic_bits_worst_case() as u64;
+    for i in 0..st.endpoints.len() {
+        if i == index {
+            continue;
+        }
+        let lost = imp.loss > 0.0 && st.rng.f64() < imp.loss;
+        let ep = &mut st.endpoints[i];
+        if !ep.open || ep.bus_off_until.is_some() || lost || !passes(&ep.filters, frame) {
+            continue;
+        }
+        ep.queue.push_back((due, BusEvent::Frame(*frame)));
+    }
+    drop(st);
+    // On a simulated clock a frame due later can only become due by an advance, which
+    // wakes the receivers then.
+    if due <= now || matches!(bus.shared.clock, Clock::Real(_)) {
+        bus.shared.arrived.notify_all();
+    }
+    Ok(())
+}
+
+/// The sending half of a [`VirtualEndpoint`] (same node: its frames are not echoed back to
+/// the endpoint), for a thread that sends while another blocks in the endpoint's receive.
+#[derive(Debug, Clone)]
+pub struct VirtualSender {
+    bus: VirtualBus,
+    index: usize,
+}
+
+impl VirtualSender {
+    /// Sends as the endpoint would; fails once the endpoint is dropped.
+    pub fn send(&self, frame: &CanFrame) -> Result<()> {
+        if !self.bus.lock().endpoints[self.index].open {
+            return Err(HwError::BusOff {
+                bus: format!("virtual#{} (closed)", self.index),
+            });
+        }
+        send_from(&self.bus, self.index, frame)
+    }
+}
+
 impl CanBus for VirtualEndpoint {
     fn send(&mut self, frame: &CanFrame) -> Result<()> {
-        let now = self.bus.now();
-        let mut st = self.bus.lock();
-        if Self::update_bus_off(&mut st, self.index, now) {
-            return Err(HwError::BusOff { bus: self.name() });
-        }
-        let imp = st.impairments;
-        let jitter = if imp.latency_max > imp.latency_min {
-            let span = imp.latency_max.saturating_sub(imp.latency_min).as_nanos() as u64;
-            Duration::from_nanos(st.rng.u64(0..=span))
-        } else {
-            Duration::ZERO
-        };
-        let due = (now + imp.latency_min + jitter).max(st.last_due);
-        st.last_due = due;
-        st.frames += 1;
-        st.bits += frame.classic_bits_worst_case() as u64;
-        for i in 0..st.endpoints.len() {
-            if i == self.index {
-                continue;
-            }
-            let lost = imp.loss > 0.0 && st.rng.f64() < imp.loss;
-            let ep = &mut st.endpoints[i];
-            if !ep.open || ep.bus_off_until.is_some() || lost || !passes(&ep.filters, frame) {
-                continue;
-            }
-            ep.queue.push_back((due, BusEvent::Frame(*frame)));
-        }
-        drop(st);
-        self.bus.shared.arrived.notify_all();
-        Ok(())
+        send_from(&self.bus, self.index, frame)
     }
 
     fn receive(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
-        let shared = &self.bus.shared;
-        let deadline = shared.clock.now() + timeout;
-        let mut st = self.bus.lock();
-        loop {
-            let now = shared.clock.now();
-            let _ = Self::update_bus_off(&mut st, self.index, now);
-            let ep = &mut st.endpoints[self.index];
-            if let Some(&(due, event)) = ep.queue.front()
-                && due <= now
-            {
-                ep.queue.pop_front();
-                return Ok(Some(event));
-            }
-            if now >= deadline || matches!(shared.clock, Clock::Simulated(_)) {
-                // Simulated time does not pass while we wait: the caller advances it.
-                return Ok(None);
-            }
-            let next_due = ep
-                .queue
-                .front()
-                .map_or(deadline, |&(due, _)| due.min(deadline));
-            let wait = next_due.saturating_sub(now);
-            st = shared
-                .arrived
-                .wait_timeout(st, wait)
-                .unwrap_or_else(std::sync::PoisonError::into_inner)
-                .0;
-        }
+        Ok(self.next_event(timeout, false))
     }
 
     fn set_filters(&mut self, filters: &[Filter]) -> Result<()> {
@@ -425,5 +493,43 @@ mod tests {
             "frames during bus-off are lost"
         );
         a.send(&frame(1)).unwrap();
+    }
+
+    #[test]
+    fn a_sender_sends_as_its_endpoint_and_receive_wall_wakes_on_an_advance() {
+        let bus = VirtualBus::simulated(0);
+        bus.set_impairments(Impairments {
+            latency_min: Duration::from_millis(1),
+            latency_max: Duration::from_millis(1),
+            loss: 0.0,
+        });
+        let mut a = bus.endpoint();
+        let mut b = bus.endpoint();
+        let tx = a.sender();
+        tx.send(&frame(3)).unwrap();
+        assert_eq!(
+            a.receive(Duration::ZERO).unwrap(),
+            None,
+            "no echo to its endpoint"
+        );
+        // Due 1 ms of simulated time from now: another thread advances it after 50 ms of
+        // wall time; receive_wall, waiting, gets the frame then, not before.
+        let clock = bus.clone();
+        let t0 = Instant::now();
+        let advancer = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(50));
+            clock.advance(Duration::from_millis(1));
+        });
+        let got = b.receive_wall(Duration::from_secs(5)).unwrap();
+        let waited = t0.elapsed();
+        advancer.join().unwrap();
+        assert_eq!(got, Some(BusEvent::Frame(frame(3))));
+        assert!(
+            waited >= Duration::from_millis(50) && waited < Duration::from_secs(5),
+            "{waited:?}"
+        );
+        assert_eq!(b.receive_wall(Duration::from_millis(20)).unwrap(), None);
+        drop(a);
+        assert!(tx.send(&frame(4)).is_err(), "the endpoint is gone");
     }
 }

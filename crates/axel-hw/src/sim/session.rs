@@ -10,30 +10,16 @@ use serde::Serialize;
 
 use super::rover::{FaultOutcome, SimRover};
 use crate::control::supervisor::Event;
+use crate::control::tension_stats::{SETTLE_S, TensionAccumulator, TensionStats};
 use crate::error::Result;
 use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
-
-/// Tension statistics over a run (plant truth, after the first 0.5 s).
-#[derive(Debug, Clone, Serialize)]
-pub struct TensionStats {
-    /// Smallest \[N\].
-    pub min_n: f64,
-    /// Largest \[N\].
-    pub max_n: f64,
-    /// Mean \[N\].
-    pub mean_n: f64,
-    /// The configured band \[N\].
-    pub band_n: (f64, f64),
-    /// Fraction of samples inside the band.
-    pub in_band: f64,
-}
 
 /// The report of a session.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimReport {
     /// Simulated seconds.
     pub seconds: f64,
-    /// Tension.
+    /// Tension (plant truth, after the first [`SETTLE_S`] s).
     pub tension: TensionStats,
     /// Distance driven down-slope \[m\].
     pub travel_m: f64,
@@ -63,19 +49,14 @@ pub fn run(
     let frames0 = rover.bus().frames_sent();
     let bits0 = rover.bus().bits_sent();
     let band = rover.master.config().tension.band_n;
-    let (mut min, mut max, mut sum, mut n, mut inside) = (f64::MAX, f64::MIN, 0.0, 0usize, 0usize);
+    let mut tension = TensionAccumulator::new(band);
     let mut logged = 0;
     let steps = (seconds / 0.01).round() as usize;
     for _ in 0..steps {
         for _ in 0..10 {
             rover.run(1e-3)?;
-            if rover.now().saturating_sub(start_sim).as_secs_f64() >= 0.5 {
-                let t = rover.world.plant.output().tension;
-                min = min.min(t);
-                max = max.max(t);
-                sum += t;
-                n += 1;
-                inside += usize::from(t >= band.0 && t <= band.1);
+            if rover.now().saturating_sub(start_sim).as_secs_f64() >= SETTLE_S {
+                tension.add(rover.world.plant.output().tension);
             }
         }
         let (telemetry, frames) = rover.drain_records();
@@ -106,17 +87,7 @@ pub fn run(
     let bits = rover.bus().bits_sent() - bits0;
     Ok(SimReport {
         seconds: sim_s,
-        tension: TensionStats {
-            min_n: if n > 0 { min } else { f64::NAN },
-            max_n: if n > 0 { max } else { f64::NAN },
-            mean_n: if n > 0 { sum / n as f64 } else { f64::NAN },
-            band_n: band,
-            in_band: if n > 0 {
-                inside as f64 / n as f64
-            } else {
-                f64::NAN
-            },
-        },
+        tension: tension.stats(),
         travel_m: x0 - rover.world.plant.output().x,
         frames: rover.bus().frames_sent() - frames0,
         bus_load_percent_1mbit: if sim_s > 0.0 {
