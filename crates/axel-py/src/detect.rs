@@ -4,6 +4,7 @@
 //! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use axel_terrain::{
     DetectionParams, ObstacleClass, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
@@ -11,9 +12,11 @@ use axel_terrain::{
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 
-use crate::errors;
+use crate::errors::Result;
+use crate::progress;
 use crate::terrain::{PyDem, PyTerrainModel};
 
 /// Obstacles of a DEM: labels, the obstacle table, outlines and the exports.
@@ -21,20 +24,27 @@ use crate::terrain::{PyDem, PyTerrainModel};
 pub struct PyObstacleMap {
     inner: ObstacleMap,
     dem: Py<PyDem>,
+    /// What `detect_obstacles` was given (a Dem or a TerrainModel) and its parameters: what
+    /// pickling sends (detection is rerun on unpickling; it is deterministic).
+    source: Py<PyAny>,
+    params: (f64, f64, f64),
+    /// The label grid as a read-only numpy array, made on first access.
+    labels: PyOnceLock<Py<PyArray2<u32>>>,
 }
 
 /// One outline for Python: (obstacle id, class name, (n, 2) array of [x, y] metres).
 type OutlineTuple<'py> = (u32, &'static str, Bound<'py, PyArray2<f64>>);
 
 /// `"positive"` / `"negative"` / None into a class filter.
-fn class_filter(only: Option<&str>) -> PyResult<Option<ObstacleClass>> {
+fn class_filter(only: Option<&str>) -> Result<Option<ObstacleClass>> {
     match only {
         None => Ok(None),
         Some("positive") => Ok(Some(ObstacleClass::Positive)),
         Some("negative") => Ok(Some(ObstacleClass::Negative)),
         Some(other) => Err(pyo3::exceptions::PyValueError::new_err(format!(
             "only must be 'positive', 'negative' or None, not {other:?}"
-        ))),
+        ))
+        .into()),
     }
 }
 
@@ -47,21 +57,41 @@ impl PyObstacleMap {
 
 #[pymethods]
 impl PyObstacleMap {
-    /// Obstacle id per cell as a (rows, cols) uint32 array, 0 = obstacle-free (a copy).
+    /// Obstacle id per cell as a (rows, cols) uint32 array, 0 = obstacle-free. Made once and
+    /// read-only: every access returns the same array (`.copy()` it to edit).
     #[getter]
     fn labels<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
-        self.inner
-            .labels()
-            .to_vec()
-            .into_pyarray(py)
-            .reshape([self.inner.height(), self.inner.width()])
+        let array = self.labels.get_or_try_init(py, || -> PyResult<_> {
+            let array = self
+                .inner
+                .labels()
+                .to_vec()
+                .into_pyarray(py)
+                .reshape([self.inner.height(), self.inner.width()])?;
+            let kw = PyDict::new(py);
+            kw.set_item("write", false)?;
+            array.call_method("setflags", (), Some(&kw))?;
+            Ok(array.unbind())
+        })?;
+        Ok(array.bind(py).clone())
+    }
+
+    /// Pickles as the detection's input and parameters; unpickling detects again.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyAny>, f64, f64, f64))> {
+        let py = slf.py();
+        let this = slf.get();
+        let detect = py.import("axel._axel")?.getattr("detect_obstacles")?;
+        let (h_min, h_max, theta) = this.params;
+        Ok((detect, (this.source.clone_ref(py), h_min, h_max, theta)))
     }
 
     /// The obstacle table as a dict of numpy columns: id, positive, cells, ring_cells,
     /// centroid_x_m, centroid_y_m, peak_above_plane_m, mean_above_ring_m, and the
     /// bounding box in cells (col_min, col_max, row_min, row_max).
     #[getter]
-    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn obstacles<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let obs = self.inner.obstacles();
         let table = PyDict::new(py);
         macro_rules! column {
@@ -112,12 +142,9 @@ impl PyObstacleMap {
         py: Python<'py>,
         tolerance_m: f64,
         only: Option<&str>,
-    ) -> PyResult<Vec<OutlineTuple<'py>>> {
+    ) -> Result<Vec<OutlineTuple<'py>>> {
         let filter = class_filter(only)?;
-        let outlines = self
-            .inner
-            .outlines(tolerance_m)
-            .map_err(|e| errors::terrain(&e))?;
+        let outlines = self.inner.outlines(tolerance_m)?;
         outlines
             .into_iter()
             .filter(|o| filter.is_none_or(|c| o.class == c))
@@ -132,21 +159,21 @@ impl PyObstacleMap {
 
     /// The obstacles as a GeoJSON FeatureCollection string.
     #[pyo3(signature = (tolerance_m = 0.0))]
-    fn to_geojson(&self, tolerance_m: f64) -> PyResult<String> {
-        axel_terrain::obstacles_geojson(&self.inner, tolerance_m).map_err(|e| errors::terrain(&e))
+    fn to_geojson(&self, tolerance_m: f64) -> Result<String> {
+        axel_terrain::obstacles_geojson(&self.inner, tolerance_m).map_err(Into::into)
     }
 
     /// Writes a PNG like Fig. 4.16 (`only="positive"` for Fig. 4.16b).
     #[pyo3(signature = (path, only = None))]
-    fn write_png(&self, path: PathBuf, only: Option<&str>) -> PyResult<()> {
+    fn write_png(&self, path: PathBuf, only: Option<&str>) -> Result<()> {
         axel_terrain::write_obstacles_png(&self.inner, class_filter(only)?, &path)
-            .map_err(|e| errors::terrain(&e))
+            .map_err(Into::into)
     }
 
     /// Writes the label grid as a GeoTIFF georeferenced like the DEM.
-    fn write_labels(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+    fn write_labels(&self, py: Python<'_>, path: PathBuf) -> Result<()> {
         let dem = self.dem.bind(py).get();
-        axel_terrain::write_labels(&self.inner, &dem.inner, &path).map_err(|e| errors::terrain(&e))
+        axel_terrain::write_labels(&self.inner, &dem.inner, &path).map_err(Into::into)
     }
 
     fn __repr__(&self) -> String {
@@ -162,41 +189,56 @@ impl PyObstacleMap {
 /// Obstacles by sloped-terrain compatibility (Definition 4.4), connected, filled and classed.
 ///
 /// `dem_or_model` is a `Dem` (planes built with the default tether-free threshold) or a
-/// `TerrainModel`.
+/// `TerrainModel`. `progress`: a callable `(stage, done, total)` or `True` for a text bar
+/// (at the planes and at the end). Ctrl-C interrupts the wait.
 #[pyfunction(name = "detect_obstacles")]
-#[pyo3(signature = (dem_or_model, h_min_m = 0.1, h_max_m = 3.0, theta_max_deg = 40.0))]
+#[pyo3(signature = (dem_or_model, h_min_m = 0.1, h_max_m = 3.0, theta_max_deg = 40.0, *, progress = None))]
 pub fn detect_obstacles_py(
     py: Python<'_>,
     dem_or_model: &Bound<'_, PyAny>,
     h_min_m: f64,
     h_max_m: f64,
     theta_max_deg: f64,
-) -> PyResult<PyObstacleMap> {
-    let params = DetectionParams::new(h_min_m, h_max_m, theta_max_deg.to_radians())
-        .map_err(|e| errors::terrain(&e))?;
-    let (dem, built_model);
-    let model = if let Ok(model) = dem_or_model.cast::<PyTerrainModel>() {
-        dem = model.get().dem.clone_ref(py);
-        &model.get().inner
+    progress: Option<&Bound<'_, PyAny>>,
+) -> Result<PyObstacleMap> {
+    let params = DetectionParams::new(h_min_m, h_max_m, theta_max_deg.to_radians())?;
+    let (dem, model) = if let Ok(model) = dem_or_model.cast::<PyTerrainModel>() {
+        (
+            model.get().dem.clone_ref(py),
+            Some(model.get().inner.clone()),
+        )
     } else if let Ok(given) = dem_or_model.cast::<PyDem>() {
-        dem = given.clone().unbind();
-        built_model = TerrainModel::new(&given.get().inner, &PlaneParams::default())
-            .map_err(|e| errors::terrain(&e))?;
-        &built_model
+        (given.clone().unbind(), None)
     } else {
         return Err(PyTypeError::new_err(
             "detect_obstacles takes an axel.Dem or an axel.TerrainModel",
-        ));
+        )
+        .into());
     };
-    let dem_ref = dem.bind(py).get();
-    let map = py
-        .detach(|| detect_obstacles(&dem_ref.inner, model, &params))
-        .map_err(|e| errors::terrain(&e))?;
-    Ok(PyObstacleMap { inner: map, dem })
+    let grid = Arc::clone(&dem.bind(py).get().inner);
+    let cb = progress::callback(py, progress, "detection")?;
+    let map = progress::run(py, cb.as_ref(), move |sink| {
+        sink.send("planes", 0, Some(2));
+        let model = match model {
+            Some(m) => m,
+            None => TerrainModel::new(&grid, &PlaneParams::default())?,
+        };
+        sink.send("obstacles", 1, Some(2));
+        let map = detect_obstacles(&grid, &model, &params);
+        sink.send("done", 2, Some(2));
+        map
+    })??;
+    Ok(PyObstacleMap {
+        inner: map,
+        dem,
+        source: dem_or_model.clone().unbind(),
+        params: (h_min_m, h_max_m, theta_max_deg),
+        labels: PyOnceLock::new(),
+    })
 }
 
 /// Adds the detection classes and functions to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyObstacleMap>()?;
     m.add_function(wrap_pyfunction!(detect_obstacles_py, m)?)?;
     Ok(())

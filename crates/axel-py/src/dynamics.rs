@@ -14,7 +14,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors;
+use crate::errors::Result;
+use crate::progress;
 
 /// An Axel rover description (SI units): `Rover("axel1" | "axel1_ledge" | "axel2")`.
 #[pyclass(name = "Rover", module = "axel._axel")]
@@ -29,45 +30,47 @@ impl PyRover {
     /// The preset of this name (`axel1` §5.1, `axel1_ledge` §5.2, `axel2` ch. 6).
     #[new]
     #[pyo3(signature = (preset = "axel1"))]
-    fn new(preset: &str) -> PyResult<Self> {
-        let inner = Rover::preset(preset).map_err(|e| errors::dynamics(&e))?;
+    fn new(preset: &str) -> Result<Self> {
+        let inner = Rover::preset(preset)?;
         Ok(Self { inner })
     }
 
     /// A rover from TOML text.
     #[staticmethod]
-    fn from_toml(text: &str) -> PyResult<Self> {
-        let inner = Rover::from_toml_str(text).map_err(|e| errors::dynamics(&e))?;
+    fn from_toml(text: &str) -> Result<Self> {
+        let inner = Rover::from_toml_str(text)?;
         Ok(Self { inner })
     }
 
     /// A rover from JSON text.
     #[staticmethod]
-    fn from_json(text: &str) -> PyResult<Self> {
-        let inner = Rover::from_json_str(text).map_err(|e| errors::dynamics(&e))?;
+    fn from_json(text: &str) -> Result<Self> {
+        let inner = Rover::from_json_str(text)?;
         Ok(Self { inner })
     }
 
     /// A rover from a `.toml` or `.json` file.
     #[staticmethod]
     #[allow(clippy::needless_pass_by_value)] // pyo3 hands over extracted arguments by value
-    fn from_path(path: PathBuf) -> PyResult<Self> {
-        let inner = Rover::from_path(&path).map_err(|e| errors::dynamics(&e))?;
+    fn from_path(path: PathBuf) -> Result<Self> {
+        let inner = Rover::from_path(&path)?;
         Ok(Self { inner })
     }
 
     /// This rover as TOML text.
-    fn to_toml(&self) -> PyResult<String> {
-        self.inner
-            .to_toml_string()
-            .map_err(|e| errors::dynamics(&e))
+    fn to_toml(&self) -> Result<String> {
+        self.inner.to_toml_string().map_err(Into::into)
+    }
+
+    /// Pickles as its JSON (every field).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Result<(Bound<'py, PyAny>, (String,))> {
+        let rebuild = slf.get_type().getattr("from_json")?;
+        Ok((rebuild, (slf.borrow().inner.to_json_string()?,)))
     }
 
     /// This rover as JSON text (every field, SI units).
-    fn to_json(&self) -> PyResult<String> {
-        self.inner
-            .to_json_string()
-            .map_err(|e| errors::dynamics(&e))
+    fn to_json(&self) -> Result<String> {
+        self.inner.to_json_string().map_err(Into::into)
     }
 
     /// Preset or file name.
@@ -78,31 +81,31 @@ impl PyRover {
 
     /// Total mass [kg].
     #[getter]
-    fn total_mass(&self) -> f64 {
+    fn total_mass_kg(&self) -> f64 {
         self.inner.total_mass()
     }
 
     /// Weight `m g` [N].
     #[getter]
-    fn weight(&self) -> f64 {
+    fn weight_n(&self) -> f64 {
         self.inner.weight()
     }
 
     /// Wheel radius `r_w` [m].
     #[getter]
-    fn wheel_radius(&self) -> f64 {
+    fn wheel_radius_m(&self) -> f64 {
         self.inner.wheel_radius
     }
 
     /// Caster length `L_c` from the body axis to the tip [m].
     #[getter]
-    fn caster_length(&self) -> f64 {
+    fn caster_length_m(&self) -> f64 {
         self.inner.caster_length
     }
 
     /// Tether rating (largest allowed tension) [N].
     #[getter]
-    fn tether_rating(&self) -> f64 {
+    fn tether_rating_n(&self) -> f64 {
         self.inner.tether_rating
     }
 
@@ -114,25 +117,25 @@ impl PyRover {
 
     /// Sets μ (validated).
     #[setter]
-    fn set_wheel_friction(&mut self, mu: f64) -> PyResult<()> {
+    fn set_wheel_friction(&mut self, mu: f64) -> Result<()> {
         let mut r = self.inner.clone();
         r.wheel_friction = mu;
-        r.validate().map_err(|e| errors::dynamics(&e))?;
+        r.validate()?;
         self.inner = r;
         Ok(())
     }
 
     /// Gravitational acceleration [m/s²].
     #[getter]
-    fn gravity(&self) -> f64 {
+    fn gravity_m_s2(&self) -> f64 {
         self.inner.gravity
     }
 
     /// Sets gravity [m/s²] (validated).
     #[setter]
-    fn set_gravity(&mut self, g: f64) -> PyResult<()> {
+    fn set_gravity_m_s2(&mut self, g: f64) -> Result<()> {
         let r = self.inner.clone().with_gravity(g);
-        r.validate().map_err(|e| errors::dynamics(&e))?;
+        r.validate()?;
         self.inner = r;
         Ok(())
     }
@@ -150,13 +153,15 @@ impl PyRover {
 }
 
 /// Simulates the multiple-model dynamics (thesis §4.2). Without `scenario_json` the scenario
-/// is the tethered slope of chapter 5 (`Scenario::tethered_slope`). Returns a dict of numpy
-/// arrays: `time` (N,), `q` (N, 7), `qd` (N, 7), `tension` (N,) [N], `tether_length` (N,)
-/// [m], `slip` (N,) uint8 (0 none, 1 left, 2 right, 3 both), `forces` (N, 4) [N], `normal`
-/// (N, 2) [N] (each wheel's load) and `events`, a list of dicts (`time_s`, `event` and, per
-/// kind, `tension_n` or `wheel`).
+/// is the tethered slope of chapter 5 (`Scenario::tethered_slope`). Returns a dict (it
+/// pickles) of numpy arrays: `time_s` (N,), `q` (N, 7), `qd` (N, 7), `tension_n` (N,),
+/// `tether_length_m` (N,), `slip` (N,) uint8 (0 none, 1 left, 2 right, 3 both), `forces_n`
+/// (N, 4) (wheel contact forces f1x, f1y, f2x, f2y), `normal_n` (N, 2) (each wheel's load)
+/// and `events`, a list of dicts (`time_s`, `event` and, per kind, `tension_n` or `wheel`).
+/// `progress`: a callable `(stage, done, total)` or `True` for a text bar (start and end:
+/// the integrator has no finer hook). Ctrl-C interrupts the wait.
 #[pyfunction]
-#[pyo3(signature = (rover, slope_deg = 30.0, seconds = 10.0, dt = 1e-3, tether_length_m = 5.0, scenario_json = None))]
+#[pyo3(signature = (rover, slope_deg = 30.0, seconds = 10.0, dt = 1e-3, tether_length_m = 5.0, scenario_json = None, *, progress = None))]
 pub fn simulate<'py>(
     py: Python<'py>,
     rover: &Bound<'py, PyRover>,
@@ -165,15 +170,20 @@ pub fn simulate<'py>(
     dt: f64,
     tether_length_m: f64,
     scenario_json: Option<&str>,
-) -> PyResult<Bound<'py, PyDict>> {
+    progress: Option<&Bound<'py, PyAny>>,
+) -> Result<Bound<'py, PyDict>> {
     let rover = rover.borrow().inner.clone();
     let scenario = match scenario_json {
-        Some(text) => Scenario::from_json_str(text).map_err(|e| errors::dynamics(&e))?,
+        Some(text) => Scenario::from_json_str(text)?,
         None => Scenario::tethered_slope(&rover, slope_deg.to_radians(), tether_length_m),
     };
-    let traj = py
-        .detach(|| axel_dyn::simulate(&rover, &scenario, seconds, dt))
-        .map_err(|e| errors::dynamics(&e))?;
+    let cb = progress::callback(py, progress, "simulation")?;
+    let traj = progress::run(py, cb.as_ref(), move |sink| {
+        sink.send("simulation", 0, Some(1));
+        let traj = axel_dyn::simulate(&rover, &scenario, seconds, dt);
+        sink.send("done", 1, Some(1));
+        traj
+    })??;
     let n = traj.len();
     let shape_err = |e: numpy::ndarray::ShapeError| PyValueError::new_err(e.to_string());
     let q = Array2::from_shape_vec((n, 7), traj.q.iter().flatten().copied().collect())
@@ -212,20 +222,20 @@ pub fn simulate<'py>(
         events.append(d)?;
     }
     let out = PyDict::new(py);
-    out.set_item("time", traj.time.into_pyarray(py))?;
+    out.set_item("time_s", traj.time.into_pyarray(py))?;
     out.set_item("q", q.into_pyarray(py))?;
     out.set_item("qd", qd.into_pyarray(py))?;
-    out.set_item("tension", traj.tension.into_pyarray(py))?;
-    out.set_item("tether_length", traj.tether_length.into_pyarray(py))?;
+    out.set_item("tension_n", traj.tension.into_pyarray(py))?;
+    out.set_item("tether_length_m", traj.tether_length.into_pyarray(py))?;
     out.set_item("slip", slip.into_pyarray(py))?;
-    out.set_item("forces", forces.into_pyarray(py))?;
-    out.set_item("normal", normal.into_pyarray(py))?;
+    out.set_item("forces_n", forces.into_pyarray(py))?;
+    out.set_item("normal_n", normal.into_pyarray(py))?;
     out.set_item("events", events)?;
     Ok(out)
 }
 
 /// Adds `Rover` and `simulate` to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyRover>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     Ok(())

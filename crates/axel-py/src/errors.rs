@@ -1,46 +1,91 @@
-//! The exception hierarchy of `axel`: `AxelError` and one subclass per crate error type.
+//! The one conversion from the axel crates' errors to Python exceptions.
 //!
-//! May touch: the axel crates' error enums and pyo3 only.
+//! [`Error`] wraps each crate's error type (and `PyErr`) with a `From` impl, so a binding
+//! returns `errors::Result<T>` and writes `?` on any crate call. `From<Error> for PyErr`
+//! raises the class of `axel.errors` that matches (`DemError`, `PlanError`, `DynError`,
+//! `HardwareError`, or their `OSError` subclasses for I/O) with the message (the whole cause
+//! chain), `kind` (the Rust variant's name) and the variant's fields as attributes.
+//! The classes are defined in Python (`python/axel/errors.py`) because each also subclasses a
+//! built-in (`ValueError`, `FileNotFoundError`, ...), which needs multiple inheritance.
+//!
+//! May touch: the axel crates' error enums, serde_json (for `InfeasiblePlan.details`), pyo3.
 
-use pyo3::create_exception;
-use pyo3::exceptions::PyException;
+use axel_dyn::DynError;
+use axel_hw::HwError;
+use axel_plan::PlanError;
+use axel_terrain::TerrainError;
+use pyo3::IntoPyObjectExt;
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
-create_exception!(
-    _axel,
-    AxelError,
-    PyException,
-    "Base class of every axel error."
-);
-create_exception!(
-    _axel,
-    TerrainError,
-    AxelError,
-    "A DEM, terrain or obstacle-detection error."
-);
-create_exception!(
-    _axel,
-    DynamicsError,
-    AxelError,
-    "A rover-dynamics or tension error."
-);
-create_exception!(_axel, PlanError, AxelError, "A planning-geometry error.");
-create_exception!(
-    _axel,
-    HardwareError,
-    AxelError,
-    "A CAN bus, CANopen or simulated-rover error."
-);
+/// Any error a binding returns: a Python error already made, or one of the crates' errors.
+#[derive(Debug)]
+pub enum Error {
+    /// Already a Python exception (bad argument types, a callback that raised, Ctrl-C).
+    Py(PyErr),
+    /// axel-terrain, raised as `axel.DemError`.
+    Terrain(TerrainError),
+    /// axel-plan, raised as `axel.PlanError` (or `InfeasiblePlan`).
+    Plan(PlanError),
+    /// axel-dyn, raised as `axel.DynError`.
+    Dyn(DynError),
+    /// axel-hw, raised as `axel.HardwareError`.
+    Hw(HwError),
+}
 
-/// Adds the exception classes to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
-    m.add("AxelError", py.get_type::<AxelError>())?;
-    m.add("TerrainError", py.get_type::<TerrainError>())?;
-    m.add("DynamicsError", py.get_type::<DynamicsError>())?;
-    m.add("PlanError", py.get_type::<PlanError>())?;
-    m.add("HardwareError", py.get_type::<HardwareError>())?;
-    Ok(())
+/// The result of a binding.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<PyErr> for Error {
+    fn from(e: PyErr) -> Self {
+        Self::Py(e)
+    }
+}
+impl From<TerrainError> for Error {
+    fn from(e: TerrainError) -> Self {
+        Self::Terrain(e)
+    }
+}
+impl From<PlanError> for Error {
+    fn from(e: PlanError) -> Self {
+        Self::Plan(e)
+    }
+}
+impl From<DynError> for Error {
+    fn from(e: DynError) -> Self {
+        Self::Dyn(e)
+    }
+}
+impl From<HwError> for Error {
+    fn from(e: HwError) -> Self {
+        Self::Hw(e)
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Py(e) => e,
+            other => Python::attach(|py| {
+                let message = other.message();
+                raise(py, &other).unwrap_or_else(|failed| {
+                    PyRuntimeError::new_err(format!("{message} (and raising it failed: {failed})"))
+                })
+            }),
+        }
+    }
+}
+
+impl Error {
+    fn message(&self) -> String {
+        match self {
+            Self::Py(e) => e.to_string(),
+            Self::Terrain(e) => chain(e),
+            Self::Plan(e) => chain(e),
+            Self::Dyn(e) => chain(e),
+            Self::Hw(e) => chain(e),
+        }
+    }
 }
 
 /// The full cause chain of an error, one cause per `: `.
@@ -48,29 +93,422 @@ fn chain(err: &dyn std::error::Error) -> String {
     let mut msg = err.to_string();
     let mut source = err.source();
     while let Some(cause) = source {
-        msg.push_str(": ");
-        msg.push_str(&cause.to_string());
+        let text = cause.to_string();
+        if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
         source = cause.source();
     }
     msg
 }
 
-/// Converts a terrain error into `axel.TerrainError`.
-pub fn terrain(err: &axel_terrain::TerrainError) -> PyErr {
-    TerrainError::new_err(chain(err))
+/// The variant's name, from its `Debug` form (`NotFormat { .. }` → `NotFormat`).
+fn kind_of(err: &dyn std::fmt::Debug) -> String {
+    let text = format!("{err:?}");
+    text.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .next()
+        .unwrap_or_default()
+        .to_owned()
 }
 
-/// Converts a dynamics error into `axel.DynamicsError`.
-pub fn dynamics(err: &axel_dyn::DynError) -> PyErr {
-    DynamicsError::new_err(chain(err))
+/// What to raise: the class in `axel.errors`, the attributes, and an I/O error if any.
+struct Raise<'py, 'e> {
+    class: &'static str,
+    attrs: Vec<(&'static str, Bound<'py, PyAny>)>,
+    io: Option<&'e std::io::Error>,
 }
 
-/// Converts a planning error into `axel.PlanError`.
-pub fn plan(err: &axel_plan::PlanError) -> PyErr {
-    PlanError::new_err(chain(err))
+impl<'py, 'e> Raise<'py, 'e> {
+    fn new(class: &'static str) -> Self {
+        Self {
+            class,
+            attrs: Vec::new(),
+            io: None,
+        }
+    }
+    fn set<T: IntoPyObject<'py>>(&mut self, py: Python<'py>, name: &'static str, value: T) {
+        if let Ok(v) = value.into_bound_py_any(py) {
+            self.attrs.push((name, v));
+        }
+    }
+    /// Marks an I/O error: the class becomes its `OSError` subclass (`stem` + `FileNotFoundError`
+    /// etc.) and `errno`, `strerror`, `filename` are set.
+    fn io(&mut self, stem: &'static str, source: &'e std::io::Error) {
+        self.io = Some(source);
+        self.class = match (stem, source.kind()) {
+            ("Dem", std::io::ErrorKind::NotFound) => "DemFileNotFoundError",
+            ("Dem", std::io::ErrorKind::PermissionDenied) => "DemPermissionError",
+            ("Dem", _) => "DemOSError",
+            ("Dyn", std::io::ErrorKind::NotFound) => "DynFileNotFoundError",
+            ("Dyn", _) => "DynOSError",
+            ("Plan", _) => "PlanOSError",
+            _ => "HardwareError",
+        };
+    }
 }
 
-/// Converts a hardware error into `axel.HardwareError`.
-pub fn hardware(err: &axel_hw::HwError) -> PyErr {
-    HardwareError::new_err(chain(err))
+/// Builds the exception for a crate error.
+fn raise(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
+    let mut r = match err {
+        Error::Py(e) => return Ok(e.clone_ref(py)),
+        Error::Terrain(e) => terrain_fields(py, e),
+        Error::Plan(PlanError::Dyn(e)) | Error::Dyn(e) => dyn_fields(py, e),
+        Error::Plan(PlanError::Terrain(e)) => terrain_fields(py, e),
+        Error::Plan(e) => plan_fields(py, e),
+        Error::Hw(e) => hw_fields(py, e),
+    };
+    let kind = match err {
+        Error::Py(_) => String::new(),
+        Error::Terrain(e) | Error::Plan(PlanError::Terrain(e)) => kind_of(e),
+        Error::Dyn(e) | Error::Plan(PlanError::Dyn(e)) => kind_of(e),
+        Error::Plan(e) => kind_of(e),
+        Error::Hw(e) => kind_of(e),
+    };
+    r.set(py, "kind", kind);
+    let class = py.import("axel.errors")?.getattr(r.class)?;
+    let exc = class.call1((err.message(),))?;
+    for (name, value) in r.attrs {
+        exc.setattr(name, value)?;
+    }
+    if let Some(io) = r.io {
+        exc.setattr("errno", io.raw_os_error())?;
+        exc.setattr("strerror", io.to_string())?;
+        if let Ok(path) = exc.getattr("path") {
+            exc.setattr("filename", path)?;
+        }
+    }
+    if let Error::Plan(PlanError::Infeasible(why)) = err
+        && let Ok(text) = serde_json::to_string(&**why)
+    {
+        let details = py.import("json")?.call_method1("loads", (text,))?;
+        exc.setattr("details", details)?;
+    }
+    Ok(PyErr::from_value(exc))
+}
+
+fn path_str(p: &std::path::Path) -> String {
+    p.display().to_string()
+}
+
+#[allow(
+    clippy::too_many_lines,
+    reason = "one arm per TerrainError variant, each listing its fields"
+)]
+fn terrain_fields<'py, 'e>(py: Python<'py>, e: &'e TerrainError) -> Raise<'py, 'e> {
+    use TerrainError as T;
+    let mut r = Raise::new("DemError");
+    match e {
+        T::InvalidDims {
+            width,
+            height,
+            reason,
+        } => {
+            r.set(py, "width", *width);
+            r.set(py, "height", *height);
+            r.set(py, "reason", *reason);
+        }
+        T::TooLarge { width, height, max } => {
+            r.set(py, "width", *width);
+            r.set(py, "height", *height);
+            r.set(py, "max", *max);
+        }
+        T::LengthMismatch {
+            width,
+            height,
+            expected,
+            got,
+        } => {
+            r.set(py, "width", *width);
+            r.set(py, "height", *height);
+            r.set(py, "expected", *expected);
+            r.set(py, "got", *got);
+        }
+        T::InvalidCellSize { cell_x, cell_y } => {
+            r.set(py, "cell_x_m", *cell_x);
+            r.set(py, "cell_y_m", *cell_y);
+        }
+        T::NonFiniteHeight { col, row, value } => {
+            r.set(py, "col", *col);
+            r.set(py, "row", *row);
+            r.set(py, "value", *value);
+        }
+        T::WindowOutOfRange {
+            col0,
+            col1,
+            row0,
+            row1,
+            width,
+            height,
+        } => {
+            r.set(py, "col0", *col0);
+            r.set(py, "col1", *col1);
+            r.set(py, "row0", *row0);
+            r.set(py, "row1", *row1);
+            r.set(py, "width", *width);
+            r.set(py, "height", *height);
+        }
+        T::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => {
+            r.set(py, "name", *name);
+            r.set(py, "value", *value);
+            r.set(py, "reason", *reason);
+        }
+        T::NoSlopeSample { width, height } => {
+            r.set(py, "width", *width);
+            r.set(py, "height", *height);
+        }
+        T::Io { path, source } => {
+            r.set(py, "path", path_str(path));
+            r.io("Dem", source);
+        }
+        T::UnknownFormat { path } => r.set(py, "path", path_str(path)),
+        T::NotFormat {
+            path,
+            format,
+            found,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "found", found.clone());
+        }
+        T::Truncated {
+            path,
+            format,
+            needed,
+            available,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "needed", *needed);
+            r.set(py, "available", *available);
+        }
+        T::Malformed {
+            path,
+            format,
+            reason,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "reason", reason.clone());
+        }
+        T::UnsupportedSample {
+            path,
+            format,
+            sample,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "sample", sample.clone());
+        }
+        T::UnsupportedCompression {
+            path,
+            compression,
+            code,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", "TIFF");
+            r.set(py, "compression", compression.clone());
+            r.set(py, "code", *code);
+        }
+        T::Unsupported {
+            path,
+            format,
+            feature,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "feature", feature.clone());
+        }
+        T::DataMismatch {
+            path,
+            format,
+            width,
+            height,
+            expected,
+            got,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "width", *width);
+            r.set(py, "height", *height);
+            r.set(py, "expected", *expected);
+            r.set(py, "got", *got);
+        }
+        T::BadDem { path, source } => {
+            // The inner validation error's fields, then the file it came from.
+            let inner = terrain_fields(py, source);
+            r.attrs = inner.attrs;
+            r.set(py, "cause_kind", kind_of(source));
+            r.set(py, "path", path_str(path));
+        }
+        T::CannotWrite {
+            path,
+            format,
+            reason,
+        } => {
+            r.set(py, "path", path_str(path));
+            r.set(py, "format", *format);
+            r.set(py, "reason", reason.clone());
+        }
+        T::NoBodyRadius { body } => r.set(py, "body", body.clone()),
+        T::ModelMismatch {
+            dem_rows,
+            model_rows,
+        } => {
+            r.set(py, "dem_rows", *dem_rows);
+            r.set(py, "model_rows", *model_rows);
+        }
+        _ => {}
+    }
+    r
+}
+
+fn plan_fields<'py, 'e>(py: Python<'py>, e: &'e PlanError) -> Raise<'py, 'e> {
+    use PlanError as P;
+    let mut r = Raise::new("PlanError");
+    match e {
+        P::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => {
+            r.set(py, "name", *name);
+            r.set(py, "value", *value);
+            r.set(py, "reason", *reason);
+        }
+        P::InvalidPolygon { which, reason } => {
+            r.set(py, "what", which.clone());
+            r.set(py, "reason", *reason);
+        }
+        P::InvalidGeometry { what } => r.set(py, "what", *what),
+        P::PointOutsideRegion { what, x, y } | P::PointOffDem { what, x, y, .. } => {
+            r.set(py, "what", *what);
+            r.set(py, "x", *x);
+            r.set(py, "y", *y);
+            if let P::PointOffDem { extent, .. } = e {
+                r.set(py, "extent_m", extent.to_vec());
+            }
+        }
+        P::PointBlocked {
+            what,
+            x,
+            y,
+            by,
+            obstacle_id,
+        } => {
+            r.set(py, "what", *what);
+            r.set(py, "x", *x);
+            r.set(py, "y", *y);
+            r.set(py, "reason", by.clone());
+            r.set(py, "obstacle_id", *obstacle_id);
+        }
+        P::TetherLeavesRegion { segment } => r.set(py, "segment", *segment),
+        P::TetherWindsAround { triangle } => r.set(py, "triangle", *triangle),
+        P::ObstacleSplitsRegion { hole } => r.set(py, "hole", *hole),
+        P::Infeasible(_) => r.class = "InfeasiblePlan",
+        P::Io { path, source } => {
+            r.set(py, "path", path.clone());
+            r.io("Plan", source);
+        }
+        _ => {}
+    }
+    r
+}
+
+fn dyn_fields<'py, 'e>(py: Python<'py>, e: &'e DynError) -> Raise<'py, 'e> {
+    use DynError as D;
+    let mut r = Raise::new("DynError");
+    match e {
+        D::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => {
+            r.set(py, "name", *name);
+            r.set(py, "value", *value);
+            r.set(py, "reason", *reason);
+        }
+        D::Parse { format, message } => {
+            r.set(py, "format", *format);
+            r.set(py, "reason", message.clone());
+        }
+        D::Io { path, source } => {
+            r.set(py, "path", path_str(path));
+            r.io("Dyn", source);
+        }
+        D::UnknownPreset { name } => r.set(py, "name", name.clone()),
+        D::Write { source } => r.io("Dyn", source),
+        D::NoStaticEquilibrium { scenario, reason } => {
+            r.set(py, "what", *scenario);
+            r.set(py, "reason", *reason);
+        }
+        D::TetherOverload {
+            time_s,
+            tension_n,
+            rating_n,
+        } => {
+            r.set(py, "time_s", *time_s);
+            r.set(py, "tension_n", *tension_n);
+            r.set(py, "rating_n", *rating_n);
+        }
+        D::Solver { problem, status } => {
+            r.set(py, "what", *problem);
+            r.set(py, "reason", status.clone());
+        }
+        _ => {}
+    }
+    r
+}
+
+fn hw_fields<'py, 'e>(py: Python<'py>, e: &'e HwError) -> Raise<'py, 'e> {
+    use HwError as H;
+    let mut r = Raise::new("HardwareError");
+    match e {
+        H::BadAddress { address, reason } => {
+            r.set(py, "address", address.clone());
+            r.set(py, "reason", reason.clone());
+        }
+        H::Io { context, source } => {
+            r.set(py, "what", context.clone());
+            r.io("Hw", source);
+        }
+        H::BusOff { bus } => r.set(py, "bus", bus.clone()),
+        H::SdoAbort {
+            node,
+            index,
+            subindex,
+            ..
+        } => {
+            r.set(py, "node", *node);
+            r.set(py, "index", *index);
+            r.set(py, "subindex", *subindex);
+        }
+        H::Timeout { what, timeout_ms } => {
+            r.set(py, "what", what.clone());
+            r.set(py, "timeout_ms", *timeout_ms);
+        }
+        H::Protocol { node, reason } => {
+            r.set(py, "node", *node);
+            r.set(py, "reason", reason.clone());
+        }
+        H::InvalidParameter {
+            name,
+            value,
+            reason,
+        } => {
+            r.set(py, "name", *name);
+            r.set(py, "value", value.clone());
+            r.set(py, "reason", *reason);
+        }
+        H::Parse { what, message } => {
+            r.set(py, "what", what.clone());
+            r.set(py, "reason", message.clone());
+        }
+        _ => {}
+    }
+    r
 }

@@ -10,7 +10,7 @@ use axel_hw::sim::fault::FaultSpec;
 use axel_hw::sim::rover::{SimOptions, SimRover};
 use pyo3::prelude::*;
 
-use crate::errors;
+use crate::errors::Result;
 
 /// The simulated Axel 2 on a virtual CAN bus, with axel-dyn as the plant.
 #[pyclass(name = "SimRover", module = "axel._axel", unsendable)]
@@ -30,7 +30,7 @@ impl PySimRover {
     /// Builds, configures (SDO, NMT) and enables the rover, parked on the slope.
     #[new]
     #[pyo3(signature = (seed = 0, slope_deg = 30.0, tether_length_m = 3.0))]
-    fn new(seed: u64, slope_deg: f64, tether_length_m: f64) -> PyResult<Self> {
+    fn new(seed: u64, slope_deg: f64, tether_length_m: f64) -> Result<Self> {
         let opts = SimOptions {
             seed,
             slope: slope_deg.to_radians(),
@@ -38,18 +38,19 @@ impl PySimRover {
             drive_speed: 0.0,
             ..SimOptions::default()
         };
-        let inner = SimRover::new(RoverConfig::axel2(), opts).map_err(|e| errors::hardware(&e))?;
+        let inner = SimRover::new(RoverConfig::axel2(), opts)?;
         Ok(Self { inner })
     }
 
     /// Runs `seconds` of simulated time.
-    fn run(&mut self, seconds: f64) -> PyResult<()> {
+    fn run(&mut self, seconds: f64) -> Result<()> {
         if !(seconds.is_finite() && seconds >= 0.0) {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
                 "seconds = {seconds}: must be finite and >= 0"
-            )));
+            ))
+            .into());
         }
-        self.inner.run(seconds).map_err(|e| errors::hardware(&e))
+        self.inner.run(seconds).map_err(Into::into)
     }
 
     /// Simulated time, s.
@@ -114,10 +115,8 @@ impl PySimRover {
 
     /// Injects a fault now: heartbeat-loss, bus-off, emcy, sensor-stuck, tension-spike,
     /// anchor-slip.
-    fn inject_fault(&mut self, kind: &str) -> PyResult<()> {
-        let spec: FaultSpec = format!("{kind}@{}", self.inner.now().as_secs_f64())
-            .parse()
-            .map_err(|e| errors::hardware(&e))?;
+    fn inject_fault(&mut self, kind: &str) -> Result<()> {
+        let spec: FaultSpec = format!("{kind}@{}", self.inner.now().as_secs_f64()).parse()?;
         self.inner.add_fault(spec);
         Ok(())
     }

@@ -1,5 +1,5 @@
 //! The Python module `axel._axel`: thin wrappers over the axel crates, numpy in and out,
-//! one exception hierarchy fed by one conversion per crate error type (`errors`).
+//! one conversion from the crates' errors to the exception classes of `axel.errors` (`errors`).
 //!
 //! No algorithm lives here: each wrapper parses, calls a crate function, and converts.
 //! May depend on: every axel crate, pyo3, numpy.
@@ -17,6 +17,7 @@ mod errors;
 mod hw;
 mod plan;
 mod planner;
+mod progress;
 mod statics;
 mod terrain;
 
@@ -24,7 +25,6 @@ mod terrain;
 #[pymodule]
 fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    errors::register(m)?;
     terrain::register(m)?;
     detect::register(m)?;
     dynamics::register(m)?;

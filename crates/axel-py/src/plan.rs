@@ -13,16 +13,17 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::detect::PyObstacleMap;
-use crate::errors;
+use crate::errors::Result;
 
 /// An (n, 2) float64 array of points into `[x, y]` pairs.
-fn points_of(array: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64; 2]>> {
+fn points_of(array: &PyReadonlyArray2<'_, f64>, what: &str) -> Result<Vec<[f64; 2]>> {
     let view = array.as_array();
     if view.ncols() != 2 {
         return Err(PyValueError::new_err(format!(
             "{what} must be an (n, 2) array of [x, y] metres, got shape {:?}",
             view.dim()
-        )));
+        ))
+        .into());
     }
     Ok(view.rows().into_iter().map(|r| [r[0], r[1]]).collect())
 }
@@ -52,17 +53,17 @@ impl PyRegion {
         holes: Vec<PyReadonlyArray2<'_, f64>>,
         min_hole_area_m2: f64,
         min_gap_m: f64,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let outer = points_of(&outer, "outer")?;
         let holes = holes
             .iter()
             .map(|h| points_of(h, "each hole"))
-            .collect::<PyResult<Vec<_>>>()?;
+            .collect::<Result<Vec<_>>>()?;
         let opts = RegionOptions {
             min_hole_area_m2,
             min_gap_m,
         };
-        let inner = Region::new(&outer, holes, opts).map_err(|e| errors::plan(&e))?;
+        let inner = Region::new(&outer, holes, opts)?;
         Ok(Self { inner })
     }
 
@@ -77,13 +78,12 @@ impl PyRegion {
         tolerance_m: f64,
         min_hole_area_m2: f64,
         min_gap_m: f64,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let opts = RegionOptions {
             min_hole_area_m2,
             min_gap_m,
         };
-        let inner = Region::from_obstacles(obstacles.map(), tolerance_m, anchor, goal, opts)
-            .map_err(|e| errors::plan(&e))?;
+        let inner = Region::from_obstacles(obstacles.map(), tolerance_m, anchor, goal, opts)?;
         Ok(Self { inner })
     }
 
@@ -107,7 +107,7 @@ impl PyRegion {
 
     /// What cleaning changed: counts of dropped, repaired and merged holes.
     #[getter]
-    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn report<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let r = self.inner.report();
         let d = PyDict::new(py);
         d.set_item("holes_given", r.holes_given)?;
@@ -123,10 +123,8 @@ impl PyRegion {
     }
 
     /// The boundary triangulated 2-manifold (§4.5.4).
-    fn triangulate(&self, py: Python<'_>) -> PyResult<PyBtm> {
-        let btm = py
-            .detach(|| self.inner.triangulate())
-            .map_err(|e| errors::plan(&e))?;
+    fn triangulate(&self, py: Python<'_>) -> Result<PyBtm> {
+        let btm = py.detach(|| self.inner.triangulate())?;
         Ok(PyBtm {
             inner: Arc::new(btm),
         })
@@ -155,13 +153,20 @@ impl PyBtm {
             .reshape([self.inner.triangles().len(), 3])
     }
 
-    /// The dual graph: neighbour triangle across each edge, (m, 3) uint32, 2**32 - 1 on the
-    /// boundary (edge k is opposite vertex k).
+    /// The dual graph: neighbour triangle across each edge (edge k is opposite vertex k), an
+    /// (m, 3) uint32 `numpy.ma.MaskedArray`, masked on the boundary where there is none.
     #[getter]
-    fn neighbors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
+    fn neighbors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let flat: Vec<u32> = self.inner.neighbors().iter().flatten().copied().collect();
-        flat.into_pyarray(py)
-            .reshape([self.inner.neighbors().len(), 3])
+        let none: Vec<bool> = flat.iter().map(|&t| t == axel_plan::NO_TRIANGLE).collect();
+        let rows = self.inner.neighbors().len();
+        let data = flat.into_pyarray(py).reshape([rows, 3])?;
+        let mask = none.into_pyarray(py).reshape([rows, 3])?;
+        let kw = PyDict::new(py);
+        kw.set_item("mask", mask)?;
+        py.import("numpy.ma")?
+            .getattr("MaskedArray")?
+            .call((data,), Some(&kw))
     }
 
     /// Total triangle area, m².
@@ -188,22 +193,18 @@ impl PyBtm {
         anchor: [f64; 2],
         goal: [f64; 2],
         max_expansions: Option<usize>,
-    ) -> PyResult<PySleeveIter> {
+    ) -> Result<PySleeveIter> {
         let opts = SleeveSearchOptions {
             max_expansions: max_expansions.unwrap_or(SleeveSearchOptions::default().max_expansions),
         };
-        let search = SleeveSearch::new(Arc::clone(&self.inner), anchor, goal, opts)
-            .map_err(|e| errors::plan(&e))?;
+        let search = SleeveSearch::new(Arc::clone(&self.inner), anchor, goal, opts)?;
         Ok(PySleeveIter { search })
     }
 
     /// A slack tether polyline ((n, 2) array) pulled taut: its sleeve and its SHP.
-    fn tether_sleeve(&self, polyline: PyReadonlyArray2<'_, f64>) -> PyResult<(PySleeve, PyShp)> {
+    fn tether_sleeve(&self, polyline: PyReadonlyArray2<'_, f64>) -> Result<(PySleeve, PyShp)> {
         let points = points_of(&polyline, "polyline")?;
-        let (sleeve, shp) = self
-            .inner
-            .tether_sleeve(&points)
-            .map_err(|e| errors::plan(&e))?;
+        let (sleeve, shp) = self.inner.tether_sleeve(&points)?;
         Ok((
             PySleeve {
                 inner: sleeve,
@@ -245,7 +246,7 @@ impl PySleeveIter {
 
     /// Where the search stands: expansions, nodes, capped, exhausted.
     #[getter]
-    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn status<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let s = self.search.status();
         let d = PyDict::new(py);
         d.set_item("expansions", s.expansions)?;
@@ -278,8 +279,8 @@ impl PySleeve {
     }
 
     /// The shortest homotopic path (the taut tether) with its intermediate anchors.
-    fn shp(&self) -> PyResult<PyShp> {
-        let shp = self.inner.shp(&self.btm).map_err(|e| errors::plan(&e))?;
+    fn shp(&self) -> Result<PyShp> {
+        let shp = self.inner.shp(&self.btm)?;
         Ok(PyShp { inner: shp })
     }
 
@@ -311,7 +312,7 @@ impl PyShp {
     /// Intermediate anchors (Definition 4.6) in order: dicts with point, vertex, hole,
     /// obstacle_id and side ("left" = the tether turns counter-clockwise round it).
     #[getter]
-    fn anchors<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    fn anchors<'py>(&self, py: Python<'py>) -> Result<Vec<Bound<'py, PyDict>>> {
         self.inner
             .anchors
             .iter()
@@ -343,7 +344,7 @@ impl PyShp {
 }
 
 /// Adds the planning classes to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyRegion>()?;
     m.add_class::<PyBtm>()?;
     m.add_class::<PySleeveIter>()?;

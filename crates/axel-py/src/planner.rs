@@ -7,21 +7,15 @@
 
 use std::sync::Arc;
 
-use axel_plan::{ControllabilityChoice, PathCost, Plan, PlanError, PlanParams, Planner, Waypoint};
+use axel_plan::{ControllabilityChoice, PathCost, Plan, PlanParams, Planner, Stage, Waypoint};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::errors;
+use crate::errors::Result;
 use crate::plan::array_of;
+use crate::progress;
 use crate::terrain::PyDem;
-
-pyo3::create_exception!(
-    _axel,
-    InfeasiblePlan,
-    errors::PlanError,
-    "No sleeve admits a feasible round trip; `details` holds every sleeve's failure."
-);
 
 /// The planner's options from keyword arguments.
 #[allow(
@@ -40,14 +34,15 @@ fn params_of(
     waypoint_spacing_m: f64,
     max_sleeves: usize,
     outline_tolerance_m: f64,
-) -> PyResult<PlanParams> {
+) -> Result<PlanParams> {
     let controllability = match controllability {
         "coulomb" => ControllabilityChoice::Coulomb { mu },
         "quasi-static" | "quasi_static" => ControllabilityChoice::QuasiStatic { mu },
         other => {
             return Err(PyValueError::new_err(format!(
                 "controllability must be \"coulomb\" or \"quasi-static\", got {other:?}"
-            )));
+            ))
+            .into());
         }
     };
     let path_cost = match cost {
@@ -58,12 +53,11 @@ fn params_of(
         other => {
             return Err(PyValueError::new_err(format!(
                 "cost must be \"shortest\" or \"safest\", got {other:?}"
-            )));
+            ))
+            .into());
         }
     };
-    let rover = axel_dyn::Rover::preset(rover)
-        .map_err(|e| errors::dynamics(&e))?
-        .with_gravity(gravity_m_s2);
+    let rover = axel_dyn::Rover::preset(rover)?.with_gravity(gravity_m_s2);
     let params = PlanParams {
         controllability,
         tether_length_m,
@@ -75,23 +69,8 @@ fn params_of(
         outline_tolerance_m,
         ..PlanParams::default()
     };
-    params.validate().map_err(|e| errors::plan(&e))?;
+    params.validate()?;
     Ok(params)
-}
-
-/// Converts a planner error: infeasible cases to `InfeasiblePlan` with `.details`.
-fn plan_error(py: Python<'_>, err: &PlanError) -> PyErr {
-    if let PlanError::Infeasible(why) = err {
-        let e = InfeasiblePlan::new_err(why.summary());
-        if let Ok(text) = serde_json_string(&**why)
-            && let Ok(json) = py.import("json")
-            && let Ok(details) = json.call_method1("loads", (text,))
-        {
-            let _ = e.value(py).setattr("details", details);
-        }
-        return e;
-    }
-    errors::plan(err)
 }
 
 fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::Error> {
@@ -99,27 +78,57 @@ fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::E
 }
 
 /// The planner over one DEM (planes, obstacles, controllable angles built once); plan many
-/// anchor/goal pairs with `plan`.
+/// anchor/goal pairs with `plan`. Pickles as its DEM and options (rebuilt on unpickling), so
+/// one built here can be scattered to Dask workers.
 #[pyclass(name = "Planner", module = "axel._axel", frozen)]
 pub struct PyPlanner {
     inner: Arc<Planner>,
+    /// The DEM and the options it was built from (what pickling sends).
+    dem: Py<PyDem>,
+    params: PlanParams,
+}
+
+impl PyPlanner {
+    /// Builds the planner on its own thread (GIL released, Ctrl-C honoured).
+    fn build(
+        py: Python<'_>,
+        dem: Bound<'_, PyDem>,
+        params: PlanParams,
+        progress: Option<&Bound<'_, PyAny>>,
+    ) -> Result<Self> {
+        let cb = progress::callback(py, progress, "planner")?;
+        let grid = Arc::clone(&dem.get().inner);
+        let job_params = params.clone();
+        let planner = progress::run(py, cb.as_ref(), move |sink| {
+            sink.send("obstacles", 0, Some(1));
+            let built = Planner::new(&grid, job_params);
+            sink.send("done", 1, Some(1));
+            built
+        })??;
+        Ok(Self {
+            inner: Arc::new(planner),
+            dem: dem.unbind(),
+            params,
+        })
+    }
 }
 
 #[pymethods]
 impl PyPlanner {
-    /// The planner for `dem` (see `axel.plan` for the options).
+    /// The planner for `dem` (see `axel.plan.plan` for the options); `progress` is a callable
+    /// `(stage, done, total)` or `True` for a text bar.
     #[new]
     #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
         controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
         cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
-        outline_tolerance_m = 1.0))]
+        outline_tolerance_m = 1.0, progress = None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "keyword arguments of the Python API"
     )]
     fn new(
         py: Python<'_>,
-        dem: &PyDem,
+        dem: Bound<'_, PyDem>,
         mu: f64,
         tether_length_m: f64,
         tether_friction: f64,
@@ -131,7 +140,8 @@ impl PyPlanner {
         waypoint_spacing_m: f64,
         max_sleeves: usize,
         outline_tolerance_m: f64,
-    ) -> PyResult<Self> {
+        progress: Option<&Bound<'_, PyAny>>,
+    ) -> Result<Self> {
         let params = params_of(
             mu,
             tether_length_m,
@@ -145,25 +155,59 @@ impl PyPlanner {
             max_sleeves,
             outline_tolerance_m,
         )?;
-        let dem = &dem.inner;
-        let planner = py
-            .detach(|| Planner::new(dem, params))
-            .map_err(|e| errors::plan(&e))?;
-        Ok(Self {
-            inner: Arc::new(planner),
-        })
+        Self::build(py, dem, params, progress)
+    }
+
+    /// A planner from a DEM and its options as JSON (`PlanParams`; what unpickling calls).
+    #[staticmethod]
+    fn from_params_json(py: Python<'_>, dem: Bound<'_, PyDem>, params_json: &str) -> Result<Self> {
+        let params: PlanParams = serde_json::from_str(params_json).map_err(|e| {
+            PyValueError::new_err(format!("planner options are not valid JSON: {e}"))
+        })?;
+        params.validate()?;
+        Self::build(py, dem, params, None)
+    }
+
+    /// The options as JSON (`PlanParams`, SI units).
+    fn params_json(&self) -> PyResult<String> {
+        serde_json_string(&self.params).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyDem>, String))> {
+        let this = slf.get();
+        let rebuild = slf.get_type().getattr("from_params_json")?;
+        Ok((rebuild, (this.dem.clone_ref(slf.py()), this.params_json()?)))
     }
 
     /// A round trip from `anchor` to `goal` ((x, y) metres, DEM frame: x across, y down the
-    /// rows). Raises `InfeasiblePlan` when no sleeve admits one.
-    fn plan(&self, py: Python<'_>, anchor: [f64; 2], goal: [f64; 2]) -> PyResult<PyPlan> {
+    /// rows). Raises `InfeasiblePlan` when no sleeve admits one. `progress`: a callable
+    /// `(stage, done, total)` called at the region, at each sleeve examined (of at most
+    /// `max_sleeves`) and at the paths; or `True` for a text bar.
+    #[pyo3(signature = (anchor, goal, *, progress = None))]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        progress: Option<&Bound<'_, PyAny>>,
+    ) -> Result<PyPlan> {
+        let cb = progress::callback(py, progress, "plan")?;
         let planner = Arc::clone(&self.inner);
-        let plan = py
-            .detach(|| planner.plan(anchor, goal))
-            .map_err(|e| plan_error(py, &e))?;
+        let total = self.params.max_sleeves;
+        let plan = progress::run(py, cb.as_ref(), move |sink| {
+            let result = planner.plan_with_progress(anchor, goal, &mut |stage| match stage {
+                Stage::Region => sink.send("region", 0, Some(total)),
+                Stage::Sleeve { rank } => sink.send("sleeve", rank + 1, Some(total)),
+                Stage::Paths => sink.send("paths", total, Some(total)),
+            });
+            sink.send("done", total, Some(total));
+            result
+        })??;
         Ok(PyPlan {
             inner: Arc::new(plan),
-            planner: Some(planner),
+            planner: Some(Arc::clone(&self.inner)),
         })
     }
 
@@ -186,14 +230,14 @@ impl PyPlanner {
 #[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
     controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
     cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
-    outline_tolerance_m = 1.0))]
+    outline_tolerance_m = 1.0, progress = None))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
 )]
 fn plan(
     py: Python<'_>,
-    dem: &PyDem,
+    dem: Bound<'_, PyDem>,
     anchor: [f64; 2],
     goal: [f64; 2],
     mu: f64,
@@ -207,7 +251,8 @@ fn plan(
     waypoint_spacing_m: f64,
     max_sleeves: usize,
     outline_tolerance_m: f64,
-) -> PyResult<PyPlan> {
+    progress: Option<&Bound<'_, PyAny>>,
+) -> Result<PyPlan> {
     let planner = PyPlanner::new(
         py,
         dem,
@@ -222,8 +267,9 @@ fn plan(
         waypoint_spacing_m,
         max_sleeves,
         outline_tolerance_m,
+        None,
     )?;
-    planner.plan(py, anchor, goal)
+    planner.plan(py, anchor, goal, progress)
 }
 
 /// A feasible round trip: the sleeve, the intermediate anchors, the descent and the ascent
@@ -351,30 +397,47 @@ impl PyPlan {
     fn warnings(&self) -> Vec<String> {
         self.inner.warnings.clone()
     }
+    /// A plan read back from its JSON (`to_json`, or the `plan.json` of `axel plan`); it has
+    /// no terrain to draw (`write_png` raises) and its GeoJSON is north-up.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let plan: Plan = serde_json::from_str(text)
+            .map_err(|e| PyValueError::new_err(format!("not a plan's JSON: {e}")))?;
+        Ok(Self {
+            inner: Arc::new(plan),
+            planner: None,
+        })
+    }
+
+    /// Pickles as its JSON (the terrain it was planned on is not sent).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let rebuild = slf.get_type().getattr("from_json")?;
+        Ok((rebuild, (slf.get().to_json()?,)))
+    }
+
     /// The plan as JSON (the `plan.json` of `axel plan`).
     fn to_json(&self) -> PyResult<String> {
         serde_json_string(&*self.inner).map_err(|e| PyValueError::new_err(e.to_string()))
     }
     /// The plan as a GeoJSON string in the DEM's map coordinates (for a north-up grid,
     /// easting = x and northing = −y).
-    fn to_geojson(&self) -> PyResult<String> {
+    fn to_geojson(&self) -> Result<String> {
         let frame = self
             .planner
             .as_ref()
             .map_or_else(axel_terrain::MapFrame::default, |p| *p.map_frame());
         axel_plan::plan_geojson(&self.inner, &frame)
             .map(|v| v.to_string())
-            .map_err(|e| errors::plan(&e))
+            .map_err(Into::into)
     }
     /// Writes the picture of the plan (like Fig. 4.20) to `path` as PNG.
     #[pyo3(signature = (path, px_per_m = None))]
-    fn write_png(&self, path: std::path::PathBuf, px_per_m: Option<f64>) -> PyResult<()> {
+    fn write_png(&self, path: std::path::PathBuf, px_per_m: Option<f64>) -> Result<()> {
         let planner = self
             .planner
             .as_ref()
             .ok_or_else(|| PyValueError::new_err("this plan has no planner to draw its terrain"))?;
-        axel_plan::write_plan_png(&path, planner, &self.inner, px_per_m)
-            .map_err(|e| errors::plan(&e))
+        axel_plan::write_plan_png(&path, planner, &self.inner, px_per_m).map_err(Into::into)
     }
     fn __repr__(&self) -> String {
         format!(
@@ -389,10 +452,9 @@ impl PyPlan {
 }
 
 /// Adds the planner's classes and functions to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyPlanner>()?;
     m.add_class::<PyPlan>()?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
-    m.add("InfeasiblePlan", m.py().get_type::<InfeasiblePlan>())?;
     Ok(())
 }

@@ -7,15 +7,15 @@
 //! May touch: axel-dyn, numpy conversion, the exception classes in `errors`.
 
 use axel_dyn::{
-    HeldPose, LedgeEnd, LedgeParams, WheelDrive, WheelGeometry, coulomb_max_tether_angle,
-    ledge_climb, settle_held_pose, static_tension, static_tension_with_arm_weight,
+    HeldPose, LedgeEnd, LedgeParams, WheelDrive, WheelGeometry, ledge_climb, settle_held_pose,
+    static_tension, static_tension_with_arm_weight,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::dynamics::PyRover;
-use crate::errors;
+use crate::errors::Result;
 
 /// Static tether tension on a slope (Eq. 5.1 as re-derived from Fig. 5.1; see axel-dyn).
 ///
@@ -28,14 +28,13 @@ pub fn static_tension_py<'py>(
     slope_deg: f64,
     caster_deg: f64,
     tether_deg: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> Result<Bound<'py, PyDict>> {
     let result = static_tension(
         &rover.inner,
         slope_deg.to_radians(),
         caster_deg.to_radians(),
         tether_deg.to_radians(),
-    )
-    .map_err(|e| errors::dynamics(&e))?;
+    )?;
     let out = PyDict::new(py);
     out.set_item("tension_n", result.tension_n)?;
     out.set_item("tension_lbf", result.tension_lbf())?;
@@ -58,19 +57,17 @@ pub fn held_pose_tension_py<'py>(
     slope_deg: f64,
     caster_deg: f64,
     tether_deg: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> Result<Bound<'py, PyDict>> {
     let (s, c, t) = (
         slope_deg.to_radians(),
         caster_deg.to_radians(),
         tether_deg.to_radians(),
     );
     let inner = rover.inner.clone();
-    let (arm, settled) = py
-        .detach(|| {
-            let arm = static_tension_with_arm_weight(&inner, s, c, t)?;
-            settle_held_pose(&inner, &HeldPose::new(s, c, t)).map(|r| (arm, r))
-        })
-        .map_err(|e| errors::dynamics(&e))?;
+    let (arm, settled) = py.detach(|| {
+        let arm = static_tension_with_arm_weight(&inner, s, c, t)?;
+        settle_held_pose(&inner, &HeldPose::new(s, c, t)).map(|r| (arm, r))
+    })?;
     let out = PyDict::new(py);
     out.set_item("simulated_tension_n", settled.tension_n)?;
     out.set_item("arm_weight_tension_n", arm.tension_n)?;
@@ -94,7 +91,7 @@ pub fn ledge_climb_py<'py>(
     anchor_distance_m: Option<f64>,
     driven_wheels: bool,
     samples: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> Result<Bound<'py, PyDict>> {
     let mut params = LedgeParams::with_anchor_height(anchor_height_m);
     if let Some(d) = anchor_distance_m {
         params.anchor_distance_m = d;
@@ -105,9 +102,7 @@ pub fn ledge_climb_py<'py>(
     if let Some(n) = samples {
         params.samples = n;
     }
-    let profile = py
-        .detach(|| ledge_climb(&rover.inner, &params))
-        .map_err(|e| errors::dynamics(&e))?;
+    let profile = py.detach(|| ledge_climb(&rover.inner, &params))?;
     let column = |f: fn(&axel_dyn::LedgeSample) -> f64| -> Vec<f64> {
         profile.samples.iter().map(f).collect()
     };
@@ -161,46 +156,29 @@ fn wheel_of(rover: &PyRover, grouser_length_m: Option<f64>) -> WheelGeometry {
 pub fn largest_surmountable_obstacle_m(
     rover: &PyRover,
     grouser_length_m: Option<f64>,
-) -> PyResult<f64> {
+) -> Result<f64> {
     axel_dyn::largest_surmountable_obstacle_m(&rover.inner, &wheel_of(rover, grouser_length_m))
-        .map_err(|e| errors::dynamics(&e))
+        .map_err(Into::into)
 }
 
 /// Steepest slope the rover climbs on its wheels, degrees (chapter 3): detection's θ_max.
 #[pyfunction]
 #[pyo3(signature = (rover, grouser_length_m = None))]
-pub fn steepest_climbable_slope_deg(
-    rover: &PyRover,
-    grouser_length_m: Option<f64>,
-) -> PyResult<f64> {
+pub fn steepest_climbable_slope_deg(rover: &PyRover, grouser_length_m: Option<f64>) -> Result<f64> {
     axel_dyn::steepest_climbable_slope_rad(&rover.inner, &wheel_of(rover, grouser_length_m))
         .map(f64::to_degrees)
-        .map_err(|e| errors::dynamics(&e))
+        .map_err(Into::into)
 }
 
 /// Largest controllable tether angle from the fall line, degrees (Eq. 4.41:
 /// |θ_max| = asin(μ cot α)); 180 when every direction is controllable (μ cot α ≥ 1).
 #[pyfunction]
-pub fn coulomb_max_tether_angle_deg(mu: f64, slope_deg: f64) -> PyResult<f64> {
-    if !(mu.is_finite() && mu >= 0.0) {
-        return Err(errors::dynamics(&axel_dyn::DynError::InvalidParameter {
-            name: "mu",
-            value: mu,
-            reason: "friction coefficient must be finite and >= 0",
-        }));
-    }
-    if !slope_deg.is_finite() {
-        return Err(errors::dynamics(&axel_dyn::DynError::InvalidParameter {
-            name: "slope_deg",
-            value: slope_deg,
-            reason: "slope must be finite",
-        }));
-    }
-    Ok(coulomb_max_tether_angle(mu, slope_deg.to_radians()).to_degrees())
+pub fn coulomb_max_tether_angle_deg(mu: f64, slope_deg: f64) -> Result<f64> {
+    Ok(axel_dyn::coulomb_max_tether_angle_checked(mu, slope_deg.to_radians())?.to_degrees())
 }
 
 /// Adds the statics functions to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_function(wrap_pyfunction!(static_tension_py, m)?)?;
     m.add_function(wrap_pyfunction!(held_pose_tension_py, m)?)?;
     m.add_function(wrap_pyfunction!(ledge_climb_py, m)?)?;

@@ -4,31 +4,51 @@
 //! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use axel_terrain::{Dem, PlaneClass, PlaneParams, TerrainModel, WallParams};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
-use crate::errors;
+use crate::errors::Result;
+use crate::progress;
 
-/// Heights from Python: float32 as they are, float64 rounded to the DEM's float32 storage.
+/// Heights from Python: float32 as they are, float64 rounded to the DEM's float32 storage,
+/// anything else 2-D (float16, integers, nested lists, a masked array's data) through
+/// `numpy.asarray(heights, dtype=float64)`.
 #[derive(FromPyObject)]
 enum Heights<'py> {
     F32(PyReadonlyArray2<'py, f32>),
     F64(PyReadonlyArray2<'py, f64>),
+    Other(Bound<'py, PyAny>),
 }
 
 impl Heights<'_> {
     /// (rows, cols) and the row-major values.
-    fn into_parts(self) -> ((usize, usize), Vec<f32>) {
+    fn into_parts(self) -> PyResult<((usize, usize), Vec<f32>)> {
         match self {
             Self::F32(a) => {
                 let v = a.as_array();
-                (v.dim(), v.iter().copied().collect())
+                Ok((v.dim(), v.iter().copied().collect()))
             }
             Self::F64(a) => {
                 let v = a.as_array();
-                (v.dim(), v.iter().map(|&h| h as f32).collect())
+                Ok((v.dim(), v.iter().map(|&h| h as f32).collect()))
+            }
+            Self::Other(obj) => {
+                let py = obj.py();
+                let np = py.import("numpy")?;
+                let kw = pyo3::types::PyDict::new(py);
+                kw.set_item("dtype", np.getattr("float64")?)?;
+                let array = np.call_method("asarray", (obj,), Some(&kw))?;
+                let ndim: usize = array.getattr("ndim")?.extract()?;
+                if ndim != 2 {
+                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                        "heights must be a 2-D array (rows = y, cols = x), got {ndim} dimensions"
+                    )));
+                }
+                Self::F64(array.extract()?).into_parts()
             }
         }
     }
@@ -37,7 +57,8 @@ impl Heights<'_> {
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
 #[pyclass(name = "Dem", module = "axel._axel", frozen)]
 pub struct PyDem {
-    pub inner: Dem,
+    /// The grid (shared with the jobs that run on their own thread).
+    pub inner: Arc<Dem>,
 }
 
 #[pymethods]
@@ -51,8 +72,8 @@ impl PyDem {
         cell_y_m: Option<f64>,
         origin_m: (f64, f64),
         nodata: Option<PyReadonlyArray2<'_, bool>>,
-    ) -> PyResult<Self> {
-        let ((rows, cols), values) = heights.into_parts();
+    ) -> Result<Self> {
+        let ((rows, cols), values) = heights.into_parts()?;
         let mask = match nodata {
             Some(mask) => {
                 let mask = mask.as_array();
@@ -61,7 +82,8 @@ impl PyDem {
                         "nodata mask shape {:?} differs from heights shape {:?}",
                         mask.dim(),
                         (rows, cols)
-                    )));
+                    ))
+                    .into());
                 }
                 Some(mask.iter().copied().collect())
             }
@@ -74,25 +96,62 @@ impl PyDem {
             cell_y_m.unwrap_or(cell_x_m),
             values,
             mask,
-        )
-        .map_err(|e| errors::terrain(&e))?
+        )?
         .with_origin([origin_m.0, origin_m.1]);
-        Ok(Self { inner: dem })
+        Ok(Self {
+            inner: Arc::new(dem),
+        })
     }
 
     /// Reads a DEM file (GeoTIFF, ESRI ASCII grid, NumPy .npy, PDS3 .IMG/.LBL).
     #[staticmethod]
-    fn read(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let dem = py
-            .detach(|| axel_terrain::read_dem(&path))
-            .map_err(|e| errors::terrain(&e))?;
-        Ok(Self { inner: dem })
+    fn read(py: Python<'_>, path: PathBuf) -> Result<Self> {
+        let dem = progress::run(py, None, move |_| axel_terrain::read_dem(&path))??;
+        Ok(Self {
+            inner: Arc::new(dem),
+        })
+    }
+
+    /// A DEM from an open rasterio dataset (north-up; band `band`; its mask as no-data).
+    /// Needs rasterio only to open the dataset; see `axel.terrain`.
+    #[staticmethod]
+    #[pyo3(signature = (dataset, band = 1))]
+    fn from_rasterio<'py>(dataset: &Bound<'py, PyAny>, band: usize) -> PyResult<Bound<'py, PyAny>> {
+        let py = dataset.py();
+        py.import("axel.terrain")?
+            .call_method1("_dem_from_rasterio", (dataset, band))
+    }
+
+    /// The DEM as an `xarray.DataArray` (dims ("y", "x"), coordinates in metres, DEM frame);
+    /// needs xarray.
+    fn to_xarray<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("axel.terrain")?
+            .call_method1("_dem_to_xarray", (slf,))
+    }
+
+    /// Pickles as its heights, cell sizes, origin and no-data mask (a georeference other
+    /// than the default north-up one is not kept).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = slf.get();
+        let args = (
+            this.heights(py)?,
+            this.inner.cell_x_m(),
+            this.inner.cell_y_m(),
+            this.origin_m(),
+            this.nodata(py)?,
+        )
+            .into_pyobject(py)?;
+        Ok((slf.get_type().into_any(), args))
     }
 
     /// Writes the DEM; the format follows the extension.
-    fn write(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+    fn write(&self, py: Python<'_>, path: PathBuf) -> Result<()> {
         py.detach(|| axel_terrain::write_dem(&self.inner, &path))
-            .map_err(|e| errors::terrain(&e))
+            .map_err(Into::into)
     }
 
     /// Heights as a (rows, cols) float32 array (a copy; no-data cells hold NaN).
@@ -168,12 +227,11 @@ impl PyDem {
     }
 
     /// The sub-grid of `width` columns from `col0` and `height` rows from `row0`.
-    fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> PyResult<Self> {
-        let inner = self
-            .inner
-            .window(col0, row0, width, height)
-            .map_err(|e| errors::terrain(&e))?;
-        Ok(Self { inner })
+    fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> Result<Self> {
+        let inner = self.inner.window(col0, row0, width, height)?;
+        Ok(Self {
+            inner: Arc::new(inner),
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -189,15 +247,19 @@ impl PyDem {
 }
 
 /// The seeded synthetic crater wall (stand-in for LOLA's Shackleton north wall).
+///
+/// `progress`: a callable `(stage, done, total)` or `True` for a text bar (start and end
+/// only: the synthesis has no finer hook). Ctrl-C interrupts the wait.
 #[pyfunction]
-#[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None))]
+#[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None, *, progress = None))]
 pub fn synthetic_wall(
     py: Python<'_>,
     seed: Option<u64>,
     width_m: Option<f64>,
     length_m: Option<f64>,
     cell_m: Option<f64>,
-) -> PyResult<PyDem> {
+    progress: Option<&Bound<'_, PyAny>>,
+) -> Result<PyDem> {
     let defaults = WallParams::default();
     let params = WallParams {
         seed: seed.unwrap_or(defaults.seed),
@@ -206,10 +268,16 @@ pub fn synthetic_wall(
         cell_m: cell_m.unwrap_or(defaults.cell_m),
         ..defaults
     };
-    let dem = py
-        .detach(|| axel_terrain::synthetic_wall(&params))
-        .map_err(|e| errors::terrain(&e))?;
-    Ok(PyDem { inner: dem })
+    let cb = progress::callback(py, progress, "synthetic wall")?;
+    let dem = progress::run(py, cb.as_ref(), move |sink| {
+        sink.send("synthesis", 0, Some(1));
+        let dem = axel_terrain::synthetic_wall(&params);
+        sink.send("done", 1, Some(1));
+        dem
+    })??;
+    Ok(PyDem {
+        inner: Arc::new(dem),
+    })
 }
 
 /// Terrain planes (§4.3): one per DEM row, each tether-free or tether-demand.
@@ -225,15 +293,14 @@ impl PyTerrainModel {
     /// Builds the planes of `dem`; planes steeper than the threshold are tether-demand.
     #[new]
     #[pyo3(signature = (dem, max_tether_free_slope_deg = None))]
-    fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> PyResult<Self> {
+    fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> Result<Self> {
         let params = PlaneParams {
             max_tether_free_slope_rad: max_tether_free_slope_deg.map_or(
                 PlaneParams::default().max_tether_free_slope_rad,
                 f64::to_radians,
             ),
         };
-        let inner =
-            TerrainModel::new(&dem.get().inner, &params).map_err(|e| errors::terrain(&e))?;
+        let inner = TerrainModel::new(&dem.get().inner, &params)?;
         Ok(Self {
             inner,
             dem: dem.unbind(),
@@ -281,10 +348,22 @@ impl PyTerrainModel {
     fn __len__(&self) -> usize {
         self.inner.planes().len()
     }
+
+    /// Pickles as its DEM and threshold (the planes are rebuilt on unpickling).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Py<PyDem>, f64))> {
+        let this = slf.get();
+        Ok((
+            slf.get_type().into_any(),
+            (
+                this.dem.clone_ref(slf.py()),
+                this.max_tether_free_slope_deg(),
+            ),
+        ))
+    }
 }
 
 /// Adds the terrain classes and functions to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyDem>()?;
     m.add_class::<PyTerrainModel>()?;
     m.add_function(wrap_pyfunction!(synthetic_wall, m)?)?;

@@ -51,24 +51,24 @@ def test_settled_tension_matches_mujoco(slope_deg: float) -> None:
     slope = math.radians(slope_deg)
 
     traj = axel.simulate(rover, slope_deg=slope_deg, seconds=8.0, dt=1e-3, tether_length_m=5.0)
-    t_axel = float(traj["tension"][-1])
+    t_axel = float(traj["tension_n"][-1])
     t_mujoco = axel_mujoco.settled_tension(fields, slope, 5.0, seconds=8.0, gravity=fields["gravity"])
 
     assert t_axel > 0.0 and t_mujoco > 0.0
     assert abs(t_axel / t_mujoco - 1.0) < 5e-3, (t_axel, t_mujoco)
     # Both near the along-slope weight m g sin(theta_s) (anchor far, at axle height).
-    mg_sin = rover.weight * math.sin(slope)
+    mg_sin = rover.weight_n * math.sin(slope)
     assert abs(t_axel / mg_sin - 1.0) < 5e-3
 
 
 def test_trajectory_arrays_have_consistent_shapes() -> None:
     rover = axel.Rover("axel1")
     traj = axel.simulate(rover, slope_deg=30.0, seconds=0.05, dt=1e-3)
-    n = traj["time"].shape[0]
+    n = traj["time_s"].shape[0]
     assert n == 51
     assert traj["q"].shape == (n, 7) and traj["qd"].shape == (n, 7)
-    assert traj["tension"].shape == (n,) and traj["slip"].shape == (n,)
-    assert traj["forces"].shape == (n, 4)
+    assert traj["tension_n"].shape == (n,) and traj["slip"].shape == (n,)
+    assert traj["forces_n"].shape == (n, 4)
 
 
 def test_bad_input_raises_dynamics_error() -> None:
@@ -157,16 +157,16 @@ def test_taut_snap_peak_and_history_match_mujoco() -> None:
     traj = axel.simulate(rover, seconds=1.5, dt=1e-4, scenario_json=scenario)
     peer.timestep, peer.solref_s = 1e-4, 4e-4
     out = peer.run(1.5, record_every=10)
-    ta, tm = traj["time"], out["time"]
-    ka, km = int(np.argmax(traj["tension"])), int(np.argmax(out["tension"]))
-    peak_a, peak_m = traj["tension"][ka], out["tension"][km]
-    assert traj["tension"][: int(0.2 / 1e-4)].max() == 0.0, "slack at first"
+    ta, tm = traj["time_s"], out["time"]
+    ka, km = int(np.argmax(traj["tension_n"])), int(np.argmax(out["tension"]))
+    peak_a, peak_m = traj["tension_n"][ka], out["tension"][km]
+    assert traj["tension_n"][: int(0.2 / 1e-4)].max() == 0.0, "slack at first"
     assert abs(ta[ka] - tm[km]) < 2e-3, (ta[ka], tm[km])
     assert abs(peak_a / peak_m - 1.0) < 0.02, (peak_a, peak_m)
     # The whole history at matching times (MuJoCo interpolated onto axel's samples):
     # RMS difference within 3 % of the peak over the 1.5 s (snap and rebounds).
     on_axel = np.interp(ta, tm, out["tension"])
-    rms = float(np.sqrt(np.mean((on_axel - traj["tension"]) ** 2)))
+    rms = float(np.sqrt(np.mean((on_axel - traj["tension_n"]) ** 2)))
     assert rms < 0.03 * peak_m, (rms, peak_m)
 
 
@@ -190,7 +190,7 @@ def test_cross_slope_slip_onset_matches_mujoco(slope_deg: float) -> None:
     mu = fields["wheel_friction"]
     accel = fields["gravity"] * (math.sin(slope) - mu * math.cos(slope))
     for t in (0.25, 0.5, 0.75, 1.0):
-        xa = float(np.interp(t, traj["time"], traj["q"][:, 0]))
+        xa = float(np.interp(t, traj["time_s"], traj["q"][:, 0]))
         xm = float(np.interp(t, out["time"], out["x"]))
         if accel <= 0.0:
             assert abs(xa) < 1e-6 and abs(xm) < 1e-3, (t, xa, xm)

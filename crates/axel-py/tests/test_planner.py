@@ -65,7 +65,7 @@ def test_tension_on_a_plane_is_the_weight_component():
     dem = axel.Dem(-y * math.tan(alpha), cell_x_m=1.0)
     plan = axel.plan(dem, (50.0, 5.0), (50.0, 190.0), gravity_m_s2=1.62)
     rover = axel.Rover("axel2")
-    want = rover.total_mass * 1.62 * math.sin(alpha)
+    want = rover.total_mass_kg * 1.62 * math.sin(alpha)
     t = plan.descent_tension_n[1:-1]
     assert np.allclose(t, want, rtol=1e-3), (t.min(), t.max(), want)
 

@@ -16,7 +16,7 @@ def test_static_tension_reproduces_table_5_1_reference_row():
     assert result["tension_n"] == pytest.approx(result["tension_lbf"] * 4.4482216152605, rel=1e-12)
     # The ground holds the rest of the weight: normal and friction are the slope components
     # of (weight - tether pull), so their magnitudes stay below the weight.
-    assert 0.0 < result["normal_force_n"] < axel.Rover("axel1").weight
+    assert 0.0 < result["normal_force_n"] < axel.Rover("axel1").weight_n
 
 
 def test_ledge_peak_tension_falls_as_the_anchor_rises():

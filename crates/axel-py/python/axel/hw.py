@@ -1,6 +1,10 @@
-"""axel.hw: the rover's hardware layer from Python — the simulated rover on its CAN bus
-(the same master, CiA 402 drives, load cell and supervisor as ``axel hw sim``)."""
+"""axel.hw: the rover's hardware layer (the axel-hw crate) — the simulated rover on its CAN
+bus: the same master, CiA 402 drives, load cell and supervisor as ``axel hw sim``.
 
-from axel._axel import HardwareError, SimRover
+Errors are ``axel.HardwareError`` (an ``OSError``).
+"""
+
+from axel._axel import SimRover
+from axel.errors import HardwareError
 
 __all__ = ["HardwareError", "SimRover"]

@@ -1,0 +1,53 @@
+"""axel.plan: tethered motion planning (the axel-plan crate, Fig. 4.8).
+
+- ``plan(dem, anchor, goal, mu=0.3, ...)`` → ``Plan``: a round trip from the anchor to the
+  goal (points (x, y) in metres, DEM frame), or ``InfeasiblePlan`` with every sleeve's
+  failure in ``details``. ``axel.plan(...)`` (this module called) is the same function.
+- ``Planner(dem, mu=..., ...)``: planes, obstacles and controllable angles built once, then
+  ``planner.plan(anchor, goal)`` for many goals; it pickles (its DEM and options), so one
+  built once can be scattered to Dask workers (see ``axel.sweep``).
+- ``Plan``: descent and ascent waypoints as (N, 2) arrays, predicted tensions (newtons),
+  lengths (metres), ``to_json``/``from_json``/``to_geojson``/``write_png``; it pickles.
+- The geometry of §4.5: ``Region`` (the tether-demand polygon with obstacle holes), ``Btm``
+  (its triangulation), ``Sleeve``/``SleeveIter`` (best-first homotopy classes), ``Shp`` (the
+  taut tether).
+
+Long calls take ``progress=`` (a callable ``(stage, done, total)`` or ``True`` for a text
+bar), release the GIL and honour Ctrl-C. Errors are ``axel.PlanError`` (a ``ValueError``).
+"""
+
+from __future__ import annotations
+
+import sys
+import types
+from typing import Any
+
+from axel._axel import Btm, Plan, Planner, Region, Shp, Sleeve, SleeveIter, plan
+from axel.errors import InfeasiblePlan, PlanError
+
+# Room for the replanning binding (axel._axel.replan, crates/axel-py/src/replan.rs) once it
+# is merged: it will be re-exported here as ``axel.plan.replan``.
+
+__all__ = [
+    "Btm",
+    "InfeasiblePlan",
+    "Plan",
+    "PlanError",
+    "Planner",
+    "Region",
+    "Shp",
+    "Sleeve",
+    "SleeveIter",
+    "plan",
+]
+
+
+class _CallableModule(types.ModuleType):
+    """``axel.plan`` is both this module and, called, ``axel.plan.plan`` (the name users had
+    before the package had submodules)."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Plan:
+        return plan(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

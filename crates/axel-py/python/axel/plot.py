@@ -1,0 +1,97 @@
+"""axel.plot: matplotlib pictures of plans and obstacle maps (needs matplotlib; ``axel``
+itself does not import it).
+
+- ``plan(p, dem=None, obstacles=None, ax=None)``: the main job's picture (like Fig. 4.20):
+  the DEM's heights shaded underneath when given, the obstacles' outlines, the taut tether
+  (SHP), the descent and ascent, the anchor, the intermediate anchors and the goal.
+- ``obstacles(obstacle_map, ax=None)``: the obstacles (like Fig. 4.16), positive filled red,
+  negative filled blue.
+
+Axes are metres in the DEM frame (x across, y down the rows, so y grows downward on the
+page as in the DEM's raster); each function returns the ``Axes`` it drew on.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from axel._axel import Dem, ObstacleMap, Plan
+
+__all__ = ["obstacles", "plan"]
+
+
+def _axes(ax: Any) -> Any:
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    _, ax = plt.subplots(figsize=(6, 8))
+    return ax
+
+
+def _frame(ax: Any, title: str) -> None:
+    ax.set_xlabel("x across the slope [m]")
+    ax.set_ylabel("y down the slope [m]")
+    ax.set_aspect("equal")
+    if not ax.yaxis_inverted():
+        ax.invert_yaxis()
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize="small")
+
+
+def _outlines(ax: Any, obstacle_map: ObstacleMap) -> None:
+    from matplotlib.patches import Polygon
+
+    labelled = set()
+    for _, cls, ring in obstacle_map.outlines():
+        colour = "tab:red" if cls == "positive" else "tab:blue"
+        label = f"{cls} obstacle" if cls not in labelled else None
+        labelled.add(cls)
+        ax.add_patch(Polygon(ring, closed=True, facecolor=colour, edgecolor=colour, alpha=0.5, label=label))
+
+
+def obstacles(obstacle_map: ObstacleMap, ax: Any = None) -> Any:
+    """Draws the obstacles' outlines; returns the Axes."""
+    ax = _axes(ax)
+    _outlines(ax, obstacle_map)
+    ax.autoscale_view()
+    _frame(
+        ax,
+        f"{obstacle_map.positive} positive, {obstacle_map.negative} negative obstacles",
+    )
+    return ax
+
+
+def plan(p: Plan, dem: Dem | None = None, obstacles: ObstacleMap | None = None, ax: Any = None) -> Any:
+    """Draws a plan (with the DEM's heights and the obstacles when given); returns the Axes."""
+    import numpy as np
+
+    ax = _axes(ax)
+    if dem is not None:
+        x0, y0 = dem.origin_m
+        extent = (
+            x0 - dem.cell_x_m / 2,
+            x0 + dem.cell_x_m * (dem.width - 0.5),
+            y0 + dem.cell_y_m * (dem.height - 0.5),
+            y0 - dem.cell_y_m / 2,
+        )
+        image = ax.imshow(dem.heights, cmap="gray", extent=extent, origin="upper")
+        ax.figure.colorbar(image, ax=ax, label="height [m]", shrink=0.6)
+    if obstacles is not None:
+        _outlines(ax, obstacles)
+    shp = p.shp
+    ax.plot(shp[:, 0], shp[:, 1], "--", color="tab:purple", lw=1.2, label="taut tether (SHP)")
+    ax.plot(p.descent[:, 0], p.descent[:, 1], color="tab:green", lw=1.5, label="descent")
+    ax.plot(p.ascent[:, 0], p.ascent[:, 1], color="tab:orange", lw=1.5, label="ascent")
+    a, g = np.asarray(p.anchor), np.asarray(p.goal)
+    ax.plot(*a, "k^", ms=9, label="anchor")
+    ax.plot(*g, "r*", ms=12, label="goal")
+    mids = p.intermediate_anchors
+    if len(mids):
+        ax.plot(mids[:, 0], mids[:, 1], "ko", mfc="none", ms=7, label="intermediate anchors")
+    _frame(
+        ax,
+        f"plan: descent {p.descent_length_m:.0f} m, ascent {p.ascent_length_m:.0f} m, "
+        f"max tension {p.max_tension_n:.0f} N",
+    )
+    return ax

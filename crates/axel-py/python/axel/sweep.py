@@ -1,0 +1,121 @@
+"""axel.sweep: parameter studies over plans, locally or on a Dask cluster.
+
+``plans(dem, anchors_goals, mus, client=None, **options)`` plans every (anchor, goal) pair
+for every friction coefficient μ and returns one row per plan: a pandas ``DataFrame`` when
+pandas is installed, else a list of dicts. With ``client`` (a ``dask.distributed.Client``)
+the plans run on its workers: the DEM is scattered once to every worker, each worker builds
+one ``Planner`` per μ (kept in a small per-process cache) and plans its share; without a
+client they run here, one ``Planner`` per μ. ``pip install "./crates/axel-py[dask]"``
+brings dask.distributed and pandas.
+
+Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``feasible``,
+``reason`` (``None``, or why no round trip exists), ``sleeve_rank``, ``intermediate_anchors``,
+``descent_length_m``, ``ascent_length_m``, ``max_tension_n`` (``None`` where infeasible) and
+``plan`` (the ``Plan``, or ``None``).
+"""
+
+from __future__ import annotations
+
+import uuid
+from collections import OrderedDict
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+from axel._axel import Dem, Plan, Planner
+from axel.errors import InfeasiblePlan
+
+__all__ = ["plans"]
+
+Point = Sequence[float]
+
+# Planners built in this process, by (sweep token, μ, options): a worker builds each once.
+_PLANNERS: OrderedDict[tuple[Any, ...], Planner] = OrderedDict()
+_CACHE_SIZE = 8
+
+
+def _planner(token: str, dem: Dem, mu: float, options: dict[str, Any]) -> Planner:
+    key = (token, mu, tuple(sorted(options.items())))
+    planner = _PLANNERS.get(key)
+    if planner is None:
+        planner = Planner(dem, mu=mu, **options)
+        _PLANNERS[key] = planner
+        while len(_PLANNERS) > _CACHE_SIZE:
+            _PLANNERS.popitem(last=False)
+    else:
+        _PLANNERS.move_to_end(key)
+    return planner
+
+
+def _row(planner: Planner, mu: float, anchor: Point, goal: Point) -> dict[str, Any]:
+    row: dict[str, Any] = {
+        "mu": float(mu),
+        "anchor_x_m": float(anchor[0]),
+        "anchor_y_m": float(anchor[1]),
+        "goal_x_m": float(goal[0]),
+        "goal_y_m": float(goal[1]),
+    }
+    try:
+        p: Plan | None = planner.plan((float(anchor[0]), float(anchor[1])), (float(goal[0]), float(goal[1])))
+    except InfeasiblePlan as e:
+        p = None
+        reason: str | None = str(e)
+    else:
+        reason = None
+    row.update(
+        feasible=p is not None,
+        reason=reason,
+        sleeve_rank=None if p is None else p.sleeve_rank,
+        intermediate_anchors=None if p is None else len(p.intermediate_anchors),
+        descent_length_m=None if p is None else p.descent_length_m,
+        ascent_length_m=None if p is None else p.ascent_length_m,
+        max_tension_n=None if p is None else p.max_tension_n,
+        plan=p,
+    )
+    return row
+
+
+def _task(token: str, dem: Dem, mu: float, anchor: Point, goal: Point, options: dict[str, Any]) -> dict[str, Any]:
+    """One plan on a worker (module-level, so workers import it by name)."""
+    return _row(_planner(token, dem, mu, options), mu, anchor, goal)
+
+
+def _table(rows: list[dict[str, Any]]) -> Any:
+    try:
+        import pandas as pd
+    except ImportError:
+        return rows
+    return pd.DataFrame(rows)
+
+
+def plans(
+    dem: Dem,
+    anchors_goals: Iterable[tuple[Point, Point]],
+    mus: Iterable[float],
+    client: Any = None,
+    **options: Any,
+) -> Any:
+    """Plans every (anchor, goal) in ``anchors_goals`` for every μ in ``mus``.
+
+    ``options`` are the other ``Planner`` keyword arguments (``tether_length_m``, ``rover``,
+    ...). Rows come in the order μ-major, then the pairs' order. With ``client`` (a
+    ``dask.distributed.Client``) the plans run on its workers. An infeasible pair is a row
+    with ``feasible=False`` and its ``reason``; any other error is raised.
+    """
+    pairs = [(tuple(a), tuple(g)) for a, g in anchors_goals]
+    mu_list = [float(m) for m in mus]
+    if "mu" in options:
+        raise TypeError("give mu through mus, not as an option")
+    if client is None:
+        rows = []
+        for mu in mu_list:
+            planner = Planner(dem, mu=mu, **options)
+            rows.extend(_row(planner, mu, a, g) for a, g in pairs)
+        return _table(rows)
+    token = uuid.uuid4().hex
+    [dem_future] = client.scatter([dem], broadcast=True, hash=False)
+    jobs = [(mu, a, g) for mu in mu_list for a, g in pairs]
+    futures = [
+        client.submit(_task, token, dem_future, mu, a, g, options, pure=False)
+        for mu, a, g in jobs
+    ]
+    return _table(client.gather(futures))
