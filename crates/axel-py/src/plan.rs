@@ -7,16 +7,18 @@
 use std::sync::Arc;
 
 use axel_plan::{Btm, Region, RegionOptions, Shp, Side, Sleeve, SleeveSearch, SleeveSearchOptions};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::arrays;
 use crate::detect::PyObstacleMap;
 use crate::errors::Result;
 
 /// An (n, 2) float64 array of points into `[x, y]` pairs.
-fn points_of(array: &PyReadonlyArray2<'_, f64>, what: &str) -> Result<Vec<[f64; 2]>> {
+fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 2]>> {
+    let array = arrays::require_2d::<f64>(obj, "float64", what)?;
     let view = array.as_array();
     if view.ncols() != 2 {
         return Err(PyValueError::new_err(format!(
@@ -49,12 +51,12 @@ impl PyRegion {
     #[new]
     #[pyo3(signature = (outer, holes = Vec::new(), min_hole_area_m2 = 0.0, min_gap_m = 0.0))]
     fn new(
-        outer: PyReadonlyArray2<'_, f64>,
-        holes: Vec<PyReadonlyArray2<'_, f64>>,
+        outer: &Bound<'_, PyAny>,
+        holes: Vec<Bound<'_, PyAny>>,
         min_hole_area_m2: f64,
         min_gap_m: f64,
     ) -> Result<Self> {
-        let outer = points_of(&outer, "outer")?;
+        let outer = points_of(outer, "outer")?;
         let holes = holes
             .iter()
             .map(|h| points_of(h, "each hole"))
@@ -202,8 +204,8 @@ impl PyBtm {
     }
 
     /// A slack tether polyline ((n, 2) array) pulled taut: its sleeve and its SHP.
-    fn tether_sleeve(&self, polyline: PyReadonlyArray2<'_, f64>) -> Result<(PySleeve, PyShp)> {
-        let points = points_of(&polyline, "polyline")?;
+    fn tether_sleeve(&self, polyline: &Bound<'_, PyAny>) -> Result<(PySleeve, PyShp)> {
+        let points = points_of(polyline, "polyline")?;
         let (sleeve, shp) = self.inner.tether_sleeve(&points)?;
         Ok((
             PySleeve {

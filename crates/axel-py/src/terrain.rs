@@ -7,50 +7,26 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use axel_terrain::{Dem, PlaneClass, PlaneParams, TerrainModel, WallParams};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
+use crate::arrays;
 use crate::errors::Result;
 use crate::progress;
 
-/// Heights from Python: float32 as they are, float64 rounded to the DEM's float32 storage,
-/// anything else 2-D (float16, integers, nested lists, a masked array's data) through
-/// `numpy.asarray(heights, dtype=float64)`.
-#[derive(FromPyObject)]
-enum Heights<'py> {
-    F32(PyReadonlyArray2<'py, f32>),
-    F64(PyReadonlyArray2<'py, f64>),
-    Other(Bound<'py, PyAny>),
-}
-
-impl Heights<'_> {
-    /// (rows, cols) and the row-major values.
-    fn into_parts(self) -> PyResult<((usize, usize), Vec<f32>)> {
-        match self {
-            Self::F32(a) => {
-                let v = a.as_array();
-                Ok((v.dim(), v.iter().copied().collect()))
-            }
-            Self::F64(a) => {
-                let v = a.as_array();
-                Ok((v.dim(), v.iter().map(|&h| h as f32).collect()))
-            }
-            Self::Other(obj) => {
-                let py = obj.py();
-                let np = py.import("numpy")?;
-                let kw = pyo3::types::PyDict::new(py);
-                kw.set_item("dtype", np.getattr("float64")?)?;
-                let array = np.call_method("asarray", (obj,), Some(&kw))?;
-                let ndim: usize = array.getattr("ndim")?.extract()?;
-                if ndim != 2 {
-                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                        "heights must be a 2-D array (rows = y, cols = x), got {ndim} dimensions"
-                    )));
-                }
-                Self::F64(array.extract()?).into_parts()
-            }
-        }
+/// Heights from Python as (rows, cols) and row-major float32 values: a float32 array as it
+/// is, anything else 2-D (float64, float16, integers, nested lists) through float64, rounded
+/// to the DEM's float32 storage.
+fn heights_of(obj: &Bound<'_, PyAny>) -> PyResult<((usize, usize), Vec<f32>)> {
+    if arrays::is_float32(obj) {
+        let a = arrays::require_2d::<f32>(obj, "float32", "heights")?;
+        let v = a.as_array();
+        Ok((v.dim(), v.iter().copied().collect()))
+    } else {
+        let a = arrays::require_2d::<f64>(obj, "float64", "heights")?;
+        let v = a.as_array();
+        Ok((v.dim(), v.iter().map(|&h| h as f32).collect()))
     }
 }
 
@@ -67,15 +43,16 @@ impl PyDem {
     #[new]
     #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None))]
     fn new(
-        heights: Heights<'_>,
+        heights: &Bound<'_, PyAny>,
         cell_x_m: f64,
         cell_y_m: Option<f64>,
         origin_m: (f64, f64),
-        nodata: Option<PyReadonlyArray2<'_, bool>>,
+        nodata: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
-        let ((rows, cols), values) = heights.into_parts()?;
+        let ((rows, cols), values) = heights_of(heights)?;
         let mask = match nodata {
-            Some(mask) => {
+            Some(mask) if !mask.is_none() => {
+                let mask = arrays::require_2d::<bool>(mask, "bool", "nodata")?;
                 let mask = mask.as_array();
                 if mask.dim() != (rows, cols) {
                     return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -87,7 +64,7 @@ impl PyDem {
                 }
                 Some(mask.iter().copied().collect())
             }
-            None => None,
+            _ => None,
         };
         let dem = Dem::with_nodata(
             cols,

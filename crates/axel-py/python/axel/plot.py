@@ -25,7 +25,7 @@ def _axes(ax: Any) -> Any:
         return ax
     import matplotlib.pyplot as plt
 
-    _, ax = plt.subplots(figsize=(6, 8))
+    _, ax = plt.subplots(figsize=(7, 8), layout="constrained")
     return ax
 
 
@@ -36,7 +36,7 @@ def _frame(ax: Any, title: str) -> None:
     if not ax.yaxis_inverted():
         ax.invert_yaxis()
     ax.set_title(title)
-    ax.legend(loc="best", fontsize="small")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small", borderaxespad=0.0)
 
 
 def _outlines(ax: Any, obstacle_map: ObstacleMap) -> None:
@@ -76,12 +76,12 @@ def plan(p: Plan, dem: Dem | None = None, obstacles: ObstacleMap | None = None, 
             y0 - dem.cell_y_m / 2,
         )
         image = ax.imshow(dem.heights, cmap="gray", extent=extent, origin="upper")
-        ax.figure.colorbar(image, ax=ax, label="height [m]", shrink=0.6)
+        ax.figure.colorbar(image, ax=ax, label="height [m]", orientation="horizontal", fraction=0.04, pad=0.08)
     if obstacles is not None:
         _outlines(ax, obstacles)
     shp = p.shp
     ax.plot(shp[:, 0], shp[:, 1], "--", color="tab:purple", lw=1.2, label="taut tether (SHP)")
-    ax.plot(p.descent[:, 0], p.descent[:, 1], color="tab:green", lw=1.5, label="descent")
+    ax.plot(p.descent[:, 0], p.descent[:, 1], color="tab:green", lw=4, alpha=0.6, label="descent")
     ax.plot(p.ascent[:, 0], p.ascent[:, 1], color="tab:orange", lw=1.5, label="ascent")
     a, g = np.asarray(p.anchor), np.asarray(p.goal)
     ax.plot(*a, "k^", ms=9, label="anchor")
@@ -89,6 +89,12 @@ def plan(p: Plan, dem: Dem | None = None, obstacles: ObstacleMap | None = None, 
     mids = p.intermediate_anchors
     if len(mids):
         ax.plot(mids[:, 0], mids[:, 1], "ko", mfc="none", ms=7, label="intermediate anchors")
+    # The picture is the plan's neighbourhood, not the whole DEM.
+    pts = np.vstack([p.descent, p.ascent, shp])
+    (x_lo, y_lo), (x_hi, y_hi) = pts.min(axis=0), pts.max(axis=0)
+    margin = max(0.15 * max(x_hi - x_lo, y_hi - y_lo), 20.0)
+    ax.set_xlim(x_lo - margin, x_hi + margin)
+    ax.set_ylim(y_hi + margin, y_lo - margin)
     _frame(
         ax,
         f"plan: descent {p.descent_length_m:.0f} m, ascent {p.ascent_length_m:.0f} m, "
