@@ -1,11 +1,208 @@
+"""The exception hierarchy: classes, built-in bases, structured fields, and no
+``PanicException`` on any bad input (the bad-file corpus and bad arguments to every public
+function)."""
+
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
 import axel
+from axel import errors
+
+BAD = pathlib.Path(__file__).resolve().parents[2] / "axel-terrain" / "tests" / "assets" / "bad"
 
 
 def test_exception_hierarchy():
-    for cls in (axel.TerrainError, axel.DynamicsError, axel.PlanError):
-        assert issubclass(cls, axel.AxelError)
-        assert issubclass(cls, Exception)
+    for cls, builtin in [
+        (axel.DemError, ValueError),
+        (axel.PlanError, ValueError),
+        (axel.DynError, ValueError),
+        (axel.HardwareError, OSError),
+        (errors.DemFileNotFoundError, FileNotFoundError),
+        (errors.DemPermissionError, PermissionError),
+        (errors.DynFileNotFoundError, FileNotFoundError),
+    ]:
+        assert issubclass(cls, axel.AxelError) and issubclass(cls, builtin), cls
+    assert issubclass(axel.InfeasiblePlan, axel.PlanError)
+    # The first release's names still catch the same errors.
+    assert axel.TerrainError is axel.DemError and axel.DynamicsError is axel.DynError
 
 
 def test_version_is_the_crate_version():
     assert axel.__version__.count(".") == 2
+
+
+def expected_kinds():
+    table = {}
+    for line in (BAD / "expected.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, kind = line.split(maxsplit=1)
+            table[name] = kind.strip()
+    return table
+
+
+def test_every_bad_file_raises_its_kind_with_the_path():
+    # The same corpus and expected kinds the Rust tests replay (axel-terrain/tests/formats.rs).
+    table = expected_kinds()
+    files = sorted(p for p in BAD.iterdir() if p.name != "expected.txt")
+    assert len(files) >= 30
+    for path in files:
+        with pytest.raises(axel.DemError) as info:
+            axel.Dem.read(path)
+        e = info.value
+        want = table[path.name]
+        got = e.kind if e.cause_kind is None else f"{e.kind}/{e.cause_kind}"
+        assert got == want, (path.name, str(e))
+        assert isinstance(e, ValueError)
+        if want != "Io":
+            assert e.path == str(path), (path.name, e.path)
+            assert path.name in str(e)
+
+
+def test_a_missing_file_is_a_file_not_found_error_with_errno():
+    with pytest.raises(FileNotFoundError) as info:
+        axel.Dem.read("/nonexistent/dem.tif")
+    e = info.value
+    assert isinstance(e, axel.DemError) and e.kind == "Io"
+    assert e.errno == 2 and e.filename == "/nonexistent/dem.tif" == e.path
+    with pytest.raises(FileNotFoundError):
+        axel.Rover.from_path("/nonexistent/rover.toml")
+
+
+def test_fields_are_attributes():
+    with pytest.raises(axel.DynError) as info:
+        axel.coulomb_max_tether_angle_deg(float("nan"), 30.0)
+    assert info.value.kind == "InvalidParameter" and info.value.name == "mu"
+    assert math.isnan(info.value.value)
+    with pytest.raises(axel.DynError) as info:
+        axel.coulomb_max_tether_angle_deg(0.3, float("inf"))
+    assert info.value.name == "slope_rad"
+    with pytest.raises(axel.DemError) as info:
+        axel.Dem(np.array([[0.0, np.inf]]))
+    e = info.value
+    assert (e.kind, e.col, e.row) == ("NonFiniteHeight", 1, 0) and e.value == math.inf
+    with pytest.raises(axel.DynError) as info:
+        axel.Rover("axel9")
+    assert (info.value.kind, info.value.name) == ("UnknownPreset", "axel9")
+
+
+def test_a_goal_on_an_obstacle_names_the_obstacle_id():
+    # A 20° slope with a 2 m box (the §4.6 example's B1).
+    y, x = np.mgrid[0:200, 0:200].astype(np.float64)
+    z = -np.tan(np.radians(20.0)) * y
+    z[(x >= 104) & (x <= 130) & (y >= 100) & (y <= 110)] += 2.0
+    dem = axel.Dem(z)
+    obstacles = axel.detect_obstacles(dem)
+    box_id = int(obstacles.labels[105, 117])
+    assert box_id != 0
+    with pytest.raises(axel.PlanError) as info:
+        axel.plan(dem, (30.0, 10.0), (117.0, 105.0))
+    e = info.value
+    assert e.kind == "PointBlocked" and e.what == "goal" and (e.x, e.y) == (117.0, 105.0)
+    # The planner's own detection numbers obstacles the same way.
+    assert e.obstacle_id == box_id, (e.obstacle_id, box_id)
+
+
+def small_dem():
+    y, _ = np.mgrid[0:60, 0:40].astype(np.float64)
+    return axel.Dem(-0.4 * y)
+
+
+NAN, INF = float("nan"), float("inf")
+
+
+def bad_calls():
+    """(label, call) for bad arguments to every public function and constructor."""
+    dem = small_dem()
+    rover = axel.Rover("axel1")
+    planner = axel.Planner(dem)
+    region = axel.Region(np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]))
+    btm = region.triangulate()
+    obstacles = axel.detect_obstacles(dem)
+    calls = {
+        "Dem empty": lambda: axel.Dem(np.zeros((0, 0))),
+        "Dem 1-D": lambda: axel.Dem(np.zeros(5)),
+        "Dem 3-D": lambda: axel.Dem(np.zeros((2, 2, 2))),
+        "Dem NaN": lambda: axel.Dem(np.full((3, 3), np.nan)),
+        "Dem cell NaN": lambda: axel.Dem(np.zeros((3, 3)), cell_x_m=NAN),
+        "Dem cell negative": lambda: axel.Dem(np.zeros((3, 3)), cell_x_m=-1.0),
+        "Dem cell zero": lambda: axel.Dem(np.zeros((3, 3)), cell_y_m=0.0),
+        "Dem mask shape": lambda: axel.Dem(np.zeros((3, 3)), nodata=np.zeros((2, 3), bool)),
+        "Dem all no-data": lambda: axel.TerrainModel(axel.Dem(np.zeros((3, 3)), nodata=np.ones((3, 3), bool))),
+        "Dem.read a directory": lambda: axel.Dem.read(BAD),
+        "Dem.window outside": lambda: dem.window(30, 50, 20, 20),
+        "Dem.write unknown ext": lambda: dem.write("/tmp/axel-bad.xyz"),
+        "synthetic_wall negative": lambda: axel.synthetic_wall(width_m=-5.0),
+        "synthetic_wall NaN": lambda: axel.synthetic_wall(cell_m=NAN),
+        "synthetic_wall zero": lambda: axel.synthetic_wall(length_m=0.0),
+        "TerrainModel NaN": lambda: axel.TerrainModel(dem, max_tether_free_slope_deg=NAN),
+        "detect NaN": lambda: axel.detect_obstacles(dem, h_min_m=NAN),
+        "detect negative": lambda: axel.detect_obstacles(dem, h_max_m=-1.0),
+        "detect wrong type": lambda: axel.detect_obstacles(np.zeros((3, 3))),
+        "outlines negative": lambda: obstacles.outlines(tolerance_m=-1.0),
+        "outlines only": lambda: obstacles.outlines(only="sideways"),
+        "Rover preset": lambda: axel.Rover("nope"),
+        "Rover toml": lambda: axel.Rover.from_toml("not = [toml"),
+        "Rover json": lambda: axel.Rover.from_json("{"),
+        "Rover mu NaN": lambda: setattr(rover, "wheel_friction", NAN),
+        "Rover gravity negative": lambda: setattr(rover, "gravity_m_s2", -9.8),
+        "simulate dt 0": lambda: axel.simulate(rover, seconds=1.0, dt=0.0),
+        "simulate NaN": lambda: axel.simulate(rover, seconds=NAN),
+        "simulate negative": lambda: axel.simulate(rover, seconds=-1.0),
+        "simulate slope NaN": lambda: axel.simulate(rover, slope_deg=NAN, seconds=0.01),
+        "simulate scenario": lambda: axel.simulate(rover, seconds=0.01, scenario_json="{"),
+        "static_tension NaN": lambda: axel.static_tension(rover, NAN, 0.0, 0.0),
+        "static_tension slope": lambda: axel.static_tension(rover, 120.0, 0.0, 0.0),
+        "held_pose NaN": lambda: axel.held_pose_tension(rover, 30.0, NAN, 0.0),
+        "ledge NaN": lambda: axel.ledge_climb(rover, NAN),
+        "ledge negative": lambda: axel.ledge_climb(rover, -1.0),
+        "ledge samples 0": lambda: axel.ledge_climb(rover, 0.5, samples=0),
+        "grouser NaN": lambda: axel.largest_surmountable_obstacle_m(rover, grouser_length_m=NAN),
+        "grouser negative": lambda: axel.steepest_climbable_slope_deg(rover, grouser_length_m=-0.1),
+        "coulomb negative": lambda: axel.coulomb_max_tether_angle_deg(-0.1, 30.0),
+        "coulomb NaN slope": lambda: axel.coulomb_max_tether_angle_deg(0.3, NAN),
+        "Region empty": lambda: axel.Region(np.zeros((0, 2))),
+        "Region shape": lambda: axel.Region(np.zeros((4, 3))),
+        "Region NaN": lambda: axel.Region(np.array([[0.0, 0.0], [NAN, 0.0], [1.0, 1.0]])),
+        "Region hole shape": lambda: axel.Region(np.array([[0.0, 0.0], [9.0, 0.0], [9.0, 9.0]]), [np.zeros(3)]),
+        "Region.from_obstacles NaN": lambda: axel.Region.from_obstacles(obstacles, (NAN, 1.0), (5.0, 50.0)),
+        "Btm.sleeves outside": lambda: list(btm.sleeves((-5.0, 5.0), (5.0, 5.0))),
+        "Btm.sleeves NaN": lambda: list(btm.sleeves((NAN, 5.0), (5.0, 5.0))),
+        "tether_sleeve empty": lambda: btm.tether_sleeve(np.zeros((0, 2))),
+        "tether_sleeve outside": lambda: btm.tether_sleeve(np.array([[1.0, 1.0], [50.0, 50.0]])),
+        "Planner mu NaN": lambda: axel.Planner(dem, mu=NAN),
+        "Planner tether negative": lambda: axel.Planner(dem, tether_length_m=-1.0),
+        "Planner spacing 0": lambda: axel.Planner(dem, waypoint_spacing_m=0.0),
+        "Planner max_sleeves 0": lambda: axel.Planner(dem, max_sleeves=0),
+        "Planner safety NaN": lambda: axel.Planner(dem, cost="safest", safety_weight=NAN),
+        "Planner rover": lambda: axel.Planner(dem, rover="nope"),
+        "Planner cost": lambda: axel.Planner(dem, cost="cheapest"),
+        "Planner gravity NaN": lambda: axel.Planner(dem, gravity_m_s2=NAN),
+        "Planner.plan off DEM": lambda: planner.plan((-100.0, 5.0), (20.0, 50.0)),
+        "Planner.plan NaN": lambda: planner.plan((NAN, 5.0), (20.0, 50.0)),
+        "Planner.plan inf": lambda: planner.plan((20.0, 5.0), (20.0, INF)),
+        "Planner.plan progress": lambda: planner.plan((20.0, 5.0), (20.0, 50.0), progress=3),
+        "Planner.from_params_json": lambda: axel.Planner.from_params_json(dem, "{}"),
+        "Plan.from_json": lambda: axel.Plan.from_json("[]"),
+        "plan wrong anchor": lambda: axel.plan(dem, (1.0,), (20.0, 50.0)),
+        "SimRover NaN": lambda: axel.hw.SimRover(slope_deg=NAN),
+        "SimRover run NaN": lambda: axel.hw.SimRover().run(NAN),
+        "SimRover fault": lambda: axel.hw.SimRover().inject_fault("gremlins"),
+    }
+    return calls
+
+
+def test_bad_arguments_raise_clear_errors_never_a_panic():
+    panics = []
+    for label, call in bad_calls().items():
+        try:
+            call()
+        except (axel.AxelError, ValueError, TypeError, OverflowError) as e:
+            assert str(e), label  # a message that says something
+        except BaseException as e:  # PanicException derives from BaseException
+            panics.append(f"{label}: {type(e).__name__}: {e}")
+        else:
+            panics.append(f"{label}: no error")
+    assert not panics, "\n".join(panics)

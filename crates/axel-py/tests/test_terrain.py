@@ -61,5 +61,8 @@ def test_float64_heights_are_accepted_and_stored_as_float32():
     dem = axel.Dem(heights)
     assert dem.heights.dtype == np.float32
     np.testing.assert_array_equal(dem.heights, heights.astype(np.float32))
-    with pytest.raises(TypeError):
-        axel.Dem(np.zeros((3, 4), dtype=np.int64))
+    # Any 2-D numeric array: integers and float16 go through float64.
+    ints = np.arange(12, dtype=np.int64).reshape(3, 4)
+    np.testing.assert_array_equal(axel.Dem(ints).heights, ints.astype(np.float32))
+    with pytest.raises(ValueError, match="heights"):
+        axel.Dem(np.array([["a", "b"], ["c", "d"]]))

@@ -48,6 +48,7 @@ class AxelError(Exception):
     """
 
     kind: str | None = None
+    cause_kind: str | None = None
     path: str | None = None
     format: str | None = None
     name: str | None = None
