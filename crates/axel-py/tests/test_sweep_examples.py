@@ -1,0 +1,101 @@
+"""Sweeps (locally and on a Dask LocalCluster), the two examples, and the plots."""
+
+import os
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import axel
+from conftest import peer
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+EXAMPLES = ROOT / "examples"
+
+
+@pytest.fixture(scope="module")
+def wall():
+    return axel.synthetic_wall(width_m=300.0, length_m=900.0)
+
+
+PAIRS = [((150.0, 120.0), (140.0, 850.0)), ((150.0, 120.0), (60.0, 700.0))]
+
+
+def test_a_local_sweep_is_the_plans_one_by_one(wall):
+    table = axel.sweep.plans(wall, PAIRS, [0.15, 0.3], waypoint_spacing_m=5.0)
+    rows = table.to_dict("records") if hasattr(table, "to_dict") else table
+    assert [(r["mu"], r["goal_x_m"]) for r in rows] == [(0.15, 140.0), (0.15, 60.0), (0.3, 140.0), (0.3, 60.0)]
+    for r in rows:
+        planner = axel.Planner(wall, mu=r["mu"])
+        anchor, goal = (r["anchor_x_m"], r["anchor_y_m"]), (r["goal_x_m"], r["goal_y_m"])
+        try:
+            direct = planner.plan(anchor, goal)
+        except axel.InfeasiblePlan as e:
+            assert not r["feasible"] and r["reason"] == str(e) and r["plan"] is None
+        else:
+            assert r["feasible"] and r["descent_length_m"] == direct.descent_length_m
+            np.testing.assert_array_equal(r["plan"].descent, direct.descent)
+    with pytest.raises(TypeError):
+        axel.sweep.plans(wall, PAIRS, [0.3], mu=0.3)
+
+
+def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
+    distributed = peer("distributed")
+    peer("pandas")
+    local = axel.sweep.plans(wall, PAIRS, [0.15, 0.3])
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = axel.sweep.plans(wall, PAIRS, [0.15, 0.3], client=client)
+            # A Planner built here scatters to the workers and plans there.
+            planner = axel.Planner(wall, mu=0.3)
+            [scattered] = client.scatter([planner], broadcast=True)
+            fut = client.submit(lambda p, a, g: p.plan(a, g), scattered, *PAIRS[0])
+            there = fut.result()
+    cols = ["mu", "goal_x_m", "feasible", "descent_length_m", "max_tension_n", "reason"]
+    assert remote[cols].equals(local[cols])
+    np.testing.assert_array_equal(there.descent, planner.plan(*PAIRS[0]).descent)
+
+
+def run_example(name, *args):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, str(EXAMPLES / name), *args], capture_output=True, text=True, env=env, timeout=900)
+
+
+def test_the_dask_example_runs_the_mu_sweep_on_a_local_cluster():
+    peer("distributed")
+    peer("pandas")
+    out = run_example("sweep_dask.py")
+    assert out.returncode == 0, out.stdout + out.stderr
+    # Fig. 4.21: more friction, more goals reachable; μ = 0.15 reaches none of them here.
+    assert "feasible goals per mu: {0.15: 0, 0.2: 4, 0.3: 4, 0.4: 4, 0.6: 4}" in out.stdout, out.stdout
+
+
+def test_the_shackleton_example_plans_the_section_4_7_case(tmp_path):
+    peer("matplotlib")
+    out = run_example("shackleton.py", str(tmp_path))
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "Plan(" in out.stdout
+    plan = axel.Plan.from_json((tmp_path / "shackleton_plan.json").read_text())
+    assert np.allclose(plan.anchor, (550.0, 1100.0)) and np.allclose(plan.goal, (500.0, 4700.0))
+    assert (tmp_path / "shackleton_plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plots_draw_plans_and_obstacles_in_metres(wall, tmp_path):
+    matplotlib = peer("matplotlib")
+    matplotlib.use("Agg")
+    found = axel.detect_obstacles(wall)
+    p = axel.Planner(wall).plan(*PAIRS[0])
+    ax = axel.plot.plan(p, dem=wall, obstacles=found)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"descent", "ascent", "anchor", "goal", "taut tether (SHP)"} <= set(labels)
+    assert "[m]" in ax.get_xlabel() and "[m]" in ax.get_ylabel()
+    line = next(ln for ln in ax.get_lines() if ln.get_label() == "descent")
+    np.testing.assert_array_equal(np.column_stack(line.get_data()), p.descent)
+    ax.figure.savefig(tmp_path / "plan.png")
+    ax = axel.plot.obstacles(found)
+    assert len(ax.patches) == len(found.outlines())
+    ax.figure.savefig(tmp_path / "obstacles.png")
+    for name in ("plan.png", "obstacles.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
