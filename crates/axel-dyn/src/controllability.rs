@@ -153,6 +153,29 @@ pub fn coulomb_max_tether_angle(mu: f64, slope_rad: f64) -> f64 {
     }
 }
 
+/// [`coulomb_max_tether_angle`] with its inputs checked: `mu` finite and ≥ 0, `slope_rad`
+/// finite (the unchecked form returns NaN or π for NaN inputs).
+///
+/// # Errors
+/// [`DynError::InvalidParameter`] naming `mu` or `slope_rad`.
+pub fn coulomb_max_tether_angle_checked(mu: f64, slope_rad: f64) -> crate::Result<f64> {
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(crate::DynError::InvalidParameter {
+            name: "mu",
+            value: mu,
+            reason: "friction coefficient must be finite and >= 0",
+        });
+    }
+    if !slope_rad.is_finite() {
+        return Err(crate::DynError::InvalidParameter {
+            name: "slope_rad",
+            value: slope_rad,
+            reason: "slope must be finite",
+        });
+    }
+    Ok(coulomb_max_tether_angle(mu, slope_rad))
+}
+
 /// The point-mass Coulomb test of Eq. 4.41: controllable iff `|θ| ≤ asin(μ cot α)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoulombControllability {
@@ -329,6 +352,25 @@ mod tests {
     use proptest::prelude::*;
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
+
+    #[test]
+    fn the_checked_form_names_a_nan_or_negative_input_and_agrees_elsewhere() {
+        for (mu, slope, name) in [
+            (f64::NAN, 0.5, "mu"),
+            (-0.1, 0.5, "mu"),
+            (f64::INFINITY, 0.5, "mu"),
+            (0.3, f64::NAN, "slope_rad"),
+            (0.3, f64::NEG_INFINITY, "slope_rad"),
+        ] {
+            let err = coulomb_max_tether_angle_checked(mu, slope).unwrap_err();
+            assert!(
+                matches!(err, crate::DynError::InvalidParameter { name: n, .. } if n == name),
+                "{err}"
+            );
+        }
+        let got = coulomb_max_tether_angle_checked(0.3, 35.0 * DEG).unwrap();
+        assert!((got - (0.3 / (35.0 * DEG).tan()).asin()).abs() < 1e-15);
+    }
 
     #[test]
     fn eq_4_41_closed_form_and_edge_cases() {

@@ -61,7 +61,7 @@ pub use tension::{TensionResult, static_tension, static_tension_with_arm_weight}
 mod controllability;
 pub use controllability::{
     CellQuery, Controllability, CoulombControllability, TractionControllability,
-    coulomb_max_tether_angle,
+    coulomb_max_tether_angle, coulomb_max_tether_angle_checked,
 };
 mod quasi_static;
 pub use quasi_static::{Posture, QuasiStaticControllability, quasi_static_accel};

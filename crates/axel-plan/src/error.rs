@@ -56,6 +56,8 @@ pub enum PlanError {
         x: f64,
         y: f64,
         by: String,
+        /// The obstacle's id in the obstacle map; `None` for a no-data cell.
+        obstacle_id: Option<u32>,
     },
     /// No sleeve admits a round trip; every sleeve's failure is inside.
     #[error("{}", .0.summary())]

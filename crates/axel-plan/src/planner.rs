@@ -270,6 +270,7 @@ pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
             x: p[0],
             y: p[1],
             by: "a no-data cell".into(),
+            obstacle_id: None,
         });
     }
     Ok(())
@@ -363,7 +364,8 @@ impl Planner {
         };
         if t.blocked(c, r) {
             let id = self.map.label(c, r).unwrap_or(0);
-            let by = match self.map.obstacle(id) {
+            let obstacle = self.map.obstacle(id);
+            let by = match obstacle {
                 Some(o) => format!("obstacle {} ({})", o.id, o.class.as_str()),
                 None => "a no-data cell".into(),
             };
@@ -372,6 +374,7 @@ impl Planner {
                 x: p[0],
                 y: p[1],
                 by,
+                obstacle_id: obstacle.map(|o| o.id),
             });
         }
         Ok((c, r))

@@ -30,12 +30,12 @@ pub fn require_2d<'py, T: Element>(
             "{what} must be a 2-D array, got shape {shape}"
         )));
     }
-    Ok(array.extract()?)
+    array.extract()
 }
 
 /// Whether `obj` is a numpy array of float32 (kept as float32 rather than widened).
 pub fn is_float32(obj: &Bound<'_, PyAny>) -> bool {
     obj.getattr("dtype")
-        .and_then(|d| d.str().map(|s| s.to_string() == "float32"))
+        .and_then(|d| d.str().map(|s| s == "float32"))
         .unwrap_or(false)
 }

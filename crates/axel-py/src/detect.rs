@@ -32,6 +32,9 @@ pub struct PyObstacleMap {
     labels: PyOnceLock<Py<PyArray2<u32>>>,
 }
 
+/// What unpickling passes to `detect_obstacles`: the input and (h_min_m, h_max_m, theta_max_deg).
+type DetectArgs = (Py<PyAny>, f64, f64, f64);
+
 /// One outline for Python: (obstacle id, class name, (n, 2) array of [x, y] metres).
 type OutlineTuple<'py> = (u32, &'static str, Bound<'py, PyArray2<f64>>);
 
@@ -77,9 +80,7 @@ impl PyObstacleMap {
     }
 
     /// Pickles as the detection's input and parameters; unpickling detects again.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyAny>, f64, f64, f64))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<crate::Reduce<'py, DetectArgs>> {
         let py = slf.py();
         let this = slf.get();
         let detect = py.import("axel._axel")?.getattr("detect_obstacles")?;

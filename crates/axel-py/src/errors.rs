@@ -152,9 +152,8 @@ impl<'py, 'e> Raise<'py, 'e> {
 fn raise(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
     let mut r = match err {
         Error::Py(e) => return Ok(e.clone_ref(py)),
-        Error::Terrain(e) => terrain_fields(py, e),
+        Error::Terrain(e) | Error::Plan(PlanError::Terrain(e)) => terrain_fields(py, e),
         Error::Plan(PlanError::Dyn(e)) | Error::Dyn(e) => dyn_fields(py, e),
-        Error::Plan(PlanError::Terrain(e)) => terrain_fields(py, e),
         Error::Plan(e) => plan_fields(py, e),
         Error::Hw(e) => hw_fields(py, e),
     };
@@ -290,6 +289,11 @@ fn terrain_fields<'py, 'e>(py: Python<'py>, e: &'e TerrainError) -> Raise<'py, '
             path,
             format,
             reason,
+        }
+        | T::CannotWrite {
+            path,
+            format,
+            reason,
         } => {
             r.set(py, "path", path_str(path));
             r.set(py, "format", *format);
@@ -344,15 +348,6 @@ fn terrain_fields<'py, 'e>(py: Python<'py>, e: &'e TerrainError) -> Raise<'py, '
             r.attrs = inner.attrs;
             r.set(py, "cause_kind", kind_of(source));
             r.set(py, "path", path_str(path));
-        }
-        T::CannotWrite {
-            path,
-            format,
-            reason,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "reason", reason.clone());
         }
         T::NoBodyRadius { body } => r.set(py, "body", body.clone()),
         T::ModelMismatch {

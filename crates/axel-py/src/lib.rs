@@ -22,6 +22,9 @@ mod progress;
 mod statics;
 mod terrain;
 
+/// What a `__reduce__` returns: the callable that rebuilds the object and its arguments.
+type Reduce<'py, A> = (Bound<'py, PyAny>, A);
+
 /// The compiled core of the `axel` Python package.
 #[pymodule]
 fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {

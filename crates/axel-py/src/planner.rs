@@ -175,7 +175,7 @@ impl PyPlanner {
 
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Py<PyDem>, String))> {
+    ) -> PyResult<crate::Reduce<'py, (Py<PyDem>, String)>> {
         let this = slf.get();
         let rebuild = slf.get_type().getattr("from_params_json")?;
         Ok((rebuild, (this.dem.clone_ref(slf.py()), this.params_json()?)))

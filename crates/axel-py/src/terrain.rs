@@ -327,15 +327,15 @@ impl PyTerrainModel {
     }
 
     /// Pickles as its DEM and threshold (the planes are rebuilt on unpickling).
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (Py<PyDem>, f64))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> crate::Reduce<'py, (Py<PyDem>, f64)> {
         let this = slf.get();
-        Ok((
+        (
             slf.get_type().into_any(),
             (
                 this.dem.clone_ref(slf.py()),
                 this.max_tether_free_slope_deg(),
             ),
-        ))
+        )
     }
 }
 
