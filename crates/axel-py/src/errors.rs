@@ -132,6 +132,18 @@ impl<'py, 'e> Raise<'py, 'e> {
             self.attrs.push((name, v));
         }
     }
+    /// The fields of an `InvalidParameter` variant (every crate has one).
+    fn parameter<T: IntoPyObject<'py>>(
+        &mut self,
+        py: Python<'py>,
+        name: &'static str,
+        value: T,
+        reason: &'static str,
+    ) {
+        self.set(py, "name", name);
+        self.set(py, "value", value);
+        self.set(py, "reason", reason);
+    }
     /// Marks an I/O error: the class becomes its `OSError` subclass (`stem` + `FileNotFoundError`
     /// etc.) and `errno`, `strerror`, `filename` are set.
     fn io(&mut self, stem: &'static str, source: &'e std::io::Error) {
@@ -251,11 +263,7 @@ fn terrain_fields<'py, 'e>(py: Python<'py>, e: &'e TerrainError) -> Raise<'py, '
             name,
             value,
             reason,
-        } => {
-            r.set(py, "name", *name);
-            r.set(py, "value", *value);
-            r.set(py, "reason", *reason);
-        }
+        } => r.parameter(py, name, *value, reason),
         T::NoSlopeSample { width, height } => {
             r.set(py, "width", *width);
             r.set(py, "height", *height);
@@ -370,11 +378,7 @@ fn plan_fields<'py, 'e>(py: Python<'py>, e: &'e PlanError) -> Raise<'py, 'e> {
             name,
             value,
             reason,
-        } => {
-            r.set(py, "name", *name);
-            r.set(py, "value", *value);
-            r.set(py, "reason", *reason);
-        }
+        } => r.parameter(py, name, *value, reason),
         P::InvalidPolygon { which, reason } => {
             r.set(py, "what", which.clone());
             r.set(py, "reason", *reason);
@@ -422,11 +426,7 @@ fn dyn_fields<'py, 'e>(py: Python<'py>, e: &'e DynError) -> Raise<'py, 'e> {
             name,
             value,
             reason,
-        } => {
-            r.set(py, "name", *name);
-            r.set(py, "value", *value);
-            r.set(py, "reason", *reason);
-        }
+        } => r.parameter(py, name, *value, reason),
         D::Parse { format, message } => {
             r.set(py, "format", *format);
             r.set(py, "reason", message.clone());
@@ -494,11 +494,7 @@ fn hw_fields<'py, 'e>(py: Python<'py>, e: &'e HwError) -> Raise<'py, 'e> {
             name,
             value,
             reason,
-        } => {
-            r.set(py, "name", *name);
-            r.set(py, "value", value.clone());
-            r.set(py, "reason", *reason);
-        }
+        } => r.parameter(py, name, value.clone(), reason),
         H::Parse { what, message } => {
             r.set(py, "what", what.clone());
             r.set(py, "reason", message.clone());
