@@ -225,7 +225,9 @@ impl PyPlanner {
 /// wraps, capstan), `controllability` ("coulomb" or
 /// "quasi-static"), `rover` (a preset name), `gravity_m_s2` (default the Moon's), `cost`
 /// ("shortest" or "safest") with `safety_weight`, `waypoint_spacing_m`, `max_sleeves`,
-/// `outline_tolerance_m`. Raises `InfeasiblePlan` (a `PlanError`) when no sleeve admits one.
+/// `outline_tolerance_m`; `progress` (a callable `(stage, done, total)` or `True`: the
+/// planner's build, then the plan's stages). Raises `InfeasiblePlan` (a `PlanError`) when no
+/// sleeve admits one.
 #[pyfunction]
 #[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
     controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
@@ -267,7 +269,7 @@ fn plan(
         waypoint_spacing_m,
         max_sleeves,
         outline_tolerance_m,
-        None,
+        progress,
     )?;
     planner.plan(py, anchor, goal, progress)
 }
