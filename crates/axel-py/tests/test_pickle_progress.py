@@ -101,7 +101,17 @@ def test_progress_callbacks_see_every_stage(wall, capsys):
         planner.plan((150.0, 120.0), (140.0, 850.0), progress=lambda *e: 1 / 0)
 
 
+def seconds_for(wall_s, dt=1e-4):
+    """Simulated seconds that take about ``wall_s`` of wall time on this machine."""
+    rover = axel.Rover("axel1")
+    t0 = time.monotonic()
+    axel.simulate(rover, seconds=0.5, dt=dt)
+    per_sim_s = max(time.monotonic() - t0, 1e-4) / 0.5
+    return wall_s / per_sim_s, 0.5 * per_sim_s
+
+
 def test_long_calls_release_the_gil():
+    sim_s, _ = seconds_for(0.5)
     ticks = []
     stop = threading.Event()
 
@@ -113,7 +123,7 @@ def test_long_calls_release_the_gil():
     t = threading.Thread(target=counter)
     t.start()
     start = time.monotonic()
-    axel.simulate(axel.Rover("axel1"), seconds=2.0, dt=1e-4)
+    axel.simulate(axel.Rover("axel1"), seconds=sim_s, dt=1e-4)
     end = time.monotonic()
     stop.set()
     t.join()
@@ -123,16 +133,13 @@ def test_long_calls_release_the_gil():
 
 
 def test_ctrl_c_interrupts_a_long_call():
-    rover = axel.Rover("axel1")
-    start = time.monotonic()
-    axel.simulate(rover, seconds=0.5, dt=1e-4)
-    short = time.monotonic() - start
-    # The same call 40 times longer, interrupted (SIGINT to the main thread) after 0.3 s.
+    # A call of about 6 s, interrupted (SIGINT to the main thread) after 0.3 s.
+    sim_s, _ = seconds_for(6.0)
     timer = threading.Timer(0.3, _thread.interrupt_main)
     timer.start()
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        axel.simulate(rover, seconds=20.0, dt=1e-4)
+        axel.simulate(axel.Rover("axel1"), seconds=sim_s, dt=1e-4)
     waited = time.monotonic() - start
     timer.join()
-    assert waited < min(0.3 + 2.0, 20 * short), (waited, short)
+    assert waited < 0.3 + 1.5, waited
