@@ -1,7 +1,7 @@
 """Bench: the planner called from Python against the CLI on the default job (§4.7: the
 synthetic wall, anchor (550, 1100), goal (500, 4700), μ = 0.3).
 
-The CLI (`axel --json`, i.e. `axel run`) reports its own planner time (Planner::new, then the
+The CLI (`axel --json run`, the main job) reports its own planner time (Planner::new, then the
 plan call: `stage_seconds.setup_s + stage_seconds.plan.total_s`); the Python side times
 `axel.Planner(dem)` + `planner.plan(anchor, goal)` around the calls, so binding overhead
 (argument conversion, the job thread, result conversion) is inside its figure. Runs
@@ -25,7 +25,7 @@ ANCHOR, GOAL = (550.0, 1100.0), (500.0, 4700.0)
 
 def cli_once(exe: str) -> float:
     with tempfile.TemporaryDirectory() as out:
-        run = subprocess.run([exe, "--json", "--out", out], capture_output=True, text=True, check=True)
+        run = subprocess.run([exe, "--json", "run", "--out", out], capture_output=True, text=True, check=True)
     report = json.loads(run.stdout)
     stages = report["plan"]["stage_seconds"]
     return stages["setup_s"] + stages["plan"]["total_s"]
