@@ -60,4 +60,7 @@ pub enum DynError {
         problem: &'static str,
         status: String,
     },
+    /// A run stopped by its progress callback (`simulate_with_progress`; Ctrl-C from Python).
+    #[error("simulation cancelled at t = {time_s} s")]
+    Cancelled { time_s: f64 },
 }

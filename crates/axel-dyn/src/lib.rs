@@ -53,7 +53,7 @@ pub use slip::{
     Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds,
     coulomb_holds_per_wheel,
 };
-pub use trajectory::{Trajectory, simulate};
+pub use trajectory::{Trajectory, simulate, simulate_with_progress};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---
 mod tension;

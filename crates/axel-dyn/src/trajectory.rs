@@ -6,6 +6,7 @@
 //! May touch: [`Simulator`], [`Scenario`], [`Rover`] (read only), `std::io`, the crate error type.
 
 use std::io::Write;
+use std::ops::ControlFlow;
 
 use crate::error::{DynError, Result};
 use crate::lagrangian::NQ;
@@ -93,6 +94,20 @@ const MAX_RECORDED_STEPS: f64 = 1e7;
 /// `on_overload` is `break` (then the trajectory goes on with a broken tether and records
 /// both events).
 pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Result<Trajectory> {
+    simulate_with_progress(rover, scenario, seconds, dt, &mut |_, _| {
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`simulate`] reporting `(steps done, steps in all)` after every step to `progress`, which
+/// may stop the run by returning `ControlFlow::Break(())` ([`DynError::Cancelled`]).
+pub fn simulate_with_progress(
+    rover: &Rover,
+    scenario: &Scenario,
+    seconds: f64,
+    dt: f64,
+    progress: &mut dyn FnMut(usize, usize) -> ControlFlow<()>,
+) -> Result<Trajectory> {
     if !(seconds.is_finite() && seconds >= 0.0) {
         return Err(DynError::InvalidParameter {
             name: "seconds",
@@ -129,6 +144,11 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
         let before = *sim.state();
         let e = sim.step();
         record(&mut traj, &sim, &before, &e, k as f64 * dt);
+        if progress(k + 1, steps).is_break() {
+            return Err(DynError::Cancelled {
+                time_s: (k + 1) as f64 * dt,
+            });
+        }
         if scenario.on_overload == OverloadPolicy::Stop
             && let Some(&Event {
                 time_s,
@@ -147,4 +167,36 @@ pub fn simulate(rover: &Rover, scenario: &Scenario, seconds: f64, dt: f64) -> Re
     let e = sim.evaluate(&last);
     record(&mut traj, &sim, &last, &e, steps as f64 * dt);
     Ok(traj)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_sees_every_step_and_can_stop_the_run() {
+        let rover = Rover::axel1();
+        let scenario = Scenario::tethered_slope(&rover, 0.5, 5.0);
+        let mut seen = Vec::new();
+        let traj = simulate_with_progress(&rover, &scenario, 0.02, 1e-3, &mut |k, n| {
+            seen.push((k, n));
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert_eq!(seen, (1..=20).map(|k| (k, 20)).collect::<Vec<_>>());
+        let plain = simulate(&rover, &scenario, 0.02, 1e-3).unwrap();
+        assert_eq!(traj.tension, plain.tension);
+        let err = simulate_with_progress(&rover, &scenario, 0.02, 1e-3, &mut |k, _| {
+            if k == 7 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap_err();
+        assert!(
+            matches!(err, DynError::Cancelled { time_s } if (time_s - 7e-3).abs() < 1e-12),
+            "{err}"
+        );
+    }
 }

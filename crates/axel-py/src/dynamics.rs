@@ -5,6 +5,7 @@
 //! call `axel_dyn`, convert; errors become `axel.DynamicsError`.
 //! May touch: axel-dyn, pyo3, numpy.
 
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use axel_dyn::{EventKind, Rover, Scenario};
@@ -158,8 +159,8 @@ impl PyRover {
 /// `tether_length_m` (N,), `slip` (N,) uint8 (0 none, 1 left, 2 right, 3 both), `forces_n`
 /// (N, 4) (wheel contact forces f1x, f1y, f2x, f2y), `normal_n` (N, 2) (each wheel's load)
 /// and `events`, a list of dicts (`time_s`, `event` and, per kind, `tension_n` or `wheel`).
-/// `progress`: a callable `(stage, done, total)` or `True` for a text bar (start and end:
-/// the integrator has no finer hook). Ctrl-C interrupts the wait.
+/// `progress`: a callable `(stage, done, total)` (steps) or `True` for a text bar, about a
+/// hundred times a run. Ctrl-C stops the run (`KeyboardInterrupt`).
 #[pyfunction]
 #[pyo3(signature = (rover, slope_deg = 30.0, seconds = 10.0, dt = 1e-3, tether_length_m = 5.0, scenario_json = None, *, progress = None))]
 pub fn simulate<'py>(
@@ -179,9 +180,26 @@ pub fn simulate<'py>(
     };
     let cb = progress::callback(py, progress, "simulation")?;
     let traj = progress::run(py, cb.as_ref(), move |sink| {
-        sink.send("simulation", 0, Some(1));
-        let traj = axel_dyn::simulate(&rover, &scenario, seconds, dt);
-        sink.send("done", 1, Some(1));
+        let mut next = 0;
+        let traj =
+            axel_dyn::simulate_with_progress(&rover, &scenario, seconds, dt, &mut |done, total| {
+                // About a hundred reports per run, and a stop when the caller left.
+                if done >= next {
+                    sink.send("simulation", done, Some(total));
+                    next = done + total.div_ceil(100).max(1);
+                    if sink.cancelled() {
+                        return ControlFlow::Break(());
+                    }
+                }
+                ControlFlow::Continue(())
+            });
+        if let Ok(t) = &traj {
+            sink.send(
+                "done",
+                t.len().saturating_sub(1),
+                Some(t.len().saturating_sub(1)),
+            );
+        }
         traj
     })??;
     let n = traj.len();

@@ -450,6 +450,7 @@ fn dyn_fields<'py, 'e>(py: Python<'py>, e: &'e DynError) -> Raise<'py, 'e> {
             r.set(py, "tension_n", *tension_n);
             r.set(py, "rating_n", *rating_n);
         }
+        D::Cancelled { time_s } => r.set(py, "time_s", *time_s),
         D::Solver { problem, status } => {
             r.set(py, "what", *problem);
             r.set(py, "reason", status.clone());

@@ -5,10 +5,12 @@
 //! simulation). The calling thread waits for the job with the GIL released, wakes on every
 //! progress event or every 50 ms, calls the user's `progress=` callback (or the text bar of
 //! `axel._progress` for `progress=True`) and checks for signals: on Ctrl-C it raises
-//! `KeyboardInterrupt` at once and leaves the job to finish on its thread, its result unused.
+//! `KeyboardInterrupt` at once and tells the job through [`Sink::cancelled`]; a job with a
+//! hook stops (simulation), one without finishes on its thread, its result unused.
 //! May touch: std threads and channels, pyo3.
 
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
 use std::time::Duration;
 
 use pyo3::prelude::*;
@@ -25,13 +27,22 @@ pub struct Event {
     pub total: Option<usize>,
 }
 
-/// Where a job sends its progress events.
-pub struct Sink(Box<dyn Fn(Event) + Send>);
+/// Where a job sends its progress events, and learns that the caller stopped waiting.
+pub struct Sink {
+    send: Box<dyn Fn(Event) + Send>,
+    cancelled: Arc<AtomicBool>,
+}
 
 impl Sink {
     /// Reports one event (ignored once the caller stopped listening).
     pub fn send(&self, stage: &'static str, done: usize, total: Option<usize>) {
-        (self.0)(Event { stage, done, total });
+        (self.send)(Event { stage, done, total });
+    }
+
+    /// Whether the caller stopped waiting (Ctrl-C, or its callback raised): a job that can
+    /// stop early should.
+    pub fn cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
     }
 }
 
@@ -78,9 +89,13 @@ where
 {
     let (tx, rx) = mpsc::channel::<Msg<R>>();
     let progress_tx = tx.clone();
-    let sink = Sink(Box::new(move |e| {
-        let _ = progress_tx.send(Msg::Progress(e));
-    }));
+    let cancelled = Arc::new(AtomicBool::new(false));
+    let sink = Sink {
+        send: Box::new(move |e| {
+            let _ = progress_tx.send(Msg::Progress(e));
+        }),
+        cancelled: Arc::clone(&cancelled),
+    };
     let worker = std::thread::Builder::new()
         .name("axel-job".into())
         .spawn(move || {
@@ -90,6 +105,21 @@ where
         .map_err(|e| {
             pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start a thread: {e}"))
         })?;
+    let waited = wait(py, progress, rx);
+    if waited.is_err() {
+        cancelled.store(true, Ordering::Relaxed);
+    } else {
+        let _ = worker.join();
+    }
+    waited
+}
+
+/// Waits for the job's result, passing its progress to `progress` and checking for signals.
+fn wait<R: Send>(
+    py: Python<'_>,
+    progress: Option<&Py<PyAny>>,
+    rx: mpsc::Receiver<Msg<R>>,
+) -> PyResult<R> {
     let mut rx = rx;
     loop {
         // The receiver travels into the GIL-free wait and back (it is Send, not Sync).
@@ -104,10 +134,7 @@ where
                     cb.call1(py, (e.stage, e.done, e.total))?;
                 }
             }
-            Ok(Msg::Done(out)) => {
-                let _ = worker.join();
-                return Ok(out);
-            }
+            Ok(Msg::Done(out)) => return Ok(out),
             Err(mpsc::RecvTimeoutError::Disconnected) => {
                 return Err(pyo3::exceptions::PyRuntimeError::new_err(
                     "the job's thread ended without a result (it panicked)",
