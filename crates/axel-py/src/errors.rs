@@ -5,6 +5,8 @@
 //! raises the class of `axel.errors` that matches (`DemError`, `PlanError`, `DynError`,
 //! `HardwareError`, or their `OSError` subclasses for I/O) with the message (the whole cause
 //! chain), `kind` (the Rust variant's name) and the variant's fields as attributes.
+//! `terrain(&e)`, `plan(&e)`, `dynamics(&e)`, `hardware(&e)` make the same exception from a
+//! borrowed error (for `map_err` where an error is only borrowed).
 //! The classes are defined in Python (`python/axel/errors.py`) because each also subclasses a
 //! built-in (`ValueError`, `FileNotFoundError`, ...), which needs multiple inheritance.
 //!
@@ -66,20 +68,57 @@ impl From<Error> for PyErr {
     fn from(e: Error) -> Self {
         match e {
             Error::Py(e) => e,
-            other => Python::attach(|py| {
-                let message = other.message();
-                raise(py, &other).unwrap_or_else(|failed| {
-                    PyRuntimeError::new_err(format!("{message} (and raising it failed: {failed})"))
-                })
-            }),
+            Error::Terrain(e) => terrain(&e),
+            Error::Plan(e) => plan(&e),
+            Error::Dyn(e) => dynamics(&e),
+            Error::Hw(e) => hardware(&e),
         }
     }
 }
 
-impl Error {
-    fn message(&self) -> String {
+/// A crate error, borrowed: what [`raise`] reads.
+#[derive(Clone, Copy)]
+enum Crate<'e> {
+    Terrain(&'e TerrainError),
+    Plan(&'e PlanError),
+    Dyn(&'e DynError),
+    Hw(&'e HwError),
+}
+
+/// The exception for a borrowed axel-terrain error (what `?` on an [`Error`] raises).
+pub fn terrain(err: &TerrainError) -> PyErr {
+    to_pyerr(Crate::Terrain(err))
+}
+
+/// The exception for a borrowed axel-plan error.
+pub fn plan(err: &PlanError) -> PyErr {
+    to_pyerr(Crate::Plan(err))
+}
+
+/// The exception for a borrowed axel-dyn error.
+pub fn dynamics(err: &DynError) -> PyErr {
+    to_pyerr(Crate::Dyn(err))
+}
+
+/// The exception for a borrowed axel-hw error.
+pub fn hardware(err: &HwError) -> PyErr {
+    to_pyerr(Crate::Hw(err))
+}
+
+fn to_pyerr(err: Crate<'_>) -> PyErr {
+    Python::attach(|py| {
+        raise(py, err).unwrap_or_else(|failed| {
+            PyRuntimeError::new_err(format!(
+                "{} (and raising it failed: {failed})",
+                err.message()
+            ))
+        })
+    })
+}
+
+impl Crate<'_> {
+    fn message(self) -> String {
         match self {
-            Self::Py(e) => e.to_string(),
             Self::Terrain(e) => chain(e),
             Self::Plan(e) => chain(e),
             Self::Dyn(e) => chain(e),
@@ -161,20 +200,14 @@ impl<'py, 'e> Raise<'py, 'e> {
 }
 
 /// Builds the exception for a crate error.
-fn raise(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
-    let mut r = match err {
-        Error::Py(e) => return Ok(e.clone_ref(py)),
-        Error::Terrain(e) | Error::Plan(PlanError::Terrain(e)) => terrain_fields(py, e),
-        Error::Plan(PlanError::Dyn(e)) | Error::Dyn(e) => dyn_fields(py, e),
-        Error::Plan(e) => plan_fields(py, e),
-        Error::Hw(e) => hw_fields(py, e),
-    };
-    let kind = match err {
-        Error::Py(_) => String::new(),
-        Error::Terrain(e) | Error::Plan(PlanError::Terrain(e)) => kind_of(e),
-        Error::Dyn(e) | Error::Plan(PlanError::Dyn(e)) => kind_of(e),
-        Error::Plan(e) => kind_of(e),
-        Error::Hw(e) => kind_of(e),
+fn raise(py: Python<'_>, err: Crate<'_>) -> PyResult<PyErr> {
+    let (mut r, kind) = match err {
+        Crate::Terrain(e) | Crate::Plan(PlanError::Terrain(e)) => {
+            (terrain_fields(py, e), kind_of(e))
+        }
+        Crate::Plan(PlanError::Dyn(e)) | Crate::Dyn(e) => (dyn_fields(py, e), kind_of(e)),
+        Crate::Plan(e) => (plan_fields(py, e), kind_of(e)),
+        Crate::Hw(e) => (hw_fields(py, e), kind_of(e)),
     };
     r.set(py, "kind", kind);
     let class = py.import("axel.errors")?.getattr(r.class)?;
@@ -189,7 +222,7 @@ fn raise(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             exc.setattr("filename", path)?;
         }
     }
-    if let Error::Plan(PlanError::Infeasible(why)) = err
+    if let Crate::Plan(PlanError::Infeasible(why)) = err
         && let Ok(text) = serde_json::to_string(&**why)
     {
         let details = py.import("json")?.call_method1("loads", (text,))?;
