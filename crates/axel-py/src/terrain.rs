@@ -7,9 +7,11 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use axel_terrain::{Dem, PlaneClass, PlaneParams, TerrainModel, WallParams};
+use numpy::ndarray::ArrayView2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::arrays;
 use crate::errors::Result;
@@ -115,7 +117,7 @@ impl PyDem {
         let py = slf.py();
         let this = slf.get();
         let args = (
-            this.heights(py)?,
+            Self::heights(slf)?,
             this.inner.cell_x_m(),
             this.inner.cell_y_m(),
             this.origin_m(),
@@ -131,20 +133,37 @@ impl PyDem {
             .map_err(Into::into)
     }
 
-    /// Heights as a (rows, cols) float32 array (a copy; no-data cells hold NaN).
+    /// Heights as a read-only (rows, cols) float32 array: a view of the DEM's own storage
+    /// (no copy) when it has no no-data cells, else a copy with NaN in the no-data cells.
+    /// `.copy()` it to edit.
     #[getter]
-    fn heights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let mut values = self.inner.heights().to_vec();
-        if let Some(mask) = self.inner.nodata_mask() {
+    fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let py = slf.py();
+        let dem = &slf.get().inner;
+        let shape = (dem.height(), dem.width());
+        let array = if let Some(mask) = dem.nodata_mask() {
+            let mut values = dem.heights().to_vec();
             for (h, &hole) in values.iter_mut().zip(mask) {
                 if hole {
                     *h = f32::NAN;
                 }
             }
-        }
-        values
-            .into_pyarray(py)
-            .reshape([self.inner.height(), self.inner.width()])
+            values.into_pyarray(py).reshape([shape.0, shape.1])?
+        } else {
+            let view = ArrayView2::from_shape(shape, dem.heights())
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            #[allow(unsafe_code, reason = "a zero-copy view of the DEM's heights")]
+            // SAFETY: the memory is the heights Vec inside the `Arc<Dem>` this frozen `Dem`
+            // holds; nothing mutates or reallocates it while the `Dem` lives, and the array
+            // keeps the `Dem` alive (its base). It is made read-only just below.
+            unsafe {
+                PyArray2::borrow_from_array(&view, slf.clone().into_any())
+            }
+        };
+        let kw = PyDict::new(py);
+        kw.set_item("write", false)?;
+        array.call_method("setflags", (), Some(&kw))?;
+        Ok(array)
     }
 
     /// The no-data mask as a (rows, cols) bool array (`True` = no data), or None.

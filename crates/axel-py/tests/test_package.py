@@ -110,3 +110,20 @@ def test_paths_are_n_by_2_arrays_and_units_are_suffixed():
     rover = axel.Rover("axel2")
     for name in ["total_mass_kg", "weight_n", "wheel_radius_m", "caster_length_m", "tether_rating_n", "gravity_m_s2"]:
         assert getattr(rover, name) > 0, name
+
+
+def test_heights_are_a_read_only_view_without_a_copy():
+    dem = axel.Dem(np.arange(12.0).reshape(3, 4))
+    a, b = dem.heights, dem.heights
+    assert np.shares_memory(a, b)  # both views of the DEM's own storage
+    assert not a.flags.writeable
+    with pytest.raises(ValueError):
+        a[0, 0] = 5.0
+    with pytest.raises(ValueError):
+        a.setflags(write=True)  # the storage belongs to the DEM, not to numpy
+    del dem
+    np.testing.assert_array_equal(a, np.arange(12.0, dtype=np.float32).reshape(3, 4))  # kept alive
+    mask = np.zeros((3, 4), bool)
+    mask[0, 1] = True
+    holed = axel.Dem(np.arange(12.0).reshape(3, 4), nodata=mask)
+    assert np.isnan(holed.heights[0, 1]) and not holed.heights.flags.writeable
