@@ -94,7 +94,7 @@ impl PySimRover {
 
     /// Velocities actual of the four drives, rad/s.
     #[getter]
-    fn drive_velocities(&self) -> Vec<f64> {
+    fn drive_velocities_rad_s(&self) -> Vec<f64> {
         self.inner
             .master
             .drives

@@ -49,7 +49,7 @@ pub fn static_tension_py<'py>(
 ///
 /// Returns a dict with `simulated_tension_n`, `arm_weight_tension_n` (the static balance with
 /// the arm's weight, what it must equal), the settled `caster_deg` and `tether_deg`,
-/// `seconds` to settle and `motor_torque_nm` (left wheel, right wheel, caster).
+/// `settle_time_s` to settle and `motor_torque_nm` (left wheel, right wheel, caster).
 #[pyfunction(name = "held_pose_tension")]
 pub fn held_pose_tension_py<'py>(
     py: Python<'py>,
@@ -73,7 +73,7 @@ pub fn held_pose_tension_py<'py>(
     out.set_item("arm_weight_tension_n", arm.tension_n)?;
     out.set_item("caster_deg", settled.caster_rad.to_degrees())?;
     out.set_item("tether_deg", settled.tether_rad.to_degrees())?;
-    out.set_item("seconds", settled.seconds)?;
+    out.set_item("settle_time_s", settled.seconds)?;
     out.set_item("motor_torque_nm", settled.motor_torque_nm.to_vec())?;
     Ok(out)
 }

@@ -110,6 +110,7 @@ def test_paths_are_n_by_2_arrays_and_units_are_suffixed():
     rover = axel.Rover("axel2")
     for name in ["total_mass_kg", "weight_n", "wheel_radius_m", "caster_length_m", "tether_rating_n", "gravity_m_s2"]:
         assert getattr(rover, name) > 0, name
+    assert len(axel.hw.SimRover().drive_velocities_rad_s) == 4
 
 
 def test_heights_are_a_read_only_view_without_a_copy():
