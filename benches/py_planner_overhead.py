@@ -5,7 +5,8 @@ The CLI (`axel --json run`, the main job) reports its own planner time (Planner:
 plan call: `stage_seconds.setup_s + stage_seconds.plan.total_s`); the Python side times
 `axel.Planner(dem)` + `planner.plan(anchor, goal)` around the calls, so binding overhead
 (argument conversion, the job thread, result conversion) is inside its figure. Runs
-alternate, `--runs` each; medians and the ratio are printed (target: Python ≤ 1.05 × CLI).
+alternate, `--runs` each; medians, the ratio of medians and of the best runs are printed
+(target: Python ≤ 1.05 × CLI; on a loaded machine the best runs are the steadier figure).
 
     python benches/py_planner_overhead.py [--runs 5] [--axel target/release/axel]
 """
@@ -51,7 +52,7 @@ def main() -> None:
     c, p = statistics.median(cli), statistics.median(py)
     print(f"CLI planner (setup + plan), median of {args.runs}: {c:.3f} s  {['%.3f' % x for x in cli]}")
     print(f"Python Planner + plan,      median of {args.runs}: {p:.3f} s  {['%.3f' % x for x in py]}")
-    print(f"ratio Python / CLI: {p / c:.3f}  (target <= 1.05)")
+    print(f"ratio Python / CLI: median {p / c:.3f}, best {min(py) / min(cli):.3f}  (target <= 1.05)")
     print(f"load average: {os.getloadavg()}")
 
 
