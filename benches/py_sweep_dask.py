@@ -3,7 +3,8 @@ worker (one thread each, separate processes), target ≥ 1.6× faster on 2.
 
 The DEM is the §4.7 wall cut to 300 m × 900 m; 4 values of μ × 16 goals = 64 plans. Each
 configuration runs `--runs` times on its own cluster (workers warmed by one small sweep
-first); medians, the speed-up and the load average are printed. On a machine with fewer
+first); medians, the speed-up, the cores the workers really got (their CPU seconds over
+the wall time) and the load average are printed. On a machine with fewer
 free cores than workers the speed-up cannot reach 2: read it beside the load average.
 
     python benches/py_sweep_dask.py [--runs 3]
@@ -23,18 +24,25 @@ ANCHOR = (150.0, 120.0)
 GOALS = [(40.0 + 15.0 * i, 500.0 + 22.0 * i) for i in range(16)]
 
 
-def timed(n_workers: int, dem: axel.Dem, runs: int) -> list[float]:
+def cpu_s(client: Client) -> float:
+    """CPU seconds the workers' processes have used so far, summed."""
+    return sum(client.run(time.process_time).values())
+
+
+def timed(n_workers: int, dem: axel.Dem, runs: int) -> tuple[list[float], list[float]]:
     pairs = [(ANCHOR, g) for g in GOALS]
-    times = []
+    times, cores = [], []
     with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
             axel.sweep.plans(dem, pairs[:2], MUS[:1], client=client)  # imports and first use
             for _ in range(runs):
-                t0 = time.perf_counter()
+                c0, t0 = cpu_s(client), time.perf_counter()
                 table = axel.sweep.plans(dem, pairs, MUS, client=client)
-                times.append(time.perf_counter() - t0)
+                wall = time.perf_counter() - t0
+                times.append(wall)
+                cores.append((cpu_s(client) - c0) / wall)
                 assert len(table) == 64
-    return times
+    return times, cores
 
 
 def main() -> None:
@@ -43,11 +51,13 @@ def main() -> None:
     args = ap.parse_args()
     dem = axel.synthetic_wall(width_m=300.0, length_m=900.0)
     print(f"load average before: {os.getloadavg()}  cpus: {os.cpu_count()}")
-    one = timed(1, dem, args.runs)
-    two = timed(2, dem, args.runs)
+    one, c1 = timed(1, dem, args.runs)
+    two, c2 = timed(2, dem, args.runs)
     m1, m2 = statistics.median(one), statistics.median(two)
-    print(f"1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}")
-    print(f"2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}")
+    # Cores the workers really got: their CPU seconds over the wall time (2 workers on 2 idle
+    # cores would show about 2).
+    print(f"1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}  cores used {statistics.median(c1):.2f}")
+    print(f"2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}  cores used {statistics.median(c2):.2f}")
     print(f"speed-up 2 vs 1 workers: {m1 / m2:.2f}x  (target >= 1.6)")
     print(f"load average after: {os.getloadavg()}")
 
