@@ -64,12 +64,18 @@ def run_example(name, *args):
 
 
 def test_the_dask_example_runs_the_mu_sweep_on_a_local_cluster():
-    peer("distributed")
+    distributed = peer("distributed")
     peer("pandas")
-    out = run_example("sweep_dask.py")
+    want = "feasible goals per mu: {0.15: 0, 0.2: 4, 0.3: 4, 0.4: 4, 0.6: 4}"
+    out = run_example("sweep_dask.py")  # its own LocalCluster(n_workers=2)
     assert out.returncode == 0, out.stdout + out.stderr
     # Fig. 4.21: more friction, more goals reachable; μ = 0.15 reaches none of them here.
-    assert "feasible goals per mu: {0.15: 0, 0.2: 4, 0.3: 4, 0.4: 4, 0.6: 4}" in out.stdout, out.stdout
+    assert want in out.stdout, out.stdout
+    # The same script given a running scheduler's address (as for a real cluster).
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        out = run_example("sweep_dask.py", cluster.scheduler_address)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert want in out.stdout, out.stdout
 
 
 def test_the_shackleton_example_plans_the_section_4_7_case(tmp_path):
