@@ -53,7 +53,7 @@ pub use slip::{
     Candidate, ContactProblem, ContactSolution, SlipState, WheelForces, coulomb_holds,
     coulomb_holds_per_wheel,
 };
-pub use trajectory::{Trajectory, simulate};
+pub use trajectory::{Trajectory, simulate, simulate_with_progress};
 
 // --- statics: tension prediction, ledge climb, wheels, quasi-static model, controllability ---
 mod tension;
@@ -61,7 +61,7 @@ pub use tension::{TensionResult, static_tension, static_tension_with_arm_weight}
 mod controllability;
 pub use controllability::{
     CellQuery, Controllability, CoulombControllability, TractionControllability,
-    coulomb_max_tether_angle,
+    coulomb_max_tether_angle, coulomb_max_tether_angle_checked,
 };
 mod quasi_static;
 pub use quasi_static::{Posture, QuasiStaticControllability, quasi_static_accel};

@@ -56,6 +56,8 @@ pub enum PlanError {
         x: f64,
         y: f64,
         by: String,
+        /// The obstacle's id in the obstacle map; `None` for a no-data cell.
+        obstacle_id: Option<u32>,
     },
     /// The anchor and the goal lie in different free components of the tether-demand band:
     /// tether holes (obstacles that hold a tether, or no-data) wall them apart.

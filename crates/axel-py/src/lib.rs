@@ -1,5 +1,5 @@
 //! The Python module `axel._axel`: thin wrappers over the axel crates, numpy in and out,
-//! one exception hierarchy fed by one conversion per crate error type (`errors`).
+//! one conversion from the crates' errors to the exception classes of `axel.errors` (`errors`).
 //!
 //! No algorithm lives here: each wrapper parses, calls a crate function, and converts.
 //! May depend on: every axel crate, pyo3, numpy.
@@ -11,20 +11,24 @@
 
 use pyo3::prelude::*;
 
+mod arrays;
 mod detect;
 mod dynamics;
 mod errors;
 mod hw;
 mod plan;
 mod planner;
+mod progress;
 mod statics;
 mod terrain;
+
+/// What a `__reduce__` returns: the callable that rebuilds the object and its arguments.
+type Reduce<'py, A> = (Bound<'py, PyAny>, A);
 
 /// The compiled core of the `axel` Python package.
 #[pymodule]
 fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    errors::register(m)?;
     terrain::register(m)?;
     detect::register(m)?;
     dynamics::register(m)?;

@@ -4,40 +4,39 @@
 //! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use axel_terrain::{Dem, PlaneClass, PlaneParams, TerrainModel, WallParams};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::ndarray::ArrayView2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
-use crate::errors;
+use crate::arrays;
+use crate::errors::Result;
+use crate::progress;
 
-/// Heights from Python: float32 as they are, float64 rounded to the DEM's float32 storage.
-#[derive(FromPyObject)]
-enum Heights<'py> {
-    F32(PyReadonlyArray2<'py, f32>),
-    F64(PyReadonlyArray2<'py, f64>),
-}
-
-impl Heights<'_> {
-    /// (rows, cols) and the row-major values.
-    fn into_parts(self) -> ((usize, usize), Vec<f32>) {
-        match self {
-            Self::F32(a) => {
-                let v = a.as_array();
-                (v.dim(), v.iter().copied().collect())
-            }
-            Self::F64(a) => {
-                let v = a.as_array();
-                (v.dim(), v.iter().map(|&h| h as f32).collect())
-            }
-        }
+/// Heights from Python as (rows, cols) and row-major float32 values: a float32 array as it
+/// is, anything else 2-D (float64, float16, integers, nested lists) through float64, rounded
+/// to the DEM's float32 storage.
+fn heights_of(obj: &Bound<'_, PyAny>) -> PyResult<((usize, usize), Vec<f32>)> {
+    if arrays::is_float32(obj) {
+        let a = arrays::require_2d::<f32>(obj, "float32", "heights")?;
+        let v = a.as_array();
+        Ok((v.dim(), v.iter().copied().collect()))
+    } else {
+        let a = arrays::require_2d::<f64>(obj, "float64", "heights")?;
+        let v = a.as_array();
+        Ok((v.dim(), v.iter().map(|&h| h as f32).collect()))
     }
 }
 
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
 #[pyclass(name = "Dem", module = "axel._axel", frozen)]
 pub struct PyDem {
-    pub inner: Dem,
+    /// The grid (shared with the jobs that run on their own thread).
+    pub inner: Arc<Dem>,
 }
 
 #[pymethods]
@@ -46,26 +45,28 @@ impl PyDem {
     #[new]
     #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None))]
     fn new(
-        heights: Heights<'_>,
+        heights: &Bound<'_, PyAny>,
         cell_x_m: f64,
         cell_y_m: Option<f64>,
         origin_m: (f64, f64),
-        nodata: Option<PyReadonlyArray2<'_, bool>>,
-    ) -> PyResult<Self> {
-        let ((rows, cols), values) = heights.into_parts();
+        nodata: Option<&Bound<'_, PyAny>>,
+    ) -> Result<Self> {
+        let ((rows, cols), values) = heights_of(heights)?;
         let mask = match nodata {
-            Some(mask) => {
+            Some(mask) if !mask.is_none() => {
+                let mask = arrays::require_2d::<bool>(mask, "bool", "nodata")?;
                 let mask = mask.as_array();
                 if mask.dim() != (rows, cols) {
                     return Err(pyo3::exceptions::PyValueError::new_err(format!(
                         "nodata mask shape {:?} differs from heights shape {:?}",
                         mask.dim(),
                         (rows, cols)
-                    )));
+                    ))
+                    .into());
                 }
                 Some(mask.iter().copied().collect())
             }
-            None => None,
+            _ => None,
         };
         let dem = Dem::with_nodata(
             cols,
@@ -74,41 +75,95 @@ impl PyDem {
             cell_y_m.unwrap_or(cell_x_m),
             values,
             mask,
-        )
-        .map_err(|e| errors::terrain(&e))?
+        )?
         .with_origin([origin_m.0, origin_m.1]);
-        Ok(Self { inner: dem })
+        Ok(Self {
+            inner: Arc::new(dem),
+        })
     }
 
     /// Reads a DEM file (GeoTIFF, ESRI ASCII grid, NumPy .npy, PDS3 .IMG/.LBL).
     #[staticmethod]
-    fn read(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let dem = py
-            .detach(|| axel_terrain::read_dem(&path))
-            .map_err(|e| errors::terrain(&e))?;
-        Ok(Self { inner: dem })
+    fn read(py: Python<'_>, path: PathBuf) -> Result<Self> {
+        let dem = progress::run(py, None, move |_| axel_terrain::read_dem(&path))??;
+        Ok(Self {
+            inner: Arc::new(dem),
+        })
+    }
+
+    /// A DEM from an open rasterio dataset (north-up; band `band`; its mask as no-data).
+    /// Needs rasterio only to open the dataset; see `axel.terrain`.
+    #[staticmethod]
+    #[pyo3(signature = (dataset, band = 1))]
+    fn from_rasterio<'py>(dataset: &Bound<'py, PyAny>, band: usize) -> PyResult<Bound<'py, PyAny>> {
+        let py = dataset.py();
+        py.import("axel.terrain")?
+            .call_method1("_dem_from_rasterio", (dataset, band))
+    }
+
+    /// The DEM as an `xarray.DataArray` (dims ("y", "x"), coordinates in metres, DEM frame);
+    /// needs xarray.
+    fn to_xarray<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("axel.terrain")?
+            .call_method1("_dem_to_xarray", (slf,))
+    }
+
+    /// Pickles as its heights, cell sizes, origin and no-data mask (a georeference other
+    /// than the default north-up one is not kept).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = slf.get();
+        let args = (
+            Self::heights(slf)?,
+            this.inner.cell_x_m(),
+            this.inner.cell_y_m(),
+            this.origin_m(),
+            this.nodata(py)?,
+        )
+            .into_pyobject(py)?;
+        Ok((slf.get_type().into_any(), args))
     }
 
     /// Writes the DEM; the format follows the extension.
-    fn write(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+    fn write(&self, py: Python<'_>, path: PathBuf) -> Result<()> {
         py.detach(|| axel_terrain::write_dem(&self.inner, &path))
-            .map_err(|e| errors::terrain(&e))
+            .map_err(Into::into)
     }
 
-    /// Heights as a (rows, cols) float32 array (a copy; no-data cells hold NaN).
+    /// Heights as a read-only (rows, cols) float32 array: a view of the DEM's own storage
+    /// (no copy) when it has no no-data cells, else a copy with NaN in the no-data cells.
+    /// `.copy()` it to edit.
     #[getter]
-    fn heights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let mut values = self.inner.heights().to_vec();
-        if let Some(mask) = self.inner.nodata_mask() {
+    fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let py = slf.py();
+        let dem = &slf.get().inner;
+        let shape = (dem.height(), dem.width());
+        let array = if let Some(mask) = dem.nodata_mask() {
+            let mut values = dem.heights().to_vec();
             for (h, &hole) in values.iter_mut().zip(mask) {
                 if hole {
                     *h = f32::NAN;
                 }
             }
-        }
-        values
-            .into_pyarray(py)
-            .reshape([self.inner.height(), self.inner.width()])
+            values.into_pyarray(py).reshape([shape.0, shape.1])?
+        } else {
+            let view = ArrayView2::from_shape(shape, dem.heights())
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            #[allow(unsafe_code, reason = "a zero-copy view of the DEM's heights")]
+            // SAFETY: the memory is the heights Vec inside the `Arc<Dem>` this frozen `Dem`
+            // holds; nothing mutates or reallocates it while the `Dem` lives, and the array
+            // keeps the `Dem` alive (its base). It is made read-only just below.
+            unsafe {
+                PyArray2::borrow_from_array(&view, slf.clone().into_any())
+            }
+        };
+        let kw = PyDict::new(py);
+        kw.set_item("write", false)?;
+        array.call_method("setflags", (), Some(&kw))?;
+        Ok(array)
     }
 
     /// The no-data mask as a (rows, cols) bool array (`True` = no data), or None.
@@ -168,12 +223,11 @@ impl PyDem {
     }
 
     /// The sub-grid of `width` columns from `col0` and `height` rows from `row0`.
-    fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> PyResult<Self> {
-        let inner = self
-            .inner
-            .window(col0, row0, width, height)
-            .map_err(|e| errors::terrain(&e))?;
-        Ok(Self { inner })
+    fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> Result<Self> {
+        let inner = self.inner.window(col0, row0, width, height)?;
+        Ok(Self {
+            inner: Arc::new(inner),
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -189,15 +243,19 @@ impl PyDem {
 }
 
 /// The seeded synthetic crater wall (stand-in for LOLA's Shackleton north wall).
+///
+/// `progress`: a callable `(stage, done, total)` or `True` for a text bar (start and end
+/// only: the synthesis has no finer hook). Ctrl-C interrupts the wait.
 #[pyfunction]
-#[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None))]
+#[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None, *, progress = None))]
 pub fn synthetic_wall(
     py: Python<'_>,
     seed: Option<u64>,
     width_m: Option<f64>,
     length_m: Option<f64>,
     cell_m: Option<f64>,
-) -> PyResult<PyDem> {
+    progress: Option<&Bound<'_, PyAny>>,
+) -> Result<PyDem> {
     let defaults = WallParams::default();
     let params = WallParams {
         seed: seed.unwrap_or(defaults.seed),
@@ -206,10 +264,16 @@ pub fn synthetic_wall(
         cell_m: cell_m.unwrap_or(defaults.cell_m),
         ..defaults
     };
-    let dem = py
-        .detach(|| axel_terrain::synthetic_wall(&params))
-        .map_err(|e| errors::terrain(&e))?;
-    Ok(PyDem { inner: dem })
+    let cb = progress::callback(py, progress, "synthetic wall")?;
+    let dem = progress::run(py, cb.as_ref(), move |sink| {
+        sink.send("synthesis", 0, Some(1));
+        let dem = axel_terrain::synthetic_wall(&params);
+        sink.send("done", 1, Some(1));
+        dem
+    })??;
+    Ok(PyDem {
+        inner: Arc::new(dem),
+    })
 }
 
 /// Terrain planes (§4.3): one per DEM row, each tether-free or tether-demand.
@@ -225,15 +289,14 @@ impl PyTerrainModel {
     /// Builds the planes of `dem`; planes steeper than the threshold are tether-demand.
     #[new]
     #[pyo3(signature = (dem, max_tether_free_slope_deg = None))]
-    fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> PyResult<Self> {
+    fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> Result<Self> {
         let params = PlaneParams {
             max_tether_free_slope_rad: max_tether_free_slope_deg.map_or(
                 PlaneParams::default().max_tether_free_slope_rad,
                 f64::to_radians,
             ),
         };
-        let inner =
-            TerrainModel::new(&dem.get().inner, &params).map_err(|e| errors::terrain(&e))?;
+        let inner = TerrainModel::new(&dem.get().inner, &params)?;
         Ok(Self {
             inner,
             dem: dem.unbind(),
@@ -281,10 +344,22 @@ impl PyTerrainModel {
     fn __len__(&self) -> usize {
         self.inner.planes().len()
     }
+
+    /// Pickles as its DEM and threshold (the planes are rebuilt on unpickling).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> crate::Reduce<'py, (Py<PyDem>, f64)> {
+        let this = slf.get();
+        (
+            slf.get_type().into_any(),
+            (
+                this.dem.clone_ref(slf.py()),
+                this.max_tether_free_slope_deg(),
+            ),
+        )
+    }
 }
 
 /// Adds the terrain classes and functions to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyDem>()?;
     m.add_class::<PyTerrainModel>()?;
     m.add_function(wrap_pyfunction!(synthetic_wall, m)?)?;
