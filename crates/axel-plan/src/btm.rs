@@ -599,7 +599,6 @@ fn build_neighbors(triangles: &[[u32; 3]]) -> Result<Vec<[u32; 3]>> {
 
 /// Lawson flips of the interior edges until every one is locally Delaunay (exact in-circle).
 fn lawson_flips(points: &[Pt], tris: &mut [[u32; 3]], nb: &mut [[u32; 3]]) -> usize {
-    let p = |v: u32| points[v as usize];
     let mut stack: Vec<(u32, u8)> = Vec::with_capacity(tris.len() * 3);
     for (t, nbt) in nb.iter().enumerate() {
         for k in 0..3u8 {
@@ -609,6 +608,19 @@ fn lawson_flips(points: &[Pt], tris: &mut [[u32; 3]], nb: &mut [[u32; 3]]) -> us
             }
         }
     }
+    lawson_flips_from(points, tris, nb, stack)
+}
+
+/// Lawson flips starting from the edges on `stack` (triangle, edge opposite vertex `k`): every
+/// flip pushes the four edges around it, so when the edges not on the stack are already locally
+/// Delaunay (a local update, [`crate::btm_update`]) the result is the CDT all the same.
+pub(crate) fn lawson_flips_from(
+    points: &[Pt],
+    tris: &mut [[u32; 3]],
+    nb: &mut [[u32; 3]],
+    mut stack: Vec<(u32, u8)>,
+) -> usize {
+    let p = |v: u32| points[v as usize];
     let mut flips = 0;
     while let Some((t, k)) = stack.pop() {
         let u = nb[t as usize][k as usize];

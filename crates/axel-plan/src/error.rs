@@ -37,6 +37,15 @@ pub enum PlanError {
     /// An obstacle that cuts the region in two across its whole width.
     #[error("obstacle {hole} splits the region; no tether can pass it")]
     ObstacleSplitsRegion { hole: usize },
+    /// A hole inserted into an existing BTM ([`crate::Btm::insert_holes`]) that touches or
+    /// overlaps an obstacle already there, another new hole, or the region's border.
+    #[error("new hole {hole} touches or overlaps {by}")]
+    HoleTouches {
+        /// Index of the new hole in the list given.
+        hole: usize,
+        /// What it touches: "obstacle 12", "hole 3", "new hole 0", "the region's border".
+        by: String,
+    },
     /// A point given in the DEM frame that lies off the DEM's grid.
     #[error(
         "{what} at ({x}, {y}) m lies off the DEM (x {:.1} .. {:.1}, y {:.1} .. {:.1} m, DEM frame: x across, y down the rows)",

@@ -12,6 +12,7 @@
 //! use axel-dyn, parry2d and rayon (for the reachable-set planner) — no crate above it.
 
 mod btm;
+mod btm_update;
 mod canvas;
 mod corridor;
 mod error;
@@ -34,6 +35,7 @@ mod spmap;
 mod tension;
 
 pub use btm::{Btm, NO_TRIANGLE};
+pub use btm_update::HoleInsertion;
 pub use corridor::{Corridor, Corridors};
 pub use error::{PlanError, Result};
 pub use free_region::traced_region;
