@@ -344,7 +344,7 @@ impl Btm {
 
 /// A new hole's ring: finite, closing point and repeated points dropped, at least 3 points,
 /// non-zero area, simple; clockwise (the BTM's hole orientation).
-fn clean_hole(ring: &[Pt], index: usize) -> Result<Vec<Pt>> {
+pub(crate) fn clean_hole(ring: &[Pt], index: usize) -> Result<Vec<Pt>> {
     let bad = |reason| PlanError::InvalidPolygon {
         which: format!("new hole {index}"),
         reason,

@@ -46,6 +46,26 @@ pub enum PlanError {
         /// What it touches: "obstacle 12", "hole 3", "new hole 0", "the region's border".
         by: String,
     },
+    /// A replanning rover position that is not on the tether already laid (the plan's
+    /// descent path from the anchor).
+    #[error(
+        "the rover at ({x}, {y}) m is {distance_m:.2} m from the plan's descent path (the tether laid so far); at most {tolerance_m:.2} m is accepted"
+    )]
+    RoverOffTether {
+        x: f64,
+        y: f64,
+        distance_m: f64,
+        tolerance_m: f64,
+    },
+    /// A new obstacle of a replan that lies on the path already driven (where the tether is
+    /// laid): the rover drove there, so it cannot be an obstacle it has only now seen.
+    #[error(
+        "new obstacle {obstacle_id} lies on the path already driven from the anchor to the rover (the tether laid so far)"
+    )]
+    ObstacleOnLaidTether { obstacle_id: u32 },
+    /// New obstacles given as GeoJSON that cannot be read.
+    #[error("malformed GeoJSON obstacles: {what}")]
+    GeoJson { what: String },
     /// A point given in the DEM frame that lies off the DEM's grid.
     #[error(
         "{what} at ({x}, {y}) m lies off the DEM (x {:.1} .. {:.1}, y {:.1} .. {:.1} m, DEM frame: x across, y down the rows)",

@@ -30,6 +30,8 @@ mod plan_png;
 mod planner;
 mod reach;
 mod region;
+mod replan;
+mod replan_geojson;
 mod sleeve;
 mod spmap;
 mod tension;
@@ -55,6 +57,8 @@ pub use planner::{
 };
 pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};
+pub use replan::{BtmUpdate, NewObstacle, Replan, ReplanMode, ReplanTimings};
+pub use replan_geojson::{GeoJsonObstacle, obstacles_from_geojson};
 pub use sleeve::{
     Anchor, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve, SleeveSearch,
     SleeveSearchOptions,

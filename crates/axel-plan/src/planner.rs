@@ -283,7 +283,7 @@ pub struct Planner {
 }
 
 /// The error for a point off a grid of `dims` = (width, height) cells.
-fn off_grid(
+pub(crate) fn off_grid(
     what: &'static str,
     p: Pt,
     origin_m: Pt,
@@ -446,7 +446,12 @@ impl Planner {
     /// The sleeve search of this planner over `btm`: corridors unless `all_classes`, no sleeve
     /// longer than the tether, and no SHP segment past whose far end the rover could never hold
     /// the tether's direction ([`Planner::segment_filter`]).
-    fn search<'b>(&self, btm: &'b Btm, anchor: Pt, goal: Pt) -> Result<SleeveSearch<&'b Btm>> {
+    pub(crate) fn search<'b>(
+        &self,
+        btm: &'b Btm,
+        anchor: Pt,
+        goal: Pt,
+    ) -> Result<SleeveSearch<&'b Btm>> {
         let opts = SleeveSearchOptions {
             max_expansions: self.params.max_expansions,
             corridors: !self.params.all_classes,
@@ -523,6 +528,59 @@ impl Planner {
                 theta.abs() - limits.limit_toward(row, theta) <= slack
             })
         })
+    }
+
+    /// The BTM of the region [`Planner::plan`] triangulates for `anchor` and `goal` (what a
+    /// replan updates locally, [`Planner::replan_in`]).
+    pub fn region_btm(&self, anchor: Pt, goal: Pt) -> Result<Btm> {
+        Ok(self.region_and_btm(anchor, goal)?.1)
+    }
+
+    /// One sleeve of the loop on its own, for a replan ([`crate::replan`]): the goal's
+    /// pre-check, the reachable-set grid (with `extra_blocked` cells taken from the rover's
+    /// free ground: obstacles seen on the way), the passability walk and the round trip whose
+    /// descent starts at `descent_from` (DEM frame) instead of the anchor.
+    pub(crate) fn try_sleeve(
+        &self,
+        btm: &Btm,
+        sleeve: &Sleeve,
+        rank: usize,
+        descent_from: Pt,
+        extra_blocked: &[(usize, usize)],
+    ) -> Result<std::result::Result<Plan, Failure>> {
+        let anchor_cell = self.check_point(sleeve.start, "anchor")?;
+        let goal_cell = self.check_point(sleeve.end, "goal")?;
+        let from_cell = self.check_point(descent_from, "rover")?;
+        let shp = sleeve.shp(btm)?;
+        if let Some(failure) = self.goal_precheck(&shp, sleeve.end, goal_cell) {
+            return Ok(Err(failure));
+        }
+        let mut grid = ReachGrid::new(
+            btm,
+            &sleeve.triangles,
+            sleeve.start,
+            &self.terrain,
+            &self.limits,
+            self.params.tether_length_m,
+        )?;
+        for &(c, r) in extra_blocked {
+            if let Some(i) = grid.index(c, r) {
+                grid.flags[i] &= !crate::reach::FREE;
+            }
+        }
+        let walked = match self.walk_sleeve(&grid, anchor_cell, goal_cell) {
+            Ok(w) => w,
+            Err(failure) => return Ok(Err(failure)),
+        };
+        self.round_trip(
+            btm,
+            sleeve,
+            &shp,
+            &grid,
+            &walked,
+            [anchor_cell, from_cell, goal_cell],
+            rank,
+        )
     }
 
     /// The `k` best sleeves from `anchor` to `goal` with their SHPs (§4.5.3–4.5.4, Fig. 4.19).
@@ -638,8 +696,7 @@ impl Planner {
                         &shp,
                         &grid,
                         &walked,
-                        anchor_cell,
-                        goal_cell,
+                        [anchor_cell, anchor_cell, goal_cell],
                         rank,
                     )?;
                     timings.paths_s += t2.elapsed().as_secs_f64();
@@ -737,7 +794,9 @@ impl Planner {
     }
 
     /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`] (its `rejected`
-    /// list left empty), or the tension's [`Failure::OverRating`].
+    /// list left empty), or the tension's [`Failure::OverRating`]. `cells` are the anchor's,
+    /// the descent's start (the anchor's, or a replanning rover's: [`crate::replan`]) and the
+    /// goal's.
     fn round_trip(
         &self,
         btm: &Btm,
@@ -745,11 +804,12 @@ impl Planner {
         shp: &Shp,
         grid: &ReachGrid,
         walked: &crate::passability::Walk,
-        anchor_cell: (usize, usize),
-        goal_cell: (usize, usize),
+        cells: [(usize, usize); 3],
         rank: usize,
     ) -> Result<std::result::Result<Plan, Failure>> {
+        let [anchor_cell, from_cell, goal_cell] = cells;
         let a = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
+        let from = grid.index(from_cell.0, from_cell.1).unwrap_or(a);
         let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
         let ascent_mask = walked.union_mask(grid);
         let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
@@ -768,7 +828,14 @@ impl Planner {
         let no_path = || PlanError::InvalidGeometry {
             what: "no grid path inside a reachable set the walk connected",
         };
-        let descent_line = find_path(&window, &descent_mask, a, g, cost).ok_or_else(no_path)?;
+        if !descent_mask[from] {
+            // A replanning rover outside the anchor's safe set: no descent from there.
+            return Ok(Err(Failure::NoReturn {
+                reachable_cells: descent_cells.len(),
+                miss_deg: None,
+            }));
+        }
+        let descent_line = find_path(&window, &descent_mask, from, g, cost).ok_or_else(no_path)?;
         let ascent_line = find_path(&window, &ascent_mask, g, a, cost).ok_or_else(no_path)?;
         let mut warnings = Vec::new();
         let descent = self.waypoints(grid, walked, &descent_line, &mut warnings);

@@ -1,0 +1,472 @@
+//! Replanning on the way down (beyond the thesis: Tanner, Burdick & Nesnas, ICRA 2013, replan
+//! as new obstacles appear): the rover, part way along a plan's descent, has seen new
+//! obstacles; the tether laid from the anchor to the rover keeps its homotopy class.
+//!
+//! Entry points: [`Planner::replan`] (builds the plan's region BTM, then
+//! [`Planner::replan_in`]), [`Planner::replan_in`] (on a BTM already built: what a rover keeps
+//! between replans) → [`Replan`] with its [`ReplanMode`].
+//!
+//! Frames: every point in the DEM frame (x across, y down the rows, metres), as the plan's.
+//!
+//! The steps:
+//! 1. the rover's position must lie on the plan's descent path (within one cell, the grid's
+//!    resolution): the tether laid so far is that path from the anchor to the rover;
+//! 2. the new obstacles (simple polygons) must not cover the rover, the goal or the path
+//!    already driven; they are both rover obstacles (the cells they overlap, touching counts,
+//!    leave every reachable-set grid's free ground) and tether holes: they are inserted into
+//!    the BTM locally ([`Btm::insert_holes`]); one that touches a known obstacle or the border
+//!    makes the region rebuilt with it instead (the region merges touching obstacles,
+//!    [`crate::Region`]), and the report says so;
+//! 3. the laid tether's sleeve in the updated BTM ([`Btm::tether_sleeve`]) and the reduced
+//!    dual walk of every prefix of the driven path;
+//! 4. the sleeves from the anchor to the goal, best first: one whose triangles begin with the
+//!    laid tether's walk continues it — the planner's checks (goal pre-check, reachable sets
+//!    with the new cells blocked, passability walk, tension) with the descent starting at the
+//!    rover: [`ReplanMode::Continue`] with the first that passes. Otherwise the first sleeve that
+//!    passes from a point the rover can retreat to: the last point of the driven path whose
+//!    walk is a prefix of that sleeve's (at worst the anchor), reached by driving the path back
+//!    (reeling the tether in): [`ReplanMode::Retreat`].
+//!
+//! May touch: [`crate::planner`] (its per-sleeve check), [`crate::btm_update`],
+//! [`crate::sleeve`], [`crate::region`], [`crate::geom`].
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::btm::{Btm, NO_TRIANGLE};
+use crate::btm_update::{HoleInsertion, clean_hole};
+use crate::error::{PlanError, Result};
+use crate::geom::{Pt, dist, orient, point_in_polygon, point_seg_distance, segments_intersect};
+use crate::plan::{Infeasibility, Plan, SleeveVerdict};
+use crate::planner::{Planner, off_grid};
+use crate::region::{Region, RegionOptions};
+
+/// Whether the replan keeps the laid tether's homotopy class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReplanMode {
+    /// The new plan continues from the rover in a sleeve that extends the laid tether.
+    Continue,
+    /// The rover drives back along the laid tether to `retreat_to`, then takes another sleeve.
+    Retreat,
+}
+
+impl ReplanMode {
+    /// `"continue"` or `"retreat"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Continue => "continue",
+            Self::Retreat => "retreat",
+        }
+    }
+}
+
+/// A new obstacle as the replan used it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NewObstacle {
+    /// Its obstacle id: after the detected ones (`obstacles().len() + 1 + k` for the `k`-th).
+    pub obstacle_id: u32,
+    /// Its ring, DEM frame (clockwise, as a BTM hole).
+    pub ring: Vec<[f64; 2]>,
+    /// Grid cells it takes from the rover's free ground.
+    pub blocked_cells: usize,
+}
+
+/// How the BTM took the new obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BtmUpdate {
+    /// `true`: inserted locally; `false`: the region was rebuilt (see `rebuilt_because`).
+    pub local: bool,
+    /// The local insertion's figures (zero when rebuilt).
+    pub insertion: HoleInsertion,
+    /// Why the local update was not possible.
+    pub rebuilt_because: Option<String>,
+    /// Triangles of the updated BTM.
+    pub triangles: usize,
+}
+
+/// Seconds spent in each part of a replan.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct ReplanTimings {
+    /// Checks, rasterising the obstacles, updating the BTM, the laid tether's walks.
+    pub update_s: f64,
+    /// Sleeves and the planner's checks of each.
+    pub sleeves_s: f64,
+    /// The whole replan.
+    pub total_s: f64,
+}
+
+/// The answer of a replan.
+#[derive(Debug, Clone, Serialize)]
+pub struct Replan {
+    /// Continue or retreat.
+    pub mode: ReplanMode,
+    /// The rover's position, DEM frame.
+    pub at: [f64; 2],
+    /// Where a retreat goes to (a point of the path already driven), `None` on continue.
+    pub retreat_to: Option<[f64; 2]>,
+    /// The retreat: the path driven, backwards from the rover to `retreat_to` (empty on
+    /// continue).
+    pub retreat_path: Vec<[f64; 2]>,
+    /// Length of the retreat, metres.
+    pub retreat_length_m: f64,
+    /// The laid tether pulled taut (its shortest homotopic path from the anchor to the rover in
+    /// the updated BTM).
+    pub laid_tether: Vec<[f64; 2]>,
+    /// The new obstacles.
+    pub new_obstacles: Vec<NewObstacle>,
+    /// How the BTM was updated.
+    pub btm_update: BtmUpdate,
+    /// The new plan: the same anchor and goal, its descent from the rover (continue) or from
+    /// `retreat_to` (retreat), its ascent back to the anchor.
+    pub plan: Plan,
+    /// Seconds.
+    pub timings: ReplanTimings,
+}
+
+impl Planner {
+    /// Replans `plan` (made by this planner) for a rover at `at` (DEM frame) on its descent that
+    /// has seen `new_obstacles` (DEM-frame polygons): see the module doc.
+    pub fn replan(&self, plan: &Plan, at: Pt, new_obstacles: &[Vec<[f64; 2]>]) -> Result<Replan> {
+        let btm = self.region_btm(plan.anchor, plan.goal)?;
+        self.replan_in(&btm, plan, at, new_obstacles)
+    }
+
+    /// [`Planner::replan`] on `btm`, the BTM of the plan's region ([`Planner::region_btm`])
+    /// kept from planning: only the new obstacles' cavities are retriangulated.
+    pub fn replan_in(
+        &self,
+        btm: &Btm,
+        plan: &Plan,
+        at: Pt,
+        new_obstacles: &[Vec<[f64; 2]>],
+    ) -> Result<Replan> {
+        let t0 = Instant::now();
+        let t = self.terrain();
+        if t.cell_of(at).is_none() {
+            return Err(off_grid(
+                "rover",
+                at,
+                t.origin_m(),
+                t.cell_m(),
+                (t.width(), t.height()),
+            ));
+        }
+        // 1. The path driven so far: the descent up to the rover.
+        let descent: Vec<Pt> = plan.descent.iter().map(|w| w.point).collect();
+        let laid = laid_path(&descent, at, t.cell_m()[0].max(t.cell_m()[1]))?;
+        // 2. The new obstacles: checked, rasterised, ids after the detected ones.
+        let first_id = self.obstacles().len() as u32 + 1;
+        let mut news = Vec::with_capacity(new_obstacles.len());
+        let mut blocked = Vec::new();
+        for (k, ring) in new_obstacles.iter().enumerate() {
+            let ring = clean_hole(ring, k)?;
+            let obstacle_id = first_id + k as u32;
+            for (what, p) in [("rover", at), ("goal", plan.goal)] {
+                if point_in_polygon(&ring, p) >= 0 {
+                    return Err(PlanError::PointBlocked {
+                        what,
+                        x: p[0],
+                        y: p[1],
+                        by: format!("new obstacle {obstacle_id} (new obstacle {k} given)"),
+                    });
+                }
+            }
+            if crosses_polyline(&ring, &laid) {
+                return Err(PlanError::ObstacleOnLaidTether { obstacle_id });
+            }
+            let cells = self.cells_under(&ring);
+            if let Some(&(c, r)) = cells.iter().find(|&&c| Some(c) == t.cell_of(at)) {
+                let p = t.cell_centre(c, r);
+                return Err(PlanError::PointBlocked {
+                    what: "rover",
+                    x: p[0],
+                    y: p[1],
+                    by: format!("new obstacle {obstacle_id} (its cell)"),
+                });
+            }
+            news.push(NewObstacle {
+                obstacle_id,
+                ring,
+                blocked_cells: cells.len(),
+            });
+            blocked.extend(cells);
+        }
+        // The BTM with the new holes: locally, or rebuilt when one touches a known obstacle.
+        let holes: Vec<(Option<u32>, Vec<Pt>)> = news
+            .iter()
+            .map(|o| (Some(o.obstacle_id), o.ring.clone()))
+            .collect();
+        let mut updated = btm.clone();
+        let btm_update = match updated.insert_holes(&holes) {
+            Ok(insertion) => BtmUpdate {
+                local: true,
+                insertion,
+                rebuilt_because: None,
+                triangles: updated.triangles.len(),
+            },
+            Err(e @ PlanError::HoleTouches { .. }) => {
+                updated = rebuild_with(btm, &holes)?;
+                BtmUpdate {
+                    local: false,
+                    insertion: HoleInsertion::default(),
+                    rebuilt_because: Some(e.to_string()),
+                    triangles: updated.triangles.len(),
+                }
+            }
+            Err(e) => return Err(e),
+        };
+        // 3. The laid tether's class, and the walk of every prefix of the driven path.
+        let (laid_sleeve, laid_shp) = updated.tether_sleeve(&laid).map_err(|e| match e {
+            PlanError::TetherLeavesRegion { segment } => PlanError::InvalidGeometry {
+                what: if segment == 0 {
+                    "the plan's descent does not start in this planner's region: was the plan made on another DEM or with other parameters?"
+                } else {
+                    "the plan's descent leaves this planner's region: was the plan made on another DEM or with other parameters?"
+                },
+            },
+            other => other,
+        })?;
+        let walks = prefix_walks(&updated, &laid)?;
+        if walks.last() != Some(&laid_sleeve.triangles) {
+            return Err(PlanError::InvalidGeometry {
+                what: "the laid tether's walk differs from its sleeve",
+            });
+        }
+        let update_s = t0.elapsed().as_secs_f64();
+        // 4. Sleeves best first: continue in the first that extends the laid walk and passes,
+        //    else retreat for the first that passes from a point the rover can drive back to.
+        let t1 = Instant::now();
+        let mut search = self.search(&updated, plan.anchor, plan.goal)?;
+        let mut verdicts: Vec<SleeveVerdict> = Vec::new();
+        let mut retreat: Option<(usize, Plan, usize)> = None; // (laid index, plan, verdicts then)
+        let mut chosen: Option<(ReplanMode, usize, Plan)> = None;
+        for rank in 0..self.params().max_sleeves {
+            let Some(sleeve) = search.next() else { break };
+            let back = (0..walks.len())
+                .rev()
+                .find(|&i| sleeve.triangles.starts_with(&walks[i]))
+                .unwrap_or(0);
+            let last = walks.len() - 1;
+            if back < last && retreat.is_some() {
+                continue;
+            }
+            let outcome = self.try_sleeve(&updated, &sleeve, rank, laid[back], &blocked)?;
+            match outcome {
+                Ok(p) if back == last => {
+                    chosen = Some((ReplanMode::Continue, back, p));
+                    break;
+                }
+                Ok(p) => retreat = Some((back, p, verdicts.len())),
+                Err(failure) => {
+                    let shp = sleeve.shp(&updated)?;
+                    verdicts.push(SleeveVerdict {
+                        rank,
+                        shp_length_m: shp.length_m,
+                        anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                        failure,
+                    });
+                }
+            }
+        }
+        let (mode, back, mut new_plan) = match (chosen, retreat) {
+            (Some(c), _) => c,
+            (None, Some((back, p, n))) => {
+                verdicts.truncate(n);
+                (ReplanMode::Retreat, back, p)
+            }
+            (None, None) => {
+                return Err(PlanError::Infeasible(Box::new(Infeasibility {
+                    anchor: plan.anchor,
+                    goal: plan.goal,
+                    sleeves_considered: verdicts.len(),
+                    search_exhausted: search.status().exhausted,
+                    verdicts,
+                    search: Some(search.status()),
+                })));
+            }
+        };
+        new_plan.rejected = verdicts;
+        let sleeves_s = t1.elapsed().as_secs_f64();
+        let total_s = t0.elapsed().as_secs_f64();
+        new_plan.timings.total_s = total_s;
+        let retreat_path: Vec<Pt> = if mode == ReplanMode::Retreat {
+            laid[back..].iter().rev().copied().collect()
+        } else {
+            Vec::new()
+        };
+        Ok(Replan {
+            mode,
+            at,
+            retreat_to: (mode == ReplanMode::Retreat).then(|| laid[back]),
+            retreat_length_m: retreat_path.windows(2).map(|w| dist(w[0], w[1])).sum(),
+            retreat_path,
+            laid_tether: laid_shp.path,
+            new_obstacles: news,
+            btm_update,
+            plan: new_plan,
+            timings: ReplanTimings {
+                update_s,
+                sleeves_s,
+                total_s,
+            },
+        })
+    }
+
+    /// The grid cells whose closed square meets the closed polygon `ring` (conservative: a
+    /// cell the outline only touches counts), row-major.
+    fn cells_under(&self, ring: &[Pt]) -> Vec<(usize, usize)> {
+        let t = self.terrain();
+        let ([ox, oy], [cx, cy]) = (t.origin_m(), t.cell_m());
+        let bb = crate::geom::bbox(ring);
+        let col = |x: f64| {
+            ((x - ox) / cx + 0.5)
+                .floor()
+                .clamp(0.0, (t.width() - 1) as f64) as usize
+        };
+        let row = |y: f64| {
+            ((y - oy) / cy + 0.5)
+                .floor()
+                .clamp(0.0, (t.height() - 1) as f64) as usize
+        };
+        let n = ring.len();
+        let mut out = Vec::new();
+        for r in row(bb[1])..=row(bb[3]) {
+            for c in col(bb[0])..=col(bb[2]) {
+                let [x, y] = t.cell_centre(c, r);
+                let sq = [
+                    [x - 0.5 * cx, y - 0.5 * cy],
+                    [x + 0.5 * cx, y - 0.5 * cy],
+                    [x + 0.5 * cx, y + 0.5 * cy],
+                    [x - 0.5 * cx, y + 0.5 * cy],
+                ];
+                let meets = point_in_polygon(ring, [x, y]) >= 0
+                    || ring.iter().any(|&v| point_in_polygon(&sq, v) >= 0)
+                    || (0..n).any(|i| {
+                        (0..4).any(|k| {
+                            segments_intersect(ring[i], ring[(i + 1) % n], sq[k], sq[(k + 1) % 4])
+                        })
+                    });
+                if meets {
+                    out.push((c, r));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The path driven from the anchor to a rover at `at` on the descent `descent`: the descent's
+/// points up to the segment nearest `at`, the foot of `at` on it, then `at`; an error when
+/// `at` is farther than `tolerance_m` from the descent.
+fn laid_path(descent: &[Pt], at: Pt, tolerance_m: f64) -> Result<Vec<Pt>> {
+    let off = |d: f64| PlanError::RoverOffTether {
+        x: at[0],
+        y: at[1],
+        distance_m: d,
+        tolerance_m,
+    };
+    if descent.len() < 2 {
+        return Err(off(descent.first().map_or(f64::INFINITY, |&p| dist(p, at))));
+    }
+    let (i, d) = descent
+        .windows(2)
+        .enumerate()
+        .map(|(i, s)| (i, point_seg_distance(at, s[0], s[1])))
+        .fold((0, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
+    if d > tolerance_m {
+        return Err(off(d));
+    }
+    let (a, b) = (descent[i], descent[i + 1]);
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let s = if len2 > 0.0 {
+        (((at[0] - a[0]) * ab[0] + (at[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let foot = [a[0] + s * ab[0], a[1] + s * ab[1]];
+    let mut laid = descent[..=i].to_vec();
+    for p in [foot, at] {
+        if laid.last() != Some(&p) {
+            laid.push(p);
+        }
+    }
+    Ok(laid)
+}
+
+/// Whether the polyline meets the closed polygon `ring` (a vertex inside or on it, or a
+/// segment crossing an edge).
+fn crosses_polyline(ring: &[Pt], line: &[Pt]) -> bool {
+    let n = ring.len();
+    line.iter().any(|&p| point_in_polygon(ring, p) >= 0)
+        || line
+            .windows(2)
+            .any(|s| (0..n).any(|i| segments_intersect(s[0], s[1], ring[i], ring[(i + 1) % n])))
+}
+
+/// The reduced dual walk (triangles from the anchor's, backtracks cancelled) of every prefix
+/// of `line` ending at one of its vertices: `walks[i]` for `line[..=i]`. The same stepping as
+/// [`Btm::tether_sleeve`] (exit through the edge from a right vertex to a left one, collinear
+/// counting as left), kept per vertex.
+fn prefix_walks(btm: &Btm, line: &[Pt]) -> Result<Vec<Vec<u32>>> {
+    let first = line[0];
+    let mut t = btm.locate(first).ok_or(PlanError::PointOutsideRegion {
+        what: "tether start",
+        x: first[0],
+        y: first[1],
+    })?;
+    let mut walk = vec![t];
+    let mut walks = vec![walk.clone()];
+    for (i, w) in line.windows(2).enumerate() {
+        let (p, q) = (w[0], w[1]);
+        let mut steps = 0usize;
+        loop {
+            let [a, b, c] = btm.tri_pts(t);
+            if orient(a, b, q) >= 0 && orient(b, c, q) >= 0 && orient(c, a, q) >= 0 {
+                break;
+            }
+            let tri = btm.triangles[t as usize];
+            let left = |v: u32| orient(p, q, btm.points[v as usize]) >= 0;
+            let k = (0..3).find(|&k| !left(tri[(k + 1) % 3]) && left(tri[(k + 2) % 3]));
+            let u = k.map_or(NO_TRIANGLE, |k| btm.neighbors[t as usize][k]);
+            steps += 1;
+            if u == NO_TRIANGLE || steps > btm.triangles.len() {
+                return Err(PlanError::TetherLeavesRegion { segment: i });
+            }
+            t = u;
+            if walk.len() >= 2 && walk[walk.len() - 2] == u {
+                walk.pop();
+            } else {
+                walk.push(u);
+            }
+        }
+        walks.push(walk.clone());
+    }
+    Ok(walks)
+}
+
+/// The BTM of `btm`'s rings with `holes` added, rebuilt by the region (which merges touching
+/// obstacles into one hole and border-crossing ones into the border). The border's obstacle
+/// ids are not carried over (anchors on it are named without one).
+fn rebuild_with(btm: &Btm, holes: &[(Option<u32>, Vec<Pt>)]) -> Result<Btm> {
+    let mut outer = Vec::new();
+    let mut rings: Vec<(u32, Vec<Pt>)> = btm
+        .hole_obstacle
+        .iter()
+        .map(|id| (id.unwrap_or(u32::MAX), Vec::new()))
+        .collect();
+    for (v, p) in btm.points.iter().enumerate() {
+        match btm.vertex_hole(v as u32) {
+            None => outer.push(*p),
+            Some(k) => rings[k].1.push(*p),
+        }
+    }
+    rings.extend(
+        holes
+            .iter()
+            .map(|(id, r)| (id.unwrap_or(u32::MAX), r.clone())),
+    );
+    Region::with_obstacle_ids(&outer, rings, RegionOptions::default())?.triangulate()
+}
