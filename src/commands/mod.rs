@@ -10,6 +10,7 @@ mod hw;
 mod main_job;
 mod output;
 mod plan;
+mod replan;
 mod rover_source;
 mod simulate;
 mod sleeves;
@@ -55,6 +56,9 @@ pub enum Command {
     /// Plan a round trip (Fig. 4.8): reachable sets, passability, descent and ascent with
     /// predicted tension; exit code 3 when no sleeve admits one.
     Plan(plan::PlanArgs),
+    /// Replan on the way down: the rover at --at on a plan's descent has seen new obstacles;
+    /// continue in the laid tether's class or retreat along it (exit code 3 when neither).
+    Replan(replan::ReplanArgs),
 }
 
 /// Runs the parsed command line.
@@ -73,6 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
         Some(Command::Plan(plan)) => plan::run(&plan, &out),
+        Some(Command::Replan(replan)) => replan::run(&replan, &out),
     }
 }
 

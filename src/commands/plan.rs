@@ -276,6 +276,23 @@ pub struct PlanReport {
     pub files: Vec<String>,
 }
 
+impl PlanReport {
+    /// The fields a feasible plan sets (`axel plan` and `axel replan`).
+    pub fn fill_from(&mut self, plan: &Plan) -> anyhow::Result<()> {
+        self.feasible = true;
+        self.sleeve_rank = Some(plan.sleeve_rank);
+        self.sleeves_considered = plan.sleeves_considered;
+        self.intermediate_anchors = plan.intermediate_anchors.iter().map(|a| a.point).collect();
+        self.descent_length_m = Some(plan.descent_length_m);
+        self.ascent_length_m = Some(plan.ascent_length_m);
+        self.max_tension_n = Some(plan.max_tension_n);
+        self.max_anchor_tension_n = Some(plan.max_anchor_tension_n);
+        self.max_tether_length_m = Some(plan.max_tether_length_m);
+        self.rejected = serde_json::to_value(&plan.rejected)?;
+        Ok(())
+    }
+}
+
 /// The result of one planning run, for `axel plan` and the main job.
 pub struct PlanRun {
     pub report: PlanReport,
@@ -366,17 +383,7 @@ pub fn plan_on(
             for p in [&json_path, &gj_path, &png_path] {
                 files.push(p.display().to_string());
             }
-            report.feasible = true;
-            report.sleeve_rank = Some(plan.sleeve_rank);
-            report.sleeves_considered = plan.sleeves_considered;
-            report.intermediate_anchors =
-                plan.intermediate_anchors.iter().map(|a| a.point).collect();
-            report.descent_length_m = Some(plan.descent_length_m);
-            report.ascent_length_m = Some(plan.ascent_length_m);
-            report.max_tension_n = Some(plan.max_tension_n);
-            report.max_anchor_tension_n = Some(plan.max_anchor_tension_n);
-            report.max_tether_length_m = Some(plan.max_tether_length_m);
-            report.rejected = serde_json::to_value(&plan.rejected)?;
+            report.fill_from(&plan)?;
             report.stage_seconds = serde_json::json!({
                 "setup_s": setup_s,
                 "plan": plan.timings,
