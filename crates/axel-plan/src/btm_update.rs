@@ -28,7 +28,7 @@
 //! region's job ([`crate::Region`]), so the caller rebuilds the region then. The BTM is left
 //! unchanged on any error.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use crate::btm::{Btm, NO_TRIANGLE, lawson_flips_from, triangulate_rings};
 use crate::error::{PlanError, Result};
@@ -307,18 +307,17 @@ impl Btm {
             return Err(pinched);
         }
         let mut cycles: Vec<Vec<u32>> = Vec::new();
-        let mut seen: HashMap<u32, ()> = HashMap::new();
+        let mut seen: HashSet<u32> = HashSet::new();
         let mut starts: Vec<u32> = next.keys().copied().collect();
         starts.sort_unstable();
         for s in starts {
-            if seen.contains_key(&s) {
+            if !seen.insert(s) {
                 continue;
             }
             let mut c = vec![s];
-            seen.insert(s, ());
             let mut v = next[&s];
             while v != s {
-                if seen.insert(v, ()).is_some() {
+                if !seen.insert(v) {
                     return Err(vec![v]);
                 }
                 c.push(v);

@@ -20,7 +20,7 @@ const GOAL: Pt = [100.0, 290.0];
 fn dem() -> Dem {
     let t = SLOPE_DEG.to_radians().tan();
     Dem::from_fn(200, 300, 1.0, 1.0, |x, y| {
-        let in_box = x >= BOX[0] && x <= BOX[1] && y >= BOX[2] && y <= BOX[3];
+        let in_box = (BOX[0]..=BOX[1]).contains(&x) && (BOX[2]..=BOX[3]).contains(&y);
         -y * t + if in_box { 2.0 } else { 0.0 }
     })
     .unwrap()
@@ -132,7 +132,7 @@ fn continues_past_a_new_rock_off_its_path() {
     } else {
         rect(44.0, 200.0, 50.0, 206.0)
     };
-    let r = planner.replan(&plan, at, &[rock.clone()]).unwrap();
+    let r = planner.replan(&plan, at, std::slice::from_ref(&rock)).unwrap();
     assert_eq!(r.mode, ReplanMode::Continue);
     assert!(r.retreat_to.is_none() && r.retreat_path.is_empty());
     assert!(r.btm_update.local, "{:?}", r.btm_update);
@@ -177,7 +177,7 @@ fn a_rock_on_the_way_is_avoided() {
     // A rock right on the rest of the descent, 40 m below the rover.
     let p = rover_at(&plan, 100.0);
     let rock = rect(p[0] - 3.2, p[1] - 3.2, p[0] + 3.2, p[1] + 3.2);
-    let r = planner.replan(&plan, at, &[rock.clone()]).unwrap();
+    let r = planner.replan(&plan, at, std::slice::from_ref(&rock)).unwrap();
     assert_eq!(r.mode, ReplanMode::Continue);
     for w in r.plan.descent.iter().chain(&r.plan.ascent) {
         assert!(
@@ -206,7 +206,7 @@ fn retreats_when_the_rovers_side_is_closed() {
     } else {
         rect(c_hi as f64 + 0.5 + 0.4, 154.0, 202.0, 157.0)
     };
-    let r = planner.replan(&plan, at, &[wall.clone()]).unwrap();
+    let r = planner.replan(&plan, at, std::slice::from_ref(&wall)).unwrap();
     assert_eq!(
         r.mode,
         ReplanMode::Retreat,
@@ -253,12 +253,12 @@ fn errors_name_the_problem() {
     let (planner, plan) = setup();
     let at = rover_at(&plan, 100.0);
     let far = rect(10.0, 250.0, 14.0, 254.0);
-    match planner.replan(&plan, [at[0] + 30.0, at[1]], &[far.clone()]) {
+    match planner.replan(&plan, [at[0] + 30.0, at[1]], std::slice::from_ref(&far)) {
         Err(PlanError::RoverOffTether { distance_m, .. }) => assert!(distance_m > 20.0),
         other => panic!("{:?}", other.map(|r| r.mode)),
     }
     assert!(matches!(
-        planner.replan(&plan, [-50.0, 100.0], &[far.clone()]),
+        planner.replan(&plan, [-50.0, 100.0], std::slice::from_ref(&far)),
         Err(PlanError::PointOffDem { what: "rover", .. })
     ));
     let on_rover = rect(at[0] - 2.0, at[1] + 0.3, at[0] + 2.0, at[1] + 4.0);

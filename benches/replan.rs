@@ -1,0 +1,118 @@
+//! Speed of a replan (issue 9) on the embedded wall's §4.7 case (anchor (550, 1100), goal
+//! (500, 4700), μ = 0.3): the rover a third of the way down its descent has seen one new
+//! 10 m rock on the rest of its path.
+//!
+//! Target: the replan ≤ 100 ms. Side by side in the same run: the same replan with the BTM
+//! rebuilt (the region and its triangulation from the obstacle map, as a fresh plan makes
+//! them), a whole plan from scratch, and the BTM alone both ways (the local insertion against
+//! the full triangulation of the region with the rock). The machine's load average is printed
+//! before and after (the figures are only comparable within one run).
+//! Run: `cargo bench --bench replan`.
+
+#![allow(
+    clippy::print_stdout,
+    reason = "a benchmark prints its side-by-side figures"
+)]
+
+use std::hint::black_box;
+
+use axel_plan::{PlanParams, Planner, Region, RegionOptions};
+use axel_terrain::{WallParams, synthetic_wall};
+use criterion::{Criterion, criterion_group, criterion_main};
+
+const ANCHOR: [f64; 2] = [550.0, 1100.0];
+const GOAL: [f64; 2] = [500.0, 4700.0];
+
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg").unwrap_or_else(|_| "unknown".into())
+}
+
+fn square(c: [f64; 2], s: f64) -> Vec<[f64; 2]> {
+    let h = s / 2.0;
+    vec![
+        [c[0] - h, c[1] - h],
+        [c[0] + h, c[1] - h],
+        [c[0] + h, c[1] + h],
+        [c[0] - h, c[1] + h],
+    ]
+}
+
+fn bench(c: &mut Criterion) {
+    println!("load average before: {}", loadavg().trim());
+    let dem = synthetic_wall(&WallParams::default()).expect("wall");
+    let planner = Planner::new(&dem, PlanParams::default()).expect("planner");
+    let plan = planner.plan(ANCHOR, GOAL).expect("plan");
+    let btm = planner.region_btm(ANCHOR, GOAL).expect("btm");
+    let n = plan.descent.len();
+    let at = plan.descent[n / 3].point;
+    // The first 10 m rock on the rest of the descent that the BTM takes locally (one that
+    // touches a detected obstacle would be merged by a rebuild instead).
+    let (rock, first) = (n / 3 + 10..n - 10)
+        .step_by(7)
+        .find_map(|k| {
+            let rock = square(plan.descent[k].point, 10.0);
+            let r = planner.replan_in(&btm, &plan, at, std::slice::from_ref(&rock)).ok()?;
+            r.btm_update.local.then_some((rock, r))
+        })
+        .expect("a rock on the path that the BTM takes locally");
+    println!(
+        "rover at ({:.1}, {:.1}); rock at ({:.1}, {:.1}); mode {}; BTM {} triangles, {} removed, {} made, {} flips; sleeves considered {}; replan {:.3} s (update {:.4} s, sleeves {:.3} s)",
+        at[0],
+        at[1],
+        rock[0][0] + 5.0,
+        rock[0][1] + 5.0,
+        first.mode.as_str(),
+        first.btm_update.triangles,
+        first.btm_update.insertion.triangles_removed,
+        first.btm_update.insertion.triangles_added,
+        first.btm_update.insertion.flips,
+        first.plan.sleeves_considered,
+        first.timings.total_s,
+        first.timings.update_s,
+        first.timings.sleeves_s,
+    );
+    let holes = vec![rock.clone()];
+    // The region's rings, read back from the BTM, for the full triangulation.
+    let (mut outer, mut rings) = (Vec::new(), vec![Vec::new(); btm.hole_count()]);
+    for (v, p) in btm.points().iter().enumerate() {
+        match btm.vertex_hole(v as u32) {
+            None => outer.push(*p),
+            Some(k) => rings[k].push(*p),
+        }
+    }
+    rings.push(rock.clone());
+
+    let mut g = c.benchmark_group("replan");
+    g.sample_size(10);
+    g.bench_function("replan_local_btm_update", |b| {
+        b.iter(|| black_box(planner.replan_in(&btm, &plan, at, &holes).expect("replan")));
+    });
+    g.bench_function("replan_btm_rebuilt", |b| {
+        b.iter(|| black_box(planner.replan(&plan, at, &holes).expect("replan")));
+    });
+    g.bench_function("whole_plan_from_scratch", |b| {
+        b.iter(|| black_box(planner.plan(ANCHOR, GOAL).expect("plan")));
+    });
+    g.bench_function("btm_insert_one_hole", |b| {
+        b.iter(|| {
+            let mut t = btm.clone();
+            black_box(t.insert_holes(&[(None, rock.clone())]).expect("insert"))
+        });
+    });
+    g.bench_function("btm_clone_only", |b| b.iter(|| black_box(btm.clone())));
+    g.bench_function("btm_full_triangulation_with_the_hole", |b| {
+        b.iter(|| {
+            black_box(
+                Region::new(&outer, rings.clone(), RegionOptions::default())
+                    .expect("region")
+                    .triangulate()
+                    .expect("btm"),
+            )
+        });
+    });
+    g.finish();
+    println!("load average after: {}", loadavg().trim());
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
