@@ -51,7 +51,9 @@ fn bench(c: &mut Criterion) {
         .step_by(7)
         .find_map(|k| {
             let rock = square(plan.descent[k].point, 10.0);
-            let r = planner.replan_in(&btm, &plan, at, std::slice::from_ref(&rock)).ok()?;
+            let r = planner
+                .replan_in(&btm, &plan, at, std::slice::from_ref(&rock))
+                .ok()?;
             r.btm_update.local.then_some((rock, r))
         })
         .expect("a rock on the path that the BTM takes locally");

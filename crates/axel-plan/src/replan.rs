@@ -218,7 +218,15 @@ impl Planner {
             Err(e) => return Err(e),
         };
         // 3. The laid tether's class, and the walk of every prefix of the driven path.
+        let local = btm_update.local;
         let (laid_sleeve, laid_shp) = updated.tether_sleeve(&laid).map_err(|e| match e {
+            PlanError::TetherLeavesRegion { .. } | PlanError::PointOutsideRegion { .. }
+                if !local =>
+            {
+                PlanError::InvalidGeometry {
+                    what: "the new obstacles, merged with the known obstacles they touch (their hull), cover the path already driven",
+                }
+            }
             PlanError::TetherLeavesRegion { segment } => PlanError::InvalidGeometry {
                 what: if segment == 0 {
                     "the plan's descent does not start in this planner's region: was the plan made on another DEM or with other parameters?"

@@ -132,7 +132,9 @@ fn continues_past_a_new_rock_off_its_path() {
     } else {
         rect(44.0, 200.0, 50.0, 206.0)
     };
-    let r = planner.replan(&plan, at, std::slice::from_ref(&rock)).unwrap();
+    let r = planner
+        .replan(&plan, at, std::slice::from_ref(&rock))
+        .unwrap();
     assert_eq!(r.mode, ReplanMode::Continue);
     assert!(r.retreat_to.is_none() && r.retreat_path.is_empty());
     assert!(r.btm_update.local, "{:?}", r.btm_update);
@@ -177,7 +179,9 @@ fn a_rock_on_the_way_is_avoided() {
     // A rock right on the rest of the descent, 40 m below the rover.
     let p = rover_at(&plan, 100.0);
     let rock = rect(p[0] - 3.2, p[1] - 3.2, p[0] + 3.2, p[1] + 3.2);
-    let r = planner.replan(&plan, at, std::slice::from_ref(&rock)).unwrap();
+    let r = planner
+        .replan(&plan, at, std::slice::from_ref(&rock))
+        .unwrap();
     assert_eq!(r.mode, ReplanMode::Continue);
     for w in r.plan.descent.iter().chain(&r.plan.ascent) {
         assert!(
@@ -206,7 +210,9 @@ fn retreats_when_the_rovers_side_is_closed() {
     } else {
         rect(c_hi as f64 + 0.5 + 0.4, 154.0, 202.0, 157.0)
     };
-    let r = planner.replan(&plan, at, std::slice::from_ref(&wall)).unwrap();
+    let r = planner
+        .replan(&plan, at, std::slice::from_ref(&wall))
+        .unwrap();
     assert_eq!(
         r.mode,
         ReplanMode::Retreat,

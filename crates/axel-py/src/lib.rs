@@ -17,6 +17,7 @@ mod errors;
 mod hw;
 mod plan;
 mod planner;
+mod replan;
 mod statics;
 mod terrain;
 
@@ -32,5 +33,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     plan::register(m)?;
     hw::register(m)?;
     planner::register(m)?;
+    replan::register(m)?;
     Ok(())
 }

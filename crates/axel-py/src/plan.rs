@@ -16,7 +16,7 @@ use crate::detect::PyObstacleMap;
 use crate::errors;
 
 /// An (n, 2) float64 array of points into `[x, y]` pairs.
-fn points_of(array: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64; 2]>> {
+pub(crate) fn points_of(array: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64; 2]>> {
     let view = array.as_array();
     if view.ncols() != 2 {
         return Err(PyValueError::new_err(format!(

@@ -80,7 +80,7 @@ fn params_of(
 }
 
 /// Converts a planner error: infeasible cases to `InfeasiblePlan` with `.details`.
-fn plan_error(py: Python<'_>, err: &PlanError) -> PyErr {
+pub(crate) fn plan_error(py: Python<'_>, err: &PlanError) -> PyErr {
     if let PlanError::Infeasible(why) = err {
         let e = InfeasiblePlan::new_err(why.summary());
         if let Ok(text) = serde_json_string(&**why)
@@ -102,7 +102,7 @@ fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::E
 /// anchor/goal pairs with `plan`.
 #[pyclass(name = "Planner", module = "axel._axel", frozen)]
 pub struct PyPlanner {
-    inner: Arc<Planner>,
+    pub(crate) inner: Arc<Planner>,
 }
 
 #[pymethods]
@@ -230,9 +230,9 @@ fn plan(
 /// with the predicted tether tension at every waypoint.
 #[pyclass(name = "Plan", module = "axel._axel", frozen)]
 pub struct PyPlan {
-    inner: Arc<Plan>,
+    pub(crate) inner: Arc<Plan>,
     /// The planner that made it (for the picture); `None` for a plan read from JSON.
-    planner: Option<Arc<Planner>>,
+    pub(crate) planner: Option<Arc<Planner>>,
 }
 
 fn column<'py>(

@@ -1,6 +1,7 @@
 """Type stubs for the compiled core ``axel._axel``."""
 
 import os
+from collections.abc import Sequence
 from typing import Any, final
 
 import numpy as np
@@ -316,6 +317,39 @@ class Plan:
     def to_json(self) -> str: ...
     def to_geojson(self) -> str: ...
     def write_png(self, path: str | os.PathLike[str], px_per_m: float | None = None) -> None: ...
+
+@final
+class Replan:
+    """A replan on the way down: continue in the laid tether's class, or retreat along it."""
+
+    @property
+    def mode(self) -> str: ...
+    @property
+    def at(self) -> tuple[float, float]: ...
+    @property
+    def retreat_to(self) -> tuple[float, float] | None: ...
+    @property
+    def retreat_path(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def retreat_length_m(self) -> float: ...
+    @property
+    def laid_tether(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def new_obstacle_ids(self) -> list[int]: ...
+    @property
+    def btm_local(self) -> bool: ...
+    @property
+    def plan(self) -> Plan: ...
+    def to_json(self) -> str: ...
+
+def replan(
+    planner: Planner,
+    plan: Plan,
+    at: tuple[float, float],
+    *,
+    obstacles: Sequence[npt.ArrayLike] = ...,
+    geojson: str | None = None,
+) -> Replan: ...
 
 def plan(
     dem: Dem,
