@@ -246,12 +246,18 @@ impl Planner {
         // 4. Sleeves best first: continue in the first that extends the laid walk and passes,
         //    else retreat for the first that passes from a point the rover can drive back to.
         let t1 = Instant::now();
-        let mut search = self.search(&updated, plan.anchor, plan.goal)?;
+        // Every homotopy class (no corridor pruning, no near-duplicate skipping): the laid
+        // tether's class must be seen even where a shorter class dominates it.
+        let mut search = self.search_classes(&updated, plan.anchor, plan.goal, false)?;
         let mut verdicts: Vec<SleeveVerdict> = Vec::new();
         let mut retreat: Option<(usize, Plan, usize)> = None; // (laid index, plan, verdicts then)
         let mut chosen: Option<(ReplanMode, usize, Plan)> = None;
-        for rank in 0..self.params().max_sleeves {
+        // Only the sleeves tried count toward `max_sleeves` (the skipped ones cost no grid).
+        let (mut rank, mut tried) = (0, 0);
+        while tried < self.params().max_sleeves {
             let Some(sleeve) = search.next() else { break };
+            rank += 1;
+            let rank = rank - 1;
             let back = (0..walks.len())
                 .rev()
                 .find(|&i| sleeve.triangles.starts_with(&walks[i]))
@@ -260,6 +266,7 @@ impl Planner {
             if back < last && retreat.is_some() {
                 continue;
             }
+            tried += 1;
             let outcome = self.try_sleeve(&updated, &sleeve, rank, laid[back], &blocked)?;
             match outcome {
                 Ok(p) if back == last => {
@@ -273,6 +280,7 @@ impl Planner {
                         rank,
                         shp_length_m: shp.length_m,
                         anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                        distinctness_m: None,
                         failure,
                     });
                 }
