@@ -19,10 +19,12 @@
 //!    [`crate::Region`]), and the report says so;
 //! 3. the laid tether's sleeve in the updated BTM ([`Btm::tether_sleeve`]) and the reduced
 //!    dual walk of every prefix of the driven path;
-//! 4. the sleeves from the anchor to the goal, best first: one whose triangles begin with the
-//!    laid tether's walk continues it — the planner's checks (goal pre-check, reachable sets
-//!    with the new cells blocked, passability walk, tension) with the descent starting at the
-//!    rover: [`ReplanMode::Continue`] with the first that passes. Otherwise the first sleeve that
+//! 4. the sleeves from the anchor to the goal, best first, every homotopy class (the corridor
+//!    pruning of [`Planner::plan`] could drop the laid tether's class): one whose triangles
+//!    begin with the laid tether's walk continues it — the planner's checks (goal pre-check,
+//!    reachable sets with the new cells blocked, passability walk, tension) with the descent
+//!    starting at the rover: [`ReplanMode::Continue`] with the first that passes (at most
+//!    `max_sleeves` are checked; those skipped cost nothing). Otherwise the first sleeve that
 //!    passes from a point the rover can retreat to: the last point of the driven path whose
 //!    walk is a prefix of that sleeve's (at worst the anchor), reached by driving the path back
 //!    (reeling the tether in): [`ReplanMode::Retreat`].
