@@ -446,22 +446,15 @@ impl Planner {
     /// The sleeve search of this planner over `btm`: corridors unless `all_classes`, no sleeve
     /// longer than the tether, and no SHP segment past whose far end the rover could never hold
     /// the tether's direction ([`Planner::segment_filter`]).
-    fn search<'b>(&self, btm: &'b Btm, anchor: Pt, goal: Pt) -> Result<SleeveSearch<&'b Btm>> {
-        self.search_classes(btm, anchor, goal, !self.params.all_classes)
-    }
-
-    /// [`Planner::search`] with corridors or every homotopy class (`corridors` false: what a
-    /// replan needs, [`crate::replan`], where the laid tether's class must never be dropped).
-    pub(crate) fn search_classes<'b>(
+    pub(crate) fn search<'b>(
         &self,
         btm: &'b Btm,
         anchor: Pt,
         goal: Pt,
-        corridors: bool,
     ) -> Result<SleeveSearch<&'b Btm>> {
         let opts = SleeveSearchOptions {
             max_expansions: self.params.max_expansions,
-            corridors,
+            corridors: !self.params.all_classes,
             max_length_m: self.params.tether_length_m,
         };
         let (r0, r1) = band_rows(&self.terrain, anchor, goal);

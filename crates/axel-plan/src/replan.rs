@@ -19,15 +19,16 @@
 //!    [`crate::Region`]), and the report says so;
 //! 3. the laid tether's sleeve in the updated BTM ([`Btm::tether_sleeve`]) and the reduced
 //!    dual walk of every prefix of the driven path;
-//! 4. the sleeves from the anchor to the goal, best first, every homotopy class (the corridor
-//!    pruning of [`Planner::plan`] could drop the laid tether's class): one whose triangles
-//!    begin with the laid tether's walk continues it — the planner's checks (goal pre-check,
-//!    reachable sets with the new cells blocked, passability walk, tension) with the descent
-//!    starting at the rover: [`ReplanMode::Continue`] with the first that passes (at most
-//!    `max_sleeves` are checked; those skipped cost nothing). Otherwise the first sleeve that
-//!    passes from a point the rover can retreat to: the last point of the driven path whose
-//!    walk is a prefix of that sleeve's (at worst the anchor), reached by driving the path back
-//!    (reeling the tether in): [`ReplanMode::Retreat`].
+//! 4. continue: the corridors from the rover to the goal (the planner's search, best first),
+//!    each joined to the laid tether's walk (backtracks cancel; one that would wind round an
+//!    obstacle is skipped), so the whole tether's class extends the laid one by construction;
+//!    the planner's checks (goal pre-check, reachable sets with the new cells blocked,
+//!    passability walk, tension) with the descent starting at the rover:
+//!    [`ReplanMode::Continue`] with the first that passes (at most `max_sleeves`);
+//! 5. otherwise retreat: the corridors from the anchor, best first, each from the last point of
+//!    the driven path whose walk is a prefix of that corridor's (at worst the anchor), reached by
+//!    driving the path back (reeling the tether in): [`ReplanMode::Retreat`] with the first that
+//!    passes (at most `max_sleeves` more).
 //!
 //! May touch: [`crate::planner`] (its per-sleeve check), [`crate::btm_update`],
 //! [`crate::sleeve`], [`crate::region`], [`crate::geom`].
@@ -40,9 +41,11 @@ use crate::btm::{Btm, NO_TRIANGLE};
 use crate::btm_update::{HoleInsertion, clean_hole};
 use crate::error::{PlanError, Result};
 use crate::geom::{Pt, dist, orient, point_in_polygon, point_seg_distance, segments_intersect};
+use crate::passability::Failure;
 use crate::plan::{Infeasibility, Plan, SleeveVerdict};
 use crate::planner::{Planner, off_grid};
 use crate::region::{Region, RegionOptions};
+use crate::sleeve::Sleeve;
 
 /// Whether the replan keeps the laid tether's homotopy class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -245,65 +248,76 @@ impl Planner {
             });
         }
         let update_s = t0.elapsed().as_secs_f64();
-        // 4. Sleeves best first: continue in the first that extends the laid walk and passes,
-        //    else retreat for the first that passes from a point the rover can drive back to.
+        // 4. Continue: corridors from the rover to the goal, each joined to the laid walk (the
+        //     whole tether's class extends the laid one by construction).
         let t1 = Instant::now();
-        // Every homotopy class (no corridor pruning, no near-duplicate skipping): the laid
-        // tether's class must be seen even where a shorter class dominates it.
-        let mut search = self.search_classes(&updated, plan.anchor, plan.goal, false)?;
+        let max = self.params().max_sleeves;
+        let last = walks.len() - 1;
         let mut verdicts: Vec<SleeveVerdict> = Vec::new();
-        let mut retreat: Option<(usize, Plan, usize)> = None; // (laid index, plan, verdicts then)
         let mut chosen: Option<(ReplanMode, usize, Plan)> = None;
-        // Only the sleeves tried count toward `max_sleeves` (the skipped ones cost no grid).
-        let (mut rank, mut tried) = (0, 0);
-        while tried < self.params().max_sleeves {
-            let Some(sleeve) = search.next() else { break };
-            rank += 1;
-            let rank = rank - 1;
-            let back = (0..walks.len())
-                .rev()
-                .find(|&i| sleeve.triangles.starts_with(&walks[i]))
-                .unwrap_or(0);
-            let last = walks.len() - 1;
-            if back < last && retreat.is_some() {
-                continue;
-            }
-            tried += 1;
-            let outcome = self.try_sleeve(&updated, &sleeve, rank, laid[back], &blocked)?;
-            match outcome {
-                Ok(p) if back == last => {
-                    chosen = Some((ReplanMode::Continue, back, p));
+        let mut rank = 0;
+        let mut onward = self.search(&updated, at, plan.goal)?;
+        while rank < max {
+            let Some(c) = onward.next() else { break };
+            let Some(triangles) = join_walks(&updated, &laid_sleeve.triangles, &c.triangles) else {
+                continue; // the whole tether would wind round an obstacle
+            };
+            let mut sleeve = Sleeve {
+                triangles,
+                start: plan.anchor,
+                end: plan.goal,
+                shp_length_m: 0.0,
+            };
+            sleeve.shp_length_m = sleeve.shp(&updated)?.length_m;
+            match self.try_sleeve(&updated, &sleeve, rank, at, &blocked)? {
+                Ok(p) => {
+                    chosen = Some((ReplanMode::Continue, last, p));
                     break;
                 }
-                Ok(p) => retreat = Some((back, p, verdicts.len())),
-                Err(failure) => {
-                    let shp = sleeve.shp(&updated)?;
-                    verdicts.push(SleeveVerdict {
-                        rank,
-                        shp_length_m: shp.length_m,
-                        anchors: shp.anchors.iter().map(|a| a.point).collect(),
-                        distinctness_m: None,
-                        failure,
-                    });
-                }
+                Err(failure) => verdicts.push(verdict(&updated, &sleeve, rank, failure)?),
             }
+            rank += 1;
         }
-        let (mode, back, mut new_plan) = match (chosen, retreat) {
-            (Some(c), _) => c,
-            (None, Some((back, p, n))) => {
-                verdicts.truncate(n);
-                (ReplanMode::Retreat, back, p)
+        // 5. Retreat: corridors from the anchor, each from the last point of the path driven
+        //     whose walk it extends.
+        if chosen.is_none() {
+            let mut search = self.search(&updated, plan.anchor, plan.goal)?;
+            let first = rank;
+            while rank < first + max {
+                let Some(sleeve) = search.next() else { break };
+                let back = (0..walks.len())
+                    .rev()
+                    .find(|&i| sleeve.triangles.starts_with(&walks[i]))
+                    .unwrap_or(0);
+                match self.try_sleeve(&updated, &sleeve, rank, laid[back], &blocked)? {
+                    Ok(p) => {
+                        let mode = if back == last {
+                            ReplanMode::Continue
+                        } else {
+                            ReplanMode::Retreat
+                        };
+                        chosen = Some((mode, back, p));
+                        break;
+                    }
+                    Err(failure) => verdicts.push(verdict(&updated, &sleeve, rank, failure)?),
+                }
+                rank += 1;
             }
-            (None, None) => {
+            if chosen.is_none() {
                 return Err(PlanError::Infeasible(Box::new(Infeasibility {
                     anchor: plan.anchor,
                     goal: plan.goal,
                     sleeves_considered: verdicts.len(),
-                    search_exhausted: search.status().exhausted,
+                    search_exhausted: onward.status().exhausted && search.status().exhausted,
                     verdicts,
                     search: Some(search.status()),
                 })));
             }
+        }
+        let Some((mode, back, mut new_plan)) = chosen else {
+            return Err(PlanError::InvalidGeometry {
+                what: "a replan without a plan",
+            });
         };
         new_plan.rejected = verdicts;
         let sleeves_s = t1.elapsed().as_secs_f64();
@@ -463,6 +477,42 @@ fn prefix_walks(btm: &Btm, line: &[Pt]) -> Result<Vec<Vec<u32>>> {
         walks.push(walk.clone());
     }
     Ok(walks)
+}
+
+/// The verdict of a sleeve that failed.
+fn verdict(btm: &Btm, sleeve: &Sleeve, rank: usize, failure: Failure) -> Result<SleeveVerdict> {
+    let shp = sleeve.shp(btm)?;
+    Ok(SleeveVerdict {
+        rank,
+        shp_length_m: shp.length_m,
+        anchors: shp.anchors.iter().map(|a| a.point).collect(),
+        distinctness_m: None,
+        failure,
+    })
+}
+
+/// The reduced walk of the laid tether `laid` (anchor's triangle to the rover's) followed by
+/// `onward` (the rover's triangle to the goal's): backtracks cancel; `None` when a step is not
+/// to a neighbour or the result revisits a triangle (a tether winding round an obstacle).
+fn join_walks(btm: &Btm, laid: &[u32], onward: &[u32]) -> Option<Vec<u32>> {
+    let mut walk = laid.to_vec();
+    for &t in onward {
+        let top = *walk.last()?;
+        if top == t {
+            continue;
+        }
+        if walk.len() >= 2 && walk[walk.len() - 2] == t {
+            walk.pop();
+        } else if btm.neighbors[top as usize].contains(&t) {
+            walk.push(t);
+        } else {
+            return None;
+        }
+    }
+    let mut seen = vec![false; btm.triangles.len()];
+    walk.iter()
+        .all(|&t| !std::mem::replace(&mut seen[t as usize], true))
+        .then_some(walk)
 }
 
 /// The BTM of `btm`'s rings with `holes` added, rebuilt by the region (which merges touching
