@@ -12,6 +12,7 @@
 //! use axel-dyn, parry2d and rayon (for the reachable-set planner) — no crate above it.
 
 mod btm;
+mod btm_update;
 mod canvas;
 mod corridor;
 mod error;
@@ -29,11 +30,14 @@ mod plan_png;
 mod planner;
 mod reach;
 mod region;
+mod replan;
+mod replan_geojson;
 mod sleeve;
 mod spmap;
 mod tension;
 
 pub use btm::{Btm, NO_TRIANGLE};
+pub use btm_update::HoleInsertion;
 pub use corridor::{Corridor, Corridors};
 pub use error::{PlanError, Result};
 pub use free_region::{HoleGrid, traced_region, traced_region_on};
@@ -53,6 +57,8 @@ pub use planner::{
 };
 pub use reach::{AngleLimits, ReachGrid, Terrain};
 pub use region::{Region, RegionOptions, RegionReport};
+pub use replan::{BtmUpdate, NewObstacle, Replan, ReplanMode, ReplanTimings};
+pub use replan_geojson::{GeoJsonObstacle, obstacles_from_geojson};
 pub use sleeve::{
     Anchor, LastVertexFilter, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve,
     SleeveSearch, SleeveSearchOptions,

@@ -19,6 +19,7 @@ mod hw;
 mod plan;
 mod planner;
 mod progress;
+mod replan;
 mod statics;
 mod terrain;
 
@@ -36,5 +37,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     plan::register(m)?;
     hw::register(m)?;
     planner::register(m)?;
+    replan::register(m)?;
     Ok(())
 }

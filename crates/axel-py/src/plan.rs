@@ -17,7 +17,7 @@ use crate::detect::PyObstacleMap;
 use crate::errors::Result;
 
 /// An (n, 2) float64 array of points into `[x, y]` pairs.
-fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 2]>> {
+pub(crate) fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 2]>> {
     let array = arrays::require_2d::<f64>(obj, "float64", what)?;
     let view = array.as_array();
     if view.ncols() != 2 {

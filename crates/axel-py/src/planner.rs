@@ -82,7 +82,7 @@ fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::E
 /// one built here can be scattered to Dask workers.
 #[pyclass(name = "Planner", module = "axel._axel", frozen)]
 pub struct PyPlanner {
-    inner: Arc<Planner>,
+    pub(crate) inner: Arc<Planner>,
     /// The DEM and the options it was built from (what pickling sends).
     dem: Py<PyDem>,
     params: PlanParams,
@@ -278,9 +278,9 @@ fn plan(
 /// with the predicted tether tension at every waypoint.
 #[pyclass(name = "Plan", module = "axel._axel", frozen)]
 pub struct PyPlan {
-    inner: Arc<Plan>,
+    pub(crate) inner: Arc<Plan>,
     /// The planner that made it (for the picture); `None` for a plan read from JSON.
-    planner: Option<Arc<Planner>>,
+    pub(crate) planner: Option<Arc<Planner>>,
 }
 
 fn column<'py>(

@@ -8,6 +8,9 @@
   built once can be scattered to Dask workers (see ``axel.sweep``).
 - ``Plan``: descent and ascent waypoints as (N, 2) arrays, predicted tensions (newtons),
   lengths (metres), ``to_json``/``from_json``/``to_geojson``/``write_png``; it pickles.
+- ``replan(planner, plan, at, obstacles=[...], geojson=...)`` → ``Replan``: the rover at
+  ``at`` on its descent has seen new obstacles; continue in the laid tether's class or retreat
+  along it (``mode``, ``retreat_to``, ``plan``).
 - The geometry of §4.5: ``Region`` (the tether-demand polygon with obstacle holes), ``Btm``
   (its triangulation), ``Sleeve``/``SleeveIter`` (best-first homotopy classes), ``Shp`` (the
   taut tether).
@@ -22,11 +25,8 @@ import sys
 import types
 from typing import Any
 
-from axel._axel import Btm, Plan, Planner, Region, Shp, Sleeve, SleeveIter, plan
+from axel._axel import Btm, Plan, Planner, Region, Replan, Shp, Sleeve, SleeveIter, plan, replan
 from axel.errors import InfeasiblePlan, PlanError
-
-# Room for the replanning binding (axel._axel.replan, crates/axel-py/src/replan.rs) once it
-# is merged: it will be re-exported here as ``axel.plan.replan``.
 
 __all__ = [
     "Btm",
@@ -35,10 +35,12 @@ __all__ = [
     "PlanError",
     "Planner",
     "Region",
+    "Replan",
     "Shp",
     "Sleeve",
     "SleeveIter",
     "plan",
+    "replan",
 ]
 
 
