@@ -277,6 +277,36 @@ pub struct PlanReport {
 }
 
 impl PlanReport {
+    /// A report of nothing yet (no plan, no files) for `anchor` → `goal` on `planner`'s terrain.
+    pub fn empty(planner: &Planner, source: String, anchor: [f64; 2], goal: [f64; 2]) -> Self {
+        let map = planner.obstacles();
+        Self {
+            feasible: false,
+            source,
+            anchor,
+            goal,
+            frame: "DEM frame: x across, y down the rows, metres (GeoJSON: easting = x, northing = -y)",
+            sleeve_rank: None,
+            sleeves_considered: 0,
+            intermediate_anchors: Vec::new(),
+            descent_length_m: None,
+            ascent_length_m: None,
+            max_tension_n: None,
+            max_anchor_tension_n: None,
+            tether_rating_n: planner.params().rover.tether_rating,
+            max_tether_length_m: None,
+            obstacles: map.len(),
+            obstacle_components: map.pair_components(),
+            positive_obstacles: map.positive_count(),
+            negative_obstacles: map.negative_count(),
+            seconds: 0.0,
+            stage_seconds: serde_json::Value::Null,
+            reason: None,
+            rejected: serde_json::Value::Null,
+            files: Vec::new(),
+        }
+    }
+
     /// The fields a feasible plan sets (`axel plan` and `axel replan`).
     pub fn fill_from(&mut self, plan: &Plan) -> anyhow::Result<()> {
         self.feasible = true;
@@ -344,31 +374,7 @@ pub fn plan_on(
     axel_terrain::write_obstacles_geojson(map, args.tether.outline_tolerance_m, &obstacles_path)
         .with_context(|| format!("writing {}", obstacles_path.display()))?;
     files.push(obstacles_path.display().to_string());
-    let mut report = PlanReport {
-        feasible: false,
-        source,
-        anchor,
-        goal,
-        frame: "DEM frame: x across, y down the rows, metres (GeoJSON: easting = x, northing = -y)",
-        sleeve_rank: None,
-        sleeves_considered: 0,
-        intermediate_anchors: Vec::new(),
-        descent_length_m: None,
-        ascent_length_m: None,
-        max_tension_n: None,
-        max_anchor_tension_n: None,
-        tether_rating_n: planner.params().rover.tether_rating,
-        max_tether_length_m: None,
-        obstacles: map.len(),
-        obstacle_components: map.pair_components(),
-        positive_obstacles: map.positive_count(),
-        negative_obstacles: map.negative_count(),
-        seconds: 0.0,
-        stage_seconds: serde_json::Value::Null,
-        reason: None,
-        rejected: serde_json::Value::Null,
-        files: Vec::new(),
-    };
+    let mut report = PlanReport::empty(&planner, source, anchor, goal);
     let outcome = match result {
         Ok(plan) => {
             let json_path = args.out.join("plan.json");

@@ -121,31 +121,14 @@ pub fn run(args: &ReplanArgs, out: &Output) -> anyhow::Result<()> {
     let map = planner.obstacles();
     let mut report = PlanReport {
         feasible: true,
-        source,
-        anchor: replan.plan.anchor,
-        goal: replan.plan.goal,
-        frame: "DEM frame: x across, y down the rows, metres (GeoJSON: easting = x, northing = -y)",
-        sleeve_rank: None,
-        sleeves_considered: 0,
-        intermediate_anchors: Vec::new(),
-        descent_length_m: None,
-        ascent_length_m: None,
-        max_tension_n: None,
-        max_anchor_tension_n: None,
-        tether_rating_n: planner.params().rover.tether_rating,
-        max_tether_length_m: None,
         obstacles: map.len() + replan.new_obstacles.len(),
-        obstacle_components: map.pair_components(),
-        positive_obstacles: map.positive_count(),
-        negative_obstacles: map.negative_count(),
         seconds: started.elapsed().as_secs_f64(),
         stage_seconds: serde_json::json!({ "setup_s": setup_s, "replan": replan.timings }),
-        reason: None,
-        rejected: serde_json::Value::Null,
         files: vec![
             json_path.display().to_string(),
             gj_path.display().to_string(),
         ],
+        ..PlanReport::empty(&planner, source, replan.plan.anchor, replan.plan.goal)
     };
     report.fill_from(&replan.plan)?;
     let full = ReplanReport {

@@ -37,10 +37,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::btm::{Btm, NO_TRIANGLE};
+use crate::btm::Btm;
 use crate::btm_update::{HoleInsertion, clean_hole};
 use crate::error::{PlanError, Result};
-use crate::geom::{Pt, dist, orient, point_in_polygon, point_seg_distance, segments_intersect};
+use crate::geom::{Pt, dist, point_in_polygon, point_seg_distance, segments_intersect};
 use crate::passability::Failure;
 use crate::plan::{Infeasibility, Plan, SleeveVerdict};
 use crate::planner::{Planner, off_grid};
@@ -243,7 +243,7 @@ impl Planner {
             },
             other => other,
         })?;
-        let walks = prefix_walks(&updated, &laid)?;
+        let walks = updated.prefix_walks(&laid)?;
         if walks.last() != Some(&laid_sleeve.triangles) {
             return Err(PlanError::InvalidGeometry {
                 what: "the laid tether's walk differs from its sleeve",
@@ -440,47 +440,6 @@ fn crosses_polyline(ring: &[Pt], line: &[Pt]) -> bool {
         || line
             .windows(2)
             .any(|s| (0..n).any(|i| segments_intersect(s[0], s[1], ring[i], ring[(i + 1) % n])))
-}
-
-/// The reduced dual walk (triangles from the anchor's, backtracks cancelled) of every prefix
-/// of `line` ending at one of its vertices: `walks[i]` for `line[..=i]`. The same stepping as
-/// [`Btm::tether_sleeve`] (exit through the edge from a right vertex to a left one, collinear
-/// counting as left), kept per vertex.
-fn prefix_walks(btm: &Btm, line: &[Pt]) -> Result<Vec<Vec<u32>>> {
-    let first = line[0];
-    let mut t = btm.locate(first).ok_or(PlanError::PointOutsideRegion {
-        what: "tether start",
-        x: first[0],
-        y: first[1],
-    })?;
-    let mut walk = vec![t];
-    let mut walks = vec![walk.clone()];
-    for (i, w) in line.windows(2).enumerate() {
-        let (p, q) = (w[0], w[1]);
-        let mut steps = 0usize;
-        loop {
-            let [a, b, c] = btm.tri_pts(t);
-            if orient(a, b, q) >= 0 && orient(b, c, q) >= 0 && orient(c, a, q) >= 0 {
-                break;
-            }
-            let tri = btm.triangles[t as usize];
-            let left = |v: u32| orient(p, q, btm.points[v as usize]) >= 0;
-            let k = (0..3).find(|&k| !left(tri[(k + 1) % 3]) && left(tri[(k + 2) % 3]));
-            let u = k.map_or(NO_TRIANGLE, |k| btm.neighbors[t as usize][k]);
-            steps += 1;
-            if u == NO_TRIANGLE || steps > btm.triangles.len() {
-                return Err(PlanError::TetherLeavesRegion { segment: i });
-            }
-            t = u;
-            if walk.len() >= 2 && walk[walk.len() - 2] == u {
-                walk.pop();
-            } else {
-                walk.push(u);
-            }
-        }
-        walks.push(walk.clone());
-    }
-    Ok(walks)
 }
 
 /// The verdict of a sleeve that failed.

@@ -340,15 +340,13 @@ impl Btm {
         best.map(|b| b.1)
     }
 
-    /// A slack tether polyline (anchor first, e.g. the path driven) → its sleeve and its SHP
-    /// (the tether pulled taut).
-    pub fn tether_sleeve(&self, polyline: &[[f64; 2]]) -> Result<(Sleeve, Shp)> {
-        let (Some(&first), Some(&last)) = (polyline.first(), polyline.last()) else {
-            return Err(PlanError::InvalidParameter {
-                name: "polyline",
-                value: 0.0,
-                reason: "needs at least one point",
-            });
+    /// The reduced dual walk (triangles from the first point's, backtracks cancelled) of every
+    /// prefix of `line` ending at one of its vertices: `walks[i]` for `line[..=i]`. Each segment
+    /// leaves a triangle through the counter-clockwise edge from a right vertex to a left one
+    /// (collinear counts as left: the segment is pushed infinitesimally right).
+    pub(crate) fn prefix_walks(&self, line: &[Pt]) -> Result<Vec<Vec<u32>>> {
+        let Some(&first) = line.first() else {
+            return Ok(Vec::new());
         };
         let mut t = self.locate(first).ok_or(PlanError::PointOutsideRegion {
             what: "tether start",
@@ -356,7 +354,8 @@ impl Btm {
             y: first[1],
         })?;
         let mut walk = vec![t];
-        for (i, w) in polyline.windows(2).enumerate() {
+        let mut walks = vec![walk.clone()];
+        for (i, w) in line.windows(2).enumerate() {
             let (p, q) = (w[0], w[1]);
             if !(q[0].is_finite() && q[1].is_finite()) {
                 return Err(PlanError::PointOutsideRegion {
@@ -371,8 +370,6 @@ impl Btm {
                 if orient(a, b, q) >= 0 && orient(b, c, q) >= 0 && orient(c, a, q) >= 0 {
                     break;
                 }
-                // Exit edge: the counter-clockwise edge going from a right vertex to a left one
-                // (collinear counts as left: the segment is pushed infinitesimally right).
                 let tri = self.triangles[t as usize];
                 let left = |v: u32| orient(p, q, self.points[v as usize]) >= 0;
                 let k = (0..3).find(|&k| !left(tri[(k + 1) % 3]) && left(tri[(k + 2) % 3]));
@@ -388,7 +385,22 @@ impl Btm {
                     walk.push(u);
                 }
             }
+            walks.push(walk.clone());
         }
+        Ok(walks)
+    }
+
+    /// A slack tether polyline (anchor first, e.g. the path driven) → its sleeve and its SHP
+    /// (the tether pulled taut).
+    pub fn tether_sleeve(&self, polyline: &[[f64; 2]]) -> Result<(Sleeve, Shp)> {
+        let (Some(&first), Some(&last)) = (polyline.first(), polyline.last()) else {
+            return Err(PlanError::InvalidParameter {
+                name: "polyline",
+                value: 0.0,
+                reason: "needs at least one point",
+            });
+        };
+        let walk = self.prefix_walks(polyline)?.pop().unwrap_or_default();
         let mut seen = vec![false; self.triangles.len()];
         for &t in &walk {
             if std::mem::replace(&mut seen[t as usize], true) {

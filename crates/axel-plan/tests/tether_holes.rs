@@ -29,6 +29,18 @@ fn exact() -> PlanParams {
     }
 }
 
+/// The planner on `dem` with exact outlines and the snag height `snag_m`.
+fn with_snag(dem: &Dem, snag_m: f64) -> Planner {
+    Planner::new(
+        dem,
+        PlanParams {
+            snag_height_m: snag_m,
+            ..exact()
+        },
+    )
+    .unwrap()
+}
+
 /// Free cells of the 4-connected component of `start` among rows `r0..=r1` (brute force).
 fn free_component(planner: &Planner, start: (usize, usize), r0: usize, r1: usize) -> usize {
     let holes = planner.tether_holes();
@@ -207,17 +219,7 @@ fn the_snag_height_decides_which_rocks_hold_the_tether() {
     };
     let dem = sloped_dem(60, 60, 0.0, rock);
     let (anchor, goal) = ([30.0, 5.0], [30.0, 55.0]);
-    let with = |snag: f64| {
-        Planner::new(
-            &dem,
-            PlanParams {
-                snag_height_m: snag,
-                ..exact()
-            },
-        )
-        .unwrap()
-    };
-    let low = with(2.5);
+    let low = with_snag(&dem, 2.5);
     let id = low
         .obstacles()
         .label(30, 30)
@@ -237,7 +239,7 @@ fn the_snag_height_decides_which_rocks_hold_the_tether() {
         low.plan([30.0, 30.0], goal),
         Err(PlanError::PointBlocked { .. })
     ));
-    let high = with(0.1);
+    let high = with_snag(&dem, 0.1);
     assert_eq!(high.tether_holes().counts().snagging_positive, 1);
     let set = high.sleeves(anchor, goal, 5).unwrap();
     assert_eq!(set.sleeves.len(), 2, "one sleeve each side of the rock");
@@ -259,17 +261,7 @@ fn a_raised_rim_holds_the_tether() {
     };
     let dem = dem(60, 60, crater);
     let (anchor, goal) = ([30.0, 5.0], [30.0, 55.0]);
-    let planner = |snag: f64| {
-        Planner::new(
-            &dem,
-            PlanParams {
-                snag_height_m: snag,
-                ..exact()
-            },
-        )
-        .unwrap()
-    };
-    let p = planner(0.5);
+    let p = with_snag(&dem, 0.5);
     let id = p
         .obstacles()
         .label(30, 30)
@@ -282,7 +274,7 @@ fn a_raised_rim_holds_the_tether() {
     assert!((0.5..=1.5).contains(&h), "rim height {h}");
     assert_eq!(p.sleeves(anchor, goal, 5).unwrap().sleeves.len(), 2);
     // A snag height above the rim: no hole, one class.
-    let q = planner(3.0);
+    let q = with_snag(&dem, 3.0);
     assert_eq!(q.tether_holes().counts().snagging_rims, 0);
     assert_eq!(q.sleeves(anchor, goal, 5).unwrap().sleeves.len(), 1);
 }
