@@ -115,6 +115,10 @@ pub struct Infeasibility {
     /// (`too_long`), or dominated by a corridor (`dominated`).
     #[serde(default)]
     pub search: Option<crate::sleeve::SearchStatus>,
+    /// When no sleeve was left to examine: the shortest sleeve (found without the search's
+    /// filters) and the failure at the goal its SHP alone proves.
+    #[serde(default)]
+    pub shortest: Option<SleeveVerdict>,
 }
 
 impl Infeasibility {
@@ -143,16 +147,18 @@ impl Infeasibility {
                 format!(" (partial sleeves pruned: {})", why.join(", "))
             }
         });
-        let first = self.verdicts.first().map_or_else(
-            || format!("no sleeve connects the anchor to the goal{pruned}"),
-            |v| {
-                format!(
-                    "the best sleeve (rank {}): {}",
-                    v.rank,
-                    v.failure.describe()
-                )
-            },
-        );
+        let first = match (self.verdicts.first(), &self.shortest) {
+            (Some(v), _) => format!(
+                "the best sleeve (rank {}): {}",
+                v.rank,
+                v.failure.describe()
+            ),
+            (None, Some(v)) => format!(
+                "no sleeve left to examine{pruned}; the shortest sleeve: {}",
+                v.failure.describe()
+            ),
+            (None, None) => format!("no sleeve connects the anchor to the goal{pruned}"),
+        };
         format!(
             "no feasible round trip from ({}, {}) to ({}, {}) in {} sleeve(s){}; {first}",
             self.anchor[0],

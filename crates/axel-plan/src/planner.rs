@@ -736,6 +736,13 @@ impl Planner {
             rank += 1;
         }
         let status = search.status();
+        // When the search's filters left nothing to examine, say why the shortest sleeve fails.
+        let shortest = if verdicts.is_empty() {
+            drop(search);
+            self.shortest_failure(&btm, anchor, goal, goal_cell)?
+        } else {
+            None
+        };
         Err(PlanError::Infeasible(Box::new(Infeasibility {
             anchor,
             goal,
@@ -743,7 +750,37 @@ impl Planner {
             search_exhausted: status.exhausted,
             verdicts,
             search: Some(status),
+            shortest,
         })))
+    }
+
+    /// The shortest sleeve over `btm` (no goal filter) with the failure its SHP alone proves at
+    /// the goal, `None` when there is no sleeve or the grid would have to decide.
+    fn shortest_failure(
+        &self,
+        btm: &Btm,
+        anchor: Pt,
+        goal: Pt,
+        goal_cell: (usize, usize),
+    ) -> Result<Option<SleeveVerdict>> {
+        let opts = SleeveSearchOptions {
+            max_expansions: self.params.max_expansions,
+            corridors: true,
+            max_length_m: f64::INFINITY,
+        };
+        let Some(sleeve) = btm.sleeves_with(anchor, goal, opts)?.next() else {
+            return Ok(None);
+        };
+        let shp = sleeve.shp(btm)?;
+        Ok(self
+            .goal_check(&shp, goal, goal_cell)
+            .map(|failure| SleeveVerdict {
+                rank: 0,
+                shp_length_m: shp.length_m,
+                anchors: shp.anchors.iter().map(|a| a.point).collect(),
+                distinctness_m: None,
+                failure,
+            }))
     }
 
     /// A sleeve whose goal already fails on its SHP (the goal's tether angle beyond the

@@ -315,6 +315,7 @@ impl Planner {
                     search_exhausted: onward.status().exhausted && search.status().exhausted,
                     verdicts,
                     search: Some(search.status()),
+                    shortest: None,
                 })));
             }
         }

@@ -209,6 +209,12 @@ fn simple_example_with_little_friction_is_infeasible_with_the_analytic_reason() 
     let Some(Failure::GoalNotControllable { miss_deg, .. }) = failure else {
         panic!("{failure:?}");
     };
+    // The infeasibility says the same of its shortest sleeve.
+    let shortest = why
+        .shortest
+        .as_ref()
+        .expect("the shortest sleeve's failure");
+    assert_eq!(shortest.failure, failure.clone().unwrap());
     let want = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG) - theta_max_deg(0.05, A2_DEG);
     assert!((miss_deg - want).abs() < 0.1, "{miss_deg} vs {want}");
     // And the message says so.

@@ -50,7 +50,12 @@ def test_little_friction_raises_infeasible_with_the_analytic_miss():
     with pytest.raises(axel.InfeasiblePlan) as info:
         axel.plan(simple_example(), (30.0, 10.0), (180.0, 230.0), mu=0.05)
     assert isinstance(info.value, axel.PlanError)
-    first = info.value.details["verdicts"][0]["failure"]
+    details = info.value.details
+    # No tether vertex holds the goal at mu = 0.05: the search drops every sleeve, and the
+    # shortest one's failure is reported.
+    assert details["verdicts"] == []
+    assert details["search"]["goal_unreachable"] >= 1
+    first = details["shortest"]["failure"]
     assert first["kind"] == "goal_not_controllable"
     angle = math.degrees(math.atan2(150 * math.cos(A2), 220))
     want = angle - theta_max_deg(0.05, A2)
