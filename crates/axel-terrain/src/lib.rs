@@ -26,15 +26,17 @@ mod synth;
 
 pub use dem::Dem;
 pub use detect::{
-    CellBox, DetectionParams, DetectionStats, Obstacle, ObstacleClass, ObstacleMap, Outline,
-    detect_obstacles, obstacles_geojson, obstacles_png, sloped_compatible, write_labels,
-    write_obstacles_geojson, write_obstacles_png,
+    CellBox, DemRows, DetectionParams, DetectionStats, LabelSink, NoLabels, Obstacle,
+    ObstacleClass, ObstacleMap, Outline, RowSource, StreamOptions, StreamedObstacles,
+    detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to, obstacles_geojson,
+    obstacles_png, sloped_compatible, write_labels, write_obstacles_geojson, write_obstacles_png,
 };
 pub use error::{Result, TerrainError};
 pub use formats::{
-    DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem, map_window_cells,
-    read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell, read_raster,
-    read_raster_bytes, write_dem, write_geotiff, write_geotiff_tiled, write_label_geotiff,
+    DemFileRows, DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem,
+    map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell,
+    read_raster, read_raster_bytes, write_dem, write_geotiff, write_geotiff_tiled,
+    write_label_geotiff,
 };
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};

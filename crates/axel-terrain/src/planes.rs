@@ -12,6 +12,8 @@
 //!
 //! May touch: [`Dem`] (read only) and this crate's error type.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -105,33 +107,36 @@ impl TerrainModel {
     /// takes the slope of the nearest row that has one (the lower-index row on a tie); a DEM
     /// without any slope sample (a single row, or holes everywhere) is an error.
     pub fn new(dem: &Dem, params: &PlaneParams) -> Result<Self> {
+        check_params(params)?;
+        let means = row_means(dem, 0, 0..dem.height());
+        Self::from_row_means(&means, dem.width(), |r| dem.y_m(r), params)
+    }
+
+    /// The model from each row's mean ∂z/∂y and sample count ([`row_means`], gathered band
+    /// by band by a streaming reader): the same model [`TerrainModel::new`] builds.
+    pub(crate) fn from_row_means(
+        means: &[(Option<f64>, usize)],
+        width: usize,
+        y_m: impl Fn(usize) -> f64,
+        params: &PlaneParams,
+    ) -> Result<Self> {
+        check_params(params)?;
         let limit = params.max_tether_free_slope_rad;
-        if !(limit.is_finite() && limit > 0.0 && limit < std::f64::consts::FRAC_PI_2) {
-            return Err(TerrainError::InvalidParameter {
-                name: "max_tether_free_slope_rad",
-                value: limit,
-                reason: "must lie strictly between 0 and pi/2",
-            });
-        }
-        let means: Vec<(Option<f64>, usize)> = (0..dem.height())
-            .into_par_iter()
-            .map(|row| row_mean_dzdy(dem, row))
-            .collect();
-        let Some(filled) = fill_from_nearest(&means) else {
+        let Some(filled) = fill_from_nearest(means) else {
             return Err(TerrainError::NoSlopeSample {
-                width: dem.width(),
-                height: dem.height(),
+                width,
+                height: means.len(),
             });
         };
         let planes = filled
             .iter()
-            .zip(&means)
+            .zip(means)
             .enumerate()
             .map(|(row, (&dzdy, &(_, valid_points)))| {
                 let slope_rad = dzdy.atan();
                 TerrainPlane {
                     row,
-                    y_m: dem.y_m(row),
+                    y_m: y_m(row),
                     slope_rad,
                     class: classify(slope_rad, limit),
                     valid_points,
@@ -230,6 +235,27 @@ impl TerrainModel {
             .map(|p| p.row)
             .collect()
     }
+}
+
+/// Errors unless the tether-free limit lies strictly between 0 and π/2.
+fn check_params(params: &PlaneParams) -> Result<()> {
+    let limit = params.max_tether_free_slope_rad;
+    if !(limit.is_finite() && limit > 0.0 && limit < std::f64::consts::FRAC_PI_2) {
+        return Err(TerrainError::InvalidParameter {
+            name: "max_tether_free_slope_rad",
+            value: limit,
+            reason: "must lie strictly between 0 and pi/2",
+        });
+    }
+    Ok(())
+}
+
+/// Mean ∂z/∂y and sample count of the grid rows `rows`, from `band`: grid rows `first ..`
+/// (it must hold the rows just above and below `rows` where the grid has them).
+pub(crate) fn row_means(band: &Dem, first: usize, rows: Range<usize>) -> Vec<(Option<f64>, usize)> {
+    rows.into_par_iter()
+        .map(|row| row_mean_dzdy(band, row - first))
+        .collect()
 }
 
 /// Tether-free when |α| ≤ limit, tether-demand above.

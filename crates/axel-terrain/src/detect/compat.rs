@@ -28,6 +28,7 @@
 use rayon::prelude::*;
 
 use super::DetectionParams;
+use super::grid::Rows;
 use crate::Dem;
 use crate::error::{Result, TerrainError};
 
@@ -152,7 +153,7 @@ pub(crate) struct PairScan {
 }
 
 /// Rows of p1 handled by one parallel task.
-const BAND_ROWS: usize = 96;
+pub(crate) const BAND_ROWS: usize = 96;
 
 /// Columns screened together after the window test.
 const CHUNK: usize = 16;
@@ -163,17 +164,61 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
     let nb = Neighbourhood::new(dem.cell_x_m(), dem.cell_y_m(), params)?;
     let (w, h) = (dem.width(), dem.height());
     let mut mask = vec![0u8; w * h];
-    // (sin α, cos α) per row, computed once.
-    let trig: Vec<(f64, f64)> = slopes.iter().map(|a| (a.sin(), a.cos())).collect();
-    let bands: Vec<BandOut> = mask
+    let trig = row_trig(slopes);
+    let rows = Rows::of_dem(dem);
+    let bands = scan_rows(&rows, slopes, &trig, params, &nb, 0, h, &mut mask);
+    let pairs = bands.iter().map(|b| b.pairs).sum();
+    let components = pair_components(&bands);
+    let (endpoints, marked) = settle_mask(&mut mask);
+    Ok(PairScan {
+        mask,
+        pairs,
+        endpoints,
+        marked,
+        components,
+    })
+}
+
+/// (sin α, cos α) per row, computed once.
+pub(crate) fn row_trig(slopes: &[f64]) -> Vec<(f64, f64)> {
+    slopes.iter().map(|a| (a.sin(), a.cos())).collect()
+}
+
+/// Scans the p1 rows `row0 .. row1` (`row0` a multiple of [`BAND_ROWS`], so that the bands
+/// and their f32 reference heights are those of a whole-grid scan) into `mask` (the whole
+/// grid's, w × h): bit 1 on every segment cell, bit 2 on every endpoint. `rows` must hold
+/// the rows `row0 − reach .. row1 + reach` (clamped to the grid). Returns each band's pairs.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn scan_rows(
+    rows: &Rows<'_>,
+    slopes: &[f64],
+    trig: &[(f64, f64)],
+    params: &DetectionParams,
+    nb: &Neighbourhood,
+    row0: usize,
+    row1: usize,
+    mask: &mut [u8],
+) -> Vec<BandOut> {
+    let w = rows.grid.width;
+    debug_assert_eq!(row0 % BAND_ROWS, 0);
+    debug_assert!(rows.first <= row0.saturating_sub(nb.reach_rows));
+    debug_assert!(rows.end() >= (row1 + nb.reach_rows).min(rows.grid.height));
+    let bands: Vec<BandOut> = mask[row0 * w..row1 * w]
         .par_chunks_mut(BAND_ROWS * w)
         .enumerate()
-        .map(|(b, band_mask)| scan_band(dem, slopes, &trig, params, &nb, b * BAND_ROWS, band_mask))
+        .map(|(b, band_mask)| {
+            scan_band(
+                rows,
+                slopes,
+                trig,
+                params,
+                nb,
+                row0 + b * BAND_ROWS,
+                band_mask,
+            )
+        })
         .collect();
-    let mut pairs = 0;
-    let components = pair_components(&bands);
     for band in &bands {
-        pairs += band.pairs;
         for &cell in &band.spill {
             mask[cell as usize] |= 1;
         }
@@ -181,11 +226,13 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
             mask[cell as usize] |= 2;
         }
     }
-    // Bit 2 marks an endpoint (an endpoint can be found from another band, hence the count
-    // after the merge); bit 1 every cell of a joining segment, ends included. One pass
-    // counts both and leaves the mask 0/1.
-    let (endpoints, marked) = mask
-        .par_chunks_mut(1 << 16)
+    bands
+}
+
+/// Counts the endpoints (bit 2) and marked cells (any bit) of a scanned mask and leaves it
+/// 0/1. An endpoint can be found from another band, hence the count after every band.
+pub(crate) fn settle_mask(mask: &mut [u8]) -> (usize, usize) {
+    mask.par_chunks_mut(1 << 16)
         .map(|chunk| {
             let (mut e, mut m) = (0usize, 0usize);
             for v in chunk {
@@ -197,14 +244,7 @@ pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Resul
             }
             (e, m)
         })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-    Ok(PairScan {
-        mask,
-        pairs,
-        endpoints,
-        marked,
-        components,
-    })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
 /// Connected components of the compatible-pair graph (Definition 4.3: two points belong to
@@ -239,10 +279,11 @@ fn pair_components(bands: &[BandOut]) -> usize {
 }
 
 /// One band's results: pairs counted there, mask cells outside the band.
-struct BandOut {
-    pairs: usize,
+pub(crate) struct BandOut {
+    /// Unordered pairs counted in the band.
+    pub pairs: usize,
     /// The counted pairs, as cell indices (each unordered pair once).
-    edges: Vec<[u32; 2]>,
+    pub edges: Vec<[u32; 2]>,
     /// Segment cells that fall outside the band's rows.
     spill: Vec<u32>,
     /// Endpoint cells outside the band's rows.
@@ -269,13 +310,12 @@ struct RowCache {
 }
 
 impl RowCache {
-    fn new(dem: &Dem, first_row: usize, last_row: usize, pad: usize) -> Self {
-        let w = dem.width();
+    fn new(src: &Rows<'_>, first_row: usize, last_row: usize, pad: usize) -> Self {
+        let w = src.grid.width;
         let stride = w + 2 * pad;
         let rows = last_row - first_row;
-        let nodata = dem.nodata_mask();
-        let band = &dem.heights()[first_row * w..last_row * w];
-        let band_mask = nodata.map(|m| &m[first_row * w..last_row * w]);
+        let band = src.heights_of(first_row, last_row);
+        let band_mask = src.nodata_of(first_row, last_row);
         // Reference height: the band's first valid height (only keeps the f32 values small).
         let first_valid = match band_mask {
             None => band.first().copied(),
@@ -437,7 +477,7 @@ fn sliding(
 
 /// Scans the p1 rows `row0 ..` of one band.
 fn scan_band(
-    dem: &Dem,
+    src: &Rows<'_>,
     slopes: &[f64],
     trig: &[(f64, f64)],
     params: &DetectionParams,
@@ -445,15 +485,15 @@ fn scan_band(
     row0: usize,
     band_mask: &mut [u8],
 ) -> BandOut {
-    let (w, h) = (dem.width(), dem.height());
+    let (w, h) = (src.grid.width, src.grid.height);
     let rows = band_mask.len() / w;
     let row1 = row0 + rows;
     let first = row0.saturating_sub(nb.reach_rows);
     let last = (row1 + nb.reach_rows).min(h);
     let pad = nb.reach_cols;
-    let cache = RowCache::new(dem, first, last, pad);
+    let cache = RowCache::new(src, first, last, pad);
     let sin_t = params.theta_max_rad.sin();
-    let cell_y_f64 = dem.cell_y_m();
+    let cell_y_f64 = src.grid.cell_m[1];
     let cell_y = cell_y_f64 as f32;
     let eps_rel = 8.0 * f64::from(f32::EPSILON);
     let mut out = BandOut {
@@ -472,7 +512,7 @@ fn scan_band(
         .offsets
         .iter()
         .map(|o| {
-            let (x, y) = (o.dc as f64 * dem.cell_x_m(), o.dr as f64 * cell_y_f64);
+            let (x, y) = (o.dc as f64 * src.grid.cell_m[0], o.dr as f64 * cell_y_f64);
             (x * x + y * y) as f32
         })
         .collect();
@@ -487,7 +527,7 @@ fn scan_band(
         }
     }
     let ctx = Decide {
-        dem,
+        src,
         trig,
         params,
         sin_t,
@@ -593,7 +633,7 @@ fn scan_band(
 
 /// What deciding a screened pair needs.
 struct Decide<'a> {
-    dem: &'a Dem,
+    src: &'a Rows<'a>,
     trig: &'a [(f64, f64)],
     params: &'a DetectionParams,
     sin_t: f64,
@@ -615,8 +655,8 @@ impl Decide<'_> {
         band_mask: &mut [u8],
         out: &mut BandOut,
     ) {
-        let dem = self.dem;
-        let (w, h) = (dem.width(), dem.height());
+        let src = self.src;
+        let (w, h) = (src.grid.width, src.grid.height);
         let c2 = c as isize + off.dc;
         let r2 = i as isize + off.dr;
         if c2 < 0 || c2 >= w as isize || r2 < 0 || r2 >= h as isize {
@@ -624,12 +664,12 @@ impl Decide<'_> {
         }
         let (c2, r2) = (c2 as usize, r2 as usize);
         let (idx1, idx2) = (i * w + c, r2 * w + c2);
-        if dem.nodata_mask().is_some_and(|m| m[idx2] || m[idx1]) {
+        if src.hole(c2, r2) || src.hole(c, i) {
             return;
         }
-        let heights = dem.heights();
-        let p1 = [dem.x_m(c), dem.y_m(i), f64::from(heights[idx1])];
-        let p2 = [dem.x_m(c2), dem.y_m(r2), f64::from(heights[idx2])];
+        let g = &src.grid;
+        let p1 = [g.x_m(c), g.y_m(i), f64::from(src.z(c, i))];
+        let p2 = [g.x_m(c2), g.y_m(r2), f64::from(src.z(c2, r2))];
         if !compatible_with(p1, p2, cos_a, sin_a, self.sin_t, self.params) {
             return;
         }

@@ -39,11 +39,15 @@
 mod classify;
 mod compat;
 mod export;
+mod grid;
 mod outline;
 mod region;
+mod stream;
 
 #[cfg(test)]
 mod reference_tests;
+#[cfg(test)]
+mod stream_tests;
 
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +57,10 @@ use crate::{Dem, MapFrame, TerrainModel};
 pub use compat::sloped_compatible;
 pub use export::{
     obstacles_geojson, obstacles_png, write_labels, write_obstacles_geojson, write_obstacles_png,
+};
+pub use stream::{
+    DemRows, LabelSink, NoLabels, RowSource, StreamOptions, StreamedObstacles,
+    detect_obstacles_streaming, detect_obstacles_streaming_to,
 };
 
 /// Parameters of sloped-terrain compatibility (Definition 4.4): H_min, H_max, θ_max.
@@ -284,16 +292,7 @@ pub(crate) fn detect_with_slopes(
             model_rows: slopes.len(),
         });
     }
-    if let Some(&a) = slopes
-        .iter()
-        .find(|a| !(a.is_finite() && a.abs() < std::f64::consts::FRAC_PI_2))
-    {
-        return Err(TerrainError::InvalidParameter {
-            name: "slope_rad",
-            value: a,
-            reason: "every row's slope must be finite and within (-pi/2, pi/2)",
-        });
-    }
+    check_slopes(slopes)?;
     let (w, h) = (dem.width(), dem.height());
     let scan = compat::scan(dem, slopes, params)?;
     let mut mask = scan.mask;
@@ -323,6 +322,21 @@ pub(crate) fn detect_with_slopes(
         stats,
         map: *dem.map_frame(),
     })
+}
+
+/// Errors unless every row's slope is finite and within (−π/2, π/2).
+fn check_slopes(slopes: &[f64]) -> Result<()> {
+    match slopes
+        .iter()
+        .find(|a| !(a.is_finite() && a.abs() < std::f64::consts::FRAC_PI_2))
+    {
+        Some(&a) => Err(TerrainError::InvalidParameter {
+            name: "slope_rad",
+            value: a,
+            reason: "every row's slope must be finite and within (-pi/2, pi/2)",
+        }),
+        None => Ok(()),
+    }
 }
 
 impl ObstacleMap {

@@ -35,6 +35,7 @@ mod asc;
 mod geotiff;
 mod npy;
 mod pds3;
+mod rows;
 mod samples;
 
 use std::path::Path;
@@ -43,6 +44,14 @@ use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
 use crate::geographic::{GeoGrid, LocalGrid, ResampleReport};
 
+pub(crate) use geotiff::write_label_geotiff_streamed;
+pub use rows::DemFileRows;
+
+/// The labels of a u32 label `GeoTIFF` (tests of other modules).
+#[cfg(test)]
+pub(crate) fn read_labels_for_tests(bytes: &[u8]) -> Vec<u32> {
+    geotiff::read_labels(bytes).unwrap()
+}
 pub use geotiff::{TiffCompression, write_geotiff, write_geotiff_tiled, write_label_geotiff};
 pub use npy::read_npy_with_cell;
 

@@ -42,6 +42,9 @@ use crate::error::TerrainError;
 pub(super) use read::{read, read_window_bytes, read_window_file};
 pub use tiled::write_geotiff_tiled;
 pub(super) use write::encode_f32;
+#[cfg(test)]
+pub(crate) use write::read_labels;
+pub(crate) use write::write_label_geotiff_streamed;
 pub use write::{write_geotiff, write_label_geotiff};
 
 /// Format name in errors.

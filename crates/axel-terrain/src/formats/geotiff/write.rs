@@ -16,17 +16,17 @@ use super::{
     TiffCompression,
 };
 use crate::dem::Dem;
+use crate::detect::LabelSink;
 use crate::error::{Result, TerrainError};
 use crate::formats::{heights_filled, map_centre0, pick_nodata, write_file};
 use crate::georef::MapFrame;
 
 /// The `GeoTIFF` tags shared by the writers: pixel scale, tie point (`PixelIsArea`) and keys.
-fn write_georef<W: std::io::Write + std::io::Seek, C: ColorType, K: TiffKind>(
-    img: &mut tiff::encoder::ImageEncoder<'_, W, C, K>,
+fn write_georef<W: std::io::Write + std::io::Seek, K: TiffKind>(
+    enc: &mut tiff::encoder::DirectoryEncoder<'_, W, K>,
     dem: &Dem,
 ) -> TiffResult<()> {
     let (sx, sy) = (dem.cell_x_m(), dem.cell_y_m());
-    let enc = img.encoder();
     match dem.map_frame() {
         MapFrame::Affine(f) if !f.is_north_up() => {
             // Pixel (I, J) (corner-based, PixelIsArea) to map: DEM frame
@@ -102,7 +102,7 @@ where
         let mut enc =
             TiffEncoder::<_, K>::new_generic(&mut out)?.with_compression(compression.to_tiff());
         let mut img = enc.new_image::<C>(dem.width() as u32, dem.height() as u32)?;
-        write_georef(&mut img, dem)?;
+        write_georef(img.encoder(), dem)?;
         if let Some(nd) = nodata {
             img.encoder().write_tag(Tag::GdalNodata, nd.as_str())?;
         }
@@ -187,6 +187,168 @@ pub fn write_label_geotiff(labels: &[u32], like: &Dem, path: &Path) -> Result<()
     };
     let bytes = r.map_err(|e| write_err(path, &e))?;
     write_file(path, &bytes)
+}
+
+/// Writes a u32 label grid of `height` rows, with the width and georeference of `like` (a
+/// DEM of the grid's first rows), as [`write_label_geotiff`] writes it (Deflate strips of
+/// the same size), the rows arriving in raster order through the sink `produce` is given:
+/// each strip is compressed and written as soon as its rows are in, so the grid is never
+/// held whole. The file is removed again when `produce` fails or leaves rows missing.
+pub(crate) fn write_label_geotiff_streamed(
+    like: &Dem,
+    height: usize,
+    path: &Path,
+    produce: &mut dyn FnMut(&mut dyn LabelSink) -> Result<()>,
+) -> Result<()> {
+    let w = like.width();
+    if u32::try_from(w).is_err() || u32::try_from(height).is_err() {
+        return Err(TerrainError::CannotWrite {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            reason: format!("a TIFF cannot hold {w} x {height} pixels"),
+        });
+    }
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::create(path).map_err(io)?;
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
+    let big = w.saturating_mul(height).saturating_mul(4) > CLASSIC_MAX_BYTES;
+    let r = if big {
+        stream_labels::<TiffKindBig>(like, height, &mut out, path, produce)
+    } else {
+        stream_labels::<TiffKindStandard>(like, height, &mut out, path, produce)
+    }
+    .and_then(|()| {
+        use std::io::Write;
+        out.flush().map_err(io)
+    });
+    if r.is_err() {
+        drop(out);
+        let _ = std::fs::remove_file(path);
+    }
+    r
+}
+
+/// The strips of [`write_label_geotiff_streamed`] into `out`: the tags of
+/// [`write_label_geotiff`]'s image (strips of about 1 MB, Deflate at the fast level), each
+/// strip compressed here as its rows come in.
+fn stream_labels<K: TiffKind>(
+    like: &Dem,
+    height: usize,
+    out: &mut std::io::BufWriter<std::fs::File>,
+    path: &Path,
+    produce: &mut dyn FnMut(&mut dyn LabelSink) -> Result<()>,
+) -> Result<()> {
+    use tiff::tags::{CompressionMethod, PhotometricInterpretation, Predictor, ResolutionUnit};
+    let e = |err: TiffError| write_err(path, &err);
+    let w = like.width();
+    let mut enc = TiffEncoder::<_, K>::new_generic(out).map_err(e)?;
+    let mut dir = enc.image_directory().map_err(e)?;
+    let rows_per_strip = 1_000_000usize.div_ceil(w * 4);
+    let tags = |dir: &mut tiff::encoder::DirectoryEncoder<'_, _, K>| -> TiffResult<()> {
+        dir.write_tag(Tag::ImageWidth, w as u32)?;
+        dir.write_tag(Tag::ImageLength, height as u32)?;
+        dir.write_tag(Tag::Compression, CompressionMethod::Deflate.to_u16())?;
+        dir.write_tag(Tag::Predictor, Predictor::None.to_u16())?;
+        dir.write_tag(
+            Tag::PhotometricInterpretation,
+            PhotometricInterpretation::BlackIsZero.to_u16(),
+        )?;
+        dir.write_tag(Tag::RowsPerStrip, rows_per_strip as u32)?;
+        dir.write_tag(Tag::SamplesPerPixel, 1u16)?;
+        dir.write_tag(Tag::XResolution, tiff::encoder::Rational { n: 1, d: 1 })?;
+        dir.write_tag(Tag::YResolution, tiff::encoder::Rational { n: 1, d: 1 })?;
+        dir.write_tag(Tag::ResolutionUnit, ResolutionUnit::None.to_u16())?;
+        dir.write_tag(Tag::BitsPerSample, &[32u16][..])?;
+        dir.write_tag(Tag::SampleFormat, &[1u16][..])?;
+        write_georef(dir, like)
+    };
+    tags(&mut dir).map_err(e)?;
+    let mut sink = StripSink::<_, K> {
+        dir,
+        strip_samples: rows_per_strip * w,
+        left: w * height,
+        pending: Vec::new(),
+        offsets: Vec::new(),
+        counts: Vec::new(),
+        path,
+    };
+    produce(&mut sink)?;
+    if sink.left != 0 || !sink.pending.is_empty() {
+        return Err(TerrainError::CannotWrite {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            reason: "the label rows ended before the grid did".to_owned(),
+        });
+    }
+    let StripSink {
+        mut dir,
+        offsets,
+        counts,
+        ..
+    } = sink;
+    dir.write_tag(Tag::StripOffsets, K::convert_slice(&offsets))
+        .map_err(e)?;
+    dir.write_tag(Tag::StripByteCounts, K::convert_slice(&counts))
+        .map_err(e)?;
+    dir.finish().map_err(e)
+}
+
+/// Collects label rows and writes each strip, Deflate-compressed, once it is complete.
+struct StripSink<'a, 'p, W: std::io::Write + std::io::Seek, K: TiffKind> {
+    dir: tiff::encoder::DirectoryEncoder<'a, W, K>,
+    /// Samples per whole strip.
+    strip_samples: usize,
+    /// Samples not yet written.
+    left: usize,
+    pending: Vec<u32>,
+    offsets: Vec<K::OffsetType>,
+    counts: Vec<K::OffsetType>,
+    path: &'p Path,
+}
+
+impl<W: std::io::Write + std::io::Seek, K: TiffKind> StripSink<'_, '_, W, K> {
+    /// Compresses and writes the first `n` pending samples as one strip.
+    fn write_strip(&mut self, n: usize) -> TiffResult<()> {
+        use std::io::Write;
+        let mut z = flate2::write::ZlibEncoder::new(
+            Vec::with_capacity(n / 16),
+            flate2::Compression::new(1),
+        );
+        for v in &self.pending[..n] {
+            z.write_all(&v.to_ne_bytes())?;
+        }
+        let bytes = z.finish()?;
+        let offset = self.dir.write_data(&bytes[..])?;
+        self.offsets.push(K::convert_offset(offset)?);
+        self.counts.push(K::convert_offset(bytes.len() as u64)?);
+        self.pending.drain(..n);
+        self.left -= n;
+        Ok(())
+    }
+}
+
+impl<W: std::io::Write + std::io::Seek, K: TiffKind> LabelSink for StripSink<'_, '_, W, K> {
+    fn put_rows(&mut self, labels: &[u32]) -> Result<()> {
+        if self.pending.len() + labels.len() > self.left {
+            return Err(TerrainError::CannotWrite {
+                path: self.path.to_path_buf(),
+                format: FORMAT,
+                reason: "more label rows than the grid has".to_owned(),
+            });
+        }
+        self.pending.extend_from_slice(labels);
+        loop {
+            let n = self.strip_samples.min(self.left);
+            if n == 0 || self.pending.len() < n {
+                return Ok(());
+            }
+            self.write_strip(n)
+                .map_err(|err| write_err(self.path, &err))?;
+        }
+    }
 }
 
 /// Reads a u32 label grid written by [`write_label_geotiff`] (for tests).

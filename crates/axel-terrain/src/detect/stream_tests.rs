@@ -1,0 +1,162 @@
+//! The streaming run against the in-memory run: same obstacle table, statistics and labels,
+//! bit for bit, whatever the band height; bands read from memory and from files.
+
+use proptest::prelude::*;
+
+use super::*;
+use crate::{DemFileRows, PlaneParams, TerrainModel, WallParams, synthetic_wall, write_dem};
+
+/// The in-memory run (model built from the whole DEM).
+fn in_memory(dem: &Dem, p: &DetectionParams) -> ObstacleMap {
+    let model = TerrainModel::new(dem, &PlaneParams::default()).unwrap();
+    detect_obstacles(dem, &model, p).unwrap()
+}
+
+/// Streams `src` in bands of `band_rows` and checks everything against `map`.
+fn assert_same(map: &ObstacleMap, src: &mut dyn RowSource, band_rows: usize) {
+    let mut labels = Vec::new();
+    let s = detect_obstacles_streaming(
+        src,
+        &PlaneParams::default(),
+        map.params(),
+        &StreamOptions { band_rows },
+        &mut labels,
+    )
+    .unwrap();
+    assert!(s.bands() > 1 || map.height() <= band_rows.div_ceil(96) * 96);
+    assert_eq!(s.stats(), map.stats(), "statistics, bands of {band_rows}");
+    assert_eq!(s.len(), map.len());
+    // Obstacle tables equal field by field, the f64 fields bit for bit.
+    for (a, b) in s.obstacles().iter().zip(map.obstacles()) {
+        assert_eq!(a, b, "obstacle {}, bands of {band_rows}", b.id);
+        assert_eq!(a.mean_above_ring_m.to_bits(), b.mean_above_ring_m.to_bits());
+        assert_eq!(
+            a.peak_above_plane_m.to_bits(),
+            b.peak_above_plane_m.to_bits()
+        );
+        assert_eq!(
+            a.centroid_m.map(f64::to_bits),
+            b.centroid_m.map(f64::to_bits)
+        );
+    }
+    assert!(labels == map.labels(), "labels, bands of {band_rows}");
+}
+
+/// A strip of the synthetic wall across the crest: rim, crest and wall, obstacles crossing
+/// many band seams.
+fn wall_strip() -> Dem {
+    let dem = synthetic_wall(&WallParams {
+        width_m: 240.0,
+        length_m: 1400.0,
+        ..WallParams::default()
+    })
+    .unwrap();
+    dem.window(0, 700, 240, 600).unwrap()
+}
+
+#[test]
+fn wall_in_small_bands_matches_the_in_memory_run() {
+    let dem = wall_strip();
+    let map = in_memory(&dem, &DetectionParams::default());
+    assert!(map.len() > 20, "the strip holds obstacles ({})", map.len());
+    // Some obstacle crosses a seam of the smallest bands.
+    assert!(
+        map.obstacles()
+            .iter()
+            .any(|o| o.bbox.row_min / 96 != o.bbox.row_max / 96)
+    );
+    for band_rows in [1, 96, 200, 600, 10_000] {
+        assert_same(&map, &mut DemRows(&dem), band_rows);
+    }
+}
+
+#[test]
+fn holes_and_seams_match_the_in_memory_run() {
+    let dem = wall_strip();
+    let (w, h) = (dem.width(), dem.height());
+    // Holes: a block on a seam, scattered cells, a whole row.
+    let mask: Vec<bool> = (0..w * h)
+        .map(|i| {
+            let (c, r) = (i % w, i / w);
+            ((90..100).contains(&r) && (40..60).contains(&c)) || i % 977 == 0 || r == 300
+        })
+        .collect();
+    let dem = Dem::with_nodata(w, h, 1.0, 1.0, dem.heights().to_vec(), Some(mask))
+        .unwrap()
+        .with_origin(dem.origin_m());
+    let map = in_memory(&dem, &DetectionParams::default());
+    assert_same(&map, &mut DemRows(&dem), 96);
+}
+
+#[test]
+fn geotiff_bands_and_labels_file_match_the_in_memory_run() {
+    let dem = wall_strip();
+    let map = in_memory(&dem, &DetectionParams::default());
+    let dir = tempfile::tempdir().unwrap();
+    let tif = dir.path().join("wall.tif");
+    write_dem(&dem, &tif).unwrap();
+    let mut src = DemFileRows::open(&tif).unwrap();
+    assert_same(&map, &mut src, 192);
+    let labels_tif = dir.path().join("labels.tif");
+    let mut src = DemFileRows::open(&tif).unwrap();
+    let s = detect_obstacles_streaming_to(
+        &mut src,
+        &PlaneParams::default(),
+        map.params(),
+        &StreamOptions { band_rows: 96 },
+        &labels_tif,
+    )
+    .unwrap();
+    assert_eq!(s.stats(), map.stats());
+    let bytes = std::fs::read(&labels_tif).unwrap();
+    let streamed = crate::formats::read_labels_for_tests(&bytes);
+    assert!(streamed == map.labels());
+    // The same file the in-memory writer makes, byte for byte.
+    let whole = dir.path().join("whole.tif");
+    write_labels(&map, &dem, &whole).unwrap();
+    assert!(std::fs::read(&whole).unwrap() == bytes);
+}
+
+#[test]
+fn other_formats_and_geographic_grids_are_refused_for_streaming() {
+    let dir = tempfile::tempdir().unwrap();
+    let asc = dir.path().join("a.asc");
+    let dem = Dem::new(4, 4, 1.0, 1.0, vec![0.0; 16]).unwrap();
+    write_dem(&dem, &asc).unwrap();
+    let e = DemFileRows::open(&asc).unwrap_err().to_string();
+    assert!(e.contains("a.asc") && e.contains("bands of rows"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Random steps and bumps on a random slope, streamed in bands of 96 or 192 rows.
+    #[test]
+    fn random_dems_stream_like_in_memory(
+        w in 8usize..40,
+        h in 97usize..400,
+        slope in -0.6f64..0.6,
+        seed in any::<u64>(),
+        density in 0.0f64..0.2,
+        band in prop::sample::select(vec![96usize, 192]),
+    ) {
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let heights: Vec<f32> = (0..w * h)
+            .map(|i| {
+                let r = (i / w) as f64;
+                let bump = if next() < density { 0.3 + 2.0 * next() } else { 0.02 * next() };
+                (r * slope + bump) as f32
+            })
+            .collect();
+        let mask: Vec<bool> = (0..w * h).map(|_| next() < 0.01).collect();
+        let dem = Dem::with_nodata(w, h, 1.0, 1.0, heights, Some(mask)).unwrap();
+        let map = in_memory(&dem, &DetectionParams::default());
+        assert_same(&map, &mut DemRows(&dem), band);
+    }
+}
