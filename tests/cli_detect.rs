@@ -98,3 +98,88 @@ fn detect_refuses_bad_parameters_and_empty_ranges() {
         assert!(!stderr.is_empty());
     }
 }
+
+#[test]
+fn detect_stream_gives_the_in_memory_result_and_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("wall.tif");
+    let status = axel()
+        .args([
+            "terrain",
+            "synth",
+            "--width-m",
+            "120",
+            "--length-m",
+            "1300",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&dem)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let (whole, streamed) = (dir.path().join("whole.tif"), dir.path().join("streamed.tif"));
+    let run = |extra: &[&str], labels: &std::path::Path| {
+        let out = axel()
+            .args(["detect", "--json", "--dem"])
+            .arg(&dem)
+            .args(extra)
+            .arg("--labels-out")
+            .arg(labels)
+            .output()
+            .unwrap();
+        json(&out)
+    };
+    let a = run(&[], &whole);
+    let b = run(&["--stream", "--band-rows", "96"], &streamed);
+    assert!(b["streamed_bands"].as_u64().unwrap() >= 13);
+    assert!(a["streamed_bands"].is_null());
+    for key in [
+        "points",
+        "obstacles",
+        "definition_4_3_components",
+        "positive",
+        "negative",
+        "obstacle_cells",
+        "stats",
+        "y_range_m",
+    ] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    assert!(a["obstacles"].as_u64().unwrap() > 0);
+    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap());
+    // A memory budget below the DEM's need streams by itself.
+    let c = run(&["--memory-budget-mb", "0"], &streamed);
+    assert!(c["streamed_bands"].as_u64().unwrap() >= 1);
+    assert_eq!(a["stats"], c["stats"]);
+}
+
+#[test]
+fn detect_stream_refuses_what_it_cannot_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("flat.asc");
+    std::fs::write(
+        &dem,
+        "ncols 3\nnrows 3\nxllcorner 0\nyllcorner 0\ncellsize 1\n0 0 0\n0 0 0\n0 0 0\n",
+    )
+    .unwrap();
+    for (args, needle) in [
+        (vec!["--stream"], "bands of rows"),
+        (vec!["--stream", "--y-range", "0:2"], "--y-range"),
+        (vec!["--stream", "--png-out", "x.png"], "--png-out"),
+    ] {
+        let out = axel()
+            .args(["detect", "--dem"])
+            .arg(&dem)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

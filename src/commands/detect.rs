@@ -9,8 +9,9 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use axel_terrain::{
-    DetectionParams, DetectionStats, PlaneParams, detect_obstacles, write_labels,
-    write_obstacles_geojson, write_obstacles_png,
+    DemFileRows, DemRows, DetectionParams, DetectionStats, NoLabels, ObstacleClass, PlaneParams,
+    RowSource, StreamOptions, StreamedObstacles, detect_obstacles, detect_obstacles_streaming,
+    detect_obstacles_streaming_to, write_labels, write_obstacles_geojson, write_obstacles_png,
 };
 use clap::Args;
 use serde::Serialize;
@@ -50,6 +51,18 @@ pub struct DetectArgs {
     /// Write a picture like Fig. 4.16 (free dark, positive amber, negative blue) as PNG.
     #[arg(long)]
     pub png_out: Option<PathBuf>,
+    /// Stream the DEM band by band (GeoTIFF or PDS3 files, or the embedded wall) instead of
+    /// holding it whole: same obstacles and labels, about 1 byte per point in memory
+    /// instead of ~10. Writes labels only to --labels-out (no --geojson-out / --png-out).
+    #[arg(long)]
+    pub stream: bool,
+    /// Rows per band when streaming (rounded up to a multiple of 96).
+    #[arg(long, default_value_t = StreamOptions::default().band_rows)]
+    pub band_rows: usize,
+    /// Stream automatically (GeoTIFF/PDS3, whole file, no --y-range) when the in-memory run
+    /// would need more than this, MB (~10 bytes per point).
+    #[arg(long, default_value_t = 4096)]
+    pub memory_budget_mb: u64,
     /// The generator's knobs, when no --dem is given.
     #[command(flatten)]
     pub wall: WallArgs,
@@ -90,6 +103,8 @@ struct Report {
     negative: usize,
     obstacle_cells: usize,
     seconds: f64,
+    /// Whether the DEM was streamed band by band, and in how many bands.
+    streamed_bands: Option<usize>,
     params: ParamsOut,
     stats: DetectionStats,
     outputs: Vec<String>,
@@ -109,6 +124,9 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         .context("detection parameters")?;
     if args.dem.is_none() && args.load != LoadArgs::default() {
         bail!("--window, --body-radius-m and --resample-cell-m need --dem");
+    }
+    if wants_stream(args)? {
+        return run_streaming(args, &params, out);
     }
     let dem = match &args.dem {
         Some(path) => super::terrain::load(path, &args.load, out)?.dem,
@@ -168,6 +186,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         negative: map.negative_count(),
         obstacle_cells: map.obstacle_cells(),
         seconds,
+        streamed_bands: None,
         params: ParamsOut {
             h_min_m: params.h_min_m,
             h_max_m: params.h_max_m,
@@ -176,7 +195,99 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         stats: *map.stats(),
         outputs,
     };
-    out.emit(&report, || {
+    emit(&report, out)
+}
+
+/// Whether to stream: asked for, or a whole GeoTIFF/PDS3 file over the memory budget.
+fn wants_stream(args: &DetectArgs) -> anyhow::Result<bool> {
+    let whole_file = args.load == LoadArgs::default() && args.y_range.is_none();
+    if args.stream {
+        if !whole_file {
+            bail!("--stream reads whole grids: drop --window/--y-range (or --stream)");
+        }
+        if args.geojson_out.is_some() || args.png_out.is_some() {
+            bail!("--stream writes only --labels-out: drop --geojson-out/--png-out (or --stream)");
+        }
+        return Ok(true);
+    }
+    let Some(path) = &args.dem else {
+        return Ok(false);
+    };
+    if !whole_file || args.geojson_out.is_some() || args.png_out.is_some() {
+        return Ok(false);
+    }
+    let Ok(rows) = DemFileRows::open(path) else {
+        return Ok(false);
+    };
+    let (w, h) = rows.dims();
+    let need_mb = (w as u64 * h as u64 * 10) >> 20;
+    Ok(need_mb > args.memory_budget_mb)
+}
+
+/// `axel detect --stream`: band by band, labels written as they come.
+fn run_streaming(args: &DetectArgs, params: &DetectionParams, out: &Output) -> anyhow::Result<()> {
+    let opts = StreamOptions {
+        band_rows: args.band_rows,
+    };
+    let wall;
+    let mut file;
+    let mut in_memory;
+    let src: &mut dyn RowSource = match &args.dem {
+        Some(path) => {
+            file = DemFileRows::open(path).with_context(|| format!("reading {}", path.display()))?;
+            &mut file
+        }
+        None => {
+            wall = args.wall.generate(out)?;
+            in_memory = DemRows(&wall);
+            &mut in_memory
+        }
+    };
+    let (width, height) = src.dims();
+    let progress = out.spinner("detecting obstacles band by band");
+    let t = Instant::now();
+    let plane_params = PlaneParams::default();
+    let found: StreamedObstacles = match &args.labels_out {
+        Some(path) => detect_obstacles_streaming_to(src, &plane_params, params, &opts, path)
+            .with_context(|| format!("obstacle detection, labels to {}", path.display()))?,
+        None => detect_obstacles_streaming(src, &plane_params, params, &opts, &mut NoLabels)
+            .context("obstacle detection")?,
+    };
+    let seconds = t.elapsed().as_secs_f64();
+    progress.finish();
+    let [_, cy] = found.cell_m();
+    let [_, oy] = found.origin_m();
+    let report = Report {
+        points: width * height,
+        width,
+        height,
+        first_row: 0,
+        y_range_m: [oy, oy + (height - 1) as f64 * cy],
+        obstacles: found.len(),
+        definition_4_3_components: found.pair_components(),
+        positive: found.count(ObstacleClass::Positive),
+        negative: found.count(ObstacleClass::Negative),
+        obstacle_cells: found.obstacle_cells(),
+        seconds,
+        streamed_bands: Some(found.bands()),
+        params: ParamsOut {
+            h_min_m: params.h_min_m,
+            h_max_m: params.h_max_m,
+            theta_max_deg: params.theta_max_rad.to_degrees(),
+        },
+        stats: *found.stats(),
+        outputs: args
+            .labels_out
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect(),
+    };
+    emit(&report, out)
+}
+
+/// Prints the report (text or JSON).
+fn emit(report: &Report, out: &Output) -> anyhow::Result<()> {
+    out.emit(report, || {
         let share = |n: usize| 100.0 * n as f64 / report.obstacles.max(1) as f64;
         let mut text = format!(
             "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups ({} Definition 4.3 chains of compatible pairs before merging), {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
@@ -194,6 +305,9 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
             report.obstacle_cells,
             report.seconds,
         );
+        if let Some(bands) = report.streamed_bands {
+            text += &format!(" (streamed in {bands} bands)");
+        }
         for path in &report.outputs {
             text += "\nwrote ";
             text += path;

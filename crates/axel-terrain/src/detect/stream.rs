@@ -95,6 +95,11 @@ impl StreamedObstacles {
         self.grid.height
     }
 
+    /// Centre of cell (0, 0), [x, y] m (as [`Dem::origin_m`]).
+    pub fn origin_m(&self) -> [f64; 2] {
+        self.grid.origin_m
+    }
+
     /// Cell size [x, y], m.
     pub fn cell_m(&self) -> [f64; 2] {
         self.grid.cell_m
