@@ -118,13 +118,19 @@ fn geotiff_bands_and_labels_file_match_the_in_memory_run() {
 }
 
 #[test]
-fn other_formats_and_geographic_grids_are_refused_for_streaming() {
+fn text_and_npy_bands_match_the_in_memory_run() {
+    let dem = wall_strip().window(0, 0, 100, 300).unwrap();
+    let map = in_memory(&dem, &DetectionParams::default());
     let dir = tempfile::tempdir().unwrap();
-    let asc = dir.path().join("a.asc");
-    let dem = Dem::new(4, 4, 1.0, 1.0, vec![0.0; 16]).unwrap();
-    write_dem(&dem, &asc).unwrap();
-    let e = DemFileRows::open(&asc).unwrap_err().to_string();
-    assert!(e.contains("a.asc") && e.contains("bands of rows"), "{e}");
+    for name in ["wall.asc", "wall.npy"] {
+        let path = dir.path().join(name);
+        write_dem(&dem, &path).unwrap();
+        // The files carry no (asc: a different) origin; the obstacles' cells are the same.
+        let back = crate::read_dem(&path).unwrap();
+        let map = in_memory(&back, &DetectionParams::default());
+        assert_same(&map, &mut DemFileRows::open(&path).unwrap(), 96);
+    }
+    assert!(!map.is_empty());
 }
 
 proptest! {

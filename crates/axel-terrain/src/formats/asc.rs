@@ -15,9 +15,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{build_dem, checked_len, heights_filled, map_centre0, pick_nodata};
+use super::{
+    Geometry, Pick, Raster, build_dem, checked_len, heights_filled, map_centre0, pick_nodata,
+};
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
+use crate::georef::MapFrame;
 
 /// Format name in errors.
 const FORMAT: &str = "ESRI ASCII grid";
@@ -77,12 +80,53 @@ struct Header {
     nodata: Option<String>,
 }
 
-/// Reads an ESRI ASCII grid from the bytes of a whole file.
-#[expect(
-    clippy::float_cmp,
-    reason = "no-data values and unit scales are matched exactly, as GDAL does"
-)]
-pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
+/// What an ESRI ASCII header says.
+struct Grid {
+    width: usize,
+    height: usize,
+    /// [dx, dy], m.
+    cell_m: [f64; 2],
+    /// Centre of the first (north-west) cell, DEM frame (x = easting, y = −northing).
+    origin_m: [f64; 2],
+    nodata: Option<f32>,
+}
+
+impl Grid {
+    /// Its geometry, for choosing a window.
+    fn geometry(&self) -> Geometry {
+        Geometry::Metric {
+            dims: [self.width, self.height],
+            cell_m: self.cell_m,
+            origin_m: self.origin_m,
+            frame: MapFrame::default(),
+        }
+    }
+
+    /// Whether `v` is the no-data value.
+    #[expect(
+        clippy::float_cmp,
+        reason = "no-data values are matched exactly, as GDAL does"
+    )]
+    fn is_hole(&self, v: f32) -> bool {
+        self.nodata
+            .is_some_and(|nd| v == nd || (nd.is_nan() && v.is_nan()))
+    }
+
+    /// Parses the value `tok` of cell (col, row).
+    fn value(&self, tok: &str, col: usize, row: usize, path: &Path) -> Result<f32> {
+        tok.parse().map_err(|_| {
+            malformed(
+                path,
+                format!("value {tok:?} at row {row}, column {col} is not a number"),
+            )
+        })
+    }
+}
+
+/// Parses the header at the start of `bytes`; returns it and where the data starts. With
+/// `more_follows` (the file goes on past `bytes`) a header that fills all of `bytes` is an
+/// error, not a grid without data.
+fn parse_header(bytes: &[u8], path: &Path, more_follows: bool) -> Result<(Grid, usize)> {
     let mut hdr = Header::default();
     let mut pos = 0;
     // Header lines: "key value"; the first line that starts with a number begins the data.
@@ -154,8 +198,30 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
                 .map_err(|_| malformed(path, format!("NODATA_value {t:?} is not a number")))
         })
         .transpose()?;
-    let len = checked_len(path, width, height)?;
+    if more_follows && pos >= bytes.len() {
+        return Err(malformed(path, "header runs past its first 64 kB"));
+    }
+    checked_len(path, width, height)?;
+    let x0 = if x_centre { xll } else { xll + 0.5 * dx };
+    let y_last = if y_centre { yll } else { yll + 0.5 * dy };
+    let northing0 = y_last + (height - 1) as f64 * dy;
+    Ok((
+        Grid {
+            width,
+            height,
+            cell_m: [dx, dy],
+            origin_m: [x0, -northing0],
+            nodata,
+        },
+        pos,
+    ))
+}
 
+/// Reads an ESRI ASCII grid from the bytes of a whole file.
+pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
+    let (g, pos) = parse_header(bytes, path, false)?;
+    let (width, height) = (g.width, g.height);
+    let len = width * height;
     let data =
         std::str::from_utf8(&bytes[pos..]).map_err(|_| malformed(path, "data is not text"))?;
     // Every value takes at least one character and one separator: refuse before allocating.
@@ -171,18 +237,8 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
     let mut mask: Option<Vec<bool>> = None;
     let mut tokens = data.split_ascii_whitespace();
     for (i, tok) in tokens.by_ref().take(len).enumerate() {
-        let v: f32 = tok.parse().map_err(|_| {
-            malformed(
-                path,
-                format!(
-                    "value {tok:?} at row {}, column {} is not a number",
-                    i / width,
-                    i % width
-                ),
-            )
-        })?;
-        let hole = nodata.is_some_and(|nd| v == nd || (nd.is_nan() && v.is_nan()));
-        if hole {
+        let v = g.value(tok, i % width, i / width, path)?;
+        if g.is_hole(v) {
             mask.get_or_insert_with(|| vec![false; len])[i] = true;
             heights.push(f32::NAN);
         } else {
@@ -193,18 +249,145 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
     if heights.len() != len || extra != 0 {
         return Err(mismatch(path, width, height, heights.len() + extra));
     }
-    let x0 = if x_centre { xll } else { xll + 0.5 * dx };
-    let y_last = if y_centre { yll } else { yll + 0.5 * dy };
-    let northing0 = y_last + (height - 1) as f64 * dy;
-    build_dem(
-        path,
-        width,
-        height,
-        [dx, dy],
-        [x0, -northing0],
-        heights,
-        mask,
-    )
+    build_dem(path, width, height, g.cell_m, g.origin_m, heights, mask)
+}
+
+/// Reads from the grid at `path` only what the pixel window `pick` chooses from its
+/// geometry needs (whole grid when it returns `None`): the header, the values before the
+/// window skipped as text without parsing, the window's rows parsed, nothing after them
+/// read (so values missing or extra after the window are not seen). Returns the DEM and
+/// the bytes read.
+pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
+    use std::io::BufRead;
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let mut r = std::io::BufReader::with_capacity(1 << 16, file);
+    let head = r.fill_buf().map_err(io)?.to_vec();
+    if !is_asc(&head) {
+        return Err(TerrainError::NotFormat {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            found: super::describe_head(&head),
+        });
+    }
+    let (g, pos) = parse_header(&head, path, (head.len() as u64) < file_len)?;
+    r.consume(pos);
+    let whole = [0, 0, g.width, g.height];
+    let [c0, r0, w, rows] = pick(&g.geometry())?.unwrap_or(whole);
+    if c0.saturating_add(w) > g.width || r0.saturating_add(rows) > g.height || w == 0 || rows == 0 {
+        return Err(TerrainError::WindowOutOfRange {
+            col0: c0,
+            col1: c0.saturating_add(w),
+            row0: r0,
+            row1: r0.saturating_add(rows),
+            width: g.width,
+            height: g.height,
+        });
+    }
+    let mut t = Tokens {
+        r,
+        read: pos as u64,
+        seen: 0,
+        tok: Vec::new(),
+    };
+    let ended = |seen| mismatch(path, g.width, g.height, seen);
+    // Every value takes at least one character and one separator: refuse before
+    // allocating (counting the values there are, for the message).
+    let len = w * rows;
+    if len as u64 > (file_len - pos as u64).div_ceil(2) {
+        t.skip(usize::MAX).map_err(io)?;
+        return Err(ended(t.seen));
+    }
+    t.skip(r0 * g.width + c0).map_err(io)?;
+    let mut heights = Vec::with_capacity(len);
+    let mut mask: Option<Vec<bool>> = None;
+    for row in r0..r0 + rows {
+        if row > r0 {
+            t.skip(g.width - w).map_err(io)?;
+        }
+        for col in c0..c0 + w {
+            if !t.next().map_err(io)? {
+                return Err(ended(t.seen));
+            }
+            let tok =
+                std::str::from_utf8(&t.tok).map_err(|_| malformed(path, "data is not text"))?;
+            let v = g.value(tok, col, row, path)?;
+            if g.is_hole(v) {
+                mask.get_or_insert_with(|| vec![false; len])[heights.len()] = true;
+                heights.push(f32::NAN);
+            } else {
+                heights.push(v);
+            }
+        }
+    }
+    // The origin a window of the whole grid gets (Dem::window: x_m(c0), y_m(r0)).
+    let origin = [
+        g.origin_m[0] + c0 as f64 * g.cell_m[0],
+        g.origin_m[1] + r0 as f64 * g.cell_m[1],
+    ];
+    let dem = build_dem(path, w, rows, g.cell_m, origin, heights, mask)?;
+    Ok((Raster::Metric(dem), t.read))
+}
+
+/// Whitespace-separated values read from a buffered file, counted.
+struct Tokens<R: std::io::BufRead> {
+    r: R,
+    /// Bytes consumed.
+    read: u64,
+    /// Values passed (skipped or read).
+    seen: usize,
+    /// The last value read.
+    tok: Vec<u8>,
+}
+
+impl<R: std::io::BufRead> Tokens<R> {
+    /// Consumes bytes while `keep(byte)` holds, appending them to `tok` when `save`;
+    /// returns whether any byte is left.
+    fn take_while(&mut self, keep: fn(u8) -> bool, save: bool) -> std::io::Result<bool> {
+        loop {
+            let buf = self.r.fill_buf()?;
+            if buf.is_empty() {
+                return Ok(false);
+            }
+            let n = buf.iter().position(|&b| !keep(b)).unwrap_or(buf.len());
+            if save {
+                self.tok.extend_from_slice(&buf[..n]);
+            }
+            let whole = n == buf.len();
+            self.r.consume(n);
+            self.read += n as u64;
+            if !whole {
+                return Ok(true);
+            }
+        }
+    }
+
+    /// Reads the next value into `tok`; false at the end of the file.
+    fn next(&mut self) -> std::io::Result<bool> {
+        self.tok.clear();
+        if !self.take_while(|b| b.is_ascii_whitespace(), false)? {
+            return Ok(false);
+        }
+        self.take_while(|b| !b.is_ascii_whitespace(), true)?;
+        self.seen += 1;
+        Ok(true)
+    }
+
+    /// Skips `n` values without parsing them (fewer at the end of the file).
+    fn skip(&mut self, n: usize) -> std::io::Result<()> {
+        for _ in 0..n {
+            if !self.take_while(|b| b.is_ascii_whitespace(), false)? {
+                return Ok(());
+            }
+            self.take_while(|b| !b.is_ascii_whitespace(), false)?;
+            self.seen += 1;
+        }
+        Ok(())
+    }
 }
 
 /// Dims-vs-data error.

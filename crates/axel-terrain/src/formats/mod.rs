@@ -37,6 +37,8 @@ mod npy;
 mod pds3;
 mod rows;
 mod samples;
+#[cfg(test)]
+mod window_tests;
 
 use std::path::Path;
 
@@ -251,6 +253,10 @@ impl Geometry {
     }
 }
 
+/// Chooses a pixel window [col0, row0, width, height] from a file's geometry (`None`: the
+/// whole grid), for the readers that read only a window.
+pub(crate) type Pick<'a> = dyn Fn(&Geometry) -> Result<Option<[usize; 4]>> + 'a;
+
 /// The pixel window [col0, row0, width, height] of `dem` covering the map box `window`
 /// [x_min, y_min, x_max, y_max] in its CRS (the cells that overlap it; for a rotated grid,
 /// the cells overlapping the box's image).
@@ -315,8 +321,9 @@ fn geometry_of(raster: &Raster) -> Geometry {
 /// a geographic grid is resampled to a local metric grid (azimuthal equidistant centred on
 /// the window; [`GeoGrid::to_local_metric`]), whose largest scale error is reported.
 ///
-/// PDS3 images are read by line ranges; ESRI ASCII and `.npy` files are read whole and
-/// then cut to the window.
+/// PDS3 images are read by line ranges, `.npy` files by one seek to the window's rows;
+/// ESRI ASCII files skip the values before the window as text (no parsing) and stop
+/// reading after its last row.
 pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     let window = check_window(opts.window)?;
     let head = read_head(path)?;
@@ -348,6 +355,20 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
             .len();
         let (r, n) =
             geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        (r, n, file_bytes)
+    } else if window.is_some() && matches!(format, DemFormat::Npy | DemFormat::EsriAscii) {
+        let file_bytes = std::fs::metadata(path)
+            .map_err(|source| TerrainError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        let pick = |g: &Geometry| raster_window(g, window, opts.margin_cells);
+        let (r, n) = if format == DemFormat::Npy {
+            npy::read_window_path(path, &pick)?
+        } else {
+            asc::read_window_path(path, &pick)?
+        };
         (r, n, file_bytes)
     } else {
         let raster = read_raster(path)?;

@@ -13,9 +13,10 @@
 use std::path::Path;
 
 use super::samples::{self, Endian, SampleType, Transform};
-use super::{build_dem, checked_len, heights_filled, read_file};
+use super::{Geometry, Pick, Raster, build_dem, checked_len, heights_filled, read_file};
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
+use crate::georef::MapFrame;
 
 /// Format name in errors.
 const FORMAT: &str = "NumPy .npy";
@@ -75,32 +76,51 @@ fn dict_value<'a>(dict: &'a str, key: &str) -> Option<&'a str> {
     None
 }
 
-/// Reads a `.npy` from the bytes of a whole file.
-pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> Result<Dem> {
+/// What a `.npy` header says: sample type, byte order, (width, height), where data starts.
+struct NpyHeader {
+    ty: SampleType,
+    endian: Endian,
+    width: usize,
+    height: usize,
+    data_start: usize,
+}
+
+/// Where the header of the `.npy` whose first bytes are `head` ends (the data's start).
+fn header_end(head: &[u8], path: &Path, file_len: u64) -> Result<(usize, usize)> {
     let short = |needed: u64| TerrainError::Truncated {
         path: path.to_path_buf(),
         format: FORMAT,
         needed,
-        available: bytes.len() as u64,
+        available: file_len,
     };
-    let major = *bytes.get(6).ok_or_else(|| short(10))?;
+    let major = *head.get(6).ok_or_else(|| short(10))?;
     let (header_len, header_start) = match major {
         1 => {
-            let b = bytes.get(8..10).ok_or_else(|| short(10))?;
+            let b = head.get(8..10).ok_or_else(|| short(10))?;
             (usize::from(u16::from_le_bytes([b[0], b[1]])), 10)
         }
         2 | 3 => {
-            let b = bytes.get(8..12).ok_or_else(|| short(12))?;
+            let b = head.get(8..12).ok_or_else(|| short(12))?;
             (u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize, 12)
         }
         v => return Err(malformed(path, format!("unknown format version {v}"))),
     };
-    let data_start = header_start + header_len;
-    let header = bytes
-        .get(header_start..data_start)
-        .ok_or_else(|| short(data_start as u64))?;
-    let header = std::str::from_utf8(header).map_err(|_| malformed(path, "header is not text"))?;
+    Ok((header_start, header_start + header_len))
+}
 
+/// Parses the header of a `.npy` of `file_len` bytes from its first bytes `head` (which
+/// must reach the data's start), and checks the data's size against the file's.
+fn parse_header(head: &[u8], path: &Path, file_len: u64) -> Result<NpyHeader> {
+    let (header_start, data_start) = header_end(head, path, file_len)?;
+    let header = head
+        .get(header_start..data_start)
+        .ok_or_else(|| TerrainError::Truncated {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            needed: data_start as u64,
+            available: file_len,
+        })?;
+    let header = std::str::from_utf8(header).map_err(|_| malformed(path, "header is not text"))?;
     let descr =
         dict_value(header, "descr").ok_or_else(|| malformed(path, "header has no 'descr'"))?;
     let descr = descr.trim_matches(|c| c == '\'' || c == '"');
@@ -158,13 +178,13 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
     };
     let len = checked_len(path, width, height)?;
     let need = (len as u64) * ty.size() as u64;
-    let have = (bytes.len() - data_start) as u64;
+    let have = file_len.saturating_sub(data_start as u64);
     if have < need {
         return Err(TerrainError::Truncated {
             path: path.to_path_buf(),
             format: FORMAT,
             needed: data_start as u64 + need,
-            available: bytes.len() as u64,
+            available: file_len,
         });
     }
     if have != need {
@@ -176,29 +196,121 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
             have / ty.size() as u64,
         ));
     }
-    let nodata = matches!(ty, SampleType::F32 | SampleType::F64).then_some(f64::NAN);
+    Ok(NpyHeader {
+        ty,
+        endian,
+        width,
+        height,
+        data_start,
+    })
+}
+
+/// The geometry a `.npy` of cells `cell_m` has (origin (0, 0), no georeference).
+fn geometry(h: &NpyHeader, cell_m: [f64; 2]) -> Geometry {
+    Geometry::Metric {
+        dims: [h.width, h.height],
+        cell_m,
+        origin_m: [0.0, 0.0],
+        frame: MapFrame::default(),
+    }
+}
+
+/// Decodes rows `r0 ..` (`rows` of them, columns `c0 .. c0 + w`) from `data`, the bytes of
+/// those whole rows, into a DEM placed where the window lies.
+fn decode_window(
+    h: &NpyHeader,
+    data: &[u8],
+    [c0, r0, w, rows]: [usize; 4],
+    cell_m: [f64; 2],
+    path: &Path,
+) -> Result<Dem> {
+    let size = h.ty.size();
+    let nodata = matches!(h.ty, SampleType::F32 | SampleType::F64).then_some(f64::NAN);
     let t = Transform {
         nodata,
         ..Transform::IDENTITY
     };
     let (heights, mask) = samples::decode_bytes(
-        &bytes[data_start..],
-        ty,
-        endian,
-        width,
-        height,
-        width * ty.size(),
+        &data[c0 * size..],
+        h.ty,
+        h.endian,
+        w,
+        rows,
+        h.width * size,
         t,
     );
-    build_dem(
+    // The origin a window of the whole grid gets (Dem::window: x_m(c0), y_m(r0)).
+    let origin = [0.0 + c0 as f64 * cell_m[0], 0.0 + r0 as f64 * cell_m[1]];
+    build_dem(path, w, rows, cell_m, origin, heights, mask)
+}
+
+/// Reads a `.npy` from the bytes of a whole file.
+pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> Result<Dem> {
+    let h = parse_header(bytes, path, bytes.len() as u64)?;
+    let cell = [cell_x_m, cell_y_m];
+    decode_window(
+        &h,
+        &bytes[h.data_start..],
+        [0, 0, h.width, h.height],
+        cell,
         path,
-        width,
-        height,
-        [cell_x_m, cell_y_m],
-        [0.0, 0.0],
-        heights,
-        mask,
     )
+}
+
+/// Reads from the `.npy` at `path` only the rows of the pixel window `pick` chooses from
+/// its geometry (cells of 1 m; whole grid when it returns `None`): the header, then one
+/// seek and the window's rows. Returns the DEM and the bytes read.
+pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
+    use std::io::{Read, Seek, SeekFrom};
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let mut head = Vec::with_capacity(4096);
+    (&mut file).take(12).read_to_end(&mut head).map_err(io)?;
+    if !is_npy(&head) {
+        return Err(TerrainError::NotFormat {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            found: super::describe_head(&head),
+        });
+    }
+    let (_, data_start) = header_end(&head, path, file_len)?;
+    if data_start as u64 > file_len {
+        return Err(TerrainError::Truncated {
+            path: path.to_path_buf(),
+            format: FORMAT,
+            needed: data_start as u64,
+            available: file_len,
+        });
+    }
+    (&mut file)
+        .take(data_start as u64 - head.len() as u64)
+        .read_to_end(&mut head)
+        .map_err(io)?;
+    let h = parse_header(&head, path, file_len)?;
+    let cell = [1.0, 1.0];
+    let win = pick(&geometry(&h, cell))?.unwrap_or([0, 0, h.width, h.height]);
+    let [c0, r0, w, rows] = win;
+    if c0.saturating_add(w) > h.width || r0.saturating_add(rows) > h.height || w == 0 || rows == 0 {
+        return Err(TerrainError::WindowOutOfRange {
+            col0: c0,
+            col1: c0.saturating_add(w),
+            row0: r0,
+            row1: r0.saturating_add(rows),
+            width: h.width,
+            height: h.height,
+        });
+    }
+    let row_bytes = h.width * h.ty.size();
+    file.seek(SeekFrom::Start((h.data_start + r0 * row_bytes) as u64))
+        .map_err(io)?;
+    let mut data = vec![0u8; rows * row_bytes];
+    file.read_exact(&mut data).map_err(io)?;
+    let dem = decode_window(&h, &data, win, cell, path)?;
+    Ok((Raster::Metric(dem), (head.len() + data.len()) as u64))
 }
 
 /// The bytes of `dem` as a version-1 `.npy` of `<f4`, shape (rows, cols), holes as NaN.

@@ -30,7 +30,7 @@
 use std::path::{Path, PathBuf};
 
 use super::samples::{self, Endian, SampleType, Transform};
-use super::{Geometry, Raster, build_dem, checked_len, read_file};
+use super::{Geometry, Pick, Raster, build_dem, checked_len, read_file};
 use crate::error::{Result, TerrainError};
 use crate::geographic::GeoGeometry;
 use crate::geographic::{Body, GeoGrid};
@@ -279,10 +279,6 @@ impl Source<'_> {
         }
     }
 }
-
-/// Picks the pixel window [col0, row0, width, height] to read from a grid's geometry
-/// (`None`: the whole grid).
-type Pick<'a> = dyn Fn(&Geometry) -> Result<Option<[usize; 4]>> + 'a;
 
 /// The image described by a label, read from `data` (the file `data_path`): only the
 /// lines of the window `pick` chooses.

@@ -1,6 +1,8 @@
 //! DEM files read a band of rows at a time ([`DemFileRows`], a [`RowSource`] for streaming
 //! detection): a `GeoTIFF` decodes only the strips or tiles that hold the band, a PDS3 image
-//! reads only the band's lines. Each band is read exactly as a window of the file is, so
+//! reads only the band's lines, a `.npy` seeks to them; an ESRI ASCII grid skips the text
+//! before the band (no parsing, but every band scans the file from its start, so big text
+//! grids are better converted). Each band is read exactly as a window of the file is, so
 //! its heights and holes are those of the whole read.
 //!
 //! May touch: the file it was opened on (read only).
@@ -8,12 +10,12 @@
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 
-use super::{DemFormat, Geometry, Raster, geotiff, pds3, read_head};
+use super::{DemFormat, Geometry, Raster, asc, geotiff, npy, pds3, read_head};
 use crate::Dem;
 use crate::detect::RowSource;
 use crate::error::{Result, TerrainError};
 
-/// A metric DEM file (`GeoTIFF` or PDS3) read band by band.
+/// A metric DEM file read band by band.
 #[derive(Debug, Clone)]
 pub struct DemFileRows {
     path: PathBuf,
@@ -23,9 +25,8 @@ pub struct DemFileRows {
 }
 
 impl DemFileRows {
-    /// Opens `path` and reads its header. Errors on other formats (ESRI ASCII and `.npy`
-    /// are read whole) and on geographic grids (they are resampled to a metric window
-    /// first, in memory).
+    /// Opens `path` and reads its header. Errors on geographic grids (they are resampled to
+    /// a metric window first, in memory).
     pub fn open(path: &Path) -> Result<Self> {
         let head = read_head(path)?;
         let format = DemFormat::from_extension(path)
@@ -38,11 +39,6 @@ impl DemFileRows {
             format: format.name(),
             feature,
         };
-        if !matches!(format, DemFormat::GeoTiff | DemFormat::Pds3) {
-            return Err(unsupported(
-                "reading by bands of rows (streaming reads GeoTIFF and PDS3; convert with `axel terrain convert`)".to_owned(),
-            ));
-        }
         let seen: Cell<Option<Geometry>> = Cell::new(None);
         let mut me = Self {
             path: path.to_path_buf(),
@@ -75,7 +71,9 @@ impl DemFileRows {
     fn read_with(&mut self, pick: &dyn Fn(&Geometry) -> Result<Option<[usize; 4]>>) -> Result<Dem> {
         let (raster, n) = match self.format {
             DemFormat::GeoTiff => geotiff::read_window_file(&self.path, pick)?,
-            _ => pds3::read_path(&self.path, pick)?,
+            DemFormat::Pds3 => pds3::read_path(&self.path, pick)?,
+            DemFormat::Npy => npy::read_window_path(&self.path, pick)?,
+            DemFormat::EsriAscii => asc::read_window_path(&self.path, pick)?,
         };
         self.bytes_read += n;
         match raster {
