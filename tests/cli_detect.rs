@@ -122,7 +122,10 @@ fn detect_stream_gives_the_in_memory_result_and_labels() {
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
-    let (whole, streamed) = (dir.path().join("whole.tif"), dir.path().join("streamed.tif"));
+    let (whole, streamed) = (
+        dir.path().join("whole.tif"),
+        dir.path().join("streamed.tif"),
+    );
     let run = |extra: &[&str], labels: &std::path::Path| {
         let out = axel()
             .args(["detect", "--json", "--dem"])

@@ -4,6 +4,7 @@
 //! Entry points: [`DetectArgs`] / [`run`]. May touch: axel-terrain (reading, planes,
 //! detection, outputs), the files named on the command line, and the output helpers.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -232,16 +233,13 @@ fn run_streaming(args: &DetectArgs, params: &DetectionParams, out: &Output) -> a
     let wall;
     let mut file;
     let mut in_memory;
-    let src: &mut dyn RowSource = match &args.dem {
-        Some(path) => {
-            file = DemFileRows::open(path).with_context(|| format!("reading {}", path.display()))?;
-            &mut file
-        }
-        None => {
-            wall = args.wall.generate(out)?;
-            in_memory = DemRows(&wall);
-            &mut in_memory
-        }
+    let src: &mut dyn RowSource = if let Some(path) = &args.dem {
+        file = DemFileRows::open(path).with_context(|| format!("reading {}", path.display()))?;
+        &mut file
+    } else {
+        wall = args.wall.generate(out)?;
+        in_memory = DemRows(&wall);
+        &mut in_memory
     };
     let (width, height) = src.dims();
     let progress = out.spinner("detecting obstacles band by band");
@@ -306,7 +304,7 @@ fn emit(report: &Report, out: &Output) -> anyhow::Result<()> {
             report.seconds,
         );
         if let Some(bands) = report.streamed_bands {
-            text += &format!(" (streamed in {bands} bands)");
+            let _ = write!(text, " (streamed in {bands} bands)");
         }
         for path in &report.outputs {
             text += "\nwrote ";

@@ -107,9 +107,9 @@ impl TerrainModel {
     /// takes the slope of the nearest row that has one (the lower-index row on a tie); a DEM
     /// without any slope sample (a single row, or holes everywhere) is an error.
     pub fn new(dem: &Dem, params: &PlaneParams) -> Result<Self> {
-        check_params(params)?;
+        check_params(*params)?;
         let means = row_means(dem, 0, 0..dem.height());
-        Self::from_row_means(&means, dem.width(), |r| dem.y_m(r), params)
+        Self::from_row_means(&means, dem.width(), |r| dem.y_m(r), *params)
     }
 
     /// The model from each row's mean ∂z/∂y and sample count ([`row_means`], gathered band
@@ -118,7 +118,7 @@ impl TerrainModel {
         means: &[(Option<f64>, usize)],
         width: usize,
         y_m: impl Fn(usize) -> f64,
-        params: &PlaneParams,
+        params: PlaneParams,
     ) -> Result<Self> {
         check_params(params)?;
         let limit = params.max_tether_free_slope_rad;
@@ -143,10 +143,7 @@ impl TerrainModel {
                 }
             })
             .collect();
-        Ok(Self {
-            planes,
-            params: *params,
-        })
+        Ok(Self { planes, params })
     }
 
     /// Every plane, row 0 first.
@@ -238,7 +235,7 @@ impl TerrainModel {
 }
 
 /// Errors unless the tether-free limit lies strictly between 0 and π/2.
-fn check_params(params: &PlaneParams) -> Result<()> {
+fn check_params(params: PlaneParams) -> Result<()> {
     let limit = params.max_tether_free_slope_rad;
     if !(limit.is_finite() && limit > 0.0 && limit < std::f64::consts::FRAC_PI_2) {
         return Err(TerrainError::InvalidParameter {

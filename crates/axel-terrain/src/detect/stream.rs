@@ -224,7 +224,7 @@ pub fn detect_obstacles_streaming(
         let band = read(f, (end_of(a) + 1).min(h))?;
         means.extend(row_means(&band, f, a..b));
     }
-    let model = TerrainModel::from_row_means(&means, w, |r| grid.y_m(r), plane_params)?;
+    let model = TerrainModel::from_row_means(&means, w, |r| grid.y_m(r), *plane_params)?;
     drop(means);
     let slopes: Vec<f64> = model.planes().iter().map(|p| p.slope_rad).collect();
     check_slopes(&slopes)?;

@@ -78,7 +78,7 @@ fn holes_and_seams_match_the_in_memory_run() {
     let mask: Vec<bool> = (0..w * h)
         .map(|i| {
             let (c, r) = (i % w, i / w);
-            ((90..100).contains(&r) && (40..60).contains(&c)) || i % 977 == 0 || r == 300
+            ((90..100).contains(&r) && (40..60).contains(&c)) || i.is_multiple_of(977) || r == 300
         })
         .collect();
     let dem = Dem::with_nodata(w, h, 1.0, 1.0, dem.heights().to_vec(), Some(mask))

@@ -113,7 +113,7 @@ impl Grid {
     }
 
     /// Parses the value `tok` of cell (col, row).
-    fn value(&self, tok: &str, col: usize, row: usize, path: &Path) -> Result<f32> {
+    fn value(tok: &str, col: usize, row: usize, path: &Path) -> Result<f32> {
         tok.parse().map_err(|_| {
             malformed(
                 path,
@@ -237,7 +237,7 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
     let mut mask: Option<Vec<bool>> = None;
     let mut tokens = data.split_ascii_whitespace();
     for (i, tok) in tokens.by_ref().take(len).enumerate() {
-        let v = g.value(tok, i % width, i / width, path)?;
+        let v = Grid::value(tok, i % width, i / width, path)?;
         if g.is_hole(v) {
             mask.get_or_insert_with(|| vec![false; len])[i] = true;
             heights.push(f32::NAN);
@@ -315,7 +315,7 @@ pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, 
             }
             let tok =
                 std::str::from_utf8(&t.tok).map_err(|_| malformed(path, "data is not text"))?;
-            let v = g.value(tok, col, row, path)?;
+            let v = Grid::value(tok, col, row, path)?;
             if g.is_hole(v) {
                 mask.get_or_insert_with(|| vec![false; len])[heights.len()] = true;
                 heights.push(f32::NAN);

@@ -37,7 +37,9 @@ fn sample_dem(w: usize, h: usize, seed: u64) -> Dem {
     let heights: Vec<f32> = (0..w * h)
         .map(|i| ((i as u64).wrapping_mul(seed | 1) % 1000) as f32 * 0.37 - 100.0)
         .collect();
-    let mask: Vec<bool> = (0..w * h).map(|i| (i as u64 + seed) % 13 == 0).collect();
+    let mask: Vec<bool> = (0..w * h)
+        .map(|i| (i as u64).wrapping_add(seed).is_multiple_of(13))
+        .collect();
     Dem::with_nodata(w, h, 2.0, 2.0, heights, Some(mask))
         .unwrap()
         .with_origin([500.0, -9000.0])
