@@ -35,8 +35,8 @@ pub use error::{Result, TerrainError};
 pub use formats::{
     DemFileRows, DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem,
     map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell,
-    read_raster, read_raster_bytes, write_dem, write_geotiff, write_geotiff_tiled,
-    write_label_geotiff,
+    read_raster, read_raster_bytes, read_text_or_npy_window_bytes, write_dem, write_geotiff,
+    write_geotiff_tiled, write_label_geotiff,
 };
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};

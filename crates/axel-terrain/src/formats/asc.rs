@@ -258,14 +258,32 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
 /// read (so values missing or extra after the window are not seen). Returns the DEM and
 /// the bytes read.
 pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
-    use std::io::BufRead;
     let io = |source| TerrainError::Io {
         path: path.to_path_buf(),
         source,
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let file_len = file.metadata().map_err(io)?.len();
-    let mut r = std::io::BufReader::with_capacity(1 << 16, file);
+    read_window_from(
+        std::io::BufReader::with_capacity(1 << 16, file),
+        file_len,
+        path,
+        pick,
+    )
+}
+
+/// [`read_window_path`] on any buffered source of `file_len` bytes (`path` names it in
+/// errors); its buffer must hold the whole header on the first fill (64 kB for a file).
+pub(super) fn read_window_from<R: std::io::BufRead>(
+    mut r: R,
+    file_len: u64,
+    path: &Path,
+    pick: &Pick<'_>,
+) -> Result<(Raster, u64)> {
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let head = r.fill_buf().map_err(io)?.to_vec();
     if !is_asc(&head) {
         return Err(TerrainError::NotFormat {

@@ -442,6 +442,29 @@ pub fn read_geotiff_window_bytes(
     geotiff::read_window_bytes(bytes, path, &|_| Ok(Some(window)))
 }
 
+/// Reads only the window `[col0, row0, width, height]` of a `.npy` or ESRI ASCII file held
+/// in `bytes`, as [`load_dem`] does on a file (npy: the header and the window's rows; ESRI
+/// ASCII: the values before the window skipped unparsed, nothing after it read), and
+/// returns the raster and the bytes read. For fuzzing and tests.
+pub fn read_text_or_npy_window_bytes(
+    bytes: &[u8],
+    format: DemFormat,
+    window: [usize; 4],
+    path: &Path,
+) -> Result<(Raster, u64)> {
+    let pick = |_: &Geometry| Ok(Some(window));
+    let len = bytes.len() as u64;
+    match format {
+        DemFormat::Npy => npy::read_window_from(std::io::Cursor::new(bytes), len, path, &pick),
+        DemFormat::EsriAscii => asc::read_window_from(&bytes[..], len, path, &pick),
+        other => Err(TerrainError::Unsupported {
+            path: path.to_path_buf(),
+            format: other.name(),
+            feature: "window reads from bytes (use read_geotiff_window_bytes)".to_owned(),
+        }),
+    }
+}
+
 /// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
 /// A geographic grid is resampled whole (see [`load_dem`]).
 ///

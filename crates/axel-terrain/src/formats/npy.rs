@@ -261,13 +261,28 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
 /// its geometry (cells of 1 m; whole grid when it returns `None`): the header, then one
 /// seek and the window's rows. Returns the DEM and the bytes read.
 pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
-    use std::io::{Read, Seek, SeekFrom};
     let io = |source| TerrainError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let mut file = std::fs::File::open(path).map_err(io)?;
+    let file = std::fs::File::open(path).map_err(io)?;
     let file_len = file.metadata().map_err(io)?.len();
+    read_window_from(file, file_len, path, pick)
+}
+
+/// [`read_window_path`] on any seekable source of `file_len` bytes (`path` names it in
+/// errors).
+pub(super) fn read_window_from<R: std::io::Read + std::io::Seek>(
+    mut file: R,
+    file_len: u64,
+    path: &Path,
+    pick: &Pick<'_>,
+) -> Result<(Raster, u64)> {
+    use std::io::{Read, SeekFrom};
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut head = Vec::with_capacity(4096);
     (&mut file).take(12).read_to_end(&mut head).map_err(io)?;
     if !is_npy(&head) {
