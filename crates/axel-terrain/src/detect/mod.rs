@@ -5,7 +5,9 @@
 //! Entry points: [`detect_obstacles`] (DEM + [`TerrainModel`] + [`DetectionParams`] →
 //! [`ObstacleMap`]), [`sloped_compatible`] (Definition 4.4 for one pair),
 //! [`ObstacleMap::outlines`] (simple CCW polygons), and the outputs
-//! [`obstacles_geojson`], [`write_obstacles_png`], [`write_labels`].
+//! [`obstacles_geojson`], [`write_obstacles_png`], [`write_labels`];
+//! [`detect_obstacles_streaming`] does the same band by band from a [`RowSource`] (a file
+//! read by bands), with the same results bit for bit (see `stream`).
 //!
 //! What is computed, in order:
 //! 1. Compatible pairs (Definition 4.4). A pair (p1, p2) is tested against the plane of p1's

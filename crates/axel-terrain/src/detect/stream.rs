@@ -16,7 +16,7 @@
 //! the in-memory run: obstacles that cross bands are therefore merged exactly, and numbered
 //! as in memory (raster order of their first cell). What stays in memory: one band of
 //! heights, the mask (1 byte per point, against ≥ 9 bytes per point for the in-memory run:
-//! heights, labels and mask), the regions as row runs, and one row of slopes.
+//! heights, labels and mask), the regions as row runs, and one slope per row.
 //!
 //! May touch: the [`RowSource`] (read), the labels file it is asked to write.
 
