@@ -97,6 +97,12 @@ fn geotiff_bands_and_labels_file_match_the_in_memory_run() {
     write_dem(&dem, &tif).unwrap();
     let mut src = DemFileRows::open(&tif).unwrap();
     assert_same(&map, &mut src, 192);
+    // A tiled GeoTIFF: each band decodes the tiles it overlaps.
+    let tiled = dir.path().join("tiled.tif");
+    crate::write_geotiff_tiled(&dem, &tiled, 64).unwrap();
+    let mut src = DemFileRows::open(&tiled).unwrap();
+    assert_same(&map, &mut src, 96);
+    assert!(src.bytes_read() > 0);
     let labels_tif = dir.path().join("labels.tif");
     let mut src = DemFileRows::open(&tif).unwrap();
     let s = detect_obstacles_streaming_to(
