@@ -46,6 +46,7 @@ fn child(mode: &str, dem: &Path, labels: &Path, band_rows: usize) {
     let params = DetectionParams::default();
     let planes = PlaneParams::default();
     let t = Instant::now();
+    let mut passes = [0.0f64; 4];
     let (points, detect_s, stats, obstacles) = if mode == "memory" {
         let dem = read_dem(dem).expect("reading the DEM");
         let t_detect = Instant::now();
@@ -60,6 +61,7 @@ fn child(mode: &str, dem: &Path, labels: &Path, band_rows: usize) {
         let found = detect_obstacles_streaming_to(&mut src, &planes, &params, &opts, labels)
             .expect("streaming detection");
         let s = t.elapsed().as_secs_f64();
+        passes = found.pass_seconds();
         (
             found.width() * found.height(),
             s,
@@ -78,6 +80,7 @@ fn child(mode: &str, dem: &Path, labels: &Path, band_rows: usize) {
             "peak_rss_kb": peak_rss_kb(),
             "obstacles": obstacles,
             "stats": stats,
+            "pass_seconds": passes,
         })
     );
 }
@@ -224,6 +227,10 @@ fn main() {
     let points = c["points"].as_f64().unwrap();
     let secs = c["seconds"].as_f64().unwrap();
     let rss_mb = c["peak_rss_kb"].as_u64().unwrap() as f64 / 1024.0;
+    println!(
+        "passes (slopes, scan + regions, labels, heights), s: {}; compatible pairs {}",
+        c["pass_seconds"], c["stats"]["compatible_pairs"]
+    );
     println!(
         "{side_m} m x {side_m} m ({points} points) streamed, labels to GeoTIFF: {secs:.1} s \
          ({:.1} ns/point; {:.2} x the 12M in-memory run per point end to end, {:.2} x its \

@@ -20,7 +20,6 @@
 //!
 //! May touch: the [`RowSource`] (read), the labels file it is asked to write.
 
-use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use rayon::prelude::*;
@@ -82,6 +81,7 @@ pub struct StreamedObstacles {
     obstacles: Vec<Obstacle>,
     stats: DetectionStats,
     bands: usize,
+    pass_seconds: [f64; 4],
 }
 
 impl StreamedObstacles {
@@ -154,6 +154,12 @@ impl StreamedObstacles {
     pub fn bands(&self) -> usize {
         self.bands
     }
+
+    /// Wall-clock seconds of the four passes (slopes; pair scan with bridging, fill and
+    /// grouping; labels; heights above the planes), reads included.
+    pub fn pass_seconds(&self) -> [f64; 4] {
+        self.pass_seconds
+    }
 }
 
 /// Where the labels go, row band by row band, in raster order.
@@ -217,6 +223,13 @@ pub fn detect_obstacles_streaming(
         Ok(band)
     };
 
+    let mut pass_seconds = [0.0; 4];
+    let mut clock = std::time::Instant::now();
+    // Seconds since the last lap into pass_seconds[k].
+    let mut lap = |k: usize, at: &mut [f64; 4]| {
+        at[k] = clock.elapsed().as_secs_f64();
+        clock = std::time::Instant::now();
+    };
     // Pass 1: the plane model.
     let mut means = Vec::with_capacity(h);
     for &a in &starts {
@@ -228,6 +241,7 @@ pub fn detect_obstacles_streaming(
     drop(means);
     let slopes: Vec<f64> = model.planes().iter().map(|p| p.slope_rad).collect();
     check_slopes(&slopes)?;
+    lap(0, &mut pass_seconds);
 
     // Pass 2: the pair scan into the mask.
     let trig = row_trig(&slopes);
@@ -240,12 +254,13 @@ pub fn detect_obstacles_streaming(
         let band = read(f, (b + nb.reach_rows).min(h))?;
         holes |= band.nodata_count() > 0;
         let rows = Rows::band(grid, f, &band);
-        for out in scan_rows(&rows, &slopes, &trig, params, &nb, a, b, &mut mask) {
+        let outs = scan_rows(&rows, &slopes, &trig, params, &nb, a, b, &mut mask);
+        for (k, out) in outs.iter().enumerate() {
             pairs += out.pairs;
-            components.add(&out.edges);
+            // Pairs of later sub-bands reach no row above their first row − reach.
+            let next = (a + (k + 1) * BAND_ROWS).min(b);
+            components.step(&out.edges, (next.saturating_sub(nb.reach_rows) * w) as u64);
         }
-        // Later bands' pairs reach no row above b − reach.
-        components.retire_below((b.saturating_sub(nb.reach_rows) * w) as u64);
     }
     let pair_components = components.finish();
     let (endpoints, marked) = settle_mask(&mut mask);
@@ -253,6 +268,7 @@ pub fn detect_obstacles_streaming(
     let regions = Regions::from_mask(&mask, w, h);
     drop(mask);
     let by_group = runs_by_group(&regions);
+    lap(1, &mut pass_seconds);
 
     // Pass 3: labels and cell counts.
     let mut tallies = vec![Tally::new(); regions.groups];
@@ -275,6 +291,7 @@ pub fn detect_obstacles_streaming(
         labels.put_rows(&out)?;
     }
     let planes: Vec<LocalPlane> = tallies.iter().map(|t| t.plane(&slopes, &grid)).collect();
+    lap(2, &mut pass_seconds);
 
     // Pass 4: heights above the local planes, per obstacle in raster order.
     let mut sums = vec![Sums::default(); regions.groups];
@@ -299,6 +316,7 @@ pub fn detect_obstacles_streaming(
     let obstacles = (0..regions.groups)
         .map(|g| finish(g as u32 + 1, &tallies[g], &sums[g], &grid))
         .collect();
+    lap(3, &mut pass_seconds);
     Ok(StreamedObstacles {
         grid,
         map,
@@ -313,6 +331,7 @@ pub fn detect_obstacles_streaming(
             pair_components,
         },
         bands: starts.len(),
+        pass_seconds,
     })
 }
 
@@ -352,69 +371,74 @@ fn run_range(regions: &Regions, r0: usize, r1: usize) -> (usize, usize) {
     (at(r0), at(r1))
 }
 
-/// Connected components of a graph whose edges arrive in bands: union–find over the
-/// vertices (cell indices) still in reach; vertices below a cut are retired, and a component
-/// is counted once none of its vertices is left.
+/// Connected components of a graph whose edges arrive in bands, counted with memory for
+/// one band: each step runs union–find (sorted vertex list, binary search, as the
+/// in-memory count does) over the band's edges and the vertices still in reach, each
+/// carried with a representative of its component; components with no vertex left in
+/// reach are counted and dropped.
 #[derive(Debug, Default)]
 struct SlidingComponents {
-    parent: HashMap<u32, u32>,
+    /// Vertices at or above the last cut, (cell, representative cell), the representative
+    /// itself among them.
+    alive: Vec<(u32, u32)>,
     done: usize,
 }
 
 impl SlidingComponents {
-    /// Root of `x` (inserted as its own set when new), halving the path on the way.
-    fn find(&mut self, x: u32) -> u32 {
-        let mut x = *self.parent.entry(x).or_insert(x);
-        loop {
-            let p = self.parent[&x];
-            if p == x {
-                return x;
+    /// Adds `edges`, then retires every vertex below `cut` (no later edge reaches one).
+    fn step(&mut self, edges: &[[u32; 2]], cut: u64) {
+        /// Root of `i`, halving the path on the way.
+        fn root(parent: &mut [u32], mut i: u32) -> u32 {
+            while parent[i as usize] != i {
+                parent[i as usize] = parent[parent[i as usize] as usize];
+                i = parent[i as usize];
             }
-            let gp = self.parent[&p];
-            if gp != p {
-                self.parent.insert(x, gp);
-            }
-            x = gp;
+            i
         }
-    }
-
-    /// Adds edges; the root of a set is its smallest vertex.
-    fn add(&mut self, edges: &[[u32; 2]]) {
-        for &[a, b] in edges {
-            let (ra, rb) = (self.find(a), self.find(b));
-            if ra != rb {
-                self.parent.insert(ra.max(rb), ra.min(rb));
-            }
-        }
-    }
-
-    /// Retires every vertex below `cut`: components with no vertex left at or above it are
-    /// counted; the others keep their smallest remaining vertex as root.
-    fn retire_below(&mut self, cut: u64) {
-        let mut nodes: Vec<u32> = self.parent.keys().copied().collect();
-        nodes.sort_unstable();
-        let roots: Vec<u32> = nodes.iter().map(|&v| self.find(v)).collect();
-        let k = nodes.partition_point(|&v| u64::from(v) < cut);
-        let mut rep: HashMap<u32, u32> = HashMap::new();
-        for (&v, &r) in nodes[k..].iter().zip(&roots[k..]) {
-            rep.entry(r).or_insert(v);
-        }
-        let dead: HashSet<u32> = roots[..k]
+        let mut ends: Vec<u32> = edges
             .iter()
-            .copied()
-            .filter(|r| !rep.contains_key(r))
+            .flat_map(|e| [e[0], e[1]])
+            .chain(self.alive.iter().map(|&(v, _)| v))
             .collect();
-        self.done += dead.len();
-        self.parent = nodes[k..]
-            .iter()
-            .zip(&roots[k..])
-            .map(|(&v, r)| (v, rep[r]))
+        ends.par_sort_unstable();
+        ends.dedup();
+        let id = |cell: u32| ends.binary_search(&cell).unwrap_or(0) as u32;
+        let n = ends.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        let mut union = |a: u32, b: u32| {
+            let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+            if ra != rb {
+                parent[ra.max(rb) as usize] = ra.min(rb);
+            }
+        };
+        for &(v, r) in &self.alive {
+            union(id(v), id(r));
+        }
+        for e in edges {
+            union(id(e[0]), id(e[1]));
+        }
+        let roots: Vec<u32> = (0..n as u32).map(|i| root(&mut parent, i)).collect();
+        let k = ends.partition_point(|&v| u64::from(v) < cut);
+        // First vertex at or above the cut of each component (u32::MAX: none).
+        let mut first = vec![u32::MAX; n];
+        for i in (k..n).rev() {
+            first[roots[i] as usize] = i as u32;
+        }
+        let mut counted = vec![false; n];
+        for &r in &roots[..k] {
+            if first[r as usize] == u32::MAX && !counted[r as usize] {
+                counted[r as usize] = true;
+                self.done += 1;
+            }
+        }
+        self.alive = (k..n)
+            .map(|i| (ends[i], ends[first[roots[i] as usize] as usize]))
             .collect();
     }
 
     /// The number of components, all vertices retired.
     fn finish(mut self) -> usize {
-        self.retire_below(u64::MAX);
+        self.step(&[], u64::MAX);
         self.done
     }
 }

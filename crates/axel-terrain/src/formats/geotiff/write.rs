@@ -309,29 +309,21 @@ struct StripSink<'a, 'p, W: std::io::Write + std::io::Seek, K: TiffKind> {
     path: &'p Path,
 }
 
-impl<W: std::io::Write + std::io::Seek, K: TiffKind> StripSink<'_, '_, W, K> {
-    /// Compresses and writes the first `n` pending samples as one strip.
-    fn write_strip(&mut self, n: usize) -> TiffResult<()> {
-        use std::io::Write;
-        let mut z = flate2::write::ZlibEncoder::new(
-            Vec::with_capacity(n / 16),
-            flate2::Compression::new(1),
-        );
-        for v in &self.pending[..n] {
-            z.write_all(&v.to_ne_bytes())?;
-        }
-        let bytes = z.finish()?;
-        let offset = self.dir.write_data(&bytes[..])?;
-        self.offsets.push(K::convert_offset(offset)?);
-        self.counts.push(K::convert_offset(bytes.len() as u64)?);
-        self.pending.drain(..n);
-        self.left -= n;
-        Ok(())
-    }
+/// The samples of one strip, Deflate-compressed (zlib stream, fast level, as `tiff` writes).
+fn deflate_strip(samples: &[u32]) -> std::io::Result<Vec<u8>> {
+    use std::io::Write;
+    let bytes: Vec<u8> = samples.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    let mut z = flate2::write::ZlibEncoder::new(
+        Vec::with_capacity(bytes.len() / 16 + 64),
+        flate2::Compression::new(1),
+    );
+    z.write_all(&bytes)?;
+    z.finish()
 }
 
 impl<W: std::io::Write + std::io::Seek, K: TiffKind> LabelSink for StripSink<'_, '_, W, K> {
     fn put_rows(&mut self, labels: &[u32]) -> Result<()> {
+        use rayon::prelude::*;
         if self.pending.len() + labels.len() > self.left {
             return Err(TerrainError::CannotWrite {
                 path: self.path.to_path_buf(),
@@ -340,14 +332,34 @@ impl<W: std::io::Write + std::io::Seek, K: TiffKind> LabelSink for StripSink<'_,
             });
         }
         self.pending.extend_from_slice(labels);
+        // Every complete strip (the last one may be short), compressed in parallel and
+        // written in order.
+        let mut ends = Vec::new();
+        let (mut at, mut left) = (0, self.left);
         loop {
-            let n = self.strip_samples.min(self.left);
-            if n == 0 || self.pending.len() < n {
-                return Ok(());
+            let n = self.strip_samples.min(left);
+            if n == 0 || self.pending.len() - at < n {
+                break;
             }
-            self.write_strip(n)
-                .map_err(|err| write_err(self.path, &err))?;
+            ends.push((at, at + n));
+            at += n;
+            left -= n;
         }
+        let strips: Vec<std::io::Result<Vec<u8>>> = ends
+            .par_iter()
+            .map(|&(a, b)| deflate_strip(&self.pending[a..b]))
+            .collect();
+        let err = |e: TiffError| write_err(self.path, &e);
+        for bytes in strips {
+            let bytes = bytes.map_err(|e| err(e.into()))?;
+            let offset = self.dir.write_data(&bytes[..]).map_err(err)?;
+            self.offsets.push(K::convert_offset(offset).map_err(err)?);
+            self.counts
+                .push(K::convert_offset(bytes.len() as u64).map_err(err)?);
+        }
+        self.pending.drain(..at);
+        self.left = left;
+        Ok(())
     }
 }
 
