@@ -456,7 +456,7 @@ pub fn read_text_or_npy_window_bytes(
     let len = bytes.len() as u64;
     match format {
         DemFormat::Npy => npy::read_window_from(std::io::Cursor::new(bytes), len, path, &pick),
-        DemFormat::EsriAscii => asc::read_window_from(&bytes[..], len, path, &pick),
+        DemFormat::EsriAscii => asc::read_window_from(bytes, len, path, &pick),
         other => Err(TerrainError::Unsupported {
             path: path.to_path_buf(),
             format: other.name(),
