@@ -170,8 +170,18 @@ fn detect_stream_refuses_what_it_cannot_do() {
         "ncols 3\nnrows 3\nxllcorner 0\nyllcorner 0\ncellsize 1\n0 0 0\n0 0 0\n0 0 0\n",
     )
     .unwrap();
+    // A flat text grid streams (no obstacle).
+    let out = axel()
+        .args(["detect", "--json", "--stream", "--dem"])
+        .arg(&dem)
+        .output()
+        .unwrap();
+    let v = json(&out);
+    assert_eq!(
+        (v["obstacles"].as_u64(), v["streamed_bands"].as_u64()),
+        (Some(0), Some(1))
+    );
     for (args, needle) in [
-        (vec!["--stream"], "bands of rows"),
         (vec!["--stream", "--y-range", "0:2"], "--y-range"),
         (vec!["--stream", "--png-out", "x.png"], "--png-out"),
     ] {
