@@ -180,6 +180,36 @@ fn every_bad_file_fails_with_its_expected_error_naming_the_file() {
     );
 }
 
+#[test]
+fn every_bad_file_read_through_a_window_is_an_error_naming_it_or_a_dem_never_a_panic() {
+    // The window readers (GeoTIFF chunks, PDS3 lines, .npy seek, ESRI ASCII skip) have
+    // their own header paths; a window read may succeed where the whole read fails only
+    // because it does not read past the window (values after it are not seen).
+    let dir = assets().join("bad");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        if name == "expected.txt" {
+            continue;
+        }
+        let path = dir.join(&name);
+        for window in [[-1e12, -1e12, 1e12, 1e12], [0.0, -1.0, 1.0, 0.0]] {
+            let opts = axel_terrain::LoadOptions {
+                window: Some(window),
+                ..axel_terrain::LoadOptions::default()
+            };
+            if let Err(err) = axel_terrain::load_dem(&path, &opts) {
+                let msg = format!("{err}");
+                assert!(
+                    msg.contains(&name)
+                        || kind(&err).ends_with("InvalidParameter")
+                        || (kind(&err) == "Io" && msg.contains("NOT_THERE")),
+                    "bad/{name} through a window: message does not name the file: {msg}"
+                );
+            }
+        }
+    }
+}
+
 /// A test DEM with non-square cells, an origin, negative and fractional heights and holes.
 fn sample_dem() -> Dem {
     let (w, h) = (13, 9);

@@ -301,8 +301,9 @@ pub(super) fn read_window_from<R: std::io::Read + std::io::Seek>(
             available: file_len,
         });
     }
+    // The rest of the header (none when it is shorter than the 12 bytes already read).
     (&mut file)
-        .take(data_start as u64 - head.len() as u64)
+        .take((data_start as u64).saturating_sub(head.len() as u64))
         .read_to_end(&mut head)
         .map_err(io)?;
     let h = parse_header(&head, path, file_len)?;
