@@ -71,7 +71,7 @@ impl Default for StreamOptions {
     }
 }
 
-/// What [`detect_obstacles_streaming`] found: the obstacle table and the regions, without
+/// What [`detect_obstacles_streaming`] found: the obstacle table and statistics, without
 /// the label grid (it went to the labels file).
 #[derive(Debug, Clone)]
 pub struct StreamedObstacles {
