@@ -35,7 +35,10 @@ mod asc;
 mod geotiff;
 mod npy;
 mod pds3;
+mod rows;
 mod samples;
+#[cfg(test)]
+mod window_tests;
 
 use std::path::Path;
 
@@ -43,6 +46,14 @@ use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
 use crate::geographic::{GeoGrid, LocalGrid, ResampleReport};
 
+pub(crate) use geotiff::write_label_geotiff_streamed;
+pub use rows::DemFileRows;
+
+/// The labels of a u32 label `GeoTIFF` (tests of other modules).
+#[cfg(test)]
+pub(crate) fn read_labels_for_tests(bytes: &[u8]) -> Vec<u32> {
+    geotiff::read_labels(bytes).unwrap()
+}
 pub use geotiff::{TiffCompression, write_geotiff, write_geotiff_tiled, write_label_geotiff};
 pub use npy::read_npy_with_cell;
 
@@ -242,6 +253,10 @@ impl Geometry {
     }
 }
 
+/// Chooses a pixel window [col0, row0, width, height] from a file's geometry (`None`: the
+/// whole grid), for the readers that read only a window.
+pub(crate) type Pick<'a> = dyn Fn(&Geometry) -> Result<Option<[usize; 4]>> + 'a;
+
 /// The pixel window [col0, row0, width, height] of `dem` covering the map box `window`
 /// [x_min, y_min, x_max, y_max] in its CRS (the cells that overlap it; for a rotated grid,
 /// the cells overlapping the box's image).
@@ -306,8 +321,9 @@ fn geometry_of(raster: &Raster) -> Geometry {
 /// a geographic grid is resampled to a local metric grid (azimuthal equidistant centred on
 /// the window; [`GeoGrid::to_local_metric`]), whose largest scale error is reported.
 ///
-/// PDS3 images are read by line ranges; ESRI ASCII and `.npy` files are read whole and
-/// then cut to the window.
+/// PDS3 images are read by line ranges, `.npy` files by one seek to the window's rows;
+/// ESRI ASCII files skip the values before the window as text (no parsing) and stop
+/// reading after its last row.
 pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     let window = check_window(opts.window)?;
     let head = read_head(path)?;
@@ -339,6 +355,20 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
             .len();
         let (r, n) =
             geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        (r, n, file_bytes)
+    } else if window.is_some() && matches!(format, DemFormat::Npy | DemFormat::EsriAscii) {
+        let file_bytes = std::fs::metadata(path)
+            .map_err(|source| TerrainError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        let pick = |g: &Geometry| raster_window(g, window, opts.margin_cells);
+        let (r, n) = if format == DemFormat::Npy {
+            npy::read_window_path(path, &pick)?
+        } else {
+            asc::read_window_path(path, &pick)?
+        };
         (r, n, file_bytes)
     } else {
         let raster = read_raster(path)?;
@@ -410,6 +440,29 @@ pub fn read_geotiff_window_bytes(
         });
     }
     geotiff::read_window_bytes(bytes, path, &|_| Ok(Some(window)))
+}
+
+/// Reads only the window `[col0, row0, width, height]` of a `.npy` or ESRI ASCII file held
+/// in `bytes`, as [`load_dem`] does on a file (npy: the header and the window's rows; ESRI
+/// ASCII: the values before the window skipped unparsed, nothing after it read), and
+/// returns the raster and the bytes read. For fuzzing and tests.
+pub fn read_text_or_npy_window_bytes(
+    bytes: &[u8],
+    format: DemFormat,
+    window: [usize; 4],
+    path: &Path,
+) -> Result<(Raster, u64)> {
+    let pick = |_: &Geometry| Ok(Some(window));
+    let len = bytes.len() as u64;
+    match format {
+        DemFormat::Npy => npy::read_window_from(std::io::Cursor::new(bytes), len, path, &pick),
+        DemFormat::EsriAscii => asc::read_window_from(bytes, len, path, &pick),
+        other => Err(TerrainError::Unsupported {
+            path: path.to_path_buf(),
+            format: other.name(),
+            feature: "window reads from bytes (use read_geotiff_window_bytes)".to_owned(),
+        }),
+    }
 }
 
 /// Reads a DEM of `format` from the bytes of a whole file; `path` only names it in errors.
