@@ -33,7 +33,7 @@ fn params_of(
     safety_weight: f64,
     waypoint_spacing_m: f64,
     max_sleeves: usize,
-    outline_tolerance_m: f64,
+    tether: TetherOptions,
 ) -> Result<PlanParams> {
     let controllability = match controllability {
         "coulomb" => ControllabilityChoice::Coulomb { mu },
@@ -66,11 +66,24 @@ fn params_of(
         path_cost,
         waypoint_spacing_m,
         max_sleeves,
-        outline_tolerance_m,
+        outline_tolerance_m: tether.outline_tolerance_m,
+        snag_height_m: tether.snag_height_m,
+        all_classes: tether.all_classes,
+        min_distinctness_m: tether.min_distinctness_m,
         ..PlanParams::default()
     };
     params.validate()?;
     Ok(params)
+}
+
+/// How the tether meets the terrain (the keyword arguments `outline_tolerance_m`,
+/// `snag_height_m`, `all_classes`, `min_distinctness_m`).
+#[derive(Clone, Copy)]
+struct TetherOptions {
+    outline_tolerance_m: f64,
+    snag_height_m: f64,
+    all_classes: bool,
+    min_distinctness_m: f64,
 }
 
 fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::Error> {
@@ -121,7 +134,9 @@ impl PyPlanner {
     #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
         controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
         cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
-        outline_tolerance_m = 1.0, progress = None))]
+        outline_tolerance_m = 1.0, snag_height_m = axel_plan::DEFAULT_SNAG_HEIGHT_M,
+        all_classes = false, min_distinctness_m = axel_plan::DEFAULT_MIN_DISTINCTNESS_M,
+        progress = None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "keyword arguments of the Python API"
@@ -140,6 +155,9 @@ impl PyPlanner {
         waypoint_spacing_m: f64,
         max_sleeves: usize,
         outline_tolerance_m: f64,
+        snag_height_m: f64,
+        all_classes: bool,
+        min_distinctness_m: f64,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         let params = params_of(
@@ -153,7 +171,12 @@ impl PyPlanner {
             safety_weight,
             waypoint_spacing_m,
             max_sleeves,
-            outline_tolerance_m,
+            TetherOptions {
+                outline_tolerance_m,
+                snag_height_m,
+                all_classes,
+                min_distinctness_m,
+            },
         )?;
         Self::build(py, dem, params, progress)
     }
@@ -225,14 +248,17 @@ impl PyPlanner {
 /// wraps, capstan), `controllability` ("coulomb" or
 /// "quasi-static"), `rover` (a preset name), `gravity_m_s2` (default the Moon's), `cost`
 /// ("shortest" or "safest") with `safety_weight`, `waypoint_spacing_m`, `max_sleeves`,
-/// `outline_tolerance_m`; `progress` (a callable `(stage, done, total)` or `True`: the
+/// `outline_tolerance_m` (the traced region's simplification), `snag_height_m` (what holds the
+/// tether), `all_classes` (every homotopy class instead of corridors), `min_distinctness_m`
+/// (corridors closer than this are near-duplicates); `progress` (a callable `(stage, done, total)` or `True`: the
 /// planner's build, then the plan's stages). Raises `InfeasiblePlan` (a `PlanError`) when no
 /// sleeve admits one.
 #[pyfunction]
 #[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
     controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
     cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
-    outline_tolerance_m = 1.0, progress = None))]
+    outline_tolerance_m = 1.0, snag_height_m = axel_plan::DEFAULT_SNAG_HEIGHT_M, all_classes = false,
+    min_distinctness_m = axel_plan::DEFAULT_MIN_DISTINCTNESS_M, progress = None))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
@@ -253,6 +279,9 @@ fn plan(
     waypoint_spacing_m: f64,
     max_sleeves: usize,
     outline_tolerance_m: f64,
+    snag_height_m: f64,
+    all_classes: bool,
+    min_distinctness_m: f64,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> Result<PyPlan> {
     let planner = PyPlanner::new(
@@ -269,6 +298,9 @@ fn plan(
         waypoint_spacing_m,
         max_sleeves,
         outline_tolerance_m,
+        snag_height_m,
+        all_classes,
+        min_distinctness_m,
         progress,
     )?;
     planner.plan(py, anchor, goal, progress)

@@ -105,3 +105,20 @@ def test_tether_friction_raises_the_anchor_side_tension():
     assert rough.max_anchor_tension_n > rough.max_tension_n
     with pytest.raises(axel.PlanError, match="tether_friction"):
         axel.plan(dem, (30.0, 10.0), (180.0, 230.0), tether_friction=-1.0)
+
+
+def test_snag_height_decides_what_holds_the_tether():
+    dem = simple_example()
+    held = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3)
+    assert len(held.intermediate_anchors) >= 2  # it wraps the two 2 m boxes
+    # A snag height above the boxes: the tether rides over them; the rover still avoids them,
+    # and with no wrap the goal's tether angle is the straight line's, beyond Eq. 4.41 here.
+    with pytest.raises(axel.InfeasiblePlan):
+        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3, snag_height_m=5.0)
+    with pytest.raises(axel.PlanError, match="snag_height_m"):
+        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), snag_height_m=float("nan"))
+    with pytest.raises(axel.PlanError, match="min_distinctness_m"):
+        axel.Planner(dem, min_distinctness_m=-1.0)
+    # Every homotopy class instead of corridors: the same plan on this small example.
+    every = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3, all_classes=True)
+    assert np.allclose(every.intermediate_anchors, held.intermediate_anchors)
