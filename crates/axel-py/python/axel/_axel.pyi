@@ -271,9 +271,9 @@ class Planner:
         waypoint_spacing_m: float = 5.0,
         max_sleeves: int = 25,
         outline_tolerance_m: float = 1.0,
-        snag_height_m: float = 0.1,
+        snag_height_m: float = ...,
         all_classes: bool = False,
-        min_distinctness_m: float = 10.0,
+        min_distinctness_m: float = ...,
         progress: _Progress = None,
     ) -> Planner: ...
     @staticmethod
@@ -382,9 +382,9 @@ def plan(
     waypoint_spacing_m: float = 5.0,
     max_sleeves: int = 25,
     outline_tolerance_m: float = 1.0,
-    snag_height_m: float = 0.1,
+    snag_height_m: float = ...,
     all_classes: bool = False,
-    min_distinctness_m: float = 10.0,
+    min_distinctness_m: float = ...,
     progress: _Progress = None,
 ) -> Plan: ...
 
