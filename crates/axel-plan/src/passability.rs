@@ -87,18 +87,24 @@ pub enum Failure {
 pub struct Walk {
     /// Tree nodes a₀ … a_k (a₀ first) of the goal's taut tether.
     pub(crate) chain: Vec<u32>,
-    /// Cells (window indices) of each `C_j`, `j = 0 … k`.
-    pub(crate) sets: Vec<Vec<usize>>,
+    /// Cells (window indices) of the union of the sets, in the order the walk found them:
+    /// the goal's `C_k` first, then what each `C_{j−1}` adds to `C_j`.
+    cells: Vec<usize>,
+    /// `ends[j]`: `C_j` is `cells[..ends[j]]` (the sets are nested, `C_j ⊆ C_{j−1}`).
+    ends: Vec<usize>,
 }
 
 impl Walk {
+    /// The cells (window indices) of each `C_j`, `j = 0 … k`.
+    pub(crate) fn sets(&self) -> impl ExactSizeIterator<Item = &[usize]> + '_ {
+        self.ends.iter().map(|&e| &self.cells[..e])
+    }
+
     /// Every cell of the union of the reachable sets, as a mask over the grid's window.
     pub(crate) fn union_mask(&self, grid: &ReachGrid) -> Vec<bool> {
         let mut m = vec![false; grid.flags.len()];
-        for set in &self.sets {
-            for &i in set {
-                m[i] = true;
-            }
+        for &i in &self.cells {
+            m[i] = true;
         }
         m
     }
@@ -229,76 +235,113 @@ pub(crate) fn walk(
         }
     };
     let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
-    // Seeds of the next sets: the last set and every crossing cell found so far (a crossing
-    // cell whose tether has lost more than a_j joins the set of its own level further down).
+    // C_{j−1} ⊇ C_j: the sets grow in one vector, each level flooding only from its new seeds
+    // (the crossings found so far whose level admits them); `seen` marks the cells of the
+    // current set, `queued` the cells waiting in the frontier.
+    let n = grid.flags.len();
+    let mut seen = vec![false; n];
+    let mut queued = vec![false; n];
+    let mut cells: Vec<usize> = Vec::new();
+    let mut ends = Vec::with_capacity(k + 1);
     let mut frontier = vec![goal];
-    let mut sets = Vec::with_capacity(k + 1);
+    queued[goal] = true;
+    let mut stack = Vec::new();
     for j in (0..=k).rev() {
-        let set = flood(grid, &frontier, |i| {
-            usable(i) && level_of(i).is_some_and(|l| l >= j)
-        });
-        frontier.retain(|&i| level_of(i).is_some_and(|l| l < j));
-        let mut in_set = vec![false; grid.flags.len()];
-        for &i in &set {
-            in_set[i] = true;
+        let admitted = |i: usize| usable(i) && level_of(i).is_some_and(|l| l >= j);
+        let new_from = cells.len();
+        for &i in &frontier {
+            if !seen[i] && admitted(i) {
+                seen[i] = true;
+                stack.push(i);
+            }
         }
-        // The cells bordering the set: across the SHP edge (a_j off the tether, a_{j−1} on
-        // it) and the rest of a_j's side.
-        let mut crossing = Vec::new();
-        let mut best_cross: Option<f64> = None;
-        let mut best_same: Option<f64> = None;
-        for &i in &set {
-            for n in neighbours4(grid, i) {
-                if in_set[n] {
-                    continue;
-                }
-                let Some(l) = level_of(n) else { continue };
-                let fl = grid.flags[n];
-                let open = fl & (IN_SLEEVE | FREE | FITS) == (IN_SLEEVE | FREE | FITS);
-                let keep_min = |b: &mut Option<f64>| {
-                    let m = miss_deg(grid, limits, n);
-                    *b = Some(b.map_or(m, |x: f64| x.min(m)));
-                };
-                if l < j {
-                    if fl & USABLE == USABLE {
-                        crossing.push(n);
-                    } else if open {
-                        keep_min(&mut best_cross);
-                    }
-                } else if l >= j && open && fl & CONTROLLABLE == 0 {
-                    keep_min(&mut best_same);
+        while let Some(i) = stack.pop() {
+            cells.push(i);
+            for nb in neighbours4(grid, i) {
+                if !seen[nb] && admitted(nb) {
+                    seen[nb] = true;
+                    stack.push(nb);
                 }
             }
         }
-        let reachable_cells = set.len();
+        // The frontier keeps the crossings tied to an anchor further down the tether; those
+        // bordering older cells were found by earlier levels.
+        frontier.retain(|&i| {
+            let keep = !seen[i] && level_of(i).is_some_and(|l| l < j);
+            queued[i] = keep;
+            keep
+        });
+        // New crossings: usable cells next to this level's new cells whose tether has lost a_j.
+        for &i in &cells[new_from..] {
+            for nb in neighbours4(grid, i) {
+                if !seen[nb] && !queued[nb] && usable(nb) && level_of(nb).is_some_and(|l| l < j) {
+                    queued[nb] = true;
+                    frontier.push(nb);
+                }
+            }
+        }
         if j == 0 {
-            if in_set[anchor] {
-                sets.push(set);
+            if seen[anchor] {
+                ends.push(cells.len());
                 break;
             }
+            let (_, best_same) = border_misses(grid, limits, &cells, &seen, &level_of, j);
             return Err(Failure::NoReturn {
-                reachable_cells,
+                reachable_cells: cells.len(),
                 miss_deg: best_same,
             });
         }
-        if crossing.is_empty() {
+        if frontier.is_empty() {
+            let (best_cross, best_same) = border_misses(grid, limits, &cells, &seen, &level_of, j);
             return Err(Failure::Impassable {
                 anchor_index: j,
                 point: grid.map.node(chain[j]).point,
-                reachable_cells,
+                reachable_cells: cells.len(),
                 miss_deg: best_cross.or(best_same),
             });
         }
-        crossing.sort_unstable();
-        crossing.dedup();
-        // C_{j−1} grows from C_j and the crossings (C_j ⊆ C_{j−1}).
-        frontier.extend(set.iter().copied().chain(crossing));
-        frontier.sort_unstable();
-        frontier.dedup();
-        sets.push(set);
+        ends.push(cells.len());
     }
-    sets.reverse();
-    Ok(Walk { chain, sets })
+    ends.reverse();
+    Ok(Walk { chain, cells, ends })
+}
+
+/// For a walk that failed at level `j` with the set `cells` (marked in `in_set`): the smallest
+/// miss of the controllable angle (degrees) among the cells bordering it that are open (in the
+/// sleeve, free, within the tether) but not usable — across the SHP edge (tether without a_j),
+/// and on a_j's own side; `None` where there is none.
+fn border_misses(
+    grid: &ReachGrid,
+    limits: &crate::reach::AngleLimits,
+    cells: &[usize],
+    in_set: &[bool],
+    level_of: &dyn Fn(usize) -> Option<usize>,
+    j: usize,
+) -> (Option<f64>, Option<f64>) {
+    let mut best_cross: Option<f64> = None;
+    let mut best_same: Option<f64> = None;
+    for &i in cells {
+        for n in neighbours4(grid, i) {
+            if in_set[n] {
+                continue;
+            }
+            let Some(l) = level_of(n) else { continue };
+            let fl = grid.flags[n];
+            let open = fl & (IN_SLEEVE | FREE | FITS) == (IN_SLEEVE | FREE | FITS);
+            let keep_min = |b: &mut Option<f64>| {
+                let m = miss_deg(grid, limits, n);
+                *b = Some(b.map_or(m, |x: f64| x.min(m)));
+            };
+            if l < j {
+                if fl & USABLE != USABLE && open {
+                    keep_min(&mut best_cross);
+                }
+            } else if open && fl & CONTROLLABLE == 0 {
+                keep_min(&mut best_same);
+            }
+        }
+    }
+    (best_cross, best_same)
 }
 
 /// The whole-sleeve computation: whether the goal's and the anchor's cells are connected
@@ -316,8 +359,123 @@ mod tests {
     use axel_terrain::Dem;
     use proptest::prelude::*;
 
+    /// The walk as it was first written (each `C_j` flooded afresh from the whole of `C_{j+1}`
+    /// and the crossings): the reference the incremental walk must equal, set by set.
+    #[allow(clippy::too_many_lines)]
+    fn reference_walk(
+        grid: &ReachGrid,
+        limits: &crate::reach::AngleLimits,
+        goal: usize,
+        anchor: usize,
+        tether_length_m: f64,
+    ) -> Result<Vec<Vec<usize>>, Failure> {
+        let f = grid.flags[goal];
+        if f & IN_SLEEVE == 0 || f & FREE == 0 {
+            return Err(Failure::GoalBlocked);
+        }
+        if f & FITS == 0 {
+            return Err(Failure::TetherTooShort {
+                needed_m: f64::from(grid.tether_m[goal]),
+                limit_m: tether_length_m,
+            });
+        }
+        let chain = grid.map.chain_to(grid.node[goal]);
+        let k = chain.len() - 1;
+        if f & CONTROLLABLE == 0 {
+            let (_, row) = grid.cell(goal);
+            let theta = f64::from(grid.angle[goal]);
+            let lim = limits.limit_toward(row, theta);
+            return Err(Failure::GoalNotControllable {
+                anchor_index: k,
+                tether_angle_deg: theta.to_degrees(),
+                theta_max_deg: lim.to_degrees(),
+                miss_deg: miss_deg(grid, limits, goal),
+            });
+        }
+        let level = chain_levels(grid, &chain);
+        let level_of = |i: usize| {
+            let n = grid.node[i];
+            if n == u32::MAX {
+                None
+            } else {
+                Some(level[n as usize])
+            }
+        };
+        let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+        // Seeds of the next sets: the last set and every crossing cell found so far (a crossing
+        // cell whose tether has lost more than a_j joins the set of its own level further down).
+        let mut frontier = vec![goal];
+        let mut sets = Vec::with_capacity(k + 1);
+        for j in (0..=k).rev() {
+            let set = flood(grid, &frontier, |i| {
+                usable(i) && level_of(i).is_some_and(|l| l >= j)
+            });
+            frontier.retain(|&i| level_of(i).is_some_and(|l| l < j));
+            let mut in_set = vec![false; grid.flags.len()];
+            for &i in &set {
+                in_set[i] = true;
+            }
+            // The cells bordering the set: across the SHP edge (a_j off the tether, a_{j−1} on
+            // it) and the rest of a_j's side.
+            let mut crossing = Vec::new();
+            let mut best_cross: Option<f64> = None;
+            let mut best_same: Option<f64> = None;
+            for &i in &set {
+                for n in neighbours4(grid, i) {
+                    if in_set[n] {
+                        continue;
+                    }
+                    let Some(l) = level_of(n) else { continue };
+                    let fl = grid.flags[n];
+                    let open = fl & (IN_SLEEVE | FREE | FITS) == (IN_SLEEVE | FREE | FITS);
+                    let keep_min = |b: &mut Option<f64>| {
+                        let m = miss_deg(grid, limits, n);
+                        *b = Some(b.map_or(m, |x: f64| x.min(m)));
+                    };
+                    if l < j {
+                        if fl & USABLE == USABLE {
+                            crossing.push(n);
+                        } else if open {
+                            keep_min(&mut best_cross);
+                        }
+                    } else if l >= j && open && fl & CONTROLLABLE == 0 {
+                        keep_min(&mut best_same);
+                    }
+                }
+            }
+            let reachable_cells = set.len();
+            if j == 0 {
+                if in_set[anchor] {
+                    sets.push(set);
+                    break;
+                }
+                return Err(Failure::NoReturn {
+                    reachable_cells,
+                    miss_deg: best_same,
+                });
+            }
+            if crossing.is_empty() {
+                return Err(Failure::Impassable {
+                    anchor_index: j,
+                    point: grid.map.node(chain[j]).point,
+                    reachable_cells,
+                    miss_deg: best_cross.or(best_same),
+                });
+            }
+            crossing.sort_unstable();
+            crossing.dedup();
+            // C_{j−1} grows from C_j and the crossings (C_j ⊆ C_{j−1}).
+            frontier.extend(set.iter().copied().chain(crossing));
+            frontier.sort_unstable();
+            frontier.dedup();
+            sets.push(set);
+        }
+        sets.reverse();
+        Ok(sets)
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(16))]
+        #![proptest_config(ProptestConfig::with_cases(32))]
         /// The anchor-by-anchor walk and the whole-sleeve connectivity agree on every sleeve
         /// of random box fields on a 30° plane, for several μ.
         #[test]
@@ -346,8 +504,25 @@ mod tests {
                 if grid.flags[g] & IN_SLEEVE == 0 || grid.flags[a] & IN_SLEEVE == 0 {
                     continue;
                 }
-                let by_walk = walk(&grid, planner.angle_limits(), g, a, 1e9).is_ok();
-                prop_assert_eq!(by_walk, connected(&grid, g, a), "sleeve {}", k);
+                let got = walk(&grid, planner.angle_limits(), g, a, 1e9);
+                prop_assert_eq!(got.is_ok(), connected(&grid, g, a), "sleeve {}", k);
+                // The incremental walk equals the first one, set by set (as sets of cells).
+                let want = reference_walk(&grid, planner.angle_limits(), g, a, 1e9);
+                match (&got, &want) {
+                    (Ok(w), Ok(sets)) => {
+                        let got_sets: Vec<Vec<usize>> = w
+                            .sets()
+                            .map(|s| {
+                                let mut v = s.to_vec();
+                                v.sort_unstable();
+                                v
+                            })
+                            .collect();
+                        prop_assert_eq!(&got_sets, sets, "sleeve {}", k);
+                    }
+                    (Err(e), Err(f)) => prop_assert_eq!(e, f, "sleeve {}", k),
+                    _ => prop_assert!(false, "sleeve {k}: {got:?} vs {want:?}"),
+                }
             }
         }
     }

@@ -959,7 +959,7 @@ impl Planner {
             }
         }
         // The ascent sets are nested (C_j ⊆ C_{j−1}): a cell's class is its deepest one.
-        for (j, set) in walked.sets.iter().enumerate() {
+        for (j, set) in walked.sets().enumerate() {
             for &i in set {
                 classes[i] = ReachRaster::ascent(j);
             }
@@ -973,7 +973,7 @@ impl Planner {
         tether.push(sleeve.end);
         let intermediate_anchors = walked.chain[1..]
             .iter()
-            .zip(&walked.sets[1..])
+            .zip(walked.sets().skip(1))
             .enumerate()
             .map(|(j, (&n, set))| {
                 let node = grid.map.node(n);
