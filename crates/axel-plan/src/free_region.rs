@@ -160,46 +160,21 @@ impl HoleGrid for PositiveObstacles<'_> {
     }
 }
 
-/// The rows `[r0, r1]` of the band of `anchor` and `goal` (DEM frame) with one row of margin.
-pub(crate) fn band_rows(terrain: &impl HoleGridDims, anchor: Pt, goal: Pt) -> (usize, usize) {
-    let (oy, cy, h) = (terrain.origin_y(), terrain.cell_y(), terrain.rows());
-    let y_lo = oy - 0.5 * cy;
-    let row = |y: f64| (((y - y_lo) / cy).floor().max(0.0) as usize).min(h.saturating_sub(1));
+/// The rows `[r0, r1]` of the band of `anchor` and `goal` (DEM frame) with one row of margin,
+/// on a grid of `rows` rows whose cell (0, 0) has its centre at y = `origin_y` and whose cells
+/// are `cell_y` tall.
+pub(crate) fn band_rows(
+    (origin_y, cell_y, rows): (f64, f64, usize),
+    anchor: Pt,
+    goal: Pt,
+) -> (usize, usize) {
+    let y_lo = origin_y - 0.5 * cell_y;
+    let row =
+        |y: f64| (((y - y_lo) / cell_y).floor().max(0.0) as usize).min(rows.saturating_sub(1));
     (
         row(anchor[1].min(goal[1])).saturating_sub(1),
-        (row(anchor[1].max(goal[1])) + 1).min(h.saturating_sub(1)),
+        (row(anchor[1].max(goal[1])) + 1).min(rows.saturating_sub(1)),
     )
-}
-
-/// The vertical extent of a grid, for [`band_rows`].
-pub(crate) trait HoleGridDims {
-    fn origin_y(&self) -> f64;
-    fn cell_y(&self) -> f64;
-    fn rows(&self) -> usize;
-}
-
-impl HoleGridDims for Terrain {
-    fn origin_y(&self) -> f64 {
-        self.origin_m()[1]
-    }
-    fn cell_y(&self) -> f64 {
-        self.cell_m()[1]
-    }
-    fn rows(&self) -> usize {
-        self.height()
-    }
-}
-
-impl<G: HoleGrid + ?Sized> HoleGridDims for &G {
-    fn origin_y(&self) -> f64 {
-        self.origin_m()[1]
-    }
-    fn cell_y(&self) -> f64 {
-        self.cell_m()[1]
-    }
-    fn rows(&self) -> usize {
-        self.height()
-    }
 }
 
 /// The traced region from `anchor` to `goal` (DEM frame, on free cells; see the module doc)
@@ -248,7 +223,11 @@ pub fn traced_region_on(
         )
     };
     let (ac, gc) = (cell(anchor, "anchor")?, cell(goal, "goal")?);
-    let (r0, r1) = band_rows(&grid, anchor, goal);
+    let (r0, r1) = band_rows(
+        (grid.origin_m()[1], grid.cell_m()[1], grid.height()),
+        anchor,
+        goal,
+    );
     let w = grid.width();
     let rows = r1 - r0 + 1;
     let mut band = Band {

@@ -1,15 +1,16 @@
-//! Tether-aware motion planning for Axel (thesis §4.5): the tether-demand region, its boundary
-//! triangulated 2-manifold (BTM), the dual graph, sleeves, shortest homotopic paths (SHP) and
-//! intermediate anchors. The anchor reachable-set grids and the ascent/descent planner will
-//! live here too; they are not built yet.
+//! Tether-aware motion planning for Axel (thesis §4.5–4.7): the tether holes beside the rover
+//! obstacles, the region traced on the grid, its boundary triangulated 2-manifold (BTM), the
+//! dual graph, corridors (sleeves best first), shortest homotopic paths (SHP) and intermediate
+//! anchors, the anchor reachable-set grids, the passability walk of Fig. 4.8, the descent and
+//! ascent with their tensions, and replanning as new obstacles appear.
 //!
-//! Entry points: [`Region`] → [`Region::triangulate`] → [`Btm`] → [`Btm::sleeves`] (best first)
-//! → [`Sleeve::shp`] → [`Shp`] with its [`Anchor`]s and [`ShpEdge`]s; [`Btm::tether_sleeve`] for
-//! a slack tether pulled taut; output helpers [`sleeve_mesh`], [`geojson`], [`png_bytes`],
-//! [`write_png`]; [`Region::from_obstacles`] takes the region from axel-terrain's obstacle map.
+//! Entry points: [`Planner`] (`new` → `plan` / `sleeves` / `reach_grid` / `replan`) → [`Plan`]
+//! or [`PlanError::Infeasible`]; the geometry on its own: [`Region`] → [`Region::triangulate`]
+//! → [`Btm`] → [`Btm::sleeves`] → [`Sleeve::shp`] → [`Shp`]; [`Btm::tether_sleeve`] for a slack
+//! tether pulled taut; outputs [`plan_png`], [`plan_geojson`], [`sleeve_mesh`], [`geojson`].
 //!
-//! Depends on: axel-terrain, robust (exact predicates), serde_json, png. The design also lets it
-//! use axel-dyn, parry2d and rayon (for the reachable-set planner) — no crate above it.
+//! Depends on: axel-terrain, axel-dyn, robust (exact predicates), rayon, png, font8x8,
+//! serde_json — no crate above it.
 
 mod btm;
 mod btm_update;

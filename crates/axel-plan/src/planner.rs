@@ -467,7 +467,8 @@ impl Planner {
             corridors: !self.params.all_classes,
             max_length_m: self.params.tether_length_m,
         };
-        let (r0, r1) = band_rows(&self.terrain, anchor, goal);
+        let t = &self.terrain;
+        let (r0, r1) = band_rows((t.origin_m()[1], t.cell_m()[1], t.height()), anchor, goal);
         let search = btm
             .sleeves_with(anchor, goal, opts)?
             .with_segment_filter(self.segment_filter(r0, r1));
@@ -572,7 +573,7 @@ impl Planner {
         let goal_cell = self.check_point(sleeve.end, "goal")?;
         let from_cell = self.check_point(descent_from, "rover")?;
         let shp = sleeve.shp(btm)?;
-        if let Some(failure) = self.goal_precheck(&shp, sleeve.end, goal_cell) {
+        if let Some(failure) = self.goal_check(&shp, sleeve.end, goal_cell) {
             return Ok(Err(failure));
         }
         let mut grid = ReachGrid::new(
@@ -690,7 +691,7 @@ impl Planner {
                 failure,
             };
             let t1 = Instant::now();
-            if let Some(failure) = self.goal_precheck(&shp, goal, goal_cell) {
+            if let Some(failure) = self.goal_check(&shp, goal, goal_cell) {
                 timings.reach_s += t1.elapsed().as_secs_f64();
                 verdicts.push(verdict(failure));
                 rank += 1;
@@ -783,16 +784,6 @@ impl Planner {
             }))
     }
 
-    /// A sleeve whose goal already fails on its SHP (the goal's tether angle beyond the
-    /// controllable limit, or the tether too short), without the grid: the pruning of the
-    /// loop. Conservative: the grid answers for the goal's cell centre, up to half a cell from
-    /// the goal, so a failure counts only when it exceeds what that half cell can change (the
-    /// angle by atan(½ diagonal / distance to the last tether vertex), the length by the half
-    /// diagonal); closer calls go to the grid.
-    fn goal_precheck(&self, shp: &Shp, goal: Pt, goal_cell: (usize, usize)) -> Option<Failure> {
-        self.goal_check(shp, goal, goal_cell)
-    }
-
     /// The failure at the goal of a sleeve whose SHP is `shp` that its SHP alone proves (the
     /// goal's tether angle from the last tether vertex beyond the controllable limit, or the
     /// tether too short), without a grid — what the loop prunes with, and what the search's
@@ -802,6 +793,10 @@ impl Planner {
         Ok(self.goal_check(shp, goal, cell))
     }
 
+    /// [`Planner::goal_failure`] for a goal already located. Conservative: the grid answers for
+    /// the goal's cell centre, up to half a cell from the goal, so a failure counts only when it
+    /// exceeds what that half cell can change (the angle by atan(½ diagonal / distance to the
+    /// last tether vertex), the length by the half diagonal); closer calls go to the grid.
     fn goal_check(&self, shp: &Shp, goal: Pt, goal_cell: (usize, usize)) -> Option<Failure> {
         let t = &self.terrain;
         let half_diag = 0.5 * t.cell_m()[0].hypot(t.cell_m()[1]);
