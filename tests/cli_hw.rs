@@ -451,9 +451,13 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
         dev_stop <= 3.0 + 2.0 * LINK_S + lag && dev_stop >= 3.0 - slipped - LINK_S,
         "{dev}"
     );
-    assert_eq!(
-        dev["first_stop_s"], dev["all_stopped_s"],
-        "one quick stop for all"
+    // One quick stop for all: the master sends the drives' controlwords back to back, so on
+    // the devices' 1 ms ticks they may straddle a tick or a few, but all land within the
+    // issue's 20 ms bound for a quick stop.
+    let spread = f(&dev["all_stopped_s"]) - f(&dev["first_stop_s"]);
+    assert!(
+        (0.0..=0.020).contains(&spread),
+        "stop spread {spread} s: {dev}"
     );
 
     // The tension loop held the band while driving, as the master's load cell measured it
