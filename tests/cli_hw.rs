@@ -190,32 +190,20 @@ fn canopen_tools_talk_to_the_simulated_rover_over_slcan_tcp() {
     let _one_at_a_time = REALTIME
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let mut sim = axel()
-        .args([
-            "hw",
-            "sim",
-            "--seconds",
-            "30",
-            "--speed",
-            "0",
-            "--quiet",
-            "--serve-slcan",
-            "127.0.0.1:0",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(sim.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let addr = line
-        .trim()
-        .strip_prefix("serving SLCAN on ")
-        .expect(&line)
-        .to_owned();
-    let bus = format!("slcan+tcp://{addr}");
+    let mut sim_cmd = axel();
+    sim_cmd.args([
+        "hw",
+        "sim",
+        "--seconds",
+        "30",
+        "--speed",
+        "0",
+        "--quiet",
+        "--serve-slcan",
+        "127.0.0.1:0",
+    ]);
+    sim_cmd.stdout(Stdio::null());
+    let (mut sim, bus) = spawn_serving(sim_cmd);
     let run = |args: &[&str]| {
         let out = axel().args(["hw"]).args(args).output().unwrap();
         assert!(
@@ -336,15 +324,19 @@ fn tcp_rover_toml(dir: &std::path::Path) -> std::path::PathBuf {
 
 /// Starts `axel hw devices` (no master) with `args`; returns the child and its bus address.
 fn spawn_devices(config: &std::path::Path, args: &[&str]) -> (std::process::Child, String) {
-    let mut child = axel()
-        .args(["hw", "devices", "--json", "--serve-slcan", "127.0.0.1:0"])
+    let mut cmd = axel();
+    cmd.args(["hw", "devices", "--json", "--serve-slcan", "127.0.0.1:0"])
         .args(["--rpdo-timeout-ms", "500", "--config"])
         .arg(config)
         .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+        .stdout(Stdio::piped());
+    spawn_serving(cmd)
+}
+
+/// Spawns `cmd` (an `axel hw … --serve-slcan 127.0.0.1:0`), reads the address it announces on
+/// its first stderr line; returns the child and the bus address to give `--bus`.
+fn spawn_serving(mut cmd: std::process::Command) -> (std::process::Child, String) {
+    let mut child = cmd.stderr(Stdio::piped()).spawn().unwrap();
     let mut line = String::new();
     BufReader::new(child.stderr.take().unwrap())
         .read_line(&mut line)
@@ -352,7 +344,7 @@ fn spawn_devices(config: &std::path::Path, args: &[&str]) -> (std::process::Chil
     let addr = line
         .trim()
         .strip_prefix("serving SLCAN on ")
-        .unwrap_or_else(|| panic!("devices said {line:?}"))
+        .unwrap_or_else(|| panic!("the server said {line:?}"))
         .to_owned();
     (child, format!("slcan+tcp://{addr}"))
 }

@@ -307,19 +307,17 @@ pub fn traced_region_on(
 /// The tether-hole components (8-connected) of the band that touch the component and the band's
 /// border: they are clipped into the outer ring.
 fn border_components(band: &Band, holes: &dyn HoleGrid) -> usize {
-    let mut ids = BTreeSet::new();
-    for rr in 0..band.rows {
-        for c in 0..band.w {
-            let edge = rr == 0 || rr + 1 == band.rows || c == 0 || c + 1 == band.w;
-            if edge
-                && band.at(c as i64, rr as i64) == OUT
-                && let Some(l) = holes.hole(c, band.r0 + rr)
-            {
-                ids.insert(l);
-            }
-        }
-    }
-    ids.len()
+    let (w, rows) = (band.w, band.rows);
+    let top_bottom = [0, rows - 1]
+        .into_iter()
+        .flat_map(|rr| (0..w).map(move |c| (c, rr)));
+    let sides = (0..rows).flat_map(|rr| [(0, rr), (w - 1, rr)]);
+    top_bottom
+        .chain(sides)
+        .filter(|&(c, rr)| band.at(c as i64, rr as i64) == OUT)
+        .filter_map(|(c, rr)| holes.hole(c, band.r0 + rr))
+        .collect::<BTreeSet<u32>>()
+        .len()
 }
 
 /// The error naming the wall between the anchor's component and the goal's.

@@ -978,23 +978,16 @@ impl Planner {
                     .get(node.vertex as usize)
                     .copied()
                     .flatten();
+                let wrap_rad = tether_turning_rad(&tether[j..j + 3]);
+                let height_m = obstacle_id.and_then(|id| self.holes.holding_height_m(id));
                 PlanAnchor {
                     point: node.point,
                     obstacle_id,
                     side: known.map(|x| x.side),
                     reachable_cells: set.len(),
-                    wrap_deg: tether_turning_rad(&tether[j..j + 3]).to_degrees(),
-                    height_above_plane_m: obstacle_id
-                        .and_then(|id| self.holes.holding_height_m(id)),
-                    snag_risk: obstacle_id
-                        .and_then(|id| self.holes.holding_height_m(id))
-                        .map(|h| {
-                            snag_risk(
-                                tether_turning_rad(&tether[j..j + 3]),
-                                h,
-                                self.holes.snag_height_m(),
-                            )
-                        }),
+                    wrap_deg: wrap_rad.to_degrees(),
+                    height_above_plane_m: height_m,
+                    snag_risk: height_m.map(|h| snag_risk(wrap_rad, h, self.holes.snag_height_m())),
                 }
             })
             .collect();

@@ -1,7 +1,10 @@
 //! BTM checks against independent truths: shoelace areas, Euler's formula, the ring edges, no
 //! triangle inside a hole, and spade's constrained Delaunay triangulation as an oracle.
 
+mod common;
+
 use axel_plan::{Btm, NO_TRIANGLE, Region, RegionOptions};
+use common::geometry::inside;
 use proptest::prelude::*;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 use std::collections::{BTreeSet, HashMap, HashSet};
@@ -14,21 +17,6 @@ fn shoelace(r: &[Pt]) -> f64 {
         .map(|i| r[i][0] * r[(i + 1) % n][1] - r[(i + 1) % n][0] * r[i][1])
         .sum::<f64>()
         * 0.5
-}
-
-/// Plain even-odd point-in-polygon, for centroids (never on an edge).
-fn inside(r: &[Pt], p: Pt) -> bool {
-    let n = r.len();
-    let mut c = false;
-    for i in 0..n {
-        let (a, b) = (r[i], r[(i + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1])
-            && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-        {
-            c = !c;
-        }
-    }
-    c
 }
 
 fn key(p: Pt) -> (u64, u64) {

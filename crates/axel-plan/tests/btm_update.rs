@@ -9,7 +9,10 @@
 //! every edge whose two triangles' four points are not cocircular (exact in-circle test ≠ 0).
 //! Inside a group of cocircular points any diagonal is as good; the cell edges are unique.
 
+mod common;
+
 use axel_plan::{Btm, NO_TRIANGLE, PlanError, Region, RegionOptions};
+use common::geometry::inside;
 use proptest::prelude::*;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 use std::collections::{BTreeSet, HashMap};
@@ -127,19 +130,6 @@ fn spade_triangles(outer: &[Pt], holes: &[Vec<Pt>]) -> BTreeSet<[Key; 3]> {
             cdt.add_constraint(handle[&key(r[i])], handle[&key(r[(i + 1) % r.len()])]);
         }
     }
-    let inside = |r: &[Pt], p: Pt| {
-        let n = r.len();
-        let mut c = false;
-        for i in 0..n {
-            let (a, b) = (r[i], r[(i + 1) % n]);
-            if (a[1] > p[1]) != (b[1] > p[1])
-                && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-            {
-                c = !c;
-            }
-        }
-        c
-    };
     cdt.inner_faces()
         .filter_map(|f| {
             let v = f.positions().map(|p| [p.x, p.y]);

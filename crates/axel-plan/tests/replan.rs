@@ -6,8 +6,11 @@
 //! paths stay off the new obstacles, the side of the box each path passes is read from the
 //! path's points, and the retreat point is a point of the path driven above the box.
 
+mod common;
+
 use axel_plan::{PlanError, PlanParams, Planner, Region, RegionOptions, ReplanMode};
 use axel_terrain::Dem;
+use common::geometry::inside;
 
 type Pt = [f64; 2];
 
@@ -35,20 +38,6 @@ fn x_at(path: &[Pt], y: f64) -> f64 {
     path.iter()
         .find(|p| p[1] >= y)
         .expect("the path crosses the row")[0]
-}
-
-fn inside(r: &[Pt], p: Pt) -> bool {
-    let n = r.len();
-    let mut c = false;
-    for i in 0..n {
-        let (a, b) = (r[i], r[(i + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1])
-            && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
-        {
-            c = !c;
-        }
-    }
-    c
 }
 
 /// The plan's sleeve as a set of triangles by their corner coordinates.

@@ -1,1 +1,2 @@
 pub mod boulder_field;
+pub mod geometry;
