@@ -47,6 +47,17 @@ impl Funnel {
         }
     }
 
+    /// The funnel's shape without its distance: the apex and both chains, as vertex ids. Two
+    /// funnels with equal shapes fed the same portals fix the same segments from here on.
+    pub(crate) fn shape(&self) -> Vec<u32> {
+        let mut out = Vec::with_capacity(self.left.len() + self.right.len() + 2);
+        out.push(self.apex.0);
+        out.extend(self.left.iter().map(|v| v.0));
+        out.push(u32::MAX);
+        out.extend(self.right.iter().map(|v| v.0));
+        out
+    }
+
     /// The apex's vertex id ([`START`] at the start).
     pub(crate) fn apex_id(&self) -> u32 {
         self.apex.0

@@ -132,7 +132,14 @@ pub fn convex_hull(points: &[Pt]) -> Vec<Pt> {
 
 /// Euclidean distance between two points.
 pub fn dist(a: Pt, b: Pt) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
+    norm(a[0] - b[0], a[1] - b[1])
+}
+
+/// The Euclidean norm of `(a, b)` by a plain square root: the planner's arguments are metres
+/// on a DEM, far from overflow or underflow, where `f64::hypot`'s care costs several times
+/// as much (it was a tenth of a replan's time).
+pub fn norm(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
 }
 
 /// Distance from `p` to the closed segment `a b`.

@@ -1,5 +1,5 @@
-//! Grid paths inside a set of cells: A* over 8-connected cells (no corner cutting), with a
-//! "shortest" cost (metres) or a "safest" one (metres weighted up near the set's edge, §4.7:
+//! Grid paths inside a set of cells: 8-connected cells (no corner cutting), with a
+//! "shortest" cost (metres: jump point search, [`crate::jump_point`]) or a "safest" one (A*) (metres weighted up near the set's edge, §4.7:
 //! "by avoiding the edges of the anchor reachable sets, the rover can minimize lateral tether
 //! forces"), then straightened where the straight segment stays inside the set.
 //!
@@ -44,7 +44,7 @@ impl Window {
 
 /// A heap entry: `f = g + h`, then `g`, then the cell.
 #[derive(PartialEq)]
-struct Item(f64, f64, usize);
+pub(crate) struct Item(pub f64, pub f64, pub usize);
 impl Eq for Item {}
 impl PartialOrd for Item {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
@@ -121,7 +121,8 @@ fn clearance_m(w: &Window, inside: &[bool]) -> Vec<f32> {
 }
 
 /// The least-cost path from window cell `from` to `to` through cells with `inside` set, as
-/// cell centres (DEM frame), straightened; `None` when they are not connected.
+/// cell centres (DEM frame), straightened; `None` when they are not connected. `Shortest` is
+/// found by jump point search ([`crate::jump_point`]), `Safest` by A* over every cell.
 pub(crate) fn find_path(
     w: &Window,
     inside: &[bool],
@@ -136,7 +137,40 @@ pub(crate) fn find_path(
         PathCost::Shortest => 0.0,
         PathCost::Safest { weight } => weight.max(0.0),
     };
-    let clear = (weight > 0.0).then(|| clearance_m(w, inside));
+    let cells = if weight > 0.0 {
+        let clear = clearance_m(w, inside);
+        astar_cells(w, inside, from, to, weight, Some(&clear))?
+    } else {
+        crate::jump_point::jump_point_path(w, inside, from, to)?
+    };
+    let straight = straighten(w, inside, &cells, weight > 0.0);
+    Some(straight.iter().map(|&i| w.centre(i)).collect())
+}
+
+/// Length of a cell path (centre to centre), metres.
+#[cfg(test)]
+pub(crate) fn path_length_m(w: &Window, cells: &[usize]) -> f64 {
+    cells
+        .windows(2)
+        .map(|s| crate::geom::dist(w.centre(s[0]), w.centre(s[1])))
+        .sum()
+}
+
+/// A* over 8-connected cells (no corner cutting) from `from` to `to` inside the mask: every
+/// cell of the least-cost path, each step's length weighted by `1 + weight / (1 + m)` with `m`
+/// the mean clearance of its two cells (`clear`; unweighted without it); `None` when not
+/// connected.
+pub(crate) fn astar_cells(
+    w: &Window,
+    inside: &[bool],
+    from: usize,
+    to: usize,
+    weight: f64,
+    clear: Option<&[f32]>,
+) -> Option<Vec<usize>> {
+    if !inside[from] || !inside[to] {
+        return None;
+    }
     let (cols, rows) = (w.cols as i64, w.rows as i64);
     let [cx, cy] = w.cell_m;
     let diag = cx.hypot(cy);
@@ -198,7 +232,7 @@ pub(crate) fn find_path(
                 (true, false) => cx,
                 _ => cy,
             };
-            let mult = clear.as_ref().map_or(1.0, |cl| {
+            let mult = clear.map_or(1.0, |cl| {
                 let m = 0.5 * (f64::from(cl[i]) + f64::from(cl[j]));
                 1.0 + weight / (1.0 + m)
             });
@@ -221,8 +255,7 @@ pub(crate) fn find_path(
         cells.push(prev[last]);
     }
     cells.reverse();
-    let straight = straighten(w, inside, &cells, weight > 0.0);
-    Some(straight.iter().map(|&i| w.centre(i)).collect())
+    Some(cells)
 }
 
 /// Whether every cell the segment between the centres of cells `a` and `b` passes through is

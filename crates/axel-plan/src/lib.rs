@@ -22,6 +22,7 @@ mod funnel;
 mod geom;
 mod gridpath;
 mod holes;
+mod jump_point;
 mod obstacles;
 mod output;
 mod passability;

@@ -124,12 +124,36 @@ pub(crate) fn neighbours4(grid: &ReachGrid, i: usize) -> impl Iterator<Item = us
     .flatten()
 }
 
-/// The 4-connected component of `seeds` among cells that `allowed` admits.
+/// The 4-connected component of `seeds` among cells that `allowed` admits, sorted (the
+/// tests' oracles flood with it).
+#[cfg(test)]
 pub(crate) fn flood(
     grid: &ReachGrid,
     seeds: &[usize],
     allowed: impl Fn(usize) -> bool,
 ) -> Vec<usize> {
+    let mut out = flood_with_mask(grid, seeds, allowed).1;
+    out.sort_unstable();
+    out
+}
+
+/// The 4-connected component of `seeds` among cells that `allowed` admits, as a mask over
+/// the window and its cell count.
+pub(crate) fn flood_mask(
+    grid: &ReachGrid,
+    seeds: &[usize],
+    allowed: impl Fn(usize) -> bool,
+) -> (Vec<bool>, usize) {
+    let (mask, cells) = flood_with_mask(grid, seeds, allowed);
+    (mask, cells.len())
+}
+
+/// The component as a mask and as its cells in flooding order.
+fn flood_with_mask(
+    grid: &ReachGrid,
+    seeds: &[usize],
+    allowed: impl Fn(usize) -> bool,
+) -> (Vec<bool>, Vec<usize>) {
     let mut seen = vec![false; grid.flags.len()];
     let mut out = Vec::new();
     let mut stack: Vec<usize> = seeds.iter().copied().filter(|&i| allowed(i)).collect();
@@ -145,8 +169,7 @@ pub(crate) fn flood(
             }
         }
     }
-    out.sort_unstable();
-    out
+    (seen, out)
 }
 
 /// The tether angle at window cell `i` minus its row's limit on that side, degrees.

@@ -38,10 +38,10 @@ use crate::btm::Btm;
 use crate::corridor::{Corridor, Corridors};
 use crate::error::{PlanError, Result};
 use crate::free_region::{band_rows, traced_region};
-use crate::geom::{Pt, dist};
+use crate::geom::{Pt, dist, norm};
 use crate::gridpath::{PathCost, Window, find_path};
 use crate::holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, TetherHoles};
-use crate::passability::{Failure, flood, walk};
+use crate::passability::{Failure, flood_mask, walk};
 use crate::plan::{
     Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
     Waypoint, snag_risk,
@@ -271,6 +271,19 @@ pub struct SleeveSet {
     pub distinctness_m: Vec<Option<f64>>,
     /// The search's state after the last one.
     pub search: SearchStatus,
+}
+
+/// One sleeve to check ([`Planner::check_sleeve`]): the BTM it lies in, the sleeve and its
+/// SHP, its rank, the cell the descent starts from (the anchor's, or a replanning rover's) and
+/// cells taken from the rover's free ground (obstacles seen on the way).
+#[derive(Clone, Copy)]
+struct SleeveCheck<'a> {
+    btm: &'a Btm,
+    sleeve: &'a Sleeve,
+    shp: &'a Shp,
+    rank: usize,
+    from_cell: (usize, usize),
+    extra_blocked: &'a [(usize, usize)],
 }
 
 /// The planner over one terrain: the planes, obstacles and controllable angles, built once;
@@ -557,10 +570,9 @@ impl Planner {
         Ok(self.region_and_btm(anchor, goal)?.1)
     }
 
-    /// One sleeve of the loop on its own, for a replan ([`crate::replan`]): the goal's
-    /// pre-check, the reachable-set grid (with `extra_blocked` cells taken from the rover's
-    /// free ground: obstacles seen on the way), the passability walk and the round trip whose
-    /// descent starts at `descent_from` (DEM frame) instead of the anchor.
+    /// One sleeve of the loop on its own, for a replan ([`crate::replan`]): [`Planner::check_sleeve`]
+    /// with the descent starting at `descent_from` (DEM frame) instead of the anchor and
+    /// `extra_blocked` cells (obstacles seen on the way) taken from the rover's free ground.
     pub(crate) fn try_sleeve(
         &self,
         btm: &Btm,
@@ -569,11 +581,41 @@ impl Planner {
         descent_from: Pt,
         extra_blocked: &[(usize, usize)],
     ) -> Result<std::result::Result<Plan, Failure>> {
-        let anchor_cell = self.check_point(sleeve.start, "anchor")?;
-        let goal_cell = self.check_point(sleeve.end, "goal")?;
         let from_cell = self.check_point(descent_from, "rover")?;
         let shp = sleeve.shp(btm)?;
-        if let Some(failure) = self.goal_check(&shp, sleeve.end, goal_cell) {
+        let check = SleeveCheck {
+            btm,
+            sleeve,
+            shp: &shp,
+            rank,
+            from_cell,
+            extra_blocked,
+        };
+        self.check_sleeve(&check, &mut PlanTimings::default(), &mut |_| {})
+    }
+
+    /// The planner's checks of one sleeve, in order: the goal's pre-check from the SHP alone,
+    /// the reachable-set grid, the passability walk, then the round trip with its tensions;
+    /// the plan, or the first failure. Adds each stage's seconds to `timings`.
+    fn check_sleeve(
+        &self,
+        check: &SleeveCheck<'_>,
+        timings: &mut PlanTimings,
+        progress: &mut dyn FnMut(Stage),
+    ) -> Result<std::result::Result<Plan, Failure>> {
+        let SleeveCheck {
+            btm,
+            sleeve,
+            shp,
+            rank,
+            from_cell,
+            extra_blocked,
+        } = *check;
+        let anchor_cell = self.check_point(sleeve.start, "anchor")?;
+        let goal_cell = self.check_point(sleeve.end, "goal")?;
+        let t1 = Instant::now();
+        if let Some(failure) = self.goal_check(shp, sleeve.end, goal_cell) {
+            timings.reach_s += t1.elapsed().as_secs_f64();
             return Ok(Err(failure));
         }
         let mut grid = ReachGrid::new(
@@ -589,19 +631,25 @@ impl Planner {
                 grid.flags[i] &= !crate::reach::FREE;
             }
         }
-        let walked = match self.walk_sleeve(&grid, anchor_cell, goal_cell) {
+        let walked = self.walk_sleeve(&grid, anchor_cell, goal_cell);
+        timings.reach_s += t1.elapsed().as_secs_f64();
+        let walked = match walked {
             Ok(w) => w,
             Err(failure) => return Ok(Err(failure)),
         };
-        self.round_trip(
+        progress(Stage::Paths);
+        let t2 = Instant::now();
+        let trip = self.round_trip(
             btm,
             sleeve,
-            &shp,
+            shp,
             &grid,
             &walked,
             [anchor_cell, from_cell, goal_cell],
             rank,
-        )
+        );
+        timings.paths_s += t2.elapsed().as_secs_f64();
+        trip
     }
 
     /// The `k` best sleeves from `anchor` to `goal` with their SHPs (§4.5.3–4.5.4, Fig. 4.19).
@@ -690,47 +738,21 @@ impl Planner {
                 distinctness_m,
                 failure,
             };
-            let t1 = Instant::now();
-            if let Some(failure) = self.goal_check(&shp, goal, goal_cell) {
-                timings.reach_s += t1.elapsed().as_secs_f64();
-                verdicts.push(verdict(failure));
-                rank += 1;
-                continue;
-            }
-            let grid = ReachGrid::new(
-                &btm,
-                &sleeve.triangles,
-                anchor,
-                &self.terrain,
-                &self.limits,
-                self.params.tether_length_m,
-            )?;
-            let outcome = self.walk_sleeve(&grid, anchor_cell, goal_cell);
-            timings.reach_s += t1.elapsed().as_secs_f64();
-            match outcome {
-                Ok(walked) => {
-                    progress(Stage::Paths);
-                    let t2 = Instant::now();
-                    let trip = self.round_trip(
-                        &btm,
-                        &sleeve,
-                        &shp,
-                        &grid,
-                        &walked,
-                        [anchor_cell, anchor_cell, goal_cell],
-                        rank,
-                    )?;
-                    timings.paths_s += t2.elapsed().as_secs_f64();
-                    match trip {
-                        Ok(mut plan) => {
-                            timings.total_s = t_start.elapsed().as_secs_f64();
-                            plan.timings = timings;
-                            plan.rejected = verdicts;
-                            plan.search = Some(search.status());
-                            return Ok(plan);
-                        }
-                        Err(failure) => verdicts.push(verdict(failure)),
-                    }
+            let check = SleeveCheck {
+                btm: &btm,
+                sleeve: &sleeve,
+                shp: &shp,
+                rank,
+                from_cell: anchor_cell,
+                extra_blocked: &[],
+            };
+            match self.check_sleeve(&check, &mut timings, progress)? {
+                Ok(mut plan) => {
+                    timings.total_s = t_start.elapsed().as_secs_f64();
+                    plan.timings = timings;
+                    plan.rejected = verdicts;
+                    plan.search = Some(search.status());
+                    return Ok(plan);
                 }
                 Err(failure) => verdicts.push(verdict(failure)),
             }
@@ -804,7 +826,7 @@ impl Planner {
         let mut len3 = 0.0;
         for w in shp.path.windows(2) {
             let z1 = t.height_at(w[1]);
-            len3 += dist(w[0], w[1]).hypot(z1 - z);
+            len3 += norm(dist(w[0], w[1]), z1 - z);
             z = z1;
         }
         if len3 > self.params.tether_length_m + half_diag {
@@ -901,11 +923,7 @@ impl Planner {
         let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
         let ascent_mask = walked.union_mask(grid);
         let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
-        let descent_cells = flood(grid, &[a], usable);
-        let mut descent_mask = vec![false; grid.flags.len()];
-        for &i in &descent_cells {
-            descent_mask[i] = true;
-        }
+        let (descent_mask, descent_cells) = flood_mask(grid, &[a], usable);
         let window = Window {
             cols: grid.cols,
             rows: grid.rows,
@@ -919,7 +937,7 @@ impl Planner {
         if !descent_mask[from] {
             // A replanning rover outside the anchor's safe set: no descent from there.
             return Ok(Err(Failure::NoReturn {
-                reachable_cells: descent_cells.len(),
+                reachable_cells: descent_cells,
                 miss_deg: None,
             }));
         }
@@ -1012,7 +1030,7 @@ impl Planner {
             reach: ReachSummary {
                 sleeve_cells: grid.cells_in_sleeve(),
                 usable_cells: grid.usable_cells(),
-                descent_cells: descent_cells.len(),
+                descent_cells,
                 ascent_cells: ascent_mask.iter().filter(|&&b| b).count(),
             },
             rejected: Vec::new(),
@@ -1088,7 +1106,7 @@ impl Planner {
                     z_m: z,
                     anchor_index: walked.chain.iter().position(|&x| x == n),
                     anchor_point: node.point,
-                    tether_length_m: grid.node_len3_m[n as usize] + h.hypot(z - z_anchor),
+                    tether_length_m: grid.node_len3_m[n as usize] + norm(h, z - z_anchor),
                     tether_angle_deg: theta.to_degrees(),
                     slope_deg: slope.to_degrees(),
                     tension_n: tension,

@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use crate::btm::Btm;
 use crate::error::{PlanError, Result};
-use crate::geom::{Pt, dist};
+use crate::geom::{Pt, dist, norm};
 use crate::spmap::SleeveMap;
 
 /// The cell is inside the sleeve.
@@ -345,7 +345,7 @@ impl ReachGrid {
             let parent = node.parent as usize;
             node_z[n] = terrain.height_at(node.point);
             let h = dist(map.node(parent as u32).point, node.point);
-            node_len3_m[n] = node_len3_m[parent] + h.hypot(node_z[n] - node_z[parent]);
+            node_len3_m[n] = node_len3_m[parent] + norm(h, node_z[n] - node_z[parent]);
         }
         // The sleeve's window of cells.
         let (mut x0, mut y0, mut x1, mut y1) = (
@@ -411,17 +411,18 @@ impl ReachGrid {
                             continue;
                         }
                         let c_hi = (c_hi as usize).min(col_lo + cols - 1);
+                        let mut hint = (0, 0);
                         for col in c_lo..=c_hi {
                             let j = col - col_lo;
                             if node[j] != u32::MAX {
                                 continue; // on an edge shared with an earlier triangle
                             }
                             let p = [ox + col as f64 * cx, y];
-                            let nd = map.locate_in(i as usize, p);
+                            let nd = map.locate_in_near(i as usize, p, &mut hint);
                             let a = map.node(nd);
                             let h = dist(a.point, p);
                             let z = terrain.cell_height(col, row);
-                            let len = node_len3_m[nd as usize] + h.hypot(z - node_z[nd as usize]);
+                            let len = node_len3_m[nd as usize] + norm(h, z - node_z[nd as usize]);
                             let theta = if nd == 0 && h <= anchor_snap {
                                 0.0 // the rover at the anchor itself
                             } else {

@@ -96,10 +96,12 @@ pub struct SleeveSearchOptions {
     /// Cap on search-node expansions; when hit, the iterator ends and reports it.
     pub max_expansions: usize,
     /// Corridors (true) or every homotopy class (false, the default): with corridors, a partial
-    /// sleeve that reaches a junction triangle through the same portal with the same funnel apex
-    /// as another, but with a longer apex distance, is dropped — the two differ only in how they
-    /// pass holes before that tether vertex, and the longer one's continuations are longer copies
-    /// of the other's beyond it.
+    /// sleeve that reaches a junction triangle through the same portal with the same funnel
+    /// (apex and both chains) as another, but with a longer apex distance, is dropped — the two
+    /// differ only in how they pass holes before that apex, and fed the same portals their
+    /// funnels fix the same segments, so the longer one's continuations are longer copies of
+    /// the other's. (Keying on the apex alone lost the best sleeve where the chains beyond the
+    /// apex differed: `tests/shp.rs` keeps that field.)
     pub corridors: bool,
     /// Sleeves whose SHP is certainly longer than this (the search key is a lower bound) are
     /// never completed, metres (`f64::INFINITY`: no limit).
@@ -206,8 +208,8 @@ pub struct SleeveSearch<B: Borrow<Btm>> {
     opts: SleeveSearchOptions,
     status: SearchStatus,
     /// Corridors: the best node so far per (junction triangle, triangle before it, funnel
-    /// apex vertex), by apex distance.
-    best_at: std::collections::HashMap<(u32, u32, u32), (f64, u32)>,
+    /// shape: [`Funnel::shape`]), by apex distance.
+    best_at: std::collections::HashMap<(u32, u32, Vec<u32>), (f64, u32)>,
     /// Nodes dominated after they were queued.
     dead: Vec<bool>,
     filter: Option<SegmentFilter>,
@@ -681,6 +683,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
             let Some(f) = f else { continue };
             let (apex, apex_dist) = (f.apex_id(), f.apex_dist());
             let apex_pt = f.apex_point();
+            let shape = self.opts.corridors.then(|| f.shape());
             let (complete, key, funnel) = if end == self.end_tri {
                 let (len, last, _) = f.finish_with_last(self.end);
                 if !self.last_allowed(last.0) {
@@ -703,8 +706,8 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 continue;
             }
             let nid = self.nodes.len() as u32;
-            if self.opts.corridors {
-                match self.best_at.entry((end, before, apex)) {
+            if let Some(shape) = shape {
+                match self.best_at.entry((end, before, shape)) {
                     std::collections::hash_map::Entry::Occupied(mut e) => {
                         let (d, old) = *e.get();
                         if d <= apex_dist {

@@ -4,7 +4,7 @@
 //! of the sleeve — its most immediate anchor and its length — is answered by a wedge search in
 //! the funnel of the point's triangle, without a funnel run per point (§4.5.5's grids).
 //!
-//! Entry points (crate-internal): [`SleeveMap::new`], [`SleeveMap::locate_in`] (the tether to a
+//! Entry points (crate-internal): [`SleeveMap::new`], [`SleeveMap::locate_in_near`] (the tether to a
 //! point of the sleeve's `i`-th triangle), [`SleeveMap::node`] (the tree of funnel vertices:
 //! each one's parent is the previous vertex of the taut tether to it).
 //!
@@ -192,23 +192,40 @@ impl SleeveMap {
 
     /// The most immediate anchor (a tree node) of point `p` of the sleeve's `i`-th triangle:
     /// the last vertex of the taut tether from the anchor to `p` before `p` (Definition 4.6).
+    #[cfg(test)]
     pub(crate) fn locate_in(&self, i: usize, p: Pt) -> u32 {
+        self.locate_in_near(i, p, &mut (0, 0))
+    }
+
+    /// [`SleeveMap::locate_in`] starting from `hint`, the two chains' prefix lengths found for
+    /// a point nearby (updated to `p`'s): along a row of cells the answer rarely changes, and a
+    /// right hint costs two orientation tests per chain instead of a binary search.
+    pub(crate) fn locate_in_near(&self, i: usize, p: Pt, hint: &mut (usize, usize)) -> u32 {
         let f = &self.funnels[i];
         let pt = |n: u32| self.nodes[n as usize].point;
         // Left chain: p strictly left of apex → l₁ must wrap l₁, then possibly l₂, … — the
         // chain turns left at every vertex, so "strictly left of l_{k−1} → l_k" holds for a
         // prefix of k; the last such l_k is the tether's last vertex.
-        let prefix = |chain: &[u32], side: i8| -> usize {
-            chain.partition_point(|&n| {
+        let prefix = |chain: &[u32], side: i8, h: usize| -> usize {
+            let holds = |n: u32| {
                 let prev = self.nodes[n as usize].parent;
                 orient(pt(prev), pt(n), p) == side
-            })
+            };
+            // The prefix is where `holds` turns false: check the hint's boundary first.
+            let h = h.min(chain.len());
+            if (h == 0 || holds(chain[h - 1])) && (h == chain.len() || !holds(chain[h])) {
+                h
+            } else {
+                chain.partition_point(|&n| holds(n))
+            }
         };
-        let kl = prefix(&f.left, 1);
+        let kl = prefix(&f.left, 1, hint.0);
+        hint.0 = kl;
         if kl > 0 {
             return f.left[kl - 1];
         }
-        let kr = prefix(&f.right, -1);
+        let kr = prefix(&f.right, -1, hint.1);
+        hint.1 = kr;
         if kr > 0 {
             return f.right[kr - 1];
         }
@@ -245,12 +262,15 @@ mod tests {
             let map = SleeveMap::new(btm, &sleeve.triangles, anchor).unwrap();
             for (i, &t) in sleeve.triangles.iter().enumerate() {
                 let [a, b, c] = btm.tri_pts(t);
+                // A hint carried from probe to probe (right or wrong): the answer is the same.
+                let mut hint = (i % 4, i % 3);
                 for &p in probes {
                     let inside = orient(a, b, p) > 0 && orient(b, c, p) > 0 && orient(c, a, p) > 0;
                     if !inside {
                         continue;
                     }
                     let n = map.locate_in(i, p);
+                    assert_eq!(map.locate_in_near(i, p, &mut hint), n, "hinted at {p:?}");
                     let node = map.node(n);
                     let len = node.dist_m + dist(node.point, p);
                     let shp = btm.shp_through(&sleeve.triangles[..=i], anchor, p).unwrap();

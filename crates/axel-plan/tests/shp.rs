@@ -299,7 +299,7 @@ fn all_simple_paths(btm: &Btm, a: u32, b: u32, limit: usize) -> Vec<Vec<u32>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 16, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
 
     /// Funnel = visibility-graph shortest path, on the first sleeves of random fields; random
     /// paths through the same portals are never shorter and pull taut to the same SHP.
@@ -445,5 +445,36 @@ fn slack_tether_errors() {
     assert!(
         btm.sleeves([5.0, 5.0], [5.0, 9.0]).is_err(),
         "anchor inside the obstacle"
+    );
+}
+
+/// A field the proptest above found (two holes, anchor and goal at opposite corners) where
+/// apex-only dominance lost the best sleeve: the dominated partial sleeve's funnel differed from
+/// the dominating one's beyond the shared apex.
+#[test]
+fn corridors_keep_the_best_sleeve_on_the_found_field() {
+    let region = field(&[
+        (4, 3, 2, 0.771_270_653_833_716_2),
+        (2, 3, 0, 0.764_666_307_358_648_5),
+    ]);
+    let btm = region.triangulate().unwrap();
+    let (a, g) = (
+        [21.924_931_569_916_126, 0.5],
+        [16.348_937_262_070_134, 25.5],
+    );
+    let best = btm.sleeves(a, g).unwrap().next().unwrap().shp_length_m;
+    let opts = SleeveSearchOptions {
+        corridors: true,
+        ..SleeveSearchOptions::default()
+    };
+    let corridor = btm
+        .sleeves_with(a, g, opts)
+        .unwrap()
+        .next()
+        .unwrap()
+        .shp_length_m;
+    assert!(
+        (corridor - best).abs() <= 1e-9 * best,
+        "best corridor {corridor} vs best sleeve {best}"
     );
 }
