@@ -179,16 +179,30 @@ pub fn plan_png(planner: &Planner, plan: &Plan, px_per_m: Option<f64>) -> Result
         (thick - 1).max(1),
         8,
     );
-    for (j, a) in plan.intermediate_anchors.iter().enumerate() {
-        cv.dot(a.point, 5, WAYPOINT_ANCHOR);
-        let q = cv.px(a.point);
-        cv.text(
-            q[0] as i64 + 8,
-            q[1] as i64 - 8,
-            &format!("a{}", j + 1),
-            INK,
-            2,
-        );
+    // Consecutive anchors closer on the picture than a label's height (two corners of one
+    // obstacle a metre apart) share one label, "a4-a5", instead of printing over each other.
+    let anchors = &plan.intermediate_anchors;
+    let mut j = 0;
+    while j < anchors.len() {
+        let q = cv.px(anchors[j].point);
+        let mut last = j;
+        while last + 1 < anchors.len() {
+            let r = cv.px(anchors[last + 1].point);
+            if (r[0] - q[0]).hypot(r[1] - q[1]) >= 16.0 {
+                break;
+            }
+            last += 1;
+        }
+        for a in &anchors[j..=last] {
+            cv.dot(a.point, 5, WAYPOINT_ANCHOR);
+        }
+        let label = if last == j {
+            format!("a{}", j + 1)
+        } else {
+            format!("a{}-a{}", j + 1, last + 1)
+        };
+        cv.text(q[0] as i64 + 8, q[1] as i64 - 8, &label, INK, 2);
+        j = last + 1;
     }
     cv.diamond(plan.anchor, 9, ANCHOR);
     cv.diamond(plan.goal, 9, GOAL);
