@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use axel_terrain::{
-    DetectionParams, ObstacleClass, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
+    DetectionParams, ObstacleClass, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles_with,
 };
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
@@ -190,8 +190,10 @@ impl PyObstacleMap {
 /// Obstacles by sloped-terrain compatibility (Definition 4.4), connected, filled and classed.
 ///
 /// `dem_or_model` is a `Dem` (planes built with the default tether-free threshold) or a
-/// `TerrainModel`. `progress`: a callable `(stage, done, total)` or `True` for a text bar
-/// (at the planes and at the end). Ctrl-C interrupts the wait.
+/// `TerrainModel`. `progress`: a callable `(stage, done, total)` or `True` for a text bar,
+/// called at the planes and then as the bands of rows are scanned (`done / total` is the
+/// fraction done, from 0 to 1). Ctrl-C (or an exception from the callback) stops the
+/// detection within a band of rows.
 #[pyfunction(name = "detect_obstacles")]
 #[pyo3(signature = (dem_or_model, h_min_m = 0.1, h_max_m = 3.0, theta_max_deg = 40.0, *, progress = None))]
 pub fn detect_obstacles_py(
@@ -219,15 +221,14 @@ pub fn detect_obstacles_py(
     let grid = Arc::clone(&dem.bind(py).get().inner);
     let cb = progress::callback(py, progress, "detection")?;
     let map = progress::run(py, cb.as_ref(), move |sink| {
-        sink.send("planes", 0, Some(2));
+        sink.send("planes", 0, Some(1));
         let model = match model {
             Some(m) => m,
             None => TerrainModel::new(&grid, &PlaneParams::default())?,
         };
-        sink.send("obstacles", 1, Some(2));
-        let map = detect_obstacles(&grid, &model, &params);
-        sink.send("done", 2, Some(2));
-        map
+        let map = detect_obstacles_with(&grid, &model, &params, Some(&sink.hook("obstacles")))?;
+        sink.send("done", 1, Some(1));
+        Ok::<_, axel_terrain::TerrainError>(map)
     })??;
     Ok(PyObstacleMap {
         inner: map,

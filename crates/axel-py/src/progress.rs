@@ -5,10 +5,12 @@
 //! simulation). The calling thread waits for the job with the GIL released, wakes on every
 //! progress event or every 50 ms, calls the user's `progress=` callback (or the text bar of
 //! `axel._progress` for `progress=True`) and checks for signals: on Ctrl-C it raises
-//! `KeyboardInterrupt` at once and tells the job through [`Sink::cancelled`]; a job with a
-//! hook stops (simulation), one without finishes on its thread, its result unused.
+//! `KeyboardInterrupt` at once and tells the job through [`Sink::cancelled`] (or the hook
+//! [`Sink::hook`] hands a crate): a job with a hook stops (synthesis, detection, simulation),
+//! one without finishes on its thread, its result unused.
 //! May touch: std threads and channels, pyo3.
 
+use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::Duration;
@@ -29,7 +31,7 @@ pub struct Event {
 
 /// Where a job sends its progress events, and learns that the caller stopped waiting.
 pub struct Sink {
-    send: Box<dyn Fn(Event) + Send>,
+    send: Box<dyn Fn(Event) + Send + Sync>,
     cancelled: Arc<AtomicBool>,
 }
 
@@ -43,6 +45,19 @@ impl Sink {
     /// stop early should.
     pub fn cancelled(&self) -> bool {
         self.cancelled.load(Ordering::Relaxed)
+    }
+
+    /// A crate's progress/cancel hook (`(done, total) -> ControlFlow`, called from its worker
+    /// threads) that reports `stage` events and asks the crate to stop once the caller did.
+    pub fn hook(&self, stage: &'static str) -> impl Fn(usize, usize) -> ControlFlow<()> + Sync {
+        move |done, total| {
+            self.send(stage, done, Some(total));
+            if self.cancelled() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        }
     }
 }
 

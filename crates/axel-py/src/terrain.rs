@@ -244,8 +244,9 @@ impl PyDem {
 
 /// The seeded synthetic crater wall (stand-in for LOLA's Shackleton north wall).
 ///
-/// `progress`: a callable `(stage, done, total)` or `True` for a text bar (start and end
-/// only: the synthesis has no finer hook). Ctrl-C interrupts the wait.
+/// `progress`: a callable `(stage, done, total)` or `True` for a text bar, called as the
+/// bands of rows are rendered (`done / total` is the fraction done, from 0 to 1). Ctrl-C
+/// (or an exception from the callback) stops the synthesis within a band of rows.
 #[pyfunction]
 #[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None, *, progress = None))]
 pub fn synthetic_wall(
@@ -266,10 +267,9 @@ pub fn synthetic_wall(
     };
     let cb = progress::callback(py, progress, "synthetic wall")?;
     let dem = progress::run(py, cb.as_ref(), move |sink| {
-        sink.send("synthesis", 0, Some(1));
-        let dem = axel_terrain::synthetic_wall(&params);
+        let dem = axel_terrain::synthetic_wall_with(&params, Some(&sink.hook("synthesis")))?;
         sink.send("done", 1, Some(1));
-        dem
+        Ok::<_, axel_terrain::TerrainError>(dem)
     })??;
     Ok(PyDem {
         inner: Arc::new(dem),

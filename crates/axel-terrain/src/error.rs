@@ -151,6 +151,9 @@ pub enum TerrainError {
     /// A terrain model built for a DEM with another number of rows.
     #[error("terrain model has {model_rows} planes but the DEM has {dem_rows} rows")]
     ModelMismatch { dem_rows: usize, model_rows: usize },
+    /// The caller's progress hook asked the computation to stop.
+    #[error("{what} cancelled by the caller")]
+    Cancelled { what: &'static str },
 }
 
 impl TerrainError {

@@ -21,6 +21,7 @@ mod formats;
 mod geographic;
 mod georef;
 mod planes;
+mod progress;
 mod strip;
 mod synth;
 
@@ -28,8 +29,9 @@ pub use dem::Dem;
 pub use detect::{
     CellBox, DemRows, DetectionParams, DetectionStats, LabelSink, NoLabels, Obstacle,
     ObstacleClass, ObstacleMap, Outline, RowSource, StreamOptions, StreamedObstacles,
-    detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to, obstacles_geojson,
-    obstacles_png, sloped_compatible, write_labels, write_obstacles_geojson, write_obstacles_png,
+    detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to,
+    detect_obstacles_with, obstacles_geojson, obstacles_png, sloped_compatible, write_labels,
+    write_obstacles_geojson, write_obstacles_png,
 };
 pub use error::{Result, TerrainError};
 pub use formats::{
@@ -41,5 +43,6 @@ pub use formats::{
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
+pub use progress::ProgressHook;
 pub use strip::{strip, strip_window};
-pub use synth::{WallParams, synthetic_wall};
+pub use synth::{WallParams, synthetic_wall, synthetic_wall_with};

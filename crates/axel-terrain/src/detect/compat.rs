@@ -31,6 +31,7 @@ use super::DetectionParams;
 use super::grid::Rows;
 use crate::Dem;
 use crate::error::{Result, TerrainError};
+use crate::progress::Progress;
 
 /// The largest neighbourhood radius, in cells, the scan accepts.
 pub(crate) const MAX_REACH_CELLS: usize = 64;
@@ -160,13 +161,29 @@ const CHUNK: usize = 16;
 
 /// Every compatible pair of `dem` (Definition 4.4, each pair against the plane of its p1's
 /// row, both directions), marked into a mask with the 4-connected segment joining its ends.
-pub(crate) fn scan(dem: &Dem, slopes: &[f64], params: &DetectionParams) -> Result<PairScan> {
+/// One unit of `progress` per band of [`BAND_ROWS`] rows; errs once it stopped.
+pub(crate) fn scan(
+    dem: &Dem,
+    slopes: &[f64],
+    params: &DetectionParams,
+    progress: &Progress<'_>,
+) -> Result<PairScan> {
     let nb = Neighbourhood::new(dem.cell_x_m(), dem.cell_y_m(), params)?;
     let (w, h) = (dem.width(), dem.height());
     let mut mask = vec![0u8; w * h];
     let trig = row_trig(slopes);
     let rows = Rows::of_dem(dem);
-    let bands = scan_rows(&rows, slopes, &trig, params, &nb, 0, h, &mut mask);
+    let bands = scan_rows(
+        &rows,
+        slopes,
+        &trig,
+        params,
+        &nb,
+        (0, h),
+        &mut mask,
+        progress,
+    );
+    progress.check()?;
     let pairs = bands.iter().map(|b| b.pairs).sum();
     let components = pair_components(&bands);
     let (endpoints, marked) = settle_mask(&mut mask);
@@ -188,6 +205,8 @@ pub(crate) fn row_trig(slopes: &[f64]) -> Vec<(f64, f64)> {
 /// and their f32 reference heights are those of a whole-grid scan) into `mask` (the whole
 /// grid's, w × h): bit 1 on every segment cell, bit 2 on every endpoint. `rows` must hold
 /// the rows `row0 − reach .. row1 + reach` (clamped to the grid). Returns each band's pairs.
+/// Each band done is one unit of `progress`; once it stopped, the bands not begun are
+/// skipped (found empty): the caller must then discard the result.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn scan_rows(
     rows: &Rows<'_>,
@@ -195,9 +214,9 @@ pub(crate) fn scan_rows(
     trig: &[(f64, f64)],
     params: &DetectionParams,
     nb: &Neighbourhood,
-    row0: usize,
-    row1: usize,
+    (row0, row1): (usize, usize),
     mask: &mut [u8],
+    progress: &Progress<'_>,
 ) -> Vec<BandOut> {
     let w = rows.grid.width;
     debug_assert_eq!(row0 % BAND_ROWS, 0);
@@ -207,7 +226,10 @@ pub(crate) fn scan_rows(
         .par_chunks_mut(BAND_ROWS * w)
         .enumerate()
         .map(|(b, band_mask)| {
-            scan_band(
+            if progress.stopped() {
+                return BandOut::default();
+            }
+            let out = scan_band(
                 rows,
                 slopes,
                 trig,
@@ -215,7 +237,9 @@ pub(crate) fn scan_rows(
                 nb,
                 row0 + b * BAND_ROWS,
                 band_mask,
-            )
+            );
+            progress.advance(1);
+            out
         })
         .collect();
     for band in &bands {
@@ -279,6 +303,7 @@ fn pair_components(bands: &[BandOut]) -> usize {
 }
 
 /// One band's results: pairs counted there, mask cells outside the band.
+#[derive(Default)]
 pub(crate) struct BandOut {
     /// Unordered pairs counted in the band.
     pub pairs: usize,

@@ -3,7 +3,7 @@
 //! positive or negative, outlines for the planner.
 //!
 //! Entry points: [`detect_obstacles`] (DEM + [`TerrainModel`] + [`DetectionParams`] →
-//! [`ObstacleMap`]), [`sloped_compatible`] (Definition 4.4 for one pair),
+//! [`ObstacleMap`]; [`detect_obstacles_with`] with a progress/cancel hook), [`sloped_compatible`] (Definition 4.4 for one pair),
 //! [`ObstacleMap::outlines`] (simple CCW polygons), and the outputs
 //! [`obstacles_geojson`], [`write_obstacles_png`], [`write_labels`];
 //! [`detect_obstacles_streaming`] does the same band by band from a [`RowSource`] (a file
@@ -54,6 +54,7 @@ mod stream_tests;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TerrainError};
+use crate::progress::{Progress, ProgressHook};
 use crate::{Dem, MapFrame, TerrainModel};
 
 pub use compat::sloped_compatible;
@@ -270,6 +271,19 @@ pub fn detect_obstacles(
     model: &TerrainModel,
     params: &DetectionParams,
 ) -> Result<ObstacleMap> {
+    detect_obstacles_with(dem, model, params, None)
+}
+
+/// [`detect_obstacles`] reporting to `progress` (see [`ProgressHook`]): one unit per band of
+/// 96 rows of the pair scan (the bulk of the work), then one each for bridging, grouping and
+/// labelling with the obstacle table; a `Break` from the hook stops it with
+/// [`TerrainError::Cancelled`]. The map is the same with or without a hook.
+pub fn detect_obstacles_with(
+    dem: &Dem,
+    model: &TerrainModel,
+    params: &DetectionParams,
+    progress: Option<ProgressHook<'_>>,
+) -> Result<ObstacleMap> {
     params.validate()?;
     if model.planes().len() != dem.height() {
         return Err(TerrainError::ModelMismatch {
@@ -278,14 +292,31 @@ pub fn detect_obstacles(
         });
     }
     let slopes: Vec<f64> = model.planes().iter().map(|p| p.slope_rad).collect();
-    detect_with_slopes(dem, &slopes, params)
+    let units = dem.height().div_ceil(compat::BAND_ROWS) + 3;
+    detect_core(
+        dem,
+        &slopes,
+        params,
+        &Progress::new(progress, units, "obstacle detection"),
+    )
 }
 
 /// [`detect_obstacles`] with one slope per row given directly.
+#[cfg(test)]
 pub(crate) fn detect_with_slopes(
     dem: &Dem,
     slopes: &[f64],
     params: &DetectionParams,
+) -> Result<ObstacleMap> {
+    detect_core(dem, slopes, params, &Progress::none())
+}
+
+/// The detection itself, reporting to `progress` and stopping when it does.
+fn detect_core(
+    dem: &Dem,
+    slopes: &[f64],
+    params: &DetectionParams,
+    progress: &Progress<'_>,
 ) -> Result<ObstacleMap> {
     params.validate()?;
     if slopes.len() != dem.height() {
@@ -296,14 +327,20 @@ pub(crate) fn detect_with_slopes(
     }
     check_slopes(slopes)?;
     let (w, h) = (dem.width(), dem.height());
-    let scan = compat::scan(dem, slopes, params)?;
+    let scan = compat::scan(dem, slopes, params, progress)?;
     let mut mask = scan.mask;
     let bridged = region::bridge_diagonals(&mut mask, w, h);
+    progress.advance(1);
+    progress.check()?;
     let regions = region::Regions::from_mask(&mask, w, h);
     drop(mask);
+    progress.advance(1);
+    progress.check()?;
     let mut labels = vec![0u32; w * h];
     regions.write_labels(&mut labels, dem.nodata_mask());
     let obstacles = classify::describe(dem, slopes, &regions);
+    progress.advance(1);
+    progress.check()?;
     let stats = DetectionStats {
         compatible_pairs: scan.pairs,
         compatible_points: scan.endpoints,

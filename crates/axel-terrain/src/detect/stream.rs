@@ -31,6 +31,7 @@ use super::region::{Regions, bridge_diagonals};
 use super::{DetectionParams, DetectionStats, Obstacle, ObstacleClass, check_slopes};
 use crate::error::{Result, TerrainError};
 use crate::planes::{TerrainModel, row_means};
+use crate::progress::Progress;
 use crate::{Dem, MapFrame, PlaneParams};
 
 /// A DEM that can be read a band of rows at a time.
@@ -254,7 +255,16 @@ pub fn detect_obstacles_streaming(
         let band = read(f, (b + nb.reach_rows).min(h))?;
         holes |= band.nodata_count() > 0;
         let rows = Rows::band(grid, f, &band);
-        let outs = scan_rows(&rows, &slopes, &trig, params, &nb, a, b, &mut mask);
+        let outs = scan_rows(
+            &rows,
+            &slopes,
+            &trig,
+            params,
+            &nb,
+            (a, b),
+            &mut mask,
+            &Progress::none(),
+        );
         for (k, out) in outs.iter().enumerate() {
             pairs += out.pairs;
             // Pairs of later sub-bands reach no row above their first row − reach.

@@ -98,6 +98,7 @@ pub(super) fn craters(p: &WallParams, layout: &Layout, profile: &Profile) -> Res
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::progress::Progress;
     use crate::synth::render;
     use crate::synth::roughness::Roughness;
     use crate::synth::test_support::small;
@@ -174,7 +175,15 @@ mod tests {
             cos_slope: profile.dzdy(yc).atan().cos(),
         };
         assert!((crater.cos_slope - cos).abs() < 1e-12);
-        let dem = render(&layout, &profile, &roughness, &[crater], &[]).unwrap();
+        let dem = render(
+            &layout,
+            &profile,
+            &roughness,
+            &[crater],
+            &[],
+            &Progress::none(),
+        )
+        .unwrap();
         let rel = |c: usize, r: usize| dem.get(c, r).unwrap() - profile.z(layout.y(r));
         // Normal depth at the centre: d (vertical d / cos α).
         assert!(

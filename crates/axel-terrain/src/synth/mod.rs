@@ -1,7 +1,8 @@
 //! The embedded crater wall: a seeded synthetic DEM standing in for the thesis's LOLA strip of
 //! Shackleton's north wall (Fig. 4.2, §4.3, §4.7).
 //!
-//! Entry points: [`synthetic_wall`] renders a [`WallParams`] into a [`Dem`];
+//! Entry points: [`synthetic_wall`] renders a [`WallParams`] into a [`Dem`]
+//! ([`synthetic_wall_with`] with a progress/cancel hook);
 //! [`WallParams::default`] is the thesis's strip, 1 km across (x) × 12 km down (y) at 1 m.
 //!
 //! The terrain is the sum of
@@ -43,6 +44,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
+use crate::progress::{Progress, ProgressHook};
 use boulders::{boulder_shape, boulders};
 use craters::{crater_shape, craters};
 use feature::{Feature, bin_by_band};
@@ -169,21 +171,37 @@ impl Default for WallParams {
 /// The synthetic crater wall: a seeded, deterministic DEM of `params` (same seed, same
 /// bytes, whatever the number of threads).
 pub fn synthetic_wall(params: &WallParams) -> Result<Dem> {
-    let layout = Layout::new(params)?;
-    let profile = Profile::new(params)?;
-    let craters = craters(params, &layout, &profile)?;
-    let boulders = boulders(params, &layout, &profile)?;
-    let roughness = Roughness::new(params, &layout)?;
-    render(&layout, &profile, &roughness, &craters, &boulders)
+    synthetic_wall_with(params, None)
 }
 
-/// Sums profile, roughness, craters and boulders on the grid, band by band in parallel.
+/// [`synthetic_wall`] reporting to `progress` (see [`ProgressHook`]): one unit for laying
+/// out the craters and boulders, then one per band of 64 rendered rows; a `Break` from the
+/// hook stops it with [`TerrainError::Cancelled`]. The DEM is the same bytes with or
+/// without a hook.
+pub fn synthetic_wall_with(params: &WallParams, progress: Option<ProgressHook<'_>>) -> Result<Dem> {
+    let layout = Layout::new(params)?;
+    let progress = Progress::new(progress, 1 + layout.height.div_ceil(BAND_ROWS), "synthesis");
+    let profile = Profile::new(params)?;
+    let craters = craters(params, &layout, &profile)?;
+    progress.check()?;
+    let boulders = boulders(params, &layout, &profile)?;
+    let roughness = Roughness::new(params, &layout)?;
+    progress.advance(1);
+    progress.check()?;
+    render(
+        &layout, &profile, &roughness, &craters, &boulders, &progress,
+    )
+}
+
+/// Sums profile, roughness, craters and boulders on the grid, band by band in parallel
+/// (bands not begun when `progress` stops are skipped, and the call errs).
 fn render(
     layout: &Layout,
     profile: &Profile,
     roughness: &Roughness,
     craters: &[Feature],
     boulders: &[Feature],
+    progress: &Progress<'_>,
 ) -> Result<Dem> {
     let (w, h) = (layout.width, layout.height);
     let bands = h.div_ceil(BAND_ROWS);
@@ -194,6 +212,9 @@ fn render(
         .par_chunks_mut(BAND_ROWS * w)
         .enumerate()
         .for_each(|(band, out)| {
+            if progress.stopped() {
+                return;
+            }
             let r0 = band * BAND_ROWS;
             let rows = out.len() / w;
             let mut acc = vec![0f64; out.len()];
@@ -210,7 +231,9 @@ fn render(
             for (o, a) in out.iter_mut().zip(&acc) {
                 *o = *a as f32;
             }
+            progress.advance(1);
         });
+    progress.check()?;
     Dem::new(w, h, layout.cell, layout.cell, heights)
 }
 
