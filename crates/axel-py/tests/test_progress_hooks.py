@@ -94,27 +94,34 @@ def detection_job(dem):
 def test_ctrl_c_stops_the_work_mid_run(which, how, request):
     stage, run = synthesis_job() if which == "synthesis" else detection_job(request.getfixturevalue("long_dem"))
     seen = []
+    interrupted = []  # when the interrupt was raised (monotonic seconds)
+
+    def sigint():
+        interrupted.append(time.monotonic())
+        _thread.interrupt_main()
+
+    # SIGINT 0.3 s after the stage's first report (so that it lands in the band loop).
+    timer = threading.Timer(0.3, sigint)
 
     def progress(s, done, total):
         if s == stage:
             seen.append(done / total)
+            if how == "sigint" and len(seen) == 1:
+                timer.start()
             if how == "callback raises" and done / total >= 0.1:
+                interrupted.append(time.monotonic())
                 raise KeyboardInterrupt
 
-    timer = threading.Timer(0.3, _thread.interrupt_main) if how == "sigint" else None
-    start = time.monotonic()
-    if timer:
-        timer.start()
     with pytest.raises(KeyboardInterrupt):
         run(progress)
-    waited = time.monotonic() - start
-    if timer:
+    returned = time.monotonic()
+    if how == "sigint":
         timer.join()
-    # It stopped mid-run: some progress, far from the end, and soon after the interrupt.
+    # It stopped mid-run: some progress, far from the end, and soon after the interrupt
+    # (the wait wakes every 50 ms; 1 s leaves room for a loaded machine).
     assert seen and seen[-1] < 0.9, seen
     assert all(a <= b for a, b in zip(seen, seen[1:])), seen
-    limit = (0.3 if timer else 0.0) + 1.5
-    assert waited < limit, (waited, seen[-1])
+    assert returned - interrupted[0] < 1.0, (returned - interrupted[0], seen[-1])
     # And the job's own threads stopped: a band finishing is at most tens of ms of work,
     # the seconds left of the run would keep the process busy.
     time.sleep(0.3)

@@ -3,13 +3,15 @@
 //!
 //! Frame (design.md): x across the slope (column index grows with x), y down the slope (row
 //! index grows with y), z up. Heights are stored as `f32` (12M points = 48 MB) and read as
-//! `f64` for the maths. A hole is a hole: a no-data cell is never silently zero; it is only
+//! `f64` for the maths, from the DEM's own vector or from memory shared with another owner
+//! ([`Dem::from_shared`], e.g. a numpy array: no copy). A hole is a hole: a no-data cell is never silently zero; it is only
 //! filled when the caller asks for it ([`Dem::fill_nodata_along_rows`]).
 //!
 //! May touch: nothing outside this crate's error type.
 
 use crate::error::{Result, TerrainError};
 use crate::georef::MapFrame;
+use crate::heights::{Heights, SharedHeights};
 
 /// A digital elevation model (DEM): heights on a regular grid, metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,7 +21,7 @@ pub struct Dem {
     cell_x_m: f64,
     cell_y_m: f64,
     origin_m: [f64; 2],
-    heights: Vec<f32>,
+    heights: Heights,
     nodata: Option<Vec<bool>>,
     map: MapFrame,
 }
@@ -78,6 +80,53 @@ impl Dem {
         cell_x_m: f64,
         cell_y_m: f64,
         heights: Vec<f32>,
+        nodata: Option<Vec<bool>>,
+    ) -> Result<Self> {
+        Self::build(
+            width,
+            height,
+            cell_x_m,
+            cell_y_m,
+            Heights::Owned(heights),
+            nodata,
+        )
+    }
+
+    /// Like [`Dem::with_nodata`] on heights another owner holds (a numpy array, a memory
+    /// map): no copy is made; the DEM keeps `heights` alive and only reads it (see
+    /// [`SharedHeights`] for the owner's contract). Editing calls
+    /// ([`Dem::fill_nodata_along_rows`]) copy the heights into the DEM's own storage first.
+    pub fn from_shared(
+        width: usize,
+        height: usize,
+        cell_x_m: f64,
+        cell_y_m: f64,
+        heights: SharedHeights,
+        nodata: Option<Vec<bool>>,
+    ) -> Result<Self> {
+        Self::build(
+            width,
+            height,
+            cell_x_m,
+            cell_y_m,
+            Heights::Shared(heights),
+            nodata,
+        )
+    }
+
+    /// Whether the heights are another owner's memory ([`Dem::from_shared`]) rather than
+    /// the DEM's own.
+    pub fn shares_heights(&self) -> bool {
+        self.heights.is_shared()
+    }
+
+    /// Validates the grid and builds the DEM.
+    fn build(
+        width: usize,
+        height: usize,
+        cell_x_m: f64,
+        cell_y_m: f64,
+        heights: Heights,
         nodata: Option<Vec<bool>>,
     ) -> Result<Self> {
         let expected = Self::checked_len(width, height)?;
@@ -244,9 +293,10 @@ impl Dem {
         &self.heights
     }
 
-    /// Consumes the DEM, giving back its heights and no-data mask.
+    /// Consumes the DEM, giving back its heights and no-data mask (shared heights are
+    /// copied out).
     pub fn into_parts(self) -> (Vec<f32>, Option<Vec<bool>>) {
-        (self.heights, self.nodata)
+        (self.heights.into_vec(), self.nodata)
     }
 
     /// Row `row`'s heights, or `None` past the last row.
@@ -350,8 +400,9 @@ impl Dem {
         };
         let w = self.width;
         let mut filled = 0;
+        let heights = self.heights.make_mut();
         for r in 0..self.height {
-            let hs = &mut self.heights[r * w..(r + 1) * w];
+            let hs = &mut heights[r * w..(r + 1) * w];
             let ms = &mut mask[r * w..(r + 1) * w];
             let valid: Vec<usize> = (0..w).filter(|&c| !ms[c]).collect();
             let (Some(&first), Some(&last)) = (valid.first(), valid.last()) else {
@@ -451,6 +502,38 @@ mod tests {
         assert_eq!(w.get(0, 0), Some(12.0));
         assert_eq!(w.get(1, 1), Some(24.0));
         assert!(dem.window(3, 0, 2, 1).is_err());
+    }
+
+    #[test]
+    fn shared_heights_are_validated_read_in_place_and_copied_on_edit() {
+        let owner: SharedHeights = std::sync::Arc::new(vec![1.0f32, f32::NAN, 3.0, 4.0]);
+        assert!(matches!(
+            Dem::from_shared(2, 2, 1.0, 1.0, owner.clone(), None),
+            Err(TerrainError::NonFiniteHeight { col: 1, row: 0, .. })
+        ));
+        assert!(matches!(
+            Dem::from_shared(3, 2, 1.0, 1.0, owner.clone(), None),
+            Err(TerrainError::LengthMismatch {
+                expected: 6,
+                got: 4,
+                ..
+            })
+        ));
+        let mask = Some(vec![false, true, false, false]);
+        let mut dem = Dem::from_shared(2, 2, 1.0, 1.0, owner.clone(), mask).unwrap();
+        assert!(dem.shares_heights());
+        assert_eq!(dem.heights().as_ptr(), (*owner).as_ref().as_ptr());
+        let copy = dem.clone();
+        assert!(copy.shares_heights() && copy.heights().as_ptr() == dem.heights().as_ptr());
+        assert_eq!(dem.fill_nodata_along_rows(), 1);
+        assert!(!dem.shares_heights());
+        assert_eq!(dem.get(1, 0), Some(1.0));
+        assert!(
+            (*owner).as_ref()[1].is_nan(),
+            "the owner's memory is never written"
+        );
+        let owned = Dem::new(2, 2, 1.0, 1.0, vec![1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert!(!owned.shares_heights());
     }
 
     #[test]

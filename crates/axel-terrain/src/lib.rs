@@ -20,6 +20,7 @@ mod error;
 mod formats;
 mod geographic;
 mod georef;
+mod heights;
 mod planes;
 mod progress;
 mod strip;
@@ -42,6 +43,7 @@ pub use formats::{
 };
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{Aeqd, AffineFrame, MapFrame, body_radius_m, great_circle_m};
+pub use heights::SharedHeights;
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use progress::ProgressHook;
 pub use strip::{strip, strip_window};
