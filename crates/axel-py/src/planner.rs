@@ -306,6 +306,21 @@ fn plan(
     planner.plan(py, anchor, goal, progress)
 }
 
+/// The first top-level field (in JSON) where two plans differ, timings aside; `None` when
+/// they are the same plan.
+fn first_difference(a: &Plan, b: &Plan) -> PyResult<Option<String>> {
+    let json = |p: &Plan| {
+        serde_json::to_value(p).map_err(|e| PyValueError::new_err(format!("plan to JSON: {e}")))
+    };
+    let (serde_json::Value::Object(a), serde_json::Value::Object(b)) = (json(a)?, json(b)?) else {
+        return Err(PyValueError::new_err("a plan's JSON is not an object"));
+    };
+    Ok(a.keys()
+        .chain(b.keys())
+        .find(|k| k.as_str() != "timings" && a.get(*k) != b.get(*k))
+        .cloned())
+}
+
 /// A feasible round trip: the sleeve, the intermediate anchors, the descent and the ascent
 /// with the predicted tether tension at every waypoint.
 #[pyclass(name = "Plan", module = "axel._axel", frozen)]
@@ -431,8 +446,9 @@ impl PyPlan {
     fn warnings(&self) -> Vec<String> {
         self.inner.warnings.clone()
     }
-    /// A plan read back from its JSON (`to_json`, or the `plan.json` of `axel plan`); it has
-    /// no terrain to draw (`write_png` raises) and its GeoJSON is north-up.
+    /// A plan read back from its JSON (`to_json`, or the `plan.json` of `axel plan`). It has
+    /// no terrain: give `write_png` (and `to_geojson`, for the DEM's georeference) the
+    /// `planner=` it was made with (a `Planner` on the same DEM with the same options).
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
         let plan: Plan = serde_json::from_str(text)
@@ -454,24 +470,58 @@ impl PyPlan {
         serde_json_string(&*self.inner).map_err(|e| PyValueError::new_err(e.to_string()))
     }
     /// The plan as a GeoJSON string in the DEM's map coordinates (for a north-up grid,
-    /// easting = x and northing = −y).
-    fn to_geojson(&self) -> Result<String> {
+    /// easting = x and northing = −y). A plan read from JSON uses `planner`'s DEM's
+    /// georeference when given, else north-up.
+    #[pyo3(signature = (*, planner = None))]
+    fn to_geojson(&self, planner: Option<&Bound<'_, PyPlanner>>) -> Result<String> {
+        let given = planner.map(|p| Arc::clone(&p.get().inner));
         let frame = self
             .planner
             .as_ref()
+            .or(given.as_ref())
             .map_or_else(axel_terrain::MapFrame::default, |p| *p.map_frame());
         axel_plan::plan_geojson(&self.inner, &frame)
             .map(|v| v.to_string())
             .map_err(Into::into)
     }
-    /// Writes the picture of the plan (like Fig. 4.20) to `path` as PNG.
-    #[pyo3(signature = (path, px_per_m = None))]
-    fn write_png(&self, path: std::path::PathBuf, px_per_m: Option<f64>) -> Result<()> {
-        let planner = self
-            .planner
-            .as_ref()
-            .ok_or_else(|| PyValueError::new_err("this plan has no planner to draw its terrain"))?;
-        axel_plan::write_plan_png(&path, planner, &self.inner, px_per_m).map_err(Into::into)
+    /// Writes the picture of the plan (like Fig. 4.20) to `path` as PNG, on the terrain of
+    /// the planner that made it. A plan read from JSON needs that planner as `planner` (a
+    /// `Planner` on the same DEM with the same options): its JSON does not carry the
+    /// reachable sets the picture shades, so the plan is made again with `planner` (one
+    /// planning run) and drawn if that reproduces it, the same picture as the original's.
+    /// Raises ValueError without `planner`, or when `planner` makes another plan.
+    #[pyo3(signature = (path, px_per_m = None, *, planner = None))]
+    fn write_png(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        px_per_m: Option<f64>,
+        planner: Option<&Bound<'_, PyPlanner>>,
+    ) -> Result<()> {
+        if let Some(own) = &self.planner {
+            return axel_plan::write_plan_png(&path, own, &self.inner, px_per_m)
+                .map_err(Into::into);
+        }
+        let Some(given) = planner else {
+            return Err(PyValueError::new_err(
+                "Plan.write_png: this plan was read from JSON and has no terrain to draw; \
+                 pass planner=axel.Planner(dem, ...), the planner it was made with",
+            )
+            .into());
+        };
+        let again = given
+            .get()
+            .plan(py, self.inner.anchor, self.inner.goal, None)?;
+        if let Some(key) = first_difference(&self.inner, &again.inner)? {
+            return Err(PyValueError::new_err(format!(
+                "Plan.write_png: the planner given makes another plan from this anchor and goal \
+                 (its {key:?} differs): pass the planner this plan was made with (same DEM, \
+                 same options)"
+            ))
+            .into());
+        }
+        axel_plan::write_plan_png(&path, &given.get().inner, &again.inner, px_per_m)
+            .map_err(Into::into)
     }
     fn __repr__(&self) -> String {
         format!(

@@ -122,3 +122,31 @@ def test_snag_height_decides_what_holds_the_tether():
     # Every homotopy class instead of corridors: the same plan on this small example.
     every = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3, all_classes=True)
     assert np.allclose(every.intermediate_anchors, held.intermediate_anchors)
+
+
+def test_a_plan_read_from_json_draws_and_georeferences_with_its_planner(tmp_path):
+    # Byte-equal PNGs (one encoder) are pixel-equal pictures: paths, anchors, reachable sets.
+    wall = axel.synthetic_wall(width_m=300.0, length_m=900.0)
+    # The same wall placed on a rotated map frame (rows running south-east).
+    c, s = math.cos(math.radians(25.0)), math.sin(math.radians(25.0))
+    frame = {"kind": "affine", "origin_map": (400_000.0, 3_000_000.0), "x_axis_map": (c, s), "y_axis_map": (s, -c)}
+    dem = axel.Dem(wall.heights, map_frame=frame)
+    planner = axel.Planner(dem)
+    plan = planner.plan((150.0, 120.0), (140.0, 850.0))
+    read = axel.Plan.from_json(plan.to_json())
+    with pytest.raises(ValueError, match="planner="):
+        read.write_png(tmp_path / "none.png")
+    plan.write_png(tmp_path / "original.png")
+    read.write_png(tmp_path / "read.png", planner=planner)
+    original = (tmp_path / "original.png").read_bytes()
+    assert original[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "read.png").read_bytes() == original  # same encoder: same pixels
+    plan.write_png(tmp_path / "half.png", px_per_m=0.5)
+    read.write_png(tmp_path / "read_half.png", 0.5, planner=planner)
+    assert (tmp_path / "read_half.png").read_bytes() == (tmp_path / "half.png").read_bytes()
+    # The GeoJSON in the DEM's map coordinates, as the original plan gives it.
+    assert json.loads(read.to_geojson(planner=planner)) == json.loads(plan.to_geojson())
+    assert json.loads(read.to_geojson()) != json.loads(plan.to_geojson())  # north-up without it
+    # Another planner (other options) does not reproduce the plan: refused by name.
+    with pytest.raises(ValueError, match="another plan"):
+        read.write_png(tmp_path / "other.png", planner=axel.Planner(dem, waypoint_spacing_m=4.0))
