@@ -48,8 +48,10 @@ impl AsRef<[f32]> for NumpyHeights {
     fn as_ref(&self) -> &[f32] {
         #[allow(unsafe_code, reason = "a zero-copy view of a numpy array's buffer")]
         // SAFETY: `ptr` is the data of a C-contiguous, aligned, native float32 array of `len`
-        // elements that owns its memory; `_array` keeps it alive, and numpy cannot resize or
-        // free an array while a reference to it is held. It was made read-only when lent.
+        // elements that owns its memory; `_array` keeps it alive, and numpy refuses to resize
+        // an array while another reference to it is held (the contract numpy's own views
+        // rely on: only `resize(refcheck=False)`, documented unsafe by numpy, breaks it).
+        // It was made read-only when lent.
         unsafe {
             std::slice::from_raw_parts(self.ptr, self.len)
         }

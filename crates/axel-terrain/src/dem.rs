@@ -4,8 +4,9 @@
 //! Frame (design.md): x across the slope (column index grows with x), y down the slope (row
 //! index grows with y), z up. Heights are stored as `f32` (12M points = 48 MB) and read as
 //! `f64` for the maths, from the DEM's own vector or from memory shared with another owner
-//! ([`Dem::from_shared`], e.g. a numpy array: no copy). A hole is a hole: a no-data cell is never silently zero; it is only
-//! filled when the caller asks for it ([`Dem::fill_nodata_along_rows`]).
+//! ([`Dem::from_shared`], e.g. a numpy array: no copy). A hole is a hole: a no-data cell is
+//! never silently zero; it is only filled when the caller asks for it
+//! ([`Dem::fill_nodata_along_rows`]).
 //!
 //! May touch: nothing outside this crate's error type.
 

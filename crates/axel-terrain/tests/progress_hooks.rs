@@ -27,18 +27,35 @@ fn check_reports(seen: &[(usize, usize)], expect_total: usize) {
     assert!(seen.windows(2).all(|w| w[0].0 <= w[1].0), "{seen:?}");
 }
 
+/// A hook that records every report.
+fn recorder(seen: &Mutex<Vec<(usize, usize)>>) -> impl Fn(usize, usize) -> ControlFlow<()> + Sync {
+    move |d, t| {
+        seen.lock().unwrap().push((d, t));
+        ControlFlow::Continue(())
+    }
+}
+
+/// A hook that counts its calls and asks to stop once `done` reaches `at`.
+fn stop_at(at: usize, calls: &Mutex<usize>) -> impl Fn(usize, usize) -> ControlFlow<()> + Sync {
+    move |done, _| {
+        *calls.lock().unwrap() += 1;
+        if done >= at {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }
+}
+
 #[test]
 fn synthesis_reports_every_band_and_gives_the_same_bytes() {
     let params = small_wall();
     let seen = Mutex::new(Vec::new());
-    let hook = |d, t| {
-        seen.lock().unwrap().push((d, t));
-        ControlFlow::Continue(())
-    };
+    let hook = recorder(&seen);
     let hooked = synthetic_wall_with(&params, Some(&hook)).unwrap();
     let plain = synthetic_wall(&params).unwrap();
     assert_eq!(hooked, plain);
-    let seen = seen.into_inner().unwrap();
+    let seen = seen.lock().unwrap().clone();
     // 1,000 rows in bands of 64 = 16 bands, plus the feature layout.
     check_reports(&seen, 17);
     assert_eq!(seen.len(), 18);
@@ -51,21 +68,14 @@ fn synthesis_stops_when_the_hook_breaks() {
         ..small_wall()
     };
     let calls = Mutex::new(0usize);
-    let hook = |done: usize, _| {
-        *calls.lock().unwrap() += 1;
-        if done >= 3 {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    };
+    let hook = stop_at(3, &calls);
     let err = synthetic_wall_with(&params, Some(&hook)).unwrap_err();
     assert!(
         matches!(err, TerrainError::Cancelled { what: "synthesis" }),
         "{err}"
     );
     // 313 bands in all: after the break only the bands already running finish.
-    let calls = calls.into_inner().unwrap();
+    let calls = *calls.lock().unwrap();
     assert!(
         calls < 4 + 2 * rayon::current_num_threads() + 2,
         "{calls} calls"
@@ -78,16 +88,13 @@ fn detection_reports_every_band_and_gives_the_same_map() {
     let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
     let params = DetectionParams::default();
     let seen = Mutex::new(Vec::new());
-    let hook = |d, t| {
-        seen.lock().unwrap().push((d, t));
-        ControlFlow::Continue(())
-    };
+    let hook = recorder(&seen);
     let hooked = detect_obstacles_with(&dem, &model, &params, Some(&hook)).unwrap();
     let plain = detect_obstacles(&dem, &model, &params).unwrap();
     assert_eq!(hooked.labels(), plain.labels());
     assert_eq!(hooked.obstacles(), plain.obstacles());
     assert_eq!(hooked.stats(), plain.stats());
-    let seen = seen.into_inner().unwrap();
+    let seen = seen.lock().unwrap().clone();
     // 1,000 rows in bands of 96 = 11 bands, then bridging, grouping, labelling.
     check_reports(&seen, 14);
     assert_eq!(seen.len(), 15);
@@ -102,14 +109,7 @@ fn detection_stops_when_the_hook_breaks() {
     .unwrap();
     let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
     let calls = Mutex::new(0usize);
-    let hook = |done: usize, _| {
-        *calls.lock().unwrap() += 1;
-        if done >= 2 {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    };
+    let hook = stop_at(2, &calls);
     let err =
         detect_obstacles_with(&dem, &model, &DetectionParams::default(), Some(&hook)).unwrap_err();
     assert!(
@@ -122,7 +122,7 @@ fn detection_stops_when_the_hook_breaks() {
         "{err}"
     );
     // 63 scan bands in all: after the break only the bands already running finish.
-    let calls = calls.into_inner().unwrap();
+    let calls = *calls.lock().unwrap();
     assert!(
         calls < 3 + 2 * rayon::current_num_threads() + 2,
         "{calls} calls"

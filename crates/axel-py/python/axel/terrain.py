@@ -3,8 +3,14 @@
 - ``Dem``: heights on a regular grid (metres; DEM frame: x across the columns, y down the
   rows, z up), from any 2-D float array with ``cell_x_m``/``cell_y_m`` and ``origin_m``
   (centre of cell (0, 0)), from a file (``Dem.read``), or from a rasterio dataset
-  (``Dem.from_rasterio``); ``Dem.to_xarray()`` gives an ``xarray.DataArray``.
+  (``Dem.from_rasterio``); ``Dem.to_xarray()`` gives an ``xarray.DataArray``. A writable
+  float32 array that owns its memory in C order is lent without a copy (and made
+  read-only; ``copy=True`` keeps it writable); anything else is copied to float32.
+  ``Dem.map_frame`` is its georeference (``map_frame=`` to set one), ``dem_to_map`` /
+  ``map_to_dem`` convert points; a pickled ``Dem`` keeps all of it.
 - ``synthetic_wall``: the seeded crater wall standing in for Shackleton's north wall (§4.7).
+  It and ``detect_obstacles`` report ``progress=`` band by band (``done / total`` is the
+  fraction done) and stop within a band on Ctrl-C.
 - ``TerrainModel``: one plane per DEM row, tether-free or tether-demand (§4.3).
 - ``detect_obstacles`` → ``ObstacleMap``: obstacles by sloped-terrain compatibility
   (Definition 4.4), with labels, the obstacle table, outlines and exports.

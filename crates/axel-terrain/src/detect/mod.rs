@@ -3,9 +3,10 @@
 //! positive or negative, outlines for the planner.
 //!
 //! Entry points: [`detect_obstacles`] (DEM + [`TerrainModel`] + [`DetectionParams`] →
-//! [`ObstacleMap`]; [`detect_obstacles_with`] with a progress/cancel hook), [`sloped_compatible`] (Definition 4.4 for one pair),
-//! [`ObstacleMap::outlines`] (simple CCW polygons), and the outputs
-//! [`obstacles_geojson`], [`write_obstacles_png`], [`write_labels`];
+//! [`ObstacleMap`]; [`detect_obstacles_with`] with a progress/cancel hook),
+//! [`sloped_compatible`] (Definition 4.4 for one pair), [`ObstacleMap::outlines`] (simple
+//! CCW polygons), and the outputs [`obstacles_geojson`], [`write_obstacles_png`],
+//! [`write_labels`];
 //! [`detect_obstacles_streaming`] does the same band by band from a [`RowSource`] (a file
 //! read by bands), with the same results bit for bit (see `stream`).
 //!
