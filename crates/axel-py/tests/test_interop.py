@@ -25,6 +25,7 @@ def test_from_rasterio_reads_what_rasterio_wrote_like_axel_does(tmp_path):
     assert dem.shape == (20, 30) and (dem.cell_x_m, dem.cell_y_m) == (2.0, 3.0)
     assert dem.origin_m == (centre[0], -centre[1])
     assert dem.nodata_count == 1 and np.isnan(dem.heights[4, 7])
+    assert dem.shares_heights  # the array rasterio read, lent without a copy
     # axel's own GeoTIFF reader agrees on every height and on the no-data cell.
     own = axel.Dem.read(path)
     np.testing.assert_array_equal(own.heights, dem.heights)

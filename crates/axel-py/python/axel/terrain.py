@@ -52,7 +52,8 @@ def _dem_from_rasterio(dataset: Any, band: int = 1) -> Dem:
         raise ValueError(f"raster transform {tuple(t)[:6]} is not north-up (needs a > 0, e < 0)")
     heights = dataset.read(band, masked=True)
     mask = np.ma.getmaskarray(heights)
-    data = np.ma.filled(heights.astype(np.float64), np.nan)
+    # float32 (the DEM's storage, the same rounding) in a fresh array: lent without a copy.
+    data = np.ma.filled(heights.astype(np.float32), np.nan)
     return Dem(
         data,
         cell_x_m=float(t.a),
