@@ -471,7 +471,7 @@ impl PyPlan {
     }
     /// The plan as a GeoJSON string in the DEM's map coordinates (for a north-up grid,
     /// easting = x and northing = −y). A plan read from JSON uses `planner`'s DEM's
-    /// georeference when given, else north-up.
+    /// georeference when given, else north-up (a planned one its own planner's).
     #[pyo3(signature = (*, planner = None))]
     fn to_geojson(&self, planner: Option<&Bound<'_, PyPlanner>>) -> Result<String> {
         let given = planner.map(|p| Arc::clone(&p.get().inner));
@@ -485,7 +485,7 @@ impl PyPlan {
             .map_err(Into::into)
     }
     /// Writes the picture of the plan (like Fig. 4.20) to `path` as PNG, on the terrain of
-    /// the planner that made it. A plan read from JSON needs that planner as `planner` (a
+    /// the planner that made it (`planner` is then not used). A plan read from JSON needs that planner as `planner` (a
     /// `Planner` on the same DEM with the same options): its JSON does not carry the
     /// reachable sets the picture shades, so the plan is made again with `planner` (one
     /// planning run) and drawn if that reproduces it, the same picture as the original's.
