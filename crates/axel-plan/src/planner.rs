@@ -30,7 +30,8 @@ use axel_dyn::{
     Rover,
 };
 use axel_terrain::{
-    Dem, DetectionParams, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles,
+    Dem, DetectionParams, ObstacleMap, PlaneParams, ProgressHook, TerrainModel,
+    detect_obstacles_with,
 };
 use serde::{Deserialize, Serialize};
 
@@ -353,9 +354,20 @@ fn test_of(params: &PlanParams) -> Result<Box<dyn Controllability>> {
 impl Planner {
     /// The planner for `dem`: its row planes and obstacles (Definitions 4.3–4.4) with `params`.
     pub fn new(dem: &Dem, params: PlanParams) -> Result<Self> {
+        Self::new_with(dem, params, None)
+    }
+
+    /// [`Planner::new`] with the obstacle detection (the bulk of the work) reporting to
+    /// `progress` (axel-terrain's [`ProgressHook`]: bands of rows done, of all); a `Break`
+    /// from it stops the build with [`axel_terrain::TerrainError::Cancelled`].
+    pub fn new_with(
+        dem: &Dem,
+        params: PlanParams,
+        progress: Option<ProgressHook<'_>>,
+    ) -> Result<Self> {
         params.validate()?;
         let model = TerrainModel::new(dem, &params.planes)?;
-        let map = detect_obstacles(dem, &model, &params.detection)?;
+        let map = detect_obstacles_with(dem, &model, &params.detection, progress)?;
         Self::from_parts(dem, &model, map, params)
     }
 

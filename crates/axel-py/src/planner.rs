@@ -113,8 +113,7 @@ impl PyPlanner {
         let grid = Arc::clone(&dem.get().inner);
         let job_params = params.clone();
         let planner = progress::run(py, cb.as_ref(), move |sink| {
-            sink.send("obstacles", 0, Some(1));
-            let built = Planner::new(&grid, job_params);
+            let built = Planner::new_with(&grid, job_params, Some(&sink.hook("obstacles")));
             sink.send("done", 1, Some(1));
             built
         })??;

@@ -54,6 +54,18 @@ def test_detection_reports_fraction_done_per_band():
     assert len(found) == len(axel.detect_obstacles(dem))
 
 
+def test_planner_build_reports_its_detection_per_band():
+    dem = axel.synthetic_wall(width_m=WIDTH_M, length_m=900.0)
+    events = []
+    planner = axel.Planner(dem, progress=lambda *e: events.append(e))
+    fs = fractions(events, "obstacles")
+    check_fractions(fs)
+    # The planner's detection: 10 bands of 96 rows, then bridging, grouping, labelling.
+    assert len(fs) == 1 + 10 + 3
+    assert events[-1] == ("done", 1, 1)
+    assert planner.obstacle_counts[0] == len(axel.detect_obstacles(dem))
+
+
 def length_for(call, wall_s):
     """A strip length (m) for which ``call(length_m)`` takes about ``wall_s`` here."""
     t0 = time.monotonic()
@@ -89,10 +101,18 @@ def detection_job(dem):
     return "obstacles", lambda progress: axel.detect_obstacles(dem, progress=progress)
 
 
-@pytest.mark.parametrize("which", ["synthesis", "detection"])
+def planner_job(dem):
+    return "obstacles", lambda progress: axel.Planner(dem, progress=progress)
+
+
+@pytest.mark.parametrize("which", ["synthesis", "detection", "planner"])
 @pytest.mark.parametrize("how", ["sigint", "callback raises"])
 def test_ctrl_c_stops_the_work_mid_run(which, how, request):
-    stage, run = synthesis_job() if which == "synthesis" else detection_job(request.getfixturevalue("long_dem"))
+    if which == "synthesis":
+        stage, run = synthesis_job()
+    else:
+        job = detection_job if which == "detection" else planner_job
+        stage, run = job(request.getfixturevalue("long_dem"))
     seen = []
     interrupted = []  # when the interrupt was raised (monotonic seconds)
 
