@@ -1,13 +1,15 @@
 """Bench: 64 plans through axel.sweep.plans on a Dask LocalCluster of 2 workers against 1
 worker (one thread each, separate processes), target ≥ 1.6× faster on 2.
 
-The DEM is the §4.7 wall cut to 300 m × 900 m; 4 values of μ × 16 goals = 64 plans. Each
+The DEM is the §4.7 wall cut to 300 m × 900 m (`--length-m` for a longer strip: the goals
+move down it in proportion, so each plan's descent is longer and heavier); 4 values of μ × 16 goals = 64
+plans. Each
 configuration runs `--runs` times on its own cluster (workers warmed by one small sweep
 first); medians, the speed-up, the cores the workers really got (their CPU seconds over
 the wall time) and the load average are printed. On a machine with fewer
 free cores than workers the speed-up cannot reach 2: read it beside the load average.
 
-    python benches/py_sweep_dask.py [--runs 3]
+    python benches/py_sweep_dask.py [--runs 3] [--length-m 900]
 """
 
 import argparse
@@ -24,13 +26,19 @@ ANCHOR = (150.0, 120.0)
 GOALS = [(40.0 + 15.0 * i, 500.0 + 22.0 * i) for i in range(16)]
 
 
+def goals_for(length_m: float) -> list[tuple[float, float]]:
+    """The goals on a strip of ``length_m``: as far down it, in proportion, as on 900 m."""
+    k = length_m / 900.0
+    return [(x, ANCHOR[1] + (y - ANCHOR[1]) * k) for x, y in GOALS]
+
+
 def cpu_s(client: Client) -> float:
     """CPU seconds the workers' processes have used so far, summed."""
     return sum(client.run(time.process_time).values())
 
 
-def timed(n_workers: int, dem: axel.Dem, runs: int) -> tuple[list[float], list[float]]:
-    pairs = [(ANCHOR, g) for g in GOALS]
+def timed(n_workers: int, dem: axel.Dem, goals: list, runs: int) -> tuple[list[float], list[float]]:
+    pairs = [(ANCHOR, g) for g in goals]
     times, cores = [], []
     with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with Client(cluster) as client:
@@ -48,11 +56,18 @@ def timed(n_workers: int, dem: axel.Dem, runs: int) -> tuple[list[float], list[f
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument(
+        "--length-m",
+        type=float,
+        default=900.0,
+        help="length of the wall strip, metres (longer: heavier plans, less Dask overhead per plan)",
+    )
     args = ap.parse_args()
-    dem = axel.synthetic_wall(width_m=300.0, length_m=900.0)
+    dem = axel.synthetic_wall(width_m=300.0, length_m=args.length_m)
     print(f"load average before: {os.getloadavg()}  cpus: {os.cpu_count()}")
-    one, c1 = timed(1, dem, args.runs)
-    two, c2 = timed(2, dem, args.runs)
+    goals = goals_for(args.length_m)
+    one, c1 = timed(1, dem, goals, args.runs)
+    two, c2 = timed(2, dem, goals, args.runs)
     m1, m2 = statistics.median(one), statistics.median(two)
     # Cores the workers really got: their CPU seconds over the wall time (2 workers on 2 idle
     # cores would show about 2).

@@ -3,7 +3,8 @@
 ``plans(dem, anchors_goals, mus, client=None, **options)`` plans every (anchor, goal) pair
 for every friction coefficient μ and returns one row per plan: a pandas ``DataFrame`` when
 pandas is installed, else a list of dicts. With ``client`` (a ``dask.distributed.Client``)
-the plans run on its workers: the DEM is scattered once to every worker, each worker builds
+the plans run on its workers: the DEM is scattered once to every worker, the plans go out
+in runs of consecutive ones (a few tasks per worker, not one per plan), each worker builds
 one ``Planner`` per μ (kept in a small per-process cache) and plans its share; without a
 client they run here, one ``Planner`` per μ. ``pip install "./crates/axel-py[dask]"``
 brings dask.distributed and pandas.
@@ -74,9 +75,16 @@ def _row(planner: Planner, mu: float, anchor: Point, goal: Point) -> dict[str, A
     return row
 
 
-def _task(token: str, dem: Dem, mu: float, anchor: Point, goal: Point, options: dict[str, Any]) -> dict[str, Any]:
-    """One plan on a worker (module-level, so workers import it by name)."""
-    return _row(_planner(token, dem, mu, options), mu, anchor, goal)
+def _task(
+    token: str, dem: Dem, jobs: list[tuple[float, Point, Point]], options: dict[str, Any]
+) -> list[dict[str, Any]]:
+    """A run of consecutive plans on a worker (module-level, so workers import it by name)."""
+    return [_row(_planner(token, dem, mu, options), mu, a, g) for mu, a, g in jobs]
+
+
+# Tasks per worker thread: a few, so that the workers stay balanced while the scheduler (on this
+# machine's cores too, with a LocalCluster) handles a few tasks rather than one per plan.
+_TASKS_PER_WORKER = 4
 
 
 def _table(rows: list[dict[str, Any]]) -> Any:
@@ -114,8 +122,11 @@ def plans(
     token = uuid.uuid4().hex
     [dem_future] = client.scatter([dem], broadcast=True, hash=False)
     jobs = [(mu, a, g) for mu in mu_list for a, g in pairs]
+    # Consecutive jobs share their μ, so a task mostly reuses one planner.
+    threads = max(1, sum(client.nthreads().values()))
+    size = max(1, -(-len(jobs) // (_TASKS_PER_WORKER * threads)))
     futures = [
-        client.submit(_task, token, dem_future, mu, a, g, options, pure=False)
-        for mu, a, g in jobs
+        client.submit(_task, token, dem_future, jobs[k : k + size], options, pure=False)
+        for k in range(0, len(jobs), size)
     ]
-    return _table(client.gather(futures))
+    return _table([row for chunk in client.gather(futures) for row in chunk])
