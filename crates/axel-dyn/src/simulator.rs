@@ -158,6 +158,9 @@ pub struct Simulator {
     total_mass: f64,
     tether_rating: f64,
     hold: [f64; 3],
+    /// Each wheel motor's mode (left τ₁, right τ₂): the scenario's one mode for both unless
+    /// [`Simulator::set_wheel_modes`] drives them apart (differential steering).
+    wheel_modes: [MotorMode; 2],
     /// The spool command (changeable between steps, [`Simulator::set_spool`]).
     spool_drive: SpoolDrive,
     /// Whether the tether has broken ([`crate::OverloadPolicy::Break`]).
@@ -225,6 +228,7 @@ impl Simulator {
             total_mass: rover.total_mass(),
             tether_rating: rover.tether_rating,
             hold: [q0[IPHI1], q0[IPHI2], q0[ITHETA_C]],
+            wheel_modes: [scenario.wheels; 2],
             spool_drive: scenario.spool,
             broken: false,
             events: Vec::new(),
@@ -287,7 +291,45 @@ impl Simulator {
         sc.wheels = mode;
         sc.validate()?;
         self.scenario.wheels = mode;
+        self.wheel_modes = [mode; 2];
         Ok(())
+    }
+
+    /// Replaces the two wheel motors' modes separately from the next step on (left τ₁,
+    /// right τ₂): differential steering. Equal modes are [`Simulator::set_wheels`].
+    pub fn set_wheel_modes(&mut self, left: MotorMode, right: MotorMode) -> Result<()> {
+        for mode in [left, right] {
+            let mut sc = self.scenario.clone();
+            sc.wheels = mode;
+            sc.validate()?;
+        }
+        self.wheel_modes = [left, right];
+        Ok(())
+    }
+
+    /// The wheel motors' modes (left, right).
+    pub fn wheel_modes(&self) -> [MotorMode; 2] {
+        self.wheel_modes
+    }
+
+    /// Moves the point the tether pulls from to `anchor_in_slope` (slope frame) with
+    /// `tether_length` \[m\] unreeled beyond it, from the next step on: the tether wraps an
+    /// intermediate anchor (or unwraps). The reel speed is kept (the spool still pays out
+    /// at its rate; only the free segment's start moves). Errors if not finite or negative.
+    pub fn set_anchor(&mut self, anchor_in_slope: [f64; 3], tether_length: f64) -> Result<()> {
+        let mut sc = self.scenario.clone();
+        sc.anchor_in_slope = Some(anchor_in_slope);
+        sc.tether_length = tether_length;
+        sc.validate()?;
+        self.scenario.anchor_in_slope = Some(anchor_in_slope);
+        self.state.tether_length += tether_length - self.unreeled(&self.state);
+        self.switch_now = self.switching(&self.state);
+        Ok(())
+    }
+
+    /// The point the tether pulls from (slope frame), if tethered.
+    pub fn anchor_in_slope(&self) -> Option<[f64; 3]> {
+        self.scenario.anchor_in_slope
     }
 
     /// Replaces the caster motor's mode from the next step on (holds keep their t = 0 angle).
@@ -372,13 +414,13 @@ impl Simulator {
         };
         let mut t = Vec7::zeros();
         t[IPHI1] = drive(
-            self.scenario.wheels,
+            self.wheel_modes[0],
             IPHI1,
             self.hold[0],
             self.wheel_torque_max,
         );
         t[IPHI2] = drive(
-            self.scenario.wheels,
+            self.wheel_modes[1],
             IPHI2,
             self.hold[1],
             self.wheel_torque_max,

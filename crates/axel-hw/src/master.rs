@@ -78,6 +78,10 @@ pub struct Master {
     tension_loop: TensionLoop,
     /// Commanded rover speed along the tether, down-slope positive \[m/s\].
     pub drive_speed: f64,
+    /// Commanded half difference of the wheels' rim speeds \[m/s\]: the left wheel runs at
+    /// `drive_speed + steer_speed`, the right at `drive_speed − steer_speed` (differential
+    /// steering; zero drives straight).
+    pub steer_speed: f64,
     /// Tension set-point \[N\].
     pub setpoint_n: f64,
     /// Spool rate command \[m/s\].
@@ -115,6 +119,7 @@ impl Master {
             supervisor: Supervisor::new(cfg.supervisor),
             tension_loop: TensionLoop::new(cfg.tension.loop_params),
             drive_speed: 0.0,
+            steer_speed: 0.0,
             setpoint_n: cfg.tension.setpoint_n,
             spool_rate: 0.0,
             bus_off: false,
@@ -245,6 +250,7 @@ impl Master {
     pub fn disable(&mut self) {
         self.enable = false;
         self.drive_speed = 0.0;
+        self.steer_speed = 0.0;
     }
 
     fn send(&mut self, bus: &mut dyn CanBus, now: Duration, frame: &CanFrame) {
@@ -451,23 +457,27 @@ impl Master {
             .iter()
             .all(|d| d.state == State::OperationEnabled);
         let r_w = self.cfg.wheel_radius_m;
-        let (wheel, spool) = if !tripped && enabled && self.enable {
-            // Wheel speed commanded so the rover moves down-slope at drive_speed (in
+        let (wheels, spool) = if !tripped && enabled && self.enable {
+            // Wheel speeds commanded so the rover moves down-slope at drive_speed (in
             // axel-dyn's convention a positive wheel rate at α = 0 rolls towards −x, down
-            // the slope); the feed-forward pays out at the wheels' measured ground speed.
+            // the slope), each wheel ± steer_speed; the feed-forward pays out at the wheels'
+            // mean measured rim speed (the rover's speed along its heading).
             let v_meas = (self.drives[0].velocity + self.drives[1].velocity) * 0.5 * r_w;
             self.spool_rate =
                 self.tension_loop
                     .update(self.tension_filtered_n, self.setpoint_n, v_meas, dt);
             (
-                self.drive_speed / r_w,
+                [
+                    (self.drive_speed + self.steer_speed) / r_w,
+                    (self.drive_speed - self.steer_speed) / r_w,
+                ],
                 self.spool_rate / self.cfg.tension.loop_params.drum_radius,
             )
         } else {
             self.spool_rate = 0.0;
-            (0.0, 0.0)
+            ([0.0; 2], 0.0)
         };
-        let targets = [wheel, wheel, 0.0, spool];
+        let targets = [wheels[0], wheels[1], 0.0, spool];
         self.send(bus, now, &sync_frame());
         for (i, &target) in targets.iter().enumerate() {
             let cw = if tripped {

@@ -217,7 +217,7 @@ impl World {
             } else {
                 spool.velocity_command() * r
             };
-            self.plant.step(0.5 * (tl + tr), tc, reel)?;
+            self.plant.step([tl, tr], tc, reel)?;
         }
         let out = self.plant.output();
         for d in &mut self.drives {
@@ -272,8 +272,12 @@ pub struct Telemetry {
     pub setpoint_n: f64,
     /// Spool rate command \[m/s\].
     pub spool_rate: f64,
-    /// Rover position along the slope \[m\].
+    /// Rover position up the slope (thesis frame) \[m\].
     pub x_m: f64,
+    /// Rover position across the slope (thesis frame) \[m\].
+    pub y_m: f64,
+    /// Heading α (thesis frame, 0 = caster arm up-slope) \[rad\].
+    pub heading_rad: f64,
     /// Tether out \[m\].
     pub tether_m: f64,
     /// Whether the supervisor is tripped.
@@ -401,6 +405,15 @@ impl SimRover {
         self.master.drive_speed = v;
     }
 
+    /// Sets the commanded down-slope speed \[m/s\] and turn: each wheel's rim speed is
+    /// `v ± steer` (left +, right −; positive rolls backwards, down-slope at α = 0), so the
+    /// heading turns at `−steer / w_b` rad/s (`w_b` half the wheel base). From now on the
+    /// caller's, as [`SimRover::set_drive_speed`].
+    pub fn set_drive(&mut self, v: f64, steer: f64) {
+        self.set_drive_speed(v);
+        self.master.steer_speed = steer;
+    }
+
     /// Sets the tension set-point \[N\].
     pub fn set_setpoint(&mut self, t: f64) {
         self.master.setpoint_n = t;
@@ -471,6 +484,8 @@ impl SimRover {
             setpoint_n: m.setpoint_n,
             spool_rate: m.spool_rate,
             x_m: out.x,
+            y_m: out.y,
+            heading_rad: out.heading,
             tether_m: out.spool.0,
             tripped: m.supervisor.tripped().is_some(),
         }
