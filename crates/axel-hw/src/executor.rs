@@ -1,13 +1,19 @@
 //! The plan executor: follows a list of waypoints with predicted tensions in the simulated
-//! plant (wheel speed towards each waypoint, caster held, spool by the tension loop with the
-//! plan's predicted tension as its set-point) and compares the measured tension with the
-//! prediction along the way.
+//! plant in x and y — pure pursuit on each segment of the waypoint polyline, the heading
+//! turned by the difference of the two wheels' speeds (differential steering), caster held,
+//! spool by the tension loop with the plan's predicted tension as its set-point — and
+//! compares the measured tension with the prediction along the way, and the path with the
+//! plan's (cross-track error, max and RMS, per segment; bound [`CROSS_TRACK_BOUND_M`]).
 //!
 //! Input: [`PlanInput`] (waypoints in metres in the thesis slope frame — x up-slope, y
-//! across — and the tension predicted at each), built from the Planner's `Plan` by
-//! [`PlanInput::from_plan`] or read from its own JSON. The plant is a plane slope with one wheel mode for
-//! both wheels (see [`crate::sim::plant`]): only the up/down-slope coordinate x of a
-//! waypoint can be followed; y is reported, not steered to.
+//! across — and the tension predicted at each, optionally the intermediate anchor the
+//! tether wraps there), built from the Planner's `Plan` by [`PlanInput::from_plan`] or read
+//! from its own JSON:
+//! `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y], "tension_n": T,
+//! "anchor_in_slope_m": [x, y]}, …]}` (`anchor_in_slope_m` optional, relative to a₀; the
+//! waypoints relative to the rover's start). The plant is a plane slope
+//! ([`crate::sim::plant`]); its a₀ is the simulated rover's, `caster_length + tether_length`
+//! up-slope of the start, so a planner's wrap points are placed relative to it.
 //!
 //! May touch: [`SimRover`], serde.
 
@@ -25,6 +31,12 @@ pub struct Waypoint {
     pub p_in_slope_m: [f64; 2],
     /// Tension the plan predicts there \[N\].
     pub tension_n: f64,
+    /// The intermediate anchor the tether wraps there, if any (its most immediate anchor
+    /// when that is not a₀), slope frame relative to the first anchor a₀ \[m\] (the
+    /// executor places it relative to the plant's a₀). JSON key `anchor_in_slope_m`,
+    /// optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor_in_slope_m: Option<[f64; 2]>,
 }
 
 /// What the executor follows.
@@ -52,6 +64,12 @@ impl PlanInput {
                 reason: "a plan to follow needs waypoints",
             });
         };
+        // The terrain falls with y where the signed slope is negative: then +y is down; a
+        // step of Δy horizontal is Δy / cos α along the row's plane.
+        let down = |dy: f64, slope_deg: f64| {
+            let alpha = slope_deg.to_radians();
+            (if alpha <= 0.0 { dy } else { -dy }) / alpha.cos()
+        };
         let (mut down_m, mut prev_y) = (0.0, first.point[1]);
         for w in &plan.descent {
             let Some(tension_n) = w.tension_n else {
@@ -61,16 +79,22 @@ impl PlanInput {
                     reason: "every waypoint to follow needs its predicted tension",
                 });
             };
-            // The terrain falls with y where the signed slope is negative: then +y is down.
-            let alpha = w.slope_deg.to_radians();
-            let dy = w.point[1] - prev_y;
-            down_m += if alpha <= 0.0 { dy } else { -dy } / alpha.cos();
+            down_m += down(w.point[1] - prev_y, w.slope_deg);
             prev_y = w.point[1];
-            let map = [w.point[0] - first.point[0], down_m, 0.0];
-            let s = axel_dyn::slope_from_map(map);
+            let s = axel_dyn::slope_from_map([w.point[0] - first.point[0], down_m, 0.0]);
+            // An intermediate anchor, relative to a₀ on this waypoint's plane.
+            let anchor_in_slope_m = w.anchor_index.filter(|&j| j > 0).map(|_| {
+                let a = axel_dyn::slope_from_map([
+                    w.anchor_point[0] - plan.anchor[0],
+                    down(w.anchor_point[1] - plan.anchor[1], w.slope_deg),
+                    0.0,
+                ]);
+                [a[0], a[1]]
+            });
             waypoints.push(Waypoint {
                 p_in_slope_m: [s[0], s[1]],
                 tension_n,
+                anchor_in_slope_m,
             });
         }
         let input = Self {
@@ -113,6 +137,7 @@ impl PlanInput {
         }
         for w in &p.waypoints {
             if !(w.p_in_slope_m.iter().all(|v| v.is_finite())
+                && w.anchor_in_slope_m.iter().flatten().all(|v| v.is_finite())
                 && w.tension_n.is_finite()
                 && w.tension_n >= 0.0)
             {
@@ -128,65 +153,172 @@ impl PlanInput {
 pub struct WaypointReport {
     /// Index in the plan.
     pub index: usize,
-    /// Reached (within 2 cm along the slope).
+    /// Reached (the axle centre within [`ARRIVAL_M`] of it in the slope plane).
     pub reached: bool,
     /// When \[s\].
     pub t_s: f64,
+    /// Where the rover was then, slope frame relative to its start (x up-slope, y across)
+    /// \[m\].
+    pub p_in_slope_m: [f64; 2],
     /// Predicted tension \[N\].
     pub predicted_n: f64,
     /// Measured (filtered) tension on arrival \[N\].
     pub measured_n: f64,
     /// Largest |measured − predicted| on the way there \[N\].
     pub max_error_n: f64,
-    /// Across-slope offset not followed \[m\].
-    pub y_not_followed_m: f64,
+    /// Largest distance of the axle centre from the segment to this waypoint (from the
+    /// previous one; from the start for the first) on the way \[m\].
+    pub max_cross_track_m: f64,
+    /// RMS of that distance over the control cycles on the way \[m\].
+    pub rms_cross_track_m: f64,
 }
 
-/// Tolerance on arrival along the slope \[m\].
+/// Tolerance on arrival in the slope plane \[m\].
 pub const ARRIVAL_M: f64 = 0.02;
 
-/// Follows `plan` on `rover`, giving each waypoint at most `timeout_s`.
+/// Pure-pursuit look-ahead distance along the segment \[m\].
+pub const LOOKAHEAD_M: f64 = 0.15;
+
+/// Largest commanded yaw rate \[rad/s\].
+pub const YAW_RATE_MAX: f64 = 0.5;
+
+/// The cross-track bound the path-following law keeps on a segment (up to the drives'
+/// lag): the rover starts within [`ARRIVAL_M`] of the segment's start and drives on the
+/// pure-pursuit arc, a circle tangent to its heading through a target on the segment at
+/// most [`LOOKAHEAD_M`] away; such an arc leaves its chord by at most half the chord (a
+/// semicircle, the case of a target straight abeam), so the axle centre stays within
+/// `ARRIVAL_M + LOOKAHEAD_M / 2` of the segment's line. The half wheel base does not enter:
+/// the rover turns in place (speed ∝ cos of the bearing error), it has no turning radius.
+pub const CROSS_TRACK_BOUND_M: f64 = ARRIVAL_M + 0.5 * LOOKAHEAD_M;
+
+/// Distance from `p` to the segment `a`–`b` and the parameter of the nearest point.
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [a[0] + t * d[0], a[1] + t * d[1]];
+    ((p[0] - q[0]).hypot(p[1] - q[1]), t)
+}
+
+/// The pure-pursuit command towards `goal` along the segment from `from`, for the rover at
+/// `p` with heading `alpha` (slope frame), at `speed`: `(v, yaw_rate)` with `v` the
+/// down-slope-positive (backwards) speed of [`SimRover::set_drive`]. The rover drives
+/// backwards (arm up the tether) unless the target lies ahead of its heading.
+fn pursue(p: [f64; 2], alpha: f64, from: [f64; 2], goal: [f64; 2], speed: f64) -> (f64, f64) {
+    let (_, t) = to_segment(p, from, goal);
+    let seg = [goal[0] - from[0], goal[1] - from[1]];
+    let len = seg[0].hypot(seg[1]);
+    let to_goal = (goal[0] - p[0]).hypot(goal[1] - p[1]);
+    // Target: LOOKAHEAD_M further along the segment than the nearest point, or the goal.
+    let target = if to_goal <= LOOKAHEAD_M || len == 0.0 {
+        goal
+    } else {
+        let s = (t + LOOKAHEAD_M / len).min(1.0);
+        [from[0] + s * seg[0], from[1] + s * seg[1]]
+    };
+    let e = [target[0] - p[0], target[1] - p[1]];
+    let dist = e[0].hypot(e[1]);
+    if dist < 1e-9 {
+        return (0.0, 0.0);
+    }
+    let h = [alpha.cos(), alpha.sin()];
+    // Backwards (σ = −1) unless the target is ahead of the heading.
+    let sigma = if e[0] * h[0] + e[1] * h[1] > 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    let tr = [sigma * h[0], sigma * h[1]];
+    // Bearing error of the target from the direction of travel (CCW positive).
+    let bearing = (tr[0] * e[1] - tr[1] * e[0]).atan2(tr[0] * e[0] + tr[1] * e[1]);
+    // Slow within 5 cm of the goal; turn first where the target is far off the travel.
+    let s = speed * (to_goal / 0.05).min(1.0) * bearing.cos().max(0.0);
+    // Pure pursuit: curvature 2 sin(bearing) / distance at the nominal speed.
+    let yaw =
+        (speed * 2.0 * bearing.sin() / dist.max(LOOKAHEAD_M)).clamp(-YAW_RATE_MAX, YAW_RATE_MAX);
+    (-sigma * s, yaw)
+}
+
+/// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure
+/// pursuit on each segment (from the previous waypoint, or the start, to the next), the
+/// heading turned by the difference of the wheels' speeds, the spool by the tension loop
+/// with the waypoint's predicted tension as its set-point. Where a waypoint's tether wraps
+/// an intermediate anchor, the plant's tether wraps it on the way there, when its line
+/// sweeps over it ([`Plant::wrap_when_swept`]).
+///
+/// [`Plant::wrap_when_swept`]: crate::sim::plant::Plant::wrap_when_swept
 pub fn execute(
     rover: &mut SimRover,
     plan: &PlanInput,
     timeout_s: f64,
 ) -> Result<Vec<WaypointReport>> {
-    let x0 = rover.world.plant.output().x;
+    let p0 = rover.world.plant.output().p_in_slope();
+    let half_base = rover.world.plant.rover().half_wheel_base();
+    let rel = |p: [f64; 2]| [p[0] - p0[0], p[1] - p0[1]];
     let mut out = Vec::with_capacity(plan.waypoints.len());
+    let mut from = [0.0, 0.0];
+    let mut wrapped: Option<[f64; 2]> = None;
     for (index, w) in plan.waypoints.iter().enumerate() {
-        let goal = x0 + w.p_in_slope_m[0];
+        if let Some(a) = w.anchor_in_slope_m.filter(|a| Some(*a) != wrapped) {
+            let a0 = rover
+                .world
+                .plant
+                .anchor0_in_slope()
+                .unwrap_or([p0[0], p0[1], 0.0]);
+            rover
+                .world
+                .plant
+                .wrap_when_swept([a0[0] + a[0], a0[1] + a[1]])?;
+            wrapped = Some(a);
+        }
+        let goal = w.p_in_slope_m;
         rover.set_setpoint(w.tension_n);
         let start = rover.now().as_secs_f64();
-        let mut max_error: f64 = 0.0;
+        let (mut max_error, mut max_xt, mut sum_xt2, mut n) = (0.0_f64, 0.0_f64, 0.0, 0_u32);
         let mut reached = false;
         while rover.now().as_secs_f64() - start < timeout_s
             && rover.master.supervisor.tripped().is_none()
         {
-            let x = rover.world.plant.output().x;
-            let to_go = goal - x;
-            if to_go.abs() < ARRIVAL_M {
+            let o = rover.world.plant.output();
+            let p = rel(o.p_in_slope());
+            if (goal[0] - p[0]).hypot(goal[1] - p[1]) < ARRIVAL_M {
                 reached = true;
                 break;
             }
-            // Down-slope speed (positive = −x), slowing within 5 cm of the waypoint.
-            let v = (-to_go / 0.05).clamp(-1.0, 1.0) * plan.speed_m_s;
-            rover.set_drive_speed(v);
+            let (v, yaw) = pursue(p, o.heading, from, goal, plan.speed_m_s);
+            // α̇ = −steer / w_b (SimRover::set_drive).
+            rover.set_drive(v, -yaw * half_base);
             rover.run(1e-3)?;
+            let xt = to_segment(rel(rover.world.plant.output().p_in_slope()), from, goal).0;
+            max_xt = max_xt.max(xt);
+            sum_xt2 += xt * xt;
+            n += 1;
             max_error = max_error.max((rover.master.tension_filtered_n - w.tension_n).abs());
         }
-        rover.set_drive_speed(0.0);
+        rover.set_drive(0.0, 0.0);
         out.push(WaypointReport {
             index,
             reached,
             t_s: rover.now().as_secs_f64(),
+            p_in_slope_m: rel(rover.world.plant.output().p_in_slope()),
             predicted_n: w.tension_n,
             measured_n: rover.master.tension_filtered_n,
             max_error_n: max_error,
-            y_not_followed_m: w.p_in_slope_m[1],
+            max_cross_track_m: max_xt,
+            rms_cross_track_m: if n > 0 {
+                (sum_xt2 / f64::from(n)).sqrt()
+            } else {
+                0.0
+            },
         });
         if !reached {
             break;
         }
+        from = goal;
     }
     Ok(out)
 }

@@ -204,6 +204,7 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
             .map(|k| Waypoint {
                 p_in_slope_m: [-0.1 * f64::from(k), 0.0],
                 tension_n: predicted,
+                anchor_in_slope_m: None,
             })
             .collect(),
         speed_m_s: 0.1,
@@ -222,36 +223,202 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
     assert!(r.master.supervisor.tripped().is_none());
 }
 
+/// A waypoint at `p` with the Eq. 5.1 tension of the fall line (Axel 2 on 30°).
+fn wp(p: [f64; 2]) -> axel_hw::executor::Waypoint {
+    let rover = axel_dyn::Rover::axel2();
+    let slope = 30f64.to_radians();
+    axel_hw::executor::Waypoint {
+        p_in_slope_m: p,
+        tension_n: axel_dyn::static_tension(&rover, slope, 0.0, slope)
+            .unwrap()
+            .tension_n,
+        anchor_in_slope_m: None,
+    }
+}
+
+/// Checks a run: every waypoint reached, each segment inside the pursuit's cross-track
+/// bound, the supervisor quiet; returns the reports.
+fn followed(
+    r: &mut SimRover,
+    plan: &axel_hw::executor::PlanInput,
+) -> Vec<axel_hw::executor::WaypointReport> {
+    use axel_hw::executor::{ARRIVAL_M, CROSS_TRACK_BOUND_M, execute};
+    let reports = execute(r, plan, 20.0).unwrap();
+    assert_eq!(
+        reports.len(),
+        plan.waypoints.len(),
+        "{reports:?} {:?} {:?}",
+        r.master.events(),
+        r.world.plant.output()
+    );
+    for (w, p) in reports.iter().zip(&plan.waypoints) {
+        assert!(w.reached, "{w:?} {:?}", r.master.events());
+        let d =
+            (w.p_in_slope_m[0] - p.p_in_slope_m[0]).hypot(w.p_in_slope_m[1] - p.p_in_slope_m[1]);
+        assert!(d < ARRIVAL_M, "{w:?}");
+        assert!(w.max_cross_track_m <= CROSS_TRACK_BOUND_M, "{w:?}");
+        assert!(w.rms_cross_track_m <= w.max_cross_track_m + 1e-12);
+    }
+    assert!(
+        r.master.supervisor.tripped().is_none(),
+        "{:?}",
+        r.master.events()
+    );
+    reports
+}
+
 #[test]
-fn a_waypoint_off_the_fall_line_is_followed_along_it_and_its_offset_reported() {
-    use axel_hw::executor::{PlanInput, Waypoint, execute};
-    // A plan that turns across the slope (as `axel plan`'s do): 0.1 m down, then 0.3 m
-    // across. The plant has no differential steering (one wheel mode for both wheels), so
-    // the executor can only follow the down-slope coordinate: it arrives there and says how
-    // far across it did not go, rather than claiming the turn.
+fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
+    use axel_hw::executor::PlanInput;
+    // 0.3 m down the fall line, then 0.3 m at 30° across it (+y), then 0.2 m down again:
+    // two 30° corners. The rover turns at each by the wheels' speed difference and keeps to
+    // the polyline; the tension stays in the loop's band (±15 % of Eq. 5.1's: the tether to
+    // the anchor 3.8 m up-slope leans ≤ 3° off the fall line here). (A 90° corner is out of
+    // reach: driving across, the tether's pull at the arm's tip, ≈ 220 N × 1 m, turns the
+    // rover back harder than the wheels' differential, 2 × 60 N·m / 0.33 m × 0.4 m ≈ 145 N·m,
+    // can hold; the rover keeps within ≈ 40° of its tether.)
+    let c = [
+        -0.3 - 0.3 * 30f64.to_radians().cos(),
+        0.3 * 30f64.to_radians().sin(),
+    ];
     let plan = PlanInput {
-        waypoints: vec![
-            Waypoint {
-                p_in_slope_m: [-0.1, 0.0],
-                tension_n: 250.0,
-            },
-            Waypoint {
-                p_in_slope_m: [-0.1, 0.3],
-                tension_n: 250.0,
-            },
-        ],
+        waypoints: vec![wp([-0.3, 0.0]), wp(c), wp([c[0] - 0.2, c[1]])],
         speed_m_s: 0.1,
     };
     let mut r = parked(6);
-    let x0 = r.world.plant.output().x;
-    let reports = execute(&mut r, &plan, 5.0).unwrap();
-    assert_eq!(reports.len(), 2);
-    assert!(reports.iter().all(|w| w.reached), "{reports:?}");
-    assert_eq!(reports[0].y_not_followed_m, 0.0);
-    assert_eq!(reports[1].y_not_followed_m, 0.3);
-    let moved = r.world.plant.output().x - x0;
+    let x0 = r.world.plant.output().p_in_slope();
+    let reports = followed(&mut r, &plan);
+    let o = r.world.plant.output();
+    let end = plan.waypoints[2].p_in_slope_m;
     assert!(
-        (moved + 0.1).abs() < axel_hw::executor::ARRIVAL_M,
-        "{moved}"
+        (o.x - x0[0] - end[0]).hypot(o.y - x0[1] - end[1]) < 0.02,
+        "{o:?}"
     );
+    for w in &reports {
+        assert!(
+            (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,
+            "{w:?}"
+        );
+    }
+    eprintln!("{reports:#?}");
+}
+
+#[test]
+fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
+    use axel_hw::executor::PlanInput;
+    // An arc of radius 1 m from the start, turning from down-slope towards +y by 30° in
+    // 7.5° steps, then straight on; on the way the tether is to wrap an
+    // intermediate anchor (a rock) 5 m above the start and 3 cm to −y of the fall line
+    // (placed relative to a₀): the rover backs to +y heading to −y, so its arm tip swings
+    // to −y and the tether's line sweeps over the rock; the plant's anchor point moves
+    // there, and the tension stays continuous and in its band.
+    let mut waypoints: Vec<_> = (1..=4)
+        .map(|k| {
+            let a = f64::from(k) * 7.5f64.to_radians();
+            wp([-(a.sin()), 1.0 - a.cos()])
+        })
+        .collect();
+    let last = waypoints[3].p_in_slope_m;
+    let h = 30f64.to_radians();
+    waypoints.push(wp([last[0] - 0.3 * h.cos(), last[1] + 0.3 * h.sin()]));
+    // On 8 m of tether (a₀ 8.8 m up-slope), so that the free segment after the wrap is as
+    // long as the 3 m the tension loop was tuned on (a short stiff segment, EA / l, raises
+    // the loop's gain: on 0.8 m it oscillates and trips the anchor margin).
+    let r0 = SimRover::new(
+        RoverConfig::axel2(),
+        SimOptions {
+            seed: 7,
+            drive_speed: 0.0,
+            tether_length: 8.0,
+            ..SimOptions::default()
+        },
+    )
+    .unwrap();
+    let a0 = r0.world.plant.anchor0_in_slope().unwrap();
+    let p0 = r0.world.plant.output().p_in_slope();
+    let wrap = [p0[0] + 5.0 - a0[0], p0[1] - 0.03 - a0[1]];
+    for w in &mut waypoints {
+        w.anchor_in_slope_m = Some(wrap);
+    }
+    let plan = PlanInput {
+        waypoints,
+        speed_m_s: 0.1,
+    };
+    let mut r = r0;
+    let tether0 = r.world.plant.output().spool.0;
+    let reports = followed(&mut r, &plan);
+    assert!(!r.world.plant.wrap_pending());
+    let now = r.world.plant.anchor_in_slope().unwrap();
+    assert!(
+        (now[0] - (a0[0] + wrap[0])).abs() < 1e-12 && (now[1] - (a0[1] + wrap[1])).abs() < 1e-12
+    );
+    // Reeled-out length counts from a₀ over the wrap: it grew by what the spool paid out.
+    assert!(
+        r.world.plant.output().spool.0 > tether0,
+        "{:?}",
+        r.world.plant.output()
+    );
+    for w in &reports {
+        assert!(
+            (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,
+            "{w:?}"
+        );
+    }
+    eprintln!("{reports:#?}");
+}
+
+#[test]
+fn a_planner_plan_is_followed_in_x_and_y() {
+    use axel_hw::executor::{PlanInput, Waypoint};
+    // `axel plan`'s descent on a plain 30° plane, 55 m down the rows and 10 m across
+    // (lifted onto the slope by `PlanInput::from_plan`): its first 2 m, cut at that
+    // length along the polyline, followed by the rover in x and y.
+    let t = 30f64.to_radians().tan();
+    let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
+    let full = PlanInput::from_plan(&plan, 0.1).unwrap();
+    let mut waypoints: Vec<Waypoint> = Vec::new();
+    let (mut prev, mut run) = ([0.0, 0.0], 0.0);
+    for w in &full.waypoints {
+        let p = w.p_in_slope_m;
+        let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
+        if run + step >= 2.0 {
+            let f = (2.0 - run) / step;
+            let mut cut = *w;
+            cut.p_in_slope_m = [
+                prev[0] + f * (p[0] - prev[0]),
+                prev[1] + f * (p[1] - prev[1]),
+            ];
+            waypoints.push(cut);
+            break;
+        }
+        if step > 0.0 {
+            waypoints.push(*w);
+        }
+        run += step;
+        prev = p;
+    }
+    let end = waypoints.last().unwrap().p_in_slope_m;
+    // The cut plan turns across the slope: following x alone would miss it by |y|.
+    assert!(
+        end[1].abs() > 3.0 * axel_hw::executor::CROSS_TRACK_BOUND_M,
+        "{end:?}"
+    );
+    // The path is the plan's; its tensions are not: the plan predicts 36 N for its tether
+    // from a₀ at the start, while the plant's rover hangs on 3 m from its own a₀ 3.8 m up
+    // the slope (≈ 220 N; a set-point of 36 N makes the loop fight the hanging rover and
+    // the tension swing up to the anchor-margin limit). The set-point is the plant's Eq. 5.1.
+    for w in &mut waypoints {
+        w.tension_n = wp([0.0, 0.0]).tension_n;
+    }
+    let input = PlanInput {
+        waypoints,
+        speed_m_s: 0.1,
+    };
+    let mut r = parked(8);
+    let p0 = r.world.plant.output().p_in_slope();
+    followed(&mut r, &input);
+    let o = r.world.plant.output();
+    assert!((o.x - p0[0] - end[0]).hypot(o.y - p0[1] - end[1]) < axel_hw::executor::ARRIVAL_M);
 }

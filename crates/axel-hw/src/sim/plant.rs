@@ -16,9 +16,12 @@
 //! caster tip along the unit vector to its anchor point. Straight down the fall line with
 //! equal torques, that is the sagittal model the plant was before (same physics, same state).
 //!
-//! The anchor point is a₀ until [`Plant::wrap`] moves it to an intermediate anchor the
-//! tether wraps (the plan's): the tether from a₀ to the wrap point then lies still on the
-//! ground (no friction or stretch on it), and the free segment beyond pulls the rover. An
+//! The anchor point is a₀ until the tether wraps an intermediate anchor (the plan's,
+//! [`Plant::wrap_when_swept`]): when the free segment's line sweeps over the point, the
+//! tether from the previous anchor point to it lies still on the ground with the strain it
+//! had (no friction on it: no capstan effect), and the free segment beyond pulls the rover.
+//! The tether is stiff (`EA / l`: a millimetre of length is hundreds of newtons), so a wrap
+//! is taken where the line meets the point, not where the plan says the rover is. An
 //! anchor-slip fault is what the anchor rover reports on the bus, not a moved anchor.
 //!
 //! May touch: axel-dyn.
@@ -76,6 +79,9 @@ pub struct Plant {
     wrapped_m: f64,
     /// The first anchor a₀ (slope frame).
     anchor0: Option<[f64; 3]>,
+    /// A wrap point waiting for the tether's line to sweep over it, and the side of the
+    /// line it was on when set.
+    pending_wrap: Option<([f64; 2], (f64, bool))>,
 }
 
 impl Plant {
@@ -112,6 +118,7 @@ impl Plant {
             drum_radius,
             wrapped_m: 0.0,
             anchor0: scenario.anchor_in_slope,
+            pending_wrap: None,
         };
         p.fill(0.0);
         Ok(p)
@@ -173,34 +180,61 @@ impl Plant {
         self.anchor0
     }
 
-    /// The tether wraps an intermediate anchor at `point_in_slope` (slope frame, on the
-    /// ground: z = −r_w like a₀): from the next step the free segment starts there, and the
-    /// tether from the previous anchor point to it (their straight distance) lies still. The
-    /// reeled-out length is kept. Errors if untethered, not finite, or if the tether out
-    /// does not reach the point.
-    pub fn wrap(&mut self, point_in_slope: [f64; 2]) -> Result<()> {
-        let bad = |value: String, reason| crate::HwError::InvalidParameter {
-            name: "wrap point",
-            value,
-            reason,
-        };
-        let Some(prev) = self.sim.anchor_in_slope() else {
-            return Err(bad(
-                format!("{point_in_slope:?}"),
-                "the plant has no tether",
-            ));
-        };
-        let p = [point_in_slope[0], point_in_slope[1], prev[2]];
-        let lie = (p[0] - prev[0]).hypot(p[1] - prev[1]);
-        let free = self.sim.unreeled(self.sim.state()) - lie;
-        if !(lie.is_finite() && free > 0.0) {
-            return Err(bad(
-                format!("{point_in_slope:?}"),
-                "the wrap point must be finite and within the tether out",
-            ));
+    /// The tether will wrap an intermediate anchor at `point_in_slope` (slope frame, on
+    /// the ground beside a₀'s height) once its free segment's straight line sweeps over it
+    /// (checked after each step; at once if it lies on the line now): from then on the
+    /// free segment starts there, and the tether from the previous anchor point to it lies
+    /// still, keeping its strain (so the tension is continuous). Errors if untethered or
+    /// not finite. A later call replaces a wrap still pending.
+    pub fn wrap_when_swept(&mut self, point_in_slope: [f64; 2]) -> Result<()> {
+        if self.sim.anchor_in_slope().is_none() || !point_in_slope.iter().all(|v| v.is_finite()) {
+            return Err(crate::HwError::InvalidParameter {
+                name: "wrap point",
+                value: format!("{point_in_slope:?}"),
+                reason: "a wrap needs a tethered plant and a finite point",
+            });
         }
-        self.sim.set_anchor(p, free)?;
-        self.wrapped_m += lie;
+        self.pending_wrap = Some((point_in_slope, self.side_of_tether(point_in_slope)));
+        self.check_wrap()
+    }
+
+    /// Whether a wrap is pending (not yet swept).
+    pub fn wrap_pending(&self) -> bool {
+        self.pending_wrap.is_some()
+    }
+
+    /// Which side of the free segment's line `p` is on (the sign of the cross product,
+    /// anchor → tip × anchor → p) and whether it lies between them along it.
+    fn side_of_tether(&self, p: [f64; 2]) -> (f64, bool) {
+        let Some(a) = self.sim.anchor_in_slope() else {
+            return (0.0, false);
+        };
+        let tip = self.sim.caster_tip(&self.sim.state().q);
+        let d = [tip[0] - a[0], tip[1] - a[1]];
+        let e = [p[0] - a[0], p[1] - a[1]];
+        let along = (d[0] * e[0] + d[1] * e[1]) / (d[0] * d[0] + d[1] * d[1]).max(1e-12);
+        (d[0] * e[1] - d[1] * e[0], along > 0.0 && along < 1.0)
+    }
+
+    /// Wraps the pending point if the line swept over it since it was set.
+    fn check_wrap(&mut self) -> Result<()> {
+        let Some((p, (side0, _))) = self.pending_wrap else {
+            return Ok(());
+        };
+        let (side, between) = self.side_of_tether(p);
+        if !(between && (side == 0.0 || side.signum() != side0.signum() || side0 == 0.0)) {
+            return Ok(());
+        }
+        let Some(prev) = self.sim.anchor_in_slope() else {
+            return Ok(());
+        };
+        let lie = (p[0] - prev[0]).hypot(p[1] - prev[1]);
+        // The lying part keeps its strain ε = T / EA: it holds lie / (1 + ε) of tether.
+        let strain = self.out.tension / self.rover.tether_axial_rigidity;
+        let free = self.sim.unreeled(self.sim.state()) - lie / (1.0 + strain);
+        self.sim.set_anchor([p[0], p[1], prev[2]], free)?;
+        self.wrapped_m += lie / (1.0 + strain);
+        self.pending_wrap = None;
         Ok(())
     }
 
@@ -221,6 +255,47 @@ impl Plant {
         // The tension at the step's start (the sensor's sample lags the state by one step).
         let tension = self.sim.step().tension;
         self.fill(tension);
+        self.check_wrap()?;
         Ok(self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use axel_dyn::{MotorMode, Rover, Scenario, SpoolDrive, simulate};
+
+    use super::*;
+
+    #[test]
+    fn equal_wheel_torques_down_the_fall_line_are_axel_dyns_sagittal_run() {
+        // The reference: axel-dyn's recorded run of the tethered slope with ONE motor mode
+        // for both wheels (the sagittal case), paying out at 0.05 m/s under a constant wheel
+        // torque. The plant, stepped with that torque on each wheel separately, must give
+        // the same trajectory and tension, and stay on the fall line (y = 0, α = 0).
+        let rover = Rover::axel2();
+        let mut sc = Scenario::tethered_slope(&rover, 30f64.to_radians(), 3.0);
+        sc.wheels = MotorMode::Torque { torque: 5.0 };
+        sc.caster = MotorMode::Torque { torque: 0.0 };
+        sc.spool = SpoolDrive::Rate { rate: 0.05 };
+        let reference = simulate(&rover, &sc, 1.0, 1e-3).unwrap();
+        let mut plant = Plant::new(rover, &sc, 1e-3).unwrap();
+        let mut worst = [0.0_f64; 3];
+        for k in 0..1000 {
+            let o = plant.step([5.0, 5.0], 0.0, 0.05).unwrap();
+            // Sample k: the state at step k's start and the tension evaluated there; the
+            // plant reports the state after its step and the tension at the step's start.
+            let (x_ref, t_ref) = (reference.q[k + 1][0], reference.tension[k]);
+            worst[0] = worst[0].max((o.x - x_ref).abs());
+            worst[1] = worst[1].max((o.tension - t_ref).abs());
+            worst[2] = worst[2].max(o.y.abs().max(o.heading.abs()));
+        }
+        assert!(worst[0] < 1e-9, "x differs by {} m", worst[0]);
+        assert!(worst[1] < 1e-6, "tension differs by {} N", worst[1]);
+        assert!(worst[2] < 1e-12, "left the fall line: {}", worst[2]);
+        assert!(
+            plant.output().x < -0.01,
+            "it drove down: {:?}",
+            plant.output()
+        );
     }
 }
