@@ -284,6 +284,9 @@ fn sim_follows_a_plan_and_compares_tension() {
     assert_eq!(w.len(), 2);
     for (k, p) in w.iter().zip([230.0, 260.0]) {
         assert_eq!(k["reached"], true);
+        // Followed in x and y: the cross-track error is reported and inside its bound.
+        let xt = k["max_cross_track_m"].as_f64().unwrap();
+        assert!(xt <= axel_hw::executor::CROSS_TRACK_BOUND_M, "{k}");
         assert!(
             (k["measured_n"].as_f64().unwrap() - p).abs() < 0.15 * p,
             "{k}"

@@ -317,12 +317,19 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         let value = serde_json::json!({"waypoints": reports, "events": rover.master.events(), "faults": rover.outcomes()});
         return out.emit(&value, || {
             let mut s =
-                String::from("waypoint reached   t s  predicted N  measured N  max error N");
+                String::from("waypoint reached   t s  predicted N  measured N  max error N  cross-track max/RMS m");
             for w in &reports {
                 let _ = write!(
                     s,
-                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}",
-                    w.index, w.reached, w.t_s, w.predicted_n, w.measured_n, w.max_error_n
+                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}  {:.3}/{:.3}",
+                    w.index,
+                    w.reached,
+                    w.t_s,
+                    w.predicted_n,
+                    w.measured_n,
+                    w.max_error_n,
+                    w.max_cross_track_m,
+                    w.rms_cross_track_m
                 );
             }
             s

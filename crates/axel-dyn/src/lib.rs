@@ -12,7 +12,8 @@
 //!   A [`Scenario`] sets it up; a [`Simulator`] can also be driven step by step (the
 //!   hardware plant's use): [`Simulator::set_spool`] ([`SpoolDrive`]: the Axel 2 spool's rate
 //!   servo or drum torque), [`Simulator::set_wheels`] / [`Simulator::set_caster`]
-//!   ([`MotorMode`]), [`Simulator::step`] → [`Evaluation`] (tension, wheel loads, motor and
+//!   ([`MotorMode`]), [`Simulator::set_wheel_modes`] (each wheel its own mode: differential
+//!   steering), [`Simulator::set_anchor`] (the tether wraps), [`Simulator::step`] → [`Evaluation`] (tension, wheel loads, motor and
 //!   spool torques), [`Simulator::state`] ([`State`]) and [`Simulator::events`] ([`Event`]:
 //!   tether overload or break, wheel lift-off, tip-over).
 //! - Frames: [`slope_from_map`], [`heading_in_slope`], [`direction_in_slope`] (the one place

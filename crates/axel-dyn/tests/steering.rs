@@ -18,7 +18,6 @@ const IY: usize = 1;
 const IALPHA: usize = 2;
 const IBETA: usize = 3;
 const IPHI1: usize = 4;
-const IPHI2: usize = 5;
 const ITHETA_C: usize = 6;
 
 /// Axel 2 on flat ground (slope 0), untethered, heading +x, the caster arm held with its tip
@@ -106,9 +105,9 @@ fn unequal_wheel_speeds_on_flat_ground_drive_the_unicycles_circle() {
         // The speeds are those commanded to the servo's accuracy (checked), so the circle's
         // radius is exact to that accuracy times R/u: 1e-4 m/s → < 1 mm here.
         let s = sim.state();
-        for i in 0..2 {
+        for (i, want) in u.iter().enumerate() {
             let rim = rover.wheel_radius * (s.qd[IBETA] + s.qd[IPHI1 + i]);
-            assert!((rim - u[i]).abs() < 1e-4, "wheel {i}: {rim} vs {}", u[i]);
+            assert!((rim - want).abs() < 1e-4, "wheel {i}: {rim} vs {want}");
         }
         for p in &path {
             let r = (p[0] - c[0]).hypot(p[1] - c[1]);

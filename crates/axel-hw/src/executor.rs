@@ -342,12 +342,66 @@ mod tests {
         assert!((last.p_in_slope_m[0] - want[0]).abs() < 1e-3, "{last:?}");
         assert!((last.p_in_slope_m[1] - want[1]).abs() < 1e-9, "{last:?}");
         assert_eq!(Some(last.tension_n), plan.descent.last().unwrap().tension_n);
+        assert!(
+            input
+                .waypoints
+                .iter()
+                .all(|w| w.anchor_in_slope_m.is_none())
+        );
         // And through the JSON a user would pass to `axel hw sim --plan`.
         let text = serde_json::to_string(&plan).unwrap();
         assert_eq!(PlanInput::from_json_or_plan(&text, 0.1).unwrap(), input);
+        // A waypoint whose tether wraps an intermediate anchor (a₁, 25 m down the rows and
+        // 10 m across from a₀) carries it in the slope frame relative to a₀: lifted onto
+        // the 30° plane, x = −25 / cos 30°, y = −10.
+        let mut wrapped = plan.clone();
+        let w = wrapped.descent.last_mut().unwrap();
+        w.anchor_index = Some(1);
+        w.anchor_point = [wrapped.anchor[0] + 10.0, wrapped.anchor[1] + 25.0];
+        let input = PlanInput::from_plan(&wrapped, 0.1).unwrap();
+        let a = input.waypoints.last().unwrap().anchor_in_slope_m.unwrap();
+        // (The plane's slope from f32 heights: within 1e-3 m over 29 m, as above.)
+        assert!(
+            (a[0] + 25.0 / 30f64.to_radians().cos()).abs() < 1e-3,
+            "{a:?}"
+        );
+        assert!((a[1] + 10.0).abs() < 1e-9, "{a:?}");
+        assert!(input.waypoints[0].anchor_in_slope_m.is_none());
     }
 
     use super::*;
+
+    #[test]
+    fn pursuit_backs_down_the_tether_and_turns_the_heading_away_from_the_target_side() {
+        // The rover at the origin heading up-slope (α = 0, arm towards the anchor). A goal
+        // straight below: back down (v > 0 is down-slope, backwards), no turn. A goal ahead:
+        // drive forwards (v < 0). A goal below and to +y: backing towards +y needs the
+        // heading to point to −y, so α must fall (yaw < 0); to −y, the mirror image.
+        let speed = 0.1;
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.0], speed);
+        assert!((v - speed).abs() < 1e-12 && yaw.abs() < 1e-12, "{v} {yaw}");
+        let (v, _) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [1.0, 0.0], speed);
+        assert!((v + speed).abs() < 1e-12, "{v}");
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.5], speed);
+        assert!(v > 0.0 && yaw < 0.0, "{v} {yaw}");
+        let (v2, yaw2) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, -0.5], speed);
+        assert!(
+            (v2 - v).abs() < 1e-12 && (yaw2 + yaw).abs() < 1e-12,
+            "{v2} {yaw2}"
+        );
+        // Pure pursuit's curvature: 2 sin(bearing) / distance to the target, the target
+        // LOOKAHEAD_M along the segment. Abeam of a segment running down at y = 0.1: the
+        // target is at (−0.15, 0.1), bearing atan2(0.1, 0.15) from the travel direction −x.
+        // (At 0.05 m/s, under the YAW_RATE_MAX clamp.)
+        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], 0.05);
+        let (d, b) = (0.15_f64.hypot(0.1), 0.1_f64.atan2(0.15));
+        assert!((yaw - (-0.05 * 2.0 * b.sin() / d)).abs() < 1e-12, "{yaw}");
+        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], speed);
+        assert!((yaw + YAW_RATE_MAX).abs() < 1e-12, "{yaw}");
+        // A target abeam (bearing 90°): turn in place first.
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [0.0, 1.0], speed);
+        assert!(v.abs() < 1e-12 && yaw.abs() > 0.0, "{v} {yaw}");
+    }
 
     #[test]
     fn parse_refuses_bad_plans() {

@@ -74,6 +74,8 @@ pub const SCHEMA_TELEMETRY: &str = r#"{
     "setpoint_n": {"type": "number", "description": "tension set-point, N"},
     "spool_rate": {"type": "number", "description": "spool command, m/s (positive pays out)"},
     "x_m": {"type": "number", "description": "rover position up-slope (thesis frame), m"},
+    "y_m": {"type": "number", "description": "rover position across the slope (thesis frame), m"},
+    "heading_rad": {"type": "number", "description": "heading (thesis frame, 0 = caster arm up-slope), rad"},
     "tether_m": {"type": "number", "description": "tether out, m"},
     "tripped": {"type": "boolean", "description": "supervisor tripped"}
   }

@@ -300,7 +300,6 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
             "{w:?}"
         );
     }
-    eprintln!("{reports:#?}");
 }
 
 #[test]
@@ -364,7 +363,6 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
             "{w:?}"
         );
     }
-    eprintln!("{reports:#?}");
 }
 
 #[test]

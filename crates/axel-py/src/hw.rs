@@ -81,6 +81,18 @@ impl PySimRover {
         self.inner.world.plant.output().x
     }
 
+    /// Rover position across the slope (thesis frame), m.
+    #[getter]
+    fn y_m(&self) -> f64 {
+        self.inner.world.plant.output().y
+    }
+
+    /// Heading (thesis frame: 0 = caster arm up-slope, positive towards +y), rad.
+    #[getter]
+    fn heading_rad(&self) -> f64 {
+        self.inner.world.plant.output().heading
+    }
+
     /// CiA 402 states of wheel left, wheel right, caster, spool (as the master sees them).
     #[getter]
     fn drive_states(&self) -> Vec<String> {
@@ -106,6 +118,13 @@ impl PySimRover {
     /// Commands the down-slope driving speed, m/s (the spool follows by the tension loop).
     fn set_drive_speed(&mut self, speed_m_s: f64) {
         self.inner.set_drive_speed(speed_m_s);
+    }
+
+    /// Commands the down-slope speed and a turn: the left wheel's rim speed is
+    /// `speed + steer`, the right's `speed − steer`, m/s; the heading turns at
+    /// `−steer / (wheel base / 2)` rad/s.
+    fn set_drive(&mut self, speed_m_s: f64, steer_m_s: f64) {
+        self.inner.set_drive(speed_m_s, steer_m_s);
     }
 
     /// Sets the tension set-point, N.

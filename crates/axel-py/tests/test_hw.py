@@ -52,3 +52,19 @@ def test_bad_input_raises_with_the_name():
     with pytest.raises(ValueError, match="seconds"):
         rover.run(-1.0)
     assert issubclass(HardwareError, axel.AxelError)
+
+
+def test_unequal_wheel_speeds_turn_the_rover():
+    # Flat ground, so that the tether does not turn it back: the left wheel's rim speed
+    # speed + steer, the right's speed - steer; the heading turns at -steer / (b / 2)
+    # (b = 0.8 m, axel-dyn's Axel 2), the unicycle's rate, within the drives' ramp-up.
+    rover = SimRover(seed=3, slope_deg=0.0)
+    a0, x0, y0 = rover.heading_rad, rover.x_m, rover.y_m
+    rover.set_setpoint(50.0)
+    rover.set_drive(0.0, 0.04)
+    rover.run(1.0)
+    rate = -0.04 / 0.4
+    assert rover.heading_rad - a0 == pytest.approx(rate * 1.0, rel=0.1)
+    # Zero mean speed: it turns in place (the axle centre stays within 1 cm; the tether
+    # pulls the held wheels).
+    assert math.hypot(rover.x_m - x0, rover.y_m - y0) < 0.01

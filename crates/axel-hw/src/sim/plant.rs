@@ -80,8 +80,8 @@ pub struct Plant {
     /// The first anchor a₀ (slope frame).
     anchor0: Option<[f64; 3]>,
     /// A wrap point waiting for the tether's line to sweep over it, and the side of the
-    /// line it was on when set.
-    pending_wrap: Option<([f64; 2], (f64, bool))>,
+    /// line it was on when set ([`Plant::side_of_tether`]).
+    pending_wrap: Option<([f64; 2], f64)>,
 }
 
 impl Plant {
@@ -194,7 +194,7 @@ impl Plant {
                 reason: "a wrap needs a tethered plant and a finite point",
             });
         }
-        self.pending_wrap = Some((point_in_slope, self.side_of_tether(point_in_slope)));
+        self.pending_wrap = Some((point_in_slope, self.side_of_tether(point_in_slope).0));
         self.check_wrap()
     }
 
@@ -218,7 +218,7 @@ impl Plant {
 
     /// Wraps the pending point if the line swept over it since it was set.
     fn check_wrap(&mut self) -> Result<()> {
-        let Some((p, (side0, _))) = self.pending_wrap else {
+        let Some((p, side0)) = self.pending_wrap else {
             return Ok(());
         };
         let (side, between) = self.side_of_tether(p);

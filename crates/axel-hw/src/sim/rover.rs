@@ -397,20 +397,20 @@ impl SimRover {
         self.faults.push((fault, at, false));
     }
 
-    /// Sets the commanded down-slope speed \[m/s\] (from now on the caller's; the scheduled
-    /// start in [`SimOptions`] is cancelled).
+    /// Sets the commanded down-slope speed \[m/s\], straight on (no turn; from now on the
+    /// caller's; the scheduled start in [`SimOptions`] is cancelled).
     pub fn set_drive_speed(&mut self, v: f64) {
-        // The caller takes over: the scheduled start of driving no longer applies.
-        self.drive_started = true;
-        self.master.drive_speed = v;
+        self.set_drive(v, 0.0);
     }
 
     /// Sets the commanded down-slope speed \[m/s\] and turn: each wheel's rim speed is
     /// `v ± steer` (left +, right −; positive rolls backwards, down-slope at α = 0), so the
     /// heading turns at `−steer / w_b` rad/s (`w_b` half the wheel base). From now on the
-    /// caller's, as [`SimRover::set_drive_speed`].
+    /// caller's (the scheduled start in [`SimOptions`] is cancelled).
     pub fn set_drive(&mut self, v: f64, steer: f64) {
-        self.set_drive_speed(v);
+        // The caller takes over: the scheduled start of driving no longer applies.
+        self.drive_started = true;
+        self.master.drive_speed = v;
         self.master.steer_speed = steer;
     }
 
