@@ -243,7 +243,8 @@ fn followed(
     plan: &axel_hw::executor::PlanInput,
 ) -> Vec<axel_hw::executor::WaypointReport> {
     use axel_hw::executor::{ARRIVAL_M, CROSS_TRACK_BOUND_M, execute};
-    let reports = execute(r, plan, 20.0).unwrap();
+    // A minute per waypoint: three times the longest segment here (2 m) at 0.1 m/s.
+    let reports = execute(r, plan, 60.0).unwrap();
     assert_eq!(
         reports.len(),
         plan.waypoints.len(),
@@ -365,58 +366,79 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
     }
 }
 
-#[test]
-fn a_planner_plan_is_followed_in_x_and_y() {
-    use axel_hw::executor::{PlanInput, Waypoint};
-    // `axel plan`'s descent on a plain 30° plane, 55 m down the rows and 10 m across
-    // (lifted onto the slope by `PlanInput::from_plan`): its first 2 m, cut at that
-    // length along the polyline, followed by the rover in x and y.
-    let t = 30f64.to_radians().tan();
-    let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
-    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
-    let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
-    let full = PlanInput::from_plan(&plan, 0.1).unwrap();
-    let mut waypoints: Vec<Waypoint> = Vec::new();
+/// The first `metres` of a lifted plan's polyline (the last waypoint cut at that length),
+/// with the plant's Eq. 5.1 tension as every set-point: the path is the plan's, its
+/// tensions are not — the plan predicts ≈ 20–40 N for its tether from a₀ at the start,
+/// while the plant's rover hangs on 3 m from its own a₀ 3.8 m up the slope (≈ 220 N; a
+/// set-point of 36 N makes the loop fight the hanging rover and the tension swing up to the
+/// anchor-margin limit).
+fn first_metres(full: &axel_hw::executor::PlanInput, metres: f64) -> axel_hw::executor::PlanInput {
+    let mut waypoints = Vec::new();
     let (mut prev, mut run) = ([0.0, 0.0], 0.0);
     for w in &full.waypoints {
         let p = w.p_in_slope_m;
         let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
-        if run + step >= 2.0 {
-            let f = (2.0 - run) / step;
-            let mut cut = *w;
-            cut.p_in_slope_m = [
+        let mut keep = wp(p);
+        if run + step >= metres {
+            let f = (metres - run) / step;
+            keep.p_in_slope_m = [
                 prev[0] + f * (p[0] - prev[0]),
                 prev[1] + f * (p[1] - prev[1]),
             ];
-            waypoints.push(cut);
+            waypoints.push(keep);
             break;
         }
         if step > 0.0 {
-            waypoints.push(*w);
+            waypoints.push(keep);
         }
         run += step;
         prev = p;
     }
-    let end = waypoints.last().unwrap().p_in_slope_m;
-    // The cut plan turns across the slope: following x alone would miss it by |y|.
-    assert!(
-        end[1].abs() > 3.0 * axel_hw::executor::CROSS_TRACK_BOUND_M,
-        "{end:?}"
-    );
-    // The path is the plan's; its tensions are not: the plan predicts 36 N for its tether
-    // from a₀ at the start, while the plant's rover hangs on 3 m from its own a₀ 3.8 m up
-    // the slope (≈ 220 N; a set-point of 36 N makes the loop fight the hanging rover and
-    // the tension swing up to the anchor-margin limit). The set-point is the plant's Eq. 5.1.
-    for w in &mut waypoints {
-        w.tension_n = wp([0.0, 0.0]).tension_n;
-    }
-    let input = PlanInput {
+    axel_hw::executor::PlanInput {
         waypoints,
-        speed_m_s: 0.1,
-    };
-    let mut r = parked(8);
+        speed_m_s: full.speed_m_s,
+    }
+}
+
+/// Follows `input` from a parked rover and checks it ends where the plan does, after a
+/// path that turns across the slope (following x alone would miss it by |y|).
+fn follow_across(input: &axel_hw::executor::PlanInput, seed: u64) {
+    use axel_hw::executor::{ARRIVAL_M, CROSS_TRACK_BOUND_M};
+    let end = input.waypoints.last().unwrap().p_in_slope_m;
+    assert!(end[1].abs() > 3.0 * CROSS_TRACK_BOUND_M, "{end:?}");
+    let mut r = parked(seed);
     let p0 = r.world.plant.output().p_in_slope();
-    followed(&mut r, &input);
+    followed(&mut r, input);
     let o = r.world.plant.output();
-    assert!((o.x - p0[0] - end[0]).hypot(o.y - p0[1] - end[1]) < axel_hw::executor::ARRIVAL_M);
+    assert!((o.x - p0[0] - end[0]).hypot(o.y - p0[1] - end[1]) < ARRIVAL_M);
+}
+
+#[test]
+fn a_planner_plan_is_followed_in_x_and_y() {
+    // `axel plan`'s descent on a plain 30° plane, 55 m down the rows and 10 m across
+    // (lifted onto the slope by `PlanInput::from_plan`): its first 2 m.
+    let t = 30f64.to_radians().tan();
+    let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
+    let full = axel_hw::executor::PlanInput::from_plan(&plan, 0.1).unwrap();
+    follow_across(&first_metres(&full, 2.0), 8);
+}
+
+#[test]
+fn a_planner_plan_on_the_synthetic_crater_wall_is_followed_in_x_and_y() {
+    // The embedded wall's generator at the size of the CLI's sleeves test (200 m × 1600 m,
+    // seed 1): the planner's descent from (110, 1100) to (30, 1300) runs ≈ 20° off the
+    // fall line; its first 2 m, on the plant's 30° plane.
+    let params = axel_terrain::WallParams {
+        width_m: 200.0,
+        length_m: 1600.0,
+        seed: 1,
+        ..axel_terrain::WallParams::default()
+    };
+    let dem = axel_terrain::synthetic_wall(&params).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([110.0, 1100.0], [30.0, 1300.0]).unwrap();
+    let full = axel_hw::executor::PlanInput::from_plan(&plan, 0.1).unwrap();
+    follow_across(&first_metres(&full, 2.0), 9);
 }
