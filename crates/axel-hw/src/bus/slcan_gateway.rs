@@ -4,9 +4,10 @@
 //! `socket://HOST:PORT` channel, our own `slcan+tcp://` bus) join a simulated rover's bus.
 //!
 //! Each client is served by two threads, both event-driven: one blocks reading the socket,
-//! the other blocks in the bus endpoint's receive until a frame is due.
+//! the other blocks in the bus endpoint's receive until a frame is due. [`serve_stream`]
+//! serves one client the same way over any byte stream (a serial line, a pseudo-terminal).
 //!
-//! May touch: std::net and threads, the virtual bus, the SLCAN codec.
+//! May touch: std::net, std::io streams and threads, the virtual bus, the SLCAN codec.
 
 use std::io::{ErrorKind, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
@@ -92,7 +93,30 @@ fn serve_client(stream: TcpStream, endpoint: VirtualEndpoint, stop: &Arc<AtomicB
     let Ok(write_half) = stream.try_clone() else {
         return;
     };
-    let writer = Arc::new(Mutex::new(write_half));
+    bridge(stream, write_half, endpoint, stop);
+}
+
+/// Serves one SLCAN client over a byte stream that is not a socket — a serial line, the
+/// master side of a pseudo-terminal whose slave a serial client opens — on an endpoint of
+/// `bus`, in two threads as the TCP clients are; the returned thread ends when `reader`
+/// reports end of file or an error (a pseudo-terminal's master: its slave was closed).
+pub fn serve_stream<R, W>(bus: &VirtualBus, reader: R, writer: W) -> JoinHandle<()>
+where
+    R: Read + Send + 'static,
+    W: Write + Send + 'static,
+{
+    let endpoint = bus.endpoint();
+    std::thread::spawn(move || bridge(reader, writer, endpoint, &Arc::new(AtomicBool::new(false))))
+}
+
+/// The two threads of one client: see [`serve_client`].
+fn bridge<R: Read, W: Write + Send + 'static>(
+    reader: R,
+    writer: W,
+    endpoint: VirtualEndpoint,
+    stop: &Arc<AtomicBool>,
+) {
+    let writer = Arc::new(Mutex::new(writer));
     let open = Arc::new(AtomicBool::new(false));
     let done = Arc::new(AtomicBool::new(false));
     let sender = endpoint.sender();
@@ -100,15 +124,15 @@ fn serve_client(stream: TcpStream, endpoint: VirtualEndpoint, stop: &Arc<AtomicB
         let (writer, open, done, stop) = (writer.clone(), open.clone(), done.clone(), stop.clone());
         std::thread::spawn(move || forward(endpoint, &writer, &open, &done, &stop))
     };
-    read_lines(stream, &sender, &writer, &open, stop);
+    read_lines(reader, &sender, &writer, &open, stop);
     done.store(true, Ordering::Release);
     let _ = forwarder.join();
 }
 
 /// Bus → client: every due frame, batched into one write per wake-up.
-fn forward(
+fn forward<W: Write>(
     mut endpoint: VirtualEndpoint,
-    writer: &Mutex<TcpStream>,
+    writer: &Mutex<W>,
     open: &AtomicBool,
     done: &AtomicBool,
     stop: &AtomicBool,
@@ -136,10 +160,10 @@ fn forward(
 }
 
 /// Client → bus: Lawicel lines decoded, frames sent, commands answered.
-fn read_lines(
-    mut stream: TcpStream,
+fn read_lines<R: Read, W: Write>(
+    mut stream: R,
     sender: &VirtualSender,
-    writer: &Mutex<TcpStream>,
+    writer: &Mutex<W>,
     open: &AtomicBool,
     stop: &AtomicBool,
 ) {
