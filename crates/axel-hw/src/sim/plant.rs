@@ -39,6 +39,10 @@ const IPHI1: usize = 4;
 const IPHI2: usize = 5;
 const ITHETA_C: usize = 6;
 
+/// A wrap point this close to the tether's line is on it \[m\] (a micrometre: well below
+/// what would change the tension, `EA · 1 µm² / l²`).
+pub const ON_LINE_M: f64 = 1e-6;
+
 /// What the plant gives the drives and sensors after a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantOutput {
@@ -180,12 +184,13 @@ impl Plant {
         self.anchor0
     }
 
-    /// The tether will wrap an intermediate anchor at `point_in_slope` (slope frame, on
-    /// the ground beside a₀'s height) once its free segment's straight line sweeps over it
-    /// (checked after each step; at once if it lies on the line now): from then on the
-    /// free segment starts there, and the tether from the previous anchor point to it lies
-    /// still, keeping its strain (so the tension is continuous). Errors if untethered or
-    /// not finite. A later call replaces a wrap still pending.
+    /// The tether will wrap an intermediate anchor at `point_in_slope` (slope frame, x and
+    /// y; an obstacle standing taller than the tether) once its free segment's straight
+    /// line sweeps over it in the slope plane (checked after each step; at once if it lies
+    /// on the line now): from then on the free segment starts there, at the height the line
+    /// passed, and the tether from the previous anchor point to it lies still, keeping its
+    /// strain (so the tension is continuous). Errors if untethered or not finite. A later
+    /// call replaces a wrap still pending.
     pub fn wrap_when_swept(&mut self, point_in_slope: [f64; 2]) -> Result<()> {
         if self.sim.anchor_in_slope().is_none() || !point_in_slope.iter().all(|v| v.is_finite()) {
             return Err(crate::HwError::InvalidParameter {
@@ -203,17 +208,20 @@ impl Plant {
         self.pending_wrap.is_some()
     }
 
-    /// Which side of the free segment's line `p` is on (the sign of the cross product,
-    /// anchor → tip × anchor → p) and whether it lies between them along it.
-    fn side_of_tether(&self, p: [f64; 2]) -> (f64, bool) {
+    /// Which side of the free segment's line (in the slope plane) `p` is on — its signed
+    /// distance from the line anchor → tip \[m\], zero within [`ON_LINE_M`] — and where it
+    /// lies along it (0 at the anchor point, 1 at the tip).
+    fn side_of_tether(&self, p: [f64; 2]) -> (f64, f64) {
         let Some(a) = self.sim.anchor_in_slope() else {
-            return (0.0, false);
+            return (0.0, f64::NAN);
         };
         let tip = self.sim.caster_tip(&self.sim.state().q);
         let d = [tip[0] - a[0], tip[1] - a[1]];
         let e = [p[0] - a[0], p[1] - a[1]];
-        let along = (d[0] * e[0] + d[1] * e[1]) / (d[0] * d[0] + d[1] * d[1]).max(1e-12);
-        (d[0] * e[1] - d[1] * e[0], along > 0.0 && along < 1.0)
+        let len = d[0].hypot(d[1]).max(1e-12);
+        let along = (d[0] * e[0] + d[1] * e[1]) / (len * len);
+        let side = (d[0] * e[1] - d[1] * e[0]) / len;
+        (if side.abs() <= ON_LINE_M { 0.0 } else { side }, along)
     }
 
     /// Wraps the pending point if the line swept over it since it was set.
@@ -221,18 +229,26 @@ impl Plant {
         let Some((p, side0)) = self.pending_wrap else {
             return Ok(());
         };
-        let (side, between) = self.side_of_tether(p);
+        let (side, along) = self.side_of_tether(p);
+        let between = along > 0.0 && along < 1.0;
         if !(between && (side == 0.0 || side.signum() != side0.signum() || side0 == 0.0)) {
             return Ok(());
         }
         let Some(prev) = self.sim.anchor_in_slope() else {
             return Ok(());
         };
-        let lie = (p[0] - prev[0]).hypot(p[1] - prev[1]);
+        // The tether meets the obstacle at the height its line passes there (the arm's tip
+        // need not be at the anchor's height), so the wrap adds no length.
+        let tip = self.sim.caster_tip(&self.sim.state().q);
+        let point = [p[0], p[1], prev[2] + along * (tip[2] - prev[2])];
+        let lie = (0..3)
+            .map(|i| (point[i] - prev[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         // The lying part keeps its strain ε = T / EA: it holds lie / (1 + ε) of tether.
         let strain = self.out.tension / self.rover.tether_axial_rigidity;
         let free = self.sim.unreeled(self.sim.state()) - lie / (1.0 + strain);
-        self.sim.set_anchor([p[0], p[1], prev[2]], free)?;
+        self.sim.set_anchor(point, free)?;
         self.wrapped_m += lie / (1.0 + strain);
         self.pending_wrap = None;
         Ok(())
@@ -265,6 +281,43 @@ mod tests {
     use axel_dyn::{MotorMode, Rover, Scenario, SpoolDrive, simulate};
 
     use super::*;
+
+    #[test]
+    fn a_wrap_on_the_tethers_line_keeps_the_tension_and_the_tether_out() {
+        // Hanging at rest, the tether wraps a point on its line halfway to a₀: the free
+        // segment is shorter (stiffer, EA / l) but its strain is the whole tether's, so the
+        // tension is unchanged (T = EA ε), and so is the tether out (lying + free).
+        let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+        plant.settle(2.0).unwrap();
+        let before = plant.output();
+        let mut unwrapped = plant.clone();
+        let a0 = plant.anchor_in_slope().unwrap();
+        let tip = plant.sim.caster_tip(&plant.sim.state().q);
+        let mid = [0.5 * (a0[0] + tip[0]), 0.5 * (a0[1] + tip[1])];
+        plant.wrap_when_swept(mid).unwrap();
+        assert!(!plant.wrap_pending(), "a point on the line wraps at once");
+        assert_eq!(plant.anchor_in_slope().unwrap()[..2], mid);
+        assert!((plant.output().spool.0 - before.spool.0).abs() < 1e-12);
+        // The next step's tension (evaluated at its start, right after the wrap) is the
+        // unwrapped twin's, to the strain's one-step lag: the strain is the last step's
+        // tension over EA, and the settled rover's tension moves by far less than 1e-6 of
+        // itself a step (checked on the twin).
+        let after = plant.step([0.0; 2], 0.0, 0.0).unwrap();
+        let twin = unwrapped.step([0.0; 2], 0.0, 0.0).unwrap();
+        assert!((twin.tension - before.tension).abs() < 1e-6 * twin.tension);
+        assert!(
+            (after.tension - twin.tension).abs() < 1e-6 * twin.tension,
+            "{} N wrapped vs {} N",
+            after.tension,
+            twin.tension
+        );
+        // A point off the line waits until the line sweeps over it.
+        let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+        plant.settle(2.0).unwrap();
+        plant.wrap_when_swept([mid[0], mid[1] + 0.05]).unwrap();
+        assert!(plant.wrap_pending());
+        assert!(plant.wrap_when_swept([f64::NAN, 0.0]).is_err());
+    }
 
     #[test]
     fn equal_wheel_torques_down_the_fall_line_are_axel_dyns_sagittal_run() {
