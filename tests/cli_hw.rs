@@ -270,7 +270,7 @@ fn sim_follows_a_plan_and_compares_tension() {
     std::fs::write(
         &plan,
         r#"{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [-0.1, 0.0], "tension_n": 230.0},
-                                             {"p_in_slope_m": [-0.2, 0.0], "tension_n": 260.0}]}"#,
+                                             {"p_in_slope_m": [-0.2, 0.05], "tension_n": 260.0}]}"#,
     )
     .unwrap();
     let v = json(
@@ -282,8 +282,19 @@ fn sim_follows_a_plan_and_compares_tension() {
     );
     let w = v["waypoints"].as_array().unwrap();
     assert_eq!(w.len(), 2);
-    for (k, p) in w.iter().zip([230.0, 260.0]) {
+    for ((k, p), at) in w
+        .iter()
+        .zip([230.0, 260.0])
+        .zip([[-0.1, 0.0], [-0.2, 0.05]])
+    {
         assert_eq!(k["reached"], true);
+        // There in x and y (the second waypoint 5 cm across the slope).
+        let got = &k["p_in_slope_m"];
+        let (x, y) = (got[0].as_f64().unwrap(), got[1].as_f64().unwrap());
+        assert!(
+            (x - at[0]).hypot(y - at[1]) < axel_hw::executor::ARRIVAL_M,
+            "{k}"
+        );
         // Followed in x and y: the cross-track error is reported and inside its bound.
         let xt = k["max_cross_track_m"].as_f64().unwrap();
         assert!(xt <= axel_hw::executor::CROSS_TRACK_BOUND_M, "{k}");

@@ -71,9 +71,12 @@ pub struct SimArgs {
     /// Record frames and telemetry to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Follow this plan — a `plan.json` of `axel plan` (its descent), or the executor's own
-    /// JSON (waypoints in the slope frame with predicted tensions) — and compare measured
-    /// with predicted tension, instead of driving at --speed.
+    /// Follow this plan in x and y — a `plan.json` of `axel plan` (its descent), or the
+    /// executor's own JSON: `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y],
+    /// "tension_n": T, "anchor_in_slope_m": [x, y]}]}` (slope frame, x up-slope, y across,
+    /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting
+    /// the cross-track error and the measured against the predicted tension, instead of
+    /// driving at --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
     /// Driving speed along a `plan.json`'s descent, m/s.

@@ -275,9 +275,10 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
     // two 30° corners. The rover turns at each by the wheels' speed difference and keeps to
     // the polyline; the tension stays in the loop's band (±15 % of Eq. 5.1's: the tether to
     // the anchor 3.8 m up-slope leans ≤ 3° off the fall line here). (A 90° corner is out of
-    // reach: driving across, the tether's pull at the arm's tip, ≈ 220 N × 1 m, turns the
-    // rover back harder than the wheels' differential, 2 × 60 N·m / 0.33 m × 0.4 m ≈ 145 N·m,
-    // can hold; the rover keeps within ≈ 40° of its tether.)
+    // reach: heading across, the tether's pull at the arm's tip, ≈ 220 N × 0.8 m ≈ 176 N·m,
+    // turns the rover back harder than the wheels' differential can hold, 2 × 60 N·m /
+    // 0.33 m × 0.4 m ≈ 145 N·m: the heading stays within asin(145 / 176) ≈ 55° of the
+    // tether.)
     let c = [
         -0.3 - 0.3 * 30f64.to_radians().cos(),
         0.3 * 30f64.to_radians().sin(),
