@@ -71,9 +71,12 @@ pub struct SimArgs {
     /// Record frames and telemetry to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Follow this plan — a `plan.json` of `axel plan` (its descent), or the executor's own
-    /// JSON (waypoints in the slope frame with predicted tensions) — and compare measured
-    /// with predicted tension, instead of driving at --speed.
+    /// Follow this plan in x and y — a `plan.json` of `axel plan` (its descent), or the
+    /// executor's own JSON: `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y],
+    /// "tension_n": T, "anchor_in_slope_m": [x, y]}]}` (slope frame, x up-slope, y across,
+    /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting
+    /// the cross-track error and the measured against the predicted tension, instead of
+    /// driving at --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
     /// Driving speed along a `plan.json`'s descent, m/s.
@@ -317,12 +320,19 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         let value = serde_json::json!({"waypoints": reports, "events": rover.master.events(), "faults": rover.outcomes()});
         return out.emit(&value, || {
             let mut s =
-                String::from("waypoint reached   t s  predicted N  measured N  max error N");
+                String::from("waypoint reached   t s  predicted N  measured N  max error N  cross-track max/RMS m");
             for w in &reports {
                 let _ = write!(
                     s,
-                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}",
-                    w.index, w.reached, w.t_s, w.predicted_n, w.measured_n, w.max_error_n
+                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}  {:.3}/{:.3}",
+                    w.index,
+                    w.reached,
+                    w.t_s,
+                    w.predicted_n,
+                    w.measured_n,
+                    w.max_error_n,
+                    w.max_cross_track_m,
+                    w.rms_cross_track_m
                 );
             }
             s

@@ -1,11 +1,28 @@
 //! The plant behind the simulated bus: axel-dyn's [`Simulator`] of Axel 2 on a slope,
-//! tethered to an anchor, stepped at 1 ms with the drives' torques and the spool drive's
+//! tethered to an anchor, stepped at 1 ms with each drive's own torque and the spool drive's
 //! reel-rate command (axel-dyn's torque-limited rate servo: above `torque_max / r_drum` of
 //! tension the drum slips and pays out).
 //!
-//! axel-dyn's scenario has one motor mode for both wheels, so the two wheel drives' torques
-//! are averaged (no differential steering in this plant). The anchor is fixed in the plant:
-//! an anchor-slip fault is what the anchor rover reports on the bus, not a moved anchor.
+//! The model is axel-dyn's whole multiple-model system (thesis §4.2, Eq. 4.20): the rover is
+//! a body on the slope plane with position `(x, y)` (thesis frame: x up-slope, y across, z
+//! into the slope), heading α, body pitch β, the two wheel angles and the caster arm. Each
+//! wheel drive's torque goes to its own wheel ([`Simulator::set_wheel_modes`]), so unequal
+//! torques steer (differential steering). What that model assumes, in its own docs
+//! (`simulator.rs`): the wheels roll without slipping while the friction cones allow (the
+//! no-slip one-forms of Eq. 4.32: two longitudinal, one lateral), and slip by the power
+//! dissipation principle (Coulomb friction `μ nᵢ` per wheel, lateral included) when they
+//! do not; gravity's in-plane part `m g sin θ_s` acts down-slope (−x); the caster tip drags
+//! on the ground with Coulomb friction; the tether is a unilateral spring–damper from the
+//! caster tip along the unit vector to its anchor point. Straight down the fall line with
+//! equal torques, that is the sagittal model the plant was before (same physics, same state).
+//!
+//! The anchor point is a₀ until the tether wraps an intermediate anchor (the plan's,
+//! [`Plant::wrap_when_swept`]): when the free segment's line sweeps over the point, the
+//! tether from the previous anchor point to it lies still on the ground with the strain it
+//! had (no friction on it: no capstan effect), and the free segment beyond pulls the rover.
+//! The tether is stiff (`EA / l`: a millimetre of length is hundreds of newtons), so a wrap
+//! is taken where the line meets the point, not where the plan says the rover is. An
+//! anchor-slip fault is what the anchor rover reports on the bus, not a moved anchor.
 //!
 //! May touch: axel-dyn.
 
@@ -15,10 +32,16 @@ use crate::error::Result;
 
 /// Indices into q (Eq. 4.20).
 const IX: usize = 0;
+const IY: usize = 1;
+const IALPHA: usize = 2;
 const IBETA: usize = 3;
 const IPHI1: usize = 4;
 const IPHI2: usize = 5;
 const ITHETA_C: usize = 6;
+
+/// A wrap point this close to the tether's line is on it \[m\] (a micrometre: well below
+/// what would change the tension, `EA · 1 µm² / l²`).
+pub const ON_LINE_M: f64 = 1e-6;
 
 /// What the plant gives the drives and sensors after a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,12 +52,24 @@ pub struct PlantOutput {
     pub wheels: [(f64, f64); 2],
     /// Caster joint angle and rate \[rad, rad/s\].
     pub caster: (f64, f64),
-    /// Reeled-out length \[m\] and its rate \[m/s\].
+    /// Reeled-out length \[m\] (from a₀, wraps included) and its rate \[m/s\].
     pub spool: (f64, f64),
-    /// Rover position along the slope (x up-slope, thesis frame) \[m\].
+    /// Rover (axle centre) position up the slope, thesis frame \[m\].
     pub x: f64,
+    /// Rover (axle centre) position across the slope, thesis frame \[m\].
+    pub y: f64,
+    /// Heading α \[rad\]: the caster arm points along `(cos α, sin α)` in the slope plane
+    /// (α = 0 up-slope); positive wheel rates roll the rover the other way (backwards).
+    pub heading: f64,
     /// Body pitch β \[rad\].
     pub beta: f64,
+}
+
+impl PlantOutput {
+    /// The rover's position in the slope plane, thesis frame (x up-slope, y across) \[m\].
+    pub fn p_in_slope(&self) -> [f64; 2] {
+        [self.x, self.y]
+    }
 }
 
 /// The tethered rover.
@@ -44,6 +79,13 @@ pub struct Plant {
     sim: Simulator,
     out: PlantOutput,
     drum_radius: f64,
+    /// Tether lying from a₀ to the current anchor point over the wraps \[m\].
+    wrapped_m: f64,
+    /// The first anchor a₀ (slope frame).
+    anchor0: Option<[f64; 3]>,
+    /// A wrap point waiting for the tether's line to sweep over it, and the side of the
+    /// line it was on when set ([`Plant::side_of_tether`]).
+    pending_wrap: Option<([f64; 2], f64)>,
 }
 
 impl Plant {
@@ -73,9 +115,14 @@ impl Plant {
                 caster: (0.0, 0.0),
                 spool: (0.0, 0.0),
                 x: 0.0,
+                y: 0.0,
+                heading: 0.0,
                 beta: 0.0,
             },
             drum_radius,
+            wrapped_m: 0.0,
+            anchor0: scenario.anchor_in_slope,
+            pending_wrap: None,
         };
         p.fill(0.0);
         Ok(p)
@@ -88,8 +135,10 @@ impl Plant {
             tension,
             wheels: [(q[IPHI1], qd[IPHI1]), (q[IPHI2], qd[IPHI2])],
             caster: (q[ITHETA_C], qd[ITHETA_C]),
-            spool: (s.tether_length, s.reel_speed),
+            spool: (s.tether_length + self.wrapped_m, s.reel_speed),
             x: q[IX],
+            y: q[IY],
+            heading: q[IALPHA],
             beta: q[IBETA],
         };
     }
@@ -125,17 +174,96 @@ impl Plant {
         Ok(())
     }
 
-    /// One step with wheel torque (both wheels), caster torque \[N·m\] and reel-rate
-    /// command \[m/s\] (positive pays out).
+    /// The point the tether pulls from now (a₀ or the last wrap), slope frame, if tethered.
+    pub fn anchor_in_slope(&self) -> Option<[f64; 3]> {
+        self.sim.anchor_in_slope()
+    }
+
+    /// The first anchor a₀ (slope frame), if tethered.
+    pub fn anchor0_in_slope(&self) -> Option<[f64; 3]> {
+        self.anchor0
+    }
+
+    /// The tether will wrap an intermediate anchor at `point_in_slope` (slope frame, x and
+    /// y; an obstacle standing taller than the tether) once its free segment's straight
+    /// line sweeps over it in the slope plane (checked after each step; at once if it lies
+    /// on the line now): from then on the free segment starts there, at the height the line
+    /// passed, and the tether from the previous anchor point to it lies still, keeping its
+    /// strain (so the tension is continuous). Errors if untethered or not finite. A later
+    /// call replaces a wrap still pending.
+    pub fn wrap_when_swept(&mut self, point_in_slope: [f64; 2]) -> Result<()> {
+        if self.sim.anchor_in_slope().is_none() || !point_in_slope.iter().all(|v| v.is_finite()) {
+            return Err(crate::HwError::InvalidParameter {
+                name: "wrap point",
+                value: format!("{point_in_slope:?}"),
+                reason: "a wrap needs a tethered plant and a finite point",
+            });
+        }
+        self.pending_wrap = Some((point_in_slope, self.side_of_tether(point_in_slope).0));
+        self.check_wrap()
+    }
+
+    /// Whether a wrap is pending (not yet swept).
+    pub fn wrap_pending(&self) -> bool {
+        self.pending_wrap.is_some()
+    }
+
+    /// Which side of the free segment's line (in the slope plane) `p` is on — its signed
+    /// distance from the line anchor → tip \[m\], zero within [`ON_LINE_M`] — and where it
+    /// lies along it (0 at the anchor point, 1 at the tip).
+    fn side_of_tether(&self, p: [f64; 2]) -> (f64, f64) {
+        let Some(a) = self.sim.anchor_in_slope() else {
+            return (0.0, f64::NAN);
+        };
+        let tip = self.sim.caster_tip(&self.sim.state().q);
+        let d = [tip[0] - a[0], tip[1] - a[1]];
+        let e = [p[0] - a[0], p[1] - a[1]];
+        let len = d[0].hypot(d[1]).max(1e-12);
+        let along = (d[0] * e[0] + d[1] * e[1]) / (len * len);
+        let side = (d[0] * e[1] - d[1] * e[0]) / len;
+        (if side.abs() <= ON_LINE_M { 0.0 } else { side }, along)
+    }
+
+    /// Wraps the pending point if the line swept over it since it was set.
+    fn check_wrap(&mut self) -> Result<()> {
+        let Some((p, side0)) = self.pending_wrap else {
+            return Ok(());
+        };
+        let (side, along) = self.side_of_tether(p);
+        let between = along > 0.0 && along < 1.0;
+        if !(between && (side == 0.0 || side.signum() != side0.signum() || side0 == 0.0)) {
+            return Ok(());
+        }
+        let Some(prev) = self.sim.anchor_in_slope() else {
+            return Ok(());
+        };
+        // The tether meets the obstacle at the height its line passes there (the arm's tip
+        // need not be at the anchor's height), so the wrap adds no length.
+        let tip = self.sim.caster_tip(&self.sim.state().q);
+        let point = [p[0], p[1], prev[2] + along * (tip[2] - prev[2])];
+        let lie = (0..3)
+            .map(|i| (point[i] - prev[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        // The lying part keeps its strain ε = T / EA: it holds lie / (1 + ε) of tether.
+        let strain = self.out.tension / self.rover.tether_axial_rigidity;
+        let free = self.sim.unreeled(self.sim.state()) - lie / (1.0 + strain);
+        self.sim.set_anchor(point, free)?;
+        self.wrapped_m += lie / (1.0 + strain);
+        self.pending_wrap = None;
+        Ok(())
+    }
+
+    /// One step with each wheel's torque (left, right), the caster torque \[N·m\] and the
+    /// reel-rate command \[m/s\] (positive pays out).
     pub fn step(
         &mut self,
-        wheel_torque: f64,
+        wheel_torques: [f64; 2],
         caster_torque: f64,
         reel_rate: f64,
     ) -> Result<PlantOutput> {
-        self.sim.set_wheels(MotorMode::Torque {
-            torque: wheel_torque,
-        })?;
+        let [left, right] = wheel_torques.map(|torque| MotorMode::Torque { torque });
+        self.sim.set_wheel_modes(left, right)?;
         self.sim.set_caster(MotorMode::Torque {
             torque: caster_torque,
         })?;
@@ -143,6 +271,84 @@ impl Plant {
         // The tension at the step's start (the sensor's sample lags the state by one step).
         let tension = self.sim.step().tension;
         self.fill(tension);
+        self.check_wrap()?;
         Ok(self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use axel_dyn::{MotorMode, Rover, Scenario, SpoolDrive, simulate};
+
+    use super::*;
+
+    #[test]
+    fn a_wrap_on_the_tethers_line_keeps_the_tension_and_the_tether_out() {
+        // Hanging at rest, the tether wraps a point on its line halfway to a₀: the free
+        // segment is shorter (stiffer, EA / l) but its strain is the whole tether's, so the
+        // tension is unchanged (T = EA ε), and so is the tether out (lying + free).
+        let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+        plant.settle(2.0).unwrap();
+        let before = plant.output();
+        let mut unwrapped = plant.clone();
+        let a0 = plant.anchor_in_slope().unwrap();
+        let tip = plant.sim.caster_tip(&plant.sim.state().q);
+        let mid = [0.5 * (a0[0] + tip[0]), 0.5 * (a0[1] + tip[1])];
+        plant.wrap_when_swept(mid).unwrap();
+        assert!(!plant.wrap_pending(), "a point on the line wraps at once");
+        assert_eq!(plant.anchor_in_slope().unwrap()[..2], mid);
+        assert!((plant.output().spool.0 - before.spool.0).abs() < 1e-12);
+        // The next step's tension (evaluated at its start, right after the wrap) is the
+        // unwrapped twin's, to the strain's one-step lag: the strain is the last step's
+        // tension over EA, and the settled rover's tension moves by far less than 1e-6 of
+        // itself a step (checked on the twin).
+        let after = plant.step([0.0; 2], 0.0, 0.0).unwrap();
+        let twin = unwrapped.step([0.0; 2], 0.0, 0.0).unwrap();
+        assert!((twin.tension - before.tension).abs() < 1e-6 * twin.tension);
+        assert!(
+            (after.tension - twin.tension).abs() < 1e-6 * twin.tension,
+            "{} N wrapped vs {} N",
+            after.tension,
+            twin.tension
+        );
+        // A point off the line waits until the line sweeps over it.
+        let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+        plant.settle(2.0).unwrap();
+        plant.wrap_when_swept([mid[0], mid[1] + 0.05]).unwrap();
+        assert!(plant.wrap_pending());
+        assert!(plant.wrap_when_swept([f64::NAN, 0.0]).is_err());
+    }
+
+    #[test]
+    fn equal_wheel_torques_down_the_fall_line_are_axel_dyns_sagittal_run() {
+        // The reference: axel-dyn's recorded run of the tethered slope with ONE motor mode
+        // for both wheels (the sagittal case), paying out at 0.05 m/s under a constant wheel
+        // torque. The plant, stepped with that torque on each wheel separately, must give
+        // the same trajectory and tension, and stay on the fall line (y = 0, α = 0).
+        let rover = Rover::axel2();
+        let mut sc = Scenario::tethered_slope(&rover, 30f64.to_radians(), 3.0);
+        sc.wheels = MotorMode::Torque { torque: 5.0 };
+        sc.caster = MotorMode::Torque { torque: 0.0 };
+        sc.spool = SpoolDrive::Rate { rate: 0.05 };
+        let reference = simulate(&rover, &sc, 1.0, 1e-3).unwrap();
+        let mut plant = Plant::new(rover, &sc, 1e-3).unwrap();
+        let mut worst = [0.0_f64; 3];
+        for k in 0..1000 {
+            let o = plant.step([5.0, 5.0], 0.0, 0.05).unwrap();
+            // Sample k: the state at step k's start and the tension evaluated there; the
+            // plant reports the state after its step and the tension at the step's start.
+            let (x_ref, t_ref) = (reference.q[k + 1][0], reference.tension[k]);
+            worst[0] = worst[0].max((o.x - x_ref).abs());
+            worst[1] = worst[1].max((o.tension - t_ref).abs());
+            worst[2] = worst[2].max(o.y.abs().max(o.heading.abs()));
+        }
+        assert!(worst[0] < 1e-9, "x differs by {} m", worst[0]);
+        assert!(worst[1] < 1e-6, "tension differs by {} N", worst[1]);
+        assert!(worst[2] < 1e-12, "left the fall line: {}", worst[2]);
+        assert!(
+            plant.output().x < -0.01,
+            "it drove down: {:?}",
+            plant.output()
+        );
     }
 }
