@@ -1,6 +1,7 @@
 //! Speed of axel-hw: the master's control cycle at 1 kHz on the virtual bus (cycle-start
 //! jitter p50/p99/max over 5 s, target p99 ≤ 100 µs; drives and load cell answer every SYNC
-//! from another thread), and frames per second through each bus implementation (virtual
+//! from another thread; with normal scheduling and with SCHED_FIFO 50, alternating, side by
+//! side), and frames per second through each bus implementation (virtual
 //! bus endpoint to endpoint; SLCAN over TCP through the gateway, both ways, beside the
 //! virtual bus; SocketCAN on vcan0 when the kernel has it — otherwise the qemu vcan test,
 //! `scripts/qemu-can/run`, measures it under emulation). Each figure is the median of 5
@@ -21,18 +22,34 @@ use axel_hw::canopen::sdo::RealTime;
 use axel_hw::config::RoverConfig;
 use axel_hw::master::Master;
 use axel_hw::realtime::cycle_loop;
+use axel_hw::scheduling::{Scheduling, schedule_current_thread};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
 
+fn loadavg() -> String {
+    std::fs::read_to_string("/proc/loadavg").unwrap_or_else(|_| "unknown".into())
+}
+
 fn pct(sorted: &[f64], p: f64) -> f64 {
     axel_hw::sim::campaign::percentile(sorted, p)
 }
 
-/// The 1 kHz cycle: lateness of each cycle start, µs.
-fn cycle_jitter(seconds: f64) -> Vec<f64> {
+/// The 1 kHz cycle on a thread of its own scheduled as `rt_priority` asks (0: normal):
+/// how it was scheduled, and the lateness of each cycle start, µs.
+fn cycle_jitter(seconds: f64, rt_priority: u8) -> (Scheduling, Vec<f64>) {
+    std::thread::spawn(move || {
+        let scheduling = schedule_current_thread(rt_priority).unwrap();
+        (scheduling, cycle_jitter_here(seconds))
+    })
+    .join()
+    .unwrap()
+}
+
+/// The 1 kHz cycle on this thread: lateness of each cycle start, µs.
+fn cycle_jitter_here(seconds: f64) -> Vec<f64> {
     let bus = VirtualBus::new();
     let mut responder = bus.endpoint();
     let stop = Arc::new(AtomicBool::new(false));
@@ -91,15 +108,31 @@ fn throughput(tx: &mut dyn CanBus, rx: &mut dyn CanBus, n: usize) -> f64 {
 
 fn main() {
     let reps = 5;
-    let runs: Vec<Vec<f64>> = (0..reps).map(|_| cycle_jitter(5.0)).collect();
-    let p50 = median(runs.iter().map(|r| pct(r, 50.0)).collect());
-    let p99 = median(runs.iter().map(|r| pct(r, 99.0)).collect());
-    let max = median(runs.iter().map(|r| *r.last().unwrap()).collect());
-    println!(
-        "1 kHz cycle on the virtual bus, {} cycles x {reps}: start lateness p50 {p50:.1} µs, p99 {p99:.1} µs, max {max:.1} µs (target p99 <= 100 µs: {})",
-        runs[0].len(),
-        if p99 <= 100.0 { "met" } else { "NOT met" }
-    );
+    println!("load average before: {}", loadavg().trim());
+    // Normal scheduling and SCHED_FIFO side by side, alternating, on the same machine state.
+    let mut normal = Vec::new();
+    let mut fifo = Vec::new();
+    let mut granted = None;
+    for _ in 0..reps {
+        normal.push(cycle_jitter(5.0, 0).1);
+        let (scheduling, late) = cycle_jitter(5.0, 50);
+        granted = Some(scheduling);
+        fifo.push(late);
+    }
+    for (what, runs) in [("normal scheduling", &normal), ("SCHED_FIFO 50", &fifo)] {
+        let p50 = median(runs.iter().map(|r| pct(r, 50.0)).collect());
+        let p99 = median(runs.iter().map(|r| pct(r, 99.0)).collect());
+        let max = median(runs.iter().map(|r| *r.last().unwrap()).collect());
+        println!(
+            "1 kHz cycle on the virtual bus, {what}, {} cycles x {reps}: start lateness p50 {p50:.1} µs, p99 {p99:.1} µs, max {max:.1} µs (target p99 <= 100 µs: {})",
+            runs[0].len(),
+            if p99 <= 100.0 { "met" } else { "NOT met" }
+        );
+    }
+    if let Some(g) = granted {
+        println!("the SCHED_FIFO runs got: {}", g.describe());
+    }
+    println!("load average after: {}", loadavg().trim());
 
     let bus = VirtualBus::new();
     let (mut a, mut b) = (bus.endpoint(), bus.endpoint());

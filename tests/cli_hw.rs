@@ -417,6 +417,17 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
     );
     let dev = devices_report(devices);
 
+    // The cycle's thread got SCHED_FIFO at the default priority, or the report says why not.
+    let sched = &run["scheduling"];
+    match sched["policy"].as_str() {
+        Some("fifo") => assert_eq!(sched["priority"], 50, "{sched}"),
+        Some("normal") => assert!(
+            sched["refused"].as_str().is_some_and(|r| !r.is_empty()),
+            "{sched}"
+        ),
+        _ => panic!("scheduling: {sched}"),
+    }
+
     // The master brought every drive to operation enabled (NMT, SDO set-up, controlword
     // sequence), as the master and as the drives themselves saw it.
     let enabled = f(&run["enabled_at_s"]);

@@ -161,6 +161,11 @@ pub struct RunArgs {
     /// Record to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// SCHED_FIFO priority of the control cycle's thread, 1-99 (0: normal scheduling). Where
+    /// the OS refuses (no CAP_SYS_NICE or RLIMIT_RTPRIO), the run goes on with normal
+    /// scheduling and says so.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u8).range(0..=99))]
+    pub rt_priority: u8,
 }
 
 /// `axel hw log`
@@ -465,6 +470,7 @@ fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
         drive_from_s: 0.5,
         accel_m_s2: a.accel,
         operator_stop_s: a.stop_at,
+        rt_priority: a.rt_priority,
     };
     let report = axel_hw::realtime::run_hardware(bus, cfg, opts, log.as_mut())?;
     if let Some(l) = log {
@@ -473,8 +479,9 @@ fn run_master(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
     out.emit(&report, || {
         let t = &report.tension;
         let mut s = format!(
-            "{} cycles, start jitter p50 {:.1} µs, p99 {:.1} µs; drives enabled {}; tension {:.1}..{:.1} N ({:.1} % in band)",
+            "{} cycles ({}), start jitter p50 {:.1} µs, p99 {:.1} µs; drives enabled {}; tension {:.1}..{:.1} N ({:.1} % in band)",
             report.cycles,
+            report.scheduling.describe(),
             report.jitter_p50_us,
             report.jitter_p99_us,
             report.enabled_at_s.map_or("never".to_owned(), |s| format!("after {s:.3} s")),

@@ -13,9 +13,11 @@
 //! - [`sim`]: simulated drives, load cell and anchor rover on a virtual bus around
 //!   axel-dyn's simulator, run by the same master ([`master`]) that drives hardware.
 //! - [`mcap_log`]: the one MCAP writer (hardware telemetry and `axel simulate`).
+//! - [`realtime`]: the master on a real bus in wall-clock time; [`scheduling`]: SCHED_FIFO
+//!   for its cycle thread.
 //!
 //! May depend on: axel-dyn, socketcan, serialport, mcap, serde, serde_json, toml, thiserror,
-//! fastrand.
+//! fastrand, thread-priority.
 
 pub mod bus;
 pub mod canopen;
@@ -28,4 +30,5 @@ pub mod executor;
 pub mod master;
 pub mod mcap_log;
 pub mod realtime;
+pub mod scheduling;
 pub mod sim;

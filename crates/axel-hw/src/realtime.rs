@@ -2,9 +2,11 @@
 //! fixed-rate cycle that handles every frame as it arrives between cycles, drives at the
 //! commanded speed, presses the operator stop if asked, and at the end shuts the drives
 //! down; cycle-start jitter, the time to operation enabled, the tension and any quick stop
-//! are measured; frames and telemetry go to the recorder.
+//! are measured; frames and telemetry go to the recorder. The run has a thread of its own,
+//! put on SCHED_FIFO when asked ([`RunOptions::rt_priority`], [`crate::scheduling`]); the
+//! report says what the OS granted.
 //!
-//! May touch: the bus trait, the master, the MCAP writer.
+//! May touch: the bus trait, the master, the MCAP writer, the run thread's scheduling.
 
 use std::time::Duration;
 
@@ -19,6 +21,7 @@ use crate::control::tension_stats::{SETTLE_S, TensionAccumulator, TensionStats};
 use crate::error::Result;
 use crate::master::{DriveView, Master};
 use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
+use crate::scheduling::{Scheduling, schedule_current_thread};
 
 /// How long before a cycle's start the loop stops sleeping and polls.
 pub const SPIN: Duration = Duration::from_micros(300);
@@ -26,6 +29,8 @@ pub const SPIN: Duration = Duration::from_micros(300);
 /// What a hardware run did.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
+    /// How the cycle's thread was scheduled (what the OS granted).
+    pub scheduling: Scheduling,
     /// Cycles run.
     pub cycles: usize,
     /// Cycle-start lateness p50 \[µs\].
@@ -145,6 +150,9 @@ pub struct RunOptions {
     pub accel_m_s2: f64,
     /// When the operator stop is pressed, if at all \[s\].
     pub operator_stop_s: Option<f64>,
+    /// SCHED_FIFO priority of the run's thread, 1–99 (0: normal scheduling); when the OS
+    /// refuses, the run goes on with normal scheduling and the report says why.
+    pub rt_priority: u8,
 }
 
 /// Cycles run at the end with the drives commanded to shut down, so that they end disabled
@@ -152,12 +160,30 @@ pub struct RunOptions {
 const SHUTDOWN_CYCLES: usize = 25;
 
 /// `axel hw run`: configure the rover on `bus`, enable, drive as `opts` says, record, then
-/// shut the drives down.
+/// shut the drives down — on a thread of its own, scheduled as `opts.rt_priority` asks.
 pub fn run_hardware(
     bus: Box<dyn CanBus>,
     cfg: RoverConfig,
     opts: RunOptions,
+    log: Option<&mut McapLog>,
+) -> Result<RunReport> {
+    std::thread::scope(|s| {
+        let run = s.spawn(move || {
+            let scheduling = schedule_current_thread(opts.rt_priority)?;
+            run_on_this_thread(bus, cfg, opts, log, scheduling)
+        });
+        run.join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    })
+}
+
+/// [`run_hardware`]'s body, on the calling thread (scheduled as `scheduling` says).
+fn run_on_this_thread(
+    bus: Box<dyn CanBus>,
+    cfg: RoverConfig,
+    opts: RunOptions,
     mut log: Option<&mut McapLog>,
+    scheduling: Scheduling,
 ) -> Result<RunReport> {
     let band = cfg.tension.band_n;
     let mut t = RealTime::new(bus);
@@ -210,6 +236,7 @@ pub fn run_hardware(
     )?;
     late.sort();
     Ok(RunReport {
+        scheduling,
         cycles: late.len(),
         jitter_p50_us: pct_us(&late, 50.0),
         jitter_p99_us: pct_us(&late, 99.0),
