@@ -117,26 +117,24 @@ def test_ctrl_c_stops_the_work_mid_run(which, how, request):
     interrupted = []  # when the interrupt was raised (monotonic seconds)
 
     def sigint():
-        interrupted.append(time.monotonic())
         _thread.interrupt_main()
 
-    # SIGINT 0.3 s after the stage's first report (so that it lands in the band loop).
-    timer = threading.Timer(0.3, sigint)
-
+    # The interrupt comes at 10 % of the work, however fast the build is (a SIGINT on a
+    # timer could come after a release build had finished), from another thread: it lands
+    # while the main thread waits in the binding, not inside this callback.
     def progress(s, done, total):
         if s == stage:
             seen.append(done / total)
-            if how == "sigint" and len(seen) == 1:
-                timer.start()
-            if how == "callback raises" and done / total >= 0.1:
+            if not interrupted and done / total >= 0.1:
                 interrupted.append(time.monotonic())
-                raise KeyboardInterrupt
+                if how == "sigint":
+                    threading.Thread(target=sigint).start()
+                else:
+                    raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         run(progress)
     returned = time.monotonic()
-    if how == "sigint":
-        timer.join()
     # It stopped mid-run: some progress, far from the end, and soon after the interrupt
     # (the wait wakes every 50 ms; 1 s leaves room for a loaded machine).
     assert seen and seen[-1] < 0.9, seen
