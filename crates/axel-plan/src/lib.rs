@@ -16,6 +16,7 @@ mod btm;
 mod btm_update;
 mod canvas;
 mod corridor;
+mod deferral;
 mod error;
 mod free_region;
 mod funnel;

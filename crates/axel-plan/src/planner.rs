@@ -37,6 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::btm::Btm;
 use crate::corridor::{Corridor, Corridors};
+use crate::deferral::FailedPrefixes;
 use crate::error::{PlanError, Result};
 use crate::free_region::{band_rows, traced_region};
 use crate::geom::{Pt, dist, norm};
@@ -731,13 +732,32 @@ impl Planner {
         let mut search = self.corridors(&btm, anchor, goal, true)?;
         let mut verdicts = Vec::new();
         let mut rank = 0;
+        // Sleeves sharing the anchors where a better one's walk failed wait here until the
+        // search has nothing else ([`crate::deferral`]).
+        let mut failed = FailedPrefixes::default();
+        let mut deferred = std::collections::VecDeque::new();
+        let mut deferred_count = 0;
+        let status_of = |search: &Corridors<'_, &Btm>, deferred_count| SearchStatus {
+            deferred_sharing_failure: deferred_count,
+            ..search.status()
+        };
         while rank < self.params.max_sleeves {
             let t0 = Instant::now();
+            let next = loop {
+                match search.next_corridor()? {
+                    Some(c) if failed.shares(&c.shp) => {
+                        deferred.push_back(c);
+                        deferred_count += 1;
+                    }
+                    Some(c) => break Some(c),
+                    None => break deferred.pop_front(),
+                }
+            };
             let Some(Corridor {
                 sleeve,
                 shp,
                 distinctness_m,
-            }) = search.next_corridor()?
+            }) = next
             else {
                 break;
             };
@@ -763,14 +783,17 @@ impl Planner {
                     timings.total_s = t_start.elapsed().as_secs_f64();
                     plan.timings = timings;
                     plan.rejected = verdicts;
-                    plan.search = Some(search.status());
+                    plan.search = Some(status_of(&search, deferred_count));
                     return Ok(plan);
                 }
-                Err(failure) => verdicts.push(verdict(failure)),
+                Err(failure) => {
+                    failed.record(&shp, &failure);
+                    verdicts.push(verdict(failure));
+                }
             }
             rank += 1;
         }
-        let status = search.status();
+        let status = status_of(&search, deferred_count);
         // When the search's filters left nothing to examine, say why the shortest sleeve fails.
         let shortest = if verdicts.is_empty() {
             drop(search);
@@ -953,8 +976,15 @@ impl Planner {
                 miss_deg: None,
             }));
         }
-        let descent_line = find_path(&window, &descent_mask, from, g, cost).ok_or_else(no_path)?;
-        let ascent_line = find_path(&window, &ascent_mask, g, a, cost).ok_or_else(no_path)?;
+        // The two paths are independent: found side by side.
+        let (descent_line, ascent_line) = rayon::join(
+            || find_path(&window, &descent_mask, from, g, cost),
+            || find_path(&window, &ascent_mask, g, a, cost),
+        );
+        let (descent_line, ascent_line) = (
+            descent_line.ok_or_else(no_path)?,
+            ascent_line.ok_or_else(no_path)?,
+        );
         let mut warnings = Vec::new();
         let descent = self.waypoints(grid, walked, &descent_line, &mut warnings);
         let ascent = self.waypoints(grid, walked, &ascent_line, &mut warnings);

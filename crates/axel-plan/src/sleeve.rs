@@ -158,6 +158,10 @@ pub struct SearchStatus {
     /// [`crate::Corridors`]).
     #[serde(default)]
     pub near_duplicates: usize,
+    /// Sleeves the planner's loop put last because they share the anchors where a better
+    /// sleeve's walk failed (examined only once nothing else is left; see the planner).
+    #[serde(default)]
+    pub deferred_sharing_failure: usize,
 }
 
 struct Node {
@@ -506,6 +510,7 @@ impl<B: Borrow<Btm>> SleeveSearch<B> {
                 too_long: 0,
                 goal_unreachable: 0,
                 near_duplicates: 0,
+                deferred_sharing_failure: 0,
             },
             last: None,
             best_at: std::collections::HashMap::new(),
