@@ -522,6 +522,7 @@ impl PyPlan {
         axel_plan::write_plan_png(&path, &given.get().inner, &again.inner, px_per_m)
             .map_err(Into::into)
     }
+
     fn __repr__(&self) -> String {
         format!(
             "Plan(sleeve_rank={}, anchors={}, descent_length_m={:.1}, ascent_length_m={:.1}, max_tension_n={:.1})",
