@@ -31,8 +31,9 @@ pub use detect::{
     CellBox, DemRows, DetectionParams, DetectionStats, LabelSink, NoLabels, Obstacle,
     ObstacleClass, ObstacleMap, Outline, RowSource, StreamOptions, StreamedObstacles,
     detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to,
-    detect_obstacles_with, obstacles_geojson, obstacles_png, sloped_compatible, write_labels,
-    write_obstacles_geojson, write_obstacles_png,
+    detect_obstacles_streaming_to_with, detect_obstacles_streaming_with, detect_obstacles_with,
+    obstacles_geojson, obstacles_png, sloped_compatible, write_labels, write_obstacles_geojson,
+    write_obstacles_png,
 };
 pub use error::{Result, TerrainError};
 pub use formats::{

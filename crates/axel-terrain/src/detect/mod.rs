@@ -64,7 +64,8 @@ pub use export::{
 };
 pub use stream::{
     DemRows, LabelSink, NoLabels, RowSource, StreamOptions, StreamedObstacles,
-    detect_obstacles_streaming, detect_obstacles_streaming_to,
+    detect_obstacles_streaming, detect_obstacles_streaming_to, detect_obstacles_streaming_to_with,
+    detect_obstacles_streaming_with,
 };
 
 /// Parameters of sloped-terrain compatibility (Definition 4.4): H_min, H_max, θ_max.

@@ -16,7 +16,12 @@
 //! the in-memory run: obstacles that cross bands are therefore merged exactly, and numbered
 //! as in memory (raster order of their first cell). What stays in memory: one band of
 //! heights, the mask (1 byte per point, against ≥ 9 bytes per point for the in-memory run:
-//! heights, labels and mask), the regions as row runs, and one slope per row.
+//! heights, labels and mask), the regions as row runs, and one slope per row
+//! ([`StreamOptions::within_budget`] sizes the bands to a memory budget).
+//!
+//! [`detect_obstacles_streaming_with`] reports to a [`ProgressHook`]: one unit per band of
+//! each pass that reads bands (passes 1, 3, 4), one per 96-row band of the pair scan, one
+//! for bridging, filling and grouping; a `Break` stops it at the next band.
 //!
 //! May touch: the [`RowSource`] (read), the labels file it is asked to write.
 
@@ -31,7 +36,7 @@ use super::region::{Regions, bridge_diagonals};
 use super::{DetectionParams, DetectionStats, Obstacle, ObstacleClass, check_slopes};
 use crate::error::{Result, TerrainError};
 use crate::planes::{TerrainModel, row_means};
-use crate::progress::Progress;
+use crate::progress::{Progress, ProgressHook};
 use crate::{Dem, MapFrame, PlaneParams};
 
 /// A DEM that can be read a band of rows at a time.
@@ -69,6 +74,69 @@ impl Default for StreamOptions {
     /// 960 rows per band.
     fn default() -> Self {
         Self { band_rows: 960 }
+    }
+}
+
+impl StreamOptions {
+    /// Rows per band as the run uses them: `band_rows` rounded up to a multiple of 96.
+    pub fn block_rows(&self) -> usize {
+        self.band_rows.max(1).div_ceil(BAND_ROWS) * BAND_ROWS
+    }
+
+    /// Bytes a run on a `width` × `height` grid whose neighbourhood reaches `reach_rows`
+    /// rows holds at its peak, estimated: the mask (1 byte per point), one band of heights
+    /// with its halo (4 bytes of height and 1 no-data flag per point) and one band of labels
+    /// (4 bytes per point). The obstacle regions (row runs) and the pair scan's buffers come
+    /// on top: they grow with the obstacles, not with the grid.
+    pub fn peak_bytes(&self, width: usize, height: usize, reach_rows: usize) -> u64 {
+        let block = self.block_rows().min(height) as u64;
+        let halo = (block + 2 * reach_rows as u64).min(height as u64);
+        let w = width as u64;
+        w * height as u64 + w * halo * 5 + w * block * 4
+    }
+
+    /// The longest bands (a multiple of 96 rows) whose run on `src` with `params` fits
+    /// `budget_bytes` by [`Self::peak_bytes`]; errs when not even one 96-row band fits
+    /// (the mask alone needs a byte per point).
+    pub fn within_budget(
+        src: &mut dyn RowSource,
+        params: &DetectionParams,
+        budget_bytes: u64,
+    ) -> Result<Self> {
+        params.validate()?;
+        let (w, h) = src.dims();
+        Dem::checked_len(w, h)?;
+        let first = src.read_rows(0, 1)?;
+        let reach = Neighbourhood::new(first.cell_x_m(), first.cell_y_m(), params)?.reach_rows;
+        let fits = |bands: usize| {
+            Self {
+                band_rows: bands * BAND_ROWS,
+            }
+            .peak_bytes(w, h, reach)
+                <= budget_bytes
+        };
+        if !fits(1) {
+            return Err(TerrainError::InvalidParameter {
+                name: "memory_budget_mb",
+                value: budget_bytes as f64 / f64::from(1u32 << 20),
+                reason: "is below what streaming this grid needs with 96-row bands \
+                         (1 byte per point for the mask, plus one band)",
+            });
+        }
+        // The largest number of 96-row bands that fits (the estimate grows with the band).
+        let most = h.div_ceil(BAND_ROWS).max(1);
+        let (mut lo, mut hi) = (1, most);
+        while lo < hi {
+            let mid = lo + (hi - lo).div_ceil(2);
+            if fits(mid) {
+                lo = mid;
+            } else {
+                hi = mid - 1;
+            }
+        }
+        Ok(Self {
+            band_rows: lo * BAND_ROWS,
+        })
     }
 }
 
@@ -197,6 +265,20 @@ pub fn detect_obstacles_streaming(
     opts: &StreamOptions,
     labels: &mut dyn LabelSink,
 ) -> Result<StreamedObstacles> {
+    detect_obstacles_streaming_with(src, plane_params, params, opts, labels, None)
+}
+
+/// [`detect_obstacles_streaming`] reporting to `progress` (see [`ProgressHook`]; the units
+/// are in the module's doc); a `Break` from the hook stops it before the next band with
+/// [`TerrainError::Cancelled`]. The result is the same with or without a hook.
+pub fn detect_obstacles_streaming_with(
+    src: &mut dyn RowSource,
+    plane_params: &PlaneParams,
+    params: &DetectionParams,
+    opts: &StreamOptions,
+    labels: &mut dyn LabelSink,
+    progress: Option<ProgressHook<'_>>,
+) -> Result<StreamedObstacles> {
     params.validate()?;
     let (w, h) = src.dims();
     Dem::checked_len(w, h)?;
@@ -209,8 +291,15 @@ pub fn detect_obstacles_streaming(
     let map = *first.map_frame();
     drop(first);
     let nb = Neighbourhood::new(grid.cell_m[0], grid.cell_m[1], params)?;
-    let block = opts.band_rows.max(1).div_ceil(BAND_ROWS) * BAND_ROWS;
+    let block = opts.block_rows();
     let starts: Vec<usize> = (0..h).step_by(block).collect();
+    // Passes 1, 3 and 4: a unit per band; pass 2: one per 96-row scan band, one for the rest.
+    let units = 3 * starts.len() + h.div_ceil(BAND_ROWS) + 1;
+    let progress = Progress::new(progress, units, "streaming obstacle detection");
+    let band_done = || {
+        progress.advance(1);
+        progress.check()
+    };
     let end_of = |a: usize| (a + block).min(h);
     let mut read = |r0: usize, r1: usize| -> Result<Dem> {
         let band = src.read_rows(r0, r1 - r0)?;
@@ -237,6 +326,7 @@ pub fn detect_obstacles_streaming(
         let (b, f) = (end_of(a), a.saturating_sub(1));
         let band = read(f, (end_of(a) + 1).min(h))?;
         means.extend(row_means(&band, f, a..b));
+        band_done()?;
     }
     let model = TerrainModel::from_row_means(&means, w, |r| grid.y_m(r), *plane_params)?;
     drop(means);
@@ -263,8 +353,9 @@ pub fn detect_obstacles_streaming(
             &nb,
             (a, b),
             &mut mask,
-            &Progress::none(),
+            &progress,
         );
+        progress.check()?;
         for (k, out) in outs.iter().enumerate() {
             pairs += out.pairs;
             // Pairs of later sub-bands reach no row above their first row − reach.
@@ -278,6 +369,7 @@ pub fn detect_obstacles_streaming(
     let regions = Regions::from_mask(&mask, w, h);
     drop(mask);
     let by_group = runs_by_group(&regions);
+    band_done()?;
     lap(1, &mut pass_seconds);
 
     // Pass 3: labels and cell counts.
@@ -299,6 +391,7 @@ pub fn detect_obstacles_streaming(
             }
         }
         labels.put_rows(&out)?;
+        band_done()?;
     }
     let planes: Vec<LocalPlane> = tallies.iter().map(|t| t.plane(&slopes, &grid)).collect();
     lap(2, &mut pass_seconds);
@@ -322,6 +415,7 @@ pub fn detect_obstacles_streaming(
         for (g, s) in work {
             sums[g as usize] = s;
         }
+        band_done()?;
     }
     let obstacles = (0..regions.groups)
         .map(|g| finish(g as u32 + 1, &tallies[g], &sums[g], &grid))
@@ -354,16 +448,30 @@ pub fn detect_obstacles_streaming_to(
     opts: &StreamOptions,
     labels_out: &Path,
 ) -> Result<StreamedObstacles> {
+    detect_obstacles_streaming_to_with(src, plane_params, params, opts, labels_out, None)
+}
+
+/// [`detect_obstacles_streaming_to`] reporting to `progress` (as
+/// [`detect_obstacles_streaming_with`]); a stopped run leaves no labels file.
+pub fn detect_obstacles_streaming_to_with(
+    src: &mut dyn RowSource,
+    plane_params: &PlaneParams,
+    params: &DetectionParams,
+    opts: &StreamOptions,
+    labels_out: &Path,
+    progress: Option<ProgressHook<'_>>,
+) -> Result<StreamedObstacles> {
     let (w, h) = src.dims();
     let like = src.read_rows(0, 1)?;
     let mut result = None;
     crate::formats::write_label_geotiff_streamed(&like, h, labels_out, &mut |sink| {
-        result = Some(detect_obstacles_streaming(
+        result = Some(detect_obstacles_streaming_with(
             src,
             plane_params,
             params,
             opts,
             sink,
+            progress,
         )?);
         Ok(())
     })?;

@@ -3,6 +3,7 @@
 
 use proptest::prelude::*;
 
+use super::compat::Neighbourhood;
 use super::*;
 use crate::{DemFileRows, PlaneParams, TerrainModel, WallParams, synthetic_wall, write_dem};
 
@@ -171,4 +172,110 @@ proptest! {
         let map = in_memory(&dem, &DetectionParams::default());
         assert_same(&map, &mut DemRows(&dem), band);
     }
+}
+
+#[test]
+fn progress_counts_every_band_of_every_pass_and_changes_nothing() {
+    use std::ops::ControlFlow;
+    use std::sync::Mutex;
+    let dem = wall_strip();
+    let map = in_memory(&dem, &DetectionParams::default());
+    let seen = Mutex::new(Vec::new());
+    let hook = |d: usize, t: usize| {
+        seen.lock().unwrap().push((d, t));
+        ControlFlow::Continue(())
+    };
+    let mut labels = Vec::new();
+    let s = detect_obstacles_streaming_with(
+        &mut DemRows(&dem),
+        &PlaneParams::default(),
+        map.params(),
+        &StreamOptions { band_rows: 200 },
+        &mut labels,
+        Some(&hook),
+    )
+    .unwrap();
+    // 600 rows in bands of 288: 3 bands in passes 1, 3, 4; 7 scan bands of 96; 1 for grouping.
+    let total = 3 * 3 + 7 + 1;
+    let seen = seen.into_inner().unwrap();
+    assert_eq!(seen.first(), Some(&(0, total)));
+    assert_eq!(seen.last(), Some(&(total, total)));
+    assert_eq!(seen.len(), total + 1);
+    assert!(seen.windows(2).all(|p| p[0].0 < p[1].0 && p[1].1 == total));
+    assert_eq!(s.stats(), map.stats());
+    assert_eq!(s.obstacles(), map.obstacles());
+    assert!(labels == map.labels());
+}
+
+#[test]
+fn a_break_stops_the_run_at_the_next_band() {
+    use std::ops::ControlFlow;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let dem = wall_strip();
+    let calls = AtomicUsize::new(0);
+    let hook = |d: usize, _t: usize| {
+        calls.fetch_add(1, Ordering::Relaxed);
+        if d >= 2 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let mut labels = Vec::new();
+    let r = detect_obstacles_streaming_with(
+        &mut DemRows(&dem),
+        &PlaneParams::default(),
+        &DetectionParams::default(),
+        &StreamOptions { band_rows: 96 },
+        &mut labels,
+        Some(&hook),
+    );
+    assert!(matches!(r, Err(TerrainError::Cancelled { .. })), "{r:?}");
+    // Stopped in pass 1 (7 bands of 96 rows): no label written, 3 reports (0, 1, 2).
+    assert!(labels.is_empty());
+    assert_eq!(calls.load(Ordering::Relaxed), 3);
+    // The file variant leaves no labels file behind.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("labels.tif");
+    let r = detect_obstacles_streaming_to_with(
+        &mut DemRows(&dem),
+        &PlaneParams::default(),
+        &DetectionParams::default(),
+        &StreamOptions { band_rows: 96 },
+        &out,
+        Some(&hook),
+    );
+    assert!(matches!(r, Err(TerrainError::Cancelled { .. })), "{r:?}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_memory_budget_picks_the_longest_band_that_fits() {
+    let dem = wall_strip();
+    let (w, h) = (dem.width(), dem.height());
+    let p = DetectionParams::default();
+    // The neighbourhood's reach in rows, as the scan uses it (1 m cells).
+    let reach = Neighbourhood::new(1.0, 1.0, &p).unwrap().reach_rows;
+    let peak = |rows: usize| StreamOptions { band_rows: rows }.peak_bytes(w, h, reach);
+    // By hand: mask w·h, band with halo w·(rows + 2·reach)·5 (clamped to h), labels w·rows·4.
+    assert_eq!(
+        peak(96),
+        (w * h + w * (96 + 2 * reach).min(h) * 5 + w * 96 * 4) as u64
+    );
+    let budget = peak(288) + 1;
+    let o = StreamOptions::within_budget(&mut DemRows(&dem), &p, budget).unwrap();
+    assert_eq!(o.band_rows, 288);
+    assert!(peak(384) > budget);
+    // A budget above the whole grid's run gives one band.
+    let all = StreamOptions::within_budget(&mut DemRows(&dem), &p, u64::MAX).unwrap();
+    assert_eq!(all.block_rows(), 672);
+    // Below the mask and one band: refused, by name.
+    let e = StreamOptions::within_budget(&mut DemRows(&dem), &p, peak(96) - 1).unwrap_err();
+    assert!(matches!(
+        e,
+        TerrainError::InvalidParameter {
+            name: "memory_budget_mb",
+            ..
+        }
+    ));
 }
