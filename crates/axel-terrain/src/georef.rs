@@ -66,6 +66,56 @@ impl AffineFrame {
         })
     }
 
+    /// A grid placed on the map by its pixel axes, as a GDAL/rasterio geotransform or a
+    /// `GeoTIFF` `ModelTransformation` gives them: `col_map` and `row_map` are the map steps
+    /// (E, N metres) to the next column and to the next row, `centre00_map` the map position
+    /// of the centre of pixel (0, 0). Any rotation with any positive cell sizes (rotation and
+    /// scale) is a frame (origin (0, 0), the axes the pixel axes normalised); refused: a zero
+    /// or non-finite axis, a shear (axes not perpendicular, |cos| > 1e-9) and a mirror (the
+    /// handedness opposite to north-up's, e.g. a south-up raster).
+    pub fn of_pixel_axes(
+        col_map: [f64; 2],
+        row_map: [f64; 2],
+        centre00_map: [f64; 2],
+    ) -> Result<PixelGrid> {
+        let bad = |value, reason| {
+            Err(TerrainError::InvalidParameter {
+                name: "transform",
+                value,
+                reason,
+            })
+        };
+        let finite = [col_map, row_map, centre00_map]
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite());
+        let (cx, cy) = (col_map[0].hypot(col_map[1]), row_map[0].hypot(row_map[1]));
+        if !(finite && cx > 0.0 && cy > 0.0) {
+            return bad(cx.min(cy), "needs finite pixel axes of non-zero length");
+        }
+        let cos = (col_map[0] * row_map[0] + col_map[1] * row_map[1]) / (cx * cy);
+        if cos.abs() > 1e-9 {
+            return bad(cos, "is sheared (pixel axes not perpendicular; cos given)");
+        }
+        let det = col_map[0] * row_map[1] - col_map[1] * row_map[0];
+        if det > 0.0 {
+            return bad(
+                det,
+                "is mirrored (rows and columns of a south-up raster; determinant given)",
+            );
+        }
+        let frame = Self {
+            origin_map: [0.0, 0.0],
+            x_axis_map: [col_map[0] / cx, col_map[1] / cx],
+            y_axis_map: [row_map[0] / cy, row_map[1] / cy],
+        };
+        Ok(PixelGrid {
+            frame,
+            cell_m: [cx, cy],
+            origin_m: frame.to_dem(centre00_map),
+        })
+    }
+
     /// Whether this is the plain north-up frame (no rotation, no offset).
     pub fn is_north_up(&self) -> bool {
         *self == Self::NORTH_UP
@@ -91,6 +141,17 @@ impl AffineFrame {
             d[0] * self.y_axis_map[0] + d[1] * self.y_axis_map[1],
         ]
     }
+}
+
+/// A grid as [`AffineFrame::of_pixel_axes`] places it: what a [`crate::Dem`] needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PixelGrid {
+    /// The DEM frame on the map.
+    pub frame: AffineFrame,
+    /// Cell size [x across, y down the rows], m.
+    pub cell_m: [f64; 2],
+    /// DEM-frame position of the centre of cell (0, 0) (as [`crate::Dem::origin_m`]), m.
+    pub origin_m: [f64; 2],
 }
 
 impl Default for MapFrame {
@@ -336,6 +397,45 @@ mod tests {
         let f = MapFrame::default();
         assert_eq!(f.map_to_dem([10.0, 20.0]).unwrap(), [10.0, -20.0]);
         assert_eq!(f.dem_to_map([10.0, -20.0]).unwrap(), [10.0, 20.0]);
+    }
+
+    #[test]
+    fn pixel_axes_place_every_cell_centre_where_the_transform_does() {
+        // 30° rotation, 2 m × 3 m cells, as rasterio's Affine.rotation(30) @ scale(2, -3).
+        let (s, c) = 30f64.to_radians().sin_cos();
+        let col = [2.0 * c, 2.0 * s];
+        let row = [3.0 * s, -3.0 * c];
+        let corner = [512_000.0, 4_100_000.0];
+        let at = |i: f64, j: f64| {
+            [
+                corner[0] + i * col[0] + j * row[0],
+                corner[1] + i * col[1] + j * row[1],
+            ]
+        };
+        let g = AffineFrame::of_pixel_axes(col, row, at(0.5, 0.5)).unwrap();
+        assert_eq!(g.cell_m, [2.0, 3.0]);
+        for (i, j) in [(0.0, 0.0), (7.0, 3.0), (19.0, 11.0)] {
+            let p_in_dem = [
+                g.origin_m[0] + i * g.cell_m[0],
+                g.origin_m[1] + j * g.cell_m[1],
+            ];
+            let got = g.frame.to_map(p_in_dem);
+            let want = at(i + 0.5, j + 0.5);
+            assert!((got[0] - want[0]).abs() < 1e-6 && (got[1] - want[1]).abs() < 1e-6);
+        }
+        // North-up is the plain frame, origin (E, −N) of the first centre.
+        let n = AffineFrame::of_pixel_axes([2.0, 0.0], [0.0, -3.0], [11.0, 22.0]).unwrap();
+        assert!(n.frame.is_north_up());
+        assert_eq!(n.origin_m, [11.0, -22.0]);
+        // Shear, mirror, zero and non-finite axes are refused.
+        for (col, row) in [
+            ([1.0, 0.0], [0.3, -1.0]),
+            ([1.0, 0.0], [0.0, 1.0]),
+            ([0.0, 0.0], [0.0, -1.0]),
+            ([f64::NAN, 0.0], [0.0, -1.0]),
+        ] {
+            assert!(AffineFrame::of_pixel_axes(col, row, [0.0, 0.0]).is_err());
+        }
     }
 
     #[test]

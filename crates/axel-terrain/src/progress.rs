@@ -43,7 +43,8 @@ impl<'a> Progress<'a> {
         p
     }
 
-    /// No hook: never stops, reports nothing.
+    /// No hook: never stops, reports nothing (the tests' runs without a hook).
+    #[cfg(test)]
     pub(crate) fn none() -> Self {
         Self::new(None, 0, "")
     }

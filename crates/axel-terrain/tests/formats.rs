@@ -184,7 +184,8 @@ fn every_bad_file_fails_with_its_expected_error_naming_the_file() {
 fn every_bad_file_read_through_a_window_is_an_error_naming_it_or_a_dem_never_a_panic() {
     // The window readers (GeoTIFF chunks, PDS3 lines, .npy seek, ESRI ASCII skip) have
     // their own header paths; a window read may succeed where the whole read fails only
-    // because it does not read past the window (values after it are not seen).
+    // because it does not read past the window (values after it are not seen, except
+    // by an ESRI ASCII window that reaches the last row).
     let dir = assets().join("bad");
     for entry in std::fs::read_dir(&dir).unwrap() {
         let name = entry.unwrap().file_name().into_string().unwrap();

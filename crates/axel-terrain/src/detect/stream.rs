@@ -78,6 +78,18 @@ impl Default for StreamOptions {
 }
 
 impl StreamOptions {
+    /// Bands of `band_rows` rows (at least 1; rounded up to a multiple of 96 when run).
+    pub fn new(band_rows: usize) -> Result<Self> {
+        if band_rows == 0 {
+            return Err(TerrainError::InvalidParameter {
+                name: "band_rows",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(Self { band_rows })
+    }
+
     /// Rows per band as the run uses them: `band_rows` rounded up to a multiple of 96.
     pub fn block_rows(&self) -> usize {
         self.band_rows.max(1).div_ceil(BAND_ROWS) * BAND_ROWS

@@ -269,6 +269,8 @@ fn a_memory_budget_picks_the_longest_band_that_fits() {
     // A budget above the whole grid's run gives one band.
     let all = StreamOptions::within_budget(&mut DemRows(&dem), &p, u64::MAX).unwrap();
     assert_eq!(all.block_rows(), 672);
+    assert!(StreamOptions::new(0).is_err());
+    assert_eq!(StreamOptions::new(97).unwrap().block_rows(), 192);
     // Below the mask and one band: refused, by name.
     let e = StreamOptions::within_budget(&mut DemRows(&dem), &p, peak(96) - 1).unwrap_err();
     assert!(matches!(
@@ -278,4 +280,29 @@ fn a_memory_budget_picks_the_longest_band_that_fits() {
             ..
         }
     ));
+}
+
+#[test]
+fn a_text_grid_with_values_past_its_end_is_refused_when_streamed() {
+    let dem = wall_strip().window(0, 0, 20, 200).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("extra.asc");
+    write_dem(&dem, &path).unwrap();
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str(" 1.5\n");
+    std::fs::write(&path, text).unwrap();
+    // The whole read refuses it; so does the band that reaches the last row.
+    assert!(matches!(
+        crate::read_dem(&path),
+        Err(TerrainError::DataMismatch { .. })
+    ));
+    let e = detect_obstacles_streaming(
+        &mut DemFileRows::open(&path).unwrap(),
+        &PlaneParams::default(),
+        &DetectionParams::default(),
+        &StreamOptions { band_rows: 96 },
+        &mut NoLabels,
+    )
+    .unwrap_err();
+    assert!(matches!(e, TerrainError::DataMismatch { .. }), "{e}");
 }

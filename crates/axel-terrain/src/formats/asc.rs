@@ -255,7 +255,8 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
 /// Reads from the grid at `path` only what the pixel window `pick` chooses from its
 /// geometry needs (whole grid when it returns `None`): the header, the values before the
 /// window skipped as text without parsing, the window's rows parsed, nothing after them
-/// read (so values missing or extra after the window are not seen). Returns the DEM and
+/// read (so values missing or extra after the window are not seen) unless the window
+/// reaches the last row: then the rest of the file must hold no value. Returns the DEM and
 /// the bytes read.
 pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
     let io = |source| TerrainError::Io {
@@ -340,6 +341,15 @@ pub(super) fn read_window_from<R: std::io::BufRead>(
             } else {
                 heights.push(v);
             }
+        }
+    }
+    if r0 + rows == g.height {
+        // A window down to the last row (the whole grid, a streamed band) reads the rest
+        // too: values beyond the grid are refused, as the whole read refuses them.
+        t.skip(g.width - c0 - w).map_err(io)?;
+        if t.next().map_err(io)? {
+            t.skip(usize::MAX).map_err(io)?;
+            return Err(ended(t.seen));
         }
     }
     // The origin a window of the whole grid gets (Dem::window: x_m(c0), y_m(r0)).

@@ -240,19 +240,16 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                 "mirrored grid (ModelTransformation with rows and columns of a south-up raster)",
             ));
         }
-        let frame = AffineFrame {
-            origin_map: [0.0, 0.0],
-            x_axis_map: [col[0] / cx, col[1] / cx],
-            y_axis_map: [row[0] / cy, row[1] / cy],
-        };
         let centre00 = [
             t[0] + half * (col[0] + row[0]),
             t[1] + half * (col[1] + row[1]),
         ];
+        let grid = AffineFrame::of_pixel_axes(col, row, centre00)
+            .map_err(|e| unsupported(path, format!("ModelTransformation {e}")))?;
         return Ok(Georef::Metric {
-            cell_m: [cx, cy],
-            origin_m: frame.to_dem(centre00),
-            frame: MapFrame::Affine(frame),
+            cell_m: grid.cell_m,
+            origin_m: grid.origin_m,
+            frame: MapFrame::Affine(grid.frame),
         });
     }
     if sy < 0.0 {
