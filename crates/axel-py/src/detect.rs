@@ -1,13 +1,15 @@
 //! Python wrappers for sloped-terrain obstacle detection (§4.4, Definition 4.4).
 //!
-//! Entry points: `axel.detect_obstacles`, `axel.ObstacleMap`.
+//! Entry points: `axel.detect_obstacles`, `axel.ObstacleMap` (its obstacle table also serves
+//! `stream`).
 //! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use axel_terrain::{
-    DetectionParams, ObstacleClass, ObstacleMap, PlaneParams, TerrainModel, detect_obstacles_with,
+    DetectionParams, Obstacle, ObstacleClass, ObstacleMap, PlaneParams, TerrainModel,
+    detect_obstacles_with,
 };
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyTypeError;
@@ -49,6 +51,32 @@ fn class_filter(only: Option<&str>) -> Result<Option<ObstacleClass>> {
         ))
         .into()),
     }
+}
+
+/// The obstacle table of `obs` as a dict of numpy columns (see `ObstacleMap.obstacles`).
+pub fn obstacle_table<'py>(py: Python<'py>, obs: &[Obstacle]) -> Result<Bound<'py, PyDict>> {
+    let table = PyDict::new(py);
+    macro_rules! column {
+        ($name:literal, $f:expr) => {
+            table.set_item(
+                $name,
+                obs.iter().map($f).collect::<Vec<_>>().into_pyarray(py),
+            )?;
+        };
+    }
+    column!("id", |o| o.id);
+    column!("positive", |o| o.class == ObstacleClass::Positive);
+    column!("cells", |o| o.cells as u64);
+    column!("ring_cells", |o| o.ring_cells as u64);
+    column!("centroid_x_m", |o| o.centroid_m[0]);
+    column!("centroid_y_m", |o| o.centroid_m[1]);
+    column!("peak_above_plane_m", |o| o.peak_above_plane_m);
+    column!("mean_above_ring_m", |o| o.mean_above_ring_m);
+    column!("col_min", |o| o.bbox.col_min as u64);
+    column!("col_max", |o| o.bbox.col_max as u64);
+    column!("row_min", |o| o.bbox.row_min as u64);
+    column!("row_max", |o| o.bbox.row_max as u64);
+    Ok(table)
 }
 
 impl PyObstacleMap {
@@ -93,29 +121,7 @@ impl PyObstacleMap {
     /// bounding box in cells (col_min, col_max, row_min, row_max).
     #[getter]
     fn obstacles<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        let obs = self.inner.obstacles();
-        let table = PyDict::new(py);
-        macro_rules! column {
-            ($name:literal, $f:expr) => {
-                table.set_item(
-                    $name,
-                    obs.iter().map($f).collect::<Vec<_>>().into_pyarray(py),
-                )?;
-            };
-        }
-        column!("id", |o| o.id);
-        column!("positive", |o| o.class == ObstacleClass::Positive);
-        column!("cells", |o| o.cells as u64);
-        column!("ring_cells", |o| o.ring_cells as u64);
-        column!("centroid_x_m", |o| o.centroid_m[0]);
-        column!("centroid_y_m", |o| o.centroid_m[1]);
-        column!("peak_above_plane_m", |o| o.peak_above_plane_m);
-        column!("mean_above_ring_m", |o| o.mean_above_ring_m);
-        column!("col_min", |o| o.bbox.col_min as u64);
-        column!("col_max", |o| o.bbox.col_max as u64);
-        column!("row_min", |o| o.bbox.row_min as u64);
-        column!("row_max", |o| o.bbox.row_max as u64);
-        Ok(table)
+        obstacle_table(py, self.inner.obstacles())
     }
 
     /// Number of obstacle groups.

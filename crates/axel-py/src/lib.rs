@@ -21,6 +21,7 @@ mod planner;
 mod progress;
 mod replan;
 mod statics;
+mod stream;
 mod terrain;
 
 /// What a `__reduce__` returns: the callable that rebuilds the object and its arguments.
@@ -32,6 +33,7 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     terrain::register(m)?;
     detect::register(m)?;
+    stream::register(m)?;
     dynamics::register(m)?;
     statics::register(m)?;
     plan::register(m)?;

@@ -195,7 +195,7 @@ fn map_frame_of(d: &Bound<'_, PyDict>) -> Result<MapFrame> {
 }
 
 /// The georeference as a dict (see [`map_frame_of`]).
-fn map_frame_dict<'py>(py: Python<'py>, frame: &MapFrame) -> PyResult<Bound<'py, PyDict>> {
+pub fn map_frame_dict<'py>(py: Python<'py>, frame: &MapFrame) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     match frame {
         MapFrame::Affine(a) => {
@@ -336,8 +336,9 @@ impl PyDem {
         })
     }
 
-    /// A DEM from an open rasterio dataset (north-up; band `band`; its mask as no-data).
-    /// Needs rasterio only to open the dataset; see `axel.terrain`.
+    /// A DEM from an open rasterio dataset (band `band`; its mask as no-data): north-up, or
+    /// rotated with any positive cell sizes (kept in `map_frame`); sheared and mirrored
+    /// transforms raise `DemError`. Needs rasterio only to open the dataset; see `axel.terrain`.
     #[staticmethod]
     #[pyo3(signature = (dataset, band = 1))]
     fn from_rasterio<'py>(dataset: &Bound<'py, PyAny>, band: usize) -> PyResult<Bound<'py, PyAny>> {
@@ -524,6 +525,24 @@ fn dem_from_pickle(
     )
 }
 
+/// The grid of a rasterio (GDAL) affine transform `(a, b, c, d, e, f)`, map = (a·col + b·row
+/// + c, d·col + e·row + f) at pixel corners: `(cell_x_m, cell_y_m, origin_m, map_frame)` as
+/// `Dem()` takes them (`Dem.from_rasterio`); rotated grids of any positive cell sizes are
+/// placed by their frame, sheared and mirrored ones refused.
+#[pyfunction]
+#[pyo3(name = "_grid_of_transform")]
+fn grid_of_transform(
+    py: Python<'_>,
+    transform: (f64, f64, f64, f64, f64, f64),
+) -> Result<(f64, f64, (f64, f64), Bound<'_, PyDict>)> {
+    let (a, b, c, d, e, f) = transform;
+    let centre00 = [c + 0.5 * (a + b), f + 0.5 * (d + e)];
+    let grid = AffineFrame::of_pixel_axes([a, d], [b, e], centre00)?;
+    let frame = map_frame_dict(py, &MapFrame::Affine(grid.frame))?;
+    let [x0, y0] = grid.origin_m;
+    Ok((grid.cell_m[0], grid.cell_m[1], (x0, y0), frame))
+}
+
 /// The seeded synthetic crater wall (stand-in for LOLA's Shackleton north wall).
 ///
 /// `progress`: a callable `(stage, done, total)` or `True` for a text bar, called as the
@@ -646,5 +665,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
     m.add_class::<PyTerrainModel>()?;
     m.add_function(wrap_pyfunction!(synthetic_wall, m)?)?;
     m.add_function(wrap_pyfunction!(dem_from_pickle, m)?)?;
+    m.add_function(wrap_pyfunction!(grid_of_transform, m)?)?;
     Ok(())
 }

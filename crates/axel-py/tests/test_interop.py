@@ -32,15 +32,79 @@ def test_from_rasterio_reads_what_rasterio_wrote_like_axel_does(tmp_path):
     assert own.nodata_count == 1
 
 
-def test_from_rasterio_refuses_a_rotated_grid():
+@pytest.mark.parametrize("angle_deg", [30.0, -115.0, 180.0])
+def test_from_rasterio_places_a_rotated_grid_where_rasterio_does(tmp_path, angle_deg):
+    rasterio = peer("rasterio")
+    from rasterio.transform import Affine
+
+    rows, cols = 12, 20
+    heights = np.random.default_rng(7).normal(0.0, 3.0, size=(rows, cols)).astype(np.float32)
+    # A rotation and unequal cell sizes (2 m across, 3 m down the rows).
+    t = Affine.translation(512_000.0, 4_100_000.0) @ Affine.rotation(angle_deg) @ Affine.scale(2.0, -3.0)
+    path = tmp_path / "rotated.tif"
+    with rasterio.open(path, "w", driver="GTiff", height=rows, width=cols, count=1, dtype="float32",
+                       crs="EPSG:32611", transform=t) as out:
+        out.write(heights, 1)
+    with rasterio.open(path) as ds:
+        dem = axel.Dem.from_rasterio(ds)
+        cells = [(0, 0), (3, 7), (11, 19), (11, 0), (0, 19), (5, 11)]
+        want = {(r, c): ds.xy(r, c) for r, c in cells}  # rasterio's cell centres, (E, N)
+    assert dem.shape == (rows, cols)
+    np.testing.assert_allclose((dem.cell_x_m, dem.cell_y_m), (2.0, 3.0), rtol=1e-12)
+    assert dem.map_frame["kind"] == "affine"
+    for (r, c), en in want.items():
+        p_in_dem = (dem.origin_m[0] + c * dem.cell_x_m, dem.origin_m[1] + r * dem.cell_y_m)
+        # float64 map coordinates of ~4e6 m: 1e-6 m is far below a cell and above rounding.
+        np.testing.assert_allclose(dem.dem_to_map(p_in_dem), en, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(dem.map_to_dem(en), p_in_dem, rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(dem.heights, heights)
+    # axel's own GeoTIFF reader places the file the same way (GDAL writes the half turn as
+    # negative pixel scales, the others as a ModelTransformation).
+    own = axel.Dem.read(path)
+    np.testing.assert_allclose(own.origin_m, dem.origin_m, rtol=0, atol=1e-6)
+    for key in ("x_axis_map", "y_axis_map", "origin_map"):
+        np.testing.assert_allclose(own.map_frame[key], dem.map_frame[key], rtol=0, atol=1e-12)
+
+
+def test_from_rasterio_keeps_a_north_up_grid_plain():
     peer("rasterio")
     from affine import Affine
 
-    class Rotated:
-        transform = Affine.rotation(10.0) @ Affine.scale(1.0, -1.0)
+    class NorthUp:
+        transform = Affine(2.0, 0.0, 1000.0, 0.0, -3.0, 5000.0)
+        crs = None
 
-    with pytest.raises(ValueError, match="rotated"):
-        axel.Dem.from_rasterio(Rotated())
+        def read(self, band, masked=False):
+            return np.ma.masked_array(np.zeros((4, 5), np.float32), mask=False)
+
+    dem = axel.Dem.from_rasterio(NorthUp())
+    assert dem.map_frame == {"kind": "affine", "origin_map": (0.0, 0.0), "x_axis_map": (1.0, 0.0),
+                             "y_axis_map": (0.0, -1.0)}
+    assert dem.origin_m == (1001.0, -4998.5)
+
+
+def test_from_rasterio_refuses_sheared_and_mirrored_grids():
+    peer("rasterio")
+    from affine import Affine
+
+    class Grid:
+        crs = None
+
+        def __init__(self, transform):
+            self.transform = transform
+
+        def read(self, band, masked=False):
+            return np.ma.masked_array(np.zeros((4, 5), np.float32), mask=False)
+
+    for transform, word in [
+        (Affine.shear(10.0, 0.0) @ Affine.scale(1.0, -1.0), "sheared"),
+        (Affine.scale(1.0, 1.0), "mirrored"),  # a south-up raster
+        (Affine.rotation(20.0) @ Affine.scale(-1.0, -1.0), "mirrored"),
+        (Affine.scale(0.0, -1.0), "length"),
+    ]:
+        with pytest.raises(axel.DemError, match=word) as info:
+            axel.Dem.from_rasterio(Grid(transform))
+        assert info.value.name == "transform"
 
 
 def test_to_xarray_has_the_coordinates_in_metres():

@@ -1,6 +1,7 @@
 """Type stubs for the compiled core ``axel._axel``."""
 
 import os
+import pathlib
 from collections.abc import Callable, Sequence
 from typing import Any, final
 
@@ -67,6 +68,9 @@ def _dem_from_pickle(
     nodata: npt.NDArray[np.bool_] | None,
     kw: dict[str, Any],
 ) -> Dem: ...
+def _grid_of_transform(
+    transform: tuple[float, float, float, float, float, float],
+) -> tuple[float, float, tuple[float, float], dict[str, Any]]: ...
 def synthetic_wall(
     seed: int | None = None,
     width_m: float | None = None,
@@ -121,6 +125,54 @@ def detect_obstacles(
     *,
     progress: _Progress = None,
 ) -> ObstacleMap: ...
+
+@final
+class StreamedObstacles:
+    """Obstacles of a DEM file detected band by band: the table and counts, no label grid."""
+
+    @property
+    def obstacles(self) -> dict[str, npt.NDArray[Any]]: ...
+    def __len__(self) -> int: ...
+    @property
+    def positive(self) -> int: ...
+    @property
+    def negative(self) -> int: ...
+    @property
+    def obstacle_cells(self) -> int: ...
+    @property
+    def pair_components(self) -> int: ...
+    @property
+    def stats(self) -> dict[str, int]: ...
+    @property
+    def bands(self) -> int: ...
+    @property
+    def band_rows(self) -> int: ...
+    @property
+    def pass_seconds(self) -> tuple[float, float, float, float]: ...
+    @property
+    def labels_path(self) -> pathlib.Path | None: ...
+    @property
+    def shape(self) -> tuple[int, int]: ...
+    @property
+    def cell_x_m(self) -> float: ...
+    @property
+    def cell_y_m(self) -> float: ...
+    @property
+    def origin_m(self) -> tuple[float, float]: ...
+    @property
+    def map_frame(self) -> dict[str, Any]: ...
+
+def detect_obstacles_streaming(
+    path: str | os.PathLike[str],
+    h_min_m: float = 0.1,
+    h_max_m: float = 3.0,
+    theta_max_deg: float = 40.0,
+    *,
+    band_rows: int | None = None,
+    memory_budget_mb: float | None = None,
+    labels_out: str | os.PathLike[str] | None = None,
+    progress: _Progress = None,
+) -> StreamedObstacles: ...
 
 @final
 class Rover:

@@ -3,17 +3,25 @@
 - ``Dem``: heights on a regular grid (metres; DEM frame: x across the columns, y down the
   rows, z up), from any 2-D float array with ``cell_x_m``/``cell_y_m`` and ``origin_m``
   (centre of cell (0, 0)), from a file (``Dem.read``), or from a rasterio dataset
-  (``Dem.from_rasterio``); ``Dem.to_xarray()`` gives an ``xarray.DataArray``. A writable
-  float32 array that owns its memory in C order is lent without a copy (and made
-  read-only; ``copy=True`` keeps it writable); anything else is copied to float32.
-  ``Dem.map_frame`` is its georeference (``map_frame=`` to set one), ``dem_to_map`` /
-  ``map_to_dem`` convert points; a pickled ``Dem`` keeps all of it.
+  (``Dem.from_rasterio``: north-up or rotated, the rotation kept in ``map_frame``);
+  ``Dem.to_xarray()`` gives an ``xarray.DataArray``. A writable float32 array that owns its
+  memory in C order is lent without a copy (and made read-only; ``copy=True`` keeps it
+  writable); anything else is copied to float32. ``Dem.map_frame`` is its georeference
+  (``map_frame=`` to set one), ``dem_to_map`` / ``map_to_dem`` convert points; a pickled
+  ``Dem`` keeps all of it.
 - ``synthetic_wall``: the seeded crater wall standing in for Shackleton's north wall (§4.7).
-  It and ``detect_obstacles`` report ``progress=`` band by band (``done / total`` is the
-  fraction done) and stop within a band on Ctrl-C.
 - ``TerrainModel``: one plane per DEM row, tether-free or tether-demand (§4.3).
 - ``detect_obstacles`` → ``ObstacleMap``: obstacles by sloped-terrain compatibility
   (Definition 4.4), with labels, the obstacle table, outlines and exports.
+- ``detect_obstacles_streaming(path, ...)`` → ``StreamedObstacles``: the same detection on
+  a DEM file larger than memory, read band by band (``band_rows=`` or
+  ``memory_budget_mb=``), about 1 byte per point instead of about 10: the same obstacle
+  table and counts; the label grid goes to ``labels_out=`` (a GeoTIFF) instead of memory.
+
+The long calls (``synthetic_wall``, ``detect_obstacles``, ``detect_obstacles_streaming``)
+release the GIL, report ``progress=`` band by band (a callable ``(stage, done, total)``,
+``done / total`` the fraction done, or ``True`` for a text bar) and stop within a band on
+Ctrl-C.
 
 Errors are ``axel.DemError`` (a ``ValueError``; ``DemFileNotFoundError`` for a missing file).
 """
@@ -22,7 +30,16 @@ from __future__ import annotations
 
 from typing import Any
 
-from axel._axel import Dem, ObstacleMap, TerrainModel, detect_obstacles, synthetic_wall
+from axel._axel import (
+    Dem,
+    ObstacleMap,
+    StreamedObstacles,
+    TerrainModel,
+    _grid_of_transform,
+    detect_obstacles,
+    detect_obstacles_streaming,
+    synthetic_wall,
+)
 from axel.errors import DemError, DemFileNotFoundError
 
 __all__ = [
@@ -30,36 +47,43 @@ __all__ = [
     "DemError",
     "DemFileNotFoundError",
     "ObstacleMap",
+    "StreamedObstacles",
     "TerrainModel",
     "detect_obstacles",
+    "detect_obstacles_streaming",
     "synthetic_wall",
 ]
 
 
 def _dem_from_rasterio(dataset: Any, band: int = 1) -> Dem:
-    """A ``Dem`` from an open rasterio dataset (north-up, unrotated; band ``band``).
+    """A ``Dem`` from an open rasterio dataset (band ``band``), north-up or rotated.
 
-    The DEM frame's x is the easting and y the negative northing (rows grow southward), so
-    ``origin_m`` is (easting, −northing) of the centre of pixel (0, 0); no-data pixels (the
-    dataset's mask) become the DEM's no-data mask.
+    North-up, the DEM frame's x is the easting and y the negative northing (rows grow
+    southward), so ``origin_m`` is (easting, −northing) of the centre of pixel (0, 0). A
+    rotated transform (a rotation and positive cell sizes, as axel's own GeoTIFF reader
+    takes a rotated ``ModelTransformation``) keeps the DEM frame along the pixel axes:
+    ``map_frame`` holds the rotation, ``dem_to_map`` gives what ``dataset.xy`` gives.
+    Sheared or mirrored transforms raise ``DemError``. No-data pixels (the dataset's mask)
+    become the DEM's no-data mask.
     """
     import numpy as np
 
-    t = dataset.transform
-    if t.b != 0 or t.d != 0:
-        raise ValueError(f"rotated or sheared raster transform {tuple(t)[:6]}: resample it north-up first")
-    if t.a <= 0 or t.e >= 0:
-        raise ValueError(f"raster transform {tuple(t)[:6]} is not north-up (needs a > 0, e < 0)")
+    transform = tuple(dataset.transform)[:6]
+    crs = getattr(dataset, "crs", None)
+    if crs is not None and crs.is_geographic and (transform[1] != 0 or transform[3] != 0):
+        raise ValueError(f"rotated geographic raster transform {transform}: resample it north-up first")
+    cell_x_m, cell_y_m, origin_m, frame = _grid_of_transform(transform)
     heights = dataset.read(band, masked=True)
     mask = np.ma.getmaskarray(heights)
     # float32 (the DEM's storage, the same rounding) in a fresh array: lent without a copy.
     data = np.ma.filled(heights.astype(np.float32), np.nan)
     return Dem(
         data,
-        cell_x_m=float(t.a),
-        cell_y_m=float(-t.e),
-        origin_m=(float(t.c + t.a / 2), float(-(t.f + t.e / 2))),
+        cell_x_m=cell_x_m,
+        cell_y_m=cell_y_m,
+        origin_m=origin_m,
         nodata=mask if mask.any() else None,
+        map_frame=frame,
     )
 
 

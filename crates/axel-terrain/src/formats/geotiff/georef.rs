@@ -252,6 +252,20 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             frame: MapFrame::Affine(grid.frame),
         });
     }
+    if sx < 0.0 && sy < 0.0 && !geographic {
+        // Both scales negative: a half turn (how GDAL writes a grid rotated by 180°).
+        let Some([i, j, x, y]) = tie else {
+            return Err(malformed(path, "negative pixel scales without a tie point"));
+        };
+        let centre00 = [x + (half - i) * sx, y - (half - j) * sy];
+        let grid = AffineFrame::of_pixel_axes([sx, 0.0], [0.0, -sy], centre00)
+            .map_err(|e| unsupported(path, format!("ModelPixelScale {e}")))?;
+        return Ok(Georef::Metric {
+            cell_m: grid.cell_m,
+            origin_m: grid.origin_m,
+            frame: MapFrame::Affine(grid.frame),
+        });
+    }
     if sy < 0.0 {
         return Err(unsupported(path, "south-up grid (negative y pixel scale)"));
     }
@@ -366,5 +380,33 @@ mod tests {
         };
         assert_eq!(g.body().semi_major_m, Some(6_378_137.0));
         assert!(g.body().semi_minor_m.unwrap() < 6_357_000.0);
+    }
+
+    #[test]
+    fn negative_pixel_scales_are_a_half_turn() {
+        let data: Vec<f32> = (0..12).map(|i| i as f32).collect();
+        // x = 1000 − 2·(i − 0), y = 5000 + 3·(j − 0) at pixel corners (i, j): turned by 180°.
+        let bytes = tiff_with(4, 3, &data, &|e| {
+            e.write_tag(Tag::ModelPixelScaleTag, &[-2.0f64, -3.0, 0.0][..])
+                .unwrap();
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 1000.0, 5000.0, 0.0][..],
+            )
+            .unwrap();
+        });
+        let Raster::Metric(dem) = read(&bytes, Path::new("turned.tif")).unwrap() else {
+            panic!("metric")
+        };
+        assert_eq!((dem.cell_x_m(), dem.cell_y_m()), (2.0, 3.0));
+        for (i, j) in [(0usize, 0usize), (3, 2), (1, 2)] {
+            let p = [dem.x_m(i), dem.y_m(j)];
+            let want = [
+                1000.0 - 2.0 * (i as f64 + 0.5),
+                5000.0 + 3.0 * (j as f64 + 0.5),
+            ];
+            let got = dem.dem_to_map(p).unwrap();
+            assert!((got[0] - want[0]).abs() < 1e-9 && (got[1] - want[1]).abs() < 1e-9);
+        }
     }
 }
