@@ -525,6 +525,9 @@ fn dem_from_pickle(
     )
 }
 
+/// `(cell_x_m, cell_y_m, origin_m, map_frame)`: a placed grid, as `Dem()` takes it.
+type PlacedGrid<'py> = (f64, f64, (f64, f64), Bound<'py, PyDict>);
+
 /// The grid of a rasterio (GDAL) affine transform `(a, b, c, d, e, f)`, map = (a·col + b·row
 /// + c, d·col + e·row + f) at pixel corners: `(cell_x_m, cell_y_m, origin_m, map_frame)` as
 /// `Dem()` takes them (`Dem.from_rasterio`); rotated grids of any positive cell sizes are
@@ -534,7 +537,7 @@ fn dem_from_pickle(
 fn grid_of_transform(
     py: Python<'_>,
     transform: (f64, f64, f64, f64, f64, f64),
-) -> Result<(f64, f64, (f64, f64), Bound<'_, PyDict>)> {
+) -> Result<PlacedGrid<'_>> {
     let (a, b, c, d, e, f) = transform;
     let centre00 = [c + 0.5 * (a + b), f + 0.5 * (d + e)];
     let grid = AffineFrame::of_pixel_axes([a, d], [b, e], centre00)?;
