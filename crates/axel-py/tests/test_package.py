@@ -48,6 +48,13 @@ def test_help_of_axel_plan_reads_well():
         assert word in text, word
 
 
+def test_help_of_axel_terrain_reads_well():
+    text = pydoc.render_doc(axel.terrain, renderer=pydoc.plaintext)
+    for word in ["detect_obstacles_streaming", "StreamedObstacles", "band_rows", "memory_budget_mb",
+                 "labels_out", "progress", "Ctrl-C", "rotated", "from_rasterio", "DemError"]:
+        assert word in text, word
+
+
 def test_dems_from_any_2d_array_like():
     base = np.arange(12, dtype=np.float64).reshape(3, 4)
     want = base.astype(np.float32)
