@@ -161,7 +161,9 @@ impl PyStreamedObstacles {
 /// obstacle id), georeferenced like the DEM. `band_rows` sets the rows per band (rounded up
 /// to a multiple of 96; default 960); `memory_budget_mb` instead picks the longest bands
 /// whose estimated peak (the mask, one band of heights with its halo and one of labels)
-/// fits, and raises `DemError` when not even 96 rows fit; give one or the other.
+/// fits, and raises `DemError` when not even 96 rows fit; give one or the other. The
+/// estimate leaves out what does not grow with the grid (threads, the reader's buffers: a
+/// few MB) and the obstacles' own records.
 /// `progress`: a callable `(stage, done, total)` or `True` for a text bar, called as the
 /// bands of each pass are done (`done / total` is the fraction done, from 0 to 1). Ctrl-C
 /// (or an exception from the callback) stops it within a band, leaving no labels file.

@@ -99,7 +99,8 @@ impl StreamOptions {
     /// rows holds at its peak, estimated: the mask (1 byte per point), one band of heights
     /// with its halo (4 bytes of height and 1 no-data flag per point) and one band of labels
     /// (4 bytes per point). The obstacle regions (row runs) and the pair scan's buffers come
-    /// on top: they grow with the obstacles, not with the grid.
+    /// on top (they grow with the obstacles, not with the grid), and so do the reader's
+    /// buffers and the threads (a few MB whatever the grid).
     pub fn peak_bytes(&self, width: usize, height: usize, reach_rows: usize) -> u64 {
         let block = self.block_rows().min(height) as u64;
         let halo = (block + 2 * reach_rows as u64).min(height as u64);
