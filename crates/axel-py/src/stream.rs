@@ -198,6 +198,16 @@ pub fn detect_obstacles_streaming_py(
         (_, None) => None,
     };
     let opts = band_rows.map(StreamOptions::new).transpose()?;
+    if let Some(out) = &labels_out
+        && let (Ok(a), Ok(b)) = (std::fs::canonicalize(out), std::fs::canonicalize(&path))
+        && a == b
+    {
+        return Err(PyValueError::new_err(format!(
+            "labels_out {} is the DEM being read",
+            out.display()
+        ))
+        .into());
+    }
     let cb = progress::callback(py, progress, "streaming detection")?;
     let labels_path = labels_out.clone();
     let (found, opts) = progress::run(py, cb.as_ref(), move |sink| {

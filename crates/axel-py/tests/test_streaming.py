@@ -207,6 +207,7 @@ def test_bad_paths_and_arguments_raise_the_package_errors(wall, tmp_path):
         "progress": lambda: axel.detect_obstacles_streaming(path, progress=3),
         "labels_out dir": lambda: axel.detect_obstacles_streaming(path, labels_out=tmp_path / "no" / "x.tif"),
         "path type": lambda: axel.detect_obstacles_streaming(3.5),
+        "labels_out is the DEM": lambda: axel.detect_obstacles_streaming(path, labels_out=path),
     }
     wrong = []
     for label, call in calls.items():
@@ -219,6 +220,8 @@ def test_bad_paths_and_arguments_raise_the_package_errors(wall, tmp_path):
         else:
             wrong.append(f"{label}: no error")
     assert not wrong, "\n".join(wrong)
+    # The DEM refused as labels_out is untouched.
+    np.testing.assert_array_equal(axel.Dem.read(path).heights, wall.heights)
 
 
 def test_the_bad_file_corpus_streams_to_errors_never_a_panic():
