@@ -327,10 +327,31 @@ impl PyDem {
         Ok((x, y))
     }
 
-    /// Reads a DEM file (GeoTIFF, ESRI ASCII grid, NumPy .npy, PDS3 .IMG/.LBL).
+    /// Reads a DEM file (GeoTIFF, ESRI ASCII grid, NumPy .npy, PDS3 .IMG/.LBL). `window`:
+    /// (x_min, y_min, x_max, y_max) in the file's CRS (easting/northing metres, or
+    /// longitude/latitude degrees for a geographic grid), only that part read. A geographic
+    /// grid is resampled to a local metric grid (azimuthal equidistant about the window's
+    /// centre; `map_frame` gives lon/lat back) with cells of `resample_cell_m` (default: the
+    /// file's north-south cell) on a body of radius `body_radius_m` (default: the file's, or
+    /// the body's it names; `DemError` when neither is known).
     #[staticmethod]
-    fn read(py: Python<'_>, path: PathBuf) -> Result<Self> {
-        let dem = progress::run(py, None, move |_| axel_terrain::read_dem(&path))??;
+    #[pyo3(signature = (path, *, window = None, body_radius_m = None, resample_cell_m = None))]
+    fn read(
+        py: Python<'_>,
+        path: PathBuf,
+        window: Option<(f64, f64, f64, f64)>,
+        body_radius_m: Option<f64>,
+        resample_cell_m: Option<f64>,
+    ) -> Result<Self> {
+        let opts = axel_terrain::LoadOptions {
+            window: window.map(|(a, b, c, d)| [a, b, c, d]),
+            cell_m: resample_cell_m,
+            body_radius_m,
+            ..axel_terrain::LoadOptions::default()
+        };
+        let dem = progress::run(py, None, move |_| {
+            axel_terrain::load_dem(&path, &opts).map(|l| l.dem)
+        })??;
         Ok(Self {
             inner: Arc::new(dem),
         })

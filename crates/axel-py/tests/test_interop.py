@@ -118,3 +118,41 @@ def test_to_xarray_has_the_coordinates_in_metres():
     np.testing.assert_array_equal(da["y"].values, 100.0 + 0.5 * np.arange(4))
     assert np.isnan(da.sel(x=16.0, y=101.0).item())
     assert da.sel(x=12.0, y=100.5).item() == 6.0
+
+
+def test_a_geographic_dataset_is_refused_by_from_rasterio_and_read_resampled(tmp_path):
+    rasterio = peer("rasterio")
+    from rasterio.transform import from_origin
+
+    # A smooth field on a lunar lon/lat grid (0.001° cells, about 30 m on the Moon).
+    rows, cols = 40, 50
+    lon0, lat0, step = 10.0, -20.0, 0.001  # north-west corner
+    ii, jj = np.mgrid[0:rows, 0:cols]
+    heights = (100.0 + 3.0 * jj - 2.0 * ii).astype(np.float32)  # linear in lon and lat
+    path = tmp_path / "geo.tif"
+    moon = "+proj=longlat +R=1737400 +no_defs"
+    with rasterio.open(path, "w", driver="GTiff", height=rows, width=cols, count=1,
+                       dtype="float32", transform=from_origin(lon0, lat0, step, step),
+                       crs=moon) as ds:
+        ds.write(heights, 1)
+    with rasterio.open(path) as ds:
+        assert ds.crs.is_geographic
+        # Degrees would be taken for metres: refused, naming the way that resamples.
+        with pytest.raises(axel.DemError, match="geographic") as info:
+            axel.Dem.from_rasterio(ds)
+        assert "Dem.read" in str(info.value)
+        lon_c, lat_c = ds.xy(rows // 2, cols // 2)  # centre of the middle pixel, degrees
+    dem = axel.Dem.read(path, body_radius_m=1_737_400.0, resample_cell_m=20.0)
+    assert dem.map_frame["kind"] == "geographic"
+    assert (dem.cell_x_m, dem.cell_y_m) == (20.0, 20.0)
+    # Where the resampled grid puts that pixel centre, and the height there: the field is
+    # linear in (column, row), so bilinear resampling reproduces it to float32 rounding.
+    x, y = dem.map_to_dem((lon_c, lat_c))
+    c = round((x - dem.origin_m[0]) / dem.cell_x_m)
+    r = round((y - dem.origin_m[1]) / dem.cell_y_m)
+    lon, lat = dem.dem_to_map((dem.origin_m[0] + c * dem.cell_x_m, dem.origin_m[1] + r * dem.cell_y_m))
+    col = (lon - lon0) / step - 0.5
+    row = (lat0 - lat) / step - 0.5
+    assert abs(col - cols // 2) < 1.0 and abs(row - rows // 2) < 1.0  # within a source cell
+    expected = 100.0 + 3.0 * col - 2.0 * row
+    assert dem.heights[r, c] == pytest.approx(expected, abs=1e-3)

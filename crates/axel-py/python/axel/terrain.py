@@ -63,15 +63,22 @@ def _dem_from_rasterio(dataset: Any, band: int = 1) -> Dem:
     rotated transform (a rotation and positive cell sizes, as axel's own GeoTIFF reader
     takes a rotated ``ModelTransformation``) keeps the DEM frame along the pixel axes:
     ``map_frame`` holds the rotation, ``dem_to_map`` gives what ``dataset.xy`` gives.
-    Sheared or mirrored transforms raise ``DemError``. No-data pixels (the dataset's mask)
-    become the DEM's no-data mask.
+    Sheared or mirrored transforms, and geographic CRSs (cells in degrees: read those with
+    ``Dem.read``, which resamples them), raise ``DemError``. No-data pixels (the dataset's
+    mask) become the DEM's no-data mask.
     """
     import numpy as np
 
     transform = tuple(dataset.transform)[:6]
     crs = getattr(dataset, "crs", None)
-    if crs is not None and crs.is_geographic and (transform[1] != 0 or transform[3] != 0):
-        raise ValueError(f"rotated geographic raster transform {transform}: resample it north-up first")
+    if crs is not None and crs.is_geographic:
+        # Degrees are no metres: the grid must be resampled onto a metric one first.
+        raise DemError(
+            f"{getattr(dataset, 'name', 'the dataset')}: a geographic CRS ({crs}), cells in "
+            "degrees; Dem.from_rasterio takes metric grids. Read the file with "
+            "axel.Dem.read(path, body_radius_m=..., resample_cell_m=...), which resamples it "
+            "to a local metric grid (map_frame gives lon/lat back)"
+        )
     cell_x_m, cell_y_m, origin_m, frame = _grid_of_transform(transform)
     heights = dataset.read(band, masked=True)
     mask = np.ma.getmaskarray(heights)
