@@ -138,6 +138,30 @@ impl PyStreamedObstacles {
         map_frame_dict(py, self.inner.map_frame())
     }
 
+    /// Pickles as its table, statistics, grid and georeference (JSON), band height and labels
+    /// path: a plain result, rebuilt as it was.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, usize, Option<PathBuf>))> {
+        let this = slf.get();
+        let json = serde_json::to_string(&this.inner)
+            .map_err(|e| PyValueError::new_err(format!("StreamedObstacles: {e}")))?;
+        let rebuild = slf.get_type().getattr("_from_pickle")?;
+        Ok((rebuild, (json, this.band_rows, this.labels_path.clone())))
+    }
+
+    /// Rebuilds a pickled `StreamedObstacles` (see `__reduce__`).
+    #[staticmethod]
+    fn _from_pickle(json: &str, band_rows: usize, labels_path: Option<PathBuf>) -> PyResult<Self> {
+        let inner = serde_json::from_str(json)
+            .map_err(|e| PyValueError::new_err(format!("StreamedObstacles pickle: {e}")))?;
+        Ok(Self {
+            inner,
+            band_rows,
+            labels_path,
+        })
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "StreamedObstacles({} obstacles: {} positive, {} negative; {} x {} in {} bands)",

@@ -69,6 +69,20 @@ def test_other_detection_parameters_and_a_georeference_carry_through(wall, tmp_p
     assert streamed.map_frame == axel.Dem.read(path).map_frame
 
 
+def test_streamed_obstacles_pickle_whole(wall, tmp_path):
+    import pickle
+
+    path = tmp_path / "wall.tif"
+    labels = tmp_path / "labels.tif"
+    axel.Dem(wall.heights.copy(), origin_m=(500.0, -4000.0)).write(path)
+    streamed = axel.detect_obstacles_streaming(path, 0.3, 2.0, 35.0, band_rows=96, labels_out=labels)
+    back = pickle.loads(pickle.dumps(streamed))
+    same_table(back, axel.detect_obstacles(axel.Dem.read(path), 0.3, 2.0, 35.0))
+    for attr in ["shape", "cell_x_m", "cell_y_m", "origin_m", "map_frame", "bands", "band_rows",
+                 "pass_seconds", "labels_path", "stats", "pair_components", "obstacle_cells"]:
+        assert getattr(back, attr) == getattr(streamed, attr), attr
+
+
 def test_labels_written_band_by_band_equal_the_in_memory_labels(wall, tmp_path):
     rasterio = peer("rasterio")
     path = tmp_path / "wall.tif"

@@ -14,10 +14,13 @@
 
 use std::f64::consts::PI;
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Result, TerrainError};
 
 /// How DEM-frame points map to the file's CRS.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum MapFrame {
     /// A projected (metric) CRS: `map = origin + x · x_axis + y · y_axis`.
     Affine(AffineFrame),
@@ -27,7 +30,7 @@ pub enum MapFrame {
 }
 
 /// A rigid map frame: DEM-frame metres to map metres by a rotation (and the DEM's y-flip).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AffineFrame {
     /// Map position (E, N) of the DEM-frame point (0, 0), metres.
     pub origin_map: [f64; 2],
@@ -212,7 +215,7 @@ impl MapFrame {
 /// Computed with unit vectors (no trigonometric singularity at the poles): at a polar
 /// centre, "north" on the plane is the direction of longitude `lon0_rad + π` (the
 /// meridian `lon0_rad` runs down the plane's −y).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Aeqd {
     /// Latitude of the centre, radians.
     pub lat0_rad: f64,

@@ -8,7 +8,7 @@
 use crate::Dem;
 
 /// Size and placement of the whole grid: what every coordinate is computed from.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Grid {
     /// Columns.
     pub width: usize,

@@ -154,8 +154,9 @@ impl StreamOptions {
 }
 
 /// What [`detect_obstacles_streaming`] found: the obstacle table and statistics, without
-/// the label grid (it went to the labels file).
-#[derive(Debug, Clone)]
+/// the label grid (it went to the labels file). Serialisable whole (a plain result: it
+/// pickles in Python).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StreamedObstacles {
     grid: Grid,
     map: MapFrame,
