@@ -142,7 +142,7 @@ impl PyStreamedObstacles {
     /// path: a plain result, rebuilt as it was.
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String, usize, Option<PathBuf>))> {
+    ) -> PyResult<crate::Reduce<'py, (String, usize, Option<PathBuf>)>> {
         let this = slf.get();
         let json = serde_json::to_string(&this.inner)
             .map_err(|e| PyValueError::new_err(format!("StreamedObstacles: {e}")))?;
