@@ -76,12 +76,30 @@ pub struct RoverConfig {
     pub heartbeat_timeout_ms: u16,
     /// Wheel radius \[m\] (wheel speed → rover speed for the feed-forward).
     pub wheel_radius_m: f64,
+    /// Half the wheel separation, the thesis's `w_b` \[m\] (the wheels' speed difference →
+    /// yaw rate, for the feed-forward of the arm tip's swing). Axel 2's 0.4 m if left out.
+    #[serde(default = "axel2_half_wheel_base_m")]
+    pub half_wheel_base_m: f64,
+    /// Distance from the axle to the caster arm's tip, where the tether leaves \[m\] (the
+    /// tip's swing when the rover turns, for the feed-forward). Axel 2's 0.8 m if left out.
+    #[serde(default = "axel2_caster_length_m")]
+    pub caster_length_m: f64,
     /// Load cell.
     pub load_cell: LoadCellConfig,
     /// Tension loop.
     pub tension: TensionConfig,
     /// Supervisor limits.
     pub supervisor: SupervisorParams,
+}
+
+/// Axel 2's half wheel base (axel-dyn's `Rover::axel2`) \[m\].
+fn axel2_half_wheel_base_m() -> f64 {
+    0.4
+}
+
+/// Axel 2's caster arm, axle to tip (axel-dyn's `Rover::axel2`) \[m\].
+fn axel2_caster_length_m() -> f64 {
+    0.8
 }
 
 impl RoverConfig {
@@ -104,6 +122,8 @@ impl RoverConfig {
             heartbeat_ms: 5,
             heartbeat_timeout_ms: 12,
             wheel_radius_m: 0.33,
+            half_wheel_base_m: axel2_half_wheel_base_m(),
+            caster_length_m: axel2_caster_length_m(),
             load_cell: LoadCellConfig {
                 calibration: Calibration {
                     offset_counts: 8_388_608.0,
@@ -163,6 +183,15 @@ impl RoverConfig {
         if sorted.len() != ids.len() {
             return bad("nodes", format!("{ids:?}"), "node ids must be distinct");
         }
+        for (name, v) in [
+            ("wheel_radius_m", self.wheel_radius_m),
+            ("half_wheel_base_m", self.half_wheel_base_m),
+            ("caster_length_m", self.caster_length_m),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(name, v.to_string(), "a length must be finite and > 0");
+            }
+        }
         if !(self.cycle_ms.is_finite() && (0.1..=100.0).contains(&self.cycle_ms)) {
             return bad("cycle_ms", self.cycle_ms.to_string(), "must be 0.1–100 ms");
         }
@@ -199,6 +228,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("rover config"), "{err}");
+    }
+
+    #[test]
+    fn the_geometry_is_axel_dyns_axel2_and_checked() {
+        let (c, r) = (RoverConfig::axel2(), axel_dyn::Rover::axel2());
+        assert_eq!(c.wheel_radius_m, r.wheel_radius);
+        assert_eq!(c.half_wheel_base_m, r.half_wheel_base());
+        assert_eq!(c.caster_length_m, r.caster_length);
+        let mut d = c.clone();
+        d.caster_length_m = -1.0;
+        let e = d.validate().unwrap_err().to_string();
+        assert!(e.contains("caster_length_m"), "{e}");
     }
 
     #[test]

@@ -20,6 +20,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HwError, Result};
+use crate::sim::plant::PlantSetup;
 use crate::sim::rover::SimRover;
 
 /// One waypoint.
@@ -56,22 +57,16 @@ impl PlanInput {
     /// along its row's plane), turned into the thesis slope frame by axel-dyn's
     /// `slope_from_map`, with the plan's predicted tension at the rover.
     pub fn from_plan(plan: &axel_plan::Plan, speed_m_s: f64) -> Result<Self> {
-        let mut waypoints = Vec::with_capacity(plan.descent.len());
-        let Some(first) = plan.descent.first() else {
-            return Err(HwError::InvalidParameter {
-                name: "plan",
-                value: "no descent waypoints".into(),
-                reason: "a plan to follow needs waypoints",
-            });
-        };
-        // The terrain falls with y where the signed slope is negative: then +y is down; a
-        // step of Δy horizontal is Δy / cos α along the row's plane.
-        let down = |dy: f64, slope_deg: f64| {
-            let alpha = slope_deg.to_radians();
-            (if alpha <= 0.0 { dy } else { -dy }) / alpha.cos()
-        };
+        Self::from_plan_at(plan, 0, speed_m_s)
+    }
+
+    /// As [`PlanInput::from_plan`], the descent from its waypoint `start` on (relative to
+    /// that one): what a rover set up there by [`plant_setup`] follows.
+    pub fn from_plan_at(plan: &axel_plan::Plan, start: usize, speed_m_s: f64) -> Result<Self> {
+        let first = start_waypoint(plan, start)?;
+        let mut waypoints = Vec::with_capacity(plan.descent.len() - start);
         let (mut down_m, mut prev_y) = (0.0, first.point[1]);
-        for w in &plan.descent {
+        for w in &plan.descent[start..] {
             let Some(tension_n) = w.tension_n else {
                 return Err(HwError::InvalidParameter {
                     name: "plan",
@@ -79,22 +74,13 @@ impl PlanInput {
                     reason: "every waypoint to follow needs its predicted tension",
                 });
             };
-            down_m += down(w.point[1] - prev_y, w.slope_deg);
+            down_m += down_rows(w.point[1] - prev_y, w.slope_deg);
             prev_y = w.point[1];
             let s = axel_dyn::slope_from_map([w.point[0] - first.point[0], down_m, 0.0]);
-            // An intermediate anchor, relative to a₀ on this waypoint's plane.
-            let anchor_in_slope_m = w.anchor_index.filter(|&j| j > 0).map(|_| {
-                let a = axel_dyn::slope_from_map([
-                    w.anchor_point[0] - plan.anchor[0],
-                    down(w.anchor_point[1] - plan.anchor[1], w.slope_deg),
-                    0.0,
-                ]);
-                [a[0], a[1]]
-            });
             waypoints.push(Waypoint {
                 p_in_slope_m: [s[0], s[1]],
                 tension_n,
-                anchor_in_slope_m,
+                anchor_in_slope_m: immediate_from_a0(plan, w),
             });
         }
         let input = Self {
@@ -148,6 +134,68 @@ impl PlanInput {
     }
 }
 
+/// The plan's descent waypoint `start`, or an error naming it.
+fn start_waypoint(plan: &axel_plan::Plan, start: usize) -> Result<&axel_plan::Waypoint> {
+    plan.descent.get(start).ok_or_else(|| HwError::InvalidParameter {
+        name: "plan",
+        value: format!(
+            "start waypoint {start} of {} descent waypoints",
+            plan.descent.len()
+        ),
+        reason: "a plan to follow needs waypoints from where it starts",
+    })
+}
+
+/// A step of `dy` horizontal metres down the DEM's rows, along a row plane of signed slope
+/// `slope_deg` (negative: the terrain falls with y, so +y is down): `dy / cos α` in the
+/// plane, positive down-slope.
+fn down_rows(dy: f64, slope_deg: f64) -> f64 {
+    let alpha = slope_deg.to_radians();
+    (if alpha <= 0.0 { dy } else { -dy }) / alpha.cos()
+}
+
+/// The DEM-frame offset `d` (x across, y down the rows, horizontal) lifted onto the plane of
+/// slope `slope_deg` in the thesis slope frame (x up-slope, y across) \[m\].
+fn lift(d: [f64; 2], slope_deg: f64) -> [f64; 2] {
+    let s = axel_dyn::slope_from_map([d[0], down_rows(d[1], slope_deg), 0.0]);
+    [s[0], s[1]]
+}
+
+/// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off
+/// a₀: an intermediate anchor or a corner the tether wraps on the way), relative to a₀ on
+/// the waypoint's plane, slope frame.
+fn immediate_from_a0(plan: &axel_plan::Plan, w: &axel_plan::Waypoint) -> Option<[f64; 2]> {
+    let d = [
+        w.anchor_point[0] - plan.anchor[0],
+        w.anchor_point[1] - plan.anchor[1],
+    ];
+    (d[0].hypot(d[1]) > 1e-9).then(|| lift(d, w.slope_deg))
+}
+
+/// The plant as the plan has it at its descent waypoint `start`, for `rover` (the plan's:
+/// the planner's `PlanParams::rover`, which the plan does not carry): the plane of that
+/// waypoint's row (`slope_deg`), a₀ where the plan's anchor lies from the waypoint (lifted
+/// onto that plane as [`PlanInput::from_plan`] lifts the path), and the immediate anchor
+/// there when it is not a₀. The plant's tether out is then the plan's `tether_length_m`
+/// less the arm (the plan measures to the rover, the plant's tether ends at the arm's tip).
+pub fn plant_setup(
+    plan: &axel_plan::Plan,
+    start: usize,
+    rover: &axel_dyn::Rover,
+) -> Result<PlantSetup> {
+    let w = start_waypoint(plan, start)?;
+    let a0 = lift(
+        [plan.anchor[0] - w.point[0], plan.anchor[1] - w.point[1]],
+        w.slope_deg,
+    );
+    Ok(PlantSetup {
+        rover: rover.clone(),
+        slope: w.slope_deg.abs().to_radians(),
+        anchor0_in_slope_m: a0,
+        immediate_in_slope_m: immediate_from_a0(plan, w).map(|a| [a0[0] + a[0], a0[1] + a[1]]),
+    })
+}
+
 /// How one waypoint went.
 #[derive(Debug, Clone, Serialize)]
 pub struct WaypointReport {
@@ -171,6 +219,13 @@ pub struct WaypointReport {
     pub max_cross_track_m: f64,
     /// RMS of that distance over the control cycles on the way \[m\].
     pub rms_cross_track_m: f64,
+    /// The anchor point the plant's tether pulled from then (a₀ or the wrap it took), slope
+    /// frame relative to a₀ \[m\] (`[0, 0]` for a₀; compare the waypoint's
+    /// `anchor_in_slope_m`).
+    pub anchor_in_slope_m: [f64; 2],
+    /// A wrap the plan asked for whose point the tether's line had not yet swept over then
+    /// (the plant still pulls from the previous anchor point).
+    pub wrap_pending: bool,
 }
 
 /// Tolerance on arrival in the slope plane \[m\].
@@ -181,6 +236,26 @@ pub const LOOKAHEAD_M: f64 = 0.15;
 
 /// Largest commanded yaw rate \[rad/s\].
 pub const YAW_RATE_MAX: f64 = 0.5;
+
+/// Largest change of the commanded speed \[m/s²\] and of the commanded yaw rate
+/// \[rad/s²\]. The spool's rate may change by at most its slew limit (2 m/s² for Axel 2,
+/// `TensionLoopParams::slew_max`), and the arm's tip moves along the tether at
+/// `v cos b − L α̇ sin b` (`L` = 0.8 m the arm, `b` the tether's bearing from it): ramped
+/// at these rates the tip accelerates along the tether by at most 0.5 + 0.8 × 2 × sin b,
+/// within the spool's 2 m/s² for |b| ≤ 70°. Unramped, a corner's jump of the yaw rate from
+/// −0.2 to +0.5 rad/s moved the tip by ≈ 0.3 m/s along the tether within the wheel drives'
+/// 0.1 s lag (3 m/s²) and the stiff tether went slack in 25 ms; a yaw ramp of 0.6 rad/s²
+/// lagged the pure pursuit enough that it circled the last waypoint of the L-shaped plan.
+pub const ACCEL_MAX: (f64, f64) = (0.5, 2.0);
+
+/// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
+fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {
+    let (a_v, a_yaw) = ACCEL_MAX;
+    (
+        cmd.0 + (want.0 - cmd.0).clamp(-a_v * dt, a_v * dt),
+        cmd.1 + (want.1 - cmd.1).clamp(-a_yaw * dt, a_yaw * dt),
+    )
+}
 
 /// The cross-track bound the path-following law keeps on a segment (up to the drives'
 /// lag): the rover starts within [`ARRIVAL_M`] of the segment's start and drives on the
@@ -243,6 +318,34 @@ fn pursue(p: [f64; 2], alpha: f64, from: [f64; 2], goal: [f64; 2], speed: f64) -
     (-sigma * s, yaw)
 }
 
+/// The plant's anchor point now (a₀ or its last wrap), slope frame relative to a₀ \[m\].
+fn anchor_from_a0(rover: &SimRover) -> [f64; 2] {
+    let plant = &rover.world.plant;
+    match (plant.anchor_in_slope(), plant.anchor0_in_slope()) {
+        (Some(a), Some(a0)) => [a[0] - a0[0], a[1] - a0[1]],
+        _ => [0.0, 0.0],
+    }
+}
+
+/// The tether's direction from the arm's in the slope plane (tip → anchor point, CCW from
+/// the heading) \[rad\], for the master's feed-forward ([`Master::tether_bearing_rad`]):
+/// from the rover's pose and its anchor point (in the simulation its localisation is the
+/// plant's state, as for the path). The arm's tip is taken along the heading at the
+/// configured arm length.
+///
+/// [`Master::tether_bearing_rad`]: crate::master::Master::tether_bearing_rad
+fn tether_bearing(rover: &SimRover) -> f64 {
+    let o = rover.world.plant.output();
+    let Some(a) = rover.world.plant.anchor_in_slope() else {
+        return 0.0;
+    };
+    let l = rover.master.config().caster_length_m;
+    let (s, c) = o.heading.sin_cos();
+    let u = [a[0] - (o.x + l * c), a[1] - (o.y + l * s)];
+    // The angle of u from the heading h = (c, s).
+    (c * u[1] - s * u[0]).atan2(c * u[0] + s * u[1])
+}
+
 /// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure
 /// pursuit on each segment (from the previous waypoint, or the start, to the next), the
 /// heading turned by the difference of the wheels' speeds, the spool by the tension loop
@@ -262,6 +365,9 @@ pub fn execute(
     let mut out = Vec::with_capacity(plan.waypoints.len());
     let mut from = [0.0, 0.0];
     let mut wrapped: Option<[f64; 2]> = None;
+    // The command (speed, yaw rate), ramped across waypoints; the control step.
+    let mut cmd = (0.0, 0.0);
+    const DT: f64 = 1e-3;
     for (index, w) in plan.waypoints.iter().enumerate() {
         if let Some(a) = w.anchor_in_slope_m.filter(|a| Some(*a) != wrapped) {
             let a0 = rover
@@ -289,17 +395,21 @@ pub fn execute(
                 reached = true;
                 break;
             }
-            let (v, yaw) = pursue(p, o.heading, from, goal, plan.speed_m_s);
+            cmd = ramp(cmd, pursue(p, o.heading, from, goal, plan.speed_m_s), DT);
+            rover.master.tether_bearing_rad = tether_bearing(rover);
             // α̇ = −steer / w_b (SimRover::set_drive).
-            rover.set_drive(v, -yaw * half_base);
-            rover.run(1e-3)?;
+            rover.set_drive(cmd.0, -cmd.1 * half_base);
+            rover.run(DT)?;
             let xt = to_segment(rel(rover.world.plant.output().p_in_slope()), from, goal).0;
             max_xt = max_xt.max(xt);
             sum_xt2 += xt * xt;
             n += 1;
             max_error = max_error.max((rover.master.tension_filtered_n - w.tension_n).abs());
         }
-        rover.set_drive(0.0, 0.0);
+        if !reached {
+            cmd = (0.0, 0.0);
+            rover.set_drive(0.0, 0.0);
+        }
         out.push(WaypointReport {
             index,
             reached,
@@ -314,12 +424,21 @@ pub fn execute(
             } else {
                 0.0
             },
+            anchor_in_slope_m: anchor_from_a0(rover),
+            wrap_pending: rover.world.plant.wrap_pending(),
         });
         if !reached {
             break;
         }
         from = goal;
     }
+    // At the end, stop at the same ramp (the tension loop following).
+    while cmd != (0.0, 0.0) && rover.master.supervisor.tripped().is_none() {
+        cmd = ramp(cmd, (0.0, 0.0), DT);
+        rover.set_drive(cmd.0, -cmd.1 * half_base);
+        rover.run(DT)?;
+    }
+    rover.set_drive(0.0, 0.0);
     Ok(out)
 }
 

@@ -84,6 +84,12 @@ pub struct Master {
     pub steer_speed: f64,
     /// Tension set-point \[N\].
     pub setpoint_n: f64,
+    /// The tether's direction in the slope plane relative to the caster arm's (tip →
+    /// immediate anchor, counter-clockwise from the arm's heading) \[rad\]; 0 is straight
+    /// on along the arm. It turns the feed-forward: the arm's tip moves along the tether by
+    /// the rover's backing `v cos b` and by its swing `−L α̇ sin b` when turning. The
+    /// executor sets it from the plan's anchor and the rover's pose.
+    pub tether_bearing_rad: f64,
     /// Spool rate command \[m/s\].
     pub spool_rate: f64,
     bus_off: bool,
@@ -121,6 +127,7 @@ impl Master {
             drive_speed: 0.0,
             steer_speed: 0.0,
             setpoint_n: cfg.tension.setpoint_n,
+            tether_bearing_rad: 0.0,
             spool_rate: 0.0,
             bus_off: false,
             enable: false,
@@ -437,6 +444,21 @@ impl Master {
         ok
     }
 
+    /// The measured speed of the caster arm's tip away from the immediate anchor along the
+    /// tether \[m/s\], from the wheels: the mean rim speed `v` (positive backing away from
+    /// the arm) and the yaw rate `α̇ = −(v_l − v_r) / (2 w_b)` move the tip, at `L` along the
+    /// arm, by `−v h + L α̇ h⊥` (`h` the arm's direction, `h⊥` it turned by +90°); along the
+    /// tether (at [`Master::tether_bearing_rad`] `b` from `h`) away from the anchor that is
+    /// `v cos b − L α̇ sin b`.
+    pub fn tip_speed_along_tether(&self) -> f64 {
+        let r_w = self.cfg.wheel_radius_m;
+        let (left, right) = (self.drives[0].velocity * r_w, self.drives[1].velocity * r_w);
+        let v = 0.5 * (left + right);
+        let yaw_rate = -0.5 * (left - right) / self.cfg.half_wheel_base_m;
+        let b = self.tether_bearing_rad;
+        v * b.cos() - self.cfg.caster_length_m * yaw_rate * b.sin()
+    }
+
     /// One control cycle at `now`: heartbeat check, control law, SYNC, RPDOs.
     pub fn cycle(&mut self, bus: &mut dyn CanBus, now: Duration) {
         let dt = self.last_cycle.map_or(self.cfg.cycle_ms * 1e-3, |t| {
@@ -460,12 +482,12 @@ impl Master {
         let (wheels, spool) = if !tripped && enabled && self.enable {
             // Wheel speeds commanded so the rover moves down-slope at drive_speed (in
             // axel-dyn's convention a positive wheel rate at α = 0 rolls towards −x, down
-            // the slope), each wheel ± steer_speed; the feed-forward pays out at the wheels'
-            // mean measured rim speed (the rover's speed along its heading).
-            let v_meas = (self.drives[0].velocity + self.drives[1].velocity) * 0.5 * r_w;
+            // the slope), each wheel ± steer_speed; the feed-forward pays out at the speed
+            // of the arm's tip away from the anchor along the tether.
+            let v_ff = self.tip_speed_along_tether();
             self.spool_rate =
                 self.tension_loop
-                    .update(self.tension_filtered_n, self.setpoint_n, v_meas, dt);
+                    .update(self.tension_filtered_n, self.setpoint_n, v_ff, dt);
             (
                 [
                     (self.drive_speed + self.steer_speed) / r_w,

@@ -290,6 +290,7 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
     let mut r = parked(6);
     let x0 = r.world.plant.output().p_in_slope();
     let reports = followed(&mut r, &plan);
+    eprintln!("L {reports:#?}");
     let o = r.world.plant.output();
     let end = plan.waypoints[2].p_in_slope_m;
     assert!(

@@ -72,6 +72,27 @@ impl PlantOutput {
     }
 }
 
+/// How a plant is set up to match a plan at one of its waypoints (built by
+/// [`crate::executor::plant_setup`]): the plan's rover (its gravity), one plane of the
+/// slope at that waypoint, the rover at the origin facing its most immediate anchor (the
+/// arm's tip towards it, as the plan's statics assume), a₀ where the plan has it, and the
+/// intermediate anchor the tether already wraps there, if any. Slope frame (x up-slope, y
+/// across, z into the slope), relative to the rover's axle centre at the start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantSetup {
+    /// The rover (axel-dyn), with its gravity.
+    pub rover: Rover,
+    /// Slope of the plane \[rad\].
+    pub slope: f64,
+    /// The first anchor a₀ in the slope plane, relative to the rover's start \[m\] (the
+    /// tether leaves it at axle height, parallel to the plane).
+    pub anchor0_in_slope_m: [f64; 2],
+    /// The intermediate anchor the tether already wraps at the start (its most immediate
+    /// one, when that is not a₀), relative to the rover's start \[m\]; the tether from a₀
+    /// to it lies on the ground.
+    pub immediate_in_slope_m: Option<[f64; 2]>,
+}
+
 /// The tethered rover.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -94,6 +115,41 @@ impl Plant {
         let rover = Rover::axel2();
         let scenario = Scenario::tethered_slope(&rover, slope, tether_length);
         Self::new(rover, &scenario, dt)
+    }
+
+    /// The rover of `setup` at the origin of its plane, heading (arm) towards its most
+    /// immediate anchor, the tether taut (its free length the distance from the arm's tip to
+    /// that anchor; the part from a₀ to it, if any, lying on the ground), the caster held
+    /// and the wheels damped as in `Scenario::tethered_slope` (settle it before use).
+    pub fn hanging(setup: &PlantSetup, dt: f64) -> Result<Self> {
+        let rover = setup.rover.clone();
+        let z = -rover.wheel_radius;
+        let a0 = setup.anchor0_in_slope_m;
+        let pull = setup.immediate_in_slope_m.unwrap_or(a0);
+        if !a0.iter().chain(&pull).all(|v| v.is_finite()) || pull[0].hypot(pull[1]) < 1e-3 {
+            return Err(crate::HwError::InvalidParameter {
+                name: "plant setup",
+                value: format!("{setup:?}"),
+                reason: "finite anchors, the immediate one at least 1 mm from the rover",
+            });
+        }
+        let mut scenario = Scenario::tethered_slope(&rover, setup.slope, 1.0);
+        scenario.q0[IALPHA] = pull[1].atan2(pull[0]);
+        scenario.anchor_in_slope = Some([pull[0], pull[1], z]);
+        // The free length: from the tip (where the simulator puts it at q0) to the anchor.
+        let probe = Simulator::new(&rover, &scenario, dt)?;
+        let tip = probe.caster_tip(&probe.state().q);
+        scenario.tether_length = [pull[0], pull[1], z]
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (a - tip[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let mut plant = Self::new(rover, &scenario, dt)?;
+        plant.anchor0 = Some([a0[0], a0[1], z]);
+        plant.wrapped_m = (a0[0] - pull[0]).hypot(a0[1] - pull[1]);
+        plant.fill(0.0);
+        Ok(plant)
     }
 
     /// A plant from a rover (with a motorised spool) and a tethered scenario.

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::drive::{DriveParams, SimDrive};
 use super::fault::{FaultKind, FaultSpec};
-use super::plant::{Plant, PlantOutput};
+use super::plant::{Plant, PlantOutput, PlantSetup};
 use super::sensors::{LoadCellModel, SimAnchor, SimLoadCell};
 use crate::bus::virtual_bus::{Impairments, VirtualBus, VirtualEndpoint};
 use crate::bus::{BusEvent, CanBus, CanFrame};
@@ -51,6 +51,11 @@ pub struct SimOptions {
     pub drive_from_s: f64,
     /// Keep every frame for recording.
     pub record: bool,
+    /// The plant set up as a plan has it at its start (its rover and gravity, slope, a₀,
+    /// the wrap it starts on: [`crate::executor::plant_setup`]); replaces `slope` and
+    /// `tether_length` (Axel 2 under Earth gravity, a₀ `tether_length` beyond its arm's
+    /// tip straight up-slope) when given. The anchor rover stands under the same gravity.
+    pub plant: Option<PlantSetup>,
 }
 
 impl Default for SimOptions {
@@ -64,6 +69,7 @@ impl Default for SimOptions {
             drive_speed: 0.1,
             drive_from_s: 0.5,
             record: false,
+            plant: None,
         }
     }
 }
@@ -101,7 +107,10 @@ impl World {
         });
         let hb = cfg.heartbeat_ms;
         let n = cfg.nodes;
-        let rover = axel_dyn::Rover::axel2();
+        let rover = options
+            .plant
+            .as_ref()
+            .map_or_else(axel_dyn::Rover::axel2, |s| s.rover.clone());
         let params = |rated, kp, ki| drive_params(rated, kp, ki, rpdo_timeout);
         let drives = [
             SimDrive::new(
@@ -151,7 +160,10 @@ impl World {
                 hb,
             )
         });
-        let mut plant = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
+        let mut plant = match &options.plant {
+            Some(setup) => Plant::hanging(setup, 1e-3)?,
+            None => Plant::axel2(options.slope, options.tether_length, 1e-3)?,
+        };
         plant.settle(2.0)?;
         Ok(Self {
             bus,
