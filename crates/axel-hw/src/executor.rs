@@ -246,7 +246,7 @@ pub const YAW_RATE_MAX: f64 = 0.5;
 /// −0.2 to +0.5 rad/s moved the tip by ≈ 0.3 m/s along the tether within the wheel drives'
 /// 0.1 s lag (3 m/s²) and the stiff tether went slack in 25 ms; a yaw ramp of 0.6 rad/s²
 /// lagged the pure pursuit enough that it circled the last waypoint of the L-shaped plan.
-pub const ACCEL_MAX: (f64, f64) = (0.5, 2.0);
+pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
 
 /// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
 fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {

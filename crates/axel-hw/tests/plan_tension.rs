@@ -42,6 +42,11 @@ fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
     }
 }
 
+/// The plant set-up of `plan` at `start` for the planner's default rover.
+fn setup_again(plan: &axel_plan::Plan, start: usize) -> axel_hw::sim::plant::PlantSetup {
+    plant_setup(plan, start, &axel_plan::PlanParams::default().rover).unwrap()
+}
+
 /// The first descent waypoint whose tether from a₀ is at least `l` long.
 fn start_with_tether(plan: &axel_plan::Plan, l: f64) -> usize {
     plan.descent
@@ -50,17 +55,29 @@ fn start_with_tether(plan: &axel_plan::Plan, l: f64) -> usize {
         .expect("a waypoint that far down")
 }
 
-/// The tension loop's band around a prediction `t` \[N\]: ±15 % (the band the loop keeps
-/// while driving down a slope on the plant it was tuned on, the other executor tests'), but
-/// at least ±2 N (the load cell's 0.03 N noise is far below; what is left at a few newtons is
-/// the rover–tether mode the wheels' steps excite, ≈ 1 N on the tuned plant).
-fn loop_band_n(t: f64) -> f64 {
-    (0.15 * t).max(2.0)
+/// The band the measured tension keeps around a prediction `t` \[N\] for a rover of mass
+/// `m` \[kg\]: the tension loop's ±15 % (the band it keeps driving down a slope on the
+/// plant it was tuned on, the other executor tests'), but at least ±2 N (the load cell's
+/// 0.03 N noise is far below that), plus the rover's inertia at the executor's speed ramp,
+/// `m · ACCEL_MAX.0` (the tether takes up the rover's acceleration until the spool, fed
+/// forward by the wheels' measured speed, catches up: 45 kg × 0.2 m/s² = 9 N, the same in
+/// newtons under lunar gravity as under Earth's, so ≈ 25 % of a lunar prediction).
+fn band_n(t: f64, m: f64) -> f64 {
+    (0.15 * t).max(2.0) + m * axel_hw::executor::ACCEL_MAX.0
 }
 
 /// Sets the plant up as `plan` has it at its descent waypoint `start`, checks it hangs there
-/// as the plan's statics say, follows the next `metres` and returns the reports.
-fn follow(plan: &axel_plan::Plan, start: usize, metres: f64, seed: u64) -> Vec<WaypointReport> {
+/// as the closed form of the statics says, follows the next `metres` and returns the
+/// reports. `one_plane`: the terrain from a₀ to the rover is the plant's one plane, so the
+/// plan's tether length and prediction must be the plant's too (elsewhere the plan's tether
+/// crosses rows of other slopes and may rise off the ground: reported, not asserted).
+fn follow(
+    plan: &axel_plan::Plan,
+    start: usize,
+    metres: f64,
+    seed: u64,
+    one_plane: bool,
+) -> Vec<WaypointReport> {
     let rover = axel_plan::PlanParams::default().rover;
     let w0 = &plan.descent[start];
     let setup = plant_setup(plan, start, &rover).unwrap();
@@ -79,28 +96,61 @@ fn follow(plan: &axel_plan::Plan, start: usize, metres: f64, seed: u64) -> Vec<W
     // at the arm's tip, the arm pointing at the anchor), stretched by T l / EA (≤ 2 mm here);
     // within 1 cm (the plan's f32 heights, its row planes lifted as one).
     let want = w0.tether_length_m - rover.caster_length;
+    eprintln!(
+        "start {start}: tether out {} m, the plan's less the arm {want} m; predicted {:?} N",
+        o.spool.0, w0.tension_n
+    );
     assert!(
-        (o.spool.0 - want).abs() < 0.01,
+        !one_plane || (o.spool.0 - want).abs() < 0.01,
         "tether out {} m vs the plan's {} m less the arm",
         o.spool.0,
         w0.tether_length_m
     );
-    // At rest (settled 2 s, then the drives enabled holding still), the tension is the
-    // weight's component along the heading: m g sin α cos θ (θ the plan's tether angle).
-    let closed = rover.weight()
-        * w0.slope_deg.abs().to_radians().sin()
-        * w0.tether_angle_deg.to_radians().cos();
+    // The plant's statics in closed form: the weight's component along the heading,
+    // m g sin α cos θ, θ the tether's angle from up-slope in the plant (the rover faces its
+    // anchor). On one plane that is the plan's prediction (its θ from the same geometry,
+    // to the f32 heights: 1e-4).
+    let setup = setup_again(plan, start);
+    let pull = setup.immediate_in_slope_m.unwrap_or(setup.anchor0_in_slope_m);
+    let closed = rover.weight() * setup.slope.sin() * pull[1].atan2(pull[0]).cos();
     let predicted = w0.tension_n.unwrap();
+    eprintln!("closed form {closed} N, plan {predicted} N");
     assert!(
-        (predicted - closed).abs() < 1e-6 * closed,
+        !one_plane || (predicted - closed).abs() < 1e-4 * closed,
         "the plan's statics: {predicted} N vs {closed} N"
     );
-    // The plant's settle leaves a residual of its rover–tether mode and the tip's contact;
-    // 1 % of the tension (the wheels' viscous damping decays it by e^-several in 2 s).
+    // The plant alone (no loop), settled until still: its tension is the closed form to the
+    // settling's 1e-4 per second (the Earth-gravity twin of this set-up lands within 1.1e-5
+    // of m g sin α); 1e-3.
+    let mut alone = axel_hw::sim::plant::Plant::hanging(&setup, 1e-3).unwrap();
+    alone.settle_until_still(10.0).unwrap();
+    // Free-body check on the settled state itself: the free wheels roll along the heading
+    // α, so there the tether's component balances gravity's, T cos b = m g sin α_s cos α
+    // (b the tether's bearing from the arm); where the rover yawed while settling (off the
+    // fall line the tether's pull at the arm's tip turns it), this is what it must hang at.
+    let o = alone.output();
+    let a = alone.anchor_in_slope().unwrap();
+    let (sa, ca) = o.heading.sin_cos();
+    let u = [
+        a[0] - (o.x + rover.caster_length * ca),
+        a[1] - (o.y + rover.caster_length * sa),
+    ];
+    let b = (ca * u[1] - sa * u[0]).atan2(ca * u[0] + sa * u[1]);
+    let free_body = rover.weight() * setup.slope.sin() * ca / b.cos();
+    let hanging = o.tension;
+    eprintln!(
+        "hanging {hanging} N, heading {:.3}°, bearing {:.3}°, free body {free_body} N",
+        o.heading.to_degrees(),
+        b.to_degrees()
+    );
     assert!(
-        (o.tension - closed).abs() < 0.01 * closed,
-        "hanging: {} N vs m g sin α cos θ = {closed} N",
-        o.tension
+        (hanging - free_body).abs() < 1e-3 * free_body,
+        "hanging: {hanging} N vs T cos b = m g sin α_s cos α: {free_body} N"
+    );
+    // And that is the plan's closed form to the yaw the settling took: within 1 %.
+    assert!(
+        (hanging - closed).abs() < 0.01 * closed,
+        "hanging: {hanging} N vs m g sin α cos θ = {closed} N"
     );
     let reports = execute(&mut r, &input, 60.0).unwrap();
     assert_eq!(reports.len(), input.waypoints.len(), "{reports:?}");
@@ -112,10 +162,10 @@ fn follow(plan: &axel_plan::Plan, start: usize, metres: f64, seed: u64) -> Vec<W
     for w in &reports {
         assert!(w.reached, "{w:?}");
         assert!(
-            (w.measured_n - w.predicted_n).abs() <= loop_band_n(w.predicted_n),
+            (w.measured_n - w.predicted_n).abs() <= band_n(w.predicted_n, rover.total_mass()),
             "{w:?}"
         );
-        assert!(w.max_error_n <= loop_band_n(w.predicted_n), "{w:?}");
+        assert!(w.max_error_n <= band_n(w.predicted_n, rover.total_mass()), "{w:?}");
     }
     reports
 }
@@ -131,6 +181,33 @@ fn a_plan_on_a_plane_is_followed_at_its_predicted_tension() {
     let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
     let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
     let start = start_with_tether(&plan, 10.0);
-    let reports = follow(&plan, start, 2.0, 21);
-    eprintln!("{reports:#?}");
+    follow(&plan, start, 3.0, 21, true);
+}
+
+#[test]
+fn a_plan_on_the_synthetic_crater_wall_is_followed_at_its_predicted_tension() {
+    // The embedded wall's generator (200 m × 1600 m, seed 1; as the CLI's sleeves test): the
+    // planner's descent from (110, 1100) to (30, 1300), the plant set up where the tether is
+    // 10 m long on that waypoint's row plane; 3 m followed. The plan's row planes vary over
+    // the stretch, the plant's one plane does not: the set-point is the plan's at each
+    // waypoint, so the loop holds the plan's tension and the wheels take up the difference
+    // of the weight's component, m g |sin α_row − sin α_start| (reported below).
+    let params = axel_terrain::WallParams {
+        width_m: 200.0,
+        length_m: 1600.0,
+        seed: 1,
+        ..axel_terrain::WallParams::default()
+    };
+    let dem = axel_terrain::synthetic_wall(&params).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([110.0, 1100.0], [30.0, 1300.0]).unwrap();
+    let start = start_with_tether(&plan, 10.0);
+    let reports = follow(&plan, start, 3.0, 22, false);
+    let rover = axel_plan::PlanParams::default().rover;
+    let a0 = plan.descent[start].slope_deg.abs().to_radians().sin();
+    let worst = plan.descent[start..start + reports.len()]
+        .iter()
+        .map(|w| rover.weight() * (w.slope_deg.abs().to_radians().sin() - a0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("rows vs the plant's plane over the stretch: ≤ {worst:.2} N of the weight's component");
 }

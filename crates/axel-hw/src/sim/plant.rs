@@ -230,6 +230,25 @@ impl Plant {
         Ok(())
     }
 
+    /// Settles as [`Plant::settle`], a second at a time, until the tension moves by less
+    /// than `1e-4` of itself in a second, for at most `max_seconds`; returns the seconds
+    /// taken. (Under lunar gravity the wheels' damping, sized for Earth, takes ≈ 4 s to
+    /// settle Axel 2 to that; under Earth's ≈ 2 s.)
+    pub fn settle_until_still(&mut self, max_seconds: f64) -> Result<f64> {
+        let mut t = 0.0;
+        let mut last = self.out.tension;
+        while t < max_seconds {
+            self.settle(1.0)?;
+            t += 1.0;
+            let now = self.out.tension;
+            if t >= 2.0 && (now - last).abs() < 1e-4 * now.abs().max(1.0) {
+                break;
+            }
+            last = now;
+        }
+        Ok(t)
+    }
+
     /// The point the tether pulls from now (a₀ or the last wrap), slope frame, if tethered.
     pub fn anchor_in_slope(&self) -> Option<[f64; 3]> {
         self.sim.anchor_in_slope()

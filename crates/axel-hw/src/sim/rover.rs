@@ -160,11 +160,18 @@ impl World {
                 hb,
             )
         });
-        let mut plant = match &options.plant {
-            Some(setup) => Plant::hanging(setup, 1e-3)?,
-            None => Plant::axel2(options.slope, options.tether_length, 1e-3)?,
+        let plant = match &options.plant {
+            Some(setup) => {
+                let mut p = Plant::hanging(setup, 1e-3)?;
+                p.settle_until_still(10.0)?;
+                p
+            }
+            None => {
+                let mut p = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
+                p.settle(2.0)?;
+                p
+            }
         };
-        plant.settle(2.0)?;
         Ok(Self {
             bus,
             drives,
