@@ -296,6 +296,9 @@ fn sim_follows_a_plan_and_compares_tension() {
             "{k}"
         );
         // Followed in x and y: the cross-track error is reported and inside its bound.
+        // No wrap asked for: the tether pulled from a₀, nothing pending.
+        assert_eq!(k["anchor_in_slope_m"], serde_json::json!([0.0, 0.0]), "{k}");
+        assert_eq!(k["wrap_pending"], false, "{k}");
         let xt = k["max_cross_track_m"].as_f64().unwrap();
         assert!(xt <= axel_hw::executor::CROSS_TRACK_BOUND_M, "{k}");
         assert!(

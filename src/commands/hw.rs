@@ -74,9 +74,11 @@ pub struct SimArgs {
     /// Follow this plan in x and y — a `plan.json` of `axel plan` (its descent), or the
     /// executor's own JSON: `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y],
     /// "tension_n": T, "anchor_in_slope_m": [x, y]}]}` (slope frame, x up-slope, y across,
-    /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting
-    /// the cross-track error and the measured against the predicted tension, instead of
-    /// driving at --speed.
+    /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting per
+    /// waypoint the cross-track error, the measured against the predicted tension, the
+    /// anchor point the tether pulled from (`anchor_in_slope_m`, from a₀) and whether a
+    /// wrap the plan asked for is still pending (`wrap_pending`), instead of driving at
+    /// --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
     /// Driving speed along a `plan.json`'s descent, m/s.

@@ -290,7 +290,6 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
     let mut r = parked(6);
     let x0 = r.world.plant.output().p_in_slope();
     let reports = followed(&mut r, &plan);
-    eprintln!("L {reports:#?}");
     let o = r.world.plant.output();
     let end = plan.waypoints[2].p_in_slope_m;
     assert!(
@@ -302,7 +301,39 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
             (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,
             "{w:?}"
         );
+        // And all the way, corners included: the feed-forward pays out and reels in at the
+        // arm tip's speed along the tether (its swing, L α̇ sin b, when the rover turns) and
+        // the turns are ramped within what the spool can follow, so the tension stays in
+        // the loop's ±15 % band plus the rover's inertia at the speed ramp (45 kg × 0.2
+        // m/s² = 9 N). Without the swing term it dropped to 0 (slack) at the second
+        // corner.
+        let band = 0.15 * w.predicted_n + 45.0 * axel_hw::executor::ACCEL_MAX.0;
+        assert!(w.max_error_n < band, "{w:?}");
     }
+}
+
+#[test]
+fn a_wrap_the_tether_never_sweeps_is_reported_pending() {
+    use axel_hw::executor::PlanInput;
+    // 0.2 m straight down with a wrap asked for 1 m to the side of the tether's line: the
+    // line never sweeps over it, so every report says the wrap is pending and the tether
+    // still pulls from a₀.
+    let r0 = parked(11);
+    let a0 = r0.world.plant.anchor0_in_slope().unwrap();
+    let p0 = r0.world.plant.output().p_in_slope();
+    let wrap = [p0[0] + 1.0 - a0[0], p0[1] + 1.0 - a0[1]];
+    let mut w = wp([-0.2, 0.0]);
+    w.anchor_in_slope_m = Some(wrap);
+    let plan = PlanInput {
+        waypoints: vec![w],
+        speed_m_s: 0.1,
+    };
+    let mut r = r0;
+    let reports = followed(&mut r, &plan);
+    let last = reports.last().unwrap();
+    assert!(last.wrap_pending, "{last:?}");
+    assert_eq!(last.anchor_in_slope_m, [0.0, 0.0]);
+    assert!(r.world.plant.wrap_pending());
 }
 
 #[test]
@@ -350,6 +381,16 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
     let tether0 = r.world.plant.output().spool.0;
     let reports = followed(&mut r, &plan);
     assert!(!r.world.plant.wrap_pending());
+    // The reports say which anchor point the tether pulled from: a₀ at first, the wrap
+    // (relative to a₀) by the end, none pending then.
+    assert_eq!(reports[0].anchor_in_slope_m, [0.0, 0.0]);
+    let last = reports.last().unwrap();
+    assert!(!last.wrap_pending, "{last:?}");
+    assert!(
+        (last.anchor_in_slope_m[0] - wrap[0]).abs() < 1e-12
+            && (last.anchor_in_slope_m[1] - wrap[1]).abs() < 1e-12,
+        "{last:?}"
+    );
     let now = r.world.plant.anchor_in_slope().unwrap();
     assert!(
         (now[0] - (a0[0] + wrap[0])).abs() < 1e-12 && (now[1] - (a0[1] + wrap[1])).abs() < 1e-12
