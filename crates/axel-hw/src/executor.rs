@@ -136,14 +136,16 @@ impl PlanInput {
 
 /// The plan's descent waypoint `start`, or an error naming it.
 fn start_waypoint(plan: &axel_plan::Plan, start: usize) -> Result<&axel_plan::Waypoint> {
-    plan.descent.get(start).ok_or_else(|| HwError::InvalidParameter {
-        name: "plan",
-        value: format!(
-            "start waypoint {start} of {} descent waypoints",
-            plan.descent.len()
-        ),
-        reason: "a plan to follow needs waypoints from where it starts",
-    })
+    plan.descent
+        .get(start)
+        .ok_or_else(|| HwError::InvalidParameter {
+            name: "plan",
+            value: format!(
+                "start waypoint {start} of {} descent waypoints",
+                plan.descent.len()
+            ),
+            reason: "a plan to follow needs waypoints from where it starts",
+        })
 }
 
 /// A step of `dy` horizontal metres down the DEM's rows, along a row plane of signed slope

@@ -111,7 +111,9 @@ fn follow(
     // anchor). On one plane that is the plan's prediction (its θ from the same geometry,
     // to the f32 heights: 1e-4).
     let setup = setup_again(plan, start);
-    let pull = setup.immediate_in_slope_m.unwrap_or(setup.anchor0_in_slope_m);
+    let pull = setup
+        .immediate_in_slope_m
+        .unwrap_or(setup.anchor0_in_slope_m);
     let closed = rover.weight() * setup.slope.sin() * pull[1].atan2(pull[0]).cos();
     let predicted = w0.tension_n.unwrap();
     eprintln!("closed form {closed} N, plan {predicted} N");
@@ -165,7 +167,10 @@ fn follow(
             (w.measured_n - w.predicted_n).abs() <= band_n(w.predicted_n, rover.total_mass()),
             "{w:?}"
         );
-        assert!(w.max_error_n <= band_n(w.predicted_n, rover.total_mass()), "{w:?}");
+        assert!(
+            w.max_error_n <= band_n(w.predicted_n, rover.total_mass()),
+            "{w:?}"
+        );
     }
     reports
 }
@@ -209,5 +214,106 @@ fn a_plan_on_the_synthetic_crater_wall_is_followed_at_its_predicted_tension() {
         .iter()
         .map(|w| rover.weight() * (w.slope_deg.abs().to_radians().sin() - a0).abs())
         .fold(0.0, f64::max);
-    eprintln!("rows vs the plant's plane over the stretch: ≤ {worst:.2} N of the weight's component");
+    eprintln!(
+        "rows vs the plant's plane over the stretch: ≤ {worst:.2} N of the weight's component"
+    );
+}
+
+/// A small §4.6-like DEM (1 m cells, 50 m × 50 m): a 15° plane down to y = 16 m, 35° below,
+/// and a 2 m box (x 17–24 m, y 8–12 m) on the 15° part. From a₀ = (10, 3) to the goal
+/// (30, 40) the straight tether would reach the goal 28° off the fall line on 35°, beyond
+/// θ_max = asin(0.3 / tan 35°) = 25.4° for μ = 0.3: the planner wraps the box's grown
+/// corner ≈ 10.5 m from a₀.
+fn wrap_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
+    let (a1, a2) = (15f64.to_radians().tan(), 35f64.to_radians().tan());
+    let bx = [17.0, 24.0, 8.0, 12.0];
+    let dem = axel_terrain::Dem::from_fn(50, 50, 1.0, 1.0, |x, y| {
+        let base = if y <= 16.0 {
+            -y * a1
+        } else {
+            -16.0 * a1 - (y - 16.0) * a2
+        };
+        let in_box = x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3];
+        base + if in_box { 2.0 } else { 0.0 }
+    })
+    .unwrap();
+    let params = axel_plan::PlanParams {
+        controllability: axel_plan::ControllabilityChoice::Coulomb { mu: 0.3 },
+        ..axel_plan::PlanParams::default()
+    };
+    let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
+    (planner.plan([10.0, 3.0], [30.0, 40.0]).unwrap(), params)
+}
+
+#[test]
+fn a_planner_plan_that_wraps_a_box_is_followed_through_the_wrap() {
+    let (plan, params) = wrap_plan();
+    assert_eq!(
+        plan.intermediate_anchors.len(),
+        1,
+        "{:?}",
+        plan.intermediate_anchors
+    );
+    let a1 = plan.intermediate_anchors[0].point;
+    let from_a0 = (a1[0] - plan.anchor[0]).hypot(a1[1] - plan.anchor[1]);
+    assert!(
+        (10.0..=20.0).contains(&from_a0),
+        "a₁ {a1:?}, {from_a0} m from a₀"
+    );
+    // The plant set up at the last waypoint still on a₀'s tether on the 35° part (16.6 m
+    // out), then the next two waypoints (8.5 m at 0.2 m/s): the plan wraps a₁ at the first.
+    let start = plan
+        .descent
+        .iter()
+        .position(|w| w.slope_deg.abs() > 30.0)
+        .unwrap();
+    let wraps_at = plan.descent[start..]
+        .iter()
+        .position(|w| w.anchor_point == a1)
+        .unwrap();
+    let setup = plant_setup(&plan, start, &params.rover).unwrap();
+    assert!(setup.immediate_in_slope_m.is_none());
+    let mut input = PlanInput::from_plan_at(&plan, start, 0.2).unwrap();
+    input.waypoints.truncate(wraps_at + 2);
+    let mut cfg = RoverConfig::axel2();
+    cfg.tension.setpoint_n = input.waypoints[0].tension_n;
+    let opts = SimOptions {
+        seed: 23,
+        drive_speed: 0.0,
+        record: true,
+        plant: Some(setup),
+        ..SimOptions::default()
+    };
+    let mut r = SimRover::new(cfg, opts).unwrap();
+    let reports = execute(&mut r, &input, 60.0).unwrap();
+    assert!(
+        r.master.supervisor.tripped().is_none(),
+        "{:?}",
+        r.master.events()
+    );
+    let m = params.rover.total_mass();
+    for w in &reports {
+        assert!(w.reached, "{w:?}");
+        assert!(w.max_error_n <= band_n(w.predicted_n, m), "{w:?}");
+    }
+    // The plant wrapped a₁ where the plan does (the executor reports the anchor point it
+    // pulled from, relative to a₀, as the plan's waypoint gives it), nothing pending.
+    let want = input.waypoints[wraps_at].anchor_in_slope_m.unwrap();
+    let last = reports.last().unwrap();
+    assert!(!last.wrap_pending, "{last:?}");
+    assert!(
+        (last.anchor_in_slope_m[0] - want[0]).abs() < 1e-9
+            && (last.anchor_in_slope_m[1] - want[1]).abs() < 1e-9,
+        "{last:?} vs {want:?}"
+    );
+    assert_eq!(reports[0].anchor_in_slope_m, [0.0, 0.0]);
+    // The tension is continuous through the wrap: no cycle-to-cycle change above 1 N
+    // (≈ 2.5 % of the prediction; the wrap keeps the lying tether's strain, and meets the
+    // box at the height the line passes; a wrap at the anchor's height added ≈ 60 N).
+    let (tel, _) = r.drain_records();
+    let jump = tel
+        .windows(2)
+        .map(|p| (p[1].tension_true_n - p[0].tension_true_n).abs())
+        .fold(0.0, f64::max);
+    assert!(jump < 1.0, "largest change in a cycle {jump} N");
 }

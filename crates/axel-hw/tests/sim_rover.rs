@@ -310,6 +310,23 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
         let band = 0.15 * w.predicted_n + 45.0 * axel_hw::executor::ACCEL_MAX.0;
         assert!(w.max_error_n < band, "{w:?}");
     }
+    // The twin without the swing term (the arm's length taken as nil in the feed-forward):
+    // at the corners the tension leaves that band (it went to ≈ 100 N below).
+    let mut cfg = RoverConfig::axel2();
+    cfg.caster_length_m = 1e-9;
+    let opts = SimOptions {
+        seed: 6,
+        drive_speed: 0.0,
+        ..SimOptions::default()
+    };
+    let mut twin = SimRover::new(cfg, opts).unwrap();
+    let reports = axel_hw::executor::execute(&mut twin, &plan, 60.0).unwrap();
+    assert!(
+        reports
+            .iter()
+            .any(|w| w.max_error_n > 0.15 * w.predicted_n + 45.0 * axel_hw::executor::ACCEL_MAX.0),
+        "{reports:?}"
+    );
 }
 
 #[test]
