@@ -250,6 +250,9 @@ pub const YAW_RATE_MAX: f64 = 0.5;
 /// lagged the pure pursuit enough that it circled the last waypoint of the L-shaped plan.
 pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
 
+/// The executor's control step \[s\] (the plant's).
+const DT: f64 = 1e-3;
+
 /// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
 fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {
     let (a_v, a_yaw) = ACCEL_MAX;
@@ -367,9 +370,8 @@ pub fn execute(
     let mut out = Vec::with_capacity(plan.waypoints.len());
     let mut from = [0.0, 0.0];
     let mut wrapped: Option<[f64; 2]> = None;
-    // The command (speed, yaw rate), ramped across waypoints; the control step.
+    // The command (speed, yaw rate), ramped across waypoints.
     let mut cmd = (0.0, 0.0);
-    const DT: f64 = 1e-3;
     for (index, w) in plan.waypoints.iter().enumerate() {
         if let Some(a) = w.anchor_in_slope_m.filter(|a| Some(*a) != wrapped) {
             let a0 = rover

@@ -160,17 +160,14 @@ impl World {
                 hb,
             )
         });
-        let plant = match &options.plant {
-            Some(setup) => {
-                let mut p = Plant::hanging(setup, 1e-3)?;
-                p.settle_until_still(10.0)?;
-                p
-            }
-            None => {
-                let mut p = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
-                p.settle(2.0)?;
-                p
-            }
+        let plant = if let Some(setup) = &options.plant {
+            let mut p = Plant::hanging(setup, 1e-3)?;
+            p.settle_until_still(10.0)?;
+            p
+        } else {
+            let mut p = Plant::axel2(options.slope, options.tether_length, 1e-3)?;
+            p.settle(2.0)?;
+            p
         };
         Ok(Self {
             bus,
