@@ -12,10 +12,17 @@
 //! `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y], "tension_n": T,
 //! "anchor_in_slope_m": [x, y]}, …]}` (`anchor_in_slope_m` optional, relative to a₀; the
 //! waypoints relative to the rover's start). The plant is a plane slope
-//! ([`crate::sim::plant`]); its a₀ is the simulated rover's, `caster_length + tether_length`
-//! up-slope of the start, so a planner's wrap points are placed relative to it.
+//! ([`crate::sim::plant`]); a planner's wrap points are placed relative to its a₀. Set up by
+//! [`plant_setup`] (`SimOptions::plant`) it is the plan's at a waypoint: the plan's rover
+//! and gravity, that row's slope, a₀ where the plan has it, the wrap it starts on — then
+//! the comparison measured-vs-predicted is against the plan's own statics; otherwise a₀ is
+//! the default simulated rover's, `caster_length + tether_length` up-slope of the start.
 //!
-//! May touch: [`SimRover`], serde.
+//! Commands are ramped ([`ACCEL_MAX`]) so that the arm tip's motion along the tether stays
+//! within what the spool can follow; each cycle the executor gives the master the tether's
+//! bearing from the arm, for the feed-forward of the tip's swing when turning.
+//!
+//! May touch: [`SimRover`], the plant's set-up, axel-plan's `Plan` (read only), serde.
 
 use serde::{Deserialize, Serialize};
 
@@ -243,11 +250,14 @@ pub const YAW_RATE_MAX: f64 = 0.5;
 /// \[rad/s²\]. The spool's rate may change by at most its slew limit (2 m/s² for Axel 2,
 /// `TensionLoopParams::slew_max`), and the arm's tip moves along the tether at
 /// `v cos b − L α̇ sin b` (`L` = 0.8 m the arm, `b` the tether's bearing from it): ramped
-/// at these rates the tip accelerates along the tether by at most 0.5 + 0.8 × 2 × sin b,
-/// within the spool's 2 m/s² for |b| ≤ 70°. Unramped, a corner's jump of the yaw rate from
-/// −0.2 to +0.5 rad/s moved the tip by ≈ 0.3 m/s along the tether within the wheel drives'
-/// 0.1 s lag (3 m/s²) and the stiff tether went slack in 25 ms; a yaw ramp of 0.6 rad/s²
-/// lagged the pure pursuit enough that it circled the last waypoint of the L-shaped plan.
+/// at these rates the tip accelerates along the tether by at most 0.2 + 0.8 × 2 = 1.8 m/s²,
+/// within the spool's 2 m/s². The speed's ramp also bounds what the tether takes up of the
+/// rover's acceleration before the spool catches up, about `m a` = 45 kg × 0.2 m/s² = 9 N
+/// (at 0.5 m/s² the tension of a lunar plan, ≈ 36 N, swung by 26 N). Unramped, a corner's
+/// jump of the yaw rate from −0.2 to +0.5 rad/s moved the tip by ≈ 0.3 m/s along the tether
+/// within the wheel drives' 0.1 s lag (3 m/s²) and the stiff tether went slack in 25 ms; a
+/// yaw ramp of 0.6 rad/s² lagged the pure pursuit enough that it circled the last waypoint
+/// of the L-shaped plan.
 pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
 
 /// The executor's control step \[s\] (the plant's).

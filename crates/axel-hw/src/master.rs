@@ -526,3 +526,50 @@ impl Master {
         self.heartbeat.state(node)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The feed-forward against the kinematics by finite differences: the rover at the
+    /// origin heading α, its wheels at (ω_l, ω_r); the axle moves by −v h, the heading by
+    /// α̇ = −(v_l − v_r) / (2 w_b); the arm's tip at L along h; the tether's length to an
+    /// anchor is |tip − a|. Its rate by a central difference over ±1 µs must be
+    /// `tip_speed_along_tether` with the bearing of a from the arm.
+    #[test]
+    fn the_feed_forward_is_the_tips_speed_along_the_tether() {
+        let cfg = RoverConfig::axel2();
+        let (r_w, w_b, l) = (
+            cfg.wheel_radius_m,
+            cfg.half_wheel_base_m,
+            cfg.caster_length_m,
+        );
+        let mut m = Master::new(cfg, false);
+        for (alpha, wheels, anchor) in [
+            (0.0_f64, (0.3, 0.3), [5.0, 0.0]),
+            (-0.5, (0.4, -0.2), [4.0, 0.5]),
+            (1.0, (-0.6, 0.9), [-1.0, 3.0]),
+            (2.5, (0.1, 0.7), [2.0, -4.0]),
+        ] {
+            m.drives[0].velocity = wheels.0;
+            m.drives[1].velocity = wheels.1;
+            let (vl, vr) = (wheels.0 * r_w, wheels.1 * r_w);
+            let (v, yaw) = (0.5 * (vl + vr), -0.5 * (vl - vr) / w_b);
+            let length = |t: f64| {
+                let a = alpha + yaw * t;
+                let p = [-v * t * alpha.cos(), -v * t * alpha.sin()];
+                let tip = [p[0] + l * a.cos(), p[1] + l * a.sin()];
+                (anchor[0] - tip[0]).hypot(anchor[1] - tip[1])
+            };
+            let h = 1e-6;
+            let rate = (length(h) - length(-h)) / (2.0 * h);
+            let tip = [l * alpha.cos(), l * alpha.sin()];
+            let u = [anchor[0] - tip[0], anchor[1] - tip[1]];
+            m.tether_bearing_rad = u[1].atan2(u[0]) - alpha;
+            let ff = m.tip_speed_along_tether();
+            // The translation −v h over ±h is a first-order approximation of the arc
+            // (error O(v α̇ h²)), the central difference O(h²): 1e-8 m/s.
+            assert!((ff - rate).abs() < 1e-8, "α {alpha}: {ff} vs {rate}");
+        }
+    }
+}
