@@ -306,6 +306,18 @@ fn sim_follows_a_plan_and_compares_tension() {
             "{k}"
         );
     }
+    // A start waypoint belongs to a planner's plan only.
+    let out = axel()
+        .args(["hw", "sim", "--plan-start", "1", "--plan"])
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("plan start"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = axel()
         .args(["hw", "sim", "--plan", "/nonexistent/plan.json"])
         .output()
@@ -614,4 +626,54 @@ fn hw_run_without_a_stop_ends_with_the_drives_shut_down() {
     // Standing still (speed 0), the loop holds the set-point: 250 N ± the band.
     assert!(f(&dev["tension"]["in_band"]) >= 0.99, "{dev}");
     assert!(f(&dev["travel_m"]).abs() < 0.02, "{dev}");
+}
+
+#[test]
+fn sim_follows_a_planner_plan_on_the_plant_the_plan_describes() {
+    // `axel plan`'s descent on a plain 30° plane (Axel 2 under lunar gravity), cut to its
+    // first three waypoints so that the run stays short: the plant is set up at the first
+    // with at least 3 m of tether (waypoint 1 here), so the plan's ≈ 36 N is what the rover
+    // hangs at, and the measured tension on arrival is the prediction within the loop's
+    // ±15 % plus the speed ramp's inertia (45 kg × 0.2 m/s²).
+    let t = 30f64.to_radians().tan();
+    let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let mut plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
+    plan.descent.truncate(3);
+    assert!(plan.descent[0].tether_length_m < 3.0 && plan.descent[1].tether_length_m >= 3.0);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    std::fs::write(&path, serde_json::to_string(&plan).unwrap()).unwrap();
+    let v = json(
+        &axel()
+            .args([
+                "hw",
+                "sim",
+                "--json",
+                "--seconds",
+                "60",
+                "--plan-speed-m-s",
+                "0.3",
+                "--plan",
+            ])
+            .arg(&path)
+            .output()
+            .unwrap(),
+    );
+    let w = v["waypoints"].as_array().unwrap();
+    assert_eq!(w.len(), 2, "{v}");
+    for (k, p) in w.iter().zip(&plan.descent[1..]) {
+        assert_eq!(k["reached"], true, "{k}");
+        let predicted = p.tension_n.unwrap();
+        assert!(
+            (k["predicted_n"].as_f64().unwrap() - predicted).abs() < 1e-9,
+            "{k}"
+        );
+        let band = 0.15 * predicted + 45.0 * axel_hw::executor::ACCEL_MAX.0;
+        assert!(
+            (k["measured_n"].as_f64().unwrap() - predicted).abs() < band,
+            "{k}"
+        );
+    }
+    assert_eq!(v["events"].as_array().unwrap().len(), 0, "{v}");
 }

@@ -81,6 +81,12 @@ pub struct SimArgs {
     /// --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
+    /// Where to start on a `plan.json` of `axel plan`: the index of its descent waypoint
+    /// the simulated plant is set up at (the planner's default rover, Axel 2 under lunar
+    /// gravity; that waypoint's slope; a₀ and any wrap where the plan has them). By default
+    /// the first whose tether from a₀ is at least 3 m long.
+    #[arg(long)]
+    pub plan_start: Option<usize>,
     /// Driving speed along a `plan.json`'s descent, m/s.
     #[arg(long, default_value_t = 0.1)]
     pub plan_speed_m_s: f64,
@@ -306,12 +312,20 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     if let Some(path) = &a.plan {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let plan = PlanInput::from_json_or_plan(&text, a.plan_speed_m_s)
+        let rover = axel_plan::PlanParams::default().rover;
+        let (plan, setup) = PlanInput::with_plant(&text, a.plan_speed_m_s, a.plan_start, &rover)
             .with_context(|| format!("in {}", path.display()))?;
+        let mut cfg = cfg;
+        if setup.is_some()
+            && let Some(first) = plan.waypoints.first()
+        {
+            cfg.tension.setpoint_n = first.tension_n;
+        }
         let opts = SimOptions {
             seed: a.seed,
             slope: a.slope_deg.to_radians(),
             drive_speed: 0.0,
+            plant: setup,
             ..SimOptions::default()
         };
         let mut rover = SimRover::new(cfg, opts).context("starting the simulated rover")?;

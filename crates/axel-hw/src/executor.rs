@@ -107,6 +107,44 @@ impl PlanInput {
         }
     }
 
+    /// Parses JSON as [`PlanInput::from_json_or_plan`] does, with the plant to follow it
+    /// on: for a `plan.json` of `axel plan`, its descent from waypoint `start` on (by
+    /// default the first whose tether from a₀ is at least [`MIN_START_TETHER_M`] long) and
+    /// the plant set up there by [`plant_setup`] for `rover` (the plan does not carry its
+    /// rover: the planner's `PlanParams::rover` by default); for the executor's own JSON,
+    /// no set-up (the default plant), and `start` must be `None`.
+    pub fn with_plant(
+        text: &str,
+        speed_m_s: f64,
+        start: Option<usize>,
+        rover: &axel_dyn::Rover,
+    ) -> Result<(Self, Option<PlantSetup>)> {
+        if let Ok(plan) = serde_json::from_str::<axel_plan::Plan>(text) {
+            let start = match start {
+                Some(k) => k,
+                None => plan
+                    .descent
+                    .iter()
+                    .position(|w| w.tether_length_m >= MIN_START_TETHER_M)
+                    .ok_or_else(|| HwError::InvalidParameter {
+                        name: "plan",
+                        value: format!("longest tether {} m", plan.max_tether_length_m),
+                        reason: "no descent waypoint with a tether long enough to start on",
+                    })?,
+            };
+            let input = Self::from_plan_at(&plan, start, speed_m_s)?;
+            return Ok((input, Some(plant_setup(&plan, start, rover)?)));
+        }
+        if let Some(k) = start {
+            return Err(HwError::InvalidParameter {
+                name: "plan start",
+                value: k.to_string(),
+                reason: "a start waypoint applies to a plan.json of `axel plan` only",
+            });
+        }
+        Ok((Self::from_json(text)?, None))
+    }
+
     /// Parses JSON and checks the numbers.
     pub fn from_json(text: &str) -> Result<Self> {
         let p: Self = serde_json::from_str(text).map_err(|e| HwError::Parse {
@@ -140,6 +178,11 @@ impl PlanInput {
         Ok(())
     }
 }
+
+/// The shortest tether a plant set up from a plan starts on by default \[m\]: the length the
+/// tension loop was tuned on (a shorter free tether is stiffer, `EA / l`, and raises the
+/// loop's gain; the plan's first waypoints sit at a₀ itself).
+pub const MIN_START_TETHER_M: f64 = 3.0;
 
 /// The plan's descent waypoint `start`, or an error naming it.
 fn start_waypoint(plan: &axel_plan::Plan, start: usize) -> Result<&axel_plan::Waypoint> {
