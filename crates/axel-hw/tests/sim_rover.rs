@@ -431,7 +431,8 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
 /// tensions are not — the plan predicts ≈ 20–40 N for its tether from a₀ at the start,
 /// while the plant's rover hangs on 3 m from its own a₀ 3.8 m up the slope (≈ 220 N; a
 /// set-point of 36 N makes the loop fight the hanging rover and the tension swing up to the
-/// anchor-margin limit).
+/// anchor-margin limit). These tests check the path; `tests/plan_tension.rs` sets the plant
+/// up as the plan has it and checks the plan's own tensions.
 fn first_metres(full: &axel_hw::executor::PlanInput, metres: f64) -> axel_hw::executor::PlanInput {
     let mut waypoints = Vec::new();
     let (mut prev, mut run) = ([0.0, 0.0], 0.0);
