@@ -12,14 +12,22 @@
 //! `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y], "tension_n": T,
 //! "anchor_in_slope_m": [x, y]}, …]}` (`anchor_in_slope_m` optional, relative to a₀; the
 //! waypoints relative to the rover's start). The plant is a plane slope
-//! ([`crate::sim::plant`]); its a₀ is the simulated rover's, `caster_length + tether_length`
-//! up-slope of the start, so a planner's wrap points are placed relative to it.
+//! ([`crate::sim::plant`]); a planner's wrap points are placed relative to its a₀. Set up by
+//! [`plant_setup`] (`SimOptions::plant`) it is the plan's at a waypoint: the plan's rover
+//! and gravity, that row's slope, a₀ where the plan has it, the wrap it starts on — then
+//! the comparison measured-vs-predicted is against the plan's own statics; otherwise a₀ is
+//! the default simulated rover's, `caster_length + tether_length` up-slope of the start.
 //!
-//! May touch: [`SimRover`], serde.
+//! Commands are ramped ([`ACCEL_MAX`]) so that the arm tip's motion along the tether stays
+//! within what the spool can follow; each cycle the executor gives the master the tether's
+//! bearing from the arm, for the feed-forward of the tip's swing when turning.
+//!
+//! May touch: [`SimRover`], the plant's set-up, axel-plan's `Plan` (read only), serde.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HwError, Result};
+use crate::sim::plant::PlantSetup;
 use crate::sim::rover::SimRover;
 
 /// One waypoint.
@@ -56,22 +64,16 @@ impl PlanInput {
     /// along its row's plane), turned into the thesis slope frame by axel-dyn's
     /// `slope_from_map`, with the plan's predicted tension at the rover.
     pub fn from_plan(plan: &axel_plan::Plan, speed_m_s: f64) -> Result<Self> {
-        let mut waypoints = Vec::with_capacity(plan.descent.len());
-        let Some(first) = plan.descent.first() else {
-            return Err(HwError::InvalidParameter {
-                name: "plan",
-                value: "no descent waypoints".into(),
-                reason: "a plan to follow needs waypoints",
-            });
-        };
-        // The terrain falls with y where the signed slope is negative: then +y is down; a
-        // step of Δy horizontal is Δy / cos α along the row's plane.
-        let down = |dy: f64, slope_deg: f64| {
-            let alpha = slope_deg.to_radians();
-            (if alpha <= 0.0 { dy } else { -dy }) / alpha.cos()
-        };
+        Self::from_plan_at(plan, 0, speed_m_s)
+    }
+
+    /// As [`PlanInput::from_plan`], the descent from its waypoint `start` on (relative to
+    /// that one): what a rover set up there by [`plant_setup`] follows.
+    pub fn from_plan_at(plan: &axel_plan::Plan, start: usize, speed_m_s: f64) -> Result<Self> {
+        let first = start_waypoint(plan, start)?;
+        let mut waypoints = Vec::with_capacity(plan.descent.len() - start);
         let (mut down_m, mut prev_y) = (0.0, first.point[1]);
-        for w in &plan.descent {
+        for w in &plan.descent[start..] {
             let Some(tension_n) = w.tension_n else {
                 return Err(HwError::InvalidParameter {
                     name: "plan",
@@ -79,22 +81,13 @@ impl PlanInput {
                     reason: "every waypoint to follow needs its predicted tension",
                 });
             };
-            down_m += down(w.point[1] - prev_y, w.slope_deg);
+            down_m += down_rows(w.point[1] - prev_y, w.slope_deg);
             prev_y = w.point[1];
             let s = axel_dyn::slope_from_map([w.point[0] - first.point[0], down_m, 0.0]);
-            // An intermediate anchor, relative to a₀ on this waypoint's plane.
-            let anchor_in_slope_m = w.anchor_index.filter(|&j| j > 0).map(|_| {
-                let a = axel_dyn::slope_from_map([
-                    w.anchor_point[0] - plan.anchor[0],
-                    down(w.anchor_point[1] - plan.anchor[1], w.slope_deg),
-                    0.0,
-                ]);
-                [a[0], a[1]]
-            });
             waypoints.push(Waypoint {
                 p_in_slope_m: [s[0], s[1]],
                 tension_n,
-                anchor_in_slope_m,
+                anchor_in_slope_m: immediate_from_a0(plan, w),
             });
         }
         let input = Self {
@@ -112,6 +105,44 @@ impl PlanInput {
             Ok(plan) => Self::from_plan(&plan, speed_m_s),
             Err(_) => Self::from_json(text),
         }
+    }
+
+    /// Parses JSON as [`PlanInput::from_json_or_plan`] does, with the plant to follow it
+    /// on: for a `plan.json` of `axel plan`, its descent from waypoint `start` on (by
+    /// default the first whose tether from a₀ is at least [`MIN_START_TETHER_M`] long) and
+    /// the plant set up there by [`plant_setup`] for `rover` (the plan does not carry its
+    /// rover: the planner's `PlanParams::rover` by default); for the executor's own JSON,
+    /// no set-up (the default plant), and `start` must be `None`.
+    pub fn with_plant(
+        text: &str,
+        speed_m_s: f64,
+        start: Option<usize>,
+        rover: &axel_dyn::Rover,
+    ) -> Result<(Self, Option<PlantSetup>)> {
+        if let Ok(plan) = serde_json::from_str::<axel_plan::Plan>(text) {
+            let start = match start {
+                Some(k) => k,
+                None => plan
+                    .descent
+                    .iter()
+                    .position(|w| w.tether_length_m >= MIN_START_TETHER_M)
+                    .ok_or_else(|| HwError::InvalidParameter {
+                        name: "plan",
+                        value: format!("longest tether {} m", plan.max_tether_length_m),
+                        reason: "no descent waypoint with a tether long enough to start on",
+                    })?,
+            };
+            let input = Self::from_plan_at(&plan, start, speed_m_s)?;
+            return Ok((input, Some(plant_setup(&plan, start, rover)?)));
+        }
+        if let Some(k) = start {
+            return Err(HwError::InvalidParameter {
+                name: "plan start",
+                value: k.to_string(),
+                reason: "a start waypoint applies to a plan.json of `axel plan` only",
+            });
+        }
+        Ok((Self::from_json(text)?, None))
     }
 
     /// Parses JSON and checks the numbers.
@@ -148,6 +179,75 @@ impl PlanInput {
     }
 }
 
+/// The shortest tether a plant set up from a plan starts on by default \[m\]: the length the
+/// tension loop was tuned on (a shorter free tether is stiffer, `EA / l`, and raises the
+/// loop's gain; the plan's first waypoints sit at a₀ itself).
+pub const MIN_START_TETHER_M: f64 = 3.0;
+
+/// The plan's descent waypoint `start`, or an error naming it.
+fn start_waypoint(plan: &axel_plan::Plan, start: usize) -> Result<&axel_plan::Waypoint> {
+    plan.descent
+        .get(start)
+        .ok_or_else(|| HwError::InvalidParameter {
+            name: "plan",
+            value: format!(
+                "start waypoint {start} of {} descent waypoints",
+                plan.descent.len()
+            ),
+            reason: "a plan to follow needs waypoints from where it starts",
+        })
+}
+
+/// A step of `dy` horizontal metres down the DEM's rows, along a row plane of signed slope
+/// `slope_deg` (negative: the terrain falls with y, so +y is down): `dy / cos α` in the
+/// plane, positive down-slope.
+fn down_rows(dy: f64, slope_deg: f64) -> f64 {
+    let alpha = slope_deg.to_radians();
+    (if alpha <= 0.0 { dy } else { -dy }) / alpha.cos()
+}
+
+/// The DEM-frame offset `d` (x across, y down the rows, horizontal) lifted onto the plane of
+/// slope `slope_deg` in the thesis slope frame (x up-slope, y across) \[m\].
+fn lift(d: [f64; 2], slope_deg: f64) -> [f64; 2] {
+    let s = axel_dyn::slope_from_map([d[0], down_rows(d[1], slope_deg), 0.0]);
+    [s[0], s[1]]
+}
+
+/// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off
+/// a₀: an intermediate anchor or a corner the tether wraps on the way), relative to a₀ on
+/// the waypoint's plane, slope frame.
+fn immediate_from_a0(plan: &axel_plan::Plan, w: &axel_plan::Waypoint) -> Option<[f64; 2]> {
+    let d = [
+        w.anchor_point[0] - plan.anchor[0],
+        w.anchor_point[1] - plan.anchor[1],
+    ];
+    (d[0].hypot(d[1]) > 1e-9).then(|| lift(d, w.slope_deg))
+}
+
+/// The plant as the plan has it at its descent waypoint `start`, for `rover` (the plan's:
+/// the planner's `PlanParams::rover`, which the plan does not carry): the plane of that
+/// waypoint's row (`slope_deg`), a₀ where the plan's anchor lies from the waypoint (lifted
+/// onto that plane as [`PlanInput::from_plan`] lifts the path), and the immediate anchor
+/// there when it is not a₀. The plant's tether out is then the plan's `tether_length_m`
+/// less the arm (the plan measures to the rover, the plant's tether ends at the arm's tip).
+pub fn plant_setup(
+    plan: &axel_plan::Plan,
+    start: usize,
+    rover: &axel_dyn::Rover,
+) -> Result<PlantSetup> {
+    let w = start_waypoint(plan, start)?;
+    let a0 = lift(
+        [plan.anchor[0] - w.point[0], plan.anchor[1] - w.point[1]],
+        w.slope_deg,
+    );
+    Ok(PlantSetup {
+        rover: rover.clone(),
+        slope: w.slope_deg.abs().to_radians(),
+        anchor0_in_slope_m: a0,
+        immediate_in_slope_m: immediate_from_a0(plan, w).map(|a| [a0[0] + a[0], a0[1] + a[1]]),
+    })
+}
+
 /// How one waypoint went.
 #[derive(Debug, Clone, Serialize)]
 pub struct WaypointReport {
@@ -171,6 +271,13 @@ pub struct WaypointReport {
     pub max_cross_track_m: f64,
     /// RMS of that distance over the control cycles on the way \[m\].
     pub rms_cross_track_m: f64,
+    /// The anchor point the plant's tether pulled from then (a₀ or the wrap it took), slope
+    /// frame relative to a₀ \[m\] (`[0, 0]` for a₀; compare the waypoint's
+    /// `anchor_in_slope_m`).
+    pub anchor_in_slope_m: [f64; 2],
+    /// A wrap the plan asked for whose point the tether's line had not yet swept over then
+    /// (the plant still pulls from the previous anchor point).
+    pub wrap_pending: bool,
 }
 
 /// Tolerance on arrival in the slope plane \[m\].
@@ -181,6 +288,32 @@ pub const LOOKAHEAD_M: f64 = 0.15;
 
 /// Largest commanded yaw rate \[rad/s\].
 pub const YAW_RATE_MAX: f64 = 0.5;
+
+/// Largest change of the commanded speed \[m/s²\] and of the commanded yaw rate
+/// \[rad/s²\]. The spool's rate may change by at most its slew limit (2 m/s² for Axel 2,
+/// `TensionLoopParams::slew_max`), and the arm's tip moves along the tether at
+/// `v cos b − L α̇ sin b` (`L` = 0.8 m the arm, `b` the tether's bearing from it): ramped
+/// at these rates the tip accelerates along the tether by at most 0.2 + 0.8 × 2 = 1.8 m/s²,
+/// within the spool's 2 m/s². The speed's ramp also bounds what the tether takes up of the
+/// rover's acceleration before the spool catches up, about `m a` = 45 kg × 0.2 m/s² = 9 N
+/// (at 0.5 m/s² the tension of a lunar plan, ≈ 36 N, swung by 26 N). Unramped, a corner's
+/// jump of the yaw rate from −0.2 to +0.5 rad/s moved the tip by ≈ 0.3 m/s along the tether
+/// within the wheel drives' 0.1 s lag (3 m/s²) and the stiff tether went slack in 25 ms; a
+/// yaw ramp of 0.6 rad/s² lagged the pure pursuit enough that it circled the last waypoint
+/// of the L-shaped plan.
+pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
+
+/// The executor's control step \[s\] (the plant's).
+const DT: f64 = 1e-3;
+
+/// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
+fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {
+    let (a_v, a_yaw) = ACCEL_MAX;
+    (
+        cmd.0 + (want.0 - cmd.0).clamp(-a_v * dt, a_v * dt),
+        cmd.1 + (want.1 - cmd.1).clamp(-a_yaw * dt, a_yaw * dt),
+    )
+}
 
 /// The cross-track bound the path-following law keeps on a segment (up to the drives'
 /// lag): the rover starts within [`ARRIVAL_M`] of the segment's start and drives on the
@@ -243,6 +376,34 @@ fn pursue(p: [f64; 2], alpha: f64, from: [f64; 2], goal: [f64; 2], speed: f64) -
     (-sigma * s, yaw)
 }
 
+/// The plant's anchor point now (a₀ or its last wrap), slope frame relative to a₀ \[m\].
+fn anchor_from_a0(rover: &SimRover) -> [f64; 2] {
+    let plant = &rover.world.plant;
+    match (plant.anchor_in_slope(), plant.anchor0_in_slope()) {
+        (Some(a), Some(a0)) => [a[0] - a0[0], a[1] - a0[1]],
+        _ => [0.0, 0.0],
+    }
+}
+
+/// The tether's direction from the arm's in the slope plane (tip → anchor point, CCW from
+/// the heading) \[rad\], for the master's feed-forward ([`Master::tether_bearing_rad`]):
+/// from the rover's pose and its anchor point (in the simulation its localisation is the
+/// plant's state, as for the path). The arm's tip is taken along the heading at the
+/// configured arm length.
+///
+/// [`Master::tether_bearing_rad`]: crate::master::Master::tether_bearing_rad
+fn tether_bearing(rover: &SimRover) -> f64 {
+    let o = rover.world.plant.output();
+    let Some(a) = rover.world.plant.anchor_in_slope() else {
+        return 0.0;
+    };
+    let l = rover.master.config().caster_length_m;
+    let (s, c) = o.heading.sin_cos();
+    let u = [a[0] - (o.x + l * c), a[1] - (o.y + l * s)];
+    // The angle of u from the heading h = (c, s).
+    (c * u[1] - s * u[0]).atan2(c * u[0] + s * u[1])
+}
+
 /// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure
 /// pursuit on each segment (from the previous waypoint, or the start, to the next), the
 /// heading turned by the difference of the wheels' speeds, the spool by the tension loop
@@ -262,6 +423,8 @@ pub fn execute(
     let mut out = Vec::with_capacity(plan.waypoints.len());
     let mut from = [0.0, 0.0];
     let mut wrapped: Option<[f64; 2]> = None;
+    // The command (speed, yaw rate), ramped across waypoints.
+    let mut cmd = (0.0, 0.0);
     for (index, w) in plan.waypoints.iter().enumerate() {
         if let Some(a) = w.anchor_in_slope_m.filter(|a| Some(*a) != wrapped) {
             let a0 = rover
@@ -289,17 +452,21 @@ pub fn execute(
                 reached = true;
                 break;
             }
-            let (v, yaw) = pursue(p, o.heading, from, goal, plan.speed_m_s);
+            cmd = ramp(cmd, pursue(p, o.heading, from, goal, plan.speed_m_s), DT);
+            rover.master.tether_bearing_rad = tether_bearing(rover);
             // α̇ = −steer / w_b (SimRover::set_drive).
-            rover.set_drive(v, -yaw * half_base);
-            rover.run(1e-3)?;
+            rover.set_drive(cmd.0, -cmd.1 * half_base);
+            rover.run(DT)?;
             let xt = to_segment(rel(rover.world.plant.output().p_in_slope()), from, goal).0;
             max_xt = max_xt.max(xt);
             sum_xt2 += xt * xt;
             n += 1;
             max_error = max_error.max((rover.master.tension_filtered_n - w.tension_n).abs());
         }
-        rover.set_drive(0.0, 0.0);
+        if !reached {
+            cmd = (0.0, 0.0);
+            rover.set_drive(0.0, 0.0);
+        }
         out.push(WaypointReport {
             index,
             reached,
@@ -314,12 +481,21 @@ pub fn execute(
             } else {
                 0.0
             },
+            anchor_in_slope_m: anchor_from_a0(rover),
+            wrap_pending: rover.world.plant.wrap_pending(),
         });
         if !reached {
             break;
         }
         from = goal;
     }
+    // At the end, stop at the same ramp (the tension loop following).
+    while cmd != (0.0, 0.0) && rover.master.supervisor.tripped().is_none() {
+        cmd = ramp(cmd, (0.0, 0.0), DT);
+        rover.set_drive(cmd.0, -cmd.1 * half_base);
+        rover.run(DT)?;
+    }
+    rover.set_drive(0.0, 0.0);
     Ok(out)
 }
 

@@ -1,0 +1,319 @@
+//! The executor against the plan's own predictions: the simulated plant set up as a real
+//! planner plan has it at one of its waypoints (the plan's rover under lunar gravity, the
+//! slope of that waypoint's row, a₀ where the plan has it, the tether the plan has there:
+//! `executor::plant_setup`), then a stretch of the plan followed with the plan's predicted
+//! tension as the set-point. Checked: the plant, hanging at rest, carries the tension the
+//! closed form of the plan's statics gives (the weight's component along the heading,
+//! m g sin α cos θ, for a tether lying on the plane) — the plant's dynamics are an
+//! independent model of the same physics — and, driving, the measured tension stays within
+//! the tension loop's band of the prediction.
+
+use axel_hw::config::RoverConfig;
+use axel_hw::executor::{PlanInput, WaypointReport, execute, plant_setup};
+use axel_hw::sim::rover::{SimOptions, SimRover};
+
+/// The first `metres` of `full`'s polyline, the last waypoint cut at that length (with the
+/// tension the plan predicts at the waypoint it cuts towards).
+fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
+    let mut waypoints = Vec::new();
+    let (mut prev, mut run) = ([0.0, 0.0], 0.0);
+    for w in &full.waypoints {
+        let p = w.p_in_slope_m;
+        let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
+        let mut keep = *w;
+        if run + step >= metres {
+            let f = (metres - run) / step;
+            keep.p_in_slope_m = [
+                prev[0] + f * (p[0] - prev[0]),
+                prev[1] + f * (p[1] - prev[1]),
+            ];
+            waypoints.push(keep);
+            break;
+        }
+        if step > 0.0 {
+            waypoints.push(keep);
+        }
+        run += step;
+        prev = p;
+    }
+    PlanInput {
+        waypoints,
+        speed_m_s: full.speed_m_s,
+    }
+}
+
+/// The plant set-up of `plan` at `start` for the planner's default rover.
+fn setup_again(plan: &axel_plan::Plan, start: usize) -> axel_hw::sim::plant::PlantSetup {
+    plant_setup(plan, start, &axel_plan::PlanParams::default().rover).unwrap()
+}
+
+/// The first descent waypoint whose tether from a₀ is at least `l` long.
+fn start_with_tether(plan: &axel_plan::Plan, l: f64) -> usize {
+    plan.descent
+        .iter()
+        .position(|w| w.tether_length_m >= l)
+        .expect("a waypoint that far down")
+}
+
+/// The band the measured tension keeps around a prediction `t` \[N\] for a rover of mass
+/// `m` \[kg\]: the tension loop's ±15 % (the band it keeps driving down a slope on the
+/// plant it was tuned on, the other executor tests'), but at least ±2 N (the load cell's
+/// 0.03 N noise is far below that), plus the rover's inertia at the executor's speed ramp,
+/// `m · ACCEL_MAX.0` (the tether takes up the rover's acceleration until the spool, fed
+/// forward by the wheels' measured speed, catches up: 45 kg × 0.2 m/s² = 9 N, the same in
+/// newtons under lunar gravity as under Earth's, so ≈ 25 % of a lunar prediction).
+fn band_n(t: f64, m: f64) -> f64 {
+    (0.15 * t).max(2.0) + m * axel_hw::executor::ACCEL_MAX.0
+}
+
+/// Sets the plant up as `plan` has it at its descent waypoint `start`, checks it hangs there
+/// as the closed form of the statics says, follows the next `metres` and returns the
+/// reports. `one_plane`: the terrain from a₀ to the rover is the plant's one plane, so the
+/// plan's tether length and prediction must be the plant's too (elsewhere the plan's tether
+/// crosses rows of other slopes and may rise off the ground: reported, not asserted).
+fn follow(
+    plan: &axel_plan::Plan,
+    start: usize,
+    metres: f64,
+    seed: u64,
+    one_plane: bool,
+) -> Vec<WaypointReport> {
+    let rover = axel_plan::PlanParams::default().rover;
+    let w0 = &plan.descent[start];
+    let setup = plant_setup(plan, start, &rover).unwrap();
+    let input = first_metres(&PlanInput::from_plan_at(plan, start, 0.1).unwrap(), metres);
+    let mut cfg = RoverConfig::axel2();
+    cfg.tension.setpoint_n = input.waypoints[0].tension_n;
+    let opts = SimOptions {
+        seed,
+        drive_speed: 0.0,
+        plant: Some(setup),
+        ..SimOptions::default()
+    };
+    let mut r = SimRover::new(cfg, opts).unwrap();
+    let o = r.world.plant.output();
+    // The tether out: the plan's (a₀ to the rover, 3-D) less the arm (the plant's tether ends
+    // at the arm's tip, the arm pointing at the anchor), stretched by T l / EA (≤ 2 mm here);
+    // within 1 cm (the plan's f32 heights, its row planes lifted as one).
+    let want = w0.tether_length_m - rover.caster_length;
+    eprintln!(
+        "start {start}: tether out {} m, the plan's less the arm {want} m; predicted {:?} N",
+        o.spool.0, w0.tension_n
+    );
+    assert!(
+        !one_plane || (o.spool.0 - want).abs() < 0.01,
+        "tether out {} m vs the plan's {} m less the arm",
+        o.spool.0,
+        w0.tether_length_m
+    );
+    // The plant's statics in closed form: the weight's component along the heading,
+    // m g sin α cos θ, θ the tether's angle from up-slope in the plant (the rover faces its
+    // anchor). On one plane that is the plan's prediction (its θ from the same geometry,
+    // to the f32 heights: 1e-4).
+    let setup = setup_again(plan, start);
+    let pull = setup
+        .immediate_in_slope_m
+        .unwrap_or(setup.anchor0_in_slope_m);
+    let closed = rover.weight() * setup.slope.sin() * pull[1].atan2(pull[0]).cos();
+    let predicted = w0.tension_n.unwrap();
+    eprintln!("closed form {closed} N, plan {predicted} N");
+    assert!(
+        !one_plane || (predicted - closed).abs() < 1e-4 * closed,
+        "the plan's statics: {predicted} N vs {closed} N"
+    );
+    // The plant alone (no loop), settled until still: its tension is the closed form to the
+    // settling's 1e-4 per second (the Earth-gravity twin of this set-up lands within 1.1e-5
+    // of m g sin α); 1e-3.
+    let mut alone = axel_hw::sim::plant::Plant::hanging(&setup, 1e-3).unwrap();
+    alone.settle_until_still(10.0).unwrap();
+    // Free-body check on the settled state itself: the free wheels roll along the heading
+    // α, so there the tether's component balances gravity's, T cos b = m g sin α_s cos α
+    // (b the tether's bearing from the arm); where the rover yawed while settling (off the
+    // fall line the tether's pull at the arm's tip turns it), this is what it must hang at.
+    let o = alone.output();
+    let a = alone.anchor_in_slope().unwrap();
+    let (sa, ca) = o.heading.sin_cos();
+    let u = [
+        a[0] - (o.x + rover.caster_length * ca),
+        a[1] - (o.y + rover.caster_length * sa),
+    ];
+    let b = (ca * u[1] - sa * u[0]).atan2(ca * u[0] + sa * u[1]);
+    let free_body = rover.weight() * setup.slope.sin() * ca / b.cos();
+    let hanging = o.tension;
+    eprintln!(
+        "hanging {hanging} N, heading {:.3}°, bearing {:.3}°, free body {free_body} N",
+        o.heading.to_degrees(),
+        b.to_degrees()
+    );
+    assert!(
+        (hanging - free_body).abs() < 1e-3 * free_body,
+        "hanging: {hanging} N vs T cos b = m g sin α_s cos α: {free_body} N"
+    );
+    // And that is the plan's closed form to the yaw the settling took: within 1 %.
+    assert!(
+        (hanging - closed).abs() < 0.01 * closed,
+        "hanging: {hanging} N vs m g sin α cos θ = {closed} N"
+    );
+    let reports = execute(&mut r, &input, 60.0).unwrap();
+    assert_eq!(reports.len(), input.waypoints.len(), "{reports:?}");
+    assert!(
+        r.master.supervisor.tripped().is_none(),
+        "{:?}",
+        r.master.events()
+    );
+    for w in &reports {
+        assert!(w.reached, "{w:?}");
+        assert!(
+            (w.measured_n - w.predicted_n).abs() <= band_n(w.predicted_n, rover.total_mass()),
+            "{w:?}"
+        );
+        assert!(
+            w.max_error_n <= band_n(w.predicted_n, rover.total_mass()),
+            "{w:?}"
+        );
+    }
+    reports
+}
+
+#[test]
+fn a_plan_on_a_plane_is_followed_at_its_predicted_tension() {
+    // `axel plan`'s descent on a plain 30° plane, 55 m down the rows and 10 m across; the
+    // plant set up where the tether is 10 m long, 2 m of the plan followed. On one plane the
+    // plan and the plant agree but for the loop: the prediction is m g sin 30° cos θ with
+    // lunar g (≈ 36 N), against the ≈ 222 N the plant hung at under Earth's.
+    let t = 30f64.to_radians().tan();
+    let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
+    let start = start_with_tether(&plan, 10.0);
+    follow(&plan, start, 3.0, 21, true);
+}
+
+#[test]
+fn a_plan_on_the_synthetic_crater_wall_is_followed_at_its_predicted_tension() {
+    // The embedded wall's generator (200 m × 1600 m, seed 1; as the CLI's sleeves test): the
+    // planner's descent from (110, 1100) to (30, 1300), the plant set up where the tether is
+    // 10 m long on that waypoint's row plane; 3 m followed. The plan's row planes vary over
+    // the stretch, the plant's one plane does not: the set-point is the plan's at each
+    // waypoint, so the loop holds the plan's tension and the wheels take up the difference
+    // of the weight's component, m g |sin α_row − sin α_start| (reported below).
+    let params = axel_terrain::WallParams {
+        width_m: 200.0,
+        length_m: 1600.0,
+        seed: 1,
+        ..axel_terrain::WallParams::default()
+    };
+    let dem = axel_terrain::synthetic_wall(&params).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([110.0, 1100.0], [30.0, 1300.0]).unwrap();
+    let start = start_with_tether(&plan, 10.0);
+    let reports = follow(&plan, start, 3.0, 22, false);
+    let rover = axel_plan::PlanParams::default().rover;
+    let a0 = plan.descent[start].slope_deg.abs().to_radians().sin();
+    let worst = plan.descent[start..start + reports.len()]
+        .iter()
+        .map(|w| rover.weight() * (w.slope_deg.abs().to_radians().sin() - a0).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "rows vs the plant's plane over the stretch: ≤ {worst:.2} N of the weight's component"
+    );
+}
+
+/// A small §4.6-like DEM (1 m cells, 50 m × 50 m): a 15° plane down to y = 16 m, 35° below,
+/// and a 2 m box (x 17–24 m, y 8–12 m) on the 15° part. From a₀ = (10, 3) to the goal
+/// (30, 40) the straight tether would reach the goal 28° off the fall line on 35°, beyond
+/// θ_max = asin(0.3 / tan 35°) = 25.4° for μ = 0.3: the planner wraps the box's grown
+/// corner ≈ 10.5 m from a₀.
+fn wrap_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
+    let (a1, a2) = (15f64.to_radians().tan(), 35f64.to_radians().tan());
+    let bx = [17.0, 24.0, 8.0, 12.0];
+    let dem = axel_terrain::Dem::from_fn(50, 50, 1.0, 1.0, |x, y| {
+        let base = if y <= 16.0 {
+            -y * a1
+        } else {
+            -16.0 * a1 - (y - 16.0) * a2
+        };
+        let in_box = x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3];
+        base + if in_box { 2.0 } else { 0.0 }
+    })
+    .unwrap();
+    let params = axel_plan::PlanParams {
+        controllability: axel_plan::ControllabilityChoice::Coulomb { mu: 0.3 },
+        ..axel_plan::PlanParams::default()
+    };
+    let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
+    (planner.plan([10.0, 3.0], [30.0, 40.0]).unwrap(), params)
+}
+
+#[test]
+fn a_planner_plan_that_wraps_a_box_is_followed_through_the_wrap() {
+    let (plan, params) = wrap_plan();
+    assert_eq!(
+        plan.intermediate_anchors.len(),
+        1,
+        "{:?}",
+        plan.intermediate_anchors
+    );
+    let a1 = plan.intermediate_anchors[0].point;
+    let from_a0 = (a1[0] - plan.anchor[0]).hypot(a1[1] - plan.anchor[1]);
+    assert!(
+        (10.0..=20.0).contains(&from_a0),
+        "a₁ {a1:?}, {from_a0} m from a₀"
+    );
+    // The plant set up at the last waypoint still on a₀'s tether on the 35° part (16.6 m
+    // out), then the next two waypoints (8.5 m at 0.2 m/s): the plan wraps a₁ at the first.
+    let start = plan
+        .descent
+        .iter()
+        .position(|w| w.slope_deg.abs() > 30.0)
+        .unwrap();
+    let wraps_at = plan.descent[start..]
+        .iter()
+        .position(|w| w.anchor_point == a1)
+        .unwrap();
+    let setup = plant_setup(&plan, start, &params.rover).unwrap();
+    assert!(setup.immediate_in_slope_m.is_none());
+    let mut input = PlanInput::from_plan_at(&plan, start, 0.2).unwrap();
+    input.waypoints.truncate(wraps_at + 2);
+    let mut cfg = RoverConfig::axel2();
+    cfg.tension.setpoint_n = input.waypoints[0].tension_n;
+    let opts = SimOptions {
+        seed: 23,
+        drive_speed: 0.0,
+        record: true,
+        plant: Some(setup),
+        ..SimOptions::default()
+    };
+    let mut r = SimRover::new(cfg, opts).unwrap();
+    let reports = execute(&mut r, &input, 60.0).unwrap();
+    assert!(
+        r.master.supervisor.tripped().is_none(),
+        "{:?}",
+        r.master.events()
+    );
+    let m = params.rover.total_mass();
+    for w in &reports {
+        assert!(w.reached, "{w:?}");
+        assert!(w.max_error_n <= band_n(w.predicted_n, m), "{w:?}");
+    }
+    // The plant wrapped a₁ where the plan does (the executor reports the anchor point it
+    // pulled from, relative to a₀, as the plan's waypoint gives it), nothing pending.
+    let want = input.waypoints[wraps_at].anchor_in_slope_m.unwrap();
+    let last = reports.last().unwrap();
+    assert!(!last.wrap_pending, "{last:?}");
+    assert!(
+        (last.anchor_in_slope_m[0] - want[0]).abs() < 1e-9
+            && (last.anchor_in_slope_m[1] - want[1]).abs() < 1e-9,
+        "{last:?} vs {want:?}"
+    );
+    assert_eq!(reports[0].anchor_in_slope_m, [0.0, 0.0]);
+    // The tension is continuous through the wrap: no cycle-to-cycle change above 1 N
+    // (≈ 2.5 % of the prediction; the wrap keeps the lying tether's strain, and meets the
+    // box at the height the line passes; a wrap at the anchor's height added ≈ 60 N).
+    let (tel, _) = r.drain_records();
+    let jump = tel
+        .windows(2)
+        .map(|p| (p[1].tension_true_n - p[0].tension_true_n).abs())
+        .fold(0.0, f64::max);
+    assert!(jump < 1.0, "largest change in a cycle {jump} N");
+}
