@@ -1,5 +1,6 @@
 """Bench: 64 plans through axel.sweep.plans on a Dask LocalCluster of 2 workers against 1
-worker (one thread each, separate processes), target ≥ 1.6× faster on 2.
+worker (one thread each, separate processes, each worker's planner threads limited to its
+one thread by ``axel.sweep.worker_env``), target ≥ 1.6× faster on 2.
 
 The DEM is the §4.7 wall cut to 300 m × 900 m (`--length-m` for a longer strip: the goals
 move down it in proportion, so each plan's descent is longer and heavier); 4 values of μ × 16 goals = 64
@@ -40,7 +41,8 @@ def cpu_s(client: Client) -> float:
 def timed(n_workers: int, dem: axel.Dem, goals: list, runs: int) -> tuple[list[float], list[float]]:
     pairs = [(ANCHOR, g) for g in goals]
     times, cores = [], []
-    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                      env=axel.sweep.worker_env(1)) as cluster:
         with Client(cluster) as client:
             axel.sweep.plans(dem, pairs[:2], MUS[:1], client=client)  # imports and first use
             for _ in range(runs):

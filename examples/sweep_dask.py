@@ -22,7 +22,8 @@ def main(address=None):
     # The §4.7 wall, cut to 300 m x 900 m so the sweep runs in seconds.
     dem = axel.terrain.synthetic_wall(width_m=300.0, length_m=900.0)
     if address is None:
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      env=axel.sweep.worker_env(1))
         client = Client(cluster)
     else:
         cluster, client = None, Client(address)

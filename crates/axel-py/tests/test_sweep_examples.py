@@ -39,14 +39,20 @@ def test_a_local_sweep_is_the_plans_one_by_one(wall):
             np.testing.assert_array_equal(r["plan"].descent, direct.descent)
     with pytest.raises(TypeError):
         axel.sweep.plans(wall, PAIRS, [0.3], mu=0.3)
+    assert axel.sweep.worker_env(3) == {"RAYON_NUM_THREADS": "3"}
+    with pytest.raises(ValueError, match="threads_per_worker"):
+        axel.sweep.worker_env(0)
 
 
 def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
     distributed = peer("distributed")
     peer("pandas")
     local = axel.sweep.plans(wall, PAIRS, [0.15, 0.3])
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  env=axel.sweep.worker_env(1)) as cluster:
         with distributed.Client(cluster) as client:
+            # Each worker's planner threads are limited to its one thread.
+            assert set(client.run(lambda: os.environ.get("RAYON_NUM_THREADS")).values()) == {"1"}
             remote = axel.sweep.plans(wall, PAIRS, [0.15, 0.3], client=client)
             # A Planner built here scatters to the workers and plans there.
             planner = axel.Planner(wall, mu=0.3)

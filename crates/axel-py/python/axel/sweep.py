@@ -25,7 +25,7 @@ from typing import Any
 from axel._axel import Dem, Plan, Planner
 from axel.errors import InfeasiblePlan
 
-__all__ = ["plans"]
+__all__ = ["plans", "worker_env"]
 
 Point = Sequence[float]
 
@@ -85,6 +85,18 @@ def _task(
 # Tasks per worker thread: a few, so that the workers stay balanced while the scheduler (on this
 # machine's cores too, with a LocalCluster) handles a few tasks rather than one per plan.
 _TASKS_PER_WORKER = 4
+
+
+def worker_env(threads_per_worker: int = 1) -> dict[str, str]:
+    """The environment for Dask workers that run plans: each planner call uses a pool of
+    threads (rayon) as large as the machine by default; a worker should use only as many as
+    it has threads, or workers on one machine fight over its cores. Pass it as
+    ``LocalCluster(..., threads_per_worker=n, env=axel.sweep.worker_env(n))``, or set
+    ``RAYON_NUM_THREADS`` to the same number where a cluster's workers are started.
+    """
+    if int(threads_per_worker) < 1:
+        raise ValueError(f"threads_per_worker must be at least 1, not {threads_per_worker!r}")
+    return {"RAYON_NUM_THREADS": str(int(threads_per_worker))}
 
 
 def _table(rows: list[dict[str, Any]]) -> Any:
