@@ -8,6 +8,8 @@
 //! independent model of the same physics — and, driving, the measured tension stays within
 //! the tension loop's band of the prediction.
 
+mod common;
+
 use axel_hw::config::RoverConfig;
 use axel_hw::executor::{PlanInput, WaypointReport, execute, plant_setup};
 use axel_hw::sim::rover::{SimOptions, SimRover};
@@ -197,15 +199,7 @@ fn a_plan_on_the_synthetic_crater_wall_is_followed_at_its_predicted_tension() {
     // the stretch, the plant's one plane does not: the set-point is the plan's at each
     // waypoint, so the loop holds the plan's tension and the wheels take up the difference
     // of the weight's component, m g |sin α_row − sin α_start| (reported below).
-    let params = axel_terrain::WallParams {
-        width_m: 200.0,
-        length_m: 1600.0,
-        seed: 1,
-        ..axel_terrain::WallParams::default()
-    };
-    let dem = axel_terrain::synthetic_wall(&params).unwrap();
-    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
-    let plan = planner.plan([110.0, 1100.0], [30.0, 1300.0]).unwrap();
+    let plan = common::crater_wall_plan();
     let start = start_with_tether(&plan, 10.0);
     let reports = follow(&plan, start, 3.0, 22, false);
     let rover = axel_plan::PlanParams::default().rover;

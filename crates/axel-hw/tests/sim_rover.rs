@@ -2,6 +2,8 @@
 //! with axel-dyn's Axel 2 as the plant: start-up by SDO, the tension loop on the plant, the
 //! supervisor's reaction to each fault kind, restart only by fault reset.
 
+mod common;
+
 use axel_hw::HwError;
 use axel_hw::canopen::cia402::State;
 use axel_hw::canopen::sdo_abort::AbortCode;
@@ -491,15 +493,7 @@ fn a_planner_plan_on_the_synthetic_crater_wall_is_followed_in_x_and_y() {
     // The embedded wall's generator at the size of the CLI's sleeves test (200 m × 1600 m,
     // seed 1): the planner's descent from (110, 1100) to (30, 1300) runs ≈ 20° off the
     // fall line; its first 2 m, on the plant's 30° plane.
-    let params = axel_terrain::WallParams {
-        width_m: 200.0,
-        length_m: 1600.0,
-        seed: 1,
-        ..axel_terrain::WallParams::default()
-    };
-    let dem = axel_terrain::synthetic_wall(&params).unwrap();
-    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
-    let plan = planner.plan([110.0, 1100.0], [30.0, 1300.0]).unwrap();
+    let plan = common::crater_wall_plan();
     let full = axel_hw::executor::PlanInput::from_plan(&plan, 0.1).unwrap();
     follow_across(&first_metres(&full, 2.0), 9);
 }

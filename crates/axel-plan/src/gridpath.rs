@@ -42,6 +42,18 @@ impl Window {
     }
 }
 
+/// The 8 neighbour steps (column, row): the straight ones, then the diagonals.
+pub(crate) const NEIGHBOURS_8: [(i64, i64); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
 /// A heap entry: `f = g + h`, then `g`, then the cell.
 #[derive(PartialEq)]
 pub(crate) struct Item(pub f64, pub f64, pub usize);
@@ -201,16 +213,7 @@ pub(crate) fn astar_cells(
             break;
         }
         let (c, r) = ((i % w.cols) as i64, (i / w.cols) as i64);
-        for (dc, dr) in [
-            (1, 0),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ] {
+        for (dc, dr) in NEIGHBOURS_8 {
             let (nc, nr) = (c + dc, r + dr);
             if nc < 0 || nr < 0 || nc >= cols || nr >= rows {
                 continue;

@@ -17,7 +17,7 @@
 
 use std::collections::{BinaryHeap, HashMap};
 
-use crate::gridpath::{Item, Window};
+use crate::gridpath::{Item, NEIGHBOURS_8, Window};
 
 /// Step lengths: across (x), down (y), diagonal, metres.
 #[derive(Debug, Clone, Copy)]
@@ -117,18 +117,8 @@ impl Grid<'_> {
 /// The directions worth scanning from (c, r) reached moving by (dc, dr) (pruned
 /// neighbours, with the forced ones); every direction from the start.
 fn directions(g: &Grid<'_>, c: i64, r: i64, dir: Option<(i64, i64)>) -> Vec<(i64, i64)> {
-    const ALL: [(i64, i64); 8] = [
-        (1, 0),
-        (-1, 0),
-        (0, 1),
-        (0, -1),
-        (1, 1),
-        (1, -1),
-        (-1, 1),
-        (-1, -1),
-    ];
     let Some((dc, dr)) = dir else {
-        return ALL.to_vec();
+        return NEIGHBOURS_8.to_vec();
     };
     if dc != 0 && dr != 0 {
         // Reached diagonally: both cells behind were inside, so nothing is forced.
