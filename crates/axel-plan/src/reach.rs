@@ -48,9 +48,10 @@ pub struct Terrain {
     height: usize,
     origin_m: Pt,
     cell_m: Pt,
-    heights: Vec<f32>,
-    /// No-data cells (their heights are never read as terrain).
-    nodata: Option<Vec<bool>>,
+    /// The DEM itself (its heights and no-data mask; no-data heights are never read as
+    /// terrain): a clone, which shares the heights of a DEM that borrows them (a numpy
+    /// array lent from Python) instead of copying them.
+    dem: Dem,
     slopes_rad: Vec<f64>,
     blocked: Vec<bool>,
 }
@@ -76,8 +77,7 @@ impl Terrain {
             height: h,
             origin_m: dem.origin_m(),
             cell_m: [dem.cell_x_m(), dem.cell_y_m()],
-            heights: dem.heights().to_vec(),
-            nodata: nodata.map(<[bool]>::to_vec),
+            dem: dem.clone(),
             slopes_rad: model.planes().iter().map(|p| p.slope_rad).collect(),
             blocked,
         })
@@ -120,13 +120,13 @@ impl Terrain {
         if self.is_nodata(i) {
             self.height_at(self.cell_centre(col, row))
         } else {
-            f64::from(self.heights[i])
+            f64::from(self.dem.heights()[i])
         }
     }
 
     /// Whether the cell of raster index `i` has no data.
     pub(crate) fn is_nodata(&self, i: usize) -> bool {
-        self.nodata.as_ref().is_some_and(|m| m[i])
+        self.dem.nodata_mask().is_some_and(|m| m[i])
     }
 
     /// Centre of cell (col, row), metres.
@@ -161,7 +161,7 @@ impl Terrain {
         ] {
             let i = r * self.width + c;
             if !self.is_nodata(i) && w > 0.0 {
-                sum += w * f64::from(self.heights[i]);
+                sum += w * f64::from(self.dem.heights()[i]);
                 wsum += w;
             }
         }
@@ -175,7 +175,7 @@ impl Terrain {
             .flatten()
             .filter(|&c| c < self.width)
             .find(|&c| !self.is_nodata(row + c))
-            .map_or(0.0, |c| f64::from(self.heights[row + c]))
+            .map_or(0.0, |c| f64::from(self.dem.heights()[row + c]))
     }
 
     /// The tether angle at `p` toward `anchor` in the slope plane of `row` (see the module doc),
