@@ -10,11 +10,65 @@
 //! beyond a_j) has other cells next to a_j's edge. So such sleeves are examined after every
 //! other one the search yields: skipped while anything else is left, never lost.
 //!
-//! Entry point: [`FailedPrefixes`]. May touch: [`crate::sleeve`] (SHP anchors),
+//! Entry points: [`FailedPrefixes`] (the prefixes and the test), [`Deferrer`] (the order it
+//! makes of a stream of sleeves). May touch: [`crate::sleeve`] (SHP anchors),
 //! [`crate::passability`] (the failure).
 
+use std::collections::VecDeque;
+
+use crate::error::Result;
 use crate::passability::Failure;
 use crate::sleeve::{Shp, Side};
+
+/// A stream of candidates (corridors, best first) reordered by [`FailedPrefixes`]: one that
+/// shares a failed prefix waits until the source runs dry, then the waiting ones come in the
+/// order they arrived.
+#[derive(Debug)]
+pub(crate) struct Deferrer<T> {
+    failed: FailedPrefixes,
+    waiting: VecDeque<T>,
+    deferred: usize,
+}
+
+impl<T> Default for Deferrer<T> {
+    fn default() -> Self {
+        Self {
+            failed: FailedPrefixes::default(),
+            waiting: VecDeque::new(),
+            deferred: 0,
+        }
+    }
+}
+
+impl<T> Deferrer<T> {
+    /// The next candidate to examine: the source's next that shares no failed prefix (those
+    /// that do are set aside), else the first set aside; `None` when both are empty.
+    pub(crate) fn next(
+        &mut self,
+        shp_of: impl Fn(&T) -> &Shp,
+        source: &mut dyn FnMut() -> Result<Option<T>>,
+    ) -> Result<Option<T>> {
+        while let Some(c) = source()? {
+            if self.failed.shares(shp_of(&c)) {
+                self.waiting.push_back(c);
+                self.deferred += 1;
+            } else {
+                return Ok(Some(c));
+            }
+        }
+        Ok(self.waiting.pop_front())
+    }
+
+    /// Records a candidate's failure (see [`FailedPrefixes::record`]).
+    pub(crate) fn record(&mut self, shp: &Shp, failure: &Failure) {
+        self.failed.record(shp, failure);
+    }
+
+    /// Candidates set aside so far.
+    pub(crate) fn deferred(&self) -> usize {
+        self.deferred
+    }
+}
 
 /// The tether prefixes a_1 … a_j at which sleeves failed.
 #[derive(Debug, Clone, Default)]
@@ -90,6 +144,31 @@ mod tests {
             reachable_cells: 10,
             miss_deg: None,
         }
+    }
+
+    #[test]
+    fn deferred_sleeves_come_after_the_others_in_their_order_and_none_is_lost() {
+        use Side::{Left, Right};
+        // Best first: A fails at a_2; B and D share A's a_1, a_2; C and E do not.
+        let stream = vec![
+            ("A", shp(&[(7, Left), (9, Right)])),
+            ("B", shp(&[(7, Left), (9, Right), (4, Left)])),
+            ("C", shp(&[(7, Left), (9, Left)])),
+            ("D", shp(&[(7, Left), (9, Right), (5, Right)])),
+            ("E", shp(&[(8, Right)])),
+        ];
+        let mut source = stream.into_iter();
+        let mut next_of_source = || Ok(source.next());
+        let mut d = Deferrer::default();
+        let mut order = Vec::new();
+        while let Some((name, s)) = d.next(|c: &(&str, Shp)| &c.1, &mut next_of_source).unwrap() {
+            if name == "A" {
+                d.record(&s, &impassable_at(2, 9));
+            }
+            order.push(name);
+        }
+        assert_eq!(order, ["A", "C", "E", "B", "D"]);
+        assert_eq!(d.deferred(), 2);
     }
 
     #[test]

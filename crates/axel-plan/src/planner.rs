@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::btm::Btm;
 use crate::corridor::{Corridor, Corridors};
-use crate::deferral::FailedPrefixes;
+use crate::deferral::Deferrer;
 use crate::error::{PlanError, Result};
 use crate::free_region::{band_rows, traced_region};
 use crate::geom::{Pt, dist, norm};
@@ -734,25 +734,14 @@ impl Planner {
         let mut rank = 0;
         // Sleeves sharing the anchors where a better one's walk failed wait here until the
         // search has nothing else ([`crate::deferral`]).
-        let mut failed = FailedPrefixes::default();
-        let mut deferred = std::collections::VecDeque::new();
-        let mut deferred_count = 0;
-        let status_of = |search: &Corridors<'_, &Btm>, deferred_count| SearchStatus {
-            deferred_sharing_failure: deferred_count,
+        let mut order = Deferrer::default();
+        let status_of = |search: &Corridors<'_, &Btm>, deferred: usize| SearchStatus {
+            deferred_sharing_failure: deferred,
             ..search.status()
         };
         while rank < self.params.max_sleeves {
             let t0 = Instant::now();
-            let next = loop {
-                match search.next_corridor()? {
-                    Some(c) if failed.shares(&c.shp) => {
-                        deferred.push_back(c);
-                        deferred_count += 1;
-                    }
-                    Some(c) => break Some(c),
-                    None => break deferred.pop_front(),
-                }
-            };
+            let next = order.next(|c: &Corridor| &c.shp, &mut || search.next_corridor())?;
             let Some(Corridor {
                 sleeve,
                 shp,
@@ -783,17 +772,17 @@ impl Planner {
                     timings.total_s = t_start.elapsed().as_secs_f64();
                     plan.timings = timings;
                     plan.rejected = verdicts;
-                    plan.search = Some(status_of(&search, deferred_count));
+                    plan.search = Some(status_of(&search, order.deferred()));
                     return Ok(plan);
                 }
                 Err(failure) => {
-                    failed.record(&shp, &failure);
+                    order.record(&shp, &failure);
                     verdicts.push(verdict(failure));
                 }
             }
             rank += 1;
         }
-        let status = status_of(&search, deferred_count);
+        let status = status_of(&search, order.deferred());
         // When the search's filters left nothing to examine, say why the shortest sleeve fails.
         let shortest = if verdicts.is_empty() {
             drop(search);
