@@ -117,9 +117,7 @@ fn bad_input_is_refused_with_its_name() {
 
 #[test]
 fn a_killed_recorder_loses_at_most_the_last_second() {
-    let _one_at_a_time = REALTIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _one_at_a_time = realtime_turn();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rec.mcap");
     let mut child = axel()
@@ -187,9 +185,7 @@ fn a_killed_recorder_loses_at_most_the_last_second() {
 
 #[test]
 fn canopen_tools_talk_to_the_simulated_rover_over_slcan_tcp() {
-    let _one_at_a_time = REALTIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _one_at_a_time = realtime_turn();
     let mut sim_cmd = axel();
     sim_cmd.args([
         "hw",
@@ -341,6 +337,14 @@ const LINK_S: f64 = 0.05;
 /// make the real-time ones slip or stall.
 static REALTIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// This test's turn among the wall-clock tests (held until the guard drops; a test that
+/// panicked while holding it does not block the others).
+fn realtime_turn() -> std::sync::MutexGuard<'static, ()> {
+    REALTIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// The Axel 2 description with the heartbeats above.
 fn tcp_rover_toml(dir: &std::path::Path) -> std::path::PathBuf {
     let mut cfg = axel_hw::config::RoverConfig::axel2();
@@ -408,9 +412,7 @@ fn f(v: &serde_json::Value) -> f64 {
 
 #[test]
 fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() {
-    let _one_at_a_time = REALTIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _one_at_a_time = realtime_turn();
     let dir = tempfile::tempdir().unwrap();
     let config = tcp_rover_toml(dir.path());
     let (devices, bus) = spawn_devices(&config, &["--seconds", "7"]);
@@ -546,9 +548,7 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
 
 #[test]
 fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
-    let _one_at_a_time = REALTIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _one_at_a_time = realtime_turn();
     let dir = tempfile::tempdir().unwrap();
     let config = tcp_rover_toml(dir.path());
     // A drive faults (EMCY) 0.6 s after enabling, the load cell falls silent at 1.1 s.
@@ -616,9 +616,7 @@ fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
 
 #[test]
 fn hw_run_without_a_stop_ends_with_the_drives_shut_down() {
-    let _one_at_a_time = REALTIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let _one_at_a_time = realtime_turn();
     let dir = tempfile::tempdir().unwrap();
     let config = tcp_rover_toml(dir.path());
     let (devices, bus) = spawn_devices(&config, &["--seconds", "3.5"]);

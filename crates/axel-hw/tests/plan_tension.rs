@@ -14,36 +14,6 @@ use axel_hw::config::RoverConfig;
 use axel_hw::executor::{PlanInput, WaypointReport, execute, plant_setup};
 use axel_hw::sim::rover::{SimOptions, SimRover};
 
-/// The first `metres` of `full`'s polyline, the last waypoint cut at that length (with the
-/// tension the plan predicts at the waypoint it cuts towards).
-fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
-    let mut waypoints = Vec::new();
-    let (mut prev, mut run) = ([0.0, 0.0], 0.0);
-    for w in &full.waypoints {
-        let p = w.p_in_slope_m;
-        let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
-        let mut keep = *w;
-        if run + step >= metres {
-            let f = (metres - run) / step;
-            keep.p_in_slope_m = [
-                prev[0] + f * (p[0] - prev[0]),
-                prev[1] + f * (p[1] - prev[1]),
-            ];
-            waypoints.push(keep);
-            break;
-        }
-        if step > 0.0 {
-            waypoints.push(keep);
-        }
-        run += step;
-        prev = p;
-    }
-    PlanInput {
-        waypoints,
-        speed_m_s: full.speed_m_s,
-    }
-}
-
 /// The plant set-up of `plan` at `start` for the planner's default rover.
 fn setup_again(plan: &axel_plan::Plan, start: usize) -> axel_hw::sim::plant::PlantSetup {
     plant_setup(plan, start, &axel_plan::PlanParams::default().rover).unwrap()
@@ -83,7 +53,7 @@ fn follow(
     let rover = axel_plan::PlanParams::default().rover;
     let w0 = &plan.descent[start];
     let setup = plant_setup(plan, start, &rover).unwrap();
-    let input = first_metres(&PlanInput::from_plan_at(plan, start, 0.1).unwrap(), metres);
+    let input = common::first_metres(&PlanInput::from_plan_at(plan, start, 0.1).unwrap(), metres);
     let mut cfg = RoverConfig::axel2();
     cfg.tension.setpoint_n = input.waypoints[0].tension_n;
     let opts = SimOptions {

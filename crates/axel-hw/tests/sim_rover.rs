@@ -436,31 +436,11 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
 /// anchor-margin limit). These tests check the path; `tests/plan_tension.rs` sets the plant
 /// up as the plan has it and checks the plan's own tensions.
 fn first_metres(full: &axel_hw::executor::PlanInput, metres: f64) -> axel_hw::executor::PlanInput {
-    let mut waypoints = Vec::new();
-    let (mut prev, mut run) = ([0.0, 0.0], 0.0);
-    for w in &full.waypoints {
-        let p = w.p_in_slope_m;
-        let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
-        let mut keep = wp(p);
-        if run + step >= metres {
-            let f = (metres - run) / step;
-            keep.p_in_slope_m = [
-                prev[0] + f * (p[0] - prev[0]),
-                prev[1] + f * (p[1] - prev[1]),
-            ];
-            waypoints.push(keep);
-            break;
-        }
-        if step > 0.0 {
-            waypoints.push(keep);
-        }
-        run += step;
-        prev = p;
+    let mut cut = common::first_metres(full, metres);
+    for w in &mut cut.waypoints {
+        *w = wp(w.p_in_slope_m);
     }
-    axel_hw::executor::PlanInput {
-        waypoints,
-        speed_m_s: full.speed_m_s,
-    }
+    cut
 }
 
 /// Follows `input` from a parked rover and checks it ends where the plan does, after a

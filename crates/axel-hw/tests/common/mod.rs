@@ -1,4 +1,7 @@
-//! What the axel-hw integration tests share: a real planner plan on the synthetic crater wall.
+//! What the axel-hw integration tests share: a real planner plan on the synthetic crater
+//! wall, and the first metres of a plan to follow.
+
+use axel_hw::executor::PlanInput;
 
 /// The planner's plan on the embedded wall's generator at the size of the CLI's sleeves test
 /// (200 m × 1600 m, seed 1) from (110, 1100) to (30, 1300): a descent ≈ 20° off the fall
@@ -13,4 +16,34 @@ pub fn crater_wall_plan() -> axel_plan::Plan {
     let dem = axel_terrain::synthetic_wall(&params).unwrap();
     let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
     planner.plan([110.0, 1100.0], [30.0, 1300.0]).unwrap()
+}
+
+/// The first `metres` of `full`'s polyline, the last waypoint cut at that length (with the
+/// tension the plan predicts at the waypoint it cuts towards).
+pub fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
+    let mut waypoints = Vec::new();
+    let (mut prev, mut run) = ([0.0, 0.0], 0.0);
+    for w in &full.waypoints {
+        let p = w.p_in_slope_m;
+        let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
+        let mut keep = *w;
+        if run + step >= metres {
+            let f = (metres - run) / step;
+            keep.p_in_slope_m = [
+                prev[0] + f * (p[0] - prev[0]),
+                prev[1] + f * (p[1] - prev[1]),
+            ];
+            waypoints.push(keep);
+            break;
+        }
+        if step > 0.0 {
+            waypoints.push(keep);
+        }
+        run += step;
+        prev = p;
+    }
+    PlanInput {
+        waypoints,
+        speed_m_s: full.speed_m_s,
+    }
 }

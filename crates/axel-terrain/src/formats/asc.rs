@@ -259,12 +259,7 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Dem> {
 /// reaches the last row: then the rest of the file must hold no value. Returns the DEM and
 /// the bytes read.
 pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
-    let io = |source| TerrainError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let file_len = file.metadata().map_err(io)?.len();
+    let (file, file_len) = super::open_with_len(path)?;
     read_window_from(
         std::io::BufReader::with_capacity(1 << 16, file),
         file_len,

@@ -148,6 +148,17 @@ pub struct LoadedDem {
     pub file_bytes: u64,
 }
 
+/// The file at `path` opened for reading, with its length in bytes (errors name the path).
+pub(crate) fn open_with_len(path: &Path) -> Result<(std::fs::File, u64)> {
+    let io = |source| TerrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    Ok((file, len))
+}
+
 /// The first bytes (up to 512) of the file at `path`.
 fn read_head(path: &Path) -> Result<Vec<u8>> {
     use std::io::Read;

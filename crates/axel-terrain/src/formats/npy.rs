@@ -261,12 +261,7 @@ pub(super) fn read(bytes: &[u8], path: &Path, cell_x_m: f64, cell_y_m: f64) -> R
 /// its geometry (cells of 1 m; whole grid when it returns `None`): the header, then one
 /// seek and the window's rows. Returns the DEM and the bytes read.
 pub(super) fn read_window_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
-    let io = |source| TerrainError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let file_len = file.metadata().map_err(io)?.len();
+    let (file, file_len) = super::open_with_len(path)?;
     read_window_from(file, file_len, path, pick)
 }
 

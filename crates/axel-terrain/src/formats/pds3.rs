@@ -638,12 +638,7 @@ fn find_in_dir(dir: &Path, name: &str) -> Option<PathBuf> {
 
 /// Opens `path` as a [`Source::File`].
 fn open(path: &Path) -> Result<Source<'static>> {
-    let io = |source| TerrainError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let len = file.metadata().map_err(io)?.len();
+    let (file, len) = super::open_with_len(path)?;
     Ok(Source::File { file, len, read: 0 })
 }
 

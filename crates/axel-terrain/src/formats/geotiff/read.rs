@@ -306,12 +306,7 @@ pub(crate) fn read_window_file(
     path: &Path,
     pick: &dyn Fn(&Geometry) -> Result<Option<[usize; 4]>>,
 ) -> Result<(Raster, u64)> {
-    let io = |source| TerrainError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let file_len = file.metadata().map_err(io)?.len();
+    let (file, file_len) = crate::formats::open_with_len(path)?;
     read_window_from(
         std::io::BufReader::with_capacity(1 << 16, file),
         file_len,
