@@ -47,13 +47,16 @@ def test_a_local_sweep_is_the_plans_one_by_one(wall):
 def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
     distributed = peer("distributed")
     peer("pandas")
-    local = axel.sweep.plans(wall, PAIRS, [0.15, 0.3])
+    # 10 plans on 2 workers: more than the 8 tasks the sweep makes, so some tasks take two
+    # plans from far apart in the list, and the rows must still come back in the list's order.
+    mus = [0.15, 0.2, 0.3, 0.4, 0.5]
+    local = axel.sweep.plans(wall, PAIRS, mus)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   env=axel.sweep.worker_env(1)) as cluster:
         with distributed.Client(cluster) as client:
             # Each worker's planner threads are limited to its one thread.
             assert set(client.run(lambda: os.environ.get("RAYON_NUM_THREADS")).values()) == {"1"}
-            remote = axel.sweep.plans(wall, PAIRS, [0.15, 0.3], client=client)
+            remote = axel.sweep.plans(wall, PAIRS, mus, client=client)
             # A Planner built here scatters to the workers and plans there.
             planner = axel.Planner(wall, mu=0.3)
             [scattered] = client.scatter([planner], broadcast=True)

@@ -4,9 +4,11 @@
 for every friction coefficient μ and returns one row per plan: a pandas ``DataFrame`` when
 pandas is installed, else a list of dicts. With ``client`` (a ``dask.distributed.Client``)
 the plans run on its workers: the DEM is scattered once to every worker, the plans go out
-in runs of consecutive ones (a few tasks per worker, not one per plan), each worker builds
-one ``Planner`` per μ (kept in a small per-process cache) and plans its share; without a
-client they run here, one ``Planner`` per μ. ``pip install "./crates/axel-py[dask]"``
+in a few tasks per worker (not one per plan), each task taking every n-th plan of the list
+so that near and far goals and every μ are spread over the tasks and they cost about the
+same; each worker builds one ``Planner`` per μ (cheap beside a plan; kept in a small
+per-process cache) and plans its share; without a client they run here, one ``Planner``
+per μ. ``pip install "./crates/axel-py[dask]"``
 brings dask.distributed and pandas.
 
 Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``feasible``,
@@ -83,7 +85,9 @@ def _task(
 
 
 # Tasks per worker thread: a few, so that the workers stay balanced while the scheduler (on this
-# machine's cores too, with a LocalCluster) handles a few tasks rather than one per plan.
+# machine's cores too, with a LocalCluster) handles a few tasks rather than one per plan. (Runs
+# of consecutive plans instead of interleaved shares left one worker with the far goals: 1.3x
+# on 2 workers against 1.5-1.6x interleaved, on the bench's 64 plans, 2 cores.)
 _TASKS_PER_WORKER = 4
 
 
@@ -134,11 +138,17 @@ def plans(
     token = uuid.uuid4().hex
     [dem_future] = client.scatter([dem], broadcast=True, hash=False)
     jobs = [(mu, a, g) for mu in mu_list for a, g in pairs]
-    # Consecutive jobs share their μ, so a task mostly reuses one planner.
     threads = max(1, sum(client.nthreads().values()))
-    size = max(1, -(-len(jobs) // (_TASKS_PER_WORKER * threads)))
+    n_tasks = min(len(jobs), _TASKS_PER_WORKER * threads)
+    # Task k takes every n_tasks-th job from k on: each task gets a share of every part of the
+    # list (near and far goals, every μ), so the tasks cost about the same.
+    shares = [range(k, len(jobs), n_tasks) for k in range(n_tasks)]
     futures = [
-        client.submit(_task, token, dem_future, jobs[k : k + size], options, pure=False)
-        for k in range(0, len(jobs), size)
+        client.submit(_task, token, dem_future, [jobs[i] for i in share], options, pure=False)
+        for share in shares
     ]
-    return _table([row for chunk in client.gather(futures) for row in chunk])
+    rows: list[dict[str, Any]] = [{}] * len(jobs)
+    for share, chunk in zip(shares, client.gather(futures)):
+        for i, row in zip(share, chunk):
+            rows[i] = row
+    return _table(rows)
