@@ -63,6 +63,9 @@ pub enum PlanError {
         "new obstacle {obstacle_id} lies on the path already driven from the anchor to the rover (the tether laid so far)"
     )]
     ObstacleOnLaidTether { obstacle_id: u32 },
+    /// A result that cannot be written as JSON.
+    #[error("cannot write {what} as JSON: {message}")]
+    Serialise { what: &'static str, message: String },
     /// New obstacles given as GeoJSON that cannot be read.
     #[error("malformed GeoJSON obstacles: {what}")]
     GeoJson { what: String },

@@ -620,3 +620,33 @@ fn a_tension_above_the_rating_rejects_the_sleeve() {
         "{why:?}"
     );
 }
+
+#[test]
+fn a_plan_read_back_from_json_is_the_same_plan_and_a_changed_one_is_named() {
+    // A plan through JSON and back, and a second run of the same planning (other wall-clock
+    // timings), are the same plan; a plan from another goal, or with one waypoint's tension
+    // changed by a newton, is not, and the field that differs is named.
+    let dem = simple_example_dem();
+    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let plan = planner.plan(ANCHOR, GOAL).unwrap();
+    let read: axel_plan::Plan =
+        serde_json::from_str(&serde_json::to_string(&plan).unwrap()).unwrap();
+    assert_eq!(plan.first_difference(&read).unwrap(), None);
+    let again = planner.plan(ANCHOR, GOAL).unwrap();
+    assert_eq!(plan.first_difference(&again).unwrap(), None);
+    let mut changed = read.clone();
+    let t = changed.descent[3].tension_n.as_mut().unwrap();
+    *t += 1.0;
+    assert_eq!(
+        plan.first_difference(&changed).unwrap().as_deref(),
+        Some("descent")
+    );
+    let mut moved = read.clone();
+    moved.goal[0] += 0.5;
+    assert_eq!(
+        plan.first_difference(&moved).unwrap().as_deref(),
+        Some("goal")
+    );
+    let elsewhere = planner.plan(ANCHOR, [GOAL[0] - 5.0, GOAL[1]]).unwrap();
+    assert!(plan.first_difference(&elsewhere).unwrap().is_some());
+}

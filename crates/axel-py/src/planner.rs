@@ -305,21 +305,6 @@ fn plan(
     planner.plan(py, anchor, goal, progress)
 }
 
-/// The first top-level field (in JSON) where two plans differ, timings aside; `None` when
-/// they are the same plan.
-fn first_difference(a: &Plan, b: &Plan) -> PyResult<Option<String>> {
-    let json = |p: &Plan| {
-        serde_json::to_value(p).map_err(|e| PyValueError::new_err(format!("plan to JSON: {e}")))
-    };
-    let (serde_json::Value::Object(a), serde_json::Value::Object(b)) = (json(a)?, json(b)?) else {
-        return Err(PyValueError::new_err("a plan's JSON is not an object"));
-    };
-    Ok(a.keys()
-        .chain(b.keys())
-        .find(|k| k.as_str() != "timings" && a.get(*k) != b.get(*k))
-        .cloned())
-}
-
 /// A feasible round trip: the sleeve, the intermediate anchors, the descent and the ascent
 /// with the predicted tether tension at every waypoint.
 #[pyclass(name = "Plan", module = "axel._axel", frozen)]
@@ -511,7 +496,7 @@ impl PyPlan {
         let again = given
             .get()
             .plan(py, self.inner.anchor, self.inner.goal, None)?;
-        if let Some(key) = first_difference(&self.inner, &again.inner)? {
+        if let Some(key) = self.inner.first_difference(&again.inner)? {
             return Err(PyValueError::new_err(format!(
                 "Plan.write_png: the planner given makes another plan from this anchor and goal \
                  (its {key:?} differs): pass the planner this plan was made with (same DEM, \
