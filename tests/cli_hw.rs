@@ -314,6 +314,20 @@ fn sim_follows_a_plan_and_compares_tension() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // So does a leg; and a leg has a name.
+    for (leg, says) in [
+        ("ascent", "a leg applies"),
+        ("sideways", "descent, ascent or round-trip"),
+    ] {
+        let out = axel()
+            .args(["hw", "sim", "--leg", leg, "--plan"])
+            .arg(&plan)
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{err}");
+    }
     let out = axel()
         .args(["hw", "sim", "--plan", "/nonexistent/plan.json"])
         .output()

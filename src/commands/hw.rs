@@ -18,7 +18,7 @@ use axel_hw::canopen::NmtCommand;
 use axel_hw::canopen::sdo::{self, RealTime};
 use axel_hw::canopen::value::{self, DataType};
 use axel_hw::config::RoverConfig;
-use axel_hw::executor::{self, PlanInput};
+use axel_hw::executor::{self, Leg, PlanInput};
 use axel_hw::mcap_log::{self, McapLog};
 use axel_hw::realtime::RunOptions;
 use axel_hw::sim::campaign;
@@ -81,13 +81,19 @@ pub struct SimArgs {
     /// --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
-    /// Where to start on a `plan.json` of `axel plan`: the index of its descent waypoint
-    /// the simulated plant is set up at (the planner's default rover, Axel 2 under lunar
-    /// gravity; that waypoint's slope; a₀ and any wrap where the plan has them). By default
-    /// the first whose tether from a₀ is at least 3 m long.
+    /// Which part of a `plan.json` of `axel plan` to follow: `descent`, `ascent` (from the
+    /// goal back up, the tether unwrapping its intermediate anchors; it ends at the last
+    /// waypoint on at least 3 m of tether) or `round-trip` (both).
+    #[arg(long, default_value = "descent", value_parser = parse_leg)]
+    pub leg: Leg,
+    /// Where to start on a `plan.json` of `axel plan`: the index of the waypoint of the leg
+    /// (counted along it: on the round trip the descent's, then the ascent's) the simulated
+    /// plant is set up at (the planner's default rover, Axel 2 under lunar gravity; that
+    /// waypoint's slope; a₀ and any wrap where the plan has them). By default the first
+    /// whose tether from a₀ is at least 3 m long, on the ascent its first (the goal).
     #[arg(long)]
     pub plan_start: Option<usize>,
-    /// Driving speed along a `plan.json`'s descent, m/s.
+    /// Driving speed along a `plan.json`'s leg, m/s.
     #[arg(long, default_value_t = 0.1)]
     pub plan_speed_m_s: f64,
     /// Seed of noise, latency jitter and fault timing.
@@ -318,8 +324,9 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let rover = axel_plan::PlanParams::default().rover;
-        let (plan, setup) = PlanInput::with_plant(&text, a.plan_speed_m_s, a.plan_start, &rover)
-            .with_context(|| format!("in {}", path.display()))?;
+        let (plan, setup) =
+            PlanInput::with_plant(&text, a.plan_speed_m_s, a.leg, a.plan_start, &rover)
+                .with_context(|| format!("in {}", path.display()))?;
         let mut cfg = cfg;
         if setup.is_some()
             && let Some(first) = plan.waypoints.first()
@@ -341,11 +348,17 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         let value = serde_json::json!({"waypoints": reports, "events": rover.master.events(), "faults": rover.outcomes()});
         return out.emit(&value, || {
             let mut s =
-                String::from("waypoint reached   t s  predicted N  measured N  max error N  cross-track max/RMS m");
+                String::from("waypoint reached   t s  predicted N  measured N  max error N  cross-track max/RMS m  tether from (m from a0)");
             for w in &reports {
+                let [ax, ay] = w.anchor_in_slope_m;
+                let pending = match (w.wrap_pending, w.unwrap_pending) {
+                    (true, _) => ", wrap pending",
+                    (_, true) => ", unwrap pending",
+                    _ => "",
+                };
                 let _ = write!(
                     s,
-                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}  {:.3}/{:.3}",
+                    "\n{:>8} {:>7} {:>5.2} {:>12.1} {:>11.1} {:>12.1}  {:.3}/{:.3}  ({ax:.2}, {ay:.2}){pending}",
                     w.index,
                     w.reached,
                     w.t_s,
@@ -413,6 +426,11 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         }
         s
     })
+}
+
+/// `--leg`: a leg's name.
+fn parse_leg(s: &str) -> Result<Leg, String> {
+    s.parse().map_err(|e: axel_hw::HwError| e.to_string())
 }
 
 fn check_seconds(name: &str, s: f64) -> anyhow::Result<()> {

@@ -355,15 +355,16 @@ fn a_wrap_the_tether_never_sweeps_is_reported_pending() {
     assert!(r.world.plant.wrap_pending());
 }
 
-#[test]
-fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
+/// An arc of radius 1 m from the start, turning from down-slope towards +y by 30° in 7.5°
+/// steps, then straight on; on the way the tether is to wrap an intermediate anchor (a
+/// rock) 5 m above the start and 3 cm to −y of the fall line (placed relative to a₀): the
+/// rover backs to +y heading to −y, so its arm tip swings to −y and the tether's line
+/// sweeps over the rock. On 8 m of tether (a₀ 8.8 m up-slope), so that the free segment
+/// after the wrap is as long as the 3 m the tension loop was tuned on (a short stiff
+/// segment, EA / l, raises the loop's gain: on 0.8 m it oscillates and trips the anchor
+/// margin). Returns the parked rover, the plan and the rock relative to a₀.
+fn curved_wrap_plan(record: bool) -> (SimRover, axel_hw::executor::PlanInput, [f64; 2]) {
     use axel_hw::executor::PlanInput;
-    // An arc of radius 1 m from the start, turning from down-slope towards +y by 30° in
-    // 7.5° steps, then straight on; on the way the tether is to wrap an
-    // intermediate anchor (a rock) 5 m above the start and 3 cm to −y of the fall line
-    // (placed relative to a₀): the rover backs to +y heading to −y, so its arm tip swings
-    // to −y and the tether's line sweeps over the rock; the plant's anchor point moves
-    // there, and the tension stays continuous and in its band.
     let mut waypoints: Vec<_> = (1..=4)
         .map(|k| {
             let a = f64::from(k) * 7.5f64.to_radians();
@@ -373,15 +374,13 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
     let last = waypoints[3].p_in_slope_m;
     let h = 30f64.to_radians();
     waypoints.push(wp([last[0] - 0.3 * h.cos(), last[1] + 0.3 * h.sin()]));
-    // On 8 m of tether (a₀ 8.8 m up-slope), so that the free segment after the wrap is as
-    // long as the 3 m the tension loop was tuned on (a short stiff segment, EA / l, raises
-    // the loop's gain: on 0.8 m it oscillates and trips the anchor margin).
     let r0 = SimRover::new(
         RoverConfig::axel2(),
         SimOptions {
             seed: 7,
             drive_speed: 0.0,
             tether_length: 8.0,
+            record,
             ..SimOptions::default()
         },
     )
@@ -396,6 +395,15 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
         waypoints,
         speed_m_s: 0.1,
     };
+    (r0, plan, wrap)
+}
+
+#[test]
+fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
+    // The curved plan: the plant's anchor point moves to the rock on the way, and the
+    // tension stays continuous and in its band.
+    let (r0, plan, wrap) = curved_wrap_plan(false);
+    let a0 = r0.world.plant.anchor0_in_slope().unwrap();
     let mut r = r0;
     let tether0 = r.world.plant.output().spool.0;
     let reports = followed(&mut r, &plan);
@@ -419,6 +427,80 @@ fn the_executor_follows_a_curved_plan_that_wraps_an_intermediate_anchor() {
         r.world.plant.output().spool.0 > tether0,
         "{:?}",
         r.world.plant.output()
+    );
+    for w in &reports {
+        assert!(
+            (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,
+            "{w:?}"
+        );
+    }
+}
+
+#[test]
+fn retracing_a_wrapped_path_unwraps_the_tether_and_gives_back_its_length() {
+    // The curved plan that wraps the rock, then back along it to the start with a₀ as every
+    // waypoint's anchor (the ascent): on the way up the arm's tip crosses the line from a₀
+    // through the rock, beyond the rock, to the side opposite the turn — the tether
+    // straightens there and the plant unwraps it by itself.
+    let (mut r, mut plan, wrap) = curved_wrap_plan(true);
+    let down = plan.waypoints.len();
+    let back: Vec<_> = plan.waypoints[..down - 1]
+        .iter()
+        .rev()
+        .map(|w| wp(w.p_in_slope_m))
+        .chain([wp([0.0, 0.0])])
+        .collect();
+    plan.waypoints.extend(back);
+    let a0 = r.world.plant.anchor0_in_slope().unwrap();
+    let dist_from_a0 = |t: [f64; 3]| {
+        ((t[0] - a0[0]).powi(2) + (t[1] - a0[1]).powi(2) + (t[2] - a0[2]).powi(2)).sqrt()
+    };
+    let (out0, tip0) = (r.world.plant.output(), r.world.plant.arm_tip_in_slope());
+    let reports = followed(&mut r, &plan);
+    // Down: the rock wrapped by the descent's last waypoint.
+    let at_bottom = &reports[down - 1];
+    assert!(
+        (at_bottom.anchor_in_slope_m[0] - wrap[0]).abs() < 1e-12
+            && (at_bottom.anchor_in_slope_m[1] - wrap[1]).abs() < 1e-12,
+        "{at_bottom:?}"
+    );
+    // Back: pulling from a₀ again, no wrap left, nothing pending.
+    let last = reports.last().unwrap();
+    assert_eq!(last.anchor_in_slope_m, [0.0, 0.0], "{last:?}");
+    assert!(!last.unwrap_pending && !last.wrap_pending, "{last:?}");
+    assert_eq!(r.world.plant.wrap_points().count(), 0);
+    assert_eq!(r.world.plant.anchor_in_slope(), Some(a0));
+    // The tether out: at the start and at the end the whole tether is one straight free
+    // segment from a₀, so the spool's count changed by the change of the tip's distance
+    // from a₀ and of the stretch, |ΔT| l / EA; the lying 3.8 m came back in full (a lost
+    // or doubled lying length would be metres off; a strain mishandled at the wrap, mm).
+    let (out1, tip1) = (r.world.plant.output(), r.world.plant.arm_tip_in_slope());
+    let ea = r.world.plant.rover().tether_axial_rigidity;
+    let geometric = dist_from_a0(tip1) - dist_from_a0(tip0);
+    let stretch = (out1.tension - out0.tension).abs() * dist_from_a0(tip1) / ea;
+    let counted = out1.spool.0 - out0.spool.0;
+    eprintln!(
+        "tether out {} → {} m: counted {counted} m, geometric {geometric} m, stretch ≤ {stretch} m",
+        out0.spool.0, out1.spool.0
+    );
+    assert!(
+        (counted - geometric).abs() <= stretch + 1e-4,
+        "counted {counted} m vs geometric {geometric} m (stretch ≤ {stretch} m)"
+    );
+    // The tension through the wrap and the unwrap: no cycle-to-cycle change above 5 N. At
+    // the unwrap the lying tether's strain (from the wrap, T ≈ 225 N) and the free
+    // segment's (T ≈ 219 N) even out over the joined tether: the lying share of it, 3.8 m
+    // of 8.8, times their difference, ≈ 2.6 N. A millimetre of tether lost or gained there
+    // would jump by EA · 1 mm / 8.8 m ≈ 23 N.
+    let (tel, _) = r.drain_records();
+    let (jump, at) = tel
+        .windows(2)
+        .map(|p| ((p[1].tension_true_n - p[0].tension_true_n).abs(), p[1].t))
+        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+    eprintln!("largest change of the tension in a cycle {jump} N at {at} s");
+    assert!(
+        jump < 5.0,
+        "the tension jumped by {jump} N in a cycle at {at} s"
     );
     for w in &reports {
         assert!(

@@ -21,7 +21,13 @@
 //! tether from the previous anchor point to it lies still on the ground with the strain it
 //! had (no friction on it: no capstan effect), and the free segment beyond pulls the rover.
 //! The tether is stiff (`EA / l`: a millimetre of length is hundreds of newtons), so a wrap
-//! is taken where the line meets the point, not where the plan says the rover is. An
+//! is taken where the line meets the point, not where the plan says the rover is. The wraps
+//! stack up (a₀, a₁, …), and the last one unwraps by itself when the tether straightens
+//! there: when the arm's tip crosses the line from the previous anchor point through the
+//! wrap, to the side opposite its turn, beyond the wrap (the ascent retracing the descent,
+//! or a corner the tether only touches on the way) — then the lying tether and the free
+//! segment are one free segment from the previous anchor point again, their unstretched
+//! lengths added (the tension then follows from the new segment's one strain). An
 //! anchor-slip fault is what the anchor rover reports on the bus, not a moved anchor.
 //!
 //! May touch: axel-dyn.
@@ -93,6 +99,21 @@ pub struct PlantSetup {
     pub immediate_in_slope_m: Option<[f64; 2]>,
 }
 
+/// A wrap the tether holds: where it turns, the anchor point before it, the unstretched
+/// tether lying between the two, and the sense of the turn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wrap {
+    /// The wrap point (slope frame; z where the tether's line met it).
+    point: [f64; 3],
+    /// The anchor point before it (a₀ or the previous wrap).
+    prev: [f64; 3],
+    /// Unstretched tether lying from `prev` to `point` \[m\].
+    lying_m: f64,
+    /// Sense of the turn at `point` in the slope plane: the sign of (point − prev) × (tip −
+    /// point), +1 counter-clockwise; 0 while the tip is still on the line (not yet known).
+    turn: f64,
+}
+
 /// The tethered rover.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -100,8 +121,11 @@ pub struct Plant {
     sim: Simulator,
     out: PlantOutput,
     drum_radius: f64,
-    /// Tether lying from a₀ to the current anchor point over the wraps \[m\].
+    /// Tether lying from a₀ to the current anchor point over the wraps \[m\] (the sum of
+    /// `wraps`' lying lengths).
     wrapped_m: f64,
+    /// The wraps the tether holds, a₀'s side first (the last is the current anchor point).
+    wraps: Vec<Wrap>,
     /// The first anchor a₀ (slope frame).
     anchor0: Option<[f64; 3]>,
     /// A wrap point waiting for the tether's line to sweep over it, and the side of the
@@ -147,7 +171,18 @@ impl Plant {
             .sqrt();
         let mut plant = Self::new(rover, &scenario, dt)?;
         plant.anchor0 = Some([a0[0], a0[1], z]);
-        plant.wrapped_m = (a0[0] - pull[0]).hypot(a0[1] - pull[1]);
+        if setup.immediate_in_slope_m.is_some() {
+            let (point, prev) = ([pull[0], pull[1], z], [a0[0], a0[1], z]);
+            let lying_m = (a0[0] - pull[0]).hypot(a0[1] - pull[1]);
+            plant.wraps.push(Wrap {
+                point,
+                prev,
+                lying_m,
+                turn: 0.0,
+            });
+            plant.wrapped_m = lying_m;
+            plant.settle_turn();
+        }
         plant.fill(0.0);
         Ok(plant)
     }
@@ -177,6 +212,7 @@ impl Plant {
             },
             drum_radius,
             wrapped_m: 0.0,
+            wraps: Vec::new(),
             anchor0: scenario.anchor_in_slope,
             pending_wrap: None,
         };
@@ -220,14 +256,32 @@ impl Plant {
     }
 
     /// Settles the rover on its tether with the scenario's holds (before the bus starts),
-    /// for `seconds`.
+    /// for `seconds`; the tether lying over wraps then carries the settled tension too.
     pub fn settle(&mut self, seconds: f64) -> Result<()> {
         let mut tension = 0.0;
         for _ in 0..(seconds / self.sim.dt()).round() as usize {
             tension = self.sim.step().tension;
         }
         self.fill(tension);
+        self.strain_lying(tension);
         Ok(())
+    }
+
+    /// Gives the tether lying over the wraps the strain of `tension` (laid taut over
+    /// frictionless wraps, the tension is one along the whole tether): each wrap's lying
+    /// part holds its length / (1 + T / EA) of tether. For a set-up ([`Plant::hanging`]),
+    /// which lays it unstrained before the tension is known.
+    fn strain_lying(&mut self, tension: f64) {
+        let strain = tension / self.rover.tether_axial_rigidity;
+        for w in &mut self.wraps {
+            let lie = (0..3)
+                .map(|i| (w.point[i] - w.prev[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            w.lying_m = lie / (1.0 + strain);
+        }
+        self.wrapped_m = self.wraps.iter().map(|w| w.lying_m).sum();
+        self.fill(tension);
     }
 
     /// Settles as [`Plant::settle`], a second at a time, until the tension moves by less
@@ -259,6 +313,19 @@ impl Plant {
         self.anchor0
     }
 
+    /// Where the tether leaves the rover: the caster arm's tip (Eq. 4.28), slope frame (z
+    /// into the slope) \[m\].
+    pub fn arm_tip_in_slope(&self) -> [f64; 3] {
+        let tip = self.sim.caster_tip(&self.sim.state().q);
+        [tip[0], tip[1], tip[2]]
+    }
+
+    /// The wrap points the tether holds now, a₀'s side first (the last is the point it
+    /// pulls from; empty when it pulls from a₀), slope frame.
+    pub fn wrap_points(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        self.wraps.iter().map(|w| w.point)
+    }
+
     /// The tether will wrap an intermediate anchor at `point_in_slope` (slope frame, x and
     /// y; an obstacle standing taller than the tether) once its free segment's straight
     /// line sweeps over it in the slope plane (checked after each step; at once if it lies
@@ -281,6 +348,16 @@ impl Plant {
     /// Whether a wrap is pending (not yet swept).
     pub fn wrap_pending(&self) -> bool {
         self.pending_wrap.is_some()
+    }
+
+    /// The point of the wrap pending, if any (slope frame).
+    pub fn pending_wrap_point(&self) -> Option<[f64; 2]> {
+        self.pending_wrap.map(|(p, _)| p)
+    }
+
+    /// Drops the wrap pending, if any (the tether's line will not wrap it).
+    pub fn cancel_wrap(&mut self) {
+        self.pending_wrap = None;
     }
 
     /// Which side of the free segment's line (in the slope plane) `p` is on — its signed
@@ -322,10 +399,67 @@ impl Plant {
             .sqrt();
         // The lying part keeps its strain ε = T / EA: it holds lie / (1 + ε) of tether.
         let strain = self.out.tension / self.rover.tether_axial_rigidity;
-        let free = self.sim.unreeled(self.sim.state()) - lie / (1.0 + strain);
+        let lying_m = lie / (1.0 + strain);
+        let free = self.sim.unreeled(self.sim.state()) - lying_m;
         self.sim.set_anchor(point, free)?;
-        self.wrapped_m += lie / (1.0 + strain);
+        self.wrapped_m += lying_m;
+        self.wraps.push(Wrap {
+            point,
+            prev,
+            lying_m,
+            turn: 0.0,
+        });
+        self.settle_turn();
         self.pending_wrap = None;
+        Ok(())
+    }
+
+    /// The arm tip's signed distance from the line through the last wrap's previous anchor
+    /// point and the wrap (positive to the left, counter-clockwise) \[m\], and whether the
+    /// tip lies beyond the wrap along it (the tether turns by less than 90° there).
+    fn tip_off_wrap_line(&self, w: &Wrap) -> (f64, bool) {
+        let tip = self.sim.caster_tip(&self.sim.state().q);
+        let d = [w.point[0] - w.prev[0], w.point[1] - w.prev[1]];
+        let e = [tip[0] - w.point[0], tip[1] - w.point[1]];
+        let len = d[0].hypot(d[1]).max(1e-12);
+        (
+            (d[0] * e[1] - d[1] * e[0]) / len,
+            d[0] * e[0] + d[1] * e[1] > 0.0,
+        )
+    }
+
+    /// Takes the last wrap's turn from where the tip is, once it is off the line by more
+    /// than [`ON_LINE_M`].
+    fn settle_turn(&mut self) {
+        if let Some(w) = self.wraps.last().copied()
+            && w.turn == 0.0
+        {
+            let (off, _) = self.tip_off_wrap_line(&w);
+            if off.abs() > ON_LINE_M
+                && let Some(last) = self.wraps.last_mut()
+            {
+                last.turn = off.signum();
+            }
+        }
+    }
+
+    /// Unwraps the last wrap while the tether has straightened there: the tip has crossed
+    /// the line from the previous anchor point through the wrap, beyond the wrap, to the side
+    /// opposite the turn by more than [`ON_LINE_M`]. The lying tether joins the free
+    /// segment (unstretched lengths added), which pulls from the previous anchor point.
+    fn check_unwrap(&mut self) -> Result<()> {
+        self.settle_turn();
+        while let Some(w) = self.wraps.last().copied() {
+            let (off, beyond) = self.tip_off_wrap_line(&w);
+            if w.turn == 0.0 || !beyond || off * w.turn >= -ON_LINE_M {
+                return Ok(());
+            }
+            let free = self.sim.unreeled(self.sim.state()) + w.lying_m;
+            self.sim.set_anchor(w.prev, free)?;
+            self.wrapped_m -= w.lying_m;
+            self.wraps.pop();
+            self.settle_turn();
+        }
         Ok(())
     }
 
@@ -346,6 +480,7 @@ impl Plant {
         // The tension at the step's start (the sensor's sample lags the state by one step).
         let tension = self.sim.step().tension;
         self.fill(tension);
+        self.check_unwrap()?;
         self.check_wrap()?;
         Ok(self.out)
     }

@@ -1,0 +1,373 @@
+//! Following a [`PlanInput`] in the simulated plant in x and y — pure pursuit on each segment
+//! of the waypoint polyline, the heading turned by the difference of the two wheels' speeds
+//! (differential steering), caster held, spool by the tension loop with the plan's predicted
+//! tension as its set-point — comparing the measured tension with the prediction along the
+//! way, the path with the plan's (cross-track error, max and RMS, per segment; bound
+//! [`CROSS_TRACK_BOUND_M`]), and the anchor point the plant's tether pulls from with the
+//! plan's (wraps asked for on the descent, unwraps on the ascent).
+//!
+//! The plant is a plane slope ([`crate::sim::plant`]); a planner's wrap points are placed
+//! relative to its a₀. Set up by [`plant_setup`] (`SimOptions::plant`) it is the plan's at
+//! a waypoint: the plan's rover and gravity, that row's slope, a₀ where the plan has it, the
+//! wrap it starts on — then the comparison measured-vs-predicted is against the plan's own
+//! statics; otherwise a₀ is the default simulated rover's, `caster_length + tether_length`
+//! up-slope of the start. The rover backs down (arm up the tether) and drives up forwards:
+//! the pursuit takes the direction of the target.
+//!
+//! Commands are ramped ([`ACCEL_MAX`]) so that the arm tip's motion along the tether stays
+//! within what the spool can follow; each cycle the executor gives the master the tether's
+//! bearing from the arm, for the feed-forward of the tip's swing when turning.
+//!
+//! May touch: [`SimRover`] and its plant (wrap requests), serde.
+//!
+//! [`plant_setup`]: super::plant_setup
+
+use serde::Serialize;
+
+use super::plan_input::PlanInput;
+use crate::error::Result;
+use crate::sim::rover::SimRover;
+
+/// How one waypoint went.
+#[derive(Debug, Clone, Serialize)]
+pub struct WaypointReport {
+    /// Index in the plan.
+    pub index: usize,
+    /// Reached (the axle centre within [`ARRIVAL_M`] of it in the slope plane).
+    pub reached: bool,
+    /// When \[s\].
+    pub t_s: f64,
+    /// Where the rover was then, slope frame relative to its start (x up-slope, y across)
+    /// \[m\].
+    pub p_in_slope_m: [f64; 2],
+    /// Predicted tension \[N\].
+    pub predicted_n: f64,
+    /// Measured (filtered) tension on arrival \[N\].
+    pub measured_n: f64,
+    /// Largest |measured − predicted| on the way there \[N\].
+    pub max_error_n: f64,
+    /// Largest distance of the axle centre from the segment to this waypoint (from the
+    /// previous one; from the start for the first) on the way \[m\].
+    pub max_cross_track_m: f64,
+    /// RMS of that distance over the control cycles on the way \[m\].
+    pub rms_cross_track_m: f64,
+    /// The anchor point the plant's tether pulled from then (a₀ or the wrap it took), slope
+    /// frame relative to a₀ \[m\] (`[0, 0]` for a₀; compare the waypoint's
+    /// `anchor_in_slope_m`).
+    pub anchor_in_slope_m: [f64; 2],
+    /// A wrap the plan asked for whose point the tether's line had not yet swept over then
+    /// (the plant still pulls from the previous anchor point).
+    pub wrap_pending: bool,
+    /// An unwrap the plan asked for that had not happened then: the waypoint's anchor is
+    /// one the plant's tether wraps on its way to a later one it still pulls from (the
+    /// tether had not yet straightened at the later wraps).
+    pub unwrap_pending: bool,
+}
+
+/// Anchor points closer than this are the same \[m\] (a plan's anchor placed relative to
+/// the plant's a₀ and read back differs from itself by rounding only).
+const SAME_POINT_M: f64 = 1e-9;
+
+/// Where the plant's tether stands against a waypoint's anchor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum AnchorState {
+    /// The plant pulls from the waypoint's anchor.
+    Held,
+    /// The plant's tether wraps the waypoint's anchor on its way to a later wrap it pulls
+    /// from: the plan's tether has unwrapped the later ones.
+    UnwrapPending,
+    /// The plant's tether does not wrap the waypoint's anchor: a new wrap.
+    New,
+}
+
+/// The waypoint's anchor (`None`: a₀) against the plant's anchor points (a₀, then the wraps
+/// it holds), all relative to a₀.
+fn anchor_state(rover: &SimRover, want: Option<[f64; 2]>) -> AnchorState {
+    let plant = &rover.world.plant;
+    let a0 = plant.anchor0_in_slope().unwrap_or([0.0; 3]);
+    let want = want.unwrap_or([0.0, 0.0]);
+    let held: Vec<[f64; 2]> = std::iter::once([0.0, 0.0])
+        .chain(plant.wrap_points().map(|p| [p[0] - a0[0], p[1] - a0[1]]))
+        .collect();
+    let same = |p: &[f64; 2]| (p[0] - want[0]).hypot(p[1] - want[1]) < SAME_POINT_M;
+    match held.iter().rposition(same) {
+        Some(k) if k + 1 == held.len() => AnchorState::Held,
+        Some(_) => AnchorState::UnwrapPending,
+        None => AnchorState::New,
+    }
+}
+
+/// Tolerance on arrival in the slope plane \[m\].
+pub const ARRIVAL_M: f64 = 0.02;
+
+/// Pure-pursuit look-ahead distance along the segment \[m\].
+pub const LOOKAHEAD_M: f64 = 0.15;
+
+/// Largest commanded yaw rate \[rad/s\].
+pub const YAW_RATE_MAX: f64 = 0.5;
+
+/// Largest change of the commanded speed \[m/s²\] and of the commanded yaw rate
+/// \[rad/s²\]. The spool's rate may change by at most its slew limit (2 m/s² for Axel 2,
+/// `TensionLoopParams::slew_max`), and the arm's tip moves along the tether at
+/// `v cos b − L α̇ sin b` (`L` = 0.8 m the arm, `b` the tether's bearing from it): ramped
+/// at these rates the tip accelerates along the tether by at most 0.2 + 0.8 × 2 = 1.8 m/s²,
+/// within the spool's 2 m/s². The speed's ramp also bounds what the tether takes up of the
+/// rover's acceleration before the spool catches up, about `m a` = 45 kg × 0.2 m/s² = 9 N
+/// (at 0.5 m/s² the tension of a lunar plan, ≈ 36 N, swung by 26 N). Unramped, a corner's
+/// jump of the yaw rate from −0.2 to +0.5 rad/s moved the tip by ≈ 0.3 m/s along the tether
+/// within the wheel drives' 0.1 s lag (3 m/s²) and the stiff tether went slack in 25 ms; a
+/// yaw ramp of 0.6 rad/s² lagged the pure pursuit enough that it circled the last waypoint
+/// of the L-shaped plan.
+pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
+
+/// The executor's control step \[s\] (the plant's).
+const DT: f64 = 1e-3;
+
+/// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
+fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {
+    let (a_v, a_yaw) = ACCEL_MAX;
+    (
+        cmd.0 + (want.0 - cmd.0).clamp(-a_v * dt, a_v * dt),
+        cmd.1 + (want.1 - cmd.1).clamp(-a_yaw * dt, a_yaw * dt),
+    )
+}
+
+/// The cross-track bound the path-following law keeps on a segment (up to the drives'
+/// lag): the rover starts within [`ARRIVAL_M`] of the segment's start and drives on the
+/// pure-pursuit arc, a circle tangent to its heading through a target on the segment at
+/// most [`LOOKAHEAD_M`] away; such an arc leaves its chord by at most half the chord (a
+/// semicircle, the case of a target straight abeam), so the axle centre stays within
+/// `ARRIVAL_M + LOOKAHEAD_M / 2` of the segment's line. The half wheel base does not enter:
+/// the rover turns in place (speed ∝ cos of the bearing error), it has no turning radius.
+pub const CROSS_TRACK_BOUND_M: f64 = ARRIVAL_M + 0.5 * LOOKAHEAD_M;
+
+/// Distance from `p` to the segment `a`–`b` and the parameter of the nearest point.
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let q = [a[0] + t * d[0], a[1] + t * d[1]];
+    ((p[0] - q[0]).hypot(p[1] - q[1]), t)
+}
+
+/// The pure-pursuit command towards `goal` along the segment from `from`, for the rover at
+/// `p` with heading `alpha` (slope frame), at `speed`: `(v, yaw_rate)` with `v` the
+/// down-slope-positive (backwards) speed of [`SimRover::set_drive`]. The rover drives
+/// backwards (arm up the tether) unless the target lies ahead of its heading.
+fn pursue(p: [f64; 2], alpha: f64, from: [f64; 2], goal: [f64; 2], speed: f64) -> (f64, f64) {
+    let (_, t) = to_segment(p, from, goal);
+    let seg = [goal[0] - from[0], goal[1] - from[1]];
+    let len = seg[0].hypot(seg[1]);
+    let to_goal = (goal[0] - p[0]).hypot(goal[1] - p[1]);
+    // Target: LOOKAHEAD_M further along the segment than the nearest point, or the goal.
+    let target = if to_goal <= LOOKAHEAD_M || len == 0.0 {
+        goal
+    } else {
+        let s = (t + LOOKAHEAD_M / len).min(1.0);
+        [from[0] + s * seg[0], from[1] + s * seg[1]]
+    };
+    let e = [target[0] - p[0], target[1] - p[1]];
+    let dist = e[0].hypot(e[1]);
+    if dist < 1e-9 {
+        return (0.0, 0.0);
+    }
+    let h = [alpha.cos(), alpha.sin()];
+    // Backwards (σ = −1) unless the target is ahead of the heading.
+    let sigma = if e[0] * h[0] + e[1] * h[1] > 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    let tr = [sigma * h[0], sigma * h[1]];
+    // Bearing error of the target from the direction of travel (CCW positive).
+    let bearing = (tr[0] * e[1] - tr[1] * e[0]).atan2(tr[0] * e[0] + tr[1] * e[1]);
+    // Slow within 5 cm of the goal; turn first where the target is far off the travel.
+    let s = speed * (to_goal / 0.05).min(1.0) * bearing.cos().max(0.0);
+    // Pure pursuit: curvature 2 sin(bearing) / distance at the nominal speed.
+    let yaw =
+        (speed * 2.0 * bearing.sin() / dist.max(LOOKAHEAD_M)).clamp(-YAW_RATE_MAX, YAW_RATE_MAX);
+    (-sigma * s, yaw)
+}
+
+/// The plant's anchor point now (a₀ or its last wrap), slope frame relative to a₀ \[m\].
+fn anchor_from_a0(rover: &SimRover) -> [f64; 2] {
+    let plant = &rover.world.plant;
+    match (plant.anchor_in_slope(), plant.anchor0_in_slope()) {
+        (Some(a), Some(a0)) => [a[0] - a0[0], a[1] - a0[1]],
+        _ => [0.0, 0.0],
+    }
+}
+
+/// The tether's direction from the arm's in the slope plane (tip → anchor point, CCW from
+/// the heading) \[rad\], for the master's feed-forward ([`Master::tether_bearing_rad`]):
+/// from the rover's pose and its anchor point (in the simulation its localisation is the
+/// plant's state, as for the path). The arm's tip is taken along the heading at the
+/// configured arm length.
+///
+/// [`Master::tether_bearing_rad`]: crate::master::Master::tether_bearing_rad
+fn tether_bearing(rover: &SimRover) -> f64 {
+    let o = rover.world.plant.output();
+    let Some(a) = rover.world.plant.anchor_in_slope() else {
+        return 0.0;
+    };
+    let l = rover.master.config().caster_length_m;
+    let (s, c) = o.heading.sin_cos();
+    let u = [a[0] - (o.x + l * c), a[1] - (o.y + l * s)];
+    // The angle of u from the heading h = (c, s).
+    (c * u[1] - s * u[0]).atan2(c * u[0] + s * u[1])
+}
+
+/// Asks the plant for what the waypoint's anchor `want` (`None`: a₀; relative to a₀) needs:
+/// a wrap where the plant's tether does not wrap it (unless that wrap is pending already);
+/// none where it does — and then a wrap still pending from an earlier waypoint is dropped
+/// (the plan's tether went back to an anchor the plant holds: the path crossed back over
+/// the line, or the plant unwrapped a little before the plan). `p0`: the rover's start,
+/// in place of a₀ for an untethered plant.
+fn ask_wrap(rover: &mut SimRover, want: Option<[f64; 2]>, p0: [f64; 2]) -> Result<()> {
+    let a0 = rover
+        .world
+        .plant
+        .anchor0_in_slope()
+        .unwrap_or([p0[0], p0[1], 0.0]);
+    match (want, anchor_state(rover, want)) {
+        (Some(a), AnchorState::New) => {
+            let point = [a0[0] + a[0], a0[1] + a[1]];
+            let plant = &mut rover.world.plant;
+            let same = |q: [f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]) < SAME_POINT_M;
+            if !plant.pending_wrap_point().is_some_and(same) {
+                plant.wrap_when_swept(point)?;
+            }
+        }
+        _ => rover.world.plant.cancel_wrap(),
+    }
+    Ok(())
+}
+
+/// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure
+/// pursuit on each segment (from the previous waypoint, or the start, to the next), the
+/// heading turned by the difference of the wheels' speeds, the spool by the tension loop
+/// with the waypoint's predicted tension as its set-point. Where a waypoint's tether wraps
+/// an intermediate anchor the plant's tether does not hold, the plant's tether wraps it on
+/// the way there, when its line sweeps over it ([`Plant::wrap_when_swept`]); where it is
+/// one the plant's tether wraps on the way to a later one (the ascent), the plant unwraps
+/// the later ones by itself when its tether straightens there, and the report says whether
+/// it had by the waypoint (`unwrap_pending`).
+///
+/// [`Plant::wrap_when_swept`]: crate::sim::plant::Plant::wrap_when_swept
+pub fn execute(
+    rover: &mut SimRover,
+    plan: &PlanInput,
+    timeout_s: f64,
+) -> Result<Vec<WaypointReport>> {
+    let p0 = rover.world.plant.output().p_in_slope();
+    let half_base = rover.world.plant.rover().half_wheel_base();
+    let rel = |p: [f64; 2]| [p[0] - p0[0], p[1] - p0[1]];
+    let mut out = Vec::with_capacity(plan.waypoints.len());
+    let mut from = [0.0, 0.0];
+    // The command (speed, yaw rate), ramped across waypoints.
+    let mut cmd = (0.0, 0.0);
+    for (index, w) in plan.waypoints.iter().enumerate() {
+        ask_wrap(rover, w.anchor_in_slope_m, p0)?;
+        let goal = w.p_in_slope_m;
+        rover.set_setpoint(w.tension_n);
+        let start = rover.now().as_secs_f64();
+        let (mut max_error, mut max_xt, mut sum_xt2, mut n) = (0.0_f64, 0.0_f64, 0.0, 0_u32);
+        let mut reached = false;
+        while rover.now().as_secs_f64() - start < timeout_s
+            && rover.master.supervisor.tripped().is_none()
+        {
+            let o = rover.world.plant.output();
+            let p = rel(o.p_in_slope());
+            if (goal[0] - p[0]).hypot(goal[1] - p[1]) < ARRIVAL_M {
+                reached = true;
+                break;
+            }
+            cmd = ramp(cmd, pursue(p, o.heading, from, goal, plan.speed_m_s), DT);
+            rover.master.tether_bearing_rad = tether_bearing(rover);
+            // α̇ = −steer / w_b (SimRover::set_drive).
+            rover.set_drive(cmd.0, -cmd.1 * half_base);
+            rover.run(DT)?;
+            let xt = to_segment(rel(rover.world.plant.output().p_in_slope()), from, goal).0;
+            max_xt = max_xt.max(xt);
+            sum_xt2 += xt * xt;
+            n += 1;
+            max_error = max_error.max((rover.master.tension_filtered_n - w.tension_n).abs());
+        }
+        if !reached {
+            cmd = (0.0, 0.0);
+            rover.set_drive(0.0, 0.0);
+        }
+        out.push(WaypointReport {
+            index,
+            reached,
+            t_s: rover.now().as_secs_f64(),
+            p_in_slope_m: rel(rover.world.plant.output().p_in_slope()),
+            predicted_n: w.tension_n,
+            measured_n: rover.master.tension_filtered_n,
+            max_error_n: max_error,
+            max_cross_track_m: max_xt,
+            rms_cross_track_m: if n > 0 {
+                (sum_xt2 / f64::from(n)).sqrt()
+            } else {
+                0.0
+            },
+            anchor_in_slope_m: anchor_from_a0(rover),
+            wrap_pending: rover.world.plant.wrap_pending(),
+            unwrap_pending: anchor_state(rover, w.anchor_in_slope_m) == AnchorState::UnwrapPending,
+        });
+        if !reached {
+            break;
+        }
+        from = goal;
+    }
+    // At the end, stop at the same ramp (the tension loop following).
+    while cmd != (0.0, 0.0) && rover.master.supervisor.tripped().is_none() {
+        cmd = ramp(cmd, (0.0, 0.0), DT);
+        rover.set_drive(cmd.0, -cmd.1 * half_base);
+        rover.run(DT)?;
+    }
+    rover.set_drive(0.0, 0.0);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+
+    use super::*;
+
+    #[test]
+    fn pursuit_backs_down_the_tether_and_turns_the_heading_away_from_the_target_side() {
+        // The rover at the origin heading up-slope (α = 0, arm towards the anchor). A goal
+        // straight below: back down (v > 0 is down-slope, backwards), no turn. A goal ahead:
+        // drive forwards (v < 0). A goal below and to +y: backing towards +y needs the
+        // heading to point to −y, so α must fall (yaw < 0); to −y, the mirror image.
+        let speed = 0.1;
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.0], speed);
+        assert!((v - speed).abs() < 1e-12 && yaw.abs() < 1e-12, "{v} {yaw}");
+        let (v, _) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [1.0, 0.0], speed);
+        assert!((v + speed).abs() < 1e-12, "{v}");
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.5], speed);
+        assert!(v > 0.0 && yaw < 0.0, "{v} {yaw}");
+        let (v2, yaw2) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, -0.5], speed);
+        assert!(
+            (v2 - v).abs() < 1e-12 && (yaw2 + yaw).abs() < 1e-12,
+            "{v2} {yaw2}"
+        );
+        // Pure pursuit's curvature: 2 sin(bearing) / distance to the target, the target
+        // LOOKAHEAD_M along the segment. Abeam of a segment running down at y = 0.1: the
+        // target is at (−0.15, 0.1), bearing atan2(0.1, 0.15) from the travel direction −x.
+        // (At 0.05 m/s, under the YAW_RATE_MAX clamp.)
+        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], 0.05);
+        let (d, b) = (0.15_f64.hypot(0.1), 0.1_f64.atan2(0.15));
+        assert!((yaw - (-0.05 * 2.0 * b.sin() / d)).abs() < 1e-12, "{yaw}");
+        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], speed);
+        assert!((yaw + YAW_RATE_MAX).abs() < 1e-12, "{yaw}");
+        // A target abeam (bearing 90°): turn in place first.
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [0.0, 1.0], speed);
+        assert!(v.abs() < 1e-12 && yaw.abs() > 0.0, "{v} {yaw}");
+    }
+}

@@ -1,0 +1,417 @@
+//! What the executor follows ([`PlanInput`]): waypoints in metres in the thesis slope frame
+//! (x up-slope, y across) with the tension predicted at each and, optionally, the
+//! intermediate anchor the tether wraps there — built from a leg of the Planner's `Plan`
+//! ([`PlanInput::from_plan_at`]: its descent, its ascent, or the round trip) or read from the
+//! executor's own JSON:
+//! `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y], "tension_n": T,
+//! "anchor_in_slope_m": [x, y]}, …]}` (`anchor_in_slope_m` optional, relative to a₀; the
+//! waypoints relative to the rover's start) — and the plant set up as the plan has it at
+//! the leg's first waypoint ([`plant_setup`]).
+//!
+//! Frames: the plan is in the DEM frame (x across, y down the rows, horizontal metres); the
+//! plant is one plane, the row plane of the leg's first waypoint. A plan's points
+//! (waypoints, a₀, the wraps) go onto it by one linear map, [`OntoPlane`]: x kept, a step
+//! of Δy down the rows taken as Δy / cos α on that plane, then axel-dyn's `slope_from_map`
+//! turns the DEM's axes into the slope frame's. A linear map keeps straight lines straight
+//! and every point on its side of them, so the plan's tether geometry — which side of the
+//! line from a₀ through a wrap the path is on, where it crosses — is the plant's. (Lifting
+//! each step by its own row's slope would bend the plan's straight tether lines where the
+//! slope changes, and the plant's one-plane tether would wrap and unwrap elsewhere than the
+//! plan's; path lengths on rows of other slopes are the price.)
+//!
+//! May touch: axel-plan's `Plan` (read only), axel-dyn's frame conversion, the plant's
+//! set-up type, serde.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{HwError, Result};
+use crate::sim::plant::PlantSetup;
+
+/// One waypoint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Position in the slope plane, thesis frame (x up-slope, y across) \[m\], relative to
+    /// the rover's start.
+    pub p_in_slope_m: [f64; 2],
+    /// Tension the plan predicts there \[N\].
+    pub tension_n: f64,
+    /// The intermediate anchor the tether wraps there, if any (its most immediate anchor
+    /// when that is not a₀), slope frame relative to the first anchor a₀ \[m\] (the
+    /// executor places it relative to the plant's a₀). JSON key `anchor_in_slope_m`,
+    /// optional. A waypoint whose anchor the plant's tether already wraps on its way to the
+    /// one it pulls from asks for an unwrap (the ascent); one the plant does not hold asks
+    /// for a wrap.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor_in_slope_m: Option<[f64; 2]>,
+}
+
+/// What the executor follows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanInput {
+    /// Waypoints in order.
+    pub waypoints: Vec<Waypoint>,
+    /// Driving speed \[m/s\].
+    pub speed_m_s: f64,
+}
+
+/// Which part of a planner's plan to follow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Leg {
+    /// The descent, from the anchor to the goal.
+    #[default]
+    Descent,
+    /// The ascent, from the goal back up, the tether unwrapping its intermediate anchors
+    /// in reverse order; it ends at its last waypoint whose tether from a₀ is at least
+    /// [`MIN_START_TETHER_M`] long.
+    Ascent,
+    /// The descent, then the ascent (which ends as [`Leg::Ascent`] does).
+    RoundTrip,
+}
+
+impl Leg {
+    /// Every leg, in the order of their names.
+    pub const ALL: [Leg; 3] = [Leg::Descent, Leg::Ascent, Leg::RoundTrip];
+
+    /// The leg's name on the command line: `descent`, `ascent`, `round-trip`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Leg::Descent => "descent",
+            Leg::Ascent => "ascent",
+            Leg::RoundTrip => "round-trip",
+        }
+    }
+
+    /// The plan's waypoints of this leg, in the order driven: where the leg's waypoint
+    /// indices (a start) count.
+    fn waypoints(self, plan: &axel_plan::Plan) -> Vec<&axel_plan::Waypoint> {
+        match self {
+            Leg::Descent => plan.descent.iter().collect(),
+            Leg::Ascent => ascent_to_follow(plan).iter().collect(),
+            Leg::RoundTrip => plan.descent.iter().chain(ascent_to_follow(plan)).collect(),
+        }
+    }
+}
+
+/// The plan's ascent up to its last waypoint whose tether from a₀ is at least
+/// [`MIN_START_TETHER_M`] long.
+fn ascent_to_follow(plan: &axel_plan::Plan) -> &[axel_plan::Waypoint] {
+    let end = plan
+        .ascent
+        .iter()
+        .rposition(|w| w.tether_length_m >= MIN_START_TETHER_M)
+        .map_or(0, |k| k + 1);
+    &plan.ascent[..end]
+}
+
+impl std::str::FromStr for Leg {
+    type Err = HwError;
+
+    fn from_str(s: &str) -> Result<Self> {
+        Leg::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| HwError::InvalidParameter {
+                name: "leg",
+                value: s.to_owned(),
+                reason: "a leg is descent, ascent or round-trip",
+            })
+    }
+}
+
+impl PlanInput {
+    /// The descent of a planner's [`axel_plan::Plan`] as the executor's input (see
+    /// [`PlanInput::from_plan_at`]), from its first waypoint on.
+    pub fn from_plan(plan: &axel_plan::Plan, speed_m_s: f64) -> Result<Self> {
+        Self::from_plan_at(plan, Leg::Descent, 0, speed_m_s)
+    }
+
+    /// The `leg` of a planner's [`axel_plan::Plan`] (DEM frame: x across, y down the rows,
+    /// horizontal metres) from its waypoint `start` on, as the executor's input: each
+    /// waypoint relative to that one on the plane of its row ([`OntoPlane`]), in the thesis
+    /// slope frame, with the plan's predicted tension at the rover and its most immediate
+    /// anchor when that is not a₀ (relative to a₀, by the same map). What a rover set up
+    /// there by [`plant_setup`] follows.
+    pub fn from_plan_at(
+        plan: &axel_plan::Plan,
+        leg: Leg,
+        start: usize,
+        speed_m_s: f64,
+    ) -> Result<Self> {
+        let wps = leg.waypoints(plan);
+        let first = start_waypoint(&wps, leg, start)?;
+        let onto = OntoPlane::of_slope_deg(first.slope_deg);
+        let mut waypoints = Vec::with_capacity(wps.len() - start);
+        for w in &wps[start..] {
+            let Some(tension_n) = w.tension_n else {
+                return Err(HwError::InvalidParameter {
+                    name: "plan",
+                    value: format!("waypoint {:?} has no predicted tension", w.point),
+                    reason: "every waypoint to follow needs its predicted tension",
+                });
+            };
+            waypoints.push(Waypoint {
+                p_in_slope_m: onto.offset(first.point, w.point),
+                tension_n,
+                anchor_in_slope_m: immediate_from_a0(plan, onto, w),
+            });
+        }
+        let input = Self {
+            waypoints,
+            speed_m_s,
+        };
+        input.check()?;
+        Ok(input)
+    }
+
+    /// Parses JSON — the executor's own form, or a `plan.json` of `axel plan` (its descent,
+    /// at `speed_m_s`) — and checks the numbers.
+    pub fn from_json_or_plan(text: &str, speed_m_s: f64) -> Result<Self> {
+        match serde_json::from_str::<axel_plan::Plan>(text) {
+            Ok(plan) => Self::from_plan(&plan, speed_m_s),
+            Err(_) => Self::from_json(text),
+        }
+    }
+
+    /// Parses JSON as [`PlanInput::from_json_or_plan`] does, with the plant to follow it
+    /// on: for a `plan.json` of `axel plan`, its `leg` from waypoint `start` on (by default,
+    /// on the descent and the round trip the first whose tether from a₀ is at least
+    /// [`MIN_START_TETHER_M`] long, on the ascent its first, the goal) and the plant set up
+    /// there by [`plant_setup`] for `rover` (the plan does not carry its rover: the
+    /// planner's `PlanParams::rover` by default); for the executor's own JSON, no set-up
+    /// (the default plant), and `start` must be `None` and `leg` the descent.
+    pub fn with_plant(
+        text: &str,
+        speed_m_s: f64,
+        leg: Leg,
+        start: Option<usize>,
+        rover: &axel_dyn::Rover,
+    ) -> Result<(Self, Option<PlantSetup>)> {
+        if let Ok(plan) = serde_json::from_str::<axel_plan::Plan>(text) {
+            let start = match (start, leg) {
+                (Some(k), _) => k,
+                (None, Leg::Ascent) => 0,
+                (None, _) => plan
+                    .descent
+                    .iter()
+                    .position(|w| w.tether_length_m >= MIN_START_TETHER_M)
+                    .ok_or_else(|| HwError::InvalidParameter {
+                        name: "plan",
+                        value: format!("longest tether {} m", plan.max_tether_length_m),
+                        reason: "no descent waypoint with a tether long enough to start on",
+                    })?,
+            };
+            let input = Self::from_plan_at(&plan, leg, start, speed_m_s)?;
+            return Ok((input, Some(plant_setup(&plan, leg, start, rover)?)));
+        }
+        if let Some(k) = start {
+            return Err(HwError::InvalidParameter {
+                name: "plan start",
+                value: k.to_string(),
+                reason: "a start waypoint applies to a plan.json of `axel plan` only",
+            });
+        }
+        if leg != Leg::Descent {
+            return Err(HwError::InvalidParameter {
+                name: "leg",
+                value: leg.name().to_owned(),
+                reason: "a leg applies to a plan.json of `axel plan` only (the executor's own \
+                         JSON is one list of waypoints)",
+            });
+        }
+        Ok((Self::from_json(text)?, None))
+    }
+
+    /// Parses JSON and checks the numbers.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let p: Self = serde_json::from_str(text).map_err(|e| HwError::Parse {
+            what: "plan (JSON)".into(),
+            message: e.to_string(),
+        })?;
+        p.check()?;
+        Ok(p)
+    }
+
+    /// Checks the numbers: finite waypoints, tensions ≥ 0, 0 < speed ≤ 0.5 m/s.
+    fn check(&self) -> Result<()> {
+        let p = self;
+        let bad = |v: String| HwError::InvalidParameter {
+            name: "plan",
+            value: v,
+            reason: "finite waypoints, tensions ≥ 0, 0 < speed ≤ 0.5 m/s",
+        };
+        if !(p.speed_m_s > 0.0 && p.speed_m_s <= 0.5) {
+            return Err(bad(format!("speed_m_s = {}", p.speed_m_s)));
+        }
+        for w in &p.waypoints {
+            if !(w.p_in_slope_m.iter().all(|v| v.is_finite())
+                && w.anchor_in_slope_m.iter().flatten().all(|v| v.is_finite())
+                && w.tension_n.is_finite()
+                && w.tension_n >= 0.0)
+            {
+                return Err(bad(format!("{w:?}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The shortest tether a plant set up from a plan starts on by default, and the ascent
+/// ends on \[m\]: the length the tension loop was tuned on (a shorter free tether is
+/// stiffer, `EA / l`, and raises the loop's gain; the plan's first and last waypoints sit
+/// at a₀ itself, where the rover would dock rather than drive).
+pub const MIN_START_TETHER_M: f64 = 3.0;
+
+/// The leg's waypoint `start`, or an error naming it.
+fn start_waypoint<'a>(
+    wps: &[&'a axel_plan::Waypoint],
+    leg: Leg,
+    start: usize,
+) -> Result<&'a axel_plan::Waypoint> {
+    wps.get(start)
+        .copied()
+        .ok_or_else(|| HwError::InvalidParameter {
+            name: "plan",
+            value: format!(
+                "start waypoint {start} of {} waypoints of the {} to follow",
+                wps.len(),
+                leg.name()
+            ),
+            reason: "a plan to follow needs waypoints from where it starts",
+        })
+}
+
+/// The plan's horizontal DEM frame mapped linearly onto one plane of the slope, thesis
+/// slope frame: x kept, Δy down the rows taken as Δy / cos α along the plane (α the
+/// plane's signed slope; negative: the terrain falls with y, so +y is down-slope).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OntoPlane {
+    /// The plane's signed slope \[rad\].
+    alpha: f64,
+}
+
+impl OntoPlane {
+    /// Onto the row plane of signed slope `slope_deg`.
+    pub fn of_slope_deg(slope_deg: f64) -> Self {
+        Self {
+            alpha: slope_deg.to_radians(),
+        }
+    }
+
+    /// The DEM-frame point `to` relative to `from`, on the plane, in the thesis slope frame
+    /// (x up-slope, y across) \[m\].
+    pub fn offset(&self, from: [f64; 2], to: [f64; 2]) -> [f64; 2] {
+        let dy = to[1] - from[1];
+        let down = (if self.alpha <= 0.0 { dy } else { -dy }) / self.alpha.cos();
+        let s = axel_dyn::slope_from_map([to[0] - from[0], down, 0.0]);
+        [s[0], s[1]]
+    }
+}
+
+/// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off
+/// a₀: an intermediate anchor or a corner the tether wraps on the way), relative to a₀ on
+/// the plane, slope frame.
+fn immediate_from_a0(
+    plan: &axel_plan::Plan,
+    onto: OntoPlane,
+    w: &axel_plan::Waypoint,
+) -> Option<[f64; 2]> {
+    let d = [
+        w.anchor_point[0] - plan.anchor[0],
+        w.anchor_point[1] - plan.anchor[1],
+    ];
+    (d[0].hypot(d[1]) > 1e-9).then(|| onto.offset(plan.anchor, w.anchor_point))
+}
+
+/// The plant as the plan has it at waypoint `start` of its `leg`, for `rover` (the plan's:
+/// the planner's `PlanParams::rover`, which the plan does not carry): the plane of that
+/// waypoint's row (`slope_deg`), a₀ where the plan's anchor lies from the waypoint (on that
+/// plane, as [`PlanInput::from_plan_at`] places the path), and the immediate
+/// anchor there when it is not a₀. The plant's tether out is then the plan's `tether_length_m`
+/// less the arm (the plan measures to the rover, the plant's tether ends at the arm's tip).
+pub fn plant_setup(
+    plan: &axel_plan::Plan,
+    leg: Leg,
+    start: usize,
+    rover: &axel_dyn::Rover,
+) -> Result<PlantSetup> {
+    let w = start_waypoint(&leg.waypoints(plan), leg, start)?;
+    let onto = OntoPlane::of_slope_deg(w.slope_deg);
+    let a0 = onto.offset(w.point, plan.anchor);
+    Ok(PlantSetup {
+        rover: rover.clone(),
+        slope: w.slope_deg.abs().to_radians(),
+        anchor0_in_slope_m: a0,
+        immediate_in_slope_m: immediate_from_a0(plan, onto, w)
+            .map(|a| [a0[0] + a[0], a0[1] + a[1]]),
+    })
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A planner's plan on a plain 30° plane: the descent, 55 m down the rows and 10 m
+    /// across, arrives in the slope frame at x = −55 / cos 30° (down-slope), y = −10 (map +x
+    /// is the slope frame's −y), with the plan's tension.
+    #[test]
+    fn a_planner_plan_is_lifted_onto_the_slope() {
+        let t = 30f64.to_radians().tan();
+        let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
+        let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+        let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
+        let input = PlanInput::from_plan(&plan, 0.1).unwrap();
+        assert_eq!(input.waypoints.len(), plan.descent.len());
+        let last = input.waypoints.last().unwrap();
+        let want = [-55.0 / 30f64.to_radians().cos(), -10.0];
+        assert!((last.p_in_slope_m[0] - want[0]).abs() < 1e-3, "{last:?}");
+        assert!((last.p_in_slope_m[1] - want[1]).abs() < 1e-9, "{last:?}");
+        assert_eq!(Some(last.tension_n), plan.descent.last().unwrap().tension_n);
+        assert!(
+            input
+                .waypoints
+                .iter()
+                .all(|w| w.anchor_in_slope_m.is_none())
+        );
+        // And through the JSON a user would pass to `axel hw sim --plan`.
+        let text = serde_json::to_string(&plan).unwrap();
+        assert_eq!(PlanInput::from_json_or_plan(&text, 0.1).unwrap(), input);
+        // A waypoint whose tether wraps an intermediate anchor (a₁, 25 m down the rows and
+        // 10 m across from a₀) carries it in the slope frame relative to a₀: lifted onto
+        // the 30° plane, x = −25 / cos 30°, y = −10.
+        let mut wrapped = plan.clone();
+        let w = wrapped.descent.last_mut().unwrap();
+        w.anchor_index = Some(1);
+        w.anchor_point = [wrapped.anchor[0] + 10.0, wrapped.anchor[1] + 25.0];
+        let input = PlanInput::from_plan(&wrapped, 0.1).unwrap();
+        let a = input.waypoints.last().unwrap().anchor_in_slope_m.unwrap();
+        // (The plane's slope from f32 heights: within 1e-3 m over 29 m, as above.)
+        assert!(
+            (a[0] + 25.0 / 30f64.to_radians().cos()).abs() < 1e-3,
+            "{a:?}"
+        );
+        assert!((a[1] + 10.0).abs() < 1e-9, "{a:?}");
+        assert!(input.waypoints[0].anchor_in_slope_m.is_none());
+    }
+
+    #[test]
+    fn parse_refuses_bad_plans() {
+        assert!(PlanInput::from_json(r#"{"waypoints": [], "speed_m_s": 0.1}"#).is_ok());
+        let e = PlanInput::from_json(r#"{"waypoints": [], "speed_m_s": 3}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("speed_m_s = 3"), "{e}");
+        let e = PlanInput::from_json(
+            r#"{"waypoints": [{"p_in_slope_m": [0, 0], "tension_n": -1}], "speed_m_s": 0.1}"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("tension_n: -1"), "{e}");
+        assert!(
+            PlanInput::from_json("{")
+                .unwrap_err()
+                .to_string()
+                .contains("plan (JSON)")
+        );
+    }
+}
