@@ -15,6 +15,7 @@ mod arrays;
 mod detect;
 mod dynamics;
 mod errors;
+mod geographic;
 mod hw;
 mod plan;
 mod planner;
@@ -32,6 +33,7 @@ type Reduce<'py, A> = (Bound<'py, PyAny>, A);
 fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     terrain::register(m)?;
+    geographic::register(m)?;
     detect::register(m)?;
     stream::register(m)?;
     dynamics::register(m)?;

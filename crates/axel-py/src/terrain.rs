@@ -238,7 +238,7 @@ impl PyDem {
     /// before, changes the DEM's heights unchecked: don't.
     #[new]
     #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None, *, map_frame = None, copy = false))]
-    fn new(
+    pub(crate) fn new(
         heights: &Bound<'_, PyAny>,
         cell_x_m: f64,
         cell_y_m: Option<f64>,
@@ -357,15 +357,31 @@ impl PyDem {
         })
     }
 
-    /// A DEM from an open rasterio dataset (band `band`; its mask as no-data): north-up, or
-    /// rotated with any positive cell sizes (kept in `map_frame`); sheared and mirrored
-    /// transforms raise `DemError`. Needs rasterio only to open the dataset; see `axel.terrain`.
+    /// A DEM from an open rasterio dataset (band `band`; its mask as no-data): metric,
+    /// north-up or rotated with any positive cell sizes (kept in `map_frame`; sheared and
+    /// mirrored transforms raise `DemError`), or geographic (north-up lon/lat), resampled to
+    /// a local metric grid as `Dem.read` resamples a geographic file, by the same code:
+    /// `window` (lon_min, lat_min, lon_max, lat_max) degrees, cells of `resample_cell_m`
+    /// (default: the dataset's north-south cell), on a sphere of `body_radius_m` (default:
+    /// the CRS's radius, or its ellipsoid's Gaussian mean radius at the window's centre).
+    /// Needs rasterio only to open the dataset; see `axel.terrain`.
     #[staticmethod]
-    #[pyo3(signature = (dataset, band = 1))]
-    fn from_rasterio<'py>(dataset: &Bound<'py, PyAny>, band: usize) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (dataset, band = 1, *, body_radius_m = None, resample_cell_m = None, window = None))]
+    fn from_rasterio<'py>(
+        dataset: &Bound<'py, PyAny>,
+        band: usize,
+        body_radius_m: Option<f64>,
+        resample_cell_m: Option<f64>,
+        window: Option<(f64, f64, f64, f64)>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let py = dataset.py();
+        let kw = PyDict::new(py);
+        kw.set_item("body_radius_m", body_radius_m)?;
+        kw.set_item("resample_cell_m", resample_cell_m)?;
+        kw.set_item("window", window)?;
         py.import("axel.terrain")?
-            .call_method1("_dem_from_rasterio", (dataset, band))
+            .getattr("_dem_from_rasterio")?
+            .call((dataset, band), Some(&kw))
     }
 
     /// The DEM as an `xarray.DataArray` (dims ("y", "x"), coordinates in metres, DEM frame);

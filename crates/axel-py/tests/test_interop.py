@@ -120,39 +120,245 @@ def test_to_xarray_has_the_coordinates_in_metres():
     assert da.sel(x=12.0, y=100.5).item() == 6.0
 
 
-def test_a_geographic_dataset_is_refused_by_from_rasterio_and_read_resampled(tmp_path):
-    rasterio = peer("rasterio")
+MOON = "+proj=longlat +R=1737400 +no_defs"
+GEO_ROWS, GEO_COLS = 40, 50
+GEO_LON0, GEO_LAT0, GEO_STEP = 10.0, -20.0, 0.001  # north-west corner; 0.001 deg ~ 30 m
+
+
+def _geo_field():
+    """A field linear in (column, row): bilinear resampling reproduces it exactly."""
+    ii, jj = np.mgrid[0:GEO_ROWS, 0:GEO_COLS]
+    return (100.0 + 3.0 * jj - 2.0 * ii).astype(np.float32)
+
+
+def _write_geo(rasterio, path, heights, crs=MOON, nodata=None, transform=None):
     from rasterio.transform import from_origin
 
-    # A smooth field on a lunar lon/lat grid (0.001° cells, about 30 m on the Moon).
-    rows, cols = 40, 50
-    lon0, lat0, step = 10.0, -20.0, 0.001  # north-west corner
-    ii, jj = np.mgrid[0:rows, 0:cols]
-    heights = (100.0 + 3.0 * jj - 2.0 * ii).astype(np.float32)  # linear in lon and lat
-    path = tmp_path / "geo.tif"
-    moon = "+proj=longlat +R=1737400 +no_defs"
-    with rasterio.open(path, "w", driver="GTiff", height=rows, width=cols, count=1,
-                       dtype="float32", transform=from_origin(lon0, lat0, step, step),
-                       crs=moon) as ds:
+    if transform is None:
+        transform = from_origin(GEO_LON0, GEO_LAT0, GEO_STEP, GEO_STEP)
+    with rasterio.open(path, "w", driver="GTiff", height=heights.shape[0],
+                       width=heights.shape[1], count=1, dtype="float32", transform=transform,
+                       crs=crs, nodata=nodata) as ds:
         ds.write(heights, 1)
-    with rasterio.open(path) as ds:
-        assert ds.crs.is_geographic
-        # Degrees would be taken for metres: refused, naming the way that resamples.
-        with pytest.raises(axel.DemError, match="geographic") as info:
-            axel.Dem.from_rasterio(ds)
-        assert "Dem.read" in str(info.value)
-        lon_c, lat_c = ds.xy(rows // 2, cols // 2)  # centre of the middle pixel, degrees
-    dem = axel.Dem.read(path, body_radius_m=1_737_400.0, resample_cell_m=20.0)
-    assert dem.map_frame["kind"] == "geographic"
-    assert (dem.cell_x_m, dem.cell_y_m) == (20.0, 20.0)
-    # Where the resampled grid puts that pixel centre, and the height there: the field is
-    # linear in (column, row), so bilinear resampling reproduces it to float32 rounding.
+
+
+def _assert_same_dem(a, b):
+    """Every height (NaN-aware), cell size, origin, no-data cell and the georeference."""
+    assert a.shape == b.shape
+    np.testing.assert_array_equal(a.heights, b.heights)  # NaN == NaN here
+    assert (a.cell_x_m, a.cell_y_m) == (b.cell_x_m, b.cell_y_m)
+    assert a.origin_m == b.origin_m
+    if b.nodata is None:
+        assert a.nodata is None
+    else:
+        np.testing.assert_array_equal(a.nodata, b.nodata)
+    assert a.map_frame == b.map_frame
+
+
+def _assert_reproduces_the_linear_field(dem, lon_c, lat_c):
+    """The independent check: at the resampled cell nearest the source pixel centre
+    (lon_c, lat_c) (rasterio's ``ds.xy``), the height is the linear field at the source
+    (column, row) of that cell's lon/lat, to float32 rounding."""
     x, y = dem.map_to_dem((lon_c, lat_c))
     c = round((x - dem.origin_m[0]) / dem.cell_x_m)
     r = round((y - dem.origin_m[1]) / dem.cell_y_m)
-    lon, lat = dem.dem_to_map((dem.origin_m[0] + c * dem.cell_x_m, dem.origin_m[1] + r * dem.cell_y_m))
-    col = (lon - lon0) / step - 0.5
-    row = (lat0 - lat) / step - 0.5
-    assert abs(col - cols // 2) < 1.0 and abs(row - rows // 2) < 1.0  # within a source cell
-    expected = 100.0 + 3.0 * col - 2.0 * row
-    assert dem.heights[r, c] == pytest.approx(expected, abs=1e-3)
+    lon, lat = dem.dem_to_map((dem.origin_m[0] + c * dem.cell_x_m,
+                               dem.origin_m[1] + r * dem.cell_y_m))
+    col = (lon - GEO_LON0) / GEO_STEP - 0.5
+    row = (GEO_LAT0 - lat) / GEO_STEP - 0.5
+    assert abs(col - GEO_COLS // 2) < 1.0 and abs(row - GEO_ROWS // 2) < 1.0  # a source cell
+    assert dem.heights[r, c] == pytest.approx(100.0 + 3.0 * col - 2.0 * row, abs=1e-3)
+
+
+def test_from_rasterio_resamples_a_geographic_dataset_as_read_does(tmp_path):
+    rasterio = peer("rasterio")
+    path = tmp_path / "geo.tif"
+    _write_geo(rasterio, path, _geo_field())
+    with rasterio.open(path) as ds:
+        assert ds.crs.is_geographic
+        dem = axel.Dem.from_rasterio(ds, body_radius_m=1_737_400.0, resample_cell_m=20.0)
+        lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)  # middle pixel's centre, degrees
+    assert dem.map_frame["kind"] == "geographic"
+    assert dem.map_frame["radius_m"] == 1_737_400.0
+    assert (dem.cell_x_m, dem.cell_y_m) == (20.0, 20.0)
+    _assert_same_dem(dem, axel.Dem.read(path, body_radius_m=1_737_400.0, resample_cell_m=20.0))
+    _assert_reproduces_the_linear_field(dem, lon_c, lat_c)
+
+
+def test_from_rasterio_resamples_a_window_and_the_default_cell_as_read_does(tmp_path):
+    rasterio = peer("rasterio")
+    path = tmp_path / "geo.tif"
+    _write_geo(rasterio, path, _geo_field())
+    window = (10.012, -20.031, 10.037, -20.009)  # lon_min, lat_min, lon_max, lat_max
+    with rasterio.open(path) as ds:
+        dem = axel.Dem.from_rasterio(ds, window=window)
+        whole = axel.Dem.from_rasterio(ds)
+        lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)
+    _assert_same_dem(dem, axel.Dem.read(path, window=window))
+    _assert_same_dem(whole, axel.Dem.read(path))
+    # Default cell: the source's north-south cell on the sphere, R * dlat.
+    assert dem.cell_y_m == pytest.approx(1_737_400.0 * np.radians(GEO_STEP), rel=1e-12)
+    assert dem.shape[0] < whole.shape[0] and dem.shape[1] < whole.shape[1]
+    _assert_reproduces_the_linear_field(dem, lon_c, lat_c)
+
+
+def test_from_rasterio_takes_the_radius_from_the_crs(tmp_path):
+    rasterio = peer("rasterio")
+    path = tmp_path / "moon.tif"
+    _write_geo(rasterio, path, _geo_field())
+    with rasterio.open(path) as ds:
+        from_crs = axel.Dem.from_rasterio(ds, resample_cell_m=20.0)
+        given = axel.Dem.from_rasterio(ds, body_radius_m=1_737_400.0, resample_cell_m=20.0)
+    _assert_same_dem(from_crs, given)
+    assert from_crs.map_frame["radius_m"] == 1_737_400.0
+
+    # A sphere whose radius the WKT gives in kilometres, on a dataset only in memory.
+    wkt = ('GEOGCS["Moon km",DATUM["Moon",SPHEROID["Moon",1737.4,0,LENGTHUNIT["kilometre",'
+           '1000]]],PRIMEM["Reference",0],UNIT["degree",0.0174532925199433]]')
+    from rasterio.transform import from_origin
+
+    with rasterio.open("/vsimem/moon_km.tif", "w+", driver="MEM", height=GEO_ROWS,
+                       width=GEO_COLS, count=1, dtype="float32", crs=wkt,
+                       transform=from_origin(GEO_LON0, GEO_LAT0, GEO_STEP, GEO_STEP)) as ds:
+        ds.write(_geo_field(), 1)
+        km = axel.Dem.from_rasterio(ds, resample_cell_m=20.0)
+        lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)
+    assert km.map_frame["radius_m"] == pytest.approx(1_737_400.0, rel=1e-12)
+    _assert_reproduces_the_linear_field(km, lon_c, lat_c)
+
+
+def test_from_rasterio_on_the_wgs84_ellipsoid_uses_its_gaussian_radius_as_read_does(tmp_path):
+    rasterio = peer("rasterio")
+    from rasterio.transform import from_origin
+
+    path = tmp_path / "earth.tif"
+    heights = _geo_field()
+    _write_geo(rasterio, path, heights, crs="EPSG:4326",
+               transform=from_origin(7.0, 1.0, GEO_STEP, GEO_STEP))
+    with rasterio.open(path) as ds:
+        dem = axel.Dem.from_rasterio(ds, resample_cell_m=50.0)
+    _assert_same_dem(dem, axel.Dem.read(path, resample_cell_m=50.0))
+    # The sphere of the ellipsoid's Gaussian mean radius sqrt(M N) at the window's centre
+    # latitude (WGS 84: a = 6378137 m, 1/f = 298.257223563), as for a GeoTIFF; near the
+    # equator that is about the semi-minor axis b, 21 km short of the semi-major axis a.
+    a, inv_f = 6_378_137.0, 298.257_223_563
+    e2 = 1.0 - (1.0 - 1.0 / inv_f) ** 2
+    lat = dem.map_frame["lat0_rad"]
+    assert np.degrees(lat) == pytest.approx(1.0 - GEO_ROWS * GEO_STEP / 2, abs=1e-3)
+    w2 = 1.0 - e2 * np.sin(lat) ** 2
+    gaussian = np.sqrt(a * (1.0 - e2) / w2**1.5 * a / np.sqrt(w2))
+    assert dem.map_frame["radius_m"] == pytest.approx(gaussian, rel=1e-12)
+    assert a - dem.map_frame["radius_m"] > 20_000.0
+
+
+def test_from_rasterio_keeps_source_nodata_out_of_the_resampled_grid(tmp_path):
+    rasterio = peer("rasterio")
+    path = tmp_path / "holed.tif"
+    heights = _geo_field()
+    hole_row, hole_col = 12, 31
+    heights[hole_row, hole_col] = -9999.0
+    _write_geo(rasterio, path, heights, nodata=-9999.0)
+    with rasterio.open(path) as ds:
+        dem = axel.Dem.from_rasterio(ds, body_radius_m=1_737_400.0, resample_cell_m=10.0)
+        lon_h, lat_h = ds.xy(hole_row, hole_col)
+    clean = tmp_path / "clean.tif"
+    _write_geo(rasterio, clean, _geo_field())
+    with rasterio.open(clean) as ds:
+        filled = axel.Dem.from_rasterio(ds, body_radius_m=1_737_400.0, resample_cell_m=10.0)
+    _assert_same_dem(dem, axel.Dem.read(path, body_radius_m=1_737_400.0, resample_cell_m=10.0))
+    # The cells next to the hole's centre (within half a source cell, ~15 m, of it) need it
+    # as a bilinear neighbour: no-data, where the clean grid has data; no height is invented.
+    x, y = dem.map_to_dem((lon_h, lat_h))
+    c = round((x - dem.origin_m[0]) / dem.cell_x_m)
+    r = round((y - dem.origin_m[1]) / dem.cell_y_m)
+    assert dem.nodata[r, c] and not filled.nodata[r, c]
+    new_holes = dem.nodata & ~filled.nodata
+    rows, cols = np.nonzero(new_holes)
+    # Only cells within a source cell (~30 m, 3 resampled cells) of the hole lose data.
+    assert 0 < len(rows) and np.all(np.abs(rows - r) <= 4) and np.all(np.abs(cols - c) <= 4)
+    keep = ~dem.nodata
+    np.testing.assert_array_equal(dem.heights[keep], filled.heights[keep])
+
+
+def test_from_rasterio_refuses_bad_geographic_input_naming_the_dataset(tmp_path):
+    rasterio = peer("rasterio")
+    from rasterio.transform import Affine
+
+    path = tmp_path / "geo.tif"
+    _write_geo(rasterio, path, _geo_field())
+    with rasterio.open(path) as ds:
+        for radius in (-1.0, 0.0, float("nan"), float("inf")):
+            with pytest.raises(axel.DemError, match="body_radius_m") as info:
+                axel.Dem.from_rasterio(ds, body_radius_m=radius)
+            assert ds.name in str(info.value) and "must be finite and > 0" in str(info.value)
+        for cell in (0.0, -5.0, float("nan")):
+            with pytest.raises(axel.DemError, match="cell_m") as info:
+                axel.Dem.from_rasterio(ds, resample_cell_m=cell)
+            assert ds.name in str(info.value)
+        with pytest.raises(axel.DemError, match="does not overlap") as info:
+            axel.Dem.from_rasterio(ds, window=(50.0, 10.0, 51.0, 11.0))
+        assert ds.name in str(info.value)
+
+    empty = tmp_path / "empty.tif"
+    _write_geo(rasterio, empty, np.full((GEO_ROWS, GEO_COLS), -9999.0, np.float32),
+               nodata=-9999.0)
+    with rasterio.open(empty) as ds:
+        with pytest.raises(axel.DemError, match="only no-data") as info:
+            axel.Dem.from_rasterio(ds)
+        assert ds.name in str(info.value)
+
+    rotated = tmp_path / "rotated.tif"
+    turn = Affine.translation(GEO_LON0, GEO_LAT0) @ Affine.rotation(20.0) @ Affine.scale(
+        GEO_STEP, -GEO_STEP)
+    _write_geo(rasterio, rotated, _geo_field(), transform=turn)
+    with rasterio.open(rotated) as ds:
+        assert ds.transform.b != 0.0
+        with pytest.raises(axel.DemError, match="rotated or sheared geographic") as info:
+            axel.Dem.from_rasterio(ds)
+        assert ds.name in str(info.value)
+
+    # The resampling arguments on a metric dataset would be ignored: refused instead.
+    metric = tmp_path / "metric.tif"
+    _write_geo(rasterio, metric, _geo_field(), crs="EPSG:32633",
+               transform=Affine(2.0, 0.0, 1000.0, 0.0, -2.0, 5000.0))
+    with rasterio.open(metric) as ds:
+        with pytest.raises(axel.DemError, match="body_radius_m, resample_cell_m apply"):
+            axel.Dem.from_rasterio(ds, body_radius_m=1.0, resample_cell_m=1.0)
+
+
+class _NoEllipsoidCrs:
+    """A geographic CRS whose PROJJSON PROJ cannot give (rasterio raises CRSError)."""
+
+    is_geographic = True
+
+    def to_dict(self, projjson=False):
+        from rasterio.errors import CRSError
+
+        raise CRSError("no PROJJSON for this CRS")
+
+    def __str__(self):
+        return "a CRS without ellipsoid"
+
+
+class _Reframed:
+    """A real rasterio dataset seen with another CRS (the band and transform its own)."""
+
+    def __init__(self, ds, crs):
+        self._ds, self.crs = ds, crs
+        self.name, self.transform = ds.name, ds.transform
+
+    def read(self, *args, **kwargs):
+        return self._ds.read(*args, **kwargs)
+
+
+def test_from_rasterio_needs_a_radius_when_the_crs_gives_none(tmp_path):
+    rasterio = peer("rasterio")
+    path = tmp_path / "geo.tif"
+    _write_geo(rasterio, path, _geo_field())
+    with rasterio.open(path) as ds:
+        bare = _Reframed(ds, _NoEllipsoidCrs())
+        with pytest.raises(axel.DemError, match="body_radius_m") as info:
+            axel.Dem.from_rasterio(bare)
+        assert ds.name in str(info.value) and "no body radius" in str(info.value)
+        given = axel.Dem.from_rasterio(bare, body_radius_m=1_737_400.0, resample_cell_m=20.0)
+        _assert_same_dem(given, axel.Dem.from_rasterio(ds, resample_cell_m=20.0))

@@ -62,7 +62,14 @@ class Dem:
     def nodata_count(self) -> int: ...
     def window(self, col0: int, row0: int, width: int, height: int) -> Dem: ...
     @staticmethod
-    def from_rasterio(dataset: Any, band: int = 1) -> Dem: ...
+    def from_rasterio(
+        dataset: Any,
+        band: int = 1,
+        *,
+        body_radius_m: float | None = None,
+        resample_cell_m: float | None = None,
+        window: tuple[float, float, float, float] | None = None,
+    ) -> Dem: ...
     def to_xarray(self) -> Any: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
@@ -73,6 +80,15 @@ def _dem_from_pickle(
     origin_m: tuple[float, float],
     nodata: npt.NDArray[np.bool_] | None,
     kw: dict[str, Any],
+) -> Dem: ...
+def _dem_from_geographic(
+    dataset: str,
+    band: int,
+    heights: npt.NDArray[np.float32],
+    nodata: npt.NDArray[np.bool_] | None,
+    transform: tuple[float, float, float, float, float, float],
+    body: tuple[str | None, float | None, float | None],
+    request: tuple[tuple[float, float, float, float] | None, float | None, float | None],
 ) -> Dem: ...
 def _grid_of_transform(
     transform: tuple[float, float, float, float, float, float],

@@ -35,6 +35,7 @@ from axel._axel import (
     ObstacleMap,
     StreamedObstacles,
     TerrainModel,
+    _dem_from_geographic,
     _grid_of_transform,
     detect_obstacles,
     detect_obstacles_streaming,
@@ -55,43 +56,127 @@ __all__ = [
 ]
 
 
-def _dem_from_rasterio(dataset: Any, band: int = 1) -> Dem:
-    """A ``Dem`` from an open rasterio dataset (band ``band``), north-up or rotated.
+def _dem_from_rasterio(
+    dataset: Any,
+    band: int = 1,
+    *,
+    body_radius_m: float | None = None,
+    resample_cell_m: float | None = None,
+    window: tuple[float, float, float, float] | None = None,
+) -> Dem:
+    """A ``Dem`` from an open rasterio dataset (band ``band``): metric, north-up or
+    rotated, or geographic (resampled).
 
-    North-up, the DEM frame's x is the easting and y the negative northing (rows grow
-    southward), so ``origin_m`` is (easting, −northing) of the centre of pixel (0, 0). A
+    Metric CRS, north-up: the DEM frame's x is the easting and y the negative northing (rows
+    grow southward), so ``origin_m`` is (easting, −northing) of the centre of pixel (0, 0). A
     rotated transform (a rotation and positive cell sizes, as axel's own GeoTIFF reader
     takes a rotated ``ModelTransformation``) keeps the DEM frame along the pixel axes:
     ``map_frame`` holds the rotation, ``dem_to_map`` gives what ``dataset.xy`` gives.
-    Sheared or mirrored transforms, and geographic CRSs (cells in degrees: read those with
-    ``Dem.read``, which resamples them), raise ``DemError``. No-data pixels (the dataset's
-    mask) become the DEM's no-data mask.
-    """
-    import numpy as np
+    Sheared or mirrored transforms raise ``DemError``.
 
+    Geographic CRS (cells in degrees, north-up only): resampled as ``Dem.read`` resamples a
+    geographic GeoTIFF, by the same Rust code, to a local metric grid (azimuthal equidistant
+    about the window's centre; ``map_frame`` of kind "geographic", ``dem_to_map`` gives
+    longitude/latitude degrees), cells of ``resample_cell_m`` (default: the dataset's
+    north-south cell, R · Δlat), on a sphere of ``body_radius_m`` (default: the CRS's sphere
+    radius, or for an ellipsoid its Gaussian mean radius at the window's centre, as
+    ``Dem.read`` takes a GeoTIFF's). ``window``: (lon_min, lat_min, lon_max, lat_max)
+    degrees, only that part resampled. Rotated or sheared geographic transforms, non-degree
+    angular units, a band of only no-data, bad radii or cell sizes raise ``DemError``.
+    ``body_radius_m``, ``resample_cell_m`` and ``window`` apply to geographic datasets only
+    (``DemError`` on a metric one).
+
+    No-data pixels (the dataset's mask) become the DEM's no-data mask (resampled cells next
+    to one are no-data).
+    """
+    name = str(getattr(dataset, "name", "the rasterio dataset"))
     transform = tuple(dataset.transform)[:6]
     crs = getattr(dataset, "crs", None)
     if crs is not None and crs.is_geographic:
-        # Degrees are no metres: the grid must be resampled onto a metric one first.
+        body = _body_of_geographic_crs(crs, name)
+        if body[1] is None and body_radius_m is None:
+            raise DemError(
+                f"{name}: its geographic CRS ({crs}) gives no body radius (no ellipsoid "
+                "axes); pass body_radius_m=... (metres)"
+            )
+        data, nodata = _band_of(dataset, band)
+        # Placed, checked and resampled in Rust (GeoGrid::to_local_metric, as Dem.read).
+        return _dem_from_geographic(
+            name, band, data, nodata, transform, body, (window, resample_cell_m, body_radius_m)
+        )
+    given = {
+        "body_radius_m": body_radius_m,
+        "resample_cell_m": resample_cell_m,
+        "window": window,
+    }
+    extra = [k for k, v in given.items() if v is not None]
+    if extra:
         raise DemError(
-            f"{getattr(dataset, 'name', 'the dataset')}: a geographic CRS ({crs}), cells in "
-            "degrees; Dem.from_rasterio takes metric grids. Read the file with "
-            "axel.Dem.read(path, body_radius_m=..., resample_cell_m=...), which resamples it "
-            "to a local metric grid (map_frame gives lon/lat back)"
+            f"{name}: {', '.join(extra)} apply to a geographic dataset (resampled); this one "
+            f"is metric ({crs}): read a window of it with rasterio's window="
         )
     cell_x_m, cell_y_m, origin_m, frame = _grid_of_transform(transform)
-    heights = dataset.read(band, masked=True)
-    mask = np.ma.getmaskarray(heights)
-    # float32 (the DEM's storage, the same rounding) in a fresh array: lent without a copy.
-    data = np.ma.filled(heights.astype(np.float32), np.nan)
+    data, nodata = _band_of(dataset, band)
     return Dem(
         data,
         cell_x_m=cell_x_m,
         cell_y_m=cell_y_m,
         origin_m=origin_m,
-        nodata=mask if mask.any() else None,
+        nodata=nodata,
         map_frame=frame,
     )
+
+
+def _band_of(dataset: Any, band: int) -> tuple[Any, Any]:
+    """Band ``band`` of a rasterio dataset as (float32 heights, NaN under the mask; the
+    boolean mask, or None when nothing is masked)."""
+    import numpy as np
+
+    heights = dataset.read(band, masked=True)
+    mask = np.ma.getmaskarray(heights)
+    # float32 (the DEM's storage, the same rounding) in a fresh array: lent without a copy.
+    data = np.ma.filled(heights.astype(np.float32), np.nan)
+    return data, (mask if mask.any() else None)
+
+
+def _body_of_geographic_crs(crs: Any, name: str) -> tuple[None, float | None, float | None]:
+    """(body name, semi-major axis m, semi-minor axis m) of a rasterio geographic CRS, from
+    its PROJJSON ellipsoid (a sphere's ``radius``, or ``semi_major_axis`` with
+    ``semi_minor_axis`` or ``inverse_flattening``); None where the CRS gives none. The name
+    is left to the axes (a CRS's ellipsoid always has them). Refuses non-degree axes."""
+    try:
+        pj = crs.to_dict(projjson=True)
+    except (TypeError, ValueError):  # an old rasterio, or a CRS PROJ cannot express
+        return None, None, None
+    for axis in pj.get("coordinate_system", {}).get("axis", []):
+        unit = axis.get("unit", "degree")
+        unit_name = unit.get("name") if isinstance(unit, dict) else unit
+        if unit_name != "degree":
+            raise DemError(
+                f"{name}: its geographic CRS has {axis.get('name', 'an')} axis in "
+                f"{unit_name!r}; only degrees are read"
+            )
+    datum = pj.get("datum") or pj.get("datum_ensemble") or {}
+    ellipsoid = datum.get("ellipsoid") or {}
+
+    def metres(v: Any) -> float | None:
+        if isinstance(v, dict):  # {"value": 1737.4, "unit": {"conversion_factor": 1000}}
+            unit = v.get("unit", "metre")
+            factor = unit.get("conversion_factor", 1.0) if isinstance(unit, dict) else 1.0
+            return float(v["value"]) * float(factor)
+        return None if v is None else float(v)
+
+    if "radius" in ellipsoid:
+        r = metres(ellipsoid["radius"])
+        return None, r, r
+    a = metres(ellipsoid.get("semi_major_axis"))
+    if a is None:
+        return None, None, None
+    b = metres(ellipsoid.get("semi_minor_axis"))
+    if b is None and "inverse_flattening" in ellipsoid:
+        inv_f = float(ellipsoid["inverse_flattening"])
+        b = a if inv_f == 0.0 else a * (1.0 - 1.0 / inv_f)
+    return None, a, a if b is None else b
 
 
 def _dem_to_xarray(dem: Dem) -> Any:
