@@ -212,18 +212,26 @@ def test_from_rasterio_takes_the_radius_from_the_crs(tmp_path):
     _assert_same_dem(from_crs, given)
     assert from_crs.map_frame["radius_m"] == 1_737_400.0
 
-    # A sphere whose radius the WKT gives in kilometres, on a dataset only in memory.
+    # A dataset only in memory (no file Dem.read could open), its CRS a sphere whose radius
+    # the WKT gives in kilometres (GDAL's dataset holds it in metres; the CRS object itself
+    # keeps the unit, seen through _Reframed).
     wkt = ('GEOGCS["Moon km",DATUM["Moon",SPHEROID["Moon",1737.4,0,LENGTHUNIT["kilometre",'
            '1000]]],PRIMEM["Reference",0],UNIT["degree",0.0174532925199433]]')
+    from rasterio.crs import CRS
     from rasterio.transform import from_origin
 
+    km_crs = CRS.from_wkt(wkt)
+    assert km_crs.to_dict(projjson=True)["datum"]["ellipsoid"]["radius"]["value"] == 1737.4
     with rasterio.open("/vsimem/moon_km.tif", "w+", driver="MEM", height=GEO_ROWS,
                        width=GEO_COLS, count=1, dtype="float32", crs=wkt,
                        transform=from_origin(GEO_LON0, GEO_LAT0, GEO_STEP, GEO_STEP)) as ds:
         ds.write(_geo_field(), 1)
-        km = axel.Dem.from_rasterio(ds, resample_cell_m=20.0)
+        in_memory = axel.Dem.from_rasterio(ds, resample_cell_m=20.0)
+        km = axel.Dem.from_rasterio(_Reframed(ds, km_crs), resample_cell_m=20.0)
         lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)
     assert km.map_frame["radius_m"] == pytest.approx(1_737_400.0, rel=1e-12)
+    assert in_memory.map_frame["radius_m"] == pytest.approx(1_737_400.0, rel=1e-12)
+    _assert_reproduces_the_linear_field(in_memory, lon_c, lat_c)
     _assert_reproduces_the_linear_field(km, lon_c, lat_c)
 
 

@@ -3,7 +3,8 @@
 - ``Dem``: heights on a regular grid (metres; DEM frame: x across the columns, y down the
   rows, z up), from any 2-D float array with ``cell_x_m``/``cell_y_m`` and ``origin_m``
   (centre of cell (0, 0)), from a file (``Dem.read``), or from a rasterio dataset
-  (``Dem.from_rasterio``: north-up or rotated, the rotation kept in ``map_frame``);
+  (``Dem.from_rasterio``: north-up or rotated, the rotation kept in ``map_frame``, or a
+  geographic dataset resampled as ``Dem.read`` resamples a geographic file);
   ``Dem.to_xarray()`` gives an ``xarray.DataArray``. A writable float32 array that owns its
   memory in C order is lent without a copy (and made read-only; ``copy=True`` keeps it
   writable); anything else is copied to float32. ``Dem.map_frame`` is its georeference
