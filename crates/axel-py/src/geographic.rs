@@ -16,8 +16,8 @@ use crate::errors::{Error, Result};
 use crate::progress;
 use crate::terrain::PyDem;
 
-/// The body as the CRS gives it: (name, semi-major axis m, semi-minor axis m).
-type BodyIn = (Option<String>, Option<f64>, Option<f64>);
+/// The body's axes as the CRS gives them: (semi-major m, semi-minor m).
+type AxesIn = (Option<f64>, Option<f64>);
 
 /// What to resample: (window (lon_min, lat_min, lon_max, lat_max) degrees, cell m, radius m).
 type RequestIn = (Option<(f64, f64, f64, f64)>, Option<f64>, Option<f64>);
@@ -25,17 +25,17 @@ type RequestIn = (Option<(f64, f64, f64, f64)>, Option<f64>, Option<f64>);
 /// What `Dem.from_rasterio` calls for a geographic CRS: band `band` of `dataset` (its name,
 /// for errors) as `heights` with the `nodata` mask, placed by the rasterio (GDAL) transform
 /// `(a, b, c, d, e, f)` (lon = a·col + b·row + c, lat = d·col + e·row + f at pixel corners,
-/// degrees), on `body`, resampled as `request` asks (see `Dem.read`).
+/// degrees), on a body of the CRS's `axes`, resampled as `request` asks (see `Dem.read`).
 #[pyfunction]
 #[pyo3(name = "_dem_from_geographic")]
-#[pyo3(signature = (dataset, band, heights, nodata, transform, body, request))]
+#[pyo3(signature = (dataset, band, heights, nodata, transform, axes, request))]
 fn dem_from_geographic(
     dataset: String,
     band: usize,
     heights: &Bound<'_, PyAny>,
     nodata: Option<&Bound<'_, PyAny>>,
     transform: (f64, f64, f64, f64, f64, f64),
-    body: BodyIn,
+    axes: AxesIn,
     request: RequestIn,
 ) -> Result<PyDem> {
     let path = PathBuf::from(&dataset);
@@ -79,11 +79,11 @@ fn dem_from_geographic(
         ))
         .into());
     }
-    let (name, semi_major_m, semi_minor_m) = body;
+    // No name: the radius comes from the axes (or the argument), never from a body name.
     let body = Body {
-        name,
-        semi_major_m,
-        semi_minor_m,
+        name: None,
+        semi_major_m: axes.0,
+        semi_minor_m: axes.1,
     };
     // Cell (0, 0)'s centre, as the GeoTIFF reader places it (PixelIsArea: half a cell in).
     let grid = GeoGrid::new(samples, c + 0.5 * a, f + 0.5 * e, a, -e, body).map_err(named)?;

@@ -280,10 +280,19 @@ def test_from_rasterio_keeps_source_nodata_out_of_the_resampled_grid(tmp_path):
     c = round((x - dem.origin_m[0]) / dem.cell_x_m)
     r = round((y - dem.origin_m[1]) / dem.cell_y_m)
     assert dem.nodata[r, c] and not filled.nodata[r, c]
+    # Exactly the cells whose four bilinear neighbours (source pixels floor(col), +1 and
+    # floor(row), +1 of the cell centre's lon/lat) include the hole lose their data.
+    expected = np.zeros_like(dem.nodata)
+    for rr in range(max(r - 8, 0), min(r + 9, dem.height)):
+        for cc in range(max(c - 8, 0), min(c + 9, dem.width)):
+            lon, lat = dem.dem_to_map((dem.origin_m[0] + cc * dem.cell_x_m,
+                                       dem.origin_m[1] + rr * dem.cell_y_m))
+            col = np.floor((lon - GEO_LON0) / GEO_STEP - 0.5)
+            row = np.floor((GEO_LAT0 - lat) / GEO_STEP - 0.5)
+            expected[rr, cc] = col in (hole_col - 1, hole_col) and row in (hole_row - 1, hole_row)
     new_holes = dem.nodata & ~filled.nodata
-    rows, cols = np.nonzero(new_holes)
-    # Only cells within a source cell (~30 m, 3 resampled cells) of the hole lose data.
-    assert 0 < len(rows) and np.all(np.abs(rows - r) <= 4) and np.all(np.abs(cols - c) <= 4)
+    assert expected.sum() >= 4  # a 10 m grid under a ~30 m source pixel
+    np.testing.assert_array_equal(new_holes, expected)
     keep = ~dem.nodata
     np.testing.assert_array_equal(dem.heights[keep], filled.heights[keep])
 
@@ -330,7 +339,7 @@ def test_from_rasterio_refuses_bad_geographic_input_naming_the_dataset(tmp_path)
     _write_geo(rasterio, metric, _geo_field(), crs="EPSG:32633",
                transform=Affine(2.0, 0.0, 1000.0, 0.0, -2.0, 5000.0))
     with rasterio.open(metric) as ds:
-        with pytest.raises(axel.DemError, match="body_radius_m, resample_cell_m apply"):
+        with pytest.raises(axel.DemError, match="body_radius_m, resample_cell_m apply only to a geographic"):
             axel.Dem.from_rasterio(ds, body_radius_m=1.0, resample_cell_m=1.0)
 
 

@@ -94,8 +94,8 @@ def _dem_from_rasterio(
     transform = tuple(dataset.transform)[:6]
     crs = getattr(dataset, "crs", None)
     if crs is not None and crs.is_geographic:
-        body = _body_of_geographic_crs(crs, name)
-        if body[1] is None and body_radius_m is None:
+        axes = _axes_of_geographic_crs(crs, name)
+        if axes[0] is None and body_radius_m is None:
             raise DemError(
                 f"{name}: its geographic CRS ({crs}) gives no body radius (no ellipsoid "
                 "axes); pass body_radius_m=... (metres)"
@@ -103,7 +103,7 @@ def _dem_from_rasterio(
         data, nodata = _band_of(dataset, band)
         # Placed, checked and resampled in Rust (GeoGrid::to_local_metric, as Dem.read).
         return _dem_from_geographic(
-            name, band, data, nodata, transform, body, (window, resample_cell_m, body_radius_m)
+            name, band, data, nodata, transform, axes, (window, resample_cell_m, body_radius_m)
         )
     given = {
         "body_radius_m": body_radius_m,
@@ -113,8 +113,8 @@ def _dem_from_rasterio(
     extra = [k for k, v in given.items() if v is not None]
     if extra:
         raise DemError(
-            f"{name}: {', '.join(extra)} apply to a geographic dataset (resampled); this one "
-            f"is metric ({crs}): read a window of it with rasterio's window="
+            f"{name}: {', '.join(extra)} apply only to a geographic dataset (resampled); this "
+            f"one is metric ({crs}) and taken as it is"
         )
     cell_x_m, cell_y_m, origin_m, frame = _grid_of_transform(transform)
     data, nodata = _band_of(dataset, band)
@@ -140,15 +140,15 @@ def _band_of(dataset: Any, band: int) -> tuple[Any, Any]:
     return data, (mask if mask.any() else None)
 
 
-def _body_of_geographic_crs(crs: Any, name: str) -> tuple[None, float | None, float | None]:
-    """(body name, semi-major axis m, semi-minor axis m) of a rasterio geographic CRS, from
-    its PROJJSON ellipsoid (a sphere's ``radius``, or ``semi_major_axis`` with
-    ``semi_minor_axis`` or ``inverse_flattening``); None where the CRS gives none. The name
-    is left to the axes (a CRS's ellipsoid always has them). Refuses non-degree axes."""
+def _axes_of_geographic_crs(crs: Any, name: str) -> tuple[float | None, float | None]:
+    """(semi-major axis m, semi-minor axis m) of a rasterio geographic CRS's ellipsoid, from
+    its PROJJSON (a sphere's ``radius``, or ``semi_major_axis`` with ``semi_minor_axis`` or
+    ``inverse_flattening``), lengths in their unit converted to metres; (None, None) where
+    the CRS gives none. ``DemError`` for axes in another unit than degrees."""
     try:
         pj = crs.to_dict(projjson=True)
-    except (TypeError, ValueError):  # an old rasterio, or a CRS PROJ cannot express
-        return None, None, None
+    except (TypeError, ValueError):  # no PROJJSON: rasterio < 1.3, or PROJ cannot express it
+        return None, None
     for axis in pj.get("coordinate_system", {}).get("axis", []):
         unit = axis.get("unit", "degree")
         unit_name = unit.get("name") if isinstance(unit, dict) else unit
@@ -169,15 +169,15 @@ def _body_of_geographic_crs(crs: Any, name: str) -> tuple[None, float | None, fl
 
     if "radius" in ellipsoid:
         r = metres(ellipsoid["radius"])
-        return None, r, r
+        return r, r
     a = metres(ellipsoid.get("semi_major_axis"))
     if a is None:
-        return None, None, None
+        return None, None
     b = metres(ellipsoid.get("semi_minor_axis"))
     if b is None and "inverse_flattening" in ellipsoid:
         inv_f = float(ellipsoid["inverse_flattening"])
         b = a if inv_f == 0.0 else a * (1.0 - 1.0 / inv_f)
-    return None, a, a if b is None else b
+    return a, a if b is None else b
 
 
 def _dem_to_xarray(dem: Dem) -> Any:
