@@ -334,6 +334,14 @@ def test_from_rasterio_refuses_bad_geographic_input_naming_the_dataset(tmp_path)
             axel.Dem.from_rasterio(ds)
         assert ds.name in str(info.value)
 
+    # Angles in grads (EPSG:4807, NTF Paris): the transform is not in degrees.
+    grads = tmp_path / "grads.tif"
+    _write_geo(rasterio, grads, _geo_field(), crs="EPSG:4807")
+    with rasterio.open(grads) as ds:
+        with pytest.raises(axel.DemError, match="'grad'; only degrees") as info:
+            axel.Dem.from_rasterio(ds)
+        assert ds.name in str(info.value)
+
     # The resampling arguments on a metric dataset would be ignored: refused instead.
     metric = tmp_path / "metric.tif"
     _write_geo(rasterio, metric, _geo_field(), crs="EPSG:32633",

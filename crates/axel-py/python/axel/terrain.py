@@ -154,7 +154,7 @@ def _axes_of_geographic_crs(crs: Any, name: str) -> tuple[float | None, float | 
         unit_name = unit.get("name") if isinstance(unit, dict) else unit
         if unit_name != "degree":
             raise DemError(
-                f"{name}: its geographic CRS has {axis.get('name', 'an')} axis in "
+                f"{name}: its geographic CRS gives the {axis.get('name', 'unnamed')} axis in "
                 f"{unit_name!r}; only degrees are read"
             )
     datum = pj.get("datum") or pj.get("datum_ensemble") or {}
