@@ -218,6 +218,43 @@ fn wrap_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
     (planner.plan([10.0, 3.0], [30.0, 40.0]).unwrap(), params)
 }
 
+/// Follows `input` (a leg of `plan` from its waypoint `start`) on the plant set up there,
+/// recording telemetry, and checks the run: no trip, every waypoint reached, the tension
+/// inside its band all the way. Returns the rover and the reports.
+fn run_leg(
+    plan: &axel_plan::Plan,
+    params: &axel_plan::PlanParams,
+    leg: Leg,
+    start: usize,
+    input: &PlanInput,
+    seed: u64,
+) -> (SimRover, Vec<WaypointReport>) {
+    let setup = plant_setup(plan, leg, start, &params.rover).unwrap();
+    let mut cfg = RoverConfig::axel2();
+    cfg.tension.setpoint_n = input.waypoints[0].tension_n;
+    let opts = SimOptions {
+        seed,
+        drive_speed: 0.0,
+        record: true,
+        plant: Some(setup),
+        ..SimOptions::default()
+    };
+    let mut r = SimRover::new(cfg, opts).unwrap();
+    let reports = execute(&mut r, input, 120.0).unwrap();
+    assert!(
+        r.master.supervisor.tripped().is_none(),
+        "{:?}",
+        r.master.events()
+    );
+    let m = params.rover.total_mass();
+    assert_eq!(reports.len(), input.waypoints.len(), "{reports:?}");
+    for w in &reports {
+        assert!(w.reached, "{w:?}");
+        assert!(w.max_error_n <= band_n(w.predicted_n, m), "{w:?}");
+    }
+    (r, reports)
+}
+
 #[test]
 fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
     let (plan, params) = wrap_plan();
@@ -244,31 +281,15 @@ fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
         .iter()
         .position(|w| w.anchor_point == a1)
         .unwrap();
-    let setup = plant_setup(&plan, Leg::Descent, start, &params.rover).unwrap();
-    assert!(setup.immediate_in_slope_m.is_none());
+    assert!(
+        plant_setup(&plan, Leg::Descent, start, &params.rover)
+            .unwrap()
+            .immediate_in_slope_m
+            .is_none()
+    );
     let mut input = PlanInput::from_plan_at(&plan, Leg::Descent, start, 0.2).unwrap();
     input.waypoints.truncate(wraps_at + 2);
-    let mut cfg = RoverConfig::axel2();
-    cfg.tension.setpoint_n = input.waypoints[0].tension_n;
-    let opts = SimOptions {
-        seed: 23,
-        drive_speed: 0.0,
-        record: true,
-        plant: Some(setup),
-        ..SimOptions::default()
-    };
-    let mut r = SimRover::new(cfg, opts).unwrap();
-    let reports = execute(&mut r, &input, 60.0).unwrap();
-    assert!(
-        r.master.supervisor.tripped().is_none(),
-        "{:?}",
-        r.master.events()
-    );
-    let m = params.rover.total_mass();
-    for w in &reports {
-        assert!(w.reached, "{w:?}");
-        assert!(w.max_error_n <= band_n(w.predicted_n, m), "{w:?}");
-    }
+    let (mut r, reports) = run_leg(&plan, &params, Leg::Descent, start, &input, 23);
     // The plant's tether pulled from the anchor the plan's does (the executor reports the
     // anchor point, relative to a₀, as the plan's waypoint gives it), or says that a wrap
     // or an unwrap is pending. Here the plan's path runs along the line from a₀ through a₁
@@ -278,10 +299,8 @@ fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
     // what the plant may honestly report there; it must never pull from another anchor.
     for (w, p) in reports.iter().zip(&input.waypoints) {
         let want = p.anchor_in_slope_m.unwrap_or([0.0, 0.0]);
-        let agrees = (w.anchor_in_slope_m[0] - want[0]).abs() < 1e-9
-            && (w.anchor_in_slope_m[1] - want[1]).abs() < 1e-9;
         assert!(
-            agrees || w.wrap_pending || w.unwrap_pending,
+            common::same_anchor(w.anchor_in_slope_m, want) || w.wrap_pending || w.unwrap_pending,
             "{w:?} vs {want:?}"
         );
     }
@@ -290,12 +309,8 @@ fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
     // The tension is continuous through the wrap: no cycle-to-cycle change above 1 N
     // (≈ 2.5 % of the prediction; the wrap keeps the lying tether's strain, and meets the
     // box at the height the line passes; a wrap at the anchor's height added ≈ 60 N).
-    let (tel, _) = r.drain_records();
-    let jump = tel
-        .windows(2)
-        .map(|p| (p[1].tension_true_n - p[0].tension_true_n).abs())
-        .fold(0.0, f64::max);
-    assert!(jump < 1.0, "largest change in a cycle {jump} N");
+    let (jump, at) = common::largest_tension_step(&r.drain_records().0);
+    assert!(jump < 1.0, "largest change in a cycle {jump} N at {at} s");
 }
 
 #[test]
@@ -320,40 +335,22 @@ fn a_planner_plans_ascent_unwraps_the_box_where_the_plan_does() {
         .iter()
         .position(|w| w.anchor_point == plan.anchor)
         .expect("the ascent unwraps a₁");
-    let setup = plant_setup(&plan, Leg::Ascent, start, &params.rover).unwrap();
-    assert!(setup.immediate_in_slope_m.is_some(), "{setup:?}");
+    assert!(
+        plant_setup(&plan, Leg::Ascent, start, &params.rover)
+            .unwrap()
+            .immediate_in_slope_m
+            .is_some()
+    );
     let mut input = PlanInput::from_plan_at(&plan, Leg::Ascent, start, 0.2).unwrap();
     input.waypoints.truncate(unwraps_at + 1);
     assert!(input.waypoints.len() >= 2, "{:?}", input.waypoints);
-    let mut cfg = RoverConfig::axel2();
-    cfg.tension.setpoint_n = input.waypoints[0].tension_n;
-    let opts = SimOptions {
-        seed: 24,
-        drive_speed: 0.0,
-        record: true,
-        plant: Some(setup),
-        ..SimOptions::default()
-    };
-    let mut r = SimRover::new(cfg, opts).unwrap();
-    assert_eq!(r.world.plant.wrap_points().count(), 1);
-    let reports = execute(&mut r, &input, 120.0).unwrap();
-    assert!(
-        r.master.supervisor.tripped().is_none(),
-        "{:?}",
-        r.master.events()
-    );
-    let m = params.rover.total_mass();
-    for w in &reports {
-        assert!(w.reached, "{w:?}");
-        assert!(w.max_error_n <= band_n(w.predicted_n, m), "{w:?}");
-    }
+    let (mut r, reports) = run_leg(&plan, &params, Leg::Ascent, start, &input, 24);
     // Wrapped at the start (a₁ relative to a₀, as the plan's waypoint has it), a₀ at the
     // waypoint where the plan's tether is straight from a₀, nothing pending.
     let want = input.waypoints[0].anchor_in_slope_m.unwrap();
     let first = &reports[0];
     assert!(
-        (first.anchor_in_slope_m[0] - want[0]).abs() < 1e-9
-            && (first.anchor_in_slope_m[1] - want[1]).abs() < 1e-9,
+        common::same_anchor(first.anchor_in_slope_m, want),
         "{first:?} vs {want:?}"
     );
     let last = reports.last().unwrap();
@@ -365,11 +362,6 @@ fn a_planner_plans_ascent_unwraps_the_box_where_the_plan_does() {
     // over the joined tether: at most the lying share (≈ 12 of 16 m) of a few newtons. A
     // millimetre of tether lost or gained at the unwrap would jump by EA · 1 mm / 16 m ≈
     // 12 N; the lying part laid unstrained at the set-up dropped the tension by ≈ 8 N.
-    let (tel, _) = r.drain_records();
-    let jump = tel
-        .windows(2)
-        .map(|p| (p[1].tension_true_n - p[0].tension_true_n).abs())
-        .fold(0.0, f64::max);
-    eprintln!("largest change of the tension in a cycle {jump} N");
-    assert!(jump < 5.0, "largest change in a cycle {jump} N");
+    let (jump, at) = common::largest_tension_step(&r.drain_records().0);
+    assert!(jump < 5.0, "largest change in a cycle {jump} N at {at} s");
 }

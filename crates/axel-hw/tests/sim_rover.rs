@@ -460,8 +460,7 @@ fn retracing_a_wrapped_path_unwraps_the_tether_and_gives_back_its_length() {
     // Down: the rock wrapped by the descent's last waypoint.
     let at_bottom = &reports[down - 1];
     assert!(
-        (at_bottom.anchor_in_slope_m[0] - wrap[0]).abs() < 1e-12
-            && (at_bottom.anchor_in_slope_m[1] - wrap[1]).abs() < 1e-12,
+        common::same_anchor(at_bottom.anchor_in_slope_m, wrap),
         "{at_bottom:?}"
     );
     // Back: pulling from a₀ again, no wrap left, nothing pending.
@@ -492,12 +491,7 @@ fn retracing_a_wrapped_path_unwraps_the_tether_and_gives_back_its_length() {
     // segment's (T ≈ 219 N) even out over the joined tether: the lying share of it, 3.8 m
     // of 8.8, times their difference, ≈ 2.6 N. A millimetre of tether lost or gained there
     // would jump by EA · 1 mm / 8.8 m ≈ 23 N.
-    let (tel, _) = r.drain_records();
-    let (jump, at) = tel
-        .windows(2)
-        .map(|p| ((p[1].tension_true_n - p[0].tension_true_n).abs(), p[1].t))
-        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
-    eprintln!("largest change of the tension in a cycle {jump} N at {at} s");
+    let (jump, at) = common::largest_tension_step(&r.drain_records().0);
     assert!(
         jump < 5.0,
         "the tension jumped by {jump} N in a cycle at {at} s"

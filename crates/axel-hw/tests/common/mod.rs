@@ -1,5 +1,5 @@
 //! What the axel-hw integration tests share: a real planner plan on the synthetic crater
-//! wall, and the first metres of a plan to follow.
+//! wall, the first metres of a plan to follow, and checks on a run's reports and telemetry.
 
 use axel_hw::executor::PlanInput;
 
@@ -46,4 +46,17 @@ pub fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
         waypoints,
         speed_m_s: full.speed_m_s,
     }
+}
+
+/// Whether two anchor points (slope frame, relative to a₀) are the same, to rounding.
+pub fn same_anchor(a: [f64; 2], b: [f64; 2]) -> bool {
+    (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9
+}
+
+/// The largest change of the plant's tension from one cycle to the next \[N\], and when
+/// \[s\].
+pub fn largest_tension_step(tel: &[axel_hw::sim::rover::Telemetry]) -> (f64, f64) {
+    tel.windows(2)
+        .map(|p| ((p[1].tension_true_n - p[0].tension_true_n).abs(), p[1].t))
+        .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
 }
