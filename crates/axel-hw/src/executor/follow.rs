@@ -154,11 +154,46 @@ fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
     ((p[0] - q[0]).hypot(p[1] - q[1]), t)
 }
 
+/// The largest turn of the path at a waypoint that the rover drives through without
+/// slowing \[rad\] (20°): there it keeps its speed and takes the next segment on arrival;
+/// at a sharper turn (a corner, the reversal at the bottom of a round trip) and at the
+/// last waypoint it slows to a stop within 5 cm and turns in place. A plan's waypoints lie
+/// every few metres along smooth paths: stopping at each would cost a deceleration and an
+/// acceleration per waypoint, and the tension the rover's inertia puts on the tether
+/// (`m a`) each time.
+pub const PASS_TURN_MAX_RAD: f64 = 0.35;
+
+/// Whether the path from `from` through `goal` to `next` turns at `goal` by at most
+/// [`PASS_TURN_MAX_RAD`] (a zero-length segment on either side: no).
+fn passes_through(from: [f64; 2], goal: [f64; 2], next: Option<[f64; 2]>) -> bool {
+    let Some(next) = next else {
+        return false;
+    };
+    let (a, b) = (
+        [goal[0] - from[0], goal[1] - from[1]],
+        [next[0] - goal[0], next[1] - goal[1]],
+    );
+    let (la, lb) = (a[0].hypot(a[1]), b[0].hypot(b[1]));
+    if la < ARRIVAL_M || lb < ARRIVAL_M {
+        return false;
+    }
+    let turn = (a[0] * b[1] - a[1] * b[0]).atan2(a[0] * b[0] + a[1] * b[1]);
+    turn.abs() <= PASS_TURN_MAX_RAD
+}
+
 /// The pure-pursuit command towards `goal` along the segment from `from`, for the rover at
 /// `p` with heading `alpha` (slope frame), at `speed`: `(v, yaw_rate)` with `v` the
 /// down-slope-positive (backwards) speed of [`SimRover::set_drive`]. The rover drives
-/// backwards (arm up the tether) unless the target lies ahead of its heading.
-fn pursue(p: [f64; 2], alpha: f64, from: [f64; 2], goal: [f64; 2], speed: f64) -> (f64, f64) {
+/// backwards (arm up the tether) unless the target lies ahead of its heading; it slows to
+/// stop at `goal` when `stop`, else keeps its speed through it.
+fn pursue(
+    p: [f64; 2],
+    alpha: f64,
+    from: [f64; 2],
+    goal: [f64; 2],
+    speed: f64,
+    stop: bool,
+) -> (f64, f64) {
     let (_, t) = to_segment(p, from, goal);
     let seg = [goal[0] - from[0], goal[1] - from[1]];
     let len = seg[0].hypot(seg[1]);
@@ -185,8 +220,10 @@ fn pursue(p: [f64; 2], alpha: f64, from: [f64; 2], goal: [f64; 2], speed: f64) -
     let tr = [sigma * h[0], sigma * h[1]];
     // Bearing error of the target from the direction of travel (CCW positive).
     let bearing = (tr[0] * e[1] - tr[1] * e[0]).atan2(tr[0] * e[0] + tr[1] * e[1]);
-    // Slow within 5 cm of the goal; turn first where the target is far off the travel.
-    let s = speed * (to_goal / 0.05).min(1.0) * bearing.cos().max(0.0);
+    // Slow within 5 cm of a goal to stop at; turn first where the target is far off the
+    // travel.
+    let slow = if stop { (to_goal / 0.05).min(1.0) } else { 1.0 };
+    let s = speed * slow * bearing.cos().max(0.0);
     // Pure pursuit: curvature 2 sin(bearing) / distance at the nominal speed.
     let yaw =
         (speed * 2.0 * bearing.sin() / dist.max(LOOKAHEAD_M)).clamp(-YAW_RATE_MAX, YAW_RATE_MAX);
@@ -273,6 +310,8 @@ pub fn execute(
     for (index, w) in plan.waypoints.iter().enumerate() {
         ask_wrap(rover, w.anchor_in_slope_m, p0)?;
         let goal = w.p_in_slope_m;
+        let next = plan.waypoints.get(index + 1).map(|n| n.p_in_slope_m);
+        let stop = !passes_through(from, goal, next);
         rover.set_setpoint(w.tension_n);
         let start = rover.now().as_secs_f64();
         let (mut max_error, mut max_xt, mut sum_xt2, mut n) = (0.0_f64, 0.0_f64, 0.0, 0_u32);
@@ -286,7 +325,11 @@ pub fn execute(
                 reached = true;
                 break;
             }
-            cmd = ramp(cmd, pursue(p, o.heading, from, goal, plan.speed_m_s), DT);
+            cmd = ramp(
+                cmd,
+                pursue(p, o.heading, from, goal, plan.speed_m_s, stop),
+                DT,
+            );
             rover.master.tether_bearing_rad = tether_bearing(rover);
             // α̇ = −steer / w_b (SimRover::set_drive).
             rover.set_drive(cmd.0, -cmd.1 * half_base);
@@ -346,13 +389,13 @@ mod tests {
         // drive forwards (v < 0). A goal below and to +y: backing towards +y needs the
         // heading to point to −y, so α must fall (yaw < 0); to −y, the mirror image.
         let speed = 0.1;
-        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.0], speed);
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.0], speed, true);
         assert!((v - speed).abs() < 1e-12 && yaw.abs() < 1e-12, "{v} {yaw}");
-        let (v, _) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [1.0, 0.0], speed);
+        let (v, _) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [1.0, 0.0], speed, true);
         assert!((v + speed).abs() < 1e-12, "{v}");
-        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.5], speed);
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, 0.5], speed, true);
         assert!(v > 0.0 && yaw < 0.0, "{v} {yaw}");
-        let (v2, yaw2) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, -0.5], speed);
+        let (v2, yaw2) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [-1.0, -0.5], speed, true);
         assert!(
             (v2 - v).abs() < 1e-12 && (yaw2 + yaw).abs() < 1e-12,
             "{v2} {yaw2}"
@@ -361,13 +404,38 @@ mod tests {
         // LOOKAHEAD_M along the segment. Abeam of a segment running down at y = 0.1: the
         // target is at (−0.15, 0.1), bearing atan2(0.1, 0.15) from the travel direction −x.
         // (At 0.05 m/s, under the YAW_RATE_MAX clamp.)
-        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], 0.05);
+        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], 0.05, true);
         let (d, b) = (0.15_f64.hypot(0.1), 0.1_f64.atan2(0.15));
         assert!((yaw - (-0.05 * 2.0 * b.sin() / d)).abs() < 1e-12, "{yaw}");
-        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], speed);
+        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], speed, true);
         assert!((yaw + YAW_RATE_MAX).abs() < 1e-12, "{yaw}");
         // A target abeam (bearing 90°): turn in place first.
-        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [0.0, 1.0], speed);
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [0.0, 1.0], speed, true);
         assert!(v.abs() < 1e-12 && yaw.abs() > 0.0, "{v} {yaw}");
+        // 1 cm short of a goal straight below: to stop there, a fifth of the speed (slowing
+        // within 5 cm); driving through it, all of it.
+        let (v, _) = pursue([0.0, 0.0], 0.0, [1.0, 0.0], [-0.01, 0.0], speed, true);
+        assert!((v - 0.2 * speed).abs() < 1e-12, "{v}");
+        let (v, _) = pursue([0.0, 0.0], 0.0, [1.0, 0.0], [-0.01, 0.0], speed, false);
+        assert!((v - speed).abs() < 1e-12, "{v}");
+    }
+
+    #[test]
+    fn the_rover_drives_through_gentle_turns_and_stops_at_sharp_ones() {
+        let (from, goal) = ([0.0, 0.0], [-1.0, 0.0]);
+        // Straight on, and 15° off: through. 30°, a right angle, back the way it came,
+        // the last waypoint, a zero-length next segment: stop.
+        let at = |deg: f64| {
+            let a = deg.to_radians();
+            Some([goal[0] - a.cos(), goal[1] + a.sin()])
+        };
+        assert!(passes_through(from, goal, at(0.0)));
+        assert!(passes_through(from, goal, at(15.0)));
+        assert!(passes_through(from, goal, at(-15.0)));
+        assert!(!passes_through(from, goal, at(30.0)));
+        assert!(!passes_through(from, goal, at(90.0)));
+        assert!(!passes_through(from, goal, at(180.0)));
+        assert!(!passes_through(from, goal, None));
+        assert!(!passes_through(from, goal, Some(goal)));
     }
 }
