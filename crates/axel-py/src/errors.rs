@@ -3,7 +3,8 @@
 //! [`Error`] wraps each crate's error type (and `PyErr`) with a `From` impl, so a binding
 //! returns `errors::Result<T>` and writes `?` on any crate call. `From<Error> for PyErr`
 //! raises the class of `axel.errors` that matches (`DemError`, `PlanError`, `DynError`,
-//! `HardwareError`, or their `OSError` subclasses for I/O) with the message (the whole cause
+//! `HardwareError`, or their `OSError` subclasses for I/O, `HardwareValueError` for a bad
+//! argument or text given to axel-hw) with the message (the whole cause
 //! chain), `kind` (the Rust variant's name) and the variant's fields as attributes.
 //! `terrain(&e)`, `plan(&e)`, `dynamics(&e)`, `hardware(&e)` make the same exception from a
 //! borrowed error (for `map_err` where an error is only borrowed).
@@ -528,8 +529,12 @@ fn hw_fields<'py, 'e>(py: Python<'py>, e: &'e HwError) -> Raise<'py, 'e> {
             name,
             value,
             reason,
-        } => r.parameter(py, name, value.clone(), reason),
+        } => {
+            r.class = "HardwareValueError";
+            r.parameter(py, name, value.clone(), reason);
+        }
         H::Parse { what, message } => {
+            r.class = "HardwareValueError";
             r.set(py, "what", what.clone());
             r.set(py, "reason", message.clone());
         }

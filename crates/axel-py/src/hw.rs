@@ -1,14 +1,17 @@
 //! Python wrapper of the simulated rover on its CAN bus (`axel.hw.SimRover`): the same
 //! master, drives, load cell and supervisor as `axel hw sim`; read tension and drive states,
-//! command the driving speed and tension set-point, inject faults.
+//! command the driving speed and tension set-point, inject faults. (Following a plan with
+//! it: `hw_follow`.)
 //!
 //! Degrees are the Python edge (`_deg`). May touch: axel-hw, the exception classes in
 //! `errors`.
 
 use axel_hw::config::RoverConfig;
+use axel_hw::control::supervisor::Cause;
 use axel_hw::sim::fault::FaultSpec;
-use axel_hw::sim::rover::{SimOptions, SimRover};
+use axel_hw::sim::rover::{FaultOutcome, SimOptions, SimRover};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::errors::Result;
 
@@ -16,6 +19,35 @@ use crate::errors::Result;
 #[pyclass(name = "SimRover", module = "axel._axel", unsendable)]
 pub struct PySimRover {
     inner: SimRover,
+}
+
+impl From<SimRover> for PySimRover {
+    fn from(inner: SimRover) -> Self {
+        Self { inner }
+    }
+}
+
+/// A fault's outcome as a dict: `kind`, `injected_s`, `cause` (the supervisor's first event
+/// after it, or `None`), `detection_ms` and `latency_ms` (to the last drive's quick-stop
+/// acknowledgement; `None` before there is one), `all_drives_stopped`, `already_stopped`.
+pub fn outcome_dict<'py>(py: Python<'py>, f: &FaultOutcome) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kind", f.kind.name())?;
+    d.set_item("injected_s", f.injected_s)?;
+    d.set_item("cause", f.event.map(|e| cause_name(&e.cause)))?;
+    d.set_item("detection_ms", f.detection_ms)?;
+    d.set_item("latency_ms", f.latency_ms)?;
+    d.set_item("all_drives_stopped", f.all_drives_stopped)?;
+    d.set_item("already_stopped", f.already_stopped)?;
+    Ok(d)
+}
+
+/// The supervisor's cause as its kebab-case name (`"emcy"`, `"heartbeat-lost"`, ...).
+pub fn cause_name(cause: &Cause) -> String {
+    serde_json::to_value(cause)
+        .ok()
+        .and_then(|v| v.get("cause").and_then(|c| c.as_str()).map(str::to_owned))
+        .unwrap_or_default()
 }
 
 fn state_name(s: axel_hw::canopen::cia402::State) -> String {
@@ -150,24 +182,31 @@ impl PySimRover {
         self.inner.fault_reset()
     }
 
+    /// Each injected fault that has struck, as a dict: `kind`, `injected_s`, `cause` (the
+    /// supervisor's first event after it, or `None`), `detection_ms`, `latency_ms` (fault to
+    /// the last drive's quick-stop acknowledgement; `None` before there is one),
+    /// `all_drives_stopped`, `already_stopped`.
+    fn fault_outcomes<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .outcomes()
+            .iter()
+            .map(|f| outcome_dict(py, f))
+            .collect()
+    }
+
     /// Supervisor events as (time_s, cause).
     fn events(&self) -> Vec<(f64, String)> {
         self.inner
             .master
             .events()
             .iter()
-            .map(|e| {
-                let cause = serde_json::to_value(e.cause)
-                    .ok()
-                    .and_then(|v| v.get("cause").and_then(|c| c.as_str()).map(str::to_owned))
-                    .unwrap_or_default();
-                (e.t_s, cause)
-            })
+            .map(|e| (e.t_s, cause_name(&e.cause)))
             .collect()
     }
 }
 
 /// Adds the hardware classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PySimRover>()
+    m.add_class::<PySimRover>()?;
+    crate::hw_follow::register(m)
 }

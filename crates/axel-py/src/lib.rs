@@ -17,6 +17,7 @@ mod dynamics;
 mod errors;
 mod geographic;
 mod hw;
+mod hw_follow;
 mod plan;
 mod planner;
 mod progress;

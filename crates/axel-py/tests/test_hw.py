@@ -1,12 +1,20 @@
-"""axel.hw.SimRover: the simulated rover on its CAN bus from Python (checked against the
-slope statics, the supervisor's fault reactions and bad input)."""
+"""axel.hw: the simulated rover on its CAN bus from Python (checked against the slope
+statics, the supervisor's fault reactions and bad input), and a planner's plan followed by
+it (``follow_plan``; checked against the plan's geometry lifted onto the slope and the
+closed-form statics, both computed here in numpy)."""
 
+import functools
+import json
 import math
+import os
+import pathlib
+import subprocess
 
+import numpy as np
 import pytest
 
 import axel
-from axel.hw import HardwareError, SimRover
+from axel.hw import HardwareError, HardwareValueError, PlanRun, SimRover, follow_plan
 
 # Axel 2: 100 lb (axel-dyn's preset).
 MASS_KG = 100 * 0.45359237
@@ -68,3 +76,212 @@ def test_unequal_wheel_speeds_turn_the_rover():
     # Zero mean speed: it turns in place (the axle centre stays within 1 cm; the tether
     # pulls the held wheels).
     assert math.hypot(rover.x_m - x0, rover.y_m - y0) < 0.01
+
+
+# ---- following a planner's plan (axel.hw.follow_plan) -------------------------------------
+
+SLOPE = math.radians(30.0)
+# Lunar surface gravity, m/s² (the planner's default rover is Axel 2 under it).
+MOON_G = 1.625
+# The executor's arrival tolerance (axel_hw::executor::ARRIVAL_M) and speed ramp
+# (ACCEL_MAX.0), m and m/s².
+ARRIVAL_M = 0.02
+ACCEL_MAX_M_S2 = 0.2
+
+
+@functools.cache
+def plane_plan() -> axel.Plan:
+    """The planner's plan on a plain 30° plane (100 × 80 cells of 1 m, heights −y tan 30°)
+    from a₀ = (50, 5) to (60, 60), as crates/axel-hw/tests/plan_tension.rs has it, with
+    waypoints every metre (short stretches to follow)."""
+    y = np.arange(80, dtype=np.float64)[:, None] * np.ones((1, 100))
+    dem = axel.Dem(-y * math.tan(SLOPE), cell_x_m=1.0)
+    return axel.Planner(dem, waypoint_spacing_m=1.0).plan((50.0, 5.0), (60.0, 60.0))
+
+
+def band_n(t: float, m: float) -> float:
+    """The band the measured tension keeps round a prediction ``t`` (N) for a rover of mass
+    ``m`` (kg), plan_tension.rs's: the tension loop's ±15 % (at least ±2 N) plus the rover's
+    inertia at the executor's speed ramp."""
+    return max(0.15 * t, 2.0) + m * ACCEL_MAX_M_S2
+
+
+def onto_slope(p_in_dem: np.ndarray, from_in_dem: np.ndarray) -> np.ndarray:
+    """DEM-frame points (x across, y down the rows) relative to ``from_in_dem``, lifted onto
+    the 30° plane in the thesis slope frame: x up-slope = −Δy / cos 30°, y = −Δx."""
+    d = np.asarray(p_in_dem, dtype=np.float64) - np.asarray(from_in_dem, dtype=np.float64)
+    return np.stack([-d[..., 1] / math.cos(SLOPE), -d[..., 0]], axis=-1)
+
+
+def first_with_tether(plan: axel.Plan, metres: float) -> int:
+    return int(np.argmax(plan.descent_tether_length_m >= metres))
+
+
+def test_a_plans_descent_is_followed_at_its_predicted_tension():
+    plan = plane_plan()
+    start = first_with_tether(plan, 10.0)
+    assert plan.descent_tether_length_m[start] >= 10.0
+    count = 3
+    run = follow_plan(plan, start=start, count=count, speed_m_s=0.1, seed=21)
+    assert isinstance(run, PlanRun)
+    assert len(run) == count, run
+    assert run.all_reached and run.reached.all(), run
+    assert run.events == [], run.events
+    assert list(run.index) == list(range(count))
+
+    # Where the rover arrived: the plan's waypoints lifted onto the slope, independently.
+    wps = plan.descent[start : start + count]
+    want = onto_slope(wps, plan.descent[start])
+    assert run.p_in_slope_m.shape == (count, 2)
+    err = np.hypot(*(run.p_in_slope_m - want).T)
+    assert (err < ARRIVAL_M).all(), (run.p_in_slope_m, want)
+
+    # The plan's prediction is the closed form of the statics on one plane: the weight's
+    # component along the tether, m g sin 30° cos θ (θ the tether's angle from up-slope, from
+    # the plan's anchor and waypoint geometry), to the plan's f32 heights: 1e-4.
+    rover = axel.Rover("axel2")
+    m = rover.total_mass_kg
+    to_anchor = onto_slope(np.asarray(plan.anchor), wps)
+    cos_theta = to_anchor[:, 0] / np.hypot(to_anchor[:, 0], to_anchor[:, 1])
+    closed = m * MOON_G * math.sin(SLOPE) * cos_theta
+    predicted = plan.descent_tension_n[start : start + count]
+    np.testing.assert_allclose(predicted, closed, rtol=1e-4)
+    np.testing.assert_array_equal(run.predicted_n, predicted)
+
+    # The measured tension within the loop's band of the prediction, on arrival and all the
+    # way there.
+    band = np.array([band_n(t, m) for t in predicted])
+    assert (np.abs(run.measured_n - predicted) <= band).all(), (run.measured_n, predicted)
+    assert (run.max_error_n <= band).all(), run.max_error_n
+
+    # Straight from a₀ on a plane: no wraps, the tether pulls from a₀ throughout, and the
+    # path within the pure-pursuit bound (ARRIVAL_M + LOOKAHEAD_M / 2).
+    assert not run.wrap_pending.any() and not run.unwrap_pending.any()
+    np.testing.assert_array_equal(run.anchor_in_slope_m, np.zeros((count, 2)))
+    assert (run.max_cross_track_m <= ARRIVAL_M + 0.075).all(), run.max_cross_track_m
+    assert (run.rms_cross_track_m <= run.max_cross_track_m).all()
+    assert np.all(np.diff(run.t_s) > 0)
+
+    # The rover after the run is a SimRover to keep using, at the run's end.
+    r = run.rover
+    assert isinstance(r, SimRover)
+    assert r is run.rover
+    assert r.drive_states == ["operation-enabled"] * 4
+    assert r.time_s >= run.t_s[-1]
+    r.run(0.05)
+    assert r.tension_n == pytest.approx(predicted[-1], abs=band[-1])
+
+
+def test_a_plans_ascent_is_followed_up_from_the_goal():
+    # The ascent from its first waypoint (the goal, the default start of the leg) up the
+    # next metre, against its own waypoints lifted onto the slope and its own tensions.
+    plan = plane_plan()
+    run = follow_plan(plan, leg="ascent", count=2, speed_m_s=0.2, seed=5)
+    assert run.all_reached and len(run) == 2, run
+    want = onto_slope(plan.ascent[:2], plan.ascent[0])
+    assert want[1, 0] > 0.5  # up the slope
+    assert (np.hypot(*(run.p_in_slope_m - want).T) < ARRIVAL_M).all(), (run.p_in_slope_m, want)
+    m = axel.Rover("axel2").total_mass_kg
+    predicted = plan.ascent_tension_n[:2]
+    np.testing.assert_array_equal(run.predicted_n, predicted)
+    band = np.array([band_n(t, m) for t in predicted])
+    assert (run.max_error_n <= band).all(), (run.max_error_n, predicted)
+
+
+def test_a_fault_ends_the_run_early_with_a_quick_stop():
+    plan = plane_plan()
+    start = first_with_tether(plan, 10.0)
+    run = follow_plan(plan, start=start, count=3, faults=("emcy@1.0",), seed=4)
+    assert not run.all_reached
+    # The first waypoint is the start itself (reached at once); the run gives up on the
+    # second when the supervisor stops it.
+    assert len(run) == 2 and list(run.reached) == [True, False], run
+    causes = [cause for _, cause in run.events]
+    assert causes[0] == "emcy", run.events
+    t_event = run.events[0][0]
+    assert 1.0 <= t_event < 1.1, run.events
+    assert run.t_s[1] == pytest.approx(t_event, abs=0.01)
+    (fault,) = run.faults
+    assert fault["kind"] == "emcy" and fault["cause"] == "emcy"
+    assert 1.0 <= fault["injected_s"] <= t_event
+    # The run returned at the trip; run on, every drive quick-stops (the faulted one in
+    # fault) within the supervisor's 20 ms.
+    rover = run.rover
+    rover.run(0.05)
+    states = rover.drive_states
+    assert states.count("fault") == 1, states
+    assert states.count("quick-stop-active") == 3, states
+    (fault,) = rover.fault_outcomes()
+    assert fault["all_drives_stopped"] and not fault["already_stopped"], fault
+    assert 0.0 < fault["latency_ms"] <= 20.0, fault
+
+
+def test_follow_plan_refuses_bad_input_by_name():
+    plan = plane_plan()
+    n = len(plan.descent)
+    with pytest.raises(ValueError, match="sideways") as e:
+        follow_plan(plan, leg="sideways")
+    assert isinstance(e.value, HardwareValueError) and e.value.name == "leg"
+    with pytest.raises(HardwareValueError, match=f"start waypoint {n} of {n} waypoints"):
+        follow_plan(plan, start=n)
+    for speed in (0.0, 0.6, float("nan"), -0.1):
+        with pytest.raises(HardwareValueError, match="speed_m_s"):
+            follow_plan(plan, speed_m_s=speed)
+    for timeout in (-1.0, 0.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="timeout_per_waypoint_s"):
+            follow_plan(plan, timeout_per_waypoint_s=timeout)
+    with pytest.raises(ValueError, match="count"):
+        follow_plan(plan, count=0)
+    with pytest.raises(HardwareValueError, match="fire"):
+        follow_plan(plan, faults=("fire@1.0",))
+    with pytest.raises(HardwareValueError, match="KIND@SECONDS"):
+        follow_plan(plan, faults=("emcy",))
+    # A plan whose waypoints lack their tensions (a static model without equilibrium there).
+    doc = json.loads(plan.to_json())
+    for w in doc["descent"]:
+        w["tension_n"] = None
+    untensioned = axel.Plan.from_json(json.dumps(doc))
+    with pytest.raises(HardwareValueError, match="no predicted tension"):
+        follow_plan(untensioned, start=first_with_tether(plan, 10.0))
+    # A HardwareValueError is still a HardwareError (an OSError) and an AxelError.
+    assert issubclass(HardwareValueError, HardwareError)
+    assert issubclass(HardwareValueError, axel.AxelError)
+
+
+def axel_cli() -> str | None:
+    """The ``axel`` program that ``cargo test``/``cargo build`` left (or ``$AXEL_BIN``)."""
+    root = pathlib.Path(__file__).resolve().parents[3]
+    for p in (os.environ.get("AXEL_BIN"), root / "target/debug/axel", root / "target/release/axel"):
+        if p and pathlib.Path(p).is_file():
+            return str(p)
+    return None
+
+
+def test_the_same_run_through_the_cli_gives_the_same_reports(tmp_path):
+    # `axel hw sim --plan` on the same plan (its descent cut after the stretch, so that the
+    # program follows just those waypoints), start, speed and seed: the same set-up and
+    # run, so the same reports.
+    cli = axel_cli()
+    if cli is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("the axel program is not built in CI (cargo test builds target/debug/axel)")
+        pytest.skip("no target/debug/axel (run `cargo build`); the numpy checks above stand alone")
+    plan = plane_plan()
+    start = first_with_tether(plan, 10.0)
+    doc = json.loads(plan.to_json())
+    doc["descent"] = doc["descent"][: start + 3]
+    cut = axel.Plan.from_json(json.dumps(doc))
+    path = tmp_path / "plan.json"
+    path.write_text(cut.to_json())
+    run = follow_plan(cut, start=start, speed_m_s=0.2, seed=7, timeout_per_waypoint_s=30.0)
+    out = subprocess.run(
+        [cli, "hw", "sim", "--plan", str(path), "--plan-start", str(start), "--plan-speed-m-s", "0.2",
+         "--seed", "7", "--seconds", "30", "--json"],
+        capture_output=True, text=True, check=True, timeout=600,
+    )
+    wps = json.loads(out.stdout)["waypoints"]
+    assert len(wps) == len(run) == 3 and run.all_reached
+    np.testing.assert_allclose([w["p_in_slope_m"] for w in wps], run.p_in_slope_m, atol=1e-9)
+    for key in ("t_s", "predicted_n", "measured_n", "max_error_n", "max_cross_track_m"):
+        np.testing.assert_allclose([w[key] for w in wps], getattr(run, key), atol=1e-9, err_msg=key)
+    assert [w["reached"] for w in wps] == list(run.reached)

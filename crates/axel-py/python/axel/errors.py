@@ -6,7 +6,9 @@
 - ``PlanError`` (axel-plan: regions, sleeves, plans), a ``ValueError``; an infeasible case
   raises its subclass ``InfeasiblePlan`` with ``details`` (every sleeve's failure);
 - ``DynError`` (axel-dyn: rovers, tension, simulation), a ``ValueError``;
-- ``HardwareError`` (axel-hw: CAN bus, CANopen, the simulated rover), an ``OSError``.
+- ``HardwareError`` (axel-hw: CAN bus, CANopen, the simulated rover), an ``OSError``; a bad
+  argument or text given to it (a parameter out of range, an unknown leg or fault spec)
+  raises its subclass ``HardwareValueError``, also a ``ValueError``.
 
 An error reading or writing a file is also the matching ``OSError`` subclass
 (``DemFileNotFoundError`` is a ``DemError`` and a ``FileNotFoundError``, with ``filename``
@@ -35,6 +37,7 @@ __all__ = [
     "DynFileNotFoundError",
     "DynOSError",
     "HardwareError",
+    "HardwareValueError",
     "TerrainError",
     "DynamicsError",
 ]
@@ -105,6 +108,11 @@ class DynOSError(DynError, OSError):
 
 class HardwareError(AxelError, OSError):
     """A CAN bus, CANopen or simulated-rover error (axel-hw), also an ``OSError``."""
+
+
+class HardwareValueError(HardwareError, ValueError):
+    """A bad argument or text given to axel-hw (``name``, ``value``, ``reason`` or ``what``
+    set), also a ``ValueError``."""
 
 
 # The names of the first releases, kept so existing ``except`` clauses keep working.
