@@ -200,7 +200,10 @@ fn check_timeout(timeout_per_waypoint_s: f64) -> PyResult<f64> {
 /// Runs with the GIL released; Ctrl-C raises `KeyboardInterrupt` at once (the run finishes on
 /// its thread, its result dropped).
 #[pyfunction]
-#[pyo3(signature = (plan, *, leg = "descent", start = None, count = None, speed_m_s = 0.1, timeout_per_waypoint_s = 60.0, seed = 0, faults = Vec::new()))]
+#[pyo3(
+    signature = (plan, *, leg = "descent", start = None, count = None, speed_m_s = 0.1, timeout_per_waypoint_s = 60.0, seed = 0, faults = Vec::new()),
+    text_signature = "(plan, *, leg='descent', start=None, count=None, speed_m_s=0.1, timeout_per_waypoint_s=60.0, seed=0, faults=())"
+)]
 #[allow(
     clippy::too_many_arguments,
     reason = "the keyword options of the Python signature"

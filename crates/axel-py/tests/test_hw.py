@@ -251,7 +251,8 @@ def test_follow_plan_refuses_bad_input_by_name():
 def axel_cli() -> str | None:
     """The ``axel`` program that ``cargo test``/``cargo build`` left (or ``$AXEL_BIN``)."""
     root = pathlib.Path(__file__).resolve().parents[3]
-    for p in (os.environ.get("AXEL_BIN"), root / "target/debug/axel", root / "target/release/axel"):
+    given = os.environ.get("AXEL_BIN")
+    for p in (given, root / "target/debug/axel", root / "target/release/axel"):
         if p and pathlib.Path(p).is_file():
             return str(p)
     return None
@@ -264,8 +265,8 @@ def test_the_same_run_through_the_cli_gives_the_same_reports(tmp_path):
     cli = axel_cli()
     if cli is None:
         if os.environ.get("CI") == "true":
-            pytest.fail("the axel program is not built in CI (cargo test builds target/debug/axel)")
-        pytest.skip("no target/debug/axel (run `cargo build`); the numpy checks above stand alone")
+            pytest.fail("no axel program in CI (scripts/test's cargo test builds target/debug/axel)")
+        pytest.skip("no target/debug/axel (run `cargo build`); the numpy checks stand alone")
     plan = plane_plan()
     start = first_with_tether(plan, 10.0)
     doc = json.loads(plan.to_json())
@@ -274,11 +275,9 @@ def test_the_same_run_through_the_cli_gives_the_same_reports(tmp_path):
     path = tmp_path / "plan.json"
     path.write_text(cut.to_json())
     run = follow_plan(cut, start=start, speed_m_s=0.2, seed=7, timeout_per_waypoint_s=30.0)
-    out = subprocess.run(
-        [cli, "hw", "sim", "--plan", str(path), "--plan-start", str(start), "--plan-speed-m-s", "0.2",
-         "--seed", "7", "--seconds", "30", "--json"],
-        capture_output=True, text=True, check=True, timeout=600,
-    )
+    args = ["--plan", str(path), "--plan-start", str(start), "--plan-speed-m-s", "0.2"]
+    args += ["--seed", "7", "--seconds", "30", "--json"]
+    out = subprocess.run([cli, "hw", "sim", *args], capture_output=True, text=True, check=True)
     wps = json.loads(out.stdout)["waypoints"]
     assert len(wps) == len(run) == 3 and run.all_reached
     np.testing.assert_allclose([w["p_in_slope_m"] for w in wps], run.p_in_slope_m, atol=1e-9)
