@@ -210,6 +210,7 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
             })
             .collect(),
         speed_m_s: 0.1,
+        first_index: 0,
     };
     let mut r = parked(5);
     let reports = execute(&mut r, &plan, 5.0).unwrap();
@@ -288,6 +289,7 @@ fn the_executor_follows_an_l_shaped_plan_in_x_and_y() {
     let plan = PlanInput {
         waypoints: vec![wp([-0.3, 0.0]), wp(c), wp([c[0] - 0.2, c[1]])],
         speed_m_s: 0.1,
+        first_index: 0,
     };
     let mut r = parked(6);
     let x0 = r.world.plant.output().p_in_slope();
@@ -346,6 +348,7 @@ fn a_wrap_the_tether_never_sweeps_is_reported_pending() {
     let plan = PlanInput {
         waypoints: vec![w],
         speed_m_s: 0.1,
+        first_index: 0,
     };
     let mut r = r0;
     let reports = followed(&mut r, &plan);
@@ -394,6 +397,7 @@ fn curved_wrap_plan(record: bool) -> (SimRover, axel_hw::executor::PlanInput, [f
     let plan = PlanInput {
         waypoints,
         speed_m_s: 0.1,
+        first_index: 0,
     };
     (r0, plan, wrap)
 }
@@ -502,6 +506,38 @@ fn retracing_a_wrapped_path_unwraps_the_tether_and_gives_back_its_length() {
             "{w:?}"
         );
     }
+}
+
+#[test]
+fn a_fault_while_following_returns_a_quick_stopped_rover() {
+    // A drive fault (EMCY) 1 s into a 0.3 m descent: the executor stops following at the
+    // trip and returns only when every drive has acknowledged the quick stop, within the
+    // supervisor's 20 ms of the fault.
+    let mut r = parked(0);
+    r.add_fault("emcy@1.0".parse().unwrap());
+    let plan = axel_hw::executor::PlanInput {
+        waypoints: vec![wp([-0.3, 0.0])],
+        speed_m_s: 0.1,
+        first_index: 0,
+    };
+    let reports = axel_hw::executor::execute(&mut r, &plan, 60.0).unwrap();
+    assert_eq!(reports.len(), 1);
+    assert!(!reports[0].reached, "{reports:?}");
+    let trip = r.master.supervisor.tripped().expect("tripped");
+    let stopped = r
+        .master
+        .all_stopped_at()
+        .expect("every drive quick-stopped");
+    let fault_s = r.outcomes()[0].injected_s;
+    assert!(
+        trip.t_s >= fault_s && stopped - fault_s <= 0.020,
+        "{trip:?} {stopped} {fault_s}"
+    );
+    // A timeout that is no time is refused, naming it.
+    let e = axel_hw::executor::execute(&mut r, &plan, 0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("timeout per waypoint"), "{e}");
 }
 
 /// The first `metres` of a lifted plan's polyline (the last waypoint cut at that length),

@@ -55,7 +55,7 @@ impl PyPlanRun {
 
 #[pymethods]
 impl PyPlanRun {
-    /// Index of each waypoint among those followed (0 = the leg's waypoint `start`).
+    /// Index of each waypoint along the plan's leg (the first is the leg's waypoint `start`).
     #[getter]
     fn index<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
         self.column(py, |w| w.index as u64)
@@ -144,9 +144,8 @@ impl PyPlanRun {
     }
 
     /// Each injected fault that struck by the run's end, as `SimRover.fault_outcomes()` gives
-    /// them. The run returns at the supervisor's stop, before the drives acknowledge their
-    /// quick stop (as `axel hw sim --plan` does): `latency_ms` is then `None` here; run the
-    /// rover on (`run.rover.run(0.05)`) and read `run.rover.fault_outcomes()`.
+    /// them. A run the supervisor stops returns once every drive has acknowledged the quick
+    /// stop (at most 0.1 s after the trip), so `latency_ms` times it.
     #[getter]
     fn faults<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         self.faults.iter().map(|f| outcome_dict(py, f)).collect()
@@ -195,8 +194,8 @@ fn check_timeout(timeout_per_waypoint_s: f64) -> PyResult<f64> {
 /// (default: to the leg's end). `speed_m_s`: driving speed, 0 < v ≤ 0.5. `faults`: specs
 /// `KIND@SECONDS` as the CLI's `--fault` (heartbeat-loss, bus-off, emcy, sensor-stuck,
 /// tension-spike, anchor-slip), seconds of simulated time. The run stops at the first
-/// waypoint not reached within `timeout_per_waypoint_s` or at the supervisor's stop (the
-/// moment it trips: the drives' quick stop completes when the rover is run on).
+/// waypoint not reached within `timeout_per_waypoint_s` or at the supervisor's stop (once
+/// every drive has acknowledged the quick stop).
 /// Runs with the GIL released; Ctrl-C raises `KeyboardInterrupt` at once (the run finishes on
 /// its thread, its result dropped).
 #[pyfunction]

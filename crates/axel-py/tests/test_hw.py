@@ -127,7 +127,7 @@ def test_a_plans_descent_is_followed_at_its_predicted_tension():
     assert len(run) == count, run
     assert run.all_reached and run.reached.all(), run
     assert run.events == [], run.events
-    assert list(run.index) == list(range(count))
+    assert list(run.index) == list(range(start, start + count))  # along the descent
 
     # Where the rover arrived: the plan's waypoints lifted onto the slope, independently.
     wps = plan.descent[start : start + count]
@@ -204,16 +204,13 @@ def test_a_fault_ends_the_run_early_with_a_quick_stop():
     (fault,) = run.faults
     assert fault["kind"] == "emcy" and fault["cause"] == "emcy"
     assert 1.0 <= fault["injected_s"] <= t_event
-    # The run returned at the trip; run on, every drive quick-stops (the faulted one in
-    # fault) within the supervisor's 20 ms.
-    rover = run.rover
-    rover.run(0.05)
-    states = rover.drive_states
-    assert states.count("fault") == 1, states
-    assert states.count("quick-stop-active") == 3, states
-    (fault,) = rover.fault_outcomes()
+    # The run returned once every drive had quick-stopped (the faulted one in fault),
+    # within the supervisor's 20 ms.
     assert fault["all_drives_stopped"] and not fault["already_stopped"], fault
     assert 0.0 < fault["latency_ms"] <= 20.0, fault
+    states = run.rover.drive_states
+    assert states.count("fault") == 1, states
+    assert states.count("quick-stop-active") == 3, states
 
 
 def test_follow_plan_refuses_bad_input_by_name():

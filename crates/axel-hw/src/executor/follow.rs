@@ -31,7 +31,7 @@ use crate::sim::rover::SimRover;
 /// How one waypoint went.
 #[derive(Debug, Clone, Serialize)]
 pub struct WaypointReport {
-    /// Index in the plan.
+    /// Index along the plan's leg (from the input's `first_index`).
     pub index: usize,
     /// Reached (the axle centre within [`ARRIVAL_M`] of it in the slope plane).
     pub reached: bool,
@@ -119,6 +119,10 @@ pub const YAW_RATE_MAX: f64 = 0.5;
 /// yaw ramp of 0.6 rad/s² lagged the pure pursuit enough that it circled the last waypoint
 /// of the L-shaped plan.
 pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
+
+/// How long the executor waits after a trip for every drive's quick-stop acknowledgement
+/// \[s\] (five times the supervisor's 20 ms bound).
+const STOP_WAIT_S: f64 = 0.1;
 
 /// The executor's control step \[s\] (the plant's).
 const DT: f64 = 1e-3;
@@ -300,6 +304,13 @@ pub fn execute(
     plan: &PlanInput,
     timeout_s: f64,
 ) -> Result<Vec<WaypointReport>> {
+    if !(timeout_s.is_finite() && timeout_s > 0.0) {
+        return Err(crate::HwError::InvalidParameter {
+            name: "timeout per waypoint",
+            value: format!("{timeout_s} s"),
+            reason: "must be finite and > 0",
+        });
+    }
     let p0 = rover.world.plant.output().p_in_slope();
     let half_base = rover.world.plant.rover().half_wheel_base();
     let rel = |p: [f64; 2]| [p[0] - p0[0], p[1] - p0[1]];
@@ -345,7 +356,7 @@ pub fn execute(
             rover.set_drive(0.0, 0.0);
         }
         out.push(WaypointReport {
-            index,
+            index: plan.first_index + index,
             reached,
             t_s: rover.now().as_secs_f64(),
             p_in_slope_m: rel(rover.world.plant.output().p_in_slope()),
@@ -374,6 +385,14 @@ pub fn execute(
         rover.run(DT)?;
     }
     rover.set_drive(0.0, 0.0);
+    // After a trip, until every drive has acknowledged the quick stop (the supervisor's
+    // bound is 20 ms; at most STOP_WAIT_S), so that what follows reads a stopped rover.
+    if rover.master.supervisor.tripped().is_some() {
+        let until = rover.now().as_secs_f64() + STOP_WAIT_S;
+        while rover.master.all_stopped_at().is_none() && rover.now().as_secs_f64() < until {
+            rover.run(DT)?;
+        }
+    }
     Ok(out)
 }
 

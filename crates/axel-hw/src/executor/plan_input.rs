@@ -54,6 +54,19 @@ pub struct PlanInput {
     pub waypoints: Vec<Waypoint>,
     /// Driving speed \[m/s\].
     pub speed_m_s: f64,
+    /// The index, along the plan's leg, of the first waypoint (a planner's plan followed
+    /// from a start): the reports count from it. JSON key `first_index`, optional (0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub first_index: usize,
+}
+
+/// Whether `n` is 0 (serde's skip test).
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "serde passes a reference"
+)]
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Which part of a planner's plan to follow.
@@ -160,6 +173,7 @@ impl PlanInput {
         let input = Self {
             waypoints,
             speed_m_s,
+            first_index: start,
         };
         input.check()?;
         Ok(input)

@@ -45,6 +45,7 @@ pub fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
     PlanInput {
         waypoints,
         speed_m_s: full.speed_m_s,
+        first_index: full.first_index,
     }
 }
 
