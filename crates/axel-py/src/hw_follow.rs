@@ -196,12 +196,13 @@ fn check_timeout(timeout_per_waypoint_s: f64) -> PyResult<f64> {
 /// tension-spike, anchor-slip), seconds of simulated time. The run stops at the first
 /// waypoint not reached within `timeout_per_waypoint_s` or at the supervisor's stop (once
 /// every drive has acknowledged the quick stop).
-/// Runs with the GIL released; Ctrl-C raises `KeyboardInterrupt` at once (the run finishes on
-/// its thread, its result dropped).
+/// `progress`: a callable `(stage, done, total)` (waypoints) or `True` for a text bar, after
+/// each waypoint. Runs with the GIL released; Ctrl-C raises `KeyboardInterrupt` at once and
+/// stops the run at its next waypoint.
 #[pyfunction]
 #[pyo3(
-    signature = (plan, *, leg = "descent", start = None, count = None, speed_m_s = 0.1, timeout_per_waypoint_s = 60.0, seed = 0, faults = Vec::new()),
-    text_signature = "(plan, *, leg='descent', start=None, count=None, speed_m_s=0.1, timeout_per_waypoint_s=60.0, seed=0, faults=())"
+    signature = (plan, *, leg = "descent", start = None, count = None, speed_m_s = 0.1, timeout_per_waypoint_s = 60.0, seed = 0, faults = Vec::new(), progress = None),
+    text_signature = "(plan, *, leg='descent', start=None, count=None, speed_m_s=0.1, timeout_per_waypoint_s=60.0, seed=0, faults=(), progress=None)"
 )]
 #[allow(
     clippy::too_many_arguments,
@@ -217,6 +218,7 @@ pub fn follow_plan(
     timeout_per_waypoint_s: f64,
     seed: u64,
     faults: Vec<String>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> Result<PyPlanRun> {
     let leg = Leg::from_str(leg)?;
     let timeout_s = check_timeout(timeout_per_waypoint_s)?;
@@ -246,14 +248,20 @@ pub fn follow_plan(
         ..SimOptions::default()
     };
     let waypoints_to_follow = input.waypoints.len();
-    let (sim, reports) = progress::run(py, None, move |_| -> Result<_, axel_hw::HwError> {
-        let mut sim = SimRover::new(cfg, opts)?;
-        for f in faults {
-            sim.add_fault(f);
-        }
-        let reports = executor::execute(&mut sim, &input, timeout_s)?;
-        Ok((sim, reports))
-    })??;
+    let cb = progress::callback(py, progress, "waypoints")?;
+    let (sim, reports) = progress::run(
+        py,
+        cb.as_ref(),
+        move |sink| -> Result<_, axel_hw::HwError> {
+            let mut sim = SimRover::new(cfg, opts)?;
+            for f in faults {
+                sim.add_fault(f);
+            }
+            let reports =
+                executor::execute_with(&mut sim, &input, timeout_s, &sink.hook("waypoints"))?;
+            Ok((sim, reports))
+        },
+    )??;
     let events = sim
         .master
         .events()

@@ -281,3 +281,24 @@ def test_the_same_run_through_the_cli_gives_the_same_reports(tmp_path):
     for key in ("t_s", "predicted_n", "measured_n", "max_error_n", "max_cross_track_m"):
         np.testing.assert_allclose([w[key] for w in wps], getattr(run, key), atol=1e-9, err_msg=key)
     assert [w["reached"] for w in wps] == list(run.reached)
+
+
+def test_follow_plan_reports_progress_per_waypoint_and_stops_when_the_callback_raises():
+    plan = plane_plan()
+    start = first_with_tether(plan, 10.0)
+    seen = []
+    run = follow_plan(plan, start=start, count=3, progress=lambda stage, done, total: seen.append((stage, done, total)))
+    # After each waypoint: done counts up to the waypoints followed, total is their number.
+    assert [d for s, d, t in seen if s == "waypoints"] == [1, 2, 3], seen
+    assert {t for s, d, t in seen if s == "waypoints"} == {3}, seen
+    assert len(run) == 3
+
+    class Stop(Exception):
+        pass
+
+    def stop_after_first(stage, done, total):
+        if stage == "waypoints" and done >= 1:
+            raise Stop
+
+    with pytest.raises(Stop):
+        follow_plan(plan, start=start, count=3, progress=stop_after_first)

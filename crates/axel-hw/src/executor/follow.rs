@@ -22,6 +22,8 @@
 //!
 //! [`plant_setup`]: super::plant_setup
 
+use std::ops::ControlFlow;
+
 use serde::Serialize;
 
 use super::plan_input::PlanInput;
@@ -304,6 +306,18 @@ pub fn execute(
     plan: &PlanInput,
     timeout_s: f64,
 ) -> Result<Vec<WaypointReport>> {
+    execute_with(rover, plan, timeout_s, &|_, _| ControlFlow::Continue(()))
+}
+
+/// As [`execute`], calling `hook(waypoints done, waypoints in all)` after each waypoint: a
+/// progress report, and a way to stop — on `Break` the rover stops at the executor's ramp
+/// and the reports so far are returned.
+pub fn execute_with(
+    rover: &mut SimRover,
+    plan: &PlanInput,
+    timeout_s: f64,
+    hook: &dyn Fn(usize, usize) -> ControlFlow<()>,
+) -> Result<Vec<WaypointReport>> {
     if !(timeout_s.is_finite() && timeout_s > 0.0) {
         return Err(crate::HwError::InvalidParameter {
             name: "timeout per waypoint",
@@ -373,7 +387,7 @@ pub fn execute(
             wrap_pending: rover.world.plant.wrap_pending(),
             unwrap_pending: anchor_state(rover, w.anchor_in_slope_m) == AnchorState::UnwrapPending,
         });
-        if !reached {
+        if !reached || hook(index + 1, plan.waypoints.len()).is_break() {
             break;
         }
         from = goal;

@@ -562,4 +562,5 @@ def follow_plan(
     timeout_per_waypoint_s: float = 60.0,
     seed: int = 0,
     faults: Sequence[str] = ...,
+    progress: _Progress = None,
 ) -> PlanRun: ...
