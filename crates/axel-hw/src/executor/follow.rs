@@ -229,10 +229,14 @@ fn pursue(
     // Slow within 5 cm of a goal to stop at; turn first where the target is far off the
     // travel.
     let slow = if stop { (to_goal / 0.05).min(1.0) } else { 1.0 };
-    let s = speed * slow * bearing.cos().max(0.0);
-    // Pure pursuit: curvature 2 sin(bearing) / distance at the nominal speed.
-    let yaw =
-        (speed * 2.0 * bearing.sin() / dist.max(LOOKAHEAD_M)).clamp(-YAW_RATE_MAX, YAW_RATE_MAX);
+    // Pure pursuit: curvature 2 sin(bearing) / distance, the yaw rate at the nominal speed.
+    // Where that yaw rate is clamped at YAW_RATE_MAX, the speed comes down with it, so that
+    // the rover still drives the pursuit's arc (at 0.3 m/s an arc of the clamped yaw rate
+    // alone is 0.6 m in radius, and left a segment by 0.22 m after the reversal at the
+    // bottom of a round trip).
+    let curvature = 2.0 * bearing.sin() / dist.max(LOOKAHEAD_M);
+    let yaw = (speed * curvature).clamp(-YAW_RATE_MAX, YAW_RATE_MAX);
+    let s = (speed * slow * bearing.cos().max(0.0)).min(YAW_RATE_MAX / curvature.abs());
     (-sigma * s, yaw)
 }
 
@@ -440,8 +444,12 @@ mod tests {
         let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], 0.05, true);
         let (d, b) = (0.15_f64.hypot(0.1), 0.1_f64.atan2(0.15));
         assert!((yaw - (-0.05 * 2.0 * b.sin() / d)).abs() < 1e-12, "{yaw}");
-        let (_, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], speed, true);
+        // At 0.1 m/s the yaw rate is clamped, and the speed comes down so that the rover
+        // still drives that curvature: yaw / v = 2 sin(bearing) / distance.
+        let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.1], [-2.0, 0.1], speed, true);
         assert!((yaw + YAW_RATE_MAX).abs() < 1e-12, "{yaw}");
+        assert!(v > 0.0 && v < speed * b.cos(), "{v}");
+        assert!((yaw / v + 2.0 * b.sin() / d).abs() < 1e-9, "{v} {yaw}");
         // A target abeam (bearing 90°): turn in place first.
         let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [0.0, 1.0], speed, true);
         assert!(v.abs() < 1e-12 && yaw.abs() > 0.0, "{v} {yaw}");
