@@ -509,6 +509,25 @@ fn retracing_a_wrapped_path_unwraps_the_tether_and_gives_back_its_length() {
 }
 
 #[test]
+fn a_reversal_at_speed_stops_at_the_turn() {
+    // 0.6 m straight down at 0.3 m/s and back up to the start: the rover must brake in
+    // time to stop at the bottom (at the speed ramp's 0.2 m/s² it needs 0.225 m), not
+    // overshoot it and leave the return segment by more than the pursuit's bound.
+    let mut r = parked(12);
+    let plan = axel_hw::executor::PlanInput {
+        waypoints: vec![
+            wp([-0.3, 0.0]),
+            wp([-0.6, 0.0]),
+            wp([-0.3, 0.0]),
+            wp([0.0, 0.0]),
+        ],
+        speed_m_s: 0.3,
+        first_index: 0,
+    };
+    followed(&mut r, &plan);
+}
+
+#[test]
 fn a_fault_while_following_returns_a_quick_stopped_rover() {
     // A drive fault (EMCY) 1 s into a 0.3 m descent: the executor stops following at the
     // trip and returns only when every drive has acknowledged the quick stop, within the

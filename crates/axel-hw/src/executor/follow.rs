@@ -226,9 +226,17 @@ fn pursue(
     let tr = [sigma * h[0], sigma * h[1]];
     // Bearing error of the target from the direction of travel (CCW positive).
     let bearing = (tr[0] * e[1] - tr[1] * e[0]).atan2(tr[0] * e[0] + tr[1] * e[1]);
-    // Slow within 5 cm of a goal to stop at; turn first where the target is far off the
-    // travel.
-    let slow = if stop { (to_goal / 0.05).min(1.0) } else { 1.0 };
+    // Towards a goal to stop at, no faster than stops there at 80 % of the speed ramp's
+    // deceleration (v² / 2a before the middle of the arrival disc: at 0.3 m/s that is
+    // 0.28 m; slowing within a fixed 5 cm, the ramp had the rover overshoot a reversal by
+    // 0.2 m) and slowing within 5 cm; turn first where the target is far off the travel.
+    let slow = if stop {
+        let brake = 0.8 * ACCEL_MAX.0;
+        let v_stop = (2.0 * brake * (to_goal - 0.5 * ARRIVAL_M).max(0.0)).sqrt();
+        (to_goal / 0.05).min(1.0).min(v_stop / speed)
+    } else {
+        1.0
+    };
     // Pure pursuit: curvature 2 sin(bearing) / distance, the yaw rate at the nominal speed.
     // Where that yaw rate is clamped at YAW_RATE_MAX, the speed comes down with it, so that
     // the rover still drives the pursuit's arc (at 0.3 m/s an arc of the clamped yaw rate
@@ -453,12 +461,20 @@ mod tests {
         // A target abeam (bearing 90°): turn in place first.
         let (v, yaw) = pursue([0.0, 0.0], 0.0, [0.0, 0.0], [0.0, 1.0], speed, true);
         assert!(v.abs() < 1e-12 && yaw.abs() > 0.0, "{v} {yaw}");
-        // 1 cm short of a goal straight below: to stop there, a fifth of the speed (slowing
-        // within 5 cm); driving through it, all of it.
-        let (v, _) = pursue([0.0, 0.0], 0.0, [1.0, 0.0], [-0.01, 0.0], speed, true);
-        assert!((v - 0.2 * speed).abs() < 1e-12, "{v}");
-        let (v, _) = pursue([0.0, 0.0], 0.0, [1.0, 0.0], [-0.01, 0.0], speed, false);
-        assert!((v - speed).abs() < 1e-12, "{v}");
+        // Short of a goal straight below, to stop there: no faster than stops at 80 % of
+        // the ramp's deceleration before the middle of the arrival disc, √(2 · 0.16 · (d −
+        // 0.01)), and slowing within 5 cm (d / 0.05 of the speed). At 4 cm: 0.098 m/s, and
+        // 0.8 of 0.1 m/s; at 20 cm, 0.25 m/s: under 0.3 m/s, above 0.1 m/s. Driving through
+        // it: all of the speed.
+        let v_at = |d: f64, speed: f64, stop: bool| {
+            pursue([0.0, 0.0], 0.0, [1.0, 0.0], [-d, 0.0], speed, stop).0
+        };
+        assert!((v_at(0.04, 0.1, true) - 0.08).abs() < 1e-12);
+        let brake = |d: f64| (2.0 * 0.16 * (d - 0.01_f64)).sqrt();
+        assert!((v_at(0.2, 0.3, true) - brake(0.2)).abs() < 1e-12);
+        assert!((v_at(0.2, 0.1, true) - 0.1).abs() < 1e-12);
+        assert!(v_at(0.01, 0.1, true).abs() < 1e-12);
+        assert!((v_at(0.01, speed, false) - speed).abs() < 1e-12);
     }
 
     #[test]
