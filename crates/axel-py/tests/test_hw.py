@@ -246,13 +246,14 @@ def test_follow_plan_refuses_bad_input_by_name():
 
 
 def axel_cli() -> str | None:
-    """The ``axel`` program that ``cargo test``/``cargo build`` left (or ``$AXEL_BIN``)."""
-    root = pathlib.Path(__file__).resolve().parents[3]
+    """The ``axel`` program given as ``$AXEL_BIN``, else the newer of the ones ``cargo
+    test``/``cargo build`` left (a stale build of the other profile would disagree)."""
     given = os.environ.get("AXEL_BIN")
-    for p in (given, root / "target/debug/axel", root / "target/release/axel"):
-        if p and pathlib.Path(p).is_file():
-            return str(p)
-    return None
+    if given and pathlib.Path(given).is_file():
+        return given
+    root = pathlib.Path(__file__).resolve().parents[3]
+    built = [p for p in (root / "target/debug/axel", root / "target/release/axel") if p.is_file()]
+    return str(max(built, key=lambda p: p.stat().st_mtime)) if built else None
 
 
 def test_the_same_run_through_the_cli_gives_the_same_reports(tmp_path):
