@@ -71,7 +71,7 @@ pub struct SimArgs {
     /// Record frames and telemetry to this MCAP file.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Follow this plan in x and y — a `plan.json` of `axel plan` (its descent), or the
+    /// Follow this plan in x and y — a `plan.json` of `axel plan` (the leg of --leg), or the
     /// executor's own JSON: `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y],
     /// "tension_n": T, "anchor_in_slope_m": [x, y]}]}` (slope frame, x up-slope, y across,
     /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting per
