@@ -77,8 +77,8 @@ pub struct SimArgs {
     /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting per
     /// waypoint the cross-track error, the measured against the predicted tension, the
     /// anchor point the tether pulled from (`anchor_in_slope_m`, from a₀) and whether a
-    /// wrap the plan asked for is still pending (`wrap_pending`), instead of driving at
-    /// --speed.
+    /// wrap or an unwrap the plan asked for is still pending (`wrap_pending`,
+    /// `unwrap_pending`), instead of driving at --speed.
     #[arg(long, conflicts_with_all = ["runs", "serve_slcan"])]
     pub plan: Option<PathBuf>,
     /// Which part of a `plan.json` of `axel plan` to follow: `descent`, `ascent` (from the
