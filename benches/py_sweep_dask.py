@@ -2,15 +2,15 @@
 worker (one thread each, separate processes, each worker's planner threads limited to its
 one thread by ``axel.sweep.worker_env``), target ≥ 1.6× faster on 2.
 
-The DEM is the §4.7 wall cut to 300 m × 900 m (`--length-m` for a longer strip: the goals
-move down it in proportion, so each plan's descent is longer and heavier); 4 values of μ × 16 goals = 64
-plans. Each
+The DEM is the §4.7 wall cut to 300 m wide strips, 900 m and 1600 m long by default
+(`--length-m L ...`: the goals move down each strip in proportion, so each plan's descent is
+longer and heavier on a longer strip); 4 values of μ × 16 goals = 64 plans. Each
 configuration runs `--runs` times on its own cluster (workers warmed by one small sweep
 first); medians, the speed-up, the cores the workers really got (their CPU seconds over
 the wall time) and the load average are printed. On a machine with fewer
 free cores than workers the speed-up cannot reach 2: read it beside the load average.
 
-    python benches/py_sweep_dask.py [--runs 3] [--length-m 900]
+    python benches/py_sweep_dask.py [--runs 5] [--length-m 900 1600]
 """
 
 import argparse
@@ -57,27 +57,30 @@ def timed(n_workers: int, dem: axel.Dem, goals: list, runs: int) -> tuple[list[f
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--runs", type=int, default=5)
     ap.add_argument(
         "--length-m",
         type=float,
-        default=900.0,
-        help="length of the wall strip, metres (longer: heavier plans, less Dask overhead per plan)",
+        nargs="+",
+        default=[900.0, 1600.0],
+        help="lengths of the wall strip, metres, each measured in turn (longer: heavier plans, "
+        "less Dask overhead per plan)",
     )
     args = ap.parse_args()
-    dem = axel.synthetic_wall(width_m=300.0, length_m=args.length_m)
     print(f"load average before: {os.getloadavg()}  cpus: {os.cpu_count()}")
-    goals = goals_for(args.length_m)
-    one, c1 = timed(1, dem, goals, args.runs)
-    two, c2 = timed(2, dem, goals, args.runs)
-    m1, m2 = statistics.median(one), statistics.median(two)
-    # Cores the workers really got: their CPU seconds over the wall time (2 workers on 2 idle
-    # cores would show about 2).
-    print(f"1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}  cores used {statistics.median(c1):.2f}")
-    print(f"2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}  cores used {statistics.median(c2):.2f}")
-    print(f"speed-up 2 vs 1 workers: {m1 / m2:.2f}x  (target >= 1.6)")
+    for length_m in args.length_m:
+        dem = axel.synthetic_wall(width_m=300.0, length_m=length_m)
+        goals = goals_for(length_m)
+        one, c1 = timed(1, dem, goals, args.runs)
+        two, c2 = timed(2, dem, goals, args.runs)
+        m1, m2 = statistics.median(one), statistics.median(two)
+        # Cores the workers really got: their CPU seconds over the wall time (2 workers on 2
+        # idle cores would show about 2).
+        print(f"strip {length_m:.0f} m ({m1 / 64 * 1e3:.0f} ms a plan on 1 worker):")
+        print(f"  1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}  cores used {statistics.median(c1):.2f}")
+        print(f"  2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}  cores used {statistics.median(c2):.2f}")
+        print(f"  speed-up 2 vs 1 workers: {m1 / m2:.2f}x  (target >= 1.6)")
     print(f"load average after: {os.getloadavg()}")
-
 
 if __name__ == "__main__":
     main()
