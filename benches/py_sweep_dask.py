@@ -7,13 +7,15 @@ The DEM is the §4.7 wall cut to 300 m wide strips, 900 m and 1600 m long by def
 longer and heavier on a longer strip); 4 values of μ × 16 goals = 64 plans. Each
 configuration runs `--runs` times on its own cluster (workers warmed by one small sweep
 first); medians, the speed-up, the cores the workers really got (their CPU seconds over
-the wall time) and the load average are printed. On a machine with fewer
+the wall time) and the load average are printed, and beside them the machine's own limit:
+the same 64 plans split over 2 plain processes against 1, without Dask. On a machine with fewer
 free cores than workers the speed-up cannot reach 2: read it beside the load average.
 
     python benches/py_sweep_dask.py [--runs 5] [--length-m 900 1600]
 """
 
 import argparse
+import multiprocessing
 import os
 import statistics
 import time
@@ -55,6 +57,44 @@ def timed(n_workers: int, dem: axel.Dem, goals: list, runs: int) -> tuple[list[f
     return times, cores
 
 
+def _plan_share(job: tuple[float, list, int, int]) -> float:
+    """In a fresh process (one planner thread): the plans ``k, k + n, …`` of the 64, timed."""
+    length_m, goals, k, n = job
+    dem = axel.synthetic_wall(width_m=300.0, length_m=length_m)
+    planners = {mu: axel.Planner(dem, mu=mu) for mu in MUS}
+    jobs = [(mu, g) for mu in MUS for g in goals][k::n]
+    t0 = time.perf_counter()
+    for mu, g in jobs:
+        try:
+            planners[mu].plan(ANCHOR, g)
+        except axel.InfeasiblePlan:
+            pass
+    return time.perf_counter() - t0
+
+
+def ceiling(length_m: float, goals: list, runs: int) -> float:
+    """The machine's own limit, without Dask: the 64 plans split over 2 plain processes
+    against all in 1 (each timed from its first plan, so process start-up is not counted):
+    the median of 1 process's time over the slower of the 2."""
+    ctx = multiprocessing.get_context("spawn")
+    ratios = []
+    env = os.environ.get("RAYON_NUM_THREADS")
+    os.environ["RAYON_NUM_THREADS"] = "1"
+    try:
+        for _ in range(runs):
+            with ctx.Pool(1) as pool:
+                (one,) = pool.map(_plan_share, [(length_m, goals, 0, 1)])
+            with ctx.Pool(2) as pool:
+                two = max(pool.map(_plan_share, [(length_m, goals, 0, 2), (length_m, goals, 1, 2)]))
+            ratios.append(one / two)
+    finally:
+        if env is None:
+            os.environ.pop("RAYON_NUM_THREADS", None)
+        else:
+            os.environ["RAYON_NUM_THREADS"] = env
+    return statistics.median(ratios)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=5)
@@ -80,6 +120,9 @@ def main() -> None:
         print(f"  1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}  cores used {statistics.median(c1):.2f}")
         print(f"  2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}  cores used {statistics.median(c2):.2f}")
         print(f"  speed-up 2 vs 1 workers: {m1 / m2:.2f}x  (target >= 1.6)")
+        limit = ceiling(length_m, goals, args.runs)
+        print(f"  the machine without Dask, 2 vs 1 plain processes: {limit:.2f}x "
+              f"(Dask reaches {m1 / m2 / limit:.0%} of it)")
     print(f"load average after: {os.getloadavg()}")
 
 if __name__ == "__main__":
