@@ -30,13 +30,32 @@ use crate::progress;
 /// the order driven; a run that stopped early — a waypoint not reached in time, or the
 /// supervisor's stop — ends with the waypoint it did not reach), the supervisor's events,
 /// the injected faults' outcomes, and the rover itself (a `SimRover` to keep driving or read).
+/// It pickles without its rover (a simulation in progress does not travel): an unpickled
+/// run has the same reports, events and faults, and `rover` None.
 #[pyclass(name = "PlanRun", module = "axel._axel", frozen)]
 pub struct PyPlanRun {
+    record: RunRecord,
+    rover: Option<Py<PySimRover>>,
+}
+
+/// What a `PlanRun` holds besides its rover, as it pickles (JSON).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RunRecord {
     reports: Vec<WaypointReport>,
     waypoints_to_follow: usize,
     events: Vec<(f64, String)>,
     faults: Vec<FaultOutcome>,
-    rover: Py<PySimRover>,
+}
+
+/// Rebuilds a pickled `PlanRun` (see `PlanRun.__reduce__`), without its rover.
+#[pyfunction]
+fn _plan_run_from_json(text: &str) -> PyResult<PyPlanRun> {
+    let record = serde_json::from_str(text)
+        .map_err(|e| PyValueError::new_err(format!("a pickled PlanRun: {e}")))?;
+    Ok(PyPlanRun {
+        record,
+        rover: None,
+    })
 }
 
 impl PyPlanRun {
@@ -45,7 +64,8 @@ impl PyPlanRun {
         py: Python<'py>,
         f: impl Fn(&WaypointReport) -> T,
     ) -> Bound<'py, PyArray1<T>> {
-        self.reports
+        self.record
+            .reports
             .iter()
             .map(f)
             .collect::<Vec<_>>()
@@ -70,7 +90,8 @@ impl PyPlanRun {
     /// Whether every waypoint of the leg (from `start`, at most `count`) was reached.
     #[getter]
     fn all_reached(&self) -> bool {
-        self.reports.len() == self.waypoints_to_follow && self.reports.iter().all(|w| w.reached)
+        self.record.reports.len() == self.record.waypoints_to_follow
+            && self.record.reports.iter().all(|w| w.reached)
     }
 
     /// Simulated time at arrival (or when the run gave up on it), s.
@@ -83,7 +104,7 @@ impl PyPlanRun {
     /// start, m.
     #[getter]
     fn p_in_slope_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let p: Vec<[f64; 2]> = self.reports.iter().map(|w| w.p_in_slope_m).collect();
+        let p: Vec<[f64; 2]> = self.record.reports.iter().map(|w| w.p_in_slope_m).collect();
         array_of(py, &p)
     }
 
@@ -121,7 +142,12 @@ impl PyPlanRun {
     /// a₀ (`[0, 0]` for a₀ itself), m.
     #[getter]
     fn anchor_in_slope_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let a: Vec<[f64; 2]> = self.reports.iter().map(|w| w.anchor_in_slope_m).collect();
+        let a: Vec<[f64; 2]> = self
+            .record
+            .reports
+            .iter()
+            .map(|w| w.anchor_in_slope_m)
+            .collect();
         array_of(py, &a)
     }
 
@@ -140,7 +166,7 @@ impl PyPlanRun {
     /// The supervisor's events as (time_s, cause), as `SimRover.events()` gives them.
     #[getter]
     fn events(&self) -> Vec<(f64, String)> {
-        self.events.clone()
+        self.record.events.clone()
     }
 
     /// Each injected fault that struck by the run's end, as `SimRover.fault_outcomes()` gives
@@ -148,26 +174,40 @@ impl PyPlanRun {
     /// stop (at most 0.1 s after the trip), so `latency_ms` times it.
     #[getter]
     fn faults<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.faults.iter().map(|f| outcome_dict(py, f)).collect()
+        self.record
+            .faults
+            .iter()
+            .map(|f| outcome_dict(py, f))
+            .collect()
     }
 
-    /// The simulated rover after the run (the same object every time).
+    /// The simulated rover after the run (the same object every time); None for a run
+    /// that was unpickled.
     #[getter]
-    fn rover(&self, py: Python<'_>) -> Py<PySimRover> {
-        self.rover.clone_ref(py)
+    fn rover(&self, py: Python<'_>) -> Option<Py<PySimRover>> {
+        self.rover.as_ref().map(|r| r.clone_ref(py))
+    }
+
+    /// Pickles its reports, events and faults as JSON (not its rover).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<crate::Reduce<'py, (String,)>> {
+        let py = slf.py();
+        let rebuild = py.import("axel._axel")?.getattr("_plan_run_from_json")?;
+        let text = serde_json::to_string(&slf.get().record)
+            .map_err(|e| PyValueError::new_err(format!("a PlanRun as JSON: {e}")))?;
+        Ok((rebuild, (text,)))
     }
 
     /// The number of waypoint reports.
     fn __len__(&self) -> usize {
-        self.reports.len()
+        self.record.reports.len()
     }
 
     fn __repr__(&self) -> String {
-        let reached = self.reports.iter().filter(|w| w.reached).count();
+        let reached = self.record.reports.iter().filter(|w| w.reached).count();
         format!(
             "PlanRun({reached} of {} waypoints reached, {} supervisor events)",
-            self.waypoints_to_follow,
-            self.events.len()
+            self.record.waypoints_to_follow,
+            self.record.events.len()
         )
     }
 }
@@ -270,16 +310,19 @@ pub fn follow_plan(
         .collect();
     let faults = sim.outcomes();
     Ok(PyPlanRun {
-        reports,
-        waypoints_to_follow,
-        events,
-        faults,
-        rover: Py::new(py, PySimRover::from(sim))?,
+        record: RunRecord {
+            reports,
+            waypoints_to_follow,
+            events,
+            faults,
+        },
+        rover: Some(Py::new(py, PySimRover::from(sim))?),
     })
 }
 
 /// Adds `follow_plan` and `PlanRun` to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPlanRun>()?;
+    m.add_function(wrap_pyfunction!(_plan_run_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(follow_plan, m)?)
 }

@@ -303,3 +303,19 @@ def test_follow_plan_reports_progress_per_waypoint_and_stops_when_the_callback_r
 
     with pytest.raises(Stop):
         follow_plan(plan, start=start, count=3, progress=stop_after_first)
+
+
+def test_a_plan_run_pickles_without_its_rover():
+    import pickle
+
+    plan = plane_plan()
+    run = follow_plan(plan, start=first_with_tether(plan, 10.0), count=2, faults=("emcy@1.0",))
+    back = pickle.loads(pickle.dumps(run))
+    assert back.rover is None and run.rover is not None
+    assert repr(back) == repr(run) and len(back) == len(run)
+    for name in ("index", "reached", "t_s", "p_in_slope_m", "predicted_n", "measured_n", "max_error_n",
+                 "max_cross_track_m", "rms_cross_track_m", "anchor_in_slope_m", "wrap_pending", "unwrap_pending"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(run, name), err_msg=name)
+    assert back.events == run.events and back.faults == run.faults and run.faults
+    with pytest.raises(ValueError, match="pickled PlanRun"):
+        axel._axel._plan_run_from_json("{")

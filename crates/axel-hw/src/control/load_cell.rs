@@ -133,7 +133,7 @@ impl LowPass {
 }
 
 /// Why a reading is not believed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Implausible {
     /// The same raw value too many samples in a row (a live bridge always has noise).

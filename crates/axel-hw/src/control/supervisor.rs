@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use super::load_cell::Implausible;
 
 /// Why the supervisor stopped the rover.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "cause", rename_all = "kebab-case")]
 pub enum Cause {
     /// Tension above rating / safety factor.
@@ -83,7 +83,7 @@ impl SupervisorParams {
 }
 
 /// A logged supervisor event.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Event {
     /// When it was detected (master clock) \[s\].
     pub t_s: f64,

@@ -24,14 +24,14 @@
 
 use std::ops::ControlFlow;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::plan_input::PlanInput;
 use crate::error::Result;
 use crate::sim::rover::SimRover;
 
 /// How one waypoint went.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WaypointReport {
     /// Index along the plan's leg (from the input's `first_index`).
     pub index: usize,

@@ -8,7 +8,7 @@
 
 use std::time::Duration;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::drive::{DriveParams, SimDrive};
 use super::fault::{FaultKind, FaultSpec};
@@ -250,7 +250,7 @@ impl World {
 }
 
 /// The measured outcome of one injected fault.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FaultOutcome {
     /// The fault.
     pub kind: FaultKind,
