@@ -314,6 +314,22 @@ fn sim_follows_a_plan_and_compares_tension() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // At most one waypoint; none is refused.
+    let v = json(
+        &axel()
+            .args(["hw", "sim", "--json", "--plan-count", "1", "--plan"])
+            .arg(&plan)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(v["waypoints"].as_array().unwrap().len(), 1, "{v}");
+    let out = axel()
+        .args(["hw", "sim", "--plan-count", "0", "--plan"])
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("plan-count"));
     // So does a leg; and a leg has a name.
     for (leg, says) in [
         ("ascent", "a leg applies"),

@@ -93,6 +93,9 @@ pub struct SimArgs {
     /// whose tether from a₀ is at least 3 m long, on the ascent its first (the goal).
     #[arg(long)]
     pub plan_start: Option<usize>,
+    /// Follow at most this many waypoints of the leg (from the start; default: to its end).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub plan_count: Option<u64>,
     /// Driving speed along a `plan.json`'s leg, m/s.
     #[arg(long, default_value_t = 0.1)]
     pub plan_speed_m_s: f64,
@@ -324,9 +327,13 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let rover = axel_plan::PlanParams::default().rover;
-        let (plan, setup) =
+        let (mut plan, setup) =
             PlanInput::with_plant(&text, a.plan_speed_m_s, a.leg, a.plan_start, &rover)
                 .with_context(|| format!("in {}", path.display()))?;
+        if let Some(n) = a.plan_count {
+            plan.waypoints
+                .truncate(usize::try_from(n).unwrap_or(usize::MAX));
+        }
         let mut cfg = cfg;
         if setup.is_some()
             && let Some(first) = plan.waypoints.first()
