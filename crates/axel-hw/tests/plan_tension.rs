@@ -256,7 +256,7 @@ fn run_leg(
 }
 
 #[test]
-fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
+fn a_planner_plan_along_a_box_corner_wraps_where_the_plan_does() {
     let (plan, params) = wrap_plan();
     assert_eq!(
         plan.intermediate_anchors.len(),
@@ -271,7 +271,7 @@ fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
         "a₁ {a1:?}, {from_a0} m from a₀"
     );
     // The plant set up at the last waypoint still on a₀'s tether on the 35° part (16.6 m
-    // out), then the next two waypoints (8.5 m at 0.2 m/s).
+    // out), then the next four waypoints (19 m at 0.2 m/s).
     let start = plan
         .descent
         .iter()
@@ -288,23 +288,26 @@ fn a_planner_plan_grazing_a_box_corner_is_followed_in_its_band() {
             .is_none()
     );
     let mut input = PlanInput::from_plan_at(&plan, Leg::Descent, start, 0.2).unwrap();
-    input.waypoints.truncate(wraps_at + 2);
+    input.waypoints.truncate(wraps_at + 4);
     let (mut r, reports) = run_leg(&plan, &params, Leg::Descent, start, &input, 23);
     // The plant's tether pulled from the anchor the plan's does (the executor reports the
     // anchor point, relative to a₀, as the plan's waypoint gives it), or says that a wrap
-    // or an unwrap is pending. Here the plan's path runs along the line from a₀ through a₁
-    // within centimetres (a₁ at the first waypoint, a₀ at the next, a₁ again after): the
-    // plan's tether grazes the grown box's corner, whose body the plant does not have (its
-    // wrap point is a pole that the tether's line must sweep over), so a pending wrap is
-    // what the plant may honestly report there; it must never pull from another anchor.
-    for (w, p) in reports.iter().zip(&input.waypoints) {
-        let want = p.anchor_in_slope_m.unwrap_or([0.0, 0.0]);
+    // or an unwrap is pending. The plan's path runs along the line from a₀ through a₁: a₁
+    // at the first waypoint (its tether grazes the grown box's corner, 2 cm on the clear
+    // side of the straight line: the plant's wrap is pending there), a₀ at the next, a₁
+    // again at the two after, where the straight line from a₀ passes 14 cm and more
+    // through the box's side of the corner: the plant, told the side the tether turns to,
+    // wraps a₁ there at once (a corner point alone would never be swept).
+    assert_eq!(input.waypoints[wraps_at + 1].anchor_in_slope_m, None);
+    for w in &reports[wraps_at + 1..] {
+        let want = input.waypoints[w.index - start].anchor_in_slope_m;
         assert!(
-            common::same_anchor(w.anchor_in_slope_m, want) || w.wrap_pending || w.unwrap_pending,
+            common::same_anchor(w.anchor_in_slope_m, want.unwrap_or([0.0, 0.0])),
             "{w:?} vs {want:?}"
         );
+        assert!(!w.wrap_pending && !w.unwrap_pending, "{w:?}");
     }
-    assert_eq!(input.waypoints[wraps_at + 1].anchor_in_slope_m, None);
+    assert!(input.waypoints[wraps_at + 2].anchor_in_slope_m.is_some());
     assert_eq!(reports[0].anchor_in_slope_m, [0.0, 0.0]);
     // The tension is continuous through the wrap: no cycle-to-cycle change above 1 N
     // (≈ 2.5 % of the prediction; the wrap keeps the lying tether's strain, and meets the

@@ -207,6 +207,7 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
                 p_in_slope_m: [-0.1 * f64::from(k), 0.0],
                 tension_n: predicted,
                 anchor_in_slope_m: None,
+                anchor_turn_ccw: None,
             })
             .collect(),
         speed_m_s: 0.1,
@@ -236,6 +237,7 @@ fn wp(p: [f64; 2]) -> axel_hw::executor::Waypoint {
             .unwrap()
             .tension_n,
         anchor_in_slope_m: None,
+        anchor_turn_ccw: None,
     }
 }
 

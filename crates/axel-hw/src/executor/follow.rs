@@ -282,7 +282,12 @@ fn tether_bearing(rover: &SimRover) -> f64 {
 /// (the plan's tether went back to an anchor the plant holds: the path crossed back over
 /// the line, or the plant unwrapped a little before the plan). `p0`: the rover's start,
 /// in place of a₀ for an untethered plant.
-fn ask_wrap(rover: &mut SimRover, want: Option<[f64; 2]>, p0: [f64; 2]) -> Result<()> {
+fn ask_wrap(
+    rover: &mut SimRover,
+    want: Option<[f64; 2]>,
+    turn_ccw: Option<bool>,
+    p0: [f64; 2],
+) -> Result<()> {
     let a0 = rover
         .world
         .plant
@@ -294,7 +299,7 @@ fn ask_wrap(rover: &mut SimRover, want: Option<[f64; 2]>, p0: [f64; 2]) -> Resul
             let plant = &mut rover.world.plant;
             let same = |q: [f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]) < SAME_POINT_M;
             if !plant.pending_wrap_point().is_some_and(same) {
-                plant.wrap_when_swept(point)?;
+                plant.wrap_when_reached(point, turn_ccw)?;
             }
         }
         _ => rover.world.plant.cancel_wrap(),
@@ -345,7 +350,7 @@ pub fn execute_with(
     // The command (speed, yaw rate), ramped across waypoints.
     let mut cmd = (0.0, 0.0);
     for (index, w) in plan.waypoints.iter().enumerate() {
-        ask_wrap(rover, w.anchor_in_slope_m, p0)?;
+        ask_wrap(rover, w.anchor_in_slope_m, w.anchor_turn_ccw, p0)?;
         let goal = w.p_in_slope_m;
         let next = plan.waypoints.get(index + 1).map(|n| n.p_in_slope_m);
         let stop = !passes_through(from, goal, next);

@@ -44,6 +44,13 @@ pub struct Waypoint {
     /// for a wrap.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor_in_slope_m: Option<[f64; 2]>,
+    /// Which way the tether turns round that anchor, if known: counter-clockwise in the
+    /// slope frame (x up-slope, y across) — its obstacle's side of the tether. A plan's
+    /// intermediate anchors carry it; with it the plant wraps at once where the tether's
+    /// line already passes through the obstacle's side of the point. JSON key
+    /// `anchor_turn_ccw`, optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor_turn_ccw: Option<bool>,
 }
 
 /// What the executor follows.
@@ -168,6 +175,7 @@ impl PlanInput {
                 p_in_slope_m: onto.offset(first.point, w.point),
                 tension_n,
                 anchor_in_slope_m: immediate_from_a0(plan, onto, w),
+                anchor_turn_ccw: turn_ccw(plan, onto, w),
             });
         }
         let input = Self {
@@ -321,6 +329,22 @@ impl OntoPlane {
         let s = axel_dyn::slope_from_map([to[0] - from[0], down, 0.0]);
         [s[0], s[1]]
     }
+}
+
+/// Which way the waypoint's tether turns round its most immediate anchor when that is one
+/// of the plan's intermediate anchors with a known side, counter-clockwise in the slope
+/// frame: the plan's `Side` is seen from above in the DEM frame (Left: counter-clockwise),
+/// and the map onto the plane turns the sense over when it mirrors (its determinant < 0:
+/// a plane falling with y).
+fn turn_ccw(plan: &axel_plan::Plan, onto: OntoPlane, w: &axel_plan::Waypoint) -> Option<bool> {
+    let j = w.anchor_index.filter(|&j| j >= 1)?;
+    let side = plan.intermediate_anchors.get(j - 1)?.side?;
+    let (e1, e2) = (
+        onto.offset([0.0; 2], [1.0, 0.0]),
+        onto.offset([0.0; 2], [0.0, 1.0]),
+    );
+    let mirrors = e1[0] * e2[1] - e1[1] * e2[0] < 0.0;
+    Some((side == axel_plan::Side::Left) != mirrors)
 }
 
 /// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off

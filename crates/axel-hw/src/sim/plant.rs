@@ -21,7 +21,9 @@
 //! tether from the previous anchor point to it lies still on the ground with the strain it
 //! had (no friction on it: no capstan effect), and the free segment beyond pulls the rover.
 //! The tether is stiff (`EA / l`: a millimetre of length is hundreds of newtons), so a wrap
-//! is taken where the line meets the point, not where the plan says the rover is. The wraps
+//! is taken where the line meets the point, not where the plan says the rover is; told the
+//! side the tether turns to there (a plan's anchors carry their obstacle's side), a line
+//! that already passes through that side of the point wraps at once. The wraps
 //! stack up (a₀, a₁, …), and the last one unwraps by itself when the tether straightens
 //! there: when the arm's tip crosses the line from the previous anchor point through the
 //! wrap, to the side opposite its turn, beyond the wrap (the ascent retracing the descent,
@@ -334,6 +336,21 @@ impl Plant {
     /// strain (so the tension is continuous). Errors if untethered or not finite. A later
     /// call replaces a wrap still pending.
     pub fn wrap_when_swept(&mut self, point_in_slope: [f64; 2]) -> Result<()> {
+        self.wrap_when_reached(point_in_slope, None)
+    }
+
+    /// As [`Plant::wrap_when_swept`], knowing which way the tether turns round the point
+    /// once wrapped (`turn_ccw`: counter-clockwise in the slope frame, x up-slope, y across;
+    /// the side its obstacle's body lies on): a free segment whose line already passes the
+    /// point on the side the turn bends to runs through the obstacle's body, so it wraps at
+    /// once (where the point lies between the anchor point and the tip) instead of waiting
+    /// for a sweep that will not come. (The plant's obstacle is its corner point only; a
+    /// plan's tether that grazes an obstacle's edge is held by the body.)
+    pub fn wrap_when_reached(
+        &mut self,
+        point_in_slope: [f64; 2],
+        turn_ccw: Option<bool>,
+    ) -> Result<()> {
         if self.sim.anchor_in_slope().is_none() || !point_in_slope.iter().all(|v| v.is_finite()) {
             return Err(crate::HwError::InvalidParameter {
                 name: "wrap point",
@@ -341,7 +358,11 @@ impl Plant {
                 reason: "a wrap needs a tethered plant and a finite point",
             });
         }
-        self.pending_wrap = Some((point_in_slope, self.side_of_tether(point_in_slope).0));
+        let side = self.side_of_tether(point_in_slope).0;
+        // Wrapped, the point lies on the side opposite the turn of the line from the anchor
+        // point to the tip (Wrap::turn); there already, it is held now (side 0: at once).
+        let through_body = turn_ccw.is_some_and(|ccw| side * if ccw { 1.0 } else { -1.0 } < 0.0);
+        self.pending_wrap = Some((point_in_slope, if through_body { 0.0 } else { side }));
         self.check_wrap()
     }
 
