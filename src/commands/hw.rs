@@ -334,23 +334,9 @@ fn sim(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             plan.waypoints
                 .truncate(usize::try_from(n).unwrap_or(usize::MAX));
         }
-        let mut cfg = cfg;
-        if setup.is_some()
-            && let Some(first) = plan.waypoints.first()
-        {
-            cfg.tension.setpoint_n = first.tension_n;
-        }
-        let opts = SimOptions {
-            seed: a.seed,
-            slope: a.slope_deg.to_radians(),
-            drive_speed: 0.0,
-            plant: setup,
-            ..SimOptions::default()
-        };
-        let mut rover = SimRover::new(cfg, opts).context("starting the simulated rover")?;
-        for f in faults {
-            rover.add_fault(f);
-        }
+        let mut rover =
+            executor::rover_to_follow(cfg, &plan, setup, a.slope_deg.to_radians(), a.seed, faults)
+                .context("starting the simulated rover")?;
         let reports = executor::execute(&mut rover, &plan, a.seconds)?;
         let value = serde_json::json!({"waypoints": reports, "events": rover.master.events(), "faults": rover.outcomes()});
         return out.emit(&value, || {

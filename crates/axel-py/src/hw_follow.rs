@@ -1,8 +1,8 @@
 //! Python wrapper of the plan executor (`axel.hw.follow_plan`, `axel.hw.PlanRun`): a leg of
 //! an `axel.Plan` followed by the simulated rover set up as the plan has it there — the same
 //! path as `axel hw sim --plan plan.json --leg … --plan-start … --plan-speed-m-s …`
-//! (`PlanInput::with_plant` with the planner's default rover, the tension set-point at the
-//! first waypoint's prediction, `executor::execute`), on its own thread with the GIL released.
+//! (`PlanInput::with_plant_of` with the planner's default rover, `executor::rover_to_follow`,
+//! `executor::execute_with`), on its own thread with the GIL released.
 //!
 //! Frames: the reports are in the thesis slope frame (x up-slope, y across) of the plant's
 //! one plane, relative to the start waypoint (positions) or to a₀ (anchors).
@@ -14,7 +14,7 @@ use std::str::FromStr;
 use axel_hw::config::RoverConfig;
 use axel_hw::executor::{self, Leg, PlanInput, WaypointReport};
 use axel_hw::sim::fault::FaultSpec;
-use axel_hw::sim::rover::{FaultOutcome, SimOptions, SimRover};
+use axel_hw::sim::rover::{FaultOutcome, SimOptions};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -269,34 +269,27 @@ pub fn follow_plan(
         .iter()
         .map(|f| FaultSpec::from_str(f))
         .collect::<std::result::Result<Vec<_>, _>>()?;
-    // The plan as `axel hw sim --plan` reads it from its file.
-    let text = serde_json::to_string(&*plan.get().inner)
-        .map_err(|e| PyValueError::new_err(format!("the plan as JSON: {e}")))?;
+    // The plan and its plant as `axel hw sim --plan` takes them from its file.
     let rover = axel_plan::PlanParams::default().rover;
-    let (mut input, setup) = PlanInput::with_plant(&text, speed_m_s, leg, start, &rover)?;
+    let (mut input, setup) =
+        PlanInput::with_plant_of(&plan.get().inner, speed_m_s, leg, start, &rover)?;
     if let Some(k) = count {
         input.waypoints.truncate(k);
     }
-    let mut cfg = RoverConfig::axel2();
-    if let Some(first) = input.waypoints.first() {
-        cfg.tension.setpoint_n = first.tension_n;
-    }
-    let opts = SimOptions {
-        seed,
-        drive_speed: 0.0,
-        plant: setup,
-        ..SimOptions::default()
-    };
     let waypoints_to_follow = input.waypoints.len();
     let cb = progress::callback(py, progress, "waypoints")?;
     let (sim, reports) = progress::run(
         py,
         cb.as_ref(),
         move |sink| -> Result<_, axel_hw::HwError> {
-            let mut sim = SimRover::new(cfg, opts)?;
-            for f in faults {
-                sim.add_fault(f);
-            }
+            let mut sim = executor::rover_to_follow(
+                RoverConfig::axel2(),
+                &input,
+                Some(setup),
+                SimOptions::default().slope,
+                seed,
+                faults,
+            )?;
             let reports =
                 executor::execute_with(&mut sim, &input, timeout_s, &sink.hook("waypoints"))?;
             Ok((sim, reports))

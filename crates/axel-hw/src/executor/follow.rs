@@ -27,8 +27,11 @@ use std::ops::ControlFlow;
 use serde::{Deserialize, Serialize};
 
 use super::plan_input::PlanInput;
+use crate::config::RoverConfig;
 use crate::error::Result;
-use crate::sim::rover::SimRover;
+use crate::sim::fault::FaultSpec;
+use crate::sim::plant::PlantSetup;
+use crate::sim::rover::{SimOptions, SimRover};
 
 /// How one waypoint went.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,6 +73,11 @@ pub struct WaypointReport {
 /// the plant's a₀ and read back differs from itself by rounding only).
 const SAME_POINT_M: f64 = 1e-9;
 
+/// Whether `a` and `b` are the same anchor point (within [`SAME_POINT_M`]).
+fn same_point(a: [f64; 2], b: [f64; 2]) -> bool {
+    (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_POINT_M
+}
+
 /// Where the plant's tether stands against a waypoint's anchor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum AnchorState {
@@ -91,8 +99,7 @@ fn anchor_state(rover: &SimRover, want: Option<[f64; 2]>) -> AnchorState {
     let held: Vec<[f64; 2]> = std::iter::once([0.0, 0.0])
         .chain(plant.wrap_points().map(|p| [p[0] - a0[0], p[1] - a0[1]]))
         .collect();
-    let same = |p: &[f64; 2]| (p[0] - want[0]).hypot(p[1] - want[1]) < SAME_POINT_M;
-    match held.iter().rposition(same) {
+    match held.iter().rposition(|&p| same_point(p, want)) {
         Some(k) if k + 1 == held.len() => AnchorState::Held,
         Some(_) => AnchorState::UnwrapPending,
         None => AnchorState::New,
@@ -163,7 +170,7 @@ fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
 /// The largest turn of the path at a waypoint that the rover drives through without
 /// slowing \[rad\] (20°): there it keeps its speed and takes the next segment on arrival;
 /// at a sharper turn (a corner, the reversal at the bottom of a round trip) and at the
-/// last waypoint it slows to a stop within 5 cm and turns in place. A plan's waypoints lie
+/// last waypoint it brakes to a stop there (see [`pursue`]) and turns in place. A plan's waypoints lie
 /// every few metres along smooth paths: stopping at each would cost a deceleration and an
 /// acceleration per waypoint, and the tension the rover's inertia puts on the tether
 /// (`m a`) each time.
@@ -297,14 +304,49 @@ fn ask_wrap(
         (Some(a), AnchorState::New) => {
             let point = [a0[0] + a[0], a0[1] + a[1]];
             let plant = &mut rover.world.plant;
-            let same = |q: [f64; 2]| (q[0] - point[0]).hypot(q[1] - point[1]) < SAME_POINT_M;
-            if !plant.pending_wrap_point().is_some_and(same) {
+            if !plant
+                .pending_wrap_point()
+                .is_some_and(|q| same_point(q, point))
+            {
                 plant.wrap_when_reached(point, turn_ccw)?;
             }
         }
         _ => rover.world.plant.cancel_wrap(),
     }
     Ok(())
+}
+
+/// The simulated rover to follow `input` on, parked (no driving speed of its own): on the
+/// plant of `setup` (a plan's, [`crate::executor::plant_setup`]) with the tension loop's
+/// set-point at the first waypoint's prediction, or without one on the default plant of
+/// slope `slope` \[rad\] with `cfg`'s set-point; `seed` for its noise and latencies, and
+/// `faults` to inject. What `axel hw sim --plan` and Python's `follow_plan` run [`execute`]
+/// on.
+pub fn rover_to_follow(
+    mut cfg: RoverConfig,
+    input: &PlanInput,
+    setup: Option<PlantSetup>,
+    slope: f64,
+    seed: u64,
+    faults: Vec<FaultSpec>,
+) -> Result<SimRover> {
+    if setup.is_some()
+        && let Some(first) = input.waypoints.first()
+    {
+        cfg.tension.setpoint_n = first.tension_n;
+    }
+    let opts = SimOptions {
+        seed,
+        slope,
+        drive_speed: 0.0,
+        plant: setup,
+        ..SimOptions::default()
+    };
+    let mut rover = SimRover::new(cfg, opts)?;
+    for f in faults {
+        rover.add_fault(f);
+    }
+    Ok(rover)
 }
 
 /// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure

@@ -9,6 +9,6 @@ pub mod plan_input;
 
 pub use follow::{
     ACCEL_MAX, ARRIVAL_M, CROSS_TRACK_BOUND_M, LOOKAHEAD_M, WaypointReport, YAW_RATE_MAX, execute,
-    execute_with,
+    execute_with, rover_to_follow,
 };
 pub use plan_input::{Leg, MIN_START_TETHER_M, PlanInput, Waypoint, plant_setup};

@@ -187,22 +187,39 @@ impl PlanInput {
         Ok(input)
     }
 
-    /// Parses JSON — the executor's own form, or a `plan.json` of `axel plan` (its descent,
-    /// at `speed_m_s`) — and checks the numbers.
-    pub fn from_json_or_plan(text: &str, speed_m_s: f64) -> Result<Self> {
-        match serde_json::from_str::<axel_plan::Plan>(text) {
-            Ok(plan) => Self::from_plan(&plan, speed_m_s),
-            Err(_) => Self::from_json(text),
-        }
+    /// The `leg` of a planner's `plan` from waypoint `start` on (by default, on the descent
+    /// and the round trip the first whose tether from a₀ is at least [`MIN_START_TETHER_M`]
+    /// long, on the ascent its first, the goal), with the plant set up there by
+    /// [`plant_setup`] for `rover` (the plan does not carry its rover: the planner's
+    /// `PlanParams::rover` by default).
+    pub fn with_plant_of(
+        plan: &axel_plan::Plan,
+        speed_m_s: f64,
+        leg: Leg,
+        start: Option<usize>,
+        rover: &axel_dyn::Rover,
+    ) -> Result<(Self, PlantSetup)> {
+        let start = match (start, leg) {
+            (Some(k), _) => k,
+            (None, Leg::Ascent) => 0,
+            (None, _) => plan
+                .descent
+                .iter()
+                .position(|w| w.tether_length_m >= MIN_START_TETHER_M)
+                .ok_or_else(|| HwError::InvalidParameter {
+                    name: "plan",
+                    value: format!("longest tether {} m", plan.max_tether_length_m),
+                    reason: "no descent waypoint with a tether long enough to start on",
+                })?,
+        };
+        let input = Self::from_plan_at(plan, leg, start, speed_m_s)?;
+        Ok((input, plant_setup(plan, leg, start, rover)?))
     }
 
-    /// Parses JSON as [`PlanInput::from_json_or_plan`] does, with the plant to follow it
-    /// on: for a `plan.json` of `axel plan`, its `leg` from waypoint `start` on (by default,
-    /// on the descent and the round trip the first whose tether from a₀ is at least
-    /// [`MIN_START_TETHER_M`] long, on the ascent its first, the goal) and the plant set up
-    /// there by [`plant_setup`] for `rover` (the plan does not carry its rover: the
-    /// planner's `PlanParams::rover` by default); for the executor's own JSON, no set-up
-    /// (the default plant), and `start` must be `None` and `leg` the descent.
+    /// Parses JSON — a `plan.json` of `axel plan` or the executor's own form — with the
+    /// plant to follow it on: for a plan, [`PlanInput::with_plant_of`]; for the executor's
+    /// own JSON, no set-up (the default plant), and `start` must be `None` and `leg` the
+    /// descent.
     pub fn with_plant(
         text: &str,
         speed_m_s: f64,
@@ -211,21 +228,8 @@ impl PlanInput {
         rover: &axel_dyn::Rover,
     ) -> Result<(Self, Option<PlantSetup>)> {
         if let Ok(plan) = serde_json::from_str::<axel_plan::Plan>(text) {
-            let start = match (start, leg) {
-                (Some(k), _) => k,
-                (None, Leg::Ascent) => 0,
-                (None, _) => plan
-                    .descent
-                    .iter()
-                    .position(|w| w.tether_length_m >= MIN_START_TETHER_M)
-                    .ok_or_else(|| HwError::InvalidParameter {
-                        name: "plan",
-                        value: format!("longest tether {} m", plan.max_tether_length_m),
-                        reason: "no descent waypoint with a tether long enough to start on",
-                    })?,
-            };
-            let input = Self::from_plan_at(&plan, leg, start, speed_m_s)?;
-            return Ok((input, Some(plant_setup(&plan, leg, start, rover)?)));
+            let (input, setup) = Self::with_plant_of(&plan, speed_m_s, leg, start, rover)?;
+            return Ok((input, Some(setup)));
         }
         if let Some(k) = start {
             return Err(HwError::InvalidParameter {
@@ -413,7 +417,14 @@ mod tests {
         );
         // And through the JSON a user would pass to `axel hw sim --plan`.
         let text = serde_json::to_string(&plan).unwrap();
-        assert_eq!(PlanInput::from_json_or_plan(&text, 0.1).unwrap(), input);
+        let rover = axel_plan::PlanParams::default().rover;
+        let (read, setup) =
+            PlanInput::with_plant(&text, 0.1, Leg::Descent, Some(0), &rover).unwrap();
+        assert_eq!(read, input);
+        assert_eq!(
+            setup,
+            Some(plant_setup(&plan, Leg::Descent, 0, &rover).unwrap())
+        );
         // A waypoint whose tether wraps an intermediate anchor (a₁, 25 m down the rows and
         // 10 m across from a₀) carries it in the slope frame relative to a₀: lifted onto
         // the 30° plane, x = −25 / cos 30°, y = −10.

@@ -116,6 +116,24 @@ struct Wrap {
     turn: f64,
 }
 
+impl Wrap {
+    /// A wrap at `point` after `prev`, its lying tether holding their distance at `strain`
+    /// (`/ (1 + ε)`), its turn not yet known.
+    fn new(point: [f64; 3], prev: [f64; 3], strain: f64) -> Self {
+        Self {
+            point,
+            prev,
+            lying_m: dist3(point, prev) / (1.0 + strain),
+            turn: 0.0,
+        }
+    }
+}
+
+/// The distance between two points \[m\].
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+}
+
 /// The tethered rover.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -165,25 +183,12 @@ impl Plant {
         // The free length: from the tip (where the simulator puts it at q0) to the anchor.
         let probe = Simulator::new(&rover, &scenario, dt)?;
         let tip = probe.caster_tip(&probe.state().q);
-        scenario.tether_length = [pull[0], pull[1], z]
-            .iter()
-            .enumerate()
-            .map(|(i, a)| (a - tip[i]).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        scenario.tether_length = dist3([pull[0], pull[1], z], [tip[0], tip[1], tip[2]]);
         let mut plant = Self::new(rover, &scenario, dt)?;
         plant.anchor0 = Some([a0[0], a0[1], z]);
         if setup.immediate_in_slope_m.is_some() {
-            let (point, prev) = ([pull[0], pull[1], z], [a0[0], a0[1], z]);
-            let lying_m = (a0[0] - pull[0]).hypot(a0[1] - pull[1]);
-            plant.wraps.push(Wrap {
-                point,
-                prev,
-                lying_m,
-                turn: 0.0,
-            });
-            plant.wrapped_m = lying_m;
-            plant.settle_turn();
+            // Laid unstrained: settling gives it the tension's strain (strain_lying).
+            plant.push_wrap(Wrap::new([pull[0], pull[1], z], [a0[0], a0[1], z], 0.0));
         }
         plant.fill(0.0);
         Ok(plant)
@@ -276,11 +281,10 @@ impl Plant {
     fn strain_lying(&mut self, tension: f64) {
         let strain = tension / self.rover.tether_axial_rigidity;
         for w in &mut self.wraps {
-            let lie = (0..3)
-                .map(|i| (w.point[i] - w.prev[i]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            w.lying_m = lie / (1.0 + strain);
+            *w = Wrap {
+                turn: w.turn,
+                ..Wrap::new(w.point, w.prev, strain)
+            };
         }
         self.wrapped_m = self.wraps.iter().map(|w| w.lying_m).sum();
         self.fill(tension);
@@ -414,25 +418,25 @@ impl Plant {
         // need not be at the anchor's height), so the wrap adds no length.
         let tip = self.sim.caster_tip(&self.sim.state().q);
         let point = [p[0], p[1], prev[2] + along * (tip[2] - prev[2])];
-        let lie = (0..3)
-            .map(|i| (point[i] - prev[i]).powi(2))
-            .sum::<f64>()
-            .sqrt();
         // The lying part keeps its strain ε = T / EA: it holds lie / (1 + ε) of tether.
-        let strain = self.out.tension / self.rover.tether_axial_rigidity;
-        let lying_m = lie / (1.0 + strain);
-        let free = self.sim.unreeled(self.sim.state()) - lying_m;
-        self.sim.set_anchor(point, free)?;
-        self.wrapped_m += lying_m;
-        self.wraps.push(Wrap {
+        let wrap = Wrap::new(
             point,
             prev,
-            lying_m,
-            turn: 0.0,
-        });
-        self.settle_turn();
+            self.out.tension / self.rover.tether_axial_rigidity,
+        );
+        let free = self.sim.unreeled(self.sim.state()) - wrap.lying_m;
+        self.sim.set_anchor(point, free)?;
+        self.push_wrap(wrap);
         self.pending_wrap = None;
         Ok(())
+    }
+
+    /// Adds `wrap` to the wraps held (its lying tether counted out) and takes its turn when
+    /// the tip is off its line.
+    fn push_wrap(&mut self, wrap: Wrap) {
+        self.wrapped_m += wrap.lying_m;
+        self.wraps.push(wrap);
+        self.settle_turn();
     }
 
     /// The arm tip's signed distance from the line through the last wrap's previous anchor
