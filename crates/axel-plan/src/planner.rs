@@ -23,6 +23,7 @@
 //! May touch: axel-terrain (planes, detection), axel-dyn (controllability, static tension),
 //! every planning module of this crate.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use axel_dyn::{
@@ -293,9 +294,10 @@ struct SleeveCheck<'a> {
 #[derive(Debug, Clone)]
 pub struct Planner {
     params: PlanParams,
-    terrain: Terrain,
-    map: ObstacleMap,
-    holes: TetherHoles,
+    // Shared (not copied) by the planners [`Planner::with_params`] derives from this one.
+    terrain: Arc<Terrain>,
+    map: Arc<ObstacleMap>,
+    holes: Arc<TetherHoles>,
     limits: AngleLimits,
 }
 
@@ -340,6 +342,15 @@ pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
     Ok(())
 }
 
+/// The slope step at which the controllable angles are computed (0: every row's own slope;
+/// the quasi-static test, costlier per query, shares rows of nearly equal slope).
+fn slope_step_of(params: &PlanParams) -> f64 {
+    match params.controllability {
+        ControllabilityChoice::Coulomb { .. } => 0.0,
+        ControllabilityChoice::QuasiStatic { .. } => QUASI_STATIC_SLOPE_STEP_RAD,
+    }
+}
+
 /// The controllability test `params` choose.
 fn test_of(params: &PlanParams) -> Result<Box<dyn Controllability>> {
     Ok(match params.controllability {
@@ -382,15 +393,45 @@ impl Planner {
         params.validate()?;
         let terrain = Terrain::new(dem, model, &map)?;
         let holes = TetherHoles::new(&terrain, &map, params.snag_height_m)?;
-        let step = match params.controllability {
-            ControllabilityChoice::Coulomb { .. } => 0.0,
-            ControllabilityChoice::QuasiStatic { .. } => QUASI_STATIC_SLOPE_STEP_RAD,
-        };
-        let limits = AngleLimits::new(&terrain, test_of(&params)?.as_ref(), step);
+        let limits = AngleLimits::new(&terrain, test_of(&params)?.as_ref(), slope_step_of(&params));
         Ok(Self {
             params,
-            terrain,
-            map,
+            terrain: Arc::new(terrain),
+            map: Arc::new(map),
+            holes: Arc::new(holes),
+            limits,
+        })
+    }
+
+    /// The planner on the same DEM with other options, sharing what they leave unchanged:
+    /// with the same planes and detection it keeps this planner's terrain and obstacles
+    /// (the bulk of [`Planner::new`]'s work), with the same snag height its tether holes too,
+    /// and recomputes the controllable angles only. A sweep over μ, the tether's length or
+    /// the rover builds one planner and derives the others. With other planes or detection
+    /// it builds anew from the DEM, as [`Planner::new`] does.
+    pub fn with_params(&self, params: PlanParams) -> Result<Self> {
+        params.validate()?;
+        if params.planes != self.params.planes || params.detection != self.params.detection {
+            return Self::new(self.terrain.dem(), params);
+        }
+        let holes = if params.snag_height_m == self.params.snag_height_m {
+            Arc::clone(&self.holes)
+        } else {
+            Arc::new(TetherHoles::new(
+                &self.terrain,
+                &self.map,
+                params.snag_height_m,
+            )?)
+        };
+        let limits = AngleLimits::new(
+            &self.terrain,
+            test_of(&params)?.as_ref(),
+            slope_step_of(&params),
+        );
+        Ok(Self {
+            params,
+            terrain: Arc::clone(&self.terrain),
+            map: Arc::clone(&self.map),
             holes,
             limits,
         })

@@ -83,6 +83,11 @@ impl Terrain {
         })
     }
 
+    /// The DEM the terrain was built from.
+    pub fn dem(&self) -> &Dem {
+        &self.dem
+    }
+
     /// Columns of the grid.
     pub fn width(&self) -> usize {
         self.width

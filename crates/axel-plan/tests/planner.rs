@@ -650,3 +650,72 @@ fn a_plan_read_back_from_json_is_the_same_plan_and_a_changed_one_is_named() {
     let elsewhere = planner.plan(ANCHOR, [GOAL[0] - 5.0, GOAL[1]]).unwrap();
     assert!(plan.first_difference(&elsewhere).unwrap().is_some());
 }
+
+#[test]
+fn a_planner_derived_with_other_options_plans_as_one_built_anew() {
+    // `with_params` shares the terrain, obstacles and (same snag height) tether holes of the
+    // planner it comes from and recomputes the controllable angles: every variation below must
+    // plan (or fail) exactly as a planner built from the DEM with the same options.
+    let dem = simple_example_dem();
+    let base = Planner::new(&dem, params(0.3)).unwrap();
+    let quasi_static = PlanParams {
+        controllability: ControllabilityChoice::QuasiStatic { mu: 0.6 },
+        ..params(0.3)
+    };
+    let variations = [
+        ("mu 0.6", params(0.6), true),
+        ("mu 0.05 (infeasible)", params(0.05), true),
+        ("quasi-static", quasi_static, true),
+        (
+            "shorter tether",
+            PlanParams {
+                tether_length_m: 150.0,
+                ..params(0.3)
+            },
+            true,
+        ),
+        (
+            "higher snag height",
+            PlanParams {
+                snag_height_m: 1.5,
+                ..params(0.3)
+            },
+            true,
+        ),
+        (
+            "other detection",
+            PlanParams {
+                detection: axel_terrain::DetectionParams {
+                    h_min_m: 2.5,
+                    ..PlanParams::default().detection
+                },
+                ..params(0.3)
+            },
+            false,
+        ),
+    ];
+    for (what, p, shares) in variations {
+        let derived = base.with_params(p.clone()).unwrap();
+        let fresh = Planner::new(&dem, p).unwrap();
+        assert_eq!(
+            std::ptr::eq(derived.obstacles(), base.obstacles()),
+            shares,
+            "{what}: obstacles shared"
+        );
+        match (derived.plan(ANCHOR, GOAL), fresh.plan(ANCHOR, GOAL)) {
+            (Ok(a), Ok(b)) => assert_eq!(a.first_difference(&b).unwrap(), None, "{what}"),
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{what}"),
+            (a, b) => panic!("{what}: derived {:?}, fresh {:?}", a.is_ok(), b.is_ok()),
+        }
+    }
+    // The variations really vary: μ = 0.05 is infeasible where μ = 0.3 is not.
+    assert!(base.plan(ANCHOR, GOAL).is_ok());
+    assert!(
+        base.with_params(params(0.05))
+            .unwrap()
+            .plan(ANCHOR, GOAL)
+            .is_err()
+    );
+    // Bad options are refused as `Planner::new` refuses them.
+    assert!(base.with_params(params(-1.0)).is_err());
+}

@@ -190,6 +190,26 @@ impl PyPlanner {
         Self::build(py, dem, params, None)
     }
 
+    /// The planner with friction coefficient `mu` in place of this one's (the same
+    /// controllability test and other options), sharing this planner's terrain and obstacles:
+    /// only the controllable angles are recomputed, a fraction of building anew. What a μ
+    /// sweep (Fig. 4.21) calls for each μ.
+    fn with_mu(&self, py: Python<'_>, mu: f64) -> Result<Self> {
+        let mut params = self.params.clone();
+        params.controllability = match params.controllability {
+            ControllabilityChoice::Coulomb { .. } => ControllabilityChoice::Coulomb { mu },
+            ControllabilityChoice::QuasiStatic { .. } => ControllabilityChoice::QuasiStatic { mu },
+        };
+        let base = Arc::clone(&self.inner);
+        let job_params = params.clone();
+        let planner = py.detach(move || base.with_params(job_params))?;
+        Ok(Self {
+            inner: Arc::new(planner),
+            dem: self.dem.clone_ref(py),
+            params,
+        })
+    }
+
     /// The options as JSON (`PlanParams`, SI units).
     fn params_json(&self) -> PyResult<String> {
         serde_json_string(&self.params).map_err(|e| PyValueError::new_err(e.to_string()))

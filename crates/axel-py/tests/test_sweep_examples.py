@@ -44,11 +44,52 @@ def test_a_local_sweep_is_the_plans_one_by_one(wall):
         axel.sweep.worker_env(0)
 
 
+def test_a_planner_with_another_mu_plans_as_one_built_for_it(wall):
+    base = axel.Planner(wall, mu=0.3, waypoint_spacing_m=10.0)
+    for mu in (0.15, 0.6):
+        derived = base.with_mu(mu)
+        fresh = axel.Planner(wall, mu=mu, waypoint_spacing_m=10.0)
+        assert derived.params_json() == fresh.params_json()
+        for anchor, goal in PAIRS:
+            try:
+                want = fresh.plan(anchor, goal)
+            except axel.InfeasiblePlan as e:
+                with pytest.raises(axel.InfeasiblePlan) as got:
+                    derived.plan(anchor, goal)
+                assert str(got.value) == str(e)
+            else:
+                got = derived.plan(anchor, goal)
+                np.testing.assert_array_equal(got.descent, want.descent)
+                np.testing.assert_array_equal(got.ascent_tension_n, want.ascent_tension_n)
+    # The test's kind is kept; a bad μ is the constructor's error.
+    qs = axel.Planner(wall, controllability="quasi-static").with_mu(0.5)
+    assert '"kind":"quasi_static","mu":0.5' in qs.params_json()
+    with pytest.raises(axel.PlanError, match="mu"):
+        base.with_mu(float("nan"))
+
+
+def test_the_sweep_tasks_go_heaviest_first_in_shrinking_sizes():
+    from axel.sweep import _estimated_cost, _guided_groups
+
+    anchor = (0.0, 0.0)
+    jobs = [(mu, anchor, (0.0, float(d))) for mu in (0.2, 0.3) for d in (300, 900, 100, 700, 500)] * 4
+    for threads in (1, 2, 3, 8):
+        groups = _guided_groups(jobs, threads)
+        flat = [i for g in groups for i in g]
+        assert sorted(flat) == list(range(len(jobs)))  # every plan once
+        costs = [_estimated_cost(jobs[i]) for i in flat]
+        assert costs == sorted(costs, reverse=True)  # heaviest first
+        sizes = [len(g) for g in groups]
+        assert sizes == sorted(sizes, reverse=True) and sizes[-1] == 1
+        # The first task holds half the plans over the threads, not all of them.
+        assert sizes[0] == -(-len(jobs) // (2 * threads))
+
+
 def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
     distributed = peer("distributed")
     peer("pandas")
-    # 10 plans on 2 workers: more than the 8 tasks the sweep makes, so some tasks take two
-    # plans from far apart in the list, and the rows must still come back in the list's order.
+    # 10 plans on 2 workers in 6 tasks of 3, 2, 2, 1, 1 and 1 plans, the farther goal first:
+    # the rows must still come back in the list's order (μ-major).
     mus = [0.15, 0.2, 0.3, 0.4, 0.5]
     local = axel.sweep.plans(wall, PAIRS, mus)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,

@@ -2,14 +2,18 @@
 
 ``plans(dem, anchors_goals, mus, client=None, **options)`` plans every (anchor, goal) pair
 for every friction coefficient μ and returns one row per plan: a pandas ``DataFrame`` when
-pandas is installed, else a list of dicts. With ``client`` (a ``dask.distributed.Client``)
-the plans run on its workers: the DEM is scattered once to every worker, the plans go out
-in a few tasks per worker (not one per plan), each task taking every n-th plan of the list
-so that near and far goals and every μ are spread over the tasks and they cost about the
-same; each worker builds one ``Planner`` per μ (cheap beside a plan; kept in a small
-per-process cache) and plans its share; without a client they run here, one ``Planner``
-per μ. ``pip install "./crates/axel-py[dask]"``
-brings dask.distributed and pandas.
+pandas is installed, else a list of dicts. Planners are built once per sweep and process: one
+``Planner`` for the options, and one per μ derived from it (``Planner.with_mu``, which shares
+the terrain and obstacles and recomputes only the controllable angles).
+
+With ``client`` (a ``dask.distributed.Client``) the plans run on its workers: the DEM is
+scattered once to every worker, and the plans go out in tasks of several plans each (not one
+per plan), heaviest first by estimated cost (the anchor–goal distance) and in shrinking
+sizes, as a guided schedule does: the large first tasks keep the scheduler's work small, the
+small last ones keep the workers finishing together; each task's rows come back as it
+finishes. Each worker keeps its planners in a
+small per-process cache. Without a client they run here. ``pip install
+"./crates/axel-py[dask]"`` brings dask.distributed and pandas.
 
 Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``feasible``,
 ``reason`` (``None``, or why no round trip exists), ``sleeve_rank``, ``intermediate_anchors``,
@@ -19,6 +23,7 @@ Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``f
 
 from __future__ import annotations
 
+import math
 import uuid
 from collections import OrderedDict
 from collections.abc import Iterable, Sequence
@@ -31,22 +36,28 @@ __all__ = ["plans", "worker_env"]
 
 Point = Sequence[float]
 
-# Planners built in this process, by (sweep token, μ, options): a worker builds each once.
+# Planners built in this process, by (sweep token, options) and μ: a worker builds each once.
 _PLANNERS: OrderedDict[tuple[Any, ...], Planner] = OrderedDict()
-_CACHE_SIZE = 8
+_CACHE_SIZE = 16
 
 
-def _planner(token: str, dem: Dem, mu: float, options: dict[str, Any]) -> Planner:
-    key = (token, mu, tuple(sorted(options.items())))
+def _cached(key: tuple[Any, ...], build: Any) -> Planner:
     planner = _PLANNERS.get(key)
     if planner is None:
-        planner = Planner(dem, mu=mu, **options)
+        planner = build()
         _PLANNERS[key] = planner
         while len(_PLANNERS) > _CACHE_SIZE:
             _PLANNERS.popitem(last=False)
     else:
         _PLANNERS.move_to_end(key)
     return planner
+
+
+def _planner(token: str, dem: Dem, mu: float, options: dict[str, Any]) -> Planner:
+    """The sweep's planner for ``mu``: derived from the one planner for ``options``."""
+    opts = tuple(sorted(options.items()))
+    base = _cached((token, opts), lambda: Planner(dem, mu=mu, **options))
+    return _cached((token, opts, mu), lambda: base.with_mu(mu))
 
 
 def _row(planner: Planner, mu: float, anchor: Point, goal: Point) -> dict[str, Any]:
@@ -80,15 +91,32 @@ def _row(planner: Planner, mu: float, anchor: Point, goal: Point) -> dict[str, A
 def _task(
     token: str, dem: Dem, jobs: list[tuple[float, Point, Point]], options: dict[str, Any]
 ) -> list[dict[str, Any]]:
-    """A run of consecutive plans on a worker (module-level, so workers import it by name)."""
+    """A group of plans on a worker (module-level, so workers import it by name)."""
     return [_row(_planner(token, dem, mu, options), mu, a, g) for mu, a, g in jobs]
 
 
-# Tasks per worker thread: a few, so that the workers stay balanced while the scheduler (on this
-# machine's cores too, with a LocalCluster) handles a few tasks rather than one per plan. (Runs
-# of consecutive plans instead of interleaved shares left one worker with the far goals: 1.3x
-# on 2 workers against 1.5-1.6x interleaved, on the bench's 64 plans, 2 cores.)
-_TASKS_PER_WORKER = 4
+# The guided schedule: each task takes this share of the plans not yet given out, over the
+# workers' threads (1/2: the first tasks hold a quarter of the plans each on 2 threads, the
+# last ones a single plan).
+_GUIDED_SHARE = 0.5
+
+
+def _estimated_cost(job: tuple[float, Point, Point]) -> float:
+    """A plan's cost, roughly: its region, sleeves and grids grow with the anchor–goal distance."""
+    _, a, g = job
+    return math.hypot(g[0] - a[0], g[1] - a[1])
+
+
+def _guided_groups(jobs: list[tuple[float, Point, Point]], threads: int) -> list[list[int]]:
+    """The jobs' indices in tasks: heaviest first, each task ``_GUIDED_SHARE`` of what is left
+    over the threads, so the sizes shrink to single plans at the end."""
+    order = sorted(range(len(jobs)), key=lambda i: -_estimated_cost(jobs[i]))
+    groups = []
+    while order:
+        n = max(1, math.ceil(_GUIDED_SHARE * len(order) / threads))
+        groups.append(order[:n])
+        order = order[n:]
+    return groups
 
 
 def worker_env(threads_per_worker: int = 1) -> dict[str, str]:
@@ -130,25 +158,30 @@ def plans(
     if "mu" in options:
         raise TypeError("give mu through mus, not as an option")
     if client is None:
+        if not mu_list:
+            return _table([])
+        base = Planner(dem, mu=mu_list[0], **options)
         rows = []
         for mu in mu_list:
-            planner = Planner(dem, mu=mu, **options)
+            planner = base.with_mu(mu)
             rows.extend(_row(planner, mu, a, g) for a, g in pairs)
         return _table(rows)
     token = uuid.uuid4().hex
     [dem_future] = client.scatter([dem], broadcast=True, hash=False)
     jobs = [(mu, a, g) for mu in mu_list for a, g in pairs]
     threads = max(1, sum(client.nthreads().values()))
-    n_tasks = min(len(jobs), _TASKS_PER_WORKER * threads)
-    # Task k takes every n_tasks-th job from k on: each task gets a share of every part of the
-    # list (near and far goals, every μ), so the tasks cost about the same.
-    shares = [range(k, len(jobs), n_tasks) for k in range(n_tasks)]
+    groups = _guided_groups(jobs, threads)
     futures = [
-        client.submit(_task, token, dem_future, [jobs[i] for i in share], options, pure=False)
-        for share in shares
+        client.submit(_task, token, dem_future, [jobs[i] for i in group], options, pure=False)
+        for group in groups
     ]
+    # Each task's rows are fetched as it finishes (not all at the end), so that moving the
+    # plans here overlaps the tasks still running.
+    from distributed import as_completed
+
+    group_of = {future.key: group for future, group in zip(futures, groups)}
     rows: list[dict[str, Any]] = [{}] * len(jobs)
-    for share, chunk in zip(shares, client.gather(futures)):
-        for i, row in zip(share, chunk):
+    for future, chunk in as_completed(futures, with_results=True):
+        for i, row in zip(group_of[future.key], chunk):
             rows[i] = row
     return _table(rows)
