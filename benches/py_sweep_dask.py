@@ -5,16 +5,19 @@ one thread by ``axel.sweep.worker_env``), target ≥ 1.6× faster on 2.
 The DEM is the §4.7 wall cut to 300 m wide strips, 900 m and 1600 m long by default
 (`--length-m L ...`: the goals move down each strip in proportion, so each plan's descent is
 longer and heavier on a longer strip); 4 values of μ × 16 goals = 64 plans. Each
-configuration runs `--runs` times on its own cluster (workers warmed by one small sweep
-first); medians, the speed-up, the cores the workers really got (their CPU seconds over
-the wall time) and the load average are printed, and beside them the machine's own limit:
-the same 64 plans split over 2 plain processes against 1, without Dask. On a machine with fewer
-free cores than workers the speed-up cannot reach 2: read it beside the load average.
+configuration runs `--runs` times, the 1-worker and the 2-worker sweeps in turns, each on a
+cluster started for it (workers warmed by one small sweep first). Printed: the medians, the
+speed-up (of the medians, and turn by turn), the cores the workers really got (their CPU
+seconds over the wall time) and the load average; and beside them the machine's own limit,
+the same 64 plans split over 2 plain processes (balanced by estimated cost) against 1,
+without Dask. On a machine with fewer free cores than workers the speed-up cannot reach 2:
+read it beside the load average.
 
-    python benches/py_sweep_dask.py [--runs 5] [--length-m 900 1600]
+    python benches/py_sweep_dask.py [--runs 7] [--length-m 900 1600]
 """
 
 import argparse
+import math
 import multiprocessing
 import os
 import statistics
@@ -40,29 +43,51 @@ def cpu_s(client: Client) -> float:
     return sum(client.run(time.process_time).values())
 
 
-def timed(n_workers: int, dem: axel.Dem, goals: list, runs: int) -> tuple[list[float], list[float]]:
+def cluster(n_workers: int) -> LocalCluster:
+    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                        env=axel.sweep.worker_env(1))
+
+
+def sweep(client: Client, dem: axel.Dem, pairs: list) -> tuple[float, float]:
+    """One sweep of the 64 plans: its wall time and the cores the workers got meanwhile."""
+    c0, t0 = cpu_s(client), time.perf_counter()
+    table = axel.sweep.plans(dem, pairs, MUS, client=client)
+    wall = time.perf_counter() - t0
+    assert len(table) == 64
+    return wall, (cpu_s(client) - c0) / wall
+
+
+def timed(dem: axel.Dem, goals: list, runs: int) -> tuple[list, list]:
+    """``runs`` sweeps on 1 worker and on 2, taken in turns (1, 2, 1, 2, ...), each on a
+    cluster of its own started for it (and warmed by a small sweep first), so that a change in
+    the machine's load between runs falls on both and no idle cluster runs beside a timed one."""
     pairs = [(ANCHOR, g) for g in goals]
-    times, cores = [], []
-    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      env=axel.sweep.worker_env(1)) as cluster:
-        with Client(cluster) as client:
-            axel.sweep.plans(dem, pairs[:2], MUS[:1], client=client)  # imports and first use
-            for _ in range(runs):
-                c0, t0 = cpu_s(client), time.perf_counter()
-                table = axel.sweep.plans(dem, pairs, MUS, client=client)
-                wall = time.perf_counter() - t0
-                times.append(wall)
-                cores.append((cpu_s(client) - c0) / wall)
-                assert len(table) == 64
-    return times, cores
+    runs_1, runs_2 = [], []
+    for _ in range(runs):
+        for n_workers, out in ((1, runs_1), (2, runs_2)):
+            with cluster(n_workers) as c, Client(c) as client:
+                axel.sweep.plans(dem, pairs[:2], MUS[:1], client=client)  # imports and first use
+                out.append(sweep(client, dem, pairs))
+    return runs_1, runs_2
+
+
+def _balanced_share(jobs: list, k: int, n: int) -> list:
+    """Share ``k`` of ``n`` of the jobs, balanced by the sweep's own cost estimate (the
+    anchor–goal distance): heaviest first, each to the share with the least so far."""
+    loads, shares = [0.0] * n, [[] for _ in range(n)]
+    for job in sorted(jobs, key=lambda j: -math.dist(ANCHOR, j[1])):
+        i = loads.index(min(loads))
+        shares[i].append(job)
+        loads[i] += math.dist(ANCHOR, job[1])
+    return shares[k]
 
 
 def _plan_share(job: tuple[float, list, int, int]) -> float:
-    """In a fresh process (one planner thread): the plans ``k, k + n, …`` of the 64, timed."""
+    """In a fresh process (one planner thread): share ``k`` of ``n`` of the 64 plans, timed."""
     length_m, goals, k, n = job
     dem = axel.synthetic_wall(width_m=300.0, length_m=length_m)
     planners = {mu: axel.Planner(dem, mu=mu) for mu in MUS}
-    jobs = [(mu, g) for mu in MUS for g in goals][k::n]
+    jobs = _balanced_share([(mu, g) for mu in MUS for g in goals], k, n)
     t0 = time.perf_counter()
     for mu, g in jobs:
         try:
@@ -74,7 +99,7 @@ def _plan_share(job: tuple[float, list, int, int]) -> float:
 
 def ceiling(length_m: float, goals: list, runs: int) -> float:
     """The machine's own limit, without Dask: the 64 plans split over 2 plain processes
-    against all in 1 (each timed from its first plan, so process start-up is not counted):
+    (balanced by the estimated cost) against all in 1 (each timed from its first plan, so process start-up is not counted):
     the median of 1 process's time over the slower of the 2."""
     ctx = multiprocessing.get_context("spawn")
     ratios = []
@@ -97,7 +122,7 @@ def ceiling(length_m: float, goals: list, runs: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--runs", type=int, default=7)
     ap.add_argument(
         "--length-m",
         type=float,
@@ -111,15 +136,19 @@ def main() -> None:
     for length_m in args.length_m:
         dem = axel.synthetic_wall(width_m=300.0, length_m=length_m)
         goals = goals_for(length_m)
-        one, c1 = timed(1, dem, goals, args.runs)
-        two, c2 = timed(2, dem, goals, args.runs)
+        runs_1, runs_2 = timed(dem, goals, args.runs)
+        one, two = [w for w, _ in runs_1], [w for w, _ in runs_2]
         m1, m2 = statistics.median(one), statistics.median(two)
         # Cores the workers really got: their CPU seconds over the wall time (2 workers on 2
         # idle cores would show about 2).
+        c1 = statistics.median(c for _, c in runs_1)
+        c2 = statistics.median(c for _, c in runs_2)
+        turns = sorted(a / b for a, b in zip(one, two))
         print(f"strip {length_m:.0f} m ({m1 / 64 * 1e3:.0f} ms a plan on 1 worker):")
-        print(f"  1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}  cores used {statistics.median(c1):.2f}")
-        print(f"  2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}  cores used {statistics.median(c2):.2f}")
-        print(f"  speed-up 2 vs 1 workers: {m1 / m2:.2f}x  (target >= 1.6)")
+        print(f"  1 worker : median {m1:.2f} s  {['%.2f' % t for t in one]}  cores used {c1:.2f}")
+        print(f"  2 workers: median {m2:.2f} s  {['%.2f' % t for t in two]}  cores used {c2:.2f}")
+        print(f"  speed-up 2 vs 1 workers: {m1 / m2:.2f}x  (target >= 1.6); turn by turn "
+              f"{['%.2f' % r for r in turns]}")
         limit = ceiling(length_m, goals, args.runs)
         print(f"  the machine without Dask, 2 vs 1 plain processes: {limit:.2f}x "
               f"(Dask reaches {m1 / m2 / limit:.0%} of it)")
