@@ -6,7 +6,9 @@
 //! band ≤ 0.3 s. The peer, in the same run: a funnel run per cell (the approach the
 //! shortest-path map replaces), timed on a sample of the sleeve's cells, checked to agree with
 //! the grid on every sampled cell, and scaled to the grid's cell count. The per-stage
-//! breakdown of one plan is printed. Run: `cargo bench --bench planner`.
+//! breakdown of one plan is printed. Beside them: the planner for another μ built anew
+//! against derived from the first (`Planner::with_params`, what a μ sweep does). Run:
+//! `cargo bench --bench planner`.
 
 #![allow(
     clippy::print_stdout,
@@ -16,7 +18,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use axel_plan::{PlanParams, Planner};
+use axel_plan::{ControllabilityChoice, PlanParams, Planner};
 use axel_terrain::{WallParams, synthetic_wall};
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -53,6 +55,18 @@ fn bench(c: &mut Criterion) {
     let cells = grid.cells_in_sleeve();
     g.bench_function("reach_grid_one_sleeve", |b| {
         b.iter(|| black_box(planner.reach_grid(&set, 0).expect("grid")));
+    });
+    // A μ sweep's planners: each built anew from the DEM (the peer), or derived from the
+    // first one sharing its terrain and obstacles (`with_params`, what `axel.sweep` does).
+    let other_mu = PlanParams {
+        controllability: ControllabilityChoice::Coulomb { mu: 0.4 },
+        ..PlanParams::default()
+    };
+    g.bench_function("planner_for_another_mu_built_anew", |b| {
+        b.iter(|| black_box(Planner::new(&dem, other_mu.clone()).expect("planner")));
+    });
+    g.bench_function("planner_for_another_mu_derived", |b| {
+        b.iter(|| black_box(planner.with_params(other_mu.clone()).expect("planner")));
     });
     g.finish();
 
