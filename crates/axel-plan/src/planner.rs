@@ -80,6 +80,14 @@ impl ControllabilityChoice {
             Self::Coulomb { mu } | Self::QuasiStatic { mu } => mu,
         }
     }
+
+    /// The same test with friction coefficient `mu`.
+    pub fn with_mu(self, mu: f64) -> Self {
+        match self {
+            Self::Coulomb { .. } => Self::Coulomb { mu },
+            Self::QuasiStatic { .. } => Self::QuasiStatic { mu },
+        }
+    }
 }
 
 /// Every parameter of a plan.

@@ -196,10 +196,7 @@ impl PyPlanner {
     /// sweep (Fig. 4.21) calls for each μ.
     fn with_mu(&self, py: Python<'_>, mu: f64) -> Result<Self> {
         let mut params = self.params.clone();
-        params.controllability = match params.controllability {
-            ControllabilityChoice::Coulomb { .. } => ControllabilityChoice::Coulomb { mu },
-            ControllabilityChoice::QuasiStatic { .. } => ControllabilityChoice::QuasiStatic { mu },
-        };
+        params.controllability = params.controllability.with_mu(mu);
         let base = Arc::clone(&self.inner);
         let job_params = params.clone();
         let planner = py.detach(move || base.with_params(job_params))?;

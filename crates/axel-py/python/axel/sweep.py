@@ -11,9 +11,8 @@ scattered once to every worker, and the plans go out in tasks of several plans e
 per plan), heaviest first by estimated cost (the anchor–goal distance) and in shrinking
 sizes, as a guided schedule does: the large first tasks keep the scheduler's work small, the
 small last ones keep the workers finishing together; each task's rows come back as it
-finishes. Each worker keeps its planners in a
-small per-process cache. Without a client they run here. ``pip install
-"./crates/axel-py[dask]"`` brings dask.distributed and pandas.
+finishes. Each worker keeps its planners in a small per-process cache. Without a client
+they run here. ``pip install "./crates/axel-py[dask]"`` brings dask.distributed and pandas.
 
 Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``feasible``,
 ``reason`` (``None``, or why no round trip exists), ``sleeve_rank``, ``intermediate_anchors``,
