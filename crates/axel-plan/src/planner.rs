@@ -82,6 +82,7 @@ impl ControllabilityChoice {
     }
 
     /// The same test with friction coefficient `mu`.
+    #[must_use]
     pub fn with_mu(self, mu: f64) -> Self {
         match self {
             Self::Coulomb { .. } => Self::Coulomb { mu },
