@@ -3,7 +3,7 @@
 //!
 //! [`run`] is the one way a binding runs a long crate call (synthesis, detection, planning,
 //! simulation). The calling thread waits for the job with the GIL released, wakes on every
-//! progress event or every 50 ms, calls the user's `progress=` callback (or the text bar of
+//! progress event (when there is a callback) or every 50 ms, calls the user's `progress=` callback (or the text bar of
 //! `axel._progress` for `progress=True`) and checks for signals: on Ctrl-C it raises
 //! `KeyboardInterrupt` at once and tells the job through [`Sink::cancelled`] (or the hook
 //! [`Sink::hook`] hands a crate): a job with a hook stops (synthesis, detection, simulation),
@@ -105,9 +105,15 @@ where
     let (tx, rx) = mpsc::channel::<Msg<R>>();
     let progress_tx = tx.clone();
     let cancelled = Arc::new(AtomicBool::new(false));
+    // With nobody listening, events are dropped on the job's thread: the waiting thread then
+    // wakes only for the result and every 50 ms for signals, not for each event (taking the
+    // GIL back each time, beside a Dask worker's own threads).
+    let listening = progress.is_some();
     let sink = Sink {
         send: Box::new(move |e| {
-            let _ = progress_tx.send(Msg::Progress(e));
+            if listening {
+                let _ = progress_tx.send(Msg::Progress(e));
+            }
         }),
         cancelled: Arc::clone(&cancelled),
     };
