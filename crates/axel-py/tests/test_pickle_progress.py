@@ -66,6 +66,12 @@ def test_planners_and_plans_pickle(wall):
     assert without_timings(again.plan((150.0, 120.0), (140.0, 850.0))) == without_timings(plan)
 
 
+def test_the_callable_plan_module_pickles_as_itself():
+    # `axel.plan` is a module that can be called; cloudpickle (Dask) takes it along with any
+    # function that uses `axel` and an attribute named `plan`, so it must pickle.
+    assert pickle.loads(pickle.dumps(axel.plan)) is axel.plan
+
+
 def test_rovers_and_trajectories_pickle():
     rover = axel.Rover("axel2")
     rover.wheel_friction = 0.55

@@ -103,9 +103,13 @@ def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
             [scattered] = client.scatter([planner], broadcast=True)
             fut = client.submit(lambda p, a, g: p.plan(a, g), scattered, *PAIRS[0])
             there = fut.result()
+            # A function of the user's that builds and plans on the worker (cloudpickle takes
+            # `axel` and the `axel.plan` module it names along with it).
+            built = client.submit(lambda d, a, g: axel.Planner(d, mu=0.3).plan(a, g), wall, *PAIRS[0]).result()
     cols = ["mu", "goal_x_m", "feasible", "descent_length_m", "max_tension_n", "reason"]
     assert remote[cols].equals(local[cols])
     np.testing.assert_array_equal(there.descent, planner.plan(*PAIRS[0]).descent)
+    np.testing.assert_array_equal(built.descent, there.descent)
 
 
 def run_example(name, *args):

@@ -21,6 +21,7 @@ bar), release the GIL and honour Ctrl-C. Errors are ``axel.PlanError`` (a ``Valu
 
 from __future__ import annotations
 
+import importlib
 import sys
 import types
 from typing import Any
@@ -50,6 +51,12 @@ class _CallableModule(types.ModuleType):
 
     def __call__(self, *args: Any, **kwargs: Any) -> Plan:
         return plan(*args, **kwargs)
+
+    def __reduce__(self) -> tuple[Any, tuple[str]]:
+        # Pickled as what it is, the module imported by name: cloudpickle takes the modules a
+        # function uses along with it (a function calling `axel.Planner(...).plan(...)` takes
+        # `axel.plan`), and a module subclass does not pickle by itself.
+        return (importlib.import_module, (self.__name__,))
 
 
 sys.modules[__name__].__class__ = _CallableModule
