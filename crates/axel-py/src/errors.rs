@@ -185,7 +185,7 @@ impl<'py, 'e> Raise<'py, 'e> {
         self.set(py, "reason", reason);
     }
     /// Marks an I/O error: the class becomes its `OSError` subclass (`stem` + `FileNotFoundError`
-    /// etc.) and `errno`, `strerror`, `filename` are set.
+    /// etc.) and `errno`, `strerror` (the whole message), `filename` are set.
     fn io(&mut self, stem: &'static str, source: &'e std::io::Error) {
         self.io = Some(source);
         self.class = match (stem, source.kind()) {
@@ -212,13 +212,17 @@ fn raise(py: Python<'_>, err: Crate<'_>) -> PyResult<PyErr> {
     };
     r.set(py, "kind", kind);
     let class = py.import("axel.errors")?.getattr(r.class)?;
-    let exc = class.call1((err.message(),))?;
+    let message = err.message();
+    let exc = class.call1((message.as_str(),))?;
     for (name, value) in r.attrs {
         exc.setattr(name, value)?;
     }
     if let Some(io) = r.io {
+        // OSError's own fields (set, not passed: these classes are ValueErrors first, whose
+        // constructor does not parse them); strerror is the whole message, so that
+        // `[Errno 2] …: 'path'` keeps what was being done.
         exc.setattr("errno", io.raw_os_error())?;
-        exc.setattr("strerror", io.to_string())?;
+        exc.setattr("strerror", message)?;
         if let Ok(path) = exc.getattr("path") {
             exc.setattr("filename", path)?;
         }

@@ -3,6 +3,7 @@
 function)."""
 
 import math
+import pickle
 import pathlib
 
 import numpy as np
@@ -69,6 +70,33 @@ def test_a_missing_file_is_a_file_not_found_error_with_errno():
     assert e.errno == 2 and e.filename == "/nonexistent/dem.tif" == e.path
     with pytest.raises(FileNotFoundError):
         axel.Rover.from_path("/nonexistent/rover.toml")
+
+
+def test_errors_pickle_whole():
+    # Dask sends a worker's exception to the client pickled: its class, message, fields,
+    # and for an OS error errno and filename, must come through.
+    wall = axel.synthetic_wall(width_m=300.0, length_m=900.0)
+    raised = []
+    for call in (
+        lambda: axel.Dem.read("/nonexistent/dem.tif"),
+        lambda: axel.Planner(wall, mu=0.05).plan((150.0, 120.0), (140.0, 850.0)),
+        lambda: axel.Planner(wall).plan((150.0, 120.0), (1400.0, 850.0)),
+        lambda: axel.coulomb_max_tether_angle_deg(float("nan"), 30.0),
+    ):
+        with pytest.raises(axel.AxelError) as info:
+            call()
+        raised.append(info.value)
+    for e in raised:
+        back = pickle.loads(pickle.dumps(e))
+        assert type(back) is type(e) and str(back) == str(e), (str(back), str(e))
+        for name, value in vars(e).items():
+            got = getattr(back, name)
+            assert got == value or (value != value and got != got), (type(e).__name__, name)
+    missing, infeasible = raised[0], raised[1]
+    back = pickle.loads(pickle.dumps(missing))
+    assert back.errno == 2 and back.filename == "/nonexistent/dem.tif" == back.path
+    assert "/nonexistent/dem.tif" in str(back) and "No such file" in str(back)
+    assert pickle.loads(pickle.dumps(infeasible)).details == infeasible.details is not None
 
 
 def test_fields_are_attributes():

@@ -106,6 +106,10 @@ def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
             # A function of the user's that builds and plans on the worker (cloudpickle takes
             # `axel` and the `axel.plan` module it names along with it).
             built = client.submit(lambda d, a, g: axel.Planner(d, mu=0.3).plan(a, g), wall, *PAIRS[0]).result()
+            # A worker's error reaches the client whole: its class and fields.
+            with pytest.raises(axel.PlanError) as info:
+                client.submit(lambda p: p.plan((150.0, 120.0), (1400.0, 850.0)), scattered).result()
+            assert info.value.kind == "PointOffDem" and info.value.x == 1400.0, vars(info.value)
     cols = ["mu", "goal_x_m", "feasible", "descent_length_m", "max_tension_n", "reason"]
     assert remote[cols].equals(local[cols])
     np.testing.assert_array_equal(there.descent, planner.plan(*PAIRS[0]).descent)

@@ -11,11 +11,11 @@
   raises its subclass ``HardwareValueError``, also a ``ValueError``.
 
 An error reading or writing a file is also the matching ``OSError`` subclass
-(``DemFileNotFoundError`` is a ``DemError`` and a ``FileNotFoundError``, with ``filename``
-and ``errno`` set). Every instance carries ``kind`` (the Rust variant's name, e.g.
+(``DemFileNotFoundError`` is a ``DemError`` and a ``FileNotFoundError``, with ``errno``,
+``filename`` and, as ``strerror``, the whole message). Every instance carries ``kind`` (the Rust variant's name, e.g.
 ``"NotFormat"``) and the variant's fields as attributes (``path``, ``name``, ``value``,
 ``reason``, ``obstacle_id``, ...; the common ones read ``None`` where the variant has no
-such field).
+such field). They pickle with all of it (a worker's error reaches a Dask client whole).
 
 Nothing here imports the compiled core; the core raises these classes.
 """
@@ -61,6 +61,23 @@ class AxelError(Exception):
     x: float | None = None
     y: float | None = None
     obstacle_id: int | None = None
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The fields are set after construction (and OSError's errno, strerror and filename
+        # are not in __dict__): a pickle carries them all, so that a Dask worker's error
+        # reaches the client whole.
+        state = dict(self.__dict__)
+        if isinstance(self, OSError):
+            state.update(errno=self.errno, strerror=self.strerror, filename=self.filename)
+        return (_rebuild, (type(self), self.args, state))
+
+
+def _rebuild(cls: type[AxelError], args: tuple[Any, ...], state: dict[str, Any]) -> AxelError:
+    """An error from its pickle (``AxelError.__reduce__``)."""
+    e = cls(*args)
+    for name, value in state.items():
+        setattr(e, name, value)
+    return e
 
 
 class DemError(AxelError, ValueError):
