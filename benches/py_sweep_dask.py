@@ -6,7 +6,8 @@ The DEM is the §4.7 wall cut to 300 m wide strips, 900 m and 1600 m long by def
 (`--length-m L ...`: the goals move down each strip in proportion, so each plan's descent is
 longer and heavier on a longer strip); 4 values of μ × 16 goals = 64 plans. Each
 configuration runs `--runs` times, the 1-worker and the 2-worker sweeps in turns, each on a
-cluster started for it (workers warmed by one small sweep first). Printed: the medians, the
+cluster started for it and warmed by one small sweep on another DEM (so each timed sweep
+sends its DEM and builds its planners, as a first sweep does). Printed: the medians, the
 speed-up (of the medians, and turn by turn), the cores the workers really got (their CPU
 seconds over the wall time) and the load average; and beside them the machine's own limit,
 the same 64 plans split over 2 plain processes (balanced by estimated cost) against 1,
@@ -62,11 +63,15 @@ def timed(dem: axel.Dem, goals: list, runs: int) -> tuple[list, list]:
     cluster of its own started for it (and warmed by a small sweep first), so that a change in
     the machine's load between runs falls on both and no idle cluster runs beside a timed one."""
     pairs = [(ANCHOR, g) for g in goals]
+    # The warm-up sweep (imports, first use) is on a DEM of its own, so that each timed sweep
+    # sends its DEM and builds its planners (a later sweep on the same Dem would not).
+    small = axel.synthetic_wall(width_m=300.0, length_m=400.0)
+    warm = [(ANCHOR, (150.0, 350.0))] * 2
     runs_1, runs_2 = [], []
     for _ in range(runs):
         for n_workers, out in ((1, runs_1), (2, runs_2)):
             with cluster(n_workers) as c, Client(c) as client:
-                axel.sweep.plans(dem, pairs[:2], MUS[:1], client=client)  # imports and first use
+                axel.sweep.plans(small, warm, MUS[:1], client=client)
                 out.append(sweep(client, dem, pairs))
     return runs_1, runs_2
 

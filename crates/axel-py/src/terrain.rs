@@ -215,7 +215,7 @@ pub fn map_frame_dict<'py>(py: Python<'py>, frame: &MapFrame) -> PyResult<Bound<
 }
 
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
-#[pyclass(name = "Dem", module = "axel._axel", frozen)]
+#[pyclass(name = "Dem", module = "axel._axel", frozen, weakref)]
 pub struct PyDem {
     /// The grid (shared with the jobs that run on their own thread).
     pub inner: Arc<Dem>,

@@ -1,9 +1,11 @@
 """Sweeps (locally and on a Dask LocalCluster), the two examples, and the plots."""
 
+import gc
 import os
 import pathlib
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -114,6 +116,42 @@ def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
     assert remote[cols].equals(local[cols])
     np.testing.assert_array_equal(there.descent, planner.plan(*PAIRS[0]).descent)
     np.testing.assert_array_equal(built.descent, there.descent)
+
+
+def test_sweeps_on_the_same_dem_send_it_once_and_reuse_the_workers_planners():
+    distributed = peer("distributed")
+    peer("pandas")
+    dem = axel.synthetic_wall(width_m=300.0, length_m=900.0)
+    mus = [0.3, 0.4]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  env=axel.sweep.worker_env(1)) as cluster:
+        with distributed.Client(cluster) as client:
+
+            def held():  # the workers holding the DEM's data, and the planners each has built
+                holders = {w for w, ks in client.has_what().items() if key in ks}
+                return holders, client.run(lambda: sorted(map(repr, axel.sweep._PLANNERS)))
+
+            first = axel.sweep.plans(dem, PAIRS, mus, client=client)
+            key = axel.sweep._SCATTERED[dem][id(client)].key
+            holders, planners = held()
+            assert len(holders) == 2 and all(planners.values()), (holders, planners)
+            second = axel.sweep.plans(dem, PAIRS, mus, client=client)
+            # Nothing sent again (the same key), nothing built again.
+            assert axel.sweep._SCATTERED[dem][id(client)].key == key
+            assert held() == (holders, planners)
+            cols = ["mu", "goal_x_m", "feasible", "descent_length_m", "max_tension_n"]
+            assert second[cols].equals(first[cols])
+            # Another Dem (even of the same heights) is sent as its own.
+            other = axel.synthetic_wall(width_m=300.0, length_m=900.0)
+            axel.sweep.plans(other, PAIRS[:1], mus[:1], client=client)
+            assert axel.sweep._SCATTERED[other][id(client)].key != key
+            # The data goes when the Dem does.
+            del dem, first, second
+            gc.collect()
+            deadline = time.monotonic() + 10.0
+            while held()[0] and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert not held()[0]
 
 
 def run_example(name, *args):

@@ -7,7 +7,9 @@ pandas is installed, else a list of dicts. Planners are built once per sweep and
 the terrain and obstacles and recomputes only the controllable angles).
 
 With ``client`` (a ``dask.distributed.Client``) the plans run on its workers: the DEM is
-scattered once to every worker, and the plans go out in tasks of several plans each (not one
+scattered once to every worker (and kept there while the ``Dem`` object lives: a later sweep
+on the same ``Dem`` and client sends nothing again, and its workers plan with the planners
+they already built), and the plans go out in tasks of several plans each (not one
 per plan), heaviest first by estimated cost (the anchor–goal distance) and in shrinking
 sizes, as a guided schedule does: the large first tasks keep the scheduler's work small, the
 small last ones keep the workers finishing together; each task's rows come back as it
@@ -23,7 +25,7 @@ Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``f
 from __future__ import annotations
 
 import math
-import uuid
+import weakref
 from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -35,7 +37,24 @@ __all__ = ["plans", "worker_env"]
 
 Point = Sequence[float]
 
-# Planners built in this process, by (sweep token, options) and μ: a worker builds each once.
+# The DEMs scattered so far, per Dem object, by client: {id(client): future}. An entry goes
+# (and the cluster lets the data go) when its Dem does.
+_SCATTERED: weakref.WeakKeyDictionary[Dem, dict[int, Any]] = weakref.WeakKeyDictionary()
+
+
+def _scattered(client: Any, dem: Dem) -> Any:
+    """The future of ``dem`` on every worker of ``client``: scattered on the first sweep, the
+    same one after (unless that client's copy was lost)."""
+    per_client = _SCATTERED.setdefault(dem, {})
+    future = per_client.get(id(client))
+    if future is None or future.client is not client or future.status != "finished":
+        [future] = client.scatter([dem], broadcast=True, hash=False)
+        per_client[id(client)] = future
+    return future
+
+
+# Planners built in this process, by (the DEM's future key, options) and μ: a worker builds
+# each once, for every sweep on that DEM.
 _PLANNERS: OrderedDict[tuple[Any, ...], Planner] = OrderedDict()
 _CACHE_SIZE = 16
 
@@ -52,11 +71,11 @@ def _cached(key: tuple[Any, ...], build: Any) -> Planner:
     return planner
 
 
-def _planner(token: str, dem: Dem, mu: float, options: dict[str, Any]) -> Planner:
-    """The sweep's planner for ``mu``: derived from the one planner for ``options``."""
+def _planner(dem_key: str, dem: Dem, mu: float, options: dict[str, Any]) -> Planner:
+    """The planner for ``mu``: derived from the one planner for ``dem`` and ``options``."""
     opts = tuple(sorted(options.items()))
-    base = _cached((token, opts), lambda: Planner(dem, mu=mu, **options))
-    return _cached((token, opts, mu), lambda: base.with_mu(mu))
+    base = _cached((dem_key, opts), lambda: Planner(dem, mu=mu, **options))
+    return _cached((dem_key, opts, mu), lambda: base.with_mu(mu))
 
 
 def _row(planner: Planner, mu: float, anchor: Point, goal: Point) -> dict[str, Any]:
@@ -88,10 +107,10 @@ def _row(planner: Planner, mu: float, anchor: Point, goal: Point) -> dict[str, A
 
 
 def _task(
-    token: str, dem: Dem, jobs: list[tuple[float, Point, Point]], options: dict[str, Any]
+    dem_key: str, dem: Dem, jobs: list[tuple[float, Point, Point]], options: dict[str, Any]
 ) -> list[dict[str, Any]]:
     """A group of plans on a worker (module-level, so workers import it by name)."""
-    return [_row(_planner(token, dem, mu, options), mu, a, g) for mu, a, g in jobs]
+    return [_row(_planner(dem_key, dem, mu, options), mu, a, g) for mu, a, g in jobs]
 
 
 # The guided schedule: each task takes this share of the plans not yet given out, over the
@@ -165,13 +184,12 @@ def plans(
             planner = base.with_mu(mu)
             rows.extend(_row(planner, mu, a, g) for a, g in pairs)
         return _table(rows)
-    token = uuid.uuid4().hex
-    [dem_future] = client.scatter([dem], broadcast=True, hash=False)
+    dem_future = _scattered(client, dem)
     jobs = [(mu, a, g) for mu in mu_list for a, g in pairs]
     threads = max(1, sum(client.nthreads().values()))
     groups = _guided_groups(jobs, threads)
     futures = [
-        client.submit(_task, token, dem_future, [jobs[i] for i in group], options, pure=False)
+        client.submit(_task, dem_future.key, dem_future, [jobs[i] for i in group], options, pure=False)
         for group in groups
     ]
     # Each task's rows are fetched as it finishes (not all at the end), so that moving the
