@@ -1,6 +1,7 @@
 """Sweeps (locally and on a Dask LocalCluster), the two examples, and the plots."""
 
 import gc
+import math
 import os
 import pathlib
 import subprocess
@@ -83,15 +84,15 @@ def test_the_sweep_tasks_go_heaviest_first_in_shrinking_sizes():
         assert costs == sorted(costs, reverse=True)  # heaviest first
         sizes = [len(g) for g in groups]
         assert sizes == sorted(sizes, reverse=True) and sizes[-1] == 1
-        # The first task holds half the plans over the threads, not all of them.
-        assert sizes[0] == -(-len(jobs) // (2 * threads))
+        # The first task holds its share of the plans over the threads, not all of them.
+        assert sizes[0] == math.ceil(axel.sweep._GUIDED_SHARE * len(jobs) / threads) < len(jobs)
 
 
 def test_a_sweep_on_a_local_dask_cluster_matches_the_local_one(wall):
     distributed = peer("distributed")
     peer("pandas")
-    # 10 plans on 2 workers in 6 tasks of 3, 2, 2, 1, 1 and 1 plans, the farther goal first:
-    # the rows must still come back in the list's order (μ-major).
+    # 10 plans on 2 workers in tasks of 2, 1, 1, ... plans, the farther goal first: the rows
+    # must still come back in the list's order (μ-major).
     mus = [0.15, 0.2, 0.3, 0.4, 0.5]
     local = axel.sweep.plans(wall, PAIRS, mus)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,

@@ -114,9 +114,12 @@ def _task(
 
 
 # The guided schedule: each task takes this share of the plans not yet given out, over the
-# workers' threads (1/2: the first tasks hold a quarter of the plans each on 2 threads, the
-# last ones a single plan).
-_GUIDED_SHARE = 0.5
+# workers' threads (1/4: of 64 plans on 2 threads, the first task holds 8 and the last ones a
+# single plan, 21 tasks in all). On the bench's 64 plans (2 workers, 2 cores) a sweep took a
+# median 0.59 s at 1/4, 0.63 s at 1/2 (13 tasks: the last ones too large to even the workers
+# out) and 0.65 s at 1/8 (33 tasks: the client and scheduler spend about 2.6 ms of CPU a task,
+# on the workers' cores).
+_GUIDED_SHARE = 0.25
 
 
 def _estimated_cost(job: tuple[float, Point, Point]) -> float:
