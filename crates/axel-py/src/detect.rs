@@ -226,7 +226,7 @@ pub fn detect_obstacles_py(
     };
     let grid = Arc::clone(&dem.bind(py).get().inner);
     let cb = progress::callback(py, progress, "detection")?;
-    let map = progress::run(py, cb.as_ref(), move |sink| {
+    let map = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
         sink.send("planes", 0, Some(1));
         let model = match model {
             Some(m) => m,

@@ -179,7 +179,7 @@ pub fn simulate<'py>(
         None => Scenario::tethered_slope(&rover, slope_deg.to_radians(), tether_length_m),
     };
     let cb = progress::callback(py, progress, "simulation")?;
-    let traj = progress::run(py, cb.as_ref(), move |sink| {
+    let traj = progress::run(py, cb.as_ref(), progress::On::OwnThread, move |sink| {
         let mut next = 0;
         let traj =
             axel_dyn::simulate_with_progress(&rover, &scenario, seconds, dt, &mut |done, total| {

@@ -89,7 +89,7 @@ fn dem_from_geographic(
     let grid = GeoGrid::new(samples, c + 0.5 * a, f + 0.5 * e, a, -e, body).map_err(named)?;
     let (window, cell_m, body_radius_m) = request;
     let window_deg = window.map(|(w0, w1, w2, w3)| [w0, w1, w2, w3]);
-    let dem = progress::run(heights.py(), None, move |_| {
+    let dem = progress::run(heights.py(), None, progress::On::Pool, move |_| {
         // Only the cells holding the window (and one around it), as `load_dem` reads them.
         let grid = match window_deg {
             Some(w) => {

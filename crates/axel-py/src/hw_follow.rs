@@ -281,6 +281,7 @@ pub fn follow_plan(
     let (sim, reports) = progress::run(
         py,
         cb.as_ref(),
+        progress::On::OwnThread,
         move |sink| -> Result<_, axel_hw::HwError> {
             let mut sim = executor::rover_to_follow(
                 RoverConfig::axel2(),

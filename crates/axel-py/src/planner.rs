@@ -112,7 +112,7 @@ impl PyPlanner {
         let cb = progress::callback(py, progress, "planner")?;
         let grid = Arc::clone(&dem.get().inner);
         let job_params = params.clone();
-        let planner = progress::run(py, cb.as_ref(), move |sink| {
+        let planner = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
             let built = Planner::new_with(&grid, job_params, Some(&sink.hook("obstacles")));
             sink.send("done", 1, Some(1));
             built
@@ -235,7 +235,7 @@ impl PyPlanner {
         let cb = progress::callback(py, progress, "plan")?;
         let planner = Arc::clone(&self.inner);
         let total = self.params.max_sleeves;
-        let plan = progress::run(py, cb.as_ref(), move |sink| {
+        let plan = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
             let result = planner.plan_with_progress(anchor, goal, &mut |stage| match stage {
                 Stage::Region => sink.send("region", 0, Some(total)),
                 Stage::Sleeve { rank } => sink.send("sleeve", rank + 1, Some(total)),

@@ -1,14 +1,16 @@
-//! Long calls from Python: run the job on its own thread with the GIL released, report its
-//! progress to a Python callback, and honour Ctrl-C.
+//! Long calls from Python: run the job on another thread (its own, or one of rayon's pool for
+//! the crates' parallel work) with the GIL released, report its progress to a Python
+//! callback, and honour Ctrl-C.
 //!
 //! [`run`] is the one way a binding runs a long crate call (synthesis, detection, planning,
-//! simulation). The calling thread waits for the job with the GIL released, wakes on every
-//! progress event (when there is a callback) or every 50 ms, calls the user's `progress=` callback (or the text bar of
-//! `axel._progress` for `progress=True`) and checks for signals: on Ctrl-C it raises
-//! `KeyboardInterrupt` at once and tells the job through [`Sink::cancelled`] (or the hook
-//! [`Sink::hook`] hands a crate): a job with a hook stops (synthesis, detection, simulation),
-//! one without finishes on its thread, its result unused.
-//! May touch: std threads and channels, pyo3.
+//! simulation); [`On`] says on which thread. The calling thread waits for the job with the
+//! GIL released, wakes on every progress event (when there is a callback) or every 50 ms,
+//! calls the user's `progress=` callback (or the text bar of `axel._progress` for
+//! `progress=True`) and checks for signals: on Ctrl-C it raises `KeyboardInterrupt` at once
+//! and tells the job through [`Sink::cancelled`] (or the hook [`Sink::hook`] hands a crate):
+//! a job with a hook stops (synthesis, detection, simulation), one without finishes on its
+//! thread, its result unused.
+//! May touch: rayon's pool, std channels, pyo3.
 
 use std::ops::ControlFlow;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -95,9 +97,26 @@ pub fn callback(
     Ok(Some(p.clone().unbind()))
 }
 
-/// Runs `job` on its own thread, the GIL released; `job` gets a [`Sink`] for its progress.
-/// Returns its result, or raises what the callback raised, or `KeyboardInterrupt`.
-pub fn run<R, F>(py: Python<'_>, progress: Option<&Py<PyAny>>, job: F) -> PyResult<R>
+/// Where a job runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum On {
+    /// A thread of its own: for a long serial job (a simulation, following a plan), which
+    /// would hold one of rayon's threads for its whole run.
+    OwnThread,
+    /// A thread of rayon's pool: for a job made of the crates' parallel loops (synthesis,
+    /// detection, planning). Its loops then run on that thread and the pool's others,
+    /// instead of each being handed from a thread outside the pool to the pool and waited
+    /// for. With one planner thread, as on a Dask worker, every loop of a plan was such a
+    /// hand-over; on a machine whose every core was busy, each woken thread could wait for a
+    /// core while its own went idle (two planning processes on 2 cores: 0.55-0.73 s each for
+    /// 32 plans, 0.42 s of it on a core; in the pool, 0.34-0.41 s, all of it on a core).
+    Pool,
+}
+
+/// Runs `job` on its own thread or rayon's (`on`), the GIL released; `job` gets a [`Sink`]
+/// for its progress. Returns its result, or raises what the callback raised, or
+/// `KeyboardInterrupt`.
+pub fn run<R, F>(py: Python<'_>, progress: Option<&Py<PyAny>>, on: On, job: F) -> PyResult<R>
 where
     R: Send + 'static,
     F: FnOnce(&Sink) -> R + Send + 'static,
@@ -117,20 +136,27 @@ where
         }),
         cancelled: Arc::clone(&cancelled),
     };
-    let worker = std::thread::Builder::new()
-        .name("axel-job".into())
-        .spawn(move || {
-            let out = job(&sink);
+    // A panic drops `tx` without a result, and the wait reports it (on the pool it must not
+    // reach rayon's handler, which aborts the process).
+    let body = move || {
+        if let Ok(out) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(&sink))) {
             let _ = tx.send(Msg::Done(out));
-        })
-        .map_err(|e| {
-            pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start a thread: {e}"))
-        })?;
+        }
+    };
+    match on {
+        On::Pool => rayon::spawn(body),
+        On::OwnThread => {
+            std::thread::Builder::new()
+                .name("axel-job".into())
+                .spawn(body)
+                .map_err(|e| {
+                    pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start a thread: {e}"))
+                })?;
+        }
+    }
     let waited = wait(py, progress, rx);
     if waited.is_err() {
         cancelled.store(true, Ordering::Relaxed);
-    } else {
-        let _ = worker.join();
     }
     waited
 }
@@ -164,5 +190,24 @@ fn wait<R: Send>(
             Err(mpsc::RecvTimeoutError::Timeout) => {}
         }
         py.check_signals()?;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_job_that_panics_is_an_error_on_either_thread_and_the_next_job_runs() {
+        Python::initialize();
+        Python::attach(|py| {
+            for on in [On::Pool, On::OwnThread] {
+                let failed: PyResult<u32> = run(py, None, on, |_| panic!("a job that panics"));
+                let err = failed.expect_err("a panic is an error");
+                assert!(err.to_string().contains("panicked"), "{on:?}: {err}");
+                // The process (and rayon's pool) lives on.
+                assert_eq!(run(py, None, on, |_| 7).expect("a job"), 7);
+            }
+        });
     }
 }

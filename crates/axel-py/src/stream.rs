@@ -234,7 +234,7 @@ pub fn detect_obstacles_streaming_py(
     }
     let cb = progress::callback(py, progress, "streaming detection")?;
     let labels_path = labels_out.clone();
-    let (found, opts) = progress::run(py, cb.as_ref(), move |sink| {
+    let (found, opts) = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
         let mut src = DemFileRows::open(&path)?;
         let opts = match (opts, budget_bytes) {
             (Some(o), _) => o,

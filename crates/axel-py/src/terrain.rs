@@ -349,7 +349,7 @@ impl PyDem {
             body_radius_m,
             ..axel_terrain::LoadOptions::default()
         };
-        let dem = progress::run(py, None, move |_| {
+        let dem = progress::run(py, None, progress::On::Pool, move |_| {
             axel_terrain::load_dem(&path, &opts).map(|l| l.dem)
         })??;
         Ok(Self {
@@ -607,7 +607,7 @@ pub fn synthetic_wall(
         ..defaults
     };
     let cb = progress::callback(py, progress, "synthetic wall")?;
-    let dem = progress::run(py, cb.as_ref(), move |sink| {
+    let dem = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
         let dem = axel_terrain::synthetic_wall_with(&params, Some(&sink.hook("synthesis")))?;
         sink.send("done", 1, Some(1));
         Ok::<_, axel_terrain::TerrainError>(dem)
