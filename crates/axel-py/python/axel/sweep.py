@@ -12,8 +12,7 @@ on the same ``Dem`` and client sends nothing again, and its workers plan with th
 they already built), and the plans go out in tasks of several plans each (not one
 per plan), heaviest first by estimated cost (the anchor–goal distance) and in shrinking
 sizes, as a guided schedule does: the large first tasks keep the scheduler's work small, the
-small last ones keep the workers finishing together; each task's rows come back as it
-finishes. Each worker keeps its planners in a small per-process cache. Without a client
+small last ones keep the workers finishing together. Each worker keeps its planners in a small per-process cache. Without a client
 they run here. ``pip install "./crates/axel-py[dask]"`` brings dask.distributed and pandas.
 
 Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``feasible``,
@@ -191,17 +190,20 @@ def plans(
     jobs = [(mu, a, g) for mu in mu_list for a, g in pairs]
     threads = max(1, sum(client.nthreads().values()))
     groups = _guided_groups(jobs, threads)
-    futures = [
-        client.submit(_task, dem_future.key, dem_future, [jobs[i] for i in group], options, pure=False)
-        for group in groups
-    ]
-    # Each task's rows are fetched as it finishes (not all at the end), so that moving the
-    # plans here overlaps the tasks still running.
-    from distributed import as_completed
-
-    group_of = {future.key: group for future, group in zip(futures, groups)}
+    # One graph for all the tasks, and one gather at the end: on the bench's 64 plans (2
+    # workers, 2 cores) 0.53 s a sweep and 0.07 s of the client's and scheduler's CPU, against
+    # 0.56 s and 0.10 s for a submit per task and each task's rows fetched as it finished.
+    n = len(groups)
+    futures = client.map(
+        _task,
+        [dem_future.key] * n,
+        [dem_future] * n,
+        [[jobs[i] for i in group] for group in groups],
+        [options] * n,
+        pure=False,
+    )
     rows: list[dict[str, Any]] = [{}] * len(jobs)
-    for future, chunk in as_completed(futures, with_results=True):
-        for i, row in zip(group_of[future.key], chunk):
+    for group, chunk in zip(groups, client.gather(futures)):
+        for i, row in zip(group, chunk):
             rows[i] = row
     return _table(rows)
