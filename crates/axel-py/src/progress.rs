@@ -109,7 +109,7 @@ pub enum On {
     /// for. With one planner thread, as on a Dask worker, every loop of a plan was such a
     /// hand-over; on a machine whose every core was busy, each woken thread could wait for a
     /// core while its own went idle (two planning processes on 2 cores: 0.55-0.73 s each for
-    /// 32 plans, 0.42 s of it on a core; in the pool, 0.34-0.41 s, all of it on a core).
+    /// 32 plans, 0.42-0.59 s of it on a core; in the pool, 0.34-0.41 s, all of it on a core).
     Pool,
 }
 

@@ -2,18 +2,19 @@
 
 ``plans(dem, anchors_goals, mus, client=None, **options)`` plans every (anchor, goal) pair
 for every friction coefficient μ and returns one row per plan: a pandas ``DataFrame`` when
-pandas is installed, else a list of dicts. Planners are built once per sweep and process: one
-``Planner`` for the options, and one per μ derived from it (``Planner.with_mu``, which shares
+pandas is installed, else a list of dicts. Each process builds one ``Planner`` for the DEM
+and the options, and derives the one for each μ from it (``Planner.with_mu``, which shares
 the terrain and obstacles and recomputes only the controllable angles).
 
-With ``client`` (a ``dask.distributed.Client``) the plans run on its workers: the DEM is
-scattered once to every worker (and kept there while the ``Dem`` object lives: a later sweep
+With ``client`` (a ``dask.distributed.Client``) the plans run on its workers. The DEM is
+scattered once to every worker and kept there while the ``Dem`` object lives: a later sweep
 on the same ``Dem`` and client sends nothing again, and its workers plan with the planners
-they already built), and the plans go out in tasks of several plans each (not one
-per plan), heaviest first by estimated cost (the anchor–goal distance) and in shrinking
-sizes, as a guided schedule does: the large first tasks keep the scheduler's work small, the
-small last ones keep the workers finishing together. Each worker keeps its planners in a small per-process cache. Without a client
-they run here. ``pip install "./crates/axel-py[dask]"`` brings dask.distributed and pandas.
+they already built (kept in a small per-process cache). The plans go out in tasks of several
+plans each (not one per plan), all in one graph, heaviest first by estimated cost (the
+anchor–goal distance) and in shrinking sizes, as a guided schedule does: the large first
+tasks keep the scheduler's work small, the small last ones keep the workers finishing
+together. Without a client they run here. ``pip install "./crates/axel-py[dask]"`` brings
+dask.distributed and pandas.
 
 Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``feasible``,
 ``reason`` (``None``, or why no round trip exists), ``sleeve_rank``, ``intermediate_anchors``,
