@@ -68,17 +68,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         quiet: args.quiet,
     };
     match args.command {
-        None => main_job::run(&main_job::MainArgs::defaults(), &out),
-        Some(Command::Run(main)) => main_job::run(&main, &out),
-        Some(Command::Terrain(terrain)) => terrain::run(&terrain, &out),
-        Some(Command::Detect(detect)) => detect::run(&detect, &out),
+        None => in_pool(|| main_job::run(&main_job::MainArgs::defaults(), &out)),
+        Some(Command::Run(main)) => in_pool(|| main_job::run(&main, &out)),
+        Some(Command::Terrain(terrain)) => in_pool(|| terrain::run(&terrain, &out)),
+        Some(Command::Detect(detect)) => in_pool(|| detect::run(&detect, &out)),
         Some(Command::Tension(tension)) => tension::run(&tension, &out),
         Some(Command::Simulate(simulate)) => simulate::run(&simulate, &out),
-        Some(Command::Sleeves(sleeves)) => sleeves::run(&sleeves, &out),
+        Some(Command::Sleeves(sleeves)) => in_pool(|| sleeves::run(&sleeves, &out)),
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
-        Some(Command::Plan(plan)) => plan::run(&plan, &out),
-        Some(Command::Replan(replan)) => replan::run(&replan, &out),
+        Some(Command::Plan(plan)) => in_pool(|| plan::run(&plan, &out)),
+        Some(Command::Replan(replan)) => in_pool(|| replan::run(&replan, &out)),
     }
+}
+
+/// Runs a command made of the crates' parallel loops (terrain, detection, planning) on a
+/// thread of rayon's pool, the main thread waiting: its loops then run on that thread and
+/// the pool's others, instead of each being handed from the main thread to the pool and
+/// waited for (as the Python module runs the same calls). Simulations and the hardware keep
+/// the main thread.
+fn in_pool<T: Send>(command: impl FnOnce() -> T + Send) -> T {
+    rayon::scope(|_| command())
 }
 
 /// Parses a point "A,B" (two finite numbers: X,Y in the DEM frame or E,N in map coordinates).
