@@ -18,7 +18,6 @@ read it beside the load average.
 """
 
 import argparse
-import math
 import multiprocessing
 import os
 import statistics
@@ -79,11 +78,12 @@ def timed(dem: axel.Dem, goals: list, runs: int) -> tuple[list, list]:
 def _balanced_share(jobs: list, k: int, n: int) -> list:
     """Share ``k`` of ``n`` of the jobs, balanced by the sweep's own cost estimate (the
     anchor–goal distance): heaviest first, each to the share with the least so far."""
+    cost = lambda job: axel.sweep._estimated_cost((job[0], ANCHOR, job[1]))  # noqa: E731
     loads, shares = [0.0] * n, [[] for _ in range(n)]
-    for job in sorted(jobs, key=lambda j: -math.dist(ANCHOR, j[1])):
+    for job in sorted(jobs, key=lambda j: -cost(j)):
         i = loads.index(min(loads))
         shares[i].append(job)
-        loads[i] += math.dist(ANCHOR, job[1])
+        loads[i] += cost(job)
     return shares[k]
 
 

@@ -71,6 +71,16 @@ impl PyPlanRun {
             .collect::<Vec<_>>()
             .into_pyarray(py)
     }
+
+    /// A point of each report as an (N, 2) array.
+    fn points<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&WaypointReport) -> [f64; 2],
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p: Vec<[f64; 2]> = self.record.reports.iter().map(f).collect();
+        array_of(py, &p)
+    }
 }
 
 #[pymethods]
@@ -104,8 +114,7 @@ impl PyPlanRun {
     /// start, m.
     #[getter]
     fn p_in_slope_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let p: Vec<[f64; 2]> = self.record.reports.iter().map(|w| w.p_in_slope_m).collect();
-        array_of(py, &p)
+        self.points(py, |w| w.p_in_slope_m)
     }
 
     /// The plan's predicted tension at each waypoint, N.
@@ -142,13 +151,7 @@ impl PyPlanRun {
     /// a₀ (`[0, 0]` for a₀ itself), m.
     #[getter]
     fn anchor_in_slope_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let a: Vec<[f64; 2]> = self
-            .record
-            .reports
-            .iter()
-            .map(|w| w.anchor_in_slope_m)
-            .collect();
-        array_of(py, &a)
+        self.points(py, |w| w.anchor_in_slope_m)
     }
 
     /// A wrap the plan asked for that the plant's tether had not yet taken then.
