@@ -28,6 +28,7 @@ pub mod config;
 pub mod control;
 pub mod executor;
 pub mod master;
+mod mcap_file;
 pub mod mcap_log;
 pub mod realtime;
 pub mod scheduling;

@@ -1,15 +1,20 @@
 //! The one MCAP writer of axel: JSON messages on named topics, each with a JSON schema (so
 //! Foxglove shows them without configuration), chunked and flushed at least every half
-//! second of wall time, so a killed process loses at most the last second; a tolerant reader
+//! second of wall time, so a killed process loses at most the last second. Each chunk is
+//! buffered in memory and written whole, with its real length, when it closes, and the file
+//! ends in a provisional footer between flushes (`mcap_file`): a killed file is a valid MCAP
+//! without a summary, which every reader — the Python and Rust `mcap` readers, Foxglove —
+//! reads to its last chunk. (The mcap writer's default streams a chunk to disk under a
+//! placeholder length, patched when it closes; readers stop at such a chunk, and the
+//! reference Python reader then yields nothing.) A tolerant reader
 //! that returns everything up to the last complete chunk of a truncated file; and the two
 //! recordings axel makes — a simulated trajectory (`axel simulate`) and hardware telemetry
 //! (frames, drive states, tension, supervisor events).
 //!
-//! May touch: the mcap crate, std::fs, serde_json, axel-dyn's `Trajectory`.
+//! May touch: the mcap crate, std::fs, serde_json, axel-dyn's `Trajectory`, `mcap_file`.
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -19,6 +24,7 @@ use serde::Serialize;
 
 use crate::bus::CanFrame;
 use crate::error::{HwError, Result};
+use crate::mcap_file::CrashSafeFile;
 
 /// Wall time between chunk flushes.
 pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
@@ -92,7 +98,7 @@ pub const SCHEMA_SUPERVISOR: &str = r#"{
 
 /// An MCAP file being written.
 pub struct McapLog {
-    writer: mcap::Writer<BufWriter<File>>,
+    writer: mcap::Writer<CrashSafeFile>,
     path: PathBuf,
     channels: BTreeMap<String, u16>,
     sequence: u32,
@@ -113,9 +119,13 @@ impl McapLog {
         let file = File::create(path)
             .map_err(|e| HwError::io(format!("creating {}", path.display()), e))?;
         let mut log = Self {
+            // No seeking: each chunk is buffered and written whole with its length (see the
+            // module doc), at the cost of holding one chunk (≤ FLUSH_EVERY of messages) in
+            // memory.
             writer: mcap::WriteOptions::new()
                 .profile("")
-                .create(BufWriter::new(file))
+                .disable_seeking(true)
+                .create(CrashSafeFile::new(file))
                 .map_err(|e| mcap_err(path, &e))?,
             path: path.to_owned(),
             channels: BTreeMap::new(),
@@ -185,9 +195,15 @@ impl McapLog {
     }
 
     /// Writes the summary and closes the file.
-    pub fn finish(mut self) -> Result<()> {
-        self.writer.finish().map_err(|e| mcap_err(&self.path, &e))?;
-        Ok(())
+    pub fn finish(self) -> Result<()> {
+        let Self {
+            mut writer, path, ..
+        } = self;
+        writer.finish().map_err(|e| mcap_err(&path, &e))?;
+        writer
+            .into_inner()
+            .close()
+            .map_err(|e| HwError::io(format!("closing {}", path.display()), e))
     }
 
     /// Adds the hardware topics (frames, telemetry, supervisor).
@@ -261,19 +277,20 @@ pub struct LoggedMessage {
 pub struct ReadBack {
     /// Every message up to the last complete chunk.
     pub messages: Vec<LoggedMessage>,
-    /// Whether the file was complete (summary and end magic).
+    /// Whether the recorder closed the file (its summary written); a killed recorder's file
+    /// ends in a footer that announces no summary.
     pub complete: bool,
 }
 
-/// Reads every message of an MCAP file; a truncated file (a killed recorder) yields what its
-/// complete chunks hold, with `complete = false`.
+/// Reads every message of an MCAP file; a killed recorder's file (or a truncated one) yields
+/// what its complete chunks hold, with `complete = false`.
 pub fn read_messages(bytes: &[u8]) -> Result<ReadBack> {
     let stream = mcap::MessageStream::new(bytes).map_err(|e| HwError::Mcap {
         path: "<bytes>".into(),
         message: e.to_string(),
     })?;
     let mut messages = Vec::new();
-    let mut complete = true;
+    let mut complete = mcap::read::footer(bytes).is_ok_and(|f| f.summary_start != 0);
     for m in stream {
         if let Ok(m) = m {
             messages.push(LoggedMessage {
@@ -369,10 +386,17 @@ mod tests {
         for k in 100..150u64 {
             log.write_frame(Duration::from_millis(k), true, &f).unwrap();
         }
-        // Simulate a kill: the bytes on disk are the flushed chunks and perhaps the start of
-        // the open chunk (the writer streams a chunk and patches its header at the end).
+        // Simulate a kill: the bytes on disk are the flushed chunks and nothing of the open
+        // one, which is still in memory.
         let bytes = std::fs::read(&path).unwrap();
-        assert!(bytes.len() as u64 >= flushed);
+        assert_eq!(
+            bytes.len() as u64,
+            flushed,
+            "the open chunk reached the disk"
+        );
+        // A valid MCAP as it stands: a footer that announces no summary.
+        assert_eq!(mcap::read::footer(&bytes).unwrap().summary_start, 0);
+        assert!(mcap::Summary::read(&bytes).unwrap().is_none());
         let back = read_messages(&bytes).unwrap();
         assert!(!back.complete);
         assert_eq!(back.messages.len(), 100);
