@@ -7,11 +7,16 @@
 //! the other blocks in the bus endpoint's receive until a frame is due. [`serve_stream`]
 //! serves one client the same way over any byte stream (a serial line, a pseudo-terminal).
 //!
+//! Anyone who reaches the port can put frames on the bus, that is drive the motors, so the
+//! gateway listens on loopback only unless [`GatewayAccess::expose`] says otherwise, and
+//! then reports its exposure ([`SlcanGateway::exposure`]) for the program to print; a list
+//! of client addresses ([`GatewayAccess::allow`]) refuses every other client as it connects.
+//!
 //! May touch: std::net, std::io streams and threads, the virtual bus, the SLCAN codec.
 
 use std::io::{ErrorKind, Read, Write};
-use std::net::{SocketAddr, TcpListener, TcpStream};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::net::{IpAddr, Ipv4Addr, Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::Duration;
@@ -22,19 +27,93 @@ use super::slcan::{Line, LineSplitter, Token, decode, encode};
 use super::virtual_bus::{VirtualBus, VirtualEndpoint, VirtualSender};
 use crate::error::{HwError, Result};
 
+/// Who may reach a gateway.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct GatewayAccess {
+    /// Listen on an address other than loopback (reachable from the network). Without it,
+    /// a bind address that is not loopback is refused.
+    pub expose: bool,
+    /// The client addresses served; every other client is disconnected as it connects.
+    /// Empty: loopback clients only, or any client when `expose` is set.
+    pub allow: Vec<IpAddr>,
+}
+
+impl GatewayAccess {
+    /// Whether a client connecting from `peer` is served.
+    pub fn admits(&self, peer: IpAddr) -> bool {
+        let peer = canonical(peer);
+        if self.allow.is_empty() {
+            self.expose || peer.is_loopback()
+        } else {
+            self.allow.iter().any(|a| canonical(*a) == peer)
+        }
+    }
+}
+
+/// An IPv4 address mapped into IPv6 (a dual-stack socket's view of an IPv4 client) as IPv4.
+fn canonical(ip: IpAddr) -> IpAddr {
+    match ip {
+        IpAddr::V6(v6) => v6.to_ipv4_mapped().map_or(ip, IpAddr::V4),
+        IpAddr::V4(_) => ip,
+    }
+}
+
+/// The socket addresses of a gateway's `bind`: `HOST:PORT`, or a bare `PORT` on
+/// 127.0.0.1.
+pub fn bind_addresses(bind: &str) -> Result<Vec<SocketAddr>> {
+    let bad = |reason: String| HwError::BadAddress {
+        address: bind.to_owned(),
+        reason,
+    };
+    if let Ok(port) = bind.trim().parse::<u16>() {
+        return Ok(vec![SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port)]);
+    }
+    let addrs: Vec<SocketAddr> = bind
+        .to_socket_addrs()
+        .map_err(|e| bad(format!("not HOST:PORT or PORT ({e})")))?
+        .collect();
+    if addrs.is_empty() {
+        return Err(bad("resolves to no address".into()));
+    }
+    Ok(addrs)
+}
+
 /// A running gateway; dropping it stops accepting and ends the client threads.
 #[derive(Debug)]
 pub struct SlcanGateway {
     addr: SocketAddr,
     stop: Arc<AtomicBool>,
+    refused: Arc<AtomicUsize>,
+    access: GatewayAccess,
     accept: Option<JoinHandle<()>>,
 }
 
 impl SlcanGateway {
-    /// Listens on `bind` (e.g. `127.0.0.1:0`) for SLCAN clients of `bus`.
+    /// Listens on `bind` (a loopback address such as `127.0.0.1:0`, or a bare port) for
+    /// SLCAN clients of `bus`, serving loopback clients only.
     pub fn serve(bus: &VirtualBus, bind: &str) -> Result<Self> {
-        let listener =
-            TcpListener::bind(bind).map_err(|e| HwError::io(format!("binding {bind}"), e))?;
+        Self::serve_with(bus, bind, &GatewayAccess::default())
+    }
+
+    /// Listens on `bind` for SLCAN clients of `bus` under `access`: a bind address that is
+    /// not loopback is refused unless `access.expose` is set.
+    pub fn serve_with(bus: &VirtualBus, bind: &str, access: &GatewayAccess) -> Result<Self> {
+        let addrs = bind_addresses(bind)?;
+        if !access.expose
+            && let Some(open) = addrs.iter().find(|a| !a.ip().is_loopback())
+        {
+            return Err(HwError::BadAddress {
+                address: bind.to_owned(),
+                reason: format!(
+                    "{} is not a loopback address: whoever reaches the gateway can put frames \
+                     on the bus and drive the motors; listen on 127.0.0.1 or [::1], or expose \
+                     it explicitly (--slcan-expose, with --slcan-allow ADDR for the clients)",
+                    open.ip()
+                ),
+            });
+        }
+        let listener = TcpListener::bind(addrs.as_slice())
+            .map_err(|e| HwError::io(format!("binding {bind}"), e))?;
         let addr = listener
             .local_addr()
             .map_err(|e| HwError::io("reading the gateway's address", e))?;
@@ -42,10 +121,16 @@ impl SlcanGateway {
             .set_nonblocking(true)
             .map_err(|e| HwError::io("making the gateway non-blocking", e))?;
         let stop = Arc::new(AtomicBool::new(false));
-        let (bus, stop2) = (bus.clone(), stop.clone());
+        let refused = Arc::new(AtomicUsize::new(0));
+        let (bus, stop2, refused2, admit) =
+            (bus.clone(), stop.clone(), refused.clone(), access.clone());
         let accept = std::thread::spawn(move || {
             while !stop2.load(Ordering::Acquire) {
                 match listener.accept() {
+                    Ok((stream, peer)) if !admit.admits(peer.ip()) => {
+                        refused2.fetch_add(1, Ordering::AcqRel);
+                        let _ = stream.shutdown(Shutdown::Both);
+                    }
                     Ok((stream, _)) => {
                         let endpoint = bus.endpoint();
                         let stop3 = stop2.clone();
@@ -61,6 +146,8 @@ impl SlcanGateway {
         Ok(Self {
             addr,
             stop,
+            refused,
+            access: access.clone(),
             accept: Some(accept),
         })
     }
@@ -68,6 +155,30 @@ impl SlcanGateway {
     /// The address clients connect to.
     pub fn addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// How many clients were disconnected as they connected, not being admitted.
+    pub fn refused(&self) -> usize {
+        self.refused.load(Ordering::Acquire)
+    }
+
+    /// A warning naming the gateway's exposure when it listens on an address other than
+    /// loopback, for the program to print; `None` on loopback.
+    pub fn exposure(&self) -> Option<String> {
+        if self.addr.ip().is_loopback() {
+            return None;
+        }
+        let who = if self.access.allow.is_empty() {
+            "any host that can reach it".to_owned()
+        } else {
+            let list: Vec<String> = self.access.allow.iter().map(ToString::to_string).collect();
+            format!("the clients {}", list.join(", "))
+        };
+        Some(format!(
+            "the SLCAN gateway listens on {}, outside loopback: {who} can put frames on the \
+             bus and drive the motors",
+            self.addr
+        ))
     }
 }
 
@@ -209,5 +320,97 @@ fn read_lines<R: Read, W: Write>(
                 return;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::BufRead;
+
+    /// Asks the gateway at `addr` for its version; `None` when it hung up without a reply.
+    fn version_reply(addr: SocketAddr) -> Option<String> {
+        let stream = TcpStream::connect(addr).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_secs(5)))
+            .unwrap();
+        (&stream).write_all(b"V\r").unwrap();
+        let mut reply = Vec::new();
+        let n = std::io::BufReader::new(&stream)
+            .read_until(b'\r', &mut reply)
+            .unwrap_or(0);
+        (n > 0).then(|| String::from_utf8_lossy(&reply).into_owned())
+    }
+
+    #[test]
+    fn a_bind_off_loopback_is_refused_unless_exposed() {
+        let bus = VirtualBus::new();
+        let e = SlcanGateway::serve(&bus, "0.0.0.0:0")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("0.0.0.0:0") && e.contains("not a loopback"),
+            "{e}"
+        );
+        let exposed = GatewayAccess {
+            expose: true,
+            allow: vec![],
+        };
+        let g = SlcanGateway::serve_with(&bus, "0.0.0.0:0", &exposed).unwrap();
+        let warning = g.exposure().expect("an exposed gateway names its exposure");
+        assert!(warning.contains(&g.addr().to_string()), "{warning}");
+        assert!(warning.contains("any host"), "{warning}");
+        let local = SlcanGateway::serve(&bus, "127.0.0.1:0").unwrap();
+        assert_eq!(local.exposure(), None);
+    }
+
+    #[test]
+    fn a_bare_port_listens_on_loopback() {
+        assert_eq!(
+            bind_addresses("7011").unwrap(),
+            vec!["127.0.0.1:7011".parse().unwrap()]
+        );
+        let e = bind_addresses("no-such-host.invalid:x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no-such-host.invalid:x"), "{e}");
+    }
+
+    #[test]
+    fn clients_outside_the_allow_list_are_disconnected() {
+        let bus = VirtualBus::new();
+        let only_other = GatewayAccess {
+            expose: false,
+            allow: vec!["127.0.0.2".parse().unwrap()],
+        };
+        let g = SlcanGateway::serve_with(&bus, "127.0.0.1:0", &only_other).unwrap();
+        assert_eq!(version_reply(g.addr()), None);
+        assert_eq!(g.refused(), 1);
+        let only_us = GatewayAccess {
+            expose: false,
+            allow: vec!["127.0.0.1".parse().unwrap()],
+        };
+        let g = SlcanGateway::serve_with(&bus, "127.0.0.1:0", &only_us).unwrap();
+        assert_eq!(version_reply(g.addr()).as_deref(), Some("V0101\r"));
+        assert_eq!(g.refused(), 0);
+    }
+
+    #[test]
+    fn admission_without_a_list_follows_the_exposure() {
+        let loopback_only = GatewayAccess::default();
+        assert!(loopback_only.admits("127.0.0.1".parse().unwrap()));
+        assert!(loopback_only.admits("::ffff:127.0.0.1".parse().unwrap()));
+        assert!(!loopback_only.admits("192.0.2.7".parse().unwrap()));
+        let exposed = GatewayAccess {
+            expose: true,
+            allow: vec![],
+        };
+        assert!(exposed.admits("192.0.2.7".parse().unwrap()));
+        let listed = GatewayAccess {
+            expose: true,
+            allow: vec!["192.0.2.7".parse().unwrap()],
+        };
+        assert!(listed.admits("::ffff:192.0.2.7".parse().unwrap()));
+        assert!(!listed.admits("192.0.2.8".parse().unwrap()));
     }
 }
