@@ -1,11 +1,8 @@
-//! PDS3: an attached ODL label and its image (projected or SIMPLE CYLINDRICAL).
+//! Fuzz target `pds3`: see `bodies::pds3` (the body the corpus replay in
+//! `tests/fuzz_corpus.rs` runs too).
 #![no_main]
 
-use std::path::Path;
+#[path = "../bodies/mod.rs"]
+mod bodies;
 
-use axel_terrain::{DemFormat, read_raster_bytes};
-use libfuzzer_sys::fuzz_target;
-
-fuzz_target!(|data: &[u8]| {
-    let _ = read_raster_bytes(data, DemFormat::Pds3, Path::new("fuzz.img"));
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| bodies::pds3(data));

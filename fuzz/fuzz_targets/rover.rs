@@ -1,12 +1,8 @@
-//! Rover descriptions (axel-dyn's loader): TOML and JSON, validated.
+//! Fuzz target `rover`: see `bodies::rover` (the body the corpus replay in
+//! `tests/fuzz_corpus.rs` runs too).
 #![no_main]
 
-use axel_dyn::Rover;
-use libfuzzer_sys::fuzz_target;
+#[path = "../bodies/mod.rs"]
+mod bodies;
 
-fuzz_target!(|data: &[u8]| {
-    if let Ok(text) = std::str::from_utf8(data) {
-        let _ = Rover::from_toml_str(text);
-        let _ = Rover::from_json_str(text);
-    }
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| bodies::rover(data));

@@ -1,11 +1,8 @@
-//! Simulation scenarios (axel-dyn): JSON, validated.
+//! Fuzz target `scenario`: see `bodies::scenario` (the body the corpus replay in
+//! `tests/fuzz_corpus.rs` runs too).
 #![no_main]
 
-use axel_dyn::Scenario;
-use libfuzzer_sys::fuzz_target;
+#[path = "../bodies/mod.rs"]
+mod bodies;
 
-fuzz_target!(|data: &[u8]| {
-    if let Ok(text) = std::str::from_utf8(data) {
-        let _ = Scenario::from_json_str(text);
-    }
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| bodies::scenario(data));

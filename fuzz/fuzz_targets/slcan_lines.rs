@@ -1,0 +1,8 @@
+//! Fuzz target `slcan_lines`: see `bodies::slcan_lines` (the body the corpus replay in
+//! `tests/fuzz_corpus.rs` runs too).
+#![no_main]
+
+#[path = "../bodies/mod.rs"]
+mod bodies;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| bodies::slcan_lines(data));
