@@ -14,7 +14,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use axel_plan::{Region, RegionOptions};
+use axel_plan::{Region, RegionFromObstacles, RegionOptions};
 use axel_terrain::{
     DetectionParams, PlaneParams, TerrainModel, WallParams, detect_obstacles, synthetic_wall,
 };

@@ -1,6 +1,8 @@
 //! The one error type of `axel-plan`.
 //!
-//! May touch: std, thiserror and axel-terrain's error type. Add variants here; never panic on user input.
+//! May touch: std, thiserror, axel-terrain's and axel-dyn's error types, [`crate::model`]'s
+//! `Infeasibility`. Add variants here; never panic on user input. axel-geom's errors come in
+//! by [`crate::geom_error`] (each to its namesake variant here).
 
 /// Result with [`PlanError`].
 pub type Result<T, E = PlanError> = std::result::Result<T, E>;
@@ -105,7 +107,7 @@ pub enum PlanError {
     },
     /// No sleeve admits a round trip; every sleeve's failure is inside.
     #[error("{}", .0.summary())]
-    Infeasible(Box<crate::plan::Infeasibility>),
+    Infeasible(Box<crate::model::Infeasibility>),
     /// The dynamics side failed (rover parameters, controllability test).
     #[error(transparent)]
     Dyn(#[from] axel_dyn::DynError),

@@ -5,65 +5,57 @@
 //! ascent with their tensions, and replanning as new obstacles appear.
 //!
 //! Entry points: [`Planner`] (`new` → `plan` / `sleeves` / `reach_grid` / `replan`) → [`Plan`]
-//! or [`PlanError::Infeasible`]; the geometry on its own: [`Region`] → [`Region::triangulate`]
-//! → [`Btm`] → [`Btm::sleeves`] → [`Sleeve::shp`] → [`Shp`]; [`Btm::tether_sleeve`] for a slack
-//! tether pulled taut; outputs [`plan_png`], [`plan_geojson`], [`sleeve_mesh`], [`geojson`].
+//! or [`PlanError::Infeasible`]; the geometry on its own (axel-geom, re-exported here):
+//! [`Region`] → [`Region::triangulate`] → [`Btm`] → [`Btm::sleeves`] → [`Sleeve::shp`] →
+//! [`Shp`]; [`Btm::tether_sleeve`] for a slack tether pulled taut; outputs [`plan_png`],
+//! [`plan_geojson`], [`sleeve_mesh`], [`geojson`].
 //!
-//! Depends on: axel-terrain, axel-dyn, robust (exact predicates), rayon, png, font8x8,
-//! serde_json — no crate above it.
+//! The modules are a one-way stack of stages, in the order of a planning job (each may use
+//! the ones above it in this list, never one below):
+//! - [`model`]: the results as data (plan, verdicts, failures) — the leaf;
+//! - `error` ([`PlanError`], and axel-geom's errors converted into it);
+//! - [`world`]: built once per terrain (terrain, angle limits, tether holes) and the region
+//!   traced from it;
+//! - [`reach`]: one sleeve's reachable-set grid, the passability walk, deferral;
+//! - [`paths`]: grid paths (A*, jump point search), waypoints with the tether's tension;
+//! - [`planner`]: parameters, the planner, the loop over sleeves, the round trip, replanning;
+//! - [`io`]: pictures, GeoJSON, plan comparison.
+//!
+//! Depends on: axel-geom (planar geometry and topology), axel-terrain, axel-dyn, rayon, png,
+//! font8x8, serde, serde_json — no crate above it (a test checks the workspace's dependency
+//! directions).
 
-mod btm;
-mod btm_update;
-mod canvas;
-mod corridor;
-mod deferral;
 mod error;
-mod free_region;
-mod funnel;
-mod geom;
-mod gridpath;
-mod holes;
-mod jump_point;
-mod obstacles;
-mod output;
-mod passability;
-mod plan;
-mod plan_geojson;
-mod plan_png;
-mod planner;
-mod reach;
-mod region;
-mod replan;
-mod replan_geojson;
-mod sleeve;
-mod spmap;
-mod tension;
+mod geom_error;
+pub mod io;
+pub mod model;
+pub mod paths;
+pub mod planner;
+pub mod reach;
+pub mod world;
 
-pub use btm::{Btm, NO_TRIANGLE};
-pub use btm_update::HoleInsertion;
-pub use corridor::{Corridor, Corridors};
-pub use error::{PlanError, Result};
-pub use free_region::{HoleGrid, traced_region, traced_region_on};
-pub use gridpath::PathCost;
-pub use holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, NODATA_HOLE, TetherHoles};
-pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
-pub use passability::Failure;
-pub use plan::{
-    Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, SleeveVerdict,
-    Waypoint, snag_risk,
-};
-pub use plan_geojson::plan_geojson;
-pub use plan_png::{plan_png, write_plan_png};
-pub use planner::{
-    ControllabilityChoice, DEFAULT_MIN_DISTINCTNESS_M, DEFAULT_TETHER_LENGTH_M, PlanParams,
-    Planner, SleeveSet, Stage, check_point_in_dem,
-};
-pub use reach::{AngleLimits, ReachGrid, Terrain};
-pub use region::{Region, RegionOptions, RegionReport};
-pub use replan::{BtmUpdate, NewObstacle, Replan, ReplanMode, ReplanTimings};
-pub use replan_geojson::{GeoJsonObstacle, obstacles_from_geojson};
-pub use sleeve::{
-    Anchor, LastVertexFilter, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve,
+pub use axel_geom::{
+    Anchor, Btm, Corridor, Corridors, GeomError, HoleInsertion, LastVertexFilter, NO_TRIANGLE,
+    Region, RegionOptions, RegionReport, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve,
     SleeveSearch, SleeveSearchOptions,
 };
-pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};
+pub use error::{PlanError, Result};
+pub use io::{
+    GeoJsonObstacle, PlanScene, geojson, obstacles_from_geojson, plan_geojson, plan_png,
+    plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png, write_png,
+};
+pub use model::{
+    Failure, Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary,
+    SleeveVerdict, Waypoint, snag_risk,
+};
+pub use paths::{PathCost, capstan_factor, predicted_tension, tether_turning_rad};
+pub use planner::{
+    BtmUpdate, ControllabilityChoice, DEFAULT_MIN_DISTINCTNESS_M, DEFAULT_TETHER_LENGTH_M,
+    NewObstacle, PlanParams, Planner, Replan, ReplanMode, ReplanTimings, SleeveSet, Stage,
+    check_point_in_dem,
+};
+pub use reach::ReachGrid;
+pub use world::{
+    AngleLimits, DEFAULT_SNAG_HEIGHT_M, HoleCounts, HoleGrid, NODATA_HOLE, RegionFromObstacles,
+    Terrain, TetherHoles, traced_region, traced_region_on,
+};

@@ -1,7 +1,7 @@
 //! The region from axel-terrain's obstacle map: a small synthetic wall through detection,
 //! outlines, region, BTM and sleeves.
 
-use axel_plan::{Region, RegionOptions};
+use axel_plan::{Region, RegionFromObstacles, RegionOptions};
 use axel_terrain::{
     DetectionParams, ObstacleClass, PlaneParams, TerrainModel, WallParams, detect_obstacles,
     synthetic_wall,

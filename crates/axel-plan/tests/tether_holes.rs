@@ -2,7 +2,7 @@
 //! corridors and the tether on real terrain). Oracles: hand-built DEMs whose obstacles are known
 //! by construction, and a brute-force flood fill of the free cells for the traced area.
 
-use axel_plan::{PlanError, PlanParams, Planner};
+use axel_plan::{PlanError, PlanParams, Planner, RegionFromObstacles};
 use axel_terrain::Dem;
 
 const SLOPE_DEG: f64 = 25.0;
@@ -88,7 +88,7 @@ fn a_crescent_across_the_border_keeps_its_bay() {
         goal,
         axel_plan::RegionOptions::default(),
     )
-    .and_then(|r| r.triangulate());
+    .and_then(|r| Ok(r.triangulate()?));
     let traced = axel_plan::Region::from_obstacles(
         planner.obstacles(),
         0.0,

@@ -54,6 +54,12 @@ impl From<PlanError> for Error {
         Self::Plan(e)
     }
 }
+/// axel-geom's errors (the region, BTM and sleeve calls) as their namesake `PlanError`s.
+impl From<axel_plan::GeomError> for Error {
+    fn from(e: axel_plan::GeomError) -> Self {
+        Self::Plan(e.into())
+    }
+}
 impl From<DynError> for Error {
     fn from(e: DynError) -> Self {
         Self::Dyn(e)

@@ -6,7 +6,10 @@
 
 use std::sync::Arc;
 
-use axel_plan::{Btm, Region, RegionOptions, Shp, Side, Sleeve, SleeveSearch, SleeveSearchOptions};
+use axel_plan::{
+    Btm, Region, RegionFromObstacles, RegionOptions, Shp, Side, Sleeve, SleeveSearch,
+    SleeveSearchOptions,
+};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

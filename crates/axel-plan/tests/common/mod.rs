@@ -1,2 +1,3 @@
 pub mod boulder_field;
+#[path = "../../../axel-geom/tests/common/geometry.rs"]
 pub mod geometry;

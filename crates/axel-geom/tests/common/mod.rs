@@ -1,0 +1,2 @@
+pub mod cdt;
+pub mod geometry;

@@ -1,0 +1,108 @@
+//! What fails in one sleeve ([`Failure`]): the goal blocked or out of tether, the rover not
+//! controllable at the goal, an intermediate anchor impassable, the tension over the rating,
+//! no way back to the anchor; with the sentence each one reads as.
+//!
+//! Entry points: [`Failure`], [`Failure::describe`].
+//!
+//! May touch: serde (data only).
+
+/// Why a sleeve admits no ascent.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Failure {
+    /// The goal's cell is an obstacle or has no data.
+    GoalBlocked,
+    /// The taut tether to the goal is longer than the tether.
+    TetherTooShort {
+        /// Length of the taut tether to the goal, metres.
+        needed_m: f64,
+        /// The tether's length, metres.
+        limit_m: f64,
+    },
+    /// The rover is not controllable at the goal: its tether angle exceeds the limit.
+    GoalNotControllable {
+        /// Index of the goal's most immediate anchor (0 = a₀).
+        anchor_index: usize,
+        /// Tether angle at the goal in its slope plane, degrees.
+        tether_angle_deg: f64,
+        /// The controllable limit there, degrees (negative: not even straight up-slope).
+        theta_max_deg: f64,
+        /// By how much the angle misses the limit, degrees.
+        miss_deg: f64,
+    },
+    /// Intermediate anchor `a_j` is impassable: no usable cell across its SHP edge (a tether
+    /// without `a_j`) borders its reachable set.
+    Impassable {
+        /// `j ≥ 1`, the anchor's index along the tether from a₀.
+        anchor_index: usize,
+        /// Its position, metres.
+        point: [f64; 2],
+        /// Cells of its reachable set.
+        reachable_cells: usize,
+        /// The smallest amount by which a cell bordering the set, tied to the next anchor down
+        /// the tether (or, when none borders it, tied to this one), misses the controllable
+        /// angle, degrees; `None` when every bordering cell is blocked or out of tether.
+        miss_deg: Option<f64>,
+    },
+    /// The predicted tension (at the rover or, with tether friction, at the anchor) exceeds
+    /// the tether's rating somewhere on the paths.
+    OverRating {
+        /// The largest predicted tension, newtons.
+        max_tension_n: f64,
+        /// The rating, newtons.
+        rating_n: f64,
+    },
+    /// The anchor a₀'s reachable set, entered from the last crossing, does not reach the
+    /// anchor's own cell.
+    NoReturn {
+        /// Cells of a₀'s reachable set.
+        reachable_cells: usize,
+        /// As for [`Failure::Impassable`].
+        miss_deg: Option<f64>,
+    },
+}
+
+impl Failure {
+    /// A sentence saying what failed.
+    pub fn describe(&self) -> String {
+        match self {
+            Failure::GoalBlocked => "the goal's cell is an obstacle or has no data".into(),
+            Failure::TetherTooShort { needed_m, limit_m } => format!(
+                "the taut tether to the goal needs {needed_m:.1} m, the tether is {limit_m:.1} m"
+            ),
+            Failure::GoalNotControllable {
+                anchor_index,
+                tether_angle_deg,
+                theta_max_deg,
+                miss_deg,
+            } => format!(
+                "at the goal the tether to a{anchor_index} is at {tether_angle_deg:.1} deg, beyond theta_max {theta_max_deg:.1} deg by {miss_deg:.1} deg"
+            ),
+            Failure::Impassable {
+                anchor_index,
+                point,
+                miss_deg,
+                ..
+            } => format!(
+                "intermediate anchor a{anchor_index} at ({:.1}, {:.1}) is impassable{}",
+                point[0],
+                point[1],
+                miss_deg.map_or_else(String::new, |m| format!(
+                    ": across its SHP edge the tether angle misses theta_max by {m:.1} deg"
+                ))
+            ),
+            Failure::OverRating {
+                max_tension_n,
+                rating_n,
+            } => format!(
+                "the predicted tension reaches {max_tension_n:.1} N, above the tether's rating {rating_n:.1} N"
+            ),
+            Failure::NoReturn { miss_deg, .. } => format!(
+                "the reachable set of a0 does not reach the anchor{}",
+                miss_deg.map_or_else(String::new, |m| format!(
+                    " (its border misses theta_max by {m:.1} deg)"
+                ))
+            ),
+        }
+    }
+}

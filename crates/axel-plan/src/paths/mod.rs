@@ -1,0 +1,18 @@
+//! Paths in the chosen sleeve: grid windows, A* and jump point search inside a mask of cells,
+//! straightening, and the tether along a path (waypoints with the static tension).
+//!
+//! May touch: [`crate::reach`] (grid and walk, read only), [`crate::world`] (`Terrain`),
+//! [`crate::model`] (`Waypoint`), axel-dyn (static tension), axel-geom's point helpers.
+
+pub(crate) mod astar;
+mod gridpath;
+mod jump_point;
+mod tension;
+mod waypoints;
+pub(crate) mod window;
+
+pub use gridpath::PathCost;
+pub(crate) use gridpath::find_path;
+pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};
+pub(crate) use waypoints::{WaypointSpec, waypoints};
+pub(crate) use window::Window;

@@ -1,0 +1,110 @@
+//! Waypoints along a grid path, each with the taut tether read from the sleeve's reachable-set
+//! grid (its most immediate anchor, 3-D length, in-plane angle), the static tension there
+//! (Eq. 5.1, [`super::tension`]) and at the anchor (capstan friction at the wraps).
+//!
+//! Entry point (crate-internal): [`waypoints`] with a [`WaypointSpec`].
+//!
+//! May touch: [`super::tension`], [`crate::reach`] (the grid and the walk, read only),
+//! [`crate::world`]'s `Terrain`, [`crate::model`]'s `Waypoint`, axel-dyn's `Rover`.
+
+use axel_dyn::Rover;
+use axel_geom::Pt;
+use axel_geom::geom::{dist, norm};
+
+use super::tension::{capstan_factor, predicted_tension, tether_turning_rad};
+use crate::model::Waypoint;
+use crate::reach::{ReachGrid, Walk};
+use crate::world::Terrain;
+
+/// What the waypoints are made with: the terrain, the rover (its weight and tether rating),
+/// their spacing and the tether's friction at the wraps.
+pub(crate) struct WaypointSpec<'a> {
+    pub terrain: &'a Terrain,
+    pub rover: &'a Rover,
+    /// Spacing along the path, metres.
+    pub spacing_m: f64,
+    /// Tether–rock friction coefficient μ_t at the wraps.
+    pub tether_friction: f64,
+}
+
+/// Waypoints every `spec.spacing_m` along `line` (its vertices kept), each with its
+/// taut tether read from `grid` and its predicted tension.
+pub(crate) fn waypoints(
+    spec: &WaypointSpec<'_>,
+    grid: &ReachGrid,
+    walked: &Walk,
+    line: &[Pt],
+    warnings: &mut Vec<String>,
+) -> Vec<Waypoint> {
+    let spacing = spec.spacing_m;
+    let mut pts = vec![line[0]];
+    for s in line.windows(2) {
+        let n = (dist(s[0], s[1]) / spacing).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            let t = k as f64 / n as f64;
+            pts.push([
+                s[0][0] + t * (s[1][0] - s[0][0]),
+                s[0][1] + t * (s[1][1] - s[0][1]),
+            ]);
+        }
+    }
+    let rover = spec.rover;
+    let terrain = spec.terrain;
+    let mut unbalanced = 0usize;
+    let out: Vec<Waypoint> = pts
+        .iter()
+        .filter_map(|&p| {
+            let (c, r) = terrain.cell_of(p)?;
+            let i = grid.index(c, r)?;
+            let n = grid.node[i];
+            if n == u32::MAX {
+                return None;
+            }
+            let node = grid.map.node(n);
+            let z = terrain.height_at(p);
+            let z_anchor = terrain.height_at(node.point);
+            let h = dist(p, node.point);
+            let theta = if n == 0 && h <= 0.5 * terrain.cell_m()[0] {
+                0.0
+            } else {
+                terrain.tether_angle_rad(r, p, node.point)
+            };
+            let slope = terrain.slope_rad(r);
+            let chord = (z_anchor - z).atan2(h.max(1e-9));
+            let tension = predicted_tension(rover, slope, theta, chord);
+            if tension.is_none() {
+                unbalanced += 1;
+            }
+            let mut tether: Vec<Pt> = grid
+                .map
+                .chain_to(n)
+                .iter()
+                .map(|&k| grid.map.node(k).point)
+                .collect();
+            tether.push(p);
+            let turning = tether_turning_rad(&tether);
+            let anchor_tension = tension.map(|t| t * capstan_factor(spec.tether_friction, turning));
+            Some(Waypoint {
+                point: p,
+                z_m: z,
+                anchor_index: walked.chain.iter().position(|&x| x == n),
+                anchor_point: node.point,
+                tether_length_m: grid.node_len3_m[n as usize] + norm(h, z - z_anchor),
+                tether_angle_deg: theta.to_degrees(),
+                slope_deg: slope.to_degrees(),
+                tension_n: tension,
+                anchor_tension_n: anchor_tension,
+                tether_turning_deg: turning.to_degrees(),
+                tension_margin_n: tension
+                    .zip(anchor_tension)
+                    .map(|(t, ta)| rover.tether_rating - t.max(ta)),
+            })
+        })
+        .collect();
+    if unbalanced > 0 {
+        warnings.push(format!(
+            "{unbalanced} waypoint(s) where the static tension model has no equilibrium (tension_n null)"
+        ));
+    }
+    out
+}

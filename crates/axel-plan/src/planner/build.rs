@@ -1,0 +1,215 @@
+//! The planner over one terrain, built once: the row planes and obstacles of a DEM
+//! (axel-terrain), the terrain as the planner reads it, the tether holes and each row's
+//! controllable tether angles; derived planners sharing them; the checks that a point given by
+//! a user lies on the grid, on ground the rover can stand on.
+//!
+//! Entry points: [`Planner::new`], [`Planner::new_with`], [`Planner::from_parts`],
+//! [`Planner::with_params`], the accessors, [`check_point_in_dem`].
+//!
+//! May touch: axel-terrain (planes, detection), axel-dyn (through [`super::params`]),
+//! [`crate::world`], [`crate::error`].
+
+use std::sync::Arc;
+
+use axel_dyn::Controllability;
+use axel_geom::Pt;
+use axel_terrain::{Dem, ObstacleMap, ProgressHook, TerrainModel, detect_obstacles_with};
+
+use super::params::{PlanParams, slope_step_of, test_of};
+use crate::error::{PlanError, Result};
+use crate::world::{AngleLimits, Terrain, TetherHoles, cell_of};
+
+/// The planner over one terrain: the planes, obstacles and controllable angles, built once;
+/// [`Planner::plan`] then answers any anchor and goal.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    pub(super) params: PlanParams,
+    // Shared (not copied) by the planners [`Planner::with_params`] derives from this one.
+    pub(super) terrain: Arc<Terrain>,
+    pub(super) map: Arc<ObstacleMap>,
+    pub(super) holes: Arc<TetherHoles>,
+    pub(super) limits: AngleLimits,
+}
+
+/// The error for a point off a grid of `dims` = (width, height) cells.
+pub(crate) fn off_grid(
+    what: &'static str,
+    p: Pt,
+    origin_m: Pt,
+    cell_m: Pt,
+    dims: (usize, usize),
+) -> PlanError {
+    let ([ox, oy], [cx, cy]) = (origin_m, cell_m);
+    PlanError::PointOffDem {
+        what,
+        x: p[0],
+        y: p[1],
+        extent: [
+            ox - 0.5 * cx,
+            ox + (dims.0 as f64 - 0.5) * cx,
+            oy - 0.5 * cy,
+            oy + (dims.1 as f64 - 0.5) * cy,
+        ],
+    }
+}
+
+/// Checks that `p` (DEM frame) lies on a cell of `dem` with data, before anything expensive runs.
+pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
+    let (origin, cell) = (dem.origin_m(), [dem.cell_x_m(), dem.cell_y_m()]);
+    let dims = (dem.width(), dem.height());
+    let Some((c, r)) = cell_of(p, origin, cell, dims) else {
+        return Err(off_grid(what, p, origin, cell, dims));
+    };
+    if !dem.is_valid(c, r) {
+        return Err(PlanError::PointBlocked {
+            what,
+            x: p[0],
+            y: p[1],
+            by: "a no-data cell".into(),
+            obstacle_id: None,
+        });
+    }
+    Ok(())
+}
+
+impl Planner {
+    /// The planner for `dem`: its row planes and obstacles (Definitions 4.3–4.4) with `params`.
+    pub fn new(dem: &Dem, params: PlanParams) -> Result<Self> {
+        Self::new_with(dem, params, None)
+    }
+
+    /// [`Planner::new`] with the obstacle detection (the bulk of the work) reporting to
+    /// `progress` (axel-terrain's [`ProgressHook`]: bands of rows done, of all); a `Break`
+    /// from it stops the build with [`axel_terrain::TerrainError::Cancelled`].
+    pub fn new_with(
+        dem: &Dem,
+        params: PlanParams,
+        progress: Option<ProgressHook<'_>>,
+    ) -> Result<Self> {
+        params.validate()?;
+        let model = TerrainModel::new(dem, &params.planes)?;
+        let map = detect_obstacles_with(dem, &model, &params.detection, progress)?;
+        Self::from_parts(dem, &model, map, params)
+    }
+
+    /// The planner from planes and obstacles already computed on `dem`.
+    pub fn from_parts(
+        dem: &Dem,
+        model: &TerrainModel,
+        map: ObstacleMap,
+        params: PlanParams,
+    ) -> Result<Self> {
+        params.validate()?;
+        let terrain = Terrain::new(dem, model, &map)?;
+        let holes = TetherHoles::new(&terrain, &map, params.snag_height_m)?;
+        let limits = AngleLimits::new(&terrain, test_of(&params)?.as_ref(), slope_step_of(&params));
+        Ok(Self {
+            params,
+            terrain: Arc::new(terrain),
+            map: Arc::new(map),
+            holes: Arc::new(holes),
+            limits,
+        })
+    }
+
+    /// The planner on the same DEM with other options, sharing what they leave unchanged:
+    /// with the same planes and detection it keeps this planner's terrain and obstacles
+    /// (the bulk of [`Planner::new`]'s work), with the same snag height its tether holes too,
+    /// and recomputes the controllable angles only. A sweep over μ, the tether's length or
+    /// the rover builds one planner and derives the others. With other planes or detection
+    /// it builds anew from the DEM, as [`Planner::new`] does.
+    pub fn with_params(&self, params: PlanParams) -> Result<Self> {
+        params.validate()?;
+        if params.planes != self.params.planes || params.detection != self.params.detection {
+            return Self::new(self.terrain.dem(), params);
+        }
+        let holes = if params.snag_height_m == self.params.snag_height_m {
+            Arc::clone(&self.holes)
+        } else {
+            Arc::new(TetherHoles::new(
+                &self.terrain,
+                &self.map,
+                params.snag_height_m,
+            )?)
+        };
+        let limits = AngleLimits::new(
+            &self.terrain,
+            test_of(&params)?.as_ref(),
+            slope_step_of(&params),
+        );
+        Ok(Self {
+            params,
+            terrain: Arc::clone(&self.terrain),
+            map: Arc::clone(&self.map),
+            holes,
+            limits,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PlanParams {
+        &self.params
+    }
+
+    /// The tether holes (what can hold a taut tether) beside the rover obstacles of
+    /// [`Planner::terrain`].
+    pub fn tether_holes(&self) -> &TetherHoles {
+        &self.holes
+    }
+
+    /// The obstacles detected.
+    pub fn obstacles(&self) -> &ObstacleMap {
+        &self.map
+    }
+
+    /// The DEM's georeference (DEM frame → its CRS), for outputs in map coordinates.
+    pub fn map_frame(&self) -> &axel_terrain::MapFrame {
+        self.map.map_frame()
+    }
+
+    /// The terrain as the planner reads it.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+
+    /// Each row's controllable tether angles.
+    pub fn angle_limits(&self) -> &AngleLimits {
+        &self.limits
+    }
+
+    /// A controllability test of this planner's choice, for one-off questions.
+    pub fn controllability(&self) -> Result<Box<dyn Controllability>> {
+        test_of(&self.params)
+    }
+
+    /// The cell of a point given by a user (`what`: "anchor", "goal", "rover"): on the grid,
+    /// on ground the rover can stand on.
+    pub(super) fn check_point(&self, p: Pt, what: &'static str) -> Result<(usize, usize)> {
+        let t = &self.terrain;
+        let Some((c, r)) = t.cell_of(p) else {
+            return Err(off_grid(
+                what,
+                p,
+                t.origin_m(),
+                t.cell_m(),
+                (t.width(), t.height()),
+            ));
+        };
+        if t.blocked(c, r) {
+            let id = self.map.label(c, r).unwrap_or(0);
+            let obstacle = self.map.obstacle(id);
+            let by = match obstacle {
+                Some(o) => format!("obstacle {} ({})", o.id, o.class.as_str()),
+                None => "a no-data cell".into(),
+            };
+            return Err(PlanError::PointBlocked {
+                what,
+                x: p[0],
+                y: p[1],
+                by,
+                obstacle_id: obstacle.map(|o| o.id),
+            });
+        }
+        Ok((c, r))
+    }
+}

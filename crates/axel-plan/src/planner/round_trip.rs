@@ -1,0 +1,214 @@
+//! The round trip in a sleeve that passed the passability walk (Definition 4.5): the descent
+//! inside the safe set (usable cells connected to the descent's start) and the ascent inside
+//! the union of the anchor reachable sets the walk found, each a grid path with the chosen
+//! [`crate::PathCost`]; waypoints with the taut tether and its predicted tension; the tether's
+//! rating checked; the intermediate anchors with their wraps and snag risks; the reachable
+//! sets as a raster; all of it as a [`Plan`].
+//!
+//! Entry point (crate-internal): `Planner::round_trip` → [`SleeveOutcome`].
+//!
+//! May touch: axel-geom (BTM, sleeve, SHP), [`crate::reach`] (grid, walk, flood),
+//! [`crate::paths`] (grid paths, waypoints, tether turning), [`crate::world`] (terrain, holes),
+//! [`crate::model`], [`super::sleeve_loop`]'s `SleeveOutcome`.
+
+use axel_geom::geom::dist;
+use axel_geom::{Btm, Pt, Shp, Sleeve};
+
+use super::build::Planner;
+use super::sleeve_loop::SleeveOutcome;
+use crate::error::{PlanError, Result};
+use crate::model::{Failure, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, snag_risk};
+use crate::paths::{WaypointSpec, Window, find_path, tether_turning_rad, waypoints};
+use crate::reach::{IN_SLEEVE, ReachGrid, USABLE, Walk, flood_mask};
+
+/// The two paths of a round trip, as polylines of cell centres (DEM frame).
+struct Lines {
+    descent: Vec<Pt>,
+    ascent: Vec<Pt>,
+}
+
+impl Planner {
+    /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`] (its `rejected`
+    /// list left empty), or the tension's [`Failure::OverRating`]. `cells` are the anchor's,
+    /// the descent's start (the anchor's, or a replanning rover's: [`super::replan`]) and the
+    /// goal's.
+    pub(super) fn round_trip(
+        &self,
+        btm: &Btm,
+        sleeve: &Sleeve,
+        shp: &Shp,
+        grid: &ReachGrid,
+        walked: &Walk,
+        cells: [(usize, usize); 3],
+        rank: usize,
+    ) -> Result<SleeveOutcome> {
+        let [anchor_cell, from_cell, goal_cell] = cells;
+        let a = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
+        let from = grid.index(from_cell.0, from_cell.1).unwrap_or(a);
+        let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
+        let ascent_mask = walked.union_mask(grid);
+        let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+        let (descent_mask, descent_cells) = flood_mask(grid, &[a], usable);
+        if !descent_mask[from] {
+            // A replanning rover outside the anchor's safe set: no descent from there.
+            return Ok(SleeveOutcome::Fails(Failure::NoReturn {
+                reachable_cells: descent_cells,
+                miss_deg: None,
+            }));
+        }
+        let lines = self.grid_paths(grid, &descent_mask, &ascent_mask, [from, g, a])?;
+        let mut warnings = Vec::new();
+        let spec = WaypointSpec {
+            terrain: &self.terrain,
+            rover: &self.params.rover,
+            spacing_m: self.params.waypoint_spacing_m,
+            tether_friction: self.params.tether_friction,
+        };
+        let descent = waypoints(&spec, grid, walked, &lines.descent, &mut warnings);
+        let ascent = waypoints(&spec, grid, walked, &lines.ascent, &mut warnings);
+        let length = |p: &[Pt]| p.windows(2).map(|s| dist(s[0], s[1])).sum::<f64>();
+        let both = || descent.iter().chain(&ascent);
+        let max_tension_n = both().filter_map(|w| w.tension_n).fold(0.0, f64::max);
+        let max_anchor_tension_n = both()
+            .filter_map(|w| w.anchor_tension_n)
+            .fold(0.0, f64::max);
+        let rating_n = self.params.rover.tether_rating;
+        let worst = max_tension_n.max(max_anchor_tension_n);
+        if worst > rating_n {
+            return Ok(SleeveOutcome::Fails(Failure::OverRating {
+                max_tension_n: worst,
+                rating_n,
+            }));
+        }
+        let max_tether_length_m = both().map(|w| w.tether_length_m).fold(0.0, f64::max);
+        let classes = reach_classes(grid, &descent_mask, walked);
+        let intermediate_anchors = self.intermediate_anchors(btm, sleeve, shp, grid, walked);
+        Ok(SleeveOutcome::Passes(Box::new(Plan {
+            feasible: true,
+            anchor: sleeve.start,
+            goal: sleeve.end,
+            sleeve_rank: rank,
+            sleeves_considered: rank + 1,
+            sleeve_triangles: sleeve.triangles.iter().map(|&t| btm.tri_pts(t)).collect(),
+            shp: shp.path.clone(),
+            shp_length_m: shp.length_m,
+            intermediate_anchors,
+            descent_length_m: length(&lines.descent),
+            ascent_length_m: length(&lines.ascent),
+            descent,
+            ascent,
+            max_tension_n,
+            max_anchor_tension_n,
+            tether_rating_n: rating_n,
+            max_tether_length_m,
+            reach: ReachSummary {
+                sleeve_cells: grid.cells_in_sleeve(),
+                usable_cells: grid.usable_cells(),
+                descent_cells,
+                ascent_cells: ascent_mask.iter().filter(|&&b| b).count(),
+            },
+            rejected: Vec::new(),
+            search: None,
+            warnings,
+            timings: PlanTimings::default(),
+            reach_raster: ReachRaster {
+                window: grid.window(),
+                classes,
+            },
+        })))
+    }
+
+    /// The descent from window cell `from` to the goal's `g` inside `descent_mask` and the
+    /// ascent from `g` to the anchor's `a` inside `ascent_mask` (`cells` = `[from, g, a]`),
+    /// found side by side (they are independent); an error when the walk connected a set
+    /// the grid path cannot cross (it never should).
+    fn grid_paths(
+        &self,
+        grid: &ReachGrid,
+        descent_mask: &[bool],
+        ascent_mask: &[bool],
+        cells: [usize; 3],
+    ) -> Result<Lines> {
+        let [from, g, a] = cells;
+        let window = Window {
+            cols: grid.cols,
+            rows: grid.rows,
+            origin_m: self.terrain.cell_centre(grid.col0, grid.row0),
+            cell_m: self.terrain.cell_m(),
+        };
+        let cost = self.params.path_cost;
+        let no_path = || PlanError::InvalidGeometry {
+            what: "no grid path inside a reachable set the walk connected",
+        };
+        let (descent, ascent) = rayon::join(
+            || find_path(&window, descent_mask, from, g, cost),
+            || find_path(&window, ascent_mask, g, a, cost),
+        );
+        Ok(Lines {
+            descent: descent.ok_or_else(no_path)?,
+            ascent: ascent.ok_or_else(no_path)?,
+        })
+    }
+
+    /// The intermediate anchors of the walk's chain (a₁ … a_k) with their obstacles, sides,
+    /// reachable sets, the goal's taut tether's wrap at each, and its snag risk.
+    fn intermediate_anchors(
+        &self,
+        btm: &Btm,
+        sleeve: &Sleeve,
+        shp: &Shp,
+        grid: &ReachGrid,
+        walked: &Walk,
+    ) -> Vec<PlanAnchor> {
+        // The goal's taut tether through the chain, for each anchor's wrap angle.
+        let mut tether: Vec<Pt> = walked
+            .chain
+            .iter()
+            .map(|&n| grid.map.node(n).point)
+            .collect();
+        tether.push(sleeve.end);
+        walked.chain[1..]
+            .iter()
+            .zip(walked.sets().skip(1))
+            .enumerate()
+            .map(|(j, (&n, set))| {
+                let node = grid.map.node(n);
+                let known = shp.anchors.iter().find(|x| x.vertex == node.vertex);
+                let obstacle_id = btm.vertex_obstacle_id(node.vertex);
+                let wrap_rad = tether_turning_rad(&tether[j..j + 3]);
+                let height_m = obstacle_id.and_then(|id| self.holes.holding_height_m(id));
+                PlanAnchor {
+                    point: node.point,
+                    obstacle_id,
+                    side: known.map(|x| x.side),
+                    reachable_cells: set.len(),
+                    wrap_deg: wrap_rad.to_degrees(),
+                    height_above_plane_m: height_m,
+                    snag_risk: height_m.map(|h| snag_risk(wrap_rad, h, self.holes.snag_height_m())),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The class of every cell of `grid`'s window for [`ReachRaster`]: outside the sleeve, in it,
+/// in the descent's safe set, or the deepest ascent set holding it (the sets are nested:
+/// C_j ⊆ C_{j−1}).
+fn reach_classes(grid: &ReachGrid, descent_mask: &[bool], walked: &Walk) -> Vec<u8> {
+    let mut classes = vec![ReachRaster::OUTSIDE; grid.flags.len()];
+    for (i, c) in classes.iter_mut().enumerate() {
+        if grid.flags[i] & IN_SLEEVE != 0 {
+            *c = if descent_mask[i] {
+                ReachRaster::DESCENT
+            } else {
+                ReachRaster::SLEEVE
+            };
+        }
+    }
+    for (j, set) in walked.sets().enumerate() {
+        for &i in set {
+            classes[i] = ReachRaster::ascent(j);
+        }
+    }
+    classes
+}

@@ -1,0 +1,285 @@
+//! Anchor reachable-set grids (§4.5.5, Fig. 4.12, Fig. 4.20): every DEM cell inside a sleeve
+//! with the taut tether to it — its most immediate anchor, its length — the tether's angle from
+//! the up-slope direction, and whether the rover is controllable there.
+//!
+//! Entry points: [`ReachGrid::new`] (one sleeve, from axel-geom's `SleeveMap`), the cell
+//! accessors, the cell flags ([`IN_SLEEVE`], [`FREE`], [`CONTROLLABLE`], [`FITS`], [`USABLE`]).
+//!
+//! Frames: the DEM frame; tether angles in the row's slope plane (see [`crate::world`]'s
+//! `Terrain::tether_angle_rad`).
+//!
+//! The cells are rasterised row by row in parallel (rayon); each cell's answer depends only on
+//! the cell, so the grid is the same for any number of threads.
+//!
+//! May touch: [`crate::world`] (`Terrain`, `AngleLimits`: read only), axel-geom (the BTM and
+//! the sleeve's shortest-path map).
+
+use axel_geom::geom::{dist, norm};
+use axel_geom::spmap::SleeveMap;
+use axel_geom::{Btm, Pt};
+use rayon::prelude::*;
+
+use crate::error::{PlanError, Result};
+use crate::world::{AngleLimits, Terrain};
+
+/// The cell is inside the sleeve.
+pub(crate) const IN_SLEEVE: u8 = 1;
+/// The rover may stand on the cell: no obstacle of either class, no no-data.
+pub(crate) const FREE: u8 = 2;
+/// The rover is controllable toward its most immediate anchor there.
+pub(crate) const CONTROLLABLE: u8 = 4;
+/// The taut tether to the cell fits the tether length.
+pub(crate) const FITS: u8 = 8;
+/// All four: a cell of some anchor reachable set.
+pub(crate) const USABLE: u8 = IN_SLEEVE | FREE | CONTROLLABLE | FITS;
+
+/// The anchor reachable-set grid of one sleeve (§4.5.5): per cell of the sleeve's bounding
+/// window, the most immediate anchor, the tether length and angle, and the cell's flags.
+#[derive(Debug, Clone)]
+pub struct ReachGrid {
+    pub(crate) col0: usize,
+    pub(crate) row0: usize,
+    pub(crate) cols: usize,
+    pub(crate) rows: usize,
+    /// Tree node of the most immediate anchor (`u32::MAX` outside the sleeve).
+    pub(crate) node: Vec<u32>,
+    /// Length of the taut tether from the anchor to the cell, metres (3-D, see [`ReachGrid::new`]).
+    pub(crate) tether_m: Vec<f32>,
+    /// Tether angle in the slope plane from up-slope, radians.
+    pub(crate) angle: Vec<f32>,
+    pub(crate) flags: Vec<u8>,
+    pub(crate) map: SleeveMap,
+    /// 3-D tether length from the anchor to each tree node, metres.
+    pub(crate) node_len3_m: Vec<f64>,
+}
+
+impl ReachGrid {
+    /// The grid of the sleeve `tris` of `btm` from `anchor`, with the controllable angles
+    /// `limits` and the tether length `tether_length_m`.
+    ///
+    /// The tether's length is measured in 3-D along the taut tether: straight chords between
+    /// its vertices, their heights from the DEM (bilinear at obstacle corners) — over a convex
+    /// bump between two vertices the real tether is longer by the bump's sag.
+    pub fn new(
+        btm: &Btm,
+        tris: &[u32],
+        anchor: Pt,
+        terrain: &Terrain,
+        limits: &AngleLimits,
+        tether_length_m: f64,
+    ) -> Result<Self> {
+        let map = SleeveMap::new(btm, tris, anchor).ok_or(PlanError::InvalidGeometry {
+            what: "sleeve triangles not adjacent",
+        })?;
+        // 3-D length to every tree node (parents come before children).
+        let mut node_len3_m = vec![0.0; map.node_count()];
+        let mut node_z = vec![terrain.height_at(anchor); map.node_count()];
+        for n in 1..map.node_count() {
+            let node = map.node(n as u32);
+            let parent = node.parent as usize;
+            node_z[n] = terrain.height_at(node.point);
+            let h = dist(map.node(parent as u32).point, node.point);
+            node_len3_m[n] = node_len3_m[parent] + norm(h, node_z[n] - node_z[parent]);
+        }
+        // The sleeve's window of cells.
+        let (mut x0, mut y0, mut x1, mut y1) = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &t in tris {
+            for p in btm.tri_pts(t) {
+                x0 = x0.min(p[0]);
+                y0 = y0.min(p[1]);
+                x1 = x1.max(p[0]);
+                y1 = y1.max(p[1]);
+            }
+        }
+        let [ox, oy] = terrain.origin_m();
+        let [cx, cy] = terrain.cell_m();
+        let col_lo = ((x0 - ox) / cx).ceil().max(0.0) as usize;
+        let row_lo = ((y0 - oy) / cy).ceil().max(0.0) as usize;
+        let col_hi = (((x1 - ox) / cx).floor().max(-1.0) as i64).min(terrain.width() as i64 - 1);
+        let row_hi = (((y1 - oy) / cy).floor().max(-1.0) as i64).min(terrain.height() as i64 - 1);
+        let cols = (col_hi + 1 - col_lo as i64).max(0) as usize;
+        let rows = (row_hi + 1 - row_lo as i64).max(0) as usize;
+        // Which triangles (by their index in the sleeve) cross each row's centre line.
+        let mut per_row: Vec<Vec<u32>> = vec![Vec::new(); rows];
+        for (i, &t) in tris.iter().enumerate() {
+            let pts = btm.tri_pts(t);
+            let lo = pts.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+            let hi = pts.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max);
+            let r_lo = (((lo - oy) / cy).ceil().max(row_lo as f64) as usize).max(row_lo);
+            let r_hi = ((hi - oy) / cy).floor();
+            if r_hi < row_lo as f64 {
+                continue;
+            }
+            let r_hi = (r_hi as usize).min(row_lo + rows.saturating_sub(1));
+            for r in r_lo..=r_hi {
+                per_row[r - row_lo].push(i as u32);
+            }
+        }
+        let n = cols * rows;
+        let mut node = vec![u32::MAX; n];
+        let mut tether_m = vec![f32::NAN; n];
+        let mut angle = vec![f32::NAN; n];
+        let mut flags = vec![0u8; n];
+        let anchor_snap = 0.5 * cx.min(cy);
+        if cols > 0 {
+            node.par_chunks_mut(cols)
+                .zip(tether_m.par_chunks_mut(cols))
+                .zip(angle.par_chunks_mut(cols))
+                .zip(flags.par_chunks_mut(cols))
+                .enumerate()
+                .for_each(|(k, (((node, tether), ang), fl))| {
+                    let row = row_lo + k;
+                    let y = oy + row as f64 * cy;
+                    for &i in &per_row[k] {
+                        let Some((xl, xr)) = row_span(btm.tri_pts(tris[i as usize]), y) else {
+                            continue;
+                        };
+                        let c_lo = (((xl - ox) / cx).ceil().max(col_lo as f64)) as usize;
+                        let c_hi = ((xr - ox) / cx).floor();
+                        if c_hi < col_lo as f64 {
+                            continue;
+                        }
+                        let c_hi = (c_hi as usize).min(col_lo + cols - 1);
+                        let mut hint = (0, 0);
+                        for col in c_lo..=c_hi {
+                            let j = col - col_lo;
+                            if node[j] != u32::MAX {
+                                continue; // on an edge shared with an earlier triangle
+                            }
+                            let p = [ox + col as f64 * cx, y];
+                            let nd = map.locate_in_near(i as usize, p, &mut hint);
+                            let a = map.node(nd);
+                            let h = dist(a.point, p);
+                            let z = terrain.cell_height(col, row);
+                            let len = node_len3_m[nd as usize] + norm(h, z - node_z[nd as usize]);
+                            let theta = if nd == 0 && h <= anchor_snap {
+                                0.0 // the rover at the anchor itself
+                            } else {
+                                terrain.tether_angle_rad(row, p, a.point)
+                            };
+                            node[j] = nd;
+                            tether[j] = len as f32;
+                            ang[j] = theta as f32;
+                            let mut f = IN_SLEEVE;
+                            if !terrain.blocked(col, row) {
+                                f |= FREE;
+                            }
+                            if limits.allows(row, theta) {
+                                f |= CONTROLLABLE;
+                            }
+                            if len <= tether_length_m {
+                                f |= FITS;
+                            }
+                            fl[j] = f;
+                        }
+                    }
+                });
+        }
+        Ok(Self {
+            col0: col_lo,
+            row0: row_lo,
+            cols,
+            rows,
+            node,
+            tether_m,
+            angle,
+            flags,
+            map,
+            node_len3_m,
+        })
+    }
+
+    /// Index into the window of DEM cell (col, row), `None` outside the window.
+    pub(crate) fn index(&self, col: usize, row: usize) -> Option<usize> {
+        (col >= self.col0
+            && row >= self.row0
+            && col < self.col0 + self.cols
+            && row < self.row0 + self.rows)
+            .then(|| (row - self.row0) * self.cols + (col - self.col0))
+    }
+
+    /// DEM cell (col, row) of window index `i`.
+    pub(crate) fn cell(&self, i: usize) -> (usize, usize) {
+        (self.col0 + i % self.cols, self.row0 + i / self.cols)
+    }
+
+    /// The window of the grid: first column, first row, columns, rows (DEM cells).
+    pub fn window(&self) -> [usize; 4] {
+        [self.col0, self.row0, self.cols, self.rows]
+    }
+
+    /// Cells inside the sleeve.
+    pub fn cells_in_sleeve(&self) -> usize {
+        self.count(IN_SLEEVE)
+    }
+
+    /// Cells of the sleeve where the rover may stand and is controllable within the tether
+    /// length: the union of the sleeve's anchor reachable sets before connectivity.
+    pub fn usable_cells(&self) -> usize {
+        self.count(USABLE)
+    }
+
+    fn count(&self, mask: u8) -> usize {
+        self.flags.iter().filter(|&&f| f & mask == mask).count()
+    }
+
+    /// Whether DEM cell (col, row) is in the sleeve, free, controllable and within the
+    /// tether length.
+    pub fn usable(&self, col: usize, row: usize) -> bool {
+        self.index(col, row)
+            .is_some_and(|i| self.flags[i] & USABLE == USABLE)
+    }
+
+    /// Whether DEM cell (col, row) is in the sleeve and the rover is controllable there
+    /// (whatever stands on the cell).
+    pub fn controllable(&self, col: usize, row: usize) -> Option<bool> {
+        let i = self.index(col, row)?;
+        (self.flags[i] & IN_SLEEVE != 0).then_some(self.flags[i] & CONTROLLABLE != 0)
+    }
+
+    /// The most immediate anchor of DEM cell (col, row): its position (the anchor a₀ itself
+    /// or an obstacle corner), `None` outside the sleeve.
+    pub fn immediate_anchor(&self, col: usize, row: usize) -> Option<Pt> {
+        let i = self.index(col, row)?;
+        let n = self.node[i];
+        (n != u32::MAX).then(|| self.map.node(n).point)
+    }
+
+    /// Tether angle at DEM cell (col, row) in its slope plane from up-slope, radians.
+    pub fn tether_angle_rad(&self, col: usize, row: usize) -> Option<f64> {
+        let i = self.index(col, row)?;
+        (self.node[i] != u32::MAX).then(|| f64::from(self.angle[i]))
+    }
+
+    /// Length of the taut tether from the anchor to DEM cell (col, row), metres.
+    pub fn tether_length_m(&self, col: usize, row: usize) -> Option<f64> {
+        let i = self.index(col, row)?;
+        (self.node[i] != u32::MAX).then(|| f64::from(self.tether_m[i]))
+    }
+}
+
+/// Where the horizontal line at `y` crosses the closed triangle `t`: `[x_left, x_right]`.
+fn row_span(t: [Pt; 3], y: f64) -> Option<(f64, f64)> {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for k in 0..3 {
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        if (a[1] - y) * (b[1] - y) > 0.0 {
+            continue;
+        }
+        if a[1] == b[1] {
+            lo = lo.min(a[0].min(b[0]));
+            hi = hi.max(a[0].max(b[0]));
+        } else {
+            let x = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
+}

@@ -1,0 +1,501 @@
+//! Passability (Definition 4.7) and the inner loop of Fig. 4.8 on a reachable-set grid: from
+//! the goal back to the anchor, anchor by anchor.
+//!
+//! Entry point: [`walk`] → [`Walk`] (the anchor reachable sets `C_j` found, their union) or a
+//! [`Failure`] that says which anchor is impassable and by how many degrees the tether angle
+//! misses the controllable limit.
+//!
+//! The walk: start at the goal's cell `q`, whose taut tether has the intermediate anchors
+//! `a_1 … a_k`. `C_k(q)` is the set of cells reachable from `q` while tied to `a_k` — the
+//! 4-connected component of `q` among usable cells (free, controllable, within the tether
+//! length — see [`super::grid`]) whose taut tether still holds `a_k` (its most immediate
+//! anchor is `a_k` or a corner the tether wraps beyond it). `a_k` is passable when `C_k`
+//! borders a usable cell whose tether no longer holds `a_k` but holds `a_{k−1}`: crossing the
+//! SHP edge (the extension of `a_{k−1} a_k` past `a_k`) there removes `a_k` from the tether.
+//! `C_k` and those crossing cells start `C_{k−1}`, and so on down to `a_0`, whose set must
+//! hold the anchor's own cell: the rover is back at the anchor.
+//!
+//! Reading "tied to a_j" as "a_j on the tether" (rather than "a_j the most immediate anchor")
+//! lets the rover pass behind another snagging obstacle on the way, the tether catching on it
+//! — on the real wall every positive obstacle casts a shadow down-slope from the anchor, and
+//! the strict reading would forbid crossing any of them. With this reading the walk succeeds
+//! exactly when goal and anchor are connected through usable cells of the sleeve
+//! ([`connected`], the whole-sleeve computation); a test checks that on random terrains.
+//!
+//! May touch: [`super::grid`] (read only), [`crate::world`]'s `AngleLimits`, [`crate::model`]'s
+//! `Failure`, axel-geom's shortest-path map (its tree).
+
+use axel_geom::spmap::ROOT_PARENT;
+
+use super::grid::{CONTROLLABLE, FITS, FREE, IN_SLEEVE, ReachGrid, USABLE};
+use crate::model::Failure;
+use crate::world::AngleLimits;
+
+/// A successful walk: the chain of anchors and the anchor reachable sets found.
+#[derive(Debug, Clone)]
+pub struct Walk {
+    /// Tree nodes a₀ … a_k (a₀ first) of the goal's taut tether.
+    pub(crate) chain: Vec<u32>,
+    /// Cells (window indices) of the union of the sets, in the order the walk found them:
+    /// the goal's `C_k` first, then what each `C_{j−1}` adds to `C_j`.
+    cells: Vec<usize>,
+    /// `ends[j]`: `C_j` is `cells[..ends[j]]` (the sets are nested, `C_j ⊆ C_{j−1}`).
+    ends: Vec<usize>,
+}
+
+impl Walk {
+    /// The cells (window indices) of each `C_j`, `j = 0 … k`.
+    pub(crate) fn sets(&self) -> impl ExactSizeIterator<Item = &[usize]> + '_ {
+        self.ends.iter().map(|&e| &self.cells[..e])
+    }
+
+    /// Every cell of the union of the reachable sets, as a mask over the grid's window.
+    pub(crate) fn union_mask(&self, grid: &ReachGrid) -> Vec<bool> {
+        let mut m = vec![false; grid.flags.len()];
+        for &i in &self.cells {
+            m[i] = true;
+        }
+        m
+    }
+}
+
+/// 4-neighbours of window index `i`.
+pub(crate) fn neighbours4(grid: &ReachGrid, i: usize) -> impl Iterator<Item = usize> + '_ {
+    let (c, r) = (i % grid.cols, i / grid.cols);
+    let cols = grid.cols;
+    [
+        (c > 0).then(|| i - 1),
+        (c + 1 < cols).then(|| i + 1),
+        (r > 0).then(|| i - cols),
+        (r + 1 < grid.rows).then(|| i + cols),
+    ]
+    .into_iter()
+    .flatten()
+}
+
+/// The 4-connected component of `seeds` among cells that `allowed` admits, sorted (the
+/// tests' oracles flood with it).
+#[cfg(test)]
+pub(crate) fn flood(
+    grid: &ReachGrid,
+    seeds: &[usize],
+    allowed: impl Fn(usize) -> bool,
+) -> Vec<usize> {
+    let mut out = flood_with_mask(grid, seeds, allowed).1;
+    out.sort_unstable();
+    out
+}
+
+/// The 4-connected component of `seeds` among cells that `allowed` admits, as a mask over
+/// the window and its cell count.
+pub(crate) fn flood_mask(
+    grid: &ReachGrid,
+    seeds: &[usize],
+    allowed: impl Fn(usize) -> bool,
+) -> (Vec<bool>, usize) {
+    let (mask, cells) = flood_with_mask(grid, seeds, allowed);
+    (mask, cells.len())
+}
+
+/// The component as a mask and as its cells in flooding order.
+fn flood_with_mask(
+    grid: &ReachGrid,
+    seeds: &[usize],
+    allowed: impl Fn(usize) -> bool,
+) -> (Vec<bool>, Vec<usize>) {
+    let mut seen = vec![false; grid.flags.len()];
+    let mut out = Vec::new();
+    let mut stack: Vec<usize> = seeds.iter().copied().filter(|&i| allowed(i)).collect();
+    for &i in &stack {
+        seen[i] = true;
+    }
+    while let Some(i) = stack.pop() {
+        out.push(i);
+        for j in neighbours4(grid, i) {
+            if !seen[j] && allowed(j) {
+                seen[j] = true;
+                stack.push(j);
+            }
+        }
+    }
+    (seen, out)
+}
+
+/// The tether angle at window cell `i` minus its row's limit on that side, degrees.
+fn miss_deg(grid: &ReachGrid, limits: &AngleLimits, i: usize) -> f64 {
+    let (_, row) = grid.cell(i);
+    let theta = f64::from(grid.angle[i]);
+    let lim = limits.limit_toward(row, theta);
+    if lim < 0.0 {
+        theta.abs().to_degrees()
+    } else {
+        (theta.abs() - lim).to_degrees()
+    }
+}
+
+/// For every tree node, the deepest `j` such that `chain[j]` is the node or one of its
+/// ancestors: a cell whose most immediate anchor is node `n` is "tied to" `a_j` (has `a_j` on
+/// its taut tether) exactly when `level[n] ≥ j`.
+fn chain_levels(grid: &ReachGrid, chain: &[u32]) -> Vec<usize> {
+    let n = grid.map.node_count();
+    let mut on_chain = vec![usize::MAX; n];
+    for (j, &c) in chain.iter().enumerate() {
+        on_chain[c as usize] = j;
+    }
+    let mut level = vec![0usize; n];
+    // Parents are created before their children, so one pass in index order suffices.
+    for i in 0..n {
+        level[i] = if on_chain[i] == usize::MAX {
+            let parent = grid.map.node(i as u32).parent;
+            if parent == ROOT_PARENT {
+                0
+            } else {
+                level[parent as usize]
+            }
+        } else {
+            on_chain[i]
+        };
+    }
+    level
+}
+
+/// The Fig. 4.8 walk on `grid` from the goal's window cell `goal` back to the anchor's `anchor`.
+///
+/// "Tied to `a_j`" (Definition 4.8) is read as "with `a_j` on the taut tether": while the rover
+/// is tied to `a_j` its tether may wrap further corners beyond `a_j` (the rover may pass
+/// behind another obstacle and the tether catches on it). `C_j` is then the component of the
+/// usable cells whose tether holds `a_j`, and crossing its SHP edge removes `a_j` from the
+/// tether. With that reading the walk succeeds exactly when the goal and the anchor are
+/// connected through usable cells of the sleeve ([`connected`]; a test checks the two agree).
+pub(crate) fn walk(
+    grid: &ReachGrid,
+    limits: &AngleLimits,
+    goal: usize,
+    anchor: usize,
+    tether_length_m: f64,
+) -> Result<Walk, Failure> {
+    let f = grid.flags[goal];
+    if f & IN_SLEEVE == 0 || f & FREE == 0 {
+        return Err(Failure::GoalBlocked);
+    }
+    if f & FITS == 0 {
+        return Err(Failure::TetherTooShort {
+            needed_m: f64::from(grid.tether_m[goal]),
+            limit_m: tether_length_m,
+        });
+    }
+    let chain = grid.map.chain_to(grid.node[goal]);
+    let k = chain.len() - 1;
+    if f & CONTROLLABLE == 0 {
+        let (_, row) = grid.cell(goal);
+        let theta = f64::from(grid.angle[goal]);
+        let lim = limits.limit_toward(row, theta);
+        return Err(Failure::GoalNotControllable {
+            anchor_index: k,
+            tether_angle_deg: theta.to_degrees(),
+            theta_max_deg: lim.to_degrees(),
+            miss_deg: miss_deg(grid, limits, goal),
+        });
+    }
+    let level = chain_levels(grid, &chain);
+    let level_of = |i: usize| {
+        let n = grid.node[i];
+        if n == u32::MAX {
+            None
+        } else {
+            Some(level[n as usize])
+        }
+    };
+    let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+    // C_{j−1} ⊇ C_j: the sets grow in one vector, each level flooding only from its new seeds
+    // (the crossings found so far whose level admits them); `seen` marks the cells of the
+    // current set, `queued` the cells waiting in the frontier.
+    let n = grid.flags.len();
+    let mut seen = vec![false; n];
+    let mut queued = vec![false; n];
+    let mut cells: Vec<usize> = Vec::new();
+    let mut ends = Vec::with_capacity(k + 1);
+    let mut frontier = vec![goal];
+    queued[goal] = true;
+    let mut stack = Vec::new();
+    for j in (0..=k).rev() {
+        let admitted = |i: usize| usable(i) && level_of(i).is_some_and(|l| l >= j);
+        let new_from = cells.len();
+        for &i in &frontier {
+            if !seen[i] && admitted(i) {
+                seen[i] = true;
+                stack.push(i);
+            }
+        }
+        while let Some(i) = stack.pop() {
+            cells.push(i);
+            for nb in neighbours4(grid, i) {
+                if !seen[nb] && admitted(nb) {
+                    seen[nb] = true;
+                    stack.push(nb);
+                }
+            }
+        }
+        // The frontier keeps the crossings tied to an anchor further down the tether; those
+        // bordering older cells were found by earlier levels.
+        frontier.retain(|&i| {
+            let keep = !seen[i] && level_of(i).is_some_and(|l| l < j);
+            queued[i] = keep;
+            keep
+        });
+        // New crossings: usable cells next to this level's new cells whose tether has lost a_j.
+        for &i in &cells[new_from..] {
+            for nb in neighbours4(grid, i) {
+                if !seen[nb] && !queued[nb] && usable(nb) && level_of(nb).is_some_and(|l| l < j) {
+                    queued[nb] = true;
+                    frontier.push(nb);
+                }
+            }
+        }
+        if j == 0 {
+            if seen[anchor] {
+                ends.push(cells.len());
+                break;
+            }
+            let (_, best_same) = border_misses(grid, limits, &cells, &seen, &level_of, j);
+            return Err(Failure::NoReturn {
+                reachable_cells: cells.len(),
+                miss_deg: best_same,
+            });
+        }
+        if frontier.is_empty() {
+            let (best_cross, best_same) = border_misses(grid, limits, &cells, &seen, &level_of, j);
+            return Err(Failure::Impassable {
+                anchor_index: j,
+                point: grid.map.node(chain[j]).point,
+                reachable_cells: cells.len(),
+                miss_deg: best_cross.or(best_same),
+            });
+        }
+        ends.push(cells.len());
+    }
+    ends.reverse();
+    Ok(Walk { chain, cells, ends })
+}
+
+/// For a walk that failed at level `j` with the set `cells` (marked in `in_set`): the smallest
+/// miss of the controllable angle (degrees) among the cells bordering it that are open (in the
+/// sleeve, free, within the tether) but not usable — across the SHP edge (tether without a_j),
+/// and on a_j's own side; `None` where there is none.
+fn border_misses(
+    grid: &ReachGrid,
+    limits: &AngleLimits,
+    cells: &[usize],
+    in_set: &[bool],
+    level_of: &dyn Fn(usize) -> Option<usize>,
+    j: usize,
+) -> (Option<f64>, Option<f64>) {
+    let mut best_cross: Option<f64> = None;
+    let mut best_same: Option<f64> = None;
+    for &i in cells {
+        for n in neighbours4(grid, i) {
+            if in_set[n] {
+                continue;
+            }
+            let Some(l) = level_of(n) else { continue };
+            let fl = grid.flags[n];
+            let open = fl & (IN_SLEEVE | FREE | FITS) == (IN_SLEEVE | FREE | FITS);
+            let keep_min = |b: &mut Option<f64>| {
+                let m = miss_deg(grid, limits, n);
+                *b = Some(b.map_or(m, |x: f64| x.min(m)));
+            };
+            if l < j {
+                if fl & USABLE != USABLE && open {
+                    keep_min(&mut best_cross);
+                }
+            } else if open && fl & CONTROLLABLE == 0 {
+                keep_min(&mut best_same);
+            }
+        }
+    }
+    (best_cross, best_same)
+}
+
+/// The whole-sleeve computation: whether the goal's and the anchor's cells are connected
+/// through usable cells of the sleeve (4-connected). The walk's oracle in the tests.
+#[cfg(test)]
+pub(crate) fn connected(grid: &ReachGrid, goal: usize, anchor: usize) -> bool {
+    let set = flood(grid, &[goal], |i| grid.flags[i] & USABLE == USABLE);
+    set.binary_search(&anchor).is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ControllabilityChoice, PlanParams, Planner};
+    use axel_terrain::Dem;
+    use proptest::prelude::*;
+
+    /// The walk as it was first written (each `C_j` flooded afresh from the whole of `C_{j+1}`
+    /// and the crossings): the reference the incremental walk must equal, set by set.
+    #[allow(clippy::too_many_lines)]
+    fn reference_walk(
+        grid: &ReachGrid,
+        limits: &AngleLimits,
+        goal: usize,
+        anchor: usize,
+        tether_length_m: f64,
+    ) -> Result<Vec<Vec<usize>>, Failure> {
+        let f = grid.flags[goal];
+        if f & IN_SLEEVE == 0 || f & FREE == 0 {
+            return Err(Failure::GoalBlocked);
+        }
+        if f & FITS == 0 {
+            return Err(Failure::TetherTooShort {
+                needed_m: f64::from(grid.tether_m[goal]),
+                limit_m: tether_length_m,
+            });
+        }
+        let chain = grid.map.chain_to(grid.node[goal]);
+        let k = chain.len() - 1;
+        if f & CONTROLLABLE == 0 {
+            let (_, row) = grid.cell(goal);
+            let theta = f64::from(grid.angle[goal]);
+            let lim = limits.limit_toward(row, theta);
+            return Err(Failure::GoalNotControllable {
+                anchor_index: k,
+                tether_angle_deg: theta.to_degrees(),
+                theta_max_deg: lim.to_degrees(),
+                miss_deg: miss_deg(grid, limits, goal),
+            });
+        }
+        let level = chain_levels(grid, &chain);
+        let level_of = |i: usize| {
+            let n = grid.node[i];
+            if n == u32::MAX {
+                None
+            } else {
+                Some(level[n as usize])
+            }
+        };
+        let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+        // Seeds of the next sets: the last set and every crossing cell found so far (a crossing
+        // cell whose tether has lost more than a_j joins the set of its own level further down).
+        let mut frontier = vec![goal];
+        let mut sets = Vec::with_capacity(k + 1);
+        for j in (0..=k).rev() {
+            let set = flood(grid, &frontier, |i| {
+                usable(i) && level_of(i).is_some_and(|l| l >= j)
+            });
+            frontier.retain(|&i| level_of(i).is_some_and(|l| l < j));
+            let mut in_set = vec![false; grid.flags.len()];
+            for &i in &set {
+                in_set[i] = true;
+            }
+            // The cells bordering the set: across the SHP edge (a_j off the tether, a_{j−1} on
+            // it) and the rest of a_j's side.
+            let mut crossing = Vec::new();
+            let mut best_cross: Option<f64> = None;
+            let mut best_same: Option<f64> = None;
+            for &i in &set {
+                for n in neighbours4(grid, i) {
+                    if in_set[n] {
+                        continue;
+                    }
+                    let Some(l) = level_of(n) else { continue };
+                    let fl = grid.flags[n];
+                    let open = fl & (IN_SLEEVE | FREE | FITS) == (IN_SLEEVE | FREE | FITS);
+                    let keep_min = |b: &mut Option<f64>| {
+                        let m = miss_deg(grid, limits, n);
+                        *b = Some(b.map_or(m, |x: f64| x.min(m)));
+                    };
+                    if l < j {
+                        if fl & USABLE == USABLE {
+                            crossing.push(n);
+                        } else if open {
+                            keep_min(&mut best_cross);
+                        }
+                    } else if l >= j && open && fl & CONTROLLABLE == 0 {
+                        keep_min(&mut best_same);
+                    }
+                }
+            }
+            let reachable_cells = set.len();
+            if j == 0 {
+                if in_set[anchor] {
+                    sets.push(set);
+                    break;
+                }
+                return Err(Failure::NoReturn {
+                    reachable_cells,
+                    miss_deg: best_same,
+                });
+            }
+            if crossing.is_empty() {
+                return Err(Failure::Impassable {
+                    anchor_index: j,
+                    point: grid.map.node(chain[j]).point,
+                    reachable_cells,
+                    miss_deg: best_cross.or(best_same),
+                });
+            }
+            crossing.sort_unstable();
+            crossing.dedup();
+            // C_{j−1} grows from C_j and the crossings (C_j ⊆ C_{j−1}).
+            frontier.extend(set.iter().copied().chain(crossing));
+            frontier.sort_unstable();
+            frontier.dedup();
+            sets.push(set);
+        }
+        sets.reverse();
+        Ok(sets)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// The anchor-by-anchor walk and the whole-sleeve connectivity agree on every sleeve
+        /// of random box fields on a 30° plane, for several μ.
+        #[test]
+        fn walk_agrees_with_whole_sleeve_connectivity(
+            boxes in proptest::collection::vec((10.0f64..110.0, 15.0f64..110.0, 3.0f64..12.0), 1..8),
+            mu in 0.2f64..0.6,
+            gx in 20.0f64..100.0,
+        ) {
+            let t = 30f64.to_radians().tan();
+            let dem = Dem::from_fn(120, 130, 1.0, 1.0, |x, y| {
+                let up = boxes.iter().any(|&(bx, by, s)| x >= bx && x <= bx + s && y >= by && y <= by + s);
+                -y * t + if up { 2.0 } else { 0.0 }
+            }).unwrap();
+            let params = PlanParams {
+                controllability: ControllabilityChoice::Coulomb { mu },
+                ..PlanParams::default()
+            };
+            let planner = Planner::new(&dem, params).unwrap();
+            let (anchor, goal) = ([60.0, 3.0], [gx.round(), 125.0]);
+            let Ok(set) = planner.sleeves(anchor, goal, 6) else { return Ok(()) };
+            for k in 0..set.sleeves.len() {
+                let grid = planner.reach_grid(&set, k).unwrap();
+                let (Some(g), Some(a)) = (grid.index(goal[0] as usize, 125), grid.index(60, 3)) else {
+                    continue;
+                };
+                if grid.flags[g] & IN_SLEEVE == 0 || grid.flags[a] & IN_SLEEVE == 0 {
+                    continue;
+                }
+                let got = walk(&grid, planner.angle_limits(), g, a, 1e9);
+                prop_assert_eq!(got.is_ok(), connected(&grid, g, a), "sleeve {}", k);
+                // The incremental walk equals the first one, set by set (as sets of cells).
+                let want = reference_walk(&grid, planner.angle_limits(), g, a, 1e9);
+                match (&got, &want) {
+                    (Ok(w), Ok(sets)) => {
+                        let got_sets: Vec<Vec<usize>> = w
+                            .sets()
+                            .map(|s| {
+                                let mut v = s.to_vec();
+                                v.sort_unstable();
+                                v
+                            })
+                            .collect();
+                        prop_assert_eq!(&got_sets, sets, "sleeve {}", k);
+                    }
+                    (Err(e), Err(f)) => prop_assert_eq!(e, f, "sleeve {}", k),
+                    _ => prop_assert!(false, "sleeve {k}: {got:?} vs {want:?}"),
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,631 @@
+//! The region of a planning job traced on the grid: the free component of the band of rows
+//! between the anchor's and the goal's that holds both, with the tether holes of
+//! [`crate::TetherHoles`] cut out exactly along the cell edges (no convex hulls). Obstacles that
+//! cross the band's border become notches of its outer ring; enclosed ones become holes.
+//!
+//! Entry points: [`traced_region`] (the planner's tether holes), [`traced_region_on`] (any
+//! [`HoleGrid`]). May touch: the [`Terrain`] and [`TetherHoles`] it reads, and
+//! [`crate::region`] (it builds a [`Region`]).
+//!
+//! Steps:
+//! 1. the band: the rows of the anchor and the goal with one row of margin each side;
+//! 2. the anchor's free component, 4-connected (tether holes are 8-connected: no tether passes
+//!    between two hole cells that touch at a corner); when the goal is not in it, the error names
+//!    the obstacles on the wall between them ([`PlanError::RegionSeparated`]);
+//! 3. pinches — two free cells of the component that touch only at a corner, with hole cells on
+//!    the other diagonal — are closed by taking one of the two free cells out (conservative: the
+//!    region loses that cell), so every boundary curve is simple and the curves are disjoint;
+//! 4. the boundary is traced along the cell edges with the region on the left (outer ring
+//!    counter-clockwise, holes clockwise in (x, y)), a vertex wherever the direction turns, each
+//!    vertex carrying the obstacle id of a hole cell at its corner;
+//! 5. optional simplification by a tolerance, which only ever takes area away from the region:
+//!    a vertex where the region is convex is dropped when every vertex it stood for stays within
+//!    the tolerance of the new edge and the cut-off triangle (closed) holds no other ring vertex
+//!    and neither the anchor nor the goal — so the rings stay simple and disjoint.
+
+use axel_geom::geom::{orient, point_seg_distance, signed_area};
+use axel_geom::{Pt, Region, RegionReport};
+use std::collections::{BTreeSet, HashMap};
+
+use super::holes::{NODATA_HOLE, TetherHoles};
+use super::terrain::{Terrain, cell_of};
+use crate::error::{PlanError, Result};
+
+/// Not in the component.
+const OUT: u8 = 0;
+/// Free, not (yet) in the component.
+const FREE: u8 = 1;
+/// In the anchor's component.
+const IN: u8 = 2;
+/// Free but in the goal's component (only while naming a separating wall).
+const GOAL: u8 = 3;
+
+/// A ring in grid corners: its corners and the obstacle id at each.
+struct Ring {
+    corners: Vec<[i64; 2]>,
+    ids: Vec<Option<u32>>,
+}
+
+/// The band's cells and their state.
+struct Band {
+    w: usize,
+    r0: usize,
+    rows: usize,
+    state: Vec<u8>,
+}
+
+impl Band {
+    fn at(&self, c: i64, rr: i64) -> u8 {
+        if c < 0 || rr < 0 || c >= self.w as i64 || rr >= self.rows as i64 {
+            OUT
+        } else {
+            self.state[rr as usize * self.w + c as usize]
+        }
+    }
+
+    fn inside(&self, c: i64, rr: i64) -> bool {
+        self.at(c, rr) == IN
+    }
+
+    /// Floods `mark` from `seed` over cells in state `over` (4-connected); returns the count.
+    fn flood(&mut self, seed: usize, over: u8, mark: u8) -> usize {
+        if self.state[seed] != over {
+            return 0;
+        }
+        let w = self.w;
+        let mut stack = vec![seed];
+        self.state[seed] = mark;
+        let mut n = 0;
+        while let Some(i) = stack.pop() {
+            n += 1;
+            let (c, rr) = (i % w, i / w);
+            let mut push = |j: usize, stack: &mut Vec<usize>| {
+                if self.state[j] == over {
+                    self.state[j] = mark;
+                    stack.push(j);
+                }
+            };
+            if c > 0 {
+                push(i - 1, &mut stack);
+            }
+            if c + 1 < w {
+                push(i + 1, &mut stack);
+            }
+            if rr > 0 {
+                push(i - w, &mut stack);
+            }
+            if rr + 1 < self.rows {
+                push(i + w, &mut stack);
+            }
+        }
+        n
+    }
+}
+
+/// A grid of cells that are tether holes or not: what the region is traced from.
+pub trait HoleGrid {
+    /// Columns.
+    fn width(&self) -> usize;
+    /// Rows.
+    fn height(&self) -> usize;
+    /// Centre of cell (0, 0), metres.
+    fn origin_m(&self) -> Pt;
+    /// Cell size [x, y], metres.
+    fn cell_m(&self) -> Pt;
+    /// The hole at cell (col, row): `None` free, `Some(id)` an obstacle's, or
+    /// `Some(NODATA_HOLE)`.
+    fn hole(&self, col: usize, row: usize) -> Option<u32>;
+}
+
+/// The planner's tether holes on its terrain.
+struct PlannerHoles<'a>(&'a Terrain, &'a TetherHoles);
+
+impl HoleGrid for PlannerHoles<'_> {
+    fn width(&self) -> usize {
+        self.0.width()
+    }
+    fn height(&self) -> usize {
+        self.0.height()
+    }
+    fn origin_m(&self) -> Pt {
+        self.0.origin_m()
+    }
+    fn cell_m(&self) -> Pt {
+        self.0.cell_m()
+    }
+    fn hole(&self, col: usize, row: usize) -> Option<u32> {
+        self.1.label(col, row)
+    }
+}
+
+/// The positive obstacles of an obstacle map as the holes (§4.4's reading: negative obstacles
+/// do not snag the tether), for [`super::RegionFromObstacles::from_obstacles`].
+pub(crate) struct PositiveObstacles<'a>(pub(crate) &'a axel_terrain::ObstacleMap);
+
+impl HoleGrid for PositiveObstacles<'_> {
+    fn width(&self) -> usize {
+        self.0.width()
+    }
+    fn height(&self) -> usize {
+        self.0.height()
+    }
+    fn origin_m(&self) -> Pt {
+        self.0.origin_m()
+    }
+    fn cell_m(&self) -> Pt {
+        self.0.cell_m()
+    }
+    fn hole(&self, col: usize, row: usize) -> Option<u32> {
+        let id = self.0.label(col, row).filter(|&l| l != 0)?;
+        (self.0.obstacle(id)?.class == axel_terrain::ObstacleClass::Positive).then_some(id)
+    }
+}
+
+/// The rows `[r0, r1]` of the band of `anchor` and `goal` (DEM frame) with one row of margin,
+/// on a grid of `rows` rows whose cell (0, 0) has its centre at y = `origin_y` and whose cells
+/// are `cell_y` tall.
+pub(crate) fn band_rows(
+    (origin_y, cell_y, rows): (f64, f64, usize),
+    anchor: Pt,
+    goal: Pt,
+) -> (usize, usize) {
+    let y_lo = origin_y - 0.5 * cell_y;
+    let row =
+        |y: f64| (((y - y_lo) / cell_y).floor().max(0.0) as usize).min(rows.saturating_sub(1));
+    (
+        row(anchor[1].min(goal[1])).saturating_sub(1),
+        (row(anchor[1].max(goal[1])) + 1).min(rows.saturating_sub(1)),
+    )
+}
+
+/// The traced region from `anchor` to `goal` (DEM frame, on free cells; see the module doc)
+/// with the planner's tether holes, simplified by `tolerance_m` (0: the exact cell edges),
+/// without the holes smaller than `min_hole_area_m2`.
+pub fn traced_region(
+    terrain: &Terrain,
+    holes: &TetherHoles,
+    anchor: Pt,
+    goal: Pt,
+    tolerance_m: f64,
+    min_hole_area_m2: f64,
+) -> Result<Region> {
+    traced_region_on(
+        &PlannerHoles(terrain, holes),
+        anchor,
+        goal,
+        tolerance_m,
+        min_hole_area_m2,
+    )
+}
+
+/// [`traced_region`] on any [`HoleGrid`].
+pub fn traced_region_on(
+    grid: &dyn HoleGrid,
+    anchor: Pt,
+    goal: Pt,
+    tolerance_m: f64,
+    min_hole_area_m2: f64,
+) -> Result<Region> {
+    if !(tolerance_m.is_finite() && tolerance_m >= 0.0) {
+        return Err(PlanError::InvalidParameter {
+            name: "outline_tolerance_m",
+            value: tolerance_m,
+            reason: "must be finite and >= 0",
+        });
+    }
+    let dims = (grid.width(), grid.height());
+    let cell = |p: Pt, what| {
+        cell_of(p, grid.origin_m(), grid.cell_m(), dims).ok_or(PlanError::PointOutsideRegion {
+            what,
+            x: p[0],
+            y: p[1],
+        })
+    };
+    let (ac, gc) = (cell(anchor, "anchor")?, cell(goal, "goal")?);
+    let (r0, r1) = band_rows(
+        (grid.origin_m()[1], grid.cell_m()[1], grid.height()),
+        anchor,
+        goal,
+    );
+    let w = grid.width();
+    let rows = r1 - r0 + 1;
+    let mut band = Band {
+        w,
+        r0,
+        rows,
+        state: Vec::with_capacity(w * rows),
+    };
+    for r in r0..=r1 {
+        band.state
+            .extend((0..w).map(|c| if grid.hole(c, r).is_some() { OUT } else { FREE }));
+    }
+    let index = |(c, r): (usize, usize)| (r - r0) * w + c;
+    let (ai, gi) = (index(ac), index(gc));
+    for (what, i, p) in [("anchor", ai, anchor), ("goal", gi, goal)] {
+        if band.state[i] == OUT {
+            return Err(PlanError::PointOutsideRegion {
+                what,
+                x: p[0],
+                y: p[1],
+            });
+        }
+    }
+    let mut report = RegionReport::default();
+    band.flood(ai, FREE, IN);
+    loop {
+        if band.state[gi] != IN {
+            return Err(separating_wall(&mut band, grid, gi));
+        }
+        let closed = close_pinches(&mut band, ai, gi);
+        if closed == 0 {
+            break;
+        }
+        report.pinch_cells_closed += closed;
+        // Closing may cut the component: flood it again.
+        for s in &mut band.state {
+            if *s == IN {
+                *s = FREE;
+            }
+        }
+        band.flood(ai, FREE, IN);
+    }
+    report.free_cells = band.state.iter().map(|&s| usize::from(s == IN)).sum();
+    let rings = trace(&band, grid)?;
+    report.vertices_traced = rings.iter().map(|r| r.corners.len()).sum();
+    // To metres.
+    let (o, cm) = (grid.origin_m(), grid.cell_m());
+    let to_m = |[i, j]: [i64; 2]| {
+        [
+            o[0] - 0.5 * cm[0] + i as f64 * cm[0],
+            o[1] - 0.5 * cm[1] + (r0 as i64 + j) as f64 * cm[1],
+        ]
+    };
+    let mut rings: Vec<(Vec<Pt>, Vec<Option<u32>>)> = rings
+        .into_iter()
+        .map(|r| (r.corners.into_iter().map(to_m).collect(), r.ids))
+        .collect();
+    if tolerance_m > 0.0 {
+        simplify(&mut rings, tolerance_m, &[anchor, goal], cm);
+    }
+    report.vertices_kept = rings.iter().map(|r| r.0.len()).sum();
+    let outer_at = rings.iter().position(|r| signed_area(&r.0) > 0.0);
+    let Some(outer_at) = outer_at else {
+        return Err(PlanError::InvalidGeometry {
+            what: "the traced free component has no outer boundary",
+        });
+    };
+    let (outer, outer_ids) = rings.swap_remove(outer_at);
+    report.holes_given = rings.len();
+    rings.retain(|r| -signed_area(&r.0) >= min_hole_area_m2);
+    report.dropped_small = report.holes_given - rings.len();
+    report.holes_kept = rings.len();
+    report.merged_into_border = border_components(&band, grid);
+    Ok(Region::from_clean_rings(outer, outer_ids, rings, report))
+}
+
+/// The tether-hole components (8-connected) of the band that touch the component and the band's
+/// border: they are clipped into the outer ring.
+fn border_components(band: &Band, holes: &dyn HoleGrid) -> usize {
+    let (w, rows) = (band.w, band.rows);
+    let top_bottom = [0, rows - 1]
+        .into_iter()
+        .flat_map(|rr| (0..w).map(move |c| (c, rr)));
+    let sides = (0..rows).flat_map(|rr| [(0, rr), (w - 1, rr)]);
+    top_bottom
+        .chain(sides)
+        .filter(|&(c, rr)| band.at(c as i64, rr as i64) == OUT)
+        .filter_map(|(c, rr)| holes.hole(c, band.r0 + rr))
+        .collect::<BTreeSet<u32>>()
+        .len()
+}
+
+/// The error naming the wall between the anchor's component and the goal's.
+fn separating_wall(band: &mut Band, holes: &dyn HoleGrid, gi: usize) -> PlanError {
+    band.flood(gi, FREE, GOAL);
+    let w = band.w as i64;
+    let mut near = [BTreeSet::new(), BTreeSet::new()];
+    for rr in 0..band.rows as i64 {
+        for c in 0..w {
+            let side = match band.at(c, rr) {
+                IN => 0,
+                GOAL => 1,
+                _ => continue,
+            };
+            for (dc, dr) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                let (nc, nr) = (c + dc, rr + dr);
+                if nc < 0 || nr < 0 || nc >= w || nr >= band.rows as i64 {
+                    continue;
+                }
+                if let Some(l) = holes.hole(nc as usize, band.r0 + nr as usize) {
+                    near[side].insert(l);
+                }
+            }
+        }
+    }
+    let both: BTreeSet<u32> = near[0].intersection(&near[1]).copied().collect();
+    let wall = if both.is_empty() { &near[0] } else { &both };
+    PlanError::RegionSeparated {
+        obstacles: wall
+            .iter()
+            .copied()
+            .filter(|&l| l != NODATA_HOLE)
+            .take(32)
+            .collect(),
+        nodata: wall.contains(&NODATA_HOLE),
+    }
+}
+
+/// Closes every pinch of the component (see the module doc); returns the cells closed.
+fn close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
+    let w = band.w;
+    let mut closed = 0;
+    for rr in 0..band.rows.saturating_sub(1) {
+        for c in 0..w.saturating_sub(1) {
+            let (ci, ri) = (c as i64, rr as i64);
+            let q = [
+                band.inside(ci, ri),
+                band.inside(ci + 1, ri),
+                band.inside(ci, ri + 1),
+                band.inside(ci + 1, ri + 1),
+            ];
+            let pair = match q {
+                [true, false, false, true] => [(c, rr), (c + 1, rr + 1)],
+                [false, true, true, false] => [(c + 1, rr), (c, rr + 1)],
+                _ => continue,
+            };
+            let degree = |(c, rr): (usize, usize)| {
+                let (c, rr) = (c as i64, rr as i64);
+                [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                    .iter()
+                    .filter(|(dc, dr)| band.inside(c + dc, rr + dr))
+                    .count()
+            };
+            let idx = |(c, rr): (usize, usize)| rr * w + c;
+            let mut order = pair;
+            if degree(order[1]) < degree(order[0]) {
+                order.swap(0, 1);
+            }
+            let Some(&pick) = order.iter().find(|&&p| idx(p) != ai && idx(p) != gi) else {
+                continue;
+            };
+            band.state[idx(pick)] = OUT;
+            closed += 1;
+        }
+    }
+    closed
+}
+
+/// Direction codes of boundary edges: +x, +y, −x, −y (grid corners; y down the rows).
+const STEP: [[i64; 2]; 4] = [[1, 0], [0, 1], [-1, 0], [0, -1]];
+const NONE: u8 = u8::MAX;
+
+/// The boundary rings of the component, along the cell edges with the component on the left.
+fn trace(band: &Band, holes: &dyn HoleGrid) -> Result<Vec<Ring>> {
+    let (w, rows) = (band.w, band.rows);
+    let cw = w + 1;
+    let mut out = vec![NONE; cw * (rows + 1)];
+    let mut set = |i: i64, j: i64, d: u8| -> Result<()> {
+        let k = j as usize * cw + i as usize;
+        if out[k] != NONE {
+            return Err(PlanError::InvalidGeometry {
+                what: "a pinch left in the traced free component",
+            });
+        }
+        out[k] = d;
+        Ok(())
+    };
+    for rr in 0..rows as i64 {
+        for c in 0..w as i64 {
+            if !band.inside(c, rr) {
+                continue;
+            }
+            if !band.inside(c, rr - 1) {
+                set(c, rr, 0)?;
+            }
+            if !band.inside(c + 1, rr) {
+                set(c + 1, rr, 1)?;
+            }
+            if !band.inside(c, rr + 1) {
+                set(c + 1, rr + 1, 2)?;
+            }
+            if !band.inside(c - 1, rr) {
+                set(c, rr + 1, 3)?;
+            }
+        }
+    }
+    // The obstacle id at a corner: a hole cell among the four around it (in the DEM).
+    let id_at = |i: i64, j: i64| -> Option<u32> {
+        let mut best: Option<u32> = None;
+        for (dc, dr) in [(-1, -1), (0, -1), (-1, 0), (0, 0)] {
+            let (c, r) = (i + dc, band.r0 as i64 + j + dr);
+            if c < 0 || r < 0 || c >= w as i64 || r >= holes.height() as i64 {
+                continue;
+            }
+            if band.inside(c, j + dr) {
+                continue;
+            }
+            if let Some(l) = holes.hole(c as usize, r as usize)
+                && l != NODATA_HOLE
+            {
+                best = Some(best.map_or(l, |b: u32| b.min(l)));
+            }
+        }
+        best
+    };
+    let mut rings = Vec::new();
+    for start in 0..out.len() {
+        if out[start] == NONE {
+            continue;
+        }
+        let mut corners = Vec::new();
+        let mut k = start;
+        let mut prev = NONE;
+        let first = out[start];
+        loop {
+            let d = out[k];
+            if d == NONE {
+                return Err(PlanError::InvalidGeometry {
+                    what: "an open boundary in the traced free component",
+                });
+            }
+            out[k] = NONE;
+            let (i, j) = ((k % cw) as i64, (k / cw) as i64);
+            if d != prev {
+                corners.push([i, j]);
+            }
+            prev = d;
+            let [di, dj] = STEP[d as usize];
+            k = (j + dj) as usize * cw + (i + di) as usize;
+            if k == start {
+                break;
+            }
+        }
+        if prev == first && corners.len() > 1 {
+            corners.remove(0);
+        }
+        let ids = corners.iter().map(|&[i, j]| id_at(i, j)).collect();
+        rings.push(Ring { corners, ids });
+    }
+    Ok(rings)
+}
+
+/// A bucket grid of the live ring vertices, for the "no vertex in the cut triangle" test.
+struct Buckets {
+    size: f64,
+    map: HashMap<(i64, i64), Vec<(u32, u32)>>,
+}
+
+impl Buckets {
+    fn key(&self, p: Pt) -> (i64, i64) {
+        (
+            (p[0] / self.size).floor() as i64,
+            (p[1] / self.size).floor() as i64,
+        )
+    }
+
+    fn remove(&mut self, p: Pt, id: (u32, u32)) {
+        let k = self.key(p);
+        if let Some(v) = self.map.get_mut(&k) {
+            v.retain(|&x| x != id);
+        }
+    }
+}
+
+/// Simplifies the rings in place (see the module doc, step 5).
+fn simplify(rings: &mut [(Vec<Pt>, Vec<Option<u32>>)], tol: f64, keep_out: &[Pt], cell_m: Pt) {
+    let size = (4.0 * tol).max(2.0 * cell_m[0].max(cell_m[1]));
+    let mut buckets = Buckets {
+        size,
+        map: HashMap::new(),
+    };
+    for (ri, (pts, _)) in rings.iter().enumerate() {
+        for (vi, &p) in pts.iter().enumerate() {
+            let k = buckets.key(p);
+            buckets
+                .map
+                .entry(k)
+                .or_default()
+                .push((ri as u32, vi as u32));
+        }
+    }
+    // Live vertices per ring as a doubly linked list over the original indices.
+    let originals: Vec<Vec<Pt>> = rings.iter().map(|r| r.0.clone()).collect();
+    for ri in 0..rings.len() {
+        let n = originals[ri].len();
+        if n < 5 {
+            continue;
+        }
+        let mut next: Vec<usize> = (0..n).map(|i| (i + 1) % n).collect();
+        let mut prev: Vec<usize> = (0..n).map(|i| (i + n - 1) % n).collect();
+        let mut alive = vec![true; n];
+        let mut live = n;
+        let mut changed = true;
+        while changed && live > 4 {
+            changed = false;
+            for v in 0..n {
+                if !alive[v] || live <= 4 {
+                    continue;
+                }
+                let (u, x) = (prev[v], next[v]);
+                let pts = &originals[ri];
+                let (pu, pv, px) = (pts[u], pts[v], pts[x]);
+                if orient(pu, pv, px) < 0 {
+                    continue;
+                }
+                // Every vertex this edge stands for stays within the tolerance.
+                let mut k = (u + 1) % n;
+                let mut near = true;
+                while k != x {
+                    if point_seg_distance(pts[k], pu, px) > tol {
+                        near = false;
+                        break;
+                    }
+                    k = (k + 1) % n;
+                }
+                if !near || keep_out.iter().any(|&q| in_closed_triangle(q, pu, pv, px)) {
+                    continue;
+                }
+                if triangle_holds_vertex(&buckets, &originals, (ri, [u, v, x]), [pu, pv, px]) {
+                    continue;
+                }
+                alive[v] = false;
+                live -= 1;
+                next[u] = x;
+                prev[x] = u;
+                buckets.remove(pv, (ri as u32, v as u32));
+                changed = true;
+            }
+        }
+        let (pts, ids) = &mut rings[ri];
+        let old_ids = std::mem::take(ids);
+        let mut kept = Vec::with_capacity(live);
+        for (i, &a) in alive.iter().enumerate() {
+            if a {
+                kept.push(i);
+            }
+        }
+        *pts = kept.iter().map(|&i| originals[ri][i]).collect();
+        *ids = kept.iter().map(|&i| old_ids[i]).collect();
+    }
+}
+
+/// Whether a live vertex other than the triangle's own lies in the closed triangle.
+fn triangle_holds_vertex(
+    buckets: &Buckets,
+    originals: &[Vec<Pt>],
+    (ring, own): (usize, [usize; 3]),
+    [a, b, c]: [Pt; 3],
+) -> bool {
+    let lo = [a[0].min(b[0]).min(c[0]), a[1].min(b[1]).min(c[1])];
+    let hi = [a[0].max(b[0]).max(c[0]), a[1].max(b[1]).max(c[1])];
+    let (k0, k1) = (buckets.key(lo), buckets.key(hi));
+    for i in k0.0..=k1.0 {
+        for j in k0.1..=k1.1 {
+            let Some(list) = buckets.map.get(&(i, j)) else {
+                continue;
+            };
+            for &(r, v) in list {
+                let (r, v) = (r as usize, v as usize);
+                if r == ring && own.contains(&v) {
+                    continue;
+                }
+                let p = originals[r][v];
+                if p[0] < lo[0] || p[0] > hi[0] || p[1] < lo[1] || p[1] > hi[1] {
+                    continue;
+                }
+                if in_closed_triangle(p, a, b, c) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// Whether `p` lies in the closed triangle (a, b, c) (any orientation, exact).
+fn in_closed_triangle(p: Pt, a: Pt, b: Pt, c: Pt) -> bool {
+    let (d1, d2, d3) = (orient(a, b, p), orient(b, c, p), orient(c, a, p));
+    let neg = d1 < 0 || d2 < 0 || d3 < 0;
+    let pos = d1 > 0 || d2 > 0 || d3 > 0;
+    !(neg && pos)
+}
