@@ -138,6 +138,15 @@ impl Btm {
                 .any(|&v| orient(a, b, v) >= 0 && orient(b, c, v) >= 0 && orient(c, a, v) >= 0))
     }
 
+    /// One new hole `h` (clockwise, clean) inserted: the triangles it meets found from the one
+    /// holding its first point (growing the cavity until no triangle outside meets it, or a
+    /// touch refused by name), the cavity's boundary cycles, each ring between the cavity's
+    /// border and the hole triangulated by the BTM's own sweep, the neighbours relinked and
+    /// Lawson flips from the new edges.
+    ///
+    /// Long (about 145 lines) on purpose: the steps edit one cavity in place (its triangle
+    /// set, the free slots they leave, the edges to relink) and each step reads what the one
+    /// before left; split, they would pass that state around for a single caller.
     fn insert_one(
         &mut self,
         h: &[Pt],

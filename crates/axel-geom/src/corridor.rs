@@ -3,14 +3,16 @@
 //! the same sides but for small ones; it is counted and skipped, so that the next corridor a user
 //! (or the planner's loop) sees is a different way down. Each corridor carries its distinctness.
 //!
-//! Entry point: [`Corridors`]. May touch: [`crate::sleeve`], [`crate::geom`].
+//! Entry point: [`Corridors`]. May touch: [`crate::sleeve_search`], [`crate::sleeve`],
+//! [`crate::btm`], [`crate::geom`].
 
 use std::borrow::Borrow;
 
 use crate::btm::Btm;
 use crate::error::Result;
 use crate::geom::{Pt, hausdorff};
-use crate::sleeve::{SearchStatus, Shp, Sleeve, SleeveSearch};
+use crate::sleeve::{Shp, Sleeve};
+use crate::sleeve_search::{SearchStatus, SleeveSearch};
 
 /// One corridor: its sleeve, its SHP and how far its SHP lies from the better corridors'.
 #[derive(Debug, Clone)]

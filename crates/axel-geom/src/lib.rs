@@ -23,6 +23,7 @@ mod funnel;
 pub mod geom;
 pub mod region;
 pub mod sleeve;
+pub mod sleeve_search;
 pub mod spmap;
 
 pub use btm::{Btm, NO_TRIANGLE};
@@ -31,7 +32,7 @@ pub use corridor::{Corridor, Corridors};
 pub use error::{GeomError, Result};
 pub use geom::Pt;
 pub use region::{Region, RegionOptions, RegionReport};
-pub use sleeve::{
-    Anchor, LastVertexFilter, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve,
-    SleeveSearch, SleeveSearchOptions,
+pub use sleeve::{Anchor, Shp, ShpEdge, Side, Sleeve};
+pub use sleeve_search::{
+    LastVertexFilter, SearchStatus, SegmentFilter, SleeveSearch, SleeveSearchOptions,
 };

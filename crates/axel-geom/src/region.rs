@@ -604,6 +604,10 @@ fn on_common_side(a: Pt, b: Pt, r: [f64; 4]) -> bool {
 
 /// Builds the border of the rectangle minus the border pieces (merging pieces that come close to
 /// each other or to interior holes first).
+///
+/// Long (about 135 lines) on purpose: one walk round the rectangle's border, which orders the
+/// pieces by their arc position, merges overlapping arcs and splices each piece's inner chain
+/// into the ring as it passes; the order and the splicing share the walk's state.
 fn merge_into_border(
     r: [f64; 4],
     mut border: Vec<Hole>,

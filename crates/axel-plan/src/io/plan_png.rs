@@ -99,6 +99,27 @@ pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> R
         BG,
         (ml as f64, mt as f64, x_lo, y_lo, scale),
     );
+    paint_cells(&mut cv, scene, plan, (pw, ph), scale);
+    draw_plan(&mut cv, plan, scale);
+    axes(&mut cv, pw, ph, x_lo, y_lo, span_x, span_y);
+    let below_legend = legend(&mut cv, scene, plan, pw);
+    scale_bar(&mut cv, (ml + pw + 24) as i64, below_legend + 16, span_x);
+    anchor_table(&mut cv, (ml + pw + 24) as i64, below_legend + 80, plan);
+    cv.png()
+}
+
+/// The terrain's hillshade, the reachable sets and the obstacles, pixel by pixel over the
+/// `pw × ph` plot (each pixel's footprint of cells, at `scale` pixels per metre).
+fn paint_cells(
+    cv: &mut Canvas,
+    scene: &PlanScene<'_>,
+    plan: &Plan,
+    (pw, ph): (usize, usize),
+    scale: f64,
+) {
+    let t = scene.terrain;
+    let [cx, cy] = t.cell_m();
+    let (ml, mt, _, _) = MARGIN;
     let map = scene.obstacles;
     let raster = &plan.reach_raster;
     let [rc0, rr0, rcols, rrows] = raster.window;
@@ -109,7 +130,6 @@ pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> R
             ReachRaster::OUTSIDE
         }
     };
-    // Terrain, reachable sets and obstacles, pixel by pixel (each pixel's footprint of cells).
     let foot = (0.5 / scale / cx.min(cy)).ceil() as i64;
     for py in 0..ph {
         for px in 0..pw {
@@ -163,6 +183,11 @@ pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> R
             }
         }
     }
+}
+
+/// The plan over the cells: the sleeve's border, the taut tether, the descent and the ascent,
+/// the intermediate anchors (labelled), the anchor and the goal.
+fn draw_plan(cv: &mut Canvas, plan: &Plan, scale: f64) {
     // The sleeve's border.
     for tri in &plan.sleeve_triangles {
         for k in 0..3 {
@@ -182,16 +207,16 @@ pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> R
             cv.line(s[0], s[1], c, th, dash);
         }
     };
-    path(&mut cv, plan.shp.clone(), SHP, 1, 6);
+    path(cv, plan.shp.clone(), SHP, 1, 6);
     path(
-        &mut cv,
+        cv,
         plan.descent.iter().map(|w| w.point).collect(),
         DESCENT_PATH,
         thick,
         0,
     );
     path(
-        &mut cv,
+        cv,
         plan.ascent.iter().map(|w| w.point).collect(),
         ASCENT_PATH,
         (thick - 1).max(1),
@@ -224,11 +249,6 @@ pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> R
     }
     cv.diamond(plan.anchor, 9, ANCHOR);
     cv.diamond(plan.goal, 9, GOAL);
-    axes(&mut cv, pw, ph, x_lo, y_lo, span_x, span_y);
-    let below_legend = legend(&mut cv, scene, plan, pw);
-    scale_bar(&mut cv, (ml + pw + 24) as i64, below_legend + 16, span_x);
-    anchor_table(&mut cv, (ml + pw + 24) as i64, below_legend + 80, plan);
-    cv.png()
 }
 
 /// The intermediate anchors' wrap angle, height above the ground around them and snag risk

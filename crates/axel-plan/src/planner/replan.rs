@@ -46,6 +46,9 @@ use super::sleeve_loop::SleeveOutcome;
 use crate::error::{PlanError, Result};
 use crate::model::{Failure, Infeasibility, Plan, SleeveVerdict};
 
+/// A grid cell (col, row).
+type Cell = (usize, usize);
+
 /// Whether the replan keeps the laid tether's homotopy class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -206,7 +209,7 @@ impl Planner {
         at: Pt,
         goal: Pt,
         laid: &[Pt],
-    ) -> Result<(Vec<NewObstacle>, Vec<(usize, usize)>)> {
+    ) -> Result<(Vec<NewObstacle>, Vec<Cell>)> {
         let t = self.terrain();
         let first_id = self.obstacles().len() as u32 + 1;
         let mut news = Vec::with_capacity(new_obstacles.len());

@@ -60,6 +60,12 @@ impl ReachGrid {
     /// The tether's length is measured in 3-D along the taut tether: straight chords between
     /// its vertices, their heights from the DEM (bilinear at obstacle corners) — over a convex
     /// bump between two vertices the real tether is longer by the bump's sag.
+    ///
+    /// Long (about 130 lines) on purpose: its three parts — the 3-D length to every tree node,
+    /// the sleeve's window of cells with the triangles crossing each row, and the parallel
+    /// rasterisation of those rows — share a dozen locals (the window's bounds, the node
+    /// heights) that would otherwise travel as a struct read in one place only; the comments
+    /// mark the parts.
     pub fn new(
         btm: &Btm,
         tris: &[u32],
