@@ -5,7 +5,7 @@
 //!
 //! Entry points: [`Sleeve::shp`] → [`Shp`], [`Btm::shp_through`], [`Btm::tether_sleeve`],
 //! [`Btm::prefix_walks`].
-//! May touch: [`crate::btm`], [`crate::funnel`], [`crate::geom`].
+//! May touch: [`crate::btm`], `crate::funnel`, [`crate::geom`].
 //!
 use crate::btm::{Btm, NO_TRIANGLE};
 use crate::error::{GeomError, Result};

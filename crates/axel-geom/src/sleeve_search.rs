@@ -4,7 +4,7 @@
 //!
 //! Entry points: [`Btm::sleeves`], [`Btm::sleeves_with`] → [`SleeveSearch`] (an iterator of
 //! [`Sleeve`]), [`SleeveSearchOptions`], [`SearchStatus`].
-//! May touch: [`crate::btm`], [`crate::funnel`], [`crate::geom`], [`crate::sleeve`] (the
+//! May touch: [`crate::btm`], `crate::funnel`, [`crate::geom`], [`crate::sleeve`] (the
 //! sleeve it yields).
 //!
 //! # The search

@@ -8,7 +8,7 @@
 //! point of the sleeve's `i`-th triangle), [`SleeveMap::node`] (the tree of funnel vertices:
 //! each one's parent is the previous vertex of the taut tether to it).
 //!
-//! May touch: [`crate::btm`], [`crate::funnel`] (portals), [`crate::geom`]. Turns use the exact
+//! May touch: [`crate::btm`], `crate::funnel` (portals), [`crate::geom`]. Turns use the exact
 //! `orient2d`; lengths are floating point.
 
 use crate::btm::Btm;
@@ -193,11 +193,11 @@ impl SleeveMap {
     /// The most immediate anchor (a tree node) of point `p` of the sleeve's `i`-th triangle:
     /// the last vertex of the taut tether from the anchor to `p` before `p` (Definition 4.6).
     #[cfg(test)]
-    pub fn locate_in(&self, i: usize, p: Pt) -> u32 {
+    pub(crate) fn locate_in(&self, i: usize, p: Pt) -> u32 {
         self.locate_in_near(i, p, &mut (0, 0))
     }
 
-    /// [`SleeveMap::locate_in`] starting from `hint`, the two chains' prefix lengths found for
+    /// `SleeveMap::locate_in` (the tests' version) starting from `hint`, the two chains' prefix lengths found for
     /// a point nearby (updated to `p`'s): along a row of cells the answer rarely changes, and a
     /// right hint costs two orientation tests per chain instead of a binary search.
     pub fn locate_in_near(&self, i: usize, p: Pt, hint: &mut (usize, usize)) -> u32 {

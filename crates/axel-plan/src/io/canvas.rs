@@ -2,7 +2,7 @@
 //! and rectangles, alpha blending, thick lines, markers, 8×8 bitmap text (font8x8) and PNG
 //! encoding.
 //!
-//! Entry point (crate-internal): [`Canvas`]. May touch: png, font8x8, nothing else.
+//! Entry point (crate-internal): [`Canvas`]. May touch: png, font8x8, [`crate::error`].
 
 use crate::error::{PlanError, Result};
 

@@ -5,8 +5,8 @@
 //! forces"), then straightened where the straight segment stays inside the set.
 //!
 //! Entry points: [`PathCost`], [`find_path`] → a polyline of cell centres in the DEM frame.
-//! May touch: [`super::window`], [`super::astar`], [`super::jump_point`] (nothing but its
-//! inputs: a window of cells given as a mask).
+//! May touch: [`super::window`], [`super::astar`], [`super::jump_point`], axel-geom's point
+//! helpers (nothing but its inputs: a window of cells given as a mask).
 
 use axel_geom::geom::point_seg_distance;
 

@@ -7,7 +7,7 @@
 //! [`Planner::with_params`], the accessors, [`check_point_in_dem`].
 //!
 //! May touch: axel-terrain (planes, detection), axel-dyn (through [`super::params`]),
-//! [`crate::world`], [`crate::error`].
+//! [`crate::world`], `crate::error`.
 
 use std::sync::Arc;
 

@@ -7,7 +7,7 @@
 //!
 //! May touch: axel-terrain (detection and plane parameters), axel-dyn (the rover, the
 //! controllability tests), [`crate::paths`]'s `PathCost`, [`crate::world`]'s snag height,
-//! axel-geom's search options, [`crate::error`].
+//! axel-geom's search options, `crate::error`.
 
 use axel_dyn::{
     Controllability, CoulombControllability, MOON_GRAVITY, Posture, QuasiStaticControllability,

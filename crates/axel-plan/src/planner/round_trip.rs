@@ -5,11 +5,11 @@
 //! rating checked; the intermediate anchors with their wraps and snag risks; the reachable
 //! sets as a raster; all of it as a [`Plan`].
 //!
-//! Entry point (crate-internal): `Planner::round_trip` → [`SleeveOutcome`].
+//! Entry point (crate-internal): `Planner::round_trip` → `SleeveOutcome`.
 //!
 //! May touch: axel-geom (BTM, sleeve, SHP), [`crate::reach`] (grid, walk, flood),
 //! [`crate::paths`] (grid paths, waypoints, tether turning), [`crate::world`] (terrain, holes),
-//! [`crate::model`], [`super::sleeve_loop`]'s `SleeveOutcome`.
+//! [`crate::model`], `super::sleeve_loop`'s `SleeveOutcome`.
 
 use axel_geom::geom::dist;
 use axel_geom::{Btm, Pt, Shp, Sleeve};

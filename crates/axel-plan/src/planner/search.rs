@@ -3,7 +3,7 @@
 //! segments the rover can never hold, last tether vertices that cannot hold the goal), and
 //! corridors (near-duplicates skipped).
 //!
-//! Entry points (crate-internal): [`Planner::search`], `Planner::corridors`,
+//! Entry points (crate-internal): `Planner::search`, `Planner::corridors`,
 //! `Planner::region_and_btm`; public: [`Planner::region_btm`].
 //!
 //! May touch: axel-geom (BTM, sleeve search, corridors), [`crate::world`] (the traced region,
@@ -59,7 +59,7 @@ impl Planner {
         })
     }
 
-    /// The corridors of [`Planner::search`] (every class with `all_classes`).
+    /// The corridors of `Planner::search` (every class with `all_classes`).
     pub(super) fn corridors<'b>(
         &self,
         btm: &'b Btm,

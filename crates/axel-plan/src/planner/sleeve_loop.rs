@@ -7,7 +7,7 @@
 //!
 //! Entry points: [`Planner::plan`], [`Planner::plan_with_progress`], [`Planner::sleeves`] →
 //! [`SleeveSet`], [`Planner::reach_grid`], [`Stage`]; crate-internal `Planner::try_sleeve` (one
-//! sleeve for a replan) → [`SleeveOutcome`].
+//! sleeve for a replan) → `SleeveOutcome`.
 //!
 //! Frames: anchor, goal and every output point in the DEM frame (x across, y down the rows,
 //! metres, cell centres at `origin + (col, row) · cell`).

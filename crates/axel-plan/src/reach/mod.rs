@@ -3,7 +3,7 @@
 //! that defers sleeves sharing a failed sleeve's impassable prefix.
 //!
 //! May touch: [`crate::world`] (read only), [`crate::model`] (`Failure`), axel-geom (the
-//! sleeve's shortest-path map, SHPs), [`crate::error`].
+//! sleeve's shortest-path map, SHPs), `crate::error`.
 
 mod deferral;
 mod grid;

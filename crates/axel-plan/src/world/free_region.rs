@@ -4,8 +4,8 @@
 //! cross the band's border become notches of its outer ring; enclosed ones become holes.
 //!
 //! Entry points: [`traced_region`] (the planner's tether holes), [`traced_region_on`] (any
-//! [`HoleGrid`]). May touch: the [`Terrain`] and [`TetherHoles`] it reads, and
-//! [`crate::region`] (it builds a [`Region`]).
+//! [`HoleGrid`]). May touch: the [`Terrain`] and [`TetherHoles`] it reads (`super::terrain`,
+//! `super::holes`), axel-geom's `Region` (it builds one) and point helpers, [`crate::error`].
 //!
 //! Steps:
 //! 1. the band: the rows of the anchor and the goal with one row of margin each side;

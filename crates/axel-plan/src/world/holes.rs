@@ -2,7 +2,7 @@
 //! [`crate::Terrain::blocked`] (every obstacle, positive or negative, and no-data: where the
 //! rover cannot drive). Two masks, one meaning each.
 //!
-//! Entry point: [`TetherHoles::new`]. May touch: the [`Terrain`] and the obstacle map it reads.
+//! Entry point: [`TetherHoles::new`]. May touch: the [`Terrain`] and the obstacle map it reads, [`crate::error`].
 //!
 //! A cell is a tether hole when it is
 //! - a cell of a **positive obstacle** (§4.4) whose highest point rises at least the snag height

@@ -3,7 +3,7 @@
 //! region of a planning job traced from them (or from an obstacle map).
 //!
 //! May touch: axel-terrain, axel-dyn (the controllability test), axel-geom (the region
-//! polygon), [`crate::error`].
+//! polygon), `crate::error`.
 
 mod angle_limits;
 mod free_region;

@@ -12,7 +12,7 @@
 //! component `dx`, up-slope component `∓dy / cos α`. A row whose terrain falls with y
 //! (signed α < 0, the crater wall) has up-slope −y.
 //!
-//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels).
+//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels), [`crate::error`].
 
 use axel_geom::Pt;
 use axel_terrain::{Dem, ObstacleMap, TerrainModel};
