@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use axel_dyn::{HeldPose, LedgeEnd, LedgeParams, LedgePhase, Rover, WheelDrive};
+use axel_dyn::{HeldPose, LedgeParams, LedgePhase, Rover, WheelDrive};
 use clap::Args;
 use serde::Serialize;
 
@@ -197,12 +197,7 @@ fn run_ledge(args: &TensionArgs, rover: &Rover, out: &Output) -> anyhow::Result<
     };
     let profile =
         axel_dyn::ledge_climb(rover, &params).context("simulating the ledge climb (§5.2)")?;
-    let end = match profile.end {
-        LedgeEnd::CasterLiftsOff => "caster_lifts_off",
-        LedgeEnd::WheelsAtLip => "wheels_at_lip",
-        LedgeEnd::WheelsTouchWall => "wheels_touch_wall",
-        LedgeEnd::TensionDiverges => "tension_diverges",
-    };
+    let end = profile.end.as_str();
     let report = LedgeReport {
         rover: rover.name.clone(),
         anchor_height_m: params.anchor_height_m,

@@ -101,6 +101,19 @@ pub enum LedgeEnd {
     TensionDiverges,
 }
 
+impl LedgeEnd {
+    /// The snake-case name the CLI's report and the Python dict give (`"caster_lifts_off"`).
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::CasterLiftsOff => "caster_lifts_off",
+            Self::WheelsAtLip => "wheels_at_lip",
+            Self::WheelsTouchWall => "wheels_touch_wall",
+            Self::TensionDiverges => "tension_diverges",
+        }
+    }
+}
+
 /// One quasi-static configuration of the ledge climb.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LedgeSample {

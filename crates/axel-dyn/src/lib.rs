@@ -30,7 +30,7 @@
 
 mod error;
 
-pub use error::{DynError, Result};
+pub use error::{DynError, FieldValue, Result};
 
 // --- dynamics: rover description, Lagrangian model, constraints, slip, tether, integrator ---
 mod rover;

@@ -117,3 +117,202 @@ impl HwError {
         }
     }
 }
+
+/// The value of one field of an [`HwError`], as [`HwError::fields`] lists it.
+#[derive(Debug, Clone, Copy)]
+pub enum FieldValue<'a> {
+    /// A node id, object index, code or duration.
+    Uint(u64),
+    /// A text (an address, a reason, a file).
+    Text(&'a str),
+    /// The operating system's error.
+    Io(&'a std::io::Error),
+    /// The axel-dyn error of the plant.
+    Dyn(&'a axel_dyn::DynError),
+}
+
+impl HwError {
+    /// The variant's name (`"SdoAbort"`): what the bindings show as `kind`.
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::BadAddress { .. } => "BadAddress",
+            Self::Io { .. } => "Io",
+            Self::InvalidFrame(_) => "InvalidFrame",
+            Self::BusOff { .. } => "BusOff",
+            Self::Slcan { .. } => "Slcan",
+            Self::SdoAbort { .. } => "SdoAbort",
+            Self::Timeout { .. } => "Timeout",
+            Self::Protocol { .. } => "Protocol",
+            Self::InvalidParameter { .. } => "InvalidParameter",
+            Self::Parse { .. } => "Parse",
+            Self::Plant(_) => "Plant",
+            Self::Mcap { .. } => "Mcap",
+            Self::Unsupported(_) => "Unsupported",
+        }
+    }
+
+    /// Every field of the variant as (name, value), in declaration order, named as the
+    /// bindings show them: the subject is `what` (`context`, the bus of `Unsupported`), the
+    /// cause `reason` (`message`, the text of `InvalidFrame`); `SdoAbort`'s `code` is the
+    /// CiA 301 abort code; the OS error of `Io` is `source`, the plant's error `cause`.
+    #[must_use]
+    pub fn fields(&self) -> Vec<(&'static str, FieldValue<'_>)> {
+        use FieldValue::{Text, Uint};
+        match self {
+            Self::BadAddress { address, reason } => {
+                vec![("address", Text(address)), ("reason", Text(reason))]
+            }
+            Self::Io { context, source } => {
+                vec![("what", Text(context)), ("source", FieldValue::Io(source))]
+            }
+            Self::InvalidFrame(reason) => vec![("reason", Text(reason))],
+            Self::BusOff { bus } => vec![("bus", Text(bus))],
+            Self::Slcan { line, reason } => vec![("line", Text(line)), ("reason", Text(reason))],
+            Self::SdoAbort {
+                node,
+                index,
+                subindex,
+                code,
+            } => vec![
+                ("node", Uint(u64::from(*node))),
+                ("index", Uint(u64::from(*index))),
+                ("subindex", Uint(u64::from(*subindex))),
+                ("code", Uint(u64::from(code.0))),
+            ],
+            Self::Timeout { what, timeout_ms } => {
+                vec![("what", Text(what)), ("timeout_ms", Uint(*timeout_ms))]
+            }
+            Self::Protocol { node, reason } => {
+                vec![("node", Uint(u64::from(*node))), ("reason", Text(reason))]
+            }
+            Self::InvalidParameter {
+                name,
+                value,
+                reason,
+            } => vec![
+                ("name", Text(name)),
+                ("value", Text(value)),
+                ("reason", Text(reason)),
+            ],
+            Self::Parse { what, message } => vec![("what", Text(what)), ("reason", Text(message))],
+            Self::Plant(e) => vec![("cause", FieldValue::Dyn(e))],
+            Self::Mcap { path, message } => vec![("path", Text(path)), ("reason", Text(message))],
+            Self::Unsupported(what) => vec![("what", Text(what))],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{AbortCode, FieldValue, HwError as H};
+
+    /// Checks `e`'s kind against its derived `Debug` (the variant's name comes first) and
+    /// that its fields are `names`, each value the variant's own (found in its `Debug`).
+    fn check(e: &H, names: &[&str]) {
+        let debug = format!("{e:?}");
+        let rest = debug
+            .strip_prefix(e.kind())
+            .unwrap_or_else(|| panic!("{debug}"));
+        assert!(rest.starts_with([' ', '(']), "{debug}");
+        let fields = e.fields();
+        let got: Vec<&str> = fields.iter().map(|f| f.0).collect();
+        assert_eq!(got, names, "{debug}");
+        for (name, value) in fields {
+            let text = match value {
+                FieldValue::Uint(n) => n.to_string(),
+                FieldValue::Text(s) => format!("{s:?}"),
+                FieldValue::Io(io) => format!("{:?}", io.kind()),
+                FieldValue::Dyn(inner) => format!("{inner:?}"),
+            };
+            assert!(debug.contains(&text), "{name} = {text} is not in {debug}");
+        }
+    }
+
+    #[test]
+    fn every_variant_lists_its_kind_and_all_its_fields() {
+        let samples: Vec<(H, &[&str])> = vec![
+            (
+                H::BadAddress {
+                    address: "tcp:can0".to_owned(),
+                    reason: "unknown scheme".to_owned(),
+                },
+                &["address", "reason"],
+            ),
+            (
+                H::io("opening can0", std::io::ErrorKind::NotFound.into()),
+                &["what", "source"],
+            ),
+            (H::InvalidFrame("9 data bytes".to_owned()), &["reason"]),
+            (
+                H::BusOff {
+                    bus: "can1".to_owned(),
+                },
+                &["bus"],
+            ),
+            (
+                H::Slcan {
+                    line: "t12".to_owned(),
+                    reason: "too short",
+                },
+                &["line", "reason"],
+            ),
+            (
+                H::SdoAbort {
+                    node: 3,
+                    index: 0x6040,
+                    subindex: 2,
+                    code: AbortCode::TOGGLE,
+                },
+                &["node", "index", "subindex", "code"],
+            ),
+            (
+                H::Timeout {
+                    what: "SDO upload".to_owned(),
+                    timeout_ms: 250,
+                },
+                &["what", "timeout_ms"],
+            ),
+            (
+                H::Protocol {
+                    node: 7,
+                    reason: "toggle bit".to_owned(),
+                },
+                &["node", "reason"],
+            ),
+            (
+                H::InvalidParameter {
+                    name: "node_id",
+                    value: "200".to_owned(),
+                    reason: "1..=127",
+                },
+                &["name", "value", "reason"],
+            ),
+            (
+                H::Parse {
+                    what: "fault spec".to_owned(),
+                    message: "unknown leg".to_owned(),
+                },
+                &["what", "reason"],
+            ),
+            (
+                H::Plant(axel_dyn::DynError::Cancelled { time_s: 2.5 }),
+                &["cause"],
+            ),
+            (
+                H::Mcap {
+                    path: "/logs/run.mcap".to_owned(),
+                    message: "bad magic".to_owned(),
+                },
+                &["path", "reason"],
+            ),
+            (H::Unsupported("socketcan"), &["what"]),
+        ];
+        let mut kinds = std::collections::BTreeSet::new();
+        for (e, names) in &samples {
+            check(e, names);
+            kinds.insert(e.kind());
+        }
+        assert_eq!(kinds.len(), 13, "one sample per variant: {kinds:?}");
+    }
+}

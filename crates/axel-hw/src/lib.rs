@@ -23,7 +23,7 @@ pub mod bus;
 pub mod canopen;
 mod error;
 
-pub use error::{HwError, Result};
+pub use error::{FieldValue, HwError, Result};
 pub mod config;
 pub mod control;
 pub mod executor;

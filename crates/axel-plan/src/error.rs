@@ -120,3 +120,319 @@ pub enum PlanError {
         source: std::io::Error,
     },
 }
+
+/// The value of one field of a [`PlanError`], as [`PlanError::fields`] lists it.
+#[derive(Debug, Clone, Copy)]
+pub enum FieldValue<'a> {
+    /// An index, count or id.
+    Uint(u64),
+    /// A coordinate or a given value, metres where a length (NaN and the infinities included).
+    Float(f64),
+    /// Several values (an extent).
+    Floats(&'a [f64]),
+    /// Several ids (obstacles).
+    Uints(&'a [u32]),
+    /// A yes or no.
+    Bool(bool),
+    /// A text (a name, a reason, a file).
+    Text(&'a str),
+    /// An optional field that is not there.
+    Absent,
+    /// Every sleeve's failure of an infeasible case.
+    Infeasibility(&'a crate::plan::Infeasibility),
+    /// The operating system's error.
+    Io(&'a std::io::Error),
+    /// The axel-dyn error this one passes on.
+    Dyn(&'a axel_dyn::DynError),
+    /// The axel-terrain error this one passes on.
+    Terrain(&'a axel_terrain::TerrainError),
+}
+
+impl PlanError {
+    /// The variant's name (`"PointBlocked"`): what the bindings show as `kind` (the passed-on
+    /// errors `Dyn` and `Terrain` show their own).
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::InvalidParameter { .. } => "InvalidParameter",
+            Self::InvalidPolygon { .. } => "InvalidPolygon",
+            Self::InvalidGeometry { .. } => "InvalidGeometry",
+            Self::PointOutsideRegion { .. } => "PointOutsideRegion",
+            Self::TetherLeavesRegion { .. } => "TetherLeavesRegion",
+            Self::TetherWindsAround { .. } => "TetherWindsAround",
+            Self::ObstacleSplitsRegion { .. } => "ObstacleSplitsRegion",
+            Self::HoleTouches { .. } => "HoleTouches",
+            Self::RoverOffTether { .. } => "RoverOffTether",
+            Self::ObstacleOnLaidTether { .. } => "ObstacleOnLaidTether",
+            Self::Serialise { .. } => "Serialise",
+            Self::GeoJson { .. } => "GeoJson",
+            Self::PointOffDem { .. } => "PointOffDem",
+            Self::PointBlocked { .. } => "PointBlocked",
+            Self::RegionSeparated { .. } => "RegionSeparated",
+            Self::Infeasible(_) => "Infeasible",
+            Self::Dyn(_) => "Dyn",
+            Self::Terrain(_) => "Terrain",
+            Self::Io { .. } => "Io",
+        }
+    }
+
+    /// Every field of the variant as (name, value), in declaration order, named as the
+    /// bindings show them: the subject is `what` (`which`), the cause `reason` (`message`,
+    /// and `by` of `PointBlocked`), lengths carry their unit (`extent_m`); the OS error of
+    /// `Io` is `source`, the failures of `Infeasible` are `details`, and the errors passed on
+    /// (`Dyn`, `Terrain`) are `cause`.
+    #[must_use]
+    pub fn fields(&self) -> Vec<(&'static str, FieldValue<'_>)> {
+        use FieldValue::{Float, Text, Uint};
+        match self {
+            Self::InvalidParameter {
+                name,
+                value,
+                reason,
+            } => vec![
+                ("name", Text(name)),
+                ("value", Float(*value)),
+                ("reason", Text(reason)),
+            ],
+            Self::InvalidPolygon { which, reason } => {
+                vec![("what", Text(which)), ("reason", Text(reason))]
+            }
+            Self::InvalidGeometry { what } => vec![("what", Text(what))],
+            Self::GeoJson { what } => vec![("what", Text(what))],
+            Self::PointOutsideRegion { what, x, y } => {
+                vec![("what", Text(what)), ("x", Float(*x)), ("y", Float(*y))]
+            }
+            Self::TetherLeavesRegion { segment } => vec![("segment", Uint(*segment as u64))],
+            Self::TetherWindsAround { triangle } => {
+                vec![("triangle", Uint(u64::from(*triangle)))]
+            }
+            Self::ObstacleSplitsRegion { hole } => vec![("hole", Uint(*hole as u64))],
+            Self::HoleTouches { hole, by } => {
+                vec![("hole", Uint(*hole as u64)), ("by", Text(by))]
+            }
+            Self::RoverOffTether {
+                x,
+                y,
+                distance_m,
+                tolerance_m,
+            } => vec![
+                ("x", Float(*x)),
+                ("y", Float(*y)),
+                ("distance_m", Float(*distance_m)),
+                ("tolerance_m", Float(*tolerance_m)),
+            ],
+            Self::ObstacleOnLaidTether { obstacle_id } => {
+                vec![("obstacle_id", Uint(u64::from(*obstacle_id)))]
+            }
+            Self::Serialise { what, message } => {
+                vec![("what", Text(what)), ("reason", Text(message))]
+            }
+            Self::PointOffDem { what, x, y, extent } => vec![
+                ("what", Text(what)),
+                ("x", Float(*x)),
+                ("y", Float(*y)),
+                ("extent_m", FieldValue::Floats(extent)),
+            ],
+            Self::PointBlocked {
+                what,
+                x,
+                y,
+                by,
+                obstacle_id,
+            } => vec![
+                ("what", Text(what)),
+                ("x", Float(*x)),
+                ("y", Float(*y)),
+                ("reason", Text(by)),
+                (
+                    "obstacle_id",
+                    obstacle_id.map_or(FieldValue::Absent, |id| Uint(u64::from(id))),
+                ),
+            ],
+            Self::RegionSeparated { obstacles, nodata } => vec![
+                ("obstacles", FieldValue::Uints(obstacles)),
+                ("nodata", FieldValue::Bool(*nodata)),
+            ],
+            Self::Infeasible(why) => vec![("details", FieldValue::Infeasibility(why))],
+            Self::Dyn(e) => vec![("cause", FieldValue::Dyn(e))],
+            Self::Terrain(e) => vec![("cause", FieldValue::Terrain(e))],
+            Self::Io { path, source } => {
+                vec![("path", Text(path)), ("source", FieldValue::Io(source))]
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{FieldValue, PlanError as P};
+
+    /// Checks `e`'s kind against its derived `Debug` (the variant's name comes first) and
+    /// that its fields are `names`, each value the variant's own (found in its `Debug`).
+    fn check(e: &P, names: &[&str]) {
+        let debug = format!("{e:?}");
+        let rest = debug
+            .strip_prefix(e.kind())
+            .unwrap_or_else(|| panic!("{debug}"));
+        assert!(rest.starts_with([' ', '(']), "{debug}");
+        let fields = e.fields();
+        let got: Vec<&str> = fields.iter().map(|f| f.0).collect();
+        assert_eq!(got, names, "{debug}");
+        for (name, value) in fields {
+            let text = match value {
+                FieldValue::Uint(n) => n.to_string(),
+                FieldValue::Float(x) => format!("{x:?}"),
+                FieldValue::Floats(v) => format!("{v:?}"),
+                FieldValue::Uints(v) => format!("{v:?}"),
+                FieldValue::Bool(b) => b.to_string(),
+                FieldValue::Text(s) => format!("{s:?}"),
+                FieldValue::Absent => "None".to_owned(),
+                FieldValue::Infeasibility(why) => format!("{why:?}"),
+                FieldValue::Io(io) => format!("{:?}", io.kind()),
+                FieldValue::Dyn(inner) => format!("{inner:?}"),
+                FieldValue::Terrain(inner) => format!("{inner:?}"),
+            };
+            assert!(debug.contains(&text), "{name} = {text} is not in {debug}");
+        }
+    }
+
+    #[test]
+    fn every_variant_lists_its_kind_and_all_its_fields() {
+        let infeasible = crate::plan::Infeasibility {
+            anchor: [1.5, -2.0],
+            goal: [30.0, 40.0],
+            sleeves_considered: 3,
+            search_exhausted: true,
+            verdicts: Vec::new(),
+            search: None,
+            shortest: None,
+        };
+        let samples: Vec<(P, &[&str])> = vec![
+            (
+                P::InvalidParameter {
+                    name: "mu",
+                    value: -0.5,
+                    reason: "must be >= 0",
+                },
+                &["name", "value", "reason"],
+            ),
+            (
+                P::InvalidPolygon {
+                    which: "obstacle 4".to_owned(),
+                    reason: "self-intersecting",
+                },
+                &["what", "reason"],
+            ),
+            (
+                P::InvalidGeometry {
+                    what: "touching rings",
+                },
+                &["what"],
+            ),
+            (
+                P::PointOutsideRegion {
+                    what: "goal",
+                    x: 12.5,
+                    y: -3.25,
+                },
+                &["what", "x", "y"],
+            ),
+            (P::TetherLeavesRegion { segment: 6 }, &["segment"]),
+            (P::TetherWindsAround { triangle: 77 }, &["triangle"]),
+            (P::ObstacleSplitsRegion { hole: 2 }, &["hole"]),
+            (
+                P::HoleTouches {
+                    hole: 1,
+                    by: "obstacle 12".to_owned(),
+                },
+                &["hole", "by"],
+            ),
+            (
+                P::RoverOffTether {
+                    x: 4.0,
+                    y: 9.5,
+                    distance_m: 2.75,
+                    tolerance_m: 0.5,
+                },
+                &["x", "y", "distance_m", "tolerance_m"],
+            ),
+            (
+                P::ObstacleOnLaidTether { obstacle_id: 31 },
+                &["obstacle_id"],
+            ),
+            (
+                P::Serialise {
+                    what: "plan",
+                    message: "key must be a string".to_owned(),
+                },
+                &["what", "reason"],
+            ),
+            (
+                P::GeoJson {
+                    what: "no features".to_owned(),
+                },
+                &["what"],
+            ),
+            (
+                P::PointOffDem {
+                    what: "anchor",
+                    x: -1.0,
+                    y: 2.0,
+                    extent: [0.0, 10.0, 0.5, 20.5],
+                },
+                &["what", "x", "y", "extent_m"],
+            ),
+            (
+                P::PointBlocked {
+                    what: "goal",
+                    x: 3.0,
+                    y: 4.0,
+                    by: "obstacle 9 (a tether hole)".to_owned(),
+                    obstacle_id: Some(9),
+                },
+                &["what", "x", "y", "reason", "obstacle_id"],
+            ),
+            (
+                P::PointBlocked {
+                    what: "anchor",
+                    x: 3.0,
+                    y: 4.0,
+                    by: "no data".to_owned(),
+                    obstacle_id: None,
+                },
+                &["what", "x", "y", "reason", "obstacle_id"],
+            ),
+            (
+                P::RegionSeparated {
+                    obstacles: vec![3, 8, 21],
+                    nodata: true,
+                },
+                &["obstacles", "nodata"],
+            ),
+            (P::Infeasible(Box::new(infeasible)), &["details"]),
+            (
+                P::Dyn(axel_dyn::DynError::UnknownPreset {
+                    name: "axel7".to_owned(),
+                }),
+                &["cause"],
+            ),
+            (
+                P::Terrain(axel_terrain::TerrainError::Cancelled { what: "outlines" }),
+                &["cause"],
+            ),
+            (
+                P::Io {
+                    path: "/out/plan.png".to_owned(),
+                    source: std::io::Error::from(std::io::ErrorKind::PermissionDenied),
+                },
+                &["path", "source"],
+            ),
+        ];
+        let mut kinds = std::collections::BTreeSet::new();
+        for (e, names) in &samples {
+            check(e, names);
+            kinds.insert(e.kind());
+        }
+        assert_eq!(kinds.len(), 19, "one sample per variant: {kinds:?}");
+    }
+}

@@ -42,7 +42,7 @@ mod tension;
 pub use btm::{Btm, NO_TRIANGLE};
 pub use btm_update::HoleInsertion;
 pub use corridor::{Corridor, Corridors};
-pub use error::{PlanError, Result};
+pub use error::{FieldValue, PlanError, Result};
 pub use free_region::{HoleGrid, traced_region, traced_region_on};
 pub use gridpath::PathCost;
 pub use holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, NODATA_HOLE, TetherHoles};

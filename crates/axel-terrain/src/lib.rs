@@ -35,7 +35,7 @@ pub use detect::{
     obstacles_geojson, obstacles_png, sloped_compatible, write_labels, write_obstacles_geojson,
     write_obstacles_png,
 };
-pub use error::{Result, TerrainError};
+pub use error::{FieldValue, Result, TerrainError};
 pub use formats::{
     DemFileRows, DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem,
     map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell,

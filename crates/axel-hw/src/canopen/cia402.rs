@@ -78,6 +78,21 @@ pub enum State {
 }
 
 impl State {
+    /// The state's kebab-case name, as serde writes it (`"operation-enabled"`).
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::NotReadyToSwitchOn => "not-ready-to-switch-on",
+            Self::SwitchOnDisabled => "switch-on-disabled",
+            Self::ReadyToSwitchOn => "ready-to-switch-on",
+            Self::SwitchedOn => "switched-on",
+            Self::OperationEnabled => "operation-enabled",
+            Self::QuickStopActive => "quick-stop-active",
+            Self::FaultReactionActive => "fault-reaction-active",
+            Self::Fault => "fault",
+        }
+    }
+
     /// Decodes a statusword (bits 0–3, 5, 6; CiA 402 table 30).
     pub fn from_statusword(sw: u16) -> Self {
         match (sw & 0x4F, sw & 0x6F) {
@@ -219,6 +234,23 @@ pub fn transition(state: State, controlword: u16, previous: u16) -> State {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn state_names_are_the_serde_names() {
+        for state in [
+            State::NotReadyToSwitchOn,
+            State::SwitchOnDisabled,
+            State::ReadyToSwitchOn,
+            State::SwitchedOn,
+            State::OperationEnabled,
+            State::QuickStopActive,
+            State::FaultReactionActive,
+            State::Fault,
+        ] {
+            let name = serde_json::to_value(state).unwrap();
+            assert_eq!(name.as_str(), Some(state.as_str()), "{state:?}");
+        }
+    }
 
     #[test]
     fn statusword_round_trip() {

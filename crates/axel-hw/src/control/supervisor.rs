@@ -61,6 +61,23 @@ pub enum Cause {
     OperatorStop,
 }
 
+impl Cause {
+    /// The cause's kebab-case name, as its serde tag (`"emcy"`, `"heartbeat-lost"`, ...).
+    #[must_use]
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::TensionOverLimit { .. } => "tension-over-limit",
+            Self::Emcy { .. } => "emcy",
+            Self::DriveFault { .. } => "drive-fault",
+            Self::HeartbeatLost { .. } => "heartbeat-lost",
+            Self::BusOff => "bus-off",
+            Self::SensorImplausible { .. } => "sensor-implausible",
+            Self::AnchorMargin { .. } => "anchor-margin",
+            Self::OperatorStop => "operator-stop",
+        }
+    }
+}
+
 /// Supervisor limits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -189,6 +206,35 @@ fn same_kind(a: &Cause, b: &Cause) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cause_names_are_the_serde_tags() {
+        let causes = [
+            Cause::TensionOverLimit {
+                tension_n: 900.0,
+                limit_n: 800.0,
+            },
+            Cause::Emcy {
+                node: 3,
+                code: 0x2310,
+            },
+            Cause::DriveFault { node: 4 },
+            Cause::HeartbeatLost { node: 5 },
+            Cause::BusOff,
+            Cause::SensorImplausible {
+                reason: Implausible::Stuck,
+            },
+            Cause::AnchorMargin {
+                margin: 1.2,
+                displacement_m: 0.01,
+            },
+            Cause::OperatorStop,
+        ];
+        for cause in causes {
+            let tag = serde_json::to_value(cause).unwrap()["cause"].clone();
+            assert_eq!(tag.as_str(), Some(cause.as_str()), "{cause:?}");
+        }
+    }
 
     fn params() -> SupervisorParams {
         SupervisorParams {
