@@ -37,6 +37,35 @@ pub struct Body {
     pub semi_minor_m: Option<f64>,
 }
 
+impl Body {
+    /// An unnamed body of the ellipsoid a CRS gives: the semi-major axis `a`, and the
+    /// semi-minor axis `b` or else the inverse flattening `1/f` (`b = a·(1 − f)`; `1/f = 0`
+    /// is a sphere); a sphere of radius `a` when neither is given. Axes that are not finite
+    /// and positive count as not given.
+    #[must_use]
+    pub fn of_ellipsoid(
+        semi_major_m: Option<f64>,
+        semi_minor_m: Option<f64>,
+        inverse_flattening: Option<f64>,
+    ) -> Self {
+        let axis = |v: Option<f64>| v.filter(|v| v.is_finite() && *v > 0.0);
+        let a = axis(semi_major_m);
+        let b = axis(semi_minor_m).or_else(|| {
+            let inv_f = inverse_flattening.filter(|v| v.is_finite())?;
+            Some(if inv_f == 0.0 {
+                a?
+            } else {
+                a? * (1.0 - 1.0 / inv_f)
+            })
+        });
+        Self {
+            name: None,
+            semi_major_m: a,
+            semi_minor_m: b.or(a),
+        }
+    }
+}
+
 /// A grid of heights on latitude/longitude cells: row 0 northernmost, columns eastward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeoGrid {
@@ -586,6 +615,30 @@ mod tests {
             }
         }
         [sx / sw, sy / sw]
+    }
+
+    #[test]
+    fn ellipsoids_from_axes_or_inverse_flattening() {
+        // WGS 84: a = 6378137 m, 1/f = 298.257223563 gives b = 6356752.314245 m (EPSG).
+        let wgs = Body::of_ellipsoid(Some(6_378_137.0), None, Some(298.257_223_563));
+        assert!((wgs.semi_minor_m.unwrap() - 6_356_752.314_245).abs() < 1e-6);
+        assert_eq!(wgs.semi_major_m, Some(6_378_137.0));
+        // A given b wins over 1/f; 1/f = 0 is a sphere; no b and no 1/f is a sphere.
+        let given = Body::of_ellipsoid(Some(10.0), Some(9.0), Some(2.0));
+        assert_eq!(given.semi_minor_m, Some(9.0));
+        assert_eq!(
+            Body::of_ellipsoid(Some(1_737_400.0), None, Some(0.0)).semi_minor_m,
+            Some(1_737_400.0)
+        );
+        assert_eq!(
+            Body::of_ellipsoid(Some(3_396_190.0), None, None).semi_minor_m,
+            Some(3_396_190.0)
+        );
+        // No (usable) semi-major axis: nothing.
+        for a in [None, Some(0.0), Some(-1.0), Some(f64::NAN)] {
+            let none = Body::of_ellipsoid(a, None, Some(298.0));
+            assert_eq!((none.semi_major_m, none.semi_minor_m), (None, None));
+        }
     }
 
     #[test]

@@ -119,6 +119,25 @@ impl AffineFrame {
         })
     }
 
+    /// A grid placed by a GDAL geotransform `[x0, col_x, row_x, y0, col_y, row_y]` (map =
+    /// (x0 + col_x·col + row_x·row, y0 + col_y·col + row_y·row), the order of GDAL's
+    /// `GetGeoTransform`; rasterio's `Affine(a, b, c, d, e, f)` is `[c, a, b, f, d, e]`), whose
+    /// `(x0, y0)` is the corner or the centre of pixel (0, 0) as `anchor` says. Placed and
+    /// refused as [`AffineFrame::of_pixel_axes`] places and refuses them (rotated grids of
+    /// any positive cell sizes are frames; zero, non-finite, sheared and mirrored axes are
+    /// errors). A north-up transform (`row_x = col_y = 0`, `col_x > 0`, `row_y < 0`) gives
+    /// [`AffineFrame::NORTH_UP`], cells `[col_x, −row_y]` and origin (x, −y) of pixel
+    /// (0, 0)'s centre; in a geographic CRS, that is a longitude/latitude grid in degrees.
+    pub fn from_gdal(transform: [f64; 6], anchor: PixelAnchor) -> Result<PixelGrid> {
+        let [x0, col_x, row_x, y0, col_y, row_y] = transform;
+        let half = match anchor {
+            PixelAnchor::Corner => 0.5,
+            PixelAnchor::Centre => 0.0,
+        };
+        let centre00 = [x0 + half * (col_x + row_x), y0 + half * (col_y + row_y)];
+        Self::of_pixel_axes([col_x, col_y], [row_x, row_y], centre00)
+    }
+
     /// Whether this is the plain north-up frame (no rotation, no offset).
     pub fn is_north_up(&self) -> bool {
         *self == Self::NORTH_UP
@@ -144,6 +163,15 @@ impl AffineFrame {
             d[0] * self.y_axis_map[0] + d[1] * self.y_axis_map[1],
         ]
     }
+}
+
+/// Which point of pixel (0, 0) a transform's origin is (`GeoTIFF`'s `GTRasterTypeGeoKey`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PixelAnchor {
+    /// Its outer corner: `PixelIsArea`, the convention of every GDAL geotransform.
+    Corner,
+    /// Its centre: `PixelIsPoint`.
+    Centre,
 }
 
 /// A grid as [`AffineFrame::of_pixel_axes`] places it: what a [`crate::Dem`] needs.
@@ -394,6 +422,91 @@ mod tests {
     use proptest::prelude::*;
 
     const MOON: f64 = 1_737_400.0;
+
+    /// `from_gdal` against grids placed by hand: `(transform, anchor)` and the map
+    /// position of the centres of pixels (0, 0), (1, 0) and (0, 1) worked out on paper.
+    #[test]
+    fn gdal_transforms_place_the_pixel_centres_worked_out_by_hand() {
+        let close =
+            |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9;
+        let (s, c) = (0.6, 0.8); // a rotation by atan2(0.6, 0.8) ≈ 36.87°
+        let cases: [([f64; 6], PixelAnchor, [[f64; 2]; 3], [f64; 2]); 4] = [
+            // North-up, 2 m × 3 m cells, corner at (1000, 5000): centre (0, 0) half a cell in.
+            (
+                [1000.0, 2.0, 0.0, 5000.0, 0.0, -3.0],
+                PixelAnchor::Corner,
+                [[1001.0, 4998.5], [1003.0, 4998.5], [1001.0, 4995.5]],
+                [2.0, 3.0],
+            ),
+            // The same grid with its origin at the centre of pixel (0, 0) (PixelIsPoint).
+            (
+                [1001.0, 2.0, 0.0, 4998.5, 0.0, -3.0],
+                PixelAnchor::Centre,
+                [[1001.0, 4998.5], [1003.0, 4998.5], [1001.0, 4995.5]],
+                [2.0, 3.0],
+            ),
+            // Rotated: columns step 5·(c, s), rows 4·(s, −c), corner (10, 20).
+            // Centre (0, 0) = (10, 20) + 2.5·(0.8, 0.6) + 2·(0.6, −0.8) = (13.2, 19.9).
+            (
+                [10.0, 5.0 * c, 4.0 * s, 20.0, 5.0 * s, -4.0 * c],
+                PixelAnchor::Corner,
+                [[13.2, 19.9], [17.2, 22.9], [15.6, 16.7]],
+                [5.0, 4.0],
+            ),
+            // A half turn (GDAL's grid rotated by 180°): columns west, rows north.
+            (
+                [0.0, -2.0, 0.0, 0.0, 0.0, 2.0],
+                PixelAnchor::Corner,
+                [[-1.0, 1.0], [-3.0, 1.0], [-1.0, 3.0]],
+                [2.0, 2.0],
+            ),
+        ];
+        for (gt, anchor, centres, cell) in cases {
+            let grid = AffineFrame::from_gdal(gt, anchor).unwrap();
+            assert!(close(grid.cell_m, cell), "{gt:?}: {:?}", grid.cell_m);
+            let [x0, y0] = grid.origin_m;
+            for ((i, j), want) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)]
+                .into_iter()
+                .zip(centres)
+            {
+                let p = grid.frame.to_map([x0 + i * cell[0], y0 + j * cell[1]]);
+                assert!(
+                    close(p, want),
+                    "{gt:?} pixel ({i}, {j}): {p:?}, want {want:?}"
+                );
+            }
+        }
+        // North-up is the plain frame, the origin (E, −N) of the centre of pixel (0, 0).
+        let grid =
+            AffineFrame::from_gdal([1000.0, 2.0, 0.0, 5000.0, 0.0, -3.0], PixelAnchor::Corner)
+                .unwrap();
+        assert!(grid.frame.is_north_up());
+        assert_eq!(grid.origin_m, [1001.0, -4998.5]);
+    }
+
+    #[test]
+    fn gdal_transforms_that_shear_mirror_or_collapse_are_refused() {
+        for (gt, word) in [
+            // Rows along (1, −1), columns along (1, 0): 45° apart.
+            ([0.0, 1.0, 1.0, 0.0, 0.0, -1.0], "sheared"),
+            // South-up: rows run north.
+            ([0.0, 1.0, 0.0, 0.0, 0.0, 1.0], "mirrored"),
+            // Columns run west, rows south.
+            ([0.0, -1.0, 0.0, 0.0, 0.0, -1.0], "mirrored"),
+            ([0.0, 0.0, 0.0, 0.0, 0.0, -1.0], "non-zero length"),
+            ([f64::NAN, 1.0, 0.0, 0.0, 0.0, -1.0], "finite"),
+        ] {
+            let err = AffineFrame::from_gdal(gt, PixelAnchor::Corner).unwrap_err();
+            assert!(err.to_string().contains(word), "{gt:?}: {err}");
+            assert!(matches!(
+                err,
+                TerrainError::InvalidParameter {
+                    name: "transform",
+                    ..
+                }
+            ));
+        }
+    }
 
     #[test]
     fn north_up_frame_is_e_minus_n() {

@@ -43,7 +43,9 @@ pub use formats::{
     write_geotiff_tiled, write_label_geotiff,
 };
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
-pub use georef::{Aeqd, AffineFrame, MapFrame, PixelGrid, body_radius_m, great_circle_m};
+pub use georef::{
+    Aeqd, AffineFrame, MapFrame, PixelAnchor, PixelGrid, body_radius_m, great_circle_m,
+};
 pub use heights::SharedHeights;
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use progress::ProgressHook;

@@ -16,7 +16,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::geographic::Body;
-use crate::georef::{AffineFrame, MapFrame, body_in_text};
+use crate::georef::{AffineFrame, MapFrame, PixelAnchor, body_in_text};
 
 /// Cell size and origin from the `GeoTIFF` tags.
 pub(super) enum Georef {
@@ -105,31 +105,18 @@ fn geographic_body(k: &GeoKeys) -> Body {
         .into_iter()
         .filter_map(|id| k.text(id))
         .find_map(|t| body_in_text(&t).map(str::to_owned));
-    let a = k.double(KEY_GEOG_SEMI_MAJOR).filter(|v| *v > 0.0);
-    let b = k
-        .double(KEY_GEOG_SEMI_MINOR)
-        .filter(|v| *v > 0.0)
-        .or_else(|| {
-            let inv_f = k.double(KEY_GEOG_INV_FLATTENING)?;
-            let a = a?;
-            Some(if inv_f == 0.0 {
-                a
-            } else {
-                a * (1.0 - 1.0 / inv_f)
-            })
-        });
-    match (k.short(KEY_GEOGRAPHIC_TYPE), a) {
+    let axes = Body::of_ellipsoid(
+        k.double(KEY_GEOG_SEMI_MAJOR),
+        k.double(KEY_GEOG_SEMI_MINOR),
+        k.double(KEY_GEOG_INV_FLATTENING),
+    );
+    match (k.short(KEY_GEOGRAPHIC_TYPE), axes.semi_major_m) {
         // WGS 84, NAD83, ETRS89 (GRS 1980 and WGS 84 differ by 0.1 mm in b).
         (Some(4326 | 4269 | 4258), None) => Body {
             name: Some("Earth".to_owned()),
-            semi_major_m: Some(6_378_137.0),
-            semi_minor_m: Some(6_378_137.0 * (1.0 - 1.0 / 298.257_223_563)),
+            ..Body::of_ellipsoid(Some(6_378_137.0), None, Some(298.257_223_563))
         },
-        _ => Body {
-            name,
-            semi_major_m: a,
-            semi_minor_m: b.or(a),
-        },
+        _ => Body { name, ..axes },
     }
 }
 
@@ -176,16 +163,19 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             format!("linear units EPSG:{units} (only metres, EPSG:9001, are read)"),
         ));
     }
-    let half = if k.short(KEY_RASTER_TYPE) == Some(RASTER_PIXEL_IS_POINT) {
-        0.0
+    let anchor = if k.short(KEY_RASTER_TYPE) == Some(RASTER_PIXEL_IS_POINT) {
+        PixelAnchor::Centre
     } else {
-        0.5
+        PixelAnchor::Corner
+    };
+    let half = match anchor {
+        PixelAnchor::Centre => 0.0,
+        PixelAnchor::Corner => 0.5,
     };
 
     let scale = f64s(dec, Tag::ModelPixelScaleTag)?;
     let tie = f64s(dec, Tag::ModelTiepointTag)?;
     let transform = f64s(dec, Tag::ModelTransformationTag)?;
-    let mut rotated: Option<([f64; 2], [f64; 2], [f64; 2])> = None;
     let (sx, sy, tie) = match (scale, tie, transform) {
         (Some(s), tie, _) => {
             if s.len() < 2 {
@@ -212,8 +202,15 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                 if geographic {
                     return Err(unsupported(path, "rotated geographic grid"));
                 }
-                rotated = Some(([m[0], m[4]], [m[1], m[5]], [m[3], m[7]]));
-                (m[0].hypot(m[4]), m[1].hypot(m[5]), None)
+                // A rotated grid, columns and rows along the pixel axes: x = m0·i + m1·j +
+                // m3, y = m4·i + m5·j + m7, a GDAL geotransform in another order.
+                let grid = AffineFrame::from_gdal([m[3], m[0], m[1], m[7], m[4], m[5]], anchor)
+                    .map_err(|e| unsupported(path, format!("ModelTransformation {e}")))?;
+                return Ok(Georef::Metric {
+                    cell_m: grid.cell_m,
+                    origin_m: grid.origin_m,
+                    frame: MapFrame::Affine(grid.frame),
+                });
             } else {
                 (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
             }
@@ -223,35 +220,6 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
         }
         (None, None, None) => (1.0, 1.0, None),
     };
-    if let Some((col, row, t)) = rotated {
-        // A rotated grid: columns along `col`, rows along `row` (map units per pixel).
-        let (cx, cy) = (sx, sy);
-        if !(cx > 0.0 && cy > 0.0) {
-            return Err(malformed(path, "ModelTransformation has a zero axis"));
-        }
-        let cos = (col[0] * row[0] + col[1] * row[1]) / (cx * cy);
-        if cos.abs() > 1e-9 {
-            return Err(unsupported(path, "sheared grid (ModelTransformation)"));
-        }
-        let det = col[0] * row[1] - col[1] * row[0];
-        if det > 0.0 {
-            return Err(unsupported(
-                path,
-                "mirrored grid (ModelTransformation with rows and columns of a south-up raster)",
-            ));
-        }
-        let centre00 = [
-            t[0] + half * (col[0] + row[0]),
-            t[1] + half * (col[1] + row[1]),
-        ];
-        let grid = AffineFrame::of_pixel_axes(col, row, centre00)
-            .map_err(|e| unsupported(path, format!("ModelTransformation {e}")))?;
-        return Ok(Georef::Metric {
-            cell_m: grid.cell_m,
-            origin_m: grid.origin_m,
-            frame: MapFrame::Affine(grid.frame),
-        });
-    }
     if sx < 0.0 && sy < 0.0 && !geographic {
         // Both scales negative: a half turn (how GDAL writes a grid rotated by 180°).
         let Some([i, j, x, y]) = tie else {
