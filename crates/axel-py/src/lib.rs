@@ -12,18 +12,11 @@
 use pyo3::prelude::*;
 
 mod arrays;
-mod detect;
-mod dynamics;
+mod r#dyn;
 mod errors;
-mod geographic;
 mod hw;
-mod hw_follow;
 mod plan;
-mod planner;
 mod progress;
-mod replan;
-mod statics;
-mod stream;
 mod terrain;
 
 /// What a `__reduce__` returns: the callable that rebuilds the object and its arguments.
@@ -34,14 +27,8 @@ type Reduce<'py, A> = (Bound<'py, PyAny>, A);
 fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     terrain::register(m)?;
-    geographic::register(m)?;
-    detect::register(m)?;
-    stream::register(m)?;
-    dynamics::register(m)?;
-    statics::register(m)?;
+    r#dyn::register(m)?;
     plan::register(m)?;
     hw::register(m)?;
-    planner::register(m)?;
-    replan::register(m)?;
     Ok(())
 }

@@ -13,9 +13,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::errors::Result;
-use crate::plan::array_of;
+use crate::plan::geometry::array_of;
 use crate::progress;
-use crate::terrain::PyDem;
+use crate::terrain::dem::PyDem;
 
 /// The planner's options from keyword arguments.
 #[allow(

@@ -208,5 +208,5 @@ impl PySimRover {
 /// Adds the hardware classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySimRover>()?;
-    crate::hw_follow::register(m)
+    Ok(())
 }

@@ -12,8 +12,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::errors;
-use crate::plan::{array_of, points_of};
-use crate::planner::{PyPlan, PyPlanner};
+use crate::plan::geometry::{array_of, points_of};
+use crate::plan::planner::{PyPlan, PyPlanner};
 
 /// A replan: `mode` ("continue" or "retreat"), where a retreat goes, the new plan.
 #[pyclass(name = "Replan", module = "axel._axel", frozen)]

@@ -21,9 +21,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::Result;
-use crate::hw::{PySimRover, cause_name, outcome_dict};
-use crate::plan::array_of;
-use crate::planner::PyPlan;
+use crate::hw::sim_rover::{PySimRover, cause_name, outcome_dict};
+use crate::plan::geometry::array_of;
+use crate::plan::planner::PyPlan;
 use crate::progress;
 
 /// How following a leg of a plan went: one entry per waypoint followed (numpy columns, in

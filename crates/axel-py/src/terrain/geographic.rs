@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{Error, Result};
 use crate::progress;
-use crate::terrain::PyDem;
+use crate::terrain::dem::PyDem;
 
 /// The body's axes as the CRS gives them: (semi-major m, semi-minor m).
 type AxesIn = (Option<f64>, Option<f64>);

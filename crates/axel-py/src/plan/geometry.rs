@@ -13,8 +13,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::arrays;
-use crate::detect::PyObstacleMap;
 use crate::errors::Result;
+use crate::terrain::detect::PyObstacleMap;
 
 /// An (n, 2) float64 array of points into `[x, y]` pairs.
 pub(crate) fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 2]>> {

@@ -14,7 +14,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::dynamics::PyRover;
+use crate::r#dyn::rover::PyRover;
 use crate::errors::Result;
 
 /// Static tether tension on a slope (Eq. 5.1 as re-derived from Fig. 5.1; see axel-dyn).

@@ -15,10 +15,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::detect::obstacle_table;
 use crate::errors::Result;
 use crate::progress;
-use crate::terrain::map_frame_dict;
+use crate::terrain::dem::map_frame_dict;
+use crate::terrain::detect::obstacle_table;
 
 /// Obstacles of a DEM file detected band by band: the obstacle table and counts of
 /// `ObstacleMap`, without the label grid in memory (it went to `labels_path`, if asked).

@@ -1,0 +1,15 @@
+//! The `axel.dyn` side of the module: rovers, simulation, tension and the wheel models.
+//!
+//! May touch: its submodules' registration only.
+
+pub mod rover;
+pub mod statics;
+
+use pyo3::prelude::*;
+
+/// Adds the dynamics classes and functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> crate::errors::Result<()> {
+    rover::register(m)?;
+    statics::register(m)?;
+    Ok(())
+}
