@@ -87,7 +87,7 @@ def _dem_from_geographic(
     heights: npt.NDArray[np.float32],
     nodata: npt.NDArray[np.bool_] | None,
     transform: tuple[float, float, float, float, float, float],
-    axes: tuple[float | None, float | None],
+    axes: tuple[float | None, float | None, float | None],
     request: tuple[tuple[float, float, float, float] | None, float | None, float | None],
 ) -> Dem: ...
 def _grid_of_transform(

@@ -140,15 +140,18 @@ def _band_of(dataset: Any, band: int) -> tuple[Any, Any]:
     return data, (mask if mask.any() else None)
 
 
-def _axes_of_geographic_crs(crs: Any, name: str) -> tuple[float | None, float | None]:
-    """(semi-major axis m, semi-minor axis m) of a rasterio geographic CRS's ellipsoid, from
-    its PROJJSON (a sphere's ``radius``, or ``semi_major_axis`` with ``semi_minor_axis`` or
-    ``inverse_flattening``), lengths in their unit converted to metres; (None, None) where
-    the CRS gives none. ``DemError`` for axes in another unit than degrees."""
+def _axes_of_geographic_crs(
+    crs: Any, name: str
+) -> tuple[float | None, float | None, float | None]:
+    """(semi-major axis m, semi-minor axis m, inverse flattening) of a rasterio geographic
+    CRS's ellipsoid, from its PROJJSON (a sphere's ``radius``, or ``semi_major_axis`` with
+    ``semi_minor_axis`` or ``inverse_flattening``), lengths in their unit converted to
+    metres, each None where the CRS gives none (the semi-minor axis is worked out in Rust,
+    ``Body::of_ellipsoid``). ``DemError`` for axes in another unit than degrees."""
     try:
         pj = crs.to_dict(projjson=True)
     except (TypeError, ValueError):  # no PROJJSON: rasterio < 1.3, or PROJ cannot express it
-        return None, None
+        return None, None, None
     for axis in pj.get("coordinate_system", {}).get("axis", []):
         unit = axis.get("unit", "degree")
         unit_name = unit.get("name") if isinstance(unit, dict) else unit
@@ -169,15 +172,13 @@ def _axes_of_geographic_crs(crs: Any, name: str) -> tuple[float | None, float | 
 
     if "radius" in ellipsoid:
         r = metres(ellipsoid["radius"])
-        return r, r
+        return r, r, None
     a = metres(ellipsoid.get("semi_major_axis"))
     if a is None:
-        return None, None
+        return None, None, None
     b = metres(ellipsoid.get("semi_minor_axis"))
-    if b is None and "inverse_flattening" in ellipsoid:
-        inv_f = float(ellipsoid["inverse_flattening"])
-        b = a if inv_f == 0.0 else a * (1.0 - 1.0 / inv_f)
-    return a, a if b is None else b
+    inv_f = ellipsoid.get("inverse_flattening")
+    return a, b, None if inv_f is None else float(inv_f)
 
 
 def _dem_to_xarray(dem: Dem) -> Any:

@@ -1,17 +1,16 @@
-//! Python wrappers for DEMs, the synthetic crater wall and the terrain plane model.
+//! The `axel.Dem` class: a DEM's heights (lent by numpy without a copy where the layout
+//! allows: `lend`), grid, no-data mask and georeference (`map_frame`), reading, writing and
+//! windows; `Dem.from_rasterio` and `to_xarray` hand over to `axel.terrain`.
 //!
-//! Entry points: `axel.Dem` (heights lent by numpy without a copy where the layout allows,
-//! its georeference as a dict), `axel.synthetic_wall`, `axel.TerrainModel`.
-//! May touch: axel-terrain, numpy conversion, the exception classes in `errors`.
+//! May touch: axel-terrain's `Dem` and file formats, numpy conversion, the progress runner,
+//! the exception classes in `errors`.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use axel_terrain::{
-    Aeqd, AffineFrame, Dem, MapFrame, PlaneClass, PlaneParams, TerrainModel, WallParams,
-};
+use axel_terrain::Dem;
 use numpy::ndarray::ArrayView2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -19,200 +18,9 @@ use pyo3::types::{PyDict, PyTuple};
 use crate::arrays;
 use crate::errors::Result;
 use crate::progress;
-
-/// A float32 numpy array's buffer lent to a [`Dem`] without a copy: the array is held (so the
-/// memory lives as long as the DEM) and was made read-only when it was lent.
-struct NumpyHeights {
-    /// The array whose memory this is (kept alive; dropping it without the GIL is deferred
-    /// by pyo3).
-    _array: Py<PyAny>,
-    ptr: *const f32,
-    len: usize,
-}
-
-#[allow(
-    unsafe_code,
-    reason = "the numpy buffer is shared between threads read-only"
-)]
-// SAFETY: the buffer is only read, and the array holding it is kept alive by `_array`;
-// `Py<PyAny>` itself is Send + Sync.
-unsafe impl Send for NumpyHeights {}
-#[allow(
-    unsafe_code,
-    reason = "the numpy buffer is shared between threads read-only"
-)]
-// SAFETY: as for Send: shared reads only.
-unsafe impl Sync for NumpyHeights {}
-
-impl AsRef<[f32]> for NumpyHeights {
-    fn as_ref(&self) -> &[f32] {
-        #[allow(unsafe_code, reason = "a zero-copy view of a numpy array's buffer")]
-        // SAFETY: `ptr` is the data of a C-contiguous, aligned, native float32 array of `len`
-        // elements that owns its memory; `_array` keeps it alive, and numpy refuses to resize
-        // an array while another reference to it is held (the contract numpy's own views
-        // rely on: only `resize(refcheck=False)`, documented unsafe by numpy, breaks it).
-        // It was made read-only when lent.
-        unsafe {
-            std::slice::from_raw_parts(self.ptr, self.len)
-        }
-    }
-}
-
-/// DEM heights from Python: (rows, cols) and their storage.
-enum HeightsIn {
-    /// A numpy array's own memory, lent (see [`lend`]).
-    Shared(Arc<NumpyHeights>),
-    /// A row-major float32 copy.
-    Copied(Vec<f32>),
-}
-
-/// The buffer of `obj` when it can be lent without a copy: an exact `numpy.ndarray` of
-/// native float32, 2-D, C-contiguous, aligned, writable, owning its memory (not a view of
-/// another array, whose other views could write under the DEM). The array is made
-/// read-only here.
-fn lend(obj: &Bound<'_, PyAny>) -> PyResult<Option<((usize, usize), NumpyHeights)>> {
-    let py = obj.py();
-    let ndarray = py.import("numpy")?.getattr("ndarray")?;
-    if !obj.get_type().is(&ndarray) || !arrays::is_float32(obj) {
-        return Ok(None);
-    }
-    let flags = obj.getattr("flags")?;
-    let flag = |name: &str| -> PyResult<bool> { flags.getattr(name)?.extract() };
-    let native: bool = obj.getattr("dtype")?.getattr("isnative")?.extract()?;
-    let ndim: usize = obj.getattr("ndim")?.extract()?;
-    // Only a writable array is lent: a read-only one may be a buffer numpy cannot make
-    // writable again if the DEM refuses it (the lent array is restored on refusal).
-    let lendable = native
-        && ndim == 2
-        && flag("c_contiguous")?
-        && flag("aligned")?
-        && flag("owndata")?
-        && flag("writeable")?;
-    if !lendable {
-        return Ok(None);
-    }
-    let array = obj.cast::<PyArray2<f32>>()?;
-    let kw = PyDict::new(py);
-    kw.set_item("write", false)?;
-    obj.call_method("setflags", (), Some(&kw))?;
-    let dims = array.dims();
-    let ptr = array.data().cast_const();
-    Ok(Some((
-        (dims[0], dims[1]),
-        NumpyHeights {
-            _array: obj.clone().unbind(),
-            ptr,
-            len: dims[0] * dims[1],
-        },
-    )))
-}
-
-/// Heights from Python as (rows, cols) and row-major float32 values: a float32 array that
-/// owns its memory (C order, aligned, native byte order) is lent as it is unless `copy`;
-/// anything else 2-D (other float32 layouts, float64, float16, integers, nested lists) is
-/// copied, through float64 for the other dtypes, rounded to the DEM's float32 storage.
-fn heights_of(obj: &Bound<'_, PyAny>, copy: bool) -> PyResult<((usize, usize), HeightsIn)> {
-    if !copy && let Some((dims, lent)) = lend(obj)? {
-        return Ok((dims, HeightsIn::Shared(Arc::new(lent))));
-    }
-    if arrays::is_float32(obj) {
-        let a = arrays::require_2d::<f32>(obj, "float32", "heights")?;
-        let v = a.as_array();
-        Ok((v.dim(), HeightsIn::Copied(v.iter().copied().collect())))
-    } else {
-        let a = arrays::require_2d::<f64>(obj, "float64", "heights")?;
-        let v = a.as_array();
-        Ok((
-            v.dim(),
-            HeightsIn::Copied(v.iter().map(|&h| h as f32).collect()),
-        ))
-    }
-}
-
-/// `(x, y)` of a Python pair, for the map frame's dict.
-fn pair(d: &Bound<'_, PyDict>, key: &str) -> PyResult<[f64; 2]> {
-    let v = d
-        .get_item(key)?
-        .ok_or_else(|| PyValueError::new_err(format!("map_frame has no {key:?}")))?;
-    let (a, b): (f64, f64) = v.extract().map_err(|e| {
-        PyValueError::new_err(format!("map_frame[{key:?}] is not a pair of floats: {e}"))
-    })?;
-    Ok([a, b])
-}
-
-/// A float of the map frame's dict.
-fn number(d: &Bound<'_, PyDict>, key: &str) -> PyResult<f64> {
-    d.get_item(key)?
-        .ok_or_else(|| PyValueError::new_err(format!("map_frame has no {key:?}")))?
-        .extract()
-        .map_err(|e| PyValueError::new_err(format!("map_frame[{key:?}] is not a float: {e}")))
-}
-
-/// The georeference from its dict (what `Dem.map_frame` gives): `kind` "affine" with
-/// `origin_map`, `x_axis_map`, `y_axis_map` (orthonormal, the DEM's handedness), or
-/// "geographic" with `lat0_rad`, `lon0_rad`, `radius_m`.
-fn map_frame_of(d: &Bound<'_, PyDict>) -> Result<MapFrame> {
-    let kind: String = d
-        .get_item("kind")?
-        .ok_or_else(|| PyValueError::new_err("map_frame has no \"kind\""))?
-        .extract()?;
-    match kind.as_str() {
-        "affine" => {
-            let frame = AffineFrame {
-                origin_map: pair(d, "origin_map")?,
-                x_axis_map: pair(d, "x_axis_map")?,
-                y_axis_map: pair(d, "y_axis_map")?,
-            };
-            let [xa, ya] = [frame.x_axis_map, frame.y_axis_map];
-            let finite = [frame.origin_map, xa, ya]
-                .iter()
-                .flatten()
-                .all(|v| v.is_finite());
-            let unit = |a: [f64; 2]| (a[0].hypot(a[1]) - 1.0).abs() < 1e-9;
-            let orthogonal = (xa[0] * ya[0] + xa[1] * ya[1]).abs() < 1e-9;
-            // The DEM frame (x across, y down the rows) is left-handed in the map's (E, N),
-            // as NORTH_UP's (1, 0), (0, -1).
-            let handed = xa[0] * ya[1] - xa[1] * ya[0] < 0.0;
-            if !(finite && unit(xa) && unit(ya) && orthogonal && handed) {
-                return Err(PyValueError::new_err(format!(
-                    "map_frame axes x_axis_map {xa:?}, y_axis_map {ya:?} must be finite, unit, \
-                     orthogonal and of the north-up handedness ((1, 0), (0, -1) rotated)"
-                ))
-                .into());
-            }
-            Ok(MapFrame::Affine(frame))
-        }
-        "geographic" => Ok(MapFrame::Geographic(Aeqd::new(
-            number(d, "lat0_rad")?,
-            number(d, "lon0_rad")?,
-            number(d, "radius_m")?,
-        )?)),
-        other => Err(PyValueError::new_err(format!(
-            "map_frame kind must be \"affine\" or \"geographic\", not {other:?}"
-        ))
-        .into()),
-    }
-}
-
-/// The georeference as a dict (see [`map_frame_of`]).
-pub fn map_frame_dict<'py>(py: Python<'py>, frame: &MapFrame) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    match frame {
-        MapFrame::Affine(a) => {
-            d.set_item("kind", "affine")?;
-            d.set_item("origin_map", (a.origin_map[0], a.origin_map[1]))?;
-            d.set_item("x_axis_map", (a.x_axis_map[0], a.x_axis_map[1]))?;
-            d.set_item("y_axis_map", (a.y_axis_map[0], a.y_axis_map[1]))?;
-        }
-        MapFrame::Geographic(g) => {
-            d.set_item("kind", "geographic")?;
-            d.set_item("lat0_rad", g.lat0_rad)?;
-            d.set_item("lon0_rad", g.lon0_rad)?;
-            d.set_item("radius_m", g.radius_m)?;
-        }
-    }
-    Ok(d)
-}
+use crate::terrain::lend::{HeightsIn, heights_of};
+use crate::terrain::map_frame::{map_frame_dict, map_frame_of};
+use crate::terrain::pickle;
 
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
 #[pyclass(name = "Dem", module = "axel._axel", frozen, weakref)]
@@ -396,20 +204,7 @@ impl PyDem {
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
     ) -> PyResult<crate::Reduce<'py, Bound<'py, PyTuple>>> {
-        let py = slf.py();
-        let this = slf.get();
-        let kw = PyDict::new(py);
-        kw.set_item("map_frame", this.map_frame(py)?)?;
-        let args = (
-            Self::heights(slf)?,
-            this.inner.cell_x_m(),
-            this.inner.cell_y_m(),
-            this.origin_m(),
-            this.nodata(py)?,
-            kw,
-        )
-            .into_pyobject(py)?;
-        Ok((py.import("axel._axel")?.getattr("_dem_from_pickle")?, args))
+        pickle::reduce(slf)
     }
 
     /// Writes the DEM; the format follows the extension.
@@ -422,7 +217,7 @@ impl PyDem {
     /// (no copy) when it has no no-data cells, else a copy with NaN in the no-data cells.
     /// `.copy()` it to edit.
     #[getter]
-    fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    pub(super) fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let py = slf.py();
         let dem = &slf.get().inner;
         let shape = (dem.height(), dem.width());
@@ -453,7 +248,10 @@ impl PyDem {
 
     /// The no-data mask as a (rows, cols) bool array (`True` = no data), or None.
     #[getter]
-    fn nodata<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<bool>>>> {
+    pub(super) fn nodata<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArray2<bool>>>> {
         self.inner
             .nodata_mask()
             .map(|mask| {
@@ -532,179 +330,4 @@ fn mask_shape_error(mask: (usize, usize), heights: (usize, usize)) -> PyErr {
     PyValueError::new_err(format!(
         "nodata mask shape {mask:?} differs from heights shape {heights:?}"
     ))
-}
-
-/// Unpickles a `Dem` (what `Dem.__reduce__` sends: the constructor's arguments with the
-/// georeference as a keyword).
-#[pyfunction]
-#[pyo3(name = "_dem_from_pickle")]
-fn dem_from_pickle(
-    heights: &Bound<'_, PyAny>,
-    cell_x_m: f64,
-    cell_y_m: f64,
-    origin_m: (f64, f64),
-    nodata: Option<&Bound<'_, PyAny>>,
-    kw: &Bound<'_, PyDict>,
-) -> Result<PyDem> {
-    let frame = kw
-        .get_item("map_frame")?
-        .map(Bound::cast_into::<PyDict>)
-        .transpose()
-        .map_err(PyErr::from)?;
-    PyDem::new(
-        heights,
-        cell_x_m,
-        Some(cell_y_m),
-        origin_m,
-        nodata,
-        frame.as_ref(),
-        false,
-    )
-}
-
-/// `(cell_x_m, cell_y_m, origin_m, map_frame)`: a placed grid, as `Dem()` takes it.
-type PlacedGrid<'py> = (f64, f64, (f64, f64), Bound<'py, PyDict>);
-
-/// The grid of a rasterio (GDAL) affine transform `(a, b, c, d, e, f)`, map = (a·col + b·row
-/// + c, d·col + e·row + f) at pixel corners: `(cell_x_m, cell_y_m, origin_m, map_frame)` as
-/// `Dem()` takes them (`Dem.from_rasterio`); rotated grids of any positive cell sizes are
-/// placed by their frame, sheared and mirrored ones refused.
-#[pyfunction]
-#[pyo3(name = "_grid_of_transform")]
-fn grid_of_transform(
-    py: Python<'_>,
-    transform: (f64, f64, f64, f64, f64, f64),
-) -> Result<PlacedGrid<'_>> {
-    let (a, b, c, d, e, f) = transform;
-    let centre00 = [c + 0.5 * (a + b), f + 0.5 * (d + e)];
-    let grid = AffineFrame::of_pixel_axes([a, d], [b, e], centre00)?;
-    let frame = map_frame_dict(py, &MapFrame::Affine(grid.frame))?;
-    let [x0, y0] = grid.origin_m;
-    Ok((grid.cell_m[0], grid.cell_m[1], (x0, y0), frame))
-}
-
-/// The seeded synthetic crater wall (stand-in for LOLA's Shackleton north wall).
-///
-/// `progress`: a callable `(stage, done, total)` or `True` for a text bar, called as the
-/// bands of rows are rendered (`done / total` is the fraction done, from 0 to 1). Ctrl-C
-/// (or an exception from the callback) stops the synthesis within a band of rows.
-#[pyfunction]
-#[pyo3(signature = (seed = None, width_m = None, length_m = None, cell_m = None, *, progress = None))]
-pub fn synthetic_wall(
-    py: Python<'_>,
-    seed: Option<u64>,
-    width_m: Option<f64>,
-    length_m: Option<f64>,
-    cell_m: Option<f64>,
-    progress: Option<&Bound<'_, PyAny>>,
-) -> Result<PyDem> {
-    let defaults = WallParams::default();
-    let params = WallParams {
-        seed: seed.unwrap_or(defaults.seed),
-        width_m: width_m.unwrap_or(defaults.width_m),
-        length_m: length_m.unwrap_or(defaults.length_m),
-        cell_m: cell_m.unwrap_or(defaults.cell_m),
-        ..defaults
-    };
-    let cb = progress::callback(py, progress, "synthetic wall")?;
-    let dem = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
-        let dem = axel_terrain::synthetic_wall_with(&params, Some(&sink.hook("synthesis")))?;
-        sink.send("done", 1, Some(1));
-        Ok::<_, axel_terrain::TerrainError>(dem)
-    })??;
-    Ok(PyDem {
-        inner: Arc::new(dem),
-    })
-}
-
-/// Terrain planes (§4.3): one per DEM row, each tether-free or tether-demand.
-#[pyclass(name = "TerrainModel", module = "axel._axel", frozen)]
-pub struct PyTerrainModel {
-    pub inner: TerrainModel,
-    /// The DEM the planes were built on (obstacle detection needs both).
-    pub dem: Py<PyDem>,
-}
-
-#[pymethods]
-impl PyTerrainModel {
-    /// Builds the planes of `dem`; planes steeper than the threshold are tether-demand.
-    #[new]
-    #[pyo3(signature = (dem, max_tether_free_slope_deg = None))]
-    fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> Result<Self> {
-        let params = PlaneParams {
-            max_tether_free_slope_rad: max_tether_free_slope_deg.map_or(
-                PlaneParams::default().max_tether_free_slope_rad,
-                f64::to_radians,
-            ),
-        };
-        let inner = TerrainModel::new(&dem.get().inner, &params)?;
-        Ok(Self {
-            inner,
-            dem: dem.unbind(),
-        })
-    }
-
-    /// Signed slope α of each row's plane, radians (Definition 4.4's α).
-    #[getter]
-    fn slopes_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let slopes: Vec<f64> = self.inner.planes().iter().map(|p| p.slope_rad).collect();
-        slopes.into_pyarray(py)
-    }
-
-    /// y of each plane's row, metres.
-    #[getter]
-    fn y_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let ys: Vec<f64> = self.inner.planes().iter().map(|p| p.y_m).collect();
-        ys.into_pyarray(py)
-    }
-
-    /// True where the plane is tether-demand.
-    #[getter]
-    fn tether_demand<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        let demand: Vec<bool> = self
-            .inner
-            .planes()
-            .iter()
-            .map(|p| p.class == PlaneClass::TetherDemand)
-            .collect();
-        demand.into_pyarray(py)
-    }
-
-    /// The threshold between tether-free and tether-demand, degrees.
-    #[getter]
-    fn max_tether_free_slope_deg(&self) -> f64 {
-        self.inner.params().max_tether_free_slope_rad.to_degrees()
-    }
-
-    /// The DEM the planes were built on.
-    #[getter]
-    fn dem(&self, py: Python<'_>) -> Py<PyDem> {
-        self.dem.clone_ref(py)
-    }
-
-    fn __len__(&self) -> usize {
-        self.inner.planes().len()
-    }
-
-    /// Pickles as its DEM and threshold (the planes are rebuilt on unpickling).
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> crate::Reduce<'py, (Py<PyDem>, f64)> {
-        let this = slf.get();
-        (
-            slf.get_type().into_any(),
-            (
-                this.dem.clone_ref(slf.py()),
-                this.max_tether_free_slope_deg(),
-            ),
-        )
-    }
-}
-
-/// Adds the terrain classes and functions to the module.
-pub fn register(m: &Bound<'_, PyModule>) -> Result<()> {
-    m.add_class::<PyDem>()?;
-    m.add_class::<PyTerrainModel>()?;
-    m.add_function(wrap_pyfunction!(synthetic_wall, m)?)?;
-    m.add_function(wrap_pyfunction!(dem_from_pickle, m)?)?;
-    m.add_function(wrap_pyfunction!(grid_of_transform, m)?)?;
-    Ok(())
 }

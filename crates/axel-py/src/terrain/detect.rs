@@ -19,7 +19,8 @@ use pyo3::types::PyDict;
 
 use crate::errors::Result;
 use crate::progress;
-use crate::terrain::dem::{PyDem, PyTerrainModel};
+use crate::terrain::dem::PyDem;
+use crate::terrain::model::PyTerrainModel;
 
 /// Obstacles of a DEM: labels, the obstacle table, outlines and the exports.
 #[pyclass(name = "ObstacleMap", module = "axel._axel", frozen)]

@@ -1,23 +1,27 @@
 //! The entry point behind `Dem.from_rasterio` for a geographic (longitude/latitude) dataset:
 //! its band becomes the [`GeoGrid`] the `GeoTIFF` reader builds (cell centres from the
-//! north-up transform, the mask as no-data, the body the CRS gives) and is resampled by
+//! north-up transform placed by `AffineFrame::from_gdal`, the mask as no-data, the body of
+//! the CRS's ellipsoid by `Body::of_ellipsoid`) and is resampled by
 //! [`GeoGrid::to_local_metric`], the code path `Dem.read` takes for a geographic file.
 //!
 //! Only converts and calls; errors name the dataset.
-//! May touch: axel-terrain, the `Dem` wrapper in `terrain` (its numpy conversion), `errors`.
+//! May touch: axel-terrain, the `Dem` wrapper (`dem`, its numpy conversion), the transform
+//! order of `transform`, `errors`.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use axel_terrain::{Body, GeoGrid, LocalGrid, TerrainError};
+use axel_terrain::{AffineFrame, Body, GeoGrid, LocalGrid, PixelAnchor, TerrainError};
 use pyo3::prelude::*;
 
 use crate::errors::{Error, Result};
 use crate::progress;
 use crate::terrain::dem::PyDem;
+use crate::terrain::transform::gdal_order;
 
-/// The body's axes as the CRS gives them: (semi-major m, semi-minor m).
-type AxesIn = (Option<f64>, Option<f64>);
+/// The body's ellipsoid as the CRS gives it: (semi-major m, semi-minor m, inverse
+/// flattening), as `Body::of_ellipsoid` takes it.
+type AxesIn = (Option<f64>, Option<f64>, Option<f64>);
 
 /// What to resample: (window (lon_min, lat_min, lon_max, lat_max) degrees, cell m, radius m).
 type RequestIn = (Option<(f64, f64, f64, f64)>, Option<f64>, Option<f64>);
@@ -25,7 +29,7 @@ type RequestIn = (Option<(f64, f64, f64, f64)>, Option<f64>, Option<f64>);
 /// What `Dem.from_rasterio` calls for a geographic CRS: band `band` of `dataset` (its name,
 /// for errors) as `heights` with the `nodata` mask, placed by the rasterio (GDAL) transform
 /// `(a, b, c, d, e, f)` (lon = a·col + b·row + c, lat = d·col + e·row + f at pixel corners,
-/// degrees), on a body of the CRS's `axes`, resampled as `request` asks (see `Dem.read`).
+/// degrees), on a body of the CRS's ellipsoid `axes`, resampled as `request` asks (see `Dem.read`).
 #[pyfunction]
 #[pyo3(name = "_dem_from_geographic")]
 #[pyo3(signature = (dataset, band, heights, nodata, transform, axes, request))]
@@ -48,21 +52,13 @@ fn dem_from_geographic(
         format: "rasterio dataset",
         feature,
     };
-    let (a, b, c, d, e, f) = transform;
-    if ![a, b, c, d, e, f].iter().all(|v| v.is_finite()) {
-        return Err(unsupported(format!("non-finite geographic transform {transform:?}")).into());
-    }
-    if b != 0.0 || d != 0.0 {
+    // Placed as a metric grid is (in degrees here); only north-up grids are resampled.
+    let grid = AffineFrame::from_gdal(gdal_order(transform), PixelAnchor::Corner)
+        .map_err(|e| unsupported(format!("geographic transform {transform:?}: {e}")))?;
+    if !grid.frame.is_north_up() {
         return Err(unsupported(format!(
-            "rotated or sheared geographic transform (b = {b}, d = {d}): only north-up \
-             longitude/latitude grids are resampled"
-        ))
-        .into());
-    }
-    if !(a > 0.0 && e < 0.0) {
-        return Err(unsupported(format!(
-            "mirrored or south-up geographic transform (a = {a}, e = {e}): columns must run \
-             east (a > 0) and rows south (e < 0)"
+            "rotated or sheared geographic transform {transform:?}: only north-up \
+             longitude/latitude grids are resampled (columns east, rows south)"
         ))
         .into());
     }
@@ -80,13 +76,12 @@ fn dem_from_geographic(
         .into());
     }
     // No name: the radius comes from the axes (or the argument), never from a body name.
-    let body = Body {
-        name: None,
-        semi_major_m: axes.0,
-        semi_minor_m: axes.1,
-    };
-    // Cell (0, 0)'s centre, as the GeoTIFF reader places it (PixelIsArea: half a cell in).
-    let grid = GeoGrid::new(samples, c + 0.5 * a, f + 0.5 * e, a, -e, body).map_err(named)?;
+    let body = Body::of_ellipsoid(axes.0, axes.1, axes.2);
+    // Cell (0, 0)'s centre (PixelIsArea: half a cell in): the north-up origin is (lon, −lat).
+    let [lon0_deg, minus_lat0_deg] = grid.origin_m;
+    let [dlon_deg, dlat_deg] = grid.cell_m;
+    let grid = GeoGrid::new(samples, lon0_deg, -minus_lat0_deg, dlon_deg, dlat_deg, body)
+        .map_err(named)?;
     let (window, cell_m, body_radius_m) = request;
     let window_deg = window.map(|(w0, w1, w2, w3)| [w0, w1, w2, w3]);
     let dem = progress::run(heights.py(), None, progress::On::Pool, move |_| {

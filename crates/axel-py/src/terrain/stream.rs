@@ -17,8 +17,8 @@ use pyo3::types::PyDict;
 
 use crate::errors::Result;
 use crate::progress;
-use crate::terrain::dem::map_frame_dict;
 use crate::terrain::detect::obstacle_table;
+use crate::terrain::map_frame::map_frame_dict;
 
 /// Obstacles of a DEM file detected band by band: the obstacle table and counts of
 /// `ObstacleMap`, without the label grid in memory (it went to `labels_path`, if asked).
