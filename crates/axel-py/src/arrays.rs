@@ -1,10 +1,11 @@
-//! numpy arrays in: any array-like (lists, other dtypes, strided or unaligned buffers such as
-//! the ones pickle protocol 5 hands back) made into an aligned 2-D array of the wanted dtype
-//! by `numpy.require`, with a clear error naming the argument when it is not 2-D.
+//! numpy arrays in and out: any array-like (lists, other dtypes, strided or unaligned buffers
+//! such as the ones pickle protocol 5 hands back) made into an aligned 2-D array of the
+//! wanted dtype by `numpy.require`, with a clear error naming the argument when it is not
+//! 2-D; (n, 2) arrays of points to `[x, y]` pairs and back.
 //!
 //! May touch: numpy (the Python package and the crate), pyo3.
 
-use numpy::{Element, PyReadonlyArray2};
+use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -38,4 +39,24 @@ pub fn is_float32(obj: &Bound<'_, PyAny>) -> bool {
     obj.getattr("dtype")
         .and_then(|d| d.str().map(|s| s == "float32"))
         .unwrap_or(false)
+}
+
+/// An (n, 2) float64 array of points into `[x, y]` pairs.
+pub fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> crate::errors::Result<Vec<[f64; 2]>> {
+    let array = require_2d::<f64>(obj, "float64", what)?;
+    let view = array.as_array();
+    if view.ncols() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "{what} must be an (n, 2) array of [x, y] metres, got shape {:?}",
+            view.dim()
+        ))
+        .into());
+    }
+    Ok(view.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+/// `[x, y]` pairs into an (n, 2) float64 array.
+pub fn array_of<'py>(py: Python<'py>, points: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = points.iter().flatten().copied().collect();
+    PyArray1::from_vec(py, flat).reshape([points.len(), 2])
 }

@@ -3,6 +3,7 @@
 //! May touch: its submodules' registration only.
 
 pub mod rover;
+pub mod simulate;
 pub mod statics;
 
 use pyo3::prelude::*;
@@ -10,6 +11,7 @@ use pyo3::prelude::*;
 /// Adds the dynamics classes and functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> crate::errors::Result<()> {
     rover::register(m)?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     statics::register(m)?;
     Ok(())
 }

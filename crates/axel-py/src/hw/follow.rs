@@ -20,9 +20,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::arrays::array_of;
 use crate::errors::Result;
-use crate::hw::sim_rover::{PySimRover, cause_name, outcome_dict};
-use crate::plan::geometry::array_of;
+use crate::hw::report::outcome_dict;
+use crate::hw::sim_rover::PySimRover;
 use crate::plan::planner::PyPlan;
 use crate::progress;
 
@@ -303,7 +304,7 @@ pub fn follow_plan(
         .master
         .events()
         .iter()
-        .map(|e| (e.t_s, cause_name(&e.cause)))
+        .map(|e| (e.t_s, e.cause.as_str().to_owned()))
         .collect();
     let faults = sim.outcomes();
     Ok(PyPlanRun {

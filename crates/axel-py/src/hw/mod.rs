@@ -3,6 +3,7 @@
 //! May touch: its submodules' registration only.
 
 pub mod follow;
+pub mod report;
 pub mod sim_rover;
 
 use pyo3::prelude::*;

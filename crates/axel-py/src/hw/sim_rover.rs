@@ -1,19 +1,19 @@
 //! Python wrapper of the simulated rover on its CAN bus (`axel.hw.SimRover`): the same
 //! master, drives, load cell and supervisor as `axel hw sim`; read tension and drive states,
 //! command the driving speed and tension set-point, inject faults. (Following a plan with
-//! it: `hw_follow`.)
+//! it: `follow`.)
 //!
 //! Degrees are the Python edge (`_deg`). May touch: axel-hw, the exception classes in
 //! `errors`.
 
 use axel_hw::config::RoverConfig;
-use axel_hw::control::supervisor::Cause;
 use axel_hw::sim::fault::FaultSpec;
-use axel_hw::sim::rover::{FaultOutcome, SimOptions, SimRover};
+use axel_hw::sim::rover::{SimOptions, SimRover};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::Result;
+use crate::hw::report::outcome_dict;
 
 /// The simulated Axel 2 on a virtual CAN bus, with axel-dyn as the plant.
 #[pyclass(name = "SimRover", module = "axel._axel", unsendable)]
@@ -25,36 +25,6 @@ impl From<SimRover> for PySimRover {
     fn from(inner: SimRover) -> Self {
         Self { inner }
     }
-}
-
-/// A fault's outcome as a dict: `kind`, `injected_s`, `cause` (the supervisor's first event
-/// after it, or `None`), `detection_ms` and `latency_ms` (to the last drive's quick-stop
-/// acknowledgement; `None` before there is one), `all_drives_stopped`, `already_stopped`.
-pub fn outcome_dict<'py>(py: Python<'py>, f: &FaultOutcome) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("kind", f.kind.name())?;
-    d.set_item("injected_s", f.injected_s)?;
-    d.set_item("cause", f.event.map(|e| cause_name(&e.cause)))?;
-    d.set_item("detection_ms", f.detection_ms)?;
-    d.set_item("latency_ms", f.latency_ms)?;
-    d.set_item("all_drives_stopped", f.all_drives_stopped)?;
-    d.set_item("already_stopped", f.already_stopped)?;
-    Ok(d)
-}
-
-/// The supervisor's cause as its kebab-case name (`"emcy"`, `"heartbeat-lost"`, ...).
-pub fn cause_name(cause: &Cause) -> String {
-    serde_json::to_value(cause)
-        .ok()
-        .and_then(|v| v.get("cause").and_then(|c| c.as_str()).map(str::to_owned))
-        .unwrap_or_default()
-}
-
-fn state_name(s: axel_hw::canopen::cia402::State) -> String {
-    serde_json::to_value(s)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_owned))
-        .unwrap_or_default()
 }
 
 #[pymethods]
@@ -127,12 +97,12 @@ impl PySimRover {
 
     /// CiA 402 states of wheel left, wheel right, caster, spool (as the master sees them).
     #[getter]
-    fn drive_states(&self) -> Vec<String> {
+    fn drive_states(&self) -> Vec<&'static str> {
         self.inner
             .master
             .drives
             .iter()
-            .map(|d| state_name(d.state))
+            .map(|d| d.state.as_str())
             .collect()
     }
 
@@ -200,7 +170,7 @@ impl PySimRover {
             .master
             .events()
             .iter()
-            .map(|e| (e.t_s, cause_name(&e.cause)))
+            .map(|e| (e.t_s, e.cause.as_str().to_owned()))
             .collect()
     }
 }

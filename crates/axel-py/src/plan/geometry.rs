@@ -8,36 +8,12 @@ use std::sync::Arc;
 
 use axel_plan::{Btm, Region, RegionOptions, Shp, Side, Sleeve, SleeveSearch, SleeveSearchOptions};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays;
+use crate::arrays::{array_of, points_of};
 use crate::errors::Result;
 use crate::terrain::detect::PyObstacleMap;
-
-/// An (n, 2) float64 array of points into `[x, y]` pairs.
-pub(crate) fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<[f64; 2]>> {
-    let array = arrays::require_2d::<f64>(obj, "float64", what)?;
-    let view = array.as_array();
-    if view.ncols() != 2 {
-        return Err(PyValueError::new_err(format!(
-            "{what} must be an (n, 2) array of [x, y] metres, got shape {:?}",
-            view.dim()
-        ))
-        .into());
-    }
-    Ok(view.rows().into_iter().map(|r| [r[0], r[1]]).collect())
-}
-
-/// `[x, y]` pairs into an (n, 2) float64 array.
-pub(crate) fn array_of<'py>(
-    py: Python<'py>,
-    points: &[[f64; 2]],
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = points.iter().flatten().copied().collect();
-    PyArray1::from_vec(py, flat).reshape([points.len(), 2])
-}
 
 /// Region (§4.5.1): the tether-demand polygon with the positive obstacles as holes.
 #[pyclass(name = "Region", module = "axel._axel", frozen)]

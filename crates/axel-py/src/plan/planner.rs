@@ -12,8 +12,8 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::arrays::array_of;
 use crate::errors::Result;
-use crate::plan::geometry::array_of;
 use crate::progress;
 use crate::terrain::dem::PyDem;
 

@@ -11,8 +11,8 @@ use numpy::PyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::arrays::{array_of, points_of};
 use crate::errors;
-use crate::plan::geometry::{array_of, points_of};
 use crate::plan::planner::{PyPlan, PyPlanner};
 
 /// A replan: `mode` ("continue" or "retreat"), where a retreat goes, the new plan.

@@ -20,7 +20,6 @@ use crate::errors::Result;
 use crate::progress;
 use crate::terrain::lend::{HeightsIn, heights_of};
 use crate::terrain::map_frame::{map_frame_dict, map_frame_of};
-use crate::terrain::pickle;
 
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
 #[pyclass(name = "Dem", module = "axel._axel", frozen, weakref)]
@@ -200,11 +199,25 @@ impl PyDem {
             .call_method1("_dem_to_xarray", (slf,))
     }
 
-    /// Pickles as its heights, cell sizes, origin, no-data mask and georeference.
+    /// Pickles as its heights, cell sizes, origin, no-data mask and georeference, rebuilt by
+    /// `_dem_from_pickle` (`pickle`).
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
     ) -> PyResult<crate::Reduce<'py, Bound<'py, PyTuple>>> {
-        pickle::reduce(slf)
+        let py = slf.py();
+        let this = slf.get();
+        let kw = PyDict::new(py);
+        kw.set_item("map_frame", this.map_frame(py)?)?;
+        let args = (
+            Self::heights(slf)?,
+            this.inner.cell_x_m(),
+            this.inner.cell_y_m(),
+            this.origin_m(),
+            this.nodata(py)?,
+            kw,
+        )
+            .into_pyobject(py)?;
+        Ok((py.import("axel._axel")?.getattr("_dem_from_pickle")?, args))
     }
 
     /// Writes the DEM; the format follows the extension.
@@ -217,7 +230,7 @@ impl PyDem {
     /// (no copy) when it has no no-data cells, else a copy with NaN in the no-data cells.
     /// `.copy()` it to edit.
     #[getter]
-    pub(super) fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let py = slf.py();
         let dem = &slf.get().inner;
         let shape = (dem.height(), dem.width());
