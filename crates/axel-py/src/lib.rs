@@ -30,5 +30,6 @@ fn _axel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     r#dyn::register(m)?;
     plan::register(m)?;
     hw::register(m)?;
+    errors::register(m)?;
     Ok(())
 }

@@ -68,7 +68,9 @@ class AxelError(Exception):
         # reaches the client whole.
         state = dict(self.__dict__)
         if isinstance(self, OSError):
-            state.update(errno=self.errno, strerror=self.strerror, filename=self.filename)
+            # Only those set: one set to None would show in str() ("[Errno None] None: None").
+            os_fields = {"errno": self.errno, "strerror": self.strerror, "filename": self.filename}
+            state.update({k: v for k, v in os_fields.items() if v is not None})
         return (_rebuild, (type(self), self.args, state))
 
 

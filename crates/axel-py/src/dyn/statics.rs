@@ -7,7 +7,7 @@
 //! May touch: axel-dyn, numpy conversion, the exception classes in `errors`.
 
 use axel_dyn::{
-    HeldPose, LedgeEnd, LedgeParams, WheelDrive, WheelGeometry, ledge_climb, settle_held_pose,
+    HeldPose, LedgeParams, WheelDrive, WheelGeometry, ledge_climb, settle_held_pose,
     static_tension, static_tension_with_arm_weight,
 };
 use numpy::IntoPyArray;
@@ -132,13 +132,7 @@ pub fn ledge_climb_py<'py>(
     out.set_item("wheels_on_wall", on_wall.into_pyarray(py))?;
     out.set_item("peak_tension_n", profile.peak.tension_n)?;
     out.set_item("peak_caster_torque_nm", profile.peak.caster_torque_nm)?;
-    let end = match profile.end {
-        LedgeEnd::CasterLiftsOff => "caster_lifts_off",
-        LedgeEnd::WheelsAtLip => "wheels_at_lip",
-        LedgeEnd::WheelsTouchWall => "wheels_touch_wall",
-        LedgeEnd::TensionDiverges => "tension_diverges",
-    };
-    out.set_item("end", end)?;
+    out.set_item("end", profile.end.as_str())?;
     Ok(out)
 }
 

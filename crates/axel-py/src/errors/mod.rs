@@ -4,12 +4,17 @@
 //! returns `errors::Result<T>` and writes `?` on any crate call. `From<Error> for PyErr`
 //! raises the class of `axel.errors` that matches (`DemError`, `PlanError`, `DynError`,
 //! `HardwareError`, or their `OSError` subclasses for I/O, `HardwareValueError` for a bad
-//! argument or text given to axel-hw) with the message (the whole cause
-//! chain), `kind` (the Rust variant's name) and the variant's fields as attributes.
+//! argument or text given to axel-hw) with the message (the whole cause chain), `kind` and
+//! the variant's fields as attributes, all as each crate's error lists them (`kind()`,
+//! `fields()`, beside its enum, where the compiler sees every variant): nothing here names
+//! a variant's fields. The fields of a wrapped error (`BadDem`'s, `Plant`'s) come first,
+//! with its kind as `cause_kind`; axel-plan's `Dyn` and `Terrain` are raised as their own.
 //! `terrain(&e)`, `plan(&e)`, `dynamics(&e)`, `hardware(&e)` make the same exception from a
 //! borrowed error (for `map_err` where an error is only borrowed).
 //! The classes are defined in Python (`python/axel/errors.py`) because each also subclasses a
 //! built-in (`ValueError`, `FileNotFoundError`, ...), which needs multiple inheritance.
+//!
+//! `samples` builds one error of every variant for the tests (`_error_samples`).
 //!
 //! May touch: the axel crates' error enums, serde_json (for `InfeasiblePlan.details`), pyo3.
 
@@ -20,6 +25,8 @@ use axel_terrain::TerrainError;
 use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+
+mod samples;
 
 /// Any error a binding returns: a Python error already made, or one of the crates' errors.
 #[derive(Debug)]
@@ -143,406 +150,208 @@ fn chain(err: &dyn std::error::Error) -> String {
     msg
 }
 
-/// The variant's name, from its `Debug` form (`NotFormat { .. }` → `NotFormat`).
-fn kind_of(err: &dyn std::fmt::Debug) -> String {
-    let text = format!("{err:?}");
-    text.split(|c: char| !(c.is_alphanumeric() || c == '_'))
-        .next()
-        .unwrap_or_default()
-        .to_owned()
-}
-
-/// What to raise: the class in `axel.errors`, the attributes, and an I/O error if any.
-struct Raise<'py, 'e> {
-    class: &'static str,
-    attrs: Vec<(&'static str, Bound<'py, PyAny>)>,
+/// The attributes an exception gets, and the OS error that makes it an `OSError` subclass.
+struct Attrs<'py, 'e> {
+    py: Python<'py>,
+    list: Vec<(&'static str, Bound<'py, PyAny>)>,
     io: Option<&'e std::io::Error>,
 }
 
-impl<'py, 'e> Raise<'py, 'e> {
-    fn new(class: &'static str) -> Self {
-        Self {
-            class,
-            attrs: Vec::new(),
-            io: None,
-        }
+impl<'py, 'e> Attrs<'py, 'e> {
+    fn set<T: IntoPyObject<'py>>(&mut self, name: &'static str, value: T) -> PyResult<()> {
+        let value = value.into_bound_py_any(self.py)?;
+        self.list.push((name, value));
+        Ok(())
     }
-    fn set<T: IntoPyObject<'py>>(&mut self, py: Python<'py>, name: &'static str, value: T) {
-        if let Ok(v) = value.into_bound_py_any(py) {
-            self.attrs.push((name, v));
-        }
+
+    fn none(&mut self, name: &'static str) -> PyResult<()> {
+        let none = self.py.None();
+        self.set(name, none)
     }
-    /// The fields of an `InvalidParameter` variant (every crate has one).
-    fn parameter<T: IntoPyObject<'py>>(
+
+    /// The fields of `inner` (an error this one wraps) and its kind as `cause_kind`; the
+    /// outer error's own fields are set after, so they win.
+    fn cause<E>(
         &mut self,
-        py: Python<'py>,
-        name: &'static str,
-        value: T,
-        reason: &'static str,
-    ) {
-        self.set(py, "name", name);
-        self.set(py, "value", value);
-        self.set(py, "reason", reason);
-    }
-    /// Marks an I/O error: the class becomes its `OSError` subclass (`stem` + `FileNotFoundError`
-    /// etc.) and `errno`, `strerror` (the whole message), `filename` are set.
-    fn io(&mut self, stem: &'static str, source: &'e std::io::Error) {
-        self.io = Some(source);
-        self.class = match (stem, source.kind()) {
-            ("Dem", std::io::ErrorKind::NotFound) => "DemFileNotFoundError",
-            ("Dem", std::io::ErrorKind::PermissionDenied) => "DemPermissionError",
-            ("Dem", _) => "DemOSError",
-            ("Dyn", std::io::ErrorKind::NotFound) => "DynFileNotFoundError",
-            ("Dyn", _) => "DynOSError",
-            ("Plan", _) => "PlanOSError",
-            _ => "HardwareError",
-        };
+        inner: &'e E,
+        kind: &'static str,
+        add: fn(&'e E, &mut Self) -> PyResult<()>,
+    ) -> PyResult<()> {
+        add(inner, self)?;
+        self.set("cause_kind", kind)
     }
 }
 
-/// Builds the exception for a crate error.
-fn raise(py: Python<'_>, err: Crate<'_>) -> PyResult<PyErr> {
-    let (mut r, kind) = match err {
-        Crate::Terrain(e) | Crate::Plan(PlanError::Terrain(e)) => {
-            (terrain_fields(py, e), kind_of(e))
+/// The attributes of an axel-terrain error: its fields, a wrapped error's first.
+fn terrain_attrs<'e>(e: &'e TerrainError, a: &mut Attrs<'_, 'e>) -> PyResult<()> {
+    use axel_terrain::FieldValue as V;
+    let fields = e.fields();
+    for (_, value) in &fields {
+        if let V::Cause(inner) = value {
+            a.cause(*inner, inner.kind(), terrain_attrs)?;
         }
-        Crate::Plan(PlanError::Dyn(e)) | Crate::Dyn(e) => (dyn_fields(py, e), kind_of(e)),
-        Crate::Plan(e) => (plan_fields(py, e), kind_of(e)),
-        Crate::Hw(e) => (hw_fields(py, e), kind_of(e)),
+    }
+    for (name, value) in fields {
+        match value {
+            V::Uint(n) => a.set(name, n)?,
+            V::Float(x) => a.set(name, x)?,
+            V::Text(s) => a.set(name, s)?,
+            V::Path(p) => a.set(name, p.display().to_string())?,
+            V::Absent => a.none(name)?,
+            V::Io(io) => a.io = Some(io),
+            V::Cause(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// The attributes of an axel-dyn error.
+fn dyn_attrs<'e>(e: &'e DynError, a: &mut Attrs<'_, 'e>) -> PyResult<()> {
+    use axel_dyn::FieldValue as V;
+    for (name, value) in e.fields() {
+        match value {
+            V::Float(x) => a.set(name, x)?,
+            V::Text(s) => a.set(name, s)?,
+            V::Path(p) => a.set(name, p.display().to_string())?,
+            V::Io(io) => a.io = Some(io),
+        }
+    }
+    Ok(())
+}
+
+/// The attributes of an axel-plan error: `details` (every sleeve's failure) of an
+/// infeasible case as the dict its JSON gives.
+fn plan_attrs<'e>(e: &'e PlanError, a: &mut Attrs<'_, 'e>) -> PyResult<()> {
+    use axel_plan::FieldValue as V;
+    let fields = e.fields();
+    for (_, value) in &fields {
+        match value {
+            V::Dyn(inner) => a.cause(*inner, inner.kind(), dyn_attrs)?,
+            V::Terrain(inner) => a.cause(*inner, inner.kind(), terrain_attrs)?,
+            _ => {}
+        }
+    }
+    for (name, value) in fields {
+        match value {
+            V::Uint(n) => a.set(name, n)?,
+            V::Float(x) => a.set(name, x)?,
+            V::Floats(v) => a.set(name, v.to_vec())?,
+            V::Uints(v) => a.set(name, v.to_vec())?,
+            V::Bool(b) => a.set(name, b)?,
+            V::Text(s) => a.set(name, s)?,
+            V::Absent => a.none(name)?,
+            V::Infeasibility(why) => {
+                let text = serde_json::to_string(why)
+                    .map_err(|err| PyRuntimeError::new_err(format!("details as JSON: {err}")))?;
+                let details = a.py.import("json")?.call_method1("loads", (text,))?;
+                a.set(name, details)?;
+            }
+            V::Io(io) => a.io = Some(io),
+            V::Dyn(_) | V::Terrain(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// The attributes of an axel-hw error: the plant's error's fields for `Plant`.
+fn hw_attrs<'e>(e: &'e HwError, a: &mut Attrs<'_, 'e>) -> PyResult<()> {
+    use axel_hw::FieldValue as V;
+    let fields = e.fields();
+    for (_, value) in &fields {
+        if let V::Dyn(inner) = value {
+            a.cause(*inner, inner.kind(), dyn_attrs)?;
+        }
+    }
+    for (name, value) in fields {
+        match value {
+            V::Uint(n) => a.set(name, n)?,
+            V::Text(s) => a.set(name, s)?,
+            V::Io(io) => a.io = Some(io),
+            V::Dyn(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// Builds the exception for a crate error: the class of `axel.errors` (its `OSError`
+/// subclass for an I/O error), the message, `kind` and the fields as attributes.
+fn raise(py: Python<'_>, err: Crate<'_>) -> PyResult<PyErr> {
+    // axel-plan passes these on unchanged: they are raised as their own crate's.
+    match err {
+        Crate::Plan(PlanError::Terrain(e)) => return raise(py, Crate::Terrain(e)),
+        Crate::Plan(PlanError::Dyn(e)) => return raise(py, Crate::Dyn(e)),
+        _ => {}
+    }
+    let mut a = Attrs {
+        py,
+        list: Vec::new(),
+        io: None,
     };
-    r.set(py, "kind", kind);
-    let class = py.import("axel.errors")?.getattr(r.class)?;
+    let (class, kind) = match err {
+        Crate::Terrain(e) => {
+            terrain_attrs(e, &mut a)?;
+            ("DemError", e.kind())
+        }
+        Crate::Dyn(e) => {
+            dyn_attrs(e, &mut a)?;
+            ("DynError", e.kind())
+        }
+        Crate::Plan(e) => {
+            plan_attrs(e, &mut a)?;
+            let class = if matches!(e, PlanError::Infeasible(_)) {
+                "InfeasiblePlan"
+            } else {
+                "PlanError"
+            };
+            (class, e.kind())
+        }
+        Crate::Hw(e) => {
+            hw_attrs(e, &mut a)?;
+            // A bad argument or text given to axel-hw is also a ValueError.
+            let class = if matches!(e, HwError::InvalidParameter { .. } | HwError::Parse { .. }) {
+                "HardwareValueError"
+            } else {
+                "HardwareError"
+            };
+            (class, e.kind())
+        }
+    };
+    a.set("kind", kind)?;
+    let class = match (err, a.io.map(std::io::Error::kind)) {
+        (Crate::Terrain(_), Some(std::io::ErrorKind::NotFound)) => "DemFileNotFoundError",
+        (Crate::Terrain(_), Some(std::io::ErrorKind::PermissionDenied)) => "DemPermissionError",
+        (Crate::Terrain(_), Some(_)) => "DemOSError",
+        (Crate::Dyn(_), Some(std::io::ErrorKind::NotFound)) => "DynFileNotFoundError",
+        (Crate::Dyn(_), Some(_)) => "DynOSError",
+        (Crate::Plan(_), Some(_)) => "PlanOSError",
+        _ => class,
+    };
+    let class = py.import("axel.errors")?.getattr(class)?;
     let message = err.message();
     let exc = class.call1((message.as_str(),))?;
-    for (name, value) in r.attrs {
+    for (name, value) in a.list {
         exc.setattr(name, value)?;
     }
-    if let Some(io) = r.io {
+    if let Some(io) = a.io {
         // OSError's own fields (set, not passed: these classes are ValueErrors first, whose
         // constructor does not parse them); strerror is the whole message, so that
         // `[Errno 2] …: 'path'` keeps what was being done.
-        exc.setattr("errno", io.raw_os_error())?;
+        // `errno` and `filename` only where there is one: OSError's `str` shows any it has
+        // (`[Errno None]`, `: None`).
+        if let Some(errno) = io.raw_os_error() {
+            exc.setattr("errno", errno)?;
+        }
         exc.setattr("strerror", message)?;
-        if let Ok(path) = exc.getattr("path") {
+        if let Ok(path) = exc.getattr("path")
+            && !path.is_none()
+        {
             exc.setattr("filename", path)?;
         }
-    }
-    if let Crate::Plan(PlanError::Infeasible(why)) = err
-        && let Ok(text) = serde_json::to_string(&**why)
-    {
-        let details = py.import("json")?.call_method1("loads", (text,))?;
-        exc.setattr("details", details)?;
     }
     Ok(PyErr::from_value(exc))
 }
 
-fn path_str(p: &std::path::Path) -> String {
-    p.display().to_string()
-}
-
-#[allow(
-    clippy::too_many_lines,
-    reason = "one arm per TerrainError variant, each listing its fields"
-)]
-fn terrain_fields<'py, 'e>(py: Python<'py>, e: &'e TerrainError) -> Raise<'py, 'e> {
-    use TerrainError as T;
-    let mut r = Raise::new("DemError");
-    match e {
-        T::InvalidDims {
-            width,
-            height,
-            reason,
-        } => {
-            r.set(py, "width", *width);
-            r.set(py, "height", *height);
-            r.set(py, "reason", *reason);
-        }
-        T::TooLarge { width, height, max } => {
-            r.set(py, "width", *width);
-            r.set(py, "height", *height);
-            r.set(py, "max", *max);
-        }
-        T::LengthMismatch {
-            width,
-            height,
-            expected,
-            got,
-        } => {
-            r.set(py, "width", *width);
-            r.set(py, "height", *height);
-            r.set(py, "expected", *expected);
-            r.set(py, "got", *got);
-        }
-        T::InvalidCellSize { cell_x, cell_y } => {
-            r.set(py, "cell_x_m", *cell_x);
-            r.set(py, "cell_y_m", *cell_y);
-        }
-        T::NonFiniteHeight { col, row, value } => {
-            r.set(py, "col", *col);
-            r.set(py, "row", *row);
-            r.set(py, "value", *value);
-        }
-        T::WindowOutOfRange {
-            col0,
-            col1,
-            row0,
-            row1,
-            width,
-            height,
-        } => {
-            r.set(py, "col0", *col0);
-            r.set(py, "col1", *col1);
-            r.set(py, "row0", *row0);
-            r.set(py, "row1", *row1);
-            r.set(py, "width", *width);
-            r.set(py, "height", *height);
-        }
-        T::InvalidParameter {
-            name,
-            value,
-            reason,
-        } => r.parameter(py, name, *value, reason),
-        T::NoSlopeSample { width, height } => {
-            r.set(py, "width", *width);
-            r.set(py, "height", *height);
-        }
-        T::Io { path, source } => {
-            r.set(py, "path", path_str(path));
-            r.io("Dem", source);
-        }
-        T::UnknownFormat { path } => r.set(py, "path", path_str(path)),
-        T::NotFormat {
-            path,
-            format,
-            found,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "found", found.clone());
-        }
-        T::Truncated {
-            path,
-            format,
-            needed,
-            available,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "needed", *needed);
-            r.set(py, "available", *available);
-        }
-        T::Malformed {
-            path,
-            format,
-            reason,
-        }
-        | T::CannotWrite {
-            path,
-            format,
-            reason,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "reason", reason.clone());
-        }
-        T::UnsupportedSample {
-            path,
-            format,
-            sample,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "sample", sample.clone());
-        }
-        T::UnsupportedCompression {
-            path,
-            compression,
-            code,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", "TIFF");
-            r.set(py, "compression", compression.clone());
-            r.set(py, "code", *code);
-        }
-        T::Unsupported {
-            path,
-            format,
-            feature,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "feature", feature.clone());
-        }
-        T::DataMismatch {
-            path,
-            format,
-            width,
-            height,
-            expected,
-            got,
-        } => {
-            r.set(py, "path", path_str(path));
-            r.set(py, "format", *format);
-            r.set(py, "width", *width);
-            r.set(py, "height", *height);
-            r.set(py, "expected", *expected);
-            r.set(py, "got", *got);
-        }
-        T::BadDem { path, source } => {
-            // The inner validation error's fields, then the file it came from.
-            let inner = terrain_fields(py, source);
-            r.attrs = inner.attrs;
-            r.set(py, "cause_kind", kind_of(source));
-            r.set(py, "path", path_str(path));
-        }
-        T::NoBodyRadius { body } => r.set(py, "body", body.clone()),
-        T::ModelMismatch {
-            dem_rows,
-            model_rows,
-        } => {
-            r.set(py, "dem_rows", *dem_rows);
-            r.set(py, "model_rows", *model_rows);
-        }
-        _ => {}
-    }
-    r
-}
-
-fn plan_fields<'py, 'e>(py: Python<'py>, e: &'e PlanError) -> Raise<'py, 'e> {
-    use PlanError as P;
-    let mut r = Raise::new("PlanError");
-    match e {
-        P::InvalidParameter {
-            name,
-            value,
-            reason,
-        } => r.parameter(py, name, *value, reason),
-        P::InvalidPolygon { which, reason } => {
-            r.set(py, "what", which.clone());
-            r.set(py, "reason", *reason);
-        }
-        P::InvalidGeometry { what } => r.set(py, "what", *what),
-        P::PointOutsideRegion { what, x, y } | P::PointOffDem { what, x, y, .. } => {
-            r.set(py, "what", *what);
-            r.set(py, "x", *x);
-            r.set(py, "y", *y);
-            if let P::PointOffDem { extent, .. } = e {
-                r.set(py, "extent_m", extent.to_vec());
-            }
-        }
-        P::PointBlocked {
-            what,
-            x,
-            y,
-            by,
-            obstacle_id,
-        } => {
-            r.set(py, "what", *what);
-            r.set(py, "x", *x);
-            r.set(py, "y", *y);
-            r.set(py, "reason", by.clone());
-            r.set(py, "obstacle_id", *obstacle_id);
-        }
-        P::TetherLeavesRegion { segment } => r.set(py, "segment", *segment),
-        P::TetherWindsAround { triangle } => r.set(py, "triangle", *triangle),
-        P::ObstacleSplitsRegion { hole } => r.set(py, "hole", *hole),
-        P::Infeasible(_) => r.class = "InfeasiblePlan",
-        P::Io { path, source } => {
-            r.set(py, "path", path.clone());
-            r.io("Plan", source);
-        }
-        _ => {}
-    }
-    r
-}
-
-fn dyn_fields<'py, 'e>(py: Python<'py>, e: &'e DynError) -> Raise<'py, 'e> {
-    use DynError as D;
-    let mut r = Raise::new("DynError");
-    match e {
-        D::InvalidParameter {
-            name,
-            value,
-            reason,
-        } => r.parameter(py, name, *value, reason),
-        D::Parse { format, message } => {
-            r.set(py, "format", *format);
-            r.set(py, "reason", message.clone());
-        }
-        D::Io { path, source } => {
-            r.set(py, "path", path_str(path));
-            r.io("Dyn", source);
-        }
-        D::UnknownPreset { name } => r.set(py, "name", name.clone()),
-        D::Write { source } => r.io("Dyn", source),
-        D::NoStaticEquilibrium { scenario, reason } => {
-            r.set(py, "what", *scenario);
-            r.set(py, "reason", *reason);
-        }
-        D::TetherOverload {
-            time_s,
-            tension_n,
-            rating_n,
-        } => {
-            r.set(py, "time_s", *time_s);
-            r.set(py, "tension_n", *tension_n);
-            r.set(py, "rating_n", *rating_n);
-        }
-        D::Cancelled { time_s } => r.set(py, "time_s", *time_s),
-        D::Solver { problem, status } => {
-            r.set(py, "what", *problem);
-            r.set(py, "reason", status.clone());
-        }
-        _ => {}
-    }
-    r
-}
-
-fn hw_fields<'py, 'e>(py: Python<'py>, e: &'e HwError) -> Raise<'py, 'e> {
-    use HwError as H;
-    let mut r = Raise::new("HardwareError");
-    match e {
-        H::BadAddress { address, reason } => {
-            r.set(py, "address", address.clone());
-            r.set(py, "reason", reason.clone());
-        }
-        H::Io { context, source } => {
-            r.set(py, "what", context.clone());
-            r.io("Hw", source);
-        }
-        H::BusOff { bus } => r.set(py, "bus", bus.clone()),
-        H::SdoAbort {
-            node,
-            index,
-            subindex,
-            ..
-        } => {
-            r.set(py, "node", *node);
-            r.set(py, "index", *index);
-            r.set(py, "subindex", *subindex);
-        }
-        H::Timeout { what, timeout_ms } => {
-            r.set(py, "what", what.clone());
-            r.set(py, "timeout_ms", *timeout_ms);
-        }
-        H::Protocol { node, reason } => {
-            r.set(py, "node", *node);
-            r.set(py, "reason", reason.clone());
-        }
-        H::InvalidParameter {
-            name,
-            value,
-            reason,
-        } => {
-            r.class = "HardwareValueError";
-            r.parameter(py, name, value.clone(), reason);
-        }
-        H::Parse { what, message } => {
-            r.class = "HardwareValueError";
-            r.set(py, "what", what.clone());
-            r.set(py, "reason", message.clone());
-        }
-        _ => {}
-    }
-    r
+/// Adds `_error_samples` (see `samples`) to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(samples::error_samples, m)?)
 }

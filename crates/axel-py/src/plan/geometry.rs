@@ -2,7 +2,8 @@
 //!
 //! Entry points: `axel.Region`, `Region.triangulate()`, `Btm.sleeves(anchor, goal)` (a lazy
 //! iterator), `Sleeve.shp()`, `Btm.tether_sleeve(polyline)`.
-//! May touch: axel-plan, numpy conversion, the exception classes in `errors`.
+//! May touch: axel-plan, the `ObstacleMap` wrapper (`terrain::detect`), numpy conversion
+//! (`arrays`), the exception classes in `errors`.
 
 use std::sync::Arc;
 

@@ -1,7 +1,7 @@
 //! The georeference of a `Dem` as Python sees it: `MapFrame` to and from its dict (`kind`
 //! "affine" or "geographic"), the axes of an affine one checked.
 //!
-//! May touch: axel-terrain's `MapFrame`, pyo3.
+//! May touch: axel-terrain's `MapFrame`, pyo3, the exception classes in `errors`.
 
 use axel_terrain::{Aeqd, AffineFrame, MapFrame};
 use pyo3::exceptions::PyValueError;
