@@ -430,7 +430,7 @@ mod tests {
         let close =
             |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9;
         let (s, c) = (0.6, 0.8); // a rotation by atan2(0.6, 0.8) ≈ 36.87°
-        let cases: [([f64; 6], PixelAnchor, [[f64; 2]; 3], [f64; 2]); 4] = [
+        let cases = [
             // North-up, 2 m × 3 m cells, corner at (1000, 5000): centre (0, 0) half a cell in.
             (
                 [1000.0, 2.0, 0.0, 5000.0, 0.0, -3.0],

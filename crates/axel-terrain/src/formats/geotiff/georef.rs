@@ -211,9 +211,8 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                     origin_m: grid.origin_m,
                     frame: MapFrame::Affine(grid.frame),
                 });
-            } else {
-                (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
             }
+            (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
         }
         (None, Some(_), None) => {
             return Err(malformed(path, "ModelTiepoint without ModelPixelScale"));
