@@ -39,7 +39,7 @@ pub use axel_geom::{
     Region, RegionOptions, RegionReport, SearchStatus, SegmentFilter, Shp, ShpEdge, Side, Sleeve,
     SleeveSearch, SleeveSearchOptions,
 };
-pub use error::{PlanError, Result};
+pub use error::{FieldValue, PlanError, Result};
 pub use io::{
     GeoJsonObstacle, PlanScene, geojson, obstacles_from_geojson, plan_geojson, plan_png,
     plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png, write_png,

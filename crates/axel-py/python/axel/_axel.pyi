@@ -87,9 +87,10 @@ def _dem_from_geographic(
     heights: npt.NDArray[np.float32],
     nodata: npt.NDArray[np.bool_] | None,
     transform: tuple[float, float, float, float, float, float],
-    axes: tuple[float | None, float | None],
+    axes: tuple[float | None, float | None, float | None],
     request: tuple[tuple[float, float, float, float] | None, float | None, float | None],
 ) -> Dem: ...
+def _error_samples() -> list[Exception]: ...
 def _grid_of_transform(
     transform: tuple[float, float, float, float, float, float],
 ) -> tuple[float, float, tuple[float, float], dict[str, Any]]: ...

@@ -11,9 +11,9 @@ use numpy::PyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::arrays::{array_of, points_of};
 use crate::errors;
-use crate::plan::{array_of, points_of};
-use crate::planner::{PyPlan, PyPlanner};
+use crate::plan::planner::{PyPlan, PyPlanner};
 
 /// A replan: `mode` ("continue" or "retreat"), where a retreat goes, the new plan.
 #[pyclass(name = "Replan", module = "axel._axel", frozen)]

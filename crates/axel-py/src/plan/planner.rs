@@ -12,10 +12,10 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::arrays::array_of;
 use crate::errors::Result;
-use crate::plan::array_of;
 use crate::progress;
-use crate::terrain::PyDem;
+use crate::terrain::dem::PyDem;
 
 /// The planner's options from keyword arguments.
 #[allow(

@@ -1,0 +1,346 @@
+//! The `axel.Dem` class: a DEM's heights (lent by numpy without a copy where the layout
+//! allows: `lend`), grid, no-data mask and georeference (`map_frame`), reading, writing and
+//! windows; `Dem.from_rasterio` and `to_xarray` hand over to `axel.terrain`.
+//!
+//! May touch: axel-terrain's `Dem` and file formats, numpy conversion, the progress runner,
+//! the exception classes in `errors`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use axel_terrain::Dem;
+use numpy::ndarray::ArrayView2;
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::arrays;
+use crate::errors::Result;
+use crate::progress;
+use crate::terrain::lend::{HeightsIn, heights_of};
+use crate::terrain::map_frame::{map_frame_dict, map_frame_of};
+
+/// A digital elevation model: heights on a regular grid, metres (row index grows with y).
+#[pyclass(name = "Dem", module = "axel._axel", frozen, weakref)]
+pub struct PyDem {
+    /// The grid (shared with the jobs that run on their own thread).
+    pub inner: Arc<Dem>,
+}
+
+#[pymethods]
+impl PyDem {
+    /// A DEM from a 2-D array of heights (rows = y), with an optional boolean no-data mask
+    /// and georeference (`map_frame`, a dict as `Dem.map_frame` gives; default north-up).
+    ///
+    /// No copy is made of a writable numpy float32 array that owns its memory, in C order,
+    /// aligned and of native byte order (what `np.load`, `astype(np.float32)` and rasterio's
+    /// `read` give): the DEM reads that memory and keeps the array alive, and the array is
+    /// made read-only (writing to it raises), so that the DEM cannot change under you (if
+    /// the DEM refuses the heights, the array is made writable again). Pass `copy=True` to
+    /// keep your array writable. Every other input (float64 and other dtypes, Fortran order,
+    /// views and slices of another array, read-only arrays, lists) is copied, converted to
+    /// float32 (through float64 for other dtypes), the input untouched. Making a lent array
+    /// writable again (`setflags(write=True)`), or writing through a view of it made
+    /// before, changes the DEM's heights unchecked: don't.
+    #[new]
+    #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None, *, map_frame = None, copy = false))]
+    pub(crate) fn new(
+        heights: &Bound<'_, PyAny>,
+        cell_x_m: f64,
+        cell_y_m: Option<f64>,
+        origin_m: (f64, f64),
+        nodata: Option<&Bound<'_, PyAny>>,
+        map_frame: Option<&Bound<'_, PyDict>>,
+        copy: bool,
+    ) -> Result<Self> {
+        let frame = map_frame.map(map_frame_of).transpose()?;
+        let mask = match nodata {
+            Some(mask) if !mask.is_none() => {
+                let mask = arrays::require_2d::<bool>(mask, "bool", "nodata")?;
+                let mask = mask.as_array();
+                Some((mask.dim(), mask.iter().copied().collect::<Vec<bool>>()))
+            }
+            _ => None,
+        };
+        // The mask is checked before the heights are lent (and their array made read-only).
+        let shape_of = |obj: &Bound<'_, PyAny>| -> Option<(usize, usize)> {
+            obj.getattr("shape").ok()?.extract().ok()
+        };
+        if let (Some((mask_dims, _)), Some(dims)) = (&mask, shape_of(heights))
+            && *mask_dims != dims
+        {
+            return Err(mask_shape_error(*mask_dims, dims).into());
+        }
+        let ((rows, cols), values) = heights_of(heights, copy)?;
+        let mask = match mask {
+            Some((dims, _)) if dims != (rows, cols) => {
+                return Err(mask_shape_error(dims, (rows, cols)).into());
+            }
+            Some((_, m)) => Some(m),
+            None => None,
+        };
+        let cell_y_m = cell_y_m.unwrap_or(cell_x_m);
+        let dem = match values {
+            HeightsIn::Shared(buf) => {
+                let lent = Dem::from_shared(cols, rows, cell_x_m, cell_y_m, buf, mask);
+                if lent.is_err() {
+                    // Refused (a NaN, a bad cell size): the array is the caller's again.
+                    let kw = PyDict::new(heights.py());
+                    kw.set_item("write", true)?;
+                    heights.call_method("setflags", (), Some(&kw))?;
+                }
+                lent
+            }
+            HeightsIn::Copied(v) => Dem::with_nodata(cols, rows, cell_x_m, cell_y_m, v, mask),
+        }?
+        .with_origin([origin_m.0, origin_m.1]);
+        let dem = match frame {
+            Some(f) => dem.with_map_frame(f),
+            None => dem,
+        };
+        Ok(Self {
+            inner: Arc::new(dem),
+        })
+    }
+
+    /// Whether the heights are a numpy array's memory lent without a copy (see `Dem()`).
+    #[getter]
+    fn shares_heights(&self) -> bool {
+        self.inner.shares_heights()
+    }
+
+    /// The georeference, how DEM-frame points lie in the file's CRS, as a dict: `kind`
+    /// "affine" (a projected CRS: `map = origin_map + x * x_axis_map + y * y_axis_map`,
+    /// metres; north-up is origin (0, 0), axes (1, 0) and (0, -1)) or "geographic"
+    /// (longitude/latitude through the azimuthal equidistant projection centred at
+    /// `lat0_rad`, `lon0_rad` on a sphere of `radius_m`).
+    #[getter]
+    fn map_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        map_frame_dict(py, self.inner.map_frame())
+    }
+
+    /// Map coordinates of the DEM-frame point `p_in_dem` (x, y metres): (E, N) metres, or
+    /// (longitude, latitude) degrees for a geographic frame.
+    fn dem_to_map(&self, p_in_dem: (f64, f64)) -> Result<(f64, f64)> {
+        let [a, b] = self.inner.dem_to_map([p_in_dem.0, p_in_dem.1])?;
+        Ok((a, b))
+    }
+
+    /// The DEM-frame point (x, y metres) of the map coordinates `p_in_map` (as
+    /// `dem_to_map` gives them); what `Planner.plan` takes as anchor and goal.
+    fn map_to_dem(&self, p_in_map: (f64, f64)) -> Result<(f64, f64)> {
+        let [x, y] = self.inner.map_to_dem([p_in_map.0, p_in_map.1])?;
+        Ok((x, y))
+    }
+
+    /// Reads a DEM file (GeoTIFF, ESRI ASCII grid, NumPy .npy, PDS3 .IMG/.LBL). `window`:
+    /// (x_min, y_min, x_max, y_max) in the file's CRS (easting/northing metres, or
+    /// longitude/latitude degrees for a geographic grid), only that part read. A geographic
+    /// grid is resampled to a local metric grid (azimuthal equidistant about the window's
+    /// centre; `map_frame` gives lon/lat back) with cells of `resample_cell_m` (default: the
+    /// file's north-south cell) on a body of radius `body_radius_m` (default: the file's, or
+    /// the body's it names; `DemError` when neither is known).
+    #[staticmethod]
+    #[pyo3(signature = (path, *, window = None, body_radius_m = None, resample_cell_m = None))]
+    fn read(
+        py: Python<'_>,
+        path: PathBuf,
+        window: Option<(f64, f64, f64, f64)>,
+        body_radius_m: Option<f64>,
+        resample_cell_m: Option<f64>,
+    ) -> Result<Self> {
+        let opts = axel_terrain::LoadOptions {
+            window: window.map(|(a, b, c, d)| [a, b, c, d]),
+            cell_m: resample_cell_m,
+            body_radius_m,
+            ..axel_terrain::LoadOptions::default()
+        };
+        let dem = progress::run(py, None, progress::On::Pool, move |_| {
+            axel_terrain::load_dem(&path, &opts).map(|l| l.dem)
+        })??;
+        Ok(Self {
+            inner: Arc::new(dem),
+        })
+    }
+
+    /// A DEM from an open rasterio dataset (band `band`; its mask as no-data): metric,
+    /// north-up or rotated with any positive cell sizes (kept in `map_frame`; sheared and
+    /// mirrored transforms raise `DemError`), or geographic (north-up lon/lat), resampled to
+    /// a local metric grid as `Dem.read` resamples a geographic file, by the same code:
+    /// `window` (lon_min, lat_min, lon_max, lat_max) degrees, cells of `resample_cell_m`
+    /// (default: the dataset's north-south cell), on a sphere of `body_radius_m` (default:
+    /// the CRS's radius, or its ellipsoid's Gaussian mean radius at the window's centre).
+    /// Needs rasterio only to open the dataset; see `axel.terrain`.
+    #[staticmethod]
+    #[pyo3(signature = (dataset, band = 1, *, body_radius_m = None, resample_cell_m = None, window = None))]
+    fn from_rasterio<'py>(
+        dataset: &Bound<'py, PyAny>,
+        band: usize,
+        body_radius_m: Option<f64>,
+        resample_cell_m: Option<f64>,
+        window: Option<(f64, f64, f64, f64)>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let py = dataset.py();
+        let kw = PyDict::new(py);
+        kw.set_item("body_radius_m", body_radius_m)?;
+        kw.set_item("resample_cell_m", resample_cell_m)?;
+        kw.set_item("window", window)?;
+        py.import("axel.terrain")?
+            .getattr("_dem_from_rasterio")?
+            .call((dataset, band), Some(&kw))
+    }
+
+    /// The DEM as an `xarray.DataArray` (dims ("y", "x"), coordinates in metres, DEM frame);
+    /// needs xarray.
+    fn to_xarray<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("axel.terrain")?
+            .call_method1("_dem_to_xarray", (slf,))
+    }
+
+    /// Pickles as its heights, cell sizes, origin, no-data mask and georeference, rebuilt by
+    /// `_dem_from_pickle` (`pickle`).
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<crate::Reduce<'py, Bound<'py, PyTuple>>> {
+        let py = slf.py();
+        let this = slf.get();
+        let kw = PyDict::new(py);
+        kw.set_item("map_frame", this.map_frame(py)?)?;
+        let args = (
+            Self::heights(slf)?,
+            this.inner.cell_x_m(),
+            this.inner.cell_y_m(),
+            this.origin_m(),
+            this.nodata(py)?,
+            kw,
+        )
+            .into_pyobject(py)?;
+        Ok((py.import("axel._axel")?.getattr("_dem_from_pickle")?, args))
+    }
+
+    /// Writes the DEM; the format follows the extension.
+    fn write(&self, py: Python<'_>, path: PathBuf) -> Result<()> {
+        py.detach(|| axel_terrain::write_dem(&self.inner, &path))
+            .map_err(Into::into)
+    }
+
+    /// Heights as a read-only (rows, cols) float32 array: a view of the DEM's own storage
+    /// (no copy) when it has no no-data cells, else a copy with NaN in the no-data cells.
+    /// `.copy()` it to edit.
+    #[getter]
+    fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let py = slf.py();
+        let dem = &slf.get().inner;
+        let shape = (dem.height(), dem.width());
+        let array = if let Some(mask) = dem.nodata_mask() {
+            let mut values = dem.heights().to_vec();
+            for (h, &hole) in values.iter_mut().zip(mask) {
+                if hole {
+                    *h = f32::NAN;
+                }
+            }
+            values.into_pyarray(py).reshape([shape.0, shape.1])?
+        } else {
+            let view = ArrayView2::from_shape(shape, dem.heights())
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            #[allow(unsafe_code, reason = "a zero-copy view of the DEM's heights")]
+            // SAFETY: the memory is the heights Vec inside the `Arc<Dem>` this frozen `Dem`
+            // holds; nothing mutates or reallocates it while the `Dem` lives, and the array
+            // keeps the `Dem` alive (its base). It is made read-only just below.
+            unsafe {
+                PyArray2::borrow_from_array(&view, slf.clone().into_any())
+            }
+        };
+        let kw = PyDict::new(py);
+        kw.set_item("write", false)?;
+        array.call_method("setflags", (), Some(&kw))?;
+        Ok(array)
+    }
+
+    /// The no-data mask as a (rows, cols) bool array (`True` = no data), or None.
+    #[getter]
+    pub(super) fn nodata<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArray2<bool>>>> {
+        self.inner
+            .nodata_mask()
+            .map(|mask| {
+                mask.to_vec()
+                    .into_pyarray(py)
+                    .reshape([self.inner.height(), self.inner.width()])
+            })
+            .transpose()
+    }
+
+    /// Number of columns (x).
+    #[getter]
+    fn width(&self) -> usize {
+        self.inner.width()
+    }
+
+    /// Number of rows (y).
+    #[getter]
+    fn height(&self) -> usize {
+        self.inner.height()
+    }
+
+    /// (rows, cols), as numpy.
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        (self.inner.height(), self.inner.width())
+    }
+
+    /// Cell size across the slope, metres.
+    #[getter]
+    fn cell_x_m(&self) -> f64 {
+        self.inner.cell_x_m()
+    }
+
+    /// Cell size down the slope, metres.
+    #[getter]
+    fn cell_y_m(&self) -> f64 {
+        self.inner.cell_y_m()
+    }
+
+    /// Centre of cell (0, 0), metres.
+    #[getter]
+    fn origin_m(&self) -> (f64, f64) {
+        let [x, y] = self.inner.origin_m();
+        (x, y)
+    }
+
+    /// Number of no-data cells.
+    #[getter]
+    fn nodata_count(&self) -> usize {
+        self.inner.nodata_count()
+    }
+
+    /// The sub-grid of `width` columns from `col0` and `height` rows from `row0`.
+    fn window(&self, col0: usize, row0: usize, width: usize, height: usize) -> Result<Self> {
+        let inner = self.inner.window(col0, row0, width, height)?;
+        Ok(Self {
+            inner: Arc::new(inner),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Dem({} x {}, cell {} x {} m, {} no-data)",
+            self.inner.width(),
+            self.inner.height(),
+            self.inner.cell_x_m(),
+            self.inner.cell_y_m(),
+            self.inner.nodata_count()
+        )
+    }
+}
+
+/// The nodata mask's shape differs from the heights'.
+fn mask_shape_error(mask: (usize, usize), heights: (usize, usize)) -> PyErr {
+    PyValueError::new_err(format!(
+        "nodata mask shape {mask:?} differs from heights shape {heights:?}"
+    ))
+}

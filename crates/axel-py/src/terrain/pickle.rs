@@ -1,0 +1,38 @@
+//! Unpickling a `Dem`: `_dem_from_pickle` rebuilds it from what `Dem.__reduce__` sends (the
+//! constructor's arguments, the georeference as a keyword).
+//!
+//! May touch: the `Dem` wrapper (`dem`), pyo3.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::Result;
+use crate::terrain::dem::PyDem;
+
+/// Unpickles a `Dem` (what `Dem.__reduce__` sends: the constructor's arguments with the
+/// georeference as a keyword).
+#[pyfunction]
+#[pyo3(name = "_dem_from_pickle")]
+pub fn dem_from_pickle(
+    heights: &Bound<'_, PyAny>,
+    cell_x_m: f64,
+    cell_y_m: f64,
+    origin_m: (f64, f64),
+    nodata: Option<&Bound<'_, PyAny>>,
+    kw: &Bound<'_, PyDict>,
+) -> Result<PyDem> {
+    let frame = kw
+        .get_item("map_frame")?
+        .map(Bound::cast_into::<PyDict>)
+        .transpose()
+        .map_err(PyErr::from)?;
+    PyDem::new(
+        heights,
+        cell_x_m,
+        Some(cell_y_m),
+        origin_m,
+        nodata,
+        frame.as_ref(),
+        false,
+    )
+}
