@@ -141,7 +141,7 @@ pub enum FieldValue<'a> {
     /// An optional field that is not there.
     Absent,
     /// Every sleeve's failure of an infeasible case.
-    Infeasibility(&'a crate::plan::Infeasibility),
+    Infeasibility(&'a crate::model::Infeasibility),
     /// The operating system's error.
     Io(&'a std::io::Error),
     /// The axel-dyn error this one passes on.
@@ -300,7 +300,7 @@ mod tests {
 
     #[test]
     fn every_variant_lists_its_kind_and_all_its_fields() {
-        let infeasible = crate::plan::Infeasibility {
+        let infeasible = crate::model::Infeasibility {
             anchor: [1.5, -2.0],
             goal: [30.0, 40.0],
             sleeves_considered: 3,
