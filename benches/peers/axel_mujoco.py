@@ -6,13 +6,19 @@ Entry points:
   ``tendon_limit_force(...)``: the original settled tethered-slope case (``Scenario::tethered_slope``
   with a rigid tendon limit); used by benches/peers/mujoco_step.py.
 - ``Peer(rover, slope_rad, ...)``: a general model of the same rover -- chassis (body and, when
-  the caster is rigid, the arm) on a free joint, the caster arm on its own hinge with the same
-  PD hold as axel (joint stiffness ``kp`` about its start angle and damping ``kd``), two wheels
-  on hinges (free with viscous drag, PD-held, or welded), and the tether as the SAME unilateral
-  spring-damper as axel (``k = EA / l_t``, ``c = 2 zeta sqrt(k m)``, Axel 1's drum reeling with the
-  caster angle, ``l_t = l_t0 + r_b (theta_c - theta_c0)``) applied each step through the tendon
-  Jacobian. Everything else -- rigid-body dynamics, wheel-ground contact and friction, the
-  integrator -- is MuJoCo's own. ``Peer.run(seconds)`` returns time histories.
+  the caster is rigid, the arm) on a free joint, the caster arm on its own hinge held by a joint
+  spring and damper about its start angle (or free, or rigid), two wheels on hinges (free with
+  viscous drag, spring-held, or welded), and the tether as MuJoCo's own element: a spatial
+  tendon from the caster tip to the anchor site with the cord's stiffness ``EA / l0`` (the
+  material's axial rigidity over the unstretched length) and a dead-band ``springlength="0 l0"``,
+  so that it pulls only when stretched beyond ``l0`` and never pushes (one-sided; a damping
+  coefficient, if given, is MuJoCo's tendon damping, which acts slack or taut). Nothing of
+  axel's tether law is restated: no force is applied by this script. Rigid-body dynamics,
+  wheel-ground contact and friction, the tendon and the integrator are MuJoCo's own; the
+  inertias are MuJoCo's from the geoms (body a solid cylinder the wheel base long, arm a thin
+  capsule) except the wheels', given as thin rims (the rover's description: a cleated rim on a
+  hub, whose mass sits at the radius; no MuJoCo primitive is a ring). ``Peer.run(seconds)``
+  returns time histories.
 
 ``rover`` is a mapping with the fields of ``axel.Rover`` (``Rover.to_json()``), SI units.
 
@@ -131,20 +137,22 @@ class Peer:
     heading_rad: float = 0.0
     #: Arm pitch psi at t = 0 (axel's theta_c with beta = 0).
     arm_rad: float = 0.0
-    #: "free" (viscous drag ``wheel_kd``), "hold" (PD ``wheel_kp``/``wheel_kd``) or "welded".
+    #: "free" (viscous drag ``wheel_kd``), "hold" (spring ``wheel_kp``, damper ``wheel_kd``) or "welded".
     wheels: str = "free"
     wheel_kp: float = 0.0
     wheel_kd: float = 0.0
-    #: "hold" (PD ``caster_kp``/``caster_kd`` about ``arm_rad``), "free" or "rigid".
+    #: "hold" (spring ``caster_kp``, damper ``caster_kd`` about ``arm_rad``), "free" or "rigid".
     caster: str = "hold"
     caster_kp: float = 0.0
     caster_kd: float = 0.0
     #: Anchor in axel's slope frame (z into the slope) or None (untethered).
     anchor_in_slope: tuple[float, float, float] | None = None
-    #: Unreeled tether length at t = 0 [m].
+    #: Unstretched tether length l0 [m] (the tendon's dead-band ends there).
     tether_length_m: float = 0.0
-    #: Whether the tether reels with the caster angle (Axel 1's body winch).
-    body_winch: bool = False
+    #: The cord's axial rigidity EA [N]; None: the rover's ``tether_axial_rigidity``.
+    tether_ea_n: float | None = None
+    #: MuJoCo tendon damping [N s/m] (two-sided: it acts while slack too); 0 by default.
+    tether_damping_ns_m: float = 0.0
     #: MuJoCo time step [s] and contact softness (solref time constant) [s].
     timestep: float = 5e-4
     solref_s: float = 0.002
@@ -152,6 +160,11 @@ class Peer:
     wheel_half_width: float = 0.005
     gravity: float | None = None
     _model: object = field(default=None, init=False, repr=False)
+
+    def tether_stiffness(self) -> float:
+        """The tendon's stiffness ``EA / l0`` [N/m]."""
+        ea = self.rover["tether_axial_rigidity"] if self.tether_ea_n is None else self.tether_ea_n
+        return ea / self.tether_length_m
 
     def xml(self) -> str:
         """The MJCF text."""
@@ -162,7 +175,6 @@ class Peer:
         gx, gz = -g * math.sin(self.slope_rad), -g * math.cos(self.slope_rad)
         c, s = math.cos(self.arm_rad), math.sin(self.arm_rad)
         yaw_deg = -math.degrees(self.heading_rad)
-        body_len = 2.0 * wb - 2.0 * self.wheel_half_width - 0.02
         arm_geom = (f'<geom name="arm" type="capsule" fromto="{rb * c} 0 {rb * s} {lc * c} 0 {lc * s}" '
                     f'size="0.005" mass="{r["caster_mass"]}" contype="0" conaffinity="0"/>'
                     f'<site name="tip" pos="{lc * c} 0 {lc * s}" size="0.01"/>')
@@ -174,18 +186,9 @@ class Peer:
             caster_xml = (f'<body name="caster"><joint name="theta_c" type="hinge" axis="0 -1 0" '
                           f'stiffness="{stiff}" damping="{damp}"/>{arm_geom}</body>')
 
-        # Inertias as axel's rover.rs has them (not MuJoCo's solid-geom defaults): wheel a thin
-        # shell (spin m r_w^2, about a diameter m r_w^2 / 2), body a uniform cylinder of the
-        # wheel base's length (pitch m r_b^2 / 2, yaw m (3 r_b^2 + w^2) / 12).
         mw = r["wheel_mass"]
         wheel_inertial = (f'<inertial pos="0 0 0" mass="{mw}" '
                           f'diaginertia="{0.5 * mw * rw * rw} {mw * rw * rw} {0.5 * mw * rw * rw}"/>')
-        mb = r["body_mass"]
-        yaw = mb * (3.0 * rb * rb + r["wheel_base"] ** 2) / 12.0
-        body_inertial = (f'<inertial pos="0 0 0" mass="{mb}" '
-                         f'diaginertia="{yaw} {0.5 * mb * rb * rb} {yaw}"/>')
-        if self.caster == "rigid":
-            body_inertial = ""
 
         def wheel(name: str, y: float) -> str:
             geom = (f'{wheel_inertial}<geom type="cylinder" size="{rw} {self.wheel_half_width}" '
@@ -201,10 +204,13 @@ class Peer:
         if self.anchor_in_slope is not None:
             ax, ay, az = self.anchor_in_slope
             anchor_site = f'<site name="anchor" pos="{ax} {-ay} {-az}" size="0.01"/>'
-            tendon = ('<tendon><spatial name="tether"><site site="tip"/><site site="anchor"/>'
-                      '</spatial></tendon>')
+            l0 = self.tether_length_m
+            tendon = (f'<tendon><spatial name="tether" stiffness="{self.tether_stiffness()}" '
+                      f'springlength="0 {l0}" damping="{self.tether_damping_ns_m}">'
+                      '<site site="tip"/><site site="anchor"/></spatial></tendon>')
         # Wheel 1 (axel's left) sits at +w_b along axel's axle (sin a, -cos a, 0): in this
-        # frame (y flipped) that is +w_b along the chassis' local +y.
+        # frame (y flipped) that is +w_b along the chassis' local +y. The body's geom is the
+        # wheel base long (its inertia MuJoCo's solid cylinder's); it collides with nothing.
         return f"""
 <mujoco model="axel_peer">
   <option timestep="{self.timestep}" gravity="{gx} 0 {gz}" noslip_iterations="30" cone="elliptic" jacobian="dense"/>
@@ -214,8 +220,7 @@ class Peer:
     {anchor_site}
     <body name="chassis" pos="0 0 {rw}" euler="0 0 {yaw_deg}">
       <freejoint/>
-      {body_inertial}
-      <geom name="body" type="cylinder" size="{rb} {0.5 * body_len}" euler="90 0 0"
+      <geom name="body" type="cylinder" size="{rb} {wb}" euler="90 0 0"
             mass="{r['body_mass']}" contype="0" conaffinity="0"/>
       {caster_xml}
       {wheel("wheel1", wb)}
@@ -227,48 +232,29 @@ class Peer:
 """
 
     def run(self, seconds: float, record_every: int = 1) -> dict[str, np.ndarray]:
-        """Simulates ``seconds``; returns ``time``, ``tension``, ``x``, ``y`` (chassis in axel's
-        slope frame), ``psi`` (arm pitch) and ``wheel_load`` (N, 2) [N] (normal contact force
-        per wheel, axel's left/right)."""
+        """Simulates ``seconds``; returns ``time``, ``tension`` (the tendon's spring force
+        ``k (L - l0)`` while stretched, from MuJoCo's tendon length), ``x``, ``y``, ``vx``
+        (chassis in axel's slope frame), ``psi`` (arm pitch) and ``wheel_load`` (N, 2) [N]
+        (normal contact force per wheel, axel's left/right)."""
         import mujoco
 
         model = mujoco.MjModel.from_xml_string(self.xml())
         data = mujoco.MjData(model)
-        r = self.rover
-        m = total_mass(r)
         tethered = self.anchor_in_slope is not None
-        caster_dof = None
-        if self.caster != "rigid":
-            caster_dof = model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "theta_c")]
-            caster_qpos = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "theta_c")]
         wheel_body = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n) for n in ("wheel1", "wheel2")]
         chassis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
         arm_body = chassis if self.caster == "rigid" else mujoco.mj_name2id(
             model, mujoco.mjtObj.mjOBJ_BODY, "caster")
+        if tethered:
+            k = float(model.tendon_stiffness[0])
+            l0 = float(model.tendon_lengthspring[0][1])
         steps = int(round(seconds / model.opt.timestep))
-        out: dict[str, list] = {k: [] for k in ("time", "tension", "x", "y", "psi", "wheel_load")}
+        out: dict[str, list] = {k: [] for k in ("time", "tension", "x", "y", "vx", "psi", "wheel_load")}
         force6 = np.zeros(6)
-        for k in range(steps + 1):
-            mujoco.mj_step1(model, data)
-            tension = 0.0
-            data.qfrc_applied[:] = 0.0
-            if tethered:
-                length = data.ten_length[0]
-                speed = data.ten_velocity[0]
-                theta = data.qpos[caster_qpos] if (self.body_winch and caster_dof is not None) else 0.0
-                l_t = self.tether_length_m + (r["body_radius"] * theta if self.body_winch else 0.0)
-                lt_rate = (r["body_radius"] * data.qvel[caster_dof]) if (
-                    self.body_winch and caster_dof is not None) else 0.0
-                stiff = r["tether_axial_rigidity"] / max(l_t, 0.2)
-                damp = 2.0 * r["tether_damping_ratio"] * math.sqrt(stiff * m)
-                stretch = length - l_t
-                if stretch > 0.0:
-                    tension = max(stiff * stretch + damp * (speed - lt_rate), 0.0)
-                jac = np.asarray(data.ten_J).reshape(model.ntendon, model.nv)[0]
-                data.qfrc_applied[:] = -tension * jac
-                if self.body_winch and caster_dof is not None:
-                    data.qfrc_applied[caster_dof] += tension * r["body_radius"]
-            if k % record_every == 0:
+        mujoco.mj_forward(model, data)
+        for step in range(steps + 1):
+            if step % record_every == 0:
+                tension = k * max(float(data.ten_length[0]) - l0, 0.0) if tethered else 0.0
                 loads = [0.0, 0.0]
                 for i in range(data.ncon):
                     con = data.contact[i]
@@ -285,7 +271,8 @@ class Peer:
                 out["tension"].append(tension)
                 out["x"].append(float(xpos[0]))
                 out["y"].append(float(-xpos[1]))
+                out["vx"].append(float(data.qvel[0]))
                 out["psi"].append(math.atan2(tip_dir[2], horiz))
                 out["wheel_load"].append(loads)
-            mujoco.mj_step2(model, data)
+            mujoco.mj_step(model, data)
         return {k: np.asarray(v) for k, v in out.items()}

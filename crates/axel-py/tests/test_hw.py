@@ -23,12 +23,17 @@ G = 9.80665
 
 def test_parked_tension_matches_the_slope_statics():
     rover = SimRover(seed=1)
-    rover.run(0.3)
-    assert rover.drive_states == ["operation-enabled"] * 4
-    # Hanging on a tether parallel to a 30° slope, wheels holding no load: T = m g sin θ,
-    # plus what the held wheels and caster carry (within 10 %); the loop's set-point is 250 N.
+    # The plant alone, before the tension loop has run a cycle: the rover was set down just
+    # taut on a tether parallel to the 30° slope and settled on it with free (damped) wheels,
+    # so it hangs at the statics, T = m g sin θ (222 N), to the settling's 1e-4; 1 %. The
+    # loop's set-point (250 N, 12 % away) cannot pass for it.
     statics = MASS_KG * G * math.sin(math.radians(30))
-    assert rover.true_tension_n == pytest.approx(statics, rel=0.15)
+    assert rover.time_s < 0.25
+    assert rover.true_tension_n == pytest.approx(statics, rel=0.01)
+    # Then the loop takes over and holds its set-point (the wheels take up the difference).
+    rover.run(3.0)
+    assert rover.drive_states == ["operation-enabled"] * 4
+    assert rover.true_tension_n == pytest.approx(250.0, rel=0.02)
     # The master's measurement (load cell through its calibration) agrees with the plant.
     assert rover.tension_n == pytest.approx(rover.true_tension_n, abs=10.0)
 
