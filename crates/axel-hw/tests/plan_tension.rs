@@ -1,12 +1,15 @@
-//! The executor against the plan's own predictions: the simulated plant set up as a real
-//! planner plan has it at one of its waypoints (the plan's rover under lunar gravity, the
-//! slope of that waypoint's row, a₀ where the plan has it, the tether the plan has there:
-//! `executor::plant_setup`), then a stretch of the plan followed with the plan's predicted
-//! tension as the set-point. Checked: the plant, hanging at rest, carries the tension the
-//! closed form of the plan's statics gives (the weight's component along the heading,
-//! m g sin α cos θ, for a tether lying on the plane) — the plant's dynamics are an
-//! independent model of the same physics — and, driving, the measured tension stays within
-//! the tension loop's band of the prediction.
+//! The executor and the plant against the plan's own predictions: the simulated plant set up
+//! as a real planner plan has it at one of its waypoints (the plan's rover under lunar
+//! gravity, the slope of that waypoint's row, a₀ where the plan has it, the tether the plan
+//! has there: `executor::plant_setup`). Checked: the plant, hanging at rest, carries the
+//! tension the closed form of the plan's statics gives (the weight's component along the
+//! heading, m g sin α cos θ, for a tether lying on the plane) — the plant's dynamics are an
+//! independent model of the same physics; lowered by its spool alone at a steady rate (no
+//! tension loop: the tension is the physics'), it carries the plan's prediction at the
+//! plan's waypoints within 1 % on a plane, and on the crater wall within 1 % of the plane's
+//! statics plus the plan's rows' bounded difference from the plant's one plane; and,
+//! driven by the executor with the prediction as the tension loop's set-point, the measured
+//! tension stays within the loop's band of it (that the loop tracks its set-point).
 
 mod common;
 
@@ -156,6 +159,105 @@ fn follow(
     reports
 }
 
+/// What the spool-lowered plant measured where a plan's waypoint is.
+#[derive(Debug, Clone, Copy)]
+struct Lowered {
+    /// The waypoint's index in the followed stretch.
+    index: usize,
+    /// The plan's prediction there \[N\].
+    predicted_n: f64,
+    /// The plant's tension when the rover was as far from its anchor as the waypoint \[N\].
+    measured_n: f64,
+    /// How far the rover then was from the waypoint (it goes straight down its tether, the
+    /// waypoint lies on the plan's path) \[m\].
+    off_m: f64,
+    /// The plan's statics for the waypoint on the plant's one plane, m g sin α_plant cos θ
+    /// (θ the tether's angle from up-slope at the waypoint) \[N\]: what the plan would
+    /// predict there were its rows all the plant's plane.
+    on_plane_n: f64,
+}
+
+/// Reel rate the spool lowers the rover at \[m/s\], and the time it ramps up over \[s\].
+const LOWER_M_S: f64 = 0.2;
+const LOWER_RAMP_S: f64 = 2.0;
+
+/// The plan's prediction tested, the tension not servoed: the plant alone (no master, no
+/// tension loop), set up hanging where `plan` has the rover at its descent waypoint `start`
+/// and settled, is lowered by its spool alone at a steady reel rate (ramped up over 2 s) —
+/// a winch lowering a rover that rolls freely: the wheels only damp their speed relative to
+/// the reel rate (`τ = −k_d (φ̇ − l̇ / r_w)`, zero while the rover rolls at the rate the
+/// spool pays out, so they carry no load then; they damp the body's pitch and the speed's
+/// transient), the caster held where it settled (a stiff PD, as `Scenario::tethered_slope`
+/// holds it), the spool a rate servo — for `metres` of tether. The tension is then what
+/// gravity, rolling and the tether make of it; it is read where the rover is as far from
+/// its anchor as each of the plan's waypoints over that stretch (the rover goes straight
+/// down its tether: on a plan whose path runs straight from the anchor that is the
+/// waypoint itself, `off_m` says how far it was).
+fn lowered(plan: &axel_plan::Plan, start: usize, metres: f64) -> Vec<Lowered> {
+    let rover = axel_plan::PlanParams::default().rover;
+    let setup = plant_setup(plan, Leg::Descent, start, &rover).unwrap();
+    let input = common::first_metres(
+        &PlanInput::from_plan_at(plan, Leg::Descent, start, 0.1).unwrap(),
+        metres,
+    );
+    let mut plant = axel_hw::sim::plant::Plant::hanging(&setup, 1e-3).unwrap();
+    plant.settle_until_still(10.0).unwrap();
+    let pull = setup
+        .immediate_in_slope_m
+        .unwrap_or(setup.anchor0_in_slope_m);
+    let theta_c0 = plant.output().caster.0;
+    let kp = rover.caster_torque_max / 0.05;
+    let arm = rover.body_radius + rover.caster_half_length();
+    let kd = 2.0 * (kp * (rover.caster_inertia() + rover.caster_mass * arm * arm)).sqrt();
+    let wheel_kd = 0.2 * rover.wheel_torque_max;
+    let dist = |p: [f64; 2]| (p[0] - pull[0]).hypot(p[1] - pull[1]);
+    let mut last = plant.output();
+    let mut prev_d = dist([last.x, last.y]);
+    let mut targets: Vec<(usize, f64)> = input
+        .waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, w)| (i, dist(w.p_in_slope_m)))
+        .filter(|&(_, d)| d > prev_d + 0.5)
+        .collect();
+    assert!(!targets.is_empty(), "no waypoint to lower the rover to");
+    let sa = setup.slope.sin();
+    let mut out = Vec::new();
+    let dt = 1e-3;
+    let mut t = 0.0;
+    while let Some(&(i, d_target)) = targets.first() {
+        t += dt;
+        let rate = LOWER_M_S * (t / LOWER_RAMP_S).min(1.0);
+        let (th, thd) = last.caster;
+        let tau_c = -kp * (th - theta_c0) - kd * thd;
+        let wheel = |w: (f64, f64)| -wheel_kd * (w.1 - rate / rover.wheel_radius);
+        last = plant
+            .step([wheel(last.wheels[0]), wheel(last.wheels[1])], tau_c, rate)
+            .unwrap();
+        let d = dist([last.x, last.y]);
+        if prev_d < d_target && d >= d_target {
+            let w = &input.waypoints[i];
+            let p = w.p_in_slope_m;
+            let to_pull = [pull[0] - p[0], pull[1] - p[1]];
+            let cos_theta = to_pull[0] / to_pull[0].hypot(to_pull[1]);
+            out.push(Lowered {
+                index: i,
+                predicted_n: w.tension_n,
+                measured_n: last.tension,
+                off_m: (last.x - p[0]).hypot(last.y - p[1]),
+                on_plane_n: rover.weight() * sa * cos_theta,
+            });
+            targets.remove(0);
+        }
+        prev_d = d;
+        assert!(t < 600.0, "the rover did not reach {d_target} m from its anchor");
+    }
+    for l in &out {
+        eprintln!("{l:?}");
+    }
+    out
+}
+
 #[test]
 fn a_plan_on_a_plane_is_followed_at_its_predicted_tension() {
     // `axel plan`'s descent on a plain 30° plane, 55 m down the rows and 10 m across; the
@@ -189,6 +291,13 @@ fn a_plan_on_the_synthetic_crater_wall_is_followed_at_its_predicted_tension() {
         .fold(0.0, f64::max);
     eprintln!(
         "rows vs the plant's plane over the stretch: ≤ {worst:.2} N of the weight's component"
+    );
+    // The plant's one plane stands in for the rows only while they differ little over the
+    // stretch: at most 5 % of the start's prediction (here the rows steepen by ≈ 1.6°).
+    let predicted = plan.descent[start].tension_n.unwrap();
+    assert!(
+        worst <= 0.05 * predicted,
+        "the rows differ from the plant's plane by {worst} N over the stretch ({predicted} N predicted)"
     );
 }
 
@@ -367,4 +476,70 @@ fn a_planner_plans_ascent_unwraps_the_box_where_the_plan_does() {
     // 12 N; the lying part laid unstrained at the set-up dropped the tension by ≈ 8 N.
     let (jump, at) = common::largest_tension_step(&r.drain_records().0);
     assert!(jump < 5.0, "largest change in a cycle {jump} N at {at} s");
+}
+
+/// How close the lowered plant's tension comes to the statics it hangs at \[fraction\]. At a
+/// steady reel rate the rover does not accelerate and the wheels' damper carries only the
+/// speed the tether's growing stretch adds (`v T / EA`, ~10⁻⁵ of the speed: millinewtons);
+/// the tether's own damping sees the same rate. What is left is geometry the closed form
+/// leaves out: the arm pitched a few degrees below the plane by its weight (the tether
+/// then leaves the tip at ~0.004 rad from the plane: 10⁻⁵), the heading's slow drift
+/// (≈ 0.1 %, measured), and the settling's 10⁻⁴. 1 %.
+const LOWERED_REL: f64 = 0.01;
+
+#[test]
+fn a_plan_on_a_plane_lowered_on_its_spool_hangs_at_its_predicted_tension() {
+    // The same plan as above; the plant set up where the tether is 10 m long and lowered
+    // 6 m at 0.2 m/s (its path straight from a₀, as the plan's). The prediction is
+    // m g sin 30° cos θ with lunar g (≈ 36 N): the measured tension, not servoed, within 1 %.
+    // A prediction off by the arm's weight, by lunar against Earth's gravity or by cos θ
+    // would miss it by far more.
+    let t = 30f64.to_radians().tan();
+    let dem = axel_terrain::Dem::from_fn(100, 80, 1.0, 1.0, |_, y| -y * t).unwrap();
+    let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+    let plan = planner.plan([50.0, 5.0], [60.0, 60.0]).unwrap();
+    let start = start_with_tether(&plan, 10.0);
+    let lowered = lowered(&plan, start, 6.0);
+    assert!(lowered.len() >= 2, "{lowered:?}");
+    for l in &lowered {
+        // The rover went down the plan's path (within the 5 cm the set-up's settling yawed
+        // it): the comparison is at the waypoint.
+        assert!(l.off_m < 0.05, "{l:?}");
+        assert!(
+            (l.measured_n - l.predicted_n).abs() <= LOWERED_REL * l.predicted_n,
+            "{l:?}"
+        );
+    }
+}
+
+#[test]
+fn a_plan_on_the_crater_wall_lowered_on_its_spool_hangs_at_its_predicted_tension() {
+    // The embedded wall's plan as above, the plant set up where the tether is 10 m long on
+    // that waypoint's row plane, lowered 6 m. The plant has that one plane; the plan's rows
+    // vary: each waypoint's prediction differs from the plan's statics on the plant's plane
+    // (m g sin α_plant cos θ at the waypoint) by `worst` at most, asserted small (≤ 5 % of
+    // the prediction; here ≈ 4 %, the rows steepening by ≈ 1.6° over the stretch) so that
+    // the comparison means something. The measured tension, not servoed, is the plane's
+    // statics within 1 %, hence the prediction within 1 % plus that difference.
+    let plan = common::crater_wall_plan();
+    let start = start_with_tether(&plan, 10.0);
+    let lowered = lowered(&plan, start, 6.0);
+    assert!(lowered.len() >= 2, "{lowered:?}");
+    let worst = lowered
+        .iter()
+        .map(|l| (l.predicted_n - l.on_plane_n).abs())
+        .fold(0.0, f64::max);
+    eprintln!("the plan's rows against the plant's plane: ≤ {worst:.3} N");
+    for l in &lowered {
+        assert!(worst <= 0.05 * l.predicted_n, "{worst} N against {l:?}");
+        assert!(l.off_m < 0.1, "{l:?}");
+        assert!(
+            (l.measured_n - l.on_plane_n).abs() <= LOWERED_REL * l.on_plane_n,
+            "{l:?}"
+        );
+        assert!(
+            (l.measured_n - l.predicted_n).abs() <= LOWERED_REL * l.predicted_n + worst,
+            "{l:?}"
+        );
+    }
 }
