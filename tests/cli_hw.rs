@@ -115,48 +115,89 @@ fn bad_input_is_refused_with_its_name() {
     }
 }
 
+/// The message log times (first, last) \[s\] of every complete chunk of an MCAP file, in file
+/// order, read from the records' framing (MCAP spec: after the 8-byte magic, records of an
+/// opcode byte and a little-endian u64 length; a Chunk (0x06) opens with its messages'
+/// start and end times, u64 nanoseconds); a truncated record ends the list. Chunks without
+/// messages (the schemas-only first flush) are left out.
+fn mcap_chunk_times(bytes: &[u8]) -> Vec<(f64, f64)> {
+    let u64_at = |i: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(bytes.get(i..i + 8)?.try_into().ok()?))
+    };
+    let mut out = Vec::new();
+    let mut i = 8;
+    while let (Some(&op), Some(len)) = (bytes.get(i), u64_at(i + 1)) {
+        let Some(end) = usize::try_from(len)
+            .ok()
+            .and_then(|l| (i + 9).checked_add(l))
+        else {
+            break;
+        };
+        if end > bytes.len() {
+            break;
+        }
+        if op == 0x06
+            && let (Some(first), Some(last)) = (u64_at(i + 9), u64_at(i + 17))
+            && last > 0
+        {
+            out.push((first as f64 * 1e-9, last as f64 * 1e-9));
+        }
+        i = end;
+    }
+    out
+}
+
 #[test]
 fn a_killed_recorder_loses_at_most_the_last_second() {
     let _one_at_a_time = realtime_turn();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("rec.mcap");
+    // Paced to the wall clock (`--realtime`), so that the log's own times are the clock the
+    // recorder flushes by (0.5 s of wall time; where the process falls behind, the log's
+    // clock runs slower and a flush covers less of it, never more).
     let mut child = axel()
-        .args(["hw", "sim", "--seconds", "600", "--quiet", "--record"])
+        .args([
+            "hw",
+            "sim",
+            "--realtime",
+            "--seconds",
+            "600",
+            "--quiet",
+            "--record",
+        ])
         .arg(&path)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // Watch the file grow: every growth is a flushed chunk.
-    let start = Instant::now();
-    let mut last_size = 0;
-    let mut growth_times = Vec::new();
-    while start.elapsed() < Duration::from_secs(8) {
-        let size = std::fs::metadata(&path).map_or(0, |m| m.len());
-        if size != last_size {
-            growth_times.push(Instant::now());
-            last_size = size;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    std::thread::sleep(Duration::from_secs(6));
     child.kill().unwrap();
     let _ = child.wait();
-    assert!(
-        growth_times.len() >= 4,
-        "the recorder flushed {} times in 8 s",
-        growth_times.len()
-    );
-    // After the first chunk, the gaps between flushes are at most a second (0.5 s nominal),
-    // so at most the last second was in memory when the process died.
-    let gaps: Vec<f64> = growth_times
-        .windows(2)
-        .skip(1)
-        .map(|w| (w[1] - w[0]).as_secs_f64())
-        .collect();
-    let worst = gaps.iter().copied().fold(0.0, f64::max);
-    assert!(worst <= 1.0, "largest gap between flushes {worst:.3} s");
-    // Everything up to the last complete chunk reads back, in order, on all three topics.
+    // The flushes as the file has them: every complete chunk with its messages' first and
+    // last log times. A flush every 0.5 s (at most 1 s) means consecutive chunks end at most
+    // 1 s of log time apart, so at most the last second was in memory when the process died.
     let bytes = std::fs::read(&path).unwrap();
+    let chunks = mcap_chunk_times(&bytes);
+    assert!(
+        chunks.len() >= 6,
+        "the recorder flushed {} chunks in 6 s: {chunks:?}",
+        chunks.len()
+    );
+    let gaps: Vec<f64> = chunks.windows(2).map(|w| w[1].1 - w[0].1).collect();
+    let worst = gaps.iter().copied().fold(0.0, f64::max);
+    assert!(
+        worst <= 1.0,
+        "largest gap between flushed chunks {worst:.3} s of log time: {chunks:?}"
+    );
+    // And the flushes went on through the run, not only at its start (the paced clock falls
+    // behind the wall's 6 s on a loaded machine: 0.4× with a debug build under a load of 12
+    // on 2 cores; so only a loose floor, 1 s).
+    let last = chunks.last().unwrap().1;
+    assert!(
+        last >= 1.0,
+        "the last chunk ends at {last:.3} s of log time"
+    );
+    // Everything up to the last complete chunk reads back, in order, on all three topics.
     let back = axel_hw::mcap_log::read_messages(&bytes).unwrap();
     assert!(!back.complete, "a killed recorder leaves no summary");
     let telemetry: Vec<_> = back
@@ -362,6 +403,32 @@ const HB_TIMEOUT_S: f64 = 0.5;
 /// Allowance for a frame's delivery over the link (both processes must be scheduled) \[s\].
 const LINK_S: f64 = 0.05;
 
+/// The most simulated time the devices may have given up by falling behind the wall clock
+/// (their report's `slipped_ms`) and the most a master cycle may have started late (its
+/// `jitter_max_us`) for a run's timing to be checked at all \[s\]: the bounds below widen by
+/// the measured values, so those are capped first (a quarter of the 1 s the checks span,
+/// and the link's allowance).
+const SLIPPED_MAX_S: f64 = 0.25;
+const LAG_MAX_S: f64 = LINK_S;
+
+/// The quick-stop requirement: every drive stopped within 20 ms of the cause \[s\].
+const QUICK_STOP_S: f64 = 0.020;
+
+/// The devices' `slipped` and the master's `lag` of a run \[s\], each checked against its cap.
+fn slipped_and_lag(run: &serde_json::Value, dev: &serde_json::Value) -> (f64, f64) {
+    let slipped = f(&dev["slipped_ms"]) * 1e-3;
+    let lag = f(&run["jitter_max_us"]) * 1e-6;
+    assert!(
+        slipped <= SLIPPED_MAX_S,
+        "the devices slipped {slipped} s behind the wall clock (cap {SLIPPED_MAX_S} s)"
+    );
+    assert!(
+        lag <= LAG_MAX_S,
+        "a master cycle started {lag} s late (cap {LAG_MAX_S} s)"
+    );
+    (slipped, lag)
+}
+
 /// The wall-clock tests (the `hw run` ones, each two processes in real time, and the two
 /// that run a simulation flat out or paced) run one at a time: their own load is what would
 /// make the real-time ones slip or stall.
@@ -484,15 +551,17 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
     // started): the supervisor's event, and every drive's acknowledgement, inside the
     // heartbeat timeout (a slower stop would look like a lost node).
     assert_eq!(run["trip"]["cause"], "operator-stop", "{run}");
-    let lag = f(&run["jitter_max_us"]) * 1e-6;
+    let (slipped, lag) = slipped_and_lag(&run, &dev);
     let stop_after = f(&run["trip"]["t_s"]) - enabled;
     assert!(
         (3.0..3.0 + 0.002 + lag).contains(&stop_after),
         "{stop_after}"
     );
+    // The master's own count, trip to the last drive's acknowledgement on its clock: the
+    // requirement plus the link's two crossings (the command out, the statusword back).
     let latency = f(&run["quick_stop_latency_ms"]);
     assert!(
-        latency < HB_TIMEOUT_S * 1e3,
+        latency <= (QUICK_STOP_S + 2.0 * LINK_S) * 1e3,
         "quick stop acknowledged after {latency} ms"
     );
     assert!(
@@ -510,17 +579,16 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
     // by the link and the master's lateness in seeing them enabled, earlier by the simulated
     // time that slipped when the devices' process fell behind the wall clock.
     let dev_stop = f(&dev["first_stop_s"]) - dev_enabled;
-    let slipped = f(&dev["slipped_ms"]) * 1e-3;
     assert!(
         dev_stop <= 3.0 + 2.0 * LINK_S + lag && dev_stop >= 3.0 - slipped - LINK_S,
         "{dev}"
     );
     // One quick stop for all: the master sends the drives' controlwords back to back, so on
-    // the devices' 1 ms ticks they may straddle a tick or a few, but all land within the
-    // issue's 20 ms bound for a quick stop.
+    // the devices' 1 ms ticks (simulated time) they may straddle a tick or a few, but all
+    // land within the 20 ms bound for a quick stop.
     let spread = f(&dev["all_stopped_s"]) - f(&dev["first_stop_s"]);
     assert!(
-        (0.0..=0.020).contains(&spread),
+        (0.0..=QUICK_STOP_S).contains(&spread),
         "stop spread {spread} s: {dev}"
     );
 
@@ -602,15 +670,25 @@ fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
     assert_eq!(trip["cause"], "emcy", "{run}");
     // On the devices' clock 0.6 s after enabling; on the master's, later by what slipped
     // and by the link, earlier by the master's lateness in seeing the drives enabled.
-    let slipped = f(&dev["slipped_ms"]) * 1e-3;
-    let lag = f(&run["jitter_max_us"]) * 1e-6;
+    let (slipped, lag) = slipped_and_lag(&run, &dev);
     let emcy_after = f(&trip["t_s"]) - enabled - 0.6;
     assert!(
         (-LINK_S - lag..LINK_S + slipped).contains(&emcy_after),
         "{run}\n{dev}"
     );
+    // The 20 ms requirement in simulated time, on the devices' clock: from the EMCY's
+    // injection (the faulted drive leaves operation enabled at once) to the last of the
+    // other three quick-stopped by the master — the EMCY's way to the master, its reaction
+    // and the quick stop's way back included (the devices' clock does not run while their
+    // process is stalled, the master's stalls count).
+    let fault_s = f(&dev["faults"][0]["t_s"]);
+    let all_stopped = f(&dev["all_stopped_s"]);
     assert!(
-        f(&run["quick_stop_latency_ms"]) < HB_TIMEOUT_S * 1e3,
+        f(&dev["first_stop_s"]) >= fault_s && all_stopped - fault_s <= QUICK_STOP_S,
+        "EMCY at {fault_s} s, every drive stopped at {all_stopped} s (devices' clock)\n{dev}"
+    );
+    assert!(
+        f(&run["quick_stop_latency_ms"]) <= (QUICK_STOP_S + 2.0 * LINK_S) * 1e3,
         "{run}"
     );
     let node = trip["node"].as_u64().unwrap() as usize;

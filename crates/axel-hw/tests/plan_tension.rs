@@ -250,7 +250,10 @@ fn lowered(plan: &axel_plan::Plan, start: usize, metres: f64) -> Vec<Lowered> {
             targets.remove(0);
         }
         prev_d = d;
-        assert!(t < 600.0, "the rover did not reach {d_target} m from its anchor");
+        assert!(
+            t < 600.0,
+            "the rover did not reach {d_target} m from its anchor"
+        );
     }
     for l in &out {
         eprintln!("{l:?}");
