@@ -497,56 +497,82 @@ mod tests {
         Ok(sets)
     }
 
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(32))]
-        /// The anchor-by-anchor walk and the whole-sleeve connectivity agree on every sleeve
-        /// of random box fields on a 30° plane, for several μ.
-        #[test]
-        fn walk_agrees_with_whole_sleeve_connectivity(
-            boxes in proptest::collection::vec((10.0f64..110.0, 15.0f64..110.0, 3.0f64..12.0), 1..8),
-            mu in 0.2f64..0.6,
-            gx in 20.0f64..100.0,
-        ) {
-            let t = 30f64.to_radians().tan();
-            let dem = Dem::from_fn(120, 130, 1.0, 1.0, |x, y| {
-                let up = boxes.iter().any(|&(bx, by, s)| x >= bx && x <= bx + s && y >= by && y <= by + s);
-                -y * t + if up { 2.0 } else { 0.0 }
-            }).unwrap();
-            let params = PlanParams {
-                controllability: ControllabilityChoice::Coulomb { mu },
-                ..PlanParams::default()
-            };
-            let planner = Planner::new(&dem, params).unwrap();
-            let (anchor, goal) = ([60.0, 3.0], [gx.round(), 125.0]);
-            let Ok(set) = planner.sleeves(anchor, goal, 6) else { return Ok(()) };
-            for k in 0..set.sleeves.len() {
-                let grid = planner.reach_grid(&set, k).unwrap();
-                let (Some(g), Some(a)) = (grid.index(goal[0] as usize, 125), grid.index(60, 3)) else {
-                    continue;
+    /// The anchor-by-anchor walk and the whole-sleeve connectivity agree on every sleeve
+    /// of random box fields on a 30° plane, for several μ. Cases whose field has no sleeve
+    /// between the points, and sleeves that miss a point, check nothing: the test counts the
+    /// sleeves it did compare and needs most cases to have given some.
+    #[test]
+    fn walk_agrees_with_whole_sleeve_connectivity() {
+        use proptest::test_runner::{Config, TestRunner};
+        const CASES: u32 = 64;
+        let strategy = (
+            proptest::collection::vec((10.0f64..110.0, 15.0f64..110.0, 3.0f64..12.0), 1..8),
+            0.2f64..0.6,
+            20.0f64..100.0,
+        );
+        let checked = std::cell::Cell::new((0usize, 0usize)); // (cases with a sleeve, sleeves)
+        TestRunner::new(Config::with_cases(CASES))
+            .run(&strategy, |(boxes, mu, gx)| {
+                let t = 30f64.to_radians().tan();
+                let dem = Dem::from_fn(120, 130, 1.0, 1.0, |x, y| {
+                    let up = boxes
+                        .iter()
+                        .any(|&(bx, by, s)| x >= bx && x <= bx + s && y >= by && y <= by + s);
+                    -y * t + if up { 2.0 } else { 0.0 }
+                })
+                .unwrap();
+                let params = PlanParams {
+                    controllability: ControllabilityChoice::Coulomb { mu },
+                    ..PlanParams::default()
                 };
-                if grid.flags[g] & IN_SLEEVE == 0 || grid.flags[a] & IN_SLEEVE == 0 {
-                    continue;
-                }
-                let got = walk(&grid, planner.angle_limits(), g, a, 1e9);
-                prop_assert_eq!(got.is_ok(), connected(&grid, g, a), "sleeve {}", k);
-                // The incremental walk equals the first one, set by set (as sets of cells).
-                let want = reference_walk(&grid, planner.angle_limits(), g, a, 1e9);
-                match (&got, &want) {
-                    (Ok(w), Ok(sets)) => {
-                        let got_sets: Vec<Vec<usize>> = w
-                            .sets()
-                            .map(|s| {
-                                let mut v = s.to_vec();
-                                v.sort_unstable();
-                                v
-                            })
-                            .collect();
-                        prop_assert_eq!(&got_sets, sets, "sleeve {}", k);
+                let planner = Planner::new(&dem, params).unwrap();
+                let (anchor, goal) = ([60.0, 3.0], [gx.round(), 125.0]);
+                let Ok(set) = planner.sleeves(anchor, goal, 6) else {
+                    return Ok(());
+                };
+                let mut sleeves = 0;
+                for k in 0..set.sleeves.len() {
+                    let grid = planner.reach_grid(&set, k).unwrap();
+                    let (Some(g), Some(a)) = (grid.index(goal[0] as usize, 125), grid.index(60, 3))
+                    else {
+                        continue;
+                    };
+                    if grid.flags[g] & IN_SLEEVE == 0 || grid.flags[a] & IN_SLEEVE == 0 {
+                        continue;
                     }
-                    (Err(e), Err(f)) => prop_assert_eq!(e, f, "sleeve {}", k),
-                    _ => prop_assert!(false, "sleeve {k}: {got:?} vs {want:?}"),
+                    sleeves += 1;
+                    let got = walk(&grid, planner.angle_limits(), g, a, 1e9);
+                    prop_assert_eq!(got.is_ok(), connected(&grid, g, a), "sleeve {}", k);
+                    // The incremental walk equals the first one, set by set (as sets of cells).
+                    let want = reference_walk(&grid, planner.angle_limits(), g, a, 1e9);
+                    match (&got, &want) {
+                        (Ok(w), Ok(sets)) => {
+                            let got_sets: Vec<Vec<usize>> = w
+                                .sets()
+                                .map(|s| {
+                                    let mut v = s.to_vec();
+                                    v.sort_unstable();
+                                    v
+                                })
+                                .collect();
+                            prop_assert_eq!(&got_sets, sets, "sleeve {}", k);
+                        }
+                        (Err(e), Err(f)) => prop_assert_eq!(e, f, "sleeve {}", k),
+                        _ => prop_assert!(false, "sleeve {k}: {got:?} vs {want:?}"),
+                    }
                 }
-            }
-        }
+                let (c, n) = checked.get();
+                checked.set((c + usize::from(sleeves > 0), n + sleeves));
+                Ok(())
+            })
+            .unwrap();
+        let (cases, sleeves) = checked.get();
+        // Boxes cover at most 7 × 144 m² of the 15,600 m² field: most fields leave a way down.
+        assert!(
+            cases >= CASES as usize * 3 / 4,
+            "only {cases} of {CASES} cases compared a sleeve"
+        );
+        assert!(sleeves >= cases, "{sleeves} sleeves in {cases} cases");
+        eprintln!("{cases} of {CASES} cases compared {sleeves} sleeves");
     }
 }

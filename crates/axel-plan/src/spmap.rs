@@ -248,7 +248,6 @@ impl SleeveMap {
 mod tests {
     use super::*;
     use crate::{Region, RegionOptions};
-    use proptest::prelude::*;
 
     fn square(x: f64, y: f64, s: f64) -> Vec<Pt> {
         vec![[x, y], [x + s, y], [x + s, y + s], [x, y + s]]
@@ -257,7 +256,10 @@ mod tests {
     /// Every point of every sleeve: the map's answer (the last tether vertex and the tether's
     /// length through it) equals a fresh funnel run to that point (the SHP of the sleeve's
     /// prefix up to the point's triangle).
-    fn check_against_funnel(btm: &Btm, anchor: Pt, goal: Pt, probes: &[Pt]) {
+    /// Checks every probe inside each of the first 6 sleeves' triangles; returns how many
+    /// (probe, triangle) pairs it compared.
+    fn check_against_funnel(btm: &Btm, anchor: Pt, goal: Pt, probes: &[Pt]) -> usize {
+        let mut checked = 0;
         for sleeve in btm.sleeves(anchor, goal).unwrap().take(6) {
             let map = SleeveMap::new(btm, &sleeve.triangles, anchor).unwrap();
             for (i, &t) in sleeve.triangles.iter().enumerate() {
@@ -269,6 +271,7 @@ mod tests {
                     if !inside {
                         continue;
                     }
+                    checked += 1;
                     let n = map.locate_in(i, p);
                     assert_eq!(map.locate_in_near(i, p, &mut hint), n, "hinted at {p:?}");
                     let node = map.node(n);
@@ -288,6 +291,7 @@ mod tests {
                 }
             }
         }
+        checked
     }
 
     #[test]
@@ -302,29 +306,52 @@ mod tests {
         let probes: Vec<Pt> = (0..80)
             .flat_map(|i| (0..80).map(move |j| [f64::from(i) + 0.37, f64::from(j) + 0.61]))
             .collect();
-        check_against_funnel(&btm, [40., 2.], [40., 78.], &probes);
+        assert!(check_against_funnel(&btm, [40., 2.], [40., 78.], &probes) > 1000);
     }
 
-    proptest! {
-        #![proptest_config(ProptestConfig::with_cases(24))]
-        #[test]
-        fn map_agrees_with_funnel_on_random_boxes(
-            boxes in proptest::collection::vec((5.0f64..85.0, 8.0f64..85.0, 2.0f64..9.0), 1..7),
-            probes in proptest::collection::vec((0.5f64..99.5, 0.5f64..99.5), 200),
-        ) {
-            // Boxes that overlap are merged by the region; that is fine for this check.
-            let holes: Vec<Vec<Pt>> = boxes.iter().map(|&(x, y, s)| square(x, y, s)).collect();
-            let Ok(region) = Region::new(&square(0., 0., 100.), holes, RegionOptions::default())
-            else {
-                return Ok(());
-            };
-            let Ok(btm) = region.triangulate() else { return Ok(()) };
-            let (a, g) = ([50.3, 1.1], [49.7, 98.9]);
-            if btm.locate(a).is_none() || btm.locate(g).is_none() {
-                return Ok(());
-            }
-            let probes: Vec<Pt> = probes.iter().map(|&(x, y)| [x, y]).collect();
-            check_against_funnel(&btm, a, g, &probes);
-        }
+    /// The map against a funnel run per probe on random box fields. Fields whose boxes the
+    /// region refuses, or that cover the anchor or the goal, check nothing: the test counts
+    /// the cases that compared probes and needs most of them to have.
+    #[test]
+    fn map_agrees_with_funnel_on_random_boxes() {
+        use proptest::test_runner::{Config, TestRunner};
+        const CASES: u32 = 48;
+        let strategy = (
+            proptest::collection::vec((5.0f64..85.0, 8.0f64..85.0, 2.0f64..9.0), 1..7),
+            proptest::collection::vec((0.5f64..99.5, 0.5f64..99.5), 200),
+        );
+        let checked = std::cell::Cell::new((0usize, 0usize)); // (cases, probes compared)
+        TestRunner::new(Config::with_cases(CASES))
+            .run(&strategy, |(boxes, probes)| {
+                // Boxes that overlap are merged by the region; that is fine for this check.
+                let holes: Vec<Vec<Pt>> = boxes.iter().map(|&(x, y, s)| square(x, y, s)).collect();
+                let Ok(region) =
+                    Region::new(&square(0., 0., 100.), holes, RegionOptions::default())
+                else {
+                    return Ok(());
+                };
+                let Ok(btm) = region.triangulate() else {
+                    return Ok(());
+                };
+                let (a, g) = ([50.3, 1.1], [49.7, 98.9]);
+                if btm.locate(a).is_none() || btm.locate(g).is_none() {
+                    return Ok(());
+                }
+                let probes: Vec<Pt> = probes.iter().map(|&(x, y)| [x, y]).collect();
+                let n = check_against_funnel(&btm, a, g, &probes);
+                let (c, m) = checked.get();
+                checked.set((c + usize::from(n > 0), m + n));
+                Ok(())
+            })
+            .unwrap();
+        let (cases, probes) = checked.get();
+        // The boxes lie in y ∈ [8, 94): the anchor (y 1.1) and the goal (y 98.9) are always
+        // free, so only a field the region refuses checks nothing.
+        assert!(
+            cases >= CASES as usize * 3 / 4,
+            "only {cases} of {CASES} cases compared probes"
+        );
+        assert!(probes >= cases, "{probes} probes in {cases} cases");
+        eprintln!("{cases} of {CASES} cases compared {probes} probes");
     }
 }

@@ -71,6 +71,16 @@ fn simple_example_dem() -> Dem {
     .unwrap()
 }
 
+/// The DEM's height at `p`, bilinear between the four cell centres round it (cells 1 m, cell
+/// (0, 0) at the origin).
+fn bilinear(dem: &Dem, p: [f64; 2]) -> f64 {
+    let (c, r) = (p[0].floor() as usize, p[1].floor() as usize);
+    let (tx, ty) = (p[0] - c as f64, p[1] - r as f64);
+    let z = |c: usize, r: usize| dem.get(c, r).unwrap();
+    (1.0 - ty) * ((1.0 - tx) * z(c, r) + tx * z(c + 1, r))
+        + ty * ((1.0 - tx) * z(c, r + 1) + tx * z(c + 1, r + 1))
+}
+
 fn params(mu: f64) -> PlanParams {
     PlanParams {
         controllability: ControllabilityChoice::Coulomb { mu },
@@ -156,6 +166,9 @@ fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
     assert_eq!((first, last), (ANCHOR, GOAL));
     assert_eq!(plan.ascent.first().unwrap().point, GOAL);
     assert_eq!(plan.ascent.last().unwrap().point, ANCHOR);
+    let rover = PlanParams::default().rover;
+    let mg = rover.total_mass() * rover.gravity;
+    let mut checked = 0;
     for w in plan.descent.iter().chain(&plan.ascent) {
         let alpha = alpha_deg_at(w.point[1]);
         let at_anchor = (w.point[0] - ANCHOR[0]).hypot(w.point[1] - ANCHOR[1]) < 0.5;
@@ -178,10 +191,37 @@ fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
             w.point,
             w.anchor_point
         );
-        // The static tension is positive on the inclined planes and below m g sin α / cos ψ.
+        // The static tension, closed form on one plane (Eq. 5.1 with the whole mass at the
+        // axle, as the thesis takes it, and the caster arm trailing the tether): the heading
+        // climbs α_h, sin α_h = sin α cos θ (θ the in-plane tether angle from up-slope), and
+        // T = m g sin α_h / cos ψ, ψ the tether's elevation above the surface along the
+        // heading: that of the chord to the anchor (heights of the DEM as built, read
+        // bilinearly) less α_h, or 0 where the chord dips into the ground (the convex kinks
+        // here: the tether then lies on the surface).
         let t = w.tension_n.unwrap();
         assert!(t > 0.0 && t < plan.tether_rating_n, "{t}");
+        // Rows through a box are not one plane: their fitted slope (§4.3, the row's mean
+        // ∂z/∂y) takes in the box's 2 m steps.
+        let box_row = |b: [f64; 4]| w.point[1] >= b[2] - 1.5 && w.point[1] <= b[3] + 1.5;
+        if box_row(B1) || box_row(B2) {
+            continue;
+        }
+        let sin_h = (alpha * DEG).sin() * (th * DEG).cos();
+        let chord = (bilinear(&dem, w.anchor_point) - bilinear(&dem, w.point))
+            .atan2((w.point[0] - w.anchor_point[0]).hypot(w.point[1] - w.anchor_point[1]));
+        let psi = (chord - sin_h.asin()).max(0.0);
+        let want = mg * sin_h / psi.cos();
+        // Heights are f32 (≈ 1e-5 m at 100 m): the angles they give are good to ~1e-5 rad.
+        assert!(
+            (t - want).abs() <= 1e-4 * mg,
+            "waypoint {:?}: tension {t} N vs m g sin α_h / cos ψ = {want} N (ψ = {} deg)",
+            w.point,
+            psi / DEG
+        );
+        checked += 1;
     }
+    assert!(checked >= 20, "only {checked} waypoints checked");
+    eprintln!("{checked} waypoint tensions against the closed form");
     // The paths are no shorter than the taut tether (the SHP is the shortest path in the sleeve).
     assert!(plan.descent_length_m >= plan.shp_length_m - 1.5);
     assert!(plan.ascent_length_m >= plan.shp_length_m - 1.5);

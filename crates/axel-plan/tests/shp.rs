@@ -339,27 +339,41 @@ proptest! {
         }
     }
 
-    /// Corridors never lose the best sleeve, and every corridor is one of the classes (its SHP
-    /// length one of the full listing's), best first.
+    /// Corridors never lose the best sleeve, and every corridor is one of the classes: its
+    /// sleeve is one of the full listing's (the same triangles) with the same SHP, best first.
     #[test]
     fn corridors_keep_the_best_sleeve(
         seeds in prop::collection::vec((0u8..6, 0u8..6, 0u8..3, 0.0f64..1.0), 1..14),
         ax in 0.3f64..25.7, gx in 0.3f64..25.7,
     ) {
+        const CAP: usize = 2000;
         let region = field(&seeds);
         let btm = region.triangulate().unwrap();
         let (a, g) = ([ax, 0.5], [gx, 25.5]);
-        let all: Vec<f64> = btm.sleeves(a, g).unwrap().take(2000).map(|s| s.shp_length_m).collect();
+        let listing: Vec<_> = btm.sleeves(a, g).unwrap().take(CAP).collect();
+        let all: Vec<f64> = listing.iter().map(|s| s.shp_length_m).collect();
+        let by_triangles: std::collections::HashMap<&[u32], usize> =
+            listing.iter().enumerate().map(|(i, s)| (s.triangles.as_slice(), i)).collect();
         let opts = SleeveSearchOptions { corridors: true, ..SleeveSearchOptions::default() };
         let corridors: Vec<_> = btm.sleeves_with(a, g, opts).unwrap().collect();
         prop_assert!(!corridors.is_empty());
         prop_assert!((corridors[0].shp_length_m - all[0]).abs() <= 1e-9 * all[0],
             "best corridor {} vs best sleeve {}", corridors[0].shp_length_m, all[0]);
-        prop_assert!(corridors.len() <= all.len().max(1) || all.len() == 2000);
+        prop_assert!(corridors.len() <= all.len().max(1) || all.len() == CAP);
         let mut last = 0.0;
-        for c in &corridors {
+        for (k, c) in corridors.iter().enumerate() {
             prop_assert!(c.shp_length_m >= last - 1e-9, "not best first");
             last = c.shp_length_m;
+            // Within the listing's reach (all of it, or shorter than its last), the corridor
+            // is one of its sleeves, and the SHPs are the same polyline.
+            if all.len() < CAP || c.shp_length_m < all[CAP - 1] {
+                let i = by_triangles.get(c.triangles.as_slice()).copied();
+                prop_assert!(i.is_some(), "corridor {} is no sleeve of the listing", k);
+                let want = listing[i.unwrap()].shp(&btm).unwrap();
+                let got = c.shp(&btm).unwrap();
+                prop_assert_eq!(&got.path, &want.path, "corridor {}", k);
+                prop_assert!((c.shp_length_m - listing[i.unwrap()].shp_length_m).abs() <= 1e-9 * c.shp_length_m);
+            }
         }
     }
 

@@ -8,7 +8,8 @@
 //!   geographic grids ([`GeoGrid`]) to a local azimuthal-equidistant grid;
 //!   [`Dem::map_to_dem`] / [`Dem::dem_to_map`] convert map coordinates (as QGIS shows them)
 //!   to the DEM frame and back; [`strip()`] cuts a strip along any direction.
-//! - [`synthetic_wall`]: the seeded stand-in for the LOLA strip of Shackleton's north wall.
+//! - [`synthetic_wall`]: the seeded stand-in for the LOLA strip of Shackleton's north wall;
+//!   [`planted_features`]: the craters and boulders it planted (ground truth).
 //! - [`TerrainModel`]: one plane per DEM row, classed tether-free or tether-demand (§4.3).
 //! - [`detect_obstacles`]: obstacles by sloped-terrain compatibility (Definition 4.4).
 //!
@@ -48,4 +49,6 @@ pub use heights::SharedHeights;
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use progress::ProgressHook;
 pub use strip::{strip, strip_window};
-pub use synth::{WallParams, synthetic_wall, synthetic_wall_with};
+pub use synth::{
+    FeatureKind, PlantedFeature, WallParams, planted_features, synthetic_wall, synthetic_wall_with,
+};

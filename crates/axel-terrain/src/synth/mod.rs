@@ -2,7 +2,8 @@
 //! Shackleton's north wall (Fig. 4.2, §4.3, §4.7).
 //!
 //! Entry points: [`synthetic_wall`] renders a [`WallParams`] into a [`Dem`]
-//! ([`synthetic_wall_with`] with a progress/cancel hook);
+//! ([`synthetic_wall_with`] with a progress/cancel hook); [`planted_features`] lists what it
+//! planted where (for checking a detector against ground truth);
 //! [`WallParams::default`] is the thesis's strip, 1 km across (x) × 12 km down (y) at 1 m.
 //!
 //! The terrain is the sum of
@@ -27,14 +28,16 @@
 //! 1,377–1,504 groups, 22.6–26.5 % positive (seed 0: 1,394 and 26.5 %).
 //!
 //! Files: `profile` (z₀), `craters`, `boulders`, `roughness`, `random` (the counter-based
-//! draws), `feature` (stamping a radial feature on the slope); this module holds the
-//! parameters, the grid layout and the renderer.
+//! draws), `feature` (stamping a radial feature on the slope), `planted` (the ground truth:
+//! [`planted_features`] lists every crater and boulder drawn, with its centre, size and
+//! relief); this module holds the parameters, the grid layout and the renderer.
 //!
 //! May touch: [`Dem`] and this crate's error type.
 
 mod boulders;
 mod craters;
 mod feature;
+mod planted;
 mod profile;
 mod random;
 mod roughness;
@@ -50,6 +53,8 @@ use craters::{crater_shape, craters};
 use feature::{Feature, bin_by_band};
 use profile::Profile;
 use roughness::Roughness;
+
+pub use planted::{FeatureKind, PlantedFeature, planted_features};
 
 /// Parameters of the synthetic crater wall; [`Default`] is the thesis's Shackleton strip.
 ///
