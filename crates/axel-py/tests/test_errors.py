@@ -3,8 +3,9 @@
 function)."""
 
 import math
-import pickle
 import pathlib
+import pickle
+import re
 
 import numpy as np
 import pytest
@@ -226,15 +227,102 @@ def bad_calls():
     return calls
 
 
+# What each bad call's message must name: the parameter the call got wrong (by its Python
+# name, or the stem the message shares with it where the Rust layer names it in other units,
+# `_rad` for a `_deg` argument), or for a bad value that is no single parameter, the value, the
+# path or the thing at fault. Written from the calls, not from the messages.
+NAMES = {
+    "Dem empty": r"0 x 0",
+    "Dem 1-D": r"heights.*\(5,\)",
+    "Dem 3-D": r"heights.*\(2, 2, 2\)",
+    "Dem NaN": r"NaN.*column 0, row 0",
+    "Dem cell NaN": r"cell size NaN",
+    "Dem cell negative": r"cell size -1",
+    "Dem cell zero": r"cell size 1 x 0",
+    "Dem mask shape": r"nodata.*\(2, 3\)",
+    "Dem all no-data": r"3 x 3",
+    "Dem.read a directory": re.escape(str(BAD)),
+    "Dem.window outside": r"window 30\.\.50 x 50\.\.70",
+    "Dem.write unknown ext": r"axel-bad\.xyz",
+    "synthetic_wall negative": r"\bwidth_m\b",
+    "synthetic_wall NaN": r"\bcell_m\b",
+    "synthetic_wall zero": r"\blength_m\b",
+    "TerrainModel NaN": r"\bmax_tether_free_slope",
+    "detect NaN": r"\bh_min_m\b",
+    "detect negative": r"\bh_max_m\b",
+    "detect wrong type": r"axel\.Dem",
+    "detect_obstacles_streaming missing": r"/nonexistent/dem\.tif",
+    "detect_obstacles_streaming a directory": re.escape(str(BAD)),
+    "detect_obstacles_streaming band_rows 0": r"\bband_rows\b",
+    "detect_obstacles_streaming NaN": r"\bh_min_m\b",
+    "outlines negative": r"\btolerance_m\b",
+    "outlines only": r"\bonly\b.*sideways",
+    "Rover preset": r'"nope"',
+    "Rover toml": r"TOML",
+    "Rover json": r"JSON",
+    "Rover mu NaN": r"\bwheel_friction\b",
+    "Rover gravity negative": r"\bgravity",
+    "simulate dt 0": r"\bdt\b",
+    "simulate NaN": r"\bseconds\b",
+    "simulate negative": r"\bseconds\b",
+    "simulate slope NaN": r"\bslope",
+    "simulate scenario": r"scenario",
+    "static_tension NaN": r"\bslope",
+    "static_tension slope": r"\bslope",
+    "held_pose NaN": r"\bcaster",
+    "ledge NaN": r"\banchor_height_m\b",
+    "ledge negative": r"ledge",
+    "ledge samples 0": r"\bsamples\b",
+    "grouser NaN": r"\bgrouser_length_m\b",
+    "grouser negative": r"\bgrouser_length_m\b",
+    "coulomb negative": r"\bmu\b",
+    "coulomb NaN slope": r"\bslope",
+    "Region empty": r"\bouter\b",
+    "Region shape": r"\bouter\b",
+    "Region NaN": r"\bouter\b",
+    "Region hole shape": r"\bhole",
+    "Region.from_obstacles NaN": r"anchor at \(NaN, 1\)",
+    "Btm.sleeves outside": r"anchor at \(-5, 5\)",
+    "Btm.sleeves NaN": r"anchor at \(NaN, 5\)",
+    "tether_sleeve empty": r"\bpolyline\b",
+    "tether_sleeve outside": r"\bpolyline\b",
+    "Planner mu NaN": r"\bmu\b",
+    "Planner tether negative": r"\btether_length_m\b",
+    "Planner spacing 0": r"\bwaypoint_spacing_m\b",
+    "Planner max_sleeves 0": r"\bmax_sleeves\b",
+    "Planner safety NaN": r"\bsafety_weight\b",
+    "Planner rover": r'"nope"',
+    "Planner cost": r"\bcost\b.*cheapest",
+    "Planner gravity NaN": r"\bgravity",
+    "Planner.plan off DEM": r"anchor at \(-100, 5\)",
+    "Planner.plan NaN": r"anchor at \(NaN, 5\)",
+    "Planner.plan inf": r"goal at \(20, inf\)",
+    "Planner.plan progress": r"\bprogress\b",
+    "Planner.from_params_json": r"JSON",
+    "Plan.from_json": r"JSON",
+    "SimRover NaN": r"\bslope",
+    "SimRover run NaN": r"\bseconds\b",
+    "SimRover fault": r"gremlins",
+}
+# Known gaps, named here until the binding mends them: pyo3's conversion of a point names no
+# argument ("expected a sequence of length 2 (got 1)", not "anchor").
+UNNAMED = {"plan wrong anchor": r"length 2"}
+
+
 def test_bad_arguments_raise_clear_errors_never_a_panic():
-    panics = []
-    for label, call in bad_calls().items():
+    calls = bad_calls()
+    assert set(calls) == set(NAMES) | set(UNNAMED), set(calls) ^ (set(NAMES) | set(UNNAMED))
+    panics, unnamed = [], []
+    for label, call in calls.items():
         try:
             call()
         except (axel.AxelError, ValueError, TypeError, OverflowError) as e:
-            assert str(e), label  # a message that says something
+            want = NAMES.get(label) or UNNAMED[label]
+            if not re.search(want, str(e)):
+                unnamed.append(f"{label}: {str(e)!r} does not name {want!r}")
         except BaseException as e:  # PanicException derives from BaseException
             panics.append(f"{label}: {type(e).__name__}: {e}")
         else:
             panics.append(f"{label}: no error")
     assert not panics, "\n".join(panics)
+    assert not unnamed, "\n".join(unnamed)

@@ -155,19 +155,54 @@ def _assert_same_dem(a, b):
     assert a.map_frame == b.map_frame
 
 
-def _assert_reproduces_the_linear_field(dem, lon_c, lat_c):
-    """The independent check: at the resampled cell nearest the source pixel centre
-    (lon_c, lat_c) (rasterio's ``ds.xy``), the height is the linear field at the source
-    (column, row) of that cell's lon/lat, to float32 rounding."""
-    x, y = dem.map_to_dem((lon_c, lat_c))
-    c = round((x - dem.origin_m[0]) / dem.cell_x_m)
-    r = round((y - dem.origin_m[1]) / dem.cell_y_m)
-    lon, lat = dem.dem_to_map((dem.origin_m[0] + c * dem.cell_x_m,
-                               dem.origin_m[1] + r * dem.cell_y_m))
+def _window_centre_deg(window):
+    """Where axel centres its projection (the module doc of geographic.rs): the normalised mean
+    of the unit vectors at the midpoints of 16 x 16 sub-boxes of the window, degrees."""
+    lon_a, lat_a, lon_b, lat_b = window
+    t = (np.arange(16) + 0.5) / 16
+    lat = np.radians(lat_a + (lat_b - lat_a) * t)[:, None]
+    lon = np.radians(lon_a + (lon_b - lon_a) * t)[None, :]
+    v = [np.sum(np.cos(lat) * np.cos(lon)), np.sum(np.cos(lat) * np.sin(lon)), np.sum(np.sin(lat) + 0 * lon)]
+    return float(np.degrees(np.arctan2(v[1], v[0]))), float(np.degrees(np.arcsin(v[2] / np.linalg.norm(v))))
+
+
+def _cell_lonlat(dem, window=None):
+    """lon/lat (degrees) of every resampled cell centre, by PROJ (pyproj), not by axel: the
+    spherical azimuthal equidistant projection centred at the window's centre on the body's
+    sphere, the DEM frame being (easting, -northing)."""
+    pyproj = peer("pyproj")
+    frame = dem.map_frame
+    if window is None:  # the whole source grid
+        window = (GEO_LON0, GEO_LAT0 - GEO_ROWS * GEO_STEP, GEO_LON0 + GEO_COLS * GEO_STEP, GEO_LAT0)
+    lon0, lat0 = _window_centre_deg(window)
+    # axel's centre is the documented one (to rounding), and the test projects from it.
+    assert np.degrees(frame["lon0_rad"]) == pytest.approx(lon0, abs=1e-12)
+    assert np.degrees(frame["lat0_rad"]) == pytest.approx(lat0, abs=1e-12)
+    radius = float(frame["radius_m"])
+    aeqd = pyproj.CRS.from_proj4(f"+proj=aeqd +lat_0={lat0!r} +lon_0={lon0!r} +R={radius!r} +units=m +no_defs")
+    sphere = pyproj.CRS.from_proj4(f"+proj=longlat +R={radius!r} +no_defs")
+    to_lonlat = pyproj.Transformer.from_crs(aeqd, sphere, always_xy=True)
+    rows, cols = np.mgrid[0:dem.height, 0:dem.width]
+    east = dem.origin_m[0] + cols * dem.cell_x_m
+    north = -(dem.origin_m[1] + rows * dem.cell_y_m)
+    return to_lonlat.transform(east, north)
+
+
+def _assert_reproduces_the_linear_field(dem, window=None):
+    """The independent check: every resampled cell holds the linear field at the source
+    (column, row) of its centre's lon/lat (from PROJ), to float32 rounding; a cell has no data
+    exactly where its four bilinear neighbours are not all inside the source grid."""
+    lon, lat = _cell_lonlat(dem, window)
     col = (lon - GEO_LON0) / GEO_STEP - 0.5
     row = (GEO_LAT0 - lat) / GEO_STEP - 0.5
-    assert abs(col - GEO_COLS // 2) < 1.0 and abs(row - GEO_ROWS // 2) < 1.0  # a source cell
-    assert dem.heights[r, c] == pytest.approx(100.0 + 3.0 * col - 2.0 * row, abs=1e-3)
+    inside = (col >= 0) & (col <= GEO_COLS - 1) & (row >= 0) & (row <= GEO_ROWS - 1)
+    # Cells within a hair of the source's last centres may fall either side of it.
+    edge = (np.minimum.reduce([abs(col), abs(col - (GEO_COLS - 1)), abs(row), abs(row - (GEO_ROWS - 1))]) < 1e-6)
+    nodata = np.zeros(dem.shape, bool) if dem.nodata is None else dem.nodata
+    np.testing.assert_array_equal(nodata[~edge], ~inside[~edge])
+    assert inside.sum() > 0.5 * inside.size
+    want = 100.0 + 3.0 * col - 2.0 * row
+    np.testing.assert_allclose(dem.heights[inside & ~edge], want[inside & ~edge], rtol=0, atol=1e-3)
 
 
 def test_from_rasterio_resamples_a_geographic_dataset_as_read_does(tmp_path):
@@ -177,12 +212,11 @@ def test_from_rasterio_resamples_a_geographic_dataset_as_read_does(tmp_path):
     with rasterio.open(path) as ds:
         assert ds.crs.is_geographic
         dem = axel.Dem.from_rasterio(ds, body_radius_m=1_737_400.0, resample_cell_m=20.0)
-        lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)  # middle pixel's centre, degrees
     assert dem.map_frame["kind"] == "geographic"
     assert dem.map_frame["radius_m"] == 1_737_400.0
     assert (dem.cell_x_m, dem.cell_y_m) == (20.0, 20.0)
     _assert_same_dem(dem, axel.Dem.read(path, body_radius_m=1_737_400.0, resample_cell_m=20.0))
-    _assert_reproduces_the_linear_field(dem, lon_c, lat_c)
+    _assert_reproduces_the_linear_field(dem)
 
 
 def test_from_rasterio_resamples_a_window_and_the_default_cell_as_read_does(tmp_path):
@@ -193,13 +227,13 @@ def test_from_rasterio_resamples_a_window_and_the_default_cell_as_read_does(tmp_
     with rasterio.open(path) as ds:
         dem = axel.Dem.from_rasterio(ds, window=window)
         whole = axel.Dem.from_rasterio(ds)
-        lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)
     _assert_same_dem(dem, axel.Dem.read(path, window=window))
     _assert_same_dem(whole, axel.Dem.read(path))
     # Default cell: the source's north-south cell on the sphere, R * dlat.
     assert dem.cell_y_m == pytest.approx(1_737_400.0 * np.radians(GEO_STEP), rel=1e-12)
     assert dem.shape[0] < whole.shape[0] and dem.shape[1] < whole.shape[1]
-    _assert_reproduces_the_linear_field(dem, lon_c, lat_c)
+    _assert_reproduces_the_linear_field(dem, window)
+    _assert_reproduces_the_linear_field(whole)
 
 
 def test_from_rasterio_takes_the_radius_from_the_crs(tmp_path):
@@ -228,11 +262,10 @@ def test_from_rasterio_takes_the_radius_from_the_crs(tmp_path):
         ds.write(_geo_field(), 1)
         in_memory = axel.Dem.from_rasterio(ds, resample_cell_m=20.0)
         km = axel.Dem.from_rasterio(_Reframed(ds, km_crs), resample_cell_m=20.0)
-        lon_c, lat_c = ds.xy(GEO_ROWS // 2, GEO_COLS // 2)
     assert km.map_frame["radius_m"] == pytest.approx(1_737_400.0, rel=1e-12)
     assert in_memory.map_frame["radius_m"] == pytest.approx(1_737_400.0, rel=1e-12)
-    _assert_reproduces_the_linear_field(in_memory, lon_c, lat_c)
-    _assert_reproduces_the_linear_field(km, lon_c, lat_c)
+    _assert_reproduces_the_linear_field(in_memory)
+    _assert_reproduces_the_linear_field(km)
 
 
 def test_from_rasterio_on_the_wgs84_ellipsoid_uses_its_gaussian_radius_as_read_does(tmp_path):
@@ -274,22 +307,16 @@ def test_from_rasterio_keeps_source_nodata_out_of_the_resampled_grid(tmp_path):
     with rasterio.open(clean) as ds:
         filled = axel.Dem.from_rasterio(ds, body_radius_m=1_737_400.0, resample_cell_m=10.0)
     _assert_same_dem(dem, axel.Dem.read(path, body_radius_m=1_737_400.0, resample_cell_m=10.0))
-    # The cells next to the hole's centre (within half a source cell, ~15 m, of it) need it
-    # as a bilinear neighbour: no-data, where the clean grid has data; no height is invented.
-    x, y = dem.map_to_dem((lon_h, lat_h))
-    c = round((x - dem.origin_m[0]) / dem.cell_x_m)
-    r = round((y - dem.origin_m[1]) / dem.cell_y_m)
+    lon, lat = _cell_lonlat(dem)
+    # The cell nearest the hole's centre (within half a source cell, ~15 m, of it) needs it as
+    # a bilinear neighbour: no-data, where the clean grid has data; no height is invented.
+    r, c = np.unravel_index(np.argmin(np.hypot((lon - lon_h) * np.cos(np.radians(lat_h)), lat - lat_h)), lon.shape)
     assert dem.nodata[r, c] and not filled.nodata[r, c]
     # Exactly the cells whose four bilinear neighbours (source pixels floor(col), +1 and
-    # floor(row), +1 of the cell centre's lon/lat) include the hole lose their data.
-    expected = np.zeros_like(dem.nodata)
-    for rr in range(max(r - 8, 0), min(r + 9, dem.height)):
-        for cc in range(max(c - 8, 0), min(c + 9, dem.width)):
-            lon, lat = dem.dem_to_map((dem.origin_m[0] + cc * dem.cell_x_m,
-                                       dem.origin_m[1] + rr * dem.cell_y_m))
-            col = np.floor((lon - GEO_LON0) / GEO_STEP - 0.5)
-            row = np.floor((GEO_LAT0 - lat) / GEO_STEP - 0.5)
-            expected[rr, cc] = col in (hole_col - 1, hole_col) and row in (hole_row - 1, hole_row)
+    # floor(row), +1 of the cell centre's lon/lat, from PROJ) include the hole lose their data.
+    col = np.floor((lon - GEO_LON0) / GEO_STEP - 0.5)
+    row = np.floor((GEO_LAT0 - lat) / GEO_STEP - 0.5)
+    expected = np.isin(col, (hole_col - 1, hole_col)) & np.isin(row, (hole_row - 1, hole_row))
     new_holes = dem.nodata & ~filled.nodata
     assert expected.sum() >= 4  # a 10 m grid under a ~30 m source pixel
     np.testing.assert_array_equal(new_holes, expected)

@@ -5,14 +5,14 @@ import pathlib
 import subprocess
 import sys
 
-import pytest
+from conftest import peer
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python"
 ALLOWLIST = pathlib.Path(__file__).resolve().parents[1] / "stubtest-allowlist.txt"
 
 
 def test_stubs_match_the_compiled_module():
-    pytest.importorskip("mypy", reason="mypy is installed by scripts/test")
+    peer("mypy")  # skips locally when missing; with CI=true a missing mypy fails
     result = subprocess.run(
         [sys.executable, "-m", "mypy.stubtest", "axel._axel", "--concise", "--allowlist", str(ALLOWLIST)],
         capture_output=True,

@@ -27,9 +27,24 @@ PAIRS = [((150.0, 120.0), (140.0, 850.0)), ((150.0, 120.0), (60.0, 700.0))]
 
 
 def test_a_local_sweep_is_the_plans_one_by_one(wall):
-    table = axel.sweep.plans(wall, PAIRS, [0.15, 0.3], waypoint_spacing_m=5.0)
+    mus = [0.05, 0.15, 0.3]
+    table = axel.sweep.plans(wall, PAIRS, mus, waypoint_spacing_m=5.0)
     rows = table.to_dict("records") if hasattr(table, "to_dict") else table
-    assert [(r["mu"], r["goal_x_m"]) for r in rows] == [(0.15, 140.0), (0.15, 60.0), (0.3, 140.0), (0.3, 60.0)]
+    assert [(r["mu"], r["goal_x_m"]) for r in rows] == [(mu, gx) for mu in mus for gx in (140.0, 60.0)]
+    # Which rows are feasible, from physics: this 300 m x 900 m strip lies on the rim's gentle
+    # rise to the crest (y < 977 m), both goals up the slope from the anchor, so the rover
+    # climbs every row between them with its taut tether pointing down the slope (in-plane
+    # angle > 90 deg from up-slope). Eq. 4.41 holds that on a row of slope alpha only when
+    # mu cot(alpha) >= 1 (theta_max = asin(mu cot alpha) reaches 90 deg): a pair is feasible
+    # iff mu >= tan(alpha) on every row it crosses (a way round the rocks and tether enough
+    # given), alpha from the DEM's own planes (the rim's 4.4 deg, up to ~10 deg on rows that
+    # cross craters).
+    slopes = np.abs(axel.TerrainModel(wall).slopes_rad)
+    need = [float(np.tan(slopes[int(a[1]):int(g[1]) + 1].max())) for a, g in PAIRS]
+    assert all(abs(mu - n) > 0.01 for mu in mus for n in need), need  # no row at the threshold
+    want = [mu >= n for mu in mus for n in need]
+    assert 0 < sum(want) < len(want), need  # some feasible, some not
+    assert [bool(r["feasible"]) for r in rows] == want, (need, [r["reason"] for r in rows])
     for r in rows:
         planner = axel.Planner(wall, mu=r["mu"])
         anchor, goal = (r["anchor_x_m"], r["anchor_y_m"]), (r["goal_x_m"], r["goal_y_m"])
