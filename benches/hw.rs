@@ -34,7 +34,7 @@ fn loadavg() -> String {
 }
 
 fn pct(sorted: &[f64], p: f64) -> f64 {
-    axel_hw::sim::campaign::percentile(sorted, p)
+    axel_hw::control::percentile::percentile(sorted, p)
 }
 
 /// The 1 kHz cycle on a thread of its own scheduled as `rt_priority` asks (0: normal):

@@ -16,6 +16,7 @@ use crate::bus::{BusError, BusEvent, CanBus, CanFrame};
 use crate::canopen::cia402::{self, Command, Mode, State};
 use crate::canopen::heartbeat::{HeartbeatConsumer, HeartbeatEvent};
 use crate::canopen::pdo::{Direction, PdoMapping};
+use crate::canopen::profile::{ANCHOR_CAPACITY, ANCHOR_DISPLACEMENT, LOAD_CELL_RAW};
 use crate::canopen::sdo::{self, Transport};
 use crate::canopen::{Emcy, NmtCommand, NmtState, sync_frame};
 use crate::config::RoverConfig;
@@ -23,7 +24,6 @@ use crate::control::load_cell::{LowPass, Plausibility};
 use crate::control::supervisor::{Cause, Event, Supervisor};
 use crate::control::tension_loop::TensionLoop;
 use crate::error::Result;
-use crate::sim::sensors::{ANCHOR_CAPACITY, ANCHOR_DISPLACEMENT, LOAD_CELL_RAW};
 
 /// Drive roles in order.
 pub const DRIVE_NAMES: [&str; 4] = ["wheel_left", "wheel_right", "caster", "spool"];

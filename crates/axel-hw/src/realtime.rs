@@ -16,6 +16,7 @@ use crate::bus::CanBus;
 use crate::canopen::cia402::State;
 use crate::canopen::sdo::{RealTime, Transport};
 use crate::config::RoverConfig;
+use crate::control::percentile::percentile_us;
 use crate::control::supervisor::Event;
 use crate::control::tension_stats::{SETTLE_S, TensionAccumulator, TensionStats};
 use crate::error::Result;
@@ -124,17 +125,6 @@ pub fn cycle_loop<B: CanBus>(
     Ok(late)
 }
 
-/// Nearest-rank percentile of durations in µs.
-fn pct_us(sorted: &[Duration], p: f64) -> f64 {
-    crate::sim::campaign::percentile(
-        &sorted
-            .iter()
-            .map(|d| d.as_secs_f64() * 1e6)
-            .collect::<Vec<_>>(),
-        p,
-    )
-}
-
 /// What `axel hw run` does after start-up; times are seconds after all four drives first
 /// report operation enabled.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -238,8 +228,8 @@ fn run_on_this_thread(
     Ok(RunReport {
         scheduling,
         cycles: late.len(),
-        jitter_p50_us: pct_us(&late, 50.0),
-        jitter_p99_us: pct_us(&late, 99.0),
+        jitter_p50_us: percentile_us(&late, 50.0),
+        jitter_p99_us: percentile_us(&late, 99.0),
         jitter_max_us: late.last().map_or(f64::NAN, |d| d.as_secs_f64() * 1e6),
         enabled_at_s,
         drives_at_end,

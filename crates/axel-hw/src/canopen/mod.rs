@@ -1,7 +1,7 @@
 //! CANopen (CiA 301) as a master needs it, plus the device side the simulated nodes use:
 //! COB-IDs, NMT, SYNC, heartbeat and EMCY frames here; SDO ([`sdo`]), the object dictionary
 //! ([`od`]), PDO mapping ([`pdo`]), the heartbeat consumer ([`heartbeat`]) and the CiA 402
-//! drive profile ([`cia402`]) in their modules.
+//! drive profile ([`cia402`]) in their modules; Axel's own nodes' objects in [`profile`].
 //!
 //! May touch: the bus frame type only.
 
@@ -9,6 +9,7 @@ pub mod cia402;
 pub mod heartbeat;
 pub mod od;
 pub mod pdo;
+pub mod profile;
 pub mod sdo;
 pub mod sdo_abort;
 pub mod value;

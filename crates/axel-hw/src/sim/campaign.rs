@@ -1,13 +1,14 @@
 //! Fault campaigns: many seeded runs of one fault kind on the simulated rover, with the
 //! latency statistics the issue asks for (p50, p99, max of fault → last quick-stop ack).
 //!
-//! May touch: [`SimRover`].
+//! May touch: [`SimRover`], the percentile helper of [`crate::control`].
 
 use serde::Serialize;
 
 use super::fault::{FaultKind, FaultSpec};
 use super::rover::{SimOptions, SimRover};
 use crate::config::RoverConfig;
+use crate::control::percentile::percentile;
 use crate::error::Result;
 
 /// Latency statistics of one fault kind.
@@ -27,15 +28,6 @@ pub struct CampaignStats {
     pub max_ms: f64,
     /// Median detection time \[ms\].
     pub detection_p50_ms: f64,
-}
-
-/// The nearest-rank percentile `p` (0–100) of sorted values.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
-    sorted[rank.min(sorted.len()) - 1]
 }
 
 /// Runs `runs` seeded simulations (seeds `seed0..`) with `kind` injected at `at_s` while
@@ -79,18 +71,4 @@ pub fn run(
         max_ms: lat.last().copied().unwrap_or(f64::NAN),
         detection_p50_ms: percentile(&det, 50.0),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nearest_rank() {
-        let v: Vec<f64> = (1..=100).map(f64::from).collect();
-        assert_eq!(percentile(&v, 50.0), 50.0);
-        assert_eq!(percentile(&v, 99.0), 99.0);
-        assert_eq!(percentile(&v[..10], 99.0), 10.0);
-        assert!(percentile(&[], 50.0).is_nan());
-    }
 }

@@ -2,24 +2,16 @@
 //! TPDO every SYNC; faults: stuck, spike) and the DuAxel anchoring rover (§6.3), which
 //! reports its displacement and its holding capacity on its slope.
 //!
-//! Object dictionary entries (manufacturer area): load cell 0x2100:01 raw counts (i32);
-//! anchor 0x2200:01 displacement along its slope (µm, i32), 0x2200:02 holding capacity
-//! (0.1 N, u32).
+//! Their object dictionary entries are Axel's device profile ([`crate::canopen::profile`]).
 //!
-//! May touch: their [`DeviceCore`]s, fastrand for the noise.
+//! May touch: their [`DeviceCore`]s, the device profile's addresses, fastrand for the noise.
 
 use std::time::Duration;
 
 use super::device::{DeviceCore, DeviceEvent};
 use crate::bus::CanBus;
 use crate::canopen::od::Access;
-
-/// Raw load-cell counts object.
-pub const LOAD_CELL_RAW: (u16, u8) = (0x2100, 1);
-/// Anchor displacement object.
-pub const ANCHOR_DISPLACEMENT: (u16, u8) = (0x2200, 1);
-/// Anchor holding-capacity object.
-pub const ANCHOR_CAPACITY: (u16, u8) = (0x2200, 2);
+use crate::canopen::profile::{ANCHOR_CAPACITY, ANCHOR_DISPLACEMENT, LOAD_CELL_RAW};
 
 /// The load cell's transfer function: counts = offset + gain·T (+ noise).
 #[derive(Debug, Clone, Copy, PartialEq)]
