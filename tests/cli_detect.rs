@@ -155,10 +155,24 @@ fn detect_stream_gives_the_in_memory_result_and_labels() {
     }
     assert!(a["obstacles"].as_u64().unwrap() > 0);
     assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap());
-    // A memory budget below the DEM's need streams by itself.
-    let c = run(&["--memory-budget-mb", "0"], &streamed);
-    assert!(c["streamed_bands"].as_u64().unwrap() >= 1);
+    // A memory budget below the in-memory run's need (10 bytes a point) streams by itself,
+    // in the longest bands that fit it; one below what even 96-row bands need is refused.
+    let points = a["points"].as_u64().unwrap();
+    let half_mb = format!("{}", (points * 10 / 2) as f64 / f64::from(1u32 << 20));
+    let c = run(&["--memory-budget-mb", &half_mb], &streamed);
+    assert!(c["streamed_bands"].as_u64().unwrap() >= 1, "{c}");
     assert_eq!(a["stats"], c["stats"]);
+    let refused = axel()
+        .args(["detect", "--json", "--memory-budget-mb", "0", "--dem"])
+        .arg(&dem)
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("memory-budget-mb") && err.contains("memory_budget_mb"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -716,3 +716,79 @@ fn sim_follows_a_planner_plan_on_the_plant_the_plan_describes() {
     }
     assert_eq!(v["events"].as_array().unwrap().len(), 0, "{v}");
 }
+
+#[test]
+fn hw_run_follows_a_plan_on_the_devices_by_wheel_odometry() {
+    // The executor's own code on the real master over SLCAN/TCP: `axel hw run --plan`
+    // drives the devices-only simulation (no master of its own) along the plan of
+    // `sim_follows_a_plan_and_compares_tension`, its pose from the wheel drives' position
+    // actual. Each waypoint is reached by odometry within the arrival tolerance and followed
+    // within the pure pursuit's cross-track bound; the plant's own truth at the end — which
+    // the master never sees — is where the odometry says, to within the arrival tolerance
+    // (the plant's wheels roll without slipping on this plane; what is left is the wheels'
+    // 1 mrad position resolution and the plant's settling under the brakes).
+    let _one_at_a_time = realtime_turn();
+    let dir = tempfile::tempdir().unwrap();
+    let config = tcp_rover_toml(dir.path());
+    let plan = dir.path().join("plan.json");
+    let targets = [([-0.1, 0.0], 230.0), ([-0.2, 0.05], 260.0)];
+    std::fs::write(
+        &plan,
+        r#"{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [-0.1, 0.0], "tension_n": 230.0},
+                                             {"p_in_slope_m": [-0.2, 0.05], "tension_n": 260.0}]}"#,
+    )
+    .unwrap();
+    let (devices, bus) = spawn_devices(&config, &["--seconds", "12"]);
+    let mut args = vec!["--seconds", "6", "--plan"];
+    let plan_arg = plan.to_str().unwrap();
+    args.push(plan_arg);
+    let run = hw_run(&bus, &config, &args);
+    let dev = devices_report(devices);
+    let w = run["waypoints"].as_array().unwrap();
+    assert_eq!(w.len(), 2, "{run}");
+    for (k, (at, predicted)) in w.iter().zip(targets) {
+        assert_eq!(k["reached"], true, "{k}\n{run}");
+        let p = &k["p_in_slope_m"];
+        assert!(
+            (f(&p[0]) - at[0]).hypot(f(&p[1]) - at[1]) < axel_hw::executor::ARRIVAL_M,
+            "{k}"
+        );
+        assert!(
+            f(&k["max_cross_track_m"]) <= axel_hw::executor::CROSS_TRACK_BOUND_M,
+            "{k}"
+        );
+        assert!(
+            (f(&k["measured_n"]) - predicted).abs() < 0.15 * predicted,
+            "{k}"
+        );
+        // The anchor point is the plan's word on a real rover: a₀, not measured.
+        assert_eq!(k["anchor_in_slope_m"], serde_json::json!([0.0, 0.0]), "{k}");
+        assert_eq!(k["anchor_measured"], false, "{k}");
+    }
+    assert_eq!(run["events"].as_array().unwrap().len(), 0, "{run}");
+    let odo = &run["end_in_slope_m"];
+    let truth = &dev["end_in_slope_m"];
+    let miss = (f(&odo[0]) - f(&truth[0])).hypot(f(&odo[1]) - f(&truth[1]));
+    assert!(
+        miss < axel_hw::executor::ARRIVAL_M,
+        "odometry {odo} vs the plant's {truth}"
+    );
+    assert!(
+        (f(&run["end_heading_rad"]) - f(&dev["end_heading_rad"])).abs() < 0.02,
+        "{run}\n{dev}"
+    );
+    // Shut down at the end, on both sides.
+    for s in [states(&run["drives"]), states(&dev["drive_states"])] {
+        assert!(s.iter().all(|s| s == "ready-to-switch-on"), "{s:?}");
+    }
+    // A plan belongs with the executor's options, not with --speed.
+    let out = axel()
+        .args(["hw", "run", "--bus", &bus, "--speed", "0.1", "--config"])
+        .arg(&config)
+        .arg("--plan")
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--speed"));
+}

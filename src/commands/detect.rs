@@ -10,9 +10,10 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use axel_terrain::{
-    DemFileRows, DemRows, DetectionParams, DetectionStats, NoLabels, ObstacleClass, PlaneParams,
-    RowSource, StreamOptions, StreamedObstacles, detect_obstacles, detect_obstacles_streaming,
-    detect_obstacles_streaming_to, write_labels, write_obstacles_geojson, write_obstacles_png,
+    DemFileRows, DemRows, DetectionParams, DetectionStats, MemoryFit, NoLabels, ObstacleClass,
+    PlaneParams, RowSource, StreamOptions, StreamedObstacles, detect_obstacles,
+    detect_obstacles_streaming, detect_obstacles_streaming_to, write_labels,
+    write_obstacles_geojson, write_obstacles_png,
 };
 use clap::Args;
 use serde::Serialize;
@@ -57,13 +58,16 @@ pub struct DetectArgs {
     /// instead of ~10. Writes labels only to --labels-out (no --geojson-out / --png-out).
     #[arg(long)]
     pub stream: bool,
-    /// Rows per band when streaming (rounded up to a multiple of 96).
+    /// Rows per band with --stream (rounded up to a multiple of 96; a stream the memory
+    /// budget decides on takes the longest bands that fit it).
     #[arg(long, default_value_t = StreamOptions::default().band_rows)]
     pub band_rows: usize,
-    /// Stream automatically (GeoTIFF/PDS3, whole file, no --y-range) when the in-memory run
-    /// would need more than this, MB (~10 bytes per point).
-    #[arg(long, default_value_t = 4096)]
-    pub memory_budget_mb: u64,
+    /// The memory detection may hold, MB (estimated; axel-terrain's `MemoryFit`): a whole
+    /// GeoTIFF/PDS3 file (no --y-range, --window, --geojson-out or --png-out) runs in memory
+    /// where that fits (10 bytes per point), else it is streamed in the longest bands that
+    /// fit (about 1 byte per point and a band); refused where not even 96-row bands fit.
+    #[arg(long, default_value_t = 4096.0)]
+    pub memory_budget_mb: f64,
     /// The generator's knobs, when no --dem is given.
     #[command(flatten)]
     pub wall: WallArgs,
@@ -126,8 +130,8 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     if args.dem.is_none() && args.load != LoadArgs::default() {
         bail!("--window, --body-radius-m and --resample-cell-m need --dem");
     }
-    if wants_stream(args)? {
-        return run_streaming(args, &params, out);
+    if let Some(opts) = wants_stream(args, &params)? {
+        return run_streaming(args, &params, opts, out);
     }
     let dem = match &args.dem {
         Some(path) => super::terrain::load(path, &args.load, out)?.dem,
@@ -199,8 +203,12 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     emit(&report, out)
 }
 
-/// Whether to stream: asked for, or a whole GeoTIFF/PDS3 file over the memory budget.
-fn wants_stream(args: &DetectArgs) -> anyhow::Result<bool> {
+/// Whether to stream, and in which bands: asked for (`--band-rows`), or a whole GeoTIFF/PDS3
+/// file whose in-memory run does not fit the memory budget (the bands that fit).
+fn wants_stream(
+    args: &DetectArgs,
+    params: &DetectionParams,
+) -> anyhow::Result<Option<StreamOptions>> {
     let whole_file = args.load == LoadArgs::default() && args.y_range.is_none();
     if args.stream {
         if !whole_file {
@@ -209,27 +217,41 @@ fn wants_stream(args: &DetectArgs) -> anyhow::Result<bool> {
         if args.geojson_out.is_some() || args.png_out.is_some() {
             bail!("--stream writes only --labels-out: drop --geojson-out/--png-out (or --stream)");
         }
-        return Ok(true);
+        return Ok(Some(StreamOptions {
+            band_rows: args.band_rows,
+        }));
+    }
+    if !(args.memory_budget_mb.is_finite() && args.memory_budget_mb >= 0.0) {
+        bail!(
+            "--memory-budget-mb {} must be finite and ≥ 0",
+            args.memory_budget_mb
+        );
     }
     let Some(path) = &args.dem else {
-        return Ok(false);
+        return Ok(None);
     };
     if !whole_file || args.geojson_out.is_some() || args.png_out.is_some() {
-        return Ok(false);
+        return Ok(None);
     }
-    let Ok(rows) = DemFileRows::open(path) else {
-        return Ok(false);
+    let Ok(mut rows) = DemFileRows::open(path) else {
+        return Ok(None);
     };
-    let (w, h) = rows.dims();
-    let need_mb = (w as u64 * h as u64 * 10) >> 20;
-    Ok(need_mb > args.memory_budget_mb)
+    let budget = (args.memory_budget_mb * f64::from(1u32 << 20)) as u64;
+    match MemoryFit::for_budget(&mut rows, params, budget)
+        .with_context(|| format!("--memory-budget-mb for {}", path.display()))?
+    {
+        MemoryFit::InMemory => Ok(None),
+        MemoryFit::Stream(opts) => Ok(Some(opts)),
+    }
 }
 
 /// `axel detect --stream`: band by band, labels written as they come.
-fn run_streaming(args: &DetectArgs, params: &DetectionParams, out: &Output) -> anyhow::Result<()> {
-    let opts = StreamOptions {
-        band_rows: args.band_rows,
-    };
+fn run_streaming(
+    args: &DetectArgs,
+    params: &DetectionParams,
+    opts: StreamOptions,
+    out: &Output,
+) -> anyhow::Result<()> {
     let wall;
     let mut file;
     let mut in_memory;

@@ -355,15 +355,11 @@ pub fn summarise_model(dem: &Dem, model: &TerrainModel) -> anyhow::Result<Terrai
     let runs = model
         .runs()
         .iter()
-        .map(|run| {
-            let members = &planes[run.first_row..=run.last_row];
-            let mean = members.iter().map(|p| p.slope_rad).sum::<f64>() / members.len() as f64;
-            PlaneRun {
-                class: class_name(run.class),
-                y_start_m: planes[run.first_row].y_m,
-                y_end_m: planes[run.last_row].y_m,
-                mean_slope_deg: mean.to_degrees(),
-            }
+        .map(|run| PlaneRun {
+            class: class_name(run.class),
+            y_start_m: planes[run.first_row].y_m,
+            y_end_m: planes[run.last_row].y_m,
+            mean_slope_deg: model.mean_slope_rad(run).to_degrees(),
         })
         .collect();
     let tether_demand = model.count(PlaneClass::TetherDemand);

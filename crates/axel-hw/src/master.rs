@@ -99,6 +99,10 @@ pub struct Master {
     last_cycle: Option<Duration>,
     /// EMCYs received.
     pub emcys: Vec<Emcy>,
+    /// Whether the wheel drives' position actual is mapped ([`Master::map_wheel_positions`]).
+    wheel_positions: bool,
+    /// The wheel drives' last position actual (left, right) \[rad\], when mapped.
+    pub wheel_angles_rad: [Option<f64>; 2],
 }
 
 impl Master {
@@ -135,8 +139,18 @@ impl Master {
             record: record.then(Vec::new),
             last_cycle: None,
             emcys: Vec::new(),
+            wheel_positions: false,
+            wheel_angles_rad: [None; 2],
             cfg,
         }
+    }
+
+    /// Maps the two wheel drives' position actual (0x6064) into their TPDO3, sent every
+    /// SYNC, for wheel odometry (two more frames a cycle); call before
+    /// [`Master::configure`]. What following a plan on a real bus needs: the rover has no
+    /// other sense of where it is.
+    pub fn map_wheel_positions(&mut self) {
+        self.wheel_positions = true;
     }
 
     /// The configuration.
@@ -146,10 +160,24 @@ impl Master {
 
     /// The PDO layout the master configures: per drive RPDO1 = controlword + target velocity
     /// (applied on arrival), TPDO1 = statusword (sent on change, so a quick stop is
-    /// acknowledged at once), TPDO2 = velocity + torque actual (every SYNC); load cell
-    /// TPDO1 = raw counts; anchor TPDO1 = displacement + capacity (every SYNC).
+    /// acknowledged at once), TPDO2 = velocity + torque actual (every SYNC), and with
+    /// [`Master::map_wheel_positions`] the wheels' TPDO3 = position actual (every SYNC);
+    /// load cell TPDO1 = raw counts; anchor TPDO1 = displacement + capacity (every SYNC).
     pub fn pdo_layout(&self) -> Vec<(u8, PdoMapping)> {
         let mut v = Vec::new();
+        if self.wheel_positions {
+            for node in [self.cfg.nodes.wheel_left, self.cfg.nodes.wheel_right] {
+                v.push((
+                    node,
+                    PdoMapping {
+                        direction: Direction::Transmit,
+                        number: 2,
+                        transmission: 1,
+                        entries: vec![(cia402::POSITION_ACTUAL, 0, 32)],
+                    },
+                ));
+            }
+        }
         for node in self.cfg.nodes.drives() {
             v.push((
                 node,
@@ -395,6 +423,9 @@ impl Master {
                 self.drives[i].velocity =
                     f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) / 1000.0;
                 self.drives[i].torque_per_mille = i16::from_le_bytes([d[4], d[5]]);
+            } else if i < 2 && self.wheel_positions && id == 0x380 + node && d.len() == 4 {
+                self.wheel_angles_rad[i] =
+                    Some(f64::from(i32::from_le_bytes([d[0], d[1], d[2], d[3]])) / 1000.0);
             }
         }
         let lc = u32::from(self.cfg.nodes.load_cell);

@@ -1,7 +1,7 @@
 //! Python wrapper of the plan executor (`axel.hw.follow_plan`, `axel.hw.PlanRun`): a leg of
 //! an `axel.Plan` followed by the simulated rover set up as the plan has it there — the same
 //! path as `axel hw sim --plan plan.json --leg … --plan-start … --plan-speed-m-s …`
-//! (`PlanInput::with_plant_of` with the planner's default rover, `executor::rover_to_follow`,
+//! (`PlanInput::with_plant_of` with the planner's default rover, `sim::follow::rover_to_follow`,
 //! `executor::execute_with`), on its own thread with the GIL released.
 //!
 //! Frames: the reports are in the thesis slope frame (x up-slope, y across) of the plant's
@@ -286,7 +286,7 @@ pub fn follow_plan(
         cb.as_ref(),
         progress::On::OwnThread,
         move |sink| -> Result<_, axel_hw::HwError> {
-            let mut sim = executor::rover_to_follow(
+            let mut sim = axel_hw::sim::follow::rover_to_follow(
                 RoverConfig::axel2(),
                 &input,
                 Some(setup),

@@ -28,7 +28,7 @@ mod synth;
 
 pub use dem::Dem;
 pub use detect::{
-    CellBox, DemRows, DetectionParams, DetectionStats, LabelSink, NoLabels, Obstacle,
+    CellBox, DemRows, DetectionParams, DetectionStats, LabelSink, MemoryFit, NoLabels, Obstacle,
     ObstacleClass, ObstacleMap, Outline, RowSource, StreamOptions, StreamedObstacles,
     detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to,
     detect_obstacles_streaming_to_with, detect_obstacles_streaming_with, detect_obstacles_with,

@@ -2,8 +2,8 @@
 //! tether-free or tether-demand.
 //!
 //! Entry points: [`TerrainModel::new`] builds the model from a [`Dem`] and [`PlaneParams`];
-//! [`TerrainModel::planes`], [`TerrainModel::slope_rad`], [`TerrainModel::runs`],
-//! [`TerrainModel::slope_histogram_deg`] read it.
+//! [`TerrainModel::planes`], [`TerrainModel::slope_rad`], [`TerrainModel::runs`] (and each
+//! run's [`TerrainModel::mean_slope_rad`]), [`TerrainModel::slope_histogram_deg`] read it.
 //!
 //! The slope of plane i is the α of Definition 4.4: αᵢ = atan(mean over the row's valid points
 //! of ∂z/∂y), signed, negative where the terrain descends as y grows (down the crater wall).
@@ -200,6 +200,16 @@ impl TerrainModel {
         runs
     }
 
+    /// The mean signed slope of a run's planes \[rad\]: the mean of their αᵢ (each row
+    /// weighted alike, as the rows are the planes of §4.3). NaN for a run outside the
+    /// model's rows (a run of [`TerrainModel::runs`] always lies inside).
+    pub fn mean_slope_rad(&self, run: &PlaneRun) -> f64 {
+        let Some(members) = self.planes.get(run.first_row..=run.last_row) else {
+            return f64::NAN;
+        };
+        members.iter().map(|p| p.slope_rad).sum::<f64>() / members.len() as f64
+    }
+
     /// Histogram of the signed plane slopes in degrees: `(lower bin edge, count)` for bins
     /// of `bin_deg` from the bin holding the lowest slope to the one holding the highest,
     /// empty bins included. Bin k holds slopes in [k·bin, (k+1)·bin).
@@ -347,6 +357,40 @@ mod tests {
             assert_eq!(p.valid_points, 50);
         }
         assert_eq!(model.tether_demand_rows(), (0..40).collect::<Vec<_>>());
+    }
+
+    /// A run's mean slope against the analytic one: on the inclined plane z = −tan 30° · y
+    /// every row's αᵢ is −30°, so the one run's mean is −30°; on z = a y² (∂z/∂y = 2 a y,
+    /// exact by central differences) rows 1 ..= h−2 have αᵢ = atan(2 a yᵢ), and a run of
+    /// interior rows means the mean of those. A run outside the model is NaN.
+    #[test]
+    fn a_runs_mean_slope_is_the_mean_of_its_planes_slopes() {
+        let t = deg(30.0).tan();
+        let dem = Dem::from_fn(20, 30, 1.0, 1.0, |_, y| -t * y).unwrap();
+        let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
+        let runs = model.runs();
+        assert_eq!(runs.len(), 1);
+        assert!((model.mean_slope_rad(&runs[0]) - deg(-30.0)).abs() < 1e-5);
+        let a = 0.01;
+        let dem = Dem::from_fn(10, 60, 1.0, 0.5, |_, y| a * y * y).unwrap();
+        let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
+        let run = PlaneRun {
+            class: PlaneClass::TetherFree,
+            first_row: 5,
+            last_row: 40,
+        };
+        let want = (5..=40)
+            .map(|r| (2.0 * a * 0.5 * f64::from(r)).atan())
+            .sum::<f64>()
+            / 36.0;
+        // f32 heights up to 9 m: their rounding over a 1 m central difference, ~1e-6.
+        assert!((model.mean_slope_rad(&run) - want).abs() < 1e-5);
+        let outside = PlaneRun {
+            first_row: 50,
+            last_row: 70,
+            ..run
+        };
+        assert!(model.mean_slope_rad(&outside).is_nan());
     }
 
     #[test]

@@ -1,39 +1,36 @@
-//! Following a [`PlanInput`] in the simulated plant in x and y — pure pursuit on each segment
-//! of the waypoint polyline, the heading turned by the difference of the two wheels' speeds
+//! Following a [`PlanInput`] on a [`RoverIo`] in x and y — pure pursuit on each segment of
+//! the waypoint polyline, the heading turned by the difference of the two wheels' speeds
 //! (differential steering), caster held, spool by the tension loop with the plan's predicted
 //! tension as its set-point — comparing the measured tension with the prediction along the
 //! way, the path with the plan's (cross-track error, max and RMS, per segment; bound
-//! [`CROSS_TRACK_BOUND_M`]), and the anchor point the plant's tether pulls from with the
-//! plan's (wraps asked for on the descent, unwraps on the ascent).
+//! [`CROSS_TRACK_BOUND_M`]), and the anchor point the tether pulls from with the plan's
+//! (wraps asked for on the descent, unwraps on the ascent).
 //!
-//! The plant is a plane slope ([`crate::sim::plant`]); a planner's wrap points are placed
-//! relative to its a₀. Set up by [`plant_setup`] (`SimOptions::plant`) it is the plan's at
-//! a waypoint: the plan's rover and gravity, that row's slope, a₀ where the plan has it, the
-//! wrap it starts on — then the comparison measured-vs-predicted is against the plan's own
-//! statics; otherwise a₀ is the default simulated rover's, `caster_length + tether_length`
-//! up-slope of the start. The rover backs down (arm up the tether) and drives up forwards:
-//! the pursuit takes the direction of the target.
+//! The same code follows a plan on the simulated rover (its pose the plant's truth; its
+//! plant asked to wrap where the plan's tether does) and on the real master over a bus (its
+//! pose from wheel odometry; it takes the plan's word for the anchor point). The rover backs
+//! down (arm up the tether) and drives up forwards: the pursuit takes the direction of the
+//! target.
 //!
 //! Commands are ramped ([`ACCEL_MAX`]) so that the arm tip's motion along the tether stays
-//! within what the spool can follow; each cycle the executor gives the master the tether's
+//! within what the spool can follow; each step the executor gives the master the tether's
 //! bearing from the arm, for the feed-forward of the tip's swing when turning.
 //!
-//! May touch: [`SimRover`] and its plant (wrap requests), serde.
-//!
-//! [`plant_setup`]: super::plant_setup
+//! May touch: the [`RoverIo`] it is given, serde.
 
 use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
 
 use super::plan_input::PlanInput;
-use crate::config::RoverConfig;
+use super::rover_io::RoverIo;
 use crate::error::Result;
-use crate::sim::fault::FaultSpec;
-use crate::sim::plant::PlantSetup;
-use crate::sim::rover::{SimOptions, SimRover};
 
 /// How one waypoint went.
+#[allow(
+    clippy::struct_excessive_bools,
+    reason = "a report: each flag answers its own question"
+)]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WaypointReport {
     /// Index along the plan's leg (from the input's `first_index`).
@@ -67,43 +64,25 @@ pub struct WaypointReport {
     /// one the plant's tether wraps on its way to a later one it still pulls from (the
     /// tether had not yet straightened at the later wraps).
     pub unwrap_pending: bool,
+    /// Whether `anchor_in_slope_m`, `wrap_pending` and `unwrap_pending` are measured (the
+    /// simulated plant's truth); on a real rover, which does not sense where its tether
+    /// wraps, they are the plan's word. JSON key `anchor_measured`, left out when true.
+    #[serde(default = "measured", skip_serializing_if = "is_measured")]
+    pub anchor_measured: bool,
 }
 
-/// Anchor points closer than this are the same \[m\] (a plan's anchor placed relative to
-/// the plant's a₀ and read back differs from itself by rounding only).
-const SAME_POINT_M: f64 = 1e-9;
-
-/// Whether `a` and `b` are the same anchor point (within [`SAME_POINT_M`]).
-fn same_point(a: [f64; 2], b: [f64; 2]) -> bool {
-    (a[0] - b[0]).hypot(a[1] - b[1]) < SAME_POINT_M
+/// `anchor_measured`'s default (serde).
+fn measured() -> bool {
+    true
 }
 
-/// Where the plant's tether stands against a waypoint's anchor.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum AnchorState {
-    /// The plant pulls from the waypoint's anchor.
-    Held,
-    /// The plant's tether wraps the waypoint's anchor on its way to a later wrap it pulls
-    /// from: the plan's tether has unwrapped the later ones.
-    UnwrapPending,
-    /// The plant's tether does not wrap the waypoint's anchor: a new wrap.
-    New,
-}
-
-/// The waypoint's anchor (`None`: a₀) against the plant's anchor points (a₀, then the wraps
-/// it holds), all relative to a₀.
-fn anchor_state(rover: &SimRover, want: Option<[f64; 2]>) -> AnchorState {
-    let plant = &rover.world.plant;
-    let a0 = plant.anchor0_in_slope().unwrap_or([0.0; 3]);
-    let want = want.unwrap_or([0.0, 0.0]);
-    let held: Vec<[f64; 2]> = std::iter::once([0.0, 0.0])
-        .chain(plant.wrap_points().map(|p| [p[0] - a0[0], p[1] - a0[1]]))
-        .collect();
-    match held.iter().rposition(|&p| same_point(p, want)) {
-        Some(k) if k + 1 == held.len() => AnchorState::Held,
-        Some(_) => AnchorState::UnwrapPending,
-        None => AnchorState::New,
-    }
+/// Whether `anchor_measured` is true (serde's skip test).
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "serde passes a reference"
+)]
+fn is_measured(b: &bool) -> bool {
+    *b
 }
 
 /// Tolerance on arrival in the slope plane \[m\].
@@ -132,9 +111,6 @@ pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
 /// How long the executor waits after a trip for every drive's quick-stop acknowledgement
 /// \[s\] (five times the supervisor's 20 ms bound).
 const STOP_WAIT_S: f64 = 0.1;
-
-/// The executor's control step \[s\] (the plant's).
-const DT: f64 = 1e-3;
 
 /// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
 fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {
@@ -196,7 +172,7 @@ fn passes_through(from: [f64; 2], goal: [f64; 2], next: Option<[f64; 2]>) -> boo
 
 /// The pure-pursuit command towards `goal` along the segment from `from`, for the rover at
 /// `p` with heading `alpha` (slope frame), at `speed`: `(v, yaw_rate)` with `v` the
-/// down-slope-positive (backwards) speed of [`SimRover::set_drive`]. The rover drives
+/// down-slope-positive (backwards) speed of [`RoverIo::set_drive`]. The rover drives
 /// backwards (arm up the tether) unless the target lies ahead of its heading; it slows to
 /// stop at `goal` when `stop`, else keeps its speed through it.
 fn pursue(
@@ -255,113 +231,35 @@ fn pursue(
     (-sigma * s, yaw)
 }
 
-/// The plant's anchor point now (a₀ or its last wrap), slope frame relative to a₀ \[m\].
-fn anchor_from_a0(rover: &SimRover) -> [f64; 2] {
-    let plant = &rover.world.plant;
-    match (plant.anchor_in_slope(), plant.anchor0_in_slope()) {
-        (Some(a), Some(a0)) => [a[0] - a0[0], a[1] - a0[1]],
-        _ => [0.0, 0.0],
-    }
-}
-
 /// The tether's direction from the arm's in the slope plane (tip → anchor point, CCW from
 /// the heading) \[rad\], for the master's feed-forward ([`Master::tether_bearing_rad`]):
-/// from the rover's pose and its anchor point (in the simulation its localisation is the
-/// plant's state, as for the path). The arm's tip is taken along the heading at the
-/// configured arm length.
+/// from the rover's pose and its anchor point (0, straight on along the arm, where the
+/// anchor point is not known). The arm's tip is taken along the heading at the arm's
+/// length.
 ///
 /// [`Master::tether_bearing_rad`]: crate::master::Master::tether_bearing_rad
-fn tether_bearing(rover: &SimRover) -> f64 {
-    let o = rover.world.plant.output();
-    let Some(a) = rover.world.plant.anchor_in_slope() else {
+fn tether_bearing<R: RoverIo + ?Sized>(rover: &R) -> f64 {
+    let Some(a) = rover.anchor_in_slope() else {
         return 0.0;
     };
-    let l = rover.master.config().caster_length_m;
-    let (s, c) = o.heading.sin_cos();
-    let u = [a[0] - (o.x + l * c), a[1] - (o.y + l * s)];
+    let o = rover.pose();
+    let l = rover.caster_length_m();
+    let (s, c) = o.heading_rad.sin_cos();
+    let p = o.p_in_slope_m;
+    let u = [a[0] - (p[0] + l * c), a[1] - (p[1] + l * s)];
     // The angle of u from the heading h = (c, s).
     (c * u[1] - s * u[0]).atan2(c * u[0] + s * u[1])
-}
-
-/// Asks the plant for what the waypoint's anchor `want` (`None`: a₀; relative to a₀) needs:
-/// a wrap where the plant's tether does not wrap it (unless that wrap is pending already);
-/// none where it does — and then a wrap still pending from an earlier waypoint is dropped
-/// (the plan's tether went back to an anchor the plant holds: the path crossed back over
-/// the line, or the plant unwrapped a little before the plan). `p0`: the rover's start,
-/// in place of a₀ for an untethered plant.
-fn ask_wrap(
-    rover: &mut SimRover,
-    want: Option<[f64; 2]>,
-    turn_ccw: Option<bool>,
-    p0: [f64; 2],
-) -> Result<()> {
-    let a0 = rover
-        .world
-        .plant
-        .anchor0_in_slope()
-        .unwrap_or([p0[0], p0[1], 0.0]);
-    match (want, anchor_state(rover, want)) {
-        (Some(a), AnchorState::New) => {
-            let point = [a0[0] + a[0], a0[1] + a[1]];
-            let plant = &mut rover.world.plant;
-            if !plant
-                .pending_wrap_point()
-                .is_some_and(|q| same_point(q, point))
-            {
-                plant.wrap_when_reached(point, turn_ccw)?;
-            }
-        }
-        _ => rover.world.plant.cancel_wrap(),
-    }
-    Ok(())
-}
-
-/// The simulated rover to follow `input` on, parked (no driving speed of its own): on the
-/// plant of `setup` (a plan's, [`crate::executor::plant_setup`]) with the tension loop's
-/// set-point at the first waypoint's prediction, or without one on the default plant of
-/// slope `slope` \[rad\] with `cfg`'s set-point; `seed` for its noise and latencies, and
-/// `faults` to inject. What `axel hw sim --plan` and Python's `follow_plan` run [`execute`]
-/// on.
-pub fn rover_to_follow(
-    mut cfg: RoverConfig,
-    input: &PlanInput,
-    setup: Option<PlantSetup>,
-    slope: f64,
-    seed: u64,
-    faults: Vec<FaultSpec>,
-) -> Result<SimRover> {
-    if setup.is_some()
-        && let Some(first) = input.waypoints.first()
-    {
-        cfg.tension.setpoint_n = first.tension_n;
-    }
-    let opts = SimOptions {
-        seed,
-        slope,
-        drive_speed: 0.0,
-        plant: setup,
-        ..SimOptions::default()
-    };
-    let mut rover = SimRover::new(cfg, opts)?;
-    for f in faults {
-        rover.add_fault(f);
-    }
-    Ok(rover)
 }
 
 /// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure
 /// pursuit on each segment (from the previous waypoint, or the start, to the next), the
 /// heading turned by the difference of the wheels' speeds, the spool by the tension loop
-/// with the waypoint's predicted tension as its set-point. Where a waypoint's tether wraps
-/// an intermediate anchor the plant's tether does not hold, the plant's tether wraps it on
-/// the way there, when its line sweeps over it ([`Plant::wrap_when_swept`]); where it is
-/// one the plant's tether wraps on the way to a later one (the ascent), the plant unwraps
-/// the later ones by itself when its tether straightens there, and the report says whether
-/// it had by the waypoint (`unwrap_pending`).
-///
-/// [`Plant::wrap_when_swept`]: crate::sim::plant::Plant::wrap_when_swept
-pub fn execute(
-    rover: &mut SimRover,
+/// with the waypoint's predicted tension as its set-point. Each waypoint's anchor is asked
+/// of the rover ([`RoverIo::expect_anchor`]: a simulated plant wraps where the plan's
+/// tether does, and unwraps by itself where its tether straightens; a real rover takes the
+/// plan's word) and reported on arrival ([`RoverIo::anchor_report`]).
+pub fn execute<R: RoverIo + ?Sized>(
+    rover: &mut R,
     plan: &PlanInput,
     timeout_s: f64,
 ) -> Result<Vec<WaypointReport>> {
@@ -371,8 +269,8 @@ pub fn execute(
 /// As [`execute`], calling `hook(waypoints done, waypoints in all)` after each waypoint: a
 /// progress report, and a way to stop — on `Break` the rover stops at the executor's ramp
 /// and the reports so far are returned.
-pub fn execute_with(
-    rover: &mut SimRover,
+pub fn execute_with<R: RoverIo + ?Sized>(
+    rover: &mut R,
     plan: &PlanInput,
     timeout_s: f64,
     hook: &dyn Fn(usize, usize) -> ControlFlow<()>,
@@ -384,57 +282,56 @@ pub fn execute_with(
             reason: "must be finite and > 0",
         });
     }
-    let p0 = rover.world.plant.output().p_in_slope();
-    let half_base = rover.world.plant.rover().half_wheel_base();
+    let p0 = rover.pose().p_in_slope_m;
+    let half_base = rover.half_wheel_base_m();
     let rel = |p: [f64; 2]| [p[0] - p0[0], p[1] - p0[1]];
     let mut out = Vec::with_capacity(plan.waypoints.len());
     let mut from = [0.0, 0.0];
     // The command (speed, yaw rate), ramped across waypoints.
     let mut cmd = (0.0, 0.0);
+    // The length of the last control step (the ramp takes the next to be as long).
+    let mut dt = 0.0;
     for (index, w) in plan.waypoints.iter().enumerate() {
-        ask_wrap(rover, w.anchor_in_slope_m, w.anchor_turn_ccw, p0)?;
+        rover.expect_anchor(w.anchor_in_slope_m, w.anchor_turn_ccw, p0)?;
         let goal = w.p_in_slope_m;
         let next = plan.waypoints.get(index + 1).map(|n| n.p_in_slope_m);
         let stop = !passes_through(from, goal, next);
         rover.set_setpoint(w.tension_n);
-        let start = rover.now().as_secs_f64();
+        let start = rover.now_s();
         let (mut max_error, mut max_xt, mut sum_xt2, mut n) = (0.0_f64, 0.0_f64, 0.0, 0_u32);
         let mut reached = false;
-        while rover.now().as_secs_f64() - start < timeout_s
-            && rover.master.supervisor.tripped().is_none()
-        {
-            let o = rover.world.plant.output();
-            let p = rel(o.p_in_slope());
+        while rover.now_s() - start < timeout_s && !rover.tripped() {
+            let o = rover.pose();
+            let p = rel(o.p_in_slope_m);
             if (goal[0] - p[0]).hypot(goal[1] - p[1]) < ARRIVAL_M {
                 reached = true;
                 break;
             }
-            cmd = ramp(
-                cmd,
-                pursue(p, o.heading, from, goal, plan.speed_m_s, stop),
-                DT,
-            );
-            rover.master.tether_bearing_rad = tether_bearing(rover);
-            // α̇ = −steer / w_b (SimRover::set_drive).
+            let want = pursue(p, o.heading_rad, from, goal, plan.speed_m_s, stop);
+            cmd = ramp(cmd, want, ramp_step_s(dt));
+            let bearing = tether_bearing(rover);
+            rover.set_tether_bearing(bearing);
+            // α̇ = −steer / w_b (RoverIo::set_drive).
             rover.set_drive(cmd.0, -cmd.1 * half_base);
-            rover.run(DT)?;
-            let xt = to_segment(rel(rover.world.plant.output().p_in_slope()), from, goal).0;
+            dt = rover.step()?;
+            let xt = to_segment(rel(rover.pose().p_in_slope_m), from, goal).0;
             max_xt = max_xt.max(xt);
             sum_xt2 += xt * xt;
             n += 1;
-            max_error = max_error.max((rover.master.tension_filtered_n - w.tension_n).abs());
+            max_error = max_error.max((rover.tension_n() - w.tension_n).abs());
         }
         if !reached {
             cmd = (0.0, 0.0);
             rover.set_drive(0.0, 0.0);
         }
+        let anchor = rover.anchor_report(w.anchor_in_slope_m);
         out.push(WaypointReport {
             index: plan.first_index + index,
             reached,
-            t_s: rover.now().as_secs_f64(),
-            p_in_slope_m: rel(rover.world.plant.output().p_in_slope()),
+            t_s: rover.now_s(),
+            p_in_slope_m: rel(rover.pose().p_in_slope_m),
             predicted_n: w.tension_n,
-            measured_n: rover.master.tension_filtered_n,
+            measured_n: rover.tension_n(),
             max_error_n: max_error,
             max_cross_track_m: max_xt,
             rms_cross_track_m: if n > 0 {
@@ -442,9 +339,10 @@ pub fn execute_with(
             } else {
                 0.0
             },
-            anchor_in_slope_m: anchor_from_a0(rover),
-            wrap_pending: rover.world.plant.wrap_pending(),
-            unwrap_pending: anchor_state(rover, w.anchor_in_slope_m) == AnchorState::UnwrapPending,
+            anchor_in_slope_m: anchor.anchor_in_slope_m,
+            wrap_pending: anchor.wrap_pending,
+            unwrap_pending: anchor.unwrap_pending,
+            anchor_measured: anchor.measured,
         });
         if !reached || hook(index + 1, plan.waypoints.len()).is_break() {
             break;
@@ -452,22 +350,39 @@ pub fn execute_with(
         from = goal;
     }
     // At the end, stop at the same ramp (the tension loop following).
-    while cmd != (0.0, 0.0) && rover.master.supervisor.tripped().is_none() {
-        cmd = ramp(cmd, (0.0, 0.0), DT);
+    while cmd != (0.0, 0.0) && !rover.tripped() {
+        cmd = ramp(cmd, (0.0, 0.0), ramp_step_s(dt));
         rover.set_drive(cmd.0, -cmd.1 * half_base);
-        rover.run(DT)?;
+        dt = rover.step()?;
     }
     rover.set_drive(0.0, 0.0);
     // After a trip, until every drive has acknowledged the quick stop (the supervisor's
     // bound is 20 ms; at most STOP_WAIT_S), so that what follows reads a stopped rover.
-    if rover.master.supervisor.tripped().is_some() {
-        let until = rover.now().as_secs_f64() + STOP_WAIT_S;
-        while rover.master.all_stopped_at().is_none() && rover.now().as_secs_f64() < until {
-            rover.run(DT)?;
+    if rover.tripped() {
+        let until = rover.now_s() + STOP_WAIT_S;
+        while !rover.all_stopped() && rover.now_s() < until {
+            rover.step()?;
         }
     }
     Ok(out)
 }
+
+/// The step the ramp takes towards the next command \[s\]: the last control step's length
+/// (the simulated rover's 1 ms, a real bus's cycle), at most [`MAX_RAMP_STEP_S`] (a late
+/// cycle must not let the command jump), and [`FIRST_RAMP_STEP_S`] before any step ran.
+fn ramp_step_s(last: f64) -> f64 {
+    if last > 0.0 {
+        last.min(MAX_RAMP_STEP_S)
+    } else {
+        FIRST_RAMP_STEP_S
+    }
+}
+
+/// The ramp's step before the first control step \[s\] (the simulated rover's 1 ms).
+const FIRST_RAMP_STEP_S: f64 = 1e-3;
+
+/// The longest step the ramp takes at once \[s\] (five 2 ms cycles).
+const MAX_RAMP_STEP_S: f64 = 0.01;
 
 #[cfg(test)]
 mod tests {

@@ -1,14 +1,21 @@
 //! The plan executor: what it follows ([`plan_input`]: a leg of a planner's plan, or the
-//! executor's own JSON, and the plant set up as the plan has it) and the following itself
-//! ([`follow`]: pure pursuit, the tension loop's set-points, wraps and unwraps, the reports).
+//! executor's own JSON, and the situation at its start), what it drives ([`rover_io`]: the
+//! [`RoverIo`] trait that the simulated rover and the master on a real bus implement) and
+//! the following itself ([`follow`]: pure pursuit, the tension loop's set-points, wraps and
+//! unwraps, the reports).
 //!
-//! May touch: its submodules only.
+//! May touch: its submodules only (nothing of `sim` or `realtime`: they implement
+//! [`RoverIo`] and call it).
 
 pub mod follow;
 pub mod plan_input;
+pub mod rover_io;
 
 pub use follow::{
     ACCEL_MAX, ARRIVAL_M, CROSS_TRACK_BOUND_M, LOOKAHEAD_M, WaypointReport, YAW_RATE_MAX, execute,
-    execute_with, rover_to_follow,
+    execute_with,
 };
-pub use plan_input::{Leg, MIN_START_TETHER_M, PlanInput, Waypoint, plant_setup};
+pub use plan_input::{
+    Leg, MIN_START_TETHER_M, PlanInput, PlantSetup, Selection, Waypoint, plant_setup,
+};
+pub use rover_io::{AnchorReport, Pose, RoverIo};

@@ -19,13 +19,34 @@
 //! slope changes, and the plant's one-plane tether would wrap and unwrap elsewhere than the
 //! plan's; path lengths on rows of other slopes are the price.)
 //!
-//! May touch: axel-plan's `Plan` (read only), axel-dyn's frame conversion, the plant's
-//! set-up type, serde.
+//! May touch: axel-plan's `Plan` (read only), axel-dyn's frame conversion and rover type,
+//! serde.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{HwError, Result};
-use crate::sim::plant::PlantSetup;
+
+/// The situation at a plan's waypoint where following starts (built by [`plant_setup`]):
+/// what a simulated plant is set up to (`sim::plant::Plant::hanging`), and where a real
+/// rover's odometry places a₀. The plan's rover (its gravity), one plane of the slope at
+/// that waypoint, the rover at the origin facing its most immediate anchor (the arm's tip
+/// towards it, as the plan's statics assume), a₀ where the plan has it, and the
+/// intermediate anchor the tether already wraps there, if any. Slope frame (x up-slope, y
+/// across, z into the slope), relative to the rover's axle centre at the start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantSetup {
+    /// The rover (axel-dyn), with its gravity.
+    pub rover: axel_dyn::Rover,
+    /// Slope of the plane \[rad\].
+    pub slope: f64,
+    /// The first anchor a₀ in the slope plane, relative to the rover's start \[m\] (the
+    /// tether leaves it at axle height, parallel to the plane).
+    pub anchor0_in_slope_m: [f64; 2],
+    /// The intermediate anchor the tether already wraps at the start (its most immediate
+    /// one, when that is not a₀), relative to the rover's start \[m\]; the tether from a₀
+    /// to it lies on the ground.
+    pub immediate_in_slope_m: Option<[f64; 2]>,
+}
 
 /// One waypoint.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -74,6 +95,20 @@ pub struct PlanInput {
 )]
 fn is_zero(n: &usize) -> bool {
     *n == 0
+}
+
+/// Which part of a plan to follow, from where, how much and how fast.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Selection {
+    /// The leg of a planner's plan (the executor's own JSON: the descent).
+    pub leg: Leg,
+    /// The leg's waypoint to start at (a planner's plan only; default
+    /// [`PlanInput::with_plant_of`]'s).
+    pub start: Option<usize>,
+    /// At most this many waypoints from the start (all: `None`).
+    pub count: Option<usize>,
+    /// Driving speed \[m/s\].
+    pub speed_m_s: f64,
 }
 
 /// Which part of a planner's plan to follow.
@@ -247,6 +282,26 @@ impl PlanInput {
             });
         }
         Ok((Self::from_json(text)?, None))
+    }
+
+    /// [`PlanInput::with_plant`] for `selection`, then at most its `count` waypoints (from
+    /// the start): what `axel hw sim --plan` and `axel hw run --plan` follow.
+    pub fn select(
+        text: &str,
+        selection: &Selection,
+        rover: &axel_dyn::Rover,
+    ) -> Result<(Self, Option<PlantSetup>)> {
+        let (mut input, setup) = Self::with_plant(
+            text,
+            selection.speed_m_s,
+            selection.leg,
+            selection.start,
+            rover,
+        )?;
+        if let Some(n) = selection.count {
+            input.waypoints.truncate(n);
+        }
+        Ok((input, setup))
     }
 
     /// Parses JSON and checks the numbers.

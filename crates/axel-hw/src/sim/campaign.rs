@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use super::fault::{FaultKind, FaultSpec};
+use super::fault::{ALL_KINDS, FaultKind, FaultSpec};
 use super::rover::{SimOptions, SimRover};
 use crate::config::RoverConfig;
 use crate::control::percentile::percentile;
@@ -28,6 +28,38 @@ pub struct CampaignStats {
     pub max_ms: f64,
     /// Median detection time \[ms\].
     pub detection_p50_ms: f64,
+}
+
+/// The fault time of a campaign when no fault gives one \[s\] (after the drives have
+/// settled into driving).
+pub const DEFAULT_AT_S: f64 = 0.3;
+
+/// `axel hw sim --runs`: a campaign of `runs` seeded runs (seeds `seed0..`) for each kind
+/// of `faults` (every kind, [`ALL_KINDS`], when none is given), each injected at the first
+/// fault's time ([`DEFAULT_AT_S`] when none is given).
+pub fn run_kinds(
+    cfg: &RoverConfig,
+    faults: &[FaultSpec],
+    runs: usize,
+    seed0: u64,
+) -> Result<Vec<CampaignStats>> {
+    if runs == 0 {
+        return Err(crate::HwError::InvalidParameter {
+            name: "runs",
+            value: "0".to_owned(),
+            reason: "a campaign needs at least 1 run",
+        });
+    }
+    let kinds: Vec<FaultKind> = if faults.is_empty() {
+        ALL_KINDS.to_vec()
+    } else {
+        faults.iter().map(|f| f.kind).collect()
+    };
+    let at = faults.first().map_or(DEFAULT_AT_S, |f| f.at_s);
+    kinds
+        .iter()
+        .map(|&k| run(cfg, k, runs, seed0, at))
+        .collect()
 }
 
 /// Runs `runs` seeded simulations (seeds `seed0..`) with `kind` injected at `at_s` while

@@ -54,6 +54,12 @@ pub struct DevicesReport {
     pub tension: TensionStats,
     /// Distance driven down-slope \[m\].
     pub travel_m: f64,
+    /// Where the rover stood at the end (the plant's truth), slope frame relative to where
+    /// it stood at the start (x up-slope, y across) \[m\]: what an external master's
+    /// odometry is checked against.
+    pub end_in_slope_m: [f64; 2],
+    /// The plant's heading at the end \[rad\].
+    pub end_heading_rad: f64,
     /// Frames on the bus.
     pub frames: u64,
     /// The faults injected.
@@ -88,7 +94,7 @@ pub fn run(
     let mut injected = Vec::new();
     let start_sim = world.now();
     let frames0 = world.bus().frames_sent();
-    let x0 = world.plant.output().x;
+    let p0 = world.plant.output().p_in_slope();
     let mut tension = TensionAccumulator::new(band);
     let (mut enabled_at, mut first_stop, mut all_stopped) = (None, None, None);
     let per_ms = (Duration::from_millis(1).as_nanos() / TICK.as_nanos()) as usize;
@@ -138,6 +144,7 @@ pub fn run(
             slipped += now - due;
         }
     }
+    let end = world.plant.output();
     Ok(DevicesReport {
         seconds: world.now().saturating_sub(start_sim).as_secs_f64(),
         slipped_ms: slipped.as_secs_f64() * 1e3,
@@ -146,7 +153,9 @@ pub fn run(
         all_stopped_s: all_stopped,
         drive_states: world.drives.each_ref().map(super::drive::SimDrive::state),
         tension: tension.stats(),
-        travel_m: x0 - world.plant.output().x,
+        travel_m: p0[0] - end.x,
+        end_in_slope_m: [end.x - p0[0], end.y - p0[1]],
+        end_heading_rad: end.heading,
         frames: world.bus().frames_sent() - frames0,
         faults: injected,
     })

@@ -37,6 +37,7 @@
 use axel_dyn::{MotorMode, Rover, Scenario, Simulator, SpoolDrive, TetherSpool};
 
 use crate::error::Result;
+pub use crate::executor::plan_input::PlantSetup;
 
 /// Indices into q (Eq. 4.20).
 const IX: usize = 0;
@@ -78,27 +79,6 @@ impl PlantOutput {
     pub fn p_in_slope(&self) -> [f64; 2] {
         [self.x, self.y]
     }
-}
-
-/// How a plant is set up to match a plan at one of its waypoints (built by
-/// [`crate::executor::plant_setup`]): the plan's rover (its gravity), one plane of the
-/// slope at that waypoint, the rover at the origin facing its most immediate anchor (the
-/// arm's tip towards it, as the plan's statics assume), a₀ where the plan has it, and the
-/// intermediate anchor the tether already wraps there, if any. Slope frame (x up-slope, y
-/// across, z into the slope), relative to the rover's axle centre at the start.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlantSetup {
-    /// The rover (axel-dyn), with its gravity.
-    pub rover: Rover,
-    /// Slope of the plane \[rad\].
-    pub slope: f64,
-    /// The first anchor a₀ in the slope plane, relative to the rover's start \[m\] (the
-    /// tether leaves it at axle height, parallel to the plane).
-    pub anchor0_in_slope_m: [f64; 2],
-    /// The intermediate anchor the tether already wraps at the start (its most immediate
-    /// one, when that is not a₀), relative to the rover's start \[m\]; the tether from a₀
-    /// to it lies on the ground.
-    pub immediate_in_slope_m: Option<[f64; 2]>,
 }
 
 /// A wrap the tether holds: where it turns, the anchor point before it, the unstretched

@@ -63,7 +63,7 @@ pub use export::{
     obstacles_geojson, obstacles_png, write_labels, write_obstacles_geojson, write_obstacles_png,
 };
 pub use stream::{
-    DemRows, LabelSink, NoLabels, RowSource, StreamOptions, StreamedObstacles,
+    DemRows, LabelSink, MemoryFit, NoLabels, RowSource, StreamOptions, StreamedObstacles,
     detect_obstacles_streaming, detect_obstacles_streaming_to, detect_obstacles_streaming_to_with,
     detect_obstacles_streaming_with,
 };

@@ -15,9 +15,14 @@
 //! Between passes 2 and 3 the mask is bridged, filled and grouped whole, by the very code of
 //! the in-memory run: obstacles that cross bands are therefore merged exactly, and numbered
 //! as in memory (raster order of their first cell). What stays in memory: one band of
-//! heights, the mask (1 byte per point, against ≥ 9 bytes per point for the in-memory run:
-//! heights, labels and mask), the regions as row runs, and one slope per row
-//! ([`StreamOptions::within_budget`] sizes the bands to a memory budget).
+//! heights, the mask (1 byte per point, against 10 bytes per point for the in-memory run:
+//! heights, no-data mask, labels and obstacle mask), the regions as row runs, and one slope
+//! per row.
+//!
+//! A memory budget means one thing wherever it is given ([`MemoryFit::for_budget`]): the
+//! estimated peak the detection may hold — in memory where that run fits, else streamed in
+//! the longest bands that fit ([`StreamOptions::within_budget`]), an error where not even
+//! 96-row bands do.
 //!
 //! [`detect_obstacles_streaming_with`] reports to a [`ProgressHook`]: one unit per band of
 //! each pass that reads bands (passes 1, 3, 4), one per 96-row band of the pair scan, one
@@ -150,6 +155,42 @@ impl StreamOptions {
         Ok(Self {
             band_rows: lo * BAND_ROWS,
         })
+    }
+}
+
+/// How a detection on a whole grid fits a memory budget ([`MemoryFit::for_budget`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MemoryFit {
+    /// The in-memory run fits ([`MemoryFit::in_memory_peak_bytes`]).
+    InMemory,
+    /// It does not: streamed in these bands, the longest that fit.
+    Stream(StreamOptions),
+}
+
+impl MemoryFit {
+    /// Bytes the in-memory run (read the DEM, its planes, detection) on a `width` ×
+    /// `height` grid holds at its peak, estimated: 10 per point — the DEM's heights (4) and
+    /// no-data mask (1), the label grid (4) and the obstacle mask (1). The obstacles' own
+    /// records and what does not grow with the grid come on top.
+    pub fn in_memory_peak_bytes(width: usize, height: usize) -> u64 {
+        width as u64 * height as u64 * 10
+    }
+
+    /// The one meaning of a memory budget of `budget_bytes` for detection on the whole of
+    /// `src` with `params`: the estimated peak the run may hold. In memory where
+    /// [`MemoryFit::in_memory_peak_bytes`] fits it; else streamed in the longest bands
+    /// whose peak fits ([`StreamOptions::within_budget`]); an error naming
+    /// `memory_budget_mb` where not even 96-row bands fit.
+    pub fn for_budget(
+        src: &mut dyn RowSource,
+        params: &DetectionParams,
+        budget_bytes: u64,
+    ) -> Result<Self> {
+        let (w, h) = src.dims();
+        if Self::in_memory_peak_bytes(w, h) <= budget_bytes {
+            return Ok(Self::InMemory);
+        }
+        StreamOptions::within_budget(src, params, budget_bytes).map(Self::Stream)
     }
 }
 

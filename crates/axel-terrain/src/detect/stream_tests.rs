@@ -306,3 +306,24 @@ fn a_text_grid_with_values_past_its_end_is_refused_when_streamed() {
     .unwrap_err();
     assert!(matches!(e, TerrainError::DataMismatch { .. }), "{e}");
 }
+
+/// A budget's one meaning: in memory where the in-memory run's 10 bytes a point fit, else
+/// the bands of `within_budget`, else the same error.
+#[test]
+fn a_memory_budget_decides_in_memory_or_streamed() {
+    let dem = wall_strip();
+    let p = DetectionParams::default();
+    let whole = MemoryFit::in_memory_peak_bytes(dem.width(), dem.height());
+    assert_eq!(whole, (dem.width() * dem.height() * 10) as u64);
+    assert_eq!(
+        MemoryFit::for_budget(&mut DemRows(&dem), &p, whole).unwrap(),
+        MemoryFit::InMemory
+    );
+    let half = whole / 2;
+    assert_eq!(
+        MemoryFit::for_budget(&mut DemRows(&dem), &p, half).unwrap(),
+        MemoryFit::Stream(StreamOptions::within_budget(&mut DemRows(&dem), &p, half).unwrap())
+    );
+    let e = MemoryFit::for_budget(&mut DemRows(&dem), &p, 1).unwrap_err();
+    assert!(e.to_string().contains("memory_budget_mb"), "{e}");
+}

@@ -4,9 +4,13 @@
 //! down; cycle-start jitter, the time to operation enabled, the tension and any quick stop
 //! are measured; frames and telemetry go to the recorder. The run has a thread of its own,
 //! put on SCHED_FIFO when asked ([`RunOptions::rt_priority`], [`crate::scheduling`]); the
-//! report says what the OS granted.
+//! report says what the OS granted. The cycle itself is [`Cycler`]'s.
 //!
-//! May touch: the bus trait, the master, the MCAP writer, the run thread's scheduling.
+//! `axel hw run --plan` ([`run_plan_hardware`]) follows a plan on the bus instead: the
+//! master as the executor's `RoverIo` ([`BusRover`]), its pose from wheel odometry.
+//!
+//! May touch: the bus trait, the master, control (statistics, odometry), the executor (as
+//! its `RoverIo`), the MCAP writer, the run thread's scheduling.
 
 use std::time::Duration;
 
@@ -21,11 +25,16 @@ use crate::control::supervisor::Event;
 use crate::control::tension_stats::{SETTLE_S, TensionAccumulator, TensionStats};
 use crate::error::Result;
 use crate::master::{DriveView, Master};
-use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
+use crate::mcap_log::McapLog;
 use crate::scheduling::{Scheduling, schedule_current_thread};
 
-/// How long before a cycle's start the loop stops sleeping and polls.
-pub const SPIN: Duration = Duration::from_micros(300);
+mod bus_rover;
+mod cycle;
+mod follow;
+
+pub use bus_rover::{BusRover, ENABLE_TIMEOUT};
+pub use cycle::{Cycler, SPIN};
+pub use follow::{PlanRunReport, run_plan_hardware};
 
 /// What a hardware run did.
 #[derive(Debug, Clone, Serialize)]
@@ -70,59 +79,12 @@ pub fn cycle_loop<B: CanBus>(
     mut log: Option<&mut McapLog>,
     before_cycle: &mut dyn FnMut(&mut Master, &mut B, Duration),
 ) -> Result<Vec<Duration>> {
-    let period = Duration::from_secs_f64(master.config().cycle_ms * 1e-3);
     let end = t.now() + Duration::from_secs_f64(seconds);
-    let mut next = t.now();
-    let mut late = Vec::with_capacity((seconds / period.as_secs_f64()) as usize + 1);
-    // Events from before this loop (an earlier phase of the run) are not logged again.
-    let mut logged_events = master.events().len();
-    while next < end {
-        loop {
-            let now = t.now();
-            if now >= next {
-                break;
-            }
-            // Sleep in the receive until SPIN before the deadline, then poll: a wake-up from
-            // the OS can be later than the cycle jitter allowed.
-            let wait = next.saturating_sub(now).saturating_sub(SPIN);
-            if let Some(ev) = t.receive(wait)? {
-                let now = t.now();
-                master.on_event(&mut t.bus, now, ev);
-            }
-        }
-        // Whatever arrived and is not handled yet (a backlog, when the loop ran late and left
-        // the wait at once): all of it, so that the cycle acts on the newest values and no
-        // heartbeat waits in a queue until its node looks lost.
-        let now = t.now();
-        master.poll(&mut t.bus, now)?;
-        let now = t.now();
-        late.push(now.saturating_sub(next));
-        before_cycle(master, &mut t.bus, now);
-        master.cycle(&mut t.bus, now);
-        if let Some(log) = log.as_deref_mut() {
-            for f in master.drain_frames() {
-                log.write_frame(f.t, f.rx, &f.frame)?;
-            }
-            let m = &*master;
-            let sample = serde_json::json!({
-                "t": now.as_secs_f64(),
-                "drive_states": m.drives.map(|d| d.state),
-                "drive_velocities": m.drives.map(|d| d.velocity),
-                "drive_targets": m.drives.map(|d| d.target),
-                "tension_n": m.tension_filtered_n,
-                "setpoint_n": m.setpoint_n,
-                "spool_rate": m.spool_rate,
-                "tripped": m.supervisor.tripped().is_some(),
-            });
-            log.write(TOPIC_TELEMETRY, now, &sample)?;
-            for e in &master.events()[logged_events..] {
-                log.write(TOPIC_SUPERVISOR, now, e)?;
-            }
-            logged_events = master.events().len();
-        }
-        next += period;
+    let mut cycler = Cycler::new(master, t.now(), seconds);
+    while cycler.next_start() < end {
+        cycler.cycle(master, t, log.as_deref_mut(), before_cycle)?;
     }
-    Ok(late)
+    Ok(cycler.into_lateness())
 }
 
 /// What `axel hw run` does after start-up; times are seconds after all four drives first
@@ -147,7 +109,7 @@ pub struct RunOptions {
 
 /// Cycles run at the end with the drives commanded to shut down, so that they end disabled
 /// rather than enabled with nobody commanding them.
-const SHUTDOWN_CYCLES: usize = 25;
+pub const SHUTDOWN_CYCLES: usize = 25;
 
 /// `axel hw run`: configure the rover on `bus`, enable, drive as `opts` says, record, then
 /// shut the drives down — on a thread of its own, scheduled as `opts.rt_priority` asks.

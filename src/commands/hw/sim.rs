@@ -1,0 +1,166 @@
+//! `axel hw sim`: the simulated rover — a session (driving at --speed, faults, recording,
+//! optionally served as an SLCAN adapter), a fault campaign (--runs) or a plan followed
+//! (--plan). Parses, calls axel-hw's `sim` and formats.
+//!
+//! May touch: axel-hw's simulated rover, campaigns and plan following, the MCAP writer,
+//! the output helpers.
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use axel_hw::bus::slcan_gateway::SlcanGateway;
+use axel_hw::mcap_log::McapLog;
+use axel_hw::sim::fault::FaultSpec;
+use axel_hw::sim::rover::{SimOptions, SimRover};
+use axel_hw::sim::{campaign, follow, session};
+use clap::Args;
+
+use super::follow::{FollowArgs, waypoint_table};
+use super::{check_seconds, load_config};
+use crate::commands::output::Output;
+
+/// `axel hw sim`
+#[derive(Debug, Args)]
+pub struct SimArgs {
+    /// Simulated seconds (with --plan: the time allowed per waypoint).
+    #[arg(long, default_value_t = 5.0)]
+    pub seconds: f64,
+    /// Inject a fault: KIND@SECONDS (heartbeat-loss, bus-off, emcy, sensor-stuck,
+    /// tension-spike, anchor-slip); repeatable.
+    #[arg(long)]
+    pub fault: Vec<String>,
+    /// Record frames and telemetry to this MCAP file.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// The plan to follow (--plan) and which part of it.
+    #[command(flatten)]
+    pub follow: FollowArgs,
+    /// Seed of noise, latency jitter and fault timing.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Down-slope driving speed, m/s.
+    #[arg(long, default_value_t = 0.1)]
+    pub speed: f64,
+    /// Slope, degrees.
+    #[arg(long, default_value_t = 30.0)]
+    pub slope_deg: f64,
+    /// Rover description (TOML; default: Axel 2).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Pace the simulation to the wall clock.
+    #[arg(long)]
+    pub realtime: bool,
+    /// Serve the simulated bus as an SLCAN adapter over TCP at this address (implies
+    /// --realtime), e.g. 127.0.0.1:0; the address is printed on stderr.
+    #[arg(long, conflicts_with = "plan")]
+    pub serve_slcan: Option<String>,
+    /// Fault campaign: this many seeded runs per fault kind given (or every kind), reporting
+    /// latency p50/p99 instead of one session.
+    #[arg(long, conflicts_with = "plan", value_parser = clap::value_parser!(u64).range(1..))]
+    pub runs: Option<u64>,
+}
+
+/// Runs `axel hw sim`.
+pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
+    check_seconds("--seconds", a.seconds)?;
+    let faults: Vec<FaultSpec> = a
+        .fault
+        .iter()
+        .map(|f| f.parse())
+        .collect::<Result<_, _>>()?;
+    let cfg = load_config(a.config.as_ref())?;
+    if let Some(runs) = a.runs {
+        let runs = usize::try_from(runs).context("--runs")?;
+        let progress = out.spinner("fault campaign");
+        let stats = campaign::run_kinds(&cfg, &faults, runs, a.seed)?;
+        progress.finish();
+        return out.emit(&stats, || {
+            let mut s =
+                String::from("kind            runs stopped  p50 ms  p99 ms  max ms  detect p50 ms");
+            for c in &stats {
+                let _ = write!(
+                    s,
+                    "\n{:<15} {:>4} {:>7} {:>7.2} {:>7.2} {:>7.2} {:>8.2}",
+                    c.kind.name(),
+                    c.runs,
+                    c.stopped_runs,
+                    c.p50_ms,
+                    c.p99_ms,
+                    c.max_ms,
+                    c.detection_p50_ms
+                );
+            }
+            s
+        });
+    }
+    if let Some(path) = &a.follow.plan {
+        let (input, setup) = a.follow.read(path)?;
+        let report = follow::follow_plan(
+            cfg,
+            &input,
+            setup,
+            a.slope_deg.to_radians(),
+            a.seed,
+            faults,
+            a.seconds,
+        )
+        .context("following the plan on the simulated rover")?;
+        return out.emit(&report, || waypoint_table(&report.waypoints));
+    }
+    let opts = SimOptions {
+        seed: a.seed,
+        slope: a.slope_deg.to_radians(),
+        drive_speed: a.speed,
+        record: a.record.is_some(),
+        ..SimOptions::default()
+    };
+    let mut rover = SimRover::new(cfg, opts).context("starting the simulated rover")?;
+    for f in faults {
+        rover.add_fault(f);
+    }
+    let gateway = match &a.serve_slcan {
+        Some(bind) => {
+            let g = SlcanGateway::serve(rover.bus(), bind)?;
+            eprintln!("serving SLCAN on {}", g.addr());
+            let _ = std::io::stderr().flush();
+            Some(g)
+        }
+        None => None,
+    };
+    let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
+    let progress = out.spinner("simulating");
+    let report = session::run(
+        &mut rover,
+        a.seconds,
+        a.realtime || gateway.is_some(),
+        log.as_mut(),
+    )?;
+    progress.finish();
+    if let Some(l) = log {
+        l.finish()?;
+    }
+    drop(gateway);
+    out.emit(&report, || {
+        let t = &report.tension;
+        let mut s = format!(
+            "simulated {:.2} s: drove {:.3} m down-slope; tension {:.1}..{:.1} N (mean {:.1}), {:.1} % in band {:.0}..{:.0} N\n{} frames, bus load {:.1} % of 1 Mbit/s",
+            report.seconds, report.travel_m, t.min_n, t.max_n, t.mean_n, 100.0 * t.in_band, t.band_n.0, t.band_n.1, report.frames, report.bus_load_percent_1mbit
+        );
+        for f in &report.faults {
+            let _ = write!(s,
+                "\nfault {} at {:.4} s: {} — quick stop of all drives {}",
+                f.kind,
+                f.injected_s,
+                f.event.map_or("no supervisor event".to_owned(), |e| format!("{:?} after {:.2} ms", e.cause, f.detection_ms.unwrap_or(f64::NAN))),
+                match (f.latency_ms, f.already_stopped) {
+                    (Some(l), _) => format!("acknowledged {l:.2} ms after the fault"),
+                    (None, true) => "already stopped by an earlier cause".to_owned(),
+                    (None, false) => "NOT acknowledged".to_owned(),
+                }
+            );
+        }
+        s
+    })
+}

@@ -1,0 +1,227 @@
+//! The arguments of the planning commands (`axel plan`, `axel replan`, `axel sleeves` and
+//! the main job): where the DEM comes from, the anchor and goal, the planner's options and
+//! the tether's, and the planner's parameters they select.
+//!
+//! May touch: axel-plan's parameters, axel-terrain (reading / generating the DEM), the
+//! rover description named.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use axel_plan::{ControllabilityChoice, PathCost, PlanParams};
+use axel_terrain::Dem;
+use clap::{Args, ValueEnum};
+
+use crate::commands::output::Output;
+use crate::commands::parse_point;
+use crate::commands::rover_source;
+use crate::commands::terrain::{self, LoadArgs, WallArgs};
+
+/// The frame of `--anchor` and `--goal`, said once for every command that takes them.
+pub const POINT_FRAME_HELP: &str = "metres in the DEM frame: x across the slope (easting for a north-up GeoTIFF), y down the rows (minus the northing); cell (col, row) has its centre at origin + (col, row) x cell";
+
+/// Where the DEM comes from: a file (a window of it, a geographic grid resampled), or the
+/// embedded synthetic wall.
+#[derive(Debug, Args)]
+pub struct DemSource {
+    /// The DEM file (.tif, .asc, .npy, .img/.lbl); default the embedded synthetic wall.
+    #[arg(long)]
+    pub dem: Option<PathBuf>,
+    #[command(flatten)]
+    pub load: LoadArgs,
+    #[command(flatten)]
+    pub wall: WallArgs,
+}
+
+impl DemSource {
+    /// Reads (`--window`, geographic resampling) or generates the DEM, with a spinner;
+    /// returns it and a line naming it.
+    pub fn load(&self, out: &Output) -> anyhow::Result<(Dem, String)> {
+        if let Some(path) = &self.dem {
+            return Ok((
+                terrain::load(path, &self.load, out)?.dem,
+                path.display().to_string(),
+            ));
+        }
+        if self.load != LoadArgs::default() {
+            anyhow::bail!(
+                "--window, --body-radius-m and --resample-cell-m apply to a --dem file, not to the synthetic wall"
+            );
+        }
+        Ok((
+            self.wall.generate(out)?,
+            format!("synthetic crater wall (seed {})", self.wall.seed),
+        ))
+    }
+}
+
+/// Anchor and goal, "X,Y".
+#[derive(Debug, Args)]
+pub struct Endpoints {
+    /// The anchor a₀, "X,Y" (metres in the DEM frame: x across, y down the rows; see --help).
+    #[arg(long, value_parser = parse_point, default_value = "550,1100", allow_hyphen_values = true, long_help = format!("The anchor a₀, \"X,Y\", {POINT_FRAME_HELP}."))]
+    pub anchor: [f64; 2],
+    /// The goal g, "X,Y" (same frame as --anchor).
+    #[arg(long, value_parser = parse_point, default_value = "500,4700", allow_hyphen_values = true, long_help = format!("The goal g, \"X,Y\", {POINT_FRAME_HELP}."))]
+    pub goal: [f64; 2],
+    /// The anchor in the DEM's map coordinates, "E,N" (as QGIS shows them; lon,lat for a
+    /// geographic grid), instead of --anchor.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, conflicts_with = "anchor")]
+    pub anchor_map: Option<[f64; 2]>,
+    /// The goal in the DEM's map coordinates, "E,N", instead of --goal.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, conflicts_with = "goal")]
+    pub goal_map: Option<[f64; 2]>,
+}
+
+impl Endpoints {
+    /// Anchor and goal in the DEM frame of `dem` (map coordinates converted).
+    pub fn resolve(&self, dem: &Dem) -> anyhow::Result<([f64; 2], [f64; 2])> {
+        let to_dem = |p: Option<[f64; 2]>, dem_frame: [f64; 2], what: &str| match p {
+            Some(m) => dem.map_to_dem(m).with_context(|| {
+                format!("converting --{what}-map {},{} to the DEM frame", m[0], m[1])
+            }),
+            None => Ok(dem_frame),
+        };
+        Ok((
+            to_dem(self.anchor_map, self.anchor, "anchor")?,
+            to_dem(self.goal_map, self.goal, "goal")?,
+        ))
+    }
+}
+
+/// The controllability test on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControllabilityArg {
+    /// Eq. 4.41, the point mass with Coulomb friction (the thesis's §4.7 choice).
+    Coulomb,
+    /// The full quasi-static model (Eq. 4.39–4.40) of the rover.
+    QuasiStatic,
+}
+
+/// The path cost on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CostArg {
+    /// Shortest paths.
+    Shortest,
+    /// Paths that keep away from the reachable sets' edges.
+    Safest,
+}
+
+/// Options of `axel plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub source: DemSource,
+    #[command(flatten)]
+    pub endpoints: Endpoints,
+    /// Friction coefficient μ of the controllability test (0.3 for the Moon, §4.7).
+    #[arg(long, default_value_t = 0.3)]
+    pub mu: f64,
+    /// Length of the tether along the terrain, metres (the thesis's 4 km does not reach the
+    /// §4.7 goal on a 30° wall: 3.6 km across the map is 4.15 km on the slope).
+    #[arg(long, default_value_t = axel_plan::DEFAULT_TETHER_LENGTH_M)]
+    pub tether_length_m: f64,
+    /// The controllability test of each grid cell.
+    #[arg(long, value_enum, default_value_t = ControllabilityArg::Coulomb)]
+    pub controllability: ControllabilityArg,
+    /// Rover preset (axel1, axel1_ledge, axel2) for tensions and the quasi-static test.
+    #[arg(long, default_value = "axel2")]
+    pub preset: String,
+    /// Rover description file (TOML or JSON) instead of a preset.
+    #[arg(long)]
+    pub rover: Option<PathBuf>,
+    /// Tether–rock friction μ_t at the wraps (capstan: the anchor side carries e^(μ_t φ) times
+    /// the rover's tension; 0 is the thesis's frictionless tether).
+    #[arg(long, default_value_t = 0.0)]
+    pub tether_friction: f64,
+    /// Gravity, m/s² (default the Moon's, the §4.7 case).
+    #[arg(long, default_value_t = axel_dyn::MOON_GRAVITY)]
+    pub gravity_m_s2: f64,
+    /// What the descent and ascent minimise.
+    #[arg(long, value_enum, default_value_t = CostArg::Shortest)]
+    pub cost: CostArg,
+    /// How strongly the "safest" cost keeps away from the edges.
+    #[arg(long, default_value_t = 10.0)]
+    pub safety_weight: f64,
+    /// Spacing of the waypoints, metres.
+    #[arg(long, default_value_t = 5.0)]
+    pub waypoint_spacing_m: f64,
+    /// How many sleeves, best first, to examine before giving up.
+    #[arg(long, default_value_t = 25)]
+    pub max_sleeves: usize,
+    #[command(flatten)]
+    pub tether: TetherArgs,
+    /// Directory for plan.json, plan.geojson, obstacles.geojson and plan.png.
+    #[arg(long, default_value = "axel-out")]
+    pub out: PathBuf,
+    /// Pixels per metre of plan.png (default: the plot's longer side 1800 px).
+    #[arg(long)]
+    pub png_px_per_m: Option<f64>,
+}
+
+impl PlanArgs {
+    /// The planner's parameters these options select.
+    pub fn params(&self) -> anyhow::Result<PlanParams> {
+        let rover = rover_source::load(Some(&self.preset), self.rover.as_deref(), "axel2")?
+            .with_gravity(self.gravity_m_s2);
+        Ok(PlanParams {
+            controllability: match self.controllability {
+                ControllabilityArg::Coulomb => ControllabilityChoice::Coulomb { mu: self.mu },
+                ControllabilityArg::QuasiStatic => {
+                    ControllabilityChoice::QuasiStatic { mu: self.mu }
+                }
+            },
+            tether_length_m: self.tether_length_m,
+            rover,
+            tether_friction: self.tether_friction,
+            path_cost: match self.cost {
+                CostArg::Shortest => PathCost::Shortest,
+                CostArg::Safest => PathCost::Safest {
+                    weight: self.safety_weight,
+                },
+            },
+            waypoint_spacing_m: self.waypoint_spacing_m,
+            max_sleeves: self.max_sleeves,
+            ..self.tether.apply(PlanParams::default())
+        })
+    }
+}
+
+/// How the tether meets the terrain: which obstacles hold it, how exactly the region is traced,
+/// and which sleeves the search yields (shared by `axel plan`, `axel run` and `axel sleeves`).
+#[derive(Debug, Args)]
+pub struct TetherArgs {
+    /// Snag height, metres: a positive obstacle, or a crater's rim, holds the tether when it rises
+    /// at least this much above the ground around it (default: the detection's H_min; see the
+    /// README); lower ones the tether rides over, the rover still avoids them.
+    #[arg(long, default_value_t = axel_plan::DEFAULT_SNAG_HEIGHT_M)]
+    pub snag_height_m: f64,
+    /// Examine every homotopy class (the full best-first listing) instead of corridors.
+    #[arg(long)]
+    pub all_classes: bool,
+    /// Corridors: skip a sleeve whose SHP lies closer than this (Hausdorff distance) to a better
+    /// corridor's, metres.
+    #[arg(long, default_value_t = axel_plan::DEFAULT_MIN_DISTINCTNESS_M)]
+    pub min_distinctness_m: f64,
+    /// Simplification of the traced region's rings, metres (0: the exact cell edges); it only
+    /// ever takes area away from the region.
+    #[arg(long, default_value_t = 1.0)]
+    pub outline_tolerance_m: f64,
+    /// Holes smaller than this are dropped, m².
+    #[arg(long, default_value_t = 0.0)]
+    pub min_hole_area_m2: f64,
+}
+
+impl TetherArgs {
+    /// `params` with these options.
+    pub fn apply(&self, params: PlanParams) -> PlanParams {
+        PlanParams {
+            snag_height_m: self.snag_height_m,
+            all_classes: self.all_classes,
+            min_distinctness_m: self.min_distinctness_m,
+            outline_tolerance_m: self.outline_tolerance_m,
+            min_hole_area_m2: self.min_hole_area_m2,
+            ..params
+        }
+    }
+}

@@ -1,0 +1,154 @@
+//! `axel plan`: a round trip from the anchor to the goal (Definition 4.5, Fig. 4.8) on a DEM or
+//! the embedded synthetic wall, written to `--out DIR` as `plan.json`, `plan.geojson`,
+//! `obstacles.geojson` and `plan.png`. The main job runs it on the §4.7 case.
+//!
+//! Entry points: [`PlanArgs`], [`run`], [`NoPlan`] (the error that maps to exit code 3).
+//! The arguments the planning commands share are in `args`, the report and its summary in
+//! `report`; here the run itself.
+//!
+//! May touch: axel-plan's `Planner` and outputs, axel-terrain (the obstacles' GeoJSON), the
+//! files in `--out`.
+
+mod args;
+mod report;
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use axel_plan::{Infeasibility, Plan, PlanError, Planner, Stage, check_point_in_dem};
+use axel_terrain::Dem;
+use serde::Serialize;
+
+pub use args::{DemSource, Endpoints, POINT_FRAME_HELP, PlanArgs, TetherArgs};
+pub use report::{NoPlan, PlanReport, describe_infeasibility, human};
+
+use super::output::Output;
+
+/// The result of one planning run, for `axel plan` and the main job.
+pub struct PlanRun {
+    pub report: PlanReport,
+    pub plan: Option<Plan>,
+    pub infeasibility: Option<Infeasibility>,
+}
+
+/// Loads the DEM, then [`plan_on`].
+pub fn plan_run(args: &PlanArgs, out: &Output) -> anyhow::Result<PlanRun> {
+    let started = Instant::now();
+    let (dem, source) = args.source.load(out)?;
+    plan_on(&dem, source, args, out, started)
+}
+
+/// Checks the endpoints, builds the planner on `dem`, plans and writes the files.
+pub fn plan_on(
+    dem: &Dem,
+    source: String,
+    args: &PlanArgs,
+    out: &Output,
+    started: Instant,
+) -> anyhow::Result<PlanRun> {
+    let params = args.params()?;
+    let (anchor, goal) = args.endpoints.resolve(dem)?;
+    // Cheap checks before any detection runs.
+    params.validate().context("checking the plan parameters")?;
+    check_point_in_dem(dem, anchor, "anchor")?;
+    check_point_in_dem(dem, goal, "goal")?;
+    let progress = out.spinner("terrain planes and obstacle detection");
+    let t_setup = Instant::now();
+    let planner = Planner::new(dem, params).context("terrain planes and obstacle detection")?;
+    let setup_s = t_setup.elapsed().as_secs_f64();
+    drop(progress);
+    let mut spinner = Some(out.spinner("region and BTM"));
+    let result = planner.plan_with_progress(anchor, goal, &mut |stage| {
+        let msg = match stage {
+            Stage::Region => "region and BTM".to_owned(),
+            Stage::Sleeve { rank } => format!("sleeve {rank}: reachable sets and passability"),
+            Stage::Paths => "descent and ascent paths".to_owned(),
+        };
+        spinner = Some(out.spinner(&msg));
+    });
+    drop(spinner);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    let map = planner.obstacles();
+    let mut files = Vec::new();
+    let obstacles_path = args.out.join("obstacles.geojson");
+    axel_terrain::write_obstacles_geojson(map, args.tether.outline_tolerance_m, &obstacles_path)
+        .with_context(|| format!("writing {}", obstacles_path.display()))?;
+    files.push(obstacles_path.display().to_string());
+    let mut report = PlanReport::empty(&planner, source, anchor, goal);
+    let outcome = match result {
+        Ok(plan) => {
+            let json_path = args.out.join("plan.json");
+            write_json(&json_path, &plan)?;
+            let gj_path = args.out.join("plan.geojson");
+            let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
+            std::fs::write(&gj_path, gj.to_string())
+                .with_context(|| format!("writing {}", gj_path.display()))?;
+            let png_path = args.out.join("plan.png");
+            axel_plan::write_plan_png(&png_path, &planner, &plan, args.png_px_per_m)
+                .with_context(|| format!("writing {}", png_path.display()))?;
+            for p in [&json_path, &gj_path, &png_path] {
+                files.push(p.display().to_string());
+            }
+            report.fill_from(&plan)?;
+            report.stage_seconds = serde_json::json!({
+                "setup_s": setup_s,
+                "plan": plan.timings,
+            });
+            (Some(plan), None)
+        }
+        Err(PlanError::Infeasible(why)) => {
+            // Never leave an older run's plan beside an infeasible answer.
+            for stale in ["plan.json", "plan.geojson", "plan.png"] {
+                let p = args.out.join(stale);
+                if p.exists() {
+                    std::fs::remove_file(&p)
+                        .with_context(|| format!("removing the stale {}", p.display()))?;
+                }
+            }
+            let path = args.out.join("infeasible.json");
+            write_json(&path, &why)?;
+            files.push(path.display().to_string());
+            report.sleeves_considered = why.sleeves_considered;
+            report.reason = Some(why.summary());
+            report.rejected = serde_json::to_value(&why.verdicts)?;
+            report.stage_seconds = serde_json::json!({ "setup_s": setup_s });
+            (None, Some(*why))
+        }
+        Err(e) => return Err(anyhow::Error::new(e).context("planning")),
+    };
+    report.files = files;
+    report.seconds = started.elapsed().as_secs_f64();
+    Ok(PlanRun {
+        report,
+        plan: outcome.0,
+        infeasibility: outcome.1,
+    })
+}
+
+fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    let text = serde_json::to_string(value).context("serialising JSON")?;
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Runs `axel plan`.
+pub fn run(args: &PlanArgs, out: &Output) -> anyhow::Result<()> {
+    let run = plan_run(args, out)?;
+    out.emit(&run.report, || human(&run))?;
+    finish(&run)
+}
+
+/// `Ok` for a plan, [`NoPlan`] (exit code 3) for an infeasible case.
+pub fn finish(run: &PlanRun) -> anyhow::Result<()> {
+    match &run.plan {
+        Some(_) => Ok(()),
+        None => Err(NoPlan(
+            run.report
+                .reason
+                .clone()
+                .unwrap_or_else(|| "no feasible plan".into()),
+        )
+        .into()),
+    }
+}
