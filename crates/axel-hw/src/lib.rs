@@ -12,12 +12,15 @@
 //! - [`control`]: load-cell calibration and plausibility, the tension loop, the supervisor.
 //! - [`sim`]: simulated drives, load cell and anchor rover on a virtual bus around
 //!   axel-dyn's simulator, run by the same master ([`master`]) that drives hardware.
+//! - [`executor`]: a plan followed on any [`executor::RoverIo`] — the simulated rover
+//!   (`sim::follow`) or the master on a real bus ([`realtime::BusRover`], pose by wheel
+//!   odometry).
 //! - [`mcap_log`]: the one MCAP writer (hardware telemetry and `axel simulate`).
-//! - [`realtime`]: the master on a real bus in wall-clock time; [`scheduling`]: SCHED_FIFO
-//!   for its cycle thread.
+//! - [`realtime`]: the master on a real bus in wall-clock time (`axel hw run`, with a plan
+//!   `run_plan_hardware`); [`scheduling`]: SCHED_FIFO for its cycle thread.
 //!
-//! May depend on: axel-dyn, socketcan, serialport, mcap, serde, serde_json, toml, thiserror,
-//! fastrand, thread-priority.
+//! May depend on: axel-dyn, axel-plan (the executor reads a `Plan`), socketcan, serialport,
+//! mcap, serde, serde_json, toml, thiserror, fastrand, thread-priority.
 
 pub mod bus;
 pub mod canopen;

@@ -307,6 +307,25 @@ impl<B: CanBus> Transport for RealTime<B> {
     }
 }
 
+/// A [`Transport`] whose bus the master also talks to directly (its cycle sends frames and
+/// handles events itself): [`RealTime`] on the wall clock, or the simulated devices in
+/// simulated time (`sim::rover::SimulatedBus`).
+pub trait BusTransport: Transport {
+    /// The bus.
+    type Bus: CanBus;
+
+    /// The bus, to send and to handle events on.
+    fn bus_mut(&mut self) -> &mut Self::Bus;
+}
+
+impl<B: CanBus> BusTransport for RealTime<B> {
+    type Bus = B;
+
+    fn bus_mut(&mut self) -> &mut B {
+        &mut self.bus
+    }
+}
+
 /// Runs one transfer to completion (other frames arriving meanwhile are dropped).
 pub fn run(
     t: &mut dyn Transport,

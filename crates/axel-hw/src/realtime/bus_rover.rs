@@ -15,7 +15,7 @@ use super::SHUTDOWN_CYCLES;
 use super::cycle::Cycler;
 use crate::bus::CanBus;
 use crate::canopen::cia402::State;
-use crate::canopen::sdo::{RealTime, Transport};
+use crate::canopen::sdo::{BusTransport, RealTime};
 use crate::config::RoverConfig;
 use crate::control::odometry::WheelOdometry;
 use crate::error::{HwError, Result};
@@ -27,11 +27,11 @@ use crate::mcap_log::McapLog;
 /// the wheels' first positions.
 pub const ENABLE_TIMEOUT: Duration = Duration::from_secs(3);
 
-/// The master on a bus, driven one cycle per step.
-pub struct BusRover<'a> {
+/// The master on a bus, driven one cycle per step (on the wall clock by default).
+pub struct BusRover<'a, T: BusTransport = RealTime<Box<dyn CanBus>>> {
     /// The master.
     pub master: Master,
-    t: RealTime<Box<dyn CanBus>>,
+    t: T,
     cycler: Cycler,
     log: Option<&'a mut McapLog>,
     odometry: WheelOdometry,
@@ -45,10 +45,9 @@ pub struct BusRover<'a> {
     enabled_at: Duration,
 }
 
-impl std::fmt::Debug for BusRover<'_> {
+impl<T: BusTransport> std::fmt::Debug for BusRover<'_, T> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("BusRover")
-            .field("bus", &self.t.bus.name())
             .field("odometry", &self.odometry)
             .field("a0_from_start", &self.a0_from_start)
             .finish_non_exhaustive()
@@ -56,18 +55,29 @@ impl std::fmt::Debug for BusRover<'_> {
 }
 
 impl<'a> BusRover<'a> {
-    /// Configures `cfg`'s rover on `bus` (the wheels' positions mapped for odometry),
+    /// [`BusRover::start`] on `bus` in wall-clock time.
+    pub fn on_bus(
+        bus: Box<dyn CanBus>,
+        cfg: RoverConfig,
+        start: Option<&PlantSetup>,
+        log: Option<&'a mut McapLog>,
+    ) -> Result<Self> {
+        BusRover::start(RealTime::new(bus), cfg, start, log)
+    }
+}
+
+impl<'a, T: BusTransport> BusRover<'a, T> {
+    /// Configures `cfg`'s rover on `t` (the wheels' positions mapped for odometry),
     /// enables the drives and cycles until all four report operation enabled and both
     /// wheels' positions have come (at most [`ENABLE_TIMEOUT`]). `start`: the plan's
     /// situation where following starts (a₀ and the immediate anchor relative to the
     /// rover), if the plan says.
     pub fn start(
-        bus: Box<dyn CanBus>,
+        mut t: T,
         cfg: RoverConfig,
         start: Option<&PlantSetup>,
         mut log: Option<&'a mut McapLog>,
     ) -> Result<Self> {
-        let mut t = RealTime::new(bus);
         let (r_w, w_b) = (cfg.wheel_radius_m, cfg.half_wheel_base_m);
         let mut master = Master::new(cfg, log.is_some());
         master.map_wheel_positions();
@@ -125,6 +135,11 @@ impl<'a> BusRover<'a> {
         self.enabled_at.as_secs_f64()
     }
 
+    /// The transport (and what is behind it: simulated devices' truth, in a test).
+    pub fn transport(&self) -> &T {
+        &self.t
+    }
+
     /// Each cycle's lateness so far.
     pub fn lateness(&self) -> &[Duration] {
         self.cycler.lateness()
@@ -146,7 +161,7 @@ impl<'a> BusRover<'a> {
     }
 }
 
-impl RoverIo for BusRover<'_> {
+impl<T: BusTransport> RoverIo for BusRover<'_, T> {
     /// When the last cycle started (master clock).
     fn now_s(&self) -> f64 {
         self.last.as_secs_f64()

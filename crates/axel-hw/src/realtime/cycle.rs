@@ -2,14 +2,14 @@
 //! every frame as it arrives, sleeping in the bus's receive until [`SPIN`] before the next
 //! start and polling from there; at the start it handles any backlog, lets the caller set
 //! the commands, runs the master's cycle, and writes frames and telemetry to the recorder.
-//! Each cycle's lateness is kept for the jitter statistics.
+//! Each cycle's lateness is kept for the jitter statistics. It runs on any
+//! [`BusTransport`]: the wall clock's `RealTime`, or simulated devices in simulated time.
 //!
 //! May touch: the bus trait, the master, the MCAP writer.
 
 use std::time::Duration;
 
-use crate::bus::CanBus;
-use crate::canopen::sdo::{RealTime, Transport};
+use crate::canopen::sdo::BusTransport;
 use crate::error::Result;
 use crate::master::Master;
 use crate::mcap_log::{McapLog, TOPIC_SUPERVISOR, TOPIC_TELEMETRY};
@@ -53,12 +53,12 @@ impl Cycler {
     /// Waits for the next cycle's start, handling frames as they come, then runs it:
     /// `before_cycle` may change the master's commands first. Returns when it started
     /// (master clock).
-    pub fn cycle<B: CanBus>(
+    pub fn cycle<T: BusTransport>(
         &mut self,
         master: &mut Master,
-        t: &mut RealTime<B>,
+        t: &mut T,
         log: Option<&mut McapLog>,
-        before_cycle: &mut dyn FnMut(&mut Master, &mut B, Duration),
+        before_cycle: &mut dyn FnMut(&mut Master, &mut T::Bus, Duration),
     ) -> Result<Duration> {
         loop {
             let now = t.now();
@@ -70,18 +70,18 @@ impl Cycler {
             let wait = self.next.saturating_sub(now).saturating_sub(SPIN);
             if let Some(ev) = t.receive(wait)? {
                 let now = t.now();
-                master.on_event(&mut t.bus, now, ev);
+                master.on_event(t.bus_mut(), now, ev);
             }
         }
         // Whatever arrived and is not handled yet (a backlog, when the loop ran late and left
         // the wait at once): all of it, so that the cycle acts on the newest values and no
         // heartbeat waits in a queue until its node looks lost.
         let now = t.now();
-        master.poll(&mut t.bus, now)?;
+        master.poll(t.bus_mut(), now)?;
         let now = t.now();
         self.late.push(now.saturating_sub(self.next));
-        before_cycle(master, &mut t.bus, now);
-        master.cycle(&mut t.bus, now);
+        before_cycle(master, t.bus_mut(), now);
+        master.cycle(t.bus_mut(), now);
         if let Some(log) = log {
             for f in master.drain_frames() {
                 log.write_frame(f.t, f.rx, &f.frame)?;

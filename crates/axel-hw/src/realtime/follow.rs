@@ -71,7 +71,7 @@ pub fn run_plan_hardware(
     std::thread::scope(|s| {
         let run = s.spawn(move || {
             let scheduling = schedule_current_thread(rt_priority)?;
-            let mut rover = BusRover::start(bus, cfg, start, log)?;
+            let mut rover = BusRover::on_bus(bus, cfg, start, log)?;
             let enabled_at_s = rover.enabled_at_s();
             let waypoints = executor::execute(&mut rover, input, timeout_s)?;
             let end = rover.pose();

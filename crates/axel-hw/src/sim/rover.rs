@@ -16,7 +16,7 @@ use super::plant::{Plant, PlantOutput, PlantSetup};
 use super::sensors::{LoadCellModel, SimAnchor, SimLoadCell};
 use crate::bus::virtual_bus::{Impairments, VirtualBus, VirtualEndpoint};
 use crate::bus::{BusEvent, CanBus, CanFrame};
-use crate::canopen::sdo::Transport;
+use crate::canopen::sdo::{BusTransport, Transport};
 use crate::config::RoverConfig;
 use crate::control::supervisor::Event;
 use crate::error::Result;
@@ -340,6 +340,56 @@ impl Transport for SimTransport<'_> {
     }
     fn now(&self) -> Duration {
         self.world.now()
+    }
+}
+
+/// The simulated devices ([`World`]) as the bus of an external master in simulated time:
+/// waiting on the bus runs the world (as [`SimRover`] runs it for its own master), so a
+/// master driven by wall-clock code — [`crate::realtime::BusRover`] — runs deterministically
+/// and as fast as the machine allows, whatever its load.
+#[derive(Debug)]
+pub struct SimulatedBus {
+    /// The devices and the plant (their truth, for a test to compare with).
+    pub world: World,
+    endpoint: VirtualEndpoint,
+}
+
+impl SimulatedBus {
+    /// `world`'s bus, with an endpoint of its own for the master.
+    pub fn new(world: World) -> Self {
+        let endpoint = world.bus.endpoint();
+        Self { world, endpoint }
+    }
+}
+
+impl Transport for SimulatedBus {
+    fn send(&mut self, frame: &CanFrame) -> Result<()> {
+        SimTransport {
+            endpoint: &mut self.endpoint,
+            world: &mut self.world,
+        }
+        .send(frame)
+    }
+    /// Runs the world until a frame comes or `timeout` has passed — at least one tick: its
+    /// clock moves only when the world runs, so a master polling until its next cycle's
+    /// start (a zero timeout) still gets there.
+    fn receive(&mut self, timeout: Duration) -> Result<Option<BusEvent>> {
+        SimTransport {
+            endpoint: &mut self.endpoint,
+            world: &mut self.world,
+        }
+        .receive(timeout.max(TICK))
+    }
+    fn now(&self) -> Duration {
+        self.world.now()
+    }
+}
+
+impl BusTransport for SimulatedBus {
+    type Bus = VirtualEndpoint;
+
+    fn bus_mut(&mut self) -> &mut VirtualEndpoint {
+        &mut self.endpoint
     }
 }
 
