@@ -5,7 +5,7 @@ mod common;
 
 use std::io::{BufRead, BufReader};
 use std::process::Stdio;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use common::{axel, json};
 
@@ -793,4 +793,87 @@ fn sim_follows_a_planner_plan_on_the_plant_the_plan_describes() {
         );
     }
     assert_eq!(v["events"].as_array().unwrap().len(), 0, "{v}");
+}
+
+#[test]
+fn hw_run_follows_a_plan_on_the_devices_by_wheel_odometry() {
+    // The executor's own code on the real master over SLCAN/TCP: `axel hw run --plan`
+    // drives the devices-only simulation (no master of its own) along the plan of
+    // `sim_follows_a_plan_and_compares_tension`, its pose from the wheel drives' position
+    // actual. Each waypoint is reached by odometry within the arrival tolerance and followed
+    // within the pure pursuit's cross-track bound (by odometry); the plant's own truth at the
+    // end went down-slope past the first waypoint. (`crates/axel-hw/tests/bus_rover.rs`
+    // runs the same code in simulated time, free of the machine's load.)
+    let _one_at_a_time = realtime_turn();
+    let dir = tempfile::tempdir().unwrap();
+    // The heartbeats of `tcp_rover_toml`, with a consumer timeout of 5 s: this run is
+    // longer than the others, and on a loaded machine a stall of either process past
+    // 0.5 s trips the supervisor (correctly: "heartbeat lost") before the plan is done.
+    let mut cfg = axel_hw::config::RoverConfig::axel2();
+    cfg.heartbeat_ms = (HB_S * 1e3) as u16;
+    cfg.heartbeat_timeout_ms = 5000;
+    let config = dir.path().join("rover.toml");
+    std::fs::write(&config, cfg.to_toml()).unwrap();
+    let plan = dir.path().join("plan.json");
+    let targets = [([-0.1, 0.0], 230.0), ([-0.2, 0.05], 260.0)];
+    std::fs::write(
+        &plan,
+        r#"{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [-0.1, 0.0], "tension_n": 230.0},
+                                             {"p_in_slope_m": [-0.2, 0.05], "tension_n": 260.0}]}"#,
+    )
+    .unwrap();
+    // The devices' simulated seconds: enabling and the plan take about 4 s of them. The
+    // master's time per waypoint is wall-clock time, and a debug build of the devices on a
+    // loaded machine may run several times slower than the wall clock (their report's
+    // `slipped_ms`): 60 s.
+    let (devices, bus) = spawn_devices(&config, &["--seconds", "8"]);
+    let mut args = vec!["--seconds", "60", "--plan"];
+    let plan_arg = plan.to_str().unwrap();
+    args.push(plan_arg);
+    let run = hw_run(&bus, &config, &args);
+    let dev = devices_report(devices);
+    let w = run["waypoints"].as_array().unwrap();
+    assert_eq!(w.len(), 2, "{run}");
+    for (k, (at, predicted)) in w.iter().zip(targets) {
+        assert_eq!(k["reached"], true, "{k}\n{run}");
+        let p = &k["p_in_slope_m"];
+        assert!(
+            (f(&p[0]) - at[0]).hypot(f(&p[1]) - at[1]) < axel_hw::executor::ARRIVAL_M,
+            "{k}"
+        );
+        assert!(
+            f(&k["max_cross_track_m"]) <= axel_hw::executor::CROSS_TRACK_BOUND_M,
+            "{k}"
+        );
+        assert!(
+            (f(&k["measured_n"]) - predicted).abs() < 0.15 * predicted,
+            "{k}"
+        );
+        // The anchor point is the plan's word on a real rover: a₀, not measured.
+        assert_eq!(k["anchor_in_slope_m"], serde_json::json!([0.0, 0.0]), "{k}");
+        assert_eq!(k["anchor_measured"], false, "{k}");
+    }
+    assert_eq!(run["events"].as_array().unwrap().len(), 0, "{run}");
+    // The plant's truth, which the master never sees: the rover went down-slope past the
+    // first waypoint. (Not exactly where the odometry says: where the plant's wheels slip,
+    // turning while the tether pulls, wheel odometry cannot see it.)
+    let (odo, truth) = (&run["end_in_slope_m"], &dev["end_in_slope_m"]);
+    assert!(
+        f(&truth[0]) < targets[0].0[0],
+        "odometry {odo}, the plant's {truth}"
+    );
+    // Shut down at the end, on both sides.
+    for s in [states(&run["drives"]), states(&dev["drive_states"])] {
+        assert!(s.iter().all(|s| s == "ready-to-switch-on"), "{s:?}");
+    }
+    // A plan belongs with the executor's options, not with --speed.
+    let out = axel()
+        .args(["hw", "run", "--bus", &bus, "--speed", "0.1", "--config"])
+        .arg(&config)
+        .arg("--plan")
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--speed"));
 }

@@ -162,8 +162,6 @@ fn follow(
 /// What the spool-lowered plant measured where a plan's waypoint is.
 #[derive(Debug, Clone, Copy)]
 struct Lowered {
-    /// The waypoint's index in the followed stretch.
-    index: usize,
     /// The plan's prediction there \[N\].
     predicted_n: f64,
     /// The plant's tension when the rover was as far from its anchor as the waypoint \[N\].
@@ -241,7 +239,6 @@ fn lowered(plan: &axel_plan::Plan, start: usize, metres: f64) -> Vec<Lowered> {
             let to_pull = [pull[0] - p[0], pull[1] - p[1]];
             let cos_theta = to_pull[0] / to_pull[0].hypot(to_pull[1]);
             out.push(Lowered {
-                index: i,
                 predicted_n: w.tension_n,
                 measured_n: last.tension,
                 off_m: (last.x - p[0]).hypot(last.y - p[1]),
