@@ -15,8 +15,11 @@ use axel_terrain::{
     read_text_or_npy_window_bytes,
 };
 
+/// What a target does with one input.
+pub type Body = fn(&[u8]);
+
 /// The targets, by name (the folder of each corpus under `fuzz/corpus/`).
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Body)] = &[
     ("geotiff", geotiff),
     ("pds3", pds3),
     ("esri_ascii", esri_ascii),

@@ -4,17 +4,16 @@
 //!
 //! May touch: axel-hw's simulated devices and SLCAN gateway, the output helpers.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{Context, bail};
-use axel_hw::bus::slcan_gateway::SlcanGateway;
 use axel_hw::sim::devices;
 use axel_hw::sim::fault::FaultSpec;
 use axel_hw::sim::rover::{SimOptions, World};
 use clap::Args;
 
+use super::gateway::{self, GatewayArgs};
 use super::{check_seconds, load_config};
 use crate::commands::output::Output;
 
@@ -25,6 +24,9 @@ pub struct DevicesArgs {
     /// 127.0.0.1:0; the address is printed on stderr.
     #[arg(long)]
     pub serve_slcan: String,
+    /// Who may reach it.
+    #[command(flatten)]
+    pub gateway: GatewayArgs,
     /// Simulated seconds to run, paced to the wall clock (longer in wall time when the
     /// process falls behind and simulated time slips).
     #[arg(long, default_value_t = 30.0)]
@@ -67,10 +69,9 @@ pub fn run(a: &DevicesArgs, out: &Output) -> anyhow::Result<()> {
     };
     let mut world = World::new(&cfg, &opts, Duration::from_millis(a.rpdo_timeout_ms))
         .context("starting the simulated devices")?;
-    let gateway = SlcanGateway::serve(world.bus(), &a.serve_slcan)?;
-    eprintln!("serving SLCAN on {}", gateway.addr());
-    let _ = std::io::stderr().flush();
+    let gateway = gateway::serve(world.bus(), &a.serve_slcan, &a.gateway)?;
     let report = devices::run(&mut world, a.seconds, &faults, cfg.tension.band_n, a.seed)?;
+    gateway::report_refused(&gateway);
     drop(gateway);
     out.emit(&report, || {
         let t = &report.tension;

@@ -9,6 +9,7 @@
 mod canopen;
 mod devices;
 mod follow;
+mod gateway;
 mod log;
 mod run;
 mod sim;

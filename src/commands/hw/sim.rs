@@ -6,11 +6,9 @@
 //! the output helpers.
 
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use axel_hw::bus::slcan_gateway::SlcanGateway;
 use axel_hw::mcap_log::McapLog;
 use axel_hw::sim::fault::FaultSpec;
 use axel_hw::sim::rover::{SimOptions, SimRover};
@@ -18,6 +16,7 @@ use axel_hw::sim::{campaign, follow, session};
 use clap::Args;
 
 use super::follow::{FollowArgs, waypoint_table};
+use super::gateway::{self, GatewayArgs};
 use super::{check_seconds, load_config};
 use crate::commands::output::Output;
 
@@ -56,6 +55,9 @@ pub struct SimArgs {
     /// --realtime), e.g. 127.0.0.1:0; the address is printed on stderr.
     #[arg(long, conflicts_with = "plan")]
     pub serve_slcan: Option<String>,
+    /// Who may reach the SLCAN gateway.
+    #[command(flatten)]
+    pub gateway: GatewayArgs,
     /// Fault campaign: this many seeded runs per fault kind given (or every kind), reporting
     /// latency p50/p99 instead of one session.
     #[arg(long, conflicts_with = "plan", value_parser = clap::value_parser!(u64).range(1..))]
@@ -121,12 +123,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         rover.add_fault(f);
     }
     let gateway = match &a.serve_slcan {
-        Some(bind) => {
-            let g = SlcanGateway::serve(rover.bus(), bind)?;
-            eprintln!("serving SLCAN on {}", g.addr());
-            let _ = std::io::stderr().flush();
-            Some(g)
-        }
+        Some(bind) => Some(gateway::serve(rover.bus(), bind, &a.gateway)?),
         None => None,
     };
     let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
@@ -140,6 +137,9 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     progress.finish();
     if let Some(l) = log {
         l.finish()?;
+    }
+    if let Some(g) = &gateway {
+        gateway::report_refused(g);
     }
     drop(gateway);
     out.emit(&report, || {

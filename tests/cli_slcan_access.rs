@@ -1,0 +1,188 @@
+//! End-to-end tests of who may reach the SLCAN gateway of `axel hw devices` and `axel hw sim`
+//! (`--serve-slcan`, `--slcan-expose`, `--slcan-allow`): loopback unless exposed explicitly,
+//! a warning naming the exposure, clients outside the allow list disconnected and counted.
+
+mod common;
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::process::{Child, Stdio};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use common::axel;
+
+/// A running `axel hw devices`: the child, its stderr lines up to the one announcing the
+/// address, that address, and the rest of its stderr once it ends.
+struct Devices {
+    child: Child,
+    lines: Vec<String>,
+    addr: SocketAddr,
+    rest: JoinHandle<String>,
+}
+
+impl Devices {
+    /// Waits for the end: whether it succeeded, and the rest of its stderr.
+    fn finish(mut self) -> (bool, String) {
+        let ok = self.child.wait().unwrap().success();
+        (ok, self.rest.join().unwrap())
+    }
+}
+
+/// Starts `axel hw devices` serving at `bind` with `extra` options.
+fn devices(bind: &str, extra: &[&str]) -> Devices {
+    let mut child = axel()
+        .args([
+            "hw",
+            "devices",
+            "--json",
+            "--seconds",
+            "3",
+            "--serve-slcan",
+            bind,
+        ])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut lines = Vec::new();
+    loop {
+        let mut line = String::new();
+        assert!(
+            err.read_line(&mut line).unwrap() > 0,
+            "no address in {lines:?}"
+        );
+        let line = line.trim().to_owned();
+        if let Some(addr) = line.strip_prefix("serving SLCAN on ") {
+            let addr: SocketAddr = addr.parse().unwrap();
+            lines.push(line.clone());
+            let rest = std::thread::spawn(move || {
+                let mut rest = String::new();
+                let _ = err.read_to_string(&mut rest);
+                rest
+            });
+            return Devices {
+                child,
+                lines,
+                addr,
+                rest,
+            };
+        }
+        lines.push(line);
+    }
+}
+
+/// What a client connecting from loopback to `port` and opening the channel (`O`) receives
+/// within two seconds: the adapter's answer and the devices' frames as SLCAN text when it is
+/// served, nothing (end of stream) when refused.
+fn received_from_loopback(port: u16) -> usize {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    // A refused client may find the stream closed already: its write error is no answer.
+    let _ = s.write_all(b"O\r");
+    s.set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
+    let until = Instant::now() + Duration::from_secs(2);
+    let mut got = 0;
+    let mut buf = [0u8; 512];
+    while Instant::now() < until {
+        match s.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+            Err(_) => break,
+        }
+    }
+    got
+}
+
+#[test]
+fn an_address_outside_loopback_is_refused_unless_exposed() {
+    for cmd in [
+        vec![
+            "hw",
+            "devices",
+            "--serve-slcan",
+            "0.0.0.0:0",
+            "--seconds",
+            "1",
+        ],
+        vec!["hw", "sim", "--serve-slcan", "0.0.0.0:0", "--seconds", "1"],
+    ] {
+        let out = axel().args(&cmd).output().unwrap();
+        assert!(!out.status.success(), "{cmd:?} served on every interface");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("0.0.0.0") && err.contains("--slcan-expose"),
+            "{cmd:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn an_exposed_gateway_says_so_and_serves() {
+    let d = devices("0.0.0.0:0", &["--slcan-expose"]);
+    let warning = d.lines.iter().find(|l| l.starts_with("warning:"));
+    assert!(
+        warning.is_some_and(|w| w.contains("0.0.0.0") && w.contains("any host")),
+        "{:?}",
+        d.lines
+    );
+    assert!(received_from_loopback(d.addr.port()) > 0, "not served");
+    assert!(d.finish().0);
+}
+
+#[test]
+fn clients_outside_the_allow_list_are_disconnected_and_counted() {
+    // 192.0.2.1 is TEST-NET-1 (RFC 5737): the loopback client is not on the list.
+    let d = devices("127.0.0.1:0", &["--slcan-allow", "192.0.2.1"]);
+    assert!(
+        !d.lines.iter().any(|l| l.starts_with("warning:")),
+        "{:?}",
+        d.lines
+    );
+    assert_eq!(
+        received_from_loopback(d.addr.port()),
+        0,
+        "a refused client was served"
+    );
+    let (ok, rest) = d.finish();
+    assert!(ok && rest.contains("refused 1 client"), "{rest}");
+
+    let d = devices("127.0.0.1:0", &["--slcan-allow", "127.0.0.1"]);
+    assert!(
+        received_from_loopback(d.addr.port()) > 0,
+        "an allowed client was refused"
+    );
+    let (ok, rest) = d.finish();
+    assert!(ok && !rest.contains("refused"), "{rest}");
+}
+
+#[test]
+fn access_options_need_a_gateway_and_a_valid_address() {
+    for (args, needle) in [
+        (vec!["hw", "sim", "--slcan-expose"], "--serve-slcan"),
+        (
+            vec!["hw", "sim", "--slcan-allow", "127.0.0.1"],
+            "--serve-slcan",
+        ),
+        (
+            vec![
+                "hw",
+                "devices",
+                "--serve-slcan",
+                "127.0.0.1:0",
+                "--slcan-allow",
+                "nine",
+            ],
+            "nine",
+        ),
+    ] {
+        let out = axel().args(&args).output().unwrap();
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
