@@ -1,6 +1,7 @@
-//! End-to-end tests of who may reach the SLCAN gateway of `axel hw devices` and `axel hw sim`
-//! (`--serve-slcan`, `--slcan-expose`, `--slcan-allow`): loopback unless exposed explicitly,
-//! a warning naming the exposure, clients outside the allow list disconnected and counted.
+//! End-to-end tests of the SLCAN gateway of `axel hw devices` and `axel hw sim`: who may
+//! reach it (`--serve-slcan`, `--slcan-expose`, `--slcan-allow`: loopback unless exposed
+//! explicitly, a warning naming the exposure, clients outside the allow list disconnected and
+//! counted), and garbage from many clients leaving it serving.
 
 mod common;
 
@@ -185,4 +186,77 @@ fn access_options_need_a_gateway_and_a_valid_address() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn garbage_from_twenty_clients_leaves_the_gateway_serving() {
+    let mut sim = axel()
+        .args([
+            "hw",
+            "sim",
+            "--seconds",
+            "60",
+            "--serve-slcan",
+            "127.0.0.1:0",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(sim.stderr.take().unwrap());
+    let mut line = String::new();
+    err.read_line(&mut line).unwrap();
+    let addr: SocketAddr = line
+        .trim()
+        .strip_prefix("serving SLCAN on ")
+        .unwrap_or_else(|| panic!("the sim said {line:?}"))
+        .parse()
+        .unwrap();
+    // 1000 messages of random bytes (SplitMix64, seed 27) over 20 connections, 50 each:
+    // arbitrary bytes, Lawicel-looking lines with bad lengths and digits, lone CRs.
+    let mut state = 27u64;
+    let mut next = move || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let pool = b"tTrRzZOCSsVNF0123456789abcdefXYZ\r\x07\x00\xff";
+    let mut sent = 0;
+    for _ in 0..20 {
+        let mut s = TcpStream::connect(addr).unwrap();
+        for _ in 0..50 {
+            let len = 1 + (next() % 40) as usize;
+            let msg: Vec<u8> = (0..len)
+                .map(|_| {
+                    let r = next();
+                    if r % 2 == 0 {
+                        pool[(r >> 8) as usize % pool.len()]
+                    } else {
+                        (r >> 16) as u8
+                    }
+                })
+                .collect();
+            // The gateway may close a connection it cannot read: then the next one goes on.
+            if s.write_all(&msg).is_err() {
+                break;
+            }
+            sent += 1;
+        }
+    }
+    assert!(sent >= 20, "only {sent} messages went out");
+    let out = axel()
+        .args(["hw", "sdo", "--bus", &format!("slcan+tcp://{addr}")])
+        .args(["--node", "3", "--type", "str", "read", "0x1008"])
+        .output()
+        .unwrap();
+    let _ = sim.kill();
+    let _ = sim.wait();
+    assert!(
+        out.status.success(),
+        "the SDO read after the garbage failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!String::from_utf8_lossy(&out.stdout).trim().is_empty());
 }
