@@ -150,8 +150,15 @@ fn damaged_plans_are_followed_or_refused_by_name_never_a_panic() {
     let descent = plan["descent"].as_array().unwrap();
     let p = &descent[descent.len() / 3]["point"];
     let at = format!("{},{}", p[0], p[1]);
-    let obstacles = dir.path().join("none.geojson");
-    std::fs::write(&obstacles, r#"{"type":"FeatureCollection","features":[]}"#).unwrap();
+    let obstacles = dir.path().join("rock.geojson");
+    // A 2 m rock in the wall's far corner (map frame: easting = x, northing = −y), away
+    // from the plan: the replan's work stays small, its input is the damaged plan.
+    std::fs::write(
+        &obstacles,
+        r#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},
+           "geometry":{"type":"Polygon","coordinates":[[[4,-1590],[6,-1590],[6,-1588],[4,-1588],[4,-1590]]]}}]}"#,
+    )
+    .unwrap();
     let cases = mutations(&text);
     assert_eq!(cases.len(), 120);
     let (mut followed, mut refused) = ([0usize; 2], [0usize; 2]);

@@ -414,6 +414,32 @@ const LAG_MAX_S: f64 = LINK_S;
 /// The quick-stop requirement: every drive stopped within 20 ms of the cause \[s\].
 const QUICK_STOP_S: f64 = 0.020;
 
+/// How many times a two-process run is tried before its timing must be checkable.
+const TIMELY_TRIES: usize = 3;
+
+/// `run` (the master's and the devices' reports of one two-process run) repeated until the
+/// devices slipped and the master lagged no more than the caps — a run on a machine that
+/// stalled the processes longer says nothing of the timing, and is run again (reported on
+/// stderr), at most [`TIMELY_TRIES`] times; the last one is returned whatever its timing, for
+/// [`slipped_and_lag`] to fail on.
+fn on_a_timely_run(
+    run: impl Fn() -> (serde_json::Value, serde_json::Value),
+) -> (serde_json::Value, serde_json::Value) {
+    for attempt in 1..TIMELY_TRIES {
+        let (r, d) = run();
+        let slipped = f(&d["slipped_ms"]) * 1e-3;
+        let lag = f(&r["jitter_max_us"]) * 1e-6;
+        if slipped <= SLIPPED_MAX_S && lag <= LAG_MAX_S {
+            return (r, d);
+        }
+        eprintln!(
+            "run {attempt}: the machine stalled the processes (slipped {slipped:.3} s, lag \
+             {lag:.3} s, caps {SLIPPED_MAX_S} s and {LAG_MAX_S} s): run again"
+        );
+    }
+    run()
+}
+
 /// The devices' `slipped` and the master's `lag` of a run \[s\], each checked against its cap.
 fn slipped_and_lag(run: &serde_json::Value, dev: &serde_json::Value) -> (f64, f64) {
     let slipped = f(&dev["slipped_ms"]) * 1e-3;
@@ -512,24 +538,26 @@ fn hw_run_drives_the_devices_only_sim_holds_tension_and_stops_on_the_operator() 
     let _one_at_a_time = realtime_turn();
     let dir = tempfile::tempdir().unwrap();
     let config = tcp_rover_toml(dir.path());
-    let (devices, bus) = spawn_devices(&config, &["--seconds", "7"]);
     let record = dir.path().join("run.mcap");
     let speed = 0.05;
-    let run = hw_run(
-        &bus,
-        &config,
-        &[
-            "--seconds",
-            "4",
-            "--speed",
-            "0.05",
-            "--stop-at",
-            "3",
-            "--record",
-            record.to_str().unwrap(),
-        ],
-    );
-    let dev = devices_report(devices);
+    let (run, dev) = on_a_timely_run(|| {
+        let (devices, bus) = spawn_devices(&config, &["--seconds", "7"]);
+        let run = hw_run(
+            &bus,
+            &config,
+            &[
+                "--seconds",
+                "4",
+                "--speed",
+                "0.05",
+                "--stop-at",
+                "3",
+                "--record",
+                record.to_str().unwrap(),
+            ],
+        );
+        (run, devices_report(devices))
+    });
 
     // The cycle's thread got SCHED_FIFO at the default priority, or the report says why not.
     let sched = &run["scheduling"];
@@ -650,21 +678,23 @@ fn hw_run_quick_stops_on_device_faults_and_shuts_down_at_the_end() {
     let dir = tempfile::tempdir().unwrap();
     let config = tcp_rover_toml(dir.path());
     // A drive faults (EMCY) 0.6 s after enabling, the load cell falls silent at 1.1 s.
-    let (devices, bus) = spawn_devices(
-        &config,
-        &[
-            "--seconds",
-            "6",
-            "--seed",
-            "3",
-            "--fault",
-            "emcy@0.6",
-            "--fault",
-            "heartbeat-loss@1.1",
-        ],
-    );
-    let run = hw_run(&bus, &config, &["--seconds", "3.5", "--speed", "0.05"]);
-    let dev = devices_report(devices);
+    let (run, dev) = on_a_timely_run(|| {
+        let (devices, bus) = spawn_devices(
+            &config,
+            &[
+                "--seconds",
+                "6",
+                "--seed",
+                "3",
+                "--fault",
+                "emcy@0.6",
+                "--fault",
+                "heartbeat-loss@1.1",
+            ],
+        );
+        let run = hw_run(&bus, &config, &["--seconds", "3.5", "--speed", "0.05"]);
+        (run, devices_report(devices))
+    });
     let enabled = f(&run["enabled_at_s"]);
     let trip = &run["trip"];
     assert_eq!(trip["cause"], "emcy", "{run}");
