@@ -200,7 +200,9 @@ fn main() {
             }
         }
         planned += ok;
-        per_wall.push(serde_json::json!({"wall": wall.name, "pairs": n, "planned": ok, "refused": refused}));
+        per_wall.push(
+            serde_json::json!({"wall": wall.name, "pairs": n, "planned": ok, "refused": refused}),
+        );
     }
     // RSS after the first tenth of the run (warm caches, every wall's planner seen once).
     let skip = at.len() / 10;

@@ -291,30 +291,154 @@ fn decode(
     pick: &Pick<'_>,
 ) -> Result<Raster> {
     let path = label_path;
-    let img = "IMAGE";
-    let int = |key: &str, default: Option<u64>| -> Result<u64> {
-        match label.get(img, key) {
-            None => default.ok_or_else(|| malformed(path, format!("IMAGE has no {key}"))),
-            Some(v) => number_unit(v)
-                .map(|(n, _)| n)
-                .filter(|n| *n >= 0.0 && n.fract() == 0.0)
-                .map(|n| n as u64)
-                .ok_or_else(|| malformed(path, format!("IMAGE {key} {v:?} is not a whole number"))),
+    let real = |object: &str, key: &str| label_real(label, path, object, key);
+    let layout = image_layout(label, path)?;
+    let (ty, width, height) = (layout.ty, layout.width, layout.height);
+
+    // The data must be in the file before anything is allocated.
+    let size = ty.size() as u64;
+    let samples_n = width as u64;
+    let stride = layout
+        .prefix
+        .checked_add(samples_n * size)
+        .and_then(|s| s.checked_add(layout.suffix))
+        .ok_or_else(|| malformed(path, "line prefix/suffix bytes overflow"))?;
+    let needed = (height as u64 - 1)
+        .checked_mul(stride)
+        .and_then(|v| v.checked_add(offset))
+        .and_then(|v| v.checked_add(layout.prefix))
+        .and_then(|v| v.checked_add(samples_n * size))
+        .unwrap_or(u64::MAX);
+    if needed > data.len() {
+        return Err(TerrainError::Truncated {
+            path: data_path.to_path_buf(),
+            format: FORMAT,
+            needed,
+            available: data.len(),
+        });
+    }
+
+    let t = height_transform(label, path, ty)?;
+    let proj = "IMAGE_MAP_PROJECTION";
+    let ptype = label
+        .get(proj, "MAP_PROJECTION_TYPE")
+        .map(|v| v.trim_matches(['"', '\'']).trim().to_ascii_uppercase());
+    let geo = match ptype.as_deref() {
+        Some("SIMPLE CYLINDRICAL" | "SIMPLE_CYLINDRICAL") => true,
+        Some("EQUIRECTANGULAR") => real(proj, "CENTER_LATITUDE")?.is_none_or(|v| v.0 == 0.0),
+        _ => false,
+    };
+    let geographic = if geo {
+        Some(geographic_georef(label, path, &real)?)
+    } else {
+        None
+    };
+    let (cell_m, origin_m) = if geographic.is_some() {
+        // A MAP_SCALE that is no number is refused here too (the geographic georeference
+        // may have read its cell elsewhere).
+        real(proj, "MAP_SCALE")?;
+        (1.0, [0.0, 0.0])
+    } else {
+        metric_georef(path, &real)?
+    };
+
+    let geometry = match &geographic {
+        None => Geometry::Metric {
+            dims: [width, height],
+            cell_m: [cell_m, cell_m],
+            origin_m,
+            frame: MapFrame::default(),
+        },
+        Some((lon0, lat0, d, _)) => Geometry::Geographic(GeoGeometry {
+            width,
+            height,
+            lon0_rad: lon0.to_radians(),
+            lat0_rad: lat0.to_radians(),
+            dlon_rad: d.to_radians(),
+            dlat_rad: d.to_radians(),
+        }),
+    };
+    let [c0, r0, w, h] = pick(&geometry)?.unwrap_or([0, 0, width, height]);
+    if w == 0 || h == 0 || c0.saturating_add(w) > width || r0.saturating_add(h) > height {
+        return Err(TerrainError::WindowOutOfRange {
+            col0: c0,
+            col1: c0.saturating_add(w),
+            row0: r0,
+            row1: r0.saturating_add(h),
+            width,
+            height,
+        });
+    }
+    // Lines r0 .. r0 + h only; in each, the samples c0 .. c0 + w.
+    let first = offset + r0 as u64 * stride + layout.prefix;
+    let span = (h as u64 - 1) * stride + samples_n * size;
+    let bytes = data.bytes_at(first, span as usize, data_path)?;
+    let skip = c0 * ty.size();
+    let (heights, mask) =
+        samples::decode_bytes(&bytes[skip..], ty, layout.endian, w, h, stride as usize, t);
+    match geographic {
+        None => {
+            let origin = [
+                origin_m[0] + c0 as f64 * cell_m,
+                origin_m[1] + r0 as f64 * cell_m,
+            ];
+            build_dem(path, w, h, [cell_m, cell_m], origin, heights, mask).map(Raster::Metric)
         }
-    };
-    let real = |object: &str, key: &str| -> Result<Option<(f64, Option<String>)>> {
-        label
-            .get(object, key)
-            .map(|v| {
-                number_unit(v)
-                    .ok_or_else(|| malformed(path, format!("{key} {v:?} is not a number")))
-            })
-            .transpose()
-    };
-    let lines = int("LINES", None)?;
-    let samples_n = int("LINE_SAMPLES", None)?;
-    let bits = int("SAMPLE_BITS", None)?;
-    let bands = int("BANDS", Some(1))?;
+        Some((lon0, lat0, d, body)) => {
+            let dem = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?;
+            GeoGrid::new(dem, lon0 + c0 as f64 * d, lat0 - r0 as f64 * d, d, d, body)
+                .map(Raster::Geographic)
+                .map_err(|e| super::bad_dem(path, e))
+        }
+    }
+}
+
+/// How an IMAGE object's samples lie in its file.
+struct ImageLayout {
+    ty: SampleType,
+    endian: Endian,
+    /// LINE_SAMPLES.
+    width: usize,
+    /// LINES.
+    height: usize,
+    /// LINE_PREFIX_BYTES and LINE_SUFFIX_BYTES.
+    prefix: u64,
+    suffix: u64,
+}
+
+/// The whole number `key` of the IMAGE object, or `default` when the label has none.
+fn image_int(label: &Label, path: &Path, key: &str, default: Option<u64>) -> Result<u64> {
+    match label.get("IMAGE", key) {
+        None => default.ok_or_else(|| malformed(path, format!("IMAGE has no {key}"))),
+        Some(v) => number_unit(v)
+            .map(|(n, _)| n)
+            .filter(|n| *n >= 0.0 && n.fract() == 0.0)
+            .map(|n| n as u64)
+            .ok_or_else(|| malformed(path, format!("IMAGE {key} {v:?} is not a whole number"))),
+    }
+}
+
+/// The number (and unit) `key` of `object`, `None` when the label has none.
+fn label_real(
+    label: &Label,
+    path: &Path,
+    object: &str,
+    key: &str,
+) -> Result<Option<(f64, Option<String>)>> {
+    label
+        .get(object, key)
+        .map(|v| {
+            number_unit(v).ok_or_else(|| malformed(path, format!("{key} {v:?} is not a number")))
+        })
+        .transpose()
+}
+
+/// The IMAGE object's sample type, byte order, size and line padding; one band only.
+fn image_layout(label: &Label, path: &Path) -> Result<ImageLayout> {
+    let lines = image_int(label, path, "LINES", None)?;
+    let samples_n = image_int(label, path, "LINE_SAMPLES", None)?;
+    let bits = image_int(label, path, "SAMPLE_BITS", None)?;
+    let bands = image_int(label, path, "BANDS", Some(1))?;
     if bands != 1 {
         return Err(TerrainError::UnsupportedSample {
             path: path.to_path_buf(),
@@ -322,10 +446,10 @@ fn decode(
             sample: format!("{bands} bands (a DEM has one)"),
         });
     }
-    let prefix = int("LINE_PREFIX_BYTES", Some(0))?;
-    let suffix = int("LINE_SUFFIX_BYTES", Some(0))?;
+    let prefix = image_int(label, path, "LINE_PREFIX_BYTES", Some(0))?;
+    let suffix = image_int(label, path, "LINE_SUFFIX_BYTES", Some(0))?;
     let stype = label
-        .get(img, "SAMPLE_TYPE")
+        .get("IMAGE", "SAMPLE_TYPE")
         .ok_or_else(|| malformed(path, "IMAGE has no SAMPLE_TYPE"))?
         .trim_matches('"')
         .to_ascii_uppercase();
@@ -363,30 +487,22 @@ fn decode(
     let width = usize::try_from(samples_n).unwrap_or(usize::MAX);
     let height = usize::try_from(lines).unwrap_or(usize::MAX);
     checked_len(path, width, height)?;
+    Ok(ImageLayout {
+        ty,
+        endian,
+        width,
+        height,
+        prefix,
+        suffix,
+    })
+}
 
-    // The data must be in the file before anything is allocated.
-    let size = ty.size() as u64;
-    let stride = prefix
-        .checked_add(samples_n * size)
-        .and_then(|s| s.checked_add(suffix))
-        .ok_or_else(|| malformed(path, "line prefix/suffix bytes overflow"))?;
-    let needed = (lines - 1)
-        .checked_mul(stride)
-        .and_then(|v| v.checked_add(offset))
-        .and_then(|v| v.checked_add(prefix))
-        .and_then(|v| v.checked_add(samples_n * size))
-        .unwrap_or(u64::MAX);
-    if needed > data.len() {
-        return Err(TerrainError::Truncated {
-            path: data_path.to_path_buf(),
-            format: FORMAT,
-            needed,
-            available: data.len(),
-        });
-    }
-
-    let scale = real(img, "SCALING_FACTOR")?.map_or(1.0, |v| v.0);
-    let mut add = real(img, "OFFSET")?.map_or(0.0, |v| v.0);
+/// Stored samples to metres: SCALING_FACTOR, OFFSET and UNIT (metres or kilometres), and
+/// MISSING_CONSTANT (a number, or a based integer read as the sample type's bits).
+fn height_transform(label: &Label, path: &Path, ty: SampleType) -> Result<Transform> {
+    let img = "IMAGE";
+    let scale = label_real(label, path, img, "SCALING_FACTOR")?.map_or(1.0, |v| v.0);
+    let mut add = label_real(label, path, img, "OFFSET")?.map_or(0.0, |v| v.0);
     let unit = label
         .get(img, "UNIT")
         .map(|u| u.trim_matches(['"', '\'']).to_ascii_uppercase());
@@ -421,95 +537,32 @@ fn decode(
             }
         }
     };
-    let t = Transform {
+    Ok(Transform {
         scale: scale * unit_m,
         offset: add,
         nodata,
-    };
+    })
+}
 
+/// The cell size and the first cell's centre (DEM frame, metres) of a projected label:
+/// MAP_SCALE (kilometres per pixel unless its unit says metres) and the projection offsets;
+/// one metre at the origin without MAP_SCALE.
+fn metric_georef(path: &Path, real: &RealFn<'_>) -> Result<(f64, [f64; 2])> {
     let proj = "IMAGE_MAP_PROJECTION";
-    let ptype = label
-        .get(proj, "MAP_PROJECTION_TYPE")
-        .map(|v| v.trim_matches(['"', '\'']).trim().to_ascii_uppercase());
-    let geo = match ptype.as_deref() {
-        Some("SIMPLE CYLINDRICAL" | "SIMPLE_CYLINDRICAL") => true,
-        Some("EQUIRECTANGULAR") => real(proj, "CENTER_LATITUDE")?.is_none_or(|v| v.0 == 0.0),
-        _ => false,
+    let Some((s, unit)) = real(proj, "MAP_SCALE")? else {
+        return Ok((1.0, [0.0, 0.0]));
     };
-    let geographic = if geo {
-        Some(geographic_georef(label, path, &real)?)
-    } else {
-        None
+    let per = match unit.as_deref() {
+        None | Some("KM/PIXEL" | "KM/PIX" | "KILOMETERS/PIXEL" | "KM") => 1000.0,
+        Some("METERS/PIXEL" | "METER/PIXEL" | "M/PIXEL" | "M/PIX" | "METERS/PIX" | "M") => 1.0,
+        Some(other) => return Err(unsupported(path, format!("MAP_SCALE unit <{other}>"))),
     };
-    let (cell_m, origin_m) = match real(proj, "MAP_SCALE")? {
-        _ if geographic.is_some() => (1.0, [0.0, 0.0]),
-        None => (1.0, [0.0, 0.0]),
-        Some((s, unit)) => {
-            let per = match unit.as_deref() {
-                None | Some("KM/PIXEL" | "KM/PIX" | "KILOMETERS/PIXEL" | "KM") => 1000.0,
-                Some("METERS/PIXEL" | "METER/PIXEL" | "M/PIXEL" | "M/PIX" | "METERS/PIX" | "M") => {
-                    1.0
-                }
-                Some(other) => return Err(unsupported(path, format!("MAP_SCALE unit <{other}>"))),
-            };
-            let cell = s * per;
-            let s0 = real(proj, "SAMPLE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
-            let l0 = real(proj, "LINE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
-            let easting = -s0 * cell;
-            let northing = l0 * cell;
-            (cell, [easting, -northing])
-        }
-    };
-
-    let geometry = match &geographic {
-        None => Geometry::Metric {
-            dims: [width, height],
-            cell_m: [cell_m, cell_m],
-            origin_m,
-            frame: MapFrame::default(),
-        },
-        Some((lon0, lat0, d, _)) => Geometry::Geographic(GeoGeometry {
-            width,
-            height,
-            lon0_rad: lon0.to_radians(),
-            lat0_rad: lat0.to_radians(),
-            dlon_rad: d.to_radians(),
-            dlat_rad: d.to_radians(),
-        }),
-    };
-    let [c0, r0, w, h] = pick(&geometry)?.unwrap_or([0, 0, width, height]);
-    if w == 0 || h == 0 || c0.saturating_add(w) > width || r0.saturating_add(h) > height {
-        return Err(TerrainError::WindowOutOfRange {
-            col0: c0,
-            col1: c0.saturating_add(w),
-            row0: r0,
-            row1: r0.saturating_add(h),
-            width,
-            height,
-        });
-    }
-    // Lines r0 .. r0 + h only; in each, the samples c0 .. c0 + w.
-    let first = offset + r0 as u64 * stride + prefix;
-    let span = (h as u64 - 1) * stride + samples_n * size;
-    let bytes = data.bytes_at(first, span as usize, data_path)?;
-    let skip = c0 * ty.size();
-    let (heights, mask) =
-        samples::decode_bytes(&bytes[skip..], ty, endian, w, h, stride as usize, t);
-    match geographic {
-        None => {
-            let origin = [
-                origin_m[0] + c0 as f64 * cell_m,
-                origin_m[1] + r0 as f64 * cell_m,
-            ];
-            build_dem(path, w, h, [cell_m, cell_m], origin, heights, mask).map(Raster::Metric)
-        }
-        Some((lon0, lat0, d, body)) => {
-            let dem = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?;
-            GeoGrid::new(dem, lon0 + c0 as f64 * d, lat0 - r0 as f64 * d, d, d, body)
-                .map(Raster::Geographic)
-                .map_err(|e| super::bad_dem(path, e))
-        }
-    }
+    let cell = s * per;
+    let s0 = real(proj, "SAMPLE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
+    let l0 = real(proj, "LINE_PROJECTION_OFFSET")?.map_or(0.0, |v| v.0);
+    let easting = -s0 * cell;
+    let northing = l0 * cell;
+    Ok((cell, [easting, -northing]))
 }
 
 /// A label lookup of a number with its optional unit, by object and key.
