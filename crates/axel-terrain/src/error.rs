@@ -256,6 +256,9 @@ impl TerrainError {
     /// bindings show them: the Rust name, with the unit where the Rust name has none
     /// (`cell_x_m`); `UnsupportedCompression` adds its `format` ("TIFF"). The OS error of
     /// `Io` is `source`; the DEM error inside `BadDem` is `cause`.
+    ///
+    /// Long (one arm per variant) on purpose: the match is exhaustive, so a new variant does
+    /// not compile until its fields are listed here.
     #[must_use]
     pub fn fields(&self) -> Vec<(&'static str, FieldValue<'_>)> {
         use FieldValue::{Float, Path as P, Text, Uint};

@@ -405,6 +405,9 @@ impl GeoGrid {
     /// Resamples the window of `req` to a local metric grid (azimuthal equidistant centred
     /// on the window; module doc) whose georeference maps DEM-frame points back to
     /// (longitude, latitude).
+    ///
+    /// Long (about 120 lines): the window, its centre, the extent from the projected edges,
+    /// the resampling loop and the report, each step using the previous one's values.
     pub fn to_local_metric(&self, req: &LocalGrid) -> Result<(Dem, ResampleReport)> {
         // Sub-boxes per side for the centre; samples per edge for the extent.
         const N: usize = 16;

@@ -412,6 +412,11 @@ impl SdoServer {
         (response(node, data), written)
     }
 
+    /// The answer to one client request `d`, and the object written when a download
+    /// completed. Long (about 145 lines) on purpose: one arm per client command specifier of
+    /// CiA 301's SDO (abort, initiate upload, upload segment, initiate download, download
+    /// segment), each a dozen lines on the same phase and dictionary: the match is the
+    /// protocol's table.
     fn handle_data(&mut self, od: &mut ObjectDictionary, d: &[u8]) -> ([u8; 8], Option<(u16, u8)>) {
         if d.len() != 8 {
             self.phase = ServerPhase::Idle;

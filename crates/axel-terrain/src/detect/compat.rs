@@ -501,6 +501,11 @@ fn sliding(
 }
 
 /// Scans the p1 rows `row0 ..` of one band.
+///
+/// Long (about 150 lines) on purpose: the hot loop nest of Definition 4.4's pair scan (rows ×
+/// the neighbourhood's offsets × cells over one shifted row), whose per-band state (row
+/// cache, shifted row, spills of pairs that leave the band) the loop bodies update together;
+/// the reference it must equal is `reference_tests.rs`.
 fn scan_band(
     src: &Rows<'_>,
     slopes: &[f64],

@@ -326,6 +326,11 @@ pub fn detect_obstacles_streaming(
 /// [`detect_obstacles_streaming`] reporting to `progress` (see [`ProgressHook`]; the units
 /// are in the module's doc); a `Break` from the hook stops it before the next band with
 /// [`TerrainError::Cancelled`]. The result is the same with or without a hook.
+///
+/// Long (about 165 lines) on purpose: its four passes over the file (plane model, pair scan,
+/// labels and tallies, heights above the local planes; each 20–30 lines, marked) share the
+/// row reader, the progress units and the per-pass clock, and each reads what the one before
+/// left; split, they would pass that state around for a single caller.
 pub fn detect_obstacles_streaming_with(
     src: &mut dyn RowSource,
     plane_params: &PlaneParams,

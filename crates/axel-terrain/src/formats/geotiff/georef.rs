@@ -121,6 +121,10 @@ fn geographic_body(k: &GeoKeys) -> Body {
 }
 
 /// Reads `ModelPixelScale`, `ModelTiepoint` / `ModelTransformation` and the `GeoKeys`.
+///
+/// Long (about 140 lines) on purpose: the three georeferencing tags and the GeoKey directory
+/// read from one decoder in turn, each refusal naming its key; the affine frame itself is
+/// built by `AffineFrame::from_gdal`, the body by `body_of`.
 pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> Result<Georef> {
     let e = |err| tiff_err(path, err);
     let f64s = |dec: &mut Decoder<R>, tag| -> Result<Option<Vec<f64>>> {

@@ -27,6 +27,11 @@ struct Header {
 
 /// Parses and checks the header: sample type, compression, chunk extents against
 /// `file_len`, georeference, no-data, scale/offset.
+///
+/// Long (about 155 lines) on purpose: one tag after another read from the one decoder, each
+/// with its own refusal naming the tag (samples per pixel, bits, format, compression, planar
+/// configuration, chunk extents against the file), then the georeference and scaling tags;
+/// the sequence is the header's checklist.
 fn header<R: Read + Seek>(dec: &mut Decoder<R>, file_len: u64, path: &Path) -> Result<Header> {
     let e = |err| tiff_err(path, err);
     let (w, h) = dec.dimensions().map_err(e)?;

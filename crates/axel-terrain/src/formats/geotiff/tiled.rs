@@ -16,6 +16,10 @@ use crate::georef::MapFrame;
 /// most 4 GiB) with tiles of `tile` × `tile` cells (a multiple of 16), north-up
 /// georeference as [`super::write_geotiff`]. The `tiff` crate writes only strips; tiles let a
 /// window of a wide mosaic be read without its full rows.
+///
+/// Long (about 140 lines) on purpose: it writes one classic TIFF by hand — the tile data, then
+/// the IFD's entries in tag order with their out-of-line values placed behind it — and each
+/// entry's offset depends on the ones written before it.
 pub fn write_geotiff_tiled(dem: &Dem, path: &Path, tile: usize) -> Result<()> {
     use std::io::Write;
     let cannot = |reason: String| TerrainError::CannotWrite {
