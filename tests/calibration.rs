@@ -179,7 +179,7 @@ fn wall_from_1_to_5_km_holds_the_thesis_obstacle_groups() {
     );
 }
 
-/// Slope-frame distance between two map points near a feature of slope α.
+/// Slope-plane distance between two DEM-frame points near a feature of slope α.
 fn slope_dist(a: [f64; 2], b: [f64; 2], cos_a: f64) -> f64 {
     (a[0] - b[0]).hypot((a[1] - b[1]) / cos_a)
 }

@@ -23,7 +23,7 @@ Entry points:
 ``rover`` is a mapping with the fields of ``axel.Rover`` (``Rover.to_json()``), SI units.
 
 Frames: MuJoCo's world here has x up the slope, z OUT of the plane (gravity tilted), y across;
-axel's slope frame has z INTO the plane, so ``y_axel = -y_mj``, ``z_axel = -z_mj`` and a heading
+axel's thesis frame has z INTO the plane, so ``y_axel = -y_mj``, ``z_axel = -z_mj`` and a heading
 ``alpha`` in axel is ``-alpha`` here. The arm's pitch ``psi`` (tip height ``r_w + L_c sin psi``) is
 the same number in both.
 """
@@ -133,7 +133,7 @@ class Peer:
 
     rover: dict
     slope_rad: float
-    #: Heading alpha in axel's slope frame (0 = up-slope, pi/2 = across with wheel 1 up-slope).
+    #: Heading alpha in axel's thesis frame (0 = up-slope, pi/2 = across with wheel 1 up-slope).
     heading_rad: float = 0.0
     #: Arm pitch psi at t = 0 (axel's theta_c with beta = 0).
     arm_rad: float = 0.0
@@ -145,7 +145,7 @@ class Peer:
     caster: str = "hold"
     caster_kp: float = 0.0
     caster_kd: float = 0.0
-    #: Anchor in axel's slope frame (z into the slope) or None (untethered).
+    #: Anchor in axel's thesis frame (z into the slope) or None (untethered).
     anchor_in_slope: tuple[float, float, float] | None = None
     #: Unstretched tether length l0 [m] (the tendon's dead-band ends there).
     tether_length_m: float = 0.0
@@ -234,7 +234,7 @@ class Peer:
     def run(self, seconds: float, record_every: int = 1) -> dict[str, np.ndarray]:
         """Simulates ``seconds``; returns ``time``, ``tension`` (the tendon's spring force
         ``k (L - l0)`` while stretched, from MuJoCo's tendon length), ``x``, ``y``, ``vx``
-        (chassis in axel's slope frame), ``psi`` (arm pitch) and ``wheel_load`` (N, 2) [N]
+        (chassis in axel's thesis frame), ``psi`` (arm pitch) and ``wheel_load`` (N, 2) [N]
         (normal contact force per wheel, axel's left/right)."""
         import mujoco
 

@@ -10,7 +10,7 @@
 //! (clarabel; a Coulomb "no" returns at once).
 //!
 //! # Frames
-//! In the slope plane: `x` across the slope, `y` DOWN the slope (the design map's frame), so
+//! In the slope plane: `x` across the slope, `y` DOWN the slope (the DEM frame's axes), so
 //! the in-plane gravity is `+y · m g sin α` and "the vertical" of Eq. 4.41 is the up-slope
 //! direction `−y`. Angles in the plane (`tether_angle_rad`, `heading_rad`) are measured from
 //! up-slope, positive toward `+x`: a direction `θ` is the unit vector `(sin θ, −cos θ)`.

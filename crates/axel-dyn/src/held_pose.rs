@@ -36,7 +36,7 @@ use crate::tension::static_tension_with_arm_weight;
 pub struct HeldPose {
     /// Slope `θ_s` from the horizontal \[rad\].
     pub slope_rad: f64,
-    /// Caster angle `θ_c` in the slope frame from up-slope, positive away from the ground, at
+    /// Caster angle `θ_c` in the thesis frame from up-slope, positive away from the ground, at
     /// the start (the rover's roll into equilibrium turns it by `s / r_w`) \[rad\].
     pub caster_rad: f64,
     /// Tether elevation `θ_t` above the horizontal at the start \[rad\].
@@ -73,7 +73,7 @@ const DEFLECTION_RAD: f64 = 1e-7;
 pub struct SettledTension {
     /// Settled tether tension \[N\].
     pub tension_n: f64,
-    /// The arm's settled pitch `θ_c` (slope frame, as [`HeldPose::caster_rad`]) \[rad\]; it
+    /// The arm's settled pitch `θ_c` (thesis frame, as [`HeldPose::caster_rad`]) \[rad\]; it
     /// differs from the commanded one by the rover's roll (`s / r_w`) and the holds' residual
     /// deflection.
     pub caster_rad: f64,

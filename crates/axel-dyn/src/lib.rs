@@ -16,8 +16,10 @@
 //!   steering), [`Simulator::set_anchor`] (the tether wraps), [`Simulator::step`] → [`Evaluation`] (tension, wheel loads, motor and
 //!   spool torques), [`Simulator::state`] ([`State`]) and [`Simulator::events`] ([`Event`]:
 //!   tether overload or break, wheel lift-off, tip-over).
-//! - Frames: [`slope_from_map`], [`heading_in_slope`], [`direction_in_slope`] (the one place
-//!   the map frame and the model's slope frame meet).
+//! - Frames: [`thesis_from_dem`] ([`DemVector`] → [`ThesisVector`]), [`slope_plane_from_dem`]
+//!   ([`SlopePlaneOffset`]: a horizontal DEM offset lifted onto a row's slope plane),
+//!   [`heading_in_thesis`], [`direction_in_thesis`] (the one place the DEM frame, the slope
+//!   plane and the model's thesis frame meet; `_in_slope` names are thesis-frame ones).
 //! - [`static_tension`] (Eq. 5.1 as re-derived), [`static_tension_with_arm_weight`] (the same
 //!   balance with the arm's weight), [`settle_held_pose`] (Table 5.1's poses in the full
 //!   model, every joint held, settled: the simulator's cross-check), [`ledge_climb`] (§5.2).
@@ -39,7 +41,10 @@ mod lagrangian;
 pub use lagrangian::{Mat7, Model, NQ, Vec7};
 mod constraints;
 mod frames;
-pub use frames::{direction_in_slope, heading_in_slope, slope_from_map};
+pub use frames::{
+    DemVector, SlopePlaneOffset, ThesisVector, direction_in_thesis, heading_in_thesis,
+    slope_plane_from_dem, thesis_from_dem,
+};
 mod held_pose;
 mod scenario;
 mod simulator;

@@ -25,9 +25,9 @@
 //! weaker than Eq. 4.41's static hold when the heading differs from the tether: the rover may
 //! then drive off along its heading. For a rover facing its tether the two agree (tested).
 //! Cost: about 175 µs per query (release build, clarabel dominates) against about 0.05 µs
-//! for [`crate::CoulombControllability`]. Frames: the slope frame of the model (`x` up the
-//! slope, `y` across, `z` into the slope); a [`CellQuery`]'s map-frame angles (from up-slope,
-//! positive toward the map's `+x`, which is the slope frame's `−y`) are converted by
+//! for [`crate::CoulombControllability`]. Frames: the thesis frame of the model (`x` up the
+//! slope, `y` across, `z` into the slope); a [`CellQuery`]'s DEM-frame angles (from up-slope,
+//! positive toward the DEM's `+x`, which is the thesis frame's `−y`) are converted by
 //! `frames.rs`.
 //!
 //! May touch: [`Model`] (mass matrix and gravity vector of the dynamics half), the shared
@@ -40,7 +40,7 @@ use nalgebra::{Cholesky, Const, DMatrix, DVector};
 use crate::constraints::{no_slip_one_forms, tip_distance_gradient, winch_reel_gradient};
 use crate::controllability::{CellQuery, Controllability, check_finite_angles, solve_socp6};
 use crate::error::{DynError, Result};
-use crate::frames::{direction_in_slope, heading_in_slope};
+use crate::frames::{direction_in_thesis, heading_in_thesis};
 use crate::lagrangian::{
     IALPHA, IBETA, IPHI1, IPHI2, ITHETA_C, IX, IY, Mat7, Model, NQ, Trig, Vec7,
 };
@@ -153,11 +153,11 @@ impl QuasiStaticControllability {
         let slope = cell.checked_slope()?;
         let model = Model::new(&self.rover, slope);
         let mut q = Vec7::zeros();
-        // Map angles (toward map +x = slope −y) to the slope frame, frames.rs.
-        q[IALPHA] = heading_in_slope(cell.heading_rad);
+        // DEM-frame angles (toward DEM +x = thesis −y) to the thesis frame, frames.rs.
+        q[IALPHA] = heading_in_thesis(cell.heading_rad);
         q[IBETA] = self.posture.body_pitch_rad;
         q[ITHETA_C] = self.posture.caster_rad;
-        let toward = direction_in_slope(cell.tether_angle_rad); // tip → anchor, slope frame
+        let toward = direction_in_thesis(cell.tether_angle_rad); // tip → anchor, thesis frame
 
         // Gradient of the tether stretch ‖ρ_c − ρ_a‖ − l_t for a far anchor along `toward`.
         let trig = Trig::of(&q);

@@ -5,9 +5,9 @@
 //! [`Scenario::lateral_slope`], [`Scenario::from_json_str`], [`Scenario::validate`]),
 //! [`MotorMode`], [`SpoolDrive`], [`OverloadPolicy`], [`Integrator`].
 //!
-//! Frame: the slope frame of the model (thesis Eq. 4.26–4.30: `x` up the slope, `y` across,
-//! `z` INTO the slope); positions are named `_in_slope`. The map/DEM frame (`x` across, `y`
-//! down-slope, `z` up) is converted in `frames.rs` only.
+//! Frame: the thesis frame of the model (thesis Eq. 4.26–4.30: `x` up the slope, `y` across,
+//! `z` INTO the slope); positions are named `_in_slope` (thesis frame, on the one slope). The
+//! DEM frame (`x` across, `y` down-slope, `z` up) is converted in `frames.rs` only.
 //!
 //! May touch: serde, `serde_json`, [`Rover`] (read only) and the crate error type.
 
@@ -100,7 +100,7 @@ pub struct Scenario {
     pub q0: [f64; NQ],
     /// Initial velocities `q̇` \[m/s, rad/s\].
     pub qd0: [f64; NQ],
-    /// Anchor point `ρ_a` \[m\] in the slope frame (x up-slope, y across, z into the slope),
+    /// Anchor point `ρ_a` \[m\] in the thesis frame (x up-slope, y across, z into the slope),
     /// or no tether. JSON also accepts the older name `anchor`.
     #[serde(alias = "anchor")]
     pub anchor_in_slope: Option<[f64; 3]>,

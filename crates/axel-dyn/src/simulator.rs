@@ -22,7 +22,7 @@
 //! crossing (regula falsi on the step fraction) so that no RK4 step straddles the kink.
 //!
 //! Eq. 4.27 as printed (`−r_w − (r_b + 2 l_c) sin(β + θ_c) ≥ 0`) is the tip's z coordinate of
-//! Eq. 4.28 in the thesis's z-into-the-slope frame, where "above the ground" is `z ≤ 0`; the
+//! Eq. 4.28 in the thesis frame (z into the slope), where "above the ground" is `z ≤ 0`; the
 //! constraint applied here is the tip height `r_w + L_c sin ψ ≥ 0` (the printed sign flipped).
 //!
 //! The body winch reels where the tether leaves the drum, `l_t = l_t0 + r_b (θ_c − θ_c0)`
@@ -312,7 +312,7 @@ impl Simulator {
         self.wheel_modes
     }
 
-    /// Moves the point the tether pulls from to `anchor_in_slope` (slope frame) with
+    /// Moves the point the tether pulls from to `anchor_in_slope` (thesis frame) with
     /// `tether_length` \[m\] unreeled beyond it, from the next step on: the tether wraps an
     /// intermediate anchor (or unwraps). The reel speed is kept (the spool still pays out
     /// at its rate; only the free segment's start moves). Errors if not finite or negative.
@@ -327,7 +327,7 @@ impl Simulator {
         Ok(())
     }
 
-    /// The point the tether pulls from (slope frame), if tethered.
+    /// The point the tether pulls from (thesis frame), if tethered.
     pub fn anchor_in_slope(&self) -> Option<[f64; 3]> {
         self.scenario.anchor_in_slope
     }

@@ -85,7 +85,7 @@ fn check_pose(slope_rad: f64, caster_rad: f64, tether_rad: f64) -> Result<()> {
 
 /// Static tether tension on a slope, Eq. 5.1 with the sign convention derived in the module doc.
 ///
-/// `slope_rad` is `θ_s` in `[0, π/2]`, `caster_rad` is `θ_c` (slope frame, from up-slope,
+/// `slope_rad` is `θ_s` in `[0, π/2]`, `caster_rad` is `θ_c` (thesis frame, from up-slope,
 /// positive away from the ground), `tether_rad` is `θ_t` (tether elevation above the
 /// horizontal). Errors when an angle is not finite or the slope is outside `[0, π/2]`, and
 /// [`DynError::NoStaticEquilibrium`] when the tether's moment about the wheel contact has the

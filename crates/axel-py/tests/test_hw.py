@@ -113,7 +113,7 @@ def band_n(t: float, m: float) -> float:
 
 def onto_slope(p_in_dem: np.ndarray, from_in_dem: np.ndarray) -> np.ndarray:
     """DEM-frame points (x across, y down the rows) relative to ``from_in_dem``, lifted onto
-    the 30° plane in the thesis slope frame: x up-slope = −Δy / cos 30°, y = −Δx."""
+    the 30° plane in the thesis frame: x up-slope = −Δy / cos 30°, y = −Δx."""
     d = np.asarray(p_in_dem, dtype=np.float64) - np.asarray(from_in_dem, dtype=np.float64)
     return np.stack([-d[..., 1] / math.cos(SLOPE), -d[..., 0]], axis=-1)
 

@@ -16,7 +16,7 @@ use clap::Args;
 pub struct FollowArgs {
     /// Follow this plan in x and y — a `plan.json` of `axel plan` (the leg of --leg), or the
     /// executor's own JSON: `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y],
-    /// "tension_n": T, "anchor_in_slope_m": [x, y]}]}` (slope frame, x up-slope, y across,
+    /// "tension_n": T, "anchor_in_slope_m": [x, y]}]}` (thesis frame, x up-slope, y across,
     /// metres from the rover's start; the wrapped anchor optional, from a₀) — reporting per
     /// waypoint the cross-track error, the measured against the predicted tension, the
     /// anchor point the tether pulled from (`anchor_in_slope_m`, from a₀) and whether a

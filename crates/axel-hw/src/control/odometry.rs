@@ -66,7 +66,7 @@ impl WheelOdometry {
         self.last_angles_rad.is_some()
     }
 
-    /// The axle centre's position, slope frame \[m\].
+    /// The axle centre's position, thesis frame \[m\].
     pub fn p_in_slope_m(&self) -> [f64; 2] {
         self.p_in_slope_m
     }

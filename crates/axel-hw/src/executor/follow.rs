@@ -39,7 +39,7 @@ pub struct WaypointReport {
     pub reached: bool,
     /// When \[s\].
     pub t_s: f64,
-    /// Where the rover was then, slope frame relative to its start (x up-slope, y across)
+    /// Where the rover was then, thesis frame relative to its start (x up-slope, y across)
     /// \[m\].
     pub p_in_slope_m: [f64; 2],
     /// Predicted tension \[N\].
@@ -171,7 +171,7 @@ fn passes_through(from: [f64; 2], goal: [f64; 2], next: Option<[f64; 2]>) -> boo
 }
 
 /// The pure-pursuit command towards `goal` along the segment from `from`, for the rover at
-/// `p` with heading `alpha` (slope frame), at `speed`: `(v, yaw_rate)` with `v` the
+/// `p` with heading `alpha` (thesis frame), at `speed`: `(v, yaw_rate)` with `v` the
 /// down-slope-positive (backwards) speed of [`RoverIo::set_drive`]. The rover drives
 /// backwards (arm up the tether) unless the target lies ahead of its heading; it slows to
 /// stop at `goal` when `stop`, else keeps its speed through it.

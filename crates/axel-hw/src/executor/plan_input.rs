@@ -1,4 +1,4 @@
-//! What the executor follows ([`PlanInput`]): waypoints in metres in the thesis slope frame
+//! What the executor follows ([`PlanInput`]): waypoints in metres in the thesis frame
 //! (x up-slope, y across) with the tension predicted at each and, optionally, the
 //! intermediate anchor the tether wraps there — built from a leg of the Planner's `Plan`
 //! ([`PlanInput::from_plan_at`]: its descent, its ascent, or the round trip) or read from the
@@ -9,17 +9,20 @@
 //! the leg's first waypoint ([`plant_setup`]).
 //!
 //! Frames: the plan is in the DEM frame (x across, y down the rows, horizontal metres); the
-//! plant is one plane, the row plane of the leg's first waypoint. A plan's points
-//! (waypoints, a₀, the wraps) go onto it by one linear map, [`OntoPlane`]: x kept, a step
-//! of Δy down the rows taken as Δy / cos α on that plane, then axel-dyn's `slope_from_map`
-//! turns the DEM's axes into the slope frame's. A linear map keeps straight lines straight
+//! plant is one slope plane, the row plane of the leg's first waypoint, and works in the
+//! thesis frame (x up-slope, y across; the `_in_slope` names here are thesis-frame ones). A
+//! plan's points (waypoints, a₀, the wraps) go onto it by one linear map, [`OntoPlane`]:
+//! axel-dyn's `slope_plane_from_dem` (x kept, a step of Δy down the rows taken as
+//! ∓Δy / cos α up that plane), then its `thesis_from_dem` turns the DEM's axes into the
+//! thesis frame's. A linear map keeps straight lines straight
 //! and every point on its side of them, so the plan's tether geometry — which side of the
 //! line from a₀ through a wrap the path is on, where it crosses — is the plant's. (Lifting
 //! each step by its own row's slope would bend the plan's straight tether lines where the
 //! slope changes, and the plant's one-plane tether would wrap and unwrap elsewhere than the
 //! plan's; path lengths on rows of other slopes are the price.)
 //!
-//! May touch: axel-plan's `Plan` (read only), axel-dyn's frame conversion and rover type,
+//! May touch: axel-plan's `Plan` (read only), axel-dyn's frames (`slope_plane_from_dem`,
+//! `thesis_from_dem`) and rover type,
 //! serde.
 
 use serde::{Deserialize, Serialize};
@@ -58,7 +61,7 @@ pub struct Waypoint {
     /// Tension the plan predicts there \[N\].
     pub tension_n: f64,
     /// The intermediate anchor the tether wraps there, if any (its most immediate anchor
-    /// when that is not a₀), slope frame relative to the first anchor a₀ \[m\] (the
+    /// when that is not a₀), thesis frame relative to the first anchor a₀ \[m\] (the
     /// executor places it relative to the plant's a₀). JSON key `anchor_in_slope_m`,
     /// optional. A waypoint whose anchor the plant's tether already wraps on its way to the
     /// one it pulls from asks for an unwrap (the ascent); one the plant does not hold asks
@@ -66,7 +69,7 @@ pub struct Waypoint {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor_in_slope_m: Option<[f64; 2]>,
     /// Which way the tether turns round that anchor, if known: counter-clockwise in the
-    /// slope frame (x up-slope, y across) — its obstacle's side of the tether. A plan's
+    /// thesis frame (x up-slope, y across) — its obstacle's side of the tether. A plan's
     /// intermediate anchors carry it; with it the plant wraps at once where the tether's
     /// line already passes through the obstacle's side of the point. JSON key
     /// `anchor_turn_ccw`, optional.
@@ -185,7 +188,7 @@ impl PlanInput {
     /// The `leg` of a planner's [`axel_plan::Plan`] (DEM frame: x across, y down the rows,
     /// horizontal metres) from its waypoint `start` on, as the executor's input: each
     /// waypoint relative to that one on the plane of its row ([`OntoPlane`]), in the thesis
-    /// slope frame, with the plan's predicted tension at the rover and its most immediate
+    /// thesis frame, with the plan's predicted tension at the rover and its most immediate
     /// anchor when that is not a₀ (relative to a₀, by the same map). What a rover set up
     /// there by [`plant_setup`] follows.
     pub fn from_plan_at(
@@ -363,9 +366,11 @@ fn start_waypoint<'a>(
         })
 }
 
-/// The plan's horizontal DEM frame mapped linearly onto one plane of the slope, thesis
-/// slope frame: x kept, Δy down the rows taken as Δy / cos α along the plane (α the
-/// plane's signed slope; negative: the terrain falls with y, so +y is down-slope).
+/// The plan's horizontal DEM frame mapped linearly onto one slope plane, in the thesis
+/// frame: axel-dyn's `slope_plane_from_dem` (x kept, Δy down the rows taken as ∓Δy / cos α
+/// up the plane; α the plane's signed slope, negative: the terrain falls with y, so +y is
+/// down-slope), then `thesis_from_dem` with the plane unrolled as one falling with y (up
+/// the fall line is −y): thesis x = up the fall line, thesis y = −(DEM x).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OntoPlane {
     /// The plane's signed slope \[rad\].
@@ -380,13 +385,14 @@ impl OntoPlane {
         }
     }
 
-    /// The DEM-frame point `to` relative to `from`, on the plane, in the thesis slope frame
+    /// The DEM-frame point `to` relative to `from`, on the plane, in the thesis frame
     /// (x up-slope, y across) \[m\].
     pub fn offset(&self, from: [f64; 2], to: [f64; 2]) -> [f64; 2] {
-        let dy = to[1] - from[1];
-        let down = (if self.alpha <= 0.0 { dy } else { -dy }) / self.alpha.cos();
-        let s = axel_dyn::slope_from_map([to[0] - from[0], down, 0.0]);
-        [s[0], s[1]]
+        let on_plane =
+            axel_dyn::slope_plane_from_dem(self.alpha, [to[0] - from[0], to[1] - from[1]]);
+        let unrolled = axel_dyn::DemVector([on_plane.across_m, -on_plane.up_m, 0.0]);
+        let axel_dyn::ThesisVector([x, y, _]) = axel_dyn::thesis_from_dem(unrolled);
+        [x, y]
     }
 }
 
@@ -408,7 +414,7 @@ fn turn_ccw(plan: &axel_plan::Plan, onto: OntoPlane, w: &axel_plan::Waypoint) ->
 
 /// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off
 /// a₀: an intermediate anchor or a corner the tether wraps on the way), relative to a₀ on
-/// the plane, slope frame.
+/// the plane, thesis frame.
 fn immediate_from_a0(
     plan: &axel_plan::Plan,
     onto: OntoPlane,
@@ -449,8 +455,8 @@ mod tests {
     use super::*;
 
     /// A planner's plan on a plain 30° plane: the descent, 55 m down the rows and 10 m
-    /// across, arrives in the slope frame at x = −55 / cos 30° (down-slope), y = −10 (map +x
-    /// is the slope frame's −y), with the plan's tension.
+    /// across, arrives in the thesis frame at x = −55 / cos 30° (down-slope), y = −10 (DEM +x
+    /// is the thesis frame's −y), with the plan's tension.
     #[test]
     fn a_planner_plan_is_lifted_onto_the_slope() {
         let t = 30f64.to_radians().tan();
@@ -481,7 +487,7 @@ mod tests {
             Some(plant_setup(&plan, Leg::Descent, 0, &rover).unwrap())
         );
         // A waypoint whose tether wraps an intermediate anchor (a₁, 25 m down the rows and
-        // 10 m across from a₀) carries it in the slope frame relative to a₀: lifted onto
+        // 10 m across from a₀) carries it in the thesis frame relative to a₀: lifted onto
         // the 30° plane, x = −25 / cos 30°, y = −10.
         let mut wrapped = plan.clone();
         let w = wrapped.descent.last_mut().unwrap();

@@ -5,7 +5,7 @@
 //! master on a real bus ([`crate::realtime::BusRover`], in wall-clock time, its pose from
 //! wheel odometry) both implement it, so a plan is followed by the same code on both.
 //!
-//! Frame: the slope frame (thesis: x up-slope, y across), metres, the heading α counted
+//! Frame: the thesis frame (x up-slope, y across), metres, the heading α counted
 //! from +x (0: the caster arm points up-slope), in whatever origin the rover keeps (the
 //! executor works relative to where the rover stands when it starts).
 //!
@@ -13,7 +13,7 @@
 
 use crate::error::Result;
 
-/// Where the rover stands: slope frame (x up-slope, y across) \[m\], heading α \[rad\].
+/// Where the rover stands: thesis frame (x up-slope, y across) \[m\], heading α \[rad\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
     /// Axle centre \[m\].
@@ -25,7 +25,7 @@ pub struct Pose {
 /// Where the rover's tether stands against a waypoint's anchor, for the report.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnchorReport {
-    /// The anchor point the tether pulls from, slope frame relative to a₀ \[m\].
+    /// The anchor point the tether pulls from, thesis frame relative to a₀ \[m\].
     pub anchor_in_slope_m: [f64; 2],
     /// A wrap asked for whose point the tether's line has not yet swept over.
     pub wrap_pending: bool,
@@ -77,7 +77,7 @@ pub trait RoverIo {
     /// The anchor point the tether pulls from now, in the pose's frame \[m\], if known.
     fn anchor_in_slope(&self) -> Option<[f64; 2]>;
 
-    /// Asks for what a waypoint's anchor `want` (`None`: a₀; slope frame relative to a₀)
+    /// Asks for what a waypoint's anchor `want` (`None`: a₀; thesis frame relative to a₀)
     /// needs, `turn_ccw` the side its tether turns (if known); `start`: where the rover
     /// stood when following began (pose frame).
     fn expect_anchor(

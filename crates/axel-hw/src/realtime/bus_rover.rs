@@ -1,7 +1,7 @@
 //! [`BusRover`]: the master on a real bus as the executor's [`RoverIo`] — one control step
 //! is one cycle of [`Cycler`] in wall-clock time; the pose is wheel odometry from the wheel
 //! drives' position actual ([`Master::map_wheel_positions`], [`WheelOdometry`]), starting
-//! at the origin of the slope frame facing the rover's most immediate anchor where the plan
+//! at the origin of the thesis frame facing the rover's most immediate anchor where the plan
 //! says where that is (the rover hangs on its tether, its arm towards it), else up-slope.
 //! A real rover does not sense where its tether wraps: the anchor point it pulls from is
 //! taken from the plan (for the spool's feed-forward, and in the reports, marked as not

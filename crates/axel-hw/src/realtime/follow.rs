@@ -37,7 +37,7 @@ pub struct PlanRunReport {
     /// Each waypoint followed (positions by wheel odometry; the anchor points the plan's
     /// word, `anchor_measured: false`).
     pub waypoints: Vec<WaypointReport>,
-    /// Where the odometry put the rover at the end, slope frame relative to its start
+    /// Where the odometry put the rover at the end, thesis frame relative to its start
     /// (x up-slope, y across) \[m\].
     pub end_in_slope_m: [f64; 2],
     /// The odometry's heading at the end \[rad\].

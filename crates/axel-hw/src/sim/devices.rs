@@ -54,7 +54,7 @@ pub struct DevicesReport {
     pub tension: TensionStats,
     /// Distance driven down-slope \[m\].
     pub travel_m: f64,
-    /// Where the rover stood at the end (the plant's truth), slope frame relative to where
+    /// Where the rover stood at the end (the plant's truth), thesis frame relative to where
     /// it stood at the start (x up-slope, y across) \[m\]: what an external master's
     /// odometry is checked against.
     pub end_in_slope_m: [f64; 2],

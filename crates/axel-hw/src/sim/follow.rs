@@ -54,7 +54,7 @@ fn anchor_state(rover: &SimRover, want: Option<[f64; 2]>) -> AnchorState {
     }
 }
 
-/// The plant's anchor point now (a₀ or its last wrap), slope frame relative to a₀ \[m\].
+/// The plant's anchor point now (a₀ or its last wrap), thesis frame relative to a₀ \[m\].
 fn anchor_from_a0(rover: &SimRover) -> [f64; 2] {
     let plant = &rover.world.plant;
     match (plant.anchor_in_slope(), plant.anchor0_in_slope()) {

@@ -85,7 +85,7 @@ impl PlantOutput {
 /// tether lying between the two, and the sense of the turn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Wrap {
-    /// The wrap point (slope frame; z where the tether's line met it).
+    /// The wrap point (thesis frame; z where the tether's line met it).
     point: [f64; 3],
     /// The anchor point before it (a₀ or the previous wrap).
     prev: [f64; 3],
@@ -126,7 +126,7 @@ pub struct Plant {
     wrapped_m: f64,
     /// The wraps the tether holds, a₀'s side first (the last is the current anchor point).
     wraps: Vec<Wrap>,
-    /// The first anchor a₀ (slope frame).
+    /// The first anchor a₀ (thesis frame).
     anchor0: Option<[f64; 3]>,
     /// A wrap point waiting for the tether's line to sweep over it, and the side of the
     /// line it was on when set ([`Plant::side_of_tether`]).
@@ -289,17 +289,17 @@ impl Plant {
         Ok(t)
     }
 
-    /// The point the tether pulls from now (a₀ or the last wrap), slope frame, if tethered.
+    /// The point the tether pulls from now (a₀ or the last wrap), thesis frame, if tethered.
     pub fn anchor_in_slope(&self) -> Option<[f64; 3]> {
         self.sim.anchor_in_slope()
     }
 
-    /// The first anchor a₀ (slope frame), if tethered.
+    /// The first anchor a₀ (thesis frame), if tethered.
     pub fn anchor0_in_slope(&self) -> Option<[f64; 3]> {
         self.anchor0
     }
 
-    /// Where the tether leaves the rover: the caster arm's tip (Eq. 4.28), slope frame (z
+    /// Where the tether leaves the rover: the caster arm's tip (Eq. 4.28), thesis frame (z
     /// into the slope) \[m\].
     pub fn arm_tip_in_slope(&self) -> [f64; 3] {
         let tip = self.sim.caster_tip(&self.sim.state().q);
@@ -307,12 +307,12 @@ impl Plant {
     }
 
     /// The wrap points the tether holds now, a₀'s side first (the last is the point it
-    /// pulls from; empty when it pulls from a₀), slope frame.
+    /// pulls from; empty when it pulls from a₀), thesis frame.
     pub fn wrap_points(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
         self.wraps.iter().map(|w| w.point)
     }
 
-    /// The tether will wrap an intermediate anchor at `point_in_slope` (slope frame, x and
+    /// The tether will wrap an intermediate anchor at `point_in_slope` (thesis frame, x and
     /// y; an obstacle standing taller than the tether) once its free segment's straight
     /// line sweeps over it in the slope plane (checked after each step; at once if it lies
     /// on the line now): from then on the free segment starts there, at the height the line
@@ -324,7 +324,7 @@ impl Plant {
     }
 
     /// As [`Plant::wrap_when_swept`], knowing which way the tether turns round the point
-    /// once wrapped (`turn_ccw`: counter-clockwise in the slope frame, x up-slope, y across;
+    /// once wrapped (`turn_ccw`: counter-clockwise in the thesis frame, x up-slope, y across;
     /// the side its obstacle's body lies on): a free segment whose line already passes the
     /// point on the side the turn bends to runs through the obstacle's body, so it wraps at
     /// once (where the point lies between the anchor point and the tip) instead of waiting
@@ -355,7 +355,7 @@ impl Plant {
         self.pending_wrap.is_some()
     }
 
-    /// The point of the wrap pending, if any (slope frame).
+    /// The point of the wrap pending, if any (thesis frame).
     pub fn pending_wrap_point(&self) -> Option<[f64; 2]> {
         self.pending_wrap.map(|(p, _)| p)
     }

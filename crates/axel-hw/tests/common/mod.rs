@@ -49,7 +49,7 @@ pub fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
     }
 }
 
-/// Whether two anchor points (slope frame, relative to a₀) are the same, to rounding.
+/// Whether two anchor points (thesis frame, relative to a₀) are the same, to rounding.
 pub fn same_anchor(a: [f64; 2], b: [f64; 2]) -> bool {
     (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9
 }

@@ -8,11 +8,12 @@
 //! Frames: the DEM frame (x across, y down the rows, metres; cell centres at
 //! `origin + (col, row) · cell`). A tether angle is measured IN THE SLOPE PLANE of the cell's
 //! row (the thesis's "angle from the vertical", Eq. 4.41): the horizontal offset to the anchor
-//! (dx, dy) is lifted onto the plane, whose up-slope unit vector projects to (0, ∓1): across
-//! component `dx`, up-slope component `∓dy / cos α`. A row whose terrain falls with y
-//! (signed α < 0, the crater wall) has up-slope −y.
+//! (dx, dy) is lifted onto the plane by axel-dyn's `slope_plane_from_dem` (across `dx`, up
+//! the fall line `∓dy / cos α`, the one place that lift is written). A row whose terrain
+//! falls with y (signed α < 0, the crater wall) has up-slope −y.
 //!
-//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels), [`crate::error`].
+//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels), axel-dyn's
+//! `slope_plane_from_dem`, [`crate::error`].
 
 use axel_geom::Pt;
 use axel_terrain::{Dem, ObstacleMap, TerrainModel};
@@ -177,14 +178,15 @@ impl Terrain {
 /// The tether angle on a plane of signed slope `alpha` for a tether pointing `to_anchor` (DEM
 /// frame, from the rover toward its anchor), radians in (−π, π], 0 straight up the fall line.
 pub(crate) fn tether_angle_on_slope(alpha: f64, to_anchor: Pt) -> f64 {
-    let [dx, dy] = to_anchor;
-    // Up-slope is −y where the terrain falls with y, +y where it rises.
-    let (across, up) = if alpha <= 0.0 {
-        (dx, -dy / alpha.cos())
+    let lifted = axel_dyn::slope_plane_from_dem(alpha, to_anchor);
+    // Up-slope is −y where the terrain falls with y, +y where it rises: the angle is counted
+    // toward +x on the first, toward −x on the second (the DEM turned half round).
+    let across = if alpha <= 0.0 {
+        lifted.across_m
     } else {
-        (-dx, dy / alpha.cos())
+        -lifted.across_m
     };
-    across.atan2(up)
+    across.atan2(lifted.up_m)
 }
 
 /// The cell (col, row) of a grid of `dims` = (width, height) cells holding point `p`, `None`

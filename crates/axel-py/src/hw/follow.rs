@@ -4,7 +4,7 @@
 //! (`PlanInput::with_plant_of` with the planner's default rover, `sim::follow::rover_to_follow`,
 //! `executor::execute_with`), on its own thread with the GIL released.
 //!
-//! Frames: the reports are in the thesis slope frame (x up-slope, y across) of the plant's
+//! Frames: the reports are in the thesis frame (x up-slope, y across) of the plant's
 //! one plane, relative to the start waypoint (positions) or to a₀ (anchors).
 //! May touch: axel-hw's executor, its simulated rover and fault specs, the `SimRover` and
 //! `Plan` wrappers, the exception classes in `errors`.
@@ -111,7 +111,7 @@ impl PyPlanRun {
         self.column(py, |w| w.t_s)
     }
 
-    /// Where the rover was then, (N, 2): slope frame (x up-slope, y across) relative to its
+    /// Where the rover was then, (N, 2): thesis frame (x up-slope, y across) relative to its
     /// start, m.
     #[getter]
     fn p_in_slope_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -148,7 +148,7 @@ impl PyPlanRun {
         self.column(py, |w| w.rms_cross_track_m)
     }
 
-    /// The anchor point the plant's tether pulled from then, (N, 2): slope frame relative to
+    /// The anchor point the plant's tether pulled from then, (N, 2): thesis frame relative to
     /// a₀ (`[0, 0]` for a₀ itself), m.
     #[getter]
     fn anchor_in_slope_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {

@@ -151,8 +151,8 @@ mod tests {
             assert!((0.0..0.6).contains(&c.e));
         }
     }
-    /// A crater on the 30° wall is laid in the slope frame: its depth normal to the slope is
-    /// d, and its footprint on the map is shortened down the slope by cos 30°.
+    /// A crater on the 30° wall is laid in the slope plane: its depth normal to the slope is
+    /// d, and its footprint in the DEM frame is shortened down the slope by cos 30°.
     #[test]
     fn crater_on_the_wall_is_laid_in_the_slope_frame() {
         let p = WallParams {

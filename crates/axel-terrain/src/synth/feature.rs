@@ -1,5 +1,5 @@
 //! Features laid on the slope (craters and boulders): a radial shape stamped in the local
-//! slope frame, how many a population may hold, where centres are drawn, which bands of
+//! slope plane, how many a population may hold, where centres are drawn, which bands of
 //! rows each touches.
 //!
 //! Entry points: [`Feature`], [`feature_count`], [`drawing_area`], [`bin_by_band`].
@@ -9,7 +9,7 @@ use super::{BAND_ROWS, Layout, invalid};
 use crate::error::Result;
 
 /// A feature laid on the slope: centre, radius in the slope plane, shape heights, and the
-/// cosine of the local slope that maps the slope frame to the map.
+/// cosine of the local slope that maps the slope plane to the DEM frame.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Feature {
     pub(super) x: f64,

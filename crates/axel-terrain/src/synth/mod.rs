@@ -15,7 +15,7 @@
 //! 3. boulders (half-ellipsoids) with the Golombek–Rapp size–frequency distribution;
 //! 4. self-affine metre-scale roughness (octaves of value noise).
 //!
-//! Craters and boulders are laid out in the local slope frame (a circle on the slope, heights
+//! Craters and boulders are laid out in the local slope plane (a circle on the slope, heights
 //! normal to it), so on the wall they look to the sloped-terrain detector of Definition 4.4
 //! as they would on flat ground. Every random draw comes from a counter-based hash of (seed,
 //! stream, index), and rows are rendered in fixed bands with features applied in index

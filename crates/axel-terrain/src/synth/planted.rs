@@ -27,7 +27,7 @@ pub enum FeatureKind {
     Boulder,
 }
 
-/// One planted crater or boulder. Sizes are measured in the local slope frame (a circle on the
+/// One planted crater or boulder. Sizes are measured in the local slope plane (a circle on the
 /// slope, heights normal to it), as the generator lays them; positions in the DEM frame (the
 /// strip's metres, x across, y down the slope, cell (0, 0) at the origin).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -49,7 +49,7 @@ pub struct PlantedFeature {
     /// for a crater (its ejecta), the base radius for a boulder.
     pub footprint_radius_m: f64,
     /// Slope of the macroscopic profile at the centre, atan(dz₀/dy), rad (negative down the
-    /// wall, as [`crate::TerrainModel::slope_rad`]): the slope frame's tilt. A map point (x, y)
+    /// wall, as [`crate::TerrainModel::slope_rad`]): the slope plane's tilt. A DEM point (x, y)
     /// lies at (x − x_c, (y − y_c) / cos α) in the slope plane.
     pub slope_rad: f64,
 }
