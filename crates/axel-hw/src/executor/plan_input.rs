@@ -34,7 +34,7 @@ use crate::error::{HwError, Result};
 /// rover's odometry places a₀. The plan's rover (its gravity), one plane of the slope at
 /// that waypoint, the rover at the origin facing its most immediate anchor (the arm's tip
 /// towards it, as the plan's statics assume), a₀ where the plan has it, and the
-/// intermediate anchor the tether already wraps there, if any. Slope frame (x up-slope, y
+/// intermediate anchor the tether already wraps there, if any. Thesis frame (x up-slope, y
 /// across, z into the slope), relative to the rover's axle centre at the start.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantSetup {
