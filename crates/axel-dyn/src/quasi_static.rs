@@ -149,6 +149,11 @@ impl QuasiStaticControllability {
     /// The largest displacement rate toward the SHP edge, `max d · (ẍ, ÿ)` \[m/s²\], over
     /// feasible torques; `None` when no torques keep the wheels from slipping with the tether
     /// taut and within its rating.
+    ///
+    /// Long (about 140 lines) on purpose: Eq. 4.39–4.40 as one second-order cone program —
+    /// the pose, the affine response of (q̈, F, T_t) to the four inputs, then the program's
+    /// rows, cones and objective built from those columns; each block reads the closures of
+    /// the one before (the response columns), which a split would pass around for one caller.
     pub fn progress(&self, cell: &CellQuery) -> Result<Option<f64>> {
         let slope = cell.checked_slope()?;
         let model = Model::new(&self.rover, slope);
