@@ -1,11 +1,13 @@
 //! numpy arrays in and out: any array-like (lists, other dtypes, strided or unaligned buffers
 //! such as the ones pickle protocol 5 hands back) made into an aligned 2-D array of the
 //! wanted dtype by `numpy.require`, with a clear error naming the argument when it is not
-//! 2-D; (n, 2) arrays of points to `[x, y]` pairs and back.
+//! 2-D; (n, 2) arrays of points to `[x, y]` pairs and back; arrays handed out read-only for
+//! good.
 //!
 //! May touch: numpy (the Python package and the crate), pyo3.
 
-use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::ndarray::Array2;
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -59,4 +61,28 @@ pub fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> crate::errors::Result<Ve
 pub fn array_of<'py>(py: Python<'py>, points: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = points.iter().flatten().copied().collect();
     PyArray1::from_vec(py, flat).reshape([points.len(), 2])
+}
+
+/// Makes the numpy array `array` read-only (`setflags(write=False)`).
+pub fn make_read_only(array: &Bound<'_, PyAny>) -> PyResult<()> {
+    let kw = PyDict::new(array.py());
+    kw.set_item("write", false)?;
+    array.call_method("setflags", (), Some(&kw))?;
+    Ok(())
+}
+
+/// `values` (row-major, `shape` = (rows, cols)) as a read-only 2-D array that numpy refuses
+/// to make writable again: the array's base is rust-numpy's holder of the Vec (neither an
+/// array nor a buffer), not a writable array it was reshaped from, which would let
+/// `flags.writeable = True` through.
+pub fn read_only_2d<T: Element>(
+    py: Python<'_>,
+    values: Vec<T>,
+    shape: (usize, usize),
+) -> PyResult<Bound<'_, PyArray2<T>>> {
+    let array = Array2::from_shape_vec(shape, values)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?
+        .into_pyarray(py);
+    make_read_only(array.as_any())?;
+    Ok(array)
 }

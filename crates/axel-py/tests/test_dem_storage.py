@@ -1,7 +1,9 @@
-"""DEMs from numpy without a copy where the layout allows (and a copy otherwise), and a
-pickled Dem keeping its whole georeference."""
+"""DEMs from numpy: copied unless the caller lends the array (`lend=True`, a promise never
+to write to it again), the heights handed back read-only for good, and a pickled Dem keeping
+its whole georeference."""
 
 import gc
+import json
 import pickle
 
 import numpy as np
@@ -17,10 +19,71 @@ def rss_bytes():
         return int(f.read().split()[1]) * 4096
 
 
-def test_a_float32_array_is_lent_without_a_copy_and_made_read_only():
+def plan_json(dem):
+    """The whole plan of one anchor/goal pair on `dem` less its stage timings (wall-clock)."""
+    doc = json.loads(axel.Planner(dem, mu=0.3).plan((150.0, 40.0), (160.0, 700.0)).to_json())
+    del doc["timings"]
+    return doc
+
+
+def test_a_dem_copies_the_array_so_writing_to_it_changes_neither_the_dem_nor_a_plan():
+    wall = axel.synthetic_wall(width_m=300.0, length_m=900.0).heights
+    a = np.array(wall, dtype=np.float32)  # C order, aligned, owning its memory
+    pristine = a.copy()
+    dem = axel.Dem(a)
+    planner = axel.Planner(dem, mu=0.3)
+    before = planner.plan((150.0, 40.0), (160.0, 700.0)).to_json()
+    # The array is the caller's: writable, and written (as anyone might, even after making it
+    # writable again): a 3 m box in the path.
+    a.flags.writeable = True
+    a[0, 0] = 5.0
+    a[300:320, 140:175] += 3.0
+    np.testing.assert_array_equal(dem.heights, pristine)
+    assert not dem.shares_heights and not np.shares_memory(dem.heights, a)
+    # Neither a planner built before nor one built after sees the write: both plan as on a copy.
+    want = plan_json(axel.Dem(pristine.copy()))
+    got_before = json.loads(before)
+    del got_before["timings"]
+    assert got_before == want
+    assert plan_json(dem) == want
+    again = json.loads(planner.plan((150.0, 40.0), (160.0, 700.0)).to_json())
+    del again["timings"]
+    assert again == want
+    # And the write does change a plan: the comparison can see one.
+    assert plan_json(axel.Dem(a)) != want
+
+
+def _holed():
+    mask = np.zeros((3, 4), bool)
+    mask[1, 2] = True
+    return axel.Dem(np.arange(12, dtype=np.float32).reshape(3, 4), nodata=mask)
+
+
+@pytest.mark.parametrize(
+    "view",
+    [
+        lambda: axel.Dem(np.arange(12, dtype=np.float32).reshape(3, 4)).heights,
+        lambda: axel.Dem(np.arange(12, dtype=np.float32).reshape(3, 4).copy(), lend=True).heights,
+        lambda: _holed().heights,
+        lambda: axel.detect_obstacles(axel.synthetic_wall(width_m=100.0, length_m=200.0)).labels,
+    ],
+    ids=["copied", "lent", "no-data", "obstacle-labels"],
+)
+def test_arrays_handed_back_read_only_cannot_be_made_writable(view):
+    arr = view()
+    assert not arr.flags.writeable
+    with pytest.raises(ValueError):
+        arr.flags.writeable = True
+    with pytest.raises(ValueError):
+        arr.setflags(write=True)
+    with pytest.raises(ValueError, match="read-only"):
+        arr[0, 0] = 1
+
+
+def test_lend_true_lends_the_array_without_a_copy_and_makes_it_read_only():
     arr = np.random.default_rng(3).normal(size=(60, 80)).astype(np.float32)
     keep = arr.copy()
-    dem = axel.Dem(arr, cell_x_m=2.0)
+    dem = axel.Dem(arr, cell_x_m=2.0, lend=True)
     assert dem.shares_heights
     assert np.shares_memory(dem.heights, arr)
     assert dem.heights.ctypes.data == arr.ctypes.data
@@ -33,30 +96,26 @@ def test_a_float32_array_is_lent_without_a_copy_and_made_read_only():
     # A lent array works like any other DEM.
     model = axel.TerrainModel(dem)
     assert len(model) == 60
-    assert axel.Dem(keep, cell_x_m=2.0, copy=True).shares_heights is False
+    # An array already lent (read-only, owning its memory) may be lent again.
+    twice = keep.copy()
+    first, second = axel.Dem(twice, lend=True), axel.Dem(twice, lend=True)
+    assert first.shares_heights and second.shares_heights and not twice.flags.writeable
+    assert np.shares_memory(first.heights, second.heights)
 
 
 def test_lending_a_large_array_costs_no_memory_and_copying_does():
     arr = np.ones((4096, 4096), np.float32)  # 64 MiB, touched
     size = arr.nbytes
     before = rss_bytes()
-    lent = axel.Dem(arr)
+    lent = axel.Dem(arr, lend=True)
     lent_cost = rss_bytes() - before
     before = rss_bytes()
-    copied = axel.Dem(np.ones((4096, 4096), np.float32), copy=True)
+    copied = axel.Dem(np.ones((4096, 4096), np.float32))
     copy_cost = rss_bytes() - before
     assert lent.shares_heights and not copied.shares_heights
     assert lent_cost < size // 8, lent_cost
     # The copy: the argument (64 MiB) is freed after the call, the DEM's own 64 MiB stays.
     assert copy_cost > size // 2, copy_cost
-
-
-def test_copy_true_leaves_the_array_writable_and_the_dem_unchanged():
-    arr = np.arange(12, dtype=np.float32).reshape(3, 4).copy()
-    dem = axel.Dem(arr, copy=True)
-    assert not dem.shares_heights and arr.flags.writeable
-    arr[0, 0] = 100.0
-    assert dem.heights[0, 0] == 0.0
 
 
 @pytest.mark.parametrize(
@@ -69,15 +128,13 @@ def test_copy_true_leaves_the_array_writable_and_the_dem_unchanged():
         lambda b: b.astype(">f4"),  # big-endian float32
         lambda b: b.astype(np.int16),
         lambda b: b.tolist(),
-        lambda b: np.require(b.astype(np.float32), requirements="O"),  # read-only below
+        lambda b: np.frombuffer(b.astype(np.float32).tobytes(), np.float32).reshape(3, 4),
     ],
-    ids=["float64", "fortran", "strided", "view", "big-endian", "int16", "list", "read-only"],
+    ids=["float64", "fortran", "strided", "view", "big-endian", "int16", "list", "read-only-buffer"],
 )
-def test_other_dtypes_and_layouts_are_copied_and_left_alone(make):
+def test_other_dtypes_and_layouts_are_copied_and_left_alone_and_cannot_be_lent(make):
     base = np.arange(12.0).reshape(3, 4)
     like = make(base)
-    if isinstance(like, np.ndarray) and like.flags.owndata and like.dtype == np.float32:
-        like.setflags(write=False)
     writable = isinstance(like, np.ndarray) and like.flags.writeable
     dem = axel.Dem(like)
     assert not dem.shares_heights
@@ -85,19 +142,24 @@ def test_other_dtypes_and_layouts_are_copied_and_left_alone(make):
     if isinstance(like, np.ndarray):
         assert not np.shares_memory(dem.heights, like)
         assert like.flags.writeable == writable  # untouched
+    with pytest.raises(ValueError, match="heights cannot be lent"):
+        axel.Dem(like, lend=True)
+    if isinstance(like, np.ndarray):
+        assert like.flags.writeable == writable  # untouched
 
 
 def test_a_refused_array_is_writable_again_and_holes_may_hold_nan():
     bad = np.zeros((3, 4), np.float32)
     bad[1, 2] = np.nan
-    with pytest.raises(axel.TerrainError, match="row 1"):
-        axel.Dem(bad)
-    assert bad.flags.writeable
-    with pytest.raises(ValueError, match="shape"):
-        axel.Dem(bad, nodata=np.zeros((2, 2), bool))
-    assert bad.flags.writeable
+    for lend in [False, True]:
+        with pytest.raises(axel.TerrainError, match="row 1"):
+            axel.Dem(bad, lend=lend)
+        assert bad.flags.writeable
+        with pytest.raises(ValueError, match="shape"):
+            axel.Dem(bad, nodata=np.zeros((2, 2), bool), lend=lend)
+        assert bad.flags.writeable
     mask = np.isnan(bad)
-    holed = axel.Dem(bad, nodata=mask)
+    holed = axel.Dem(bad, nodata=mask, lend=True)
     assert holed.shares_heights and holed.nodata_count == 1
     assert np.isnan(holed.heights[1, 2]) and holed.heights[2, 3] == 0.0
 
@@ -145,7 +207,7 @@ def test_a_rotated_geotiff_keeps_its_frame_through_pickle(tmp_path):
     mask = np.zeros((12, 20), bool)
     mask[4, 4] = True
     made = axel.Dem(heights.copy(), cell_x_m=2.0, cell_y_m=2.0, origin_m=dem.origin_m, nodata=mask,
-                    map_frame=frame)
+                    map_frame=frame, lend=True)
     assert made.shares_heights
     same_dem(round_trip(made), made, CELLS)
 

@@ -25,7 +25,7 @@ class Dem:
         nodata: npt.NDArray[np.bool_] | None = None,
         *,
         map_frame: dict[str, Any] | None = None,
-        copy: bool = False,
+        lend: bool = False,
     ) -> Dem: ...
     @property
     def shares_heights(self) -> bool: ...

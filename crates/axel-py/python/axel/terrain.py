@@ -5,9 +5,12 @@
   (centre of cell (0, 0)), from a file (``Dem.read``), or from a rasterio dataset
   (``Dem.from_rasterio``: north-up or rotated, the rotation kept in ``map_frame``, or a
   geographic dataset resampled as ``Dem.read`` resamples a geographic file);
-  ``Dem.to_xarray()`` gives an ``xarray.DataArray``. A writable float32 array that owns its
-  memory in C order is lent without a copy (and made read-only; ``copy=True`` keeps it
-  writable); anything else is copied to float32. ``Dem.map_frame`` is its georeference
+  ``Dem.to_xarray()`` gives an ``xarray.DataArray``. The heights are copied to float32, so
+  the array stays yours; ``lend=True`` lends a float32 array that owns its memory in C order
+  without a copy instead (made read-only), on your promise never to make it writable again
+  nor write to it while the DEM or anything built on it lives (the planner reads it from its
+  threads: breaking the promise is a data race). The arrays a ``Dem`` or ``ObstacleMap``
+  hands back (``heights``, ``labels``) are read-only for good. ``Dem.map_frame`` is its georeference
   (``map_frame=`` to set one), ``dem_to_map`` / ``map_to_dem`` convert points; a pickled
   ``Dem`` keeps all of it.
 - ``synthetic_wall``: the seeded crater wall standing in for Shackleton's north wall (§4.7).
@@ -125,6 +128,7 @@ def _dem_from_rasterio(
         origin_m=origin_m,
         nodata=nodata,
         map_frame=frame,
+        lend=True,
     )
 
 
@@ -135,8 +139,10 @@ def _band_of(dataset: Any, band: int) -> tuple[Any, Any]:
 
     heights = dataset.read(band, masked=True)
     mask = np.ma.getmaskarray(heights)
-    # float32 (the DEM's storage, the same rounding) in a fresh array: lent without a copy.
-    data = np.ma.filled(heights.astype(np.float32), np.nan)
+    # float32 (the DEM's storage, the same rounding) in a fresh array that owns its memory
+    # (``filled`` gives a view when nothing is masked; ``require`` copies that one), held by
+    # nothing else: lent to the DEM without a copy, which axel's own promise makes safe.
+    data = np.require(np.ma.filled(heights.astype(np.float32), np.nan), np.float32, ["C", "A", "O"])
     return data, (mask if mask.any() else None)
 
 

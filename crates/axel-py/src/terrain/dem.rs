@@ -1,6 +1,7 @@
-//! The `axel.Dem` class: a DEM's heights (lent by numpy without a copy where the layout
-//! allows: `lend`), grid, no-data mask and georeference (`map_frame`), reading, writing and
-//! windows; `Dem.from_rasterio` and `to_xarray` hand over to `axel.terrain`.
+//! The `axel.Dem` class: a DEM's heights (copied from numpy, or lent without a copy on the
+//! caller's promise: `lend`), grid, no-data mask and georeference (`map_frame`), reading,
+//! writing and windows; `Dem.from_rasterio` and `to_xarray` hand over to `axel.terrain`. The
+//! heights it hands back are read-only for good (numpy refuses to make them writable).
 //!
 //! May touch: axel-terrain's `Dem` and file formats, numpy conversion, the progress runner,
 //! the exception classes in `errors`.
@@ -18,7 +19,7 @@ use pyo3::types::{PyDict, PyTuple};
 use crate::arrays;
 use crate::errors::Result;
 use crate::progress;
-use crate::terrain::lend::{HeightsIn, heights_of};
+use crate::terrain::lend::{HeightsIn, Take, heights_of};
 use crate::terrain::map_frame::{map_frame_dict, map_frame_of};
 
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
@@ -28,31 +29,17 @@ pub struct PyDem {
     pub inner: Arc<Dem>,
 }
 
-#[pymethods]
 impl PyDem {
-    /// A DEM from a 2-D array of heights (rows = y), with an optional boolean no-data mask
-    /// and georeference (`map_frame`, a dict as `Dem.map_frame` gives; default north-up).
-    ///
-    /// No copy is made of a writable numpy float32 array that owns its memory, in C order,
-    /// aligned and of native byte order (what `np.load`, `astype(np.float32)` and rasterio's
-    /// `read` give): the DEM reads that memory and keeps the array alive, and the array is
-    /// made read-only (writing to it raises), so that the DEM cannot change under you (if
-    /// the DEM refuses the heights, the array is made writable again). Pass `copy=True` to
-    /// keep your array writable. Every other input (float64 and other dtypes, Fortran order,
-    /// views and slices of another array, read-only arrays, lists) is copied, converted to
-    /// float32 (through float64 for other dtypes), the input untouched. Making a lent array
-    /// writable again (`setflags(write=True)`), or writing through a view of it made
-    /// before, changes the DEM's heights unchecked: don't.
-    #[new]
-    #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None, *, map_frame = None, copy = false))]
-    pub(crate) fn new(
+    /// `Dem()` with the heights taken as `take` says (`Take::LendIfPossible` for the arrays
+    /// only axel holds: unpickling's, a rasterio band's).
+    pub(crate) fn from_heights(
         heights: &Bound<'_, PyAny>,
         cell_x_m: f64,
         cell_y_m: Option<f64>,
         origin_m: (f64, f64),
         nodata: Option<&Bound<'_, PyAny>>,
         map_frame: Option<&Bound<'_, PyDict>>,
-        copy: bool,
+        take: Take,
     ) -> Result<Self> {
         let frame = map_frame.map(map_frame_of).transpose()?;
         let mask = match nodata {
@@ -72,7 +59,7 @@ impl PyDem {
         {
             return Err(mask_shape_error(*mask_dims, dims).into());
         }
-        let ((rows, cols), values) = heights_of(heights, copy)?;
+        let ((rows, cols), values) = heights_of(heights, take)?;
         let mask = match mask {
             Some((dims, _)) if dims != (rows, cols) => {
                 return Err(mask_shape_error(dims, (rows, cols)).into());
@@ -82,9 +69,9 @@ impl PyDem {
         };
         let cell_y_m = cell_y_m.unwrap_or(cell_x_m);
         let dem = match values {
-            HeightsIn::Shared(buf) => {
+            HeightsIn::Shared(buf, was_writable) => {
                 let lent = Dem::from_shared(cols, rows, cell_x_m, cell_y_m, buf, mask);
-                if lent.is_err() {
+                if lent.is_err() && was_writable {
                     // Refused (a NaN, a bad cell size): the array is the caller's again.
                     let kw = PyDict::new(heights.py());
                     kw.set_item("write", true)?;
@@ -103,8 +90,44 @@ impl PyDem {
             inner: Arc::new(dem),
         })
     }
+}
 
-    /// Whether the heights are a numpy array's memory lent without a copy (see `Dem()`).
+#[pymethods]
+impl PyDem {
+    /// A DEM from a 2-D array of heights (rows = y), with an optional boolean no-data mask
+    /// and georeference (`map_frame`, a dict as `Dem.map_frame` gives; default north-up).
+    ///
+    /// The heights are copied (to float32; through float64 for other dtypes): the array
+    /// stays yours, and writing to it later changes neither the DEM nor any planner or
+    /// detection built on it. `lend=True` lends a numpy float32 array without a copy instead
+    /// (it must own its memory, in C order, aligned, of native byte order, as `np.load` of a
+    /// float32 file and `astype(np.float32)` give; anything else raises `ValueError`
+    /// saying why): the DEM reads that memory, keeps the array alive, and makes it read-only.
+    /// With `lend=True` you promise never to make the array writable again
+    /// (`a.flags.writeable = True`, `a.setflags(write=True)`) nor to write to it (or through
+    /// a view of it made before) while the DEM, or anything built on it, lives: the
+    /// planner's threads read the heights with the GIL released, so breaking the promise is
+    /// a data race, and a planner already built keeps the obstacles it found on the old
+    /// heights. If the DEM refuses the heights, a lent array is made writable again (when it
+    /// was).
+    #[new]
+    #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None, *, map_frame = None, lend = false))]
+    fn new(
+        heights: &Bound<'_, PyAny>,
+        cell_x_m: f64,
+        cell_y_m: Option<f64>,
+        origin_m: (f64, f64),
+        nodata: Option<&Bound<'_, PyAny>>,
+        map_frame: Option<&Bound<'_, PyDict>>,
+        lend: bool,
+    ) -> Result<Self> {
+        let take = if lend { Take::Lend } else { Take::Copy };
+        Self::from_heights(
+            heights, cell_x_m, cell_y_m, origin_m, nodata, map_frame, take,
+        )
+    }
+
+    /// Whether the heights are a numpy array's memory lent without a copy (`lend=True`).
     #[getter]
     fn shares_heights(&self) -> bool {
         self.inner.shares_heights()
@@ -228,34 +251,31 @@ impl PyDem {
 
     /// Heights as a read-only (rows, cols) float32 array: a view of the DEM's own storage
     /// (no copy) when it has no no-data cells, else a copy with NaN in the no-data cells.
-    /// `.copy()` it to edit.
+    /// Read-only for good: numpy refuses to make it writable (`.copy()` it to edit).
     #[getter]
     fn heights<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let py = slf.py();
         let dem = &slf.get().inner;
         let shape = (dem.height(), dem.width());
-        let array = if let Some(mask) = dem.nodata_mask() {
+        if let Some(mask) = dem.nodata_mask() {
             let mut values = dem.heights().to_vec();
             for (h, &hole) in values.iter_mut().zip(mask) {
                 if hole {
                     *h = f32::NAN;
                 }
             }
-            values.into_pyarray(py).reshape([shape.0, shape.1])?
-        } else {
-            let view = ArrayView2::from_shape(shape, dem.heights())
-                .map_err(|e| PyValueError::new_err(e.to_string()))?;
-            #[allow(unsafe_code, reason = "a zero-copy view of the DEM's heights")]
-            // SAFETY: the memory is the heights Vec inside the `Arc<Dem>` this frozen `Dem`
-            // holds; nothing mutates or reallocates it while the `Dem` lives, and the array
-            // keeps the `Dem` alive (its base). It is made read-only just below.
-            unsafe {
-                PyArray2::borrow_from_array(&view, slf.clone().into_any())
-            }
-        };
-        let kw = PyDict::new(py);
-        kw.set_item("write", false)?;
-        array.call_method("setflags", (), Some(&kw))?;
+            return arrays::read_only_2d(py, values, shape);
+        }
+        let view = ArrayView2::from_shape(shape, dem.heights())
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        #[allow(unsafe_code, reason = "a zero-copy view of the DEM's heights")]
+        // SAFETY: the memory is the heights inside the `Arc<Dem>` this frozen `Dem` holds
+        // (its Vec, or the lent numpy buffer); nothing mutates or reallocates it while the
+        // `Dem` lives, and the array keeps the `Dem` alive (its base). It is made read-only
+        // just below, for good: its base is the `Dem`, neither an array nor a writable
+        // buffer, so numpy refuses to make it writable again.
+        let array = unsafe { PyArray2::borrow_from_array(&view, slf.clone().into_any()) };
+        arrays::make_read_only(array.as_any())?;
         Ok(array)
     }
 

@@ -17,6 +17,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 
+use crate::arrays;
 use crate::errors::Result;
 use crate::progress;
 use crate::terrain::dem::PyDem;
@@ -90,20 +91,13 @@ impl PyObstacleMap {
 #[pymethods]
 impl PyObstacleMap {
     /// Obstacle id per cell as a (rows, cols) uint32 array, 0 = obstacle-free. Made once and
-    /// read-only: every access returns the same array (`.copy()` it to edit).
+    /// read-only for good (numpy refuses to make it writable): every access returns the same
+    /// array (`.copy()` it to edit).
     #[getter]
     fn labels<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<u32>>> {
         let array = self.labels.get_or_try_init(py, || -> PyResult<_> {
-            let array = self
-                .inner
-                .labels()
-                .to_vec()
-                .into_pyarray(py)
-                .reshape([self.inner.height(), self.inner.width()])?;
-            let kw = PyDict::new(py);
-            kw.set_item("write", false)?;
-            array.call_method("setflags", (), Some(&kw))?;
-            Ok(array.unbind())
+            let shape = (self.inner.height(), self.inner.width());
+            Ok(arrays::read_only_2d(py, self.inner.labels().to_vec(), shape)?.unbind())
         })?;
         Ok(array.bind(py).clone())
     }

@@ -17,6 +17,7 @@ use pyo3::prelude::*;
 use crate::errors::{Error, Result};
 use crate::progress;
 use crate::terrain::dem::PyDem;
+use crate::terrain::lend::Take;
 use crate::terrain::transform::gdal_order;
 
 /// The body's ellipsoid as the CRS gives it: (semi-major m, semi-minor m, inverse
@@ -30,6 +31,8 @@ type RequestIn = (Option<(f64, f64, f64, f64)>, Option<f64>, Option<f64>);
 /// for errors) as `heights` with the `nodata` mask, placed by the rasterio (GDAL) transform
 /// `(a, b, c, d, e, f)` (lon = a·col + b·row + c, lat = d·col + e·row + f at pixel corners,
 /// degrees), on a body of the CRS's ellipsoid `axes`, resampled as `request` asks (see `Dem.read`).
+/// `heights` is lent without a copy for the resampling where its layout allows, and made
+/// read-only: pass only an array nothing else holds (as `axel.terrain._band_of`'s).
 #[pyfunction]
 #[pyo3(name = "_dem_from_geographic")]
 #[pyo3(signature = (dataset, band, heights, nodata, transform, axes, request))]
@@ -62,7 +65,15 @@ fn dem_from_geographic(
         ))
         .into());
     }
-    let samples = match PyDem::new(heights, 1.0, None, (0.0, 0.0), nodata, None, false) {
+    let samples = match PyDem::from_heights(
+        heights,
+        1.0,
+        None,
+        (0.0, 0.0),
+        nodata,
+        None,
+        Take::LendIfPossible,
+    ) {
         Ok(dem) => Arc::unwrap_or_clone(dem.inner),
         Err(Error::Terrain(err)) => return Err(named(err).into()),
         Err(err) => return Err(err),

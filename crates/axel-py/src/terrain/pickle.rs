@@ -1,5 +1,6 @@
 //! Unpickling a `Dem`: `_dem_from_pickle` rebuilds it from what `Dem.__reduce__` sends (the
-//! constructor's arguments, the georeference as a keyword).
+//! constructor's arguments, the georeference as a keyword), lending the heights array
+//! unpickling made (only the DEM holds it) where its layout allows.
 //!
 //! May touch: the `Dem` wrapper (`dem`), pyo3.
 
@@ -8,9 +9,11 @@ use pyo3::types::PyDict;
 
 use crate::errors::Result;
 use crate::terrain::dem::PyDem;
+use crate::terrain::lend::Take;
 
 /// Unpickles a `Dem` (what `Dem.__reduce__` sends: the constructor's arguments with the
-/// georeference as a keyword).
+/// georeference as a keyword). `heights` is lent without a copy where its layout allows and
+/// made read-only: pass only an array nothing else holds (as unpickling's is).
 #[pyfunction]
 #[pyo3(name = "_dem_from_pickle")]
 pub fn dem_from_pickle(
@@ -26,13 +29,13 @@ pub fn dem_from_pickle(
         .map(Bound::cast_into::<PyDict>)
         .transpose()
         .map_err(PyErr::from)?;
-    PyDem::new(
+    PyDem::from_heights(
         heights,
         cell_x_m,
         Some(cell_y_m),
         origin_m,
         nodata,
         frame.as_ref(),
-        false,
+        Take::LendIfPossible,
     )
 }
