@@ -59,39 +59,57 @@ def case():
     return planner, todo, serial
 
 
+def slow_plan():
+    """A plan of over a second even alone (1-2.5 s on one core of a 2-core machine, more beside
+    other plans), with no call back into Python on the way: it examines up to 100 sleeves of
+    every class and none admits a plan."""
+    slow = axel.Planner(planner_dem(), mu=0.3, max_sleeves=100, all_classes=True)
+    pair = ((101.87, 34.06), (249.13, 731.67))
+
+    def run():
+        with pytest.raises(axel.InfeasiblePlan):
+            slow.plan(*pair)
+
+    return run
+
+
 def test_eight_threads_on_one_planner_give_the_serial_results(case):
     planner, todo, serial = case
     work = [p for _ in range(ROUNDS) for p in todo]
     random.Random(1).shuffle(work)
-    spans = []
+    done_at = []
 
     def timed(p):
-        t0 = time.monotonic()
         out = outcome(planner, p)
-        spans.append((t0, time.monotonic()))
+        done_at.append(time.monotonic())
         return p, out
 
-    with ThreadPoolExecutor(THREADS) as pool:
+    slow = slow_plan()
+
+    def witness():
+        t0 = time.monotonic()
+        slow()
+        return t0, time.monotonic()
+
+    with ThreadPoolExecutor(THREADS + 1) as pool:
+        long_call = pool.submit(witness)
         results = list(pool.map(timed, work))
+        t0, t1 = long_call.result()
     assert len(results) == len(work)
     for p, out in results:
         assert out == serial[p], p
-    # The plans overlapped (the GIL was released): with it held, no call could start while
-    # another was in flight.
-    events = sorted([(t0, 1) for t0, _ in spans] + [(t1, -1) for _, t1 in spans])
-    depth = peak = 0
-    for _, step in events:
-        depth += step
-        peak = max(peak, depth)
-    assert peak >= 2, peak
+    # The plans ran at once (the GIL released while each ran): other threads' plans ended
+    # while the long one was in its call. Had the call held the GIL, no other thread could
+    # have come back from its plan until it ended.
+    during = [t for t in done_at if t0 < t < t1]
+    assert len(during) >= 3, (len(during), t1 - t0)
 
 
 def _interrupt_concurrent_plans(planner, todo, main_plan):
     """Seven threads plan `todo` in a loop on `planner`; the main thread meanwhile runs
-    `main_plan(progress)` (a plan of its own) in a loop, or when it is None waits on the
-    threads. A SIGINT is sent to the main thread 0.3 s in. Returns the seconds from the
-    signal to the `KeyboardInterrupt`, the stages the main thread's last plan had reported
-    by then, and the errors the threads met."""
+    `main_plan()` (a plan of its own) in a loop, or when it is None waits on the threads. A
+    SIGINT is sent to the main thread 0.3 s in. Returns the seconds from the signal to the
+    `KeyboardInterrupt`, and the errors the threads met."""
     stop = threading.Event()
     errors = []
 
@@ -108,7 +126,6 @@ def _interrupt_concurrent_plans(planner, todo, main_plan):
     for t in threads:
         t.start()
     sent = []
-    stages = []
     main = threading.main_thread().ident
 
     def interrupt():
@@ -123,8 +140,7 @@ def _interrupt_concurrent_plans(planner, todo, main_plan):
                 if main_plan is None:
                     threads[0].join(0.05)
                 else:
-                    stages.clear()
-                    main_plan(lambda stage, done, total: stages.append(stage))
+                    main_plan()
         caught = time.monotonic()
     finally:
         timer.join()
@@ -132,7 +148,7 @@ def _interrupt_concurrent_plans(planner, todo, main_plan):
         for t in threads:
             t.join(60.0)
     assert not any(t.is_alive() for t in threads)
-    return caught - sent[0], list(stages), errors
+    return caught - sent[0], errors
 
 
 @pytest.mark.parametrize("main_plans", [True, False], ids=["main-thread-planning", "main-thread-waiting"])
@@ -140,24 +156,25 @@ def test_ctrl_c_during_concurrent_plans_returns_within_a_second_and_the_planner_
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     planner, todo, serial = case
     main_plan = None
+    in_call = []
     if main_plans:
-        # The main thread's own plan takes over a second even alone (about 1 s on one core
-        # of a 2-core machine, about 4 s beside the seven threads): an interrupt that waited
-        # for it to finish would be late. It examines up to 100 sleeves, none admits a plan.
-        slow = axel.Planner(planner_dem(), mu=0.3, max_sleeves=100, all_classes=True)
-        pair = ((101.87, 34.06), (249.13, 731.67))
+        # The main thread's own plan takes over a second: an interrupt that waited for it to
+        # finish would be late. It calls no `progress=` callback: the interpreter raises a
+        # pending KeyboardInterrupt in any call back into Python, and the binding's own
+        # signal check would go untested.
+        slow = slow_plan()
 
-        def main_plan(progress):
-            with pytest.raises(axel.InfeasiblePlan):
-                slow.plan(*pair, progress=progress)
+        def main_plan():
+            in_call.append(True)
+            slow()
+            in_call.append(False)
 
-    waited, stages, errors = _interrupt_concurrent_plans(planner, todo, main_plan)
+    waited, errors = _interrupt_concurrent_plans(planner, todo, main_plan)
     assert waited < 1.0, waited
     assert errors == []
     if main_plans:
-        # Interrupted in flight: the call had not finished (queued behind the threads' plans
-        # on the pool, or running).
-        assert "done" not in stages, stages
+        # Interrupted in a call (not between two).
+        assert in_call[-1] is True, in_call
     print(f"SIGINT to KeyboardInterrupt: {waited * 1e3:.1f} ms")
     # Usable afterwards: every pair plans as it did before.
     for p in todo:

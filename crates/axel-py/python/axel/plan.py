@@ -16,7 +16,10 @@
   taut tether).
 
 Long calls take ``progress=`` (a callable ``(stage, done, total)`` or ``True`` for a text
-bar), release the GIL and honour Ctrl-C. Errors are ``axel.PlanError`` (a ``ValueError``).
+bar), release the GIL and honour Ctrl-C. One ``Planner`` may plan from many Python threads at
+once, each result the one a lone call gives; Ctrl-C raises ``KeyboardInterrupt`` in the main
+thread within about 50 ms, its interrupted plan finishing unused on the planner's threads
+(the building of a planner stops). Errors are ``axel.PlanError`` (a ``ValueError``).
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ use axel_hw::HwError;
 use axel_plan::PlanError;
 use axel_terrain::TerrainError;
 use pyo3::IntoPyObjectExt;
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyException, PyRuntimeError};
 use pyo3::prelude::*;
 
 mod samples;
@@ -122,6 +122,11 @@ pub fn hardware(err: &HwError) -> PyErr {
 fn to_pyerr(err: Crate<'_>) -> PyErr {
     Python::attach(|py| {
         raise(py, err).unwrap_or_else(|failed| {
+            // Building the exception runs Python code, where a pending Ctrl-C (a SIGINT that
+            // came as the job ended) is raised: that is the caller's, not a failure to say.
+            if !failed.is_instance_of::<PyException>(py) {
+                return failed;
+            }
             PyRuntimeError::new_err(format!(
                 "{} (and raising it failed: {failed})",
                 err.message()
