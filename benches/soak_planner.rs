@@ -2,9 +2,10 @@
 //! crater wall and of two walls no test was tuned on (a 30° plane strewn with random boxes,
 //! and the same under a 10° cross slope), each planned on one thread and on two. Asserts: no
 //! panic, every result (the plan without its timings, or the error's message) identical on 1
-//! and 2 threads, and resident memory flat (the least-squares growth of RSS over the plans
-//! after the first tenth, extrapolated over the whole run, under 10 % of the RSS then: a leak
-//! of one plan's ~100 kB of output per plan would grow RSS by 1 GB over 10,000 plans).
+//! and 2 threads, and resident memory flat on each wall (the least-squares growth of RSS over
+//! its plans after their first tenth, extrapolated over all of them, under 10 % of the RSS
+//! then: a leak of one plan's ~100 kB of output per plan would grow RSS by 1 GB over 10,000
+//! plans).
 //! Prints a JSON summary; exits non-zero when a requirement fails.
 //!
 //! Run: `cargo bench --bench soak_planner` (10,000 plans; `AXEL_SOAK_PLANS=N` for another
@@ -90,18 +91,18 @@ fn slope(xs: &[f64], ys: &[f64]) -> f64 {
     sxy / sxx
 }
 
-/// One plan's outcome as comparable text: the plan's JSON without its timings, or the
-/// error's message; `None` for a panic.
-fn outcome(planner: &Planner, anchor: [f64; 2], goal: [f64; 2]) -> Option<String> {
+/// One plan's outcome as comparable text — the plan's JSON without its timings, or the
+/// error's message — and the error's kind; `None` for a panic.
+fn outcome(planner: &Planner, anchor: [f64; 2], goal: [f64; 2]) -> Option<(String, &'static str)> {
     catch_unwind(AssertUnwindSafe(|| match planner.plan(anchor, goal) {
         Ok(plan) => {
             let mut v = serde_json::to_value(&plan).expect("a plan serialises");
             if let Some(m) = v.as_object_mut() {
                 m.remove("timings");
             }
-            format!("ok {v}")
+            (format!("ok {v}"), "planned")
         }
-        Err(e) => format!("error {e}"),
+        Err(e) => (format!("error {e}"), e.kind()),
     }))
     .ok()
 }
@@ -149,7 +150,9 @@ fn main() {
         .expect("pool");
     let started = Instant::now();
     let (mut done, mut panics, mut mismatches, mut planned) = (0usize, 0usize, 0usize, 0usize);
-    let (mut at, mut rss) = (Vec::new(), Vec::new());
+    // RSS sampled about 200 times over the run.
+    let every = (total / 200).max(1);
+    let mut flat = true;
     let mut per_wall = Vec::new();
     for (w, wall) in walls.iter().enumerate() {
         let planner = Planner::new(&wall.dem, PlanParams::default()).expect("planner");
@@ -158,7 +161,8 @@ fn main() {
             wall.dem.width() as f64 * wall.dem.cell_x_m(),
             wall.dem.height() as f64 * wall.dem.cell_y_m(),
         );
-        let (mut ok, mut refused) = (0usize, 0usize);
+        let mut kinds: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+        let (mut at, mut rss) = (Vec::new(), Vec::new());
         for _ in 0..n {
             let m = wall.margin_m;
             let anchor = [
@@ -171,15 +175,11 @@ fn main() {
             let b = two.install(|| outcome(&planner, anchor, goal));
             match (&a, &b) {
                 (Some(a), Some(b)) => {
-                    if a != b {
+                    if a.0 != b.0 {
                         mismatches += 1;
                         eprintln!("1 vs 2 threads differ: {} {anchor:?} → {goal:?}", wall.name);
                     }
-                    if a.starts_with("ok ") {
-                        ok += 1;
-                    } else {
-                        refused += 1;
-                    }
+                    *kinds.entry(a.1).or_default() += 1;
                 }
                 _ => {
                     panics += 1;
@@ -187,7 +187,7 @@ fn main() {
                 }
             }
             done += 1;
-            if done % 50 == 0 {
+            if done % every == 0 {
                 at.push(done as f64);
                 rss.push(rss_kib());
             }
@@ -199,18 +199,25 @@ fn main() {
                 );
             }
         }
-        planned += ok;
-        per_wall.push(
-            serde_json::json!({"wall": wall.name, "pairs": n, "planned": ok, "refused": refused}),
-        );
+        planned += kinds.get("planned").copied().unwrap_or(0);
+        // This wall's RSS after its first tenth (warm caches); its least-squares growth
+        // extrapolated over the wall's plans.
+        let skip = at.len() / 10;
+        let (xs, ys) = (&at[skip..], &rss[skip..]);
+        let kib_per_plan = if xs.len() >= 3 { slope(xs, ys) } else { 0.0 };
+        let warm_kib = ys.first().copied().unwrap_or(f64::NAN);
+        let wall_flat = kib_per_plan * n as f64 <= 0.1 * warm_kib;
+        flat &= wall_flat;
+        per_wall.push(serde_json::json!({
+            "wall": wall.name,
+            "pairs": n,
+            "outcomes": kinds,
+            "rss_warm_mib": warm_kib / 1024.0,
+            "rss_max_mib": ys.iter().copied().fold(0.0, f64::max) / 1024.0,
+            "rss_slope_kib_per_1000_plans": kib_per_plan * 1000.0,
+            "rss_flat": wall_flat,
+        }));
     }
-    // RSS after the first tenth of the run (warm caches, every wall's planner seen once).
-    let skip = at.len() / 10;
-    let (xs, ys) = (&at[skip..], &rss[skip..]);
-    let kib_per_plan = if xs.len() >= 3 { slope(xs, ys) } else { 0.0 };
-    let warm_kib = ys.first().copied().unwrap_or(f64::NAN);
-    let growth_kib = kib_per_plan * total as f64;
-    let flat = growth_kib < 0.1 * warm_kib;
     let summary = serde_json::json!({
         "plans": done,
         "seed": seed,
@@ -218,9 +225,6 @@ fn main() {
         "planned": planned,
         "panics": panics,
         "one_vs_two_threads_differ": mismatches,
-        "rss_warm_mib": warm_kib / 1024.0,
-        "rss_max_mib": ys.iter().copied().fold(0.0, f64::max) / 1024.0,
-        "rss_slope_kib_per_1000_plans": kib_per_plan * 1000.0,
         "rss_flat": flat,
         "seconds": started.elapsed().as_secs_f64(),
     });
