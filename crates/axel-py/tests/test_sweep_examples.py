@@ -142,6 +142,9 @@ def test_sweeps_on_the_same_dem_send_it_once_and_reuse_the_workers_planners():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   env=axel.sweep.worker_env(1)) as cluster:
         with distributed.Client(cluster) as client:
+            # Both workers up before the first sweep: a broadcast reaches the workers there are
+            # (on a loaded machine the second may still be starting).
+            client.wait_for_workers(2, timeout=60)
 
             def held():  # the workers holding the DEM's data, and the planners each has built
                 holders = {w for w, ks in client.has_what().items() if key in ks}
