@@ -20,7 +20,7 @@ use crate::canopen::profile::{ANCHOR_CAPACITY, ANCHOR_DISPLACEMENT, LOAD_CELL_RA
 use crate::canopen::sdo::{self, Transport};
 use crate::canopen::{Emcy, NmtCommand, NmtState, sync_frame};
 use crate::config::RoverConfig;
-use crate::control::load_cell::{LowPass, Plausibility};
+use crate::control::load_cell::{Implausible, LowPass, Plausibility};
 use crate::control::supervisor::{Cause, Event, Supervisor};
 use crate::control::tension_loop::TensionLoop;
 use crate::error::Result;
@@ -43,6 +43,19 @@ pub struct DriveView {
     pub target: f64,
     /// When the drive acknowledged the last quick stop (master clock) \[s\].
     pub stop_ack_s: Option<f64>,
+}
+
+/// One trip of the supervisor as the master handled it: its first cause, when every drive
+/// had acknowledged the quick stop, and when a fault reset re-armed the supervisor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Trip {
+    /// The first cause, and when it was detected (master clock).
+    pub event: Event,
+    /// When the last drive acknowledged this trip's quick stop (master clock) \[s\], once
+    /// every drive has.
+    pub all_stopped_s: Option<f64>,
+    /// When a fault reset re-armed the supervisor after it (master clock) \[s\].
+    pub reset_s: Option<f64>,
 }
 
 /// A frame the master sent or received, for the recorder.
@@ -95,6 +108,9 @@ pub struct Master {
     bus_off: bool,
     enable: bool,
     trip_time: Option<Duration>,
+    trips: Vec<Trip>,
+    /// The last load-cell sample's plausibility verdict.
+    load_cell_implausible: Option<Implausible>,
     record: Option<Vec<FrameRecord>>,
     last_cycle: Option<Duration>,
     /// EMCYs received.
@@ -136,6 +152,8 @@ impl Master {
             bus_off: false,
             enable: false,
             trip_time: None,
+            trips: Vec::new(),
+            load_cell_implausible: None,
             record: record.then(Vec::new),
             last_cycle: None,
             emcys: Vec::new(),
@@ -323,6 +341,14 @@ impl Master {
     fn trip(&mut self, bus: &mut dyn CanBus, now: Duration, cause: Cause) {
         if self.supervisor.report(now, cause) {
             self.trip_time = Some(now);
+            self.trips.push(Trip {
+                event: Event {
+                    t_s: now.as_secs_f64(),
+                    cause,
+                },
+                all_stopped_s: None,
+                reset_s: None,
+            });
             for d in &mut self.drives {
                 d.stop_ack_s = None;
             }
@@ -341,7 +367,18 @@ impl Master {
                     d.stop_ack_s = Some(now.as_secs_f64());
                 }
             }
+            let all = self.all_stopped_at();
+            if let Some(t) = self.trips.last_mut()
+                && t.all_stopped_s.is_none()
+            {
+                t.all_stopped_s = all;
+            }
         }
+    }
+
+    /// Every trip so far, oldest first (the current one last, with no `reset_s`).
+    pub fn trips(&self) -> &[Trip] {
+        &self.trips
     }
 
     /// When every drive had acknowledged the quick stop \[s\], if they have.
@@ -435,7 +472,8 @@ impl Master {
             let t = self.cfg.load_cell.calibration.newtons(f64::from(raw));
             self.tension_n = t;
             self.tension_filtered_n = self.filter.update(t);
-            if let Some(reason) = self.plausibility.check(i64::from(raw), t) {
+            self.load_cell_implausible = self.plausibility.check(i64::from(raw), t);
+            if let Some(reason) = self.load_cell_implausible {
                 self.trip(bus, now, Cause::SensorImplausible { reason });
             }
             if let Some(cause) = self.supervisor.tension_cause(t) {
@@ -460,13 +498,55 @@ impl Master {
         self.trip(bus, now, Cause::OperatorStop);
     }
 
-    /// Explicit fault reset: re-arms the supervisor if nothing is wrong any more (no node
-    /// lost, not bus-off, load cell plausible), and sends fault reset to faulted drives.
+    /// The causes that still stand now, each as the supervisor would report it: nodes whose
+    /// heartbeat is lost, bus-off, the last load-cell sample implausible or above the tension
+    /// limit, the anchor's last holding margin below its minimum (its motion is not a
+    /// standing cause: a fault reset re-bases it). Empty when a fault reset can re-arm.
+    pub fn standing_causes(&self) -> Vec<Cause> {
+        let mut causes: Vec<Cause> = self
+            .all_nodes()
+            .into_iter()
+            .filter(|&n| self.heartbeat.is_lost(n))
+            .map(|node| Cause::HeartbeatLost { node })
+            .collect();
+        if self.bus_off {
+            causes.push(Cause::BusOff);
+        }
+        if let Some(reason) = self.load_cell_implausible {
+            causes.push(Cause::SensorImplausible { reason });
+        }
+        if self.raw_counts.is_some()
+            && let Some(c) = self.supervisor.tension_cause(self.tension_n)
+        {
+            causes.push(c);
+        }
+        if let Some((capacity_n, displacement_m)) = self.anchor {
+            let min = self.supervisor.params().anchor_margin_min;
+            if self.tension_n > 1.0 && capacity_n / self.tension_n < min {
+                causes.push(Cause::AnchorMargin {
+                    margin: capacity_n / self.tension_n,
+                    displacement_m,
+                });
+            }
+        }
+        causes
+    }
+
+    /// Explicit fault reset: re-arms the supervisor if no cause stands any more
+    /// ([`Master::standing_causes`]), and sends the CiA 402 fault reset to every drive (a
+    /// faulted drive goes to switch on disabled; the next cycles enable every drive again,
+    /// step by step, while [`Master::enable`] holds).
     pub fn fault_reset(&mut self, bus: &mut dyn CanBus, now: Duration) -> bool {
-        let lost = self.all_nodes().iter().any(|&n| self.heartbeat.is_lost(n));
-        let ok = self.supervisor.fault_reset(!lost && !self.bus_off);
+        let ok = self
+            .supervisor
+            .fault_reset(self.standing_causes().is_empty());
         if ok {
             self.trip_time = None;
+            if let Some(t) = self.trips.last_mut()
+                && t.reset_s.is_none()
+            {
+                t.reset_s = Some(now.as_secs_f64());
+            }
             for i in 0..4 {
                 let f = self.rpdo(i, Command::FaultReset.controlword(), 0.0);
                 self.send(bus, now, &f);

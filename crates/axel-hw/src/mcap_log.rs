@@ -102,6 +102,7 @@ pub struct McapLog {
     path: PathBuf,
     channels: BTreeMap<String, u16>,
     sequence: u32,
+    written: u64,
     last_flush: Instant,
 }
 
@@ -130,6 +131,7 @@ impl McapLog {
             path: path.to_owned(),
             channels: BTreeMap::new(),
             sequence: 0,
+            written: 0,
             last_flush: Instant::now(),
         };
         log.flush()?;
@@ -182,10 +184,16 @@ impl McapLog {
             )
             .map_err(|e| self.err(&e))?;
         self.sequence = self.sequence.wrapping_add(1);
+        self.written += 1;
         if self.last_flush.elapsed() >= FLUSH_EVERY {
             self.flush()?;
         }
         Ok(())
+    }
+
+    /// Messages written so far (on every topic).
+    pub fn messages_written(&self) -> u64 {
+        self.written
     }
 
     /// Closes the current chunk and writes it to disk.

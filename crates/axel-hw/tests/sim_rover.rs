@@ -190,6 +190,119 @@ fn restart_only_by_fault_reset() {
     assert!(!r.fault_reset());
 }
 
+fn driving(seed: u64) -> SimRover {
+    let opts = SimOptions {
+        seed,
+        drive_from_s: 0.0,
+        ..SimOptions::default()
+    };
+    SimRover::new(RoverConfig::axel2(), opts).unwrap()
+}
+
+/// Each kind: the fault trips the supervisor; where the fault leaves a condition standing
+/// (a silent load cell, a frozen reading, a slipping anchor), a fault reset is refused until
+/// the device is repaired; after the repair a fault reset re-arms, the master's CiA 402 fault
+/// reset and enable sequence bring every drive back to operation enabled within a few
+/// cycles, and the rover drives on without tripping again.
+#[test]
+fn a_repaired_fault_re_arms_the_supervisor_and_the_drives_enable_again() {
+    let cfg = RoverConfig::axel2();
+    for (k, kind) in ALL_KINDS.into_iter().enumerate() {
+        let mut r = driving(500 + k as u64);
+        r.add_fault(FaultSpec { kind, at_s: 0.3 });
+        r.run(0.5).unwrap();
+        assert!(r.master.supervisor.tripped().is_some(), "{kind}");
+        assert!(!r.drives_enabled(), "{kind}");
+        let standing = matches!(
+            kind,
+            FaultKind::HeartbeatLoss | FaultKind::SensorStuck | FaultKind::AnchorSlip
+        );
+        if standing {
+            assert!(!r.master.standing_causes().is_empty(), "{kind}");
+            assert!(
+                !r.fault_reset(),
+                "{kind}: re-armed with the device still broken"
+            );
+            r.run(0.1).unwrap();
+            assert!(!r.drives_enabled(), "{kind}");
+        }
+        // A spike is over after its 50 ms, and a drive's fault and bus-off leave nothing on the
+        // devices to repair.
+        assert_eq!(r.repair(kind), standing, "{kind}");
+        // Heard again within a heartbeat period (5 ms) and sampled again within a cycle
+        // (2 ms); 50 ms is ten heartbeats.
+        r.run(0.05).unwrap();
+        assert_eq!(r.master.standing_causes(), vec![], "{kind}");
+        assert!(r.fault_reset(), "{kind}");
+        assert!(r.master.supervisor.tripped().is_none(), "{kind}");
+        // From quick stop active (or fault, then switch on disabled) to operation enabled:
+        // four controlwords, one per 2 ms cycle, each answered within the bus latency.
+        r.run(4.0 * cfg.cycle_ms * 1e-3 + 0.004).unwrap();
+        assert!(
+            r.drives_enabled(),
+            "{kind}: {:?}",
+            r.master.drives.map(|d| d.state)
+        );
+        let trip = r.master.trips()[0];
+        assert!(trip.reset_s.is_some(), "{kind}: {trip:?}");
+        // Driving again: after a second the wheels turn at the commanded 0.1 m/s (wheel
+        // radius from the config), and nothing tripped.
+        r.run(1.0).unwrap();
+        assert!(
+            r.master.supervisor.tripped().is_none(),
+            "{kind}: {:?}",
+            r.master.trips()
+        );
+        let want = 0.1 / cfg.wheel_radius_m;
+        let v = r.world.plant.output().wheels[0].1;
+        assert!(
+            (v - want).abs() < 0.2 * want,
+            "{kind}: wheel at {v} rad/s, commanded {want}"
+        );
+    }
+}
+
+/// Three faults in one run with a repair and a fault reset after the first two: each fault
+/// is timed from its own injection to the last quick-stop acknowledgement of its own trip
+/// (within the 20 ms requirement), and a fault that strikes while an earlier trip is still
+/// latched is reported as already stopped, not timed by someone else's trip.
+#[test]
+fn each_fault_is_timed_by_its_own_trip() {
+    let mut r = driving(77);
+    r.add_fault(FaultSpec {
+        kind: FaultKind::Emcy,
+        at_s: 0.3,
+    });
+    r.add_fault(FaultSpec {
+        kind: FaultKind::HeartbeatLoss,
+        at_s: 1.5,
+    });
+    r.add_fault(FaultSpec {
+        kind: FaultKind::TensionSpike,
+        at_s: 2.0,
+    });
+    r.run(0.6).unwrap();
+    assert!(r.fault_reset());
+    r.run(1.1).unwrap(); // to 1.7 s: the second fault has tripped
+    assert_eq!(r.master.trips().len(), 2);
+    r.run(0.5).unwrap(); // to 2.2 s: the third struck while the second is latched
+    let o = r.outcomes();
+    assert_eq!(o.len(), 3);
+    let trips = r.master.trips();
+    assert_eq!(trips.len(), 2, "{trips:?}");
+    for (f, t) in o[..2].iter().zip(trips) {
+        let latency = f.latency_ms.unwrap();
+        assert!(latency > 0.0 && latency <= 20.0, "{f:?}");
+        assert_eq!(f.trip_s, Some(t.event.t_s), "{f:?}");
+        let own = (t.all_stopped_s.unwrap() - f.injected_s) * 1e3;
+        assert!((latency - own).abs() < 1e-9, "{f:?} vs {t:?}");
+        assert!(f.all_drives_stopped && !f.already_stopped, "{f:?}");
+    }
+    assert!(matches!(trips[1].event.cause, Cause::HeartbeatLost { .. }));
+    assert!(o[2].already_stopped && o[2].latency_ms.is_none() && o[2].trip_s.is_none());
+    assert!(o[2].all_drives_stopped, "held by the second trip's stop");
+}
+
 #[test]
 fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
     use axel_hw::executor::{PlanInput, Waypoint, execute};

@@ -115,6 +115,8 @@ pub struct Supervisor {
     params: SupervisorParams,
     tripped: Option<Event>,
     log: Vec<Event>,
+    /// Where the current trip's events begin in `log`.
+    trip_log_start: usize,
     anchor_start: Option<f64>,
 }
 
@@ -125,6 +127,7 @@ impl Supervisor {
             params,
             tripped: None,
             log: Vec::new(),
+            trip_log_start: 0,
             anchor_start: None,
         }
     }
@@ -141,12 +144,17 @@ impl Supervisor {
             cause,
         };
         // Log each distinct cause once per trip.
-        if !self.log.iter().any(|l| same_kind(&l.cause, &cause)) || self.tripped.is_none() {
-            self.log.push(e);
-        }
         if self.tripped.is_none() {
+            self.trip_log_start = self.log.len();
+            self.log.push(e);
             self.tripped = Some(e);
             return true;
+        }
+        if !self.log[self.trip_log_start..]
+            .iter()
+            .any(|l| same_kind(&l.cause, &cause))
+        {
+            self.log.push(e);
         }
         false
     }
@@ -268,6 +276,22 @@ mod tests {
         assert!(s.tripped().is_some());
         assert!(s.fault_reset(true));
         assert!(s.tripped().is_none());
+        // A second trip logs its own causes once each, whether or not an earlier trip had
+        // them: an operator stop trips it, a tension cause follows (logged, as in this
+        // trip it is new), and a second tension cause does not.
+        assert!(s.report(ms(10), Cause::OperatorStop));
+        assert!(!s.report(ms(11), s.tension_cause(900.0).unwrap()));
+        assert!(!s.report(ms(12), s.tension_cause(950.0).unwrap()));
+        let causes: Vec<&str> = s.log().iter().map(|e| e.cause.as_str()).collect();
+        assert_eq!(
+            causes,
+            [
+                "tension-over-limit",
+                "operator-stop",
+                "operator-stop",
+                "tension-over-limit"
+            ]
+        );
     }
 
     #[test]

@@ -208,6 +208,36 @@ impl World {
         true
     }
 
+    /// Repairs what [`World::inject_device_fault`] broke for `kind`: the load cell heard
+    /// again (heartbeat-loss), its reading live again (sensor-stuck), the spike gone
+    /// (tension-spike, if it has not ended), the anchor holding again where it slipped to (anchor-slip). Nothing
+    /// for emcy — the drive leaves its fault state on the CiA 402 fault reset the master
+    /// sends ([`crate::master::Master::fault_reset`]) — nor for bus-off, from which the
+    /// master's controller recovers by itself. Returns whether there was a device condition
+    /// to clear. The master still needs its fault reset to re-arm.
+    pub fn repair_device_fault(&mut self, kind: FaultKind) -> bool {
+        match kind {
+            FaultKind::HeartbeatLoss => {
+                let was = self.load_cell.core.silent;
+                self.load_cell.core.silent = false;
+                was
+            }
+            FaultKind::SensorStuck => self.load_cell.stuck.take().is_some(),
+            FaultKind::TensionSpike => {
+                let now = self.now();
+                self.load_cell
+                    .spike
+                    .take()
+                    .is_some_and(|(_, until)| until > now)
+            }
+            FaultKind::AnchorSlip => self
+                .anchor
+                .as_mut()
+                .is_some_and(|a| a.slipping.take().is_some()),
+            FaultKind::Emcy | FaultKind::BusOff => false,
+        }
+    }
+
     /// Now.
     pub fn now(&self) -> Duration {
         self.bus.now()
@@ -262,7 +292,12 @@ pub struct FaultOutcome {
     pub detection_ms: Option<f64>,
     /// Fault → last drive's quick-stop acknowledgement \[ms\].
     pub latency_ms: Option<f64>,
-    /// Whether every drive acknowledged a stop.
+    /// When the supervisor tripped on it \[s\] (master clock; `None` when it did not, or
+    /// when the rover was already stopped).
+    #[serde(default)]
+    pub trip_s: Option<f64>,
+    /// Whether every drive acknowledged the stop that holds the rover for this fault (its
+    /// own trip's, or the earlier one still latched).
     pub all_drives_stopped: bool,
     /// The rover was already stopped by an earlier cause when this fault struck (its
     /// event is logged; there is no new quick stop to time).
@@ -565,38 +600,67 @@ impl SimRover {
         )
     }
 
-    /// The outcome of each injected fault: its first supervisor event, and the latency of
-    /// the quick stop it caused (if the rover was not already stopped by an earlier cause).
+    /// The outcome of each injected fault, in the order they struck: its first supervisor
+    /// event (before the next fault struck), and the quick stop it caused — its own trip, the
+    /// first after it and before the next fault — timed from the fault to the last drive's
+    /// acknowledgement of that trip; or, if an earlier trip was still latched (not yet reset)
+    /// when it struck, `already_stopped`. Each fault of a run with fault resets between them
+    /// is timed by its own trip.
     pub fn outcomes(&self) -> Vec<FaultOutcome> {
-        let trip = self.master.supervisor.tripped().copied();
-        let stopped = self.master.all_stopped_at();
-        self.faults
+        let trips = self.master.trips();
+        let mut struck: Vec<(FaultKind, f64)> = self
+            .faults
             .iter()
             .filter(|f| f.2)
-            .map(|&(spec, at, _)| {
+            .map(|&(spec, at, _)| (spec.kind, at))
+            .collect();
+        struck.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let after = |t: f64, at: f64| t + 1e-9 >= at;
+        struck
+            .iter()
+            .enumerate()
+            .map(|(k, &(kind, at))| {
+                let next = struck.get(k + 1).map_or(f64::INFINITY, |&(_, t)| t);
+                let before_next = |t: f64| !after(t, next);
                 let event = self
                     .master
                     .events()
                     .iter()
                     .copied()
-                    .find(|e| e.t_s + 1e-9 >= at);
-                let caused = trip.is_some_and(|t| t.t_s + 1e-9 >= at);
-                let already = trip.is_some_and(|t| t.t_s + 1e-9 < at);
+                    .find(|e| after(e.t_s, at) && before_next(e.t_s));
+                let latched = trips
+                    .iter()
+                    .find(|t| !after(t.event.t_s, at) && t.reset_s.is_none_or(|r| after(r, at)));
+                let own = trips
+                    .iter()
+                    .find(|t| after(t.event.t_s, at) && before_next(t.event.t_s))
+                    .filter(|_| latched.is_none());
                 FaultOutcome {
-                    kind: spec.kind,
+                    kind,
                     injected_s: at,
                     event,
                     detection_ms: event.map(|e| (e.t_s - at) * 1e3),
-                    latency_ms: if caused {
-                        stopped.map(|s| (s - at) * 1e3)
-                    } else {
-                        None
-                    },
-                    all_drives_stopped: event.is_some() && stopped.is_some(),
-                    already_stopped: already,
+                    latency_ms: own.and_then(|t| t.all_stopped_s).map(|s| (s - at) * 1e3),
+                    trip_s: own.map(|t| t.event.t_s),
+                    all_drives_stopped: own.or(latched).is_some_and(|t| t.all_stopped_s.is_some()),
+                    already_stopped: latched.is_some(),
                 }
             })
             .collect()
+    }
+
+    /// Repairs the device condition a fault of `kind` set ([`World::repair_device_fault`]);
+    /// whether there was one.
+    pub fn repair(&mut self, kind: FaultKind) -> bool {
+        self.world.repair_device_fault(kind)
+    }
+
+    /// Whether the master sees every drive in operation enabled.
+    pub fn drives_enabled(&self) -> bool {
+        self.master
+            .drives
+            .iter()
+            .all(|d| d.state == crate::canopen::cia402::State::OperationEnabled)
     }
 
     /// The bus.
