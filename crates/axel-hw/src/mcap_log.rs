@@ -394,6 +394,7 @@ mod tests {
         for k in 100..150u64 {
             log.write_frame(Duration::from_millis(k), true, &f).unwrap();
         }
+        assert_eq!(log.messages_written(), 150);
         // Simulate a kill: the bytes on disk are the flushed chunks and nothing of the open
         // one, which is still in memory.
         let bytes = std::fs::read(&path).unwrap();
