@@ -11,7 +11,7 @@ use std::process::{Child, Stdio};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use common::axel;
+use common::{axel, json};
 
 /// A running `axel hw devices`: the child, its stderr lines up to the one announcing the
 /// address, that address, and the rest of its stderr once it ends.
@@ -23,10 +23,11 @@ struct Devices {
 }
 
 impl Devices {
-    /// Waits for the end: whether it succeeded, and the rest of its stderr.
-    fn finish(mut self) -> (bool, String) {
-        let ok = self.child.wait().unwrap().success();
-        (ok, self.rest.join().unwrap())
+    /// Waits for the end: its JSON report (the test fails unless it succeeded) and the rest
+    /// of its stderr.
+    fn finish(self) -> (serde_json::Value, String) {
+        let out = self.child.wait_with_output().unwrap();
+        (json(&out), self.rest.join().unwrap())
     }
 }
 
@@ -132,7 +133,8 @@ fn an_exposed_gateway_says_so_and_serves() {
         d.lines
     );
     assert!(received_from_loopback(d.addr.port()) > 0, "not served");
-    assert!(d.finish().0);
+    let (report, _) = d.finish();
+    assert!(report["frames"].as_u64().is_some_and(|n| n > 0), "{report}");
 }
 
 #[test]
@@ -149,16 +151,16 @@ fn clients_outside_the_allow_list_are_disconnected_and_counted() {
         0,
         "a refused client was served"
     );
-    let (ok, rest) = d.finish();
-    assert!(ok && rest.contains("refused 1 client"), "{rest}");
+    let (_, rest) = d.finish();
+    assert!(rest.contains("refused 1 client"), "{rest}");
 
     let d = devices("127.0.0.1:0", &["--slcan-allow", "127.0.0.1"]);
     assert!(
         received_from_loopback(d.addr.port()) > 0,
         "an allowed client was refused"
     );
-    let (ok, rest) = d.finish();
-    assert!(ok && !rest.contains("refused"), "{rest}");
+    let (_, rest) = d.finish();
+    assert!(!rest.contains("refused"), "{rest}");
 }
 
 #[test]
