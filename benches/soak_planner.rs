@@ -173,18 +173,15 @@ fn main() {
             let goal = [rng.range(m, width - m), (anchor[1] + below).min(length - m)];
             let a = one.install(|| outcome(&planner, anchor, goal));
             let b = two.install(|| outcome(&planner, anchor, goal));
-            match (&a, &b) {
-                (Some(a), Some(b)) => {
-                    if a.0 != b.0 {
-                        mismatches += 1;
-                        eprintln!("1 vs 2 threads differ: {} {anchor:?} → {goal:?}", wall.name);
-                    }
-                    *kinds.entry(a.1).or_default() += 1;
+            if let (Some(a), Some(b)) = (&a, &b) {
+                if a.0 != b.0 {
+                    mismatches += 1;
+                    eprintln!("1 vs 2 threads differ: {} {anchor:?} → {goal:?}", wall.name);
                 }
-                _ => {
-                    panics += 1;
-                    eprintln!("panic: {} {anchor:?} → {goal:?}", wall.name);
-                }
+                *kinds.entry(a.1).or_default() += 1;
+            } else {
+                panics += 1;
+                eprintln!("panic: {} {anchor:?} → {goal:?}", wall.name);
             }
             done += 1;
             if done % every == 0 {

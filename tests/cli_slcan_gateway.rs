@@ -32,6 +32,10 @@ impl Devices {
 }
 
 /// Starts `axel hw devices` serving at `bind` with `extra` options.
+#[allow(
+    clippy::zombie_processes,
+    reason = "the child goes back inside `Devices`, whose `finish` waits for it"
+)]
 fn devices(bind: &str, extra: &[&str]) -> Devices {
     let mut child = axel()
         .args([
@@ -52,10 +56,10 @@ fn devices(bind: &str, extra: &[&str]) -> Devices {
     let mut lines = Vec::new();
     loop {
         let mut line = String::new();
-        assert!(
-            err.read_line(&mut line).unwrap() > 0,
-            "no address in {lines:?}"
-        );
+        if err.read_line(&mut line).unwrap() == 0 {
+            let status = child.wait().unwrap();
+            panic!("the devices ended ({status}) without an address: {lines:?}");
+        }
         let line = line.trim().to_owned();
         if let Some(addr) = line.strip_prefix("serving SLCAN on ") {
             let addr: SocketAddr = addr.parse().unwrap();
