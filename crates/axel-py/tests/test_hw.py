@@ -213,6 +213,8 @@ def test_a_fault_ends_the_run_early_with_a_quick_stop():
     # within the supervisor's 20 ms.
     assert fault["all_drives_stopped"] and not fault["already_stopped"], fault
     assert 0.0 < fault["latency_ms"] <= 20.0, fault
+    # Its own trip: the supervisor's event, after the injection.
+    assert fault["trip_s"] == pytest.approx(t_event, abs=1e-9) and fault["trip_s"] >= fault["injected_s"], fault
     states = run.rover.drive_states
     assert states.count("fault") == 1, states
     assert states.count("quick-stop-active") == 3, states
