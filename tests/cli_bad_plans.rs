@@ -3,30 +3,16 @@
 //! either followed or refused with an error naming the file; none panics.
 
 mod common;
+mod rng;
 
 use std::path::Path;
 use std::process::Output;
 
 use common::{axel, json};
+use rng::SplitMix;
 
 /// A 300 m × 1.6 km wall, crest at 1 km (the default profile), seed 1 (as `cli_replan`).
 const SMALL: [&str; 6] = ["--width-m", "300", "--length-m", "1600", "--seed", "1"];
-
-/// A small deterministic generator (SplitMix64), so a failing case can be replayed.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
 
 /// A value of another JSON type than `v`'s (or an absurd one of the same type).
 fn retyped(v: &serde_json::Value, pick: usize) -> serde_json::Value {
@@ -48,7 +34,7 @@ fn retyped(v: &serde_json::Value, pick: usize) -> serde_json::Value {
     choice
 }
 
-/// Every (path to a scalar or container, depth-first) in `v`, up to `limit`.
+/// Every path (to a scalar or a container, depth first) in `v`, into `out`.
 fn paths(v: &serde_json::Value, here: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
     out.push(here.clone());
     match v {
@@ -100,7 +86,7 @@ fn mutations(text: &str) -> Vec<(String, Vec<u8>)> {
             b[at] = if rng.below(2) == 0 {
                 pool[rng.below(pool.len())]
             } else {
-                rng.next() as u8
+                rng.next_u64() as u8
             };
             what.push(at);
         }
@@ -144,8 +130,13 @@ fn plan_into(dir: &Path) -> String {
 #[test]
 fn damaged_plans_are_followed_or_refused_by_name_never_a_panic() {
     let dir = tempfile::tempdir().unwrap();
-    let text = plan_into(dir.path());
-    let plan: serde_json::Value = serde_json::from_str(&text).unwrap();
+    // The plan with its wall-clock timings zeroed, so that the damaged copies (byte offsets
+    // included) are the same on every run and a failing case can be replayed.
+    let mut plan: serde_json::Value = serde_json::from_str(&plan_into(dir.path())).unwrap();
+    for t in plan["timings"].as_object_mut().unwrap().values_mut() {
+        *t = serde_json::json!(0.0);
+    }
+    let text = serde_json::to_string_pretty(&plan).unwrap();
     // The rover a third of the way down its descent (as `cli_replan`).
     let descent = plan["descent"].as_array().unwrap();
     let p = &descent[descent.len() / 3]["point"];

@@ -4,6 +4,7 @@
 //! counted), and garbage from many clients leaving it serving.
 
 mod common;
+mod rng;
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -12,6 +13,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use common::{axel, json};
+use rng::SplitMix;
 
 /// A running `axel hw devices`: the child, its stderr lines up to the one announcing the
 /// address, that address, and the rest of its stderr once it ends.
@@ -220,24 +222,17 @@ fn garbage_from_twenty_clients_leaves_the_gateway_serving() {
         .unwrap();
     // 1000 messages of random bytes (SplitMix64, seed 27) over 20 connections, 50 each:
     // arbitrary bytes, Lawicel-looking lines with bad lengths and digits, lone CRs.
-    let mut state = 27u64;
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    };
+    let mut rng = SplitMix(27);
     let pool = b"tTrRzZOCSsVNF0123456789abcdefXYZ\r\x07\x00\xff";
     let mut sent = 0;
     for _ in 0..20 {
         let mut s = TcpStream::connect(addr).unwrap();
         for _ in 0..50 {
-            let len = 1 + (next() % 40) as usize;
+            let len = 1 + rng.below(40);
             let msg: Vec<u8> = (0..len)
                 .map(|_| {
-                    let r = next();
-                    if r % 2 == 0 {
+                    let r = rng.next_u64();
+                    if r.is_multiple_of(2) {
                         pool[(r >> 8) as usize % pool.len()]
                     } else {
                         (r >> 16) as u8
