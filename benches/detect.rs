@@ -14,6 +14,8 @@
 )]
 
 mod common;
+#[path = "peers/detect_rayon.rs"]
+mod detect_rayon;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
@@ -195,6 +197,40 @@ fn bench(c: &mut Criterion) {
         .collect();
     times.sort_by(f64::total_cmp);
     let fast_s = times[2];
+
+    // The plain rayon baseline (benches/peers/detect_rayon.rs) on the whole wall: same
+    // compatible points, pairs and Definition 4.3 components first, then the median of 3.
+    let slopes: Vec<f64> = model.planes().iter().map(|p| p.slope_rad).collect();
+    let base = detect_rayon::detect(&dem, &slopes, &params);
+    let lib = detect_obstacles(&dem, &model, &params).expect("detect");
+    let s = lib.stats();
+    assert_eq!(
+        (
+            base.compatible_points,
+            base.compatible_pairs,
+            base.pair_components
+        ),
+        (s.compatible_points, s.compatible_pairs, s.pair_components),
+        "the baseline and the library disagree on the compatible pairs"
+    );
+    drop(lib);
+    let mut base_times: Vec<f64> = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(detect_rayon::detect(&dem, &slopes, &params));
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    base_times.sort_by(f64::total_cmp);
+    println!(
+        "detect: rayon baseline {:.3} s (median of 3, {} threads), detect_obstacles {fast_s:.3} s: {:.1}x; same {} compatible points, {} pairs, {} components",
+        base_times[1],
+        rayon::current_num_threads(),
+        base_times[1] / fast_s,
+        base.compatible_points,
+        base.compatible_pairs,
+        base.pair_components
+    );
 
     // Brute force on a slice of 100 rows (100k points), per point.
     let (r0, r1) = (3000, 3100);

@@ -29,6 +29,8 @@ use rayon::prelude::*;
 
 use super::DetectionParams;
 use super::grid::Rows;
+use super::row_cache::{CHUNK, RowCache};
+use super::step_bound::StepBound;
 use crate::Dem;
 use crate::error::{Result, TerrainError};
 use crate::progress::Progress;
@@ -156,9 +158,6 @@ pub(crate) struct PairScan {
 /// Rows of p1 handled by one parallel task.
 pub(crate) const BAND_ROWS: usize = 96;
 
-/// Columns screened together after the window test.
-const CHUNK: usize = 16;
-
 /// Every compatible pair of `dem` (Definition 4.4, each pair against the plane of its p1's
 /// row, both directions), marked into a mask with the 4-connected segment joining its ends.
 /// One unit of `progress` per band of [`BAND_ROWS`] rows; errs once it stopped.
@@ -255,16 +254,24 @@ pub(crate) fn scan_rows(
 
 /// Counts the endpoints (bit 2) and marked cells (any bit) of a scanned mask and leaves it
 /// 0/1. An endpoint can be found from another band, hence the count after every band.
+/// Eight cells at a time (a cell holds 0..=3).
 pub(crate) fn settle_mask(mask: &mut [u8]) -> (usize, usize) {
+    const LOW: u64 = 0x0101_0101_0101_0101;
     mask.par_chunks_mut(1 << 16)
         .map(|chunk| {
             let (mut e, mut m) = (0usize, 0usize);
-            for v in chunk {
+            let mut words = chunk.chunks_exact_mut(8);
+            for word in &mut words {
+                let v = u64::from_le_bytes((&*word).try_into().expect("8 bytes"));
+                let any = (v | v >> 1) & LOW;
+                e += (v >> 1 & LOW).count_ones() as usize;
+                m += any.count_ones() as usize;
+                word.copy_from_slice(&any.to_le_bytes());
+            }
+            for v in words.into_remainder() {
                 e += usize::from(*v >> 1 & 1);
                 m += usize::from(*v != 0);
-                if *v > 1 {
-                    *v = 1;
-                }
+                *v = u8::from(*v != 0);
             }
             (e, m)
         })
@@ -273,33 +280,81 @@ pub(crate) fn settle_mask(mask: &mut [u8]) -> (usize, usize) {
 
 /// Connected components of the compatible-pair graph (Definition 4.3: two points belong to
 /// the same obstacle when a chain of compatible pairs links them), by union–find over the
-/// distinct endpoints. The count does not depend on the order the pairs were found in.
+/// distinct endpoints, numbered as first met through an open-addressing table (no sort of
+/// the endpoints). The count does not depend on the order the pairs were found in.
 fn pair_components(bands: &[BandOut]) -> usize {
     /// Root of `i`, halving the path on the way.
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
+    fn root(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
         }
         i
     }
-    let mut ends: Vec<u32> = bands
-        .iter()
-        .flat_map(|b| b.edges.iter().flat_map(|e| [e[0], e[1]]))
-        .collect();
-    ends.par_sort_unstable();
-    ends.dedup();
-    let id = |cell: u32| ends.binary_search(&cell).unwrap_or(0);
-    let mut parent: Vec<usize> = (0..ends.len()).collect();
-    let mut components = ends.len();
+    let edges = bands.iter().map(|b| b.edges.len()).sum::<usize>();
+    let mut ids = CellIds::with_room(2 * edges);
+    let mut parent: Vec<u32> = Vec::with_capacity(2 * edges);
+    let mut merges = 0;
     for e in bands.iter().flat_map(|b| &b.edges) {
-        let (a, b) = (root(&mut parent, id(e[0])), root(&mut parent, id(e[1])));
+        let [a, b] = e.map(|cell| {
+            let (id, new) = ids.id(cell);
+            if new {
+                parent.push(id);
+            }
+            id
+        });
+        let (a, b) = (root(&mut parent, a), root(&mut parent, b));
         if a != b {
-            parent[a.max(b)] = a.min(b);
-            components -= 1;
+            parent[a.max(b) as usize] = a.min(b);
+            merges += 1;
         }
     }
-    components
+    parent.len() - merges
+}
+
+/// Dense ids 0, 1, … for cell indices, in the order first asked: an open-addressing table
+/// (linear probing, at most half full, multiplicative hash).
+struct CellIds {
+    /// Cell index per slot, `u32::MAX` when empty.
+    keys: Vec<u32>,
+    /// Id per slot.
+    values: Vec<u32>,
+    /// Ids given so far.
+    len: u32,
+    /// 32 − log2(slots), for the hash's shift.
+    shift: u32,
+}
+
+impl CellIds {
+    /// A table for up to `n` distinct cells.
+    fn with_room(n: usize) -> Self {
+        let slots = (2 * n).next_power_of_two().max(16);
+        Self {
+            keys: vec![u32::MAX; slots],
+            values: vec![0; slots],
+            len: 0,
+            shift: 32 - slots.trailing_zeros(),
+        }
+    }
+
+    /// The id of `cell`, and whether it was new.
+    #[inline]
+    fn id(&mut self, cell: u32) -> (u32, bool) {
+        let mask = self.keys.len() - 1;
+        let mut k = (cell.wrapping_mul(0x9E37_79B1) >> self.shift) as usize;
+        loop {
+            match self.keys[k] {
+                c if c == cell => return (self.values[k], false),
+                u32::MAX => {
+                    self.keys[k] = cell;
+                    self.values[k] = self.len;
+                    self.len += 1;
+                    return (self.len - 1, true);
+                }
+                _ => k = (k + 1) & mask,
+            }
+        }
+    }
 }
 
 /// One band's results: pairs counted there, mask cells outside the band.
@@ -313,191 +368,6 @@ pub(crate) struct BandOut {
     spill: Vec<u32>,
     /// Endpoint cells outside the band's rows.
     endpoint_spill: Vec<u32>,
-}
-
-/// Padded f32 copies of the rows a band reads: no-data and the margins are NaN, so that no
-/// comparison with them holds; with each row's sliding minimum and maximum over the
-/// neighbourhood's columns (NaN ignored), for the cheap rejection of flat neighbourhoods.
-struct RowCache {
-    w: usize,
-    stride: usize,
-    first_row: usize,
-    data: Vec<f32>,
-    win_min: Vec<f32>,
-    win_max: Vec<f32>,
-    /// Per row and chunk of [`CHUNK`] columns: the minimum of `win_min` and maximum of
-    /// `win_max` over the chunk (the row's envelope over the chunk and its halo).
-    env_min: Vec<f32>,
-    env_max: Vec<f32>,
-    chunks: usize,
-    /// Largest |z − z_ref| over the cached rows.
-    z_span: f64,
-}
-
-impl RowCache {
-    fn new(src: &Rows<'_>, first_row: usize, last_row: usize, pad: usize) -> Self {
-        let w = src.grid.width;
-        let stride = w + 2 * pad;
-        let rows = last_row - first_row;
-        let band = src.heights_of(first_row, last_row);
-        let band_mask = src.nodata_of(first_row, last_row);
-        // Reference height: the band's first valid height (only keeps the f32 values small).
-        let first_valid = match band_mask {
-            None => band.first().copied(),
-            Some(m) => band
-                .iter()
-                .zip(m)
-                .find(|&(_, &hole)| !hole)
-                .map(|(&z, _)| z),
-        };
-        let z_ref = first_valid.unwrap_or(0.0);
-        let mut data = vec![f32::NAN; stride * rows];
-        for r in 0..rows {
-            let out = &mut data[r * stride + pad..][..w];
-            let hs = &band[r * w..(r + 1) * w];
-            match band_mask {
-                None => {
-                    for (o, &z) in out.iter_mut().zip(hs) {
-                        *o = z - z_ref;
-                    }
-                }
-                Some(m) => {
-                    for ((o, &z), &hole) in out.iter_mut().zip(hs).zip(&m[r * w..(r + 1) * w]) {
-                        *o = if hole { f32::NAN } else { z - z_ref };
-                    }
-                }
-            }
-        }
-        let mut win_min = vec![0f32; w * rows];
-        let mut win_max = vec![0f32; w * rows];
-        let mut scratch = vec![0f32; stride];
-        let mut tmp = vec![0f32; stride];
-        let len = 2 * pad + 1;
-        for r in 0..rows {
-            let row = &data[r * stride..(r + 1) * stride];
-            // No-data never bounds a window: +inf for the minimum, −inf for the maximum.
-            let no_holes = band_mask.is_none();
-            for sign in [1.0f32, -1.0] {
-                scratch.copy_from_slice(row);
-                let fill = sign * f32::INFINITY;
-                if no_holes {
-                    scratch[..pad].fill(fill);
-                    scratch[pad + w..].fill(fill);
-                } else {
-                    for s in &mut scratch {
-                        if s.is_nan() {
-                            *s = fill;
-                        }
-                    }
-                }
-                if sign > 0.0 {
-                    sliding(
-                        &mut scratch,
-                        &mut tmp,
-                        len,
-                        &mut win_min[r * w..(r + 1) * w],
-                        |a, b| if b < a { b } else { a },
-                    );
-                } else {
-                    sliding(
-                        &mut scratch,
-                        &mut tmp,
-                        len,
-                        &mut win_max[r * w..(r + 1) * w],
-                        |a, b| if b > a { b } else { a },
-                    );
-                }
-            }
-        }
-        let chunks = w.div_ceil(CHUNK);
-        let mut env_min = vec![f32::INFINITY; chunks * rows];
-        let mut env_max = vec![f32::NEG_INFINITY; chunks * rows];
-        for r in 0..rows {
-            for (k, (mn, mx)) in win_min[r * w..(r + 1) * w]
-                .chunks(CHUNK)
-                .zip(win_max[r * w..(r + 1) * w].chunks(CHUNK))
-                .enumerate()
-            {
-                env_min[r * chunks + k] = mn
-                    .iter()
-                    .fold(f32::INFINITY, |m, &v| if v < m { v } else { m });
-                env_max[r * chunks + k] = mx
-                    .iter()
-                    .fold(f32::NEG_INFINITY, |m, &v| if v > m { v } else { m });
-            }
-        }
-        // Largest |z − z_ref| over the valid values, from the envelopes (±inf: none).
-        let mut z_span = 0f32;
-        for (&mn, &mx) in env_min.iter().zip(&env_max) {
-            for v in [-mn, mx] {
-                if v.is_finite() && v > z_span {
-                    z_span = v;
-                }
-            }
-        }
-        let z_span = f64::from(z_span);
-        Self {
-            w,
-            stride,
-            first_row,
-            data,
-            win_min,
-            win_max,
-            env_min,
-            env_max,
-            chunks,
-            z_span,
-        }
-    }
-
-    /// The padded row `r` (length width + 2 · pad).
-    fn row(&self, r: usize) -> &[f32] {
-        &self.data[(r - self.first_row) * self.stride..][..self.stride]
-    }
-
-    /// Envelope (minimum, maximum) of row `r` per chunk, halo included.
-    fn envelope(&self, r: usize) -> (&[f32], &[f32]) {
-        let k = (r - self.first_row) * self.chunks;
-        (
-            &self.env_min[k..k + self.chunks],
-            &self.env_max[k..k + self.chunks],
-        )
-    }
-
-    /// Minimum and maximum of row `r` over columns c − pad ..= c + pad, for each c.
-    fn window(&self, r: usize) -> (&[f32], &[f32]) {
-        let k = (r - self.first_row) * self.w;
-        (&self.win_min[k..k + self.w], &self.win_max[k..k + self.w])
-    }
-}
-
-/// out[c] = op-reduction of row[c .. c + len] (len ≥ 1) by doubling spans; `row` and `tmp`
-/// (same length) are overwritten.
-fn sliding(
-    row: &mut [f32],
-    tmp: &mut [f32],
-    len: usize,
-    out: &mut [f32],
-    op: impl Fn(f32, f32) -> f32,
-) {
-    let n = row.len();
-    let mut span = 1;
-    let (mut src, mut dst) = (row, tmp);
-    while span * 2 <= len {
-        for ((d, &a), &b) in dst[..n - span]
-            .iter_mut()
-            .zip(&src[..n - span])
-            .zip(&src[span..])
-        {
-            *d = op(a, b);
-        }
-        std::mem::swap(&mut src, &mut dst);
-        span *= 2;
-    }
-    let rest = len - span;
-    for ((o, &a), &b) in out.iter_mut().zip(src.iter()).zip(&src[rest..]) {
-        *o = op(a, b);
-    }
 }
 
 /// Scans the p1 rows `row0 ..` of one band.
@@ -522,6 +392,8 @@ fn scan_band(
     let last = (row1 + nb.reach_rows).min(h);
     let pad = nb.reach_cols;
     let cache = RowCache::new(src, first, last, pad);
+    let bound = StepBound::new(&cache, slopes, nb, src.grid.cell_m, params.theta_max_rad, h);
+    let mut active = vec![0u8; cache.chunks];
     let sin_t = params.theta_max_rad.sin();
     let cell_y_f64 = src.grid.cell_m[1];
     let cell_y = cell_y_f64 as f32;
@@ -569,7 +441,7 @@ fn scan_band(
         let tan_a = alpha.tan();
         let zi = cache.row(i);
         let zi_core = &zi[pad..pad + w];
-        if zi_core.iter().all(|z| z.is_nan()) {
+        if !bound.active(i, &mut active) || zi_core.iter().all(|z| z.is_nan()) {
             continue;
         }
         let hi_scaled = params.h_max_m / cos_a;
@@ -599,14 +471,15 @@ fn scan_band(
             // First the chunks' envelopes (both with halo, so a superset): no pair can pass
             // when the whole chunk of row i and the window of row j are close. Tested for
             // all chunks at once, branch-free (vectorised), then only the chunks that pass.
-            for (((p, (&mn_i, &mx_i)), &mn_j), &mx_j) in pass
+            for ((((p, &act), (&mn_i, &mx_i)), &mn_j), &mx_j) in pass
                 .iter_mut()
+                .zip(&active)
                 .zip(emin_i.iter().zip(emax_i))
                 .zip(emin_j)
                 .zip(emax_j)
             {
                 let (zmin, zmax) = (mn_i + s_k, mx_i + s_k);
-                *p = u8::from(zmax - mn_j > lo_min) | u8::from(mx_j - zmin > lo_min);
+                *p = act & (u8::from(zmax - mn_j > lo_min) | u8::from(mx_j - zmin > lo_min));
             }
             for ch in pass
                 .iter()

@@ -45,6 +45,8 @@ mod export;
 mod grid;
 mod outline;
 mod region;
+mod row_cache;
+mod step_bound;
 mod stream;
 
 #[cfg(test)]
