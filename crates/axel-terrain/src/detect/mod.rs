@@ -16,6 +16,12 @@
 //!    through p1 at angle α". Because rows differ in α the directed test is not symmetric; a
 //!    pair is compatible when either direction passes, which makes the relation symmetric.
 //!    No-data cells are never compatible.
+//!    On ground that also slopes across the rows (β), the plane is tilted against the row
+//!    plane by γ, tan γ = tan β cos α: no clean-plane pair is compatible while γ < θ_max
+//!    (β < 44.1° on a 30° wall at θ_max = 40°), so cross slopes the rover can stand on give
+//!    no false obstacles, and a 1 m box on them is found (`cross_slope_tests`). Past that
+//!    edge the row plane sees the whole plane as obstacle; such ground is steeper than θ_max
+//!    in truth, where the rover cannot go anyway.
 //! 2. The obstacle mask: both ends of every compatible pair and the 4-connected digital
 //!    segment between them (the pair's face spans the cells between), so that Definition
 //!    4.3's chains are connected on the grid.
@@ -49,6 +55,8 @@ mod row_cache;
 mod step_bound;
 mod stream;
 
+#[cfg(test)]
+mod cross_slope_tests;
 #[cfg(test)]
 mod reference_tests;
 #[cfg(test)]
