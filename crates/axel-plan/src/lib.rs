@@ -22,7 +22,7 @@
 //! - [`io`]: pictures, GeoJSON, plan comparison.
 //!
 //! Depends on: axel-geom (planar geometry and topology), axel-terrain, axel-dyn, rayon, png,
-//! font8x8, serde, serde_json — no crate above it (a test checks the workspace's dependency
+//! tiny-skia, ab_glyph, dejavu, base64, serde, serde_json — no crate above it (a test checks the workspace's dependency
 //! directions).
 
 mod error;
@@ -41,8 +41,9 @@ pub use axel_geom::{
 };
 pub use error::{FieldValue, PlanError, Result};
 pub use io::{
-    GeoJsonObstacle, PlanScene, geojson, obstacles_from_geojson, plan_geojson, plan_png,
-    plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png, write_png,
+    GeoJsonObstacle, PlanScene, ReportInput, geojson, obstacles_from_geojson, plan_geojson,
+    plan_html, plan_png, plan_scene, plan_scene_named, png_bytes, profile_png, profile_svg,
+    scene_png, scene_svg, sleeve_mesh, svg_string, write_plan_figures, write_plan_png, write_png,
 };
 pub use model::{
     Failure, Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary,

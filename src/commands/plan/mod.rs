@@ -1,6 +1,7 @@
 //! `axel plan`: a round trip from the anchor to the goal (Definition 4.5, Fig. 4.8) on a DEM or
 //! the embedded synthetic wall, written to `--out DIR` as `plan.json`, `plan.geojson`,
-//! `obstacles.geojson` and `plan.png`. The main job runs it on the §4.7 case.
+//! `obstacles.geojson`, `plan.png`/`plan.svg`, `profile.png`/`profile.svg` and the report
+//! `plan.html` (also for an infeasible case). The main job runs it on the §4.7 case.
 //!
 //! Entry points: [`PlanArgs`], [`run`], [`NoPlan`] (the error that maps to exit code 3).
 //! The arguments the planning commands share are in `args`, the report and its summary in
@@ -85,22 +86,44 @@ pub fn plan_on(
             let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
             std::fs::write(&gj_path, gj.to_string())
                 .with_context(|| format!("writing {}", gj_path.display()))?;
-            let png_path = args.out.join("plan.png");
-            axel_plan::write_plan_png(&png_path, &planner, &plan, args.png_px_per_m)
-                .with_context(|| format!("writing {}", png_path.display()))?;
-            for p in [&json_path, &gj_path, &png_path] {
+            let t_fig = Instant::now();
+            let figures = axel_plan::write_plan_figures(
+                &args.out,
+                &planner,
+                &plan,
+                &report.source,
+                args.png_px_per_m,
+            )
+            .with_context(|| format!("writing the plan's pictures into {}", args.out.display()))?;
+            let figures_s = t_fig.elapsed().as_secs_f64();
+            for p in [&json_path, &gj_path] {
                 files.push(p.display().to_string());
             }
+            files.extend(figures.iter().map(|p| p.display().to_string()));
             report.fill_from(&plan)?;
+            let t_html = Instant::now();
+            let html_path = args.out.join("plan.html");
+            files.push(html_path.display().to_string());
+            report.files.clone_from(&files);
+            write_report(&html_path, &planner, Some(&plan), None, &report)?;
             report.stage_seconds = serde_json::json!({
                 "setup_s": setup_s,
                 "plan": plan.timings,
+                "figures_s": figures_s,
+                "report_html_s": t_html.elapsed().as_secs_f64(),
             });
             (Some(plan), None)
         }
         Err(PlanError::Infeasible(why)) => {
             // Never leave an older run's plan beside an infeasible answer.
-            for stale in ["plan.json", "plan.geojson", "plan.png"] {
+            for stale in [
+                "plan.json",
+                "plan.geojson",
+                "plan.png",
+                "plan.svg",
+                "profile.png",
+                "profile.svg",
+            ] {
                 let p = args.out.join(stale);
                 if p.exists() {
                     std::fs::remove_file(&p)
@@ -113,6 +136,10 @@ pub fn plan_on(
             report.sleeves_considered = why.sleeves_considered;
             report.reason = Some(why.summary());
             report.rejected = serde_json::to_value(&why.verdicts)?;
+            let html_path = args.out.join("plan.html");
+            files.push(html_path.display().to_string());
+            report.files.clone_from(&files);
+            write_report(&html_path, &planner, None, Some(&why), &report)?;
             report.stage_seconds = serde_json::json!({ "setup_s": setup_s });
             (None, Some(*why))
         }
@@ -125,6 +152,30 @@ pub fn plan_on(
         plan: outcome.0,
         infeasibility: outcome.1,
     })
+}
+
+/// Writes `plan.html` (axel-plan's report) for a plan or an infeasible case, with the run's
+/// report and the planner's parameters as its options and provenance.
+pub fn write_report(
+    path: &Path,
+    planner: &Planner,
+    plan: Option<&Plan>,
+    infeasibility: Option<&Infeasibility>,
+    report: &PlanReport,
+) -> anyhow::Result<()> {
+    let meta = serde_json::json!({
+        "run": report,
+        "options": planner.params(),
+    });
+    let html = axel_plan::plan_html(&axel_plan::ReportInput {
+        plan,
+        infeasibility,
+        terrain: Some((planner.terrain(), planner.obstacles())),
+        source: &report.source,
+        meta,
+    })
+    .context("building plan.html")?;
+    std::fs::write(path, html).with_context(|| format!("writing {}", path.display()))
 }
 
 fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {

@@ -1,20 +1,28 @@
-//! What goes in and out as files: the plan's picture (Fig. 4.20-like) and GeoJSON, the
-//! sleeves' mesh, GeoJSON and picture (Fig. 4.19-like), new obstacles read from GeoJSON, and
-//! two plans compared by their JSON. The top of axel-plan's stack.
+//! What goes in and out as files: the plan's pictures (Fig. 4.20-like map, the profile along
+//! the path) as PNG and SVG, the plan report (`plan.html`), the plan's GeoJSON, the sleeves'
+//! mesh, GeoJSON and picture (Fig. 4.19-like), the detection picture (Fig. 4.16-like), new
+//! obstacles read from GeoJSON, and two plans compared by their JSON. The top of axel-plan's
+//! stack. Every picture takes its colours from [`palette`].
 //!
 //! May touch: every stage below it (read only), axel-terrain's `MapFrame` and obstacle map,
-//! png, font8x8, serde_json, the files named by the caller.
+//! tiny-skia, ab_glyph, dejavu, png, base64, serde_json, the files named by the caller.
 
-mod canvas;
+mod chart;
+mod figure;
 mod output;
+pub mod palette;
 mod plan_files;
 mod plan_geojson;
 mod plan_json;
 mod plan_png;
+mod profile;
 mod replan_geojson;
+mod report_html;
 
-pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
-pub use plan_files::{plan_png, plan_scene, write_plan_png};
+pub use output::{geojson, png_bytes, sleeve_mesh, svg_string, write_png};
+pub use plan_files::{plan_png, plan_scene, plan_scene_named, write_plan_figures, write_plan_png};
 pub use plan_geojson::plan_geojson;
-pub use plan_png::{PlanScene, scene_png};
+pub use plan_png::{PlanScene, scene_png, scene_svg};
+pub use profile::{PANELS, Panel, distances, leg_series, profile_png, profile_svg};
 pub use replan_geojson::{GeoJsonObstacle, obstacles_from_geojson};
+pub use report_html::{ReportInput, VIEWER_JS, plan_html};

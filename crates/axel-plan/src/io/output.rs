@@ -1,14 +1,16 @@
 //! Output helpers for the CLI and Python: flat arrays, GeoJSON (map frame) and a picture like Fig. 4.19.
 //!
-//! Entry points: [`sleeve_mesh`], [`geojson`], [`png_bytes`], [`write_png`].
-//! May touch: axel-geom (BTM, sleeves, SHPs), [`super::canvas`], [`super::plan_geojson`]'s ring
+//! Entry points: [`sleeve_mesh`], [`geojson`], [`png_bytes`], [`svg_string`], [`write_png`].
+//! May touch: axel-geom (BTM, sleeves, SHPs), [`super::figure`], [`super::chart`], [`super::palette`], [`super::plan_geojson`]'s ring
 //! helpers, serde_json, png, the file named by the caller.
 
 use axel_geom::{Btm, Shp, Side, Sleeve};
 use axel_terrain::MapFrame;
 use serde_json::{Value, json};
 
-use super::canvas::Canvas;
+use super::chart::{self, Legend, MapView, SMALL_PX};
+use super::figure::Figure;
+use super::palette::{self, INK};
 use super::plan_geojson::{map_line, map_ring};
 use crate::error::{PlanError, Result};
 
@@ -82,17 +84,11 @@ pub fn geojson(
     Ok(json!({"type": "FeatureCollection", "features": features}))
 }
 
-const FREE: [u8; 3] = [20, 40, 110];
-const OBSTACLE: [u8; 3] = [255, 255, 255];
-const EDGE: [u8; 3] = [200, 40, 40];
-const SLEEVE: [u8; 3] = [250, 220, 40];
-const ANCHOR_TRI: [u8; 3] = [40, 180, 60];
-const GOAL_TRI: [u8; 3] = [120, 200, 250];
-const PATH: [u8; 3] = [0, 0, 0];
-
-/// A PNG like Fig. 4.19 (y down the page): obstacles white, free region dark blue, BTM edges
-/// red (when `draw_edges`), the first sleeve yellow with its anchor triangle green and goal
-/// triangle light blue, SHPs black; `px_per_m` pixels per metre (image ≤ 16384 px a side).
+/// A picture like Fig. 4.19 (y down the page), PNG bytes: the region's free triangles light,
+/// its holes (obstacles) dark, the BTM's edges thin (when `draw_edges`), each sleeve filled in
+/// its own colour (rank 0 on top) with its SHP in the same colour, the anchor and the goal as
+/// markers, axes in metres, a scale bar, and a legend giving each sleeve's rank and SHP length;
+/// `px_per_m` pixels per metre (plot ≤ 16384 px a side).
 pub fn png_bytes(
     btm: &Btm,
     sleeves: &[Sleeve],
@@ -100,6 +96,27 @@ pub fn png_bytes(
     px_per_m: f64,
     draw_edges: bool,
 ) -> Result<Vec<u8>> {
+    sleeves_figure(btm, sleeves, shps, px_per_m, draw_edges)?.png()
+}
+
+/// The same picture as SVG.
+pub fn svg_string(
+    btm: &Btm,
+    sleeves: &[Sleeve],
+    shps: &[Shp],
+    px_per_m: f64,
+    draw_edges: bool,
+) -> Result<String> {
+    sleeves_figure(btm, sleeves, shps, px_per_m, draw_edges)?.svg()
+}
+
+fn sleeves_figure(
+    btm: &Btm,
+    sleeves: &[Sleeve],
+    shps: &[Shp],
+    px_per_m: f64,
+    draw_edges: bool,
+) -> Result<Figure> {
     if !(px_per_m.is_finite() && px_per_m > 0.0) {
         return Err(PlanError::InvalidParameter {
             name: "px_per_m",
@@ -120,46 +137,140 @@ pub fn png_bytes(
         x1 = x1.max(p[0]);
         y1 = y1.max(p[1]);
     }
-    let w = ((x1 - x0) * px_per_m).ceil() as usize + 1;
-    let h = ((y1 - y0) * px_per_m).ceil() as usize + 1;
-    if pts.is_empty() || w > 16384 || h > 16384 {
+    let pw = ((x1 - x0) * px_per_m).ceil() as usize + 1;
+    let ph = ((y1 - y0) * px_per_m).ceil() as usize + 1;
+    if pts.is_empty() || pw > 16384 || ph > 16384 {
         return Err(PlanError::InvalidParameter {
             name: "px_per_m",
             value: px_per_m,
             reason: "image larger than 16384 px a side",
         });
     }
-    let mut cv = Canvas::new(w, h, OBSTACLE, (0.0, 0.0, x0, y0, px_per_m));
-    for t in 0..btm.triangles().len() as u32 {
-        cv.fill_tri(btm.tri_pts(t), FREE, 1.0);
-    }
-    if let Some(s) = sleeves.first() {
-        for &t in &s.triangles {
-            cv.fill_tri(btm.tri_pts(t), SLEEVE, 1.0);
-        }
-        if let (Some(&a), Some(&g)) = (s.triangles.first(), s.triangles.last()) {
-            cv.fill_tri(btm.tri_pts(a), ANCHOR_TRI, 1.0);
-            cv.fill_tri(btm.tri_pts(g), GOAL_TRI, 1.0);
-        }
+    let view = MapView {
+        left: 90.0,
+        top: 90.0,
+        x0,
+        y0,
+        scale: px_per_m,
+        pw,
+        ph,
+    };
+    let mut fig = Figure::new(pw + 90 + 400, (ph + 160).max(520), palette::BACKGROUND);
+    let obstacle = palette::layer("obstacle");
+    fig.layer(Some("obstacle"));
+    fig.rect(
+        view.left,
+        view.top,
+        view.right(),
+        view.bottom(),
+        obstacle.rgb,
+    );
+    let free = palette::layer("free");
+    fig.layer(Some("free"));
+    let tri = |t: u32| {
+        btm.tri_pts(t)
+            .iter()
+            .map(|&p| view.px(p))
+            .collect::<Vec<_>>()
+    };
+    fig.fill_many(
+        (0..btm.triangles().len() as u32).map(tri).collect(),
+        free.rgb,
+        1.0,
+    );
+    let ramp_colours: Vec<_> = (0..sleeves.len()).map(palette::corridor_colour).collect();
+    fig.layer(Some("sleeve"));
+    for (rank, s) in sleeves.iter().enumerate().rev() {
+        fig.fill_many(
+            s.triangles.iter().map(|&t| tri(t)).collect(),
+            ramp_colours[rank],
+            if rank == 0 { 0.45 } else { 0.25 },
+        );
     }
     if draw_edges {
+        fig.layer(Some("btm_edges"));
         for t in 0..btm.triangles().len() as u32 {
-            let [a, b, c] = btm.tri_pts(t);
-            cv.line(a, b, EDGE, 1, 0);
-            cv.line(b, c, EDGE, 1, 0);
-            cv.line(c, a, EDGE, 1, 0);
+            let mut ring = tri(t);
+            ring.push(ring[0]);
+            fig.stroke(ring, [150, 150, 170], 0.6, None);
         }
     }
-    let thick = (2.0 * px_per_m).clamp(1.0, 5.0) as i64;
-    for shp in shps {
-        for s in shp.path.windows(2) {
-            cv.line(s[0], s[1], PATH, thick, 0);
+    fig.layer(Some("shp"));
+    for (rank, shp) in shps.iter().enumerate().rev() {
+        let c = palette::corridor_colour(rank);
+        let line: Vec<_> = shp.path.iter().map(|&p| view.px(p)).collect();
+        fig.stroke(line.clone(), INK, if rank == 0 { 5.0 } else { 3.5 }, None);
+        fig.stroke(line, c, if rank == 0 { 3.0 } else { 2.0 }, None);
+        for a in &shp.anchors {
+            fig.circle(view.px(a.point), 3.5, [255, 255, 255], INK);
         }
     }
-    cv.png()
+    let ends = shps
+        .first()
+        .and_then(|s| Some((*s.path.first()?, *s.path.last()?)));
+    if let Some((a, g)) = ends {
+        fig.layer(Some("anchor"));
+        fig.diamond(view.px(a), 9.0, palette::layer("anchor").rgb, INK);
+        fig.layer(Some("goal"));
+        fig.diamond(view.px(g), 9.0, palette::layer("goal").rgb, INK);
+    }
+    view.axes(
+        &mut fig,
+        "x across the slope (m, DEM frame)",
+        "y down the slope (m)",
+    );
+    let subtitle = match ends {
+        Some((a, g)) => format!(
+            "anchor ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m · {} sleeve(s) best first",
+            a[0],
+            a[1],
+            g[0],
+            g[1],
+            sleeves.len()
+        ),
+        None => format!("{} sleeve(s)", sleeves.len()),
+    };
+    chart::title(&mut fig, 12.0, "axel sleeves (Fig. 4.19)", &subtitle);
+    let mut lg = Legend {
+        x: view.right() + 24.0,
+        y: view.top,
+    };
+    lg.heading(&mut fig, "legend");
+    lg.area(&mut fig, "free", Some("free region (BTM triangles)"));
+    lg.area(&mut fig, "obstacle", None);
+    if draw_edges {
+        lg.line(&mut fig, "btm_edges", Some([150, 150, 170]), "BTM edges");
+    }
+    if !sleeves.is_empty() {
+        lg.area(&mut fig, "sleeve", Some("sleeve (its rank's colour)"));
+    }
+    if !shps.is_empty() {
+        fig.legend_names("shp");
+    }
+    for (rank, s) in sleeves.iter().enumerate().take(24) {
+        lg.line(
+            &mut fig,
+            "shp",
+            Some(palette::corridor_colour(rank)),
+            &format!("rank {rank}: SHP {:.1} m", s.shp_length_m),
+        );
+    }
+    if sleeves.len() > 24 {
+        lg.note(&mut fig, "...", SMALL_PX);
+    }
+    if !shps.is_empty() {
+        lg.marker(&mut fig, "intermediate", false, "intermediate anchor");
+    }
+    if ends.is_some() {
+        lg.marker(&mut fig, "anchor", true, "anchor");
+        lg.marker(&mut fig, "goal", true, "goal");
+    }
+    lg.gap(8.0);
+    view.scale_bar(&mut fig, lg.x, lg.y);
+    Ok(fig)
 }
 
-/// Writes [`png_bytes`] to `path`.
+/// Writes [`png_bytes`] to `path`, or [`svg_string`] where `path` ends in `.svg`.
 pub fn write_png(
     path: &std::path::Path,
     btm: &Btm,
@@ -168,7 +279,14 @@ pub fn write_png(
     px_per_m: f64,
     draw_edges: bool,
 ) -> Result<()> {
-    let bytes = png_bytes(btm, sleeves, shps, px_per_m, draw_edges)?;
+    let bytes = if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        svg_string(btm, sleeves, shps, px_per_m, draw_edges)?.into_bytes()
+    } else {
+        png_bytes(btm, sleeves, shps, px_per_m, draw_edges)?
+    };
     std::fs::write(path, bytes).map_err(|source| PlanError::Io {
         path: path.display().to_string(),
         source,
@@ -219,5 +337,13 @@ mod tests {
         );
         let png = super::png_bytes(&btm, &sleeves, &shps, 4.0, true).unwrap();
         assert_eq!(&png[1..4], b"PNG");
+        let fig = super::sleeves_figure(&btm, &sleeves, &shps, 4.0, true).unwrap();
+        for l in fig.layers_drawn() {
+            assert!(fig.legend().contains(&l), "{l} drawn, not in the legend");
+        }
+        let svg = super::svg_string(&btm, &sleeves, &shps, 4.0, false).unwrap();
+        for rank in 0..sleeves.len() {
+            assert!(svg.contains(&format!("rank {rank}: SHP")), "{svg}");
+        }
     }
 }

@@ -1,21 +1,32 @@
-//! The picture of a plan from the planner that made it: the planner's terrain, obstacles and
-//! parameters as the [`PlanScene`], as PNG bytes or a file.
+//! The pictures of a plan from the planner that made it: the planner's terrain, obstacles and
+//! parameters as the [`PlanScene`], as PNG bytes or files (the map and the profile, PNG and
+//! SVG, beside each other).
 //!
-//! Entry points: [`plan_png`], [`write_plan_png`]. May touch: [`super::plan_png`],
-//! [`crate::planner`]'s `Planner` (read only), the file named by the caller.
+//! Entry points: [`plan_png`], [`write_plan_png`], [`write_plan_figures`]. May touch:
+//! [`super::plan_png`], [`super::profile`], [`crate::planner`]'s `Planner` (read only), the
+//! files named by the caller.
 
-use super::plan_png::{PlanScene, scene_png};
+use std::path::{Path, PathBuf};
+
+use super::plan_png::{PlanScene, scene_png, scene_svg};
+use super::profile::{profile_png, profile_svg};
 use crate::error::{PlanError, Result};
 use crate::model::Plan;
 use crate::planner::Planner;
 
-/// What [`plan_png`] draws of `planner`.
+/// What [`plan_png`] draws of `planner`; the title names the DEM as "the planner's DEM".
 pub fn plan_scene(planner: &Planner) -> PlanScene<'_> {
+    plan_scene_named(planner, "the planner's DEM")
+}
+
+/// [`plan_scene`] with the DEM's name (`source`) for the title.
+pub fn plan_scene_named<'a>(planner: &'a Planner, source: &'a str) -> PlanScene<'a> {
     PlanScene {
         terrain: planner.terrain(),
         obstacles: planner.obstacles(),
         controllability: planner.params().controllability,
         tether_length_m: planner.params().tether_length_m,
+        source,
     }
 }
 
@@ -25,16 +36,54 @@ pub fn plan_png(planner: &Planner, plan: &Plan, px_per_m: Option<f64>) -> Result
     scene_png(&plan_scene(planner), plan, px_per_m)
 }
 
-/// Writes [`plan_png`] to `path`.
-pub fn write_plan_png(
-    path: &std::path::Path,
-    planner: &Planner,
-    plan: &Plan,
-    px_per_m: Option<f64>,
-) -> Result<()> {
-    let bytes = plan_png(planner, plan, px_per_m)?;
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).map_err(|source| PlanError::Io {
         path: path.display().to_string(),
         source,
     })
+}
+
+/// Writes [`plan_png`] to `path` (SVG where `path` ends in `.svg`).
+pub fn write_plan_png(
+    path: &Path,
+    planner: &Planner,
+    plan: &Plan,
+    px_per_m: Option<f64>,
+) -> Result<()> {
+    let scene = plan_scene(planner);
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        write(path, scene_svg(&scene, plan, px_per_m)?.as_bytes())
+    } else {
+        write(path, &scene_png(&scene, plan, px_per_m)?)
+    }
+}
+
+/// Writes `plan.png`, `plan.svg`, `profile.png` and `profile.svg` into `dir`, the title naming
+/// the DEM `source`; returns the paths written.
+pub fn write_plan_figures(
+    dir: &Path,
+    planner: &Planner,
+    plan: &Plan,
+    source: &str,
+    px_per_m: Option<f64>,
+) -> Result<Vec<PathBuf>> {
+    let scene = plan_scene_named(planner, source);
+    let fig = super::plan_png::plan_figure(&scene, plan, px_per_m)?;
+    let mut out = Vec::new();
+    let p = dir.join("plan.png");
+    write(&p, &fig.png()?)?;
+    out.push(p);
+    let p = dir.join("plan.svg");
+    write(&p, fig.svg()?.as_bytes())?;
+    out.push(p);
+    let p = dir.join("profile.png");
+    write(&p, &profile_png(plan, source)?)?;
+    out.push(p);
+    let p = dir.join("profile.svg");
+    write(&p, profile_svg(plan, source)?.as_bytes())?;
+    out.push(p);
+    Ok(out)
 }

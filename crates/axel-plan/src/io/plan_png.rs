@@ -1,29 +1,35 @@
 //! The plan as a picture a person reads without the code, in the manner of Fig. 4.20:
-//! hillshaded terrain, positive and negative obstacles in two colours, the sleeve, the anchor
-//! reachable sets, the descent and the ascent, the anchors, a legend, a scale bar and axes in
-//! metres.
+//! a title naming the DEM, anchor, goal and the options that matter (μ, the test, the tether);
+//! hillshaded terrain (its grey ramp stretched to the shown area), positive and negative
+//! obstacles, the sleeve, the anchor reachable sets, the descent coloured by the rover's
+//! tension with the ascent drawn over its middle (both seen), the taut tether, the anchors
+//! (those that coincide on the page fanned out, each labelled), a legend naming every layer
+//! drawn, a colour bar, a scale bar, axes in metres and the wrap table. PNG and SVG from one
+//! [`Figure`].
 //!
-//! Entry points: [`PlanScene`] (what is drawn besides the plan), [`scene_png`] (PNG bytes);
+//! Entry points: [`PlanScene`] (what is drawn besides the plan), [`scene_png`], [`scene_svg`];
 //! `plan_png` and `write_plan_png` ([`super::plan_files`]) take the scene from a planner.
-//! May touch: [`super::canvas`], [`crate::world`]'s `Terrain` and axel-terrain's obstacle
-//! map (read only), [`crate::planner`]'s `ControllabilityChoice` (named in the legend).
+//! May touch: [`super::figure`], [`super::chart`], [`super::palette`], [`crate::world`]'s
+//! `Terrain` and axel-terrain's obstacle map (read only), [`crate::planner`]'s
+//! `ControllabilityChoice` (named in the title).
 //!
 //! The page shows the DEM frame as the thesis draws it: x across to the right, y down the
 //! slope down the page (the crest at the top). The hillshade is of the relief above each row's
-//! plane (the wall's mean slope removed), lit from the upper left, so craters and boulders show
-//! on a 30° wall.
+//! plane (the wall's mean slope removed), so craters and boulders show on a 30° wall.
 
 use axel_terrain::{ObstacleClass, ObstacleMap};
 
-use super::canvas::{Canvas, Rgb};
+use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX};
+use super::figure::{Align, Figure};
+use super::palette::{self, INK};
 use crate::error::{PlanError, Result};
 use crate::model::{Plan, ReachRaster};
 use crate::planner::ControllabilityChoice;
 use crate::world::Terrain;
 
 /// What the picture of a plan draws besides the plan: the terrain (hillshade), the obstacles
-/// (two colours), and the figures of the legend (the controllability test and its μ, the
-/// tether's length).
+/// (two colours), and the facts of the title (the DEM's name, the controllability test and its
+/// μ, the tether's length).
 #[derive(Debug, Clone, Copy)]
 pub struct PlanScene<'a> {
     /// The terrain the plan was made on.
@@ -34,51 +40,46 @@ pub struct PlanScene<'a> {
     pub controllability: ControllabilityChoice,
     /// The tether's length, metres.
     pub tether_length_m: f64,
+    /// The DEM's name for the title (a file name, or the synthetic wall's description).
+    pub source: &'a str,
 }
 
-const BG: Rgb = [255, 255, 255];
-const INK: Rgb = [20, 20, 20];
-const POSITIVE: Rgb = [255, 190, 40];
-const NEGATIVE: Rgb = [60, 140, 255];
-const ASCENT: Rgb = [220, 30, 30];
-const ASCENT_ALT: Rgb = [150, 0, 40];
-const DESCENT: Rgb = [255, 140, 170];
-const UNSAFE: Rgb = [250, 250, 200];
-const DESCENT_PATH: Rgb = [0, 150, 60];
-const ASCENT_PATH: Rgb = [120, 0, 160];
-const SHP: Rgb = [0, 0, 0];
-const ANCHOR: Rgb = [40, 200, 60];
-const GOAL: Rgb = [110, 200, 255];
-const WAYPOINT_ANCHOR: Rgb = [255, 255, 255];
+impl PlanScene<'_> {
+    /// "μ = 0.30 (Eq. 4.41 Coulomb)".
+    pub fn test_name(&self) -> String {
+        format!(
+            "μ = {:.2} ({})",
+            self.controllability.mu(),
+            match self.controllability {
+                ControllabilityChoice::Coulomb { .. } => "Eq. 4.41 Coulomb",
+                ControllabilityChoice::QuasiStatic { .. } => "quasi-static",
+            }
+        )
+    }
+}
 
 /// Left, top, right and bottom margins, pixels.
-const MARGIN: (usize, usize, usize, usize) = (100, 60, 360, 80);
+const MARGIN: (usize, usize, usize, usize) = (90, 90, 440, 70);
 /// The largest plot side, pixels.
 const MAX_PLOT_PX: f64 = 1800.0;
+/// Anchors closer than this on the page are fanned out, pixels.
+const CLUSTER_PX: f64 = 16.0;
 
-/// A "nice" tick step (1, 2 or 5 × 10ⁿ metres) giving about `n` ticks over `span`.
-fn nice_step(span: f64, n: f64) -> f64 {
-    let raw = span / n;
-    let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 2.5, 5.0, 10.0]
-        .into_iter()
-        .map(|k| k * p)
-        .find(|&s| s >= raw)
-        .unwrap_or(10.0 * p)
-}
-
-/// The picture of `plan` over `scene`, PNG bytes; `px_per_m` pixels per metre (default: the
-/// plot's longer side 1800 px).
-pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> Result<Vec<u8>> {
-    let t = scene.terrain;
+/// The shown area and its scale: the DEM's width, the rows from 50 m above the higher of
+/// anchor and goal to 50 m below the lower.
+pub(crate) fn plan_view(
+    terrain: &Terrain,
+    (anchor, goal): ([f64; 2], [f64; 2]),
+    px_per_m: Option<f64>,
+) -> Result<MapView> {
+    let t = terrain;
     let [ox, oy] = t.origin_m();
     let [cx, cy] = t.cell_m();
     let margin_y = 50.0;
     let x_lo = ox - 0.5 * cx;
     let x_hi = ox + (t.width() as f64 - 0.5) * cx;
-    let y_lo = (plan.anchor[1].min(plan.goal[1]) - margin_y).max(oy - 0.5 * cy);
-    let y_hi =
-        (plan.anchor[1].max(plan.goal[1]) + margin_y).min(oy + (t.height() as f64 - 0.5) * cy);
+    let y_lo = (anchor[1].min(goal[1]) - margin_y).max(oy - 0.5 * cy);
+    let y_hi = (anchor[1].max(goal[1]) + margin_y).min(oy + (t.height() as f64 - 0.5) * cy);
     let (span_x, span_y) = (x_hi - x_lo, y_hi - y_lo);
     let scale = px_per_m.unwrap_or_else(|| (MAX_PLOT_PX / span_x.max(span_y)).min(4.0));
     if !(scale.is_finite() && scale > 0.0) || span_x * scale > 8192.0 || span_y * scale > 8192.0 {
@@ -88,352 +89,589 @@ pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> R
             reason: "must be > 0 and keep the plot within 8192 px a side",
         });
     }
-    let (pw, ph) = (
-        (span_x * scale).ceil() as usize,
-        (span_y * scale).ceil() as usize,
-    );
-    let (ml, mt, mr, mb) = MARGIN;
-    let mut cv = Canvas::new(
-        pw + ml + mr,
-        ph + mt + mb,
-        BG,
-        (ml as f64, mt as f64, x_lo, y_lo, scale),
-    );
-    paint_cells(&mut cv, scene, plan, (pw, ph), scale);
-    draw_plan(&mut cv, plan, scale);
-    axes(&mut cv, pw, ph, x_lo, y_lo, span_x, span_y);
-    let below_legend = legend(&mut cv, scene, plan, pw);
-    scale_bar(&mut cv, (ml + pw + 24) as i64, below_legend + 16, span_x);
-    anchor_table(&mut cv, (ml + pw + 24) as i64, below_legend + 80, plan);
-    cv.png()
+    let (ml, mt, _, _) = MARGIN;
+    Ok(MapView {
+        left: ml as f64,
+        top: mt as f64,
+        x0: x_lo,
+        y0: y_lo,
+        scale,
+        pw: ((span_x * scale).ceil() as usize).max(1),
+        ph: ((span_y * scale).ceil() as usize).max(1),
+    })
 }
 
-/// The terrain's hillshade, the reachable sets and the obstacles, pixel by pixel over the
-/// `pw × ph` plot (each pixel's footprint of cells, at `scale` pixels per metre).
-fn paint_cells(
-    cv: &mut Canvas,
+/// The picture of `plan` over `scene`, PNG bytes; `px_per_m` pixels per metre (default: the
+/// plot's longer side 1800 px).
+pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> Result<Vec<u8>> {
+    plan_figure(scene, plan, px_per_m)?.png()
+}
+
+/// The same picture as SVG (each layer a `<g id="layer-KEY">`, the terrain one inlined PNG).
+pub fn scene_svg(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> Result<String> {
+    plan_figure(scene, plan, px_per_m)?.svg()
+}
+
+/// The figure of `plan` over `scene`.
+pub(crate) fn plan_figure(
     scene: &PlanScene<'_>,
     plan: &Plan,
-    (pw, ph): (usize, usize),
-    scale: f64,
-) {
-    let t = scene.terrain;
+    px_per_m: Option<f64>,
+) -> Result<Figure> {
+    let view = plan_view(scene.terrain, (plan.anchor, plan.goal), px_per_m)?;
+    let (ml, mt, mr, mb) = MARGIN;
+    let mut fig = Figure::new(
+        view.pw + ml + mr,
+        (view.ph + mt + mb).max(900),
+        palette::BACKGROUND,
+    );
+    let drawn = paint_cells(&mut fig, scene, plan, &view);
+    let tension = draw_plan(&mut fig, plan, &view);
+    view.axes(
+        &mut fig,
+        "x across the slope (m, DEM frame)",
+        "y down the slope (m)",
+    );
+    chart::title(
+        &mut fig,
+        12.0,
+        &format!("axel plan on {}", scene.source),
+        &format!(
+            "anchor ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m · {} · tether {:.0} m · sleeve rank {}",
+            plan.anchor[0],
+            plan.anchor[1],
+            plan.goal[0],
+            plan.goal[1],
+            scene.test_name(),
+            scene.tether_length_m,
+            plan.sleeve_rank
+        ),
+    );
+    let mut lg = Legend {
+        x: view.right() + 24.0,
+        y: mt as f64,
+    };
+    lg.heading(&mut fig, "legend");
+    lg.area(&mut fig, "terrain", Some("terrain relief (hillshade)"));
+    for key in [
+        "positive",
+        "negative",
+        "sleeve",
+        "descent_set",
+        "reach_even",
+        "reach_odd",
+    ] {
+        if drawn.contains(&key) {
+            lg.area(&mut fig, key, None);
+        }
+    }
+    if !plan.sleeve_triangles.is_empty() {
+        lg.line(&mut fig, "sleeve_border", None, "sleeve border");
+    }
+    if plan.shp.len() >= 2 {
+        lg.line(&mut fig, "shp", None, "taut tether (SHP)");
+    }
+    if let Some((lo, hi)) = tension {
+        lg.line(
+            &mut fig,
+            "descent",
+            Some(palette::ramp(0.6)),
+            "descent (colour: rover tension)",
+        );
+        lg.colour_bar(&mut fig, lo, hi, "tension at the rover, N");
+    }
+    if plan.ascent.len() >= 2 {
+        lg.line(
+            &mut fig,
+            "ascent",
+            None,
+            "ascent (dashed, over the descent)",
+        );
+    }
+    lg.marker(&mut fig, "anchor", true, "anchor a0");
+    lg.marker(&mut fig, "goal", true, "goal");
+    if !plan.intermediate_anchors.is_empty() {
+        lg.marker(
+            &mut fig,
+            "intermediate",
+            false,
+            "intermediate anchor aj (fanned out if close)",
+        );
+    }
+    lg.gap(8.0);
+    let y = view.scale_bar(&mut fig, lg.x, lg.y);
+    lg.y = y + 8.0;
+    for f in [
+        format!(
+            "descent {:.0} m, ascent {:.0} m",
+            plan.descent_length_m, plan.ascent_length_m
+        ),
+        format!(
+            "max tension {:.1} N (rover), {:.1} N (anchor)",
+            plan.max_tension_n, plan.max_anchor_tension_n
+        ),
+        format!(
+            "tether rating {:.0} N; longest tether {:.0} m",
+            plan.tether_rating_n, plan.max_tether_length_m
+        ),
+    ] {
+        lg.note(&mut fig, &f, TEXT_PX);
+    }
+    lg.gap(8.0);
+    anchor_table(&mut fig, &mut lg, plan);
+    Ok(fig)
+}
+
+/// The keys of the reach raster's classes 1–4 (class 0: outside the sleeve).
+pub(crate) const REACH_KEYS: [&str; 4] = ["sleeve", "descent_set", "reach_even", "reach_odd"];
+/// The keys of the obstacle classes 1–2.
+pub(crate) const OBSTACLE_KEYS: [&str; 2] = ["positive", "negative"];
+
+/// What each plot pixel shows: its hillshade grey (`None` off the DEM), its reach class
+/// (0 none, else 1 + the index in [`REACH_KEYS`]) and its obstacle class (0 none, else 1 + the
+/// index in [`OBSTACLE_KEYS`]; any obstacle cell in the pixel's footprint shows, so small ones
+/// do not vanish, positive first).
+pub(crate) struct Cells {
+    pub grey: Vec<Option<u8>>,
+    pub reach: Vec<u8>,
+    pub obstacle: Vec<u8>,
+}
+
+/// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes.
+pub(crate) fn cells(
+    terrain: &Terrain,
+    obstacles: &ObstacleMap,
+    raster: Option<&ReachRaster>,
+    view: &MapView,
+) -> Cells {
+    let t = terrain;
     let [cx, cy] = t.cell_m();
-    let (ml, mt, _, _) = MARGIN;
-    let map = scene.obstacles;
-    let raster = &plan.reach_raster;
-    let [rc0, rr0, rcols, rrows] = raster.window;
     let class_at = |c: usize, r: usize| {
+        let Some(raster) = raster else { return 0 };
+        let [rc0, rr0, rcols, rrows] = raster.window;
         if c >= rc0 && r >= rr0 && c < rc0 + rcols && r < rr0 + rrows {
-            raster.classes[(r - rr0) * rcols + (c - rc0)]
+            match raster
+                .classes
+                .get((r - rr0) * rcols + (c - rc0))
+                .copied()
+                .unwrap_or(ReachRaster::OUTSIDE)
+            {
+                ReachRaster::OUTSIDE => 0,
+                ReachRaster::SLEEVE => 1,
+                ReachRaster::DESCENT => 2,
+                cl if (cl - ReachRaster::ASCENT).is_multiple_of(2) => 3,
+                _ => 4,
+            }
         } else {
-            ReachRaster::OUTSIDE
+            0
         }
     };
-    let foot = (0.5 / scale / cx.min(cy)).ceil() as i64;
-    for py in 0..ph {
-        for px in 0..pw {
-            let m = cv.metres(px + ml, py + mt);
-            let Some((c, r)) = t.cell_of(m) else { continue };
-            let (c, r) = (c as i64, r as i64);
-            let z = |dc: i64, dr: i64| {
-                let cc = (c + dc).clamp(0, t.width() as i64 - 1) as usize;
-                let rr = (r + dr).clamp(0, t.height() as i64 - 1) as usize;
-                t.cell_height(cc, rr)
+    let grey = chart::hillshade(t, view);
+    let n = view.pw * view.ph;
+    let (mut reach, mut obstacle) = (vec![0u8; n], vec![0u8; n]);
+    let foot = (0.5 / view.scale / cx.min(cy)).ceil() as i64;
+    for j in 0..view.ph {
+        for i in 0..view.pw {
+            let k = j * view.pw + i;
+            let Some((c, r)) = t.cell_of(view.metres(i, j)) else {
+                continue;
             };
-            let gx = (z(1, 0) - z(-1, 0)) / (2.0 * cx);
-            let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - t.slope_rad(r as usize).tan();
-            // Lambert shading of the relief, light from the upper left at 45° elevation.
-            let n = [-gx, -gy, 1.0];
-            let len = (n[0] * n[0] + n[1] * n[1] + 1.0).sqrt();
-            let l = [-0.5, -0.5, std::f64::consts::FRAC_1_SQRT_2];
-            let shade = ((n[0] * l[0] + n[1] * l[1] + n[2] * l[2]) / len).clamp(0.0, 1.0);
-            let g = (70.0 + 170.0 * shade) as u8;
-            let (x, y) = ((px + ml) as i64, (py + mt) as i64);
-            cv.set(x, y, [g, g, g]);
-            let class = class_at(c as usize, r as usize);
-            match class {
-                ReachRaster::OUTSIDE => {}
-                ReachRaster::SLEEVE => cv.blend(x, y, UNSAFE, 0.55),
-                ReachRaster::DESCENT => cv.blend(x, y, DESCENT, 0.6),
-                c if (c - ReachRaster::ASCENT).is_multiple_of(2) => cv.blend(x, y, ASCENT, 0.6),
-                _ => cv.blend(x, y, ASCENT_ALT, 0.6),
-            }
-            // Any obstacle cell in the pixel's footprint shows (small ones must not vanish).
-            let mut ob = None;
+            reach[k] = class_at(c, r);
+            let (c, r) = (c as i64, r as i64);
             'foot: for dr in -foot..=foot {
                 for dc in -foot..=foot {
                     let (cc, rr) = (c + dc, r + dr);
                     if cc < 0 || rr < 0 {
                         continue;
                     }
-                    let id = map.label(cc as usize, rr as usize).unwrap_or(0);
-                    if let Some(o) = map.obstacle(id) {
-                        ob = Some(o.class);
+                    let id = obstacles.label(cc as usize, rr as usize).unwrap_or(0);
+                    if let Some(o) = obstacles.obstacle(id) {
+                        obstacle[k] = match o.class {
+                            ObstacleClass::Positive => 1,
+                            ObstacleClass::Negative => 2,
+                        };
                         if o.class == ObstacleClass::Positive {
                             break 'foot;
                         }
                     }
                 }
             }
-            match ob {
-                Some(ObstacleClass::Positive) => cv.blend(x, y, POSITIVE, 0.85),
-                Some(ObstacleClass::Negative) => cv.blend(x, y, NEGATIVE, 0.85),
-                None => {}
-            }
         }
+    }
+    Cells {
+        grey,
+        reach,
+        obstacle,
     }
 }
 
-/// The plan over the cells: the sleeve's border, the taut tether, the descent and the ascent,
-/// the intermediate anchors (labelled), the anchor and the goal.
-fn draw_plan(cv: &mut Canvas, plan: &Plan, scale: f64) {
-    // The sleeve's border.
+/// The terrain's hillshade, the reachable sets and the obstacles as one raster over the plot;
+/// returns the layers it shows.
+fn paint_cells(
+    fig: &mut Figure,
+    scene: &PlanScene<'_>,
+    plan: &Plan,
+    view: &MapView,
+) -> Vec<&'static str> {
+    let cl = cells(
+        scene.terrain,
+        scene.obstacles,
+        Some(&plan.reach_raster),
+        view,
+    );
+    let reach = REACH_KEYS.map(palette::layer);
+    let obst = OBSTACLE_KEYS.map(palette::layer);
+    let mut seen_r = [false; 4];
+    let mut seen_o = [false; 2];
+    let mut rgb = vec![255u8; 3 * view.pw * view.ph];
+    for (k, g) in cl.grey.iter().enumerate() {
+        let Some(g) = *g else { continue };
+        let px = &mut rgb[3 * k..3 * k + 3];
+        px.copy_from_slice(&[g, g, g]);
+        if let Some(r) = cl.reach[k].checked_sub(1) {
+            let l = reach[r as usize];
+            chart::blend(px, l.rgb, l.alpha);
+            seen_r[r as usize] = true;
+        }
+        if let Some(o) = cl.obstacle[k].checked_sub(1) {
+            let l = obst[o as usize];
+            chart::blend(px, l.rgb, l.alpha);
+            seen_o[o as usize] = true;
+        }
+    }
+    fig.layer(Some("terrain"));
+    fig.raster(view.left, view.top, view.pw, view.ph, rgb);
+    // The raster is one operation; the classes it shows are layers drawn all the same.
+    let mut drawn = Vec::new();
+    for (key, s) in OBSTACLE_KEYS
+        .into_iter()
+        .zip(seen_o)
+        .chain(REACH_KEYS.into_iter().zip(seen_r))
+    {
+        if s {
+            fig.mark_drawn(key);
+            drawn.push(key);
+        }
+    }
+    drawn
+}
+
+/// The tension range the descent's colours span, N (`None` without tensions).
+fn tension_range(plan: &Plan) -> Option<(f64, f64)> {
+    let ts: Vec<f64> = plan.descent.iter().filter_map(|w| w.tension_n).collect();
+    let lo = ts.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = ts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (lo.is_finite() && hi.is_finite()).then_some((lo, hi.max(lo + 1e-9)))
+}
+
+/// Where the ramp puts tension `t` within `(lo, hi)`.
+pub(crate) fn ramp_at(t: f64, (lo, hi): (f64, f64)) -> f64 {
+    (t - lo) / (hi - lo)
+}
+
+/// The plan over the cells: the sleeve's border, the taut tether, the descent (its segments
+/// coloured by the rover's tension, over a dark casing) and the ascent dashed over its
+/// middle, the intermediate anchors (labelled; coinciding ones fanned out), the anchor and
+/// the goal. Returns the tension range of the colours.
+fn draw_plan(fig: &mut Figure, plan: &Plan, view: &MapView) -> Option<(f64, f64)> {
+    fig.layer(Some("sleeve_border"));
+    let border = palette::layer("sleeve_border");
+    let mut edges = std::collections::HashMap::new();
     for tri in &plan.sleeve_triangles {
         for k in 0..3 {
             let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            let shared = plan
-                .sleeve_triangles
-                .iter()
-                .any(|u| !std::ptr::eq(u, tri) && u.contains(&a) && u.contains(&b));
-            if !shared {
-                cv.line(a, b, [170, 140, 0], 1, 0);
-            }
+            let key = if (a[0], a[1]) < (b[0], b[1]) {
+                (
+                    a[0].to_bits(),
+                    a[1].to_bits(),
+                    b[0].to_bits(),
+                    b[1].to_bits(),
+                )
+            } else {
+                (
+                    b[0].to_bits(),
+                    b[1].to_bits(),
+                    a[0].to_bits(),
+                    a[1].to_bits(),
+                )
+            };
+            edges.entry(key).or_insert((a, b, 0)).2 += 1;
         }
     }
-    let thick = (2.5 + scale).round().clamp(3.0, 6.0) as i64;
-    let path = |cv: &mut Canvas, pts: Vec<[f64; 2]>, c: Rgb, th: i64, dash: usize| {
-        for s in pts.windows(2) {
-            cv.line(s[0], s[1], c, th, dash);
-        }
-    };
-    path(cv, plan.shp.clone(), SHP, 1, 6);
-    path(
-        cv,
-        plan.descent.iter().map(|w| w.point).collect(),
-        DESCENT_PATH,
-        thick,
-        0,
+    let mut outer: Vec<_> = edges.into_values().filter(|e| e.2 == 1).collect();
+    outer.sort_by(|p, q| p.0.partial_cmp(&q.0).unwrap_or(std::cmp::Ordering::Equal));
+    for (a, b, _) in outer {
+        fig.stroke(
+            vec![view.px(a), view.px(b)],
+            border.rgb,
+            border.width_px,
+            None,
+        );
+    }
+    let shp = palette::layer("shp");
+    fig.layer(Some("shp"));
+    fig.stroke(
+        plan.shp.iter().map(|&p| view.px(p)).collect(),
+        shp.rgb,
+        shp.width_px,
+        shp.dash_px,
     );
-    path(
-        cv,
-        plan.ascent.iter().map(|w| w.point).collect(),
-        ASCENT_PATH,
-        (thick - 1).max(1),
-        8,
+    let range = tension_range(plan);
+    let d = palette::layer("descent");
+    fig.layer(Some("descent"));
+    let pts: Vec<[f64; 2]> = plan.descent.iter().map(|w| view.px(w.point)).collect();
+    fig.stroke(pts.clone(), INK, d.width_px + 2.0, None);
+    for (k, s) in pts.windows(2).enumerate() {
+        let t = plan.descent[k].tension_n.or(plan.descent[k + 1].tension_n);
+        let c = match (t, range) {
+            (Some(t), Some(r)) => palette::ramp(ramp_at(t, r)),
+            _ => palette::ramp(0.0),
+        };
+        fig.stroke(s.to_vec(), c, d.width_px, None);
+    }
+    let a = palette::layer("ascent");
+    fig.layer(Some("ascent"));
+    fig.stroke(
+        plan.ascent.iter().map(|w| view.px(w.point)).collect(),
+        a.rgb,
+        a.width_px,
+        a.dash_px,
     );
-    // Consecutive anchors closer on the picture than a label's height (two corners of one
-    // obstacle a metre apart) share one label, "a4-a5", instead of printing over each other.
+    // Anchors: clusters of consecutive anchors closer than CLUSTER_PX on the page are fanned
+    // out to the right of their point, each with a leader line and its own label.
     let anchors = &plan.intermediate_anchors;
+    let inter = palette::layer("intermediate");
+    if !anchors.is_empty() {
+        fig.layer(Some("intermediate"));
+    }
     let mut j = 0;
     while j < anchors.len() {
-        let q = cv.px(anchors[j].point);
+        let q = view.px(anchors[j].point);
         let mut last = j;
         while last + 1 < anchors.len() {
-            let r = cv.px(anchors[last + 1].point);
-            if (r[0] - q[0]).hypot(r[1] - q[1]) >= 16.0 {
+            let r = view.px(anchors[last + 1].point);
+            if (r[0] - q[0]).hypot(r[1] - q[1]) >= CLUSTER_PX {
                 break;
             }
             last += 1;
         }
-        for a in &anchors[j..=last] {
-            cv.dot(a.point, 5, WAYPOINT_ANCHOR);
+        let n = last - j + 1;
+        for (k, a) in anchors[j..=last].iter().enumerate() {
+            let p = view.px(a.point);
+            let label = format!("a{} {:.0}°", j + k + 1, a.wrap_deg);
+            if n == 1 {
+                fig.circle(p, 5.5, inter.rgb, INK);
+                fig.text([p[0] + 9.0, p[1] + 5.0], &label, TEXT_PX, INK, Align::Start);
+            } else {
+                // Fanned: the k-th of n at 26 px right, spread 16 px apart vertically.
+                let off = [26.0, 16.0 * (k as f64 - 0.5 * (n - 1) as f64)];
+                let m = [p[0] + off[0], p[1] + off[1]];
+                fig.stroke(vec![p, m], INK, 1.0, None);
+                fig.circle(p, 2.0, INK, INK);
+                fig.circle(m, 5.5, inter.rgb, INK);
+                fig.text(
+                    [m[0] + 9.0, m[1] + 5.0],
+                    &format!("{label} ({:.1} m)", dist(a.point, anchors[j].point)),
+                    SMALL_PX,
+                    INK,
+                    Align::Start,
+                );
+            }
         }
-        let label = if last == j {
-            format!("a{}", j + 1)
-        } else {
-            format!("a{}-a{}", j + 1, last + 1)
-        };
-        cv.text(q[0] as i64 + 8, q[1] as i64 - 8, &label, INK, 2);
         j = last + 1;
     }
-    cv.diamond(plan.anchor, 9, ANCHOR);
-    cv.diamond(plan.goal, 9, GOAL);
+    fig.layer(Some("anchor"));
+    fig.diamond(view.px(plan.anchor), 9.0, palette::layer("anchor").rgb, INK);
+    fig.layer(Some("goal"));
+    fig.diamond(view.px(plan.goal), 9.0, palette::layer("goal").rgb, INK);
+    range
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 /// The intermediate anchors' wrap angle, height above the ground around them and snag risk
-/// (see [`crate::PlanAnchor::snag_risk`]), one line each (the first 24).
-fn anchor_table(cv: &mut Canvas, x: i64, mut y: i64, plan: &Plan) {
+/// (see [`crate::PlanAnchor::snag_risk`]), one line each (the first 20).
+fn anchor_table(fig: &mut Figure, lg: &mut Legend, plan: &Plan) {
     if plan.intermediate_anchors.is_empty() {
         return;
     }
-    cv.text(x, y, "tether wraps", INK, 2);
-    y += 20;
-    cv.text(x, y, "angle, height h above the ground,", INK, 1);
-    y += 12;
-    cv.text(x, y, "snag risk = 2 sin(angle/2)(1 - h_snag/h)", INK, 1);
-    y += 16;
-    for (j, a) in plan.intermediate_anchors.iter().enumerate().take(24) {
+    lg.heading(fig, "tether wraps");
+    lg.note(fig, "wrap angle, height h above the ground,", SMALL_PX);
+    lg.note(fig, "snag risk = 2 sin(angle/2)(1 − h_snag/h)", SMALL_PX);
+    for (j, a) in plan.intermediate_anchors.iter().enumerate().take(20) {
         let h = a
             .height_above_plane_m
             .map_or_else(|| "h ?".to_owned(), |h| format!("h {h:.1} m"));
         let risk = a
             .snag_risk
             .map_or_else(|| "risk ?".to_owned(), |r| format!("risk {r:.2}"));
-        cv.text(
-            x,
-            y,
-            &format!("a{} {:.0} deg {h} {risk}", j + 1, a.wrap_deg),
-            INK,
-            1,
+        lg.note(
+            fig,
+            &format!(
+                "a{}  ({:.1}, {:.1})  {:.1}°  {h}  {risk}",
+                j + 1,
+                a.point[0],
+                a.point[1],
+                a.wrap_deg
+            ),
+            SMALL_PX,
         );
-        y += 12;
     }
-    if plan.intermediate_anchors.len() > 24 {
-        cv.text(x, y, "...", INK, 1);
+    if plan.intermediate_anchors.len() > 20 {
+        lg.note(fig, "...", SMALL_PX);
     }
 }
 
-/// The frame, ticks and labels in metres.
-fn axes(cv: &mut Canvas, pw: usize, ph: usize, x_lo: f64, y_lo: f64, span_x: f64, span_y: f64) {
-    let (ml, mt, _, _) = MARGIN;
-    let (l, t, r, b) = (ml as i64, mt as i64, (ml + pw) as i64, (mt + ph) as i64);
-    cv.line_px([l as f64, t as f64], [r as f64, t as f64], INK, 2, 0);
-    cv.line_px([l as f64, b as f64], [r as f64, b as f64], INK, 2, 0);
-    cv.line_px([l as f64, t as f64], [l as f64, b as f64], INK, 2, 0);
-    cv.line_px([r as f64, t as f64], [r as f64, b as f64], INK, 2, 0);
-    let sx = nice_step(span_x, 4.0);
-    let mut x = (x_lo / sx).ceil() * sx;
-    while x <= x_lo + span_x + 1e-9 {
-        let p = cv.px([x, y_lo]);
-        cv.line_px([p[0], b as f64], [p[0], b as f64 + 8.0], INK, 2, 0);
-        let label = format!("{x:.0}");
-        let w = Canvas::text_width(&label, 2);
-        cv.text(p[0] as i64 - w / 2, b + 12, &label, INK, 2);
-        x += sx;
-    }
-    let sy = nice_step(span_y, 8.0);
-    let mut y = (y_lo / sy).ceil() * sy;
-    while y <= y_lo + span_y + 1e-9 {
-        let p = cv.px([x_lo, y]);
-        cv.line_px([l as f64 - 8.0, p[1]], [l as f64, p[1]], INK, 2, 0);
-        let label = format!("{y:.0}");
-        let w = Canvas::text_width(&label, 2);
-        cv.text(l - 12 - w, p[1] as i64 - 8, &label, INK, 2);
-        y += sy;
-    }
-    let xt = "x across slope (m)";
-    cv.text(
-        i64::midpoint(l, r) - Canvas::text_width(xt, 2) / 2,
-        b + 40,
-        xt,
-        INK,
-        2,
-    );
-    cv.text(8, t - 24, "y down slope (m)", INK, 2);
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::{PlanParams, Planner};
+    use axel_terrain::Dem;
 
-/// A scale bar with its top-left corner at pixel (x, y), a nice length near a quarter of
-/// `span_x` metres.
-fn scale_bar(cv: &mut Canvas, x: i64, y: i64, span_x: f64) {
-    let len_m = nice_step(span_x, 4.0);
-    let len_px = (len_m * cv.scale).round() as i64;
-    let label = format!("{len_m:.0} m");
-    cv.text(x, y, &label, INK, 2);
-    let y = y + 22;
-    let half = x + len_px / 2;
-    cv.rect(x, y, half, y + 8, INK);
-    cv.rect(half, y, x + len_px, y + 8, [160, 160, 160]);
-    cv.line_px(
-        [x as f64, y as f64],
-        [(x + len_px) as f64, y as f64],
-        INK,
-        1,
-        0,
-    );
-    cv.line_px(
-        [x as f64, (y + 8) as f64],
-        [(x + len_px) as f64, (y + 8) as f64],
-        INK,
-        1,
-        0,
-    );
-}
-
-/// The legend and the plan's figures, right of the plot; returns the pixel row below them.
-fn legend(cv: &mut Canvas, scene: &PlanScene<'_>, plan: &Plan, pw: usize) -> i64 {
-    let (ml, mt, _, _) = MARGIN;
-    let x = (ml + pw + 24) as i64;
-    let mut y = mt as i64;
-    cv.text(x, y, "axel plan", INK, 3);
-    y += 40;
-    let swatch = |cv: &mut Canvas, y: i64, c: Rgb, label: &str| {
-        cv.rect(x, y, x + 28, y + 16, c);
-        cv.line_px([x as f64, y as f64], [(x + 28) as f64, y as f64], INK, 1, 0);
-        cv.line_px(
-            [x as f64, (y + 16) as f64],
-            [(x + 28) as f64, (y + 16) as f64],
-            INK,
-            1,
-            0,
-        );
-        cv.text(x + 38, y, label, INK, 2);
-    };
-    let entries: [(Rgb, &str); 7] = [
-        (POSITIVE, "positive obstacle"),
-        (NEGATIVE, "negative obstacle"),
-        (ASCENT, "reach set a0,a2.."),
-        (ASCENT_ALT, "reach set a1,a3.."),
-        (DESCENT, "descent safe set"),
-        (UNSAFE, "sleeve, not safe"),
-        ([150, 150, 150], "terrain relief"),
-    ];
-    for (c, label) in entries {
-        swatch(cv, y, c, label);
-        y += 26;
+    /// A 30° wall, 120 m × 170 m, with a 3 m block across the straight line from the anchor
+    /// to the goal, so the tether wraps it.
+    fn planner() -> Planner {
+        let t = 30f64.to_radians().tan();
+        let dem = Dem::from_fn(120, 170, 1.0, 1.0, |x, y| {
+            let block = (40.0..=62.0).contains(&x) && (70.0..=85.0).contains(&y);
+            -y * t + if block { 3.0 } else { 0.0 }
+        })
+        .unwrap();
+        Planner::new(&dem, PlanParams::default()).unwrap()
     }
-    let line = |cv: &mut Canvas, y: i64, c: Rgb, th: i64, dash: usize, label: &str| {
-        cv.line_px(
-            [x as f64, (y + 8) as f64],
-            [(x + 28) as f64, (y + 8) as f64],
-            c,
-            th,
-            dash,
+
+    fn scene(p: &Planner) -> PlanScene<'_> {
+        crate::io::plan_scene_named(p, "test wall (block)")
+    }
+
+    fn decode(png: &[u8]) -> (usize, usize, Vec<u8>) {
+        let dec = png::Decoder::new(std::io::Cursor::new(png));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        (info.width as usize, info.height as usize, buf)
+    }
+
+    #[test]
+    fn every_layer_drawn_is_named_in_the_legend_and_the_title_names_the_dem() {
+        let p = planner();
+        let plan = p.plan([60.0, 3.0], [55.0, 160.0]).unwrap();
+        assert!(
+            !plan.intermediate_anchors.is_empty(),
+            "the block is wrapped"
         );
-        cv.text(x + 38, y, label, INK, 2);
-    };
-    line(cv, y, DESCENT_PATH, 4, 0, "descent path");
-    y += 26;
-    line(cv, y, ASCENT_PATH, 3, 8, "ascent path");
-    y += 26;
-    line(cv, y, SHP, 1, 6, "taut tether (SHP)");
-    y += 26;
-    line(cv, y, [170, 140, 0], 1, 0, "sleeve border");
-    y += 30;
-    let marker = |cv: &mut Canvas, y: i64, label: &str, kind: u8| {
-        let p = cv.metres((x + 14) as usize, (y + 8) as usize);
-        match kind {
-            0 => cv.diamond(p, 8, ANCHOR),
-            1 => cv.diamond(p, 8, GOAL),
-            _ => cv.dot(p, 5, WAYPOINT_ANCHOR),
+        let fig = plan_figure(&scene(&p), &plan, None).unwrap();
+        let drawn = fig.layers_drawn();
+        for key in [
+            "terrain", "positive", "descent", "ascent", "shp", "anchor", "goal",
+        ] {
+            assert!(drawn.contains(&key), "{key} not drawn: {drawn:?}");
         }
-        cv.text(x + 38, y, label, INK, 2);
-    };
-    marker(cv, y, "anchor a0", 0);
-    y += 28;
-    marker(cv, y, "goal", 1);
-    y += 28;
-    marker(cv, y, "intermediate aj", 2);
-    y += 44;
-    let facts = [
-        format!("mu = {:.2}", scene.controllability.mu()),
-        format!(
-            "test: {}",
-            match scene.controllability {
-                ControllabilityChoice::Coulomb { .. } => "Eq. 4.41",
-                ControllabilityChoice::QuasiStatic { .. } => "quasi-static",
-            }
-        ),
-        format!("sleeve rank {}", plan.sleeve_rank),
-        format!("anchors a1..a{}", plan.intermediate_anchors.len()),
-        format!("descent {:.0} m", plan.descent_length_m),
-        format!("ascent {:.0} m", plan.ascent_length_m),
-        format!("max tension {:.0} N", plan.max_tension_n),
-        format!("tether {:.0} m", scene.tether_length_m),
-    ];
-    for f in facts {
-        cv.text(x, y, &f, INK, 2);
-        y += 24;
+        for key in &drawn {
+            assert!(
+                fig.legend().contains(key),
+                "{key} drawn but not in the legend {:?}",
+                fig.legend()
+            );
+            assert_eq!(palette::layer(key).key, *key, "{key} is not in the palette");
+        }
+        let title = fig.title();
+        for want in ["test wall (block)", "(60, 3) m", "(55, 160) m", "μ = 0.30"] {
+            assert!(title.contains(want), "{want:?} not in the title {title:?}");
+        }
+        let svg = fig.svg().unwrap();
+        assert!(svg.contains(">axel plan on test wall (block)</text>"));
+        for key in ["descent", "ascent", "shp", "anchor", "goal"] {
+            assert!(svg.contains(&format!("id=\"layer-{key}\"")), "{key}");
+        }
     }
-    y
+
+    /// The descent (9 px, its tension's ramp colour) shows beside the ascent (3 px, dashed)
+    /// along the whole path: 3 px off the descent's centre line is inside its line (4.5 px
+    /// half-width, no anti-aliasing there), and the ascent, 3 px wide, can cover that pixel on
+    /// one side at most, so one side is the descent's colour exactly (at nine points in ten:
+    /// labels and the casing's joins take the rest); on the ascent's own centre line its
+    /// colour shows where its dashes are (10 px on, 6 off: 5/8 of the points, at least half).
+    #[test]
+    fn descent_and_ascent_pixels_both_show() {
+        let p = planner();
+        let plan = p.plan([60.0, 3.0], [55.0, 160.0]).unwrap();
+        let sc = scene(&p);
+        let fig = plan_figure(&sc, &plan, Some(4.0)).unwrap();
+        let (w, _, rgb) = decode(&fig.png().unwrap());
+        let view = plan_view(sc.terrain, (plan.anchor, plan.goal), Some(4.0)).unwrap();
+        let at = |q: [f64; 2]| {
+            let i = 3 * (q[1].floor() as usize * w + q[0].floor() as usize);
+            [rgb[i], rgb[i + 1], rgb[i + 2]]
+        };
+        let near = |a: [u8; 3], b: [u8; 3]| a.iter().zip(&b).all(|(x, y)| x.abs_diff(*y) <= 3);
+        let range = tension_range(&plan).unwrap();
+        let asc = palette::layer("ascent").rgb;
+        let (mut desc_ok, mut asc_ok, mut n) = (0, 0, 0);
+        let clear = |q: [f64; 2]| {
+            // Away from the markers and labels at the ends and the anchors.
+            let mut marks = vec![plan.anchor, plan.goal];
+            marks.extend(plan.intermediate_anchors.iter().map(|a| a.point));
+            marks.iter().all(|&m| {
+                let m = view.px(m);
+                (m[0] - q[0]).hypot(m[1] - q[1]) > 40.0
+            })
+        };
+        let colour = |k: usize| {
+            palette::ramp(ramp_at(
+                plan.descent[k.min(plan.descent.len() - 1)]
+                    .tension_n
+                    .unwrap(),
+                range,
+            ))
+        };
+        // Every 2 px along each segment of the descent.
+        for k in 0..plan.descent.len() - 1 {
+            let (a, b) = (
+                view.px(plan.descent[k].point),
+                view.px(plan.descent[k + 1].point),
+            );
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len = dx.hypot(dy);
+            let nrm = [-dy / len, dx / len];
+            let wants = [colour(k.saturating_sub(1)), colour(k), colour(k + 1)];
+            for step in 0..(len / 2.0) as usize {
+                let u = 2.0 * step as f64 / len;
+                let c = [a[0] + u * dx, a[1] + u * dy];
+                if !clear(c) {
+                    continue;
+                }
+                n += 1;
+                let side = |s: f64| at([c[0] + s * 3.0 * nrm[0], c[1] + s * 3.0 * nrm[1]]);
+                if [side(1.0), side(-1.0)]
+                    .iter()
+                    .any(|&px| wants.iter().any(|&w| near(px, w)))
+                {
+                    desc_ok += 1;
+                }
+            }
+        }
+        // Every 2 px along the ascent's own line: its colour where its dashes are.
+        let mut m = 0;
+        for s in plan.ascent.windows(2) {
+            let (a, b) = (view.px(s[0].point), view.px(s[1].point));
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            for step in 0..(dx.hypot(dy) / 2.0) as usize {
+                let u = 2.0 * step as f64 / dx.hypot(dy);
+                let c = [a[0] + u * dx, a[1] + u * dy];
+                if clear(c) {
+                    m += 1;
+                    if near(at(c), asc) {
+                        asc_ok += 1;
+                    }
+                }
+            }
+        }
+        assert!(n > 100, "{n} points checked");
+        assert!(desc_ok * 10 >= n * 9, "descent seen at {desc_ok} of {n}");
+        assert!(asc_ok * 2 >= m, "ascent seen at {asc_ok} of {m}");
+    }
 }
