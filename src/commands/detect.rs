@@ -13,7 +13,7 @@ use axel_terrain::{
     DemFileRows, DemRows, DetectionParams, DetectionStats, MemoryFit, NoLabels, ObstacleClass,
     PlaneParams, RowSource, StreamOptions, StreamedObstacles, detect_obstacles,
     detect_obstacles_streaming, detect_obstacles_streaming_to, write_labels,
-    write_obstacles_geojson, write_obstacles_png,
+    write_obstacles_geojson,
 };
 use clap::Args;
 use serde::Serialize;
@@ -50,7 +50,8 @@ pub struct DetectArgs {
     /// Write the obstacle outlines and their statistics as GeoJSON.
     #[arg(long)]
     pub geojson_out: Option<PathBuf>,
-    /// Write a picture like Fig. 4.16 (free dark, positive amber, negative blue) as PNG.
+    /// Write a picture like Fig. 4.16 (the whole wall and an inset of its first rows; classes,
+    /// legend, axes in metres, title) as PNG, or SVG where the name ends in .svg.
     #[arg(long)]
     pub png_out: Option<PathBuf>,
     /// Stream the DEM band by band (GeoTIFF or PDS3 files, or the embedded wall) instead of
@@ -74,6 +75,14 @@ pub struct DetectArgs {
     /// --window and the geographic options, with --dem.
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+/// The DEM's name for a picture's title.
+fn source_name(args: &DetectArgs) -> String {
+    match &args.dem {
+        Some(p) => p.display().to_string(),
+        None => format!("synthetic crater wall (seed {})", args.wall.seed),
+    }
 }
 
 /// Parses "a:b" into (a, b) metres.
@@ -175,7 +184,19 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         outputs.push(path.display().to_string());
     }
     if let Some(path) = &args.png_out {
-        write_obstacles_png(&map, None, path)
+        let title = format!("axel detect (Fig. 4.16) on {}", source_name(args));
+        let subtitle = format!(
+            "{} obstacles ({} positive, {} negative) · y {:.0} to {:.0} m · H_min {} m, H_max {} m, θ_max {}°",
+            map.len(),
+            map.positive_count(),
+            map.negative_count(),
+            dem.y_m(0),
+            dem.y_m(dem.height() - 1),
+            params.h_min_m,
+            params.h_max_m,
+            args.theta_max_deg
+        );
+        axel_plan::write_detection_figure(&map, &title, &subtitle, path)
             .with_context(|| format!("writing {}", path.display()))?;
         outputs.push(path.display().to_string());
     }

@@ -41,9 +41,10 @@ pub use axel_geom::{
 };
 pub use error::{FieldValue, PlanError, Result};
 pub use io::{
-    GeoJsonObstacle, PlanScene, ReportInput, geojson, obstacles_from_geojson, plan_geojson,
-    plan_html, plan_png, plan_scene, plan_scene_named, png_bytes, profile_png, profile_svg,
-    scene_png, scene_svg, sleeve_mesh, svg_string, write_plan_figures, write_plan_png, write_png,
+    GeoJsonObstacle, PlanScene, ReportInput, detection_png, detection_svg, geojson,
+    obstacles_from_geojson, plan_geojson, plan_html, plan_png, plan_scene, plan_scene_named,
+    png_bytes, profile_png, profile_svg, scene_png, scene_svg, sleeve_mesh, svg_string,
+    write_detection_figure, write_plan_figures, write_plan_png, write_png,
 };
 pub use model::{
     Failure, Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary,

@@ -101,12 +101,17 @@ impl MapView {
         fig.text([8.0, t - 10.0], y_name, TEXT_PX, INK, Align::Start);
     }
 
-    /// A scale bar (a nice length near a fifth of the plot's width) with its top-left at (x, y);
-    /// returns the pixel row below it.
+    /// A scale bar (the longest 1, 2 or 5 × 10ⁿ metres that fits 240 px) with its top-left at
+    /// (x, y); returns the pixel row below it.
     pub fn scale_bar(&self, fig: &mut Figure, x: f64, y: f64) -> f64 {
         fig.layer(None);
-        let span_x = self.pw as f64 / self.scale;
-        let len_m = nice_step(span_x, 4.0);
+        let max_m = 240.0 / self.scale;
+        let p = 10f64.powf(max_m.log10().floor());
+        let len_m = [5.0, 2.0, 1.0]
+            .into_iter()
+            .map(|k| k * p)
+            .find(|&l| l <= max_m)
+            .unwrap_or(p);
         let len_px = len_m * self.scale;
         fig.text(
             [x, y + TEXT_PX],
@@ -178,6 +183,23 @@ impl Legend {
     /// An area swatch in `key`'s colour (at its opacity over mid grey, as drawn).
     pub fn area(&mut self, fig: &mut Figure, key: &'static str, text: Option<&str>) {
         let l = palette::layer(key);
+        self.area_rgb(fig, key, l.rgb, l.alpha, text.unwrap_or(l.label));
+    }
+
+    /// An area swatch of `key` in a colour of its own (a sleeve of one rank).
+    pub fn area_rgb(
+        &mut self,
+        fig: &mut Figure,
+        key: &'static str,
+        rgb: Rgb,
+        alpha: f64,
+        text: &str,
+    ) {
+        let l = palette::Layer {
+            rgb,
+            alpha,
+            ..palette::layer(key)
+        };
         fig.layer(None);
         fig.legend_names(key);
         let (x, y) = (self.x, self.y + 4.0);
@@ -199,21 +221,41 @@ impl Legend {
             0.8,
             None,
         );
-        self.label(fig, text.unwrap_or(l.label));
+        self.label(fig, text);
         self.y += Self::ROW;
     }
 
     /// A line sample in `key`'s style (or `rgb` where given).
     pub fn line(&mut self, fig: &mut Figure, key: &'static str, rgb: Option<Rgb>, text: &str) {
         let l = palette::layer(key);
+        self.line_styled(
+            fig,
+            key,
+            rgb.unwrap_or(l.rgb),
+            l.width_px.min(8.0),
+            l.dash_px,
+            text,
+        );
+    }
+
+    /// A line sample of `key` in the style given.
+    pub fn line_styled(
+        &mut self,
+        fig: &mut Figure,
+        key: &'static str,
+        rgb: Rgb,
+        width: f64,
+        dash: Option<[f64; 2]>,
+        text: &str,
+    ) {
         fig.layer(None);
         fig.legend_names(key);
         let y = self.y + 12.0;
         fig.stroke(
             vec![[self.x + 2.0, y], [self.x + 30.0, y]],
-            rgb.unwrap_or(l.rgb),
-            l.width_px.min(8.0),
-            l.dash_px.map(|d| [d[0] * 0.6, d[1] * 0.6]),
+            rgb,
+            width,
+            dash.map(|d| [d[0] * 0.6, d[1] * 0.6]),
         );
         self.label(fig, text);
         self.y += Self::ROW;

@@ -8,6 +8,7 @@
 //! tiny-skia, ab_glyph, dejavu, png, base64, serde_json, the files named by the caller.
 
 mod chart;
+mod detect_png;
 mod figure;
 mod output;
 pub mod palette;
@@ -19,6 +20,7 @@ mod profile;
 mod replan_geojson;
 mod report_html;
 
+pub use detect_png::{detection_png, detection_svg, write_detection_figure};
 pub use output::{geojson, png_bytes, sleeve_mesh, svg_string, write_png};
 pub use plan_files::{plan_png, plan_scene, plan_scene_named, write_plan_figures, write_plan_png};
 pub use plan_geojson::plan_geojson;

@@ -241,22 +241,27 @@ fn sleeves_figure(
     if draw_edges {
         lg.line(&mut fig, "btm_edges", Some([150, 150, 170]), "BTM edges");
     }
-    if !sleeves.is_empty() {
-        lg.area(&mut fig, "sleeve", Some("sleeve (its rank's colour)"));
-    }
-    if !shps.is_empty() {
-        fig.legend_names("shp");
-    }
     for (rank, s) in sleeves.iter().enumerate().take(24) {
-        lg.line(
+        lg.area_rgb(
             &mut fig,
-            "shp",
-            Some(palette::corridor_colour(rank)),
-            &format!("rank {rank}: SHP {:.1} m", s.shp_length_m),
+            "sleeve",
+            palette::corridor_colour(rank),
+            0.45,
+            &format!("sleeve rank {rank}: SHP {:.1} m", s.shp_length_m),
         );
     }
     if sleeves.len() > 24 {
         lg.note(&mut fig, "...", SMALL_PX);
+    }
+    if !shps.is_empty() {
+        lg.line_styled(
+            &mut fig,
+            "shp",
+            INK,
+            3.0,
+            None,
+            "its SHP (taut tether), in its colour",
+        );
     }
     if !shps.is_empty() {
         lg.marker(&mut fig, "intermediate", false, "intermediate anchor");
@@ -343,7 +348,7 @@ mod tests {
         }
         let svg = super::svg_string(&btm, &sleeves, &shps, 4.0, false).unwrap();
         for rank in 0..sleeves.len() {
-            assert!(svg.contains(&format!("rank {rank}: SHP")), "{svg}");
+            assert!(svg.contains(&format!("sleeve rank {rank}: SHP")), "{svg}");
         }
     }
 }
