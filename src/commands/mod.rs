@@ -11,6 +11,7 @@ mod main_job;
 mod output;
 mod plan;
 mod replan;
+mod report;
 mod rover_source;
 mod simulate;
 mod sleeves;
@@ -59,6 +60,9 @@ pub enum Command {
     /// Replan on the way down: the rover at --at on a plan's descent has seen new obstacles;
     /// continue in the laid tether's class or retreat along it (exit code 3 when neither).
     Replan(replan::ReplanArgs),
+    /// Rebuild the plan report (plan.html: map, layers, hover readout, profile) from a
+    /// plan.json or infeasible.json.
+    Report(report::ReportArgs),
 }
 
 /// Runs the parsed command line.
@@ -78,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
         Some(Command::Plan(plan)) => in_pool(|| plan::run(&plan, &out)),
         Some(Command::Replan(replan)) => in_pool(|| replan::run(&replan, &out)),
+        Some(Command::Report(report)) => in_pool(|| report::run(&report, &out)),
     }
 }
 
