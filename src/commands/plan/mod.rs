@@ -86,32 +86,34 @@ pub fn plan_on(
             let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
             std::fs::write(&gj_path, gj.to_string())
                 .with_context(|| format!("writing {}", gj_path.display()))?;
+            report.fill_from(&plan)?;
+            let names = [
+                "plan.png",
+                "plan.svg",
+                "profile.png",
+                "profile.svg",
+                "plan.html",
+            ];
+            for p in [&json_path, &gj_path] {
+                files.push(p.display().to_string());
+            }
+            files.extend(names.iter().map(|n| args.out.join(n).display().to_string()));
+            report.files.clone_from(&files);
+            report.stage_seconds = serde_json::json!({
+                "setup_s": setup_s,
+                "plan": plan.timings,
+            });
             let t_fig = Instant::now();
-            let figures = axel_plan::write_plan_figures(
+            axel_plan::write_plan_figures(
                 &args.out,
                 &planner,
                 &plan,
                 &report.source,
                 args.png_px_per_m,
+                Some(report_meta(&planner, &report)),
             )
             .with_context(|| format!("writing the plan's pictures into {}", args.out.display()))?;
-            let figures_s = t_fig.elapsed().as_secs_f64();
-            for p in [&json_path, &gj_path] {
-                files.push(p.display().to_string());
-            }
-            files.extend(figures.iter().map(|p| p.display().to_string()));
-            report.fill_from(&plan)?;
-            let t_html = Instant::now();
-            let html_path = args.out.join("plan.html");
-            files.push(html_path.display().to_string());
-            report.files.clone_from(&files);
-            write_report(&html_path, &planner, Some(&plan), None, &report)?;
-            report.stage_seconds = serde_json::json!({
-                "setup_s": setup_s,
-                "plan": plan.timings,
-                "figures_s": figures_s,
-                "report_html_s": t_html.elapsed().as_secs_f64(),
-            });
+            report.stage_seconds["figures_s"] = serde_json::json!(t_fig.elapsed().as_secs_f64());
             (Some(plan), None)
         }
         Err(PlanError::Infeasible(why)) => {
@@ -163,10 +165,7 @@ pub fn write_report(
     infeasibility: Option<&Infeasibility>,
     report: &PlanReport,
 ) -> anyhow::Result<()> {
-    let meta = serde_json::json!({
-        "run": report,
-        "options": planner.params(),
-    });
+    let meta = report_meta(planner, report);
     let html = axel_plan::plan_html(&axel_plan::ReportInput {
         plan,
         infeasibility,
@@ -176,6 +175,15 @@ pub fn write_report(
     })
     .context("building plan.html")?;
     std::fs::write(path, html).with_context(|| format!("writing {}", path.display()))
+}
+
+/// What the report shows as its options and provenance: the run's report and the planner's
+/// parameters.
+fn report_meta(planner: &Planner, report: &PlanReport) -> serde_json::Value {
+    serde_json::json!({
+        "run": report,
+        "options": planner.params(),
+    })
 }
 
 fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {

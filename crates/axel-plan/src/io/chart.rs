@@ -321,26 +321,30 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
     let t = terrain;
     let [cx, cy] = t.cell_m();
     let (w, h) = (t.width() as i64, t.height() as i64);
+    use rayon::prelude::*;
     let mut shade = vec![f64::NAN; view.pw * view.ph];
-    for j in 0..view.ph {
-        for i in 0..view.pw {
-            let Some((c, r)) = t.cell_of(view.metres(i, j)) else {
-                continue;
-            };
-            let (c, r) = (c as i64, r as i64);
-            let z = |dc: i64, dr: i64| {
-                t.cell_height(
-                    (c + dc).clamp(0, w - 1) as usize,
-                    (r + dr).clamp(0, h - 1) as usize,
-                )
-            };
-            let gx = (z(1, 0) - z(-1, 0)) / (2.0 * cx);
-            let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - t.slope_rad(r as usize).tan();
-            let len = (gx * gx + gy * gy + 1.0).sqrt();
-            let s = (0.5 * gx + 0.5 * gy + std::f64::consts::FRAC_1_SQRT_2) / len;
-            shade[j * view.pw + i] = if s.is_finite() { s } else { 0.5 };
-        }
-    }
+    shade
+        .par_chunks_mut(view.pw)
+        .enumerate()
+        .for_each(|(j, row)| {
+            for i in 0..view.pw {
+                let Some((c, r)) = t.cell_of(view.metres(i, j)) else {
+                    continue;
+                };
+                let (c, r) = (c as i64, r as i64);
+                let z = |dc: i64, dr: i64| {
+                    t.cell_height(
+                        (c + dc).clamp(0, w - 1) as usize,
+                        (r + dr).clamp(0, h - 1) as usize,
+                    )
+                };
+                let gx = (z(1, 0) - z(-1, 0)) / (2.0 * cx);
+                let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - t.slope_rad(r as usize).tan();
+                let len = (gx * gx + gy * gy + 1.0).sqrt();
+                let s = (0.5 * gx + 0.5 * gy + std::f64::consts::FRAC_1_SQRT_2) / len;
+                row[i] = if s.is_finite() { s } else { 0.5 };
+            }
+        });
     let mut sorted: Vec<f64> = shade.iter().copied().filter(|s| !s.is_nan()).collect();
     if sorted.is_empty() {
         return vec![None; shade.len()];

@@ -501,7 +501,10 @@ fn encode_png(w: usize, h: usize, rgb: &[u8]) -> Result<Vec<u8>> {
     let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Balanced);
+    // zlib level 1 with the Up filter: 40 ms for the main job's 2 Mpx picture, 10% larger than
+    // the default (350 ms); the main job has half a second in all.
+    enc.set_deflate_compression(png::DeflateCompression::Level(1));
+    enc.set_filter(png::Filter::Up);
     let mut wr = enc.write_header().map_err(io)?;
     wr.write_image_data(rgb).map_err(io)?;
     wr.finish().map_err(io)?;

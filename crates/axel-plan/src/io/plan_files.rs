@@ -3,13 +3,14 @@
 //! SVG, beside each other).
 //!
 //! Entry points: [`plan_png`], [`write_plan_png`], [`write_plan_figures`]. May touch:
-//! [`super::plan_png`], [`super::profile`], [`crate::planner`]'s `Planner` (read only), the
+//! [`super::plan_png`], [`super::profile`], [`super::report_html`], [`crate::planner`]'s `Planner` (read only), the
 //! files named by the caller.
 
 use std::path::{Path, PathBuf};
 
-use super::plan_png::{PlanScene, scene_png, scene_svg};
+use super::plan_png::{PlanScene, cells, plan_figure_on, plan_view, scene_png, scene_svg};
 use super::profile::{profile_png, profile_svg};
+use super::report_html::{ReportInput, plan_html_with};
 use crate::error::{PlanError, Result};
 use crate::model::Plan;
 use crate::planner::Planner;
@@ -62,16 +63,25 @@ pub fn write_plan_png(
 }
 
 /// Writes `plan.png`, `plan.svg`, `profile.png` and `profile.svg` into `dir`, the title naming
-/// the DEM `source`; returns the paths written.
+/// the DEM `source`, and with `report_meta` (the options and provenance it shows) the report
+/// `plan.html`, its map's rasters those of the picture (made once); returns the paths written.
 pub fn write_plan_figures(
     dir: &Path,
     planner: &Planner,
     plan: &Plan,
     source: &str,
     px_per_m: Option<f64>,
+    report_meta: Option<serde_json::Value>,
 ) -> Result<Vec<PathBuf>> {
     let scene = plan_scene_named(planner, source);
-    let fig = super::plan_png::plan_figure(&scene, plan, px_per_m)?;
+    let view = plan_view(scene.terrain, (plan.anchor, plan.goal), px_per_m)?;
+    let cl = cells(
+        scene.terrain,
+        scene.obstacles,
+        Some(&plan.reach_raster),
+        &view,
+    );
+    let fig = plan_figure_on(&scene, plan, &view, &cl)?;
     let mut out = Vec::new();
     let p = dir.join("plan.png");
     write(&p, &fig.png()?)?;
@@ -85,5 +95,20 @@ pub fn write_plan_figures(
     let p = dir.join("profile.svg");
     write(&p, profile_svg(plan, source)?.as_bytes())?;
     out.push(p);
+    if let Some(meta) = report_meta {
+        let p = dir.join("plan.html");
+        let html = plan_html_with(
+            &ReportInput {
+                plan: Some(plan),
+                infeasibility: None,
+                terrain: Some((scene.terrain, scene.obstacles)),
+                source,
+                meta,
+            },
+            Some((&view, &cl)),
+        )?;
+        write(&p, html.as_bytes())?;
+        out.push(p);
+    }
     Ok(out)
 }

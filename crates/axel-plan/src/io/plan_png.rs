@@ -119,13 +119,30 @@ pub(crate) fn plan_figure(
     px_per_m: Option<f64>,
 ) -> Result<Figure> {
     let view = plan_view(scene.terrain, (plan.anchor, plan.goal), px_per_m)?;
+    let cl = cells(
+        scene.terrain,
+        scene.obstacles,
+        Some(&plan.reach_raster),
+        &view,
+    );
+    plan_figure_on(scene, plan, &view, &cl)
+}
+
+/// The figure of `plan` over `scene` in `view`, its pixels' [`Cells`] given.
+pub(crate) fn plan_figure_on(
+    scene: &PlanScene<'_>,
+    plan: &Plan,
+    view: &MapView,
+    cl: &Cells,
+) -> Result<Figure> {
+    let view = *view;
     let (ml, mt, mr, mb) = MARGIN;
     let mut fig = Figure::new(
         view.pw + ml + mr,
         (view.ph + mt + mb).max(900),
         palette::BACKGROUND,
     );
-    let drawn = paint_cells(&mut fig, scene, plan, &view);
+    let drawn = paint_cells(&mut fig, cl, &view);
     let tension = draw_plan(&mut fig, plan, &view);
     view.axes(
         &mut fig,
@@ -237,14 +254,17 @@ pub(crate) struct Cells {
     pub obstacle: Vec<u8>,
 }
 
-/// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes.
+/// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes
+/// (rows of pixels in parallel).
 pub(crate) fn cells(
     terrain: &Terrain,
     obstacles: &ObstacleMap,
     raster: Option<&ReachRaster>,
     view: &MapView,
 ) -> Cells {
+    use rayon::prelude::*;
     let t = terrain;
+    let [ox, oy] = t.origin_m();
     let [cx, cy] = t.cell_m();
     let class_at = |c: usize, r: usize| {
         let Some(raster) = raster else { return 0 };
@@ -266,38 +286,51 @@ pub(crate) fn cells(
             0
         }
     };
+    // Each obstacle's class code, by label.
+    let code: Vec<u8> = std::iter::once(0)
+        .chain(obstacles.obstacles().iter().map(|o| match o.class {
+            ObstacleClass::Positive => 1,
+            ObstacleClass::Negative => 2,
+        }))
+        .collect();
     let grey = chart::hillshade(t, view);
     let n = view.pw * view.ph;
     let (mut reach, mut obstacle) = (vec![0u8; n], vec![0u8; n]);
-    let foot = (0.5 / view.scale / cx.min(cy)).ceil() as i64;
-    for j in 0..view.ph {
-        for i in 0..view.pw {
-            let k = j * view.pw + i;
-            let Some((c, r)) = t.cell_of(view.metres(i, j)) else {
-                continue;
-            };
-            reach[k] = class_at(c, r);
-            let (c, r) = (c as i64, r as i64);
-            'foot: for dr in -foot..=foot {
-                for dc in -foot..=foot {
-                    let (cc, rr) = (c + dc, r + dr);
-                    if cc < 0 || rr < 0 {
-                        continue;
-                    }
-                    let id = obstacles.label(cc as usize, rr as usize).unwrap_or(0);
-                    if let Some(o) = obstacles.obstacle(id) {
-                        obstacle[k] = match o.class {
-                            ObstacleClass::Positive => 1,
-                            ObstacleClass::Negative => 2,
-                        };
-                        if o.class == ObstacleClass::Positive {
-                            break 'foot;
+    let (w, h) = (t.width() as i64, t.height() as i64);
+    let half = 0.5 / view.scale;
+    reach
+        .par_chunks_mut(view.pw)
+        .zip(obstacle.par_chunks_mut(view.pw))
+        .enumerate()
+        .for_each(|(j, (reach_row, ob_row))| {
+            for i in 0..view.pw {
+                let m = view.metres(i, j);
+                let Some((c, r)) = t.cell_of(m) else {
+                    continue;
+                };
+                reach_row[i] = class_at(c, r);
+                // The cells under the pixel's footprint (at least its own).
+                let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
+                let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
+                let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
+                let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
+                let mut best = 0u8;
+                'foot: for rr in r0..=r1 {
+                    for cc in c0..=c1 {
+                        let id = obstacles.label(cc as usize, rr as usize).unwrap_or(0);
+                        match code.get(id as usize).copied().unwrap_or(0) {
+                            1 => {
+                                best = 1;
+                                break 'foot;
+                            }
+                            2 => best = 2,
+                            _ => {}
                         }
                     }
                 }
+                ob_row[i] = best;
             }
-        }
-    }
+        });
     Cells {
         grey,
         reach,
@@ -307,18 +340,7 @@ pub(crate) fn cells(
 
 /// The terrain's hillshade, the reachable sets and the obstacles as one raster over the plot;
 /// returns the layers it shows.
-fn paint_cells(
-    fig: &mut Figure,
-    scene: &PlanScene<'_>,
-    plan: &Plan,
-    view: &MapView,
-) -> Vec<&'static str> {
-    let cl = cells(
-        scene.terrain,
-        scene.obstacles,
-        Some(&plan.reach_raster),
-        view,
-    );
+fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&'static str> {
     let reach = REACH_KEYS.map(palette::layer);
     let obst = OBSTACLE_KEYS.map(palette::layer);
     let mut seen_r = [false; 4];

@@ -22,7 +22,7 @@ use serde_json::{Value, json};
 use super::chart::MapView;
 use super::figure::escape;
 use super::palette;
-use super::plan_png::{OBSTACLE_KEYS, REACH_KEYS, cells, plan_view};
+use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, plan_view};
 use super::profile::{PANELS, distances};
 use crate::error::{PlanError, Result};
 use crate::model::{Infeasibility, Plan, Waypoint};
@@ -58,6 +58,10 @@ fn encode(w: usize, h: usize, color: png::ColorType, data: &[u8]) -> Result<Stri
     let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
     enc.set_color(color);
     enc.set_depth(png::BitDepth::Eight);
+    // zlib level 1 with the Up filter: 40 ms for the main job's 2 Mpx picture, 10% larger than
+    // the default (350 ms); the main job has half a second in all.
+    enc.set_deflate_compression(png::DeflateCompression::Level(1));
+    enc.set_filter(png::Filter::Up);
     let mut wr = enc.write_header().map_err(io)?;
     wr.write_image_data(data).map_err(io)?;
     wr.finish().map_err(io)?;
@@ -67,13 +71,13 @@ fn encode(w: usize, h: usize, color: png::ColorType, data: &[u8]) -> Result<Stri
     ))
 }
 
-/// The rasters of the map: the hillshade (grey), then one RGBA image per class layer drawn.
-fn rasters(
+/// The view and cells of the map's rasters (at most [`MAX_RASTER_PX`] a side).
+fn raster_cells(
     terrain: &Terrain,
     obstacles: &ObstacleMap,
     plan: Option<&Plan>,
     ends: ([f64; 2], [f64; 2]),
-) -> Result<Value> {
+) -> Result<(MapView, Cells)> {
     let view0 = plan_view(terrain, ends, None)?;
     let longest = view0.pw.max(view0.ph) as f64;
     let view = plan_view(
@@ -81,6 +85,12 @@ fn rasters(
         ends,
         Some(view0.scale * (MAX_RASTER_PX / longest).min(1.0)),
     )?;
+    let cl = cells(terrain, obstacles, plan.map(|p| &p.reach_raster), &view);
+    Ok((view, cl))
+}
+
+/// The rasters of the map: the hillshade (grey), then one RGBA image per class layer drawn.
+fn rasters(view: &MapView, cl: &Cells) -> Result<Value> {
     let MapView {
         x0,
         y0,
@@ -88,8 +98,7 @@ fn rasters(
         pw,
         ph,
         ..
-    } = view;
-    let cl = cells(terrain, obstacles, plan.map(|p| &p.reach_raster), &view);
+    } = *view;
     let grey: Vec<u8> = cl.grey.iter().map(|g| g.unwrap_or(255)).collect();
     let mut images =
         vec![json!({"key": "terrain", "src": encode(pw, ph, png::ColorType::Grayscale, &grey)?})];
@@ -195,8 +204,8 @@ fn sleeve_border(plan: &Plan) -> Vec<[[f64; 2]; 2]> {
     out
 }
 
-/// The data the viewer reads.
-fn data(input: &ReportInput<'_>) -> Result<Value> {
+/// The data the viewer reads (the map's rasters from `cells` where given).
+fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -> Result<Value> {
     let ends = match (input.plan, input.infeasibility) {
         (Some(p), _) => (p.anchor, p.goal),
         (None, Some(i)) => (i.anchor, i.goal),
@@ -208,9 +217,13 @@ fn data(input: &ReportInput<'_>) -> Result<Value> {
             });
         }
     };
-    let terrain = match input.terrain {
-        Some((t, o)) => rasters(t, o, input.plan, ends)?,
-        None => Value::Null,
+    let terrain = match (cells, input.terrain) {
+        (Some((v, c)), _) => rasters(v, c)?,
+        (None, Some((t, o))) => {
+            let (v, c) = raster_cells(t, o, input.plan, ends)?;
+            rasters(&v, &c)?
+        }
+        (None, None) => Value::Null,
     };
     let panels: Vec<Value> = PANELS
         .iter()
@@ -253,7 +266,16 @@ fn data(input: &ReportInput<'_>) -> Result<Value> {
 
 /// The report as one HTML document.
 pub fn plan_html(input: &ReportInput<'_>) -> Result<String> {
-    let data = data(input)?;
+    plan_html_with(input, None)
+}
+
+/// [`plan_html`] with the map's rasters from a view and cells already made (the plan's
+/// picture's).
+pub(crate) fn plan_html_with(
+    input: &ReportInput<'_>,
+    cells: Option<(&MapView, &Cells)>,
+) -> Result<String> {
+    let data = data(input, cells)?;
     // `</` inside the JSON would end the script element early.
     let json = data.to_string().replace("</", "<\\/");
     let title = match input.plan {
