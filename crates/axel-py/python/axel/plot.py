@@ -56,7 +56,7 @@ def _frame(ax: Any, title: str) -> None:
     ax.set_aspect("equal")
     if not ax.yaxis_inverted():
         ax.invert_yaxis()
-    ax.set_title(title)
+    ax.set_title(title, fontsize="medium", loc="left")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize="small", borderaxespad=0.0)
 
 
@@ -148,7 +148,9 @@ def plan(
     lc = LineCollection(segs, cmap=_ramp(), linewidths=4.0, capstyle="round")
     lc.set_array(np.nan_to_num(t[:-1], nan=float(np.nanmin(t)) if np.isfinite(t).any() else 0.0))
     ax.add_collection(lc)
-    ax.figure.colorbar(lc, ax=ax, label="tension at the rover on the descent [N]", shrink=0.6, pad=0.02)
+    # The colour bar right of the axes, below the legend (which is at their upper right).
+    cax = ax.inset_axes((1.04, 0.0, 0.04, 0.45))
+    ax.figure.colorbar(lc, cax=cax, label="rover tension, descent [N]")
     ax.plot(
         p.ascent[:, 0],
         p.ascent[:, 1],
@@ -169,7 +171,7 @@ def plan(
     mu_text = f", μ = {mu:.2f}" if mu is not None else ""
     _frame(
         ax,
-        f"plan{where}: anchor ({a[0]:.0f}, {a[1]:.0f}) m → goal ({g[0]:.0f}, {g[1]:.0f}) m{mu_text}\n"
+        f"plan{where}\nanchor ({a[0]:.0f}, {a[1]:.0f}) m → goal ({g[0]:.0f}, {g[1]:.0f}) m{mu_text}\n"
         f"descent {p.descent_length_m:.0f} m, ascent {p.ascent_length_m:.0f} m, "
         f"max tension {p.max_tension_n:.0f} N",
     )
