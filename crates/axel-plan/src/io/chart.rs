@@ -318,16 +318,16 @@ impl Legend {
 /// from the upper left at 45°, its grey ramp stretched to the 1st–99th percentile of the
 /// shades shown (so the shown area's relief uses the whole ramp).
 pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
+    use rayon::prelude::*;
     let t = terrain;
     let [cx, cy] = t.cell_m();
     let (w, h) = (t.width() as i64, t.height() as i64);
-    use rayon::prelude::*;
     let mut shade = vec![f64::NAN; view.pw * view.ph];
     shade
         .par_chunks_mut(view.pw)
         .enumerate()
         .for_each(|(j, row)| {
-            for i in 0..view.pw {
+            for (i, out) in row.iter_mut().enumerate() {
                 let Some((c, r)) = t.cell_of(view.metres(i, j)) else {
                     continue;
                 };
@@ -342,7 +342,7 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
                 let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - t.slope_rad(r as usize).tan();
                 let len = (gx * gx + gy * gy + 1.0).sqrt();
                 let s = (0.5 * gx + 0.5 * gy + std::f64::consts::FRAC_1_SQRT_2) / len;
-                row[i] = if s.is_finite() { s } else { 0.5 };
+                *out = if s.is_finite() { s } else { 0.5 };
             }
         });
     let mut sorted: Vec<f64> = shade.iter().copied().filter(|s| !s.is_nan()).collect();

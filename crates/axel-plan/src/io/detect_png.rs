@@ -229,7 +229,7 @@ mod tests {
                 }
         })
         .unwrap();
-        let model = TerrainModel::new(&dem, PlaneParams::default()).unwrap();
+        let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
         let map = detect_obstacles(&dem, &model, &DetectionParams::default()).unwrap();
         let fig = super::detection_figure(&map, "t", "s").unwrap();
         for key in fig.layers_drawn() {

@@ -483,7 +483,7 @@ fn draw_text(pm: &mut Pixmap, at: [f64; 2], s: &str, size: f64, rgb: Rgb, align:
                 return;
             }
             let i = 4 * (py * pw + px) as usize;
-            let a = f32::from(cov.clamp(0.0, 1.0));
+            let a = cov.clamp(0.0, 1.0);
             for k in 0..3 {
                 let d = f32::from(data[i + k]);
                 data[i + k] = (d + a * (f32::from(rgb[k]) - d)).round() as u8;

@@ -81,7 +81,7 @@ pub fn write_plan_figures(
         Some(&plan.reach_raster),
         &view,
     );
-    let fig = plan_figure_on(&scene, plan, &view, &cl)?;
+    let fig = plan_figure_on(&scene, plan, &view, &cl);
     let mut out = Vec::new();
     let p = dir.join("plan.png");
     write(&p, &fig.png()?)?;

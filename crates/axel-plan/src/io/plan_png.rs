@@ -125,7 +125,7 @@ pub(crate) fn plan_figure(
         Some(&plan.reach_raster),
         &view,
     );
-    plan_figure_on(scene, plan, &view, &cl)
+    Ok(plan_figure_on(scene, plan, &view, &cl))
 }
 
 /// The figure of `plan` over `scene` in `view`, its pixels' [`Cells`] given.
@@ -134,7 +134,7 @@ pub(crate) fn plan_figure_on(
     plan: &Plan,
     view: &MapView,
     cl: &Cells,
-) -> Result<Figure> {
+) -> Figure {
     let view = *view;
     let (ml, mt, mr, mb) = MARGIN;
     let mut fig = Figure::new(
@@ -236,7 +236,7 @@ pub(crate) fn plan_figure_on(
     }
     lg.gap(8.0);
     anchor_table(&mut fig, &mut lg, plan);
-    Ok(fig)
+    fig
 }
 
 /// The keys of the reach raster's classes 1–4 (class 0: outside the sleeve).
