@@ -8,7 +8,7 @@ mod common;
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use common::axel;
+use common::{axel, json};
 
 const LAYOUT: &str = include_str!("../docs/foxglove/axel-layout.json");
 

@@ -208,12 +208,32 @@ def test_plots_draw_plans_and_obstacles_in_metres(wall, tmp_path):
     matplotlib.use("Agg")
     found = axel.detect_obstacles(wall)
     p = axel.Planner(wall).plan(*PAIRS[0])
-    ax = axel.plot.plan(p, dem=wall, obstacles=found)
+    ax = axel.plot.plan(p, dem=wall, obstacles=found, mu=0.3, source="the test wall")
+    assert "μ = 0.30" in ax.get_title(loc="left") and "the test wall" in ax.get_title(loc="left")
+    # The hillshade covers the shown area only (a cell's margin), not the whole DEM, and its
+    # greys span the palette's ramp there.
+    (image,) = ax.get_images()
+    x0, x1, y1, y0 = image.get_extent()
+    (ax0, ax1), (ay1, ay0) = ax.get_xlim(), ax.get_ylim()
+    cell = max(wall.cell_x_m, wall.cell_y_m)
+    assert x0 >= min(ax0, ax1) - 1.5 * cell and x1 <= max(ax0, ax1) + 1.5 * cell
+    assert y0 >= min(ay0, ay1) - 1.5 * cell and y1 <= max(ay0, ay1) + 1.5 * cell
+    grey = np.asarray(image.get_array())
+    g0, g1 = axel.plot.PALETTE["hillshade_grey"]
+    assert abs(grey.min() - g0 / 255) < 0.01 and abs(grey.max() - g1 / 255) < 0.01
+    # The obstacles and the ascent in the palette's colours (the CLI's pictures' colours).
+    from matplotlib.colors import to_hex
+
+    faces = {to_hex(patch.get_facecolor(), keep_alpha=False) for patch in ax.patches}
+    layers = axel.plot.PALETTE["layers"]
+    assert faces <= {layers["positive"]["color"], layers["negative"]["color"]}, faces
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert {"descent", "ascent", "anchor", "goal", "taut tether (SHP)"} <= set(labels)
     assert "[m]" in ax.get_xlabel() and "[m]" in ax.get_ylabel()
     line = next(ln for ln in ax.get_lines() if ln.get_label() == "descent")
     np.testing.assert_array_equal(np.column_stack(line.get_data()), p.descent)
+    ascent = next(ln for ln in ax.get_lines() if ln.get_label() == "ascent")
+    assert to_hex(ascent.get_color()) == layers["ascent"]["color"]
     ax.figure.savefig(tmp_path / "plan.png")
     ax = axel.plot.obstacles(found)
     assert len(ax.patches) == len(found.outlines())
