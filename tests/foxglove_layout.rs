@@ -102,16 +102,14 @@ fn the_foxglove_layouts_topics_and_fields_are_in_recorded_files() {
         .output()
         .unwrap();
     assert!(hw.exists(), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = axel()
-        .args(["simulate", "--seconds", "0.2", "--quiet", "--out"])
-        .arg(&sim)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let v = json(
+        &axel()
+            .args(["simulate", "--seconds", "0.2", "--json", "--out"])
+            .arg(&sim)
+            .output()
+            .unwrap(),
     );
+    assert_eq!(v["samples"], 201);
     let mut messages: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
     for f in [&hw, &sim] {
         let bytes = std::fs::read(f).unwrap();
