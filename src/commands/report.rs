@@ -71,6 +71,7 @@ pub fn run(args: &ReportArgs, out: &Output) -> anyhow::Result<()> {
         plan: plan.as_ref(),
         infeasibility: infeasible.as_ref(),
         terrain: planner.as_ref().map(|p| (p.terrain(), p.obstacles())),
+        tether_holes: planner.as_ref().map(Planner::tether_holes),
         source: &source,
         meta,
     })

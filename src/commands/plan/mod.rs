@@ -170,6 +170,7 @@ pub fn write_report(
         plan,
         infeasibility,
         terrain: Some((planner.terrain(), planner.obstacles())),
+        tether_holes: Some(planner.tether_holes()),
         source: &report.source,
         meta,
     })

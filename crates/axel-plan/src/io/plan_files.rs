@@ -102,6 +102,7 @@ pub fn write_plan_figures(
                 plan: Some(plan),
                 infeasibility: None,
                 terrain: Some((scene.terrain, scene.obstacles)),
+                tether_holes: Some(planner.tether_holes()),
                 source,
                 meta,
             },

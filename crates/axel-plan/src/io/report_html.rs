@@ -26,7 +26,7 @@ use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, plan_view};
 use super::profile::{PANELS, distances};
 use crate::error::{PlanError, Result};
 use crate::model::{Infeasibility, Plan, Waypoint};
-use crate::world::Terrain;
+use crate::world::{Terrain, TetherHoles};
 use axel_terrain::ObstacleMap;
 
 /// What the report shows.
@@ -38,6 +38,8 @@ pub struct ReportInput<'a> {
     /// The terrain and its obstacles (the map's rasters); without them the map shows vectors
     /// only.
     pub terrain: Option<(&'a Terrain, &'a ObstacleMap)>,
+    /// What holds a taut tether (drawn as a layer of its own where given).
+    pub tether_holes: Option<&'a TetherHoles>,
     /// The DEM's name.
     pub source: &'a str,
     /// The options and provenance, shown as tables (any JSON object).
@@ -89,8 +91,9 @@ fn raster_cells(
     Ok((view, cl))
 }
 
-/// The rasters of the map: the hillshade (grey), then one RGBA image per class layer drawn.
-fn rasters(view: &MapView, cl: &Cells) -> Result<Value> {
+/// The rasters of the map: the hillshade (grey), then one RGBA image per class layer drawn,
+/// and the tether holes where given (any hole cell under a pixel).
+fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) -> Result<Value> {
     let MapView {
         x0,
         y0,
@@ -127,6 +130,26 @@ fn rasters(view: &MapView, cl: &Cells) -> Result<Value> {
     }
     for (i, key) in OBSTACLE_KEYS.iter().enumerate() {
         images.extend(layer_image(&cl.obstacle, i as u8 + 1, key)?);
+    }
+    if let Some((t, holes)) = holes {
+        let [ox, oy] = t.origin_m();
+        let [cx, cy] = t.cell_m();
+        let half = 0.5 / scale;
+        let (w, h) = (holes.width() as i64, holes.height() as i64);
+        let mut codes = vec![0u8; pw * ph];
+        for j in 0..ph {
+            for i in 0..pw {
+                let m = view.metres(i, j);
+                let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
+                let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
+                let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
+                let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
+                let hole =
+                    (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
+                codes[j * pw + i] = u8::from(hole);
+            }
+        }
+        images.extend(layer_image(&codes, 1, "tether_hole")?);
     }
     Ok(json!({
         "x0": x0, "y0": y0, "width_m": pw as f64 / scale, "height_m": ph as f64 / scale,
@@ -217,11 +240,14 @@ fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -> Result<Va
             });
         }
     };
+    let holes = input
+        .terrain
+        .and_then(|(t, _)| input.tether_holes.map(|h| (t, h)));
     let terrain = match (cells, input.terrain) {
-        (Some((v, c)), _) => rasters(v, c)?,
+        (Some((v, c)), _) => rasters(v, c, holes)?,
         (None, Some((t, o))) => {
             let (v, c) = raster_cells(t, o, input.plan, ends)?;
-            rasters(&v, &c)?
+            rasters(&v, &c, holes)?
         }
         (None, None) => Value::Null,
     };
@@ -315,6 +341,7 @@ aside{width:330px;overflow:auto;padding:0 10px;font-size:13px}
 #layers label{display:flex;align-items:center;gap:6px;margin:2px 0}
 .sw{display:inline-block;width:22px;height:12px;border:1px solid #333}
 #readout table,#meta table,#failures table{border-collapse:collapse;font-size:12px}
+#failures td{overflow-wrap:anywhere}
 td{padding:1px 6px 1px 0;vertical-align:top}td:first-child{color:#555}
 #profilebox{padding:0 14px}#profile{width:100%;height:200px;display:block}
 ";
@@ -353,7 +380,7 @@ if (plan) {
 if (D.infeasible) addLayer('failing', 'failing sleeves');
 const lay = $('layers');
 for (const [key, label] of layerList) {
-  const c = key === 'descent' ? 'linear-gradient(90deg,' + P.ramp.join(',') + ')' : (L[key] ? L[key].color : '#c00');
+  const c = key === 'descent' ? 'linear-gradient(90deg,' + P.ramp.join(',') + ')' : (L[key] ? L[key].color : P.corridors[0]);
   const row = document.createElement('label');
   row.innerHTML = '<input type="checkbox" checked data-layer="' + key + '"><span class="sw" style="background:' + c + '"></span>' + label;
   row.querySelector('input').addEventListener('change', (e) => { on[key] = e.target.checked; draw(); });
@@ -373,7 +400,7 @@ function table(obj) {
     const tr = t.insertRow(); tr.insertCell().textContent = k;
     const c = tr.insertCell();
     if (v && typeof v === 'object' && !Array.isArray(v)) c.appendChild(table(v));
-    else c.textContent = Array.isArray(v) ? JSON.stringify(v) : fmt(v, 3);
+    else c.textContent = Array.isArray(v) ? JSON.stringify(v) : (Number.isInteger(v) ? String(v) : fmt(v, 3));
   }
   return t;
 }
@@ -385,12 +412,16 @@ if (D.infeasible) {
   const t = document.createElement('table');
   D.infeasible.verdicts.forEach((v, i) => {
     const tr = t.insertRow();
-    tr.insertCell().innerHTML = '<span class="sw" style="background:' + P.corridors[i % P.corridors.length] + '"></span> rank ' + v.rank;
-    tr.insertCell().textContent = fmt(v.shp_length_m, 1) + ' m: ' + JSON.stringify(v.failure);
+    tr.insertCell().innerHTML = '<span class="sw" style="background:' + P.corridors[i % P.corridors.length] + '"></span><br>rank ' + v.rank + '<br>' + fmt(v.shp_length_m, 1) + ' m';
+    const f = Object.assign({}, v.failure);
+    tr.insertCell().appendChild(table(f));
     (function walk(o) {
       if (Array.isArray(o) && o.length === 2 && o.every((x) => typeof x === 'number')) failPts.push([o, i]);
       else if (o && typeof o === 'object') Object.values(o).forEach(walk);
     })(v.failure);
+    // Where it fails: the anchor its failure names (a_k, k >= 1), if any.
+    const k = v.failure.anchor_index;
+    if (typeof k === 'number' && k >= 1 && v.anchors[k - 1]) failPts.push([v.anchors[k - 1], i]);
   });
   $('failures').appendChild(t);
 }
