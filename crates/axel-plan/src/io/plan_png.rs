@@ -493,7 +493,15 @@ fn draw_plan(fig: &mut Figure, plan: &Plan, view: &MapView) -> Option<(f64, f64)
                 fig.circle(m, 5.5, inter.rgb, INK);
                 fig.text(
                     [m[0] + 9.0, m[1] + 5.0],
-                    &format!("{label} ({:.1} m)", dist(a.point, anchors[j].point)),
+                    &if k == 0 {
+                        label
+                    } else {
+                        format!(
+                            "{label} ({:.1} m from a{})",
+                            dist(a.point, anchors[j].point),
+                            j + 1
+                        )
+                    },
                     SMALL_PX,
                     INK,
                     Align::Start,
