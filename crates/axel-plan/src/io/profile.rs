@@ -242,14 +242,16 @@ fn profile_figure(plan: &Plan, source: &str) -> Figure {
         );
         let mut lx = left + pw;
         // The first series solid beneath, the second dashed over it (equal values both seen).
-        for (k, s) in series.iter().enumerate() {
-            if s.iter().all(|v| v.1.is_none()) {
-                continue;
-            }
-            let c = SERIES_COLOURS[k % 2];
+        // The series the plan has; the first of them solid, the next dashed.
+        let shown = series
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.iter().any(|v| v.1.is_some()));
+        for (n, (k, s)) in shown.enumerate() {
+            let c = SERIES_COLOURS[n % 2];
             let label = panel.series[k].1;
-            fig.layer(Some(if k == 0 { "profile_a" } else { "profile_b" }));
-            let (width, dash) = if k == 0 {
+            fig.layer(Some(if n == 0 { "profile_a" } else { "profile_b" }));
+            let (width, dash) = if n == 0 {
                 (2.5, None)
             } else {
                 (1.5, Some([6.0, 4.0]))
@@ -263,7 +265,7 @@ fn profile_figure(plan: &Plan, source: &str) -> Figure {
             }
             fig.stroke(run, c, width, dash);
             fig.layer(None);
-            fig.legend_names(if k == 0 { "profile_a" } else { "profile_b" });
+            fig.legend_names(if n == 0 { "profile_a" } else { "profile_b" });
             let tw = Figure::text_width(label, SMALL_PX, false);
             fig.text([lx, y0 - 8.0], label, SMALL_PX, INK, Align::End);
             fig.stroke(
