@@ -11,6 +11,8 @@
 //! - [`synthetic_wall`]: the seeded stand-in for the LOLA strip of Shackleton's north wall;
 //!   [`planted_features`]: the craters and boulders it planted (ground truth).
 //! - [`TerrainModel`]: one plane per DEM row, classed tether-free or tether-demand (§4.3).
+//! - [`LocalPlanes`]: a least-squares plane at every cell over a rover's footprint (the
+//!   true slope and fall line under the rover).
 //! - [`detect_obstacles`]: obstacles by sloped-terrain compatibility (Definition 4.4).
 //!
 //! May depend on: rayon, tiff, serde, serde_json, png, thiserror — no other axel crate.
@@ -22,6 +24,7 @@ mod formats;
 mod geographic;
 mod georef;
 mod heights;
+mod local_plane;
 mod planes;
 mod progress;
 mod strip;
@@ -48,6 +51,7 @@ pub use georef::{
     Aeqd, AffineFrame, MapFrame, PixelAnchor, PixelGrid, body_radius_m, great_circle_m,
 };
 pub use heights::SharedHeights;
+pub use local_plane::{LocalPlanes, footprint_half_cells};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use progress::ProgressHook;
 pub use strip::{strip, strip_window};

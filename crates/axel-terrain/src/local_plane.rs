@@ -1,0 +1,281 @@
+//! The terrain under a rover: a least-squares plane at every cell of a DEM, fitted over the
+//! rover's footprint, giving the true slope and the fall-line direction where the rover stands
+//! (the row planes of [`crate::TerrainModel`] have one slope per row and no cross slope).
+//!
+//! Entry points: [`LocalPlanes::new`], [`LocalPlanes::gradient`], [`LocalPlanes::slope_rad`],
+//! [`LocalPlanes::fall_line`], [`LocalPlanes::normal`], [`footprint_half_cells`].
+//!
+//! # The window
+//! The rover's heading is not known when the planes are built, so the window is the square of
+//! cells whose centres lie within the footprint's circumradius `r = ½·hypot(length, width)` of
+//! the cell's centre along each axis (every heading's footprint fits in it): `h = ⌈r / cell⌉`
+//! cells each side, but at least one (a plane needs the 3 × 3 stencil of the central
+//! differences; a footprint smaller than a cell takes it). The fit is
+//! `z = c + g_x·u + g_y·v` over the window's cells, `(u, v)` their offsets from the cell's
+//! centre in metres, by ordinary least squares (the centred normal equations, solved in f64).
+//!
+//! # No-data and the DEM's edges
+//! A no-data cell is left out of the fit (it has no height to fit); at the DEM's edges the
+//! window is clipped to the grid, so an edge cell's plane is fitted over the cells that exist
+//! (a one-sided fit: still the least-squares plane of those points). A cell whose window holds
+//! fewer than three valid cells, or only collinear ones, has no plane: [`LocalPlanes::gradient`]
+//! answers `None` there and the caller chooses (the planner falls back to the row plane). A
+//! no-data cell with enough valid neighbours gets the plane of its neighbours.
+//!
+//! # Storage and threads
+//! Two `f32` per cell (`∂z/∂x`, `∂z/∂y` of the DEM frame; NaN where there is no plane):
+//! 8 bytes a cell, 29 MB for the 1 km × 3.6 km band at 1 m. Rows are fitted in parallel
+//! (rayon); each cell's plane depends only on its window, so the planes are the same for any
+//! number of threads.
+//!
+//! Frames: the DEM frame (x across, y down the rows, z up); the fall line points downhill,
+//! `−∇z / |∇z|`.
+//!
+//! May touch: [`crate::Dem`], [`crate::error`], rayon.
+
+use rayon::prelude::*;
+
+use crate::Dem;
+use crate::error::{Result, TerrainError};
+
+/// The least-squares plane at every cell of a DEM over a rover's footprint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalPlanes {
+    width: usize,
+    height: usize,
+    half: [usize; 2],
+    /// `(∂z/∂x, ∂z/∂y)` per cell, row-major; NaN where no plane could be fitted.
+    grad: Vec<[f32; 2]>,
+    unfit: usize,
+}
+
+/// The window's half-size in cells `[across x, along y]` for a footprint of `length_m` ×
+/// `width_m` on cells of `cell_m` = `[x, y]` metres (see the module doc): at least 1.
+///
+/// # Errors
+/// [`TerrainError::InvalidParameter`] naming `footprint_length_m` or `footprint_width_m` when
+/// one is not finite or negative.
+pub fn footprint_half_cells(length_m: f64, width_m: f64, cell_m: [f64; 2]) -> Result<[usize; 2]> {
+    for (name, v) in [
+        ("footprint_length_m", length_m),
+        ("footprint_width_m", width_m),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(TerrainError::InvalidParameter {
+                name,
+                value: v,
+                reason: "must be finite and >= 0",
+            });
+        }
+    }
+    let r = 0.5 * length_m.hypot(width_m);
+    // A window wider than the DEM is clipped anyway; the cap keeps the cast in range.
+    let h = |cell: f64| ((r / cell).ceil().clamp(1.0, 1.0e6)) as usize;
+    Ok([h(cell_m[0]), h(cell_m[1])])
+}
+
+impl LocalPlanes {
+    /// The planes of `dem` over a footprint of `length_m` × `width_m` (the rover's length
+    /// along its heading and its track width, metres).
+    ///
+    /// # Errors
+    /// As [`footprint_half_cells`].
+    pub fn new(dem: &Dem, length_m: f64, width_m: f64) -> Result<Self> {
+        let half = footprint_half_cells(length_m, width_m, [dem.cell_x_m(), dem.cell_y_m()])?;
+        Ok(Self::with_half_cells(dem, half))
+    }
+
+    /// The planes of `dem` over a window of `half` = `[hx, hy]` cells each side (each ≥ 1).
+    pub fn with_half_cells(dem: &Dem, half: [usize; 2]) -> Self {
+        let half = [half[0].max(1), half[1].max(1)];
+        let (w, h) = (dem.width(), dem.height());
+        let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
+        let z = dem.heights();
+        let nodata = dem.nodata_mask();
+        let valid = |i: usize| nodata.is_none_or(|m| !m[i]);
+        let mut grad = vec![[f32::NAN; 2]; w * h];
+        grad.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
+            let r0 = row.saturating_sub(half[1]);
+            let r1 = (row + half[1]).min(h - 1);
+            for (col, g) in out.iter_mut().enumerate() {
+                let c0 = col.saturating_sub(half[0]);
+                let c1 = (col + half[0]).min(w - 1);
+                // Heights relative to the first valid one (f64 sums of small numbers).
+                let mut z0 = None;
+                let (mut n, mut su, mut sv, mut suu, mut svv, mut suv) =
+                    (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+                let (mut sz, mut suz, mut svz) = (0.0f64, 0.0, 0.0);
+                for r in r0..=r1 {
+                    let v = (r as f64 - row as f64) * cy;
+                    for c in c0..=c1 {
+                        let i = r * w + c;
+                        if !valid(i) {
+                            continue;
+                        }
+                        let u = (c as f64 - col as f64) * cx;
+                        let zi = f64::from(z[i]) - *z0.get_or_insert(f64::from(z[i]));
+                        n += 1.0;
+                        su += u;
+                        sv += v;
+                        suu += u * u;
+                        svv += v * v;
+                        suv += u * v;
+                        sz += zi;
+                        suz += u * zi;
+                        svz += v * zi;
+                    }
+                }
+                if n < 3.0 {
+                    continue;
+                }
+                // Centred normal equations of the slope part: S [gx gy]ᵀ = b.
+                let a11 = suu - su * su / n;
+                let a22 = svv - sv * sv / n;
+                let a12 = suv - su * sv / n;
+                let b1 = suz - su * sz / n;
+                let b2 = svz - sv * sz / n;
+                let det = a11 * a22 - a12 * a12;
+                let scale = (a11 + a22) * (a11 + a22);
+                if !(det > 1e-9 * scale) {
+                    continue; // collinear cells: no plane
+                }
+                *g = [
+                    ((b1 * a22 - b2 * a12) / det) as f32,
+                    ((a11 * b2 - a12 * b1) / det) as f32,
+                ];
+            }
+        });
+        let unfit = grad.iter().filter(|g| g[0].is_nan()).count();
+        Self {
+            width: w,
+            height: h,
+            half,
+            grad,
+            unfit,
+        }
+    }
+
+    /// Columns of the grid.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Rows of the grid.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The window's half-size in cells, `[across x, along y]`.
+    pub fn half_cells(&self) -> [usize; 2] {
+        self.half
+    }
+
+    /// Cells with no plane (fewer than three valid, non-collinear cells in their window).
+    pub fn unfit_cells(&self) -> usize {
+        self.unfit
+    }
+
+    /// The plane's gradient `(∂z/∂x, ∂z/∂y)` at cell (col, row) in the DEM frame, `None`
+    /// where no plane could be fitted (or off the grid).
+    pub fn gradient(&self, col: usize, row: usize) -> Option<[f64; 2]> {
+        if col >= self.width || row >= self.height {
+            return None;
+        }
+        let g = self.grad[row * self.width + col];
+        (!g[0].is_nan()).then(|| [f64::from(g[0]), f64::from(g[1])])
+    }
+
+    /// The plane's slope from the horizontal at (col, row), radians in `[0, π/2)`.
+    pub fn slope_rad(&self, col: usize, row: usize) -> Option<f64> {
+        self.gradient(col, row).map(|[gx, gy]| gx.hypot(gy).atan())
+    }
+
+    /// The horizontal unit vector of the fall line (downhill) at (col, row), DEM frame;
+    /// `None` where there is no plane or it is level.
+    pub fn fall_line(&self, col: usize, row: usize) -> Option<[f64; 2]> {
+        let [gx, gy] = self.gradient(col, row)?;
+        let m = gx.hypot(gy);
+        (m > 0.0).then(|| [-gx / m, -gy / m])
+    }
+
+    /// The plane's upward unit normal at (col, row), DEM frame.
+    pub fn normal(&self, col: usize, row: usize) -> Option<[f64; 3]> {
+        let [gx, gy] = self.gradient(col, row)?;
+        let m = (1.0 + gx * gx + gy * gy).sqrt();
+        Some([-gx / m, -gy / m, 1.0 / m])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane is its own least-squares fit: every cell (edges and corners included, where the
+    /// window is clipped) gets the plane's gradient to f32 rounding of the heights.
+    #[test]
+    fn a_plane_is_recovered_at_every_cell_edges_included() {
+        let (ax, ay) = (15f64.to_radians().tan(), -30f64.to_radians().tan());
+        let dem = Dem::from_fn(12, 9, 1.0, 2.0, |x, y| 500.0 + ax * x + ay * y).unwrap();
+        let planes = LocalPlanes::new(&dem, 1.13, 0.8).unwrap();
+        assert_eq!(planes.half_cells(), [1, 1]);
+        assert_eq!(planes.unfit_cells(), 0);
+        for row in 0..9 {
+            for col in 0..12 {
+                let [gx, gy] = planes.gradient(col, row).unwrap();
+                // f32 heights near 500 m carry ±3e-5 m; over a 1 m baseline that is 1e-4.
+                assert!((gx - ax).abs() < 1e-4 && (gy - ay).abs() < 1e-4, "{col} {row}");
+            }
+        }
+        // True slope of the plane: tan α = |∇z| (32.5° for 30° down the rows, 15° across).
+        let alpha = planes.slope_rad(5, 4).unwrap();
+        assert!((alpha - ax.hypot(ay).atan()).abs() < 1e-4);
+        assert!((alpha.to_degrees() - 32.5).abs() < 0.2, "{}", alpha.to_degrees());
+        // The fall line points downhill: a step along it lowers z.
+        let f = planes.fall_line(5, 4).unwrap();
+        assert!(ax * f[0] + ay * f[1] < 0.0);
+    }
+
+    /// Least squares, not a stencil: on a quadratic bowl the fit over a symmetric 3 × 3 window
+    /// is the exact gradient at the centre (the quadratic terms are even and drop out), which
+    /// a one-sided difference is not.
+    #[test]
+    fn the_fit_is_centred_least_squares() {
+        let dem = Dem::from_fn(7, 7, 1.0, 1.0, |x, y| 0.1 * x * x + 0.05 * y * y + 0.3 * x).unwrap();
+        let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
+        let [gx, gy] = planes.gradient(3, 2).unwrap();
+        assert!((gx - (0.2 * 3.0 + 0.3)).abs() < 1e-5, "{gx}");
+        assert!((gy - (0.1 * 2.0)).abs() < 1e-5, "{gy}");
+    }
+
+    /// No-data cells are left out; a cell with too few valid neighbours has no plane.
+    #[test]
+    fn no_data_is_left_out_and_too_few_points_give_no_plane() {
+        let heights: Vec<f32> = (0..25).map(|i| (i % 5) as f32 * 0.5 + (i / 5) as f32).collect();
+        let mut mask = vec![false; 25];
+        mask[12] = true; // the centre
+        mask[6] = true;
+        let dem = Dem::with_nodata(5, 5, 1.0, 1.0, heights.clone(), Some(mask)).unwrap();
+        let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
+        let [gx, gy] = planes.gradient(2, 2).unwrap();
+        assert!((gx - 0.5).abs() < 1e-6 && (gy - 1.0).abs() < 1e-6);
+        // Only a corner cell valid in every window: nothing fits.
+        let mut mask = vec![true; 25];
+        mask[0] = false;
+        mask[24] = false;
+        let dem = Dem::with_nodata(5, 5, 1.0, 1.0, heights, Some(mask)).unwrap();
+        let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
+        assert_eq!(planes.unfit_cells(), 25);
+        assert!(planes.gradient(0, 0).is_none());
+    }
+
+    #[test]
+    fn a_bad_footprint_is_named() {
+        let dem = Dem::from_fn(3, 3, 1.0, 1.0, |_, _| 0.0).unwrap();
+        let err = LocalPlanes::new(&dem, f64::NAN, 1.0).unwrap_err();
+        assert!(
+            matches!(err, TerrainError::InvalidParameter { name: "footprint_length_m", .. }),
+            "{err}"
+        );
+        assert_eq!(footprint_half_cells(3.0, 4.0, [1.0, 0.5]).unwrap(), [3, 5]);
+    }
+}
