@@ -69,6 +69,10 @@ pub use controllability::{
     CellQuery, Controllability, CoulombControllability, TractionControllability,
     coulomb_max_tether_angle, coulomb_max_tether_angle_checked,
 };
+mod coulomb_3d;
+pub use coulomb_3d::{
+    TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle, coulomb_3d_residual,
+};
 mod quasi_static;
 pub use quasi_static::{Posture, QuasiStaticControllability, quasi_static_accel};
 mod wheel;
