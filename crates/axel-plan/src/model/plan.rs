@@ -31,10 +31,30 @@ pub struct Waypoint {
     pub anchor_point: [f64; 2],
     /// Length of the taut tether from a₀, metres (3-D).
     pub tether_length_m: f64,
-    /// Tether angle in the slope plane from up-slope, degrees (Eq. 4.41's θ).
+    /// Tether angle where it leaves the rover, in the rover's local tangent plane from up its
+    /// fall line, degrees (Eq. 4.41's θ, on the local plane; see `local_slope_deg`).
     pub tether_angle_deg: f64,
     /// Signed slope of the row's plane, degrees (negative: the terrain falls with y).
     pub slope_deg: f64,
+    /// True slope of the local plane under the rover (least squares over its footprint),
+    /// degrees.
+    #[serde(default)]
+    pub local_slope_deg: f64,
+    /// The local up-slope (fall-line) direction, DEM frame, degrees from −y toward +x (0: up
+    /// the rows, as on the thesis's wall).
+    #[serde(default)]
+    pub fall_line_deg: f64,
+    /// The tether's elevation off the local tangent plane at the rover, degrees (0: lying on
+    /// the ground; > 0 spanning a concave stretch through the air).
+    #[serde(default)]
+    pub tether_elevation_deg: f64,
+    /// The largest controllable |θ| there (the 3-D Coulomb test, or the chosen test), degrees;
+    /// negative where not even straight up-slope holds.
+    #[serde(default)]
+    pub theta_max_deg: f64,
+    /// `theta_max_deg − |tether_angle_deg|`, degrees (180 where the rover is docked at a₀).
+    #[serde(default)]
+    pub margin_deg: f64,
     /// Predicted tether tension at the rover (static model, Eq. 5.1 as re-derived), newtons;
     /// `None` where the static model has no equilibrium (reported in [`Plan::warnings`]).
     pub tension_n: Option<f64>,
@@ -175,6 +195,12 @@ pub struct Plan {
     pub tether_rating_n: f64,
     /// Longest taut tether over both paths, metres (3-D).
     pub max_tether_length_m: f64,
+    /// The least controllability margin over both paths' waypoints (`margin_deg`), degrees.
+    #[serde(default)]
+    pub least_margin_deg: Option<f64>,
+    /// Where the least margin is: the waypoint's point (DEM frame, metres).
+    #[serde(default)]
+    pub least_margin_at: Option<[f64; 2]>,
     /// Sizes of the chosen sleeve's reachable sets.
     pub reach: ReachSummary,
     /// The sleeves rejected before this one, best first, with their failures.

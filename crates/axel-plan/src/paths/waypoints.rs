@@ -9,17 +9,21 @@
 
 use axel_dyn::Rover;
 use axel_geom::Pt;
-use axel_geom::geom::{dist, norm};
+use axel_geom::geom::dist;
 
-use super::tension::{capstan_factor, predicted_tension, tether_turning_rad};
+use super::tension::{capstan_factor, predicted_tension};
 use crate::model::Waypoint;
 use crate::reach::{ReachGrid, Walk};
-use crate::world::Terrain;
+use crate::world::{AngleLimits, Terrain};
 
 /// What the waypoints are made with: the terrain, the rover (its weight and tether rating),
 /// their spacing and the tether's friction at the wraps.
 pub(crate) struct WaypointSpec<'a> {
     pub terrain: &'a Terrain,
+    /// The per-cell controllability (θ_max and the margin at each waypoint).
+    pub limits: &'a AngleLimits,
+    /// The docking distance: within it of a₀ the rover is at the anchor (θ = 0).
+    pub dock_m: f64,
     pub rover: &'a Rover,
     /// Spacing along the path, metres.
     pub spacing_m: f64,
@@ -62,15 +66,22 @@ pub(crate) fn waypoints(
             }
             let node = grid.map.node(n);
             let z = terrain.height_at(p);
-            let z_anchor = terrain.height_at(node.point);
             let h = dist(p, node.point);
-            let theta = if n == 0 && h <= 0.5 * terrain.cell_m()[0] {
-                0.0
+            // The same 3-D tether as the grid's, at the waypoint itself.
+            let surface = terrain.tether_surface();
+            let frame = terrain.local_frame(c, r);
+            let rest = surface.rest_points(node.point, r..=r)[0];
+            let at = surface.direction_at(p, node.point, Some(rest), &frame);
+            let docked = n == 0 && h <= spec.dock_m;
+            let (theta, eps) = if docked {
+                (0.0, 0.0)
             } else {
-                terrain.tether_angle_rad(r, p, node.point)
+                (at.theta_rad, at.elevation_rad)
             };
-            let slope = terrain.slope_rad(r);
-            let chord = (z_anchor - z).atan2(h.max(1e-9));
+            let slope = frame.alpha_rad;
+            let theta_max = spec.limits.limit_cell(slope, theta, eps);
+            // The tether's elevation above the horizontal where it leaves the rover.
+            let chord = at.dir[2].clamp(-1.0, 1.0).asin();
             let tension = predicted_tension(rover, slope, theta, chord);
             if tension.is_none() {
                 unbalanced += 1;
@@ -82,16 +93,27 @@ pub(crate) fn waypoints(
                 .map(|&k| grid.map.node(k).point)
                 .collect();
             tether.push(p);
-            let turning = tether_turning_rad(&tether);
+            let turning = surface.turning_rad(&tether);
             let anchor_tension = tension.map(|t| t * capstan_factor(spec.tether_friction, turning));
             Some(Waypoint {
                 point: p,
                 z_m: z,
                 anchor_index: walked.chain.iter().position(|&x| x == n),
                 anchor_point: node.point,
-                tether_length_m: grid.node_len3_m[n as usize] + norm(h, z - z_anchor),
+                tether_length_m: grid.node_len3_m[n as usize] + at.length_m,
                 tether_angle_deg: theta.to_degrees(),
-                slope_deg: slope.to_degrees(),
+                slope_deg: terrain.slope_rad(r).to_degrees(),
+                local_slope_deg: slope.to_degrees(),
+                fall_line_deg: frame.up[0].atan2(-frame.up[1]).to_degrees(),
+                tether_elevation_deg: eps.to_degrees(),
+                theta_max_deg: theta_max.to_degrees(),
+                margin_deg: if docked {
+                    180.0
+                } else if theta_max < 0.0 {
+                    -theta.abs().to_degrees()
+                } else {
+                    (theta_max - theta.abs()).to_degrees()
+                },
                 tension_n: tension,
                 anchor_tension_n: anchor_tension,
                 tether_turning_deg: turning.to_degrees(),

@@ -15,7 +15,7 @@ use axel_dyn::Controllability;
 use axel_geom::Pt;
 use axel_terrain::{Dem, ObstacleMap, ProgressHook, TerrainModel, detect_obstacles_with};
 
-use super::params::{PlanParams, slope_step_of, test_of};
+use super::params::{PlanParams, footprint_of, slope_step_of, test_of};
 use crate::error::{PlanError, Result};
 use crate::world::{AngleLimits, Terrain, TetherHoles, cell_of};
 
@@ -72,6 +72,22 @@ pub fn check_point_in_dem(dem: &Dem, p: Pt, what: &'static str) -> Result<()> {
     Ok(())
 }
 
+/// The controllable angles of `params`' test on `terrain`: per row, and per cell (the 3-D
+/// Coulomb test in closed form for Eq. 4.41).
+fn limits_of(terrain: &Terrain, params: &PlanParams) -> Result<AngleLimits> {
+    let coulomb = matches!(
+        params.controllability,
+        super::params::ControllabilityChoice::Coulomb { .. }
+    );
+    Ok(AngleLimits::new(
+        terrain,
+        test_of(params)?.as_ref(),
+        slope_step_of(params),
+        coulomb,
+        params.controllability.mu(),
+    ))
+}
+
 impl Planner {
     /// The planner for `dem`: its row planes and obstacles (Definitions 4.3–4.4) with `params`.
     pub fn new(dem: &Dem, params: PlanParams) -> Result<Self> {
@@ -100,9 +116,9 @@ impl Planner {
         params: PlanParams,
     ) -> Result<Self> {
         params.validate()?;
-        let terrain = Terrain::new(dem, model, &map)?;
+        let terrain = Terrain::with_footprint(dem, model, &map, footprint_of(&params))?;
         let holes = TetherHoles::new(&terrain, &map, params.snag_height_m)?;
-        let limits = AngleLimits::new(&terrain, test_of(&params)?.as_ref(), slope_step_of(&params));
+        let limits = limits_of(&terrain, &params)?;
         Ok(Self {
             params,
             terrain: Arc::new(terrain),
@@ -132,14 +148,23 @@ impl Planner {
                 params.snag_height_m,
             )?)
         };
-        let limits = AngleLimits::new(
-            &self.terrain,
-            test_of(&params)?.as_ref(),
-            slope_step_of(&params),
-        );
+        // Another rover footprint whose window differs refits the local planes only.
+        let footprint = footprint_of(&params);
+        let dem = self.terrain.dem();
+        let half = axel_terrain::footprint_half_cells(
+            footprint[0],
+            footprint[1],
+            [dem.cell_x_m(), dem.cell_y_m()],
+        )?;
+        let terrain = if half == self.terrain.local_half_cells() {
+            Arc::clone(&self.terrain)
+        } else {
+            Arc::new(self.terrain.refit(footprint)?)
+        };
+        let limits = limits_of(&terrain, &params)?;
         Ok(Self {
             params,
-            terrain: Arc::clone(&self.terrain),
+            terrain,
             map: Arc::clone(&self.map),
             holes,
             limits,

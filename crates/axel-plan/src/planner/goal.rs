@@ -107,9 +107,17 @@ impl Planner {
         if d <= 4.0 * half_diag {
             return None;
         }
-        let theta = t.tether_angle_rad(row, goal, last);
-        let lim = self.limits.limit_toward(row, theta);
-        let slack = (half_diag / d).atan() / t.slope_rad(row).cos() + 1e-6;
+        // The 3-D tether of the grid (local plane, developed direction, spans) at the goal.
+        let (col, _) = t.cell_of(goal)?;
+        let surface = t.tether_surface();
+        let frame = t.local_frame(col, row);
+        let rest = surface.rest_points(last, row..=row)[0];
+        let at = surface.direction_at(goal, last, Some(rest), &frame);
+        let theta = at.theta_rad;
+        let lim = self
+            .limits
+            .limit_cell(frame.alpha_rad, theta, at.elevation_rad);
+        let slack = (half_diag / d).atan() / frame.alpha_rad.cos() + 1e-6;
         Some((theta.abs() - lim - slack, theta, lim))
     }
 

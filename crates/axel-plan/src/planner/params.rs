@@ -95,6 +95,14 @@ pub struct PlanParams {
     /// Examine every homotopy class (today's full listing) instead of corridors.
     #[serde(default)]
     pub all_classes: bool,
+    /// Docking distance, metres: the rover has reached its anchor when it stands within this
+    /// distance of it (on a cell whose tether runs straight to the anchor), and the rover
+    /// docked there holds whatever the angle (it is at the anchor). `None`: the rover's
+    /// length (caster tip to wheel front, `caster_length + wheel_radius`, 1.13 m for Axel 2),
+    /// and never less than half a cell's diagonal, so that an anchor anywhere in a cell, its
+    /// corners included, has a cell within reach. See [`PlanParams::docking_m`].
+    #[serde(default)]
+    pub docking_distance_m: Option<f64>,
     /// Corridors: a sleeve whose SHP lies closer than this (Hausdorff distance) to a better
     /// corridor's is a near-duplicate and skipped, metres (ignored with `all_classes`).
     #[serde(default = "default_min_distinctness_m")]
@@ -122,6 +130,7 @@ impl Default for PlanParams {
             max_expansions: SleeveSearchOptions::default().max_expansions,
             all_classes: false,
             min_distinctness_m: DEFAULT_MIN_DISTINCTNESS_M,
+            docking_distance_m: None,
         }
     }
 }
@@ -139,8 +148,27 @@ fn default_min_distinctness_m() -> f64 {
 }
 
 impl PlanParams {
+    /// The docking distance on cells of `cell_m` = `[x, y]` metres (see
+    /// [`PlanParams::docking_distance_m`]): the parameter or the rover's length, at least
+    /// half the cell's diagonal.
+    pub fn docking_m(&self, cell_m: [f64; 2]) -> f64 {
+        let rover_length = self.rover.caster_length + self.rover.wheel_radius;
+        self.docking_distance_m
+            .unwrap_or(rover_length)
+            .max(0.5 * cell_m[0].hypot(cell_m[1]) * (1.0 + 1e-9))
+    }
+
     /// Checks every number (finite, in range).
     pub fn validate(&self) -> Result<()> {
+        if let Some(d) = self.docking_distance_m
+            && !(d.is_finite() && d >= 0.0)
+        {
+            return Err(PlanError::InvalidParameter {
+                name: "docking_distance_m",
+                value: d,
+                reason: "must be finite and >= 0",
+            });
+        }
         let mu = self.controllability.mu();
         let checks: [(&'static str, f64, bool, &'static str); 7] = [
             (
@@ -223,6 +251,13 @@ pub(crate) fn slope_step_of(params: &PlanParams) -> f64 {
         ControllabilityChoice::Coulomb { .. } => 0.0,
         ControllabilityChoice::QuasiStatic { .. } => QUASI_STATIC_SLOPE_STEP_RAD,
     }
+}
+
+/// The rover's footprint `[length, track width]`, metres, over which the local planes are
+/// fitted: caster tip to wheel front along its heading, the wheel base across.
+pub(crate) fn footprint_of(params: &PlanParams) -> [f64; 2] {
+    let r = &params.rover;
+    [r.caster_length + r.wheel_radius, r.wheel_base]
 }
 
 /// The controllability test `params` choose.

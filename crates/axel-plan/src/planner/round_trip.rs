@@ -43,11 +43,33 @@ impl Planner {
         rank: usize,
     ) -> Result<SleeveOutcome> {
         let [anchor_cell, from_cell, goal_cell] = cells;
-        let a = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
-        let from = grid.index(from_cell.0, from_cell.1).unwrap_or(a);
+        let a0 = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
         let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
         let ascent_mask = walked.union_mask(grid);
         let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+        // The anchor's own cell, or where it is not usable (an anchor at a cell corner on a
+        // steep plane), the walk's nearest cell within the docking distance.
+        let a = if usable(a0) {
+            a0
+        } else {
+            let centre = |i: usize| {
+                let (c, r) = grid.cell(i);
+                self.terrain.cell_centre(c, r)
+            };
+            grid.dock
+                .iter()
+                .copied()
+                .filter(|&d| ascent_mask[d])
+                .min_by(|&x, &y| {
+                    dist(centre(x), sleeve.start).total_cmp(&dist(centre(y), sleeve.start))
+                })
+                .unwrap_or(a0)
+        };
+        let from = if from_cell == anchor_cell {
+            a
+        } else {
+            grid.index(from_cell.0, from_cell.1).unwrap_or(a)
+        };
         let (descent_mask, descent_cells) = flood_mask(grid, &[a], usable);
         if !descent_mask[from] {
             // A replanning rover outside the anchor's safe set: no descent from there.
@@ -60,6 +82,8 @@ impl Planner {
         let mut warnings = Vec::new();
         let spec = WaypointSpec {
             terrain: &self.terrain,
+            limits: &self.limits,
+            dock_m: self.params.docking_m(self.terrain.cell_m()),
             rover: &self.params.rover,
             spacing_m: self.params.waypoint_spacing_m,
             tether_friction: self.params.tether_friction,
@@ -81,6 +105,8 @@ impl Planner {
             }));
         }
         let max_tether_length_m = both().map(|w| w.tether_length_m).fold(0.0, f64::max);
+        let least = both().min_by(|x, y| x.margin_deg.total_cmp(&y.margin_deg));
+        let (least_margin_deg, least_margin_at) = (least.map(|w| w.margin_deg), least.map(|w| w.point));
         let classes = reach_classes(grid, &descent_mask, walked);
         let intermediate_anchors = self.intermediate_anchors(btm, sleeve, shp, grid, walked);
         Ok(SleeveOutcome::Passes(Box::new(Plan {
@@ -101,6 +127,8 @@ impl Planner {
             max_anchor_tension_n,
             tether_rating_n: rating_n,
             max_tether_length_m,
+            least_margin_deg,
+            least_margin_at,
             reach: ReachSummary {
                 sleeve_cells: grid.cells_in_sleeve(),
                 usable_cells: grid.usable_cells(),

@@ -139,6 +139,7 @@ impl Planner {
             &self.terrain,
             &self.limits,
             self.params.tether_length_m,
+            self.params.docking_m(self.terrain.cell_m()),
         )?;
         for &(c, r) in extra_blocked {
             if let Some(i) = grid.index(c, r) {
@@ -207,6 +208,7 @@ impl Planner {
             &self.terrain,
             &self.limits,
             self.params.tether_length_m,
+            self.params.docking_m(self.terrain.cell_m()),
         )
     }
 

@@ -14,7 +14,7 @@
 //! May touch: [`crate::world`] (`Terrain`, `AngleLimits`: read only), axel-geom (the BTM and
 //! the sleeve's shortest-path map).
 
-use axel_geom::geom::{dist, norm};
+use axel_geom::geom::dist;
 use axel_geom::spmap::SleeveMap;
 use axel_geom::{Btm, Pt};
 use rayon::prelude::*;
@@ -45,8 +45,15 @@ pub struct ReachGrid {
     pub(crate) node: Vec<u32>,
     /// Length of the taut tether from the anchor to the cell, metres (3-D, see [`ReachGrid::new`]).
     pub(crate) tether_m: Vec<f32>,
-    /// Tether angle in the slope plane from up-slope, radians.
+    /// Tether angle in the rover's local tangent plane from up its fall line, radians.
     pub(crate) angle: Vec<f32>,
+    /// The tether's elevation off the tangent plane at the rover, radians (0: on the ground).
+    pub(crate) elevation: Vec<f32>,
+    /// The local plane's slope under the rover, radians.
+    pub(crate) alpha: Vec<f32>,
+    /// Window cells within the docking distance of the anchor, their tether straight to it:
+    /// the rover standing on any of them has reached the anchor.
+    pub(crate) dock: Vec<usize>,
     pub(crate) flags: Vec<u8>,
     pub(crate) map: SleeveMap,
     /// 3-D tether length from the anchor to each tree node, metres.
@@ -55,11 +62,16 @@ pub struct ReachGrid {
 
 impl ReachGrid {
     /// The grid of the sleeve `tris` of `btm` from `anchor`, with the controllable angles
-    /// `limits` and the tether length `tether_length_m`.
+    /// `limits`, the tether length `tether_length_m` and the docking distance `dock_m`.
     ///
-    /// The tether's length is measured in 3-D along the taut tether: straight chords between
-    /// its vertices, their heights from the DEM (bilinear at obstacle corners) — over a convex
-    /// bump between two vertices the real tether is longer by the bump's sag.
+    /// The tether is the 3-D taut tether of [`crate::world::TetherSurface`]: between its
+    /// vertices it is the geodesic of the developable tether surface (straight when unfolded),
+    /// spanning through the air over concave stretches; its length is measured along it, its
+    /// direction at the rover is read in the rover's local plane (angle θ from up the local
+    /// fall line, elevation ε off it), and the cell is controllable where the per-cell test
+    /// ([`AngleLimits::allows_cell`]) holds with the local slope. A cell within `dock_m` of
+    /// the anchor whose tether runs straight to it is the rover docked at the anchor:
+    /// controllable whatever the angle.
     ///
     /// Long (about 130 lines) on purpose: its three parts — the 3-D length to every tree node,
     /// the sleeve's window of cells with the triangles crossing each row, and the parallel
@@ -73,19 +85,19 @@ impl ReachGrid {
         terrain: &Terrain,
         limits: &AngleLimits,
         tether_length_m: f64,
+        dock_m: f64,
     ) -> Result<Self> {
         let map = SleeveMap::new(btm, tris, anchor).ok_or(PlanError::InvalidGeometry {
             what: "sleeve triangles not adjacent",
         })?;
-        // 3-D length to every tree node (parents come before children).
+        let surface = terrain.tether_surface();
+        // 3-D length to every tree node along the tether surface (parents before children).
         let mut node_len3_m = vec![0.0; map.node_count()];
-        let mut node_z = vec![terrain.height_at(anchor); map.node_count()];
         for n in 1..map.node_count() {
             let node = map.node(n as u32);
             let parent = node.parent as usize;
-            node_z[n] = terrain.height_at(node.point);
-            let h = dist(map.node(parent as u32).point, node.point);
-            node_len3_m[n] = node_len3_m[parent] + norm(h, node_z[n] - node_z[parent]);
+            node_len3_m[n] =
+                node_len3_m[parent] + surface.length_m(map.node(parent as u32).point, node.point);
         }
         // The sleeve's window of cells.
         let (mut x0, mut y0, mut x1, mut y1) = (
@@ -130,15 +142,23 @@ impl ReachGrid {
         let mut node = vec![u32::MAX; n];
         let mut tether_m = vec![f32::NAN; n];
         let mut angle = vec![f32::NAN; n];
+        let mut elevation = vec![f32::NAN; n];
+        let mut alpha = vec![f32::NAN; n];
         let mut flags = vec![0u8; n];
-        let anchor_snap = 0.5 * cx.min(cy);
+        // Where the tether from each tree node rests toward each row of the window (concave
+        // stretches), computed the first time a cell of the node asks.
+        let rests: Vec<std::sync::OnceLock<Vec<f64>>> =
+            (0..map.node_count()).map(|_| std::sync::OnceLock::new()).collect();
+        let row_range = row_lo..=(row_lo + rows.saturating_sub(1));
         if cols > 0 {
             node.par_chunks_mut(cols)
                 .zip(tether_m.par_chunks_mut(cols))
                 .zip(angle.par_chunks_mut(cols))
+                .zip(elevation.par_chunks_mut(cols))
+                .zip(alpha.par_chunks_mut(cols))
                 .zip(flags.par_chunks_mut(cols))
                 .enumerate()
-                .for_each(|(k, (((node, tether), ang), fl))| {
+                .for_each(|(k, (((((node, tether), ang), elev), alp), fl))| {
                     let row = row_lo + k;
                     let y = oy + row as f64 * cy;
                     for &i in &per_row[k] {
@@ -161,21 +181,25 @@ impl ReachGrid {
                             let nd = map.locate_in_near(i as usize, p, &mut hint);
                             let a = map.node(nd);
                             let h = dist(a.point, p);
-                            let z = terrain.cell_height(col, row);
-                            let len = node_len3_m[nd as usize] + norm(h, z - node_z[nd as usize]);
-                            let theta = if nd == 0 && h <= anchor_snap {
-                                0.0 // the rover at the anchor itself
-                            } else {
-                                terrain.tether_angle_rad(row, p, a.point)
-                            };
+                            let frame = terrain.local_frame(col, row);
+                            let rest = rests[nd as usize]
+                                .get_or_init(|| surface.rest_points(a.point, row_range.clone()))
+                                [row - row_lo];
+                            let at = surface.direction_at(p, a.point, Some(rest), &frame);
+                            let len = node_len3_m[nd as usize] + at.length_m;
+                            let docked = nd == 0 && h <= dock_m;
+                            let theta = if docked { 0.0 } else { at.theta_rad };
+                            let eps = if docked { 0.0 } else { at.elevation_rad };
                             node[j] = nd;
                             tether[j] = len as f32;
                             ang[j] = theta as f32;
+                            elev[j] = eps as f32;
+                            alp[j] = frame.alpha_rad as f32;
                             let mut f = IN_SLEEVE;
                             if !terrain.blocked(col, row) {
                                 f |= FREE;
                             }
-                            if limits.allows(row, theta) {
+                            if docked || limits.allows_cell(frame.alpha_rad, theta, eps) {
                                 f |= CONTROLLABLE;
                             }
                             if len <= tether_length_m {
@@ -186,6 +210,14 @@ impl ReachGrid {
                     }
                 });
         }
+        let dock = (0..n)
+            .filter(|&i| {
+                node[i] == 0 && {
+                    let (c, r) = (col_lo + i % cols, row_lo + i / cols);
+                    dist(anchor, [ox + c as f64 * cx, oy + r as f64 * cy]) <= dock_m
+                }
+            })
+            .collect();
         Ok(Self {
             col0: col_lo,
             row0: row_lo,
@@ -194,6 +226,9 @@ impl ReachGrid {
             node,
             tether_m,
             angle,
+            elevation,
+            alpha,
+            dock,
             flags,
             map,
             node_len3_m,
@@ -256,7 +291,20 @@ impl ReachGrid {
         (n != u32::MAX).then(|| self.map.node(n).point)
     }
 
-    /// Tether angle at DEM cell (col, row) in its slope plane from up-slope, radians.
+    /// The tether's elevation off the local tangent plane at DEM cell (col, row), radians.
+    pub fn tether_elevation_rad(&self, col: usize, row: usize) -> Option<f64> {
+        let i = self.index(col, row)?;
+        (self.node[i] != u32::MAX).then(|| f64::from(self.elevation[i]))
+    }
+
+    /// The local plane's slope under the rover at DEM cell (col, row), radians.
+    pub fn local_slope_rad(&self, col: usize, row: usize) -> Option<f64> {
+        let i = self.index(col, row)?;
+        (self.node[i] != u32::MAX).then(|| f64::from(self.alpha[i]))
+    }
+
+    /// Tether angle at DEM cell (col, row) in its local tangent plane from up its fall line,
+    /// radians.
     pub fn tether_angle_rad(&self, col: usize, row: usize) -> Option<f64> {
         let i = self.index(col, row)?;
         (self.node[i] != u32::MAX).then(|| f64::from(self.angle[i]))

@@ -121,11 +121,20 @@ fn flood_with_mask(
     (seen, out)
 }
 
-/// The tether angle at window cell `i` minus its row's limit on that side, degrees.
+/// θ_max at window cell `i` toward the side of its tether angle (its local slope and the
+/// tether's elevation), radians; negative where not even straight up-slope holds.
+pub(crate) fn cell_limit(grid: &ReachGrid, limits: &AngleLimits, i: usize) -> f64 {
+    limits.limit_cell(
+        f64::from(grid.alpha[i]),
+        f64::from(grid.angle[i]),
+        f64::from(grid.elevation[i]),
+    )
+}
+
+/// The tether angle at window cell `i` minus its limit there on that side, degrees.
 fn miss_deg(grid: &ReachGrid, limits: &AngleLimits, i: usize) -> f64 {
-    let (_, row) = grid.cell(i);
     let theta = f64::from(grid.angle[i]);
-    let lim = limits.limit_toward(row, theta);
+    let lim = cell_limit(grid, limits, i);
     if lim < 0.0 {
         theta.abs().to_degrees()
     } else {
@@ -187,9 +196,8 @@ pub(crate) fn walk(
     let chain = grid.map.chain_to(grid.node[goal]);
     let k = chain.len() - 1;
     if f & CONTROLLABLE == 0 {
-        let (_, row) = grid.cell(goal);
         let theta = f64::from(grid.angle[goal]);
-        let lim = limits.limit_toward(row, theta);
+        let lim = cell_limit(grid, limits, goal);
         return Err(Failure::GoalNotControllable {
             anchor_index: k,
             tether_angle_deg: theta.to_degrees(),
@@ -253,7 +261,7 @@ pub(crate) fn walk(
             }
         }
         if j == 0 {
-            if seen[anchor] {
+            if seen[anchor] || grid.dock.iter().any(|&d| seen[d]) {
                 ends.push(cells.len());
                 break;
             }
@@ -354,9 +362,8 @@ mod tests {
         let chain = grid.map.chain_to(grid.node[goal]);
         let k = chain.len() - 1;
         if f & CONTROLLABLE == 0 {
-            let (_, row) = grid.cell(goal);
             let theta = f64::from(grid.angle[goal]);
-            let lim = limits.limit_toward(row, theta);
+            let lim = cell_limit(grid, limits, goal);
             return Err(Failure::GoalNotControllable {
                 anchor_index: k,
                 tether_angle_deg: theta.to_degrees(),
@@ -417,7 +424,7 @@ mod tests {
             }
             let reachable_cells = set.len();
             if j == 0 {
-                if in_set[anchor] {
+                if in_set[anchor] || grid.dock.iter().any(|&d| in_set[d]) {
                     sets.push(set);
                     break;
                 }

@@ -8,7 +8,9 @@
 //!
 //! May touch: [`super::terrain`] (the row slopes), axel-dyn (`Controllability`, `CellQuery`).
 
-use axel_dyn::{CellQuery, Controllability};
+use axel_dyn::{
+    CellQuery, Controllability, TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle,
+};
 use rayon::prelude::*;
 
 use super::terrain::Terrain;
@@ -29,11 +31,39 @@ const ANGLE_SCAN_STEPS: u32 = 36;
 pub struct AngleLimits {
     /// `(neg, pos)` per row, radians in `[0, π]`; `(−1, −1)` where not even θ = 0 is controllable.
     rows: Vec<(f64, f64)>,
+    /// The per-cell test: Eq. 4.41's general 3-D form in closed form (Coulomb), or the
+    /// in-plane limits of the chosen test per local slope (rounded) with the 3-D Coulomb
+    /// test as a necessary condition for the tether's normal component.
+    cells: CellLimits,
+}
+
+/// How [`AngleLimits`] answers for one cell (local slope, tether angle and elevation).
+#[derive(Debug, Clone)]
+enum CellLimits {
+    /// axel-dyn's `coulomb_3d` with friction μ: exact, no table.
+    Coulomb { mu: f64 },
+    /// The test's in-plane limits per local slope (rounded to `step`), sorted by slope;
+    /// and μ for the 3-D Coulomb condition.
+    Table {
+        mu: f64,
+        step: f64,
+        slopes: Vec<f64>,
+        limits: Vec<(f64, f64)>,
+    },
 }
 
 impl AngleLimits {
-    /// The limits of every row of `terrain` under `test`.
-    pub fn new(terrain: &Terrain, test: &dyn Controllability, slope_step_rad: f64) -> Self {
+    /// The limits of every row of `terrain` under `test`; the cells answer by the 3-D Coulomb
+    /// test with `mu` in closed form when `coulomb` (the test is Eq. 4.41), else by `test`'s
+    /// in-plane limits at each local slope (rounded to `slope_step_rad`) and the 3-D Coulomb
+    /// test with `mu` for the tether's elevation.
+    pub fn new(
+        terrain: &Terrain,
+        test: &dyn Controllability,
+        slope_step_rad: f64,
+        coulomb: bool,
+        mu: f64,
+    ) -> Self {
         let key = |a: f64| {
             if slope_step_rad > 0.0 {
                 (a.abs() / slope_step_rad).round() * slope_step_rad
@@ -44,9 +74,7 @@ impl AngleLimits {
         let mut keys: Vec<f64> = terrain.row_slopes_rad().iter().map(|&a| key(a)).collect();
         keys.sort_by(f64::total_cmp);
         keys.dedup();
-        let limits: Vec<(f64, f64)> = keys
-            .par_iter()
-            .map(|&alpha| {
+        let scan = |alpha: f64| {
                 let ok = |theta: f64| test.is_controllable(&CellQuery::facing_tether(alpha, theta));
                 if !ok(0.0) {
                     return (-1.0, -1.0);
@@ -71,8 +99,34 @@ impl AngleLimits {
                     std::f64::consts::PI
                 };
                 (side(-1.0), side(1.0))
-            })
-            .collect();
+        };
+        let limits: Vec<(f64, f64)> = keys.par_iter().map(|&a| scan(a)).collect();
+        let cells = if coulomb {
+            CellLimits::Coulomb { mu }
+        } else {
+            // Every local slope the terrain has, rounded (the step keeps the table to a few
+            // hundred entries on a wall; each is a few hundred test queries).
+            let step = if slope_step_rad > 0.0 { slope_step_rad } else { 1e-4 };
+            let planes = terrain.local_planes();
+            let mut slopes: Vec<f64> = (0..terrain.height())
+                .flat_map(|r| (0..terrain.width()).map(move |c| (c, r)))
+                .map(|(c, r)| {
+                    let a = planes
+                        .slope_rad(c, r)
+                        .unwrap_or_else(|| terrain.slope_rad(r).abs());
+                    (a / step).round() * step
+                })
+                .collect();
+            slopes.sort_by(f64::total_cmp);
+            slopes.dedup();
+            let limits = slopes.par_iter().map(|&a| scan(a)).collect();
+            CellLimits::Table {
+                mu,
+                step,
+                slopes,
+                limits,
+            }
+        };
         let rows = terrain
             .row_slopes_rad()
             .iter()
@@ -82,7 +136,60 @@ impl AngleLimits {
                 limits[i]
             })
             .collect();
-        Self { rows }
+        Self { rows, cells }
+    }
+
+    /// Whether the rover holds at a cell of local slope `alpha` (radians, a magnitude) with
+    /// its tether at the in-plane angle `theta` from up the local fall line and the
+    /// elevation `elevation` off the tangent plane (radians).
+    pub fn allows_cell(&self, alpha: f64, theta: f64, elevation: f64) -> bool {
+        let t = TetherAtRover {
+            slope_rad: alpha,
+            tether_angle_rad: theta,
+            elevation_rad: elevation,
+        };
+        match &self.cells {
+            CellLimits::Coulomb { mu } => coulomb_3d_holds(*mu, &t),
+            CellLimits::Table { mu, .. } => {
+                let (neg, pos) = self.table(alpha);
+                theta >= -neg && theta <= pos && coulomb_3d_holds(*mu, &t)
+            }
+        }
+    }
+
+    /// The largest controllable |θ| at such a cell toward the side of `theta`, radians
+    /// (negative when not even straight up-slope holds): θ_max there.
+    pub fn limit_cell(&self, alpha: f64, theta: f64, elevation: f64) -> f64 {
+        match &self.cells {
+            CellLimits::Coulomb { mu } => coulomb_3d_max_tether_angle(*mu, alpha, elevation),
+            CellLimits::Table { mu, .. } => {
+                let (neg, pos) = self.table(alpha);
+                let lim = if theta < 0.0 { neg } else { pos };
+                lim.min(coulomb_3d_max_tether_angle(*mu, alpha, elevation))
+            }
+        }
+    }
+
+    fn table(&self, alpha: f64) -> (f64, f64) {
+        match &self.cells {
+            CellLimits::Coulomb { .. } => (f64::NAN, f64::NAN),
+            CellLimits::Table {
+                step,
+                slopes,
+                limits,
+                ..
+            } => {
+                let k = (alpha.abs() / step).round() * step;
+                let i = slopes.partition_point(|&x| x < k).min(slopes.len() - 1);
+                // The nearest key (a slope absent from the table: a nearby one's limits).
+                let j = if i > 0 && (slopes[i - 1] - k).abs() < (slopes[i] - k).abs() {
+                    i - 1
+                } else {
+                    i
+                };
+                limits[j]
+            }
+        }
     }
 
     /// Whether the tether angle `theta` (radians, as [`Terrain::tether_angle_rad`]) is

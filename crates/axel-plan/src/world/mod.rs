@@ -10,6 +10,7 @@ mod free_region;
 mod holes;
 mod obstacles;
 mod terrain;
+mod tether3d;
 
 pub use angle_limits::AngleLimits;
 pub(crate) use free_region::band_rows;
@@ -17,4 +18,5 @@ pub use free_region::{HoleGrid, traced_region, traced_region_on};
 pub use holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, NODATA_HOLE, TetherHoles};
 pub use obstacles::RegionFromObstacles;
 pub use terrain::Terrain;
+pub use tether3d::{LocalFrame, TetherAtCell, TetherSurface};
 pub(crate) use terrain::{cell_of, tether_angle_on_slope};

@@ -16,7 +16,9 @@
 //! `slope_plane_from_dem`, [`crate::error`].
 
 use axel_geom::Pt;
-use axel_terrain::{Dem, ObstacleMap, TerrainModel};
+use axel_terrain::{Dem, LocalPlanes, ObstacleMap, TerrainModel};
+
+use super::tether3d::{LocalFrame, TetherSurface};
 
 use crate::error::{PlanError, Result};
 
@@ -34,11 +36,27 @@ pub struct Terrain {
     dem: Dem,
     slopes_rad: Vec<f64>,
     blocked: Vec<bool>,
+    /// The least-squares plane under the rover at every cell (axel-terrain's `LocalPlanes`).
+    local: LocalPlanes,
+    /// The developable surface the taut tether lies on.
+    surface: TetherSurface,
 }
 
 impl Terrain {
-    /// The terrain of `dem` with its planes `model` and obstacles `map` (all the same grid).
+    /// The terrain of `dem` with its planes `model` and obstacles `map` (all the same grid),
+    /// its local planes over the 3 × 3 cells around each cell.
     pub fn new(dem: &Dem, model: &TerrainModel, map: &ObstacleMap) -> Result<Self> {
+        Self::with_footprint(dem, model, map, [0.0, 0.0])
+    }
+
+    /// [`Terrain::new`] with the local planes fitted over a rover footprint of
+    /// `footprint_m` = `[length, track width]` metres (axel-terrain's `LocalPlanes`).
+    pub fn with_footprint(
+        dem: &Dem,
+        model: &TerrainModel,
+        map: &ObstacleMap,
+        footprint_m: [f64; 2],
+    ) -> Result<Self> {
         let (w, h) = (dem.width(), dem.height());
         if model.planes().len() != h || map.width() != w || map.height() != h {
             return Err(PlanError::InvalidGeometry {
@@ -60,7 +78,42 @@ impl Terrain {
             dem: dem.clone(),
             slopes_rad: model.planes().iter().map(|p| p.slope_rad).collect(),
             blocked,
+            local: LocalPlanes::new(dem, footprint_m[0], footprint_m[1])?,
+            surface: TetherSurface::new(dem),
         })
+    }
+
+    /// The same terrain with its local planes refitted over another footprint (when its
+    /// window differs; else a clone sharing nothing but equal).
+    pub(crate) fn refit(&self, footprint_m: [f64; 2]) -> Result<Self> {
+        let mut t = self.clone();
+        t.local = LocalPlanes::new(&self.dem, footprint_m[0], footprint_m[1])?;
+        Ok(t)
+    }
+
+    /// The local planes' window half-size for a footprint, cells `[x, y]`.
+    pub(crate) fn local_half_cells(&self) -> [usize; 2] {
+        self.local.half_cells()
+    }
+
+    /// The local planes under the rover.
+    pub fn local_planes(&self) -> &LocalPlanes {
+        &self.local
+    }
+
+    /// The surface the taut tether lies on.
+    pub fn tether_surface(&self) -> &TetherSurface {
+        &self.surface
+    }
+
+    /// The rover's local tangent plane at cell (col, row): the least-squares plane over its
+    /// footprint, or the row plane where none could be fitted (no data around).
+    pub fn local_frame(&self, col: usize, row: usize) -> LocalFrame {
+        let g = self
+            .local
+            .gradient(col, row)
+            .unwrap_or_else(|| [0.0, self.slope_rad(row).tan()]);
+        LocalFrame::from_gradient(g)
     }
 
     /// The DEM the terrain was built from.

@@ -1,0 +1,408 @@
+//! The taut tether in three dimensions: the surface it lies on, its direction where it
+//! leaves the rover (in the rover's local tangent plane, with its elevation off that plane),
+//! its length and its turning at the wraps.
+//!
+//! Entry points: [`TetherSurface::new`], [`TetherSurface::developed`],
+//! [`TetherSurface::direction_at`], [`TetherSurface::rest_points`], [`LocalFrame`],
+//! [`TetherAtCell`].
+//!
+//! # The method: unfolding a developable tether surface
+//! The tether lies on a surface `Z(x, y) = A(y) + k·x`: `A` the DEM's row profile (each row's
+//! mean valid height, linear between row centres) and `k` the DEM's one least-squares cross
+//! slope (heights less their row's mean against x). This surface is developable (`Z_xx = 0`,
+//! `Z_xy = 0`: a general cylinder whose rulings run along `(1, 0, k)`), so it unfolds onto
+//! the plane without stretching, in the coordinates
+//!
+//! * `ξ = x·√(1+k²) + A(y)·k/√(1+k²)` along the rulings,
+//! * `η(y) = ∫ √(1 + A′(y)² / (1+k²)) dy` across them,
+//!
+//! and a taut tether lying on it is straight in `(ξ, η)`: the exact geodesic. With `k = 0`
+//! this is the unfolding of the row planes (`dη = dy / cos α_row`); it is also exact
+//! for one plane with a cross slope (the 3-D chord) and for two planes meeting at a break
+//! parallel to the rows, convex or with a cross slope. Where the terrain has cross-slope
+//! changes the row profile does not carry (a cone, a bowl), the surface is an approximation:
+//! `tests/terrain_3d.rs` bounds the direction error against Dijkstra on a fine surface graph.
+//! The developed direction is mapped back to 3-D at the rover (the rulings' unit vector and
+//! the unit tangent across them) and projected on the rover's own local plane
+//! ([`LocalFrame`], axel-terrain's least-squares plane over the footprint): the angle θ from
+//! up its fall line that the controllability test reads.
+//!
+//! # Concave breaks: the tether spans through the air
+//! Over a concave stretch of the profile (a steep wall above a gentler apron) the taut tether
+//! leaves the ground at the last convex point it rests on and spans straight to the rover.
+//! Along the tether's horizontal line the profile is `A(y) + k·x` with `x` affine in `y`, so
+//! the points it rests on are the upper convex hull of `(y, A(y))` between the anchor and the
+//! rover, whatever the cross slope ([`TetherSurface::rest_points`]: one monotone-chain pass
+//! per anchor). When the hull vertex next to the rover is more than a row away the tether
+//! spans: its direction is the 3-D chord from that vertex (on the developed line) to the
+//! rover, and its elevation ε off the tether surface's tangent plane is what lifts the rover
+//! (axel-dyn's `coulomb_3d`).
+//!
+//! May touch: axel-terrain's `Dem` and `LocalPlanes` (read only), axel-geom's `Pt`.
+
+use axel_geom::Pt;
+use axel_terrain::Dem;
+
+/// The developable surface the taut tether lies on (see the module doc).
+#[derive(Debug, Clone)]
+pub struct TetherSurface {
+    oy: f64,
+    cy: f64,
+    /// Row profile `A_r`, metres.
+    profile: Vec<f64>,
+    /// `η` at each row centre, metres.
+    eta: Vec<f64>,
+    /// The cross slope k and `√(1 + k²)`.
+    k: f64,
+    q: f64,
+}
+
+/// The rover's local tangent plane at a cell: slope, upward normal, up-the-fall-line and across
+/// unit vectors (DEM frame, 3-D).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalFrame {
+    /// Slope from the horizontal, radians (a magnitude).
+    pub alpha_rad: f64,
+    /// Upward unit normal.
+    pub n: [f64; 3],
+    /// Unit vector up the fall line, in the plane.
+    pub up: [f64; 3],
+    /// Unit vector across, `n × up`: toward +x where up-slope is −y (the planner's sign of θ).
+    pub across: [f64; 3],
+}
+
+impl LocalFrame {
+    /// The frame of a plane of gradient `(gx, gy)`; a level plane takes up-slope as −y (the
+    /// crater wall's convention, as the row planes do).
+    pub fn from_gradient(g: [f64; 2]) -> Self {
+        let [gx, gy] = g;
+        let m = (1.0 + gx * gx + gy * gy).sqrt();
+        let n = [-gx / m, -gy / m, 1.0 / m];
+        let s = gx.hypot(gy);
+        let up = if s > 1e-12 {
+            // ẑ − (ẑ·n) n, normalised: (gx, gy, gx² + gy²)/(s m).
+            [gx / (s * m), gy / (s * m), s / m]
+        } else {
+            [0.0, -1.0, 0.0]
+        };
+        let across = cross(n, up);
+        Self {
+            alpha_rad: s.atan(),
+            n,
+            up,
+            across,
+        }
+    }
+
+    /// The in-plane angle from up-slope (positive toward `across`) of the 3-D direction `e`,
+    /// radians in (−π, π].
+    pub fn angle_of(&self, e: [f64; 3]) -> f64 {
+        dot(e, self.across).atan2(dot(e, self.up))
+    }
+}
+
+/// The tether where it leaves the rover at a cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TetherAtCell {
+    /// Unit 3-D direction from the rover toward where the tether goes (DEM frame).
+    pub dir: [f64; 3],
+    /// θ in the rover's local plane from up its fall line, radians.
+    pub theta_rad: f64,
+    /// ε off the tether surface's tangent plane, radians (≥ 0; 0 lying on the ground).
+    pub elevation_rad: f64,
+    /// Length of the tether from the immediate anchor to the rover, metres (the developed
+    /// geodesic, or the developed part to the last rest point plus the span).
+    pub length_m: f64,
+    /// Whether the tether spans through the air to the rover (a concave stretch).
+    pub spans: bool,
+}
+
+pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let m = dot(v, v).sqrt();
+    if m > 0.0 {
+        [v[0] / m, v[1] / m, v[2] / m]
+    } else {
+        v
+    }
+}
+
+impl TetherSurface {
+    /// The tether surface of `dem` (see the module doc): a row with no valid cell takes the
+    /// profile of the nearest row above it that has one (the first valid row's for those
+    /// before it; 0 for a DEM with none).
+    pub fn new(dem: &Dem) -> Self {
+        let (w, h) = (dem.width(), dem.height());
+        let z = dem.heights();
+        let nodata = dem.nodata_mask();
+        let valid = |i: usize| nodata.is_none_or(|m| !m[i]);
+        let mut profile = vec![f64::NAN; h];
+        let (mut sxz, mut sxx) = (0.0f64, 0.0f64);
+        for (r, a) in profile.iter_mut().enumerate() {
+            let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
+            for c in 0..w {
+                if valid(r * w + c) {
+                    n += 1.0;
+                    sx += c as f64;
+                    sz += f64::from(z[r * w + c]);
+                }
+            }
+            if n == 0.0 {
+                continue;
+            }
+            *a = sz / n;
+            let xm = sx / n;
+            for c in 0..w {
+                if valid(r * w + c) {
+                    let u = (c as f64 - xm) * dem.cell_x_m();
+                    sxz += u * (f64::from(z[r * w + c]) - *a);
+                    sxx += u * u;
+                }
+            }
+        }
+        let first = profile.iter().copied().find(|a| !a.is_nan()).unwrap_or(0.0);
+        let mut last = first;
+        for a in &mut profile {
+            if a.is_nan() {
+                *a = last;
+            }
+            last = *a;
+        }
+        let k = if sxx > 0.0 { sxz / sxx } else { 0.0 };
+        let q = (1.0 + k * k).sqrt();
+        let cy = dem.cell_y_m();
+        let mut eta = vec![0.0; h];
+        for r in 1..h {
+            let s = (profile[r] - profile[r - 1]) / cy;
+            eta[r] = eta[r - 1] + cy * (1.0 + s * s / (q * q)).sqrt();
+        }
+        Self {
+            oy: dem.origin_m()[1],
+            cy,
+            profile,
+            eta,
+            k,
+            q,
+        }
+    }
+
+    /// The DEM's cross slope k (∂Z/∂x of the tether surface).
+    pub fn cross_slope(&self) -> f64 {
+        self.k
+    }
+
+    /// The segment of rows `(r, t)` holding `y`: `y` between row centres `r` and `r + 1` at
+    /// fraction `t` (extrapolated past the ends).
+    fn segment(&self, y: f64) -> (usize, f64) {
+        let n = self.profile.len();
+        if n < 2 {
+            return (0, 0.0);
+        }
+        let f = (y - self.oy) / self.cy;
+        let r = (f.floor().max(0.0) as usize).min(n - 2);
+        (r, f - r as f64)
+    }
+
+    fn slope_of_segment(&self, r: usize) -> f64 {
+        if self.profile.len() < 2 {
+            0.0
+        } else {
+            (self.profile[r + 1] - self.profile[r]) / self.cy
+        }
+    }
+
+    /// The profile `A(y)`, metres.
+    pub fn profile_at(&self, y: f64) -> f64 {
+        if self.profile.len() < 2 {
+            return self.profile.first().copied().unwrap_or(0.0);
+        }
+        let (r, t) = self.segment(y);
+        self.profile[r] + t * (self.profile[r + 1] - self.profile[r])
+    }
+
+    /// The tether surface's height `Z(x, y) = A(y) + k x`, metres.
+    pub fn height(&self, p: Pt) -> f64 {
+        self.profile_at(p[1]) + self.k * p[0]
+    }
+
+    fn eta_at(&self, y: f64) -> f64 {
+        if self.eta.len() < 2 {
+            return y;
+        }
+        let (r, t) = self.segment(y);
+        self.eta[r] + t * (self.eta[r + 1] - self.eta[r])
+    }
+
+    /// The developed coordinates `(ξ, η)` of the surface point over `p` (DEM frame): a taut
+    /// tether lying on the surface is straight in them, and lengths and angles in them are
+    /// those on the surface.
+    pub fn developed(&self, p: Pt) -> Pt {
+        [
+            p[0] * self.q + self.profile_at(p[1]) * self.k / self.q,
+            self.eta_at(p[1]),
+        ]
+    }
+
+    /// The surface's unit tangent across the rulings at `y`, on the profile's segment toward
+    /// `toward_y` where `y` is a row centre (the side the tether leaves by).
+    fn across_rulings(&self, y: f64, toward_y: f64) -> [f64; 3] {
+        let (mut r, t) = self.segment(y);
+        if t.abs() < 1e-9 && toward_y < y && r > 0 {
+            r -= 1;
+        } else if (t - 1.0).abs() < 1e-9 && toward_y > y && r + 2 < self.profile.len() {
+            r += 1;
+        }
+        let a1 = self.slope_of_segment(r);
+        let q2 = self.q * self.q;
+        unit([-a1 * self.k / q2, 1.0, a1 / q2])
+    }
+
+    /// The rulings' unit vector `(1, 0, k)/√(1+k²)`.
+    fn along_rulings(&self) -> [f64; 3] {
+        [1.0 / self.q, 0.0, self.k / self.q]
+    }
+
+    /// The points the taut tether from `from` rests on toward every row in `rows`: for each
+    /// row `r` the `y` of the upper-hull vertex of the profile next to the row's centre on
+    /// the side of `from` (its own `y` where the tether reaches the row lying on the ground
+    /// from the previous row, `from[1]` where it spans from the anchor itself); see the module
+    /// doc. One monotone-chain pass outward from `from` each way.
+    pub fn rest_points(&self, from: Pt, rows: std::ops::RangeInclusive<usize>) -> Vec<f64> {
+        let (r_lo, r_hi) = (*rows.start(), *rows.end());
+        let mut out = vec![f64::NAN; r_hi + 1 - r_lo];
+        let y0 = from[1];
+        let z0 = self.profile_at(y0);
+        let yc = |r: usize| self.oy + r as f64 * self.cy;
+        let mut pass = |order: &mut dyn Iterator<Item = usize>| {
+            let mut hull: Vec<(f64, f64)> = vec![(0.0, z0)];
+            let mut prev_row: Option<usize> = None;
+            for r in order {
+                let d = (yc(r) - y0).abs();
+                let z = self.profile[r];
+                // Pop the vertices on or below the chord from the one before them to this row.
+                while hull.len() >= 2 {
+                    let (d1, z1) = hull[hull.len() - 2];
+                    let (d2, z2) = hull[hull.len() - 1];
+                    let on_chord = z1 + (z - z1) * (d2 - d1) / (d - d1).max(1e-12);
+                    if z2 <= on_chord + 1e-9 * (1.0 + z2.abs()) {
+                        hull.pop();
+                    } else {
+                        break;
+                    }
+                }
+                let (dr, _) = hull[hull.len() - 1];
+                // The row before (lying on the ground) or a vertex further back (spanning).
+                let rest_y = if hull.len() == 1 {
+                    y0
+                } else if prev_row.is_some_and(|p| (yc(p) - y0).abs() == dr) {
+                    yc(r)
+                } else if y0 <= yc(r) {
+                    y0 + dr
+                } else {
+                    y0 - dr
+                };
+                if (r_lo..=r_hi).contains(&r) {
+                    out[r - r_lo] = rest_y;
+                }
+                hull.push((d, z));
+                prev_row = Some(r);
+            }
+        };
+        let f0 = (y0 - self.oy) / self.cy;
+        let n = self.profile.len();
+        let first_down = (f0.floor() + 1.0).max(0.0) as usize;
+        let last_up = f0.ceil() - 1.0;
+        pass(&mut (first_down..=r_hi.min(n - 1)));
+        if last_up >= 0.0 {
+            let last_up = (last_up as usize).min(n - 1);
+            pass(&mut (r_lo.min(last_up + 1)..=last_up).rev());
+        }
+        // A row through the point itself: the tether lies on its row.
+        for (i, v) in out.iter_mut().enumerate() {
+            if v.is_nan() {
+                *v = yc(r_lo + i);
+            }
+        }
+        out
+    }
+
+    /// The tether from `from` (the most immediate anchor, whose own tether length is
+    /// `from_len_m`) to the rover at `p`, read in the rover's local `frame`; `rest_y` is the
+    /// [`TetherSurface::rest_points`] entry of the rover's row (`None`: lying on the ground).
+    pub fn direction_at(
+        &self,
+        p: Pt,
+        from: Pt,
+        rest_y: Option<f64>,
+        frame: &LocalFrame,
+    ) -> TetherAtCell {
+        let (dp, da) = (self.developed(p), self.developed(from));
+        let (dxi, deta) = (da[0] - dp[0], da[1] - dp[1]);
+        let developed_len = dxi.hypot(deta);
+        let far_rest = rest_y.is_some_and(|y| (y - p[1]).abs() > 1.5 * self.cy);
+        let g = self.along_rulings();
+        let t = self.across_rulings(p[1], from[1]);
+        let (dir, elevation, length) = if far_rest && deta.abs() > 0.0 {
+            let y_q = rest_y.unwrap_or(from[1]);
+            // The rest point on the developed line from the rover to the anchor.
+            let f = ((self.eta_at(y_q) - dp[1]) / deta).clamp(0.0, 1.0);
+            let xi_q = dp[0] + f * dxi;
+            let x_q = (xi_q - self.profile_at(y_q) * self.k / self.q) / self.q;
+            let q3 = [x_q, y_q, self.height([x_q, y_q])];
+            let p3 = [p[0], p[1], self.height(p)];
+            let chord = [q3[0] - p3[0], q3[1] - p3[1], q3[2] - p3[2]];
+            let span_len = dot(chord, chord).sqrt();
+            let e = unit(chord);
+            let n_t = unit(cross(g, t));
+            let n_t = if n_t[2] < 0.0 { [-n_t[0], -n_t[1], -n_t[2]] } else { n_t };
+            let eps = dot(e, n_t).clamp(-1.0, 1.0).asin().max(0.0);
+            // Below 1e-6 rad the chord lies on the surface (a plane: the span is the geodesic).
+            let eps = if eps < 1e-6 { 0.0 } else { eps };
+            (e, eps, (1.0 - f) * developed_len + span_len)
+        } else {
+            let e = unit([
+                dxi * g[0] + deta * t[0],
+                dxi * g[1] + deta * t[1],
+                dxi * g[2] + deta * t[2],
+            ]);
+            (e, 0.0, developed_len)
+        };
+        TetherAtCell {
+            dir,
+            theta_rad: frame.angle_of(dir),
+            elevation_rad: elevation,
+            length_m: length,
+            spans: elevation > 0.0,
+        }
+    }
+
+    /// The tether's total turning at its interior vertices, radians, measured on the surface
+    /// (in the developed plane, where the taut tether is straight between its vertices).
+    pub fn turning_rad(&self, points: &[Pt]) -> f64 {
+        let dev: Vec<Pt> = points.iter().map(|&p| self.developed(p)).collect();
+        dev.windows(3)
+            .map(|w| {
+                let a = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+                let b = [w[2][0] - w[1][0], w[2][1] - w[1][1]];
+                (a[0] * b[1] - a[1] * b[0]).atan2(a[0] * b[0] + a[1] * b[1]).abs()
+            })
+            .sum()
+    }
+
+    /// The developed length of the straight tether from `a` to `b` on the surface, metres.
+    pub fn length_m(&self, a: Pt, b: Pt) -> f64 {
+        let (da, db) = (self.developed(a), self.developed(b));
+        (da[0] - db[0]).hypot(da[1] - db[1])
+    }
+}
