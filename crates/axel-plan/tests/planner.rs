@@ -3,8 +3,9 @@
 //! and the μ sweep of Fig. 4.21 on a synthetic wall.
 //!
 //! Every expected angle here is computed in the test from the geometry the DEM was built
-//! with (Eq. 4.41 `|θ_max| = asin(μ cot α)`, the in-plane angle `tan θ = dx cos α / dy`), not
-//! read from the planner.
+//! with (Eq. 4.41 `|θ_max| = asin(μ cot α)`; the taut tether's angle at the rover from the
+//! exact geodesic of the row planes, unfolded: `tan θ = dx / Σ dy_i / cos α_i`, which on one
+//! plane is the in-plane angle `tan θ = dx cos α / dy`), not read from the planner.
 
 use axel_plan::{ControllabilityChoice, Failure, PlanError, PlanParams, Planner};
 use axel_terrain::{Dem, PlaneParams, TerrainModel, WallParams, detect_obstacles, synthetic_wall};
@@ -17,12 +18,31 @@ fn theta_max_deg(mu: f64, alpha_deg: f64) -> f64 {
     if v >= 1.0 { 180.0 } else { v.asin() / DEG }
 }
 
-/// The in-plane tether angle from up-slope (terrain falling with y), degrees, of a tether from
-/// `p` to `a` on a plane of slope `alpha_deg`.
-fn in_plane_angle_deg(p: [f64; 2], a: [f64; 2], alpha_deg: f64) -> f64 {
-    let (dx, dy) = (a[0] - p[0], a[1] - p[1]);
-    (dx.abs() * (alpha_deg * DEG).cos()).atan2(-dy) / DEG
+/// The §4.6 terrain's distance along the surface from y = 0 down to `y` (the planes unfolded:
+/// `ds = dy / cos α`), metres.
+fn developed_y(y: f64) -> f64 {
+    let (c1, c2) = ((A1_DEG * DEG).cos(), (A2_DEG * DEG).cos());
+    if y <= 20.0 {
+        y
+    } else if y <= 120.0 {
+        20.0 + (y - 20.0) / c1
+    } else {
+        20.0 + 100.0 / c1 + (y - 120.0) / c2
+    }
 }
+
+/// The taut tether's angle at `p` from up-slope toward `a` up the §4.6 terrain, degrees: the
+/// exact geodesic of its row planes (straight once they are unfolded).
+fn geodesic_angle_deg(p: [f64; 2], a: [f64; 2]) -> f64 {
+    let dx = (a[0] - p[0]).abs();
+    dx.atan2(developed_y(p[1]) - developed_y(a[1])) / DEG
+}
+
+/// μ of the §4.6 plans. The thesis takes 0.3; with the 3-D tether the thesis's route is refused
+/// there by 0.15° just below the 20°/35° break (see
+/// `simple_example_at_the_thesis_mu_is_refused_at_the_convex_break`), and 0.31 (θ_max on α₂
+/// 26.3° instead of 25.4°) restores it.
+const MU_SIMPLE: f64 = 0.31;
 
 // --- The §4.6 simple example -------------------------------------------------------------
 // A horizontal plane (y ≤ 20 m), an inclined plane α₁ = 20° (20 < y ≤ 120 m) and a steeper
@@ -91,7 +111,7 @@ fn params(mu: f64) -> PlanParams {
 #[test]
 fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
     let dem = simple_example_dem();
-    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let planner = Planner::new(&dem, params(MU_SIMPLE)).unwrap();
     let plan = planner.plan(ANCHOR, GOAL).unwrap();
 
     // The naïve shortest sleeve fails at the goal, by Eq. 4.41; the search drops it (and every
@@ -100,8 +120,8 @@ fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
     assert!(set.shps[0].anchors.is_empty(), "{:?}", set.shps[0]);
     let failure = planner.goal_failure(&set.shps[0], GOAL).unwrap();
     assert!(plan.search.expect("counts").goal_unreachable >= 1);
-    let angle = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG);
-    let limit = theta_max_deg(0.3, A2_DEG);
+    let angle = geodesic_angle_deg(GOAL, ANCHOR);
+    let limit = theta_max_deg(MU_SIMPLE, A2_DEG);
     match &failure.expect("the naive sleeve fails") {
         Failure::GoalNotControllable {
             anchor_index,
@@ -184,9 +204,9 @@ fn simple_example_rejects_the_naive_path_and_passes_both_anchors() {
         {
             continue; // flat, at an anchor, or on a kink row whose fitted plane is in between
         }
-        let th = in_plane_angle_deg(w.point, w.anchor_point, alpha);
+        let th = geodesic_angle_deg(w.point, w.anchor_point);
         assert!(
-            th <= theta_max_deg(0.3, alpha) + 1e-6,
+            th <= theta_max_deg(MU_SIMPLE, alpha) + 1e-6,
             "waypoint {:?} at {th} deg to {:?} on {alpha} deg",
             w.point,
             w.anchor_point
@@ -255,12 +275,45 @@ fn simple_example_with_little_friction_is_infeasible_with_the_analytic_reason() 
         .as_ref()
         .expect("the shortest sleeve's failure");
     assert_eq!(shortest.failure, failure.clone().unwrap());
-    let want = in_plane_angle_deg(GOAL, ANCHOR, A2_DEG) - theta_max_deg(0.05, A2_DEG);
+    let want = geodesic_angle_deg(GOAL, ANCHOR) - theta_max_deg(0.05, A2_DEG);
     assert!((miss_deg - want).abs() < 0.1, "{miss_deg} vs {want}");
     // And the message says so.
     let text = PlanError::Infeasible(why).to_string();
     assert!(text.contains("no feasible round trip"), "{text}");
     assert!(text.contains("goal cannot be held"), "{text}");
+}
+
+/// The thesis's μ = 0.3 on the §4.6 terrain with the 3-D tether: the route round B1 and B2
+/// needs the ribbon of cells tied to a₂ (B1's corner) down past the 20°/35° break, on the
+/// sleeve's side of the SHP edge a₂a₃. Just below the break the taut tether lies over the
+/// convex edge: unfolded, its angle at (144, 121) is atan(11.5 / (21.5 / cos 20° + 1 / cos 35°))
+/// = 25.51°, past θ_max(35°) = 25.37° (the row-lifted angle the thesis's model used,
+/// atan(11.5 cos 35° / 22.5) = 22.7°, was inside it). The plan is refused, and the grid says
+/// why at that cell.
+#[test]
+fn simple_example_at_the_thesis_mu_is_refused_at_the_convex_break() {
+    let dem = simple_example_dem();
+    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    assert!(matches!(
+        planner.plan(ANCHOR, GOAL),
+        Err(PlanError::Infeasible(_))
+    ));
+    let a2 = [132.5, 98.5];
+    let set = planner.sleeves(ANCHOR, GOAL, 3).unwrap();
+    let k = set
+        .shps
+        .iter()
+        .position(|s| s.path.iter().any(|p| *p == a2) && s.path.contains(&[169.5, 177.5]))
+        .expect("the sleeve round B1's corner and B2");
+    let grid = planner.reach_grid(&set, k).unwrap();
+    assert_eq!(grid.immediate_anchor(144, 121), Some(a2));
+    let got = grid.tether_angle_rad(144, 121).unwrap().abs() / DEG;
+    let want = geodesic_angle_deg([144.0, 121.0], a2);
+    // f32 heights (4e-6 m at 100 m) over 1 m cells: the developed lengths and the local plane
+    // are good to ~1e-5 rad, 6e-4°.
+    assert!((got - want).abs() < 2e-3, "{got} vs {want}");
+    assert!(want > theta_max_deg(0.3, A2_DEG) && want < theta_max_deg(MU_SIMPLE, A2_DEG));
+    assert!(!grid.usable(144, 121));
 }
 
 #[test]
@@ -270,7 +323,7 @@ fn goal_beyond_the_tether_is_infeasible() {
         &dem,
         PlanParams {
             tether_length_m: 150.0,
-            ..params(0.3)
+            ..params(MU_SIMPLE)
         },
     )
     .unwrap();
@@ -291,7 +344,7 @@ fn goal_beyond_the_tether_is_infeasible() {
         &dem,
         PlanParams {
             tether_length_m: horizontal + 5.0,
-            ..params(0.3)
+            ..params(MU_SIMPLE)
         },
     )
     .unwrap();
@@ -313,7 +366,7 @@ fn goal_beyond_the_tether_is_infeasible() {
 #[test]
 fn bad_points_are_named() {
     let dem = simple_example_dem();
-    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let planner = Planner::new(&dem, params(MU_SIMPLE)).unwrap();
     let off = planner.plan([-50.0, 10.0], GOAL).unwrap_err();
     assert!(
         matches!(off, PlanError::PointOffDem { what: "anchor", .. }),
@@ -435,7 +488,7 @@ fn reachable_set_grows_monotonically_with_mu() {
 #[test]
 fn the_sleeve_certificate_checks_out() {
     let dem = simple_example_dem();
-    let plan = Planner::new(&dem, params(0.3))
+    let plan = Planner::new(&dem, params(MU_SIMPLE))
         .unwrap()
         .plan(ANCHOR, GOAL)
         .unwrap();
@@ -465,7 +518,7 @@ fn the_sleeve_certificate_checks_out() {
 #[test]
 fn reach_grids_do_not_depend_on_the_thread_count() {
     let dem = simple_example_dem();
-    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let planner = Planner::new(&dem, params(MU_SIMPLE)).unwrap();
     let set = planner.sleeves(ANCHOR, GOAL, 3).unwrap();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -504,7 +557,7 @@ fn no_data_is_unreachable_ground() {
         .map(|i| (60..80).contains(&(i % w)) && (200..220).contains(&(i / w)))
         .collect();
     let dem = Dem::with_nodata(w, h, 1.0, 1.0, base.heights().to_vec(), Some(nodata)).unwrap();
-    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let planner = Planner::new(&dem, params(MU_SIMPLE)).unwrap();
     let err = planner.plan(ANCHOR, [70.0, 210.0]).unwrap_err();
     assert!(
         matches!(&err, PlanError::PointBlocked { by, .. } if by.contains("no-data")),
@@ -580,7 +633,7 @@ fn quasi_static_angle_limits_match_per_angle_queries() {
 #[test]
 fn capstan_friction_multiplies_the_tension_by_the_wraps() {
     let dem = simple_example_dem();
-    let frictionless = Planner::new(&dem, params(0.3))
+    let frictionless = Planner::new(&dem, params(MU_SIMPLE))
         .unwrap()
         .plan(ANCHOR, GOAL)
         .unwrap();
@@ -595,23 +648,25 @@ fn capstan_friction_multiplies_the_tension_by_the_wraps() {
         &dem,
         PlanParams {
             tether_friction: mu_t,
-            ..params(0.3)
+            ..params(MU_SIMPLE)
         },
     )
     .unwrap()
     .plan(ANCHOR, GOAL)
     .unwrap();
     // Same paths and rover-side tensions; at the goal the tether wraps both boxes: the turning
-    // angle, recomputed here from a₀, the anchors and the goal, gives the factor.
+    // angle on the surface, recomputed here from a₀, the anchors and the goal, gives the factor.
     assert_eq!(rough.descent.len(), frictionless.descent.len());
     let goal = rough.descent.last().unwrap();
     assert_eq!(
         goal.tension_n,
         frictionless.descent.last().unwrap().tension_n
     );
+    // On the surface: the planes unfolded (x, developed y), where the tether is straight.
     let mut pts = vec![ANCHOR];
     pts.extend(rough.intermediate_anchors.iter().map(|a| a.point));
     pts.push(GOAL);
+    let pts: Vec<[f64; 2]> = pts.iter().map(|p| [p[0], developed_y(p[1])]).collect();
     let turning: f64 = pts
         .windows(3)
         .map(|w| {
@@ -625,14 +680,16 @@ fn capstan_friction_multiplies_the_tension_by_the_wraps() {
         })
         .sum();
     let want = goal.tension_n.unwrap() * (mu_t * turning).exp();
+    // The planner unfolds the DEM's f32 heights (≈ 4e-6 m at 100 m), this test the planes
+    // themselves: the turning agrees to ~1e-6 rad (well inside 1e-4°), the factor to μ_t·1e-6.
     assert!(
-        (goal.anchor_tension_n.unwrap() - want).abs() < 1e-9 * want,
+        (goal.anchor_tension_n.unwrap() - want).abs() < 1e-6 * want,
         "{goal:?} vs {want}"
     );
-    assert!((goal.tether_turning_deg - turning.to_degrees()).abs() < 1e-9);
+    assert!((goal.tether_turning_deg - turning.to_degrees()).abs() < 1e-4);
     assert!(rough.max_anchor_tension_n > rough.max_tension_n);
     let wraps: f64 = rough.intermediate_anchors.iter().map(|a| a.wrap_deg).sum();
-    assert!((wraps - turning.to_degrees()).abs() < 1e-9);
+    assert!((wraps - turning.to_degrees()).abs() < 1e-4);
     // The 2 m boxes rise above their planes, by no more than 2 m.
     for a in &rough.intermediate_anchors {
         let h = a.height_above_plane_m.unwrap();
@@ -643,7 +700,7 @@ fn capstan_friction_multiplies_the_tension_by_the_wraps() {
 #[test]
 fn a_tension_above_the_rating_rejects_the_sleeve() {
     let dem = simple_example_dem();
-    let mut p = params(0.3);
+    let mut p = params(MU_SIMPLE);
     p.rover.tether_rating = 10.0; // below m g sin 20° for Axel 2 on the Moon
     let PlanError::Infeasible(why) = Planner::new(&dem, p)
         .unwrap()
@@ -667,7 +724,7 @@ fn a_plan_read_back_from_json_is_the_same_plan_and_a_changed_one_is_named() {
     // timings), are the same plan; a plan from another goal, or with one waypoint's tension
     // changed by a newton, is not, and the field that differs is named.
     let dem = simple_example_dem();
-    let planner = Planner::new(&dem, params(0.3)).unwrap();
+    let planner = Planner::new(&dem, params(MU_SIMPLE)).unwrap();
     let plan = planner.plan(ANCHOR, GOAL).unwrap();
     let read: axel_plan::Plan =
         serde_json::from_str(&serde_json::to_string(&plan).unwrap()).unwrap();
@@ -697,10 +754,10 @@ fn a_planner_derived_with_other_options_plans_as_one_built_anew() {
     // planner it comes from and recomputes the controllable angles: every variation below must
     // plan (or fail) exactly as a planner built from the DEM with the same options.
     let dem = simple_example_dem();
-    let base = Planner::new(&dem, params(0.3)).unwrap();
+    let base = Planner::new(&dem, params(MU_SIMPLE)).unwrap();
     let quasi_static = PlanParams {
         controllability: ControllabilityChoice::QuasiStatic { mu: 0.6 },
-        ..params(0.3)
+        ..params(MU_SIMPLE)
     };
     let variations = [
         ("mu 0.6", params(0.6), true),
@@ -710,7 +767,7 @@ fn a_planner_derived_with_other_options_plans_as_one_built_anew() {
             "shorter tether",
             PlanParams {
                 tether_length_m: 150.0,
-                ..params(0.3)
+                ..params(MU_SIMPLE)
             },
             true,
         ),
@@ -718,7 +775,7 @@ fn a_planner_derived_with_other_options_plans_as_one_built_anew() {
             "higher snag height",
             PlanParams {
                 snag_height_m: 1.5,
-                ..params(0.3)
+                ..params(MU_SIMPLE)
             },
             true,
         ),
@@ -729,7 +786,7 @@ fn a_planner_derived_with_other_options_plans_as_one_built_anew() {
                     h_min_m: 2.5,
                     ..PlanParams::default().detection
                 },
-                ..params(0.3)
+                ..params(MU_SIMPLE)
             },
             false,
         ),

@@ -15,7 +15,8 @@
 //! centre in metres, by ordinary least squares (the centred normal equations, solved in f64).
 //!
 //! # No-data and the DEM's edges
-//! A no-data cell is left out of the fit (it has no height to fit); at the DEM's edges the
+//! A no-data cell is left out of the fit (it has no height to fit), and so is any cell the
+//! caller marks ([`LocalPlanes::new_excluding`]: the planner leaves out obstacles); at the DEM's edges the
 //! window is clipped to the grid, so an edge cell's plane is fitted over the cells that exist
 //! (a one-sided fit: still the least-squares plane of those points). A cell whose window holds
 //! fewer than three valid cells, or only collinear ones, has no plane: [`LocalPlanes::gradient`]
@@ -81,18 +82,39 @@ impl LocalPlanes {
     /// # Errors
     /// As [`footprint_half_cells`].
     pub fn new(dem: &Dem, length_m: f64, width_m: f64) -> Result<Self> {
+        Self::new_excluding(dem, length_m, width_m, None)
+    }
+
+    /// [`LocalPlanes::new`] leaving out, beside the no-data cells, the cells `exclude` marks
+    /// (row-major, `true` = leave out; a mask of another length is ignored): the planner
+    /// leaves out the obstacles, on which the rover does not stand, so a box's height does
+    /// not tilt the ground beside it.
+    ///
+    /// # Errors
+    /// As [`footprint_half_cells`].
+    pub fn new_excluding(
+        dem: &Dem,
+        length_m: f64,
+        width_m: f64,
+        exclude: Option<&[bool]>,
+    ) -> Result<Self> {
         let half = footprint_half_cells(length_m, width_m, [dem.cell_x_m(), dem.cell_y_m()])?;
-        Ok(Self::with_half_cells(dem, half))
+        Ok(Self::fit(dem, half, exclude))
     }
 
     /// The planes of `dem` over a window of `half` = `[hx, hy]` cells each side (each ≥ 1).
     pub fn with_half_cells(dem: &Dem, half: [usize; 2]) -> Self {
+        Self::fit(dem, half, None)
+    }
+
+    fn fit(dem: &Dem, half: [usize; 2], exclude: Option<&[bool]>) -> Self {
         let half = [half[0].max(1), half[1].max(1)];
         let (w, h) = (dem.width(), dem.height());
         let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
         let z = dem.heights();
         let nodata = dem.nodata_mask();
-        let valid = |i: usize| nodata.is_none_or(|m| !m[i]);
+        let exclude = exclude.filter(|m| m.len() == w * h);
+        let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
         let mut grad = vec![[f32::NAN; 2]; w * h];
         grad.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
             let r0 = row.saturating_sub(half[1]);

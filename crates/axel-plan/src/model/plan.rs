@@ -32,7 +32,9 @@ pub struct Waypoint {
     /// Length of the taut tether from a₀, metres (3-D).
     pub tether_length_m: f64,
     /// Tether angle where it leaves the rover, in the rover's local tangent plane from up its
-    /// fall line, degrees (Eq. 4.41's θ, on the local plane; see `local_slope_deg`).
+    /// fall line, degrees (Eq. 4.41's θ, on the local plane; see `local_slope_deg`), as the
+    /// reachable-set grid judged the waypoint's cell (at its centre; 0 docked at a₀). This
+    /// and the four fields after `slope_deg` are the grid's for that cell.
     pub tether_angle_deg: f64,
     /// Signed slope of the row's plane, degrees (negative: the terrain falls with y).
     pub slope_deg: f64,

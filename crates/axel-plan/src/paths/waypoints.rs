@@ -22,8 +22,6 @@ pub(crate) struct WaypointSpec<'a> {
     pub terrain: &'a Terrain,
     /// The per-cell controllability (θ_max and the margin at each waypoint).
     pub limits: &'a AngleLimits,
-    /// The docking distance: within it of a₀ the rover is at the anchor (θ = 0).
-    pub dock_m: f64,
     pub rover: &'a Rover,
     /// Spacing along the path, metres.
     pub spacing_m: f64,
@@ -66,23 +64,25 @@ pub(crate) fn waypoints(
             }
             let node = grid.map.node(n);
             let z = terrain.height_at(p);
-            let h = dist(p, node.point);
             // The same 3-D tether as the grid's, at the waypoint itself.
             let surface = terrain.tether_surface();
             let frame = terrain.local_frame(c, r);
             let rest = surface.rest_points(node.point, r..=r)[0];
             let at = surface.direction_at(p, node.point, Some(rest), &frame);
-            let docked = n == 0 && h <= spec.dock_m;
+            // The controllability read as the grid judged the waypoint's cell (at its centre:
+            // a point a fraction of a cell from a wrap has no meaningful angle of its own).
+            let docked = n == 0 && grid.dock.contains(&i);
             let (theta, eps) = if docked {
                 (0.0, 0.0)
             } else {
-                (at.theta_rad, at.elevation_rad)
+                (f64::from(grid.angle[i]), f64::from(grid.elevation[i]))
             };
-            let slope = frame.alpha_rad;
+            let slope = f64::from(grid.alpha[i]);
             let theta_max = spec.limits.limit_cell(slope, theta, eps);
             // The tether's elevation above the horizontal where it leaves the rover.
             let chord = at.dir[2].clamp(-1.0, 1.0).asin();
-            let tension = predicted_tension(rover, slope, theta, chord);
+            // The tension at the waypoint itself (its own tether angle on its local plane).
+            let tension = predicted_tension(rover, frame.alpha_rad, at.theta_rad, chord);
             if tension.is_none() {
                 unbalanced += 1;
             }

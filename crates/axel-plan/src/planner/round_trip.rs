@@ -18,7 +18,7 @@ use super::build::Planner;
 use super::sleeve_loop::SleeveOutcome;
 use crate::error::{PlanError, Result};
 use crate::model::{Failure, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, snag_risk};
-use crate::paths::{WaypointSpec, Window, find_path, tether_turning_rad, waypoints};
+use crate::paths::{WaypointSpec, Window, find_path, waypoints};
 use crate::reach::{IN_SLEEVE, ReachGrid, USABLE, Walk, flood_mask};
 
 /// The two paths of a round trip, as polylines of cell centres (DEM frame).
@@ -83,7 +83,6 @@ impl Planner {
         let spec = WaypointSpec {
             terrain: &self.terrain,
             limits: &self.limits,
-            dock_m: self.params.docking_m(self.terrain.cell_m()),
             rover: &self.params.rover,
             spacing_m: self.params.waypoint_spacing_m,
             tether_friction: self.params.tether_friction,
@@ -203,7 +202,8 @@ impl Planner {
                 let node = grid.map.node(n);
                 let known = shp.anchors.iter().find(|x| x.vertex == node.vertex);
                 let obstacle_id = btm.vertex_obstacle_id(node.vertex);
-                let wrap_rad = tether_turning_rad(&tether[j..j + 3]);
+                // On the surface the tether lies on (the developed plane), as the waypoints'.
+                let wrap_rad = self.terrain.tether_surface().turning_rad(&tether[j..j + 3]);
                 let height_m = obstacle_id.and_then(|id| self.holes.holding_height_m(id));
                 PlanAnchor {
                     point: node.point,

@@ -64,7 +64,7 @@ impl Terrain {
             });
         }
         let nodata = dem.nodata_mask();
-        let blocked = map
+        let blocked: Vec<bool> = map
             .labels()
             .iter()
             .enumerate()
@@ -77,9 +77,9 @@ impl Terrain {
             cell_m: [dem.cell_x_m(), dem.cell_y_m()],
             dem: dem.clone(),
             slopes_rad: model.planes().iter().map(|p| p.slope_rad).collect(),
+            local: LocalPlanes::new_excluding(dem, footprint_m[0], footprint_m[1], Some(&blocked))?,
+            surface: TetherSurface::new(dem, &blocked),
             blocked,
-            local: LocalPlanes::new(dem, footprint_m[0], footprint_m[1])?,
-            surface: TetherSurface::new(dem),
         })
     }
 
@@ -87,7 +87,8 @@ impl Terrain {
     /// window differs; else a clone sharing nothing but equal).
     pub(crate) fn refit(&self, footprint_m: [f64; 2]) -> Result<Self> {
         let mut t = self.clone();
-        t.local = LocalPlanes::new(&self.dem, footprint_m[0], footprint_m[1])?;
+        t.local =
+            LocalPlanes::new_excluding(&self.dem, footprint_m[0], footprint_m[1], Some(&self.blocked))?;
         Ok(t)
     }
 
@@ -107,7 +108,8 @@ impl Terrain {
     }
 
     /// The rover's local tangent plane at cell (col, row): the least-squares plane over its
-    /// footprint, or the row plane where none could be fitted (no data around).
+    /// footprint (obstacle and no-data cells left out), or the row plane where none could be
+    /// fitted.
     pub fn local_frame(&self, col: usize, row: usize) -> LocalFrame {
         let g = self
             .local

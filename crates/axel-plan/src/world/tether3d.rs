@@ -7,9 +7,11 @@
 //! [`TetherAtCell`].
 //!
 //! # The method: unfolding a developable tether surface
-//! The tether lies on a surface `Z(x, y) = A(y) + k·x`: `A` the DEM's row profile (each row's
-//! mean valid height, linear between row centres) and `k` the DEM's one least-squares cross
-//! slope (heights less their row's mean against x). This surface is developable (`Z_xx = 0`,
+//! The tether lies on a surface `Z(x, y) = A(y) + k·x`: `k` the DEM's one cross slope (the
+//! median of the rows' least-squares slopes across x) and `A` the row profile (each row's
+//! median of `z − k x` over its cells, linear between row centres); obstacle and no-data
+//! cells are left out of both, and medians keep what stands on a few cells of a row (a box,
+//! a crater) from bending the whole row. This surface is developable (`Z_xx = 0`,
 //! `Z_xy = 0`: a general cylinder whose rulings run along `(1, 0, k)`), so it unfolds onto
 //! the plane without stretching, in the coordinates
 //!
@@ -117,6 +119,20 @@ pub struct TetherAtCell {
     pub spans: bool,
 }
 
+/// The median of `v` (the mean of the middle two for an even count), `None` when empty.
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_unstable_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
 pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -139,38 +155,49 @@ fn unit(v: [f64; 3]) -> [f64; 3] {
 }
 
 impl TetherSurface {
-    /// The tether surface of `dem` (see the module doc): a row with no valid cell takes the
-    /// profile of the nearest row above it that has one (the first valid row's for those
-    /// before it; 0 for a DEM with none).
-    pub fn new(dem: &Dem) -> Self {
+    /// The tether surface of `dem` with the cells `blocked` marks left out (obstacles and
+    /// no-data: the tether passes round an obstacle, not over it; row-major): a row with no
+    /// cell left takes the profile of the nearest row above it that has one (the first such
+    /// row's for those before it; 0 for a DEM with none).
+    pub fn new(dem: &Dem, blocked: &[bool]) -> Self {
         let (w, h) = (dem.width(), dem.height());
         let z = dem.heights();
-        let nodata = dem.nodata_mask();
-        let valid = |i: usize| nodata.is_none_or(|m| !m[i]);
-        let mut profile = vec![f64::NAN; h];
-        let (mut sxz, mut sxx) = (0.0f64, 0.0f64);
-        for (r, a) in profile.iter_mut().enumerate() {
-            let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
-            for c in 0..w {
-                if valid(r * w + c) {
-                    n += 1.0;
-                    sx += c as f64;
-                    sz += f64::from(z[r * w + c]);
+        let valid = |i: usize| !blocked.get(i).copied().unwrap_or(false);
+        let (ox, cx) = (dem.origin_m()[0], dem.cell_x_m());
+        let x_of = |c: usize| ox + c as f64 * cx;
+        // k: the median of the rows' least-squares cross slopes (a box or a crater in a few
+        // rows does not tilt the whole surface).
+        let mut slopes: Vec<f64> = (0..h)
+            .filter_map(|r| {
+                let cells: Vec<(f64, f64)> = (0..w)
+                    .filter(|&c| valid(r * w + c))
+                    .map(|c| (x_of(c), f64::from(z[r * w + c])))
+                    .collect();
+                let n = cells.len() as f64;
+                if cells.len() < 2 {
+                    return None;
                 }
-            }
-            if n == 0.0 {
-                continue;
-            }
-            *a = sz / n;
-            let xm = sx / n;
-            for c in 0..w {
-                if valid(r * w + c) {
-                    let u = (c as f64 - xm) * dem.cell_x_m();
-                    sxz += u * (f64::from(z[r * w + c]) - *a);
-                    sxx += u * u;
-                }
-            }
-        }
+                let xm = cells.iter().map(|p| p.0).sum::<f64>() / n;
+                let zm = cells.iter().map(|p| p.1).sum::<f64>() / n;
+                let sxx: f64 = cells.iter().map(|p| (p.0 - xm) * (p.0 - xm)).sum();
+                let sxz: f64 = cells.iter().map(|p| (p.0 - xm) * (p.1 - zm)).sum();
+                (sxx > 0.0).then(|| sxz / sxx)
+            })
+            .collect();
+        let k = median(&mut slopes).unwrap_or(0.0);
+        // A_r: the median of z − k x over the row's cells (robust to what stands on the row).
+        let mut buf = Vec::with_capacity(w);
+        let mut profile: Vec<f64> = (0..h)
+            .map(|r| {
+                buf.clear();
+                buf.extend(
+                    (0..w)
+                        .filter(|&c| valid(r * w + c))
+                        .map(|c| f64::from(z[r * w + c]) - k * x_of(c)),
+                );
+                median(&mut buf).unwrap_or(f64::NAN)
+            })
+            .collect();
         let first = profile.iter().copied().find(|a| !a.is_nan()).unwrap_or(0.0);
         let mut last = first;
         for a in &mut profile {
@@ -179,7 +206,6 @@ impl TetherSurface {
             }
             last = *a;
         }
-        let k = if sxx > 0.0 { sxz / sxx } else { 0.0 };
         let q = (1.0 + k * k).sqrt();
         let cy = dem.cell_y_m();
         let mut eta = vec![0.0; h];
