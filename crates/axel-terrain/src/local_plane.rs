@@ -115,13 +115,48 @@ impl LocalPlanes {
         let nodata = dem.nodata_mask();
         let exclude = exclude.filter(|m| m.len() == w * h);
         let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
+        // Summed-area table of the cells left out: a window wholly inside the grid with none
+        // of them takes the fast path (the centred sums of u and v vanish, so the fit is
+        // g_x = Σ u z / Σ u², g_y = Σ v z / Σ v²: the same least squares, fewer operations).
+        let mut sat = vec![0u32; (w + 1) * (h + 1)];
+        for r in 0..h {
+            let mut run = 0u32;
+            for c in 0..w {
+                run += u32::from(!valid(r * w + c));
+                sat[(r + 1) * (w + 1) + c + 1] = sat[r * (w + 1) + c + 1] + run;
+            }
+        }
+        let left_out = |c0: usize, r0: usize, c1: usize, r1: usize| {
+            let at = |c: usize, r: usize| i64::from(sat[r * (w + 1) + c]);
+            at(c1 + 1, r1 + 1) - at(c0, r1 + 1) - at(c1 + 1, r0) + at(c0, r0)
+        };
+        let (hx, hy) = (half[0] as f64, half[1] as f64);
+        // Σ u² over the full window: (2h_y + 1) Σ_{k=−h_x}^{h_x} (k c_x)², and Σ v² likewise.
+        let suu_full = (2.0 * hy + 1.0) * cx * cx * hx * (hx + 1.0) * (2.0 * hx + 1.0) / 3.0;
+        let svv_full = (2.0 * hx + 1.0) * cy * cy * hy * (hy + 1.0) * (2.0 * hy + 1.0) / 3.0;
         let mut grad = vec![[f32::NAN; 2]; w * h];
         grad.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
             let r0 = row.saturating_sub(half[1]);
             let r1 = (row + half[1]).min(h - 1);
+            let rows_full = row >= half[1] && row + half[1] < h;
             for (col, g) in out.iter_mut().enumerate() {
                 let c0 = col.saturating_sub(half[0]);
                 let c1 = (col + half[0]).min(w - 1);
+                if rows_full && col >= half[0] && col + half[0] < w && left_out(c0, r0, c1, r1) == 0
+                {
+                    let zc = f64::from(z[row * w + col]);
+                    let (mut suz, mut svz) = (0.0f64, 0.0f64);
+                    for r in r0..=r1 {
+                        let v = (r as f64 - row as f64) * cy;
+                        for c in c0..=c1 {
+                            let zi = f64::from(z[r * w + c]) - zc;
+                            suz += (c as f64 - col as f64) * cx * zi;
+                            svz += v * zi;
+                        }
+                    }
+                    *g = [(suz / suu_full) as f32, (svz / svv_full) as f32];
+                    continue;
+                }
                 // Heights relative to the first valid one (f64 sums of small numbers).
                 let mut z0 = None;
                 let (mut n, mut su, mut sv, mut suu, mut svv, mut suv) =
@@ -288,6 +323,74 @@ mod tests {
         let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
         assert_eq!(planes.unfit_cells(), 25);
         assert!(planes.gradient(0, 0).is_none());
+    }
+
+    /// The least-squares plane solved from scratch (the 3 × 3 normal equations of
+    /// z = c + g_x u + g_y v by Cramer's rule) over the cells of a window.
+    fn brute_lsq(pts: &[(f64, f64, f64)]) -> [f64; 2] {
+        let mut m = [[0.0f64; 3]; 3];
+        let mut b = [0.0f64; 3];
+        for &(u, v, z) in pts {
+            let row = [1.0, u, v];
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i][j] += row[i] * row[j];
+                }
+                b[i] += row[i] * z;
+            }
+        }
+        let det3 = |a: [[f64; 3]; 3]| {
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        };
+        let d = det3(m);
+        let with = |k: usize| {
+            let mut a = m;
+            for i in 0..3 {
+                a[i][k] = b[i];
+            }
+            det3(a) / d
+        };
+        [with(1), with(2)]
+    }
+
+    /// On rough random heights, interior cells (the fast path), edge cells and cells beside
+    /// excluded ones (the general path) all get the least-squares plane of their window.
+    #[test]
+    fn every_path_is_the_least_squares_plane_of_its_window() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (state >> 33) as f64 / f64::from(1u32 << 31)
+        };
+        let (w, h) = (9, 8);
+        let heights: Vec<f32> = (0..w * h).map(|_| (rnd() * 3.0) as f32).collect();
+        let dem = Dem::new(w, h, 0.5, 0.8, heights.clone()).unwrap();
+        let mut exclude = vec![false; w * h];
+        exclude[3 * w + 5] = true;
+        let planes = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
+        let [hx, hy] = planes.half_cells();
+        for row in 0..h {
+            for col in 0..w {
+                let mut pts = Vec::new();
+                for r in row.saturating_sub(hy)..=(row + hy).min(h - 1) {
+                    for c in col.saturating_sub(hx)..=(col + hx).min(w - 1) {
+                        if !exclude[r * w + c] {
+                            let u = (c as f64 - col as f64) * 0.5;
+                            let v = (r as f64 - row as f64) * 0.8;
+                            pts.push((u, v, f64::from(heights[r * w + c])));
+                        }
+                    }
+                }
+                let want = brute_lsq(&pts);
+                let got = planes.gradient(col, row).unwrap();
+                assert!(
+                    (got[0] - want[0]).abs() < 1e-5 && (got[1] - want[1]).abs() < 1e-5,
+                    "({col}, {row}): {got:?} vs {want:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -107,12 +107,13 @@ impl Planner {
         if d <= 4.0 * half_diag {
             return None;
         }
-        // The 3-D tether of the grid (local plane, developed direction, spans) at the goal.
+        // The 3-D tether of the grid (local plane, developed direction) at the goal, taken
+        // lying on the ground: a span over a concave stretch only lowers θ_max (its lift), so
+        // leaving it out can only make this filter drop fewer sleeves; the grid decides.
         let (col, _) = t.cell_of(goal)?;
         let surface = t.tether_surface();
         let frame = t.local_frame(col, row);
-        let rest = surface.rest_points(last, row..=row)[0];
-        let at = surface.direction_at(goal, last, Some(rest), &frame);
+        let at = surface.direction_at(goal, last, None, &frame);
         let theta = at.theta_rad;
         let lim = self
             .limits
