@@ -166,7 +166,11 @@ pub fn coulomb_3d_max_tether_angle(mu: f64, slope_rad: f64, elevation_rad: f64) 
     let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
     while hi - lo > 1e-12 {
         let mid = 0.5 * (lo + hi);
-        if holds(mid) { lo = mid } else { hi = mid }
+        if holds(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
     }
     lo
 }
@@ -262,7 +266,12 @@ mod tests {
     /// And a lifting tether shrinks θ_max below Eq. 4.41's.
     #[test]
     fn a_lifting_tether_costs_normal_load() {
-        for (alpha_deg, eps_deg, holds) in [(60.0, 29.0, true), (60.0, 31.0, false), (30.0, 59.0, true), (30.0, 61.0, false)] {
+        for (alpha_deg, eps_deg, holds) in [
+            (60.0, 29.0, true),
+            (60.0, 31.0, false),
+            (30.0, 59.0, true),
+            (30.0, 61.0, false),
+        ] {
             let t = TetherAtRover {
                 slope_rad: alpha_deg * DEG,
                 tether_angle_rad: 0.0,
@@ -274,15 +283,40 @@ mod tests {
         let lifted = coulomb_3d_max_tether_angle(0.3, 30.0 * DEG, 10.0 * DEG);
         assert!(lifted < flat - 0.5 * DEG && lifted > 0.0, "{lifted} {flat}");
         // θ_max with ε is where the residual crosses zero.
-        let at = |th: f64| coulomb_3d_residual(0.3, &TetherAtRover { slope_rad: 30.0 * DEG, tether_angle_rad: th, elevation_rad: 10.0 * DEG });
+        let at = |th: f64| {
+            coulomb_3d_residual(
+                0.3,
+                &TetherAtRover {
+                    slope_rad: 30.0 * DEG,
+                    tether_angle_rad: th,
+                    elevation_rad: 10.0 * DEG,
+                },
+            )
+        };
         assert!(at(lifted - 1e-6) <= 1e-12 && at(lifted + 1e-6) > 0.0);
     }
 
     #[test]
     fn bad_inputs_are_named() {
-        let t = TetherAtRover { slope_rad: 0.3, tether_angle_rad: 0.0, elevation_rad: f64::NAN };
-        assert!(matches!(t.checked(), Err(DynError::InvalidParameter { name: "elevation_rad", .. })));
+        let t = TetherAtRover {
+            slope_rad: 0.3,
+            tether_angle_rad: 0.0,
+            elevation_rad: f64::NAN,
+        };
+        assert!(matches!(
+            t.checked(),
+            Err(DynError::InvalidParameter {
+                name: "elevation_rad",
+                ..
+            })
+        ));
         let t = TetherAtRover::in_plane(2.0, 0.0);
-        assert!(matches!(t.checked(), Err(DynError::InvalidParameter { name: "slope_rad", .. })));
+        assert!(matches!(
+            t.checked(),
+            Err(DynError::InvalidParameter {
+                name: "slope_rad",
+                ..
+            })
+        ));
     }
 }

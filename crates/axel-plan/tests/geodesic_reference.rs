@@ -140,7 +140,9 @@ fn the_unfolded_tether_is_the_shortest_on_random_polyhedral_terrains() {
         let mut breaks: Vec<f64> = (0..nb).map(|_| rng.range(40.0, 360.0).round()).collect();
         breaks.sort_by(f64::total_cmp);
         breaks.dedup();
-        let mut slopes: Vec<f64> = (0..=breaks.len()).map(|_| rng.range(5.0, 45.0) * DEG).collect();
+        let mut slopes: Vec<f64> = (0..=breaks.len())
+            .map(|_| rng.range(5.0, 45.0) * DEG)
+            .collect();
         slopes.sort_by(f64::total_cmp);
         let t = Polyhedral {
             breaks,
@@ -154,7 +156,10 @@ fn the_unfolded_tether_is_the_shortest_on_random_polyhedral_terrains() {
         let surface = terrain.tether_surface();
         for _ in 0..8 {
             let a = [rng.range(40.0, 260.0), rng.range(5.0, 60.0)];
-            let (c, r) = (rng.range(10.0, 290.0) as usize, rng.range(120.0, 390.0) as usize);
+            let (c, r) = (
+                rng.range(10.0, 290.0) as usize,
+                rng.range(120.0, 390.0) as usize,
+            );
             let p = terrain.cell_centre(c, r);
             if t.breaks.contains(&p[1]) || t.breaks.iter().any(|b| (b - p[1]).abs() < 1.5) {
                 continue; // on a break row, the rover's fitted plane straddles two planes
@@ -173,7 +178,10 @@ fn the_unfolded_tether_is_the_shortest_on_random_polyhedral_terrains() {
         }
     }
     assert!(checked > 60, "{checked}");
-    eprintln!("polyhedral: {checked} rovers, worst {:.2e} deg", worst / DEG);
+    eprintln!(
+        "polyhedral: {checked} rovers, worst {:.2e} deg",
+        worst / DEG
+    );
 }
 
 /// A cone (a crater wall, slope 30°, the fall line radial) lies outside the class: the row
@@ -186,8 +194,10 @@ fn the_unfolded_tether_is_the_shortest_on_random_polyhedral_terrains() {
 fn on_a_cone_the_error_is_bounded() {
     let alpha = 30.0 * DEG;
     let (xc, yc, big_r) = (300.0, 420.0, 400.0);
-    let dem = Dem::from_fn(600, 440, 1.0, 1.0, |x, y| alpha.tan() * (x - xc).hypot(y - yc))
-        .unwrap();
+    let dem = Dem::from_fn(600, 440, 1.0, 1.0, |x, y| {
+        alpha.tan() * (x - xc).hypot(y - yc)
+    })
+    .unwrap();
     let planner = Planner::new(&dem, PlanParams::default()).unwrap();
     let t = planner.terrain();
     let s = t.tether_surface();
@@ -206,7 +216,9 @@ fn on_a_cone_the_error_is_bounded() {
             let (rho_a, rho_p, psi) = (big_r / alpha.cos(), r / alpha.cos(), phi * alpha.cos());
             let e = [psi.cos(), psi.sin()];
             let d = [rho_a - rho_p * psi.cos(), -rho_p * psi.sin()];
-            let want = (e[0] * d[1] - e[1] * d[0]).atan2(e[0] * d[0] + e[1] * d[1]).abs();
+            let want = (e[0] * d[1] - e[1] * d[0])
+                .atan2(e[0] * d[0] + e[1] * d[1])
+                .abs();
             let err = (got - want).abs();
             if want <= 50.0 * DEG {
                 worst_near = worst_near.max(err);

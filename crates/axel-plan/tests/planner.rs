@@ -303,7 +303,7 @@ fn simple_example_at_the_thesis_mu_is_refused_at_the_convex_break() {
     let k = set
         .shps
         .iter()
-        .position(|s| s.path.iter().any(|p| *p == a2) && s.path.contains(&[169.5, 177.5]))
+        .position(|s| s.path.contains(&a2) && s.path.contains(&[169.5, 177.5]))
         .expect("the sleeve round B1's corner and B2");
     let grid = planner.reach_grid(&set, k).unwrap();
     assert_eq!(grid.immediate_anchor(144, 121), Some(a2));

@@ -45,7 +45,10 @@ fn angle_on_plane(g: [f64; 2], v: [f64; 3]) -> (f64, f64) {
     let up = unit([g[0], g[1], g[0] * g[0] + g[1] * g[1]]);
     let v = unit(v);
     let elevation = dot(v, n).asin();
-    let inplane = unit(sub(v, [n[0] * dot(v, n), n[1] * dot(v, n), n[2] * dot(v, n)]));
+    let inplane = unit(sub(
+        v,
+        [n[0] * dot(v, n), n[1] * dot(v, n), n[2] * dot(v, n)],
+    ));
     (dot(inplane, up).clamp(-1.0, 1.0).acos(), elevation)
 }
 
@@ -89,7 +92,11 @@ fn a_cross_sloped_plane_is_judged_on_its_true_slope_and_fall_line() {
     let (dem, g) = cross_slope_plane();
     let mu = 0.3;
     let planner = Planner::new(&dem, params(mu)).unwrap();
-    assert_eq!(planner.obstacles().len(), 0, "a clean plane has no obstacles");
+    assert_eq!(
+        planner.obstacles().len(),
+        0,
+        "a clean plane has no obstacles"
+    );
     let alpha = g[0].hypot(g[1]).atan();
     let theta_max = (mu / alpha.tan()).asin();
     assert!((alpha / DEG - 32.47).abs() < 0.01 && (theta_max / DEG - 28.1).abs() < 0.05);
@@ -99,9 +106,15 @@ fn a_cross_sloped_plane_is_judged_on_its_true_slope_and_fall_line() {
     // Goals 880 m and 500 m below the anchor, from its downhill (−x) side to its uphill (+x)
     // side: the unsafe goals are those 120–360 m to the uphill side.
     for down in [500.0, 880.0] {
-        for side in [-320.0, -250.0, -120.0, 0.0, 60.0, 120.0, 180.0, 240.0, 290.0] {
+        for side in [
+            -320.0, -250.0, -120.0, 0.0, 60.0, 120.0, 180.0, 240.0, 290.0,
+        ] {
             let goal = [anchor[0] + side * (down / 880.0), anchor[1] + down];
-            let chord = [anchor[0] - goal[0], anchor[1] - goal[1], z(anchor) - z(goal)];
+            let chord = [
+                anchor[0] - goal[0],
+                anchor[1] - goal[1],
+                z(anchor) - z(goal),
+            ];
             let (theta, eps) = angle_on_plane(g, chord);
             assert!(eps.abs() < 1e-12);
             let margin = theta_max - theta;
@@ -122,7 +135,10 @@ fn a_cross_sloped_plane_is_judged_on_its_true_slope_and_fall_line() {
                 // The report says the same: the local slope and the goal's margin.
                 let w = plan.descent.last().unwrap();
                 assert!((w.local_slope_deg - alpha / DEG).abs() < 0.01, "{w:?}");
-                assert!((w.margin_deg - margin / DEG).abs() < cell_angle(d) / DEG, "{w:?}");
+                assert!(
+                    (w.margin_deg - margin / DEG).abs() < cell_angle(d) / DEG,
+                    "{w:?}"
+                );
                 assert!(plan.least_margin_deg.unwrap() >= 0.0);
                 feasible += 1;
             } else {
@@ -131,7 +147,10 @@ fn a_cross_sloped_plane_is_judged_on_its_true_slope_and_fall_line() {
             checked += 1;
         }
     }
-    assert!(feasible >= 3 && refused >= 3, "{feasible} feasible, {refused} refused");
+    assert!(
+        feasible >= 3 && refused >= 3,
+        "{feasible} feasible, {refused} refused"
+    );
     eprintln!("cross slope: {checked} goals, {feasible} feasible, {refused} refused");
 }
 
@@ -176,7 +195,9 @@ fn over_a_convex_break_the_tether_is_the_unfolded_geodesic() {
         for k in 0..14 {
             let side = -260.0 + 40.0 * f64::from(k);
             let goal = [anchor[0] + side, down];
-            let theta = side.abs().atan2(unfolded_y(goal[1]) - unfolded_y(anchor[1]));
+            let theta = side
+                .abs()
+                .atan2(unfolded_y(goal[1]) - unfolded_y(anchor[1]));
             // The row-lifted angle of the thesis's model, for the record: the goals it judges
             // the other way.
             let lifted = (side.abs() * (38.0 * DEG).cos()).atan2(goal[1] - anchor[1]);
@@ -200,8 +221,13 @@ fn over_a_convex_break_the_tether_is_the_unfolded_geodesic() {
             if ok { feasible += 1 } else { refused += 1 }
         }
     }
-    assert!(feasible >= 3 && refused >= 3 && flipped >= 1, "{feasible} {refused} {flipped}");
-    eprintln!("convex break: {feasible} feasible, {refused} refused, {flipped} flipped from the row-lifted model");
+    assert!(
+        feasible >= 3 && refused >= 3 && flipped >= 1,
+        "{feasible} {refused} {flipped}"
+    );
+    eprintln!(
+        "convex break: {feasible} feasible, {refused} refused, {flipped} flipped from the row-lifted model"
+    );
 }
 
 // --- A concave break: the tether spans through the air --------------------------------------
@@ -220,7 +246,10 @@ fn concave_break() -> (Dem, impl Fn(f64) -> f64) {
             -200.0 * t1 - (y - 200.0) * t2
         }
     };
-    (Dem::from_fn(300, 500, 1.0, 1.0, move |_, y| z(y)).unwrap(), z)
+    (
+        Dem::from_fn(300, 500, 1.0, 1.0, move |_, y| z(y)).unwrap(),
+        z,
+    )
 }
 
 #[test]
@@ -254,7 +283,11 @@ fn over_a_concave_break_the_tether_spans_and_lifts_the_rover() {
             z(anchor[1]) - z(goal[1]),
         ];
         let (theta, eps) = angle_on_plane(g_low, chord);
-        assert!(eps > 1.0 * DEG, "the chord rises off the lower plane: {}", eps / DEG);
+        assert!(
+            eps > 1.0 * DEG,
+            "the chord rises off the lower plane: {}",
+            eps / DEG
+        );
         let slack = holds_by_scan(mu, 20.0 * DEG, theta, eps);
         // The verdict's margin in angle: how far θ may move before the balance flips, taken
         // as the slack over the residual's largest slope in θ (sin α per unit weight).
@@ -269,8 +302,14 @@ fn over_a_concave_break_the_tether_spans_and_lifts_the_rover() {
         let got_eps = grid.tether_elevation_rad(c, r).unwrap();
         let got_theta = grid.tether_angle_rad(c, r).unwrap().abs();
         // The rest point is the anchor itself: the chord, to f32 heights (1e-5 rad).
-        assert!((got_eps - eps).abs() < 1e-4, "{goal:?}: eps {got_eps} vs {eps}");
-        assert!((got_theta - theta).abs() < 1e-4, "{goal:?}: theta {got_theta} vs {theta}");
+        assert!(
+            (got_eps - eps).abs() < 1e-4,
+            "{goal:?}: eps {got_eps} vs {eps}"
+        );
+        assert!(
+            (got_theta - theta).abs() < 1e-4,
+            "{goal:?}: theta {got_theta} vs {theta}"
+        );
         let len = grid.tether_length_m(c, r).unwrap();
         let want_len = dot(chord, chord).sqrt();
         assert!((len - want_len).abs() < 1e-2, "{len} vs {want_len}");
@@ -283,9 +322,16 @@ fn over_a_concave_break_the_tether_spans_and_lifts_the_rover() {
         if !controllable && theta <= (mu / (20.0 * DEG).tan()).asin() {
             lifted += 1;
         }
-        if controllable { holds += 1 } else { slides += 1 }
+        if controllable {
+            holds += 1;
+        } else {
+            slides += 1;
+        }
     }
-    assert!(holds >= 2 && slides >= 2 && lifted >= 1, "{holds} {slides} {lifted}");
+    assert!(
+        holds >= 2 && slides >= 2 && lifted >= 1,
+        "{holds} {slides} {lifted}"
+    );
     eprintln!("concave break: {holds} hold, {slides} slide ({lifted} only for the tether's lift)");
 }
 
@@ -308,7 +354,11 @@ fn an_anchor_on_a_cell_corner_of_a_steep_plane_is_reached() {
         let theta_max = (mu / (alpha_deg * DEG).tan()).asin();
         assert!((alpha_deg * DEG).cos().atan() > theta_max);
         let plan = planner.plan([60.0, 30.0], [60.0, 200.0]);
-        assert!(plan.is_ok(), "{alpha_deg} deg: {:?}", plan.err().map(|e| e.to_string()));
+        assert!(
+            plan.is_ok(),
+            "{alpha_deg} deg: {:?}",
+            plan.err().map(|e| e.to_string())
+        );
     }
 }
 

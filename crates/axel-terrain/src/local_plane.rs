@@ -193,8 +193,9 @@ impl LocalPlanes {
                 let b2 = svz - sv * sz / n;
                 let det = a11 * a22 - a12 * a12;
                 let scale = (a11 + a22) * (a11 + a22);
-                if !(det > 1e-9 * scale) {
-                    continue; // collinear cells: no plane
+                // Collinear cells (or NaN sums): no plane.
+                if det.partial_cmp(&(1e-9 * scale)) != Some(std::cmp::Ordering::Greater) {
+                    continue;
                 }
                 *g = [
                     ((b1 * a22 - b2 * a12) / det) as f32,
@@ -280,13 +281,20 @@ mod tests {
             for col in 0..12 {
                 let [gx, gy] = planes.gradient(col, row).unwrap();
                 // f32 heights near 500 m carry ±3e-5 m; over a 1 m baseline that is 1e-4.
-                assert!((gx - ax).abs() < 1e-4 && (gy - ay).abs() < 1e-4, "{col} {row}");
+                assert!(
+                    (gx - ax).abs() < 1e-4 && (gy - ay).abs() < 1e-4,
+                    "{col} {row}"
+                );
             }
         }
         // True slope of the plane: tan α = |∇z| (32.5° for 30° down the rows, 15° across).
         let alpha = planes.slope_rad(5, 4).unwrap();
         assert!((alpha - ax.hypot(ay).atan()).abs() < 1e-4);
-        assert!((alpha.to_degrees() - 32.5).abs() < 0.2, "{}", alpha.to_degrees());
+        assert!(
+            (alpha.to_degrees() - 32.5).abs() < 0.2,
+            "{}",
+            alpha.to_degrees()
+        );
         // The fall line points downhill: a step along it lowers z.
         let f = planes.fall_line(5, 4).unwrap();
         assert!(ax * f[0] + ay * f[1] < 0.0);
@@ -297,7 +305,8 @@ mod tests {
     /// a one-sided difference is not.
     #[test]
     fn the_fit_is_centred_least_squares() {
-        let dem = Dem::from_fn(7, 7, 1.0, 1.0, |x, y| 0.1 * x * x + 0.05 * y * y + 0.3 * x).unwrap();
+        let dem =
+            Dem::from_fn(7, 7, 1.0, 1.0, |x, y| 0.1 * x * x + 0.05 * y * y + 0.3 * x).unwrap();
         let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
         let [gx, gy] = planes.gradient(3, 2).unwrap();
         assert!((gx - (0.2 * 3.0 + 0.3)).abs() < 1e-5, "{gx}");
@@ -307,7 +316,9 @@ mod tests {
     /// No-data cells are left out; a cell with too few valid neighbours has no plane.
     #[test]
     fn no_data_is_left_out_and_too_few_points_give_no_plane() {
-        let heights: Vec<f32> = (0..25).map(|i| (i % 5) as f32 * 0.5 + (i / 5) as f32).collect();
+        let heights: Vec<f32> = (0..25)
+            .map(|i| (i % 5) as f32 * 0.5 + (i / 5) as f32)
+            .collect();
         let mut mask = vec![false; 25];
         mask[12] = true; // the centre
         mask[6] = true;
@@ -361,7 +372,9 @@ mod tests {
     fn every_path_is_the_least_squares_plane_of_its_window() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut rnd = || {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
             (state >> 33) as f64 / f64::from(1u32 << 31)
         };
         let (w, h) = (9, 8);
@@ -398,7 +411,13 @@ mod tests {
         let dem = Dem::from_fn(3, 3, 1.0, 1.0, |_, _| 0.0).unwrap();
         let err = LocalPlanes::new(&dem, f64::NAN, 1.0).unwrap_err();
         assert!(
-            matches!(err, TerrainError::InvalidParameter { name: "footprint_length_m", .. }),
+            matches!(
+                err,
+                TerrainError::InvalidParameter {
+                    name: "footprint_length_m",
+                    ..
+                }
+            ),
             "{err}"
         );
         assert_eq!(footprint_half_cells(3.0, 4.0, [1.0, 0.5]).unwrap(), [3, 5]);

@@ -105,7 +105,8 @@ impl Planner {
         }
         let max_tether_length_m = both().map(|w| w.tether_length_m).fold(0.0, f64::max);
         let least = both().min_by(|x, y| x.margin_deg.total_cmp(&y.margin_deg));
-        let (least_margin_deg, least_margin_at) = (least.map(|w| w.margin_deg), least.map(|w| w.point));
+        let (least_margin_deg, least_margin_at) =
+            (least.map(|w| w.margin_deg), least.map(|w| w.point));
         let classes = reach_classes(grid, &descent_mask, walked);
         let intermediate_anchors = self.intermediate_anchors(btm, sleeve, shp, grid, walked);
         Ok(SleeveOutcome::Passes(Box::new(Plan {

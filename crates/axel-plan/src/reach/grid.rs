@@ -1,18 +1,19 @@
 //! Anchor reachable-set grids (§4.5.5, Fig. 4.12, Fig. 4.20): every DEM cell inside a sleeve
-//! with the taut tether to it — its most immediate anchor, its length — the tether's angle from
-//! the up-slope direction, and whether the rover is controllable there.
+//! with the 3-D taut tether to it — its most immediate anchor, its length on the terrain — the
+//! tether's angle from up the local fall line and its elevation off the local plane, the local
+//! slope, and whether the rover is controllable there (or docked at the anchor).
 //!
 //! Entry points: [`ReachGrid::new`] (one sleeve, from axel-geom's `SleeveMap`), the cell
 //! accessors, the cell flags ([`IN_SLEEVE`], [`FREE`], [`CONTROLLABLE`], [`FITS`], [`USABLE`]).
 //!
-//! Frames: the DEM frame; tether angles in the row's slope plane (see [`crate::world`]'s
-//! `Terrain::tether_angle_rad`).
+//! Frames: the DEM frame; tether angles in the rover's local tangent plane (see
+//! [`crate::world`]'s `TetherSurface::direction_at` and `LocalFrame`).
 //!
 //! The cells are rasterised row by row in parallel (rayon); each cell's answer depends only on
 //! the cell, so the grid is the same for any number of threads.
 //!
-//! May touch: [`crate::world`] (`Terrain`, `AngleLimits`: read only), axel-geom (the BTM and
-//! the sleeve's shortest-path map).
+//! May touch: [`crate::world`] (`Terrain`, `TetherSurface`, `AngleLimits`: read only),
+//! axel-geom (the BTM and the sleeve's shortest-path map).
 
 use axel_geom::geom::dist;
 use axel_geom::spmap::SleeveMap;
@@ -147,8 +148,9 @@ impl ReachGrid {
         let mut flags = vec![0u8; n];
         // Where the tether from each tree node rests toward each row of the window (concave
         // stretches), computed the first time a cell of the node asks.
-        let rests: Vec<std::sync::OnceLock<Vec<f64>>> =
-            (0..map.node_count()).map(|_| std::sync::OnceLock::new()).collect();
+        let rests: Vec<std::sync::OnceLock<Vec<f64>>> = (0..map.node_count())
+            .map(|_| std::sync::OnceLock::new())
+            .collect();
         let row_range = row_lo..=(row_lo + rows.saturating_sub(1));
         if cols > 0 {
             node.par_chunks_mut(cols)

@@ -1,12 +1,17 @@
-//! Each row's controllable tether angles under one controllability test (§4.5.5): built once
-//! per terrain and test, read by the reachable-set grids and the sleeve search's filters.
+//! The controllable tether angles under one controllability test (§4.5.5), built once per
+//! terrain and test: per cell of the reachable-set grids (the local slope, the tether's
+//! in-plane angle and its elevation off the plane: axel-dyn's `coulomb_3d` in closed form for
+//! Eq. 4.41, or the chosen test's in-plane limits per local slope with `coulomb_3d` for the
+//! elevation), and per row for the sleeve search's filters.
 //!
-//! Entry points: [`AngleLimits::new`], [`AngleLimits::allows`], [`AngleLimits::limit_toward`].
+//! Entry points: [`AngleLimits::new`], [`AngleLimits::allows_cell`],
+//! [`AngleLimits::limit_cell`], [`AngleLimits::allows`], [`AngleLimits::limit_toward`].
 //!
 //! The test is asked per distinct row slope in parallel (rayon); each answer depends only on
 //! its slope, so the limits are the same for any number of threads.
 //!
-//! May touch: [`super::terrain`] (the row slopes), axel-dyn (`Controllability`, `CellQuery`).
+//! May touch: [`super::terrain`] (the row slopes, the local planes), axel-dyn
+//! (`Controllability`, `CellQuery`, `coulomb_3d`).
 
 use axel_dyn::{
     CellQuery, Controllability, TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle,
@@ -75,30 +80,30 @@ impl AngleLimits {
         keys.sort_by(f64::total_cmp);
         keys.dedup();
         let scan = |alpha: f64| {
-                let ok = |theta: f64| test.is_controllable(&CellQuery::facing_tether(alpha, theta));
-                if !ok(0.0) {
-                    return (-1.0, -1.0);
-                }
-                // Outward from straight up-slope in coarse steps to the first angle the test
-                // refuses, then bisection between the last accepted and that one.
-                let side = |sign: f64| {
-                    let step = std::f64::consts::PI / f64::from(ANGLE_SCAN_STEPS);
-                    let mut lo = 0.0;
-                    for k in 1..=ANGLE_SCAN_STEPS {
-                        let hi = f64::from(k) * step;
-                        if !ok(sign * hi) {
-                            let mut hi = hi;
-                            for _ in 0..40 {
-                                let mid = 0.5 * (lo + hi);
-                                if ok(sign * mid) { lo = mid } else { hi = mid }
-                            }
-                            return lo;
+            let ok = |theta: f64| test.is_controllable(&CellQuery::facing_tether(alpha, theta));
+            if !ok(0.0) {
+                return (-1.0, -1.0);
+            }
+            // Outward from straight up-slope in coarse steps to the first angle the test
+            // refuses, then bisection between the last accepted and that one.
+            let side = |sign: f64| {
+                let step = std::f64::consts::PI / f64::from(ANGLE_SCAN_STEPS);
+                let mut lo = 0.0;
+                for k in 1..=ANGLE_SCAN_STEPS {
+                    let hi = f64::from(k) * step;
+                    if !ok(sign * hi) {
+                        let mut hi = hi;
+                        for _ in 0..40 {
+                            let mid = 0.5 * (lo + hi);
+                            if ok(sign * mid) { lo = mid } else { hi = mid }
                         }
-                        lo = hi;
+                        return lo;
                     }
-                    std::f64::consts::PI
-                };
-                (side(-1.0), side(1.0))
+                    lo = hi;
+                }
+                std::f64::consts::PI
+            };
+            (side(-1.0), side(1.0))
         };
         let limits: Vec<(f64, f64)> = keys.par_iter().map(|&a| scan(a)).collect();
         let cells = if coulomb {
@@ -106,7 +111,11 @@ impl AngleLimits {
         } else {
             // Every local slope the terrain has, rounded (the step keeps the table to a few
             // hundred entries on a wall; each is a few hundred test queries).
-            let step = if slope_step_rad > 0.0 { slope_step_rad } else { 1e-4 };
+            let step = if slope_step_rad > 0.0 {
+                slope_step_rad
+            } else {
+                1e-4
+            };
             let planes = terrain.local_planes();
             let mut slopes: Vec<f64> = (0..terrain.height())
                 .flat_map(|r| (0..terrain.width()).map(move |c| (c, r)))

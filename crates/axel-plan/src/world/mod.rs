@@ -1,5 +1,6 @@
 //! What is built once per terrain and read by every plan on it: the terrain (heights, row
-//! slopes, rover obstacles), each row's controllable tether angles, the tether holes; and the
+//! slopes, rover obstacles, local planes, the tether surface), the controllable tether angles
+//! (per cell and per row), the tether holes; and the
 //! region of a planning job traced from them (or from an obstacle map).
 //!
 //! May touch: axel-terrain, axel-dyn (the controllability test), axel-geom (the region
@@ -18,5 +19,5 @@ pub use free_region::{HoleGrid, traced_region, traced_region_on};
 pub use holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, NODATA_HOLE, TetherHoles};
 pub use obstacles::RegionFromObstacles;
 pub use terrain::Terrain;
-pub use tether3d::{LocalFrame, TetherAtCell, TetherSurface};
 pub(crate) use terrain::{cell_of, tether_angle_on_slope};
+pub use tether3d::{LocalFrame, TetherAtCell, TetherSurface};

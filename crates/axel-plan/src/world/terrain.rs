@@ -1,6 +1,9 @@
 //! The terrain as the planner reads it, built once per DEM: heights (no-data cells read from
-//! the surface around them), one signed plane slope per row, and the rover-obstacle mask (any
-//! obstacle, positive or negative, and no-data); the tether angle in a row's slope plane.
+//! the surface around them), one signed plane slope per row, the rover-obstacle mask (any
+//! obstacle, positive or negative, and no-data), the local plane under the rover at every cell
+//! (axel-terrain's `LocalPlanes` over the rover's footprint, obstacles left out) and the
+//! surface the tether lies on ([`super::tether3d`]); the tether angle in a row's slope plane
+//! (the row-plane model, still read by the search's segment filter).
 //!
 //! Entry points: [`Terrain::new`], its cell accessors, [`Terrain::tether_angle_rad`],
 //! [`tether_angle_on_slope`], [`cell_of`].
@@ -12,8 +15,8 @@
 //! the fall line `∓dy / cos α`, the one place that lift is written). A row whose terrain
 //! falls with y (signed α < 0, the crater wall) has up-slope −y.
 //!
-//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels), axel-dyn's
-//! `slope_plane_from_dem`, [`crate::error`].
+//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels, `LocalPlanes`),
+//! axel-dyn's `slope_plane_from_dem`, [`super::tether3d`], [`crate::error`].
 
 use axel_geom::Pt;
 use axel_terrain::{Dem, LocalPlanes, ObstacleMap, TerrainModel};
@@ -87,8 +90,12 @@ impl Terrain {
     /// window differs; else a clone sharing nothing but equal).
     pub(crate) fn refit(&self, footprint_m: [f64; 2]) -> Result<Self> {
         let mut t = self.clone();
-        t.local =
-            LocalPlanes::new_excluding(&self.dem, footprint_m[0], footprint_m[1], Some(&self.blocked))?;
+        t.local = LocalPlanes::new_excluding(
+            &self.dem,
+            footprint_m[0],
+            footprint_m[1],
+            Some(&self.blocked),
+        )?;
         Ok(t)
     }
 

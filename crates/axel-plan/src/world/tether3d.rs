@@ -393,7 +393,11 @@ impl TetherSurface {
             let span_len = dot(chord, chord).sqrt();
             let e = unit(chord);
             let n_t = unit(cross(g, t));
-            let n_t = if n_t[2] < 0.0 { [-n_t[0], -n_t[1], -n_t[2]] } else { n_t };
+            let n_t = if n_t[2] < 0.0 {
+                [-n_t[0], -n_t[1], -n_t[2]]
+            } else {
+                n_t
+            };
             let eps = dot(e, n_t).clamp(-1.0, 1.0).asin().max(0.0);
             // Below 1e-6 rad the chord lies on the surface (a plane: the span is the geodesic).
             let eps = if eps < 1e-6 { 0.0 } else { eps };
@@ -423,7 +427,9 @@ impl TetherSurface {
             .map(|w| {
                 let a = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
                 let b = [w[2][0] - w[1][0], w[2][1] - w[1][1]];
-                (a[0] * b[1] - a[1] * b[0]).atan2(a[0] * b[0] + a[1] * b[1]).abs()
+                (a[0] * b[1] - a[1] * b[0])
+                    .atan2(a[0] * b[0] + a[1] * b[1])
+                    .abs()
             })
             .sum()
     }
