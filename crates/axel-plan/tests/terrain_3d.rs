@@ -191,38 +191,54 @@ fn over_a_convex_break_the_tether_is_the_unfolded_geodesic() {
     let theta_max = (mu / (38.0 * DEG).tan()).asin();
     let anchor = [280.0, 40.0];
     let (mut feasible, mut refused, mut flipped) = (0, 0, 0);
-    for down in [330.0, 450.0, 600.0] {
-        for k in 0..14 {
-            let side = -260.0 + 40.0 * f64::from(k);
-            let goal = [anchor[0] + side, down];
-            let theta = side
-                .abs()
-                .atan2(unfolded_y(goal[1]) - unfolded_y(anchor[1]));
-            // The row-lifted angle of the thesis's model, for the record: the goals it judges
-            // the other way.
-            let lifted = (side.abs() * (38.0 * DEG).cos()).atan2(goal[1] - anchor[1]);
-            let margin = theta_max - theta;
-            let d = side.hypot(goal[1] - anchor[1]);
-            if margin.abs() <= cell_angle(d) {
-                continue;
+    // For each row of goals: the side offset where the geodesic reaches θ_max, and where the
+    // row-lifted angle does (further out: the upper plane is gentler); goals inside the first
+    // (feasible), between the two (refused by the geodesic, feasible by the old model) and
+    // beyond the second (refused), on both sides.
+    for down in [330.0, 450.0, 520.0] {
+        let s = unfolded_y(down) - unfolded_y(anchor[1]);
+        let side_geo = theta_max.tan() * s;
+        let side_lift = theta_max.tan() * (down - anchor[1]) / (38.0 * DEG).cos();
+        for side in [
+            side_geo - 10.0,
+            0.5 * (side_geo + side_lift),
+            side_lift + 10.0,
+        ] {
+            for sign in [-1.0, 1.0] {
+                let side = sign * side;
+                let goal = [anchor[0] + side, down];
+                let theta = side.abs().atan2(s);
+                // The row-lifted angle of the thesis's model, for the record.
+                let lifted = (side.abs() * (38.0 * DEG).cos()).atan2(goal[1] - anchor[1]);
+                let margin = theta_max - theta;
+                let d = side.hypot(goal[1] - anchor[1]);
+                assert!(
+                    margin.abs() > cell_angle(d),
+                    "{goal:?}: margin {}",
+                    margin / DEG
+                );
+                if (lifted <= theta_max) != (theta <= theta_max) {
+                    flipped += 1;
+                }
+                let ok = planner.plan(anchor, goal).is_ok();
+                assert_eq!(
+                    ok,
+                    margin > 0.0,
+                    "goal {goal:?}: geodesic {:.2} deg (row-lifted {:.2}) vs theta_max {:.2}",
+                    theta / DEG,
+                    lifted / DEG,
+                    theta_max / DEG
+                );
+                if ok {
+                    feasible += 1;
+                } else {
+                    refused += 1;
+                }
             }
-            if (lifted <= theta_max) != (theta <= theta_max) {
-                flipped += 1;
-            }
-            let ok = planner.plan(anchor, goal).is_ok();
-            assert_eq!(
-                ok,
-                margin > 0.0,
-                "goal {goal:?}: geodesic {:.2} deg (row-lifted {:.2}) vs theta_max {:.2}",
-                theta / DEG,
-                lifted / DEG,
-                theta_max / DEG
-            );
-            if ok { feasible += 1 } else { refused += 1 }
         }
     }
     assert!(
-        feasible >= 3 && refused >= 3 && flipped >= 1,
+        feasible == 6 && refused == 12 && flipped == 6,
         "{feasible} {refused} {flipped}"
     );
     eprintln!(
