@@ -40,10 +40,14 @@
 //! rover, and its elevation ε off the tether surface's tangent plane is what lifts the rover
 //! (axel-dyn's `coulomb_3d`).
 //!
-//! May touch: axel-terrain's `Dem` and `LocalPlanes` (read only), axel-geom's `Pt`.
+//! The surface's rows are reduced in parallel (rayon), each from its own cells only: the same
+//! surface for any number of threads.
+//!
+//! May touch: axel-terrain's `Dem` and `LocalPlanes` (read only), axel-geom's `Pt`, rayon.
 
 use axel_geom::Pt;
 use axel_terrain::Dem;
+use rayon::prelude::*;
 
 /// The developable surface the taut tether lies on (see the module doc).
 #[derive(Debug, Clone)]
@@ -169,34 +173,38 @@ impl TetherSurface {
         let x_of = |c: usize| ox + c as f64 * cx;
         // k: the median of the rows' least-squares cross slopes (a box or a crater in a few
         // rows does not tilt the whole surface).
+        // Rows in parallel (rayon): each row's numbers depend on the row only.
         let mut slopes: Vec<f64> = (0..h)
+            .into_par_iter()
             .filter_map(|r| {
-                let cells: Vec<(f64, f64)> = (0..w)
-                    .filter(|&c| valid(r * w + c))
-                    .map(|c| (x_of(c), f64::from(z[r * w + c])))
-                    .collect();
-                let n = cells.len() as f64;
-                if cells.len() < 2 {
+                let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
+                for c in (0..w).filter(|&c| valid(r * w + c)) {
+                    n += 1.0;
+                    sx += x_of(c);
+                    sz += f64::from(z[r * w + c]);
+                }
+                if n < 2.0 {
                     return None;
                 }
-                let xm = cells.iter().map(|p| p.0).sum::<f64>() / n;
-                let zm = cells.iter().map(|p| p.1).sum::<f64>() / n;
-                let sxx: f64 = cells.iter().map(|p| (p.0 - xm) * (p.0 - xm)).sum();
-                let sxz: f64 = cells.iter().map(|p| (p.0 - xm) * (p.1 - zm)).sum();
+                let (xm, zm) = (sx / n, sz / n);
+                let (mut sxx, mut sxz) = (0.0f64, 0.0f64);
+                for c in (0..w).filter(|&c| valid(r * w + c)) {
+                    let u = x_of(c) - xm;
+                    sxx += u * u;
+                    sxz += u * (f64::from(z[r * w + c]) - zm);
+                }
                 (sxx > 0.0).then(|| sxz / sxx)
             })
             .collect();
         let k = median(&mut slopes).unwrap_or(0.0);
         // A_r: the median of z − k x over the row's cells (robust to what stands on the row).
-        let mut buf = Vec::with_capacity(w);
         let mut profile: Vec<f64> = (0..h)
+            .into_par_iter()
             .map(|r| {
-                buf.clear();
-                buf.extend(
-                    (0..w)
-                        .filter(|&c| valid(r * w + c))
-                        .map(|c| f64::from(z[r * w + c]) - k * x_of(c)),
-                );
+                let mut buf: Vec<f64> = (0..w)
+                    .filter(|&c| valid(r * w + c))
+                    .map(|c| f64::from(z[r * w + c]) - k * x_of(c))
+                    .collect();
                 median(&mut buf).unwrap_or(f64::NAN)
             })
             .collect();
