@@ -107,9 +107,18 @@ impl Planner {
         if d <= 4.0 * half_diag {
             return None;
         }
-        let theta = t.tether_angle_rad(row, goal, last);
-        let lim = self.limits.limit_toward(row, theta);
-        let slack = (half_diag / d).atan() / t.slope_rad(row).cos() + 1e-6;
+        // The 3-D tether of the grid (local plane, developed direction) at the goal, taken
+        // lying on the ground: a span over a concave stretch only lowers θ_max (its lift), so
+        // leaving it out can only make this filter drop fewer sleeves; the grid decides.
+        let (col, _) = t.cell_of(goal)?;
+        let surface = t.tether_surface();
+        let frame = t.local_frame(col, row);
+        let at = surface.direction_at(goal, last, None, &frame);
+        let theta = at.theta_rad;
+        let lim = self
+            .limits
+            .limit_cell(frame.alpha_rad, theta, at.elevation_rad);
+        let slack = (half_diag / d).atan() / frame.alpha_rad.cos() + 1e-6;
         Some((theta.abs() - lim - slack, theta, lim))
     }
 

@@ -1,6 +1,9 @@
 //! The terrain as the planner reads it, built once per DEM: heights (no-data cells read from
-//! the surface around them), one signed plane slope per row, and the rover-obstacle mask (any
-//! obstacle, positive or negative, and no-data); the tether angle in a row's slope plane.
+//! the surface around them), one signed plane slope per row, the rover-obstacle mask (any
+//! obstacle, positive or negative, and no-data), the local plane under the rover at every cell
+//! (axel-terrain's `LocalPlanes` over the rover's footprint, obstacles left out) and the
+//! surface the tether lies on ([`super::tether3d`]); the tether angle in a row's slope plane
+//! (the row-plane model, still read by the search's segment filter).
 //!
 //! Entry points: [`Terrain::new`], its cell accessors, [`Terrain::tether_angle_rad`],
 //! [`tether_angle_on_slope`], [`cell_of`].
@@ -12,11 +15,13 @@
 //! the fall line `∓dy / cos α`, the one place that lift is written). A row whose terrain
 //! falls with y (signed α < 0, the crater wall) has up-slope −y.
 //!
-//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels), axel-dyn's
-//! `slope_plane_from_dem`, [`crate::error`].
+//! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels, `LocalPlanes`),
+//! axel-dyn's `slope_plane_from_dem`, [`super::tether3d`], [`crate::error`].
 
 use axel_geom::Pt;
-use axel_terrain::{Dem, ObstacleMap, TerrainModel};
+use axel_terrain::{Dem, LocalPlanes, ObstacleMap, TerrainModel};
+
+use super::tether3d::{LocalFrame, TetherSurface};
 
 use crate::error::{PlanError, Result};
 
@@ -34,11 +39,27 @@ pub struct Terrain {
     dem: Dem,
     slopes_rad: Vec<f64>,
     blocked: Vec<bool>,
+    /// The least-squares plane under the rover at every cell (axel-terrain's `LocalPlanes`).
+    local: LocalPlanes,
+    /// The developable surface the taut tether lies on.
+    surface: TetherSurface,
 }
 
 impl Terrain {
-    /// The terrain of `dem` with its planes `model` and obstacles `map` (all the same grid).
+    /// The terrain of `dem` with its planes `model` and obstacles `map` (all the same grid),
+    /// its local planes over the 3 × 3 cells around each cell.
     pub fn new(dem: &Dem, model: &TerrainModel, map: &ObstacleMap) -> Result<Self> {
+        Self::with_footprint(dem, model, map, [0.0, 0.0])
+    }
+
+    /// [`Terrain::new`] with the local planes fitted over a rover footprint of
+    /// `footprint_m` = `[length, track width]` metres (axel-terrain's `LocalPlanes`).
+    pub fn with_footprint(
+        dem: &Dem,
+        model: &TerrainModel,
+        map: &ObstacleMap,
+        footprint_m: [f64; 2],
+    ) -> Result<Self> {
         let (w, h) = (dem.width(), dem.height());
         if model.planes().len() != h || map.width() != w || map.height() != h {
             return Err(PlanError::InvalidGeometry {
@@ -46,7 +67,7 @@ impl Terrain {
             });
         }
         let nodata = dem.nodata_mask();
-        let blocked = map
+        let blocked: Vec<bool> = map
             .labels()
             .iter()
             .enumerate()
@@ -59,8 +80,49 @@ impl Terrain {
             cell_m: [dem.cell_x_m(), dem.cell_y_m()],
             dem: dem.clone(),
             slopes_rad: model.planes().iter().map(|p| p.slope_rad).collect(),
+            local: LocalPlanes::new_excluding(dem, footprint_m[0], footprint_m[1], Some(&blocked))?,
+            surface: TetherSurface::new(dem, &blocked),
             blocked,
         })
+    }
+
+    /// The same terrain with its local planes refitted over another footprint (when its
+    /// window differs; else a clone sharing nothing but equal).
+    pub(crate) fn refit(&self, footprint_m: [f64; 2]) -> Result<Self> {
+        let mut t = self.clone();
+        t.local = LocalPlanes::new_excluding(
+            &self.dem,
+            footprint_m[0],
+            footprint_m[1],
+            Some(&self.blocked),
+        )?;
+        Ok(t)
+    }
+
+    /// The local planes' window half-size for a footprint, cells `[x, y]`.
+    pub(crate) fn local_half_cells(&self) -> [usize; 2] {
+        self.local.half_cells()
+    }
+
+    /// The local planes under the rover.
+    pub fn local_planes(&self) -> &LocalPlanes {
+        &self.local
+    }
+
+    /// The surface the taut tether lies on.
+    pub fn tether_surface(&self) -> &TetherSurface {
+        &self.surface
+    }
+
+    /// The rover's local tangent plane at cell (col, row): the least-squares plane over its
+    /// footprint (obstacle and no-data cells left out), or the row plane where none could be
+    /// fitted.
+    pub fn local_frame(&self, col: usize, row: usize) -> LocalFrame {
+        let g = self
+            .local
+            .gradient(col, row)
+            .unwrap_or_else(|| [0.0, self.slope_rad(row).tan()]);
+        LocalFrame::from_gradient(g)
     }
 
     /// The DEM the terrain was built from.

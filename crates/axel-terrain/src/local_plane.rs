@@ -1,0 +1,425 @@
+//! The terrain under a rover: a least-squares plane at every cell of a DEM, fitted over the
+//! rover's footprint, giving the true slope and the fall-line direction where the rover stands
+//! (the row planes of [`crate::TerrainModel`] have one slope per row and no cross slope).
+//!
+//! Entry points: [`LocalPlanes::new`], [`LocalPlanes::gradient`], [`LocalPlanes::slope_rad`],
+//! [`LocalPlanes::fall_line`], [`LocalPlanes::normal`], [`footprint_half_cells`].
+//!
+//! # The window
+//! The rover's heading is not known when the planes are built, so the window is the square of
+//! cells whose centres lie within the footprint's circumradius `r = ½·hypot(length, width)` of
+//! the cell's centre along each axis (every heading's footprint fits in it): `h = ⌈r / cell⌉`
+//! cells each side, but at least one (a plane needs the 3 × 3 stencil of the central
+//! differences; a footprint smaller than a cell takes it). The fit is
+//! `z = c + g_x·u + g_y·v` over the window's cells, `(u, v)` their offsets from the cell's
+//! centre in metres, by ordinary least squares (the centred normal equations, solved in f64).
+//!
+//! # No-data and the DEM's edges
+//! A no-data cell is left out of the fit (it has no height to fit), and so is any cell the
+//! caller marks ([`LocalPlanes::new_excluding`]: the planner leaves out obstacles); at the DEM's edges the
+//! window is clipped to the grid, so an edge cell's plane is fitted over the cells that exist
+//! (a one-sided fit: still the least-squares plane of those points). A cell whose window holds
+//! fewer than three valid cells, or only collinear ones, has no plane: [`LocalPlanes::gradient`]
+//! answers `None` there and the caller chooses (the planner falls back to the row plane). A
+//! no-data cell with enough valid neighbours gets the plane of its neighbours.
+//!
+//! # Storage and threads
+//! Two `f32` per cell (`∂z/∂x`, `∂z/∂y` of the DEM frame; NaN where there is no plane):
+//! 8 bytes a cell, 29 MB for the 1 km × 3.6 km band at 1 m. Rows are fitted in parallel
+//! (rayon); each cell's plane depends only on its window, so the planes are the same for any
+//! number of threads.
+//!
+//! Frames: the DEM frame (x across, y down the rows, z up); the fall line points downhill,
+//! `−∇z / |∇z|`.
+//!
+//! May touch: [`crate::Dem`], [`crate::error`], rayon.
+
+use rayon::prelude::*;
+
+use crate::Dem;
+use crate::error::{Result, TerrainError};
+
+/// The least-squares plane at every cell of a DEM over a rover's footprint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalPlanes {
+    width: usize,
+    height: usize,
+    half: [usize; 2],
+    /// `(∂z/∂x, ∂z/∂y)` per cell, row-major; NaN where no plane could be fitted.
+    grad: Vec<[f32; 2]>,
+    unfit: usize,
+}
+
+/// The window's half-size in cells `[across x, along y]` for a footprint of `length_m` ×
+/// `width_m` on cells of `cell_m` = `[x, y]` metres (see the module doc): at least 1.
+///
+/// # Errors
+/// [`TerrainError::InvalidParameter`] naming `footprint_length_m` or `footprint_width_m` when
+/// one is not finite or negative.
+pub fn footprint_half_cells(length_m: f64, width_m: f64, cell_m: [f64; 2]) -> Result<[usize; 2]> {
+    for (name, v) in [
+        ("footprint_length_m", length_m),
+        ("footprint_width_m", width_m),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(TerrainError::InvalidParameter {
+                name,
+                value: v,
+                reason: "must be finite and >= 0",
+            });
+        }
+    }
+    let r = 0.5 * length_m.hypot(width_m);
+    // A window wider than the DEM is clipped anyway; the cap keeps the cast in range.
+    let h = |cell: f64| ((r / cell).ceil().clamp(1.0, 1.0e6)) as usize;
+    Ok([h(cell_m[0]), h(cell_m[1])])
+}
+
+impl LocalPlanes {
+    /// The planes of `dem` over a footprint of `length_m` × `width_m` (the rover's length
+    /// along its heading and its track width, metres).
+    ///
+    /// # Errors
+    /// As [`footprint_half_cells`].
+    pub fn new(dem: &Dem, length_m: f64, width_m: f64) -> Result<Self> {
+        Self::new_excluding(dem, length_m, width_m, None)
+    }
+
+    /// [`LocalPlanes::new`] leaving out, beside the no-data cells, the cells `exclude` marks
+    /// (row-major, `true` = leave out; a mask of another length is ignored): the planner
+    /// leaves out the obstacles, on which the rover does not stand, so a box's height does
+    /// not tilt the ground beside it.
+    ///
+    /// # Errors
+    /// As [`footprint_half_cells`].
+    pub fn new_excluding(
+        dem: &Dem,
+        length_m: f64,
+        width_m: f64,
+        exclude: Option<&[bool]>,
+    ) -> Result<Self> {
+        let half = footprint_half_cells(length_m, width_m, [dem.cell_x_m(), dem.cell_y_m()])?;
+        Ok(Self::fit(dem, half, exclude))
+    }
+
+    /// The planes of `dem` over a window of `half` = `[hx, hy]` cells each side (each ≥ 1).
+    pub fn with_half_cells(dem: &Dem, half: [usize; 2]) -> Self {
+        Self::fit(dem, half, None)
+    }
+
+    fn fit(dem: &Dem, half: [usize; 2], exclude: Option<&[bool]>) -> Self {
+        let half = [half[0].max(1), half[1].max(1)];
+        let (w, h) = (dem.width(), dem.height());
+        let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
+        let z = dem.heights();
+        let nodata = dem.nodata_mask();
+        let exclude = exclude.filter(|m| m.len() == w * h);
+        let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
+        // Summed-area table of the cells left out: a window wholly inside the grid with none
+        // of them takes the fast path (the centred sums of u and v vanish, so the fit is
+        // g_x = Σ u z / Σ u², g_y = Σ v z / Σ v²: the same least squares, fewer operations).
+        let mut sat = vec![0u32; (w + 1) * (h + 1)];
+        for r in 0..h {
+            let mut run = 0u32;
+            for c in 0..w {
+                run += u32::from(!valid(r * w + c));
+                sat[(r + 1) * (w + 1) + c + 1] = sat[r * (w + 1) + c + 1] + run;
+            }
+        }
+        let left_out = |c0: usize, r0: usize, c1: usize, r1: usize| {
+            let at = |c: usize, r: usize| i64::from(sat[r * (w + 1) + c]);
+            at(c1 + 1, r1 + 1) - at(c0, r1 + 1) - at(c1 + 1, r0) + at(c0, r0)
+        };
+        let (hx, hy) = (half[0] as f64, half[1] as f64);
+        // Σ u² over the full window: (2h_y + 1) Σ_{k=−h_x}^{h_x} (k c_x)², and Σ v² likewise.
+        let suu_full = (2.0 * hy + 1.0) * cx * cx * hx * (hx + 1.0) * (2.0 * hx + 1.0) / 3.0;
+        let svv_full = (2.0 * hx + 1.0) * cy * cy * hy * (hy + 1.0) * (2.0 * hy + 1.0) / 3.0;
+        let mut grad = vec![[f32::NAN; 2]; w * h];
+        grad.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
+            let r0 = row.saturating_sub(half[1]);
+            let r1 = (row + half[1]).min(h - 1);
+            let rows_full = row >= half[1] && row + half[1] < h;
+            for (col, g) in out.iter_mut().enumerate() {
+                let c0 = col.saturating_sub(half[0]);
+                let c1 = (col + half[0]).min(w - 1);
+                if rows_full && col >= half[0] && col + half[0] < w && left_out(c0, r0, c1, r1) == 0
+                {
+                    let zc = f64::from(z[row * w + col]);
+                    let (mut suz, mut svz) = (0.0f64, 0.0f64);
+                    for r in r0..=r1 {
+                        let v = (r as f64 - row as f64) * cy;
+                        for c in c0..=c1 {
+                            let zi = f64::from(z[r * w + c]) - zc;
+                            suz += (c as f64 - col as f64) * cx * zi;
+                            svz += v * zi;
+                        }
+                    }
+                    *g = [(suz / suu_full) as f32, (svz / svv_full) as f32];
+                    continue;
+                }
+                // Heights relative to the first valid one (f64 sums of small numbers).
+                let mut z0 = None;
+                let (mut n, mut su, mut sv, mut suu, mut svv, mut suv) =
+                    (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+                let (mut sz, mut suz, mut svz) = (0.0f64, 0.0, 0.0);
+                for r in r0..=r1 {
+                    let v = (r as f64 - row as f64) * cy;
+                    for c in c0..=c1 {
+                        let i = r * w + c;
+                        if !valid(i) {
+                            continue;
+                        }
+                        let u = (c as f64 - col as f64) * cx;
+                        let zi = f64::from(z[i]) - *z0.get_or_insert(f64::from(z[i]));
+                        n += 1.0;
+                        su += u;
+                        sv += v;
+                        suu += u * u;
+                        svv += v * v;
+                        suv += u * v;
+                        sz += zi;
+                        suz += u * zi;
+                        svz += v * zi;
+                    }
+                }
+                if n < 3.0 {
+                    continue;
+                }
+                // Centred normal equations of the slope part: S [gx gy]ᵀ = b.
+                let a11 = suu - su * su / n;
+                let a22 = svv - sv * sv / n;
+                let a12 = suv - su * sv / n;
+                let b1 = suz - su * sz / n;
+                let b2 = svz - sv * sz / n;
+                let det = a11 * a22 - a12 * a12;
+                let scale = (a11 + a22) * (a11 + a22);
+                // Collinear cells (or NaN sums): no plane.
+                if det.partial_cmp(&(1e-9 * scale)) != Some(std::cmp::Ordering::Greater) {
+                    continue;
+                }
+                *g = [
+                    ((b1 * a22 - b2 * a12) / det) as f32,
+                    ((a11 * b2 - a12 * b1) / det) as f32,
+                ];
+            }
+        });
+        let unfit = grad.iter().filter(|g| g[0].is_nan()).count();
+        Self {
+            width: w,
+            height: h,
+            half,
+            grad,
+            unfit,
+        }
+    }
+
+    /// Columns of the grid.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Rows of the grid.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The window's half-size in cells, `[across x, along y]`.
+    pub fn half_cells(&self) -> [usize; 2] {
+        self.half
+    }
+
+    /// Cells with no plane (fewer than three valid, non-collinear cells in their window).
+    pub fn unfit_cells(&self) -> usize {
+        self.unfit
+    }
+
+    /// The plane's gradient `(∂z/∂x, ∂z/∂y)` at cell (col, row) in the DEM frame, `None`
+    /// where no plane could be fitted (or off the grid).
+    pub fn gradient(&self, col: usize, row: usize) -> Option<[f64; 2]> {
+        if col >= self.width || row >= self.height {
+            return None;
+        }
+        let g = self.grad[row * self.width + col];
+        (!g[0].is_nan()).then(|| [f64::from(g[0]), f64::from(g[1])])
+    }
+
+    /// The plane's slope from the horizontal at (col, row), radians in `[0, π/2)`.
+    pub fn slope_rad(&self, col: usize, row: usize) -> Option<f64> {
+        self.gradient(col, row).map(|[gx, gy]| gx.hypot(gy).atan())
+    }
+
+    /// The horizontal unit vector of the fall line (downhill) at (col, row), DEM frame;
+    /// `None` where there is no plane or it is level.
+    pub fn fall_line(&self, col: usize, row: usize) -> Option<[f64; 2]> {
+        let [gx, gy] = self.gradient(col, row)?;
+        let m = gx.hypot(gy);
+        (m > 0.0).then(|| [-gx / m, -gy / m])
+    }
+
+    /// The plane's upward unit normal at (col, row), DEM frame.
+    pub fn normal(&self, col: usize, row: usize) -> Option<[f64; 3]> {
+        let [gx, gy] = self.gradient(col, row)?;
+        let m = (1.0 + gx * gx + gy * gy).sqrt();
+        Some([-gx / m, -gy / m, 1.0 / m])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane is its own least-squares fit: every cell (edges and corners included, where the
+    /// window is clipped) gets the plane's gradient to f32 rounding of the heights.
+    #[test]
+    fn a_plane_is_recovered_at_every_cell_edges_included() {
+        let (ax, ay) = (15f64.to_radians().tan(), -30f64.to_radians().tan());
+        let dem = Dem::from_fn(12, 9, 1.0, 2.0, |x, y| 500.0 + ax * x + ay * y).unwrap();
+        let planes = LocalPlanes::new(&dem, 1.13, 0.8).unwrap();
+        assert_eq!(planes.half_cells(), [1, 1]);
+        assert_eq!(planes.unfit_cells(), 0);
+        for row in 0..9 {
+            for col in 0..12 {
+                let [gx, gy] = planes.gradient(col, row).unwrap();
+                // f32 heights near 500 m carry ±3e-5 m; over a 1 m baseline that is 1e-4.
+                assert!(
+                    (gx - ax).abs() < 1e-4 && (gy - ay).abs() < 1e-4,
+                    "{col} {row}"
+                );
+            }
+        }
+        // True slope of the plane: tan α = |∇z| (32.5° for 30° down the rows, 15° across).
+        let alpha = planes.slope_rad(5, 4).unwrap();
+        assert!((alpha - ax.hypot(ay).atan()).abs() < 1e-4);
+        assert!(
+            (alpha.to_degrees() - 32.5).abs() < 0.2,
+            "{}",
+            alpha.to_degrees()
+        );
+        // The fall line points downhill: a step along it lowers z.
+        let f = planes.fall_line(5, 4).unwrap();
+        assert!(ax * f[0] + ay * f[1] < 0.0);
+    }
+
+    /// Least squares, not a stencil: on a quadratic bowl the fit over a symmetric 3 × 3 window
+    /// is the exact gradient at the centre (the quadratic terms are even and drop out), which
+    /// a one-sided difference is not.
+    #[test]
+    fn the_fit_is_centred_least_squares() {
+        let dem =
+            Dem::from_fn(7, 7, 1.0, 1.0, |x, y| 0.1 * x * x + 0.05 * y * y + 0.3 * x).unwrap();
+        let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
+        let [gx, gy] = planes.gradient(3, 2).unwrap();
+        assert!((gx - (0.2 * 3.0 + 0.3)).abs() < 1e-5, "{gx}");
+        assert!((gy - (0.1 * 2.0)).abs() < 1e-5, "{gy}");
+    }
+
+    /// No-data cells are left out; a cell with too few valid neighbours has no plane.
+    #[test]
+    fn no_data_is_left_out_and_too_few_points_give_no_plane() {
+        let heights: Vec<f32> = (0..25)
+            .map(|i| (i % 5) as f32 * 0.5 + (i / 5) as f32)
+            .collect();
+        let mut mask = vec![false; 25];
+        mask[12] = true; // the centre
+        mask[6] = true;
+        let dem = Dem::with_nodata(5, 5, 1.0, 1.0, heights.clone(), Some(mask)).unwrap();
+        let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
+        let [gx, gy] = planes.gradient(2, 2).unwrap();
+        assert!((gx - 0.5).abs() < 1e-6 && (gy - 1.0).abs() < 1e-6);
+        // Only a corner cell valid in every window: nothing fits.
+        let mut mask = vec![true; 25];
+        mask[0] = false;
+        mask[24] = false;
+        let dem = Dem::with_nodata(5, 5, 1.0, 1.0, heights, Some(mask)).unwrap();
+        let planes = LocalPlanes::with_half_cells(&dem, [1, 1]);
+        assert_eq!(planes.unfit_cells(), 25);
+        assert!(planes.gradient(0, 0).is_none());
+    }
+
+    /// The least-squares plane solved from scratch (the 3 × 3 normal equations of
+    /// z = c + g_x u + g_y v by Cramer's rule) over the cells of a window.
+    fn brute_lsq(pts: &[(f64, f64, f64)]) -> [f64; 2] {
+        let mut m = [[0.0f64; 3]; 3];
+        let mut b = [0.0f64; 3];
+        for &(u, v, z) in pts {
+            let row = [1.0, u, v];
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[i][j] += row[i] * row[j];
+                }
+                b[i] += row[i] * z;
+            }
+        }
+        let det3 = |a: [[f64; 3]; 3]| {
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        };
+        let d = det3(m);
+        let with = |k: usize| {
+            let mut a = m;
+            for i in 0..3 {
+                a[i][k] = b[i];
+            }
+            det3(a) / d
+        };
+        [with(1), with(2)]
+    }
+
+    /// On rough random heights, interior cells (the fast path), edge cells and cells beside
+    /// excluded ones (the general path) all get the least-squares plane of their window.
+    #[test]
+    fn every_path_is_the_least_squares_plane_of_its_window() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 33) as f64 / f64::from(1u32 << 31)
+        };
+        let (w, h) = (9, 8);
+        let heights: Vec<f32> = (0..w * h).map(|_| (rnd() * 3.0) as f32).collect();
+        let dem = Dem::new(w, h, 0.5, 0.8, heights.clone()).unwrap();
+        let mut exclude = vec![false; w * h];
+        exclude[3 * w + 5] = true;
+        let planes = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
+        let [hx, hy] = planes.half_cells();
+        for row in 0..h {
+            for col in 0..w {
+                let mut pts = Vec::new();
+                for r in row.saturating_sub(hy)..=(row + hy).min(h - 1) {
+                    for c in col.saturating_sub(hx)..=(col + hx).min(w - 1) {
+                        if !exclude[r * w + c] {
+                            let u = (c as f64 - col as f64) * 0.5;
+                            let v = (r as f64 - row as f64) * 0.8;
+                            pts.push((u, v, f64::from(heights[r * w + c])));
+                        }
+                    }
+                }
+                let want = brute_lsq(&pts);
+                let got = planes.gradient(col, row).unwrap();
+                assert!(
+                    (got[0] - want[0]).abs() < 1e-5 && (got[1] - want[1]).abs() < 1e-5,
+                    "({col}, {row}): {got:?} vs {want:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_bad_footprint_is_named() {
+        let dem = Dem::from_fn(3, 3, 1.0, 1.0, |_, _| 0.0).unwrap();
+        let err = LocalPlanes::new(&dem, f64::NAN, 1.0).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                TerrainError::InvalidParameter {
+                    name: "footprint_length_m",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert_eq!(footprint_half_cells(3.0, 4.0, [1.0, 0.5]).unwrap(), [3, 5]);
+    }
+}
