@@ -40,7 +40,7 @@ pub const PANELS: &[Panel] = &[
         name: "margin to θ_max",
         unit: "°",
         series: &[(
-            "theta_margin_deg|margin_to_theta_max_deg|controllability_margin_deg|angle_margin_deg",
+            "margin_deg",
             "controllability margin",
         )],
     },
