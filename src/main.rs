@@ -1,6 +1,8 @@
 //! The `axel` command-line program: parse the arguments, run, map errors to an exit code.
 //!
 //! No algorithm lives here: each subcommand in `commands/` parses, calls a crate, formats.
+//! Under `--json` an error is also one JSON object on stdout (`error`, `causes`, `exit_code`),
+//! unless the command already printed its own (an infeasible plan's report).
 
 use std::process::ExitCode;
 
@@ -9,7 +11,18 @@ use clap::Parser;
 mod commands;
 
 fn main() -> ExitCode {
-    let args = commands::Args::parse();
+    let json_asked = std::env::args_os().any(|a| a == "--json");
+    let args = match commands::Args::try_parse() {
+        Ok(args) => args,
+        Err(err) => {
+            let code = err.exit_code();
+            if json_asked && err.use_stderr() {
+                print_json_error(&err.kind().to_string(), &[err.to_string()], code);
+            }
+            err.exit();
+        }
+    };
+    let json = args.json;
     match commands::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
@@ -18,11 +31,26 @@ fn main() -> ExitCode {
                 eprintln!("  caused by: {cause}");
             }
             // A valid question with the answer "no feasible plan" is not a failure to run.
-            if err.downcast_ref::<commands::NoPlan>().is_some() {
-                ExitCode::from(3)
+            let code: u8 = if err.downcast_ref::<commands::NoPlan>().is_some() {
+                3
             } else {
-                ExitCode::FAILURE
+                1
+            };
+            if json && !commands::stdout_emitted() {
+                let causes: Vec<String> = err.chain().skip(1).map(ToString::to_string).collect();
+                print_json_error(&err.to_string(), &causes, i32::from(code));
             }
+            ExitCode::from(code)
         }
     }
+}
+
+/// Prints an error as one JSON object on stdout (for `--json` callers).
+fn print_json_error(error: &str, causes: &[String], exit_code: i32) {
+    let value = serde_json::json!({
+        "error": error,
+        "causes": causes,
+        "exit_code": exit_code,
+    });
+    println!("{value}");
 }

@@ -18,6 +18,7 @@ mod tension;
 mod terrain;
 
 use output::Output;
+pub use output::stdout_emitted;
 pub use plan::NoPlan;
 
 /// axel: plan and drive tethered rappelling rovers on crater walls.

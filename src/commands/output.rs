@@ -2,11 +2,20 @@
 //! and progress spinners on stderr only when it is a terminal and `--quiet` is off.
 
 use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
+
+/// Whether a command printed its result on stdout (then `main` adds no JSON error object).
+static EMITTED: AtomicBool = AtomicBool::new(false);
+
+/// Whether anything was printed on stdout by [`Output::emit`].
+pub fn stdout_emitted() -> bool {
+    EMITTED.load(Ordering::Relaxed)
+}
 
 /// The output mode chosen on the command line (shared by reference with every command).
 #[derive(Debug)]
@@ -23,6 +32,7 @@ impl Output {
         human: impl FnOnce() -> String,
     ) -> anyhow::Result<()> {
         let mut stdout = std::io::stdout().lock();
+        EMITTED.store(true, Ordering::Relaxed);
         if self.json {
             serde_json::to_writer(&mut stdout, value).context("writing JSON to stdout")?;
             writeln!(stdout).context("writing to stdout")?;

@@ -72,6 +72,7 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
     let (anchor, goal) = args.endpoints.resolve(&dem)?;
     axel_plan::check_point_in_dem(&dem, anchor, "anchor")?;
     axel_plan::check_point_in_dem(&dem, goal, "goal")?;
+    super::plan::check_distinct(&dem, anchor, goal)?;
     let params = PlanParams {
         max_expansions: args.max_expansions,
         ..args.tether.apply(PlanParams::default())
@@ -122,7 +123,25 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
             .collect(),
         search: set.search,
     };
-    out.emit(&report, || human(&report))
+    out.emit(&report, || human(&report))?;
+    if report.sleeves.is_empty() {
+        if report.search.capped {
+            anyhow::bail!(
+                "no sleeve found: the search stopped at its cap of {} expansions before finding one{} (raise --max-expansions)",
+                report.search.expansions,
+                if args.tether.all_classes {
+                    "; --all-classes lists every homotopy class without pruning dominated ones, so its search grows fastest — without it the corridors' search finds the best sleeves first"
+                } else {
+                    ""
+                }
+            );
+        }
+        return Err(super::NoPlan(
+            "no sleeve joins the anchor and the goal: the search space is exhausted".into(),
+        )
+        .into());
+    }
+    Ok(())
 }
 
 /// The human-readable report.

@@ -115,11 +115,11 @@ pub struct PlanArgs {
     #[command(flatten)]
     pub endpoints: Endpoints,
     /// Friction coefficient μ of the controllability test (0.3 for the Moon, §4.7).
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.3)]
     pub mu: f64,
     /// Length of the tether along the terrain, metres (the thesis's 4 km does not reach the
     /// §4.7 goal on a 30° wall: 3.6 km across the map is 4.15 km on the slope).
-    #[arg(long, default_value_t = axel_plan::DEFAULT_TETHER_LENGTH_M)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = axel_plan::DEFAULT_TETHER_LENGTH_M)]
     pub tether_length_m: f64,
     /// The controllability test of each grid cell.
     #[arg(long, value_enum, default_value_t = ControllabilityArg::Coulomb)]
@@ -132,19 +132,19 @@ pub struct PlanArgs {
     pub rover: Option<PathBuf>,
     /// Tether–rock friction μ_t at the wraps (capstan: the anchor side carries e^(μ_t φ) times
     /// the rover's tension; 0 is the thesis's frictionless tether).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
     pub tether_friction: f64,
     /// Gravity, m/s² (default the Moon's, the §4.7 case).
-    #[arg(long, default_value_t = axel_dyn::MOON_GRAVITY)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = axel_dyn::MOON_GRAVITY)]
     pub gravity_m_s2: f64,
     /// What the descent and ascent minimise.
     #[arg(long, value_enum, default_value_t = CostArg::Shortest)]
     pub cost: CostArg,
     /// How strongly the "safest" cost keeps away from the edges.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 10.0)]
     pub safety_weight: f64,
     /// Spacing of the waypoints, metres.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 5.0)]
     pub waypoint_spacing_m: f64,
     /// How many sleeves, best first, to examine before giving up.
     #[arg(long, default_value_t = 25)]
@@ -194,21 +194,21 @@ pub struct TetherArgs {
     /// Snag height, metres: a positive obstacle, or a crater's rim, holds the tether when it rises
     /// at least this much above the ground around it (default: the detection's H_min; see the
     /// README); lower ones the tether rides over, the rover still avoids them.
-    #[arg(long, default_value_t = axel_plan::DEFAULT_SNAG_HEIGHT_M)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = axel_plan::DEFAULT_SNAG_HEIGHT_M)]
     pub snag_height_m: f64,
     /// Examine every homotopy class (the full best-first listing) instead of corridors.
     #[arg(long)]
     pub all_classes: bool,
     /// Corridors: skip a sleeve whose SHP lies closer than this (Hausdorff distance) to a better
     /// corridor's, metres.
-    #[arg(long, default_value_t = axel_plan::DEFAULT_MIN_DISTINCTNESS_M)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = axel_plan::DEFAULT_MIN_DISTINCTNESS_M)]
     pub min_distinctness_m: f64,
     /// Simplification of the traced region's rings, metres (0: the exact cell edges); it only
     /// ever takes area away from the region.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 1.0)]
     pub outline_tolerance_m: f64,
     /// Holes smaller than this are dropped, m².
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
     pub min_hole_area_m2: f64,
 }
 

@@ -53,6 +53,7 @@ pub fn plan_on(
     params.validate().context("checking the plan parameters")?;
     check_point_in_dem(dem, anchor, "anchor")?;
     check_point_in_dem(dem, goal, "goal")?;
+    check_distinct(dem, anchor, goal)?;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
     let planner = Planner::new(dem, params).context("terrain planes and obstacle detection")?;
@@ -111,7 +112,10 @@ pub fn plan_on(
             write_json(&path, &why)?;
             files.push(path.display().to_string());
             report.sleeves_considered = why.sleeves_considered;
-            report.reason = Some(why.summary());
+            report.reason = Some(match goal_above_anchor(dem, anchor, goal) {
+                Some(note) => format!("{note}; {}", why.summary()),
+                None => why.summary(),
+            });
             report.rejected = serde_json::to_value(&why.verdicts)?;
             report.stage_seconds = serde_json::json!({ "setup_s": setup_s });
             (None, Some(*why))
@@ -124,6 +128,43 @@ pub fn plan_on(
         report,
         plan: outcome.0,
         infeasibility: outcome.1,
+    })
+}
+
+/// Refuses an anchor and a goal in the same DEM cell (there is nothing to plan: the "plan"
+/// would be a descent of zero metres).
+pub fn check_distinct(dem: &Dem, anchor: [f64; 2], goal: [f64; 2]) -> anyhow::Result<()> {
+    let (a, g) = (dem.cell_of(anchor), dem.cell_of(goal));
+    if a[0].round() == g[0].round() && a[1].round() == g[1].round() {
+        anyhow::bail!(
+            "the anchor ({}, {}) and the goal ({}, {}) lie in the same DEM cell: give a goal away from the anchor",
+            anchor[0],
+            anchor[1],
+            goal[0],
+            goal[1]
+        );
+    }
+    Ok(())
+}
+
+/// The height of the DEM cell holding `p`, when it has one.
+fn height_at(dem: &Dem, p: [f64; 2]) -> Option<f64> {
+    let c = dem.cell_of(p);
+    let (col, row) = (c[0].round(), c[1].round());
+    if col < 0.0 || row < 0.0 {
+        return None;
+    }
+    dem.get(col as usize, row as usize)
+}
+
+/// "the goal lies above the anchor (…)" when it does: the first thing to say of an
+/// infeasible case with the two swapped (a rappelling rover hangs below its anchor).
+pub fn goal_above_anchor(dem: &Dem, anchor: [f64; 2], goal: [f64; 2]) -> Option<String> {
+    let (za, zg) = (height_at(dem, anchor)?, height_at(dem, goal)?);
+    (zg > za).then(|| {
+        format!(
+            "the goal lies above the anchor (goal height {zg:.1} m, anchor {za:.1} m: the rover rappels down from the anchor; were --anchor and --goal swapped?)"
+        )
     })
 }
 

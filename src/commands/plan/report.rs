@@ -164,6 +164,18 @@ pub fn human(run: &PlanRun) -> String {
         }
         None => {
             if let Some(why) = &run.infeasibility {
+                if let Some(reason) = &r.reason
+                    && *reason != why.summary()
+                {
+                    // The run's own first word (e.g. the goal above the anchor).
+                    let _ = writeln!(
+                        s,
+                        "{}",
+                        reason
+                            .trim_end_matches(&why.summary())
+                            .trim_end_matches("; ")
+                    );
+                }
                 let _ = writeln!(s, "{}", describe_infeasibility(why));
             }
         }

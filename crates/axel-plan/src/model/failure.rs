@@ -2,7 +2,8 @@
 //! controllable at the goal, an intermediate anchor impassable, the tension over the rating,
 //! no way back to the anchor; with the sentence each one reads as.
 //!
-//! Entry points: [`Failure`], [`Failure::describe`].
+//! Entry points: [`Failure`], [`Failure::describe`], [`angle_digits`] (enough decimals for a
+//! small miss).
 //!
 //! May touch: serde (data only).
 
@@ -62,6 +63,18 @@ pub enum Failure {
     },
 }
 
+/// Decimals that show a miss of `miss_deg` degrees with two significant digits (one decimal at
+/// least, nine at most): a 0.0016° miss prints as "0.0016", never as "0.0".
+pub(crate) fn angle_digits(miss_deg: f64) -> usize {
+    let m = miss_deg.abs();
+    if !m.is_finite() || m == 0.0 || m >= 0.1 {
+        return 1;
+    }
+    // 0.0016 → −log10 = 2.8 → 3 leading places, then one more for the second digit.
+    let places = (-m.log10()).ceil() + 1.0;
+    places.clamp(1.0, 9.0) as usize
+}
+
 impl Failure {
     /// A sentence saying what failed.
     pub fn describe(&self) -> String {
@@ -75,9 +88,12 @@ impl Failure {
                 tether_angle_deg,
                 theta_max_deg,
                 miss_deg,
-            } => format!(
-                "at the goal the tether to a{anchor_index} is at {tether_angle_deg:.1} deg, beyond theta_max {theta_max_deg:.1} deg by {miss_deg:.1} deg"
-            ),
+            } => {
+                let d = angle_digits(*miss_deg);
+                format!(
+                    "at the goal the tether to a{anchor_index} is at {tether_angle_deg:.d$} deg, beyond theta_max {theta_max_deg:.d$} deg by {miss_deg:.d$} deg"
+                )
+            }
             Failure::Impassable {
                 anchor_index,
                 point,
@@ -88,7 +104,8 @@ impl Failure {
                 point[0],
                 point[1],
                 miss_deg.map_or_else(String::new, |m| format!(
-                    ": across its SHP edge the tether angle misses theta_max by {m:.1} deg"
+                    ": across its SHP edge the tether angle misses theta_max by {m:.d$} deg",
+                    d = angle_digits(m)
                 ))
             ),
             Failure::OverRating {
@@ -100,9 +117,36 @@ impl Failure {
             Failure::NoReturn { miss_deg, .. } => format!(
                 "the reachable set of a0 does not reach the anchor{}",
                 miss_deg.map_or_else(String::new, |m| format!(
-                    " (its border misses theta_max by {m:.1} deg)"
+                    " (its border misses theta_max by {m:.d$} deg)",
+                    d = angle_digits(m)
                 ))
             ),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Failure, angle_digits};
+
+    #[test]
+    fn a_small_miss_prints_its_digits() {
+        assert_eq!(angle_digits(0.0016), 4);
+        assert_eq!(angle_digits(0.5), 1);
+        assert_eq!(angle_digits(0.0), 1);
+        let f = Failure::GoalNotControllable {
+            anchor_index: 0,
+            tether_angle_deg: 30.0016,
+            theta_max_deg: 30.0,
+            miss_deg: 0.0016,
+        };
+        let s = f.describe();
+        assert!(s.contains("by 0.0016 deg"), "{s}");
+        assert!(s.contains("at 30.0016 deg"), "{s}");
+        let f = Failure::NoReturn {
+            reachable_cells: 3,
+            miss_deg: Some(0.00042),
+        };
+        assert!(f.describe().contains("0.00042 deg"), "{}", f.describe());
     }
 }
