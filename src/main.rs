@@ -6,14 +6,17 @@
 
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 
 mod commands;
 
 fn main() -> ExitCode {
     let json_asked = std::env::args_os().any(|a| a == "--json");
-    let args = match commands::Args::try_parse() {
-        Ok(args) => args,
+    let parsed = commands::Args::command()
+        .try_get_matches()
+        .and_then(|m| commands::Args::from_arg_matches(&m).map(|a| (a, m)));
+    let (args, matches) = match parsed {
+        Ok(both) => both,
         Err(err) => {
             let code = err.exit_code();
             if json_asked && err.use_stderr() {
@@ -23,7 +26,7 @@ fn main() -> ExitCode {
         }
     };
     let json = args.json;
-    match commands::run(args) {
+    match commands::run(args, &matches) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err}");
@@ -52,5 +55,6 @@ fn print_json_error(error: &str, causes: &[String], exit_code: i32) {
         "causes": causes,
         "exit_code": exit_code,
     });
-    println!("{value}");
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stdout().lock(), "{value}");
 }

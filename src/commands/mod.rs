@@ -62,8 +62,8 @@ pub enum Command {
     Replan(replan::ReplanArgs),
 }
 
-/// Runs the parsed command line.
-pub fn run(args: Args) -> anyhow::Result<()> {
+/// Runs the parsed command line (`matches`: the same, with where each value came from).
+pub fn run(args: Args, matches: &clap::ArgMatches) -> anyhow::Result<()> {
     let out = Output {
         json: args.json,
         quiet: args.quiet,
@@ -78,7 +78,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Sleeves(sleeves)) => in_pool(|| sleeves::run(&sleeves, &out)),
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
         Some(Command::Plan(plan)) => in_pool(|| plan::run(&plan, &out)),
-        Some(Command::Replan(replan)) => in_pool(|| replan::run(&replan, &out)),
+        Some(Command::Replan(replan)) => {
+            let given = Given(matches.subcommand_matches("replan").cloned());
+            in_pool(|| replan::run(&replan, &given, &out))
+        }
+    }
+}
+
+/// Which options the user gave on the command line (not their defaults): a command that takes
+/// its options from a file (a plan's provenance) lets only these override it.
+pub struct Given(Option<clap::ArgMatches>);
+
+impl Given {
+    /// Whether the option whose clap id is `id` (its field name) was on the command line.
+    pub fn has(&self, id: &str) -> bool {
+        self.0.as_ref().is_some_and(|m| {
+            matches!(
+                m.try_get_raw(id).ok().and(m.value_source(id)),
+                Some(clap::parser::ValueSource::CommandLine)
+            )
+        })
     }
 }
 

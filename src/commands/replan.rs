@@ -4,10 +4,16 @@
 //! along it (axel-plan's `Planner::replan`), written to `--out DIR` as `replan.json` (the
 //! replan with its plan, the keys of `plan.json` under `plan`) and `replan.geojson`.
 //!
-//! plan.json does not record the terrain it was planned on: the DEM and planning options are
-//! `axel plan`'s and must be the ones the plan was made with (a plan whose descent does not
-//! fit the region is refused); the anchor and the goal are the plan's (`--anchor`/`--goal`
-//! are not read).
+//! The terrain and the options are the plan's own: a plan.json of `axel plan` records them
+//! (its `provenance`: the DEM's path as given with the SHA-256 of its bytes, the window, every
+//! planning option and the rover), and `replan` uses them unless an option is given on the
+//! command line. A DEM that is not the plan's (another file, other bytes, another window,
+//! other heights) is refused unless `--accept-other-dem`, options that differ from the plan's
+//! unless `--accept-other-options`; either override is recorded in `replan.json`'s
+//! provenance. A plan.json without provenance (older, or another tool's) needs the DEM named
+//! (`--dem`, or the wall's options). New obstacles with a vertex off the DEM are refused,
+//! naming the obstacle and the DEM's map extent. The anchor and the goal are the plan's
+//! (`--anchor`/`--goal` are not read).
 //!
 //! Entry points: [`ReplanArgs`], [`run`]. May touch: axel-plan's `Planner` and replan, the
 //! DEM loading of `axel plan`, the files named.
@@ -17,13 +23,17 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use axel_plan::{Plan, PlanError, Planner, Replan, check_point_in_dem, obstacles_from_geojson};
+use axel_plan::{
+    GeoJsonObstacle, Plan, PlanError, PlanParams, Planner, Provenance, Replan, check_point_in_dem,
+    obstacles_from_geojson,
+};
+use axel_terrain::Dem;
 use clap::Args;
 use serde::Serialize;
 
 use super::output::Output;
-use super::parse_point;
 use super::plan::{NoPlan, POINT_FRAME_HELP, PlanArgs, PlanReport, describe_infeasibility};
+use super::{Given, parse_point};
 
 /// Options of `axel replan`.
 #[derive(Debug, Args)]
@@ -38,7 +48,15 @@ pub struct ReplanArgs {
     /// coordinates (as obstacles.geojson and plan.geojson are written).
     #[arg(long)]
     pub obstacles: PathBuf,
-    /// The terrain and planning options the plan was made with (those of `axel plan`).
+    /// Replan on a DEM that is not the plan's (another file, other bytes, another window):
+    /// recorded in replan.json's provenance.
+    #[arg(long)]
+    pub accept_other_dem: bool,
+    /// Replan with planning options other than the plan's: recorded in replan.json's
+    /// provenance.
+    #[arg(long)]
+    pub accept_other_options: bool,
+    /// The terrain and planning options (default: the plan's, from its provenance).
     #[command(flatten)]
     pub planning: PlanArgs,
 }
@@ -59,7 +77,7 @@ struct ReplanReport<'a> {
 }
 
 /// Runs `axel replan`.
-pub fn run(args: &ReplanArgs, out: &Output) -> anyhow::Result<()> {
+pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()> {
     let started = Instant::now();
     let text = std::fs::read_to_string(&args.plan_path)
         .with_context(|| format!("reading the plan {}", args.plan_path.display()))?;
@@ -69,6 +87,8 @@ pub fn run(args: &ReplanArgs, out: &Output) -> anyhow::Result<()> {
             args.plan_path.display()
         )
     })?;
+    let recorded = Provenance::of_plan_json(&text)
+        .with_context(|| format!("the provenance of {}", args.plan_path.display()))?;
     let gj = std::fs::read_to_string(&args.obstacles)
         .with_context(|| format!("reading the new obstacles {}", args.obstacles.display()))?;
     let p = &args.planning;
@@ -77,14 +97,63 @@ pub fn run(args: &ReplanArgs, out: &Output) -> anyhow::Result<()> {
             "--anchor-map/--goal-map do not apply to axel replan: the anchor and the goal are the plan's"
         );
     }
-    let params = p.params()?;
+    let mut overrides = Vec::new();
+    let (source, params) = match &recorded {
+        Some(rec) => {
+            let source = p.source.over_recorded(&rec.dem, given);
+            let params = p.params_over(&rec.params, given)?;
+            if let Some(key) = params_difference(&rec.params, &params)? {
+                let what = format!(
+                    "the planning options differ from the plan's (first: {key}; the plan's are in its provenance)"
+                );
+                if !args.accept_other_options {
+                    anyhow::bail!(
+                        "{what}: drop the option to replan with the plan's, or give --accept-other-options"
+                    );
+                }
+                overrides.push(format!("--accept-other-options: {what}"));
+            }
+            (source, params)
+        }
+        None => {
+            let wall_given = ["seed", "width_m", "length_m", "cell_m"]
+                .iter()
+                .any(|id| given.has(id));
+            if p.source.dem.is_none() && !wall_given {
+                anyhow::bail!(
+                    "{} records no provenance (no DEM, no options: written by an older axel or another tool): name the DEM it was made on (--dem, or the synthetic wall's --seed/--width-m/--length-m/--cell-m) and its options",
+                    args.plan_path.display()
+                );
+            }
+            overrides.push(
+                "the plan records no provenance: the command line's DEM and options were used"
+                    .to_owned(),
+            );
+            (p.source.clone(), p.params()?)
+        }
+    };
     params.validate().context("checking the plan parameters")?;
-    let (dem, source) = p.source.load(out)?;
+    let (dem, source_name) = source.load(out)?;
+    let dem_prov = source.provenance(&dem)?;
+    if let Some(rec) = &recorded
+        && let Some(why) = rec.dem.difference(&dem_prov)
+    {
+        let what = format!("this is not the DEM the plan was made on: {why}");
+        if !args.accept_other_dem {
+            anyhow::bail!("{what} (give --accept-other-dem to replan on it all the same)");
+        }
+        overrides.push(format!("--accept-other-dem: {what}"));
+    }
+    let mut provenance = Provenance::new("axel replan", dem_prov, &params);
+    provenance.overrides = overrides;
     let new_obstacles = obstacles_from_geojson(&gj, dem.map_frame())
         .with_context(|| format!("reading the new obstacles {}", args.obstacles.display()))?;
+    check_obstacles_on_dem(&dem, &new_obstacles)
+        .with_context(|| format!("in the new obstacles {}", args.obstacles.display()))?;
     check_point_in_dem(&dem, plan.anchor, "the plan's anchor")
         .context("was the plan made on this DEM?")?;
     check_point_in_dem(&dem, args.at, "rover (--at)")?;
+    let source = source_name;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
     let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
@@ -112,7 +181,9 @@ pub fn run(args: &ReplanArgs, out: &Output) -> anyhow::Result<()> {
     std::fs::create_dir_all(&p.out)
         .with_context(|| format!("creating the output directory {}", p.out.display()))?;
     let json_path = p.out.join("replan.json");
-    let text = serde_json::to_string(&replan).context("serialising the replan")?;
+    let value =
+        provenance.attach(serde_json::to_value(&replan).context("serialising the replan")?)?;
+    let text = serde_json::to_string(&value).context("serialising the replan")?;
     std::fs::write(&json_path, text).with_context(|| format!("writing {}", json_path.display()))?;
     let gj_path = p.out.join("replan.geojson");
     let gj = axel_plan::plan_geojson(&replan.plan, planner.map_frame()).context("plan GeoJSON")?;
@@ -142,6 +213,83 @@ pub fn run(args: &ReplanArgs, out: &Output) -> anyhow::Result<()> {
         replan_seconds: &replan.timings,
     };
     out.emit(&full, || human(&replan, &full.plan))
+}
+
+/// The first key (in the JSON of the parameters, nested keys joined by '.') in which `b`
+/// differs from `a`, or `None`.
+fn params_difference(a: &PlanParams, b: &PlanParams) -> anyhow::Result<Option<String>> {
+    fn first(a: &serde_json::Value, b: &serde_json::Value, at: &str) -> Option<String> {
+        match (a, b) {
+            (serde_json::Value::Object(x), serde_json::Value::Object(y)) => x
+                .keys()
+                .chain(y.keys())
+                .find_map(|k| match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => first(u, v, &format!("{at}{k}.")),
+                    _ => Some(format!("{at}{k}")),
+                }),
+            _ if a == b => None,
+            _ => Some(format!(
+                "{} = {b} (the plan's: {a})",
+                at.trim_end_matches('.')
+            )),
+        }
+    }
+    Ok(first(
+        &serde_json::to_value(a)?,
+        &serde_json::to_value(b)?,
+        "",
+    ))
+}
+
+/// Refuses a new obstacle with a vertex off the DEM's grid (a ring in the wrong CRS, or with
+/// the northing's sign flipped, would otherwise block no cell and pass unseen).
+fn check_obstacles_on_dem(dem: &Dem, obstacles: &[GeoJsonObstacle]) -> anyhow::Result<()> {
+    let (o, c) = (dem.origin_m(), [dem.cell_x_m(), dem.cell_y_m()]);
+    let lo = [o[0] - 0.5 * c[0], o[1] - 0.5 * c[1]];
+    let hi = [
+        o[0] + (dem.width() as f64 - 0.5) * c[0],
+        o[1] + (dem.height() as f64 - 0.5) * c[1],
+    ];
+    for (i, ob) in obstacles.iter().enumerate() {
+        if let Some(p) = ob
+            .ring_in_dem
+            .iter()
+            .find(|p| !(p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1]))
+        {
+            let corners = [
+                [lo[0], lo[1]],
+                [hi[0], lo[1]],
+                [hi[0], hi[1]],
+                [lo[0], hi[1]],
+            ]
+            .map(|q| dem.dem_to_map(q).unwrap_or([f64::NAN; 2]));
+            let (e0, e1) = corners
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                    (a.min(q[0]), b.max(q[0]))
+                });
+            let (n0, n1) = corners
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                    (a.min(q[1]), b.max(q[1]))
+                });
+            let m = dem.dem_to_map(*p).unwrap_or([f64::NAN; 2]);
+            anyhow::bail!(
+                "new obstacle {} (feature {i}{}) has a vertex off the DEM: map ({:.1}, {:.1}), DEM frame ({:.1}, {:.1}); the DEM spans map x {e0:.1} .. {e1:.1}, y {n0:.1} .. {n1:.1} (DEM frame x {:.1} .. {:.1}, y {:.1} .. {:.1}) — is the ring in the DEM's map coordinates (northing, not -y)?",
+                i + 1,
+                ob.id.map_or_else(String::new, |id| format!(", id {id}")),
+                m[0],
+                m[1],
+                p[0],
+                p[1],
+                lo[0],
+                hi[0],
+                lo[1],
+                hi[1]
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The human summary of a replan.

@@ -40,6 +40,7 @@ pub use axel_geom::{
     SleeveSearch, SleeveSearchOptions,
 };
 pub use error::{FieldValue, PlanError, Result};
+pub use io::{DemProvenance, PROVENANCE_KEY, Provenance, file_sha256, heights_sha256};
 pub use io::{
     GeoJsonObstacle, PlanScene, geojson, obstacles_from_geojson, plan_geojson, plan_png,
     plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png, write_png,

@@ -59,7 +59,12 @@ impl FollowArgs {
                 .map(|n| usize::try_from(n).unwrap_or(usize::MAX)),
             speed_m_s: self.plan_speed_m_s,
         };
-        let rover = axel_plan::PlanParams::default().rover;
+        // The plan's own rover and gravity where its provenance records them (a plan.json of
+        // `axel plan`), else the planner's default (Axel 2 under lunar gravity).
+        let rover = match axel_plan::Provenance::of_plan_json(&text) {
+            Ok(Some(p)) => p.params.rover,
+            _ => axel_plan::PlanParams::default().rover,
+        };
         PlanInput::select(&text, &selection, &rover)
             .with_context(|| format!("in {}", path.display()))
     }

@@ -23,9 +23,11 @@ use crate::commands::output::Output;
 /// `axel hw sim`
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// Simulated seconds (with --plan: the time allowed per waypoint).
-    #[arg(long, default_value_t = 5.0)]
-    pub seconds: f64,
+    /// Simulated seconds (default 5). With --plan: the time allowed per waypoint (default:
+    /// twice the longest step between the leg's waypoints at --plan-speed-m-s, plus 10 s); a
+    /// waypoint not reached in it, with no fault injected, fails the run (exit 1).
+    #[arg(long)]
+    pub seconds: Option<f64>,
     /// Inject a fault: KIND@SECONDS (heartbeat-loss, bus-off, emcy, sensor-stuck,
     /// tension-spike, anchor-slip); repeatable.
     #[arg(long)]
@@ -64,9 +66,27 @@ pub struct SimArgs {
     pub runs: Option<u64>,
 }
 
+/// The time a waypoint of `input` is given by default: twice the longest step between two
+/// waypoints (the first from the start) at the input's speed, plus 10 s for the turns, the
+/// tension loop settling and the drives' enabling.
+fn default_time_per_waypoint_s(input: &axel_hw::executor::PlanInput) -> f64 {
+    let mut from = [0.0, 0.0];
+    let mut longest = 0.0_f64;
+    for w in &input.waypoints {
+        let p = w.p_in_slope_m;
+        longest = longest.max((p[0] - from[0]).hypot(p[1] - from[1]));
+        from = p;
+    }
+    let speed = input.speed_m_s.max(1e-3);
+    (2.0 * longest / speed + 10.0).min(3600.0)
+}
+
 /// Runs `axel hw sim`.
 pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
-    check_seconds("--seconds", a.seconds)?;
+    if let Some(s) = a.seconds {
+        check_seconds("--seconds", s)?;
+    }
+    let seconds = a.seconds.unwrap_or(5.0);
     let faults: Vec<FaultSpec> = a
         .fault
         .iter()
@@ -99,6 +119,11 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     }
     if let Some(path) = &a.follow.plan {
         let (input, setup) = a.follow.read(path)?;
+        let per_waypoint_s = a
+            .seconds
+            .unwrap_or_else(|| default_time_per_waypoint_s(&input));
+        check_seconds("the time per waypoint", per_waypoint_s)?;
+        let faulted = !faults.is_empty();
         let report = follow::follow_plan(
             cfg,
             &input,
@@ -106,10 +131,39 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             a.slope_deg.to_radians(),
             a.seed,
             faults,
-            a.seconds,
+            per_waypoint_s,
         )
         .context("following the plan on the simulated rover")?;
-        return out.emit(&report, || waypoint_table(&report.waypoints));
+        out.emit(&report, || waypoint_table(&report.waypoints))?;
+        if let Some(w) = report.waypoints.iter().find(|w| !w.reached)
+            && !faulted
+        {
+            anyhow::bail!(
+                "waypoint {} of the leg was not reached in {per_waypoint_s:.1} s (the time per waypoint{}); {} of {} waypoints followed{}",
+                w.index,
+                if a.seconds.is_some() {
+                    ", --seconds"
+                } else {
+                    ", by default twice the longest step at --plan-speed-m-s plus 10 s"
+                },
+                report.waypoints.iter().filter(|w| w.reached).count(),
+                input.waypoints.len(),
+                if report.events.is_empty() {
+                    String::new()
+                } else {
+                    let causes: Vec<String> = report
+                        .events
+                        .iter()
+                        .map(|e| {
+                            let v = serde_json::to_value(e).unwrap_or_default();
+                            format!("{} at {} s", v["cause"], v["t_s"])
+                        })
+                        .collect();
+                    format!("; the supervisor stopped the rover: {}", causes.join(", "))
+                }
+            );
+        }
+        return Ok(());
     }
     let opts = SimOptions {
         seed: a.seed,
@@ -130,7 +184,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     let progress = out.spinner("simulating");
     let report = session::run(
         &mut rover,
-        a.seconds,
+        seconds,
         a.realtime || gateway.is_some(),
         log.as_mut(),
     )?;

@@ -5,24 +5,24 @@
 //! May touch: axel-plan's parameters, axel-terrain (reading / generating the DEM), the
 //! rover description named.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use axel_plan::{ControllabilityChoice, PathCost, PlanParams};
+use axel_plan::{ControllabilityChoice, DemProvenance, PathCost, PlanParams};
 use axel_terrain::Dem;
 use clap::{Args, ValueEnum};
 
 use crate::commands::output::Output;
-use crate::commands::parse_point;
 use crate::commands::rover_source;
 use crate::commands::terrain::{self, LoadArgs, WallArgs};
+use crate::commands::{Given, parse_point};
 
 /// The frame of `--anchor` and `--goal`, said once for every command that takes them.
 pub const POINT_FRAME_HELP: &str = "metres in the DEM frame: x across the slope (easting for a north-up GeoTIFF), y down the rows (minus the northing); cell (col, row) has its centre at origin + (col, row) x cell";
 
 /// Where the DEM comes from: a file (a window of it, a geographic grid resampled), or the
 /// embedded synthetic wall.
-#[derive(Debug, Args)]
+#[derive(Debug, Args, Clone)]
 pub struct DemSource {
     /// The DEM file (.tif, .asc, .npy, .img/.lbl); default the embedded synthetic wall.
     #[arg(long)]
@@ -52,6 +52,64 @@ impl DemSource {
             self.wall.generate(out)?,
             format!("synthetic crater wall (seed {})", self.wall.seed),
         ))
+    }
+}
+
+impl DemSource {
+    /// What a plan made on `dem` (loaded from this source) records of it.
+    pub fn provenance(&self, dem: &Dem) -> anyhow::Result<DemProvenance> {
+        let synthetic = self.dem.is_none().then(|| self.wall.params());
+        DemProvenance::new(
+            dem,
+            self.dem.as_deref(),
+            self.load.window,
+            self.load.body_radius_m,
+            self.load.resample_cell_m,
+            synthetic,
+        )
+        .with_context(|| {
+            format!(
+                "hashing the DEM {}",
+                self.dem.as_deref().unwrap_or(Path::new("-")).display()
+            )
+        })
+    }
+
+    /// The source a plan's provenance names, with the options `given` on the command line
+    /// in their place (a `--dem` given replaces the plan's file, and so on).
+    pub fn over_recorded(&self, recorded: &DemProvenance, given: &Given) -> Self {
+        let mut s = self.clone();
+        let any_wall = ["seed", "width_m", "length_m", "cell_m"]
+            .iter()
+            .any(|id| given.has(id));
+        if !given.has("dem") && !any_wall {
+            s.dem = recorded.path.as_ref().map(PathBuf::from);
+        }
+        if !given.has("window") {
+            s.load.window = recorded.window;
+        }
+        if !given.has("body_radius_m") {
+            s.load.body_radius_m = recorded.body_radius_m;
+        }
+        if !given.has("resample_cell_m") {
+            s.load.resample_cell_m = recorded.resample_cell_m;
+        }
+        if let Some(w) = &recorded.synthetic {
+            let keep = |id: &str| !given.has(id);
+            if keep("seed") {
+                s.wall.seed = w.seed;
+            }
+            if keep("width_m") {
+                s.wall.width_m = w.width_m;
+            }
+            if keep("length_m") {
+                s.wall.length_m = w.length_m;
+            }
+            if keep("cell_m") {
+                s.wall.cell_m = w.cell_m;
+            }
+        }
+        s
     }
 }
 
@@ -184,6 +242,69 @@ impl PlanArgs {
             max_sleeves: self.max_sleeves,
             ..self.tether.apply(PlanParams::default())
         })
+    }
+}
+
+impl PlanArgs {
+    /// `base` (a plan's recorded parameters) with only the options `given` on the command line
+    /// put in their place.
+    pub fn params_over(&self, base: &PlanParams, given: &Given) -> anyhow::Result<PlanParams> {
+        let mut p = base.clone();
+        let mine = self.params()?;
+        let g = |id: &str| given.has(id);
+        if g("controllability") || g("mu") {
+            let mu = if g("mu") {
+                self.mu
+            } else {
+                base.controllability.mu()
+            };
+            p.controllability = if g("controllability") {
+                mine.controllability.with_mu(mu)
+            } else {
+                base.controllability.with_mu(mu)
+            };
+        }
+        if g("preset") || g("rover") {
+            let gravity = if g("gravity_m_s2") {
+                self.gravity_m_s2
+            } else {
+                base.rover.gravity
+            };
+            p.rover = mine.rover.with_gravity(gravity);
+        } else if g("gravity_m_s2") {
+            p.rover = base.rover.clone().with_gravity(self.gravity_m_s2);
+        }
+        if g("tether_length_m") {
+            p.tether_length_m = mine.tether_length_m;
+        }
+        if g("tether_friction") {
+            p.tether_friction = mine.tether_friction;
+        }
+        if g("cost") || g("safety_weight") {
+            p.path_cost = mine.path_cost;
+        }
+        if g("waypoint_spacing_m") {
+            p.waypoint_spacing_m = mine.waypoint_spacing_m;
+        }
+        if g("max_sleeves") {
+            p.max_sleeves = mine.max_sleeves;
+        }
+        if g("snag_height_m") {
+            p.snag_height_m = mine.snag_height_m;
+        }
+        if g("all_classes") {
+            p.all_classes = mine.all_classes;
+        }
+        if g("min_distinctness_m") {
+            p.min_distinctness_m = mine.min_distinctness_m;
+        }
+        if g("outline_tolerance_m") {
+            p.outline_tolerance_m = mine.outline_tolerance_m;
+        }
+        if g("min_hole_area_m2") {
+            p.min_hole_area_m2 = mine.min_hole_area_m2;
+        }
+        Ok(p)
     }
 }
 

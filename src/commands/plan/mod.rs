@@ -1,6 +1,10 @@
 //! `axel plan`: a round trip from the anchor to the goal (Definition 4.5, Fig. 4.8) on a DEM or
 //! the embedded synthetic wall, written to `--out DIR` as `plan.json`, `plan.geojson`,
-//! `obstacles.geojson` and `plan.png`. The main job runs it on the §4.7 case.
+//! `obstacles.geojson` and `plan.png`. The main job runs it on the §4.7 case. `plan.json` and
+//! `infeasible.json` carry the run's provenance (axel-plan's `Provenance`: the DEM with its
+//! SHA-256, every option, the rover and its gravity, the program's version) under
+//! `"provenance"`; a new run removes what it supersedes (an old plan beside a new
+//! infeasible verdict, an old verdict beside a new plan).
 //!
 //! Entry points: [`PlanArgs`], [`run`], [`NoPlan`] (the error that maps to exit code 3).
 //! The arguments the planning commands share are in `args`, the report and its summary in
@@ -16,7 +20,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Context;
-use axel_plan::{Infeasibility, Plan, PlanError, Planner, Stage, check_point_in_dem};
+use axel_plan::{Infeasibility, Plan, PlanError, Planner, Provenance, Stage, check_point_in_dem};
 use axel_terrain::Dem;
 use serde::Serialize;
 
@@ -49,6 +53,7 @@ pub fn plan_on(
 ) -> anyhow::Result<PlanRun> {
     let params = args.params()?;
     let (anchor, goal) = args.endpoints.resolve(dem)?;
+    let provenance = Provenance::new("axel plan", args.source.provenance(dem)?, &params);
     // Cheap checks before any detection runs.
     params.validate().context("checking the plan parameters")?;
     check_point_in_dem(dem, anchor, "anchor")?;
@@ -81,7 +86,14 @@ pub fn plan_on(
     let outcome = match result {
         Ok(plan) => {
             let json_path = args.out.join("plan.json");
-            write_json(&json_path, &plan)?;
+            let stale = args.out.join("infeasible.json");
+            if stale.exists() {
+                // An older run's verdict is superseded by this plan.
+                std::fs::remove_file(&stale)
+                    .with_context(|| format!("removing the stale {}", stale.display()))?;
+            }
+            let value = provenance.attach(serde_json::to_value(&plan)?)?;
+            write_json(&json_path, &value)?;
             let gj_path = args.out.join("plan.geojson");
             let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
             std::fs::write(&gj_path, gj.to_string())
@@ -109,7 +121,7 @@ pub fn plan_on(
                 }
             }
             let path = args.out.join("infeasible.json");
-            write_json(&path, &why)?;
+            write_json(&path, &provenance.attach(serde_json::to_value(&why)?)?)?;
             files.push(path.display().to_string());
             report.sleeves_considered = why.sleeves_considered;
             report.reason = Some(match goal_above_anchor(dem, anchor, goal) {

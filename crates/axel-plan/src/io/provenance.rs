@@ -1,0 +1,306 @@
+//! What made a plan ([`Provenance`]), written beside the plan's own keys in `plan.json` and
+//! `replan.json` under `"provenance"`: the DEM (the path as given, its size and the SHA-256 of
+//! its bytes, the window and load options, or the synthetic wall's parameters; the grid
+//! planned on with a SHA-256 of its heights), its map frame and CRS, every planning option
+//! (`PlanParams`: μ, the controllability test, snag height, tether length and friction, the
+//! rover description with its gravity), the program and its version, and any check a caller
+//! overrode. A plan read back ([`Provenance::of_plan_json`]) tells `axel replan` and
+//! `axel hw sim --plan` which terrain and options to use, and which DEM to refuse.
+//!
+//! Entry points: [`Provenance`], [`DemProvenance`], [`file_sha256`], [`heights_sha256`].
+//!
+//! May touch: [`crate::planner`]'s `PlanParams` (data only), axel-terrain's `Dem`,
+//! `MapFrame` and `WallParams` (data only), sha2, serde_json, the file named by the caller
+//! (read only).
+
+use std::io::Read;
+use std::path::Path;
+
+use axel_terrain::{Dem, MapFrame, WallParams};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::error::{PlanError, Result};
+use crate::planner::PlanParams;
+
+/// The JSON key of the provenance in `plan.json` and `replan.json`.
+pub const PROVENANCE_KEY: &str = "provenance";
+
+/// Where a plan's DEM came from, and the grid it was planned on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DemProvenance {
+    /// The DEM file's path as given on the command line (or to Python); `None` for the
+    /// embedded synthetic wall.
+    pub path: Option<String>,
+    /// The file's size, bytes.
+    pub file_bytes: Option<u64>,
+    /// SHA-256 of the file's bytes (lower-case hex).
+    pub file_sha256: Option<String>,
+    /// The window read, "X0,Y0,X1,Y1" in the file's CRS (`--window`).
+    pub window: Option<[f64; 4]>,
+    /// The body radius given for a geographic grid, metres (`--body-radius-m`).
+    #[serde(default)]
+    pub body_radius_m: Option<f64>,
+    /// The cell a geographic grid was resampled to, metres (`--resample-cell-m`).
+    #[serde(default)]
+    pub resample_cell_m: Option<f64>,
+    /// The synthetic wall's generator parameters (no file).
+    pub synthetic: Option<WallParams>,
+    /// The grid planned on: columns, rows, cell sizes and origin (DEM frame, metres).
+    pub width: usize,
+    pub height: usize,
+    pub cell_x_m: f64,
+    pub cell_y_m: f64,
+    pub origin_m: [f64; 2],
+    /// SHA-256 of the grid's heights (f32 little-endian, row-major) and no-data mask: the
+    /// terrain itself, whatever file it came from.
+    pub heights_sha256: String,
+    /// DEM frame ↔ the file's CRS.
+    pub map_frame: MapFrame,
+    /// The CRS of the map coordinates, as far as the file names it: "geographic lon/lat
+    /// (degrees), seen through an azimuthal equidistant projection", "projected, metres
+    /// (the file's CRS; axel keeps its axes, not its name)", or "none (synthetic wall: map
+    /// metres = easting x, northing −y)".
+    pub crs: String,
+}
+
+impl DemProvenance {
+    /// The provenance of `dem` as planned on: read from `path` (the path as given) with
+    /// `window` and the geographic options, or generated from `synthetic`.
+    pub fn new(
+        dem: &Dem,
+        path: Option<&Path>,
+        window: Option<[f64; 4]>,
+        body_radius_m: Option<f64>,
+        resample_cell_m: Option<f64>,
+        synthetic: Option<WallParams>,
+    ) -> std::io::Result<Self> {
+        let (file_bytes, file_sha256) = match path {
+            Some(p) => {
+                let (n, h) = file_sha256(p)?;
+                (Some(n), Some(h))
+            }
+            None => (None, None),
+        };
+        let crs = match (dem.map_frame(), path) {
+            (MapFrame::Geographic(_), _) => {
+                "geographic lon/lat (degrees), resampled through an azimuthal equidistant projection".to_owned()
+            }
+            (MapFrame::Affine(_), Some(_)) => {
+                "projected, metres (the file's CRS: its axes are kept, its name is not read)".to_owned()
+            }
+            (MapFrame::Affine(_), None) => {
+                "none (synthetic wall: map metres are easting = x, northing = -y)".to_owned()
+            }
+        };
+        Ok(Self {
+            path: path.map(|p| p.display().to_string()),
+            file_bytes,
+            file_sha256,
+            window,
+            body_radius_m,
+            resample_cell_m,
+            synthetic,
+            width: dem.width(),
+            height: dem.height(),
+            cell_x_m: dem.cell_x_m(),
+            cell_y_m: dem.cell_y_m(),
+            origin_m: dem.origin_m(),
+            heights_sha256: heights_sha256(dem),
+            map_frame: *dem.map_frame(),
+            crs,
+        })
+    }
+
+    /// Why `other` is not the same DEM as this one (the first difference, in words), or
+    /// `None`: file bytes first, then the window, then the grid's heights.
+    pub fn difference(&self, other: &DemProvenance) -> Option<String> {
+        if self.file_sha256 != other.file_sha256 {
+            return Some(match (&self.file_sha256, &other.file_sha256) {
+                (Some(a), Some(b)) => format!(
+                    "the DEM file's SHA-256 is {b} ({}), the plan's was {a} ({})",
+                    other.path.as_deref().unwrap_or("-"),
+                    self.path.as_deref().unwrap_or("-")
+                ),
+                (Some(_), None) => format!(
+                    "the plan was made on the file {}, not on the synthetic wall",
+                    self.path.as_deref().unwrap_or("-")
+                ),
+                _ => format!(
+                    "the plan was made on the synthetic wall, not on the file {}",
+                    other.path.as_deref().unwrap_or("-")
+                ),
+            });
+        }
+        if self.window != other.window {
+            return Some(format!(
+                "the window is {:?}, the plan's was {:?}",
+                other.window, self.window
+            ));
+        }
+        if self.heights_sha256 != other.heights_sha256 {
+            return Some(format!(
+                "the grid's heights differ (SHA-256 {} here, {} in the plan; {} x {} cells here, {} x {} there)",
+                other.heights_sha256,
+                self.heights_sha256,
+                other.width,
+                other.height,
+                self.width,
+                self.height
+            ));
+        }
+        None
+    }
+}
+
+/// What made a plan: its DEM, its options, the program.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// The program and its version, e.g. "axel 0.1.0".
+    pub program: String,
+    /// What made it: "axel plan", "axel replan", "axel.plan" (Python) ...
+    pub made_by: String,
+    /// The DEM.
+    pub dem: DemProvenance,
+    /// Every planning option (the rover description and its gravity included).
+    pub params: PlanParams,
+    /// The rover's gravity, m/s² (also in `params.rover`; here for a reader's eye).
+    pub gravity_m_s2: f64,
+    /// The rover's name.
+    pub rover: String,
+    /// Checks the caller overrode, in words (e.g. a DEM whose hash differs from the plan's).
+    #[serde(default)]
+    pub overrides: Vec<String>,
+}
+
+impl Provenance {
+    /// The provenance of a plan made by `made_by` on `dem` with `params`.
+    pub fn new(made_by: &str, dem: DemProvenance, params: &PlanParams) -> Self {
+        Self {
+            program: format!("axel {}", env!("CARGO_PKG_VERSION")),
+            made_by: made_by.to_owned(),
+            dem,
+            gravity_m_s2: params.rover.gravity,
+            rover: params.rover.name.clone(),
+            params: params.clone(),
+            overrides: Vec::new(),
+        }
+    }
+
+    /// `value` (a plan's or a replan's JSON object) with this provenance under
+    /// [`PROVENANCE_KEY`].
+    pub fn attach(&self, value: serde_json::Value) -> Result<serde_json::Value> {
+        let serde_json::Value::Object(mut fields) = value else {
+            return Err(PlanError::Serialise {
+                what: "a plan with its provenance",
+                message: "not a JSON object".into(),
+            });
+        };
+        let me = serde_json::to_value(self).map_err(|e| PlanError::Serialise {
+            what: "a plan's provenance",
+            message: e.to_string(),
+        })?;
+        fields.insert(PROVENANCE_KEY.to_owned(), me);
+        Ok(serde_json::Value::Object(fields))
+    }
+
+    /// The provenance a `plan.json` (or `replan.json`) carries, `None` when it carries none
+    /// (a plan written before axel recorded it, or by another tool).
+    pub fn of_plan_json(text: &str) -> Result<Option<Self>> {
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| PlanError::Serialise {
+                what: "a plan.json",
+                message: e.to_string(),
+            })?;
+        match value.get(PROVENANCE_KEY) {
+            None | Some(serde_json::Value::Null) => Ok(None),
+            Some(p) => {
+                serde_json::from_value(p.clone())
+                    .map(Some)
+                    .map_err(|e| PlanError::Serialise {
+                        what: "a plan's provenance",
+                        message: e.to_string(),
+                    })
+            }
+        }
+    }
+}
+
+/// The size and SHA-256 (lower-case hex) of the file at `path`, read in 1 MiB pieces.
+pub fn file_sha256(path: &Path) -> std::io::Result<(u64, String)> {
+    let mut file = std::fs::File::open(path)?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0_u8; 1 << 20];
+    let mut n = 0_u64;
+    loop {
+        let got = file.read(&mut buf)?;
+        if got == 0 {
+            break;
+        }
+        n += got as u64;
+        hasher.update(&buf[..got]);
+    }
+    Ok((n, hex(&hasher.finalize())))
+}
+
+/// SHA-256 of a grid: its dimensions, its heights (f32 little-endian, row-major) and its
+/// no-data mask.
+pub fn heights_sha256(dem: &Dem) -> String {
+    let mut hasher = Sha256::new();
+    hasher.update((dem.width() as u64).to_le_bytes());
+    hasher.update((dem.height() as u64).to_le_bytes());
+    for h in dem.heights() {
+        hasher.update(h.to_le_bytes());
+    }
+    if let Some(mask) = dem.nodata_mask() {
+        for &m in mask {
+            hasher.update([u8::from(m)]);
+        }
+    }
+    hex(&hasher.finalize())
+}
+
+fn hex(bytes: &[u8]) -> String {
+    use std::fmt::Write as _;
+    bytes.iter().fold(String::with_capacity(64), |mut s, b| {
+        let _ = write!(s, "{b:02x}");
+        s
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sha256_of_abc_is_the_standards() {
+        // FIPS 180-2, appendix B.1.
+        let dir = std::env::temp_dir().join(format!("axel-prov-{}", std::process::id()));
+        std::fs::write(&dir, b"abc").unwrap();
+        let (n, h) = file_sha256(&dir).unwrap();
+        std::fs::remove_file(&dir).unwrap();
+        assert_eq!(n, 3);
+        assert_eq!(
+            h,
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    #[test]
+    fn provenance_round_trips_through_a_plan_json() {
+        let dem = Dem::new(3, 2, 1.0, 1.0, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]).unwrap();
+        let d = DemProvenance::new(&dem, None, None, None, None, None).unwrap();
+        let p = Provenance::new("test", d, &PlanParams::default());
+        let v = p
+            .attach(serde_json::json!({"feasible": true}))
+            .unwrap()
+            .to_string();
+        assert_eq!(Provenance::of_plan_json(&v).unwrap(), Some(p.clone()));
+        assert_eq!(Provenance::of_plan_json("{}").unwrap(), None);
+        // Another grid is another DEM.
+        let other = Dem::new(3, 2, 1.0, 1.0, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.5]).unwrap();
+        let d2 = DemProvenance::new(&other, None, None, None, None, None).unwrap();
+        assert!(p.dem.difference(&d2).unwrap().contains("heights differ"));
+        assert_eq!(p.dem.difference(&p.dem), None);
+    }
+}
