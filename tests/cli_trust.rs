@@ -407,3 +407,62 @@ fn negative_looking_numbers_parse_and_bad_ones_are_named_in_json() {
     let e = json_error(&out);
     assert_eq!(e["exit_code"], 2);
 }
+
+/// A LOLA-like global PDS3 image of 2-degree cells, its label detached: `LDEM_4.LBL` naming
+/// `LDEM_4.IMG` (a bare image) in `dir`. Returns the two files' sizes.
+fn detached_ldem(dir: &Path) -> (u64, u64) {
+    let (w, h) = (180usize, 90usize);
+    let label = format!(
+        "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = {}\r\n\
+         ^IMAGE = \"LDEM_4.IMG\"\r\nTARGET_NAME = MOON\r\nOBJECT = IMAGE\r\n LINES = {h}\r\n\
+         LINE_SAMPLES = {w}\r\n SAMPLE_TYPE = LSB_INTEGER\r\n SAMPLE_BITS = 16\r\n\
+         SCALING_FACTOR = 0.5\r\n OFFSET = 0\r\nEND_OBJECT = IMAGE\r\n\
+         OBJECT = IMAGE_MAP_PROJECTION\r\n MAP_PROJECTION_TYPE = \"SIMPLE CYLINDRICAL\"\r\n\
+         CENTER_LATITUDE = 0\r\n CENTER_LONGITUDE = 180\r\n MAP_RESOLUTION = 0.5 <PIX/DEG>\r\n\
+         LINE_PROJECTION_OFFSET = 44.5\r\n SAMPLE_PROJECTION_OFFSET = 89.5\r\n\
+         END_OBJECT = IMAGE_MAP_PROJECTION\r\nEND\r\n",
+        2 * w
+    );
+    let mut image = Vec::new();
+    for r in 0..h {
+        for c in 0..w {
+            image.extend_from_slice(&(((r * 7 + c * 3) % 200) as i16).to_le_bytes());
+        }
+    }
+    std::fs::write(dir.join("LDEM_4.LBL"), &label).unwrap();
+    std::fs::write(dir.join("LDEM_4.IMG"), &image).unwrap();
+    (label.len() as u64, image.len() as u64)
+}
+
+#[test]
+fn a_pds3_image_by_its_bare_name_finds_its_label_and_sizes_add_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let (label_bytes, image_bytes) = detached_ldem(dir.path());
+    let info = |name: &str| {
+        axel()
+            .current_dir(dir.path())
+            .args([
+                "terrain",
+                "info",
+                "--json",
+                "--window",
+                "-180,-90,180,-80",
+                name,
+            ])
+            .output()
+            .unwrap()
+    };
+    // The bare relative name (before: "no .lbl beside it", while ./LDEM_4.IMG worked).
+    let bare = json(&info("LDEM_4.IMG"));
+    let dotted = json(&info("./LDEM_4.IMG"));
+    assert_eq!(bare["dem"], dotted["dem"]);
+    // Read through the label: both files count (before: "read 64550 of 1190 bytes", the
+    // label's size alone).
+    let via_label = json(&info("LDEM_4.LBL"));
+    let s = &via_label["source"];
+    assert_eq!(s["file_bytes"], label_bytes + image_bytes, "{s}");
+    assert!(
+        s["bytes_read"].as_u64().unwrap() <= s["file_bytes"].as_u64().unwrap(),
+        "{s}"
+    );
+}

@@ -347,8 +347,9 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
     // from the chunks that hold it.
     let (raster, bytes_read, file_bytes) = if format == DemFormat::Pds3 {
-        let len = std::fs::metadata(path).map_or(0, |m| m.len());
-        let (r, n) = pds3::read_path(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        // The label's and the image's bytes: a .lbl names the image it reads.
+        let (r, n, len) =
+            pds3::read_path_sized(path, &|g| raster_window(g, window, opts.margin_cells))?;
         (r, n, len)
     } else if format == DemFormat::GeoTiff && window.is_some() {
         if !geotiff::is_tiff(&head) {

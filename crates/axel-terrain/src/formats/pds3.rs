@@ -674,6 +674,13 @@ fn record_bytes(label: &Label, path: &Path) -> Result<u64> {
 
 /// Finds `name` in `dir`, matching case-insensitively (PDS names are often upper case).
 fn find_in_dir(dir: &Path, name: &str) -> Option<PathBuf> {
+    // A bare relative name ("LDEM_4.IMG") has the empty path as its parent: the current
+    // directory.
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
     let exact = dir.join(name);
     if exact.is_file() {
         return Some(exact);
@@ -699,6 +706,12 @@ fn open(path: &Path) -> Result<Source<'static>> {
 /// names) from disk, only the label and the lines of the window `pick` chooses. Returns
 /// the raster and the bytes read.
 pub(super) fn read_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
+    read_path_sized(path, pick).map(|(r, n, _)| (r, n))
+}
+
+/// As [`read_path`], with the size of every file it read from (label and image, bytes) third:
+/// what "read N of M bytes" compares N with.
+pub(super) fn read_path_sized(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64, u64)> {
     let mut src = open(path)?;
     // The head: an attached label, or the first bytes of a bare image. 64 kB hold any
     // LOLA label; a longer one is read again up to the label limit.
@@ -718,7 +731,7 @@ pub(super) fn read_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
         return match image_pointer(&label, record_bytes, path)? {
             Pointer::Here(offset) => {
                 let r = decode(&label, path, &mut src, path, offset, pick)?;
-                Ok((r, read_of(&src)))
+                Ok((r, read_of(&src), src.len()))
             }
             Pointer::File(name, offset) => {
                 let dir = path.parent().unwrap_or(Path::new("."));
@@ -731,7 +744,7 @@ pub(super) fn read_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
                 })?;
                 let mut data = open(&image_path)?;
                 let r = decode(&label, path, &mut data, &image_path, offset, pick)?;
-                Ok((r, read_of(&src) + read_of(&data)))
+                Ok((r, read_of(&src) + read_of(&data), src.len() + data.len()))
             }
         };
     }
@@ -769,7 +782,8 @@ pub(super) fn read_path(path: &Path, pick: &Pick<'_>) -> Result<(Raster, u64)> {
         Pointer::Here(_) => 0,
     };
     let r = decode(&label, &label_path, &mut src, path, offset, pick)?;
-    Ok((r, label_bytes.len() as u64 + read_of(&src)))
+    let label_len = label_bytes.len() as u64;
+    Ok((r, label_len + read_of(&src), label_len + src.len()))
 }
 
 /// Bytes read from a source so far (a file's; 0 for bytes in memory).
