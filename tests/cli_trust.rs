@@ -466,3 +466,24 @@ fn a_pds3_image_by_its_bare_name_finds_its_label_and_sizes_add_up() {
         "{s}"
     );
 }
+
+#[test]
+fn a_window_off_the_dem_names_the_window_and_the_dems_extent() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.tif");
+    synth(&a, "1");
+    let out = axel()
+        .args(["terrain", "info", "--json", "--window", "5000,0,6000,100"])
+        .arg(&a)
+        .output()
+        .unwrap();
+    let e = json_error(&out);
+    let cause = e["causes"][0].as_str().unwrap();
+    // The wall's map extent: easting 0..300, northing -1600..0, cell edges half a metre out
+    // (before: "invalid parameter window = 5000").
+    assert!(cause.contains("5000,0,6000,100"), "{cause}");
+    assert!(
+        cause.contains("x -0.5 .. 299.5, y -1599.5 .. 0.5"),
+        "{cause}"
+    );
+}

@@ -49,6 +49,22 @@ pub enum TerrainError {
         width: usize,
         height: usize,
     },
+    /// A window (`--window`, `window=`) that does not overlap the DEM: the window and the
+    /// DEM's extent, both in the file's map coordinates (`units` says which).
+    #[error(
+        "the window {x_min},{y_min},{x_max},{y_max} does not overlap the DEM, which spans x {dem_x_min} .. {dem_x_max}, y {dem_y_min} .. {dem_y_max} ({units})"
+    )]
+    WindowOffDem {
+        x_min: f64,
+        y_min: f64,
+        x_max: f64,
+        y_max: f64,
+        dem_x_min: f64,
+        dem_y_min: f64,
+        dem_x_max: f64,
+        dem_y_max: f64,
+        units: &'static str,
+    },
     /// An invalid parameter value (generator, plane model, detection...).
     #[error("invalid parameter {name} = {value}: {reason}")]
     InvalidParameter {
@@ -233,6 +249,7 @@ impl TerrainError {
             Self::InvalidCellSize { .. } => "InvalidCellSize",
             Self::NonFiniteHeight { .. } => "NonFiniteHeight",
             Self::WindowOutOfRange { .. } => "WindowOutOfRange",
+            Self::WindowOffDem { .. } => "WindowOffDem",
             Self::InvalidParameter { .. } => "InvalidParameter",
             Self::NoSlopeSample { .. } => "NoSlopeSample",
             Self::Io { .. } => "Io",
@@ -310,6 +327,27 @@ impl TerrainError {
                 ("row1", uint(*row1)),
                 ("width", uint(*width)),
                 ("height", uint(*height)),
+            ],
+            Self::WindowOffDem {
+                x_min,
+                y_min,
+                x_max,
+                y_max,
+                dem_x_min,
+                dem_y_min,
+                dem_x_max,
+                dem_y_max,
+                units,
+            } => vec![
+                ("x_min", Float(*x_min)),
+                ("y_min", Float(*y_min)),
+                ("x_max", Float(*x_max)),
+                ("y_max", Float(*y_max)),
+                ("dem_x_min", Float(*dem_x_min)),
+                ("dem_y_min", Float(*dem_y_min)),
+                ("dem_x_max", Float(*dem_x_max)),
+                ("dem_y_max", Float(*dem_y_max)),
+                ("units", Text(units)),
             ],
             Self::InvalidParameter {
                 name,

@@ -148,11 +148,18 @@ impl GeoGeometry {
         };
         let off_cols = !self.is_global() && (col_of(hi) < -1.0 || col_of(lo) > w);
         if row_of(lat_b) > h || row_of(lat_a) < -1.0 || off_cols {
-            return Err(bad(
-                "window_deg",
-                lat_a,
-                "the window does not overlap the grid",
-            ));
+            let [x0, y0, x1, y1] = self.bounds_deg();
+            return Err(TerrainError::WindowOffDem {
+                x_min: lon_a,
+                y_min: lat_a,
+                x_max: lon_b,
+                y_max: lat_b,
+                dem_x_min: x0,
+                dem_y_min: y0,
+                dem_x_max: x1,
+                dem_y_max: y1,
+                units: "longitude and latitude, degrees",
+            });
         }
         Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
     }

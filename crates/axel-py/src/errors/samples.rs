@@ -58,6 +58,17 @@ fn terrain() -> Vec<T> {
             width: 10,
             height: 9,
         },
+        T::WindowOffDem {
+            x_min: 5000.0,
+            y_min: 0.0,
+            x_max: 6000.0,
+            y_max: 100.0,
+            dem_x_min: -0.5,
+            dem_y_min: -1599.5,
+            dem_x_max: 299.5,
+            dem_y_max: 0.5,
+            units: "metres",
+        },
         T::InvalidParameter {
             name: "band_rows",
             value: 0.5,

@@ -253,10 +253,44 @@ impl Geometry {
         let r0 = (r_lo + 0.5).floor().max(0.0);
         let r1 = ((r_hi + 0.5).ceil() - 1.0).min(h - 1.0);
         if !(c0 <= c1 && r0 <= r1) {
-            return Err(TerrainError::InvalidParameter {
-                name: "window",
-                value: x0,
-                reason: "the window does not overlap the DEM",
+            // The grid's outer cell edges on the map.
+            let (lo, hi) = (
+                [origin_m[0] - 0.5 * cell_m[0], origin_m[1] - 0.5 * cell_m[1]],
+                [
+                    origin_m[0] + (w - 0.5) * cell_m[0],
+                    origin_m[1] + (h - 0.5) * cell_m[1],
+                ],
+            );
+            let mut ext = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for q in [
+                [lo[0], lo[1]],
+                [hi[0], lo[1]],
+                [hi[0], hi[1]],
+                [lo[0], hi[1]],
+            ] {
+                let m = frame.dem_to_map(q)?;
+                ext = [
+                    ext[0].min(m[0]),
+                    ext[1].min(m[1]),
+                    ext[2].max(m[0]),
+                    ext[3].max(m[1]),
+                ];
+            }
+            return Err(TerrainError::WindowOffDem {
+                x_min: x0,
+                y_min: y0,
+                x_max: x1,
+                y_max: y1,
+                dem_x_min: ext[0],
+                dem_y_min: ext[1],
+                dem_x_max: ext[2],
+                dem_y_max: ext[3],
+                units: "map coordinates of the file's CRS: easting and northing, metres",
             });
         }
         let (c0, c1, r0, r1) = (c0 as usize, c1 as usize, r0 as usize, r1 as usize);
