@@ -411,12 +411,17 @@ fn negative_looking_numbers_parse_and_bad_ones_are_named_in_json() {
 /// A LOLA-like global PDS3 image of 2-degree cells, its label detached: `LDEM_4.LBL` naming
 /// `LDEM_4.IMG` (a bare image) in `dir`. Returns the two files' sizes.
 fn detached_ldem(dir: &Path) -> (u64, u64) {
+    detached_ldem_offset(dir, 0.0)
+}
+
+/// As [`detached_ldem`], the values stored with `OFFSET = offset_m`.
+fn detached_ldem_offset(dir: &Path, offset_m: f64) -> (u64, u64) {
     let (w, h) = (180usize, 90usize);
     let label = format!(
         "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = {}\r\n\
          ^IMAGE = \"LDEM_4.IMG\"\r\nTARGET_NAME = MOON\r\nOBJECT = IMAGE\r\n LINES = {h}\r\n\
          LINE_SAMPLES = {w}\r\n SAMPLE_TYPE = LSB_INTEGER\r\n SAMPLE_BITS = 16\r\n\
-         SCALING_FACTOR = 0.5\r\n OFFSET = 0\r\nEND_OBJECT = IMAGE\r\n\
+         SCALING_FACTOR = 0.5\r\n OFFSET = {offset_m}\r\nEND_OBJECT = IMAGE\r\n\
          OBJECT = IMAGE_MAP_PROJECTION\r\n MAP_PROJECTION_TYPE = \"SIMPLE CYLINDRICAL\"\r\n\
          CENTER_LATITUDE = 0\r\n CENTER_LONGITUDE = 180\r\n MAP_RESOLUTION = 0.5 <PIX/DEG>\r\n\
          LINE_PROJECTION_OFFSET = 44.5\r\n SAMPLE_PROJECTION_OFFSET = 89.5\r\n\
@@ -485,5 +490,36 @@ fn a_window_off_the_dem_names_the_window_and_the_dems_extent() {
     assert!(
         cause.contains("x -0.5 .. 299.5, y -1599.5 .. 0.5"),
         "{cause}"
+    );
+}
+
+#[test]
+fn lola_radii_become_heights_above_the_reference_sphere() {
+    let dir = tempfile::tempdir().unwrap();
+    detached_ldem_offset(dir.path(), 1_737_400.0);
+    let info = json(
+        &axel()
+            .current_dir(dir.path())
+            .args([
+                "terrain",
+                "info",
+                "--json",
+                "--window",
+                "-180,-90,180,-80",
+                "LDEM_4.LBL",
+            ])
+            .output()
+            .unwrap(),
+    );
+    // The stored values are 0 .. 199 × 0.5 m: heights 0 .. 99.5 m above the 1737.4 km sphere
+    // (before: 1737400 .. 1737499.5, radii). Bilinear resampling stays within the samples.
+    let (lo, hi) = (
+        info["dem"]["min_height_m"].as_f64().unwrap(),
+        info["dem"]["max_height_m"].as_f64().unwrap(),
+    );
+    assert!(lo >= 0.0 && hi <= 99.5 && hi > lo, "{lo} .. {hi}");
+    assert_eq!(
+        info["source"]["geographic"]["height_datum_m"], 1_737_400.0,
+        "{info}"
     );
 }

@@ -429,6 +429,12 @@ impl TerrainSummary {
                     g.cell_m,
                     g.max_scale_error
                 );
+                if let Some(datum) = g.height_datum_m {
+                    let _ = write!(
+                        s,
+                        "\nthe file's values are radii (its OFFSET): heights are above the reference sphere of radius {datum} m"
+                    );
+                }
             }
         }
         let _ = write!(

@@ -35,6 +35,10 @@ pub struct Body {
     pub semi_major_m: Option<f64>,
     /// Semi-minor (polar) axis, metres, if the file gives one (else a sphere).
     pub semi_minor_m: Option<f64>,
+    /// The reference radius taken off the file's values, metres, when they were radii (a
+    /// PDS3 `OFFSET` of a body's radius, as LOLA's LDEMs have 1737400): the grid's heights
+    /// are then heights above the sphere of this radius.
+    pub height_datum_m: Option<f64>,
 }
 
 impl Body {
@@ -62,6 +66,7 @@ impl Body {
             name: None,
             semi_major_m: a,
             semi_minor_m: b.or(a),
+            height_datum_m: None,
         }
     }
 }
@@ -193,6 +198,9 @@ pub struct ResampleReport {
     pub max_scale_error: f64,
     /// The window resampled, degrees [lon_min, lat_min, lon_max, lat_max].
     pub window_deg: [f64; 4],
+    /// The reference radius taken off the file's values (they were radii), metres: the
+    /// heights are above the sphere of this radius ([`Body::height_datum_m`]).
+    pub height_datum_m: Option<f64>,
 }
 
 /// A parameter error.
@@ -535,6 +543,7 @@ impl GeoGrid {
                 cell_m,
                 max_scale_error,
                 window_deg: window,
+                height_datum_m: self.body.height_datum_m,
             },
         ))
     }

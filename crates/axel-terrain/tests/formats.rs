@@ -117,6 +117,7 @@ fn kind(e: &TerrainError) -> String {
         TerrainError::LengthMismatch { .. } => "LengthMismatch".into(),
         TerrainError::InvalidCellSize { .. } => "InvalidCellSize".into(),
         TerrainError::NonFiniteHeight { .. } => "NonFiniteHeight".into(),
+        TerrainError::WindowOffDem { .. } => "WindowOffDem".into(),
         TerrainError::Io { .. } => "Io".into(),
         TerrainError::UnknownFormat { .. } => "UnknownFormat".into(),
         TerrainError::NotFormat { .. } => "NotFormat".into(),
@@ -203,6 +204,7 @@ fn every_bad_file_read_through_a_window_is_an_error_naming_it_or_a_dem_never_a_p
                 assert!(
                     msg.contains(&name)
                         || kind(&err).ends_with("InvalidParameter")
+                        || kind(&err) == "WindowOffDem"
                         || (kind(&err) == "Io" && msg.contains("NOT_THERE")),
                     "bad/{name} through a window: message does not name the file: {msg}"
                 );

@@ -12,7 +12,10 @@
 //! (a number or a `16#…#` bit pattern), `UNIT` (metres or kilometres); in
 //! `OBJECT = IMAGE_MAP_PROJECTION`: `MAP_SCALE` (`<KM/PIXEL>` — the PDS default unit — or
 //! `<METERS/PIXEL>`), `LINE_PROJECTION_OFFSET`, `SAMPLE_PROJECTION_OFFSET`.
-//! Heights are `DN × SCALING_FACTOR + OFFSET`, in metres (× 1000 when `UNIT` is km). Line 1
+//! Heights are `DN × SCALING_FACTOR + OFFSET`, in metres (× 1000 when `UNIT` is km); on a
+//! geographic grid an OFFSET of 100 km or more makes the values radii (LOLA's 1737400 m), and
+//! the heights are given above the sphere of the label's `A_AXIS_RADIUS` (else of the
+//! OFFSET), the radius kept in the body (`Body::height_datum_m`). Line 1
 //! (the top, north) is DEM row 0. The projection offsets S0, L0 are the map origin's
 //! position in pixels from the centre of the first pixel (GDAL's reading, whose
 //! `gdalinfo` geotransform the fixture tests check): cell (0, 0)'s centre is at easting
@@ -374,6 +377,19 @@ fn decode(
     let span = (h as u64 - 1) * stride + samples_n * size;
     let bytes = data.bytes_at(first, span as usize, data_path)?;
     let skip = c0 * ty.size();
+    // Values that are radii (OFFSET a body's radius, as LOLA's LDEMs have 1737400 m): heights
+    // above the reference sphere — the label's A_AXIS_RADIUS, else the offset itself — taken
+    // off in f64 before the f32 heights (a radius in f32 keeps only 1/8 m), the radius kept
+    // in the body. Only for geographic grids, whose body carries it.
+    let mut t = t;
+    let mut geographic = geographic;
+    if let Some((.., body)) = geographic.as_mut()
+        && t.offset.abs() >= RADIUS_OFFSET_MIN_M
+    {
+        let datum = body.semi_major_m.unwrap_or(t.offset);
+        t.offset -= datum;
+        body.height_datum_m = Some(datum);
+    }
     let (heights, mask) =
         samples::decode_bytes(&bytes[skip..], ty, layout.endian, w, h, stride as usize, t);
     match geographic {
@@ -392,6 +408,10 @@ fn decode(
         }
     }
 }
+
+/// An OFFSET at least this large (metres) makes the values radii, not heights: no body's
+/// relief reaches 100 km, every body a DEM maps is larger.
+const RADIUS_OFFSET_MIN_M: f64 = 100_000.0;
 
 /// How an IMAGE object's samples lie in its file.
 struct ImageLayout {
@@ -636,6 +656,7 @@ fn geographic_georef(
             name,
             semi_major_m: a,
             semi_minor_m: c.or(a),
+            height_datum_m: None,
         },
     ))
 }
@@ -857,7 +878,10 @@ mod tests {
         assert!((g.cell_deg()[0] - 45.0).abs() < 1e-9);
         assert!(g.is_global());
         assert_eq!(g.body().name.as_deref(), Some("MOON"));
-        assert_eq!(g.samples().get(3, 1), Some(1737400.0 + 11.0));
+        // OFFSET 1737400 made the values radii: heights above that sphere (no radius in the
+        // label), the radius kept in the body.
+        assert_eq!(g.samples().get(3, 1), Some(11.0));
+        assert_eq!(g.body().height_datum_m, Some(1737400.0));
         // No radius and no name: the resampling asks for --body-radius-m.
         let bytes = simple_cylindrical("");
         let Raster::Geographic(g) = read_attached(&bytes, Path::new("x.img")).unwrap() else {
