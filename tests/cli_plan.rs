@@ -222,7 +222,7 @@ fn tether_length_is_measured_along_the_slope() {
 fn the_section_4_7_case_on_the_embedded_wall() {
     let dir = tempfile::tempdir().unwrap();
     let out = axel()
-        .args(["--json", "--quiet"])
+        .args(["run", "--json", "--quiet", "--out", "axel-out"])
         .current_dir(dir.path())
         .output()
         .unwrap();

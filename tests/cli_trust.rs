@@ -523,3 +523,22 @@ fn lola_radii_become_heights_above_the_reference_sphere() {
         "{info}"
     );
 }
+
+#[test]
+fn json_alone_writes_no_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = json(
+        &axel()
+            .arg("plan")
+            .args(SMALL)
+            .args(ENDS)
+            .args(["--json", "--quiet"])
+            .current_dir(dir.path())
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(v["feasible"], true);
+    assert_eq!(v["files"], serde_json::json!([]), "{v}");
+    // Before: ./axel-out written silently.
+    assert!(!dir.path().join("axel-out").exists());
+}

@@ -178,27 +178,33 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         }
         Err(e) => return Err(anyhow::Error::new(e).context("replanning")),
     };
-    std::fs::create_dir_all(&p.out)
-        .with_context(|| format!("creating the output directory {}", p.out.display()))?;
-    let json_path = p.out.join("replan.json");
-    let value =
-        provenance.attach(serde_json::to_value(&replan).context("serialising the replan")?)?;
-    let text = serde_json::to_string(&value).context("serialising the replan")?;
-    std::fs::write(&json_path, text).with_context(|| format!("writing {}", json_path.display()))?;
-    let gj_path = p.out.join("replan.geojson");
-    let gj = axel_plan::plan_geojson(&replan.plan, planner.map_frame()).context("plan GeoJSON")?;
-    std::fs::write(&gj_path, gj.to_string())
-        .with_context(|| format!("writing {}", gj_path.display()))?;
+    let mut files = Vec::new();
+    if let Some(dir) = p.out_dir(out) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the output directory {}", dir.display()))?;
+        let json_path = dir.join("replan.json");
+        let value =
+            provenance.attach(serde_json::to_value(&replan).context("serialising the replan")?)?;
+        let text = serde_json::to_string(&value).context("serialising the replan")?;
+        std::fs::write(&json_path, text)
+            .with_context(|| format!("writing {}", json_path.display()))?;
+        let gj_path = dir.join("replan.geojson");
+        let gj =
+            axel_plan::plan_geojson(&replan.plan, planner.map_frame()).context("plan GeoJSON")?;
+        std::fs::write(&gj_path, gj.to_string())
+            .with_context(|| format!("writing {}", gj_path.display()))?;
+        files = vec![
+            json_path.display().to_string(),
+            gj_path.display().to_string(),
+        ];
+    }
     let map = planner.obstacles();
     let mut report = PlanReport {
         feasible: true,
         obstacles: map.len() + replan.new_obstacles.len(),
         seconds: started.elapsed().as_secs_f64(),
         stage_seconds: serde_json::json!({ "setup_s": setup_s, "replan": replan.timings }),
-        files: vec![
-            json_path.display().to_string(),
-            gj_path.display().to_string(),
-        ],
+        files,
         ..PlanReport::empty(&planner, source, replan.plan.anchor, replan.plan.goal)
     };
     report.fill_from(&replan.plan)?;

@@ -24,8 +24,9 @@ use crate::commands::output::Output;
 #[derive(Debug, Args)]
 pub struct SimArgs {
     /// Simulated seconds (default 5). With --plan: the time allowed per waypoint (default:
-    /// twice the longest step between the leg's waypoints at --plan-speed-m-s, plus 10 s); a
-    /// waypoint not reached in it, with no fault injected, fails the run (exit 1).
+    /// twice the longest step between the leg's waypoints at --plan-speed-m-s, plus 10 s, at
+    /// most 600 s); a waypoint not reached in it, with no fault injected, fails the run
+    /// (exit 1).
     #[arg(long)]
     pub seconds: Option<f64>,
     /// Inject a fault: KIND@SECONDS (heartbeat-loss, bus-off, emcy, sensor-stuck,
@@ -66,6 +67,10 @@ pub struct SimArgs {
     pub runs: Option<u64>,
 }
 
+/// The longest default time per waypoint, seconds: ten minutes of simulated driving (60 m
+/// at the default 0.1 m/s; a planner's waypoints are 5 m apart).
+const MAX_DEFAULT_TIME_PER_WAYPOINT_S: f64 = 600.0;
+
 /// The time a waypoint of `input` is given by default: twice the longest step between two
 /// waypoints (the first from the start) at the input's speed, plus 10 s for the turns, the
 /// tension loop settling and the drives' enabling.
@@ -78,7 +83,7 @@ fn default_time_per_waypoint_s(input: &axel_hw::executor::PlanInput) -> f64 {
         from = p;
     }
     let speed = input.speed_m_s.max(1e-3);
-    (2.0 * longest / speed + 10.0).min(3600.0)
+    (2.0 * longest / speed + 10.0).min(MAX_DEFAULT_TIME_PER_WAYPOINT_S)
 }
 
 /// Runs `axel hw sim`.
@@ -139,7 +144,8 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             && !faulted
         {
             anyhow::bail!(
-                "waypoint {} of the leg was not reached in {per_waypoint_s:.1} s (the time per waypoint{}); {} of {} waypoints followed{}",
+                "following {}: waypoint {} of the leg was not reached in {per_waypoint_s:.1} s (the time per waypoint{}); {} of {} waypoints followed{}",
+                path.display(),
                 w.index,
                 if a.seconds.is_some() {
                     ", --seconds"

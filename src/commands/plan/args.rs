@@ -17,6 +17,9 @@ use crate::commands::rover_source;
 use crate::commands::terrain::{self, LoadArgs, WallArgs};
 use crate::commands::{Given, parse_point};
 
+/// The output directory of the planning commands when no `--out` is given (and no `--json`).
+pub const DEFAULT_OUT_DIR: &str = "axel-out";
+
 /// The frame of `--anchor` and `--goal`, said once for every command that takes them.
 pub const POINT_FRAME_HELP: &str = "metres in the DEM frame: x across the slope (easting for a north-up GeoTIFF), y down the rows (minus the northing); cell (col, row) has its centre at origin + (col, row) x cell";
 
@@ -209,9 +212,10 @@ pub struct PlanArgs {
     pub max_sleeves: usize,
     #[command(flatten)]
     pub tether: TetherArgs,
-    /// Directory for plan.json, plan.geojson, obstacles.geojson and plan.png.
-    #[arg(long, default_value = "axel-out")]
-    pub out: PathBuf,
+    /// Directory for plan.json, plan.geojson, obstacles.geojson and plan.png (default
+    /// ./axel-out; with --json and no --out, no files are written: only where asked).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Pixels per metre of plan.png (default: the plot's longer side 1800 px).
     #[arg(long)]
     pub png_px_per_m: Option<f64>,
@@ -246,6 +250,16 @@ impl PlanArgs {
 }
 
 impl PlanArgs {
+    /// Where the files go: `--out`, else `./axel-out` for a person, else (under `--json`,
+    /// a program reading stdout) nowhere.
+    pub fn out_dir(&self, out: &Output) -> Option<&Path> {
+        match &self.out {
+            Some(dir) => Some(dir),
+            None if out.json => None,
+            None => Some(Path::new(DEFAULT_OUT_DIR)),
+        }
+    }
+
     /// `base` (a plan's recorded parameters) with only the options `given` on the command line
     /// put in their place.
     pub fn params_over(&self, base: &PlanParams, given: &Given) -> anyhow::Result<PlanParams> {

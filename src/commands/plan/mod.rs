@@ -74,35 +74,43 @@ pub fn plan_on(
         spinner = Some(out.spinner(&msg));
     });
     drop(spinner);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    let dir = args.out_dir(out);
+    if let Some(dir) = dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the output directory {}", dir.display()))?;
+    }
     let map = planner.obstacles();
     let mut files = Vec::new();
-    let obstacles_path = args.out.join("obstacles.geojson");
-    axel_terrain::write_obstacles_geojson(map, args.tether.outline_tolerance_m, &obstacles_path)
+    if let Some(dir) = dir {
+        let obstacles_path = dir.join("obstacles.geojson");
+        axel_terrain::write_obstacles_geojson(
+            map,
+            args.tether.outline_tolerance_m,
+            &obstacles_path,
+        )
         .with_context(|| format!("writing {}", obstacles_path.display()))?;
-    files.push(obstacles_path.display().to_string());
+        files.push(obstacles_path.display().to_string());
+    }
     let mut report = PlanReport::empty(&planner, source, anchor, goal);
     let outcome = match result {
         Ok(plan) => {
-            let json_path = args.out.join("plan.json");
-            let stale = args.out.join("infeasible.json");
-            if stale.exists() {
+            if let Some(dir) = dir {
                 // An older run's verdict is superseded by this plan.
-                std::fs::remove_file(&stale)
-                    .with_context(|| format!("removing the stale {}", stale.display()))?;
-            }
-            let value = provenance.attach(serde_json::to_value(&plan)?)?;
-            write_json(&json_path, &value)?;
-            let gj_path = args.out.join("plan.geojson");
-            let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
-            std::fs::write(&gj_path, gj.to_string())
-                .with_context(|| format!("writing {}", gj_path.display()))?;
-            let png_path = args.out.join("plan.png");
-            axel_plan::write_plan_png(&png_path, &planner, &plan, args.png_px_per_m)
-                .with_context(|| format!("writing {}", png_path.display()))?;
-            for p in [&json_path, &gj_path, &png_path] {
-                files.push(p.display().to_string());
+                remove_stale(dir, &["infeasible.json"])?;
+                let json_path = dir.join("plan.json");
+                let value = provenance.attach(serde_json::to_value(&plan)?)?;
+                write_json(&json_path, &value)?;
+                let gj_path = dir.join("plan.geojson");
+                let gj =
+                    axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
+                std::fs::write(&gj_path, gj.to_string())
+                    .with_context(|| format!("writing {}", gj_path.display()))?;
+                let png_path = dir.join("plan.png");
+                axel_plan::write_plan_png(&png_path, &planner, &plan, args.png_px_per_m)
+                    .with_context(|| format!("writing {}", png_path.display()))?;
+                for p in [&json_path, &gj_path, &png_path] {
+                    files.push(p.display().to_string());
+                }
             }
             report.fill_from(&plan)?;
             report.stage_seconds = serde_json::json!({
@@ -112,17 +120,13 @@ pub fn plan_on(
             (Some(plan), None)
         }
         Err(PlanError::Infeasible(why)) => {
-            // Never leave an older run's plan beside an infeasible answer.
-            for stale in ["plan.json", "plan.geojson", "plan.png"] {
-                let p = args.out.join(stale);
-                if p.exists() {
-                    std::fs::remove_file(&p)
-                        .with_context(|| format!("removing the stale {}", p.display()))?;
-                }
+            if let Some(dir) = dir {
+                // Never leave an older run's plan beside an infeasible answer.
+                remove_stale(dir, &["plan.json", "plan.geojson", "plan.png"])?;
+                let path = dir.join("infeasible.json");
+                write_json(&path, &provenance.attach(serde_json::to_value(&why)?)?)?;
+                files.push(path.display().to_string());
             }
-            let path = args.out.join("infeasible.json");
-            write_json(&path, &provenance.attach(serde_json::to_value(&why)?)?)?;
-            files.push(path.display().to_string());
             report.sleeves_considered = why.sleeves_considered;
             report.reason = Some(match goal_above_anchor(dem, anchor, goal) {
                 Some(note) => format!("{note}; {}", why.summary()),
@@ -178,6 +182,18 @@ pub fn goal_above_anchor(dem: &Dem, anchor: [f64; 2], goal: [f64; 2]) -> Option<
             "the goal lies above the anchor (goal height {zg:.1} m, anchor {za:.1} m: the rover rappels down from the anchor; were --anchor and --goal swapped?)"
         )
     })
+}
+
+/// Removes the files `names` in `dir` that an older run left and this one supersedes.
+fn remove_stale(dir: &Path, names: &[&str]) -> anyhow::Result<()> {
+    for name in names {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .with_context(|| format!("removing the stale {}", p.display()))?;
+        }
+    }
+    Ok(())
 }
 
 fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {

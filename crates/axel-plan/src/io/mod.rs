@@ -13,6 +13,7 @@ mod plan_json;
 mod plan_png;
 mod provenance;
 mod replan_geojson;
+mod union;
 
 pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
 pub use plan_files::{plan_png, plan_scene, write_plan_png};

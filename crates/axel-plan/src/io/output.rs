@@ -9,7 +9,7 @@ use axel_terrain::MapFrame;
 use serde_json::{Value, json};
 
 use super::canvas::Canvas;
-use super::plan_geojson::{map_line, map_ring};
+use super::plan_geojson::{map_line, map_ring, sleeve_polygons};
 use crate::error::{PlanError, Result};
 
 /// The triangles of a sleeve as flat arrays: its own vertex list and index triples into it.
@@ -32,7 +32,8 @@ pub fn sleeve_mesh(btm: &Btm, sleeve: &Sleeve) -> (Vec<[f64; 2]>, Vec<[u32; 3]>)
 }
 
 /// GeoJSON FeatureCollection in the map coordinates of `frame` (the obstacles' and the DEM's
-/// frame): the BTM's triangles when `with_btm`, each sleeve (a MultiPolygon of its triangles,
+/// frame): the BTM's triangles when `with_btm`, each sleeve (a MultiPolygon of the union of
+/// its triangles,
 /// with its rank and SHP length) and each SHP (a LineString) with its intermediate anchors
 /// (Points) and SHP edges.
 pub fn geojson(
@@ -53,11 +54,15 @@ pub fn geojson(
         }
     }
     for (rank, s) in sleeves.iter().enumerate() {
-        let polys = s
+        let tris: Vec<[[f64; 2]; 3]> = s
             .triangles
             .iter()
-            .map(|&t| Ok(json!([tri_ring(t)?])))
-            .collect::<Result<Vec<Value>>>()?;
+            .map(|&t| {
+                let p = btm.tri_pts(t);
+                [p[0], p[1], p[2]]
+            })
+            .collect();
+        let polys = sleeve_polygons(frame, &tris)?;
         features.push(json!({"type": "Feature",
             "properties": {"kind": "sleeve", "rank": rank, "shp_length_m": s.shp_length_m, "triangles": s.triangles},
             "geometry": {"type": "MultiPolygon", "coordinates": polys}}));

@@ -3,7 +3,7 @@
 //! grid resampled from a geographic one), so that they overlay in QGIS.
 //!
 //! Entry points: [`plan_geojson`], and the crate-internal ring/line helpers [`map_ring`],
-//! [`map_line`] that the sleeves' GeoJSON shares. May touch: serde_json, axel-terrain's
+//! [`map_line`], [`sleeve_polygons`] that the sleeves' GeoJSON shares. May touch: serde_json, axel-terrain's
 //! `MapFrame`, the plan (read only).
 //!
 //! RFC 7946 rings are counter-clockwise in map coordinates: every map frame keeps the DEM
@@ -29,6 +29,22 @@ pub(crate) fn map_ring(frame: &MapFrame, pts: &[[f64; 2]]) -> Result<Value> {
     Ok(json!(r))
 }
 
+/// The MultiPolygon coordinates of the union of a sleeve's triangles (valid polygons: see
+/// `super::union`), in map coordinates.
+pub(crate) fn sleeve_polygons(frame: &MapFrame, triangles: &[[[f64; 2]; 3]]) -> Result<Value> {
+    let polys = super::union::union_polygons(triangles)
+        .iter()
+        .map(|rings| {
+            rings
+                .iter()
+                .map(|r| map_ring(frame, r))
+                .collect::<Result<Vec<Value>>>()
+                .map(Value::from)
+        })
+        .collect::<Result<Vec<Value>>>()?;
+    Ok(Value::from(polys))
+}
+
 /// A GeoJSON position list of DEM-frame points.
 pub(crate) fn map_line(frame: &MapFrame, pts: &[[f64; 2]]) -> Result<Value> {
     let v: Vec<[f64; 2]> = pts
@@ -39,18 +55,15 @@ pub(crate) fn map_line(frame: &MapFrame, pts: &[[f64; 2]]) -> Result<Value> {
 }
 
 /// The plan as a GeoJSON `FeatureCollection` in the map coordinates of `frame` (the DEM's,
-/// `Planner::map_frame`): the sleeve (MultiPolygon of its triangles), the taut tether to the
+/// `Planner::map_frame`): the sleeve (MultiPolygon of the union of its triangles: valid
+/// polygons, each triangle's shared edges gone), the taut tether to the
 /// goal, the descent and the ascent (LineStrings with their lengths), the anchor, the goal and
 /// the intermediate anchors (Points), and every waypoint (Points with its tether and tension,
 /// and its DEM-frame position as properties).
 pub fn plan_geojson(plan: &Plan, frame: &MapFrame) -> Result<Value> {
     let pt = |p: [f64; 2]| frame.dem_to_map(p);
     let mut features = Vec::new();
-    let polys = plan
-        .sleeve_triangles
-        .iter()
-        .map(|t| Ok(json!([map_ring(frame, t)?])))
-        .collect::<Result<Vec<Value>>>()?;
+    let polys = sleeve_polygons(frame, &plan.sleeve_triangles)?;
     features.push(json!({"type": "Feature",
         "properties": {"kind": "sleeve", "rank": plan.sleeve_rank, "shp_length_m": plan.shp_length_m},
         "geometry": {"type": "MultiPolygon", "coordinates": polys}}));
