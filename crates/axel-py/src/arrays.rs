@@ -57,6 +57,26 @@ pub fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> crate::errors::Result<Ve
     Ok(view.rows().into_iter().map(|r| [r[0], r[1]]).collect())
 }
 
+/// One point `(x, y)` (two numbers: a tuple, a list, an array of two), named `what` in the
+/// error: a string ("150,1100", as the CLI takes it) is refused by saying so.
+pub fn point_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 2]> {
+    if let Ok(s) = obj.cast::<pyo3::types::PyString>() {
+        return Err(PyValueError::new_err(format!(
+            "{what} must be a point (x, y) of two numbers (metres, DEM frame), not the string {:?}: write ({})",
+            s.to_string_lossy(),
+            s.to_string_lossy().replace(',', ", ")
+        )));
+    }
+    obj.extract::<[f64; 2]>().map_err(|_| {
+        let shown = obj
+            .repr()
+            .map_or_else(|_| "?".to_owned(), |r| r.to_string_lossy().into_owned());
+        PyValueError::new_err(format!(
+            "{what} must be a point (x, y) of two numbers (metres, DEM frame), got {shown}"
+        ))
+    })
+}
+
 /// `[x, y]` pairs into an (n, 2) float64 array.
 pub fn array_of<'py>(py: Python<'py>, points: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = points.iter().flatten().copied().collect();

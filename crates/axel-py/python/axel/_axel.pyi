@@ -357,19 +357,19 @@ class Planner:
         dem: Dem,
         *,
         mu: float = 0.3,
-        tether_length_m: float = ...,
+        tether_length_m: float = 4500.0,
         tether_friction: float = 0.0,
         controllability: str = "coulomb",
         rover: str = "axel2",
-        gravity_m_s2: float = ...,
+        gravity_m_s2: float = 1.625,
         cost: str = "shortest",
         safety_weight: float = 10.0,
         waypoint_spacing_m: float = 5.0,
         max_sleeves: int = 25,
         outline_tolerance_m: float = 1.0,
-        snag_height_m: float = ...,
+        snag_height_m: float = 0.1,
         all_classes: bool = False,
-        min_distinctness_m: float = ...,
+        min_distinctness_m: float = 10.0,
         progress: _Progress = None,
     ) -> Planner: ...
     @staticmethod
@@ -381,6 +381,28 @@ class Planner:
     ) -> Plan: ...
     @property
     def obstacle_counts(self) -> tuple[int, int, int]: ...
+    @property
+    def mu(self) -> float: ...
+    @property
+    def controllability(self) -> str: ...
+    @property
+    def tether_length_m(self) -> float: ...
+    @property
+    def tether_friction(self) -> float: ...
+    @property
+    def rover(self) -> str: ...
+    @property
+    def gravity_m_s2(self) -> float: ...
+    @property
+    def cost(self) -> str: ...
+    @property
+    def waypoint_spacing_m(self) -> float: ...
+    @property
+    def max_sleeves(self) -> int: ...
+    @property
+    def snag_height_m(self) -> float: ...
+    @property
+    def all_classes(self) -> bool: ...
 
 @final
 class Plan:
@@ -471,19 +493,19 @@ def plan(
     goal: tuple[float, float],
     *,
     mu: float = 0.3,
-    tether_length_m: float = ...,
+    tether_length_m: float = 4500.0,
     tether_friction: float = 0.0,
     controllability: str = "coulomb",
     rover: str = "axel2",
-    gravity_m_s2: float = ...,
+    gravity_m_s2: float = 1.625,
     cost: str = "shortest",
     safety_weight: float = 10.0,
     waypoint_spacing_m: float = 5.0,
     max_sleeves: int = 25,
     outline_tolerance_m: float = 1.0,
-    snag_height_m: float = ...,
+    snag_height_m: float = 0.1,
     all_classes: bool = False,
-    min_distinctness_m: float = ...,
+    min_distinctness_m: float = 10.0,
     progress: _Progress = None,
 ) -> Plan: ...
 

@@ -66,6 +66,16 @@ def plan(p: Plan, dem: Dem | None = None, obstacles: ObstacleMap | None = None, 
     """Draws a plan (with the DEM's heights and the obstacles when given); returns the Axes."""
     import numpy as np
 
+    from axel._axel import Dem as _Dem
+    from axel._axel import ObstacleMap as _ObstacleMap
+    from axel._axel import Plan as _Plan
+
+    if not isinstance(p, _Plan):
+        raise TypeError(f"plot.plan takes an axel Plan (axel.plan(...)), got {type(p).__name__}")
+    if dem is not None and not isinstance(dem, _Dem):
+        raise TypeError(f"dem must be an axel Dem or None, got {type(dem).__name__}")
+    if obstacles is not None and not isinstance(obstacles, _ObstacleMap):
+        raise TypeError(f"obstacles must be an axel ObstacleMap or None, got {type(obstacles).__name__}")
     ax = _axes(ax)
     if dem is not None:
         x0, y0 = dem.origin_m

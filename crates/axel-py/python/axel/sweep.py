@@ -174,8 +174,25 @@ def plans(
     ``dask.distributed.Client``) the plans run on its workers. An infeasible pair is a row
     with ``feasible=False`` and its ``reason``; any other error is raised.
     """
-    pairs = [(tuple(a), tuple(g)) for a, g in anchors_goals]
-    mu_list = [float(m) for m in mus]
+    pairs = []
+    for i, pair in enumerate(anchors_goals):
+        try:
+            a, g = pair
+            a, g = (float(a[0]), float(a[1])), (float(g[0]), float(g[1]))
+            if len(pair[0]) != 2 or len(pair[1]) != 2:
+                raise ValueError
+        except (TypeError, ValueError, IndexError):
+            raise ValueError(
+                f"anchors_goals[{i}] must be an (anchor, goal) pair of points (x, y) in metres, "
+                f"got {pair!r}"
+            ) from None
+        pairs.append((a, g))
+    mu_list = []
+    for m in mus:
+        try:
+            mu_list.append(float(m))
+        except (TypeError, ValueError):
+            raise ValueError(f"mus must be numbers (friction coefficients), got {m!r}") from None
     if "mu" in options:
         raise TypeError("give mu through mus, not as an option")
     if client is None:

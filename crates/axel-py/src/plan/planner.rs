@@ -102,6 +102,32 @@ pub struct PyPlanner {
 }
 
 impl PyPlanner {
+    /// A round trip between two points (what `plan` does once they are read).
+    pub(crate) fn plan_points(
+        &self,
+        py: Python<'_>,
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        progress: Option<&Bound<'_, PyAny>>,
+    ) -> Result<PyPlan> {
+        let cb = progress::callback(py, progress, "plan")?;
+        let planner = Arc::clone(&self.inner);
+        let total = self.params.max_sleeves;
+        let plan = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
+            let result = planner.plan_with_progress(anchor, goal, &mut |stage| match stage {
+                Stage::Region => sink.send("region", 0, Some(total)),
+                Stage::Sleeve { rank } => sink.send("sleeve", rank + 1, Some(total)),
+                Stage::Paths => sink.send("paths", total, Some(total)),
+            });
+            sink.send("done", total, Some(total));
+            result
+        })??;
+        Ok(PyPlan {
+            inner: Arc::new(plan),
+            planner: Some(Arc::clone(&self.inner)),
+        })
+    }
+
     /// Builds the planner on its own thread (GIL released, Ctrl-C honoured).
     fn build(
         py: Python<'_>,
@@ -125,16 +151,25 @@ impl PyPlanner {
     }
 }
 
+// The signatures' defaults are written as literals so that Python shows them (`help(axel.plan)`:
+// `tether_length_m=4500.0`, not `Ellipsis`); they are the crates' defaults, checked here.
+const _: () = {
+    assert!(axel_plan::DEFAULT_TETHER_LENGTH_M == 4500.0);
+    assert!(axel_dyn::MOON_GRAVITY == 1.625);
+    assert!(axel_plan::DEFAULT_SNAG_HEIGHT_M == 0.1);
+    assert!(axel_plan::DEFAULT_MIN_DISTINCTNESS_M == 10.0);
+};
+
 #[pymethods]
 impl PyPlanner {
     /// The planner for `dem` (see `axel.plan.plan` for the options); `progress` is a callable
     /// `(stage, done, total)` or `True` for a text bar.
     #[new]
-    #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
-        controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
+    #[pyo3(signature = (dem, *, mu = 0.3, tether_length_m = 4500.0, tether_friction = 0.0,
+        controllability = "coulomb", rover = "axel2", gravity_m_s2 = 1.625,
         cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
-        outline_tolerance_m = 1.0, snag_height_m = axel_plan::DEFAULT_SNAG_HEIGHT_M,
-        all_classes = false, min_distinctness_m = axel_plan::DEFAULT_MIN_DISTINCTNESS_M,
+        outline_tolerance_m = 1.0, snag_height_m = 0.1,
+        all_classes = false, min_distinctness_m = 10.0,
         progress = None))]
     #[allow(
         clippy::too_many_arguments,
@@ -228,26 +263,13 @@ impl PyPlanner {
     fn plan(
         &self,
         py: Python<'_>,
-        anchor: [f64; 2],
-        goal: [f64; 2],
+        anchor: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> Result<PyPlan> {
-        let cb = progress::callback(py, progress, "plan")?;
-        let planner = Arc::clone(&self.inner);
-        let total = self.params.max_sleeves;
-        let plan = progress::run(py, cb.as_ref(), progress::On::Pool, move |sink| {
-            let result = planner.plan_with_progress(anchor, goal, &mut |stage| match stage {
-                Stage::Region => sink.send("region", 0, Some(total)),
-                Stage::Sleeve { rank } => sink.send("sleeve", rank + 1, Some(total)),
-                Stage::Paths => sink.send("paths", total, Some(total)),
-            });
-            sink.send("done", total, Some(total));
-            result
-        })??;
-        Ok(PyPlan {
-            inner: Arc::new(plan),
-            planner: Some(Arc::clone(&self.inner)),
-        })
+        let anchor = crate::arrays::point_of(anchor, "anchor")?;
+        let goal = crate::arrays::point_of(goal, "goal")?;
+        self.plan_points(py, anchor, goal, progress)
     }
 
     /// Obstacles detected (groups of Definition 4.3, merged), positive, negative.
@@ -255,6 +277,98 @@ impl PyPlanner {
     fn obstacle_counts(&self) -> (usize, usize, usize) {
         let m = self.inner.obstacles();
         (m.len(), m.positive_count(), m.negative_count())
+    }
+
+    /// The friction coefficient μ of the controllability test.
+    #[getter]
+    fn mu(&self) -> f64 {
+        self.params.controllability.mu()
+    }
+
+    /// The controllability test: "coulomb" or "quasi-static".
+    #[getter]
+    fn controllability(&self) -> &'static str {
+        match self.params.controllability {
+            axel_plan::ControllabilityChoice::Coulomb { .. } => "coulomb",
+            axel_plan::ControllabilityChoice::QuasiStatic { .. } => "quasi-static",
+        }
+    }
+
+    /// Length of the tether, metres.
+    #[getter]
+    fn tether_length_m(&self) -> f64 {
+        self.params.tether_length_m
+    }
+
+    /// Tether–rock friction at the wraps.
+    #[getter]
+    fn tether_friction(&self) -> f64 {
+        self.params.tether_friction
+    }
+
+    /// The rover's name.
+    #[getter]
+    fn rover(&self) -> String {
+        self.params.rover.name.clone()
+    }
+
+    /// Gravity, m/s².
+    #[getter]
+    fn gravity_m_s2(&self) -> f64 {
+        self.params.rover.gravity
+    }
+
+    /// The path cost: "shortest" or "safest".
+    #[getter]
+    fn cost(&self) -> &'static str {
+        match self.params.path_cost {
+            axel_plan::PathCost::Shortest => "shortest",
+            axel_plan::PathCost::Safest { .. } => "safest",
+        }
+    }
+
+    /// Spacing of the waypoints, metres.
+    #[getter]
+    fn waypoint_spacing_m(&self) -> f64 {
+        self.params.waypoint_spacing_m
+    }
+
+    /// Sleeves examined at most.
+    #[getter]
+    fn max_sleeves(&self) -> usize {
+        self.params.max_sleeves
+    }
+
+    /// Snag height, metres.
+    #[getter]
+    fn snag_height_m(&self) -> f64 {
+        self.params.snag_height_m
+    }
+
+    /// Whether every homotopy class is examined (not corridors).
+    #[getter]
+    fn all_classes(&self) -> bool {
+        self.params.all_classes
+    }
+
+    fn __repr__(&self) -> String {
+        let dem = self.dem.get();
+        let g = &dem.inner;
+        format!(
+            "Planner(dem={}x{} cells of {} m, mu={}, controllability={:?}, tether_length_m={}, tether_friction={}, rover={:?}, gravity_m_s2={}, cost={:?}, snag_height_m={}, obstacles={})",
+            g.width(),
+            g.height(),
+            g.cell_x_m(),
+            self.mu(),
+            self.controllability(),
+            self.params.tether_length_m,
+            self.params.tether_friction,
+            self.params.rover.name,
+            self.params.rover.gravity,
+            self.cost(),
+            self.params.snag_height_m,
+            self.inner.obstacles().len()
+        )
     }
 }
 
@@ -270,11 +384,11 @@ impl PyPlanner {
 /// planner's build, then the plan's stages). Raises `InfeasiblePlan` (a `PlanError`) when no
 /// sleeve admits one.
 #[pyfunction]
-#[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M, tether_friction = 0.0,
-    controllability = "coulomb", rover = "axel2", gravity_m_s2 = axel_dyn::MOON_GRAVITY,
+#[pyo3(signature = (dem, anchor, goal, *, mu = 0.3, tether_length_m = 4500.0, tether_friction = 0.0,
+    controllability = "coulomb", rover = "axel2", gravity_m_s2 = 1.625,
     cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
-    outline_tolerance_m = 1.0, snag_height_m = axel_plan::DEFAULT_SNAG_HEIGHT_M, all_classes = false,
-    min_distinctness_m = axel_plan::DEFAULT_MIN_DISTINCTNESS_M, progress = None))]
+    outline_tolerance_m = 1.0, snag_height_m = 0.1, all_classes = false,
+    min_distinctness_m = 10.0, progress = None))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
@@ -282,8 +396,8 @@ impl PyPlanner {
 fn plan(
     py: Python<'_>,
     dem: Bound<'_, PyDem>,
-    anchor: [f64; 2],
-    goal: [f64; 2],
+    anchor: &Bound<'_, PyAny>,
+    goal: &Bound<'_, PyAny>,
     mu: f64,
     tether_length_m: f64,
     tether_friction: f64,
@@ -512,7 +626,7 @@ impl PyPlan {
         };
         let again = given
             .get()
-            .plan(py, self.inner.anchor, self.inner.goal, None)?;
+            .plan_points(py, self.inner.anchor, self.inner.goal, None)?;
         if let Some(key) = self.inner.first_difference(&again.inner)? {
             return Err(PyValueError::new_err(format!(
                 "Plan.write_png: the planner given makes another plan from this anchor and goal \
