@@ -166,9 +166,12 @@ fn damaged_plans_are_followed_or_refused_by_name_never_a_panic() {
             .args(["--json", "--quiet", "--out", "replanned"])
             .output()
             .unwrap();
+        // One waypoint: the whole plan is read and checked all the same, and a followed
+        // case drives no further (each waypoint now gets the time its step needs: ~50 s
+        // simulated for the next one, and a waypoint not reached fails).
         let sim = axel()
             .current_dir(dir.path())
-            .args(["hw", "sim", "--json", "--plan", &name, "--plan-count", "2"])
+            .args(["hw", "sim", "--json", "--plan", &name, "--plan-count", "1"])
             .output()
             .unwrap();
         for (k, out) in [&replan, &sim].into_iter().enumerate() {

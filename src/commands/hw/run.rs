@@ -105,7 +105,7 @@ pub fn run(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
                 report.jitter_p99_us,
             );
             for e in &report.events {
-                let _ = write!(s, "\nsupervisor: {:?} at {:.3} s", e.cause, e.t_s);
+                let _ = write!(s, "\nsupervisor: {} at {:.3} s", e.cause, e.t_s);
             }
             s
         });
@@ -138,7 +138,7 @@ pub fn run(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
         if let Some(e) = &report.trip {
             let _ = write!(
                 s,
-                "\nsupervisor: {:?} at {:.3} s; quick stop {}",
+                "\nsupervisor: {} at {:.3} s; quick stop {}",
                 e.cause,
                 e.t_s,
                 report

@@ -160,10 +160,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
                     let causes: Vec<String> = report
                         .events
                         .iter()
-                        .map(|e| {
-                            let v = serde_json::to_value(e).unwrap_or_default();
-                            format!("{} at {} s", v["cause"], v["t_s"])
-                        })
+                        .map(|e| format!("{} at {:.3} s", e.cause, e.t_s))
                         .collect();
                     format!("; the supervisor stopped the rover: {}", causes.join(", "))
                 }
@@ -213,7 +210,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
                 "\nfault {} at {:.4} s: {} — quick stop of all drives {}",
                 f.kind,
                 f.injected_s,
-                f.event.map_or("no supervisor event".to_owned(), |e| format!("{:?} after {:.2} ms", e.cause, f.detection_ms.unwrap_or(f64::NAN))),
+                f.event.map_or("no supervisor event".to_owned(), |e| format!("{} after {:.2} ms", e.cause, f.detection_ms.unwrap_or(f64::NAN))),
                 match (f.latency_ms, f.already_stopped) {
                     (Some(l), _) => format!("acknowledged {l:.2} ms after the fault"),
                     (None, true) => "already stopped by an earlier cause".to_owned(),

@@ -61,6 +61,90 @@ pub enum Cause {
     OperatorStop,
 }
 
+/// The class of a CiA 301 emergency error code (its high byte, or the whole code where CiA 301
+/// names it), as the standard's table words it.
+#[must_use]
+pub fn emcy_class(code: u16) -> &'static str {
+    match code {
+        0x0000 => "error reset or no error",
+        0x8110 => "communication: CAN overrun (objects lost)",
+        0x8120 => "communication: CAN in error passive mode",
+        0x8130 => "communication: life guard or heartbeat error",
+        0x8140 => "communication: recovered from bus off",
+        0x8150 => "communication: CAN-ID collision",
+        _ => match code >> 8 {
+            0x10 => "generic error",
+            0x20 => "current",
+            0x21 => "current, device input side",
+            0x22 => "current inside the device",
+            0x23 => "current, device output side",
+            0x30 => "voltage",
+            0x31 => "mains voltage",
+            0x32 => "voltage inside the device",
+            0x33 => "output voltage",
+            0x40 => "temperature",
+            0x41 => "ambient temperature",
+            0x42 => "device temperature",
+            0x50 => "device hardware",
+            0x60 => "device software",
+            0x61 => "internal software",
+            0x62 => "user software",
+            0x63 => "data set",
+            0x70 => "additional modules",
+            0x80 => "monitoring",
+            0x81 => "communication",
+            0x82 => "protocol error",
+            0x90 => "external error",
+            0xF0 => "additional functions",
+            0xFF => "device specific",
+            _ => "reserved",
+        },
+    }
+}
+
+impl std::fmt::Display for Cause {
+    /// In CiA 301 / CiA 402 terms, codes in hex (`EMCY from node 1 (COB-ID 0x081): error
+    /// code 0x2310, current, device output side`), not Rust's debug text.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Self::TensionOverLimit { tension_n, limit_n } => write!(
+                f,
+                "tether tension {tension_n:.1} N over the limit {limit_n:.1} N"
+            ),
+            Self::Emcy { node, code } => write!(
+                f,
+                "EMCY from node {node} (COB-ID 0x{:03X}): error code 0x{code:04X}, {}",
+                0x80 + u16::from(node),
+                emcy_class(code)
+            ),
+            Self::DriveFault { node } => {
+                write!(f, "node {node}'s drive in the CiA 402 state Fault")
+            }
+            Self::HeartbeatLost { node } => write!(
+                f,
+                "heartbeat of node {node} lost (heartbeat consumer time exceeded)"
+            ),
+            Self::BusOff => f.write_str("the master's CAN controller went bus-off"),
+            Self::SensorImplausible { reason } => write!(
+                f,
+                "load cell reading implausible: {}",
+                match reason {
+                    Implausible::Stuck => "stuck (the same raw value too long)",
+                    Implausible::OutOfRange => "out of range",
+                }
+            ),
+            Self::AnchorMargin {
+                margin,
+                displacement_m,
+            } => write!(
+                f,
+                "anchor holding margin {margin:.2} (capacity / tension), moved {displacement_m:.3} m"
+            ),
+            Self::OperatorStop => f.write_str("operator stop"),
+        }
+    }
+}
+
 impl Cause {
     /// The cause's kebab-case name, as its serde tag (`"emcy"`, `"heartbeat-lost"`, ...).
     #[must_use]
@@ -305,5 +389,31 @@ mod tests {
         let mut s = Supervisor::new(params());
         assert!(s.anchor_cause(400.0, 200.0, 0.100).is_none());
         assert!(s.anchor_cause(400.0, 200.0, 0.111).is_some(), "moved 11 mm");
+    }
+}
+
+#[cfg(test)]
+mod display_tests {
+    use super::Cause;
+
+    #[test]
+    fn causes_read_in_cia_301_terms_with_hex_codes() {
+        let e = Cause::Emcy {
+            node: 1,
+            code: 8976,
+        };
+        assert_eq!(
+            e.to_string(),
+            "EMCY from node 1 (COB-ID 0x081): error code 0x2310, current, device output side"
+        );
+        assert!(
+            Cause::Emcy {
+                node: 3,
+                code: 0x8130
+            }
+            .to_string()
+            .contains("0x8130, communication: life guard or heartbeat error")
+        );
+        assert!(!format!("{}", Cause::BusOff).contains('{'));
     }
 }
