@@ -542,3 +542,50 @@ fn json_alone_writes_no_files() {
     // Before: ./axel-out written silently.
     assert!(!dir.path().join("axel-out").exists());
 }
+
+#[test]
+fn summaries_state_rover_gravity_and_map_coordinates() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.tif");
+    synth(&a, "1");
+    // The wall's map frame is north-up: easting = x, northing = -y.
+    let out = axel()
+        .arg("plan")
+        .arg("--dem")
+        .arg(&a)
+        .args([
+            "--anchor-map",
+            "150,-1100",
+            "--goal-map",
+            "140,-1500",
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir.path().join("p"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("in map coordinates (150.000, -1100.000) -> (140.000, -1500.000)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("rover axel2 under gravity 1.625 m/s^2"),
+        "{text}"
+    );
+    // `simulate` states its gravity (the preset's, Earth's) beside the rover.
+    let csv = dir.path().join("t.csv");
+    let v = json(
+        &axel()
+            .args(["simulate", "--seconds", "0.05", "--json", "--out"])
+            .arg(&csv)
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(v["rover"], "axel1");
+    assert!(
+        (v["gravity_m_s2"].as_f64().unwrap() - 9.80665).abs() < 1e-12,
+        "{v}"
+    );
+}

@@ -34,6 +34,10 @@ pub struct SimulateArgs {
     /// Wheel–ground friction coefficient μ (default: the rover's).
     #[arg(long)]
     pub mu: Option<f64>,
+    /// Gravity, m/s² (default: the rover description's — Earth's for the presets, where
+    /// `axel plan` defaults to the Moon's 1.625; every report states the one used).
+    #[arg(long)]
+    pub gravity_m_s2: Option<f64>,
     /// Simulated time, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
@@ -59,6 +63,8 @@ pub struct SimulateArgs {
 #[derive(Debug, Serialize)]
 struct SimulateReport {
     rover: String,
+    /// The gravity simulated, m/s².
+    gravity_m_s2: f64,
     out: PathBuf,
     samples: usize,
     seconds: f64,
@@ -86,6 +92,9 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
     let mut rover = rover_source::load(args.preset.as_deref(), args.rover.as_deref(), "axel1")?;
     if let Some(mu) = args.mu {
         rover.wheel_friction = mu;
+    }
+    if let Some(g) = args.gravity_m_s2 {
+        rover = rover.with_gravity(g);
     }
     rover.validate().context("checking the rover description")?;
     let scenario = match &args.scenario {
@@ -118,6 +127,7 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
     }
     let report = SimulateReport {
         rover: rover.name.clone(),
+        gravity_m_s2: rover.gravity,
         out: args.out.clone(),
         samples: trajectory.len(),
         seconds: trajectory.time.last().copied().unwrap_or(0.0),
@@ -132,8 +142,9 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
     };
     out.emit(&report, || {
         format!(
-            "{}: {} samples over {:.3} s -> {}\nfinal tension {:.2} N, max {:.2} N, {} samples slipping, {} events",
+            "{} under gravity {} m/s^2: {} samples over {:.3} s -> {}\nfinal tension {:.2} N, max {:.2} N, {} samples slipping, {} events",
             report.rover,
+            report.gravity_m_s2,
             report.samples,
             report.seconds,
             report.out.display(),

@@ -32,6 +32,13 @@ pub struct PlanReport {
     pub goal: [f64; 2],
     /// Frame of every point: the DEM frame of --anchor.
     pub frame: &'static str,
+    /// Anchor and goal in the DEM's map coordinates (E, N; lon, lat for a geographic grid),
+    /// as --anchor-map/--goal-map take them.
+    pub anchor_map: Option<[f64; 2]>,
+    pub goal_map: Option<[f64; 2]>,
+    /// The rover planned for and its gravity, m/s².
+    pub rover: String,
+    pub gravity_m_s2: f64,
     pub sleeve_rank: Option<usize>,
     pub sleeves_considered: usize,
     pub intermediate_anchors: Vec<[f64; 2]>,
@@ -64,6 +71,10 @@ impl PlanReport {
             anchor,
             goal,
             frame: "DEM frame: x across, y down the rows, metres (GeoJSON: easting = x, northing = -y)",
+            anchor_map: planner.map_frame().dem_to_map(anchor).ok(),
+            goal_map: planner.map_frame().dem_to_map(goal).ok(),
+            rover: planner.params().rover.name.clone(),
+            gravity_m_s2: planner.params().rover.gravity,
             sleeve_rank: None,
             sleeves_considered: 0,
             intermediate_anchors: Vec::new(),
@@ -104,8 +115,22 @@ impl PlanReport {
 /// The human summary of a planning run.
 pub fn human(run: &PlanRun) -> String {
     let r = &run.report;
-    let mut s = format!(
-        "obstacles: {} merged groups ({} positive, {} negative) from {} Definition 4.3 components\n",
+    let mut s = String::new();
+    if let (Some(a), Some(g)) = (r.anchor_map, r.goal_map) {
+        let _ = writeln!(
+            s,
+            "anchor ({}, {}) -> goal ({}, {}) in the DEM frame; in map coordinates ({:.3}, {:.3}) -> ({:.3}, {:.3})",
+            r.anchor[0], r.anchor[1], r.goal[0], r.goal[1], a[0], a[1], g[0], g[1]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "rover {} under gravity {} m/s^2",
+        r.rover, r.gravity_m_s2
+    );
+    let _ = writeln!(
+        s,
+        "obstacles: {} merged groups ({} positive, {} negative) from {} Definition 4.3 components",
         r.obstacles, r.positive_obstacles, r.negative_obstacles, r.obstacle_components
     );
     match &run.plan {
