@@ -270,6 +270,12 @@ pub struct SourceSummary {
     pub file_bytes: u64,
     /// "north-up", "rotated" or "geographic (azimuthal equidistant)".
     pub map_frame: &'static str,
+    /// The CRS of the map coordinates: "EPSG:NNNN" where the file names one, else what is
+    /// known of it.
+    pub crs: String,
+    /// The grid's outer cell edges in map coordinates: [x_min, y_min, x_max, y_max] (E, N
+    /// metres; lon, lat degrees for a geographic grid).
+    pub map_extent: [f64; 4],
     #[serde(skip_serializing_if = "Option::is_none")]
     pub geographic: Option<ResampleReport>,
 }
@@ -285,9 +291,52 @@ impl SourceSummary {
                 MapFrame::Affine(_) => "rotated",
                 MapFrame::Geographic(_) => "geographic (azimuthal equidistant)",
             },
+            crs: crs_name(&loaded.dem, true),
+            map_extent: map_extent(&loaded.dem),
             geographic: loaded.geographic.clone(),
         }
     }
+}
+
+/// The CRS of `dem`'s map coordinates in words: "EPSG:NNNN" where the file named one.
+pub fn crs_name(dem: &Dem, from_file: bool) -> String {
+    match (dem.crs_epsg(), dem.map_frame(), from_file) {
+        (Some(code), ..) => format!("EPSG:{code}"),
+        (None, MapFrame::Geographic(_), _) => {
+            "geographic lon/lat (degrees), resampled to local metres (azimuthal equidistant)"
+                .to_owned()
+        }
+        (None, _, true) => "projected, metres (the file names no EPSG code)".to_owned(),
+        (None, _, false) => "none (synthetic: easting = x, northing = -y)".to_owned(),
+    }
+}
+
+/// The grid's outer cell edges in map coordinates, [x_min, y_min, x_max, y_max].
+pub fn map_extent(dem: &Dem) -> [f64; 4] {
+    let o = dem.origin_m();
+    let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
+    let (x0, y0) = (o[0] - 0.5 * cx, o[1] - 0.5 * cy);
+    let (x1, y1) = (
+        o[0] + (dem.width() as f64 - 0.5) * cx,
+        o[1] + (dem.height() as f64 - 0.5) * cy,
+    );
+    let mut e = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for q in [[x0, y0], [x1, y0], [x1, y1], [x0, y1]] {
+        if let Ok(m) = dem.dem_to_map(q) {
+            e = [
+                e[0].min(m[0]),
+                e[1].min(m[1]),
+                e[2].max(m[0]),
+                e[3].max(m[1]),
+            ];
+        }
+    }
+    e
 }
 
 /// The DEM's dimensions and heights.
@@ -415,8 +464,15 @@ impl TerrainSummary {
         if let Some(src) = &self.source {
             let _ = write!(
                 s,
-                "\nread {} of {} bytes; map frame {}",
-                src.bytes_read, src.file_bytes, src.map_frame
+                "\nread {} of {} bytes; map frame {}; CRS {}\nmap extent x {:.3} .. {:.3}, y {:.3} .. {:.3}",
+                src.bytes_read,
+                src.file_bytes,
+                src.map_frame,
+                src.crs,
+                src.map_extent[0],
+                src.map_extent[2],
+                src.map_extent[1],
+                src.map_extent[3]
             );
             if let Some(g) = &src.geographic {
                 let _ = write!(

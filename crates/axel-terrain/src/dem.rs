@@ -25,6 +25,9 @@ pub struct Dem {
     heights: Heights,
     nodata: Option<Vec<bool>>,
     map: MapFrame,
+    /// The projected CRS's EPSG code, when the file names one (GeoTIFF's
+    /// `ProjectedCSTypeGeoKey`): kept through windows and strips, written back.
+    crs_epsg: Option<u16>,
 }
 
 impl Dem {
@@ -179,6 +182,7 @@ impl Dem {
             heights,
             nodata,
             map: MapFrame::default(),
+            crs_epsg: None,
         })
     }
 
@@ -218,6 +222,19 @@ impl Dem {
     /// The georeference: how DEM-frame points lie in the file's CRS.
     pub fn map_frame(&self) -> &MapFrame {
         &self.map
+    }
+
+    /// The same DEM in the projected CRS of EPSG code `epsg` (`None`: not named).
+    #[must_use]
+    pub fn with_crs_epsg(mut self, epsg: Option<u16>) -> Self {
+        self.crs_epsg = epsg;
+        self
+    }
+
+    /// The EPSG code of the projected CRS its map coordinates are in, when the file named
+    /// one.
+    pub fn crs_epsg(&self) -> Option<u16> {
+        self.crs_epsg
     }
 
     /// Map coordinates to the DEM frame: `p_in_map` is (E, N) in the DEM's CRS (metres; a
@@ -388,6 +405,7 @@ impl Dem {
             Self::with_nodata(width, height, self.cell_x_m, self.cell_y_m, heights, nodata)?;
         dem.origin_m = [self.x_m(col0), self.y_m(row0)];
         dem.map = self.map;
+        dem.crs_epsg = self.crs_epsg;
         Ok(dem)
     }
 

@@ -126,7 +126,9 @@ pub fn strip(
     }
     Ok(Dem::with_nodata(w, h, cell, cell, heights, Some(holes))?
         .with_origin(origin)
-        .with_map_frame(MapFrame::Affine(frame)))
+        .with_map_frame(MapFrame::Affine(frame))
+        // The strip is in the source's CRS (its map coordinates are the source's).
+        .with_crs_epsg(dem.crs_epsg()))
 }
 
 #[cfg(test)]

@@ -57,7 +57,7 @@ pub struct DemProvenance {
     pub heights_sha256: String,
     /// DEM frame ↔ the file's CRS.
     pub map_frame: MapFrame,
-    /// The CRS of the map coordinates, as far as the file names it: "geographic lon/lat
+    /// The CRS of the map coordinates, as far as the file names it: "EPSG:NNNN", "geographic lon/lat
     /// (degrees), seen through an azimuthal equidistant projection", "projected, metres
     /// (the file's CRS; axel keeps its axes, not its name)", or "none (synthetic wall: map
     /// metres = easting x, northing −y)".
@@ -83,6 +83,9 @@ impl DemProvenance {
             None => (None, None),
         };
         let crs = match (dem.map_frame(), path) {
+            _ if dem.crs_epsg().is_some() => {
+                format!("EPSG:{}", dem.crs_epsg().unwrap_or_default())
+            }
             (MapFrame::Geographic(_), _) => {
                 "geographic lon/lat (degrees), resampled through an azimuthal equidistant projection".to_owned()
             }

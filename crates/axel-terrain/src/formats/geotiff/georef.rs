@@ -11,8 +11,8 @@ use tiff::decoder::Decoder;
 use tiff::tags::Tag;
 
 use super::{
-    KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_RASTER_TYPE, LINEAR_METRE, MODEL_GEOGRAPHIC,
-    RASTER_PIXEL_IS_POINT, malformed, tiff_err, unsupported,
+    KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_PROJECTED_CS_TYPE, KEY_RASTER_TYPE, LINEAR_METRE,
+    MODEL_GEOGRAPHIC, RASTER_PIXEL_IS_POINT, USER_DEFINED, malformed, tiff_err, unsupported,
 };
 use crate::error::Result;
 use crate::geographic::Body;
@@ -28,6 +28,9 @@ pub(super) enum Georef {
         origin_m: [f64; 2],
         /// DEM frame to map.
         frame: MapFrame,
+        /// `ProjectedCSTypeGeoKey`: the projected CRS's EPSG code, when given (not
+        /// user-defined).
+        epsg: Option<u16>,
     },
     /// A latitude/longitude grid.
     Geographic {
@@ -214,6 +217,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                     cell_m: grid.cell_m,
                     origin_m: grid.origin_m,
                     frame: MapFrame::Affine(grid.frame),
+                    epsg: projected_epsg(&k),
                 });
             }
             (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
@@ -235,6 +239,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             cell_m: grid.cell_m,
             origin_m: grid.origin_m,
             frame: MapFrame::Affine(grid.frame),
+            epsg: projected_epsg(&k),
         });
     }
     if sy < 0.0 {
@@ -263,7 +268,14 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
         cell_m: [sx, sy],
         origin_m,
         frame: MapFrame::default(),
+        epsg: projected_epsg(&k),
     })
+}
+
+/// `ProjectedCSTypeGeoKey` (3072): an EPSG code, not 0 (undefined) or 32767 (user-defined).
+fn projected_epsg(k: &GeoKeys) -> Option<u16> {
+    k.short(KEY_PROJECTED_CS_TYPE)
+        .filter(|&c| c != 0 && c != USER_DEFINED)
 }
 
 #[cfg(test)]

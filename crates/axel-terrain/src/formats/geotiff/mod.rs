@@ -62,6 +62,10 @@ const CLASSIC_MAX_BYTES: usize = 3_900_000_000;
 const KEY_MODEL_TYPE: u16 = 1024;
 /// `GeoKey`: `GTRasterTypeGeoKey`.
 const KEY_RASTER_TYPE: u16 = 1025;
+/// `GeoKey`: `ProjectedCSTypeGeoKey` (the projected CRS's EPSG code).
+const KEY_PROJECTED_CS_TYPE: u16 = 3072;
+/// A `GeoKey` value meaning "user-defined".
+const USER_DEFINED: u16 = 32767;
 /// `GeoKey`: `ProjLinearUnitsGeoKey`.
 const KEY_LINEAR_UNITS: u16 = 3076;
 /// `GTModelTypeGeoKey` value for a geographic (latitude, longitude) model.

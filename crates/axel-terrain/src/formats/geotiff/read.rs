@@ -227,6 +227,7 @@ fn build(
             cell_m,
             origin_m,
             frame,
+            epsg,
         } => {
             // Cell (col0, row0) of a frame whose axes are the grid's: DEM-frame origin moves
             // by whole cells along x and y.
@@ -235,7 +236,9 @@ fn build(
                 origin_m[1] + row0 as f64 * cell_m[1],
             ];
             Ok(Raster::Metric(
-                build_dem(path, w, h, *cell_m, origin, heights, mask)?.with_map_frame(*frame),
+                build_dem(path, w, h, *cell_m, origin, heights, mask)?
+                    .with_map_frame(*frame)
+                    .with_crs_epsg(*epsg),
             ))
         }
         Georef::Geographic {
@@ -404,6 +407,7 @@ fn geometry(hd: &Header) -> Geometry {
             cell_m,
             origin_m,
             frame,
+            ..
         } => Geometry::Metric {
             dims: [hd.width, hd.height],
             cell_m: *cell_m,

@@ -12,8 +12,8 @@ use tiff::tags::Tag;
 use tiff::{TiffError, TiffResult};
 
 use super::{
-    CLASSIC_MAX_BYTES, FORMAT, KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_RASTER_TYPE, LINEAR_METRE,
-    TiffCompression,
+    CLASSIC_MAX_BYTES, FORMAT, KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_PROJECTED_CS_TYPE,
+    KEY_RASTER_TYPE, LINEAR_METRE, TiffCompression,
 };
 use crate::dem::Dem;
 use crate::detect::LabelSink;
@@ -65,26 +65,21 @@ fn write_georef<W: std::io::Write + std::io::Seek, K: TiffKind>(
             )?;
         }
     }
-    // Version 1.1.0, 3 keys: projected model, PixelIsArea, metres.
-    let keys: [u16; 16] = [
-        1,
-        1,
-        0,
-        3,
-        KEY_MODEL_TYPE,
-        0,
-        1,
-        1,
-        KEY_RASTER_TYPE,
-        0,
-        1,
-        1,
-        KEY_LINEAR_UNITS,
-        0,
-        1,
-        LINEAR_METRE,
-    ];
-    enc.write_tag(Tag::GeoKeyDirectoryTag, &keys[..])
+    enc.write_tag(Tag::GeoKeyDirectoryTag, &geo_keys(dem)[..])
+}
+
+/// The GeoKey directory of `dem`: version 1.1.0, projected model, PixelIsArea, metres, and
+/// the projected CRS's EPSG code when the DEM has one (else none: a CRS not named).
+pub(super) fn geo_keys(dem: &Dem) -> Vec<u16> {
+    let mut entries = vec![[KEY_MODEL_TYPE, 0, 1, 1], [KEY_RASTER_TYPE, 0, 1, 1]];
+    // Keys in ascending order, as the specification asks.
+    if let Some(epsg) = dem.crs_epsg() {
+        entries.push([KEY_PROJECTED_CS_TYPE, 0, 1, epsg]);
+    }
+    entries.push([KEY_LINEAR_UNITS, 0, 1, LINEAR_METRE]);
+    let mut keys = vec![1, 1, 0, entries.len() as u16];
+    keys.extend(entries.into_iter().flatten());
+    keys
 }
 
 /// Encodes one image of colour type `C` with the georeference of `dem`.
