@@ -50,11 +50,11 @@ fn main() -> ExitCode {
 
 /// Prints an error as one JSON object on stdout (for `--json` callers).
 fn print_json_error(error: &str, causes: &[String], exit_code: i32) {
+    use std::io::Write as _;
     let value = serde_json::json!({
         "error": error,
         "causes": causes,
         "exit_code": exit_code,
     });
-    use std::io::Write as _;
     let _ = writeln!(std::io::stdout().lock(), "{value}");
 }

@@ -40,7 +40,7 @@ fn python_with_shapely() -> Option<PathBuf> {
     None
 }
 
-const CHECK: &str = r#"
+const CHECK: &str = r"
 import json, sys
 from shapely.geometry import shape
 from shapely.validation import explain_validity
@@ -64,7 +64,7 @@ print(n)
 if bad:
     print('\n'.join(bad[:20]), file=sys.stderr)
     sys.exit(1)
-"#;
+";
 
 #[test]
 fn every_geojson_written_is_valid_under_shapely() {

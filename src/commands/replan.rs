@@ -98,6 +98,10 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         );
     }
     let mut overrides = Vec::new();
+    #[allow(
+        clippy::single_match_else,
+        reason = "the two cases are of one weight: a plan with provenance and one without"
+    )]
     let (source, params) = match &recorded {
         Some(rec) => {
             let source = p.source.over_recorded(&rec.dem, given);

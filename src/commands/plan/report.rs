@@ -116,11 +116,11 @@ impl PlanReport {
 pub fn human(run: &PlanRun) -> String {
     let r = &run.report;
     let mut s = String::new();
-    if let (Some(a), Some(g)) = (r.anchor_map, r.goal_map) {
+    if let (Some([ae, an]), Some([ge, gn])) = (r.anchor_map, r.goal_map) {
         let _ = writeln!(
             s,
-            "anchor ({}, {}) -> goal ({}, {}) in the DEM frame; in map coordinates ({:.3}, {:.3}) -> ({:.3}, {:.3})",
-            r.anchor[0], r.anchor[1], r.goal[0], r.goal[1], a[0], a[1], g[0], g[1]
+            "anchor ({}, {}) -> goal ({}, {}) in the DEM frame; in map coordinates ({ae:.3}, {an:.3}) -> ({ge:.3}, {gn:.3})",
+            r.anchor[0], r.anchor[1], r.goal[0], r.goal[1]
         );
     }
     let _ = writeln!(

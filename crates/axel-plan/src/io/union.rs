@@ -15,6 +15,9 @@ use std::collections::HashMap;
 /// A vertex key: the coordinates' bits (shared vertices are the same `f64`s).
 type Key = (u64, u64);
 
+/// A directed edge: from, to.
+type Edge = ([f64; 2], [f64; 2]);
+
 fn key(p: [f64; 2]) -> Key {
     (p[0].to_bits(), p[1].to_bits())
 }
@@ -51,7 +54,7 @@ fn inside(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
 /// (the first vertex not repeated).
 pub(crate) fn union_polygons(triangles: &[[[f64; 2]; 3]]) -> Vec<Vec<Vec<[f64; 2]>>> {
     // Directed edges of the counter-clockwise triangles, counted.
-    let mut edges: HashMap<(Key, Key), ([f64; 2], [f64; 2])> = HashMap::new();
+    let mut edges: HashMap<(Key, Key), Edge> = HashMap::new();
     for t in triangles {
         let mut t = *t;
         let a = area2(&t);
@@ -70,8 +73,8 @@ pub(crate) fn union_polygons(triangles: &[[[f64; 2]; 3]]) -> Vec<Vec<Vec<[f64; 2
         }
     }
     // Outgoing boundary edges by vertex.
-    let mut out: HashMap<Key, Vec<([f64; 2], [f64; 2])>> = HashMap::new();
-    let mut all: Vec<([f64; 2], [f64; 2])> = edges.into_values().collect();
+    let mut out: HashMap<Key, Vec<Edge>> = HashMap::new();
+    let mut all: Vec<Edge> = edges.into_values().collect();
     // A deterministic order (HashMap's is not).
     all.sort_by(|a, b| {
         (a.0[0], a.0[1], a.1[0], a.1[1])
@@ -104,7 +107,7 @@ pub(crate) fn union_polygons(triangles: &[[[f64; 2]; 3]]) -> Vec<Vec<Vec<[f64; 2
             // The same wedge's other edge: the first outgoing one clockwise from the way
             // back (at → from), so that a pinch vertex splits the rings.
             let back = (from[1] - at[1]).atan2(from[0] - at[0]);
-            let cw = |e: &([f64; 2], [f64; 2])| {
+            let cw = |e: &Edge| {
                 let d = (e.1[1] - at[1]).atan2(e.1[0] - at[0]);
                 (back - d).rem_euclid(std::f64::consts::TAU)
             };
@@ -129,7 +132,10 @@ pub(crate) fn union_polygons(triangles: &[[[f64; 2]; 3]]) -> Vec<Vec<Vec<[f64; 2
     let (shells, holes): (Vec<_>, Vec<_>) = rings.into_iter().partition(|r| area2(r) > 0.0);
     let mut polys: Vec<Vec<Vec<[f64; 2]>>> = shells.into_iter().map(|s| vec![s]).collect();
     for h in holes {
-        let probe = [(h[0][0] + h[1][0]) / 2.0, (h[0][1] + h[1][1]) / 2.0];
+        let probe = [
+            f64::midpoint(h[0][0], h[1][0]),
+            f64::midpoint(h[0][1], h[1][1]),
+        ];
         let best = polys
             .iter()
             .enumerate()
