@@ -1,6 +1,7 @@
 //! The CRS survives: a GeoTIFF in EPSG:32633 (UTM 33N, written by rasterio) keeps EPSG:32633
 //! through `axel terrain strip` (before: an unnamed LOCAL_CS) and in `axel detect`'s label
-//! GeoTIFF, as rasterio (GDAL) reads them back; `terrain info` names it.
+//! GeoTIFF, as rasterio (GDAL) reads them back; `terrain info` names it, and so does the
+//! GeoJSON of `sleeves` (its `crs` member).
 //!
 //! The peer: rasterio in the project's venv (`.venv/bin/python`, or `$AXEL_PYTHON`), else
 //! `python3`. Missing, the test says so and passes — except under CI=true, where it fails.
@@ -124,4 +125,26 @@ fn epsg_32633_survives_strip_and_labels() {
         .unwrap();
     json(&out);
     assert_eq!(python(&py, EPSG, &[&strip, &labels]), "32633 32633");
+    // GeoJSON in those map coordinates names the CRS (the `crs` member GDAL reads).
+    let gj = dir.path().join("sleeves.geojson");
+    let out = axel()
+        .args(["sleeves", "-k", "1", "--quiet", "--json", "--dem"])
+        .arg(&src)
+        .args([
+            "--anchor-map",
+            "500100,5000280",
+            "--goal-map",
+            "500100,5000050",
+        ])
+        .arg("--geojson-out")
+        .arg(&gj)
+        .output()
+        .unwrap();
+    json(&out);
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&gj).unwrap()).unwrap();
+    assert_eq!(
+        v["crs"]["properties"]["name"], "urn:ogc:def:crs:EPSG::32633",
+        "{}",
+        v["crs"]
+    );
 }

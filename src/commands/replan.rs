@@ -193,8 +193,9 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         std::fs::write(&json_path, text)
             .with_context(|| format!("writing {}", json_path.display()))?;
         let gj_path = dir.join("replan.geojson");
-        let gj =
+        let mut gj =
             axel_plan::plan_geojson(&replan.plan, planner.map_frame()).context("plan GeoJSON")?;
+        super::plan::name_crs(&mut gj, &dem);
         std::fs::write(&gj_path, gj.to_string())
             .with_context(|| format!("writing {}", gj_path.display()))?;
         files = vec![

@@ -95,8 +95,10 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = &args.geojson_out {
-        let gj = axel_plan::geojson(&set.btm, &set.sleeves, &set.shps, true, planner.map_frame())
-            .context("sleeves GeoJSON")?;
+        let mut gj =
+            axel_plan::geojson(&set.btm, &set.sleeves, &set.shps, true, planner.map_frame())
+                .context("sleeves GeoJSON")?;
+        super::plan::name_crs(&mut gj, &dem);
         std::fs::write(path, gj.to_string())
             .with_context(|| format!("writing {}", path.display()))?;
     }

@@ -101,8 +101,9 @@ pub fn plan_on(
                 let value = provenance.attach(serde_json::to_value(&plan)?)?;
                 write_json(&json_path, &value)?;
                 let gj_path = dir.join("plan.geojson");
-                let gj =
+                let mut gj =
                     axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
+                name_crs(&mut gj, dem);
                 std::fs::write(&gj_path, gj.to_string())
                     .with_context(|| format!("writing {}", gj_path.display()))?;
                 let png_path = dir.join("plan.png");
@@ -182,6 +183,25 @@ pub fn goal_above_anchor(dem: &Dem, anchor: [f64; 2], goal: [f64; 2]) -> Option<
             "the goal lies above the anchor (goal height {zg:.1} m, anchor {za:.1} m: the rover rappels down from the anchor; were --anchor and --goal swapped?)"
         )
     })
+}
+
+/// Names the CRS of a GeoJSON written in `dem`'s map coordinates with the `crs` member
+/// (GeoJSON 2008, which GDAL and QGIS read; RFC 7946 dropped it and assumes WGS 84, which
+/// these coordinates are not): `urn:ogc:def:crs:EPSG::NNNN` where the DEM's file named its
+/// EPSG code, OGC CRS84 for longitude/latitude. Chosen over a sidecar `.prj`, which GDAL's
+/// GeoJSON driver does not read. A CRS the file does not name is left unnamed (as before).
+pub fn name_crs(gj: &mut serde_json::Value, dem: &Dem) {
+    let name = match (dem.crs_epsg(), dem.map_frame()) {
+        (Some(code), _) => format!("urn:ogc:def:crs:EPSG::{code}"),
+        (None, axel_terrain::MapFrame::Geographic(_)) => "urn:ogc:def:crs:OGC:1.3:CRS84".to_owned(),
+        (None, _) => return,
+    };
+    if let Some(obj) = gj.as_object_mut() {
+        obj.insert(
+            "crs".to_owned(),
+            serde_json::json!({"type": "name", "properties": {"name": name}}),
+        );
+    }
 }
 
 /// Removes the files `names` in `dir` that an older run left and this one supersedes.
