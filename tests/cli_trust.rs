@@ -589,3 +589,29 @@ fn summaries_state_rover_gravity_and_map_coordinates() {
         "{v}"
     );
 }
+
+#[test]
+fn a_global_mosaic_is_described_not_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    detached_ldem_offset(dir.path(), 1_737_400.0);
+    // No --window (before: "window_deg = 360 ... too large", exit 1).
+    let v = json(
+        &axel()
+            .current_dir(dir.path())
+            .args(["terrain", "info", "--json", "LDEM_4.IMG"])
+            .output()
+            .unwrap(),
+    );
+    assert_eq!(v["global"], true, "{v}");
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(180), Some(90))
+    );
+    assert_eq!(
+        v["bounds_deg"],
+        serde_json::json!([0.0, -90.0, 360.0, 90.0]),
+        "{v}"
+    );
+    assert_eq!(v["body"]["height_datum_m"], 1_737_400.0);
+    assert!(v["note"].as_str().unwrap().contains("--window"), "{v}");
+}

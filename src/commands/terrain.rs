@@ -186,7 +186,20 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             )
         }
         TerrainCommand::Info(info) => {
-            let loaded = load(&info.file, &info.load, out)?;
+            let loaded = match load(&info.file, &info.load, out) {
+                Ok(loaded) => loaded,
+                // A geographic grid too large for one tangent plane (a global mosaic) read
+                // whole: described as the file is, with the window to give for planning.
+                Err(err) if info.load.window.is_none() => {
+                    if let Ok(axel_terrain::Raster::Geographic(g)) =
+                        axel_terrain::read_raster(&info.file)
+                    {
+                        return describe_geographic(&info.file, &g, out);
+                    }
+                    return Err(err);
+                }
+                Err(err) => return Err(err),
+            };
             let params = PlaneParams {
                 max_tether_free_slope_rad: info.max_tether_free_slope_deg.to_radians(),
             };
@@ -233,6 +246,76 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             })
         }
     }
+}
+
+/// What `axel terrain info` says of a geographic grid it does not resample (larger than one
+/// tangent plane holds: a global mosaic).
+#[derive(Debug, Serialize)]
+struct GeographicSummary {
+    file: String,
+    width: usize,
+    height: usize,
+    cell_deg: [f64; 2],
+    /// Outer cell edges: [lon_min, lat_min, lon_max, lat_max], degrees.
+    bounds_deg: [f64; 4],
+    global: bool,
+    body: axel_terrain::Body,
+    min_height_m: Option<f64>,
+    max_height_m: Option<f64>,
+    nodata: usize,
+    crs: &'static str,
+    /// Why it is not resampled, and what to give.
+    note: String,
+}
+
+/// Describes a geographic grid as it is in the file.
+fn describe_geographic(path: &Path, g: &axel_terrain::GeoGrid, out: &Output) -> anyhow::Result<()> {
+    let (min_height_m, max_height_m) = g.samples().height_range().unzip();
+    let b = g.bounds_deg();
+    let summary = GeographicSummary {
+        file: path.display().to_string(),
+        width: g.width(),
+        height: g.height(),
+        cell_deg: g.cell_deg(),
+        bounds_deg: b,
+        global: g.is_global(),
+        body: g.body().clone(),
+        min_height_m,
+        max_height_m,
+        nodata: g.samples().nodata_count(),
+        crs: "geographic longitude/latitude, degrees",
+        note: format!(
+            "a geographic grid of {:.1} x {:.1} degrees is more than one tangent plane holds: plan on a part of it, --window LON0,LAT0,LON1,LAT1 (degrees; e.g. --window=-180,-90,180,-85 for the south polar cap, or a few degrees around a site), which is resampled to local metres",
+            b[2] - b[0],
+            b[3] - b[1]
+        ),
+    };
+    out.emit(&summary, || {
+        let range = match (summary.min_height_m, summary.max_height_m) {
+            (Some(lo), Some(hi)) => format!("{lo:.2} .. {hi:.2} m"),
+            _ => "no valid height".to_owned(),
+        };
+        let datum = summary.body.height_datum_m.map_or_else(String::new, |r| {
+            format!(" (above the reference sphere of radius {r} m: the file's values are radii)")
+        });
+        format!(
+            "{}: geographic grid {} x {} cells of {} x {} deg, lon {:.3} .. {:.3}, lat {:.3} .. {:.3}{}; body {}\nheights {range}{datum}, {} no-data\nCRS {}\n{}",
+            summary.file,
+            summary.width,
+            summary.height,
+            summary.cell_deg[0],
+            summary.cell_deg[1],
+            b[0],
+            b[2],
+            b[1],
+            b[3],
+            if summary.global { " (global)" } else { "" },
+            summary.body.name.as_deref().unwrap_or("unnamed"),
+            summary.nodata,
+            summary.crs,
+            summary.note
+        )
+    })
 }
 
 /// Loads a DEM with `--window` and the geographic options, with a spinner, naming the
