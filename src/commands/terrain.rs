@@ -186,7 +186,20 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             )
         }
         TerrainCommand::Info(info) => {
-            let loaded = load(&info.file, &info.load, out)?;
+            let loaded = match load(&info.file, &info.load, out) {
+                Ok(loaded) => loaded,
+                // A geographic grid too large for one tangent plane (a global mosaic) read
+                // whole: described as the file is, with the window to give for planning.
+                Err(err) if info.load.window.is_none() => {
+                    if let Ok(axel_terrain::Raster::Geographic(g)) =
+                        axel_terrain::read_raster(&info.file)
+                    {
+                        return describe_geographic(&info.file, &g, out);
+                    }
+                    return Err(err);
+                }
+                Err(err) => return Err(err),
+            };
             let params = PlaneParams {
                 max_tether_free_slope_rad: info.max_tether_free_slope_deg.to_radians(),
             };
@@ -235,6 +248,76 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
     }
 }
 
+/// What `axel terrain info` says of a geographic grid it does not resample (larger than one
+/// tangent plane holds: a global mosaic).
+#[derive(Debug, Serialize)]
+struct GeographicSummary {
+    file: String,
+    width: usize,
+    height: usize,
+    cell_deg: [f64; 2],
+    /// Outer cell edges: [lon_min, lat_min, lon_max, lat_max], degrees.
+    bounds_deg: [f64; 4],
+    global: bool,
+    body: axel_terrain::Body,
+    min_height_m: Option<f64>,
+    max_height_m: Option<f64>,
+    nodata: usize,
+    crs: &'static str,
+    /// Why it is not resampled, and what to give.
+    note: String,
+}
+
+/// Describes a geographic grid as it is in the file.
+fn describe_geographic(path: &Path, g: &axel_terrain::GeoGrid, out: &Output) -> anyhow::Result<()> {
+    let (min_height_m, max_height_m) = g.samples().height_range().unzip();
+    let b = g.bounds_deg();
+    let summary = GeographicSummary {
+        file: path.display().to_string(),
+        width: g.width(),
+        height: g.height(),
+        cell_deg: g.cell_deg(),
+        bounds_deg: b,
+        global: g.is_global(),
+        body: g.body().clone(),
+        min_height_m,
+        max_height_m,
+        nodata: g.samples().nodata_count(),
+        crs: "geographic longitude/latitude, degrees",
+        note: format!(
+            "a geographic grid of {:.1} x {:.1} degrees is more than one tangent plane holds: plan on a part of it, --window LON0,LAT0,LON1,LAT1 (degrees; e.g. --window=-180,-90,180,-85 for the south polar cap, or a few degrees around a site), which is resampled to local metres",
+            b[2] - b[0],
+            b[3] - b[1]
+        ),
+    };
+    out.emit(&summary, || {
+        let range = match (summary.min_height_m, summary.max_height_m) {
+            (Some(lo), Some(hi)) => format!("{lo:.2} .. {hi:.2} m"),
+            _ => "no valid height".to_owned(),
+        };
+        let datum = summary.body.height_datum_m.map_or_else(String::new, |r| {
+            format!(" (above the reference sphere of radius {r} m: the file's values are radii)")
+        });
+        format!(
+            "{}: geographic grid {} x {} cells of {} x {} deg, lon {:.3} .. {:.3}, lat {:.3} .. {:.3}{}; body {}\nheights {range}{datum}, {} no-data\nCRS {}\n{}",
+            summary.file,
+            summary.width,
+            summary.height,
+            summary.cell_deg[0],
+            summary.cell_deg[1],
+            b[0],
+            b[2],
+            b[1],
+            b[3],
+            if summary.global { " (global)" } else { "" },
+            summary.body.name.as_deref().unwrap_or("unnamed"),
+            summary.nodata,
+            summary.crs,
+            summary.note
+        )
+    })
+}
+
 /// Loads a DEM with `--window` and the geographic options, with a spinner, naming the
 /// file on error.
 pub fn load(path: &Path, args: &LoadArgs, out: &Output) -> anyhow::Result<LoadedDem> {
@@ -270,6 +353,12 @@ pub struct SourceSummary {
     pub file_bytes: u64,
     /// "north-up", "rotated" or "geographic (azimuthal equidistant)".
     pub map_frame: &'static str,
+    /// The CRS of the map coordinates: "EPSG:NNNN" where the file names one, else what is
+    /// known of it.
+    pub crs: String,
+    /// The grid's outer cell edges in map coordinates: [x_min, y_min, x_max, y_max] (E, N
+    /// metres; lon, lat degrees for a geographic grid).
+    pub map_extent: [f64; 4],
     #[serde(skip_serializing_if = "Option::is_none")]
     pub geographic: Option<ResampleReport>,
 }
@@ -285,9 +374,52 @@ impl SourceSummary {
                 MapFrame::Affine(_) => "rotated",
                 MapFrame::Geographic(_) => "geographic (azimuthal equidistant)",
             },
+            crs: crs_name(&loaded.dem, true),
+            map_extent: map_extent(&loaded.dem),
             geographic: loaded.geographic.clone(),
         }
     }
+}
+
+/// The CRS of `dem`'s map coordinates in words: "EPSG:NNNN" where the file named one.
+pub fn crs_name(dem: &Dem, from_file: bool) -> String {
+    match (dem.crs_epsg(), dem.map_frame(), from_file) {
+        (Some(code), ..) => format!("EPSG:{code}"),
+        (None, MapFrame::Geographic(_), _) => {
+            "geographic lon/lat (degrees), resampled to local metres (azimuthal equidistant)"
+                .to_owned()
+        }
+        (None, _, true) => "projected, metres (the file names no EPSG code)".to_owned(),
+        (None, _, false) => "none (synthetic: easting = x, northing = -y)".to_owned(),
+    }
+}
+
+/// The grid's outer cell edges in map coordinates, [x_min, y_min, x_max, y_max].
+pub fn map_extent(dem: &Dem) -> [f64; 4] {
+    let o = dem.origin_m();
+    let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
+    let (x0, y0) = (o[0] - 0.5 * cx, o[1] - 0.5 * cy);
+    let (x1, y1) = (
+        o[0] + (dem.width() as f64 - 0.5) * cx,
+        o[1] + (dem.height() as f64 - 0.5) * cy,
+    );
+    let mut e = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for q in [[x0, y0], [x1, y0], [x1, y1], [x0, y1]] {
+        if let Ok(m) = dem.dem_to_map(q) {
+            e = [
+                e[0].min(m[0]),
+                e[1].min(m[1]),
+                e[2].max(m[0]),
+                e[3].max(m[1]),
+            ];
+        }
+    }
+    e
 }
 
 /// The DEM's dimensions and heights.
@@ -415,8 +547,15 @@ impl TerrainSummary {
         if let Some(src) = &self.source {
             let _ = write!(
                 s,
-                "\nread {} of {} bytes; map frame {}",
-                src.bytes_read, src.file_bytes, src.map_frame
+                "\nread {} of {} bytes; map frame {}; CRS {}\nmap extent x {:.3} .. {:.3}, y {:.3} .. {:.3}",
+                src.bytes_read,
+                src.file_bytes,
+                src.map_frame,
+                src.crs,
+                src.map_extent[0],
+                src.map_extent[2],
+                src.map_extent[1],
+                src.map_extent[3]
             );
             if let Some(g) = &src.geographic {
                 let _ = write!(
@@ -429,6 +568,12 @@ impl TerrainSummary {
                     g.cell_m,
                     g.max_scale_error
                 );
+                if let Some(datum) = g.height_datum_m {
+                    let _ = write!(
+                        s,
+                        "\nthe file's values are radii (its OFFSET): heights are above the reference sphere of radius {datum} m"
+                    );
+                }
             }
         }
         let _ = write!(

@@ -35,6 +35,10 @@ pub struct Body {
     pub semi_major_m: Option<f64>,
     /// Semi-minor (polar) axis, metres, if the file gives one (else a sphere).
     pub semi_minor_m: Option<f64>,
+    /// The reference radius taken off the file's values, metres, when they were radii (a
+    /// PDS3 `OFFSET` of a body's radius, as LOLA's LDEMs have 1737400): the grid's heights
+    /// are then heights above the sphere of this radius.
+    pub height_datum_m: Option<f64>,
 }
 
 impl Body {
@@ -62,6 +66,7 @@ impl Body {
             name: None,
             semi_major_m: a,
             semi_minor_m: b.or(a),
+            height_datum_m: None,
         }
     }
 }
@@ -148,11 +153,18 @@ impl GeoGeometry {
         };
         let off_cols = !self.is_global() && (col_of(hi) < -1.0 || col_of(lo) > w);
         if row_of(lat_b) > h || row_of(lat_a) < -1.0 || off_cols {
-            return Err(bad(
-                "window_deg",
-                lat_a,
-                "the window does not overlap the grid",
-            ));
+            let [x0, y0, x1, y1] = self.bounds_deg();
+            return Err(TerrainError::WindowOffDem {
+                x_min: lon_a,
+                y_min: lat_a,
+                x_max: lon_b,
+                y_max: lat_b,
+                dem_x_min: x0,
+                dem_y_min: y0,
+                dem_x_max: x1,
+                dem_y_max: y1,
+                units: "longitude and latitude, degrees",
+            });
         }
         Ok([c0, r0, c1 - c0 + 1, r1 - r0 + 1])
     }
@@ -186,6 +198,9 @@ pub struct ResampleReport {
     pub max_scale_error: f64,
     /// The window resampled, degrees [lon_min, lat_min, lon_max, lat_max].
     pub window_deg: [f64; 4],
+    /// The reference radius taken off the file's values (they were radii), metres: the
+    /// heights are above the sphere of this radius ([`Body::height_datum_m`]).
+    pub height_datum_m: Option<f64>,
 }
 
 /// A parameter error.
@@ -528,6 +543,7 @@ impl GeoGrid {
                 cell_m,
                 max_scale_error,
                 window_deg: window,
+                height_datum_m: self.body.height_datum_m,
             },
         ))
     }

@@ -23,9 +23,12 @@ use crate::commands::output::Output;
 /// `axel hw sim`
 #[derive(Debug, Args)]
 pub struct SimArgs {
-    /// Simulated seconds (with --plan: the time allowed per waypoint).
-    #[arg(long, default_value_t = 5.0)]
-    pub seconds: f64,
+    /// Simulated seconds (default 5). With --plan: the time allowed per waypoint (default:
+    /// twice the longest step between the leg's waypoints at --plan-speed-m-s, plus 10 s, at
+    /// most 600 s); a waypoint not reached in it, with no fault injected, fails the run
+    /// (exit 1).
+    #[arg(long)]
+    pub seconds: Option<f64>,
     /// Inject a fault: KIND@SECONDS (heartbeat-loss, bus-off, emcy, sensor-stuck,
     /// tension-spike, anchor-slip); repeatable.
     #[arg(long)]
@@ -64,9 +67,31 @@ pub struct SimArgs {
     pub runs: Option<u64>,
 }
 
+/// The longest default time per waypoint, seconds: ten minutes of simulated driving (60 m
+/// at the default 0.1 m/s; a planner's waypoints are 5 m apart).
+const MAX_DEFAULT_TIME_PER_WAYPOINT_S: f64 = 600.0;
+
+/// The time a waypoint of `input` is given by default: twice the longest step between two
+/// waypoints (the first from the start) at the input's speed, plus 10 s for the turns, the
+/// tension loop settling and the drives' enabling.
+fn default_time_per_waypoint_s(input: &axel_hw::executor::PlanInput) -> f64 {
+    let mut from = [0.0, 0.0];
+    let mut longest = 0.0_f64;
+    for w in &input.waypoints {
+        let p = w.p_in_slope_m;
+        longest = longest.max((p[0] - from[0]).hypot(p[1] - from[1]));
+        from = p;
+    }
+    let speed = input.speed_m_s.max(1e-3);
+    (2.0 * longest / speed + 10.0).min(MAX_DEFAULT_TIME_PER_WAYPOINT_S)
+}
+
 /// Runs `axel hw sim`.
 pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
-    check_seconds("--seconds", a.seconds)?;
+    if let Some(s) = a.seconds {
+        check_seconds("--seconds", s)?;
+    }
+    let seconds = a.seconds.unwrap_or(5.0);
     let faults: Vec<FaultSpec> = a
         .fault
         .iter()
@@ -99,6 +124,11 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     }
     if let Some(path) = &a.follow.plan {
         let (input, setup) = a.follow.read(path)?;
+        let per_waypoint_s = a
+            .seconds
+            .unwrap_or_else(|| default_time_per_waypoint_s(&input));
+        check_seconds("the time per waypoint", per_waypoint_s)?;
+        let faulted = !faults.is_empty();
         let report = follow::follow_plan(
             cfg,
             &input,
@@ -106,10 +136,37 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             a.slope_deg.to_radians(),
             a.seed,
             faults,
-            a.seconds,
+            per_waypoint_s,
         )
         .context("following the plan on the simulated rover")?;
-        return out.emit(&report, || waypoint_table(&report.waypoints));
+        out.emit(&report, || waypoint_table(&report.waypoints))?;
+        if let Some(w) = report.waypoints.iter().find(|w| !w.reached)
+            && !faulted
+        {
+            anyhow::bail!(
+                "following {}: waypoint {} of the leg was not reached in {per_waypoint_s:.1} s (the time per waypoint{}); {} of {} waypoints followed{}",
+                path.display(),
+                w.index,
+                if a.seconds.is_some() {
+                    ", --seconds"
+                } else {
+                    ", by default twice the longest step at --plan-speed-m-s plus 10 s"
+                },
+                report.waypoints.iter().filter(|w| w.reached).count(),
+                input.waypoints.len(),
+                if report.events.is_empty() {
+                    String::new()
+                } else {
+                    let causes: Vec<String> = report
+                        .events
+                        .iter()
+                        .map(|e| format!("{} at {:.3} s", e.cause, e.t_s))
+                        .collect();
+                    format!("; the supervisor stopped the rover: {}", causes.join(", "))
+                }
+            );
+        }
+        return Ok(());
     }
     let opts = SimOptions {
         seed: a.seed,
@@ -130,7 +187,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
     let progress = out.spinner("simulating");
     let report = session::run(
         &mut rover,
-        a.seconds,
+        seconds,
         a.realtime || gateway.is_some(),
         log.as_mut(),
     )?;
@@ -153,7 +210,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
                 "\nfault {} at {:.4} s: {} — quick stop of all drives {}",
                 f.kind,
                 f.injected_s,
-                f.event.map_or("no supervisor event".to_owned(), |e| format!("{:?} after {:.2} ms", e.cause, f.detection_ms.unwrap_or(f64::NAN))),
+                f.event.map_or("no supervisor event".to_owned(), |e| format!("{} after {:.2} ms", e.cause, f.detection_ms.unwrap_or(f64::NAN))),
                 match (f.latency_ms, f.already_stopped) {
                     (Some(l), _) => format!("acknowledged {l:.2} ms after the fault"),
                     (None, true) => "already stopped by an earlier cause".to_owned(),

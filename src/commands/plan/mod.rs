@@ -2,6 +2,10 @@
 //! the embedded synthetic wall, written to `--out DIR` as `plan.json`, `plan.geojson`,
 //! `obstacles.geojson`, `plan.png`/`plan.svg`, `profile.png`/`profile.svg` and the report
 //! `plan.html` (also for an infeasible case). The main job runs it on the §4.7 case.
+//! `plan.json` and `infeasible.json` carry the run's provenance (axel-plan's `Provenance`:
+//! the DEM with its SHA-256, every option, the rover and its gravity, the program's version)
+//! under `"provenance"`; a new run removes what it supersedes (an old plan beside a new
+//! infeasible verdict, an old verdict beside a new plan).
 //!
 //! Entry points: [`PlanArgs`], [`run`], [`NoPlan`] (the error that maps to exit code 3).
 //! The arguments the planning commands share are in `args`, the report and its summary in
@@ -17,7 +21,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Context;
-use axel_plan::{Infeasibility, Plan, PlanError, Planner, Stage, check_point_in_dem};
+use axel_plan::{Infeasibility, Plan, PlanError, Planner, Provenance, Stage, check_point_in_dem};
 use axel_terrain::Dem;
 use serde::Serialize;
 
@@ -25,6 +29,16 @@ pub use args::{DemSource, Endpoints, POINT_FRAME_HELP, PlanArgs, TetherArgs};
 pub use report::{NoPlan, PlanReport, describe_infeasibility, human};
 
 use super::output::Output;
+
+/// The pictures and the report a feasible run writes beside `plan.json` (the first four are
+/// also removed beside a new infeasible verdict; `plan.html` is rewritten for it).
+const FIGURES: [&str; 5] = [
+    "plan.png",
+    "plan.svg",
+    "profile.png",
+    "profile.svg",
+    "plan.html",
+];
 
 /// The result of one planning run, for `axel plan` and the main job.
 pub struct PlanRun {
@@ -50,10 +64,12 @@ pub fn plan_on(
 ) -> anyhow::Result<PlanRun> {
     let params = args.params()?;
     let (anchor, goal) = args.endpoints.resolve(dem)?;
+    let provenance = Provenance::new("axel plan", args.source.provenance(dem)?, &params);
     // Cheap checks before any detection runs.
     params.validate().context("checking the plan parameters")?;
     check_point_in_dem(dem, anchor, "anchor")?;
     check_point_in_dem(dem, goal, "goal")?;
+    check_distinct(dem, anchor, goal)?;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
     let planner = Planner::new(dem, params).context("terrain planes and obstacle detection")?;
@@ -69,80 +85,85 @@ pub fn plan_on(
         spinner = Some(out.spinner(&msg));
     });
     drop(spinner);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    let dir = args.out_dir(out);
+    if let Some(dir) = dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the output directory {}", dir.display()))?;
+    }
     let map = planner.obstacles();
     let mut files = Vec::new();
-    let obstacles_path = args.out.join("obstacles.geojson");
-    axel_terrain::write_obstacles_geojson(map, args.tether.outline_tolerance_m, &obstacles_path)
+    if let Some(dir) = dir {
+        let obstacles_path = dir.join("obstacles.geojson");
+        axel_terrain::write_obstacles_geojson(
+            map,
+            args.tether.outline_tolerance_m,
+            &obstacles_path,
+        )
         .with_context(|| format!("writing {}", obstacles_path.display()))?;
-    files.push(obstacles_path.display().to_string());
+        files.push(obstacles_path.display().to_string());
+    }
     let mut report = PlanReport::empty(&planner, source, anchor, goal);
     let outcome = match result {
         Ok(plan) => {
-            let json_path = args.out.join("plan.json");
-            write_json(&json_path, &plan)?;
-            let gj_path = args.out.join("plan.geojson");
-            let gj = axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
-            std::fs::write(&gj_path, gj.to_string())
-                .with_context(|| format!("writing {}", gj_path.display()))?;
             report.fill_from(&plan)?;
-            let names = [
-                "plan.png",
-                "plan.svg",
-                "profile.png",
-                "profile.svg",
-                "plan.html",
-            ];
-            for p in [&json_path, &gj_path] {
-                files.push(p.display().to_string());
-            }
-            files.extend(names.iter().map(|n| args.out.join(n).display().to_string()));
-            report.files.clone_from(&files);
             report.stage_seconds = serde_json::json!({
                 "setup_s": setup_s,
                 "plan": plan.timings,
             });
-            let t_fig = Instant::now();
-            axel_plan::write_plan_figures(
-                &args.out,
-                &planner,
-                &plan,
-                &report.source,
-                args.png_px_per_m,
-                Some(report_meta(&planner, &report)),
-            )
-            .with_context(|| format!("writing the plan's pictures into {}", args.out.display()))?;
-            report.stage_seconds["figures_s"] = serde_json::json!(t_fig.elapsed().as_secs_f64());
+            if let Some(dir) = dir {
+                // An older run's verdict is superseded by this plan.
+                remove_stale(dir, &["infeasible.json"])?;
+                let json_path = dir.join("plan.json");
+                let value = provenance.attach(serde_json::to_value(&plan)?)?;
+                write_json(&json_path, &value)?;
+                let gj_path = dir.join("plan.geojson");
+                let mut gj =
+                    axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
+                name_crs(&mut gj, dem);
+                std::fs::write(&gj_path, gj.to_string())
+                    .with_context(|| format!("writing {}", gj_path.display()))?;
+                for p in [&json_path, &gj_path] {
+                    files.push(p.display().to_string());
+                }
+                files.extend(FIGURES.iter().map(|n| dir.join(n).display().to_string()));
+                report.files.clone_from(&files);
+                let t_fig = Instant::now();
+                axel_plan::write_plan_figures(
+                    dir,
+                    &planner,
+                    &plan,
+                    &report.source,
+                    args.png_px_per_m,
+                    Some(report_meta(&planner, &report)),
+                )
+                .with_context(|| format!("writing the plan's pictures into {}", dir.display()))?;
+                report.stage_seconds["figures_s"] =
+                    serde_json::json!(t_fig.elapsed().as_secs_f64());
+            }
             (Some(plan), None)
         }
         Err(PlanError::Infeasible(why)) => {
-            // Never leave an older run's plan beside an infeasible answer.
-            for stale in [
-                "plan.json",
-                "plan.geojson",
-                "plan.png",
-                "plan.svg",
-                "profile.png",
-                "profile.svg",
-            ] {
-                let p = args.out.join(stale);
-                if p.exists() {
-                    std::fs::remove_file(&p)
-                        .with_context(|| format!("removing the stale {}", p.display()))?;
-                }
+            if let Some(dir) = dir {
+                // Never leave an older run's plan beside an infeasible answer.
+                remove_stale(dir, &["plan.json", "plan.geojson"])?;
+                remove_stale(dir, &FIGURES[..4])?;
+                let path = dir.join("infeasible.json");
+                write_json(&path, &provenance.attach(serde_json::to_value(&why)?)?)?;
+                files.push(path.display().to_string());
             }
-            let path = args.out.join("infeasible.json");
-            write_json(&path, &why)?;
-            files.push(path.display().to_string());
             report.sleeves_considered = why.sleeves_considered;
-            report.reason = Some(why.summary());
+            report.reason = Some(match goal_above_anchor(dem, anchor, goal) {
+                Some(note) => format!("{note}; {}", why.summary()),
+                None => why.summary(),
+            });
             report.rejected = serde_json::to_value(&why.verdicts)?;
-            let html_path = args.out.join("plan.html");
-            files.push(html_path.display().to_string());
-            report.files.clone_from(&files);
-            write_report(&html_path, &planner, None, Some(&why), &report)?;
             report.stage_seconds = serde_json::json!({ "setup_s": setup_s });
+            if let Some(dir) = dir {
+                let html_path = dir.join("plan.html");
+                files.push(html_path.display().to_string());
+                report.files.clone_from(&files);
+                write_report(&html_path, &planner, None, Some(&why), &report)?;
+            }
             (None, Some(*why))
         }
         Err(e) => return Err(anyhow::Error::new(e).context("planning")),
@@ -185,6 +206,74 @@ fn report_meta(planner: &Planner, report: &PlanReport) -> serde_json::Value {
         "run": report,
         "options": planner.params(),
     })
+}
+
+/// Refuses an anchor and a goal in the same DEM cell (there is nothing to plan: the "plan"
+/// would be a descent of zero metres).
+pub fn check_distinct(dem: &Dem, anchor: [f64; 2], goal: [f64; 2]) -> anyhow::Result<()> {
+    let (a, g) = (dem.cell_of(anchor), dem.cell_of(goal));
+    if a[0].round() == g[0].round() && a[1].round() == g[1].round() {
+        anyhow::bail!(
+            "the anchor ({}, {}) and the goal ({}, {}) lie in the same DEM cell: give a goal away from the anchor",
+            anchor[0],
+            anchor[1],
+            goal[0],
+            goal[1]
+        );
+    }
+    Ok(())
+}
+
+/// The height of the DEM cell holding `p`, when it has one.
+fn height_at(dem: &Dem, p: [f64; 2]) -> Option<f64> {
+    let c = dem.cell_of(p);
+    let (col, row) = (c[0].round(), c[1].round());
+    if col < 0.0 || row < 0.0 {
+        return None;
+    }
+    dem.get(col as usize, row as usize)
+}
+
+/// "the goal lies above the anchor (…)" when it does: the first thing to say of an
+/// infeasible case with the two swapped (a rappelling rover hangs below its anchor).
+pub fn goal_above_anchor(dem: &Dem, anchor: [f64; 2], goal: [f64; 2]) -> Option<String> {
+    let (za, zg) = (height_at(dem, anchor)?, height_at(dem, goal)?);
+    (zg > za).then(|| {
+        format!(
+            "the goal lies above the anchor (goal height {zg:.1} m, anchor {za:.1} m: the rover rappels down from the anchor; were --anchor and --goal swapped?)"
+        )
+    })
+}
+
+/// Names the CRS of a GeoJSON written in `dem`'s map coordinates with the `crs` member
+/// (GeoJSON 2008, which GDAL and QGIS read; RFC 7946 dropped it and assumes WGS 84, which
+/// these coordinates are not): `urn:ogc:def:crs:EPSG::NNNN` where the DEM's file named its
+/// EPSG code, OGC CRS84 for longitude/latitude. Chosen over a sidecar `.prj`, which GDAL's
+/// GeoJSON driver does not read. A CRS the file does not name is left unnamed (as before).
+pub fn name_crs(gj: &mut serde_json::Value, dem: &Dem) {
+    let name = match (dem.crs_epsg(), dem.map_frame()) {
+        (Some(code), _) => format!("urn:ogc:def:crs:EPSG::{code}"),
+        (None, axel_terrain::MapFrame::Geographic(_)) => "urn:ogc:def:crs:OGC:1.3:CRS84".to_owned(),
+        (None, _) => return,
+    };
+    if let Some(obj) = gj.as_object_mut() {
+        obj.insert(
+            "crs".to_owned(),
+            serde_json::json!({"type": "name", "properties": {"name": name}}),
+        );
+    }
+}
+
+/// Removes the files `names` in `dir` that an older run left and this one supersedes.
+fn remove_stale(dir: &Path, names: &[&str]) -> anyhow::Result<()> {
+    for name in names {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .with_context(|| format!("removing the stale {}", p.display()))?;
+        }
+    }
+    Ok(())
 }
 
 fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {

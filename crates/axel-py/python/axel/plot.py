@@ -123,6 +123,17 @@ def plan(
     import numpy as np
     from matplotlib.collections import LineCollection
 
+    from axel._axel import Dem as _Dem
+    from axel._axel import ObstacleMap as _ObstacleMap
+    from axel._axel import Plan as _Plan
+
+    if not isinstance(p, _Plan):
+        raise TypeError(f"plot.plan takes an axel Plan (axel.plan(...)), got {type(p).__name__}")
+    if dem is not None and not isinstance(dem, _Dem):
+        raise TypeError(f"dem must be an axel Dem or None, got {type(dem).__name__}")
+    if obstacles is not None and not isinstance(obstacles, _ObstacleMap):
+        raise TypeError(f"obstacles must be an axel ObstacleMap or None, got {type(obstacles).__name__}")
+
     ax = _axes(ax)
     shp = p.shp
     # The picture is the plan's neighbourhood, not the whole DEM.

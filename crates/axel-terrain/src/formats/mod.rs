@@ -253,10 +253,44 @@ impl Geometry {
         let r0 = (r_lo + 0.5).floor().max(0.0);
         let r1 = ((r_hi + 0.5).ceil() - 1.0).min(h - 1.0);
         if !(c0 <= c1 && r0 <= r1) {
-            return Err(TerrainError::InvalidParameter {
-                name: "window",
-                value: x0,
-                reason: "the window does not overlap the DEM",
+            // The grid's outer cell edges on the map.
+            let (lo, hi) = (
+                [origin_m[0] - 0.5 * cell_m[0], origin_m[1] - 0.5 * cell_m[1]],
+                [
+                    origin_m[0] + (w - 0.5) * cell_m[0],
+                    origin_m[1] + (h - 0.5) * cell_m[1],
+                ],
+            );
+            let mut ext = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for q in [
+                [lo[0], lo[1]],
+                [hi[0], lo[1]],
+                [hi[0], hi[1]],
+                [lo[0], hi[1]],
+            ] {
+                let m = frame.dem_to_map(q)?;
+                ext = [
+                    ext[0].min(m[0]),
+                    ext[1].min(m[1]),
+                    ext[2].max(m[0]),
+                    ext[3].max(m[1]),
+                ];
+            }
+            return Err(TerrainError::WindowOffDem {
+                x_min: x0,
+                y_min: y0,
+                x_max: x1,
+                y_max: y1,
+                dem_x_min: ext[0],
+                dem_y_min: ext[1],
+                dem_x_max: ext[2],
+                dem_y_max: ext[3],
+                units: "map coordinates of the file's CRS: easting and northing, metres",
             });
         }
         let (c0, c1, r0, r1) = (c0 as usize, c1 as usize, r0 as usize, r1 as usize);
@@ -347,8 +381,9 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
     // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
     // from the chunks that hold it.
     let (raster, bytes_read, file_bytes) = if format == DemFormat::Pds3 {
-        let len = std::fs::metadata(path).map_or(0, |m| m.len());
-        let (r, n) = pds3::read_path(path, &|g| raster_window(g, window, opts.margin_cells))?;
+        // The label's and the image's bytes: a .lbl names the image it reads.
+        let (r, n, len) =
+            pds3::read_path_sized(path, &|g| raster_window(g, window, opts.margin_cells))?;
         (r, n, len)
     } else if format == DemFormat::GeoTiff && window.is_some() {
         if !geotiff::is_tiff(&head) {
