@@ -19,6 +19,7 @@
 //! - [`reach`]: one sleeve's reachable-set grid, the passability walk, deferral;
 //! - [`paths`]: grid paths (A*, jump point search), waypoints with the tether's tension;
 //! - [`planner`]: parameters, the planner, the loop over sleeves, the round trip, replanning;
+//! - [`mission`]: several targets on one rappel (the tether state in the search), campaigns;
 //! - [`io`]: pictures, GeoJSON, plan comparison.
 //!
 //! Depends on: axel-geom (planar geometry and topology), axel-terrain, axel-dyn, rayon, png,
@@ -28,6 +29,7 @@
 mod error;
 mod geom_error;
 pub mod io;
+pub mod mission;
 pub mod model;
 pub mod paths;
 pub mod planner;
@@ -43,6 +45,10 @@ pub use error::{FieldValue, PlanError, Result};
 pub use io::{
     GeoJsonObstacle, PlanScene, geojson, obstacles_from_geojson, plan_geojson, plan_png,
     plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png, write_png,
+};
+pub use mission::{
+    Campaign, CampaignParams, Mission, MissionCheck, MissionCost, MissionOrder, MissionParams,
+    check_mission,
 };
 pub use model::{
     Failure, Infeasibility, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary,

@@ -184,7 +184,7 @@ impl Planner {
 
     /// The cell of a point given by a user (`what`: "anchor", "goal", "rover"): on the grid,
     /// on ground the rover can stand on.
-    pub(super) fn check_point(&self, p: Pt, what: &'static str) -> Result<(usize, usize)> {
+    pub(crate) fn check_point(&self, p: Pt, what: &'static str) -> Result<(usize, usize)> {
         let t = &self.terrain;
         let Some((c, r)) = t.cell_of(p) else {
             return Err(off_grid(

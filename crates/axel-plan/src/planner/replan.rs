@@ -264,91 +264,130 @@ impl Planner {
         laid_tether: &LaidTether,
         blocked: &[(usize, usize)],
     ) -> Result<(ReplanMode, usize, Plan)> {
-        let LaidTether {
-            sleeve: laid_sleeve,
-            walks,
-            laid,
-            ..
-        } = laid_tether;
-        // 4. Continue: corridors from the rover to the goal, each joined to the laid walk (the
-        //     whole tether's class extends the laid one by construction).
-        let max = self.params().max_sleeves;
-        let last = walks.len() - 1;
-        let mut verdicts: Vec<SleeveVerdict> = Vec::new();
-        let mut chosen: Option<(ReplanMode, usize, Plan)> = None;
-        let mut rank = 0;
-        // Not filtered by the goal's last vertex: the rover is no tether vertex, the laid
-        // tether's are.
-        let mut onward = self.search(updated, at, plan.goal, false)?;
-        while rank < max {
-            let Some(c) = onward.next() else { break };
-            let Some(triangles) = join_walks(updated, &laid_sleeve.triangles, &c.triangles) else {
-                continue; // the whole tether would wind round an obstacle
-            };
-            let mut sleeve = Sleeve {
-                triangles,
-                start: plan.anchor,
-                end: plan.goal,
-                shp_length_m: 0.0,
-            };
-            sleeve.shp_length_m = sleeve.shp(updated)?.length_m;
-            match self.try_sleeve(updated, &sleeve, rank, at, blocked)? {
-                SleeveOutcome::Passes(p) => {
-                    chosen = Some((ReplanMode::Continue, last, *p));
-                    break;
-                }
-                SleeveOutcome::Fails(failure) => {
-                    verdicts.push(verdict(updated, &sleeve, rank, failure)?);
-                }
-            }
-            rank += 1;
-        }
-        // 5. Retreat: corridors from the anchor, each from the last point of the path driven
-        //     whose walk it extends.
-        if chosen.is_none() {
-            let mut search = self.search(updated, plan.anchor, plan.goal, true)?;
-            let first = rank;
-            while rank < first + max {
-                let Some(sleeve) = search.next() else { break };
-                let back = (0..walks.len())
-                    .rev()
-                    .find(|&i| sleeve.triangles.starts_with(&walks[i]))
-                    .unwrap_or(0);
-                match self.try_sleeve(updated, &sleeve, rank, laid[back], blocked)? {
-                    SleeveOutcome::Passes(p) => {
-                        let mode = if back == last {
+        let (anchor, goal) = (plan.anchor, plan.goal);
+        let onward = self.continue_leg(updated, anchor, goal, at, laid_tether, blocked, 0)?;
+        let mut verdicts = onward.verdicts;
+        let (mode, back, mut new_plan) = match onward.chosen {
+            Some((back, p)) => (ReplanMode::Continue, back, p),
+            None => {
+                let back_leg =
+                    self.retreat_leg(updated, anchor, goal, laid_tether, blocked, onward.tried)?;
+                verdicts.extend(back_leg.verdicts);
+                match back_leg.chosen {
+                    Some((back, p)) => {
+                        let mode = if back == laid_tether.walks.len() - 1 {
                             ReplanMode::Continue
                         } else {
                             ReplanMode::Retreat
                         };
-                        chosen = Some((mode, back, *p));
-                        break;
+                        (mode, back, p)
                     }
-                    SleeveOutcome::Fails(failure) => {
-                        verdicts.push(verdict(updated, &sleeve, rank, failure)?);
+                    None => {
+                        return Err(PlanError::Infeasible(Box::new(Infeasibility {
+                            anchor,
+                            goal,
+                            sleeves_considered: verdicts.len(),
+                            search_exhausted: onward.exhausted && back_leg.exhausted,
+                            verdicts,
+                            search: back_leg.search,
+                            shortest: None,
+                        })));
                     }
                 }
-                rank += 1;
             }
-            if chosen.is_none() {
-                return Err(PlanError::Infeasible(Box::new(Infeasibility {
-                    anchor: plan.anchor,
-                    goal: plan.goal,
-                    sleeves_considered: verdicts.len(),
-                    search_exhausted: onward.status().exhausted && search.status().exhausted,
-                    verdicts,
-                    search: Some(search.status()),
-                    shortest: None,
-                })));
-            }
-        }
-        let Some((mode, back, mut new_plan)) = chosen else {
-            return Err(PlanError::InvalidGeometry {
-                what: "a replan without a plan",
-            });
         };
         new_plan.rejected = verdicts;
         Ok((mode, back, new_plan))
+    }
+
+    /// Step 4 of the module doc (continue): the corridors from the rover at `at` to `goal`, best
+    /// first, each joined to the laid tether's walk, the first of at most `max_sleeves` that
+    /// passes the planner's checks with the descent from the rover; ranks from `first_rank`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn continue_leg(
+        &self,
+        updated: &Btm,
+        anchor: Pt,
+        goal: Pt,
+        at: Pt,
+        laid_tether: &LaidTether,
+        blocked: &[(usize, usize)],
+        first_rank: usize,
+    ) -> Result<LegTry> {
+        let max = self.params().max_sleeves;
+        let last = laid_tether.walks.len() - 1;
+        let mut out = LegTry::new(first_rank);
+        // Not filtered by the goal's last vertex: the rover is no tether vertex, the laid
+        // tether's are.
+        let mut onward = self.search(updated, at, goal, false)?;
+        while out.tried < first_rank + max {
+            let Some(c) = onward.next() else { break };
+            let Some(triangles) = join_walks(updated, &laid_tether.sleeve.triangles, &c.triangles)
+            else {
+                continue; // the whole tether would wind round an obstacle
+            };
+            let mut sleeve = Sleeve {
+                triangles,
+                start: anchor,
+                end: goal,
+                shp_length_m: 0.0,
+            };
+            sleeve.shp_length_m = sleeve.shp(updated)?.length_m;
+            match self.try_sleeve(updated, &sleeve, out.tried, at, blocked)? {
+                SleeveOutcome::Passes(p) => {
+                    out.chosen = Some((last, *p));
+                    break;
+                }
+                SleeveOutcome::Fails(failure) => {
+                    out.verdicts
+                        .push(verdict(updated, &sleeve, out.tried, failure)?);
+                }
+            }
+            out.tried += 1;
+        }
+        out.exhausted = onward.status().exhausted;
+        out.search = Some(onward.status());
+        Ok(out)
+    }
+
+    /// Step 5 of the module doc (retreat): the corridors from `anchor` to `goal`, best first,
+    /// each from the last point of the laid path whose walk it extends (at worst the anchor),
+    /// the first of at most `max_sleeves` that passes; ranks from `first_rank`. The index
+    /// chosen may be the laid path's last (the rover's own point: no retreat after all).
+    pub(crate) fn retreat_leg(
+        &self,
+        updated: &Btm,
+        anchor: Pt,
+        goal: Pt,
+        laid_tether: &LaidTether,
+        blocked: &[(usize, usize)],
+        first_rank: usize,
+    ) -> Result<LegTry> {
+        let max = self.params().max_sleeves;
+        let LaidTether { walks, laid, .. } = laid_tether;
+        let mut out = LegTry::new(first_rank);
+        let mut search = self.search(updated, anchor, goal, true)?;
+        while out.tried < first_rank + max {
+            let Some(sleeve) = search.next() else { break };
+            let back = (0..walks.len())
+                .rev()
+                .find(|&i| sleeve.triangles.starts_with(&walks[i]))
+                .unwrap_or(0);
+            match self.try_sleeve(updated, &sleeve, out.tried, laid[back], blocked)? {
+                SleeveOutcome::Passes(p) => {
+                    out.chosen = Some((back, *p));
+                    break;
+                }
+                SleeveOutcome::Fails(failure) => {
+                    out.verdicts
+                        .push(verdict(updated, &sleeve, out.tried, failure)?);
+                }
+            }
+            out.tried += 1;
+        }
+        out.exhausted = search.status().exhausted;
+        out.search = Some(search.status());
+        Ok(out)
     }
 
     /// The grid cells whose closed square meets the closed polygon `ring` (conservative: a
@@ -530,19 +569,45 @@ fn with_new_holes(btm: &Btm, news: &[NewObstacle]) -> Result<(Btm, BtmUpdate)> {
     Ok((updated, btm_update))
 }
 
+/// What one of the two leg searches found ([`Planner::continue_leg`],
+/// [`Planner::retreat_leg`]): the sleeve that passed (the index into the laid path where its
+/// descent starts, and the plan), the failures of the sleeves tried before, the rank after the
+/// last one tried, and the search's state.
+#[derive(Debug)]
+pub(crate) struct LegTry {
+    pub(crate) chosen: Option<(usize, Plan)>,
+    pub(crate) verdicts: Vec<SleeveVerdict>,
+    pub(crate) tried: usize,
+    pub(crate) exhausted: bool,
+    pub(crate) search: Option<axel_geom::SearchStatus>,
+}
+
+impl LegTry {
+    fn new(first_rank: usize) -> Self {
+        Self {
+            chosen: None,
+            verdicts: Vec::new(),
+            tried: first_rank,
+            exhausted: false,
+            search: None,
+        }
+    }
+}
+
 /// The tether laid from the anchor to the rover in the updated BTM: the driven path, its
 /// sleeve and taut tether, and the reduced dual walk of every prefix of the path.
-struct LaidTether {
-    laid: Vec<Pt>,
-    sleeve: Sleeve,
-    shp_path: Vec<Pt>,
-    walks: Vec<Vec<u32>>,
+#[derive(Debug, Clone)]
+pub(crate) struct LaidTether {
+    pub(crate) laid: Vec<Pt>,
+    pub(crate) sleeve: Sleeve,
+    pub(crate) shp_path: Vec<Pt>,
+    pub(crate) walks: Vec<Vec<u32>>,
 }
 
 impl LaidTether {
     /// Step 3 of the module doc for the driven path `laid`; `local`: the new holes were
     /// inserted locally (a rebuilt region may have merged them over the path).
-    fn new(updated: &Btm, laid: &[Pt], local: bool) -> Result<Self> {
+    pub(crate) fn new(updated: &Btm, laid: &[Pt], local: bool) -> Result<Self> {
         let (sleeve, shp) = updated.tether_sleeve(laid).map_err(|e| match e {
             GeomError::TetherLeavesRegion { .. } | GeomError::PointOutsideRegion { .. }
                 if !local =>

@@ -44,18 +44,21 @@ impl Planner {
     ) -> Result<SleeveOutcome> {
         let [anchor_cell, from_cell, goal_cell] = cells;
         let a = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
-        let from = grid.index(from_cell.0, from_cell.1).unwrap_or(a);
         let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
         let ascent_mask = walked.union_mask(grid);
         let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
         let (descent_mask, descent_cells) = flood_mask(grid, &[a], usable);
-        if !descent_mask[from] {
-            // A replanning rover outside the anchor's safe set: no descent from there.
+        // A replanning rover (or a mission's next leg) outside the sleeve's window, or outside
+        // the anchor's safe set: no descent from there.
+        let Some(from) = grid
+            .index(from_cell.0, from_cell.1)
+            .filter(|&f| descent_mask[f])
+        else {
             return Ok(SleeveOutcome::Fails(Failure::NoReturn {
                 reachable_cells: descent_cells,
                 miss_deg: None,
             }));
-        }
+        };
         let lines = self.grid_paths(grid, &descent_mask, &ascent_mask, [from, g, a])?;
         let mut warnings = Vec::new();
         let spec = WaypointSpec {

@@ -230,7 +230,43 @@ impl Planner {
         progress(Stage::Region);
         let (_, btm) = self.region_and_btm(anchor, goal)?;
         timings.region_s = t_start.elapsed().as_secs_f64();
-        let mut search = self.corridors(&btm, anchor, goal, true)?;
+        self.plan_on(
+            &btm,
+            [anchor_cell, goal_cell],
+            (anchor, goal),
+            t_start,
+            timings,
+            progress,
+        )
+    }
+
+    /// [`Planner::plan`] in `btm`, a region's BTM holding both points (a mission's, which holds
+    /// every target): the loop over sleeves without the region step.
+    pub(crate) fn plan_in(&self, btm: &Btm, anchor: Pt, goal: Pt) -> Result<Plan> {
+        let t_start = Instant::now();
+        let anchor_cell = self.check_point(anchor, "anchor")?;
+        let goal_cell = self.check_point(goal, "goal")?;
+        self.plan_on(
+            btm,
+            [anchor_cell, goal_cell],
+            (anchor, goal),
+            t_start,
+            PlanTimings::default(),
+            &mut |_| {},
+        )
+    }
+
+    /// The loop over sleeves of [`Planner::plan_with_progress`] in `btm`.
+    fn plan_on(
+        &self,
+        btm: &Btm,
+        [anchor_cell, goal_cell]: [(usize, usize); 2],
+        (anchor, goal): (Pt, Pt),
+        t_start: Instant,
+        mut timings: PlanTimings,
+        progress: &mut dyn FnMut(Stage),
+    ) -> Result<Plan> {
+        let mut search = self.corridors(btm, anchor, goal, true)?;
         let mut verdicts = Vec::new();
         let mut rank = 0;
         // Sleeves sharing the anchors where a better one's walk failed wait here until the
@@ -263,7 +299,7 @@ impl Planner {
                 failure,
             };
             let check = SleeveCheck {
-                btm: &btm,
+                btm,
                 sleeve: &sleeve,
                 shp: &shp,
                 rank,
@@ -289,7 +325,7 @@ impl Planner {
         // When the search's filters left nothing to examine, say why the shortest sleeve fails.
         let shortest = if verdicts.is_empty() {
             drop(search);
-            self.shortest_failure(&btm, anchor, goal, goal_cell)?
+            self.shortest_failure(btm, anchor, goal, goal_cell)?
         } else {
             None
         };

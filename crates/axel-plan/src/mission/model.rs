@@ -1,0 +1,213 @@
+//! A mission's result as plain data (serde): the legs in visit order (each with its plan: the
+//! tether's class at the target, its descent, the way back from there), the ascent home,
+//! per target the arrival tension, the margin to θ_max and the tether used, per tour the
+//! length, time, peak tensions and wraps, and the targets not visited with their reasons.
+//!
+//! Entry points: [`Mission`], [`MissionLeg`], [`TargetReport`], [`Unvisited`],
+//! [`UnvisitedReason`], [`MissionTotals`], [`MissionWrap`], [`MissionSearch`].
+//!
+//! Frame: every point in the DEM frame (x across, y down the rows, metres).
+//!
+//! May touch: [`crate::model`] (plans, waypoints, failures), [`super::params`], serde.
+
+use serde::{Deserialize, Serialize};
+
+use super::params::MissionParams;
+use crate::model::{Failure, Plan, Waypoint};
+use crate::planner::ReplanMode;
+
+/// One leg: from the tether laid so far to the next target.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionLeg {
+    /// The target reached (index into the targets given).
+    pub target: usize,
+    /// Continue the laid tether's class (the first leg: from the anchor) or retreat along it.
+    pub mode: ReplanMode,
+    /// Index into the tether laid before the leg where its descent starts.
+    pub retreat_index: usize,
+    /// Where a retreat goes back to (`None` on continue).
+    pub retreat_to: Option<[f64; 2]>,
+    /// The retreat driven (the laid path backwards), empty on continue.
+    pub retreat_path: Vec<[f64; 2]>,
+    /// Its length, metres.
+    pub retreat_length_m: f64,
+    /// On a retreat: why the continuing sleeves failed, best first.
+    pub continue_failures: Vec<Failure>,
+    /// The leg's length (retreat and descent), metres.
+    pub length_m: f64,
+    /// The plan of the tether's class at the target: its `descent` is the leg's descent (from
+    /// where the leg starts), its `ascent` the way back to the anchor from this target.
+    pub plan: Plan,
+    /// The tether laid when the rover is at the target (the path driven from the anchor).
+    pub laid_tether: Vec<[f64; 2]>,
+}
+
+/// What the rover meets at one target.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TargetReport {
+    /// Index into the targets given.
+    pub target: usize,
+    /// Its position, DEM frame.
+    pub point: [f64; 2],
+    /// Visit number, 1 first.
+    pub visit: usize,
+    /// Predicted tension at the rover on arrival, newtons (`None`: no static equilibrium).
+    pub arrival_tension_n: Option<f64>,
+    /// Predicted tension at the anchor a₀ on arrival (capstan at the wraps), newtons.
+    pub arrival_anchor_tension_n: Option<f64>,
+    /// The tether angle at the target in its slope plane, degrees.
+    pub tether_angle_deg: f64,
+    /// The controllable limit toward that side there, degrees.
+    pub theta_max_deg: f64,
+    /// `theta_max_deg − |tether_angle_deg|`, degrees (≥ 0 on a plan).
+    pub margin_deg: f64,
+    /// Taut tether paid out at the target, metres (3-D).
+    pub tether_length_m: f64,
+    /// The tether's length, metres.
+    pub tether_limit_m: f64,
+    /// Intermediate anchors the tether holds at the target.
+    pub wraps: usize,
+    /// Distance driven from the anchor when the rover arrives, metres.
+    pub arrival_distance_m: f64,
+    /// Time from the start when the rover arrives (driving and the dwells before), seconds.
+    pub arrival_s: f64,
+}
+
+/// Why a target is not on the tour.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum UnvisitedReason {
+    /// The point is not on ground the rover can stand on, or not in the anchor's region.
+    Point {
+        /// What the planner said.
+        message: String,
+    },
+    /// No sleeve from the anchor admits it even alone: each sleeve's failure, best first
+    /// (empty when the search's filters left none: see `message`).
+    NotAlone {
+        /// The sleeves' failures.
+        failures: Vec<Failure>,
+        /// A sentence.
+        message: String,
+    },
+    /// Reachable alone, but no leg reaches it from the tether laid through the targets
+    /// visited before it (continue, and retreat where allowed, both fail).
+    NotAfter {
+        /// The targets visited before, in order (indices into the targets given).
+        after: Vec<usize>,
+        /// The failures of the last legs tried to it, best first.
+        failures: Vec<Failure>,
+    },
+}
+
+impl UnvisitedReason {
+    /// A sentence.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Point { message } => message.clone(),
+            Self::NotAlone { failures, message } => match failures.first() {
+                Some(f) => format!("no plan even alone: {}", f.describe()),
+                None => format!("no plan even alone: {message}"),
+            },
+            Self::NotAfter { after, failures } => format!(
+                "reachable alone, not after targets {after:?}: {}",
+                failures
+                    .first()
+                    .map_or_else(|| "no leg found".into(), Failure::describe)
+            ),
+        }
+    }
+}
+
+/// A target not visited.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unvisited {
+    /// Index into the targets given.
+    pub target: usize,
+    /// Its position.
+    pub point: [f64; 2],
+    /// Why.
+    pub reason: UnvisitedReason,
+    /// The reason as a sentence.
+    pub message: String,
+}
+
+/// An obstacle corner the tether wraps somewhere on the tour.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionWrap {
+    /// The corner, DEM frame.
+    pub point: [f64; 2],
+    /// Its obstacle, when known.
+    pub obstacle_id: Option<u32>,
+    /// The legs (indices into `legs`) whose tether at the target holds it.
+    pub legs: Vec<usize>,
+    /// The largest turning there, degrees.
+    pub max_wrap_deg: f64,
+}
+
+/// The tour's figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionTotals {
+    /// Targets visited.
+    pub visited: usize,
+    /// Length driven: retreats, descents, the ascent home, metres.
+    pub length_m: f64,
+    /// Driving time at the rover's speed, seconds.
+    pub drive_s: f64,
+    /// Dwell at the targets, seconds.
+    pub dwell_s: f64,
+    /// `drive_s + dwell_s`.
+    pub time_s: f64,
+    /// The cost minimised (metres or seconds, by the parameters).
+    pub cost: f64,
+    /// Peak predicted tension at the rover over every descent and the ascent home, newtons.
+    pub peak_tension_n: f64,
+    /// Peak predicted tension at the anchor a₀ (capstan), newtons.
+    pub peak_anchor_tension_n: f64,
+    /// Longest taut tether on the tour, metres (3-D).
+    pub max_tether_length_m: f64,
+    /// Every wrap.
+    pub wraps: Vec<MissionWrap>,
+}
+
+/// How the order was found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MissionSearch {
+    /// `"exact"`, `"heuristic"` or `"given"`.
+    pub method: String,
+    /// Tether states (targets visited, last target, class) kept.
+    pub states: usize,
+    /// Legs planned (each a continue and, where allowed, a retreat search).
+    pub legs_planned: usize,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// A mission: one descent from the anchor visiting targets and back.
+#[derive(Debug, Clone, Serialize)]
+pub struct Mission {
+    /// The anchor a₀, DEM frame.
+    pub anchor: [f64; 2],
+    /// The targets given.
+    pub targets: Vec<[f64; 2]>,
+    /// Visit order (indices into `targets`).
+    pub order: Vec<usize>,
+    /// The legs, in visit order.
+    pub legs: Vec<MissionLeg>,
+    /// Per visited target, in visit order.
+    pub visits: Vec<TargetReport>,
+    /// The targets not visited, with their reasons.
+    pub unvisited: Vec<Unvisited>,
+    /// The ascent home from the last target (the last leg's plan's ascent).
+    pub ascent: Vec<Waypoint>,
+    /// Its length, metres.
+    pub ascent_length_m: f64,
+    /// The tour's figures.
+    pub totals: MissionTotals,
+    /// How the order was found.
+    pub search: MissionSearch,
+    /// The parameters.
+    pub params: MissionParams,
+    /// The tether's length, metres.
+    pub tether_length_m: f64,
+}

@@ -1,0 +1,312 @@
+//! Missions (`Planner::mission`): several targets on one rappel, on planes at 20° with boxes.
+//!
+//! Independent truths: targets in a line straight below the anchor are visited by depth and
+//! the tour is the column down and back (the rows between the anchor and the deepest target,
+//! twice); a brute force over every order and every leg choice (continue or retreat, each
+//! planned by `Planner::leg_options`) finds no cheaper tour than the optimiser; every tour
+//! passes `check_mission` (the laid tether rebuilt from the legs, its class against the plan's
+//! sleeve, the grids and the walks back recomputed); the one-target mission is
+//! `Planner::plan`'s plan; a target beside a wide block is reachable alone but not in the
+//! other side's tether class (the wrap's angle is beyond any controllable limit).
+
+use axel_plan::mission::{LegOption, MissionRegion, TetherState, UnvisitedReason};
+use axel_plan::{
+    MissionCost, MissionOrder, MissionParams, PlanParams, Planner, ReplanMode, check_mission,
+};
+use axel_terrain::Dem;
+
+type Pt = [f64; 2];
+
+const SLOPE_DEG: f64 = 20.0;
+
+/// A plane at 20° falling with y, 1 m cells, `w` × `h`, with 2 m boxes [x0, x1, y0, y1].
+fn dem(w: usize, h: usize, boxes: &[[f64; 4]]) -> Dem {
+    let t = SLOPE_DEG.to_radians().tan();
+    let boxes = boxes.to_vec();
+    Dem::from_fn(w, h, 1.0, 1.0, move |x, y| {
+        let bump = boxes
+            .iter()
+            .any(|b| (b[0]..=b[1]).contains(&x) && (b[2]..=b[3]).contains(&y));
+        -y * t + if bump { 2.0 } else { 0.0 }
+    })
+    .unwrap()
+}
+
+fn assert_checks(planner: &Planner, m: &axel_plan::Mission) {
+    let c = check_mission(planner, m).unwrap();
+    assert!(c.problems.is_empty(), "re-check: {:?}", c.problems);
+    assert_eq!(c.legs_checked, m.legs.len());
+    assert_eq!(c.walks_recomputed, m.legs.len());
+}
+
+#[test]
+fn targets_in_a_line_below_the_anchor_go_by_depth() {
+    let planner = Planner::new(&dem(120, 260, &[]), PlanParams::default()).unwrap();
+    let anchor = [60.0, 10.0];
+    let targets = [[60.0, 150.0], [60.0, 230.0], [60.0, 70.0]];
+    let m = planner
+        .mission(anchor, &targets, &MissionParams::default())
+        .unwrap();
+    assert!(m.unvisited.is_empty(), "{:?}", m.unvisited);
+    assert_eq!(m.order, vec![2, 0, 1], "by depth");
+    assert_eq!(m.search.method, "exact");
+    // Straight down the column and back: 220 m each way (the points are cell centres, the
+    // grid path runs along the column).
+    assert!(
+        (m.totals.length_m - 440.0).abs() < 1e-6,
+        "length {}",
+        m.totals.length_m
+    );
+    assert!(m.legs.iter().all(|l| l.mode == ReplanMode::Continue));
+    // Tether paid out at each target: the slope distance from the anchor (no wraps); the
+    // reachable-set grid stores lengths as f32 (relative 2^-24: 1.4e-5 m at 234 m).
+    let cos = SLOPE_DEG.to_radians().cos();
+    for v in &m.visits {
+        let want = (v.point[1] - anchor[1]) / cos;
+        assert!((v.tether_length_m - want).abs() < 1e-4, "{v:?}");
+        assert_eq!(v.wraps, 0);
+        assert!(v.margin_deg >= 0.0);
+    }
+    // Time: the length at the speed plus the dwells.
+    let p = MissionParams::default();
+    assert!((m.totals.time_s - (440.0 / p.speed_m_s + 3.0 * p.dwell_s)).abs() < 1e-6);
+    assert_checks(&planner, &m);
+    // Every order going down then up (the deepest target between) drives the same column
+    // down and back, the same 440 m (by depth wins the tie: its targets are reached sooner);
+    // an order going down again after going up is longer by the stretch driven twice more.
+    let depth = |i: usize| targets[i][1];
+    for order in [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 1, 0]] {
+        let t: Vec<Pt> = order.iter().map(|&i| targets[i]).collect();
+        let given = planner
+            .mission(
+                anchor,
+                &t,
+                &MissionParams {
+                    order: MissionOrder::Given,
+                    ..MissionParams::default()
+                },
+            )
+            .unwrap();
+        assert_eq!(given.totals.visited, 3);
+        let deepest = order.iter().position(|&i| i == 1).unwrap();
+        let down_then_up = order[..=deepest]
+            .windows(2)
+            .all(|w| depth(w[0]) < depth(w[1]))
+            && order[deepest..]
+                .windows(2)
+                .all(|w| depth(w[0]) > depth(w[1]));
+        // Down again after going up: 2 × (the rise from the shallower target back up, to
+        // the deeper one it then goes to) more.
+        let extra = if down_then_up {
+            0.0
+        } else {
+            let d: Vec<f64> = std::iter::once(anchor[1])
+                .chain(order.iter().map(|&i| depth(i)))
+                .chain(std::iter::once(anchor[1]))
+                .collect();
+            d.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>() - 440.0
+        };
+        assert!(
+            (given.totals.length_m - (m.totals.length_m + extra)).abs() < 1e-6,
+            "order {order:?}: {} vs {} + {extra}",
+            given.totals.length_m,
+            m.totals.length_m
+        );
+        if !down_then_up {
+            assert!(extra > 100.0, "order {order:?}");
+        }
+        assert_checks(&planner, &given);
+    }
+}
+
+#[test]
+fn the_one_target_mission_is_the_plan() {
+    let planner = Planner::new(
+        &dem(200, 300, &[[80.0, 120.0, 140.0, 160.0]]),
+        PlanParams::default(),
+    )
+    .unwrap();
+    let (anchor, goal) = ([100.0, 10.0], [100.0, 290.0]);
+    let plan = planner.plan(anchor, goal).unwrap();
+    let m = planner
+        .mission(anchor, &[goal], &MissionParams::default())
+        .unwrap();
+    assert_eq!(m.legs.len(), 1);
+    let leg = &m.legs[0].plan;
+    assert_eq!(leg.descent, plan.descent);
+    assert_eq!(leg.ascent, plan.ascent);
+    assert_eq!(leg.max_tension_n, plan.max_tension_n);
+    assert_eq!(leg.max_anchor_tension_n, plan.max_anchor_tension_n);
+    assert_eq!(leg.sleeve_triangles, plan.sleeve_triangles);
+    assert_eq!(
+        m.totals.length_m,
+        plan.descent_length_m + plan.ascent_length_m
+    );
+    assert_checks(&planner, &m);
+}
+
+/// The wide block of the snag cases: x 40–160, y 140–160.
+const WIDE: [f64; 4] = [40.0, 160.0, 140.0, 160.0];
+const LEFT: Pt = [20.0, 185.0];
+const RIGHT: Pt = [180.0, 185.0];
+
+#[test]
+fn a_target_reachable_alone_but_not_in_the_other_sides_class() {
+    let planner = Planner::new(&dem(200, 240, &[WIDE]), PlanParams::default()).unwrap();
+    let anchor = [100.0, 10.0];
+    // Each alone: a plan.
+    for g in [LEFT, RIGHT] {
+        planner.plan(anchor, g).expect("reachable alone");
+    }
+    // Left, then right, continuing only: the tether round the block's lower left corner
+    // reaches the right target almost horizontally — not controllable.
+    let no_retreat = MissionParams {
+        order: MissionOrder::Given,
+        allow_retreat: false,
+        ..MissionParams::default()
+    };
+    let m = planner
+        .mission(anchor, &[LEFT, RIGHT], &no_retreat)
+        .unwrap();
+    assert_eq!(m.order, vec![0]);
+    assert_eq!(m.unvisited.len(), 1);
+    let u = &m.unvisited[0];
+    assert_eq!(u.target, 1);
+    match &u.reason {
+        UnvisitedReason::NotAfter { after, failures } => {
+            assert_eq!(after, &vec![0]);
+            assert!(
+                failures.iter().any(|f| matches!(
+                    f,
+                    axel_plan::Failure::GoalNotControllable { .. }
+                        | axel_plan::Failure::Impassable { .. }
+                )),
+                "{failures:?}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_checks(&planner, &m);
+    // With retreat: the second leg goes back above the block and says why.
+    let given = MissionParams {
+        order: MissionOrder::Given,
+        ..MissionParams::default()
+    };
+    let m = planner.mission(anchor, &[LEFT, RIGHT], &given).unwrap();
+    assert_eq!(m.order, vec![0, 1]);
+    let second = &m.legs[1];
+    assert_eq!(second.mode, ReplanMode::Retreat);
+    assert!(!second.continue_failures.is_empty());
+    let back_to = second.retreat_to.unwrap();
+    assert!(
+        back_to[1] < WIDE[2],
+        "retreats above the block: {back_to:?}"
+    );
+    // The tether at the right target passes right of the block: no wrap on its left side.
+    for a in &second.plan.intermediate_anchors {
+        assert!(a.point[0] > 100.0, "wrapped on the wrong side: {a:?}");
+    }
+    assert_checks(&planner, &m);
+}
+
+/// The cheapest complete tour by brute force: every order, every leg choice.
+fn brute(
+    planner: &Planner,
+    region: &MissionRegion,
+    targets: &[Pt],
+    state: &TetherState,
+    left: &[usize],
+    so_far: f64,
+    last: Option<&LegOption>,
+) -> f64 {
+    if left.is_empty() {
+        return so_far + last.map_or(0.0, |l| l.plan.ascent_length_m);
+    }
+    let mut best = f64::INFINITY;
+    for (i, &j) in left.iter().enumerate() {
+        let opts = planner
+            .leg_options(region, state, targets[j], true)
+            .unwrap();
+        let mut rest = left.to_vec();
+        rest.remove(i);
+        for o in &opts.options {
+            let c = brute(
+                planner,
+                region,
+                targets,
+                &o.after,
+                &rest,
+                so_far + o.length_m(),
+                Some(o),
+            );
+            best = best.min(c);
+        }
+    }
+    best
+}
+
+#[test]
+fn the_optimiser_equals_the_brute_force() {
+    let boxes = [[30.0, 60.0, 60.0, 72.0], [90.0, 120.0, 110.0, 122.0]];
+    let planner = Planner::new(&dem(150, 200, &boxes), PlanParams::default()).unwrap();
+    let anchor = [75.0, 8.0];
+    let targets = [
+        [40.0, 100.0],
+        [110.0, 90.0],
+        [75.0, 150.0],
+        [20.0, 180.0],
+        [130.0, 170.0],
+    ];
+    let region = planner.mission_region(anchor, &targets).unwrap();
+    let m = planner
+        .mission(
+            anchor,
+            &targets,
+            &MissionParams {
+                cost: MissionCost::Length,
+                ..MissionParams::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(m.totals.visited, targets.len(), "{:?}", m.unvisited);
+    let all: Vec<usize> = (0..targets.len()).collect();
+    let b = brute(
+        &planner,
+        &region,
+        &targets,
+        &TetherState::at_anchor(anchor),
+        &all,
+        0.0,
+        None,
+    );
+    assert!(
+        (m.totals.length_m - b).abs() < 1e-9,
+        "optimiser {} vs brute force {b}",
+        m.totals.length_m
+    );
+    assert_checks(&planner, &m);
+}
+
+#[test]
+fn bad_input_is_an_error_naming_it() {
+    let planner = Planner::new(&dem(60, 80, &[]), PlanParams::default()).unwrap();
+    let e = planner
+        .mission([30.0, 5.0], &[], &MissionParams::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("targets"), "{e}");
+    let e = planner
+        .mission([30.0, 5.0], &[[30.0, 500.0]], &MissionParams::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("target"), "{e}");
+    let e = planner
+        .mission(
+            [30.0, 5.0],
+            &[[30.0, 50.0]],
+            &MissionParams {
+                speed_m_s: 0.0,
+                ..MissionParams::default()
+            },
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("speed_m_s"), "{e}");
+}
