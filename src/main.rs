@@ -20,6 +20,9 @@ fn main() -> ExitCode {
             // A valid question with the answer "no feasible plan" is not a failure to run.
             if err.downcast_ref::<commands::NoPlan>().is_some() {
                 ExitCode::from(3)
+            } else if err.downcast_ref::<commands::SomeTargets>().is_some() {
+                // A mission that visits some of its targets, the others explained.
+                ExitCode::from(4)
             } else {
                 ExitCode::FAILURE
             }

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod detect;
 mod hw;
 mod main_job;
+mod mission;
 mod output;
 mod plan;
 mod replan;
@@ -17,6 +18,7 @@ mod sleeves;
 mod tension;
 mod terrain;
 
+pub use mission::SomeTargets;
 use output::Output;
 pub use plan::NoPlan;
 
@@ -59,6 +61,9 @@ pub enum Command {
     /// Replan on the way down: the rover at --at on a plan's descent has seen new obstacles;
     /// continue in the laid tether's class or retreat along it (exit code 3 when neither).
     Replan(replan::ReplanArgs),
+    /// One rappel visiting several targets and back, the tether's state in the search; exit
+    /// code 4 when only some targets can be visited, 3 when none.
+    Mission(mission::MissionArgs),
 }
 
 /// Runs the parsed command line.
@@ -78,6 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(Command::Hw(hw)) => hw::run(&hw, &out),
         Some(Command::Plan(plan)) => in_pool(|| plan::run(&plan, &out)),
         Some(Command::Replan(replan)) => in_pool(|| replan::run(&replan, &out)),
+        Some(Command::Mission(mission)) => in_pool(|| mission::run(&mission, &out)),
     }
 }
 

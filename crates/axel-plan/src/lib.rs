@@ -43,8 +43,9 @@ pub use axel_geom::{
 };
 pub use error::{FieldValue, PlanError, Result};
 pub use io::{
-    GeoJsonObstacle, PlanScene, geojson, obstacles_from_geojson, plan_geojson, plan_png,
-    plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png, write_png,
+    GeoJsonObstacle, PlanScene, geojson, mission_geojson, mission_png, obstacles_from_geojson,
+    plan_geojson, plan_png, plan_scene, png_bytes, scene_png, sleeve_mesh, write_plan_png,
+    write_png,
 };
 pub use mission::{
     Campaign, CampaignParams, Mission, MissionCheck, MissionCost, MissionOrder, MissionParams,

@@ -6,6 +6,8 @@
 //! png, font8x8, serde_json, the files named by the caller.
 
 mod canvas;
+mod mission_geojson;
+mod mission_png;
 mod output;
 mod plan_files;
 mod plan_geojson;
@@ -13,6 +15,8 @@ mod plan_json;
 mod plan_png;
 mod replan_geojson;
 
+pub use mission_geojson::mission_geojson;
+pub use mission_png::mission_png;
 pub use output::{geojson, png_bytes, sleeve_mesh, write_png};
 pub use plan_files::{plan_png, plan_scene, write_plan_png};
 pub use plan_geojson::plan_geojson;

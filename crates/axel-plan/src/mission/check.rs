@@ -6,8 +6,8 @@
 //! that sleeve and every waypoint of the leg's descent (and of the ascent home) required in a
 //! usable cell (free, controllable toward its most immediate anchor, the taut tether within
 //! the tether's length), the passability walk from each target back to a₀ recomputed
-//! (Definition 4.7: reversible from every target; from the last, the ascent home), the ascent's
-//! anchors never re-wound on the way up, and the totals re-summed.
+//! (Definition 4.7: reversible from every target; from the last, the ascent home inside the
+//! anchor reachable sets that walk finds), and the totals re-summed.
 //!
 //! Entry points: [`check_mission`] → [`MissionCheck`] (its `problems`, empty when the tour
 //! holds).
@@ -190,35 +190,38 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
             }
         };
         check_wps(&leg.plan.descent, "descent", &mut out);
-        // Reversible from this target: the walk back to a0, recomputed.
+        // Reversible from this target: the walk back to a0, recomputed; from the last target
+        // the ascent home must stay in the anchor reachable sets that walk found.
         let idx = |p: Pt| terrain.cell_of(p).and_then(|(c, r)| grid.index(c, r));
+        let last = k + 1 == mission.legs.len();
         match (idx(target), idx(mission.anchor)) {
             (Some(g), Some(a)) => {
                 out.walks_recomputed += 1;
-                if let Err(f) = walk(&grid, limits, g, a, limit_m) {
-                    out.problems.push(format!(
+                match walk(&grid, limits, g, a, limit_m) {
+                    Err(f) => out.problems.push(format!(
                         "leg {k}: not reversible from target {}: {}",
                         leg.target,
                         f.describe()
-                    ));
+                    )),
+                    Ok(w) if last => {
+                        let sets = w.union_mask(&grid);
+                        check_wps(&mission.ascent, "ascent", &mut out);
+                        for (i, wp) in mission.ascent.iter().enumerate() {
+                            if idx(wp.point).is_none_or(|j| !sets[j]) {
+                                out.problems.push(format!(
+                                    "the ascent's waypoint {i} is outside the walk's anchor reachable sets"
+                                ));
+                            }
+                        }
+                    }
+                    Ok(_) => {}
                 }
             }
             _ => out.problems.push(format!(
                 "leg {k}: the target or the anchor is outside its sleeve"
             )),
         }
-        if k + 1 == mission.legs.len() {
-            check_wps(&mission.ascent, "ascent", &mut out);
-            // The ascent unwinds: its anchor index never grows again, and ends at a0.
-            let idxs: Vec<usize> = mission
-                .ascent
-                .iter()
-                .filter_map(|w| w.anchor_index)
-                .collect();
-            if idxs.windows(2).any(|w| w[1] > w[0]) {
-                out.problems
-                    .push("the ascent winds an anchor again on the way up".into());
-            }
+        if last {
             if mission
                 .ascent
                 .last()

@@ -1,0 +1,417 @@
+//! `axel mission`: one rappel from `--anchor` visiting the targets of `--goals` (or
+//! `--goals-map`) and back (axel-plan's `Planner::mission`): the order chosen (`--order best`,
+//! exact up to 8 targets) or given, each leg continuing the laid tether or retreating along it;
+//! every tour re-checked (`check_mission`) before it is written to `--out DIR` as
+//! `mission.json`, `mission.geojson` (map coordinates, each leg a feature) and `mission.png`.
+//!
+//! Exit codes: 0 every target visited, 4 some (the rest explained), 3 none, 1 an error, 2 bad
+//! arguments. The planning options are `axel plan`'s (`--goal`/`--goal-map` are not read).
+//!
+//! Entry points: [`MissionArgs`], [`run`], [`SomeTargets`] (the error that maps to exit code 4).
+//! May touch: axel-plan's `Planner`, missions and their outputs, the DEM loading of `axel
+//! plan`, the files named.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use axel_plan::{Mission, MissionCost, MissionOrder, MissionParams, Planner, check_mission};
+use axel_terrain::Dem;
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use super::output::Output;
+use super::parse_point;
+use super::plan::{NoPlan, PlanArgs};
+
+/// Some targets visited, not all: the reasons were printed; `axel` exits with code 4.
+#[derive(Debug)]
+pub struct SomeTargets(pub String);
+
+impl std::fmt::Display for SomeTargets {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SomeTargets {}
+
+/// The targets on the command line: points "X,Y;X,Y;…" or a GeoJSON file of Point /
+/// MultiPoint features (always in the DEM's map coordinates).
+#[derive(Debug, Clone)]
+pub enum GoalsArg {
+    /// Points as given.
+    Points(Vec<[f64; 2]>),
+    /// A GeoJSON file.
+    File(PathBuf),
+}
+
+/// Parses `--goals`: a `.geojson`/`.json` path, or "X,Y;X,Y;…".
+fn parse_goals(s: &str) -> Result<GoalsArg, String> {
+    let lower = s.to_ascii_lowercase();
+    if lower.ends_with(".geojson") || lower.ends_with(".json") {
+        return Ok(GoalsArg::File(PathBuf::from(s)));
+    }
+    let pts = s
+        .split(';')
+        .filter(|p| !p.trim().is_empty())
+        .map(parse_point)
+        .collect::<Result<Vec<_>, _>>()?;
+    if pts.is_empty() {
+        return Err(format!(
+            "no target in {s:?}: expected X,Y;X,Y;… or a .geojson file"
+        ));
+    }
+    Ok(GoalsArg::Points(pts))
+}
+
+/// The order on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OrderArg {
+    /// The cheapest order (exact up to --max-exact targets, greedy beyond).
+    Best,
+    /// The order given.
+    Given,
+}
+
+/// The cost on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MissionCostArg {
+    /// Length driven.
+    Length,
+    /// Time: driving at --speed-m-s plus --dwell-s per target.
+    Time,
+}
+
+/// Options of `axel mission`.
+#[derive(Debug, Args)]
+pub struct MissionArgs {
+    /// The targets: "X,Y;X,Y;…" in the DEM frame (as --anchor), or a GeoJSON file of Point /
+    /// MultiPoint features in the DEM's map coordinates.
+    #[arg(long, value_parser = parse_goals, allow_hyphen_values = true, required_unless_present = "goals_map", conflicts_with = "goals_map")]
+    pub goals: Option<GoalsArg>,
+    /// The targets in the DEM's map coordinates, "E,N;E,N;…" (or a GeoJSON file).
+    #[arg(long, value_parser = parse_goals, allow_hyphen_values = true)]
+    pub goals_map: Option<GoalsArg>,
+    /// How the visiting order is chosen.
+    #[arg(long, value_enum, default_value_t = OrderArg::Best)]
+    pub order: OrderArg,
+    /// What the order minimises (both are reported).
+    #[arg(long = "mission-cost", value_enum, default_value_t = MissionCostArg::Length)]
+    pub mission_cost: MissionCostArg,
+    /// Time spent at each target, seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub dwell_s: f64,
+    /// The rover's driving speed, m/s.
+    #[arg(long, default_value_t = 0.1)]
+    pub speed_m_s: f64,
+    /// Every leg continues the laid tether (no retreat along it).
+    #[arg(long)]
+    pub no_retreat: bool,
+    /// Up to this many targets the order is exact (at most 16).
+    #[arg(long, default_value_t = 8)]
+    pub max_exact: usize,
+    /// Pixels of mission.png's longer side.
+    #[arg(long, default_value_t = 1600)]
+    pub png_px: usize,
+    /// The terrain and planning options (those of `axel plan`; --goal is not read).
+    #[command(flatten)]
+    pub planning: PlanArgs,
+}
+
+impl MissionArgs {
+    /// The mission's parameters.
+    fn params(&self) -> MissionParams {
+        MissionParams {
+            order: match self.order {
+                OrderArg::Best => MissionOrder::Best,
+                OrderArg::Given => MissionOrder::Given,
+            },
+            cost: match self.mission_cost {
+                MissionCostArg::Length => MissionCost::Length,
+                MissionCostArg::Time => MissionCost::Time,
+            },
+            speed_m_s: self.speed_m_s,
+            dwell_s: self.dwell_s,
+            allow_retreat: !self.no_retreat,
+            max_exact: self.max_exact,
+        }
+    }
+
+    /// The targets in the DEM frame of `dem`.
+    fn targets(&self, dem: &Dem) -> anyhow::Result<Vec<[f64; 2]>> {
+        let (arg, map) = match (&self.goals, &self.goals_map) {
+            (Some(g), _) => (g, false),
+            (None, Some(g)) => (g, true),
+            (None, None) => anyhow::bail!("--goals or --goals-map is required"),
+        };
+        let to_dem = |m: [f64; 2], what: &str| {
+            dem.map_to_dem(m)
+                .with_context(|| format!("converting {what} {},{} to the DEM frame", m[0], m[1]))
+        };
+        match arg {
+            GoalsArg::Points(p) if !map => Ok(p.clone()),
+            GoalsArg::Points(p) => p.iter().map(|&m| to_dem(m, "--goals-map")).collect(),
+            GoalsArg::File(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading the targets {}", path.display()))?;
+                let pts = geojson_points(&text)
+                    .with_context(|| format!("reading the targets {}", path.display()))?;
+                pts.into_iter().map(|m| to_dem(m, "a target")).collect()
+            }
+        }
+    }
+}
+
+/// The Point and MultiPoint positions of a GeoJSON text (a FeatureCollection, a Feature or a
+/// bare geometry), in file order.
+fn geojson_points(text: &str) -> anyhow::Result<Vec<[f64; 2]>> {
+    let v: serde_json::Value = serde_json::from_str(text).context("not JSON")?;
+    fn pos(p: &serde_json::Value) -> anyhow::Result<[f64; 2]> {
+        let a = p.as_array().context("a position is not an array")?;
+        let x = a.first().and_then(|x| x.as_f64());
+        let y = a.get(1).and_then(|y| y.as_f64());
+        match (x, y) {
+            (Some(x), Some(y)) if x.is_finite() && y.is_finite() => Ok([x, y]),
+            _ => anyhow::bail!("a position is not two finite numbers: {p}"),
+        }
+    }
+    fn geometry(g: &serde_json::Value, out: &mut Vec<[f64; 2]>) -> anyhow::Result<()> {
+        match g.get("type").and_then(|t| t.as_str()) {
+            Some("Point") => out.push(pos(&g["coordinates"])?),
+            Some("MultiPoint") => {
+                for p in g["coordinates"]
+                    .as_array()
+                    .context("MultiPoint coordinates")?
+                {
+                    out.push(pos(p)?);
+                }
+            }
+            Some(other) => {
+                anyhow::bail!("a {other} geometry is not a target (Point or MultiPoint)")
+            }
+            None => anyhow::bail!("a geometry without a type"),
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    match v.get("type").and_then(|t| t.as_str()) {
+        Some("FeatureCollection") => {
+            for f in v["features"]
+                .as_array()
+                .context("features is not an array")?
+            {
+                geometry(&f["geometry"], &mut out)?;
+            }
+        }
+        Some("Feature") => geometry(&v["geometry"], &mut out)?,
+        _ => geometry(&v, &mut out)?,
+    }
+    if out.is_empty() {
+        anyhow::bail!("no Point or MultiPoint target in it");
+    }
+    Ok(out)
+}
+
+/// What mission.json holds: the mission and its re-check.
+#[derive(Serialize)]
+struct MissionFile<'a> {
+    source: &'a str,
+    #[serde(flatten)]
+    mission: &'a Mission,
+    check: &'a axel_plan::MissionCheck,
+}
+
+/// What `axel mission --json` prints.
+#[derive(Serialize)]
+struct MissionReport<'a> {
+    source: &'a str,
+    anchor: [f64; 2],
+    targets: &'a [[f64; 2]],
+    visited: usize,
+    order: &'a [usize],
+    totals: &'a axel_plan::mission::MissionTotals,
+    visits: &'a [axel_plan::mission::TargetReport],
+    unvisited: &'a [axel_plan::mission::Unvisited],
+    legs: Vec<serde_json::Value>,
+    search: &'a axel_plan::mission::MissionSearch,
+    check_problems: &'a [String],
+    files: Vec<String>,
+    seconds: f64,
+}
+
+/// Runs `axel mission`.
+pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let p = &args.planning;
+    if p.endpoints.goal_map.is_some() {
+        anyhow::bail!(
+            "--goal-map does not apply to axel mission: give the targets with --goals-map"
+        );
+    }
+    let params = p.params()?;
+    params.validate().context("checking the plan parameters")?;
+    let mission_params = args.params();
+    mission_params
+        .validate()
+        .context("checking the mission parameters")?;
+    let (dem, source) = p.source.load(out)?;
+    let (anchor, _) = p.endpoints.resolve(&dem)?;
+    let targets = args.targets(&dem)?;
+    let progress = out.spinner("terrain planes and obstacle detection");
+    let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
+    drop(progress);
+    let spinner = out.spinner("planning the mission");
+    let mission = planner
+        .mission(anchor, &targets, &mission_params)
+        .context("planning the mission")?;
+    let check = check_mission(&planner, &mission).context("re-checking the mission")?;
+    drop(spinner);
+    if !check.problems.is_empty() {
+        anyhow::bail!(
+            "the mission failed its re-check (a bug, please report): {}",
+            check.problems.join("; ")
+        );
+    }
+    std::fs::create_dir_all(&p.out)
+        .with_context(|| format!("creating the output directory {}", p.out.display()))?;
+    let json_path = p.out.join("mission.json");
+    let text = serde_json::to_string(&MissionFile {
+        source: &source,
+        mission: &mission,
+        check: &check,
+    })
+    .context("serialising the mission")?;
+    std::fs::write(&json_path, text).with_context(|| format!("writing {}", json_path.display()))?;
+    let gj_path = p.out.join("mission.geojson");
+    let gj =
+        axel_plan::mission_geojson(&mission, planner.map_frame()).context("mission GeoJSON")?;
+    std::fs::write(&gj_path, gj.to_string())
+        .with_context(|| format!("writing {}", gj_path.display()))?;
+    let png_path = p.out.join("mission.png");
+    let png = axel_plan::mission_png(&planner, &mission, args.png_px).context("mission.png")?;
+    std::fs::write(&png_path, png).with_context(|| format!("writing {}", png_path.display()))?;
+    let files = vec![
+        json_path.display().to_string(),
+        gj_path.display().to_string(),
+        png_path.display().to_string(),
+    ];
+    let legs = mission
+        .legs
+        .iter()
+        .map(|l| {
+            serde_json::json!({
+                "target": l.target, "mode": l.mode.as_str(), "length_m": l.length_m,
+                "retreat_to": l.retreat_to, "retreat_length_m": l.retreat_length_m,
+                "descent_length_m": l.plan.descent_length_m,
+                "intermediate_anchors": l.plan.intermediate_anchors.len(),
+                "why_retreat": l.continue_failures.first().map(|f| f.describe()),
+            })
+        })
+        .collect();
+    let report = MissionReport {
+        source: &source,
+        anchor,
+        targets: &targets,
+        visited: mission.totals.visited,
+        order: &mission.order,
+        totals: &mission.totals,
+        visits: &mission.visits,
+        unvisited: &mission.unvisited,
+        legs,
+        search: &mission.search,
+        check_problems: &check.problems,
+        files,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    out.emit(&report, || human(&mission, &report))?;
+    let n = mission.targets.len();
+    match mission.totals.visited {
+        0 => Err(NoPlan(format!("no target of {n} can be visited on this rappel")).into()),
+        v if v < n => Err(SomeTargets(format!(
+            "{v} of {n} targets visited; the others: {}",
+            mission
+                .unvisited
+                .iter()
+                .map(|u| format!("target {}: {}", u.target, u.message))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ))
+        .into()),
+        _ => Ok(()),
+    }
+}
+
+/// The human summary of a mission.
+fn human(m: &Mission, r: &MissionReport<'_>) -> String {
+    let mut s = String::new();
+    let t = &m.totals;
+    let _ = writeln!(
+        s,
+        "mission from ({:.1}, {:.1}) on {}: {} of {} targets, order {:?} ({})",
+        m.anchor[0],
+        m.anchor[1],
+        r.source,
+        t.visited,
+        m.targets.len(),
+        m.order,
+        m.search.method
+    );
+    for (l, v) in m.legs.iter().zip(&m.visits) {
+        let _ = writeln!(
+            s,
+            "  {}. target {} ({:.1}, {:.1}): {} {:.1} m{}, tension {} N, margin {:.1} deg, tether {:.1} m, {} wrap(s)",
+            v.visit,
+            v.target,
+            v.point[0],
+            v.point[1],
+            l.mode.as_str(),
+            l.length_m,
+            if l.retreat_length_m > 0.0 {
+                format!(
+                    " (retreat {:.1} m: {})",
+                    l.retreat_length_m,
+                    l.continue_failures
+                        .first()
+                        .map_or_else(|| "a cheaper corridor".into(), |f| f.describe())
+                )
+            } else {
+                String::new()
+            },
+            v.arrival_tension_n
+                .map_or_else(|| "-".into(), |x| format!("{x:.1}")),
+            v.margin_deg,
+            v.tether_length_m,
+            v.wraps
+        );
+    }
+    for u in &m.unvisited {
+        let _ = writeln!(
+            s,
+            "  not visited: target {} ({:.1}, {:.1}): {}",
+            u.target, u.point[0], u.point[1], u.message
+        );
+    }
+    let _ = writeln!(
+        s,
+        "tour: {:.1} m ({:.1} m ascent home), {:.2} h ({:.2} h driving, {:.2} h dwelling), peak tension {:.1} N at the rover, {:.1} N at the anchor, {} wrap(s)",
+        t.length_m,
+        m.ascent_length_m,
+        t.time_s / 3600.0,
+        t.drive_s / 3600.0,
+        t.dwell_s / 3600.0,
+        t.peak_tension_n,
+        t.peak_anchor_tension_n,
+        t.wraps.len()
+    );
+    let _ = write!(
+        s,
+        "re-check passed; {} states, {} legs planned in {:.2} s\nfiles: {}",
+        m.search.states,
+        m.search.legs_planned,
+        m.search.seconds,
+        r.files.join(", ")
+    );
+    s
+}
