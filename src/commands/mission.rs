@@ -49,8 +49,10 @@ pub enum GoalsArg {
 
 /// Parses `--goals`: a `.geojson`/`.json` path, or "X,Y;X,Y;…".
 fn parse_goals(s: &str) -> Result<GoalsArg, String> {
-    let lower = s.to_ascii_lowercase();
-    if lower.ends_with(".geojson") || lower.ends_with(".json") {
+    let ext = std::path::Path::new(s)
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if matches!(ext.as_deref(), Some("geojson" | "json")) {
         return Ok(GoalsArg::File(PathBuf::from(s)));
     }
     let pts = s
@@ -164,37 +166,40 @@ impl MissionArgs {
     }
 }
 
+/// A GeoJSON position as two finite numbers.
+fn pos(p: &serde_json::Value) -> anyhow::Result<[f64; 2]> {
+    let a = p.as_array().context("a position is not an array")?;
+    let x = a.first().and_then(serde_json::Value::as_f64);
+    let y = a.get(1).and_then(serde_json::Value::as_f64);
+    match (x, y) {
+        (Some(x), Some(y)) if x.is_finite() && y.is_finite() => Ok([x, y]),
+        _ => anyhow::bail!("a position is not two finite numbers: {p}"),
+    }
+}
+/// The positions of a Point or MultiPoint geometry, appended to `out`.
+fn geometry(g: &serde_json::Value, out: &mut Vec<[f64; 2]>) -> anyhow::Result<()> {
+    match g.get("type").and_then(|t| t.as_str()) {
+        Some("Point") => out.push(pos(&g["coordinates"])?),
+        Some("MultiPoint") => {
+            for p in g["coordinates"]
+                .as_array()
+                .context("MultiPoint coordinates")?
+            {
+                out.push(pos(p)?);
+            }
+        }
+        Some(other) => {
+            anyhow::bail!("a {other} geometry is not a target (Point or MultiPoint)")
+        }
+        None => anyhow::bail!("a geometry without a type"),
+    }
+    Ok(())
+}
+
 /// The Point and MultiPoint positions of a GeoJSON text (a FeatureCollection, a Feature or a
 /// bare geometry), in file order.
 fn geojson_points(text: &str) -> anyhow::Result<Vec<[f64; 2]>> {
     let v: serde_json::Value = serde_json::from_str(text).context("not JSON")?;
-    fn pos(p: &serde_json::Value) -> anyhow::Result<[f64; 2]> {
-        let a = p.as_array().context("a position is not an array")?;
-        let x = a.first().and_then(|x| x.as_f64());
-        let y = a.get(1).and_then(|y| y.as_f64());
-        match (x, y) {
-            (Some(x), Some(y)) if x.is_finite() && y.is_finite() => Ok([x, y]),
-            _ => anyhow::bail!("a position is not two finite numbers: {p}"),
-        }
-    }
-    fn geometry(g: &serde_json::Value, out: &mut Vec<[f64; 2]>) -> anyhow::Result<()> {
-        match g.get("type").and_then(|t| t.as_str()) {
-            Some("Point") => out.push(pos(&g["coordinates"])?),
-            Some("MultiPoint") => {
-                for p in g["coordinates"]
-                    .as_array()
-                    .context("MultiPoint coordinates")?
-                {
-                    out.push(pos(p)?);
-                }
-            }
-            Some(other) => {
-                anyhow::bail!("a {other} geometry is not a target (Point or MultiPoint)")
-            }
-            None => anyhow::bail!("a geometry without a type"),
-        }
-        Ok(())
-    }
     let mut out = Vec::new();
     match v.get("type").and_then(|t| t.as_str()) {
         Some("FeatureCollection") => {
@@ -306,7 +311,7 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
                 "retreat_to": l.retreat_to, "retreat_length_m": l.retreat_length_m,
                 "descent_length_m": l.plan.descent_length_m,
                 "intermediate_anchors": l.plan.intermediate_anchors.len(),
-                "why_retreat": l.continue_failures.first().map(|f| f.describe()),
+                "why_retreat": l.continue_failures.first().map(axel_plan::Failure::describe),
             })
         })
         .collect();
@@ -374,7 +379,7 @@ fn human(m: &Mission, r: &MissionReport<'_>) -> String {
                     l.retreat_length_m,
                     l.continue_failures
                         .first()
-                        .map_or_else(|| "a cheaper corridor".into(), |f| f.describe())
+                        .map_or_else(|| "a cheaper corridor".into(), axel_plan::Failure::describe)
                 )
             } else {
                 String::new()

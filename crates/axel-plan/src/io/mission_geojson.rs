@@ -31,7 +31,7 @@ pub fn mission_geojson(mission: &Mission, frame: &MapFrame) -> Result<Value> {
                 "arrival_tension_n": arrival.arrival_tension_n,
                 "margin_deg": arrival.margin_deg,
                 "tether_length_m": arrival.tether_length_m,
-                "why_retreat": leg.continue_failures.first().map(|f| f.describe()),
+                "why_retreat": leg.continue_failures.first().map(crate::model::Failure::describe),
             },
             "geometry": {"type": "LineString", "coordinates": map_line(frame, &line)?}}));
     }

@@ -148,7 +148,7 @@ impl Planner {
         if !left.is_empty() && unreachable.is_empty() {
             // Stopped by max_rappels: the last boundary's reasons.
             if let Some(b) = boundaries.last() {
-                unreachable = b.left.clone();
+                unreachable.clone_from(&b.left);
             }
         }
         Ok(Campaign {

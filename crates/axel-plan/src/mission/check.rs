@@ -86,7 +86,7 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
             ReplanMode::Continue if k > 0 && leg.retreat_index != laid.len() - 1 => {
                 out.problems.push(format!(
                     "leg {k}: a continue that does not start at the rover"
-                ))
+                ));
             }
             _ => {}
         }
@@ -130,7 +130,7 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
                 "leg {k}: the laid tether's class differs from the path driven's"
             )),
         }
-        laid = leg.laid_tether.clone();
+        laid.clone_from(&leg.laid_tether);
         let leg_len = polyline_m(&leg.retreat_path) + leg.plan.descent_length_m;
         length_m += leg_len;
         // The laid tether pulled taut: its sleeve must be the plan's.

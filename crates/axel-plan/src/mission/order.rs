@@ -48,6 +48,9 @@ use crate::planner::Planner;
 /// The most targets one mission takes (the subsets are bit sets of a `u64`).
 pub const MAX_TARGETS: usize = 64;
 
+/// Per target tried without a leg found: the node tried from and what its legs' search said.
+type Failed = BTreeMap<usize, (usize, LegOptions)>;
+
 /// A partial tour.
 #[derive(Debug, Clone)]
 pub(super) struct Node {
@@ -123,14 +126,14 @@ impl Search<'_> {
         &mut self,
         layer: &[usize],
         next: &dyn Fn(&Node) -> Vec<usize>,
-    ) -> Result<(Vec<usize>, BTreeMap<usize, (usize, LegOptions)>)> {
+    ) -> Result<(Vec<usize>, Failed)> {
         let pairs: Vec<(usize, usize)> = layer
             .iter()
             .flat_map(|&n| next(&self.nodes[n]).into_iter().map(move |j| (n, j)))
             .collect();
         let results = self.expand(&pairs)?;
         let mut best: BTreeMap<(u64, usize, Vec<u32>), Node> = BTreeMap::new();
-        let mut failed: BTreeMap<usize, (usize, LegOptions)> = BTreeMap::new();
+        let mut failed: Failed = BTreeMap::new();
         for (&(n, j), opts) in pairs.iter().zip(results) {
             if opts.options.is_empty() {
                 failed.entry(j).or_insert((n, opts));
@@ -296,8 +299,8 @@ impl Planner {
         // The first legs: each target alone from the anchor.
         let mut alone = Vec::new();
         let mut first_layer = Vec::new();
-        for j in 0..targets.len() {
-            if let Err(e) = self.check_point(targets[j], "target") {
+        for (j, &p) in targets.iter().enumerate() {
+            if let Err(e) = self.check_point(p, "target") {
                 reason_of(
                     j,
                     UnvisitedReason::Point {
@@ -429,18 +432,14 @@ impl Planner {
                             }
                         }
                     }
-                    match pick {
-                        Some(c) => {
-                            search.nodes.push(c);
-                            best = search.nodes.len() - 1;
+                    let Some(c) = pick else {
+                        for (j, o) in fails {
+                            pending.push((j, not_after(&search, best, &o)));
                         }
-                        None => {
-                            for (j, o) in fails {
-                                pending.push((j, not_after(&search, best, &o)));
-                            }
-                            break;
-                        }
-                    }
+                        break;
+                    };
+                    search.nodes.push(c);
+                    best = search.nodes.len() - 1;
                 }
             }
             (MissionOrder::Given, _) => {
@@ -448,15 +447,15 @@ impl Planner {
                 let mut layer: Vec<usize> = Vec::new();
                 let mut started = false;
                 for &j in &feasible {
-                    let (new_layer, failed) = if !started {
+                    let (new_layer, failed) = if started {
+                        search.layer(&layer, &|_| vec![j])?
+                    } else {
                         let l: Vec<usize> = first_layer
                             .iter()
                             .copied()
                             .filter(|&n| search.nodes[n].last == Some(j))
                             .collect();
                         (l, BTreeMap::new())
-                    } else {
-                        search.layer(&layer, &|_| vec![j])?
                     };
                     if new_layer.is_empty() {
                         if let Some((n, o)) = failed.get(&j) {

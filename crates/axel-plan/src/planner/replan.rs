@@ -267,34 +267,29 @@ impl Planner {
         let (anchor, goal) = (plan.anchor, plan.goal);
         let onward = self.continue_leg(updated, anchor, goal, at, laid_tether, blocked, 0)?;
         let mut verdicts = onward.verdicts;
-        let (mode, back, mut new_plan) = match onward.chosen {
-            Some((back, p)) => (ReplanMode::Continue, back, p),
-            None => {
-                let back_leg =
-                    self.retreat_leg(updated, anchor, goal, laid_tether, blocked, onward.tried)?;
-                verdicts.extend(back_leg.verdicts);
-                match back_leg.chosen {
-                    Some((back, p)) => {
-                        let mode = if back == laid_tether.walks.len() - 1 {
-                            ReplanMode::Continue
-                        } else {
-                            ReplanMode::Retreat
-                        };
-                        (mode, back, p)
-                    }
-                    None => {
-                        return Err(PlanError::Infeasible(Box::new(Infeasibility {
-                            anchor,
-                            goal,
-                            sleeves_considered: verdicts.len(),
-                            search_exhausted: onward.exhausted && back_leg.exhausted,
-                            verdicts,
-                            search: back_leg.search,
-                            shortest: None,
-                        })));
-                    }
-                }
-            }
+        let (mode, back, mut new_plan) = if let Some((back, p)) = onward.chosen {
+            (ReplanMode::Continue, back, p)
+        } else {
+            let back_leg =
+                self.retreat_leg(updated, anchor, goal, laid_tether, blocked, onward.tried)?;
+            verdicts.extend(back_leg.verdicts);
+            let Some((back, p)) = back_leg.chosen else {
+                return Err(PlanError::Infeasible(Box::new(Infeasibility {
+                    anchor,
+                    goal,
+                    sleeves_considered: verdicts.len(),
+                    search_exhausted: onward.exhausted && back_leg.exhausted,
+                    verdicts,
+                    search: back_leg.search,
+                    shortest: None,
+                })));
+            };
+            let mode = if back == laid_tether.walks.len() - 1 {
+                ReplanMode::Continue
+            } else {
+                ReplanMode::Retreat
+            };
+            (mode, back, p)
         };
         new_plan.rejected = verdicts;
         Ok((mode, back, new_plan))
