@@ -197,8 +197,11 @@ impl LegOption {
 pub struct LegOptions {
     /// The ways that pass (continue first, then the retreat when it differs).
     pub options: Vec<LegOption>,
-    /// Every sleeve that failed, best first (continuing ones first).
+    /// Every sleeve that failed, best first (continuing ones first); on a first leg whose
+    /// search left nothing to examine, the shortest sleeve's failure at the goal.
     pub failures: Vec<SleeveVerdict>,
+    /// On a first leg without a plan: the planner's summary of why (its `Infeasibility`).
+    pub summary: Option<String>,
 }
 
 impl Planner {
@@ -275,7 +278,11 @@ impl Planner {
                         after,
                     });
                 }
-                Err(PlanError::Infeasible(inf)) => out.failures = inf.verdicts,
+                Err(PlanError::Infeasible(inf)) => {
+                    out.summary = Some(inf.summary());
+                    out.failures = inf.verdicts;
+                    out.failures.extend(inf.shortest);
+                }
                 Err(e) => return Err(e),
             }
             return Ok(out);

@@ -331,11 +331,9 @@ impl Planner {
                 Ok(opts) => reason_of(
                     j,
                     UnvisitedReason::NotAlone {
-                        message: if opts.failures.is_empty() {
-                            "the sleeve search found no sleeve to try (every one filtered)".into()
-                        } else {
-                            format!("{} sleeves failed", opts.failures.len())
-                        },
+                        message: opts
+                            .summary
+                            .unwrap_or_else(|| format!("{} sleeves failed", opts.failures.len())),
                         failures: opts.failures.into_iter().map(|v| v.failure).collect(),
                     },
                 ),

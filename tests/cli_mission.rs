@@ -1,0 +1,175 @@
+//! `axel mission` end to end on a small synthetic wall: four targets visited (exit 0) with
+//! mission.json, mission.geojson (map coordinates: north-up, so northing = −y) and
+//! mission.png; a tether too short for one target (exit 4, its reason), for all (exit 3);
+//! the targets from a GeoJSON file in map coordinates give the same tour; the order given is
+//! kept; bad input named (exit 1) and bad arguments refused (exit 2), never a panic.
+
+mod common;
+
+use common::{axel, json};
+use std::path::Path;
+
+/// A 300 m × 1.6 km wall, crest at 1 km (the default profile), seed 1.
+const SMALL: [&str; 6] = ["--width-m", "300", "--length-m", "1600", "--seed", "1"];
+const ANCHOR: [&str; 2] = ["--anchor", "150,1100"];
+const GOALS: &str = "140,1500;100,1300;200,1250;160,1400";
+
+fn mission(dir: &Path, extra: &[&str]) -> std::process::Output {
+    axel()
+        .arg("mission")
+        .args(SMALL)
+        .args(ANCHOR)
+        .args(extra)
+        .args(["--json", "--quiet", "--out"])
+        .arg(dir)
+        .output()
+        .unwrap()
+}
+
+fn order(v: &serde_json::Value) -> Vec<u64> {
+    v["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_mission_visits_every_target_and_writes_its_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = mission(dir.path(), &["--goals", GOALS]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&out);
+    assert_eq!(v["visited"], 4);
+    let mut o = order(&v);
+    o.sort_unstable();
+    assert_eq!(o, vec![0, 1, 2, 3]);
+    assert!(v["check_problems"].as_array().unwrap().is_empty());
+    let gj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("mission.geojson")).unwrap())
+            .unwrap();
+    let features = gj["features"].as_array().unwrap();
+    let legs: Vec<&serde_json::Value> = features
+        .iter()
+        .filter(|f| f["properties"]["kind"] == "leg")
+        .collect();
+    assert_eq!(legs.len(), 4);
+    assert!(legs.iter().all(|f| f["geometry"]["type"] == "LineString"));
+    // Targets in map coordinates: the wall is north-up at the origin, northing = −y.
+    for f in features
+        .iter()
+        .filter(|f| f["properties"]["kind"] == "target")
+    {
+        let c = &f["geometry"]["coordinates"];
+        let (x, y) = (
+            f["properties"]["x_m"].as_f64().unwrap(),
+            f["properties"]["y_m"].as_f64().unwrap(),
+        );
+        assert_eq!(c[0].as_f64().unwrap(), x);
+        assert_eq!(c[1].as_f64().unwrap(), -y);
+    }
+    let png = std::fs::read(dir.path().join("mission.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("mission.json")).unwrap())
+            .unwrap();
+    assert_eq!(written["legs"].as_array().unwrap().len(), 4);
+    assert!(written["check"]["problems"].as_array().unwrap().is_empty());
+
+    // The same targets from a GeoJSON file in map coordinates: the same tour.
+    let pts: Vec<serde_json::Value> = GOALS
+        .split(';')
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            serde_json::json!({"type": "Feature", "properties": {},
+                "geometry": {"type": "Point", "coordinates": [x, -y]}})
+        })
+        .collect();
+    let file = dir.path().join("goals.geojson");
+    std::fs::write(
+        &file,
+        serde_json::json!({"type": "FeatureCollection", "features": pts}).to_string(),
+    )
+    .unwrap();
+    let out = mission(&dir.path().join("f"), &["--goals", file.to_str().unwrap()]);
+    let w = json(&out);
+    assert_eq!(order(&w), order(&v));
+    assert_eq!(w["totals"]["length_m"], v["totals"]["length_m"]);
+
+    // The order given is kept.
+    let out = mission(
+        &dir.path().join("g"),
+        &["--goals", GOALS, "--order", "given"],
+    );
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(order(&json(&out)), vec![0, 1, 2, 3]);
+}
+
+#[test]
+fn exit_codes_say_some_none_error_and_bad_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    // 350 m of tether: the target 400 m down (more on the slope) is out of reach.
+    let out = mission(
+        dir.path(),
+        &[
+            "--goals",
+            "140,1500;100,1300;200,1250",
+            "--tether-length-m",
+            "350",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The report is still printed (the exit code says "some").
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["visited"], 2);
+    let u = &v["unvisited"][0];
+    assert_eq!(u["target"], 0);
+    assert_eq!(u["reason"]["kind"], "not_alone");
+    let msg = u["message"].as_str().unwrap();
+    assert!(msg.contains("the tether is 350.0 m"), "{msg}");
+    // None in reach.
+    let out = mission(
+        &dir.path().join("n"),
+        &["--goals", "140,1500;160,1450", "--tether-length-m", "150"],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Errors: a target off the DEM, a goals file with no point in it.
+    let out = mission(&dir.path().join("e"), &["--goals", "140,1500;5000,1300"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("target"));
+    let bad = dir.path().join("bad.geojson");
+    std::fs::write(
+        &bad,
+        r#"{"type":"Feature","geometry":{"type":"Polygon","coordinates":[]}}"#,
+    )
+    .unwrap();
+    let out = mission(&dir.path().join("e2"), &["--goals", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Polygon"));
+    // Bad arguments: exit 2 from the parser.
+    for args in [
+        vec!["--goals", "140,1500;x"],
+        vec!["--goals", "140,1500", "--order", "sideways"],
+        vec![],
+    ] {
+        let out = mission(&dir.path().join("b"), &args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+    }
+}
