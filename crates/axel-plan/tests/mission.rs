@@ -310,3 +310,47 @@ fn bad_input_is_an_error_naming_it() {
         .unwrap_err();
     assert!(e.to_string().contains("speed_m_s"), "{e}");
 }
+
+#[test]
+fn a_campaign_splits_what_one_rappel_cannot_serve() {
+    let planner = Planner::new(&dem(200, 240, &[WIDE]), PlanParams::default()).unwrap();
+    let anchor = [100.0, 10.0];
+    let no_retreat = MissionParams {
+        allow_retreat: false,
+        ..MissionParams::default()
+    };
+    let params = axel_plan::CampaignParams {
+        mission: no_retreat,
+        max_rappels: 0,
+    };
+    // The two sides of the wide block: without retreats, two rappels.
+    let c = planner
+        .campaign(&[anchor], &[LEFT, RIGHT], &params)
+        .unwrap();
+    assert_eq!(c.rappels.len(), 2, "{:?}", c.boundaries);
+    let mut served: Vec<usize> = c.rappels.iter().flat_map(|r| r.targets.clone()).collect();
+    served.sort_unstable();
+    assert_eq!(served, vec![0, 1]);
+    assert!(c.unreachable.is_empty());
+    // The boundary says why: the other side is not reachable after the first.
+    let b = &c.boundaries[0];
+    assert_eq!(b.after_rappel, 0);
+    assert!(
+        matches!(b.left[0].reason, UnvisitedReason::NotAfter { .. }),
+        "{:?}",
+        b.left
+    );
+    for r in &c.rappels {
+        assert_checks(&planner, &r.mission);
+    }
+    // With retreats one rappel serves both.
+    let one = planner
+        .campaign(
+            &[anchor],
+            &[LEFT, RIGHT],
+            &axel_plan::CampaignParams::default(),
+        )
+        .unwrap();
+    assert_eq!(one.rappels.len(), 1);
+    assert!(one.boundaries.is_empty());
+}

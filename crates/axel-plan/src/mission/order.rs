@@ -36,6 +36,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use axel_geom::Pt;
+use axel_geom::geom::dist;
 use rayon::prelude::*;
 
 use super::assemble::Chosen;
@@ -160,6 +161,67 @@ impl Search<'_> {
             self.nodes.push(node);
         }
         Ok((out, failed))
+    }
+
+    /// The greedy tour: from the cheapest of the first legs `firsts`, the cheapest leg to any
+    /// remaining target of `feasible`, until none is left or no leg reaches one (those then
+    /// with their reasons). Returns the last node.
+    fn greedy(
+        &mut self,
+        firsts: &[usize],
+        feasible: &[usize],
+    ) -> Result<(usize, Vec<(usize, UnvisitedReason)>)> {
+        let mut pending = Vec::new();
+        let Some(mut at) = firsts.iter().copied().min_by(|&a, &b| {
+            let (na, nb) = (&self.nodes[a], &self.nodes[b]);
+            if cheaper(
+                (self.cost(na), na.arrivals_m),
+                (self.cost(nb), nb.arrivals_m),
+            ) {
+                std::cmp::Ordering::Less
+            } else {
+                std::cmp::Ordering::Greater
+            }
+        }) else {
+            return Ok((0, pending));
+        };
+        loop {
+            let left: Vec<usize> = feasible
+                .iter()
+                .copied()
+                .filter(|&j| self.nodes[at].mask & (1 << j) == 0)
+                .collect();
+            if left.is_empty() {
+                break;
+            }
+            let pairs: Vec<(usize, usize)> = left.iter().map(|&j| (at, j)).collect();
+            let opts = self.expand(&pairs)?;
+            let mut pick: Option<Node> = None;
+            let mut fails = Vec::new();
+            for (&j, o) in left.iter().zip(opts) {
+                if o.options.is_empty() {
+                    fails.push((j, o));
+                    continue;
+                }
+                for leg in o.options {
+                    let c = self.child(at, j, leg);
+                    if pick.as_ref().is_none_or(|p| {
+                        cheaper((self.cost(&c), c.arrivals_m), (self.cost(p), p.arrivals_m))
+                    }) {
+                        pick = Some(c);
+                    }
+                }
+            }
+            let Some(c) = pick else {
+                for (j, o) in fails {
+                    pending.push((j, not_after(self, at, &o)));
+                }
+                break;
+            };
+            self.nodes.push(c);
+            at = self.nodes.len() - 1;
+        }
+        Ok((at, pending))
     }
 
     /// The targets visited on the way to node `n`, in order.
@@ -355,16 +417,42 @@ impl Planner {
         let mut pending: Vec<(usize, UnvisitedReason)> = Vec::new();
         match (params.order, exact) {
             (MissionOrder::Best, true) => {
-                let mut layer = first_layer;
+                let mut layer = first_layer.clone();
                 for &n in &layer {
                     best = search.better(best, n);
                 }
+                // Branch and bound: the greedy tour, when it visits every target, bounds the
+                // cost; a leg is not planned when even the straight lines from it (to its
+                // target, then the farthest detour still to make, then home) exceed it. Every
+                // path driven is at least as long as the straight line between its ends, so
+                // the bound drops no tour the search would keep (lengths; the time of a tour
+                // visiting every target is its length's, plus the same dwells).
+                let (g, _) = search.greedy(&first_layer, &feasible)?;
+                best = search.better(best, g);
+                let ub = (search.nodes[g].visits == feasible.len()).then(|| {
+                    let n = &search.nodes[g];
+                    n.length_m + n.leg.as_ref().map_or(0.0, |l| l.plan.ascent_length_m)
+                });
                 let all = feasible.clone();
+                let anchor = region.anchor;
                 while !layer.is_empty() {
                     let next = |node: &Node| {
+                        let at = node.last.map_or(anchor, |k| targets[k]);
                         all.iter()
                             .copied()
                             .filter(|&j| node.mask & (1 << j) == 0)
+                            .filter(|&j| {
+                                ub.is_none_or(|ub| {
+                                    let t = targets[j];
+                                    let rest = all
+                                        .iter()
+                                        .filter(|&&k| k != j && node.mask & (1 << k) == 0)
+                                        .map(|&k| dist(t, targets[k]) + dist(targets[k], anchor))
+                                        .fold(dist(t, anchor), f64::max);
+                                    let lb = node.length_m + dist(at, t) + rest;
+                                    lb <= ub * (1.0 + 1e-9)
+                                })
+                            })
                             .collect::<Vec<_>>()
                     };
                     let (new_layer, _) = search.layer(&layer, &next)?;
@@ -388,57 +476,9 @@ impl Planner {
                 }
             }
             (MissionOrder::Best, false) => {
-                // Greedy: the cheapest leg to any remaining target.
-                let firsts: Vec<usize> = first_layer;
-                if let Some(&f) = firsts.iter().min_by(|&&a, &&b| {
-                    search
-                        .cost(&search.nodes[a])
-                        .total_cmp(&search.cost(&search.nodes[b]))
-                }) {
-                    best = f;
-                }
-                loop {
-                    if best == 0 {
-                        break;
-                    }
-                    let left: Vec<usize> = feasible
-                        .iter()
-                        .copied()
-                        .filter(|&j| search.nodes[best].mask & (1 << j) == 0)
-                        .collect();
-                    if left.is_empty() {
-                        break;
-                    }
-                    let pairs: Vec<(usize, usize)> = left.iter().map(|&j| (best, j)).collect();
-                    let opts = search.expand(&pairs)?;
-                    let mut pick: Option<Node> = None;
-                    let mut fails = Vec::new();
-                    for (&j, o) in left.iter().zip(opts) {
-                        if o.options.is_empty() {
-                            fails.push((j, o));
-                            continue;
-                        }
-                        for leg in o.options {
-                            let c = search.child(best, j, leg);
-                            if pick.as_ref().is_none_or(|p| {
-                                cheaper(
-                                    (search.cost(&c), c.arrivals_m),
-                                    (search.cost(p), p.arrivals_m),
-                                )
-                            }) {
-                                pick = Some(c);
-                            }
-                        }
-                    }
-                    let Some(c) = pick else {
-                        for (j, o) in fails {
-                            pending.push((j, not_after(&search, best, &o)));
-                        }
-                        break;
-                    };
-                    search.nodes.push(c);
-                    best = search.nodes.len() - 1;
-                }
+                let (g, why) = search.greedy(&first_layer, &feasible)?;
+                best = g;
+                pending.extend(why);
             }
             (MissionOrder::Given, _) => {
                 // One target per layer, in the order given.
