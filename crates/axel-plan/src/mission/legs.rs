@@ -26,7 +26,10 @@ use axel_geom::{Btm, Pt};
 
 use crate::error::{PlanError, Result};
 use crate::model::{Plan, SleeveVerdict};
-use crate::planner::replan::LaidTether;
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use crate::planner::replan::{LaidTether, LegTry};
 use crate::planner::{Planner, ReplanMode};
 use crate::world::traced_region;
 
@@ -164,6 +167,45 @@ fn cut_loops(path: &[Pt], cell_m: f64) -> Vec<Pt> {
     out
 }
 
+/// A point's bits, for a key.
+fn bits(p: Pt) -> [u64; 2] {
+    [p[0].to_bits(), p[1].to_bits()]
+}
+
+/// The continue key: the laid tether's class, the rover, the target.
+type OnwardKey = (Vec<u32>, [u64; 2], [u64; 2]);
+/// The retreat key: the laid path, the target.
+type BackKey = (Vec<[u64; 2]>, [u64; 2]);
+
+/// The leg searches of one mission remembered: a continue depends only on the laid tether's
+/// class, the rover's position and the target; a retreat on the laid path and the target —
+/// what many states of a mission's search share. Shared by the search's threads; a result is
+/// the same whether it was remembered or not.
+#[derive(Debug, Default)]
+pub(crate) struct LegCache {
+    onward: Mutex<HashMap<OnwardKey, LegTry>>,
+    back: Mutex<HashMap<BackKey, LegTry>>,
+}
+
+impl LegCache {
+    /// The remembered answer for `key` in `map`, or `make`'s (then remembered).
+    fn get_or<K: std::hash::Hash + Eq>(
+        &self,
+        map: &Mutex<HashMap<K, LegTry>>,
+        key: K,
+        make: impl FnOnce() -> Result<LegTry>,
+    ) -> Result<LegTry> {
+        if let Some(v) = map.lock().ok().and_then(|m| m.get(&key).cloned()) {
+            return Ok(v);
+        }
+        let v = make()?;
+        if let Ok(mut m) = map.lock() {
+            m.insert(key, v.clone());
+        }
+        Ok(v)
+    }
+}
+
 /// One way to the next target.
 #[derive(Debug, Clone)]
 pub struct LegOption {
@@ -259,6 +301,19 @@ impl Planner {
         target: Pt,
         allow_retreat: bool,
     ) -> Result<LegOptions> {
+        self.leg_options_in(region, state, target, allow_retreat, &LegCache::default())
+    }
+
+    /// [`Planner::leg_options`] with the leg searches remembered in `cache` (a mission's
+    /// search asks the same ones from many states).
+    pub(crate) fn leg_options_in(
+        &self,
+        region: &MissionRegion,
+        state: &TetherState,
+        target: Pt,
+        allow_retreat: bool,
+        cache: &LegCache,
+    ) -> Result<LegOptions> {
         let btm = &region.btm;
         let anchor = region.anchor;
         let mut out = LegOptions::default();
@@ -289,7 +344,15 @@ impl Planner {
         };
         let last = laid.laid.len() - 1;
         let at = laid.laid[last];
-        let onward = self.continue_leg(btm, anchor, target, at, laid, &[], 0)?;
+        let key = (laid.sleeve.triangles.clone(), bits(at), bits(target));
+        let mut onward = cache.get_or(&cache.onward, key, || {
+            self.continue_leg(btm, anchor, target, at, laid, &[], 0)
+        })?;
+        // A continue starts at the rover: the end of this state's laid path (a remembered one
+        // came from a state whose laid path, of the same class, may be longer or shorter).
+        if let Some((back, _)) = &mut onward.chosen {
+            *back = last;
+        }
         out.failures = onward.verdicts;
         if let Some((back, plan)) = onward.chosen {
             let after = state.extended(btm, back, &descent_of(&plan), cell)?;
@@ -306,7 +369,10 @@ impl Planner {
         if !allow_retreat {
             return Ok(out);
         }
-        let back_leg = self.retreat_leg(btm, anchor, target, laid, &[], onward.tried)?;
+        let key = (laid.laid.iter().map(|&p| bits(p)).collect(), bits(target));
+        let back_leg = cache.get_or(&cache.back, key, || {
+            self.retreat_leg(btm, anchor, target, laid, &[], onward.tried)
+        })?;
         let continue_failures = if out.options.is_empty() {
             out.failures.clone()
         } else {

@@ -40,7 +40,7 @@ use axel_geom::geom::dist;
 use rayon::prelude::*;
 
 use super::assemble::Chosen;
-use super::legs::{LegOption, LegOptions, MissionRegion, TetherState};
+use super::legs::{LegCache, LegOption, LegOptions, MissionRegion, TetherState};
 use super::model::{Mission, MissionSearch, Unvisited, UnvisitedReason};
 use super::params::{MissionOrder, MissionParams};
 use crate::error::{PlanError, Result};
@@ -76,6 +76,7 @@ struct Search<'a> {
     params: &'a MissionParams,
     nodes: Vec<Node>,
     legs_planned: usize,
+    cache: LegCache,
 }
 
 impl Search<'_> {
@@ -88,10 +89,12 @@ impl Search<'_> {
             self.targets,
             self.params.allow_retreat,
         );
-        let nodes = &self.nodes;
+        let (nodes, cache) = (&self.nodes, &self.cache);
         pairs
             .par_iter()
-            .map(|&(n, j)| planner.leg_options(region, &nodes[n].state, targets[j], allow))
+            .map(|&(n, j)| {
+                planner.leg_options_in(region, &nodes[n].state, targets[j], allow, cache)
+            })
             .collect()
     }
 
@@ -348,6 +351,7 @@ impl Planner {
                 leg: None,
             }],
             legs_planned: 0,
+            cache: LegCache::default(),
         };
         let mut unvisited: Vec<Unvisited> = Vec::new();
         let mut reason_of = |j: usize, reason: UnvisitedReason| {

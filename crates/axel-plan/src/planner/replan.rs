@@ -568,7 +568,7 @@ fn with_new_holes(btm: &Btm, news: &[NewObstacle]) -> Result<(Btm, BtmUpdate)> {
 /// [`Planner::retreat_leg`]): the sleeve that passed (the index into the laid path where its
 /// descent starts, and the plan), the failures of the sleeves tried before, the rank after the
 /// last one tried, and the search's state.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(crate) struct LegTry {
     pub(crate) chosen: Option<(usize, Plan)>,
     pub(crate) verdicts: Vec<SleeveVerdict>,
