@@ -188,9 +188,9 @@ pub(crate) struct LegCache {
 }
 
 impl LegCache {
-    /// The remembered answer for `key` in `map`, or `make`'s (then remembered).
+    /// The remembered answer for `key` in `map` (one of a cache's maps), or `make`'s (then
+    /// remembered).
     fn get_or<K: std::hash::Hash + Eq>(
-        &self,
         map: &Mutex<HashMap<K, LegTry>>,
         key: K,
         make: impl FnOnce() -> Result<LegTry>,
@@ -345,7 +345,7 @@ impl Planner {
         let last = laid.laid.len() - 1;
         let at = laid.laid[last];
         let key = (laid.sleeve.triangles.clone(), bits(at), bits(target));
-        let mut onward = cache.get_or(&cache.onward, key, || {
+        let mut onward = LegCache::get_or(&cache.onward, key, || {
             self.continue_leg(btm, anchor, target, at, laid, &[], 0)
         })?;
         // A continue starts at the rover: the end of this state's laid path (a remembered one
@@ -370,7 +370,7 @@ impl Planner {
             return Ok(out);
         }
         let key = (laid.laid.iter().map(|&p| bits(p)).collect(), bits(target));
-        let back_leg = cache.get_or(&cache.back, key, || {
+        let back_leg = LegCache::get_or(&cache.back, key, || {
             self.retreat_leg(btm, anchor, target, laid, &[], onward.tried)
         })?;
         let continue_failures = if out.options.is_empty() {

@@ -379,6 +379,18 @@ class Planner:
     def plan(
         self, anchor: tuple[float, float], goal: tuple[float, float], *, progress: _Progress = None
     ) -> Plan: ...
+    def mission(
+        self,
+        anchor: tuple[float, float],
+        goals: npt.ArrayLike,
+        *,
+        order: str = "best",
+        cost: str = "length",
+        speed_m_s: float = 0.1,
+        dwell_s: float = 600.0,
+        allow_retreat: bool = True,
+        max_exact: int = 8,
+    ) -> Mission: ...
     @property
     def obstacle_counts(self) -> tuple[int, int, int]: ...
 
@@ -455,6 +467,46 @@ class Replan:
     @property
     def plan(self) -> Plan: ...
     def to_json(self) -> str: ...
+
+@final
+class Mission:
+    """One rappel visiting several targets and back: legs in visit order, reasons for the rest."""
+
+    @property
+    def order(self) -> list[int]: ...
+    @property
+    def visited(self) -> int: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def peak_tension_n(self) -> float: ...
+    @property
+    def peak_anchor_tension_n(self) -> float: ...
+    def legs(self) -> dict[str, Any]: ...
+    def leg_path(self, k: int) -> npt.NDArray[np.float64]: ...
+    @property
+    def unvisited(self) -> list[dict[str, Any]]: ...
+    def check(self) -> list[str]: ...
+    def to_json(self) -> str: ...
+    def to_geojson(self) -> str: ...
+    def write_png(self, path: str | os.PathLike[str], px: int = 1600) -> None: ...
+
+def mission(
+    dem: Dem,
+    anchor: tuple[float, float],
+    goals: npt.ArrayLike,
+    *,
+    mu: float = 0.3,
+    tether_length_m: float = ...,
+    order: str = "best",
+    cost: str = "length",
+    speed_m_s: float = 0.1,
+    dwell_s: float = 600.0,
+    allow_retreat: bool = True,
+    max_exact: int = 8,
+) -> Mission: ...
 
 def replan(
     planner: Planner,

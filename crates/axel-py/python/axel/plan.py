@@ -11,6 +11,10 @@
 - ``replan(planner, plan, at, obstacles=[...], geojson=...)`` → ``Replan``: the rover at
   ``at`` on its descent has seen new obstacles; continue in the laid tether's class or retreat
   along it (``mode``, ``retreat_to``, ``plan``).
+- ``mission(dem, anchor, goals, ...)`` / ``planner.mission(anchor, goals, ...)`` →
+  ``Mission``: one rappel visiting several targets and back, the tether's state in the search
+  (``order``, ``legs()`` numpy columns per leg, ``unvisited`` with reasons, ``check()``,
+  ``to_geojson``/``write_png``).
 - The geometry of §4.5: ``Region`` (the tether-demand polygon with obstacle holes), ``Btm``
   (its triangulation), ``Sleeve``/``SleeveIter`` (best-first homotopy classes), ``Shp`` (the
   taut tether).
@@ -29,12 +33,26 @@ import sys
 import types
 from typing import Any
 
-from axel._axel import Btm, Plan, Planner, Region, Replan, Shp, Sleeve, SleeveIter, plan, replan
+from axel._axel import (
+    Btm,
+    Mission,
+    Plan,
+    Planner,
+    Region,
+    Replan,
+    Shp,
+    Sleeve,
+    SleeveIter,
+    mission,
+    plan,
+    replan,
+)
 from axel.errors import InfeasiblePlan, PlanError
 
 __all__ = [
     "Btm",
     "InfeasiblePlan",
+    "Mission",
     "Plan",
     "PlanError",
     "Planner",
@@ -43,6 +61,7 @@ __all__ = [
     "Shp",
     "Sleeve",
     "SleeveIter",
+    "mission",
     "plan",
     "replan",
 ]

@@ -4,6 +4,7 @@
 //! May touch: its submodules' registration only.
 
 pub mod geometry;
+pub mod mission;
 pub mod planner;
 pub mod replan;
 
@@ -14,5 +15,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> crate::errors::Result<()> {
     geometry::register(m)?;
     planner::register(m)?;
     replan::register(m)?;
+    mission::register(m)?;
     Ok(())
 }

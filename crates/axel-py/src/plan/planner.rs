@@ -102,6 +102,23 @@ pub struct PyPlanner {
 }
 
 impl PyPlanner {
+    /// The planner of `dem` with every option at its default but μ and the tether's length
+    /// (what `axel.mission` builds).
+    pub(crate) fn with_defaults(
+        py: Python<'_>,
+        dem: Bound<'_, PyDem>,
+        mu: f64,
+        tether_length_m: f64,
+    ) -> Result<Self> {
+        let params = PlanParams {
+            controllability: ControllabilityChoice::Coulomb { mu },
+            tether_length_m,
+            ..PlanParams::default()
+        };
+        params.validate()?;
+        Self::build(py, dem, params, None)
+    }
+
     /// Builds the planner on its own thread (GIL released, Ctrl-C honoured).
     fn build(
         py: Python<'_>,
@@ -248,6 +265,40 @@ impl PyPlanner {
             inner: Arc::new(plan),
             planner: Some(Arc::clone(&self.inner)),
         })
+    }
+
+    /// One rappel from `anchor` visiting `goals` ((n, 2) metres, DEM frame) and back (see
+    /// `axel.mission` for the options).
+    #[pyo3(signature = (anchor, goals, *, order = "best", cost = "length", speed_m_s = 0.1,
+        dwell_s = 600.0, allow_retreat = true, max_exact = 8))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "keyword arguments of the Python API"
+    )]
+    fn mission(
+        &self,
+        py: Python<'_>,
+        anchor: [f64; 2],
+        goals: Bound<'_, PyAny>,
+        order: &str,
+        cost: &str,
+        speed_m_s: f64,
+        dwell_s: f64,
+        allow_retreat: bool,
+        max_exact: usize,
+    ) -> Result<crate::plan::mission::PyMission> {
+        crate::plan::mission::run(
+            py,
+            &self.inner,
+            anchor,
+            &goals,
+            order,
+            cost,
+            speed_m_s,
+            dwell_s,
+            allow_retreat,
+            max_exact,
+        )
     }
 
     /// Obstacles detected (groups of Definition 4.3, merged), positive, negative.
