@@ -16,6 +16,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
+use axel_plan::mission::Retreat;
 use axel_plan::{Mission, MissionCost, MissionOrder, MissionParams, Planner, check_mission};
 use axel_terrain::Dem;
 use clap::{Args, ValueEnum};
@@ -109,8 +110,12 @@ pub struct MissionArgs {
     #[arg(long, default_value_t = 0.1)]
     pub speed_m_s: f64,
     /// Every leg continues the laid tether (no retreat along it).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "retreat_always")]
     pub no_retreat: bool,
+    /// Try a retreat along the laid tether beside every continuing leg (default: only when no
+    /// continuing sleeve passes, as a replan does); more tether states, slower.
+    #[arg(long)]
+    pub retreat_always: bool,
     /// Up to this many targets the order is exact (at most 16).
     #[arg(long, default_value_t = 8)]
     pub max_exact: usize,
@@ -136,7 +141,13 @@ impl MissionArgs {
             },
             speed_m_s: self.speed_m_s,
             dwell_s: self.dwell_s,
-            allow_retreat: !self.no_retreat,
+            retreat: if self.no_retreat {
+                Retreat::Never
+            } else if self.retreat_always {
+                Retreat::Always
+            } else {
+                Retreat::WhenStuck
+            },
             max_exact: self.max_exact,
         }
     }

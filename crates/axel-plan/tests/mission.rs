@@ -9,7 +9,7 @@
 //! `Planner::plan`'s plan; a target beside a wide block is reachable alone but not in the
 //! other side's tether class (the wrap's angle is beyond any controllable limit).
 
-use axel_plan::mission::{LegOption, MissionRegion, TetherState, UnvisitedReason};
+use axel_plan::mission::{LegOption, MissionRegion, Retreat, TetherState, UnvisitedReason};
 use axel_plan::{
     MissionCost, MissionOrder, MissionParams, PlanParams, Planner, ReplanMode, check_mission,
 };
@@ -162,7 +162,7 @@ fn a_target_reachable_alone_but_not_in_the_other_sides_class() {
     // reaches the right target almost horizontally — not controllable.
     let no_retreat = MissionParams {
         order: MissionOrder::Given,
-        allow_retreat: false,
+        retreat: Retreat::Never,
         ..MissionParams::default()
     };
     let m = planner
@@ -209,8 +209,10 @@ fn a_target_reachable_alone_but_not_in_the_other_sides_class() {
     assert_checks(&planner, &m);
 }
 
-/// The cheapest complete tour by brute force: every order, every leg choice.
+/// The cheapest complete tour by brute force: every order, every leg choice `retreat` admits.
+#[allow(clippy::too_many_arguments)]
 fn brute(
+    retreat: Retreat,
     planner: &Planner,
     region: &MissionRegion,
     targets: &[Pt],
@@ -225,12 +227,13 @@ fn brute(
     let mut best = f64::INFINITY;
     for (i, &j) in left.iter().enumerate() {
         let opts = planner
-            .leg_options(region, state, targets[j], true)
+            .leg_options(region, state, targets[j], retreat)
             .unwrap();
         let mut rest = left.to_vec();
         rest.remove(i);
         for o in &opts.options {
             let c = brute(
+                retreat,
                 planner,
                 region,
                 targets,
@@ -258,33 +261,39 @@ fn the_optimiser_equals_the_brute_force() {
         [130.0, 170.0],
     ];
     let region = planner.mission_region(anchor, &targets).unwrap();
-    let m = planner
-        .mission(
-            anchor,
+    // Both retreat policies: retreating beside every continue (every leg choice), and only
+    // when stuck (the default).
+    for retreat in [Retreat::Always, Retreat::WhenStuck] {
+        let m = planner
+            .mission(
+                anchor,
+                &targets,
+                &MissionParams {
+                    cost: MissionCost::Length,
+                    retreat,
+                    ..MissionParams::default()
+                },
+            )
+            .unwrap();
+        assert_eq!(m.totals.visited, targets.len(), "{:?}", m.unvisited);
+        let all: Vec<usize> = (0..targets.len()).collect();
+        let b = brute(
+            retreat,
+            &planner,
+            &region,
             &targets,
-            &MissionParams {
-                cost: MissionCost::Length,
-                ..MissionParams::default()
-            },
-        )
-        .unwrap();
-    assert_eq!(m.totals.visited, targets.len(), "{:?}", m.unvisited);
-    let all: Vec<usize> = (0..targets.len()).collect();
-    let b = brute(
-        &planner,
-        &region,
-        &targets,
-        &TetherState::at_anchor(anchor),
-        &all,
-        0.0,
-        None,
-    );
-    assert!(
-        (m.totals.length_m - b).abs() < 1e-9,
-        "optimiser {} vs brute force {b}",
-        m.totals.length_m
-    );
-    assert_checks(&planner, &m);
+            &TetherState::at_anchor(anchor),
+            &all,
+            0.0,
+            None,
+        );
+        assert!(
+            (m.totals.length_m - b).abs() < 1e-9,
+            "{retreat:?}: optimiser {} vs brute force {b}",
+            m.totals.length_m
+        );
+        assert_checks(&planner, &m);
+    }
 }
 
 #[test]
@@ -316,7 +325,7 @@ fn a_campaign_splits_what_one_rappel_cannot_serve() {
     let planner = Planner::new(&dem(200, 240, &[WIDE]), PlanParams::default()).unwrap();
     let anchor = [100.0, 10.0];
     let no_retreat = MissionParams {
-        allow_retreat: false,
+        retreat: Retreat::Never,
         ..MissionParams::default()
     };
     let params = axel_plan::CampaignParams {

@@ -29,6 +29,7 @@ use crate::model::{Plan, SleeveVerdict};
 use std::collections::HashMap;
 use std::sync::Mutex;
 
+use super::params::Retreat;
 use crate::planner::replan::{LaidTether, LegTry};
 use crate::planner::{Planner, ReplanMode};
 use crate::world::traced_region;
@@ -291,7 +292,7 @@ impl Planner {
     }
 
     /// The ways from the tether `state` to `target` in `region`: the first leg a plan from the
-    /// anchor; later ones the replan's continue and, with `allow_retreat`, its retreat (kept
+    /// anchor; later ones the replan's continue and, as `retreat` allows, its retreat (kept
     /// when its sleeve differs from the continuing one's). No option when every sleeve fails:
     /// the failures say why.
     pub fn leg_options(
@@ -299,9 +300,9 @@ impl Planner {
         region: &MissionRegion,
         state: &TetherState,
         target: Pt,
-        allow_retreat: bool,
+        retreat: Retreat,
     ) -> Result<LegOptions> {
-        self.leg_options_in(region, state, target, allow_retreat, &LegCache::default())
+        self.leg_options_in(region, state, target, retreat, &LegCache::default())
     }
 
     /// [`Planner::leg_options`] with the leg searches remembered in `cache` (a mission's
@@ -311,7 +312,7 @@ impl Planner {
         region: &MissionRegion,
         state: &TetherState,
         target: Pt,
-        allow_retreat: bool,
+        retreat: Retreat,
         cache: &LegCache,
     ) -> Result<LegOptions> {
         let btm = &region.btm;
@@ -366,7 +367,7 @@ impl Planner {
                 after,
             });
         }
-        if !allow_retreat {
+        if retreat == Retreat::Never || (retreat == Retreat::WhenStuck && !out.options.is_empty()) {
             return Ok(out);
         }
         let key = (laid.laid.iter().map(|&p| bits(p)).collect(), bits(target));

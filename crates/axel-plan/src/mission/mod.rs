@@ -31,4 +31,4 @@ pub use model::{
     UnvisitedReason,
 };
 pub use order::MAX_TARGETS;
-pub use params::{MissionCost, MissionOrder, MissionParams};
+pub use params::{MissionCost, MissionOrder, MissionParams, Retreat};

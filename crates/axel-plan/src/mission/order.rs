@@ -83,12 +83,8 @@ impl Search<'_> {
     /// The legs from node `from` to each target of `to`, planned in parallel.
     fn expand(&mut self, pairs: &[(usize, usize)]) -> Result<Vec<LegOptions>> {
         self.legs_planned += pairs.len();
-        let (planner, region, targets, allow) = (
-            self.planner,
-            self.region,
-            self.targets,
-            self.params.allow_retreat,
-        );
+        let (planner, region, targets, allow) =
+            (self.planner, self.region, self.targets, self.params.retreat);
         let (nodes, cache) = (&self.nodes, &self.cache);
         pairs
             .par_iter()
@@ -381,7 +377,7 @@ impl Planner {
         let root_state = TetherState::at_anchor(region.anchor);
         let firsts: Vec<Result<LegOptions>> = alone
             .par_iter()
-            .map(|&j| self.leg_options(region, &root_state, targets[j], params.allow_retreat))
+            .map(|&j| self.leg_options(region, &root_state, targets[j], params.retreat))
             .collect();
         let mut feasible = Vec::new();
         for (&j, r) in alone.iter().zip(firsts) {

@@ -42,6 +42,30 @@ pub enum MissionCost {
     Time,
 }
 
+/// When a leg may retreat along the laid tether (reeling it in) to take another corridor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Retreat {
+    /// Never: every leg continues the tether laid so far.
+    Never,
+    /// Only when no continuing sleeve passes (what a replan does).
+    WhenStuck,
+    /// Always tried beside the continuing leg (the search keeps both when they differ): more
+    /// tether states, more legs planned.
+    Always,
+}
+
+impl Retreat {
+    /// `"never"`, `"when_stuck"` or `"always"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Never => "never",
+            Self::WhenStuck => "when_stuck",
+            Self::Always => "always",
+        }
+    }
+}
+
 /// The parameters of [`crate::Planner::mission`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MissionParams {
@@ -53,9 +77,8 @@ pub struct MissionParams {
     pub speed_m_s: f64,
     /// Time spent at each target (measuring), seconds.
     pub dwell_s: f64,
-    /// Whether a leg may retreat along the laid tether (reeling it in) to take another
-    /// corridor; without it every leg continues the tether laid so far.
-    pub allow_retreat: bool,
+    /// When a leg may retreat along the laid tether.
+    pub retreat: Retreat,
     /// Up to this many targets the order is exact; beyond, the greedy heuristic (at most 16).
     pub max_exact: usize,
 }
@@ -67,7 +90,7 @@ impl Default for MissionParams {
             cost: MissionCost::Length,
             speed_m_s: 0.1,
             dwell_s: 600.0,
-            allow_retreat: true,
+            retreat: Retreat::WhenStuck,
             max_exact: 8,
         }
     }

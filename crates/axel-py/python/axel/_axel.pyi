@@ -388,7 +388,7 @@ class Planner:
         cost: str = "length",
         speed_m_s: float = 0.1,
         dwell_s: float = 600.0,
-        allow_retreat: bool = True,
+        retreat: str = "when_stuck",
         max_exact: int = 8,
     ) -> Mission: ...
     @property
@@ -504,7 +504,7 @@ def mission(
     cost: str = "length",
     speed_m_s: float = 0.1,
     dwell_s: float = 600.0,
-    allow_retreat: bool = True,
+    retreat: str = "when_stuck",
     max_exact: int = 8,
 ) -> Mission: ...
 

@@ -8,6 +8,7 @@
 
 use std::sync::Arc;
 
+use axel_plan::mission::Retreat;
 use axel_plan::{Mission, MissionCost, MissionOrder, MissionParams, Planner};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
@@ -33,9 +34,20 @@ fn mission_params(
     cost: &str,
     speed_m_s: f64,
     dwell_s: f64,
-    allow_retreat: bool,
+    retreat: &str,
     max_exact: usize,
 ) -> Result<MissionParams> {
+    let retreat = match retreat {
+        "never" => Retreat::Never,
+        "when_stuck" => Retreat::WhenStuck,
+        "always" => Retreat::Always,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "retreat must be \"never\", \"when_stuck\" or \"always\", got {other:?}"
+            ))
+            .into());
+        }
+    };
     let order = match order {
         "best" => MissionOrder::Best,
         "given" => MissionOrder::Given,
@@ -61,7 +73,7 @@ fn mission_params(
         cost,
         speed_m_s,
         dwell_s,
-        allow_retreat,
+        retreat,
         max_exact,
     })
 }
@@ -81,11 +93,11 @@ pub fn run(
     cost: &str,
     speed_m_s: f64,
     dwell_s: f64,
-    allow_retreat: bool,
+    retreat: &str,
     max_exact: usize,
 ) -> Result<PyMission> {
     let targets = points_of(goals, "goals")?;
-    let params = mission_params(order, cost, speed_m_s, dwell_s, allow_retreat, max_exact)?;
+    let params = mission_params(order, cost, speed_m_s, dwell_s, retreat, max_exact)?;
     let p = Arc::clone(planner);
     let inner = py.detach(move || p.mission(anchor, &targets, &params))?;
     Ok(PyMission {
@@ -241,11 +253,12 @@ impl PyMission {
 
 /// One rappel on `dem` from `anchor` visiting `goals` ((n, 2) metres, DEM frame) and back:
 /// `mu`, `tether_length_m` as for `axel.plan`; `order` ("best" or "given"), `cost` ("length"
-/// or "time"), `speed_m_s`, `dwell_s` (per target), `allow_retreat`, `max_exact`. Targets that
+/// or "time"), `speed_m_s`, `dwell_s` (per target), `retreat` ("never", "when_stuck": only when no continuing leg passes,
+/// "always"), `max_exact`. Targets that
 /// cannot be visited are in `Mission.unvisited` with their reasons.
 #[pyfunction]
 #[pyo3(signature = (dem, anchor, goals, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
-    order = "best", cost = "length", speed_m_s = 0.1, dwell_s = 600.0, allow_retreat = true, max_exact = 8))]
+    order = "best", cost = "length", speed_m_s = 0.1, dwell_s = 600.0, retreat = "when_stuck", max_exact = 8))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
@@ -261,7 +274,7 @@ fn mission(
     cost: &str,
     speed_m_s: f64,
     dwell_s: f64,
-    allow_retreat: bool,
+    retreat: &str,
     max_exact: usize,
 ) -> Result<PyMission> {
     let planner = PyPlanner::with_defaults(py, dem, mu, tether_length_m)?;
@@ -274,7 +287,7 @@ fn mission(
         cost,
         speed_m_s,
         dwell_s,
-        allow_retreat,
+        retreat,
         max_exact,
     )
 }

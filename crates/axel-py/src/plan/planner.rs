@@ -270,7 +270,7 @@ impl PyPlanner {
     /// One rappel from `anchor` visiting `goals` ((n, 2) metres, DEM frame) and back (see
     /// `axel.mission` for the options).
     #[pyo3(signature = (anchor, goals, *, order = "best", cost = "length", speed_m_s = 0.1,
-        dwell_s = 600.0, allow_retreat = true, max_exact = 8))]
+        dwell_s = 600.0, retreat = "when_stuck", max_exact = 8))]
     #[allow(
         clippy::too_many_arguments,
         reason = "keyword arguments of the Python API"
@@ -284,7 +284,7 @@ impl PyPlanner {
         cost: &str,
         speed_m_s: f64,
         dwell_s: f64,
-        allow_retreat: bool,
+        retreat: &str,
         max_exact: usize,
     ) -> Result<crate::plan::mission::PyMission> {
         crate::plan::mission::run(
@@ -296,7 +296,7 @@ impl PyPlanner {
             cost,
             speed_m_s,
             dwell_s,
-            allow_retreat,
+            retreat,
             max_exact,
         )
     }
