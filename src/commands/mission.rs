@@ -423,7 +423,7 @@ fn human(m: &Mission, r: &MissionReport<'_>) -> String {
     );
     let _ = write!(
         s,
-        "re-check passed; {} states, {} legs planned in {:.2} s\nfiles: {}",
+        "re-check passed; {} states, {} legs asked in {:.2} s\nfiles: {}",
         m.search.states,
         m.search.legs_planned,
         m.search.seconds,

@@ -177,7 +177,8 @@ pub struct MissionSearch {
     pub method: String,
     /// Tether states (targets visited, last target, class) kept.
     pub states: usize,
-    /// Legs planned (each a continue and, where allowed, a retreat search).
+    /// Legs asked for (each a continue and, as the retreat policy allows, a retreat search;
+    /// many answered from the mission's memory of the searches already made).
     pub legs_planned: usize,
     /// Seconds.
     pub seconds: f64,
