@@ -118,8 +118,15 @@ pub fn mission_png(planner: &Planner, mission: &Mission, px: usize) -> Result<Ve
             3,
             0,
         );
-        let msg: String = u.message.chars().take(60).collect();
-        c.text(qx as i64 + 10, qy as i64 + 4, &msg, [200, 0, 0], 1);
+        // The reason in lines that fit the picture (8 px a character), beside the cross.
+        let chars: Vec<char> = u.message.chars().collect();
+        let per_line = (w.saturating_sub(30) / 8).clamp(10, 60);
+        let longest = chars.len().min(per_line) as i64;
+        let x0 = (qx as i64 + 10).min(w as i64 - 10 - 8 * longest).max(10);
+        for (i, line) in chars.chunks(per_line).take(3).enumerate() {
+            let line: String = line.iter().collect();
+            c.text(x0, qy as i64 + 10 + 10 * i as i64, &line, [200, 0, 0], 1);
+        }
     }
     c.text(
         20,
