@@ -36,6 +36,9 @@ fn main() -> ExitCode {
             // A valid question with the answer "no feasible plan" is not a failure to run.
             let code: u8 = if err.downcast_ref::<commands::NoPlan>().is_some() {
                 3
+            } else if err.downcast_ref::<commands::SomeTargets>().is_some() {
+                // A mission that visits some of its targets, the others explained.
+                4
             } else {
                 1
             };

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod detect;
 mod hw;
 mod main_job;
+mod mission;
 mod output;
 mod plan;
 mod replan;
@@ -18,6 +19,7 @@ mod sleeves;
 mod tension;
 mod terrain;
 
+pub use mission::SomeTargets;
 use output::Output;
 pub use output::stdout_emitted;
 pub use plan::NoPlan;
@@ -64,6 +66,9 @@ pub enum Command {
     /// Rebuild the plan report (plan.html: map, layers, hover readout, profile) from a
     /// plan.json or infeasible.json.
     Report(report::ReportArgs),
+    /// One rappel visiting several targets and back, the tether's state in the search; exit
+    /// code 4 when only some targets can be visited, 3 when none.
+    Mission(mission::MissionArgs),
 }
 
 /// Runs the parsed command line (`matches`: the same, with where each value came from).
@@ -87,6 +92,7 @@ pub fn run(args: Args, matches: &clap::ArgMatches) -> anyhow::Result<()> {
             in_pool(|| replan::run(&replan, &given, &out))
         }
         Some(Command::Report(report)) => in_pool(|| report::run(&report, &out)),
+        Some(Command::Mission(mission)) => in_pool(|| mission::run(&mission, &out)),
     }
 }
 

@@ -11,6 +11,8 @@
 mod chart;
 mod detect_png;
 mod figure;
+mod mission_geojson;
+mod mission_png;
 mod output;
 pub mod palette;
 mod plan_files;
@@ -24,6 +26,8 @@ mod report_html;
 mod union;
 
 pub use detect_png::{detection_png, detection_svg, write_detection_figure};
+pub use mission_geojson::mission_geojson;
+pub use mission_png::mission_png;
 pub use output::{geojson, png_bytes, sleeve_mesh, svg_string, write_png};
 pub use plan_files::{plan_png, plan_scene, plan_scene_named, write_plan_figures, write_plan_png};
 pub use plan_geojson::plan_geojson;

@@ -65,19 +65,21 @@ impl Planner {
                 })
                 .unwrap_or(a0)
         };
-        let from = if from_cell == anchor_cell {
-            a
-        } else {
-            grid.index(from_cell.0, from_cell.1).unwrap_or(a)
-        };
         let (descent_mask, descent_cells) = flood_mask(grid, &[a], usable);
-        if !descent_mask[from] {
-            // A replanning rover outside the anchor's safe set: no descent from there.
+        // The descent starts at the (docked) anchor, or where a replanning rover (or a
+        // mission's next leg) is; outside the sleeve's window, or outside the anchor's safe
+        // set, there is no descent from there.
+        let from = if from_cell == anchor_cell {
+            Some(a)
+        } else {
+            grid.index(from_cell.0, from_cell.1)
+        };
+        let Some(from) = from.filter(|&f| descent_mask[f]) else {
             return Ok(SleeveOutcome::Fails(Failure::NoReturn {
                 reachable_cells: descent_cells,
                 miss_deg: None,
             }));
-        }
+        };
         let lines = self.grid_paths(grid, &descent_mask, &ascent_mask, [from, g, a])?;
         let mut warnings = Vec::new();
         let spec = WaypointSpec {
