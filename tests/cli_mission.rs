@@ -76,6 +76,8 @@ fn a_mission_visits_every_target_and_writes_its_files() {
     }
     let png = std::fs::read(dir.path().join("mission.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    let svg = std::fs::read_to_string(dir.path().join("mission.svg")).unwrap();
+    assert!(svg.contains("id=\"layer-leg\""), "the legs in mission.svg");
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("mission.json")).unwrap())
             .unwrap();

@@ -1,8 +1,9 @@
 //! `axel mission`: one rappel from `--anchor` visiting the targets of `--goals` (or
 //! `--goals-map`) and back (axel-plan's `Planner::mission`): the order chosen (`--order best`,
 //! exact up to 8 targets) or given, each leg continuing the laid tether or retreating along it;
-//! every tour re-checked (`check_mission`) before it is written to `--out DIR` as
-//! `mission.json`, `mission.geojson` (map coordinates, each leg a feature) and `mission.png`.
+//! every tour re-checked (`check_mission`) before it is written to `--out DIR` (default
+//! `./axel-out`; under `--json` without `--out`, no files) as `mission.json`, `mission.geojson`
+//! (map coordinates, each leg a feature), `mission.png` and `mission.svg`.
 //!
 //! Exit codes: 0 every target visited, 4 some (the rest explained), 3 none, 1 an error, 2 bad
 //! arguments. The planning options are `axel plan`'s (`--goal`/`--goal-map` are not read).
@@ -119,7 +120,7 @@ pub struct MissionArgs {
     /// Up to this many targets the order is exact (at most 16).
     #[arg(long, default_value_t = 8)]
     pub max_exact: usize,
-    /// Pixels of mission.png's longer side.
+    /// Pixels of the longer side of mission.png's plot (mission.svg beside it).
     #[arg(long, default_value_t = 1600)]
     pub png_px: usize,
     /// The terrain and planning options (those of `axel plan`; --goal is not read).
@@ -290,29 +291,32 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
             check.problems.join("; ")
         );
     }
-    std::fs::create_dir_all(&p.out)
-        .with_context(|| format!("creating the output directory {}", p.out.display()))?;
-    let json_path = p.out.join("mission.json");
-    let text = serde_json::to_string(&MissionFile {
-        source: &source,
-        mission: &mission,
-        check: &check,
-    })
-    .context("serialising the mission")?;
-    std::fs::write(&json_path, text).with_context(|| format!("writing {}", json_path.display()))?;
-    let gj_path = p.out.join("mission.geojson");
-    let gj =
-        axel_plan::mission_geojson(&mission, planner.map_frame()).context("mission GeoJSON")?;
-    std::fs::write(&gj_path, gj.to_string())
-        .with_context(|| format!("writing {}", gj_path.display()))?;
-    let png_path = p.out.join("mission.png");
-    let png = axel_plan::mission_png(&planner, &mission, args.png_px).context("mission.png")?;
-    std::fs::write(&png_path, png).with_context(|| format!("writing {}", png_path.display()))?;
-    let files = vec![
-        json_path.display().to_string(),
-        gj_path.display().to_string(),
-        png_path.display().to_string(),
-    ];
+    // The files where asked (`--out`, else ./axel-out for a person, none under --json alone).
+    let mut files = Vec::new();
+    if let Some(dir) = p.out_dir(out) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating the output directory {}", dir.display()))?;
+        let json_path = dir.join("mission.json");
+        let text = serde_json::to_string(&MissionFile {
+            source: &source,
+            mission: &mission,
+            check: &check,
+        })
+        .context("serialising the mission")?;
+        std::fs::write(&json_path, text)
+            .with_context(|| format!("writing {}", json_path.display()))?;
+        let gj_path = dir.join("mission.geojson");
+        let gj =
+            axel_plan::mission_geojson(&mission, planner.map_frame()).context("mission GeoJSON")?;
+        std::fs::write(&gj_path, gj.to_string())
+            .with_context(|| format!("writing {}", gj_path.display()))?;
+        let figures =
+            axel_plan::write_mission_figures(dir, &planner, &mission, &source, args.png_px)
+                .context("mission.png and mission.svg")?;
+        files.push(json_path.display().to_string());
+        files.push(gj_path.display().to_string());
+        files.extend(figures.iter().map(|f| f.display().to_string()));
+    }
     let legs = mission
         .legs
         .iter()

@@ -1,6 +1,6 @@
 //! What goes in and out as files: the plan's pictures (Fig. 4.20-like map, the profile along
 //! the path) as PNG and SVG, the plan report (`plan.html`), the plan's GeoJSON, the sleeves'
-//! mesh, GeoJSON and picture (Fig. 4.19-like), the detection picture (Fig. 4.16-like), new
+//! mesh, GeoJSON and picture (Fig. 4.19-like), a mission's picture, the detection picture (Fig. 4.16-like), new
 //! obstacles read from GeoJSON, two plans compared by their JSON, and what made a plan
 //! (`provenance`). The top of axel-plan's stack. Every picture takes its colours from
 //! [`palette`].
@@ -27,7 +27,7 @@ mod union;
 
 pub use detect_png::{detection_png, detection_svg, write_detection_figure};
 pub use mission_geojson::mission_geojson;
-pub use mission_png::mission_png;
+pub use mission_png::{mission_png, mission_svg, write_mission_figures};
 pub use output::{geojson, png_bytes, sleeve_mesh, svg_string, write_png};
 pub use plan_files::{plan_png, plan_scene, plan_scene_named, write_plan_figures, write_plan_png};
 pub use plan_geojson::plan_geojson;

@@ -1,8 +1,9 @@
 //! The one visual language of axel's pictures: the colour and stroke of every layer (obstacle
-//! classes, sleeves and corridors, reach sets, descent, ascent, taut tether, anchors, goal), the
-//! hillshade's grey ramp and the value ramp, written down once. The CLI's PNG/SVG figures and
-//! `plan.html` read it here; the Python side (`axel.plot`) reads the same table from
-//! `palette.json` (written by [`palette_json`], kept equal to it by a test).
+//! classes, sleeves and corridors, reach sets, descent, ascent, taut tether, anchors, goal,
+//! a mission's legs, retreats and targets), the hillshade's grey ramp and the value ramp,
+//! written down once. The CLI's PNG/SVG figures and `plan.html` read it here; the Python side
+//! (`axel.plot`) reads the same table from `palette.json` (written by [`palette_json`], kept
+//! equal to it by a test).
 //!
 //! Colours are the Okabe–Ito set (distinguishable with the common colour-vision deficiencies)
 //! where a layer is a category, and viridis for a value along the path.
@@ -110,6 +111,27 @@ pub const LAYERS: &[Layer] = &[
         [255, 255, 255],
         1.0,
     ),
+    line(
+        "leg",
+        "mission leg (its own colour, in visit order)",
+        [0, 114, 178],
+        5.0,
+        None,
+    ),
+    line(
+        "retreat",
+        "retreat along the laid tether (dashed)",
+        [0, 114, 178],
+        4.0,
+        Some([9.0, 6.0]),
+    ),
+    area(
+        "target",
+        "target, numbered in visit order",
+        [0, 114, 178],
+        1.0,
+    ),
+    area("unvisited", "target not visited", [200, 20, 20], 1.0),
     area("free", "free region", [215, 225, 240], 1.0),
     line("btm_edges", "BTM edges", [150, 150, 170], 0.6, None),
     line(

@@ -340,7 +340,7 @@ pub(crate) fn cells(
 
 /// The terrain's hillshade, the reachable sets and the obstacles as one raster over the plot;
 /// returns the layers it shows.
-fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&'static str> {
+pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&'static str> {
     let reach = REACH_KEYS.map(palette::layer);
     let obst = OBSTACLE_KEYS.map(palette::layer);
     let mut seen_r = [false; 4];

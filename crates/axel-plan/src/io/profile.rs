@@ -39,10 +39,7 @@ pub const PANELS: &[Panel] = &[
     Panel {
         name: "margin to θ_max",
         unit: "°",
-        series: &[(
-            "margin_deg",
-            "controllability margin",
-        )],
+        series: &[("margin_deg", "controllability margin")],
     },
     Panel {
         name: "tension margin to the rating",

@@ -168,6 +168,7 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
             terrain,
             limits,
             limit_m,
+            planner.params().docking_m(terrain.cell_m()),
         )?;
         let check_wps = |wps: &[Waypoint], what: &str, out: &mut MissionCheck| {
             for (i, w) in wps.iter().enumerate() {
