@@ -1,8 +1,8 @@
 //! What goes in and out as files: the plan's pictures (Fig. 4.20-like map, the profile along
 //! the path) as PNG and SVG, the plan report (`plan.html`), the plan's GeoJSON, the sleeves'
-//! mesh, GeoJSON and picture (Fig. 4.19-like), a mission's picture, the detection picture (Fig. 4.16-like), new
-//! obstacles read from GeoJSON, two plans compared by their JSON, and what made a plan
-//! (`provenance`). The top of axel-plan's stack. Every picture takes its colours from
+//! mesh, GeoJSON and picture (Fig. 4.19-like), a mission's picture, the detection picture
+//! (Fig. 4.16-like), new obstacles read from GeoJSON, two plans compared by their JSON, and
+//! what made a plan (`provenance`). The top of axel-plan's stack. Every picture takes its colours from
 //! [`palette`].
 //!
 //! May touch: every stage below it (read only), axel-terrain's `MapFrame` and obstacle map,
