@@ -2,8 +2,8 @@
 //! the path) as PNG and SVG, the plan report (`plan.html`), the plan's GeoJSON, the sleeves'
 //! mesh, GeoJSON and picture (Fig. 4.19-like), a mission's picture, the detection picture
 //! (Fig. 4.16-like), new obstacles read from GeoJSON, two plans compared by their JSON, and
-//! what made a plan (`provenance`). The top of axel-plan's stack. Every picture takes its colours from
-//! [`palette`].
+//! what made a plan (`provenance`). The top of axel-plan's stack. Every picture takes its
+//! colours from [`palette`].
 //!
 //! May touch: every stage below it (read only), axel-terrain's `MapFrame` and obstacle map,
 //! tiny-skia, ab_glyph, dejavu, png, base64, serde_json, the files named by the caller.
