@@ -408,7 +408,11 @@ fn a_planner_plan_along_a_box_corner_wraps_where_the_plan_does() {
         .unwrap();
     let mut input = PlanInput::from_plan_at(&plan, Leg::Descent, start, 0.2).unwrap();
     input.waypoints.truncate(goal_at - start);
-    assert!(input.waypoints.len() > wraps_at + 1, "{:?}", input.waypoints);
+    assert!(
+        input.waypoints.len() > wraps_at + 1,
+        "{:?}",
+        input.waypoints
+    );
     let (mut r, reports) = run_leg(&plan, &params, Leg::Descent, start, &input, 23);
     // The plant's tether pulled from the anchor the plan's does (the executor reports the
     // anchor point, relative to a₀, as the plan's waypoint gives it): a₀ before the wrap,
@@ -418,7 +422,10 @@ fn a_planner_plan_along_a_box_corner_wraps_where_the_plan_does() {
     assert_eq!(reports[0].anchor_in_slope_m, [0.0, 0.0]);
     for w in &reports[wraps_at..] {
         let want = input.waypoints[w.index - start].anchor_in_slope_m;
-        assert!(want.is_some(), "{w:?}: the plan wraps a₁ from waypoint {wraps_at}");
+        assert!(
+            want.is_some(),
+            "{w:?}: the plan wraps a₁ from waypoint {wraps_at}"
+        );
         assert!(
             common::same_anchor(w.anchor_in_slope_m, want.unwrap_or([0.0, 0.0])),
             "{w:?} vs {want:?}"
@@ -439,8 +446,8 @@ fn a_planner_plan_along_a_box_corner_wraps_where_the_plan_does() {
         .iter()
         .map(|w| {
             let p = w.p_in_slope_m;
-            let dl = norm(a1_in_slope) + norm([p[0] - a1_in_slope[0], p[1] - a1_in_slope[1]])
-                - norm(p);
+            let dl =
+                norm(a1_in_slope) + norm([p[0] - a1_in_slope[0], p[1] - a1_in_slope[1]]) - norm(p);
             params.rover.tether_axial_rigidity * dl.max(0.0) / norm(p)
         })
         .fold(0.0, f64::max);
