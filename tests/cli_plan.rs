@@ -56,14 +56,13 @@ fn the_main_job_plans_writes_its_files_and_reports_the_keys() {
         descent >= straight - 1.5 && descent < 1.5 * straight,
         "{descent}"
     );
-    // The tension: the weight's component along a wall of 30° ± the terrain's roughness,
-    // Axel 2 under lunar gravity (the CLI's defaults).
+    // The tension: at least the weight's component along a wall of 30° less the terrain's
+    // roughness, Axel 2 under lunar gravity (the CLI's defaults); each waypoint's at most
+    // the weight's component down its own local plane, m g sin α, over the cosine of the
+    // tether's elevation off that plane (the tether holds the rover only along itself).
     let weight = axel_dyn::Rover::axel2().total_mass() * axel_dyn::MOON_GRAVITY;
     let t = p["max_tension_n"].as_f64().unwrap();
-    assert!(
-        t > weight * (25.0 * DEG).sin() && t < weight * (45.0 * DEG).sin(),
-        "{t} N"
-    );
+    assert!(t > weight * (25.0 * DEG).sin(), "{t} N");
 
     // The files.
     let plan: serde_json::Value =
@@ -78,6 +77,17 @@ fn the_main_job_plans_writes_its_files_and_reports_the_keys() {
         serde_json::json!([140.0, 1500.0])
     );
     assert!(descent.iter().all(|w| w["tension_n"].as_f64().is_some()));
+    for w in descent.iter().chain(plan["ascent"].as_array().unwrap()) {
+        let f = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("{k} of {w}"));
+        let bound =
+            weight * (f("local_slope_deg") * DEG).sin() / (f("tether_elevation_deg") * DEG).cos();
+        assert!(
+            f("tension_n") <= bound * (1.0 + 1e-9),
+            "{} N over m g sin(alpha) / cos(eps) = {bound} N at {}",
+            f("tension_n"),
+            w["point"]
+        );
+    }
     let png = std::fs::read(dir.path().join("plan.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     // Plans and obstacles share the map frame: easting = x, northing = −y.
