@@ -3,7 +3,8 @@
 //! exact up to 8 targets) or given, each leg continuing the laid tether or retreating along it;
 //! every tour re-checked (`check_mission`) before it is written to `--out DIR` (default
 //! `./axel-out`; under `--json` without `--out`, no files) as `mission.json`, `mission.geojson`
-//! (map coordinates, each leg a feature), `mission.png` and `mission.svg`.
+//! (map coordinates, each leg a feature), `mission.png`, `mission.svg` and `mission.html` (the
+//! plan report's viewer: each leg its own layer, the targets, the tour's figures).
 //!
 //! Exit codes: 0 every target visited, 4 some (the rest explained), 3 none, 1 an error, 2 bad
 //! arguments. The planning options are `axel plan`'s (`--goal`/`--goal-map` are not read).
@@ -313,9 +314,28 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         let figures =
             axel_plan::write_mission_figures(dir, &planner, &mission, &source, args.png_px)
                 .context("mission.png and mission.svg")?;
+        let html_path = dir.join("mission.html");
+        let html = axel_plan::plan_html(&axel_plan::ReportInput {
+            plan: None,
+            infeasibility: None,
+            terrain: Some((planner.terrain(), planner.obstacles())),
+            tether_holes: Some(planner.tether_holes()),
+            source: &source,
+            meta: serde_json::json!({
+                "mission": &mission.params,
+                "search": &mission.search,
+                "options": planner.params(),
+            }),
+            replan: None,
+            mission: Some(&mission),
+        })
+        .context("building mission.html")?;
+        std::fs::write(&html_path, html)
+            .with_context(|| format!("writing {}", html_path.display()))?;
         files.push(json_path.display().to_string());
         files.push(gj_path.display().to_string());
         files.extend(figures.iter().map(|f| f.display().to_string()));
+        files.push(html_path.display().to_string());
     }
     let legs = mission
         .legs

@@ -2,7 +2,9 @@
 //! `axel plan`), has seen the new obstacles of `--obstacles` (GeoJSON polygons in the DEM's map
 //! coordinates): a new plan that continues in the laid tether's homotopy class or retreats
 //! along it (axel-plan's `Planner::replan`), written to `--out DIR` as `replan.json` (the
-//! replan with its plan, the keys of `plan.json` under `plan`) and `replan.geojson`.
+//! replan with its plan, the keys of `plan.json` under `plan`), `replan.geojson` and
+//! `replan.html` (the plan report of the new plan, with the rover, the mode, the retreat and
+//! the new obstacles drawn).
 //!
 //! The terrain and the options are the plan's own: a plan.json of `axel plan` records them
 //! (its `provenance`: the DEM's path as given with the SHA-256 of its bytes, the window, every
@@ -198,9 +200,30 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         super::plan::name_crs(&mut gj, &dem);
         std::fs::write(&gj_path, gj.to_string())
             .with_context(|| format!("writing {}", gj_path.display()))?;
+        let html_path = dir.join("replan.html");
+        let html = axel_plan::plan_html(&axel_plan::ReportInput {
+            plan: Some(&replan.plan),
+            infeasibility: None,
+            terrain: Some((planner.terrain(), planner.obstacles())),
+            tether_holes: Some(planner.tether_holes()),
+            source: &source,
+            meta: serde_json::json!({
+                "replan": {"plan": args.plan_path.display().to_string(), "at": args.at,
+                           "obstacles": args.obstacles.display().to_string(),
+                           "mode": replan.mode.as_str()},
+                "options": planner.params(),
+                "provenance": provenance,
+            }),
+            replan: Some(&replan),
+            mission: None,
+        })
+        .context("building replan.html")?;
+        std::fs::write(&html_path, html)
+            .with_context(|| format!("writing {}", html_path.display()))?;
         files = vec![
             json_path.display().to_string(),
             gj_path.display().to_string(),
+            html_path.display().to_string(),
         ];
     }
     let map = planner.obstacles();

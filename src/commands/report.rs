@@ -74,6 +74,8 @@ pub fn run(args: &ReportArgs, out: &Output) -> anyhow::Result<()> {
         tether_holes: planner.as_ref().map(Planner::tether_holes),
         source: &source,
         meta,
+        replan: None,
+        mission: None,
     })
     .context("building the report")?;
     let path = args.out.clone().unwrap_or_else(|| {

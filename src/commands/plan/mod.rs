@@ -194,6 +194,8 @@ pub fn write_report(
         tether_holes: Some(planner.tether_holes()),
         source: &report.source,
         meta,
+        replan: None,
+        mission: None,
     })
     .context("building plan.html")?;
     std::fs::write(path, html).with_context(|| format!("writing {}", path.display()))

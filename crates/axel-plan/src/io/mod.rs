@@ -22,6 +22,7 @@ mod plan_png;
 mod profile;
 mod provenance;
 mod replan_geojson;
+mod report_data;
 mod report_html;
 mod union;
 

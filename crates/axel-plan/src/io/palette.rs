@@ -132,6 +132,13 @@ pub const LAYERS: &[Layer] = &[
         1.0,
     ),
     area("unvisited", "target not visited", [200, 20, 20], 1.0),
+    area(
+        "new_obstacle",
+        "new obstacle (seen by the rover)",
+        [170, 0, 90],
+        0.7,
+    ),
+    area("rover", "rover (where it replans)", [255, 255, 255], 1.0),
     area("free", "free region", [215, 225, 240], 1.0),
     line("btm_edges", "BTM edges", [150, 150, 170], 0.6, None),
     line(

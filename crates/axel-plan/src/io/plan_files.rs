@@ -105,6 +105,8 @@ pub fn write_plan_figures(
                 tether_holes: Some(planner.tether_holes()),
                 source,
                 meta,
+                replan: None,
+                mission: None,
             },
             Some((&view, &cl)),
         )?;

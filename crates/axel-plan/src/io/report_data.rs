@@ -1,0 +1,401 @@
+//! The data the plan report's viewer reads (`plan.html`, `replan.html`, `mission.html`): one
+//! JSON object inlined in the page. The map's rasters (the hillshade scaled to the shown area,
+//! one RGBA image per obstacle class and reach set drawn, the tether holes) as PNG data URLs,
+//! the plan's legs with every waypoint field (rounded to 0.01, decimated beyond
+//! [`MAX_WAYPOINTS`]), the sleeve's border, the failing sleeves of an infeasible case, the
+//! profile's panels, the palette, and, for a replan, the rover's position, the mode and the new
+//! obstacles; for a mission, each leg (its descent, its retreat, its colour as in
+//! `mission.png`), the ascent home, the targets numbered in visit order, the unvisited with
+//! their reasons and the tour's figures.
+//!
+//! Entry points: [`ReportInput`], [`data`]. May touch: [`super::plan_png`] (the view and the
+//! cells), [`super::mission_png`] (the legs' colours), [`super::palette`], [`super::profile`]
+//! (the panels), crate::mission and crate::planner's replan (read only), png, base64,
+//! serde_json.
+
+use base64::Engine as _;
+use serde_json::{Value, json};
+
+use super::chart::MapView;
+use super::palette;
+use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, plan_view};
+use super::profile::{PANELS, distances};
+use crate::error::{PlanError, Result};
+use crate::mission::Mission;
+use crate::model::{Infeasibility, Plan, Waypoint};
+use crate::planner::Replan;
+use crate::world::{Terrain, TetherHoles};
+use axel_terrain::ObstacleMap;
+
+/// What the report shows.
+pub struct ReportInput<'a> {
+    /// The plan, where one was found.
+    pub plan: Option<&'a Plan>,
+    /// Why none was, otherwise.
+    pub infeasibility: Option<&'a Infeasibility>,
+    /// The terrain and its obstacles (the map's rasters); without them the map shows vectors
+    /// only.
+    pub terrain: Option<(&'a Terrain, &'a ObstacleMap)>,
+    /// What holds a taut tether (drawn as a layer of its own where given).
+    pub tether_holes: Option<&'a TetherHoles>,
+    /// The DEM's name.
+    pub source: &'a str,
+    /// The options and provenance, shown as tables (any JSON object).
+    pub meta: Value,
+    /// A replan (its `plan` is the one shown): the rover's position, the mode, the retreat and
+    /// the new obstacles are drawn too.
+    pub replan: Option<&'a Replan>,
+    /// A mission, shown instead of a plan: each leg its own layer, the targets, the tour.
+    pub mission: Option<&'a Mission>,
+}
+
+/// Largest raster side in the report, pixels (the eye sees no more on a screen).
+const MAX_RASTER_PX: f64 = 1600.0;
+/// Largest number of waypoints per leg kept in the report (decimated evenly beyond it).
+const MAX_WAYPOINTS: usize = 2000;
+
+fn encode(w: usize, h: usize, color: png::ColorType, data: &[u8]) -> Result<String> {
+    let mut out = Vec::new();
+    let io = |e: png::EncodingError| PlanError::Io {
+        path: "<plan.html raster>".into(),
+        source: std::io::Error::other(e),
+    };
+    let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+    enc.set_color(color);
+    enc.set_depth(png::BitDepth::Eight);
+    // zlib level 1 with the Up filter: 40 ms for the main job's 2 Mpx picture, 10% larger than
+    // the default (350 ms); the main job has half a second in all.
+    enc.set_deflate_compression(png::DeflateCompression::Level(1));
+    enc.set_filter(png::Filter::Up);
+    let mut wr = enc.write_header().map_err(io)?;
+    wr.write_image_data(data).map_err(io)?;
+    wr.finish().map_err(io)?;
+    Ok(format!(
+        "data:image/png;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(out)
+    ))
+}
+
+/// The view and cells of the map's rasters (at most [`MAX_RASTER_PX`] a side).
+fn raster_cells(
+    terrain: &Terrain,
+    obstacles: &ObstacleMap,
+    plan: Option<&Plan>,
+    ends: ([f64; 2], [f64; 2]),
+) -> Result<(MapView, Cells)> {
+    let view0 = plan_view(terrain, ends, None)?;
+    let longest = view0.pw.max(view0.ph) as f64;
+    let view = plan_view(
+        terrain,
+        ends,
+        Some(view0.scale * (MAX_RASTER_PX / longest).min(1.0)),
+    )?;
+    let cl = cells(terrain, obstacles, plan.map(|p| &p.reach_raster), &view);
+    Ok((view, cl))
+}
+
+/// The rasters of the map: the hillshade (grey), then one RGBA image per class layer drawn,
+/// and the tether holes where given (any hole cell under a pixel).
+fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) -> Result<Value> {
+    let MapView {
+        x0,
+        y0,
+        scale,
+        pw,
+        ph,
+        ..
+    } = *view;
+    let grey: Vec<u8> = cl.grey.iter().map(|g| g.unwrap_or(255)).collect();
+    let mut images =
+        vec![json!({"key": "terrain", "src": encode(pw, ph, png::ColorType::Grayscale, &grey)?})];
+    let layer_image = |codes: &[u8], code: u8, key: &str| -> Result<Option<Value>> {
+        if !codes.contains(&code) {
+            return Ok(None);
+        }
+        let l = palette::layer(key);
+        let a = (l.alpha * 255.0).round() as u8;
+        let rgba: Vec<u8> = codes
+            .iter()
+            .flat_map(|&c| {
+                if c == code {
+                    [l.rgb[0], l.rgb[1], l.rgb[2], a]
+                } else {
+                    [0, 0, 0, 0]
+                }
+            })
+            .collect();
+        Ok(Some(
+            json!({"key": key, "src": encode(pw, ph, png::ColorType::Rgba, &rgba)?}),
+        ))
+    };
+    for (i, key) in REACH_KEYS.iter().enumerate() {
+        images.extend(layer_image(&cl.reach, i as u8 + 1, key)?);
+    }
+    for (i, key) in OBSTACLE_KEYS.iter().enumerate() {
+        images.extend(layer_image(&cl.obstacle, i as u8 + 1, key)?);
+    }
+    if let Some((t, holes)) = holes {
+        let [ox, oy] = t.origin_m();
+        let [cx, cy] = t.cell_m();
+        let half = 0.5 / scale;
+        let (w, h) = (holes.width() as i64, holes.height() as i64);
+        let mut codes = vec![0u8; pw * ph];
+        for j in 0..ph {
+            for i in 0..pw {
+                let m = view.metres(i, j);
+                let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
+                let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
+                let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
+                let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
+                let hole =
+                    (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
+                codes[j * pw + i] = u8::from(hole);
+            }
+        }
+        images.extend(layer_image(&codes, 1, "tether_hole")?);
+    }
+    Ok(json!({
+        "x0": x0, "y0": y0, "width_m": pw as f64 / scale, "height_m": ph as f64 / scale,
+        "images": images,
+    }))
+}
+
+fn r2(v: f64) -> f64 {
+    (v * 100.0).round() / 100.0
+}
+
+/// The waypoints of one leg, every field (rounded to 0.01), decimated to [`MAX_WAYPOINTS`].
+fn leg(ws: &[Waypoint], dist: &[f64]) -> Vec<Value> {
+    let step = ws.len().div_ceil(MAX_WAYPOINTS).max(1);
+    ws.iter()
+        .zip(dist)
+        .enumerate()
+        .filter(|(i, _)| i % step == 0 || *i + 1 == ws.len())
+        .map(|(i, (w, &d))| {
+            let mut v = serde_json::to_value(w).unwrap_or(Value::Null);
+            round_all(&mut v);
+            v["distance_m"] = json!(r2(d));
+            v["index"] = json!(i);
+            v
+        })
+        .collect()
+}
+
+fn round_all(v: &mut Value) {
+    match v {
+        Value::Number(n) => {
+            if let Some(f) = n.as_f64()
+                && !n.is_i64()
+                && !n.is_u64()
+            {
+                *v = json!(r2(f));
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(round_all),
+        Value::Object(o) => o.values_mut().for_each(round_all),
+        _ => {}
+    }
+}
+
+/// The sleeve's border as segments (edges of one triangle only).
+fn sleeve_border(plan: &Plan) -> Vec<[[f64; 2]; 2]> {
+    let mut edges = std::collections::HashMap::new();
+    for tri in &plan.sleeve_triangles {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            let key = if (a[0], a[1]) < (b[0], b[1]) {
+                (
+                    a[0].to_bits(),
+                    a[1].to_bits(),
+                    b[0].to_bits(),
+                    b[1].to_bits(),
+                )
+            } else {
+                (
+                    b[0].to_bits(),
+                    b[1].to_bits(),
+                    a[0].to_bits(),
+                    a[1].to_bits(),
+                )
+            };
+            edges.entry(key).or_insert(([a, b], 0)).1 += 1;
+        }
+    }
+    let mut out: Vec<_> = edges
+        .into_values()
+        .filter(|e| e.1 == 1)
+        .map(|e| e.0.map(|p| p.map(r2)))
+        .collect();
+    out.sort_by(|p, q| p[0].partial_cmp(&q[0]).unwrap_or(std::cmp::Ordering::Equal));
+    out
+}
+
+/// The data the viewer reads (the map's rasters from `cells` where given).
+pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -> Result<Value> {
+    let ends = match (input.mission, input.plan, input.infeasibility) {
+        (Some(m), _, _) => mission_ends(m),
+        (None, Some(p), _) => (p.anchor, p.goal),
+        (None, None, Some(i)) => (i.anchor, i.goal),
+        (None, None, None) => {
+            return Err(PlanError::InvalidParameter {
+                name: "report",
+                value: 0.0,
+                reason: "needs a plan, an infeasibility or a mission",
+            });
+        }
+    };
+    let holes = input
+        .terrain
+        .and_then(|(t, _)| input.tether_holes.map(|h| (t, h)));
+    let terrain = match (cells, input.terrain) {
+        (Some((v, c)), _) => rasters(v, c, holes)?,
+        (None, Some((t, o))) => {
+            let (v, c) = raster_cells(t, o, input.plan, ends)?;
+            rasters(&v, &c, holes)?
+        }
+        (None, None) => Value::Null,
+    };
+    let panels: Vec<Value> = PANELS
+        .iter()
+        .map(|p| {
+            json!({"name": p.name, "unit": p.unit,
+                   "series": p.series.iter().map(|(f, l)| json!({"fields": f.split('|').collect::<Vec<_>>(), "label": l})).collect::<Vec<_>>()})
+        })
+        .collect();
+    let plan = input.plan.map(|p| {
+        let (d, goal_at) = distances(p);
+        let (dd, da) = d.split_at(p.descent.len().min(d.len()));
+        let mut anchors = serde_json::to_value(&p.intermediate_anchors).unwrap_or(Value::Null);
+        round_all(&mut anchors);
+        json!({
+            "anchor": p.anchor, "goal": p.goal, "sleeve_rank": p.sleeve_rank,
+            "descent": leg(&p.descent, dd), "ascent": leg(&p.ascent, da), "goal_at_m": r2(goal_at),
+            "shp": p.shp.iter().map(|q| q.map(r2)).collect::<Vec<_>>(),
+            "sleeve_border": sleeve_border(p),
+            "intermediate_anchors": anchors,
+            "descent_length_m": p.descent_length_m, "ascent_length_m": p.ascent_length_m,
+            "max_tension_n": p.max_tension_n, "max_anchor_tension_n": p.max_anchor_tension_n,
+            "tether_rating_n": p.tether_rating_n, "max_tether_length_m": p.max_tether_length_m,
+            "warnings": p.warnings,
+        })
+    });
+    let failing = input.infeasibility.map(|i| {
+        json!({"summary": i.summary(), "anchor": i.anchor, "goal": i.goal,
+               "verdicts": serde_json::to_value(&i.verdicts).unwrap_or(Value::Null)})
+    });
+    Ok(json!({
+        "source": input.source,
+        "palette": palette::palette_json(),
+        "terrain": terrain,
+        "plan": plan,
+        "infeasible": failing,
+        "panels": panels,
+        "meta": input.meta,
+        "replan": input.replan.map(replan_data),
+        "mission": input.mission.map(mission_data),
+    }))
+}
+
+fn round_points(ps: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    ps.iter().map(|p| p.map(r2)).collect()
+}
+
+/// The rows the map shows for a mission: its anchor, targets and paths (as two points of
+/// the same x, the lowest and the highest row: [`plan_view`] spans the DEM's width).
+fn mission_ends(m: &Mission) -> ([f64; 2], [f64; 2]) {
+    let ys = std::iter::once(m.anchor[1])
+        .chain(m.targets.iter().map(|t| t[1]))
+        .chain(m.legs.iter().flat_map(|l| {
+            l.plan
+                .descent
+                .iter()
+                .map(|w| w.point[1])
+                .chain(l.retreat_path.iter().map(|p| p[1]))
+        }))
+        .chain(m.ascent.iter().map(|w| w.point[1]))
+        .filter(|y| y.is_finite());
+    let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    ([m.anchor[0], lo], [m.anchor[0], hi])
+}
+
+/// A replan's own data: the rover's position, the mode, the retreat and the new obstacles
+/// (rings, DEM frame).
+fn replan_data(r: &Replan) -> Value {
+    json!({
+        "mode": r.mode.as_str(), "at": r.at.map(r2),
+        "retreat_to": r.retreat_to.map(|p| p.map(r2)),
+        "retreat_path": round_points(&r.retreat_path),
+        "retreat_length_m": r2(r.retreat_length_m),
+        "laid_tether": round_points(&r.laid_tether),
+        "new_obstacles": r.new_obstacles.iter().map(|o| json!({
+            "obstacle_id": o.obstacle_id, "ring": round_points(&o.ring),
+            "blocked_cells": o.blocked_cells,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// A mission's own data: per leg (visit order) its key `leg<k>` (1 first), colour (as in
+/// `mission.png`), target, mode, retreat and descent (every waypoint, distances along the
+/// tour: each retreat's length, then the descent); the ascent home; the targets (numbered
+/// in visit order where visited), the unvisited with their reasons, the visits and the totals.
+fn mission_data(m: &Mission) -> Value {
+    let along = |ws: &[Waypoint], start: f64| -> Vec<f64> {
+        let mut s = start;
+        let mut prev: Option<[f64; 2]> = None;
+        ws.iter()
+            .map(|w| {
+                if let Some(p) = prev {
+                    s += (w.point[0] - p[0]).hypot(w.point[1] - p[1]);
+                }
+                prev = Some(w.point);
+                s
+            })
+            .collect()
+    };
+    let mut s = 0.0;
+    let legs: Vec<Value> = m
+        .legs
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            s += l.retreat_length_m;
+            let start_m = s;
+            let d = along(&l.plan.descent, s);
+            s = d.last().copied().unwrap_or(s);
+            json!({
+                "key": format!("leg{}", k + 1),
+                "label": format!("leg {}: to target {} ({}, {:.0} m)", k + 1, l.target + 1, l.mode.as_str(), l.length_m),
+                "color": palette::hex(super::mission_png::leg_colour(k)),
+                "target": l.target, "mode": l.mode.as_str(),
+                "retreat_path": round_points(&l.retreat_path),
+                "retreat_length_m": r2(l.retreat_length_m),
+                "why_retreat": l.continue_failures.first().map(crate::model::Failure::describe),
+                "start_m": r2(start_m), "end_m": r2(s),
+                "length_m": r2(l.length_m),
+                "descent": leg(&l.plan.descent, &d),
+            })
+        })
+        .collect();
+    let home_d = along(&m.ascent, s);
+    let mut visits = serde_json::to_value(&m.visits).unwrap_or(Value::Null);
+    round_all(&mut visits);
+    let mut totals = serde_json::to_value(&m.totals).unwrap_or(Value::Null);
+    round_all(&mut totals);
+    json!({
+        "anchor": m.anchor.map(r2),
+        "targets": round_points(&m.targets),
+        "order": m.order,
+        "legs": legs,
+        "ascent": leg(&m.ascent, &home_d),
+        "ascent_length_m": r2(m.ascent_length_m),
+        "home_at_m": r2(s),
+        "visits": visits,
+        "unvisited": m.unvisited.iter().map(|u| json!({
+            "target": u.target, "point": u.point.map(r2), "message": u.message,
+        })).collect::<Vec<_>>(),
+        "totals": totals,
+        "tether_length_m": r2(m.tether_length_m),
+    })
+}
