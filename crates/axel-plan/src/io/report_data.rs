@@ -366,7 +366,7 @@ fn mission_data(m: &Mission) -> Value {
             s = d.last().copied().unwrap_or(s);
             json!({
                 "key": format!("leg{}", k + 1),
-                "label": format!("leg {}: to target {} ({}, {:.0} m)", k + 1, l.target + 1, l.mode.as_str(), l.length_m),
+                "label": format!("leg {}: to target {} ({}, {:.0} m)", k + 1, l.target, l.mode.as_str(), l.length_m),
                 "color": palette::hex(super::mission_png::leg_colour(k)),
                 "target": l.target, "mode": l.mode.as_str(),
                 "retreat_path": round_points(&l.retreat_path),

@@ -111,7 +111,7 @@ const wps = plan ? tag('descent', plan.descent).concat(tag('ascent', plan.ascent
 const tens = plan ? plan.descent.map((w) => w.tension_n).filter((t) => typeof t === 'number') : [];
 // Where the profile marks a turn: the goal (a plan), each target reached (a mission).
 const marks = plan ? [[plan.goal_at_m, 'goal: ascent →']]
-  : M ? M.legs.map((l) => [l.end_m, 'T' + (l.target + 1)]) : [];
+  : M ? M.legs.map((l) => [l.end_m, 'T' + l.target]) : [];
 const tLo = Math.min(...tens), tHi = Math.max(...tens);
 function ramp(t) {
   const s = P.ramp.map((h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16)));
@@ -188,12 +188,12 @@ if (M) {
   M.visits.forEach((v) => {
     const tr = t.insertRow();
     tr.insertCell().innerHTML = '<span class="sw" style="background:' + M.legs[v.visit - 1].color + '"></span> ' + v.visit;
-    [String(v.target + 1), fmt(v.arrival_tension_n, 1), fmt(v.margin_deg, 1), fmt(v.tether_length_m, 1), String(v.wraps), fmt(v.arrival_s / 60, 1)].forEach((x) => { tr.insertCell().textContent = x; });
+    [String(v.target), fmt(v.arrival_tension_n, 1), fmt(v.margin_deg, 1), fmt(v.tether_length_m, 1), String(v.wraps), fmt(v.arrival_s / 60, 1)].forEach((x) => { tr.insertCell().textContent = x; });
   });
   $('tourfacts').appendChild(t);
   if (M.unvisited.length) {
     const u = document.createElement('table'); u.id = 'unvisited';
-    M.unvisited.forEach((x) => { const tr = u.insertRow(); tr.insertCell().textContent = 'target ' + (x.target + 1) + ' not visited'; tr.insertCell().textContent = x.message; });
+    M.unvisited.forEach((x) => { const tr = u.insertRow(); tr.insertCell().textContent = 'target ' + x.target + ' not visited'; tr.insertCell().textContent = x.message; });
     $('tourfacts').appendChild(u);
   }
 }
@@ -304,7 +304,7 @@ function draw() {
     if (on.unvisited) M.unvisited.forEach((u) => {
       const q = S(u.point); ctx.strokeStyle = L.unvisited.color; ctx.lineWidth = 3; ctx.beginPath();
       ctx.moveTo(q[0] - 8, q[1] - 8); ctx.lineTo(q[0] + 8, q[1] + 8); ctx.moveTo(q[0] + 8, q[1] - 8); ctx.lineTo(q[0] - 8, q[1] + 8); ctx.stroke();
-      ctx.fillStyle = L.unvisited.color; ctx.font = '12px sans-serif'; ctx.fillText('target ' + (u.target + 1) + ': ' + u.message.slice(0, 60), q[0] + 11, q[1] + 4);
+      ctx.fillStyle = L.unvisited.color; ctx.font = '12px sans-serif'; ctx.fillText('target ' + u.target + ': ' + u.message.slice(0, 60), q[0] + 11, q[1] + 4);
     });
   }
   if (hover >= 0) { const q = S(wps[hover].point); ctx.beginPath(); ctx.arc(q[0], q[1], 9, 0, 2 * Math.PI); ctx.strokeStyle = '#d00'; ctx.lineWidth = 3; ctx.stroke(); }
@@ -385,8 +385,9 @@ function drawProfile() {
   const colours = [L.profile_a.color, L.profile_b.color];
   p.series.forEach((s, k) => {
     pc.beginPath(); pc.strokeStyle = colours[k % 2]; pc.lineWidth = k ? 1.5 : 2.5; pc.setLineDash(k ? [6, 4] : []);
-    let started = false;
-    wps.forEach((w) => { const v = value(w, s.fields); if (v === null) { started = false; return; } const q = px(X(w), v); if (started) pc.lineTo(q[0], q[1]); else pc.moveTo(q[0], q[1]); started = true; });
+    let started = false, legOf = null;
+    // A mission's legs are drawn apart (a retreat between them has no waypoints).
+    wps.forEach((w) => { const v = value(w, s.fields); if (v === null || (M && w.leg !== legOf)) started = false; legOf = w.leg; if (v === null) return; const q = px(X(w), v); if (started) pc.lineTo(q[0], q[1]); else pc.moveTo(q[0], q[1]); started = true; });
     pc.stroke(); pc.setLineDash([]);
     pc.fillStyle = colours[k % 2]; pc.fillText(s.label, l + 8 + 160 * k, t + H - 6);
   });
