@@ -28,6 +28,7 @@ pub fn plan_scene_named<'a>(planner: &'a Planner, source: &'a str) -> PlanScene<
         controllability: planner.params().controllability,
         tether_length_m: planner.params().tether_length_m,
         source,
+        tether_holes: Some(planner.tether_holes()),
     }
 }
 
@@ -80,7 +81,8 @@ pub fn write_plan_figures(
         scene.obstacles,
         Some(&plan.reach_raster),
         &view,
-    );
+    )
+    .with_holes(scene.terrain, scene.tether_holes, &view);
     let fig = plan_figure_on(&scene, plan, &view, &cl);
     let mut out = Vec::new();
     let p = dir.join("plan.png");

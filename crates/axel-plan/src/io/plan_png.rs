@@ -25,7 +25,7 @@ use super::palette::{self, INK};
 use crate::error::{PlanError, Result};
 use crate::model::{Plan, ReachRaster};
 use crate::planner::ControllabilityChoice;
-use crate::world::Terrain;
+use crate::world::{Terrain, TetherHoles};
 
 /// What the picture of a plan draws besides the plan: the terrain (hillshade), the obstacles
 /// (two colours), and the facts of the title (the DEM's name, the controllability test and its
@@ -42,6 +42,8 @@ pub struct PlanScene<'a> {
     pub tether_length_m: f64,
     /// The DEM's name for the title (a file name, or the synthetic wall's description).
     pub source: &'a str,
+    /// What holds a taut tether, drawn as a layer of its own where given.
+    pub tether_holes: Option<&'a TetherHoles>,
 }
 
 impl PlanScene<'_> {
@@ -124,7 +126,8 @@ pub(crate) fn plan_figure(
         scene.obstacles,
         Some(&plan.reach_raster),
         &view,
-    );
+    )
+    .with_holes(scene.terrain, scene.tether_holes, &view);
     Ok(plan_figure_on(scene, plan, &view, &cl))
 }
 
@@ -173,6 +176,7 @@ pub(crate) fn plan_figure_on(
     for key in [
         "positive",
         "negative",
+        "tether_hole",
         "sleeve",
         "descent_set",
         "reach_even",
@@ -252,6 +256,44 @@ pub(crate) struct Cells {
     pub grey: Vec<Option<u8>>,
     pub reach: Vec<u8>,
     pub obstacle: Vec<u8>,
+    /// 1 where a tether-hole cell lies under the pixel; empty where the holes are not drawn.
+    pub hole: Vec<u8>,
+}
+
+impl Cells {
+    /// These cells with the tether holes' pixels (see [`hole_cells`]) where `holes` is given.
+    pub(crate) fn with_holes(
+        mut self,
+        terrain: &Terrain,
+        holes: Option<&TetherHoles>,
+        view: &MapView,
+    ) -> Self {
+        if let Some(h) = holes {
+            self.hole = hole_cells(terrain, h, view);
+        }
+        self
+    }
+}
+
+/// Per pixel of `view`, 1 where any tether-hole cell lies under its footprint, else 0.
+pub(crate) fn hole_cells(terrain: &Terrain, holes: &TetherHoles, view: &MapView) -> Vec<u8> {
+    let [ox, oy] = terrain.origin_m();
+    let [cx, cy] = terrain.cell_m();
+    let half = 0.5 / view.scale;
+    let (w, h) = (holes.width() as i64, holes.height() as i64);
+    let mut codes = vec![0u8; view.pw * view.ph];
+    for j in 0..view.ph {
+        for i in 0..view.pw {
+            let m = view.metres(i, j);
+            let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
+            let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
+            let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
+            let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
+            let hole = (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
+            codes[j * view.pw + i] = u8::from(hole);
+        }
+    }
+    codes
 }
 
 /// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes
@@ -335,6 +377,7 @@ pub(crate) fn cells(
         grey,
         reach,
         obstacle,
+        hole: Vec::new(),
     }
 }
 
@@ -345,6 +388,8 @@ pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&
     let obst = OBSTACLE_KEYS.map(palette::layer);
     let mut seen_r = [false; 4];
     let mut seen_o = [false; 2];
+    let hole = palette::layer("tether_hole");
+    let mut seen_hole = false;
     let mut rgb = vec![255u8; 3 * view.pw * view.ph];
     for (k, g) in cl.grey.iter().enumerate() {
         let Some(g) = *g else { continue };
@@ -360,6 +405,10 @@ pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&
             chart::blend(px, l.rgb, l.alpha);
             seen_o[o as usize] = true;
         }
+        if cl.hole.get(k) == Some(&1) {
+            chart::blend(px, hole.rgb, hole.alpha);
+            seen_hole = true;
+        }
     }
     fig.layer(Some("terrain"));
     fig.raster(view.left, view.top, view.pw, view.ph, rgb);
@@ -374,6 +423,10 @@ pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&
             fig.mark_drawn(key);
             drawn.push(key);
         }
+    }
+    if seen_hole {
+        fig.mark_drawn("tether_hole");
+        drawn.push("tether_hole");
     }
     drawn
 }
@@ -595,8 +648,16 @@ mod tests {
         );
         let fig = plan_figure(&scene(&p), &plan, None).unwrap();
         let drawn = fig.layers_drawn();
+        // The block holds the tether (it is wrapped): a tether hole, drawn and listed.
         for key in [
-            "terrain", "positive", "descent", "ascent", "shp", "anchor", "goal",
+            "terrain",
+            "positive",
+            "tether_hole",
+            "descent",
+            "ascent",
+            "shp",
+            "anchor",
+            "goal",
         ] {
             assert!(drawn.contains(&key), "{key} not drawn: {drawn:?}");
         }

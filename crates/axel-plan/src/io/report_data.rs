@@ -18,7 +18,7 @@ use serde_json::{Value, json};
 
 use super::chart::MapView;
 use super::palette;
-use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, plan_view};
+use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, hole_cells, plan_view};
 use super::profile::{PANELS, distances};
 use crate::error::{PlanError, Result};
 use crate::mission::Mission;
@@ -135,23 +135,12 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
         images.extend(layer_image(&cl.obstacle, i as u8 + 1, key)?);
     }
     if let Some((t, holes)) = holes {
-        let [ox, oy] = t.origin_m();
-        let [cx, cy] = t.cell_m();
-        let half = 0.5 / scale;
-        let (w, h) = (holes.width() as i64, holes.height() as i64);
-        let mut codes = vec![0u8; pw * ph];
-        for j in 0..ph {
-            for i in 0..pw {
-                let m = view.metres(i, j);
-                let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
-                let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
-                let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
-                let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
-                let hole =
-                    (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
-                codes[j * pw + i] = u8::from(hole);
-            }
-        }
+        // The picture's, where it made them; else made here.
+        let codes = if cl.hole.is_empty() {
+            hole_cells(t, holes, view)
+        } else {
+            cl.hole.clone()
+        };
         images.extend(layer_image(&codes, 1, "tether_hole")?);
     }
     Ok(json!({
