@@ -11,6 +11,7 @@ mod devices;
 mod follow;
 mod gateway;
 mod log;
+mod mission;
 mod run;
 mod sim;
 

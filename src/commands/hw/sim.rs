@@ -39,6 +39,13 @@ pub struct SimArgs {
     /// The plan to follow (--plan) and which part of it.
     #[command(flatten)]
     pub follow: FollowArgs,
+    /// Follow this mission (a `mission.json` of `axel mission`) on one simulated rover: every
+    /// leg's retreat and descent, then the ascent home, the tether's wraps carried from leg to
+    /// leg, at --plan-speed-m-s; reports per waypoint and per target (reached, arrival time,
+    /// measured against predicted tension, tether out). A target not reached fails the run
+    /// (exit 1). --seconds is the time per waypoint, as with --plan.
+    #[arg(long, conflicts_with_all = ["plan", "runs", "serve_slcan"])]
+    pub mission: Option<PathBuf>,
     /// Seed of noise, latency jitter and fault timing.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -74,7 +81,7 @@ const MAX_DEFAULT_TIME_PER_WAYPOINT_S: f64 = 600.0;
 /// The time a waypoint of `input` is given by default: twice the longest step between two
 /// waypoints (the first from the start) at the input's speed, plus 10 s for the turns, the
 /// tension loop settling and the drives' enabling.
-fn default_time_per_waypoint_s(input: &axel_hw::executor::PlanInput) -> f64 {
+pub(super) fn default_time_per_waypoint_s(input: &axel_hw::executor::PlanInput) -> f64 {
     let mut from = [0.0, 0.0];
     let mut longest = 0.0_f64;
     for w in &input.waypoints {
@@ -121,6 +128,9 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             }
             s
         });
+    }
+    if let Some(path) = &a.mission {
+        return super::mission::run(a, path, cfg, faults, out);
     }
     if let Some(path) = &a.follow.plan {
         let (input, setup) = a.follow.read(path)?;

@@ -318,7 +318,7 @@ impl PlanInput {
     }
 
     /// Checks the numbers: finite waypoints, tensions ≥ 0, 0 < speed ≤ 0.5 m/s.
-    fn check(&self) -> Result<()> {
+    pub(crate) fn check(&self) -> Result<()> {
         let p = self;
         let bad = |v: String| HwError::InvalidParameter {
             name: "plan",
@@ -401,7 +401,11 @@ impl OntoPlane {
 /// frame: the plan's `Side` is seen from above in the DEM frame (Left: counter-clockwise),
 /// and the map onto the plane turns the sense over when it mirrors (its determinant < 0:
 /// a plane falling with y).
-fn turn_ccw(plan: &axel_plan::Plan, onto: OntoPlane, w: &axel_plan::Waypoint) -> Option<bool> {
+pub(crate) fn turn_ccw(
+    plan: &axel_plan::Plan,
+    onto: OntoPlane,
+    w: &axel_plan::Waypoint,
+) -> Option<bool> {
     let j = w.anchor_index.filter(|&j| j >= 1)?;
     let side = plan.intermediate_anchors.get(j - 1)?.side?;
     let (e1, e2) = (
@@ -415,7 +419,7 @@ fn turn_ccw(plan: &axel_plan::Plan, onto: OntoPlane, w: &axel_plan::Waypoint) ->
 /// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off
 /// a₀: an intermediate anchor or a corner the tether wraps on the way), relative to a₀ on
 /// the plane, thesis frame.
-fn immediate_from_a0(
+pub(crate) fn immediate_from_a0(
     plan: &axel_plan::Plan,
     onto: OntoPlane,
     w: &axel_plan::Waypoint,

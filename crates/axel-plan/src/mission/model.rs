@@ -17,7 +17,7 @@ use crate::model::{Failure, Plan, Waypoint};
 use crate::planner::ReplanMode;
 
 /// One leg: from the tether laid so far to the next target.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MissionLeg {
     /// The target reached (index into the targets given).
     pub target: usize,
@@ -184,8 +184,9 @@ pub struct MissionSearch {
     pub seconds: f64,
 }
 
-/// A mission: one descent from the anchor visiting targets and back.
-#[derive(Debug, Clone, Serialize)]
+/// A mission: one descent from the anchor visiting targets and back (read back from a
+/// mission.json by `axel hw sim --mission`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Mission {
     /// The anchor a₀, DEM frame.
     pub anchor: [f64; 2],

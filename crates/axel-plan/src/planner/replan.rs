@@ -39,7 +39,7 @@ use std::time::Instant;
 use axel_geom::btm_update::clean_hole;
 use axel_geom::geom::{bbox, dist, point_in_polygon, point_seg_distance, segments_intersect};
 use axel_geom::{Btm, GeomError, HoleInsertion, Pt, Region, RegionOptions, Sleeve};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::build::{Planner, off_grid};
 use super::sleeve_loop::SleeveOutcome;
@@ -50,7 +50,7 @@ use crate::model::{Failure, Infeasibility, Plan, SleeveVerdict};
 type Cell = (usize, usize);
 
 /// Whether the replan keeps the laid tether's homotopy class.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ReplanMode {
     /// The new plan continues from the rover in a sleeve that extends the laid tether.
