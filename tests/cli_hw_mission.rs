@@ -10,14 +10,18 @@ use common::{axel, json};
 use std::path::{Path, PathBuf};
 
 /// A 30° plane falling with y (DEM frame: y down the rows), 40 × 45 cells of 1 m: y from 0
-/// at the top row to 45.
-fn plane(dir: &Path) -> PathBuf {
+/// at the top row to 45; with `block`, a 2 m block over columns 16–21, rows 11–13 (a tether
+/// from the anchor at (20, 3) to a target below its right side wraps its corner).
+fn plane(dir: &Path, block: bool) -> PathBuf {
     let t = 30f64.to_radians().tan();
     let (w, h) = (40, 45);
     let mut s = format!("ncols {w}\nnrows {h}\nxllcorner 0\nyllcorner -{h}\ncellsize 1\n");
     for r in 0..h {
         let z = -(f64::from(r) + 0.5) * t;
-        let row: Vec<String> = (0..w).map(|_| format!("{z:.4}")).collect();
+        let on_block = |c: i32| block && (16..=21).contains(&c) && (11..=13).contains(&r);
+        let row: Vec<String> = (0..w)
+            .map(|c| format!("{:.4}", z + if on_block(c) { 2.0 } else { 0.0 }))
+            .collect();
         s.push_str(&row.join(" "));
         s.push('\n');
     }
@@ -30,11 +34,16 @@ fn plane(dir: &Path) -> PathBuf {
 /// further down and 4 m across (two short legs, both continuing the laid tether). Returns
 /// mission.json's path.
 fn plan_mission(dir: &Path) -> PathBuf {
+    plan_on(dir, false, "20,14;24,24")
+}
+
+/// `axel mission` from (20, 3) to `goals` on the plane (`block`: with the block).
+fn plan_on(dir: &Path, block: bool, goals: &str) -> PathBuf {
     let out = axel()
         .arg("mission")
         .arg("--dem")
-        .arg(plane(dir))
-        .args(["--anchor", "20,3", "--goals", "20,14;24,24"])
+        .arg(plane(dir, block))
+        .args(["--anchor", "20,3", "--goals", goals])
         .args(["--json", "--quiet", "--out"])
         .arg(dir.join("m"))
         .output()
@@ -141,6 +150,46 @@ fn sim_follows_a_whole_mission_and_reports_per_target() {
     assert_eq!(out.status.code(), Some(1));
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("target 0 (leg 0) was not reached"), "{e}");
+}
+
+#[test]
+fn the_wrap_of_one_leg_is_held_into_the_next_and_unwrapped_on_the_way_home() {
+    // Two targets below the block's right side, (24, 20) and (25, 30): the tether from the
+    // anchor wraps the block's corner (24, 11) on the way down to the deeper one, first, and
+    // the second leg comes back up in the same class, so the plant must still hold that wrap
+    // at the second target; the ascent home unwinds it.
+    let dir = tempfile::tempdir().unwrap();
+    let path = plan_on(dir.path(), true, "24,20;25,30");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let visits = m["visits"].as_array().unwrap();
+    assert!(visits.iter().all(|v| v["wraps"] == 1), "{visits:?}");
+    let v = json(&sim(&path, &[]));
+    assert_eq!(v["completed"], true, "{v}");
+    let rover = axel_plan::PlanParams::default().rover;
+    let targets = v["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), 2, "{v}");
+    for (t, visit) in targets.iter().zip(visits) {
+        assert_eq!(t["reached"], true, "{t}");
+        assert_eq!(t["wraps"], visit["wraps"], "the plant's wraps there: {t}");
+        let predicted = f(&visit["arrival_tension_n"]);
+        let err = (f(&t["measured_n"]) - predicted).abs();
+        assert!(err <= band_n(predicted, rover.total_mass()), "{t}: {err} N");
+    }
+    // At the second target (the leg's last waypoint) the tether pulls from the wrap, not a0;
+    // at the end of the ascent home, from a0 again.
+    let segments = v["segments"].as_array().unwrap();
+    let at_second = segments[1]["waypoints"].as_array().unwrap().last().unwrap();
+    let a = &at_second["anchor_in_slope_m"];
+    assert!(f(&a[0]).hypot(f(&a[1])) > 1.0, "{at_second}");
+    assert_eq!(segments.last().unwrap()["kind"], "ascent_home");
+    let home = segments.last().unwrap()["waypoints"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap();
+    let a = &home["anchor_in_slope_m"];
+    assert!(f(&a[0]).hypot(f(&a[1])) < 1e-9, "{home}");
 }
 
 #[test]
