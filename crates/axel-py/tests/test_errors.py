@@ -303,10 +303,11 @@ NAMES = {
     "SimRover NaN": r"\bslope",
     "SimRover run NaN": r"\bseconds\b",
     "SimRover fault": r"gremlins",
+    # A point is read by the binding itself now (issue 23), so its error names the argument.
+    "plan wrong anchor": r"\banchor\b",
 }
-# Known gaps, named here until the binding mends them: pyo3's conversion of a point names no
-# argument ("expected a sequence of length 2 (got 1)", not "anchor").
-UNNAMED = {"plan wrong anchor": r"length 2"}
+# Known gaps, named here until the binding mends them (none left).
+UNNAMED: dict[str, str] = {}
 
 
 def test_bad_arguments_raise_clear_errors_never_a_panic():

@@ -108,12 +108,13 @@ def test_progress_callbacks_see_every_stage(wall, capsys):
 
 
 def seconds_for(wall_s, dt=1e-4):
-    """Simulated seconds that take about ``wall_s`` of wall time on this machine."""
+    """Simulated seconds that take about ``wall_s`` of wall time on this machine, at most the
+    1e7 recorded steps ``simulate`` accepts (on a fast, idle machine the call is then shorter)."""
     rover = axel.Rover("axel1")
     t0 = time.monotonic()
     axel.simulate(rover, seconds=0.5, dt=dt)
     per_sim_s = max(time.monotonic() - t0, 1e-4) / 0.5
-    return wall_s / per_sim_s, 0.5 * per_sim_s
+    return min(wall_s / per_sim_s, 0.99e7 * dt), 0.5 * per_sim_s
 
 
 def test_long_calls_release_the_gil():

@@ -12,6 +12,23 @@ import axel
 A1, A2 = math.radians(20.0), math.radians(35.0)
 
 
+# mu of the §4.6 plans: the thesis takes 0.3; with the 3-D tether (issue 21) the thesis's route
+# is refused there by 0.15 deg just below the 20/35 deg break, and 0.31 restores it (as the
+# Rust tests, crates/axel-plan/tests/planner.rs MU_SIMPLE).
+MU_SIMPLE = 0.31
+
+
+def developed_y(y):
+    """Distance down the unfolded row planes of the simple example from y = 0 (the taut
+    tether is straight once they are unfolded)."""
+    c1, c2 = math.cos(A1), math.cos(A2)
+    if y <= 20:
+        return y
+    if y <= 120:
+        return 20 + (y - 20) / c1
+    return 20 + 100 / c1 + (y - 120) / c2
+
+
 def simple_example():
     """Horizontal y <= 20 m, 20° to y = 120 m, then 35°; 2 m boxes B1 and B2 (see the Rust test)."""
     y, x = np.mgrid[0:250, 0:240].astype(np.float64)
@@ -27,7 +44,7 @@ def theta_max_deg(mu, alpha):
 
 
 def test_simple_example_is_planned_through_both_boxes():
-    plan = axel.plan(simple_example(), (30.0, 10.0), (180.0, 230.0), mu=0.3)
+    plan = axel.plan(simple_example(), (30.0, 10.0), (180.0, 230.0), mu=MU_SIMPLE)
     assert plan.feasible
     assert plan.sleeve_rank >= 1  # the naive shortest sleeve is rejected
     anchors = plan.intermediate_anchors
@@ -57,7 +74,8 @@ def test_little_friction_raises_infeasible_with_the_analytic_miss():
     assert details["search"]["goal_unreachable"] >= 1
     first = details["shortest"]["failure"]
     assert first["kind"] == "goal_not_controllable"
-    angle = math.degrees(math.atan2(150 * math.cos(A2), 220))
+    # The tether's angle at the goal: the geodesic of the unfolded row planes.
+    angle = math.degrees(math.atan2(150, developed_y(230) - developed_y(10)))
     want = angle - theta_max_deg(0.05, A2)
     assert abs(first["miss_deg"] - want) < 0.1
 
@@ -86,7 +104,7 @@ def test_bad_input_raises_named_errors():
 
 
 def test_a_planner_is_built_once_and_plans_many_goals(tmp_path):
-    planner = axel.Planner(simple_example(), mu=0.3)
+    planner = axel.Planner(simple_example(), mu=MU_SIMPLE)
     total, positive, negative = planner.obstacle_counts
     assert total == positive + negative and positive >= 2
     a = planner.plan((30.0, 10.0), (180.0, 230.0))
@@ -99,8 +117,8 @@ def test_a_planner_is_built_once_and_plans_many_goals(tmp_path):
 
 def test_tether_friction_raises_the_anchor_side_tension():
     dem = simple_example()
-    smooth = axel.plan(dem, (30.0, 10.0), (180.0, 230.0))
-    rough = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), tether_friction=0.2)
+    smooth = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=MU_SIMPLE)
+    rough = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=MU_SIMPLE, tether_friction=0.2)
     assert np.allclose(smooth.descent_anchor_tension_n, smooth.descent_tension_n)
     assert rough.max_anchor_tension_n > rough.max_tension_n
     with pytest.raises(axel.PlanError, match="tether_friction"):
@@ -109,18 +127,18 @@ def test_tether_friction_raises_the_anchor_side_tension():
 
 def test_snag_height_decides_what_holds_the_tether():
     dem = simple_example()
-    held = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3)
+    held = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=MU_SIMPLE)
     assert len(held.intermediate_anchors) >= 2  # it wraps the two 2 m boxes
     # A snag height above the boxes: the tether rides over them; the rover still avoids them,
     # and with no wrap the goal's tether angle is the straight line's, beyond Eq. 4.41 here.
     with pytest.raises(axel.InfeasiblePlan):
-        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3, snag_height_m=5.0)
+        axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=MU_SIMPLE, snag_height_m=5.0)
     with pytest.raises(axel.PlanError, match="snag_height_m"):
         axel.plan(dem, (30.0, 10.0), (180.0, 230.0), snag_height_m=float("nan"))
     with pytest.raises(axel.PlanError, match="min_distinctness_m"):
         axel.Planner(dem, min_distinctness_m=-1.0)
     # Every homotopy class instead of corridors: the same plan on this small example.
-    every = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=0.3, all_classes=True)
+    every = axel.plan(dem, (30.0, 10.0), (180.0, 230.0), mu=MU_SIMPLE, all_classes=True)
     assert np.allclose(every.intermediate_anchors, held.intermediate_anchors)
 
 
