@@ -8,7 +8,6 @@
 
 use std::time::Instant;
 
-use axel_terrain::PlaneParams;
 use clap::{Args, Parser};
 use serde::Serialize;
 
@@ -48,10 +47,16 @@ struct MainReport<'a> {
 pub fn run(args: &MainArgs, out: &Output) -> anyhow::Result<()> {
     let started = Instant::now();
     let (dem, source) = args.plan.source.load(out)?;
-    let model = terrain::planes(&dem, PlaneParams::default())?;
+    let load_s = started.elapsed().as_secs_f64();
+    let t_summary = Instant::now();
+    // The planes the planner reads, built once for the summary and the planner.
+    let model = terrain::planes(&dem, args.plan.params()?.planes)?;
     let terrain = terrain::summarise_model(&dem, &model)?;
+    let summary_s = t_summary.elapsed().as_secs_f64();
+    let mut run = plan::plan_on(&dem, Some(&model), source, &args.plan, out, started)?;
     drop(model);
-    let run = plan::plan_on(&dem, source, &args.plan, out, started)?;
+    run.report.stage_seconds["load_s"] = serde_json::json!(load_s);
+    run.report.stage_seconds["terrain_summary_s"] = serde_json::json!(summary_s);
     let human_terrain = terrain.human();
     let report = MainReport {
         terrain,

@@ -138,6 +138,18 @@ pub fn coulomb_3d_holds(mu: f64, t: &TetherAtRover) -> bool {
     coulomb_3d_residual(mu, t) <= 1e-12
 }
 
+/// [`coulomb_3d_holds`] for a tether lying on the plane (ε = 0), from the sine and cosine of
+/// the slope α and of the tether's angle θ: no trigonometry (the reachable-set grid asks it
+/// at every cell). At ε = 0 the least residual over T ≥ 0 is `sin α·|sin θ| − μ cos α` (at
+/// T = sin α cos θ) where cos θ > 0, else `sin α − μ cos α` (at T = 0): Eq. 4.41, with the
+/// same 1e-12 tolerance.
+pub fn coulomb_on_plane_holds(mu: f64, alpha_sin_cos: [f64; 2], theta_sin_cos: [f64; 2]) -> bool {
+    let ([sa, ca], [st, ct]) = (alpha_sin_cos, theta_sin_cos);
+    let sa = sa.abs();
+    let pull = if ct > 0.0 { sa * st.abs() } else { sa };
+    pull - mu * ca <= 1e-12
+}
+
 /// The largest |θ| at which the rover holds on a plane of slope `slope_rad` with a tether at
 /// elevation `elevation_rad`, radians in `[0, π]`; negative (−1) where not even θ = 0 holds.
 /// For ε = 0 it is Eq. 4.41's `asin(μ cot α)` (π where `μ cot α ≥ 1`): closed form. Else by
@@ -178,6 +190,42 @@ pub fn coulomb_3d_max_tether_angle(mu: f64, slope_rad: f64, elevation_rad: f64) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The trigonometry-free in-plane test is the general one at ε = 0, on a grid of slopes
+    /// and angles dense enough to straddle every edge (θ_max and the tan α = μ slope).
+    #[test]
+    fn the_in_plane_test_is_the_general_one_lying_on_the_ground() {
+        let mut disagree = Vec::new();
+        for mu in [0.0, 0.16, 0.3, 0.8] {
+            for ia in 0..=180 {
+                let alpha = f64::from(ia) * 0.5f64.to_radians();
+                for it in -360..=360 {
+                    let theta = f64::from(it) * 0.5f64.to_radians();
+                    let t = TetherAtRover {
+                        slope_rad: alpha,
+                        tether_angle_rad: theta,
+                        elevation_rad: 0.0,
+                    };
+                    let (sa, ca) = alpha.sin_cos();
+                    let (st, ct) = theta.sin_cos();
+                    let general = coulomb_3d_residual(mu, &t);
+                    // Within rounding of the edge either answer is right.
+                    if general.abs() > 1e-9
+                        && coulomb_3d_holds(mu, &t)
+                            != coulomb_on_plane_holds(mu, [sa, ca], [st, ct])
+                    {
+                        disagree.push((mu, alpha.to_degrees(), theta.to_degrees()));
+                    }
+                }
+            }
+        }
+        assert!(
+            disagree.is_empty(),
+            "{} disagreements, e.g. {:?}",
+            disagree.len(),
+            &disagree[..disagree.len().min(5)]
+        );
+    }
     use crate::{CellQuery, Controllability, CoulombControllability, coulomb_max_tether_angle};
 
     const DEG: f64 = std::f64::consts::PI / 180.0;

@@ -44,7 +44,7 @@ pub use axel_geom::{
 pub use error::{FieldValue, PlanError, Result};
 pub use io::{DemProvenance, PROVENANCE_KEY, Provenance, file_sha256, heights_sha256};
 pub use io::{
-    GeoJsonObstacle, PlanScene, ReportInput, detection_png, detection_svg, geojson,
+    FiguresWritten, GeoJsonObstacle, PlanScene, ReportInput, detection_png, detection_svg, geojson,
     mission_geojson, mission_png, mission_svg, obstacles_from_geojson, plan_geojson, plan_html,
     plan_png, plan_scene, plan_scene_named, png_bytes, profile_png, profile_svg, scene_png,
     scene_svg, sleeve_mesh, svg_string, write_detection_figure, write_mission_figures,
@@ -60,9 +60,9 @@ pub use model::{
 };
 pub use paths::{PathCost, capstan_factor, predicted_tension, tether_turning_rad};
 pub use planner::{
-    BtmUpdate, ControllabilityChoice, DEFAULT_MIN_DISTINCTNESS_M, DEFAULT_TETHER_LENGTH_M,
-    NewObstacle, PlanParams, Planner, Replan, ReplanMode, ReplanTimings, SleeveSet, Stage,
-    check_point_in_dem,
+    BtmUpdate, BuildTimings, ControllabilityChoice, DEFAULT_MIN_DISTINCTNESS_M,
+    DEFAULT_TETHER_LENGTH_M, NewObstacle, PlanParams, Planner, Replan, ReplanMode, ReplanTimings,
+    SleeveSet, Stage, check_point_in_dem,
 };
 pub use reach::ReachGrid;
 pub use world::{

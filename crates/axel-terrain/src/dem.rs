@@ -10,6 +10,8 @@
 //!
 //! May touch: nothing outside this crate's error type.
 
+use std::sync::Arc;
+
 use crate::error::{Result, TerrainError};
 use crate::georef::MapFrame;
 use crate::heights::{Heights, SharedHeights};
@@ -91,7 +93,7 @@ impl Dem {
             height,
             cell_x_m,
             cell_y_m,
-            Heights::Owned(heights),
+            Heights::Owned(Arc::new(heights)),
             nodata,
         )
     }
@@ -352,16 +354,27 @@ impl Dem {
 
     /// Lowest and highest valid height, metres; `None` when every cell is no-data.
     pub fn height_range(&self) -> Option<(f64, f64)> {
-        let mut range: Option<(f32, f32)> = None;
-        for (i, &h) in self.heights.iter().enumerate() {
-            if self.nodata.as_ref().is_some_and(|m| m[i]) {
-                continue;
-            }
-            range = Some(match range {
-                None => (h, h),
-                Some((lo, hi)) => (lo.min(h), hi.max(h)),
-            });
-        }
+        use rayon::prelude::*;
+        let nodata = self.nodata.as_deref();
+        let chunk = self.width.max(1 << 16);
+        let range = self
+            .heights
+            .par_chunks(chunk)
+            .enumerate()
+            .filter_map(|(k, hs)| {
+                let mut range: Option<(f32, f32)> = None;
+                for (i, &h) in hs.iter().enumerate() {
+                    if nodata.is_some_and(|m| m[k * chunk + i]) {
+                        continue;
+                    }
+                    range = Some(match range {
+                        None => (h, h),
+                        Some((lo, hi)) => (lo.min(h), hi.max(h)),
+                    });
+                }
+                range
+            })
+            .reduce_with(|a, b| (a.0.min(b.0), a.1.max(b.1)));
         range.map(|(lo, hi)| (f64::from(lo), f64::from(hi)))
     }
 

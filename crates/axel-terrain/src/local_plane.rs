@@ -115,95 +115,50 @@ impl LocalPlanes {
         let nodata = dem.nodata_mask();
         let exclude = exclude.filter(|m| m.len() == w * h);
         let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
-        // Summed-area table of the cells left out: a window wholly inside the grid with none
-        // of them takes the fast path (the centred sums of u and v vanish, so the fit is
-        // g_x = Σ u z / Σ u², g_y = Σ v z / Σ v²: the same least squares, fewer operations).
-        let mut sat = vec![0u32; (w + 1) * (h + 1)];
-        for r in 0..h {
-            let mut run = 0u32;
-            for c in 0..w {
-                run += u32::from(!valid(r * w + c));
-                sat[(r + 1) * (w + 1) + c + 1] = sat[r * (w + 1) + c + 1] + run;
-            }
-        }
-        let left_out = |c0: usize, r0: usize, c1: usize, r1: usize| {
-            let at = |c: usize, r: usize| i64::from(sat[r * (w + 1) + c]);
-            at(c1 + 1, r1 + 1) - at(c0, r1 + 1) - at(c1 + 1, r0) + at(c0, r0)
-        };
         let (hx, hy) = (half[0] as f64, half[1] as f64);
         // Σ u² over the full window: (2h_y + 1) Σ_{k=−h_x}^{h_x} (k c_x)², and Σ v² likewise.
         let suu_full = (2.0 * hy + 1.0) * cx * cx * hx * (hx + 1.0) * (2.0 * hx + 1.0) / 3.0;
         let svv_full = (2.0 * hx + 1.0) * cy * cy * hy * (hy + 1.0) * (2.0 * hy + 1.0) / 3.0;
-        let mut grad = vec![[f32::NAN; 2]; w * h];
-        grad.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
-            let r0 = row.saturating_sub(half[1]);
-            let r1 = (row + half[1]).min(h - 1);
-            let rows_full = row >= half[1] && row + half[1] < h;
-            for (col, g) in out.iter_mut().enumerate() {
-                let c0 = col.saturating_sub(half[0]);
-                let c1 = (col + half[0]).min(w - 1);
-                if rows_full && col >= half[0] && col + half[0] < w && left_out(c0, r0, c1, r1) == 0
-                {
-                    let zc = f64::from(z[row * w + col]);
-                    let (mut suz, mut svz) = (0.0f64, 0.0f64);
-                    for r in r0..=r1 {
-                        let v = (r as f64 - row as f64) * cy;
+        // Zeroed storage comes from the allocator untouched: the rows' threads fault its pages
+        // in, in parallel, instead of one thread writing NaN over all of it first.
+        let mut grad = vec![[0.0f32; 2]; w * h];
+        let unfit: usize = grad
+            .par_chunks_mut(w)
+            .enumerate()
+            .map_init(RowSums::default, |sums, (row, out)| {
+                let r0 = row.saturating_sub(half[1]);
+                let r1 = (row + half[1]).min(h - 1);
+                let rows_full = row >= half[1] && row + half[1] < h;
+                sums.fill(z, w, row, r0..=r1, cy, [nodata, exclude]);
+                let mut unfit = 0;
+                for (col, g) in out.iter_mut().enumerate() {
+                    let c0 = col.saturating_sub(half[0]);
+                    let c1 = (col + half[0]).min(w - 1);
+                    // A window wholly inside the grid with no cell left out: the centred sums
+                    // of u and v vanish, so the fit is g_x = Σ u z / Σ u², g_y = Σ v z / Σ v²
+                    // (the same least squares, from the window's column sums).
+                    if rows_full
+                        && col >= half[0]
+                        && col + half[0] < w
+                        && sums.none_left_out(c0..=c1)
+                    {
+                        let (mut suz, mut svz) = (0.0f64, 0.0f64);
                         for c in c0..=c1 {
-                            let zi = f64::from(z[r * w + c]) - zc;
-                            suz += (c as f64 - col as f64) * cx * zi;
-                            svz += v * zi;
+                            suz += (c as f64 - col as f64) * cx * sums.z[c];
+                            svz += sums.vz[c];
                         }
+                        *g = [(suz / suu_full) as f32, (svz / svv_full) as f32];
+                        continue;
                     }
-                    *g = [(suz / suu_full) as f32, (svz / svv_full) as f32];
-                    continue;
+                    *g = general_fit(z, w, [col, row], [c0, r0, c1, r1], [cx, cy], &valid)
+                        .unwrap_or_else(|| {
+                            unfit += 1;
+                            [f32::NAN; 2]
+                        });
                 }
-                // Heights relative to the first valid one (f64 sums of small numbers).
-                let mut z0 = None;
-                let (mut n, mut su, mut sv, mut suu, mut svv, mut suv) =
-                    (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
-                let (mut sz, mut suz, mut svz) = (0.0f64, 0.0, 0.0);
-                for r in r0..=r1 {
-                    let v = (r as f64 - row as f64) * cy;
-                    for c in c0..=c1 {
-                        let i = r * w + c;
-                        if !valid(i) {
-                            continue;
-                        }
-                        let u = (c as f64 - col as f64) * cx;
-                        let zi = f64::from(z[i]) - *z0.get_or_insert(f64::from(z[i]));
-                        n += 1.0;
-                        su += u;
-                        sv += v;
-                        suu += u * u;
-                        svv += v * v;
-                        suv += u * v;
-                        sz += zi;
-                        suz += u * zi;
-                        svz += v * zi;
-                    }
-                }
-                if n < 3.0 {
-                    continue;
-                }
-                // Centred normal equations of the slope part: S [gx gy]ᵀ = b.
-                let a11 = suu - su * su / n;
-                let a22 = svv - sv * sv / n;
-                let a12 = suv - su * sv / n;
-                let b1 = suz - su * sz / n;
-                let b2 = svz - sv * sz / n;
-                let det = a11 * a22 - a12 * a12;
-                let scale = (a11 + a22) * (a11 + a22);
-                // Collinear cells (or NaN sums): no plane.
-                if det.partial_cmp(&(1e-9 * scale)) != Some(std::cmp::Ordering::Greater) {
-                    continue;
-                }
-                *g = [
-                    ((b1 * a22 - b2 * a12) / det) as f32,
-                    ((a11 * b2 - a12 * b1) / det) as f32,
-                ];
-            }
-        });
-        let unfit = grad.iter().filter(|g| g[0].is_nan()).count();
+                unfit
+            })
+            .sum();
         Self {
             width: w,
             height: h,
@@ -262,6 +217,117 @@ impl LocalPlanes {
         let m = (1.0 + gx * gx + gy * gy).sqrt();
         Some([-gx / m, -gy / m, 1.0 / m])
     }
+}
+
+/// One output row's column sums over its window's rows: Σ z, Σ v z (v the row offset in
+/// metres) and the count of cells left out, per column. Reused from row to row by a thread.
+#[derive(Default)]
+struct RowSums {
+    z: Vec<f64>,
+    vz: Vec<f64>,
+    left_out: Vec<u32>,
+    /// Prefix sums of `left_out` (one longer), for a window's count in O(1).
+    left_out_prefix: Vec<u32>,
+}
+
+impl RowSums {
+    fn fill(
+        &mut self,
+        z: &[f32],
+        w: usize,
+        row: usize,
+        rows: std::ops::RangeInclusive<usize>,
+        cy: f64,
+        masks: [Option<&[bool]>; 2],
+    ) {
+        self.z.clear();
+        self.z.resize(w, 0.0);
+        self.vz.clear();
+        self.vz.resize(w, 0.0);
+        self.left_out.clear();
+        self.left_out.resize(w, 0);
+        for r in rows {
+            let v = (r as f64 - row as f64) * cy;
+            let span = r * w..(r + 1) * w;
+            for ((s, sv), &zc) in self.z.iter_mut().zip(&mut self.vz).zip(&z[span.clone()]) {
+                let zc = f64::from(zc);
+                *s += zc;
+                *sv += v * zc;
+            }
+            for mask in masks.into_iter().flatten() {
+                for (n, &out) in self.left_out.iter_mut().zip(&mask[span.clone()]) {
+                    *n += u32::from(out);
+                }
+            }
+        }
+        self.left_out_prefix.clear();
+        self.left_out_prefix.push(0);
+        let mut run = 0;
+        for &n in &self.left_out {
+            run += n;
+            self.left_out_prefix.push(run);
+        }
+    }
+
+    fn none_left_out(&self, cols: std::ops::RangeInclusive<usize>) -> bool {
+        self.left_out_prefix[cols.end() + 1] == self.left_out_prefix[*cols.start()]
+    }
+}
+
+/// The least-squares plane of the valid cells of the window `[c0, r0, c1, r1]` around `cell`
+/// (the centred normal equations, heights relative to the first valid one), `None` with
+/// fewer than three valid cells or only collinear ones.
+fn general_fit(
+    z: &[f32],
+    w: usize,
+    cell: [usize; 2],
+    window: [usize; 4],
+    cell_m: [f64; 2],
+    valid: &impl Fn(usize) -> bool,
+) -> Option<[f32; 2]> {
+    let ([col, row], [c0, r0, c1, r1], [cx, cy]) = (cell, window, cell_m);
+    let mut z0 = None;
+    let (mut n, mut su, mut sv, mut suu, mut svv, mut suv) = (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut sz, mut suz, mut svz) = (0.0f64, 0.0, 0.0);
+    for r in r0..=r1 {
+        let v = (r as f64 - row as f64) * cy;
+        for c in c0..=c1 {
+            let i = r * w + c;
+            if !valid(i) {
+                continue;
+            }
+            let u = (c as f64 - col as f64) * cx;
+            let zi = f64::from(z[i]) - *z0.get_or_insert(f64::from(z[i]));
+            n += 1.0;
+            su += u;
+            sv += v;
+            suu += u * u;
+            svv += v * v;
+            suv += u * v;
+            sz += zi;
+            suz += u * zi;
+            svz += v * zi;
+        }
+    }
+    if n < 3.0 {
+        return None;
+    }
+    // Centred normal equations of the slope part: S [gx gy]ᵀ = b.
+    let a11 = suu - su * su / n;
+    let a22 = svv - sv * sv / n;
+    let a12 = suv - su * sv / n;
+    let b1 = suz - su * sz / n;
+    let b2 = svz - sv * sz / n;
+    let det = a11 * a22 - a12 * a12;
+    let scale = (a11 + a22) * (a11 + a22);
+    // Collinear cells (or NaN sums): no plane.
+    if det.partial_cmp(&(1e-9 * scale)) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    Some([
+        ((b1 * a22 - b2 * a12) / det) as f32,
+        ((a11 * b2 - a12 * b1) / det) as f32,
+    ])
 }
 
 #[cfg(test)]

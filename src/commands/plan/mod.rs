@@ -51,12 +51,17 @@ pub struct PlanRun {
 pub fn plan_run(args: &PlanArgs, out: &Output) -> anyhow::Result<PlanRun> {
     let started = Instant::now();
     let (dem, source) = args.source.load(out)?;
-    plan_on(&dem, source, args, out, started)
+    let load_s = started.elapsed().as_secs_f64();
+    let mut run = plan_on(&dem, None, source, args, out, started)?;
+    run.report.stage_seconds["load_s"] = serde_json::json!(load_s);
+    Ok(run)
 }
 
-/// Checks the endpoints, builds the planner on `dem`, plans and writes the files.
+/// Checks the endpoints, builds the planner on `dem` (on its row planes `model` when the caller
+/// built them with the plan's plane parameters), plans and writes the files.
 pub fn plan_on(
     dem: &Dem,
+    model: Option<&axel_terrain::TerrainModel>,
     source: String,
     args: &PlanArgs,
     out: &Output,
@@ -64,7 +69,6 @@ pub fn plan_on(
 ) -> anyhow::Result<PlanRun> {
     let params = args.params()?;
     let (anchor, goal) = args.endpoints.resolve(dem)?;
-    let provenance = Provenance::new("axel plan", args.source.provenance(dem)?, &params);
     // Cheap checks before any detection runs.
     params.validate().context("checking the plan parameters")?;
     check_point_in_dem(dem, anchor, "anchor")?;
@@ -72,7 +76,17 @@ pub fn plan_on(
     check_distinct(dem, anchor, goal)?;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
-    let planner = Planner::new(dem, params).context("terrain planes and obstacle detection")?;
+    // The DEM's provenance (a SHA-256 of its file and of its heights: serial work) is taken
+    // while the planner builds.
+    let (dem_provenance, planner) = rayon::join(
+        || args.source.provenance(dem),
+        || match model {
+            Some(model) => Planner::new_on_model(dem, model, params, None),
+            None => Planner::new(dem, params),
+        },
+    );
+    let planner = planner.context("terrain planes and obstacle detection")?;
+    let provenance = Provenance::new("axel plan", dem_provenance?, planner.params());
     let setup_s = t_setup.elapsed().as_secs_f64();
     drop(progress);
     let mut spinner = Some(out.spinner("region and BTM"));
@@ -91,8 +105,10 @@ pub fn plan_on(
             .with_context(|| format!("creating the output directory {}", dir.display()))?;
     }
     let map = planner.obstacles();
-    let mut files = Vec::new();
-    if let Some(dir) = dir {
+    // obstacles.geojson is written beside everything else (it needs nothing of the plan).
+    let write_obstacles = || -> anyhow::Result<Option<(String, f64)>> {
+        let Some(dir) = dir else { return Ok(None) };
+        let t = Instant::now();
         let obstacles_path = dir.join("obstacles.geojson");
         axel_terrain::write_obstacles_geojson(
             map,
@@ -100,45 +116,116 @@ pub fn plan_on(
             &obstacles_path,
         )
         .with_context(|| format!("writing {}", obstacles_path.display()))?;
-        files.push(obstacles_path.display().to_string());
+        Ok(Some((
+            obstacles_path.display().to_string(),
+            t.elapsed().as_secs_f64(),
+        )))
+    };
+    let (obstacles_written, rest) = rayon::join(write_obstacles, || {
+        plan_outputs(
+            dem,
+            &planner,
+            result,
+            args,
+            dir,
+            &provenance,
+            source,
+            anchor,
+            goal,
+        )
+    });
+    let (mut report, outcome, mut files, mut outputs) = rest?;
+    if let Some((path, seconds)) = obstacles_written? {
+        files.insert(0, path);
+        outputs.insert("obstacles.geojson".to_owned(), serde_json::json!(seconds));
     }
-    let mut report = PlanReport::empty(&planner, source, anchor, goal);
+    report.files = files;
+    if !outputs.is_empty() {
+        report.stage_seconds["outputs"] = serde_json::Value::Object(outputs);
+    }
+    report.stage_seconds["setup_s"] = serde_json::json!(setup_s);
+    report.stage_seconds["setup"] = serde_json::json!(planner.build_timings());
+    report.seconds = started.elapsed().as_secs_f64();
+    Ok(PlanRun {
+        report,
+        plan: outcome.0,
+        infeasibility: outcome.1,
+    })
+}
+
+/// What [`plan_outputs`] gives back: the report, the plan or the infeasibility, the files
+/// written and each one's seconds.
+type Outputs = (
+    PlanReport,
+    (Option<Plan>, Option<Infeasibility>),
+    Vec<String>,
+    serde_json::Map<String, serde_json::Value>,
+);
+
+/// The report of `result` and its files in `dir` (all but `obstacles.geojson`): plan.json,
+/// plan.geojson and the pictures, or infeasible.json and the report; removes what they
+/// supersede.
+#[allow(clippy::too_many_arguments)]
+fn plan_outputs(
+    dem: &Dem,
+    planner: &Planner,
+    result: Result<Plan, PlanError>,
+    args: &PlanArgs,
+    dir: Option<&Path>,
+    provenance: &Provenance,
+    source: String,
+    anchor: [f64; 2],
+    goal: [f64; 2],
+) -> anyhow::Result<Outputs> {
+    let mut files = Vec::new();
+    let mut outputs = serde_json::Map::new();
+    let mut clock = Instant::now();
+    let mut lap = |outputs: &mut serde_json::Map<String, serde_json::Value>, name: &str| {
+        outputs.insert(
+            name.to_owned(),
+            serde_json::json!(clock.elapsed().as_secs_f64()),
+        );
+        clock = Instant::now();
+    };
+    let mut report = PlanReport::empty(planner, source, anchor, goal);
     let outcome = match result {
         Ok(plan) => {
             report.fill_from(&plan)?;
-            report.stage_seconds = serde_json::json!({
-                "setup_s": setup_s,
-                "plan": plan.timings,
-            });
+            report.stage_seconds = serde_json::json!({ "plan": plan.timings });
             if let Some(dir) = dir {
                 // An older run's verdict is superseded by this plan.
                 remove_stale(dir, &["infeasible.json"])?;
                 let json_path = dir.join("plan.json");
                 let value = provenance.attach(serde_json::to_value(&plan)?)?;
                 write_json(&json_path, &value)?;
+                lap(&mut outputs, "plan.json");
                 let gj_path = dir.join("plan.geojson");
                 let mut gj =
                     axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
                 name_crs(&mut gj, dem);
                 std::fs::write(&gj_path, gj.to_string())
                     .with_context(|| format!("writing {}", gj_path.display()))?;
+                lap(&mut outputs, "plan.geojson");
                 for p in [&json_path, &gj_path] {
                     files.push(p.display().to_string());
                 }
                 files.extend(FIGURES.iter().map(|n| dir.join(n).display().to_string()));
                 report.files.clone_from(&files);
                 let t_fig = Instant::now();
-                axel_plan::write_plan_figures(
+                let figures = axel_plan::write_plan_figures(
                     dir,
-                    &planner,
+                    planner,
                     &plan,
                     &report.source,
                     args.png_px_per_m,
-                    Some(report_meta(&planner, &report)),
+                    Some(report_meta(planner, &report)),
                 )
                 .with_context(|| format!("writing the plan's pictures into {}", dir.display()))?;
                 report.stage_seconds["figures_s"] =
                     serde_json::json!(t_fig.elapsed().as_secs_f64());
+                for (name, seconds) in figures.seconds {
+                    outputs.insert(name, serde_json::json!(seconds));
+                }
             }
             (Some(plan), None)
         }
@@ -157,24 +244,19 @@ pub fn plan_on(
                 None => why.summary(),
             });
             report.rejected = serde_json::to_value(&why.verdicts)?;
-            report.stage_seconds = serde_json::json!({ "setup_s": setup_s });
+            report.stage_seconds = serde_json::json!({});
             if let Some(dir) = dir {
                 let html_path = dir.join("plan.html");
                 files.push(html_path.display().to_string());
                 report.files.clone_from(&files);
-                write_report(&html_path, &planner, None, Some(&why), &report)?;
+                write_report(&html_path, planner, None, Some(&why), &report)?;
+                lap(&mut outputs, "plan.html");
             }
             (None, Some(*why))
         }
         Err(e) => return Err(anyhow::Error::new(e).context("planning")),
     };
-    report.files = files;
-    report.seconds = started.elapsed().as_secs_f64();
-    Ok(PlanRun {
-        report,
-        plan: outcome.0,
-        infeasibility: outcome.1,
-    })
+    Ok((report, outcome, files, outputs))
 }
 
 /// Writes `plan.html` (axel-plan's report) for a plan or an infeasible case, with the run's

@@ -7,6 +7,7 @@
 //! files named by the caller.
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use super::plan_png::{PlanScene, cells, plan_figure_on, plan_view, scene_png, scene_svg};
 use super::profile::{profile_png, profile_svg};
@@ -65,7 +66,8 @@ pub fn write_plan_png(
 
 /// Writes `plan.png`, `plan.svg`, `profile.png` and `profile.svg` into `dir`, the title naming
 /// the DEM `source`, and with `report_meta` (the options and provenance it shows) the report
-/// `plan.html`, its map's rasters those of the picture (made once); returns the paths written.
+/// `plan.html`, its map's rasters those of the picture (made once); returns the paths written
+/// with the seconds each took (the shared view and rasters as `"rasters"`, no path).
 pub fn write_plan_figures(
     dir: &Path,
     planner: &Planner,
@@ -73,7 +75,13 @@ pub fn write_plan_figures(
     source: &str,
     px_per_m: Option<f64>,
     report_meta: Option<serde_json::Value>,
-) -> Result<Vec<PathBuf>> {
+) -> Result<FiguresWritten> {
+    let timed = |name: &str, path: PathBuf, bytes: &dyn Fn() -> Result<Vec<u8>>| {
+        let t = Instant::now();
+        write(&path, &bytes()?)?;
+        Ok::<_, PlanError>((path, (name.to_owned(), t.elapsed().as_secs_f64())))
+    };
+    let t = Instant::now();
     let scene = plan_scene_named(planner, source);
     let view = plan_view(scene.terrain, (plan.anchor, plan.goal), px_per_m)?;
     let cl = cells(
@@ -84,36 +92,68 @@ pub fn write_plan_figures(
     )
     .with_holes(scene.terrain, scene.tether_holes, &view);
     let fig = plan_figure_on(&scene, plan, &view, &cl);
-    let mut out = Vec::new();
-    let p = dir.join("plan.png");
-    write(&p, &fig.png()?)?;
-    out.push(p);
-    let p = dir.join("plan.svg");
-    write(&p, fig.svg()?.as_bytes())?;
-    out.push(p);
-    let p = dir.join("profile.png");
-    write(&p, &profile_png(plan, source)?)?;
-    out.push(p);
-    let p = dir.join("profile.svg");
-    write(&p, profile_svg(plan, source)?.as_bytes())?;
-    out.push(p);
-    if let Some(meta) = report_meta {
-        let p = dir.join("plan.html");
-        let html = plan_html_with(
-            &ReportInput {
-                plan: Some(plan),
-                infeasibility: None,
-                terrain: Some((scene.terrain, scene.obstacles)),
-                tether_holes: Some(planner.tether_holes()),
-                source,
-                meta,
-                replan: None,
-                mission: None,
-            },
-            Some((&view, &cl)),
-        )?;
-        write(&p, html.as_bytes())?;
-        out.push(p);
+    let rasters_s = t.elapsed().as_secs_f64();
+    // The files are independent: written side by side (each timed on its own).
+    let (maps, (profiles, report)) = rayon::join(
+        || {
+            let png = timed("plan.png", dir.join("plan.png"), &|| fig.png());
+            let svg = timed("plan.svg", dir.join("plan.svg"), &|| {
+                Ok(fig.svg()?.into_bytes())
+            });
+            [png, svg]
+        },
+        || {
+            rayon::join(
+                || {
+                    let png = timed("profile.png", dir.join("profile.png"), &|| {
+                        profile_png(plan, source)
+                    });
+                    let svg = timed("profile.svg", dir.join("profile.svg"), &|| {
+                        Ok(profile_svg(plan, source)?.into_bytes())
+                    });
+                    [png, svg]
+                },
+                || {
+                    report_meta.map(|meta| {
+                        timed("plan.html", dir.join("plan.html"), &|| {
+                            let html = plan_html_with(
+                                &ReportInput {
+                                    plan: Some(plan),
+                                    infeasibility: None,
+                                    terrain: Some((scene.terrain, scene.obstacles)),
+                                    tether_holes: Some(planner.tether_holes()),
+                                    source,
+                                    meta: meta.clone(),
+                                    replan: None,
+                                    mission: None,
+                                },
+                                Some((&view, &cl)),
+                            )?;
+                            Ok(html.into_bytes())
+                        })
+                    })
+                },
+            )
+        },
+    );
+    let mut out = FiguresWritten {
+        files: Vec::new(),
+        seconds: vec![("rasters".to_owned(), rasters_s)],
+    };
+    for written in maps.into_iter().chain(profiles).chain(report) {
+        let (path, seconds) = written?;
+        out.files.push(path);
+        out.seconds.push(seconds);
     }
     Ok(out)
+}
+
+/// What [`write_plan_figures`] wrote: the paths, and the seconds of each step by name.
+#[derive(Debug, Clone, Default)]
+pub struct FiguresWritten {
+    /// The files written, in order.
+    pub files: Vec<PathBuf>,
+    /// Seconds per step: `"rasters"` (the view and cell rasters shared by the map and the
+    /// report), then each file's name.
+    pub seconds: Vec<(String, f64)>,
 }

@@ -3,13 +3,15 @@
 //! controllable tether angles; derived planners sharing them; the checks that a point given by
 //! a user lies on the grid, on ground the rover can stand on.
 //!
-//! Entry points: [`Planner::new`], [`Planner::new_with`], [`Planner::from_parts`],
+//! Entry points: [`Planner::new`], [`Planner::new_with`], [`Planner::new_on_model`],
+//! [`Planner::from_parts`],
 //! [`Planner::with_params`], the accessors, [`check_point_in_dem`].
 //!
 //! May touch: axel-terrain (planes, detection), axel-dyn (through [`super::params`]),
 //! [`crate::world`], `crate::error`.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use axel_dyn::Controllability;
 use axel_geom::Pt;
@@ -29,6 +31,25 @@ pub struct Planner {
     pub(super) map: Arc<ObstacleMap>,
     pub(super) holes: Arc<TetherHoles>,
     pub(super) limits: AngleLimits,
+    pub(super) build_timings: BuildTimings,
+}
+
+/// Wall-clock seconds of each stage of building a [`Planner`] (a stage a derived planner
+/// shares with its parent keeps the parent's figure; `total_s` is this build's own).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct BuildTimings {
+    /// The row planes (§4.3).
+    pub planes_s: f64,
+    /// Obstacle detection (Definitions 4.3–4.4).
+    pub detect_s: f64,
+    /// The terrain as the planner reads it: masks, local planes, the tether surface.
+    pub terrain_s: f64,
+    /// The tether holes.
+    pub holes_s: f64,
+    /// The controllable angles.
+    pub limits_s: f64,
+    /// The whole build.
+    pub total_s: f64,
 }
 
 /// The error for a point off a grid of `dims` = (width, height) cells.
@@ -103,9 +124,42 @@ impl Planner {
         progress: Option<ProgressHook<'_>>,
     ) -> Result<Self> {
         params.validate()?;
+        let t0 = Instant::now();
         let model = TerrainModel::new(dem, &params.planes)?;
-        let map = detect_obstacles_with(dem, &model, &params.detection, progress)?;
-        Self::from_parts(dem, &model, map, params)
+        let planes_s = t0.elapsed().as_secs_f64();
+        let mut planner = Self::new_on_model(dem, &model, params, progress)?;
+        let t = &mut planner.build_timings;
+        t.planes_s = planes_s;
+        t.total_s = t0.elapsed().as_secs_f64();
+        Ok(planner)
+    }
+
+    /// [`Planner::new_with`] on row planes already built on `dem` (a caller that summarises
+    /// the planes too builds them once); `model`'s parameters must be `params.planes`.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidGeometry`] when `model` was built with other plane parameters, and
+    /// as [`Planner::new_with`].
+    pub fn new_on_model(
+        dem: &Dem,
+        model: &TerrainModel,
+        params: PlanParams,
+        progress: Option<ProgressHook<'_>>,
+    ) -> Result<Self> {
+        params.validate()?;
+        if *model.params() != params.planes {
+            return Err(PlanError::InvalidGeometry {
+                what: "the terrain planes were built with other plane parameters than the plan's",
+            });
+        }
+        let t1 = Instant::now();
+        let map = detect_obstacles_with(dem, model, &params.detection, progress)?;
+        let detect_s = t1.elapsed().as_secs_f64();
+        let mut planner = Self::from_parts(dem, model, map, params)?;
+        let t = &mut planner.build_timings;
+        t.detect_s = detect_s;
+        t.total_s = t1.elapsed().as_secs_f64();
+        Ok(planner)
     }
 
     /// The planner from planes and obstacles already computed on `dem`.
@@ -116,15 +170,28 @@ impl Planner {
         params: PlanParams,
     ) -> Result<Self> {
         params.validate()?;
+        let t0 = Instant::now();
         let terrain = Terrain::with_footprint(dem, model, &map, footprint_of(&params))?;
+        let terrain_s = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
         let holes = TetherHoles::new(&terrain, &map, params.snag_height_m)?;
+        let holes_s = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
         let limits = limits_of(&terrain, &params)?;
+        let limits_s = t2.elapsed().as_secs_f64();
         Ok(Self {
             params,
             terrain: Arc::new(terrain),
             map: Arc::new(map),
             holes: Arc::new(holes),
             limits,
+            build_timings: BuildTimings {
+                terrain_s,
+                holes_s,
+                limits_s,
+                total_s: t0.elapsed().as_secs_f64(),
+                ..BuildTimings::default()
+            },
         })
     }
 
@@ -139,6 +206,8 @@ impl Planner {
         if params.planes != self.params.planes || params.detection != self.params.detection {
             return Self::new(self.terrain.dem(), params);
         }
+        let t0 = Instant::now();
+        let mut timings = self.build_timings;
         let holes = if params.snag_height_m == self.params.snag_height_m {
             Arc::clone(&self.holes)
         } else {
@@ -161,14 +230,23 @@ impl Planner {
         } else {
             Arc::new(self.terrain.refit(footprint)?)
         };
+        let t_limits = Instant::now();
         let limits = limits_of(&terrain, &params)?;
+        timings.limits_s = t_limits.elapsed().as_secs_f64();
+        timings.total_s = t0.elapsed().as_secs_f64();
         Ok(Self {
             params,
             terrain,
             map: Arc::clone(&self.map),
             holes,
             limits,
+            build_timings: timings,
         })
+    }
+
+    /// Seconds per stage of this planner's build.
+    pub fn build_timings(&self) -> &BuildTimings {
+        &self.build_timings
     }
 
     /// The parameters.

@@ -23,7 +23,7 @@ pub mod round_trip;
 pub mod search;
 pub mod sleeve_loop;
 
-pub use build::{Planner, check_point_in_dem};
+pub use build::{BuildTimings, Planner, check_point_in_dem};
 pub use params::{
     ControllabilityChoice, DEFAULT_MIN_DISTINCTNESS_M, DEFAULT_TETHER_LENGTH_M, PlanParams,
 };

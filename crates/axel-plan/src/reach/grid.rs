@@ -201,7 +201,19 @@ impl ReachGrid {
                             if !terrain.blocked(col, row) {
                                 f |= FREE;
                             }
-                            if docked || limits.allows_cell(frame.alpha_rad, theta, eps) {
+                            let holds = if docked {
+                                true
+                            } else if eps == 0.0 {
+                                limits.allows_cell_on_ground(
+                                    frame.alpha_rad,
+                                    frame.slope_sin_cos(),
+                                    theta,
+                                    frame.sin_cos_of(at.dir),
+                                )
+                            } else {
+                                limits.allows_cell(frame.alpha_rad, theta, eps)
+                            };
+                            if holds {
                                 f |= CONTROLLABLE;
                             }
                             if len <= tether_length_m {

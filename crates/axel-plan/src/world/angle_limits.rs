@@ -15,6 +15,7 @@
 
 use axel_dyn::{
     CellQuery, Controllability, TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle,
+    coulomb_on_plane_holds,
 };
 use rayon::prelude::*;
 
@@ -162,6 +163,27 @@ impl AngleLimits {
             CellLimits::Table { mu, .. } => {
                 let (neg, pos) = self.table(alpha);
                 theta >= -neg && theta <= pos && coulomb_3d_holds(*mu, &t)
+            }
+        }
+    }
+
+    /// [`AngleLimits::allows_cell`] for a tether lying on the ground (ε = 0), from the local
+    /// slope `alpha` with its sine and cosine and the angle `theta` with its sine and cosine
+    /// (the reachable-set grid has them from vectors: no trigonometry on the Coulomb test).
+    pub fn allows_cell_on_ground(
+        &self,
+        alpha: f64,
+        alpha_sin_cos: [f64; 2],
+        theta: f64,
+        theta_sin_cos: [f64; 2],
+    ) -> bool {
+        match &self.cells {
+            CellLimits::Coulomb { mu } => coulomb_on_plane_holds(*mu, alpha_sin_cos, theta_sin_cos),
+            CellLimits::Table { mu, .. } => {
+                let (neg, pos) = self.table(alpha);
+                theta >= -neg
+                    && theta <= pos
+                    && coulomb_on_plane_holds(*mu, alpha_sin_cos, theta_sin_cos)
             }
         }
     }

@@ -105,6 +105,22 @@ impl LocalFrame {
     pub fn angle_of(&self, e: [f64; 3]) -> f64 {
         dot(e, self.across).atan2(dot(e, self.up))
     }
+
+    /// The sine and cosine of [`LocalFrame::angle_of`]`(e)` (from the projections, no
+    /// trigonometry); `[0, 1]` for a direction normal to the plane.
+    pub fn sin_cos_of(&self, e: [f64; 3]) -> [f64; 2] {
+        let (s, c) = (dot(e, self.across), dot(e, self.up));
+        let r = (s * s + c * c).sqrt();
+        if r > 0.0 { [s / r, c / r] } else { [0.0, 1.0] }
+    }
+
+    /// The sine and cosine of the slope `alpha_rad` (from the normal).
+    pub fn slope_sin_cos(&self) -> [f64; 2] {
+        [
+            (self.n[0] * self.n[0] + self.n[1] * self.n[1]).sqrt(),
+            self.n[2],
+        ]
+    }
 }
 
 /// The tether where it leaves the rover at a cell.
