@@ -113,15 +113,16 @@ fn the_main_job_plans_writes_its_files_and_reports_the_keys() {
         serde_json::from_slice(&std::fs::read(dir.path().join("obstacles.geojson")).unwrap())
             .unwrap();
     let first = &obstacles["features"][0];
-    let y = first["properties"]["centroid_y_m"].as_f64().unwrap();
+    // The centroid property is in the geometry's frame (map northing).
+    let n = first["properties"]["centroid_map"][1].as_f64().unwrap();
     let ring = first["geometry"]["coordinates"][0].as_array().unwrap();
     let north: Vec<f64> = ring.iter().map(|p| p[1].as_f64().unwrap()).collect();
     let (lo, hi) = north
         .iter()
         .fold((f64::MAX, f64::MIN), |(l, h), &n| (l.min(n), h.max(n)));
     assert!(
-        lo <= -y + 1e-9 && -y <= hi + 1e-9,
-        "centroid y {y} vs northings {lo}..{hi}"
+        lo <= n + 1e-9 && n <= hi + 1e-9,
+        "centroid northing {n} vs northings {lo}..{hi}"
     );
 }
 

@@ -13,7 +13,6 @@ use axel_terrain::{
     DemFileRows, DemRows, DetectionParams, DetectionStats, MemoryFit, NoLabels, ObstacleClass,
     PlaneParams, RowSource, StreamOptions, StreamedObstacles, detect_obstacles,
     detect_obstacles_streaming, detect_obstacles_streaming_to, write_labels,
-    write_obstacles_geojson,
 };
 use clap::Args;
 use serde::Serialize;
@@ -179,8 +178,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         outputs.push(path.display().to_string());
     }
     if let Some(path) = &args.geojson_out {
-        write_obstacles_geojson(&map, args.tolerance_m, path)
-            .with_context(|| format!("writing {}", path.display()))?;
+        super::plan::write_obstacles_geojson(&map, args.tolerance_m, &dem, path)?;
         outputs.push(path.display().to_string());
     }
     if let Some(path) = &args.png_out {

@@ -91,15 +91,25 @@ fn parse_window(s: &str) -> Result<[f64; 4], String> {
 /// Options of `axel terrain strip`.
 #[derive(Debug, Args)]
 pub struct StripArgs {
-    /// The source DEM (a projected grid: .tif, .asc, .npy, .img/.lbl).
+    /// The source DEM (.tif, .asc, .npy, .img/.lbl): a projected grid, or a geographic
+    /// (lon/lat) one, resampled to local metres around the strip as `--window` does.
     #[arg(long)]
     pub dem: PathBuf,
-    /// Where row 0 lies (the anchor's side), "E,N" in the DEM's CRS.
+    /// Where row 0 lies (the anchor's side), "E,N" in the DEM's CRS ("LON,LAT" degrees
+    /// for a geographic grid).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub from: [f64; 2],
-    /// Where the rows run to, "E,N" in the DEM's CRS.
+    /// Where the rows run to, "E,N" in the DEM's CRS ("LON,LAT" degrees for a geographic
+    /// grid).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
     pub to: [f64; 2],
+    /// Body radius for a geographic grid whose file names no radius or known body, metres.
+    #[arg(long)]
+    pub body_radius_m: Option<f64>,
+    /// Cell of the local metric grid a geographic grid is resampled to before the strip
+    /// is cut, metres (default: the file's north-south cell).
+    #[arg(long)]
+    pub resample_cell_m: Option<f64>,
     /// Width across the strip, metres.
     #[arg(long)]
     pub width_m: f64,
@@ -208,41 +218,69 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             out.emit(&summary, || summary.human())
         }
         TerrainCommand::Strip(args) => {
-            // Only the part of the mosaic the strip covers, with two source cells around it
-            // for the bilinear neighbours.
+            // Only the part of the file the strip covers (a geographic grid: resampled to
+            // local metres around it first).
             let opts = LoadOptions {
-                window: Some(axel_terrain::strip_window(
-                    args.from,
-                    args.to,
-                    args.width_m,
-                    args.cell_m.unwrap_or(0.0),
-                )),
-                margin_cells: 2,
+                cell_m: args.resample_cell_m,
+                body_radius_m: args.body_radius_m,
                 ..LoadOptions::default()
             };
             let progress = out.spinner(&format!("reading {}", args.dem.display()));
-            let src = axel_terrain::load_dem(&args.dem, &opts)
-                .with_context(|| format!("reading {}", args.dem.display()))?
-                .dem;
+            let loaded = axel_terrain::load_strip(
+                &args.dem,
+                args.from,
+                args.to,
+                args.width_m,
+                args.cell_m,
+                &opts,
+            )
+            .with_context(|| {
+                format!(
+                    "cutting the strip from {} (--from {:?} --to {:?})",
+                    args.dem.display(),
+                    args.from,
+                    args.to
+                )
+            })?;
             progress.finish();
-            let strip = axel_terrain::strip(&src, args.from, args.to, args.width_m, args.cell_m)
-                .context("cutting the strip")?;
+            let strip = loaded.strip;
             write(&strip, &args.out, out)?;
             let summary = summarise(&strip, PlaneParams::default())?;
             let corner = |c: usize, r: usize| strip.dem_to_map([strip.x_m(c), strip.y_m(r)]);
             let (w, h) = (strip.width() - 1, strip.height() - 1);
             let corners_map = [corner(0, 0)?, corner(w, 0)?, corner(w, h)?, corner(0, h)?];
+            // A strip of a geographic grid: its corners in degrees too.
+            let corners_lonlat_deg = match strip.local_plane() {
+                Some(p) => Some(
+                    corners_map
+                        .iter()
+                        .map(|q| {
+                            p.inverse(q[0], q[1])
+                                .map(|(lat, lon)| [lon.to_degrees(), lat.to_degrees()])
+                        })
+                        .collect::<Result<Vec<_>, _>>()?,
+                ),
+                None => None,
+            };
             let report = serde_json::json!({
                 "out": args.out,
                 "dem": summary.dem,
+                "crs": crs_name(&strip, true),
                 "corners_map": corners_map,
+                "corners_lonlat_deg": corners_lonlat_deg,
+                "geographic": loaded.source.geographic,
             });
             out.emit(&report, || {
-                format!(
-                    "wrote {}\n{}\ncorners (E, N): {corners_map:.1?}",
+                let mut s = format!(
+                    "wrote {}\n{}\nCRS {}\ncorners (E, N): {corners_map:.1?}",
                     args.out.display(),
-                    summary.dem.human()
-                )
+                    summary.dem.human(),
+                    crs_name(&strip, true)
+                );
+                if let Some(c) = &corners_lonlat_deg {
+                    s.push_str(&format!("\ncorners (lon, lat deg): {c:.6?}"));
+                }
+                s
             })
         }
     }
@@ -264,6 +302,8 @@ struct GeographicSummary {
     max_height_m: Option<f64>,
     nodata: usize,
     crs: &'static str,
+    /// The CRS's name as the file gives it (citation, WKT, PDS3 projection), if it does.
+    crs_name: Option<String>,
     /// Why it is not resampled, and what to give.
     note: String,
 }
@@ -284,6 +324,7 @@ fn describe_geographic(path: &Path, g: &axel_terrain::GeoGrid, out: &Output) -> 
         max_height_m,
         nodata: g.samples().nodata_count(),
         crs: "geographic longitude/latitude, degrees",
+        crs_name: g.samples().crs_name().map(str::to_owned),
         note: format!(
             "a geographic grid of {:.1} x {:.1} degrees is more than one tangent plane holds: plan on a part of it, --window LON0,LAT0,LON1,LAT1 (degrees; e.g. --window=-180,-90,180,-85 for the south polar cap, or a few degrees around a site), which is resampled to local metres",
             b[2] - b[0],
@@ -299,7 +340,7 @@ fn describe_geographic(path: &Path, g: &axel_terrain::GeoGrid, out: &Output) -> 
             format!(" (above the reference sphere of radius {r} m: the file's values are radii)")
         });
         format!(
-            "{}: geographic grid {} x {} cells of {} x {} deg, lon {:.3} .. {:.3}, lat {:.3} .. {:.3}{}; body {}\nheights {range}{datum}, {} no-data\nCRS {}\n{}",
+            "{}: geographic grid {} x {} cells of {} x {} deg, lon {:.3} .. {:.3}, lat {:.3} .. {:.3}{}; body {}\nheights {range}{datum}, {} no-data\nCRS {}{}\n{}",
             summary.file,
             summary.width,
             summary.height,
@@ -313,6 +354,7 @@ fn describe_geographic(path: &Path, g: &axel_terrain::GeoGrid, out: &Output) -> 
             summary.body.name.as_deref().unwrap_or("unnamed"),
             summary.nodata,
             summary.crs,
+            summary.crs_name.as_ref().map_or_else(String::new, |n| format!(" ({n})")),
             summary.note
         )
     })
@@ -356,6 +398,9 @@ pub struct SourceSummary {
     /// The CRS of the map coordinates: "EPSG:NNNN" where the file names one, else what is
     /// known of it.
     pub crs: String,
+    /// The CRS's name as the file gives it (a GeoTIFF's citation or WKT, the `.prj` beside
+    /// an ESRI ASCII grid, a PDS3 label's `MAP_PROJECTION_TYPE` and target), if it does.
+    pub crs_name: Option<String>,
     /// The grid's outer cell edges in map coordinates: [x_min, y_min, x_max, y_max] (E, N
     /// metres; lon, lat degrees for a geographic grid).
     pub map_extent: [f64; 4],
@@ -375,21 +420,32 @@ impl SourceSummary {
                 MapFrame::Geographic(_) => "geographic (azimuthal equidistant)",
             },
             crs: crs_name(&loaded.dem, true),
+            crs_name: loaded.dem.crs_name().map(str::to_owned),
             map_extent: map_extent(&loaded.dem),
             geographic: loaded.geographic.clone(),
         }
     }
 }
 
-/// The CRS of `dem`'s map coordinates in words: "EPSG:NNNN" where the file named one.
+/// The CRS of `dem`'s map coordinates in words: "EPSG:NNNN" where the file named one
+/// (its name is then [`Dem::crs_name`]), else the file's name of it where it gives one (a
+/// GeoTIFF's citation or WKT, a `.prj`, a PDS3 label's projection and target).
 pub fn crs_name(dem: &Dem, from_file: bool) -> String {
+    let named = dem.crs_name();
     match (dem.crs_epsg(), dem.map_frame(), from_file) {
         (Some(code), ..) => format!("EPSG:{code}"),
-        (None, MapFrame::Geographic(_), _) => {
-            "geographic lon/lat (degrees), resampled to local metres (azimuthal equidistant)"
-                .to_owned()
-        }
-        (None, _, true) => "projected, metres (the file names no EPSG code)".to_owned(),
+        (None, MapFrame::Geographic(_), _) => format!(
+            "{}geographic lon/lat (degrees), resampled to local metres (azimuthal equidistant)",
+            named.map_or_else(String::new, |n| format!("{n}: "))
+        ),
+        (None, _, _) if dem.local_plane().is_some() => named.map_or_else(
+            || "azimuthal equidistant plane, metres".to_owned(),
+            |n| format!("{n}, metres"),
+        ),
+        (None, _, true) => match named {
+            Some(n) => format!("{n} (projected, metres; the file names no EPSG code)"),
+            None => "projected, metres (the file names no EPSG code)".to_owned(),
+        },
         (None, _, false) => "none (synthetic: easting = x, northing = -y)".to_owned(),
     }
 }
@@ -547,11 +603,15 @@ impl TerrainSummary {
         if let Some(src) = &self.source {
             let _ = write!(
                 s,
-                "\nread {} of {} bytes; map frame {}; CRS {}\nmap extent x {:.3} .. {:.3}, y {:.3} .. {:.3}",
+                "\nread {} of {} bytes; map frame {}; CRS {}{}\nmap extent x {:.3} .. {:.3}, y {:.3} .. {:.3}",
                 src.bytes_read,
                 src.file_bytes,
                 src.map_frame,
                 src.crs,
+                match (&src.crs_name, src.crs.starts_with("EPSG:")) {
+                    (Some(n), true) => format!(" ({n})"),
+                    _ => String::new(),
+                },
                 src.map_extent[0],
                 src.map_extent[2],
                 src.map_extent[1],

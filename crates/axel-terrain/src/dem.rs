@@ -11,7 +11,7 @@
 //! May touch: nothing outside this crate's error type.
 
 use crate::error::{Result, TerrainError};
-use crate::georef::MapFrame;
+use crate::georef::{Aeqd, MapFrame};
 use crate::heights::{Heights, SharedHeights};
 
 /// A digital elevation model (DEM): heights on a regular grid, metres.
@@ -28,6 +28,13 @@ pub struct Dem {
     /// The projected CRS's EPSG code, when the file names one (GeoTIFF's
     /// `ProjectedCSTypeGeoKey`): kept through windows and strips, written back.
     crs_epsg: Option<u16>,
+    /// The CRS's name as the file gives it (a GeoTIFF's citation or WKT, the `.prj` beside
+    /// an ESRI ASCII grid, a PDS3 label's `MAP_PROJECTION_TYPE` and target), when it gives
+    /// one: kept through windows and strips.
+    crs_name: Option<String>,
+    /// When the map coordinates are metres of an azimuthal equidistant plane (a strip cut
+    /// from a resampled geographic grid): that plane, so that a `GeoTIFF` names it.
+    local_plane: Option<Aeqd>,
 }
 
 impl Dem {
@@ -183,6 +190,8 @@ impl Dem {
             nodata,
             map: MapFrame::default(),
             crs_epsg: None,
+            crs_name: None,
+            local_plane: None,
         })
     }
 
@@ -235,6 +244,35 @@ impl Dem {
     /// one.
     pub fn crs_epsg(&self) -> Option<u16> {
         self.crs_epsg
+    }
+
+    /// The same DEM with `name` as its CRS's name (`None`: the file names none); blank
+    /// names count as none.
+    #[must_use]
+    pub fn with_crs_name(mut self, name: Option<String>) -> Self {
+        self.crs_name = name
+            .map(|n| n.trim().to_owned())
+            .filter(|n| !n.is_empty());
+        self
+    }
+
+    /// The same DEM with its map coordinates in metres of the azimuthal equidistant plane
+    /// `plane` (`None`: not such a plane).
+    #[must_use]
+    pub fn with_local_plane(mut self, plane: Option<Aeqd>) -> Self {
+        self.local_plane = plane;
+        self
+    }
+
+    /// The azimuthal equidistant plane whose metres the map coordinates are, if any (see
+    /// [`Dem::with_local_plane`]).
+    pub fn local_plane(&self) -> Option<&Aeqd> {
+        self.local_plane.as_ref()
+    }
+
+    /// The CRS's name as the file gives it, when it gives one (see [`Dem::with_crs_name`]).
+    pub fn crs_name(&self) -> Option<&str> {
+        self.crs_name.as_deref()
     }
 
     /// Map coordinates to the DEM frame: `p_in_map` is (E, N) in the DEM's CRS (metres; a
@@ -406,6 +444,8 @@ impl Dem {
         dem.origin_m = [self.x_m(col0), self.y_m(row0)];
         dem.map = self.map;
         dem.crs_epsg = self.crs_epsg;
+        dem.crs_name.clone_from(&self.crs_name);
+        dem.local_plane = self.local_plane;
         Ok(dem)
     }
 

@@ -348,7 +348,7 @@ impl GeoGrid {
     }
 
     /// The sphere radius for a window centred at latitude `lat_rad`, and its source.
-    fn radius(&self, req: &LocalGrid, lat_rad: f64) -> Result<(f64, &'static str)> {
+    pub(crate) fn radius(&self, req: &LocalGrid, lat_rad: f64) -> Result<(f64, &'static str)> {
         if let Some(r) = req.body_radius_m {
             if !(r.is_finite() && r > 0.0) {
                 return Err(bad("body_radius_m", r, "must be finite and > 0"));
@@ -532,7 +532,8 @@ impl GeoGrid {
             .fold(0.0, f64::max);
         let dem = Dem::with_nodata(w, h, cell_m, cell_m, heights, Some(mask))?
             .with_origin([e0, -n0])
-            .with_map_frame(MapFrame::Geographic(proj));
+            .with_map_frame(MapFrame::Geographic(proj))
+            .with_crs_name(self.samples.crs_name().map(str::to_owned));
         Ok((
             dem,
             ResampleReport {

@@ -416,9 +416,46 @@ pub fn body_in_text(text: &str) -> Option<&'static str> {
     NAMES.into_iter().find(|n| words.contains(n))
 }
 
+/// The name of the CRS a WKT string describes (WKT 1 `PROJCS`/`GEOGCS`/`GEOCCS`/
+/// `LOCAL_CS`, WKT 2 `PROJCRS`/`GEOGCRS`/`GEODCRS`/`ENGCRS`): the first quoted name after
+/// the outermost keyword; `None` when `text` is no WKT (GDAL writes "ESRI PE String = "
+/// before an ESRI WKT in a citation: that prefix is skipped).
+pub fn wkt_crs_name(text: &str) -> Option<String> {
+    const KEYWORDS: [&str; 11] = [
+        "PROJCS", "GEOGCS", "GEOCCS", "LOCAL_CS", "PROJCRS", "PROJECTEDCRS", "GEOGCRS",
+        "GEOGRAPHICCRS", "GEODCRS", "GEODETICCRS", "ENGCRS",
+    ];
+    let t = text.trim_start_matches('\u{feff}').trim();
+    let t = t.strip_prefix("ESRI PE String =").map_or(t, str::trim);
+    let open = t.find(['[', '('])?;
+    let keyword = t[..open].trim().to_ascii_uppercase();
+    if !KEYWORDS.contains(&keyword.as_str()) {
+        return None;
+    }
+    let rest = t[open + 1..].trim_start().strip_prefix('"')?;
+    let name = &rest[..rest.find('"')?];
+    let name = name.trim();
+    (!name.is_empty()).then(|| name.to_owned())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wkt_names_are_read_from_wkt1_wkt2_and_esri_citations() {
+        let wkt1 = r#"PROJCS["WGS 84 / UTM zone 33N",GEOGCS["WGS 84",DATUM["WGS_1984"]]]"#;
+        assert_eq!(wkt_crs_name(wkt1).as_deref(), Some("WGS 84 / UTM zone 33N"));
+        let wkt2 = "PROJCRS[\"Moon_South_Pole_Stereographic\",BASEGEOGCRS[\"Moon\"]]";
+        assert_eq!(
+            wkt_crs_name(wkt2).as_deref(),
+            Some("Moon_South_Pole_Stereographic")
+        );
+        let esri = r#"ESRI PE String = GEOGCS["GCS_Moon_2000",DATUM["D_Moon_2000"]]"#;
+        assert_eq!(wkt_crs_name(esri).as_deref(), Some("GCS_Moon_2000"));
+        assert_eq!(wkt_crs_name("WGS 84 / UTM zone 33N"), None);
+        assert_eq!(wkt_crs_name(r#"PROJCS["",X]"#), None);
+    }
     use proptest::prelude::*;
 
     const MOON: f64 = 1_737_400.0;

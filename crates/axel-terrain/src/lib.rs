@@ -41,7 +41,7 @@ pub use detect::{
 };
 pub use error::{FieldValue, Result, TerrainError};
 pub use formats::{
-    DemFileRows, DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem,
+    DemFileRows, DemFormat, LoadOptions, LoadedDem, LoadedStrip, Raster, TiffCompression, load_dem, load_strip,
     map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell,
     read_raster, read_raster_bytes, read_text_or_npy_window_bytes, write_dem, write_geotiff,
     write_geotiff_tiled, write_label_geotiff,
@@ -49,12 +49,13 @@ pub use formats::{
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{
     Aeqd, AffineFrame, MapFrame, PixelAnchor, PixelGrid, body_radius_m, great_circle_m,
+    wkt_crs_name,
 };
 pub use heights::SharedHeights;
 pub use local_plane::{LocalPlanes, footprint_half_cells};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use progress::ProgressHook;
-pub use strip::{strip, strip_window};
+pub use strip::{aeqd_name, strip, strip_window};
 pub use synth::{
     FeatureKind, PlantedFeature, WallParams, planted_features, synthetic_wall, synthetic_wall_with,
 };

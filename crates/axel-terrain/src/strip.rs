@@ -13,7 +13,7 @@
 
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
-use crate::georef::{AffineFrame, MapFrame};
+use crate::georef::{Aeqd, AffineFrame, MapFrame};
 
 impl Dem {
     /// Bilinear height at the DEM-frame point `p_in_dem`; `None` outside the grid's cell
@@ -68,6 +68,11 @@ pub fn strip_window(from_map: [f64; 2], to_map: [f64; 2], width_m: f64, margin_m
 /// DEM's CRS), `width_m` wide across, with square cells of `cell_m` (default: the source's
 /// smaller cell); heights resampled bilinearly, no-data outside the source or next to its
 /// holes. Row 0 lies on `from_map`; the last row is the last whole cell before `to_map`.
+///
+/// A grid resampled from a geographic one ([`MapFrame::Geographic`]) takes `from_map` and
+/// `to_map` as (longitude, latitude) degrees: they are projected onto its azimuthal
+/// equidistant plane and the strip is cut in that plane's metres (its map frame then
+/// places it in that plane, and its CRS is named after the projection).
 pub fn strip(
     dem: &Dem,
     from_map: [f64; 2],
@@ -75,14 +80,34 @@ pub fn strip(
     width_m: f64,
     cell_m: Option<f64>,
 ) -> Result<Dem> {
-    if matches!(dem.map_frame(), MapFrame::Geographic(_)) {
-        return Err(TerrainError::InvalidParameter {
-            name: "dem",
-            value: 0.0,
-            reason: "a strip is cut from a projected grid; cut it from the geographic file's \
-                     window resampled and written as GeoTIFF",
-        });
-    }
+    // The plane the strip is cut in, and the source's DEM frame from it: the file's map
+    // for a projected grid; the azimuthal equidistant plane (DEM frame = (E, -N)) for a
+    // resampled geographic one.
+    let (from_plane, to_plane, src_frame, crs_name) = match dem.map_frame() {
+        MapFrame::Affine(f) => (from_map, to_map, *f, dem.crs_name().map(str::to_owned)),
+        MapFrame::Geographic(p) => {
+            for (name, q) in [("from_deg", from_map), ("to_deg", to_map)] {
+                if !(q.iter().all(|v| v.is_finite()) && q[1].abs() <= 90.0) {
+                    return Err(TerrainError::InvalidParameter {
+                        name,
+                        value: q[1],
+                        reason: "a geographic strip's end is longitude, latitude in degrees \
+                                 (latitude within +-90)",
+                    });
+                }
+            }
+            let fwd = |q: [f64; 2]| {
+                let (e, n) = p.forward(q[1].to_radians(), q[0].to_radians());
+                [e, n]
+            };
+            (
+                fwd(from_map),
+                fwd(to_map),
+                AffineFrame::NORTH_UP,
+                Some(aeqd_name(p)),
+            )
+        }
+    };
     let cell = cell_m.unwrap_or(dem.cell_x_m().min(dem.cell_y_m()));
     if !(cell.is_finite() && cell > 0.0) {
         return Err(TerrainError::InvalidParameter {
@@ -98,7 +123,7 @@ pub fn strip(
             reason: "must be finite and at least one cell",
         });
     }
-    let down = [to_map[0] - from_map[0], to_map[1] - from_map[1]];
+    let down = [to_plane[0] - from_plane[0], to_plane[1] - from_plane[1]];
     let frame = AffineFrame::along([0.0, 0.0], down)?;
     let length = down[0].hypot(down[1]);
     let rows = (length / cell).floor() + 1.0;
@@ -111,24 +136,41 @@ pub fn strip(
         });
     }
     let (w, h) = (cols as usize, rows as usize);
-    let start = frame.to_dem(from_map);
+    let start = frame.to_dem(from_plane);
     let origin = [start[0] - (w - 1) as f64 * cell / 2.0, start[1]];
     let mut heights = Vec::with_capacity(Dem::checked_len(w, h)?);
     let mut holes = Vec::with_capacity(w * h);
     for r in 0..h {
         for c in 0..w {
             let p_out = [origin[0] + c as f64 * cell, origin[1] + r as f64 * cell];
-            let p_in_src = dem.map_to_dem(frame.to_map(p_out))?;
+            let p_in_src = src_frame.to_dem(frame.to_map(p_out));
             let v = dem.sample_bilinear(p_in_src);
             heights.push(v.map_or(f32::NAN, |v| v as f32));
             holes.push(v.is_none());
         }
     }
+    let plane = match dem.map_frame() {
+        MapFrame::Geographic(p) => Some(*p),
+        MapFrame::Affine(_) => None,
+    };
     Ok(Dem::with_nodata(w, h, cell, cell, heights, Some(holes))?
         .with_origin(origin)
         .with_map_frame(MapFrame::Affine(frame))
-        // The strip is in the source's CRS (its map coordinates are the source's).
-        .with_crs_epsg(dem.crs_epsg()))
+        // The strip is in the source's CRS (its map coordinates are the source's), or in
+        // the azimuthal equidistant plane a geographic grid was resampled through.
+        .with_crs_epsg(dem.crs_epsg())
+        .with_crs_name(crs_name)
+        .with_local_plane(plane))
+}
+
+/// The name of the azimuthal equidistant plane `p` as a CRS: its centre and sphere.
+pub fn aeqd_name(p: &Aeqd) -> String {
+    format!(
+        "azimuthal equidistant, centre lat {:.6} lon {:.6} deg, sphere of radius {} m",
+        p.lat0_rad.to_degrees(),
+        p.lon0_rad.to_degrees(),
+        p.radius_m
+    )
 }
 
 #[cfg(test)]

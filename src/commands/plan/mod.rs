@@ -94,12 +94,7 @@ pub fn plan_on(
     let mut files = Vec::new();
     if let Some(dir) = dir {
         let obstacles_path = dir.join("obstacles.geojson");
-        axel_terrain::write_obstacles_geojson(
-            map,
-            args.tether.outline_tolerance_m,
-            &obstacles_path,
-        )
-        .with_context(|| format!("writing {}", obstacles_path.display()))?;
+        write_obstacles_geojson(map, args.tether.outline_tolerance_m, dem, &obstacles_path)?;
         files.push(obstacles_path.display().to_string());
     }
     let mut report = PlanReport::empty(&planner, source, anchor, goal);
@@ -264,6 +259,21 @@ pub fn name_crs(gj: &mut serde_json::Value, dem: &Dem) {
             serde_json::json!({"type": "name", "properties": {"name": name}}),
         );
     }
+}
+
+/// Writes the obstacles of `map` as GeoJSON in `dem`'s map coordinates with its CRS named
+/// (see [`name_crs`]), naming the file on error.
+pub fn write_obstacles_geojson(
+    map: &axel_terrain::ObstacleMap,
+    tolerance_m: f64,
+    dem: &Dem,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let text = axel_terrain::obstacles_geojson(map, tolerance_m)
+        .with_context(|| format!("writing {}", path.display()))?;
+    let mut gj: serde_json::Value = serde_json::from_str(&text)?;
+    name_crs(&mut gj, dem);
+    std::fs::write(path, gj.to_string()).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Removes the files `names` in `dir` that an older run left and this one supersedes.

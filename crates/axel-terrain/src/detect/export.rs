@@ -8,6 +8,10 @@
 //! easting = x, northing = −y (y runs down the slope, rows downward), so the outlines overlay
 //! the label grid and DEM in QGIS. Rings are closed and counter-clockwise in map coordinates
 //! (RFC 7946's right-hand rule), i.e. the [`Outline`](super::Outline) vertices reversed.
+//! Properties are in the geometry's frame (`centroid_map`: the map coordinates of the
+//! centroid) or name theirs (`centroid_dem_x_m`/`centroid_dem_y_m`: DEM frame, y down the
+//! slope; `col_*`/`row_*`: grid indices); the CRS is named by the caller (the CLI's `crs`
+//! member), which knows the file's EPSG code.
 //!
 //! May touch: the files named by the caller.
 
@@ -40,6 +44,9 @@ pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> 
             if let Some(&first) = ring.first() {
                 ring.push(first);
             }
+            // The centroid in the geometry's coordinates (the map's), and in the DEM frame
+            // under names that say so.
+            let centroid_map = frame.dem_to_map(ob.centroid_m)?;
             Ok(json!({
                 "type": "Feature",
                 "id": ob.id,
@@ -49,8 +56,9 @@ pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> 
                     "class": ob.class.as_str(),
                     "cells": ob.cells,
                     "area_m2": ob.cells as f64 * map.cell_m[0] * map.cell_m[1],
-                    "centroid_x_m": ob.centroid_m[0],
-                    "centroid_y_m": ob.centroid_m[1],
+                    "centroid_map": centroid_map,
+                    "centroid_dem_x_m": ob.centroid_m[0],
+                    "centroid_dem_y_m": ob.centroid_m[1],
                     "peak_above_plane_m": ob.peak_above_plane_m,
                     "mean_above_ring_m": ob.mean_above_ring_m,
                     "col_min": ob.bbox.col_min,

@@ -192,7 +192,31 @@ pub fn read_raster(path: &Path) -> Result<Raster> {
             path: path.to_path_buf(),
         })?,
     };
-    read_raster_bytes(&bytes, format, path)
+    read_raster_bytes(&bytes, format, path).map(|r| with_sidecar_crs(r, format, path))
+}
+
+/// The CRS's name from the `.prj` beside an ESRI ASCII grid (`grid.asc` → `grid.prj` or
+/// `grid.PRJ`: the WKT ArcGIS and GDAL write), given to the raster's DEM; other formats,
+/// and grids without a readable `.prj` naming a CRS, are returned as they are.
+fn with_sidecar_crs(raster: Raster, format: DemFormat, path: &Path) -> Raster {
+    const MAX_PRJ_BYTES: u64 = 1 << 16;
+    if format != DemFormat::EsriAscii {
+        return raster;
+    }
+    let name = ["prj", "PRJ"].into_iter().find_map(|ext| {
+        use std::io::Read;
+        let mut text = String::new();
+        std::fs::File::open(path.with_extension(ext))
+            .ok()?
+            .take(MAX_PRJ_BYTES)
+            .read_to_string(&mut text)
+            .ok()?;
+        crate::georef::wkt_crs_name(&text)
+    });
+    match (raster, name) {
+        (Raster::Metric(d), Some(n)) => Raster::Metric(d.with_crs_name(Some(n))),
+        (r, _) => r,
+    }
 }
 
 /// Reads a DEM (see [`read_raster`]); a geographic grid is resampled whole to a local
@@ -431,6 +455,7 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
         };
         (raster, len, len)
     };
+    let raster = with_sidecar_crs(raster, format, path);
     let (dem, geographic) = match raster {
         Raster::Metric(d) => (d, None),
         Raster::Geographic(g) => {
@@ -449,6 +474,160 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
         bytes_read,
         file_bytes,
     })
+}
+
+/// A strip cut from a DEM file (see [`load_strip`]).
+#[derive(Debug, Clone)]
+pub struct LoadedStrip {
+    /// The strip: rows from `from` to `to`, in the source's CRS (a projected grid) or in
+    /// the metres of the azimuthal equidistant plane a geographic grid was resampled
+    /// through ([`Dem::local_plane`]).
+    pub strip: Dem,
+    /// The part of the source read for it (a geographic one resampled, with its report).
+    pub source: LoadedDem,
+}
+
+/// Cuts the strip of the DEM file at `path` whose rows run from `from_map` to `to_map`,
+/// `width_m` wide, with cells of `cell_m` (see [`crate::strip`]), reading only the part of
+/// the file it needs (two source cells around it for the bilinear neighbours).
+///
+/// On a projected grid the ends are (E, N) in its CRS. On a geographic grid they are
+/// (longitude, latitude) in degrees: the window read is the strip's footprint on a local
+/// azimuthal equidistant plane (radius as [`GeoGrid::to_local_metric`] chooses it, `opts`'
+/// `body_radius_m` first) turned back into degrees, resampled to a local metric grid as
+/// `--window` does ([`load_dem`], `opts`' `cell_m`), and the strip is cut in that grid's
+/// plane. Longitudes are taken within 180 degrees of the strip's middle.
+pub fn load_strip(
+    path: &Path,
+    from_map: [f64; 2],
+    to_map: [f64; 2],
+    width_m: f64,
+    cell_m: Option<f64>,
+    opts: &LoadOptions,
+) -> Result<LoadedStrip> {
+    let window = match probe_geographic(path)? {
+        None => crate::strip_window(from_map, to_map, width_m, cell_m.unwrap_or(0.0)),
+        Some(g) => strip_window_deg(&g, from_map, to_map, width_m, cell_m, opts)?,
+    };
+    let source = load_dem(
+        path,
+        &LoadOptions {
+            window: Some(window),
+            margin_cells: 2,
+            ..*opts
+        },
+    )?;
+    let strip = crate::strip(&source.dem, from_map, to_map, width_m, cell_m)?;
+    Ok(LoadedStrip { strip, source })
+}
+
+/// One cell of the file at `path` when it holds a geographic grid (its geometry and body
+/// come with it); `None` for a metric grid. Only `GeoTIFF` and PDS3 files hold geographic
+/// grids; one cell is read.
+fn probe_geographic(path: &Path) -> Result<Option<GeoGrid>> {
+    let head = read_head(path)?;
+    let format = match DemFormat::from_extension(path) {
+        Some(f) => f,
+        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?,
+    };
+    let one = |_: &Geometry| Ok(Some([0, 0, 1, 1]));
+    let raster = match format {
+        DemFormat::Pds3 => pds3::read_path_sized(path, &one)?.0,
+        DemFormat::GeoTiff if geotiff::is_tiff(&head) => geotiff::read_window_file(path, &one)?.0,
+        _ => return Ok(None),
+    };
+    Ok(match raster {
+        Raster::Geographic(g) => Some(g),
+        Raster::Metric(_) => None,
+    })
+}
+
+/// The window [lon_min, lat_min, lon_max, lat_max] (degrees) a strip from `from_deg` to
+/// `to_deg` (lon, lat), `width_m` wide, needs from the geographic grid of `g`: the strip's
+/// box on an azimuthal equidistant plane centred between its ends, grown by two cells,
+/// its boundary turned back into degrees (the whole circle of longitude when it holds a
+/// pole).
+fn strip_window_deg(
+    g: &GeoGrid,
+    from_deg: [f64; 2],
+    to_deg: [f64; 2],
+    width_m: f64,
+    cell_m: Option<f64>,
+    opts: &LoadOptions,
+) -> Result<[f64; 4]> {
+    const EDGE: usize = 64;
+    for (name, q) in [("from_deg", from_deg), ("to_deg", to_deg)] {
+        if !(q.iter().all(|v| v.is_finite()) && q[1].abs() <= 90.0) {
+            return Err(TerrainError::InvalidParameter {
+                name,
+                value: q[1],
+                reason: "a geographic grid's strip runs between longitude, latitude points in \
+                         degrees (latitude within +-90)",
+            });
+        }
+    }
+    let unit = |q: [f64; 2]| {
+        let (lat, lon) = (q[1].to_radians(), q[0].to_radians());
+        [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()]
+    };
+    let (a, b) = (unit(from_deg), unit(to_deg));
+    let m = [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+    let norm = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+    if norm < 1e-6 {
+        return Err(TerrainError::InvalidParameter {
+            name: "to_deg",
+            value: to_deg[1],
+            reason: "the strip's ends are antipodal: no local plane holds it",
+        });
+    }
+    let lat_c = (m[2] / norm).clamp(-1.0, 1.0).asin();
+    let lon_c = if m[0].hypot(m[1]) < 1e-12 * norm {
+        0.0
+    } else {
+        m[1].atan2(m[0])
+    };
+    let req = crate::geographic::LocalGrid {
+        window_deg: None,
+        cell_m: opts.cell_m,
+        body_radius_m: opts.body_radius_m,
+    };
+    let (radius_m, _) = g.radius(&req, lat_c)?;
+    let proj = crate::georef::Aeqd::new(lat_c, lon_c, radius_m)?;
+    let fwd = |q: [f64; 2]| {
+        let (e, n) = proj.forward(q[1].to_radians(), q[0].to_radians());
+        [e, n]
+    };
+    let source_cell = opts.cell_m.unwrap_or(radius_m * g.cell_deg()[1].to_radians());
+    let margin = 2.0 * cell_m.unwrap_or(source_cell).max(source_cell);
+    let [e0, n0, e1, n1] = crate::strip_window(fwd(from_deg), fwd(to_deg), width_m, margin);
+    let lon_c_deg = lon_c.to_degrees();
+    let (mut lon_a, mut lat_a, mut lon_b, mut lat_b) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for k in 0..=EDGE {
+        let t = k as f64 / EDGE as f64;
+        let (e, n) = (e0 + (e1 - e0) * t, n0 + (n1 - n0) * t);
+        for (x, y) in [(e, n0), (e, n1), (e0, n), (e1, n)] {
+            let (lat, lon) = proj.inverse(x, y)?;
+            let lon = lon_c_deg + (lon.to_degrees() - lon_c_deg + 180.0).rem_euclid(360.0) - 180.0;
+            lon_a = lon_a.min(lon);
+            lon_b = lon_b.max(lon);
+            lat_a = lat_a.min(lat.to_degrees());
+            lat_b = lat_b.max(lat.to_degrees());
+        }
+    }
+    for pole in [90.0f64, -90.0] {
+        let (e, n) = proj.forward(pole.to_radians(), 0.0);
+        if (e0..=e1).contains(&e) && (n0..=n1).contains(&n) {
+            (lon_a, lon_b) = (lon_c_deg - 180.0, lon_c_deg + 180.0);
+            if pole > 0.0 {
+                lat_b = 90.0;
+            } else {
+                lat_a = -90.0;
+            }
+        }
+    }
+    Ok([lon_a, lat_a.max(-90.0), lon_b, lat_b.min(90.0)])
 }
 
 /// Reads a raster of `format` from the bytes of a whole file; `path` only names it in

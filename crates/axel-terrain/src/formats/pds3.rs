@@ -392,16 +392,19 @@ fn decode(
     }
     let (heights, mask) =
         samples::decode_bytes(&bytes[skip..], ty, layout.endian, w, h, stride as usize, t);
+    let crs = crs_name(label, &real)?;
     match geographic {
         None => {
             let origin = [
                 origin_m[0] + c0 as f64 * cell_m,
                 origin_m[1] + r0 as f64 * cell_m,
             ];
-            build_dem(path, w, h, [cell_m, cell_m], origin, heights, mask).map(Raster::Metric)
+            build_dem(path, w, h, [cell_m, cell_m], origin, heights, mask)
+                .map(|d| Raster::Metric(d.with_crs_name(crs)))
         }
         Some((lon0, lat0, d, body)) => {
-            let dem = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?;
+            let dem =
+                build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?.with_crs_name(crs);
             GeoGrid::new(dem, lon0 + c0 as f64 * d, lat0 - r0 as f64 * d, d, d, body)
                 .map(Raster::Geographic)
                 .map_err(|e| super::bad_dem(path, e))
@@ -679,6 +682,36 @@ pub(super) fn read_attached(bytes: &[u8], path: &Path) -> Result<Raster> {
             format!("label points to image file {name:?}; read it from disk with read_dem"),
         )),
     }
+}
+
+/// The CRS in words from the label's `IMAGE_MAP_PROJECTION`: its `MAP_PROJECTION_TYPE`,
+/// the target body, and the projection's centre ("POLAR STEREOGRAPHIC, MOON, centre lat
+/// -90 lon 0 deg"); `None` when the label names no projection.
+fn crs_name(label: &Label, real: &RealFn<'_>) -> Result<Option<String>> {
+    let proj = "IMAGE_MAP_PROJECTION";
+    let unquote = |v: &str| v.trim_matches(['"', '\'']).trim().to_owned();
+    let Some(ptype) = label
+        .get(proj, "MAP_PROJECTION_TYPE")
+        .map(|v| unquote(v).replace('_', " "))
+        .filter(|v| !v.is_empty())
+    else {
+        return Ok(None);
+    };
+    let mut name = ptype;
+    if let Some(target) = label
+        .get("", "TARGET_NAME")
+        .or_else(|| label.get(proj, "TARGET_NAME"))
+        .map(unquote)
+        .filter(|v| !v.is_empty())
+    {
+        name = format!("{name}, {target}");
+    }
+    let lat = real(proj, "CENTER_LATITUDE")?.map(|v| v.0);
+    let lon = real(proj, "CENTER_LONGITUDE")?.map(|v| v.0);
+    if let (Some(lat), Some(lon)) = (lat, lon) {
+        name = format!("{name}, centre lat {lat} lon {lon} deg");
+    }
+    Ok(Some(name))
 }
 
 /// `RECORD_BYTES` (0 when absent, allowed only with byte pointers).

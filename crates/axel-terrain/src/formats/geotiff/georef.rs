@@ -16,7 +16,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::geographic::Body;
-use crate::georef::{AffineFrame, MapFrame, PixelAnchor, body_in_text};
+use crate::georef::{AffineFrame, MapFrame, PixelAnchor, body_in_text, wkt_crs_name};
 
 /// Cell size and origin from the `GeoTIFF` tags.
 pub(super) enum Georef {
@@ -31,6 +31,9 @@ pub(super) enum Georef {
         /// `ProjectedCSTypeGeoKey`: the projected CRS's EPSG code, when given (not
         /// user-defined).
         epsg: Option<u16>,
+        /// The CRS's name from the citation keys (`PCSCitation`, `GTCitation`; a WKT in
+        /// them gives its name).
+        name: Option<String>,
     },
     /// A latitude/longitude grid.
     Geographic {
@@ -42,6 +45,8 @@ pub(super) enum Georef {
         cell_deg: [f64; 2],
         /// The body.
         body: Body,
+        /// The CRS's name from `GeogCitation` or `GTCitation`.
+        name: Option<String>,
     },
 }
 
@@ -218,6 +223,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                     origin_m: grid.origin_m,
                     frame: MapFrame::Affine(grid.frame),
                     epsg: projected_epsg(&k),
+                    name: crs_name(&k, false),
                 });
             }
             (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
@@ -240,6 +246,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             origin_m: grid.origin_m,
             frame: MapFrame::Affine(grid.frame),
             epsg: projected_epsg(&k),
+            name: crs_name(&k, false),
         });
     }
     if sy < 0.0 {
@@ -258,6 +265,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             lat0_deg: lat0,
             cell_deg: [sx, sy],
             body: geographic_body(&k),
+            name: crs_name(&k, true),
         });
     }
     let origin_m = match centre00 {
@@ -269,7 +277,26 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
         origin_m,
         frame: MapFrame::default(),
         epsg: projected_epsg(&k),
+        name: crs_name(&k, false),
     })
+}
+
+/// `PCSCitationGeoKey`.
+const KEY_PCS_CITATION: u16 = 3073;
+
+/// The CRS's name from the citation keys: a projected grid's `PCSCitation`, else its
+/// `GTCitation`; a geographic grid's `GeogCitation`, else `GTCitation`. A citation holding
+/// a WKT gives the WKT's name; GDAL's "unnamed" and "unknown" count as none.
+fn crs_name(k: &GeoKeys, geographic: bool) -> Option<String> {
+    let ids = if geographic {
+        [KEY_GEOG_CITATION, KEY_GT_CITATION]
+    } else {
+        [KEY_PCS_CITATION, KEY_GT_CITATION]
+    };
+    ids.into_iter()
+        .filter_map(|id| k.text(id))
+        .map(|t| wkt_crs_name(&t).unwrap_or_else(|| t.trim().to_owned()))
+        .find(|t| !t.is_empty() && !matches!(t.to_ascii_lowercase().as_str(), "unnamed" | "unknown"))
 }
 
 /// `ProjectedCSTypeGeoKey` (3072): an EPSG code, not 0 (undefined) or 32767 (user-defined).

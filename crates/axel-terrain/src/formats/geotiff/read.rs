@@ -228,6 +228,7 @@ fn build(
             origin_m,
             frame,
             epsg,
+            name,
         } => {
             // Cell (col0, row0) of a frame whose axes are the grid's: DEM-frame origin moves
             // by whole cells along x and y.
@@ -238,7 +239,8 @@ fn build(
             Ok(Raster::Metric(
                 build_dem(path, w, h, *cell_m, origin, heights, mask)?
                     .with_map_frame(*frame)
-                    .with_crs_epsg(*epsg),
+                    .with_crs_epsg(*epsg)
+                    .with_crs_name(name.clone()),
             ))
         }
         Georef::Geographic {
@@ -246,8 +248,10 @@ fn build(
             lat0_deg,
             cell_deg,
             body,
+            name,
         } => {
-            let samples = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?;
+            let samples = build_dem(path, w, h, [1.0, 1.0], [0.0, 0.0], heights, mask)?
+                .with_crs_name(name.clone());
             let grid = GeoGrid::new(
                 samples,
                 lon0_deg + col0 as f64 * cell_deg[0],

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use super::write::check_tiff_dims;
-use super::{FORMAT, KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_RASTER_TYPE, LINEAR_METRE};
+use super::FORMAT;
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
 use crate::formats::{map_centre0, pick_nodata};
@@ -84,26 +84,14 @@ pub fn write_geotiff_tiled(dem: &Dem, path: &Path, tile: usize) -> Result<()> {
     let (easting, northing) = map_centre0(dem);
     let scale = [sx, sy, 0.0];
     let tie = [0.0, 0.0, 0.0, easting - 0.5 * sx, northing + 0.5 * sy, 0.0];
-    let keys: [u16; 16] = [
-        1,
-        1,
-        0,
-        3,
-        KEY_MODEL_TYPE,
-        0,
-        1,
-        1,
-        KEY_RASTER_TYPE,
-        0,
-        1,
-        1,
-        KEY_LINEAR_UNITS,
-        0,
-        1,
-        LINEAR_METRE,
-    ];
+    // The same GeoKeys as the strip writer (the EPSG code and the CRS's name included).
+    let tags = super::write::geo_keys(dem);
+    let ascii_text = (!tags.ascii.is_empty()).then(|| format!("{}\0", tags.ascii));
     let nd_text = nodata.map(|v| format!("{}\0", f64::from(v)));
-    let entries = 15 + usize::from(nd_text.is_some());
+    let entries = 15
+        + usize::from(!tags.doubles.is_empty())
+        + usize::from(ascii_text.is_some())
+        + usize::from(nd_text.is_some());
     let mut extra_at = ifd_at + 2 + 12 * entries as u64 + 4;
     let mut extra: Vec<u8> = Vec::new();
     let mut ifd: Vec<u8> = Vec::new();
@@ -132,7 +120,7 @@ pub fn write_geotiff_tiled(dem: &Dem, path: &Path, tile: usize) -> Result<()> {
         .flat_map(|_| (tile_bytes as u32).to_le_bytes())
         .collect();
     let f64s = |v: &[f64]| -> Vec<u8> { v.iter().flat_map(|x| x.to_le_bytes()).collect() };
-    let u16s: Vec<u8> = keys.iter().flat_map(|x| x.to_le_bytes()).collect();
+    let u16s: Vec<u8> = tags.keys.iter().flat_map(|x| x.to_le_bytes()).collect();
     entry(256, long, 1, Some(w as u32), &[]);
     entry(257, long, 1, Some(h as u32), &[]);
     entry(258, short, 1, Some(32), &[]);
@@ -152,7 +140,13 @@ pub fn write_geotiff_tiled(dem: &Dem, path: &Path, tile: usize) -> Result<()> {
     entry(339, short, 1, Some(3), &[]);
     entry(33550, double, 3, None, &f64s(&scale));
     entry(33922, double, 6, None, &f64s(&tie));
-    entry(34735, short, 16, None, &u16s);
+    entry(34735, short, tags.keys.len() as u32, None, &u16s);
+    if !tags.doubles.is_empty() {
+        entry(34736, double, tags.doubles.len() as u32, None, &f64s(&tags.doubles));
+    }
+    if let Some(t) = &ascii_text {
+        entry(34737, ascii, t.len() as u32, None, t.as_bytes());
+    }
     if let Some(t) = &nd_text {
         entry(42113, ascii, t.len() as u32, None, t.as_bytes());
     }

@@ -13,7 +13,7 @@ use tiff::{TiffError, TiffResult};
 
 use super::{
     CLASSIC_MAX_BYTES, FORMAT, KEY_LINEAR_UNITS, KEY_MODEL_TYPE, KEY_PROJECTED_CS_TYPE,
-    KEY_RASTER_TYPE, LINEAR_METRE, TiffCompression,
+    KEY_RASTER_TYPE, LINEAR_METRE, TiffCompression, USER_DEFINED,
 };
 use crate::dem::Dem;
 use crate::detect::LabelSink;
@@ -65,21 +65,114 @@ fn write_georef<W: std::io::Write + std::io::Seek, K: TiffKind>(
             )?;
         }
     }
-    enc.write_tag(Tag::GeoKeyDirectoryTag, &geo_keys(dem)[..])
+    let tags = geo_keys(dem);
+    enc.write_tag(Tag::GeoKeyDirectoryTag, &tags.keys[..])?;
+    if !tags.doubles.is_empty() {
+        enc.write_tag(Tag::GeoDoubleParamsTag, &tags.doubles[..])?;
+    }
+    if !tags.ascii.is_empty() {
+        enc.write_tag(Tag::GeoAsciiParamsTag, tags.ascii.as_str())?;
+    }
+    Ok(())
 }
 
-/// The GeoKey directory of `dem`: version 1.1.0, projected model, PixelIsArea, metres, and
-/// the projected CRS's EPSG code when the DEM has one (else none: a CRS not named).
-pub(super) fn geo_keys(dem: &Dem) -> Vec<u16> {
-    let mut entries = vec![[KEY_MODEL_TYPE, 0, 1, 1], [KEY_RASTER_TYPE, 0, 1, 1]];
-    // Keys in ascending order, as the specification asks.
-    if let Some(epsg) = dem.crs_epsg() {
+/// The `GeoKey` directory of a DEM with its double and ASCII parameters (the
+/// `GeoDoubleParams` and `GeoAsciiParams` tags; empty when no key needs them).
+pub(super) struct GeoKeyTags {
+    pub keys: Vec<u16>,
+    pub doubles: Vec<f64>,
+    pub ascii: String,
+}
+
+/// `GeoKey`s written beside the basic ones.
+const KEY_GT_CITATION: u16 = 1026;
+const KEY_GEOGRAPHIC_TYPE: u16 = 2048;
+const KEY_GEOG_CITATION: u16 = 2049;
+const KEY_GEOG_DATUM: u16 = 2050;
+const KEY_GEOG_PRIME_MERIDIAN: u16 = 2051;
+const KEY_GEOG_ANGULAR_UNITS: u16 = 2054;
+const KEY_GEOG_ELLIPSOID: u16 = 2056;
+const KEY_GEOG_SEMI_MAJOR: u16 = 2057;
+const KEY_GEOG_SEMI_MINOR: u16 = 2058;
+const KEY_PCS_CITATION: u16 = 3073;
+const KEY_PROJECTION: u16 = 3074;
+const KEY_PROJ_COORD_TRANS: u16 = 3075;
+const KEY_PROJ_FALSE_EASTING: u16 = 3082;
+const KEY_PROJ_FALSE_NORTHING: u16 = 3083;
+const KEY_PROJ_CENTER_LONG: u16 = 3088;
+const KEY_PROJ_CENTER_LAT: u16 = 3089;
+/// `CT_AzimuthalEquidistant` of the GeoTIFF specification's coordinate transformations.
+const CT_AZIMUTHAL_EQUIDISTANT: u16 = 12;
+/// Greenwich (EPSG:8901) and the degree (EPSG:9102).
+const GREENWICH: u16 = 8901;
+const ANGULAR_DEGREE: u16 = 9102;
+
+/// The `GeoKey` directory of `dem`: version 1.1.0, projected model, PixelIsArea, metres;
+/// the projected CRS's EPSG code when the DEM has one; a user-defined azimuthal
+/// equidistant projection on its sphere when its map is such a plane (a strip of a
+/// geographic grid); the CRS's name as a citation when it has one (else none: a CRS not
+/// named). Keys in ascending order, as the specification asks.
+pub(super) fn geo_keys(dem: &Dem) -> GeoKeyTags {
+    // One ASCII value per key, '|' ending it (the count includes the '|').
+    fn citation(id: u16, s: &str, ascii: &mut String) -> [u16; 4] {
+        let clean: String = s.chars().filter(|c| c.is_ascii() && *c != '|').collect();
+        let at = ascii.len() as u16;
+        ascii.push_str(&clean);
+        ascii.push('|');
+        [id, 34737, (clean.len() + 1) as u16, at]
+    }
+    let mut doubles: Vec<f64> = Vec::new();
+    let mut double = |id: u16, v: f64| -> [u16; 4] {
+        doubles.push(v);
+        [id, 34736, 1, (doubles.len() - 1) as u16]
+    };
+    let mut ascii = String::new();
+    let mut entries: Vec<[u16; 4]> = vec![[KEY_MODEL_TYPE, 0, 1, 1], [KEY_RASTER_TYPE, 0, 1, 1]];
+    let plane = dem.local_plane().filter(|_| dem.crs_epsg().is_none());
+    if let Some(name) = dem.crs_name() {
+        entries.push(citation(KEY_GT_CITATION, name, &mut ascii));
+    }
+    if let Some(p) = plane {
+        entries.push([KEY_GEOGRAPHIC_TYPE, 0, 1, USER_DEFINED]);
+        let sphere = format!("sphere of radius {} m", p.radius_m);
+        entries.push(citation(KEY_GEOG_CITATION, &sphere, &mut ascii));
+        entries.push([KEY_GEOG_DATUM, 0, 1, USER_DEFINED]);
+        entries.push([KEY_GEOG_PRIME_MERIDIAN, 0, 1, GREENWICH]);
+        entries.push([KEY_GEOG_ANGULAR_UNITS, 0, 1, ANGULAR_DEGREE]);
+        entries.push([KEY_GEOG_ELLIPSOID, 0, 1, USER_DEFINED]);
+        for (id, v) in [
+            (KEY_GEOG_SEMI_MAJOR, p.radius_m),
+            (KEY_GEOG_SEMI_MINOR, p.radius_m),
+        ] {
+            entries.push(double(id, v));
+        }
+        entries.push([KEY_PROJECTED_CS_TYPE, 0, 1, USER_DEFINED]);
+        if let Some(name) = dem.crs_name() {
+            entries.push(citation(KEY_PCS_CITATION, name, &mut ascii));
+        }
+        entries.push([KEY_PROJECTION, 0, 1, USER_DEFINED]);
+        entries.push([KEY_PROJ_COORD_TRANS, 0, 1, CT_AZIMUTHAL_EQUIDISTANT]);
+    } else if let Some(epsg) = dem.crs_epsg() {
         entries.push([KEY_PROJECTED_CS_TYPE, 0, 1, epsg]);
     }
     entries.push([KEY_LINEAR_UNITS, 0, 1, LINEAR_METRE]);
+    if let Some(p) = plane {
+        for (id, v) in [
+            (KEY_PROJ_FALSE_EASTING, 0.0),
+            (KEY_PROJ_FALSE_NORTHING, 0.0),
+            (KEY_PROJ_CENTER_LONG, p.lon0_rad.to_degrees()),
+            (KEY_PROJ_CENTER_LAT, p.lat0_rad.to_degrees()),
+        ] {
+            entries.push(double(id, v));
+        }
+    }
     let mut keys = vec![1, 1, 0, entries.len() as u16];
     keys.extend(entries.into_iter().flatten());
-    keys
+    GeoKeyTags {
+        keys,
+        doubles,
+        ascii,
+    }
 }
 
 /// Encodes one image of colour type `C` with the georeference of `dem`.

@@ -1,0 +1,397 @@
+//! Map coordinates a mission team can trust (issue 23): `terrain strip` on a geographic
+//! grid (lon, lat ends) through the same local metric resampling as `--window`, its heights
+//! checked against the surface at the lon/lat rasterio + PROJ give its cells; CRS names read
+//! from a GeoTIFF's citation, the `.prj` beside an ESRI ASCII grid and a PDS3 label; the
+//! tiled GeoTIFF writer's EPSG key (read back by rasterio); obstacles.geojson properties in
+//! the geometry's frame with the CRS named.
+//!
+//! The peer: rasterio and pyproj in the project's venv (`.venv/bin/python`, or
+//! `$AXEL_PYTHON`), else `python3`. Missing, a test says so and passes — except under
+//! CI=true, where it fails.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{axel, json};
+
+fn python_with(modules: &str) -> Option<PathBuf> {
+    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    for py in [
+        std::env::var_os("AXEL_PYTHON").map(PathBuf::from),
+        Some(venv),
+        Some(PathBuf::from("python3")),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        let ok = std::process::Command::new(&py)
+            .args(["-c", &format!("import {modules}")])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if ok {
+            return Some(py);
+        }
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{modules} not installed (requirements-test.txt has them): CI must check map outputs"
+    );
+    eprintln!("skipped: no Python with {modules}");
+    None
+}
+
+fn python(py: &Path, code: &str, args: &[&Path]) -> String {
+    let out = std::process::Command::new(py)
+        .args(["-c", code])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "python failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).trim().to_owned()
+}
+
+/// The surface of the geographic test grid, metres, at (lon, lat) degrees: two waves and a
+/// tilt. The same text is used by the writer and the checker below.
+const SURFACE: &str = r"
+import numpy as np
+A_LON, L_LON, A_LAT, L_LAT, TILT = 30.0, 0.01, 20.0, 0.012, 2000.0
+def surface(lon, lat):
+    return (A_LON * np.sin(2 * np.pi * (lon - 15.0) / L_LON)
+            + A_LAT * np.cos(2 * np.pi * (lat - 45.0) / L_LAT)
+            + TILT * (lat - 45.0))
+";
+
+/// A 300 x 300 grid of 0.0001 deg cells in EPSG:4326 (WGS 84) at lon 15, lat 45.
+const WRITE_GEO: &str = r#"
+import sys, rasterio
+from rasterio.transform import from_origin
+n, d = 300, 0.0001
+lon0, lat1 = 15.0, 45.03
+lon = lon0 + (np.arange(n) + 0.5) * d
+lat = lat1 - (np.arange(n) + 0.5) * d
+z = surface(lon[None, :], lat[:, None]).astype(np.float32)
+with rasterio.open(sys.argv[1], "w", driver="GTiff", width=n, height=n, count=1,
+                   dtype="float32", crs="EPSG:4326",
+                   transform=from_origin(lon0, lat1, d, d)) as ds:
+    ds.write(z, 1)
+"#;
+
+/// For every valid strip cell: its centre by the GeoTIFF's transform, to lon/lat by PROJ
+/// from the strip's own CRS, the surface there; prints the largest |strip - surface|, the
+/// number of cells compared and the CRS's PROJ string.
+const CHECK_STRIP: &str = r#"
+import sys, rasterio
+from pyproj import CRS, Transformer
+with rasterio.open(sys.argv[1]) as ds:
+    z = ds.read(1).astype(np.float64)
+    nd = ds.nodata
+    crs = CRS.from_wkt(ds.crs.to_wkt())
+    rows, cols = np.mgrid[0:ds.height, 0:ds.width]
+    xs, ys = rasterio.transform.xy(ds.transform, rows.ravel(), cols.ravel(), offset="center")
+t = Transformer.from_crs(crs, crs.geodetic_crs, always_xy=True)
+lon, lat = t.transform(np.asarray(xs), np.asarray(ys))
+want = surface(lon, lat).reshape(z.shape)
+ok = np.isfinite(z) if nd is None else (z != nd) & np.isfinite(z)
+print(float(np.max(np.abs(z - want)[ok])), int(ok.sum()), crs.to_proj4())
+"#;
+
+/// `terrain strip --from/--to` in lon, lat on a geographic grid: it used to fail
+/// ("window_deg = 120000: need lon_min < lon_max"); now the strip is cut from the window
+/// resampled to local metres, written in that azimuthal equidistant plane (named in the
+/// GeoTIFF), and its heights are the surface at the lon/lat PROJ gives its cells.
+#[test]
+fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
+    let Some(py) = python_with("rasterio, pyproj, numpy") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("geo.tif");
+    python(&py, &format!("{SURFACE}{WRITE_GEO}"), &[&src]);
+    let strip = dir.path().join("strip.tif");
+    let out = axel()
+        .args(["terrain", "strip", "--quiet", "--json", "--dem"])
+        .arg(&src)
+        .args([
+            "--from",
+            "15.008,45.024",
+            "--to",
+            "15.020,45.006",
+            "--width-m",
+            "300",
+            "--cell-m",
+            "5",
+        ])
+        .arg("--out")
+        .arg(&strip)
+        .output()
+        .unwrap();
+    let v = json(&out);
+    assert_eq!(v["dem"]["nodata"], 0, "{v}");
+    // Row 0's middle is --from, the last row ends before --to (the strip runs along it).
+    let corners = v["corners_lonlat_deg"].as_array().expect("lon/lat corners");
+    let mid0 = [0, 1].map(|k| {
+        0.5 * (corners[0][k].as_f64().unwrap() + corners[1][k].as_f64().unwrap())
+    });
+    assert!(
+        (mid0[0] - 15.008).abs() < 1e-6 && (mid0[1] - 45.024).abs() < 1e-6,
+        "row 0's middle {mid0:?}"
+    );
+    let got = python(&py, &format!("{SURFACE}{CHECK_STRIP}"), &[&strip]);
+    let mut it = got.split_whitespace();
+    let err: f64 = it.next().unwrap().parse().unwrap();
+    let n: usize = it.next().unwrap().parse().unwrap();
+    let proj4: Vec<&str> = it.collect();
+    assert!(
+        proj4.contains(&"+proj=aeqd"),
+        "the strip's CRS is the azimuthal equidistant plane: {proj4:?}"
+    );
+    assert_eq!(
+        n,
+        v["dem"]["points"].as_u64().unwrap() as usize,
+        "every cell compared"
+    );
+    // Two bilinear stages: the local metric grid (cell R dlat = 11.13 m, axes east and
+    // north at its centre) interpolates the source samples, the strip's cells sample that
+    // grid's interpolant (a convex combination: stage one's error does not grow); each is
+    // within (dx^2 |f_xx| + dy^2 |f_yy|) / 8 of the surface along its axes; a wave of amplitude A and wavelength L has |f''| = A (2 pi / L)^2. In metres
+    // the lon wave's wavelength is 0.01 deg x 111.1 km x cos 45 = 786 m, the lat wave's
+    // 0.012 deg x 111.1 km = 1334 m (the tilt is linear: no error). f32 heights of <= 100 m
+    // round by < 1e-5 m.
+    let m_per_deg = 111_100.0_f64;
+    let (k_lon, k_lat) = (
+        std::f64::consts::TAU / (0.01 * m_per_deg * 45f64.to_radians().cos()),
+        std::f64::consts::TAU / (0.012 * m_per_deg),
+    );
+    let (f_lon, f_lat) = (30.0 * k_lon * k_lon, 20.0 * k_lat * k_lat);
+    let stage = |dx: f64, dy: f64| (dx * dx * f_lon + dy * dy * f_lat) / 8.0;
+    let d_src = (0.0001 * m_per_deg * 45f64.to_radians().cos(), 0.0001 * m_per_deg);
+    let bound = stage(d_src.0, d_src.1) + stage(11.2, 11.2) + 1e-4;
+    assert!(
+        err <= bound,
+        "strip vs the surface at its lon/lat: {err} m > {bound} m"
+    );
+    // And the comparison can see an error of a cell's shift: a 5 m shift along the lon
+    // wave's gradient moves heights by up to A k 5 m.
+    assert!(bound < 30.0 * k_lon * 5.0 / 4.0, "the bound {bound} m is tight enough");
+}
+
+/// `terrain info` names the CRS from what the file says: a GeoTIFF's citation (rasterio
+/// writes EPSG:32633's name; a user-defined lunar polar stereographic WKT has no EPSG code),
+/// the `.prj` GDAL writes beside an ESRI ASCII grid, and a PDS3 label's
+/// `MAP_PROJECTION_TYPE` with its target and centre (written here by hand: no peer writes
+/// PDS3).
+#[test]
+fn terrain_info_names_the_crs_from_citations_prj_and_pds3_labels() {
+    let Some(py) = python_with("rasterio, numpy") else {
+        return;
+    };
+    const WRITE: &str = r#"
+import sys, numpy as np, rasterio
+from rasterio.transform import from_origin
+wkt = ('PROJCS["Moon_South_Pole_Stereographic",GEOGCS["Moon 2000",DATUM["D_Moon_2000",'
+       'SPHEROID["Moon_2000_IAU_IAG",1737400.0,0.0]],PRIMEM["Greenwich",0],'
+       'UNIT["Decimal_Degree",0.0174532925199433]],PROJECTION["Stereographic_South_Pole"],'
+       'PARAMETER["False_Easting",0.0],PARAMETER["False_Northing",0.0],'
+       'PARAMETER["Central_Meridian",0.0],PARAMETER["Standard_Parallel_1",-90.0],'
+       'UNIT["Meter",1.0]]')
+z = (np.arange(400, dtype=np.float32).reshape(20, 20) * -0.5)
+for path, crs, driver in [(sys.argv[1], "EPSG:32633", "GTiff"), (sys.argv[2], wkt, "GTiff"),
+                          (sys.argv[3], wkt, "AAIGrid")]:
+    with rasterio.open(path, "w", driver=driver, width=20, height=20, count=1,
+                       dtype="float32", crs=crs,
+                       transform=from_origin(1000.0, -2000.0, 5.0, 5.0)) as ds:
+        ds.write(z, 1)
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (utm, moon_tif, moon_asc) = (d.join("utm.tif"), d.join("moon.tif"), d.join("moon.asc"));
+    python(&py, WRITE, &[&utm, &moon_tif, &moon_asc]);
+    assert!(d.join("moon.prj").exists(), "GDAL writes the .prj");
+    // A PDS3 polar stereographic grid of the Moon: a detached label and its image.
+    let (w, h) = (20usize, 20usize);
+    let img: Vec<u8> = (0..w * h)
+        .flat_map(|i| (-(i as f32) * 0.5).to_le_bytes())
+        .collect();
+    std::fs::write(d.join("POLAR.IMG"), img).unwrap();
+    let label = format!(
+        "PDS_VERSION_ID = PDS3\r\nRECORD_TYPE = FIXED_LENGTH\r\nRECORD_BYTES = {}\r\n\
+         FILE_RECORDS = {h}\r\n^IMAGE = \"POLAR.IMG\"\r\nTARGET_NAME = MOON\r\n\
+         OBJECT = IMAGE\r\n  LINES = {h}\r\n  LINE_SAMPLES = {w}\r\n  SAMPLE_TYPE = PC_REAL\r\n\
+         SAMPLE_BITS = 32\r\nEND_OBJECT = IMAGE\r\nOBJECT = IMAGE_MAP_PROJECTION\r\n\
+         MAP_PROJECTION_TYPE = \"POLAR STEREOGRAPHIC\"\r\n  CENTER_LATITUDE = -90.0 <DEG>\r\n\
+         CENTER_LONGITUDE = 0.0 <DEG>\r\n  MAP_SCALE = 5.0 <METERS/PIXEL>\r\n\
+         LINE_PROJECTION_OFFSET = 9.5\r\n  SAMPLE_PROJECTION_OFFSET = 9.5\r\n\
+         END_OBJECT = IMAGE_MAP_PROJECTION\r\nEND\r\n",
+        4 * w
+    );
+    std::fs::write(d.join("POLAR.LBL"), label).unwrap();
+    let info = |p: &Path| {
+        let v = json(
+            &axel()
+                .args(["terrain", "info", "--json"])
+                .arg(p)
+                .output()
+                .unwrap(),
+        );
+        v["source"].clone()
+    };
+    let s = info(&utm);
+    assert_eq!(s["crs"], "EPSG:32633", "{s}");
+    assert_eq!(s["crs_name"], "WGS 84 / UTM zone 33N", "{s}");
+    for p in [&moon_tif, &moon_asc] {
+        let s = info(p);
+        assert_eq!(s["crs_name"], "Moon_South_Pole_Stereographic", "{}: {s}", p.display());
+        assert!(
+            s["crs"].as_str().unwrap().contains("Moon_South_Pole_Stereographic"),
+            "{}: {s}",
+            p.display()
+        );
+    }
+    let s = info(&d.join("POLAR.LBL"));
+    assert_eq!(
+        s["crs_name"], "POLAR STEREOGRAPHIC, MOON, centre lat -90 lon 0 deg",
+        "{s}"
+    );
+    // The human report says it too.
+    let out = axel()
+        .args(["terrain", "info"])
+        .arg(&utm)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("CRS EPSG:32633 (WGS 84 / UTM zone 33N)"),
+        "{text}"
+    );
+}
+
+/// The tiled writer names the projected CRS's EPSG code as the strip writer does (it wrote
+/// no ProjectedCSTypeGeoKey): rasterio reads 32633 back, and the same transform.
+#[test]
+fn tiled_geotiff_keeps_the_epsg_code() {
+    let Some(py) = python_with("rasterio") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let tif = dir.path().join("tiled.tif");
+    let dem = axel_terrain::Dem::from_fn(70, 40, 2.0, 2.0, |x, y| 0.1 * x - 0.3 * y)
+        .unwrap()
+        .with_origin([500_001.0, -5_000_079.0])
+        .with_crs_epsg(Some(32633));
+    axel_terrain::write_geotiff_tiled(&dem, &tif, 32).unwrap();
+    const READ: &str = r#"
+import sys, rasterio
+with rasterio.open(sys.argv[1]) as ds:
+    t = ds.transform
+    print(ds.crs.to_epsg(), ds.block_shapes[0][0], t.c, t.f, t.a, t.e)
+"#;
+    let got = python(&py, READ, &[&tif]);
+    // Outer corner: easting 500001 - 1, northing 5000079 + 1 (PixelIsArea), 2 m cells.
+    assert_eq!(got, "32633 32 500000.0 5000080.0 2.0 -2.0");
+}
+
+/// obstacles.geojson (from `detect` and `plan`): the centroid property is in the
+/// geometry's coordinates (it was the DEM frame's y, the geometry's northing negated), the
+/// DEM-frame values say so in their names, and the file names its CRS as plan.geojson does.
+#[test]
+fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
+    let Some(py) = python_with("rasterio") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let wall = d.join("wall.tif");
+    let out = axel()
+        .args(["terrain", "synth", "--quiet", "--json"])
+        .args(["--width-m", "300", "--length-m", "1600", "--seed", "1"])
+        .arg("--out")
+        .arg(&wall)
+        .output()
+        .unwrap();
+    json(&out);
+    // The same wall in UTM 33N, its top-left corner at (500000, 5001600).
+    const RECRS: &str = r#"
+import sys, rasterio
+from rasterio.transform import from_origin
+with rasterio.open(sys.argv[1]) as src:
+    z, prof = src.read(1), src.profile
+prof.update(crs="EPSG:32633", transform=from_origin(500000.0, 5001600.0, src.res[0], src.res[1]))
+with rasterio.open(sys.argv[2], "w", **prof) as dst:
+    dst.write(z, 1)
+"#;
+    let utm = d.join("utm_wall.tif");
+    python(&py, RECRS, &[&wall, &utm]);
+    let detected = d.join("detected.geojson");
+    json(
+        &axel()
+            .args(["detect", "--quiet", "--json", "--dem"])
+            .arg(&utm)
+            .arg("--geojson-out")
+            .arg(&detected)
+            .output()
+            .unwrap(),
+    );
+    let plan_dir = d.join("plan");
+    let out = axel()
+        .args(["plan", "--quiet", "--json", "--dem"])
+        .arg(&utm)
+        .args([
+            "--anchor-map",
+            "500150,5000500",
+            "--goal-map",
+            "500140,5000100",
+            "--out",
+        ])
+        .arg(&plan_dir)
+        .output()
+        .unwrap();
+    assert!(
+        plan_dir.join("obstacles.geojson").exists(),
+        "plan wrote no obstacles.geojson: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for path in [detected, plan_dir.join("obstacles.geojson")] {
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        assert_eq!(
+            v["crs"]["properties"]["name"], "urn:ogc:def:crs:EPSG::32633",
+            "{}",
+            path.display()
+        );
+        let features = v["features"].as_array().unwrap();
+        assert!(features.len() > 10, "{}: {} obstacles", path.display(), features.len());
+        for f in features {
+            let p = &f["properties"];
+            assert!(p.get("centroid_y_m").is_none(), "an unnamed frame: {p}");
+            let c = [0, 1].map(|k| p["centroid_map"][k].as_f64().unwrap());
+            let ring = f["geometry"]["coordinates"][0].as_array().unwrap();
+            let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+            for q in ring {
+                for k in 0..2 {
+                    let x = q[k].as_f64().unwrap();
+                    lo[k] = lo[k].min(x);
+                    hi[k] = hi[k].max(x);
+                }
+            }
+            // The centroid of cells lies within their outline's box; the outline is
+            // simplified by at most the tolerance (0.5 m default) plus half a 1 m cell.
+            let slack = 0.5 + 0.5 * 1.0;
+            for k in 0..2 {
+                assert!(
+                    lo[k] - slack <= c[k] && c[k] <= hi[k] + slack,
+                    "{}: centroid {c:?} outside the geometry's box {lo:?}..{hi:?}",
+                    path.display()
+                );
+            }
+            // The DEM-frame values are named so: a north-up file's DEM frame is (E, -N).
+            let y_dem = p["centroid_dem_y_m"].as_f64().unwrap();
+            let x_dem = p["centroid_dem_x_m"].as_f64().unwrap();
+            assert!((y_dem + c[1]).abs() < 1e-6 && (x_dem - c[0]).abs() < 1e-6, "{p}");
+        }
+    }
+}
