@@ -134,9 +134,8 @@ fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
     assert_eq!(v["dem"]["nodata"], 0, "{v}");
     // Row 0's middle is --from, the last row ends before --to (the strip runs along it).
     let corners = v["corners_lonlat_deg"].as_array().expect("lon/lat corners");
-    let mid0 = [0, 1].map(|k| {
-        0.5 * (corners[0][k].as_f64().unwrap() + corners[1][k].as_f64().unwrap())
-    });
+    let mid0 =
+        [0, 1].map(|k| 0.5 * (corners[0][k].as_f64().unwrap() + corners[1][k].as_f64().unwrap()));
     assert!(
         (mid0[0] - 15.008).abs() < 1e-6 && (mid0[1] - 45.024).abs() < 1e-6,
         "row 0's middle {mid0:?}"
@@ -169,7 +168,10 @@ fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
     );
     let (f_lon, f_lat) = (30.0 * k_lon * k_lon, 20.0 * k_lat * k_lat);
     let stage = |dx: f64, dy: f64| (dx * dx * f_lon + dy * dy * f_lat) / 8.0;
-    let d_src = (0.0001 * m_per_deg * 45f64.to_radians().cos(), 0.0001 * m_per_deg);
+    let d_src = (
+        0.0001 * m_per_deg * 45f64.to_radians().cos(),
+        0.0001 * m_per_deg,
+    );
     let bound = stage(d_src.0, d_src.1) + stage(11.2, 11.2) + 1e-4;
     assert!(
         err <= bound,
@@ -177,7 +179,10 @@ fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
     );
     // And the comparison can see an error of a cell's shift: a 5 m shift along the lon
     // wave's gradient moves heights by up to A k 5 m.
-    assert!(bound < 30.0 * k_lon * 5.0 / 4.0, "the bound {bound} m is tight enough");
+    assert!(
+        bound < 30.0 * k_lon * 5.0 / 4.0,
+        "the bound {bound} m is tight enough"
+    );
 }
 
 /// `terrain info` names the CRS from what the file says: a GeoTIFF's citation (rasterio
@@ -245,9 +250,17 @@ for path, crs, driver in [(sys.argv[1], "EPSG:32633", "GTiff"), (sys.argv[2], wk
     assert_eq!(s["crs_name"], "WGS 84 / UTM zone 33N", "{s}");
     for p in [&moon_tif, &moon_asc] {
         let s = info(p);
-        assert_eq!(s["crs_name"], "Moon_South_Pole_Stereographic", "{}: {s}", p.display());
+        assert_eq!(
+            s["crs_name"],
+            "Moon_South_Pole_Stereographic",
+            "{}: {s}",
+            p.display()
+        );
         assert!(
-            s["crs"].as_str().unwrap().contains("Moon_South_Pole_Stereographic"),
+            s["crs"]
+                .as_str()
+                .unwrap()
+                .contains("Moon_South_Pole_Stereographic"),
             "{}: {s}",
             p.display()
         );
@@ -258,11 +271,7 @@ for path, crs, driver in [(sys.argv[1], "EPSG:32633", "GTiff"), (sys.argv[2], wk
         "{s}"
     );
     // The human report says it too.
-    let out = axel()
-        .args(["terrain", "info"])
-        .arg(&utm)
-        .output()
-        .unwrap();
+    let out = axel().args(["terrain", "info"]).arg(&utm).output().unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.contains("CRS EPSG:32633 (WGS 84 / UTM zone 33N)"),
@@ -356,15 +365,20 @@ with rasterio.open(sys.argv[2], "w", **prof) as dst:
         String::from_utf8_lossy(&out.stderr)
     );
     for path in [detected, plan_dir.join("obstacles.geojson")] {
-        let v: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
         assert_eq!(
-            v["crs"]["properties"]["name"], "urn:ogc:def:crs:EPSG::32633",
+            v["crs"]["properties"]["name"],
+            "urn:ogc:def:crs:EPSG::32633",
             "{}",
             path.display()
         );
         let features = v["features"].as_array().unwrap();
-        assert!(features.len() > 10, "{}: {} obstacles", path.display(), features.len());
+        assert!(
+            features.len() > 10,
+            "{}: {} obstacles",
+            path.display(),
+            features.len()
+        );
         for f in features {
             let p = &f["properties"];
             assert!(p.get("centroid_y_m").is_none(), "an unnamed frame: {p}");
@@ -391,7 +405,141 @@ with rasterio.open(sys.argv[2], "w", **prof) as dst:
             // The DEM-frame values are named so: a north-up file's DEM frame is (E, -N).
             let y_dem = p["centroid_dem_y_m"].as_f64().unwrap();
             let x_dem = p["centroid_dem_x_m"].as_f64().unwrap();
-            assert!((y_dem + c[1]).abs() < 1e-6 && (x_dem - c[0]).abs() < 1e-6, "{p}");
+            assert!(
+                (y_dem + c[1]).abs() < 1e-6 && (x_dem - c[0]).abs() < 1e-6,
+                "{p}"
+            );
         }
     }
+}
+
+/// plan.png/.svg of a plan on a rotated strip of a georeferenced DEM (EPSG:3031, northings
+/// near -1260000) with `--anchor-map`/`--goal-map`: the title gives anchor and goal in map
+/// coordinates, the axes are easting and northing in metres named so (they were rotated
+/// DEM-frame numbers), and no tick label runs off the page's left edge (a northing's
+/// "-1261000" was cut to "261000"); the text summary echoes both ends in map coordinates.
+#[test]
+fn plan_picture_of_a_strip_shows_map_coordinates_unclipped() {
+    let Some(py) = python_with("rasterio") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let wall = d.join("wall.tif");
+    json(
+        &axel()
+            .args(["terrain", "synth", "--quiet", "--json"])
+            .args(["--width-m", "300", "--length-m", "1600", "--seed", "1"])
+            .arg("--out")
+            .arg(&wall)
+            .output()
+            .unwrap(),
+    );
+    const RECRS: &str = r#"
+import sys, rasterio
+from rasterio.transform import from_origin
+with rasterio.open(sys.argv[1]) as src:
+    z, prof = src.read(1), src.profile
+prof.update(crs="EPSG:3031", transform=from_origin(500000.0, -1259400.0, 1.0, 1.0))
+with rasterio.open(sys.argv[2], "w", **prof) as dst:
+    dst.write(z, 1)
+"#;
+    let polar = d.join("polar.tif");
+    python(&py, RECRS, &[&wall, &polar]);
+    let strip = d.join("strip.tif");
+    json(
+        &axel()
+            .args(["terrain", "strip", "--quiet", "--json", "--dem"])
+            .arg(&polar)
+            .args([
+                "--from",
+                "500140,-1259450",
+                "--to",
+                "500190,-1260950",
+                "--width-m",
+                "240",
+                "--out",
+            ])
+            .arg(&strip)
+            .output()
+            .unwrap(),
+    );
+    let out_dir = d.join("plan");
+    let out = axel()
+        .args(["plan", "--quiet", "--dem"])
+        .arg(&strip)
+        .args([
+            "--anchor-map",
+            "500150,-1260500",
+            "--goal-map",
+            "500160,-1260850",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains(
+            "in map coordinates (500150.000, -1260500.000) -> (500160.000, -1260850.000)"
+        ),
+        "{text}"
+    );
+    let svg = std::fs::read_to_string(out_dir.join("plan.svg")).unwrap();
+    assert!(
+        svg.contains(">anchor (E 500150, N -1260500) → goal (E 500160, N -1260850) m, EPSG:3031"),
+        "the title's ends in map coordinates"
+    );
+    assert!(svg.contains(">northing (m)</text>"), "the y axis is named");
+    assert!(
+        svg.contains(">easting (m, EPSG:3031)"),
+        "the x axis is named"
+    );
+    // The left edge's tick labels: northings of the strip's rows (-1259450 .. -1260950,
+    // the plot showing 50 m beyond the ends), each drawn whole. DejaVu Sans advances a digit
+    // by 0.636 em and '-' by 0.361 em: an end-anchored label starts at x - its width.
+    let mut northings = 0;
+    for t in svg.split("<text ").skip(1) {
+        let (attrs, rest) = t.split_once('>').unwrap();
+        let label = rest.split('<').next().unwrap();
+        if !attrs.contains("text-anchor=\"end\"") {
+            continue;
+        }
+        let Ok(v) = label.parse::<f64>() else {
+            continue;
+        };
+        let x: f64 = attrs
+            .split("x=\"")
+            .nth(1)
+            .and_then(|s| s.split('"').next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        let size: f64 = attrs
+            .split("font-size=\"")
+            .nth(1)
+            .and_then(|s| s.split('"').next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        let width: f64 = label
+            .chars()
+            .map(|c| if c == '-' { 0.361 } else { 0.636 })
+            .sum::<f64>()
+            * size;
+        if (-1_261_100.0..=-1_259_300.0).contains(&v) {
+            northings += 1;
+            assert!(
+                x - width >= 0.0,
+                "tick label {label:?} starts at {} px",
+                x - width
+            );
+        }
+    }
+    assert!(northings >= 3, "{northings} northing tick labels");
 }

@@ -250,9 +250,7 @@ impl Dem {
     /// names count as none.
     #[must_use]
     pub fn with_crs_name(mut self, name: Option<String>) -> Self {
-        self.crs_name = name
-            .map(|n| n.trim().to_owned())
-            .filter(|n| !n.is_empty());
+        self.crs_name = name.map(|n| n.trim().to_owned()).filter(|n| !n.is_empty());
         self
     }
 

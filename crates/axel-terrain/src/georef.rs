@@ -422,8 +422,17 @@ pub fn body_in_text(text: &str) -> Option<&'static str> {
 /// before an ESRI WKT in a citation: that prefix is skipped).
 pub fn wkt_crs_name(text: &str) -> Option<String> {
     const KEYWORDS: [&str; 11] = [
-        "PROJCS", "GEOGCS", "GEOCCS", "LOCAL_CS", "PROJCRS", "PROJECTEDCRS", "GEOGCRS",
-        "GEOGRAPHICCRS", "GEODCRS", "GEODETICCRS", "ENGCRS",
+        "PROJCS",
+        "GEOGCS",
+        "GEOCCS",
+        "LOCAL_CS",
+        "PROJCRS",
+        "PROJECTEDCRS",
+        "GEOGCRS",
+        "GEOGRAPHICCRS",
+        "GEODCRS",
+        "GEODETICCRS",
+        "ENGCRS",
     ];
     let t = text.trim_start_matches('\u{feff}').trim();
     let t = t.strip_prefix("ESRI PE String =").map_or(t, str::trim);

@@ -3,7 +3,11 @@
 //! line samples, markers, a colour bar), each entry recorded on the figure; and the hillshade
 //! of a terrain over the shown area (its grey ramp stretched to that area's shades).
 //!
-//! Entry points (crate-internal): [`MapView`], [`Legend`], [`hillshade`]. May touch:
+//! Axes in map coordinates ([`MapView::axes_map`], [`AxisMap`]) label easting and northing
+//! where the DEM is georeferenced; the left margin fits the widest tick label
+//! ([`MapView::left_for_labels`]).
+//!
+//! Entry points (crate-internal): [`MapView`], [`AxisMap`], [`Legend`], [`hillshade`]. May touch:
 //! [`super::figure`], [`super::palette`], [`crate::world`]'s `Terrain` (read only).
 
 use super::figure::{Align, Figure, nice_step, tick_label};
@@ -16,6 +20,14 @@ pub(crate) const TEXT_PX: f64 = 15.0;
 pub(crate) const SMALL_PX: f64 = 13.0;
 /// Title size, pixels.
 pub(crate) const TITLE_PX: f64 = 20.0;
+
+/// Map coordinates for a figure's axes: DEM-frame metres to (easting, northing) metres,
+/// the CRS's name, and whether the grid is rotated against the map.
+pub(crate) struct AxisMap<'a> {
+    pub to_map: &'a dyn Fn([f64; 2]) -> [f64; 2],
+    pub crs: String,
+    pub rotated: bool,
+}
 
 /// A plot area: pixel (left, top) shows metre (x0, y0); `scale` pixels per metre; `pw × ph`
 /// pixels.
@@ -99,6 +111,126 @@ impl MapView {
             Align::Middle,
         );
         fig.text([8.0, t - 10.0], y_name, TEXT_PX, INK, Align::Start);
+    }
+
+    /// The y tick labels [`MapView::axes`] draws on the left edge.
+    fn y_tick_labels(&self) -> Vec<String> {
+        let span_y = self.ph as f64 / self.scale;
+        let sy = nice_step(span_y, (self.ph as f64 / 90.0).clamp(2.0, 12.0));
+        let mut y = (self.y0 / sy).ceil() * sy;
+        let mut out = Vec::new();
+        while y <= self.y0 + span_y + 1e-9 {
+            out.push(tick_label(y, sy));
+            y += sy;
+        }
+        out
+    }
+
+    /// The left margin, pixels, that holds the left edge's tick labels (DEM-frame ones, or
+    /// the map's with `map`) beside the ticks, and at least `min_px`: a long label such as
+    /// "-1261000" is not clipped at the page's edge.
+    pub fn left_for_labels(&self, map: Option<&AxisMap<'_>>, min_px: f64) -> f64 {
+        let labels = match map {
+            Some(m) => {
+                let [_, left] = self.map_ticks(m).1;
+                left.into_iter().map(|(_, l)| l).collect()
+            }
+            None => self.y_tick_labels(),
+        };
+        let widest = labels
+            .iter()
+            .map(|l| Figure::text_width(l, TEXT_PX, false))
+            .fold(0.0, f64::max);
+        min_px.max((widest + 9.0 + 8.0).ceil())
+    }
+
+    /// The ticks of the map coordinates on the bottom edge and the left edge: (pixel along
+    /// the edge, label) each; the bottom edge shows the map coordinate that varies more
+    /// along it (easting on a north-up grid), the left edge the other one.
+    fn map_ticks(&self, m: &AxisMap<'_>) -> ([usize; 2], [Vec<(f64, String)>; 2]) {
+        let span = [self.pw as f64 / self.scale, self.ph as f64 / self.scale];
+        let bottom_y = self.y0 + span[1];
+        let b0 = (m.to_map)([self.x0, bottom_y]);
+        let b1 = (m.to_map)([self.x0 + span[0], bottom_y]);
+        let kb = usize::from((b1[1] - b0[1]).abs() > (b1[0] - b0[0]).abs());
+        let kl = 1 - kb;
+        let l0 = (m.to_map)([self.x0, self.y0]);
+        let l1 = (m.to_map)([self.x0, bottom_y]);
+        let ticks = |c0: f64, c1: f64, len_px: f64, n: f64| -> Vec<(f64, String)> {
+            let range = (c1 - c0).abs();
+            if range < 1e-12 {
+                return Vec::new();
+            }
+            let step = nice_step(range, n);
+            let (lo, hi) = (c0.min(c1), c0.max(c1));
+            let mut v = (lo / step).ceil() * step;
+            let mut out = Vec::new();
+            while v <= hi + 1e-9 * range.max(1.0) {
+                out.push(((v - c0) / (c1 - c0) * len_px, tick_label(v, step)));
+                v += step;
+            }
+            out
+        };
+        let bottom = ticks(
+            b0[kb],
+            b1[kb],
+            self.pw as f64,
+            (self.pw as f64 / 130.0).clamp(2.0, 8.0),
+        );
+        let left = ticks(
+            l0[kl],
+            l1[kl],
+            self.ph as f64,
+            (self.ph as f64 / 90.0).clamp(2.0, 12.0),
+        );
+        ([kb, kl], [bottom, left])
+    }
+
+    /// The frame with ticks and labels in map coordinates (`m`: DEM frame to map, and the
+    /// CRS's name): along the bottom edge the coordinate that varies more along it, along
+    /// the left edge the other; on a rotated grid (a strip) each tick marks where that
+    /// coordinate takes the labelled value on the edge.
+    pub fn axes_map(&self, fig: &mut Figure, m: &AxisMap<'_>) {
+        fig.layer(None);
+        let (l, t, r, b) = (self.left, self.top, self.right(), self.bottom());
+        fig.stroke(vec![[l, t], [r, t], [r, b], [l, b], [l, t]], INK, 1.5, None);
+        let ([kb, kl], [bottom, left]) = self.map_ticks(m);
+        for (px, label) in &bottom {
+            let x = l + px;
+            fig.stroke(vec![[x, b], [x, b + 6.0]], INK, 1.5, None);
+            fig.text([x, b + 8.0 + TEXT_PX], label, TEXT_PX, INK, Align::Middle);
+        }
+        for (px, label) in &left {
+            let y = t + px;
+            fig.stroke(vec![[l - 6.0, y], [l, y]], INK, 1.5, None);
+            fig.text(
+                [l - 9.0, y + TEXT_PX * 0.35],
+                label,
+                TEXT_PX,
+                INK,
+                Align::End,
+            );
+        }
+        let name = |k: usize| if k == 0 { "easting" } else { "northing" };
+        let rotated = if m.rotated {
+            " (the grid is rotated: ticks mark where the edge crosses it)"
+        } else {
+            ""
+        };
+        fig.text(
+            [0.5 * (l + r), b + 16.0 + 2.0 * TEXT_PX],
+            &format!("{} (m, {}){rotated}", name(kb), m.crs),
+            TEXT_PX,
+            INK,
+            Align::Middle,
+        );
+        fig.text(
+            [8.0, t - 10.0],
+            &format!("{} (m)", name(kl)),
+            TEXT_PX,
+            INK,
+            Align::Start,
+        );
     }
 
     /// A scale bar (the longest 1, 2 or 5 × 10ⁿ metres that fits 240 px) with its top-left at
@@ -371,5 +503,53 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
 pub(crate) fn blend(dst: &mut [u8], c: Rgb, a: f64) {
     for (d, &s) in dst.iter_mut().zip(&c) {
         *d = (f64::from(*d) * (1.0 - a) + f64::from(s) * a).round() as u8;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A view whose left edge shows y near 1.26e10 m (11- and 12-character labels, wider
+    /// than the figures' fixed 90 px margin minus the tick's 9 px): the margin grows to hold
+    /// the widest label whole, in DEM-frame and in map axes alike.
+    #[test]
+    fn the_left_margin_holds_the_widest_tick_label() {
+        let view = MapView {
+            left: 90.0,
+            top: 90.0,
+            x0: 0.0,
+            y0: 12_600_000_000.0,
+            scale: 1.0,
+            pw: 300,
+            ph: 1000,
+        };
+        let north_up = |p: [f64; 2]| [p[0], -p[1]];
+        let m = AxisMap {
+            to_map: &north_up,
+            crs: "EPSG:3031".to_owned(),
+            rotated: false,
+        };
+        for map in [None, Some(&m)] {
+            let labels: Vec<String> = match map {
+                Some(m) => view.map_ticks(m).1[1].iter().map(|t| t.1.clone()).collect(),
+                None => view.y_tick_labels(),
+            };
+            assert!(labels.len() >= 3, "{labels:?}");
+            let widest = labels
+                .iter()
+                .map(|l| Figure::text_width(l, TEXT_PX, false))
+                .fold(0.0, f64::max);
+            assert!(
+                widest > 90.0 - 9.0,
+                "the case needs a label wider than the margin: {widest} px for {labels:?}"
+            );
+            let left = view.left_for_labels(map, 90.0);
+            // Labels end 9 px left of the frame: each starts inside the page.
+            assert!(
+                left - 9.0 - widest >= 0.0,
+                "{left} px for {widest} px labels"
+            );
+        }
     }
 }

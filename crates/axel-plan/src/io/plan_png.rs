@@ -17,9 +17,9 @@
 //! slope down the page (the crest at the top). The hillshade is of the relief above each row's
 //! plane (the wall's mean slope removed), so craters and boulders show on a 30° wall.
 
-use axel_terrain::{ObstacleClass, ObstacleMap};
+use axel_terrain::{AffineFrame, MapFrame, ObstacleClass, ObstacleMap};
 
-use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX};
+use super::chart::{self, AxisMap, Legend, MapView, SMALL_PX, TEXT_PX};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK};
 use crate::error::{PlanError, Result};
@@ -103,6 +103,28 @@ pub(crate) fn plan_view(
     })
 }
 
+/// The DEM's affine map frame where the DEM is georeferenced (a file's CRS: named, or a
+/// grid not at the bare north-up origin, such as a strip); `None` for the synthetic wall and
+/// other grids whose map is just (x, −y), and for grids resampled from geographic ones
+/// (their map is longitude and latitude).
+fn georeferenced_frame(dem: &axel_terrain::Dem) -> Option<AffineFrame> {
+    let MapFrame::Affine(f) = dem.map_frame() else {
+        return None;
+    };
+    let bare = f.is_north_up() && f.origin_map == [0.0, 0.0] && dem.origin_m() == [0.0, 0.0];
+    let named = dem.crs_epsg().is_some() || dem.crs_name().is_some() || dem.local_plane().is_some();
+    (named || !bare).then_some(*f)
+}
+
+/// The CRS of a georeferenced DEM in a few words for an axis name.
+fn crs_label(dem: &axel_terrain::Dem) -> String {
+    match (dem.crs_epsg(), dem.crs_name()) {
+        (Some(code), _) => format!("EPSG:{code}"),
+        (None, Some(name)) => name.to_owned(),
+        (None, None) => "the file's CRS".to_owned(),
+    }
+}
+
 /// The picture of `plan` over `scene`, PNG bytes; `px_per_m` pixels per metre (default: the
 /// plot's longer side 1800 px).
 pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> Result<Vec<u8>> {
@@ -138,30 +160,53 @@ pub(crate) fn plan_figure_on(
     view: &MapView,
     cl: &Cells,
 ) -> Figure {
-    let view = *view;
     let (ml, mt, mr, mb) = MARGIN;
+    // Axes in map coordinates where the DEM is georeferenced; the left margin fits the
+    // widest tick label either way.
+    let dem = scene.terrain.dem();
+    let frame = georeferenced_frame(dem);
+    let to_map = |p: [f64; 2]| frame.map_or(p, |f| f.to_map(p));
+    let axis_map = frame.map(|f| AxisMap {
+        to_map: &to_map,
+        crs: crs_label(dem),
+        rotated: !f.is_north_up(),
+    });
+    let mut view = *view;
+    view.left = view.left_for_labels(axis_map.as_ref(), ml as f64);
     let mut fig = Figure::new(
-        view.pw + ml + mr,
+        view.left.ceil() as usize + view.pw + mr,
         (view.ph + mt + mb).max(900),
         palette::BACKGROUND,
     );
     let drawn = paint_cells(&mut fig, cl, &view);
     let tension = draw_plan(&mut fig, plan, &view);
-    view.axes(
-        &mut fig,
-        "x across the slope (m, DEM frame)",
-        "y down the slope (m)",
-    );
+    let ends = match &axis_map {
+        Some(m) => {
+            let (a, g) = (to_map(plan.anchor), to_map(plan.goal));
+            format!(
+                "anchor (E {:.0}, N {:.0}) → goal (E {:.0}, N {:.0}) m, {}",
+                a[0], a[1], g[0], g[1], m.crs
+            )
+        }
+        None => format!(
+            "anchor ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m",
+            plan.anchor[0], plan.anchor[1], plan.goal[0], plan.goal[1]
+        ),
+    };
+    match &axis_map {
+        Some(m) => view.axes_map(&mut fig, m),
+        None => view.axes(
+            &mut fig,
+            "x across the slope (m, DEM frame)",
+            "y down the slope (m)",
+        ),
+    }
     chart::title(
         &mut fig,
         12.0,
         &format!("axel plan on {}", scene.source),
         &format!(
-            "anchor ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m · {} · tether {:.0} m · sleeve rank {}",
-            plan.anchor[0],
-            plan.anchor[1],
-            plan.goal[0],
-            plan.goal[1],
+            "{ends} · {} · tether {:.0} m · sleeve rank {}",
             scene.test_name(),
             scene.tether_length_m,
             plan.sleeve_rank

@@ -599,7 +599,9 @@ fn strip_window_deg(
         let (e, n) = proj.forward(q[1].to_radians(), q[0].to_radians());
         [e, n]
     };
-    let source_cell = opts.cell_m.unwrap_or(radius_m * g.cell_deg()[1].to_radians());
+    let source_cell = opts
+        .cell_m
+        .unwrap_or(radius_m * g.cell_deg()[1].to_radians());
     let margin = 2.0 * cell_m.unwrap_or(source_cell).max(source_cell);
     let [e0, n0, e1, n1] = crate::strip_window(fwd(from_deg), fwd(to_deg), width_m, margin);
     let lon_c_deg = lon_c.to_degrees();

@@ -296,7 +296,9 @@ fn crs_name(k: &GeoKeys, geographic: bool) -> Option<String> {
     ids.into_iter()
         .filter_map(|id| k.text(id))
         .map(|t| wkt_crs_name(&t).unwrap_or_else(|| t.trim().to_owned()))
-        .find(|t| !t.is_empty() && !matches!(t.to_ascii_lowercase().as_str(), "unnamed" | "unknown"))
+        .find(|t| {
+            !t.is_empty() && !matches!(t.to_ascii_lowercase().as_str(), "unnamed" | "unknown")
+        })
 }
 
 /// `ProjectedCSTypeGeoKey` (3072): an EPSG code, not 0 (undefined) or 32767 (user-defined).

@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use super::write::check_tiff_dims;
 use super::FORMAT;
+use super::write::check_tiff_dims;
 use crate::dem::Dem;
 use crate::error::{Result, TerrainError};
 use crate::formats::{map_centre0, pick_nodata};
@@ -142,7 +142,13 @@ pub fn write_geotiff_tiled(dem: &Dem, path: &Path, tile: usize) -> Result<()> {
     entry(33922, double, 6, None, &f64s(&tie));
     entry(34735, short, tags.keys.len() as u32, None, &u16s);
     if !tags.doubles.is_empty() {
-        entry(34736, double, tags.doubles.len() as u32, None, &f64s(&tags.doubles));
+        entry(
+            34736,
+            double,
+            tags.doubles.len() as u32,
+            None,
+            &f64s(&tags.doubles),
+        );
     }
     if let Some(t) = &ascii_text {
         entry(34737, ascii, t.len() as u32, None, t.as_bytes());
