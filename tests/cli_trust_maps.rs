@@ -100,6 +100,47 @@ ok = np.isfinite(z) if nd is None else (z != nd) & np.isfinite(z)
 print(float(np.max(np.abs(z - want)[ok])), int(ok.sum()), crs.to_proj4())
 "#;
 
+/// Three 20 x 20 grids: a GeoTIFF in EPSG:32633, a GeoTIFF and an ESRI ASCII grid (GDAL
+/// writes its `.prj`) in a user-defined lunar polar stereographic CRS (no EPSG code).
+const WRITE_NAMED: &str = r#"
+import sys, numpy as np, rasterio
+from rasterio.transform import from_origin
+wkt = ('PROJCS["Moon_South_Pole_Stereographic",GEOGCS["Moon 2000",DATUM["D_Moon_2000",'
+       'SPHEROID["Moon_2000_IAU_IAG",1737400.0,0.0]],PRIMEM["Greenwich",0],'
+       'UNIT["Decimal_Degree",0.0174532925199433]],PROJECTION["Stereographic_South_Pole"],'
+       'PARAMETER["False_Easting",0.0],PARAMETER["False_Northing",0.0],'
+       'PARAMETER["Central_Meridian",0.0],PARAMETER["Standard_Parallel_1",-90.0],'
+       'UNIT["Meter",1.0]]')
+z = (np.arange(400, dtype=np.float32).reshape(20, 20) * -0.5)
+for path, crs, driver in [(sys.argv[1], "EPSG:32633", "GTiff"), (sys.argv[2], wkt, "GTiff"),
+                          (sys.argv[3], wkt, "AAIGrid")]:
+    with rasterio.open(path, "w", driver=driver, width=20, height=20, count=1,
+                       dtype="float32", crs=crs,
+                       transform=from_origin(1000.0, -2000.0, 5.0, 5.0)) as ds:
+        ds.write(z, 1)
+"#;
+
+/// A tiled GeoTIFF's EPSG code, block size and transform as rasterio reads them.
+const READ_TILED: &str = r"
+import sys, rasterio
+with rasterio.open(sys.argv[1]) as ds:
+    t = ds.transform
+    print(ds.crs.to_epsg(), ds.block_shapes[0][0], t.c, t.f, t.a, t.e)
+";
+
+/// The GeoTIFF argv[1] rewritten to argv[2] in the CRS argv[3], its top-left corner at
+/// (argv[4], argv[5]), 1 m cells.
+const RECRS: &str = r"
+import sys, rasterio
+from rasterio.transform import from_origin
+with rasterio.open(sys.argv[1]) as src:
+    z, prof = src.read(1), src.profile
+prof.update(crs=sys.argv[3],
+            transform=from_origin(float(sys.argv[4]), float(sys.argv[5]), 1.0, 1.0))
+with rasterio.open(sys.argv[2], 'w', **prof) as dst:
+    dst.write(z, 1)
+";
+
 /// `terrain strip --from/--to` in lon, lat on a geographic grid: it used to fail
 /// ("window_deg = 120000: need lon_min < lon_max"); now the strip is cut from the window
 /// resampled to local metres, written in that azimuthal equidistant plane (named in the
@@ -195,27 +236,10 @@ fn terrain_info_names_the_crs_from_citations_prj_and_pds3_labels() {
     let Some(py) = python_with("rasterio, numpy") else {
         return;
     };
-    const WRITE: &str = r#"
-import sys, numpy as np, rasterio
-from rasterio.transform import from_origin
-wkt = ('PROJCS["Moon_South_Pole_Stereographic",GEOGCS["Moon 2000",DATUM["D_Moon_2000",'
-       'SPHEROID["Moon_2000_IAU_IAG",1737400.0,0.0]],PRIMEM["Greenwich",0],'
-       'UNIT["Decimal_Degree",0.0174532925199433]],PROJECTION["Stereographic_South_Pole"],'
-       'PARAMETER["False_Easting",0.0],PARAMETER["False_Northing",0.0],'
-       'PARAMETER["Central_Meridian",0.0],PARAMETER["Standard_Parallel_1",-90.0],'
-       'UNIT["Meter",1.0]]')
-z = (np.arange(400, dtype=np.float32).reshape(20, 20) * -0.5)
-for path, crs, driver in [(sys.argv[1], "EPSG:32633", "GTiff"), (sys.argv[2], wkt, "GTiff"),
-                          (sys.argv[3], wkt, "AAIGrid")]:
-    with rasterio.open(path, "w", driver=driver, width=20, height=20, count=1,
-                       dtype="float32", crs=crs,
-                       transform=from_origin(1000.0, -2000.0, 5.0, 5.0)) as ds:
-        ds.write(z, 1)
-"#;
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let (utm, moon_tif, moon_asc) = (d.join("utm.tif"), d.join("moon.tif"), d.join("moon.asc"));
-    python(&py, WRITE, &[&utm, &moon_tif, &moon_asc]);
+    python(&py, WRITE_NAMED, &[&utm, &moon_tif, &moon_asc]);
     assert!(d.join("moon.prj").exists(), "GDAL writes the .prj");
     // A PDS3 polar stereographic grid of the Moon: a detached label and its image.
     let (w, h) = (20usize, 20usize);
@@ -293,13 +317,7 @@ fn tiled_geotiff_keeps_the_epsg_code() {
         .with_origin([500_001.0, -5_000_079.0])
         .with_crs_epsg(Some(32633));
     axel_terrain::write_geotiff_tiled(&dem, &tif, 32).unwrap();
-    const READ: &str = r#"
-import sys, rasterio
-with rasterio.open(sys.argv[1]) as ds:
-    t = ds.transform
-    print(ds.crs.to_epsg(), ds.block_shapes[0][0], t.c, t.f, t.a, t.e)
-"#;
-    let got = python(&py, READ, &[&tif]);
+    let got = python(&py, READ_TILED, &[&tif]);
     // Outer corner: easting 500001 - 1, northing 5000079 + 1 (PixelIsArea), 2 m cells.
     assert_eq!(got, "32633 32 500000.0 5000080.0 2.0 -2.0");
 }
@@ -324,17 +342,18 @@ fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
         .unwrap();
     json(&out);
     // The same wall in UTM 33N, its top-left corner at (500000, 5001600).
-    const RECRS: &str = r#"
-import sys, rasterio
-from rasterio.transform import from_origin
-with rasterio.open(sys.argv[1]) as src:
-    z, prof = src.read(1), src.profile
-prof.update(crs="EPSG:32633", transform=from_origin(500000.0, 5001600.0, src.res[0], src.res[1]))
-with rasterio.open(sys.argv[2], "w", **prof) as dst:
-    dst.write(z, 1)
-"#;
     let utm = d.join("utm_wall.tif");
-    python(&py, RECRS, &[&wall, &utm]);
+    python(
+        &py,
+        RECRS,
+        &[
+            &wall,
+            &utm,
+            Path::new("EPSG:32633"),
+            Path::new("500000"),
+            Path::new("5001600"),
+        ],
+    );
     let detected = d.join("detected.geojson");
     json(
         &axel()
@@ -435,17 +454,18 @@ fn plan_picture_of_a_strip_shows_map_coordinates_unclipped() {
             .output()
             .unwrap(),
     );
-    const RECRS: &str = r#"
-import sys, rasterio
-from rasterio.transform import from_origin
-with rasterio.open(sys.argv[1]) as src:
-    z, prof = src.read(1), src.profile
-prof.update(crs="EPSG:3031", transform=from_origin(500000.0, -1259400.0, 1.0, 1.0))
-with rasterio.open(sys.argv[2], "w", **prof) as dst:
-    dst.write(z, 1)
-"#;
     let polar = d.join("polar.tif");
-    python(&py, RECRS, &[&wall, &polar]);
+    python(
+        &py,
+        RECRS,
+        &[
+            &wall,
+            &polar,
+            Path::new("EPSG:3031"),
+            Path::new("500000"),
+            Path::new("-1259400"),
+        ],
+    );
     let strip = d.join("strip.tif");
     json(
         &axel()

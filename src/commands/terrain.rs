@@ -278,7 +278,8 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
                     crs_name(&strip, true)
                 );
                 if let Some(c) = &corners_lonlat_deg {
-                    s.push_str(&format!("\ncorners (lon, lat deg): {c:.6?}"));
+                    use std::fmt::Write;
+                    let _ = write!(s, "\ncorners (lon, lat deg): {c:.6?}");
                 }
                 s
             })
