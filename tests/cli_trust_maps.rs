@@ -436,7 +436,8 @@ fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
 /// near -1260000) with `--anchor-map`/`--goal-map`: the title gives anchor and goal in map
 /// coordinates, the axes are easting and northing in metres named so (they were rotated
 /// DEM-frame numbers), and no tick label runs off the page's left edge (a northing's
-/// "-1261000" was cut to "261000"); the text summary echoes both ends in map coordinates.
+/// "-1261000" was cut to "261000"); the text summaries of `plan` and `sleeves` echo both
+/// ends in map coordinates.
 #[test]
 fn plan_picture_of_a_strip_shows_map_coordinates_unclipped() {
     let Some(py) = python_with("rasterio") else {
@@ -509,6 +510,25 @@ fn plan_picture_of_a_strip_shows_map_coordinates_unclipped() {
             "in map coordinates (500150.000, -1260500.000) -> (500160.000, -1260850.000)"
         ),
         "{text}"
+    );
+    // `sleeves` echoes them too.
+    let out = axel()
+        .args(["sleeves", "-k", "1", "--quiet", "--dem"])
+        .arg(&strip)
+        .args([
+            "--anchor-map",
+            "500150,-1260500",
+            "--goal-map",
+            "500160,-1260850",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains(
+            "in map coordinates (500150.000, -1260500.000) -> (500160.000, -1260850.000)"
+        ),
+        "sleeves: {text}"
     );
     let svg = std::fs::read_to_string(out_dir.join("plan.svg")).unwrap();
     assert!(

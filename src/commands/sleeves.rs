@@ -58,6 +58,12 @@ struct SleeveOut {
 pub struct SleevesReport {
     anchor: [f64; 2],
     goal: [f64; 2],
+    /// The anchor and the goal in the DEM's map coordinates (E, N; lon, lat for a
+    /// geographic grid), as --anchor-map/--goal-map take them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    anchor_map: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    goal_map: Option<[f64; 2]>,
     region: RegionReport,
     tether_holes: HoleCounts,
     btm_vertices: usize,
@@ -105,6 +111,8 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
     let report = SleevesReport {
         anchor,
         goal,
+        anchor_map: planner.map_frame().dem_to_map(anchor).ok(),
+        goal_map: planner.map_frame().dem_to_map(goal).ok(),
         region: set.region,
         tether_holes: set.tether_holes,
         btm_vertices: set.btm.points().len(),
@@ -150,7 +158,16 @@ pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
 pub fn human(r: &SleevesReport) -> String {
     use std::fmt::Write;
     let h = &r.tether_holes;
-    let mut s = format!(
+    let ends = match (r.anchor_map, r.goal_map) {
+        (Some([ae, an]), Some([ge, gn])) => format!(
+            "anchor ({}, {}) -> goal ({}, {}) in the DEM frame; in map coordinates ({ae:.3}, {an:.3}) -> ({ge:.3}, {gn:.3})\n",
+            r.anchor[0], r.anchor[1], r.goal[0], r.goal[1]
+        ),
+        _ => String::new(),
+    };
+    let mut s = ends;
+    let _ = write!(
+        s,
         "tether holes: {} positive obstacles, {} crater rims ({} cells), {} no-data cells; {} positive obstacles lower than the snag height (the tether rides over them)\n\
          region: traced on the grid, {} holes, {} obstacles clipped at the band's border, {} pinch cells closed, {} dropped small\nBTM: {} vertices, {} triangles\n",
         h.snagging_positive,
