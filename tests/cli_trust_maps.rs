@@ -224,7 +224,38 @@ fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
         bound < 30.0 * k_lon * 5.0 / 4.0,
         "the bound {bound} m is tight enough"
     );
+
+    // The label GeoTIFF of `detect` on a window of the same grid (resampled to local metres,
+    // as the strip's source was) names that plane too: PROJ puts its middle within a cell
+    // (11.13 m, 1e-4 deg of latitude) of the window's centre.
+    let labels = dir.path().join("labels.tif");
+    json(
+        &axel()
+            .args(["detect", "--quiet", "--json", "--dem"])
+            .arg(&src)
+            .args(["--window", "15.005,45.005,15.025,45.025", "--labels-out"])
+            .arg(&labels)
+            .output()
+            .unwrap(),
+    );
+    let got = python(&py, MIDDLE_LON_LAT, &[&labels]);
+    let ll: Vec<f64> = got.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    assert!(
+        (ll[0] - 15.015).abs() < 1.5e-4 && (ll[1] - 45.015).abs() < 1.5e-4,
+        "the labels' middle at {ll:?}"
+    );
 }
+
+/// The lon/lat of a GeoTIFF's middle (the centre of its extent) by PROJ from its own CRS.
+const MIDDLE_LON_LAT: &str = r"
+import sys, rasterio
+from pyproj import CRS, Transformer
+with rasterio.open(sys.argv[1]) as ds:
+    crs = CRS.from_wkt(ds.crs.to_wkt())
+    x, y = ds.transform * (ds.width / 2, ds.height / 2)
+t = Transformer.from_crs(crs, crs.geodetic_crs, always_xy=True)
+print(*t.transform(x, y))
+";
 
 /// `terrain info` names the CRS from what the file says: a GeoTIFF's citation (rasterio
 /// writes EPSG:32633's name; a user-defined lunar polar stereographic WKT has no EPSG code),

@@ -55,7 +55,7 @@ fn write_georef<W: std::io::Write + std::io::Seek, K: TiffKind>(
             enc.write_tag(Tag::ModelTransformationTag, &m[..])?;
         }
         // North-up, and grids resampled from geographic ones (written in their local
-        // azimuthal-equidistant metres, the link to lon/lat is not written).
+        // azimuthal-equidistant metres, that projection named in the GeoKeys).
         _ => {
             let (easting, northing) = map_centre0(dem);
             enc.write_tag(Tag::ModelPixelScaleTag, &[sx, sy, 0.0][..])?;
@@ -109,8 +109,8 @@ const ANGULAR_DEGREE: u16 = 9102;
 
 /// The `GeoKey` directory of `dem`: version 1.1.0, projected model, PixelIsArea, metres;
 /// the projected CRS's EPSG code when the DEM has one; a user-defined azimuthal
-/// equidistant projection on its sphere when its map is such a plane (a strip of a
-/// geographic grid); the CRS's name as a citation when it has one (else none: a CRS not
+/// equidistant projection on its sphere when its map is such a plane (a grid resampled
+/// from a geographic one, or a strip of it); the CRS's name as a citation when it has one (else none: a CRS not
 /// named). Keys in ascending order, as the specification asks.
 pub(super) fn geo_keys(dem: &Dem) -> GeoKeyTags {
     // One ASCII value per key, '|' ending it (the count includes the '|').
@@ -128,8 +128,18 @@ pub(super) fn geo_keys(dem: &Dem) -> GeoKeyTags {
     };
     let mut ascii = String::new();
     let mut entries: Vec<[u16; 4]> = vec![[KEY_MODEL_TYPE, 0, 1, 1], [KEY_RASTER_TYPE, 0, 1, 1]];
-    let plane = dem.local_plane().filter(|_| dem.crs_epsg().is_none());
-    if let Some(name) = dem.crs_name() {
+    // A grid resampled from a geographic one is written in its azimuthal equidistant
+    // plane's metres (DEM frame = (E, -N)): that plane is its CRS, named after it.
+    let (plane, name) = match dem.map_frame() {
+        MapFrame::Geographic(p) => (Some(*p), Some(crate::strip::aeqd_name(p))),
+        MapFrame::Affine(_) => (
+            dem.local_plane()
+                .copied()
+                .filter(|_| dem.crs_epsg().is_none()),
+            dem.crs_name().map(str::to_owned),
+        ),
+    };
+    if let Some(name) = &name {
         entries.push(citation(KEY_GT_CITATION, name, &mut ascii));
     }
     if let Some(p) = plane {
@@ -147,7 +157,7 @@ pub(super) fn geo_keys(dem: &Dem) -> GeoKeyTags {
             entries.push(double(id, v));
         }
         entries.push([KEY_PROJECTED_CS_TYPE, 0, 1, USER_DEFINED]);
-        if let Some(name) = dem.crs_name() {
+        if let Some(name) = &name {
             entries.push(citation(KEY_PCS_CITATION, name, &mut ascii));
         }
         entries.push([KEY_PROJECTION, 0, 1, USER_DEFINED]);
