@@ -355,7 +355,8 @@ fn tiled_geotiff_keeps_the_epsg_code() {
 
 /// obstacles.geojson (from `detect` and `plan`): the centroid property is in the
 /// geometry's coordinates (it was the DEM frame's y, the geometry's northing negated), the
-/// DEM-frame values say so in their names, and the file names its CRS as plan.geojson does.
+/// DEM-frame values say so in their names, and the file names its CRS as plan.geojson does;
+/// the plan picture lists its tether wraps in the same map coordinates.
 #[test]
 fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
     let Some(py) = python_with("rasterio") else {
@@ -414,6 +415,26 @@ fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
         "plan wrote no obstacles.geojson: {}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The plan picture's table of tether wraps gives the intermediate anchors in the axes'
+    // map coordinates too (it gave DEM-frame points, northings negated).
+    let svg = std::fs::read_to_string(plan_dir.join("plan.svg")).unwrap();
+    let rows: Vec<[f64; 2]> = svg
+        .split(">a")
+        .skip(1)
+        .filter_map(|t| {
+            let (_, rest) = t.split_once("  (")?;
+            let (pair, _) = rest.split_once(')')?;
+            let (e, n) = pair.split_once(", ")?;
+            Some([e.parse().ok()?, n.parse().ok()?])
+        })
+        .collect();
+    assert!(!rows.is_empty(), "the plan has tether wraps to list");
+    for [e, n] in rows {
+        assert!(
+            (500_000.0..=500_300.0).contains(&e) && (5_000_000.0..=5_001_600.0).contains(&n),
+            "wrap at ({e}, {n}) is not in the map's coordinates"
+        );
+    }
     for path in [detected, plan_dir.join("obstacles.geojson")] {
         let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
         assert_eq!(

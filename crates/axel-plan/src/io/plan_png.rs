@@ -284,7 +284,7 @@ pub(crate) fn plan_figure_on(
         lg.note(&mut fig, &f, TEXT_PX);
     }
     lg.gap(8.0);
-    anchor_table(&mut fig, &mut lg, plan);
+    anchor_table(&mut fig, &mut lg, plan, &to_map);
     fig
 }
 
@@ -620,8 +620,14 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// The intermediate anchors' wrap angle, height above the ground around them and snag risk
-/// (see [`crate::PlanAnchor::snag_risk`]), one line each (the first 20).
-fn anchor_table(fig: &mut Figure, lg: &mut Legend, plan: &Plan) {
+/// (see [`crate::PlanAnchor::snag_risk`]), one line each (the first 20); positions through
+/// `to_map` (the axes' coordinates: the map's where the axes show it, else the DEM frame).
+fn anchor_table(
+    fig: &mut Figure,
+    lg: &mut Legend,
+    plan: &Plan,
+    to_map: &dyn Fn([f64; 2]) -> [f64; 2],
+) {
     if plan.intermediate_anchors.is_empty() {
         return;
     }
@@ -635,13 +641,14 @@ fn anchor_table(fig: &mut Figure, lg: &mut Legend, plan: &Plan) {
         let risk = a
             .snag_risk
             .map_or_else(|| "risk ?".to_owned(), |r| format!("risk {r:.2}"));
+        let p = to_map(a.point);
         lg.note(
             fig,
             &format!(
                 "a{}  ({:.1}, {:.1})  {:.1}°  {h}  {risk}",
                 j + 1,
-                a.point[0],
-                a.point[1],
+                p[0],
+                p[1],
                 a.wrap_deg
             ),
             SMALL_PX,
