@@ -225,6 +225,27 @@ fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
         "the bound {bound} m is tight enough"
     );
 
+    // The strip read back keeps its plane: `detect`'s label GeoTIFF of it is in the same
+    // projection, PROJ putting its middle at the middle of the strip's corners (a second-
+    // order difference of (1 km)^2 / R = 0.2 m, well within 1e-5 deg = 1.1 m; a cell is 5 m).
+    let strip_labels = dir.path().join("strip_labels.tif");
+    json(
+        &axel()
+            .args(["detect", "--quiet", "--json", "--dem"])
+            .arg(&strip)
+            .arg("--labels-out")
+            .arg(&strip_labels)
+            .output()
+            .unwrap(),
+    );
+    let got = python(&py, MIDDLE_LON_LAT, &[&strip_labels]);
+    let ll: Vec<f64> = got.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let mid = [0, 1].map(|k| corners.iter().map(|c| c[k].as_f64().unwrap()).sum::<f64>() / 4.0);
+    assert!(
+        (ll[0] - mid[0]).abs() < 1e-5 && (ll[1] - mid[1]).abs() < 1e-5,
+        "the strip's labels' middle at {ll:?}, the strip's {mid:?}"
+    );
+
     // The label GeoTIFF of `detect` on a window of the same grid (resampled to local metres,
     // as the strip's source was) names that plane too: PROJ puts its middle within a cell
     // (11.13 m, 1e-4 deg of latitude) of the window's centre.

@@ -16,7 +16,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::geographic::Body;
-use crate::georef::{AffineFrame, MapFrame, PixelAnchor, body_in_text, wkt_crs_name};
+use crate::georef::{Aeqd, AffineFrame, MapFrame, PixelAnchor, body_in_text, wkt_crs_name};
 
 /// Cell size and origin from the `GeoTIFF` tags.
 pub(super) enum Georef {
@@ -34,6 +34,9 @@ pub(super) enum Georef {
         /// The CRS's name from the citation keys (`PCSCitation`, `GTCitation`; a WKT in
         /// them gives its name).
         name: Option<String>,
+        /// A user-defined azimuthal equidistant projection on a sphere (what a strip of a
+        /// geographic grid is written in), when the keys give one.
+        plane: Option<Aeqd>,
     },
     /// A latitude/longitude grid.
     Geographic {
@@ -224,6 +227,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                     frame: MapFrame::Affine(grid.frame),
                     epsg: projected_epsg(&k),
                     name: crs_name(&k, false),
+                    plane: aeqd_plane(&k),
                 });
             }
             (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
@@ -247,6 +251,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             frame: MapFrame::Affine(grid.frame),
             epsg: projected_epsg(&k),
             name: crs_name(&k, false),
+            plane: aeqd_plane(&k),
         });
     }
     if sy < 0.0 {
@@ -278,7 +283,52 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
         frame: MapFrame::default(),
         epsg: projected_epsg(&k),
         name: crs_name(&k, false),
+        plane: aeqd_plane(&k),
     })
+}
+
+/// `GeoKey`s of a user-defined projection.
+const KEY_PROJ_COORD_TRANS: u16 = 3075;
+const KEY_PROJ_NAT_ORIGIN_LONG: u16 = 3080;
+const KEY_PROJ_NAT_ORIGIN_LAT: u16 = 3081;
+const KEY_PROJ_FALSE_EASTING: u16 = 3082;
+const KEY_PROJ_FALSE_NORTHING: u16 = 3083;
+const KEY_PROJ_CENTER_LONG: u16 = 3088;
+const KEY_PROJ_CENTER_LAT: u16 = 3089;
+/// `CT_AzimuthalEquidistant`.
+const CT_AZIMUTHAL_EQUIDISTANT: u16 = 12;
+
+/// The azimuthal equidistant projection the keys define, when they define one on a sphere
+/// (semi-minor axis equal to the semi-major, or inverse flattening 0) with no false
+/// easting or northing: its centre (`ProjCenterLat/Long`, else `ProjNatOriginLat/Long`)
+/// and radius. Anything else is `None` (the grid's metres are kept, the link to lon/lat
+/// is not).
+fn aeqd_plane(k: &GeoKeys) -> Option<Aeqd> {
+    if k.short(KEY_PROJ_COORD_TRANS) != Some(CT_AZIMUTHAL_EQUIDISTANT) {
+        return None;
+    }
+    let a = k.double(KEY_GEOG_SEMI_MAJOR)?;
+    let sphere = match (
+        k.double(KEY_GEOG_SEMI_MINOR),
+        k.double(KEY_GEOG_INV_FLATTENING),
+    ) {
+        (Some(b), _) => (a - b).abs() <= 1e-9 * a,
+        (None, Some(inv_f)) => inv_f == 0.0,
+        (None, None) => true,
+    };
+    let offset = [KEY_PROJ_FALSE_EASTING, KEY_PROJ_FALSE_NORTHING]
+        .into_iter()
+        .any(|id| k.double(id).is_some_and(|v| v != 0.0));
+    if !sphere || offset {
+        return None;
+    }
+    let lat = k
+        .double(KEY_PROJ_CENTER_LAT)
+        .or_else(|| k.double(KEY_PROJ_NAT_ORIGIN_LAT))?;
+    let lon = k
+        .double(KEY_PROJ_CENTER_LONG)
+        .or_else(|| k.double(KEY_PROJ_NAT_ORIGIN_LONG))?;
+    Aeqd::new(lat.to_radians(), lon.to_radians(), a).ok()
 }
 
 /// `PCSCitationGeoKey`.

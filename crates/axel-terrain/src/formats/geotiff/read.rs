@@ -229,6 +229,7 @@ fn build(
             frame,
             epsg,
             name,
+            plane,
         } => {
             // Cell (col0, row0) of a frame whose axes are the grid's: DEM-frame origin moves
             // by whole cells along x and y.
@@ -240,7 +241,8 @@ fn build(
                 build_dem(path, w, h, *cell_m, origin, heights, mask)?
                     .with_map_frame(*frame)
                     .with_crs_epsg(*epsg)
-                    .with_crs_name(name.clone()),
+                    .with_crs_name(name.clone())
+                    .with_local_plane(*plane),
             ))
         }
         Georef::Geographic {
