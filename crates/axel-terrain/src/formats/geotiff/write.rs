@@ -479,6 +479,48 @@ mod tests {
     use crate::formats::geotiff::read::read;
     use crate::georef::AffineFrame;
 
+    /// The CRS's name and an azimuthal equidistant plane survive a write and a read, by
+    /// the strip writer and the tiled one alike; an EPSG code with its name too.
+    #[test]
+    fn crs_name_and_plane_round_trip() {
+        let plane = crate::Aeqd::new(45f64.to_radians(), 15f64.to_radians(), 6_371_000.0).unwrap();
+        let named = Dem::from_fn(32, 16, 5.0, 5.0, |x, y| x - y)
+            .unwrap()
+            .with_origin([-80.0, -40.0])
+            .with_local_plane(Some(plane))
+            .with_crs_name(Some(crate::aeqd_name(&plane)));
+        let utm = Dem::from_fn(32, 16, 5.0, 5.0, |x, y| x - y)
+            .unwrap()
+            .with_origin([500_000.0, -5_000_000.0])
+            .with_crs_epsg(Some(32633))
+            .with_crs_name(Some("WGS 84 / UTM zone 33N".to_owned()));
+        let dir = tempfile::tempdir().unwrap();
+        for dem in [&named, &utm] {
+            for tiled in [false, true] {
+                let p = dir.path().join(format!("d{tiled}.tif"));
+                if tiled {
+                    crate::write_geotiff_tiled(dem, &p, 16).unwrap();
+                } else {
+                    write_geotiff(dem, &p, TiffCompression::None).unwrap();
+                }
+                let bytes = std::fs::read(&p).unwrap();
+                let Raster::Metric(back) = read(&bytes, &p).unwrap() else {
+                    panic!("metric")
+                };
+                assert_eq!(back.crs_name(), dem.crs_name(), "tiled {tiled}");
+                assert_eq!(back.crs_epsg(), dem.crs_epsg(), "tiled {tiled}");
+                let (a, b) = (back.local_plane(), dem.local_plane());
+                assert_eq!(a.is_some(), b.is_some(), "tiled {tiled}");
+                if let (Some(a), Some(b)) = (a, b) {
+                    assert!((a.lat0_rad - b.lat0_rad).abs() < 1e-12);
+                    assert!((a.lon0_rad - b.lon0_rad).abs() < 1e-12);
+                    assert_eq!(a.radius_m, b.radius_m);
+                }
+                assert_eq!(back.origin_m(), dem.origin_m());
+            }
+        }
+    }
+
     #[test]
     fn labels_round_trip() {
         let dem = Dem::from_fn(5, 3, 2.0, 3.0, |x, y| x + y)
