@@ -36,25 +36,26 @@ pub use detect::{
     ObstacleClass, ObstacleMap, Outline, RowSource, StreamOptions, StreamedObstacles,
     detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to,
     detect_obstacles_streaming_to_with, detect_obstacles_streaming_with, detect_obstacles_with,
-    obstacles_geojson, obstacles_png, sloped_compatible, write_labels, write_obstacles_geojson,
-    write_obstacles_png,
+    obstacles_geojson, obstacles_geojson_value, obstacles_png, sloped_compatible, write_labels,
+    write_obstacles_geojson, write_obstacles_png,
 };
 pub use error::{FieldValue, Result, TerrainError};
 pub use formats::{
-    DemFileRows, DemFormat, LoadOptions, LoadedDem, Raster, TiffCompression, load_dem,
-    map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes, read_npy_with_cell,
-    read_raster, read_raster_bytes, read_text_or_npy_window_bytes, write_dem, write_geotiff,
-    write_geotiff_tiled, write_label_geotiff,
+    DemFileRows, DemFormat, LoadOptions, LoadedDem, LoadedStrip, Raster, TiffCompression, load_dem,
+    load_strip, map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes,
+    read_npy_with_cell, read_raster, read_raster_bytes, read_text_or_npy_window_bytes, write_dem,
+    write_geotiff, write_geotiff_tiled, write_label_geotiff,
 };
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{
     Aeqd, AffineFrame, MapFrame, PixelAnchor, PixelGrid, body_radius_m, great_circle_m,
+    wkt_crs_name,
 };
 pub use heights::SharedHeights;
 pub use local_plane::{LocalPlanes, footprint_half_cells};
 pub use planes::{PlaneClass, PlaneParams, PlaneRun, TerrainModel, TerrainPlane};
 pub use progress::ProgressHook;
-pub use strip::{strip, strip_window};
+pub use strip::{aeqd_name, strip, strip_window};
 pub use synth::{
     FeatureKind, PlantedFeature, WallParams, planted_features, synthetic_wall, synthetic_wall_with,
 };

@@ -110,12 +110,7 @@ pub fn plan_on(
         let Some(dir) = dir else { return Ok(None) };
         let t = Instant::now();
         let obstacles_path = dir.join("obstacles.geojson");
-        axel_terrain::write_obstacles_geojson(
-            map,
-            args.tether.outline_tolerance_m,
-            &obstacles_path,
-        )
-        .with_context(|| format!("writing {}", obstacles_path.display()))?;
+        write_obstacles_geojson(map, args.tether.outline_tolerance_m, dem, &obstacles_path)?;
         Ok(Some((
             obstacles_path.display().to_string(),
             t.elapsed().as_secs_f64(),
@@ -346,6 +341,24 @@ pub fn name_crs(gj: &mut serde_json::Value, dem: &Dem) {
             serde_json::json!({"type": "name", "properties": {"name": name}}),
         );
     }
+}
+
+/// Writes the obstacles of `map` as GeoJSON in `dem`'s map coordinates with its CRS named
+/// (see [`name_crs`]), naming the file on error.
+pub fn write_obstacles_geojson(
+    map: &axel_terrain::ObstacleMap,
+    tolerance_m: f64,
+    dem: &Dem,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let mut gj = axel_terrain::obstacles_geojson_value(map, tolerance_m)
+        .with_context(|| format!("writing {}", path.display()))?;
+    name_crs(&mut gj, dem);
+    let file =
+        std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    serde_json::to_writer(&mut w, &gj).with_context(|| format!("writing {}", path.display()))?;
+    std::io::Write::flush(&mut w).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Removes the files `names` in `dir` that an older run left and this one supersedes.

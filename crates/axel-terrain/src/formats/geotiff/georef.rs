@@ -16,7 +16,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::geographic::Body;
-use crate::georef::{AffineFrame, MapFrame, PixelAnchor, body_in_text};
+use crate::georef::{Aeqd, AffineFrame, MapFrame, PixelAnchor, body_in_text, wkt_crs_name};
 
 /// Cell size and origin from the `GeoTIFF` tags.
 pub(super) enum Georef {
@@ -31,6 +31,12 @@ pub(super) enum Georef {
         /// `ProjectedCSTypeGeoKey`: the projected CRS's EPSG code, when given (not
         /// user-defined).
         epsg: Option<u16>,
+        /// The CRS's name from the citation keys (`PCSCitation`, `GTCitation`; a WKT in
+        /// them gives its name).
+        name: Option<String>,
+        /// A user-defined azimuthal equidistant projection on a sphere (what a strip of a
+        /// geographic grid is written in), when the keys give one.
+        plane: Option<Aeqd>,
     },
     /// A latitude/longitude grid.
     Geographic {
@@ -42,6 +48,8 @@ pub(super) enum Georef {
         cell_deg: [f64; 2],
         /// The body.
         body: Body,
+        /// The CRS's name from `GeogCitation` or `GTCitation`.
+        name: Option<String>,
     },
 }
 
@@ -218,6 +226,8 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
                     origin_m: grid.origin_m,
                     frame: MapFrame::Affine(grid.frame),
                     epsg: projected_epsg(&k),
+                    name: crs_name(&k, false),
+                    plane: aeqd_plane(&k),
                 });
             }
             (m[0], -m[5], Some([0.0, 0.0, m[3], m[7]]))
@@ -240,6 +250,8 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             origin_m: grid.origin_m,
             frame: MapFrame::Affine(grid.frame),
             epsg: projected_epsg(&k),
+            name: crs_name(&k, false),
+            plane: aeqd_plane(&k),
         });
     }
     if sy < 0.0 {
@@ -258,6 +270,7 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
             lat0_deg: lat0,
             cell_deg: [sx, sy],
             body: geographic_body(&k),
+            name: crs_name(&k, true),
         });
     }
     let origin_m = match centre00 {
@@ -269,7 +282,73 @@ pub(super) fn read_georef<R: Read + Seek>(dec: &mut Decoder<R>, path: &Path) -> 
         origin_m,
         frame: MapFrame::default(),
         epsg: projected_epsg(&k),
+        name: crs_name(&k, false),
+        plane: aeqd_plane(&k),
     })
+}
+
+/// `GeoKey`s of a user-defined projection.
+const KEY_PROJ_COORD_TRANS: u16 = 3075;
+const KEY_PROJ_NAT_ORIGIN_LONG: u16 = 3080;
+const KEY_PROJ_NAT_ORIGIN_LAT: u16 = 3081;
+const KEY_PROJ_FALSE_EASTING: u16 = 3082;
+const KEY_PROJ_FALSE_NORTHING: u16 = 3083;
+const KEY_PROJ_CENTER_LONG: u16 = 3088;
+const KEY_PROJ_CENTER_LAT: u16 = 3089;
+/// `CT_AzimuthalEquidistant`.
+const CT_AZIMUTHAL_EQUIDISTANT: u16 = 12;
+
+/// The azimuthal equidistant projection the keys define, when they define one on a sphere
+/// (semi-minor axis equal to the semi-major, or inverse flattening 0) with no false
+/// easting or northing: its centre (`ProjCenterLat/Long`, else `ProjNatOriginLat/Long`)
+/// and radius. Anything else is `None` (the grid's metres are kept, the link to lon/lat
+/// is not).
+fn aeqd_plane(k: &GeoKeys) -> Option<Aeqd> {
+    if k.short(KEY_PROJ_COORD_TRANS) != Some(CT_AZIMUTHAL_EQUIDISTANT) {
+        return None;
+    }
+    let a = k.double(KEY_GEOG_SEMI_MAJOR)?;
+    let sphere = match (
+        k.double(KEY_GEOG_SEMI_MINOR),
+        k.double(KEY_GEOG_INV_FLATTENING),
+    ) {
+        (Some(b), _) => (a - b).abs() <= 1e-9 * a,
+        (None, Some(inv_f)) => inv_f == 0.0,
+        (None, None) => true,
+    };
+    let offset = [KEY_PROJ_FALSE_EASTING, KEY_PROJ_FALSE_NORTHING]
+        .into_iter()
+        .any(|id| k.double(id).is_some_and(|v| v != 0.0));
+    if !sphere || offset {
+        return None;
+    }
+    let lat = k
+        .double(KEY_PROJ_CENTER_LAT)
+        .or_else(|| k.double(KEY_PROJ_NAT_ORIGIN_LAT))?;
+    let lon = k
+        .double(KEY_PROJ_CENTER_LONG)
+        .or_else(|| k.double(KEY_PROJ_NAT_ORIGIN_LONG))?;
+    Aeqd::new(lat.to_radians(), lon.to_radians(), a).ok()
+}
+
+/// `PCSCitationGeoKey`.
+const KEY_PCS_CITATION: u16 = 3073;
+
+/// The CRS's name from the citation keys: a projected grid's `PCSCitation`, else its
+/// `GTCitation`; a geographic grid's `GeogCitation`, else `GTCitation`. A citation holding
+/// a WKT gives the WKT's name; GDAL's "unnamed" and "unknown" count as none.
+fn crs_name(k: &GeoKeys, geographic: bool) -> Option<String> {
+    let ids = if geographic {
+        [KEY_GEOG_CITATION, KEY_GT_CITATION]
+    } else {
+        [KEY_PCS_CITATION, KEY_GT_CITATION]
+    };
+    ids.into_iter()
+        .filter_map(|id| k.text(id))
+        .map(|t| wkt_crs_name(&t).unwrap_or_else(|| t.trim().to_owned()))
+        .find(|t| {
+            !t.is_empty() && !matches!(t.to_ascii_lowercase().as_str(), "unnamed" | "unknown")
+        })
 }
 
 /// `ProjectedCSTypeGeoKey` (3072): an EPSG code, not 0 (undefined) or 32767 (user-defined).
