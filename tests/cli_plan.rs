@@ -346,3 +346,78 @@ fn map_coordinates_and_windows_reach_the_same_plan() {
         "conflicting flags are a usage error"
     );
 }
+
+/// obstacles.geojson of a plan holds, by default, exactly the obstacles reaching into the
+/// plan's band of rows (those from the anchor's to the goal's, one more each side), and with
+/// `--all-obstacles` every obstacle of the wall: the band's set is checked against the whole
+/// set filtered here by the rows the anchor and goal give (1 m cells, row centres at whole
+/// metres from y = 0).
+#[test]
+fn obstacles_geojson_holds_the_band_unless_every_obstacle_is_asked_for() {
+    let run = |extra: &[&str]| {
+        let dir = tempfile::tempdir().unwrap();
+        let out = axel()
+            .arg("plan")
+            .args(SMALL)
+            .args([
+                "--anchor", "150,1111", "--goal", "140,1296", "--json", "--out",
+            ])
+            .arg(dir.path())
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let gj: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.path().join("obstacles.geojson")).unwrap())
+                .unwrap();
+        gj
+    };
+    let ids = |gj: &serde_json::Value| -> Vec<(u64, u64, u64)> {
+        gj["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| {
+                let p = &f["properties"];
+                (
+                    p["id"].as_u64().unwrap(),
+                    p["row_min"].as_u64().unwrap(),
+                    p["row_max"].as_u64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    let band = run(&[]);
+    let all = run(&["--all-obstacles"]);
+    let total = all["properties"]["obstacles"].as_u64().unwrap();
+    assert_eq!(
+        ids(&all).len() as u64,
+        total,
+        "--all-obstacles wrote every obstacle"
+    );
+    assert!(all["properties"]["rows"].is_null());
+    // Rows of y = 1111 and y = 1296 on 1 m cells centred on whole metres, one more each side
+    // (chosen so that obstacles straddle both edges of the band: a filter on one end of an
+    // obstacle's rows would drop them).
+    let (r0, r1) = (1110, 1297);
+    assert_eq!(band["properties"]["rows"], serde_json::json!([r0, r1]));
+    let want: Vec<_> = ids(&all)
+        .into_iter()
+        .filter(|&(_, lo, hi)| hi >= r0 && lo <= r1)
+        .collect();
+    assert!(
+        !want.is_empty() && (want.len() as u64) < total,
+        "{} of {total}",
+        want.len()
+    );
+    assert!(
+        want.iter().any(|&(_, lo, _)| lo < r0) && want.iter().any(|&(_, _, hi)| hi > r1),
+        "no obstacle straddles an edge of the band: the check would not see a one-ended filter"
+    );
+    assert_eq!(ids(&band), want);
+    assert_eq!(band["properties"]["features_written"], want.len());
+}

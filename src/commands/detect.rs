@@ -178,7 +178,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         outputs.push(path.display().to_string());
     }
     if let Some(path) = &args.geojson_out {
-        super::plan::write_obstacles_geojson(&map, args.tolerance_m, &dem, path)?;
+        super::plan::write_obstacles_geojson(&map, args.tolerance_m, None, &dem, path)?;
         outputs.push(path.display().to_string());
     }
     if let Some(path) = &args.png_out {

@@ -36,8 +36,8 @@ pub use detect::{
     ObstacleClass, ObstacleMap, Outline, RowSource, StreamOptions, StreamedObstacles,
     detect_obstacles, detect_obstacles_streaming, detect_obstacles_streaming_to,
     detect_obstacles_streaming_to_with, detect_obstacles_streaming_with, detect_obstacles_with,
-    obstacles_geojson, obstacles_geojson_value, obstacles_png, sloped_compatible, write_labels,
-    write_obstacles_geojson, write_obstacles_png,
+    obstacles_geojson, obstacles_geojson_in_rows, obstacles_geojson_value, obstacles_png,
+    sloped_compatible, write_labels, write_obstacles_geojson, write_obstacles_png,
 };
 pub use error::{FieldValue, Result, TerrainError};
 pub use formats::{

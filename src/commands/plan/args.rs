@@ -219,6 +219,10 @@ pub struct PlanArgs {
     /// Pixels per metre of plan.png (default: the plot's longer side 1800 px).
     #[arg(long)]
     pub png_px_per_m: Option<f64>,
+    /// Write every obstacle of the DEM into obstacles.geojson (default: those touching the
+    /// plan's band of rows, the rows from the anchor to the goal, which the planner reads).
+    #[arg(long)]
+    pub all_obstacles: bool,
 }
 
 impl PlanArgs {

@@ -110,7 +110,14 @@ pub fn plan_on(
         let Some(dir) = dir else { return Ok(None) };
         let t = Instant::now();
         let obstacles_path = dir.join("obstacles.geojson");
-        write_obstacles_geojson(map, args.tether.outline_tolerance_m, dem, &obstacles_path)?;
+        let rows = (!args.all_obstacles).then(|| planner.band_rows(anchor, goal));
+        write_obstacles_geojson(
+            map,
+            args.tether.outline_tolerance_m,
+            rows,
+            dem,
+            &obstacles_path,
+        )?;
         Ok(Some((
             obstacles_path.display().to_string(),
             t.elapsed().as_secs_f64(),
@@ -343,15 +350,16 @@ pub fn name_crs(gj: &mut serde_json::Value, dem: &Dem) {
     }
 }
 
-/// Writes the obstacles of `map` as GeoJSON in `dem`'s map coordinates with its CRS named
-/// (see [`name_crs`]), naming the file on error.
+/// Writes the obstacles of `map` (those reaching into `rows` when given) as GeoJSON in
+/// `dem`'s map coordinates with its CRS named (see [`name_crs`]), naming the file on error.
 pub fn write_obstacles_geojson(
     map: &axel_terrain::ObstacleMap,
     tolerance_m: f64,
+    rows: Option<(usize, usize)>,
     dem: &Dem,
     path: &Path,
 ) -> anyhow::Result<()> {
-    let mut gj = axel_terrain::obstacles_geojson_value(map, tolerance_m)
+    let mut gj = axel_terrain::obstacles_geojson_in_rows(map, tolerance_m, rows)
         .with_context(|| format!("writing {}", path.display()))?;
     name_crs(&mut gj, dem);
     let file =

@@ -244,6 +244,13 @@ impl Planner {
         })
     }
 
+    /// The band of rows (first, last) a plan from `anchor` to `goal` (DEM frame) reads: the
+    /// rows holding them, one more each side.
+    pub fn band_rows(&self, anchor: Pt, goal: Pt) -> (usize, usize) {
+        let t = self.terrain();
+        crate::world::band_rows((t.origin_m()[1], t.cell_m()[1], t.height()), anchor, goal)
+    }
+
     /// Seconds per stage of this planner's build.
     pub fn build_timings(&self) -> &BuildTimings {
         &self.build_timings

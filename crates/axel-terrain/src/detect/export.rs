@@ -33,11 +33,27 @@ pub fn obstacles_geojson(map: &ObstacleMap, tolerance_m: f64) -> Result<String> 
 /// [`obstacles_geojson`] as a JSON value (for a caller that adds members, e.g. the `crs`,
 /// before writing it once).
 pub fn obstacles_geojson_value(map: &ObstacleMap, tolerance_m: f64) -> Result<Value> {
+    obstacles_geojson_in_rows(map, tolerance_m, None)
+}
+
+/// [`obstacles_geojson_value`] keeping only the obstacles whose cells reach into the rows
+/// `rows` = (first, last) when given (a plan's band: the whole wall's obstacles are many
+/// times those a plan reads); the collection's properties say which rows and how many of
+/// all the obstacles were written.
+pub fn obstacles_geojson_in_rows(
+    map: &ObstacleMap,
+    tolerance_m: f64,
+    rows: Option<(usize, usize)>,
+) -> Result<Value> {
     let outlines = map.outlines(tolerance_m)?;
     let frame = map.map_frame();
+    let in_rows = |ob: &&super::Obstacle| {
+        rows.is_none_or(|(r0, r1)| ob.bbox.row_max >= r0 && ob.bbox.row_min <= r1)
+    };
     let features: Vec<Value> = outlines
         .iter()
         .zip(map.obstacles())
+        .filter(|(_, ob)| in_rows(ob))
         .map(|(outline, ob)| {
             // Map coordinates of the DEM's CRS ((E, N), or lon/lat for a grid resampled
             // from a geographic one); the DEM frame's y-flip makes the ring CCW on the map.
@@ -87,6 +103,8 @@ pub fn obstacles_geojson_value(map: &ObstacleMap, tolerance_m: f64) -> Result<Va
             "definition_4_3_components": map.pair_components(),
             "positive": map.positive_count(),
             "negative": map.negative_count(),
+            "features_written": features.len(),
+            "rows": rows.map(|(r0, r1)| [r0, r1]),
         },
         "features": features,
     });

@@ -70,8 +70,8 @@ use crate::{Dem, MapFrame, TerrainModel};
 
 pub use compat::sloped_compatible;
 pub use export::{
-    obstacles_geojson, obstacles_geojson_value, obstacles_png, write_labels,
-    write_obstacles_geojson, write_obstacles_png,
+    obstacles_geojson, obstacles_geojson_in_rows, obstacles_geojson_value, obstacles_png,
+    write_labels, write_obstacles_geojson, write_obstacles_png,
 };
 pub use stream::{
     DemRows, LabelSink, MemoryFit, NoLabels, RowSource, StreamOptions, StreamedObstacles,
