@@ -14,6 +14,7 @@ mod plan;
 mod replan;
 mod report;
 mod rover_source;
+mod run_provenance;
 mod simulate;
 mod sleeves;
 mod tension;

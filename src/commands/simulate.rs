@@ -5,7 +5,11 @@
 //! The report lists the run's events (tether overload or break, wheel lift-off, tip-over);
 //! `--on-overload break` lets the tether break instead of stopping with an error.
 //!
-//! May touch: axel-dyn (`Scenario`, `simulate`), axel-hw's MCAP writer and the output helpers.
+//! The JSON report and the MCAP's metadata carry the run's provenance (`run_provenance`:
+//! the program, the rover and its gravity, every option).
+//!
+//! May touch: axel-dyn (`Scenario`, `simulate`), axel-hw's MCAP writer, the run's
+//! provenance and the output helpers.
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -18,9 +22,10 @@ use serde::Serialize;
 
 use super::output::Output;
 use super::rover_source;
+use super::run_provenance::{MCAP_METADATA_NAME, RunProvenance};
 
 /// `axel simulate ...`
-#[derive(Debug, Args)]
+#[derive(Debug, Args, Serialize)]
 pub struct SimulateArgs {
     /// Rover preset: axel1, axel1_ledge, axel2.
     #[arg(long, conflicts_with = "rover")]
@@ -112,12 +117,17 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
         Some(_) => scenario.on_overload = OverloadPolicy::Stop,
         None => {}
     }
+    let provenance = RunProvenance::new("axel simulate", &rover, args, None)?;
     let progress = out.spinner("simulating");
     let trajectory = axel_dyn::simulate(&rover, &scenario, args.seconds, args.dt)
         .context("simulating the rover")?;
     progress.finish();
     if as_mcap {
-        axel_hw::mcap_log::write_trajectory(&trajectory, &args.out)?;
+        axel_hw::mcap_log::write_trajectory_with_metadata(
+            &trajectory,
+            &args.out,
+            Some((MCAP_METADATA_NAME, &provenance.mcap_metadata()?)),
+        )?;
     } else {
         let file =
             File::create(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
@@ -140,7 +150,7 @@ pub fn run(args: &SimulateArgs, out: &Output) -> anyhow::Result<()> {
             .count(),
         events: trajectory.events.clone(),
     };
-    out.emit(&report, || {
+    out.emit(&provenance.attach(&report)?, || {
         format!(
             "{} under gravity {} m/s^2: {} samples over {:.3} s -> {}\nfinal tension {:.2} N, max {:.2} N, {} samples slipping, {} events",
             report.rover,

@@ -9,7 +9,8 @@
 //! reference Python reader then yields nothing.) A tolerant reader
 //! that returns everything up to the last complete chunk of a truncated file; and the two
 //! recordings axel makes — a simulated trajectory (`axel simulate`) and hardware telemetry
-//! (frames, drive states, tension, supervisor events).
+//! (frames, drive states, tension, supervisor events), each with a metadata record of what
+//! made it where the caller gives one ([`McapLog::write_metadata`]).
 //!
 //! May touch: the mcap crate, std::fs, serde_json, axel-dyn's `Trajectory`, `mcap_file`.
 
@@ -191,6 +192,18 @@ impl McapLog {
         Ok(())
     }
 
+    /// Writes a metadata record `name` holding `fields` (a recording's provenance: what
+    /// made it, with which options), between chunks; the summary indexes it.
+    pub fn write_metadata(&mut self, name: &str, fields: &BTreeMap<String, String>) -> Result<()> {
+        self.writer
+            .write_metadata(&mcap::records::Metadata {
+                name: name.to_owned(),
+                metadata: fields.clone(),
+            })
+            .map_err(|e| self.err(&e))?;
+        self.flush()
+    }
+
     /// Messages written so far (on every topic).
     pub fn messages_written(&self) -> u64 {
         self.written
@@ -247,7 +260,20 @@ fn mcap_err(path: &Path, e: &mcap::McapError) -> HwError {
 
 /// Writes a simulated trajectory as MCAP, one message per sample on [`TOPIC_ROVER_STATE`].
 pub fn write_trajectory(trajectory: &Trajectory, path: &Path) -> Result<()> {
+    write_trajectory_with_metadata(trajectory, path, None)
+}
+
+/// [`write_trajectory`], with a metadata record (`name`, `fields`: the run's provenance)
+/// ahead of the messages.
+pub fn write_trajectory_with_metadata(
+    trajectory: &Trajectory,
+    path: &Path,
+    metadata: Option<(&str, &BTreeMap<String, String>)>,
+) -> Result<()> {
     let mut log = McapLog::create(path)?;
+    if let Some((name, fields)) = metadata {
+        log.write_metadata(name, fields)?;
+    }
     log.add_topic(TOPIC_ROVER_STATE, "axel.RoverState", SCHEMA_ROVER_STATE)?;
     for i in 0..trajectory.len() {
         let f = &trajectory.forces[i];

@@ -24,8 +24,8 @@ def wall():
 
 def same_table(streamed, in_memory):
     a, b = streamed.obstacles, in_memory.obstacles
-    assert sorted(a) == sorted(b)
-    for key in b:
+    assert a.columns == b.columns and len(a) == len(b) == len(in_memory)
+    for key in b.columns:
         # Bit for bit: the streaming run adds the same numbers in the same order.
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
         assert a[key].dtype == b[key].dtype, key

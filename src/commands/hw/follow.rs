@@ -12,7 +12,7 @@ use axel_hw::executor::{Leg, PlanInput, PlantSetup, Selection, WaypointReport};
 use clap::Args;
 
 /// Which plan to follow, and which part of it.
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct FollowArgs {
     /// Follow this plan in x and y — a `plan.json` of `axel plan` (the leg of --leg), or the
     /// executor's own JSON: `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y],
@@ -28,6 +28,7 @@ pub struct FollowArgs {
     /// goal back up, the tether unwrapping its intermediate anchors; it ends at the last
     /// waypoint on at least 3 m of tether) or `round-trip` (both).
     #[arg(long, default_value = "descent", value_parser = parse_leg)]
+    #[serde(serialize_with = "leg_name")]
     pub leg: Leg,
     /// Where to start on a `plan.json` of `axel plan`: the index of the waypoint of the leg
     /// (counted along it: on the round trip the descent's, then the ascent's) the rover
@@ -68,6 +69,11 @@ impl FollowArgs {
         PlanInput::select(&text, &selection, &rover)
             .with_context(|| format!("in {}", path.display()))
     }
+}
+
+/// A leg as its name in the provenance's options.
+fn leg_name<S: serde::Serializer>(leg: &Leg, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(leg.name())
 }
 
 /// `--leg`: a leg's name.

@@ -12,7 +12,7 @@ use axel_hw::bus::virtual_bus::VirtualBus;
 use clap::Args;
 
 /// Who may reach an SLCAN gateway.
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct GatewayArgs {
     /// Listen on an address outside loopback (e.g. 0.0.0.0:7011): whoever reaches the port
     /// can put frames on the bus and drive the motors. Without it such an address is

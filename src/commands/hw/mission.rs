@@ -119,7 +119,13 @@ pub fn run(
     let report = mission::follow_mission(cfg, &input, a.seed, faults, per_waypoint_s)
         .context("following the mission on the simulated rover")?;
     progress.finish();
-    out.emit(&report, || human(&report))?;
+    let provenance = crate::commands::run_provenance::RunProvenance::new(
+        "axel hw sim --mission",
+        &input.setup.rover,
+        a,
+        Some(crate::commands::run_provenance::Followed::of_file(path)?),
+    )?;
+    out.emit(&provenance.attach(&report)?, || human(&report))?;
     if let Some((seg, w)) = report.first_miss()
         && !faulted
     {

@@ -2,8 +2,11 @@
 //! optionally served as an SLCAN adapter), a fault campaign (--runs) or a plan followed
 //! (--plan). Parses, calls axel-hw's `sim` and formats.
 //!
+//! A session's and a followed plan's JSON reports, and the MCAP of `--record`, carry the
+//! run's provenance (`run_provenance`); the campaign's report (a JSON array) does not.
+//!
 //! May touch: axel-hw's simulated rover, campaigns and plan following, the MCAP writer,
-//! the output helpers.
+//! the run's provenance, the output helpers.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -19,9 +22,10 @@ use super::follow::{FollowArgs, waypoint_table};
 use super::gateway::{self, GatewayArgs};
 use super::{check_seconds, load_config};
 use crate::commands::output::Output;
+use crate::commands::run_provenance::{Followed, MCAP_METADATA_NAME, RunProvenance};
 
 /// `axel hw sim`
-#[derive(Debug, Args)]
+#[derive(Debug, Args, serde::Serialize)]
 pub struct SimArgs {
     /// Simulated seconds (default 5). With --plan: the time allowed per waypoint (default:
     /// twice the longest step between the leg's waypoints at --plan-speed-m-s, plus 10 s, at
@@ -139,6 +143,17 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             .unwrap_or_else(|| default_time_per_waypoint_s(&input));
         check_seconds("the time per waypoint", per_waypoint_s)?;
         let faulted = !faults.is_empty();
+        // The plant's rover: the plan's (its provenance) where the plan sets the plant up,
+        // else the default plant's, Axel 2 (Earth gravity).
+        let plant_rover = setup
+            .as_ref()
+            .map_or_else(axel_dyn::Rover::axel2, |s| s.rover.clone());
+        let provenance = RunProvenance::new(
+            "axel hw sim --plan",
+            &plant_rover,
+            a,
+            Some(Followed::of_file(path)?),
+        )?;
         let report = follow::follow_plan(
             cfg,
             &input,
@@ -149,7 +164,9 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             per_waypoint_s,
         )
         .context("following the plan on the simulated rover")?;
-        out.emit(&report, || waypoint_table(&report.waypoints))?;
+        out.emit(&provenance.attach(&report)?, || {
+            waypoint_table(&report.waypoints)
+        })?;
         if let Some(w) = report.waypoints.iter().find(|w| !w.reached)
             && !faulted
         {
@@ -193,7 +210,12 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         Some(bind) => Some(gateway::serve(rover.bus(), bind, &a.gateway)?),
         None => None,
     };
+    // The session's plant is the default one: Axel 2 under Earth gravity.
+    let provenance = RunProvenance::new("axel hw sim", &axel_dyn::Rover::axel2(), a, None)?;
     let mut log = a.record.as_ref().map(|p| McapLog::create(p)).transpose()?;
+    if let Some(l) = log.as_mut() {
+        l.write_metadata(MCAP_METADATA_NAME, &provenance.mcap_metadata()?)?;
+    }
     let progress = out.spinner("simulating");
     let report = session::run(
         &mut rover,
@@ -209,7 +231,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         gateway::report_refused(g);
     }
     drop(gateway);
-    out.emit(&report, || {
+    out.emit(&provenance.attach(&report)?, || {
         let t = &report.tension;
         let mut s = format!(
             "simulated {:.2} s: drove {:.3} m down-slope; tension {:.1}..{:.1} N (mean {:.1}), {:.1} % in band {:.0}..{:.0} N\n{} frames, bus load {:.1} % of 1 Mbit/s",

@@ -4,7 +4,7 @@
 //! corridors (near-duplicates skipped).
 //!
 //! Entry points (crate-internal): `Planner::search`, `Planner::corridors`,
-//! `Planner::region_and_btm`; public: [`Planner::region_btm`].
+//! `Planner::region_and_btm`; public: [`Planner::region_btm`], [`Planner::region`].
 //!
 //! May touch: axel-geom (BTM, sleeve search, corridors), [`crate::world`] (the traced region,
 //! the terrain's rows, the angle limits), [`super::goal`] (the last-vertex filter).
@@ -136,5 +136,14 @@ impl Planner {
     /// replan updates locally, [`Planner::replan_in`]).
     pub fn region_btm(&self, anchor: Pt, goal: Pt) -> Result<Btm> {
         Ok(self.region_and_btm(anchor, goal)?.1)
+    }
+
+    /// The region [`Planner::plan`] and [`Planner::sleeves`] search for `anchor` and `goal`:
+    /// the band's free component traced on the grid with this planner's tether holes cut out
+    /// (positive obstacles at least the snag height high, crater rims, no-data).
+    pub fn region(&self, anchor: Pt, goal: Pt) -> Result<Region> {
+        self.check_point(anchor, "anchor")?;
+        self.check_point(goal, "goal")?;
+        Ok(self.region_and_btm(anchor, goal)?.0)
     }
 }

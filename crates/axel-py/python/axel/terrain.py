@@ -17,6 +17,9 @@
 - ``TerrainModel``: one plane per DEM row, tether-free or tether-demand (§4.3).
 - ``detect_obstacles`` → ``ObstacleMap``: obstacles by sloped-terrain compatibility
   (Definition 4.4), with labels, the obstacle table, outlines and exports.
+- ``ObstacleTable``: ``found.obstacles``, one row per obstacle over numpy columns
+  (``len()`` the obstacles, ``table[i]`` a row as a dict, iteration by rows,
+  ``table["centroid_x_m"]`` a column, ``to_numpy()``, ``to_pandas()``).
 - ``detect_obstacles_streaming(path, ...)`` → ``StreamedObstacles``: the same detection on
   a DEM file larger than memory, read band by band (``band_rows=`` or
   ``memory_budget_mb=``), about 1 byte per point instead of about 10: the same obstacle
@@ -45,6 +48,7 @@ from axel._axel import (
     detect_obstacles_streaming,
     synthetic_wall,
 )
+from axel._table import ObstacleTable
 from axel.errors import DemError, DemFileNotFoundError
 
 __all__ = [
@@ -52,6 +56,7 @@ __all__ = [
     "DemError",
     "DemFileNotFoundError",
     "ObstacleMap",
+    "ObstacleTable",
     "StreamedObstacles",
     "TerrainModel",
     "detect_obstacles",

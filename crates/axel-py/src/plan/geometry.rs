@@ -25,6 +25,13 @@ pub struct PyRegion {
     inner: Region,
 }
 
+impl PyRegion {
+    /// The wrapper of a region built in Rust (e.g. `Planner.region`).
+    pub(crate) fn from_region(inner: Region) -> Self {
+        Self { inner }
+    }
+}
+
 #[pymethods]
 impl PyRegion {
     /// A region from an outer polygon and hole polygons ((n, 2) arrays, metres, any orientation).
@@ -49,8 +56,14 @@ impl PyRegion {
         Ok(Self { inner })
     }
 
-    /// The region between the anchor's and the goal's rows of an obstacle map, with the
-    /// positive obstacles' outlines (simplified outward by `tolerance_m`) as holes.
+    /// The region between the anchor's and the goal's rows of an obstacle map, traced on
+    /// its label grid, with **every positive obstacle of the detection** as a hole
+    /// (simplified by `tolerance_m`): the thesis's §4.7 region. It is not the region
+    /// `axel sleeves`, `axel plan` and `Planner` search: theirs cut the tether holes out
+    /// (positive obstacles at least the snag height high, crater rims that rise as much —
+    /// a crater classed negative still has a rim that holds a tether —, no-data cells),
+    /// which holds more holes. For their region and sleeves use `Planner(dem).region(anchor, goal)` and
+    /// `Planner(dem).sleeves(anchor, goal, k)`.
     #[staticmethod]
     #[pyo3(signature = (obstacles, anchor, goal, tolerance_m = 1.0, min_hole_area_m2 = 0.0, min_gap_m = 0.0))]
     fn from_obstacles(

@@ -323,6 +323,70 @@ impl PyPlanner {
         )
     }
 
+    /// The region this planner searches for `anchor` and `goal` — the one `axel sleeves` and
+    /// `axel plan` build: the band of rows holding both, traced on the grid, with the
+    /// **tether holes** cut out (positive obstacles at least `snag_height_m` high, crater
+    /// rims that rise as much, no-data cells). `Region.from_obstacles(found, ...)` is another
+    /// region: the positive obstacles of a detection only (no crater rims, no snag height).
+    fn region(
+        &self,
+        py: Python<'_>,
+        anchor: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+    ) -> Result<crate::plan::geometry::PyRegion> {
+        let anchor = crate::arrays::point_of(anchor, "anchor")?;
+        let goal = crate::arrays::point_of(goal, "goal")?;
+        let region = py.detach(|| self.inner.region(anchor, goal))?;
+        Ok(crate::plan::geometry::PyRegion::from_region(region))
+    }
+
+    /// The `k` best corridors from `anchor` to `goal`, as `axel sleeves --json` reports them
+    /// (the same keys, the same numbers): `region` (what cleaning the traced region changed,
+    /// `holes_kept` its holes), `tether_holes`, `btm_vertices`, `btm_triangles`, `sleeves`
+    /// (each with `rank`, `triangles`, `shp_length_m`, `distinctness_m`, `shp` and the SHP's
+    /// `anchors`: its intermediate anchors, planar, before the planner's 3-D tether) and
+    /// `search`.
+    #[pyo3(signature = (anchor, goal, k = 5))]
+    fn sleeves<'py>(
+        &self,
+        py: Python<'py>,
+        anchor: &Bound<'py, PyAny>,
+        goal: &Bound<'py, PyAny>,
+        k: usize,
+    ) -> Result<Bound<'py, PyAny>> {
+        let anchor = crate::arrays::point_of(anchor, "anchor")?;
+        let goal = crate::arrays::point_of(goal, "goal")?;
+        let set = py.detach(|| self.inner.sleeves(anchor, goal, k))?;
+        let sleeves: Vec<serde_json::Value> = set
+            .sleeves
+            .iter()
+            .zip(&set.shps)
+            .enumerate()
+            .map(|(rank, (s, shp))| {
+                serde_json::json!({
+                    "rank": rank,
+                    "triangles": s.triangles.len(),
+                    "shp_length_m": shp.length_m,
+                    "distinctness_m": set.distinctness_m[rank],
+                    "shp": shp.path,
+                    "anchors": shp.anchors,
+                })
+            })
+            .collect();
+        let report = serde_json::json!({
+            "anchor": anchor,
+            "goal": goal,
+            "region": set.region,
+            "tether_holes": set.tether_holes,
+            "btm_vertices": set.btm.points().len(),
+            "btm_triangles": set.btm.triangles().len(),
+            "sleeves": sleeves,
+            "search": set.search,
+        });
+        let json = py.import("json")?;
+        Ok(json.call_method1("loads", (report.to_string(),))?)
+    }
+
     /// Obstacles detected (groups of Definition 4.3, merged), positive, negative.
     #[getter]
     fn obstacle_counts(&self) -> (usize, usize, usize) {

@@ -55,8 +55,9 @@ fn class_filter(only: Option<&str>) -> Result<Option<ObstacleClass>> {
     }
 }
 
-/// The obstacle table of `obs` as a dict of numpy columns (see `ObstacleMap.obstacles`).
-pub fn obstacle_table<'py>(py: Python<'py>, obs: &[Obstacle]) -> Result<Bound<'py, PyDict>> {
+/// The obstacle table of `obs` as an `axel._table.ObstacleTable` over numpy columns (see
+/// `ObstacleMap.obstacles`): `len()` the obstacles, indexing and iteration by row.
+pub fn obstacle_table<'py>(py: Python<'py>, obs: &[Obstacle]) -> Result<Bound<'py, PyAny>> {
     let table = PyDict::new(py);
     macro_rules! column {
         ($name:literal, $f:expr) => {
@@ -78,7 +79,10 @@ pub fn obstacle_table<'py>(py: Python<'py>, obs: &[Obstacle]) -> Result<Bound<'p
     column!("col_max", |o| o.bbox.col_max as u64);
     column!("row_min", |o| o.bbox.row_min as u64);
     column!("row_max", |o| o.bbox.row_max as u64);
-    Ok(table)
+    Ok(py
+        .import("axel._table")?
+        .getattr("ObstacleTable")?
+        .call1((table,))?)
 }
 
 impl PyObstacleMap {
@@ -111,11 +115,13 @@ impl PyObstacleMap {
         Ok((detect, (this.source.clone_ref(py), h_min, h_max, theta)))
     }
 
-    /// The obstacle table as a dict of numpy columns: id, positive, cells, ring_cells,
-    /// centroid_x_m, centroid_y_m, peak_above_plane_m, mean_above_ring_m, and the
-    /// bounding box in cells (col_min, col_max, row_min, row_max).
+    /// The obstacle table (`axel._table.ObstacleTable`): one row per obstacle (`len()` the
+    /// number of obstacles, `table[i]` a row, iteration by row) over numpy columns
+    /// (`table["id"]`): id, positive, cells, ring_cells, centroid_x_m, centroid_y_m,
+    /// peak_above_plane_m, mean_above_ring_m, and the bounding box in cells (col_min,
+    /// col_max, row_min, row_max).
     #[getter]
-    fn obstacles<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+    fn obstacles<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         obstacle_table(py, self.inner.obstacles())
     }
 

@@ -31,9 +31,10 @@ pub struct PyStreamedObstacles {
 
 #[pymethods]
 impl PyStreamedObstacles {
-    /// The obstacle table as a dict of numpy columns, as `ObstacleMap.obstacles` gives it.
+    /// The obstacle table (rows of obstacles over numpy columns), as `ObstacleMap.obstacles`
+    /// gives it.
     #[getter]
-    fn obstacles<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+    fn obstacles<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         obstacle_table(py, self.inner.obstacles())
     }
 
