@@ -47,8 +47,8 @@ const KNOWN: &[(&str, How)] = &[
     (
         "cargo run --release",
         Smaller(
-            small!("cargo run --release -- run --anchor 150,1100 --goal 140,1500"),
-            "",
+            small!("cargo run --release -- run --anchor 150,1100 --goal 150,1450"),
+            "a goal 350 m below the anchor with no wrap near it, whose ascent the walk follows below",
         ),
     ),
     (
@@ -136,8 +136,8 @@ const KNOWN: &[(&str, How)] = &[
     (
         "cargo run --release && cargo run --release -- hw sim --plan axel-out/plan.json --leg ascent --plan-count 12",
         Smaller(
-            "cargo run --release -- hw sim --plan axel-out/plan.json --leg ascent --plan-count 12",
-            "axel-out/plan.json is already the (smaller wall's) main job's, from the walk's first command: not made twice",
+            "cargo run --release -- run --anchor 150,1100 --goal 150,1450 --width-m 300 --length-m 1600 --seed 1 && cargo run --release -- hw sim --plan axel-out/plan.json --leg ascent --plan-count 3 --plan-speed-m-s 0.3",
+            "the smaller wall's main job, as the walk's first command, then 3 waypoints at 0.3 m/s (12 at 0.1 m/s are 700 s simulated, minutes in a debug build)",
         ),
     ),
     (
@@ -276,7 +276,12 @@ const KNOWN: &[(&str, How)] = &[
     ),
     (
         "cargo run --release -- mission --anchor 550,1100 --goals \"544,1397;600,1250;500,1500;560,1650;620,1450\" --out mission-out",
-        AsWritten,
+        Smaller(
+            small!(
+                "cargo run --release -- mission --anchor 150,1100 --goals \"140,1500;160,1300;120,1400\" --out mission-out"
+            ),
+            "three targets on the smaller wall (the five of the full wall's take about a minute in a debug build)",
+        ),
     ),
     (
         "cargo run --release -- mission --dem wall.tif --anchor-map E,N --goals-map targets.geojson --json",
@@ -484,11 +489,10 @@ fn the_readme_walk_through_runs() {
     let mut failures = Vec::new();
     let mut ran = 0;
     for c in readme_commands(&readme()) {
-        let how = KNOWN
-            .iter()
-            .find(|(k, _)| *k == c.text)
-            .map(|(_, h)| *h)
-            .unwrap_or_else(|| panic!("README line {}: unknown command {}", c.line, c.text));
+        let how = KNOWN.iter().find(|(k, _)| *k == c.text).map_or_else(
+            || panic!("README line {}: unknown command {}", c.line, c.text),
+            |(_, h)| *h,
+        );
         let (command, why) = match how {
             Skip(_) => continue,
             AsWritten | Smaller(..) if !smaller => (c.text.clone(), ""),

@@ -72,6 +72,10 @@ impl FollowArgs {
 }
 
 /// A leg as its name in the provenance's options.
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "serde's serialize_with passes a reference"
+)]
 fn leg_name<S: serde::Serializer>(leg: &Leg, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(leg.name())
 }
