@@ -6,6 +6,10 @@
 - ``Planner(dem, mu=..., ...)``: planes, obstacles and controllable angles built once, then
   ``planner.plan(anchor, goal)`` for many goals; it pickles (its DEM and options), so one
   built once can be scattered to Dask workers (see ``axel.sweep``).
+  ``planner.sleeves(anchor, goal, k)`` is ``axel sleeves --json`` (the same keys and numbers)
+  and ``planner.region(anchor, goal)`` the region it searches (the tether holes cut out);
+  ``Region.from_obstacles(found, ...)`` is another region, the detection's positive
+  obstacles only.
 - ``Plan``: descent and ascent waypoints as (N, 2) arrays, predicted tensions (newtons),
   lengths (metres), ``to_json``/``from_json``/``to_geojson``/``write_png``; it pickles.
 - ``replan(planner, plan, at, obstacles=[...], geojson=...)`` → ``Replan``: the rover at
