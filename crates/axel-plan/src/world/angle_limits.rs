@@ -117,18 +117,37 @@ impl AngleLimits {
             } else {
                 1e-4
             };
+            // Which multiples of the step occur, marked per row in parallel (a slope is at
+            // most π/2: a few thousand keys, where sorting every cell's slope took seconds).
             let planes = terrain.local_planes();
-            let mut slopes: Vec<f64> = (0..terrain.height())
-                .flat_map(|r| (0..terrain.width()).map(move |c| (c, r)))
-                .map(|(c, r)| {
-                    let a = planes
-                        .slope_rad(c, r)
-                        .unwrap_or_else(|| terrain.slope_rad(r).abs());
-                    (a / step).round() * step
-                })
+            let n_keys = (std::f64::consts::FRAC_PI_2 / step).ceil() as usize + 2;
+            let seen = (0..terrain.height())
+                .into_par_iter()
+                .fold(
+                    || vec![false; n_keys],
+                    |mut seen, r| {
+                        for c in 0..terrain.width() {
+                            let a = planes
+                                .slope_rad(c, r)
+                                .unwrap_or_else(|| terrain.slope_rad(r).abs());
+                            seen[((a / step).round() as usize).min(n_keys - 1)] = true;
+                        }
+                        seen
+                    },
+                )
+                .reduce(
+                    || vec![false; n_keys],
+                    |mut a, b| {
+                        a.iter_mut().zip(b).for_each(|(x, y)| *x |= y);
+                        a
+                    },
+                );
+            let slopes: Vec<f64> = seen
+                .iter()
+                .enumerate()
+                .filter(|&(_, &s)| s)
+                .map(|(k, _)| k as f64 * step)
                 .collect();
-            slopes.sort_by(f64::total_cmp);
-            slopes.dedup();
             let limits = slopes.par_iter().map(|&a| scan(a)).collect();
             CellLimits::Table {
                 mu,
