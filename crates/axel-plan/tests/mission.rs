@@ -363,3 +363,86 @@ fn a_campaign_splits_what_one_rappel_cannot_serve() {
     assert_eq!(one.rappels.len(), 1);
     assert!(one.boundaries.is_empty());
 }
+
+#[test]
+fn the_dp_keeps_the_cheaper_of_two_partial_tours_in_one_state() {
+    // Four targets in a row 100 m below the anchor (60, 5): a pair on the left, 27 m and 23 m
+    // left of it, then 10 m and 44 m right. The nearest-neighbour tour (10 m right first, then
+    // the pair: 33 m against 34 m to the far right one, then all the way back right) is long;
+    // the best goes along the row from the pair's outer one. The state (the pair and the 10 m
+    // one visited, last the 10 m one, the open plane's one class) is reached by (outer, inner,
+    // 10 m) and (inner, outer, 10 m), 3 m apart in straight lines, both within the search's
+    // bound (the greedy tour); only the DP's keeping the cheaper of the two gives the brute
+    // force's tour — the greedy tour (the bound and the fallback) is not it, so a merge that
+    // kept the dearer one would report a longer tour.
+    let planner = Planner::new(&dem(120, 120, &[]), PlanParams::default()).unwrap();
+    let anchor = [60.0, 5.0];
+    let targets = [[33.0, 105.0], [37.0, 105.0], [70.0, 105.0], [104.0, 105.0]];
+    let region = planner.mission_region(anchor, &targets).unwrap();
+    let all: Vec<usize> = (0..targets.len()).collect();
+    let exact = planner
+        .mission(anchor, &targets, &MissionParams::default())
+        .unwrap();
+    assert_eq!(exact.search.method, "exact");
+    assert_eq!(exact.totals.visited, 4, "{:?}", exact.unvisited);
+    let greedy = planner
+        .mission(
+            anchor,
+            &targets,
+            &MissionParams {
+                max_exact: 0,
+                ..MissionParams::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(greedy.search.method, "heuristic");
+    assert_eq!(greedy.totals.visited, 4);
+    let b = brute(
+        Retreat::WhenStuck,
+        &planner,
+        &region,
+        &targets,
+        &TetherState::at_anchor(anchor),
+        &all,
+        0.0,
+        None,
+    );
+    // The two partial tours into the shared state, each planned as given: the one starting
+    // at the outer target is the cheaper (by about the 4 m the inner start saves less the
+    // 4 m more it drives to the 10 m one: straight lines 140.6 m against 143.6 m).
+    let given = |order: [usize; 3]| {
+        let t: Vec<Pt> = order.iter().map(|&i| targets[i]).collect();
+        let m = planner
+            .mission(
+                anchor,
+                &t,
+                &MissionParams {
+                    order: MissionOrder::Given,
+                    ..MissionParams::default()
+                },
+            )
+            .unwrap();
+        assert_eq!(m.totals.visited, 3);
+        m.totals.length_m - m.ascent_length_m
+    };
+    let (outer_first, inner_first) = (given([0, 1, 2]), given([1, 0, 2]));
+    assert!(
+        inner_first > outer_first + 1.0,
+        "{inner_first} vs {outer_first}"
+    );
+    // The case is one where the merge matters: the greedy tour is longer by metres, far
+    // beyond the DP's 1e-9 relative tie (straight lines: 317.8 m against 283.9 m).
+    assert!(
+        greedy.totals.length_m > b + 10.0,
+        "greedy {} vs brute force {b}",
+        greedy.totals.length_m
+    );
+    assert!(
+        (exact.totals.length_m - b).abs() < 1e-9,
+        "DP {} (order {:?}) vs brute force {b}",
+        exact.totals.length_m,
+        exact.order
+    );
+    assert_eq!(exact.order, vec![0, 1, 2, 3]);
+    assert_checks(&planner, &exact);
+}
