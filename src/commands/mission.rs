@@ -6,6 +6,10 @@
 //! (map coordinates, each leg a feature), `mission.png`, `mission.svg` and `mission.html` (the
 //! plan report's viewer: each leg its own layer, the targets, the tour's figures).
 //!
+//! `mission.json` carries the run's provenance under `"provenance"` as `plan.json` does (the
+//! DEM's path, size and SHA-256, the window, every option, the rover and its gravity, the
+//! version), which `axel hw sim --mission` reads for the rover.
+//!
 //! Exit codes: 0 every target visited, 4 some (the rest explained), 3 none, 1 an error, 2 bad
 //! arguments. The planning options are `axel plan`'s (`--goal`/`--goal-map` are not read).
 //!
@@ -19,7 +23,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 use axel_plan::mission::Retreat;
-use axel_plan::{Mission, MissionCost, MissionOrder, MissionParams, Planner, check_mission};
+use axel_plan::{
+    Mission, MissionCost, MissionOrder, MissionParams, Planner, Provenance, check_mission,
+};
 use axel_terrain::Dem;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
@@ -51,7 +57,7 @@ pub enum GoalsArg {
 }
 
 /// Parses `--goals`: a `.geojson`/`.json` path, or "X,Y;X,Y;…".
-fn parse_goals(s: &str) -> Result<GoalsArg, String> {
+pub(super) fn parse_goals(s: &str) -> Result<GoalsArg, String> {
     let ext = std::path::Path::new(s)
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
@@ -131,7 +137,7 @@ pub struct MissionArgs {
 
 impl MissionArgs {
     /// The mission's parameters.
-    fn params(&self) -> MissionParams {
+    pub(super) fn params(&self) -> MissionParams {
         MissionParams {
             order: match self.order {
                 OrderArg::Best => MissionOrder::Best,
@@ -155,7 +161,7 @@ impl MissionArgs {
     }
 
     /// The targets in the DEM frame of `dem`.
-    fn targets(&self, dem: &Dem) -> anyhow::Result<Vec<[f64; 2]>> {
+    pub(super) fn targets(&self, dem: &Dem) -> anyhow::Result<Vec<[f64; 2]>> {
         let (arg, map) = match (&self.goals, &self.goals_map) {
             (Some(g), _) => (g, false),
             (None, Some(g)) => (g, true),
@@ -277,6 +283,7 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
     let (dem, source) = p.source.load(out)?;
     let (anchor, _) = p.endpoints.resolve(&dem)?;
     let targets = args.targets(&dem)?;
+    let provenance = Provenance::new("axel mission", p.source.provenance(&dem)?, &params);
     let progress = out.spinner("terrain planes and obstacle detection");
     let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
     drop(progress);
@@ -298,12 +305,16 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("creating the output directory {}", dir.display()))?;
         let json_path = dir.join("mission.json");
-        let text = serde_json::to_string(&MissionFile {
-            source: &source,
-            mission: &mission,
-            check: &check,
-        })
-        .context("serialising the mission")?;
+        let text = provenance
+            .attach(
+                serde_json::to_value(MissionFile {
+                    source: &source,
+                    mission: &mission,
+                    check: &check,
+                })
+                .context("serialising the mission")?,
+            )?
+            .to_string();
         std::fs::write(&json_path, text)
             .with_context(|| format!("writing {}", json_path.display()))?;
         let gj_path = dir.join("mission.geojson");

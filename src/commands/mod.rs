@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod campaign;
 mod detect;
 mod hw;
 mod main_job;
@@ -69,6 +70,9 @@ pub enum Command {
     /// One rappel visiting several targets and back, the tether's state in the search; exit
     /// code 4 when only some targets can be visited, 3 when none.
     Mission(mission::MissionArgs),
+    /// Targets grouped into rappels from candidate anchors (--anchors), each rappel a
+    /// mission; exit code 4 when only some targets can be served, 3 when none.
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Runs the parsed command line (`matches`: the same, with where each value came from).
@@ -93,6 +97,7 @@ pub fn run(args: Args, matches: &clap::ArgMatches) -> anyhow::Result<()> {
         }
         Some(Command::Report(report)) => in_pool(|| report::run(&report, &out)),
         Some(Command::Mission(mission)) => in_pool(|| mission::run(&mission, &out)),
+        Some(Command::Campaign(campaign)) => in_pool(|| campaign::run(&campaign, &out)),
     }
 }
 
