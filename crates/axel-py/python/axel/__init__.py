@@ -19,6 +19,7 @@ The most used names are also here at the top level.
 from axel import dyn, errors, hw, plan, sweep, terrain
 from axel._axel import (
     Btm,
+    Campaign,
     Dem,
     Mission,
     ObstacleMap,
@@ -33,6 +34,7 @@ from axel._axel import (
     StreamedObstacles,
     TerrainModel,
     __version__,
+    campaign,
     coulomb_max_tether_angle_deg,
     detect_obstacles,
     detect_obstacles_streaming,
@@ -66,6 +68,7 @@ __all__ = [
     "terrain",
     "AxelError",
     "Btm",
+    "Campaign",
     "Dem",
     "DemError",
     "DynError",
@@ -87,6 +90,7 @@ __all__ = [
     "TerrainError",
     "TerrainModel",
     "__version__",
+    "campaign",
     "coulomb_max_tether_angle_deg",
     "detect_obstacles",
     "detect_obstacles_streaming",

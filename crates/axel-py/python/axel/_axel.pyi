@@ -391,6 +391,19 @@ class Planner:
         retreat: str = "when_stuck",
         max_exact: int = 8,
     ) -> Mission: ...
+    def campaign(
+        self,
+        anchors: npt.ArrayLike,
+        goals: npt.ArrayLike,
+        *,
+        order: str = "best",
+        cost: str = "length",
+        speed_m_s: float = 0.1,
+        dwell_s: float = 600.0,
+        retreat: str = "when_stuck",
+        max_exact: int = 8,
+        max_rappels: int = 0,
+    ) -> Campaign: ...
     @property
     def obstacle_counts(self) -> tuple[int, int, int]: ...
     @property
@@ -514,6 +527,39 @@ class Mission:
     def to_json(self) -> str: ...
     def to_geojson(self) -> str: ...
     def write_png(self, path: str | os.PathLike[str], px: int = 1600) -> None: ...
+
+@final
+class Campaign:
+    """Targets grouped into rappels from candidate anchors, each rappel a mission."""
+
+    @property
+    def rappels(self) -> list[dict[str, Any]]: ...
+    @property
+    def boundaries(self) -> list[dict[str, Any]]: ...
+    @property
+    def unreachable(self) -> list[dict[str, Any]]: ...
+    @property
+    def served(self) -> int: ...
+    @property
+    def missions_planned(self) -> int: ...
+    def to_json(self) -> str: ...
+    def __len__(self) -> int: ...
+
+def campaign(
+    dem: Dem,
+    anchors: npt.ArrayLike,
+    goals: npt.ArrayLike,
+    *,
+    mu: float = 0.3,
+    tether_length_m: float = ...,
+    order: str = "best",
+    cost: str = "length",
+    speed_m_s: float = 0.1,
+    dwell_s: float = 600.0,
+    retreat: str = "when_stuck",
+    max_exact: int = 8,
+    max_rappels: int = 0,
+) -> Campaign: ...
 
 def mission(
     dem: Dem,

@@ -11,6 +11,8 @@
 - ``replan(planner, plan, at, obstacles=[...], geojson=...)`` → ``Replan``: the rover at
   ``at`` on its descent has seen new obstacles; continue in the laid tether's class or retreat
   along it (``mode``, ``retreat_to``, ``plan``).
+- ``campaign(dem, anchors, goals, ...)`` / ``planner.campaign(anchors, goals, ...)`` →
+  ``Campaign``: the targets grouped into rappels from candidate anchors, each a ``Mission``;
 - ``mission(dem, anchor, goals, ...)`` / ``planner.mission(anchor, goals, ...)`` →
   ``Mission``: one rappel visiting several targets and back, the tether's state in the search
   (``order``, ``legs()`` numpy columns per leg, ``unvisited`` with reasons, ``check()``,
@@ -35,6 +37,7 @@ from typing import Any
 
 from axel._axel import (
     Btm,
+    Campaign,
     Mission,
     Plan,
     Planner,
@@ -43,6 +46,7 @@ from axel._axel import (
     Shp,
     Sleeve,
     SleeveIter,
+    campaign,
     mission,
     plan,
     replan,
@@ -51,6 +55,7 @@ from axel.errors import InfeasiblePlan, PlanError
 
 __all__ = [
     "Btm",
+    "Campaign",
     "InfeasiblePlan",
     "Mission",
     "Plan",
@@ -61,6 +66,7 @@ __all__ = [
     "Shp",
     "Sleeve",
     "SleeveIter",
+    "campaign",
     "mission",
     "plan",
     "replan",

@@ -20,6 +20,18 @@ Columns: ``mu``, ``anchor_x_m``, ``anchor_y_m``, ``goal_x_m``, ``goal_y_m``, ``f
 ``reason`` (``None``, or why no round trip exists), ``sleeve_rank``, ``intermediate_anchors``,
 ``descent_length_m``, ``ascent_length_m``, ``max_tension_n`` (``None`` where infeasible) and
 ``plan`` (the ``Plan``, or ``None``).
+
+``missions(dem, target_sets, mus, client=None, mission_options=None, **options)`` does the same
+for missions: every (anchor, targets) set for every μ, one ``Planner.mission`` each (the
+``mission_options``: ``order``, ``cost``, ``speed_m_s``, ``dwell_s``, ``retreat``,
+``max_exact``), on the same scattered DEM, cached planners and guided tasks (a mission's
+estimated cost: its targets' distances from the anchor, times the number of targets).
+Columns: ``mu``, ``set`` (index into ``target_sets``), ``anchor_x_m``, ``anchor_y_m``,
+``targets``, ``visited``, ``unvisited``, ``order`` (visit order, indices into the set's
+targets), ``length_m``, ``time_s``, ``peak_tension_n``, ``peak_anchor_tension_n``,
+``unvisited_reasons`` (``{target: message}``) and ``mission_json`` (the mission as
+``Mission.to_json`` writes it: a ``Mission`` holds its planner and does not travel between
+processes).
 """
 
 from __future__ import annotations
@@ -30,10 +42,10 @@ from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from axel._axel import Dem, Plan, Planner
+from axel._axel import Dem, Mission, Plan, Planner
 from axel.errors import InfeasiblePlan
 
-__all__ = ["plans", "worker_env"]
+__all__ = ["missions", "plans", "worker_env"]
 
 Point = Sequence[float]
 
@@ -218,6 +230,136 @@ def plans(
         [dem_future] * n,
         [[jobs[i] for i in group] for group in groups],
         [options] * n,
+        pure=False,
+    )
+    rows: list[dict[str, Any]] = [{}] * len(jobs)
+    for group, chunk in zip(groups, client.gather(futures)):
+        for i, row in zip(group, chunk):
+            rows[i] = row
+    return _table(rows)
+
+
+# --- Missions ---------------------------------------------------------------------------
+
+_MISSION_OPTIONS = ("order", "cost", "speed_m_s", "dwell_s", "retreat", "max_exact")
+
+MissionJob = tuple[float, int, Point, list[Point]]
+
+
+def _mission_row(
+    planner: Planner, mu: float, k: int, anchor: Point, targets: list[Point], mission_options: dict[str, Any]
+) -> dict[str, Any]:
+    m: Mission = planner.mission(anchor, targets, **mission_options)
+    return {
+        "mu": float(mu),
+        "set": k,
+        "anchor_x_m": float(anchor[0]),
+        "anchor_y_m": float(anchor[1]),
+        "targets": len(targets),
+        "visited": m.visited,
+        "unvisited": len(targets) - m.visited,
+        "order": m.order,
+        "length_m": m.length_m,
+        "time_s": m.time_s,
+        "peak_tension_n": m.peak_tension_n,
+        "peak_anchor_tension_n": m.peak_anchor_tension_n,
+        "unvisited_reasons": {u["target"]: u["message"] for u in m.unvisited},
+        "mission_json": m.to_json(),
+    }
+
+
+def _mission_task(
+    dem_key: str, dem: Dem, jobs: list[MissionJob], options: dict[str, Any], mission_options: dict[str, Any]
+) -> list[dict[str, Any]]:
+    """A group of missions on a worker (module-level, so workers import it by name)."""
+    return [
+        _mission_row(_planner(dem_key, dem, mu, options), mu, k, a, t, mission_options) for mu, k, a, t in jobs
+    ]
+
+
+def _mission_cost(job: MissionJob) -> float:
+    """A mission's cost, roughly: every target's first leg from the anchor, and the order's
+    search over them."""
+    _, _, a, targets = job
+    return len(targets) * sum(math.hypot(t[0] - a[0], t[1] - a[1]) for t in targets)
+
+
+def _point(p: Any, what: str) -> tuple[float, float]:
+    try:
+        if len(p) != 2:
+            raise ValueError
+        return (float(p[0]), float(p[1]))
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a point (x, y) in metres, got {p!r}") from None
+
+
+def missions(
+    dem: Dem,
+    target_sets: Iterable[tuple[Point, Sequence[Point]]],
+    mus: Iterable[float],
+    client: Any = None,
+    mission_options: dict[str, Any] | None = None,
+    **options: Any,
+) -> Any:
+    """One mission per (anchor, targets) in ``target_sets`` per μ in ``mus``: rows μ-major,
+    then the sets' order (see the module's doc for the columns).
+
+    ``mission_options`` go to ``Planner.mission``; ``options`` are the other ``Planner``
+    keyword arguments. With ``client`` (a ``dask.distributed.Client``) the missions run on its
+    workers. Targets that cannot be visited are counted in ``unvisited`` with their reasons;
+    any error (a point off the DEM, a bad option) is raised.
+    """
+    mopts = dict(mission_options or {})
+    unknown = sorted(set(mopts) - set(_MISSION_OPTIONS))
+    if unknown:
+        raise TypeError(f"unknown mission options {unknown}: expected some of {list(_MISSION_OPTIONS)}")
+    sets: list[tuple[tuple[float, float], list[Point]]] = []
+    for i, entry in enumerate(target_sets):
+        try:
+            a, ts = entry
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"target_sets[{i}] must be an (anchor, targets) pair, got {entry!r}"
+            ) from None
+        anchor = _point(a, f"target_sets[{i}]'s anchor")
+        targets = [_point(t, f"target_sets[{i}]'s target {j}") for j, t in enumerate(ts)]
+        if not targets:
+            raise ValueError(f"target_sets[{i}] has no target")
+        sets.append((anchor, targets))
+    mu_list = []
+    for m in mus:
+        try:
+            mu_list.append(float(m))
+        except (TypeError, ValueError):
+            raise ValueError(f"mus must be numbers (friction coefficients), got {m!r}") from None
+    if "mu" in options:
+        raise TypeError("give mu through mus, not as an option")
+    jobs: list[MissionJob] = [(mu, k, a, t) for mu in mu_list for k, (a, t) in enumerate(sets)]
+    if client is None:
+        if not jobs:
+            return _table([])
+        base = Planner(dem, mu=mu_list[0], **options)
+        rows = []
+        for mu in mu_list:
+            planner = base.with_mu(mu)
+            rows.extend(_mission_row(planner, mu, k, a, t, mopts) for k, (a, t) in enumerate(sets))
+        return _table(rows)
+    dem_future = _scattered(client, dem)
+    threads = max(1, sum(client.nthreads().values()))
+    order = sorted(range(len(jobs)), key=lambda i: -_mission_cost(jobs[i]))
+    groups = []
+    while order:
+        n = max(1, math.ceil(_GUIDED_SHARE * len(order) / threads))
+        groups.append(order[:n])
+        order = order[n:]
+    n = len(groups)
+    futures = client.map(
+        _mission_task,
+        [dem_future.key] * n,
+        [dem_future] * n,
+        [[jobs[i] for i in group] for group in groups],
+        [options] * n,
+        [mopts] * n,
         pure=False,
     )
     rows: list[dict[str, Any]] = [{}] * len(jobs)

@@ -1,15 +1,20 @@
 //! Python wrapper of missions (several targets on one rappel): `axel.mission(dem, anchor,
 //! goals, ...)` and `Planner.mission(anchor, goals, ...)` → `axel.Mission` (numpy columns per
-//! leg, the reasons of the targets not visited, `to_json`, `to_geojson`, `write_png`).
+//! leg, the reasons of the targets not visited, `to_json`, `to_geojson`, `write_png`); and
+//! campaigns: `axel.campaign(dem, anchors, goals, ...)` and `Planner.campaign(...)` →
+//! `axel.Campaign` (the rappels, each with its anchor, targets and `Mission`, the group
+//! boundaries' reasons, the unreachable targets).
 //!
-//! Entry points: `axel.mission`, `axel.Mission`, `run` (what `Planner.mission` calls). May
+//! Entry points: `axel.mission`, `axel.Mission`, `run` (what `Planner.mission` calls),
+//! `axel.campaign`, `axel.Campaign`, `run_campaign` (what `Planner.campaign` calls). May
 //! touch: axel-plan's `Planner::mission`, `check_mission` and the mission outputs, the planner
 //! wrappers (`planner`), numpy conversion.
 
 use std::sync::Arc;
 
 use axel_plan::mission::Retreat;
-use axel_plan::{Mission, MissionCost, MissionOrder, MissionParams, Planner};
+use axel_plan::mission::{Campaign, Unvisited, UnvisitedReason};
+use axel_plan::{CampaignParams, Mission, MissionCost, MissionOrder, MissionParams, Planner};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -292,9 +297,196 @@ fn mission(
     )
 }
 
-/// Adds `mission` and `Mission` to the module.
+/// A campaign: the rappels found, the reasons of the group boundaries, the targets no rappel
+/// serves.
+#[pyclass(name = "Campaign", module = "axel._axel", frozen)]
+pub struct PyCampaign {
+    inner: Campaign,
+    planner: Arc<Planner>,
+}
+
+/// `{target, kind, message}` of a target left out.
+fn unvisited_dict<'py>(py: Python<'py>, u: &Unvisited) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("target", u.target)?;
+    let kind = match u.reason {
+        UnvisitedReason::Point { .. } => "point",
+        UnvisitedReason::NotAlone { .. } => "not_alone",
+        UnvisitedReason::NotAfter { .. } => "not_after",
+    };
+    d.set_item("kind", kind)?;
+    d.set_item("message", &u.message)?;
+    Ok(d)
+}
+
+/// `Planner.campaign`: the campaign of `planner` from the (k, 2) `anchors` to the (n, 2)
+/// `goals`, the GIL released while it plans.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "keyword arguments of the Python API"
+)]
+pub fn run_campaign(
+    py: Python<'_>,
+    planner: &Arc<Planner>,
+    anchors: &Bound<'_, PyAny>,
+    goals: &Bound<'_, PyAny>,
+    order: &str,
+    cost: &str,
+    speed_m_s: f64,
+    dwell_s: f64,
+    retreat: &str,
+    max_exact: usize,
+    max_rappels: usize,
+) -> Result<PyCampaign> {
+    let anchors = points_of(anchors, "anchors")?;
+    let targets = points_of(goals, "goals")?;
+    let params = CampaignParams {
+        mission: mission_params(order, cost, speed_m_s, dwell_s, retreat, max_exact)?,
+        max_rappels,
+    };
+    let p = Arc::clone(planner);
+    let inner = py.detach(move || p.campaign(&anchors, &targets, &params))?;
+    Ok(PyCampaign {
+        inner,
+        planner: Arc::clone(planner),
+    })
+}
+
+#[pymethods]
+impl PyCampaign {
+    /// The rappels in the order found: dicts with `anchor_index`, `anchor`, `targets` (the
+    /// campaign's indices, in visit order) and `mission` (a `Mission` over the targets still
+    /// unserved when it was planned: `offered` maps its indices to the campaign's).
+    #[getter]
+    fn rappels<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .rappels
+            .iter()
+            .map(|r| {
+                let d = PyDict::new(py);
+                d.set_item("anchor_index", r.anchor_index)?;
+                d.set_item("anchor", (r.anchor[0], r.anchor[1]))?;
+                d.set_item("targets", r.targets.clone())?;
+                d.set_item("offered", r.offered.clone())?;
+                d.set_item(
+                    "mission",
+                    Py::new(
+                        py,
+                        PyMission {
+                            inner: r.mission.clone(),
+                            planner: Arc::clone(&self.planner),
+                        },
+                    )?,
+                )?;
+                Ok(d)
+            })
+            .collect()
+    }
+    /// Why each rappel ends where it does: dicts with `after_rappel` and `left` (the targets
+    /// it did not take: `target`, `kind`, `message`).
+    #[getter]
+    fn boundaries<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .boundaries
+            .iter()
+            .map(|b| {
+                let d = PyDict::new(py);
+                d.set_item("after_rappel", b.after_rappel)?;
+                let left = b
+                    .left
+                    .iter()
+                    .map(|u| unvisited_dict(py, u))
+                    .collect::<PyResult<Vec<_>>>()?;
+                d.set_item("left", left)?;
+                Ok(d)
+            })
+            .collect()
+    }
+    /// The targets no rappel serves: dicts with `target`, `kind`, `message`.
+    #[getter]
+    fn unreachable<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .unreachable
+            .iter()
+            .map(|u| unvisited_dict(py, u))
+            .collect()
+    }
+    /// Targets served by some rappel.
+    #[getter]
+    fn served(&self) -> usize {
+        self.inner.rappels.iter().map(|r| r.targets.len()).sum()
+    }
+    /// Missions planned in the search.
+    #[getter]
+    fn missions_planned(&self) -> usize {
+        self.inner.missions_planned
+    }
+    /// The campaign as JSON (the `campaign.json` of `axel campaign`, without the re-checks and
+    /// the provenance).
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.inner).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+    fn __len__(&self) -> usize {
+        self.inner.rappels.len()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Campaign(rappels={}, served={} of {})",
+            self.inner.rappels.len(),
+            self.served(),
+            self.inner.targets.len()
+        )
+    }
+}
+
+/// The campaign on `dem` serving `goals` ((n, 2) metres, DEM frame) from the candidate
+/// `anchors` ((k, 2)): greedy set cover, each rappel a whole mission (the options as for
+/// `axel.mission`; `max_rappels` 0: no limit). Targets no rappel serves are in
+/// `Campaign.unreachable` with their reasons.
+#[pyfunction]
+#[pyo3(signature = (dem, anchors, goals, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
+    order = "best", cost = "length", speed_m_s = 0.1, dwell_s = 600.0, retreat = "when_stuck", max_exact = 8,
+    max_rappels = 0))]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "keyword arguments of the Python API"
+)]
+fn campaign(
+    py: Python<'_>,
+    dem: Bound<'_, PyDem>,
+    anchors: Bound<'_, PyAny>,
+    goals: Bound<'_, PyAny>,
+    mu: f64,
+    tether_length_m: f64,
+    order: &str,
+    cost: &str,
+    speed_m_s: f64,
+    dwell_s: f64,
+    retreat: &str,
+    max_exact: usize,
+    max_rappels: usize,
+) -> Result<PyCampaign> {
+    let planner = PyPlanner::with_defaults(py, dem, mu, tether_length_m)?;
+    run_campaign(
+        py,
+        &planner.inner,
+        &anchors,
+        &goals,
+        order,
+        cost,
+        speed_m_s,
+        dwell_s,
+        retreat,
+        max_exact,
+        max_rappels,
+    )
+}
+
+/// Adds `mission`, `Mission`, `campaign` and `Campaign` to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMission>()?;
     m.add_function(wrap_pyfunction!(mission, m)?)?;
+    m.add_class::<PyCampaign>()?;
+    m.add_function(wrap_pyfunction!(campaign, m)?)?;
     Ok(())
 }

@@ -323,6 +323,42 @@ impl PyPlanner {
         )
     }
 
+    /// The campaign serving `goals` ((n, 2) metres, DEM frame) from the candidate `anchors`
+    /// ((k, 2)): see `axel.campaign` for the options.
+    #[pyo3(signature = (anchors, goals, *, order = "best", cost = "length", speed_m_s = 0.1,
+        dwell_s = 600.0, retreat = "when_stuck", max_exact = 8, max_rappels = 0))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "keyword arguments of the Python API"
+    )]
+    fn campaign(
+        &self,
+        py: Python<'_>,
+        anchors: Bound<'_, PyAny>,
+        goals: Bound<'_, PyAny>,
+        order: &str,
+        cost: &str,
+        speed_m_s: f64,
+        dwell_s: f64,
+        retreat: &str,
+        max_exact: usize,
+        max_rappels: usize,
+    ) -> Result<crate::plan::mission::PyCampaign> {
+        crate::plan::mission::run_campaign(
+            py,
+            &self.inner,
+            &anchors,
+            &goals,
+            order,
+            cost,
+            speed_m_s,
+            dwell_s,
+            retreat,
+            max_exact,
+            max_rappels,
+        )
+    }
+
     /// Obstacles detected (groups of Definition 4.3, merged), positive, negative.
     #[getter]
     fn obstacle_counts(&self) -> (usize, usize, usize) {
