@@ -31,7 +31,8 @@ fn plane(dir: &Path) -> PathBuf {
     let mut s = format!("ncols {W}\nnrows {H}\nxllcorner 0\nyllcorner -{H}\ncellsize 1\n");
     for r in 0..H {
         let z = -(r as f64 + 0.5) * t;
-        let on = |c: usize| (BLOCK[0]..=BLOCK[1]).contains(&c) && (BLOCK[2]..=BLOCK[3]).contains(&r);
+        let on =
+            |c: usize| (BLOCK[0]..=BLOCK[1]).contains(&c) && (BLOCK[2]..=BLOCK[3]).contains(&r);
         let row: Vec<String> = (0..W)
             .map(|c| format!("{:.4}", z + if on(c) { 2.0 } else { 0.0 }))
             .collect();
@@ -91,7 +92,13 @@ fn a_campaign_takes_the_fewest_rappels_and_each_passes_its_re_check() {
     let out = campaign(
         &dem_path,
         &dir.path().join("c"),
-        &["--anchors", ANCHORS, "--goals", &goals(&TARGETS), "--no-retreat"],
+        &[
+            "--anchors",
+            ANCHORS,
+            "--goals",
+            &goals(&TARGETS),
+            "--no-retreat",
+        ],
     );
     assert_eq!(
         out.status.code(),
@@ -114,7 +121,11 @@ fn a_campaign_takes_the_fewest_rappels_and_each_passes_its_re_check() {
     for (k, r) in rappels.iter().enumerate() {
         let m: axel_plan::Mission = serde_json::from_value(r["mission"].clone()).unwrap();
         let check = check_mission(&planner, &m).unwrap();
-        assert!(check.problems.is_empty(), "rappel {k}: {:?}", check.problems);
+        assert!(
+            check.problems.is_empty(),
+            "rappel {k}: {:?}",
+            check.problems
+        );
         assert_eq!(check.legs_checked, m.legs.len());
         // Its targets are its mission's visits, mapped back to the campaign's indices.
         let offered: Vec<usize> = serde_json::from_value(r["offered"].clone()).unwrap();
@@ -139,7 +150,12 @@ fn a_campaign_takes_the_fewest_rappels_and_each_passes_its_re_check() {
             .map(|j| TARGETS[j])
             .collect();
         if anchors.iter().any(|&a| {
-            planner.mission(a, &t, &no_retreat()).unwrap().totals.visited == t.len()
+            planner
+                .mission(a, &t, &no_retreat())
+                .unwrap()
+                .totals
+                .visited
+                == t.len()
         }) {
             servable.push(set);
         }
@@ -234,5 +250,64 @@ fn exit_codes_say_how_much_was_served() {
     ] {
         let out = campaign(&dem_path, &dir.path().join("e"), bad);
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
+    }
+}
+
+#[test]
+fn the_readme_campaign_names_its_boundaries_in_the_campaigns_indices() {
+    // The README's example on the embedded wall: the first rappel (from 550,1100) leaves
+    // two targets, the second (450,1100) is planned over those two only, so its mission's
+    // own indices are not the campaign's; every boundary must name the targets in the
+    // campaign's indices, "not after" the targets of the rappel it follows.
+    let dir = tempfile::tempdir().unwrap();
+    let out = axel()
+        .arg("campaign")
+        .args(["--anchors", "550,1100;450,1100"])
+        .args([
+            "--goals",
+            "544,1397;600,1250;500,1500;560,1650;620,1450;420,1300",
+        ])
+        .args(["--no-retreat", "--json", "--quiet", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let report = json(&out);
+    assert_eq!(report["served"], 6, "{report}");
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("campaign.json")).unwrap())
+            .unwrap();
+    let rappels = c["rappels"].as_array().unwrap();
+    let boundaries = c["boundaries"].as_array().unwrap();
+    assert!(
+        boundaries.iter().any(|b| b["after_rappel"] != 0),
+        "the case needs a boundary after a later rappel: {c}"
+    );
+    for b in boundaries {
+        let k = b["after_rappel"].as_u64().unwrap() as usize;
+        let served: Vec<u64> = serde_json::from_value(rappels[k]["targets"].clone()).unwrap();
+        for u in b["left"].as_array().unwrap() {
+            let j = u["target"].as_u64().unwrap();
+            assert!(!served.contains(&j), "{u}");
+            // Served by a later rappel (every target is served here).
+            assert!(
+                rappels[k + 1..].iter().any(|r| r["targets"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|t| t.as_u64() == Some(j))),
+                "{u}"
+            );
+            if u["reason"]["kind"] == "not_after" {
+                let after: Vec<u64> = serde_json::from_value(u["reason"]["after"].clone()).unwrap();
+                assert_eq!(after, served, "rappel {k}: {u}");
+                assert!(
+                    u["message"]
+                        .as_str()
+                        .unwrap()
+                        .contains(&format!("not after targets {served:?}")),
+                    "{u}"
+                );
+            }
+        }
     }
 }

@@ -19,7 +19,7 @@ use std::time::Instant;
 use axel_geom::Pt;
 use serde::Serialize;
 
-use super::model::{Mission, Unvisited};
+use super::model::{Mission, Unvisited, UnvisitedReason};
 use super::params::MissionParams;
 use crate::error::{PlanError, Result};
 use crate::planner::Planner;
@@ -78,11 +78,21 @@ pub struct Campaign {
     pub seconds: f64,
 }
 
-/// `u` with its target index mapped through `offered`.
+/// `u` with its target indices (its own, and the targets a `NotAfter` was after) mapped
+/// through `offered`, and its sentence made again from them.
 fn remap(u: &Unvisited, offered: &[usize]) -> Unvisited {
+    let reason = match &u.reason {
+        UnvisitedReason::NotAfter { after, failures } => UnvisitedReason::NotAfter {
+            after: after.iter().map(|&k| offered[k]).collect(),
+            failures: failures.clone(),
+        },
+        other => other.clone(),
+    };
     Unvisited {
         target: offered[u.target],
-        ..u.clone()
+        point: u.point,
+        message: reason.describe(),
+        reason,
     }
 }
 
