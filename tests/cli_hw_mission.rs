@@ -239,3 +239,200 @@ fn a_damaged_mission_is_refused_by_name() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A 20° plane falling with y, 70 × 50 cells of 1 m, with a 2 m block over columns 20–50,
+/// rows 20–25: below each of its sides a target, (11, 36) and (59, 36), from the anchor
+/// (35, 3) above its middle.
+fn wide_block(dir: &Path) -> PathBuf {
+    let t = 20f64.to_radians().tan();
+    let (w, h) = (70, 50);
+    let mut s = format!("ncols {w}\nnrows {h}\nxllcorner 0\nyllcorner -{h}\ncellsize 1\n");
+    for r in 0..h {
+        let z = -(f64::from(r) + 0.5) * t;
+        let on_block = |c: i32| (20..=50).contains(&c) && (20..=25).contains(&r);
+        let row: Vec<String> = (0..w)
+            .map(|c| format!("{:.4}", z + if on_block(c) { 2.0 } else { 0.0 }))
+            .collect();
+        s.push_str(&row.join(" "));
+        s.push('\n');
+    }
+    let p = dir.join("wide.asc");
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+#[test]
+#[ignore = "fails: after the retreat's unwrap (which happens) the descent across the block's top trips the supervisor's anchor margin at 67 N (predicted 22 N), target 1 not reached; issue 22 item 3, see the mission2 report"]
+fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
+    // Left target first, then the right one, in the order given: the tether laid round the
+    // block's left side meets the right target almost across the slope (beyond any
+    // controllable angle), so the second leg retreats along the laid tether to above the
+    // block, where the tether from a0 is straight again, and goes down the right side.
+    let dir = tempfile::tempdir().unwrap();
+    let out = axel()
+        .arg("mission")
+        .arg("--dem")
+        .arg(wide_block(dir.path()))
+        .args([
+            "--anchor",
+            "35,3",
+            "--goals",
+            "11,36;59,36",
+            "--order",
+            "given",
+        ])
+        .args(["--json", "--quiet", "--out"])
+        .arg(dir.path().join("m"))
+        .output()
+        .unwrap();
+    let v = json(&out);
+    assert_eq!(v["visited"], 2, "{v}");
+    let path = dir.path().join("m/mission.json");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let legs = m["legs"].as_array().unwrap();
+    assert_eq!(legs[1]["mode"], "retreat", "{}", v["legs"]);
+    let visits = m["visits"].as_array().unwrap();
+    assert!(f(&visits[0]["wraps"]) >= 1.0, "{visits:?}");
+    let r = json(&sim(&path, &[]));
+    assert_eq!(r["completed"], true, "{r}");
+    let segments = r["segments"].as_array().unwrap();
+    let kinds: Vec<&str> = segments
+        .iter()
+        .map(|s| s["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        kinds,
+        ["descent", "retreat", "descent", "ascent_home"],
+        "{r}"
+    );
+    // At the left target the plant's tether holds the left side's wrap(s); at the retreat's
+    // end (above the block) none: the retreat's unwrap happened on the rover, and the tether
+    // pulls from a0 again.
+    let wraps = |s: &serde_json::Value| s["wraps_at_end"].as_array().unwrap().len();
+    assert_eq!(
+        wraps(&segments[0]) as f64,
+        f(&visits[0]["wraps"]),
+        "{}",
+        segments[0]["wraps_at_end"]
+    );
+    assert_eq!(wraps(&segments[1]), 0, "{}", segments[1]["wraps_at_end"]);
+    let end = segments[1]["waypoints"].as_array().unwrap().last().unwrap();
+    assert_eq!(end["reached"], true, "{end}");
+    let a = &end["anchor_in_slope_m"];
+    assert!(f(&a[0]).hypot(f(&a[1])) < 1e-9, "{end}");
+    // Both targets reached, each with the plant's wraps the mission's; the right side's
+    // wraps (if any) are not the left side's corners: across the block, 30 m away.
+    let targets = r["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), 2);
+    let rover = axel_plan::PlanParams::default().rover;
+    for (t, visit) in targets.iter().zip(visits) {
+        assert_eq!(t["reached"], true, "{t}");
+        assert_eq!(t["wraps"], visit["wraps"], "{t}");
+        let predicted = f(&visit["arrival_tension_n"]);
+        let err = (f(&t["measured_n"]) - predicted).abs();
+        assert!(err <= band_n(predicted, rover.total_mass()), "{t}: {err} N");
+    }
+    let left: Vec<[f64; 2]> = serde_json::from_value(segments[0]["wraps_at_end"].clone()).unwrap();
+    let right: Vec<[f64; 2]> = serde_json::from_value(segments[2]["wraps_at_end"].clone()).unwrap();
+    for p in &right {
+        for q in &left {
+            assert!((p[0] - q[0]).hypot(p[1] - q[1]) > 20.0, "{p:?} vs {q:?}");
+        }
+    }
+}
+
+#[test]
+fn the_rover_dwells_at_each_target_held_by_the_tension_loop() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = plan_mission(dir.path());
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let visits = m["visits"].as_array().unwrap();
+    let plain = json(&sim(&path, &[]));
+    let dwell_s = 20.0;
+    let v = json(&sim(&path, &["--dwell-s", "20"]));
+    assert_eq!(v["completed"], true, "{v}");
+    let rover = axel_plan::PlanParams::default().rover;
+    let targets = v["targets"].as_array().unwrap();
+    assert_eq!(targets.len(), visits.len());
+    for (t, visit) in targets.iter().zip(visits) {
+        assert!(plain["targets"][0]["dwell"].is_null());
+        let d = &t["dwell"];
+        // Held for the dwell, to the plant's 1 ms step.
+        assert!(
+            f(&d["seconds"]) >= dwell_s && f(&d["seconds"]) < dwell_s + 2e-3,
+            "{d}"
+        );
+        // The set-point is the plan's tension there. The loop keeps the mean within its
+        // ±15 % band (at least 2 N: the load cell's noise and the dead band) of it, and the
+        // extremes within the arrival's band (the same, plus the m · ACCEL_MAX the tether
+        // takes of the braking into the target, which the dwell starts with).
+        let predicted = f(&visit["arrival_tension_n"]);
+        assert!((f(&d["setpoint_n"]) - predicted).abs() < 1e-9, "{d}");
+        let loop_band = (0.15 * predicted).max(2.0);
+        assert!((f(&d["mean_n"]) - predicted).abs() <= loop_band, "{d}");
+        for k in ["min_n", "max_n"] {
+            assert!(
+                (f(&d[k]) - predicted).abs() <= band_n(predicted, rover.total_mass()),
+                "{k}: {d}"
+            );
+        }
+        assert!(f(&d["min_n"]) <= f(&d["mean_n"]) && f(&d["mean_n"]) <= f(&d["max_n"]));
+        // The rover stands (no drive): it moves only as the spool moves the tether, so its
+        // drift is the tether paid out or taken in, to the tether's stretch over the swing
+        // (≈ 10 N × 25 m / 4e5 N = 0.6 mm) and the arm's tip turning about the rover (0.8 m ×
+        // a few mrad): 5 mm.
+        assert!(
+            (f(&d["drift_m"]) - f(&d["tether_change_m"]).abs()).abs() < 5e-3,
+            "{d}"
+        );
+        assert!(f(&d["drift_m"]) <= f(&d["max_drift_m"]), "{d}");
+    }
+    // The tour is longer by the dwells, and the later arrival by the first dwell.
+    let extra = f(&v["seconds"]) - f(&plain["seconds"]);
+    assert!(
+        (extra - 2.0 * dwell_s).abs() < 1.0,
+        "{extra} s more than without dwells"
+    );
+    let later = f(&targets[1]["arrival_s"]) - f(&plain["targets"][1]["arrival_s"]);
+    assert!((later - dwell_s).abs() < 1.0, "{later}");
+    // A dwell that is not a duration: refused naming it (exit 1).
+    let out = sim(&path, &["--dwell-s=-1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("dwell_s"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn mission_json_carries_its_provenance() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = plan_mission(dir.path());
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let p = &m["provenance"];
+    let dem = dir.path().join("plane.asc");
+    let (bytes, sha) = axel_plan::file_sha256(&dem).unwrap();
+    assert_eq!(p["dem"]["path"], dem.display().to_string().as_str(), "{p}");
+    assert_eq!(p["dem"]["file_bytes"], bytes);
+    assert_eq!(p["dem"]["file_sha256"], sha.as_str());
+    assert_eq!(p["dem"]["width"], 40);
+    assert_eq!(p["dem"]["height"], 45);
+    assert!(p["dem"]["window"].is_null());
+    assert_eq!(p["made_by"], "axel mission");
+    assert_eq!(
+        p["program"],
+        format!("axel {}", env!("CARGO_PKG_VERSION")).as_str()
+    );
+    let params = axel_plan::PlanParams::default();
+    assert_eq!(p["gravity_m_s2"], params.rover.gravity);
+    assert_eq!(p["rover"], params.rover.name.as_str());
+    assert_eq!(p["params"]["tether_length_m"], params.tether_length_m);
+    // What `axel hw sim --mission` reads back.
+    let text = std::fs::read_to_string(&path).unwrap();
+    let back = axel_plan::Provenance::of_plan_json(&text).unwrap().unwrap();
+    assert_eq!(back.params.rover.gravity, params.rover.gravity);
+}

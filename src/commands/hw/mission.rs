@@ -79,6 +79,20 @@ fn human(r: &MissionFollowReport) -> String {
             t.predicted_tether_m,
             t.wraps
         );
+        if let Some(d) = &t.dwell {
+            let _ = write!(
+                s,
+                "\n        dwell {:.1} s at {:.1} N: held {:.1} N (least {:.1}, most {:.1}), drift {:.3} m (most {:.3} m), tether {:+.3} m",
+                d.seconds,
+                d.setpoint_n,
+                d.mean_n,
+                d.min_n,
+                d.max_n,
+                d.drift_m,
+                d.max_drift_m,
+                d.tether_change_m
+            );
+        }
     }
     let _ = write!(
         s,
@@ -116,7 +130,7 @@ pub fn run(
     check_seconds("the time per waypoint", per_waypoint_s)?;
     let faulted = !faults.is_empty();
     let progress = out.spinner("following the mission");
-    let report = mission::follow_mission(cfg, &input, a.seed, faults, per_waypoint_s)
+    let report = mission::follow_mission(cfg, &input, a.seed, faults, per_waypoint_s, a.dwell_s)
         .context("following the mission on the simulated rover")?;
     progress.finish();
     out.emit(&report, || human(&report))?;

@@ -46,6 +46,11 @@ pub struct SimArgs {
     /// (exit 1). --seconds is the time per waypoint, as with --plan.
     #[arg(long, conflicts_with_all = ["plan", "runs", "serve_slcan"])]
     pub mission: Option<PathBuf>,
+    /// With --mission: hold the rover at each target reached for this many simulated
+    /// seconds (drive stopped, the tension loop on the plan's tension there), reporting the
+    /// tension held and the drift (0: no dwell; the mission's own dwell_s is its plan's).
+    #[arg(long, default_value_t = 0.0)]
+    pub dwell_s: f64,
     /// Seed of noise, latency jitter and fault timing.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

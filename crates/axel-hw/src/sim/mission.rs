@@ -2,7 +2,9 @@
 //! rover, segment after segment with no reset between them (the plant's wraps, tether and
 //! tension loop carry from each leg into the next), reporting per waypoint as `--plan` does
 //! and per target: reached, when, the measured against the predicted tension on arrival, the
-//! tether out.
+//! tether out; and, given a dwell, the rover held at each target for that long (drive
+//! stopped, the tension loop on the arrival's predicted set-point): the tension held (mean,
+//! least, most) and the drift from where it arrived.
 //!
 //! May touch: [`SimRover`] (through [`super::follow`]'s set-up and the executor), the
 //! executor.
@@ -26,6 +28,10 @@ pub struct SegmentReport {
     /// Each waypoint followed (indices along the tour; positions relative to the tour's
     /// start, thesis frame).
     pub waypoints: Vec<WaypointReport>,
+    /// The obstacle corners the plant's tether wraps when the segment ends (thesis frame,
+    /// slope plane, relative to the plant's origin as the plant keeps them) \[m\]: a retreat
+    /// that unwraps ends with fewer than it started with.
+    pub wraps_at_end: Vec<[f64; 2]>,
 }
 
 /// How one target went.
@@ -51,6 +57,65 @@ pub struct TargetArrival {
     pub predicted_tether_m: f64,
     /// The wraps the plant's tether held then.
     pub wraps: usize,
+    /// The dwell there (`None` without one, or where the target was not reached).
+    pub dwell: Option<DwellReport>,
+}
+
+/// How the rover held at a target for its dwell.
+#[derive(Debug, Clone, Serialize)]
+pub struct DwellReport {
+    /// Simulated time held \[s\].
+    pub seconds: f64,
+    /// The tension set-point held: the plan's tension at the target \[N\].
+    pub setpoint_n: f64,
+    /// The measured (filtered) tension over the dwell: mean, least, most \[N\].
+    pub mean_n: f64,
+    /// Least.
+    pub min_n: f64,
+    /// Most.
+    pub max_n: f64,
+    /// The rover's distance in the slope plane from where it arrived, at the dwell's end \[m\].
+    pub drift_m: f64,
+    /// The largest such distance during the dwell \[m\].
+    pub max_drift_m: f64,
+    /// The plant's tether paid out (+) or reeled in (−) over the dwell \[m\].
+    pub tether_change_m: f64,
+}
+
+/// Holds `rover` where it is for `seconds`: drive stopped, the tension loop on `setpoint_n`.
+fn dwell(rover: &mut super::rover::SimRover, seconds: f64, setpoint_n: f64) -> Result<DwellReport> {
+    rover.set_drive(0.0, 0.0);
+    RoverIo::set_setpoint(rover, setpoint_n);
+    let start = rover.pose().p_in_slope_m;
+    let spool0 = rover.world.plant.output().spool.0;
+    let t0 = rover.now_s();
+    let (mut sum, mut n) = (0.0, 0_u64);
+    let (mut lo, mut hi, mut max_drift) = (f64::INFINITY, f64::NEG_INFINITY, 0.0_f64);
+    while rover.now_s() - t0 < seconds {
+        RoverIo::step(rover)?;
+        let t = rover.tension_n();
+        sum += t;
+        n += 1;
+        lo = lo.min(t);
+        hi = hi.max(t);
+        let p = rover.pose().p_in_slope_m;
+        max_drift = max_drift.max((p[0] - start[0]).hypot(p[1] - start[1]));
+    }
+    let p = rover.pose().p_in_slope_m;
+    Ok(DwellReport {
+        seconds: rover.now_s() - t0,
+        setpoint_n,
+        mean_n: if n > 0 {
+            sum / n as f64
+        } else {
+            rover.tension_n()
+        },
+        min_n: lo.min(rover.tension_n()),
+        max_n: hi.max(rover.tension_n()),
+        drift_m: (p[0] - start[0]).hypot(p[1] - start[1]),
+        max_drift_m: max_drift,
+        tether_change_m: rover.world.plant.output().spool.0 - spool0,
+    })
 }
 
 /// What following a mission on the simulated rover did.
@@ -90,14 +155,22 @@ impl MissionFollowReport {
 /// `axel hw sim --mission`: `input` followed on the simulated rover of [`rover_to_follow`]
 /// (`cfg`, the mission's plant, `seed`, `faults`), one segment after the other on the same
 /// rover, each waypoint given at most `timeout_s`; it stops at the first waypoint not
-/// reached.
+/// reached. At each target reached the rover dwells `dwell_s` (0: none; finite and ≥ 0).
 pub fn follow_mission(
     cfg: RoverConfig,
     input: &MissionInput,
     seed: u64,
     faults: Vec<FaultSpec>,
     timeout_s: f64,
+    dwell_s: f64,
 ) -> Result<MissionFollowReport> {
+    if !(dwell_s.is_finite() && dwell_s >= 0.0) {
+        return Err(crate::HwError::InvalidParameter {
+            name: "dwell_s",
+            value: dwell_s.to_string(),
+            reason: "the dwell at each target is finite and >= 0 seconds",
+        });
+    }
     let first = input
         .segments
         .first()
@@ -136,8 +209,16 @@ pub fn follow_mission(
         }
         let done = reports.len() == local.waypoints.len() && reports.iter().all(|r| r.reached);
         if let SegmentKind::Descent { leg, target } = seg.kind {
+            let setpoint = local.waypoints.last().map_or(f64::NAN, |w| w.tension_n);
+            // On arrival, before any dwell.
+            let tether_out_m = rover.world.plant.output().spool.0;
+            let wraps = rover.world.plant.wrap_points().count();
+            let held = if done && dwell_s > 0.0 {
+                Some(dwell(&mut rover, dwell_s, setpoint)?)
+            } else {
+                None
+            };
             let last = reports.last();
-            let plant = &rover.world.plant;
             targets.push(TargetArrival {
                 target,
                 leg,
@@ -146,14 +227,21 @@ pub fn follow_mission(
                 arrival_s: last.map_or(rover.now_s() - t0, |r| r.t_s),
                 predicted_n: local.waypoints.last().map_or(f64::NAN, |w| w.tension_n),
                 measured_n: last.map_or(rover.tension_n(), |r| r.measured_n),
-                tether_out_m: plant.output().spool.0,
+                tether_out_m,
                 predicted_tether_m: seg.tether_length_m.last().copied().unwrap_or(f64::NAN),
-                wraps: plant.wrap_points().count(),
+                wraps,
+                dwell: held,
             });
         }
         segments.push(SegmentReport {
             kind: seg.kind,
             waypoints: reports,
+            wraps_at_end: rover
+                .world
+                .plant
+                .wrap_points()
+                .map(|w| [w[0], w[1]])
+                .collect(),
         });
         if !done {
             completed = false;
