@@ -111,15 +111,18 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
     let (dem, source) = p.source.load(out)?;
     let anchors = match (&args.anchors, &args.anchors_map) {
         (Some(a), _) => a.0.clone(),
-        (None, Some(a)) => a
-            .0
-            .iter()
-            .map(|&q| {
-                dem.map_to_dem(q).with_context(|| {
-                    format!("converting --anchors-map {},{} to the DEM frame", q[0], q[1])
+        (None, Some(a)) => {
+            a.0.iter()
+                .map(|&q| {
+                    dem.map_to_dem(q).with_context(|| {
+                        format!(
+                            "converting --anchors-map {},{} to the DEM frame",
+                            q[0], q[1]
+                        )
+                    })
                 })
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?,
+                .collect::<anyhow::Result<Vec<_>>>()?
+        }
         (None, None) => vec![p.endpoints.resolve(&dem)?.0],
     };
     for (k, &a) in anchors.iter().enumerate() {
