@@ -38,11 +38,11 @@ fn geodesic_angle_deg(p: [f64; 2], a: [f64; 2]) -> f64 {
     dx.atan2(developed_y(p[1]) - developed_y(a[1])) / DEG
 }
 
-/// μ of the §4.6 plans. The thesis takes 0.3; with the 3-D tether the thesis's route is refused
-/// there by 0.15° just below the 20°/35° break (see
-/// `simple_example_at_the_thesis_mu_is_refused_at_the_convex_break`), and 0.31 (θ_max on α₂
-/// 26.3° instead of 25.4°) restores it.
-const MU_SIMPLE: f64 = 0.31;
+/// μ of the §4.6 plans: the thesis's 0.3. The continuous physics holds the thesis's route
+/// there with 3.5° to spare (see `simple_example_at_the_thesis_mu_holds_on_the_geodesic`); a
+/// grid that left out the cells the geodesic itself crosses refused it (until the reachable-set
+/// grid added them, the tests ran at 0.31).
+const MU_SIMPLE: f64 = 0.3;
 
 // --- The §4.6 simple example -------------------------------------------------------------
 // A horizontal plane (y ≤ 20 m), an inclined plane α₁ = 20° (20 < y ≤ 120 m) and a steeper
@@ -283,37 +283,84 @@ fn simple_example_with_little_friction_is_infeasible_with_the_analytic_reason() 
     assert!(text.contains("goal cannot be held"), "{text}");
 }
 
-/// The thesis's μ = 0.3 on the §4.6 terrain with the 3-D tether: the route round B1 and B2
-/// needs the ribbon of cells tied to a₂ (B1's corner) down past the 20°/35° break, on the
-/// sleeve's side of the SHP edge a₂a₃. Just below the break the taut tether lies over the
-/// convex edge: unfolded, its angle at (144, 121) is atan(11.5 / (21.5 / cos 20° + 1 / cos 35°))
-/// = 25.51°, past θ_max(35°) = 25.37° (the row-lifted angle the thesis's model used,
-/// atan(11.5 cos 35° / 22.5) = 22.7°, was inside it). The plan is refused, and the grid says
-/// why at that cell.
+/// Where the taut tether from `a` to `b` lying on the §4.6 terrain (straight once its planes
+/// are unfolded) crosses the row line `y` (a < y < b down the slope): closed form, the
+/// unfolded line's x at the developed distance of `y`.
+fn geodesic_x(a: [f64; 2], b: [f64; 2], y: f64) -> f64 {
+    let t = (developed_y(y) - developed_y(a[1])) / (developed_y(b[1]) - developed_y(a[1]));
+    a[0] + t * (b[0] - a[0])
+}
+
+/// The thesis's μ = 0.3 on the §4.6 terrain, decided by the continuous physics. The route
+/// round B1 and B2 ties the rover to B1's corner a₂ from there down to B2's corner a₃, over
+/// the 20°/35° break. The taut tether a₂ → a₃ is straight on the unfolded planes, so along it
+/// the angle from the fall line is one number, atan(Δx / Δs): with the thesis's boxes (corners
+/// (130, 100) and (168, 180)) 21.90°, with the detected boxes' corners (grown by their
+/// one-cell ring: (132.5, 98.5) and (169.5, 177.5)) 21.68°, against θ_max = 55.5° on α₁ and
+/// 25.37° on α₂. The rover driving down its own tether line holds with 3.5° to spare: the
+/// route is feasible. The other legs hold by more (a₀ → B1's corner 46.4° against 55.5° on
+/// α₁; a₃ → goal 11.1° against 25.4°).
+///
+/// The grid once refused it: a sleeve's triangles are straight in the map, and here its side
+/// is the straight segment a₂a₃, while the geodesic bends off it toward −x by up to 1 m near
+/// the break (at y = 121: x = 142.08 against 143.04). Inside the sleeve only the cells right
+/// of the segment were left, and at y = 121 the first of them, (144, 121), is at 25.51° (past
+/// θ_max): a strip without one usable cell cut the walk. The cells the geodesic crosses
+/// belong to the rover's reachable set (it stands on its own tether line), and the plan holds.
 #[test]
-fn simple_example_at_the_thesis_mu_is_refused_at_the_convex_break() {
+fn simple_example_at_the_thesis_mu_holds_on_the_geodesic() {
+    // The continuous answer, closed form.
+    let leg_angle = |a: [f64; 2], b: [f64; 2]| {
+        (b[0] - a[0])
+            .abs()
+            .atan2(developed_y(b[1]) - developed_y(a[1]))
+            / DEG
+    };
+    let (lim1, lim2) = (theta_max_deg(0.3, A1_DEG), theta_max_deg(0.3, A2_DEG));
+    let thesis = leg_angle([130.0, 100.0], [168.0, 180.0]);
+    let (a2, a3) = ([132.5, 98.5], [169.5, 177.5]);
+    let detected = leg_angle(a2, a3);
+    assert!((thesis - 21.90).abs() < 0.01 && (detected - 21.68).abs() < 0.01);
+    assert!((lim2 - 25.37).abs() < 0.01 && (lim1 - 55.5).abs() < 0.1);
+    assert!(lim2 - thesis > 3.4 && lim2 - detected > 3.6);
+    assert!(leg_angle(ANCHOR, [130.0, 100.0]) < lim1 - 9.0);
+    assert!(leg_angle([168.0, 180.0], GOAL) < lim2 - 14.0);
+
+    // The planner agrees.
     let dem = simple_example_dem();
     let planner = Planner::new(&dem, params(0.3)).unwrap();
-    assert!(matches!(
-        planner.plan(ANCHOR, GOAL),
-        Err(PlanError::Infeasible(_))
-    ));
-    let a2 = [132.5, 98.5];
+    let plan = planner.plan(ANCHOR, GOAL);
+    assert!(plan.is_ok(), "{:?}", plan.err().map(|e| e.to_string()));
+    // And the grid of the route round B1's corner and B2 holds the geodesic's cells: on every
+    // row of α₂ above the box rows the cell under the geodesic a₂ → a₃ is tied to a₂, usable,
+    // at its closed-form angle; at y = 121 the sleeve's first cell right of the straight
+    // segment is still past θ_max.
     let set = planner.sleeves(ANCHOR, GOAL, 3).unwrap();
     let k = set
         .shps
         .iter()
-        .position(|s| s.path.contains(&a2) && s.path.contains(&[169.5, 177.5]))
+        .position(|s| s.path.contains(&a2) && s.path.contains(&a3))
         .expect("the sleeve round B1's corner and B2");
     let grid = planner.reach_grid(&set, k).unwrap();
-    assert_eq!(grid.immediate_anchor(144, 121), Some(a2));
-    let got = grid.tether_angle_rad(144, 121).unwrap().abs() / DEG;
-    let want = geodesic_angle_deg([144.0, 121.0], a2);
-    // f32 heights (4e-6 m at 100 m) over 1 m cells: the developed lengths and the local plane
-    // are good to ~1e-5 rad, 6e-4°.
-    assert!((got - want).abs() < 2e-3, "{got} vs {want}");
-    assert!(want > theta_max_deg(0.3, A2_DEG) && want < theta_max_deg(MU_SIMPLE, A2_DEG));
+    let straight_x_121 = a2[0] + (a3[0] - a2[0]) * (121.0 - a2[1]) / (a3[1] - a2[1]);
+    assert!(
+        (geodesic_x(a2, a3, 121.0) - 142.08).abs() < 0.01 && (straight_x_121 - 143.04).abs() < 0.01
+    );
     assert!(!grid.usable(144, 121));
+    for row in 122..=175usize {
+        let y = row as f64;
+        let col = geodesic_x(a2, a3, y).round() as usize;
+        assert_eq!(grid.immediate_anchor(col, row), Some(a2), "({col}, {row})");
+        assert!(grid.usable(col, row), "({col}, {row})");
+        let got = grid.tether_angle_rad(col, row).unwrap().abs() / DEG;
+        let want = geodesic_angle_deg([col as f64, y], a2);
+        // f32 heights over 1 m cells: the angle is good to ~1e-5 rad, 6e-4°.
+        assert!((got - want).abs() < 2e-3, "({col}, {row}): {got} vs {want}");
+    }
+    let got = grid.tether_angle_rad(142, 121).unwrap().abs() / DEG;
+    let want = geodesic_angle_deg([142.0, 121.0], a2);
+    assert!((got - want).abs() < 2e-3 && want < lim2, "{got} vs {want}");
+    assert!(grid.usable(142, 121));
 }
 
 #[test]
@@ -509,10 +556,41 @@ fn the_sleeve_certificate_checks_out() {
     for (i, t) in tris.iter().enumerate() {
         assert!(!tris[i + 1..].contains(t));
     }
-    // And every waypoint lies in the sleeve.
+    // And every waypoint lies in the sleeve, or on the cells between one of the tether's
+    // straight segments and its geodesic (the rover on its own tether line, which over the
+    // 20°/35° break bends off the straight segment a₂a₃, a side of the sleeve): within the
+    // geodesic's largest offset from that segment (at the break, closed form) plus half a
+    // cell's diagonal of a triangle.
+    let (a2, a3) = ([132.5, 98.5], [169.5, 177.5]);
+    let offset = (99..177)
+        .map(|r| {
+            let y = f64::from(r);
+            (a2[0] + (a3[0] - a2[0]) * (y - a2[1]) / (a3[1] - a2[1]) - geodesic_x(a2, a3, y)).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(offset > 0.9 && offset < 1.0, "{offset}");
+    let seg_dist = |p: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    };
+    let mut outside = 0;
     for w in plan.descent.iter().chain(&plan.ascent) {
-        assert!(tris.iter().any(|t| inside(t, w.point)), "{:?}", w.point);
+        if tris.iter().any(|t| inside(t, w.point)) {
+            continue;
+        }
+        outside += 1;
+        let d = tris
+            .iter()
+            .flat_map(|t| (0..3).map(move |i| seg_dist(w.point, t[i], t[(i + 1) % 3])))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            d <= offset + 0.5f64.hypot(0.5),
+            "{:?} is {d} m off the sleeve",
+            w.point
+        );
     }
+    eprintln!("{outside} waypoints on the geodesic's cells outside the sleeve's triangles");
 }
 
 #[test]

@@ -12,10 +12,11 @@ import axel
 A1, A2 = math.radians(20.0), math.radians(35.0)
 
 
-# mu of the §4.6 plans: the thesis takes 0.3; with the 3-D tether (issue 21) the thesis's route
-# is refused there by 0.15 deg just below the 20/35 deg break, and 0.31 restores it (as the
-# Rust tests, crates/axel-plan/tests/planner.rs MU_SIMPLE).
-MU_SIMPLE = 0.31
+# mu of the §4.6 plans: the thesis's 0.3. The continuous physics holds the route round B1 and
+# B2 there (the taut tether from B1's corner to B2's, straight on the unfolded planes, at 21.7
+# deg against theta_max 25.4 deg on the 35 deg plane); as the Rust tests,
+# crates/axel-plan/tests/planner.rs MU_SIMPLE.
+MU_SIMPLE = 0.3
 
 
 def developed_y(y):

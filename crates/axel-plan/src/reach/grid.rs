@@ -1,7 +1,9 @@
 //! Anchor reachable-set grids (§4.5.5, Fig. 4.12, Fig. 4.20): every DEM cell inside a sleeve
 //! with the 3-D taut tether to it — its most immediate anchor, its length on the terrain — the
 //! tether's angle from up the local fall line and its elevation off the local plane, the local
-//! slope, and whether the rover is controllable there (or docked at the anchor).
+//! slope, and whether the rover is controllable there (or docked at the anchor). Beside the
+//! sleeve's own cells, the cells the 3-D tether itself crosses where its geodesic leaves the
+//! sleeve's straight side (over a slope break; see [`ReachGrid::new`]).
 //!
 //! Entry points: [`ReachGrid::new`] (one sleeve, from axel-geom's `SleeveMap`), the cell
 //! accessors, the cell flags ([`IN_SLEEVE`], [`FREE`], [`CONTROLLABLE`], [`FITS`], [`USABLE`]).
@@ -152,6 +154,37 @@ impl ReachGrid {
             .map(|_| std::sync::OnceLock::new())
             .collect();
         let row_range = row_lo..=(row_lo + rows.saturating_sub(1));
+        // One cell's answer, tied to tree node `nd`: (tether length, θ, ε, local slope, flags).
+        let answer = |col: usize, row: usize, nd: u32| -> (f32, f32, f32, f32, u8) {
+            let p = [ox + col as f64 * cx, oy + row as f64 * cy];
+            let a = map.node(nd);
+            let h = dist(a.point, p);
+            let frame = terrain.local_frame(col, row);
+            let rest = rests[nd as usize]
+                .get_or_init(|| surface.rest_points(a.point, row_range.clone()))[row - row_lo];
+            let at = surface.direction_at(p, a.point, Some(rest), &frame);
+            let len = node_len3_m[nd as usize] + at.length_m;
+            let docked = nd == 0 && h <= dock_m;
+            let theta = if docked { 0.0 } else { at.theta_rad };
+            let eps = if docked { 0.0 } else { at.elevation_rad };
+            let mut f = IN_SLEEVE;
+            if !terrain.blocked(col, row) {
+                f |= FREE;
+            }
+            if docked || limits.allows_cell(frame.alpha_rad, theta, eps) {
+                f |= CONTROLLABLE;
+            }
+            if len <= tether_length_m {
+                f |= FITS;
+            }
+            (
+                len as f32,
+                theta as f32,
+                eps as f32,
+                frame.alpha_rad as f32,
+                f,
+            )
+        };
         if cols > 0 {
             node.par_chunks_mut(cols)
                 .zip(tether_m.par_chunks_mut(cols))
@@ -181,36 +214,54 @@ impl ReachGrid {
                             }
                             let p = [ox + col as f64 * cx, y];
                             let nd = map.locate_in_near(i as usize, p, &mut hint);
-                            let a = map.node(nd);
-                            let h = dist(a.point, p);
-                            let frame = terrain.local_frame(col, row);
-                            let rest = rests[nd as usize]
-                                .get_or_init(|| surface.rest_points(a.point, row_range.clone()))
-                                [row - row_lo];
-                            let at = surface.direction_at(p, a.point, Some(rest), &frame);
-                            let len = node_len3_m[nd as usize] + at.length_m;
-                            let docked = nd == 0 && h <= dock_m;
-                            let theta = if docked { 0.0 } else { at.theta_rad };
-                            let eps = if docked { 0.0 } else { at.elevation_rad };
                             node[j] = nd;
-                            tether[j] = len as f32;
-                            ang[j] = theta as f32;
-                            elev[j] = eps as f32;
-                            alp[j] = frame.alpha_rad as f32;
-                            let mut f = IN_SLEEVE;
-                            if !terrain.blocked(col, row) {
-                                f |= FREE;
-                            }
-                            if docked || limits.allows_cell(frame.alpha_rad, theta, eps) {
-                                f |= CONTROLLABLE;
-                            }
-                            if len <= tether_length_m {
-                                f |= FITS;
-                            }
-                            fl[j] = f;
+                            (tether[j], ang[j], elev[j], alp[j], fl[j]) = answer(col, row, nd);
                         }
                     }
                 });
+            // The tether's own cells (see `TetherSurface::geodesic_x_at`): along every tree
+            // edge `p → n` the taut tether lies on the geodesic, which over a slope break bends
+            // off the straight segment the sleeve's triangles are built on, out of the sleeve
+            // where that segment is the sleeve's side. The cells from the segment's to the
+            // geodesic's, row by row, are the rover standing on its own tether line, tied to
+            // `p`: added (a blocked cell ends the row's run; cells already in the sleeve stay).
+            for n in 1..map.node_count() as u32 {
+                let (q, parent) = (map.node(n).point, map.node(n).parent);
+                let p = map.node(parent).point;
+                let (y_lo, y_hi) = (p[1].min(q[1]), p[1].max(q[1]));
+                let r_a = (((y_lo - oy) / cy).ceil().max(row_lo as f64)) as usize;
+                let r_b = (((y_hi - oy) / cy).floor() as i64).min((row_lo + rows) as i64 - 1);
+                for row in r_a as i64..=r_b {
+                    let row = row as usize;
+                    let y = oy + row as f64 * cy;
+                    let Some(xg) = surface.geodesic_x_at(p, q, y) else {
+                        continue;
+                    };
+                    let xs = p[0] + (q[0] - p[0]) * (y - p[1]) / (q[1] - p[1]);
+                    let (cs, cg) = (((xs - ox) / cx).round(), ((xg - ox) / cx).round());
+                    let step = if cg >= cs { 1.0 } else { -1.0 };
+                    let mut c = cs;
+                    loop {
+                        if c < col_lo as f64 || c >= (col_lo + cols) as f64 {
+                            break;
+                        }
+                        let col = c as usize;
+                        if terrain.blocked(col, row) {
+                            break;
+                        }
+                        let j = (row - row_lo) * cols + (col - col_lo);
+                        if node[j] == u32::MAX {
+                            node[j] = parent;
+                            (tether_m[j], angle[j], elevation[j], alpha[j], flags[j]) =
+                                answer(col, row, parent);
+                        }
+                        if c == cg {
+                            break;
+                        }
+                        c += step;
+                    }
+                }
+            }
         }
         let dock = (0..n)
             .filter(|&i| {

@@ -442,6 +442,26 @@ impl TetherSurface {
             .sum()
     }
 
+    /// The `x` (DEM frame) where the taut tether lying on the surface from `a` to `b` (straight
+    /// in the developed plane) crosses the row line at `y`, for `y` strictly between `a[1]` and
+    /// `b[1]`; `None` elsewhere. Over a slope break it leaves the straight line `a b` of the
+    /// map: the reachable-set grid adds the cells between the two (a sleeve's triangles are
+    /// straight in the map, so its side along `a b` need not hold the tether itself).
+    pub fn geodesic_x_at(&self, a: Pt, b: Pt, y: f64) -> Option<f64> {
+        let (lo, hi) = (a[1].min(b[1]), a[1].max(b[1]));
+        if !(y > lo && y < hi) {
+            return None;
+        }
+        let (da, db) = (self.developed(a), self.developed(b));
+        let deta = db[1] - da[1];
+        if deta.abs() < 1e-12 {
+            return None;
+        }
+        let t = (self.eta_at(y) - da[1]) / deta;
+        let xi = da[0] + t * (db[0] - da[0]);
+        Some((xi - self.profile_at(y) * self.k / self.q) / self.q)
+    }
+
     /// The developed length of the straight tether from `a` to `b` on the surface, metres.
     pub fn length_m(&self, a: Pt, b: Pt) -> f64 {
         let (da, db) = (self.developed(a), self.developed(b));
