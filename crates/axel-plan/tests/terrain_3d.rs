@@ -1,5 +1,6 @@
 //! The planner's 3-D physics against closed-form terrains (issue 21): a plane with a cross
-//! slope, two planes meeting at a convex break, a concave break the tether spans, and anchors
+//! slope, two planes meeting at a convex break, a concave break the tether spans, a cone (a
+//! crater wall, the anchor on its rim: the tether the chord through the air), and anchors
 //! anywhere in a cell on steep planes.
 //!
 //! Every expected angle is computed here from the geometry the DEM was built with, from
@@ -407,4 +408,150 @@ proptest! {
         let ok = planner.plan(anchor, goal).is_ok();
         prop_assert_eq!(ok, theta < theta_max, "anchor {:?} goal {:?}", anchor, goal);
     }
+}
+
+// --- A cone: a crater wall, the anchor on its rim ---------------------------------------------
+// z = tan 30° · |(x, y) − C|: α = 30° everywhere, the fall line radial (up-slope points away
+// from the axis), the anchor on the rim 400 m up the wall. The cone's height is a convex
+// function of (x, y), so the straight chord between two of its points runs on or above the
+// ground: the weightless taut tether from the rim to a rover inside the crater is that chord,
+// through the air (its geodesic on the cone is longer and would lift off; only straight down
+// the fall line do the two coincide). The chord leaves the rover at an in-plane angle θ from
+// up the radial fall line and an elevation ε off the tangent plane; the rover holds where
+// θ ≤ θ_lim(ε), the largest angle the Coulomb balance (by the scan over the tension) holds at
+// that ε (μ = 0.3: θ_lim(0) = asin(μ cot 30°) = 31.3°).
+
+const CONE_ALPHA_DEG: f64 = 30.0;
+const CONE_C: [f64; 2] = [300.0, 420.0];
+const CONE_R: f64 = 400.0;
+
+fn cone_z(p: [f64; 2]) -> f64 {
+    (CONE_ALPHA_DEG * DEG).tan() * (p[0] - CONE_C[0]).hypot(p[1] - CONE_C[1])
+}
+
+/// The chord from the rover at `p` to the anchor `a` in the cone's tangent plane at `p`: (θ, ε).
+fn cone_chord(p: [f64; 2], a: [f64; 2]) -> (f64, f64) {
+    let t = (CONE_ALPHA_DEG * DEG).tan();
+    let r = (p[0] - CONE_C[0]).hypot(p[1] - CONE_C[1]);
+    let g = [t * (p[0] - CONE_C[0]) / r, t * (p[1] - CONE_C[1]) / r];
+    angle_on_plane(g, [a[0] - p[0], a[1] - p[1], cone_z(a) - cone_z(p)])
+}
+
+/// The largest in-plane angle at which the rover holds with the tether at elevation `eps`
+/// (bisection on the scan's verdict, which falls with θ).
+fn theta_lim(mu: f64, alpha: f64, eps: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
+    if holds_by_scan(mu, alpha, hi, eps) > 0.0 {
+        return hi;
+    }
+    for _ in 0..40 {
+        let m = 0.5 * (lo + hi);
+        if holds_by_scan(mu, alpha, m, eps) > 0.0 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    lo
+}
+
+/// Goals on both sides of the reachable set's analytic edge on the crater wall. The edge: on a
+/// circle of radius r round the axis the chord's margin θ_lim(ε) − θ falls with the azimuth
+/// off the anchor's fall line (checked along each circle), and straight down the fall line the
+/// chord lies on the ground at θ = 0; so the goal is reachable exactly when its own margin is
+/// positive (down the fall line, then along its circle). Goals are placed where the analytic
+/// margin is ±4° and ±8°, both sides of the fall line, 70–280 m down the wall.
+///
+/// The planner's tether surface does not carry a cone (a row profile and one cross slope): its
+/// margin error against the chord, at each goal's cell centre where the chord is within 50° of
+/// up-slope, is measured and bounded by 2.5° (measured 2.20°, 280 m down the wall: the row
+/// profile of a cone is concave, so the planner has the tether span off the ground at ε ≈ 4°
+/// where the chord rises 0.6° — conservative — and its θ is within 1° of the chord's, as
+/// `geodesic_reference.rs` finds within 1.44° of the cone's geodesic); the verdict must be
+/// right wherever the analytic margin exceeds that bound plus one cell's angle.
+#[test]
+fn on_a_crater_wall_goals_either_side_of_the_reachable_edge_get_the_analytic_verdict() {
+    let (mu, alpha) = (0.3, CONE_ALPHA_DEG * DEG);
+    let dem = Dem::from_fn(600, 440, 1.0, 1.0, |x, y| cone_z([x, y])).unwrap();
+    let planner = Planner::new(&dem, params(mu)).unwrap();
+    assert_eq!(
+        planner.obstacles().len(),
+        0,
+        "a clean cone has no obstacles"
+    );
+    let anchor = [CONE_C[0], CONE_C[1] - CONE_R];
+    let margin_at = |p: [f64; 2]| {
+        let (theta, eps) = cone_chord(p, anchor);
+        theta_lim(mu, alpha, eps) - theta
+    };
+    let on_circle = |r: f64, phi: f64| [CONE_C[0] + r * phi.sin(), CONE_C[1] - r * phi.cos()];
+    assert!(((theta_lim(mu, alpha, 0.0) / DEG) - 31.3).abs() < 0.05);
+    let bound = 2.5 * DEG;
+    let (mut feasible, mut refused, mut worst): (usize, usize, f64) = (0, 0, 0.0);
+    for r in [120.0, 220.0, 330.0] {
+        // The margin along the circle, every 0.5°, falls with the azimuth.
+        let arc: Vec<f64> = (0..=120)
+            .map(|k| margin_at(on_circle(r, f64::from(k) * 0.5 * DEG)))
+            .collect();
+        assert!(arc.windows(2).all(|w| w[1] < w[0]), "r {r}");
+        // The azimuth where the margin is `m` (bisection on the falling margin).
+        let phi_of = |m: f64| {
+            let (mut lo, mut hi) = (0.0, 60.0 * DEG);
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if margin_at(on_circle(r, mid)) > m {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        for m in [8.0, 4.0, -4.0, -8.0] {
+            let phi = phi_of(m * DEG);
+            for sign in [-1.0, 1.0] {
+                let goal = on_circle(r, sign * phi);
+                let margin = margin_at(goal);
+                let d = (goal[0] - anchor[0]).hypot(goal[1] - anchor[1]);
+                assert!((margin / DEG - m).abs() < 1e-3 && margin.abs() > bound + cell_angle(d));
+                // The planner's tether at the goal's cell against the chord there.
+                let set = planner.sleeves(anchor, goal, 1).unwrap();
+                let grid = planner.reach_grid(&set, 0).unwrap();
+                let (c, row) = (goal[0].round() as usize, goal[1].round() as usize);
+                let centre = [c as f64, row as f64];
+                let (theta_c, _) = cone_chord(centre, anchor);
+                let got = theta_lim(mu, alpha, grid.tether_elevation_rad(c, row).unwrap())
+                    - grid.tether_angle_rad(c, row).unwrap().abs();
+                if theta_c <= 50.0 * DEG {
+                    let err = (got - margin_at(centre)).abs();
+                    worst = worst.max(err);
+                    assert!(
+                        err < bound,
+                        "{goal:?}: margin {} vs the chord's {} deg",
+                        got / DEG,
+                        margin_at(centre) / DEG
+                    );
+                }
+                let verdict = planner.plan(anchor, goal);
+                assert_eq!(
+                    verdict.is_ok(),
+                    margin > 0.0,
+                    "goal {goal:?} (r {r}, phi {:.2} deg): analytic margin {:.2} deg: {:?}",
+                    sign * phi / DEG,
+                    margin / DEG,
+                    verdict.as_ref().err().map(ToString::to_string)
+                );
+                if verdict.is_ok() {
+                    feasible += 1;
+                } else {
+                    refused += 1;
+                }
+            }
+        }
+    }
+    assert!(feasible == 12 && refused == 12, "{feasible} {refused}");
+    eprintln!(
+        "crater wall: {feasible} feasible, {refused} refused; the margin's worst error against the chord {:.2} deg",
+        worst / DEG
+    );
 }
