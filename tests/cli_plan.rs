@@ -345,3 +345,53 @@ fn map_coordinates_and_windows_reach_the_same_plan() {
         "conflicting flags are a usage error"
     );
 }
+
+/// `--docking-distance-m` on a plain 30° plane (1 m cells, centres at whole metres), the anchor
+/// on a cell corner (60.5, 30.5), μ = 0.3. A value below half a cell's diagonal (0.71 m) is
+/// refused by name. A goal 3 m straight across from the anchor holds only docked (its tether
+/// runs across the slope, 90° from up-slope against θ_max = asin(0.3 cot 30°) = 31.3°): with
+/// the default (the rover's length, 1.13 m; the goal's cells lie ≥ 2.55 m from the anchor)
+/// it is infeasible (exit 3), with a docking distance of 4 m (every cell round the goal
+/// within 3.54 m of the anchor) feasible. A goal straight below is feasible with both.
+#[test]
+fn the_docking_distance_is_an_option_refused_below_half_a_cell_and_decides_a_docked_goal() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem_path = dir.path().join("plane30.npy");
+    let t = (30.0 * DEG).tan();
+    let dem = axel_terrain::Dem::from_fn(120, 200, 1.0, 1.0, |_, y| -y * t).unwrap();
+    axel_terrain::write_dem(&dem, &dem_path).unwrap();
+    let run = |goal: &str, docking: Option<&str>| {
+        let mut cmd = axel();
+        cmd.arg("plan").arg("--dem").arg(&dem_path).args([
+            "--anchor",
+            "60.5,30.5",
+            "--goal",
+            goal,
+            "--json",
+        ]);
+        if let Some(d) = docking {
+            cmd.args(["--docking-distance-m", d]);
+        }
+        cmd.output().unwrap()
+    };
+    let low = run("60.5,150.5", Some("0.5"));
+    let stderr = String::from_utf8_lossy(&low.stderr);
+    assert_eq!(low.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("docking_distance_m") && stderr.contains("half a cell"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for docking in [None, Some("4")] {
+        let below = run("60.5,150.5", docking);
+        assert_eq!(
+            below.status.code(),
+            Some(0),
+            "{docking:?}: {}",
+            String::from_utf8_lossy(&below.stderr)
+        );
+    }
+    let across = |docking| run("63.5,30.5", docking).status.code();
+    assert_eq!(across(None), Some(3));
+    assert_eq!(across(Some("4")), Some(0));
+}

@@ -210,6 +210,11 @@ pub struct PlanArgs {
     /// How many sleeves, best first, to examine before giving up.
     #[arg(long, default_value_t = 25)]
     pub max_sleeves: usize,
+    /// Docking distance, metres: the rover has reached an anchor when it stands within this
+    /// distance of it (default the rover's length, 1.13 m for Axel 2; at least half a cell's
+    /// diagonal, so that an anchor on a cell corner has a cell within reach).
+    #[arg(long, allow_hyphen_values = true)]
+    pub docking_distance_m: Option<f64>,
     #[command(flatten)]
     pub tether: TetherArgs,
     /// Directory for plan.json, plan.geojson, obstacles.geojson and plan.png (default
@@ -244,6 +249,7 @@ impl PlanArgs {
             },
             waypoint_spacing_m: self.waypoint_spacing_m,
             max_sleeves: self.max_sleeves,
+            docking_distance_m: self.docking_distance_m,
             ..self.tether.apply(PlanParams::default())
         })
     }
@@ -302,6 +308,9 @@ impl PlanArgs {
         }
         if g("max_sleeves") {
             p.max_sleeves = mine.max_sleeves;
+        }
+        if g("docking_distance_m") {
+            p.docking_distance_m = mine.docking_distance_m;
         }
         if g("snag_height_m") {
             p.snag_height_m = mine.snag_height_m;

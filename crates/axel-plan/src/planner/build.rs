@@ -103,6 +103,7 @@ impl Planner {
         progress: Option<ProgressHook<'_>>,
     ) -> Result<Self> {
         params.validate()?;
+        params.validate_for_cells([dem.cell_x_m(), dem.cell_y_m()])?;
         let model = TerrainModel::new(dem, &params.planes)?;
         let map = detect_obstacles_with(dem, &model, &params.detection, progress)?;
         Self::from_parts(dem, &model, map, params)
@@ -116,6 +117,7 @@ impl Planner {
         params: PlanParams,
     ) -> Result<Self> {
         params.validate()?;
+        params.validate_for_cells([dem.cell_x_m(), dem.cell_y_m()])?;
         let terrain = Terrain::with_footprint(dem, model, &map, footprint_of(&params))?;
         let holes = TetherHoles::new(&terrain, &map, params.snag_height_m)?;
         let limits = limits_of(&terrain, &params)?;
@@ -136,6 +138,7 @@ impl Planner {
     /// it builds anew from the DEM, as [`Planner::new`] does.
     pub fn with_params(&self, params: PlanParams) -> Result<Self> {
         params.validate()?;
+        params.validate_for_cells(self.terrain.cell_m())?;
         if params.planes != self.params.planes || params.detection != self.params.detection {
             return Self::new(self.terrain.dem(), params);
         }

@@ -158,6 +158,20 @@ impl PlanParams {
             .max(0.5 * cell_m[0].hypot(cell_m[1]) * (1.0 + 1e-9))
     }
 
+    /// Checks what depends on the DEM's cells `cell_m` = `[x, y]` metres: a docking distance
+    /// given below half a cell's diagonal is refused (an anchor on a cell's corner would have
+    /// no cell centre within reach; the default is raised to it instead).
+    pub fn validate_for_cells(&self, cell_m: [f64; 2]) -> Result<()> {
+        match self.docking_distance_m {
+            Some(d) if d < 0.5 * cell_m[0].hypot(cell_m[1]) => Err(PlanError::InvalidParameter {
+                name: "docking_distance_m",
+                value: d,
+                reason: "is below half a cell's diagonal: an anchor on a cell corner would have no cell within reach",
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// Checks every number (finite, in range).
     pub fn validate(&self) -> Result<()> {
         if let Some(d) = self.docking_distance_m

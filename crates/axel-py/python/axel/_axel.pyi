@@ -370,6 +370,7 @@ class Planner:
         snag_height_m: float = 0.1,
         all_classes: bool = False,
         min_distinctness_m: float = 10.0,
+        docking_distance_m: float | None = None,
         progress: _Progress = None,
     ) -> Planner: ...
     @staticmethod
@@ -558,6 +559,7 @@ def plan(
     snag_height_m: float = 0.1,
     all_classes: bool = False,
     min_distinctness_m: float = 10.0,
+    docking_distance_m: float | None = None,
     progress: _Progress = None,
 ) -> Plan: ...
 

@@ -70,6 +70,7 @@ fn params_of(
         snag_height_m: tether.snag_height_m,
         all_classes: tether.all_classes,
         min_distinctness_m: tether.min_distinctness_m,
+        docking_distance_m: tether.docking_distance_m,
         ..PlanParams::default()
     };
     params.validate()?;
@@ -77,13 +78,14 @@ fn params_of(
 }
 
 /// How the tether meets the terrain (the keyword arguments `outline_tolerance_m`,
-/// `snag_height_m`, `all_classes`, `min_distinctness_m`).
+/// `snag_height_m`, `all_classes`, `min_distinctness_m`) and the anchor (`docking_distance_m`).
 #[derive(Clone, Copy)]
 struct TetherOptions {
     outline_tolerance_m: f64,
     snag_height_m: f64,
     all_classes: bool,
     min_distinctness_m: f64,
+    docking_distance_m: Option<f64>,
 }
 
 fn serde_json_string<T: serde::Serialize>(v: &T) -> Result<String, serde_json::Error> {
@@ -186,7 +188,7 @@ impl PyPlanner {
         controllability = "coulomb", rover = "axel2", gravity_m_s2 = 1.625,
         cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
         outline_tolerance_m = 1.0, snag_height_m = 0.1,
-        all_classes = false, min_distinctness_m = 10.0,
+        all_classes = false, min_distinctness_m = 10.0, docking_distance_m = None,
         progress = None))]
     #[allow(
         clippy::too_many_arguments,
@@ -209,6 +211,7 @@ impl PyPlanner {
         snag_height_m: f64,
         all_classes: bool,
         min_distinctness_m: f64,
+        docking_distance_m: Option<f64>,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         let params = params_of(
@@ -227,6 +230,7 @@ impl PyPlanner {
                 snag_height_m,
                 all_classes,
                 min_distinctness_m,
+                docking_distance_m,
             },
         )?;
         Self::build(py, dem, params, progress)
@@ -431,7 +435,9 @@ impl PyPlanner {
 /// ("shortest" or "safest") with `safety_weight`, `waypoint_spacing_m`, `max_sleeves`,
 /// `outline_tolerance_m` (the traced region's simplification), `snag_height_m` (what holds the
 /// tether), `all_classes` (every homotopy class instead of corridors), `min_distinctness_m`
-/// (corridors closer than this are near-duplicates); `progress` (a callable `(stage, done, total)` or `True`: the
+/// (corridors closer than this are near-duplicates), `docking_distance_m` (the rover has
+/// reached an anchor within this distance of it; default the rover's length; below half a
+/// cell's diagonal refused); `progress` (a callable `(stage, done, total)` or `True`: the
 /// planner's build, then the plan's stages). Raises `InfeasiblePlan` (a `PlanError`) when no
 /// sleeve admits one.
 #[pyfunction]
@@ -439,7 +445,7 @@ impl PyPlanner {
     controllability = "coulomb", rover = "axel2", gravity_m_s2 = 1.625,
     cost = "shortest", safety_weight = 10.0, waypoint_spacing_m = 5.0, max_sleeves = 25,
     outline_tolerance_m = 1.0, snag_height_m = 0.1, all_classes = false,
-    min_distinctness_m = 10.0, progress = None))]
+    min_distinctness_m = 10.0, docking_distance_m = None, progress = None))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
@@ -463,6 +469,7 @@ fn plan(
     snag_height_m: f64,
     all_classes: bool,
     min_distinctness_m: f64,
+    docking_distance_m: Option<f64>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> Result<PyPlan> {
     let planner = PyPlanner::new(
@@ -482,6 +489,7 @@ fn plan(
         snag_height_m,
         all_classes,
         min_distinctness_m,
+        docking_distance_m,
         progress,
     )?;
     planner.plan(py, anchor, goal, progress)

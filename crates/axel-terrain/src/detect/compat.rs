@@ -23,6 +23,12 @@
 //! b in the window, also in f32 (rounding is monotonic). On the crater wall about 90 % of
 //! the (row, row offset, chunk) triples are skipped.
 //!
+//! Past the cross-slope edge (a row whose cross slope k tilts the ground by γ > θ_max against
+//! the row plane, tan γ = |k| cos α: there the row plane sees a clean plane as obstacles) the
+//! row is measured against its own plane with the cross slope instead, every pair of the row
+//! decided by the f64 definition without the screen (`cross_tilt`; no row of the thesis's
+//! wall is such a row, so its scan is unchanged).
+//!
 //! May touch: the [`Dem`] (read only), the row slopes, the mask it is given.
 
 use rayon::prelude::*;
@@ -428,6 +434,11 @@ fn scan_band(
             _ => by_dr.push((off.dr, vec![*off], k)),
         }
     }
+    // Rows past the cross-slope edge, with their cross slope (see [`cross_tilt`]): measured
+    // against their own plane with the cross slope, pair by pair, instead of the screen.
+    let tilt: Vec<Option<[f64; 2]>> = (first..last)
+        .map(|r| cross_tilt(src, r, (first, last), slopes[r], params.theta_max_rad))
+        .collect();
     let ctx = Decide {
         src,
         trig,
@@ -435,8 +446,19 @@ fn scan_band(
         sin_t,
         row0,
         row1,
+        tilt: &tilt,
+        first,
     };
     for (i, &alpha) in slopes.iter().enumerate().take(row1).skip(row0) {
+        if let Some(g) = tilt[i - first] {
+            let n = tilted_normal(g);
+            for c in (0..w).filter(|&c| !src.hole(c, i)) {
+                for off in &nb.offsets {
+                    ctx.decide(i, c, off, Plane::Tilted(n), band_mask, &mut out);
+                }
+            }
+            continue;
+        }
         let (sin_a, cos_a) = trig[i];
         let tan_a = alpha.tan();
         let zi = cache.row(i);
@@ -524,7 +546,14 @@ fn scan_band(
                                 sin2_t,
                             )
                         {
-                            ctx.decide(i, c0 + q, off, cos_a, sin_a, band_mask, &mut out);
+                            ctx.decide(
+                                i,
+                                c0 + q,
+                                off,
+                                Plane::Row { cos_a, sin_a },
+                                band_mask,
+                                &mut out,
+                            );
                         }
                     }
                 }
@@ -542,6 +571,109 @@ struct Decide<'a> {
     sin_t: f64,
     row0: usize,
     row1: usize,
+    /// [`cross_tilt`] of the rows `first ..` the band reads.
+    tilt: &'a [Option<[f64; 2]>],
+    first: usize,
+}
+
+/// The plane a pair is measured against: its p1's row plane (Definition 4.4), or, on a row
+/// past the cross-slope edge, that row's plane with its cross slope (upward unit normal).
+#[derive(Clone, Copy)]
+enum Plane {
+    Row { cos_a: f64, sin_a: f64 },
+    Tilted([f64; 3]),
+}
+
+/// The ground's gradient `(∂z/∂x, ∂z/∂y)` at row `r` when the row lies past the cross-slope
+/// edge, else `None`. A plane of cross slope k and down-slope α makes the angle γ with the row
+/// plane of slope α where tan γ = |k| cos α (see `cross_slope_tests.rs`); once γ > θ_max
+/// every pair of the clean plane far enough from the row plane is also steep enough against
+/// it, and the row plane sees the ground itself as obstacles. Such a row is measured against
+/// the ground's own plane: its gradient the medians over the row's cells of the central
+/// differences across x and along y (rows `window` = `first .. last` the band reads; one-sided
+/// at their ends), so that what stands on a few cells (a box, whose steps also bend the row's
+/// mean slope) does not tilt it. The row's data and the band's window alone decide it, as the
+/// same for a streamed band as for the whole grid. A cheap least-squares cross slope screens
+/// the rows first (`alpha_rad` the row's slope): on a wall without a steep cross slope, as the
+/// thesis's, no row goes further and the scan is exactly Definition 4.4.
+fn cross_tilt(
+    src: &Rows<'_>,
+    r: usize,
+    (first, last): (usize, usize),
+    alpha_rad: f64,
+    theta_max_rad: f64,
+) -> Option<[f64; 2]> {
+    let (w, [cx, cy]) = (src.grid.width, src.grid.cell_m);
+    let valid = |c: usize, r: usize| !src.hole(c, r);
+    let z = |c: usize, r: usize| f64::from(src.z(c, r));
+    let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
+    for c in (0..w).filter(|&c| valid(c, r)) {
+        n += 1.0;
+        sx += c as f64 * cx;
+        sz += z(c, r);
+    }
+    if n < 2.0 {
+        return None;
+    }
+    let (xm, zm) = (sx / n, sz / n);
+    let (mut sxx, mut sxz) = (0.0f64, 0.0f64);
+    for c in (0..w).filter(|&c| valid(c, r)) {
+        let u = c as f64 * cx - xm;
+        sxx += u * u;
+        sxz += u * (z(c, r) - zm);
+    }
+    let tan_t = theta_max_rad.tan();
+    if (sxz / sxx).abs() * alpha_rad.cos() <= 0.5 * tan_t {
+        return None;
+    }
+    // The robust gradient: medians of the central (one-sided at the ends) differences.
+    let diff = |a: Option<f64>, b: Option<f64>, z0: f64, h: f64| match (a, b) {
+        (Some(a), Some(b)) => Some((b - a) / (2.0 * h)),
+        (None, Some(b)) => Some((b - z0) / h),
+        (Some(a), None) => Some((z0 - a) / h),
+        (None, None) => None,
+    };
+    let mut gx = Vec::with_capacity(w);
+    let mut gy = Vec::with_capacity(w);
+    for c in (0..w).filter(|&c| valid(c, r)) {
+        let z0 = z(c, r);
+        let left = (c > 0 && valid(c - 1, r)).then(|| z(c - 1, r));
+        let right = (c + 1 < w && valid(c + 1, r)).then(|| z(c + 1, r));
+        gx.extend(diff(left, right, z0, cx));
+        let up = (r > first && valid(c, r - 1)).then(|| z(c, r - 1));
+        let down = (r + 1 < last && valid(c, r + 1)).then(|| z(c, r + 1));
+        gy.extend(diff(up, down, z0, cy));
+    }
+    let median = |v: &mut Vec<f64>| {
+        let k = v.len() / 2;
+        v.select_nth_unstable_by(k, f64::total_cmp);
+        v[k]
+    };
+    if gx.is_empty() || gy.is_empty() {
+        return None;
+    }
+    let g = [median(&mut gx), median(&mut gy)];
+    (g[0].abs() * g[1].atan().cos() > tan_t).then_some(g)
+}
+
+/// Upward unit normal of the plane of gradient `g` = (∂z/∂x, ∂z/∂y).
+fn tilted_normal(g: [f64; 2]) -> [f64; 3] {
+    let m = (1.0 + g[0] * g[0] + g[1] * g[1]).sqrt();
+    [-g[0] / m, -g[1] / m, 1.0 / m]
+}
+
+/// Definition 4.4 against the plane of upward unit normal `n` through `p1`.
+fn compatible_tilted(
+    p1: [f64; 3],
+    p2: [f64; 3],
+    n: [f64; 3],
+    sin_theta: f64,
+    params: &DetectionParams,
+) -> bool {
+    let v = [p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]];
+    let d = (n[0] * v[0] + n[1] * v[1] + n[2] * v[2]).abs();
+    let dist = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    params.h_min_m < d && d < params.h_max_m && d / dist > sin_theta
 }
 
 impl Decide<'_> {
@@ -553,8 +685,7 @@ impl Decide<'_> {
         i: usize,
         c: usize,
         off: &Offset,
-        cos_a: f64,
-        sin_a: f64,
+        plane: Plane,
         band_mask: &mut [u8],
         out: &mut BandOut,
     ) {
@@ -573,14 +704,20 @@ impl Decide<'_> {
         let g = &src.grid;
         let p1 = [g.x_m(c), g.y_m(i), f64::from(src.z(c, i))];
         let p2 = [g.x_m(c2), g.y_m(r2), f64::from(src.z(c2, r2))];
-        if !compatible_with(p1, p2, cos_a, sin_a, self.sin_t, self.params) {
+        if !self.holds(p1, p2, plane) {
             return;
         }
         // Count each unordered pair once: from the lower index, or from the upper one when
         // the lower does not see it.
         let counted = idx1 < idx2 || {
-            let (s2, c2a) = self.trig[r2];
-            !compatible_with(p2, p1, c2a, s2, self.sin_t, self.params)
+            let back = match self.tilt[r2 - self.first] {
+                Some(g) => Plane::Tilted(tilted_normal(g)),
+                None => {
+                    let (sin_a, cos_a) = self.trig[r2];
+                    Plane::Row { cos_a, sin_a }
+                }
+            };
+            !self.holds(p2, p1, back)
         };
         if counted {
             out.pairs += 1;
@@ -593,6 +730,19 @@ impl Decide<'_> {
             out.endpoint_spill.push(idx2 as u32);
         } else {
             band_mask[(r2 - row0) * w + c2] |= 2;
+        }
+    }
+}
+
+impl Decide<'_> {
+    /// Definition 4.4 for the directed pair against `plane` through `p1`.
+    #[inline]
+    fn holds(&self, p1: [f64; 3], p2: [f64; 3], plane: Plane) -> bool {
+        match plane {
+            Plane::Row { cos_a, sin_a } => {
+                compatible_with(p1, p2, cos_a, sin_a, self.sin_t, self.params)
+            }
+            Plane::Tilted(n) => compatible_tilted(p1, p2, n, self.sin_t, self.params),
         }
     }
 }
