@@ -593,8 +593,8 @@ enum Plane {
 /// differences across x and along y (rows `window` = `first .. last` the band reads; one-sided
 /// at their ends), so that what stands on a few cells (a box, whose steps also bend the row's
 /// mean slope) does not tilt it. The row's data and the band's window alone decide it, as the
-/// same for a streamed band as for the whole grid. A cheap least-squares cross slope screens
-/// the rows first (`alpha_rad` the row's slope): on a wall without a steep cross slope, as the
+/// same for a streamed band as for the whole grid. A cheap least-squares cross slope (every fourth
+/// cell) screens the rows first (`alpha_rad` the row's slope): on a wall without a steep cross slope, as the
 /// thesis's, no row goes further and the scan is exactly Definition 4.4.
 fn cross_tilt(
     src: &Rows<'_>,
@@ -606,24 +606,23 @@ fn cross_tilt(
     let (w, [cx, cy]) = (src.grid.width, src.grid.cell_m);
     let valid = |c: usize, r: usize| !src.hole(c, r);
     let z = |c: usize, r: usize| f64::from(src.z(c, r));
-    let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
-    for c in (0..w).filter(|&c| valid(c, r)) {
+    // The screen: one pass over every fourth cell (what it must catch is a cross slope of half
+    // the edge's over the whole row, not a detail).
+    let (mut n, mut sx, mut sz, mut sxx, mut sxz) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for c in (0..w).step_by(4).filter(|&c| valid(c, r)) {
+        let (x, zc) = (c as f64 * cx, z(c, r));
         n += 1.0;
-        sx += c as f64 * cx;
-        sz += z(c, r);
+        sx += x;
+        sz += zc;
+        sxx += x * x;
+        sxz += x * zc;
     }
-    if n < 2.0 {
+    let den = n * sxx - sx * sx;
+    if n < 2.0 || den <= 0.0 {
         return None;
     }
-    let (xm, zm) = (sx / n, sz / n);
-    let (mut sxx, mut sxz) = (0.0f64, 0.0f64);
-    for c in (0..w).filter(|&c| valid(c, r)) {
-        let u = c as f64 * cx - xm;
-        sxx += u * u;
-        sxz += u * (z(c, r) - zm);
-    }
     let tan_t = theta_max_rad.tan();
-    if (sxz / sxx).abs() * alpha_rad.cos() <= 0.5 * tan_t {
+    if ((n * sxz - sx * sz) / den).abs() * alpha_rad.cos() <= 0.5 * tan_t {
         return None;
     }
     // The robust gradient: medians of the central (one-sided at the ends) differences.
