@@ -391,7 +391,15 @@ fn the_docking_distance_is_an_option_refused_below_half_a_cell_and_decides_a_doc
             String::from_utf8_lossy(&below.stderr)
         );
     }
-    let across = |docking| run("63.5,30.5", docking).status.code();
-    assert_eq!(across(None), Some(3));
-    assert_eq!(across(Some("4")), Some(0));
+    let across = |docking| {
+        let out = run("63.5,30.5", docking);
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+        )
+    };
+    let (code, text) = across(None);
+    assert_eq!(code, Some(3), "{text}");
+    let (code, text) = across(Some("4"));
+    assert_eq!(code, Some(0), "{text}");
 }

@@ -169,3 +169,25 @@ def test_a_plan_read_from_json_draws_and_georeferences_with_its_planner(tmp_path
     # Another planner (other options) does not reproduce the plan: refused by name.
     with pytest.raises(ValueError, match="another plan"):
         read.write_png(tmp_path / "other.png", planner=axel.Planner(dem, waypoint_spacing_m=4.0))
+
+
+def test_docking_distance_decides_a_docked_goal():
+    """docking_distance_m= on a plain 30 deg plane, the anchor on a cell corner (60.5, 30.5),
+    mu = 0.3: a goal 3 m straight across holds only docked (its tether runs across the slope,
+    90 deg from up-slope against theta_max = asin(0.3 cot 30 deg) = 31.3 deg). The default
+    (the rover's length, 1.13 m; the goal's cells lie >= 2.55 m from the anchor) refuses it, 4 m
+    (every cell round the goal within 3.54 m) plans it; below half a cell's diagonal (0.71 m)
+    is refused by name."""
+    y, _ = np.mgrid[0:200, 0:120].astype(np.float64)
+    dem = axel.Dem(-y * math.tan(math.radians(30.0)), cell_x_m=1.0)
+    anchor, across = (60.5, 30.5), (63.5, 30.5)
+    cells = [math.dist(anchor, (c, r)) for c in (63, 64) for r in (30, 31)]
+    assert 1.13 < min(cells) and max(cells) < 4.0
+    with pytest.raises(axel.InfeasiblePlan):
+        axel.plan(dem, anchor, across)
+    plan = axel.plan(dem, anchor, across, docking_distance_m=4.0)
+    assert plan.feasible
+    planner = axel.Planner(dem, docking_distance_m=4.0)
+    assert planner.plan(anchor, across).feasible
+    with pytest.raises(axel.PlanError, match="docking_distance_m"):
+        axel.Planner(dem, docking_distance_m=0.5)

@@ -98,13 +98,15 @@ impl Planner {
     /// How far the goal's tether angle from `last` (its last tether vertex) misses the
     /// controllable limit on the goal's row beyond what half a cell can change (the angle by
     /// atan(½ diagonal / distance), and the in-plane angle by 1 / cos α more): `(miss, θ, limit)`
-    /// in radians, `miss > 0` a certain failure; `None` within two cells of the goal, where the
-    /// grid decides.
+    /// in radians, `miss > 0` a certain failure; `None` within two cells of the goal or within
+    /// the docking distance of it, where the grid decides.
     fn goal_miss(&self, last: Pt, goal: Pt, row: usize) -> Option<(f64, f64, f64)> {
         let t = &self.terrain;
         let half_diag = 0.5 * t.cell_m()[0].hypot(t.cell_m()[1]);
         let d = dist(last, goal);
-        if d <= 4.0 * half_diag {
+        // Within the docking distance (and half a cell) of the vertex the rover may be docked
+        // at the anchor there whatever the angle: the grid decides.
+        if d <= 4.0 * half_diag || d <= self.params.docking_m(t.cell_m()) + half_diag {
             return None;
         }
         // The 3-D tether of the grid (local plane, developed direction) at the goal, taken
