@@ -709,12 +709,11 @@ impl Decide<'_> {
         // Count each unordered pair once: from the lower index, or from the upper one when
         // the lower does not see it.
         let counted = idx1 < idx2 || {
-            let back = match self.tilt[r2 - self.first] {
-                Some(g) => Plane::Tilted(tilted_normal(g)),
-                None => {
-                    let (sin_a, cos_a) = self.trig[r2];
-                    Plane::Row { cos_a, sin_a }
-                }
+            let back = if let Some(g) = self.tilt[r2 - self.first] {
+                Plane::Tilted(tilted_normal(g))
+            } else {
+                let (sin_a, cos_a) = self.trig[r2];
+                Plane::Row { cos_a, sin_a }
             };
             !self.holds(p2, p1, back)
         };
