@@ -7,13 +7,13 @@
 //! `Planner::region_and_btm`; public: [`Planner::region_btm`].
 //!
 //! May touch: axel-geom (BTM, sleeve search, corridors), [`crate::world`] (the traced region,
-//! the terrain's rows, the angle limits), [`super::goal`] (the last-vertex filter).
+//! the terrain's rows, local planes and tether surface, the angle limits), [`super::goal`] (the last-vertex filter).
 
 use axel_geom::{Btm, Corridors, Pt, Region, SegmentFilter, SleeveSearch, SleeveSearchOptions};
 
 use super::build::Planner;
 use crate::error::Result;
-use crate::world::{band_rows, tether_angle_on_slope, traced_region};
+use crate::world::{band_rows, traced_region};
 
 impl Planner {
     pub(super) fn region_and_btm(&self, anchor: Pt, goal: Pt) -> Result<(Region, Btm)> {
@@ -87,13 +87,16 @@ impl Planner {
 
     /// The test of an SHP segment a → b the search fixes: b becomes a tether vertex only when the
     /// rover crosses the ray from a through b beyond b, its tether then pointing straight back
-    /// along it; if on every row that ray crosses inside the band (rows `r0..=r1`) Eq. 4.41 (or
-    /// the chosen test) refuses that direction by more than a cell's worth of angle, no sleeve
-    /// through a → b can be driven, and the search drops them all.
+    /// along it; if on every row that ray crosses inside the band (rows `r0..=r1`) the grid's
+    /// per-cell test refuses that tether by more than a cell's worth of angle, no sleeve
+    /// through a → b can be driven, and the search drops them all. The tether at the ray's
+    /// point on each row is the grid's: the developed direction toward b read in that cell's
+    /// local plane, taken lying on the ground (a span over a concave stretch only lowers the
+    /// limit, so leaving it out drops fewer sleeves). The row planes with the row-lifted angle
+    /// it replaced dropped sleeves on the low side of a cross slope that the grid passes.
     fn segment_filter(&self, r0: usize, r1: usize) -> SegmentFilter {
-        let t = &self.terrain;
+        let t = std::sync::Arc::clone(&self.terrain);
         let limits = self.limits.clone();
-        let slopes: Vec<f64> = (0..t.height()).map(|r| t.slope_rad(r)).collect();
         let (o, c) = (t.origin_m(), t.cell_m());
         let half_diag = 0.5 * c[0].hypot(c[1]);
         let (x_lo, x_hi) = (o[0] - 0.5 * c[0], o[0] + (t.width() as f64 - 0.5) * c[0]);
@@ -123,11 +126,26 @@ impl Planner {
                 .max(0.0);
             let (ra, rb) = (row_of(b[1]).max(r0), row_of(b[1] + s * dy).max(r0));
             let (lo, hi) = (ra.min(rb), ra.max(rb));
+            let surface = t.tether_surface();
             (lo..=hi).any(|row| {
-                let alpha = slopes[row];
-                let theta = tether_angle_on_slope(alpha, [-dx, -dy]);
-                let slack = (half_diag / len).atan() / alpha.cos() + 1e-6;
-                theta.abs() - limits.limit_toward(row, theta) <= slack
+                // The ray's point on the row's centre line (a cell along it when it runs along
+                // the row), clamped to the band's part of the ray.
+                let y = o[1] + row as f64 * c[1];
+                let u = if dy.abs() > 1e-12 * len {
+                    ((y - b[1]) / dy).clamp(0.0, s)
+                } else {
+                    (c[0] / len).min(s)
+                };
+                let p = [b[0] + u * dx, b[1] + u * dy];
+                let col = (((p[0] - o[0]) / c[0]).round().max(0.0) as usize).min(t.width() - 1);
+                let frame = t.local_frame(col, row);
+                let theta = if u * len > 1e-9 {
+                    surface.direction_at(p, b, None, &frame).theta_rad
+                } else {
+                    frame.angle_of([-dx / len, -dy / len, 0.0])
+                };
+                let slack = (half_diag / len).atan() / frame.alpha_rad.cos() + 1e-6;
+                theta.abs() - limits.limit_cell(frame.alpha_rad, theta, 0.0) <= slack
             })
         })
     }
@@ -136,5 +154,58 @@ impl Planner {
     /// replan updates locally, [`Planner::replan_in`]).
     pub fn region_btm(&self, anchor: Pt, goal: Pt) -> Result<Btm> {
         Ok(self.region_and_btm(anchor, goal)?.1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ControllabilityChoice, PlanParams};
+    use axel_terrain::Dem;
+
+    /// The plane, 30° down the rows and 15° across (rising to +x): true slope 32.47°,
+    /// the fall line 24.9° off the rows toward +x, μ = 0.3: θ_max = asin(μ cot 32.47°) = 28.1°
+    /// (on the 30° row plane 31.3°). A tether from the ray beyond b pointing back to b at 40°
+    /// off the rows toward +x (the rover on the cross slope's low side) lies 12.9° from the
+    /// true fall line: held; the row-lifted angle, atan(tan 40° cos 30°) = 36.0°, refused it.
+    /// At 40° toward −x it lies 61° from the fall line: refused either way. Closed forms here:
+    /// the direction along the plane `(e, g·e)` against up-slope `(g, |g|²)`.
+    #[test]
+    fn the_segment_filter_reads_the_cells_true_slope_and_fall_line() {
+        let g = [15f64.to_radians().tan(), -(30f64.to_radians().tan())];
+        let dem = Dem::from_fn(400, 600, 1.0, 1.0, |x, y| 600.0 + g[0] * x + g[1] * y).unwrap();
+        let mu = 0.3;
+        let planner = Planner::new(
+            &dem,
+            PlanParams {
+                controllability: ControllabilityChoice::Coulomb { mu },
+                ..PlanParams::default()
+            },
+        )
+        .unwrap();
+        let filter = planner.segment_filter(0, 599);
+        let alpha = g[0].hypot(g[1]).atan();
+        let theta_max = (mu / alpha.tan()).asin();
+        let b = [200.0, 200.0];
+        for (phi_deg, want_deg) in [(40.0f64, 12.9), (-40.0, 61.0)] {
+            let phi = phi_deg.to_radians();
+            let e = [phi.sin(), -phi.cos()];
+            let a = [b[0] + 50.0 * e[0], b[1] + 50.0 * e[1]];
+            let v = [e[0], e[1], g[0] * e[0] + g[1] * e[1]];
+            let up = [g[0], g[1], g[0] * g[0] + g[1] * g[1]];
+            let norm = |w: [f64; 3]| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let theta =
+                ((v[0] * up[0] + v[1] * up[1] + v[2] * up[2]) / (norm(v) * norm(up))).acos();
+            assert!(
+                (theta.to_degrees() - want_deg).abs() < 0.1,
+                "{}",
+                theta.to_degrees()
+            );
+            let lifted = (e[0].abs() * 30f64.to_radians().cos()).atan2(e[1].abs());
+            assert!(lifted > (mu / 30f64.to_radians().tan()).asin() + 2f64.to_radians());
+            // A cell's slack at 50 m is under 1°: both verdicts are far from the edge.
+            assert!((theta - theta_max).abs() > 10f64.to_radians());
+            assert_eq!(filter(a, b), theta < theta_max, "phi {phi_deg}");
+        }
     }
 }

@@ -19,5 +19,5 @@ pub use free_region::{HoleGrid, traced_region, traced_region_on};
 pub use holes::{DEFAULT_SNAG_HEIGHT_M, HoleCounts, NODATA_HOLE, TetherHoles};
 pub use obstacles::RegionFromObstacles;
 pub use terrain::Terrain;
-pub(crate) use terrain::{cell_of, tether_angle_on_slope};
+pub(crate) use terrain::cell_of;
 pub use tether3d::{LocalFrame, TetherAtCell, TetherSurface};
