@@ -124,6 +124,7 @@ impl Planner {
         progress: Option<ProgressHook<'_>>,
     ) -> Result<Self> {
         params.validate()?;
+        params.validate_for_cells([dem.cell_x_m(), dem.cell_y_m()])?;
         let t0 = Instant::now();
         let model = TerrainModel::new(dem, &params.planes)?;
         let planes_s = t0.elapsed().as_secs_f64();
@@ -170,6 +171,7 @@ impl Planner {
         params: PlanParams,
     ) -> Result<Self> {
         params.validate()?;
+        params.validate_for_cells([dem.cell_x_m(), dem.cell_y_m()])?;
         let t0 = Instant::now();
         let terrain = Terrain::with_footprint(dem, model, &map, footprint_of(&params))?;
         let terrain_s = t0.elapsed().as_secs_f64();
@@ -203,6 +205,7 @@ impl Planner {
     /// it builds anew from the DEM, as [`Planner::new`] does.
     pub fn with_params(&self, params: PlanParams) -> Result<Self> {
         params.validate()?;
+        params.validate_for_cells(self.terrain.cell_m())?;
         if params.planes != self.params.planes || params.detection != self.params.detection {
             return Self::new(self.terrain.dem(), params);
         }
