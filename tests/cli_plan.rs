@@ -420,6 +420,7 @@ fn obstacles_geojson_holds_the_band_unless_every_obstacle_is_asked_for() {
     );
     assert_eq!(ids(&band), want);
     assert_eq!(band["properties"]["features_written"], want.len());
+}
 
 /// `--docking-distance-m` on a plain 30° plane (1 m cells, centres at whole metres), the anchor
 /// on a cell corner (60.5, 30.5), μ = 0.3. A value below half a cell's diagonal (0.71 m) is
