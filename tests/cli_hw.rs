@@ -40,6 +40,17 @@ fn bad_input_is_refused_with_its_name() {
         (vec!["hw", "sim", "--fault", "fire@1"], "fire"),
         (vec!["hw", "sim", "--fault", "emcy"], "KIND@SECONDS"),
         (vec!["hw", "sim", "--seconds=-1"], "--seconds"),
+        // A recording with a followed plan or mission would record nothing; a dwell needs a
+        // mission's targets: refused by name, never a silent no-op.
+        (
+            vec!["hw", "sim", "--plan", "p.json", "--record", "r.mcap"],
+            "--record",
+        ),
+        (
+            vec!["hw", "sim", "--mission", "m.json", "--record", "r.mcap"],
+            "--record",
+        ),
+        (vec!["hw", "sim", "--dwell-s", "20"], "--mission"),
         (
             vec![
                 "hw", "sdo", "--bus", "can0", "--node", "1", "read", "0x1000",

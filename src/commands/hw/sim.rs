@@ -37,8 +37,9 @@ pub struct SimArgs {
     /// tension-spike, anchor-slip); repeatable.
     #[arg(long)]
     pub fault: Vec<String>,
-    /// Record frames and telemetry to this MCAP file.
-    #[arg(long)]
+    /// Record frames and telemetry to this MCAP file (a session: not with --plan, --mission
+    /// or --runs, which would record nothing).
+    #[arg(long, conflicts_with_all = ["plan", "mission", "runs"])]
     pub record: Option<PathBuf>,
     /// The plan to follow (--plan) and which part of it.
     #[command(flatten)]
@@ -53,7 +54,7 @@ pub struct SimArgs {
     /// With --mission: hold the rover at each target reached for this many simulated
     /// seconds (drive stopped, the tension loop on the plan's tension there), reporting the
     /// tension held and the drift (0: no dwell; the mission's own dwell_s is its plan's).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, requires = "mission")]
     pub dwell_s: f64,
     /// Seed of noise, latency jitter and fault timing.
     #[arg(long, default_value_t = 0)]
