@@ -120,6 +120,28 @@ fn replans_with_the_keys_of_plan_and_names_bad_input() {
     let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
     assert!((lo - (below[0] + 8.0)).abs() < 1e-9, "{lo}");
     assert!(dir.path().join("re/replan.geojson").exists());
+    // The human summary names the rover's point in the DEM frame and in map coordinates
+    // (the synthetic wall's map frame: easting = x, northing = -y).
+    let gj = dir.path().join("new.geojson");
+    let human = axel()
+        .arg("replan")
+        .args(SMALL)
+        .arg("--plan")
+        .arg(dir.path().join("plan.json"))
+        .arg("--at")
+        .arg(format!("{},{}", at[0], at[1]))
+        .arg("--obstacles")
+        .arg(&gj)
+        .args(["--quiet", "--out"])
+        .arg(dir.path().join("re_human"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&human.stdout);
+    let want = format!(
+        "from ({:.1}, {:.1}) [map ({:.3}, {:.3})]",
+        at[0], at[1], at[0], -at[1]
+    );
+    assert!(text.contains(&want), "{want} not in: {text}");
 
     // Bad input: a clear message, exit code 1, never a panic.
     let far = square_geojson([below[0] + 10.0, below[1]], 4.0);

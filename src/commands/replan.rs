@@ -246,7 +246,10 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         btm_update: &replan.btm_update,
         replan_seconds: &replan.timings,
     };
-    out.emit(&full, || human(&replan, &full.plan))
+    let frame = planner.map_frame();
+    out.emit(&full, || {
+        human(&replan, &full.plan, &|p| frame.dem_to_map(p).ok())
+    })
 }
 
 /// The first key (in the JSON of the parameters, nested keys joined by '.') in which `b`
@@ -326,19 +329,26 @@ fn check_obstacles_on_dem(dem: &Dem, obstacles: &[GeoJsonObstacle]) -> anyhow::R
     Ok(())
 }
 
-/// The human summary of a replan.
-fn human(r: &Replan, report: &PlanReport) -> String {
+/// The human summary of a replan; `to_map` gives a DEM-frame point's map coordinates.
+fn human(r: &Replan, report: &PlanReport, to_map: &dyn Fn([f64; 2]) -> Option<[f64; 2]>) -> String {
     let mut s = String::new();
+    // A point in the DEM frame and, where the DEM has a map frame, in map coordinates.
+    let both = |p: [f64; 2]| match to_map(p) {
+        Some([e, n]) => format!("({:.1}, {:.1}) [map ({e:.3}, {n:.3})]", p[0], p[1]),
+        None => format!("({:.1}, {:.1})", p[0], p[1]),
+    };
     let _ = match r.retreat_to {
         None => writeln!(
             s,
-            "continue from ({:.1}, {:.1}): the laid tether's class admits a plan",
-            r.at[0], r.at[1]
+            "continue from {}: the laid tether's class admits a plan",
+            both(r.at)
         ),
         Some(to) => writeln!(
             s,
-            "retreat from ({:.1}, {:.1}) along the laid tether to ({:.1}, {:.1}) ({:.1} m), then another corridor",
-            r.at[0], r.at[1], to[0], to[1], r.retreat_length_m
+            "retreat from {} along the laid tether to {} ({:.1} m), then another corridor",
+            both(r.at),
+            both(to),
+            r.retreat_length_m
         ),
     };
     for o in &r.new_obstacles {
