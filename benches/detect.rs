@@ -5,7 +5,8 @@
 //! In the same run, once: the peak heap growth during one detection (a counting global
 //! allocator), the brute-force definition (every pair within a generous radius, plain f64,
 //! union-find) on a 100-row slice, and the numpy peer `benches/peers/detect_numpy.py` on the
-//! same DEM written to `.npy`; the ratios are printed.
+//! same DEM written to `.npy`; the ratios are printed. And the roofline: a STREAM triad's
+//! bandwidth on this machine against detection's least traffic (9 bytes a point).
 //! Run: `cargo bench --bench detect`.
 
 #![allow(
@@ -29,6 +30,7 @@ use axel_terrain::{
     sloped_compatible, synthetic_wall, write_dem,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
+use rayon::prelude::*;
 
 /// The system allocator, counting live and peak heap bytes.
 struct Counting;
@@ -231,6 +233,42 @@ fn bench(c: &mut Criterion) {
         base.compatible_pairs,
         base.pair_components
     );
+
+    // The roofline: this machine's memory bandwidth by a STREAM triad (a = b + s·c over three
+    // f32 arrays the size of the DEM, rows in parallel, median of 5; counted as STREAM does,
+    // 12 bytes a point), against what detection must move at the least: each height read once
+    // (4 B), the obstacle mask (1 B) and the label grid (4 B) written once: 9 B a point.
+    let n = dem.len();
+    let (b_arr, c_arr) = (vec![1.0f32; n], vec![2.0f32; n]);
+    let mut a_arr = vec![0.0f32; n];
+    let mut triad: Vec<f64> = (0..5)
+        .map(|k| {
+            let s = 0.5 + k as f32;
+            let t = Instant::now();
+            a_arr
+                .par_chunks_mut(1 << 16)
+                .zip(b_arr.par_chunks(1 << 16))
+                .zip(c_arr.par_chunks(1 << 16))
+                .for_each(|((a, b), c)| {
+                    for ((a, b), c) in a.iter_mut().zip(b).zip(c) {
+                        *a = *b + s * *c;
+                    }
+                });
+            black_box(&a_arr);
+            t.elapsed().as_secs_f64()
+        })
+        .collect();
+    triad.sort_by(f64::total_cmp);
+    let bandwidth = 12.0 * n as f64 / triad[2];
+    let floor_s = 9.0 * n as f64 / bandwidth;
+    println!(
+        "detect: roofline: STREAM triad {:.1} GB/s ({} threads, median of 5); detection's 9 B a point at that rate {:.4} s; detect_obstacles {fast_s:.3} s = {:.1}x the floor",
+        bandwidth / 1e9,
+        rayon::current_num_threads(),
+        floor_s,
+        fast_s / floor_s
+    );
+    drop((a_arr, b_arr, c_arr));
 
     // Brute force on a slice of 100 rows (100k points), per point.
     let (r0, r1) = (3000, 3100);

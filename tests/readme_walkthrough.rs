@@ -85,6 +85,12 @@ const KNOWN: &[(&str, How)] = &[
         ),
     ),
     (
+        "cargo run --release -- terrain strip --dem ldem.tif --from LON,LAT --to LON,LAT --width-m 1000 --out strip.tif",
+        Skip(
+            "needs a geographic (lon/lat) grid, which no README command writes; tests/cli_trust_maps.rs strips one it writes and checks it against PROJ",
+        ),
+    ),
+    (
         "cargo run --release -- plan --dem strip.tif --anchor-map E,N --goal-map E,N",
         Instead(
             "cargo run --release -- plan --dem strip.tif --anchor-map 150,-1100 --goal-map 140,-1500",
@@ -281,6 +287,15 @@ const KNOWN: &[(&str, How)] = &[
                 "cargo run --release -- mission --anchor 150,1100 --goals \"140,1500;160,1300;120,1400\" --out mission-out"
             ),
             "three targets on the smaller wall (the five of the full wall's take about a minute in a debug build)",
+        ),
+    ),
+    (
+        "cargo run --release -- campaign --anchors \"550,1100;450,1100\" --goals \"544,1397;600,1250;500,1500;560,1650;620,1450;420,1300\" --no-retreat --out campaign-out",
+        Smaller(
+            small!(
+                "cargo run --release -- campaign --anchors \"150,1100;120,1100\" --goals \"140,1500;160,1300;120,1400\" --no-retreat --out campaign-out"
+            ),
+            "three targets from two anchors on the smaller wall (the six of the full wall's take about 8 s in a debug build)",
         ),
     ),
     (
