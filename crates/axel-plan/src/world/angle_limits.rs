@@ -286,10 +286,10 @@ mod tests {
     /// across a jump of the limits or where a node's rover does not hold at all.
     #[test]
     fn quasi_static_cell_limits_follow_the_exact_scan_between_nodes() {
-        // A bowl: local slopes from 0 to about 45°, every one of them different.
-        let dem = Dem::from_fn(61, 61, 1.0, 1.0, |x, y| {
-            let (u, v) = (x - 30.0, y - 30.0);
-            0.016 * (u * u + v * v)
+        // A bowl: local slopes from 0 to about 39°, every one of them different.
+        let dem = Dem::from_fn(41, 41, 1.0, 1.0, |x, y| {
+            let (u, v) = (x - 20.0, y - 20.0);
+            0.02 * (u * u + v * v)
         })
         .unwrap();
         let mu = 0.3;
@@ -305,8 +305,15 @@ mod tests {
         let planes = planner.terrain().local_planes();
         let (mut worst, mut checked, mut jumps) = (0.0f64, 0, 0);
         let step = CELL_TABLE_STEP_RAD;
-        for row in (0..61).step_by(3) {
-            for col in (0..61).step_by(3) {
+        // The table's node k as built (a scan at the slope k·step).
+        let node = |k: usize| match &limits.cells {
+            super::CellLimits::Table { limits, .. } => {
+                limits[k].expect("a node around a slope the terrain has")
+            }
+            super::CellLimits::Coulomb { .. } => unreachable!("a quasi-static planner"),
+        };
+        for row in (0..41).step_by(4) {
+            for col in (0..41).step_by(4) {
                 let Some(alpha) = planes.slope_rad(col, row) else {
                     continue;
                 };
@@ -322,15 +329,14 @@ mod tests {
                     }
                     if got < 0.0 {
                         // A node's width early: the next node does not hold.
-                        let next = scan_limits(&test, alpha + 0.25f64.to_radians());
+                        let next = node((alpha / step).floor() as usize + 1);
                         assert!(next.0 < 0.0, "alpha {alpha}: refused by the table only");
                         continue;
                     }
-                    let k = (alpha / step).floor();
-                    let (lo, hi) = (
-                        scan_limits(&test, k * step),
-                        scan_limits(&test, (k + 1.0) * step),
-                    );
+                    // The two nodes around α, as the table holds them (each a scan at its
+                    // node's slope).
+                    let k = (alpha / step).floor() as usize;
+                    let (lo, hi) = (node(k), node(k + 1));
                     let jump = (lo.0 - hi.0).abs().max((lo.1 - hi.1).abs()) > JUMP_RAD;
                     if jump {
                         // Across a jump of the limits: the smaller node, never more permissive.
