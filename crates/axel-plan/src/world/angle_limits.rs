@@ -286,10 +286,11 @@ mod tests {
     /// across a jump of the limits or where a node's rover does not hold at all.
     #[test]
     fn quasi_static_cell_limits_follow_the_exact_scan_between_nodes() {
-        // A bowl: local slopes from 0 to about 39°, every one of them different.
+        // A bowl: local slopes from 0 to about 25° (the jump of the limits at 17° inside),
+        // every one of them different.
         let dem = Dem::from_fn(41, 41, 1.0, 1.0, |x, y| {
             let (u, v) = (x - 20.0, y - 20.0);
-            0.02 * (u * u + v * v)
+            0.012 * (u * u + v * v)
         })
         .unwrap();
         let mu = 0.3;
