@@ -262,7 +262,6 @@ fn wide_block(dir: &Path) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails: after the retreat's unwrap (which happens) the descent across the block's top trips the supervisor's anchor margin at 67 N (predicted 22 N), target 1 not reached; issue 22 item 3, see the mission2 report"]
 fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     // Left target first, then the right one, in the order given: the tether laid round the
     // block's left side meets the right target almost across the slope (beyond any
@@ -294,8 +293,15 @@ fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     assert_eq!(legs[1]["mode"], "retreat", "{}", v["legs"]);
     let visits = m["visits"].as_array().unwrap();
     assert!(f(&visits[0]["wraps"]) >= 1.0, "{visits:?}");
+    // The second leg's descent crosses the slope above the block, passing below a0: the
+    // rover heads up to 90° off its tether there. At the plan's tension (the rover hanging
+    // on its tether, Eq. 5.1) the tether's yaw couple on the arm took the wheels' whole grip
+    // (0.91 of it on 20°), the rover slipped and turned towards its tether, and the tension
+    // reached 67 N, tripping the anchor's margin; the executor caps the couple
+    // (`executor::follow::OFF_TETHER_COUPLE`). No trip, no event.
     let r = json(&sim(&path, &[]));
     assert_eq!(r["completed"], true, "{r}");
+    assert!(r["events"].as_array().unwrap().is_empty(), "{}", r["events"]);
     let segments = r["segments"].as_array().unwrap();
     let kinds: Vec<&str> = segments
         .iter()

@@ -1,7 +1,8 @@
 //! Following a [`PlanInput`] on a [`RoverIo`] in x and y — pure pursuit on each segment of
 //! the waypoint polyline, the heading turned by the difference of the two wheels' speeds
 //! (differential steering), caster held, spool by the tension loop with the plan's predicted
-//! tension as its set-point — comparing the measured tension with the prediction along the
+//! tension as its set-point (less where the rover heads far off its tether, so that the
+//! tether's yaw couple stays within the wheels' grip: [`setpoint_off_tether`]) — comparing the measured tension with the prediction along the
 //! way, the path with the plan's (cross-track error, max and RMS, per segment; bound
 //! [`CROSS_TRACK_BOUND_M`]), and the anchor point the tether pulls from with the plan's
 //! (wraps asked for on the descent, unwraps on the ascent).
@@ -111,6 +112,42 @@ pub const ACCEL_MAX: (f64, f64) = (0.2, 2.0);
 /// How long the executor waits after a trip for every drive's quick-stop acknowledgement
 /// \[s\] (five times the supervisor's 20 ms bound).
 const STOP_WAIT_S: f64 = 0.1;
+
+/// The largest yaw couple the executor lets the tether put on the rover, as a fraction of
+/// the couple `T L` the plan's tension `T` makes pulling at right angles to the arm (of
+/// length `L`) \[1\]: where the rover heads at `b` off its tether the set-point is the plan's
+/// tension times `min(1, OFF_TETHER_COUPLE / |sin b|)` ([`setpoint_off_tether`]).
+///
+/// The plan's statics (Eq. 5.1) have the rover along its tether, which then pulls the arm's
+/// tip straight along the arm. A path across the tether (a traverse passing below the anchor)
+/// has the rover head up to 90° off it: the same tension then pulls the tip sideways, a yaw
+/// couple `T L sin b` about the axle that only the wheels' differential traction holds, at
+/// most `μ N w_b` (`N` the rover's normal force, shared by the wheels at ±`w_b` from the axle
+/// centre: half the wheel base). With the plan's tension the rover's hanging weight, `T ≈ m
+/// g sin α`, the couple at 90° is `tan α L / (μ w_b)` of that: for Axel 2 (L = 0.8 m, w_b =
+/// 0.4 m, μ = 0.8) 0.91 on a 20° slope — the wheels' whole grip, none left to drive or
+/// steer. Followed at the plan's tension, the 20° mission's traverse below a₀ saturated the
+/// steering, the wheels slipped (the odometry's yaw rate, and with it the spool's
+/// feed-forward, 0.3 m/s wrong), the tether turned the rover towards itself and the
+/// tension reached 67 N (the prediction 22 N), tripping the anchor's margin. Half of it
+/// keeps the couple within half the grip there (0.45 at 20°, 0.72 at 30°), and leaves the
+/// set-point alone while the rover heads within 30° of its tether (the plan's own
+/// headings); across the tether, the wheels' side grip holds the weight the tether no
+/// longer does (`μ N` ≫ `m g sin α` on a slope the rover can stand on).
+pub const OFF_TETHER_COUPLE: f64 = 0.5;
+
+/// The tension set-point for the plan's `tension_n` with the rover heading `bearing_rad` off
+/// its tether (the tether's direction from the arm's, [`tether_bearing`]): the plan's
+/// tension, less where the rover heads more than 30° off its tether so that the tether's
+/// yaw couple stays within [`OFF_TETHER_COUPLE`] of the plan's tension's at right angles.
+pub fn setpoint_off_tether(tension_n: f64, bearing_rad: f64) -> f64 {
+    let s = bearing_rad.sin().abs();
+    if s > OFF_TETHER_COUPLE {
+        tension_n * OFF_TETHER_COUPLE / s
+    } else {
+        tension_n
+    }
+}
 
 /// Moves `cmd` (speed, yaw rate) towards `want` by at most [`ACCEL_MAX`] × `dt`.
 fn ramp(cmd: (f64, f64), want: (f64, f64), dt: f64) -> (f64, f64) {
@@ -296,7 +333,7 @@ pub fn execute_with<R: RoverIo + ?Sized>(
         let goal = w.p_in_slope_m;
         let next = plan.waypoints.get(index + 1).map(|n| n.p_in_slope_m);
         let stop = !passes_through(from, goal, next);
-        rover.set_setpoint(w.tension_n);
+        rover.set_setpoint(setpoint_off_tether(w.tension_n, tether_bearing(rover)));
         let start = rover.now_s();
         let (mut max_error, mut max_xt, mut sum_xt2, mut n) = (0.0_f64, 0.0_f64, 0.0, 0_u32);
         let mut reached = false;
@@ -311,6 +348,7 @@ pub fn execute_with<R: RoverIo + ?Sized>(
             cmd = ramp(cmd, want, ramp_step_s(dt));
             let bearing = tether_bearing(rover);
             rover.set_tether_bearing(bearing);
+            rover.set_setpoint(setpoint_off_tether(w.tension_n, bearing));
             // α̇ = −steer / w_b (RoverIo::set_drive).
             rover.set_drive(cmd.0, -cmd.1 * half_base);
             dt = rover.step()?;
@@ -387,6 +425,8 @@ const MAX_RAMP_STEP_S: f64 = 0.01;
 #[cfg(test)]
 mod tests {
 
+    use std::f64::consts::FRAC_PI_2;
+
     use super::*;
 
     #[test]
@@ -437,6 +477,34 @@ mod tests {
         assert!((v_at(0.2, 0.1, true) - 0.1).abs() < 1e-12);
         assert!(v_at(0.01, 0.1, true).abs() < 1e-12);
         assert!((v_at(0.01, speed, false) - speed).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_set_point_caps_the_tethers_yaw_couple_off_the_tether() {
+        // Along its tether (b = 0, or backing with the arm up it) and up to 30° off: the
+        // plan's tension. Beyond, the couple T L |sin b| stays OFF_TETHER_COUPLE of the plan's
+        // tension's at right angles: at 90° half the tension, at 45° 0.5 / sin 45° of it;
+        // either side, and with the tether behind the arm (180° − b) the same.
+        let t = 24.0;
+        for b_deg in [0.0_f64, 10.0, 30.0, -30.0, 150.0, 180.0] {
+            let b = b_deg.to_radians();
+            assert!((setpoint_off_tether(t, b) - t).abs() < 1e-9, "{b_deg}");
+        }
+        assert!((setpoint_off_tether(t, FRAC_PI_2) - 0.5 * t).abs() < 1e-12);
+        assert!((setpoint_off_tether(t, -FRAC_PI_2) - 0.5 * t).abs() < 1e-12);
+        for b_deg in [45.0_f64, 60.0, 90.0, 119.0, -75.0] {
+            let b = b_deg.to_radians();
+            let sp = setpoint_off_tether(t, b);
+            assert!(sp < t, "{b_deg}");
+            assert!(
+                (sp * b.sin().abs() - OFF_TETHER_COUPLE * t).abs() < 1e-9,
+                "{b_deg}: couple {}",
+                sp * b.sin().abs()
+            );
+        }
+        // Continuous where the cap starts (30°).
+        let at = OFF_TETHER_COUPLE.asin();
+        assert!((setpoint_off_tether(t, at + 1e-9) - t).abs() < 1e-6);
     }
 
     #[test]

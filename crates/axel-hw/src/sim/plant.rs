@@ -128,9 +128,10 @@ pub struct Plant {
     wraps: Vec<Wrap>,
     /// The first anchor a₀ (thesis frame).
     anchor0: Option<[f64; 3]>,
-    /// A wrap point waiting for the tether's line to sweep over it, and the side of the
-    /// line it was on when set ([`Plant::side_of_tether`]).
-    pending_wrap: Option<([f64; 2], f64)>,
+    /// A wrap point waiting for the tether's line to sweep over it, the side of the
+    /// line it was on when set ([`Plant::side_of_tether`]), and the sense the tether turns
+    /// round it once wrapped, where told (+1 counter-clockwise, −1 clockwise; 0 unknown).
+    pending_wrap: Option<([f64; 2], f64, f64)>,
 }
 
 impl Plant {
@@ -328,8 +329,10 @@ impl Plant {
     /// the side its obstacle's body lies on): a free segment whose line already passes the
     /// point on the side the turn bends to runs through the obstacle's body, so it wraps at
     /// once (where the point lies between the anchor point and the tip) instead of waiting
-    /// for a sweep that will not come. (The plant's obstacle is its corner point only; a
-    /// plan's tether that grazes an obstacle's edge is held by the body.)
+    /// for a sweep that will not come; and the wrap, once taken, turns that way (it unwraps
+    /// only when the tip crosses to the other side: the body is on this one). (The plant's
+    /// obstacle is its corner point only; a plan's tether that grazes an obstacle's edge is
+    /// held by the body.)
     pub fn wrap_when_reached(
         &mut self,
         point_in_slope: [f64; 2],
@@ -346,7 +349,12 @@ impl Plant {
         // Wrapped, the point lies on the side opposite the turn of the line from the anchor
         // point to the tip (Wrap::turn); there already, it is held now (side 0: at once).
         let through_body = turn_ccw.is_some_and(|ccw| side * if ccw { 1.0 } else { -1.0 } < 0.0);
-        self.pending_wrap = Some((point_in_slope, if through_body { 0.0 } else { side }));
+        let turn = turn_ccw.map_or(0.0, |ccw| if ccw { 1.0 } else { -1.0 });
+        self.pending_wrap = Some((
+            point_in_slope,
+            if through_body { 0.0 } else { side },
+            turn,
+        ));
         self.check_wrap()
     }
 
@@ -357,7 +365,7 @@ impl Plant {
 
     /// The point of the wrap pending, if any (thesis frame).
     pub fn pending_wrap_point(&self) -> Option<[f64; 2]> {
-        self.pending_wrap.map(|(p, _)| p)
+        self.pending_wrap.map(|(p, _, _)| p)
     }
 
     /// Drops the wrap pending, if any (the tether's line will not wrap it).
@@ -383,7 +391,7 @@ impl Plant {
 
     /// Wraps the pending point if the line swept over it since it was set.
     fn check_wrap(&mut self) -> Result<()> {
-        let Some((p, side0)) = self.pending_wrap else {
+        let Some((p, side0, turn)) = self.pending_wrap else {
             return Ok(());
         };
         let (side, along) = self.side_of_tether(p);
@@ -399,11 +407,22 @@ impl Plant {
         let tip = self.sim.caster_tip(&self.sim.state().q);
         let point = [p[0], p[1], prev[2] + along * (tip[2] - prev[2])];
         // The lying part keeps its strain ε = T / EA: it holds lie / (1 + ε) of tether.
-        let wrap = Wrap::new(
-            point,
-            prev,
-            self.out.tension / self.rover.tether_axial_rigidity,
-        );
+        // The sense of the turn: the obstacle's side where told (the tether bends round
+        // its body), else from where the tip goes off the line (settle_turn). Taken from the
+        // tip alone, a wrap swept with the tip on the line got the sense of the tip's first
+        // micrometre off it: the arm's jitter gave the wrong one at a corner the tether
+        // only grazes (2.8° on the 20° mission's block), and the rover moving on to the
+        // real side then read as the tether straightening — an unwrap, the free line
+        // through the obstacle's body, and the plan's next ask for the corner a wrap at
+        // once with 6 mm of excess tether (≈ 130 N).
+        let wrap = Wrap {
+            turn,
+            ..Wrap::new(
+                point,
+                prev,
+                self.out.tension / self.rover.tether_axial_rigidity,
+            )
+        };
         let free = self.sim.unreeled(self.sim.state()) - wrap.lying_m;
         self.sim.set_anchor(point, free)?;
         self.push_wrap(wrap);
@@ -532,6 +551,28 @@ mod tests {
         plant.wrap_when_swept([mid[0], mid[1] + 0.05]).unwrap();
         assert!(plant.wrap_pending());
         assert!(plant.wrap_when_swept([f64::NAN, 0.0]).is_err());
+    }
+
+    #[test]
+    fn a_wrap_told_its_side_turns_that_way_from_the_start() {
+        // Hanging at rest, a point on the tether's line wraps at once, with the tip still on
+        // the line: the turn's sense cannot be read off the tip (it waits for the tip to go
+        // off by 1 µm) unless the plan says which side the obstacle's body is on. Told, the
+        // wrap takes that sense at once, so the tip's first micrometre off the line (the
+        // arm's jitter, either way) cannot give it the other one; not told, it waits.
+        let mid_of = |plant: &Plant| {
+            let a0 = plant.anchor_in_slope().unwrap();
+            let tip = plant.arm_tip_in_slope();
+            [0.5 * (a0[0] + tip[0]), 0.5 * (a0[1] + tip[1])]
+        };
+        for (told, want) in [(Some(true), 1.0), (Some(false), -1.0), (None, 0.0)] {
+            let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+            plant.settle(2.0).unwrap();
+            let mid = mid_of(&plant);
+            plant.wrap_when_reached(mid, told).unwrap();
+            assert_eq!(plant.wraps.len(), 1, "on the line: wrapped at once");
+            assert_eq!(plant.wraps[0].turn, want, "told {told:?}");
+        }
     }
 
     #[test]
