@@ -129,16 +129,19 @@ const STOP_WAIT_S: f64 = 0.1;
 /// steer. Followed at the plan's tension, the 20° mission's traverse below a₀ saturated the
 /// steering, the wheels slipped (the odometry's yaw rate, and with it the spool's
 /// feed-forward, 0.3 m/s wrong), the tether turned the rover towards itself and the
-/// tension reached 67 N (the prediction 22 N), tripping the anchor's margin. Half of it
-/// keeps the couple within half the grip there (0.45 at 20°, 0.72 at 30°), and leaves the
-/// set-point alone while the rover heads within 30° of its tether (the plan's own
-/// headings); across the tether, the wheels' side grip holds the weight the tether no
-/// longer does (`μ N` ≫ `m g sin α` on a slope the rover can stand on).
-pub const OFF_TETHER_COUPLE: f64 = 0.5;
+/// tension reached 67 N (the prediction 22 N), tripping the anchor's margin. 0.7 of it
+/// keeps the couple within 0.64 of the grip there, a third left to drive and steer, and
+/// leaves the set-point alone while the rover heads within asin 0.7 = 44° of its tether
+/// (the plan's own headings, and the executor's 30° corners, where the rover turns ahead of
+/// its tether). Across the tether, the wheels' side grip holds the weight the tether no
+/// longer does (`μ N` ≫ `m g sin α` on a slope the rover can stand on). On 30° the couple at
+/// 90° is still the whole grip (0.7 × 1.44): a path square across the tether there is
+/// beyond the rover at any tension that holds it (see the L-shaped plan's test).
+pub const OFF_TETHER_COUPLE: f64 = 0.7;
 
 /// The tension set-point for the plan's `tension_n` with the rover heading `bearing_rad` off
 /// its tether (the tether's direction from the arm's, [`tether_bearing`]): the plan's
-/// tension, less where the rover heads more than 30° off its tether so that the tether's
+/// tension, less where the rover heads more than 44° off its tether so that the tether's
 /// yaw couple stays within [`OFF_TETHER_COUPLE`] of the plan's tension's at right angles.
 pub fn setpoint_off_tether(tension_n: f64, bearing_rad: f64) -> f64 {
     let s = bearing_rad.sin().abs();
@@ -481,17 +484,17 @@ mod tests {
 
     #[test]
     fn the_set_point_caps_the_tethers_yaw_couple_off_the_tether() {
-        // Along its tether (b = 0, or backing with the arm up it) and up to 30° off: the
-        // plan's tension. Beyond, the couple T L |sin b| stays OFF_TETHER_COUPLE of the plan's
-        // tension's at right angles: at 90° half the tension, at 45° 0.5 / sin 45° of it;
+        // Along its tether (b = 0) and up to asin(OFF_TETHER_COUPLE) = 44° off: the plan's
+        // tension. Beyond, the couple T L |sin b| stays OFF_TETHER_COUPLE of the plan's
+        // tension's at right angles: at 90° 0.7 of the tension, at 60° 0.7 / sin 60° of it;
         // either side, and with the tether behind the arm (180° − b) the same.
         let t = 24.0;
         for b_deg in [0.0_f64, 10.0, 30.0, -30.0, 150.0, 180.0] {
             let b = b_deg.to_radians();
             assert!((setpoint_off_tether(t, b) - t).abs() < 1e-9, "{b_deg}");
         }
-        assert!((setpoint_off_tether(t, FRAC_PI_2) - 0.5 * t).abs() < 1e-12);
-        assert!((setpoint_off_tether(t, -FRAC_PI_2) - 0.5 * t).abs() < 1e-12);
+        assert!((setpoint_off_tether(t, FRAC_PI_2) - 0.7 * t).abs() < 1e-12);
+        assert!((setpoint_off_tether(t, -FRAC_PI_2) - 0.7 * t).abs() < 1e-12);
         for b_deg in [45.0_f64, 60.0, 90.0, 119.0, -75.0] {
             let b = b_deg.to_radians();
             let sp = setpoint_off_tether(t, b);
@@ -502,7 +505,7 @@ mod tests {
                 sp * b.sin().abs()
             );
         }
-        // Continuous where the cap starts (30°).
+        // Continuous where the cap starts (44°).
         let at = OFF_TETHER_COUPLE.asin();
         assert!((setpoint_off_tether(t, at + 1e-9) - t).abs() < 1e-6);
     }
