@@ -301,7 +301,11 @@ fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     // (`executor::follow::OFF_TETHER_COUPLE`). No trip, no event.
     let r = json(&sim(&path, &[]));
     assert_eq!(r["completed"], true, "{r}");
-    assert!(r["events"].as_array().unwrap().is_empty(), "{}", r["events"]);
+    assert!(
+        r["events"].as_array().unwrap().is_empty(),
+        "{}",
+        r["events"]
+    );
     let segments = r["segments"].as_array().unwrap();
     let kinds: Vec<&str> = segments
         .iter()

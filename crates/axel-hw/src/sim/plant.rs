@@ -350,11 +350,7 @@ impl Plant {
         // point to the tip (Wrap::turn); there already, it is held now (side 0: at once).
         let through_body = turn_ccw.is_some_and(|ccw| side * if ccw { 1.0 } else { -1.0 } < 0.0);
         let turn = turn_ccw.map_or(0.0, |ccw| if ccw { 1.0 } else { -1.0 });
-        self.pending_wrap = Some((
-            point_in_slope,
-            if through_body { 0.0 } else { side },
-            turn,
-        ));
+        self.pending_wrap = Some((point_in_slope, if through_body { 0.0 } else { side }, turn));
         self.check_wrap()
     }
 
