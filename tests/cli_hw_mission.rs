@@ -267,6 +267,10 @@ fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     // block's left side meets the right target almost across the slope (beyond any
     // controllable angle), so the second leg retreats along the laid tether to above the
     // block, where the tether from a0 is straight again, and goes down the right side.
+    // (≈ 140 s in a debug build, 13 s in release: 540 s of tour simulated at 1 ms. The same
+    // block scaled to 0.6 or 0.7 of this plane plans the same tour but trips at the second
+    // leg's first corner: its 12 m tether, stiffer, goes slack in the turn in place after
+    // the retreat's reversal and snaps taut, a loop issue of its own.)
     let dir = tempfile::tempdir().unwrap();
     let out = axel()
         .arg("mission")
