@@ -22,9 +22,8 @@ use axel_plan::{Campaign, CampaignParams, Planner, Provenance, check_mission};
 use clap::Args;
 use serde::Serialize;
 
-use super::mission::{MissionArgs, SomeTargets};
+use super::mission::MissionArgs;
 use super::parse_point;
-use super::plan::NoPlan;
 
 /// Points "X,Y;X,Y;…" on the command line.
 #[derive(Debug, Clone)]
@@ -205,21 +204,17 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
         seconds: started.elapsed().as_secs_f64(),
     };
     out.emit(&report, || human(&campaign, &report))?;
-    let n = targets.len();
-    match served {
-        0 => Err(NoPlan(format!("no target of {n} can be served by any rappel")).into()),
-        s if s < n => Err(SomeTargets(format!(
-            "{s} of {n} targets served; the others: {}",
-            campaign
-                .unreachable
-                .iter()
-                .map(|u| format!("target {}: {}", u.target, u.message))
-                .collect::<Vec<_>>()
-                .join("; ")
-        ))
-        .into()),
-        _ => Ok(()),
-    }
+    let others: Vec<String> = campaign
+        .unreachable
+        .iter()
+        .map(|u| format!("target {}: {}", u.target, u.message))
+        .collect();
+    super::mission::targets_outcome(
+        served,
+        targets.len(),
+        ["served", "can be served by any rappel"],
+        &others,
+    )
 }
 
 /// The human summary of a campaign.

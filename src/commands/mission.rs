@@ -377,17 +377,34 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         seconds: started.elapsed().as_secs_f64(),
     };
     out.emit(&report, || human(&mission, &report))?;
-    let n = mission.targets.len();
-    match mission.totals.visited {
-        0 => Err(NoPlan(format!("no target of {n} can be visited on this rappel")).into()),
-        v if v < n => Err(SomeTargets(format!(
-            "{v} of {n} targets visited; the others: {}",
-            mission
-                .unvisited
-                .iter()
-                .map(|u| format!("target {}: {}", u.target, u.message))
-                .collect::<Vec<_>>()
-                .join("; ")
+    let others: Vec<String> = mission
+        .unvisited
+        .iter()
+        .map(|u| format!("target {}: {}", u.target, u.message))
+        .collect();
+    targets_outcome(
+        mission.totals.visited,
+        mission.targets.len(),
+        ["visited", "can be visited on this rappel"],
+        &others,
+    )
+}
+
+/// The exit of a run that served `done` of `n` targets: `Ok` for all, [`SomeTargets`]
+/// (exit 4) for some, [`NoPlan`] (exit 3) for none; `verbs` = [past participle, what none
+/// could be], `others` the reason of each target left.
+pub fn targets_outcome(
+    done: usize,
+    n: usize,
+    verbs: [&str; 2],
+    others: &[String],
+) -> anyhow::Result<()> {
+    let [done_verb, none_could] = verbs;
+    match done {
+        0 => Err(NoPlan(format!("no target of {n} {none_could}")).into()),
+        d if d < n => Err(SomeTargets(format!(
+            "{d} of {n} targets {done_verb}; the others: {}",
+            others.join("; ")
         ))
         .into()),
         _ => Ok(()),
