@@ -12,11 +12,7 @@ use std::path::{Path, PathBuf};
 /// A 30° plane falling with y (DEM frame: y down the rows), 40 × 45 cells of 1 m: y from 0
 /// at the top row to 45; with `block`, a 2 m block over columns 16–21, rows 11–13 (a tether
 /// from the anchor at (20, 3) to a target below its right side wraps its corner).
-fn plane(dir: &Path, block: bool) -> PathBuf {
-    plane_at(dir, block, 30.0)
-}
-
-/// [`plane`] falling at `slope_deg` instead of 30°.
+/// (`slope_deg` 30 for all but the held-wrap tour, which runs on 20°.)
 fn plane_at(dir: &Path, block: bool, slope_deg: f64) -> PathBuf {
     let t = slope_deg.to_radians().tan();
     let (w, h) = (40, 45);
@@ -47,7 +43,7 @@ fn plan_on(dir: &Path, block: bool, goals: &str) -> PathBuf {
     plan_on_at(dir, block, 30.0, goals)
 }
 
-/// [`plan_on`] on the plane falling at `slope_deg`.
+/// [`plan_on`] on the plane falling at `slope_deg` ([`plane_at`]).
 fn plan_on_at(dir: &Path, block: bool, slope_deg: f64, goals: &str) -> PathBuf {
     let out = axel()
         .arg("mission")
