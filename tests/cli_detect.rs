@@ -137,10 +137,15 @@ fn detect_stream_gives_the_in_memory_result_and_labels() {
             .unwrap();
         json(&out)
     };
-    let a = run(&[], &whole);
+    let a = run(&["--in-memory"], &whole);
     let b = run(&["--stream", "--band-rows", "96"], &streamed);
     assert!(b["streamed_bands"].as_u64().unwrap() >= 13);
     assert!(a["streamed_bands"].is_null());
+    // By default a whole file with only labels out streams (in the default bands), with the
+    // same answer.
+    let d = run(&[], &streamed);
+    assert!(d["streamed_bands"].as_u64().unwrap() >= 1, "{d}");
+    assert_eq!(a["stats"], d["stats"]);
     for key in [
         "points",
         "obstacles",
@@ -155,11 +160,12 @@ fn detect_stream_gives_the_in_memory_result_and_labels() {
     }
     assert!(a["obstacles"].as_u64().unwrap() > 0);
     assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap());
-    // A memory budget below the in-memory run's need (10 bytes a point) streams by itself,
-    // in the longest bands that fit it; one below what even 96-row bands need is refused.
+    // With --in-memory, a memory budget below the in-memory run's need (10 bytes a point)
+    // streams all the same, in the longest bands that fit it; one below what even 96-row
+    // bands need is refused.
     let points = a["points"].as_u64().unwrap();
     let half_mb = format!("{}", (points * 10 / 2) as f64 / f64::from(1u32 << 20));
-    let c = run(&["--memory-budget-mb", &half_mb], &streamed);
+    let c = run(&["--in-memory", "--memory-budget-mb", &half_mb], &streamed);
     assert!(c["streamed_bands"].as_u64().unwrap() >= 1, "{c}");
     assert_eq!(a["stats"], c["stats"]);
     let refused = axel()

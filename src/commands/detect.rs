@@ -56,16 +56,22 @@ pub struct DetectArgs {
     /// Stream the DEM band by band (GeoTIFF or PDS3 files, or the embedded wall) instead of
     /// holding it whole: same obstacles and labels, about 1 byte per point in memory
     /// instead of ~10. Writes labels only to --labels-out (no --geojson-out / --png-out).
-    #[arg(long)]
+    /// A whole GeoTIFF/PDS3 file with no --geojson-out / --png-out streams by default
+    /// (faster and lighter at every size measured: axel-terrain's `MemoryFit::choose`).
+    #[arg(long, conflicts_with = "in_memory")]
     pub stream: bool,
+    /// Hold the whole DEM in memory even where it would stream by default.
+    #[arg(long)]
+    pub in_memory: bool,
     /// Rows per band with --stream (rounded up to a multiple of 96; a stream the memory
     /// budget decides on takes the longest bands that fit it).
     #[arg(long, default_value_t = StreamOptions::default().band_rows)]
     pub band_rows: usize,
     /// The memory detection may hold, MB (estimated; axel-terrain's `MemoryFit`): a whole
-    /// GeoTIFF/PDS3 file (no --y-range, --window, --geojson-out or --png-out) runs in memory
-    /// where that fits (10 bytes per point), else it is streamed in the longest bands that
-    /// fit (about 1 byte per point and a band); refused where not even 96-row bands fit.
+    /// GeoTIFF/PDS3 file (no --y-range, --window, --geojson-out or --png-out) streams in
+    /// --band-rows bands where they fit, else in the longest that fit (about 1 byte per
+    /// point and a band); with --in-memory it runs in memory where that fits (10 bytes per
+    /// point), else it is streamed; refused where not even 96-row bands fit.
     #[arg(long, default_value_t = 4096.0)]
     pub memory_budget_mb: f64,
     /// The generator's knobs, when no --dem is given.
@@ -223,7 +229,8 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
 }
 
 /// Whether to stream, and in which bands: asked for (`--band-rows`), or a whole GeoTIFF/PDS3
-/// file whose in-memory run does not fit the memory budget (the bands that fit).
+/// file with no output that needs the grid (axel-terrain's `MemoryFit::choose`: streamed,
+/// unless `--in-memory` and that fits the budget).
 fn wants_stream(
     args: &DetectArgs,
     params: &DetectionParams,
@@ -256,7 +263,10 @@ fn wants_stream(
         return Ok(None);
     };
     let budget = (args.memory_budget_mb * f64::from(1u32 << 20)) as u64;
-    match MemoryFit::for_budget(&mut rows, params, budget)
+    let preferred = StreamOptions {
+        band_rows: args.band_rows,
+    };
+    match MemoryFit::choose(&mut rows, params, budget, preferred, args.in_memory)
         .with_context(|| format!("--memory-budget-mb for {}", path.display()))?
     {
         MemoryFit::InMemory => Ok(None),

@@ -24,6 +24,17 @@
 //! the longest bands that fit ([`StreamOptions::within_budget`]), an error where not even
 //! 96-row bands do.
 //!
+//! # Streamed or in memory: the rule
+//! Where a detection may run either way (a whole file, and no output that needs the label
+//! grid in memory: no GeoJSON or picture), it streams: [`MemoryFit::choose`]. Measured on
+//! this project's 2-core machine (`farm-bench -n 5`, `axel detect --dem F --json` against
+//! the same with `--stream`, load ≈ 1, release), streaming was both faster and lighter at
+//! every size tried: 12M points 0.133 s against 0.156 s (25 against 98 MiB), 24M 0.239 s
+//! against 0.306 s (43 against 189 MiB), 100M 0.942 s against 1.220 s (130 against 769
+//! MiB); at 400M the issue saw 16.6 s and 0.5 GB streamed against a slower in-memory run
+//! peaking at 3.1 GB. The in-memory run is kept where the outputs need its grid, and for a
+//! caller that asks for it (`--in-memory`).
+//!
 //! [`detect_obstacles_streaming_with`] reports to a [`ProgressHook`]: one unit per band of
 //! each pass that reads bands (passes 1, 3, 4), one per 96-row band of the pair scan, one
 //! for bridging, filling and grouping; a `Break` stops it at the next band.
@@ -191,6 +202,27 @@ impl MemoryFit {
             return Ok(Self::InMemory);
         }
         StreamOptions::within_budget(src, params, budget_bytes).map(Self::Stream)
+    }
+
+    /// How a detection on the whole of `src` runs (the module doc's rule): in memory when
+    /// `needs_grid` (its outputs need the label grid whole) and that fits `budget_bytes`
+    /// (else as [`MemoryFit::for_budget`]); otherwise streamed, in `preferred`'s bands where
+    /// they fit the budget, else in the longest that do; an error naming `memory_budget_mb`
+    /// where not even 96-row bands fit.
+    pub fn choose(
+        src: &mut dyn RowSource,
+        params: &DetectionParams,
+        budget_bytes: u64,
+        preferred: StreamOptions,
+        needs_grid: bool,
+    ) -> Result<Self> {
+        if needs_grid {
+            return Self::for_budget(src, params, budget_bytes);
+        }
+        let longest = StreamOptions::within_budget(src, params, budget_bytes)?;
+        Ok(Self::Stream(StreamOptions {
+            band_rows: preferred.block_rows().min(longest.block_rows()),
+        }))
     }
 }
 

@@ -327,3 +327,37 @@ fn a_memory_budget_decides_in_memory_or_streamed() {
     let e = MemoryFit::for_budget(&mut DemRows(&dem), &p, 1).unwrap_err();
     assert!(e.to_string().contains("memory_budget_mb"), "{e}");
 }
+
+/// The rule: a run that may stream streams, in the preferred bands where they fit the
+/// budget, else the longest that do; one whose outputs need the grid keeps the budget's
+/// meaning; too small a budget is refused either way.
+#[test]
+fn a_run_that_may_stream_streams_in_the_preferred_bands_within_the_budget() {
+    let dem = wall_strip();
+    let p = DetectionParams::default();
+    let whole = MemoryFit::in_memory_peak_bytes(dem.width(), dem.height());
+    let preferred = StreamOptions { band_rows: 192 };
+    assert_eq!(
+        MemoryFit::choose(&mut DemRows(&dem), &p, whole, preferred, false).unwrap(),
+        MemoryFit::Stream(StreamOptions { band_rows: 192 })
+    );
+    assert_eq!(
+        MemoryFit::choose(&mut DemRows(&dem), &p, whole, preferred, true).unwrap(),
+        MemoryFit::InMemory
+    );
+    // A budget that holds 96-row bands but not 192-row ones: the 96-row bands.
+    let peak = |rows: usize| {
+        let reach = super::compat::Neighbourhood::new(dem.cell_x_m(), dem.cell_y_m(), &p)
+            .unwrap()
+            .reach_rows;
+        StreamOptions { band_rows: rows }.peak_bytes(dem.width(), dem.height(), reach)
+    };
+    let tight = peak(96);
+    assert!(peak(192) > tight);
+    assert_eq!(
+        MemoryFit::choose(&mut DemRows(&dem), &p, tight, preferred, false).unwrap(),
+        MemoryFit::Stream(StreamOptions { band_rows: 96 })
+    );
+    let e = MemoryFit::choose(&mut DemRows(&dem), &p, 1, preferred, false).unwrap_err();
+    assert!(e.to_string().contains("memory_budget_mb"), "{e}");
+}
