@@ -10,50 +10,13 @@
 //! CI=true, where it fails.
 
 mod common;
+#[path = "common/python_peer.rs"]
+mod python_peer;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use common::{axel, json};
-
-fn python_with(modules: &str) -> Option<PathBuf> {
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    for py in [
-        std::env::var_os("AXEL_PYTHON").map(PathBuf::from),
-        Some(venv),
-        Some(PathBuf::from("python3")),
-    ]
-    .into_iter()
-    .flatten()
-    {
-        let ok = std::process::Command::new(&py)
-            .args(["-c", &format!("import {modules}")])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if ok {
-            return Some(py);
-        }
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "{modules} not installed (requirements-test.txt has them): CI must check map outputs"
-    );
-    eprintln!("skipped: no Python with {modules}");
-    None
-}
-
-fn python(py: &Path, code: &str, args: &[&Path]) -> String {
-    let out = std::process::Command::new(py)
-        .args(["-c", code])
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "python failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).trim().to_owned()
-}
+use python_peer::python;
 
 /// The surface of the geographic test grid, metres, at (lon, lat) degrees: two waves and a
 /// tilt. The same text is used by the writer and the checker below.
@@ -147,7 +110,7 @@ with rasterio.open(sys.argv[2], 'w', **prof) as dst:
 /// GeoTIFF), and its heights are the surface at the lon/lat PROJ gives its cells.
 #[test]
 fn geographic_strip_heights_are_the_surface_at_their_lon_lat() {
-    let Some(py) = python_with("rasterio, pyproj, numpy") else {
+    let Some(py) = python_peer::python_with("rasterio, pyproj, numpy", "map outputs") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -285,7 +248,7 @@ print(*t.transform(x, y))
 /// PDS3).
 #[test]
 fn terrain_info_names_the_crs_from_citations_prj_and_pds3_labels() {
-    let Some(py) = python_with("rasterio, numpy") else {
+    let Some(py) = python_peer::python_with("rasterio, numpy", "map outputs") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -359,7 +322,7 @@ fn terrain_info_names_the_crs_from_citations_prj_and_pds3_labels() {
 /// no ProjectedCSTypeGeoKey): rasterio reads 32633 back, and the same transform.
 #[test]
 fn tiled_geotiff_keeps_the_epsg_code() {
-    let Some(py) = python_with("rasterio") else {
+    let Some(py) = python_peer::python_with("rasterio", "map outputs") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -380,7 +343,7 @@ fn tiled_geotiff_keeps_the_epsg_code() {
 /// the plan picture lists its tether wraps in the same map coordinates.
 #[test]
 fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
-    let Some(py) = python_with("rasterio") else {
+    let Some(py) = python_peer::python_with("rasterio", "map outputs") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -513,7 +476,7 @@ fn obstacle_centroids_are_in_the_geometry_frame_and_the_crs_is_named() {
 /// ends in map coordinates.
 #[test]
 fn plan_picture_of_a_strip_shows_map_coordinates_unclipped() {
-    let Some(py) = python_with("rasterio") else {
+    let Some(py) = python_peer::python_with("rasterio", "map outputs") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();

@@ -7,50 +7,11 @@
 //! `python3`. Missing, the test says so and passes — except under CI=true, where it fails.
 
 mod common;
-
-use std::path::{Path, PathBuf};
+#[path = "common/python_peer.rs"]
+mod python_peer;
 
 use common::{axel, json};
-
-fn python_with_rasterio() -> Option<PathBuf> {
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    for py in [
-        std::env::var_os("AXEL_PYTHON").map(PathBuf::from),
-        Some(venv),
-        Some(PathBuf::from("python3")),
-    ]
-    .into_iter()
-    .flatten()
-    {
-        let ok = std::process::Command::new(&py)
-            .args(["-c", "import rasterio"])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if ok {
-            return Some(py);
-        }
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "rasterio is not installed (requirements-test.txt has it): CI must check the CRS"
-    );
-    eprintln!("skipped: no Python with rasterio");
-    None
-}
-
-fn python(py: &Path, code: &str, args: &[&Path]) -> String {
-    let out = std::process::Command::new(py)
-        .args(["-c", code])
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "python failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).trim().to_owned()
-}
+use python_peer::python;
 
 /// A 200 × 300 m slope in UTM 33N near (500000, 5000000), 1 m cells, with a few bumps.
 const WRITE: &str = r#"
@@ -72,7 +33,7 @@ print(" ".join(str(rasterio.open(p).crs.to_epsg()) for p in sys.argv[1:]))
 
 #[test]
 fn epsg_32633_survives_strip_and_labels() {
-    let Some(py) = python_with_rasterio() else {
+    let Some(py) = python_peer::python_with("rasterio", "the CRS") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();

@@ -7,38 +7,13 @@
 //! `python3`. Missing, the test says so and passes — except under CI=true, where it fails.
 
 mod common;
-
-use std::path::{Path, PathBuf};
+#[path = "common/python_peer.rs"]
+mod python_peer;
 
 use common::{axel, json};
 
 const SMALL: [&str; 6] = ["--width-m", "300", "--length-m", "1600", "--seed", "1"];
 const ENDS: [&str; 4] = ["--anchor", "150,1100", "--goal", "140,1500"];
-
-/// A Python with shapely, or `None` (a failure under CI=true).
-fn python_with_shapely() -> Option<PathBuf> {
-    let venv = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
-    let candidates = [
-        std::env::var_os("AXEL_PYTHON").map(PathBuf::from),
-        Some(venv),
-        Some(PathBuf::from("python3")),
-    ];
-    for py in candidates.into_iter().flatten() {
-        let ok = std::process::Command::new(&py)
-            .args(["-c", "import shapely"])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if ok {
-            return Some(py);
-        }
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "shapely is not installed (the venv's requirements-test.txt has it): CI must check GeoJSON validity"
-    );
-    eprintln!("skipped: no Python with shapely (pip install shapely)");
-    None
-}
 
 const CHECK: &str = r"
 import json, sys
@@ -68,7 +43,7 @@ if bad:
 
 #[test]
 fn every_geojson_written_is_valid_under_shapely() {
-    let Some(py) = python_with_shapely() else {
+    let Some(py) = python_peer::python_with("shapely", "GeoJSON validity") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();

@@ -96,17 +96,7 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
     let started = Instant::now();
     let m = &args.mission;
     let p = &m.planning;
-    if p.endpoints.goal_map.is_some() {
-        anyhow::bail!(
-            "--goal-map does not apply to axel campaign: give the targets with --goals-map"
-        );
-    }
-    let params = p.params()?;
-    params.validate().context("checking the plan parameters")?;
-    let mission_params = m.params();
-    mission_params
-        .validate()
-        .context("checking the mission parameters")?;
+    let (params, mission_params) = m.checked_params("campaign")?;
     let (dem, source) = p.source.load(out)?;
     let anchors = match (&args.anchors, &args.anchors_map) {
         (Some(a), _) => a.0.clone(),

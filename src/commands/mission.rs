@@ -136,6 +136,26 @@ pub struct MissionArgs {
 }
 
 impl MissionArgs {
+    /// The planning and the mission parameters, checked, before any terrain is read;
+    /// `command` (`mission`, `campaign`) names the command that refuses `--goal-map`.
+    pub(super) fn checked_params(
+        &self,
+        command: &str,
+    ) -> anyhow::Result<(axel_plan::PlanParams, MissionParams)> {
+        if self.planning.endpoints.goal_map.is_some() {
+            anyhow::bail!(
+                "--goal-map does not apply to axel {command}: give the targets with --goals-map"
+            );
+        }
+        let params = self.planning.params()?;
+        params.validate().context("checking the plan parameters")?;
+        let mission_params = self.params();
+        mission_params
+            .validate()
+            .context("checking the mission parameters")?;
+        Ok((params, mission_params))
+    }
+
     /// The mission's parameters.
     pub(super) fn params(&self) -> MissionParams {
         MissionParams {
@@ -269,17 +289,7 @@ struct MissionReport<'a> {
 pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
     let started = Instant::now();
     let p = &args.planning;
-    if p.endpoints.goal_map.is_some() {
-        anyhow::bail!(
-            "--goal-map does not apply to axel mission: give the targets with --goals-map"
-        );
-    }
-    let params = p.params()?;
-    params.validate().context("checking the plan parameters")?;
-    let mission_params = args.params();
-    mission_params
-        .validate()
-        .context("checking the mission parameters")?;
+    let (params, mission_params) = args.checked_params("mission")?;
     let (dem, source) = p.source.load(out)?;
     let (anchor, _) = p.endpoints.resolve(&dem)?;
     let targets = args.targets(&dem)?;
