@@ -87,7 +87,11 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("corridors");
     g.sample_size(10);
     g.bench_function("plan_boulder_field", |b| {
-        b.iter(|| black_box(planner.plan(ANCHOR, GOAL).expect("plan")));
+        b.iter(|| {
+            // From nothing: the grid a previous iteration chose would lend all its cells.
+            planner.clear_reach_memo();
+            black_box(planner.plan(ANCHOR, GOAL).expect("plan"))
+        });
     });
     g.bench_function("setup_and_plan_boulder_field", |b| {
         b.iter(|| {
@@ -100,3 +104,7 @@ fn bench(c: &mut Criterion) {
 
 criterion_group!(benches, bench);
 criterion_main!(benches);
+
+/// The allocator of the shipped `axel` binary (`src/main.rs`), so that the figures are its.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -2,11 +2,12 @@
 //! (500, 4700), μ = 0.3): the rover a third of the way down its descent has seen one new
 //! 10 m rock on the rest of its path.
 //!
-//! Target: the replan ≤ 100 ms. Side by side in the same run: the same replan with the BTM
-//! rebuilt (the region and its triangulation from the obstacle map, as a fresh plan makes
-//! them), a whole plan from scratch, and the BTM alone both ways (the local insertion against
-//! the full triangulation of the region with the rock). The machine's load average is printed
-//! before and after (the figures are only comparable within one run).
+//! Target: the replan ≤ 50 ms (issue 26). Side by side in the same run: the same replan
+//! without the plan's reachable-set grid to reuse (every cell computed), the same replan with
+//! the BTM rebuilt (the region and its triangulation from the obstacle map, as a fresh plan
+//! makes them), a whole plan from scratch (nothing reused), and the BTM alone both ways (the
+//! local insertion against the full triangulation of the region with the rock). The machine's
+//! load average is printed before and after (the figures are only comparable within one run).
 //! Run: `cargo bench --bench replan`.
 
 #![allow(
@@ -89,11 +90,24 @@ fn bench(c: &mut Criterion) {
     g.bench_function("replan_local_btm_update", |b| {
         b.iter(|| black_box(planner.replan_in(&btm, &plan, at, &holes).expect("replan")));
     });
+    // The same replan with nothing kept from the plan: every cell of the new sleeve's
+    // reachable-set grid computed (the plan's grid, which the replans above reuse where no
+    // cell can differ, forgotten each time and then restored).
+    g.bench_function("replan_local_no_grid_reuse", |b| {
+        b.iter(|| {
+            planner.clear_reach_memo();
+            black_box(planner.replan_in(&btm, &plan, at, &holes).expect("replan"))
+        });
+    });
+    planner.plan(ANCHOR, GOAL).expect("plan");
     g.bench_function("replan_btm_rebuilt", |b| {
         b.iter(|| black_box(planner.replan(&plan, at, &holes).expect("replan")));
     });
     g.bench_function("whole_plan_from_scratch", |b| {
-        b.iter(|| black_box(planner.plan(ANCHOR, GOAL).expect("plan")));
+        b.iter(|| {
+            planner.clear_reach_memo();
+            black_box(planner.plan(ANCHOR, GOAL).expect("plan"))
+        });
     });
     g.bench_function("btm_insert_one_hole", |b| {
         b.iter(|| {
@@ -118,3 +132,7 @@ fn bench(c: &mut Criterion) {
 
 criterion_group!(benches, bench);
 criterion_main!(benches);
+
+/// The allocator of the shipped `axel` binary (`src/main.rs`), so that the figures are its.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

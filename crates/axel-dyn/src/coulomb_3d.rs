@@ -4,7 +4,9 @@
 //! (`|θ| ≤ asin(μ cot α)`, [`crate::CoulombControllability`]) is its in-plane special case.
 //!
 //! Entry points: [`TetherAtRover`], [`coulomb_3d_residual`], [`coulomb_3d_holds`],
-//! [`coulomb_3d_max_tether_angle`].
+//! [`coulomb_3d_max_tether_angle`]; the same test from sines and cosines for the callers that
+//! have vectors, not angles ([`coulomb_3d_residual_sin_cos`], [`coulomb_3d_holds_sin_cos`],
+//! [`coulomb_on_plane_holds`]).
 //!
 //! # The test
 //! On a plane of slope α, per unit weight (`m g = 1`), in the plane's frame (up the fall line,
@@ -95,14 +97,29 @@ impl TetherAtRover {
 /// `min_T f(T)` of the module doc per unit weight: `≤ 0` where the rover holds, the smaller
 /// the firmer. Unchecked inputs (see [`TetherAtRover::checked`]).
 pub fn coulomb_3d_residual(mu: f64, t: &TetherAtRover) -> f64 {
-    let alpha = t.slope_rad.abs();
-    let (sa, ca) = alpha.sin_cos();
+    let (sa, ca) = t.slope_rad.abs().sin_cos();
     let (st, ct) = t.tether_angle_rad.sin_cos();
     let (se, ce) = t.elevation_rad.sin_cos();
+    coulomb_3d_residual_sin_cos(mu, [sa, ca], [st, ct], [se, ce])
+}
+
+/// [`coulomb_3d_residual`] from the sines and cosines of the slope α (`sin α ≥ 0`), of the
+/// tether's angle θ and of its elevation ε: the reachable-set grid has them from vectors and
+/// asks at every cell (no trigonometry). The same arithmetic, term for term.
+pub fn coulomb_3d_residual_sin_cos(
+    mu: f64,
+    alpha_sin_cos: [f64; 2],
+    theta_sin_cos: [f64; 2],
+    elevation_sin_cos: [f64; 2],
+) -> f64 {
+    let ([sa, ca], [st, ct], [se, ce]) = (alpha_sin_cos, theta_sin_cos, elevation_sin_cos);
+    let sa = sa.abs();
     let b = sa * st;
+    // √(a² + b²) by a plain square root: unit-scale terms, far from overflow (hypot's care
+    // costs several times as much, at every cell).
     let f = |tension: f64| {
         let a = tension * ce - sa * ct;
-        a.hypot(b) - mu * (ca - tension * se)
+        (a * a + b * b).sqrt() - mu * (ca - tension * se)
     };
     // T_lift: the tension at which the tether lifts the rover off the ground.
     let t_lift = if se > 0.0 { ca / se } else { f64::INFINITY };
@@ -136,6 +153,16 @@ pub fn coulomb_3d_residual(mu: f64, t: &TetherAtRover) -> f64 {
 /// `≤ 1e-12`, the same tolerance as [`crate::CoulombControllability`]).
 pub fn coulomb_3d_holds(mu: f64, t: &TetherAtRover) -> bool {
     coulomb_3d_residual(mu, t) <= 1e-12
+}
+
+/// [`coulomb_3d_holds`] from sines and cosines ([`coulomb_3d_residual_sin_cos`]).
+pub fn coulomb_3d_holds_sin_cos(
+    mu: f64,
+    alpha_sin_cos: [f64; 2],
+    theta_sin_cos: [f64; 2],
+    elevation_sin_cos: [f64; 2],
+) -> bool {
+    coulomb_3d_residual_sin_cos(mu, alpha_sin_cos, theta_sin_cos, elevation_sin_cos) <= 1e-12
 }
 
 /// [`coulomb_3d_holds`] for a tether lying on the plane (ε = 0), from the sine and cosine of

@@ -71,8 +71,8 @@ pub use controllability::{
 };
 mod coulomb_3d;
 pub use coulomb_3d::{
-    TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle, coulomb_3d_residual,
-    coulomb_on_plane_holds,
+    TetherAtRover, coulomb_3d_holds, coulomb_3d_holds_sin_cos, coulomb_3d_max_tether_angle,
+    coulomb_3d_residual, coulomb_3d_residual_sin_cos, coulomb_on_plane_holds,
 };
 mod quasi_static;
 pub use quasi_static::{Posture, QuasiStaticControllability, quasi_static_accel};

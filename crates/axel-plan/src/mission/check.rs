@@ -160,7 +160,8 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
                 want.len()
             ));
         }
-        // The reachable-set grid of that sleeve, rebuilt.
+        // The reachable-set grid of that sleeve, rebuilt from nothing (no reuse of the
+        // planner's grids: the re-check stays independent of them).
         let grid = ReachGrid::new(
             btm,
             &sleeve.triangles,
@@ -169,6 +170,7 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
             limits,
             limit_m,
             planner.params().docking_m(terrain.cell_m()),
+            None,
         )?;
         let check_wps = |wps: &[Waypoint], what: &str, out: &mut MissionCheck| {
             for (i, w) in wps.iter().enumerate() {

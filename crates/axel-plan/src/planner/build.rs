@@ -5,7 +5,8 @@
 //!
 //! Entry points: [`Planner::new`], [`Planner::new_with`], [`Planner::new_on_model`],
 //! [`Planner::from_parts`],
-//! [`Planner::with_params`], the accessors, [`check_point_in_dem`].
+//! [`Planner::with_params`], the accessors, [`Planner::clear_reach_memo`],
+//! [`check_point_in_dem`].
 //!
 //! May touch: axel-terrain (planes, detection), axel-dyn (through [`super::params`]),
 //! [`crate::world`], `crate::error`.
@@ -19,6 +20,7 @@ use axel_terrain::{Dem, ObstacleMap, ProgressHook, TerrainModel, detect_obstacle
 
 use super::params::{PlanParams, footprint_of, slope_step_of, test_of};
 use crate::error::{PlanError, Result};
+use crate::reach::ReachMemo;
 use crate::world::{AngleLimits, Terrain, TetherHoles, cell_of};
 
 /// The planner over one terrain: the planes, obstacles and controllable angles, built once;
@@ -32,6 +34,10 @@ pub struct Planner {
     pub(super) holes: Arc<TetherHoles>,
     pub(super) limits: AngleLimits,
     pub(super) build_timings: BuildTimings,
+    /// The last chosen sleeve's reachable-set grid, which later grids reuse cell by cell
+    /// (the same answers, sooner: `crate::reach`'s reuse); shared by clones, which have the
+    /// same parameters, and new for [`Planner::with_params`].
+    pub(super) reach_memo: Arc<ReachMemo>,
 }
 
 /// Wall-clock seconds of each stage of building a [`Planner`] (a stage a derived planner
@@ -187,6 +193,7 @@ impl Planner {
             map: Arc::new(map),
             holes: Arc::new(holes),
             limits,
+            reach_memo: Arc::default(),
             build_timings: BuildTimings {
                 terrain_s,
                 holes_s,
@@ -244,6 +251,7 @@ impl Planner {
             holes,
             limits,
             build_timings: timings,
+            reach_memo: Arc::default(),
         })
     }
 
@@ -252,6 +260,12 @@ impl Planner {
     pub fn band_rows(&self, anchor: Pt, goal: Pt) -> (usize, usize) {
         let t = self.terrain();
         crate::world::band_rows((t.origin_m()[1], t.cell_m()[1], t.height()), anchor, goal)
+    }
+
+    /// Forgets the last chosen sleeve's reachable-set grid that later grids reuse (the same
+    /// answers either way): a benchmark's plan from nothing, or memory back after a plan.
+    pub fn clear_reach_memo(&self) {
+        self.reach_memo.clear();
     }
 
     /// Seconds per stage of this planner's build.

@@ -132,6 +132,7 @@ impl Planner {
             timings.reach_s += t1.elapsed().as_secs_f64();
             return Ok(SleeveOutcome::Fails(failure));
         }
+        let memo = self.reach_memo.get();
         let mut grid = ReachGrid::new(
             btm,
             &sleeve.triangles,
@@ -140,7 +141,9 @@ impl Planner {
             &self.limits,
             self.params.tether_length_m,
             self.params.docking_m(self.terrain.cell_m()),
+            memo.as_deref(),
         )?;
+        drop(memo);
         for &(c, r) in extra_blocked {
             if let Some(i) = grid.index(c, r) {
                 grid.flags[i] &= !FREE;
@@ -164,6 +167,11 @@ impl Planner {
             rank,
         );
         timings.paths_s += t2.elapsed().as_secs_f64();
+        // A plan's chosen grid (not a replan's, whose cells the rover's new obstacles took) is
+        // the one later grids reuse.
+        if extra_blocked.is_empty() && matches!(trip, Ok(SleeveOutcome::Passes(_))) {
+            self.reach_memo.store(std::sync::Arc::new(grid));
+        }
         trip
     }
 
@@ -209,6 +217,7 @@ impl Planner {
             &self.limits,
             self.params.tether_length_m,
             self.params.docking_m(self.terrain.cell_m()),
+            None,
         )
     }
 

@@ -22,6 +22,7 @@ use axel_geom::spmap::SleeveMap;
 use axel_geom::{Btm, Pt};
 use rayon::prelude::*;
 
+use super::reuse::reused_tether;
 use crate::error::{PlanError, Result};
 use crate::world::{AngleLimits, Terrain};
 
@@ -36,6 +37,28 @@ pub(crate) const FITS: u8 = 8;
 /// All four: a cell of some anchor reachable set.
 pub(crate) const USABLE: u8 = IN_SLEEVE | FREE | CONTROLLABLE | FITS;
 
+/// One cell's tether from its most immediate anchor: what depends on the anchor's point only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CellTether {
+    /// 3-D length of the taut tether from the anchor to the cell, metres.
+    pub(crate) from_node_m: f64,
+    /// θ in the local tangent plane from up its fall line, radians (0 docked).
+    pub(crate) theta_rad: f32,
+    /// ε off the tether surface, radians (0 docked or lying on the ground).
+    pub(crate) elevation_rad: f32,
+    /// The local plane's slope, radians.
+    pub(crate) alpha_rad: f32,
+    /// Whether the rover holds there (Coulomb, with the tables' limits; docked: yes).
+    pub(crate) holds: bool,
+}
+
+/// One cell's answer: its tether, the whole tether's length from a₀, its flags.
+struct CellAnswer {
+    tether: CellTether,
+    length_m: f32,
+    flags: u8,
+}
+
 /// The anchor reachable-set grid of one sleeve (§4.5.5): per cell of the sleeve's bounding
 /// window, the most immediate anchor, the tether length and angle, and the cell's flags.
 #[derive(Debug, Clone)]
@@ -46,6 +69,8 @@ pub struct ReachGrid {
     pub(crate) rows: usize,
     /// Tree node of the most immediate anchor (`u32::MAX` outside the sleeve).
     pub(crate) node: Vec<u32>,
+    /// Length of the taut tether from the most immediate anchor to the cell, metres (3-D).
+    pub(crate) from_node_m: Vec<f64>,
     /// Length of the taut tether from the anchor to the cell, metres (3-D, see [`ReachGrid::new`]).
     pub(crate) tether_m: Vec<f32>,
     /// Tether angle in the rover's local tangent plane from up its fall line, radians.
@@ -65,7 +90,9 @@ pub struct ReachGrid {
 
 impl ReachGrid {
     /// The grid of the sleeve `tris` of `btm` from `anchor`, with the controllable angles
-    /// `limits`, the tether length `tether_length_m` and the docking distance `dock_m`.
+    /// `limits`, the tether length `tether_length_m` and the docking distance `dock_m`;
+    /// `reuse`, a grid of the same planner (terrain, limits, lengths), lends each cell's tether
+    /// where its most immediate anchor is the same ([`super::reuse`]): the same grid, sooner.
     ///
     /// The tether is the 3-D taut tether of [`crate::world::TetherSurface`]: between its
     /// vertices it is the geodesic of the developable tether surface (straight when unfolded),
@@ -89,6 +116,7 @@ impl ReachGrid {
         limits: &AngleLimits,
         tether_length_m: f64,
         dock_m: f64,
+        reuse: Option<&ReachGrid>,
     ) -> Result<Self> {
         let map = SleeveMap::new(btm, tris, anchor).ok_or(PlanError::InvalidGeometry {
             what: "sleeve triangles not adjacent",
@@ -143,6 +171,7 @@ impl ReachGrid {
         }
         let n = cols * rows;
         let mut node = vec![u32::MAX; n];
+        let mut from_node_m = vec![f64::NAN; n];
         let mut tether_m = vec![f32::NAN; n];
         let mut angle = vec![f32::NAN; n];
         let mut elevation = vec![f32::NAN; n];
@@ -154,59 +183,70 @@ impl ReachGrid {
             .map(|_| std::sync::OnceLock::new())
             .collect();
         let row_range = row_lo..=(row_lo + rows.saturating_sub(1));
-        // One cell's answer, tied to tree node `nd`: (tether length, θ, ε, local slope, flags).
-        let answer = |col: usize, row: usize, nd: u32| -> (f32, f32, f32, f32, u8) {
-            let p = [ox + col as f64 * cx, oy + row as f64 * cy];
+        // One cell's tether from tree node `nd`: a function of the cell and of the node's point
+        // (and whether it is a₀, for docking) alone, so `reuse` lends it where its own cell
+        // hangs from a node at the same point.
+        let tether_from = |col: usize, row: usize, nd: u32| -> CellTether {
             let a = map.node(nd);
+            if let Some(t) = reuse.and_then(|old| reused_tether(old, (col, row), a.point, nd == 0))
+            {
+                return t;
+            }
+            let p = [ox + col as f64 * cx, oy + row as f64 * cy];
             let h = dist(a.point, p);
             let frame = terrain.local_frame(col, row);
             let rest = rests[nd as usize]
                 .get_or_init(|| surface.rest_points(a.point, row_range.clone()))[row - row_lo];
             let at = surface.direction_at(p, a.point, Some(rest), &frame);
-            let len = node_len3_m[nd as usize] + at.length_m;
             let docked = nd == 0 && h <= dock_m;
             let theta = if docked { 0.0 } else { at.theta_rad };
-            let eps = if docked { 0.0 } else { at.elevation_rad };
-            let mut f = IN_SLEEVE;
-            if !terrain.blocked(col, row) {
-                f |= FREE;
-            }
-            let holds = if docked {
-                true
-            } else if eps == 0.0 {
-                // On the ground: the Coulomb test from the vectors (no trigonometry).
-                limits.allows_cell_on_ground(
+            // The Coulomb test from the vectors (no trigonometry).
+            let holds = docked
+                || limits.allows_cell_sin_cos(
                     frame.alpha_rad,
                     frame.slope_sin_cos(),
                     theta,
                     frame.sin_cos_of(at.dir),
-                )
-            } else {
-                limits.allows_cell(frame.alpha_rad, theta, eps)
-            };
-            if holds {
-                f |= CONTROLLABLE;
+                    at.elevation_sin_cos,
+                );
+            CellTether {
+                from_node_m: at.length_m,
+                theta_rad: theta as f32,
+                elevation_rad: if docked { 0.0 } else { at.elevation_rad as f32 },
+                alpha_rad: frame.alpha_rad as f32,
+                holds,
+            }
+        };
+        // One cell's answer, tied to tree node `nd`.
+        let answer = |col: usize, row: usize, nd: u32| -> CellAnswer {
+            let tether = tether_from(col, row, nd);
+            let len = node_len3_m[nd as usize] + tether.from_node_m;
+            let mut flags = IN_SLEEVE;
+            if !terrain.blocked(col, row) {
+                flags |= FREE;
+            }
+            if tether.holds {
+                flags |= CONTROLLABLE;
             }
             if len <= tether_length_m {
-                f |= FITS;
+                flags |= FITS;
             }
-            (
-                len as f32,
-                theta as f32,
-                eps as f32,
-                frame.alpha_rad as f32,
-                f,
-            )
+            CellAnswer {
+                tether,
+                length_m: len as f32,
+                flags,
+            }
         };
         if cols > 0 {
             node.par_chunks_mut(cols)
+                .zip(from_node_m.par_chunks_mut(cols))
                 .zip(tether_m.par_chunks_mut(cols))
                 .zip(angle.par_chunks_mut(cols))
                 .zip(elevation.par_chunks_mut(cols))
                 .zip(alpha.par_chunks_mut(cols))
                 .zip(flags.par_chunks_mut(cols))
                 .enumerate()
-                .for_each(|(k, (((((node, tether), ang), elev), alp), fl))| {
+                .for_each(|(k, ((((((node, from), tether), ang), elev), alp), fl))| {
                     let row = row_lo + k;
                     let y = oy + row as f64 * cy;
                     for &i in &per_row[k] {
@@ -228,7 +268,13 @@ impl ReachGrid {
                             let p = [ox + col as f64 * cx, y];
                             let nd = map.locate_in_near(i as usize, p, &mut hint);
                             node[j] = nd;
-                            (tether[j], ang[j], elev[j], alp[j], fl[j]) = answer(col, row, nd);
+                            let c = answer(col, row, nd);
+                            from[j] = c.tether.from_node_m;
+                            tether[j] = c.length_m;
+                            ang[j] = c.tether.theta_rad;
+                            elev[j] = c.tether.elevation_rad;
+                            alp[j] = c.tether.alpha_rad;
+                            fl[j] = c.flags;
                         }
                     }
                 });
@@ -265,8 +311,13 @@ impl ReachGrid {
                         let j = (row - row_lo) * cols + (col - col_lo);
                         if node[j] == u32::MAX {
                             node[j] = parent;
-                            (tether_m[j], angle[j], elevation[j], alpha[j], flags[j]) =
-                                answer(col, row, parent);
+                            let c = answer(col, row, parent);
+                            from_node_m[j] = c.tether.from_node_m;
+                            tether_m[j] = c.length_m;
+                            angle[j] = c.tether.theta_rad;
+                            elevation[j] = c.tether.elevation_rad;
+                            alpha[j] = c.tether.alpha_rad;
+                            flags[j] = c.flags;
                         }
                         if c == cg {
                             break;
@@ -290,6 +341,7 @@ impl ReachGrid {
             cols,
             rows,
             node,
+            from_node_m,
             tether_m,
             angle,
             elevation,

@@ -14,8 +14,8 @@
 //! (`Controllability`, `CellQuery`, `coulomb_3d`).
 
 use axel_dyn::{
-    CellQuery, Controllability, TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle,
-    coulomb_on_plane_holds,
+    CellQuery, Controllability, TetherAtRover, coulomb_3d_holds, coulomb_3d_holds_sin_cos,
+    coulomb_3d_max_tether_angle, coulomb_on_plane_holds,
 };
 use rayon::prelude::*;
 
@@ -190,24 +190,32 @@ impl AngleLimits {
         }
     }
 
-    /// [`AngleLimits::allows_cell`] for a tether lying on the ground (ε = 0), from the local
-    /// slope `alpha` with its sine and cosine and the angle `theta` with its sine and cosine
-    /// (the reachable-set grid has them from vectors: no trigonometry on the Coulomb test).
-    pub fn allows_cell_on_ground(
+    /// [`AngleLimits::allows_cell`] from the sines and cosines of the local slope `alpha`, of
+    /// the angle `theta` and of the elevation (the reachable-set grid has them from vectors:
+    /// no trigonometry on the Coulomb test); a tether lying on the ground (`sin ε = 0`) takes
+    /// Eq. 4.41's closed form.
+    pub fn allows_cell_sin_cos(
         &self,
         alpha: f64,
         alpha_sin_cos: [f64; 2],
         theta: f64,
         theta_sin_cos: [f64; 2],
+        elevation_sin_cos: [f64; 2],
     ) -> bool {
-        match &self.cells {
-            CellLimits::Coulomb { mu } => coulomb_on_plane_holds(*mu, alpha_sin_cos, theta_sin_cos),
+        let mu = match &self.cells {
+            CellLimits::Coulomb { mu } => *mu,
             CellLimits::Table { mu, .. } => {
                 let (neg, pos) = self.table(alpha);
-                theta >= -neg
-                    && theta <= pos
-                    && coulomb_on_plane_holds(*mu, alpha_sin_cos, theta_sin_cos)
+                if !(theta >= -neg && theta <= pos) {
+                    return false;
+                }
+                *mu
             }
+        };
+        if elevation_sin_cos[0] == 0.0 {
+            coulomb_on_plane_holds(mu, alpha_sin_cos, theta_sin_cos)
+        } else {
+            coulomb_3d_holds_sin_cos(mu, alpha_sin_cos, theta_sin_cos, elevation_sin_cos)
         }
     }
 

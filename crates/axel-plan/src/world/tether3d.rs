@@ -84,7 +84,7 @@ impl LocalFrame {
         let [gx, gy] = g;
         let m = (1.0 + gx * gx + gy * gy).sqrt();
         let n = [-gx / m, -gy / m, 1.0 / m];
-        let s = gx.hypot(gy);
+        let s = (gx * gx + gy * gy).sqrt();
         let up = if s > 1e-12 {
             // ẑ − (ẑ·n) n, normalised: (gx, gy, gx² + gy²)/(s m).
             [gx / (s * m), gy / (s * m), s / m]
@@ -132,6 +132,8 @@ pub struct TetherAtCell {
     pub theta_rad: f64,
     /// ε off the tether surface's tangent plane, radians (≥ 0; 0 lying on the ground).
     pub elevation_rad: f64,
+    /// `[sin ε, cos ε]`, from the vectors (`[0, 1]` lying on the ground).
+    pub elevation_sin_cos: [f64; 2],
     /// Length of the tether from the immediate anchor to the rover, metres (the developed
     /// geodesic, or the developed part to the last rest point plus the span).
     pub length_m: f64,
@@ -401,11 +403,13 @@ impl TetherSurface {
     ) -> TetherAtCell {
         let (dp, da) = (self.developed(p), self.developed(from));
         let (dxi, deta) = (da[0] - dp[0], da[1] - dp[1]);
-        let developed_len = dxi.hypot(deta);
+        // A plain square root: metres on a DEM, far from overflow (hypot's care costs several
+        // times as much, at every cell of a reachable-set grid).
+        let developed_len = (dxi * dxi + deta * deta).sqrt();
         let far_rest = rest_y.is_some_and(|y| (y - p[1]).abs() > 1.5 * self.cy);
         let g = self.along_rulings();
         let t = self.across_rulings(p[1], from[1]);
-        let (dir, elevation, length) = if far_rest && deta.abs() > 0.0 {
+        let (dir, elevation, elevation_sin_cos, length) = if far_rest && deta.abs() > 0.0 {
             let y_q = rest_y.unwrap_or(from[1]);
             // The rest point on the developed line from the rover to the anchor.
             let f = ((self.eta_at(y_q) - dp[1]) / deta).clamp(0.0, 1.0);
@@ -422,22 +426,29 @@ impl TetherSurface {
             } else {
                 n_t
             };
-            let eps = dot(e, n_t).clamp(-1.0, 1.0).asin().max(0.0);
-            // Below 1e-6 rad the chord lies on the surface (a plane: the span is the geodesic).
-            let eps = if eps < 1e-6 { 0.0 } else { eps };
-            (e, eps, (1.0 - f) * developed_len + span_len)
+            let sin_eps = dot(e, n_t).clamp(-1.0, 1.0);
+            // Below 1e-6 rad the chord lies on the surface (a plane: the span is the geodesic);
+            // below the surface (ε < 0, rounding) it lies on it too.
+            let eps = sin_eps.asin();
+            let (eps, sin_cos) = if eps < 1e-6 {
+                (0.0, [0.0, 1.0])
+            } else {
+                (eps, [sin_eps, (1.0 - sin_eps * sin_eps).sqrt()])
+            };
+            (e, eps, sin_cos, (1.0 - f) * developed_len + span_len)
         } else {
             let e = unit([
                 dxi * g[0] + deta * t[0],
                 dxi * g[1] + deta * t[1],
                 dxi * g[2] + deta * t[2],
             ]);
-            (e, 0.0, developed_len)
+            (e, 0.0, [0.0, 1.0], developed_len)
         };
         TetherAtCell {
             dir,
             theta_rad: frame.angle_of(dir),
             elevation_rad: elevation,
+            elevation_sin_cos,
             length_m: length,
             spans: elevation > 0.0,
         }
