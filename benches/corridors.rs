@@ -89,7 +89,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("plan_boulder_field", |b| {
         b.iter(|| {
             // From nothing: the grid a previous iteration chose would lend all its cells.
-            planner.clear_reach_memo();
+            planner.clear_memo();
             black_box(planner.plan(ANCHOR, GOAL).expect("plan"))
         });
     });

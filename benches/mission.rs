@@ -53,7 +53,7 @@ fn twenty() -> Vec<[f64; 2]> {
 
 /// Each target planned on its own (the peer), from nothing kept by an earlier iteration.
 fn alone(planner: &Planner, targets: &[[f64; 2]]) -> usize {
-    planner.clear_reach_memo();
+    planner.clear_memo();
     targets
         .iter()
         .filter(|&&t| planner.plan(ANCHOR, t).is_ok())
@@ -65,7 +65,7 @@ fn bench(c: &mut Criterion) {
     let planner = Planner::new(&dem, PlanParams::default()).expect("planner");
     let params = MissionParams::default();
     for n in [5, 8] {
-        planner.clear_reach_memo();
+        planner.clear_memo();
         let t = Instant::now();
         let m = planner
             .mission(ANCHOR, &EIGHT[..n], &params)
@@ -104,7 +104,7 @@ fn bench(c: &mut Criterion) {
     for n in [5, 8] {
         g.bench_function(format!("mission_{n}_targets"), |b| {
             b.iter(|| {
-                planner.clear_reach_memo();
+                planner.clear_memo();
                 black_box(
                     planner
                         .mission(ANCHOR, &EIGHT[..n], &params)
@@ -118,7 +118,7 @@ fn bench(c: &mut Criterion) {
     }
     g.bench_function("campaign_20_targets", |b| {
         b.iter(|| {
-            planner.clear_reach_memo();
+            planner.clear_memo();
             black_box(
                 planner
                     .campaign(&anchors, &targets, &CampaignParams::default())

@@ -3,7 +3,8 @@
 //! 10 m rock on the rest of its path.
 //!
 //! Target: the replan ≤ 50 ms (issue 26). Side by side in the same run: the same replan
-//! without the plan's reachable-set grid to reuse (every cell computed), the same replan with
+//! without the plan's reachable-set grid to reuse (every cell computed), `Planner::replan`
+//! with the BTM and grid the plan's call kept (Python's `axel.replan`), the same replan with
 //! the BTM rebuilt (the region and its triangulation from the obstacle map, as a fresh plan
 //! makes them), a whole plan from scratch (nothing reused), and the BTM alone both ways (the
 //! local insertion against the full triangulation of the region with the rock). The machine's
@@ -95,17 +96,29 @@ fn bench(c: &mut Criterion) {
     // cell can differ, forgotten each time and then restored).
     g.bench_function("replan_local_no_grid_reuse", |b| {
         b.iter(|| {
-            planner.clear_reach_memo();
+            planner.clear_memo();
             black_box(planner.replan_in(&btm, &plan, at, &holes).expect("replan"))
         });
     });
     planner.plan(ANCHOR, GOAL).expect("plan");
-    g.bench_function("replan_btm_rebuilt", |b| {
+    // `Planner::replan` (what Python's `axel.replan(planner, plan, …)` calls): the BTM and the
+    // grid the plan's call kept.
+    g.bench_function("planner_replan_with_what_the_plan_kept", |b| {
         b.iter(|| black_box(planner.replan(&plan, at, &holes).expect("replan")));
+    });
+    g.bench_function("replan_btm_rebuilt", |b| {
+        b.iter(|| {
+            let rebuilt = planner.region_btm(plan.anchor, plan.goal).expect("btm");
+            black_box(
+                planner
+                    .replan_in(&rebuilt, &plan, at, &holes)
+                    .expect("replan"),
+            )
+        });
     });
     g.bench_function("whole_plan_from_scratch", |b| {
         b.iter(|| {
-            planner.clear_reach_memo();
+            planner.clear_memo();
             black_box(planner.plan(ANCHOR, GOAL).expect("plan"))
         });
     });

@@ -243,6 +243,57 @@ fn retreats_when_the_rovers_side_is_closed() {
     assert_tether_in_sleeve(&planner, &r, &back);
 }
 
+/// The replan as JSON without its timings (the seconds differ from run to run).
+fn replan_json(r: &axel_plan::Replan) -> serde_json::Value {
+    let mut v = serde_json::to_value(r).unwrap();
+    v.as_object_mut().unwrap().remove("timings");
+    v["plan"].as_object_mut().unwrap().remove("timings");
+    v
+}
+
+/// What a plan's call keeps for a replan of it (the region's BTM, the chosen sleeve's grid)
+/// changes no answer: each replan here — past a rock on the path (continue) and before a wall
+/// that closes the rover's side (retreat) — equals the same replan on the same planner with
+/// nothing kept, the same replan on a planner that never planned, and the same replan after a
+/// plan to another goal.
+#[test]
+fn what_the_plan_kept_changes_no_replan() {
+    let (planner, plan) = setup();
+    let descent: Vec<Pt> = plan.descent.iter().map(|w| w.point).collect();
+    let p = rover_at(&plan, 100.0);
+    let rock = rect(p[0] - 3.2, p[1] - 3.2, p[0] + 3.2, p[1] + 3.2);
+    let (c_lo, c_hi) = box_columns(&planner);
+    let wall = if x_at(&descent, 150.0) < 100.0 {
+        rect(-2.0, 154.0, c_lo as f64 - 0.5 - 0.4, 157.0)
+    } else {
+        rect(c_hi as f64 + 0.5 + 0.4, 154.0, 202.0, 157.0)
+    };
+    let fresh = Planner::new(&dem(), PlanParams::default()).unwrap();
+    for (at, new, mode) in [
+        (rover_at(&plan, 60.0), &rock, ReplanMode::Continue),
+        (rover_at(&plan, 150.0), &wall, ReplanMode::Retreat),
+    ] {
+        planner.plan(ANCHOR, GOAL).unwrap();
+        let kept = planner
+            .replan(&plan, at, std::slice::from_ref(new))
+            .unwrap();
+        assert_eq!(kept.mode, mode);
+        planner.clear_memo();
+        let cleared = planner
+            .replan(&plan, at, std::slice::from_ref(new))
+            .unwrap();
+        let never = fresh.replan(&plan, at, std::slice::from_ref(new)).unwrap();
+        // After a plan to a goal higher up, what is kept is that plan's (a shorter band).
+        planner.plan(ANCHOR, [100.0, 250.0]).unwrap();
+        let other = planner
+            .replan(&plan, at, std::slice::from_ref(new))
+            .unwrap();
+        assert_eq!(replan_json(&kept), replan_json(&cleared), "{mode:?}");
+        assert_eq!(replan_json(&kept), replan_json(&never), "{mode:?}");
+        assert_eq!(replan_json(&kept), replan_json(&other), "{mode:?}");
+    }
+}
+
 #[test]
 fn errors_name_the_problem() {
     let (planner, plan) = setup();

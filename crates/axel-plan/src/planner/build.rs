@@ -5,7 +5,7 @@
 //!
 //! Entry points: [`Planner::new`], [`Planner::new_with`], [`Planner::new_on_model`],
 //! [`Planner::from_parts`],
-//! [`Planner::with_params`], the accessors, [`Planner::clear_reach_memo`],
+//! [`Planner::with_params`], the accessors, [`Planner::clear_memo`],
 //! [`check_point_in_dem`].
 //!
 //! May touch: axel-terrain (planes, detection), axel-dyn (through [`super::params`]),
@@ -18,9 +18,9 @@ use axel_dyn::Controllability;
 use axel_geom::Pt;
 use axel_terrain::{Dem, ObstacleMap, ProgressHook, TerrainModel, detect_obstacles_with};
 
+use super::memo::PlanMemo;
 use super::params::{PlanParams, footprint_of, slope_step_of, test_of};
 use crate::error::{PlanError, Result};
-use crate::reach::ReachMemo;
 use crate::world::{AngleLimits, Terrain, TetherHoles, cell_of};
 
 /// The planner over one terrain: the planes, obstacles and controllable angles, built once;
@@ -34,10 +34,10 @@ pub struct Planner {
     pub(super) holes: Arc<TetherHoles>,
     pub(super) limits: AngleLimits,
     pub(super) build_timings: BuildTimings,
-    /// The last chosen sleeve's reachable-set grid, which later grids reuse cell by cell
-    /// (the same answers, sooner: `crate::reach`'s reuse); shared by clones, which have the
-    /// same parameters, and new for [`Planner::with_params`].
-    pub(super) reach_memo: Arc<ReachMemo>,
+    /// What the last plan leaves for the next calls (its region's BTM, its chosen grid: the
+    /// same answers, sooner; [`super::memo`]); shared by clones, which have the same
+    /// parameters, and new for [`Planner::with_params`].
+    pub(super) memo: Arc<PlanMemo>,
 }
 
 /// Wall-clock seconds of each stage of building a [`Planner`] (a stage a derived planner
@@ -193,7 +193,7 @@ impl Planner {
             map: Arc::new(map),
             holes: Arc::new(holes),
             limits,
-            reach_memo: Arc::default(),
+            memo: Arc::default(),
             build_timings: BuildTimings {
                 terrain_s,
                 holes_s,
@@ -251,7 +251,7 @@ impl Planner {
             holes,
             limits,
             build_timings: timings,
-            reach_memo: Arc::default(),
+            memo: Arc::default(),
         })
     }
 
@@ -262,10 +262,11 @@ impl Planner {
         crate::world::band_rows((t.origin_m()[1], t.cell_m()[1], t.height()), anchor, goal)
     }
 
-    /// Forgets the last chosen sleeve's reachable-set grid that later grids reuse (the same
-    /// answers either way): a benchmark's plan from nothing, or memory back after a plan.
-    pub fn clear_reach_memo(&self) {
-        self.reach_memo.clear();
+    /// Forgets what the last plan left for the next calls — its region's BTM and its chosen
+    /// reachable-set grid (the same answers either way): a benchmark's plan from nothing, or
+    /// memory back after a plan.
+    pub fn clear_memo(&self) {
+        self.memo.clear();
     }
 
     /// Seconds per stage of this planner's build.

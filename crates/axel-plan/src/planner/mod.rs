@@ -10,13 +10,15 @@
 //! - [`sleeve_loop`]: the loop over sleeves (reachable-set grid, passability walk), `plan`,
 //!   `sleeves`;
 //! - [`round_trip`]: descent, ascent, waypoints and the [`crate::Plan`] of a sleeve that passed;
-//! - [`replan`]: new obstacles seen on the descent.
+//! - [`replan`]: new obstacles seen on the descent;
+//! - `memo`: what a planner keeps from its last plan (the region's BTM, the chosen grid).
 //!
 //! May touch: every stage below it ([`crate::world`], [`crate::reach`], [`crate::paths`],
 //! [`crate::model`]), axel-geom, axel-terrain, axel-dyn.
 
 pub mod build;
 pub mod goal;
+mod memo;
 pub mod params;
 pub mod replan;
 pub mod round_trip;

@@ -135,7 +135,12 @@ pub struct Replan {
 impl Planner {
     /// Replans `plan` (made by this planner) for a rover at `at` (DEM frame) on its descent that
     /// has seen `new_obstacles` (DEM-frame polygons): see the module doc.
+    /// The region's BTM is the one the plan's call kept when this planner made it (the same
+    /// BTM, not traced and triangulated again), else built anew.
     pub fn replan(&self, plan: &Plan, at: Pt, new_obstacles: &[Vec<[f64; 2]>]) -> Result<Replan> {
+        if let Some(btm) = self.memo.region_btm(plan.anchor, plan.goal) {
+            return self.replan_in(&btm, plan, at, new_obstacles);
+        }
         let btm = self.region_btm(plan.anchor, plan.goal)?;
         self.replan_in(&btm, plan, at, new_obstacles)
     }

@@ -132,7 +132,7 @@ impl Planner {
             timings.reach_s += t1.elapsed().as_secs_f64();
             return Ok(SleeveOutcome::Fails(failure));
         }
-        let memo = self.reach_memo.get();
+        let memo = self.memo.reach.get();
         let mut grid = ReachGrid::new(
             btm,
             &sleeve.triangles,
@@ -170,7 +170,7 @@ impl Planner {
         // A plan's chosen grid (not a replan's, whose cells the rover's new obstacles took) is
         // the one later grids reuse.
         if extra_blocked.is_empty() && matches!(trip, Ok(SleeveOutcome::Passes(_))) {
-            self.reach_memo.store(std::sync::Arc::new(grid));
+            self.memo.reach.store(std::sync::Arc::new(grid));
         }
         trip
     }
@@ -240,6 +240,10 @@ impl Planner {
         let goal_cell = self.check_point(goal, "goal")?;
         progress(Stage::Region);
         let (_, btm) = self.region_and_btm(anchor, goal)?;
+        let btm = std::sync::Arc::new(btm);
+        // Kept for a replan of this plan (`Planner::replan`), which updates it locally.
+        self.memo
+            .store_region_btm(anchor, goal, std::sync::Arc::clone(&btm));
         timings.region_s = t_start.elapsed().as_secs_f64();
         self.plan_on(
             &btm,
