@@ -285,7 +285,6 @@ fn wide_block(dir: &Path) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails one check since the 3-D tether's geodesic cells (issue 21) changed the right leg's plan: the tour completes with no supervisor event and both targets are reached at their predicted tension (23.6 N against 23.6 N), but the right leg's plan wraps two corners ((52, 18) by 21.6 deg, then (53, 20) by 5.8 deg) and the plant holds only the second at the target (issue 22)"]
 fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     // Left target first, then the right one, in the order given: the tether laid round the
     // block's left side meets the right target almost across the slope (beyond any
@@ -360,7 +359,13 @@ fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     let a = &end["anchor_in_slope_m"];
     assert!(f(&a[0]).hypot(f(&a[1])) < 1e-9, "{end}");
     // Both targets reached, each with the plant's wraps the mission's; the right side's
-    // wraps (if any) are not the left side's corners: across the block, 30 m away.
+    // wraps (if any) are not the left side's corners: across the block, 30 m away. The
+    // right leg's tether turns at two corners of the block's tether hole, (52, 18) and
+    // (53, 20), and no waypoint of its descent lies in the first one's reachable set (a
+    // 22° wedge the rover crosses between two waypoints 5 m apart): the plant, told the
+    // plan's anchors before each waypoint's own (`anchors_before`), wraps both in turn;
+    // told the second alone it pulled from a₀ straight to it, through the first corner's
+    // cell, and held one wrap of the plan's two.
     let targets = r["targets"].as_array().unwrap();
     assert_eq!(targets.len(), 2);
     let rover = axel_plan::PlanParams::default().rover;

@@ -321,6 +321,7 @@ fn plan_executor_follows_waypoints_down_the_slope_and_compares_tension() {
                 tension_n: predicted,
                 anchor_in_slope_m: None,
                 anchor_turn_ccw: None,
+                anchors_before: Vec::new(),
             })
             .collect(),
         speed_m_s: 0.1,
@@ -351,6 +352,7 @@ fn wp(p: [f64; 2]) -> axel_hw::executor::Waypoint {
             .tension_n,
         anchor_in_slope_m: None,
         anchor_turn_ccw: None,
+        anchors_before: Vec::new(),
     }
 }
 

@@ -3,7 +3,8 @@
 //! one rover — per leg, the retreat back along the laid tether when the leg retreats, then
 //! the leg's descent to its target; at the end the ascent home — each a [`PlanInput`] whose
 //! waypoints carry the plan's predicted tension and the anchor the tether wraps there
-//! (`anchor_in_slope_m`, `anchor_turn_ccw`), so that the wraps of one leg stay held into the
+//! (`anchor_in_slope_m`, `anchor_turn_ccw`, and the plan's anchors before it,
+//! `anchors_before`), so that the wraps of one leg stay held into the
 //! next and the ascent asks for the unwraps. The plant is set up once
 //! ([`plant_setup`] at the first leg's descent waypoint on at least
 //! [`MIN_START_TETHER_M`] of tether), and every point of the tour goes onto that one plane by
@@ -20,8 +21,8 @@ use serde::Serialize;
 
 use super::follow::ARRIVAL_M;
 use super::plan_input::{
-    Leg, MIN_START_TETHER_M, OntoPlane, PlanInput, PlantSetup, Waypoint, immediate_from_a0,
-    plant_setup, turn_ccw,
+    Leg, MIN_START_TETHER_M, OntoPlane, PlanInput, PlantSetup, Waypoint, anchors_before,
+    immediate_from_a0, plant_setup, turn_ccw,
 };
 use crate::error::{HwError, Result};
 
@@ -184,6 +185,7 @@ impl MissionInput {
                     tension_n,
                     anchor_in_slope_m: immediate_from_a0(plan, onto, w),
                     anchor_turn_ccw: turn_ccw(plan, onto, w),
+                    anchors_before: anchors_before(plan, onto, w),
                 },
                 tether_m: w.tether_length_m,
                 dem: w.point,
@@ -199,7 +201,7 @@ impl MissionInput {
             let input = PlanInput {
                 speed_m_s,
                 first_index: next_index,
-                waypoints: points.iter().map(|p| p.w).collect(),
+                waypoints: points.iter().map(|p| p.w.clone()).collect(),
             };
             next_index += points.len();
             let tether_length_m = points.iter().map(|p| p.tether_m).collect();

@@ -19,6 +19,6 @@ pub use follow::{
 };
 pub use mission_input::{MissionInput, Segment, SegmentKind};
 pub use plan_input::{
-    Leg, MIN_START_TETHER_M, PlanInput, PlantSetup, Selection, Waypoint, plant_setup,
+    ChainAnchor, Leg, MIN_START_TETHER_M, PlanInput, PlantSetup, Selection, Waypoint, plant_setup,
 };
 pub use rover_io::{AnchorReport, Pose, RoverIo};

@@ -5,7 +5,8 @@
 //! executor's own JSON:
 //! `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y], "tension_n": T,
 //! "anchor_in_slope_m": [x, y]}, …]}` (`anchor_in_slope_m` optional, relative to a₀; the
-//! waypoints relative to the rover's start) — and the plant set up as the plan has it at
+//! waypoints relative to the rover's start; `anchors_before`, optional, the plan's anchors
+//! before the waypoint's own) — and the plant set up as the plan has it at
 //! the leg's first waypoint ([`plant_setup`]).
 //!
 //! Frames: the plan is in the DEM frame (x across, y down the rows, horizontal metres); the
@@ -51,8 +52,20 @@ pub struct PlantSetup {
     pub immediate_in_slope_m: Option<[f64; 2]>,
 }
 
-/// One waypoint.
+/// An intermediate anchor of the plan's tether before a waypoint's own.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainAnchor {
+    /// Where, thesis frame relative to a₀ \[m\] (as [`Waypoint::anchor_in_slope_m`]).
+    pub anchor_in_slope_m: [f64; 2],
+    /// Which way the tether turns round it, if known (as [`Waypoint::anchor_turn_ccw`]).
+    /// JSON key `turn_ccw`, optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_ccw: Option<bool>,
+}
+
+/// One waypoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// Position in the slope plane, thesis frame (x up-slope, y across) \[m\], relative to
@@ -75,6 +88,14 @@ pub struct Waypoint {
     /// `anchor_turn_ccw`, optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor_turn_ccw: Option<bool>,
+    /// The plan's intermediate anchors its tether wraps before `anchor_in_slope_m`, a₀'s
+    /// side first (a₁ … a_{j−1} where that is a_j). Where the rover crosses an anchor's
+    /// reachable set between two waypoints (a narrow wedge between two close corners), no
+    /// waypoint names that anchor; a plant whose tether pulls from a₀ or one of these wraps
+    /// the rest of them on its way, in order, before the waypoint's own. JSON key
+    /// `anchors_before`, optional (none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub anchors_before: Vec<ChainAnchor>,
 }
 
 /// What the executor follows.
@@ -214,6 +235,7 @@ impl PlanInput {
                 tension_n,
                 anchor_in_slope_m: immediate_from_a0(plan, onto, w),
                 anchor_turn_ccw: turn_ccw(plan, onto, w),
+                anchors_before: anchors_before(plan, onto, w),
             });
         }
         let input = Self {
@@ -331,6 +353,10 @@ impl PlanInput {
         for w in &p.waypoints {
             if !(w.p_in_slope_m.iter().all(|v| v.is_finite())
                 && w.anchor_in_slope_m.iter().flatten().all(|v| v.is_finite())
+                && w
+                    .anchors_before
+                    .iter()
+                    .all(|a| a.anchor_in_slope_m.iter().all(|v| v.is_finite()))
                 && w.tension_n.is_finite()
                 && w.tension_n >= 0.0)
             {
@@ -407,13 +433,37 @@ pub(crate) fn turn_ccw(
     w: &axel_plan::Waypoint,
 ) -> Option<bool> {
     let j = w.anchor_index.filter(|&j| j >= 1)?;
-    let side = plan.intermediate_anchors.get(j - 1)?.side?;
+    anchor_turn_ccw(plan, onto, j - 1)
+}
+
+/// As [`turn_ccw`], for the plan's intermediate anchor `k` (`intermediate_anchors[k]`).
+fn anchor_turn_ccw(plan: &axel_plan::Plan, onto: OntoPlane, k: usize) -> Option<bool> {
+    let side = plan.intermediate_anchors.get(k)?.side?;
     let (e1, e2) = (
         onto.offset([0.0; 2], [1.0, 0.0]),
         onto.offset([0.0; 2], [0.0, 1.0]),
     );
     let mirrors = e1[0] * e2[1] - e1[1] * e2[0] < 0.0;
     Some((side == axel_plan::Side::Left) != mirrors)
+}
+
+/// The plan's intermediate anchors before the waypoint's most immediate one a_j (a₁ …
+/// a_{j−1}), relative to a₀ on the plane, thesis frame, with their turns; none where its
+/// most immediate anchor is a₀, a₁, or not one of the plan's (a corner on the way).
+pub(crate) fn anchors_before(
+    plan: &axel_plan::Plan,
+    onto: OntoPlane,
+    w: &axel_plan::Waypoint,
+) -> Vec<ChainAnchor> {
+    let j = w.anchor_index.unwrap_or(0).min(plan.intermediate_anchors.len());
+    plan.intermediate_anchors[..j.saturating_sub(1)]
+        .iter()
+        .enumerate()
+        .map(|(k, a)| ChainAnchor {
+            anchor_in_slope_m: onto.offset(plan.anchor, a.point),
+            turn_ccw: anchor_turn_ccw(plan, onto, k),
+        })
+        .collect()
 }
 
 /// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off

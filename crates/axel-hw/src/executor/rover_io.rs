@@ -78,12 +78,14 @@ pub trait RoverIo {
     fn anchor_in_slope(&self) -> Option<[f64; 2]>;
 
     /// Asks for what a waypoint's anchor `want` (`None`: a₀; thesis frame relative to a₀)
-    /// needs, `turn_ccw` the side its tether turns (if known); `start`: where the rover
-    /// stood when following began (pose frame).
+    /// needs, `turn_ccw` the side its tether turns (if known), `before` the plan's anchors
+    /// its tether wraps before `want` (a₀'s side first, [`crate::executor::Waypoint`]'s
+    /// `anchors_before`); `start`: where the rover stood when following began (pose frame).
     fn expect_anchor(
         &mut self,
         want: Option<[f64; 2]>,
         turn_ccw: Option<bool>,
+        before: &[crate::executor::ChainAnchor],
         start: [f64; 2],
     ) -> Result<()>;
 

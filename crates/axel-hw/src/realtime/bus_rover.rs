@@ -242,6 +242,7 @@ impl<T: BusTransport> RoverIo for BusRover<'_, T> {
         &mut self,
         want: Option<[f64; 2]>,
         _turn_ccw: Option<bool>,
+        _before: &[crate::executor::ChainAnchor],
         _start: [f64; 2],
     ) -> Result<()> {
         self.expected_from_a0 = want.unwrap_or([0.0, 0.0]);

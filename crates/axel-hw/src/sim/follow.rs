@@ -129,14 +129,19 @@ impl RoverIo for SimRover {
     /// (the plan's tether went back to an anchor the plant holds: the path crossed back
     /// over the line, or the plant unwrapped a little before the plan). Where `want` is one
     /// the plant's tether wraps on the way to a later one (the ascent), the plant unwraps
-    /// the later ones by itself when its tether straightens there. `start` stands in for
-    /// a₀ on an untethered plant.
+    /// the later ones by itself when its tether straightens there. Where the plant pulls
+    /// from a₀ or from one of `before` (the plan's anchors before `want`), the new wrap is
+    /// the chain of those after it, then `want` ([`Plant::wrap_chain_when_reached`]: a
+    /// corner the waypoints skip is still wrapped, in its place); from elsewhere, `want`
+    /// alone. `start` stands in for a₀ on an untethered plant.
     ///
     /// [`Plant::wrap_when_reached`]: crate::sim::plant::Plant::wrap_when_reached
+    /// [`Plant::wrap_chain_when_reached`]: crate::sim::plant::Plant::wrap_chain_when_reached
     fn expect_anchor(
         &mut self,
         want: Option<[f64; 2]>,
         turn_ccw: Option<bool>,
+        before: &[crate::executor::ChainAnchor],
         start: [f64; 2],
     ) -> Result<()> {
         let a0 = self
@@ -147,12 +152,34 @@ impl RoverIo for SimRover {
         match (want, anchor_state(self, want)) {
             (Some(a), AnchorState::New) => {
                 let point = [a0[0] + a[0], a0[1] + a[1]];
+                let now = anchor_from_a0(self);
                 let plant = &mut self.world.plant;
                 if !plant
                     .pending_wrap_point()
                     .is_some_and(|q| same_point(q, point))
                 {
-                    plant.wrap_when_reached(point, turn_ccw)?;
+                    // The chain on from the anchor point the plant pulls from now.
+                    let from = if same_point(now, [0.0, 0.0]) {
+                        Some(0)
+                    } else {
+                        before
+                            .iter()
+                            .position(|b| same_point(b.anchor_in_slope_m, now))
+                            .map(|k| k + 1)
+                    };
+                    let mut chain: Vec<([f64; 2], Option<bool>)> = from
+                        .map(|k| {
+                            before[k..]
+                                .iter()
+                                .map(|b| {
+                                    let p = b.anchor_in_slope_m;
+                                    ([a0[0] + p[0], a0[1] + p[1]], b.turn_ccw)
+                                })
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    chain.push((point, turn_ccw));
+                    plant.wrap_chain_when_reached(&chain)?;
                 }
             }
             _ => self.world.plant.cancel_wrap(),

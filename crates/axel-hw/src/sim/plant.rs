@@ -23,7 +23,10 @@
 //! The tether is stiff (`EA / l`: a millimetre of length is hundreds of newtons), so a wrap
 //! is taken where the line meets the point, not where the plan says the rover is; told the
 //! side the tether turns to there (a plan's anchors carry their obstacle's side), a line
-//! that already passes through that side of the point wraps at once. The wraps
+//! that already passes through that side of the point wraps at once. Several points may be
+//! asked for as one chain ([`Plant::wrap_chain_when_reached`]: a plan's tether wrapping two
+//! close corners where no waypoint lies between them): each is pending once the one before it
+//! is wrapped, its side judged against the free segment from that wrap. The wraps
 //! stack up (a₀, a₁, …), and the last one unwraps by itself when the tether straightens
 //! there: when the arm's tip crosses the line from the previous anchor point through the
 //! wrap, to the side opposite its turn, beyond the wrap (the ascent retracing the descent,
@@ -132,6 +135,9 @@ pub struct Plant {
     /// line it was on when set ([`Plant::side_of_tether`]), and the sense the tether turns
     /// round it once wrapped, where told (+1 counter-clockwise, −1 clockwise; 0 unknown).
     pending_wrap: Option<([f64; 2], f64, f64)>,
+    /// The wrap points asked for after the pending one, in the order the tether takes them,
+    /// each with its turn where told ([`Plant::wrap_chain_when_reached`]).
+    queued_wraps: Vec<([f64; 2], Option<bool>)>,
 }
 
 impl Plant {
@@ -203,6 +209,7 @@ impl Plant {
             wraps: Vec::new(),
             anchor0: scenario.anchor_in_slope,
             pending_wrap: None,
+            queued_wraps: Vec::new(),
         };
         p.fill(0.0);
         Ok(p)
@@ -338,20 +345,41 @@ impl Plant {
         point_in_slope: [f64; 2],
         turn_ccw: Option<bool>,
     ) -> Result<()> {
-        if self.sim.anchor_in_slope().is_none() || !point_in_slope.iter().all(|v| v.is_finite()) {
+        self.wrap_chain_when_reached(&[(point_in_slope, turn_ccw)])
+    }
+
+    /// As [`Plant::wrap_when_reached`] for each point of `chain` in turn (thesis frame, x
+    /// and y, with its turn where told), a₀'s side first: the first is pending now; each
+    /// later one once the one before it is wrapped, its side then judged against the free
+    /// segment from that wrap (which is where the tether meets it). A plan's tether that
+    /// wraps two close corners turns at both; asked for the second alone, the free segment
+    /// from the current anchor point would run through the first one's obstacle. Errors,
+    /// asking nothing, if untethered, `chain` is empty or a point is not finite. Replaces
+    /// whatever was pending.
+    pub fn wrap_chain_when_reached(&mut self, chain: &[([f64; 2], Option<bool>)]) -> Result<()> {
+        if self.sim.anchor_in_slope().is_none()
+            || chain.is_empty()
+            || !chain.iter().all(|(p, _)| p.iter().all(|v| v.is_finite()))
+        {
             return Err(crate::HwError::InvalidParameter {
                 name: "wrap point",
-                value: format!("{point_in_slope:?}"),
-                reason: "a wrap needs a tethered plant and a finite point",
+                value: format!("{chain:?}"),
+                reason: "a wrap needs a tethered plant and finite points",
             });
         }
+        self.queued_wraps = chain[1..].to_vec();
+        self.set_pending(chain[0].0, chain[0].1);
+        self.check_wrap()
+    }
+
+    /// Makes `point_in_slope` the pending wrap, its side judged against the free segment now.
+    fn set_pending(&mut self, point_in_slope: [f64; 2], turn_ccw: Option<bool>) {
         let side = self.side_of_tether(point_in_slope).0;
         // Wrapped, the point lies on the side opposite the turn of the line from the anchor
         // point to the tip (Wrap::turn); there already, it is held now (side 0: at once).
         let through_body = turn_ccw.is_some_and(|ccw| side * if ccw { 1.0 } else { -1.0 } < 0.0);
         let turn = turn_ccw.map_or(0.0, |ccw| if ccw { 1.0 } else { -1.0 });
         self.pending_wrap = Some((point_in_slope, if through_body { 0.0 } else { side }, turn));
-        self.check_wrap()
     }
 
     /// Whether a wrap is pending (not yet swept).
@@ -359,14 +387,25 @@ impl Plant {
         self.pending_wrap.is_some()
     }
 
-    /// The point of the wrap pending, if any (thesis frame).
+    /// The point the pending wraps end at, if any (thesis frame): the last asked for (a
+    /// chain's last point; the one pending now comes first, [`Plant::pending_wrap_points`]).
     pub fn pending_wrap_point(&self) -> Option<[f64; 2]> {
-        self.pending_wrap.map(|(p, _, _)| p)
+        self.pending_wrap_points().last()
     }
 
-    /// Drops the wrap pending, if any (the tether's line will not wrap it).
+    /// The wrap points still to come, in order: the pending one, then those queued after it
+    /// (thesis frame).
+    pub fn pending_wrap_points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+        self.pending_wrap
+            .iter()
+            .map(|&(p, _, _)| p)
+            .chain(self.queued_wraps.iter().map(|&(p, _)| p))
+    }
+
+    /// Drops the wraps pending, if any (the tether's line will not wrap them).
     pub fn cancel_wrap(&mut self) {
         self.pending_wrap = None;
+        self.queued_wraps.clear();
     }
 
     /// Which side of the free segment's line (in the slope plane) `p` is on — its signed
@@ -385,18 +424,31 @@ impl Plant {
         (if side.abs() <= ON_LINE_M { 0.0 } else { side }, along)
     }
 
-    /// Wraps the pending point if the line swept over it since it was set.
+    /// Wraps the pending point if the line swept over it since it was set, then the next
+    /// of a chain (pending from there, and wrapped at once where it already is).
     fn check_wrap(&mut self) -> Result<()> {
+        while self.wrap_swept()? {
+            if self.queued_wraps.is_empty() {
+                break;
+            }
+            let (p, turn_ccw) = self.queued_wraps.remove(0);
+            self.set_pending(p, turn_ccw);
+        }
+        Ok(())
+    }
+
+    /// Wraps the pending point if the line swept over it since it was set; whether it did.
+    fn wrap_swept(&mut self) -> Result<bool> {
         let Some((p, side0, turn)) = self.pending_wrap else {
-            return Ok(());
+            return Ok(false);
         };
         let (side, along) = self.side_of_tether(p);
         let between = along > 0.0 && along < 1.0;
         if !(between && (side == 0.0 || side.signum() != side0.signum() || side0 == 0.0)) {
-            return Ok(());
+            return Ok(false);
         }
         let Some(prev) = self.sim.anchor_in_slope() else {
-            return Ok(());
+            return Ok(false);
         };
         // The tether meets the obstacle at the height its line passes there (the arm's tip
         // need not be at the anchor's height), so the wrap adds no length.
@@ -423,7 +475,7 @@ impl Plant {
         self.sim.set_anchor(point, free)?;
         self.push_wrap(wrap);
         self.pending_wrap = None;
-        Ok(())
+        Ok(true)
     }
 
     /// Adds `wrap` to the wraps held (its lying tether counted out) and takes its turn when
