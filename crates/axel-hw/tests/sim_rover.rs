@@ -725,3 +725,60 @@ fn a_planner_plan_on_the_synthetic_crater_wall_is_followed_in_x_and_y() {
     let full = axel_hw::executor::PlanInput::from_plan(&plan, 0.1).unwrap();
     follow_across(&first_metres(&full, 2.0), 9);
 }
+
+#[test]
+fn two_close_corners_are_wrapped_in_turn_where_the_waypoints_name_only_the_second() {
+    // The curved plan's arc (its first four waypoints: the arm's tip swings 0.27 m to -y),
+    // its tether round two rocks: the first 5 m above the start and 3 cm to -y (the curved
+    // plan's), the second 1 m below it and 6 cm to -y, beyond the line from a0 through the
+    // first (3.8 cm to -y there) — a chain turning one way, as a plan's tether round two
+    // corners of one obstacle. Every waypoint names the second as its anchor (none lies in
+    // the first one's reachable set, the wedge between the two lines) and the first as the
+    // anchor before it. The line from a0 sweeps the first (its slope to -y reaches 0.8 %
+    // before the second's 1.25 %), then the line from the first sweeps the second (3 % off
+    // the first's line, reached by 5 %): both wrapped, in that order, and both still held at
+    // the end (the tether turns by 2.2 % at the first and 2.5 % at the second, to -y).
+    let (r0, mut plan, first) = curved_wrap_plan(false);
+    plan.waypoints.truncate(4);
+    let second = [first[0] - 1.0, -0.06];
+    for w in &mut plan.waypoints {
+        w.anchor_in_slope_m = Some(second);
+        w.anchors_before = vec![axel_hw::executor::ChainAnchor {
+            anchor_in_slope_m: first,
+            turn_ccw: None,
+        }];
+    }
+    let a0 = r0.world.plant.anchor0_in_slope().unwrap();
+    let held = |r: &SimRover| -> Vec<[f64; 2]> {
+        r.world
+            .plant
+            .wrap_points()
+            .map(|p| [p[0] - a0[0], p[1] - a0[1]])
+            .collect()
+    };
+    let mut r = r0;
+    let reports = followed(&mut r, &plan);
+    let wraps = held(&r);
+    assert_eq!(wraps.len(), 2, "{wraps:?}");
+    assert!(common::same_anchor(wraps[0], first), "{wraps:?}");
+    assert!(common::same_anchor(wraps[1], second), "{wraps:?}");
+    assert!(!r.world.plant.wrap_pending());
+    let last = reports.last().unwrap();
+    assert!(common::same_anchor(last.anchor_in_slope_m, second), "{last:?}");
+    for w in &reports {
+        assert!(
+            (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,
+            "{w:?}"
+        );
+    }
+    // Told the second alone, the line from a0 sweeps it (at 1.25 %) and the tether runs
+    // from a0 straight to it, through the first rock: one wrap of the two.
+    for w in &mut plan.waypoints {
+        w.anchors_before.clear();
+    }
+    let mut twin = curved_wrap_plan(false).0;
+    followed(&mut twin, &plan);
+    let wraps = held(&twin);
+    assert_eq!(wraps.len(), 1, "{wraps:?}");
+    assert!(common::same_anchor(wraps[0], second), "{wraps:?}");
+}

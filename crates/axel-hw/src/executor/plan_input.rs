@@ -508,6 +508,45 @@ pub fn plant_setup(
 mod tests {
     use super::*;
 
+    /// The retreat test's block (tests/cli_hw_mission.rs: 2 m high, 31 × 6 cells on a 20°
+    /// plane) planned round its right side: the tether turns at two corners of its tether
+    /// hole. Every waypoint whose most immediate anchor is the plan's a_j (j ≥ 2) carries
+    /// a₁ … a_{j−1} before it, each where the plan has it (relative to a₀, on the plane, as
+    /// the waypoint's own anchor is placed) with its turn; the others carry none.
+    #[test]
+    fn a_waypoint_carries_the_plans_anchors_before_its_own() {
+        let t = 20f64.to_radians().tan();
+        let dem = axel_terrain::Dem::from_fn(70, 50, 1.0, 1.0, |x, y| {
+            let on_block = (20.0..=50.0).contains(&x) && (20.0..=25.0).contains(&y);
+            -y * t + if on_block { 2.0 } else { 0.0 }
+        })
+        .unwrap();
+        let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+        let plan = planner.plan([35.0, 3.0], [59.0, 36.0]).unwrap();
+        let anchors = &plan.intermediate_anchors;
+        assert!(anchors.len() >= 2, "{anchors:?}");
+        let input = PlanInput::from_plan(&plan, 0.1).unwrap();
+        let onto = OntoPlane::of_slope_deg(plan.descent[0].slope_deg);
+        let mut checked = 0;
+        for (w, p) in input.waypoints.iter().zip(&plan.descent) {
+            let j = p.anchor_index.unwrap_or(0);
+            assert_eq!(w.anchors_before.len(), j.saturating_sub(1), "{w:?} {p:?}");
+            for (k, b) in w.anchors_before.iter().enumerate() {
+                assert_eq!(b.anchor_in_slope_m, onto.offset(plan.anchor, anchors[k].point));
+                assert_eq!(b.turn_ccw, anchor_turn_ccw(&plan, onto, k));
+                assert!(b.turn_ccw.is_some(), "{b:?}");
+                checked += 1;
+            }
+            if j >= 1 {
+                assert_eq!(
+                    w.anchor_in_slope_m,
+                    Some(onto.offset(plan.anchor, anchors[j - 1].point))
+                );
+            }
+        }
+        assert!(checked > 0, "{:?}", plan.descent);
+    }
+
     /// A planner's plan on a plain 30° plane: the descent, 55 m down the rows and 10 m
     /// across, arrives in the thesis frame at x = −55 / cos 30° (down-slope), y = −10 (DEM +x
     /// is the thesis frame's −y), with the plan's tension.

@@ -624,6 +624,70 @@ mod tests {
     }
 
     #[test]
+    fn a_chain_of_wraps_is_taken_in_its_order() {
+        // Hanging at rest, the tether straight from a₀ to the arm's tip: a chain of two
+        // points on its line, a third and two thirds of the way down, wraps the first at
+        // once and then the second, judged against the free segment from the first (on it
+        // too): two wraps, in the chain's order, the tether out unchanged. A chain whose
+        // second point lies 5 cm off the line wraps the first and leaves the second pending;
+        // one whose first lies off it leaves both pending, in order. Bad chains are refused
+        // and leave what was pending.
+        let fresh = || {
+            let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+            plant.settle(2.0).unwrap();
+            plant
+        };
+        let mut plant = fresh();
+        let a0 = plant.anchor_in_slope().unwrap();
+        let tip = plant.arm_tip_in_slope();
+        let at = |t: f64| [a0[0] + t * (tip[0] - a0[0]), a0[1] + t * (tip[1] - a0[1])];
+        let off = |p: [f64; 2]| [p[0], p[1] + 0.05];
+        let xy = |plant: &Plant| -> Vec<[f64; 2]> {
+            plant.wrap_points().map(|p| [p[0], p[1]]).collect()
+        };
+        let out0 = plant.output().spool.0;
+        let (p1, p2) = (at(1.0 / 3.0), at(2.0 / 3.0));
+        plant
+            .wrap_chain_when_reached(&[(p1, Some(true)), (p2, Some(true))])
+            .unwrap();
+        assert_eq!(xy(&plant), [p1, p2]);
+        assert!(!plant.wrap_pending());
+        assert!((plant.output().spool.0 - out0).abs() < 1e-12);
+        assert_eq!(plant.anchor_in_slope().unwrap()[..2], p2);
+
+        let mut plant = fresh();
+        plant
+            .wrap_chain_when_reached(&[(p1, None), (off(p2), None)])
+            .unwrap();
+        assert_eq!(xy(&plant), [p1]);
+        assert_eq!(plant.pending_wrap_points().collect::<Vec<_>>(), [off(p2)]);
+
+        let mut plant = fresh();
+        plant
+            .wrap_chain_when_reached(&[(off(p1), None), (p2, None)])
+            .unwrap();
+        assert!(xy(&plant).is_empty());
+        assert_eq!(
+            plant.pending_wrap_points().collect::<Vec<_>>(),
+            [off(p1), p2]
+        );
+        assert_eq!(plant.pending_wrap_point(), Some(p2));
+        assert!(plant.wrap_chain_when_reached(&[]).is_err());
+        assert!(
+            plant
+                .wrap_chain_when_reached(&[(p1, None), ([f64::NAN, 0.0], None)])
+                .is_err()
+        );
+        assert!(xy(&plant).is_empty(), "nothing wrapped by a refused chain");
+        assert_eq!(
+            plant.pending_wrap_points().collect::<Vec<_>>(),
+            [off(p1), p2]
+        );
+        plant.cancel_wrap();
+        assert!(!plant.wrap_pending() && plant.pending_wrap_point().is_none());
+    }
+
+    #[test]
     fn equal_wheel_torques_down_the_fall_line_are_axel_dyns_sagittal_run() {
         // The reference: axel-dyn's recorded run of the tethered slope with ONE motor mode
         // for both wheels (the sagittal case), paying out at 0.05 m/s under a constant wheel

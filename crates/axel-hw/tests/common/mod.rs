@@ -26,7 +26,7 @@ pub fn first_metres(full: &PlanInput, metres: f64) -> PlanInput {
     for w in &full.waypoints {
         let p = w.p_in_slope_m;
         let step = (p[0] - prev[0]).hypot(p[1] - prev[1]);
-        let mut keep = *w;
+        let mut keep = w.clone();
         if run + step >= metres {
             let f = (metres - run) / step;
             keep.p_in_slope_m = [
