@@ -362,7 +362,7 @@ fn a_retreat_leg_unwraps_on_the_rover_and_both_sides_are_reached() {
     // wraps (if any) are not the left side's corners: across the block, 30 m away. The
     // right leg's tether turns at two corners of the block's tether hole, (52, 18) and
     // (53, 20), and no waypoint of its descent lies in the first one's reachable set (a
-    // 22° wedge the rover crosses between two waypoints 5 m apart): the plant, told the
+    // 21.6° wedge the rover crosses between two waypoints 4 m apart): the plant, told the
     // plan's anchors before each waypoint's own (`anchors_before`), wraps both in turn;
     // told the second alone it pulled from a₀ straight to it, through the first corner's
     // cell, and held one wrap of the plan's two.

@@ -764,7 +764,10 @@ fn two_close_corners_are_wrapped_in_turn_where_the_waypoints_name_only_the_secon
     assert!(common::same_anchor(wraps[1], second), "{wraps:?}");
     assert!(!r.world.plant.wrap_pending());
     let last = reports.last().unwrap();
-    assert!(common::same_anchor(last.anchor_in_slope_m, second), "{last:?}");
+    assert!(
+        common::same_anchor(last.anchor_in_slope_m, second),
+        "{last:?}"
+    );
     for w in &reports {
         assert!(
             (w.measured_n - w.predicted_n).abs() < 0.15 * w.predicted_n,

@@ -446,3 +446,147 @@ fn the_dp_keeps_the_cheaper_of_two_partial_tours_in_one_state() {
     assert_eq!(exact.order, vec![0, 1, 2, 3]);
     assert_checks(&planner, &exact);
 }
+
+/// The taut tether from `a` to `b` round the tether holes of `planner`, by an oracle of its
+/// own: the shortest path in the plane minus the open hole cells (squares of side 1 about
+/// the integer cell centres), found by Dijkstra over the visibility graph of the holes'
+/// convex corners (a lattice point with exactly one hole cell of the four round it). Its
+/// interior vertices are where a taut tether bends; returns them with the turn there on
+/// the unrolled plane of `slope_deg` (a DEM step (dx, dy) is (dx, dy / cos α) on it),
+/// degrees. The shortest path over both sides of every hole: the caller's goal must make
+/// its side the shorter one.
+fn taut_string(planner: &Planner, a: Pt, b: Pt, slope_deg: f64) -> Vec<(Pt, f64)> {
+    let holes = planner.tether_holes();
+    let (w, h) = (holes.width() as i64, holes.height() as i64);
+    let hole = |c: i64, r: i64| {
+        (0..w).contains(&c) && (0..h).contains(&r) && holes.is_hole(c as usize, r as usize)
+    };
+    let cells: Vec<(i64, i64)> = (0..h)
+        .flat_map(|r| (0..w).map(move |c| (c, r)))
+        .filter(|&(c, r)| hole(c, r))
+        .collect();
+    let mut nodes = vec![a, b];
+    for c in 0..=w {
+        for r in 0..=h {
+            let round = [(c - 1, r - 1), (c, r - 1), (c - 1, r), (c, r)];
+            if round.iter().filter(|&&(i, j)| hole(i, j)).count() == 1 {
+                nodes.push([c as f64 - 0.5, r as f64 - 0.5]);
+            }
+        }
+    }
+    // Whether the segment p q runs through the open square of cell (c, r): the part of it
+    // inside the closed square (Liang–Barsky) has length and its middle is inside.
+    let crosses = |p: Pt, q: Pt, (c, r): (i64, i64)| {
+        let (lo, hi) = (
+            [c as f64 - 0.5, r as f64 - 0.5],
+            [c as f64 + 0.5, r as f64 + 0.5],
+        );
+        let d = [q[0] - p[0], q[1] - p[1]];
+        let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+        for k in 0..2 {
+            if d[k].abs() < 1e-15 {
+                if p[k] <= lo[k] || p[k] >= hi[k] {
+                    return false;
+                }
+            } else {
+                let (u, v) = ((lo[k] - p[k]) / d[k], (hi[k] - p[k]) / d[k]);
+                t0 = t0.max(u.min(v));
+                t1 = t1.min(u.max(v));
+            }
+        }
+        let m = 0.5 * (t0 + t1);
+        let mid = [p[0] + m * d[0], p[1] + m * d[1]];
+        t1 - t0 > 1e-12 && (0..2).all(|k| mid[k] > lo[k] + 1e-12 && mid[k] < hi[k] - 1e-12)
+    };
+    let visible = |p: Pt, q: Pt| !cells.iter().any(|&cell| crosses(p, q, cell));
+    let n = nodes.len();
+    let mut dist = vec![f64::INFINITY; n];
+    let mut prev = vec![usize::MAX; n];
+    let mut done = vec![false; n];
+    dist[0] = 0.0;
+    while let Some(i) = (0..n)
+        .filter(|&i| !done[i] && dist[i].is_finite())
+        .min_by(|&i, &j| dist[i].total_cmp(&dist[j]))
+    {
+        done[i] = true;
+        for j in 0..n {
+            let l = (nodes[j][0] - nodes[i][0]).hypot(nodes[j][1] - nodes[i][1]);
+            if !done[j] && dist[i] + l < dist[j] && visible(nodes[i], nodes[j]) {
+                dist[j] = dist[i] + l;
+                prev[j] = i;
+            }
+        }
+    }
+    let mut path = vec![1];
+    while *path.last().unwrap() != 0 {
+        path.push(prev[*path.last().unwrap()]);
+    }
+    path.reverse();
+    let c = slope_deg.to_radians().cos();
+    let unrolled = |p: Pt, q: Pt| [q[0] - p[0], (q[1] - p[1]) / c];
+    path.windows(3)
+        .map(|k| {
+            let (u, v) = (
+                unrolled(nodes[k[0]], nodes[k[1]]),
+                unrolled(nodes[k[1]], nodes[k[2]]),
+            );
+            let turn = (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]);
+            (nodes[k[1]], turn.abs().to_degrees())
+        })
+        .collect()
+}
+
+#[test]
+fn the_retreat_legs_wraps_are_the_taut_tether_round_the_blocks_hole() {
+    // tests/cli_hw_mission.rs's retreat tour: a 2 m block 31 × 6 cells on the 20° plane,
+    // the left target, then the right one from the anchor again. Each leg's plan turns at
+    // the corners where the taut tether round the block's tether hole (the detected
+    // obstacle: the block and the flat cells its steps flag, two up-slope and two across)
+    // bends, by the same angles: on the right, two close corners of the hole's stepped
+    // outline (its rows 18–19 end a cell short of rows 20–25), (51.5, 17.5) by 21.75° and
+    // (52.5, 19.5) by 4.85° here (cell centres on integers; the CLI test's grid has its
+    // cell edges on integers and the goal half a cell further: (52, 18) by 21.6°, (53, 20)
+    // by 5.8°) — two wraps, not one: the line from a₀ to the second runs through the hole's
+    // cell (51, 18); the left leg mirrors it. Corners are lattice points, so they agree
+    // exactly; the angles to 1e-3° (the heights are f32, ≈ 1e-6 m at these depths, which
+    // tilts the plane by ≈ 1e-7 rad; seen: 4e-7°).
+    let planner = Planner::new(
+        &dem(70, 50, &[[20.0, 50.0, 20.0, 25.0]]),
+        PlanParams::default(),
+    )
+    .unwrap();
+    let anchor = [35.0, 3.0];
+    let targets = [[11.0, 36.0], [59.0, 36.0]];
+    let m = planner
+        .mission(
+            anchor,
+            &targets,
+            &MissionParams {
+                order: MissionOrder::Given,
+                ..MissionParams::default()
+            },
+        )
+        .unwrap();
+    assert!(m.unvisited.is_empty(), "{:?}", m.unvisited);
+    assert_eq!(m.legs[1].mode, ReplanMode::Retreat);
+    for leg in &m.legs {
+        let goal = targets[leg.target];
+        let want = taut_string(&planner, anchor, goal, SLOPE_DEG);
+        let got: Vec<(Pt, f64)> = leg
+            .plan
+            .intermediate_anchors
+            .iter()
+            .map(|a| (a.point, a.wrap_deg))
+            .collect();
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        for ((p, turn), (q, oracle)) in got.iter().zip(&want) {
+            assert!(
+                (p[0] - q[0]).abs() < 1e-9 && (p[1] - q[1]).abs() < 1e-9,
+                "{got:?} vs {want:?}"
+            );
+            assert!((turn - oracle).abs() < 1e-3, "{got:?} vs {want:?}");
+        }
+    }
+    let right = taut_string(&planner, anchor, targets[1], SLOPE_DEG);
+    assert_eq!(right.len(), 2, "{right:?}");
+}

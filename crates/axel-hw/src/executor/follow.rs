@@ -332,7 +332,12 @@ pub fn execute_with<R: RoverIo + ?Sized>(
     // The length of the last control step (the ramp takes the next to be as long).
     let mut dt = 0.0;
     for (index, w) in plan.waypoints.iter().enumerate() {
-        rover.expect_anchor(w.anchor_in_slope_m, w.anchor_turn_ccw, &w.anchors_before, p0)?;
+        rover.expect_anchor(
+            w.anchor_in_slope_m,
+            w.anchor_turn_ccw,
+            &w.anchors_before,
+            p0,
+        )?;
         let goal = w.p_in_slope_m;
         let next = plan.waypoints.get(index + 1).map(|n| n.p_in_slope_m);
         let stop = !passes_through(from, goal, next);

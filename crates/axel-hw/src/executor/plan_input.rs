@@ -353,8 +353,7 @@ impl PlanInput {
         for w in &p.waypoints {
             if !(w.p_in_slope_m.iter().all(|v| v.is_finite())
                 && w.anchor_in_slope_m.iter().flatten().all(|v| v.is_finite())
-                && w
-                    .anchors_before
+                && w.anchors_before
                     .iter()
                     .all(|a| a.anchor_in_slope_m.iter().all(|v| v.is_finite()))
                 && w.tension_n.is_finite()
@@ -455,7 +454,10 @@ pub(crate) fn anchors_before(
     onto: OntoPlane,
     w: &axel_plan::Waypoint,
 ) -> Vec<ChainAnchor> {
-    let j = w.anchor_index.unwrap_or(0).min(plan.intermediate_anchors.len());
+    let j = w
+        .anchor_index
+        .unwrap_or(0)
+        .min(plan.intermediate_anchors.len());
     plan.intermediate_anchors[..j.saturating_sub(1)]
         .iter()
         .enumerate()
@@ -532,7 +534,10 @@ mod tests {
             let j = p.anchor_index.unwrap_or(0);
             assert_eq!(w.anchors_before.len(), j.saturating_sub(1), "{w:?} {p:?}");
             for (k, b) in w.anchors_before.iter().enumerate() {
-                assert_eq!(b.anchor_in_slope_m, onto.offset(plan.anchor, anchors[k].point));
+                assert_eq!(
+                    b.anchor_in_slope_m,
+                    onto.offset(plan.anchor, anchors[k].point)
+                );
                 assert_eq!(b.turn_ccw, anchor_turn_ccw(&plan, onto, k));
                 assert!(b.turn_ccw.is_some(), "{b:?}");
                 checked += 1;
