@@ -50,6 +50,10 @@ pub struct PlantSetup {
     /// one, when that is not a₀), relative to the rover's start \[m\]; the tether from a₀
     /// to it lies on the ground.
     pub immediate_in_slope_m: Option<[f64; 2]>,
+    /// The plan's intermediate anchors the tether wraps before the immediate one, a₀'s
+    /// side first, relative to the rover's start \[m\] (as [`Waypoint::anchors_before`]);
+    /// the tether lies from a₀ over them to the immediate one.
+    pub wrapped_before_in_slope_m: Vec<[f64; 2]>,
 }
 
 /// An intermediate anchor of the plan's tether before a waypoint's own.
@@ -487,7 +491,7 @@ pub(crate) fn immediate_from_a0(
 /// the planner's `PlanParams::rover`, which the plan does not carry): the plane of that
 /// waypoint's row (`slope_deg`), a₀ where the plan's anchor lies from the waypoint (on that
 /// plane, as [`PlanInput::from_plan_at`] places the path), and the immediate
-/// anchor there when it is not a₀. The plant's tether out is then the plan's `tether_length_m`
+/// anchor there when it is not a₀ (with the plan's anchors before it). The plant's tether out is then the plan's `tether_length_m`
 /// less the arm (the plan measures to the rover, the plant's tether ends at the arm's tip).
 pub fn plant_setup(
     plan: &axel_plan::Plan,
@@ -504,6 +508,15 @@ pub fn plant_setup(
         anchor0_in_slope_m: a0,
         immediate_in_slope_m: immediate_from_a0(plan, onto, w)
             .map(|a| [a0[0] + a[0], a0[1] + a[1]]),
+        wrapped_before_in_slope_m: anchors_before(plan, onto, w)
+            .iter()
+            .map(|b| {
+                [
+                    a0[0] + b.anchor_in_slope_m[0],
+                    a0[1] + b.anchor_in_slope_m[1],
+                ]
+            })
+            .collect(),
     })
 }
 #[cfg(test)]

@@ -150,14 +150,21 @@ impl Plant {
 
     /// The rover of `setup` at the origin of its plane, heading (arm) towards its most
     /// immediate anchor, the tether taut (its free length the distance from the arm's tip to
-    /// that anchor; the part from a₀ to it, if any, lying on the ground), the caster held
+    /// that anchor; the part from a₀ to it, if any, lying on the ground over the anchors
+    /// before it, `wrapped_before_in_slope_m`), the caster held
     /// and the wheels damped as in `Scenario::tethered_slope` (settle it before use).
     pub fn hanging(setup: &PlantSetup, dt: f64) -> Result<Self> {
         let rover = setup.rover.clone();
         let z = -rover.wheel_radius;
         let a0 = setup.anchor0_in_slope_m;
         let pull = setup.immediate_in_slope_m.unwrap_or(a0);
-        if !a0.iter().chain(&pull).all(|v| v.is_finite()) || pull[0].hypot(pull[1]) < 1e-3 {
+        if !a0
+            .iter()
+            .chain(&pull)
+            .chain(setup.wrapped_before_in_slope_m.iter().flatten())
+            .all(|v| v.is_finite())
+            || pull[0].hypot(pull[1]) < 1e-3
+        {
             return Err(crate::HwError::InvalidParameter {
                 name: "plant setup",
                 value: format!("{setup:?}"),
@@ -174,8 +181,14 @@ impl Plant {
         let mut plant = Self::new(rover, &scenario, dt)?;
         plant.anchor0 = Some([a0[0], a0[1], z]);
         if setup.immediate_in_slope_m.is_some() {
-            // Laid unstrained: settling gives it the tension's strain (strain_lying).
-            plant.push_wrap(Wrap::new([pull[0], pull[1], z], [a0[0], a0[1], z], 0.0));
+            // Laid unstrained from a₀ over the anchors before the immediate one to it:
+            // settling gives it the tension's strain (strain_lying).
+            let mut prev = [a0[0], a0[1], z];
+            for p in setup.wrapped_before_in_slope_m.iter().chain([&pull]) {
+                let point = [p[0], p[1], z];
+                plant.push_wrap(Wrap::new(point, prev, 0.0));
+                prev = point;
+            }
         }
         plant.fill(0.0);
         Ok(plant)
@@ -685,6 +698,48 @@ mod tests {
         );
         plant.cancel_wrap();
         assert!(!plant.wrap_pending() && plant.pending_wrap_point().is_none());
+    }
+
+    #[test]
+    fn a_plant_set_up_past_two_close_corners_holds_both() {
+        // The retreat test's block (tests/cli_hw_mission.rs) planned round its right side:
+        // the tether turns at two corners of its tether hole. Set up at the first descent
+        // waypoint whose immediate anchor is the second, the plant's tether lies from a₀ over
+        // the first to the second (not from a₀ straight to the second, through the first
+        // one's cell), each where the plan has it on the plane.
+        let t = 20f64.to_radians().tan();
+        let dem = axel_terrain::Dem::from_fn(70, 50, 1.0, 1.0, |x, y| {
+            let on_block = (20.0..=50.0).contains(&x) && (20.0..=25.0).contains(&y);
+            -y * t + if on_block { 2.0 } else { 0.0 }
+        })
+        .unwrap();
+        let params = axel_plan::PlanParams::default();
+        let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
+        let plan = planner.plan([35.0, 3.0], [59.0, 36.0]).unwrap();
+        assert_eq!(plan.intermediate_anchors.len(), 2, "{plan:?}");
+        let k = plan
+            .descent
+            .iter()
+            .position(|w| w.anchor_index == Some(2))
+            .unwrap();
+        let setup =
+            crate::executor::plant_setup(&plan, crate::executor::Leg::Descent, k, &params.rover)
+                .unwrap();
+        let plant = Plant::hanging(&setup, 1e-3).unwrap();
+        let onto = crate::executor::plan_input::OntoPlane::of_slope_deg(plan.descent[k].slope_deg);
+        let want: Vec<[f64; 2]> = plan
+            .intermediate_anchors
+            .iter()
+            .map(|a| onto.offset(plan.descent[k].point, a.point))
+            .collect();
+        let got: Vec<[f64; 2]> = plant.wrap_points().map(|p| [p[0], p[1]]).collect();
+        assert_eq!(got.len(), 2, "{got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(&want) {
+            assert!(
+                (g[0] - w[0]).hypot(g[1] - w[1]) < 1e-9,
+                "{got:?} vs {want:?}"
+            );
+        }
     }
 
     #[test]
