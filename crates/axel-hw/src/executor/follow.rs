@@ -294,10 +294,11 @@ fn tether_bearing<R: RoverIo + ?Sized>(rover: &R) -> f64 {
 /// Follows `plan` on `rover` in x and y, giving each waypoint at most `timeout_s`: pure
 /// pursuit on each segment (from the previous waypoint, or the start, to the next), the
 /// heading turned by the difference of the wheels' speeds, the spool by the tension loop
-/// with the waypoint's predicted tension as its set-point. Each waypoint's anchor is asked
-/// of the rover ([`RoverIo::expect_anchor`]: a simulated plant wraps where the plan's
-/// tether does, and unwraps by itself where its tether straightens; a real rover takes the
-/// plan's word) and reported on arrival ([`RoverIo::anchor_report`]).
+/// with the waypoint's predicted tension as its set-point. Each waypoint's anchor, with the
+/// plan's anchors before it, is asked of the rover ([`RoverIo::expect_anchor`]: a simulated
+/// plant wraps where the plan's tether does, and unwraps by itself where its tether
+/// straightens; a real rover takes the plan's word) and reported on arrival
+/// ([`RoverIo::anchor_report`]).
 pub fn execute<R: RoverIo + ?Sized>(
     rover: &mut R,
     plan: &PlanInput,
