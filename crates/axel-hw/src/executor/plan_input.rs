@@ -5,7 +5,8 @@
 //! executor's own JSON:
 //! `{"speed_m_s": 0.1, "waypoints": [{"p_in_slope_m": [x, y], "tension_n": T,
 //! "anchor_in_slope_m": [x, y]}, …]}` (`anchor_in_slope_m` optional, relative to a₀; the
-//! waypoints relative to the rover's start) — and the plant set up as the plan has it at
+//! waypoints relative to the rover's start; `anchors_before`, optional, the plan's anchors
+//! before the waypoint's own) — and the plant set up as the plan has it at
 //! the leg's first waypoint ([`plant_setup`]).
 //!
 //! Frames: the plan is in the DEM frame (x across, y down the rows, horizontal metres); the
@@ -49,10 +50,26 @@ pub struct PlantSetup {
     /// one, when that is not a₀), relative to the rover's start \[m\]; the tether from a₀
     /// to it lies on the ground.
     pub immediate_in_slope_m: Option<[f64; 2]>,
+    /// The plan's intermediate anchors the tether wraps before the immediate one, a₀'s
+    /// side first, relative to the rover's start \[m\] (as [`Waypoint::anchors_before`]);
+    /// the tether lies from a₀ over them to the immediate one.
+    pub wrapped_before_in_slope_m: Vec<[f64; 2]>,
+}
+
+/// An intermediate anchor of the plan's tether before a waypoint's own.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainAnchor {
+    /// Where, thesis frame relative to a₀ \[m\] (as [`Waypoint::anchor_in_slope_m`]).
+    pub anchor_in_slope_m: [f64; 2],
+    /// Which way the tether turns round it, if known (as [`Waypoint::anchor_turn_ccw`]).
+    /// JSON key `turn_ccw`, optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_ccw: Option<bool>,
 }
 
 /// One waypoint.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// Position in the slope plane, thesis frame (x up-slope, y across) \[m\], relative to
@@ -75,6 +92,14 @@ pub struct Waypoint {
     /// `anchor_turn_ccw`, optional.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor_turn_ccw: Option<bool>,
+    /// The plan's intermediate anchors its tether wraps before `anchor_in_slope_m`, a₀'s
+    /// side first (a₁ … a_{j−1} where that is a_j). Where the rover crosses an anchor's
+    /// reachable set between two waypoints (a narrow wedge between two close corners), no
+    /// waypoint names that anchor; a plant whose tether pulls from a₀ or one of these wraps
+    /// the rest of them on its way, in order, before the waypoint's own. JSON key
+    /// `anchors_before`, optional (none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub anchors_before: Vec<ChainAnchor>,
 }
 
 /// What the executor follows.
@@ -214,6 +239,7 @@ impl PlanInput {
                 tension_n,
                 anchor_in_slope_m: immediate_from_a0(plan, onto, w),
                 anchor_turn_ccw: turn_ccw(plan, onto, w),
+                anchors_before: anchors_before(plan, onto, w),
             });
         }
         let input = Self {
@@ -331,6 +357,9 @@ impl PlanInput {
         for w in &p.waypoints {
             if !(w.p_in_slope_m.iter().all(|v| v.is_finite())
                 && w.anchor_in_slope_m.iter().flatten().all(|v| v.is_finite())
+                && w.anchors_before
+                    .iter()
+                    .all(|a| a.anchor_in_slope_m.iter().all(|v| v.is_finite()))
                 && w.tension_n.is_finite()
                 && w.tension_n >= 0.0)
             {
@@ -407,13 +436,40 @@ pub(crate) fn turn_ccw(
     w: &axel_plan::Waypoint,
 ) -> Option<bool> {
     let j = w.anchor_index.filter(|&j| j >= 1)?;
-    let side = plan.intermediate_anchors.get(j - 1)?.side?;
+    anchor_turn_ccw(plan, onto, j - 1)
+}
+
+/// As [`turn_ccw`], for the plan's intermediate anchor `k` (`intermediate_anchors[k]`).
+fn anchor_turn_ccw(plan: &axel_plan::Plan, onto: OntoPlane, k: usize) -> Option<bool> {
+    let side = plan.intermediate_anchors.get(k)?.side?;
     let (e1, e2) = (
         onto.offset([0.0; 2], [1.0, 0.0]),
         onto.offset([0.0; 2], [0.0, 1.0]),
     );
     let mirrors = e1[0] * e2[1] - e1[1] * e2[0] < 0.0;
     Some((side == axel_plan::Side::Left) != mirrors)
+}
+
+/// The plan's intermediate anchors before the waypoint's most immediate one a_j (a₁ …
+/// a_{j−1}), relative to a₀ on the plane, thesis frame, with their turns; none where its
+/// most immediate anchor is a₀, a₁, or not one of the plan's (a corner on the way).
+pub(crate) fn anchors_before(
+    plan: &axel_plan::Plan,
+    onto: OntoPlane,
+    w: &axel_plan::Waypoint,
+) -> Vec<ChainAnchor> {
+    let j = w
+        .anchor_index
+        .unwrap_or(0)
+        .min(plan.intermediate_anchors.len());
+    plan.intermediate_anchors[..j.saturating_sub(1)]
+        .iter()
+        .enumerate()
+        .map(|(k, a)| ChainAnchor {
+            anchor_in_slope_m: onto.offset(plan.anchor, a.point),
+            turn_ccw: anchor_turn_ccw(plan, onto, k),
+        })
+        .collect()
 }
 
 /// The waypoint's most immediate anchor when it is not a₀ (the plan's `anchor_point` off
@@ -435,7 +491,7 @@ pub(crate) fn immediate_from_a0(
 /// the planner's `PlanParams::rover`, which the plan does not carry): the plane of that
 /// waypoint's row (`slope_deg`), a₀ where the plan's anchor lies from the waypoint (on that
 /// plane, as [`PlanInput::from_plan_at`] places the path), and the immediate
-/// anchor there when it is not a₀. The plant's tether out is then the plan's `tether_length_m`
+/// anchor there when it is not a₀ (with the plan's anchors before it). The plant's tether out is then the plan's `tether_length_m`
 /// less the arm (the plan measures to the rover, the plant's tether ends at the arm's tip).
 pub fn plant_setup(
     plan: &axel_plan::Plan,
@@ -452,11 +508,62 @@ pub fn plant_setup(
         anchor0_in_slope_m: a0,
         immediate_in_slope_m: immediate_from_a0(plan, onto, w)
             .map(|a| [a0[0] + a[0], a0[1] + a[1]]),
+        wrapped_before_in_slope_m: anchors_before(plan, onto, w)
+            .iter()
+            .map(|b| {
+                [
+                    a0[0] + b.anchor_in_slope_m[0],
+                    a0[1] + b.anchor_in_slope_m[1],
+                ]
+            })
+            .collect(),
     })
 }
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The retreat test's block (tests/cli_hw_mission.rs: 2 m high, 31 × 6 cells on a 20°
+    /// plane) planned round its right side: the tether turns at two corners of its tether
+    /// hole. Every waypoint whose most immediate anchor is the plan's a_j (j ≥ 2) carries
+    /// a₁ … a_{j−1} before it, each where the plan has it (relative to a₀, on the plane, as
+    /// the waypoint's own anchor is placed) with its turn; the others carry none.
+    #[test]
+    fn a_waypoint_carries_the_plans_anchors_before_its_own() {
+        let t = 20f64.to_radians().tan();
+        let dem = axel_terrain::Dem::from_fn(70, 50, 1.0, 1.0, |x, y| {
+            let on_block = (20.0..=50.0).contains(&x) && (20.0..=25.0).contains(&y);
+            -y * t + if on_block { 2.0 } else { 0.0 }
+        })
+        .unwrap();
+        let planner = axel_plan::Planner::new(&dem, axel_plan::PlanParams::default()).unwrap();
+        let plan = planner.plan([35.0, 3.0], [59.0, 36.0]).unwrap();
+        let anchors = &plan.intermediate_anchors;
+        assert!(anchors.len() >= 2, "{anchors:?}");
+        let input = PlanInput::from_plan(&plan, 0.1).unwrap();
+        let onto = OntoPlane::of_slope_deg(plan.descent[0].slope_deg);
+        let mut checked = 0;
+        for (w, p) in input.waypoints.iter().zip(&plan.descent) {
+            let j = p.anchor_index.unwrap_or(0);
+            assert_eq!(w.anchors_before.len(), j.saturating_sub(1), "{w:?} {p:?}");
+            for (k, b) in w.anchors_before.iter().enumerate() {
+                assert_eq!(
+                    b.anchor_in_slope_m,
+                    onto.offset(plan.anchor, anchors[k].point)
+                );
+                assert_eq!(b.turn_ccw, anchor_turn_ccw(&plan, onto, k));
+                assert!(b.turn_ccw.is_some(), "{b:?}");
+                checked += 1;
+            }
+            if j >= 1 {
+                assert_eq!(
+                    w.anchor_in_slope_m,
+                    Some(onto.offset(plan.anchor, anchors[j - 1].point))
+                );
+            }
+        }
+        assert!(checked > 0, "{:?}", plan.descent);
+    }
 
     /// A planner's plan on a plain 30° plane: the descent, 55 m down the rows and 10 m
     /// across, arrives in the thesis frame at x = −55 / cos 30° (down-slope), y = −10 (DEM +x

@@ -23,7 +23,10 @@
 //! The tether is stiff (`EA / l`: a millimetre of length is hundreds of newtons), so a wrap
 //! is taken where the line meets the point, not where the plan says the rover is; told the
 //! side the tether turns to there (a plan's anchors carry their obstacle's side), a line
-//! that already passes through that side of the point wraps at once. The wraps
+//! that already passes through that side of the point wraps at once. Several points may be
+//! asked for as one chain ([`Plant::wrap_chain_when_reached`]: a plan's tether wrapping two
+//! close corners where no waypoint lies between them): each is pending once the one before it
+//! is wrapped, its side judged against the free segment from that wrap. The wraps
 //! stack up (a₀, a₁, …), and the last one unwraps by itself when the tether straightens
 //! there: when the arm's tip crosses the line from the previous anchor point through the
 //! wrap, to the side opposite its turn, beyond the wrap (the ascent retracing the descent,
@@ -132,6 +135,9 @@ pub struct Plant {
     /// line it was on when set ([`Plant::side_of_tether`]), and the sense the tether turns
     /// round it once wrapped, where told (+1 counter-clockwise, −1 clockwise; 0 unknown).
     pending_wrap: Option<([f64; 2], f64, f64)>,
+    /// The wrap points asked for after the pending one, in the order the tether takes them,
+    /// each with its turn where told ([`Plant::wrap_chain_when_reached`]).
+    queued_wraps: Vec<([f64; 2], Option<bool>)>,
 }
 
 impl Plant {
@@ -144,14 +150,21 @@ impl Plant {
 
     /// The rover of `setup` at the origin of its plane, heading (arm) towards its most
     /// immediate anchor, the tether taut (its free length the distance from the arm's tip to
-    /// that anchor; the part from a₀ to it, if any, lying on the ground), the caster held
+    /// that anchor; the part from a₀ to it, if any, lying on the ground over the anchors
+    /// before it, `wrapped_before_in_slope_m`), the caster held
     /// and the wheels damped as in `Scenario::tethered_slope` (settle it before use).
     pub fn hanging(setup: &PlantSetup, dt: f64) -> Result<Self> {
         let rover = setup.rover.clone();
         let z = -rover.wheel_radius;
         let a0 = setup.anchor0_in_slope_m;
         let pull = setup.immediate_in_slope_m.unwrap_or(a0);
-        if !a0.iter().chain(&pull).all(|v| v.is_finite()) || pull[0].hypot(pull[1]) < 1e-3 {
+        if !a0
+            .iter()
+            .chain(&pull)
+            .chain(setup.wrapped_before_in_slope_m.iter().flatten())
+            .all(|v| v.is_finite())
+            || pull[0].hypot(pull[1]) < 1e-3
+        {
             return Err(crate::HwError::InvalidParameter {
                 name: "plant setup",
                 value: format!("{setup:?}"),
@@ -168,8 +181,14 @@ impl Plant {
         let mut plant = Self::new(rover, &scenario, dt)?;
         plant.anchor0 = Some([a0[0], a0[1], z]);
         if setup.immediate_in_slope_m.is_some() {
-            // Laid unstrained: settling gives it the tension's strain (strain_lying).
-            plant.push_wrap(Wrap::new([pull[0], pull[1], z], [a0[0], a0[1], z], 0.0));
+            // Laid unstrained from a₀ over the anchors before the immediate one to it:
+            // settling gives it the tension's strain (strain_lying).
+            let mut prev = [a0[0], a0[1], z];
+            for p in setup.wrapped_before_in_slope_m.iter().chain([&pull]) {
+                let point = [p[0], p[1], z];
+                plant.push_wrap(Wrap::new(point, prev, 0.0));
+                prev = point;
+            }
         }
         plant.fill(0.0);
         Ok(plant)
@@ -203,6 +222,7 @@ impl Plant {
             wraps: Vec::new(),
             anchor0: scenario.anchor_in_slope,
             pending_wrap: None,
+            queued_wraps: Vec::new(),
         };
         p.fill(0.0);
         Ok(p)
@@ -338,20 +358,41 @@ impl Plant {
         point_in_slope: [f64; 2],
         turn_ccw: Option<bool>,
     ) -> Result<()> {
-        if self.sim.anchor_in_slope().is_none() || !point_in_slope.iter().all(|v| v.is_finite()) {
+        self.wrap_chain_when_reached(&[(point_in_slope, turn_ccw)])
+    }
+
+    /// As [`Plant::wrap_when_reached`] for each point of `chain` in turn (thesis frame, x
+    /// and y, with its turn where told), a₀'s side first: the first is pending now; each
+    /// later one once the one before it is wrapped, its side then judged against the free
+    /// segment from that wrap (which is where the tether meets it). A plan's tether that
+    /// wraps two close corners turns at both; asked for the second alone, the free segment
+    /// from the current anchor point would run through the first one's obstacle. Errors,
+    /// asking nothing, if untethered, `chain` is empty or a point is not finite. Replaces
+    /// whatever was pending.
+    pub fn wrap_chain_when_reached(&mut self, chain: &[([f64; 2], Option<bool>)]) -> Result<()> {
+        if self.sim.anchor_in_slope().is_none()
+            || chain.is_empty()
+            || !chain.iter().all(|(p, _)| p.iter().all(|v| v.is_finite()))
+        {
             return Err(crate::HwError::InvalidParameter {
                 name: "wrap point",
-                value: format!("{point_in_slope:?}"),
-                reason: "a wrap needs a tethered plant and a finite point",
+                value: format!("{chain:?}"),
+                reason: "a wrap needs a tethered plant and finite points",
             });
         }
+        self.queued_wraps = chain[1..].to_vec();
+        self.set_pending(chain[0].0, chain[0].1);
+        self.check_wrap()
+    }
+
+    /// Makes `point_in_slope` the pending wrap, its side judged against the free segment now.
+    fn set_pending(&mut self, point_in_slope: [f64; 2], turn_ccw: Option<bool>) {
         let side = self.side_of_tether(point_in_slope).0;
         // Wrapped, the point lies on the side opposite the turn of the line from the anchor
         // point to the tip (Wrap::turn); there already, it is held now (side 0: at once).
         let through_body = turn_ccw.is_some_and(|ccw| side * if ccw { 1.0 } else { -1.0 } < 0.0);
         let turn = turn_ccw.map_or(0.0, |ccw| if ccw { 1.0 } else { -1.0 });
         self.pending_wrap = Some((point_in_slope, if through_body { 0.0 } else { side }, turn));
-        self.check_wrap()
     }
 
     /// Whether a wrap is pending (not yet swept).
@@ -359,14 +400,25 @@ impl Plant {
         self.pending_wrap.is_some()
     }
 
-    /// The point of the wrap pending, if any (thesis frame).
+    /// The point the pending wraps end at, if any (thesis frame): the last asked for (a
+    /// chain's last point; the one pending now comes first, [`Plant::pending_wrap_points`]).
     pub fn pending_wrap_point(&self) -> Option<[f64; 2]> {
-        self.pending_wrap.map(|(p, _, _)| p)
+        self.pending_wrap_points().last()
     }
 
-    /// Drops the wrap pending, if any (the tether's line will not wrap it).
+    /// The wrap points still to come, in order: the pending one, then those queued after it
+    /// (thesis frame).
+    pub fn pending_wrap_points(&self) -> impl Iterator<Item = [f64; 2]> + '_ {
+        self.pending_wrap
+            .iter()
+            .map(|&(p, _, _)| p)
+            .chain(self.queued_wraps.iter().map(|&(p, _)| p))
+    }
+
+    /// Drops the wraps pending, if any (the tether's line will not wrap them).
     pub fn cancel_wrap(&mut self) {
         self.pending_wrap = None;
+        self.queued_wraps.clear();
     }
 
     /// Which side of the free segment's line (in the slope plane) `p` is on — its signed
@@ -385,18 +437,31 @@ impl Plant {
         (if side.abs() <= ON_LINE_M { 0.0 } else { side }, along)
     }
 
-    /// Wraps the pending point if the line swept over it since it was set.
+    /// Wraps the pending point if the line swept over it since it was set, then the next
+    /// of a chain (pending from there, and wrapped at once where it already is).
     fn check_wrap(&mut self) -> Result<()> {
+        while self.wrap_swept()? {
+            if self.queued_wraps.is_empty() {
+                break;
+            }
+            let (p, turn_ccw) = self.queued_wraps.remove(0);
+            self.set_pending(p, turn_ccw);
+        }
+        Ok(())
+    }
+
+    /// Wraps the pending point if the line swept over it since it was set; whether it did.
+    fn wrap_swept(&mut self) -> Result<bool> {
         let Some((p, side0, turn)) = self.pending_wrap else {
-            return Ok(());
+            return Ok(false);
         };
         let (side, along) = self.side_of_tether(p);
         let between = along > 0.0 && along < 1.0;
         if !(between && (side == 0.0 || side.signum() != side0.signum() || side0 == 0.0)) {
-            return Ok(());
+            return Ok(false);
         }
         let Some(prev) = self.sim.anchor_in_slope() else {
-            return Ok(());
+            return Ok(false);
         };
         // The tether meets the obstacle at the height its line passes there (the arm's tip
         // need not be at the anchor's height), so the wrap adds no length.
@@ -423,7 +488,7 @@ impl Plant {
         self.sim.set_anchor(point, free)?;
         self.push_wrap(wrap);
         self.pending_wrap = None;
-        Ok(())
+        Ok(true)
     }
 
     /// Adds `wrap` to the wraps held (its lying tether counted out) and takes its turn when
@@ -568,6 +633,112 @@ mod tests {
             plant.wrap_when_reached(mid, told).unwrap();
             assert_eq!(plant.wraps.len(), 1, "on the line: wrapped at once");
             assert_eq!(plant.wraps[0].turn, want, "told {told:?}");
+        }
+    }
+
+    #[test]
+    fn a_chain_of_wraps_is_taken_in_its_order() {
+        // Hanging at rest, the tether straight from a₀ to the arm's tip: a chain of two
+        // points on its line, a third and two thirds of the way down, wraps the first at
+        // once and then the second, judged against the free segment from the first (on it
+        // too): two wraps, in the chain's order, the tether out unchanged. A chain whose
+        // second point lies 5 cm off the line wraps the first and leaves the second pending;
+        // one whose first lies off it leaves both pending, in order. Bad chains are refused
+        // and leave what was pending.
+        let fresh = || {
+            let mut plant = Plant::axel2(30f64.to_radians(), 3.0, 1e-3).unwrap();
+            plant.settle(2.0).unwrap();
+            plant
+        };
+        let mut plant = fresh();
+        let a0 = plant.anchor_in_slope().unwrap();
+        let tip = plant.arm_tip_in_slope();
+        let at = |t: f64| [a0[0] + t * (tip[0] - a0[0]), a0[1] + t * (tip[1] - a0[1])];
+        let off = |p: [f64; 2]| [p[0], p[1] + 0.05];
+        let xy = |plant: &Plant| -> Vec<[f64; 2]> {
+            plant.wrap_points().map(|p| [p[0], p[1]]).collect()
+        };
+        let out0 = plant.output().spool.0;
+        let (p1, p2) = (at(1.0 / 3.0), at(2.0 / 3.0));
+        plant
+            .wrap_chain_when_reached(&[(p1, Some(true)), (p2, Some(true))])
+            .unwrap();
+        assert_eq!(xy(&plant), [p1, p2]);
+        assert!(!plant.wrap_pending());
+        assert!((plant.output().spool.0 - out0).abs() < 1e-12);
+        assert_eq!(plant.anchor_in_slope().unwrap()[..2], p2);
+
+        let mut plant = fresh();
+        plant
+            .wrap_chain_when_reached(&[(p1, None), (off(p2), None)])
+            .unwrap();
+        assert_eq!(xy(&plant), [p1]);
+        assert_eq!(plant.pending_wrap_points().collect::<Vec<_>>(), [off(p2)]);
+
+        let mut plant = fresh();
+        plant
+            .wrap_chain_when_reached(&[(off(p1), None), (p2, None)])
+            .unwrap();
+        assert!(xy(&plant).is_empty());
+        assert_eq!(
+            plant.pending_wrap_points().collect::<Vec<_>>(),
+            [off(p1), p2]
+        );
+        assert_eq!(plant.pending_wrap_point(), Some(p2));
+        assert!(plant.wrap_chain_when_reached(&[]).is_err());
+        assert!(
+            plant
+                .wrap_chain_when_reached(&[(p1, None), ([f64::NAN, 0.0], None)])
+                .is_err()
+        );
+        assert!(xy(&plant).is_empty(), "nothing wrapped by a refused chain");
+        assert_eq!(
+            plant.pending_wrap_points().collect::<Vec<_>>(),
+            [off(p1), p2]
+        );
+        plant.cancel_wrap();
+        assert!(!plant.wrap_pending() && plant.pending_wrap_point().is_none());
+    }
+
+    #[test]
+    fn a_plant_set_up_past_two_close_corners_holds_both() {
+        // The retreat test's block (tests/cli_hw_mission.rs) planned round its right side:
+        // the tether turns at two corners of its tether hole. Set up at the first descent
+        // waypoint whose immediate anchor is the second, the plant's tether lies from a₀ over
+        // the first to the second (not from a₀ straight to the second, through the first
+        // one's cell), each where the plan has it on the plane.
+        let t = 20f64.to_radians().tan();
+        let dem = axel_terrain::Dem::from_fn(70, 50, 1.0, 1.0, |x, y| {
+            let on_block = (20.0..=50.0).contains(&x) && (20.0..=25.0).contains(&y);
+            -y * t + if on_block { 2.0 } else { 0.0 }
+        })
+        .unwrap();
+        let params = axel_plan::PlanParams::default();
+        let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
+        let plan = planner.plan([35.0, 3.0], [59.0, 36.0]).unwrap();
+        assert_eq!(plan.intermediate_anchors.len(), 2, "{plan:?}");
+        let k = plan
+            .descent
+            .iter()
+            .position(|w| w.anchor_index == Some(2))
+            .unwrap();
+        let setup =
+            crate::executor::plant_setup(&plan, crate::executor::Leg::Descent, k, &params.rover)
+                .unwrap();
+        let plant = Plant::hanging(&setup, 1e-3).unwrap();
+        let onto = crate::executor::plan_input::OntoPlane::of_slope_deg(plan.descent[k].slope_deg);
+        let want: Vec<[f64; 2]> = plan
+            .intermediate_anchors
+            .iter()
+            .map(|a| onto.offset(plan.descent[k].point, a.point))
+            .collect();
+        let got: Vec<[f64; 2]> = plant.wrap_points().map(|p| [p[0], p[1]]).collect();
+        assert_eq!(got.len(), 2, "{got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(&want) {
+            assert!(
+                (g[0] - w[0]).hypot(g[1] - w[1]) < 1e-9,
+                "{got:?} vs {want:?}"
+            );
         }
     }
 
