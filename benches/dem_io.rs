@@ -98,7 +98,3 @@ fn bench_window(c: &mut Criterion) {
 
 criterion_group!(benches, bench, bench_window);
 criterion_main!(benches);
-
-/// The allocator of the shipped `axel` binary (`src/main.rs`), so that the figures are its.
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -18,7 +18,7 @@ mod common;
 #[path = "peers/detect_rayon.rs"]
 mod detect_rayon;
 
-use std::alloc::{GlobalAlloc, Layout};
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::process::Command;
@@ -32,8 +32,7 @@ use axel_terrain::{
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 
-/// The shipped binary's allocator (mimalloc, as `src/main.rs`), counting live and peak heap
-/// bytes.
+/// The system allocator, counting live and peak heap bytes.
 struct Counting;
 
 static LIVE: AtomicUsize = AtomicUsize::new(0);
@@ -41,14 +40,14 @@ static PEAK: AtomicUsize = AtomicUsize::new(0);
 
 #[allow(
     unsafe_code,
-    reason = "a GlobalAlloc is an unsafe trait; every call forwards to mimalloc"
+    reason = "a GlobalAlloc is an unsafe trait; every call forwards to System"
 )]
-// SAFETY: every method forwards to `MiMalloc` with the caller's layout and pointer unchanged;
+// SAFETY: every method forwards to `System` with the caller's layout and pointer unchanged;
 // the counters are plain atomics.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // SAFETY: forwarded as is.
-        let p = unsafe { mimalloc::MiMalloc.alloc(layout) };
+        let p = unsafe { System.alloc(layout) };
         if !p.is_null() {
             let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
             PEAK.fetch_max(live, Ordering::Relaxed);
@@ -58,7 +57,7 @@ unsafe impl GlobalAlloc for Counting {
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         // SAFETY: forwarded as is.
-        let p = unsafe { mimalloc::MiMalloc.alloc_zeroed(layout) };
+        let p = unsafe { System.alloc_zeroed(layout) };
         if !p.is_null() {
             let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
             PEAK.fetch_max(live, Ordering::Relaxed);
@@ -68,13 +67,13 @@ unsafe impl GlobalAlloc for Counting {
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         // SAFETY: forwarded as is.
-        unsafe { mimalloc::MiMalloc.dealloc(ptr, layout) };
+        unsafe { System.dealloc(ptr, layout) };
         LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         // SAFETY: forwarded as is.
-        let p = unsafe { mimalloc::MiMalloc.realloc(ptr, layout, new_size) };
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
         if !p.is_null() {
             LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
             let live = LIVE.fetch_add(new_size, Ordering::Relaxed) + new_size;

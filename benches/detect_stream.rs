@@ -245,7 +245,3 @@ fn main() {
     let _ = std::fs::remove_file(&big);
     let _ = std::fs::remove_file(&labels);
 }
-
-/// The allocator of the shipped `axel` binary (`src/main.rs`), so that the figures are its.
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

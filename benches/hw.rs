@@ -176,7 +176,3 @@ fn main() {
         Err(e) => println!("SocketCAN: not measured here ({e})"),
     }
 }
-
-/// The allocator of the shipped `axel` binary (`src/main.rs`), so that the figures are its.
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

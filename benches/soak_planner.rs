@@ -230,7 +230,3 @@ fn main() {
         std::process::exit(1);
     }
 }
-
-/// The allocator of the shipped `axel` binary (`src/main.rs`), so that the figures are its.
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

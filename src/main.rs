@@ -10,13 +10,6 @@ use clap::{CommandFactory, FromArgMatches};
 
 mod commands;
 
-/// The global allocator. mimalloc keeps the pages a freed buffer held and hands them to the
-/// next allocation; glibc's malloc gave a replan's reachable-set grids back to the kernel and
-/// faulted fresh zeroed pages in for the next one (a quarter of a replan's time went to page
-/// faults: `perf`, `benches/replan.rs`).
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 fn main() -> ExitCode {
     let json_asked = std::env::args_os().any(|a| a == "--json");
     let parsed = commands::Args::command()

@@ -58,7 +58,7 @@ pub(crate) fn waypoints(
         .filter_map(|&p| {
             let (c, r) = terrain.cell_of(p)?;
             let i = grid.index(c, r)?;
-            let n = grid.node[i];
+            let n = grid.at_or_outside(i).node;
             if n == u32::MAX {
                 return None;
             }
@@ -75,9 +75,12 @@ pub(crate) fn waypoints(
             let (theta, eps) = if docked {
                 (0.0, 0.0)
             } else {
-                (f64::from(grid.angle[i]), f64::from(grid.elevation[i]))
+                (
+                    f64::from(grid.at_or_outside(i).angle),
+                    f64::from(grid.at_or_outside(i).elevation),
+                )
             };
-            let slope = f64::from(grid.alpha[i]);
+            let slope = f64::from(grid.at_or_outside(i).alpha);
             let theta_max = spec.limits.limit_cell(slope, theta, eps);
             // The tether's elevation above the horizontal where it leaves the rover.
             let chord = at.dir[2].clamp(-1.0, 1.0).asin();

@@ -59,6 +59,35 @@ struct CellAnswer {
     flags: u8,
 }
 
+/// What the grid keeps for one cell of the sleeve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GridCell {
+    /// Tree node of the most immediate anchor.
+    pub(crate) node: u32,
+    /// Length of the taut tether from the anchor a₀ to the cell, metres (3-D, see
+    /// [`ReachGrid::new`]).
+    pub(crate) tether_m: f32,
+    /// Tether angle in the rover's local tangent plane from up its fall line, radians.
+    pub(crate) angle: f32,
+    /// The tether's elevation off the tangent plane at the rover, radians (0: on the ground).
+    pub(crate) elevation: f32,
+    /// The local plane's slope under the rover, radians.
+    pub(crate) alpha: f32,
+    /// Length of the taut tether from the most immediate anchor to the cell, metres (3-D).
+    pub(crate) from_node_m: f64,
+}
+
+impl GridCell {
+    const OUTSIDE: Self = Self {
+        node: u32::MAX,
+        tether_m: f32::NAN,
+        angle: f32::NAN,
+        elevation: f32::NAN,
+        alpha: f32::NAN,
+        from_node_m: f64::NAN,
+    };
+}
+
 /// The anchor reachable-set grid of one sleeve (§4.5.5): per cell of the sleeve's bounding
 /// window, the most immediate anchor, the tether length and angle, and the cell's flags.
 #[derive(Debug, Clone)]
@@ -67,18 +96,12 @@ pub struct ReachGrid {
     pub(crate) row0: usize,
     pub(crate) cols: usize,
     pub(crate) rows: usize,
-    /// Tree node of the most immediate anchor (`u32::MAX` outside the sleeve).
-    pub(crate) node: Vec<u32>,
-    /// Length of the taut tether from the most immediate anchor to the cell, metres (3-D).
-    pub(crate) from_node_m: Vec<f64>,
-    /// Length of the taut tether from the anchor to the cell, metres (3-D, see [`ReachGrid::new`]).
-    pub(crate) tether_m: Vec<f32>,
-    /// Tether angle in the rover's local tangent plane from up its fall line, radians.
-    pub(crate) angle: Vec<f32>,
-    /// The tether's elevation off the tangent plane at the rover, radians (0: on the ground).
-    pub(crate) elevation: Vec<f32>,
-    /// The local plane's slope under the rover, radians.
-    pub(crate) alpha: Vec<f32>,
+    /// Per window cell, its index in `cells` (`u32::MAX` outside the sleeve): the sleeve is a
+    /// band across a window that its wide triangles make up to ten times larger, so only the
+    /// flags are kept for every window cell.
+    pub(crate) slot: Vec<u32>,
+    /// The sleeve's cells, row by row and by column within a row.
+    pub(crate) cells: Vec<GridCell>,
     /// Window cells within the docking distance of the anchor, their tether straight to it:
     /// the rover standing on any of them has reached the anchor.
     pub(crate) dock: Vec<usize>,
@@ -170,12 +193,8 @@ impl ReachGrid {
             }
         }
         let n = cols * rows;
-        let mut node = vec![u32::MAX; n];
-        let mut from_node_m = vec![f64::NAN; n];
-        let mut tether_m = vec![f32::NAN; n];
-        let mut angle = vec![f32::NAN; n];
-        let mut elevation = vec![f32::NAN; n];
-        let mut alpha = vec![f32::NAN; n];
+        // First each window cell's tree node (`u32::MAX` outside), then its index in `cells`.
+        let mut slot = vec![u32::MAX; n];
         let mut flags = vec![0u8; n];
         // Where the tether from each tree node rests toward each row of the window (concave
         // stretches), computed the first time a cell of the node asks.
@@ -237,48 +256,34 @@ impl ReachGrid {
                 flags,
             }
         };
+        let mut cells = Vec::new();
         if cols > 0 {
-            node.par_chunks_mut(cols)
-                .zip(from_node_m.par_chunks_mut(cols))
-                .zip(tether_m.par_chunks_mut(cols))
-                .zip(angle.par_chunks_mut(cols))
-                .zip(elevation.par_chunks_mut(cols))
-                .zip(alpha.par_chunks_mut(cols))
-                .zip(flags.par_chunks_mut(cols))
-                .enumerate()
-                .for_each(|(k, ((((((node, from), tether), ang), elev), alp), fl))| {
-                    let row = row_lo + k;
-                    let y = oy + row as f64 * cy;
-                    for &i in &per_row[k] {
-                        let Some((xl, xr)) = row_span(btm.tri_pts(tris[i as usize]), y) else {
-                            continue;
-                        };
-                        let c_lo = (((xl - ox) / cx).ceil().max(col_lo as f64)) as usize;
-                        let c_hi = ((xr - ox) / cx).floor();
-                        if c_hi < col_lo as f64 {
-                            continue;
-                        }
-                        let c_hi = (c_hi as usize).min(col_lo + cols - 1);
-                        let mut hint = (0, 0);
-                        for col in c_lo..=c_hi {
-                            let j = col - col_lo;
-                            if node[j] != u32::MAX {
-                                continue; // on an edge shared with an earlier triangle
-                            }
-                            let p = [ox + col as f64 * cx, y];
-                            let nd = map.locate_in_near(i as usize, p, &mut hint);
-                            node[j] = nd;
-                            let c = answer(col, row, nd);
-                            from[j] = c.tether.from_node_m;
-                            tether[j] = c.length_m;
-                            ang[j] = c.tether.theta_rad;
-                            elev[j] = c.tether.elevation_rad;
-                            alp[j] = c.tether.alpha_rad;
-                            fl[j] = c.flags;
-                        }
+            // 1. Each cell's tree node, rows in parallel (the first triangle holding it wins).
+            slot.par_chunks_mut(cols).enumerate().for_each(|(k, node)| {
+                let row = row_lo + k;
+                let y = oy + row as f64 * cy;
+                for &i in &per_row[k] {
+                    let Some((xl, xr)) = row_span(btm.tri_pts(tris[i as usize]), y) else {
+                        continue;
+                    };
+                    let c_lo = (((xl - ox) / cx).ceil().max(col_lo as f64)) as usize;
+                    let c_hi = ((xr - ox) / cx).floor();
+                    if c_hi < col_lo as f64 {
+                        continue;
                     }
-                });
-            // The tether's own cells (see `TetherSurface::geodesic_x_at`): along every tree
+                    let c_hi = (c_hi as usize).min(col_lo + cols - 1);
+                    let mut hint = (0, 0);
+                    for col in c_lo..=c_hi {
+                        let j = col - col_lo;
+                        if node[j] != u32::MAX {
+                            continue; // on an edge shared with an earlier triangle
+                        }
+                        let p = [ox + col as f64 * cx, y];
+                        node[j] = map.locate_in_near(i as usize, p, &mut hint);
+                    }
+                }
+            });
+            // 2. The tether's own cells (see `TetherSurface::geodesic_x_at`): along every tree
             // edge `p → n` the taut tether lies on the geodesic, which over a slope break bends
             // off the straight segment the sleeve's triangles are built on, out of the sleeve
             // where that segment is the sleeve's side. The cells from the segment's to the
@@ -309,15 +314,8 @@ impl ReachGrid {
                             break;
                         }
                         let j = (row - row_lo) * cols + (col - col_lo);
-                        if node[j] == u32::MAX {
-                            node[j] = parent;
-                            let c = answer(col, row, parent);
-                            from_node_m[j] = c.tether.from_node_m;
-                            tether_m[j] = c.length_m;
-                            angle[j] = c.tether.theta_rad;
-                            elevation[j] = c.tether.elevation_rad;
-                            alpha[j] = c.tether.alpha_rad;
-                            flags[j] = c.flags;
+                        if slot[j] == u32::MAX {
+                            slot[j] = parent;
                         }
                         if c == cg {
                             break;
@@ -327,9 +325,53 @@ impl ReachGrid {
                 }
             }
         }
+        if cols > 0 {
+            // 3. Each row's cells of the sleeve get consecutive places in `cells`, by column;
+            //    then every cell's answer, rows in parallel.
+            let counts: Vec<usize> = slot
+                .par_chunks(cols)
+                .map(|row| row.iter().filter(|&&nd| nd != u32::MAX).count())
+                .collect();
+            cells = vec![GridCell::OUTSIDE; counts.iter().sum()];
+            let mut rest: &mut [GridCell] = &mut cells;
+            let mut per_row_cells = Vec::with_capacity(rows);
+            let mut first = 0u32;
+            for &count in &counts {
+                let (this, tail) = rest.split_at_mut(count);
+                per_row_cells.push((first, this));
+                first += count as u32;
+                rest = tail;
+            }
+            slot.par_chunks_mut(cols)
+                .zip(flags.par_chunks_mut(cols))
+                .zip(per_row_cells)
+                .enumerate()
+                .for_each(|(k, ((slot, fl), (first, out)))| {
+                    let row = row_lo + k;
+                    let mut next = 0usize;
+                    for (j, s) in slot.iter_mut().enumerate() {
+                        let nd = *s;
+                        if nd == u32::MAX {
+                            continue;
+                        }
+                        let c = answer(col_lo + j, row, nd);
+                        out[next] = GridCell {
+                            node: nd,
+                            tether_m: c.length_m,
+                            angle: c.tether.theta_rad,
+                            elevation: c.tether.elevation_rad,
+                            alpha: c.tether.alpha_rad,
+                            from_node_m: c.tether.from_node_m,
+                        };
+                        fl[j] = c.flags;
+                        *s = first + next as u32;
+                        next += 1;
+                    }
+                });
+        }
         let dock = (0..n)
             .filter(|&i| {
-                node[i] == 0 && {
+                slot[i] != u32::MAX && cells[slot[i] as usize].node == 0 && {
                     let (c, r) = (col_lo + i % cols, row_lo + i / cols);
                     dist(anchor, [ox + c as f64 * cx, oy + r as f64 * cy]) <= dock_m
                 }
@@ -340,12 +382,8 @@ impl ReachGrid {
             row0: row_lo,
             cols,
             rows,
-            node,
-            from_node_m,
-            tether_m,
-            angle,
-            elevation,
-            alpha,
+            slot,
+            cells,
             dock,
             flags,
             map,
@@ -401,37 +439,48 @@ impl ReachGrid {
         (self.flags[i] & IN_SLEEVE != 0).then_some(self.flags[i] & CONTROLLABLE != 0)
     }
 
+    /// The sleeve's data at window index `i`, `None` outside the sleeve.
+    pub(crate) fn at(&self, i: usize) -> Option<&GridCell> {
+        let k = *self.slot.get(i)?;
+        (k != u32::MAX).then(|| &self.cells[k as usize])
+    }
+
+    /// The sleeve's data at window index `i`, [`GridCell::OUTSIDE`] (no node, NaN values)
+    /// outside the sleeve.
+    pub(crate) fn at_or_outside(&self, i: usize) -> GridCell {
+        self.at(i).copied().unwrap_or(GridCell::OUTSIDE)
+    }
+
     /// The most immediate anchor of DEM cell (col, row): its position (the anchor a₀ itself
     /// or an obstacle corner), `None` outside the sleeve.
     pub fn immediate_anchor(&self, col: usize, row: usize) -> Option<Pt> {
-        let i = self.index(col, row)?;
-        let n = self.node[i];
-        (n != u32::MAX).then(|| self.map.node(n).point)
+        let c = self.at(self.index(col, row)?)?;
+        Some(self.map.node(c.node).point)
     }
 
     /// The tether's elevation off the local tangent plane at DEM cell (col, row), radians.
     pub fn tether_elevation_rad(&self, col: usize, row: usize) -> Option<f64> {
-        let i = self.index(col, row)?;
-        (self.node[i] != u32::MAX).then(|| f64::from(self.elevation[i]))
+        let c = self.at(self.index(col, row)?)?;
+        Some(f64::from(c.elevation))
     }
 
     /// The local plane's slope under the rover at DEM cell (col, row), radians.
     pub fn local_slope_rad(&self, col: usize, row: usize) -> Option<f64> {
-        let i = self.index(col, row)?;
-        (self.node[i] != u32::MAX).then(|| f64::from(self.alpha[i]))
+        let c = self.at(self.index(col, row)?)?;
+        Some(f64::from(c.alpha))
     }
 
     /// Tether angle at DEM cell (col, row) in its local tangent plane from up its fall line,
     /// radians.
     pub fn tether_angle_rad(&self, col: usize, row: usize) -> Option<f64> {
-        let i = self.index(col, row)?;
-        (self.node[i] != u32::MAX).then(|| f64::from(self.angle[i]))
+        let c = self.at(self.index(col, row)?)?;
+        Some(f64::from(c.angle))
     }
 
     /// Length of the taut tether from the anchor to DEM cell (col, row), metres.
     pub fn tether_length_m(&self, col: usize, row: usize) -> Option<f64> {
-        let i = self.index(col, row)?;
-        (self.node[i] != u32::MAX).then(|| f64::from(self.tether_m[i]))
+        let c = self.at(self.index(col, row)?)?;
+        Some(f64::from(c.tether_m))
     }
 }
 

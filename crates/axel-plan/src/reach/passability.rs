@@ -125,15 +125,15 @@ fn flood_with_mask(
 /// tether's elevation), radians; negative where not even straight up-slope holds.
 pub(crate) fn cell_limit(grid: &ReachGrid, limits: &AngleLimits, i: usize) -> f64 {
     limits.limit_cell(
-        f64::from(grid.alpha[i]),
-        f64::from(grid.angle[i]),
-        f64::from(grid.elevation[i]),
+        f64::from(grid.at_or_outside(i).alpha),
+        f64::from(grid.at_or_outside(i).angle),
+        f64::from(grid.at_or_outside(i).elevation),
     )
 }
 
 /// The tether angle at window cell `i` minus its limit there on that side, degrees.
 fn miss_deg(grid: &ReachGrid, limits: &AngleLimits, i: usize) -> f64 {
-    let theta = f64::from(grid.angle[i]);
+    let theta = f64::from(grid.at_or_outside(i).angle);
     let lim = cell_limit(grid, limits, i);
     if lim < 0.0 {
         theta.abs().to_degrees()
@@ -189,14 +189,14 @@ pub(crate) fn walk(
     }
     if f & FITS == 0 {
         return Err(Failure::TetherTooShort {
-            needed_m: f64::from(grid.tether_m[goal]),
+            needed_m: f64::from(grid.at_or_outside(goal).tether_m),
             limit_m: tether_length_m,
         });
     }
-    let chain = grid.map.chain_to(grid.node[goal]);
+    let chain = grid.map.chain_to(grid.at_or_outside(goal).node);
     let k = chain.len() - 1;
     if f & CONTROLLABLE == 0 {
-        let theta = f64::from(grid.angle[goal]);
+        let theta = f64::from(grid.at_or_outside(goal).angle);
         let lim = cell_limit(grid, limits, goal);
         return Err(Failure::GoalNotControllable {
             anchor_index: k,
@@ -207,7 +207,7 @@ pub(crate) fn walk(
     }
     let level = chain_levels(grid, &chain);
     let level_of = |i: usize| {
-        let n = grid.node[i];
+        let n = grid.at_or_outside(i).node;
         if n == u32::MAX {
             None
         } else {
@@ -355,14 +355,14 @@ mod tests {
         }
         if f & FITS == 0 {
             return Err(Failure::TetherTooShort {
-                needed_m: f64::from(grid.tether_m[goal]),
+                needed_m: f64::from(grid.at_or_outside(goal).tether_m),
                 limit_m: tether_length_m,
             });
         }
-        let chain = grid.map.chain_to(grid.node[goal]);
+        let chain = grid.map.chain_to(grid.at_or_outside(goal).node);
         let k = chain.len() - 1;
         if f & CONTROLLABLE == 0 {
-            let theta = f64::from(grid.angle[goal]);
+            let theta = f64::from(grid.at_or_outside(goal).angle);
             let lim = cell_limit(grid, limits, goal);
             return Err(Failure::GoalNotControllable {
                 anchor_index: k,
@@ -373,7 +373,7 @@ mod tests {
         }
         let level = chain_levels(grid, &chain);
         let level_of = |i: usize| {
-            let n = grid.node[i];
+            let n = grid.at_or_outside(i).node;
             if n == u32::MAX {
                 None
             } else {

@@ -57,15 +57,15 @@ pub(crate) fn reused_tether(
     is_anchor: bool,
 ) -> Option<CellTether> {
     let i = old.index(col, row)?;
-    let o = old.node[i];
-    if o == u32::MAX || (o == 0) != is_anchor || old.map.node(o).point != node_point {
+    let c = old.at(i)?;
+    if (c.node == 0) != is_anchor || old.map.node(c.node).point != node_point {
         return None;
     }
     Some(CellTether {
-        from_node_m: old.from_node_m[i],
-        theta_rad: old.angle[i],
-        elevation_rad: old.elevation[i],
-        alpha_rad: old.alpha[i],
+        from_node_m: c.from_node_m,
+        theta_rad: c.angle,
+        elevation_rad: c.elevation,
+        alpha_rad: c.alpha,
         holds: old.flags[i] & CONTROLLABLE != 0,
     })
 }
@@ -79,21 +79,25 @@ mod tests {
 
     /// Every array of the grid, bit for bit (NaN outside the sleeve compares by its bits).
     fn same_grid(a: &ReachGrid, b: &ReachGrid) -> std::result::Result<(), String> {
-        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let bits = |g: &ReachGrid| {
+            g.cells
+                .iter()
+                .map(|c| {
+                    (
+                        c.node,
+                        c.tether_m.to_bits(),
+                        c.angle.to_bits(),
+                        c.elevation.to_bits(),
+                        c.alpha.to_bits(),
+                        c.from_node_m.to_bits(),
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
         let checks = [
             ("window", a.window() == b.window()),
-            ("node", a.node == b.node),
-            (
-                "from_node_m",
-                a.from_node_m
-                    .iter()
-                    .map(|x| x.to_bits())
-                    .eq(b.from_node_m.iter().map(|x| x.to_bits())),
-            ),
-            ("tether_m", bits(&a.tether_m) == bits(&b.tether_m)),
-            ("angle", bits(&a.angle) == bits(&b.angle)),
-            ("elevation", bits(&a.elevation) == bits(&b.elevation)),
-            ("alpha", bits(&a.alpha) == bits(&b.alpha)),
+            ("slot", a.slot == b.slot),
+            ("cells", bits(a) == bits(b)),
             ("flags", a.flags == b.flags),
             ("dock", a.dock == b.dock),
         ];
@@ -171,17 +175,12 @@ mod tests {
                             r.is_ok(),
                             "{r:?}: sleeve {k} of set {s} lent {k_old} of {s_old}"
                         );
-                        let cells = (0..fresh.node.len())
+                        let cells = (0..fresh.flags.len())
                             .filter(|&i| {
-                                let n = fresh.node[i];
-                                n != u32::MAX
-                                    && reused_tether(
-                                        old,
-                                        fresh.cell(i),
-                                        fresh.map.node(n).point,
-                                        n == 0,
-                                    )
-                                    .is_some()
+                                fresh.at(i).is_some_and(|c| {
+                                    let point = fresh.map.node(c.node).point;
+                                    reused_tether(old, fresh.cell(i), point, c.node == 0).is_some()
+                                })
                             })
                             .count();
                         let (g, c) = lent.get();
