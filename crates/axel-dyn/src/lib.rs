@@ -25,6 +25,8 @@
 //!   model, every joint held, settled: the simulator's cross-check), [`ledge_climb`] (§5.2).
 //! - [`Controllability`]: [`CoulombControllability`] (Eq. 4.41), [`TractionControllability`],
 //!   [`QuasiStaticControllability`] (Eq. 4.39–4.40, §4.5.5) for the planner's grid cells.
+//! - [`steer_bound_rad`]: the largest bearing of the heading off the tether the wheels' grip
+//!   can steer against where the rover cannot stand alone ([`TETHER_COUPLE_SHARE`]).
 //! - Chapter 3 wheels: [`largest_surmountable_obstacle_m`], [`steepest_climbable_slope_rad`],
 //!   the Bekker grouser model.
 //!
@@ -74,6 +76,8 @@ pub use coulomb_3d::{
     TetherAtRover, coulomb_3d_holds, coulomb_3d_max_tether_angle, coulomb_3d_residual,
     coulomb_on_plane_holds,
 };
+mod steering;
+pub use steering::{TETHER_COUPLE_SHARE, bearing_off_line_rad, steer_bound_rad};
 mod quasi_static;
 pub use quasi_static::{Posture, QuasiStaticControllability, quasi_static_accel};
 mod wheel;

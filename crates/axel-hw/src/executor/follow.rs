@@ -137,7 +137,13 @@ const STOP_WAIT_S: f64 = 0.1;
 /// longer does (`μ N` ≫ `m g sin α` on a slope the rover can stand on). On 30° the couple at
 /// 90° is still the whole grip (0.7 × 1.44): a path square across the tether there is
 /// beyond the rover at any tension that holds it (see the L-shaped plan's test).
-pub const OFF_TETHER_COUPLE: f64 = 0.7;
+///
+/// The same number as the planner's share of the wheels' grip for the tether's couple
+/// (axel-dyn's `TETHER_COUPLE_SHARE`, the one place it is set): the planner keeps a plan's
+/// headings within `steer_bound_rad` of its tether where the rover cannot stand alone
+/// (tan α > μ), so the executor's cap is the second line, for what the plan's statics leave
+/// out.
+pub const OFF_TETHER_COUPLE: f64 = axel_dyn::TETHER_COUPLE_SHARE;
 
 /// The tension set-point for the plan's `tension_n` with the rover heading `bearing_rad` off
 /// its tether (the tether's direction from the arm's, [`tether_bearing`]): the plan's
