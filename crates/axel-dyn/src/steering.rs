@@ -56,7 +56,8 @@ pub const TETHER_COUPLE_SHARE: f64 = 0.7;
 /// rover can stand on the slope alone (`tan α ≤ μ`: no bound), else `asin(min(1, k μ w_b /
 /// ((tan α − μ) L)))` with `k` = [`TETHER_COUPLE_SHARE`] (the module's free body; π/2 where
 /// every bearing is within it). An error naming the input for a slope that is not finite or
-/// not below 90°, or a μ that is not finite and positive.
+/// not below 90°, or a μ that is not finite or negative (μ = 0: only along the tether, b = 0,
+/// on any slope).
 pub fn steer_bound_rad(rover: &Rover, slope_rad: f64, mu: f64) -> Result<Option<f64>> {
     let alpha = slope_rad.abs();
     if !(alpha < std::f64::consts::FRAC_PI_2) {
@@ -66,11 +67,11 @@ pub fn steer_bound_rad(rover: &Rover, slope_rad: f64, mu: f64) -> Result<Option<
             reason: "slope must be finite and below pi/2 in magnitude",
         });
     }
-    if !(mu.is_finite() && mu > 0.0) {
+    if !(mu.is_finite() && mu >= 0.0) {
         return Err(DynError::InvalidParameter {
             name: "mu",
             value: mu,
-            reason: "friction coefficient must be finite and positive",
+            reason: "friction coefficient must be finite and not negative",
         });
     }
     let (l, w_b) = (rover.caster_length, 0.5 * rover.wheel_base);
@@ -148,12 +149,19 @@ mod tests {
     }
 
     #[test]
+    fn without_friction_only_the_tethers_line_is_steerable() {
+        let rover = Rover::axel2();
+        assert_eq!(steer_bound_rad(&rover, 0.2, 0.0).unwrap(), Some(0.0));
+        assert_eq!(steer_bound_rad(&rover, 0.0, 0.0).unwrap(), None);
+    }
+
+    #[test]
     fn bad_inputs_are_named() {
         let rover = Rover::axel2();
         for (s, mu, name) in [
             (f64::NAN, 0.3, "slope_rad"),
             (2.0, 0.3, "slope_rad"),
-            (0.5, 0.0, "mu"),
+            (0.5, -0.1, "mu"),
             (0.5, f64::INFINITY, "mu"),
         ] {
             match steer_bound_rad(&rover, s, mu) {

@@ -1,6 +1,6 @@
 //! What fails in one sleeve ([`Failure`]): the goal blocked or out of tether, the rover not
 //! controllable at the goal, an intermediate anchor impassable, the tension over the rating,
-//! no way back to the anchor; with the sentence each one reads as.
+//! the path not steerable against the tether, no way back to the anchor; with the sentence each one reads as.
 //!
 //! Entry points: [`Failure`], [`Failure::describe`], [`angle_digits`] (enough decimals for a
 //! small miss).
@@ -52,6 +52,22 @@ pub enum Failure {
         max_tension_n: f64,
         /// The rating, newtons.
         rating_n: f64,
+    },
+    /// The rover cannot steer along the path: at `point` its heading is further off the
+    /// tether (in the local tangent plane) than the wheels' grip can steer against, on a slope
+    /// it cannot stand on alone (axel-dyn's `steer_bound_rad`).
+    NotSteerable {
+        /// Where, metres (DEM frame).
+        point: [f64; 2],
+        /// Index of the most immediate anchor there along the walk's chain (0 = a₀; `None`:
+        /// an obstacle corner the tether wraps only on the way).
+        anchor_index: Option<usize>,
+        /// The bearing of the tether from the heading, in the local plane, degrees.
+        bearing_deg: f64,
+        /// The largest steerable bearing there, degrees.
+        bound_deg: f64,
+        /// The local slope there, degrees.
+        slope_deg: f64,
     },
     /// The anchor a₀'s reachable set, entered from the last crossing, does not reach the
     /// anchor's own cell.
@@ -113,6 +129,18 @@ impl Failure {
                 rating_n,
             } => format!(
                 "the predicted tension reaches {max_tension_n:.1} N, above the tether's rating {rating_n:.1} N"
+            ),
+            Failure::NotSteerable {
+                point,
+                anchor_index,
+                bearing_deg,
+                bound_deg,
+                slope_deg,
+            } => format!(
+                "not steerable at ({:.1}, {:.1}): the heading is {bearing_deg:.1} deg off the tether to {}, beyond the {bound_deg:.1} deg the wheels can steer against on the {slope_deg:.1} deg slope",
+                point[0],
+                point[1],
+                anchor_index.map_or_else(|| "a corner on the way".to_owned(), |j| format!("a{j}"))
             ),
             Failure::NoReturn { miss_deg, .. } => format!(
                 "the reachable set of a0 does not reach the anchor{}",

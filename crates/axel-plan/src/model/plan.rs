@@ -57,6 +57,25 @@ pub struct Waypoint {
     /// `theta_max_deg − |tether_angle_deg|`, degrees (180 where the rover is docked at a₀).
     #[serde(default)]
     pub margin_deg: f64,
+    /// The bearing between the path's heading here (the segment from this waypoint on; into
+    /// it at the last) and the tether's direction at the rover, both in the rover's local
+    /// tangent plane (the slope frame), folded onto the arm's line, degrees in [0, 90] (0
+    /// where `steer_bound_in_plane_deg` says docked or leaving a₀, and where the path stands
+    /// still).
+    #[serde(default)]
+    pub steer_bearing_in_plane_deg: f64,
+    /// The largest such bearing the wheels can steer against (axel-dyn's `steer_bound_rad`
+    /// for the local slope and the plan's μ), degrees; `None` where the rover can stand on
+    /// the slope alone (tan α ≤ μ: no bound), or docked at a₀ or leaving it (within the
+    /// docking distance / sin of the bound of a₀, where the path's start on a cell beside
+    /// a₀ alone could pass the bound).
+    #[serde(default)]
+    pub steer_bound_in_plane_deg: Option<f64>,
+    /// `steer_bound_in_plane_deg − steer_bearing_in_plane_deg`, degrees; `None` without a
+    /// bound. A plan's waypoints never have it negative (the sleeve fails instead:
+    /// [`crate::Failure::NotSteerable`]).
+    #[serde(default)]
+    pub steer_margin_deg: Option<f64>,
     /// Predicted tether tension at the rover (static model, Eq. 5.1 as re-derived), newtons;
     /// `None` where the static model has no equilibrium (reported in [`Plan::warnings`]).
     pub tension_n: Option<f64>,

@@ -58,7 +58,7 @@ pub(crate) fn find_path(
 /// Whether every cell the segment between the centres of cells `a` and `b` passes through is
 /// inside (the cells met by sampling the segment every quarter cell, and their corner
 /// neighbours where it crosses diagonally).
-fn segment_inside(w: &Window, inside: &[bool], a: usize, b: usize) -> bool {
+pub(super) fn segment_inside(w: &Window, inside: &[bool], a: usize, b: usize) -> bool {
     let (ac, ar) = ((a % w.cols) as f64, (a / w.cols) as f64);
     let (bc, br) = ((b % w.cols) as f64, (b / w.cols) as f64);
     let n = (((bc - ac).abs().max((br - ar).abs())) * 4.0)

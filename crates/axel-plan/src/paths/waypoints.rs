@@ -1,6 +1,7 @@
 //! Waypoints along a grid path, each with the taut tether read from the sleeve's reachable-set
 //! grid (its most immediate anchor, 3-D length, in-plane angle), the static tension there
-//! (Eq. 5.1, [`super::tension`]) and at the anchor (capstan friction at the wraps).
+//! (Eq. 5.1, [`super::tension`]) and at the anchor (capstan friction at the wraps), and the
+//! heading's bearing off the tether with its steering bound ([`super::steering`]).
 //!
 //! Entry point (crate-internal): [`waypoints`] with a [`WaypointSpec`].
 //!
@@ -11,6 +12,7 @@ use axel_dyn::Rover;
 use axel_geom::Pt;
 use axel_geom::geom::dist;
 
+use super::steering::{SteerSpec, steer_at};
 use super::tension::{capstan_factor, predicted_tension};
 use crate::model::Waypoint;
 use crate::reach::{ReachGrid, Walk};
@@ -27,6 +29,22 @@ pub(crate) struct WaypointSpec<'a> {
     pub spacing_m: f64,
     /// Tether–rock friction coefficient μ_t at the wraps.
     pub tether_friction: f64,
+    /// The wheels' friction coefficient μ (the plan's controllability μ): the steering bound.
+    pub mu: f64,
+    /// The docking distance, metres (the steering test's start near a₀).
+    pub docking_m: f64,
+}
+
+impl WaypointSpec<'_> {
+    /// The steering test's part of the spec.
+    pub fn steer(&self) -> SteerSpec<'_> {
+        SteerSpec {
+            terrain: self.terrain,
+            rover: self.rover,
+            mu: self.mu,
+            docking_m: self.docking_m,
+        }
+    }
 }
 
 /// Waypoints every `spec.spacing_m` along `line` (its vertices kept), each with its
@@ -53,9 +71,22 @@ pub(crate) fn waypoints(
     let rover = spec.rover;
     let terrain = spec.terrain;
     let mut unbalanced = 0usize;
+    let steer = spec.steer();
+    // The heading at each point: along the segment from it (into it at the last).
+    let heading = |k: usize| {
+        let (a, b) = if k + 1 < pts.len() {
+            (pts[k], pts[k + 1])
+        } else if k > 0 {
+            (pts[k - 1], pts[k])
+        } else {
+            (pts[k], pts[k])
+        };
+        [b[0] - a[0], b[1] - a[1]]
+    };
     let out: Vec<Waypoint> = pts
         .iter()
-        .filter_map(|&p| {
+        .enumerate()
+        .filter_map(|(k, &p)| {
             let (c, r) = terrain.cell_of(p)?;
             let i = grid.index(c, r)?;
             let n = grid.node[i];
@@ -95,6 +126,7 @@ pub(crate) fn waypoints(
             tether.push(p);
             let turning = surface.turning_rad(&tether);
             let anchor_tension = tension.map(|t| t * capstan_factor(spec.tether_friction, turning));
+            let steering = steer_at(&steer, grid, p, heading(k));
             Some(Waypoint {
                 point: p,
                 z_m: z,
@@ -114,6 +146,14 @@ pub(crate) fn waypoints(
                 } else {
                     (theta_max - theta.abs()).to_degrees()
                 },
+                steer_bearing_in_plane_deg: steering
+                    .map_or(0.0, |s| s.bearing_in_plane_rad.to_degrees()),
+                steer_bound_in_plane_deg: steering
+                    .and_then(|s| s.bound_in_plane_rad)
+                    .map(f64::to_degrees),
+                steer_margin_deg: steering
+                    .and_then(|s| s.margin_rad())
+                    .map(f64::to_degrees),
                 tension_n: tension,
                 anchor_tension_n: anchor_tension,
                 tether_turning_deg: turning.to_degrees(),

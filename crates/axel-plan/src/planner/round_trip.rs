@@ -1,7 +1,8 @@
 //! The round trip in a sleeve that passed the passability walk (Definition 4.5): the descent
 //! inside the safe set (usable cells connected to the descent's start) and the ascent inside
 //! the union of the anchor reachable sets the walk found, each a grid path with the chosen
-//! [`crate::PathCost`]; waypoints with the taut tether and its predicted tension; the tether's
+//! [`crate::PathCost`] (where that is not steerable against the tether, the shortest that is:
+//! `paths::steering`); waypoints with the taut tether and its predicted tension; the tether's
 //! rating checked; the intermediate anchors with their wraps and snag risks; the reachable
 //! sets as a raster; all of it as a [`Plan`].
 //!
@@ -18,7 +19,9 @@ use super::build::Planner;
 use super::sleeve_loop::SleeveOutcome;
 use crate::error::{PlanError, Result};
 use crate::model::{Failure, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, snag_risk};
-use crate::paths::{WaypointSpec, Window, find_path, waypoints};
+use crate::paths::{
+    WaypointSpec, Window, find_path, first_unsteerable, steerable_path, waypoints,
+};
 use crate::reach::{IN_SLEEVE, ReachGrid, USABLE, Walk, flood_mask};
 
 /// The two paths of a round trip, as polylines of cell centres (DEM frame).
@@ -29,7 +32,8 @@ struct Lines {
 
 impl Planner {
     /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`] (its `rejected`
-    /// list left empty), or the tension's [`Failure::OverRating`]. `cells` are the anchor's,
+    /// list left empty), or the tension's [`Failure::OverRating`], or the first point where the
+    /// rover cannot steer against its tether, [`Failure::NotSteerable`]. `cells` are the anchor's,
     /// the descent's start (the anchor's, or a replanning rover's: [`super::replan`]) and the
     /// goal's.
     pub(super) fn round_trip(
@@ -80,7 +84,7 @@ impl Planner {
                 miss_deg: None,
             }));
         };
-        let lines = self.grid_paths(grid, &descent_mask, &ascent_mask, [from, g, a])?;
+        let mut lines = self.grid_paths(grid, &descent_mask, &ascent_mask, [from, g, a])?;
         let mut warnings = Vec::new();
         let spec = WaypointSpec {
             terrain: &self.terrain,
@@ -88,7 +92,36 @@ impl Planner {
             rover: &self.params.rover,
             spacing_m: self.params.waypoint_spacing_m,
             tether_friction: self.params.tether_friction,
+            mu: self.params.controllability.mu(),
+            docking_m: self.params.docking_m(self.terrain.cell_m()),
         };
+        // Every point of both paths within the steering bound: where the shortest path is
+        // not, the shortest whose every step is; where none is, the sleeve fails at the
+        // shortest path's first unsteerable point (the next sleeve may route elsewhere).
+        let steer = spec.steer();
+        let window = self.window_of(grid);
+        for (line, mask, ends) in [
+            (&mut lines.descent, &descent_mask, (from, g)),
+            (&mut lines.ascent, &ascent_mask, (g, a)),
+        ] {
+            let Some((point, at)) = first_unsteerable(&steer, grid, line) else {
+                continue;
+            };
+            match steerable_path(&steer, grid, &window, mask, ends.0, ends.1)
+                .filter(|p| first_unsteerable(&steer, grid, p).is_none())
+            {
+                Some(p) => *line = p,
+                None => {
+                    return Ok(SleeveOutcome::Fails(Failure::NotSteerable {
+                        point,
+                        anchor_index: walked.chain.iter().position(|&x| x == at.node),
+                        bearing_deg: at.bearing_in_plane_rad.to_degrees(),
+                        bound_deg: at.bound_in_plane_rad.unwrap_or(0.0).to_degrees(),
+                        slope_deg: at.slope_rad.to_degrees(),
+                    }));
+                }
+            }
+        }
         let descent = waypoints(&spec, grid, walked, &lines.descent, &mut warnings);
         let ascent = waypoints(&spec, grid, walked, &lines.ascent, &mut warnings);
         let length = |p: &[Pt]| p.windows(2).map(|s| dist(s[0], s[1])).sum::<f64>();
@@ -160,12 +193,7 @@ impl Planner {
         cells: [usize; 3],
     ) -> Result<Lines> {
         let [from, g, a] = cells;
-        let window = Window {
-            cols: grid.cols,
-            rows: grid.rows,
-            origin_m: self.terrain.cell_centre(grid.col0, grid.row0),
-            cell_m: self.terrain.cell_m(),
-        };
+        let window = self.window_of(grid);
         let cost = self.params.path_cost;
         let no_path = || PlanError::InvalidGeometry {
             what: "no grid path inside a reachable set the walk connected",
@@ -178,6 +206,16 @@ impl Planner {
             descent: descent.ok_or_else(no_path)?,
             ascent: ascent.ok_or_else(no_path)?,
         })
+    }
+
+    /// The cells of `grid` as the path searches see them.
+    fn window_of(&self, grid: &ReachGrid) -> Window {
+        Window {
+            cols: grid.cols,
+            rows: grid.rows,
+            origin_m: self.terrain.cell_centre(grid.col0, grid.row0),
+            cell_m: self.terrain.cell_m(),
+        }
     }
 
     /// The intermediate anchors of the walk's chain (a₁ … a_k) with their obstacles, sides,

@@ -1,0 +1,295 @@
+//! Steering along a path against the tether: at a point of a path heading `d` (a horizontal
+//! DEM-frame direction), the bearing between the heading and the taut tether's direction at
+//! the rover, both in the rover's local tangent plane (the slope frame of the local plane:
+//! angles from up its fall line), against axel-dyn's [`axel_dyn::steer_bound_rad`] for the
+//! local slope and the plan's μ (no bound where the rover can stand alone, tan α ≤ μ). A
+//! path whose every segment keeps within the bound is steerable; the first point that does
+//! not is the sleeve's [`crate::model::Failure::NotSteerable`] ([`first_unsteerable`]).
+//!
+//! Where the shortest path is not steerable, [`steerable_path`] searches again with every
+//! step within the bound (16 headings), so the planner routes around an unsteerable
+//! traverse (down along the tether and back) where one exists.
+//!
+//! Entry points (crate-internal): [`SteerSpec`], [`steer_at`], [`first_unsteerable`],
+//! [`steerable_path`].
+//!
+//! May touch: [`crate::reach`] (the grid, read only), [`crate::world`]'s `Terrain` and
+//! `LocalFrame`, [`super::window`], `super::gridpath`'s segment test, axel-dyn's steering
+//! bound.
+
+use axel_dyn::{Rover, bearing_off_line_rad, steer_bound_rad};
+use axel_geom::Pt;
+use axel_geom::geom::dist;
+
+use std::collections::BinaryHeap;
+
+use super::gridpath::segment_inside;
+use super::window::{Item, Window};
+use crate::reach::ReachGrid;
+use crate::world::{LocalFrame, Terrain};
+
+/// What the steering test needs: the terrain (local planes, tether surface), the rover (arm
+/// length, wheel base) and the wheels' friction coefficient μ (the plan's controllability
+/// μ).
+pub(crate) struct SteerSpec<'a> {
+    pub terrain: &'a Terrain,
+    pub rover: &'a Rover,
+    pub mu: f64,
+    /// The docking distance, metres: a path starts (and ends) on a cell within it of a₀, not
+    /// at a₀ itself ([`crate::PlanParams::docking_m`]).
+    pub docking_m: f64,
+}
+
+/// The steering at one point of a path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SteerAt {
+    /// The bearing between the heading and the tether at the rover, in the local tangent
+    /// plane, folded onto the arm's line, radians in [0, π/2].
+    pub bearing_in_plane_rad: f64,
+    /// The largest bearing there, radians (`None`: the rover stands alone, no bound).
+    pub bound_in_plane_rad: Option<f64>,
+    /// The grid's node of the most immediate anchor.
+    pub node: u32,
+    /// The local slope, radians.
+    pub slope_rad: f64,
+}
+
+impl SteerAt {
+    /// `bound − bearing`, radians; `None` without a bound.
+    pub fn margin_rad(&self) -> Option<f64> {
+        self.bound_in_plane_rad
+            .map(|b| b - self.bearing_in_plane_rad)
+    }
+}
+
+/// The horizontal DEM-frame direction `d` lifted onto the local plane of `frame` (its
+/// vertical projection), as an angle from up the fall line (toward `across` positive).
+fn heading_in_plane_rad(frame: &LocalFrame, d: [f64; 2]) -> f64 {
+    let n = frame.n;
+    let dz = -(n[0] * d[0] + n[1] * d[1]) / n[2];
+    frame.angle_of([d[0], d[1], dz])
+}
+
+/// The tether at a point as the steering test reads it: its in-plane angle from up the local
+/// fall line, the bound there, the local frame, the grid node of the most immediate anchor.
+#[derive(Debug, Clone, Copy)]
+struct TetherInPlane {
+    theta_rad: f64,
+    bound_rad: Option<f64>,
+    frame: LocalFrame,
+    node: u32,
+}
+
+/// The tether the grid lays to `p`'s cell's most immediate anchor, its direction at `p`
+/// itself on the tether surface (as the waypoints read it); `None` off the grid, on a cell
+/// with no anchor, docked at a₀ (the rover at its anchor: the arm holds it), or so near a₀
+/// that the start's offset alone could pass the bound (below).
+fn tether_in_plane(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt) -> Option<TetherInPlane> {
+    let terrain = spec.terrain;
+    let (c, r) = terrain.cell_of(p)?;
+    let i = grid.index(c, r)?;
+    let n = grid.node[i];
+    if n == u32::MAX || (n == 0 && grid.dock.contains(&i)) {
+        return None;
+    }
+    let node = grid.map.node(n);
+    let frame = terrain.local_frame(c, r);
+    // μ and the slope were checked with the plan's parameters and the terrain; an input
+    // the bound refuses (it cannot be one here) is taken as no bound.
+    let bound_rad = steer_bound_rad(spec.rover, frame.alpha_rad, spec.mu)
+        .ok()
+        .flatten();
+    // Leaving (or coming back to) a₀: the path starts on a cell up to the docking distance
+    // `e` off a₀, where the rover leaving the dock backs out along its tether's line. A line
+    // passing `e` from a₀ is `asin(e / s)` off the tether at `s` from it, so within
+    // `s < e / sin b_max` that offset alone can exceed the bound: the start's discretisation,
+    // not the rover's heading. There the test is left out.
+    if n == 0
+        && let Some(b) = bound_rad
+        && dist(p, node.point) * b.sin() < spec.docking_m
+    {
+        return None;
+    }
+    let surface = terrain.tether_surface();
+    let rest = surface.rest_points(node.point, r..=r)[0];
+    let at = surface.direction_at(p, node.point, Some(rest), &frame);
+    Some(TetherInPlane {
+        theta_rad: at.theta_rad,
+        bound_rad,
+        frame,
+        node: n,
+    })
+}
+
+impl TetherInPlane {
+    fn steer(&self, d: [f64; 2]) -> SteerAt {
+        SteerAt {
+            bearing_in_plane_rad: bearing_off_line_rad(
+                heading_in_plane_rad(&self.frame, d),
+                self.theta_rad,
+            ),
+            bound_in_plane_rad: self.bound_rad,
+            node: self.node,
+            slope_rad: self.frame.alpha_rad,
+        }
+    }
+}
+
+/// The steering at `p` heading along the DEM-frame direction `d` ([`tether_in_plane`]);
+/// `None` where that has no tether, or for a zero heading.
+pub(crate) fn steer_at(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt, d: [f64; 2]) -> Option<SteerAt> {
+    if d[0].hypot(d[1]) <= 1e-12 {
+        return None;
+    }
+    tether_in_plane(spec, grid, p).map(|t| t.steer(d))
+}
+
+/// The first point along `line` (DEM frame) where the heading is beyond the steering bound,
+/// with its steering: sampled every quarter cell along each segment (the tether's direction
+/// turns by at most a quarter cell over its length from the anchor between two samples),
+/// each sample heading along its segment.
+pub(crate) fn first_unsteerable(
+    spec: &SteerSpec<'_>,
+    grid: &ReachGrid,
+    line: &[Pt],
+) -> Option<(Pt, SteerAt)> {
+    let [cx, cy] = spec.terrain.cell_m();
+    let step = 0.25 * cx.min(cy);
+    for s in line.windows(2) {
+        let len = dist(s[0], s[1]);
+        let d = [s[1][0] - s[0][0], s[1][1] - s[0][1]];
+        let k = (len / step).ceil().max(1.0) as usize;
+        for j in 0..=k {
+            let t = j as f64 / k as f64;
+            let p = [s[0][0] + t * d[0], s[0][1] + t * d[1]];
+            if let Some(at) = steer_at(spec, grid, p, d)
+                && at.margin_rad().is_some_and(|m| m < 0.0)
+            {
+                return Some((p, at));
+            }
+        }
+    }
+    None
+}
+
+/// The 16 steps of the steering search: the 8 neighbours and the 8 knight's moves (headings
+/// every 18.4°–26.6°, so that a bound of ~20° off a tether at any angle has a step within it).
+const STEPS_16: [(i64, i64); 16] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+    (1, 2),
+    (2, 1),
+    (-1, 2),
+    (-2, 1),
+    (1, -2),
+    (2, -1),
+    (-1, -2),
+    (-2, -1),
+];
+
+/// The shortest path from window cell `from` to `to` through `inside` whose every step
+/// heads within the steering bound of the tether at both its cells' centres (16 steps, no
+/// corner cutting: [`segment_inside`]), straightened where the straight segment stays inside
+/// and steerable ([`first_unsteerable`]); `None` when no such path exists. What the round trip
+/// takes where the shortest path is not steerable: a descent that turns down along its
+/// tether and back, where the straight traverse would cross it.
+pub(crate) fn steerable_path(
+    spec: &SteerSpec<'_>,
+    grid: &ReachGrid,
+    w: &Window,
+    inside: &[bool],
+    from: usize,
+    to: usize,
+) -> Option<Vec<Pt>> {
+    if !inside[from] || !inside[to] {
+        return None;
+    }
+    let tether: Vec<Option<TetherInPlane>> = (0..inside.len())
+        .map(|i| {
+            if inside[i] {
+                tether_in_plane(spec, grid, w.centre(i))
+            } else {
+                None
+            }
+        })
+        .collect();
+    let ok_at = |i: usize, d: [f64; 2]| {
+        tether[i].is_none_or(|t| t.steer(d).margin_rad().is_none_or(|m| m >= 0.0))
+    };
+    let goal = w.centre(to);
+    let h = |i: usize| dist(w.centre(i), goal);
+    let mut g = vec![f64::INFINITY; inside.len()];
+    let mut prev = vec![usize::MAX; inside.len()];
+    let mut heap = BinaryHeap::new();
+    g[from] = 0.0;
+    heap.push(Item(h(from), 0.0, from));
+    while let Some(Item(_, gi, i)) = heap.pop() {
+        if i == to {
+            break;
+        }
+        if gi > g[i] {
+            continue;
+        }
+        let (c, r) = ((i % w.cols) as i64, (i / w.cols) as i64);
+        for (dc, dr) in STEPS_16 {
+            let (nc, nr) = (c + dc, r + dr);
+            if nc < 0 || nr < 0 || nc >= w.cols as i64 || nr >= w.rows as i64 {
+                continue;
+            }
+            let j = nr as usize * w.cols + nc as usize;
+            if !inside[j] {
+                continue;
+            }
+            let d = [dc as f64 * w.cell_m[0], dr as f64 * w.cell_m[1]];
+            if !ok_at(i, d) || !ok_at(j, d) || !segment_inside(w, inside, i, j) {
+                continue;
+            }
+            let gj = gi + d[0].hypot(d[1]);
+            if gj < g[j] {
+                g[j] = gj;
+                prev[j] = i;
+                heap.push(Item(gj + h(j), gj, j));
+            }
+        }
+    }
+    if !g[to].is_finite() {
+        return None;
+    }
+    let mut cells = vec![to];
+    while let Some(&i) = cells.last() {
+        if i == from {
+            break;
+        }
+        cells.push(prev[i]);
+    }
+    cells.reverse();
+    // String pulling as `gridpath`'s, the segment also steerable.
+    let sight = |a: usize, b: usize| {
+        segment_inside(w, inside, cells[a], cells[b])
+            && first_unsteerable(spec, grid, &[w.centre(cells[a]), w.centre(cells[b])]).is_none()
+    };
+    let last = cells.len() - 1;
+    let mut out = vec![w.centre(cells[0])];
+    let mut i = 0;
+    while i < last {
+        let best = if sight(i, last) {
+            last
+        } else {
+            let (mut lo, mut hi) = (i + 1, last);
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if sight(i, mid) { lo = mid } else { hi = mid }
+            }
+            lo
+        };
+        out.push(w.centre(cells[best]));
+        i = best;
+    }
+    Some(out)
+}
