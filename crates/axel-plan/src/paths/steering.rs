@@ -7,7 +7,7 @@
 //! not is the sleeve's [`crate::model::Failure::NotSteerable`] ([`first_unsteerable`]).
 //!
 //! Where the shortest path is not steerable, [`steerable_path`] searches again with every
-//! step within the bound (16 headings), so the planner routes around an unsteerable
+//! step within the bound (32 headings), so the planner routes around an unsteerable
 //! traverse (down along the tether and back) where one exists.
 //!
 //! Entry points (crate-internal): [`SteerSpec`], [`steer_at`], [`first_unsteerable`],
@@ -172,29 +172,21 @@ pub(crate) fn first_unsteerable(
     None
 }
 
-/// The 16 steps of the steering search: the 8 neighbours and the 8 knight's moves (headings
-/// every 18.4°–26.6°, so that a bound of ~20° off a tether at any angle has a step within it).
-const STEPS_16: [(i64, i64); 16] = [
-    (1, 0),
-    (-1, 0),
-    (0, 1),
-    (0, -1),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-    (1, 2),
-    (2, 1),
-    (-1, 2),
-    (-2, 1),
-    (1, -2),
-    (2, -1),
-    (-1, -2),
-    (-2, -1),
-];
+/// The steps of the steering search: every cell offset `(dc, dr)` with `max(|dc|, |dr|) ≤ 3`
+/// and no common factor — the 8 neighbours and 24 longer moves, 32 headings, 8° to 18° apart
+/// (on a level grid: 18.4° between (1, 0) and (3, 1), 8.1° between (1, 1) and (3, 2)) — so
+/// that a bound of ~20° off a tether at any angle has a step well within it.
+fn steps() -> impl Iterator<Item = (i64, i64)> {
+    fn gcd(a: i64, b: i64) -> i64 {
+        if b == 0 { a } else { gcd(b, a % b) }
+    }
+    (-3i64..=3)
+        .flat_map(|dc| (-3i64..=3).map(move |dr| (dc, dr)))
+        .filter(|&(dc, dr)| (dc, dr) != (0, 0) && gcd(dc.abs(), dr.abs()) == 1)
+}
 
 /// The shortest path from window cell `from` to `to` through `inside` whose every step
-/// heads within the steering bound of the tether at both its cells' centres (16 steps, no
+/// heads within the steering bound of the tether at both its cells' centres (32 headings, no
 /// corner cutting: [`segment_inside`]), straightened where the straight segment stays inside
 /// and steerable ([`first_unsteerable`]); `None` when no such path exists. What the round trip
 /// takes where the shortest path is not steerable: a descent that turns down along its
@@ -237,7 +229,7 @@ pub(crate) fn steerable_path(
             continue;
         }
         let (c, r) = ((i % w.cols) as i64, (i / w.cols) as i64);
-        for (dc, dr) in STEPS_16 {
+        for (dc, dr) in steps() {
             let (nc, nr) = (c + dc, r + dr);
             if nc < 0 || nr < 0 || nc >= w.cols as i64 || nr >= w.rows as i64 {
                 continue;
