@@ -59,49 +59,47 @@ fn worst_bearing(alpha: f64, w: &[Waypoint]) -> (f64, [f64; 2]) {
     worst
 }
 
-/// Two targets at the same depth 50 m below and 10 m either side of the anchor: the
-/// shortest second leg traverses straight across the slope (the tether about 10° off the
-/// fall line, the heading at 90°: the tether some 80° off the heading).
+/// Two targets at the same depth 50 m below and `dx` either side of the anchor: the
+/// shortest second leg traverses straight across the slope (the tether within
+/// atan(dx cos α / 50) of the fall line, the heading across it).
 const ANCHOR: [f64; 2] = [60.0, 10.0];
-const TARGETS: [[f64; 2]; 2] = [[50.0, 60.0], [70.0, 60.0]];
 
-fn mission(mu: f64, retreat: Retreat) -> axel_plan::Mission {
+fn mission(mu: f64, dx: f64, retreat: Retreat) -> axel_plan::Mission {
     let planner = Planner::new(&plane(30.0), params(mu)).unwrap();
     let p = MissionParams {
         order: MissionOrder::Given,
         retreat,
         ..MissionParams::default()
     };
-    planner.mission(ANCHOR, &TARGETS, &p).unwrap()
+    let targets = [[ANCHOR[0] - dx, 60.0], [ANCHOR[0] + dx, 60.0]];
+    planner.mission(ANCHOR, &targets, &p).unwrap()
 }
 
 /// On 30° at μ 0.3 (tan 30° = 0.577 > μ: the rover hangs on its tether) the bound is
-/// asin(0.7 × 0.3 × 0.4 / (0.2774 × 0.8)) = 22.25°. The traverse across is beyond it, so the
-/// second leg retreats along the laid tether and comes down the other side: every waypoint
-/// of the tour, checked from the geometry, heads within the bound. The tolerance: the
-/// planner's tether angle is read at the waypoint and the test's from the same points, so
-/// they agree to rounding; the planner samples every quarter cell between waypoints, where
-/// the bearing along a straight segment can only be less extreme than at... it is not
-/// convex, so the test allows half a degree (a quarter cell, 0.25 m, at 30 m from the anchor
-/// turns the tether by 0.5°).
+/// asin(0.7 × 0.3 × 0.4 / (0.2774 × 0.8)) = 22.25°. The straight traverse between targets
+/// 10 m either side of the anchor heads some 80° off the tether (90° less the tether's
+/// atan(10 cos 30° / 50) = 9.8°), so the second leg takes a steerable detour: every
+/// waypoint of the tour, checked from the geometry, heads within the bound. Tolerance: the
+/// test reads the tether from each waypoint to its anchor, as the planner does at the same
+/// point, and the heading along the same segment, so they agree to rounding; 0.5° covers the
+/// planner's cell-centre plane fit on this exact plane (nil) and the test's straight tether
+/// against the planner's developed one (equal on one plane). Points within 2 m of their
+/// anchor are left out (the planner leaves a₀'s start out: `paths::steering`).
 #[test]
 fn across_a_slope_the_rover_cannot_stand_on_the_tour_heads_within_the_bound() {
     let alpha = 30.0 * DEG;
     let bound = (0.7 * 0.3 * 0.4 / ((alpha.tan() - 0.3) * 0.8)).asin();
     assert!((bound / DEG - 22.25).abs() < 0.01);
-    let m = mission(0.3, Retreat::WhenStuck);
+    let m = mission(0.3, 10.0, Retreat::WhenStuck);
     assert_eq!(m.visits.len(), 2, "{:?}", m.unvisited);
-    assert_eq!(m.legs[1].mode, ReplanMode::Retreat, "{:?}", m.legs[1].continue_failures);
-    // The continuing leg was refused for its steering, named with the point and bearing.
-    assert!(
-        m.legs[1]
-            .continue_failures
-            .iter()
-            .any(|f| matches!(f, Failure::NotSteerable { bearing_deg, bound_deg, .. }
-                if *bearing_deg > 60.0 && (*bound_deg - 22.25).abs() < 0.05)),
-        "{:?}",
-        m.legs[1].continue_failures
-    );
+    // The straight traverse from the geometry alone: 80° off its tether at its start.
+    let traverse = (in_plane(alpha, [20.0, 0.0]) - in_plane(alpha, [10.0, -50.0]))
+        .sin()
+        .abs()
+        .asin();
+    assert!(traverse > bound + 50.0 * DEG, "{}", traverse / DEG);
+    // The second leg does not take it: longer than the 20 m across.
+    assert!(m.legs[1].plan.descent_length_m > 25.0, "{}", m.legs[1].plan.descent_length_m);
     for leg in &m.legs {
         for w in [&leg.plan.descent, &leg.plan.ascent] {
             let (b, at) = worst_bearing(alpha, w);
@@ -117,12 +115,34 @@ fn across_a_slope_the_rover_cannot_stand_on_the_tour_heads_within_the_bound() {
     assert!(b <= bound + 0.5 * DEG, "{} deg at {at:?}", b / DEG);
 }
 
-/// Without retreats the second target cannot be reached: the only leg is the traverse, and
-/// the mission says so — not steerable, the bearing (about 80°) beyond the 22.25° bound.
+/// On 30° at μ 0.1 the bound is asin(0.7 × 0.1 × 0.4 / (0.4774 × 0.8)) = 4.20°, and θ_max
+/// asin(0.1 / tan 30°) = 10.0°: targets 8 m either side, at atan(8 cos 30° / 50) = 7.9° off
+/// the fall line, are controllable. The planner's steerable search steps between cell
+/// centres on 32 headings (offsets up to 3 cells); on this plane the two nearest the fall
+/// line are 0° and atan(cos 30° / 3) = 16.1°, so a cell whose tether is at 7.9° has no step
+/// within 4.2° of it (computed here): the second leg has no grid path at all, and the
+/// mission says why — not steerable, the point, its bearing and bound. (A rover curving
+/// continuously might spiral up towards the anchor and back within 4.2°; the planner's
+/// headings cannot draw it, and it says so rather than plan what it cannot check.)
 #[test]
-fn a_traverse_the_rover_cannot_steer_is_reported() {
-    let m = mission(0.3, Retreat::Never);
-    assert_eq!(m.visits.len(), 1);
+fn a_traverse_with_no_steerable_path_is_reported() {
+    let alpha = 30.0 * DEG;
+    let bound = (0.7 * 0.1 * 0.4 / ((alpha.tan() - 0.1) * 0.8)).asin();
+    assert!((bound / DEG - 4.20).abs() < 0.01, "{}", bound / DEG);
+    let tether = in_plane(alpha, [8.0, -50.0]);
+    let mut nearest = f64::INFINITY;
+    for dc in -3i32..=3 {
+        for dr in -3i32..=3 {
+            if (dc, dr) == (0, 0) {
+                continue;
+            }
+            let h = in_plane(alpha, [f64::from(dc), f64::from(dr)]);
+            nearest = nearest.min((h - tether).sin().abs().asin());
+        }
+    }
+    assert!(nearest > bound + 2.0 * DEG, "{}", nearest / DEG);
+    let m = mission(0.1, 8.0, Retreat::WhenStuck);
+    assert_eq!(m.visits.len(), 1, "{:?}", m.unvisited);
     let u = &m.unvisited[0];
     assert_eq!(u.target, 1);
     let UnvisitedReason::NotAfter { failures, .. } = &u.reason else {
@@ -141,11 +161,8 @@ fn a_traverse_the_rover_cannot_steer_is_reported() {
         panic!("{failures:?}");
     };
     assert!((slope_deg - 30.0).abs() < 0.01, "{slope_deg}");
-    assert!((bound_deg - 22.25).abs() < 0.05, "{bound_deg}");
-    // The traverse at depth 60: the tether within atan(10 cos 30° / 50) = 9.8° of the fall
-    // line, the heading across: the bearing at least 90 − 9.8 − (a cell's turn) > 75°.
-    assert!(*bearing_deg > 75.0, "{bearing_deg} at {point:?}");
-    assert!((point[1] - 60.0).abs() < 2.0, "{point:?}");
+    assert!((bound_deg - 4.20).abs() < 0.05, "{bound_deg}");
+    assert!(*bearing_deg > *bound_deg, "{bearing_deg} at {point:?}");
     assert!(u.message.contains("not steerable"), "{}", u.message);
 }
 
@@ -154,7 +171,7 @@ fn a_traverse_the_rover_cannot_steer_is_reported() {
 #[test]
 fn on_a_slope_the_rover_stands_on_there_is_no_bound() {
     let alpha = 30.0 * DEG;
-    let m = mission(0.6, Retreat::WhenStuck);
+    let m = mission(0.6, 10.0, Retreat::WhenStuck);
     assert_eq!(m.visits.len(), 2, "{:?}", m.unvisited);
     assert_eq!(m.legs[1].mode, ReplanMode::Continue);
     let (b, _) = worst_bearing(alpha, &m.legs[1].plan.descent);
@@ -166,4 +183,3 @@ fn on_a_slope_the_rover_stands_on_there_is_no_bound() {
         }
     }
 }
-
