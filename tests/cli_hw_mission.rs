@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 /// A 30° plane falling with y (DEM frame: y down the rows), 40 × 45 cells of 1 m: y from 0
 /// at the top row to 45; with `block`, a 2 m block over columns 16–21, rows 11–13 (a tether
 /// from the anchor at (20, 3) to a target below its right side wraps its corner).
-/// (`slope_deg` 30 for all but the held-wrap tour, which runs on 20°.)
+/// (`slope_deg` 30 for all but the held-wrap tours, which run on 20°, 25° and 30°.)
 fn plane_at(dir: &Path, block: bool, slope_deg: f64) -> PathBuf {
     let t = slope_deg.to_radians().tan();
     let (w, h) = (40, 45);
@@ -163,17 +163,78 @@ fn the_wrap_of_one_leg_is_held_into_the_next_and_unwrapped_on_the_way_home() {
     wrap_held_into_the_next_leg(20.0);
 }
 
-/// The same tour on the 30° plane: the planner's descent now crosses the slope above the
-/// block 2.4° inside θ_max (the 3-D tether's geodesic cells opened that route), and there the
-/// tether's pull across the caster arm turns the rover harder than the wheels' differential
-/// grip can steer against (tan α·L / (μ·w_b) ≈ 1 on 30° at μ 0.3; 0.91 on 20° before the
-/// executor's set-point cap off the tether's line, 0.64 after): the wheels slip, the tension
-/// rises to about 70 N against 32–35 N predicted and the supervisor's anchor margin trips.
-/// The planner does not model the rover's yaw control against its tether (issue 22).
+/// The largest bearing between heading and tether on a plane of `slope_deg` at the plan's
+/// μ (0.3), from the free body by hand (axel-dyn's steering module): sin b = 0.7 μ w_b /
+/// ((tan α − μ) L) with Axel 2's L = 0.8 m and w_b = 0.4 m, degrees.
+fn steer_bound_deg(slope_deg: f64) -> f64 {
+    let mu = 0.3;
+    let s = 0.7 * mu * 0.4 / ((slope_deg.to_radians().tan() - mu) * 0.8);
+    s.min(1.0).asin().to_degrees()
+}
+
+/// Every waypoint of a mission.json (every leg's descent and ascent) has the plane's
+/// steering bound and heads within it.
+fn assert_steerable(m: &serde_json::Value, bound_deg: f64) {
+    for leg in m["legs"].as_array().unwrap() {
+        for part in ["descent", "ascent"] {
+            for w in leg["plan"][part].as_array().unwrap() {
+                let Some(b) = w["steer_bound_in_plane_deg"].as_f64() else {
+                    continue; // docked at a0 or leaving it
+                };
+                assert!((b - bound_deg).abs() < 0.05, "{b} vs {bound_deg}: {w}");
+                assert!(f(&w["steer_bearing_in_plane_deg"]) <= b + 1e-9, "{w}");
+                assert!(f(&w["steer_margin_deg"]) >= 0.0, "{w}");
+            }
+        }
+    }
+}
+
+/// On 30° at the plan's μ 0.3 the rover cannot stand alone (tan 30° = 0.577 > μ) and can
+/// steer at most 22.25° off its tether (`steer_bound_deg`). Before the steering bound the
+/// planner's descent crossed the slope above the block at about (23.5, 8.5), 29° off the
+/// fall line with the heading across it, and on the rover the tether's turning moment beat
+/// the wheels' differential grip (a trip at 26 s). Now the planner takes a steerable tour:
+/// down along the tether past the block's corner, the wrap held into the second leg.
 #[test]
-#[ignore = "fails: on 30° at mu 0.3 the descent's traverse across the slope above the block is not steerable on the rover (the tether's turning moment exceeds the wheels' differential grip), the supervisor trips at 26 s with 52 N against 35 N predicted; the planner does not model yaw control (issue 22)"]
+fn on_the_steeper_plane_the_held_wrap_tour_is_planned_within_the_steering_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = plan_on_at(dir.path(), true, 30.0, "24,20;25,30");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert!(m["visits"].as_array().unwrap().iter().all(|v| v["wraps"] == 1));
+    let bound = steer_bound_deg(30.0);
+    assert!((bound - 22.25).abs() < 0.01, "{bound}");
+    assert_steerable(&m, bound);
+}
+
+/// The steerable 30° tour on the rover. It no longer trips for steering at 26 s: the rover
+/// follows the first leg's first four waypoints at the predicted tension (within 2 N), but
+/// the tour runs down the a0–corner line itself (the radial heading is the steerable one),
+/// where the plant wraps the corner early (waypoint 3), unwraps, and re-wraps at waypoint 5
+/// with about a metre of free tether: EA / l = 400 kN/m, the tension spikes to 1.4 kN
+/// (36.6 N predicted) and the supervisor trips at 48.3 s (4.9 kN over the 890 N limit). A
+/// question of the plant's wrap on a tether along its own wrap line, not of steering.
+#[test]
+#[ignore = "fails: the planner's steerable 30 deg tour runs down the a0-corner line, where the plant wraps, unwraps and re-wraps the corner with ~1 m of free tether; the tension spikes (1.4 kN against 36.6 N predicted at waypoint 5) and the supervisor trips at 48.3 s (the steering trip at 26 s is gone)"]
 fn the_wrap_of_one_leg_is_held_on_the_steeper_plane() {
     wrap_held_into_the_next_leg(30.0);
+}
+
+/// A steep plane where the physics allows the tour: on 25° the rover still hangs on its
+/// tether at the plan's μ 0.3 (tan 25° = 0.466 > μ), so the steering bound applies, but it
+/// is asin(0.084 / (0.1663 × 0.8)) = 39.15° and the shortest tour keeps within it (checked); the rover follows it with the
+/// wrap held and unwound on the way home.
+#[test]
+fn the_wrap_of_one_leg_is_held_where_the_steep_plane_lets_the_rover_steer() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = plan_on_at(dir.path(), true, 25.0, "24,20;25,30");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let bound = steer_bound_deg(25.0);
+    assert!((bound - 39.15).abs() < 0.01, "{bound}");
+    assert!(bound < 90.0);
+    assert_steerable(&m, bound);
+    wrap_held_into_the_next_leg(25.0);
 }
 
 /// Two targets below the block's right side, (24, 20) and (25, 30), on the plane at
