@@ -173,17 +173,45 @@ fn steer_bound_deg(slope_deg: f64) -> f64 {
 }
 
 /// Every waypoint of a mission.json (every leg's descent and ascent) has the plane's
-/// steering bound and heads within it.
-fn assert_steerable(m: &serde_json::Value, bound_deg: f64) {
+/// steering bound and heads within it — by the planner's fields, and from the geometry alone
+/// on this plane of `slope_deg` falling with y: a horizontal offset (dx, dy) lies in the slope
+/// as across dx, up the fall line −dy / cos α; the heading is the offset to the next
+/// waypoint, the tether the offset to the waypoint's anchor (straight on the plane: the block
+/// only turns it at its corner, the waypoint's anchor then). Left out: the rover leaving or
+/// coming back to a₀ within its docking distance (1.13 m) / sin(bound) of it, where the
+/// planner does not apply the bound (its path starts on a cell beside a₀), and repeated
+/// points. Tolerance 0.5°: the planner's local plane on this exact plane is the plane, but it
+/// reads its tether on the developed surface where the block's rows bend it slightly.
+fn assert_steerable(m: &serde_json::Value, slope_deg: f64, bound_deg: f64) {
+    let cos_a = slope_deg.to_radians().cos();
+    let in_plane = |d: [f64; 2]| d[0].atan2(-d[1] / cos_a);
+    let a0 = [f(&m["anchor"][0]), f(&m["anchor"][1])];
+    let near_a0 = 1.13 / bound_deg.to_radians().sin();
     for leg in m["legs"].as_array().unwrap() {
         for part in ["descent", "ascent"] {
-            for w in leg["plan"][part].as_array().unwrap() {
-                let Some(b) = w["steer_bound_in_plane_deg"].as_f64() else {
+            let w = leg["plan"][part].as_array().unwrap();
+            for (k, p) in w.iter().enumerate() {
+                let Some(b) = p["steer_bound_in_plane_deg"].as_f64() else {
                     continue; // docked at a0 or leaving it
                 };
-                assert!((b - bound_deg).abs() < 0.05, "{b} vs {bound_deg}: {w}");
-                assert!(f(&w["steer_bearing_in_plane_deg"]) <= b + 1e-9, "{w}");
-                assert!(f(&w["steer_margin_deg"]) >= 0.0, "{w}");
+                assert!((b - bound_deg).abs() < 0.05, "{b} vs {bound_deg}: {p}");
+                assert!(f(&p["steer_bearing_in_plane_deg"]) <= b + 1e-9, "{p}");
+                assert!(f(&p["steer_margin_deg"]) >= 0.0, "{p}");
+                let xy = |v: &serde_json::Value| [f(&v[0]), f(&v[1])];
+                let (here, anchor) = (xy(&p["point"]), xy(&p["anchor_point"]));
+                let next = if k + 1 < w.len() {
+                    [xy(&w[k + 1]["point"]), here]
+                } else {
+                    [here, xy(&w[k - 1]["point"])]
+                };
+                let d = [next[0][0] - next[1][0], next[0][1] - next[1][1]];
+                let t = [anchor[0] - here[0], anchor[1] - here[1]];
+                let from_a0 = (here[0] - a0[0]).hypot(here[1] - a0[1]);
+                if d[0].hypot(d[1]) < 1e-9 || from_a0 < near_a0 {
+                    continue;
+                }
+                let bearing = (in_plane(d) - in_plane(t)).sin().abs().asin().to_degrees();
+                assert!(bearing <= bound_deg + 0.5, "{bearing} deg > {bound_deg}: {p}");
             }
         }
     }
@@ -204,7 +232,7 @@ fn on_the_steeper_plane_the_held_wrap_tour_is_planned_within_the_steering_bound(
     assert!(m["visits"].as_array().unwrap().iter().all(|v| v["wraps"] == 1));
     let bound = steer_bound_deg(30.0);
     assert!((bound - 22.25).abs() < 0.01, "{bound}");
-    assert_steerable(&m, bound);
+    assert_steerable(&m, 30.0, bound);
 }
 
 /// The steerable 30° tour on the rover. It no longer trips for steering at 26 s: the rover
@@ -233,7 +261,7 @@ fn the_wrap_of_one_leg_is_held_where_the_steep_plane_lets_the_rover_steer() {
     let bound = steer_bound_deg(25.0);
     assert!((bound - 39.15).abs() < 0.01, "{bound}");
     assert!(bound < 90.0);
-    assert_steerable(&m, bound);
+    assert_steerable(&m, 25.0, bound);
     wrap_held_into_the_next_leg(25.0);
 }
 
