@@ -180,8 +180,9 @@ fn steer_bound_deg(slope_deg: f64) -> f64 {
 /// only turns it at its corner, the waypoint's anchor then). Left out: the rover leaving or
 /// coming back to a₀ within its docking distance (1.13 m) / sin(bound) of it, where the
 /// planner does not apply the bound (its path starts on a cell beside a₀), and repeated
-/// points. Tolerance 0.5°: the planner's local plane on this exact plane is the plane, but it
-/// reads its tether on the developed surface where the block's rows bend it slightly.
+/// points. Tolerance: the planner judges each cell by the tether at its centre (as it judges
+/// θ), up to half a cell's diagonal (0.71 m) from the waypoint: the tether turns by at most
+/// atan(0.71 / r) between them, `r` the distance to the anchor.
 fn assert_steerable(m: &serde_json::Value, slope_deg: f64, bound_deg: f64) {
     let cos_a = slope_deg.to_radians().cos();
     let in_plane = |d: [f64; 2]| d[0].atan2(-d[1] / cos_a);
@@ -211,7 +212,8 @@ fn assert_steerable(m: &serde_json::Value, slope_deg: f64, bound_deg: f64) {
                     continue;
                 }
                 let bearing = (in_plane(d) - in_plane(t)).sin().abs().asin().to_degrees();
-                assert!(bearing <= bound_deg + 0.5, "{bearing} deg > {bound_deg}: {p}");
+                let turn = (0.5f64.hypot(0.5) / t[0].hypot(t[1])).atan().to_degrees();
+                assert!(bearing <= bound_deg + turn, "{bearing} deg > {bound_deg}: {p}");
             }
         }
     }

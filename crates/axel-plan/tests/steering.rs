@@ -43,6 +43,18 @@ fn in_plane(alpha: f64, d: [f64; 2]) -> f64 {
 /// their anchor are left out (the rover docked or leaving the dock, where a cell's offset is
 /// a large angle), and so are repeated points (no heading).
 fn worst_bearing(alpha: f64, w: &[Waypoint]) -> (f64, [f64; 2]) {
+    worst_excess(alpha, w, 0.0)
+}
+
+/// How far the tether can turn between a point and its cell's centre at `r` metres from
+/// its anchor: atan(half a 1 m cell's diagonal / r).
+fn cell_turn(r: f64) -> f64 {
+    (0.5f64.hypot(0.5) / r).atan()
+}
+
+/// The largest `bearing − bound − cell_turn(r)` along `w` with the bearing from the geometry
+/// (as [`worst_bearing`]; with `bound` 0 and no turn allowance, the bearing itself), and where.
+fn worst_excess(alpha: f64, w: &[Waypoint], bound: f64) -> (f64, [f64; 2]) {
     let mut worst = (0.0, [0.0, 0.0]);
     for s in w.windows(2) {
         let p = s[0].point;
@@ -52,8 +64,13 @@ fn worst_bearing(alpha: f64, w: &[Waypoint]) -> (f64, [f64; 2]) {
             continue;
         }
         let b = (in_plane(alpha, d) - in_plane(alpha, t)).sin().abs().asin();
-        if b > worst.0 {
-            worst = (b, p);
+        let excess = if bound > 0.0 {
+            b - bound - cell_turn(t[0].hypot(t[1]))
+        } else {
+            b
+        };
+        if excess > worst.0 {
+            worst = (excess, p);
         }
     }
     worst
@@ -80,11 +97,11 @@ fn mission(mu: f64, dx: f64, retreat: Retreat) -> axel_plan::Mission {
 /// 10 m either side of the anchor heads some 80° off the tether (90° less the tether's
 /// atan(10 cos 30° / 50) = 9.8°), so the second leg takes a steerable detour: every
 /// waypoint of the tour, checked from the geometry, heads within the bound. Tolerance: the
-/// test reads the tether from each waypoint to its anchor, as the planner does at the same
-/// point, and the heading along the same segment, so they agree to rounding; 0.5° covers the
-/// planner's cell-centre plane fit on this exact plane (nil) and the test's straight tether
-/// against the planner's developed one (equal on one plane). Points within 2 m of their
-/// anchor are left out (the planner leaves a₀'s start out: `paths::steering`).
+/// planner judges each cell by the tether at its centre (as it judges θ), the test at the
+/// waypoint itself, up to half a cell's diagonal (0.71 m) away: the tether turns by at most
+/// atan(0.71 / r) between them, `r` the distance to the anchor ([`cell_turn`]). Points within
+/// 2 m of their anchor are left out (and the planner leaves a₀'s start out:
+/// `paths::steering`).
 #[test]
 fn across_a_slope_the_rover_cannot_stand_on_the_tour_heads_within_the_bound() {
     let alpha = 30.0 * DEG;
@@ -102,8 +119,8 @@ fn across_a_slope_the_rover_cannot_stand_on_the_tour_heads_within_the_bound() {
     assert!(m.legs[1].plan.descent_length_m > 25.0, "{}", m.legs[1].plan.descent_length_m);
     for leg in &m.legs {
         for w in [&leg.plan.descent, &leg.plan.ascent] {
-            let (b, at) = worst_bearing(alpha, w);
-            assert!(b <= bound + 0.5 * DEG, "{} deg at {at:?}", b / DEG);
+            let (e, at) = worst_excess(alpha, w, bound);
+            assert!(e <= 0.0, "{} deg beyond at {at:?}", e / DEG);
             // The planner's own fields agree: a bound, and a margin never negative.
             for p in w.iter().filter(|p| p.steer_bound_in_plane_deg.is_some()) {
                 assert!((p.steer_bound_in_plane_deg.unwrap() - 22.25).abs() < 0.05);
@@ -111,8 +128,8 @@ fn across_a_slope_the_rover_cannot_stand_on_the_tour_heads_within_the_bound() {
             }
         }
     }
-    let (b, at) = worst_bearing(alpha, &m.ascent);
-    assert!(b <= bound + 0.5 * DEG, "{} deg at {at:?}", b / DEG);
+    let (e, at) = worst_excess(alpha, &m.ascent, bound);
+    assert!(e <= 0.0, "{} deg beyond at {at:?}", e / DEG);
 }
 
 /// On 30° at μ 0.1 the bound is asin(0.7 × 0.1 × 0.4 / (0.4774 × 0.8)) = 4.20°, and θ_max

@@ -169,7 +169,7 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             faults,
             per_waypoint_s,
         )
-        .context("following the plan on the simulated rover")?;
+        .with_context(|| format!("following {} on the simulated rover", path.display()))?;
         out.emit(&provenance.attach(&report)?, || {
             waypoint_table(&report.waypoints)
         })?;

@@ -80,18 +80,20 @@ struct TetherInPlane {
     node: u32,
 }
 
-/// The tether the grid lays to `p`'s cell's most immediate anchor, its direction at `p`
-/// itself on the tether surface (as the waypoints read it); `None` off the grid, on a cell
-/// with no anchor, docked at a₀ (the rover at its anchor: the arm holds it), or so near a₀
-/// that the start's offset alone could pass the bound (below).
-fn tether_in_plane(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt) -> Option<TetherInPlane> {
+/// The tether the grid lays to cell `i`'s most immediate anchor, its direction at the cell's
+/// centre on the tether surface — the cell's, as the grid judges a cell's tether angle (a
+/// point a fraction of a cell from a wrap has no meaningful angle of its own), so that the
+/// search, the path's check and the waypoints read one value per cell; `None` on a cell with
+/// no anchor, docked at a₀ (the rover at its anchor: the arm holds it), or so near a₀ that
+/// the start's offset alone could pass the bound (below).
+fn tether_at_cell(spec: &SteerSpec<'_>, grid: &ReachGrid, i: usize) -> Option<TetherInPlane> {
     let terrain = spec.terrain;
-    let (c, r) = terrain.cell_of(p)?;
-    let i = grid.index(c, r)?;
-    let n = grid.node[i];
+    let n = *grid.node.get(i)?;
     if n == u32::MAX || (n == 0 && grid.dock.contains(&i)) {
         return None;
     }
+    let (c, r) = grid.cell(i);
+    let p = terrain.cell_centre(c, r);
     let node = grid.map.node(n);
     let frame = terrain.local_frame(c, r);
     // μ and the slope were checked with the plan's parameters and the terrain; an input
@@ -121,6 +123,12 @@ fn tether_in_plane(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt) -> Option<Teth
     })
 }
 
+/// The grid's index of the cell holding `p`.
+fn cell_index(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt) -> Option<usize> {
+    let (c, r) = spec.terrain.cell_of(p)?;
+    grid.index(c, r)
+}
+
 impl TetherInPlane {
     fn steer(&self, d: [f64; 2]) -> SteerAt {
         SteerAt {
@@ -135,34 +143,55 @@ impl TetherInPlane {
     }
 }
 
-/// The steering at `p` heading along the DEM-frame direction `d` ([`tether_in_plane`]);
-/// `None` where that has no tether, or for a zero heading.
+/// The steering at `p` heading along the DEM-frame direction `d`, against the tether of
+/// `p`'s cell ([`tether_at_cell`]); `None` where that has none, or for a zero heading.
 pub(crate) fn steer_at(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt, d: [f64; 2]) -> Option<SteerAt> {
     if d[0].hypot(d[1]) <= 1e-12 {
         return None;
     }
-    tether_in_plane(spec, grid, p).map(|t| t.steer(d))
+    tether_at_cell(spec, grid, cell_index(spec, grid, p)?).map(|t| t.steer(d))
 }
 
 /// The first point along `line` (DEM frame) where the heading is beyond the steering bound,
-/// with its steering: sampled every quarter cell along each segment (the tether's direction
-/// turns by at most a quarter cell over its length from the anchor between two samples),
-/// each sample heading along its segment.
+/// with its steering: sampled every quarter cell along each segment (so every cell the
+/// segment crosses by more than a quarter cell is met), each sample heading along its
+/// segment against its cell's tether.
 pub(crate) fn first_unsteerable(
     spec: &SteerSpec<'_>,
     grid: &ReachGrid,
     line: &[Pt],
+) -> Option<(Pt, SteerAt)> {
+    first_unsteerable_by(spec, grid, line, |i| tether_at_cell(spec, grid, i))
+}
+
+/// [`first_unsteerable`] with the cells' tethers from `tether` (the search's table).
+fn first_unsteerable_by(
+    spec: &SteerSpec<'_>,
+    grid: &ReachGrid,
+    line: &[Pt],
+    tether: impl Fn(usize) -> Option<TetherInPlane>,
 ) -> Option<(Pt, SteerAt)> {
     let [cx, cy] = spec.terrain.cell_m();
     let step = 0.25 * cx.min(cy);
     for s in line.windows(2) {
         let len = dist(s[0], s[1]);
         let d = [s[1][0] - s[0][0], s[1][1] - s[0][1]];
+        if len <= 1e-12 {
+            continue;
+        }
         let k = (len / step).ceil().max(1.0) as usize;
+        let mut last = usize::MAX;
         for j in 0..=k {
             let t = j as f64 / k as f64;
             let p = [s[0][0] + t * d[0], s[0][1] + t * d[1]];
-            if let Some(at) = steer_at(spec, grid, p, d)
+            let Some(i) = cell_index(spec, grid, p) else {
+                continue;
+            };
+            if i == last {
+                continue;
+            }
+            last = i;
+            if let Some(at) = tether(i).map(|t| t.steer(d))
                 && at.margin_rad().is_some_and(|m| m < 0.0)
             {
                 return Some((p, at));
@@ -186,8 +215,8 @@ fn steps() -> impl Iterator<Item = (i64, i64)> {
 }
 
 /// The shortest path from window cell `from` to `to` through `inside` whose every step
-/// heads within the steering bound of the tether at both its cells' centres (32 headings, no
-/// corner cutting: [`segment_inside`]), straightened where the straight segment stays inside
+/// heads within the steering bound of the tether of every cell it crosses, as
+/// [`first_unsteerable`] tests it (32 headings, no corner cutting: [`segment_inside`]), straightened where the straight segment stays inside
 /// and steerable ([`first_unsteerable`]); `None` when no such path exists. What the round trip
 /// takes where the shortest path is not steerable: a descent that turns down along its
 /// tether and back, where the straight traverse would cross it.
@@ -202,17 +231,19 @@ pub(crate) fn steerable_path(
     if !inside[from] || !inside[to] {
         return None;
     }
-    let tether: Vec<Option<TetherInPlane>> = (0..inside.len())
+    // The window's cells are the grid's (one index): each inside cell's tether, once.
+    let table: Vec<Option<TetherInPlane>> = (0..inside.len())
         .map(|i| {
             if inside[i] {
-                tether_in_plane(spec, grid, w.centre(i))
+                tether_at_cell(spec, grid, i)
             } else {
                 None
             }
         })
         .collect();
-    let ok_at = |i: usize, d: [f64; 2]| {
-        tether[i].is_none_or(|t| t.steer(d).margin_rad().is_none_or(|m| m >= 0.0))
+    let lookup = |i: usize| table.get(i).copied().flatten();
+    let step_ok = |i: usize, j: usize| {
+        first_unsteerable_by(spec, grid, &[w.centre(i), w.centre(j)], lookup).is_none()
     };
     let goal = w.centre(to);
     let h = |i: usize| dist(w.centre(i), goal);
@@ -238,11 +269,10 @@ pub(crate) fn steerable_path(
             if !inside[j] {
                 continue;
             }
-            let d = [dc as f64 * w.cell_m[0], dr as f64 * w.cell_m[1]];
-            if !ok_at(i, d) || !ok_at(j, d) || !segment_inside(w, inside, i, j) {
+            if !segment_inside(w, inside, i, j) || !step_ok(i, j) {
                 continue;
             }
-            let gj = gi + d[0].hypot(d[1]);
+            let gj = gi + (dc as f64 * w.cell_m[0]).hypot(dr as f64 * w.cell_m[1]);
             if gj < g[j] {
                 g[j] = gj;
                 prev[j] = i;
@@ -264,7 +294,8 @@ pub(crate) fn steerable_path(
     // String pulling as `gridpath`'s, the segment also steerable.
     let sight = |a: usize, b: usize| {
         segment_inside(w, inside, cells[a], cells[b])
-            && first_unsteerable(spec, grid, &[w.centre(cells[a]), w.centre(cells[b])]).is_none()
+            && first_unsteerable_by(spec, grid, &[w.centre(cells[a]), w.centre(cells[b])], lookup)
+                .is_none()
     };
     let last = cells.len() - 1;
     let mut out = vec![w.centre(cells[0])];
