@@ -213,7 +213,10 @@ fn assert_steerable(m: &serde_json::Value, slope_deg: f64, bound_deg: f64) {
                 }
                 let bearing = (in_plane(d) - in_plane(t)).sin().abs().asin().to_degrees();
                 let turn = (0.5f64.hypot(0.5) / t[0].hypot(t[1])).atan().to_degrees();
-                assert!(bearing <= bound_deg + turn, "{bearing} deg > {bound_deg}: {p}");
+                assert!(
+                    bearing <= bound_deg + turn,
+                    "{bearing} deg > {bound_deg}: {p}"
+                );
             }
         }
     }
@@ -231,7 +234,13 @@ fn on_the_steeper_plane_the_held_wrap_tour_is_planned_within_the_steering_bound(
     let path = plan_on_at(dir.path(), true, 30.0, "24,20;25,30");
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert!(m["visits"].as_array().unwrap().iter().all(|v| v["wraps"] == 1));
+    assert!(
+        m["visits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|v| v["wraps"] == 1)
+    );
     let bound = steer_bound_deg(30.0);
     assert!((bound - 22.25).abs() < 0.01, "{bound}");
     assert_steerable(&m, 30.0, bound);

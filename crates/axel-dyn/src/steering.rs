@@ -60,7 +60,7 @@ pub const TETHER_COUPLE_SHARE: f64 = 0.7;
 /// on any slope).
 pub fn steer_bound_rad(rover: &Rover, slope_rad: f64, mu: f64) -> Result<Option<f64>> {
     let alpha = slope_rad.abs();
-    if !(alpha < std::f64::consts::FRAC_PI_2) {
+    if !alpha.is_finite() || alpha >= std::f64::consts::FRAC_PI_2 {
         return Err(DynError::InvalidParameter {
             name: "slope_rad",
             value: slope_rad,
@@ -77,7 +77,11 @@ pub fn steer_bound_rad(rover: &Rover, slope_rad: f64, mu: f64) -> Result<Option<
     let (l, w_b) = (rover.caster_length, 0.5 * rover.wheel_base);
     if !(l > 0.0 && w_b > 0.0) {
         return Err(DynError::InvalidParameter {
-            name: if l > 0.0 { "wheel_base" } else { "caster_length" },
+            name: if l > 0.0 {
+                "wheel_base"
+            } else {
+                "caster_length"
+            },
             value: if l > 0.0 { rover.wheel_base } else { l },
             reason: "the rover's arm and wheel base must be positive",
         });
@@ -119,7 +123,10 @@ mod tests {
         let t_min = mg * (alpha.sin() - mu * alpha.cos());
         let couple = t_min * rover.caster_length * b.sin();
         let grip = mu * mg * alpha.cos() * 0.5 * rover.wheel_base;
-        assert!((couple - TETHER_COUPLE_SHARE * grip).abs() < 1e-9 * grip, "{couple} {grip}");
+        assert!(
+            (couple - TETHER_COUPLE_SHARE * grip).abs() < 1e-9 * grip,
+            "{couple} {grip}"
+        );
         // With the whole grip (k = 1) the brief's 32.7°: asin(0.541).
         let whole = (0.3 * 0.4 / ((alpha.tan() - 0.3) * 0.8)).asin();
         assert!((whole.to_degrees() - 32.74).abs() < 0.01);
@@ -130,14 +137,23 @@ mod tests {
     #[test]
     fn standing_slopes_have_no_bound_and_steeper_ones_shrink_it() {
         let rover = Rover::axel2();
-        assert_eq!(steer_bound_rad(&rover, 20f64.to_radians(), 0.8).unwrap(), None);
+        assert_eq!(
+            steer_bound_rad(&rover, 20f64.to_radians(), 0.8).unwrap(),
+            None
+        );
         // tan 16.7° = 0.3000: just standing.
         assert_eq!(steer_bound_rad(&rover, 0.3f64.atan(), 0.3).unwrap(), None);
         // 20° at 0.3: 0.7 × 0.12 / (0.0640 × 0.8) = 1.64 > 1: every bearing.
-        let b20 = steer_bound_rad(&rover, 20f64.to_radians(), 0.3).unwrap().unwrap();
+        let b20 = steer_bound_rad(&rover, 20f64.to_radians(), 0.3)
+            .unwrap()
+            .unwrap();
         assert!((b20 - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        let b30 = steer_bound_rad(&rover, 30f64.to_radians(), 0.3).unwrap().unwrap();
-        let b45 = steer_bound_rad(&rover, 45f64.to_radians(), 0.3).unwrap().unwrap();
+        let b30 = steer_bound_rad(&rover, 30f64.to_radians(), 0.3)
+            .unwrap()
+            .unwrap();
+        let b45 = steer_bound_rad(&rover, 45f64.to_radians(), 0.3)
+            .unwrap()
+            .unwrap();
         // 45°: 0.084 / (0.7 × 0.8) = 0.15 → 8.63°.
         assert!((b45.sin() - 0.15).abs() < 1e-12, "{}", b45.sin());
         assert!(b45 < b30 && b30 < b20);

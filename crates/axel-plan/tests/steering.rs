@@ -116,7 +116,11 @@ fn across_a_slope_the_rover_cannot_stand_on_the_tour_heads_within_the_bound() {
         .asin();
     assert!(traverse > bound + 50.0 * DEG, "{}", traverse / DEG);
     // The second leg does not take it: longer than the 20 m across.
-    assert!(m.legs[1].plan.descent_length_m > 25.0, "{}", m.legs[1].plan.descent_length_m);
+    assert!(
+        m.legs[1].plan.descent_length_m > 25.0,
+        "{}",
+        m.legs[1].plan.descent_length_m
+    );
     for leg in &m.legs {
         for w in [&leg.plan.descent, &leg.plan.ascent] {
             let (e, at) = worst_excess(alpha, w, bound);

@@ -58,7 +58,8 @@ pub struct Waypoint {
     #[serde(default)]
     pub margin_deg: f64,
     /// The bearing between the path's heading here (the segment from this waypoint on; into
-    /// it at the last) and the tether's direction at the rover, both in the rover's local
+    /// it at the last) and the tether's direction at the rover (its cell's, at the centre, as
+    /// `tether_angle_deg`), both in the rover's local
     /// tangent plane (the slope frame), folded onto the arm's line, degrees in [0, 90] (0
     /// where `steer_bound_in_plane_deg` says docked or leaving a₀, and where the path stands
     /// still).

@@ -15,7 +15,7 @@ pub(crate) mod window;
 
 pub use gridpath::PathCost;
 pub(crate) use gridpath::find_path;
-pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};
 pub(crate) use steering::{first_unsteerable, steerable_path};
+pub use tension::{capstan_factor, predicted_tension, tether_turning_rad};
 pub(crate) use waypoints::{WaypointSpec, waypoints};
 pub(crate) use window::Window;

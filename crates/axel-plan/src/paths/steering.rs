@@ -1,8 +1,10 @@
 //! Steering along a path against the tether: at a point of a path heading `d` (a horizontal
 //! DEM-frame direction), the bearing between the heading and the taut tether's direction at
-//! the rover, both in the rover's local tangent plane (the slope frame of the local plane:
-//! angles from up its fall line), against axel-dyn's [`axel_dyn::steer_bound_rad`] for the
-//! local slope and the plan's μ (no bound where the rover can stand alone, tan α ≤ μ). A
+//! the rover (its cell's, at the centre, as the grid judges a cell's θ), both in the rover's
+//! local tangent plane (the slope frame of the local plane: angles from up its fall line),
+//! against axel-dyn's [`axel_dyn::steer_bound_rad`] for the local slope and the plan's μ
+//! (no bound where the rover can stand alone, tan α ≤ μ; none either leaving a₀, within the
+//! docking distance / sin(bound) of it, where the path starts on a cell beside a₀). A
 //! path whose every segment keeps within the bound is steerable; the first point that does
 //! not is the sleeve's [`crate::model::Failure::NotSteerable`] ([`first_unsteerable`]).
 //!
@@ -145,7 +147,12 @@ impl TetherInPlane {
 
 /// The steering at `p` heading along the DEM-frame direction `d`, against the tether of
 /// `p`'s cell ([`tether_at_cell`]); `None` where that has none, or for a zero heading.
-pub(crate) fn steer_at(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt, d: [f64; 2]) -> Option<SteerAt> {
+pub(crate) fn steer_at(
+    spec: &SteerSpec<'_>,
+    grid: &ReachGrid,
+    p: Pt,
+    d: [f64; 2],
+) -> Option<SteerAt> {
     if d[0].hypot(d[1]) <= 1e-12 {
         return None;
     }
@@ -294,8 +301,13 @@ pub(crate) fn steerable_path(
     // String pulling as `gridpath`'s, the segment also steerable.
     let sight = |a: usize, b: usize| {
         segment_inside(w, inside, cells[a], cells[b])
-            && first_unsteerable_by(spec, grid, &[w.centre(cells[a]), w.centre(cells[b])], lookup)
-                .is_none()
+            && first_unsteerable_by(
+                spec,
+                grid,
+                &[w.centre(cells[a]), w.centre(cells[b])],
+                lookup,
+            )
+            .is_none()
     };
     let last = cells.len() - 1;
     let mut out = vec![w.centre(cells[0])];

@@ -151,9 +151,7 @@ pub(crate) fn waypoints(
                 steer_bound_in_plane_deg: steering
                     .and_then(|s| s.bound_in_plane_rad)
                     .map(f64::to_degrees),
-                steer_margin_deg: steering
-                    .and_then(|s| s.margin_rad())
-                    .map(f64::to_degrees),
+                steer_margin_deg: steering.and_then(|s| s.margin_rad()).map(f64::to_degrees),
                 tension_n: tension,
                 anchor_tension_n: anchor_tension,
                 tether_turning_deg: turning.to_degrees(),

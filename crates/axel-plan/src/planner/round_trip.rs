@@ -19,9 +19,7 @@ use super::build::Planner;
 use super::sleeve_loop::SleeveOutcome;
 use crate::error::{PlanError, Result};
 use crate::model::{Failure, Plan, PlanAnchor, PlanTimings, ReachRaster, ReachSummary, snag_risk};
-use crate::paths::{
-    WaypointSpec, Window, find_path, first_unsteerable, steerable_path, waypoints,
-};
+use crate::paths::{WaypointSpec, Window, find_path, first_unsteerable, steerable_path, waypoints};
 use crate::reach::{IN_SLEEVE, ReachGrid, USABLE, Walk, flood_mask};
 
 /// The two paths of a round trip, as polylines of cell centres (DEM frame).
