@@ -23,6 +23,7 @@ use axel_dyn::{Rover, bearing_off_line_rad, steer_bound_rad};
 use axel_geom::Pt;
 use axel_geom::geom::dist;
 
+use std::cell::RefCell;
 use std::collections::BinaryHeap;
 
 use super::gridpath::segment_inside;
@@ -238,19 +239,61 @@ pub(crate) fn steerable_path(
     if !inside[from] || !inside[to] {
         return None;
     }
-    // The window's cells are the grid's (one index): each inside cell's tether, once.
-    let table: Vec<Option<TetherInPlane>> = (0..inside.len())
-        .map(|i| {
-            if inside[i] {
-                tether_at_cell(spec, grid, i)
-            } else {
-                None
+    // The window's cells are the grid's (one index): each cell's tether, computed once when
+    // the search first meets it (the search sees a fraction of a large window).
+    let table: RefCell<Vec<Option<Option<TetherInPlane>>>> = RefCell::new(vec![None; inside.len()]);
+    let lookup = |i: usize| {
+        if i >= inside.len() {
+            return None;
+        }
+        if let Some(t) = table.borrow()[i] {
+            return t;
+        }
+        let t = tether_at_cell(spec, grid, i);
+        table.borrow_mut()[i] = Some(t);
+        t
+    };
+    // Each step's cells as `first_unsteerable` meets them (its samples every quarter cell,
+    // relative to the step's first cell; both cells where a sample lies on a cell edge, so
+    // that this test is never looser than the check of the path it builds).
+    let [cx, cy] = w.cell_m;
+    let quarter = 0.25 * cx.min(cy);
+    let moves: Vec<((i64, i64), [f64; 2], Vec<(i64, i64)>)> = steps()
+        .map(|(dc, dr)| {
+            let d = [dc as f64 * cx, dr as f64 * cy];
+            let k = (d[0].hypot(d[1]) / quarter).ceil().max(1.0) as usize;
+            let near = |v: f64| {
+                let u = v + 0.5;
+                let f = u.floor();
+                if (u - u.round()).abs() < 1e-9 {
+                    vec![u.round() as i64 - 1, u.round() as i64]
+                } else {
+                    vec![f as i64]
+                }
+            };
+            let mut cells = Vec::new();
+            for j in 0..=k {
+                let t = j as f64 / k as f64;
+                for x in near(t * dc as f64) {
+                    for y in near(t * dr as f64) {
+                        if !cells.contains(&(x, y)) {
+                            cells.push((x, y));
+                        }
+                    }
+                }
             }
+            ((dc, dr), d, cells)
         })
         .collect();
-    let lookup = |i: usize| table.get(i).copied().flatten();
-    let step_ok = |i: usize, j: usize| {
-        first_unsteerable_by(spec, grid, &[w.centre(i), w.centre(j)], lookup).is_none()
+    let step_ok = |c: i64, r: i64, d: [f64; 2], cells: &[(i64, i64)]| {
+        cells.iter().all(|&(x, y)| {
+            let (cc, rr) = (c + x, r + y);
+            if cc < 0 || rr < 0 || cc >= w.cols as i64 || rr >= w.rows as i64 {
+                return true;
+            }
+            lookup(rr as usize * w.cols + cc as usize)
+                .is_none_or(|t| t.steer(d).margin_rad().is_none_or(|m| m >= 0.0))
+        })
     };
     let goal = w.centre(to);
     let h = |i: usize| dist(w.centre(i), goal);
@@ -267,7 +310,7 @@ pub(crate) fn steerable_path(
             continue;
         }
         let (c, r) = ((i % w.cols) as i64, (i / w.cols) as i64);
-        for (dc, dr) in steps() {
+        for ((dc, dr), d, cells) in &moves {
             let (nc, nr) = (c + dc, r + dr);
             if nc < 0 || nr < 0 || nc >= w.cols as i64 || nr >= w.rows as i64 {
                 continue;
@@ -276,10 +319,10 @@ pub(crate) fn steerable_path(
             if !inside[j] {
                 continue;
             }
-            if !segment_inside(w, inside, i, j) || !step_ok(i, j) {
+            if !segment_inside(w, inside, i, j) || !step_ok(c, r, *d, cells) {
                 continue;
             }
-            let gj = gi + (dc as f64 * w.cell_m[0]).hypot(dr as f64 * w.cell_m[1]);
+            let gj = gi + d[0].hypot(d[1]);
             if gj < g[j] {
                 g[j] = gj;
                 prev[j] = i;
