@@ -222,6 +222,10 @@ fn steps() -> impl Iterator<Item = (i64, i64)> {
         .filter(|&(dc, dr)| (dc, dr) != (0, 0) && gcd(dc.abs(), dr.abs()) == 1)
 }
 
+/// One step of the search: its cell offset, its DEM-frame direction (metres) and the cells
+/// its samples meet, relative to its first cell.
+type Move = ((i64, i64), [f64; 2], Vec<(i64, i64)>);
+
 /// The shortest path from window cell `from` to `to` through `inside` whose every step
 /// heads within the steering bound of the tether of every cell it crosses, as
 /// [`first_unsteerable`] tests it (32 headings, no corner cutting: [`segment_inside`]), straightened where the straight segment stays inside
@@ -258,7 +262,7 @@ pub(crate) fn steerable_path(
     // that this test is never looser than the check of the path it builds).
     let [cx, cy] = w.cell_m;
     let quarter = 0.25 * cx.min(cy);
-    let moves: Vec<((i64, i64), [f64; 2], Vec<(i64, i64)>)> = steps()
+    let moves: Vec<Move> = steps()
         .map(|(dc, dr)| {
             let d = [dc as f64 * cx, dr as f64 * cy];
             let k = (d[0].hypot(d[1]) / quarter).ceil().max(1.0) as usize;
