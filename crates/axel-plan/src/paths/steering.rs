@@ -91,7 +91,8 @@ struct TetherInPlane {
 /// the start's offset alone could pass the bound (below).
 fn tether_at_cell(spec: &SteerSpec<'_>, grid: &ReachGrid, i: usize) -> Option<TetherInPlane> {
     let terrain = spec.terrain;
-    let n = grid.at(i)?.node;
+    let cell = grid.at(i)?;
+    let n = cell.node;
     if n == 0 && grid.dock.contains(&i) {
         return None;
     }
@@ -115,11 +116,11 @@ fn tether_at_cell(spec: &SteerSpec<'_>, grid: &ReachGrid, i: usize) -> Option<Te
     {
         return None;
     }
-    let surface = terrain.tether_surface();
-    let rest = surface.rest_points(node.point, r..=r)[0];
-    let at = surface.direction_at(p, node.point, Some(rest), &frame);
+    // θ as the grid computed it for the cell (the same direction at the same centre; kept
+    // as f32): recomputing it here walked the profile's hull from the anchor to the row for
+    // every sample of the path.
     Some(TetherInPlane {
-        theta_rad: at.theta_rad,
+        theta_rad: f64::from(cell.angle),
         bound_rad,
         frame,
         node: n,
