@@ -1,6 +1,7 @@
 """Bench: a replan from Python with the planner in memory — the rover's case (issue 26:
 <= 50 ms) — on the default job (§4.7: the synthetic wall, anchor (550, 1100), goal
-(500, 4700), μ = 0.3), beside the whole plan from the same planner in the same run.
+(500, 4700), μ = 0.3) and on a 600 m x 1200 m synthetic wall (anchor (300, 100), goal
+(300, 1100)), beside the whole plan from the same planner in the same run.
 
 The rover a third of the way down its descent has seen one 10 m rock on the rest of its
 path (the first such rock, from 10 waypoints below the rover every 7th, that the BTM takes
@@ -23,6 +24,8 @@ import numpy as np
 import axel
 
 ANCHOR, GOAL = (550.0, 1100.0), (500.0, 4700.0)
+# The issue's smaller wall: 600 m x 1200 m, a 1 km descent down its middle.
+SMALL_ANCHOR, SMALL_GOAL = (300.0, 100.0), (300.0, 1100.0)
 
 
 def square(c, side=10.0):
@@ -31,15 +34,10 @@ def square(c, side=10.0):
                      [c[0] - h, c[1] + h]])
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=20)
-    a = ap.parse_args()
-    print(f"load average before: {os.getloadavg()}")
-    dem = axel.synthetic_wall()
+def case(name, dem, anchor, goal, runs) -> None:
     planner = axel.Planner(dem, mu=0.3)
     t0 = time.perf_counter()
-    plan = planner.plan(ANCHOR, GOAL)
+    plan = planner.plan(anchor, goal)
     first_plan_s = time.perf_counter() - t0
     descent = plan.descent
     n = len(descent)
@@ -51,27 +49,36 @@ def main() -> None:
             rock = square(descent[k])
             break
     if rock is None:
-        raise SystemExit("py_replan: no rock on the path that the BTM takes locally")
+        raise SystemExit(f"py_replan: {name}: no rock on the path that the BTM takes locally")
     walls, own = [], []
-    for _ in range(a.runs):
+    for _ in range(runs):
         t = time.perf_counter()
         r = axel.replan(planner, plan, at, obstacles=[rock])
         walls.append(time.perf_counter() - t)
         own.append(json.loads(r.to_json())["timings"]["total_s"])
     plans = []
-    for _ in range(max(3, a.runs // 4)):
+    for _ in range(max(3, runs // 4)):
         t = time.perf_counter()
-        planner.plan(ANCHOR, GOAL)
+        planner.plan(anchor, goal)
         plans.append(time.perf_counter() - t)
-    print(f"rover at ({at[0]:.1f}, {at[1]:.1f}); rock at ({rock[0][0] + 5:.1f}, "
-          f"{rock[0][1] + 5:.1f}); mode {r.mode}")
-    print(f"axel.replan: median {statistics.median(walls) * 1e3:.1f} ms "
+    print(f"\n{name}: anchor {anchor}, goal {goal}; rover at ({at[0]:.1f}, {at[1]:.1f}); "
+          f"rock at ({rock[0][0] + 5:.1f}, {rock[0][1] + 5:.1f}); mode {r.mode}")
+    print(f"  axel.replan: median {statistics.median(walls) * 1e3:.1f} ms "
           f"(min {min(walls) * 1e3:.1f}, max {max(walls) * 1e3:.1f}; its own total_s "
-          f"{statistics.median(own) * 1e3:.1f} ms), {a.runs} runs")
-    print(f"planner.plan again (the grid the last plan chose lent): median "
-          f"{statistics.median(plans) * 1e3:.1f} ms "
-          f"(the first plan {first_plan_s * 1e3:.1f} ms); replan / plan "
-          f"{statistics.median(walls) / statistics.median(plans):.2f}")
+          f"{statistics.median(own) * 1e3:.1f} ms), {runs} runs")
+    print(f"  planner.plan again (the grid the last plan chose lent): median "
+          f"{statistics.median(plans) * 1e3:.1f} ms (the first plan {first_plan_s * 1e3:.1f} ms); "
+          f"replan / plan {statistics.median(walls) / statistics.median(plans):.2f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=20)
+    a = ap.parse_args()
+    print(f"load average before: {os.getloadavg()}")
+    case("embedded wall (1 km x 12 km)", axel.synthetic_wall(), ANCHOR, GOAL, a.runs)
+    case("600 m x 1200 m wall", axel.synthetic_wall(width_m=600, length_m=1200),
+         SMALL_ANCHOR, SMALL_GOAL, a.runs)
     print(f"load average after: {os.getloadavg()}")
 
 
