@@ -29,6 +29,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from guard import flatten  # benches/guard.py: nested stage seconds as "a.b.c" figures
+
 ROOT = Path(__file__).resolve().parent.parent
 AXEL = Path(os.environ.get("AXEL_BENCH_BIN", ROOT / "target" / "release" / "axel"))
 BIG = {"width_m": 5000, "length_m": 20000}
@@ -63,14 +65,6 @@ def run_measured(args, cwd):
         msg = Path(cwd, "stderr.txt").read_text().strip()
         sys.exit(f"plan_at_scale: axel {' '.join(args)} exited {code}: {msg}")
     return wall, usage.ru_maxrss / 1024, json.loads(Path(cwd, "stdout.json").read_text())
-
-
-def flatten(prefix, value, into):
-    if isinstance(value, dict):
-        for k, v in value.items():
-            flatten(f"{prefix}.{k}" if prefix else k, v, into)
-    elif isinstance(value, (int, float)):
-        into[prefix] = float(value)
 
 
 def case(name, args, cwd, runs):

@@ -88,10 +88,8 @@ pub(super) fn segment_inside(w: &Window, inside: &[bool], a: usize, b: usize) ->
     true
 }
 
-/// Straightens a cell path. `Shortest`: string pulling — from each kept cell, the farthest
-/// later cell in straight sight, found by bisection over the path (sight along a grid path is
-/// nearly monotone; every kept segment is checked, so a wrong guess only shortens a jump).
-/// `Safest`: only runs of cells that a straight segment follows within half a cell are
+/// Straightens a cell path. `Shortest`: string pulling ([`pull_string`]) — from each kept
+/// cell, the farthest later cell in straight sight. `Safest`: only runs of cells that a straight segment follows within half a cell are
 /// merged, so the path keeps the clearance it was found with.
 fn straighten(w: &Window, inside: &[bool], cells: &[usize], keep_shape: bool) -> Vec<usize> {
     if cells.len() <= 2 {
@@ -101,14 +99,29 @@ fn straighten(w: &Window, inside: &[bool], cells: &[usize], keep_shape: bool) ->
         segment_inside(w, inside, cells[i], cells[j])
             && (!keep_shape || within_half_cell(w, &cells[i..=j]))
     };
-    let last = cells.len() - 1;
-    let mut out = vec![cells[0]];
+    pull_string(cells.len(), sight)
+        .into_iter()
+        .map(|k| cells[k])
+        .collect()
+}
+
+/// String pulling over a path of `n` points by `sight(i, j)` (point `j` in straight sight of
+/// point `i`): the indices kept, from each kept point the farthest later one in sight, found
+/// by bisection over the path (sight along a grid path is nearly monotone; every kept segment
+/// is checked, so a wrong guess only shortens a jump). Neighbours on the path always see
+/// each other.
+pub(crate) fn pull_string(n: usize, sight: impl Fn(usize, usize) -> bool) -> Vec<usize> {
+    if n <= 2 {
+        return (0..n).collect();
+    }
+    let last = n - 1;
+    let mut out = vec![0];
     let mut i = 0;
     while i < last {
         let best = if sight(i, last) {
             last
         } else {
-            // sight(i, lo) holds (neighbours on the path always see each other), sight(i, hi) fails.
+            // sight(i, lo) holds, sight(i, hi) fails.
             let (mut lo, mut hi) = (i + 1, last);
             while hi - lo > 1 {
                 let mid = lo + (hi - lo) / 2;
@@ -116,7 +129,7 @@ fn straighten(w: &Window, inside: &[bool], cells: &[usize], keep_shape: bool) ->
             }
             lo
         };
-        out.push(cells[best]);
+        out.push(best);
         i = best;
     }
     out

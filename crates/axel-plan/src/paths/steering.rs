@@ -26,7 +26,7 @@ use axel_geom::geom::dist;
 use std::cell::RefCell;
 use std::collections::BinaryHeap;
 
-use super::gridpath::segment_inside;
+use super::gridpath::{pull_string, segment_inside};
 use super::window::{Item, Window};
 use crate::reach::ReachGrid;
 use crate::world::{LocalFrame, Terrain};
@@ -357,22 +357,10 @@ pub(crate) fn steerable_path(
             )
             .is_none()
     };
-    let last = cells.len() - 1;
-    let mut out = vec![w.centre(cells[0])];
-    let mut i = 0;
-    while i < last {
-        let best = if sight(i, last) {
-            last
-        } else {
-            let (mut lo, mut hi) = (i + 1, last);
-            while hi - lo > 1 {
-                let mid = lo + (hi - lo) / 2;
-                if sight(i, mid) { lo = mid } else { hi = mid }
-            }
-            lo
-        };
-        out.push(w.centre(cells[best]));
-        i = best;
-    }
-    Some(out)
+    Some(
+        pull_string(cells.len(), sight)
+            .into_iter()
+            .map(|k| w.centre(cells[k]))
+            .collect(),
+    )
 }
