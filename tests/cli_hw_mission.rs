@@ -246,15 +246,16 @@ fn on_the_steeper_plane_the_held_wrap_tour_is_planned_within_the_steering_bound(
     assert_steerable(&m, 30.0, bound);
 }
 
-/// The steerable 30° tour on the rover. It no longer trips for steering at 26 s: the rover
-/// follows the first leg's first four waypoints at the predicted tension (within 2 N), but
-/// the tour runs down the a0–corner line itself (the radial heading is the steerable one),
-/// where the plant wraps the corner early (waypoint 3), unwraps, and re-wraps at waypoint 5
-/// with about a metre of free tether: EA / l = 400 kN/m, the tension spikes to 1.4 kN
-/// (36.6 N predicted) and the supervisor trips at 48.3 s (4.9 kN over the 890 N limit). A
-/// question of the plant's wrap on a tether along its own wrap line, not of steering.
+/// The steerable 30° tour on the rover. It no longer trips for steering at 26 s (before the
+/// steering bound). The tour runs down the a0–corner line itself (the radial heading is the
+/// steerable one), where the tether wraps the corner early (waypoint 3), leaves it as the
+/// rover weaves across the line, and takes it again: the plant keeps the corner it left and
+/// wraps it again where the line sweeps back over it (`Plant::check_unwrap`). Before that it
+/// waited for the plan's ask at waypoint 5, when the line already ran through the block, and
+/// wrapped at once round a point off the line with about a metre of free tether: EA / l =
+/// 400 kN/m, the tension spiked to 1.4 kN (36.6 N predicted) and the supervisor tripped at
+/// 48.3 s (4.9 kN over the 890 N limit).
 #[test]
-#[ignore = "fails: the planner's steerable 30 deg tour runs down the a0-corner line, where the plant wraps, unwraps and re-wraps the corner with ~1 m of free tether; the tension spikes (1.4 kN against 36.6 N predicted at waypoint 5) and the supervisor trips at 48.3 s (the steering trip at 26 s is gone)"]
 fn the_wrap_of_one_leg_is_held_on_the_steeper_plane() {
     wrap_held_into_the_next_leg(30.0);
 }

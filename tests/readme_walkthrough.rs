@@ -206,10 +206,10 @@ const KNOWN: &[(&str, How)] = &[
         ),
     ),
     (
-        "cargo run --release -- plan --mu 0.2 --cost safest --controllability quasi-static",
+        "cargo run --release -- plan --mu 0.3 --cost safest --controllability quasi-static",
         Smaller(
             small!(
-                "cargo run --release -- plan --anchor 150,1100 --goal 140,1500 --mu 0.2 --cost safest"
+                "cargo run --release -- plan --anchor 150,1100 --goal 140,1500 --mu 0.3 --cost safest"
             ),
             "without --controllability quasi-static: that model's reachable sets ran over 2 min in a debug build on the smaller wall (the default model's plan takes 2 s)",
         ),

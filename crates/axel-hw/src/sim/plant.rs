@@ -32,7 +32,9 @@
 //! wrap, to the side opposite its turn, beyond the wrap (the ascent retracing the descent,
 //! or a corner the tether only touches on the way) — then the lying tether and the free
 //! segment are one free segment from the previous anchor point again, their unstretched
-//! lengths added (the tension then follows from the new segment's one strain). An
+//! lengths added (the tension then follows from the new segment's one strain). A corner
+//! left that way is still there: with nothing else asked, it is pending again and wraps
+//! where the line sweeps back over it to its obstacle's side. An
 //! anchor-slip fault is what the anchor rover reports on the bus, not a moved anchor.
 //!
 //! May touch: axel-dyn.
@@ -138,6 +140,10 @@ pub struct Plant {
     /// The wrap points asked for after the pending one, in the order the tether takes them,
     /// each with its turn where told ([`Plant::wrap_chain_when_reached`]).
     queued_wraps: Vec<([f64; 2], Option<bool>)>,
+    /// The pending wrap is a corner the tether left ([`Plant::check_unwrap`]): it wraps again
+    /// only once the line has crossed it to the obstacle's side by more than [`ON_LINE_M`]
+    /// (not on the line itself, where the tether just left it: no flapping).
+    pending_rewrap: bool,
 }
 
 impl Plant {
@@ -222,6 +228,7 @@ impl Plant {
             wraps: Vec::new(),
             anchor0: scenario.anchor_in_slope,
             pending_wrap: None,
+            pending_rewrap: false,
             queued_wraps: Vec::new(),
         };
         p.fill(0.0);
@@ -393,11 +400,14 @@ impl Plant {
         let through_body = turn_ccw.is_some_and(|ccw| side * if ccw { 1.0 } else { -1.0 } < 0.0);
         let turn = turn_ccw.map_or(0.0, |ccw| if ccw { 1.0 } else { -1.0 });
         self.pending_wrap = Some((point_in_slope, if through_body { 0.0 } else { side }, turn));
+        self.pending_rewrap = false;
     }
 
-    /// Whether a wrap is pending (not yet swept).
+    /// Whether a wrap asked for is pending (not yet swept). A corner the tether left, kept to
+    /// be taken again should the line sweep back over it ([`Plant::check_unwrap`]), is no
+    /// wrap asked for.
     pub fn wrap_pending(&self) -> bool {
-        self.pending_wrap.is_some()
+        self.pending_wrap.is_some() && !self.pending_rewrap
     }
 
     /// The point the pending wraps end at, if any (thesis frame): the last asked for (a
@@ -419,6 +429,7 @@ impl Plant {
     pub fn cancel_wrap(&mut self) {
         self.pending_wrap = None;
         self.queued_wraps.clear();
+        self.pending_rewrap = false;
     }
 
     /// Which side of the free segment's line (in the slope plane) `p` is on — its signed
@@ -457,7 +468,13 @@ impl Plant {
         };
         let (side, along) = self.side_of_tether(p);
         let between = along > 0.0 && along < 1.0;
-        if !(between && (side == 0.0 || side.signum() != side0.signum() || side0 == 0.0)) {
+        // Wrapped, the point lies on the side opposite the turn (`set_pending`).
+        let swept = if self.pending_rewrap {
+            side * turn < 0.0
+        } else {
+            side == 0.0 || side.signum() != side0.signum() || side0 == 0.0
+        };
+        if !(between && swept) {
             return Ok(false);
         }
         let Some(prev) = self.sim.anchor_in_slope() else {
@@ -488,6 +505,7 @@ impl Plant {
         self.sim.set_anchor(point, free)?;
         self.push_wrap(wrap);
         self.pending_wrap = None;
+        self.pending_rewrap = false;
         Ok(true)
     }
 
@@ -532,18 +550,34 @@ impl Plant {
     /// the line from the previous anchor point through the wrap, beyond the wrap, to the side
     /// opposite the turn by more than [`ON_LINE_M`]. The lying tether joins the free
     /// segment (unstretched lengths added), which pulls from the previous anchor point.
+    ///
+    /// The corners it leaves stay where they are: with nothing else pending they are pending
+    /// again (a₀'s side first, each with its turn), so a tether swinging back over one wraps
+    /// it where its line sweeps it — as the first wrap did, with no excess tether — instead of
+    /// at the plan's next ask, which comes at the next waypoint, after the sweep, with the
+    /// line already through the obstacle's body (a wrap at once round a point off the line:
+    /// on 30° the rover running down the a₀–corner line unwrapped and re-wrapped that way
+    /// with about 1 m of free tether, and the excess took the tension to 1.4 kN).
     fn check_unwrap(&mut self) -> Result<()> {
         self.settle_turn();
+        let mut left: Vec<([f64; 2], Option<bool>)> = Vec::new();
         while let Some(w) = self.wraps.last().copied() {
             let (off, beyond) = self.tip_off_wrap_line(&w);
             if w.turn == 0.0 || !beyond || off * w.turn >= -ON_LINE_M {
-                return Ok(());
+                break;
             }
             let free = self.sim.unreeled(self.sim.state()) + w.lying_m;
             self.sim.set_anchor(w.prev, free)?;
             self.wrapped_m -= w.lying_m;
             self.wraps.pop();
+            left.push(([w.point[0], w.point[1]], Some(w.turn > 0.0)));
             self.settle_turn();
+        }
+        if !left.is_empty() && self.pending_wrap.is_none() && self.queued_wraps.is_empty() {
+            left.reverse();
+            self.queued_wraps = left[1..].to_vec();
+            self.set_pending(left[0].0, left[0].1);
+            self.pending_rewrap = true;
         }
         Ok(())
     }
