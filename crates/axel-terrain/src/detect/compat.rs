@@ -596,7 +596,7 @@ enum Plane {
 /// same for a streamed band as for the whole grid. A cheap least-squares cross slope (every fourth
 /// cell) screens the rows first (`alpha_rad` the row's slope): on a wall without a steep cross slope, as the
 /// thesis's, no row goes further and the scan is exactly Definition 4.4.
-fn cross_tilt(
+pub(super) fn cross_tilt(
     src: &Rows<'_>,
     r: usize,
     (first, last): (usize, usize),

@@ -11,14 +11,39 @@ use proptest::prelude::*;
 use super::*;
 use crate::{PlaneParams, TerrainModel};
 
-/// Definition 4.4, plainly: is p2 compatible with p1 on a plane of slope `alpha` through p1.
-fn def_4_4(p1: [f64; 3], p2: [f64; 3], alpha: f64, p: &DetectionParams) -> bool {
-    let d = ((p1[2] - p2[2]) * alpha.cos() - (p1[1] - p2[1]) * alpha.sin()).abs();
-    let dx = p2[0] - p1[0];
-    let dy = p2[1] - p1[1];
-    let dz = p2[2] - p1[2];
-    let norm = (dx * dx + dy * dy + dz * dz).sqrt();
+/// Definition 4.4, plainly: is p2 compatible with p1 on the plane through p1 of unit
+/// normal `n` (for a row of slope α, n = (0, −sin α, cos α)).
+fn def_4_4(p1: [f64; 3], p2: [f64; 3], n: [f64; 3], p: &DetectionParams) -> bool {
+    let v = [p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2]];
+    let d = (n[0] * v[0] + n[1] * v[1] + n[2] * v[2]).abs();
+    let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     p.h_min_m < d && d < p.h_max_m && d / norm > p.theta_max_rad.sin()
+}
+
+/// The unit normal of the plane each row's pairs are measured against: the row plane of
+/// slope α, or, for a row past the cross-slope edge, the ground's own plane of gradient
+/// g = (∂z/∂x, ∂z/∂y), n = (−g_x, −g_y, 1) / ‖·‖. Which rows lie past the edge is the
+/// documented rule `compat::cross_tilt` (tested on its own in `cross_slope_tests.rs`), read
+/// over the whole grid: that is the window the scan reads for grids of at most `BAND_ROWS`
+/// rows, the only ones that may hold such a row here.
+fn row_normals(dem: &Dem, slopes: &[f64], p: &DetectionParams) -> Vec<[f64; 3]> {
+    let rows = super::grid::Rows::of_dem(dem);
+    let h = dem.height();
+    (0..h)
+        .map(
+            |r| match super::compat::cross_tilt(&rows, r, (0, h), slopes[r], p.theta_max_rad) {
+                Some([gx, gy]) => {
+                    assert!(
+                        h <= super::compat::BAND_ROWS,
+                        "a tilted row on a multi-band grid"
+                    );
+                    let m = (1.0 + gx * gx + gy * gy).sqrt();
+                    [-gx / m, -gy / m, 1.0 / m]
+                }
+                None => [0.0, -slopes[r].sin(), slopes[r].cos()],
+            },
+        )
+        .collect()
 }
 
 /// The reference's result.
@@ -65,6 +90,7 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
     let mut endpoint = vec![false; w * h];
     let mut pairs = 0;
     let mut pair_list: Vec<(usize, usize)> = Vec::new();
+    let normal = row_normals(dem, slopes, p);
     for r1 in 0..h {
         for c1 in 0..w {
             if !dem.is_valid(c1, r1) {
@@ -76,7 +102,7 @@ fn reference(dem: &Dem, slopes: &[f64], p: &DetectionParams, radius: usize) -> R
                         continue;
                     }
                     let (a, b) = (point(c1, r1), point(c2, r2));
-                    if def_4_4(a, b, slopes[r1], p) || def_4_4(b, a, slopes[r2], p) {
+                    if def_4_4(a, b, normal[r1], p) || def_4_4(b, a, normal[r2], p) {
                         pairs += 1;
                         pair_list.push((r1 * w + c1, r2 * w + c2));
                         endpoint[r1 * w + c1] = true;
