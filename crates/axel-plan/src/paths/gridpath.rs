@@ -57,33 +57,43 @@ pub(crate) fn find_path(
 
 /// Whether every cell the segment between the centres of cells `a` and `b` passes through is
 /// inside (the cells met by sampling the segment every quarter cell, and their corner
-/// neighbours where it crosses diagonally).
+/// neighbours where it crosses diagonally: [`segment_cells`]).
 pub(super) fn segment_inside(w: &Window, inside: &[bool], a: usize, b: usize) -> bool {
-    let (ac, ar) = ((a % w.cols) as f64, (a / w.cols) as f64);
-    let (bc, br) = ((b % w.cols) as f64, (b / w.cols) as f64);
-    let n = (((bc - ac).abs().max((br - ar).abs())) * 4.0)
-        .ceil()
-        .max(1.0) as usize;
-    let mut last = (usize::MAX, usize::MAX);
+    let (ac, ar) = ((a % w.cols) as i64, (a / w.cols) as i64);
+    let (bc, br) = ((b % w.cols) as i64, (b / w.cols) as i64);
+    // Every cell met lies in the bounding box of `a` and `b`, so inside the window.
+    segment_cells(bc - ac, br - ar, |x, y| {
+        inside[(ar + y) as usize * w.cols + (ac + x) as usize]
+    })
+}
+
+/// Calls `f` on the cells (offsets from its first cell) that the segment from a cell's centre
+/// to the centre of the cell `(dc, dr)` away meets, until `f` returns false (then false):
+/// the cells of its samples every quarter cell along the longer axis, and at a diagonal step
+/// between two samples' cells both cells beside it, before the second (no corner cutting). Offsets, not window
+/// indices, so that the same segment anywhere meets the same cells (a search's moves are
+/// tabled once from it). Every cell lies in the segment's bounding box.
+pub(super) fn segment_cells(dc: i64, dr: i64, mut f: impl FnMut(i64, i64) -> bool) -> bool {
+    let n = (4 * dc.abs().max(dr.abs())).max(1);
+    let mut last: Option<(i64, i64)> = None;
     for k in 0..=n {
         let t = k as f64 / n as f64;
-        let (c, r) = (
-            (ac + t * (bc - ac) + 0.5).floor() as usize,
-            (ar + t * (br - ar) + 0.5).floor() as usize,
-        );
-        if (c, r) == last {
+        let c = (t * dc as f64 + 0.5).floor() as i64;
+        let r = (t * dr as f64 + 0.5).floor() as i64;
+        if last == Some((c, r)) {
             continue;
         }
-        if !inside[r * w.cols + c] {
+        if let Some((lc, lr)) = last
+            && lc != c
+            && lr != r
+            && (!f(c, lr) || !f(lc, r))
+        {
             return false;
         }
-        if last.0 != usize::MAX && last.0 != c && last.1 != r {
-            // A diagonal step: both cells beside it must be inside (no corner cutting).
-            if !inside[last.1 * w.cols + c] || !inside[r * w.cols + last.0] {
-                return false;
-            }
+        if !f(c, r) {
+            return false;
         }
-        last = (c, r);
+        last = Some((c, r));
     }
     true
 }
@@ -221,5 +231,28 @@ mod tests {
         let mean_x = |p: &[[f64; 2]]| p.iter().map(|q| q[0]).sum::<f64>() / p.len() as f64;
         assert!(short.iter().all(|q| q[0] == 1.0));
         assert!(mean_x(&safe) > 4.0, "{}", mean_x(&safe));
+    }
+
+    proptest::proptest! {
+        /// The cells a segment meets run from its first cell to its last, each 4-adjacent to
+        /// one met before it (no corner cut), all in its bounding box, each once.
+        #[test]
+        fn a_segment_meets_a_four_connected_chain_of_cells(dc in -12i64..=12, dr in -12i64..=12) {
+            let mut cells: Vec<(i64, i64)> = Vec::new();
+            assert!(segment_cells(dc, dr, |x, y| {
+                cells.push((x, y));
+                true
+            }));
+            proptest::prop_assert_eq!(cells.first(), Some(&(0, 0)));
+            proptest::prop_assert!(cells.contains(&(dc, dr)));
+            for (k, &(x, y)) in cells.iter().enumerate() {
+                proptest::prop_assert!(x >= dc.min(0) && x <= dc.max(0));
+                proptest::prop_assert!(y >= dr.min(0) && y <= dr.max(0));
+                if k > 0 {
+                    let adjacent = cells[..k].iter().any(|&(a, b)| (a - x).abs() + (b - y).abs() == 1);
+                    proptest::prop_assert!(adjacent, "{:?} not 4-adjacent to a cell before it in {:?}", (x, y), cells);
+                }
+            }
+        }
     }
 }

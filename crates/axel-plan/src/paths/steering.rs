@@ -23,10 +23,9 @@ use axel_dyn::{Rover, bearing_off_line_rad, steer_bound_rad};
 use axel_geom::Pt;
 use axel_geom::geom::dist;
 
-use std::cell::RefCell;
 use std::collections::BinaryHeap;
 
-use super::gridpath::{pull_string, segment_inside};
+use super::gridpath::{pull_string, segment_cells, segment_inside};
 use super::window::{Item, Window};
 use crate::reach::ReachGrid;
 use crate::world::{LocalFrame, Terrain};
@@ -66,11 +65,16 @@ impl SteerAt {
 }
 
 /// The horizontal DEM-frame direction `d` lifted onto the local plane of `frame` (its
-/// vertical projection), as an angle from up the fall line (toward `across` positive).
-fn heading_in_plane_rad(frame: &LocalFrame, d: [f64; 2]) -> f64 {
+/// vertical projection).
+fn lifted(frame: &LocalFrame, d: [f64; 2]) -> [f64; 3] {
     let n = frame.n;
-    let dz = -(n[0] * d[0] + n[1] * d[1]) / n[2];
-    frame.angle_of([d[0], d[1], dz])
+    [d[0], d[1], -(n[0] * d[0] + n[1] * d[1]) / n[2]]
+}
+
+/// The horizontal DEM-frame direction `d` lifted onto the local plane of `frame`, as an
+/// angle from up the fall line (toward `across` positive).
+fn heading_in_plane_rad(frame: &LocalFrame, d: [f64; 2]) -> f64 {
+    frame.angle_of(lifted(frame, d))
 }
 
 /// The tether at a point as the steering test reads it: its in-plane angle from up the local
@@ -78,7 +82,11 @@ fn heading_in_plane_rad(frame: &LocalFrame, d: [f64; 2]) -> f64 {
 #[derive(Debug, Clone, Copy)]
 struct TetherInPlane {
     theta_rad: f64,
+    /// sin θ, cos θ.
+    sin_cos_theta: [f64; 2],
     bound_rad: Option<f64>,
+    /// sin of the bound.
+    sin_bound: Option<f64>,
     frame: LocalFrame,
     node: u32,
 }
@@ -119,9 +127,13 @@ fn tether_at_cell(spec: &SteerSpec<'_>, grid: &ReachGrid, i: usize) -> Option<Te
     // θ as the grid computed it for the cell (the same direction at the same centre; kept
     // as f32): recomputing it here walked the profile's hull from the anchor to the row for
     // every sample of the path.
+    let theta_rad = f64::from(cell.angle);
+    let (sin_t, cos_t) = theta_rad.sin_cos();
     Some(TetherInPlane {
-        theta_rad: f64::from(cell.angle),
+        theta_rad,
+        sin_cos_theta: [sin_t, cos_t],
         bound_rad,
+        sin_bound: bound_rad.map(f64::sin),
         frame,
         node: n,
     })
@@ -134,6 +146,22 @@ fn cell_index(spec: &SteerSpec<'_>, grid: &ReachGrid, p: Pt) -> Option<usize> {
 }
 
 impl TetherInPlane {
+    /// Whether heading along the DEM-frame direction `d` keeps within the bound: the bearing
+    /// `asin |sin(h − θ)|` at most the bound b ∈ [0, π/2], that is |sin(h − θ)| ≤ sin b (asin
+    /// is increasing), tested without trigonometry — sin h and cos h are the projections of
+    /// the lifted heading on `across` and `up` over its length r, so
+    /// |s cos θ − c sin θ| ≤ r sin b. The one verdict of the search and of the path's check.
+    fn within(&self, d: [f64; 2]) -> bool {
+        let Some(sin_b) = self.sin_bound else {
+            return true;
+        };
+        let e = lifted(&self.frame, d);
+        let dot = |a: [f64; 3]| a[0] * e[0] + a[1] * e[1] + a[2] * e[2];
+        let (s, c) = (dot(self.frame.across), dot(self.frame.up));
+        let [sin_t, cos_t] = self.sin_cos_theta;
+        (s * cos_t - c * sin_t).abs() <= sin_b * (s * s + c * c).sqrt()
+    }
+
     fn steer(&self, d: [f64; 2]) -> SteerAt {
         SteerAt {
             bearing_in_plane_rad: bearing_off_line_rad(
@@ -170,16 +198,6 @@ pub(crate) fn first_unsteerable(
     grid: &ReachGrid,
     line: &[Pt],
 ) -> Option<(Pt, SteerAt)> {
-    first_unsteerable_by(spec, grid, line, |i| tether_at_cell(spec, grid, i))
-}
-
-/// [`first_unsteerable`] with the cells' tethers from `tether` (the search's table).
-fn first_unsteerable_by(
-    spec: &SteerSpec<'_>,
-    grid: &ReachGrid,
-    line: &[Pt],
-    tether: impl Fn(usize) -> Option<TetherInPlane>,
-) -> Option<(Pt, SteerAt)> {
     let [cx, cy] = spec.terrain.cell_m();
     let step = 0.25 * cx.min(cy);
     for s in line.windows(2) {
@@ -200,10 +218,10 @@ fn first_unsteerable_by(
                 continue;
             }
             last = i;
-            if let Some(at) = tether(i).map(|t| t.steer(d))
-                && at.margin_rad().is_some_and(|m| m < 0.0)
+            if let Some(t) = tether_at_cell(spec, grid, i)
+                && !t.within(d)
             {
-                return Some((p, at));
+                return Some((p, t.steer(d)));
             }
         }
     }
@@ -223,16 +241,77 @@ fn steps() -> impl Iterator<Item = (i64, i64)> {
         .filter(|&(dc, dr)| (dc, dr) != (0, 0) && gcd(dc.abs(), dr.abs()) == 1)
 }
 
-/// One step of the search: its cell offset, its DEM-frame direction (metres) and the cells
-/// its samples meet, relative to its first cell.
-type Move = ((i64, i64), [f64; 2], Vec<(i64, i64)>);
+/// One step of the search, with what it must pass, as window-index offsets from the cell it
+/// leaves (every such cell lies in the step's bounding box, so in the window whenever both
+/// ends are): the cells it must find inside ([`segment_cells`], as [`segment_inside`] tests a
+/// segment) and the cells whose tether it must steer within (its samples every quarter cell,
+/// as [`first_unsteerable`] meets them; both cells where a sample lies on a cell edge, so
+/// that this test is never looser than the check of the path it builds).
+struct Move {
+    dc: i64,
+    dr: i64,
+    /// DEM-frame direction, metres (its length the step's).
+    d: [f64; 2],
+    len_m: f64,
+    inside: Vec<isize>,
+    steer: Vec<isize>,
+}
+
+impl Move {
+    fn new(dc: i64, dr: i64, w: &Window) -> Self {
+        let [cx, cy] = w.cell_m;
+        let at = |x: i64, y: i64| y as isize * w.cols as isize + x as isize;
+        let mut inside = Vec::new();
+        segment_cells(dc, dr, |x, y| {
+            if !inside.contains(&at(x, y)) {
+                inside.push(at(x, y));
+            }
+            true
+        });
+        let d = [dc as f64 * cx, dr as f64 * cy];
+        let len_m = d[0].hypot(d[1]);
+        let k = (len_m / (0.25 * cx.min(cy))).ceil().max(1.0) as usize;
+        let near = |v: f64| {
+            let u = v + 0.5;
+            if (u - u.round()).abs() < 1e-9 {
+                vec![u.round() as i64 - 1, u.round() as i64]
+            } else {
+                vec![u.floor() as i64]
+            }
+        };
+        let mut steer = Vec::new();
+        for j in 0..=k {
+            let t = j as f64 / k as f64;
+            for x in near(t * dc as f64) {
+                for y in near(t * dr as f64) {
+                    if !steer.contains(&at(x, y)) {
+                        steer.push(at(x, y));
+                    }
+                }
+            }
+        }
+        Self {
+            dc,
+            dr,
+            d,
+            len_m,
+            inside,
+            steer,
+        }
+    }
+}
 
 /// The shortest path from window cell `from` to `to` through `inside` whose every step
 /// heads within the steering bound of the tether of every cell it crosses, as
-/// [`first_unsteerable`] tests it (32 headings, no corner cutting: [`segment_inside`]), straightened where the straight segment stays inside
-/// and steerable ([`first_unsteerable`]); `None` when no such path exists. What the round trip
-/// takes where the shortest path is not steerable: a descent that turns down along its
-/// tether and back, where the straight traverse would cross it.
+/// [`first_unsteerable`] tests it (32 headings, no corner cutting: [`segment_inside`]),
+/// straightened where the straight segment stays inside and steerable
+/// ([`first_unsteerable`]); `None` when no such path exists. What the round trip takes where
+/// the shortest path is not steerable: a descent that turns down along its tether and back,
+/// where the straight traverse would cross it.
+///
+/// Each cell's verdict for the 32 headings is computed once, when the search first meets
+/// the cell, as one bit per heading (the same test as [`first_unsteerable`]'s, so the same
+/// verdict): a step then tests a bit of each cell it crosses.
 pub(crate) fn steerable_path(
     spec: &SteerSpec<'_>,
     grid: &ReachGrid,
@@ -244,61 +323,22 @@ pub(crate) fn steerable_path(
     if !inside[from] || !inside[to] {
         return None;
     }
-    // The window's cells are the grid's (one index): each cell's tether, computed once when
-    // the search first meets it (the search sees a fraction of a large window).
-    let table: RefCell<Vec<Option<Option<TetherInPlane>>>> = RefCell::new(vec![None; inside.len()]);
-    let lookup = |i: usize| {
-        if i >= inside.len() {
-            return None;
+    let moves: Vec<Move> = steps().map(|(dc, dr)| Move::new(dc, dr, w)).collect();
+    // The window's cells are the grid's (one index). Per cell: 0 while not met, else bit 32
+    // and bit k set where heading k is within the bound of the cell's tether (or the cell
+    // has none, or no bound).
+    let mut headings_ok = vec![0u64; inside.len()];
+    let mut heading_ok = |i: usize, k: usize| {
+        if headings_ok[i] == 0 {
+            let bits = tether_at_cell(spec, grid, i).map_or(u32::MAX, |t| {
+                moves
+                    .iter()
+                    .enumerate()
+                    .fold(0u32, |acc, (k, m)| acc | (u32::from(t.within(m.d)) << k))
+            });
+            headings_ok[i] = (1 << 32) | u64::from(bits);
         }
-        if let Some(t) = table.borrow()[i] {
-            return t;
-        }
-        let t = tether_at_cell(spec, grid, i);
-        table.borrow_mut()[i] = Some(t);
-        t
-    };
-    // Each step's cells as `first_unsteerable` meets them (its samples every quarter cell,
-    // relative to the step's first cell; both cells where a sample lies on a cell edge, so
-    // that this test is never looser than the check of the path it builds).
-    let [cx, cy] = w.cell_m;
-    let quarter = 0.25 * cx.min(cy);
-    let moves: Vec<Move> = steps()
-        .map(|(dc, dr)| {
-            let d = [dc as f64 * cx, dr as f64 * cy];
-            let k = (d[0].hypot(d[1]) / quarter).ceil().max(1.0) as usize;
-            let near = |v: f64| {
-                let u = v + 0.5;
-                let f = u.floor();
-                if (u - u.round()).abs() < 1e-9 {
-                    vec![u.round() as i64 - 1, u.round() as i64]
-                } else {
-                    vec![f as i64]
-                }
-            };
-            let mut cells = Vec::new();
-            for j in 0..=k {
-                let t = j as f64 / k as f64;
-                for x in near(t * dc as f64) {
-                    for y in near(t * dr as f64) {
-                        if !cells.contains(&(x, y)) {
-                            cells.push((x, y));
-                        }
-                    }
-                }
-            }
-            ((dc, dr), d, cells)
-        })
-        .collect();
-    let step_ok = |c: i64, r: i64, d: [f64; 2], cells: &[(i64, i64)]| {
-        cells.iter().all(|&(x, y)| {
-            let (cc, rr) = (c + x, r + y);
-            if cc < 0 || rr < 0 || cc >= w.cols as i64 || rr >= w.rows as i64 {
-                return true;
-            }
-            lookup(rr as usize * w.cols + cc as usize)
-                .is_none_or(|t| t.steer(d).margin_rad().is_none_or(|m| m >= 0.0))
-        })
+        headings_ok[i] & (1 << k) != 0
     };
     let goal = w.centre(to);
     let h = |i: usize| dist(w.centre(i), goal);
@@ -315,19 +355,20 @@ pub(crate) fn steerable_path(
             continue;
         }
         let (c, r) = ((i % w.cols) as i64, (i / w.cols) as i64);
-        for ((dc, dr), d, cells) in &moves {
-            let (nc, nr) = (c + dc, r + dr);
+        for (k, m) in moves.iter().enumerate() {
+            let (nc, nr) = (c + m.dc, r + m.dr);
             if nc < 0 || nr < 0 || nc >= w.cols as i64 || nr >= w.rows as i64 {
                 continue;
             }
             let j = nr as usize * w.cols + nc as usize;
-            if !inside[j] {
+            let cell = |o: isize| (i as isize + o) as usize;
+            if !inside[j]
+                || !m.inside.iter().all(|&o| inside[cell(o)])
+                || !m.steer.iter().all(|&o| heading_ok(cell(o), k))
+            {
                 continue;
             }
-            if !segment_inside(w, inside, i, j) || !step_ok(c, r, *d, cells) {
-                continue;
-            }
-            let gj = gi + d[0].hypot(d[1]);
+            let gj = gi + m.len_m;
             if gj < g[j] {
                 g[j] = gj;
                 prev[j] = i;
@@ -349,13 +390,7 @@ pub(crate) fn steerable_path(
     // String pulling as `gridpath`'s, the segment also steerable.
     let sight = |a: usize, b: usize| {
         segment_inside(w, inside, cells[a], cells[b])
-            && first_unsteerable_by(
-                spec,
-                grid,
-                &[w.centre(cells[a]), w.centre(cells[b])],
-                lookup,
-            )
-            .is_none()
+            && first_unsteerable(spec, grid, &[w.centre(cells[a]), w.centre(cells[b])]).is_none()
     };
     Some(
         pull_string(cells.len(), sight)
@@ -363,4 +398,41 @@ pub(crate) fn steerable_path(
             .map(|k| w.centre(cells[k]))
             .collect(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The search's and the path check's trig-free verdict equals the bearing of
+        /// axel-dyn's definition against the bound, on any local plane, tether and heading
+        /// not within 1e-9 rad of the bound (where rounding may decide either way).
+        #[test]
+        fn the_trig_free_verdict_is_the_bearing_against_the_bound(
+            gx in -2.0f64..2.0,
+            gy in -2.0f64..2.0,
+            theta in -3.1f64..3.1,
+            bound in 0.01f64..1.56,
+            heading in -std::f64::consts::PI..std::f64::consts::PI,
+        ) {
+            let frame = LocalFrame::from_gradient([gx, gy]);
+            let t = TetherInPlane {
+                theta_rad: theta,
+                sin_cos_theta: [theta.sin(), theta.cos()],
+                bound_rad: Some(bound),
+                sin_bound: Some(bound.sin()),
+                frame,
+                node: 0,
+            };
+            let d = [heading.cos(), heading.sin()];
+            let margin = t.steer(d).margin_rad().unwrap();
+            prop_assume!(margin.abs() > 1e-9);
+            prop_assert_eq!(t.within(d), margin >= 0.0, "margin {}", margin);
+            // Without a bound every heading is within.
+            let free = TetherInPlane { bound_rad: None, sin_bound: None, ..t };
+            prop_assert!(free.within(d));
+        }
+    }
 }
