@@ -94,6 +94,7 @@ impl Planner {
     /// local plane, taken lying on the ground (a span over a concave stretch only lowers the
     /// limit, so leaving it out drops fewer sleeves). The row planes with the row-lifted angle
     /// it replaced dropped sleeves on the low side of a cross slope that the grid passes.
+    /// Verdicts are kept in the planner's memo per band ([`super::memo::SegmentVerdicts`]).
     fn segment_filter(&self, r0: usize, r1: usize) -> SegmentFilter {
         let t = std::sync::Arc::clone(&self.terrain);
         let limits = self.limits.clone();
@@ -105,47 +106,50 @@ impl Planner {
             o[1] + (r1 as f64 + 0.5) * c[1],
         );
         let row_of = move |y: f64| (((y - o[1]) / c[1] + 0.5).floor().max(0.0) as usize).min(r1);
+        let verdicts = self.memo.segment_verdicts((r0, r1));
         std::sync::Arc::new(move |a: Pt, b: Pt| {
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let len = dx.hypot(dy);
-            if len == 0.0 {
-                return true;
-            }
-            // Where the ray from b leaves the band.
-            let exit = |p: f64, d: f64, lo: f64, hi: f64| {
-                if d > 0.0 {
-                    (hi - p) / d
-                } else if d < 0.0 {
-                    (lo - p) / d
-                } else {
-                    f64::INFINITY
+            verdicts.get_or(a, b, || {
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                let len = dx.hypot(dy);
+                if len == 0.0 {
+                    return true;
                 }
-            };
-            let s = exit(b[0], dx, x_lo, x_hi)
-                .min(exit(b[1], dy, y_lo, y_hi))
-                .max(0.0);
-            let (ra, rb) = (row_of(b[1]).max(r0), row_of(b[1] + s * dy).max(r0));
-            let (lo, hi) = (ra.min(rb), ra.max(rb));
-            let surface = t.tether_surface();
-            (lo..=hi).any(|row| {
-                // The ray's point on the row's centre line (a cell along it when it runs along
-                // the row), clamped to the band's part of the ray.
-                let y = o[1] + row as f64 * c[1];
-                let u = if dy.abs() > 1e-12 * len {
-                    ((y - b[1]) / dy).clamp(0.0, s)
-                } else {
-                    (c[0] / len).min(s)
+                // Where the ray from b leaves the band.
+                let exit = |p: f64, d: f64, lo: f64, hi: f64| {
+                    if d > 0.0 {
+                        (hi - p) / d
+                    } else if d < 0.0 {
+                        (lo - p) / d
+                    } else {
+                        f64::INFINITY
+                    }
                 };
-                let p = [b[0] + u * dx, b[1] + u * dy];
-                let col = (((p[0] - o[0]) / c[0]).round().max(0.0) as usize).min(t.width() - 1);
-                let frame = t.local_frame(col, row);
-                let theta = if u * len > 1e-9 {
-                    surface.direction_at(p, b, None, &frame).theta_rad
-                } else {
-                    frame.angle_of([-dx / len, -dy / len, 0.0])
-                };
-                let slack = (half_diag / len).atan() / frame.alpha_rad.cos() + 1e-6;
-                theta.abs() - limits.limit_cell(frame.alpha_rad, theta, 0.0) <= slack
+                let s = exit(b[0], dx, x_lo, x_hi)
+                    .min(exit(b[1], dy, y_lo, y_hi))
+                    .max(0.0);
+                let (ra, rb) = (row_of(b[1]).max(r0), row_of(b[1] + s * dy).max(r0));
+                let (lo, hi) = (ra.min(rb), ra.max(rb));
+                let surface = t.tether_surface();
+                (lo..=hi).any(|row| {
+                    // The ray's point on the row's centre line (a cell along it when it runs along
+                    // the row), clamped to the band's part of the ray.
+                    let y = o[1] + row as f64 * c[1];
+                    let u = if dy.abs() > 1e-12 * len {
+                        ((y - b[1]) / dy).clamp(0.0, s)
+                    } else {
+                        (c[0] / len).min(s)
+                    };
+                    let p = [b[0] + u * dx, b[1] + u * dy];
+                    let col = (((p[0] - o[0]) / c[0]).round().max(0.0) as usize).min(t.width() - 1);
+                    let frame = t.local_frame(col, row);
+                    let theta = if u * len > 1e-9 {
+                        surface.direction_at(p, b, None, &frame).theta_rad
+                    } else {
+                        frame.angle_of([-dx / len, -dy / len, 0.0])
+                    };
+                    let slack = (half_diag / len).atan() / frame.alpha_rad.cos() + 1e-6;
+                    theta.abs() - limits.limit_cell(frame.alpha_rad, theta, 0.0) <= slack
+                })
             })
         })
     }
