@@ -30,6 +30,7 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 
 use super::params::Retreat;
+use crate::planner::memo::LegMemo;
 use crate::planner::replan::{LaidTether, LegTry};
 use crate::planner::{Planner, ReplanMode};
 use crate::world::traced_region;
@@ -183,12 +184,17 @@ type BackKey = (Vec<[u64; 2]>, [u64; 2]);
 /// what many states of a mission's search share. Shared by the search's threads; a result is
 /// the same whether it was remembered or not.
 #[derive(Debug, Default)]
-pub(crate) struct LegCache {
+pub(crate) struct LegCache<'b> {
     onward: Mutex<HashMap<OnwardKey, LegTry>>,
     back: Mutex<HashMap<BackKey, LegTry>>,
+    /// The legs' sleeve searches (by their ends: whatever tether is laid, a continue from one
+    /// target to another searches the same corridors) and the retreat legs' sleeve checks (the
+    /// same sleeve from the same laid point recurs across laid paths: 173 distinct of 2000
+    /// on the 8-target benchmark).
+    memo: LegMemo<'b>,
 }
 
-impl LegCache {
+impl LegCache<'_> {
     /// The remembered answer for `key` in `map` (one of a cache's maps), or `make`'s (then
     /// remembered).
     fn get_or<K: std::hash::Hash + Eq>(
@@ -307,13 +313,13 @@ impl Planner {
 
     /// [`Planner::leg_options`] with the leg searches remembered in `cache` (a mission's
     /// search asks the same ones from many states).
-    pub(crate) fn leg_options_in(
+    pub(crate) fn leg_options_in<'b>(
         &self,
-        region: &MissionRegion,
+        region: &'b MissionRegion,
         state: &TetherState,
         target: Pt,
         retreat: Retreat,
-        cache: &LegCache,
+        cache: &LegCache<'b>,
     ) -> Result<LegOptions> {
         let btm = &region.btm;
         let anchor = region.anchor;
@@ -347,7 +353,7 @@ impl Planner {
         let at = laid.laid[last];
         let key = (laid.sleeve.triangles.clone(), bits(at), bits(target));
         let mut onward = LegCache::get_or(&cache.onward, key, || {
-            self.continue_leg(btm, anchor, target, at, laid, &[], 0)
+            self.continue_leg(btm, anchor, target, at, laid, &[], 0, Some(&cache.memo))
         })?;
         // A continue starts at the rover: the end of this state's laid path (a remembered one
         // came from a state whose laid path, of the same class, may be longer or shorter).
@@ -372,7 +378,15 @@ impl Planner {
         }
         let key = (laid.laid.iter().map(|&p| bits(p)).collect(), bits(target));
         let back_leg = LegCache::get_or(&cache.back, key, || {
-            self.retreat_leg(btm, anchor, target, laid, &[], onward.tried)
+            self.retreat_leg(
+                btm,
+                anchor,
+                target,
+                laid,
+                &[],
+                onward.tried,
+                Some(&cache.memo),
+            )
         })?;
         let continue_failures = if out.options.is_empty() {
             out.failures.clone()

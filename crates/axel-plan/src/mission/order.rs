@@ -76,7 +76,7 @@ struct Search<'a> {
     params: &'a MissionParams,
     nodes: Vec<Node>,
     legs_planned: usize,
-    cache: LegCache,
+    cache: LegCache<'a>,
 }
 
 impl Search<'_> {
@@ -262,6 +262,24 @@ fn cheaper(a: (f64, f64), b: (f64, f64)) -> bool {
     }
 }
 
+/// The length of a minimum spanning tree of `points` (straight lines, metres; Prim's
+/// algorithm, O(n²) for the few points of a mission).
+fn spanning_tree_length_m(points: &[Pt]) -> f64 {
+    let Some((&first, rest)) = points.split_first() else {
+        return 0.0;
+    };
+    let mut reach: Vec<(Pt, f64)> = rest.iter().map(|&p| (p, dist(first, p))).collect();
+    let mut total = 0.0;
+    while let Some(k) = (0..reach.len()).min_by(|&a, &b| reach[a].1.total_cmp(&reach[b].1)) {
+        let (p, d) = reach.swap_remove(k);
+        total += d;
+        for (q, dq) in &mut reach {
+            *dq = dq.min(dist(p, *q));
+        }
+    }
+    total
+}
+
 /// The reason of a target no leg reached from node `n`.
 fn not_after(search: &Search<'_>, n: usize, opts: &LegOptions) -> UnvisitedReason {
     UnvisitedReason::NotAfter {
@@ -422,8 +440,11 @@ impl Planner {
                     best = search.better(best, n);
                 }
                 // Branch and bound: the greedy tour, when it visits every target, bounds the
-                // cost; a leg is not planned when even the straight lines from it (to its
-                // target, then the farthest detour still to make, then home) exceed it. Every
+                // cost; a leg is not planned when even the straight lines from it exceed it:
+                // to its target, then the rest of the tour, at least the larger of the
+                // farthest detour still to make (to a target left, then home) and the minimum
+                // spanning tree of the target, the targets left and the anchor (the rest of
+                // the tour is a path through them all, so one of their spanning trees). Every
                 // path driven is at least as long as the straight line between its ends, so
                 // the bound drops no tour the search would keep (lengths; the time of a tour
                 // visiting every target is its length's, plus the same dwells).
@@ -444,11 +465,17 @@ impl Planner {
                             .filter(|&j| {
                                 ub.is_none_or(|ub| {
                                     let t = targets[j];
-                                    let rest = all
-                                        .iter()
-                                        .filter(|&&k| k != j && node.mask & (1 << k) == 0)
-                                        .map(|&k| dist(t, targets[k]) + dist(targets[k], anchor))
+                                    let left = || {
+                                        all.iter()
+                                            .filter(|&&k| k != j && node.mask & (1 << k) == 0)
+                                            .map(|&k| targets[k])
+                                    };
+                                    let detour = left()
+                                        .map(|k| dist(t, k) + dist(k, anchor))
                                         .fold(dist(t, anchor), f64::max);
+                                    let tree: Vec<Pt> =
+                                        [t, anchor].into_iter().chain(left()).collect();
+                                    let rest = detour.max(spanning_tree_length_m(&tree));
                                     let lb = node.length_m + dist(at, t) + rest;
                                     lb <= ub * (1.0 + 1e-9)
                                 })

@@ -7,13 +7,23 @@
 //! 14 times each on the README's 5-target mission). All are pure functions of the planner and
 //! its inputs, so a call answers the same with or without them; they only make it sooner.
 //!
-//! May touch: [`crate::reach`] (`ReachMemo`), axel-geom's `Btm`.
+//! Also [`LegMemo`], which a caller keeps for the legs it plans in one BTM (a mission's): the
+//! outcome of checking a sleeve with the descent from a point ([`SleeveTries`]: a mission's
+//! retreat legs check the same sleeves from the same points of their laid tethers again and
+//! again) and the sleeve searches between two points ([`Sleeves`]: the legs from one target
+//! to another search the same corridors whatever tether is laid).
+//!
+//! May touch: [`crate::reach`] (`ReachMemo`), axel-geom's `Btm` and sleeve search,
+//! [`super::sleeve_loop`]'s `SleeveOutcome`, [`super::search`].
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use axel_geom::{Btm, Pt};
+use axel_geom::{Btm, Pt, SearchStatus, Sleeve, SleeveSearch};
 
+use super::build::Planner;
+use super::sleeve_loop::SleeveOutcome;
+use crate::error::Result;
 use crate::reach::ReachMemo;
 
 /// A planner's memo (see the module doc); shared by the clones of a planner, which have its
@@ -94,5 +104,256 @@ impl PlanMemo {
             bands.clear();
         }
         self.reach.clear();
+    }
+}
+
+/// The outcomes of sleeve checks in one BTM with no cells blocked, by the sleeve's triangles,
+/// its goal and the point its descent starts from (a pure function of these and the planner:
+/// the same outcome, sooner). A plan's rank is the caller's; [`SleeveTries::get_or`] gives
+/// it the rank asked for.
+#[derive(Debug, Default)]
+pub(crate) struct SleeveTries(Mutex<HashMap<TryKey, SleeveOutcome>>);
+
+/// A sleeve search's key: its ends' bits and whether it filters by the goal's last vertex.
+type SearchKey = ([u64; 4], bool);
+
+/// A kept sleeve search, shared by the threads that read it.
+type SharedSearch<'b> = Arc<Mutex<KeptSearch<'b>>>;
+
+/// A sleeve check's key: the sleeve's triangles, then its goal's and its start's bits.
+type TryKey = (Vec<u32>, [u64; 4]);
+
+impl SleeveTries {
+    /// The outcome of checking the sleeve of `triangles` to `goal` from `from` at `rank`,
+    /// kept or from `check` (then kept).
+    pub(crate) fn get_or(
+        &self,
+        (triangles, goal, from): (&[u32], Pt, Pt),
+        rank: usize,
+        check: impl FnOnce() -> Result<SleeveOutcome>,
+    ) -> Result<SleeveOutcome> {
+        let key = (
+            triangles.to_vec(),
+            [
+                goal[0].to_bits(),
+                goal[1].to_bits(),
+                from[0].to_bits(),
+                from[1].to_bits(),
+            ],
+        );
+        let kept = self.0.lock().ok().and_then(|t| t.get(&key).cloned());
+        let outcome = if let Some(o) = kept {
+            o
+        } else {
+            let o = check()?;
+            if let Ok(mut t) = self.0.lock() {
+                t.insert(key, o.clone());
+            }
+            o
+        };
+        Ok(match outcome {
+            SleeveOutcome::Passes(mut plan) => {
+                plan.sleeve_rank = rank;
+                plan.sleeves_considered = rank + 1;
+                SleeveOutcome::Passes(plan)
+            }
+            fails @ SleeveOutcome::Fails(_) => fails,
+        })
+    }
+}
+
+/// What a caller keeps for the legs it plans in one BTM (see the module doc).
+#[derive(Default)]
+pub(crate) struct LegMemo<'b> {
+    /// The sleeve checks.
+    pub(crate) tries: SleeveTries,
+    /// The sleeve searches, by their ends (bits) and whether they filter by the goal's last
+    /// vertex.
+    searches: Mutex<HashMap<SearchKey, SharedSearch<'b>>>,
+}
+
+impl std::fmt::Debug for LegMemo<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let searches = self.searches.lock().map_or(0, |m| m.len());
+        f.debug_struct("LegMemo")
+            .field("tries", &self.tries)
+            .field("searches", &searches)
+            .finish()
+    }
+}
+
+/// One sleeve search, run as far as any caller asked: the sleeves it yielded, each with the
+/// search's status right after it, and its status once it yielded none.
+pub(crate) struct KeptSearch<'b> {
+    search: SleeveSearch<&'b Btm>,
+    /// Its status before the first sleeve.
+    initial: SearchStatus,
+    yielded: Vec<(Sleeve, SearchStatus)>,
+    done: Option<SearchStatus>,
+}
+
+/// The sleeves of one search, best first, and its status after the last one taken: a search
+/// of its own, or a cursor on one a [`LegMemo`] keeps (the same sleeves and statuses).
+pub(crate) enum Sleeves<'b> {
+    Own(Box<SleeveSearch<&'b Btm>>),
+    Kept {
+        search: SharedSearch<'b>,
+        next: usize,
+        status: SearchStatus,
+    },
+}
+
+impl Sleeves<'_> {
+    /// The next sleeve, `None` once the search has no more.
+    pub(crate) fn next_sleeve(&mut self) -> Option<Sleeve> {
+        match self {
+            Sleeves::Own(search) => search.next(),
+            Sleeves::Kept {
+                search,
+                next,
+                status,
+            } => {
+                let mut kept = search.lock().ok()?;
+                while kept.yielded.len() <= *next && kept.done.is_none() {
+                    match kept.search.next() {
+                        Some(sleeve) => {
+                            let after = kept.search.status();
+                            kept.yielded.push((sleeve, after));
+                        }
+                        None => kept.done = Some(kept.search.status()),
+                    }
+                }
+                if let Some((sleeve, after)) = kept.yielded.get(*next) {
+                    *status = *after;
+                    *next += 1;
+                    Some(sleeve.clone())
+                } else {
+                    *status = kept.done.unwrap_or(*status);
+                    None
+                }
+            }
+        }
+    }
+
+    /// The search's status after the sleeves taken so far.
+    pub(crate) fn status(&self) -> SearchStatus {
+        match self {
+            Sleeves::Own(search) => search.status(),
+            Sleeves::Kept { status, .. } => *status,
+        }
+    }
+}
+
+impl Planner {
+    /// The sleeve search of this planner over `btm` from `from` to `goal`
+    /// ([`Planner::search`]), kept in `memo` when one is given.
+    pub(crate) fn sleeves_from<'b>(
+        &self,
+        btm: &'b Btm,
+        (from, goal): (Pt, Pt),
+        for_plan: bool,
+        memo: Option<&LegMemo<'b>>,
+    ) -> Result<Sleeves<'b>> {
+        let Some(memo) = memo else {
+            return Ok(Sleeves::Own(Box::new(
+                self.search(btm, from, goal, for_plan)?,
+            )));
+        };
+        let key = (
+            [
+                from[0].to_bits(),
+                from[1].to_bits(),
+                goal[0].to_bits(),
+                goal[1].to_bits(),
+            ],
+            for_plan,
+        );
+        let kept = memo.searches.lock().ok().and_then(|m| m.get(&key).cloned());
+        let search = if let Some(search) = kept {
+            search
+        } else {
+            let search = self.search(btm, from, goal, for_plan)?;
+            let search = Arc::new(Mutex::new(KeptSearch {
+                initial: search.status(),
+                search,
+                yielded: Vec::new(),
+                done: None,
+            }));
+            match memo.searches.lock() {
+                Ok(mut m) => Arc::clone(m.entry(key).or_insert(search)),
+                Err(_) => search,
+            }
+        };
+        let status = search.lock().map(|k| k.initial).map_err(|_| {
+            crate::error::PlanError::InvalidGeometry {
+                what: "a kept sleeve search was poisoned",
+            }
+        })?;
+        Ok(Sleeves::Kept {
+            search,
+            next: 0,
+            status,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PlanParams;
+    use axel_terrain::Dem;
+
+    /// Two cursors on one kept search, read in turns, each yield what a search of their own
+    /// does, sleeve for sleeve and status for status, to the end (a field of boxes: many
+    /// sleeves).
+    #[test]
+    fn a_kept_search_reads_as_a_search_of_its_own() {
+        let boxes = [
+            [20.0, 26.0, 30.0, 36.0],
+            [40.0, 45.0, 42.0, 48.0],
+            [28.0, 33.0, 55.0, 60.0],
+        ];
+        let dem = Dem::from_fn(70, 90, 1.0, 1.0, |x, y| {
+            let bump = boxes
+                .iter()
+                .any(|b| (b[0]..=b[1]).contains(&x) && (b[2]..=b[3]).contains(&y));
+            -y * 0.5 + if bump { 2.0 } else { 0.0 }
+        })
+        .unwrap();
+        let planner = Planner::new(&dem, PlanParams::default()).unwrap();
+        let (from, goal) = ([35.0, 3.0], [33.0, 85.0]);
+        let btm = planner.region_btm(from, goal).unwrap();
+        let mut own = planner
+            .sleeves_from(&btm, (from, goal), false, None)
+            .unwrap();
+        let mut expected = vec![(None, own.status())];
+        while let Some(s) = own.next_sleeve() {
+            expected.push((Some(s.triangles), own.status()));
+        }
+        expected.push((None, own.status()));
+        assert!(expected.len() >= 5, "only {} sleeves", expected.len() - 2);
+        let memo = LegMemo::default();
+        let mut a = planner
+            .sleeves_from(&btm, (from, goal), false, Some(&memo))
+            .unwrap();
+        let mut b = planner
+            .sleeves_from(&btm, (from, goal), false, Some(&memo))
+            .unwrap();
+        let read = |c: &mut Sleeves<'_>| (c.next_sleeve().map(|s| s.triangles), c.status());
+        let (mut got_a, mut got_b) = (vec![(None, a.status())], vec![(None, b.status())]);
+        // b runs ahead by three, then a catches up and both read past the end.
+        for _ in 0..3 {
+            got_b.push(read(&mut b));
+        }
+        while got_a.len() < expected.len() || got_b.len() < expected.len() {
+            if got_a.len() < expected.len() {
+                got_a.push(read(&mut a));
+            }
+            if got_b.len() < expected.len() {
+                got_b.push(read(&mut b));
+            }
+        }
+        assert_eq!(got_a, expected);
+        assert_eq!(got_b, expected);
     }
 }

@@ -18,7 +18,7 @@
 
 pub mod build;
 pub mod goal;
-mod memo;
+pub(crate) mod memo;
 pub mod params;
 pub mod replan;
 pub mod round_trip;

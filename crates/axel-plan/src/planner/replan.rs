@@ -42,6 +42,7 @@ use axel_geom::{Btm, GeomError, HoleInsertion, Pt, Region, RegionOptions, Sleeve
 use serde::{Deserialize, Serialize};
 
 use super::build::{Planner, off_grid};
+use super::memo::LegMemo;
 use super::sleeve_loop::SleeveOutcome;
 use crate::error::{PlanError, Result};
 use crate::model::{Failure, Infeasibility, Plan, SleeveVerdict};
@@ -270,13 +271,20 @@ impl Planner {
         blocked: &[(usize, usize)],
     ) -> Result<(ReplanMode, usize, Plan)> {
         let (anchor, goal) = (plan.anchor, plan.goal);
-        let onward = self.continue_leg(updated, anchor, goal, at, laid_tether, blocked, 0)?;
+        let onward = self.continue_leg(updated, anchor, goal, at, laid_tether, blocked, 0, None)?;
         let mut verdicts = onward.verdicts;
         let (mode, back, mut new_plan) = if let Some((back, p)) = onward.chosen {
             (ReplanMode::Continue, back, p)
         } else {
-            let back_leg =
-                self.retreat_leg(updated, anchor, goal, laid_tether, blocked, onward.tried)?;
+            let back_leg = self.retreat_leg(
+                updated,
+                anchor,
+                goal,
+                laid_tether,
+                blocked,
+                onward.tried,
+                None,
+            )?;
             verdicts.extend(back_leg.verdicts);
             let Some((back, p)) = back_leg.chosen else {
                 return Err(PlanError::Infeasible(Box::new(Infeasibility {
@@ -303,25 +311,27 @@ impl Planner {
     /// Step 4 of the module doc (continue): the corridors from the rover at `at` to `goal`, best
     /// first, each joined to the laid tether's walk, the first of at most `max_sleeves` that
     /// passes the planner's checks with the descent from the rover; ranks from `first_rank`.
+    /// With `memo` (a mission's, for `updated`) the search is the one kept there.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn continue_leg(
+    pub(crate) fn continue_leg<'b>(
         &self,
-        updated: &Btm,
+        updated: &'b Btm,
         anchor: Pt,
         goal: Pt,
         at: Pt,
         laid_tether: &LaidTether,
         blocked: &[(usize, usize)],
         first_rank: usize,
+        memo: Option<&LegMemo<'b>>,
     ) -> Result<LegTry> {
         let max = self.params().max_sleeves;
         let last = laid_tether.walks.len() - 1;
         let mut out = LegTry::new(first_rank);
         // Not filtered by the goal's last vertex: the rover is no tether vertex, the laid
         // tether's are.
-        let mut onward = self.search(updated, at, goal, false)?;
+        let mut onward = self.sleeves_from(updated, (at, goal), false, memo)?;
         while out.tried < first_rank + max {
-            let Some(c) = onward.next() else { break };
+            let Some(c) = onward.next_sleeve() else { break };
             let Some(triangles) = join_walks(updated, &laid_tether.sleeve.triangles, &c.triangles)
             else {
                 continue; // the whole tether would wind round an obstacle
@@ -354,26 +364,40 @@ impl Planner {
     /// each from the last point of the laid path whose walk it extends (at worst the anchor),
     /// the first of at most `max_sleeves` that passes; ranks from `first_rank`. The index
     /// chosen may be the laid path's last (the rover's own point: no retreat after all).
-    pub(crate) fn retreat_leg(
+    /// With `memo` (a mission's, for `updated`) the search is the one kept there, and with
+    /// nothing `blocked` each sleeve's check from its point too when an earlier leg made it.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn retreat_leg<'b>(
         &self,
-        updated: &Btm,
+        updated: &'b Btm,
         anchor: Pt,
         goal: Pt,
         laid_tether: &LaidTether,
         blocked: &[(usize, usize)],
         first_rank: usize,
+        memo: Option<&LegMemo<'b>>,
     ) -> Result<LegTry> {
         let max = self.params().max_sleeves;
         let LaidTether { walks, laid, .. } = laid_tether;
         let mut out = LegTry::new(first_rank);
-        let mut search = self.search(updated, anchor, goal, true)?;
+        let mut search = self.sleeves_from(updated, (anchor, goal), true, memo)?;
         while out.tried < first_rank + max {
-            let Some(sleeve) = search.next() else { break };
+            let Some(sleeve) = search.next_sleeve() else {
+                break;
+            };
             let back = (0..walks.len())
                 .rev()
                 .find(|&i| sleeve.triangles.starts_with(&walks[i]))
                 .unwrap_or(0);
-            match self.try_sleeve(updated, &sleeve, out.tried, laid[back], blocked)? {
+            let check = || self.try_sleeve(updated, &sleeve, out.tried, laid[back], blocked);
+            let outcome = match memo {
+                Some(memo) if blocked.is_empty() => {
+                    memo.tries
+                        .get_or((&sleeve.triangles, goal, laid[back]), out.tried, check)?
+                }
+                _ => check()?,
+            };
+            match outcome {
                 SleeveOutcome::Passes(p) => {
                     out.chosen = Some((back, *p));
                     break;

@@ -62,7 +62,7 @@ pub struct SleeveSet {
 
 /// What the planner's checks of one sleeve found: a plan (its `rejected` list, search status
 /// and timings left for the loop to fill in), or the first failure.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(crate) enum SleeveOutcome {
     /// The sleeve admits a round trip.
     Passes(Box<Plan>),
