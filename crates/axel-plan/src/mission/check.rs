@@ -170,7 +170,7 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
             limits,
             limit_m,
             planner.params().docking_m(terrain.cell_m()),
-            None,
+            &[],
         )?;
         let check_wps = |wps: &[Waypoint], what: &str, out: &mut MissionCheck| {
             for (i, w) in wps.iter().enumerate() {

@@ -577,3 +577,22 @@ impl Planner {
         Ok(mission)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::spanning_tree_length_m;
+
+    /// Against trees worked by hand: a unit square's corners (three sides, 3), a line given out
+    /// of order (its span), one point (0), and a square with its centre (four half-diagonals).
+    #[test]
+    fn spanning_trees_of_known_point_sets() {
+        let square = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
+        assert!((spanning_tree_length_m(&square) - 3.0).abs() < 1e-12);
+        let line = [[5.0, 0.0], [0.0, 0.0], [9.0, 0.0], [2.0, 0.0]];
+        assert!((spanning_tree_length_m(&line) - 9.0).abs() < 1e-12);
+        assert_eq!(spanning_tree_length_m(&[[3.0, 4.0]]), 0.0);
+        let centred = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0], [1.0, 1.0]];
+        let expected = 4.0 * 2f64.sqrt();
+        assert!((spanning_tree_length_m(&centred) - expected).abs() < 1e-12);
+    }
+}

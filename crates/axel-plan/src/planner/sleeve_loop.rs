@@ -132,7 +132,8 @@ impl Planner {
             timings.reach_s += t1.elapsed().as_secs_f64();
             return Ok(SleeveOutcome::Fails(failure));
         }
-        let memo = self.memo.reach.get();
+        let lenders = self.memo.reach.get();
+        let lenders: Vec<&ReachGrid> = lenders.iter().map(std::sync::Arc::as_ref).collect();
         let mut grid = ReachGrid::new(
             btm,
             &sleeve.triangles,
@@ -141,14 +142,17 @@ impl Planner {
             &self.limits,
             self.params.tether_length_m,
             self.params.docking_m(self.terrain.cell_m()),
-            memo.as_deref(),
+            &lenders,
         )?;
-        drop(memo);
+        drop(lenders);
         for &(c, r) in extra_blocked {
             if let Some(i) = grid.index(c, r) {
                 grid.flags[i] &= !FREE;
             }
         }
+        let grid = std::sync::Arc::new(grid);
+        // Whatever its sleeve's verdict, the grid lends its tethers to this thread's next.
+        self.memo.reach.store_recent(std::sync::Arc::clone(&grid));
         let walked = self.walk_sleeve(&grid, anchor_cell, goal_cell);
         timings.reach_s += t1.elapsed().as_secs_f64();
         let walked = match walked {
@@ -168,9 +172,9 @@ impl Planner {
         );
         timings.paths_s += t2.elapsed().as_secs_f64();
         // A plan's chosen grid (not a replan's, whose cells the rover's new obstacles took) is
-        // the one later grids reuse.
+        // the one later plans' grids reuse.
         if extra_blocked.is_empty() && matches!(trip, Ok(SleeveOutcome::Passes(_))) {
-            self.memo.reach.store(std::sync::Arc::new(grid));
+            self.memo.reach.store(grid);
         }
         trip
     }
@@ -217,7 +221,7 @@ impl Planner {
             &self.limits,
             self.params.tether_length_m,
             self.params.docking_m(self.terrain.cell_m()),
-            None,
+            &[],
         )
     }
 

@@ -114,8 +114,9 @@ pub struct ReachGrid {
 impl ReachGrid {
     /// The grid of the sleeve `tris` of `btm` from `anchor`, with the controllable angles
     /// `limits`, the tether length `tether_length_m` and the docking distance `dock_m`;
-    /// `reuse`, a grid of the same planner (terrain, limits, lengths), lends each cell's tether
-    /// where its most immediate anchor is the same ([`super::reuse`]): the same grid, sooner.
+    /// `reuse`, grids of the same planner (terrain, limits, lengths), lend each cell's tether
+    /// where its most immediate anchor is the same (the first that can; [`super::reuse`]):
+    /// the same grid, sooner.
     ///
     /// The tether is the 3-D taut tether of [`crate::world::TetherSurface`]: between its
     /// vertices it is the geodesic of the developable tether surface (straight when unfolded),
@@ -139,7 +140,7 @@ impl ReachGrid {
         limits: &AngleLimits,
         tether_length_m: f64,
         dock_m: f64,
-        reuse: Option<&ReachGrid>,
+        reuse: &[&ReachGrid],
     ) -> Result<Self> {
         let map = SleeveMap::new(btm, tris, anchor).ok_or(PlanError::InvalidGeometry {
             what: "sleeve triangles not adjacent",
@@ -207,7 +208,9 @@ impl ReachGrid {
         // hangs from a node at the same point.
         let tether_from = |col: usize, row: usize, nd: u32| -> CellTether {
             let a = map.node(nd);
-            if let Some(t) = reuse.and_then(|old| reused_tether(old, (col, row), a.point, nd == 0))
+            if let Some(t) = reuse
+                .iter()
+                .find_map(|old| reused_tether(old, (col, row), a.point, nd == 0))
             {
                 return t;
             }

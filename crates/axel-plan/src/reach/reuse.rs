@@ -12,12 +12,16 @@
 //! new obstacle's shadow, another corridor) the cell is computed. The grid is therefore the
 //! same with or without a memo: `tests` check it array by array.
 //!
-//! The memo holds one grid, the last that a plan chose ([`ReachMemo::store`]); it belongs to a
-//! planner and its parameters (a planner with other parameters starts an empty one).
+//! The memo holds the last grid that a plan chose ([`ReachMemo::store`]) and the last grid each
+//! thread built, whatever became of its sleeve ([`ReachMemo::store_recent`]: the next sleeve
+//! a leg tries shares most of its anchors); it belongs to a planner and its parameters (a
+//! planner with other parameters starts an empty one).
 //!
 //! May touch: [`super::grid`] (the grid's cells, read only).
 
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
+use std::thread::ThreadId;
 
 use super::grid::{CONTROLLABLE, CellTether, ReachGrid};
 
@@ -25,18 +29,45 @@ use super::grid::{CONTROLLABLE, CellTether, ReachGrid};
 #[derive(Debug, Default)]
 pub struct ReachMemo {
     last: Mutex<Option<Arc<ReachGrid>>>,
+    /// The last grid each thread built.
+    recent: Mutex<HashMap<ThreadId, Arc<ReachGrid>>>,
 }
 
 impl ReachMemo {
-    /// The grid to reuse, if a plan has chosen one.
-    pub(crate) fn get(&self) -> Option<Arc<ReachGrid>> {
-        self.last.lock().ok().and_then(|g| g.clone())
+    /// The grids to reuse: this thread's last, then the last a plan chose (when another).
+    pub(crate) fn get(&self) -> Vec<Arc<ReachGrid>> {
+        let mut out: Vec<Arc<ReachGrid>> = Vec::with_capacity(2);
+        if let Some(g) = self
+            .recent
+            .lock()
+            .ok()
+            .and_then(|m| m.get(&std::thread::current().id()).cloned())
+        {
+            out.push(g);
+        }
+        if let Some(g) = self.last.lock().ok().and_then(|g| g.clone())
+            && !out.iter().any(|o| Arc::ptr_eq(o, &g))
+        {
+            out.push(g);
+        }
+        out
     }
 
-    /// Forgets the grid kept.
+    /// Forgets the grids kept.
     pub(crate) fn clear(&self) {
         if let Ok(mut g) = self.last.lock() {
             *g = None;
+        }
+        if let Ok(mut m) = self.recent.lock() {
+            m.clear();
+        }
+    }
+
+    /// Keeps `grid` as the last this thread built (any grid of the planner: the tethers it
+    /// lends do not depend on the cells a replan's obstacles took).
+    pub(crate) fn store_recent(&self, grid: Arc<ReachGrid>) {
+        if let Ok(mut m) = self.recent.lock() {
+            m.insert(std::thread::current().id(), grid);
         }
     }
 
@@ -167,7 +198,9 @@ mod tests {
                             planner.angle_limits(),
                             planner.params().tether_length_m,
                             planner.params().docking_m(planner.terrain().cell_m()),
-                            Some(old),
+                            // Two lenders, as a planner's memo gives (this thread's last
+                            // grid, the last chosen): the first that can lends.
+                            &[old, &grids[grids.len() - 1].2],
                         )
                         .unwrap();
                         let r = same_grid(&lent_grid, fresh);
