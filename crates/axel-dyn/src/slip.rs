@@ -619,11 +619,32 @@ mod tests {
             let sol = p.solve();
             let qp = p.solve_cone_qp(None, None).unwrap();
             let (fe, fq) = (sol.forces.generalized(), qp.generalized());
+            // A state the enumeration solves itself has its forces in their cones (to its
+            // Coulomb tolerance); BothSlip's are Clarabel's own.
+            if sol.state != SlipState::BothSlip {
+                for f in [sol.forces.f1x.hypot(sol.forces.f1y), sol.forces.f2x.hypot(sol.forces.f2y)] {
+                    prop_assert!(f <= mu_n + REL_TOL * (1.0 + mu_n), "{:?}: |f| {f} > mu n {mu_n}", sol.state);
+                }
+            }
+            // The programme's objective ½ Fᵀ A F + Fᵀ b (γ s = 0 here) is strongly convex in
+            // the generalized forces F (modulus λ_min(A)), so its optimum F* is unique and every
+            // feasible F has J(F) − J(F*) ≥ ½ λ_min ‖F − F*‖². Clarabel may stop short of its
+            // tolerances (AlmostSolved: a near-degenerate cone, one wheel just inside its cone,
+            // left its objective 2.4e-7 above the optimum and its forces 1e-3 off, 2e-4 in the
+            // accelerations): it is an oracle to within its own suboptimality. So: the
+            // enumeration does at least as well as Clarabel's point, and, being the optimum,
+            // lies within √(2 ΔJ / λ_min) of it, ΔJ = J(Clarabel) − J(enumeration).
+            let obj = |f: &Vector3<f64>| 0.5 * f.dot(&(p.a * f)) + f.dot(&p.b);
+            let (je, jq) = (obj(&fe), obj(&fq));
+            prop_assert!(je <= jq + 1e-9 * (1.0 + jq.abs()), "{:?}: J {je} vs Clarabel's {jq}", sol.state);
+            let lambda_min = p.a.symmetric_eigenvalues().min();
+            let slack = (2.0 * (jq - je).max(0.0) / lambda_min).sqrt();
             // The contact accelerations are unique; compare them and the forces.
             let (ae, aq) = (p.accel(&fe), p.accel(&fq));
             let scale = 1.0 + b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            prop_assert!((ae - aq).amax() < 1e-5 * scale, "{:?} {ae} vs {aq}", sol.state);
-            prop_assert!((fe - fq).amax() < 1e-4 * (1.0 + mu_n), "{:?} {fe} vs {fq}", sol.state);
+            let a_norm = p.a.symmetric_eigenvalues().max();
+            prop_assert!((ae - aq).amax() < 1e-5 * scale + a_norm * slack, "{:?} {ae} vs {aq}", sol.state);
+            prop_assert!((fe - fq).amax() < 1e-4 * (1.0 + mu_n) + slack, "{:?} {fe} vs {fq}", sol.state);
         }
 
         #[test]
