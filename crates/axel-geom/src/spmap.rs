@@ -321,7 +321,14 @@ mod tests {
             proptest::collection::vec((0.5f64..99.5, 0.5f64..99.5), 200),
         );
         let checked = std::cell::Cell::new((0usize, 0usize)); // (cases, probes compared)
-        TestRunner::new(Config::with_cases(CASES))
+        // A runner, unlike `proptest!`, knows no source file unless told: without it the
+        // cases saved in proptest-regressions/ would never be read back (nor new ones saved).
+        let config = Config {
+            cases: CASES,
+            source_file: Some(file!()),
+            ..Config::default()
+        };
+        TestRunner::new(config)
             .run(&strategy, |(boxes, probes)| {
                 // Boxes that overlap are merged by the region; that is fine for this check.
                 let holes: Vec<Vec<Pt>> = boxes.iter().map(|&(x, y, s)| square(x, y, s)).collect();
