@@ -122,7 +122,14 @@ mod tests {
             20.0f64..100.0,
         );
         let lent = std::cell::Cell::new((0usize, 0usize)); // (grids compared, cells lent)
-        TestRunner::new(Config::with_cases(CASES))
+        // A runner, unlike `proptest!`, knows no source file unless told: without it the
+        // cases saved in proptest-regressions/ would never be read back (nor new ones saved).
+        let config = Config {
+            cases: CASES,
+            source_file: Some(file!()),
+            ..Config::default()
+        };
+        TestRunner::new(config)
             .run(&strategy, |(boxes, mu, gx)| {
                 let (steep, gentle) = (35f64.to_radians().tan(), 15f64.to_radians().tan());
                 let dem = Dem::from_fn(110, 120, 1.0, 1.0, |x, y| {
