@@ -634,13 +634,18 @@ mod tests {
             // accelerations): it is an oracle to within its own suboptimality. So: the
             // enumeration does at least as well as Clarabel's point, and, being the optimum,
             // lies within √(2 ΔJ / λ_min) of it, ΔJ = J(Clarabel) − J(enumeration).
+            // Clarabel's point may lie outside a cone by its feasibility residual v_i; pulled
+            // back in, its J rises by at most |∇J| v_i (∇J = A F + b, the accelerations).
             let obj = |f: &Vector3<f64>| 0.5 * f.dot(&(p.a * f)) + f.dot(&p.b);
             let (je, jq) = (obj(&fe), obj(&fq));
-            prop_assert!(je <= jq + 1e-9 * (1.0 + jq.abs()), "{:?}: J {je} vs Clarabel's {jq}", sol.state);
-            let lambda_min = p.a.symmetric_eigenvalues().min();
-            let slack = (2.0 * (jq - je).max(0.0) / lambda_min).sqrt();
-            // The contact accelerations are unique; compare them and the forces.
             let (ae, aq) = (p.accel(&fe), p.accel(&fq));
+            let grad = |i: usize| ae[i].hypot(ae[2]).max(aq[i].hypot(aq[2]));
+            let outside = |fx: f64, fy: f64| (fx.hypot(fy) - mu_n).max(0.0);
+            let feas = outside(qp.f1x, qp.f1y) * grad(0) + outside(qp.f2x, qp.f2y) * grad(1);
+            prop_assert!(je <= jq + feas + 1e-9 * (1.0 + jq.abs()), "{:?}: J {je} vs Clarabel's {jq}", sol.state);
+            let lambda_min = p.a.symmetric_eigenvalues().min();
+            let slack = (2.0 * (jq + feas - je).max(0.0) / lambda_min).sqrt();
+            // The contact accelerations are unique; compare them and the forces.
             let scale = 1.0 + b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             let a_norm = p.a.symmetric_eigenvalues().max();
             prop_assert!((ae - aq).amax() < 1e-5 * scale + a_norm * slack, "{:?} {ae} vs {aq}", sol.state);
