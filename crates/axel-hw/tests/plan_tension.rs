@@ -327,6 +327,30 @@ fn wrap_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
     (planner.plan([10.0, 3.0], [30.0, 40.0]).unwrap(), params)
 }
 
+/// A plan on the same kind of wall whose tether wraps a box's corner where the rover hangs:
+/// 15° above row 6, 35° below, a 2 m box (columns 12–18, rows 20–24) on the 35° part across
+/// the straight line from the anchor (10, 3) to the goal (16, 45).
+fn corner_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
+    let (a1, a2) = (15f64.to_radians().tan(), 35f64.to_radians().tan());
+    let bx = [12.0, 18.0, 20.0, 24.0];
+    let dem = axel_terrain::Dem::from_fn(40, 50, 1.0, 1.0, |x, y| {
+        let base = if y <= 6.0 {
+            -y * a1
+        } else {
+            -6.0 * a1 - (y - 6.0) * a2
+        };
+        let in_box = x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3];
+        base + if in_box { 2.0 } else { 0.0 }
+    })
+    .unwrap();
+    let params = axel_plan::PlanParams {
+        controllability: axel_plan::ControllabilityChoice::Coulomb { mu: 0.3 },
+        ..axel_plan::PlanParams::default()
+    };
+    let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
+    (planner.plan([10.0, 3.0], [16.0, 45.0]).unwrap(), params)
+}
+
 /// Follows `input` (a leg of `plan` from its waypoint `start`) on the plant set up there,
 /// recording telemetry, and checks the run: no trip, every waypoint reached, the tension
 /// inside its band all the way. Returns the rover and the reports.
@@ -365,9 +389,11 @@ fn run_leg(
 }
 
 #[test]
-#[ignore = "the scenario no longer holds since the steering bound (issue 22): round the box's near corner the descent on 35 deg heads up to 29 deg off its tether where mu 0.3 allows 15.2 deg, so the plan goes round the far side, wrapping two corners, (25.5, 5.5) and (26.5, 6.5), on the 15 deg part before the followed stretch; started 2 m from a0 instead, the rover standing alone on 15 deg misses the plan's 1.4 N by 12 N (the executor's band); the scenario needs a wrap where the rover hangs"]
 fn a_planner_plan_along_a_box_corner_wraps_where_the_plan_does() {
-    let (plan, params) = wrap_plan();
+    // Since the steering bound (15.2° on 35° at μ 0.3) the plan of `wrap_plan` goes round
+    // its box's far side, wrapping two corners on the 15° part before the stretch followed
+    // here; this wall's box stands on the 35° part, where the rover hangs.
+    let (plan, params) = corner_plan();
     assert_eq!(
         plan.intermediate_anchors.len(),
         1,
@@ -377,9 +403,10 @@ fn a_planner_plan_along_a_box_corner_wraps_where_the_plan_does() {
     let a1 = plan.intermediate_anchors[0].point;
     let from_a0 = (a1[0] - plan.anchor[0]).hypot(a1[1] - plan.anchor[1]);
     assert!(
-        (10.0..=20.0).contains(&from_a0),
+        (15.0..=30.0).contains(&from_a0),
         "a₁ {a1:?}, {from_a0} m from a₀"
     );
+    assert!(a1[1] > 6.0, "a₁ {a1:?} is on the 15° part");
     // The plant set up at the first waypoint on the 35° part, still on a₀'s tether, then
     // followed through the wrap to the waypoint before the goal. The plan's last metre is a
     // step straight across the slope into the goal's cell (the grid path's last move), where
