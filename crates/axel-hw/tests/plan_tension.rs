@@ -307,37 +307,45 @@ fn a_plan_on_the_synthetic_crater_wall_is_followed_at_its_predicted_tension() {
 /// θ_max = asin(0.3 / tan 35°) = 25.4° for μ = 0.3: the planner wraps the box's grown
 /// corner ≈ 10.5 m from a₀.
 fn wrap_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
-    let (a1, a2) = (15f64.to_radians().tan(), 35f64.to_radians().tan());
-    let bx = [17.0, 24.0, 8.0, 12.0];
-    let dem = axel_terrain::Dem::from_fn(50, 50, 1.0, 1.0, |x, y| {
-        let base = if y <= 16.0 {
-            -y * a1
-        } else {
-            -16.0 * a1 - (y - 16.0) * a2
-        };
-        let in_box = x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3];
-        base + if in_box { 2.0 } else { 0.0 }
+    box_on_break_plan(BoxOnBreak {
+        width: 50,
+        break_y_m: 16.0,
+        box_m: [17.0, 24.0, 8.0, 12.0],
+        goal: [30.0, 40.0],
     })
-    .unwrap();
-    let params = axel_plan::PlanParams {
-        controllability: axel_plan::ControllabilityChoice::Coulomb { mu: 0.3 },
-        ..axel_plan::PlanParams::default()
-    };
-    let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
-    (planner.plan([10.0, 3.0], [30.0, 40.0]).unwrap(), params)
 }
 
 /// A plan on the same kind of wall whose tether wraps a box's corner where the rover hangs:
-/// 15° above row 6, 35° below, a 2 m box (columns 12–18, rows 20–24) on the 35° part across
-/// the straight line from the anchor (10, 3) to the goal (16, 45).
+/// 40 m wide, 15° above y = 6 m, 35° below, a 2 m box (x 12–18 m, y 20–24 m) on the 35° part
+/// across the straight line from a₀ = (10, 3) to the goal (16, 45).
 fn corner_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
+    box_on_break_plan(BoxOnBreak {
+        width: 40,
+        break_y_m: 6.0,
+        box_m: [12.0, 18.0, 20.0, 24.0],
+        goal: [16.0, 45.0],
+    })
+}
+
+/// A wall of 1 m cells, `width` × 50: 15° down to `break_y_m`, 35° below, a 2 m box over
+/// x `box_m[0]..=box_m[1]`, y `box_m[2]..=box_m[3]`; the plan from a₀ = (10, 3) to `goal`.
+#[derive(Clone, Copy)]
+struct BoxOnBreak {
+    width: usize,
+    break_y_m: f64,
+    box_m: [f64; 4],
+    goal: [f64; 2],
+}
+
+/// The plan of a [`BoxOnBreak`] wall at μ = 0.3.
+fn box_on_break_plan(wall: BoxOnBreak) -> (axel_plan::Plan, axel_plan::PlanParams) {
     let (a1, a2) = (15f64.to_radians().tan(), 35f64.to_radians().tan());
-    let bx = [12.0, 18.0, 20.0, 24.0];
-    let dem = axel_terrain::Dem::from_fn(40, 50, 1.0, 1.0, |x, y| {
-        let base = if y <= 6.0 {
+    let (bx, y0) = (wall.box_m, wall.break_y_m);
+    let dem = axel_terrain::Dem::from_fn(wall.width, 50, 1.0, 1.0, |x, y| {
+        let base = if y <= y0 {
             -y * a1
         } else {
-            -6.0 * a1 - (y - 6.0) * a2
+            -y0 * a1 - (y - y0) * a2
         };
         let in_box = x >= bx[0] && x <= bx[1] && y >= bx[2] && y <= bx[3];
         base + if in_box { 2.0 } else { 0.0 }
@@ -348,7 +356,7 @@ fn corner_plan() -> (axel_plan::Plan, axel_plan::PlanParams) {
         ..axel_plan::PlanParams::default()
     };
     let planner = axel_plan::Planner::new(&dem, params.clone()).unwrap();
-    (planner.plan([10.0, 3.0], [16.0, 45.0]).unwrap(), params)
+    (planner.plan([10.0, 3.0], wall.goal).unwrap(), params)
 }
 
 /// Follows `input` (a leg of `plan` from its waypoint `start`) on the plant set up there,
