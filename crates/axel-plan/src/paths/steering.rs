@@ -324,6 +324,7 @@ pub(crate) fn steerable_path(
         return None;
     }
     let moves: Vec<Move> = steps().map(|(dc, dr)| Move::new(dc, dr, w)).collect();
+    debug_assert!(moves.len() <= 32, "one bit per heading in a u32");
     // The window's cells are the grid's (one index). Per cell: 0 while not met, else bit 32
     // and bit k set where heading k is within the bound of the cell's tether (or the cell
     // has none, or no bound).
