@@ -30,7 +30,7 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 
 use super::params::Retreat;
-use crate::planner::memo::LegMemo;
+use crate::planner::memo::{LegMemo, kept_or};
 use crate::planner::replan::{LaidTether, LegTry};
 use crate::planner::{Planner, ReplanMode};
 use crate::world::traced_region;
@@ -202,14 +202,7 @@ impl LegCache<'_> {
         key: K,
         make: impl FnOnce() -> Result<LegTry>,
     ) -> Result<LegTry> {
-        if let Some(v) = map.lock().ok().and_then(|m| m.get(&key).cloned()) {
-            return Ok(v);
-        }
-        let v = make()?;
-        if let Ok(mut m) = map.lock() {
-            m.insert(key, v.clone());
-        }
-        Ok(v)
+        kept_or(map, key, usize::MAX, make)
     }
 }
 

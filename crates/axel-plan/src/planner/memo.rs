@@ -26,6 +26,38 @@ use super::sleeve_loop::SleeveOutcome;
 use crate::error::Result;
 use crate::reach::ReachMemo;
 
+/// The bits of two points, a memo's key (the points met again are the same vertices and
+/// waypoints, compared exactly).
+pub(crate) fn pair_bits(a: Pt, b: Pt) -> [u64; 4] {
+    [
+        a[0].to_bits(),
+        a[1].to_bits(),
+        b[0].to_bits(),
+        b[1].to_bits(),
+    ]
+}
+
+/// The value kept in `table` for `key`, or `make`'s (then kept; the table starts afresh once
+/// it holds `cap` values). A poisoned lock only loses the keeping.
+pub(crate) fn kept_or<K: std::hash::Hash + Eq, V: Clone, E>(
+    table: &Mutex<HashMap<K, V>>,
+    key: K,
+    cap: usize,
+    make: impl FnOnce() -> std::result::Result<V, E>,
+) -> std::result::Result<V, E> {
+    if let Some(v) = table.lock().ok().and_then(|t| t.get(&key).cloned()) {
+        return Ok(v);
+    }
+    let v = make()?;
+    if let Ok(mut t) = table.lock() {
+        if t.len() >= cap {
+            t.clear();
+        }
+        t.insert(key, v.clone());
+    }
+    Ok(v)
+}
+
 /// A planner's memo (see the module doc); shared by the clones of a planner, which have its
 /// parameters.
 #[derive(Debug, Default)]
@@ -50,23 +82,13 @@ const MAX_VERDICTS: usize = 1 << 20;
 impl SegmentVerdicts {
     /// The verdict for the segment `a` → `b`, from the table or from `decide` (then kept).
     pub(crate) fn get_or(&self, a: Pt, b: Pt, decide: impl FnOnce() -> bool) -> bool {
-        let key = [
-            a[0].to_bits(),
-            a[1].to_bits(),
-            b[0].to_bits(),
-            b[1].to_bits(),
-        ];
-        if let Some(&v) = self.0.lock().ok().as_ref().and_then(|t| t.get(&key)) {
-            return v;
+        let kept = kept_or(&self.0, pair_bits(a, b), MAX_VERDICTS, || {
+            Ok::<_, std::convert::Infallible>(decide())
+        });
+        match kept {
+            Ok(v) => v,
+            Err(never) => match never {},
         }
-        let v = decide();
-        if let Ok(mut t) = self.0.lock() {
-            if t.len() >= MAX_VERDICTS {
-                t.clear();
-            }
-            t.insert(key, v);
-        }
-        v
     }
 }
 
@@ -132,25 +154,8 @@ impl SleeveTries {
         rank: usize,
         check: impl FnOnce() -> Result<SleeveOutcome>,
     ) -> Result<SleeveOutcome> {
-        let key = (
-            triangles.to_vec(),
-            [
-                goal[0].to_bits(),
-                goal[1].to_bits(),
-                from[0].to_bits(),
-                from[1].to_bits(),
-            ],
-        );
-        let kept = self.0.lock().ok().and_then(|t| t.get(&key).cloned());
-        let outcome = if let Some(o) = kept {
-            o
-        } else {
-            let o = check()?;
-            if let Ok(mut t) = self.0.lock() {
-                t.insert(key, o.clone());
-            }
-            o
-        };
+        let key = (triangles.to_vec(), pair_bits(goal, from));
+        let outcome = kept_or(&self.0, key, usize::MAX, check)?;
         Ok(match outcome {
             SleeveOutcome::Passes(mut plan) => {
                 plan.sleeve_rank = rank;
@@ -259,15 +264,7 @@ impl Planner {
                 self.search(btm, from, goal, for_plan)?,
             )));
         };
-        let key = (
-            [
-                from[0].to_bits(),
-                from[1].to_bits(),
-                goal[0].to_bits(),
-                goal[1].to_bits(),
-            ],
-            for_plan,
-        );
+        let key = (pair_bits(from, goal), for_plan);
         let kept = memo.searches.lock().ok().and_then(|m| m.get(&key).cloned());
         let search = if let Some(search) = kept {
             search
