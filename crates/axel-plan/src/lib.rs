@@ -44,11 +44,11 @@ pub use axel_geom::{
 pub use error::{FieldValue, PlanError, Result};
 pub use io::{DemProvenance, PROVENANCE_KEY, Provenance, file_sha256, heights_sha256};
 pub use io::{
-    FiguresWritten, GeoJsonObstacle, PlanScene, ReportInput, detection_png, detection_svg, geojson,
-    mission_geojson, mission_png, mission_svg, obstacles_from_geojson, plan_geojson, plan_html,
-    plan_png, plan_scene, plan_scene_named, png_bytes, profile_png, profile_svg, scene_png,
-    scene_svg, sleeve_mesh, svg_string, write_detection_figure, write_mission_figures,
-    write_plan_figures, write_plan_png, write_png,
+    FiguresWritten, GeoJsonObstacle, PlanFigureBase, PlanScene, ReportInput, detection_png,
+    detection_svg, geojson, mission_geojson, mission_png, mission_svg, obstacles_from_geojson,
+    plan_geojson, plan_html, plan_png, plan_scene, plan_scene_named, png_bytes, profile_png,
+    profile_svg, scene_png, scene_svg, sleeve_mesh, svg_string, write_detection_figure,
+    write_mission_figures, write_plan_figures, write_plan_png, write_png,
 };
 pub use mission::{
     Campaign, CampaignParams, Mission, MissionCheck, MissionCost, MissionOrder, MissionParams,

@@ -8,9 +8,11 @@
 //! never silently zero; it is only filled when the caller asks for it
 //! ([`Dem::fill_nodata_along_rows`]).
 //!
-//! May touch: nothing outside this crate's error type.
+//! May touch: nothing outside this crate's error type; rayon (whole-grid scans in parallel).
 
 use std::sync::Arc;
+
+use rayon::prelude::*;
 
 use crate::error::{Result, TerrainError};
 use crate::georef::{Aeqd, MapFrame};
@@ -40,6 +42,9 @@ pub struct Dem {
 }
 
 impl Dem {
+    /// Cells per chunk of the whole-grid checks that run in parallel.
+    const CHECK_CHUNK: usize = 1 << 16;
+
     /// The largest grid accepted (2^31 points, 8 GiB of `f32`): anything larger is refused
     /// before allocation.
     pub const MAX_POINTS: usize = 1 << 31;
@@ -167,13 +172,28 @@ impl Dem {
                 cell_y: cell_y_m,
             });
         }
-        let bad = match &nodata {
-            Some(mask) => heights
-                .iter()
-                .zip(mask)
-                .position(|(h, &hole)| !hole && !h.is_finite()),
-            None => heights.iter().position(|h| !h.is_finite()),
-        };
+        // The first bad height in raster order: chunks checked in parallel, branch-free (a
+        // fold, which vectorises), and only a bad chunk searched for its first bad cell.
+        let bad = heights
+            .par_chunks(Self::CHECK_CHUNK)
+            .enumerate()
+            .find_map_first(|(k, hs)| {
+                let holes = nodata
+                    .as_deref()
+                    .map(|m| &m[k * Self::CHECK_CHUNK..k * Self::CHECK_CHUNK + hs.len()]);
+                let bad_at = |i: usize| !holes.is_some_and(|m| m[i]) && !hs[i].is_finite();
+                let clean = match holes {
+                    None => hs.iter().fold(true, |ok, h| ok & h.is_finite()),
+                    Some(m) => hs
+                        .iter()
+                        .zip(m)
+                        .fold(true, |ok, (h, &hole)| ok & (hole | h.is_finite())),
+                };
+                (!clean)
+                    .then(|| (0..hs.len()).find(|&i| bad_at(i)))
+                    .flatten()
+                    .map(|i| k * Self::CHECK_CHUNK + i)
+            });
         if let Some(i) = bad {
             return Err(TerrainError::NonFiniteHeight {
                 col: i % width,
@@ -390,7 +410,6 @@ impl Dem {
 
     /// Lowest and highest valid height, metres; `None` when every cell is no-data.
     pub fn height_range(&self) -> Option<(f64, f64)> {
-        use rayon::prelude::*;
         let nodata = self.nodata.as_deref();
         let chunk = self.width.max(1 << 16);
         let range = self
@@ -398,17 +417,28 @@ impl Dem {
             .par_chunks(chunk)
             .enumerate()
             .filter_map(|(k, hs)| {
-                let mut range: Option<(f32, f32)> = None;
-                for (i, &h) in hs.iter().enumerate() {
-                    if nodata.is_some_and(|m| m[k * chunk + i]) {
-                        continue;
+                // Valid heights are finite (checked when the grid is made): min and max from
+                // ±∞, with whether any cell was valid.
+                let (mut lo, mut hi, mut any) = (f32::INFINITY, f32::NEG_INFINITY, false);
+                match nodata {
+                    None => {
+                        for &h in hs {
+                            lo = lo.min(h);
+                            hi = hi.max(h);
+                        }
+                        any = !hs.is_empty();
                     }
-                    range = Some(match range {
-                        None => (h, h),
-                        Some((lo, hi)) => (lo.min(h), hi.max(h)),
-                    });
+                    Some(m) => {
+                        for (&h, &hole) in hs.iter().zip(&m[k * chunk..]) {
+                            if !hole {
+                                lo = lo.min(h);
+                                hi = hi.max(h);
+                                any = true;
+                            }
+                        }
+                    }
                 }
-                range
+                any.then_some((lo, hi))
             })
             .reduce_with(|a, b| (a.0.min(b.0), a.1.max(b.1)));
         range.map(|(lo, hi)| (f64::from(lo), f64::from(hi)))
@@ -545,6 +575,45 @@ mod tests {
             Dem::new(2, 2, 1.0, 1.0, vec![0.0, 0.0, f32::NAN, 0.0]),
             Err(TerrainError::NonFiniteHeight { col: 0, row: 1, .. })
         ));
+    }
+
+    /// On a grid of several of the check's chunks, the first bad height in raster order is
+    /// named (not the first chunk's to finish), a bad height under a hole is no error, and
+    /// the range is that of the valid heights.
+    #[test]
+    fn the_first_bad_height_of_a_large_grid_is_named() {
+        let (w, h) = (1000, 300);
+        let mut heights: Vec<f32> = (0..w * h).map(|i| (1 + i % 977) as f32).collect();
+        heights[0] = -5.0;
+        heights[250 * w + 3] = f32::INFINITY;
+        heights[140 * w + 999] = f32::NAN;
+        heights[260 * w] = f32::NAN;
+        assert!(matches!(
+            Dem::new(w, h, 1.0, 1.0, heights.clone()),
+            Err(TerrainError::NonFiniteHeight {
+                col: 999,
+                row: 140,
+                ..
+            })
+        ));
+        let mut mask = vec![false; w * h];
+        mask[140 * w + 999] = true;
+        assert!(matches!(
+            Dem::with_nodata(w, h, 1.0, 1.0, heights.clone(), Some(mask.clone())),
+            Err(TerrainError::NonFiniteHeight {
+                col: 3,
+                row: 250,
+                ..
+            })
+        ));
+        for i in [250 * w + 3, 260 * w] {
+            mask[i] = true;
+        }
+        let dem = Dem::with_nodata(w, h, 1.0, 1.0, heights.clone(), Some(mask.clone())).unwrap();
+        assert_eq!(dem.height_range(), Some((-5.0, 977.0)));
+        mask[0] = true; // the lowest height: left out of the range
+        let dem = Dem::with_nodata(w, h, 1.0, 1.0, heights, Some(mask)).unwrap();
+        assert_eq!(dem.height_range(), Some((1.0, 977.0)));
     }
 
     #[test]

@@ -23,31 +23,72 @@
 //! answers `None` there and the caller chooses (the planner falls back to the row plane). A
 //! no-data cell with enough valid neighbours gets the plane of its neighbours.
 //!
-//! # Storage and threads
+//! # Storage, threads and laziness
 //! Two `f32` per cell (`∂z/∂x`, `∂z/∂y` of the DEM frame; NaN where there is no plane):
-//! 8 bytes a cell, 29 MB for the 1 km × 3.6 km band at 1 m. Rows are fitted in parallel
-//! (rayon); each cell's plane depends only on its window, so the planes are the same for any
-//! number of threads.
+//! 8 bytes a cell, 29 MB for the 1 km × 3.6 km band at 1 m. The planes are fitted a block of
+//! [`BLOCK_ROWS`] rows at a time, when a cell of the block is first read, and kept: a planner
+//! on a whole wall that plans in one band fits only that band's rows. Each cell's plane
+//! depends only on its window, so a plane is the same whichever block, thread or order fitted
+//! it; [`LocalPlanes::unfit_cells`] and equality fit every block (in parallel, rayon).
 //!
 //! Frames: the DEM frame (x across, y down the rows, z up); the fall line points downhill,
 //! `−∇z / |∇z|`.
 //!
 //! May touch: [`crate::Dem`], [`crate::error`], rayon.
 
+use std::sync::{Arc, OnceLock};
+
 use rayon::prelude::*;
 
 use crate::Dem;
 use crate::error::{Result, TerrainError};
 
-/// The least-squares plane at every cell of a DEM over a rover's footprint.
-#[derive(Debug, Clone, PartialEq)]
+/// The least-squares plane at every cell of a DEM over a rover's footprint (each block of
+/// rows fitted when first read; see the module doc).
+#[derive(Debug, Clone)]
 pub struct LocalPlanes {
     width: usize,
     height: usize,
     half: [usize; 2],
-    /// `(∂z/∂x, ∂z/∂y)` per cell, row-major; NaN where no plane could be fitted.
+    /// What the fits read: the DEM (its heights shared, not copied) and the cells left out.
+    source: Arc<FitSource>,
+    /// Per block of [`BLOCK_ROWS`] rows, once fitted: `(∂z/∂x, ∂z/∂y)` per cell, row-major
+    /// (NaN where no plane could be fitted), and the count of such cells.
+    blocks: Vec<OnceLock<Block>>,
+}
+
+/// Rows fitted together, when the first of their cells is read.
+pub const BLOCK_ROWS: usize = 64;
+
+#[derive(Debug)]
+struct FitSource {
+    dem: Dem,
+    exclude: Option<Arc<[bool]>>,
+}
+
+#[derive(Debug, Clone)]
+struct Block {
     grad: Vec<[f32; 2]>,
     unfit: usize,
+}
+
+impl PartialEq for LocalPlanes {
+    /// The same grid and window, and the same plane at every cell (fitting every block).
+    fn eq(&self, other: &Self) -> bool {
+        self.width == other.width
+            && self.height == other.height
+            && self.half == other.half
+            && (0..self.blocks.len()).all(|b| {
+                let (x, y) = (self.block(b), other.block(b));
+                x.unfit == y.unfit
+                    && x.grad.len() == y.grad.len()
+                    && x.grad.iter().zip(&y.grad).all(|(g, h)| {
+                        g.iter()
+                            .zip(h)
+                            .all(|(a, b)| a == b || (a.is_nan() && b.is_nan()))
+                    })
+            })
+    }
 }
 
 /// The window's half-size in cells `[across x, along y]` for a footprint of `length_m` ×
@@ -98,74 +139,59 @@ impl LocalPlanes {
         width_m: f64,
         exclude: Option<&[bool]>,
     ) -> Result<Self> {
+        Self::new_sharing_exclusion(dem, length_m, width_m, exclude.map(Arc::from))
+    }
+
+    /// [`LocalPlanes::new_excluding`] with the mask shared, not copied (the planner's
+    /// obstacle mask).
+    ///
+    /// # Errors
+    /// As [`footprint_half_cells`].
+    pub fn new_sharing_exclusion(
+        dem: &Dem,
+        length_m: f64,
+        width_m: f64,
+        exclude: Option<Arc<[bool]>>,
+    ) -> Result<Self> {
         let half = footprint_half_cells(length_m, width_m, [dem.cell_x_m(), dem.cell_y_m()])?;
-        Ok(Self::fit(dem, half, exclude))
+        Ok(Self::lazy(dem, half, exclude))
     }
 
     /// The planes of `dem` over a window of `half` = `[hx, hy]` cells each side (each ≥ 1).
     pub fn with_half_cells(dem: &Dem, half: [usize; 2]) -> Self {
-        Self::fit(dem, half, None)
+        Self::lazy(dem, half, None)
     }
 
-    fn fit(dem: &Dem, half: [usize; 2], exclude: Option<&[bool]>) -> Self {
-        let half = [half[0].max(1), half[1].max(1)];
+    fn lazy(dem: &Dem, half: [usize; 2], exclude: Option<Arc<[bool]>>) -> Self {
         let (w, h) = (dem.width(), dem.height());
-        let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
-        let z = dem.heights();
-        let nodata = dem.nodata_mask();
         let exclude = exclude.filter(|m| m.len() == w * h);
-        let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
-        let (hx, hy) = (half[0] as f64, half[1] as f64);
-        // Σ u² over the full window: (2h_y + 1) Σ_{k=−h_x}^{h_x} (k c_x)², and Σ v² likewise.
-        let suu_full = (2.0 * hy + 1.0) * cx * cx * hx * (hx + 1.0) * (2.0 * hx + 1.0) / 3.0;
-        let svv_full = (2.0 * hx + 1.0) * cy * cy * hy * (hy + 1.0) * (2.0 * hy + 1.0) / 3.0;
-        // Zeroed storage comes from the allocator untouched: the rows' threads fault its pages
-        // in, in parallel, instead of one thread writing NaN over all of it first.
-        let mut grad = vec![[0.0f32; 2]; w * h];
-        let unfit: usize = grad
-            .par_chunks_mut(w)
-            .enumerate()
-            .map_init(RowSums::default, |sums, (row, out)| {
-                let r0 = row.saturating_sub(half[1]);
-                let r1 = (row + half[1]).min(h - 1);
-                let rows_full = row >= half[1] && row + half[1] < h;
-                sums.fill(z, w, row, r0..=r1, cy, [nodata, exclude]);
-                let mut unfit = 0;
-                for (col, g) in out.iter_mut().enumerate() {
-                    let c0 = col.saturating_sub(half[0]);
-                    let c1 = (col + half[0]).min(w - 1);
-                    // A window wholly inside the grid with no cell left out: the centred sums
-                    // of u and v vanish, so the fit is g_x = Σ u z / Σ u², g_y = Σ v z / Σ v²
-                    // (the same least squares, from the window's column sums).
-                    if rows_full
-                        && col >= half[0]
-                        && col + half[0] < w
-                        && sums.none_left_out(c0..=c1)
-                    {
-                        let (mut suz, mut svz) = (0.0f64, 0.0f64);
-                        for c in c0..=c1 {
-                            suz += (c as f64 - col as f64) * cx * sums.z[c];
-                            svz += sums.vz[c];
-                        }
-                        *g = [(suz / suu_full) as f32, (svz / svv_full) as f32];
-                        continue;
-                    }
-                    *g = general_fit(z, w, [col, row], [c0, r0, c1, r1], [cx, cy], &valid)
-                        .unwrap_or_else(|| {
-                            unfit += 1;
-                            [f32::NAN; 2]
-                        });
-                }
-                unfit
-            })
-            .sum();
         Self {
             width: w,
             height: h,
-            half,
-            grad,
-            unfit,
+            half: [half[0].max(1), half[1].max(1)],
+            source: Arc::new(FitSource {
+                dem: dem.clone(),
+                exclude,
+            }),
+            blocks: (0..h.div_ceil(BLOCK_ROWS))
+                .map(|_| OnceLock::new())
+                .collect(),
         }
+    }
+
+    /// Block `b`, fitted now if no read has fitted it yet.
+    fn block(&self, b: usize) -> &Block {
+        self.blocks[b].get_or_init(|| {
+            let rows = b * BLOCK_ROWS..((b + 1) * BLOCK_ROWS).min(self.height);
+            fit_rows(&self.source, self.half, rows)
+        })
+    }
+
+    /// Fits every block not yet fitted (in parallel).
+    fn fit_all(&self) {
+        (0..self.blocks.len()).into_par_iter().for_each(|b| {
+            self.block(b);
+        });
     }
 
     /// Columns of the grid.
@@ -183,9 +209,11 @@ impl LocalPlanes {
         self.half
     }
 
-    /// Cells with no plane (fewer than three valid, non-collinear cells in their window).
+    /// Cells with no plane (fewer than three valid, non-collinear cells in their window);
+    /// fits every block.
     pub fn unfit_cells(&self) -> usize {
-        self.unfit
+        self.fit_all();
+        (0..self.blocks.len()).map(|b| self.block(b).unfit).sum()
     }
 
     /// The plane's gradient `(∂z/∂x, ∂z/∂y)` at cell (col, row) in the DEM frame, `None`
@@ -194,7 +222,8 @@ impl LocalPlanes {
         if col >= self.width || row >= self.height {
             return None;
         }
-        let g = self.grad[row * self.width + col];
+        let first = row / BLOCK_ROWS * BLOCK_ROWS;
+        let g = self.block(row / BLOCK_ROWS).grad[(row - first) * self.width + col];
         (!g[0].is_nan()).then(|| [f64::from(g[0]), f64::from(g[1])])
     }
 
@@ -219,6 +248,54 @@ impl LocalPlanes {
     }
 }
 
+/// The planes of the rows `rows` of `source`'s DEM (a block; see the module doc).
+fn fit_rows(source: &FitSource, half: [usize; 2], rows: std::ops::Range<usize>) -> Block {
+    let dem = &source.dem;
+    let (w, h) = (dem.width(), dem.height());
+    let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
+    let z = dem.heights();
+    let nodata = dem.nodata_mask();
+    let exclude = source.exclude.as_deref();
+    let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
+    let (hx, hy) = (half[0] as f64, half[1] as f64);
+    // Σ u² over the full window: (2h_y + 1) Σ_{k=−h_x}^{h_x} (k c_x)², and Σ v² likewise.
+    let suu_full = (2.0 * hy + 1.0) * cx * cx * hx * (hx + 1.0) * (2.0 * hx + 1.0) / 3.0;
+    let svv_full = (2.0 * hx + 1.0) * cy * cy * hy * (hy + 1.0) * (2.0 * hy + 1.0) / 3.0;
+    let mut grad = vec![[0.0f32; 2]; w * rows.len()];
+    let mut sums = RowSums::default();
+    let mut unfit = 0;
+    for (row, out) in rows.zip(grad.chunks_exact_mut(w)) {
+        let r0 = row.saturating_sub(half[1]);
+        let r1 = (row + half[1]).min(h - 1);
+        let rows_full = row >= half[1] && row + half[1] < h;
+        sums.fill(z, w, row, r0..=r1, cy, [nodata, exclude]);
+        if rows_full {
+            sums.window_sums(half[0], cx);
+        }
+        for (col, g) in out.iter_mut().enumerate() {
+            let c0 = col.saturating_sub(half[0]);
+            let c1 = (col + half[0]).min(w - 1);
+            // A window wholly inside the grid with no cell left out: the centred sums of u
+            // and v vanish, so the fit is g_x = Σ u z / Σ u², g_y = Σ v z / Σ v² (the same
+            // least squares, from the window's column sums).
+            if rows_full && col >= half[0] && col + half[0] < w && sums.none_left_out(c0..=c1) {
+                *g = [
+                    (sums.suz[col] / suu_full) as f32,
+                    (sums.svz[col] / svv_full) as f32,
+                ];
+                continue;
+            }
+            *g = general_fit(z, w, [col, row], [c0, r0, c1, r1], [cx, cy], &valid).unwrap_or_else(
+                || {
+                    unfit += 1;
+                    [f32::NAN; 2]
+                },
+            );
+        }
+    }
+    Block { grad, unfit }
+}
+
 /// One output row's column sums over its window's rows: Σ z, Σ v z (v the row offset in
 /// metres) and the count of cells left out, per column. Reused from row to row by a thread.
 #[derive(Default)]
@@ -228,6 +305,10 @@ struct RowSums {
     left_out: Vec<u32>,
     /// Prefix sums of `left_out` (one longer), for a window's count in O(1).
     left_out_prefix: Vec<u32>,
+    /// Per column `col` of the row, over the window's columns `col + k`, `k` from `−h_x` to
+    /// `h_x` in turn: Σ u z (u = k·c_x) and Σ v z (see [`RowSums::window_sums`]).
+    suz: Vec<f64>,
+    svz: Vec<f64>,
 }
 
 impl RowSums {
@@ -266,6 +347,31 @@ impl RowSums {
         for &n in &self.left_out {
             run += n;
             self.left_out_prefix.push(run);
+        }
+    }
+
+    /// Fills [`RowSums::suz`] and [`RowSums::svz`] at the columns whose window lies inside the
+    /// row (`h_x ≤ col < w − h_x`; the others are left at 0), summing the window's columns in
+    /// order from its left edge: one column offset at a time over the whole row, so the loops
+    /// vectorise and each column's sum is taken in the same order as a loop over its window.
+    fn window_sums(&mut self, hx: usize, cx: f64) {
+        let w = self.z.len();
+        self.suz.clear();
+        self.suz.resize(w, 0.0);
+        self.svz.clear();
+        self.svz.resize(w, 0.0);
+        if w < 2 * hx + 1 {
+            return;
+        }
+        let inner = hx..w - hx;
+        for k in 0..=2 * hx {
+            let u = (k as f64 - hx as f64) * cx;
+            let (z, vz) = (&self.z[k..k + inner.len()], &self.vz[k..k + inner.len()]);
+            let (suz, svz) = (&mut self.suz[inner.clone()], &mut self.svz[inner.clone()]);
+            for (((s, sv), &zc), &vzc) in suz.iter_mut().zip(svz).zip(z).zip(vz) {
+                *s += u * zc;
+                *sv += vzc;
+            }
         }
     }
 

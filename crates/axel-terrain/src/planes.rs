@@ -279,6 +279,34 @@ fn row_mean_dzdy(dem: &Dem, row: usize) -> (Option<f64>, usize) {
     let dy = dem.cell_y_m();
     let mut sum = 0.0;
     let mut n = 0usize;
+    if dem.nodata_mask().is_none() {
+        // Every cell has data: the rows above and below as slices (the same samples, summed
+        // in the same order, as the cell-by-cell loop below).
+        let this = dem.row(row).unwrap_or_default();
+        let above = row.checked_sub(1).and_then(|r| dem.row(r));
+        let below = dem.row(row + 1);
+        let f = f64::from;
+        match (above, below) {
+            (Some(a), Some(b)) => {
+                for (&a, &b) in a.iter().zip(b) {
+                    sum += (f(b) - f(a)) / (2.0 * dy);
+                }
+            }
+            (None, Some(b)) => {
+                for (&z, &b) in this.iter().zip(b) {
+                    sum += (f(b) - f(z)) / dy;
+                }
+            }
+            (Some(a), None) => {
+                for (&z, &a) in this.iter().zip(a) {
+                    sum += (f(z) - f(a)) / dy;
+                }
+            }
+            (None, None) => return (None, 0),
+        }
+        let n = this.len();
+        return ((n > 0).then(|| sum / n as f64), n);
+    }
     for col in 0..dem.width() {
         let Some(z) = dem.get(col, row) else {
             continue;

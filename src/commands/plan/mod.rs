@@ -21,7 +21,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Context;
-use axel_plan::{Infeasibility, Plan, PlanError, Planner, Provenance, Stage, check_point_in_dem};
+use axel_plan::{
+    Infeasibility, Plan, PlanError, PlanFigureBase, Planner, Provenance, Stage, check_point_in_dem,
+};
 use axel_terrain::Dem;
 use serde::Serialize;
 
@@ -89,23 +91,13 @@ pub fn plan_on(
     let provenance = Provenance::new("axel plan", dem_provenance?, planner.params());
     let setup_s = t_setup.elapsed().as_secs_f64();
     drop(progress);
-    let mut spinner = Some(out.spinner("region and BTM"));
-    let result = planner.plan_with_progress(anchor, goal, &mut |stage| {
-        let msg = match stage {
-            Stage::Region => "region and BTM".to_owned(),
-            Stage::Sleeve { rank } => format!("sleeve {rank}: reachable sets and passability"),
-            Stage::Paths => "descent and ascent paths".to_owned(),
-        };
-        spinner = Some(out.spinner(&msg));
-    });
-    drop(spinner);
     let dir = args.out_dir(out);
     if let Some(dir) = dir {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("creating the output directory {}", dir.display()))?;
     }
     let map = planner.obstacles();
-    // obstacles.geojson is written beside everything else (it needs nothing of the plan).
+    // obstacles.geojson needs nothing of the plan.
     let write_obstacles = || -> anyhow::Result<Option<(String, f64)>> {
         let Some(dir) = dir else { return Ok(None) };
         let t = Instant::now();
@@ -123,19 +115,41 @@ pub fn plan_on(
             t.elapsed().as_secs_f64(),
         )))
     };
-    let (obstacles_written, rest) = rayon::join(write_obstacles, || {
-        plan_outputs(
-            dem,
-            &planner,
-            result,
-            args,
-            dir,
-            &provenance,
-            source,
-            anchor,
-            goal,
-        )
+    // What the files need of the planner but not of the plan (obstacles.geojson; the map's
+    // hillshade, obstacles and tether holes) is made while the plan is planned, on the core
+    // that planning's serial stretches leave idle.
+    let (mut obstacles_written, mut figure_base) = (Ok(None), None);
+    let mut spinner = Some(out.spinner("region and BTM"));
+    let result = rayon::in_place_scope(|s| {
+        if dir.is_some() {
+            s.spawn(|_| obstacles_written = write_obstacles());
+            s.spawn(|_| {
+                figure_base = PlanFigureBase::new(&planner, anchor, goal, args.png_px_per_m).ok();
+            });
+        }
+        planner.plan_with_progress(anchor, goal, &mut |stage| {
+            let msg = match stage {
+                Stage::Region => "region and BTM".to_owned(),
+                Stage::Sleeve { rank } => {
+                    format!("sleeve {rank}: reachable sets and passability")
+                }
+                Stage::Paths => "descent and ascent paths".to_owned(),
+            };
+            spinner = Some(out.spinner(&msg));
+        })
     });
+    drop(spinner);
+    let rest = plan_outputs(
+        dem,
+        &planner,
+        result,
+        args,
+        dir,
+        &provenance,
+        source,
+        (anchor, goal),
+        figure_base,
+    );
     let (mut report, outcome, mut files, mut outputs) = rest?;
     if let Some((path, seconds)) = obstacles_written? {
         files.insert(0, path);
@@ -176,8 +190,8 @@ fn plan_outputs(
     dir: Option<&Path>,
     provenance: &Provenance,
     source: String,
-    anchor: [f64; 2],
-    goal: [f64; 2],
+    (anchor, goal): ([f64; 2], [f64; 2]),
+    figure_base: Option<PlanFigureBase>,
 ) -> anyhow::Result<Outputs> {
     let mut files = Vec::new();
     let mut outputs = serde_json::Map::new();
@@ -221,6 +235,7 @@ fn plan_outputs(
                     &report.source,
                     args.png_px_per_m,
                     Some(report_meta(planner, &report)),
+                    figure_base,
                 )
                 .with_context(|| format!("writing the plan's pictures into {}", dir.display()))?;
                 report.stage_seconds["figures_s"] =

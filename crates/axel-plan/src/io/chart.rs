@@ -454,6 +454,8 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
     let t = terrain;
     let [cx, cy] = t.cell_m();
     let (w, h) = (t.width() as i64, t.height() as i64);
+    // Each row plane's tan α, once per row (not per pixel).
+    let tan_row: Vec<f64> = (0..t.height()).map(|r| t.slope_rad(r).tan()).collect();
     let mut shade = vec![f64::NAN; view.pw * view.ph];
     shade
         .par_chunks_mut(view.pw)
@@ -471,7 +473,7 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
                     )
                 };
                 let gx = (z(1, 0) - z(-1, 0)) / (2.0 * cx);
-                let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - t.slope_rad(r as usize).tan();
+                let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - tan_row[r as usize];
                 let len = (gx * gx + gy * gy + 1.0).sqrt();
                 let s = (0.5 * gx + 0.5 * gy + std::f64::consts::FRAC_1_SQRT_2) / len;
                 *out = if s.is_finite() { s } else { 0.5 };
@@ -481,15 +483,21 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
     if sorted.is_empty() {
         return vec![None; shade.len()];
     }
-    let mut q = |f: f64| {
-        let k = ((sorted.len() - 1) as f64 * f) as usize;
-        *sorted.select_nth_unstable_by(k, f64::total_cmp).1
+    let rank = |f: f64| ((sorted.len() - 1) as f64 * f) as usize;
+    let (k_lo, k_hi) = (rank(0.01), rank(0.99));
+    // The 99th percentile lies in what the 1st leaves above it: selected there.
+    let (_, &mut lo, above) = sorted.select_nth_unstable_by(k_lo, f64::total_cmp);
+    let hi = if k_hi > k_lo {
+        *above
+            .select_nth_unstable_by(k_hi - k_lo - 1, f64::total_cmp)
+            .1
+    } else {
+        lo
     };
-    let (lo, hi) = (q(0.01), q(0.99));
     let span = (hi - lo).max(1e-6);
     let [g0, g1] = palette::HILLSHADE;
     shade
-        .iter()
+        .par_iter()
         .map(|&s| {
             (!s.is_nan()).then(|| {
                 let u = ((s - lo) / span).clamp(0.0, 1.0);

@@ -31,7 +31,8 @@ pub use mission_geojson::mission_geojson;
 pub use mission_png::{mission_png, mission_svg, write_mission_figures};
 pub use output::{geojson, png_bytes, sleeve_mesh, svg_string, write_png};
 pub use plan_files::{
-    FiguresWritten, plan_png, plan_scene, plan_scene_named, write_plan_figures, write_plan_png,
+    FiguresWritten, PlanFigureBase, plan_png, plan_scene, plan_scene_named, write_plan_figures,
+    write_plan_png,
 };
 pub use plan_geojson::plan_geojson;
 pub use plan_png::{PlanScene, scene_png, scene_svg};

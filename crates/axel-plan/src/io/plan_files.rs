@@ -9,7 +9,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::plan_png::{PlanScene, cells, plan_figure_on, plan_view, scene_png, scene_svg};
+use super::chart::MapView;
+use super::plan_png::{
+    Cells, PlanScene, base_cells, plan_figure_on, plan_view, scene_png, scene_svg,
+};
 use super::profile::{profile_png, profile_svg};
 use super::report_html::{ReportInput, plan_html_with};
 use crate::error::{PlanError, Result};
@@ -64,10 +67,51 @@ pub fn write_plan_png(
     }
 }
 
+/// What a plan's map shows that the plan itself does not change: the view over the band of
+/// its anchor and goal, and each pixel's hillshade, obstacle class and tether holes. It needs
+/// only the planner and the endpoints, so a caller makes it while the plan is planned and
+/// hands it to [`write_plan_figures`].
+pub struct PlanFigureBase {
+    ends: ([f64; 2], [f64; 2]),
+    px_per_m: Option<f64>,
+    view: MapView,
+    cells: Cells,
+}
+
+impl PlanFigureBase {
+    /// The base of the map of a plan from `anchor` to `goal` (DEM frame) by `planner`,
+    /// `px_per_m` as [`write_plan_figures`]'s.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidParameter`] for a `px_per_m` that is not positive or makes the
+    /// plot wider than 8192 px.
+    pub fn new(
+        planner: &Planner,
+        anchor: [f64; 2],
+        goal: [f64; 2],
+        px_per_m: Option<f64>,
+    ) -> Result<Self> {
+        let terrain = planner.terrain();
+        let view = plan_view(terrain, (anchor, goal), px_per_m)?;
+        let cells = base_cells(terrain, planner.obstacles(), &view).with_holes(
+            terrain,
+            Some(planner.tether_holes()),
+            &view,
+        );
+        Ok(Self {
+            ends: (anchor, goal),
+            px_per_m,
+            view,
+            cells,
+        })
+    }
+}
+
 /// Writes `plan.png`, `plan.svg`, `profile.png` and `profile.svg` into `dir`, the title naming
 /// the DEM `source`, and with `report_meta` (the options and provenance it shows) the report
-/// `plan.html`, its map's rasters those of the picture (made once); returns the paths written
-/// with the seconds each took (the shared view and rasters as `"rasters"`, no path).
+/// `plan.html`, its map's rasters those of the picture (made once, from `base` where it was
+/// made for this plan's endpoints and `px_per_m`); returns the paths written with the seconds
+/// each took (the shared view and rasters as `"rasters"`, no path).
 pub fn write_plan_figures(
     dir: &Path,
     planner: &Planner,
@@ -75,6 +119,7 @@ pub fn write_plan_figures(
     source: &str,
     px_per_m: Option<f64>,
     report_meta: Option<serde_json::Value>,
+    base: Option<PlanFigureBase>,
 ) -> Result<FiguresWritten> {
     let timed = |name: &str, path: PathBuf, bytes: &dyn Fn() -> Result<Vec<u8>>| {
         let t = Instant::now();
@@ -83,14 +128,12 @@ pub fn write_plan_figures(
     };
     let t = Instant::now();
     let scene = plan_scene_named(planner, source);
-    let view = plan_view(scene.terrain, (plan.anchor, plan.goal), px_per_m)?;
-    let cl = cells(
-        scene.terrain,
-        scene.obstacles,
-        Some(&plan.reach_raster),
-        &view,
-    )
-    .with_holes(scene.terrain, scene.tether_holes, &view);
+    let base = match base {
+        Some(b) if b.ends == (plan.anchor, plan.goal) && b.px_per_m == px_per_m => b,
+        _ => PlanFigureBase::new(planner, plan.anchor, plan.goal, px_per_m)?,
+    };
+    let (view, mut cl) = (base.view, base.cells);
+    cl.paint_reach(scene.terrain, &plan.reach_raster, &view);
     let fig = plan_figure_on(&scene, plan, &view, &cl);
     let rasters_s = t.elapsed().as_secs_f64();
     // The files are independent: written side by side (each timed on its own).

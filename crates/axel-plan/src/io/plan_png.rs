@@ -320,25 +320,39 @@ impl Cells {
     }
 }
 
-/// Per pixel of `view`, 1 where any tether-hole cell lies under its footprint, else 0.
+/// Per pixel of `view`, 1 where any tether-hole cell lies under its footprint, else 0 (rows
+/// of pixels in parallel).
 pub(crate) fn hole_cells(terrain: &Terrain, holes: &TetherHoles, view: &MapView) -> Vec<u8> {
+    use rayon::prelude::*;
+    let (w, h) = (holes.width() as i64, holes.height() as i64);
+    let mut codes = vec![0u8; view.pw * view.ph];
+    codes
+        .par_chunks_mut(view.pw)
+        .enumerate()
+        .for_each(|(j, row)| {
+            for (i, code) in row.iter_mut().enumerate() {
+                let [c0, c1, r0, r1] = footprint_cells(terrain, view, view.metres(i, j), [w, h]);
+                let hole =
+                    (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
+                *code = u8::from(hole);
+            }
+        });
+    codes
+}
+
+/// The cells `[c0, c1, r0, r1]` (inclusive, clipped to a `dims` grid) under the footprint of
+/// the plot pixel centred on `m` (metres): at least its own cell where it is on the grid.
+fn footprint_cells(terrain: &Terrain, view: &MapView, m: [f64; 2], dims: [i64; 2]) -> [i64; 4] {
     let [ox, oy] = terrain.origin_m();
     let [cx, cy] = terrain.cell_m();
     let half = 0.5 / view.scale;
-    let (w, h) = (holes.width() as i64, holes.height() as i64);
-    let mut codes = vec![0u8; view.pw * view.ph];
-    for j in 0..view.ph {
-        for i in 0..view.pw {
-            let m = view.metres(i, j);
-            let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
-            let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
-            let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
-            let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
-            let hole = (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
-            codes[j * view.pw + i] = u8::from(hole);
-        }
-    }
-    codes
+    let [w, h] = dims;
+    [
+        ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64,
+        (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1),
+        ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64,
+        (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1),
+    ]
 }
 
 /// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes
@@ -349,30 +363,18 @@ pub(crate) fn cells(
     raster: Option<&ReachRaster>,
     view: &MapView,
 ) -> Cells {
+    let mut cl = base_cells(terrain, obstacles, view);
+    if let Some(raster) = raster {
+        cl.paint_reach(terrain, raster, view);
+    }
+    cl
+}
+
+/// The [`Cells`] of `view` that no plan changes: the hillshade and the obstacles (rows of
+/// pixels in parallel), no reach class yet.
+pub(crate) fn base_cells(terrain: &Terrain, obstacles: &ObstacleMap, view: &MapView) -> Cells {
     use rayon::prelude::*;
     let t = terrain;
-    let [ox, oy] = t.origin_m();
-    let [cx, cy] = t.cell_m();
-    let class_at = |c: usize, r: usize| {
-        let Some(raster) = raster else { return 0 };
-        let [rc0, rr0, rcols, rrows] = raster.window;
-        if c >= rc0 && r >= rr0 && c < rc0 + rcols && r < rr0 + rrows {
-            match raster
-                .classes
-                .get((r - rr0) * rcols + (c - rc0))
-                .copied()
-                .unwrap_or(ReachRaster::OUTSIDE)
-            {
-                ReachRaster::OUTSIDE => 0,
-                ReachRaster::SLEEVE => 1,
-                ReachRaster::DESCENT => 2,
-                cl if (cl - ReachRaster::ASCENT).is_multiple_of(2) => 3,
-                _ => 4,
-            }
-        } else {
-            0
-        }
-    };
     // Each obstacle's class code, by label.
     let code: Vec<u8> = std::iter::once(0)
         .chain(obstacles.obstacles().iter().map(|o| match o.class {
@@ -382,25 +384,18 @@ pub(crate) fn cells(
         .collect();
     let grey = chart::hillshade(t, view);
     let n = view.pw * view.ph;
-    let (mut reach, mut obstacle) = (vec![0u8; n], vec![0u8; n]);
-    let (w, h) = (t.width() as i64, t.height() as i64);
-    let half = 0.5 / view.scale;
-    reach
+    let mut obstacle = vec![0u8; n];
+    let dims = [t.width() as i64, t.height() as i64];
+    obstacle
         .par_chunks_mut(view.pw)
-        .zip(obstacle.par_chunks_mut(view.pw))
         .enumerate()
-        .for_each(|(j, (reach_row, ob_row))| {
-            for i in 0..view.pw {
+        .for_each(|(j, ob_row)| {
+            for (i, ob) in ob_row.iter_mut().enumerate() {
                 let m = view.metres(i, j);
-                let Some((c, r)) = t.cell_of(m) else {
+                if t.cell_of(m).is_none() {
                     continue;
-                };
-                reach_row[i] = class_at(c, r);
-                // The cells under the pixel's footprint (at least its own).
-                let c0 = ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64;
-                let c1 = (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1);
-                let r0 = ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64;
-                let r1 = (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1);
+                }
+                let [c0, c1, r0, r1] = footprint_cells(t, view, m, dims);
                 let mut best = 0u8;
                 'foot: for rr in r0..=r1 {
                     for cc in c0..=c1 {
@@ -415,14 +410,49 @@ pub(crate) fn cells(
                         }
                     }
                 }
-                ob_row[i] = best;
+                *ob = best;
             }
         });
     Cells {
         grey,
-        reach,
+        reach: vec![0u8; n],
         obstacle,
         hole: Vec::new(),
+    }
+}
+
+impl Cells {
+    /// Sets each pixel's reach class from `raster` (see [`Cells`]; rows of pixels in parallel).
+    pub(crate) fn paint_reach(&mut self, terrain: &Terrain, raster: &ReachRaster, view: &MapView) {
+        use rayon::prelude::*;
+        let [rc0, rr0, rcols, rrows] = raster.window;
+        let class_at = |c: usize, r: usize| {
+            if !(c >= rc0 && r >= rr0 && c < rc0 + rcols && r < rr0 + rrows) {
+                return 0;
+            }
+            match raster
+                .classes
+                .get((r - rr0) * rcols + (c - rc0))
+                .copied()
+                .unwrap_or(ReachRaster::OUTSIDE)
+            {
+                ReachRaster::OUTSIDE => 0,
+                ReachRaster::SLEEVE => 1,
+                ReachRaster::DESCENT => 2,
+                cl if (cl - ReachRaster::ASCENT).is_multiple_of(2) => 3,
+                _ => 4,
+            }
+        };
+        self.reach
+            .par_chunks_mut(view.pw)
+            .enumerate()
+            .for_each(|(j, row)| {
+                for (i, reach) in row.iter_mut().enumerate() {
+                    *reach = terrain
+                        .cell_of(view.metres(i, j))
+                        .map_or(0, |(c, r)| class_at(c, r));
+                }
+            });
     }
 }
 

@@ -16,10 +16,13 @@
 //! falls with y (signed α < 0, the crater wall) has up-slope −y.
 //!
 //! May touch: axel-terrain (`Dem`, `TerrainModel`, `ObstacleMap` labels, `LocalPlanes`),
-//! axel-dyn's `slope_plane_from_dem`, [`super::tether3d`], [`crate::error`].
+//! axel-dyn's `slope_plane_from_dem`, [`super::tether3d`], [`crate::error`], rayon.
+
+use std::sync::Arc;
 
 use axel_geom::Pt;
 use axel_terrain::{Dem, LocalPlanes, ObstacleMap, TerrainModel};
+use rayon::prelude::*;
 
 use super::tether3d::{LocalFrame, TetherSurface};
 
@@ -38,7 +41,7 @@ pub struct Terrain {
     /// array lent from Python) instead of copying them.
     dem: Dem,
     slopes_rad: Vec<f64>,
-    blocked: Vec<bool>,
+    blocked: Arc<[bool]>,
     /// The least-squares plane under the rover at every cell (axel-terrain's `LocalPlanes`).
     local: LocalPlanes,
     /// The developable surface the taut tether lies on.
@@ -67,12 +70,20 @@ impl Terrain {
             });
         }
         let nodata = dem.nodata_mask();
-        let blocked: Vec<bool> = map
+        let blocked: Arc<[bool]> = map
             .labels()
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(i, &l)| l != 0 || nodata.is_some_and(|m| m[i]))
-            .collect();
+            .collect::<Vec<bool>>()
+            .into();
+        let local = LocalPlanes::new_sharing_exclusion(
+            dem,
+            footprint_m[0],
+            footprint_m[1],
+            Some(Arc::clone(&blocked)),
+        )?;
+        let surface = TetherSurface::new(dem, &blocked);
         Ok(Self {
             width: w,
             height: h,
@@ -80,8 +91,8 @@ impl Terrain {
             cell_m: [dem.cell_x_m(), dem.cell_y_m()],
             dem: dem.clone(),
             slopes_rad: model.planes().iter().map(|p| p.slope_rad).collect(),
-            local: LocalPlanes::new_excluding(dem, footprint_m[0], footprint_m[1], Some(&blocked))?,
-            surface: TetherSurface::new(dem, &blocked),
+            local,
+            surface,
             blocked,
         })
     }
@@ -90,11 +101,11 @@ impl Terrain {
     /// window differs; else a clone sharing nothing but equal).
     pub(crate) fn refit(&self, footprint_m: [f64; 2]) -> Result<Self> {
         let mut t = self.clone();
-        t.local = LocalPlanes::new_excluding(
+        t.local = LocalPlanes::new_sharing_exclusion(
             &self.dem,
             footprint_m[0],
             footprint_m[1],
-            Some(&self.blocked),
+            Some(Arc::clone(&self.blocked)),
         )?;
         Ok(t)
     }

@@ -141,19 +141,36 @@ pub struct TetherAtCell {
     pub spans: bool,
 }
 
-/// The median of `v` (the mean of the middle two for an even count), `None` when empty.
-fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
+/// The key under which integers order as [`f64::total_cmp`] orders the floats (an involution:
+/// [`from_total_order_key`] undoes it); integer keys select faster than a comparison closure.
+fn total_order_key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    b ^ ((((b >> 63) as u64) >> 1) as i64)
+}
+
+fn from_total_order_key(k: i64) -> f64 {
+    f64::from_bits((k ^ ((((k >> 63) as u64) >> 1) as i64)) as u64)
+}
+
+/// The median of the floats whose [`total_order_key`]s are `keys` (the mean of the middle two
+/// for an even count), `None` when empty. The median is a value of the set, so it does not
+/// depend on how it is selected.
+fn median_of_keys(keys: &mut [i64]) -> Option<f64> {
+    if keys.is_empty() {
         return None;
     }
-    let n = v.len();
-    let (lower, mid, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
-    let mid = *mid;
+    let n = keys.len();
+    let (lower, mid, _) = keys.select_nth_unstable(n / 2);
+    let mid = from_total_order_key(*mid);
     Some(if n % 2 == 1 {
         mid
     } else {
         // The largest of the lower half: the other middle value.
-        0.5 * (lower.iter().copied().fold(f64::NEG_INFINITY, f64::max) + mid)
+        let below = lower
+            .iter()
+            .map(|&k| from_total_order_key(k))
+            .fold(f64::NEG_INFINITY, f64::max);
+        0.5 * (below + mid)
     })
 }
 
@@ -189,17 +206,51 @@ impl TetherSurface {
         let valid = |i: usize| !blocked.get(i).copied().unwrap_or(false);
         let (ox, cx) = (dem.origin_m()[0], dem.cell_x_m());
         let x_of = |c: usize| ox + c as f64 * cx;
+        // A row with no cell left out (most rows) has the same count, mean x and Σ (x − x̄)²
+        // as every other such row: taken once, by the same sums in the same order as a row's
+        // own, so each row's slope is the same to the bit.
+        let whole_row = |r: usize| {
+            let span = (r * w).min(blocked.len())..((r + 1) * w).min(blocked.len());
+            !blocked[span].contains(&true)
+        };
+        let whole = (w >= 2).then(|| {
+            let (mut n, mut sx) = (0.0f64, 0.0f64);
+            for c in 0..w {
+                n += 1.0;
+                sx += x_of(c);
+            }
+            let xm = sx / n;
+            let u: Vec<f64> = (0..w).map(|c| x_of(c) - xm).collect();
+            let mut sxx = 0.0f64;
+            for &u in &u {
+                sxx += u * u;
+            }
+            (n, u, sxx)
+        });
         // k: the median of the rows' least-squares cross slopes (a box or a crater in a few
         // rows does not tilt the whole surface).
         // Rows in parallel (rayon): each row's numbers depend on the row only.
-        let mut slopes: Vec<f64> = (0..h)
+        let slopes: Vec<f64> = (0..h)
             .into_par_iter()
             .filter_map(|r| {
+                let row = &z[r * w..(r + 1) * w];
+                if let (true, Some((n, u, sxx))) = (whole_row(r), &whole) {
+                    let mut sz = 0.0f64;
+                    for &zc in row {
+                        sz += f64::from(zc);
+                    }
+                    let zm = sz / n;
+                    let mut sxz = 0.0f64;
+                    for (&u, &zc) in u.iter().zip(row) {
+                        sxz += u * (f64::from(zc) - zm);
+                    }
+                    return (*sxx > 0.0).then(|| sxz / sxx);
+                }
                 let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
                 for c in (0..w).filter(|&c| valid(r * w + c)) {
                     n += 1.0;
                     sx += x_of(c);
-                    sz += f64::from(z[r * w + c]);
+                    sz += f64::from(row[c]);
                 }
                 if n < 2.0 {
                     return None;
@@ -209,21 +260,24 @@ impl TetherSurface {
                 for c in (0..w).filter(|&c| valid(r * w + c)) {
                     let u = x_of(c) - xm;
                     sxx += u * u;
-                    sxz += u * (f64::from(z[r * w + c]) - zm);
+                    sxz += u * (f64::from(row[c]) - zm);
                 }
                 (sxx > 0.0).then(|| sxz / sxx)
             })
             .collect();
-        let k = median(&mut slopes).unwrap_or(0.0);
+        let mut slope_keys: Vec<i64> = slopes.into_iter().map(total_order_key).collect();
+        let k = median_of_keys(&mut slope_keys).unwrap_or(0.0);
         // A_r: the median of z − k x over the row's cells (robust to what stands on the row).
         let mut profile: Vec<f64> = (0..h)
             .into_par_iter()
-            .map(|r| {
-                let mut buf: Vec<f64> = (0..w)
-                    .filter(|&c| valid(r * w + c))
-                    .map(|c| f64::from(z[r * w + c]) - k * x_of(c))
-                    .collect();
-                median(&mut buf).unwrap_or(f64::NAN)
+            .map_init(Vec::new, |keys: &mut Vec<i64>, r| {
+                keys.clear();
+                keys.extend(
+                    (0..w)
+                        .filter(|&c| valid(r * w + c))
+                        .map(|c| total_order_key(f64::from(z[r * w + c]) - k * x_of(c))),
+                );
+                median_of_keys(keys).unwrap_or(f64::NAN)
             })
             .collect();
         let first = profile.iter().copied().find(|a| !a.is_nan()).unwrap_or(0.0);

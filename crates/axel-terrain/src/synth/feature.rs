@@ -47,7 +47,7 @@ impl Feature {
         r0: usize,
         rows: usize,
         acc: &mut [f64],
-        shape: fn(&Self, f64) -> f64,
+        shape: impl Fn(&Self, f64) -> f64,
     ) {
         let w = layout.width;
         let reach = self.reach * self.radius;

@@ -16,9 +16,10 @@ pub(super) fn stream_key(seed: u64, stream: u64) -> u64 {
     mix(mix(seed) ^ stream)
 }
 
-/// Uniform in [0, 1) from the 53 high bits of a hash.
+/// Uniform in [0, 1) from the 53 high bits of a hash (converted as an `i64`, which they fit:
+/// the same value, in one instruction where `u64` takes several).
 pub(super) fn unit(h: u64) -> f64 {
-    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    ((h >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 /// Counter-based random numbers: uniform in [0, 1) from (seed, stream, a, b), splitmix64

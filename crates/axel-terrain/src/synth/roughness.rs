@@ -22,6 +22,52 @@ pub(super) struct Octave {
     /// Per column: lattice index to the left and smoothstep weight of the right node.
     col_index: Vec<i64>,
     col_weight: Vec<f64>,
+    /// The columns by the lattice interval they fall in: `(first, end, interval)` with the
+    /// interval counted from `col_index[0]` (columns in order, so each interval's are a run).
+    runs: Vec<(usize, usize, usize)>,
+}
+
+impl Octave {
+    /// Adds this octave's noise, `amplitude · (a + w_x (b − a))` between the nodes `line`
+    /// left and right of each column, to the row `out`: a run of columns at a time (or, with
+    /// one column per interval, as shifted slices), so the loops are plain and vectorise.
+    fn add_row(&self, line: &[f64], out: &mut [f64]) {
+        let amp = self.amplitude;
+        let (first, last) = (self.runs.first(), self.runs.last());
+        if let (Some(&(_, _, k)), Some(&(_, _, end))) = (first, last)
+            && self.runs.len() == out.len()
+            && end - k + 1 == out.len()
+        {
+            // Interval c + k at column c: the nodes left and right are two shifted slices.
+            let (left, right) = (&line[k..k + out.len()], &line[k + 1..k + 1 + out.len()]);
+            for (((z, &wx), &a), &b) in out.iter_mut().zip(&self.col_weight).zip(left).zip(right) {
+                *z += amp * (a + wx * (b - a));
+            }
+            return;
+        }
+        for &(c0, c1, i) in &self.runs {
+            let (a, b) = (line[i], line[i + 1]);
+            for (z, &wx) in out[c0..c1].iter_mut().zip(&self.col_weight[c0..c1]) {
+                *z += amp * (a + wx * (b - a));
+            }
+        }
+    }
+}
+
+/// The runs of equal lattice intervals in `col_index` (see [`Octave::runs`]).
+fn interval_runs(col_index: &[i64]) -> Vec<(usize, usize, usize)> {
+    let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+    let Some(&i0) = col_index.first() else {
+        return runs;
+    };
+    for (c, &i) in col_index.iter().enumerate() {
+        let interval = (i - i0) as usize;
+        match runs.last_mut() {
+            Some(run) if run.2 == interval => run.1 = c + 1,
+            _ => runs.push((c, c + 1, interval)),
+        }
+    }
+    runs
 }
 
 /// Roughness octaves: spacing 2^k m for k in 0..OCTAVES.
@@ -98,7 +144,7 @@ impl Roughness {
                     uniform(p.seed, stream::OFFSET, k as u64, 0) * spacing,
                     uniform(p.seed, stream::OFFSET, k as u64, 1) * spacing,
                 ];
-                let (col_index, col_weight) = (0..layout.width)
+                let (col_index, col_weight): (Vec<i64>, Vec<f64>) = (0..layout.width)
                     .map(|c| {
                         let t = (layout.x(c) + offset[0]) / spacing;
                         let i = t.floor();
@@ -106,6 +152,7 @@ impl Roughness {
                     })
                     .unzip();
                 Octave {
+                    runs: interval_runs(&col_index),
                     spacing,
                     amplitude: scale * a,
                     offset,
@@ -120,46 +167,88 @@ impl Roughness {
         })
     }
 
-    /// Unit-variance lattice value of the octave keyed `key` at node (i, j): uniform × √3.
-    pub(super) fn node(key: u64, i: i64, j: i64) -> f64 {
-        let u = unit(mix(mix(key ^ i as u64) ^ j as u64));
+    /// The part of a lattice node's hash that depends on its column `i` only (taken once per
+    /// column, not once per node): `mix(key ^ i)`, `key` the octave's.
+    fn column_hash(key: u64, i: i64) -> u64 {
+        mix(key ^ i as u64)
+    }
+
+    /// The unit-variance lattice value at node (i, j), uniform × √3, from its column's
+    /// [`Roughness::column_hash`]: `unit(mix(mix(key ^ i) ^ j))`.
+    fn node_of_column(column_hash: u64, j: i64) -> f64 {
+        let u = unit(mix(column_hash ^ j as u64));
         (2.0 * u - 1.0) * 3f64.sqrt()
     }
 
-    /// Adds the roughness to rows r0..r0 + rows of `acc`.
+    /// Adds the roughness to rows r0..r0 + rows of `acc`: row by row, each row taking every
+    /// octave in turn while it is in cache (a cell's sum is taken in octave order, as one
+    /// octave at a time over the band would).
     pub(super) fn add(&self, layout: &Layout, r0: usize, rows: usize, acc: &mut [f64]) {
         let w = layout.width;
-        for (k, oct) in self.octaves.iter().enumerate() {
-            if oct.amplitude == 0.0 {
-                continue;
-            }
-            let key = stream_key(self.seed, stream::LATTICE + k as u64);
-            let lattice_row = |r: usize| ((layout.y(r) + oct.offset[1]) / oct.spacing).floor();
-            let j0 = lattice_row(r0) as i64;
-            let j1 = lattice_row(r0 + rows - 1) as i64 + 1;
-            let i0 = oct.col_index[0];
-            let i1 = oct.col_index[w - 1] + 1;
-            let ni = (i1 - i0 + 1) as usize;
-            let nodes: Vec<f64> = (j0..=j1)
-                .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
-                .map(|(i, j)| Self::node(key, i, j))
-                .collect();
-            let mut line = vec![0.0; ni];
-            for r in 0..rows {
-                let t = (layout.y(r0 + r) + oct.offset[1]) / oct.spacing;
+        let lattices: Vec<BandLattice<'_>> = self
+            .octaves
+            .iter()
+            .enumerate()
+            .filter(|(_, oct)| oct.amplitude != 0.0)
+            .map(|(k, oct)| BandLattice::new(oct, self.seed, k, layout, r0, rows))
+            .collect();
+        let mut line = vec![0.0; lattices.iter().map(|l| l.ni).max().unwrap_or(0)];
+        for (r, out) in acc.chunks_exact_mut(w).take(rows).enumerate() {
+            let y = layout.y(r0 + r);
+            for lat in &lattices {
+                let oct = lat.octave;
+                let t = (y + oct.offset[1]) / oct.spacing;
                 let j = t.floor();
                 let wy = smoothstep(t - j);
-                let base = (j as i64 - j0) as usize * ni;
-                let (top, bottom) = (&nodes[base..base + ni], &nodes[base + ni..base + 2 * ni]);
+                let base = (j as i64 - lat.j0) as usize * lat.ni;
+                let top = &lat.nodes[base..base + lat.ni];
+                let bottom = &lat.nodes[base + lat.ni..base + 2 * lat.ni];
+                let line = &mut line[..lat.ni];
                 for ((l, a), b) in line.iter_mut().zip(top).zip(bottom) {
                     *l = a + wy * (b - a);
                 }
-                let out = &mut acc[r * w..(r + 1) * w];
-                for ((z, &ci), &wx) in out.iter_mut().zip(&oct.col_index).zip(&oct.col_weight) {
-                    let c = (ci - i0) as usize;
-                    *z += oct.amplitude * (line[c] + wx * (line[c + 1] - line[c]));
-                }
+                oct.add_row(line, out);
             }
+        }
+    }
+}
+
+/// One octave's lattice nodes over a band of rows: the rows of nodes the band's rows fall
+/// between, every column's.
+struct BandLattice<'a> {
+    octave: &'a Octave,
+    /// The first lattice row held (its first column is the octave's `col_index[0]`).
+    j0: i64,
+    /// Nodes per lattice row.
+    ni: usize,
+    nodes: Vec<f64>,
+}
+
+impl<'a> BandLattice<'a> {
+    fn new(
+        octave: &'a Octave,
+        seed: u64,
+        k: usize,
+        layout: &Layout,
+        r0: usize,
+        rows: usize,
+    ) -> Self {
+        let key = stream_key(seed, stream::LATTICE + k as u64);
+        let lattice_row = |r: usize| ((layout.y(r) + octave.offset[1]) / octave.spacing).floor();
+        let j0 = lattice_row(r0) as i64;
+        let j1 = lattice_row(r0 + rows - 1) as i64 + 1;
+        let i0 = octave.col_index[0];
+        let i1 = octave.col_index[layout.width - 1] + 1;
+        let columns: Vec<u64> = (i0..=i1).map(|i| Roughness::column_hash(key, i)).collect();
+        let mut nodes = Vec::with_capacity(columns.len() * (j1 - j0 + 1) as usize);
+        for j in j0..=j1 {
+            nodes.extend(columns.iter().map(|&h| Roughness::node_of_column(h, j)));
+        }
+        Self {
+            octave,
+            j0,
+            ni: (i1 - i0 + 1) as usize,
+            nodes,
         }
     }
 }
