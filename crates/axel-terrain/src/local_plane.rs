@@ -578,6 +578,65 @@ mod tests {
         }
     }
 
+    /// Across the blocks fitted on first read: cells on both sides of a block's edge (whose
+    /// windows reach into the next block, with left-out cells there) get the least-squares
+    /// plane of their window whatever block is read first, and two planes read in opposite
+    /// orders, from threads, are equal.
+    #[test]
+    fn blocks_read_in_any_order_give_each_window_its_plane() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 33) as f64 / f64::from(1u32 << 31)
+        };
+        let (w, h) = (6, 2 * BLOCK_ROWS + 9);
+        let heights: Vec<f32> = (0..w * h).map(|_| (rnd() * 3.0) as f32).collect();
+        let dem = Dem::new(w, h, 0.7, 0.9, heights.clone()).unwrap();
+        let mut exclude = vec![false; w * h];
+        for (c, r) in [(2, BLOCK_ROWS), (3, BLOCK_ROWS - 1), (0, 2 * BLOCK_ROWS)] {
+            exclude[r * w + c] = true;
+        }
+        let planes = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
+        let [hx, hy] = planes.half_cells();
+        let edge_rows = [
+            h - 1,
+            2 * BLOCK_ROWS,
+            2 * BLOCK_ROWS - 1,
+            BLOCK_ROWS,
+            BLOCK_ROWS - 1,
+            0,
+        ];
+        for row in edge_rows {
+            for col in 0..w {
+                let mut pts = Vec::new();
+                for r in row.saturating_sub(hy)..=(row + hy).min(h - 1) {
+                    for c in col.saturating_sub(hx)..=(col + hx).min(w - 1) {
+                        if !exclude[r * w + c] {
+                            let (u, v) =
+                                ((c as f64 - col as f64) * 0.7, (r as f64 - row as f64) * 0.9);
+                            pts.push((u, v, f64::from(heights[r * w + c])));
+                        }
+                    }
+                }
+                let want = brute_lsq(&pts);
+                let got = planes.gradient(col, row).unwrap();
+                assert!(
+                    (got[0] - want[0]).abs() < 1e-5 && (got[1] - want[1]).abs() < 1e-5,
+                    "({col}, {row}): {got:?} vs {want:?}"
+                );
+            }
+        }
+        let other = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
+        std::thread::scope(|s| {
+            s.spawn(|| (0..h).rev().for_each(|r| drop(other.gradient(0, r))));
+            s.spawn(|| (0..h).for_each(|r| drop(other.gradient(w - 1, r))));
+        });
+        assert!(planes == other);
+        assert_eq!(planes.unfit_cells(), 0);
+    }
+
     #[test]
     fn a_bad_footprint_is_named() {
         let dem = Dem::from_fn(3, 3, 1.0, 1.0, |_, _| 0.0).unwrap();

@@ -288,4 +288,53 @@ mod tests {
         let hurst = (rms(16) / nu1).ln() / 16f64.ln();
         assert!((hurst - p.roughness_hurst).abs() < 0.15, "H = {hurst}");
     }
+
+    /// The row-by-row sum (runs of columns, shifted slices) equals the noise written out per
+    /// cell — Σ_k a_k · lerp_y(lerp_x(nodes)) with the smoothstep weights — on cells finer
+    /// than, equal to and coarser than the finest lattice (2, 1 and ½ cells per node).
+    #[test]
+    fn the_row_sums_equal_the_noise_cell_by_cell() {
+        for cell_m in [0.5, 1.0, 2.0] {
+            let p = WallParams {
+                width_m: 40.0,
+                length_m: 30.0,
+                cell_m,
+                ..WallParams::default()
+            };
+            let layout = Layout::new(&p).unwrap();
+            let rough = Roughness::new(&p, &layout).unwrap();
+            let (w, rows, r0) = (layout.width, 7, 5);
+            let mut acc = vec![0.0; w * rows];
+            rough.add(&layout, r0, rows, &mut acc);
+            for r in 0..rows {
+                for c in 0..w {
+                    let want: f64 = rough
+                        .octaves
+                        .iter()
+                        .enumerate()
+                        .map(|(k, o)| {
+                            let key = stream_key(p.seed, stream::LATTICE + k as u64);
+                            let tx = (layout.x(c) + o.offset[0]) / o.spacing;
+                            let ty = (layout.y(r0 + r) + o.offset[1]) / o.spacing;
+                            let (i, j) = (tx.floor(), ty.floor());
+                            let (wx, wy) = (smoothstep(tx - i), smoothstep(ty - j));
+                            let node = |di: i64, dj: i64| {
+                                let h = Roughness::column_hash(key, i as i64 + di);
+                                Roughness::node_of_column(h, j as i64 + dj)
+                            };
+                            let lerp = |a: f64, b: f64, t: f64| a + t * (b - a);
+                            let top = lerp(node(0, 0), node(0, 1), wy);
+                            let bottom = lerp(node(1, 0), node(1, 1), wy);
+                            o.amplitude * lerp(top, bottom, wx)
+                        })
+                        .sum();
+                    let got = acc[r * w + c];
+                    assert!(
+                        (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                        "cell {cell_m} m, ({c}, {r}): {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
 }
