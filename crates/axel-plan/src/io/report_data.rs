@@ -105,10 +105,27 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
         ph,
         ..
     } = *view;
-    let grey: Vec<u8> = cl.grey.iter().map(|g| g.unwrap_or(255)).collect();
-    let mut images =
-        vec![json!({"key": "terrain", "src": encode(pw, ph, png::ColorType::Grayscale, &grey)?})];
-    let layer_image = |codes: &[u8], code: u8, key: &str| -> Result<Option<Value>> {
+    use rayon::prelude::*;
+    let holes_codes = holes.map(|(t, holes)| {
+        // The picture's, where it made them; else made here.
+        if cl.hole.is_empty() {
+            std::borrow::Cow::Owned(hole_cells(t, holes, view))
+        } else {
+            std::borrow::Cow::Borrowed(cl.hole.as_slice())
+        }
+    });
+    // The layers in the viewer's order (each its codes and its code), encoded side by side.
+    let mut layers: Vec<(&str, &[u8], u8)> = Vec::new();
+    for (i, key) in REACH_KEYS.iter().enumerate() {
+        layers.push((key, &cl.reach, i as u8 + 1));
+    }
+    for (i, key) in OBSTACLE_KEYS.iter().enumerate() {
+        layers.push((key, &cl.obstacle, i as u8 + 1));
+    }
+    if let Some(codes) = &holes_codes {
+        layers.push(("tether_hole", codes, 1));
+    }
+    let layer_image = |&(key, codes, code): &(&str, &[u8], u8)| -> Result<Option<Value>> {
         if !codes.contains(&code) {
             return Ok(None);
         }
@@ -128,21 +145,20 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
             json!({"key": key, "src": encode(pw, ph, png::ColorType::Rgba, &rgba)?}),
         ))
     };
-    for (i, key) in REACH_KEYS.iter().enumerate() {
-        images.extend(layer_image(&cl.reach, i as u8 + 1, key)?);
-    }
-    for (i, key) in OBSTACLE_KEYS.iter().enumerate() {
-        images.extend(layer_image(&cl.obstacle, i as u8 + 1, key)?);
-    }
-    if let Some((t, holes)) = holes {
-        // The picture's, where it made them; else made here.
-        let codes = if cl.hole.is_empty() {
-            hole_cells(t, holes, view)
-        } else {
-            cl.hole.clone()
-        };
-        images.extend(layer_image(&codes, 1, "tether_hole")?);
-    }
+    let (terrain, layers) = rayon::join(
+        || {
+            let grey: Vec<u8> = cl.grey.iter().map(|g| g.unwrap_or(255)).collect();
+            encode(pw, ph, png::ColorType::Grayscale, &grey)
+        },
+        || {
+            layers
+                .par_iter()
+                .map(layer_image)
+                .collect::<Result<Vec<_>>>()
+        },
+    );
+    let mut images = vec![json!({"key": "terrain", "src": terrain?})];
+    images.extend(layers?.into_iter().flatten());
     Ok(json!({
         "x0": x0, "y0": y0, "width_m": pw as f64 / scale, "height_m": ph as f64 / scale,
         "images": images,
