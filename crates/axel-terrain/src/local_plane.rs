@@ -630,8 +630,16 @@ mod tests {
         }
         let other = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
         std::thread::scope(|s| {
-            s.spawn(|| (0..h).rev().for_each(|r| drop(other.gradient(0, r))));
-            s.spawn(|| (0..h).for_each(|r| drop(other.gradient(w - 1, r))));
+            s.spawn(|| {
+                for r in (0..h).rev() {
+                    assert!(other.gradient(0, r).is_some());
+                }
+            });
+            s.spawn(|| {
+                for r in 0..h {
+                    assert!(other.gradient(w - 1, r).is_some());
+                }
+            });
         });
         assert!(planes == other);
         assert_eq!(planes.unfit_cells(), 0);

@@ -212,34 +212,51 @@ fn plan_outputs(
                 // An older run's verdict is superseded by this plan.
                 remove_stale(dir, &["infeasible.json"])?;
                 let json_path = dir.join("plan.json");
-                let value = provenance.attach(serde_json::to_value(&plan)?)?;
-                write_json(&json_path, &value)?;
-                lap(&mut outputs, "plan.json");
                 let gj_path = dir.join("plan.geojson");
-                let mut gj =
-                    axel_plan::plan_geojson(&plan, planner.map_frame()).context("plan GeoJSON")?;
-                name_crs(&mut gj, dem);
-                std::fs::write(&gj_path, gj.to_string())
-                    .with_context(|| format!("writing {}", gj_path.display()))?;
-                lap(&mut outputs, "plan.geojson");
                 for p in [&json_path, &gj_path] {
                     files.push(p.display().to_string());
                 }
                 files.extend(FIGURES.iter().map(|n| dir.join(n).display().to_string()));
                 report.files.clone_from(&files);
-                let t_fig = Instant::now();
-                let figures = axel_plan::write_plan_figures(
-                    dir,
-                    planner,
-                    &plan,
-                    &report.source,
-                    args.png_px_per_m,
-                    Some(report_meta(planner, &report)),
-                    figure_base,
-                )
-                .with_context(|| format!("writing the plan's pictures into {}", dir.display()))?;
-                report.stage_seconds["figures_s"] =
-                    serde_json::json!(t_fig.elapsed().as_secs_f64());
+                let meta = report_meta(planner, &report);
+                // plan.json and plan.geojson are written beside the pictures.
+                let write_data = || -> anyhow::Result<[(&str, f64); 2]> {
+                    let t = Instant::now();
+                    let value = provenance.attach(serde_json::to_value(&plan)?)?;
+                    write_json(&json_path, &value)?;
+                    let json_s = t.elapsed().as_secs_f64();
+                    let t = Instant::now();
+                    let mut gj = axel_plan::plan_geojson(&plan, planner.map_frame())
+                        .context("plan GeoJSON")?;
+                    name_crs(&mut gj, dem);
+                    std::fs::write(&gj_path, gj.to_string())
+                        .with_context(|| format!("writing {}", gj_path.display()))?;
+                    Ok([
+                        ("plan.json", json_s),
+                        ("plan.geojson", t.elapsed().as_secs_f64()),
+                    ])
+                };
+                let write_figures = || {
+                    let t = Instant::now();
+                    let written = axel_plan::write_plan_figures(
+                        dir,
+                        planner,
+                        &plan,
+                        &report.source,
+                        args.png_px_per_m,
+                        Some(meta),
+                        figure_base,
+                    );
+                    (written, t.elapsed().as_secs_f64())
+                };
+                let (data, (figures, figures_s)) = rayon::join(write_data, write_figures);
+                for (name, seconds) in data? {
+                    outputs.insert(name.to_owned(), serde_json::json!(seconds));
+                }
+                let figures = figures.with_context(|| {
+                    format!("writing the plan's pictures into {}", dir.display())
+                })?;
+                report.stage_seconds["figures_s"] = serde_json::json!(figures_s);
                 for (name, seconds) in figures.seconds {
                     outputs.insert(name, serde_json::json!(seconds));
                 }

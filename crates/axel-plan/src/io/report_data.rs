@@ -10,10 +10,11 @@
 //!
 //! Entry points: [`ReportInput`], [`data`]. May touch: [`super::plan_png`] (the view and the
 //! cells), [`super::mission_png`] (the legs' colours), [`super::palette`], [`super::profile`]
-//! (the panels), crate::mission and crate::planner's replan (read only), png, base64,
+//! (the panels), crate::mission and crate::planner's replan (read only), png, base64, rayon,
 //! serde_json.
 
 use base64::Engine as _;
+use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use super::chart::MapView;
@@ -105,7 +106,6 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
         ph,
         ..
     } = *view;
-    use rayon::prelude::*;
     let holes_codes = holes.map(|(t, holes)| {
         // The picture's, where it made them; else made here.
         if cl.hole.is_empty() {

@@ -52,7 +52,7 @@ use boulders::{boulder_shape, boulders};
 use craters::{crater_shape, craters};
 use feature::{Feature, bin_by_band};
 use profile::Profile;
-use roughness::Roughness;
+use roughness::{Roughness, RoughnessScratch};
 
 pub use planted::{FeatureKind, PlantedFeature, planted_features};
 
@@ -216,28 +216,33 @@ fn render(
     heights
         .par_chunks_mut(BAND_ROWS * w)
         .enumerate()
-        .for_each(|(band, out)| {
-            if progress.stopped() {
-                return;
-            }
-            let r0 = band * BAND_ROWS;
-            let rows = out.len() / w;
-            let mut acc = vec![0f64; out.len()];
-            for (i, row) in acc.chunks_exact_mut(w).enumerate() {
-                row.fill(profile.z(layout.y(r0 + i)));
-            }
-            roughness.add(layout, r0, rows, &mut acc);
-            for &k in &crater_bins[band] {
-                craters[k].stamp(layout, r0, rows, &mut acc, crater_shape);
-            }
-            for &k in &boulder_bins[band] {
-                boulders[k].stamp(layout, r0, rows, &mut acc, boulder_shape);
-            }
-            for (o, a) in out.iter_mut().zip(&acc) {
-                *o = *a as f32;
-            }
-            progress.advance(1);
-        });
+        // Each thread's accumulator and scratch serve all its bands.
+        .for_each_init(
+            || (Vec::new(), RoughnessScratch::default()),
+            |(acc, scratch), (band, out)| {
+                if progress.stopped() {
+                    return;
+                }
+                let r0 = band * BAND_ROWS;
+                let rows = out.len() / w;
+                acc.clear();
+                acc.resize(out.len(), 0f64);
+                for (i, row) in acc.chunks_exact_mut(w).enumerate() {
+                    row.fill(profile.z(layout.y(r0 + i)));
+                }
+                roughness.add(layout, (r0, rows), acc, scratch);
+                for &k in &crater_bins[band] {
+                    craters[k].stamp(layout, r0, rows, acc, crater_shape);
+                }
+                for &k in &boulder_bins[band] {
+                    boulders[k].stamp(layout, r0, rows, acc, boulder_shape);
+                }
+                for (o, a) in out.iter_mut().zip(acc.iter()) {
+                    *o = *a as f32;
+                }
+                progress.advance(1);
+            },
+        );
     progress.check()?;
     Dem::new(w, h, layout.cell, layout.cell, heights)
 }

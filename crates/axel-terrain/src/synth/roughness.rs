@@ -183,16 +183,28 @@ impl Roughness {
     /// Adds the roughness to rows r0..r0 + rows of `acc`: row by row, each row taking every
     /// octave in turn while it is in cache (a cell's sum is taken in octave order, as one
     /// octave at a time over the band would).
-    pub(super) fn add(&self, layout: &Layout, r0: usize, rows: usize, acc: &mut [f64]) {
+    pub(super) fn add(
+        &self,
+        layout: &Layout,
+        (r0, rows): (usize, usize),
+        acc: &mut [f64],
+        scratch: &mut RoughnessScratch,
+    ) {
         let w = layout.width;
+        let mut spare = std::mem::take(&mut scratch.nodes);
         let lattices: Vec<BandLattice<'_>> = self
             .octaves
             .iter()
             .enumerate()
             .filter(|(_, oct)| oct.amplitude != 0.0)
-            .map(|(k, oct)| BandLattice::new(oct, self.seed, k, layout, r0, rows))
+            .map(|(k, oct)| {
+                let nodes = spare.pop().unwrap_or_default();
+                BandLattice::new(oct, (self.seed, k), layout, (r0, rows), nodes)
+            })
             .collect();
-        let mut line = vec![0.0; lattices.iter().map(|l| l.ni).max().unwrap_or(0)];
+        let line = &mut scratch.line;
+        line.clear();
+        line.resize(lattices.iter().map(|l| l.ni).max().unwrap_or(0), 0.0);
         for (r, out) in acc.chunks_exact_mut(w).take(rows).enumerate() {
             let y = layout.y(r0 + r);
             for lat in &lattices {
@@ -210,7 +222,16 @@ impl Roughness {
                 oct.add_row(line, out);
             }
         }
+        scratch.nodes = lattices.into_iter().map(|l| l.nodes).collect();
     }
+}
+
+/// Buffers [`Roughness::add`] reuses from band to band (one thread's): fresh ones per band
+/// would be fresh pages, faulted in, each time.
+#[derive(Default)]
+pub(super) struct RoughnessScratch {
+    nodes: Vec<Vec<f64>>,
+    line: Vec<f64>,
 }
 
 /// One octave's lattice nodes over a band of rows: the rows of nodes the band's rows fall
@@ -227,11 +248,10 @@ struct BandLattice<'a> {
 impl<'a> BandLattice<'a> {
     fn new(
         octave: &'a Octave,
-        seed: u64,
-        k: usize,
+        (seed, k): (u64, usize),
         layout: &Layout,
-        r0: usize,
-        rows: usize,
+        (r0, rows): (usize, usize),
+        mut nodes: Vec<f64>,
     ) -> Self {
         let key = stream_key(seed, stream::LATTICE + k as u64);
         let lattice_row = |r: usize| ((layout.y(r) + octave.offset[1]) / octave.spacing).floor();
@@ -240,7 +260,8 @@ impl<'a> BandLattice<'a> {
         let i0 = octave.col_index[0];
         let i1 = octave.col_index[layout.width - 1] + 1;
         let columns: Vec<u64> = (i0..=i1).map(|i| Roughness::column_hash(key, i)).collect();
-        let mut nodes = Vec::with_capacity(columns.len() * (j1 - j0 + 1) as usize);
+        nodes.clear();
+        nodes.reserve(columns.len() * (j1 - j0 + 1) as usize);
         for j in j0..=j1 {
             nodes.extend(columns.iter().map(|&h| Roughness::node_of_column(h, j)));
         }
@@ -305,7 +326,12 @@ mod tests {
             let rough = Roughness::new(&p, &layout).unwrap();
             let (w, rows, r0) = (layout.width, 7, 5);
             let mut acc = vec![0.0; w * rows];
-            rough.add(&layout, r0, rows, &mut acc);
+            rough.add(
+                &layout,
+                (r0, rows),
+                &mut acc,
+                &mut RoughnessScratch::default(),
+            );
             for r in 0..rows {
                 for c in 0..w {
                     let want: f64 = rough
