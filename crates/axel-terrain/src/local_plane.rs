@@ -542,28 +542,45 @@ mod tests {
     /// excluded ones (the general path) all get the least-squares plane of their window.
     #[test]
     fn every_path_is_the_least_squares_plane_of_its_window() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let (w, h) = (9, 8);
+        let heights = rough_heights(0x2545_f491_4f6c_dd1d, w * h);
+        let dem = Dem::new(w, h, 0.5, 0.8, heights.clone()).unwrap();
+        let mut exclude = vec![false; w * h];
+        exclude[3 * w + 5] = true;
+        let planes = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
+        assert_window_planes(&planes, &heights, &exclude, [0.5, 0.8], 0..h);
+    }
+
+    /// Random heights in [0, 3) m, `n` of them, from the seed `state`.
+    fn rough_heights(mut state: u64, n: usize) -> Vec<f32> {
         let mut rnd = || {
             state = state
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1);
             (state >> 33) as f64 / f64::from(1u32 << 31)
         };
-        let (w, h) = (9, 8);
-        let heights: Vec<f32> = (0..w * h).map(|_| (rnd() * 3.0) as f32).collect();
-        let dem = Dem::new(w, h, 0.5, 0.8, heights.clone()).unwrap();
-        let mut exclude = vec![false; w * h];
-        exclude[3 * w + 5] = true;
-        let planes = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
+        (0..n).map(|_| (rnd() * 3.0) as f32).collect()
+    }
+
+    /// Asserts that every cell of the rows `rows` has the least-squares plane ([`brute_lsq`])
+    /// of its window's cells not in `exclude`, on cells of `cell_m` metres.
+    fn assert_window_planes(
+        planes: &LocalPlanes,
+        heights: &[f32],
+        exclude: &[bool],
+        cell_m: [f64; 2],
+        rows: impl IntoIterator<Item = usize>,
+    ) {
+        let (w, h) = (planes.width(), planes.height());
         let [hx, hy] = planes.half_cells();
-        for row in 0..h {
+        for row in rows {
             for col in 0..w {
                 let mut pts = Vec::new();
                 for r in row.saturating_sub(hy)..=(row + hy).min(h - 1) {
                     for c in col.saturating_sub(hx)..=(col + hx).min(w - 1) {
                         if !exclude[r * w + c] {
-                            let u = (c as f64 - col as f64) * 0.5;
-                            let v = (r as f64 - row as f64) * 0.8;
+                            let u = (c as f64 - col as f64) * cell_m[0];
+                            let v = (r as f64 - row as f64) * cell_m[1];
                             pts.push((u, v, f64::from(heights[r * w + c])));
                         }
                     }
@@ -584,22 +601,14 @@ mod tests {
     /// orders, from threads, are equal.
     #[test]
     fn blocks_read_in_any_order_give_each_window_its_plane() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1);
-            (state >> 33) as f64 / f64::from(1u32 << 31)
-        };
         let (w, h) = (6, 2 * BLOCK_ROWS + 9);
-        let heights: Vec<f32> = (0..w * h).map(|_| (rnd() * 3.0) as f32).collect();
+        let heights = rough_heights(0x9e37_79b9_7f4a_7c15, w * h);
         let dem = Dem::new(w, h, 0.7, 0.9, heights.clone()).unwrap();
         let mut exclude = vec![false; w * h];
         for (c, r) in [(2, BLOCK_ROWS), (3, BLOCK_ROWS - 1), (0, 2 * BLOCK_ROWS)] {
             exclude[r * w + c] = true;
         }
         let planes = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
-        let [hx, hy] = planes.half_cells();
         let edge_rows = [
             h - 1,
             2 * BLOCK_ROWS,
@@ -608,26 +617,7 @@ mod tests {
             BLOCK_ROWS - 1,
             0,
         ];
-        for row in edge_rows {
-            for col in 0..w {
-                let mut pts = Vec::new();
-                for r in row.saturating_sub(hy)..=(row + hy).min(h - 1) {
-                    for c in col.saturating_sub(hx)..=(col + hx).min(w - 1) {
-                        if !exclude[r * w + c] {
-                            let (u, v) =
-                                ((c as f64 - col as f64) * 0.7, (r as f64 - row as f64) * 0.9);
-                            pts.push((u, v, f64::from(heights[r * w + c])));
-                        }
-                    }
-                }
-                let want = brute_lsq(&pts);
-                let got = planes.gradient(col, row).unwrap();
-                assert!(
-                    (got[0] - want[0]).abs() < 1e-5 && (got[1] - want[1]).abs() < 1e-5,
-                    "({col}, {row}): {got:?} vs {want:?}"
-                );
-            }
-        }
+        assert_window_planes(&planes, &heights, &exclude, [0.7, 0.9], edge_rows);
         let other = LocalPlanes::new_excluding(&dem, 1.0, 1.2, Some(&exclude)).unwrap();
         std::thread::scope(|s| {
             s.spawn(|| {

@@ -549,3 +549,49 @@ impl TetherSurface {
         (da[0] - db[0]).hypot(da[1] - db[1])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The median by definition: the sorted values' middle one, or the mean of the middle two.
+    fn sorted_median(v: &[f64]) -> Option<f64> {
+        let mut s = v.to_vec();
+        s.sort_by(f64::total_cmp);
+        let n = s.len();
+        (n > 0).then(|| {
+            if n % 2 == 1 {
+                s[n / 2]
+            } else {
+                0.5 * (s[n / 2 - 1] + s[n / 2])
+            }
+        })
+    }
+
+    proptest! {
+        /// Selecting on integer keys gives the median of the sorted floats, negative ones,
+        /// repeats and both zeros included; the keys order as `total_cmp` and undo exactly.
+        #[test]
+        fn the_median_of_keys_is_the_sorted_median(
+            v in prop::collection::vec(
+                prop_oneof![-1e6f64..1e6, Just(0.0), Just(-0.0), Just(-3.5), Just(3.5)],
+                0..60,
+            )
+        ) {
+            let mut keys: Vec<i64> = v.iter().map(|&x| total_order_key(x)).collect();
+            for (&x, &k) in v.iter().zip(&keys) {
+                prop_assert_eq!(from_total_order_key(k).to_bits(), x.to_bits());
+            }
+            for (a, b) in v.iter().zip(v.iter().skip(1)) {
+                prop_assert_eq!(
+                    total_order_key(*a).cmp(&total_order_key(*b)),
+                    a.total_cmp(b)
+                );
+            }
+            let got = median_of_keys(&mut keys);
+            let want = sorted_median(&v);
+            prop_assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+        }
+    }
+}
