@@ -418,21 +418,22 @@ impl Dem {
             .enumerate()
             .filter_map(|(k, hs)| {
                 // Valid heights are finite (checked when the grid is made): min and max from
-                // ±∞, with whether any cell was valid.
+                // ±∞ by plain comparisons (no NaN to pass over, so they vectorise), with
+                // whether any cell was valid.
                 let (mut lo, mut hi, mut any) = (f32::INFINITY, f32::NEG_INFINITY, false);
                 match nodata {
                     None => {
                         for &h in hs {
-                            lo = lo.min(h);
-                            hi = hi.max(h);
+                            lo = if h < lo { h } else { lo };
+                            hi = if h > hi { h } else { hi };
                         }
                         any = !hs.is_empty();
                     }
                     Some(m) => {
                         for (&h, &hole) in hs.iter().zip(&m[k * chunk..]) {
                             if !hole {
-                                lo = lo.min(h);
-                                hi = hi.max(h);
+                                lo = if h < lo { h } else { lo };
+                                hi = if h > hi { h } else { hi };
                                 any = true;
                             }
                         }

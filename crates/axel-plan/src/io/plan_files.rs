@@ -139,21 +139,31 @@ pub fn write_plan_figures(
     // The files are independent: written side by side (each timed on its own).
     let (maps, (profiles, report)) = rayon::join(
         || {
-            let png = timed("plan.png", dir.join("plan.png"), &|| fig.png());
-            let svg = timed("plan.svg", dir.join("plan.svg"), &|| {
-                Ok(fig.svg()?.into_bytes())
-            });
+            let (png, svg) = rayon::join(
+                || timed("plan.png", dir.join("plan.png"), &|| fig.png()),
+                || {
+                    timed("plan.svg", dir.join("plan.svg"), &|| {
+                        Ok(fig.svg()?.into_bytes())
+                    })
+                },
+            );
             [png, svg]
         },
         || {
             rayon::join(
                 || {
-                    let png = timed("profile.png", dir.join("profile.png"), &|| {
-                        profile_png(plan, source)
-                    });
-                    let svg = timed("profile.svg", dir.join("profile.svg"), &|| {
-                        Ok(profile_svg(plan, source)?.into_bytes())
-                    });
+                    let (png, svg) = rayon::join(
+                        || {
+                            timed("profile.png", dir.join("profile.png"), &|| {
+                                profile_png(plan, source)
+                            })
+                        },
+                        || {
+                            timed("profile.svg", dir.join("profile.svg"), &|| {
+                                Ok(profile_svg(plan, source)?.into_bytes())
+                            })
+                        },
+                    );
                     [png, svg]
                 },
                 || {

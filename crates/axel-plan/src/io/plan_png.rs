@@ -456,35 +456,54 @@ impl Cells {
     }
 }
 
-/// The terrain's hillshade, the reachable sets and the obstacles as one raster over the plot;
-/// returns the layers it shows.
+/// The classes a part of the raster shows: reach (by [`REACH_KEYS`]), obstacle (by
+/// [`OBSTACLE_KEYS`]), tether hole.
+type Seen = ([bool; 4], [bool; 2], bool);
+
+/// The terrain's hillshade, the reachable sets and the obstacles as one raster over the plot
+/// (rows of pixels in parallel); returns the layers it shows.
 pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&'static str> {
+    use rayon::prelude::*;
     let reach = REACH_KEYS.map(palette::layer);
     let obst = OBSTACLE_KEYS.map(palette::layer);
-    let mut seen_r = [false; 4];
-    let mut seen_o = [false; 2];
     let hole = palette::layer("tether_hole");
-    let mut seen_hole = false;
     let mut rgb = vec![255u8; 3 * view.pw * view.ph];
-    for (k, g) in cl.grey.iter().enumerate() {
-        let Some(g) = *g else { continue };
-        let px = &mut rgb[3 * k..3 * k + 3];
-        px.copy_from_slice(&[g, g, g]);
-        if let Some(r) = cl.reach[k].checked_sub(1) {
-            let l = reach[r as usize];
-            chart::blend(px, l.rgb, l.alpha);
-            seen_r[r as usize] = true;
-        }
-        if let Some(o) = cl.obstacle[k].checked_sub(1) {
-            let l = obst[o as usize];
-            chart::blend(px, l.rgb, l.alpha);
-            seen_o[o as usize] = true;
-        }
-        if cl.hole.get(k) == Some(&1) {
-            chart::blend(px, hole.rgb, hole.alpha);
-            seen_hole = true;
-        }
-    }
+    // Rows of pixels in parallel, each with the classes it showed.
+    let either = |a: Seen, b: Seen| -> Seen {
+        (
+            std::array::from_fn(|i| a.0[i] | b.0[i]),
+            std::array::from_fn(|i| a.1[i] | b.1[i]),
+            a.2 | b.2,
+        )
+    };
+    let none: Seen = ([false; 4], [false; 2], false);
+    let (seen_r, seen_o, seen_hole) = rgb
+        .par_chunks_mut(3 * view.pw.max(1))
+        .enumerate()
+        .map(|(j, row)| {
+            let mut seen = none;
+            for (i, px) in row.chunks_exact_mut(3).enumerate() {
+                let k = j * view.pw + i;
+                let Some(g) = cl.grey[k] else { continue };
+                px.copy_from_slice(&[g, g, g]);
+                if let Some(r) = cl.reach[k].checked_sub(1) {
+                    let l = reach[r as usize];
+                    chart::blend(px, l.rgb, l.alpha);
+                    seen.0[r as usize] = true;
+                }
+                if let Some(o) = cl.obstacle[k].checked_sub(1) {
+                    let l = obst[o as usize];
+                    chart::blend(px, l.rgb, l.alpha);
+                    seen.1[o as usize] = true;
+                }
+                if cl.hole.get(k) == Some(&1) {
+                    chart::blend(px, hole.rgb, hole.alpha);
+                    seen.2 = true;
+                }
+            }
+            seen
+        })
+        .reduce(|| none, either);
     fig.layer(Some("terrain"));
     fig.raster(view.left, view.top, view.pw, view.ph, rgb);
     // The raster is one operation; the classes it shows are layers drawn all the same.
