@@ -285,24 +285,16 @@ fn row_mean_dzdy(dem: &Dem, row: usize) -> (Option<f64>, usize) {
         let this = dem.row(row).unwrap_or_default();
         let above = row.checked_sub(1).and_then(|r| dem.row(r));
         let below = dem.row(row + 1);
-        let f = f64::from;
-        match (above, below) {
-            (Some(a), Some(b)) => {
-                for (&a, &b) in a.iter().zip(b) {
-                    sum += (f(b) - f(a)) / (2.0 * dy);
-                }
-            }
-            (None, Some(b)) => {
-                for (&z, &b) in this.iter().zip(b) {
-                    sum += (f(b) - f(z)) / dy;
-                }
-            }
-            (Some(a), None) => {
-                for (&z, &a) in this.iter().zip(a) {
-                    sum += (f(z) - f(a)) / dy;
-                }
-            }
+        // Each sample is (upper − lower) / spacing: the central difference, or one-sided at
+        // the grid's first and last rows.
+        let (lower, upper, spacing) = match (above, below) {
+            (Some(a), Some(b)) => (a, b, 2.0 * dy),
+            (None, Some(b)) => (this, b, dy),
+            (Some(a), None) => (a, this, dy),
             (None, None) => return (None, 0),
+        };
+        for (&lo, &hi) in lower.iter().zip(upper) {
+            sum += (f64::from(hi) - f64::from(lo)) / spacing;
         }
         let n = this.len();
         return ((n > 0).then(|| sum / n as f64), n);

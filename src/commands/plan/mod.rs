@@ -123,6 +123,8 @@ pub fn plan_on(
     let result = rayon::in_place_scope(|s| {
         if dir.is_some() {
             s.spawn(|_| obstacles_written = write_obstacles());
+            // An error here (a bad --png-px-per-m) is made again and reported by the
+            // pictures' writer, which rebuilds a missing base.
             s.spawn(|_| {
                 figure_base = PlanFigureBase::new(&planner, anchor, goal, args.png_px_per_m).ok();
             });

@@ -121,10 +121,19 @@ pub fn write_plan_figures(
     report_meta: Option<serde_json::Value>,
     base: Option<PlanFigureBase>,
 ) -> Result<FiguresWritten> {
-    let timed = |name: &str, path: PathBuf, bytes: &dyn Fn() -> Result<Vec<u8>>| {
+    /// The bytes of a file, made when asked.
+    type Bytes<'f> = &'f (dyn Fn() -> Result<Vec<u8>> + Sync);
+    // Writes `dir/name`, timed.
+    let timed = |name: &str, bytes: Bytes<'_>| {
+        let path = dir.join(name);
         let t = Instant::now();
         write(&path, &bytes()?)?;
         Ok::<_, PlanError>((path, (name.to_owned(), t.elapsed().as_secs_f64())))
+    };
+    // Two files written side by side.
+    let pair = |a: (&str, Bytes<'_>), b: (&str, Bytes<'_>)| {
+        let (x, y) = rayon::join(|| timed(a.0, a.1), || timed(b.0, b.1));
+        [x, y]
     };
     let t = Instant::now();
     let scene = plan_scene_named(planner, source);
@@ -139,36 +148,24 @@ pub fn write_plan_figures(
     // The files are independent: written side by side (each timed on its own).
     let (maps, (profiles, report)) = rayon::join(
         || {
-            let (png, svg) = rayon::join(
-                || timed("plan.png", dir.join("plan.png"), &|| fig.png()),
-                || {
-                    timed("plan.svg", dir.join("plan.svg"), &|| {
-                        Ok(fig.svg()?.into_bytes())
-                    })
-                },
-            );
-            [png, svg]
+            pair(
+                ("plan.png", &|| fig.png()),
+                ("plan.svg", &|| Ok(fig.svg()?.into_bytes())),
+            )
         },
         || {
             rayon::join(
                 || {
-                    let (png, svg) = rayon::join(
-                        || {
-                            timed("profile.png", dir.join("profile.png"), &|| {
-                                profile_png(plan, source)
-                            })
-                        },
-                        || {
-                            timed("profile.svg", dir.join("profile.svg"), &|| {
-                                Ok(profile_svg(plan, source)?.into_bytes())
-                            })
-                        },
-                    );
-                    [png, svg]
+                    pair(
+                        ("profile.png", &|| profile_png(plan, source)),
+                        ("profile.svg", &|| {
+                            Ok(profile_svg(plan, source)?.into_bytes())
+                        }),
+                    )
                 },
                 || {
                     report_meta.map(|meta| {
-                        timed("plan.html", dir.join("plan.html"), &|| {
+                        timed("plan.html", &|| {
                             let html = plan_html_with(
                                 &ReportInput {
                                     plan: Some(plan),
