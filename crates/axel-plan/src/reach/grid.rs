@@ -195,7 +195,9 @@ impl ReachGrid {
         }
         let n = cols * rows;
         // First each window cell's tree node (`u32::MAX` outside), then its index in `cells`.
-        let mut slot = vec![u32::MAX; n];
+        // Filled side by side: the window is millions of cells, and first writes fault pages.
+        let mut slot = Vec::with_capacity(n);
+        slot.par_extend(rayon::iter::repeat_n(u32::MAX, n));
         let mut flags = vec![0u8; n];
         // Where the tether from each tree node rests toward each row of the window (concave
         // stretches), computed the first time a cell of the node asks.
@@ -335,7 +337,10 @@ impl ReachGrid {
                 .par_chunks(cols)
                 .map(|row| row.iter().filter(|&&nd| nd != u32::MAX).count())
                 .collect();
-            cells = vec![GridCell::OUTSIDE; counts.iter().sum()];
+            cells.par_extend(rayon::iter::repeat_n(
+                GridCell::OUTSIDE,
+                counts.iter().sum(),
+            ));
             let mut rest: &mut [GridCell] = &mut cells;
             let mut per_row_cells = Vec::with_capacity(rows);
             let mut first = 0u32;
@@ -373,6 +378,7 @@ impl ReachGrid {
                 });
         }
         let dock = (0..n)
+            .into_par_iter()
             .filter(|&i| {
                 slot[i] != u32::MAX && cells[slot[i] as usize].node == 0 && {
                     let (c, r) = (col_lo + i % cols, row_lo + i / cols);

@@ -6,6 +6,7 @@
 //! May touch: [`crate::world`] (read only), [`crate::model`] (`Failure`), axel-geom (the
 //! sleeve's shortest-path map, SHPs), `crate::error`.
 
+mod cell_bits;
 mod deferral;
 mod grid;
 mod passability;

@@ -27,6 +27,7 @@
 
 use axel_geom::spmap::ROOT_PARENT;
 
+use super::cell_bits::CellBits;
 use super::grid::{CONTROLLABLE, FITS, FREE, IN_SLEEVE, ReachGrid, USABLE};
 use crate::model::Failure;
 use crate::world::AngleLimits;
@@ -219,27 +220,27 @@ pub(crate) fn walk(
     // (the crossings found so far whose level admits them); `seen` marks the cells of the
     // current set, `queued` the cells waiting in the frontier.
     let n = grid.flags.len();
-    let mut seen = vec![false; n];
-    let mut queued = vec![false; n];
+    let mut seen = CellBits::new(n);
+    let mut queued = CellBits::new(n);
     let mut cells: Vec<usize> = Vec::new();
     let mut ends = Vec::with_capacity(k + 1);
     let mut frontier = vec![goal];
-    queued[goal] = true;
+    queued.set(goal, true);
     let mut stack = Vec::new();
     for j in (0..=k).rev() {
         let admitted = |i: usize| usable(i) && level_of(i).is_some_and(|l| l >= j);
         let new_from = cells.len();
         for &i in &frontier {
-            if !seen[i] && admitted(i) {
-                seen[i] = true;
+            if !seen.contains(i) && admitted(i) {
+                seen.set(i, true);
                 stack.push(i);
             }
         }
         while let Some(i) = stack.pop() {
             cells.push(i);
             for nb in neighbours4(grid, i) {
-                if !seen[nb] && admitted(nb) {
-                    seen[nb] = true;
+                if !seen.contains(nb) && admitted(nb) {
+                    seen.set(nb, true);
                     stack.push(nb);
                 }
             }
@@ -247,21 +248,25 @@ pub(crate) fn walk(
         // The frontier keeps the crossings tied to an anchor further down the tether; those
         // bordering older cells were found by earlier levels.
         frontier.retain(|&i| {
-            let keep = !seen[i] && level_of(i).is_some_and(|l| l < j);
-            queued[i] = keep;
+            let keep = !seen.contains(i) && level_of(i).is_some_and(|l| l < j);
+            queued.set(i, keep);
             keep
         });
         // New crossings: usable cells next to this level's new cells whose tether has lost a_j.
         for &i in &cells[new_from..] {
             for nb in neighbours4(grid, i) {
-                if !seen[nb] && !queued[nb] && usable(nb) && level_of(nb).is_some_and(|l| l < j) {
-                    queued[nb] = true;
+                if !seen.contains(nb)
+                    && !queued.contains(nb)
+                    && usable(nb)
+                    && level_of(nb).is_some_and(|l| l < j)
+                {
+                    queued.set(nb, true);
                     frontier.push(nb);
                 }
             }
         }
         if j == 0 {
-            if seen[anchor] || grid.dock.iter().any(|&d| seen[d]) {
+            if seen.contains(anchor) || grid.dock.iter().any(|&d| seen.contains(d)) {
                 ends.push(cells.len());
                 break;
             }
@@ -294,7 +299,7 @@ fn border_misses(
     grid: &ReachGrid,
     limits: &AngleLimits,
     cells: &[usize],
-    in_set: &[bool],
+    in_set: &CellBits,
     level_of: &dyn Fn(usize) -> Option<usize>,
     j: usize,
 ) -> (Option<f64>, Option<f64>) {
@@ -302,7 +307,7 @@ fn border_misses(
     let mut best_same: Option<f64> = None;
     for &i in cells {
         for n in neighbours4(grid, i) {
-            if in_set[n] {
+            if in_set.contains(n) {
                 continue;
             }
             let Some(l) = level_of(n) else { continue };

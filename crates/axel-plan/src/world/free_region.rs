@@ -115,6 +115,11 @@ pub trait HoleGrid {
     /// The hole at cell (col, row): `None` free, `Some(id)` an obstacle's, or
     /// `Some(NODATA_HOLE)`.
     fn hole(&self, col: usize, row: usize) -> Option<u32>;
+    /// Whether cell (col, row) is a hole: [`Self::hole`]`.is_some()`, where a grid may know
+    /// it sooner than the id.
+    fn is_hole(&self, col: usize, row: usize) -> bool {
+        self.hole(col, row).is_some()
+    }
 }
 
 /// The planner's tether holes on its terrain.
@@ -135,6 +140,9 @@ impl HoleGrid for PlannerHoles<'_> {
     }
     fn hole(&self, col: usize, row: usize) -> Option<u32> {
         self.1.label(col, row)
+    }
+    fn is_hole(&self, col: usize, row: usize) -> bool {
+        self.1.is_hole(col, row)
     }
 }
 
@@ -237,7 +245,7 @@ pub fn traced_region_on(
     };
     for r in r0..=r1 {
         band.state
-            .extend((0..w).map(|c| if grid.hole(c, r).is_some() { OUT } else { FREE }));
+            .extend((0..w).map(|c| if grid.is_hole(c, r) { OUT } else { FREE }));
     }
     let index = |(c, r): (usize, usize)| (r - r0) * w + c;
     let (ai, gi) = (index(ac), index(gc));

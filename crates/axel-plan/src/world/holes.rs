@@ -60,17 +60,52 @@ pub struct HoleCounts {
 }
 
 /// The tether-hole mask of a terrain (see the module doc).
+///
+/// Held as one bit per cell (rows padded to whole words, so rows are built side by side) and
+/// the hole cells' labels as runs along each row: a wall is mostly free, so a few runs a row
+/// replace a label in every cell (48 MB on a 12M-cell wall, most of it touched where
+/// obstacles are spread over the wall).
 #[derive(Debug, Clone)]
 pub struct TetherHoles {
     width: usize,
     height: usize,
-    /// 0: no hole; an obstacle id; [`NODATA_HOLE`].
-    labels: Vec<u32>,
+    /// Words of [`Self::bits`] per row.
+    words_per_row: usize,
+    /// Bit `c % 64` of word `row · words_per_row + c / 64`: whether (c, row) is a hole.
+    bits: Vec<u64>,
+    /// Row `r`'s runs are `runs[row_start[r] .. row_start[r + 1]]`, by column.
+    row_start: Vec<usize>,
+    runs: Vec<HoleRun>,
     /// Per obstacle that holds the tether, how high it rises above its ring level, metres: a
     /// positive obstacle's peak, a rim's highest cell.
     holding_height_m: std::collections::HashMap<u32, f64>,
     snag_height_m: f64,
     counts: HoleCounts,
+}
+
+/// Hole cells `c0 .. c1` of one row with one label (an obstacle id or [`NODATA_HOLE`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct HoleRun {
+    row: u32,
+    c0: u32,
+    c1: u32,
+    label: u32,
+}
+
+/// The runs of `cells` (raster indices, ascending) labelled `label` on a grid `w` wide.
+fn runs_of(cells: &[usize], w: usize, label: u32, out: &mut Vec<HoleRun>) {
+    for &i in cells {
+        let (row, c) = ((i / w) as u32, (i % w) as u32);
+        match out.last_mut() {
+            Some(run) if run.label == label && run.row == row && run.c1 == c => run.c1 += 1,
+            _ => out.push(HoleRun {
+                row,
+                c0: c,
+                c1: c + 1,
+                label,
+            }),
+        }
+    }
 }
 
 impl TetherHoles {
@@ -89,14 +124,22 @@ impl TetherHoles {
                 what: "terrain and obstacle map cover different grids",
             });
         }
-        let mut labels = vec![0u32; w * h];
         let mut counts = HoleCounts::default();
-        for (i, l) in labels.iter_mut().enumerate() {
-            if terrain.is_nodata(i) {
-                *l = NODATA_HOLE;
-                counts.nodata_cells += 1;
-            }
-        }
+        // No-data runs, rows side by side.
+        let mut runs: Vec<HoleRun> = match terrain.dem().nodata_mask() {
+            None => Vec::new(),
+            Some(nodata) => nodata
+                .par_chunks(w.max(1))
+                .enumerate()
+                .flat_map_iter(|(r, row)| {
+                    let cells: Vec<usize> = (0..w).filter(|&c| row[c]).map(|c| r * w + c).collect();
+                    let mut out = Vec::new();
+                    runs_of(&cells, w, NODATA_HOLE, &mut out);
+                    out
+                })
+                .collect(),
+        };
+        counts.nodata_cells = runs.iter().map(|r| (r.c1 - r.c0) as usize).sum();
         let grid = map.labels();
         // Per obstacle: its hole cells (all of a snagging positive one, the rim of a negative).
         let per_obstacle: Vec<(u32, bool, Vec<usize>, f64)> = map
@@ -140,14 +183,38 @@ impl TetherHoles {
                 }
                 _ => {}
             }
-            for i in cells {
-                labels[i] = id;
-            }
+            runs_of(&cells, w, id, &mut runs);
+        }
+        // The cell sets are disjoint (an obstacle's own cells, no-data apart), so their runs
+        // are too: by row and column they are the mask row by row.
+        runs.par_sort_unstable_by_key(|r| (r.row, r.c0));
+        let mut row_start = vec![0usize; h + 1];
+        for run in &runs {
+            row_start[run.row as usize + 1] += 1;
+        }
+        for r in 0..h {
+            row_start[r + 1] += row_start[r];
+        }
+        let words_per_row = w.div_ceil(64);
+        let mut bits = vec![0u64; words_per_row * h];
+        if words_per_row > 0 {
+            bits.par_chunks_mut(words_per_row)
+                .enumerate()
+                .for_each(|(r, words)| {
+                    for run in &runs[row_start[r]..row_start[r + 1]] {
+                        for c in run.c0 as usize..run.c1 as usize {
+                            words[c / 64] |= 1 << (c % 64);
+                        }
+                    }
+                });
         }
         Ok(Self {
             width: w,
             height: h,
-            labels,
+            words_per_row,
+            bits,
+            row_start,
+            runs,
             holding_height_m,
             snag_height_m,
             counts,
@@ -183,13 +250,23 @@ impl TetherHoles {
 
     /// Whether cell (col, row) holds a taut tether.
     pub fn is_hole(&self, col: usize, row: usize) -> bool {
-        self.labels[row * self.width + col] != 0
+        assert!(
+            col < self.width && row < self.height,
+            "cell ({col}, {row}) outside the grid"
+        );
+        (self.bits[row * self.words_per_row + col / 64] >> (col % 64)) & 1 != 0
     }
 
     /// The hole at cell (col, row): `None` (no hole), `Some(id)` an obstacle, `Some(NODATA_HOLE)`.
     pub fn label(&self, col: usize, row: usize) -> Option<u32> {
-        let l = self.labels[row * self.width + col];
-        (l != 0).then_some(l)
+        if !self.is_hole(col, row) {
+            return None;
+        }
+        let runs = &self.runs[self.row_start[row]..self.row_start[row + 1]];
+        let k = runs.partition_point(|run| run.c1 as usize <= col);
+        runs.get(k)
+            .filter(|run| run.c0 as usize <= col)
+            .map(|run| run.label)
     }
 }
 
@@ -228,4 +305,109 @@ fn rim_cells(
         })
         .collect();
     (rim, top)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{PlanParams, Planner};
+    use axel_terrain::Dem;
+
+    /// The mask as a label per cell, written the plain way: no-data first, then each
+    /// obstacle's hole cells (a snagging positive obstacle's own cells, a negative one's rim).
+    fn dense_labels(terrain: &Terrain, map: &ObstacleMap, snag_m: f64) -> Vec<u32> {
+        let (w, h) = (terrain.width(), terrain.height());
+        let mut labels: Vec<u32> = (0..w * h)
+            .map(|i| if terrain.is_nodata(i) { NODATA_HOLE } else { 0 })
+            .collect();
+        for o in map.obstacles() {
+            let own: Vec<usize> = (0..w * h)
+                .filter(|&i| map.labels()[i] == o.id && !terrain.is_nodata(i))
+                .collect();
+            let cells = match o.class {
+                ObstacleClass::Positive if o.peak_above_plane_m >= snag_m => own,
+                ObstacleClass::Positive => Vec::new(),
+                ObstacleClass::Negative => rim_cells(terrain, o, own, snag_m).0,
+            };
+            for i in cells {
+                labels[i] = o.id;
+            }
+        }
+        labels
+    }
+
+    /// Every cell's bit and label, and the no-data count, against the dense labelling.
+    fn assert_same_as_dense(dem: &Dem, snag_m: f64) -> HoleCounts {
+        let planner = Planner::new(
+            dem,
+            PlanParams {
+                snag_height_m: snag_m,
+                ..PlanParams::default()
+            },
+        )
+        .unwrap();
+        let (terrain, map) = (planner.terrain(), planner.obstacles());
+        let holes = TetherHoles::new(terrain, map, snag_m).unwrap();
+        let want = dense_labels(terrain, map, snag_m);
+        let (w, h) = (terrain.width(), terrain.height());
+        for r in 0..h {
+            for c in 0..w {
+                let l = want[r * w + c];
+                assert_eq!(holes.label(c, r), (l != 0).then_some(l), "label ({c}, {r})");
+                assert_eq!(holes.is_hole(c, r), l != 0, "bit ({c}, {r})");
+            }
+        }
+        let nodata_cells = want.iter().filter(|&&l| l == NODATA_HOLE).count();
+        assert_eq!(holes.counts().nodata_cells, nodata_cells);
+        holes.counts()
+    }
+
+    /// A 25° wall 130 cells wide (rows of three words, the last partly used) with tall and
+    /// low boxes, one at a row's end, and no-data patches (one beside a box, one at a row's
+    /// end); and the crater of `tests/tether_holes.rs` whose raised rim holds the tether.
+    #[test]
+    fn bits_and_runs_hold_the_dense_labels() {
+        let t = 25f64.to_radians().tan();
+        let (w, h) = (130usize, 90usize);
+        let boxes = [
+            (10.0, 16.0, 10.0, 18.0, 2.0),
+            (26.0, 29.0, 12.0, 15.0, 0.3),
+            (60.0, 64.0, 10.0, 13.0, 1.5),
+            (126.0, 129.0, 40.0, 44.0, 1.0),
+        ];
+        let dem = Dem::from_fn(w, h, 1.0, 1.0, |x, y| {
+            let up: f64 = boxes
+                .iter()
+                .filter(|&&(x0, x1, y0, y1, _)| x >= x0 && x <= x1 && y >= y0 && y <= y1)
+                .map(|b| b.4)
+                .sum();
+            -y * t + up
+        })
+        .unwrap();
+        let mut nodata = vec![false; w * h];
+        for (c, r) in [(30, 14), (31, 14), (32, 14), (129, 70), (128, 70), (0, 80)] {
+            nodata[r * w + c] = true;
+        }
+        let (heights, _) = dem.into_parts();
+        let dem = Dem::with_nodata(w, h, 1.0, 1.0, heights, Some(nodata)).unwrap();
+        let tall = assert_same_as_dense(&dem, 0.1);
+        let low = assert_same_as_dense(&dem, 1.2);
+        assert_eq!(tall.nodata_cells, 6);
+        assert!(tall.snagging_positive >= 3, "{tall:?}");
+        assert!(low.ridden_over_positive >= 1, "{low:?}");
+        let crater = Dem::from_fn(60, 60, 1.0, 1.0, |x, y| {
+            let r = ((x - 30.0).powi(2) + (y - 30.0).powi(2)).sqrt();
+            -y * t
+                + if r < 8.0 {
+                    -4.0 * (1.0 - (r / 8.0).powi(2))
+                } else if r < 11.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+        })
+        .unwrap();
+        let rim = assert_same_as_dense(&crater, 0.5);
+        assert!(rim.snagging_rims == 1 && rim.rim_cells > 0, "{rim:?}");
+    }
 }
