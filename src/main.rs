@@ -8,9 +8,11 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches};
 
+mod allocator;
 mod commands;
 
 fn main() -> ExitCode {
+    allocator::tune();
     let json_asked = std::env::args_os().any(|a| a == "--json");
     let parsed = commands::Args::command()
         .try_get_matches()

@@ -63,7 +63,7 @@ pub const BLOCK_ROWS: usize = 64;
 #[derive(Debug)]
 struct FitSource {
     dem: Dem,
-    exclude: Option<Arc<[bool]>>,
+    exclude: Option<Arc<Vec<bool>>>,
 }
 
 #[derive(Debug, Clone)]
@@ -139,7 +139,12 @@ impl LocalPlanes {
         width_m: f64,
         exclude: Option<&[bool]>,
     ) -> Result<Self> {
-        Self::new_sharing_exclusion(dem, length_m, width_m, exclude.map(Arc::from))
+        Self::new_sharing_exclusion(
+            dem,
+            length_m,
+            width_m,
+            exclude.map(|m| Arc::new(m.to_vec())),
+        )
     }
 
     /// [`LocalPlanes::new_excluding`] with the mask shared, not copied (the planner's
@@ -151,7 +156,7 @@ impl LocalPlanes {
         dem: &Dem,
         length_m: f64,
         width_m: f64,
-        exclude: Option<Arc<[bool]>>,
+        exclude: Option<Arc<Vec<bool>>>,
     ) -> Result<Self> {
         let half = footprint_half_cells(length_m, width_m, [dem.cell_x_m(), dem.cell_y_m()])?;
         Ok(Self::lazy(dem, half, exclude))
@@ -162,7 +167,7 @@ impl LocalPlanes {
         Self::lazy(dem, half, None)
     }
 
-    fn lazy(dem: &Dem, half: [usize; 2], exclude: Option<Arc<[bool]>>) -> Self {
+    fn lazy(dem: &Dem, half: [usize; 2], exclude: Option<Arc<Vec<bool>>>) -> Self {
         let (w, h) = (dem.width(), dem.height());
         let exclude = exclude.filter(|m| m.len() == w * h);
         Self {
@@ -255,7 +260,7 @@ fn fit_rows(source: &FitSource, half: [usize; 2], rows: std::ops::Range<usize>) 
     let (cx, cy) = (dem.cell_x_m(), dem.cell_y_m());
     let z = dem.heights();
     let nodata = dem.nodata_mask();
-    let exclude = source.exclude.as_deref();
+    let exclude = source.exclude.as_deref().map(Vec::as_slice);
     let valid = |i: usize| nodata.is_none_or(|m| !m[i]) && exclude.is_none_or(|m| !m[i]);
     let (hx, hy) = (half[0] as f64, half[1] as f64);
     // Σ u² over the full window: (2h_y + 1) Σ_{k=−h_x}^{h_x} (k c_x)², and Σ v² likewise.

@@ -41,7 +41,7 @@ pub struct Terrain {
     /// array lent from Python) instead of copying them.
     dem: Dem,
     slopes_rad: Vec<f64>,
-    blocked: Arc<[bool]>,
+    blocked: Arc<Vec<bool>>,
     /// The least-squares plane under the rover at every cell (axel-terrain's `LocalPlanes`).
     local: LocalPlanes,
     /// The developable surface the taut tether lies on.
@@ -70,13 +70,14 @@ impl Terrain {
             });
         }
         let nodata = dem.nodata_mask();
-        let blocked: Arc<[bool]> = map
-            .labels()
-            .par_iter()
-            .enumerate()
-            .map(|(i, &l)| l != 0 || nodata.is_some_and(|m| m[i]))
-            .collect::<Vec<bool>>()
-            .into();
+        // An `Arc<Vec<_>>`, not an `Arc<[_]>`: made from a `Vec`, that would copy 1 byte a cell.
+        let blocked: Arc<Vec<bool>> = Arc::new(
+            map.labels()
+                .par_iter()
+                .enumerate()
+                .map(|(i, &l)| l != 0 || nodata.is_some_and(|m| m[i]))
+                .collect(),
+        );
         let local = LocalPlanes::new_sharing_exclusion(
             dem,
             footprint_m[0],
