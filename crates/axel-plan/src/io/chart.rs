@@ -12,6 +12,8 @@
 
 use super::figure::{Align, Figure, nice_step, tick_label};
 use super::palette::{self, INK, Rgb};
+use super::pixel_cells::PixelCells;
+use super::rank_select::values_at_ranks;
 use crate::world::Terrain;
 
 /// Body text size, pixels.
@@ -449,7 +451,7 @@ impl Legend {
 /// `pw × ph`, `None` off the DEM): Lambert shading of the relief above each row's plane, lit
 /// from the upper left at 45°, its grey ramp stretched to the 1st–99th percentile of the
 /// shades shown (so the shown area's relief uses the whole ramp).
-pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
+pub(crate) fn hillshade(terrain: &Terrain, view: &MapView, px: &PixelCells) -> Vec<Option<u8>> {
     use rayon::prelude::*;
     let t = terrain;
     let [cx, cy] = t.cell_m();
@@ -462,7 +464,7 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
         .enumerate()
         .for_each(|(j, row)| {
             for (i, out) in row.iter_mut().enumerate() {
-                let Some((c, r)) = t.cell_of(view.metres(i, j)) else {
+                let Some((c, r)) = px.cell(i, j) else {
                     continue;
                 };
                 let (c, r) = (c as i64, r as i64);
@@ -479,20 +481,10 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView) -> Vec<Option<u8>> {
                 *out = if s.is_finite() { s } else { 0.5 };
             }
         });
-    let mut sorted: Vec<f64> = shade.iter().copied().filter(|s| !s.is_nan()).collect();
-    if sorted.is_empty() {
+    // The 1st and 99th percentiles of the shown shades.
+    let percentiles = |n: usize| [0.01, 0.99].map(|f| ((n - 1) as f64 * f) as usize);
+    let Some([lo, hi]) = values_at_ranks(&shade, percentiles) else {
         return vec![None; shade.len()];
-    }
-    let rank = |f: f64| ((sorted.len() - 1) as f64 * f) as usize;
-    let (k_lo, k_hi) = (rank(0.01), rank(0.99));
-    // The 99th percentile lies in what the 1st leaves above it: selected there.
-    let (_, &mut lo, above) = sorted.select_nth_unstable_by(k_lo, f64::total_cmp);
-    let hi = if k_hi > k_lo {
-        *above
-            .select_nth_unstable_by(k_hi - k_lo - 1, f64::total_cmp)
-            .1
-    } else {
-        lo
     };
     let span = (hi - lo).max(1e-6);
     let [g0, g1] = palette::HILLSHADE;

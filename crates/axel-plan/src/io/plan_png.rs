@@ -22,6 +22,7 @@ use axel_terrain::{AffineFrame, MapFrame, ObstacleClass, ObstacleMap};
 use super::chart::{self, AxisMap, Legend, MapView, SMALL_PX, TEXT_PX};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK};
+use super::pixel_cells::PixelCells;
 use crate::error::{PlanError, Result};
 use crate::model::{Plan, ReachRaster};
 use crate::planner::ControllabilityChoice;
@@ -324,35 +325,20 @@ impl Cells {
 /// of pixels in parallel).
 pub(crate) fn hole_cells(terrain: &Terrain, holes: &TetherHoles, view: &MapView) -> Vec<u8> {
     use rayon::prelude::*;
-    let (w, h) = (holes.width() as i64, holes.height() as i64);
+    let px = PixelCells::new(terrain, view);
     let mut codes = vec![0u8; view.pw * view.ph];
     codes
         .par_chunks_mut(view.pw)
         .enumerate()
         .for_each(|(j, row)| {
             for (i, code) in row.iter_mut().enumerate() {
-                let [c0, c1, r0, r1] = footprint_cells(terrain, view, view.metres(i, j), [w, h]);
+                let [c0, c1, r0, r1] = px.footprint(i, j);
                 let hole =
                     (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
                 *code = u8::from(hole);
             }
         });
     codes
-}
-
-/// The cells `[c0, c1, r0, r1]` (inclusive, clipped to a `dims` grid) under the footprint of
-/// the plot pixel centred on `m` (metres): at least its own cell where it is on the grid.
-fn footprint_cells(terrain: &Terrain, view: &MapView, m: [f64; 2], dims: [i64; 2]) -> [i64; 4] {
-    let [ox, oy] = terrain.origin_m();
-    let [cx, cy] = terrain.cell_m();
-    let half = 0.5 / view.scale;
-    let [w, h] = dims;
-    [
-        ((m[0] - half - ox) / cx + 0.5).floor().max(0.0) as i64,
-        (((m[0] + half - ox) / cx + 0.5).floor() as i64).min(w - 1),
-        ((m[1] - half - oy) / cy + 0.5).floor().max(0.0) as i64,
-        (((m[1] + half - oy) / cy + 0.5).floor() as i64).min(h - 1),
-    ]
 }
 
 /// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes
@@ -382,20 +368,19 @@ pub(crate) fn base_cells(terrain: &Terrain, obstacles: &ObstacleMap, view: &MapV
             ObstacleClass::Negative => 2,
         }))
         .collect();
-    let grey = chart::hillshade(t, view);
+    let px = PixelCells::new(t, view);
+    let grey = chart::hillshade(t, view, &px);
     let n = view.pw * view.ph;
     let mut obstacle = vec![0u8; n];
-    let dims = [t.width() as i64, t.height() as i64];
     obstacle
         .par_chunks_mut(view.pw)
         .enumerate()
         .for_each(|(j, ob_row)| {
             for (i, ob) in ob_row.iter_mut().enumerate() {
-                let m = view.metres(i, j);
-                if t.cell_of(m).is_none() {
+                if px.cell(i, j).is_none() {
                     continue;
                 }
-                let [c0, c1, r0, r1] = footprint_cells(t, view, m, dims);
+                let [c0, c1, r0, r1] = px.footprint(i, j);
                 let mut best = 0u8;
                 'foot: for rr in r0..=r1 {
                     for cc in c0..=c1 {
@@ -443,14 +428,13 @@ impl Cells {
                 _ => 4,
             }
         };
+        let px = PixelCells::new(terrain, view);
         self.reach
             .par_chunks_mut(view.pw)
             .enumerate()
             .for_each(|(j, row)| {
                 for (i, reach) in row.iter_mut().enumerate() {
-                    *reach = terrain
-                        .cell_of(view.metres(i, j))
-                        .map_or(0, |(c, r)| class_at(c, r));
+                    *reach = px.cell(i, j).map_or(0, |(c, r)| class_at(c, r));
                 }
             });
     }
