@@ -68,19 +68,43 @@ pub(crate) fn values_at_ranks<const K: usize>(
                 a
             },
         );
-    Some(ranks.map(|k| {
-        // The bucket holding rank k, and k's rank within it.
+    // Each rank's bucket and its rank within it.
+    let targets = ranks.map(|k| {
         let (mut b, mut below) = (0, 0);
         while below + counts[b] <= k {
             below += counts[b];
             b += 1;
         }
-        let mut members: Vec<f64> = v
-            .par_iter()
-            .copied()
-            .filter(|&x| !x.is_nan() && bucket(x) == b)
-            .collect();
-        *members.select_nth_unstable_by(k - below, f64::total_cmp).1
+        (b, k - below)
+    });
+    // The target buckets' values, all ranks in one pass.
+    let members = v
+        .par_chunks(1 << 15)
+        .map(|chunk| {
+            let mut m: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
+            for &x in chunk.iter().filter(|x| !x.is_nan()) {
+                let b = bucket(x);
+                for (t, &(tb, _)) in targets.iter().enumerate() {
+                    if b == tb {
+                        m[t].push(x);
+                    }
+                }
+            }
+            m
+        })
+        .reduce(
+            || std::array::from_fn(|_| Vec::new()),
+            |mut a, b| {
+                for (x, y) in a.iter_mut().zip(b) {
+                    x.extend(y);
+                }
+                a
+            },
+        );
+    let mut members = members.into_iter();
+    Some(targets.map(|(_, k)| {
+        let mut m = members.next().unwrap_or_default();
+        *m.select_nth_unstable_by(k, f64::total_cmp).1
     }))
 }
 
