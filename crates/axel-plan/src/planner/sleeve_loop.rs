@@ -243,7 +243,14 @@ impl Planner {
         let anchor_cell = self.check_point(anchor, "anchor")?;
         let goal_cell = self.check_point(goal, "goal")?;
         progress(Stage::Region);
-        let (_, btm) = self.region_and_btm(anchor, goal)?;
+        // The band's local planes (every sleeve cell reads one) are fitted by the cores the
+        // region's serial tracing leaves idle.
+        let (r0, r1) = self.band_rows(anchor, goal);
+        let (region, ()) = rayon::join(
+            || self.region_and_btm(anchor, goal),
+            || self.terrain.local_planes().fit_rows(r0..r1 + 1),
+        );
+        let (_, btm) = region?;
         let btm = std::sync::Arc::new(btm);
         // Kept for a replan of this plan (`Planner::replan`), which updates it locally.
         self.memo
