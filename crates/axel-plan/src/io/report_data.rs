@@ -55,19 +55,64 @@ const MAX_RASTER_PX: f64 = 1600.0;
 /// Largest number of waypoints per leg kept in the report (decimated evenly beyond it).
 const MAX_WAYPOINTS: usize = 2000;
 
-fn encode(w: usize, h: usize, color: png::ColorType, data: &[u8]) -> Result<String> {
+/// The grey hillshade (8-bit greyscale) as a PNG data URI.
+fn encode_grey(w: usize, h: usize, grey: &[u8]) -> Result<String> {
+    encode(w, h, grey, |enc| {
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_filter(png::Filter::Up);
+    })
+}
+
+/// One class layer as a PNG data URI: the pixels whose code is `code` in colour `rgb` with
+/// opacity `alpha`, the others transparent. Two colours, so one bit a pixel with a palette and
+/// its transparency (`tRNS`): the same RGBA pixels decoded as an 8-bit RGBA image, from a
+/// 32nd of the bytes to compress.
+fn encode_layer(
+    w: usize,
+    h: usize,
+    codes: &[u8],
+    code: u8,
+    rgb: [u8; 3],
+    alpha: u8,
+) -> Result<String> {
+    let row_bytes = w.div_ceil(8);
+    let mut bits = vec![0u8; row_bytes * h];
+    if row_bytes > 0 {
+        bits.par_chunks_mut(row_bytes)
+            .zip(codes.par_chunks(w))
+            .for_each(|(out, row)| {
+                for (i, _) in row.iter().enumerate().filter(|&(_, &c)| c == code) {
+                    out[i / 8] |= 0x80 >> (i % 8);
+                }
+            });
+    }
+    encode(w, h, &bits, |enc| {
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_depth(png::BitDepth::One);
+        enc.set_palette(vec![0, 0, 0, rgb[0], rgb[1], rgb[2]]);
+        enc.set_trns(vec![0, alpha]);
+        enc.set_filter(png::Filter::NoFilter);
+    })
+}
+
+/// `data` (rows as `set_up` declares them) as a PNG data URI, zlib level 1: the main job's
+/// 2 Mpx hillshade in a few milliseconds, 10 % larger than the default level (ten times
+/// slower); the main job has half a second in all.
+fn encode(
+    w: usize,
+    h: usize,
+    data: &[u8],
+    set_up: impl FnOnce(&mut png::Encoder<'_, &mut Vec<u8>>),
+) -> Result<String> {
     let mut out = Vec::new();
     let io = |e: png::EncodingError| PlanError::Io {
         path: "<plan.html raster>".into(),
         source: std::io::Error::other(e),
     };
     let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-    enc.set_color(color);
-    enc.set_depth(png::BitDepth::Eight);
-    // zlib level 1 with the Up filter: 40 ms for the main job's 2 Mpx picture, 10% larger than
-    // the default (350 ms); the main job has half a second in all.
+    set_up(&mut enc);
     enc.set_deflate_compression(png::DeflateCompression::Level(1));
-    enc.set_filter(png::Filter::Up);
     let mut wr = enc.write_header().map_err(io)?;
     wr.write_image_data(data).map_err(io)?;
     wr.finish().map_err(io)?;
@@ -131,24 +176,14 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
         }
         let l = palette::layer(key);
         let a = (l.alpha * 255.0).round() as u8;
-        let rgba: Vec<u8> = codes
-            .iter()
-            .flat_map(|&c| {
-                if c == code {
-                    [l.rgb[0], l.rgb[1], l.rgb[2], a]
-                } else {
-                    [0, 0, 0, 0]
-                }
-            })
-            .collect();
         Ok(Some(
-            json!({"key": key, "src": encode(pw, ph, png::ColorType::Rgba, &rgba)?}),
+            json!({"key": key, "src": encode_layer(pw, ph, codes, code, l.rgb, a)?}),
         ))
     };
     let (terrain, layers) = rayon::join(
         || {
             let grey: Vec<u8> = cl.grey.iter().map(|g| g.unwrap_or(255)).collect();
-            encode(pw, ph, png::ColorType::Grayscale, &grey)
+            encode_grey(pw, ph, &grey)
         },
         || {
             layers
@@ -403,4 +438,51 @@ fn mission_data(m: &Mission) -> Value {
         "totals": totals,
         "tether_length_m": r2(m.tether_length_m),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A data URI's PNG decoded as 8-bit RGBA by the png crate's own expansion (palette and
+    /// `tRNS` to RGBA, as a browser shows it).
+    fn decode_rgba(uri: &str) -> (usize, usize, Vec<u8>) {
+        let b64 = uri.strip_prefix("data:image/png;base64,").unwrap();
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(b64)
+            .unwrap();
+        let mut dec = png::Decoder::new(std::io::Cursor::new(bytes));
+        dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        assert_eq!(
+            (info.color_type, info.bit_depth),
+            (png::ColorType::Rgba, png::BitDepth::Eight)
+        );
+        buf.truncate(info.buffer_size());
+        (info.width as usize, info.height as usize, buf)
+    }
+
+    /// A one-bit layer decodes to the RGBA image of its class: (rgb, alpha) where the code is
+    /// the layer's, transparent black elsewhere, on widths that end mid-byte and on a whole
+    /// byte, with other codes present.
+    #[test]
+    fn a_one_bit_layer_is_its_rgba_image() {
+        for (w, h) in [(13, 5), (16, 3), (1, 4)] {
+            let codes: Vec<u8> = (0..w * h).map(|i| ((i * 7 + i / 3) % 4) as u8).collect();
+            let (rgb, alpha, code) = ([200, 30, 90], 140, 2);
+            let uri = encode_layer(w, h, &codes, code, rgb, alpha).unwrap();
+            let (dw, dh, rgba) = decode_rgba(&uri);
+            assert_eq!((dw, dh), (w, h));
+            for (i, &c) in codes.iter().enumerate() {
+                let want = if c == code {
+                    [rgb[0], rgb[1], rgb[2], alpha]
+                } else {
+                    [0, 0, 0, 0]
+                };
+                assert_eq!(rgba[4 * i..4 * i + 4], want, "pixel {i} of {w} x {h}");
+            }
+        }
+    }
 }
