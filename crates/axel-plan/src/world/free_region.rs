@@ -25,6 +25,7 @@
 
 use axel_geom::geom::{orient, point_seg_distance, signed_area};
 use axel_geom::{Pt, Region, RegionReport};
+use rayon::prelude::*;
 use std::collections::{BTreeSet, HashMap};
 
 use super::holes::{NODATA_HOLE, TetherHoles};
@@ -67,43 +68,55 @@ impl Band {
         self.at(c, rr) == IN
     }
 
-    /// Floods `mark` from `seed` over cells in state `over` (4-connected); returns the count.
+    /// Floods `mark` (≠ `over`) from `seed` over cells in state `over` (4-connected); returns
+    /// the count. By spans: a seed's whole run of `over` cells along its row is marked at
+    /// once, and the runs of the rows above and below it seed the next spans (a scanline
+    /// fill: the same cells as cell by cell, with a stack entry per run, not per cell).
     fn flood(&mut self, seed: usize, over: u8, mark: u8) -> usize {
+        debug_assert_ne!(over, mark);
         if self.state[seed] != over {
             return 0;
         }
         let w = self.w;
         let mut stack = vec![seed];
-        self.state[seed] = mark;
         let mut n = 0;
         while let Some(i) = stack.pop() {
-            n += 1;
-            let (c, rr) = (i % w, i / w);
-            let mut push = |j: usize, stack: &mut Vec<usize>| {
-                if self.state[j] == over {
-                    self.state[j] = mark;
-                    stack.push(j);
+            if self.state[i] != over {
+                continue; // reached by another span since it was pushed
+            }
+            let (rr, c) = (i / w, i % w);
+            let row = &mut self.state[rr * w..(rr + 1) * w];
+            let (mut lo, mut hi) = (c, c);
+            while lo > 0 && row[lo - 1] == over {
+                lo -= 1;
+            }
+            while hi + 1 < w && row[hi + 1] == over {
+                hi += 1;
+            }
+            row[lo..=hi].fill(mark);
+            n += hi - lo + 1;
+            for next in [rr.wrapping_sub(1), rr + 1] {
+                if next >= self.rows {
+                    continue;
                 }
-            };
-            if c > 0 {
-                push(i - 1, &mut stack);
-            }
-            if c + 1 < w {
-                push(i + 1, &mut stack);
-            }
-            if rr > 0 {
-                push(i - w, &mut stack);
-            }
-            if rr + 1 < self.rows {
-                push(i + w, &mut stack);
+                let next_row = &self.state[next * w..(next + 1) * w];
+                let mut in_run = false;
+                for (x, &st) in next_row.iter().enumerate().take(hi + 1).skip(lo) {
+                    let open = st == over;
+                    if open && !in_run {
+                        stack.push(next * w + x);
+                    }
+                    in_run = open;
+                }
             }
         }
         n
     }
 }
 
-/// A grid of cells that are tether holes or not: what the region is traced from.
-pub trait HoleGrid {
+/// A grid of cells that are tether holes or not: what the region is traced from (its band's
+/// rows are read side by side, hence `Sync`).
+pub trait HoleGrid: Sync {
     /// Columns.
     fn width(&self) -> usize;
     /// Rows.
@@ -119,6 +132,13 @@ pub trait HoleGrid {
     /// it sooner than the id.
     fn is_hole(&self, col: usize, row: usize) -> bool {
         self.hole(col, row).is_some()
+    }
+    /// Row `row` of the grid into `out` (`width()` cells): `hole` where [`Self::is_hole`],
+    /// else `free`.
+    fn mark_row(&self, row: usize, out: &mut [u8], [free, hole]: [u8; 2]) {
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = if self.is_hole(c, row) { hole } else { free };
+        }
     }
 }
 
@@ -143,6 +163,9 @@ impl HoleGrid for PlannerHoles<'_> {
     }
     fn is_hole(&self, col: usize, row: usize) -> bool {
         self.1.is_hole(col, row)
+    }
+    fn mark_row(&self, row: usize, out: &mut [u8], marks: [u8; 2]) {
+        self.1.mark_row(row, out, marks);
     }
 }
 
@@ -241,12 +264,12 @@ pub fn traced_region_on(
         w,
         r0,
         rows,
-        state: Vec::with_capacity(w * rows),
+        state: vec![OUT; w * rows],
     };
-    for r in r0..=r1 {
-        band.state
-            .extend((0..w).map(|c| if grid.is_hole(c, r) { OUT } else { FREE }));
-    }
+    band.state
+        .par_chunks_mut(w.max(1))
+        .enumerate()
+        .for_each(|(k, row)| grid.mark_row(r0 + k, row, [FREE, OUT]));
     let index = |(c, r): (usize, usize)| (r - r0) * w + c;
     let (ai, gi) = (index(ac), index(gc));
     for (what, i, p) in [("anchor", ai, anchor), ("goal", gi, goal)] {
@@ -368,17 +391,39 @@ fn close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
     let w = band.w;
     let mut closed = 0;
     for rr in 0..band.rows.saturating_sub(1) {
+        let mut skip_to = 0;
         for c in 0..w.saturating_sub(1) {
-            let (ci, ri) = (c as i64, rr as i64);
-            let q = [
-                band.inside(ci, ri),
-                band.inside(ci + 1, ri),
-                band.inside(ci, ri + 1),
-                band.inside(ci + 1, ri + 1),
-            ];
+            // A pinch needs its top cells to differ and its left cells to differ: where no
+            // window of the next SPAN has both, none is a pinch, and the scan (which changes
+            // nothing there) goes past them.
+            if c < skip_to {
+                continue;
+            }
+            if c % SPAN == 0 {
+                let end = (c + SPAN).min(w - 1);
+                let top = &band.state[rr * w + c..=rr * w + end];
+                let bottom = &band.state[(rr + 1) * w + c..(rr + 1) * w + end];
+                let maybe =
+                    top.iter()
+                        .zip(&top[1..])
+                        .zip(bottom)
+                        .fold(0u8, |any, ((&t0, &t1), &b0)| {
+                            let (t0, t1, b0) = (t0 == IN, t1 == IN, b0 == IN);
+                            any | (u8::from(t0 != t1) & u8::from(t0 != b0))
+                        });
+                if maybe == 0 {
+                    skip_to = end;
+                    continue;
+                }
+            }
+            // The 2 × 2 window read from the rows as they stand (a cell closed earlier in the
+            // scan counts as closed), as four bits: a pinch is a diagonal pair alone.
+            let at = |i: usize| u8::from(band.state[i] == IN);
+            let (top, bottom) = (rr * w + c, (rr + 1) * w + c);
+            let q = at(top) | at(top + 1) << 1 | at(bottom) << 2 | at(bottom + 1) << 3;
             let pair = match q {
-                [true, false, false, true] => [(c, rr), (c + 1, rr + 1)],
-                [false, true, true, false] => [(c + 1, rr), (c, rr + 1)],
+                0b1001 => [(c, rr), (c + 1, rr + 1)],
+                0b0110 => [(c + 1, rr), (c, rr + 1)],
                 _ => continue,
             };
             let degree = |(c, rr): (usize, usize)| {
@@ -403,12 +448,17 @@ fn close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
     closed
 }
 
+/// Cells whose need of a closer look the band's scans test at once.
+const SPAN: usize = 32;
+
 /// Direction codes of boundary edges: +x, +y, −x, −y (grid corners; y down the rows).
 const STEP: [[i64; 2]; 4] = [[1, 0], [0, 1], [-1, 0], [0, -1]];
 const NONE: u8 = u8::MAX;
 
-/// The boundary rings of the component, along the cell edges with the component on the left.
-fn trace(band: &Band, holes: &dyn HoleGrid) -> Result<Vec<Ring>> {
+/// The component's boundary edges at the grid corners, `(w + 1) × (rows + 1)`: at each corner
+/// the direction code of the edge leaving it with the component on its left, [`NONE`] where
+/// none does; an error where two would (a pinch left).
+fn edges(band: &Band) -> Result<Vec<u8>> {
     let (w, rows) = (band.w, band.rows);
     let cw = w + 1;
     let mut out = vec![NONE; cw * (rows + 1)];
@@ -422,25 +472,69 @@ fn trace(band: &Band, holes: &dyn HoleGrid) -> Result<Vec<Ring>> {
         out[k] = d;
         Ok(())
     };
-    for rr in 0..rows as i64 {
-        for c in 0..w as i64 {
-            if !band.inside(c, rr) {
+    // Each cell of the component's edges to cells outside it, row by row (its row and the
+    // rows above and below as slices: no bounds test per neighbour).
+    for rr in 0..rows {
+        let row = |r: usize| &band.state[r * w..(r + 1) * w];
+        let (cur, up, down) = (
+            row(rr),
+            (rr > 0).then(|| row(rr - 1)),
+            (rr + 1 < rows).then(|| row(rr + 1)),
+        );
+        let mut skip_to = 0;
+        for (c, &st) in cur.iter().enumerate() {
+            // Spans of SPAN cells with no cell of the component, or inside it with their
+            // neighbours all in it too, have no edge: gone past at once.
+            if c < skip_to {
                 continue;
             }
-            if !band.inside(c, rr - 1) {
-                set(c, rr, 0)?;
+            if c % SPAN == 0 {
+                let end = (c + SPAN).min(w);
+                // (Folds over bytes without early exits, which vectorise.)
+                let all_in = |s: &[u8]| s.iter().fold(1u8, |all, &x| all & u8::from(x == IN)) == 1;
+                let none_in = cur[c..end]
+                    .iter()
+                    .fold(0u8, |any, &x| any | u8::from(x == IN))
+                    == 0;
+                // (Not at the band's sides: their cells have an edge there.)
+                let interior = || {
+                    c > 0
+                        && end < w
+                        && all_in(&cur[c - 1..=end])
+                        && up.is_some_and(|u| all_in(&u[c..end]))
+                        && down.is_some_and(|d| all_in(&d[c..end]))
+                };
+                if none_in || interior() {
+                    skip_to = end;
+                    continue;
+                }
             }
-            if !band.inside(c + 1, rr) {
-                set(c + 1, rr, 1)?;
+            if st != IN {
+                continue;
             }
-            if !band.inside(c, rr + 1) {
-                set(c + 1, rr + 1, 2)?;
+            let (ci, ri) = (c as i64, rr as i64);
+            if up.is_none_or(|u| u[c] != IN) {
+                set(ci, ri, 0)?;
             }
-            if !band.inside(c - 1, rr) {
-                set(c, rr + 1, 3)?;
+            if !(c + 1 < w && cur[c + 1] == IN) {
+                set(ci + 1, ri, 1)?;
+            }
+            if down.is_none_or(|d| d[c] != IN) {
+                set(ci + 1, ri + 1, 2)?;
+            }
+            if !(c > 0 && cur[c - 1] == IN) {
+                set(ci, ri + 1, 3)?;
             }
         }
     }
+    Ok(out)
+}
+
+/// The boundary rings of the component, along the cell edges with the component on the left.
+fn trace(band: &Band, holes: &dyn HoleGrid) -> Result<Vec<Ring>> {
+    let w = band.w;
+    let cw = w + 1;
+    let mut out = edges(band)?;
     // The obstacle id at a corner: a hole cell among the four around it (in the DEM).
     let id_at = |i: i64, j: i64| -> Option<u32> {
         let mut best: Option<u32> = None;
@@ -461,10 +555,11 @@ fn trace(band: &Band, holes: &dyn HoleGrid) -> Result<Vec<Ring>> {
         best
     };
     let mut rings = Vec::new();
-    for start in 0..out.len() {
-        if out[start] == NONE {
-            continue;
-        }
+    let mut from = 0;
+    // Each ring from its first edge in raster order (the edges of rings traced are cleared).
+    while let Some(offset) = out[from..].iter().position(|&d| d != NONE) {
+        let start = from + offset;
+        from = start + 1;
         let mut corners = Vec::new();
         let mut k = start;
         let mut prev = NONE;
@@ -636,4 +731,178 @@ fn in_closed_triangle(p: Pt, a: Pt, b: Pt, c: Pt) -> bool {
     let neg = d1 < 0 || d2 < 0 || d3 < 0;
     let pos = d1 > 0 || d2 > 0 || d3 > 0;
     !(neg && pos)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The cells 4-connected to `seed` through cells in state `over`, one cell at a time.
+    fn reference_component(state: &[u8], w: usize, seed: usize, over: u8) -> Vec<bool> {
+        let rows = state.len() / w;
+        let mut seen = vec![false; state.len()];
+        if state[seed] != over {
+            return seen;
+        }
+        let mut stack = vec![seed];
+        seen[seed] = true;
+        while let Some(i) = stack.pop() {
+            let (r, c) = (i / w, i % w);
+            let near = [
+                (c > 0).then(|| i - 1),
+                (c + 1 < w).then(|| i + 1),
+                (r > 0).then(|| i - w),
+                (r + 1 < rows).then(|| i + w),
+            ];
+            for j in near.into_iter().flatten() {
+                if !seen[j] && state[j] == over {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        seen
+    }
+
+    /// The edges cell by cell, each neighbour read through `Band::inside`.
+    fn reference_edges(band: &Band) -> Result<Vec<u8>> {
+        let cw = band.w + 1;
+        let mut out = vec![NONE; cw * (band.rows + 1)];
+        let mut set = |i: i64, j: i64, d: u8| -> Result<()> {
+            let k = j as usize * cw + i as usize;
+            if out[k] != NONE {
+                return Err(PlanError::InvalidGeometry { what: "pinch" });
+            }
+            out[k] = d;
+            Ok(())
+        };
+        for rr in 0..band.rows as i64 {
+            for c in 0..band.w as i64 {
+                if !band.inside(c, rr) {
+                    continue;
+                }
+                if !band.inside(c, rr - 1) {
+                    set(c, rr, 0)?;
+                }
+                if !band.inside(c + 1, rr) {
+                    set(c + 1, rr, 1)?;
+                }
+                if !band.inside(c, rr + 1) {
+                    set(c + 1, rr + 1, 2)?;
+                }
+                if !band.inside(c - 1, rr) {
+                    set(c, rr + 1, 3)?;
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The pinches closed window by window, each cell read through `Band::inside`.
+    fn reference_close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
+        let w = band.w;
+        let mut closed = 0;
+        for rr in 0..band.rows.saturating_sub(1) {
+            for c in 0..w.saturating_sub(1) {
+                let (ci, ri) = (c as i64, rr as i64);
+                let q = [
+                    band.inside(ci, ri),
+                    band.inside(ci + 1, ri),
+                    band.inside(ci, ri + 1),
+                    band.inside(ci + 1, ri + 1),
+                ];
+                let pair = match q {
+                    [true, false, false, true] => [(c, rr), (c + 1, rr + 1)],
+                    [false, true, true, false] => [(c + 1, rr), (c, rr + 1)],
+                    _ => continue,
+                };
+                let degree = |(c, rr): (usize, usize)| {
+                    let (c, rr) = (c as i64, rr as i64);
+                    [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                        .iter()
+                        .filter(|(dc, dr)| band.inside(c + dc, rr + dr))
+                        .count()
+                };
+                let idx = |(c, rr): (usize, usize)| rr * w + c;
+                let mut order = pair;
+                if degree(order[1]) < degree(order[0]) {
+                    order.swap(0, 1);
+                }
+                let Some(&pick) = order.iter().find(|&&p| idx(p) != ai && idx(p) != gi) else {
+                    continue;
+                };
+                band.state[idx(pick)] = OUT;
+                closed += 1;
+            }
+        }
+        closed
+    }
+
+    proptest! {
+        /// Closing pinches with whole spans gone past closes the cells the window-by-window
+        /// scan closes, on random bands wider than several spans (diagonal contacts, chains
+        /// of them where one closing makes the next, the anchor and goal cells among them).
+        #[test]
+        fn span_pinch_closing_is_the_window_scan(
+            w in 2usize..140,
+            rows in 2usize..10,
+            cells in proptest::collection::vec(prop_oneof![3 => Just(IN), 2 => Just(OUT), 1 => Just(FREE)], 1400),
+            ends in (any::<usize>(), any::<usize>()),
+        ) {
+            let state: Vec<u8> = cells[..w * rows].to_vec();
+            let (ai, gi) = (ends.0 % (w * rows), ends.1 % (w * rows));
+            let mut got = Band { w, r0: 0, rows, state: state.clone() };
+            let mut want = Band { w, r0: 0, rows, state };
+            let n = close_pinches(&mut got, ai, gi);
+            prop_assert_eq!(n, reference_close_pinches(&mut want, ai, gi));
+            prop_assert_eq!(got.state, want.state);
+        }
+
+        /// The edges with whole spans gone past are the edges cell by cell (or both find the
+        /// same pinch), on bands wider than several spans: wide blocks of the component with
+        /// holes and notches, at the band's sides too.
+        #[test]
+        fn span_edges_are_the_cell_edges(
+            w in 1usize..140,
+            rows in 1usize..12,
+            holes in proptest::collection::vec((0usize..140, 0usize..12, 1usize..40, 1usize..4), 0..6),
+        ) {
+            let mut state = vec![IN; w * rows];
+            for (c0, r0, len, h) in holes {
+                for r in r0..(r0 + h).min(rows) {
+                    for c in c0..(c0 + len).min(w) {
+                        state[r * w + c] = OUT;
+                    }
+                }
+            }
+            let band = Band { w, r0: 0, rows, state };
+            match (edges(&band), reference_edges(&band)) {
+                (Ok(got), Ok(want)) => prop_assert_eq!(got, want),
+                (Err(_), Err(_)) => {}
+                (got, want) => prop_assert!(false, "{:?} vs {:?}", got.is_ok(), want.is_ok()),
+            }
+        }
+
+        /// The span flood marks exactly the 4-connected component and counts it, leaving every
+        /// other cell as it was, on random bands of free, hole and other cells (combs, spirals
+        /// and diagonals arise), from any seed.
+        #[test]
+        fn span_flood_marks_the_component(
+            w in 1usize..40,
+            rows in 1usize..30,
+            cells in proptest::collection::vec(prop_oneof![6 => Just(FREE), 3 => Just(OUT), 1 => Just(GOAL)], 1200),
+            seed in any::<usize>(),
+        ) {
+            let state: Vec<u8> = cells[..w * rows].to_vec();
+            let seed = seed % (w * rows);
+            let want = reference_component(&state, w, seed, FREE);
+            let mut band = Band { w, r0: 0, rows, state: state.clone() };
+            let n = band.flood(seed, FREE, IN);
+            prop_assert_eq!(n, want.iter().filter(|&&x| x).count());
+            for (i, (&got, &before)) in band.state.iter().zip(&state).enumerate() {
+                prop_assert_eq!(got, if want[i] { IN } else { before }, "cell {}", i);
+            }
+        }
+    }
 }

@@ -257,6 +257,16 @@ impl TetherHoles {
         (self.bits[row * self.words_per_row + col / 64] >> (col % 64)) & 1 != 0
     }
 
+    /// Row `row` into `out` (`width()` cells): `hole` at its holes, else `free`.
+    pub(crate) fn mark_row(&self, row: usize, out: &mut [u8], [free, hole]: [u8; 2]) {
+        let words = &self.bits[row * self.words_per_row..(row + 1) * self.words_per_row];
+        for (chunk, &word) in out.chunks_mut(64).zip(words) {
+            for (k, o) in chunk.iter_mut().enumerate() {
+                *o = if (word >> k) & 1 != 0 { hole } else { free };
+            }
+        }
+    }
+
     /// The hole at cell (col, row): `None` (no hole), `Some(id)` an obstacle, `Some(NODATA_HOLE)`.
     pub fn label(&self, col: usize, row: usize) -> Option<u32> {
         if !self.is_hole(col, row) {
@@ -336,7 +346,8 @@ mod tests {
         labels
     }
 
-    /// Every cell's bit and label, and the no-data count, against the dense labelling.
+    /// Every cell's bit, label and marked row, and the no-data count, against the dense
+    /// labelling.
     fn assert_same_as_dense(dem: &Dem, snag_m: f64) -> HoleCounts {
         let planner = Planner::new(
             dem,
@@ -355,6 +366,17 @@ mod tests {
                 let l = want[r * w + c];
                 assert_eq!(holes.label(c, r), (l != 0).then_some(l), "label ({c}, {r})");
                 assert_eq!(holes.is_hole(c, r), l != 0, "bit ({c}, {r})");
+            }
+        }
+        let mut row = vec![0u8; w];
+        for r in 0..h {
+            holes.mark_row(r, &mut row, [7, 9]);
+            for (c, &m) in row.iter().enumerate() {
+                assert_eq!(
+                    m,
+                    if want[r * w + c] != 0 { 9 } else { 7 },
+                    "row ({c}, {r})"
+                );
             }
         }
         let nodata_cells = want.iter().filter(|&&l| l == NODATA_HOLE).count();
