@@ -391,14 +391,12 @@ fn close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
     let w = band.w;
     let mut closed = 0;
     for rr in 0..band.rows.saturating_sub(1) {
-        let mut skip_to = 0;
-        for c in 0..w.saturating_sub(1) {
+        let mut next = 0;
+        while next + 1 < w {
+            let c = next;
             // A pinch needs its top cells to differ and its left cells to differ: where no
             // window of the next SPAN has both, none is a pinch, and the scan (which changes
             // nothing there) goes past them.
-            if c < skip_to {
-                continue;
-            }
             if c % SPAN == 0 {
                 let end = (c + SPAN).min(w - 1);
                 let top = &band.state[rr * w + c..=rr * w + end];
@@ -412,10 +410,11 @@ fn close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
                             any | (u8::from(t0 != t1) & u8::from(t0 != b0))
                         });
                 if maybe == 0 {
-                    skip_to = end;
+                    next = end;
                     continue;
                 }
             }
+            next = c + 1;
             // The 2 × 2 window read from the rows as they stand (a cell closed earlier in the
             // scan counts as closed), as four bits: a pinch is a diagonal pair alone.
             let at = |i: usize| u8::from(band.state[i] == IN);
@@ -481,13 +480,10 @@ fn edges(band: &Band) -> Result<Vec<u8>> {
             (rr > 0).then(|| row(rr - 1)),
             (rr + 1 < rows).then(|| row(rr + 1)),
         );
-        let mut skip_to = 0;
-        for (c, &st) in cur.iter().enumerate() {
+        let mut c = 0;
+        while c < w {
             // Spans of SPAN cells with no cell of the component, or inside it with their
             // neighbours all in it too, have no edge: gone past at once.
-            if c < skip_to {
-                continue;
-            }
             if c % SPAN == 0 {
                 let end = (c + SPAN).min(w);
                 // (Folds over bytes without early exits, which vectorise.)
@@ -505,11 +501,12 @@ fn edges(band: &Band) -> Result<Vec<u8>> {
                         && down.is_some_and(|d| all_in(&d[c..end]))
                 };
                 if none_in || interior() {
-                    skip_to = end;
+                    c = end;
                     continue;
                 }
             }
-            if st != IN {
+            if cur[c] != IN {
+                c += 1;
                 continue;
             }
             let (ci, ri) = (c as i64, rr as i64);
@@ -525,6 +522,7 @@ fn edges(band: &Band) -> Result<Vec<u8>> {
             if !(c > 0 && cur[c - 1] == IN) {
                 set(ci, ri + 1, 3)?;
             }
+            c += 1;
         }
     }
     Ok(out)
