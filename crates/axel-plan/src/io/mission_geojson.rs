@@ -65,5 +65,7 @@ pub fn mission_geojson(mission: &Mission, frame: &MapFrame) -> Result<Value> {
                 "max_wrap_deg": w.max_wrap_deg},
             "geometry": {"type": "Point", "coordinates": pt(w.point)?}}));
     }
-    Ok(json!({"type": "FeatureCollection", "features": features}))
+    let mut doc = json!({"type": "FeatureCollection"});
+    doc["features"] = Value::Array(features);
+    Ok(doc)
 }

@@ -86,7 +86,9 @@ pub fn geojson(
                 "geometry": {"type": "LineString", "coordinates": map_line(frame, &[e.from, e.to])?}}));
         }
     }
-    Ok(json!({"type": "FeatureCollection", "features": features}))
+    let mut doc = json!({"type": "FeatureCollection"});
+    doc["features"] = Value::Array(features);
+    Ok(doc)
 }
 
 /// A picture like Fig. 4.19 (y down the page), PNG bytes: the region's free triangles light,

@@ -102,9 +102,8 @@ pub fn plan_geojson(plan: &Plan, frame: &MapFrame) -> Result<Value> {
                 "wrap_deg": a.wrap_deg, "height_above_plane_m": a.height_above_plane_m},
             "geometry": {"type": "Point", "coordinates": pt(a.point)?}}));
     }
-    Ok(json!({
-        "type": "FeatureCollection",
-        "name": "axel plan",
-        "features": features,
-    }))
+    // The features moved in (inside `json!` they would be serialised again: a deep copy).
+    let mut doc = json!({"type": "FeatureCollection", "name": "axel plan"});
+    doc["features"] = Value::Array(features);
+    Ok(doc)
 }

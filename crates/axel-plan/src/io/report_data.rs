@@ -176,9 +176,13 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
         }
         let l = palette::layer(key);
         let a = (l.alpha * 255.0).round() as u8;
-        Ok(Some(
-            json!({"key": key, "src": encode_layer(pw, ph, codes, code, l.rgb, a)?}),
-        ))
+        Ok(Some(object([
+            ("key", json!(key)),
+            (
+                "src",
+                Value::String(encode_layer(pw, ph, codes, code, l.rgb, a)?),
+            ),
+        ])))
     };
     let (terrain, layers) = rayon::join(
         || {
@@ -192,12 +196,18 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
                 .collect::<Result<Vec<_>>>()
         },
     );
-    let mut images = vec![json!({"key": "terrain", "src": terrain?})];
+    let mut images = vec![object([
+        ("key", json!("terrain")),
+        ("src", Value::String(terrain?)),
+    ])];
     images.extend(layers?.into_iter().flatten());
-    Ok(json!({
-        "x0": x0, "y0": y0, "width_m": pw as f64 / scale, "height_m": ph as f64 / scale,
-        "images": images,
-    }))
+    Ok(object([
+        ("x0", json!(x0)),
+        ("y0", json!(y0)),
+        ("width_m", json!(pw as f64 / scale)),
+        ("height_m", json!(ph as f64 / scale)),
+        ("images", Value::Array(images)),
+    ]))
 }
 
 fn r2(v: f64) -> f64 {
@@ -307,33 +317,54 @@ pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -
         let (dd, da) = d.split_at(p.descent.len().min(d.len()));
         let mut anchors = serde_json::to_value(&p.intermediate_anchors).unwrap_or(Value::Null);
         round_all(&mut anchors);
-        json!({
-            "anchor": p.anchor, "goal": p.goal, "sleeve_rank": p.sleeve_rank,
-            "descent": leg(&p.descent, dd), "ascent": leg(&p.ascent, da), "goal_at_m": r2(goal_at),
-            "shp": p.shp.iter().map(|q| q.map(r2)).collect::<Vec<_>>(),
-            "sleeve_border": sleeve_border(p),
-            "intermediate_anchors": anchors,
-            "descent_length_m": p.descent_length_m, "ascent_length_m": p.ascent_length_m,
-            "max_tension_n": p.max_tension_n, "max_anchor_tension_n": p.max_anchor_tension_n,
-            "tether_rating_n": p.tether_rating_n, "max_tether_length_m": p.max_tether_length_m,
-            "warnings": p.warnings,
-        })
+        object([
+            ("anchor", json!(p.anchor)),
+            ("goal", json!(p.goal)),
+            ("sleeve_rank", json!(p.sleeve_rank)),
+            ("descent", Value::Array(leg(&p.descent, dd))),
+            ("ascent", Value::Array(leg(&p.ascent, da))),
+            ("goal_at_m", json!(r2(goal_at))),
+            (
+                "shp",
+                json!(p.shp.iter().map(|q| q.map(r2)).collect::<Vec<_>>()),
+            ),
+            ("sleeve_border", json!(sleeve_border(p))),
+            ("intermediate_anchors", anchors),
+            ("descent_length_m", json!(p.descent_length_m)),
+            ("ascent_length_m", json!(p.ascent_length_m)),
+            ("max_tension_n", json!(p.max_tension_n)),
+            ("max_anchor_tension_n", json!(p.max_anchor_tension_n)),
+            ("tether_rating_n", json!(p.tether_rating_n)),
+            ("max_tether_length_m", json!(p.max_tether_length_m)),
+            ("warnings", json!(p.warnings)),
+        ])
     });
     let failing = input.infeasibility.map(|i| {
         json!({"summary": i.summary(), "anchor": i.anchor, "goal": i.goal,
                "verdicts": serde_json::to_value(&i.verdicts).unwrap_or(Value::Null)})
     });
-    Ok(json!({
-        "source": input.source,
-        "palette": palette::palette_json(),
-        "terrain": terrain,
-        "plan": plan,
-        "infeasible": failing,
-        "panels": panels,
-        "meta": input.meta,
-        "replan": input.replan.map(replan_data),
-        "mission": input.mission.map(mission_data),
-    }))
+    Ok(object([
+        ("source", json!(input.source)),
+        ("palette", palette::palette_json()),
+        ("terrain", terrain),
+        ("plan", plan.unwrap_or(Value::Null)),
+        ("infeasible", failing.unwrap_or(Value::Null)),
+        ("panels", Value::Array(panels)),
+        ("meta", input.meta.clone()),
+        ("replan", input.replan.map_or(Value::Null, replan_data)),
+        ("mission", input.mission.map_or(Value::Null, mission_data)),
+    ]))
+}
+
+/// A JSON object of `members`, each moved in: inside `json!` an expression is serialised
+/// again, a deep copy of what is already a `Value` (the legs' waypoints, the rasters' URIs).
+fn object<const N: usize>(members: [(&str, Value); N]) -> Value {
+    Value::Object(
+        members
+            .into_iter()
+            .map(|(key, value)| (key.to_owned(), value))
+            .collect(),
+    )
 }
 
 fn round_points(ps: &[[f64; 2]]) -> Vec<[f64; 2]> {

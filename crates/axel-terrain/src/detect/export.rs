@@ -92,7 +92,7 @@ pub fn obstacles_geojson_in_rows(
         })
         .collect::<Result<_>>()?;
     let p = map.params();
-    let doc = json!({
+    let mut doc = json!({
         "type": "FeatureCollection",
         "name": "axel obstacles",
         "properties": {
@@ -106,8 +106,9 @@ pub fn obstacles_geojson_in_rows(
             "features_written": features.len(),
             "rows": rows.map(|(r0, r1)| [r0, r1]),
         },
-        "features": features,
     });
+    // The features moved in (inside `json!` they would be serialised again: a deep copy).
+    doc["features"] = Value::Array(features);
     Ok(doc)
 }
 
