@@ -207,13 +207,15 @@ pub(crate) fn walk(
         });
     }
     let level = chain_levels(grid, &chain);
-    let level_of = |i: usize| {
-        let n = grid.at_or_outside(i).node;
-        if n == u32::MAX {
-            None
-        } else {
-            Some(level[n as usize])
-        }
+    // Each sleeve cell's level, read from the window's slot (not through its whole record).
+    let cell_level: Vec<Option<usize>> = grid
+        .cells
+        .iter()
+        .map(|c| level.get(c.node as usize).copied())
+        .collect();
+    let level_of = |i: usize| match grid.slot[i] {
+        u32::MAX => None,
+        s => cell_level[s as usize],
     };
     let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
     // C_{j−1} ⊇ C_j: the sets grow in one vector, each level flooding only from its new seeds
