@@ -425,26 +425,34 @@ fn close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
                 0b0110 => [(c + 1, rr), (c, rr + 1)],
                 _ => continue,
             };
-            let degree = |(c, rr): (usize, usize)| {
-                let (c, rr) = (c as i64, rr as i64);
-                [(1, 0), (-1, 0), (0, 1), (0, -1)]
-                    .iter()
-                    .filter(|(dc, dr)| band.inside(c + dc, rr + dr))
-                    .count()
-            };
-            let idx = |(c, rr): (usize, usize)| rr * w + c;
-            let mut order = pair;
-            if degree(order[1]) < degree(order[0]) {
-                order.swap(0, 1);
-            }
-            let Some(&pick) = order.iter().find(|&&p| idx(p) != ai && idx(p) != gi) else {
-                continue;
-            };
-            band.state[idx(pick)] = OUT;
-            closed += 1;
+            closed += usize::from(close_pinch(band, pair, [ai, gi]));
         }
     }
     closed
+}
+
+/// Closes one cell of the diagonal `pair` of a pinch: the one with fewer neighbours in the
+/// component (the first on a tie), never the anchor's or the goal's cell (`ends`); whether
+/// it closed one.
+fn close_pinch(band: &mut Band, pair: [(usize, usize); 2], ends: [usize; 2]) -> bool {
+    let w = band.w;
+    let degree = |(c, rr): (usize, usize)| {
+        let (c, rr) = (c as i64, rr as i64);
+        [(1, 0), (-1, 0), (0, 1), (0, -1)]
+            .iter()
+            .filter(|(dc, dr)| band.inside(c + dc, rr + dr))
+            .count()
+    };
+    let idx = |(c, rr): (usize, usize)| rr * w + c;
+    let mut order = pair;
+    if degree(order[1]) < degree(order[0]) {
+        order.swap(0, 1);
+    }
+    let Some(&pick) = order.iter().find(|&&p| !ends.contains(&idx(p))) else {
+        return false;
+    };
+    band.state[idx(pick)] = OUT;
+    true
 }
 
 /// Cells whose need of a closer look the band's scans test at once.
@@ -797,7 +805,8 @@ mod tests {
         Ok(out)
     }
 
-    /// The pinches closed window by window, each cell read through `Band::inside`.
+    /// The pinches found window by window, each cell read through `Band::inside` (and closed
+    /// by the same rule).
     fn reference_close_pinches(band: &mut Band, ai: usize, gi: usize) -> usize {
         let w = band.w;
         let mut closed = 0;
@@ -815,23 +824,7 @@ mod tests {
                     [false, true, true, false] => [(c + 1, rr), (c, rr + 1)],
                     _ => continue,
                 };
-                let degree = |(c, rr): (usize, usize)| {
-                    let (c, rr) = (c as i64, rr as i64);
-                    [(1, 0), (-1, 0), (0, 1), (0, -1)]
-                        .iter()
-                        .filter(|(dc, dr)| band.inside(c + dc, rr + dr))
-                        .count()
-                };
-                let idx = |(c, rr): (usize, usize)| rr * w + c;
-                let mut order = pair;
-                if degree(order[1]) < degree(order[0]) {
-                    order.swap(0, 1);
-                }
-                let Some(&pick) = order.iter().find(|&&p| idx(p) != ai && idx(p) != gi) else {
-                    continue;
-                };
-                band.state[idx(pick)] = OUT;
-                closed += 1;
+                closed += usize::from(close_pinch(band, pair, [ai, gi]));
             }
         }
         closed
