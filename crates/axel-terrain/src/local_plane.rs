@@ -195,7 +195,7 @@ impl LocalPlanes {
     /// Fits now, side by side (rayon), the blocks holding the rows `rows` (clipped to the
     /// grid) that no read has fitted yet: a caller that knows which rows it will read (a
     /// plan's band) has them fitted on all cores, not one block at a time by its first reader.
-    pub fn fit_rows(&self, rows: std::ops::Range<usize>) {
+    pub fn prefit_rows(&self, rows: std::ops::Range<usize>) {
         let end = rows.end.min(self.height);
         if rows.start >= end {
             return;
@@ -655,10 +655,10 @@ mod tests {
         assert_eq!(planes.unfit_cells(), 0);
     }
 
-    /// `fit_rows` fits the blocks holding the rows asked (clipped to the grid) and no other,
+    /// `prefit_rows` fits the blocks holding the rows asked (clipped to the grid) and no other,
     /// with the planes a read would fit.
     #[test]
-    fn fit_rows_fits_the_blocks_of_those_rows() {
+    fn prefit_rows_fits_the_blocks_of_those_rows() {
         let (w, h) = (5, 3 * BLOCK_ROWS + 10);
         let heights = rough_heights(0x2545_f491_4f6c_dd1d, w * h);
         let dem = Dem::new(w, h, 1.0, 1.0, heights).unwrap();
@@ -668,10 +668,10 @@ mod tests {
                 .collect()
         };
         let planes = LocalPlanes::new(&dem, 1.0, 1.0).unwrap();
-        planes.fit_rows(BLOCK_ROWS + 3..2 * BLOCK_ROWS + 1);
+        planes.prefit_rows(BLOCK_ROWS + 3..2 * BLOCK_ROWS + 1);
         assert_eq!(fitted(&planes), vec![1, 2]);
-        planes.fit_rows(3 * BLOCK_ROWS + 9..h + 50);
-        planes.fit_rows(5..5);
+        planes.prefit_rows(3 * BLOCK_ROWS + 9..h + 50);
+        planes.prefit_rows(5..5);
         assert_eq!(fitted(&planes), vec![1, 2, 3]);
         let read = LocalPlanes::new(&dem, 1.0, 1.0).unwrap();
         for r in BLOCK_ROWS..h {

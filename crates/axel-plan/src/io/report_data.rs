@@ -96,9 +96,9 @@ fn encode_layer(
     })
 }
 
-/// `data` (rows as `set_up` declares them) as a PNG data URI, zlib level 1: the main job's
-/// 2 Mpx hillshade in a few milliseconds, 10 % larger than the default level (ten times
-/// slower); the main job has half a second in all.
+/// `data` (rows as `set_up` declares them) as a PNG data URI, zlib level 1: 40 ms for a
+/// 2 Mpx RGBA picture, 10 % larger than the default level (350 ms); the main job has half a
+/// second in all.
 fn encode(
     w: usize,
     h: usize,

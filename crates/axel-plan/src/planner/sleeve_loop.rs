@@ -248,7 +248,7 @@ impl Planner {
         let (r0, r1) = self.band_rows(anchor, goal);
         let (region, ()) = rayon::join(
             || self.region_and_btm(anchor, goal),
-            || self.terrain.local_planes().fit_rows(r0..r1 + 1),
+            || self.terrain.local_planes().prefit_rows(r0..r1 + 1),
         );
         let (_, btm) = region?;
         let btm = std::sync::Arc::new(btm);

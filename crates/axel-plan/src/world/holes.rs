@@ -248,7 +248,8 @@ impl TetherHoles {
         self.holding_height_m.get(&id).copied()
     }
 
-    /// Whether cell (col, row) holds a taut tether.
+    /// Whether cell (col, row) holds a taut tether; the cell must lie on the grid (as an
+    /// index into it would).
     pub fn is_hole(&self, col: usize, row: usize) -> bool {
         assert!(
             col < self.width && row < self.height,
