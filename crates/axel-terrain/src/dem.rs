@@ -411,7 +411,7 @@ impl Dem {
     /// Lowest and highest valid height, metres; `None` when every cell is no-data.
     pub fn height_range(&self) -> Option<(f64, f64)> {
         let nodata = self.nodata.as_deref();
-        let chunk = self.width.max(1 << 16);
+        let chunk = Self::CHECK_CHUNK;
         let range = self
             .heights
             .par_chunks(chunk)

@@ -209,9 +209,7 @@ impl LocalPlanes {
 
     /// Fits every block not yet fitted (in parallel).
     fn fit_all(&self) {
-        (0..self.blocks.len()).into_par_iter().for_each(|b| {
-            self.block(b);
-        });
+        self.prefit_rows(0..self.height);
     }
 
     /// Columns of the grid.

@@ -492,32 +492,49 @@ fn draw_text(pm: &mut Pixmap, at: [f64; 2], s: &str, size: f64, rgb: Rgb, align:
     }
 }
 
+/// An 8-bit RGB raster as PNG bytes (the Up filter).
 fn encode_png(w: usize, h: usize, rgb: &[u8]) -> Result<Vec<u8>> {
+    encode_png_with(w, h, rgb, |enc| {
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_filter(png::Filter::Up);
+    })
+}
+
+/// `data` as PNG bytes, its rows as `set_up` declares them (colour type, depth, filter,
+/// palette), at zlib level 1: 40 ms for the main job's 2 Mpx picture, 10% larger than the
+/// default (350 ms); the main job has half a second in all.
+pub(crate) fn encode_png_with(
+    w: usize,
+    h: usize,
+    data: &[u8],
+    set_up: impl FnOnce(&mut png::Encoder<'_, &mut Vec<u8>>),
+) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     let io = |e: png::EncodingError| PlanError::Io {
         path: "<png>".into(),
         source: std::io::Error::other(e),
     };
     let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    // zlib level 1 with the Up filter: 40 ms for the main job's 2 Mpx picture, 10% larger than
-    // the default (350 ms); the main job has half a second in all.
+    set_up(&mut enc);
     enc.set_deflate_compression(png::DeflateCompression::Level(1));
-    enc.set_filter(png::Filter::Up);
     let mut wr = enc.write_header().map_err(io)?;
-    wr.write_image_data(rgb).map_err(io)?;
+    wr.write_image_data(data).map_err(io)?;
     wr.finish().map_err(io)?;
     Ok(out)
 }
 
-/// An RGB raster as a `data:image/png;base64,` URI.
-pub(crate) fn png_data_uri(w: usize, h: usize, rgb: &[u8]) -> Result<String> {
-    let png = encode_png(w, h, rgb)?;
-    Ok(format!(
+/// PNG bytes as a `data:image/png;base64,` URI.
+pub(crate) fn data_uri(png: &[u8]) -> String {
+    format!(
         "data:image/png;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(png)
-    ))
+    )
+}
+
+/// An RGB raster as a `data:image/png;base64,` URI.
+pub(crate) fn png_data_uri(w: usize, h: usize, rgb: &[u8]) -> Result<String> {
+    Ok(data_uri(&encode_png(w, h, rgb)?))
 }
 
 /// Text escaped for XML/HTML.

@@ -1,9 +1,9 @@
-//! The DEM cells under a map view's pixels, worked out once per column and once per row of
-//! pixels: a pixel's x depends on its column alone and its y on its row alone, so the cell
-//! holding its centre, and the cells its footprint covers, are a column's and a row's answers
-//! put together. The rasters (hillshade, obstacles, tether holes, reach classes) read these
-//! instead of dividing and flooring at each of their millions of pixels; the answers are the
-//! same expressions, so the same cells.
+//! The DEM cells under a map view's pixels (the view's metres are the DEM frame's), worked
+//! out once per column and once per row of pixels: a pixel's x depends on its column alone
+//! and its y on its row alone, so the cell holding its centre, and the cells its footprint
+//! covers, are a column's and a row's answers put together. The rasters (hillshade,
+//! obstacles, tether holes, reach classes) read these instead of dividing and flooring at
+//! each of their millions of pixels; the answers are the same expressions, so the same cells.
 //!
 //! Entry point: [`PixelCells`]. May touch: [`super::chart::MapView`], `crate::world`'s terrain
 //! grid (its origin, cell size and dimensions; read only).

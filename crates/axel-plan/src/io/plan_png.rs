@@ -319,6 +319,38 @@ impl Cells {
         }
         self
     }
+
+    /// Sets each pixel's reach class from `raster` (see [`Cells`]; rows of pixels in parallel).
+    pub(crate) fn paint_reach(&mut self, terrain: &Terrain, raster: &ReachRaster, view: &MapView) {
+        use rayon::prelude::*;
+        let [rc0, rr0, rcols, rrows] = raster.window;
+        let class_at = |c: usize, r: usize| {
+            if !(c >= rc0 && r >= rr0 && c < rc0 + rcols && r < rr0 + rrows) {
+                return 0;
+            }
+            match raster
+                .classes
+                .get((r - rr0) * rcols + (c - rc0))
+                .copied()
+                .unwrap_or(ReachRaster::OUTSIDE)
+            {
+                ReachRaster::OUTSIDE => 0,
+                ReachRaster::SLEEVE => 1,
+                ReachRaster::DESCENT => 2,
+                cl if (cl - ReachRaster::ASCENT).is_multiple_of(2) => 3,
+                _ => 4,
+            }
+        };
+        let px = PixelCells::new(terrain, view);
+        self.reach
+            .par_chunks_mut(view.pw)
+            .enumerate()
+            .for_each(|(j, row)| {
+                for (i, reach) in row.iter_mut().enumerate() {
+                    *reach = px.cell(i, j).map_or(0, |(c, r)| class_at(c, r));
+                }
+            });
+    }
 }
 
 /// Per pixel of `view`, 1 where any tether-hole cell lies under its footprint, else 0 (rows
@@ -403,40 +435,6 @@ pub(crate) fn base_cells(terrain: &Terrain, obstacles: &ObstacleMap, view: &MapV
         reach: vec![0u8; n],
         obstacle,
         hole: Vec::new(),
-    }
-}
-
-impl Cells {
-    /// Sets each pixel's reach class from `raster` (see [`Cells`]; rows of pixels in parallel).
-    pub(crate) fn paint_reach(&mut self, terrain: &Terrain, raster: &ReachRaster, view: &MapView) {
-        use rayon::prelude::*;
-        let [rc0, rr0, rcols, rrows] = raster.window;
-        let class_at = |c: usize, r: usize| {
-            if !(c >= rc0 && r >= rr0 && c < rc0 + rcols && r < rr0 + rrows) {
-                return 0;
-            }
-            match raster
-                .classes
-                .get((r - rr0) * rcols + (c - rc0))
-                .copied()
-                .unwrap_or(ReachRaster::OUTSIDE)
-            {
-                ReachRaster::OUTSIDE => 0,
-                ReachRaster::SLEEVE => 1,
-                ReachRaster::DESCENT => 2,
-                cl if (cl - ReachRaster::ASCENT).is_multiple_of(2) => 3,
-                _ => 4,
-            }
-        };
-        let px = PixelCells::new(terrain, view);
-        self.reach
-            .par_chunks_mut(view.pw)
-            .enumerate()
-            .for_each(|(j, row)| {
-                for (i, reach) in row.iter_mut().enumerate() {
-                    *reach = px.cell(i, j).map_or(0, |(c, r)| class_at(c, r));
-                }
-            });
     }
 }
 

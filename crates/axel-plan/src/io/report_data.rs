@@ -13,11 +13,11 @@
 //! (the panels), crate::mission and crate::planner's replan (read only), png, base64, rayon,
 //! serde_json.
 
-use base64::Engine as _;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use super::chart::MapView;
+use super::figure::{data_uri, encode_png_with};
 use super::palette;
 use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, hole_cells, plan_view};
 use super::profile::{PANELS, distances};
@@ -57,11 +57,12 @@ const MAX_WAYPOINTS: usize = 2000;
 
 /// The grey hillshade (8-bit greyscale) as a PNG data URI.
 fn encode_grey(w: usize, h: usize, grey: &[u8]) -> Result<String> {
-    encode(w, h, grey, |enc| {
+    let png = encode_png_with(w, h, grey, |enc| {
         enc.set_color(png::ColorType::Grayscale);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_filter(png::Filter::Up);
-    })
+    })?;
+    Ok(data_uri(&png))
 }
 
 /// One class layer as a PNG data URI: the pixels whose code is `code` in colour `rgb` with
@@ -87,39 +88,14 @@ fn encode_layer(
                 }
             });
     }
-    encode(w, h, &bits, |enc| {
+    let png = encode_png_with(w, h, &bits, |enc| {
         enc.set_color(png::ColorType::Indexed);
         enc.set_depth(png::BitDepth::One);
         enc.set_palette(vec![0, 0, 0, rgb[0], rgb[1], rgb[2]]);
         enc.set_trns(vec![0, alpha]);
         enc.set_filter(png::Filter::NoFilter);
-    })
-}
-
-/// `data` (rows as `set_up` declares them) as a PNG data URI, zlib level 1: 40 ms for a
-/// 2 Mpx RGBA picture, 10 % larger than the default level (350 ms); the main job has half a
-/// second in all.
-fn encode(
-    w: usize,
-    h: usize,
-    data: &[u8],
-    set_up: impl FnOnce(&mut png::Encoder<'_, &mut Vec<u8>>),
-) -> Result<String> {
-    let mut out = Vec::new();
-    let io = |e: png::EncodingError| PlanError::Io {
-        path: "<plan.html raster>".into(),
-        source: std::io::Error::other(e),
-    };
-    let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-    set_up(&mut enc);
-    enc.set_deflate_compression(png::DeflateCompression::Level(1));
-    let mut wr = enc.write_header().map_err(io)?;
-    wr.write_image_data(data).map_err(io)?;
-    wr.finish().map_err(io)?;
-    Ok(format!(
-        "data:image/png;base64,{}",
-        base64::engine::general_purpose::STANDARD.encode(out)
-    ))
+    })?;
+    Ok(data_uri(&png))
 }
 
 /// The view and cells of the map's rasters (at most [`MAX_RASTER_PX`] a side).
@@ -474,6 +450,7 @@ fn mission_data(m: &Mission) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use base64::Engine as _;
 
     /// A data URI's PNG decoded as 8-bit RGBA by the png crate's own expansion (palette and
     /// `tRNS` to RGBA, as a browser shows it).
