@@ -11,6 +11,7 @@
 use axel_dyn::Rover;
 use axel_geom::Pt;
 use axel_geom::geom::dist;
+use rayon::prelude::*;
 
 use super::steering::{SteerSpec, steer_at};
 use super::tension::{capstan_factor, predicted_tension};
@@ -48,14 +49,14 @@ impl WaypointSpec<'_> {
 }
 
 /// Waypoints every `spec.spacing_m` along `line` (its vertices kept), each with its
-/// taut tether read from `grid` and its predicted tension.
+/// taut tether read from `grid` and its predicted tension; with a warning where the static
+/// tension model has no equilibrium at some of them.
 pub(crate) fn waypoints(
     spec: &WaypointSpec<'_>,
     grid: &ReachGrid,
     walked: &Walk,
     line: &[Pt],
-    warnings: &mut Vec<String>,
-) -> Vec<Waypoint> {
+) -> (Vec<Waypoint>, Option<String>) {
     let spacing = spec.spacing_m;
     let mut pts = vec![line[0]];
     for s in line.windows(2) {
@@ -70,7 +71,6 @@ pub(crate) fn waypoints(
     }
     let rover = spec.rover;
     let terrain = spec.terrain;
-    let mut unbalanced = 0usize;
     let steer = spec.steer();
     // The heading at each point: along the segment from it (into it at the last).
     let heading = |k: usize| {
@@ -83,8 +83,11 @@ pub(crate) fn waypoints(
         };
         [b[0] - a[0], b[1] - a[1]]
     };
+    // Each waypoint on its own (its cell, tether and tension), side by side; rayon keeps their
+    // order.
     let out: Vec<Waypoint> = pts
-        .iter()
+        .par_iter()
+        .with_min_len(64)
         .enumerate()
         .filter_map(|(k, &p)| {
             let (c, r) = terrain.cell_of(p)?;
@@ -117,9 +120,6 @@ pub(crate) fn waypoints(
             let chord = at.dir[2].clamp(-1.0, 1.0).asin();
             // The tension at the waypoint itself (its own tether angle on its local plane).
             let tension = predicted_tension(rover, frame.alpha_rad, at.theta_rad, chord);
-            if tension.is_none() {
-                unbalanced += 1;
-            }
             let mut tether: Vec<Pt> = grid
                 .map
                 .chain_to(n)
@@ -164,10 +164,11 @@ pub(crate) fn waypoints(
             })
         })
         .collect();
-    if unbalanced > 0 {
-        warnings.push(format!(
+    let unbalanced = out.iter().filter(|w| w.tension_n.is_none()).count();
+    let warning = (unbalanced > 0).then(|| {
+        format!(
             "{unbalanced} waypoint(s) where the static tension model has no equilibrium (tension_n null)"
-        ));
-    }
-    out
+        )
+    });
+    (out, warning)
 }

@@ -14,6 +14,7 @@
 
 use axel_geom::geom::dist;
 use axel_geom::{Btm, Pt, Shp, Sleeve};
+use rayon::prelude::*;
 
 use super::build::Planner;
 use super::sleeve_loop::SleeveOutcome;
@@ -47,27 +48,32 @@ impl Planner {
         let [anchor_cell, from_cell, goal_cell] = cells;
         let a0 = grid.index(anchor_cell.0, anchor_cell.1).unwrap_or(0);
         let g = grid.index(goal_cell.0, goal_cell.1).unwrap_or(0);
-        let ascent_mask = walked.union_mask(grid);
         let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
         // The anchor's own cell, or where it is not usable (an anchor at a cell corner on a
-        // steep plane), the walk's nearest cell within the docking distance.
-        let a = if usable(a0) {
-            a0
+        // steep plane), the walk's nearest cell within the docking distance; the descent's safe
+        // set floods from it. With the anchor's own cell, the ascent's mask is made beside.
+        let (ascent_mask, (a, (descent_mask, descent_cells))) = if usable(a0) {
+            rayon::join(
+                || walked.union_mask(grid),
+                || (a0, flood_mask(grid, &[a0], usable)),
+            )
         } else {
+            let ascent_mask = walked.union_mask(grid);
             let centre = |i: usize| {
                 let (c, r) = grid.cell(i);
                 self.terrain.cell_centre(c, r)
             };
-            grid.dock
+            let a = grid
+                .dock
                 .iter()
                 .copied()
                 .filter(|&d| ascent_mask[d])
                 .min_by(|&x, &y| {
                     dist(centre(x), sleeve.start).total_cmp(&dist(centre(y), sleeve.start))
                 })
-                .unwrap_or(a0)
+                .unwrap_or(a0);
+            (ascent_mask, (a, flood_mask(grid, &[a], usable)))
         };
-        let (descent_mask, descent_cells) = flood_mask(grid, &[a], usable);
         // The descent starts at the (docked) anchor, or where a replanning rover (or a
         // mission's next leg) is; outside the sleeve's window, or outside the anchor's safe
         // set, there is no descent from there.
@@ -120,8 +126,11 @@ impl Planner {
                 }
             }
         }
-        let descent = waypoints(&spec, grid, walked, &lines.descent, &mut warnings);
-        let ascent = waypoints(&spec, grid, walked, &lines.ascent, &mut warnings);
+        let ((descent, descent_warnings), (ascent, ascent_warnings)) = rayon::join(
+            || waypoints(&spec, grid, walked, &lines.descent),
+            || waypoints(&spec, grid, walked, &lines.ascent),
+        );
+        warnings.extend(descent_warnings.into_iter().chain(ascent_warnings));
         let length = |p: &[Pt]| p.windows(2).map(|s| dist(s[0], s[1])).sum::<f64>();
         let both = || descent.iter().chain(&ascent);
         let max_tension_n = both().filter_map(|w| w.tension_n).fold(0.0, f64::max);
@@ -140,8 +149,10 @@ impl Planner {
         let least = both().min_by(|x, y| x.margin_deg.total_cmp(&y.margin_deg));
         let (least_margin_deg, least_margin_at) =
             (least.map(|w| w.margin_deg), least.map(|w| w.point));
-        let classes = reach_classes(grid, &descent_mask, walked);
-        let intermediate_anchors = self.intermediate_anchors(btm, sleeve, shp, grid, walked);
+        let (classes, intermediate_anchors) = rayon::join(
+            || reach_classes(grid, &descent_mask, walked),
+            || self.intermediate_anchors(btm, sleeve, shp, grid, walked),
+        );
         Ok(SleeveOutcome::Passes(Box::new(Plan {
             feasible: true,
             anchor: sleeve.start,
@@ -263,17 +274,26 @@ impl Planner {
 /// C_j ⊆ C_{j−1}).
 fn reach_classes(grid: &ReachGrid, descent_mask: &[bool], walked: &Walk) -> Vec<u8> {
     let mut classes = vec![ReachRaster::OUTSIDE; grid.flags.len()];
-    for (i, c) in classes.iter_mut().enumerate() {
-        if grid.flags[i] & IN_SLEEVE != 0 {
-            *c = if descent_mask[i] {
-                ReachRaster::DESCENT
-            } else {
-                ReachRaster::SLEEVE
-            };
-        }
-    }
-    for (j, set) in walked.sets().enumerate() {
-        for &i in set {
+    classes
+        .par_iter_mut()
+        .zip(&grid.flags)
+        .zip(descent_mask)
+        .with_min_len(1 << 14)
+        .for_each(|((c, &flags), &descent)| {
+            if flags & IN_SLEEVE != 0 {
+                *c = if descent {
+                    ReachRaster::DESCENT
+                } else {
+                    ReachRaster::SLEEVE
+                };
+            }
+        });
+    // Each cell the deepest set's class: the sets are prefixes of one list, C_{j+1} of C_j,
+    // so C_j's cells past C_{j+1}'s are the ones whose deepest set is C_j.
+    let sets: Vec<&[usize]> = walked.sets().collect();
+    for (j, set) in sets.iter().enumerate() {
+        let deeper = sets.get(j + 1).map_or(0, |s| s.len());
+        for &i in &set[deeper..] {
             classes[i] = ReachRaster::ascent(j);
         }
     }

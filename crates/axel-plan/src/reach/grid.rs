@@ -377,15 +377,35 @@ impl ReachGrid {
                     }
                 });
         }
-        let dock = (0..n)
-            .into_par_iter()
-            .filter(|&i| {
-                slot[i] != u32::MAX && cells[slot[i] as usize].node == 0 && {
-                    let (c, r) = (col_lo + i % cols, row_lo + i / cols);
-                    dist(anchor, [ox + c as f64 * cx, oy + r as f64 * cy]) <= dock_m
+        // The cells within the docking distance of the anchor, in window order: only those in
+        // the box of that radius round it (one cell wider each way) can be, so only those are
+        // tested; the window is many times that box.
+        let mut dock = Vec::new();
+        if cols > 0 && rows > 0 {
+            let span = |centre: f64, origin: f64, cell: f64, lo: usize, len: usize| {
+                let first = ((centre - dock_m - origin) / cell).floor() - 1.0;
+                let last = ((centre + dock_m - origin) / cell).ceil() + 1.0;
+                let first = first.max(lo as f64) as usize;
+                let last = last.min((lo + len - 1) as f64);
+                (last >= first as f64).then_some(first..=last as usize)
+            };
+            if let (Some(row_span), Some(col_span)) = (
+                span(anchor[1], oy, cy, row_lo, rows),
+                span(anchor[0], ox, cx, col_lo, cols),
+            ) {
+                for r in row_span {
+                    for c in col_span.clone() {
+                        let i = (r - row_lo) * cols + (c - col_lo);
+                        if slot[i] != u32::MAX
+                            && cells[slot[i] as usize].node == 0
+                            && dist(anchor, [ox + c as f64 * cx, oy + r as f64 * cy]) <= dock_m
+                        {
+                            dock.push(i);
+                        }
+                    }
                 }
-            })
-            .collect();
+            }
+        }
         Ok(Self {
             col0: col_lo,
             row0: row_lo,
@@ -512,4 +532,59 @@ fn row_span(t: [Pt; 3], y: f64) -> Option<(f64, f64)> {
         }
     }
     (lo <= hi).then_some((lo, hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{PlanParams, Planner};
+    use axel_geom::geom::dist;
+    use axel_terrain::Dem;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// The docking cells, tested in the box round the anchor only, are those of every
+        /// window cell tested (sleeve cell hanging from a₀, centre within the docking distance
+        /// of the anchor), in window order: on cells of 1 m and of 0.7 × 1.3 m, anchors off
+        /// the cell centres and near the window's edge, docking distances up to 25 m.
+        #[test]
+        fn dock_cells_are_those_of_the_whole_window(
+            anchor_x in 2.0f64..58.0,
+            anchor_y in 0.5f64..10.0,
+            dock_m in 0.0f64..25.0,
+            cells in prop_oneof![Just([1.0, 1.0]), Just([0.7, 1.3])],
+        ) {
+            let [cx, cy] = cells;
+            let dem = Dem::from_fn(60, 70, cx, cy, |x, y| {
+                let rock = (x - 30.0).abs() < 4.0 && (y - 40.0).abs() < 4.0;
+                -0.6 * y + 0.05 * x + if rock { 3.0 } else { 0.0 }
+            })
+            .unwrap();
+            let params = PlanParams {
+                docking_distance_m: Some(dock_m.max(0.5 * cx.hypot(cy) * 1.01)),
+                ..PlanParams::default()
+            };
+            let planner = Planner::new(&dem, params).unwrap();
+            let anchor = [anchor_x * cx, anchor_y * cy];
+            let goal = [30.0 * cx, 65.0 * cy];
+            let set = planner.sleeves(anchor, goal, 2).unwrap();
+            prop_assume!(!set.sleeves.is_empty());
+            for k in 0..set.sleeves.len() {
+                let grid = planner.reach_grid(&set, k).unwrap();
+                let dock_m = planner.params().docking_m(planner.terrain().cell_m());
+                let [ox, oy] = planner.terrain().origin_m();
+                let every: Vec<usize> = (0..grid.flags.len())
+                    .filter(|&i| {
+                        grid.at(i).is_some_and(|c| c.node == 0) && {
+                            let (c, r) = grid.cell(i);
+                            dist(anchor, [ox + c as f64 * cx, oy + r as f64 * cy]) <= dock_m
+                        }
+                    })
+                    .collect();
+                prop_assert_eq!(&grid.dock, &every);
+                prop_assert!(!every.is_empty() || dock_m < 3.0, "no docking cell within {} m", dock_m);
+            }
+        }
+    }
 }

@@ -26,6 +26,7 @@
 //! `Failure`, axel-geom's shortest-path map (its tree).
 
 use axel_geom::spmap::ROOT_PARENT;
+use rayon::prelude::*;
 
 use super::cell_bits::CellBits;
 use super::grid::{CONTROLLABLE, FITS, FREE, IN_SLEEVE, ReachGrid, USABLE};
@@ -207,15 +208,20 @@ pub(crate) fn walk(
         });
     }
     let level = chain_levels(grid, &chain);
-    // Each sleeve cell's level, read from the window's slot (not through its whole record).
-    let cell_level: Vec<Option<usize>> = grid
+    // Each sleeve cell's level, read from the window's slot (not through its whole record);
+    // `u32::MAX` for none.
+    let cell_level: Vec<u32> = grid
         .cells
-        .iter()
-        .map(|c| level.get(c.node as usize).copied())
+        .par_iter()
+        .with_min_len(1 << 14)
+        .map(|c| level.get(c.node as usize).map_or(u32::MAX, |&l| l as u32))
         .collect();
     let level_of = |i: usize| match grid.slot[i] {
         u32::MAX => None,
-        s => cell_level[s as usize],
+        s => match cell_level[s as usize] {
+            u32::MAX => None,
+            l => Some(l as usize),
+        },
     };
     let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
     // C_{j−1} ⊇ C_j: the sets grow in one vector, each level flooding only from its new seeds
