@@ -9,6 +9,10 @@
 //! makes them), a whole plan from scratch (nothing reused), and the BTM alone both ways (the
 //! local insertion against the full triangulation of the region with the rock). The machine's
 //! load average is printed before and after (the figures are only comparable within one run).
+//! The same rover's case (a replan with the planner in memory, what the plan kept) on the
+//! issue's 600 m × 1200 m synthetic wall (anchor (300, 100), goal (300, 1100), the rock found
+//! the same way), beside a whole plan from the same planner (the grid the last plan chose
+//! lent), as `benches/py_replan.py` times it from Python.
 //! Run: `cargo bench --bench replan`.
 
 #![allow(
@@ -18,12 +22,14 @@
 
 use std::hint::black_box;
 
-use axel_plan::{PlanParams, Planner, Region, RegionOptions};
+use axel_plan::{Plan, PlanParams, Planner, Region, RegionOptions, Replan};
 use axel_terrain::{WallParams, synthetic_wall};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 const ANCHOR: [f64; 2] = [550.0, 1100.0];
 const GOAL: [f64; 2] = [500.0, 4700.0];
+const SMALL_ANCHOR: [f64; 2] = [300.0, 100.0];
+const SMALL_GOAL: [f64; 2] = [300.0, 1100.0];
 
 fn loadavg() -> String {
     std::fs::read_to_string("/proc/loadavg").unwrap_or_else(|_| "unknown".into())
@@ -39,26 +45,74 @@ fn square(c: [f64; 2], s: f64) -> Vec<[f64; 2]> {
     ]
 }
 
+/// The rover a third of the way down `plan`'s descent and the first 10 m rock on the rest of
+/// its path that the BTM takes locally (one that touches a detected obstacle would be merged
+/// by a rebuild instead), with that replan.
+fn rover_case(
+    planner: &Planner,
+    btm: &axel_plan::Btm,
+    plan: &Plan,
+) -> ([f64; 2], Vec<[f64; 2]>, Replan) {
+    let n = plan.descent.len();
+    let at = plan.descent[n / 3].point;
+    let (rock, first) = (n / 3 + 10..n - 10)
+        .step_by(7)
+        .find_map(|k| {
+            let rock = square(plan.descent[k].point, 10.0);
+            let r = planner
+                .replan_in(btm, plan, at, std::slice::from_ref(&rock))
+                .ok()?;
+            r.btm_update.local.then_some((rock, r))
+        })
+        .expect("a rock on the path that the BTM takes locally");
+    (at, rock, first)
+}
+
+/// The smaller wall: `Planner::replan` with what the plan kept, beside a whole plan
+/// from the same planner.
+fn small_wall(c: &mut Criterion) {
+    let dem = synthetic_wall(&WallParams {
+        width_m: 600.0,
+        length_m: 1200.0,
+        ..WallParams::default()
+    })
+    .expect("wall");
+    let planner = Planner::new(&dem, PlanParams::default()).expect("planner");
+    let plan = planner.plan(SMALL_ANCHOR, SMALL_GOAL).expect("plan");
+    let btm = planner.region_btm(SMALL_ANCHOR, SMALL_GOAL).expect("btm");
+    let (at, rock, first) = rover_case(&planner, &btm, &plan);
+    println!(
+        "600 m x 1200 m wall: rover at ({:.1}, {:.1}); rock at ({:.1}, {:.1}); mode {}; sleeves considered {}; replan {:.3} s (update {:.4} s, sleeves {:.3} s)",
+        at[0],
+        at[1],
+        rock[0][0] + 5.0,
+        rock[0][1] + 5.0,
+        first.mode.as_str(),
+        first.plan.sleeves_considered,
+        first.timings.total_s,
+        first.timings.update_s,
+        first.timings.sleeves_s,
+    );
+    let holes = vec![rock];
+    planner.plan(SMALL_ANCHOR, SMALL_GOAL).expect("plan");
+    let mut g = c.benchmark_group("replan_600x1200");
+    g.sample_size(10);
+    g.bench_function("planner_replan_with_what_the_plan_kept", |b| {
+        b.iter(|| black_box(planner.replan(&plan, at, &holes).expect("replan")));
+    });
+    g.bench_function("whole_plan_same_planner", |b| {
+        b.iter(|| black_box(planner.plan(SMALL_ANCHOR, SMALL_GOAL).expect("plan")));
+    });
+    g.finish();
+}
+
 fn bench(c: &mut Criterion) {
     println!("load average before: {}", loadavg().trim());
     let dem = synthetic_wall(&WallParams::default()).expect("wall");
     let planner = Planner::new(&dem, PlanParams::default()).expect("planner");
     let plan = planner.plan(ANCHOR, GOAL).expect("plan");
     let btm = planner.region_btm(ANCHOR, GOAL).expect("btm");
-    let n = plan.descent.len();
-    let at = plan.descent[n / 3].point;
-    // The first 10 m rock on the rest of the descent that the BTM takes locally (one that
-    // touches a detected obstacle would be merged by a rebuild instead).
-    let (rock, first) = (n / 3 + 10..n - 10)
-        .step_by(7)
-        .find_map(|k| {
-            let rock = square(plan.descent[k].point, 10.0);
-            let r = planner
-                .replan_in(&btm, &plan, at, std::slice::from_ref(&rock))
-                .ok()?;
-            r.btm_update.local.then_some((rock, r))
-        })
-        .expect("a rock on the path that the BTM takes locally");
+    let (at, rock, first) = rover_case(&planner, &btm, &plan);
     println!(
         "rover at ({:.1}, {:.1}); rock at ({:.1}, {:.1}); mode {}; BTM {} triangles, {} removed, {} made, {} flips; sleeves considered {}; replan {:.3} s (update {:.4} s, sleeves {:.3} s)",
         at[0],
@@ -140,6 +194,7 @@ fn bench(c: &mut Criterion) {
         });
     });
     g.finish();
+    small_wall(c);
     println!("load average after: {}", loadavg().trim());
 }
 
