@@ -6,8 +6,9 @@
 //! memory goes back to the kernel, the next block of that size faults its pages in again,
 //! zeroed. The main job allocates and frees band buffers, masks and rasters of 0.5–30 MB by the
 //! dozen, so the threshold is fixed at glibc's largest (32 MiB) and the heap kept: the process
-//! holds what it freed until it exits (its peak is unchanged; measured with farm-bench, the
-//! main job's system time fell from 0.147 to 0.103 s and its wall time by 3 %). The library
+//! holds what it freed until it exits (its peak is unchanged; farm-bench, 15 pairs against the
+//! same binary without these settings: the main job's system time 0.175 → 0.133 s, its wall
+//! time 0.974× — commit a3465f52). The library
 //! crates (and the Python module) leave the allocator to their host.
 //!
 //! May touch: the process's `malloc` settings, once at start-up.
