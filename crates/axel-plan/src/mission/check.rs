@@ -164,8 +164,7 @@ pub fn check_mission(planner: &Planner, mission: &Mission) -> Result<MissionChec
         // planner's grids: the re-check stays independent of them).
         let grid = ReachGrid::new(
             btm,
-            &sleeve.triangles,
-            mission.anchor,
+            &sleeve,
             terrain,
             limits,
             limit_m,

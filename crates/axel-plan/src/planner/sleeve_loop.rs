@@ -136,8 +136,7 @@ impl Planner {
         let lenders: Vec<&ReachGrid> = lenders.iter().map(std::sync::Arc::as_ref).collect();
         let mut grid = ReachGrid::new(
             btm,
-            &sleeve.triangles,
-            sleeve.start,
+            sleeve,
             &self.terrain,
             &self.limits,
             self.params.tether_length_m,
@@ -215,8 +214,7 @@ impl Planner {
         })?;
         ReachGrid::new(
             &set.btm,
-            &sleeve.triangles,
-            sleeve.start,
+            sleeve,
             &self.terrain,
             &self.limits,
             self.params.tether_length_m,

@@ -3,7 +3,8 @@
 //! tether's angle from up the local fall line and its elevation off the local plane, the local
 //! slope, and whether the rover is controllable there (or docked at the anchor). Beside the
 //! sleeve's own cells, the cells the 3-D tether itself crosses where its geodesic leaves the
-//! sleeve's straight side (over a slope break; see [`ReachGrid::new`]).
+//! sleeve's straight side (over a slope break; see [`ReachGrid::new`]), and the cells holding
+//! the sleeve's two ends wherever in them the ends lie.
 //!
 //! Entry points: [`ReachGrid::new`] (one sleeve, from axel-geom's `SleeveMap`), the cell
 //! accessors, the cell flags ([`IN_SLEEVE`], [`FREE`], [`CONTROLLABLE`], [`FITS`], [`USABLE`]).
@@ -19,7 +20,7 @@
 
 use axel_geom::geom::dist;
 use axel_geom::spmap::SleeveMap;
-use axel_geom::{Btm, Pt};
+use axel_geom::{Btm, Pt, Sleeve};
 use rayon::prelude::*;
 
 use super::reuse::reused_tether;
@@ -112,7 +113,7 @@ pub struct ReachGrid {
 }
 
 impl ReachGrid {
-    /// The grid of the sleeve `tris` of `btm` from `anchor`, with the controllable angles
+    /// The grid of `sleeve` of `btm` (from its start, the anchor), with the controllable angles
     /// `limits`, the tether length `tether_length_m` and the docking distance `dock_m`;
     /// `reuse`, grids of the same planner (terrain, limits, lengths), lend each cell's tether
     /// where its most immediate anchor is the same (the first that can; [`super::reuse`]):
@@ -134,14 +135,14 @@ impl ReachGrid {
     /// mark the parts.
     pub fn new(
         btm: &Btm,
-        tris: &[u32],
-        anchor: Pt,
+        sleeve: &Sleeve,
         terrain: &Terrain,
         limits: &AngleLimits,
         tether_length_m: f64,
         dock_m: f64,
         reuse: &[&ReachGrid],
     ) -> Result<Self> {
+        let (tris, anchor) = (&sleeve.triangles[..], sleeve.start);
         let map = SleeveMap::new(btm, tris, anchor).ok_or(PlanError::InvalidGeometry {
             what: "sleeve triangles not adjacent",
         })?;
@@ -171,10 +172,22 @@ impl ReachGrid {
         }
         let [ox, oy] = terrain.origin_m();
         let [cx, cy] = terrain.cell_m();
-        let col_lo = ((x0 - ox) / cx).ceil().max(0.0) as usize;
-        let row_lo = ((y0 - oy) / cy).ceil().max(0.0) as usize;
-        let col_hi = (((x1 - ox) / cx).floor().max(-1.0) as i64).min(terrain.width() as i64 - 1);
-        let row_hi = (((y1 - oy) / cy).floor().max(-1.0) as i64).min(terrain.height() as i64 - 1);
+        let mut col_lo = ((x0 - ox) / cx).ceil().max(0.0) as usize;
+        let mut row_lo = ((y0 - oy) / cy).ceil().max(0.0) as usize;
+        let mut col_hi =
+            (((x1 - ox) / cx).floor().max(-1.0) as i64).min(terrain.width() as i64 - 1);
+        let mut row_hi =
+            (((y1 - oy) / cy).floor().max(-1.0) as i64).min(terrain.height() as i64 - 1);
+        // The cells holding the sleeve's two ends belong to it wherever in them the end lies
+        // (step 2b): the window holds them, though an end off its cell's centre may put that
+        // centre past the triangles' bounds.
+        let end_cells = [sleeve.start, sleeve.end].map(|p| terrain.cell_of(p));
+        for &(c, r) in end_cells.iter().flatten() {
+            col_lo = col_lo.min(c);
+            row_lo = row_lo.min(r);
+            col_hi = col_hi.max(c as i64);
+            row_hi = row_hi.max(r as i64);
+        }
         let cols = (col_hi + 1 - col_lo as i64).max(0) as usize;
         let rows = (row_hi + 1 - row_lo as i64).max(0) as usize;
         // Which triangles (by their index in the sleeve) cross each row's centre line.
@@ -327,6 +340,20 @@ impl ReachGrid {
                         }
                         c += step;
                     }
+                }
+            }
+        }
+        // 2b. The cells holding the sleeve's two ends, where their centres fall outside its
+        // triangles (an end off its cell's centre, in a narrow corner of the end triangle: a
+        // goal given on a cell corner): the rover on the anchor's cell hangs from the anchor,
+        // on the goal's from the tether's last vertex before the goal (the SHP's).
+        let last_tri = tris.len().saturating_sub(1);
+        let end_nodes = [0, map.locate_in_near(last_tri, sleeve.end, &mut (0, 0))];
+        for (cell, node) in end_cells.into_iter().zip(end_nodes) {
+            if let Some((c, r)) = cell {
+                let j = (r - row_lo) * cols + (c - col_lo);
+                if slot[j] == u32::MAX {
+                    slot[j] = node;
                 }
             }
         }

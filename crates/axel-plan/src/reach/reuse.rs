@@ -199,8 +199,7 @@ mod tests {
                         let (set, sleeve) = (&sets[*s], &sets[*s].sleeves[*k]);
                         let lent_grid = ReachGrid::new(
                             &set.btm,
-                            &sleeve.triangles,
-                            sleeve.start,
+                            sleeve,
                             planner.terrain(),
                             planner.angle_limits(),
                             planner.params().tether_length_m,
