@@ -6,8 +6,9 @@ Opens the main job's plan.html and fails on any console error, uncaught exceptio
 request, or any request that is not the file itself or an inlined data: URI; checks that the
 layer toggles, the hover readout and the profile exist and respond: toggling the descent and
 ascent layers changes the map's pixels where a waypoint is drawn; hovering a waypoint shows its
-tension, which must equal plan.json's (to the report's 0.01 N rounding); hovering the profile
-moves the readout; and saves a screenshot.
+tension, which must equal plan.json's (to the report's 0.01 N rounding), and the cursor's
+coordinates there are the waypoint's (plan.geojson's on a georeferenced DEM) in the frame the
+page names; hovering the profile moves the readout; and saves a screenshot.
 
 Usage: browser_test.py PLAN_DIR [SCREENSHOT.png]   (PLAN_DIR holds plan.html and plan.json)
 Exit: 0 pass, 1 fail, 2 no Chromium (the caller decides whether that is a failure).
@@ -182,6 +183,27 @@ def main():
                   f"the readout's tension {got} N is plan.json's {ro['leg']}[{ro['legIndex']}] {want:.4f} N")
             text = page.js("document.getElementById('readout').textContent")
             check(f"{want:.2f}" in text, f"the readout shows {want:.2f} N")
+        # The cursor's coordinates under the map, at waypoint k: its point in the page's frame,
+        # taken from another writer — plan.geojson's (map coordinates) on a georeferenced DEM,
+        # plan.json's (the DEM frame) otherwise — to a screen pixel's metres and the 0.1 m shown.
+        frame = page.js("D.frame")
+        want = plan["descent"][k]["point"]
+        geojson = os.path.join(plan_dir, "plan.geojson")
+        if frame["map"]:
+            feats = [f for f in json.load(open(geojson))["features"]
+                     if f["properties"].get("kind") == "descent_waypoint"]
+            want = feats[k]["geometry"]["coordinates"]
+        text = page.js("document.getElementById('cursor').textContent")
+        names = frame["names"]
+        try:
+            a, b = text.split(" m (")[0].split(", ")
+            got = [float(a.removeprefix(names[0] + " ")), float(b.removeprefix(names[1] + " "))]
+        except ValueError:
+            got = None
+        tol = 1.0 / page.js("view.k") + 0.05 + 1e-6
+        check(got is not None and all(abs(g - w) <= tol for g, w in zip(got, want)),
+              f"the cursor at waypoint {k} reads {text!r}: its point {want} ({names[0]}, {names[1]}) within {tol:.2f} m")
+        check(frame["what"] in text, f"and names the frame ({frame['what']})")
         # Profile → map: hovering the profile near its right end picks an ascent waypoint.
         pr = page.js("(() => { const b = document.getElementById('profile').getBoundingClientRect();"
                      " return [b.left, b.top, b.width, b.height]; })()")

@@ -6,21 +6,10 @@
 
 mod common;
 
-use common::{axel, json};
+use common::{axel, json, report_data};
 
 /// A 300 m × 1.6 km wall, crest at 1 km (the default profile), seed 1.
 const SMALL: [&str; 6] = ["--width-m", "300", "--length-m", "1600", "--seed", "1"];
-
-/// The JSON the report inlines.
-fn report_data(html: &str) -> serde_json::Value {
-    let start = html
-        .find(r#"<script id="axel-data" type="application/json">"#)
-        .expect("the data script");
-    let rest = &html[start..];
-    let open = rest.find('>').unwrap() + 1;
-    let close = rest.find("</script>").unwrap();
-    serde_json::from_str(&rest[open..close].replace("<\\/", "</")).expect("the data is JSON")
-}
 
 /// Nothing in the page asks for anything outside it: no external script, style, image, font
 /// or fetch.

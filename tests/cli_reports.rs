@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{axel, json};
+use common::{axel, json, report_data};
 use std::path::Path;
 
 /// A 300 m × 1.6 km wall, crest at 1 km (the default profile), seed 1.
@@ -15,17 +15,6 @@ const SMALL: [&str; 6] = ["--width-m", "300", "--length-m", "1600", "--seed", "1
 
 /// The report rounds every number to 0.01: agreement to half of that (and float noise).
 const ROUNDING: f64 = 0.005 + 1e-9;
-
-/// The JSON the report inlines.
-fn report_data(html: &str) -> serde_json::Value {
-    let start = html
-        .find(r#"<script id="axel-data" type="application/json">"#)
-        .expect("the data script");
-    let rest = &html[start..];
-    let open = rest.find('>').unwrap() + 1;
-    let close = rest.find("</script>").unwrap();
-    serde_json::from_str(&rest[open..close].replace("<\\/", "</")).expect("the data is JSON")
-}
 
 /// Nothing in the page asks for anything outside it.
 fn assert_self_contained(name: &str, html: &str) {
@@ -216,7 +205,7 @@ fn a_mission_writes_its_report_with_each_leg_and_the_unvisited() {
     );
     assert!(
         html.contains(
-            "<title>axel mission on synthetic crater wall (seed 1) — anchor (150, 1100) m, 2 of 3 targets visited</title>"
+            "<title>axel mission on synthetic crater wall (seed 1) — anchor (150, 1100) m, DEM frame, 2 of 3 targets visited</title>"
         ),
         "the title"
     );

@@ -15,7 +15,7 @@ mod python_peer;
 
 use std::path::Path;
 
-use common::{axel, json};
+use common::{axel, json, report_data};
 use python_peer::python;
 
 /// The surface of the geographic test grid, metres, at (lon, lat) degrees: two waves and a
@@ -572,6 +572,37 @@ fn plan_picture_of_a_strip_shows_map_coordinates_unclipped() {
         "the title's ends in map coordinates"
     );
     assert!(svg.contains(">northing (m)</text>"), "the y axis is named");
+    // The report shows the same map coordinates: its title, and the frame its viewer turns
+    // every DEM-frame point into (a plan's ends come back as typed with --anchor-map).
+    let html = std::fs::read_to_string(out_dir.join("plan.html")).unwrap();
+    assert!(
+        html.contains(
+            "— anchor (E 500150, N -1260500) → goal (E 500160, N -1260850) m, EPSG:3031</title>"
+        ),
+        "plan.html's title in map coordinates"
+    );
+    let data = report_data(&html);
+    let frame = &data["frame"];
+    assert_eq!(frame["names"], serde_json::json!(["E", "N"]));
+    assert_eq!(frame["what"], "EPSG:3031");
+    let v = |key: &str, i: usize| frame[key][i].as_f64().unwrap();
+    let shown = |p: &serde_json::Value| {
+        let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+        [
+            v("origin", 0) + v("x_axis", 0) * x + v("y_axis", 0) * y,
+            v("origin", 1) + v("x_axis", 1) * x + v("y_axis", 1) * y,
+        ]
+    };
+    for (key, typed) in [
+        ("anchor", [500150.0, -1260500.0]),
+        ("goal", [500160.0, -1260850.0]),
+    ] {
+        let q = shown(&data["plan"][key]);
+        assert!(
+            (q[0] - typed[0]).abs() < 1e-6 && (q[1] - typed[1]).abs() < 1e-6,
+            "{key}: shown {q:?}, typed {typed:?}"
+        );
+    }
     assert!(
         svg.contains(">easting (m, EPSG:3031)"),
         "the x axis is named"

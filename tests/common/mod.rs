@@ -1,4 +1,5 @@
-//! What the end-to-end tests share: the `axel` binary and its one-JSON-object output.
+//! What the end-to-end tests share: the `axel` binary, its one-JSON-object output, and the
+//! data a report (plan.html, replan.html, mission.html) inlines.
 
 use std::process::{Command, Output};
 
@@ -15,4 +16,16 @@ pub fn json(out: &Output) -> serde_json::Value {
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
+}
+
+/// The JSON the report inlines.
+#[allow(dead_code)] // not every test crate reads a report
+pub fn report_data(html: &str) -> serde_json::Value {
+    let start = html
+        .find(r#"<script id="axel-data" type="application/json">"#)
+        .expect("the data script");
+    let rest = &html[start..];
+    let open = rest.find('>').unwrap() + 1;
+    let close = rest.find("</script>").unwrap();
+    serde_json::from_str(&rest[open..close].replace("<\\/", "</")).expect("the data is JSON")
 }

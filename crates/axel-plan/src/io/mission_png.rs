@@ -18,11 +18,12 @@
 
 use std::path::{Path, PathBuf};
 
-use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX};
+use super::chart::{self, AxisMap, Legend, MapView, SMALL_PX, TEXT_PX};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK, Rgb};
 use super::plan_files::plan_scene_named;
 use super::plan_png::{cells, paint_cells};
+use super::shown_frame::ShownFrame;
 use crate::error::{PlanError, Result};
 use crate::mission::Mission;
 use crate::planner::{Planner, ReplanMode};
@@ -149,22 +150,45 @@ pub(crate) fn mission_figure(
     let view = mission_view(planner, mission, px)?;
     let cl = cells(scene.terrain, scene.obstacles, None, &view);
     let (ml, mt, mr, mb) = MARGIN;
-    let mut fig = Figure::new(view.pw + ml + mr, view.ph + mt + mb, palette::BACKGROUND);
+    // Axes in map coordinates where the DEM is georeferenced, as plan.png's.
+    let shown = ShownFrame::of(scene.terrain.dem());
+    let to_map = |p: [f64; 2]| shown.shown(p);
+    let axis_map = shown.map().map(|f| AxisMap {
+        to_map: &to_map,
+        crs: shown.crs().to_owned(),
+        rotated: !f.is_north_up(),
+    });
+    let mut view = view;
+    view.left = view.left_for_labels(axis_map.as_ref(), ml as f64);
+    let mut fig = Figure::new(
+        view.left.ceil() as usize + view.pw + mr,
+        view.ph + mt + mb,
+        palette::BACKGROUND,
+    );
     let drawn = paint_cells(&mut fig, &cl, &view);
     draw_mission(&mut fig, mission, &view);
-    view.axes(
-        &mut fig,
-        "x across the slope (m, DEM frame)",
-        "y down the slope (m)",
-    );
+    match &axis_map {
+        Some(m) => view.axes_map(&mut fig, m),
+        None => view.axes(
+            &mut fig,
+            "x across the slope (m, DEM frame)",
+            "y down the slope (m)",
+        ),
+    }
+    let anchor = match &axis_map {
+        Some(_) => format!(
+            "anchor {} {}",
+            shown.point(mission.anchor),
+            shown.unit_note()
+        ),
+        None => format!("anchor {} m", shown.point(mission.anchor)),
+    };
     chart::title(
         &mut fig,
         12.0,
         &format!("axel mission on {source}"),
         &format!(
-            "anchor ({:.0}, {:.0}) m · {} of {} targets visited ({} order) · {} · tether {:.0} m",
-            mission.anchor[0],
-            mission.anchor[1],
+            "{anchor} · {} of {} targets visited ({} order) · {} · tether {:.0} m",
             mission.totals.visited,
             mission.targets.len(),
             mission.search.method,

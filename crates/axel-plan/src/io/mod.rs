@@ -26,6 +26,7 @@ mod rank_select;
 mod replan_geojson;
 mod report_data;
 mod report_html;
+mod shown_frame;
 mod union;
 
 pub use detect_png::{detection_png, detection_svg, write_detection_figure};

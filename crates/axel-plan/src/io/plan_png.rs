@@ -17,12 +17,13 @@
 //! slope down the page (the crest at the top). The hillshade is of the relief above each row's
 //! plane (the wall's mean slope removed), so craters and boulders show on a 30° wall.
 
-use axel_terrain::{AffineFrame, MapFrame, ObstacleClass, ObstacleMap};
+use axel_terrain::{ObstacleClass, ObstacleMap};
 
 use super::chart::{self, AxisMap, Legend, MapView, SMALL_PX, TEXT_PX};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK};
 use super::pixel_cells::PixelCells;
+use super::shown_frame::ShownFrame;
 use crate::error::{PlanError, Result};
 use crate::model::{Plan, ReachRaster};
 use crate::planner::ControllabilityChoice;
@@ -104,28 +105,6 @@ pub(crate) fn plan_view(
     })
 }
 
-/// The DEM's affine map frame where the DEM is georeferenced (a file's CRS: named, or a
-/// grid not at the bare north-up origin, such as a strip); `None` for the synthetic wall and
-/// other grids whose map is just (x, −y), and for grids resampled from geographic ones
-/// (their map is longitude and latitude).
-fn georeferenced_frame(dem: &axel_terrain::Dem) -> Option<AffineFrame> {
-    let MapFrame::Affine(f) = dem.map_frame() else {
-        return None;
-    };
-    let bare = f.is_north_up() && f.origin_map == [0.0, 0.0] && dem.origin_m() == [0.0, 0.0];
-    let named = dem.crs_epsg().is_some() || dem.crs_name().is_some() || dem.local_plane().is_some();
-    (named || !bare).then_some(*f)
-}
-
-/// The CRS of a georeferenced DEM in a few words for an axis name.
-fn crs_label(dem: &axel_terrain::Dem) -> String {
-    match (dem.crs_epsg(), dem.crs_name()) {
-        (Some(code), _) => format!("EPSG:{code}"),
-        (None, Some(name)) => name.to_owned(),
-        (None, None) => "the file's CRS".to_owned(),
-    }
-}
-
 /// The picture of `plan` over `scene`, PNG bytes; `px_per_m` pixels per metre (default: the
 /// plot's longer side 1800 px).
 pub fn scene_png(scene: &PlanScene<'_>, plan: &Plan, px_per_m: Option<f64>) -> Result<Vec<u8>> {
@@ -164,12 +143,11 @@ pub(crate) fn plan_figure_on(
     let (ml, mt, mr, mb) = MARGIN;
     // Axes in map coordinates where the DEM is georeferenced; the left margin fits the
     // widest tick label either way.
-    let dem = scene.terrain.dem();
-    let frame = georeferenced_frame(dem);
-    let to_map = |p: [f64; 2]| frame.map_or(p, |f| f.to_map(p));
-    let axis_map = frame.map(|f| AxisMap {
+    let shown = ShownFrame::of(scene.terrain.dem());
+    let to_map = |p: [f64; 2]| shown.shown(p);
+    let axis_map = shown.map().map(|f| AxisMap {
         to_map: &to_map,
-        crs: crs_label(dem),
+        crs: shown.crs().to_owned(),
         rotated: !f.is_north_up(),
     });
     let mut view = *view;
@@ -182,16 +160,16 @@ pub(crate) fn plan_figure_on(
     let drawn = paint_cells(&mut fig, cl, &view);
     let tension = draw_plan(&mut fig, plan, &view);
     let ends = match &axis_map {
-        Some(m) => {
-            let (a, g) = (to_map(plan.anchor), to_map(plan.goal));
-            format!(
-                "anchor (E {:.0}, N {:.0}) → goal (E {:.0}, N {:.0}) m, {}",
-                a[0], a[1], g[0], g[1], m.crs
-            )
-        }
+        Some(_) => format!(
+            "anchor {} → goal {} {}",
+            shown.point(plan.anchor),
+            shown.point(plan.goal),
+            shown.unit_note()
+        ),
         None => format!(
-            "anchor ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m",
-            plan.anchor[0], plan.anchor[1], plan.goal[0], plan.goal[1]
+            "anchor {} m → goal {} m",
+            shown.point(plan.anchor),
+            shown.point(plan.goal)
         ),
     };
     match &axis_map {

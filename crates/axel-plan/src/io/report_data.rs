@@ -21,6 +21,7 @@ use super::figure::{data_uri, encode_png_with};
 use super::palette;
 use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, hole_cells, plan_view};
 use super::profile::{PANELS, distances};
+use super::shown_frame::ShownFrame;
 use crate::error::{PlanError, Result};
 use crate::mission::Mission;
 use crate::model::{Infeasibility, Plan, Waypoint};
@@ -48,6 +49,15 @@ pub struct ReportInput<'a> {
     pub replan: Option<&'a Replan>,
     /// A mission, shown instead of a plan: each leg its own layer, the targets, the tour.
     pub mission: Option<&'a Mission>,
+}
+
+impl ReportInput<'_> {
+    /// The frame the report shows points in: the terrain's map frame where it has one, else
+    /// the DEM frame (also without a terrain).
+    pub(crate) fn shown_frame(&self) -> ShownFrame {
+        self.terrain
+            .map_or_else(ShownFrame::dem_frame, |(t, _)| ShownFrame::of(t.dem()))
+    }
 }
 
 /// Largest raster side in the report, pixels (the eye sees no more on a screen).
@@ -321,6 +331,7 @@ pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -
     });
     Ok(object([
         ("source", json!(input.source)),
+        ("frame", input.shown_frame().viewer_json()),
         ("palette", palette::palette_json()),
         ("terrain", terrain),
         ("plan", plan.unwrap_or(Value::Null)),

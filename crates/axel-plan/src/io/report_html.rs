@@ -1,6 +1,9 @@
 //! The plan report, `plan.html` (and `replan.html`, `mission.html`): one self-contained page
 //! (its script, style and data inlined; no request leaves the file) that any current browser
-//! opens offline. A map with pan and zoom over the hillshade (scaled to the shown area), layers
+//! opens offline. Points are shown in [`super::shown_frame`]'s frame (a georeferenced DEM's
+//! easting and northing with its CRS, else the DEM frame, named in the title and under the
+//! map). A map with pan and zoom over the hillshade (scaled to the shown area), a scale bar
+//! that follows the zoom (north too on a map), the cursor's coordinates, layers
 //! to toggle (obstacles by class, the sleeve and the reach sets, the sleeve's border, the taut
 //! tether, the descent coloured by tension, the ascent, the anchors; a replan's rover and new
 //! obstacles; a mission's legs, retreats, targets and unvisited targets), a hover readout on the
@@ -14,7 +17,8 @@
 //! polylines, which a canvas transform draws in a few lines, and the whole page stays one file
 //! with nothing to keep up to date and no licence texts to carry.
 //!
-//! Entry points: [`plan_html`]. May touch: [`super::figure`] (escaping), [`super::report_data`].
+//! Entry points: [`plan_html`]. May touch: [`super::figure`] (escaping), [`super::report_data`]
+//! (the data and its frame).
 
 use super::chart::MapView;
 use super::figure::escape;
@@ -37,27 +41,30 @@ pub(crate) fn plan_html_with(
     let data = data(input, cells)?;
     // `</` inside the JSON would end the script element early.
     let json = data.to_string().replace("</", "<\\/");
+    // Points in the frame the map shows (a georeferenced DEM's map coordinates, as the user
+    // typed them with --anchor-map), its name after them.
+    let shown = input.shown_frame();
+    let note = shown.unit_note();
     let title = match (input.mission, input.replan, input.plan) {
         (Some(m), _, _) => format!(
-            "axel mission on {} — anchor ({:.0}, {:.0}) m, {} of {} targets visited",
+            "axel mission on {} — anchor {} {note}, {} of {} targets visited",
             input.source,
-            m.anchor[0],
-            m.anchor[1],
+            shown.point(m.anchor),
             m.totals.visited,
             m.targets.len()
         ),
         (None, Some(r), _) => format!(
-            "axel replan ({}) on {} — rover at ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m",
+            "axel replan ({}) on {} — rover at {} → goal {} {note}",
             r.mode.as_str(),
             input.source,
-            r.at[0],
-            r.at[1],
-            r.plan.goal[0],
-            r.plan.goal[1]
+            shown.point(r.at),
+            shown.point(r.plan.goal)
         ),
         (None, None, Some(p)) => format!(
-            "axel plan on {} — anchor ({:.0}, {:.0}) m → goal ({:.0}, {:.0}) m",
-            input.source, p.anchor[0], p.anchor[1], p.goal[0], p.goal[1]
+            "axel plan on {} — anchor {} → goal {} {note}",
+            input.source,
+            shown.point(p.anchor),
+            shown.point(p.goal)
         ),
         (None, None, None) => format!("axel: no plan on {}", input.source),
     };
@@ -66,7 +73,7 @@ pub(crate) fn plan_html_with(
 <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
 <title>{t}</title><style>{css}</style></head><body>\
 <header><h1>{t}</h1><div id=\"facts\"></div></header>\
-<main><div id=\"mapbox\"><canvas id=\"map\"></canvas><div id=\"hint\">drag to pan · wheel to zoom · double-click to reset</div></div>\
+<main><div id=\"mapbox\"><canvas id=\"map\"></canvas><div id=\"hint\">drag to pan · wheel to zoom · double-click to reset</div><div id=\"cursor\"></div></div>\
 <aside><section><h2>Layers</h2><div id=\"layers\"></div></section>\
 <section><h2>Waypoint</h2><div id=\"readout\">hover a waypoint on the map or the profile</div></section>\
 <section id=\"tour\" hidden><h2>Tour</h2><div id=\"tourfacts\"></div></section>\
@@ -88,6 +95,7 @@ h2{font-size:14px;margin:6px 0}#facts{font-size:13px}
 main{display:flex;height:68vh;min-height:360px}#mapbox{flex:1;position:relative;border-right:1px solid #ccc}
 #map{width:100%;height:100%;display:block;cursor:grab;background:#eee}
 #hint{position:absolute;left:8px;bottom:6px;font-size:11px;background:#fffc;padding:2px 4px}
+#cursor{position:absolute;right:8px;bottom:6px;font-size:12px;background:#fffc;padding:2px 4px}
 aside{width:330px;overflow:auto;padding:0 10px;font-size:13px}
 #layers label{display:flex;align-items:center;gap:6px;margin:2px 0}
 .sw{display:inline-block;width:22px;height:12px;border:1px solid #333}
@@ -104,6 +112,11 @@ const D = JSON.parse(document.getElementById('axel-data').textContent);
 const P = D.palette, L = P.layers, plan = D.plan;
 const $ = (id) => document.getElementById(id);
 const fmt = (v, d = 2) => (typeof v === 'number' ? v.toFixed(d) : String(v));
+// Points are kept in the DEM frame (x across, y down the rows, metres) and shown in D.frame:
+// the DEM's map coordinates (easting, northing) where it is georeferenced.
+const F = D.frame;
+const shown = (p) => [F.origin[0] + F.x_axis[0] * p[0] + F.y_axis[0] * p[1], F.origin[1] + F.x_axis[1] * p[0] + F.y_axis[1] * p[1]];
+const at = (p, d = 1) => { const q = shown(p); return '(' + F.names[0] + ' ' + fmt(q[0], d) + ', ' + F.names[1] + ' ' + fmt(q[1], d) + ')'; };
 const M = D.mission, R = D.replan;
 const tag = (leg, ws) => ws.map((w) => Object.assign({ leg }, w));
 const wps = plan ? tag('descent', plan.descent).concat(tag('ascent', plan.ascent))
@@ -161,8 +174,8 @@ if (plan) {
   facts.push('descent ' + fmt(plan.descent_length_m, 0) + ' m, ascent ' + fmt(plan.ascent_length_m, 0) + ' m');
   facts.push('max tension ' + fmt(plan.max_tension_n, 1) + ' N (rover), ' + fmt(plan.max_anchor_tension_n, 1) + ' N (anchor)');
   facts.push('rating ' + fmt(plan.tether_rating_n, 0) + ' N; longest tether ' + fmt(plan.max_tether_length_m, 0) + ' m; sleeve rank ' + plan.sleeve_rank);
-  if (R) facts.unshift(R.mode === 'retreat' ? 'retreat from the rover (' + fmt(R.at[0], 1) + ', ' + fmt(R.at[1], 1) + ') to (' + fmt(R.retreat_to[0], 1) + ', ' + fmt(R.retreat_to[1], 1) + '), ' + fmt(R.retreat_length_m, 1) + ' m, then another corridor'
-    : 'continue from the rover (' + fmt(R.at[0], 1) + ', ' + fmt(R.at[1], 1) + ') in the laid tether\'s class', R.new_obstacles.length + ' new obstacle(s)');
+  if (R) facts.unshift(R.mode === 'retreat' ? 'retreat from the rover ' + at(R.at) + ' to ' + at(R.retreat_to) + ', ' + fmt(R.retreat_length_m, 1) + ' m, then another corridor'
+    : 'continue from the rover ' + at(R.at) + ' in the laid tether\'s class', R.new_obstacles.length + ' new obstacle(s)');
 } else if (M) {
   const T = M.totals;
   facts.push(T.visited + ' of ' + M.targets.length + ' targets visited', fmt(T.length_m, 0) + ' m driven', fmt(T.time_s / 60, 1) + ' min',
@@ -308,6 +321,7 @@ function draw() {
     });
   }
   if (hover >= 0) { const q = S(wps[hover].point); ctx.beginPath(); ctx.arc(q[0], q[1], 9, 0, 2 * Math.PI); ctx.strokeStyle = '#d00'; ctx.lineWidth = 3; ctx.stroke(); }
+  scaleBar();
   if (D.infeasible && on.failing) {
     D.infeasible.verdicts.forEach((v, i) => line([D.infeasible.anchor].concat(v.anchors, [D.infeasible.goal]), P.corridors[i % P.corridors.length], 3));
     for (const [p, i] of failPts) { const q = S(p); ctx.strokeStyle = P.corridors[i % P.corridors.length]; ctx.lineWidth = 3; ctx.beginPath(); ctx.moveTo(q[0] - 7, q[1] - 7); ctx.lineTo(q[0] + 7, q[1] + 7); ctx.moveTo(q[0] + 7, q[1] - 7); ctx.lineTo(q[0] - 7, q[1] + 7); ctx.stroke(); }
@@ -315,12 +329,32 @@ function draw() {
   }
   drawProfile();
 }
+// The scale bar (a round length near 120 px at the current zoom) and, on a map, north.
+function scaleBar() {
+  const want = 120 / view.k, e = Math.pow(10, Math.floor(Math.log10(want)));
+  const len = [5, 2, 1].map((m) => m * e).find((v) => v <= want) || e;
+  const w = len * view.k, x = 14, y = map.height - 34;
+  ctx.fillStyle = '#fffc'; ctx.fillRect(x - 6, y - 18, w + 12, 28);
+  ctx.fillStyle = P.ink; ctx.fillRect(x, y, w, 5); ctx.fillStyle = '#fff'; ctx.fillRect(x + w / 2, y + 1, w / 2 - 1, 3);
+  ctx.strokeStyle = P.ink; ctx.lineWidth = 1; ctx.strokeRect(x, y, w, 5);
+  ctx.fillStyle = P.ink; ctx.font = '12px sans-serif'; ctx.fillText((len >= 1000 ? fmt(len / 1000, len % 1000 ? 1 : 0) + ' km' : fmt(len, len < 1 ? 1 : 0) + ' m'), x, y - 5);
+  if (!F.map) return;
+  // North: the DEM-frame direction whose shown change is (0, +1).
+  const det = F.x_axis[0] * F.y_axis[1] - F.y_axis[0] * F.x_axis[1];
+  const n = [-F.y_axis[0] / det, F.x_axis[0] / det], nl = Math.hypot(n[0], n[1]) || 1;
+  const cx = map.width - 30, cy = 40, u = [n[0] / nl * 18, n[1] / nl * 18];
+  ctx.strokeStyle = P.ink; ctx.lineWidth = 2; ctx.beginPath(); ctx.moveTo(cx - u[0], cy - u[1]); ctx.lineTo(cx + u[0], cy + u[1]); ctx.stroke();
+  ctx.beginPath(); ctx.arc(cx + u[0], cy + u[1], 3, 0, 2 * Math.PI); ctx.fillStyle = P.ink; ctx.fill();
+  ctx.font = 'bold 13px sans-serif'; ctx.textAlign = 'center'; ctx.fillText('N', cx + u[0] * 1.6, cy + u[1] * 1.6 + 5); ctx.textAlign = 'left';
+}
 let drag = null;
 map.addEventListener('mousedown', (e) => { drag = [e.clientX, e.clientY]; map.style.cursor = 'grabbing'; });
 window.addEventListener('mouseup', () => { drag = null; map.style.cursor = 'grab'; });
 map.addEventListener('mousemove', (e) => {
   const r = map.getBoundingClientRect(), x = e.clientX - r.left, y = e.clientY - r.top;
   if (drag) { view.tx += e.clientX - drag[0]; view.ty += e.clientY - drag[1]; drag = [e.clientX, e.clientY]; draw(); return; }
+  const c = shown([(x - view.tx) / view.k, (y - view.ty) / view.k]);
+  $('cursor').textContent = F.names[0] + ' ' + fmt(c[0], 1) + ', ' + F.names[1] + ' ' + fmt(c[1], 1) + ' m (' + F.what + ')';
   let best = -1, bd = 144;
   wps.forEach((w, i) => {
     if (!on[w.leg]) return;
@@ -343,10 +377,24 @@ function setHover(i) {
   const ro = $('readout');
   if (i < 0) { ro.textContent = 'hover a waypoint on the map or the profile'; for (const k of Object.keys(ro.dataset)) delete ro.dataset[k]; draw(); return; }
   const w = wps[i];
-  const rows = { leg: w.leg + ' waypoint ' + w.index, 'point (m)': fmt(w.point[0], 1) + ', ' + fmt(w.point[1], 1) };
-  const named = { tension_n: 'tension at the rover (N)', anchor_tension_n: 'tension at the anchor (N)', tension_margin_n: 'margin to the rating (N)', margin_deg: 'margin to θ_max (°)', tether_length_m: 'tether length (m)', slope_deg: 'slope (°)' };
-  for (const [k, v] of Object.entries(w)) {
-    if (typeof v === 'number' && k !== 'distance_m' && k !== 'index') rows[named[k] || k] = k.endsWith('_index') ? String(v) : fmt(v, 2);
+  const q = shown(w.point);
+  const rows = { leg: w.leg + ' waypoint ' + w.index };
+  rows['point (' + F.names.join(', ') + ', m)'] = fmt(q[0], 1) + ', ' + fmt(q[1], 1);
+  // The waypoint's fields by name, most asked first; any other number after them by its key.
+  const named = [['tension_n', 'tension at the rover (N)'], ['anchor_tension_n', 'tension at the anchor a0 (N)'],
+    ['tension_margin_n', 'margin to the rating (N)'], ['tether_length_m', 'tether from a0 (m, on the terrain)'],
+    ['tether_angle_deg', 'tether angle θ off up-slope (°)'], ['theta_max_deg', 'largest controllable |θ| (°)'],
+    ['margin_deg', 'margin to θ_max (°)'], ['tether_elevation_deg', 'tether off the ground (°)'],
+    ['tether_turning_deg', 'tether turning at its wraps (°)'], ['anchor_index', 'most immediate anchor'],
+    ['local_slope_deg', 'local slope (°)'], ['slope_deg', 'row plane slope (°, − falling down the rows)'],
+    ['fall_line_deg', 'up-slope direction (° from up the rows)'], ['steer_bearing_in_plane_deg', 'heading off the tether (°)'],
+    ['steer_bound_in_plane_deg', 'steerable up to (°)'], ['steer_margin_deg', 'steering margin (°)'], ['z_m', 'height (m)']];
+  const label = Object.fromEntries(named);
+  const keys = named.map((n) => n[0]).concat(Object.keys(w).filter((k) => !(k in label)));
+  for (const k of keys) {
+    const v = w[k];
+    if (typeof v !== 'number' || k === 'distance_m' || k === 'index') continue;
+    rows[label[k] || k] = k === 'anchor_index' ? 'a' + v : k.endsWith('_index') ? String(v) : fmt(v, 2);
   }
   rows['distance along the trip (m)'] = fmt(w.distance_m, 1);
   ro.innerHTML = ''; ro.appendChild(table(rows));
