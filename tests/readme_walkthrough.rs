@@ -93,8 +93,8 @@ const KNOWN: &[(&str, How)] = &[
     (
         "cargo run --release -- plan --dem strip.tif --anchor-map E,N --goal-map E,N",
         Instead(
-            "cargo run --release -- plan --dem strip.tif --anchor-map 150,-1100 --goal-map 140,-1500",
-            "the anchor and goal of the smaller wall's plan, in map coordinates",
+            "cargo run --release -- plan --dem strip.tif --anchor-map 170,-1100 --goal-map 140,-1500",
+            "an anchor and a goal in map coordinates, free on both walls the walk may write (the smaller, seed 1; the README's, seed 7)",
         ),
     ),
     (
@@ -201,8 +201,8 @@ const KNOWN: &[(&str, How)] = &[
     (
         "cargo run --release -- plan --dem wall.tif --anchor X,Y --goal X,Y --json",
         Instead(
-            "cargo run --release -- plan --dem wall.tif --anchor 150,1100 --goal 140,1500 --json",
-            "the placeholders: an anchor and a goal on the wall written above",
+            "cargo run --release -- plan --dem wall.tif --anchor 170,1100 --goal 140,1500 --json",
+            "the placeholders: an anchor and a goal on the wall written above (either wall: (150, 1100) is a crater on the seed-7 one)",
         ),
     ),
     (
@@ -217,7 +217,7 @@ const KNOWN: &[(&str, How)] = &[
     (
         "cargo run --release -- plan --dem mosaic.tif --window E0,N0,E1,N1 --anchor-map E,N --goal-map E,N",
         Instead(
-            "cargo run --release -- plan --dem wall.tif --window 50,-1700,250,-1000 --anchor-map 150,-1100 --goal-map 140,-1500",
+            "cargo run --release -- plan --dem wall.tif --window 50,-1700,250,-1000 --anchor-map 170,-1100 --goal-map 140,-1500",
             "the mosaic is the wall written above; a window round the anchor and the goal",
         ),
     ),
@@ -301,7 +301,7 @@ const KNOWN: &[(&str, How)] = &[
     (
         "cargo run --release -- mission --dem wall.tif --anchor-map E,N --goals-map targets.geojson --json",
         Instead(
-            "cargo run --release -- mission --dem wall.tif --anchor-map 150,-1100 --goals-map targets.geojson --json",
+            "cargo run --release -- mission --dem wall.tif --anchor-map 170,-1100 --goals-map targets.geojson --json",
             "the placeholders: the anchor in map coordinates, targets.geojson two points below it (written by the walk)",
         ),
     ),
