@@ -25,6 +25,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
+use axel_plan::io::ShownFrame;
 use axel_plan::{
     GeoJsonObstacle, Plan, PlanError, PlanParams, Planner, Provenance, Replan, check_point_in_dem,
     obstacles_from_geojson,
@@ -179,7 +180,8 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
                 "reason": why.summary(),
                 "rejected": why.verdicts,
             });
-            out.emit(&value, || describe_infeasibility(&why))?;
+            let shown = ShownFrame::of(planner.terrain().dem());
+            out.emit(&value, || describe_infeasibility(&why, &shown))?;
             return Err(NoPlan(why.summary()).into());
         }
         Err(e) => return Err(anyhow::Error::new(e).context("replanning")),

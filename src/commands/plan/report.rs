@@ -6,6 +6,7 @@
 
 use std::fmt::Write as _;
 
+use axel_plan::io::ShownFrame;
 use axel_plan::{Infeasibility, Plan, Planner};
 use serde::Serialize;
 
@@ -59,6 +60,9 @@ pub struct PlanReport {
     pub reason: Option<String>,
     pub rejected: serde_json::Value,
     pub files: Vec<String>,
+    /// The frame the human summary writes points in (the pictures' and the report's).
+    #[serde(skip)]
+    pub shown: ShownFrame,
 }
 
 impl PlanReport {
@@ -71,6 +75,7 @@ impl PlanReport {
             anchor,
             goal,
             frame: "DEM frame: x across, y down the rows, metres (GeoJSON: easting = x, northing = -y)",
+            shown: ShownFrame::of(planner.terrain().dem()),
             anchor_map: planner.map_frame().dem_to_map(anchor).ok(),
             goal_map: planner.map_frame().dem_to_map(goal).ok(),
             rover: planner.params().rover.name.clone(),
@@ -146,17 +151,21 @@ pub fn human(run: &PlanRun) -> String {
             for (j, a) in p.intermediate_anchors.iter().enumerate() {
                 let _ = writeln!(
                     s,
-                    "  a{} at ({:.1}, {:.1}) on obstacle {}, reachable set {} cells",
+                    "  a{} at {} on obstacle {}, reachable set {} cells",
                     j + 1,
-                    a.point[0],
-                    a.point[1],
+                    r.shown.point_dm(a.point),
                     a.obstacle_id
                         .map_or_else(|| "-".to_owned(), |i| i.to_string()),
                     a.reachable_cells
                 );
             }
             for v in &p.rejected {
-                let _ = writeln!(s, "  sleeve {} rejected: {}", v.rank, v.failure.describe());
+                let _ = writeln!(
+                    s,
+                    "  sleeve {} rejected: {}",
+                    v.rank,
+                    v.failure.describe_in(&|p| r.shown.point_dm(p))
+                );
             }
             let _ = writeln!(
                 s,
@@ -201,7 +210,7 @@ pub fn human(run: &PlanRun) -> String {
                             .trim_end_matches("; ")
                     );
                 }
-                let _ = writeln!(s, "{}", describe_infeasibility(why));
+                let _ = writeln!(s, "{}", describe_infeasibility(why, &r.shown));
             }
         }
     }
@@ -209,11 +218,17 @@ pub fn human(run: &PlanRun) -> String {
     s
 }
 
-/// The reasons of an infeasible case, one line per sleeve (for `--json`-less callers).
-pub fn describe_infeasibility(why: &Infeasibility) -> String {
+/// The reasons of an infeasible case, one line per sleeve (for `--json`-less callers), their
+/// points in `shown`.
+pub fn describe_infeasibility(why: &Infeasibility, shown: &ShownFrame) -> String {
     let mut s = why.summary();
     for v in &why.verdicts {
-        let _ = write!(s, "\n  sleeve {}: {}", v.rank, v.failure.describe());
+        let _ = write!(
+            s,
+            "\n  sleeve {}: {}",
+            v.rank,
+            v.failure.describe_in(&|p| shown.point_dm(p))
+        );
     }
     s
 }

@@ -43,3 +43,4 @@ pub use profile::{PANELS, Panel, distances, leg_series, profile_png, profile_svg
 pub use provenance::{DemProvenance, PROVENANCE_KEY, Provenance, file_sha256, heights_sha256};
 pub use replan_geojson::{GeoJsonObstacle, obstacles_from_geojson};
 pub use report_html::{ReportInput, VIEWER_JS, plan_html};
+pub use shown_frame::ShownFrame;

@@ -11,7 +11,7 @@ use serde_json::{Value, json};
 
 /// Where the shown points are: the DEM's map frame, or the DEM frame itself.
 #[derive(Debug, Clone)]
-pub(crate) struct ShownFrame {
+pub struct ShownFrame {
     /// The DEM frame → map affine map where the DEM is georeferenced.
     map: Option<AffineFrame>,
     /// The map's CRS in a few words ("EPSG:32611", a file's CRS name), empty without a map.
@@ -23,7 +23,7 @@ impl ShownFrame {
     /// named, or a grid not at the bare north-up origin, such as a strip); the DEM frame for
     /// the synthetic wall and other grids whose map is just (x, −y), and for grids resampled
     /// from geographic ones (their map is longitude and latitude, not metres).
-    pub(crate) fn of(dem: &Dem) -> Self {
+    pub fn of(dem: &Dem) -> Self {
         let MapFrame::Affine(f) = dem.map_frame() else {
             return Self::dem_frame();
         };
@@ -42,7 +42,7 @@ impl ShownFrame {
     }
 
     /// The DEM frame (no DEM at hand, or one without a map).
-    pub(crate) fn dem_frame() -> Self {
+    pub fn dem_frame() -> Self {
         Self {
             map: None,
             crs: String::new(),
@@ -50,22 +50,22 @@ impl ShownFrame {
     }
 
     /// The affine map frame, where the points are shown in map coordinates.
-    pub(crate) fn map(&self) -> Option<&AffineFrame> {
+    pub fn map(&self) -> Option<&AffineFrame> {
         self.map.as_ref()
     }
 
     /// The CRS's name ("" in the DEM frame).
-    pub(crate) fn crs(&self) -> &str {
+    pub fn crs(&self) -> &str {
         &self.crs
     }
 
     /// `p_in_dem` as shown: map (E, N) or the DEM frame's (x, y), metres.
-    pub(crate) fn shown(&self, p_in_dem: [f64; 2]) -> [f64; 2] {
+    pub fn shown(&self, p_in_dem: [f64; 2]) -> [f64; 2] {
         self.map.map_or(p_in_dem, |f| f.to_map(p_in_dem))
     }
 
     /// `p_in_dem` in words, whole metres: "(E 500150, N 4100790)" or "(550, 1100)".
-    pub(crate) fn point(&self, p_in_dem: [f64; 2]) -> String {
+    pub fn point(&self, p_in_dem: [f64; 2]) -> String {
         let q = self.shown(p_in_dem);
         if self.map.is_some() {
             format!("(E {:.0}, N {:.0})", q[0], q[1])
@@ -74,8 +74,19 @@ impl ShownFrame {
         }
     }
 
+    /// `p_in_dem` to a tenth of a metre, its coordinates named on a map: "(E 500150.3, N
+    /// 4100790.0)" or "(550.0, 1100.0)".
+    pub fn point_dm(&self, p_in_dem: [f64; 2]) -> String {
+        let q = self.shown(p_in_dem);
+        if self.map.is_some() {
+            format!("(E {:.1}, N {:.1})", q[0], q[1])
+        } else {
+            format!("({:.1}, {:.1})", q[0], q[1])
+        }
+    }
+
     /// What the shown metres are, after a title's points: "m, EPSG:32611" or "m, DEM frame".
-    pub(crate) fn unit_note(&self) -> String {
+    pub fn unit_note(&self) -> String {
         if self.map.is_some() {
             format!("m, {}", self.crs)
         } else {
@@ -86,7 +97,7 @@ impl ShownFrame {
     /// The frame for the report's viewer: whether it is a map, the names of its two
     /// coordinates and what they are in, and the affine map (origin and the DEM axes' map
     /// directions) that takes a DEM-frame point to the shown one.
-    pub(crate) fn viewer_json(&self) -> Value {
+    pub fn viewer_json(&self) -> Value {
         let f = self.map.unwrap_or(AffineFrame {
             origin_map: [0.0, 0.0],
             x_axis_map: [1.0, 0.0],
@@ -124,6 +135,7 @@ mod tests {
         let f = ShownFrame::of(&wall());
         assert!(f.map().is_none());
         assert_eq!(f.point([3.0, 4.0]), "(3, 4)");
+        assert_eq!(f.point_dm([3.0, 4.25]), "(3.0, 4.2)");
         assert_eq!(f.unit_note(), "m, DEM frame");
         assert_eq!(f.viewer_json()["names"], json!(["x", "y"]));
     }
@@ -139,6 +151,7 @@ mod tests {
         // DEM frame (x, y) = map (E0 + x, N0 − y).
         assert_eq!(f.shown([3.0, 4.0]), [500_003.5, 4_100_025.5]);
         assert_eq!(f.point([3.5, 4.5]), "(E 500004, N 4100025)");
+        assert_eq!(f.point_dm([3.0, 4.0]), "(E 500003.5, N 4100025.5)");
         let v = f.viewer_json();
         assert_eq!(v["names"], json!(["E", "N"]));
         // The viewer's own sum gives the same point.

@@ -92,8 +92,14 @@ pub(crate) fn angle_digits(miss_deg: f64) -> usize {
 }
 
 impl Failure {
-    /// A sentence saying what failed.
+    /// A sentence saying what failed, its points in the DEM frame ("(x, y)", metres).
     pub fn describe(&self) -> String {
+        self.describe_in(&|p| format!("({:.1}, {:.1})", p[0], p[1]))
+    }
+
+    /// [`Failure::describe`] with each point (DEM frame) written by `point`: e.g. in a
+    /// georeferenced DEM's map coordinates, as a person typed the anchor and goal.
+    pub fn describe_in(&self, point: &dyn Fn([f64; 2]) -> String) -> String {
         match self {
             Failure::GoalBlocked => "the goal's cell is an obstacle or has no data".into(),
             Failure::TetherTooShort { needed_m, limit_m } => format!(
@@ -112,13 +118,12 @@ impl Failure {
             }
             Failure::Impassable {
                 anchor_index,
-                point,
+                point: at,
                 miss_deg,
                 ..
             } => format!(
-                "intermediate anchor a{anchor_index} at ({:.1}, {:.1}) is impassable{}",
-                point[0],
-                point[1],
+                "intermediate anchor a{anchor_index} at {} is impassable{}",
+                point(*at),
                 miss_deg.map_or_else(String::new, |m| format!(
                     ": across its SHP edge the tether angle misses theta_max by {m:.d$} deg",
                     d = angle_digits(m)
@@ -131,15 +136,14 @@ impl Failure {
                 "the predicted tension reaches {max_tension_n:.1} N, above the tether's rating {rating_n:.1} N"
             ),
             Failure::NotSteerable {
-                point,
+                point: at,
                 anchor_index,
                 bearing_deg,
                 bound_deg,
                 slope_deg,
             } => format!(
-                "not steerable at ({:.1}, {:.1}): the heading is {bearing_deg:.1} deg off the tether to {}, beyond the {bound_deg:.1} deg the wheels can steer against on the {slope_deg:.1} deg slope",
-                point[0],
-                point[1],
+                "not steerable at {}: the heading is {bearing_deg:.1} deg off the tether to {}, beyond the {bound_deg:.1} deg the wheels can steer against on the {slope_deg:.1} deg slope",
+                point(*at),
                 anchor_index.map_or_else(|| "a corner on the way".to_owned(), |j| format!("a{j}"))
             ),
             Failure::NoReturn { miss_deg, .. } => format!(
@@ -156,6 +160,36 @@ impl Failure {
 #[cfg(test)]
 mod tests {
     use super::{Failure, angle_digits};
+
+    #[test]
+    fn points_are_written_by_the_formatter_given() {
+        let f = Failure::NotSteerable {
+            point: [12.25, 40.5],
+            anchor_index: Some(1),
+            bearing_deg: 30.0,
+            bound_deg: 20.0,
+            slope_deg: 33.0,
+        };
+        assert!(
+            f.describe().contains("not steerable at (12.2, 40.5):"),
+            "{}",
+            f.describe()
+        );
+        // A map frame's formatter: easting x + 1000, northing -y.
+        let map = |p: [f64; 2]| format!("(E {:.1}, N {:.1})", p[0] + 1000.0, -p[1]);
+        let s = f.describe_in(&map);
+        assert!(s.contains("not steerable at (E 1012.2, N -40.5):"), "{s}");
+        let f = Failure::Impassable {
+            anchor_index: 2,
+            point: [3.0, 4.0],
+            reachable_cells: 10,
+            miss_deg: None,
+        };
+        assert!(
+            f.describe_in(&map)
+                .starts_with("intermediate anchor a2 at (E 1003.0, N -4.0) is impassable")
+        );
+    }
 
     #[test]
     fn a_small_miss_prints_its_digits() {
