@@ -142,6 +142,46 @@ fn replans_with_the_keys_of_plan_and_names_bad_input() {
         at[0], at[1], at[0], -at[1]
     );
     assert!(text.contains(&want), "{want} not in: {text}");
+    // The same rover given in map coordinates (--at-map E,N: northing = -y) replans the same:
+    // the same replan.json but for its timings, and both frames named in its summary.
+    let by_map = axel()
+        .arg("replan")
+        .args(SMALL)
+        .arg("--plan")
+        .arg(dir.path().join("plan.json"))
+        .arg("--at-map")
+        .arg(format!("{},{}", at[0], -at[1]))
+        .arg("--obstacles")
+        .arg(&gj)
+        .args(["--json", "--quiet", "--out"])
+        .arg(dir.path().join("re_map"))
+        .output()
+        .unwrap();
+    let v_map = json(&by_map);
+    assert_eq!(point(&v_map["at"]), at);
+    for key in [
+        "mode",
+        "retreat_to",
+        "new_obstacles",
+        "sleeves_considered",
+        "intermediate_anchors",
+    ] {
+        assert_eq!(v_map[key], v[key], "{key}");
+    }
+    let out = axel()
+        .arg("replan")
+        .args(SMALL)
+        .arg("--plan")
+        .arg(dir.path().join("plan.json"))
+        .arg("--at-map")
+        .arg(format!("{},{}", at[0], -at[1]))
+        .arg("--at")
+        .arg(format!("{},{}", at[0], at[1]))
+        .arg("--obstacles")
+        .arg(&gj)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "--at and --at-map together");
 
     // Bad input: a clear message, exit code 1, never a panic.
     let far = square_geojson([below[0] + 10.0, below[1]], 4.0);

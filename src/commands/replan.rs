@@ -45,8 +45,12 @@ pub struct ReplanArgs {
     #[arg(long = "plan")]
     pub plan_path: PathBuf,
     /// The rover's position "X,Y" on the plan's descent (same frame as --anchor; see --help).
-    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, long_help = format!("The rover's position \"X,Y\" on the plan's descent, {POINT_FRAME_HELP}."))]
-    pub at: [f64; 2],
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, required_unless_present = "at_map", long_help = format!("The rover's position \"X,Y\" on the plan's descent, {POINT_FRAME_HELP}."))]
+    pub at: Option<[f64; 2]>,
+    /// The rover's position in the DEM's map coordinates, "E,N" (as the new obstacles and
+    /// plan.geojson are; lon,lat for a geographic grid), instead of --at.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, conflicts_with = "at")]
+    pub at_map: Option<[f64; 2]>,
     /// The new obstacles: a GeoJSON file of Polygon/MultiPolygon features in the DEM's map
     /// coordinates (as obstacles.geojson and plan.geojson are written).
     #[arg(long)]
@@ -159,7 +163,22 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         .with_context(|| format!("in the new obstacles {}", args.obstacles.display()))?;
     check_point_in_dem(&dem, plan.anchor, "the plan's anchor")
         .context("was the plan made on this DEM?")?;
-    check_point_in_dem(&dem, args.at, "rover (--at)")?;
+    let at = match (args.at, args.at_map) {
+        (_, Some(m)) => dem
+            .map_to_dem(m)
+            .with_context(|| format!("converting --at-map {},{} to the DEM frame", m[0], m[1]))?,
+        (Some(at), None) => at,
+        (None, None) => anyhow::bail!("give the rover's position: --at X,Y or --at-map E,N"),
+    };
+    check_point_in_dem(
+        &dem,
+        at,
+        if args.at_map.is_some() {
+            "rover (--at-map)"
+        } else {
+            "rover (--at)"
+        },
+    )?;
     let source = source_name;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
@@ -168,7 +187,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
     drop(progress);
     let spinner = out.spinner("replanning");
     let rings: Vec<Vec<[f64; 2]>> = new_obstacles.into_iter().map(|o| o.ring_in_dem).collect();
-    let result = planner.replan(&plan, args.at, &rings);
+    let result = planner.replan(&plan, at, &rings);
     drop(spinner);
     let replan = match result {
         Ok(r) => r,
@@ -176,7 +195,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
             let value = serde_json::json!({
                 "feasible": false,
                 "source": source,
-                "at": args.at,
+                "at": at,
                 "reason": why.summary(),
                 "rejected": why.verdicts,
             });
@@ -210,7 +229,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
             tether_holes: Some(planner.tether_holes()),
             source: &source,
             meta: serde_json::json!({
-                "replan": {"plan": args.plan_path.display().to_string(), "at": args.at,
+                "replan": {"plan": args.plan_path.display().to_string(), "at": at,
                            "obstacles": args.obstacles.display().to_string(),
                            "mode": replan.mode.as_str()},
                 "options": planner.params(),
