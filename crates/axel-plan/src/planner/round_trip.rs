@@ -29,7 +29,23 @@ struct Lines {
     ascent: Vec<Pt>,
 }
 
+/// The descent's safe set flooded from the anchor's own cell (where that cell is usable), and
+/// its cell count: what [`Planner::anchor_flood`] makes beside the passability walk.
+pub(super) type AnchorFlood = (Vec<bool>, usize);
+
 impl Planner {
+    /// The usable cells of `grid` connected to the anchor's own cell `anchor_cell`, where that
+    /// cell is usable ([`Planner::round_trip`] floods from a docking cell otherwise): the
+    /// descent's safe set, independent of the walk, so made beside it.
+    pub(super) fn anchor_flood(
+        grid: &ReachGrid,
+        anchor_cell: (usize, usize),
+    ) -> Option<AnchorFlood> {
+        let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
+        let a0 = grid.index(anchor_cell.0, anchor_cell.1)?;
+        usable(a0).then(|| flood_mask(grid, &[a0], usable))
+    }
+
     /// The descent and ascent in a sleeve that passed the walk, as a [`Plan`] (its `rejected`
     /// list left empty), or the tension's [`Failure::OverRating`], or the first point where the
     /// rover cannot steer against its tether, [`Failure::NotSteerable`]. `cells` are the anchor's,
@@ -43,6 +59,7 @@ impl Planner {
         grid: &ReachGrid,
         walked: &Walk,
         cells: [(usize, usize); 3],
+        anchor_flood: Option<AnchorFlood>,
         rank: usize,
     ) -> Result<SleeveOutcome> {
         let [anchor_cell, from_cell, goal_cell] = cells;
@@ -51,8 +68,10 @@ impl Planner {
         let usable = |i: usize| grid.flags[i] & USABLE == USABLE;
         // The anchor's own cell, or where it is not usable (an anchor at a cell corner on a
         // steep plane), the walk's nearest cell within the docking distance; the descent's safe
-        // set floods from it. With the anchor's own cell, the ascent's mask is made beside.
-        let (ascent_mask, (a, (descent_mask, descent_cells))) = if usable(a0) {
+        // set floods from it. With the anchor's own cell, the flood was made beside the walk.
+        let (ascent_mask, (a, (descent_mask, descent_cells))) = if let Some(flood) = anchor_flood {
+            (walked.union_mask(grid), (a0, flood))
+        } else if usable(a0) {
             rayon::join(
                 || walked.union_mask(grid),
                 || (a0, flood_mask(grid, &[a0], usable)),
@@ -104,26 +123,34 @@ impl Planner {
         // shortest path's first unsteerable point (the next sleeve may route elsewhere).
         let steer = spec.steer();
         let window = self.window_of(grid);
-        for (line, mask, ends) in [
-            (&mut lines.descent, &descent_mask, (from, g)),
-            (&mut lines.ascent, &ascent_mask, (g, a)),
-        ] {
+        // The two paths are independent: checked side by side, the descent's failure first.
+        let fix = |line: &[Pt], mask: &[bool], (from, to): (usize, usize)| {
             let Some((point, at)) = first_unsteerable(&steer, grid, line) else {
-                continue;
+                return Ok(None);
             };
-            match steerable_path(&steer, grid, &window, mask, ends.0, ends.1)
+            steerable_path(&steer, grid, &window, mask, from, to)
                 .filter(|p| first_unsteerable(&steer, grid, p).is_none())
-            {
-                Some(p) => *line = p,
-                None => {
-                    return Ok(SleeveOutcome::Fails(Failure::NotSteerable {
-                        point,
-                        anchor_index: walked.chain.iter().position(|&x| x == at.node),
-                        bearing_deg: at.bearing_in_plane_rad.to_degrees(),
-                        bound_deg: at.bound_in_plane_rad.unwrap_or(0.0).to_degrees(),
-                        slope_deg: at.slope_rad.to_degrees(),
-                    }));
-                }
+                .map(Some)
+                .ok_or_else(|| Failure::NotSteerable {
+                    point,
+                    anchor_index: walked.chain.iter().position(|&x| x == at.node),
+                    bearing_deg: at.bearing_in_plane_rad.to_degrees(),
+                    bound_deg: at.bound_in_plane_rad.unwrap_or(0.0).to_degrees(),
+                    slope_deg: at.slope_rad.to_degrees(),
+                })
+        };
+        let (descent_fix, ascent_fix) = rayon::join(
+            || fix(&lines.descent, &descent_mask, (from, g)),
+            || fix(&lines.ascent, &ascent_mask, (g, a)),
+        );
+        for (line, fixed) in [
+            (&mut lines.descent, descent_fix),
+            (&mut lines.ascent, ascent_fix),
+        ] {
+            match fixed {
+                Ok(Some(p)) => *line = p,
+                Ok(None) => {}
+                Err(failure) => return Ok(SleeveOutcome::Fails(failure)),
             }
         }
         let ((descent, descent_warnings), (ascent, ascent_warnings)) = rayon::join(
@@ -177,7 +204,11 @@ impl Planner {
                 sleeve_cells: grid.cells_in_sleeve(),
                 usable_cells: grid.usable_cells(),
                 descent_cells,
-                ascent_cells: ascent_mask.iter().filter(|&&b| b).count(),
+                ascent_cells: ascent_mask
+                    .par_iter()
+                    .with_min_len(1 << 16)
+                    .filter(|&&b| b)
+                    .count(),
             },
             rejected: Vec::new(),
             search: None,

@@ -152,7 +152,12 @@ impl Planner {
         let grid = std::sync::Arc::new(grid);
         // Whatever its sleeve's verdict, the grid lends its tethers to this thread's next.
         self.memo.reach.store_recent(std::sync::Arc::clone(&grid));
-        let walked = self.walk_sleeve(&grid, anchor_cell, goal_cell);
+        // The descent's flood from the anchor needs the grid alone: made beside the walk (the
+        // core it leaves idle), and dropped when the walk fails.
+        let (walked, anchor_flood) = rayon::join(
+            || self.walk_sleeve(&grid, anchor_cell, goal_cell),
+            || Self::anchor_flood(&grid, anchor_cell),
+        );
         timings.reach_s += t1.elapsed().as_secs_f64();
         let walked = match walked {
             Ok(w) => w,
@@ -167,6 +172,7 @@ impl Planner {
             &grid,
             &walked,
             [anchor_cell, from_cell, goal_cell],
+            anchor_flood,
             rank,
         );
         timings.paths_s += t2.elapsed().as_secs_f64();

@@ -307,17 +307,27 @@ impl ReachGrid {
             // where that segment is the sleeve's side. The cells from the segment's to the
             // geodesic's, row by row, are the rover standing on its own tether line, tied to
             // `p`: added (a blocked cell ends the row's run; cells already in the sleeve stay).
-            for n in 1..map.node_count() as u32 {
-                let (q, parent) = (map.node(n).point, map.node(n).parent);
-                let p = map.node(parent).point;
-                let (y_lo, y_hi) = (p[1].min(q[1]), p[1].max(q[1]));
-                let r_a = (((y_lo - oy) / cy).ceil().max(row_lo as f64)) as usize;
-                let r_b = (((y_hi - oy) / cy).floor() as i64).min((row_lo + rows) as i64 - 1);
-                for row in r_a as i64..=r_b {
-                    let row = row as usize;
+            // Each (edge, row)'s run worked out side by side (thousands of rows over a long
+            // edge), then written in the serial order: edges by node, rows, columns.
+            let edge_rows: Vec<(u32, usize)> = (1..map.node_count() as u32)
+                .flat_map(|n| {
+                    let (q, p) = (map.node(n).point, map.node(map.node(n).parent).point);
+                    let (y_lo, y_hi) = (p[1].min(q[1]), p[1].max(q[1]));
+                    let r_a = (((y_lo - oy) / cy).ceil().max(row_lo as f64)) as usize;
+                    let r_b = (((y_hi - oy) / cy).floor() as i64).min((row_lo + rows) as i64 - 1);
+                    (r_a as i64..=r_b).map(move |row| (n, row as usize))
+                })
+                .collect();
+            let own: Vec<(usize, u32)> = edge_rows
+                .par_iter()
+                .with_min_len(64)
+                .flat_map_iter(|&(n, row)| {
+                    let (q, parent) = (map.node(n).point, map.node(n).parent);
+                    let p = map.node(parent).point;
                     let y = oy + row as f64 * cy;
+                    let mut run = Vec::new();
                     let Some(xg) = surface.geodesic_x_at(p, q, y) else {
-                        continue;
+                        return run.into_iter();
                     };
                     let xs = p[0] + (q[0] - p[0]) * (y - p[1]) / (q[1] - p[1]);
                     let (cs, cg) = (((xs - ox) / cx).round(), ((xg - ox) / cx).round());
@@ -331,15 +341,18 @@ impl ReachGrid {
                         if terrain.blocked(col, row) {
                             break;
                         }
-                        let j = (row - row_lo) * cols + (col - col_lo);
-                        if slot[j] == u32::MAX {
-                            slot[j] = parent;
-                        }
+                        run.push(((row - row_lo) * cols + (col - col_lo), parent));
                         if c == cg {
                             break;
                         }
                         c += step;
                     }
+                    run.into_iter()
+                })
+                .collect();
+            for (j, parent) in own {
+                if slot[j] == u32::MAX {
+                    slot[j] = parent;
                 }
             }
         }
@@ -478,7 +491,12 @@ impl ReachGrid {
     }
 
     fn count(&self, mask: u8) -> usize {
-        self.flags.iter().filter(|&&f| f & mask == mask).count()
+        // Millions of window cells: counted side by side.
+        self.flags
+            .par_iter()
+            .with_min_len(1 << 16)
+            .filter(|&&f| f & mask == mask)
+            .count()
     }
 
     /// Whether DEM cell (col, row) is in the sleeve, free, controllable and within the
