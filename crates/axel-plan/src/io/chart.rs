@@ -188,6 +188,19 @@ impl MapView {
         ([kb, kl], [bottom, left])
     }
 
+    /// The frame's axes in map coordinates where `map` is given (a georeferenced DEM), else
+    /// in the DEM frame, named so.
+    pub fn axes_shown(&self, fig: &mut Figure, map: Option<&AxisMap<'_>>) {
+        match map {
+            Some(m) => self.axes_map(fig, m),
+            None => self.axes(
+                fig,
+                "x across the slope (m, DEM frame)",
+                "y down the slope (m)",
+            ),
+        }
+    }
+
     /// The frame with ticks and labels in map coordinates (`m`: DEM frame to map, and the
     /// CRS's name): along the bottom edge the coordinate that varies more along it, along
     /// the left edge the other; on a rotated grid (a strip) each tick marks where that

@@ -18,7 +18,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::chart::{self, AxisMap, Legend, MapView, SMALL_PX, TEXT_PX};
+use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK, Rgb};
 use super::plan_files::plan_scene_named;
@@ -153,11 +153,7 @@ pub(crate) fn mission_figure(
     // Axes in map coordinates where the DEM is georeferenced, as plan.png's.
     let shown = ShownFrame::of(scene.terrain.dem());
     let to_map = |p: [f64; 2]| shown.shown(p);
-    let axis_map = shown.map().map(|f| AxisMap {
-        to_map: &to_map,
-        crs: shown.crs().to_owned(),
-        rotated: !f.is_north_up(),
-    });
+    let axis_map = shown.axis_map(&to_map);
     let mut view = view;
     view.left = view.left_for_labels(axis_map.as_ref(), ml as f64);
     let mut fig = Figure::new(
@@ -167,14 +163,7 @@ pub(crate) fn mission_figure(
     );
     let drawn = paint_cells(&mut fig, &cl, &view);
     draw_mission(&mut fig, mission, &view);
-    match &axis_map {
-        Some(m) => view.axes_map(&mut fig, m),
-        None => view.axes(
-            &mut fig,
-            "x across the slope (m, DEM frame)",
-            "y down the slope (m)",
-        ),
-    }
+    view.axes_shown(&mut fig, axis_map.as_ref());
     let anchor = match &axis_map {
         Some(_) => format!(
             "anchor {} {}",

@@ -19,7 +19,7 @@
 
 use axel_terrain::{ObstacleClass, ObstacleMap};
 
-use super::chart::{self, AxisMap, Legend, MapView, SMALL_PX, TEXT_PX};
+use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK};
 use super::pixel_cells::PixelCells;
@@ -145,11 +145,7 @@ pub(crate) fn plan_figure_on(
     // widest tick label either way.
     let shown = ShownFrame::of(scene.terrain.dem());
     let to_map = |p: [f64; 2]| shown.shown(p);
-    let axis_map = shown.map().map(|f| AxisMap {
-        to_map: &to_map,
-        crs: shown.crs().to_owned(),
-        rotated: !f.is_north_up(),
-    });
+    let axis_map = shown.axis_map(&to_map);
     let mut view = *view;
     view.left = view.left_for_labels(axis_map.as_ref(), ml as f64);
     let mut fig = Figure::new(
@@ -172,14 +168,7 @@ pub(crate) fn plan_figure_on(
             shown.point(plan.goal)
         ),
     };
-    match &axis_map {
-        Some(m) => view.axes_map(&mut fig, m),
-        None => view.axes(
-            &mut fig,
-            "x across the slope (m, DEM frame)",
-            "y down the slope (m)",
-        ),
-    }
+    view.axes_shown(&mut fig, axis_map.as_ref());
     chart::title(
         &mut fig,
         12.0,

@@ -4,10 +4,12 @@
 //! point reads the same in each and as a person typed it (`--anchor-map`, QGIS's status bar).
 //!
 //! Entry points: [`ShownFrame::of`], [`ShownFrame::dem_frame`]. May touch: axel-terrain's
-//! `Dem` and `AffineFrame` (read only).
+//! `Dem` and `AffineFrame` (read only), [`super::chart`]'s `AxisMap`.
 
 use axel_terrain::{AffineFrame, Dem, MapFrame};
 use serde_json::{Value, json};
+
+use super::chart::AxisMap;
 
 /// Where the shown points are: the DEM's map frame, or the DEM frame itself.
 #[derive(Debug, Clone)]
@@ -66,23 +68,37 @@ impl ShownFrame {
 
     /// `p_in_dem` in words, whole metres: "(E 500150, N 4100790)" or "(550, 1100)".
     pub fn point(&self, p_in_dem: [f64; 2]) -> String {
-        let q = self.shown(p_in_dem);
-        if self.map.is_some() {
-            format!("(E {:.0}, N {:.0})", q[0], q[1])
-        } else {
-            format!("({:.0}, {:.0})", q[0], q[1])
-        }
+        self.point_to(p_in_dem, 0)
     }
 
     /// `p_in_dem` to a tenth of a metre, its coordinates named on a map: "(E 500150.3, N
     /// 4100790.0)" or "(550.0, 1100.0)".
     pub fn point_dm(&self, p_in_dem: [f64; 2]) -> String {
+        self.point_to(p_in_dem, 1)
+    }
+
+    /// `p_in_dem` with `decimals` places, its coordinates named on a map.
+    fn point_to(&self, p_in_dem: [f64; 2], decimals: usize) -> String {
         let q = self.shown(p_in_dem);
+        let d = decimals;
         if self.map.is_some() {
-            format!("(E {:.1}, N {:.1})", q[0], q[1])
+            format!("(E {:.d$}, N {:.d$})", q[0], q[1])
         } else {
-            format!("({:.1}, {:.1})", q[0], q[1])
+            format!("({:.d$}, {:.d$})", q[0], q[1])
         }
+    }
+
+    /// The map axes of a picture in this frame (`to_map`: [`ShownFrame::shown`] as a
+    /// closure), `None` in the DEM frame.
+    pub(crate) fn axis_map<'a>(
+        &self,
+        to_map: &'a dyn Fn([f64; 2]) -> [f64; 2],
+    ) -> Option<AxisMap<'a>> {
+        self.map.map(|f| AxisMap {
+            to_map,
+            crs: self.crs.clone(),
+            rotated: !f.is_north_up(),
+        })
     }
 
     /// What the shown metres are, after a title's points: "m, EPSG:32611" or "m, DEM frame".
