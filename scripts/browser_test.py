@@ -189,7 +189,10 @@ def main():
         frame = page.js("D.frame")
         want = plan["descent"][k]["point"]
         geojson = os.path.join(plan_dir, "plan.geojson")
-        if frame["map"]:
+        if frame["map"] and not os.path.exists(geojson):
+            check(False, f"plan.geojson beside plan.html, to check the cursor in map coordinates ({geojson})")
+            want = None
+        elif frame["map"]:
             feats = [f for f in json.load(open(geojson))["features"]
                      if f["properties"].get("kind") == "descent_waypoint"]
             want = feats[k]["geometry"]["coordinates"]
@@ -201,7 +204,7 @@ def main():
         except ValueError:
             got = None
         tol = 1.0 / page.js("view.k") + 0.05 + 1e-6
-        check(got is not None and all(abs(g - w) <= tol for g, w in zip(got, want)),
+        check(got is not None and want is not None and all(abs(g - w) <= tol for g, w in zip(got, want)),
               f"the cursor at waypoint {k} reads {text!r}: its point {want} ({names[0]}, {names[1]}) within {tol:.2f} m")
         check(frame["what"] in text, f"and names the frame ({frame['what']})")
         # Profile → map: hovering the profile near its right end picks an ascent waypoint.
