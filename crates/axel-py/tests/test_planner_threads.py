@@ -61,10 +61,12 @@ def case():
 
 def slow_plan():
     """A plan of over a second even alone (1-2.5 s on one core of a 2-core machine, more beside
-    other plans), with no call back into Python on the way: it examines up to 100 sleeves of
-    every class and none admits a plan."""
+    other plans), with no call back into Python on the way: it examines 100 sleeves of every
+    class and none admits a plan (each fails its passability walk: an intermediate anchor is
+    impassable). The pair before, ((101.87, 34.06), (249.13, 731.67)), failed only because its
+    goal's cell was left out of every grid (a goal off its cell's centre); it now plans."""
     slow = axel.Planner(planner_dem(), mu=0.3, max_sleeves=100, all_classes=True)
-    pair = ((101.87, 34.06), (249.13, 731.67))
+    pair = ((106.17, 49.14), (203.95, 793.45))
 
     def run():
         with pytest.raises(axel.InfeasiblePlan):
@@ -179,3 +181,16 @@ def test_ctrl_c_during_concurrent_plans_returns_within_a_second_and_the_planner_
     # Usable afterwards: every pair plans as it did before.
     for p in todo:
         assert outcome(planner, p) == serial[p], p
+    wait_until_idle()
+
+
+def wait_until_idle(limit_s=30.0):
+    """Returns once the process uses no CPU for 0.2 s (at most `limit_s`): a plan interrupted
+    by Ctrl-C finishes on its pool thread, its result unused (planning has no cancel hook), and
+    the tests after this one measure their own idle CPU."""
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end:
+        c0 = time.process_time()
+        time.sleep(0.2)
+        if time.process_time() - c0 < 0.02:
+            return
