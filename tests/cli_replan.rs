@@ -47,18 +47,24 @@ fn point(v: &serde_json::Value) -> [f64; 2] {
     [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()]
 }
 
-fn replan(dir: &Path, at: [f64; 2], geojson: &str) -> std::process::Output {
-    let gj = dir.join("new.geojson");
-    std::fs::write(&gj, geojson).unwrap();
-    axel()
-        .arg("replan")
+/// `axel replan` of `dir`'s plan.json with the new obstacles of `dir/new.geojson`, the rover
+/// given by each `(option, point)` (`--at` in the DEM frame, `--at-map` in map coordinates).
+fn replan_command(dir: &Path, rover: &[(&str, [f64; 2])]) -> std::process::Command {
+    let mut cmd = axel();
+    cmd.arg("replan")
         .args(SMALL)
         .arg("--plan")
-        .arg(dir.join("plan.json"))
-        .arg("--at")
-        .arg(format!("{},{}", at[0], at[1]))
-        .arg("--obstacles")
-        .arg(&gj)
+        .arg(dir.join("plan.json"));
+    for (option, p) in rover {
+        cmd.arg(option).arg(format!("{},{}", p[0], p[1]));
+    }
+    cmd.arg("--obstacles").arg(dir.join("new.geojson"));
+    cmd
+}
+
+fn replan(dir: &Path, at: [f64; 2], geojson: &str) -> std::process::Output {
+    std::fs::write(dir.join("new.geojson"), geojson).unwrap();
+    replan_command(dir, &[("--at", at)])
         .args(["--json", "--quiet", "--out"])
         .arg(dir.join("re"))
         .output()
@@ -122,16 +128,7 @@ fn replans_with_the_keys_of_plan_and_names_bad_input() {
     assert!(dir.path().join("re/replan.geojson").exists());
     // The human summary names the rover's point in the DEM frame and in map coordinates
     // (the synthetic wall's map frame: easting = x, northing = -y).
-    let gj = dir.path().join("new.geojson");
-    let human = axel()
-        .arg("replan")
-        .args(SMALL)
-        .arg("--plan")
-        .arg(dir.path().join("plan.json"))
-        .arg("--at")
-        .arg(format!("{},{}", at[0], at[1]))
-        .arg("--obstacles")
-        .arg(&gj)
+    let human = replan_command(dir.path(), &[("--at", at)])
         .args(["--quiet", "--out"])
         .arg(dir.path().join("re_human"))
         .output()
@@ -143,16 +140,10 @@ fn replans_with_the_keys_of_plan_and_names_bad_input() {
     );
     assert!(text.contains(&want), "{want} not in: {text}");
     // The same rover given in map coordinates (--at-map E,N: northing = -y) replans the same:
-    // the same replan.json but for its timings, and both frames named in its summary.
-    let by_map = axel()
-        .arg("replan")
-        .args(SMALL)
-        .arg("--plan")
-        .arg(dir.path().join("plan.json"))
-        .arg("--at-map")
-        .arg(format!("{},{}", at[0], -at[1]))
-        .arg("--obstacles")
-        .arg(&gj)
+    // the rover's DEM-frame point and the replan's mode, retreat, obstacles, sleeves and
+    // anchors as with --at.
+    let at_map = [at[0], -at[1]];
+    let by_map = replan_command(dir.path(), &[("--at-map", at_map)])
         .args(["--json", "--quiet", "--out"])
         .arg(dir.path().join("re_map"))
         .output()
@@ -168,17 +159,7 @@ fn replans_with_the_keys_of_plan_and_names_bad_input() {
     ] {
         assert_eq!(v_map[key], v[key], "{key}");
     }
-    let out = axel()
-        .arg("replan")
-        .args(SMALL)
-        .arg("--plan")
-        .arg(dir.path().join("plan.json"))
-        .arg("--at-map")
-        .arg(format!("{},{}", at[0], -at[1]))
-        .arg("--at")
-        .arg(format!("{},{}", at[0], at[1]))
-        .arg("--obstacles")
-        .arg(&gj)
+    let out = replan_command(dir.path(), &[("--at-map", at_map), ("--at", at)])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2), "--at and --at-map together");
