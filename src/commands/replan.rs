@@ -163,7 +163,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         .with_context(|| format!("in the new obstacles {}", args.obstacles.display()))?;
     check_point_in_dem(&dem, plan.anchor, "the plan's anchor")
         .context("was the plan made on this DEM?")?;
-    let at = match (args.at, args.at_map) {
+    let at_in_dem = match (args.at, args.at_map) {
         (_, Some(m)) => dem
             .map_to_dem(m)
             .with_context(|| format!("converting --at-map {},{} to the DEM frame", m[0], m[1]))?,
@@ -172,7 +172,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
     };
     check_point_in_dem(
         &dem,
-        at,
+        at_in_dem,
         if args.at_map.is_some() {
             "rover (--at-map)"
         } else {
@@ -187,7 +187,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
     drop(progress);
     let spinner = out.spinner("replanning");
     let rings: Vec<Vec<[f64; 2]>> = new_obstacles.into_iter().map(|o| o.ring_in_dem).collect();
-    let result = planner.replan(&plan, at, &rings);
+    let result = planner.replan(&plan, at_in_dem, &rings);
     drop(spinner);
     let replan = match result {
         Ok(r) => r,
@@ -195,7 +195,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
             let value = serde_json::json!({
                 "feasible": false,
                 "source": source,
-                "at": at,
+                "at": at_in_dem,
                 "reason": why.summary(),
                 "rejected": why.verdicts,
             });
@@ -229,7 +229,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
             tether_holes: Some(planner.tether_holes()),
             source: &source,
             meta: serde_json::json!({
-                "replan": {"plan": args.plan_path.display().to_string(), "at": at,
+                "replan": {"plan": args.plan_path.display().to_string(), "at": at_in_dem,
                            "obstacles": args.obstacles.display().to_string(),
                            "mode": replan.mode.as_str()},
                 "options": planner.params(),
