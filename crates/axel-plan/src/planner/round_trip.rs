@@ -71,12 +71,9 @@ impl Planner {
         // set floods from it. With the anchor's own cell, the flood was made beside the walk.
         let (ascent_mask, (a, (descent_mask, descent_cells))) = if let Some(flood) = anchor_flood {
             (walked.union_mask(grid), (a0, flood))
-        } else if usable(a0) {
-            rayon::join(
-                || walked.union_mask(grid),
-                || (a0, flood_mask(grid, &[a0], usable)),
-            )
         } else {
+            // `anchor_flood` is `None` exactly where the anchor's cell is not usable: the grid's
+            // window always holds the cell of the sleeve's start.
             let ascent_mask = walked.union_mask(grid);
             let centre = |i: usize| {
                 let (c, r) = grid.cell(i);
