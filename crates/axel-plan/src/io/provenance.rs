@@ -246,18 +246,28 @@ pub fn file_sha256(path: &Path) -> std::io::Result<(u64, String)> {
     Ok((n, hex(&hasher.finalize())))
 }
 
+/// Bytes handed to the hasher at a time by [`heights_sha256`].
+const HASH_PIECE: usize = 16 << 10;
+
 /// SHA-256 of a grid: its dimensions, its heights (f32 little-endian, row-major) and its
 /// no-data mask.
 pub fn heights_sha256(dem: &Dem) -> String {
     let mut hasher = Sha256::new();
     hasher.update((dem.width() as u64).to_le_bytes());
     hasher.update((dem.height() as u64).to_le_bytes());
-    for h in dem.heights() {
-        hasher.update(h.to_le_bytes());
+    // The bytes go to the hasher 16 KiB at a time (an update per height cost as much as the
+    // hashing itself).
+    let mut buf = Vec::with_capacity(HASH_PIECE);
+    for piece in dem.heights().chunks(HASH_PIECE / 4) {
+        buf.clear();
+        buf.extend(piece.iter().flat_map(|h| h.to_le_bytes()));
+        hasher.update(&buf);
     }
     if let Some(mask) = dem.nodata_mask() {
-        for &m in mask {
-            hasher.update([u8::from(m)]);
+        for piece in mask.chunks(HASH_PIECE) {
+            buf.clear();
+            buf.extend(piece.iter().map(|&m| u8::from(m)));
+            hasher.update(&buf);
         }
     }
     hex(&hasher.finalize())
@@ -286,6 +296,29 @@ mod tests {
         assert_eq!(
             h,
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    /// The heights' hash is that of the documented bytes (dimensions as u64, heights as f32,
+    /// little-endian, then one byte a cell of the no-data mask), as Python's `hashlib` gives
+    /// it: `hashlib.sha256(struct.pack('<QQ', w, h) + struct.pack('<%df' % (w * h), *z) +
+    /// bytes(mask))` with z and the mask below. 35 000 cells cross the hasher's pieces.
+    #[test]
+    fn the_heights_hash_is_hashlibs_of_the_documented_bytes() {
+        let (w, h) = (5000, 7);
+        let z: Vec<f32> = (0..w * h)
+            .map(|i| ((i * 37) % 1001) as f32 * 0.25 - 100.0)
+            .collect();
+        let mask: Vec<bool> = (0..w * h).map(|i| i % 13 == 0).collect();
+        let bare = Dem::new(w, h, 1.0, 1.0, z.clone()).unwrap();
+        assert_eq!(
+            heights_sha256(&bare),
+            "f28096caddbb78529f858c5011800f47c1de6c419af5e47a530652e0154afdd1"
+        );
+        let holed = Dem::with_nodata(w, h, 1.0, 1.0, z, Some(mask)).unwrap();
+        assert_eq!(
+            heights_sha256(&holed),
+            "57f5d83f1ab2b5e8001da9b383819e82c376d8a3fafbef9b40c779d5b0c3c1ce"
         );
     }
 

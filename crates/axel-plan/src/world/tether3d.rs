@@ -195,6 +195,30 @@ fn unit(v: [f64; 3]) -> [f64; 3] {
     }
 }
 
+/// Whole rows whose slopes [`TetherSurface::new`] takes at once.
+const ROWS_AT_ONCE: usize = 4;
+
+/// Σ u_c (z_c − z̄) of each of `rows` (all of one width, no cell left out; `u` the columns'
+/// x less their mean, `n` the width), each row's sums taken in column order as a row alone
+/// would take them; the rows' additions interleave, so one does not wait on another's.
+fn whole_rows_slopes<const N: usize>(rows: [&[f32]; N], u: &[f64], n: f64) -> [f64; N] {
+    let rows = rows.map(|row| &row[..u.len()]);
+    let mut sz = [0.0f64; N];
+    for c in 0..u.len() {
+        for (s, row) in sz.iter_mut().zip(&rows) {
+            *s += f64::from(row[c]);
+        }
+    }
+    let zm = sz.map(|s| s / n);
+    let mut sxz = [0.0f64; N];
+    for (c, &uc) in u.iter().enumerate() {
+        for ((s, row), &zm) in sxz.iter_mut().zip(&rows).zip(&zm) {
+            *s += uc * (f64::from(row[c]) - zm);
+        }
+    }
+    sxz
+}
+
 impl TetherSurface {
     /// The tether surface of `dem` with the cells `blocked` marks left out (obstacles and
     /// no-data: the tether passes round an obstacle, not over it; row-major): a row with no
@@ -229,54 +253,82 @@ impl TetherSurface {
         });
         // k: the median of the rows' least-squares cross slopes (a box or a crater in a few
         // rows does not tilt the whole surface).
-        // Rows in parallel (rayon): each row's numbers depend on the row only.
-        let slopes: Vec<f64> = (0..h)
+        // Rows in parallel (rayon): each row's numbers depend on the row only. Whole rows go
+        // ROWS_AT_ONCE at a time through `whole_rows_slopes`, whose sums are each row's own in
+        // the row's order (the same bits), interleaved so the additions do not wait on each
+        // other.
+        let row_slope = |r: usize| -> Option<f64> {
+            let row = &z[r * w..(r + 1) * w];
+            if let (true, Some((n, u, sxx))) = (whole_row(r), &whole) {
+                let [sxz] = whole_rows_slopes([row], u, *n);
+                return (*sxx > 0.0).then(|| sxz / sxx);
+            }
+            let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
+            for c in (0..w).filter(|&c| valid(r * w + c)) {
+                n += 1.0;
+                sx += x_of(c);
+                sz += f64::from(row[c]);
+            }
+            if n < 2.0 {
+                return None;
+            }
+            let (xm, zm) = (sx / n, sz / n);
+            let (mut sxx, mut sxz) = (0.0f64, 0.0f64);
+            for c in (0..w).filter(|&c| valid(r * w + c)) {
+                let u = x_of(c) - xm;
+                sxx += u * u;
+                sxz += u * (f64::from(row[c]) - zm);
+            }
+            (sxx > 0.0).then(|| sxz / sxx)
+        };
+        let slopes: Vec<f64> = (0..h.div_ceil(ROWS_AT_ONCE))
             .into_par_iter()
-            .filter_map(|r| {
-                let row = &z[r * w..(r + 1) * w];
-                if let (true, Some((n, u, sxx))) = (whole_row(r), &whole) {
-                    let mut sz = 0.0f64;
-                    for &zc in row {
-                        sz += f64::from(zc);
+            .flat_map_iter(|g| {
+                let rows = g * ROWS_AT_ONCE..((g + 1) * ROWS_AT_ONCE).min(h);
+                let mut out = [None; ROWS_AT_ONCE];
+                match &whole {
+                    Some((n, u, sxx))
+                        if rows.len() == ROWS_AT_ONCE && rows.clone().all(whole_row) =>
+                    {
+                        let group: [&[f32]; ROWS_AT_ONCE] = std::array::from_fn(|j| {
+                            &z[(rows.start + j) * w..(rows.start + j + 1) * w]
+                        });
+                        let sxz = whole_rows_slopes(group, u, *n);
+                        for (o, sxz) in out.iter_mut().zip(sxz) {
+                            *o = (*sxx > 0.0).then(|| sxz / sxx);
+                        }
                     }
-                    let zm = sz / n;
-                    let mut sxz = 0.0f64;
-                    for (&u, &zc) in u.iter().zip(row) {
-                        sxz += u * (f64::from(zc) - zm);
+                    _ => {
+                        for (o, r) in out.iter_mut().zip(rows) {
+                            *o = row_slope(r);
+                        }
                     }
-                    return (*sxx > 0.0).then(|| sxz / sxx);
                 }
-                let (mut n, mut sx, mut sz) = (0.0f64, 0.0f64, 0.0f64);
-                for c in (0..w).filter(|&c| valid(r * w + c)) {
-                    n += 1.0;
-                    sx += x_of(c);
-                    sz += f64::from(row[c]);
-                }
-                if n < 2.0 {
-                    return None;
-                }
-                let (xm, zm) = (sx / n, sz / n);
-                let (mut sxx, mut sxz) = (0.0f64, 0.0f64);
-                for c in (0..w).filter(|&c| valid(r * w + c)) {
-                    let u = x_of(c) - xm;
-                    sxx += u * u;
-                    sxz += u * (f64::from(row[c]) - zm);
-                }
-                (sxx > 0.0).then(|| sxz / sxx)
+                out.into_iter().flatten()
             })
             .collect();
         let mut slope_keys: Vec<i64> = slopes.into_iter().map(total_order_key).collect();
         let k = median_of_keys(&mut slope_keys).unwrap_or(0.0);
         // A_r: the median of z − k x over the row's cells (robust to what stands on the row).
+        let kx: Vec<f64> = (0..w).map(|c| k * x_of(c)).collect();
         let mut profile: Vec<f64> = (0..h)
             .into_par_iter()
             .map_init(Vec::new, |keys: &mut Vec<i64>, r| {
                 keys.clear();
-                keys.extend(
-                    (0..w)
-                        .filter(|&c| valid(r * w + c))
-                        .map(|c| total_order_key(f64::from(z[r * w + c]) - k * x_of(c))),
-                );
+                let row = &z[r * w..(r + 1) * w];
+                if whole_row(r) {
+                    keys.extend(
+                        row.iter()
+                            .zip(&kx)
+                            .map(|(&zc, &kx)| total_order_key(f64::from(zc) - kx)),
+                    );
+                } else {
+                    keys.extend(
+                        (0..w)
+                            .filter(|&c| valid(r * w + c))
+                            .map(|c| total_order_key(f64::from(row[c]) - kx[c])),
+                    );
+                }
                 median_of_keys(keys).unwrap_or(f64::NAN)
             })
             .collect();
@@ -567,6 +619,91 @@ mod tests {
                 0.5 * (s[n / 2 - 1] + s[n / 2])
             }
         })
+    }
+
+    /// k and A_r by the definition, one row at a time: each row's least-squares slope over
+    /// its cells left in (sums in column order), the median of those, then each row's median
+    /// of z − k x (NaN for a row with none, filled as `TetherSurface::new` documents).
+    fn surface_by_definition(dem: &Dem, blocked: &[bool]) -> (f64, Vec<f64>) {
+        let (w, h) = (dem.width(), dem.height());
+        let z = dem.heights();
+        let x_of = |c: usize| dem.origin_m()[0] + c as f64 * dem.cell_x_m();
+        let cells = |r: usize| (0..w).filter(move |&c| !blocked[r * w + c]);
+        let slopes: Vec<f64> = (0..h)
+            .filter_map(|r| {
+                let n = cells(r).count() as f64;
+                if n < 2.0 {
+                    return None;
+                }
+                let (mut sx, mut sz) = (0.0, 0.0);
+                for c in cells(r) {
+                    sx += x_of(c);
+                    sz += f64::from(z[r * w + c]);
+                }
+                let (xm, zm) = (sx / n, sz / n);
+                let (mut sxx, mut sxz) = (0.0, 0.0);
+                for c in cells(r) {
+                    sxx += (x_of(c) - xm) * (x_of(c) - xm);
+                    sxz += (x_of(c) - xm) * (f64::from(z[r * w + c]) - zm);
+                }
+                (sxx > 0.0).then(|| sxz / sxx)
+            })
+            .collect();
+        let k = sorted_median(&slopes).unwrap_or(0.0);
+        let mut profile: Vec<f64> = (0..h)
+            .map(|r| {
+                let v: Vec<f64> = cells(r)
+                    .map(|c| f64::from(z[r * w + c]) - k * x_of(c))
+                    .collect();
+                sorted_median(&v).unwrap_or(f64::NAN)
+            })
+            .collect();
+        let mut last = profile.iter().copied().find(|a| !a.is_nan()).unwrap_or(0.0);
+        for a in &mut profile {
+            if a.is_nan() {
+                *a = last;
+            }
+            last = *a;
+        }
+        (k, profile)
+    }
+
+    proptest! {
+        /// The cross slope and the row profile are the definition's to the bit, on grids
+        /// whose rows are whole (taken several at a time), holed or wholly left out, in counts
+        /// that do and do not fill the last group.
+        #[test]
+        fn the_surface_is_the_definitions_to_the_bit(
+            (w, h) in (2usize..40, 1usize..23),
+            seed in any::<u64>(),
+            hole_rate in prop_oneof![Just(0.0), Just(0.02), 0.0..0.5],
+            empty_row in prop::option::of(0usize..23),
+        ) {
+            let mut state = seed | 1;
+            let mut next = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let heights: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    let (c, r) = ((i % w) as f64, (i / w) as f64);
+                    (-0.4 * r + 0.03 * c + 2.0 * next() + if next() < 0.05 { 7.0 } else { 0.0 })
+                        as f32
+                })
+                .collect();
+            let blocked: Vec<bool> = (0..w * h)
+                .map(|i| next() < hole_rate || empty_row == Some(i / w))
+                .collect();
+            let dem = Dem::new(w, h, 1.5, 0.75, heights).unwrap();
+            let surface = TetherSurface::new(&dem, &blocked);
+            let (k, profile) = surface_by_definition(&dem, &blocked);
+            prop_assert_eq!(surface.k.to_bits(), k.to_bits(), "k {} vs {}", surface.k, k);
+            for (r, (&got, &want)) in surface.profile.iter().zip(&profile).enumerate() {
+                prop_assert_eq!(got.to_bits(), want.to_bits(), "row {}: {} vs {}", r, got, want);
+            }
+        }
     }
 
     proptest! {
