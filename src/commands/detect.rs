@@ -237,6 +237,9 @@ fn wants_stream(
 ) -> anyhow::Result<Option<StreamOptions>> {
     let whole_file = args.load == LoadArgs::default() && args.y_range.is_none();
     if args.stream {
+        if args.load.dem_cell_m.is_some() {
+            bail!("--stream reads a file in the cells it gives: drop --dem-cell-m (or --stream)");
+        }
         if !whole_file {
             bail!("--stream reads whole grids: drop --window/--y-range (or --stream)");
         }
@@ -286,6 +289,9 @@ fn run_streaming(
     let mut in_memory;
     let src: &mut dyn RowSource = if let Some(path) = &args.dem {
         file = DemFileRows::open(path).with_context(|| format!("reading {}", path.display()))?;
+        let cells = axel_terrain::cell_source(path, &args.load.options())
+            .with_context(|| format!("reading {}", path.display()))?;
+        super::terrain::warn_if_cells_assumed(path, cells);
         &mut file
     } else {
         wall = args.wall.generate(out)?;

@@ -144,7 +144,12 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         }
     };
     params.validate().context("checking the plan parameters")?;
-    let (dem, source_name) = source.load(out)?;
+    let (dem, source_name) = source.load(out).with_context(|| {
+        format!(
+            "loading the DEM to replan {} on (the one it records, or as given)",
+            args.plan_path.display()
+        )
+    })?;
     let dem_prov = source.provenance(&dem)?;
     if let Some(rec) = &recorded
         && let Some(why) = rec.dem.difference(&dem_prov)

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use axel_terrain::{
-    Dem, LoadOptions, LoadedDem, MapFrame, PlaneClass, PlaneParams, ResampleReport, TerrainModel,
-    WallParams,
+    CellSource, Dem, LoadOptions, LoadedDem, MapFrame, PlaneClass, PlaneParams, ResampleReport,
+    TerrainModel, WallParams,
 };
 use clap::{Args, Subcommand};
 use serde::Serialize;
@@ -53,6 +53,12 @@ pub struct LoadArgs {
     /// the file's north-south cell).
     #[arg(long)]
     pub resample_cell_m: Option<f64>,
+    /// Cell size of a DEM file that gives none (a .npy, a TIFF without georeferencing
+    /// tags), metres: its cells are this square, its first cell's centre at (0, 0), and
+    /// --window in these metres. Without it such a file is read with 1 m cells, and a
+    /// warning says so. An error for a file that gives its own cells.
+    #[arg(long)]
+    pub dem_cell_m: Option<f64>,
 }
 
 impl LoadArgs {
@@ -63,6 +69,7 @@ impl LoadArgs {
             cell_m: self.resample_cell_m,
             body_radius_m: self.body_radius_m,
             margin_cells: 0,
+            unplaced_cell_m: self.dem_cell_m,
         }
     }
 }
@@ -110,6 +117,10 @@ pub struct StripArgs {
     /// is cut, metres (default: the file's north-south cell).
     #[arg(long)]
     pub resample_cell_m: Option<f64>,
+    /// Cell size of a DEM file that gives none (a .npy, a TIFF without georeferencing
+    /// tags), metres, as for `terrain info` (default 1 m, with a warning).
+    #[arg(long)]
+    pub dem_cell_m: Option<f64>,
     /// Width across the strip, metres.
     #[arg(long)]
     pub width_m: f64,
@@ -223,6 +234,7 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
             let opts = LoadOptions {
                 cell_m: args.resample_cell_m,
                 body_radius_m: args.body_radius_m,
+                unplaced_cell_m: args.dem_cell_m,
                 ..LoadOptions::default()
             };
             let progress = out.spinner(&format!("reading {}", args.dem.display()));
@@ -243,6 +255,7 @@ pub fn run(args: &TerrainArgs, out: &Output) -> anyhow::Result<()> {
                 )
             })?;
             progress.finish();
+            warn_if_cells_assumed(&args.dem, loaded.source.cell_source);
             let strip = loaded.strip;
             write(&strip, &args.out, out)?;
             let summary = summarise(&strip, PlaneParams::default())?;
@@ -368,7 +381,18 @@ pub fn load(path: &Path, args: &LoadArgs, out: &Output) -> anyhow::Result<Loaded
     let loaded = axel_terrain::load_dem(path, &args.options())
         .with_context(|| format!("reading {}", path.display()))?;
     progress.finish();
+    warn_if_cells_assumed(path, loaded.cell_source);
     Ok(loaded)
+}
+
+/// Says on stderr that `path`'s cells were taken as 1 m, where its file gives none.
+pub fn warn_if_cells_assumed(path: &Path, source: CellSource) {
+    if source == CellSource::Assumed {
+        eprintln!(
+            "warning: {} gives no cell size: read with 1 m cells; give --dem-cell-m if its cells are not 1 m",
+            path.display()
+        );
+    }
 }
 
 /// Writes a DEM with a spinner, naming the file on error.
@@ -405,6 +429,9 @@ pub struct SourceSummary {
     /// The grid's outer cell edges in map coordinates: [x_min, y_min, x_max, y_max] (E, N
     /// metres; lon, lat degrees for a geographic grid).
     pub map_extent: [f64; 4],
+    /// Where the cell size came from: "file", "given" (`--dem-cell-m`, the file giving
+    /// none) or "assumed" (1 m, the file giving none).
+    pub cell_source: CellSource,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub geographic: Option<ResampleReport>,
 }
@@ -420,9 +447,17 @@ impl SourceSummary {
                 MapFrame::Affine(_) => "rotated",
                 MapFrame::Geographic(_) => "geographic (azimuthal equidistant)",
             },
-            crs: crs_name(&loaded.dem, true),
+            crs: match loaded.cell_source {
+                CellSource::File => crs_name(&loaded.dem, true),
+                CellSource::Given => format!(
+                    "none (the file places its grid nowhere: metres from its first cell's centre, cells of {} m given)",
+                    loaded.dem.cell_x_m()
+                ),
+                CellSource::Assumed => "none (the file places its grid nowhere: metres from its first cell's centre, 1 m cells assumed)".to_owned(),
+            },
             crs_name: loaded.dem.crs_name().map(str::to_owned),
             map_extent: map_extent(&loaded.dem),
+            cell_source: loaded.cell_source,
             geographic: loaded.geographic.clone(),
         }
     }

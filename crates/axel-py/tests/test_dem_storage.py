@@ -237,3 +237,34 @@ def test_bad_map_frames_are_refused_by_name():
                                 "y_axis_map": (0, 1)})
     with pytest.raises(axel.TerrainError, match="radius"):
         axel.Dem(z, map_frame={"kind": "geographic", "lat0_rad": 0.0, "lon0_rad": 0.0, "radius_m": -1.0})
+
+
+def test_a_npy_takes_the_cell_size_given_and_warns_when_it_has_none(tmp_path):
+    # numpy's own writer, its default dtype (float64): a file that places its grid nowhere.
+    z = np.random.default_rng(11).normal(-50.0, 4.0, size=(15, 22))
+    path = tmp_path / "heights.npy"
+    np.save(path, z)
+    dem = axel.Dem.read(path, dem_cell_m=5.0)
+    assert (dem.cell_x_m, dem.cell_y_m, dem.origin_m) == (5.0, 5.0, (0.0, 0.0))
+    np.testing.assert_array_equal(dem.heights, z.astype(np.float32))
+    # The same array handed over in memory with the same cells is the same grid.
+    same_dem(dem, axel.Dem(z, 5.0), CELLS)
+    # A window in the given metres: x 20 .. 60 m, y 10 .. 40 m (map N = -y).
+    part = axel.Dem.read(path, dem_cell_m=5.0, window=(20.0, -40.0, 60.0, -10.0))
+    c0, r0 = round(part.origin_m[0] / 5.0), round(part.origin_m[1] / 5.0)
+    np.testing.assert_array_equal(
+        part.heights, z[r0:r0 + part.height, c0:c0 + part.width].astype(np.float32))
+    assert abs(part.origin_m[0] - 20.0) <= 5.0 and abs(part.origin_m[1] - 10.0) <= 5.0
+    with pytest.warns(UserWarning, match="gives no cell size: read with 1 m cells"):
+        bare = axel.Dem.read(path)
+    assert (bare.cell_x_m, bare.cell_y_m) == (1.0, 1.0)
+
+
+def test_a_cell_size_for_a_file_with_its_own_is_refused_by_name(tmp_path):
+    path = tmp_path / "placed.tif"
+    axel.Dem(np.zeros((6, 8), np.float32), 2.0).write(path)
+    with pytest.raises(axel.DemError) as err:
+        axel.Dem.read(path, dem_cell_m=5.0)
+    assert err.value.kind == "CellGivenTwice"
+    assert (err.value.cell_x_m, err.value.cell_y_m) == (2.0, 2.0)
+    assert "placed.tif gives its own cells (2 x 2 m)" in str(err.value)

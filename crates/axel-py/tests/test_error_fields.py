@@ -35,6 +35,7 @@ TERRAIN = [
     ("DemError", "WindowOffDem",
      dict(x_min=5000.0, y_min=0.0, x_max=6000.0, y_max=100.0, dem_x_min=-0.5,
           dem_y_min=-1599.5, dem_x_max=299.5, dem_y_max=0.5, units="metres")),
+    ("DemError", "CellGivenTwice", dict(path=DEM, cell_x_m=2.0, cell_y_m=2.5)),
     ("DemError", "InvalidParameter", dict(name="band_rows", value=0.5, reason="must be whole")),
     ("DemError", "NoSlopeSample", dict(width=6, height=1)),
     ("DemFileNotFoundError", "Io", dict(path=DEM)),

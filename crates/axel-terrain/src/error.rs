@@ -65,6 +65,15 @@ pub enum TerrainError {
         dem_y_max: f64,
         units: &'static str,
     },
+    /// A cell size given for a grid whose file gives its own.
+    #[error(
+        "{path} gives its own cells ({cell_x} x {cell_y} m): a cell size is for a grid whose file gives none (a .npy, a TIFF without georeferencing tags)"
+    )]
+    CellGivenTwice {
+        path: PathBuf,
+        cell_x: f64,
+        cell_y: f64,
+    },
     /// An invalid parameter value (generator, plane model, detection...).
     #[error("invalid parameter {name} = {value}: {reason}")]
     InvalidParameter {
@@ -250,6 +259,7 @@ impl TerrainError {
             Self::NonFiniteHeight { .. } => "NonFiniteHeight",
             Self::WindowOutOfRange { .. } => "WindowOutOfRange",
             Self::WindowOffDem { .. } => "WindowOffDem",
+            Self::CellGivenTwice { .. } => "CellGivenTwice",
             Self::InvalidParameter { .. } => "InvalidParameter",
             Self::NoSlopeSample { .. } => "NoSlopeSample",
             Self::Io { .. } => "Io",
@@ -308,6 +318,15 @@ impl TerrainError {
             Self::InvalidCellSize { cell_x, cell_y } => {
                 vec![("cell_x_m", Float(*cell_x)), ("cell_y_m", Float(*cell_y))]
             }
+            Self::CellGivenTwice {
+                path,
+                cell_x,
+                cell_y,
+            } => vec![
+                ("path", P(path)),
+                ("cell_x_m", Float(*cell_x)),
+                ("cell_y_m", Float(*cell_y)),
+            ],
             Self::NonFiniteHeight { col, row, value } => vec![
                 ("col", uint(*col)),
                 ("row", uint(*row)),

@@ -41,10 +41,11 @@ pub use detect::{
 };
 pub use error::{FieldValue, Result, TerrainError};
 pub use formats::{
-    DemFileRows, DemFormat, LoadOptions, LoadedDem, LoadedStrip, Raster, TiffCompression, load_dem,
-    load_strip, map_window_cells, read_dem, read_dem_bytes, read_geotiff_window_bytes,
-    read_npy_with_cell, read_raster, read_raster_bytes, read_text_or_npy_window_bytes, write_dem,
-    write_geotiff, write_geotiff_tiled, write_label_geotiff,
+    CellSource, DemFileRows, DemFormat, LoadOptions, LoadedDem, LoadedStrip, Raster,
+    TiffCompression, cell_source, load_dem, load_strip, map_window_cells, read_dem, read_dem_bytes,
+    read_geotiff_window_bytes, read_npy_with_cell, read_raster, read_raster_bytes,
+    read_text_or_npy_window_bytes, write_dem, write_geotiff, write_geotiff_tiled,
+    write_label_geotiff,
 };
 pub use geographic::{Body, GeoGeometry, GeoGrid, LocalGrid, ResampleReport};
 pub use georef::{

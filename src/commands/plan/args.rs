@@ -48,7 +48,7 @@ impl DemSource {
         }
         if self.load != LoadArgs::default() {
             anyhow::bail!(
-                "--window, --body-radius-m and --resample-cell-m apply to a --dem file, not to the synthetic wall"
+                "--window, --body-radius-m, --resample-cell-m and --dem-cell-m apply to a --dem file, not to the synthetic wall"
             );
         }
         Ok((
@@ -62,20 +62,14 @@ impl DemSource {
     /// What a plan made on `dem` (loaded from this source) records of it.
     pub fn provenance(&self, dem: &Dem) -> anyhow::Result<DemProvenance> {
         let synthetic = self.dem.is_none().then(|| self.wall.params());
-        DemProvenance::new(
-            dem,
-            self.dem.as_deref(),
-            self.load.window,
-            self.load.body_radius_m,
-            self.load.resample_cell_m,
-            synthetic,
+        DemProvenance::new(dem, self.dem.as_deref(), &self.load.options(), synthetic).with_context(
+            || {
+                format!(
+                    "hashing the DEM {}",
+                    self.dem.as_deref().unwrap_or(Path::new("-")).display()
+                )
+            },
         )
-        .with_context(|| {
-            format!(
-                "hashing the DEM {}",
-                self.dem.as_deref().unwrap_or(Path::new("-")).display()
-            )
-        })
     }
 
     /// The source a plan's provenance names, with the options `given` on the command line
@@ -96,6 +90,9 @@ impl DemSource {
         }
         if !given.has("resample_cell_m") {
             s.load.resample_cell_m = recorded.resample_cell_m;
+        }
+        if !given.has("dem_cell_m") {
+            s.load.dem_cell_m = recorded.dem_cell_m;
         }
         if let Some(w) = &recorded.synthetic {
             let keep = |id: &str| !given.has(id);

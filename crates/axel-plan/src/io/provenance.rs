@@ -16,7 +16,7 @@
 use std::io::Read;
 use std::path::Path;
 
-use axel_terrain::{Dem, MapFrame, WallParams};
+use axel_terrain::{CellSource, Dem, LoadOptions, MapFrame, WallParams};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -44,6 +44,10 @@ pub struct DemProvenance {
     /// The cell a geographic grid was resampled to, metres (`--resample-cell-m`).
     #[serde(default)]
     pub resample_cell_m: Option<f64>,
+    /// The cell size given to a grid whose file gives none (a `.npy`), metres
+    /// (`--dem-cell-m`).
+    #[serde(default)]
+    pub dem_cell_m: Option<f64>,
     /// The synthetic wall's generator parameters (no file).
     pub synthetic: Option<WallParams>,
     /// The grid planned on: columns, rows, cell sizes and origin (DEM frame, metres).
@@ -66,26 +70,34 @@ pub struct DemProvenance {
 
 impl DemProvenance {
     /// The provenance of `dem` as planned on: read from `path` (the path as given) with
-    /// `window` and the geographic options, or generated from `synthetic`.
+    /// `opts` (the window, the geographic options, the cells of a grid its file places
+    /// nowhere), or generated from `synthetic`.
     pub fn new(
         dem: &Dem,
         path: Option<&Path>,
-        window: Option<[f64; 4]>,
-        body_radius_m: Option<f64>,
-        resample_cell_m: Option<f64>,
+        opts: &LoadOptions,
         synthetic: Option<WallParams>,
-    ) -> std::io::Result<Self> {
-        let (file_bytes, file_sha256) = match path {
+    ) -> Result<Self> {
+        let io = |p: &Path| {
+            let path = p.display().to_string();
+            move |source| PlanError::Io { path, source }
+        };
+        let (file_bytes, file_sha256, cells) = match path {
             Some(p) => {
-                let (n, h) = file_sha256(p)?;
-                (Some(n), Some(h))
+                let (n, h) = file_sha256(p).map_err(io(p))?;
+                (Some(n), Some(h), Some(axel_terrain::cell_source(p, opts)?))
             }
-            None => (None, None),
+            None => (None, None, None),
         };
         let crs = match (dem.map_frame(), path) {
             _ if dem.crs_epsg().is_some() => {
                 format!("EPSG:{}", dem.crs_epsg().unwrap_or_default())
             }
+            _ if cells == Some(CellSource::Given) => format!(
+                "none (the file places its grid nowhere: DEM-frame metres from its first cell's centre, cells of {} m given)",
+                dem.cell_x_m()
+            ),
+            _ if cells == Some(CellSource::Assumed) => "none (the file places its grid nowhere: DEM-frame metres from its first cell's centre, 1 m cells assumed)".to_owned(),
             (MapFrame::Geographic(_), _) => {
                 "geographic lon/lat (degrees), resampled through an azimuthal equidistant projection".to_owned()
             }
@@ -100,9 +112,10 @@ impl DemProvenance {
             path: path.map(|p| p.display().to_string()),
             file_bytes,
             file_sha256,
-            window,
-            body_radius_m,
-            resample_cell_m,
+            window: opts.window,
+            body_radius_m: opts.body_radius_m,
+            resample_cell_m: opts.cell_m,
+            dem_cell_m: opts.unplaced_cell_m,
             synthetic,
             width: dem.width(),
             height: dem.height(),
@@ -116,7 +129,7 @@ impl DemProvenance {
     }
 
     /// Why `other` is not the same DEM as this one (the first difference, in words), or
-    /// `None`: file bytes first, then the window, then the grid's heights.
+    /// `None`: file bytes first, then the window, then the grid's cells, then its heights.
     pub fn difference(&self, other: &DemProvenance) -> Option<String> {
         if self.file_sha256 != other.file_sha256 {
             return Some(match (&self.file_sha256, &other.file_sha256) {
@@ -139,6 +152,12 @@ impl DemProvenance {
             return Some(format!(
                 "the window is {:?}, the plan's was {:?}",
                 other.window, self.window
+            ));
+        }
+        if [self.cell_x_m, self.cell_y_m] != [other.cell_x_m, other.cell_y_m] {
+            return Some(format!(
+                "the grid's cells are {} x {} m, the plan's were {} x {} m",
+                other.cell_x_m, other.cell_y_m, self.cell_x_m, self.cell_y_m
             ));
         }
         if self.heights_sha256 != other.heights_sha256 {
@@ -325,7 +344,7 @@ mod tests {
     #[test]
     fn provenance_round_trips_through_a_plan_json() {
         let dem = Dem::new(3, 2, 1.0, 1.0, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0]).unwrap();
-        let d = DemProvenance::new(&dem, None, None, None, None, None).unwrap();
+        let d = DemProvenance::new(&dem, None, &LoadOptions::default(), None).unwrap();
         let p = Provenance::new("test", d, &PlanParams::default());
         let v = p
             .attach(serde_json::json!({"feasible": true}))
@@ -335,7 +354,7 @@ mod tests {
         assert_eq!(Provenance::of_plan_json("{}").unwrap(), None);
         // Another grid is another DEM.
         let other = Dem::new(3, 2, 1.0, 1.0, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.5]).unwrap();
-        let d2 = DemProvenance::new(&other, None, None, None, None, None).unwrap();
+        let d2 = DemProvenance::new(&other, None, &LoadOptions::default(), None).unwrap();
         assert!(p.dem.difference(&d2).unwrap().contains("heights differ"));
         assert_eq!(p.dem.difference(&p.dem), None);
     }

@@ -42,6 +42,7 @@ class Dem:
         window: tuple[float, float, float, float] | None = None,
         body_radius_m: float | None = None,
         resample_cell_m: float | None = None,
+        dem_cell_m: float | None = None,
     ) -> Dem: ...
     def write(self, path: str | os.PathLike[str]) -> None: ...
     @property

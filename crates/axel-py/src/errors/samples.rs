@@ -69,6 +69,11 @@ fn terrain() -> Vec<T> {
             dem_y_max: 0.5,
             units: "metres",
         },
+        T::CellGivenTwice {
+            path: path(),
+            cell_x: 2.0,
+            cell_y: 2.5,
+        },
         T::InvalidParameter {
             name: "band_rows",
             value: 0.5,

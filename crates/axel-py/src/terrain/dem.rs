@@ -163,27 +163,41 @@ impl PyDem {
     /// grid is resampled to a local metric grid (azimuthal equidistant about the window's
     /// centre; `map_frame` gives lon/lat back) with cells of `resample_cell_m` (default: the
     /// file's north-south cell) on a body of radius `body_radius_m` (default: the file's, or
-    /// the body's it names; `DemError` when neither is known).
+    /// the body's it names; `DemError` when neither is known). `dem_cell_m`: the cell size,
+    /// metres, of a file that gives none (a .npy, a TIFF without georeferencing tags; its
+    /// first cell's centre at (0, 0), `window` in these metres); without it such a file is
+    /// read with 1 m cells and a `UserWarning` says so; `DemError` for a file with its own.
     #[staticmethod]
-    #[pyo3(signature = (path, *, window = None, body_radius_m = None, resample_cell_m = None))]
+    #[pyo3(signature = (path, *, window = None, body_radius_m = None, resample_cell_m = None, dem_cell_m = None))]
     fn read(
         py: Python<'_>,
         path: PathBuf,
         window: Option<(f64, f64, f64, f64)>,
         body_radius_m: Option<f64>,
         resample_cell_m: Option<f64>,
+        dem_cell_m: Option<f64>,
     ) -> Result<Self> {
         let opts = axel_terrain::LoadOptions {
             window: window.map(|(a, b, c, d)| [a, b, c, d]),
             cell_m: resample_cell_m,
             body_radius_m,
+            unplaced_cell_m: dem_cell_m,
             ..axel_terrain::LoadOptions::default()
         };
-        let dem = progress::run(py, None, progress::On::Pool, move |_| {
-            axel_terrain::load_dem(&path, &opts).map(|l| l.dem)
+        let shown = path.display().to_string();
+        let loaded = progress::run(py, None, progress::On::Pool, move |_| {
+            axel_terrain::load_dem(&path, &opts)
         })??;
+        if loaded.cell_source == axel_terrain::CellSource::Assumed {
+            let message = std::ffi::CString::new(format!(
+                "{shown} gives no cell size: read with 1 m cells; pass dem_cell_m= if its cells are not 1 m"
+            ))
+            .unwrap_or_default();
+            let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            PyErr::warn(py, &category, &message, 1)?;
+        }
         Ok(Self {
-            inner: Arc::new(dem),
+            inner: Arc::new(loaded.dem),
         })
     }
 

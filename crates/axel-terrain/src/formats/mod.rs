@@ -17,8 +17,10 @@
 //! is the northernmost. A rotated `GeoTIFF` (a strip) has the DEM frame rotated with it
 //! ([`crate::AffineFrame`], map origin (0, 0)); a geographic grid resampled by [`load_dem`]
 //! has the DEM frame of its azimuthal-equidistant plane. [`crate::Dem::map_to_dem`] /
-//! [`crate::Dem::dem_to_map`] convert either way. `NumPy` files carry no georeference: origin
-//! (0, 0), cell 1 m unless the caller says otherwise.
+//! [`crate::Dem::dem_to_map`] convert either way. `NumPy` files, and TIFFs without
+//! georeferencing tags, carry no georeference: origin (0, 0), cells of
+//! [`LoadOptions::unplaced_cell_m`], else 1 m ([`LoadedDem::cell_source`] says which;
+//! [`cell_source`] asks without reading the grid).
 //!
 //! Bad input never panics and never allocates before the header's dimensions have been
 //! checked with [`Dem::checked_len`] and against the file's length; every error names the
@@ -37,6 +39,8 @@ mod npy;
 mod pds3;
 mod rows;
 mod samples;
+#[cfg(test)]
+mod unplaced_tests;
 #[cfg(test)]
 mod window_tests;
 
@@ -133,6 +137,24 @@ pub struct LoadOptions {
     /// Cells added around the window on every side (clamped to the grid), e.g. the
     /// neighbours a bilinear resampling of the window's edge needs.
     pub margin_cells: usize,
+    /// The cell size, metres, of a grid whose file places it nowhere (a `.npy`, a TIFF
+    /// without georeferencing tags): its cells are this square and its origin (0, 0), the
+    /// window in those metres. `None` reads such a grid with 1 m cells, which
+    /// [`LoadedDem::cell_source`] then calls assumed. An error for a file that gives its
+    /// own cells.
+    pub unplaced_cell_m: Option<f64>,
+}
+
+/// Where a loaded grid's cell size came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CellSource {
+    /// The file's own georeference (or header).
+    File,
+    /// [`LoadOptions::unplaced_cell_m`], the file giving none.
+    Given,
+    /// Neither: 1 m cells assumed for a file that gives none.
+    Assumed,
 }
 
 /// A DEM loaded with [`load_dem`].
@@ -146,6 +168,8 @@ pub struct LoadedDem {
     pub bytes_read: u64,
     /// Size of the whole file, bytes.
     pub file_bytes: u64,
+    /// Where the cell size came from (a `.npy` carries none).
+    pub cell_source: CellSource,
 }
 
 /// The file at `path` opened for reading, with its length in bytes (errors name the path).
@@ -394,7 +418,6 @@ fn geometry_of(raster: &Raster) -> Geometry {
 /// ESRI ASCII files skip the values before the window as text (no parsing) and stop
 /// reading after its last row.
 pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
-    let window = check_window(opts.window)?;
     let head = read_head(path)?;
     let format = match DemFormat::from_extension(path) {
         Some(f) => f,
@@ -402,6 +425,14 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
             path: path.to_path_buf(),
         })?,
     };
+    // A grid its file places nowhere is read in unit cells and scaled afterwards to the
+    // cells the caller gives; its window is asked for in those metres.
+    let cell_source = cell_source_in(path, format, &head, opts)?;
+    let scale = match cell_source {
+        CellSource::Given => opts.unplaced_cell_m.unwrap_or(1.0),
+        CellSource::File | CellSource::Assumed => 1.0,
+    };
+    let window = check_window(opts.window)?.map(|w| w.map(|v| v / scale));
     // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
     // from the chunks that hold it.
     let (raster, bytes_read, file_bytes) = if format == DemFormat::Pds3 {
@@ -468,12 +499,81 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
             (d, Some(rep))
         }
     };
+    let dem = if scale == 1.0 {
+        dem
+    } else {
+        scaled(dem, scale)?
+    };
     Ok(LoadedDem {
         dem,
         geographic,
         bytes_read,
         file_bytes,
+        cell_source,
     })
+}
+
+/// Where the cells of the DEM file at `path` come from when it is read with `opts`
+/// ([`LoadOptions::unplaced_cell_m`]): the file, the option, or assumed (1 m). An error for
+/// an option given to a file that gives its own cells, or one that is not a size.
+pub fn cell_source(path: &Path, opts: &LoadOptions) -> Result<CellSource> {
+    let head = read_head(path)?;
+    let format = match DemFormat::from_extension(path) {
+        Some(f) => f,
+        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?,
+    };
+    cell_source_in(path, format, &head, opts)
+}
+
+/// [`cell_source`] of a file whose format and first bytes are known.
+fn cell_source_in(
+    path: &Path,
+    format: DemFormat,
+    head: &[u8],
+    opts: &LoadOptions,
+) -> Result<CellSource> {
+    let placed = match format {
+        DemFormat::Npy => false,
+        DemFormat::GeoTiff if geotiff::is_tiff(head) => geotiff::is_placed(path)?,
+        _ => true,
+    };
+    match (placed, opts.unplaced_cell_m) {
+        (true, None) => Ok(CellSource::File),
+        (false, None) => Ok(CellSource::Assumed),
+        (false, Some(m)) if m.is_finite() && m > 0.0 => Ok(CellSource::Given),
+        (false, Some(m)) => Err(TerrainError::InvalidParameter {
+            name: "unplaced_cell_m",
+            value: m,
+            reason: "a cell size must be finite and > 0",
+        }),
+        (true, Some(_)) => {
+            let own = load_dem(
+                path,
+                &LoadOptions {
+                    window: None,
+                    unplaced_cell_m: None,
+                    ..*opts
+                },
+            )?;
+            Err(TerrainError::CellGivenTwice {
+                path: path.to_path_buf(),
+                cell_x: own.dem.cell_x_m(),
+                cell_y: own.dem.cell_y_m(),
+            })
+        }
+    }
+}
+
+/// `dem` (a grid its file placed nowhere, read in unit cells) with cells of `cell_m`, its
+/// origin scaled alike; heights and no-data as they are.
+fn scaled(dem: Dem, cell_m: f64) -> Result<Dem> {
+    let (w, h, origin, frame) = (dem.width(), dem.height(), dem.origin_m(), *dem.map_frame());
+    let (heights, mask) = dem.into_parts();
+    Ok(Dem::with_nodata(w, h, cell_m, cell_m, heights, mask)?
+        .with_origin(origin.map(|o| o * cell_m))
+        .with_map_frame(frame))
 }
 
 /// A strip cut from a DEM file (see [`load_strip`]).

@@ -39,7 +39,7 @@ use tiff::encoder::{Compression, DeflateLevel};
 
 use crate::error::TerrainError;
 
-pub(super) use read::{read, read_window_bytes, read_window_file};
+pub(super) use read::{is_placed, read, read_window_bytes, read_window_file};
 pub use tiled::write_geotiff_tiled;
 pub(super) use write::encode_f32;
 #[cfg(test)]
@@ -142,7 +142,7 @@ fn unsupported(path: &Path, feature: impl Into<String>) -> TerrainError {
 
 /// Test helpers shared by the `GeoTIFF` modules.
 #[cfg(test)]
-pub(super) mod test_support {
+pub(crate) mod test_support {
     use std::io::Cursor;
 
     use tiff::encoder::colortype::Gray32Float;

@@ -313,6 +313,24 @@ impl<R: Seek> Seek for Counting<R> {
     }
 }
 
+/// Whether the TIFF at `path` places its grid: it has a `ModelPixelScale`, `ModelTiepoint`
+/// or `ModelTransformation` tag (without any, a grid of unit cells at (0, 0) is read).
+pub(crate) fn is_placed(path: &Path) -> Result<bool> {
+    let e = |err| tiff_err(path, err);
+    let (file, _) = crate::formats::open_with_len(path)?;
+    let mut dec = Decoder::new(std::io::BufReader::new(file)).map_err(e)?;
+    for tag in [
+        Tag::ModelPixelScaleTag,
+        Tag::ModelTiepointTag,
+        Tag::ModelTransformationTag,
+    ] {
+        if dec.find_tag(tag).map_err(e)?.is_some() {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
 /// Reads from the file at `path` only the strips or tiles that hold the pixel window that
 /// `pick` chooses from the header's geometry (whole grid when it returns `None`). Returns
 /// the raster of that window and the bytes read from the file.
