@@ -175,3 +175,62 @@ fn exit_codes_say_some_none_error_and_bad_arguments() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
     }
 }
+
+/// On a DEM with a map frame of its own (a strip cut at an angle, rows along it), the
+/// summary shows the anchor and the targets in the map coordinates they were typed in, and
+/// names the frame; before, it showed them in the strip's DEM frame, unnamed.
+#[test]
+fn the_summary_shows_points_in_the_maps_coordinates() {
+    let dir = tempfile::tempdir().unwrap();
+    let (wall, strip) = (dir.path().join("wall.tif"), dir.path().join("strip.tif"));
+    let ok = |out: std::process::Output| {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    ok(axel()
+        .args(["terrain", "synth", "--quiet", "--out"])
+        .arg(&wall)
+        .args(SMALL)
+        .output()
+        .unwrap());
+    ok(axel()
+        .args(["terrain", "strip", "--quiet", "--dem"])
+        .arg(&wall)
+        .args([
+            "--from",
+            "150,-1050",
+            "--to",
+            "170,-1550",
+            "--width-m",
+            "120",
+        ])
+        .args(["--cell-m", "1", "--out"])
+        .arg(&strip)
+        .output()
+        .unwrap());
+    let summary = ok(axel()
+        .args(["mission", "--quiet", "--dem"])
+        .arg(&strip)
+        .args([
+            "--anchor-map",
+            "151,-1070",
+            "--goals-map",
+            "158,-1300;165,-1480",
+        ])
+        .arg("--out")
+        .arg(dir.path().join("m"))
+        .output()
+        .unwrap());
+    assert!(
+        summary.starts_with("mission from (E 151.0, N -1070.0) on ")
+            && summary.contains("(m, the file's CRS)"),
+        "{summary}"
+    );
+    for target in ["(E 158.0, N -1300.0)", "(E 165.0, N -1480.0)"] {
+        assert!(summary.contains(target), "{target} in {summary}");
+    }
+}

@@ -18,6 +18,7 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use anyhow::Context;
+use axel_plan::io::ShownFrame;
 use axel_plan::{Campaign, CampaignParams, Planner, Provenance, check_mission};
 use clap::Args;
 use serde::Serialize;
@@ -193,7 +194,8 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
         files,
         seconds: started.elapsed().as_secs_f64(),
     };
-    out.emit(&report, || human(&campaign, &report))?;
+    let shown = ShownFrame::of(&dem);
+    out.emit(&report, || human(&campaign, &report, &shown))?;
     let others: Vec<String> = campaign
         .unreachable
         .iter()
@@ -207,13 +209,15 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
     )
 }
 
-/// The human summary of a campaign.
-fn human(c: &Campaign, r: &CampaignReport<'_>) -> String {
+/// The human summary of a campaign, its points in the frame `shown` (the DEM's map, or the
+/// DEM frame).
+fn human(c: &Campaign, r: &CampaignReport<'_>, shown: &ShownFrame) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "campaign on {}: {} rappel(s) serve {} of {} targets from {} candidate anchor(s)",
+        "campaign on {} ({}): {} rappel(s) serve {} of {} targets from {} candidate anchor(s)",
         r.source,
+        shown.unit_note(),
         c.rappels.len(),
         r.served,
         c.targets.len(),
@@ -223,10 +227,9 @@ fn human(c: &Campaign, r: &CampaignReport<'_>) -> String {
         let t = &rp.mission.totals;
         let _ = writeln!(
             s,
-            "  rappel {k} from anchor {} ({:.1}, {:.1}): targets {:?}, {:.1} m, {:.2} h, peak tension {:.1} N",
+            "  rappel {k} from anchor {} {}: targets {:?}, {:.1} m, {:.2} h, peak tension {:.1} N",
             rp.anchor_index,
-            rp.anchor[0],
-            rp.anchor[1],
+            shown.point_dm(rp.anchor),
             rp.targets,
             t.length_m,
             t.time_s / 3600.0,

@@ -22,6 +22,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
+use axel_plan::io::ShownFrame;
 use axel_plan::mission::Retreat;
 use axel_plan::{
     Mission, MissionCost, MissionOrder, MissionParams, Planner, Provenance, check_mission,
@@ -386,7 +387,8 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         files,
         seconds: started.elapsed().as_secs_f64(),
     };
-    out.emit(&report, || human(&mission, &report))?;
+    let shown = ShownFrame::of(&dem);
+    out.emit(&report, || human(&mission, &report, &shown))?;
     let others: Vec<String> = mission
         .unvisited
         .iter()
@@ -421,16 +423,17 @@ pub fn targets_outcome(
     }
 }
 
-/// The human summary of a mission.
-fn human(m: &Mission, r: &MissionReport<'_>) -> String {
+/// The human summary of a mission, its points in the frame `shown` (the DEM's map, or the
+/// DEM frame).
+fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
     let mut s = String::new();
     let t = &m.totals;
     let _ = writeln!(
         s,
-        "mission from ({:.1}, {:.1}) on {}: {} of {} targets, order {:?} ({})",
-        m.anchor[0],
-        m.anchor[1],
+        "mission from {} on {} ({}): {} of {} targets, order {:?} ({})",
+        shown.point_dm(m.anchor),
         r.source,
+        shown.unit_note(),
         t.visited,
         m.targets.len(),
         m.order,
@@ -439,20 +442,20 @@ fn human(m: &Mission, r: &MissionReport<'_>) -> String {
     for (l, v) in m.legs.iter().zip(&m.visits) {
         let _ = writeln!(
             s,
-            "  {}. target {} ({:.1}, {:.1}): {} {:.1} m{}, tension {} N, margin {:.1} deg, tether {:.1} m, {} wrap(s)",
+            "  {}. target {} {}: {} {:.1} m{}, tension {} N, margin {:.1} deg, tether {:.1} m, {} wrap(s)",
             v.visit,
             v.target,
-            v.point[0],
-            v.point[1],
+            shown.point_dm(v.point),
             l.mode.as_str(),
             l.length_m,
             if l.retreat_length_m > 0.0 {
                 format!(
                     " (retreat {:.1} m: {})",
                     l.retreat_length_m,
-                    l.continue_failures
-                        .first()
-                        .map_or_else(|| "a cheaper corridor".into(), axel_plan::Failure::describe)
+                    l.continue_failures.first().map_or_else(
+                        || "a cheaper corridor".into(),
+                        |f| f.describe_in(&|p| shown.point_dm(p))
+                    )
                 )
             } else {
                 String::new()
@@ -467,8 +470,10 @@ fn human(m: &Mission, r: &MissionReport<'_>) -> String {
     for u in &m.unvisited {
         let _ = writeln!(
             s,
-            "  not visited: target {} ({:.1}, {:.1}): {}",
-            u.target, u.point[0], u.point[1], u.message
+            "  not visited: target {} {}: {}",
+            u.target,
+            shown.point_dm(u.point),
+            u.message
         );
     }
     let _ = writeln!(

@@ -616,7 +616,7 @@ impl DemSummary {
             _ => "no valid height".to_owned(),
         };
         format!(
-            "DEM {} x {} = {} points, cell {} x {} m, origin ({}, {}) m\nheights {range}, {} no-data",
+            "DEM {} x {} = {} points, cell {} x {} m, first cell's centre ({}, {}) m in the DEM frame (x across, y down the rows)\nheights {range}, {} no-data",
             self.width,
             self.height,
             self.points,
@@ -639,7 +639,7 @@ impl TerrainSummary {
         if let Some(src) = &self.source {
             let _ = write!(
                 s,
-                "\nread {} of {} bytes; map frame {}; CRS {}{}\nmap extent x {:.3} .. {:.3}, y {:.3} .. {:.3}",
+                "\nread {} of {} bytes; map frame {}; CRS {}{}\nmap extent {} {:.3} .. {:.3}, {} {:.3} .. {:.3}",
                 src.bytes_read,
                 src.file_bytes,
                 src.map_frame,
@@ -648,8 +648,10 @@ impl TerrainSummary {
                     (Some(n), true) => format!(" ({n})"),
                     _ => String::new(),
                 },
+                if src.geographic.is_some() { "lon" } else { "E" },
                 src.map_extent[0],
                 src.map_extent[2],
+                if src.geographic.is_some() { "lat" } else { "N" },
                 src.map_extent[1],
                 src.map_extent[3]
             );
@@ -674,7 +676,7 @@ impl TerrainSummary {
         }
         let _ = write!(
             s,
-            "\nplanes: {} tether-free, {} tether-demand (threshold {:.1} deg)",
+            "\nplanes: {} tether-free, {} tether-demand (threshold {:.1} deg), by DEM-frame y",
             p.tether_free, p.tether_demand, p.max_tether_free_slope_deg
         );
         for run in p.runs.iter().take(SHOWN_RUNS) {
