@@ -66,16 +66,13 @@ fn a_npy_takes_the_cells_given_and_its_window_is_in_their_metres() {
     assert_placed_on(d, &truth, 2.5);
     let (x0, x1) = (d.x_m(0), d.x_m(d.width() - 1));
     let (y0, y1) = (d.y_m(0), d.y_m(d.height() - 1));
+    // The window's edges lie within a cell of the first and last cells' centres.
+    let near = |edge: f64, centre: f64| (edge - 2.5..=edge + 2.5).contains(&centre);
     assert!(
-        x0 <= 20.0 + 2.5 && x0 >= 20.0 - 2.5,
-        "first column at x {x0}"
+        near(20.0, x0) && near(60.0, x1),
+        "columns at x {x0} .. {x1}"
     );
-    assert!(
-        x1 >= 60.0 - 2.5 && x1 <= 60.0 + 2.5,
-        "last column at x {x1}"
-    );
-    assert!(y0 <= 10.0 + 2.5 && y0 >= 10.0 - 2.5, "first row at y {y0}");
-    assert!(y1 >= 45.0 - 2.5 && y1 <= 45.0 + 2.5, "last row at y {y1}");
+    assert!(near(10.0, y0) && near(45.0, y1), "rows at y {y0} .. {y1}");
     // Without the option the same file is read in 1 m cells, said to be assumed.
     let bare = load_dem(&path, &LoadOptions::default()).unwrap();
     assert_eq!(bare.cell_source, CellSource::Assumed);
