@@ -293,3 +293,70 @@ fn no_data_is_a_tether_hole() {
     let set = planner.sleeves([30.0, 5.0], [30.0, 55.0], 5).unwrap();
     assert_eq!(set.sleeves.len(), 2, "the no-data patch splits the classes");
 }
+
+/// A tether wrapping a no-data hole rests on unknown ground: the anchors at its corners
+/// say so (`on_nodata`), the plan warns, the summary's obstacle is none; the same block as a
+/// 3 m rock holds the tether as an obstacle, with no such warning. A 30° wall, the block
+/// across the straight line from the anchor to the goal.
+#[test]
+fn wraps_on_a_no_data_hole_are_flagged_and_warned() {
+    let (w, h) = (120, 170);
+    let block = |x: f64, y: f64| (40.0..=62.0).contains(&x) && (70.0..=85.0).contains(&y);
+    let t = 30f64.to_radians().tan();
+    let (anchor, goal) = ([60.0, 3.0], [55.0, 160.0]);
+
+    let holed = {
+        let base = Dem::from_fn(w, h, 1.0, 1.0, |_, y| -y * t).unwrap();
+        let mask = (0..w * h)
+            .map(|i| block((i % w) as f64, (i / w) as f64))
+            .collect();
+        Dem::with_nodata(w, h, 1.0, 1.0, base.heights().to_vec(), Some(mask)).unwrap()
+    };
+    let plan = Planner::new(&holed, PlanParams::default())
+        .unwrap()
+        .plan(anchor, goal)
+        .unwrap();
+    let on_hole: Vec<usize> = (0..plan.intermediate_anchors.len())
+        .filter(|&j| plan.intermediate_anchors[j].on_nodata)
+        .collect();
+    assert!(!on_hole.is_empty(), "{:?}", plan.intermediate_anchors);
+    for &j in &on_hole {
+        let a = &plan.intermediate_anchors[j];
+        assert_eq!(a.obstacle_id, None);
+        // A corner of the hole: within a cell's half-diagonal of the block's cell edges.
+        let [x, y] = a.point;
+        assert!(
+            (39.5 - 0.01..=62.5 + 0.01).contains(&x) && (69.5 - 0.01..=85.5 + 0.01).contains(&y),
+            "a{} at {:?}",
+            j + 1,
+            a.point
+        );
+    }
+    let warned: Vec<&String> = plan
+        .warnings
+        .iter()
+        .filter(|w| w.contains("no-data hole"))
+        .collect();
+    assert_eq!(warned.len(), 1, "{:?}", plan.warnings);
+    assert!(
+        warned[0].contains(&format!("a{}", on_hole[0] + 1)),
+        "{}",
+        warned[0]
+    );
+
+    let rock = Dem::from_fn(w, h, 1.0, 1.0, |x, y| {
+        -y * t + if block(x, y) { 3.0 } else { 0.0 }
+    })
+    .unwrap();
+    let plan = Planner::new(&rock, PlanParams::default())
+        .unwrap()
+        .plan(anchor, goal)
+        .unwrap();
+    assert!(!plan.intermediate_anchors.is_empty());
+    assert!(plan.intermediate_anchors.iter().all(|a| !a.on_nodata));
+    assert!(
+        plan.warnings.iter().all(|w| !w.contains("no-data")),
+        "{:?}",
+        plan.warnings
+    );
+}

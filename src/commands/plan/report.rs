@@ -151,11 +151,14 @@ pub fn human(run: &PlanRun) -> String {
             for (j, a) in p.intermediate_anchors.iter().enumerate() {
                 let _ = writeln!(
                     s,
-                    "  a{} at {} on obstacle {}, reachable set {} cells",
+                    "  a{} at {} on {}, reachable set {} cells",
                     j + 1,
                     r.shown.point_dm(a.point),
-                    a.obstacle_id
-                        .map_or_else(|| "-".to_owned(), |i| i.to_string()),
+                    match (a.obstacle_id, a.on_nodata) {
+                        (Some(i), _) => format!("obstacle {i}"),
+                        (None, true) => "a no-data hole (assumed to hold the tether)".to_owned(),
+                        (None, false) => "obstacle -".to_owned(),
+                    },
                     a.reachable_cells
                 );
             }

@@ -633,9 +633,11 @@ fn anchor_table(
     lg.note(fig, "wrap angle, height h above the ground,", SMALL_PX);
     lg.note(fig, "snag risk = 2 sin(angle/2)(1 − h_snag/h)", SMALL_PX);
     for (j, a) in plan.intermediate_anchors.iter().enumerate().take(20) {
-        let h = a
-            .height_above_plane_m
-            .map_or_else(|| "h ?".to_owned(), |h| format!("h {h:.1} m"));
+        let h = match (a.height_above_plane_m, a.on_nodata) {
+            (Some(h), _) => format!("h {h:.1} m"),
+            (None, true) => "no-data hole".to_owned(),
+            (None, false) => "h ?".to_owned(),
+        };
         let risk = a
             .snag_risk
             .map_or_else(|| "risk ?".to_owned(), |r| format!("risk {r:.2}"));

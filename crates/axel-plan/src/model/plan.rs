@@ -111,6 +111,11 @@ pub struct PlanAnchor {
     /// hardest and that the ascent must unwind; `None` when the height is unknown.
     #[serde(default)]
     pub snag_risk: Option<f64>,
+    /// Whether it is a corner of a no-data hole: unknown ground the plan assumes holds the
+    /// tether as an obstacle would (its height and snag risk unknown; the plan says so in
+    /// its warnings).
+    #[serde(default)]
+    pub on_nodata: bool,
 }
 
 /// The snag risk of a wrap of `wrap_rad` around an obstacle rising `height_m` with a snag height

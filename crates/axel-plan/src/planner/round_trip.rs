@@ -177,6 +177,7 @@ impl Planner {
             || reach_classes(grid, &descent_mask, walked),
             || self.intermediate_anchors(btm, sleeve, shp, grid, walked),
         );
+        warnings.extend(nodata_wraps_warning(&intermediate_anchors));
         Ok(SleeveOutcome::Passes(Box::new(Plan {
             feasible: true,
             anchor: sleeve.start,
@@ -291,10 +292,29 @@ impl Planner {
                     wrap_deg: wrap_rad.to_degrees(),
                     height_above_plane_m: height_m,
                     snag_risk: height_m.map(|h| snag_risk(wrap_rad, h, self.holes.snag_height_m())),
+                    on_nodata: obstacle_id.is_none()
+                        && self.holes.nodata_touches(&self.terrain, node.point),
                 }
             })
             .collect()
     }
+}
+
+/// The warning a plan carries when its tether wraps a no-data hole: unknown ground is
+/// assumed to hold it there (anchors named a1, a2, … as the plan's summaries name them).
+fn nodata_wraps_warning(anchors: &[PlanAnchor]) -> Option<String> {
+    let named: Vec<String> = anchors
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.on_nodata)
+        .map(|(j, _)| format!("a{}", j + 1))
+        .collect();
+    (!named.is_empty()).then(|| {
+        format!(
+            "the tether wraps a no-data hole at {}: the plan assumes the unknown ground there holds it as an obstacle would (height and snag risk unknown); survey or fill the hole before trusting those wraps",
+            named.join(", ")
+        )
+    })
 }
 
 /// The class of every cell of `grid`'s window for [`ReachRaster`]: outside the sleeve, in it,

@@ -268,6 +268,28 @@ impl TetherHoles {
         }
     }
 
+    /// Whether a cell whose square holds the DEM-frame point `p_in_dem` (a cell corner holds
+    /// four) is a no-data hole, on `terrain`'s grid.
+    pub fn nodata_touches(&self, terrain: &Terrain, p_in_dem: [f64; 2]) -> bool {
+        const EPS: f64 = 1e-6;
+        let [fc, fr] = terrain.dem().cell_of(p_in_dem);
+        if !(fc.is_finite() && fr.is_finite()) {
+            return false;
+        }
+        // The cells k whose square [k − ½, k + ½] holds f, clipped to 0..n.
+        let span = |f: f64, n: usize| {
+            let lo = (f - 0.5 - EPS).ceil().max(0.0);
+            let end = ((f + 0.5 + EPS).floor() + 1.0).min(n as f64);
+            if end > lo {
+                lo as usize..end as usize
+            } else {
+                0..0
+            }
+        };
+        span(fr, terrain.height())
+            .any(|r| span(fc, terrain.width()).any(|c| self.label(c, r) == Some(NODATA_HOLE)))
+    }
+
     /// The hole at cell (col, row): `None` (no hole), `Some(id)` an obstacle, `Some(NODATA_HOLE)`.
     pub fn label(&self, col: usize, row: usize) -> Option<u32> {
         if !self.is_hole(col, row) {
