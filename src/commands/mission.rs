@@ -476,6 +476,22 @@ fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
             u.message
         );
     }
+    // The legs' plans' warnings (a wrap on a no-data hole, waypoints without a static
+    // equilibrium), each once, with the visits (numbered as above) whose legs gave it.
+    let mut warned: Vec<(&str, Vec<usize>)> = Vec::new();
+    for (k, l) in m.legs.iter().enumerate() {
+        for w in &l.plan.warnings {
+            match warned.iter_mut().find(|(text, _)| *text == w.as_str()) {
+                Some((_, legs)) => legs.push(k + 1),
+                None => warned.push((w, vec![k + 1])),
+            }
+        }
+    }
+    for (text, legs) in warned {
+        let visits: Vec<String> = legs.iter().map(ToString::to_string).collect();
+        let plural = if visits.len() > 1 { "s" } else { "" };
+        let _ = writeln!(s, "warning, visit{plural} {}: {text}", visits.join(", "));
+    }
     let _ = writeln!(
         s,
         "tour: {:.1} m ({:.1} m ascent home), {:.2} h ({:.2} h driving, {:.2} h dwelling), peak tension {:.1} N at the rover, {:.1} N at the anchor, {} wrap(s)",

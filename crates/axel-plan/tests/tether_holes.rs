@@ -312,10 +312,24 @@ fn wraps_on_a_no_data_hole_are_flagged_and_warned() {
             .collect();
         Dem::with_nodata(w, h, 1.0, 1.0, base.heights().to_vec(), Some(mask)).unwrap()
     };
-    let plan = Planner::new(&holed, PlanParams::default())
-        .unwrap()
-        .plan(anchor, goal)
+    let planner = Planner::new(&holed, PlanParams::default()).unwrap();
+    let plan = planner.plan(anchor, goal).unwrap();
+    // A mission to the same goal keeps the flag on its wraps.
+    let mission = planner
+        .mission(anchor, &[goal], &axel_plan::MissionParams::default())
         .unwrap();
+    assert!(
+        mission.totals.wraps.iter().any(|w| w.on_nodata),
+        "{:?}",
+        mission.totals.wraps
+    );
+    assert!(
+        mission
+            .totals
+            .wraps
+            .iter()
+            .all(|w| w.on_nodata == w.obstacle_id.is_none())
+    );
     let on_hole: Vec<usize> = (0..plan.intermediate_anchors.len())
         .filter(|&j| plan.intermediate_anchors[j].on_nodata)
         .collect();

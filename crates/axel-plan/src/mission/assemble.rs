@@ -92,6 +92,7 @@ pub(super) fn assemble(planner: &Planner, chosen: Chosen<'_>) -> Mission {
                 None => wraps.push(MissionWrap {
                     point: a.point,
                     obstacle_id: a.obstacle_id,
+                    on_nodata: a.on_nodata,
                     legs: vec![k],
                     max_wrap_deg: a.wrap_deg.abs(),
                 }),

@@ -139,6 +139,10 @@ pub struct MissionWrap {
     pub point: [f64; 2],
     /// Its obstacle, when known.
     pub obstacle_id: Option<u32>,
+    /// Whether it is a corner of a no-data hole (unknown ground assumed to hold the tether;
+    /// see [`crate::PlanAnchor::on_nodata`]).
+    #[serde(default)]
+    pub on_nodata: bool,
     /// The legs (indices into `legs`) whose tether at the target holds it.
     pub legs: Vec<usize>,
     /// The largest turning there, degrees.
