@@ -243,6 +243,19 @@ fn with_sidecar_crs(raster: Raster, format: DemFormat, path: &Path) -> Raster {
     }
 }
 
+/// The format of the DEM file at `path` (by extension, else by its magic bytes) and its
+/// first bytes.
+fn format_of(path: &Path) -> Result<(DemFormat, Vec<u8>)> {
+    let head = read_head(path)?;
+    let format = match DemFormat::from_extension(path) {
+        Some(f) => f,
+        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
+            path: path.to_path_buf(),
+        })?,
+    };
+    Ok((format, head))
+}
+
 /// Reads a DEM (see [`read_raster`]); a geographic grid is resampled whole to a local
 /// metric grid as [`load_dem`] does with default options.
 pub fn read_dem(path: &Path) -> Result<Dem> {
@@ -418,13 +431,7 @@ fn geometry_of(raster: &Raster) -> Geometry {
 /// ESRI ASCII files skip the values before the window as text (no parsing) and stop
 /// reading after its last row.
 pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
-    let head = read_head(path)?;
-    let format = match DemFormat::from_extension(path) {
-        Some(f) => f,
-        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
-            path: path.to_path_buf(),
-        })?,
-    };
+    let (format, head) = format_of(path)?;
     // A grid its file places nowhere is read in unit cells and scaled afterwards to the
     // cells the caller gives; its window is asked for in those metres.
     let cell_source = cell_source_in(path, format, &head, opts)?;
@@ -517,13 +524,7 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
 /// ([`LoadOptions::unplaced_cell_m`]): the file, the option, or assumed (1 m). An error for
 /// an option given to a file that gives its own cells, or one that is not a size.
 pub fn cell_source(path: &Path, opts: &LoadOptions) -> Result<CellSource> {
-    let head = read_head(path)?;
-    let format = match DemFormat::from_extension(path) {
-        Some(f) => f,
-        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
-            path: path.to_path_buf(),
-        })?,
-    };
+    let (format, head) = format_of(path)?;
     cell_source_in(path, format, &head, opts)
 }
 
@@ -625,13 +626,7 @@ pub fn load_strip(
 /// come with it); `None` for a metric grid. Only `GeoTIFF` and PDS3 files hold geographic
 /// grids; one cell is read.
 fn probe_geographic(path: &Path) -> Result<Option<GeoGrid>> {
-    let head = read_head(path)?;
-    let format = match DemFormat::from_extension(path) {
-        Some(f) => f,
-        None => DemFormat::sniff(&head).ok_or_else(|| TerrainError::UnknownFormat {
-            path: path.to_path_buf(),
-        })?,
-    };
+    let (format, head) = format_of(path)?;
     let one = |_: &Geometry| Ok(Some([0, 0, 1, 1]));
     let raster = match format {
         DemFormat::Pds3 => pds3::read_path_sized(path, &one)?.0,
