@@ -26,9 +26,17 @@ def cli_or_skip() -> str:
     return cli
 
 
+# Growths of the file closer than this are one flush's writes (FLUSH_EVERY is 0.5 s).
+SAME_FLUSH_S = 0.1
+
+
 def killed_recording(tmp_path: pathlib.Path, run_s: float) -> tuple[pathlib.Path, int]:
     """Starts a real-time `axel hw sim --record`, kills it with SIGKILL `run_s` seconds
-    after its file appeared; returns the file and how many times it grew (flushes seen)."""
+    after its file appeared; returns the file and how many times it grew (flushes seen).
+
+    One flush writes a chunk of some 600 kB and its message indexes, which a poll can see
+    half done (the file's size grows as the writes land): growths less than `SAME_FLUSH_S`
+    apart count as one flush (flushes come every 0.5 s)."""
     path = tmp_path / "killed.mcap"
     child = subprocess.Popen(
         [cli_or_skip(), "hw", "sim", "--realtime", "--seconds", "600", "--quiet", "--record", str(path)],
@@ -41,10 +49,12 @@ def killed_recording(tmp_path: pathlib.Path, run_s: float) -> tuple[pathlib.Path
             assert child.poll() is None, "the recorder ended before writing its file"
             assert time.monotonic() < deadline, "the recorder wrote no file in 30 s"
             time.sleep(0.01)
-        created, size, growths = time.monotonic(), -1, 0
-        while time.monotonic() - created < run_s:
+        created, size, growths, last_growth = time.monotonic(), -1, 0, -1.0
+        while (t := time.monotonic()) - created < run_s:
             now = path.stat().st_size
-            growths += now != size
+            if now != size:
+                growths += t - last_growth >= SAME_FLUSH_S
+                last_growth = t
             size = now
             time.sleep(0.01)
         child.send_signal(signal.SIGKILL)
