@@ -34,6 +34,8 @@ pub mod model;
 pub mod paths;
 pub mod planner;
 pub mod reach;
+#[cfg(test)]
+mod test_rng;
 pub mod world;
 
 pub use axel_geom::{

@@ -137,13 +137,8 @@ mod tests {
         );
         runner
             .run(&strategy, |(n, seed, outlier)| {
-                let mut state = seed | 1;
-                let mut next = || {
-                    state ^= state << 13;
-                    state ^= state >> 7;
-                    state ^= state << 17;
-                    state
-                };
+                let mut rng = crate::test_rng::XorShift::new(seed);
+                let mut next = || rng.next_u64();
                 let mut v: Vec<f64> = (0..n)
                     .map(|_| match next() % 50 {
                         0 => f64::NAN,

@@ -279,13 +279,8 @@ mod tests {
             ends in any::<(u32, u32)>(),
         ) {
             let w = window(cols, rows, [cx, cy]);
-            let mut state = seed | 1;
-            let mut next = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rng = crate::test_rng::XorShift::new(seed);
+            let mut next = || rng.unit();
             let inside: Vec<bool> = (0..cols * rows).map(|_| next() >= density).collect();
             let n = cols * rows;
             let (from, to) = (ends.0 as usize % n, ends.1 as usize % n);

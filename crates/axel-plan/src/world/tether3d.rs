@@ -679,13 +679,8 @@ mod tests {
             hole_rate in prop_oneof![Just(0.0), Just(0.02), 0.0..0.5],
             empty_row in prop::option::of(0usize..23),
         ) {
-            let mut state = seed | 1;
-            let mut next = || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rng = crate::test_rng::XorShift::new(seed);
+            let mut next = || rng.unit();
             let heights: Vec<f32> = (0..w * h)
                 .map(|i| {
                     let (c, r) = ((i % w) as f64, (i / w) as f64);
