@@ -8,7 +8,8 @@ layer toggles, the hover readout and the profile exist and respond: toggling the
 ascent layers changes the map's pixels where a waypoint is drawn; hovering a waypoint shows its
 tension, which must equal plan.json's (to the report's 0.01 N rounding), and the cursor's
 coordinates there are the waypoint's (plan.geojson's on a georeferenced DEM) in the frame the
-page names; hovering the profile moves the readout; and saves a screenshot.
+page names; hovering the profile moves the readout; plan.json's warnings are listed above the
+map as text (no list when there are none); and saves a screenshot.
 
 Usage: browser_test.py PLAN_DIR [SCREENSHOT.png]   (PLAN_DIR holds plan.html and plan.json)
 Exit: 0 pass, 1 fail, 2 no Chromium (the caller decides whether that is a failure).
@@ -150,6 +151,13 @@ def main():
         check(count == n_plan, f"the report holds {count} waypoints, plan.json {n_plan}")
         check(page.js("document.querySelectorAll('#panel option').length") >= 3,
               "the profile offers >= 3 panels")
+        # The plan's warnings above the map, as text, each once; no list when there are none.
+        shown = page.js("Array.from(document.querySelectorAll('#warnings li')).map((li) => li.textContent)")
+        visible = page.js("(() => { const b = document.getElementById('warnings').getBoundingClientRect();"
+                          " return b.width > 0 && b.height > 0; })()")
+        want = ["warning: " + w for w in plan["warnings"]]
+        check(shown == want and visible == bool(want),
+              f"the page shows plan.json's {len(want)} warning(s) above the map: {shown}, visible {visible}")
 
         # Toggle: a descent waypoint's map pixel changes when descent and ascent are hidden.
         k = len(plan["descent"]) // 2

@@ -478,19 +478,8 @@ fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
     }
     // The legs' plans' warnings (a wrap on a no-data hole, waypoints without a static
     // equilibrium), each once, with the visits (numbered as above) whose legs gave it.
-    let mut warned: Vec<(&str, Vec<usize>)> = Vec::new();
-    for (k, l) in m.legs.iter().enumerate() {
-        for w in &l.plan.warnings {
-            match warned.iter_mut().find(|(text, _)| *text == w.as_str()) {
-                Some((_, legs)) => legs.push(k + 1),
-                None => warned.push((w, vec![k + 1])),
-            }
-        }
-    }
-    for (text, legs) in warned {
-        let visits: Vec<String> = legs.iter().map(ToString::to_string).collect();
-        let plural = if visits.len() > 1 { "s" } else { "" };
-        let _ = writeln!(s, "warning, visit{plural} {}: {text}", visits.join(", "));
+    for w in m.warnings() {
+        let _ = writeln!(s, "warning, {}", w.labelled());
     }
     let _ = writeln!(
         s,

@@ -358,6 +358,48 @@ fn wraps_on_a_no_data_hole_are_flagged_and_warned() {
         warned[0]
     );
 
+    // The mission gives its one leg's warning once, visit 1; a leg given twice (the same plan
+    // again as visit 2) gives it once, visits 1 and 2.
+    let nodata_warning = |ws: &[axel_plan::mission::MissionWarning]| -> Vec<Vec<usize>> {
+        ws.iter()
+            .filter(|w| w.text == *warned[0])
+            .map(|w| w.visits.clone())
+            .collect()
+    };
+    assert_eq!(nodata_warning(&mission.warnings()), [vec![1]]);
+    let mut twice = mission.clone();
+    twice.legs.push(mission.legs[0].clone());
+    assert_eq!(nodata_warning(&twice.warnings()), [vec![1, 2]]);
+    assert!(
+        twice.warnings()[0].labelled().starts_with("visits 1, 2: "),
+        "{}",
+        twice.warnings()[0].labelled()
+    );
+    // The report lists the plan's warnings for the page to show above the map (a mission's
+    // with their visits).
+    let report_warnings = |plan: Option<&axel_plan::Plan>, mission| -> Vec<String> {
+        let html = axel_plan::plan_html(&axel_plan::ReportInput {
+            plan,
+            infeasibility: None,
+            terrain: None,
+            tether_holes: None,
+            source: "holed",
+            meta: serde_json::json!({}),
+            replan: None,
+            mission,
+        })
+        .unwrap();
+        let tag = "type=\"application/json\">";
+        let start = html.find(tag).unwrap() + tag.len();
+        let end = start + html[start..].find("</script>").unwrap();
+        let data: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
+        serde_json::from_value(data["warnings"].clone()).unwrap()
+    };
+    assert_eq!(report_warnings(Some(&plan), None), plan.warnings);
+    let labelled: Vec<String> = twice.warnings().iter().map(|w| w.labelled()).collect();
+    assert!(labelled.contains(&format!("visits 1, 2: {}", warned[0])));
+    assert_eq!(report_warnings(Some(&plan), Some(&twice)), labelled);
+
     let rock = Dem::from_fn(w, h, 1.0, 1.0, |x, y| {
         -y * t + if block(x, y) { 3.0 } else { 0.0 }
     })

@@ -70,3 +70,25 @@ def test_bad_options_raise():
         planner.mission((30.0, 5.0), [[30.0, 50.0]], speed_m_s=0.0)
     with pytest.raises(ValueError, match="target"):
         planner.mission((30.0, 5.0), [[30.0, 500.0]])
+
+
+def test_a_wrap_on_a_no_data_hole_warns_once_with_its_visits():
+    # A 30° wall with a no-data block across the line from the anchor to both targets (the
+    # Rust test `tether_holes` has the same case): the legs wrap the block's corners, and the
+    # plan's warning about it reaches the mission, each text once, with the visits giving it.
+    # On the same wall without the hole, no warning.
+    w, h = 120, 200
+    y, x = np.mgrid[0:h, 0:w].astype(np.float64)
+    heights = -y * math.tan(math.radians(30.0))
+    block = (x >= 40) & (x <= 62) & (y >= 70) & (y <= 85)
+    anchor, targets = (60.0, 3.0), np.array([[55.0, 160.0], [56.0, 190.0]])
+    m = axel.mission(axel.Dem(heights, cell_x_m=1.0, nodata=block), anchor, targets)
+    assert m.visited == 2
+    warned = [w for w in m.warnings if "no-data hole" in w["text"]]
+    assert warned, m.warnings
+    texts = [w["text"] for w in m.warnings]
+    assert len(texts) == len(set(texts)), texts
+    for w in m.warnings:
+        assert w["visits"] and all(1 <= v <= m.visited for v in w["visits"]), w
+        assert w["visits"] == sorted(set(w["visits"])), w
+    assert axel.mission(axel.Dem(heights, cell_x_m=1.0), anchor, targets).warnings == []

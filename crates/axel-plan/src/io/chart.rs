@@ -454,6 +454,28 @@ impl Legend {
         self.y += size + 6.0;
     }
 
+    /// A note broken between words into lines no wider than `width_px` (a word wider than
+    /// that keeps a line of its own).
+    pub fn wrapped_note(&mut self, fig: &mut Figure, text: &str, size: f64, width_px: f64) {
+        let mut line = String::new();
+        for word in text.split_whitespace() {
+            let longer = if line.is_empty() {
+                word.to_owned()
+            } else {
+                format!("{line} {word}")
+            };
+            if !line.is_empty() && Figure::text_width(&longer, size, false) > width_px {
+                self.note(fig, &line, size);
+                word.clone_into(&mut line);
+            } else {
+                line = longer;
+            }
+        }
+        if !line.is_empty() {
+            self.note(fig, &line, size);
+        }
+    }
+
     /// Extra space.
     pub fn gap(&mut self, px: f64) {
         self.y += px;

@@ -84,6 +84,12 @@ pub const LAYERS: &[Layer] = &[
         [90, 40, 20],
         0.9,
     ),
+    area(
+        "nodata_hole",
+        "no-data hole (unknown; assumed to hold the tether)",
+        [110, 50, 160],
+        0.9,
+    ),
     area("sleeve", "sleeve, not usable", [240, 228, 66], 0.45),
     area("descent_set", "descent safe set", [0, 158, 115], 0.4),
     area(

@@ -27,7 +27,7 @@ use super::shown_frame::ShownFrame;
 use crate::error::{PlanError, Result};
 use crate::model::{Plan, ReachRaster};
 use crate::planner::ControllabilityChoice;
-use crate::world::{Terrain, TetherHoles};
+use crate::world::{NODATA_HOLE, Terrain, TetherHoles};
 
 /// What the picture of a plan draws besides the plan: the terrain (hillshade), the obstacles
 /// (two colours), and the facts of the title (the DEM's name, the controllability test and its
@@ -190,6 +190,7 @@ pub(crate) fn plan_figure_on(
         "positive",
         "negative",
         "tether_hole",
+        "nodata_hole",
         "sleeve",
         "descent_set",
         "reach_even",
@@ -253,6 +254,13 @@ pub(crate) fn plan_figure_on(
     }
     lg.gap(8.0);
     anchor_table(&mut fig, &mut lg, plan, &to_map);
+    if !plan.warnings.is_empty() {
+        lg.gap(8.0);
+        lg.heading(&mut fig, "warnings");
+        for w in &plan.warnings {
+            lg.wrapped_note(&mut fig, w, SMALL_PX, mr as f64 - 48.0);
+        }
+    }
     fig
 }
 
@@ -320,8 +328,9 @@ impl Cells {
     }
 }
 
-/// Per pixel of `view`, 1 where any tether-hole cell lies under its footprint, else 0 (rows
-/// of pixels in parallel).
+/// Per pixel of `view`: [`NODATA_CODE`] where a no-data hole cell lies under its footprint,
+/// else [`HOLE_CODE`] where any other tether-hole cell does, else 0 (rows of pixels in
+/// parallel).
 pub(crate) fn hole_cells(terrain: &Terrain, holes: &TetherHoles, view: &MapView) -> Vec<u8> {
     use rayon::prelude::*;
     let px = PixelCells::new(terrain, view);
@@ -332,13 +341,24 @@ pub(crate) fn hole_cells(terrain: &Terrain, holes: &TetherHoles, view: &MapView)
         .for_each(|(j, row)| {
             for (i, code) in row.iter_mut().enumerate() {
                 let [c0, c1, r0, r1] = px.footprint(i, j);
-                let hole =
-                    (r0..=r1).any(|r| (c0..=c1).any(|c| holes.is_hole(c as usize, r as usize)));
-                *code = u8::from(hole);
+                for r in r0..=r1 {
+                    for c in c0..=c1 {
+                        match holes.label(c as usize, r as usize) {
+                            Some(NODATA_HOLE) => *code = NODATA_CODE,
+                            Some(_) => *code = (*code).max(HOLE_CODE),
+                            None => {}
+                        }
+                    }
+                }
             }
         });
     codes
 }
+
+/// [`hole_cells`]' code of a pixel over a tether hole (an obstacle that holds the tether).
+pub(crate) const HOLE_CODE: u8 = 1;
+/// [`hole_cells`]' code of a pixel over a no-data hole (unknown ground, assumed to hold it).
+pub(crate) const NODATA_CODE: u8 = 2;
 
 /// The [`Cells`] of `view` over `terrain` and `obstacles`, with `raster`'s reach classes
 /// (rows of pixels in parallel).
@@ -406,8 +426,11 @@ pub(crate) fn base_cells(terrain: &Terrain, obstacles: &ObstacleMap, view: &MapV
 }
 
 /// The classes a part of the raster shows: reach (by [`REACH_KEYS`]), obstacle (by
-/// [`OBSTACLE_KEYS`]), tether hole.
-type Seen = ([bool; 4], [bool; 2], bool);
+/// [`OBSTACLE_KEYS`]), tether hole and no-data hole (by [`HOLE_KEYS`]).
+type Seen = ([bool; 4], [bool; 2], [bool; 2]);
+
+/// The layers of [`hole_cells`]' codes 1 and 2.
+pub(crate) const HOLE_KEYS: [&str; 2] = ["tether_hole", "nodata_hole"];
 
 /// The terrain's hillshade, the reachable sets and the obstacles as one raster over the plot
 /// (rows of pixels in parallel); returns the layers it shows.
@@ -415,17 +438,17 @@ pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&
     use rayon::prelude::*;
     let reach = REACH_KEYS.map(palette::layer);
     let obst = OBSTACLE_KEYS.map(palette::layer);
-    let hole = palette::layer("tether_hole");
+    let hole = HOLE_KEYS.map(palette::layer);
     let mut rgb = vec![255u8; 3 * view.pw * view.ph];
     // Rows of pixels in parallel, each with the classes it showed.
     let either = |a: Seen, b: Seen| -> Seen {
         (
             std::array::from_fn(|i| a.0[i] | b.0[i]),
             std::array::from_fn(|i| a.1[i] | b.1[i]),
-            a.2 | b.2,
+            std::array::from_fn(|i| a.2[i] | b.2[i]),
         )
     };
-    let none: Seen = ([false; 4], [false; 2], false);
+    let none: Seen = ([false; 4], [false; 2], [false; 2]);
     let (seen_r, seen_o, seen_hole) = rgb
         .par_chunks_mut(3 * view.pw.max(1))
         .enumerate()
@@ -445,9 +468,10 @@ pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&
                     chart::blend(px, l.rgb, l.alpha);
                     seen.1[o as usize] = true;
                 }
-                if cl.hole.get(k) == Some(&1) {
-                    chart::blend(px, hole.rgb, hole.alpha);
-                    seen.2 = true;
+                if let Some(h) = cl.hole.get(k).and_then(|h| h.checked_sub(1)) {
+                    let l = hole[h as usize];
+                    chart::blend(px, l.rgb, l.alpha);
+                    seen.2[h as usize] = true;
                 }
             }
             seen
@@ -461,15 +485,12 @@ pub(crate) fn paint_cells(fig: &mut Figure, cl: &Cells, view: &MapView) -> Vec<&
         .into_iter()
         .zip(seen_o)
         .chain(REACH_KEYS.into_iter().zip(seen_r))
+        .chain(HOLE_KEYS.into_iter().zip(seen_hole))
     {
         if s {
             fig.mark_drawn(key);
             drawn.push(key);
         }
-    }
-    if seen_hole {
-        fig.mark_drawn("tether_hole");
-        drawn.push("tether_hole");
     }
     drawn
 }
@@ -730,6 +751,64 @@ mod tests {
         for key in ["descent", "ascent", "shp", "anchor", "goal"] {
             assert!(svg.contains(&format!("id=\"layer-{key}\"")), "{key}");
         }
+    }
+
+    /// The same block as a no-data hole: drawn in the no-data hole's colour (not the tether
+    /// hole's), named in the legend, and the plan's warning about the wrap is printed under
+    /// the wraps' table.
+    #[test]
+    fn a_no_data_hole_is_drawn_and_named_and_its_warning_printed() {
+        let t = 30f64.to_radians().tan();
+        let block = |x: f64, y: f64| (40.0..=62.0).contains(&x) && (70.0..=85.0).contains(&y);
+        let base = Dem::from_fn(120, 170, 1.0, 1.0, |_, y| -y * t).unwrap();
+        let mask = (0..120 * 170)
+            .map(|i| block((i % 120) as f64, (i / 120) as f64))
+            .collect();
+        let dem = Dem::with_nodata(120, 170, 1.0, 1.0, base.heights().to_vec(), Some(mask))
+            .unwrap();
+        let p = Planner::new(&dem, PlanParams::default()).unwrap();
+        let plan = p.plan([60.0, 3.0], [55.0, 160.0]).unwrap();
+        let warning = plan
+            .warnings
+            .iter()
+            .find(|w| w.contains("no-data hole"))
+            .expect("the plan warns of its wrap on the hole");
+        let sc = scene(&p);
+        let fig = plan_figure(&sc, &plan, Some(4.0)).unwrap();
+        let drawn = fig.layers_drawn();
+        assert!(drawn.contains(&"nodata_hole"), "{drawn:?}");
+        assert!(!drawn.contains(&"tether_hole"), "{drawn:?}");
+        assert!(fig.legend().contains(&"nodata_hole"), "{:?}", fig.legend());
+        // The block's centre cell: its colour over the hillshade is the no-data hole's.
+        let (w, _, rgb) = decode(&fig.png().unwrap());
+        let view = plan_view(sc.terrain, (plan.anchor, plan.goal), Some(4.0)).unwrap();
+        let q = view.px([51.0, 77.5]);
+        let i = 3 * (q[1].floor() as usize * w + q[0].floor() as usize);
+        let l = palette::layer("nodata_hole");
+        for k in 0..3 {
+            // 0.9 of the layer's colour over a grey of 80..235: within 0.1 · 255 of 0.9 of it.
+            let want = 0.9 * f64::from(l.rgb[k]);
+            let got = f64::from(rgb[i + k]);
+            assert!(
+                got >= want - 0.5 && got <= want + 0.1 * 255.0 + 0.5,
+                "channel {k}: {got} for {:?}",
+                l.rgb
+            );
+        }
+        // The warning, broken into lines of the legend's width, is in the picture's text.
+        let svg = fig.svg().unwrap();
+        assert!(svg.contains(">warnings</text>"));
+        let words: Vec<&str> = warning.split_whitespace().collect();
+        let shown: Vec<String> = svg
+            .split("</text>")
+            .filter_map(|t| t.rsplit('>').next())
+            .map(str::to_owned)
+            .collect();
+        let joined = shown.join(" ");
+        assert!(
+            joined.contains(&words.join(" ")),
+            "the warning {warning:?} is not printed whole"
+        );
     }
 
     /// The descent (9 px, its tension's ramp colour) shows beside the ascent (3 px, dashed)

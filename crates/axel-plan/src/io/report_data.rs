@@ -6,7 +6,8 @@
 //! profile's panels, the palette, and, for a replan, the rover's position, the mode and the new
 //! obstacles; for a mission, each leg (its descent, its retreat, its colour as in
 //! `mission.png`), the ascent home, the targets numbered in visit order, the unvisited with
-//! their reasons and the tour's figures.
+//! their reasons and the tour's figures; the warnings the page shows above the map (the plan's,
+//! or a mission's legs' with their visits).
 //!
 //! Entry points: [`ReportInput`], [`data`]. May touch: [`super::plan_png`] (the view and the
 //! cells), [`super::mission_png`] (the legs' colours), [`super::palette`], [`super::profile`]
@@ -19,11 +20,11 @@ use serde_json::{Value, json};
 use super::chart::MapView;
 use super::figure::{data_uri, encode_png_with};
 use super::palette;
-use super::plan_png::{Cells, OBSTACLE_KEYS, REACH_KEYS, cells, hole_cells, plan_view};
+use super::plan_png::{Cells, HOLE_KEYS, OBSTACLE_KEYS, REACH_KEYS, cells, hole_cells, plan_view};
 use super::profile::{PANELS, distances};
 use super::shown_frame::ShownFrame;
 use crate::error::{PlanError, Result};
-use crate::mission::Mission;
+use crate::mission::{Mission, MissionWarning};
 use crate::model::{Infeasibility, Plan, Waypoint};
 use crate::planner::Replan;
 use crate::world::{Terrain, TetherHoles};
@@ -154,7 +155,9 @@ fn rasters(view: &MapView, cl: &Cells, holes: Option<(&Terrain, &TetherHoles)>) 
         layers.push((key, &cl.obstacle, i as u8 + 1));
     }
     if let Some(codes) = &holes_codes {
-        layers.push(("tether_hole", codes, 1));
+        for (i, key) in HOLE_KEYS.iter().enumerate() {
+            layers.push((key, codes, i as u8 + 1));
+        }
     }
     let layer_image = |&(key, codes, code): &(&str, &[u8], u8)| -> Result<Option<Value>> {
         if !codes.contains(&code) {
@@ -322,15 +325,22 @@ pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -
             ("max_anchor_tension_n", json!(p.max_anchor_tension_n)),
             ("tether_rating_n", json!(p.tether_rating_n)),
             ("max_tether_length_m", json!(p.max_tether_length_m)),
-            ("warnings", json!(p.warnings)),
         ])
     });
     let failing = input.infeasibility.map(|i| {
         json!({"summary": i.summary(), "anchor": i.anchor, "goal": i.goal,
                "verdicts": serde_json::to_value(&i.verdicts).unwrap_or(Value::Null)})
     });
+    // What the page shows above the map: a mission's legs' warnings with their visits, else
+    // the plan's (a replan's too).
+    let warnings: Vec<String> = match (input.mission, input.plan) {
+        (Some(m), _) => m.warnings().iter().map(MissionWarning::labelled).collect(),
+        (None, Some(p)) => p.warnings.clone(),
+        (None, None) => Vec::new(),
+    };
     Ok(object([
         ("source", json!(input.source)),
+        ("warnings", json!(warnings)),
         ("frame", input.shown_frame().viewer_json()),
         ("palette", palette::palette_json()),
         ("terrain", terrain),

@@ -9,7 +9,8 @@
 //! obstacles; a mission's legs, retreats, targets and unvisited targets), a hover readout on the
 //! waypoints (tension, margins, tether length, slope and whatever else a waypoint carries), the
 //! profile along the round trip (or the tour) linked to the map (hover one, see the other), the
-//! options and provenance, and, for an infeasible case, each failing sleeve drawn with where
+//! options and provenance, the plan's warnings above the map (a mission's with the visits that
+//! gave them), and, for an infeasible case, each failing sleeve drawn with where
 //! and why it fails. The data it reads is [`super::report_data`]'s.
 //!
 //! The viewer is a small hand-written canvas script ([`VIEWER_JS`], ~350 lines) rather than a
@@ -72,7 +73,7 @@ pub(crate) fn plan_html_with(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\
 <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\
 <title>{t}</title><style>{css}</style></head><body>\
-<header><h1>{t}</h1><div id=\"facts\"></div></header>\
+<header><h1>{t}</h1><div id=\"facts\"></div><ul id=\"warnings\" hidden></ul></header>\
 <main><div id=\"mapbox\"><canvas id=\"map\"></canvas><div id=\"hint\">drag to pan · wheel to zoom · double-click to reset</div><div id=\"cursor\"></div></div>\
 <aside><section><h2>Layers</h2><div id=\"layers\"></div></section>\
 <section><h2>Waypoint</h2><div id=\"readout\">hover a waypoint on the map or the profile</div></section>\
@@ -92,6 +93,7 @@ const VIEWER_CSS: &str = r"
 body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:0;color:#191919;background:#fff}
 header{padding:8px 14px;border-bottom:1px solid #ccc}h1{font-size:18px;margin:0 0 4px}
 h2{font-size:14px;margin:6px 0}#facts{font-size:13px}
+#warnings{font-size:13px;margin:6px 0 0;padding:4px 8px 4px 24px;background:#fff4d6;border:1px solid #d9a400}
 main{display:flex;height:68vh;min-height:360px}#mapbox{flex:1;position:relative;border-right:1px solid #ccc}
 #map{width:100%;height:100%;display:block;cursor:grab;background:#eee}
 #hint{position:absolute;left:8px;bottom:6px;font-size:11px;background:#fffc;padding:2px 4px}
@@ -182,6 +184,11 @@ if (plan) {
     'peak tension ' + fmt(T.peak_tension_n, 1) + ' N (rover), ' + fmt(T.peak_anchor_tension_n, 1) + ' N (anchor)', 'longest tether ' + fmt(T.max_tether_length_m, 0) + ' of ' + fmt(M.tether_length_m, 0) + ' m');
 } else if (D.infeasible) facts.push('no feasible round trip: ' + D.infeasible.summary);
 $('facts').textContent = facts.join(' · ');
+// The plan's warnings (a mission's: with the visits that gave them), above the map.
+if (D.warnings.length) {
+  const ul = $('warnings'); ul.hidden = false;
+  for (const w of D.warnings) { const li = document.createElement('li'); li.textContent = 'warning: ' + w; ul.appendChild(li); }
+}
 function table(obj) {
   const t = document.createElement('table');
   for (const [k, v] of Object.entries(obj || {})) {

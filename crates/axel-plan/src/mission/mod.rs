@@ -27,8 +27,8 @@ pub use campaign::{Campaign, CampaignBoundary, CampaignParams, Rappel};
 pub use check::{MissionCheck, check_mission};
 pub use legs::{LegOption, LegOptions, MissionRegion, TetherState};
 pub use model::{
-    Mission, MissionLeg, MissionSearch, MissionTotals, MissionWrap, TargetReport, Unvisited,
-    UnvisitedReason,
+    Mission, MissionLeg, MissionSearch, MissionTotals, MissionWarning, MissionWrap, TargetReport,
+    Unvisited, UnvisitedReason,
 };
 pub use order::MAX_TARGETS;
 pub use params::{MissionCost, MissionOrder, MissionParams, Retreat};

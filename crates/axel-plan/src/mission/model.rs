@@ -4,7 +4,8 @@
 //! length, time, peak tensions and wraps, and the targets not visited with their reasons.
 //!
 //! Entry points: [`Mission`], [`MissionLeg`], [`TargetReport`], [`Unvisited`],
-//! [`UnvisitedReason`], [`MissionTotals`], [`MissionWrap`], [`MissionSearch`].
+//! [`UnvisitedReason`], [`MissionTotals`], [`MissionWrap`], [`MissionSearch`],
+//! [`MissionWarning`] (the legs' plan warnings, each once, by [`Mission::warnings`]).
 //!
 //! Frame: every point in the DEM frame (x across, y down the rows, metres).
 //!
@@ -216,4 +217,44 @@ pub struct Mission {
     pub params: MissionParams,
     /// The tether's length, metres.
     pub tether_length_m: f64,
+}
+
+/// A warning of the legs' plans (a wrap on a no-data hole, waypoints without a static
+/// equilibrium), once for all the legs that gave it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MissionWarning {
+    /// The plan's warning, as [`Plan::warnings`] words it.
+    pub text: String,
+    /// The visits (1 for the first leg, in visit order) whose plans gave it.
+    pub visits: Vec<usize>,
+}
+
+impl MissionWarning {
+    /// The warning with its visits: "visit 2: …", "visits 1, 3: …".
+    pub fn labelled(&self) -> String {
+        let visits: Vec<String> = self.visits.iter().map(ToString::to_string).collect();
+        let plural = if visits.len() > 1 { "s" } else { "" };
+        format!("visit{plural} {}: {}", visits.join(", "), self.text)
+    }
+}
+
+impl Mission {
+    /// The legs' plan warnings, each text once (in the order first given), with the visits
+    /// whose legs gave it.
+    pub fn warnings(&self) -> Vec<MissionWarning> {
+        let mut warned: Vec<MissionWarning> = Vec::new();
+        for (k, leg) in self.legs.iter().enumerate() {
+            for text in &leg.plan.warnings {
+                match warned.iter_mut().find(|w| w.text == *text) {
+                    Some(w) if w.visits.last() != Some(&(k + 1)) => w.visits.push(k + 1),
+                    Some(_) => {}
+                    None => warned.push(MissionWarning {
+                        text: text.clone(),
+                        visits: vec![k + 1],
+                    }),
+                }
+            }
+        }
+        warned
+    }
 }

@@ -220,6 +220,22 @@ impl PyMission {
             })
             .collect()
     }
+    /// The legs' plan warnings (a wrap on a no-data hole, waypoints without a static
+    /// equilibrium), each once: a list of dicts with `text` and `visits` (1 for the first leg,
+    /// in visit order).
+    #[getter]
+    fn warnings<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .warnings()
+            .into_iter()
+            .map(|w| {
+                let d = PyDict::new(py);
+                d.set_item("text", w.text)?;
+                d.set_item("visits", w.visits)?;
+                Ok(d)
+            })
+            .collect()
+    }
     /// The independent re-check's problems (empty: the tour holds).
     fn check(&self, py: Python<'_>) -> Result<Vec<String>> {
         let (p, m) = (Arc::clone(&self.planner), self.inner.clone());
