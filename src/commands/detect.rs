@@ -37,7 +37,11 @@ pub struct DetectArgs {
     #[arg(long, default_value_t = DetectionParams::THESIS_H_MAX_M)]
     pub h_max: f64,
     /// θ_max: the steepest slope the rover climbs, degrees.
-    #[arg(long, default_value_t = DetectionParams::THESIS_THETA_MAX_DEG)]
+    #[arg(
+        long,
+        default_value_t = DetectionParams::THESIS_THETA_MAX_DEG,
+        value_parser = super::angles::acute_deg
+    )]
     pub theta_max_deg: f64,
     /// Outline simplification tolerance for the GeoJSON, metres (0: exact cell boundaries;
     /// simplification only ever grows an outline).

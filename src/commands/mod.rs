@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod angles;
 mod campaign;
 mod detect;
 mod hw;

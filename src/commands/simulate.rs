@@ -33,8 +33,13 @@ pub struct SimulateArgs {
     /// Rover description file (.toml or .json) instead of a preset.
     #[arg(long)]
     pub rover: Option<PathBuf>,
-    /// Slope of the plane θ_s, degrees.
-    #[arg(long, default_value_t = 30.0)]
+    /// Slope of the plane θ_s, degrees (negative: the plane falls the other way).
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        allow_negative_numbers = true,
+        value_parser = super::angles::signed_slope_deg
+    )]
     pub slope_deg: f64,
     /// Wheel–ground friction coefficient μ (default: the rover's).
     #[arg(long)]

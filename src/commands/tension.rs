@@ -34,7 +34,12 @@ pub struct TensionArgs {
     #[arg(long)]
     pub rover: Option<PathBuf>,
     /// Slope θ_s from the horizontal, degrees.
-    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        allow_negative_numbers = true,
+        value_parser = super::angles::statics_slope_deg
+    )]
     pub slope_deg: f64,
     /// Caster angle θ_c in the slope's frame from up-slope, away from the ground, degrees.
     #[arg(long, default_value_t = 57.9, allow_negative_numbers = true)]

@@ -188,7 +188,11 @@ pub struct InfoArgs {
     pub file: PathBuf,
     /// Steepest slope the rover climbs without its tether, degrees (planes steeper than
     /// this are tether-demand).
-    #[arg(long, default_value_t = PlaneParams::default().max_tether_free_slope_rad.to_degrees())]
+    #[arg(
+        long,
+        default_value_t = PlaneParams::default().max_tether_free_slope_rad.to_degrees(),
+        value_parser = super::angles::acute_deg
+    )]
     pub max_tether_free_slope_deg: f64,
     #[command(flatten)]
     pub load: LoadArgs,

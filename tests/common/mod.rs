@@ -9,6 +9,7 @@ pub fn axel() -> Command {
 }
 
 /// The JSON object a successful `axel ... --json` printed (fails the test otherwise).
+#[allow(dead_code)] // not every test crate reads JSON
 pub fn json(out: &Output) -> serde_json::Value {
     assert!(
         out.status.success(),

@@ -154,7 +154,8 @@ pub fn coulomb_max_tether_angle(mu: f64, slope_rad: f64) -> f64 {
 }
 
 /// [`coulomb_max_tether_angle`] with its inputs checked: `mu` finite and ≥ 0, `slope_rad`
-/// finite (the unchecked form returns NaN or π for NaN inputs).
+/// within ±π/2 (the unchecked form returns NaN or π for NaN inputs, and a negative angle past
+/// the vertical, where cos α < 0).
 ///
 /// # Errors
 /// [`DynError::InvalidParameter`] naming `mu` or `slope_rad`.
@@ -166,11 +167,11 @@ pub fn coulomb_max_tether_angle_checked(mu: f64, slope_rad: f64) -> crate::Resul
             reason: "friction coefficient must be finite and >= 0",
         });
     }
-    if !slope_rad.is_finite() {
+    if !(slope_rad.is_finite() && slope_rad.abs() <= std::f64::consts::FRAC_PI_2) {
         return Err(crate::DynError::InvalidParameter {
             name: "slope_rad",
             value: slope_rad,
-            reason: "slope must be finite",
+            reason: "slope must lie within +-pi/2 (a wall past the vertical is an overhang)",
         });
     }
     Ok(coulomb_max_tether_angle(mu, slope_rad))

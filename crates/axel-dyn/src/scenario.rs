@@ -214,7 +214,11 @@ impl Scenario {
             })
         };
         if !(self.slope.is_finite() && self.slope.abs() <= std::f64::consts::FRAC_PI_2) {
-            return bad("slope", self.slope, "must be finite and within ±90°");
+            return bad(
+                "slope",
+                self.slope,
+                "must be finite and within +-pi/2 rad (+-90 deg)",
+            );
         }
         for v in self.q0.iter().chain(&self.qd0) {
             if !v.is_finite() {

@@ -11,6 +11,7 @@
 
 use pyo3::prelude::*;
 
+mod angles;
 mod arrays;
 mod r#dyn;
 mod errors;

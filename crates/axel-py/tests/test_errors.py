@@ -107,7 +107,8 @@ def test_fields_are_attributes():
     assert math.isnan(info.value.value)
     with pytest.raises(axel.DynError) as info:
         axel.coulomb_max_tether_angle_deg(0.3, float("inf"))
-    assert info.value.name == "slope_rad"
+    # Checked in degrees as given (the `angles` edge), not in the library's radians.
+    assert (info.value.name, info.value.value) == ("slope_deg", math.inf)
     with pytest.raises(axel.DemError) as info:
         axel.Dem(np.array([[0.0, np.inf]]))
     e = info.value
@@ -228,8 +229,8 @@ def bad_calls():
 
 
 # What each bad call's message must name: the parameter the call got wrong (by its Python
-# name, or the stem the message shares with it where the Rust layer names it in other units,
-# `_rad` for a `_deg` argument), or for a bad value that is no single parameter, the value, the
+# name, or the stem the message shares with it where the Rust layer names it in other units),
+# or for a bad value that is no single parameter, the value, the
 # path or the thing at fault. Written from the calls, not from the messages.
 NAMES = {
     "Dem empty": r"0 x 0",

@@ -41,8 +41,13 @@ pub struct DevicesArgs {
     /// Seed of sensor noise, latency jitter and the faulting drive.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Slope, degrees.
-    #[arg(long, default_value_t = 30.0)]
+    /// Slope, degrees (negative: the plane falls the other way).
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        allow_negative_numbers = true,
+        value_parser = crate::commands::angles::signed_slope_deg
+    )]
     pub slope_deg: f64,
     /// How long an enabled drive waits for its next RPDO before it stops itself, ms.
     #[arg(long, default_value_t = 20)]

@@ -62,8 +62,13 @@ pub struct SimArgs {
     /// Down-slope driving speed, m/s.
     #[arg(long, default_value_t = 0.1)]
     pub speed: f64,
-    /// Slope, degrees.
-    #[arg(long, default_value_t = 30.0)]
+    /// Slope, degrees (negative: the plane falls the other way).
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        allow_negative_numbers = true,
+        value_parser = crate::commands::angles::signed_slope_deg
+    )]
     pub slope_deg: f64,
     /// Rover description (TOML; default: Axel 2).
     #[arg(long)]

@@ -764,8 +764,8 @@ mod tests {
         let mask = (0..120 * 170)
             .map(|i| block((i % 120) as f64, (i / 120) as f64))
             .collect();
-        let dem = Dem::with_nodata(120, 170, 1.0, 1.0, base.heights().to_vec(), Some(mask))
-            .unwrap();
+        let dem =
+            Dem::with_nodata(120, 170, 1.0, 1.0, base.heights().to_vec(), Some(mask)).unwrap();
         let p = Planner::new(&dem, PlanParams::default()).unwrap();
         let plan = p.plan([60.0, 3.0], [55.0, 160.0]).unwrap();
         let warning = plan

@@ -13,6 +13,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::angles::Degrees;
 use crate::r#dyn::rover::PyRover;
 use crate::errors::Result;
 use crate::progress;
@@ -40,7 +41,11 @@ pub fn simulate<'py>(
     let rover = rover.borrow().inner.clone();
     let scenario = match scenario_json {
         Some(text) => Scenario::from_json_str(text)?,
-        None => Scenario::tethered_slope(&rover, slope_deg.to_radians(), tether_length_m),
+        None => Scenario::tethered_slope(
+            &rover,
+            Degrees::Signed.dyn_rad("slope_deg", slope_deg)?,
+            tether_length_m,
+        ),
     };
     let cb = progress::callback(py, progress, "simulation")?;
     let traj = progress::run(py, cb.as_ref(), progress::On::OwnThread, move |sink| {

@@ -14,6 +14,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::angles::Degrees;
 use crate::r#dyn::rover::PyRover;
 use crate::errors::Result;
 
@@ -31,7 +32,7 @@ pub fn static_tension_py<'py>(
 ) -> Result<Bound<'py, PyDict>> {
     let result = static_tension(
         &rover.inner,
-        slope_deg.to_radians(),
+        Degrees::Statics.dyn_rad("slope_deg", slope_deg)?,
         caster_deg.to_radians(),
         tether_deg.to_radians(),
     )?;
@@ -59,7 +60,7 @@ pub fn held_pose_tension_py<'py>(
     tether_deg: f64,
 ) -> Result<Bound<'py, PyDict>> {
     let (s, c, t) = (
-        slope_deg.to_radians(),
+        Degrees::Statics.dyn_rad("slope_deg", slope_deg)?,
         caster_deg.to_radians(),
         tether_deg.to_radians(),
     );
@@ -168,7 +169,8 @@ pub fn steepest_climbable_slope_deg(rover: &PyRover, grouser_length_m: Option<f6
 /// |θ_max| = asin(μ cot α)); 180 when every direction is controllable (μ cot α ≥ 1).
 #[pyfunction]
 pub fn coulomb_max_tether_angle_deg(mu: f64, slope_deg: f64) -> Result<f64> {
-    Ok(axel_dyn::coulomb_max_tether_angle_checked(mu, slope_deg.to_radians())?.to_degrees())
+    let slope = Degrees::Signed.dyn_rad("slope_deg", slope_deg)?;
+    Ok(axel_dyn::coulomb_max_tether_angle_checked(mu, slope)?.to_degrees())
 }
 
 /// Adds the statics functions to the module.

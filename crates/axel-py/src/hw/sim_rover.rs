@@ -12,6 +12,7 @@ use axel_hw::sim::rover::{SimOptions, SimRover};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::angles::Degrees;
 use crate::errors::Result;
 use crate::hw::report::outcome_dict;
 
@@ -35,7 +36,7 @@ impl PySimRover {
     fn new(seed: u64, slope_deg: f64, tether_length_m: f64) -> Result<Self> {
         let opts = SimOptions {
             seed,
-            slope: slope_deg.to_radians(),
+            slope: Degrees::Signed.hw_rad("slope_deg", slope_deg)?,
             tether_length: tether_length_m,
             drive_speed: 0.0,
             ..SimOptions::default()

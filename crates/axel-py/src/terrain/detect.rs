@@ -17,6 +17,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 
+use crate::angles::Degrees;
 use crate::arrays;
 use crate::errors::Result;
 use crate::progress;
@@ -212,15 +213,8 @@ pub fn detect_obstacles_py(
     progress: Option<&Bound<'_, PyAny>>,
 ) -> Result<PyObstacleMap> {
     // The angle checked in the unit it was given in (the crate checks its radians).
-    if !(theta_max_deg > 0.0 && theta_max_deg < 90.0) {
-        return Err(axel_terrain::TerrainError::InvalidParameter {
-            name: "theta_max_deg",
-            value: theta_max_deg,
-            reason: "must lie strictly between 0 and 90 degrees",
-        }
-        .into());
-    }
-    let params = DetectionParams::new(h_min_m, h_max_m, theta_max_deg.to_radians())?;
+    let theta_max = Degrees::Acute.terrain_rad("theta_max_deg", theta_max_deg)?;
+    let params = DetectionParams::new(h_min_m, h_max_m, theta_max)?;
     let (dem, model) = if let Ok(model) = dem_or_model.cast::<PyTerrainModel>() {
         (
             model.get().dem.clone_ref(py),

@@ -8,6 +8,7 @@ use axel_terrain::{PlaneClass, PlaneParams, TerrainModel};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+use crate::angles::Degrees;
 use crate::errors::Result;
 use crate::terrain::dem::PyDem;
 
@@ -26,10 +27,10 @@ impl PyTerrainModel {
     #[pyo3(signature = (dem, max_tether_free_slope_deg = None))]
     fn new(dem: Bound<'_, PyDem>, max_tether_free_slope_deg: Option<f64>) -> Result<Self> {
         let params = PlaneParams {
-            max_tether_free_slope_rad: max_tether_free_slope_deg.map_or(
-                PlaneParams::default().max_tether_free_slope_rad,
-                f64::to_radians,
-            ),
+            max_tether_free_slope_rad: match max_tether_free_slope_deg {
+                Some(deg) => Degrees::Acute.terrain_rad("max_tether_free_slope_deg", deg)?,
+                None => PlaneParams::default().max_tether_free_slope_rad,
+            },
         };
         let inner = TerrainModel::new(&dem.get().inner, &params)?;
         Ok(Self {

@@ -15,6 +15,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::angles::Degrees;
 use crate::errors::Result;
 use crate::progress;
 use crate::terrain::detect::obstacle_table;
@@ -206,7 +207,8 @@ pub fn detect_obstacles_streaming_py(
     labels_out: Option<PathBuf>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> Result<PyStreamedObstacles> {
-    let params = DetectionParams::new(h_min_m, h_max_m, theta_max_deg.to_radians())?;
+    let theta_max = Degrees::Acute.terrain_rad("theta_max_deg", theta_max_deg)?;
+    let params = DetectionParams::new(h_min_m, h_max_m, theta_max)?;
     let budget_bytes = match (band_rows, memory_budget_mb) {
         (Some(_), Some(_)) => {
             return Err(
