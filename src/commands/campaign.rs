@@ -117,6 +117,7 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
     };
     for (k, &a) in anchors.iter().enumerate() {
         axel_plan::check_point_in_dem(&dem, a, "anchor")
+            .map_err(|e| super::point_errors::shown(&dem, e))
             .with_context(|| format!("candidate anchor {k}"))?;
     }
     let targets = m.targets(&dem)?;

@@ -301,6 +301,7 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
     let spinner = out.spinner("planning the mission");
     let mission = planner
         .mission(anchor, &targets, &mission_params)
+        .map_err(|e| super::point_errors::shown(&dem, e))
         .context("planning the mission")?;
     let check = check_mission(&planner, &mission).context("re-checking the mission")?;
     drop(spinner);

@@ -13,6 +13,7 @@ mod main_job;
 mod mission;
 mod output;
 mod plan;
+mod point_errors;
 mod replan;
 mod report;
 mod rover_source;

@@ -167,6 +167,7 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
     check_obstacles_on_dem(&dem, &new_obstacles)
         .with_context(|| format!("in the new obstacles {}", args.obstacles.display()))?;
     check_point_in_dem(&dem, plan.anchor, "the plan's anchor")
+        .map_err(|e| super::point_errors::shown(&dem, e))
         .context("was the plan made on this DEM?")?;
     let at_in_dem = match (args.at, args.at_map) {
         (_, Some(m)) => dem
@@ -183,7 +184,8 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         } else {
             "rover (--at)"
         },
-    )?;
+    )
+    .map_err(|e| super::point_errors::shown(&dem, e))?;
     let source = source_name;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
@@ -208,7 +210,9 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
             out.emit(&value, || describe_infeasibility(&why, &shown))?;
             return Err(NoPlan(why.summary()).into());
         }
-        Err(e) => return Err(anyhow::Error::new(e).context("replanning")),
+        Err(e) => {
+            return Err(super::point_errors::shown(&dem, e).context("replanning"));
+        }
     };
     let mut files = Vec::new();
     if let Some(dir) = p.out_dir(out) {

@@ -76,8 +76,9 @@ pub struct SleevesReport {
 pub fn run(args: &SleevesArgs, out: &Output) -> anyhow::Result<()> {
     let (dem, _) = args.source.load(out)?;
     let (anchor, goal) = args.endpoints.resolve(&dem)?;
-    axel_plan::check_point_in_dem(&dem, anchor, "anchor")?;
-    axel_plan::check_point_in_dem(&dem, goal, "goal")?;
+    let shown = |e| super::point_errors::shown(&dem, e);
+    axel_plan::check_point_in_dem(&dem, anchor, "anchor").map_err(shown)?;
+    axel_plan::check_point_in_dem(&dem, goal, "goal").map_err(shown)?;
     super::plan::check_distinct(&dem, anchor, goal)?;
     let params = PlanParams {
         max_expansions: args.max_expansions,

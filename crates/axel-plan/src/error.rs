@@ -151,6 +151,51 @@ pub enum FieldValue<'a> {
 }
 
 impl PlanError {
+    /// The point (DEM frame) a point error is about and the sentence after it ("is on a
+    /// no-data cell: …", "lies off the DEM"), for a caller that shows the point itself, in
+    /// its own frame; `None` for an error about no one point.
+    pub fn point_and_rest(&self) -> Option<([f64; 2], String)> {
+        match self {
+            Self::PointOutsideRegion { x, y, .. } => Some((
+                [*x, *y],
+                "is outside the region or inside an obstacle".to_owned(),
+            )),
+            Self::PointOffDem { x, y, .. } => Some(([*x, *y], "lies off the DEM".to_owned())),
+            Self::PointBlocked { x, y, by, .. } => Some((
+                [*x, *y],
+                format!("is on {by}: the rover cannot stand there"),
+            )),
+            Self::RoverOffTether {
+                x,
+                y,
+                distance_m,
+                tolerance_m,
+            } => Some((
+                [*x, *y],
+                format!(
+                    "is {distance_m:.2} m from the plan's descent path (the tether laid so far); at most {tolerance_m:.2} m is accepted"
+                ),
+            )),
+            _ => None,
+        }
+    }
+
+    /// The error in words without its point, for a caller that names the point beside it
+    /// (a mission's target): "on a no-data cell: the rover cannot stand there"; the whole
+    /// sentence for an error about no one point.
+    pub fn without_point(&self) -> String {
+        match (self, self.point_and_rest()) {
+            (Self::RoverOffTether { .. }, Some((_, rest))) => format!("the rover {rest}"),
+            (
+                Self::PointOutsideRegion { what, .. }
+                | Self::PointOffDem { what, .. }
+                | Self::PointBlocked { what, .. },
+                Some((_, rest)),
+            ) => format!("{what} {rest}"),
+            _ => self.to_string(),
+        }
+    }
+
     /// The variant's name (`"PointBlocked"`): what the bindings show as `kind` (the passed-on
     /// errors `Dyn` and `Terrain` show their own).
     #[must_use]

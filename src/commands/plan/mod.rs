@@ -73,8 +73,9 @@ pub fn plan_on(
     let (anchor, goal) = args.endpoints.resolve(dem)?;
     // Cheap checks before any detection runs.
     params.validate().context("checking the plan parameters")?;
-    check_point_in_dem(dem, anchor, "anchor")?;
-    check_point_in_dem(dem, goal, "goal")?;
+    let shown = |e| super::point_errors::shown(dem, e);
+    check_point_in_dem(dem, anchor, "anchor").map_err(shown)?;
+    check_point_in_dem(dem, goal, "goal").map_err(shown)?;
     check_distinct(dem, anchor, goal)?;
     let progress = out.spinner("terrain planes and obstacle detection");
     let t_setup = Instant::now();
@@ -290,7 +291,9 @@ fn plan_outputs(
             }
             (None, Some(*why))
         }
-        Err(e) => return Err(anyhow::Error::new(e).context("planning")),
+        Err(e) => {
+            return Err(super::point_errors::shown(planner.terrain().dem(), e).context("planning"));
+        }
     };
     Ok((report, outcome, files, outputs))
 }

@@ -3,10 +3,13 @@
 //! the rows), named as such. One choice for plan.png, mission.png and the HTML reports, so a
 //! point reads the same in each and as a person typed it (`--anchor-map`, QGIS's status bar).
 //!
-//! Entry points: [`ShownFrame::of`], [`ShownFrame::dem_frame`]. May touch: axel-terrain's
-//! `Dem` and `AffineFrame` (read only), [`super::chart`]'s `AxisMap`.
+//! Entry points: [`ShownFrame::of`], [`ShownFrame::dem_frame`], [`ShownFrame::error_message`]
+//! (a planner's point error with its point in the frame). May touch: axel-terrain's `Dem` and
+//! `AffineFrame` (read only), [`super::chart`]'s `AxisMap`, [`crate::error`] (read only).
 
 use axel_terrain::{AffineFrame, Dem, MapFrame};
+
+use crate::error::PlanError;
 use serde_json::{Value, json};
 
 use super::chart::AxisMap;
@@ -107,6 +110,43 @@ impl ShownFrame {
             format!("m, {}", self.crs)
         } else {
             "m, DEM frame".to_owned()
+        }
+    }
+
+    /// `err` in words with its point in this frame: "goal at (E 400230.0, N 4998580.0) m,
+    /// EPSG:32618, is on a no-data cell: …"; for a point off the DEM, the DEM's extent in this
+    /// frame too. In the DEM frame, and for an error about no one point, as it displays.
+    pub fn error_message(&self, err: &PlanError) -> String {
+        let (Some(map), Some((p, rest))) = (self.map.as_ref(), err.point_and_rest()) else {
+            return err.to_string();
+        };
+        let what = match err {
+            PlanError::PointOutsideRegion { what, .. }
+            | PlanError::PointOffDem { what, .. }
+            | PlanError::PointBlocked { what, .. } => what,
+            _ => "the rover",
+        };
+        let at = format!("{what} at {} {}", self.point_dm(p), self.unit_note());
+        match err {
+            PlanError::PointOffDem { extent, .. } => {
+                let corners = [
+                    [extent[0], extent[2]],
+                    [extent[1], extent[2]],
+                    [extent[0], extent[3]],
+                    [extent[1], extent[3]],
+                ]
+                .map(|c| map.to_map(c));
+                let range = |k: usize| {
+                    let lo = corners.iter().map(|c| c[k]).fold(f64::INFINITY, f64::min);
+                    let hi = corners
+                        .iter()
+                        .map(|c| c[k])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    format!("{lo:.1} .. {hi:.1}")
+                };
+                format!("{at}, {rest} (E {}, N {})", range(0), range(1))
+            }
+            _ => format!("{at}, {rest}"),
         }
     }
 

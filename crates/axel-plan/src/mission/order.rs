@@ -325,7 +325,7 @@ impl Planner {
         match self.mission_region(anchor, targets) {
             Ok(region) => self.mission_in(&region, targets, params),
             Err(e) => {
-                let message = e.to_string();
+                let message = e.without_point();
                 Ok(super::assemble::empty(
                     self,
                     anchor,
@@ -384,7 +384,7 @@ impl Planner {
                 reason_of(
                     j,
                     UnvisitedReason::Point {
-                        message: e.to_string(),
+                        message: e.without_point(),
                     },
                 );
             } else {
@@ -420,7 +420,7 @@ impl Planner {
                 Err(e) => reason_of(
                     j,
                     UnvisitedReason::Point {
-                        message: e.to_string(),
+                        message: e.without_point(),
                     },
                 ),
             }

@@ -1,0 +1,140 @@
+//! Errors about one point (off the DEM, on no data) name the point in the DEM's map
+//! coordinates as the user typed them (`--goal-map 400090,4999790`), with the CRS, and for a
+//! point off the DEM the DEM's extent in those coordinates; a mission's target that cannot be
+//! visited is named once, in map coordinates, its reason without the DEM frame's point.
+//! Before, the messages carried the DEM frame's metres ("goal at (400090, -4999790) m").
+//! The synthetic wall (no map) keeps the DEM frame, named.
+
+mod common;
+
+use std::path::Path;
+
+use axel_terrain::{Dem, write_dem};
+use common::axel;
+
+/// A 30° wall of 2 m cells, 200 m × 400 m, EPSG:32618, its first cell's centre at
+/// (E 400001, N 4999999): E 400000 .. 400200, N 4999600 .. 5000000, a no-data block over
+/// E 400080 .. 400100, N 4999780 .. 4999800.
+fn write_wall(path: &Path) {
+    let (w, h) = (100, 200);
+    let t = 30f64.to_radians().tan();
+    let heights = (0..w * h)
+        .map(|i| (-2.0 * t * (i / w) as f64) as f32)
+        .collect();
+    let mask = (0..w * h)
+        .map(|i| (40..50).contains(&(i % w)) && (100..110).contains(&(i / w)))
+        .collect();
+    let dem = Dem::with_nodata(w, h, 2.0, 2.0, heights, Some(mask))
+        .unwrap()
+        .with_origin([400_001.0, -4_999_999.0])
+        .with_crs_epsg(Some(32618));
+    write_dem(&dem, path).unwrap();
+}
+
+fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = axel().args(args).output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn point_errors_name_the_point_in_map_coordinates() {
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("wall.tif");
+    write_wall(&dem);
+    let dem = dem.to_str().unwrap();
+    let anchor = ["--anchor-map", "400100,4999990"];
+
+    let plan = |goal: &str| {
+        let mut args = vec!["-q", "plan", "--dem", dem];
+        args.extend(anchor);
+        args.extend(["--goal-map", goal]);
+        run(&args)
+    };
+    let (code, _, err) = plan("400090,4999790");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("goal at (E 400090.0, N 4999790.0) m, EPSG:32618, is on a no-data cell"),
+        "{err}"
+    );
+    assert!(!err.contains("-4999790"), "{err}");
+    let (code, _, err) = plan("400100,4990000");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(
+            "goal at (E 400100.0, N 4990000.0) m, EPSG:32618, lies off the DEM (E 400000.0 .. 400200.0, N 4999600.0 .. 5000000.0)"
+        ),
+        "{err}"
+    );
+
+    // A mission: the target on the hole is not visited, named once in map coordinates.
+    let mut args = vec!["-q", "mission", "--dem", dem];
+    args.extend(anchor);
+    args.extend(["--goals-map", "400100,4999700;400090,4999790"]);
+    let out_dir = dir.path().join("mission");
+    args.extend(["--out", out_dir.to_str().unwrap()]);
+    let (code, out, err) = run(&args);
+    assert_eq!(code, Some(4), "{err}");
+    assert!(
+        out.contains(
+            "not visited: target 1 (E 400090.0, N 4999790.0): target is on a no-data cell"
+        ),
+        "{out}"
+    );
+    assert!(
+        !out.contains("-4999790") && !err.contains("-4999790"),
+        "{out}{err}"
+    );
+
+    // A replan with the rover on the hole.
+    let plan_dir = dir.path().join("plan");
+    let mut args = vec!["-q", "plan", "--dem", dem];
+    args.extend(anchor);
+    args.extend([
+        "--goal-map",
+        "400100,4999700",
+        "--out",
+        plan_dir.to_str().unwrap(),
+    ]);
+    let (code, _, err) = run(&args);
+    assert_eq!(code, Some(0), "{err}");
+    let obstacles = dir.path().join("rock.geojson");
+    std::fs::write(
+        &obstacles,
+        r#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},
+            "geometry":{"type":"Polygon","coordinates":[[[400150,4999650],[400156,4999650],
+            [400156,4999656],[400150,4999656],[400150,4999650]]]}}]}"#,
+    )
+    .unwrap();
+    let plan_json = plan_dir.join("plan.json");
+    let (code, _, err) = run(&[
+        "-q",
+        "replan",
+        "--plan",
+        plan_json.to_str().unwrap(),
+        "--at-map",
+        "400090,4999790",
+        "--obstacles",
+        obstacles.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains(
+            "rover (--at-map) at (E 400090.0, N 4999790.0) m, EPSG:32618, is on a no-data cell"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn without_a_map_the_dem_frame_is_named() {
+    let (code, _, err) = run(&["-q", "plan", "--anchor", "550,1100", "--goal", "500,14700"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("goal at (500, 14700) m lies off the DEM (x -0.5 .. 999.5, y -0.5 .. 11999.5 m, DEM frame"),
+        "{err}"
+    );
+}
