@@ -396,7 +396,11 @@ fn wraps_on_a_no_data_hole_are_flagged_and_warned() {
         serde_json::from_value(data["warnings"].clone()).unwrap()
     };
     assert_eq!(report_warnings(Some(&plan), None), plan.warnings);
-    let labelled: Vec<String> = twice.warnings().iter().map(|w| w.labelled()).collect();
+    let labelled: Vec<String> = twice
+        .warnings()
+        .iter()
+        .map(axel_plan::mission::MissionWarning::labelled)
+        .collect();
     assert!(labelled.contains(&format!("visits 1, 2: {}", warned[0])));
     assert_eq!(report_warnings(Some(&plan), Some(&twice)), labelled);
 
