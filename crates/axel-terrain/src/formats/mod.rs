@@ -440,59 +440,89 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
         CellSource::File | CellSource::Assumed => 1.0,
     };
     let window = check_window(opts.window)?.map(|w| w.map(|v| v / scale));
+    // A window off such a grid is named in the metres it was asked in.
+    let unplaced = |e: TerrainError| match e {
+        TerrainError::WindowOffDem {
+            x_min,
+            y_min,
+            x_max,
+            y_max,
+            dem_x_min,
+            dem_y_min,
+            dem_x_max,
+            dem_y_max,
+            ..
+        } if cell_source != CellSource::File => TerrainError::WindowOffDem {
+            x_min: x_min * scale,
+            y_min: y_min * scale,
+            x_max: x_max * scale,
+            y_max: y_max * scale,
+            dem_x_min: dem_x_min * scale,
+            dem_y_min: dem_y_min * scale,
+            dem_x_max: dem_x_max * scale,
+            dem_y_max: dem_y_max * scale,
+            units: "metres from the first cell's centre, x across and y = minus the row's distance down: the file places its grid nowhere",
+        },
+        e => e,
+    };
     // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
     // from the chunks that hold it.
-    let (raster, bytes_read, file_bytes) = if format == DemFormat::Pds3 {
-        // The label's and the image's bytes: a .lbl names the image it reads.
-        let (r, n, len) =
-            pds3::read_path_sized(path, &|g| raster_window(g, window, opts.margin_cells))?;
-        (r, n, len)
-    } else if format == DemFormat::GeoTiff && window.is_some() {
-        if !geotiff::is_tiff(&head) {
-            return Err(TerrainError::NotFormat {
-                path: path.to_path_buf(),
-                format: format.name(),
-                found: describe_head(&head),
-            });
-        }
-        let file_bytes = std::fs::metadata(path)
-            .map_err(|source| TerrainError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?
-            .len();
-        let (r, n) =
-            geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
-        (r, n, file_bytes)
-    } else if window.is_some() && matches!(format, DemFormat::Npy | DemFormat::EsriAscii) {
-        let file_bytes = std::fs::metadata(path)
-            .map_err(|source| TerrainError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?
-            .len();
-        let pick = |g: &Geometry| raster_window(g, window, opts.margin_cells);
-        let (r, n) = if format == DemFormat::Npy {
-            npy::read_window_path(path, &pick)?
-        } else {
-            asc::read_window_path(path, &pick)?
-        };
-        (r, n, file_bytes)
-    } else {
-        let raster = read_raster(path)?;
-        let len = std::fs::metadata(path).map_or(0, |m| m.len());
-        let raster = match (
-            raster_window(&geometry_of(&raster), window, opts.margin_cells)?,
-            raster,
-        ) {
-            (None, r) => r,
-            (Some([c0, r0, w, h]), Raster::Metric(d)) => Raster::Metric(d.window(c0, r0, w, h)?),
-            (Some([c0, r0, w, h]), Raster::Geographic(g)) => {
-                Raster::Geographic(g.crop(c0, r0, w, h)?)
+    let read = || -> Result<(Raster, u64, u64)> {
+        Ok(if format == DemFormat::Pds3 {
+            // The label's and the image's bytes: a .lbl names the image it reads.
+            let (r, n, len) =
+                pds3::read_path_sized(path, &|g| raster_window(g, window, opts.margin_cells))?;
+            (r, n, len)
+        } else if format == DemFormat::GeoTiff && window.is_some() {
+            if !geotiff::is_tiff(&head) {
+                return Err(TerrainError::NotFormat {
+                    path: path.to_path_buf(),
+                    format: format.name(),
+                    found: describe_head(&head),
+                });
             }
-        };
-        (raster, len, len)
+            let file_bytes = std::fs::metadata(path)
+                .map_err(|source| TerrainError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?
+                .len();
+            let (r, n) =
+                geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
+            (r, n, file_bytes)
+        } else if window.is_some() && matches!(format, DemFormat::Npy | DemFormat::EsriAscii) {
+            let file_bytes = std::fs::metadata(path)
+                .map_err(|source| TerrainError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?
+                .len();
+            let pick = |g: &Geometry| raster_window(g, window, opts.margin_cells);
+            let (r, n) = if format == DemFormat::Npy {
+                npy::read_window_path(path, &pick)?
+            } else {
+                asc::read_window_path(path, &pick)?
+            };
+            (r, n, file_bytes)
+        } else {
+            let raster = read_raster(path)?;
+            let len = std::fs::metadata(path).map_or(0, |m| m.len());
+            let raster = match (
+                raster_window(&geometry_of(&raster), window, opts.margin_cells)?,
+                raster,
+            ) {
+                (None, r) => r,
+                (Some([c0, r0, w, h]), Raster::Metric(d)) => {
+                    Raster::Metric(d.window(c0, r0, w, h)?)
+                }
+                (Some([c0, r0, w, h]), Raster::Geographic(g)) => {
+                    Raster::Geographic(g.crop(c0, r0, w, h)?)
+                }
+            };
+            (raster, len, len)
+        })
     };
+    let (raster, bytes_read, file_bytes) = read().map_err(unplaced)?;
     let raster = with_sidecar_crs(raster, format, path);
     let (dem, geographic) = match raster {
         Raster::Metric(d) => (d, None),

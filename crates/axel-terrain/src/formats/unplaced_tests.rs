@@ -141,3 +141,47 @@ fn a_tiff_without_georeference_is_unplaced_and_a_geotiff_refuses_a_cell() {
     std::fs::remove_file(&plain).unwrap();
     std::fs::remove_file(&geo).unwrap();
 }
+
+/// A window off such a grid is named in the metres it was asked in, with the grid's extent
+/// in them (before: both divided by the cell size, the unit cells it is read in).
+#[test]
+fn a_window_off_the_grid_is_named_in_the_metres_given() {
+    let path = temp("off.npy");
+    std::fs::write(&path, npy::encode(&array(40, 30))).unwrap();
+    for (cell_m, source) in [(Some(2.5), CellSource::Given), (None, CellSource::Assumed)] {
+        let c = cell_m.unwrap_or(1.0);
+        let err = load_dem(
+            &path,
+            &LoadOptions {
+                window: Some([0.0, 100.0, 50.0, 200.0]),
+                unplaced_cell_m: cell_m,
+                ..LoadOptions::default()
+            },
+        )
+        .err()
+        .unwrap_or_else(|| panic!("{source:?}: the window is north of the grid"));
+        match err {
+            TerrainError::WindowOffDem {
+                x_min,
+                y_min,
+                x_max,
+                y_max,
+                dem_x_min,
+                dem_y_min,
+                dem_x_max,
+                dem_y_max,
+                units,
+            } => {
+                assert_eq!([x_min, y_min, x_max, y_max], [0.0, 100.0, 50.0, 200.0]);
+                // Cell edges: x −c/2 .. (40 − ½) c, northing −(30 − ½) c .. c/2.
+                let want = [-0.5 * c, -29.5 * c, 39.5 * c, 0.5 * c];
+                let got = [dem_x_min, dem_y_min, dem_x_max, dem_y_max];
+                for (g, w) in got.iter().zip(want) {
+                    assert!((g - w).abs() < 1e-9, "{source:?}: {got:?} vs {want:?}");
+                }
+                assert!(units.contains("places its grid nowhere"), "{units}");
+            }
+            e => panic!("{source:?}: {e}"),
+        }
+    }
+}
