@@ -88,6 +88,11 @@ fn point_errors_name_the_point_in_map_coordinates() {
         !out.contains("-4999790") && !err.contains("-4999790"),
         "{out}{err}"
     );
+    // The picture lists it the same way, and draws the hole as a no-data hole.
+    let svg = std::fs::read_to_string(out_dir.join("mission.svg")).unwrap();
+    assert!(svg.contains("target 1 (E 400090, N 4999790)"), "not in mission.svg");
+    assert!(!svg.contains("-4999790"));
+    assert!(svg.contains("no-data hole (unknown; assumed to hold the tether)"));
 
     // A replan with the rover on the hole.
     let plan_dir = dir.path().join("plan");

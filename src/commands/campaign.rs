@@ -200,7 +200,10 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
     let others: Vec<String> = campaign
         .unreachable
         .iter()
-        .map(|u| format!("target {}: {}", u.target, u.message))
+        .map(|u| {
+            let why = u.reason.describe_in(&|p| shown.point_dm(p));
+            format!("target {} {}: {why}", u.target, shown.point_dm(u.point))
+        })
         .collect();
     super::mission::targets_outcome(
         served,
@@ -238,12 +241,24 @@ fn human(c: &Campaign, r: &CampaignReport<'_>, shown: &ShownFrame) -> String {
         );
         for b in c.boundaries.iter().filter(|b| b.after_rappel == k) {
             for u in &b.left {
-                let _ = writeln!(s, "    left for later: target {}: {}", u.target, u.message);
+                let _ = writeln!(
+                    s,
+                    "    left for later: target {} {}: {}",
+                    u.target,
+                    shown.point_dm(u.point),
+                    u.reason.describe_in(&|p| shown.point_dm(p))
+                );
             }
         }
     }
     for u in &c.unreachable {
-        let _ = writeln!(s, "  unreachable: target {}: {}", u.target, u.message);
+        let _ = writeln!(
+            s,
+            "  unreachable: target {} {}: {}",
+            u.target,
+            shown.point_dm(u.point),
+            u.reason.describe_in(&|p| shown.point_dm(p))
+        );
     }
     let _ = write!(
         s,

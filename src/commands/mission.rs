@@ -393,7 +393,10 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
     let others: Vec<String> = mission
         .unvisited
         .iter()
-        .map(|u| format!("target {}: {}", u.target, u.message))
+        .map(|u| {
+            let why = u.reason.describe_in(&|p| shown.point_dm(p));
+            format!("target {} {}: {why}", u.target, shown.point_dm(u.point))
+        })
         .collect();
     targets_outcome(
         mission.totals.visited,
@@ -474,7 +477,7 @@ fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
             "  not visited: target {} {}: {}",
             u.target,
             shown.point_dm(u.point),
-            u.message
+            u.reason.describe_in(&|p| shown.point_dm(p))
         );
     }
     // The legs' plans' warnings (a wrap on a no-data hole, waypoints without a static

@@ -457,21 +457,7 @@ impl Legend {
     /// A note broken between words into lines no wider than `width_px` (a word wider than
     /// that keeps a line of its own).
     pub fn wrapped_note(&mut self, fig: &mut Figure, text: &str, size: f64, width_px: f64) {
-        let mut line = String::new();
-        for word in text.split_whitespace() {
-            let longer = if line.is_empty() {
-                word.to_owned()
-            } else {
-                format!("{line} {word}")
-            };
-            if !line.is_empty() && Figure::text_width(&longer, size, false) > width_px {
-                self.note(fig, &line, size);
-                word.clone_into(&mut line);
-            } else {
-                line = longer;
-            }
-        }
-        if !line.is_empty() {
+        for line in wrap_text(text, size, width_px) {
             self.note(fig, &line, size);
         }
     }
@@ -587,4 +573,26 @@ mod tests {
             );
         }
     }
+}
+
+/// `text` broken at spaces into lines at most `width` pixels wide at `size`.
+pub(crate) fn wrap_text(text: &str, size: f64, width: f64) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() {
+            word.to_owned()
+        } else {
+            format!("{line} {word}")
+        };
+        if !line.is_empty() && Figure::text_width(&candidate, size, false) > width {
+            lines.push(std::mem::replace(&mut line, word.to_owned()));
+        } else {
+            line = candidate;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
 }

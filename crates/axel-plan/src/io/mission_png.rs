@@ -18,7 +18,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX};
+use super::chart::{self, Legend, MapView, SMALL_PX, TEXT_PX, wrap_text};
 use super::figure::{Align, Figure};
 use super::palette::{self, INK, Rgb};
 use super::plan_files::plan_scene_named;
@@ -148,7 +148,11 @@ pub(crate) fn mission_figure(
 ) -> Result<Figure> {
     let scene = plan_scene_named(planner, source);
     let view = mission_view(planner, mission, px)?;
-    let cl = cells(scene.terrain, scene.obstacles, None, &view);
+    let cl = cells(scene.terrain, scene.obstacles, None, &view).with_holes(
+        scene.terrain,
+        scene.tether_holes,
+        &view,
+    );
     let (ml, mt, mr, mb) = MARGIN;
     // Axes in map coordinates where the DEM is georeferenced, as plan.png's.
     let shown = ShownFrame::of(scene.terrain.dem());
@@ -189,7 +193,14 @@ pub(crate) fn mission_figure(
         x: view.right() + 24.0,
         y: mt as f64,
     };
-    legend(&mut fig, &mut lg, mission, &view, &drawn, mr as f64 - 40.0);
+    legend(
+        &mut fig,
+        &mut lg,
+        (mission, &shown),
+        &view,
+        &drawn,
+        mr as f64 - 40.0,
+    );
     // The figure grows to hold the legend.
     fig.h = fig.h.max((lg.y + 20.0).ceil() as usize);
     Ok(fig)
@@ -311,41 +322,19 @@ fn label(fig: &mut Figure, lg: &mut Legend, text: &str) {
     lg.y += 24.0;
 }
 
-/// `text` broken at spaces into lines at most `width` pixels wide at `size`.
-fn wrap(text: &str, size: f64, width: f64) -> Vec<String> {
-    let mut lines = Vec::new();
-    let mut line = String::new();
-    for word in text.split_whitespace() {
-        let candidate = if line.is_empty() {
-            word.to_owned()
-        } else {
-            format!("{line} {word}")
-        };
-        if !line.is_empty() && Figure::text_width(&candidate, size, false) > width {
-            lines.push(std::mem::replace(&mut line, word.to_owned()));
-        } else {
-            line = candidate;
-        }
-    }
-    if !line.is_empty() {
-        lines.push(line);
-    }
-    lines
-}
-
 /// The legend (every layer drawn), the scale bar, the tour's figures and the reasons of the
 /// targets not visited, in a column `width` pixels wide.
 fn legend(
     fig: &mut Figure,
     lg: &mut Legend,
-    mission: &Mission,
+    (mission, shown): (&Mission, &ShownFrame),
     view: &MapView,
     drawn: &[&'static str],
     width: f64,
 ) {
     lg.heading(fig, "legend");
     lg.area(fig, "terrain", Some("terrain relief (hillshade)"));
-    for key in ["positive", "negative"] {
+    for key in ["positive", "negative", "tether_hole", "nodata_hole"] {
         if drawn.contains(&key) {
             lg.area(fig, key, None);
         }
@@ -353,9 +342,7 @@ fn legend(
     let leg = palette::layer("leg");
     for (k, l) in mission.legs.iter().enumerate().take(LEGS_LISTED) {
         let how = match (l.mode, l.retreat_to) {
-            (ReplanMode::Retreat, Some(p)) => {
-                format!(", retreat to ({:.0}, {:.0})", p[0], p[1])
-            }
+            (ReplanMode::Retreat, Some(p)) => format!(", retreat to {}", shown.point(p)),
             _ => String::new(),
         };
         lg.line_styled(
@@ -450,12 +437,23 @@ fn legend(
         lg.heading(fig, "not visited");
         for u in &mission.unvisited {
             let text = format!(
-                "target {} ({:.0}, {:.0}) m: {}",
-                u.target, u.point[0], u.point[1], u.message
+                "target {} {}: {}",
+                u.target,
+                shown.point(u.point),
+                u.reason.describe_in(&|p| shown.point_dm(p))
             );
-            for line in wrap(&text, SMALL_PX, width).into_iter().take(6) {
+            for line in wrap_text(&text, SMALL_PX, width).into_iter().take(6) {
                 lg.note(fig, &line, SMALL_PX);
             }
+            lg.gap(4.0);
+        }
+    }
+    let warnings = mission.warnings();
+    if !warnings.is_empty() {
+        lg.gap(8.0);
+        lg.heading(fig, "warnings");
+        for w in &warnings {
+            lg.wrapped_note(fig, &w.labelled(), SMALL_PX, width);
             lg.gap(4.0);
         }
     }

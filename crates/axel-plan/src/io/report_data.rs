@@ -349,7 +349,12 @@ pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -
         ("panels", Value::Array(panels)),
         ("meta", input.meta.clone()),
         ("replan", input.replan.map_or(Value::Null, replan_data)),
-        ("mission", input.mission.map_or(Value::Null, mission_data)),
+        (
+            "mission",
+            input
+                .mission
+                .map_or(Value::Null, |m| mission_data(m, &input.shown_frame())),
+        ),
     ]))
 }
 
@@ -408,7 +413,7 @@ fn replan_data(r: &Replan) -> Value {
 /// `mission.png`), target, mode, retreat and descent (every waypoint, distances along the
 /// tour: each retreat's length, then the descent); the ascent home; the targets (numbered
 /// in visit order where visited), the unvisited with their reasons, the visits and the totals.
-fn mission_data(m: &Mission) -> Value {
+fn mission_data(m: &Mission, shown: &ShownFrame) -> Value {
     let along = |ws: &[Waypoint], start: f64| -> Vec<f64> {
         let mut s = start;
         let mut prev: Option<[f64; 2]> = None;
@@ -461,7 +466,8 @@ fn mission_data(m: &Mission) -> Value {
         "home_at_m": r2(s),
         "visits": visits,
         "unvisited": m.unvisited.iter().map(|u| json!({
-            "target": u.target, "point": u.point.map(r2), "message": u.message,
+            "target": u.target, "point": u.point.map(r2),
+            "message": u.reason.describe_in(&|p| shown.point_dm(p)),
         })).collect::<Vec<_>>(),
         "totals": totals,
         "tether_length_m": r2(m.tether_length_m),

@@ -102,19 +102,25 @@ pub enum UnvisitedReason {
 }
 
 impl UnvisitedReason {
-    /// A sentence.
+    /// A sentence, its points in the DEM frame.
     pub fn describe(&self) -> String {
+        self.describe_in(&|p| format!("({:.1}, {:.1})", p[0], p[1]))
+    }
+
+    /// [`UnvisitedReason::describe`] with each point (DEM frame) written by `point` (a
+    /// georeferenced DEM's map coordinates, as the targets were typed).
+    pub fn describe_in(&self, point: &dyn Fn([f64; 2]) -> String) -> String {
         match self {
             Self::Point { message } => message.clone(),
             Self::NotAlone { failures, message } => match failures.first() {
-                Some(f) => format!("no plan even alone: {}", f.describe()),
+                Some(f) => format!("no plan even alone: {}", f.describe_in(point)),
                 None => format!("no plan even alone: {message}"),
             },
             Self::NotAfter { after, failures } => format!(
                 "reachable alone, not after targets {after:?}: {}",
                 failures
                     .first()
-                    .map_or_else(|| "no leg found".into(), Failure::describe)
+                    .map_or_else(|| "no leg found".into(), |f| f.describe_in(point))
             ),
         }
     }
