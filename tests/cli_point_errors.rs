@@ -90,7 +90,10 @@ fn point_errors_name_the_point_in_map_coordinates() {
     );
     // The picture lists it the same way, and draws the hole as a no-data hole.
     let svg = std::fs::read_to_string(out_dir.join("mission.svg")).unwrap();
-    assert!(svg.contains("target 1 (E 400090, N 4999790)"), "not in mission.svg");
+    assert!(
+        svg.contains("target 1 (E 400090, N 4999790)"),
+        "not in mission.svg"
+    );
     assert!(!svg.contains("-4999790"));
     assert!(svg.contains("no-data hole (unknown; assumed to hold the tether)"));
 

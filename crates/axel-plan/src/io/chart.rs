@@ -527,6 +527,28 @@ pub(crate) fn blend(dst: &mut [u8], c: Rgb, a: f64) {
     }
 }
 
+/// `text` broken at spaces into lines at most `width` pixels wide at `size`.
+pub(crate) fn wrap_text(text: &str, size: f64, width: f64) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() {
+            word.to_owned()
+        } else {
+            format!("{line} {word}")
+        };
+        if !line.is_empty() && Figure::text_width(&candidate, size, false) > width {
+            lines.push(std::mem::replace(&mut line, word.to_owned()));
+        } else {
+            line = candidate;
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -573,26 +595,4 @@ mod tests {
             );
         }
     }
-}
-
-/// `text` broken at spaces into lines at most `width` pixels wide at `size`.
-pub(crate) fn wrap_text(text: &str, size: f64, width: f64) -> Vec<String> {
-    let mut lines = Vec::new();
-    let mut line = String::new();
-    for word in text.split_whitespace() {
-        let candidate = if line.is_empty() {
-            word.to_owned()
-        } else {
-            format!("{line} {word}")
-        };
-        if !line.is_empty() && Figure::text_width(&candidate, size, false) > width {
-            lines.push(std::mem::replace(&mut line, word.to_owned()));
-        } else {
-            line = candidate;
-        }
-    }
-    if !line.is_empty() {
-        lines.push(line);
-    }
-    lines
 }
