@@ -181,8 +181,8 @@ impl PlanError {
     }
 
     /// The error in words without its point, for a caller that names the point beside it
-    /// (a mission's target): "on a no-data cell: the rover cannot stand there"; the whole
-    /// sentence for an error about no one point.
+    /// (a mission's target): "target is on a no-data cell: the rover cannot stand there";
+    /// the whole sentence for an error about no one point.
     pub fn without_point(&self) -> String {
         match (self, self.point_and_rest()) {
             (Self::RoverOffTether { .. }, Some((_, rest))) => format!("the rover {rest}"),

@@ -8,11 +8,10 @@
 //! `AffineFrame` (read only), [`super::chart`]'s `AxisMap`, [`crate::error`] (read only).
 
 use axel_terrain::{AffineFrame, Dem, MapFrame};
-
-use crate::error::PlanError;
 use serde_json::{Value, json};
 
 use super::chart::AxisMap;
+use crate::error::PlanError;
 
 /// Where the shown points are: the DEM's map frame, or the DEM frame itself.
 #[derive(Debug, Clone)]
