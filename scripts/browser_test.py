@@ -9,7 +9,8 @@ ascent layers changes the map's pixels where a waypoint is drawn; hovering a way
 tension, which must equal plan.json's (to the report's 0.01 N rounding), and the cursor's
 coordinates there are the waypoint's (plan.geojson's on a georeferenced DEM) in the frame the
 page names; hovering the profile moves the readout; plan.json's warnings are listed above the
-map as text (no list when there are none); and saves a screenshot.
+map as text (no list when there are none); a page without the reachable sets (a report rebuilt
+from plan.json) says so; and saves a screenshot.
 
 Usage: browser_test.py PLAN_DIR [SCREENSHOT.png]   (PLAN_DIR holds plan.html and plan.json)
 Exit: 0 pass, 1 fail, 2 no Chromium (the caller decides whether that is a failure).
@@ -151,6 +152,13 @@ def main():
         check(count == n_plan, f"the report holds {count} waypoints, plan.json {n_plan}")
         check(page.js("document.querySelectorAll('#panel option').length") >= 3,
               "the profile offers >= 3 panels")
+        # A page without the reachable sets' layers (a report rebuilt from plan.json, which does
+        # not carry them) says so among its facts; one with them does not.
+        keys = page.js("D.terrain ? D.terrain.images.map((im) => im.key) : []")
+        facts = page.js("document.getElementById('facts').textContent")
+        no_reach = not any(k in keys for k in ("sleeve", "descent_set", "reach_even", "reach_odd"))
+        check(("reachable sets not drawn" in facts) == no_reach,
+              f"the facts say the reachable sets are not drawn exactly when they are not ({keys})")
         # The plan's warnings above the map, as text, each once; no list when there are none.
         shown = page.js("Array.from(document.querySelectorAll('#warnings li')).map((li) => li.textContent)")
         visible = page.js("(() => { const b = document.getElementById('warnings').getBoundingClientRect();"

@@ -325,6 +325,9 @@ pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -
             ("max_anchor_tension_n", json!(p.max_anchor_tension_n)),
             ("tether_rating_n", json!(p.tether_rating_n)),
             ("max_tether_length_m", json!(p.max_tether_length_m)),
+            // plan.json does not carry the reachable sets' raster (large): a report rebuilt
+            // from it cannot draw them, and says so.
+            ("reach_in_plan", json!(!p.reach_raster.classes.is_empty())),
         ])
     });
     let failing = input.infeasibility.map(|i| {

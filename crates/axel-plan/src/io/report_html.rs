@@ -176,6 +176,7 @@ if (plan) {
   facts.push('descent ' + fmt(plan.descent_length_m, 0) + ' m, ascent ' + fmt(plan.ascent_length_m, 0) + ' m');
   facts.push('max tension ' + fmt(plan.max_tension_n, 1) + ' N (rover), ' + fmt(plan.max_anchor_tension_n, 1) + ' N (anchor)');
   facts.push('rating ' + fmt(plan.tether_rating_n, 0) + ' N; longest tether ' + fmt(plan.max_tether_length_m, 0) + ' m; sleeve rank ' + plan.sleeve_rank);
+  if (!plan.reach_in_plan) facts.push('reachable sets not drawn: plan.json does not carry them (the plan run\'s own plan.html does)');
   if (R) facts.unshift(R.mode === 'retreat' ? 'retreat from the rover ' + at(R.at) + ' to ' + at(R.retreat_to) + ', ' + fmt(R.retreat_length_m, 1) + ' m, then another corridor'
     : 'continue from the rover ' + at(R.at) + ' in the laid tether\'s class', R.new_obstacles.length + ' new obstacle(s)');
 } else if (M) {
