@@ -150,3 +150,32 @@ fn a_cell_size_for_a_file_with_its_own_is_refused_and_stream_refuses_one() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("drop --dem-cell-m"), "{stderr}");
 }
+
+/// A window of a `.npy` typed as if its northing grew down the rows (0..400 for the first
+/// 400 m) covers one row: the error says so and what the window's coordinates are, instead
+/// of the planes' "no plane slope"; the same rows asked as northing −400..0 are read.
+#[test]
+fn a_window_of_one_row_is_named_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let npy = dir.path().join("wall.npy");
+    synth(&npy);
+    let info = |window: &str| {
+        axel()
+            .args(["-q", "terrain", "info", "--dem-cell-m", "2", "--json"])
+            .arg(format!("--window={window}"))
+            .arg(&npy)
+            .output()
+            .unwrap()
+    };
+    let out = info("0,0,200,400");
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("the window 0,0,200,400 covers only ")
+            && stderr.contains(" x 1 cells of ")
+            && stderr.contains("northing is minus the distance down the rows"),
+        "{stderr}"
+    );
+    let v = json(&info("0,-400,200,0"));
+    assert_eq!(v["dem"]["height"], 201, "{v}");
+}

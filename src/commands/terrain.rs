@@ -386,6 +386,17 @@ pub fn load(path: &Path, args: &LoadArgs, out: &Output) -> anyhow::Result<Loaded
         .with_context(|| format!("reading {}", path.display()))?;
     progress.finish();
     warn_if_cells_assumed(path, loaded.cell_source);
+    let (w, h) = (loaded.dem.width(), loaded.dem.height());
+    if let Some([x0, y0, x1, y1]) = args.window
+        && (w < 2 || h < 2)
+    {
+        // Every command builds the row planes, which need a neighbour row: say it is the
+        // window, before the planes' "no plane slope" does.
+        anyhow::bail!(
+            "the window {x0},{y0},{x1},{y1} covers only {w} x {h} cells of {}: at least 2 x 2 are needed (--window is in the file's map coordinates, easting and northing; on a grid its file places nowhere, northing is minus the distance down the rows)",
+            path.display()
+        );
+    }
     Ok(loaded)
 }
 
