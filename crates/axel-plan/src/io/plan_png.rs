@@ -341,11 +341,14 @@ pub(crate) fn hole_cells(terrain: &Terrain, holes: &TetherHoles, view: &MapView)
         .for_each(|(j, row)| {
             for (i, code) in row.iter_mut().enumerate() {
                 let [c0, c1, r0, r1] = px.footprint(i, j);
-                for r in r0..=r1 {
+                'footprint: for r in r0..=r1 {
                     for c in c0..=c1 {
                         match holes.label(c as usize, r as usize) {
-                            Some(NODATA_HOLE) => *code = NODATA_CODE,
-                            Some(_) => *code = (*code).max(HOLE_CODE),
+                            Some(NODATA_HOLE) => {
+                                *code = NODATA_CODE;
+                                break 'footprint;
+                            }
+                            Some(_) => *code = HOLE_CODE,
                             None => {}
                         }
                     }

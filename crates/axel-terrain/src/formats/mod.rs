@@ -409,6 +409,16 @@ fn raster_window(
     Ok(Some([c0, r0, c1 - c0, r1 - r0]))
 }
 
+/// The size of the file at `path`, bytes.
+fn file_len(path: &Path) -> Result<u64> {
+    std::fs::metadata(path)
+        .map(|m| m.len())
+        .map_err(|source| TerrainError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
 /// The geometry of a raster read whole.
 fn geometry_of(raster: &Raster) -> Geometry {
     match raster {
@@ -439,39 +449,39 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
         CellSource::Given => opts.unplaced_cell_m.unwrap_or(1.0),
         CellSource::File | CellSource::Assumed => 1.0,
     };
-    let window = check_window(opts.window)?.map(|w| w.map(|v| v / scale));
-    // A window off such a grid is named in the metres it was asked in.
-    let unplaced = |e: TerrainError| match e {
-        TerrainError::WindowOffDem {
-            x_min,
-            y_min,
-            x_max,
-            y_max,
-            dem_x_min,
-            dem_y_min,
-            dem_x_max,
-            dem_y_max,
-            ..
-        } if cell_source != CellSource::File => TerrainError::WindowOffDem {
-            x_min: x_min * scale,
-            y_min: y_min * scale,
-            x_max: x_max * scale,
-            y_max: y_max * scale,
-            dem_x_min: dem_x_min * scale,
-            dem_y_min: dem_y_min * scale,
-            dem_x_max: dem_x_max * scale,
-            dem_y_max: dem_y_max * scale,
-            units: "metres from the first cell's centre, x across and y = minus the row's distance down: the file places its grid nowhere",
+    let window = check_window(opts.window)?;
+    // The window is asked for in the metres of the cells given: the file's grid is placed in
+    // them before the window is cut (and a window off it is named in them).
+    let placed = |g: &Geometry| match g {
+        Geometry::Metric {
+            dims,
+            cell_m,
+            origin_m,
+            frame,
+        } => Geometry::Metric {
+            dims: *dims,
+            cell_m: cell_m.map(|c| c * scale),
+            origin_m: origin_m.map(|o| o * scale),
+            frame: *frame,
         },
-        e => e,
+        Geometry::Geographic(geo) => Geometry::Geographic(*geo),
+    };
+    let pick = |g: &Geometry| raster_window(&placed(g), window, opts.margin_cells);
+    // A grid its file places nowhere has no CRS for the window to be in.
+    let unplaced = |mut e: TerrainError| {
+        if let TerrainError::WindowOffDem { units, .. } = &mut e
+            && cell_source != CellSource::File
+        {
+            *units = "metres from the first cell's centre, x across and y = minus the row's distance down: the file places its grid nowhere";
+        }
+        e
     };
     // A whole GeoTIFF is decoded in one go (faster than chunk by chunk); a window only
     // from the chunks that hold it.
     let read = || -> Result<(Raster, u64, u64)> {
         Ok(if format == DemFormat::Pds3 {
             // The label's and the image's bytes: a .lbl names the image it reads.
-            let (r, n, len) =
-                pds3::read_path_sized(path, &|g| raster_window(g, window, opts.margin_cells))?;
+            let (r, n, len) = pds3::read_path_sized(path, &pick)?;
             (r, n, len)
         } else if format == DemFormat::GeoTiff && window.is_some() {
             if !geotiff::is_tiff(&head) {
@@ -481,36 +491,19 @@ pub fn load_dem(path: &Path, opts: &LoadOptions) -> Result<LoadedDem> {
                     found: describe_head(&head),
                 });
             }
-            let file_bytes = std::fs::metadata(path)
-                .map_err(|source| TerrainError::Io {
-                    path: path.to_path_buf(),
-                    source,
-                })?
-                .len();
-            let (r, n) =
-                geotiff::read_window_file(path, &|g| raster_window(g, window, opts.margin_cells))?;
-            (r, n, file_bytes)
+            let (r, n) = geotiff::read_window_file(path, &pick)?;
+            (r, n, file_len(path)?)
         } else if window.is_some() && matches!(format, DemFormat::Npy | DemFormat::EsriAscii) {
-            let file_bytes = std::fs::metadata(path)
-                .map_err(|source| TerrainError::Io {
-                    path: path.to_path_buf(),
-                    source,
-                })?
-                .len();
-            let pick = |g: &Geometry| raster_window(g, window, opts.margin_cells);
             let (r, n) = if format == DemFormat::Npy {
                 npy::read_window_path(path, &pick)?
             } else {
                 asc::read_window_path(path, &pick)?
             };
-            (r, n, file_bytes)
+            (r, n, file_len(path)?)
         } else {
             let raster = read_raster(path)?;
             let len = std::fs::metadata(path).map_or(0, |m| m.len());
-            let raster = match (
-                raster_window(&geometry_of(&raster), window, opts.margin_cells)?,
-                raster,
-            ) {
+            let raster = match (pick(&geometry_of(&raster))?, raster) {
                 (None, r) => r,
                 (Some([c0, r0, w, h]), Raster::Metric(d)) => {
                     Raster::Metric(d.window(c0, r0, w, h)?)
