@@ -51,6 +51,12 @@ fn bad_input_is_refused_with_its_name() {
             "--record",
         ),
         (vec!["hw", "sim", "--dwell-s", "20"], "--mission"),
+        // A speed that is no number, past ±1 m/s or NaN: refused by its option, never driven
+        // as zero (NaN once was).
+        (vec!["hw", "sim", "--speed", "nan"], "--speed"),
+        (vec!["hw", "sim", "--speed", "1.5"], "--speed"),
+        (vec!["hw", "sim", "--speed=-2"], "--speed"),
+        (vec!["hw", "sim", "--speed", "fast"], "--speed"),
         (
             vec![
                 "hw", "sdo", "--bus", "can0", "--node", "1", "read", "0x1000",
@@ -123,6 +129,130 @@ fn bad_input_is_refused_with_its_name() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+/// The anchor's holding margin (capacity / tension) the supervisor requires
+/// (`SupervisorParams::default`'s `anchor_margin_min`).
+const ANCHOR_MARGIN_MIN: f64 = 1.5;
+
+#[test]
+fn a_session_the_supervisor_stops_with_no_fault_injected_fails_and_says_why() {
+    // 0.5 m/s down 30°: the tension loop lags the wheels' pay-out, the tension rises past what
+    // the anchor holds with margin and the supervisor stops the rover. The session once
+    // printed its tension and exited 0 as if it had driven.
+    let out = axel()
+        .args(["hw", "sim", "--seconds", "1", "--speed", "0.5", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    // The report still comes whole on stdout before the failure.
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = &v["events"][0];
+    assert_eq!(e["cause"], "anchor-margin", "{v}");
+    let margin = e["margin"].as_f64().unwrap();
+    assert!(margin < ANCHOR_MARGIN_MIN, "{margin}");
+    // The stop comes after driving starts (0.5 s in) and before the session's end.
+    let t = e["t_s"].as_f64().unwrap();
+    assert!(t > 0.5 && t < 1.0, "{t}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("stopped the rover at {t:.3} s")),
+        "{err}"
+    );
+    assert!(err.contains("before any fault injected"), "{err}");
+    // The text summary names the stop and its cause.
+    let out = axel()
+        .args(["hw", "sim", "--seconds", "1", "--speed", "0.5"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains(&format!(
+            "the supervisor stopped the rover at {t:.3} s: anchor holding margin {margin:.3}"
+        )),
+        "{text}"
+    );
+    // The same speed with a fault injected before the stop: the fault's, exit 0.
+    let out = axel()
+        .args([
+            "hw",
+            "sim",
+            "--seconds",
+            "1",
+            "--speed",
+            "0.5",
+            "--fault",
+            "emcy@0.3",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("fault emcy at 0.3"), "{text}");
+    assert!(!text.contains("the supervisor stopped the rover"), "{text}");
+    // The default 0.1 m/s drives the whole second, and a negative speed drives up-slope.
+    for (speed, up) in [("0.1", false), ("-0.1", true)] {
+        let out = axel()
+            .args(["hw", "sim", "--seconds", "1.5", "--speed", speed, "--json"])
+            .output()
+            .unwrap();
+        let v = json(&out);
+        assert!(out.status.success(), "{speed}: {v}");
+        assert_eq!(v["events"], serde_json::json!([]), "{speed}");
+        let travel = v["travel_m"].as_f64().unwrap();
+        // About 1 s of driving at 0.1 m/s after the start at 0.5 s.
+        assert!(
+            (travel < -0.03) == up && travel.abs() > 0.03,
+            "{speed}: {travel}"
+        );
+    }
+}
+
+#[test]
+fn a_slope_the_anchor_cannot_hold_is_refused_at_start_up_in_words() {
+    // The simulated DuAxel anchor (90 kg, braked μ 0.8, on 5°) holds μ m g cos 5° − m g sin 5°
+    // = 626.5 N; Axel 2 (100 lb) parked on θ pulls m g sin θ: the margin falls under 1.5 past
+    // θ = 69.9°. 65° starts (margin 1.55); 75° does not (1.46), before the drives are enabled.
+    // The error once printed the supervisor's Rust debug text after a timeout.
+    let g = 9.806_65;
+    let capacity = 90.0 * g * (0.8 * 5f64.to_radians().cos() - 5f64.to_radians().sin());
+    let margin_on = |deg: f64| capacity / (100.0 * 0.453_592_37 * g * deg.to_radians().sin());
+    assert!(margin_on(65.0) > ANCHOR_MARGIN_MIN && margin_on(75.0) < ANCHOR_MARGIN_MIN);
+    let ok = axel()
+        .args(["hw", "sim", "--seconds", "0.2", "--slope-deg", "65"])
+        .output()
+        .unwrap();
+    assert!(ok.status.success(), "{ok:?}");
+    let out = axel()
+        .args(["hw", "sim", "--seconds", "0.2", "--slope-deg", "75"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("stopped the start-up, before the drives were enabled"),
+        "{err}"
+    );
+    assert!(
+        err.contains("below the smallest margin the supervisor allows, 1.500"),
+        "{err}"
+    );
+    // The margin it names is the statics' (the parked rover's tension to the settling's 1e-4).
+    let named: f64 = err
+        .split("anchor holding margin ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|m| m.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(
+        (named - margin_on(75.0)).abs() < 0.005,
+        "{named} against {}",
+        margin_on(75.0)
+    );
+    for debug in ["Some(", "Event {", "SwitchOnDisabled", "timed out"] {
+        assert!(!err.contains(debug), "{debug}: {err}");
     }
 }
 

@@ -89,6 +89,15 @@ pub enum HwError {
         /// The parser's message.
         message: String,
     },
+    /// The supervisor stopped the rover before it was ready: a cause present at start-up (an
+    /// anchor that cannot hold the rover on this slope, a tension over the limit).
+    #[error("the supervisor stopped {what}: {reason}")]
+    SupervisorStop {
+        /// What it stopped (the start-up).
+        what: String,
+        /// The cause, when, and the supervisor's limit it broke.
+        reason: String,
+    },
     /// The dynamics plant refused its input.
     #[error("plant: {0}")]
     Plant(#[from] axel_dyn::DynError),
@@ -146,6 +155,7 @@ impl HwError {
             Self::Protocol { .. } => "Protocol",
             Self::InvalidParameter { .. } => "InvalidParameter",
             Self::Parse { .. } => "Parse",
+            Self::SupervisorStop { .. } => "SupervisorStop",
             Self::Plant(_) => "Plant",
             Self::Mcap { .. } => "Mcap",
             Self::Unsupported(_) => "Unsupported",
@@ -196,6 +206,9 @@ impl HwError {
                 ("reason", Text(reason)),
             ],
             Self::Parse { what, message } => vec![("what", Text(what)), ("reason", Text(message))],
+            Self::SupervisorStop { what, reason } => {
+                vec![("what", Text(what)), ("reason", Text(reason))]
+            }
             Self::Plant(e) => vec![("cause", FieldValue::Dyn(e))],
             Self::Mcap { path, message } => vec![("path", Text(path)), ("reason", Text(message))],
             Self::Unsupported(what) => vec![("what", Text(what))],
@@ -296,6 +309,13 @@ mod tests {
                 &["what", "reason"],
             ),
             (
+                H::SupervisorStop {
+                    what: "the start-up".to_owned(),
+                    reason: "operator stop at 0.050 s".to_owned(),
+                },
+                &["what", "reason"],
+            ),
+            (
                 H::Plant(axel_dyn::DynError::Cancelled { time_s: 2.5 }),
                 &["cause"],
             ),
@@ -313,6 +333,6 @@ mod tests {
             check(e, names);
             kinds.insert(e.kind());
         }
-        assert_eq!(kinds.len(), 13, "one sample per variant: {kinds:?}");
+        assert_eq!(kinds.len(), 14, "one sample per variant: {kinds:?}");
     }
 }

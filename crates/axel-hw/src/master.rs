@@ -25,6 +25,24 @@ use crate::control::supervisor::{Cause, Event, Supervisor};
 use crate::control::tension_loop::TensionLoop;
 use crate::error::Result;
 
+/// The largest down-slope speed, either way, a session may command \[m/s\] (`axel hw run`'s
+/// `--speed`, the simulated rover's [`crate::sim::rover::SimOptions::drive_speed`]).
+pub const DRIVE_SPEED_MAX_M_S: f64 = 1.0;
+
+/// Checks a commanded down-slope speed `v` \[m/s\], named `name`: finite, within
+/// ±[`DRIVE_SPEED_MAX_M_S`].
+pub fn check_drive_speed(name: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v.abs() <= DRIVE_SPEED_MAX_M_S {
+        Ok(())
+    } else {
+        Err(crate::HwError::InvalidParameter {
+            name,
+            value: v.to_string(),
+            reason: "must be finite and within ±1 m/s",
+        })
+    }
+}
+
 /// Drive roles in order.
 pub const DRIVE_NAMES: [&str; 4] = ["wheel_left", "wheel_right", "caster", "spool"];
 

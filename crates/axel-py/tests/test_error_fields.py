@@ -104,6 +104,7 @@ HW = [
     ("HardwareError", "Protocol", dict(node=7, reason="toggle bit")),
     ("HardwareValueError", "InvalidParameter", dict(name="node_id", value="200", reason="1..=127")),
     ("HardwareValueError", "Parse", dict(what="fault spec", reason="unknown leg")),
+    ("HardwareError", "SupervisorStop", dict(what="the start-up", reason="operator stop at 0.050 s")),
     # The plant's error inside: its fields and kind.
     ("HardwareError", "Plant", dict(time_s=2.5, cause_kind="Cancelled")),
     ("HardwareError", "Mcap", dict(path="/logs/run.mcap", reason="bad magic")),

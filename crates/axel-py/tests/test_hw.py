@@ -58,6 +58,42 @@ def test_driving_down_pays_out_and_a_fault_quick_stops_every_drive():
     assert rover.drive_states == ["operation-enabled"] * 4
 
 
+def test_a_slope_the_anchor_cannot_hold_is_refused_with_the_statics_margin():
+    # The simulated DuAxel anchor (90 kg, braked mu 0.8, on 5 deg) holds
+    # mu m g cos 5 - m g sin 5 = 626.5 N; the parked rover pulls m g sin(slope): under the
+    # supervisor's margin of 1.5 past 69.9 deg. 65 deg starts; 75 deg is refused before the
+    # drives are enabled, naming the margin (capacity / tension), the statics' to 0.5 %.
+    five = math.radians(5)
+    capacity = 90 * G * (0.8 * math.cos(five) - math.sin(five))
+    margin = capacity / (MASS_KG * G * math.sin(math.radians(75)))
+    assert SimRover(slope_deg=65).drive_states == ["operation-enabled"] * 4
+    with pytest.raises(HardwareError) as e:
+        SimRover(slope_deg=75)
+    assert e.value.kind == "SupervisorStop"
+    assert "before the drives were enabled" in e.value.what
+    named = float(e.value.reason.split("anchor holding margin ")[1].split()[0])
+    assert named == pytest.approx(margin, rel=0.005)
+    assert named < 1.5
+
+
+def test_a_speed_or_set_point_that_is_no_number_is_refused():
+    rover = SimRover(seed=1)
+    for call, name in [
+        (lambda: rover.set_drive_speed(float("nan")), "speed_m_s"),
+        (lambda: rover.set_drive_speed(1.5), "speed_m_s"),
+        (lambda: rover.set_drive(0.1, float("inf")), "steer_m_s"),
+        (lambda: rover.set_drive(0.6, 0.6), "speed_m_s + steer_m_s"),
+        (lambda: rover.set_setpoint(float("nan")), "tension_n"),
+        (lambda: rover.set_setpoint(-5.0), "tension_n"),
+    ]:
+        with pytest.raises(HardwareValueError) as e:
+            call()
+        assert e.value.name == name
+    # In range: taken (negative speed drives up-slope).
+    rover.set_drive(-0.1, 0.05)
+    rover.set_setpoint(240.0)
+
+
 def test_bad_input_raises_with_the_name():
     rover = SimRover()
     with pytest.raises(HardwareError, match="fire"):

@@ -90,3 +90,19 @@ fn check_seconds(name: &str, s: f64) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// Clap's parser of a down-slope speed option (`--speed`), m/s: a number, finite and within
+/// ±[`axel_hw::master::DRIVE_SPEED_MAX_M_S`] (axel-hw's own check; negative: up-slope).
+fn drive_speed_m_s(text: &str) -> Result<f64, String> {
+    let v: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number (m/s)"))?;
+    axel_hw::master::check_drive_speed("speed", v).map_err(|_| {
+        format!(
+            "must be finite and within ±{} m/s",
+            axel_hw::master::DRIVE_SPEED_MAX_M_S
+        )
+    })?;
+    Ok(v)
+}

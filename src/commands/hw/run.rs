@@ -28,9 +28,15 @@ pub struct RunArgs {
     /// Seconds to run (after configuration; with --plan: the time allowed per waypoint).
     #[arg(long, default_value_t = 10.0)]
     pub seconds: f64,
-    /// Down-slope driving speed, m/s, from 0.5 s after the drives are enabled (ramped at
-    /// --accel).
-    #[arg(long, default_value_t = 0.0, conflicts_with = "plan")]
+    /// Down-slope driving speed, m/s (negative: up-slope; within ±1), from 0.5 s after the
+    /// drives are enabled (ramped at --accel).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        conflicts_with = "plan",
+        allow_negative_numbers = true,
+        value_parser = super::drive_speed_m_s
+    )]
     pub speed: f64,
     /// Acceleration up to --speed, m/s².
     #[arg(long, default_value_t = 0.25, conflicts_with = "plan")]
@@ -55,9 +61,6 @@ pub struct RunArgs {
 /// Runs `axel hw run`.
 pub fn run(a: &RunArgs, out: &Output) -> anyhow::Result<()> {
     check_seconds("--seconds", a.seconds)?;
-    if !(a.speed.is_finite() && a.speed.abs() <= 1.0) {
-        bail!("--speed {} must be within ±1 m/s", a.speed);
-    }
     if !(a.accel.is_finite() && a.accel > 0.0 && a.accel <= 10.0) {
         bail!("--accel {} must be in (0, 10] m/s²", a.accel);
     }

@@ -59,8 +59,14 @@ pub struct SimArgs {
     /// Seed of noise, latency jitter and fault timing.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Down-slope driving speed, m/s.
-    #[arg(long, default_value_t = 0.1)]
+    /// Down-slope driving speed, m/s (negative: up-slope; within ±1). The supervisor stopping
+    /// the rover with no fault injected fails the session (exit 1).
+    #[arg(
+        long,
+        default_value_t = 0.1,
+        allow_negative_numbers = true,
+        value_parser = super::drive_speed_m_s
+    )]
     pub speed: f64,
     /// Slope, degrees (negative: the plane falls the other way).
     #[arg(
@@ -248,6 +254,10 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             "simulated {:.2} s: drove {:.3} m down-slope; tension {:.1}..{:.1} N (mean {:.1}), {:.1} % in band {:.0}..{:.0} N\n{} frames, bus load {:.1} % of 1 Mbit/s",
             report.seconds, report.travel_m, t.min_n, t.max_n, t.mean_n, 100.0 * t.in_band, t.band_n.0, t.band_n.1, report.frames, report.bus_load_percent_1mbit
         );
+        // The events before the first injected fault (those after it are its, on its line).
+        for e in unexplained(&report) {
+            let _ = write!(s, "\nthe supervisor stopped the rover at {:.3} s: {}", e.t_s, e.cause);
+        }
         for f in &report.faults {
             let _ = write!(s,
                 "\nfault {} at {:.4} s: {} — quick stop of all drives {}",
@@ -262,5 +272,27 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
             );
         }
         s
-    })
+    })?;
+    if let Some(e) = unexplained(&report).next() {
+        anyhow::bail!(
+            "the supervisor stopped the rover at {:.3} s, before any fault injected: the session \
+             did not drive for --seconds {seconds} as asked (a lower --speed, a gentler \
+             --slope-deg?)",
+            e.t_s,
+        );
+    }
+    Ok(())
+}
+
+/// The supervisor's events of a session that no injected fault explains: those before the
+/// first fault's injection (every event, with none injected).
+fn unexplained(
+    report: &session::SimReport,
+) -> impl Iterator<Item = &axel_hw::control::supervisor::Event> {
+    let first_fault_s = report
+        .faults
+        .iter()
+        .map(|f| f.injected_s)
+        .fold(f64::INFINITY, f64::min);
+    report.events.iter().filter(move |e| e.t_s < first_fault_s)
 }

@@ -138,7 +138,7 @@ impl std::fmt::Display for Cause {
                 displacement_m,
             } => write!(
                 f,
-                "anchor holding margin {margin:.2} (capacity / tension), moved {displacement_m:.3} m"
+                "anchor holding margin {margin:.3} (capacity / tension), moved {displacement_m:.3} m"
             ),
             Self::OperatorStop => f.write_str("operator stop"),
         }

@@ -119,6 +119,7 @@ pub fn run_hardware(
     opts: RunOptions,
     log: Option<&mut McapLog>,
 ) -> Result<RunReport> {
+    crate::master::check_drive_speed("drive_speed", opts.drive_speed)?;
     std::thread::scope(|s| {
         let run = s.spawn(move || {
             let scheduling = schedule_current_thread(opts.rt_priority)?;

@@ -18,7 +18,7 @@ use crate::bus::virtual_bus::{Impairments, VirtualBus, VirtualEndpoint};
 use crate::bus::{BusEvent, CanBus, CanFrame};
 use crate::canopen::sdo::{BusTransport, Transport};
 use crate::config::RoverConfig;
-use crate::control::supervisor::Event;
+use crate::control::supervisor::{Cause, Event, SupervisorParams};
 use crate::error::Result;
 use crate::master::{FrameRecord, Master};
 
@@ -428,6 +428,24 @@ impl BusTransport for SimulatedBus {
     }
 }
 
+/// Why the supervisor stopped the start-up: its event's cause and time, with the limit it
+/// broke where the cause does not say it.
+fn start_trip_reason(e: &Event, limits: &SupervisorParams) -> String {
+    let limit = match e.cause {
+        Cause::AnchorMargin { margin, .. } if margin < limits.anchor_margin_min => format!(
+            " (below the smallest margin the supervisor allows, {:.3}: the anchor cannot hold \
+             the rover on this slope with that margin)",
+            limits.anchor_margin_min
+        ),
+        Cause::AnchorMargin { .. } => format!(
+            " (the supervisor allows the anchor to move at most {:.3} m)",
+            limits.anchor_displacement_max
+        ),
+        _ => String::new(),
+    };
+    format!("{} at {:.3} s{limit}", e.cause, e.t_s)
+}
+
 fn drive_params(rated: f64, kp: f64, ki: f64, rpdo_timeout: Duration) -> DriveParams {
     DriveParams {
         rated_torque: rated,
@@ -442,7 +460,14 @@ fn drive_params(rated: f64, kp: f64, ki: f64, rpdo_timeout: Duration) -> DrivePa
 impl SimRover {
     /// Builds the rover on its bus, settles the plant, configures the nodes through the
     /// master (SDO, NMT) and enables the drives.
+    ///
+    /// # Errors
+    /// [`crate::HwError::InvalidParameter`] for a `drive_speed` that is not finite or past
+    /// ±[`crate::master::DRIVE_SPEED_MAX_M_S`]; [`crate::HwError::SupervisorStop`] when the
+    /// supervisor trips before the drives are enabled (on a slope too steep for the anchor to
+    /// hold the rover, say); [`crate::HwError::Timeout`] when they are not enabled in 200 ms.
     pub fn new(cfg: RoverConfig, options: SimOptions) -> Result<Self> {
+        crate::master::check_drive_speed("drive_speed", options.drive_speed)?;
         let mut world = World::new(&cfg, &options, RPDO_TIMEOUT)?;
         let mut endpoint = world.bus.endpoint();
         let mut master = Master::new(cfg, options.record);
@@ -470,6 +495,12 @@ impl SimRover {
             .iter()
             .all(|d| d.state == crate::canopen::cia402::State::OperationEnabled)
         {
+            if let Some(e) = rover.master.supervisor.tripped() {
+                return Err(crate::HwError::SupervisorStop {
+                    what: "the start-up, before the drives were enabled".to_owned(),
+                    reason: start_trip_reason(e, rover.master.supervisor.params()),
+                });
+            }
             if rover.now().saturating_sub(t0) > Duration::from_millis(200) {
                 return Err(crate::HwError::Timeout {
                     what: format!(

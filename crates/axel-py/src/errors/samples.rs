@@ -307,6 +307,10 @@ fn hardware() -> Vec<H> {
             what: "fault spec".to_owned(),
             message: "unknown leg".to_owned(),
         },
+        H::SupervisorStop {
+            what: "the start-up".to_owned(),
+            reason: "operator stop at 0.050 s".to_owned(),
+        },
         H::Plant(D::Cancelled { time_s: 2.5 }),
         H::Mcap {
             path: "/logs/run.mcap".to_owned(),

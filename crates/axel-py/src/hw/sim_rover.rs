@@ -7,6 +7,7 @@
 //! `errors`.
 
 use axel_hw::config::RoverConfig;
+use axel_hw::master::check_drive_speed;
 use axel_hw::sim::fault::FaultSpec;
 use axel_hw::sim::rover::{SimOptions, SimRover};
 use pyo3::prelude::*;
@@ -118,21 +119,38 @@ impl PySimRover {
             .collect()
     }
 
-    /// Commands the down-slope driving speed, m/s (the spool follows by the tension loop).
-    fn set_drive_speed(&mut self, speed_m_s: f64) {
+    /// Commands the down-slope driving speed, m/s (negative: up-slope; finite, within ±1; the
+    /// spool follows by the tension loop).
+    fn set_drive_speed(&mut self, speed_m_s: f64) -> Result<()> {
+        check_drive_speed("speed_m_s", speed_m_s)?;
         self.inner.set_drive_speed(speed_m_s);
+        Ok(())
     }
 
     /// Commands the down-slope speed and a turn: the left wheel's rim speed is
-    /// `speed + steer`, the right's `speed − steer`, m/s; the heading turns at
-    /// `−steer / (wheel base / 2)` rad/s.
-    fn set_drive(&mut self, speed_m_s: f64, steer_m_s: f64) {
+    /// `speed + steer`, the right's `speed − steer`, m/s (each finite, within ±1); the heading
+    /// turns at `−steer / (wheel base / 2)` rad/s.
+    fn set_drive(&mut self, speed_m_s: f64, steer_m_s: f64) -> Result<()> {
+        check_drive_speed("speed_m_s", speed_m_s)?;
+        check_drive_speed("steer_m_s", steer_m_s)?;
+        check_drive_speed("speed_m_s + steer_m_s", speed_m_s + steer_m_s)?;
+        check_drive_speed("speed_m_s - steer_m_s", speed_m_s - steer_m_s)?;
         self.inner.set_drive(speed_m_s, steer_m_s);
+        Ok(())
     }
 
-    /// Sets the tension set-point, N.
-    fn set_setpoint(&mut self, tension_n: f64) {
+    /// Sets the tension set-point, N (finite, at least 0).
+    fn set_setpoint(&mut self, tension_n: f64) -> Result<()> {
+        if !(tension_n.is_finite() && tension_n >= 0.0) {
+            return Err(axel_hw::HwError::InvalidParameter {
+                name: "tension_n",
+                value: tension_n.to_string(),
+                reason: "must be finite and at least 0",
+            }
+            .into());
+        }
         self.inner.set_setpoint(tension_n);
+        Ok(())
     }
 
     /// Injects a fault now: heartbeat-loss, bus-off, emcy, sensor-stuck, tension-spike,
