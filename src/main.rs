@@ -32,7 +32,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err}");
-            for cause in err.chain().skip(1) {
+            let causes = causes_not_said(&err);
+            for cause in &causes {
                 eprintln!("  caused by: {cause}");
             }
             // A valid question with the answer "no feasible plan" is not a failure to run.
@@ -45,7 +46,6 @@ fn main() -> ExitCode {
                 1
             };
             if json && !commands::stdout_emitted() {
-                let causes: Vec<String> = err.chain().skip(1).map(ToString::to_string).collect();
                 print_json_error(&err.to_string(), &causes, i32::from(code));
             }
             ExitCode::from(code)
@@ -62,4 +62,21 @@ fn print_json_error(error: &str, causes: &[String], exit_code: i32) {
         "exit_code": exit_code,
     });
     let _ = writeln!(std::io::stdout().lock(), "{value}");
+}
+
+/// The causes of `err` after its own message, leaving out each one whose text the error or
+/// a cause above it already says (an error that prints its source, as axel-hw's `Plant`
+/// does, would repeat it), as Python's messages do.
+fn causes_not_said(err: &anyhow::Error) -> Vec<String> {
+    let mut said = err.to_string();
+    let mut causes = Vec::new();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !said.contains(&text) {
+            said.push('\n');
+            said.push_str(&text);
+            causes.push(text);
+        }
+    }
+    causes
 }

@@ -196,3 +196,32 @@ fn damaged_plans_are_followed_or_refused_by_name_never_a_panic() {
     // Truncations and most re-typings cannot be a plan: each command refuses most cases.
     assert!(refused[0] >= 60 && refused[1] >= 60, "{refused:?}");
 }
+
+#[test]
+fn a_plants_refusal_is_said_once() {
+    // A plan whose rover falls upwards (gravity −2 m/s²): the plant refuses it. axel-hw's
+    // error prints its cause in its own message; the CLI once printed it a second time as
+    // the error's cause, on stderr and in the JSON error's causes.
+    let dir = tempfile::tempdir().unwrap();
+    let mut plan: serde_json::Value = serde_json::from_str(&plan_into(dir.path())).unwrap();
+    plan["provenance"]["params"]["rover"]["gravity"] = serde_json::json!(-2.0);
+    std::fs::write(dir.path().join("falls-up.json"), plan.to_string()).unwrap();
+    let run = |json: bool| {
+        let mut cmd = axel();
+        cmd.current_dir(dir.path())
+            .args(["hw", "sim", "--plan", "falls-up.json", "--plan-count", "1"]);
+        if json {
+            cmd.arg("--json");
+        }
+        cmd.output().unwrap()
+    };
+    let out = run(false);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("falls-up.json"), "{err}");
+    assert_eq!(err.matches("gravity = -2").count(), 1, "{err}");
+    let out = run(true);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let said = format!("{} {}", v["error"], v["causes"]);
+    assert_eq!(said.matches("gravity = -2").count(), 1, "{v}");
+}
