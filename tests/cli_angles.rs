@@ -98,3 +98,44 @@ fn theta_max_and_the_tether_free_limit_lie_strictly_between_0_and_90_degrees() {
         assert!(planes(deg).is_ok() && detection(deg).is_ok(), "{deg}");
     }
 }
+
+#[test]
+fn the_statics_caster_is_minus_180_to_360_degrees_and_the_tether_elevation_minus_90_to_90_degrees()
+{
+    // `--caster-deg 400` was taken as 40° and echoed as 400°.
+    // Signed or counted on past a half turn, as Table 5.1 (−16.9° to 196.9°).
+    for deg in ["360.5", "-180.5", "400"] {
+        refused(&["tension", "--caster-deg", deg], "[-180, 360] degrees");
+    }
+    for deg in ["90.5", "-90.5"] {
+        refused(&["tension", "--tether-deg", deg], "[-90, 90] degrees");
+    }
+    let rover = Rover::axel1();
+    let slope = 30f64.to_radians();
+    let statics = |caster_deg: f64, tether_deg: f64| {
+        axel_dyn::static_tension(
+            &rover,
+            slope,
+            caster_deg.to_radians(),
+            tether_deg.to_radians(),
+        )
+    };
+    let invalid = |r: Result<_, DynError>| matches!(r, Err(DynError::InvalidParameter { .. }));
+    for caster in [360.5, -180.5, 400.0] {
+        assert!(invalid(statics(caster, 3.3)), "{caster}");
+    }
+    for tether in [90.5, -90.5] {
+        assert!(invalid(statics(57.9, tether)), "{tether}");
+    }
+    for (caster, tether) in [(360.0, 3.3), (-180.0, 3.3), (57.9, 90.0), (57.9, -90.0)] {
+        assert!(!invalid(statics(caster, tether)), "{caster}, {tether}");
+        // The CLI takes them (its answer may be "no static equilibrium", not a refusal).
+        let out = axel()
+            .args(["tension", "--slope-deg", "30"])
+            .args(["--caster-deg", &caster.to_string()])
+            .args(["--tether-deg", &tether.to_string()])
+            .output()
+            .unwrap();
+        assert_ne!(out.status.code(), Some(2), "{caster}, {tether}");
+    }
+}

@@ -208,8 +208,14 @@ fn a_plants_refusal_is_said_once() {
     std::fs::write(dir.path().join("falls-up.json"), plan.to_string()).unwrap();
     let run = |json: bool| {
         let mut cmd = axel();
-        cmd.current_dir(dir.path())
-            .args(["hw", "sim", "--plan", "falls-up.json", "--plan-count", "1"]);
+        cmd.current_dir(dir.path()).args([
+            "hw",
+            "sim",
+            "--plan",
+            "falls-up.json",
+            "--plan-count",
+            "1",
+        ]);
         if json {
             cmd.arg("--json");
         }

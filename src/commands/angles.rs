@@ -64,9 +64,16 @@ pub fn statics_slope_deg(text: &str) -> Result<f64, String> {
 }
 
 /// A signed slope for the dynamics (a scenario, the simulated rover's plant): [−90, 90]°
-/// (axel-dyn's `Scenario::validate` checks ±π/2).
+/// (axel-dyn's `Scenario::validate` checks ±π/2); also the tether's elevation for the
+/// statics (`static_tension` checks ±π/2).
 pub fn signed_slope_deg(text: &str) -> Result<f64, String> {
     Degrees::closed(-90.0, 90.0).parse(text)
+}
+
+/// The caster arm's angle for the statics: [−180, 360]°, signed or counted on past a half
+/// turn as Table 5.1 does (−16.9° to 196.9°) (axel-dyn's `static_tension` checks [−π, 2π]).
+pub fn caster_deg(text: &str) -> Result<f64, String> {
+    Degrees::closed(-180.0, 360.0).parse(text)
 }
 
 /// An angle strictly between level and vertical: θ_max, the largest tether-free slope

@@ -42,10 +42,20 @@ pub struct TensionArgs {
     )]
     pub slope_deg: f64,
     /// Caster angle θ_c in the slope's frame from up-slope, away from the ground, degrees.
-    #[arg(long, default_value_t = 57.9, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 57.9,
+        allow_negative_numbers = true,
+        value_parser = crate::commands::angles::caster_deg
+    )]
     pub caster_deg: f64,
     /// Tether elevation θ_t above the horizontal, degrees.
-    #[arg(long, default_value_t = 3.3, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 3.3,
+        allow_negative_numbers = true,
+        value_parser = crate::commands::angles::signed_slope_deg
+    )]
     pub tether_deg: f64,
     /// Climb over a 90° ledge (§5.2) instead of balancing on a slope.
     #[arg(long)]

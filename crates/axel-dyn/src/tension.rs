@@ -68,16 +68,35 @@ impl TensionResult {
 /// One pound-force in newtons.
 pub(crate) const POUND_FORCE: f64 = 4.4482216152605;
 
-/// The inputs of both static balances: finite angles, the slope within `[0, π/2]`.
+/// The inputs of both static balances: finite angles, the slope within `[0, π/2]`, the caster
+/// within `[−π, 2π]`, the tether within `[−π/2, π/2]`.
 fn check_pose(slope_rad: f64, caster_rad: f64, tether_rad: f64) -> Result<()> {
+    use std::f64::consts::{FRAC_PI_2, PI};
     check_angle("slope_rad", slope_rad)?;
     check_angle("caster_rad", caster_rad)?;
     check_angle("tether_rad", tether_rad)?;
-    if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&slope_rad) {
+    if !(0.0..=FRAC_PI_2).contains(&slope_rad) {
         return Err(DynError::InvalidParameter {
             name: "slope_rad",
             value: slope_rad,
             reason: "slope must lie in [0, pi/2]",
+        });
+    }
+    // The arm's pitch signed or counted on past a half turn (Table 5.1 runs from −16.9° to
+    // 196.9°), not more than that (a caster of 400° is a typing slip, not 40°); an elevation
+    // from straight down to straight up.
+    if !(-PI..=2.0 * PI).contains(&caster_rad) {
+        return Err(DynError::InvalidParameter {
+            name: "caster_rad",
+            value: caster_rad,
+            reason: "caster angle must lie in [-pi, 2 pi]",
+        });
+    }
+    if !(-FRAC_PI_2..=FRAC_PI_2).contains(&tether_rad) {
+        return Err(DynError::InvalidParameter {
+            name: "tether_rad",
+            value: tether_rad,
+            reason: "tether elevation must lie in [-pi/2, pi/2]",
         });
     }
     Ok(())
@@ -87,7 +106,8 @@ fn check_pose(slope_rad: f64, caster_rad: f64, tether_rad: f64) -> Result<()> {
 ///
 /// `slope_rad` is `θ_s` in `[0, π/2]`, `caster_rad` is `θ_c` (thesis frame, from up-slope,
 /// positive away from the ground), `tether_rad` is `θ_t` (tether elevation above the
-/// horizontal). Errors when an angle is not finite or the slope is outside `[0, π/2]`, and
+/// horizontal). Errors when an angle is not finite, the slope is outside `[0, π/2]`, the
+/// caster outside `[−π, 2π]` or the tether outside `[−π/2, π/2]`, and
 /// [`DynError::NoStaticEquilibrium`] when the tether's moment about the wheel contact has the
 /// wrong sign (the tether would have to push) or the wheels would lift off the slope.
 pub fn static_tension(

@@ -5,7 +5,7 @@
 //! are those of the library the value goes to).
 //!
 //! Each range is the one the library behind the parameter checks after `to_radians` (the CLI's
-//! `commands::angles` holds the same three; `tests/test_angles.py` checks each parameter).
+//! `commands::angles` holds the same four; `tests/test_angles.py` checks each parameter).
 //!
 //! May touch: the error types of axel-dyn, axel-terrain and axel-hw (building them only).
 
@@ -14,8 +14,12 @@
 pub(crate) enum Degrees {
     /// [0, 90]: a slope for the statics (axel-dyn's `static_tension`).
     Statics,
-    /// [−90, 90]: a signed slope for the dynamics (a scenario, the simulated rover's plant).
+    /// [−90, 90]: a signed slope for the dynamics (a scenario, the simulated rover's plant),
+    /// or the tether's elevation for the statics.
     Signed,
+    /// [−180, 360]: the caster arm's angle for the statics, signed or counted on past a half
+    /// turn (Table 5.1: −16.9 to 196.9).
+    Caster,
     /// (0, 90): θ_max, the largest tether-free slope (axel-terrain's detection and planes).
     Acute,
 }
@@ -25,6 +29,7 @@ impl Degrees {
         match self {
             Self::Statics => (0.0..=90.0).contains(&deg),
             Self::Signed => (-90.0..=90.0).contains(&deg),
+            Self::Caster => (-180.0..=360.0).contains(&deg),
             Self::Acute => deg > 0.0 && deg < 90.0,
         }
     }
@@ -33,6 +38,7 @@ impl Degrees {
         match self {
             Self::Statics => "must lie in [0, 90] degrees",
             Self::Signed => "must lie in [-90, 90] degrees",
+            Self::Caster => "must lie in [-180, 360] degrees",
             Self::Acute => "must lie in (0, 90) degrees",
         }
     }

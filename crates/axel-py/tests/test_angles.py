@@ -2,8 +2,9 @@
 just past a parameter's range raises the library's error naming the parameter and the value
 as given, with the range in degrees (before: "slope_rad = 1.658...: ... pi/2"), and a value at
 a closed range's end is taken. The ranges are the libraries' (`tests/cli_angles.rs` holds the
-same three against them for the CLI): [0, 90] for the statics' slope, [-90, 90] for a signed
-slope of the dynamics, (0, 90) for θ_max and the tether-free limit."""
+same four against them for the CLI): [0, 90] for the statics' slope, [-90, 90] for a signed
+slope of the dynamics and the statics' tether elevation, [-180, 360] for the statics' caster
+(signed or counted on past a half turn as Table 5.1 does; 400 once passed for 40), (0, 90) for θ_max and the tether-free limit."""
 
 import math
 
@@ -14,6 +15,7 @@ import axel
 import axel.hw
 
 STATICS, SIGNED, ACUTE = "[0, 90] degrees", "[-90, 90] degrees", "(0, 90) degrees"
+CASTER = "[-180, 360] degrees"
 
 
 def dem():
@@ -29,6 +31,15 @@ CASES = [
      [-0.5, 90.5], [0.0, 30.0]),
     (lambda d: axel.held_pose_tension(ROVER, d, 57.9, 3.3), "slope_deg", axel.DynError, STATICS,
      [-0.5, 90.5], []),
+    (lambda d: axel.static_tension(ROVER, 30.0, d, 3.3), "caster_deg", axel.DynError, CASTER,
+     [-180.5, 360.5, 400.0], [57.9, 90.0, -16.9]),
+    # Table 5.1's last pose on 30 deg: the caster counted on past a half turn.
+    (lambda d: axel.static_tension(ROVER, 30.0, d, 51.8), "caster_deg", axel.DynError, CASTER,
+     [400.0], [196.9]),
+    (lambda d: axel.static_tension(ROVER, 30.0, 57.9, d), "tether_deg", axel.DynError, SIGNED,
+     [-90.5, 90.5], [0.0, 3.3]),
+    (lambda d: axel.held_pose_tension(ROVER, 30.0, d, 3.3), "caster_deg", axel.DynError, CASTER,
+     [400.0], []),
     (lambda d: axel.coulomb_max_tether_angle_deg(0.3, d), "slope_deg", axel.DynError, SIGNED,
      [-90.5, 100.0], [-90.0, 90.0, 30.0]),
     (lambda d: axel.simulate(axel.Rover("axel2"), slope_deg=d, seconds=0.01), "slope_deg",

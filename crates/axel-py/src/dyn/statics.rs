@@ -33,8 +33,8 @@ pub fn static_tension_py<'py>(
     let result = static_tension(
         &rover.inner,
         Degrees::Statics.dyn_rad("slope_deg", slope_deg)?,
-        caster_deg.to_radians(),
-        tether_deg.to_radians(),
+        Degrees::Caster.dyn_rad("caster_deg", caster_deg)?,
+        Degrees::Signed.dyn_rad("tether_deg", tether_deg)?,
     )?;
     let out = PyDict::new(py);
     out.set_item("tension_n", result.tension_n)?;
@@ -61,8 +61,8 @@ pub fn held_pose_tension_py<'py>(
 ) -> Result<Bound<'py, PyDict>> {
     let (s, c, t) = (
         Degrees::Statics.dyn_rad("slope_deg", slope_deg)?,
-        caster_deg.to_radians(),
-        tether_deg.to_radians(),
+        Degrees::Caster.dyn_rad("caster_deg", caster_deg)?,
+        Degrees::Signed.dyn_rad("tether_deg", tether_deg)?,
     );
     let inner = rover.inner.clone();
     let (arm, settled) = py.detach(|| {
