@@ -234,3 +234,104 @@ fn the_summary_shows_points_in_the_maps_coordinates() {
         assert!(summary.contains(target), "{target} in {summary}");
     }
 }
+
+#[test]
+fn targets_named_in_a_geojson_file_are_named_in_every_output() {
+    // The names a person gives targets in a GIS (a feature's `name`, else its `id`; a
+    // MultiPoint's points numbered after it), in the summary, mission.json,
+    // mission.geojson and mission.html: once only their indices. Target 0 sits 400 m down:
+    // 350 m of tether leaves it unvisited, named with its reason.
+    let dir = tempfile::tempdir().unwrap();
+    let feature = |props: serde_json::Value, geometry: serde_json::Value| serde_json::json!({"type": "Feature", "properties": props, "geometry": geometry});
+    let point = |x: f64, y: f64| serde_json::json!({"type": "Point", "coordinates": [x, -y]});
+    let file = dir.path().join("named.geojson");
+    let collection = serde_json::json!({"type": "FeatureCollection", "features": [
+        feature(serde_json::json!({"name": "seep C"}), point(140.0, 1500.0)),
+        feature(serde_json::json!({"id": 17}), point(100.0, 1300.0)),
+        feature(serde_json::json!({}), point(200.0, 1250.0)),
+        feature(serde_json::json!({"name": "boulders"}),
+            serde_json::json!({"type": "MultiPoint", "coordinates": [[160.0, -1400.0], [170.0, -1350.0]]})),
+    ]});
+    std::fs::write(&file, collection.to_string()).unwrap();
+    let want = ["seep C", "17", "", "boulders 1", "boulders 2"];
+    let out_dir = dir.path().join("out");
+    let args = [
+        "--goals-map",
+        file.to_str().unwrap(),
+        "--tether-length-m",
+        "350",
+    ];
+    let out = mission(&out_dir, &args);
+    assert_eq!(
+        out.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["unvisited"][0]["target"], 0, "{v}");
+    let file_json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("mission.json")).unwrap())
+            .unwrap();
+    assert_eq!(file_json["target_names"], serde_json::json!(want));
+    // GeoJSON: every target feature carries its name (null without one).
+    let gj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("mission.geojson")).unwrap())
+            .unwrap();
+    let mut named = 0;
+    for f in gj["features"].as_array().unwrap() {
+        let p = &f["properties"];
+        if p["kind"] != "target" {
+            continue;
+        }
+        let k = p["target"].as_u64().unwrap() as usize;
+        match want[k] {
+            "" => assert!(p["name"].is_null(), "{p}"),
+            name => assert_eq!(p["name"], name, "{p}"),
+        }
+        named += 1;
+    }
+    assert_eq!(named, want.len());
+    // The page's data labels each target.
+    let page = std::fs::read_to_string(out_dir.join("mission.html")).unwrap();
+    let data = common::report_data(&page);
+    let labels: Vec<&str> = data["mission"]["target_labels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            "target 0 \"seep C\"",
+            "target 1 \"17\"",
+            "target 2",
+            "target 3 \"boulders 1\"",
+            "target 4 \"boulders 2\""
+        ]
+    );
+    // The summary names each visit and the target left, with its reason.
+    let text = axel()
+        .arg("mission")
+        .args(SMALL)
+        .args(ANCHOR)
+        .args(args)
+        .args(["--quiet", "--out"])
+        .arg(dir.path().join("text"))
+        .output()
+        .unwrap();
+    let summary = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        summary.contains("not visited: target 0 \"seep C\""),
+        "{summary}"
+    );
+    for (k, name) in want.iter().enumerate().skip(1) {
+        let label = if name.is_empty() {
+            format!(". target {k} (")
+        } else {
+            format!(". target {k} \"{name}\" (")
+        };
+        assert!(summary.contains(&label), "{label}: {summary}");
+    }
+}

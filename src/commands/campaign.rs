@@ -120,7 +120,7 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
             .map_err(|e| super::point_errors::shown(&dem, e))
             .with_context(|| format!("candidate anchor {k}"))?;
     }
-    let targets = m.targets(&dem)?;
+    let (targets, names) = m.targets(&dem)?;
     let provenance = Provenance::new("axel campaign", p.source.provenance(&dem)?, &params);
     let progress = out.spinner("terrain planes and obstacle detection");
     let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
@@ -136,6 +136,11 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
             },
         )
         .context("planning the campaign")?;
+    let campaign = if names.iter().any(|n| !n.is_empty()) {
+        campaign.with_target_names(names)?
+    } else {
+        campaign
+    };
     let mut checks = Vec::with_capacity(campaign.rappels.len());
     for (k, r) in campaign.rappels.iter().enumerate() {
         let c = check_mission(&planner, &r.mission)
@@ -202,7 +207,8 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
         .iter()
         .map(|u| {
             let why = u.reason.describe_in(&|p| shown.point_dm(p));
-            format!("target {} {}: {why}", u.target, shown.point_dm(u.point))
+            let label = campaign.target_label(u.target);
+            format!("{label} {}: {why}", shown.point_dm(u.point))
         })
         .collect();
     super::mission::targets_outcome(
@@ -243,8 +249,8 @@ fn human(c: &Campaign, r: &CampaignReport<'_>, shown: &ShownFrame) -> String {
             for u in &b.left {
                 let _ = writeln!(
                     s,
-                    "    left for later: target {} {}: {}",
-                    u.target,
+                    "    left for later: {} {}: {}",
+                    c.target_label(u.target),
                     shown.point_dm(u.point),
                     u.reason.describe_in(&|p| shown.point_dm(p))
                 );
@@ -254,8 +260,8 @@ fn human(c: &Campaign, r: &CampaignReport<'_>, shown: &ShownFrame) -> String {
     for u in &c.unreachable {
         let _ = writeln!(
             s,
-            "  unreachable: target {} {}: {}",
-            u.target,
+            "  unreachable: {} {}: {}",
+            c.target_label(u.target),
             shown.point_dm(u.point),
             u.reason.describe_in(&|p| shown.point_dm(p))
         );

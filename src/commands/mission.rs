@@ -181,8 +181,9 @@ impl MissionArgs {
         }
     }
 
-    /// The targets in the DEM frame of `dem`.
-    pub(super) fn targets(&self, dem: &Dem) -> anyhow::Result<Vec<[f64; 2]>> {
+    /// The targets in the DEM frame of `dem`, with their names (one per target, "" for one
+    /// without: a GeoJSON feature's `name`, else its `id`; none for points typed).
+    pub(super) fn targets(&self, dem: &Dem) -> anyhow::Result<(Vec<[f64; 2]>, Vec<String>)> {
         let (arg, map) = match (&self.goals, &self.goals_map) {
             (Some(g), _) => (g, false),
             (None, Some(g)) => (g, true),
@@ -192,15 +193,21 @@ impl MissionArgs {
             dem.map_to_dem(m)
                 .with_context(|| format!("converting {what} {},{} to the DEM frame", m[0], m[1]))
         };
+        let unnamed = |n: usize| vec![String::new(); n];
         match arg {
-            GoalsArg::Points(p) if !map => Ok(p.clone()),
-            GoalsArg::Points(p) => p.iter().map(|&m| to_dem(m, "--goals-map")).collect(),
+            GoalsArg::Points(p) if !map => Ok((p.clone(), unnamed(p.len()))),
+            GoalsArg::Points(p) => {
+                let pts = p.iter().map(|&m| to_dem(m, "--goals-map"));
+                Ok((pts.collect::<anyhow::Result<_>>()?, unnamed(p.len())))
+            }
             GoalsArg::File(path) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("reading the targets {}", path.display()))?;
-                let pts = geojson_points(&text)
+                let named = geojson_points(&text)
                     .with_context(|| format!("reading the targets {}", path.display()))?;
-                pts.into_iter().map(|m| to_dem(m, "a target")).collect()
+                let (pts, names): (Vec<_>, Vec<_>) = named.into_iter().unzip();
+                let pts = pts.into_iter().map(|m| to_dem(m, "a target"));
+                Ok((pts.collect::<anyhow::Result<_>>()?, names))
             }
         }
     }
@@ -216,16 +223,39 @@ fn pos(p: &serde_json::Value) -> anyhow::Result<[f64; 2]> {
         _ => anyhow::bail!("a position is not two finite numbers: {p}"),
     }
 }
-/// The positions of a Point or MultiPoint geometry, appended to `out`.
-fn geometry(g: &serde_json::Value, out: &mut Vec<[f64; 2]>) -> anyhow::Result<()> {
+/// The name of a GeoJSON feature: its properties' `name`, else their `id`, else the
+/// feature's own `id` (a string or a number); "" without one.
+fn feature_name(f: &serde_json::Value) -> String {
+    let text = |v: &serde_json::Value| match v {
+        serde_json::Value::String(s) => Some(s.trim().to_owned()),
+        serde_json::Value::Number(n) => Some(n.to_string()),
+        _ => None,
+    };
+    [&f["properties"]["name"], &f["properties"]["id"], &f["id"]]
+        .into_iter()
+        .find_map(text)
+        .unwrap_or_default()
+}
+
+/// The positions of a Point or MultiPoint geometry, appended to `out` with `name` (a
+/// MultiPoint's k-th point as "name k", from 1).
+fn geometry(
+    g: &serde_json::Value,
+    name: &str,
+    out: &mut Vec<([f64; 2], String)>,
+) -> anyhow::Result<()> {
     match g.get("type").and_then(|t| t.as_str()) {
-        Some("Point") => out.push(pos(&g["coordinates"])?),
+        Some("Point") => out.push((pos(&g["coordinates"])?, name.to_owned())),
         Some("MultiPoint") => {
-            for p in g["coordinates"]
+            let points = g["coordinates"]
                 .as_array()
-                .context("MultiPoint coordinates")?
-            {
-                out.push(pos(p)?);
+                .context("MultiPoint coordinates")?;
+            for (k, p) in points.iter().enumerate() {
+                let named = match (name.is_empty(), points.len()) {
+                    (true, _) | (false, 1) => name.to_owned(),
+                    (false, _) => format!("{name} {}", k + 1),
+                };
+                out.push((pos(p)?, named));
             }
         }
         Some(other) => {
@@ -237,8 +267,8 @@ fn geometry(g: &serde_json::Value, out: &mut Vec<[f64; 2]>) -> anyhow::Result<()
 }
 
 /// The Point and MultiPoint positions of a GeoJSON text (a FeatureCollection, a Feature or a
-/// bare geometry), in file order.
-fn geojson_points(text: &str) -> anyhow::Result<Vec<[f64; 2]>> {
+/// bare geometry), in file order, each with its feature's name ([`feature_name`]).
+fn geojson_points(text: &str) -> anyhow::Result<Vec<([f64; 2], String)>> {
     let v: serde_json::Value = serde_json::from_str(text).context("not JSON")?;
     let mut out = Vec::new();
     match v.get("type").and_then(|t| t.as_str()) {
@@ -247,11 +277,11 @@ fn geojson_points(text: &str) -> anyhow::Result<Vec<[f64; 2]>> {
                 .as_array()
                 .context("features is not an array")?
             {
-                geometry(&f["geometry"], &mut out)?;
+                geometry(&f["geometry"], &feature_name(f), &mut out)?;
             }
         }
-        Some("Feature") => geometry(&v["geometry"], &mut out)?,
-        _ => geometry(&v, &mut out)?,
+        Some("Feature") => geometry(&v["geometry"], &feature_name(&v), &mut out)?,
+        _ => geometry(&v, "", &mut out)?,
     }
     if out.is_empty() {
         anyhow::bail!("no Point or MultiPoint target in it");
@@ -293,7 +323,7 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
     let (params, mission_params) = args.checked_params("mission")?;
     let (dem, source) = p.source.load(out)?;
     let (anchor, _) = p.endpoints.resolve(&dem)?;
-    let targets = args.targets(&dem)?;
+    let (targets, names) = args.targets(&dem)?;
     let provenance = Provenance::new("axel mission", p.source.provenance(&dem)?, &params);
     let progress = out.spinner("terrain planes and obstacle detection");
     let planner = Planner::new(&dem, params).context("terrain planes and obstacle detection")?;
@@ -303,6 +333,11 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         .mission(anchor, &targets, &mission_params)
         .map_err(|e| super::point_errors::shown(&dem, e))
         .context("planning the mission")?;
+    let mission = if names.iter().any(|n| !n.is_empty()) {
+        mission.with_target_names(names)?
+    } else {
+        mission
+    };
     let check = check_mission(&planner, &mission).context("re-checking the mission")?;
     drop(spinner);
     if !check.problems.is_empty() {
@@ -395,7 +430,11 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         .iter()
         .map(|u| {
             let why = u.reason.describe_in(&|p| shown.point_dm(p));
-            format!("target {} {}: {why}", u.target, shown.point_dm(u.point))
+            format!(
+                "{} {}: {why}",
+                mission.target_label(u.target),
+                shown.point_dm(u.point)
+            )
         })
         .collect();
     targets_outcome(
@@ -446,9 +485,9 @@ fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
     for (l, v) in m.legs.iter().zip(&m.visits) {
         let _ = writeln!(
             s,
-            "  {}. target {} {}: {} {:.1} m{}, tension {} N, margin {:.1} deg, tether {:.1} m, {} wrap(s)",
+            "  {}. {} {}: {} {:.1} m{}, tension {} N, margin {:.1} deg, tether {:.1} m, {} wrap(s)",
             v.visit,
-            v.target,
+            m.target_label(v.target),
             shown.point_dm(v.point),
             l.mode.as_str(),
             l.length_m,
@@ -474,8 +513,8 @@ fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
     for u in &m.unvisited {
         let _ = writeln!(
             s,
-            "  not visited: target {} {}: {}",
-            u.target,
+            "  not visited: {} {}: {}",
+            m.target_label(u.target),
             shown.point_dm(u.point),
             u.reason.describe_in(&|p| shown.point_dm(p))
         );

@@ -75,6 +75,27 @@ def test_a_campaign_takes_the_fewest_rappels_each_re_checked():
         planner.campaign(np.zeros((0, 3)), TARGETS)
 
 
+def test_a_campaign_names_each_rappels_targets_by_the_campaigns_names():
+    # Each rappel's mission holds the names of the targets it was offered (its indices are
+    # into those), so its labels follow `offered` back to the campaign's names.
+    names = ["west high", "west low", "", "east low"]
+    c = axel.Planner(block_plane()).campaign(ANCHORS, TARGETS, retreat="never", names=names)
+    assert c.target_names == names
+    for r in c.rappels:
+        m = r["mission"]
+        assert m.target_names == [names[j] for j in r["offered"]]
+        gj = json.loads(m.to_geojson())
+        for f in gj["features"]:
+            p = f["properties"]
+            if p["kind"] == "target":
+                want = names[r["offered"][p["target"]]]
+                assert p["name"] == (want or None), p
+    assert json.loads(c.to_json())["target_names"] == names
+    assert axel.Planner(block_plane()).campaign(ANCHORS, TARGETS).target_names is None
+    with pytest.raises(ValueError, match="names holds 3 names for 4 goals"):
+        axel.campaign(block_plane(), ANCHORS, TARGETS, names=names[:3])
+
+
 def plane(w=140, h=80):
     y, x = np.mgrid[0:h, 0:w].astype(np.float64)
     return axel.Dem(-y * math.tan(math.radians(20.0)), cell_x_m=1.0)

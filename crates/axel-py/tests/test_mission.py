@@ -51,6 +51,24 @@ def test_targets_in_a_line_go_by_depth_and_the_columns_add_up(tmp_path):
     assert json.loads(m.to_json())["order"] == [2, 0, 1]
 
 
+def test_named_targets_keep_their_names_in_the_mission():
+    names = ["middle", "deepest", ""]
+    planner = axel.Planner(plane(), tether_length_m=150.0)
+    m = planner.mission(ANCHOR, LINE, order="given", names=names)
+    assert m.target_names == names
+    assert json.loads(m.to_json())["target_names"] == names
+    gj = json.loads(m.to_geojson())
+    got = {f["properties"]["target"]: f["properties"]["name"]
+           for f in gj["features"] if f["properties"]["kind"] == "target"}
+    assert got == {0: "middle", 1: "deepest", 2: None}
+    # Unnamed: None, and the file has no names.
+    plain = axel.mission(plane(), ANCHOR, LINE)
+    assert plain.target_names is None
+    assert "target_names" not in json.loads(plain.to_json())
+    with pytest.raises(ValueError, match="names holds 2 names for 3 goals"):
+        axel.mission(plane(), ANCHOR, LINE, names=["a", "b"])
+
+
 def test_a_planner_mission_reports_what_it_cannot_visit():
     planner = axel.Planner(plane(), tether_length_m=150.0)
     # The deepest target needs 220 / cos 20° = 234 m of tether.

@@ -408,6 +408,30 @@ impl Legend {
         self.y += Self::ROW;
     }
 
+    /// [`Legend::line_styled`] with `text` broken into lines that fit a column `width_px`
+    /// wide (the swatch beside the first, the others under it at the label's indent).
+    pub fn line_styled_wrapped(
+        &mut self,
+        fig: &mut Figure,
+        key: &'static str,
+        rgb: Rgb,
+        width: f64,
+        dash: Option<[f64; 2]>,
+        text: &str,
+        width_px: f64,
+    ) {
+        let lines = wrap_text(text, TEXT_PX, width_px - 40.0);
+        let Some((first, rest)) = lines.split_first() else {
+            return self.line_styled(fig, key, rgb, width, dash, text);
+        };
+        self.line_styled(fig, key, rgb, width, dash, first);
+        for line in rest {
+            self.y -= Self::ROW - 1.3 * TEXT_PX;
+            self.label(fig, line);
+            self.y += Self::ROW;
+        }
+    }
+
     /// A marker: diamond (anchor, goal) or circle.
     pub fn marker(&mut self, fig: &mut Figure, key: &'static str, diamond: bool, text: &str) {
         let l = palette::layer(key);

@@ -1,7 +1,7 @@
 //! A mission as GeoJSON in map coordinates (the frame of plan.geojson and obstacles.geojson):
 //! each leg a feature (its retreat and descent as one LineString, with the leg's properties),
-//! the ascent home, the anchor, every target (visited: its visit number and figures;
-//! unvisited: the reason), every wrap.
+//! the ascent home, the anchor, every target (its `name`, null when none was given; visited:
+//! its visit number and figures; unvisited: the reason), every wrap.
 //!
 //! Entry point: [`mission_geojson`]. May touch: serde_json, axel-terrain's `MapFrame`, the
 //! mission (read only), `super::plan_geojson`'s line helper.
@@ -46,8 +46,8 @@ pub fn mission_geojson(mission: &Mission, frame: &MapFrame) -> Result<Value> {
         "geometry": {"type": "Point", "coordinates": pt(mission.anchor)?}}));
     for v in &mission.visits {
         features.push(json!({"type": "Feature",
-            "properties": {"kind": "target", "target": v.target, "visited": true,
-                "visit": v.visit, "arrival_tension_n": v.arrival_tension_n,
+            "properties": {"kind": "target", "target": v.target, "name": mission.target_name(v.target),
+                "visited": true, "visit": v.visit, "arrival_tension_n": v.arrival_tension_n,
                 "arrival_anchor_tension_n": v.arrival_anchor_tension_n,
                 "margin_deg": v.margin_deg, "tether_length_m": v.tether_length_m,
                 "arrival_s": v.arrival_s, "x_m": v.point[0], "y_m": v.point[1]},
@@ -55,7 +55,8 @@ pub fn mission_geojson(mission: &Mission, frame: &MapFrame) -> Result<Value> {
     }
     for u in &mission.unvisited {
         features.push(json!({"type": "Feature",
-            "properties": {"kind": "target", "target": u.target, "visited": false,
+            "properties": {"kind": "target", "target": u.target, "name": mission.target_name(u.target),
+                "visited": false,
                 "reason": u.message, "x_m": u.point[0], "y_m": u.point[1]},
             "geometry": {"type": "Point", "coordinates": pt(u.point)?}}));
     }

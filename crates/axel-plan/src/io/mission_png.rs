@@ -261,7 +261,7 @@ fn draw_mission(fig: &mut Figure, mission: &Mission, view: &MapView) {
         let q = view.px(u.point);
         cross(fig, q);
         // The label on a white box, so it reads over any ground.
-        let label = format!("target {}", u.target);
+        let label = mission.target_label(u.target);
         let at = [q[0] + CROSS_PX + 5.0, q[1] - CROSS_PX];
         let w = Figure::text_width(&label, SMALL_PX, false);
         fig.fill(
@@ -345,18 +345,19 @@ fn legend(
             (ReplanMode::Retreat, Some(p)) => format!(", retreat to {}", shown.point(p)),
             _ => String::new(),
         };
-        lg.line_styled(
+        lg.line_styled_wrapped(
             fig,
             "leg",
             leg_colour(k),
             leg.width_px,
             None,
             &format!(
-                "leg {}: to target {}, {:.0} m{how}",
+                "leg {}: to {}, {:.0} m{how}",
                 k + 1,
-                l.target,
+                mission.target_label(l.target),
                 l.length_m
             ),
+            width,
         );
     }
     if mission.legs.len() > LEGS_LISTED {
@@ -437,8 +438,8 @@ fn legend(
         lg.heading(fig, "not visited");
         for u in &mission.unvisited {
             let text = format!(
-                "target {} {}: {}",
-                u.target,
+                "{} {}: {}",
+                mission.target_label(u.target),
                 shown.point(u.point),
                 u.reason.describe_in(&|p| shown.point_dm(p))
             );

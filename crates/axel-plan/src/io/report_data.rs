@@ -415,7 +415,8 @@ fn replan_data(r: &Replan) -> Value {
 /// A mission's own data: per leg (visit order) its key `leg<k>` (1 first), colour (as in
 /// `mission.png`), target, mode, retreat and descent (every waypoint, distances along the
 /// tour: each retreat's length, then the descent); the ascent home; the targets (numbered
-/// in visit order where visited), the unvisited with their reasons, the visits and the totals.
+/// in visit order where visited) and their labels (`target 3 "seep C"`), the unvisited with
+/// their reasons, the visits and the totals.
 fn mission_data(m: &Mission, shown: &ShownFrame) -> Value {
     let along = |ws: &[Waypoint], start: f64| -> Vec<f64> {
         let mut s = start;
@@ -442,7 +443,7 @@ fn mission_data(m: &Mission, shown: &ShownFrame) -> Value {
             s = d.last().copied().unwrap_or(s);
             json!({
                 "key": format!("leg{}", k + 1),
-                "label": format!("leg {}: to target {} ({}, {:.0} m)", k + 1, l.target, l.mode.as_str(), l.length_m),
+                "label": format!("leg {}: to {} ({}, {:.0} m)", k + 1, m.target_label(l.target), l.mode.as_str(), l.length_m),
                 "color": palette::hex(super::mission_png::leg_colour(k)),
                 "target": l.target, "mode": l.mode.as_str(),
                 "retreat_path": round_points(&l.retreat_path),
@@ -462,6 +463,7 @@ fn mission_data(m: &Mission, shown: &ShownFrame) -> Value {
     json!({
         "anchor": m.anchor.map(r2),
         "targets": round_points(&m.targets),
+        "target_labels": (0..m.targets.len()).map(|j| m.target_label(j)).collect::<Vec<_>>(),
         "order": m.order,
         "legs": legs,
         "ascent": leg(&m.ascent, &home_d),

@@ -209,12 +209,12 @@ if (M) {
   M.visits.forEach((v) => {
     const tr = t.insertRow();
     tr.insertCell().innerHTML = '<span class="sw" style="background:' + M.legs[v.visit - 1].color + '"></span> ' + v.visit;
-    [String(v.target), fmt(v.arrival_tension_n, 1), fmt(v.margin_deg, 1), fmt(v.tether_length_m, 1), String(v.wraps), fmt(v.arrival_s / 60, 1)].forEach((x) => { tr.insertCell().textContent = x; });
+    [M.target_labels[v.target].replace(/^target /, ''), fmt(v.arrival_tension_n, 1), fmt(v.margin_deg, 1), fmt(v.tether_length_m, 1), String(v.wraps), fmt(v.arrival_s / 60, 1)].forEach((x) => { tr.insertCell().textContent = x; });
   });
   $('tourfacts').appendChild(t);
   if (M.unvisited.length) {
     const u = document.createElement('table'); u.id = 'unvisited';
-    M.unvisited.forEach((x) => { const tr = u.insertRow(); tr.insertCell().textContent = 'target ' + x.target + ' not visited'; tr.insertCell().textContent = x.message; });
+    M.unvisited.forEach((x) => { const tr = u.insertRow(); tr.insertCell().textContent = M.target_labels[x.target] + ' not visited'; tr.insertCell().textContent = x.message; });
     $('tourfacts').appendChild(u);
   }
 }
@@ -325,7 +325,7 @@ function draw() {
     if (on.unvisited) M.unvisited.forEach((u) => {
       const q = S(u.point); ctx.strokeStyle = L.unvisited.color; ctx.lineWidth = 3; ctx.beginPath();
       ctx.moveTo(q[0] - 8, q[1] - 8); ctx.lineTo(q[0] + 8, q[1] + 8); ctx.moveTo(q[0] + 8, q[1] - 8); ctx.lineTo(q[0] - 8, q[1] + 8); ctx.stroke();
-      ctx.fillStyle = L.unvisited.color; ctx.font = '12px sans-serif'; ctx.fillText('target ' + u.target + ': ' + u.message.slice(0, 60), q[0] + 11, q[1] + 4);
+      ctx.fillStyle = L.unvisited.color; ctx.font = '12px sans-serif'; ctx.fillText(M.target_labels[u.target] + ': ' + u.message.slice(0, 60), q[0] + 11, q[1] + 4);
     });
   }
   if (hover >= 0) { const q = S(wps[hover].point); ctx.beginPath(); ctx.arc(q[0], q[1], 9, 0, 2 * Math.PI); ctx.strokeStyle = '#d00'; ctx.lineWidth = 3; ctx.stroke(); }

@@ -150,6 +150,7 @@ pub(super) fn assemble(planner: &Planner, chosen: Chosen<'_>) -> Mission {
         search,
         params: *params,
         tether_length_m: limit_m,
+        target_names: Vec::new(),
     }
 }
 

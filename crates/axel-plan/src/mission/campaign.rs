@@ -76,6 +76,38 @@ pub struct Campaign {
     pub missions_planned: usize,
     /// Seconds.
     pub seconds: f64,
+    /// The targets' names, one per target ("" for one without), as the caller gave them
+    /// ([`Campaign::with_target_names`]); empty when none were.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub target_names: Vec<String>,
+}
+
+impl Campaign {
+    /// The campaign with its targets named (one name per target of [`Campaign::targets`], ""
+    /// for one without), each rappel's mission with the names of the targets it was offered.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidParameter`] when `names` does not hold one name per target.
+    pub fn with_target_names(mut self, names: Vec<String>) -> Result<Self> {
+        if names.len() != self.targets.len() {
+            return Err(PlanError::InvalidParameter {
+                name: "target_names",
+                value: names.len() as f64,
+                reason: "must hold one name per target",
+            });
+        }
+        for r in &mut self.rappels {
+            // `offered` holds the campaign's index of each of the mission's targets.
+            r.mission.target_names = r.offered.iter().map(|&j| names[j].clone()).collect();
+        }
+        self.target_names = names;
+        Ok(self)
+    }
+
+    /// "target 3" or, named, `target 3 "seep C"` (campaign indices).
+    pub fn target_label(&self, index: usize) -> String {
+        super::model::target_label(index, &self.target_names)
+    }
 }
 
 /// `u` with its target indices (its own, and the targets a `NotAfter` was after) mapped
@@ -169,6 +201,7 @@ impl Planner {
             unreachable,
             missions_planned: planned,
             seconds: t0.elapsed().as_secs_f64(),
+            target_names: Vec::new(),
         })
     }
 }

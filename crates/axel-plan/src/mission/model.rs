@@ -5,15 +5,18 @@
 //!
 //! Entry points: [`Mission`], [`MissionLeg`], [`TargetReport`], [`Unvisited`],
 //! [`UnvisitedReason`], [`MissionTotals`], [`MissionWrap`], [`MissionSearch`],
-//! [`MissionWarning`] (the legs' plan warnings, each once, by [`Mission::warnings`]).
+//! [`MissionWarning`] (the legs' plan warnings, each once, by [`Mission::warnings`]); the
+//! targets' names a caller gives ([`Mission::with_target_names`], [`Mission::target_label`]).
 //!
 //! Frame: every point in the DEM frame (x across, y down the rows, metres).
 //!
-//! May touch: [`crate::model`] (plans, waypoints, failures), [`super::params`], serde.
+//! May touch: [`crate::model`] (plans, waypoints, failures), [`super::params`], `crate::error`,
+//! serde.
 
 use serde::{Deserialize, Serialize};
 
 use super::params::MissionParams;
+use crate::error::{PlanError, Result};
 use crate::model::{Failure, Plan, Waypoint};
 use crate::planner::ReplanMode;
 
@@ -223,6 +226,10 @@ pub struct Mission {
     pub params: MissionParams,
     /// The tether's length, metres.
     pub tether_length_m: f64,
+    /// The targets' names, one per target ("" for one without), as the caller gave them
+    /// ([`Mission::with_target_names`]; a GeoJSON feature's `name`); empty when none were.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub target_names: Vec<String>,
 }
 
 /// A warning of the legs' plans (a wrap on a no-data hole, waypoints without a static
@@ -244,7 +251,50 @@ impl MissionWarning {
     }
 }
 
+/// Target `index`'s name in `names` (one per target, "" for none), when it has one.
+fn target_name(index: usize, names: &[String]) -> Option<&str> {
+    names
+        .get(index)
+        .map(String::as_str)
+        .filter(|n| !n.is_empty())
+}
+
+/// "target 3", or `target 3 "seep C"` when `names` names it.
+pub(super) fn target_label(index: usize, names: &[String]) -> String {
+    match target_name(index, names) {
+        Some(name) => format!("target {index} \"{name}\""),
+        None => format!("target {index}"),
+    }
+}
+
 impl Mission {
+    /// The mission with its targets named: `names` holds one name per target, in the order
+    /// of [`Mission::targets`] ("" for a target without one).
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidParameter`] when `names` does not hold one name per target.
+    pub fn with_target_names(mut self, names: Vec<String>) -> Result<Self> {
+        if names.len() != self.targets.len() {
+            return Err(PlanError::InvalidParameter {
+                name: "target_names",
+                value: names.len() as f64,
+                reason: "must hold one name per target",
+            });
+        }
+        self.target_names = names;
+        Ok(self)
+    }
+
+    /// Target `index`'s name, when it has one.
+    pub fn target_name(&self, index: usize) -> Option<&str> {
+        target_name(index, &self.target_names)
+    }
+
+    /// "target 3" or, named, `target 3 "seep C"`: how every output names target `index`.
+    pub fn target_label(&self, index: usize) -> String {
+        target_label(index, &self.target_names)
+    }
+
     /// The legs' plan warnings, each text once (in the order first given), with the visits
     /// whose legs gave it.
     pub fn warnings(&self) -> Vec<MissionWarning> {

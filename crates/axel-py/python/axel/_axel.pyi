@@ -394,6 +394,7 @@ class Planner:
         dwell_s: float = 600.0,
         retreat: str = "when_stuck",
         max_exact: int = 8,
+        names: Sequence[str] | None = None,
     ) -> Mission: ...
     def region(self, anchor: tuple[float, float], goal: tuple[float, float]) -> Region: ...
     def sleeves(
@@ -411,6 +412,7 @@ class Planner:
         retreat: str = "when_stuck",
         max_exact: int = 8,
         max_rappels: int = 0,
+        names: Sequence[str] | None = None,
     ) -> Campaign: ...
     @property
     def obstacle_counts(self) -> tuple[int, int, int]: ...
@@ -516,6 +518,8 @@ class Mission:
     """One rappel visiting several targets and back: legs in visit order, reasons for the rest."""
 
     @property
+    def target_names(self) -> list[str] | None: ...
+    @property
     def order(self) -> list[int]: ...
     @property
     def visited(self) -> int: ...
@@ -543,6 +547,8 @@ class Campaign:
     """Targets grouped into rappels from candidate anchors, each rappel a mission."""
 
     @property
+    def target_names(self) -> list[str] | None: ...
+    @property
     def rappels(self) -> list[dict[str, Any]]: ...
     @property
     def boundaries(self) -> list[dict[str, Any]]: ...
@@ -569,6 +575,7 @@ def campaign(
     retreat: str = "when_stuck",
     max_exact: int = 8,
     max_rappels: int = 0,
+    names: Sequence[str] | None = None,
 ) -> Campaign: ...
 
 def mission(
@@ -584,6 +591,7 @@ def mission(
     dwell_s: float = 600.0,
     retreat: str = "when_stuck",
     max_exact: int = 8,
+    names: Sequence[str] | None = None,
 ) -> Mission: ...
 
 def replan(

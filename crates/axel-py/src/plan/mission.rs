@@ -83,6 +83,18 @@ fn mission_params(
     })
 }
 
+/// `names` checked against the `n` goals: one name per goal, or none.
+fn checked_names(names: Option<Vec<String>>, n: usize) -> Result<Option<Vec<String>>> {
+    match names {
+        Some(v) if v.len() != n => Err(PyValueError::new_err(format!(
+            "names holds {} names for {n} goals: one per goal (\"\" for one without)",
+            v.len()
+        ))
+        .into()),
+        other => Ok(other),
+    }
+}
+
 /// `Planner.mission`: the mission of `planner` from `anchor` to the (n, 2) `goals`, the GIL
 /// released while it plans.
 #[allow(
@@ -100,11 +112,16 @@ pub fn run(
     dwell_s: f64,
     retreat: &str,
     max_exact: usize,
+    names: Option<Vec<String>>,
 ) -> Result<PyMission> {
     let targets = points_of(goals, "goals")?;
+    let names = checked_names(names, targets.len())?;
     let params = mission_params(order, cost, speed_m_s, dwell_s, retreat, max_exact)?;
     let p = Arc::clone(planner);
-    let inner = py.detach(move || p.mission(anchor, &targets, &params))?;
+    let mut inner = py.detach(move || p.mission(anchor, &targets, &params))?;
+    if let Some(names) = names {
+        inner = inner.with_target_names(names)?;
+    }
     Ok(PyMission {
         inner,
         planner: Arc::clone(planner),
@@ -113,6 +130,12 @@ pub fn run(
 
 #[pymethods]
 impl PyMission {
+    /// The targets' names as given (`names=`; "" for one without), or None.
+    #[getter]
+    fn target_names(&self) -> Option<Vec<String>> {
+        let n = &self.inner.target_names;
+        (!n.is_empty()).then(|| n.clone())
+    }
     /// Visit order: indices into the goals given.
     #[getter]
     fn order(&self) -> Vec<usize> {
@@ -275,11 +298,13 @@ impl PyMission {
 /// One rappel on `dem` from `anchor` visiting `goals` ((n, 2) metres, DEM frame) and back:
 /// `mu`, `tether_length_m` as for `axel.plan`; `order` ("best" or "given"), `cost` ("length"
 /// or "time"), `speed_m_s`, `dwell_s` (per target), `retreat` ("never", "when_stuck": only when no continuing leg passes,
-/// "always"), `max_exact`. Targets that
-/// cannot be visited are in `Mission.unvisited` with their reasons.
+/// "always"), `max_exact`; `names` (one str per goal, "" for one without) names the targets in
+/// the mission's outputs (`target 3 "seep C"`). Targets that cannot be visited are in
+/// `Mission.unvisited` with their reasons.
 #[pyfunction]
 #[pyo3(signature = (dem, anchor, goals, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
-    order = "best", cost = "length", speed_m_s = 0.1, dwell_s = 600.0, retreat = "when_stuck", max_exact = 8))]
+    order = "best", cost = "length", speed_m_s = 0.1, dwell_s = 600.0, retreat = "when_stuck", max_exact = 8,
+    names = None))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
@@ -297,6 +322,7 @@ fn mission(
     dwell_s: f64,
     retreat: &str,
     max_exact: usize,
+    names: Option<Vec<String>>,
 ) -> Result<PyMission> {
     let planner = PyPlanner::with_defaults(py, dem, mu, tether_length_m)?;
     run(
@@ -310,6 +336,7 @@ fn mission(
         dwell_s,
         retreat,
         max_exact,
+        names,
     )
 }
 
@@ -353,15 +380,20 @@ pub fn run_campaign(
     retreat: &str,
     max_exact: usize,
     max_rappels: usize,
+    names: Option<Vec<String>>,
 ) -> Result<PyCampaign> {
     let anchors = points_of(anchors, "anchors")?;
     let targets = points_of(goals, "goals")?;
+    let names = checked_names(names, targets.len())?;
     let params = CampaignParams {
         mission: mission_params(order, cost, speed_m_s, dwell_s, retreat, max_exact)?,
         max_rappels,
     };
     let p = Arc::clone(planner);
-    let inner = py.detach(move || p.campaign(&anchors, &targets, &params))?;
+    let mut inner = py.detach(move || p.campaign(&anchors, &targets, &params))?;
+    if let Some(names) = names {
+        inner = inner.with_target_names(names)?;
+    }
     Ok(PyCampaign {
         inner,
         planner: Arc::clone(planner),
@@ -370,6 +402,12 @@ pub fn run_campaign(
 
 #[pymethods]
 impl PyCampaign {
+    /// The targets' names as given (`names=`; "" for one without), or None.
+    #[getter]
+    fn target_names(&self) -> Option<Vec<String>> {
+        let n = &self.inner.target_names;
+        (!n.is_empty()).then(|| n.clone())
+    }
     /// The rappels in the order found: dicts with `anchor_index`, `anchor`, `targets` (the
     /// campaign's indices, in visit order) and `mission` (a `Mission` over the targets still
     /// unserved when it was planned: `offered` maps its indices to the campaign's).
@@ -457,12 +495,12 @@ impl PyCampaign {
 
 /// The campaign on `dem` serving `goals` ((n, 2) metres, DEM frame) from the candidate
 /// `anchors` ((k, 2)): greedy set cover, each rappel a whole mission (the options as for
-/// `axel.mission`; `max_rappels` 0: no limit). Targets no rappel serves are in
+/// `axel.mission`, `names` too; `max_rappels` 0: no limit). Targets no rappel serves are in
 /// `Campaign.unreachable` with their reasons.
 #[pyfunction]
 #[pyo3(signature = (dem, anchors, goals, *, mu = 0.3, tether_length_m = axel_plan::DEFAULT_TETHER_LENGTH_M,
     order = "best", cost = "length", speed_m_s = 0.1, dwell_s = 600.0, retreat = "when_stuck", max_exact = 8,
-    max_rappels = 0))]
+    max_rappels = 0, names = None))]
 #[allow(
     clippy::too_many_arguments,
     reason = "keyword arguments of the Python API"
@@ -481,6 +519,7 @@ fn campaign(
     retreat: &str,
     max_exact: usize,
     max_rappels: usize,
+    names: Option<Vec<String>>,
 ) -> Result<PyCampaign> {
     let planner = PyPlanner::with_defaults(py, dem, mu, tether_length_m)?;
     run_campaign(
@@ -495,6 +534,7 @@ fn campaign(
         retreat,
         max_exact,
         max_rappels,
+        names,
     )
 }
 

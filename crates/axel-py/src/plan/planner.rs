@@ -296,7 +296,7 @@ impl PyPlanner {
     /// One rappel from `anchor` visiting `goals` ((n, 2) metres, DEM frame) and back (see
     /// `axel.mission` for the options).
     #[pyo3(signature = (anchor, goals, *, order = "best", cost = "length", speed_m_s = 0.1,
-        dwell_s = 600.0, retreat = "when_stuck", max_exact = 8))]
+        dwell_s = 600.0, retreat = "when_stuck", max_exact = 8, names = None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "keyword arguments of the Python API"
@@ -312,6 +312,7 @@ impl PyPlanner {
         dwell_s: f64,
         retreat: &str,
         max_exact: usize,
+        names: Option<Vec<String>>,
     ) -> Result<crate::plan::mission::PyMission> {
         crate::plan::mission::run(
             py,
@@ -324,6 +325,7 @@ impl PyPlanner {
             dwell_s,
             retreat,
             max_exact,
+            names,
         )
     }
 
@@ -394,7 +396,7 @@ impl PyPlanner {
     /// The campaign serving `goals` ((n, 2) metres, DEM frame) from the candidate `anchors`
     /// ((k, 2)): see `axel.campaign` for the options.
     #[pyo3(signature = (anchors, goals, *, order = "best", cost = "length", speed_m_s = 0.1,
-        dwell_s = 600.0, retreat = "when_stuck", max_exact = 8, max_rappels = 0))]
+        dwell_s = 600.0, retreat = "when_stuck", max_exact = 8, max_rappels = 0, names = None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "keyword arguments of the Python API"
@@ -411,6 +413,7 @@ impl PyPlanner {
         retreat: &str,
         max_exact: usize,
         max_rappels: usize,
+        names: Option<Vec<String>>,
     ) -> Result<crate::plan::mission::PyCampaign> {
         crate::plan::mission::run_campaign(
             py,
@@ -424,6 +427,7 @@ impl PyPlanner {
             retreat,
             max_exact,
             max_rappels,
+            names,
         )
     }
 
