@@ -60,7 +60,8 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Down-slope driving speed, m/s (negative: up-slope; within ±1). The supervisor stopping
-    /// the rover with no fault injected fails the session (exit 1).
+    /// the rover with no fault injected fails the session (exit 1; not with --serve-slcan,
+    /// whose clients may stop it).
     #[arg(
         long,
         default_value_t = 0.1,
@@ -273,7 +274,9 @@ pub fn run(a: &SimArgs, out: &Output) -> anyhow::Result<()> {
         }
         s
     })?;
-    if let Some(e) = unexplained(&report).next() {
+    // A served bus's clients may stop the rover themselves (NMT, an SDO to a drive): only a
+    // session of its own fails on a stop.
+    if let (Some(e), None) = (unexplained(&report).next(), &a.serve_slcan) {
         anyhow::bail!(
             "the supervisor stopped the rover at {:.3} s, before any fault injected: the session \
              did not drive for --seconds {seconds} as asked (a lower --speed, a gentler \

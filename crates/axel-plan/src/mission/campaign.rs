@@ -89,13 +89,7 @@ impl Campaign {
     /// # Errors
     /// [`PlanError::InvalidParameter`] when `names` does not hold one name per target.
     pub fn with_target_names(mut self, names: Vec<String>) -> Result<Self> {
-        if names.len() != self.targets.len() {
-            return Err(PlanError::InvalidParameter {
-                name: "target_names",
-                value: names.len() as f64,
-                reason: "must hold one name per target",
-            });
-        }
+        super::model::check_target_names(&names, self.targets.len())?;
         for r in &mut self.rappels {
             // `offered` holds the campaign's index of each of the mission's targets.
             r.mission.target_names = r.offered.iter().map(|&j| names[j].clone()).collect();

@@ -251,6 +251,19 @@ impl MissionWarning {
     }
 }
 
+/// `names` holds one name per target of `n`.
+pub(super) fn check_target_names(names: &[String], n: usize) -> Result<()> {
+    if names.len() == n {
+        Ok(())
+    } else {
+        Err(PlanError::InvalidParameter {
+            name: "target_names",
+            value: names.len() as f64,
+            reason: "must hold one name per target",
+        })
+    }
+}
+
 /// Target `index`'s name in `names` (one per target, "" for none), when it has one.
 fn target_name(index: usize, names: &[String]) -> Option<&str> {
     names
@@ -274,13 +287,7 @@ impl Mission {
     /// # Errors
     /// [`PlanError::InvalidParameter`] when `names` does not hold one name per target.
     pub fn with_target_names(mut self, names: Vec<String>) -> Result<Self> {
-        if names.len() != self.targets.len() {
-            return Err(PlanError::InvalidParameter {
-                name: "target_names",
-                value: names.len() as f64,
-                reason: "must hold one name per target",
-            });
-        }
+        check_target_names(&names, self.targets.len())?;
         self.target_names = names;
         Ok(self)
     }
