@@ -260,3 +260,90 @@ fn geographic_grids_are_resampled_not_refused() {
     );
     assert_eq!(ok["source"]["geographic"]["radius_source"], "argument");
 }
+
+#[test]
+fn a_map_dems_plane_runs_are_named_by_their_northing() {
+    // 2 m cells, EPSG:32633, the first cell's centre at N 5000299: 100 rows at 10° (tether
+    // free under the 20° threshold), then 100 at 30°. Rows run east–west, so each plane run
+    // is a band of northings: the first from the first row's N 5000299 to the break's last
+    // 10° row, N 5000299 − 2·99 = 5000101 (the row planes lean on their neighbours, so the
+    // run's end may move a row; 4 m allowed), the last ending at N 5000299 − 2·199 = 4999901.
+    // Once they were named only by the DEM frame's y (−northing).
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("break.tif");
+    let (w, h) = (50, 200);
+    let (t10, t30) = (10f64.to_radians().tan(), 30f64.to_radians().tan());
+    let z_of_row = |r: usize| {
+        let d = 2.0 * r as f64;
+        if r < 100 {
+            -t10 * d
+        } else {
+            -t10 * 200.0 - t30 * (d - 200.0)
+        }
+    };
+    let heights = (0..w * h).map(|i| z_of_row(i / w) as f32).collect();
+    let dem = axel_terrain::Dem::new(w, h, 2.0, 2.0, heights)
+        .unwrap()
+        .with_origin([500_001.0, -5_000_299.0])
+        .with_crs_epsg(Some(32633));
+    axel_terrain::write_dem(&dem, &path).unwrap();
+    let info = json(
+        &axel()
+            .args(["terrain", "info", "--json"])
+            .arg(&path)
+            .output()
+            .unwrap(),
+    );
+    let runs = info["planes"]["runs"].as_array().unwrap();
+    let first = &runs[0];
+    let last = runs.last().unwrap();
+    assert_eq!(first["class"], "tether-free", "{runs:?}");
+    assert_eq!(last["class"], "tether-demand", "{runs:?}");
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    assert!(
+        (f(&first["northing_start_m"]) - 5_000_299.0).abs() < 1e-6,
+        "{first}"
+    );
+    assert!(
+        (f(&first["northing_end_m"]) - 5_000_101.0).abs() <= 4.0,
+        "{first}"
+    );
+    assert!(
+        (f(&last["northing_end_m"]) - 4_999_901.0).abs() < 1e-6,
+        "{last}"
+    );
+    // The DEM frame's y is still there: minus the northing on this map.
+    for r in runs {
+        assert!(
+            (f(&r["y_start_m"]) + f(&r["northing_start_m"])).abs() < 1e-6,
+            "{r}"
+        );
+    }
+    let text = axel()
+        .args(["terrain", "info"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(text.contains("by northing"), "{text}");
+    assert!(text.contains("\n  N 5000299.0 .. "), "{text}");
+    // The same grid as a .npy, which no map places: its runs stay in the DEM frame.
+    let bare = dir.path().join("break.npy");
+    let heights = (0..w * h).map(|i| z_of_row(i / w) as f32).collect();
+    axel_terrain::write_dem(
+        &axel_terrain::Dem::new(w, h, 2.0, 2.0, heights).unwrap(),
+        &bare,
+    )
+    .unwrap();
+    let info = json(
+        &axel()
+            .args(["terrain", "info", "--json", "--dem-cell-m", "2"])
+            .arg(&bare)
+            .output()
+            .unwrap(),
+    );
+    assert!(
+        info["planes"]["runs"][0].get("northing_start_m").is_none(),
+        "{info}"
+    );
+}

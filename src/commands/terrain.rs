@@ -3,12 +3,13 @@
 //!
 //! Entry points: [`TerrainArgs`] / [`run`], [`summarise`] which the main job reuses, and
 //! [`LoadArgs`] / [`load`] (`--window`, geographic resampling) for every command that
-//! reads a DEM. May touch: axel-terrain (generation, file formats, plane model, strips)
-//! and the output helpers.
+//! reads a DEM. May touch: axel-terrain (generation, file formats, plane model, strips),
+//! axel-plan's `ShownFrame` (a map DEM's rows named by their northing) and the output helpers.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use axel_plan::io::ShownFrame;
 use axel_terrain::{
     CellSource, Dem, LoadOptions, LoadedDem, MapFrame, PlaneClass, PlaneParams, ResampleReport,
     TerrainModel, WallParams,
@@ -555,13 +556,26 @@ pub struct PlaneSummary {
     pub slope_histogram_deg: Vec<(f64, usize)>,
 }
 
-/// A run of consecutive planes of one class.
+/// A run of consecutive planes of one class: its rows' DEM-frame y and, on a map DEM whose
+/// rows run east–west (north-up or south-up), their northing.
 #[derive(Debug, Serialize)]
 pub struct PlaneRun {
     pub class: &'static str,
     pub y_start_m: f64,
     pub y_end_m: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub northing_start_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub northing_end_m: Option<f64>,
     pub mean_slope_deg: f64,
+}
+
+/// The northing of DEM-frame `y` on `dem`'s map, where the DEM is shown in map coordinates
+/// and its rows run east–west (a row is one northing).
+fn northing_of_rows(dem: &Dem) -> Option<impl Fn(f64) -> f64> {
+    let shown = ShownFrame::of(dem);
+    let f = *shown.map()?;
+    (f.x_axis_map[1] == 0.0 && f.y_axis_map[0] == 0.0).then(move || move |y| f.to_map([0.0, y])[1])
 }
 
 /// Describes a DEM and the plane model built on it.
@@ -591,6 +605,7 @@ pub fn summarise_model(dem: &Dem, model: &TerrainModel) -> anyhow::Result<Terrai
         nodata: dem.nodata_count(),
     };
     let planes = model.planes();
+    let northing = northing_of_rows(dem);
     let runs = model
         .runs()
         .iter()
@@ -598,6 +613,8 @@ pub fn summarise_model(dem: &Dem, model: &TerrainModel) -> anyhow::Result<Terrai
             class: class_name(run.class),
             y_start_m: planes[run.first_row].y_m,
             y_end_m: planes[run.last_row].y_m,
+            northing_start_m: northing.as_ref().map(|n| n(planes[run.first_row].y_m)),
+            northing_end_m: northing.as_ref().map(|n| n(planes[run.last_row].y_m)),
             mean_slope_deg: model.mean_slope_rad(run).to_degrees(),
         })
         .collect();
@@ -689,16 +706,28 @@ impl TerrainSummary {
                 }
             }
         }
+        let by_northing = p.runs.first().is_some_and(|r| r.northing_start_m.is_some());
         let _ = write!(
             s,
-            "\nplanes: {} tether-free, {} tether-demand (threshold {:.1} deg), by DEM-frame y",
-            p.tether_free, p.tether_demand, p.max_tether_free_slope_deg
+            "\nplanes: {} tether-free, {} tether-demand (threshold {:.1} deg), by {}",
+            p.tether_free,
+            p.tether_demand,
+            p.max_tether_free_slope_deg,
+            if by_northing {
+                "northing"
+            } else {
+                "DEM-frame y"
+            }
         );
         for run in p.runs.iter().take(SHOWN_RUNS) {
+            let (axis, start, end) = match (run.northing_start_m, run.northing_end_m) {
+                (Some(a), Some(b)) => ("N", a, b),
+                _ => ("y", run.y_start_m, run.y_end_m),
+            };
             let _ = write!(
                 s,
-                "\n  y {:>8.1} .. {:>8.1} m  {:<13}  mean slope {:>6.1} deg",
-                run.y_start_m, run.y_end_m, run.class, run.mean_slope_deg
+                "\n  {axis} {start:>8.1} .. {end:>8.1} m  {:<13}  mean slope {:>6.1} deg",
+                run.class, run.mean_slope_deg
             );
         }
         if p.runs.len() > SHOWN_RUNS {
