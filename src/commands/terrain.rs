@@ -575,7 +575,7 @@ pub struct PlaneRun {
 fn northing_of_rows(dem: &Dem) -> Option<impl Fn(f64) -> f64> {
     let shown = ShownFrame::of(dem);
     let f = *shown.map()?;
-    (f.x_axis_map[1] == 0.0 && f.y_axis_map[0] == 0.0).then(move || move |y| f.to_map([0.0, y])[1])
+    (f.x_axis_map[1] == 0.0 && f.y_axis_map[0] == 0.0).then_some(move |y| f.to_map([0.0, y])[1])
 }
 
 /// Describes a DEM and the plane model built on it.
