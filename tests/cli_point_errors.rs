@@ -146,3 +146,33 @@ fn without_a_map_the_dem_frame_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn a_y_range_off_a_map_dem_says_what_y_is_and_where_map_coordinates_go() {
+    // `detect --y-range 0:100` on a UTM file selects nothing: its rows' DEM-frame y are minus
+    // the northings (−4999999 .. −4999601). The refusal says so and names --window.
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("wall.tif");
+    write_wall(&dem);
+    let (code, _, err) = run(&[
+        "detect",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--y-range",
+        "0:100",
+    ]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("rows span y = -4999999 .. -4999601 m"),
+        "{err}"
+    );
+    assert!(err.contains("minus the northing"), "{err}");
+    assert!(
+        err.contains("--window X0,Y0,X1,Y1 takes the map's coordinates"),
+        "{err}"
+    );
+    // The synthetic wall has no map: no such note.
+    let (code, _, err) = run(&["detect", "--y-range", "20000:30000"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(!err.contains("map DEM"), "{err}");
+}

@@ -163,8 +163,16 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
             let row = |y: f64| (((y - oy) / cy).ceil().max(0.0) as usize).min(dem.height());
             let (r0, r1) = (row(y0), row(y1));
             if r0 >= r1 {
+                // On a map DEM the DEM frame's y is not what the person sees: say so.
+                let map_note = if axel_plan::io::ShownFrame::of(&dem).map().is_some() {
+                    "; on this map DEM y is the DEM frame's (x across, y down the rows: minus \
+                     the northing on a north-up map), and --window X0,Y0,X1,Y1 takes the map's \
+                     coordinates"
+                } else {
+                    ""
+                };
                 bail!(
-                    "--y-range {y0}:{y1} m holds no row of the DEM (rows span y = {} .. {} m)",
+                    "--y-range {y0}:{y1} m holds no row of the DEM (rows span y = {} .. {} m{map_note})",
                     dem.y_m(0),
                     dem.y_m(dem.height() - 1)
                 );
