@@ -156,6 +156,37 @@ fn sim_follows_a_whole_mission_and_reports_per_target() {
     assert_eq!(out.status.code(), Some(1));
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("target 0 (leg 0) was not reached"), "{e}");
+    // A mission whose targets were named (`axel mission --goals-map` of named features):
+    // the table ends each named target's row with its name, the failure names it.
+    let mut named = m.clone();
+    named["target_names"] = serde_json::json!(["upper ledge", ""]);
+    let named_path = dir.path().join("named.json");
+    std::fs::write(&named_path, named.to_string()).unwrap();
+    let out = axel()
+        .args([
+            "hw",
+            "sim",
+            "--plan-speed-m-s",
+            "0.3",
+            "--seconds",
+            "1",
+            "--mission",
+        ])
+        .arg(&named_path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("target 0 \"upper ledge\" (leg 0) was not reached"),
+        "{e}"
+    );
+    let table = String::from_utf8_lossy(&out.stdout);
+    let row = table.lines().nth(1).unwrap_or_default();
+    assert!(
+        row.trim_start().starts_with('0') && row.ends_with("  upper ledge"),
+        "{table}"
+    );
 }
 
 #[test]

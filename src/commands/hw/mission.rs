@@ -21,7 +21,15 @@ use crate::commands::output::Output;
 
 /// Reads the mission at `path` for `speed_m_s`: what to follow, on the mission's rover (its
 /// provenance's where it has one, else the planner's default, Axel 2 under lunar gravity).
-fn read(path: &Path, speed_m_s: f64) -> anyhow::Result<MissionInput> {
+/// A mission's targets as its outputs name them: each one's label (`target 3 "seep C"`) and
+/// name, where it has one.
+struct TargetNames {
+    labels: Vec<String>,
+    names: Vec<Option<String>>,
+}
+
+/// The mission's executor input, with its targets' names.
+fn read(path: &Path, speed_m_s: f64) -> anyhow::Result<(MissionInput, TargetNames)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mission: axel_plan::Mission = serde_json::from_str(&text).with_context(|| {
@@ -34,8 +42,16 @@ fn read(path: &Path, speed_m_s: f64) -> anyhow::Result<MissionInput> {
         Ok(Some(p)) => p.params.rover,
         _ => axel_plan::PlanParams::default().rover,
     };
-    MissionInput::from_mission(&mission, speed_m_s, &rover)
-        .with_context(|| format!("in {}", path.display()))
+    let targets = 0..mission.targets.len();
+    let names = TargetNames {
+        labels: targets.clone().map(|j| mission.target_label(j)).collect(),
+        names: targets
+            .map(|j| mission.target_name(j).map(str::to_owned))
+            .collect(),
+    };
+    let input = MissionInput::from_mission(&mission, speed_m_s, &rover)
+        .with_context(|| format!("in {}", path.display()))?;
+    Ok((input, names))
 }
 
 /// The default time per waypoint over the whole tour: the largest of the segments' (see
@@ -60,15 +76,21 @@ fn as_from_start(input: &PlanInput) -> PlanInput {
     p
 }
 
-/// The human summary: per target, then the tour, then per segment the waypoint table.
-fn human(r: &MissionFollowReport) -> String {
+/// The human summary: per target (its name last, where it has one), then the tour, then per
+/// segment the waypoint table.
+fn human(r: &MissionFollowReport, names: &TargetNames) -> String {
     let mut s = String::from(
         "target  leg reached  arrival s  predicted N  measured N  tether out m (plan m)  wraps",
     );
     for t in &r.targets {
+        let name = names
+            .names
+            .get(t.target)
+            .and_then(Option::as_deref)
+            .map_or_else(String::new, |name| format!("  {name}"));
         let _ = write!(
             s,
-            "\n{:>6} {:>4} {:>7} {:>10.1} {:>12.1} {:>11.1} {:>12.2} ({:.2}) {:>6}",
+            "\n{:>6} {:>4} {:>7} {:>10.1} {:>12.1} {:>11.1} {:>12.2} ({:.2}) {:>6}{name}",
             t.target,
             t.leg,
             t.reached,
@@ -125,7 +147,7 @@ pub fn run(
     faults: Vec<FaultSpec>,
     out: &Output,
 ) -> anyhow::Result<()> {
-    let input = read(path, a.follow.plan_speed_m_s)?;
+    let (input, names) = read(path, a.follow.plan_speed_m_s)?;
     let per_waypoint_s = a.seconds.unwrap_or_else(|| time_per_waypoint_s(&input));
     check_seconds("the time per waypoint", per_waypoint_s)?;
     let faulted = !faults.is_empty();
@@ -139,16 +161,23 @@ pub fn run(
         a,
         Some(crate::commands::run_provenance::Followed::of_file(path)?),
     )?;
-    out.emit(&provenance.attach(&report)?, || human(&report))?;
+    out.emit(&provenance.attach(&report)?, || human(&report, &names))?;
     if let Some((seg, w)) = report.first_miss()
         && !faulted
     {
+        let label = |j: usize| {
+            names
+                .labels
+                .get(j)
+                .cloned()
+                .unwrap_or_else(|| format!("target {j}"))
+        };
         let what = match seg.kind {
             SegmentKind::Descent { leg, target } => {
-                format!("target {target} (leg {leg}) was not reached")
+                format!("{} (leg {leg}) was not reached", label(target))
             }
             SegmentKind::Retreat { leg } => format!(
-                "leg {leg}'s retreat stopped short, so target {} was not reached",
+                "leg {leg}'s retreat stopped short, so {} was not reached",
                 input
                     .segments
                     .iter()
@@ -156,7 +185,7 @@ pub fn run(
                         SegmentKind::Descent { leg: l, target } if l == leg => Some(target),
                         _ => None,
                     })
-                    .map_or_else(|| "?".to_owned(), |t| t.to_string())
+                    .map_or_else(|| "target ?".to_owned(), label)
             ),
             SegmentKind::AscentHome => {
                 "every target was reached but the ascent home stopped short".to_owned()
