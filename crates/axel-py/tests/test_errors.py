@@ -118,6 +118,31 @@ def test_fields_are_attributes():
     assert (info.value.kind, info.value.name) == ("UnknownPreset", "axel9")
 
 
+def test_a_map_point_given_for_a_dem_frame_point_gets_a_note_with_the_dem_frame_point():
+    # A 20 deg plane of 2 m cells placed on a UTM-like map: the first cell's centre at
+    # (500001, -4000039) in the DEM frame, so (E 500001, N 4000039) on the map. Points typed
+    # as map coordinates lie off the DEM frame's extent; the error (PEP 678 note, Python
+    # 3.11 on) says they lie on the DEM read as map coordinates, with the DEM-frame point.
+    y, x = np.mgrid[0:60, 0:30].astype(np.float64)
+    dem = axel.Dem(-2.0 * y * math.tan(math.radians(20.0)), cell_x_m=2.0,
+                   origin_m=(500_001.0, -4_000_039.0))
+    planner = axel.Planner(dem)
+    anchor_map, goal_map = (500_031.0, 4_000_035.0), (500_031.0, 3_999_941.0)
+    with pytest.raises(axel.PlanError) as info:
+        planner.plan(anchor_map, goal_map)
+    e = info.value
+    assert e.kind == "PointOffDem"
+    (note,) = e.__notes__
+    assert_in_dem = dem.map_to_dem(anchor_map)
+    assert f"({assert_in_dem[0]:.3f}, {assert_in_dem[1]:.3f})" in note, note
+    assert "map coordinates" in note and "map_to_dem" in note, note
+    # Converted, the same points plan; a point off the map too gets no note.
+    planner.plan(dem.map_to_dem(anchor_map), dem.map_to_dem(goal_map))
+    with pytest.raises(axel.PlanError) as info:
+        planner.plan((0.0, 0.0), (1.0, 1.0))
+    assert not getattr(info.value, "__notes__", [])
+
+
 def test_a_goal_on_an_obstacle_names_the_obstacle_id():
     # A 20° slope with a 2 m box (the §4.6 example's B1).
     y, x = np.mgrid[0:200, 0:200].astype(np.float64)

@@ -26,7 +26,10 @@ use pyo3::IntoPyObjectExt;
 use pyo3::exceptions::{PyException, PyRuntimeError};
 use pyo3::prelude::*;
 
+mod map_hint;
 mod samples;
+
+pub(crate) use map_hint::noted as noted_map_point;
 
 /// Any error a binding returns: a Python error already made, or one of the crates' errors.
 #[derive(Debug)]

@@ -118,7 +118,9 @@ pub fn run(
     let names = checked_names(names, targets.len())?;
     let params = mission_params(order, cost, speed_m_s, dwell_s, retreat, max_exact)?;
     let p = Arc::clone(planner);
-    let mut inner = py.detach(move || p.mission(anchor, &targets, &params))?;
+    let mut inner = py
+        .detach(move || p.mission(anchor, &targets, &params))
+        .map_err(|e| crate::errors::noted_map_point(py, e.into(), planner.terrain().dem()))?;
     if let Some(names) = names {
         inner = inner.with_target_names(names)?;
     }
@@ -390,7 +392,9 @@ pub fn run_campaign(
         max_rappels,
     };
     let p = Arc::clone(planner);
-    let mut inner = py.detach(move || p.campaign(&anchors, &targets, &params))?;
+    let mut inner = py
+        .detach(move || p.campaign(&anchors, &targets, &params))
+        .map_err(|e| crate::errors::noted_map_point(py, e.into(), planner.terrain().dem()))?;
     if let Some(names) = names {
         inner = inner.with_target_names(names)?;
     }

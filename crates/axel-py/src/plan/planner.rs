@@ -123,7 +123,8 @@ impl PyPlanner {
             });
             sink.send("done", total, Some(total));
             result
-        })??;
+        })?
+        .map_err(|e| crate::errors::noted_map_point(py, e.into(), self.inner.terrain().dem()))?;
         Ok(PyPlan {
             inner: Arc::new(plan),
             planner: Some(Arc::clone(&self.inner)),
