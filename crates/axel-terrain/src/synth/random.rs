@@ -4,6 +4,11 @@
 //! Entry points: [`uniform`], [`stream`]. May touch: nothing.
 
 /// splitmix64's step and finaliser (Steele, Lea & Flood 2014): a bijective 64-bit mixer.
+#[allow(
+    clippy::inline_always,
+    reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+)]
+#[inline(always)]
 pub(super) fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -18,6 +23,11 @@ pub(super) fn stream_key(seed: u64, stream: u64) -> u64 {
 
 /// Uniform in [0, 1) from the 53 high bits of a hash (converted as an `i64`, which they fit:
 /// the same value, in one instruction where `u64` takes several).
+#[allow(
+    clippy::inline_always,
+    reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+)]
+#[inline(always)]
 pub(super) fn unit(h: u64) -> f64 {
     ((h >> 11) as i64) as f64 * (1.0 / (1u64 << 53) as f64)
 }

@@ -1,6 +1,8 @@
 //! Self-affine metre-scale roughness: octaves of value noise.
 //!
-//! Entry point: [`Roughness`]. May touch: the accumulator rows it is given.
+//! Entry point: [`Roughness`]; where the CPU has AVX-512 (F and DQ, checked at run time) it
+//! runs a build of itself for it, the same bits (`add_avx512`). May touch: the accumulator
+//! rows it is given.
 
 use super::random::{mix, stream, stream_key, uniform, unit};
 use super::{Layout, WallParams, invalid, non_negative};
@@ -31,6 +33,11 @@ impl Octave {
     /// Adds this octave's noise, `amplitude · (a + w_x (b − a))` between the nodes `line`
     /// left and right of each column, to the row `out`: a run of columns at a time (or, with
     /// one column per interval, as shifted slices), so the loops are plain and vectorise.
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+    )]
+    #[inline(always)]
     fn add_row(&self, line: &[f64], out: &mut [f64]) {
         let amp = self.amplitude;
         let (first, last) = (self.runs.first(), self.runs.last());
@@ -73,6 +80,11 @@ fn interval_runs(col_index: &[i64]) -> Vec<(usize, usize, usize)> {
 /// Roughness octaves: spacing 2^k m for k in 0..OCTAVES.
 pub(super) const OCTAVES: u32 = 7;
 
+#[allow(
+    clippy::inline_always,
+    reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+)]
+#[inline(always)]
 pub(super) fn smoothstep(t: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
@@ -169,12 +181,22 @@ impl Roughness {
 
     /// The part of a lattice node's hash that depends on its column `i` only (taken once per
     /// column, not once per node): `mix(key ^ i)`, `key` the octave's.
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+    )]
+    #[inline(always)]
     fn column_hash(key: u64, i: i64) -> u64 {
         mix(key ^ i as u64)
     }
 
     /// The unit-variance lattice value at node (i, j), uniform × √3, from its column's
     /// [`Roughness::column_hash`]: `unit(mix(mix(key ^ i) ^ j))`.
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+    )]
+    #[inline(always)]
     fn node_of_column(column_hash: u64, j: i64) -> f64 {
         let u = unit(mix(column_hash ^ j as u64));
         (2.0 * u - 1.0) * 3f64.sqrt()
@@ -186,22 +208,69 @@ impl Roughness {
     pub(super) fn add(
         &self,
         layout: &Layout,
+        band: (usize, usize),
+        acc: &mut [f64],
+        scratch: &mut RoughnessScratch,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+        {
+            // SAFETY: the CPU has AVX-512F and AVX-512DQ, checked just above.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.add_avx512(layout, band, acc, scratch);
+            }
+            return;
+        }
+        self.add_portable(layout, band, acc, scratch);
+    }
+
+    /// [`Roughness::add`] compiled for AVX-512 (8 lanes of the lattice hashes' 64-bit
+    /// multiplies and of the interpolations): the same operations in the same order, so the
+    /// same bits (no fused multiply-add: Rust never contracts).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn add_avx512(
+        &self,
+        layout: &Layout,
+        band: (usize, usize),
+        acc: &mut [f64],
+        scratch: &mut RoughnessScratch,
+    ) {
+        self.add_portable(layout, band, acc, scratch);
+    }
+
+    /// The body of [`Roughness::add`], inlined into each build of it.
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+    )]
+    #[inline(always)]
+    fn add_portable(
+        &self,
+        layout: &Layout,
         (r0, rows): (usize, usize),
         acc: &mut [f64],
         scratch: &mut RoughnessScratch,
     ) {
         let w = layout.width;
         let mut spare = std::mem::take(&mut scratch.nodes);
-        let lattices: Vec<BandLattice<'_>> = self
-            .octaves
-            .iter()
-            .enumerate()
-            .filter(|(_, oct)| oct.amplitude != 0.0)
-            .map(|(k, oct)| {
+        // A plain loop, not a closure: a closure would be compiled without the target
+        // features of the build it sits in (`add_avx512`).
+        let mut lattices: Vec<BandLattice<'_>> = Vec::with_capacity(self.octaves.len());
+        for (k, oct) in self.octaves.iter().enumerate() {
+            if oct.amplitude != 0.0 {
                 let nodes = spare.pop().unwrap_or_default();
-                BandLattice::new(oct, (self.seed, k), layout, (r0, rows), nodes)
-            })
-            .collect();
+                lattices.push(BandLattice::new(
+                    oct,
+                    (self.seed, k),
+                    layout,
+                    (r0, rows),
+                    nodes,
+                ));
+            }
+        }
         let line = &mut scratch.line;
         line.clear();
         line.resize(lattices.iter().map(|l| l.ni).max().unwrap_or(0), 0.0);
@@ -246,6 +315,11 @@ struct BandLattice<'a> {
 }
 
 impl<'a> BandLattice<'a> {
+    #[allow(
+        clippy::inline_always,
+        reason = "inlined into the AVX-512 build of `Roughness::add`, which a call would leave scalar"
+    )]
+    #[inline(always)]
     fn new(
         octave: &'a Octave,
         (seed, k): (u64, usize),
@@ -261,9 +335,13 @@ impl<'a> BandLattice<'a> {
         let i1 = octave.col_index[layout.width - 1] + 1;
         let columns: Vec<u64> = (i0..=i1).map(|i| Roughness::column_hash(key, i)).collect();
         nodes.clear();
-        nodes.reserve(columns.len() * (j1 - j0 + 1) as usize);
-        for j in j0..=j1 {
-            nodes.extend(columns.iter().map(|&h| Roughness::node_of_column(h, j)));
+        nodes.resize(columns.len() * (j1 - j0 + 1) as usize, 0.0);
+        // Row by row over plain slices (a loop the compiler vectorises, 64-bit multiplies
+        // and all, where `extend` through an iterator stayed scalar).
+        for (row, j) in nodes.chunks_exact_mut(columns.len()).zip(j0..=j1) {
+            for (node, &h) in row.iter_mut().zip(&columns) {
+                *node = Roughness::node_of_column(h, j);
+            }
         }
         Self {
             octave,
@@ -313,6 +391,35 @@ mod tests {
     /// The row-by-row sum (runs of columns, shifted slices) equals the noise written out per
     /// cell — Σ_k a_k · lerp_y(lerp_x(nodes)) with the smoothstep weights — on cells finer
     /// than, equal to and coarser than the finest lattice (2, 1 and ½ cells per node).
+    #[test]
+    fn the_avx512_build_gives_the_portable_builds_bits() {
+        // Where the CPU has AVX-512 `add` runs `add_avx512`; it must give every bit the
+        // portable build gives (the wall's bytes do not depend on the machine). On a CPU
+        // without it both calls run the portable build and the test checks nothing more.
+        for cell_m in [0.5, 1.0, 2.0] {
+            let p = WallParams {
+                width_m: 61.0,
+                length_m: 40.0,
+                cell_m,
+                ..WallParams::default()
+            };
+            let layout = Layout::new(&p).unwrap();
+            let rough = Roughness::new(&p, &layout).unwrap();
+            let (w, rows, r0) = (layout.width, 9, 3);
+            let run = |portable: bool| {
+                let mut acc: Vec<f64> = (0..w * rows).map(|i| i as f64 * 0.25).collect();
+                let mut scratch = RoughnessScratch::default();
+                if portable {
+                    rough.add_portable(&layout, (r0, rows), &mut acc, &mut scratch);
+                } else {
+                    rough.add(&layout, (r0, rows), &mut acc, &mut scratch);
+                }
+                acc.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+            };
+            assert_eq!(run(false), run(true), "cell {cell_m} m");
+        }
+    }
+
     #[test]
     fn the_row_sums_equal_the_noise_cell_by_cell() {
         for cell_m in [0.5, 1.0, 2.0] {
