@@ -132,9 +132,13 @@ fn bad_input_is_refused_with_its_name() {
     }
 }
 
-/// The anchor's holding margin (capacity / tension) the supervisor requires
-/// (`SupervisorParams::default`'s `anchor_margin_min`).
-const ANCHOR_MARGIN_MIN: f64 = 1.5;
+/// The anchor's holding margin (capacity / tension) the simulated rover's supervisor requires:
+/// its configuration's, read from axel-hw rather than written here again.
+fn anchor_margin_min() -> f64 {
+    axel_hw::config::RoverConfig::axel2()
+        .supervisor
+        .anchor_margin_min
+}
 
 #[test]
 fn a_session_the_supervisor_stops_with_no_fault_injected_fails_and_says_why() {
@@ -151,7 +155,7 @@ fn a_session_the_supervisor_stops_with_no_fault_injected_fails_and_says_why() {
     let e = &v["events"][0];
     assert_eq!(e["cause"], "anchor-margin", "{v}");
     let margin = e["margin"].as_f64().unwrap();
-    assert!(margin < ANCHOR_MARGIN_MIN, "{margin}");
+    assert!(margin < anchor_margin_min(), "{margin}");
     // The stop comes after driving starts (0.5 s in) and before the session's end.
     let t = e["t_s"].as_f64().unwrap();
     assert!(t > 0.5 && t < 1.0, "{t}");
@@ -219,7 +223,8 @@ fn a_slope_the_anchor_cannot_hold_is_refused_at_start_up_in_words() {
     let g = 9.806_65;
     let capacity = 90.0 * g * (0.8 * 5f64.to_radians().cos() - 5f64.to_radians().sin());
     let margin_on = |deg: f64| capacity / (100.0 * 0.453_592_37 * g * deg.to_radians().sin());
-    assert!(margin_on(65.0) > ANCHOR_MARGIN_MIN && margin_on(75.0) < ANCHOR_MARGIN_MIN);
+    let min = anchor_margin_min();
+    assert!(margin_on(65.0) > min && margin_on(75.0) < min);
     let ok = axel()
         .args(["hw", "sim", "--seconds", "0.2", "--slope-deg", "65"])
         .output()
