@@ -311,3 +311,64 @@ fn the_readme_campaign_names_its_boundaries_in_the_campaigns_indices() {
         }
     }
 }
+
+#[test]
+fn targets_named_in_a_geojson_file_are_named_in_the_report_and_the_file() {
+    // The four targets as a GIS writes them (map coordinates: easting x, northing −y on this
+    // grid), named; the --json report and campaign.json carry the names by target index, and
+    // each rappel's mission the names of the targets it was offered.
+    let dir = tempfile::tempdir().unwrap();
+    let dem_path = plane(dir.path());
+    let names = ["west upper", "west lower", "east upper", "east lower"];
+    let features: Vec<serde_json::Value> = TARGETS
+        .iter()
+        .zip(names)
+        .map(|(t, name)| {
+            serde_json::json!({"type": "Feature", "properties": {"name": name},
+                "geometry": {"type": "Point", "coordinates": [t[0], -t[1]]}})
+        })
+        .collect();
+    let file = dir.path().join("targets.geojson");
+    std::fs::write(
+        &file,
+        serde_json::json!({"type": "FeatureCollection", "features": features}).to_string(),
+    )
+    .unwrap();
+    let out = campaign(
+        &dem_path,
+        &dir.path().join("n"),
+        &[
+            "--anchors",
+            ANCHORS,
+            "--goals-map",
+            file.to_str().unwrap(),
+            "--no-retreat",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = json(&out);
+    assert_eq!(report["targets"], serde_json::json!(TARGETS), "{report}");
+    assert_eq!(report["target_names"], serde_json::json!(names), "{report}");
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("n/campaign.json")).unwrap())
+            .unwrap();
+    assert_eq!(c["target_names"], serde_json::json!(names));
+    for r in c["rappels"].as_array().unwrap() {
+        let offered: Vec<&str> = r["offered"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| names[j.as_u64().unwrap() as usize])
+            .collect();
+        assert_eq!(
+            r["mission"]["target_names"],
+            serde_json::json!(offered),
+            "{r}"
+        );
+    }
+}

@@ -238,7 +238,7 @@ fn the_summary_shows_points_in_the_maps_coordinates() {
 #[test]
 fn targets_named_in_a_geojson_file_are_named_in_every_output() {
     // The names a person gives targets in a GIS (a feature's `name`, else its `id`; a
-    // MultiPoint's points numbered after it), in the summary, mission.json,
+    // MultiPoint's points numbered after it), in the summary, the --json report, mission.json,
     // mission.geojson and mission.html: once only their indices. Target 0 sits 400 m down:
     // 350 m of tether leaves it unvisited, named with its reason.
     let dir = tempfile::tempdir().unwrap();
@@ -247,7 +247,7 @@ fn targets_named_in_a_geojson_file_are_named_in_every_output() {
     let file = dir.path().join("named.geojson");
     let collection = serde_json::json!({"type": "FeatureCollection", "features": [
         feature(serde_json::json!({"name": "seep C"}), point(140.0, 1500.0)),
-        feature(serde_json::json!({"id": 17}), point(100.0, 1300.0)),
+        feature(serde_json::json!({"name": " ", "id": 17}), point(100.0, 1300.0)),
         feature(serde_json::json!({}), point(200.0, 1250.0)),
         feature(serde_json::json!({"name": "boulders"}),
             serde_json::json!({"type": "MultiPoint", "coordinates": [[160.0, -1400.0], [170.0, -1350.0]]})),
@@ -270,6 +270,8 @@ fn targets_named_in_a_geojson_file_are_named_in_every_output() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["unvisited"][0]["target"], 0, "{v}");
+    // The --json report names them as mission.json does (a blank name gives way to the id).
+    assert_eq!(v["target_names"], serde_json::json!(want), "{v}");
     let file_json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("mission.json")).unwrap())
             .unwrap();

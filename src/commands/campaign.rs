@@ -83,6 +83,9 @@ struct CampaignReport<'a> {
     source: &'a str,
     anchors: &'a [[f64; 2]],
     targets: &'a [[f64; 2]],
+    /// One per target ("" for one without), as campaign.json has them; absent when none had.
+    #[serde(skip_serializing_if = "<[String]>::is_empty")]
+    target_names: &'a [String],
     rappels: Vec<serde_json::Value>,
     served: usize,
     boundaries: &'a [axel_plan::mission::CampaignBoundary],
@@ -192,6 +195,7 @@ pub fn run(args: &CampaignArgs, out: &super::output::Output) -> anyhow::Result<(
         source: &source,
         anchors: &anchors,
         targets: &targets,
+        target_names: &campaign.target_names,
         rappels,
         served,
         boundaries: &campaign.boundaries,

@@ -224,10 +224,10 @@ fn pos(p: &serde_json::Value) -> anyhow::Result<[f64; 2]> {
     }
 }
 /// The name of a GeoJSON feature: its properties' `name`, else their `id`, else the
-/// feature's own `id` (a string or a number); "" without one.
+/// feature's own `id` (a string or a number; a blank string is none); "" without one.
 fn feature_name(f: &serde_json::Value) -> String {
     let text = |v: &serde_json::Value| match v {
-        serde_json::Value::String(s) => Some(s.trim().to_owned()),
+        serde_json::Value::String(s) if !s.trim().is_empty() => Some(s.trim().to_owned()),
         serde_json::Value::Number(n) => Some(n.to_string()),
         _ => None,
     };
@@ -304,6 +304,9 @@ struct MissionReport<'a> {
     source: &'a str,
     anchor: [f64; 2],
     targets: &'a [[f64; 2]],
+    /// One per target ("" for one without), as mission.json has them; absent when none had.
+    #[serde(skip_serializing_if = "<[String]>::is_empty")]
+    target_names: &'a [String],
     visited: usize,
     order: &'a [usize],
     totals: &'a axel_plan::mission::MissionTotals,
@@ -412,6 +415,7 @@ pub fn run(args: &MissionArgs, out: &Output) -> anyhow::Result<()> {
         source: &source,
         anchor,
         targets: &targets,
+        target_names: &mission.target_names,
         visited: mission.totals.visited,
         order: &mission.order,
         totals: &mission.totals,
