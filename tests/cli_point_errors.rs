@@ -176,3 +176,64 @@ fn a_y_range_off_a_map_dem_says_what_y_is_and_where_map_coordinates_go() {
     assert_eq!(code, Some(1), "{err}");
     assert!(!err.contains("map DEM"), "{err}");
 }
+
+#[test]
+fn an_infeasible_plan_on_a_map_dem_names_its_points_in_map_coordinates() {
+    // 100 m of tether for a goal 290 m down: no sleeve can serve it. The one-line reason (the
+    // error, the --json report's `reason`, plan.html's summary) names the anchor and goal as
+    // they were typed, not as the DEM frame's (400100, -4999990).
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("wall.tif");
+    write_wall(&dem);
+    let out_dir = dir.path().join("out");
+    let args = [
+        "-q",
+        "plan",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--anchor-map",
+        "400100,4999990",
+        "--goal-map",
+        "400100,4999700",
+        "--tether-length-m",
+        "100",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ];
+    let (code, _, err) = run(&args);
+    assert_eq!(code, Some(3), "{err}");
+    let said = "no feasible round trip from (E 400100.0, N 4999990.0) to (E 400100.0, N 4999700.0)";
+    assert!(err.contains(said), "{err}");
+    assert!(!err.contains("-4999"), "{err}");
+    let mut json_args = args.to_vec();
+    json_args.push("--json");
+    let (code, stdout, err) = run(&json_args);
+    assert_eq!(code, Some(3), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let reason = v["reason"].as_str().unwrap();
+    assert!(reason.starts_with(said), "{reason}");
+    let page = std::fs::read_to_string(out_dir.join("plan.html")).unwrap();
+    let data = common::report_data(&page);
+    let summary = data["infeasible"]["summary"].as_str().unwrap();
+    assert!(summary.starts_with(said), "{summary}");
+}
+
+#[test]
+fn an_infeasible_plan_without_a_map_keeps_the_dem_frame() {
+    let (code, _, err) = run(&[
+        "-q",
+        "plan",
+        "--anchor",
+        "550,1100",
+        "--goal",
+        "500,4700",
+        "--tether-length-m",
+        "1000",
+        "--json",
+    ]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("no feasible round trip from (550, 1100) to (500, 4700)"),
+        "{err}"
+    );
+}

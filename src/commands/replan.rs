@@ -199,16 +199,17 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
     let replan = match result {
         Ok(r) => r,
         Err(PlanError::Infeasible(why)) => {
+            let shown = ShownFrame::of(planner.terrain().dem());
+            let summary = shown.infeasibility_summary(&why);
             let value = serde_json::json!({
                 "feasible": false,
                 "source": source,
                 "at": at_in_dem,
-                "reason": why.summary(),
+                "reason": summary,
                 "rejected": why.verdicts,
             });
-            let shown = ShownFrame::of(planner.terrain().dem());
             out.emit(&value, || describe_infeasibility(&why, &shown))?;
-            return Err(NoPlan(why.summary()).into());
+            return Err(NoPlan(summary).into());
         }
         Err(e) => {
             return Err(super::point_errors::shown(&dem, e).context("replanning"));

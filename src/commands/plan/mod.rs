@@ -21,6 +21,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Context;
+use axel_plan::io::ShownFrame;
 use axel_plan::{
     Infeasibility, Plan, PlanError, PlanFigureBase, Planner, Provenance, Stage, check_point_in_dem,
 };
@@ -276,9 +277,11 @@ fn plan_outputs(
                 files.push(path.display().to_string());
             }
             report.sleeves_considered = why.sleeves_considered;
+            // In the DEM's shown frame: the points as the person typed them.
+            let summary = ShownFrame::of(dem).infeasibility_summary(&why);
             report.reason = Some(match goal_above_anchor(dem, anchor, goal) {
-                Some(note) => format!("{note}; {}", why.summary()),
-                None => why.summary(),
+                Some(note) => format!("{note}; {summary}"),
+                None => summary,
             });
             report.rejected = serde_json::to_value(&why.verdicts)?;
             report.stage_seconds = serde_json::json!({});

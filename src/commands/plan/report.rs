@@ -201,16 +201,15 @@ pub fn human(run: &PlanRun) -> String {
         }
         None => {
             if let Some(why) = &run.infeasibility {
+                let summary = r.shown.infeasibility_summary(why);
                 if let Some(reason) = &r.reason
-                    && *reason != why.summary()
+                    && *reason != summary
                 {
                     // The run's own first word (e.g. the goal above the anchor).
                     let _ = writeln!(
                         s,
                         "{}",
-                        reason
-                            .trim_end_matches(&why.summary())
-                            .trim_end_matches("; ")
+                        reason.trim_end_matches(&summary).trim_end_matches("; ")
                     );
                 }
                 let _ = writeln!(s, "{}", describe_infeasibility(why, &r.shown));
@@ -224,7 +223,7 @@ pub fn human(run: &PlanRun) -> String {
 /// The reasons of an infeasible case, one line per sleeve (for `--json`-less callers), their
 /// points in `shown`.
 pub fn describe_infeasibility(why: &Infeasibility, shown: &ShownFrame) -> String {
-    let mut s = why.summary();
+    let mut s = shown.infeasibility_summary(why);
     for v in &why.verdicts {
         let _ = write!(
             s,

@@ -331,7 +331,7 @@ pub(crate) fn data(input: &ReportInput<'_>, cells: Option<(&MapView, &Cells)>) -
         ])
     });
     let failing = input.infeasibility.map(|i| {
-        json!({"summary": i.summary(), "anchor": i.anchor, "goal": i.goal,
+        json!({"summary": input.shown_frame().infeasibility_summary(i), "anchor": i.anchor, "goal": i.goal,
                "verdicts": serde_json::to_value(&i.verdicts).unwrap_or(Value::Null)})
     });
     // What the page shows above the map: a mission's legs' warnings with their visits, else

@@ -4,14 +4,16 @@
 //! point reads the same in each and as a person typed it (`--anchor-map`, QGIS's status bar).
 //!
 //! Entry points: [`ShownFrame::of`], [`ShownFrame::dem_frame`], [`ShownFrame::error_message`]
-//! (a planner's point error with its point in the frame). May touch: axel-terrain's `Dem` and
-//! `AffineFrame` (read only), [`super::chart`]'s `AxisMap`, [`crate::error`] (read only).
+//! (a planner's point error with its point in the frame), [`ShownFrame::infeasibility_summary`].
+//! May touch: axel-terrain's `Dem` and `AffineFrame` (read only), [`super::chart`]'s `AxisMap`,
+//! [`crate::error`] and [`crate::model`]'s `Infeasibility` (read only).
 
 use axel_terrain::{AffineFrame, Dem, MapFrame};
 use serde_json::{Value, json};
 
 use super::chart::AxisMap;
 use crate::error::PlanError;
+use crate::model::Infeasibility;
 
 /// Where the shown points are: the DEM's map frame, or the DEM frame itself.
 #[derive(Debug, Clone)]
@@ -109,6 +111,17 @@ impl ShownFrame {
             format!("m, {}", self.crs)
         } else {
             "m, DEM frame".to_owned()
+        }
+    }
+
+    /// `why` in one line ([`Infeasibility::summary`]) with its points in this frame: "no
+    /// feasible round trip from (E 350750.0, N 6199950.0) to …"; in the DEM frame, as it
+    /// displays.
+    pub fn infeasibility_summary(&self, why: &Infeasibility) -> String {
+        if self.map.is_some() {
+            why.summary_in(&|p| self.point_dm(p))
+        } else {
+            why.summary()
         }
     }
 

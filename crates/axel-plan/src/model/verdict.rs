@@ -2,7 +2,8 @@
 //! ([`Infeasibility`]: every sleeve's verdict, what the search pruned), with the one-line
 //! summary the error message shows.
 //!
-//! Entry points: [`SleeveVerdict`], [`Infeasibility`], [`Infeasibility::summary`].
+//! Entry points: [`SleeveVerdict`], [`Infeasibility`], [`Infeasibility::summary`],
+//! [`Infeasibility::summary_in`].
 //!
 //! May touch: [`super::failure`], axel-geom's `SearchStatus` (data only), serde.
 
@@ -54,8 +55,15 @@ pub struct Infeasibility {
 }
 
 impl Infeasibility {
-    /// One line saying why: the best sleeve's failure and how many were tried.
+    /// One line saying why: the best sleeve's failure and how many were tried; points in the
+    /// DEM frame ("(550, 1100)").
     pub fn summary(&self) -> String {
+        self.summary_in(&|p| format!("({}, {})", p[0], p[1]))
+    }
+
+    /// [`Infeasibility::summary`] with each point (DEM frame) written by `point`: e.g. in a
+    /// georeferenced DEM's map coordinates, as a person typed the anchor and goal.
+    pub fn summary_in(&self, point: &dyn Fn([f64; 2]) -> String) -> String {
         let pruned = self.search.map_or(String::new(), |s| {
             let mut why = Vec::new();
             if s.too_long > 0 {
@@ -83,20 +91,18 @@ impl Infeasibility {
             (Some(v), _) => format!(
                 "the best sleeve (rank {}): {}",
                 v.rank,
-                v.failure.describe()
+                v.failure.describe_in(point)
             ),
             (None, Some(v)) => format!(
                 "no sleeve left to examine{pruned}; the shortest sleeve: {}",
-                v.failure.describe()
+                v.failure.describe_in(point)
             ),
             (None, None) => format!("no sleeve connects the anchor to the goal{pruned}"),
         };
         format!(
-            "no feasible round trip from ({}, {}) to ({}, {}) in {} sleeve(s){}; {first}",
-            self.anchor[0],
-            self.anchor[1],
-            self.goal[0],
-            self.goal[1],
+            "no feasible round trip from {} to {} in {} sleeve(s){}; {first}",
+            point(self.anchor),
+            point(self.goal),
             self.sleeves_considered,
             if self.search_exhausted {
                 " (every homotopy class)"
