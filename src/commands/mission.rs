@@ -496,12 +496,17 @@ fn human(m: &Mission, r: &MissionReport<'_>, shown: &ShownFrame) -> String {
             l.mode.as_str(),
             l.length_m,
             if l.retreat_length_m > 0.0 {
+                // Why the leg retreats along the laid tether first: continuing fails (its
+                // first failure), or retreating is the cheaper way.
                 format!(
-                    " (retreat {:.1} m: {})",
+                    " (of which {:.1} m retreating, {})",
                     l.retreat_length_m,
                     l.continue_failures.first().map_or_else(
-                        || "a cheaper corridor".into(),
-                        |f| f.describe_in(&|p| shown.point_dm(p))
+                        || "the cheaper way".into(),
+                        |f| format!(
+                            "as continuing fails: {}",
+                            f.describe_in(&|p| shown.point_dm(p))
+                        )
                     )
                 )
             } else {

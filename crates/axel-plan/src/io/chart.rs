@@ -493,16 +493,16 @@ impl Legend {
 }
 
 /// The hillshade of `terrain` over `view`'s plot area, one grey per plot pixel (row-major,
-/// `pw × ph`, `None` off the DEM): Lambert shading of the relief above each row's plane, lit
-/// from the upper left at 45°, its grey ramp stretched to the 1st–99th percentile of the
-/// shades shown (so the shown area's relief uses the whole ramp).
+/// `pw × ph`, `None` off the DEM): Lambert shading of the surface, lit from the upper left
+/// (up the slope) at 45°, its grey ramp stretched to the 1st–99th percentile of the shades
+/// shown (so the shown area's relief uses the whole ramp). The surface itself, not its relief
+/// above each row's plane: a slope break (a terrace, the crest) shows as a band, the wall's
+/// steeper rows darker, and the obstacles' faces on it.
 pub(crate) fn hillshade(terrain: &Terrain, view: &MapView, px: &PixelCells) -> Vec<Option<u8>> {
     use rayon::prelude::*;
     let t = terrain;
     let [cx, cy] = t.cell_m();
     let (w, h) = (t.width() as i64, t.height() as i64);
-    // Each row plane's tan α, once per row (not per pixel).
-    let tan_row: Vec<f64> = (0..t.height()).map(|r| t.slope_rad(r).tan()).collect();
     let mut shade = vec![f64::NAN; view.pw * view.ph];
     shade
         .par_chunks_mut(view.pw)
@@ -520,7 +520,7 @@ pub(crate) fn hillshade(terrain: &Terrain, view: &MapView, px: &PixelCells) -> V
                     )
                 };
                 let gx = (z(1, 0) - z(-1, 0)) / (2.0 * cx);
-                let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy) - tan_row[r as usize];
+                let gy = (z(0, 1) - z(0, -1)) / (2.0 * cy);
                 let len = (gx * gx + gy * gy + 1.0).sqrt();
                 let s = (0.5 * gx + 0.5 * gy + std::f64::consts::FRAC_1_SQRT_2) / len;
                 *out = if s.is_finite() { s } else { 0.5 };
@@ -576,6 +576,61 @@ pub(crate) fn wrap_text(text: &str, size: f64, width: f64) -> Vec<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A wall of 25° with a terrace of 50° across rows 50–69 and a 1 m block on the 25°
+    /// part: both show in the hillshade. The terrace is the kind of slope break that makes a
+    /// goal below it unreachable; shading only the relief above each row's plane (as before)
+    /// gave its rows the 25° rows' grey, and the break could not be seen.
+    #[test]
+    fn a_terrace_and_a_block_both_show_in_the_hillshade() {
+        use crate::planner::{PlanParams, Planner};
+        let (w, h) = (60usize, 120usize);
+        let (t25, t50) = (25f64.to_radians().tan(), 50f64.to_radians().tan());
+        let mut z_row = vec![0.0f64; h];
+        for r in 1..h {
+            let t = if (50..70).contains(&r) { t50 } else { t25 };
+            z_row[r] = z_row[r - 1] - t;
+        }
+        let block = |c: usize, r: usize| (28..32).contains(&c) && (20..24).contains(&r);
+        let heights = (0..w * h)
+            .map(|i| (z_row[i / w] + if block(i % w, i / w) { 1.0 } else { 0.0 }) as f32)
+            .collect();
+        let dem = axel_terrain::Dem::new(w, h, 1.0, 1.0, heights).unwrap();
+        let planner = Planner::new(&dem, PlanParams::default()).unwrap();
+        let view = MapView {
+            left: 0.0,
+            top: 0.0,
+            x0: -0.5,
+            y0: -0.5,
+            scale: 1.0,
+            pw: w,
+            ph: h,
+        };
+        let px = PixelCells::new(planner.terrain(), &view);
+        let grey = hillshade(planner.terrain(), &view, &px);
+        let at = |c: usize, r: usize| f64::from(grey[r * w + c].unwrap());
+        let mean = |rows: std::ops::Range<usize>| {
+            let n = rows.len() * 20;
+            rows.flat_map(|r| (5..25).map(move |c| (c, r)))
+                .map(|(c, r)| at(c, r))
+                .sum::<f64>()
+                / n as f64
+        };
+        let ramp = f64::from(palette::HILLSHADE[1] - palette::HILLSHADE[0]);
+        let (slope, terrace) = (mean(80..110), mean(55..65));
+        assert!(
+            slope - terrace > 0.25 * ramp,
+            "the 50° terrace ({terrace:.0}) must read darker than the 25° wall ({slope:.0}), lit from up the slope"
+        );
+        // The block's lit (up-slope) and shaded (down-slope) faces against the wall around.
+        let around = mean(10..18);
+        let faces = [at(30, 19), at(30, 20), at(30, 23), at(30, 24)];
+        let spread = faces.iter().map(|g| (g - around).abs()).fold(0.0, f64::max);
+        assert!(
+            spread > 0.25 * ramp,
+            "the block's faces {faces:?} against {around:.0}"
+        );
+    }
 
     /// A view whose left edge shows y near 1.26e10 m (11- and 12-character labels, wider
     /// than the figures' fixed 90 px margin minus the tick's 9 px): the margin grows to hold

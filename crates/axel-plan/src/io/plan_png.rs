@@ -14,8 +14,9 @@
 //! `ControllabilityChoice` (named in the title).
 //!
 //! The page shows the DEM frame as the thesis draws it: x across to the right, y down the
-//! slope down the page (the crest at the top). The hillshade is of the relief above each row's
-//! plane (the wall's mean slope removed), so craters and boulders show on a 30° wall.
+//! slope down the page (the crest at the top). The hillshade is of the surface, lit from up
+//! the slope and stretched to the shown area: craters and boulders show on a 30° wall, and a
+//! slope break (a terrace, the crest) as a band.
 
 use axel_terrain::{ObstacleClass, ObstacleMap};
 
