@@ -3,6 +3,7 @@
 //! point off the DEM the DEM's extent in those coordinates; a mission's target that cannot be
 //! visited is named once, in map coordinates, its reason without the DEM frame's point.
 //! Before, the messages carried the DEM frame's metres ("goal at (400090, -4999790) m").
+//! So do an infeasible plan's reason and a replan's summary.
 //! The synthetic wall (no map) keeps the DEM frame, named.
 
 mod common;
@@ -135,6 +136,27 @@ fn point_errors_name_the_point_in_map_coordinates() {
         ),
         "{err}"
     );
+    // The rover on the descent: the summary says its point as typed, the DEM frame's after.
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan_json).unwrap()).unwrap();
+    let p = &plan["descent"][10]["point"];
+    let (x, y) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+    let at = format!("{x},{}", -y);
+    let (code, out, err) = run(&[
+        "-q",
+        "replan",
+        "--plan",
+        plan_json.to_str().unwrap(),
+        "--at-map",
+        &at,
+        "--obstacles",
+        obstacles.to_str().unwrap(),
+        "--out",
+        dir.path().join("re").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let want = format!("from (E {x:.1}, N {:.1}) [DEM frame ({x:.1}, {y:.1})]", -y);
+    assert!(out.contains(&want), "{want} not in: {out}");
 }
 
 #[test]

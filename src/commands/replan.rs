@@ -278,8 +278,22 @@ pub fn run(args: &ReplanArgs, given: &Given, out: &Output) -> anyhow::Result<()>
         replan_seconds: &replan.timings,
     };
     let frame = planner.map_frame();
+    let shown = ShownFrame::of(planner.terrain().dem());
     out.emit(&full, || {
-        human(&replan, &full.plan, &|p| frame.dem_to_map(p).ok())
+        human(&replan, &full.plan, &|p| match shown.map() {
+            // A georeferenced DEM: as the person typed the point (--at-map), the DEM frame after.
+            Some(_) => format!(
+                "{} [DEM frame ({:.1}, {:.1})]",
+                shown.point_dm(p),
+                p[0],
+                p[1]
+            ),
+            // The DEM frame first; the map frame the synthetic wall's GeoJSON is written in.
+            None => match frame.dem_to_map(p) {
+                Ok([e, n]) => format!("({:.1}, {:.1}) [map ({e:.3}, {n:.3})]", p[0], p[1]),
+                Err(_) => format!("({:.1}, {:.1})", p[0], p[1]),
+            },
+        })
     })
 }
 
@@ -360,14 +374,10 @@ fn check_obstacles_on_dem(dem: &Dem, obstacles: &[GeoJsonObstacle]) -> anyhow::R
     Ok(())
 }
 
-/// The human summary of a replan; `to_map` gives a DEM-frame point's map coordinates.
-fn human(r: &Replan, report: &PlanReport, to_map: &dyn Fn([f64; 2]) -> Option<[f64; 2]>) -> String {
+/// The human summary of a replan; `both` writes a DEM-frame point in the frames a person
+/// reads it in.
+fn human(r: &Replan, report: &PlanReport, both: &dyn Fn([f64; 2]) -> String) -> String {
     let mut s = String::new();
-    // A point in the DEM frame and, where the DEM has a map frame, in map coordinates.
-    let both = |p: [f64; 2]| match to_map(p) {
-        Some([e, n]) => format!("({:.1}, {:.1}) [map ({e:.3}, {n:.3})]", p[0], p[1]),
-        None => format!("({:.1}, {:.1})", p[0], p[1]),
-    };
     let _ = match r.retreat_to {
         None => writeln!(
             s,
