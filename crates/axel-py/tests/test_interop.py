@@ -32,6 +32,48 @@ def test_from_rasterio_reads_what_rasterio_wrote_like_axel_does(tmp_path):
     assert own.nodata_count == 1
 
 
+def test_the_crs_survives_from_rasterio_read_pickle_and_write(tmp_path):
+    # A dataset's CRS as rasterio knows it (EPSG:32720, south UTM) on every way a Dem is made
+    # and handed on: from_rasterio, Dem.read, a pickle (a Dask worker's copy), a window; and
+    # in the GeoTIFF each writes, read back by rasterio. A pickled or rasterio-made Dem wrote
+    # a file with no CRS at all ("LOCAL_CS unnamed").
+    import pickle
+
+    rasterio = peer("rasterio")
+    from rasterio.transform import from_origin
+
+    path = tmp_path / "wall.tif"
+    heights = np.linspace(0.0, -40.0, 24 * 16, dtype=np.float32).reshape(24, 16)
+    with rasterio.open(path, "w", driver="GTiff", height=24, width=16, count=1, dtype="float32",
+                       transform=from_origin(350000.0, 6200000.0, 1.5, 1.5),
+                       crs="EPSG:32720") as ds:
+        ds.write(heights, 1)
+        want_name = ds.crs.to_dict(projjson=True)["name"]
+    with rasterio.open(path) as ds:
+        from_rio = axel.Dem.from_rasterio(ds)
+    read = axel.Dem.read(path)
+    made = {
+        "from_rasterio": from_rio,
+        "read": read,
+        "pickled read": pickle.loads(pickle.dumps(read)),
+        "pickled from_rasterio": pickle.loads(pickle.dumps(from_rio)),
+        "window": pickle.loads(pickle.dumps(read)).window(2, 3, 8, 10),
+    }
+    for how, dem in made.items():
+        assert dem.crs_epsg == 32720, how
+        assert "EPSG:32720" in repr(dem), how
+        out = tmp_path / f"{how.replace(' ', '_')}.tif"
+        dem.write(out)
+        with rasterio.open(out) as back:
+            assert back.crs is not None and back.crs.to_epsg() == 32720, (how, back.crs)
+    assert from_rio.crs_name == want_name == "WGS 84 / UTM zone 20S"
+    # A Dem made from an array has no CRS unless given one.
+    plain = axel.Dem(heights)
+    assert plain.crs_epsg is None and plain.crs_name is None and "EPSG" not in repr(plain)
+    given = axel.Dem(heights, crs_epsg=32720, crs_name="WGS 84 / UTM zone 20S")
+    assert (given.crs_epsg, given.crs_name) == (32720, "WGS 84 / UTM zone 20S")
+
+
 @pytest.mark.parametrize("angle_deg", [30.0, -115.0, 180.0])
 def test_from_rasterio_places_a_rotated_grid_where_rasterio_does(tmp_path, angle_deg):
     rasterio = peer("rasterio")

@@ -96,7 +96,8 @@ def _dem_from_rasterio(
     (``DemError`` on a metric one).
 
     No-data pixels (the dataset's mask) become the DEM's no-data mask (resampled cells next
-    to one are no-data).
+    to one are no-data). A metric dataset's CRS (its EPSG code and name) becomes the DEM's
+    ``crs_epsg`` and ``crs_name``, which ``Dem.write`` puts back in a GeoTIFF.
     """
     name = str(getattr(dataset, "name", "the rasterio dataset"))
     transform = tuple(dataset.transform)[:6]
@@ -126,6 +127,7 @@ def _dem_from_rasterio(
         )
     cell_x_m, cell_y_m, origin_m, frame = _grid_of_transform(transform)
     data, nodata = _band_of(dataset, band)
+    crs_epsg, crs_name = _crs_of(crs)
     return Dem(
         data,
         cell_x_m=cell_x_m,
@@ -133,8 +135,28 @@ def _dem_from_rasterio(
         origin_m=origin_m,
         nodata=nodata,
         map_frame=frame,
+        crs_epsg=crs_epsg,
+        crs_name=crs_name,
         lend=True,
     )
+
+
+def _crs_of(crs: Any) -> tuple[int | None, str | None]:
+    """(EPSG code, name) of a rasterio CRS, each None where it has none (or no CRS at all):
+    what ``Dem.write`` puts in a GeoTIFF, so that the file written keeps the dataset's CRS."""
+    if crs is None:
+        return None, None
+    try:
+        epsg = crs.to_epsg()
+    except (TypeError, ValueError):  # rasterio raises CRSError (a ValueError) when unsure
+        epsg = None
+    if epsg is not None and not 0 < epsg < 65536:
+        epsg = None  # an authority code GeoTIFF's short keys cannot hold
+    try:
+        name = crs.to_dict(projjson=True).get("name")
+    except (TypeError, ValueError):  # no PROJJSON: rasterio < 1.3, or PROJ cannot express it
+        name = None
+    return epsg, name if isinstance(name, str) else None
 
 
 def _band_of(dataset: Any, band: int) -> tuple[Any, Any]:

@@ -22,6 +22,14 @@ use crate::progress;
 use crate::terrain::lend::{HeightsIn, Take, heights_of};
 use crate::terrain::map_frame::{map_frame_dict, map_frame_of};
 
+/// The CRS a DEM's map coordinates are in, as a file names it: its EPSG code and its name
+/// (either may be unknown).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Crs {
+    pub(crate) epsg: Option<u16>,
+    pub(crate) name: Option<String>,
+}
+
 /// A digital elevation model: heights on a regular grid, metres (row index grows with y).
 #[pyclass(name = "Dem", module = "axel._axel", frozen, weakref)]
 pub struct PyDem {
@@ -32,6 +40,10 @@ pub struct PyDem {
 impl PyDem {
     /// `Dem()` with the heights taken as `take` says (`Take::LendIfPossible` for the arrays
     /// only axel holds: unpickling's, a rasterio band's).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "Dem()'s own arguments, passed on"
+    )]
     pub(crate) fn from_heights(
         heights: &Bound<'_, PyAny>,
         cell_x_m: f64,
@@ -39,6 +51,7 @@ impl PyDem {
         origin_m: (f64, f64),
         nodata: Option<&Bound<'_, PyAny>>,
         map_frame: Option<&Bound<'_, PyDict>>,
+        crs: Crs,
         take: Take,
     ) -> Result<Self> {
         let frame = map_frame.map(map_frame_of).transpose()?;
@@ -81,7 +94,9 @@ impl PyDem {
             }
             HeightsIn::Copied(v) => Dem::with_nodata(cols, rows, cell_x_m, cell_y_m, v, mask),
         }?
-        .with_origin([origin_m.0, origin_m.1]);
+        .with_origin([origin_m.0, origin_m.1])
+        .with_crs_epsg(crs.epsg)
+        .with_crs_name(crs.name);
         let dem = match frame {
             Some(f) => dem.with_map_frame(f),
             None => dem,
@@ -95,7 +110,9 @@ impl PyDem {
 #[pymethods]
 impl PyDem {
     /// A DEM from a 2-D array of heights (rows = y), with an optional boolean no-data mask
-    /// and georeference (`map_frame`, a dict as `Dem.map_frame` gives; default north-up).
+    /// and georeference (`map_frame`, a dict as `Dem.map_frame` gives; default north-up;
+    /// `crs_epsg` and `crs_name`, the CRS those map coordinates are in, which `write` puts in
+    /// a GeoTIFF).
     ///
     /// The heights are copied (to float32; through float64 for other dtypes): the array
     /// stays yours, and writing to it later changes neither the DEM nor any planner or
@@ -111,7 +128,11 @@ impl PyDem {
     /// heights. If the DEM refuses the heights, a lent array is made writable again (when it
     /// was).
     #[new]
-    #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None, *, map_frame = None, lend = false))]
+    #[pyo3(signature = (heights, cell_x_m = 1.0, cell_y_m = None, origin_m = (0.0, 0.0), nodata = None, *, map_frame = None, crs_epsg = None, crs_name = None, lend = false))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the Python constructor's arguments"
+    )]
     fn new(
         heights: &Bound<'_, PyAny>,
         cell_x_m: f64,
@@ -119,12 +140,32 @@ impl PyDem {
         origin_m: (f64, f64),
         nodata: Option<&Bound<'_, PyAny>>,
         map_frame: Option<&Bound<'_, PyDict>>,
+        crs_epsg: Option<u16>,
+        crs_name: Option<String>,
         lend: bool,
     ) -> Result<Self> {
         let take = if lend { Take::Lend } else { Take::Copy };
+        let crs = Crs {
+            epsg: crs_epsg,
+            name: crs_name,
+        };
         Self::from_heights(
-            heights, cell_x_m, cell_y_m, origin_m, nodata, map_frame, take,
+            heights, cell_x_m, cell_y_m, origin_m, nodata, map_frame, crs, take,
         )
+    }
+
+    /// The EPSG code of the CRS the map coordinates are in, `None` when unknown (the file
+    /// names none, or the DEM was made without one).
+    #[getter]
+    fn crs_epsg(&self) -> Option<u16> {
+        self.inner.crs_epsg()
+    }
+
+    /// The CRS's name as the file gives it ("WGS 84 / UTM zone 20S"), `None` when it gives
+    /// none.
+    #[getter]
+    fn crs_name(&self) -> Option<String> {
+        self.inner.crs_name().map(str::to_owned)
     }
 
     /// Whether the heights are a numpy array's memory lent without a copy (`lend=True`).
@@ -245,6 +286,8 @@ impl PyDem {
         let this = slf.get();
         let kw = PyDict::new(py);
         kw.set_item("map_frame", this.map_frame(py)?)?;
+        kw.set_item("crs_epsg", this.inner.crs_epsg())?;
+        kw.set_item("crs_name", this.inner.crs_name())?;
         let args = (
             Self::heights(slf)?,
             this.inner.cell_x_m(),
@@ -361,8 +404,13 @@ impl PyDem {
     }
 
     fn __repr__(&self) -> String {
+        let crs = match (self.inner.crs_epsg(), self.inner.crs_name()) {
+            (Some(code), _) => format!(", EPSG:{code}"),
+            (None, Some(name)) => format!(", CRS {name:?}"),
+            (None, None) => String::new(),
+        };
         format!(
-            "Dem({} x {}, cell {} x {} m, {} no-data)",
+            "Dem({} x {}, cell {} x {} m, {} no-data{crs})",
             self.inner.width(),
             self.inner.height(),
             self.inner.cell_x_m(),

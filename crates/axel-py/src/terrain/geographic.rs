@@ -16,7 +16,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{Error, Result};
 use crate::progress;
-use crate::terrain::dem::PyDem;
+use crate::terrain::dem::{Crs, PyDem};
 use crate::terrain::lend::Take;
 use crate::terrain::transform::gdal_order;
 
@@ -72,6 +72,7 @@ fn dem_from_geographic(
         (0.0, 0.0),
         nodata,
         None,
+        Crs::default(),
         Take::LendIfPossible,
     ) {
         Ok(dem) => Arc::unwrap_or_clone(dem.inner),

@@ -1,5 +1,5 @@
 //! Unpickling a `Dem`: `_dem_from_pickle` rebuilds it from what `Dem.__reduce__` sends (the
-//! constructor's arguments, the georeference as a keyword), lending the heights array
+//! constructor's arguments, the georeference and the CRS as keywords), lending the heights array
 //! unpickling made (only the DEM holds it) where its layout allows.
 //!
 //! May touch: the `Dem` wrapper (`dem`), pyo3.
@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::Result;
-use crate::terrain::dem::PyDem;
+use crate::terrain::dem::{Crs, PyDem};
 use crate::terrain::lend::Take;
 
 /// Unpickles a `Dem` (what `Dem.__reduce__` sends: the constructor's arguments with the
@@ -29,6 +29,19 @@ pub fn dem_from_pickle(
         .map(Bound::cast_into::<PyDict>)
         .transpose()
         .map_err(PyErr::from)?;
+    // Pickles made before the CRS travelled have none: `None`.
+    let crs = Crs {
+        epsg: kw
+            .get_item("crs_epsg")?
+            .map(|v| v.extract::<Option<u16>>())
+            .transpose()?
+            .flatten(),
+        name: kw
+            .get_item("crs_name")?
+            .map(|v| v.extract::<Option<String>>())
+            .transpose()?
+            .flatten(),
+    };
     PyDem::from_heights(
         heights,
         cell_x_m,
@@ -36,6 +49,7 @@ pub fn dem_from_pickle(
         origin_m,
         nodata,
         frame.as_ref(),
+        crs,
         Take::LendIfPossible,
     )
 }
