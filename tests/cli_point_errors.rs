@@ -259,3 +259,39 @@ fn an_infeasible_plan_without_a_map_keeps_the_dem_frame() {
         "{err}"
     );
 }
+
+#[test]
+fn detect_on_a_map_dem_spans_its_rows_by_northing() {
+    // The summary and --json name the rows' span by northing on a UTM file (the DEM frame's
+    // y is minus it); the synthetic wall keeps y.
+    let dir = tempfile::tempdir().unwrap();
+    let dem = dir.path().join("wall.tif");
+    write_wall(&dem);
+    let dem = dem.to_str().unwrap();
+    let (code, out, err) = run(&["-q", "detect", "--dem", dem]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(out.contains("(100 x 200, N 4999999 .. 4999601 m)"), "{out}");
+    let (code, out, err) = run(&["-q", "detect", "--dem", dem, "--json"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        v["northing_range_m"],
+        serde_json::json!([4_999_999.0, 4_999_601.0])
+    );
+    assert_eq!(
+        v["y_range_m"],
+        serde_json::json!([-4_999_999.0, -4_999_601.0])
+    );
+    let (code, out, err) = run(&[
+        "-q",
+        "detect",
+        "--width-m",
+        "200",
+        "--length-m",
+        "300",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v.get("northing_range_m").is_none(), "{v}");
+}

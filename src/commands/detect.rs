@@ -118,6 +118,10 @@ struct Report {
     height: usize,
     first_row: usize,
     y_range_m: [f64; 2],
+    /// The rows' northings (first, last) on a north-up map DEM (y is minus them); absent
+    /// elsewhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    northing_range_m: Option<[f64; 2]>,
     /// Obstacle groups of Fig. 4.16 (chains merged by segments, bridging and the fill).
     obstacles: usize,
     /// Definition 4.3 obstacles: chains of compatible pairs, before any merging.
@@ -202,17 +206,20 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     if let Some(path) = &args.png_out {
         let title = format!("axel detect (Fig. 4.16) on {}", source_name(args));
         let subtitle = format!(
-            "{} obstacles ({} positive, {} negative) · y {:.0} to {:.0} m · H_min {} m, H_max {} m, θ_max {}°",
+            "{} obstacles ({} positive, {} negative) · {} · H_min {} m, H_max {} m, θ_max {}°",
             map.len(),
             map.positive_count(),
             map.negative_count(),
-            dem.y_m(0),
-            dem.y_m(dem.height() - 1),
+            {
+                let y_m = [dem.y_m(0), dem.y_m(dem.height() - 1)];
+                rows_span(y_m, northing_range(&dem, y_m), " to ")
+            },
             params.h_min_m,
             params.h_max_m,
             args.theta_max_deg
         );
-        axel_plan::write_detection_figure(&map, &title, &subtitle, path)
+        let shown = axel_plan::io::ShownFrame::of(&dem);
+        axel_plan::write_detection_figure(&map, &shown, &title, &subtitle, path)
             .with_context(|| format!("writing {}", path.display()))?;
         outputs.push(path.display().to_string());
     }
@@ -222,6 +229,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         height: dem.height(),
         first_row,
         y_range_m: [dem.y_m(0), dem.y_m(dem.height() - 1)],
+        northing_range_m: northing_range(&dem, [dem.y_m(0), dem.y_m(dem.height() - 1)]),
         obstacles: map.len(),
         definition_4_3_components: map.pair_components(),
         positive: map.positive_count(),
@@ -324,12 +332,19 @@ fn run_streaming(
     progress.finish();
     let [_, cy] = found.cell_m();
     let [_, oy] = found.origin_m();
+    let y_range_m = [oy, oy + (height - 1) as f64 * cy];
+    // The file's map, from its first row read again (the grid's frame and CRS).
+    let northing_range_m = src
+        .read_rows(0, 1)
+        .ok()
+        .and_then(|first| northing_range(&first, y_range_m));
     let report = Report {
         points: width * height,
         width,
         height,
         first_row: 0,
-        y_range_m: [oy, oy + (height - 1) as f64 * cy],
+        y_range_m,
+        northing_range_m,
         obstacles: found.len(),
         definition_4_3_components: found.pair_components(),
         positive: found.count(ObstacleClass::Positive),
@@ -352,17 +367,32 @@ fn run_streaming(
     emit(&report, out)
 }
 
+/// The northings of the DEM-frame rows `y_m` (first, last) where `dem` (the grid, or rows
+/// read from it) is a north-up map DEM.
+fn northing_range(dem: &axel_terrain::Dem, y_m: [f64; 2]) -> Option<[f64; 2]> {
+    let northing = super::terrain::northing_of_rows(dem)?;
+    Some(y_m.map(northing))
+}
+
+/// The rows' span in words: "N 6199999 .. 6197001 m" by northing where known, else
+/// "y -6199999 .. -6197001 m" (the DEM frame's); `to` between the two.
+fn rows_span(y_m: [f64; 2], northing_m: Option<[f64; 2]>, to: &str) -> String {
+    match northing_m {
+        Some([a, b]) => format!("N {a:.0}{to}{b:.0} m"),
+        None => format!("y {:.0}{to}{:.0} m", y_m[0], y_m[1]),
+    }
+}
+
 /// Prints the report (text or JSON).
 fn emit(report: &Report, out: &Output) -> anyhow::Result<()> {
     out.emit(report, || {
         let share = |n: usize| 100.0 * n as f64 / report.obstacles.max(1) as f64;
         let mut text = format!(
-            "{} points ({} x {}, y {:.0} .. {:.0} m): {} obstacle groups ({} Definition 4.3 chains of compatible pairs before merging), {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
+            "{} points ({} x {}, {}): {} obstacle groups ({} Definition 4.3 chains of compatible pairs before merging), {} positive ({:.1} %), {} negative ({:.1} %), {} obstacle cells, in {:.3} s",
             report.points,
             report.width,
             report.height,
-            report.y_range_m[0],
-            report.y_range_m[1],
+            rows_span(report.y_range_m, report.northing_range_m, " .. "),
             report.obstacles,
             report.definition_4_3_components,
             report.positive,

@@ -572,7 +572,7 @@ pub struct PlaneRun {
 
 /// The northing of DEM-frame `y` on `dem`'s map, where the DEM is shown in map coordinates
 /// and its rows run east–west (a row is one northing).
-fn northing_of_rows(dem: &Dem) -> Option<impl Fn(f64) -> f64> {
+pub(crate) fn northing_of_rows(dem: &Dem) -> Option<impl Fn(f64) -> f64> {
     let shown = ShownFrame::of(dem);
     let f = *shown.map()?;
     (f.x_axis_map[1] == 0.0 && f.y_axis_map[0] == 0.0).then_some(move |y| f.to_map([0.0, y])[1])

@@ -206,6 +206,12 @@ impl MapView {
     /// the left edge the other; on a rotated grid (a strip) each tick marks where that
     /// coordinate takes the labelled value on the edge.
     pub fn axes_map(&self, fig: &mut Figure, m: &AxisMap<'_>) {
+        self.axes_map_named(fig, m, true);
+    }
+
+    /// [`MapView::axes_map`], the left edge's coordinate named above the page's left margin
+    /// only where `name_left` (a second frame beside the first leaves it to the first).
+    pub fn axes_map_named(&self, fig: &mut Figure, m: &AxisMap<'_>, name_left: bool) {
         fig.layer(None);
         let (l, t, r, b) = (self.left, self.top, self.right(), self.bottom());
         fig.stroke(vec![[l, t], [r, t], [r, b], [l, b], [l, t]], INK, 1.5, None);
@@ -239,13 +245,15 @@ impl MapView {
             INK,
             Align::Middle,
         );
-        fig.text(
-            [8.0, t - 10.0],
-            &format!("{} (m)", name(kl)),
-            TEXT_PX,
-            INK,
-            Align::Start,
-        );
+        if name_left {
+            fig.text(
+                [8.0, t - 10.0],
+                &format!("{} (m)", name(kl)),
+                TEXT_PX,
+                INK,
+                Align::Start,
+            );
+        }
     }
 
     /// A scale bar (the longest 1, 2 or 5 × 10ⁿ metres that fits 240 px) with its top-left at

@@ -2,18 +2,20 @@
 //! (obstacle-free light, positive and negative obstacles in the palette's two colours; any
 //! obstacle cell in a pixel's footprint shows, so small ones do not vanish at the overview's
 //! scale), beside it an inset of its first rows at a readable scale (its place outlined on the
-//! overview), axes in metres on both, a scale bar, a legend with each class's count, and a
-//! title naming the DEM and the detection's parameters. PNG or SVG.
+//! overview), axes in metres on both (a georeferenced DEM's easting and northing, its CRS
+//! named, as plan.png's; else the DEM frame, named), a scale bar, a legend with each class's
+//! count, and a title naming the DEM and the detection's parameters. PNG or SVG.
 //!
 //! Entry points: [`detection_png`], [`detection_svg`], [`write_detection_figure`]. May touch:
-//! [`super::figure`], [`super::chart`], [`super::palette`], axel-terrain's obstacle map (read
-//! only), the file named by the caller.
+//! [`super::figure`], [`super::chart`], [`super::palette`], [`super::shown_frame`],
+//! axel-terrain's obstacle map (read only), the file named by the caller.
 
 use axel_terrain::{ObstacleClass, ObstacleMap};
 
 use super::chart::{self, Legend, MapView};
 use super::figure::{Align, Figure};
 use super::palette;
+use super::shown_frame::ShownFrame;
 use crate::error::{PlanError, Result};
 
 /// Overview height and width limits, pixels.
@@ -71,7 +73,12 @@ fn raster(map: &ObstacleMap, view: &MapView) -> (Vec<u8>, [bool; 2]) {
     (rgb, seen)
 }
 
-fn detection_figure(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Figure> {
+fn detection_figure(
+    map: &ObstacleMap,
+    shown: &ShownFrame,
+    title: &str,
+    subtitle: &str,
+) -> Result<Figure> {
     let [ox, oy] = map.origin_m();
     let [cx, cy] = map.cell_m();
     let (x0, y0) = (ox - 0.5 * cx, oy - 0.5 * cy);
@@ -83,8 +90,10 @@ fn detection_figure(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Fi
             reason: "must have cells to draw",
         });
     }
+    let to_map = |p: [f64; 2]| shown.shown(p);
+    let axis_map = shown.axis_map(&to_map);
     let s_over = (OVERVIEW_PX.0 / hm).min(OVERVIEW_PX.1 / wm);
-    let over = MapView {
+    let mut over = MapView {
         left: 90.0,
         top: 90.0,
         x0,
@@ -94,10 +103,11 @@ fn detection_figure(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Fi
         ph: ((hm * s_over).ceil() as usize).max(1),
     };
     // The inset: the first rows, as tall as 1.4 widths (the whole map when it is short).
+    over.left = over.left_for_labels(axis_map.as_ref(), 90.0);
     let inset_h = hm.min(1.4 * wm);
     let s_in = (INSET_PX.0 / inset_h).min(INSET_PX.1 / wm);
-    let inset = MapView {
-        left: over.right() + 110.0,
+    let mut inset = MapView {
+        left: 0.0,
         top: 90.0,
         x0,
         y0,
@@ -105,6 +115,8 @@ fn detection_figure(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Fi
         pw: ((wm * s_in).ceil() as usize).max(1),
         ph: ((inset_h * s_in).ceil() as usize).max(1),
     };
+    // Room for the inset's tick labels (the overview's bottom axis name too).
+    inset.left = over.right() + 20.0 + inset.left_for_labels(axis_map.as_ref(), 90.0);
     let w = inset.right() + 340.0;
     let h = over.bottom().max(inset.bottom()) + 70.0;
     let mut fig = Figure::new(w as usize, h.max(600.0) as usize, palette::BACKGROUND);
@@ -135,15 +147,27 @@ fn detection_figure(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Fi
         2.0,
         None,
     );
-    over.axes(&mut fig, "x (m)", "y down the slope (m)");
-    inset.axes(&mut fig, "x across the slope (m)", "");
+    if let Some(m) = &axis_map {
+        over.axes_map(&mut fig, m);
+        inset.axes_map_named(&mut fig, m, false);
+    } else {
+        over.axes(&mut fig, "x (m)", "y down the slope (m)");
+        inset.axes(&mut fig, "x across the slope (m)", "");
+    }
+    // The inset's rows: by northing on a north-up map, else by the DEM frame's y.
+    let (y_first, y_last) = (oy, oy + inset_h - cy);
+    let rows = match shown.map() {
+        Some(f) if f.is_north_up() => format!(
+            "N {:.0} to {:.0} m",
+            to_map([ox, y_first])[1],
+            to_map([ox, y_last])[1]
+        ),
+        Some(_) => format!("y = {y_first:.0} to {y_last:.0} m (DEM frame)"),
+        None => format!("y = {y_first:.0} to {y_last:.0} m"),
+    };
     fig.text_bold(
         [inset.left, inset.top - 10.0],
-        &format!(
-            "inset: rows y = {:.0} to {:.0} m",
-            oy + 0.0,
-            oy + inset_h - cy
-        ),
+        &format!("inset: rows {rows}"),
         chart::TEXT_PX,
         [200, 0, 0],
         Align::Start,
@@ -179,19 +203,31 @@ fn detection_figure(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Fi
     Ok(fig)
 }
 
-/// The detection picture as PNG bytes.
-pub fn detection_png(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<Vec<u8>> {
-    detection_figure(map, title, subtitle)?.png()
+/// The detection picture as PNG bytes, its axes in `shown` ([`ShownFrame::of`] the DEM).
+pub fn detection_png(
+    map: &ObstacleMap,
+    shown: &ShownFrame,
+    title: &str,
+    subtitle: &str,
+) -> Result<Vec<u8>> {
+    detection_figure(map, shown, title, subtitle)?.png()
 }
 
-/// The detection picture as SVG.
-pub fn detection_svg(map: &ObstacleMap, title: &str, subtitle: &str) -> Result<String> {
-    detection_figure(map, title, subtitle)?.svg()
+/// The detection picture as SVG, its axes in `shown`.
+pub fn detection_svg(
+    map: &ObstacleMap,
+    shown: &ShownFrame,
+    title: &str,
+    subtitle: &str,
+) -> Result<String> {
+    detection_figure(map, shown, title, subtitle)?.svg()
 }
 
-/// Writes the detection picture to `path`: SVG where it ends in `.svg`, else PNG.
+/// Writes the detection picture to `path`: SVG where it ends in `.svg`, else PNG; its axes
+/// in `shown`.
 pub fn write_detection_figure(
     map: &ObstacleMap,
+    shown: &ShownFrame,
     title: &str,
     subtitle: &str,
     path: &std::path::Path,
@@ -200,9 +236,9 @@ pub fn write_detection_figure(
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
     {
-        detection_svg(map, title, subtitle)?.into_bytes()
+        detection_svg(map, shown, title, subtitle)?.into_bytes()
     } else {
-        detection_png(map, title, subtitle)?
+        detection_png(map, shown, title, subtitle)?
     };
     std::fs::write(path, bytes).map_err(|source| PlanError::Io {
         path: path.display().to_string(),
@@ -231,7 +267,7 @@ mod tests {
         .unwrap();
         let model = TerrainModel::new(&dem, &PlaneParams::default()).unwrap();
         let map = detect_obstacles(&dem, &model, &DetectionParams::default()).unwrap();
-        let fig = super::detection_figure(&map, "t", "s").unwrap();
+        let fig = super::detection_figure(&map, &super::ShownFrame::of(&dem), "t", "s").unwrap();
         for key in fig.layers_drawn() {
             assert!(fig.legend().contains(&key), "{key} not in the legend");
         }
@@ -243,5 +279,32 @@ mod tests {
             .count();
         assert!(pos > 0, "the rock is found");
         assert!(svg.contains(&format!("positive obstacle ({pos})")));
+        // Without a map, the DEM frame's y names the inset's rows.
+        assert!(svg.contains("inset: rows y = 0 to 139 m"), "{svg:.300}");
+
+        // The same wall on a UTM map (first cell's centre at E 400000.5, N 4999999): the
+        // axes in easting and northing with the CRS, the inset's rows by northing, no DEM-frame
+        // y (minus the northing) anywhere.
+        let on_map = dem
+            .clone()
+            .with_origin([400_000.5, -4_999_999.0])
+            .with_crs_epsg(Some(32618));
+        let fig =
+            super::detection_figure(&map_on(&on_map), &super::ShownFrame::of(&on_map), "t", "s")
+                .unwrap();
+        let svg = fig.svg().unwrap();
+        assert!(svg.contains("northing (m)"), "no northing axis");
+        assert!(svg.contains("EPSG:32618"), "the CRS is not named");
+        assert!(
+            svg.contains("inset: rows N 4999999 to 4999860 m"),
+            "inset label in {}",
+            &svg[svg.find("inset:").unwrap_or(0)..][..60]
+        );
+        assert!(!svg.contains(">-4999"), "a DEM-frame y is shown");
+    }
+
+    fn map_on(dem: &Dem) -> axel_terrain::ObstacleMap {
+        let model = TerrainModel::new(dem, &PlaneParams::default()).unwrap();
+        detect_obstacles(dem, &model, &DetectionParams::default()).unwrap()
     }
 }
