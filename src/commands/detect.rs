@@ -194,6 +194,8 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
     let seconds = t.elapsed().as_secs_f64();
     progress.finish();
 
+    let y_range_m = [dem.y_m(0), dem.y_m(dem.height() - 1)];
+    let northing_range_m = northing_range(&dem, y_range_m);
     let mut outputs = Vec::new();
     if let Some(path) = &args.labels_out {
         write_labels(&map, &dem, path).with_context(|| format!("writing {}", path.display()))?;
@@ -210,10 +212,7 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
             map.len(),
             map.positive_count(),
             map.negative_count(),
-            {
-                let y_m = [dem.y_m(0), dem.y_m(dem.height() - 1)];
-                rows_span(y_m, northing_range(&dem, y_m), " to ")
-            },
+            rows_span(y_range_m, northing_range_m, " to "),
             params.h_min_m,
             params.h_max_m,
             args.theta_max_deg
@@ -228,8 +227,8 @@ pub fn run(args: &DetectArgs, out: &Output) -> anyhow::Result<()> {
         width: dem.width(),
         height: dem.height(),
         first_row,
-        y_range_m: [dem.y_m(0), dem.y_m(dem.height() - 1)],
-        northing_range_m: northing_range(&dem, [dem.y_m(0), dem.y_m(dem.height() - 1)]),
+        y_range_m,
+        northing_range_m,
         obstacles: map.len(),
         definition_4_3_components: map.pair_components(),
         positive: map.positive_count(),
