@@ -1,33 +1,18 @@
-//! The C allocator's settings for this short-lived program (glibc on Linux only; elsewhere
-//! nothing is changed).
+//! The program's memory allocator: mimalloc, for its arenas on transparent huge pages.
 //!
-//! glibc serves blocks above a threshold (128 KiB at first, raised as such blocks are freed)
-//! with their own `mmap`, and returns freed memory at the heap's top past another; each time
-//! memory goes back to the kernel, the next block of that size faults its pages in again,
-//! zeroed. The main job allocates and frees band buffers, masks and rasters of 0.5–30 MB by the
-//! dozen, so the threshold is fixed at glibc's largest (32 MiB) and the heap kept: the process
-//! holds what it freed until it exits (its peak is unchanged; farm-bench, 15 pairs against the
-//! same binary without these settings: the main job's system time 0.175 → 0.133 s, its wall
-//! time 0.974× — commit a3465f52). The library
-//! crates (and the Python module) leave the allocator to their host.
+//! The main job touches about 210 MB (the 48 MB heights and label grid, masks, the reachable
+//! sets' grids, raster buffers). Under glibc's malloc every 4 KiB page of it faulted in once,
+//! zeroed by the kernel: 57 thousand page faults, a seventh of the job's CPU time. mimalloc
+//! reserves its arena in one block and asks for transparent huge pages on it
+//! (`MADV_HUGEPAGE`, which this kernel's `madvise` THP setting honours), so the same memory
+//! arrives in 2 MiB pages: about 430 faults, system time 0.14 → 0.06 s, the main job's wall
+//! time 0.89× and CPU 0.91× (farm-bench, 31 pairs against the glibc build, 2-core VM,
+//! 2026-12-25); its peak resident memory is larger (290 against 212 MiB: huge pages are
+//! resident whole, and freed memory is kept for reuse). It replaces glibc's mmap and trim
+//! thresholds, which this module used to set (commit a3465f52). The library crates and the
+//! Python module leave the allocator to their host.
 //!
-//! May touch: the process's `malloc` settings, once at start-up.
+//! May touch: the process's global allocator (declared in `main.rs`), nothing else.
 
-/// Sets the thresholds; call before any thread starts.
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-#[allow(unsafe_code)]
-pub fn tune() {
-    const MMAP_THRESHOLD: libc::c_int = 32 << 20;
-    const TRIM_THRESHOLD: libc::c_int = 1 << 30;
-    // SAFETY: `mallopt` takes the allocator's own lock and only changes two parameters; a
-    // value it refuses leaves the default in place (its return value says so, and then
-    // nothing but speed differs).
-    unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, MMAP_THRESHOLD);
-        libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM_THRESHOLD);
-    }
-}
-
-/// Nothing to set outside glibc.
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-pub fn tune() {}
+/// The global allocator of the `axel` program.
+pub type Global = mimalloc::MiMalloc;

@@ -11,8 +11,10 @@ use clap::{CommandFactory, FromArgMatches};
 mod allocator;
 mod commands;
 
+#[global_allocator]
+static GLOBAL: allocator::Global = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
-    allocator::tune();
     let json_asked = std::env::args_os().any(|a| a == "--json");
     let parsed = commands::Args::command()
         .try_get_matches()
