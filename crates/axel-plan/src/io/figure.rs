@@ -19,8 +19,7 @@ use std::sync::OnceLock;
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use base64::Engine as _;
 use tiny_skia::{
-    FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, PixmapPaint, Stroke, StrokeDash,
-    Transform,
+    FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
 };
 
 use super::palette::{Rgb, hex};
@@ -301,12 +300,7 @@ impl Figure {
         for op in &self.ops {
             draw(&mut pm, &op.shape);
         }
-        let rgb: Vec<u8> = pm
-            .data()
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect();
-        encode_png(self.w, self.h, &rgb)
+        encode_png(self.w, self.h, &rgb_of(pm.data()))
     }
 
     /// The figure as an SVG document; operations of one layer are grouped in
@@ -366,26 +360,42 @@ fn polyline(pts: &[[f64; 2]], close: bool) -> Option<tiny_skia::Path> {
     pb.finish()
 }
 
+/// Premultiplied RGBA pixels (all opaque: the figure's background is) as RGB.
+fn rgb_of(rgba: &[u8]) -> Vec<u8> {
+    let mut rgb = vec![0u8; rgba.len() / 4 * 3];
+    for (out, p) in rgb.chunks_exact_mut(3).zip(rgba.chunks_exact(4)) {
+        out.copy_from_slice(&p[..3]);
+    }
+    rgb
+}
+
+/// Copies the opaque RGB raster `rgb` (w × h) into `pm` with its top-left pixel at `at`,
+/// clipped to the pixmap: what drawing it with source-over at a whole-pixel offset gives,
+/// without the raster pipeline (an opaque source replaces what is under it).
+fn blit_opaque(pm: &mut Pixmap, at: [i64; 2], w: usize, h: usize, rgb: &[u8]) {
+    let (pw, ph) = (i64::from(pm.width()), i64::from(pm.height()));
+    let (x0, x1) = (at[0].max(0), (at[0] + w as i64).min(pw));
+    let (y0, y1) = (at[1].max(0), (at[1] + h as i64).min(ph));
+    if x0 >= x1 || y0 >= y1 {
+        return;
+    }
+    let data = pm.data_mut();
+    for y in y0..y1 {
+        let src_row = (y - at[1]) as usize * w;
+        let src =
+            &rgb[3 * (src_row + (x0 - at[0]) as usize)..3 * (src_row + (x1 - at[0]) as usize)];
+        let dst = &mut data[4 * (y * pw + x0) as usize..4 * (y * pw + x1) as usize];
+        for (d, s) in dst.chunks_exact_mut(4).zip(src.chunks_exact(3)) {
+            d.copy_from_slice(&[s[0], s[1], s[2], 255]);
+        }
+    }
+}
+
 fn draw(pm: &mut Pixmap, shape: &Shape) {
     let id = Transform::identity();
     match shape {
         Shape::Raster { x, y, w, h, rgb } => {
-            let data: Vec<u8> = rgb
-                .chunks_exact(3)
-                .flat_map(|p| [p[0], p[1], p[2], 255])
-                .collect();
-            if let Some(src) = tiny_skia::IntSize::from_wh(*w as u32, *h as u32)
-                .and_then(|size| Pixmap::from_vec(data, size))
-            {
-                pm.draw_pixmap(
-                    x.round() as i32,
-                    y.round() as i32,
-                    src.as_ref(),
-                    &PixmapPaint::default(),
-                    id,
-                    None,
-                );
-            }
+            blit_opaque(pm, [x.round() as i64, y.round() as i64], *w, *h, rgb);
         }
         Shape::Fill { rings, rgb, alpha } => {
             let mut pb = PathBuilder::new();
@@ -655,5 +665,84 @@ pub(crate) fn tick_label(v: f64, step: f64) -> String {
     } else {
         let d = (-step.log10().floor()) as usize;
         format!("{v:.d$}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The raster drawn as tiny-skia draws a pixmap (source-over, nearest, whole-pixel offset):
+    /// the oracle for [`blit_opaque`].
+    fn drawn_by_tiny_skia(pm: &mut Pixmap, at: [i64; 2], w: usize, h: usize, rgb: &[u8]) {
+        let data: Vec<u8> = rgb
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect();
+        let size = tiny_skia::IntSize::from_wh(w as u32, h as u32).expect("a non-empty raster");
+        let src = Pixmap::from_vec(data, size).expect("RGBA of that size");
+        pm.draw_pixmap(
+            at[0] as i32,
+            at[1] as i32,
+            src.as_ref(),
+            &tiny_skia::PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
+    }
+
+    proptest! {
+        /// Over a background with a stroke already drawn, a raster of random pixels placed at
+        /// any whole-pixel offset inside the pixmap (reaching past its right or bottom edge, or
+        /// wholly past them) gives the pixels tiny-skia's draw gives. (At a negative offset
+        /// tiny-skia repeats the raster's last column one pixel further; see the next test.)
+        #[test]
+        fn an_opaque_raster_is_copied_as_tiny_skia_draws_it(
+            (w, h) in (1usize..40, 1usize..30),
+            at in (0i64..60, 0i64..50),
+            seed in any::<u64>(),
+        ) {
+            let rgb: Vec<u8> = (0..3 * w * h)
+                .map(|i| (seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add((i as u64).wrapping_mul(1_442_695_040_888_963_407)) >> 56) as u8)
+                .collect();
+            let start = || {
+                let mut pm = Pixmap::new(37, 23).expect("a pixmap");
+                pm.fill(tiny_skia::Color::from_rgba8(250, 248, 240, 255));
+                draw(&mut pm, &Shape::Stroke {
+                    pts: vec![[1.0, 1.0], [30.0, 20.0]],
+                    rgb: [10, 20, 30],
+                    width: 2.5,
+                    dash: None,
+                });
+                pm
+            };
+            let (mut ours, mut theirs) = (start(), start());
+            blit_opaque(&mut ours, [at.0, at.1], w, h, &rgb);
+            drawn_by_tiny_skia(&mut theirs, [at.0, at.1], w, h, &rgb);
+            prop_assert_eq!(ours.data(), theirs.data());
+        }
+    }
+
+    /// A raster reaching past the left and top edges is cropped: its pixels land one column
+    /// and one row up-left of where they would at (0, 0), and nothing is drawn beyond it.
+    #[test]
+    fn a_raster_past_the_top_left_corner_is_cropped() {
+        let rgb: Vec<u8> = (0..18u8).map(|i| 10 * i).collect(); // 3 × 2 pixels
+        let mut pm = Pixmap::new(4, 2).expect("a pixmap");
+        pm.fill(tiny_skia::Color::from_rgba8(1, 2, 3, 255));
+        blit_opaque(&mut pm, [-1, -1], 3, 2, &rgb);
+        let bg = [1, 2, 3, 255];
+        let mut want = vec![[120, 130, 140, 255], [150, 160, 170, 255], bg, bg];
+        want.extend([bg; 4]);
+        assert_eq!(pm.data(), want.concat().as_slice());
+    }
+
+    #[test]
+    fn rgb_of_drops_the_alpha_of_each_pixel() {
+        assert_eq!(
+            rgb_of(&[1, 2, 3, 255, 4, 5, 6, 255]),
+            vec![1, 2, 3, 4, 5, 6]
+        );
     }
 }
