@@ -371,8 +371,12 @@ fn rgb_of(rgba: &[u8]) -> Vec<u8> {
 
 /// Copies the opaque RGB raster `rgb` (w × h) into `pm` with its top-left pixel at `at`,
 /// clipped to the pixmap: what drawing it with source-over at a whole-pixel offset gives,
-/// without the raster pipeline (an opaque source replaces what is under it).
+/// without the raster pipeline (an opaque source replaces what is under it). A raster whose
+/// bytes are not w × h pixels is not drawn (as tiny-skia refuses to make a pixmap of it).
 fn blit_opaque(pm: &mut Pixmap, at: [i64; 2], w: usize, h: usize, rgb: &[u8]) {
+    if rgb.len() != 3 * w * h {
+        return;
+    }
     let (pw, ph) = (i64::from(pm.width()), i64::from(pm.height()));
     let (x0, x1) = (at[0].max(0), (at[0] + w as i64).min(pw));
     let (y0, y1) = (at[1].max(0), (at[1] + h as i64).min(ph));
@@ -736,6 +740,15 @@ mod tests {
         let mut want = vec![[120, 130, 140, 255], [150, 160, 170, 255], bg, bg];
         want.extend([bg; 4]);
         assert_eq!(pm.data(), want.concat().as_slice());
+    }
+
+    #[test]
+    fn a_raster_of_the_wrong_length_is_not_drawn() {
+        let mut pm = Pixmap::new(3, 2).expect("a pixmap");
+        pm.fill(tiny_skia::Color::from_rgba8(1, 2, 3, 255));
+        let before = pm.data().to_vec();
+        blit_opaque(&mut pm, [0, 0], 2, 2, &[9; 11]);
+        assert_eq!(pm.data(), before.as_slice());
     }
 
     #[test]
