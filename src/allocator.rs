@@ -12,7 +12,8 @@
 //! thresholds, which this module used to set (commit a3465f52). The library crates and the
 //! Python module leave the allocator to their host.
 //!
-//! May touch: the process's global allocator (declared in `main.rs`), nothing else.
+//! May touch: the process's global allocator, nothing else.
 
 /// The global allocator of the `axel` program.
-pub type Global = mimalloc::MiMalloc;
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -11,9 +11,6 @@ use clap::{CommandFactory, FromArgMatches};
 mod allocator;
 mod commands;
 
-#[global_allocator]
-static GLOBAL: allocator::Global = mimalloc::MiMalloc;
-
 fn main() -> ExitCode {
     let json_asked = std::env::args_os().any(|a| a == "--json");
     let parsed = commands::Args::command()
